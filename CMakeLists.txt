@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.22)
+project(true_impostors VERSION 0.1.0 LANGUAGES CXX)
+
+# True Impostors atlas baker (Risser, "True Impostors", GPU Gems 3 ch. 21 / 2007).
+# libtrace: Embree rays through a mesh. libbake: hits -> layered atlases + manifest. apps/: the CLI.
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(IMPOSTOR_BUILD_TESTS "Build the tests" ON)
+option(IMPOSTOR_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(embree 3.13 CONFIG REQUIRED)
+find_package(OpenMesh CONFIG REQUIRED)  # no version file ships with Debian's OpenMesh
+find_package(OpenImageIO CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# Debian's OpenImageIO target names /usr/include/opencv4, which does not exist without OpenCV.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+    get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+    if(dirs)
+        list(FILTER dirs EXCLUDE REGEX "opencv4")
+        set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+    endif()
+endforeach()
+
+set(IMPOSTOR_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
+
+add_subdirectory(libtrace)
+add_subdirectory(libbake)
+add_subdirectory(apps)
+
+if(IMPOSTOR_BUILD_TESTS)
+    enable_testing()
+    find_package(GTest CONFIG REQUIRED)
+    add_subdirectory(tests)
+endif()
+if(IMPOSTOR_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()

@@ -1,0 +1,33 @@
+// The `impostor` command line: each subcommand registers its options and runs libbake; no algorithm here.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace impostor {
+
+struct GlobalOptions {
+    bool quiet = false;
+};
+
+// Each returns the function that runs the subcommand once parsing succeeded (its exit status).
+std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global);
+std::function<int()> addInfoCommand(CLI::App& app, GlobalOptions& global);
+
+// A one-line progress bar on stderr when it is a terminal and not --quiet; silent otherwise.
+class ProgressBar {
+  public:
+    explicit ProgressBar(bool quiet);
+    ~ProgressBar();
+    void update(const std::string& stage, double fraction);
+    void finish();
+    bool active() const { return active_; }
+
+  private:
+    bool active_;
+    std::string stage_;
+    int last_percent_ = -1;
+};
+
+}  // namespace impostor

@@ -1,0 +1,20 @@
+add_library(libbake
+    src/error.cpp
+    src/load_gltf.cpp
+    src/load_openmesh.cpp
+    src/load_mesh.cpp
+    src/volume.cpp
+    src/winding_intervals.cpp
+    src/encoding.cpp
+    src/bake.cpp
+    src/atlas_writer.cpp
+    src/atlas_reader.cpp
+    src/manifest.cpp
+)
+set_target_properties(libbake PROPERTIES OUTPUT_NAME bake)
+target_include_directories(libbake PUBLIC include)
+target_link_libraries(libbake PUBLIC libtrace nlohmann_json::nlohmann_json
+    PRIVATE TinyGLTF::TinyGLTF OpenMeshCore OpenImageIO::OpenImageIO TBB::tbb)
+target_compile_options(libbake PRIVATE ${IMPOSTOR_WARNINGS})
+# OpenMesh's property containers trip GCC 12's -Wmaybe-uninitialized inside its own headers.
+set_source_files_properties(src/load_openmesh.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

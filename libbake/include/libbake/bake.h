@@ -1,0 +1,98 @@
+// Baking: one ray per texel centre along +w through the whole texture cube, every crossing collected,
+// winding intervals per texel, then a fixed number of depth layers with a normal and an albedo each.
+// This is the data the True Impostors fragment shader ray-marches (Risser 2007, section 3).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <glm/glm.hpp>
+#include <string>
+#include <vector>
+
+#include "libbake/encoding.h"
+#include "libbake/volume.h"
+#include "libtrace/mesh.h"
+
+namespace libbake {
+
+struct BakeSettings {
+    int resolution = 512;  // texels per side of every layer texture (1 to 16384)
+    int layers = 0;        // 0: auto, the depth complexity the asset has (in pairs) capped by max_layers;
+                           // otherwise a fixed, even count (2 to 64)
+    int max_layers = 8;    // cap for auto layers (even, 2 to 64)
+    int axis = -1;         // bake axis: 0 x, 1 y, 2 z, -1 auto: among the axes that cover at least half
+                           // the texels the best one does, fewest truncated texels, then lowest depth
+                           // complexity (trial bakes at probe_resolution)
+    bool normals = true;   // per-layer normal maps
+    bool albedo = true;    // per-layer albedo maps, written only when the asset has colour
+    DepthFormat depth_format = DepthFormat::U16;
+    NormalFormat normal_format = NormalFormat::Oct16;
+    float shell_thickness = 1.0f;  // texels: thickness given to open surfaces and paper-thin solids
+    int padding_texels = 2;        // empty texels kept between the bounding sphere and each cube face
+    int probe_resolution = 128;    // resolution of the trial bakes that choose an automatic axis
+    // Called now and then from worker threads (serialised): stage name and fraction done in [0, 1].
+    std::function<void(const std::string& stage, double fraction)> progress;
+};
+
+// Layer data for every texel, `layers` boundaries each, increasing in w; unused boundaries hold the
+// sentinel depth 1.0 (and zero normal / albedo). Planes are layer-major: index = layer * N * N + y * N + x,
+// texel (x, y) holds the ray at u = (x + 0.5) / N, v = (y + 0.5) / N.
+struct LayerStack {
+    int resolution = 0;
+    int layers = 0;
+    std::vector<float> depth;
+    std::vector<glm::vec3> normal;  // world orientation, unit; empty when normals are off
+    std::vector<glm::vec4> albedo;  // linear RGBA; empty when albedo is off
+
+    size_t index(int layer, int x, int y) const {
+        return (size_t(layer) * size_t(resolution) + size_t(y)) * size_t(resolution) + size_t(x);
+    }
+};
+
+struct BakeStats {
+    uint64_t texels = 0;
+    uint64_t covered_texels = 0;       // texels whose ray meets the solid
+    uint64_t hits = 0;                 // crossings after merging shared-edge copies
+    uint64_t truncated_texels = 0;     // texels with more boundaries than layers (smallest gaps closed)
+    uint64_t open_surface_hits = 0;    // crossings baked by the thin-shell rule
+    uint64_t open_surface_texels = 0;  // texels with at least one such crossing
+    uint64_t widened_intervals = 0;    // paper-thin intervals widened to the shell thickness
+    int max_depth_complexity = 0;      // most boundaries any texel has (before truncation)
+    std::vector<uint64_t> depth_complexity_histogram;  // [k] = texels with k boundaries
+    size_t degenerate_triangles = 0;
+    double trace_seconds = 0.0;
+};
+
+struct AxisProbe {
+    int axis = 0;
+    int resolution = 0;
+    uint64_t covered_texels = 0;
+    uint64_t truncated_texels = 0;
+    int max_depth_complexity = 0;
+    double mean_depth_complexity = 0.0;  // over covered texels
+};
+
+struct BakeResult {
+    Volume volume;
+    LayerStack stack;
+    BakeStats stats;
+    std::vector<AxisProbe> probes;  // one per axis when the axis was chosen automatically
+    bool has_normals = false;
+    bool has_albedo = false;
+    float shell_thickness = 0.0f;  // texture units
+    double seconds = 0.0;
+};
+
+// Throws libbake::Error (Usage for bad settings, TooLarge when the memory estimate exceeds what the
+// machine has).
+BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& settings);
+
+// Checks settings (Error Usage) and the memory estimate (Error TooLarge) before any work is done.
+void validateSettings(const BakeSettings& settings);
+
+// Bytes the bake will hold at its peak, for the memory guard.
+uint64_t estimateBakeBytes(const BakeSettings& settings);
+// Physical memory available to this process now (MemAvailable), in bytes.
+uint64_t availableMemoryBytes();
+
+}  // namespace libbake

@@ -1,0 +1,39 @@
+// How layer data is stored in texels: depth formats, normal formats, colour. Each has an encode and a
+// decode, so round-trip error is measured (tests/test_encoding.cpp), not guessed.
+#pragma once
+
+#include <cstdint>
+#include <glm/glm.hpp>
+#include <string>
+
+namespace libbake {
+
+enum class DepthFormat { U8, U16, F16, F32 };
+enum class NormalFormat { Xyz8, Oct16 };
+
+const char* depthFormatName(DepthFormat f);
+const char* normalFormatName(NormalFormat f);
+bool parseDepthFormat(const std::string& s, DepthFormat& f);
+bool parseNormalFormat(const std::string& s, NormalFormat& f);
+
+// The smallest step a depth format can store in [0, 1] (its quantum); 0 for float formats' ideal.
+double depthQuantum(DepthFormat f);
+// Rounds a depth in [0, 1] the way the format stores it (for tests and for statistics).
+float quantizeDepth(float d, DepthFormat f);
+
+// Octahedral map of a unit vector to [-1, 1]^2 (Meyer et al. 2010, "On Floating-Point Normal Vectors").
+glm::vec2 octEncode(glm::vec3 n);
+glm::vec3 octDecode(glm::vec2 e);
+
+// Fixed-point helpers: [0, 1] -> unsigned normalised integers, rounding to nearest.
+inline uint16_t toUnorm16(float x) {
+    return uint16_t(glm::clamp(x, 0.0f, 1.0f) * 65535.0f + 0.5f);
+}
+inline uint8_t toUnorm8(float x) {
+    return uint8_t(glm::clamp(x, 0.0f, 1.0f) * 255.0f + 0.5f);
+}
+
+float linearToSrgb(float c);
+float srgbToLinear(float c);
+
+}  // namespace libbake

@@ -1,0 +1,41 @@
+// Errors users see: a code that picks the process exit status, the file concerned, and the reason.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace libbake {
+
+// Exit statuses of the `impostor` command (documented in README.md). 1 is kept for "a check failed".
+enum class ErrorCode {
+    Usage = 2,              // bad command line or option value
+    InputMissing = 3,       // the input file does not exist or cannot be read
+    InputCorrupt = 4,       // the input is truncated, malformed or inconsistent
+    UnsupportedFormat = 5,  // a file type or feature we do not read
+    BadGeometry = 6,        // no triangles, non-finite coordinates, zero-size bounds
+    TooLarge = 7,           // the request would need more memory or texture size than allowed
+    OutputFailed = 8,       // the output cannot be written
+    BadAtlas = 9,           // an atlas directory that is missing, corrupt, or of an unknown version
+    Internal = 10,          // a bug: please report it
+};
+
+const char* errorCodeName(ErrorCode code);
+inline int exitStatus(ErrorCode code) {
+    return int(code);
+}
+
+class Error : public std::runtime_error {
+  public:
+    Error(ErrorCode code, std::string file, const std::string& reason)
+        : std::runtime_error(reason), code_(code), file_(std::move(file)) {}
+    ErrorCode code() const { return code_; }
+    const std::string& file() const { return file_; }
+    // "FILE: reason" (or just the reason when no file is concerned).
+    std::string describe() const { return file_.empty() ? what() : file_ + ": " + what(); }
+
+  private:
+    ErrorCode code_;
+    std::string file_;
+};
+
+}  // namespace libbake

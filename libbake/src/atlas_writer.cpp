@@ -1,0 +1,211 @@
+// Writing an atlas: layer images through OpenImageIO, then manifest.json, all into a temporary folder
+// beside the target that is renamed into place only when everything was written.
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/hash.h>
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "libbake/atlas.h"
+#include "libbake/error.h"
+
+namespace fs = std::filesystem;
+
+namespace libbake {
+
+nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
+                            const nlohmann::json& files);
+
+namespace {
+
+[[noreturn]] void outputFailed(const std::string& path, const std::string& why) {
+    throw Error(ErrorCode::OutputFailed, path, why);
+}
+
+template <typename T>
+void writeImage(const std::string& path, int res, int channels, OIIO::TypeDesc type,
+                const std::vector<T>& pixels, OIIO::TypeDesc file_type) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) outputFailed(path, "OpenImageIO cannot write this format: " + OIIO::geterror());
+    OIIO::ImageSpec spec(res, res, channels, file_type);
+    static const char* names[] = {"R", "G", "B", "A"};
+    spec.channelnames.assign(names, names + channels);
+    // Data, not colour: keep every channel's values as they are (no premultiplication by "alpha").
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (file_type == OIIO::TypeDesc::HALF || file_type == OIIO::TypeDesc::FLOAT)
+        spec.attribute("compression", "zip");
+    if (!out->open(path, spec)) outputFailed(path, out->geterror());
+    if (!out->write_image(type, pixels.data())) outputFailed(path, out->geterror());
+    if (!out->close()) outputFailed(path, out->geterror());
+}
+
+bool isAtlasDir(const fs::path& p) {
+    return fs::is_regular_file(p / "manifest.json");
+}
+
+}  // namespace
+
+SourceInfo describeSource(const std::string& path) {
+    SourceInfo info;
+    info.path = path;
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw Error(ErrorCode::InputMissing, path, "cannot be opened for reading");
+    OIIO::SHA1 sha;
+    std::vector<char> buf(1 << 20);
+    while (f) {
+        f.read(buf.data(), std::streamsize(buf.size()));
+        std::streamsize n = f.gcount();
+        if (n > 0) {
+            sha.append(buf.data(), size_t(n));
+            info.bytes += uint64_t(n);
+        }
+    }
+    info.sha1 = sha.digest();
+    return info;
+}
+
+void checkOutputDir(const std::string& out_dir) {
+    if (out_dir.empty()) outputFailed(out_dir, "no output folder given");
+    std::error_code ec;
+    fs::path out(out_dir);
+    // Missing parent folders are created when the atlas is written; the nearest existing one must be a
+    // writable folder.
+    fs::path parent = fs::absolute(out, ec).lexically_normal().parent_path();
+    while (!parent.empty() && !fs::exists(parent, ec) && parent != parent.root_path())
+        parent = parent.parent_path();
+    if (!fs::is_directory(parent, ec)) outputFailed(out_dir, parent.string() + " is not a folder");
+    if (access(parent.c_str(), W_OK) != 0)
+        outputFailed(out_dir, "folder " + parent.string() + " is not writable");
+    if (fs::exists(out, ec)) {
+        if (!fs::is_directory(out, ec)) outputFailed(out_dir, "exists and is not a folder");
+        if (!fs::is_empty(out, ec) && !isAtlasDir(out))
+            outputFailed(out_dir,
+                         "exists, is not empty and holds no atlas (manifest.json); refusing to replace it");
+    }
+}
+
+nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const BakeSettings& s,
+                          const SourceInfo& src) {
+    checkOutputDir(out_dir);
+    const fs::path out = fs::absolute(fs::path(out_dir)).lexically_normal();
+    const fs::path target = out.filename().empty() ? out.parent_path() : out;
+    const fs::path tmp =
+        target.parent_path() / (target.filename().string() + ".tmp-" + std::to_string(getpid()));
+    std::error_code ec;
+    fs::create_directories(target.parent_path(), ec);
+    if (ec)
+        outputFailed(out_dir, "cannot create folder " + target.parent_path().string() + ": " + ec.message());
+    fs::remove_all(tmp, ec);
+    if (!fs::create_directory(tmp, ec)) outputFailed(tmp.string(), "cannot create folder: " + ec.message());
+    try {
+        const LayerStack& st = r.stack;
+        const int res = st.resolution, L = st.layers;
+        const size_t plane = size_t(res) * size_t(res);
+        nlohmann::json files;
+        const bool float_depth = s.depth_format == DepthFormat::F16 || s.depth_format == DepthFormat::F32;
+        const std::string dext = float_depth ? ".exr" : ".png";
+        for (int k = 0; k * 4 < L; ++k) {
+            std::string name = "depth_" + std::to_string(k) + dext;
+            nlohmann::json layers = nlohmann::json::array();
+            std::vector<float> px(plane * 4, 1.0f);
+            for (int c = 0; c < 4; ++c) {
+                int layer = 4 * k + c;
+                if (layer < L) {
+                    layers.push_back(layer);
+                    for (size_t i = 0; i < plane; ++i)
+                        px[i * 4 + size_t(c)] = st.depth[size_t(layer) * plane + i];
+                } else {
+                    layers.push_back(nullptr);
+                }
+            }
+            OIIO::TypeDesc ft = s.depth_format == DepthFormat::U8    ? OIIO::TypeDesc::UINT8
+                                : s.depth_format == DepthFormat::U16 ? OIIO::TypeDesc::UINT16
+                                : s.depth_format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
+                                                                     : OIIO::TypeDesc::FLOAT;
+            // OIIO converts float [0, 1] to unorm with rounding to nearest, as toUnorm8/16 do.
+            writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::FLOAT, px, ft);
+            files["depth"].push_back({{"file", name}, {"layers", layers}});
+        }
+        if (r.has_normals) {
+            const bool oct = s.normal_format == NormalFormat::Oct16;
+            const int per_file = oct ? 2 : 1;
+            for (int k = 0; k * per_file < L; ++k) {
+                std::string name = "normal_" + std::to_string(k) + ".png";
+                nlohmann::json layers = nlohmann::json::array();
+                if (oct) {
+                    std::vector<uint16_t> px(plane * 4, 0);
+                    for (int j = 0; j < 2; ++j) {
+                        int layer = 2 * k + j;
+                        if (layer >= L) {
+                            layers.push_back(nullptr);
+                            continue;
+                        }
+                        layers.push_back(layer);
+                        for (size_t i = 0; i < plane; ++i) {
+                            glm::vec3 n = st.normal[size_t(layer) * plane + i];
+                            if (n == glm::vec3(0.0f)) continue;
+                            glm::vec2 e = octEncode(n) * 0.5f + 0.5f;
+                            px[i * 4 + size_t(2 * j)] = toUnorm16(e.x);
+                            px[i * 4 + size_t(2 * j + 1)] = toUnorm16(e.y);
+                        }
+                    }
+                    writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::UINT16, px,
+                               OIIO::TypeDesc::UINT16);
+                } else {
+                    std::vector<uint8_t> px(plane * 3, 0);
+                    layers.push_back(k);
+                    for (size_t i = 0; i < plane; ++i) {
+                        glm::vec3 n = st.normal[size_t(k) * plane + i];
+                        if (n == glm::vec3(0.0f)) continue;
+                        for (int c = 0; c < 3; ++c) px[i * 3 + size_t(c)] = toUnorm8(n[c] * 0.5f + 0.5f);
+                    }
+                    writeImage((tmp / name).string(), res, 3, OIIO::TypeDesc::UINT8, px,
+                               OIIO::TypeDesc::UINT8);
+                }
+                files["normal"].push_back({{"file", name}, {"layers", layers}});
+            }
+        }
+        if (r.has_albedo) {
+            for (int k = 0; k < L; ++k) {
+                std::string name = "albedo_" + std::to_string(k) + ".png";
+                std::vector<uint8_t> px(plane * 4, 0);
+                for (size_t i = 0; i < plane; ++i) {
+                    glm::vec4 a = st.albedo[size_t(k) * plane + i];
+                    for (int c = 0; c < 3; ++c) px[i * 4 + size_t(c)] = toUnorm8(linearToSrgb(a[c]));
+                    px[i * 4 + 3] = toUnorm8(a.a);
+                }
+                writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8);
+                files["albedo"].push_back({{"file", name}, {"layers", {k}}});
+            }
+        }
+        nlohmann::json manifest = makeManifest(r, s, src, files);
+        {
+            std::ofstream mf(tmp / "manifest.json");
+            mf << manifest.dump(2) << "\n";
+            mf.close();
+            if (!mf) outputFailed((tmp / "manifest.json").string(), "cannot write the manifest");
+        }
+        // Swap into place: an earlier atlas is moved aside first and removed after the rename.
+        fs::path old;
+        if (fs::exists(target)) {
+            old = target.parent_path() / (target.filename().string() + ".old-" + std::to_string(getpid()));
+            fs::remove_all(old, ec);
+            fs::rename(target, old, ec);
+            if (ec) outputFailed(target.string(), "cannot move the earlier atlas aside: " + ec.message());
+        }
+        fs::rename(tmp, target, ec);
+        if (ec) {
+            if (!old.empty()) fs::rename(old, target, ec);
+            outputFailed(target.string(), "cannot rename the finished atlas into place: " + ec.message());
+        }
+        if (!old.empty()) fs::remove_all(old, ec);
+        return manifest;
+    } catch (...) {
+        fs::remove_all(tmp, ec);
+        throw;
+    }
+}
+
+}  // namespace libbake

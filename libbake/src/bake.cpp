@@ -1,0 +1,340 @@
+#include "libbake/bake.h"
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#include "libbake/error.h"
+#include "libbake/winding_intervals.h"
+#include "libtrace/scene.h"
+#include "libtrace/tiles.h"
+
+namespace libbake {
+
+namespace {
+
+constexpr int kTile = 32;
+
+struct StoredInterval {
+    float start, end;
+    glm::vec3 n_start, n_end;
+    glm::vec4 a_start, a_end;
+};
+
+struct Scratch {
+    std::vector<libtrace::Hit> hits;
+    std::vector<Interval> intervals;
+};
+
+struct TileData {
+    std::vector<uint16_t> count;  // intervals per texel of the tile, row-major in the tile
+    std::vector<StoredInterval> intervals;
+};
+
+class Progress {
+  public:
+    Progress(const BakeSettings& s, std::string stage, uint64_t total)
+        : s_(s), stage_(std::move(stage)), total_(total) {}
+    void add(uint64_t n) {
+        if (!s_.progress || total_ == 0) return;
+        uint64_t before = done_.fetch_add(n);
+        uint64_t step = std::max<uint64_t>(total_ / 100, 1);
+        if ((before + n) / step != before / step || before + n == total_) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            s_.progress(stage_, double(before + n) / double(total_));
+        }
+    }
+
+  private:
+    const BakeSettings& s_;
+    std::string stage_;
+    uint64_t total_;
+    std::atomic<uint64_t> done_{0};
+    std::mutex mutex_;
+};
+
+libtrace::Ray texelRay(const glm::ivec3& uvw, int res, int x, int y) {
+    libtrace::Ray ray;
+    ray.origin = glm::vec3(0.0f);
+    ray.origin[uvw.x] = (float(x) + 0.5f) / float(res);
+    ray.origin[uvw.y] = (float(y) + 0.5f) / float(res);
+    ray.origin[uvw.z] = 0.0f;
+    ray.dir = glm::vec3(0.0f);
+    ray.dir[uvw.z] = 1.0f;
+    ray.tnear = 0.0f;
+    ray.tfar = 1.0f;
+    return ray;
+}
+
+void checkRanges(const BakeSettings& s) {
+    auto usage = [](const std::string& why) { throw Error(ErrorCode::Usage, "", why); };
+    if (s.resolution < 1 || s.resolution > 16384)
+        usage("resolution " + std::to_string(s.resolution) + " is out of range (1 to 16384)");
+    if (s.layers != 0 && (s.layers < 2 || s.layers > 64 || s.layers % 2))
+        usage("layers " + std::to_string(s.layers) + " must be auto or an even count from 2 to 64");
+    if (s.max_layers < 2 || s.max_layers > 64 || s.max_layers % 2)
+        usage("max-layers " + std::to_string(s.max_layers) + " must be an even count from 2 to 64");
+    if (s.axis < -1 || s.axis > 2) usage("axis must be auto, x, y or z");
+    if (!(s.shell_thickness > 0.0f) || s.shell_thickness > 64.0f)
+        usage("shell thickness must be above 0 and at most 64 texels");
+    if (s.padding_texels < 1 || s.padding_texels * 4 >= s.resolution + 4)
+        usage("padding of " + std::to_string(s.padding_texels) + " texels does not fit resolution " +
+              std::to_string(s.resolution));
+}
+
+}  // namespace
+
+uint64_t availableMemoryBytes() {
+    std::ifstream f("/proc/meminfo");
+    std::string key;
+    uint64_t value = 0;
+    std::string unit;
+    while (f >> key >> value >> unit)
+        if (key == "MemAvailable:") return value * 1024;
+    return uint64_t(8) << 30;
+}
+
+uint64_t estimateBakeBytes(const BakeSettings& s) {
+    const uint64_t texels = uint64_t(s.resolution) * uint64_t(s.resolution);
+    const uint64_t cap = uint64_t(s.layers ? s.layers : s.max_layers);
+    // Intervals held while tracing (assume the cap is reached), the layer stack, the encoded images.
+    const uint64_t tracing = texels * (cap / 2) * sizeof(StoredInterval) + texels * sizeof(uint16_t);
+    const uint64_t stack = texels * cap * (sizeof(float) + sizeof(glm::vec3) + sizeof(glm::vec4));
+    const uint64_t images = texels * cap * 16;
+    return tracing + stack + images;
+}
+
+void validateSettings(const BakeSettings& s) {
+    checkRanges(s);
+    const uint64_t need = estimateBakeBytes(s), have = availableMemoryBytes();
+    if (need > have / 10 * 8)
+        throw Error(ErrorCode::TooLarge, "",
+                    "a " + std::to_string(s.resolution) + "^2 bake with up to " +
+                        std::to_string(s.layers ? s.layers : s.max_layers) + " layers needs about " +
+                        std::to_string(need >> 20) + " MiB; " + std::to_string(have >> 20) +
+                        " MiB are available (lower --resolution or --max-layers)");
+}
+
+BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
+    validateSettings(s);
+    const auto t0 = std::chrono::steady_clock::now();
+    BakeResult result;
+    const int res = s.resolution;
+    const double padding = std::max(double(s.padding_texels) / res, 2.0 * depthQuantum(s.depth_format));
+    result.volume = makeVolume(boundingSphere(mesh), padding);
+    const float h = s.shell_thickness / float(res);
+    result.shell_thickness = h;
+    libtrace::Scene scene(mesh, result.volume.placement());
+    result.stats.degenerate_triangles = scene.stats().degenerate_triangles;
+    const size_t cap_intervals = size_t(s.layers ? s.layers : s.max_layers) / 2;
+
+    // Automatic axis: trial bakes at a low resolution, keep the axis with the fewest truncated texels,
+    // then the lowest maximum depth complexity, then the lowest mean.
+    int axis = s.axis;
+    if (axis < 0) {
+        const int pres = std::min(res, std::max(8, s.probe_resolution));
+        for (int a = 0; a < 3; ++a) {
+            const glm::ivec3 uvw = uvwAxes(Axis(a));
+            std::atomic<uint64_t> truncated{0}, covered{0}, boundaries{0};
+            std::atomic<int> maxc{0};
+            Progress progress(s, std::string("probe axis ") + axisName(a), uint64_t(pres) * uint64_t(pres));
+            tbb::enumerable_thread_specific<Scratch> scratch;
+            libtrace::forEachTile(pres, pres, kTile, [&](const libtrace::TileRect& r) {
+                Scratch& sc = scratch.local();
+                IntervalStats ist;
+                uint64_t tr = 0, cov = 0, bnd = 0;
+                int mc = 0;
+                for (int y = r.y0; y < r.y1; ++y)
+                    for (int x = r.x0; x < r.x1; ++x) {
+                        scene.allHits(texelRay(uvw, pres, x, y), sc.hits);
+                        windingIntervals(sc.hits, h, sc.intervals, ist);
+                        const size_t n = sc.intervals.size();
+                        if (n) ++cov;
+                        if (n > cap_intervals) ++tr;
+                        bnd += 2 * n;
+                        mc = std::max(mc, int(2 * n));
+                    }
+                truncated += tr;
+                covered += cov;
+                boundaries += bnd;
+                for (int cur = maxc.load(); mc > cur && !maxc.compare_exchange_weak(cur, mc);) {
+                }
+                progress.add(uint64_t(r.x1 - r.x0) * uint64_t(r.y1 - r.y0));
+                return true;
+            });
+            AxisProbe p;
+            p.axis = a;
+            p.resolution = pres;
+            p.truncated_texels = truncated;
+            p.max_depth_complexity = maxc;
+            p.covered_texels = covered;
+            p.mean_depth_complexity = covered ? double(boundaries) / double(covered) : 0.0;
+            result.probes.push_back(p);
+        }
+        // An axis that sees the asset edge-on samples it in few texels and loses its thin parts however
+        // simple its layers are: only axes covering at least half the best axis's texels compete.
+        uint64_t best_cover = 0;
+        for (const AxisProbe& p : result.probes) best_cover = std::max(best_cover, p.covered_texels);
+        auto key = [](const AxisProbe& p) {
+            return std::make_tuple(p.truncated_texels, p.max_depth_complexity, p.mean_depth_complexity,
+                                   -p.axis);
+        };
+        const AxisProbe* best = nullptr;
+        for (const AxisProbe& p : result.probes)
+            if (2 * p.covered_texels >= best_cover && (!best || key(p) < key(*best))) best = &p;
+        axis = best->axis;  // ties prefer z, then y, then x (-axis in the key)
+    }
+    result.volume.axis = Axis(axis);
+    const glm::ivec3 uvw = uvwAxes(Axis(axis));
+
+    // Full-resolution trace: every texel's intervals with the surface data at both ends.
+    const bool want_normals = s.normals, want_albedo = s.albedo && mesh.hasColor();
+    result.has_normals = want_normals;
+    result.has_albedo = want_albedo;
+    const int tiles_x = (res + kTile - 1) / kTile, tiles_y = (res + kTile - 1) / kTile;
+    std::vector<TileData> tiles(size_t(tiles_x) * size_t(tiles_y));
+    std::atomic<uint64_t> hits{0}, open_hits{0}, open_texels{0}, widened{0};
+    Progress progress(s, "trace", uint64_t(res) * uint64_t(res));
+    tbb::enumerable_thread_specific<Scratch> scratch;
+    const auto trace0 = std::chrono::steady_clock::now();
+    libtrace::forEachTile(res, res, kTile, [&](const libtrace::TileRect& r) {
+        Scratch& sc = scratch.local();
+        TileData& td = tiles[size_t(r.y0 / kTile) * size_t(tiles_x) + size_t(r.x0 / kTile)];
+        td.count.assign(size_t(r.x1 - r.x0) * size_t(r.y1 - r.y0), 0);
+        uint64_t nh = 0, oh = 0, ot = 0, wd = 0;
+        for (int y = r.y0; y < r.y1; ++y)
+            for (int x = r.x0; x < r.x1; ++x) {
+                const libtrace::Ray ray = texelRay(uvw, res, x, y);
+                scene.allHits(ray, sc.hits);
+                IntervalStats ist;
+                windingIntervals(sc.hits, h, sc.intervals, ist);
+                nh += sc.hits.size();
+                oh += ist.unmatched_hits;
+                ot += ist.unmatched_hits ? 1 : 0;
+                wd += ist.widened;
+                td.count[size_t(y - r.y0) * size_t(r.x1 - r.x0) + size_t(x - r.x0)] =
+                    uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
+                for (size_t k = 0; k < sc.intervals.size() && k < 65535; ++k) {
+                    const Interval& iv = sc.intervals[k];
+                    StoredInterval st{iv.start,        iv.end,          glm::vec3(0.0f),
+                                      glm::vec3(0.0f), glm::vec4(0.0f), glm::vec4(0.0f)};
+                    if (want_normals || want_albedo) {
+                        const libtrace::Hit& hs = sc.hits[iv.start_hit];
+                        const libtrace::Hit& he = sc.hits[iv.end_hit];
+                        libtrace::SurfacePoint ps = scene.surface(ray, hs), pe = scene.surface(ray, he);
+                        // Entry normals face the ray's origin, exit normals face away. Shading normals
+                        // are first put on their triangle's side; a thin shell uses one surface for both
+                        // ends, so one of them flips.
+                        auto orient = [&](const libtrace::SurfacePoint& p, bool entry) {
+                            glm::vec3 n =
+                                glm::dot(p.normal, p.geometric_normal) < 0.0f ? -p.normal : p.normal;
+                            const float g = glm::dot(p.geometric_normal, ray.dir);
+                            return (entry ? g > 0.0f : g < 0.0f) ? -n : n;
+                        };
+                        st.n_start = orient(ps, true);
+                        st.n_end = orient(pe, false);
+                        st.a_start = ps.albedo;
+                        st.a_end = pe.albedo;
+                    }
+                    td.intervals.push_back(st);
+                }
+            }
+        hits += nh;
+        open_hits += oh;
+        open_texels += ot;
+        widened += wd;
+        progress.add(uint64_t(r.x1 - r.x0) * uint64_t(r.y1 - r.y0));
+        return true;
+    });
+    result.stats.trace_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - trace0).count();
+    result.stats.texels = uint64_t(res) * uint64_t(res);
+    result.stats.hits = hits;
+    result.stats.open_surface_hits = open_hits;
+    result.stats.open_surface_texels = open_texels;
+    result.stats.widened_intervals = widened;
+
+    // Depth complexity and the layer count.
+    int maxc = 0;
+    std::vector<uint64_t> histogram;
+    for (const TileData& td : tiles)
+        for (uint16_t c : td.count) {
+            int b = 2 * int(c);
+            if (size_t(b) >= histogram.size()) histogram.resize(size_t(b) + 1, 0);
+            ++histogram[size_t(b)];
+            maxc = std::max(maxc, b);
+            if (c) ++result.stats.covered_texels;
+        }
+    result.stats.max_depth_complexity = maxc;
+    result.stats.depth_complexity_histogram = histogram;
+    int layers = s.layers ? s.layers : std::min(s.max_layers, std::max(2, maxc));
+    const size_t max_iv = size_t(layers / 2);
+
+    // Fill the layer stack; texels with too many intervals close their smallest gaps first.
+    LayerStack& st = result.stack;
+    st.resolution = res;
+    st.layers = layers;
+    const size_t plane = size_t(res) * size_t(res);
+    st.depth.assign(plane * size_t(layers), 1.0f);
+    if (want_normals) st.normal.assign(plane * size_t(layers), glm::vec3(0.0f));
+    if (want_albedo) st.albedo.assign(plane * size_t(layers), glm::vec4(0.0f));
+    const float max_depth = 1.0f - float(depthQuantum(s.depth_format));
+    uint64_t truncated = 0;
+    std::vector<Interval> ivs;
+    std::vector<StoredInterval> kept;
+    for (int ty = 0; ty < tiles_y; ++ty)
+        for (int tx = 0; tx < tiles_x; ++tx) {
+            TileData& td = tiles[size_t(ty) * size_t(tiles_x) + size_t(tx)];
+            const int x0 = tx * kTile, y0 = ty * kTile, w = std::min(res, x0 + kTile) - x0,
+                      hgt = std::min(res, y0 + kTile) - y0;
+            size_t at = 0;
+            for (int j = 0; j < hgt; ++j)
+                for (int i = 0; i < w; ++i) {
+                    const size_t n = td.count[size_t(j) * size_t(w) + size_t(i)];
+                    const StoredInterval* src = td.intervals.data() + at;
+                    at += n;
+                    kept.assign(src, src + n);
+                    if (n > max_iv) {
+                        ++truncated;
+                        ivs.resize(n);
+                        for (size_t k = 0; k < n; ++k)
+                            ivs[k] = {src[k].start, src[k].end, uint32_t(k), uint32_t(k)};
+                        fitIntervals(ivs, max_iv);
+                        kept.clear();
+                        for (const Interval& iv : ivs) {
+                            StoredInterval m = src[iv.start_hit];
+                            m.end = src[iv.end_hit].end;
+                            m.n_end = src[iv.end_hit].n_end;
+                            m.a_end = src[iv.end_hit].a_end;
+                            kept.push_back(m);
+                        }
+                    }
+                    const int x = x0 + i, y = y0 + j;
+                    for (size_t k = 0; k < kept.size(); ++k) {
+                        const size_t i0 = st.index(int(2 * k), x, y), i1 = st.index(int(2 * k + 1), x, y);
+                        st.depth[i0] = glm::clamp(kept[k].start, 0.0f, max_depth);
+                        st.depth[i1] = glm::clamp(kept[k].end, 0.0f, max_depth);
+                        if (want_normals) {
+                            st.normal[i0] = kept[k].n_start;
+                            st.normal[i1] = kept[k].n_end;
+                        }
+                        if (want_albedo) {
+                            st.albedo[i0] = kept[k].a_start;
+                            st.albedo[i1] = kept[k].a_end;
+                        }
+                    }
+                }
+            TileData().count.swap(td.count);
+            std::vector<StoredInterval>().swap(td.intervals);
+        }
+    result.stats.truncated_texels = truncated;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+}  // namespace libbake

@@ -1,0 +1,586 @@
+// glTF 2.0 import with tinygltf. tinygltf parses the JSON and the buffers but does not check that an
+// accessor fits inside its bufferView and buffer, nor that indices are in range; every read here does.
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <map>
+#include <set>
+
+#include "libbake/error.h"
+#include "libbake/load_mesh.h"
+
+namespace libbake {
+
+namespace {
+
+using tinygltf::Model;
+
+class GltfReader {
+  public:
+    GltfReader(const std::string& path, const Model& model, LoadedMesh& out)
+        : path_(path), model_(model), out_(out) {}
+
+    void run();
+
+  private:
+    [[noreturn]] void fail(const std::string& why) const { throw Error(ErrorCode::InputCorrupt, path_, why); }
+
+    // Accessor data as floats, `components` per element (normalised integers mapped to [0,1] / [-1,1]).
+    std::vector<float> readFloats(int index, int min_components, int max_components, int& components,
+                                  const std::string& what) const;
+    std::vector<uint32_t> readIndices(int index, const std::string& what) const;
+    // Raw element pointer access after bounds checks: calls fn(element_index, pointer to element bytes).
+    void forEachElement(const tinygltf::Accessor& a, const std::string& what,
+                        const std::function<void(size_t, const unsigned char*)>& fn) const;
+
+    glm::dmat4 localMatrix(const tinygltf::Node& node) const;
+    void visit(int node, const glm::dmat4& parent, int depth);
+    void computeWorldMatrices();
+    void addPrimitive(const tinygltf::Primitive& prim, const tinygltf::Mesh& mesh, const glm::dmat4& world,
+                      int skin, const std::string& what);
+    uint32_t material(int gltf_material);
+    int texture(int gltf_texture);
+
+    const std::string& path_;
+    const Model& model_;
+    LoadedMesh& out_;
+    std::vector<glm::dmat4> world_;  // per node, default pose
+    std::map<int, uint32_t> material_map_;
+    std::map<int, int> texture_map_;
+};
+
+float componentToFloat(const unsigned char* p, int type, bool normalized) {
+    switch (type) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+            float f;
+            std::memcpy(&f, p, 4);
+            return f;
+        }
+        case TINYGLTF_COMPONENT_TYPE_BYTE: {
+            int8_t v;
+            std::memcpy(&v, p, 1);
+            return normalized ? std::max(float(v) / 127.0f, -1.0f) : float(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            return normalized ? float(*p) / 255.0f : float(*p);
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+            int16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? std::max(float(v) / 32767.0f, -1.0f) : float(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? float(v) / 65535.0f : float(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            uint32_t v;
+            std::memcpy(&v, p, 4);
+            return float(v);
+        }
+    }
+    return 0.0f;
+}
+
+uint32_t componentToIndex(const unsigned char* p, int type) {
+    switch (type) {
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            return *p;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return v;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            uint32_t v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+    }
+    return UINT32_MAX;
+}
+
+// Checks that `count` elements of `elem_size` bytes, `stride` apart, starting at `offset` of bufferView
+// `view`, lie inside the view and its buffer; returns a pointer to the first element.
+const unsigned char* checkedRange(const Model& model, int view, size_t offset, size_t count, size_t elem_size,
+                                  size_t stride, const std::string& what, const std::string& path) {
+    if (view < 0 || size_t(view) >= model.bufferViews.size())
+        throw Error(ErrorCode::InputCorrupt, path,
+                    what + ": bufferView " + std::to_string(view) + " does not exist");
+    const tinygltf::BufferView& bv = model.bufferViews[size_t(view)];
+    if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size())
+        throw Error(ErrorCode::InputCorrupt, path,
+                    what + ": buffer " + std::to_string(bv.buffer) + " does not exist");
+    const tinygltf::Buffer& buf = model.buffers[size_t(bv.buffer)];
+    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+        throw Error(ErrorCode::InputCorrupt, path,
+                    what + ": bufferView " + std::to_string(view) + " lies outside its buffer (" +
+                        std::to_string(bv.byteOffset) + "+" + std::to_string(bv.byteLength) + " > " +
+                        std::to_string(buf.data.size()) + " bytes)");
+    if (count == 0) return buf.data.data() + bv.byteOffset;
+    // The last element ends at offset + stride * (count - 1) + elem_size; compute without overflow.
+    const size_t avail = bv.byteLength;
+    if (offset > avail || elem_size > avail - offset ||
+        (count - 1) > (avail - offset - elem_size) / std::max<size_t>(stride, 1))
+        throw Error(ErrorCode::InputCorrupt, path,
+                    what + ": " + std::to_string(count) + " elements do not fit in bufferView " +
+                        std::to_string(view) + " (" + std::to_string(avail) + " bytes)");
+    return buf.data.data() + bv.byteOffset + offset;
+}
+
+void GltfReader::forEachElement(const tinygltf::Accessor& a, const std::string& what,
+                                const std::function<void(size_t, const unsigned char*)>& fn) const {
+    const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
+    const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+    if (csize <= 0 || ncomp <= 0) fail(what + ": invalid component type or element type");
+    const size_t elem = size_t(csize) * size_t(ncomp);
+    if (a.count > (size_t(1) << 31)) fail(what + ": absurd element count " + std::to_string(a.count));
+    if (a.bufferView >= 0) {
+        size_t stride = elem;
+        if (size_t(a.bufferView) < model_.bufferViews.size() &&
+            model_.bufferViews[size_t(a.bufferView)].byteStride != 0)
+            stride = model_.bufferViews[size_t(a.bufferView)].byteStride;
+        if (stride < elem)
+            fail(what + ": byteStride " + std::to_string(stride) + " is smaller than an element");
+        const unsigned char* base =
+            checkedRange(model_, a.bufferView, a.byteOffset, a.count, elem, stride, what, path_);
+        for (size_t i = 0; i < a.count; ++i) fn(i, base + i * stride);
+    } else if (!a.sparse.isSparse) {
+        fail(what + ": accessor has neither a bufferView nor sparse data");
+    }
+}
+
+std::vector<float> GltfReader::readFloats(int index, int min_components, int max_components, int& components,
+                                          const std::string& what) const {
+    if (index < 0 || size_t(index) >= model_.accessors.size())
+        fail(what + ": accessor " + std::to_string(index) + " does not exist");
+    const tinygltf::Accessor& a = model_.accessors[size_t(index)];
+    const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+    const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
+    if (ncomp < min_components || ncomp > max_components || csize <= 0)
+        fail(what + ": unexpected accessor type (" + std::to_string(ncomp) + " components)");
+    components = ncomp;
+    if (a.count > (size_t(1) << 31)) fail(what + ": absurd element count " + std::to_string(a.count));
+    std::vector<float> values(a.count * size_t(ncomp), 0.0f);
+    forEachElement(a, what, [&](size_t i, const unsigned char* p) {
+        for (int c = 0; c < ncomp; ++c)
+            values[i * size_t(ncomp) + size_t(c)] =
+                componentToFloat(p + size_t(c * csize), a.componentType, a.normalized);
+    });
+    if (a.sparse.isSparse) {
+        const auto& sp = a.sparse;
+        if (sp.count < 0 || size_t(sp.count) > a.count)
+            fail(what + ": sparse count exceeds the accessor's count");
+        const int isize = tinygltf::GetComponentSizeInBytes(uint32_t(sp.indices.componentType));
+        if (isize <= 0) fail(what + ": invalid sparse index type");
+        const unsigned char* ip =
+            checkedRange(model_, sp.indices.bufferView, size_t(sp.indices.byteOffset), size_t(sp.count),
+                         size_t(isize), size_t(isize), what + " (sparse indices)", path_);
+        const size_t velem = size_t(csize) * size_t(ncomp);
+        const unsigned char* vp =
+            checkedRange(model_, sp.values.bufferView, size_t(sp.values.byteOffset), size_t(sp.count), velem,
+                         velem, what + " (sparse values)", path_);
+        for (size_t k = 0; k < size_t(sp.count); ++k) {
+            uint32_t target = componentToIndex(ip + k * size_t(isize), sp.indices.componentType);
+            if (target >= a.count) fail(what + ": sparse index " + std::to_string(target) + " out of range");
+            for (int c = 0; c < ncomp; ++c)
+                values[target * size_t(ncomp) + size_t(c)] =
+                    componentToFloat(vp + k * velem + size_t(c * csize), a.componentType, a.normalized);
+        }
+    }
+    for (float v : values)
+        if (!std::isfinite(v))
+            throw Error(ErrorCode::BadGeometry, path_, what + ": non-finite value (NaN or Inf)");
+    return values;
+}
+
+std::vector<uint32_t> GltfReader::readIndices(int index, const std::string& what) const {
+    if (index < 0 || size_t(index) >= model_.accessors.size())
+        fail(what + ": accessor " + std::to_string(index) + " does not exist");
+    const tinygltf::Accessor& a = model_.accessors[size_t(index)];
+    if (tinygltf::GetNumComponentsInType(uint32_t(a.type)) != 1) fail(what + ": indices must be scalars");
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        fail(what + ": indices must be unsigned integers");
+    if (a.sparse.isSparse) fail(what + ": sparse index accessors are not supported");
+    std::vector<uint32_t> idx(a.count);
+    forEachElement(a, what,
+                   [&](size_t i, const unsigned char* p) { idx[i] = componentToIndex(p, a.componentType); });
+    return idx;
+}
+
+glm::dmat4 GltfReader::localMatrix(const tinygltf::Node& node) const {
+    if (node.matrix.size() == 16) return glm::make_mat4(node.matrix.data());
+    glm::dmat4 m(1.0);
+    if (node.translation.size() == 3)
+        m = glm::translate(m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+    if (node.rotation.size() == 4) {
+        glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+        double len = glm::length(q);
+        if (len > 0.0) m = m * glm::mat4_cast(q / len);
+    }
+    if (node.scale.size() == 3) m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+    return m;
+}
+
+void GltfReader::computeWorldMatrices() {
+    world_.assign(model_.nodes.size(), glm::dmat4(1.0));
+    std::vector<int> parent(model_.nodes.size(), -1);
+    for (size_t n = 0; n < model_.nodes.size(); ++n)
+        for (int c : model_.nodes[n].children) {
+            if (c < 0 || size_t(c) >= model_.nodes.size())
+                fail("node " + std::to_string(n) + " has a child that does not exist");
+            if (parent[size_t(c)] != -1) fail("node " + std::to_string(c) + " has two parents");
+            parent[size_t(c)] = int(n);
+        }
+    std::vector<int> state(model_.nodes.size(), 0);  // 0 todo, 1 in progress, 2 done
+    std::function<void(int)> resolve = [&](int n) {
+        if (state[size_t(n)] == 2) return;
+        if (state[size_t(n)] == 1) fail("the node hierarchy has a cycle at node " + std::to_string(n));
+        state[size_t(n)] = 1;
+        glm::dmat4 p(1.0);
+        if (parent[size_t(n)] >= 0) {
+            resolve(parent[size_t(n)]);
+            p = world_[size_t(parent[size_t(n)])];
+        }
+        world_[size_t(n)] = p * localMatrix(model_.nodes[size_t(n)]);
+        state[size_t(n)] = 2;
+    };
+    for (size_t n = 0; n < model_.nodes.size(); ++n) resolve(int(n));
+}
+
+int GltfReader::texture(int gltf_texture) {
+    if (gltf_texture < 0 || size_t(gltf_texture) >= model_.textures.size()) return -1;
+    auto it = texture_map_.find(gltf_texture);
+    if (it != texture_map_.end()) return it->second;
+    const tinygltf::Texture& t = model_.textures[size_t(gltf_texture)];
+    int result = -1;
+    if (t.source >= 0 && size_t(t.source) < model_.images.size()) {
+        const tinygltf::Image& img = model_.images[size_t(t.source)];
+        const size_t px = size_t(std::max(img.width, 0)) * size_t(std::max(img.height, 0));
+        const int bytes = img.bits == 16 ? 2 : 1;
+        if (img.width > 0 && img.height > 0 && img.component >= 1 && img.component <= 4 &&
+            img.image.size() >= px * size_t(img.component) * size_t(bytes)) {
+            libtrace::Texture tex;
+            tex.width = img.width;
+            tex.height = img.height;
+            tex.name = img.name.empty() ? img.uri : img.name;
+            tex.rgba.resize(px * 4);
+            for (size_t i = 0; i < px; ++i) {
+                uint8_t c[4] = {0, 0, 0, 255};
+                for (int k = 0; k < img.component; ++k) {
+                    size_t at = (i * size_t(img.component) + size_t(k)) * size_t(bytes);
+                    c[k] = bytes == 2 ? img.image[at + 1] : img.image[at];  // little-endian 16-bit: high byte
+                }
+                if (img.component == 1 || img.component == 2) {  // grey (+ alpha)
+                    uint8_t a = img.component == 2 ? c[1] : 255;
+                    c[1] = c[2] = c[0];
+                    c[3] = a;
+                }
+                std::memcpy(&tex.rgba[i * 4], c, 4);
+            }
+            if (t.sampler >= 0 && size_t(t.sampler) < model_.samplers.size()) {
+                const tinygltf::Sampler& s = model_.samplers[size_t(t.sampler)];
+                auto wrap = [](int w) {
+                    if (w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) return libtrace::Wrap::ClampToEdge;
+                    if (w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return libtrace::Wrap::MirroredRepeat;
+                    return libtrace::Wrap::Repeat;
+                };
+                tex.wrap_s = wrap(s.wrapS);
+                tex.wrap_t = wrap(s.wrapT);
+                tex.nearest = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+            }
+            result = int(out_.mesh.textures.size());
+            out_.mesh.textures.push_back(std::move(tex));
+        } else {
+            out_.warnings.push_back("image " + std::to_string(t.source) + " (" + img.uri +
+                                    ") could not be decoded; its texture is ignored");
+        }
+    }
+    texture_map_[gltf_texture] = result;
+    return result;
+}
+
+uint32_t GltfReader::material(int gltf_material) {
+    auto it = material_map_.find(gltf_material);
+    if (it != material_map_.end()) return it->second;
+    libtrace::Material m;
+    if (gltf_material >= 0 && size_t(gltf_material) < model_.materials.size()) {
+        const tinygltf::Material& g = model_.materials[size_t(gltf_material)];
+        m.name = g.name;
+        const auto& f = g.pbrMetallicRoughness.baseColorFactor;
+        if (f.size() == 4)
+            m.base_color_factor = glm::vec4(float(f[0]), float(f[1]), float(f[2]), float(f[3]));
+        const tinygltf::TextureInfo& ti = g.pbrMetallicRoughness.baseColorTexture;
+        m.base_color_texture = texture(ti.index);
+        m.base_color_transform.texcoord = ti.texCoord;
+        auto ext = ti.extensions.find("KHR_texture_transform");
+        if (ext != ti.extensions.end()) {
+            const tinygltf::Value& v = ext->second;
+            auto vec2 = [&](const char* key, glm::vec2& dst) {
+                if (!v.Has(key)) return;
+                const tinygltf::Value& a = v.Get(key);
+                if (a.IsArray() && a.ArrayLen() == 2 && a.Get(0).IsNumber() && a.Get(1).IsNumber())
+                    dst = glm::vec2(float(a.Get(0).GetNumberAsDouble()), float(a.Get(1).GetNumberAsDouble()));
+            };
+            vec2("offset", m.base_color_transform.offset);
+            vec2("scale", m.base_color_transform.scale);
+            if (v.Has("rotation") && v.Get("rotation").IsNumber())
+                m.base_color_transform.rotation = float(v.Get("rotation").GetNumberAsDouble());
+            if (v.Has("texCoord") && v.Get("texCoord").IsInt())
+                m.base_color_transform.texcoord = v.Get("texCoord").GetNumberAsInt();
+        }
+        if (g.alphaMode == "MASK")
+            m.alpha_mode = libtrace::AlphaMode::Mask;
+        else if (g.alphaMode == "BLEND")
+            m.alpha_mode = libtrace::AlphaMode::Blend;
+        m.alpha_cutoff = float(g.alphaCutoff);
+        m.double_sided = g.doubleSided;
+    }
+    uint32_t index = uint32_t(out_.mesh.materials.size());
+    out_.mesh.materials.push_back(m);
+    material_map_[gltf_material] = index;
+    return index;
+}
+
+void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::Mesh& gmesh,
+                              const glm::dmat4& world, int skin, const std::string& what) {
+    ++out_.source_primitives;
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        ++out_.skipped_primitives;
+        return;
+    }
+    auto attr = [&](const char* name) {
+        auto it = prim.attributes.find(name);
+        return it == prim.attributes.end() ? -1 : it->second;
+    };
+    if (attr("POSITION") < 0) fail(what + " has no POSITION attribute");
+    int nc = 0;
+    std::vector<float> pos = readFloats(attr("POSITION"), 3, 3, nc, what + " POSITION");
+    const size_t nv = pos.size() / 3;
+    std::vector<float> nrm, uv0, uv1, col;
+    int col_nc = 0;
+    if (attr("NORMAL") >= 0) nrm = readFloats(attr("NORMAL"), 3, 3, nc, what + " NORMAL");
+    if (attr("TEXCOORD_0") >= 0) uv0 = readFloats(attr("TEXCOORD_0"), 2, 2, nc, what + " TEXCOORD_0");
+    if (attr("TEXCOORD_1") >= 0) uv1 = readFloats(attr("TEXCOORD_1"), 2, 2, nc, what + " TEXCOORD_1");
+    if (attr("COLOR_0") >= 0) col = readFloats(attr("COLOR_0"), 3, 4, col_nc, what + " COLOR_0");
+    auto sameCount = [&](const std::vector<float>& v, size_t comps, const char* name) {
+        if (!v.empty() && v.size() != nv * comps)
+            fail(what + ": " + name + " has a different vertex count than POSITION");
+    };
+    sameCount(nrm, 3, "NORMAL");
+    sameCount(uv0, 2, "TEXCOORD_0");
+    sameCount(uv1, 2, "TEXCOORD_1");
+    sameCount(col, size_t(col_nc), "COLOR_0");
+
+    // Morph targets at the mesh's default weights.
+    for (size_t t = 0; t < prim.targets.size() && t < gmesh.weights.size(); ++t) {
+        const double w = gmesh.weights[t];
+        if (w == 0.0) continue;
+        auto get = [&](const char* name) {
+            auto it = prim.targets[t].find(name);
+            return it == prim.targets[t].end() ? -1 : it->second;
+        };
+        if (get("POSITION") >= 0) {
+            std::vector<float> d = readFloats(get("POSITION"), 3, 3, nc, what + " morph target POSITION");
+            if (d.size() != pos.size()) fail(what + ": morph target has a different vertex count");
+            for (size_t i = 0; i < pos.size(); ++i) pos[i] += float(w) * d[i];
+        }
+        if (get("NORMAL") >= 0 && !nrm.empty()) {
+            std::vector<float> d = readFloats(get("NORMAL"), 3, 3, nc, what + " morph target NORMAL");
+            if (d.size() != nrm.size()) fail(what + ": morph target has a different vertex count");
+            for (size_t i = 0; i < nrm.size(); ++i) nrm[i] += float(w) * d[i];
+        }
+    }
+
+    // Per-vertex transform: the node's, or the skin's joint blend at the rest pose.
+    std::vector<glm::dmat4> vertex_matrix;
+    if (skin >= 0) {
+        const tinygltf::Skin& s = model_.skins[size_t(skin)];
+        std::vector<glm::dmat4> joint(s.joints.size(), glm::dmat4(1.0));
+        std::vector<float> ibm;
+        if (s.inverseBindMatrices >= 0) {
+            ibm = readFloats(s.inverseBindMatrices, 16, 16, nc, what + " inverseBindMatrices");
+            if (ibm.size() < s.joints.size() * 16) fail(what + ": fewer inverse bind matrices than joints");
+        }
+        for (size_t j = 0; j < s.joints.size(); ++j) {
+            int node = s.joints[j];
+            if (node < 0 || size_t(node) >= model_.nodes.size())
+                fail(what + ": skin joint node does not exist");
+            glm::dmat4 inv(1.0);
+            if (!ibm.empty()) inv = glm::dmat4(glm::make_mat4(&ibm[j * 16]));
+            joint[j] = world_[size_t(node)] * inv;
+        }
+        std::vector<float> jw[2], ji[2];
+        const char* jn[2] = {"JOINTS_0", "JOINTS_1"};
+        const char* wn[2] = {"WEIGHTS_0", "WEIGHTS_1"};
+        for (int set = 0; set < 2; ++set) {
+            if (attr(jn[set]) < 0 || attr(wn[set]) < 0) continue;
+            const tinygltf::Accessor& ja = model_.accessors.at(size_t(attr(jn[set])));
+            if (ja.normalized) fail(what + ": " + jn[set] + " must not be normalised");
+            ji[set] = readFloats(attr(jn[set]), 4, 4, nc, what + " " + jn[set]);
+            jw[set] = readFloats(attr(wn[set]), 4, 4, nc, what + " " + wn[set]);
+            if (ji[set].size() != nv * 4 || jw[set].size() != nv * 4)
+                fail(what + ": skin attributes have the wrong count");
+        }
+        if (!ji[0].empty()) {
+            vertex_matrix.assign(nv, glm::dmat4(0.0));
+            for (size_t v = 0; v < nv; ++v) {
+                double sum = 0.0;
+                glm::dmat4 m(0.0);
+                for (int set = 0; set < 2; ++set) {
+                    if (ji[set].empty()) continue;
+                    for (int k = 0; k < 4; ++k) {
+                        double w = jw[set][v * 4 + size_t(k)];
+                        if (w <= 0.0) continue;
+                        size_t j = size_t(ji[set][v * 4 + size_t(k)]);
+                        if (j >= joint.size())
+                            fail(what + ": joint index " + std::to_string(j) + " out of range");
+                        m += joint[j] * w;
+                        sum += w;
+                    }
+                }
+                vertex_matrix[v] = sum > 0.0 ? m * (1.0 / sum) : world;
+            }
+        }
+    }
+
+    libtrace::Mesh part;
+    part.positions.resize(nv);
+    for (size_t v = 0; v < nv; ++v) {
+        const glm::dmat4& m = vertex_matrix.empty() ? world : vertex_matrix[v];
+        part.positions[v] = glm::dvec3(m * glm::dvec4(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2], 1.0));
+    }
+    if (!nrm.empty()) {
+        part.normals.resize(nv);
+        for (size_t v = 0; v < nv; ++v) {
+            const glm::dmat4& m = vertex_matrix.empty() ? world : vertex_matrix[v];
+            glm::dmat3 nm = glm::transpose(glm::inverse(glm::dmat3(m)));
+            glm::dvec3 n = nm * glm::dvec3(nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]);
+            double len = glm::length(n);
+            part.normals[v] = len > 0.0 && std::isfinite(len) ? glm::vec3(n / len) : glm::vec3(0.0f);
+        }
+    }
+    auto toVec2 = [nv](const std::vector<float>& f) {
+        std::vector<glm::vec2> r;
+        if (f.empty()) return r;
+        r.resize(nv);
+        for (size_t v = 0; v < nv; ++v) r[v] = glm::vec2(f[2 * v], f[2 * v + 1]);
+        return r;
+    };
+    part.uv0 = toVec2(uv0);
+    part.uv1 = toVec2(uv1);
+    if (!col.empty()) {
+        part.colors.resize(nv);
+        for (size_t v = 0; v < nv; ++v)
+            part.colors[v] = glm::vec4(col[v * size_t(col_nc)], col[v * size_t(col_nc) + 1],
+                                       col[v * size_t(col_nc) + 2], col_nc == 4 ? col[v * 4 + 3] : 1.0f);
+    }
+
+    std::vector<uint32_t> idx;
+    if (prim.indices >= 0) {
+        idx = readIndices(prim.indices, what + " indices");
+        for (uint32_t i : idx)
+            if (i >= nv)
+                fail(what + ": index " + std::to_string(i) + " is out of range (" + std::to_string(nv) +
+                     " vertices)");
+    } else {
+        idx.resize(nv);
+        for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
+    }
+    // A negative determinant mirrors the mesh: flip the winding to keep counter-clockwise = outside.
+    const bool mirrored = vertex_matrix.empty() && glm::determinant(glm::dmat3(world)) < 0.0;
+    auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
+        if (mirrored) std::swap(b, c);
+        part.triangles.emplace_back(a, b, c);
+    };
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+        for (size_t i = 0; i + 2 < idx.size(); i += 3) add(idx[i], idx[i + 1], idx[i + 2]);
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        for (size_t i = 0; i + 2 < idx.size(); ++i) {
+            if (i % 2 == 0)
+                add(idx[i], idx[i + 1], idx[i + 2]);
+            else
+                add(idx[i + 1], idx[i], idx[i + 2]);
+        }
+    } else {
+        for (size_t i = 1; i + 1 < idx.size(); ++i) add(idx[0], idx[i], idx[i + 1]);
+    }
+    part.triangle_material.assign(part.triangles.size(), material(prim.material));
+    out_.mesh.appendGeometry(part);
+}
+
+void GltfReader::visit(int node, const glm::dmat4& parent, int depth) {
+    if (node < 0 || size_t(node) >= model_.nodes.size())
+        fail("the scene refers to node " + std::to_string(node) + ", which does not exist");
+    if (depth > 256) fail("the node hierarchy is deeper than 256 levels (a cycle?)");
+    (void)parent;
+    const tinygltf::Node& n = model_.nodes[size_t(node)];
+    if (n.mesh >= 0) {
+        if (size_t(n.mesh) >= model_.meshes.size())
+            fail("node " + std::to_string(node) + " refers to a mesh that does not exist");
+        const tinygltf::Mesh& m = model_.meshes[size_t(n.mesh)];
+        int skin = n.skin;
+        if (skin >= 0 && size_t(skin) >= model_.skins.size())
+            fail("node " + std::to_string(node) + " refers to a skin that does not exist");
+        for (size_t p = 0; p < m.primitives.size(); ++p)
+            addPrimitive(m.primitives[p], m, world_[size_t(node)], skin,
+                         "mesh " + std::to_string(n.mesh) + " primitive " + std::to_string(p));
+    }
+    for (int c : n.children) visit(c, world_[size_t(node)], depth + 1);
+}
+
+void GltfReader::run() {
+    computeWorldMatrices();
+    std::vector<int> roots;
+    if (!model_.scenes.empty()) {
+        int s = model_.defaultScene >= 0 && size_t(model_.defaultScene) < model_.scenes.size()
+                    ? model_.defaultScene
+                    : 0;
+        roots = model_.scenes[size_t(s)].nodes;
+    } else {
+        std::set<int> children;
+        for (const auto& n : model_.nodes)
+            for (int c : n.children) children.insert(c);
+        for (size_t n = 0; n < model_.nodes.size(); ++n)
+            if (!children.count(int(n))) roots.push_back(int(n));
+    }
+    for (int r : roots) visit(r, glm::dmat4(1.0), 0);
+    if (out_.mesh.materials.empty()) out_.mesh.materials.push_back(libtrace::Material{});
+}
+
+}  // namespace
+
+LoadedMesh loadGltf(const std::string& path) {
+    LoadedMesh out;
+    out.format = fileExtension(path);
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = out.format == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                                 : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    } catch (const std::exception& e) {
+        err = e.what();
+    }
+    if (!ok) {
+        while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+        for (char& c : err)
+            if (c == '\n') c = ';';
+        throw Error(ErrorCode::InputCorrupt, path,
+                    "not a valid glTF 2.0 file: " + (err.empty() ? "parse failed" : err));
+    }
+    if (!warn.empty()) out.warnings.push_back(warn);
+    GltfReader(path, model, out).run();
+    return out;
+}
+
+}  // namespace libbake

@@ -1,0 +1,256 @@
+// manifest.json: everything an engine needs to draw the atlas, and what the bake measured.
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "libbake/atlas.h"
+#include "libbake/error.h"
+
+namespace libbake {
+
+namespace {
+
+nlohmann::json vec3(const glm::dvec3& v) {
+    return {v.x, v.y, v.z};
+}
+
+std::string isoNow() {
+    std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    std::ostringstream o;
+    o << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
+    return o.str();
+}
+
+}  // namespace
+
+nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
+                            const nlohmann::json& files) {
+    using nlohmann::json;
+    const glm::ivec3 uvw = uvwAxes(r.volume.axis);
+    const int res = r.stack.resolution;
+    json m;
+    m["format"] = kManifestFormat;
+    m["version"] = kManifestVersion;
+    m["generator"] = "impostor 0.1.0";
+    m["created"] = isoNow();
+    m["source"] = {{"file", std::filesystem::path(src.path).filename().string()},
+                   {"path", src.path},
+                   {"format", src.format},
+                   {"sha1", src.sha1},
+                   {"bytes", src.bytes},
+                   {"triangles", src.triangles},
+                   {"vertices", src.vertices},
+                   {"degenerate_triangles", r.stats.degenerate_triangles},
+                   {"warnings", src.warnings}};
+    m["volume"] = {{"center", vec3(r.volume.sphere.center)},
+                   {"radius", r.volume.sphere.radius},
+                   {"half_size", r.volume.half_size},
+                   {"padding", r.volume.padding},
+                   {"to_texture",
+                    "t = (p - center) / (2 * half_size) + 0.5, per world axis; then u = t[axes.u], "
+                    "v = t[axes.v], w = t[axes.w]"}};
+    m["axes"] = {
+        {"bake", axisName(uvw.z)}, {"u", axisName(uvw.x)}, {"v", axisName(uvw.y)}, {"w", axisName(uvw.z)}};
+    m["resolution"] = res;
+    m["texel"] =
+        "texel (x, y) holds the ray at u = (x + 0.5) / resolution, v = (y + 0.5) / resolution, "
+        "travelling towards +w; row y = 0 is the first row stored in each file";
+    m["layers"] = {
+        {"count", r.stack.layers},
+        {"sentinel", 1.0},
+        {"order", "increasing w; layers 2k and 2k+1 are the entry and exit of the k-th solid interval"},
+        {"inside", "a point at depth w is inside the solid iff an odd number of layers are less than w"}};
+    std::string denc;
+    switch (s.depth_format) {
+        case DepthFormat::U8:
+            denc = "8-bit unsigned normalised PNG: w = value / 255";
+            break;
+        case DepthFormat::U16:
+            denc = "16-bit unsigned normalised PNG: w = value / 65535";
+            break;
+        case DepthFormat::F16:
+            denc = "half-float OpenEXR, channels R, G, B, A (look channels up by name): w = value";
+            break;
+        case DepthFormat::F32:
+            denc = "float OpenEXR, channels R, G, B, A (look channels up by name): w = value";
+            break;
+    }
+    m["maps"] = json::array({"depth"});
+    m["maps_dropped"] = json::object();
+    m["depth"] = {{"format", depthFormatName(s.depth_format)},
+                  {"encoding", denc},
+                  {"channels", "R, G, B, A hold the layers listed in `layers` (null: sentinel only)"},
+                  {"files", files.value("depth", json::array())}};
+    if (r.has_normals) {
+        m["maps"].push_back("normal");
+        json n = {{"format", normalFormatName(s.normal_format)},
+                  {"space",
+                   "world axes of the source asset (x, y, z), unit length; entry normals face -w's "
+                   "origin side, exit normals face +w"},
+                  {"files", files.value("normal", json::array())}};
+        if (s.normal_format == NormalFormat::Oct16) {
+            n["encoding"] =
+                "16-bit PNG; per layer two channels e = value / 65535 * 2 - 1, octahedral map "
+                "(n = (e.x, e.y, 1 - |e.x| - |e.y|); where n.z < 0: n.xy = (1 - |n.yx|) * sign(n.xy); "
+                "normalise)";
+            n["channels"] = "R, G: the first layer listed in `layers`; B, A: the second";
+        } else {
+            n["encoding"] = "8-bit PNG; n = value / 255 * 2 - 1 per channel, then normalise";
+            n["channels"] = "R, G, B: x, y, z of the one layer listed in `layers`";
+        }
+        m["normal"] = n;
+    } else {
+        m["maps_dropped"]["normal"] = "not asked for (--maps)";
+    }
+    if (r.has_albedo) {
+        m["maps"].push_back("albedo");
+        m["albedo"] = {{"format", "srgb8"},
+                       {"encoding",
+                        "8-bit PNG, RGB sRGB-encoded base colour (texture x factor x vertex colour), "
+                        "A linear base-colour alpha"},
+                       {"channels", "R, G, B, A of the one layer listed in `layers`"},
+                       {"files", files.value("albedo", json::array())}};
+    } else {
+        m["maps_dropped"]["albedo"] = s.albedo
+                                          ? "the asset has no colour (no texture, vertex colour or factor)"
+                                          : "not asked for (--maps)";
+    }
+    m["open_surfaces"] = {
+        {"rule", "thin-shell"},
+        {"thickness", r.shell_thickness},
+        {"thickness_texels", s.shell_thickness},
+        {"description",
+         "a crossing the winding counter cannot pair (a back face met from outside, or the crossing that "
+         "opens an "
+         "interval still open where the ray leaves) becomes a solid shell of `thickness` behind the surface; "
+         "intervals thinner than `thickness` are widened to it about their middle"}};
+    const BakeStats& st = r.stats;
+    m["statistics"] = {{"texels", st.texels},
+                       {"covered_texels", st.covered_texels},
+                       {"hits", st.hits},
+                       {"max_depth_complexity", st.max_depth_complexity},
+                       {"depth_complexity_histogram", st.depth_complexity_histogram},
+                       {"truncated_texels", st.truncated_texels},
+                       {"truncation_rule", "smallest gaps between intervals closed first"},
+                       {"open_surface_hits", st.open_surface_hits},
+                       {"open_surface_texels", st.open_surface_texels},
+                       {"widened_intervals", st.widened_intervals},
+                       {"trace_seconds", st.trace_seconds}};
+    json probes = json::array();
+    for (const AxisProbe& p : r.probes)
+        probes.push_back({{"axis", axisName(p.axis)},
+                          {"resolution", p.resolution},
+                          {"covered_texels", p.covered_texels},
+                          {"truncated_texels", p.truncated_texels},
+                          {"max_depth_complexity", p.max_depth_complexity},
+                          {"mean_depth_complexity", p.mean_depth_complexity}});
+    m["axis_selection"] = probes;
+    m["settings"] = {{"resolution", s.resolution},
+                     {"layers", s.layers ? json(s.layers) : json("auto")},
+                     {"max_layers", s.max_layers},
+                     {"axis", s.axis < 0 ? "auto" : axisName(s.axis)},
+                     {"depth_format", depthFormatName(s.depth_format)},
+                     {"normal_format", normalFormatName(s.normal_format)},
+                     {"shell_thickness_texels", s.shell_thickness},
+                     {"padding_texels", s.padding_texels}};
+    m["bake_seconds"] = r.seconds;
+    return m;
+}
+
+nlohmann::json readManifest(const std::string& dir) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::BadAtlas, dir, "is not an atlas folder");
+    fs::path mp = fs::path(dir) / "manifest.json";
+    std::ifstream f(mp);
+    if (!f) throw Error(ErrorCode::BadAtlas, mp.string(), "missing or unreadable");
+    nlohmann::json m = nlohmann::json::parse(f, nullptr, false);
+    if (m.is_discarded() || !m.is_object())
+        throw Error(ErrorCode::BadAtlas, mp.string(), "is not valid JSON");
+    if (m.value("format", std::string()) != kManifestFormat)
+        throw Error(ErrorCode::BadAtlas, mp.string(),
+                    std::string("is not a ") + kManifestFormat + " manifest");
+    if (!m.contains("version") || !m["version"].is_number_integer() ||
+        m["version"].get<int>() != kManifestVersion)
+        throw Error(ErrorCode::BadAtlas, mp.string(),
+                    "has manifest version " +
+                        (m.contains("version") ? m["version"].dump() : std::string("(none)")) +
+                        "; this impostor reads version " + std::to_string(kManifestVersion));
+    return m;
+}
+
+std::string describeManifest(const nlohmann::json& m) {
+    std::ostringstream o;
+    o << std::setprecision(6);
+    try {
+        const auto& src = m.at("source");
+        o << "Atlas of " << src.value("file", "?") << " (" << src.value("format", "?") << ", "
+          << src.value("triangles", 0) << " triangles, sha1 " << src.value("sha1", "?") << ")\n";
+        const auto& vol = m.at("volume");
+        const auto& c = vol.at("center");
+        o << "  volume: bounding sphere centre (" << c[0].get<double>() << ", " << c[1].get<double>() << ", "
+          << c[2].get<double>() << "), radius " << vol.value("radius", 0.0) << "; cube half-size "
+          << vol.value("half_size", 0.0) << "\n";
+        const auto& ax = m.at("axes");
+        o << "  baked along " << ax.value("bake", "?") << ": u = " << ax.value("u", "?")
+          << ", v = " << ax.value("v", "?") << ", w = " << ax.value("w", "?") << "\n";
+        const auto& layers = m.at("layers");
+        o << "  " << m.value("resolution", 0) << " x " << m.value("resolution", 0) << " texels, "
+          << layers.value("count", 0) << " depth layers (sentinel " << layers.value("sentinel", 1.0) << ")\n";
+        o << "  maps:";
+        for (const auto& map : m.at("maps")) {
+            std::string name = map.get<std::string>();
+            o << " " << name;
+            if (m.contains(name) && m[name].contains("format"))
+                o << " (" << m[name]["format"].get<std::string>() << ")";
+        }
+        o << "\n";
+        const nlohmann::json dropped = m.value("maps_dropped", nlohmann::json::object());
+        for (const auto& [name, why] : dropped.items())
+            o << "  not written: " << name << ", " << why.get<std::string>() << "\n";
+        o << "  files:";
+        for (const char* map : {"depth", "normal", "albedo"})
+            if (m.contains(map))
+                for (const auto& f : m[map].at("files")) o << " " << f.value("file", "?");
+        o << "\n";
+        const auto& st = m.at("statistics");
+        const double texels = double(st.value("texels", 1));
+        o << "  covered texels: " << st.value("covered_texels", 0) << " ("
+          << 100.0 * double(st.value("covered_texels", 0)) / texels << "%), crossings " << st.value("hits", 0)
+          << "\n";
+        o << "  depth complexity: max " << st.value("max_depth_complexity", 0)
+          << ", histogram (boundaries: texels)";
+        const auto& hist = st.at("depth_complexity_histogram");
+        for (size_t k = 0; k < hist.size(); ++k)
+            if (hist[k].get<uint64_t>()) o << " " << k << ": " << hist[k].get<uint64_t>();
+        o << "\n";
+        o << "  truncated texels: " << st.value("truncated_texels", 0) << " ("
+          << st.value("truncation_rule", "") << ")\n";
+        const auto& os = m.at("open_surfaces");
+        o << "  open surfaces: rule " << os.value("rule", "?") << " (" << os.value("thickness_texels", 0.0)
+          << " texel shells): " << st.value("open_surface_hits", 0) << " crossings in "
+          << st.value("open_surface_texels", 0) << " texels; " << st.value("widened_intervals", 0)
+          << " thin intervals widened\n";
+        if (m.contains("axis_selection") && !m["axis_selection"].empty()) {
+            o << "  axis chosen from trial bakes:";
+            for (const auto& p : m["axis_selection"])
+                o << " " << p.value("axis", "?") << " (truncated " << p.value("truncated_texels", 0)
+                  << ", max complexity " << p.value("max_depth_complexity", 0) << ")";
+            o << "\n";
+        }
+        o << "  baked in " << m.value("bake_seconds", 0.0) << " s on " << m.value("created", "?") << " by "
+          << m.value("generator", "?") << "\n";
+        const nlohmann::json warnings = src.value("warnings", nlohmann::json::array());
+        for (const auto& w : warnings) o << "  source warning: " << w.get<std::string>() << "\n";
+    } catch (const nlohmann::json::exception& e) {
+        throw Error(ErrorCode::BadAtlas, "manifest.json", std::string("is missing a field: ") + e.what());
+    }
+    return o.str();
+}
+
+}  // namespace libbake

@@ -1,0 +1,127 @@
+// Meshes with answers known in closed form, generated for the tests.
+#pragma once
+
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include "libtrace/mesh.h"
+
+namespace analytic {
+
+// Icosahedron subdivided `levels` times, vertices on the sphere; counter-clockwise seen from outside
+// (or from inside when `inward`).
+inline libtrace::Mesh sphere(glm::dvec3 c, double r, int levels, bool inward = false) {
+    const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+    std::vector<glm::dvec3> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+    std::vector<glm::uvec3> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+    for (auto& p : v) p = glm::normalize(p);
+    for (int l = 0; l < levels; ++l) {
+        std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+        auto midpoint = [&](uint32_t a, uint32_t b) {
+            auto key = std::minmax(a, b);
+            auto it = mid.find(key);
+            if (it != mid.end()) return it->second;
+            v.push_back(glm::normalize(v[a] + v[b]));
+            return mid[key] = uint32_t(v.size() - 1);
+        };
+        std::vector<glm::uvec3> g;
+        for (const auto& tri : f) {
+            uint32_t a = midpoint(tri.x, tri.y), b = midpoint(tri.y, tri.z), cc = midpoint(tri.z, tri.x);
+            g.push_back({tri.x, a, cc});
+            g.push_back({tri.y, b, a});
+            g.push_back({tri.z, cc, b});
+            g.push_back({a, b, cc});
+        }
+        f = g;
+    }
+    libtrace::Mesh m;
+    for (const auto& p : v) {
+        m.positions.push_back(c + p * r);
+        m.normals.push_back(glm::vec3(inward ? -p : p));
+    }
+    for (auto tri : f) m.triangles.push_back(inward ? glm::uvec3(tri.x, tri.z, tri.y) : tri);
+    return m;
+}
+
+// Axis-aligned cube [c - h, c + h]^3, each face an n x n grid of quads (two triangles each), outward.
+inline libtrace::Mesh cube(glm::dvec3 c, double h, int n) {
+    libtrace::Mesh m;
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = -1; side <= 1; side += 2) {
+            const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+            const uint32_t base = uint32_t(m.positions.size());
+            for (int j = 0; j <= n; ++j)
+                for (int i = 0; i <= n; ++i) {
+                    glm::dvec3 p = c;
+                    p[axis] += side * h;
+                    p[a] += h * (2.0 * i / n - 1.0);
+                    p[b] += h * (2.0 * j / n - 1.0);
+                    m.positions.push_back(p);
+                    glm::vec3 nn(0.0f);
+                    nn[axis] = float(side);
+                    m.normals.push_back(nn);
+                }
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    uint32_t p00 = base + uint32_t(j * (n + 1) + i), p10 = p00 + 1,
+                             p01 = p00 + uint32_t(n + 1), p11 = p01 + 1;
+                    // (a, b, axis) is right-handed, so counter-clockwise in (a, b) faces +axis.
+                    if (side > 0) {
+                        m.triangles.push_back({p00, p10, p11});
+                        m.triangles.push_back({p00, p11, p01});
+                    } else {
+                        m.triangles.push_back({p00, p11, p10});
+                        m.triangles.push_back({p00, p01, p11});
+                    }
+                }
+        }
+    return m;
+}
+
+// Torus around the z axis: ring radius R, tube radius r, outward.
+inline libtrace::Mesh torus(glm::dvec3 c, double R, double r, int ring, int tube) {
+    libtrace::Mesh m;
+    const double pi = 3.14159265358979323846;
+    for (int i = 0; i < ring; ++i)
+        for (int j = 0; j < tube; ++j) {
+            double u = 2 * pi * i / ring, v = 2 * pi * j / tube;
+            glm::dvec3 dir(std::cos(u), std::sin(u), 0.0);
+            glm::dvec3 n = dir * std::cos(v) + glm::dvec3(0, 0, std::sin(v));
+            m.positions.push_back(c + dir * R + n * r);
+            m.normals.push_back(glm::vec3(n));
+        }
+    auto id = [&](int i, int j) { return uint32_t(((i + ring) % ring) * tube + (j + tube) % tube); };
+    for (int i = 0; i < ring; ++i)
+        for (int j = 0; j < tube; ++j) {
+            m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    return m;
+}
+
+// A single square in the plane z = c.z, facing +z: an open surface.
+inline libtrace::Mesh quad(glm::dvec3 c, double h) {
+    libtrace::Mesh m;
+    m.positions = {c + glm::dvec3(-h, -h, 0), c + glm::dvec3(h, -h, 0), c + glm::dvec3(h, h, 0),
+                   c + glm::dvec3(-h, h, 0)};
+    m.normals.assign(4, glm::vec3(0, 0, 1));
+    m.triangles = {{0, 1, 2}, {0, 2, 3}};
+    return m;
+}
+
+inline libtrace::Mesh merged(libtrace::Mesh a, const libtrace::Mesh& b) {
+    a.appendGeometry(b);
+    return a;
+}
+
+inline libtrace::Mesh transformed(libtrace::Mesh m, double scale, glm::dvec3 offset) {
+    for (auto& p : m.positions) p = p * scale + offset;
+    return m;
+}
+
+}  // namespace analytic

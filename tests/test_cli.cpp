@@ -1,0 +1,286 @@
+// The real `impostor` executable end to end: success, and every kind of bad input with its exit status,
+// its message, and no output left behind.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+
+#include "models.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+    int status = -1;
+    std::string output;  // stdout and stderr
+};
+
+Result impostor(const std::string& args) {
+    Result r;
+    std::string cmd = std::string(IMPOSTOR_EXE) + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+    int st = pclose(p);
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return r;
+}
+
+class Cli : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir = fs::temp_directory_path() / ("impostor-cli-" + std::to_string(getpid()) + "-" +
+                                           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+
+    std::string write(const std::string& name, const std::string& bytes) {
+        fs::path p = dir / name;
+        std::ofstream(p, std::ios::binary) << bytes;
+        return p.string();
+    }
+    // Nothing but the inputs the test wrote: no atlas, no temporary folder.
+    void expectNoOutput(const std::string& out) {
+        EXPECT_FALSE(fs::exists(dir / out)) << out;
+        for (const auto& e : fs::directory_iterator(dir))
+            EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+    }
+    void expectFailure(const std::string& input, const std::string& extra, int status,
+                       const std::string& words) {
+        Result r =
+            impostor("bake '" + input + "' -o '" + (dir / "atlas").string() + "' --resolution 32 " + extra);
+        EXPECT_EQ(r.status, status) << r.output;
+        EXPECT_NE(r.output.find(words), std::string::npos)
+            << "message should say '" << words << "': " << r.output;
+        EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
+        EXPECT_LT(std::count(r.output.begin(), r.output.end(), '\n'), 3)
+            << "one line, not a flood: " << r.output;
+        expectNoOutput("atlas");
+    }
+
+    fs::path dir;
+};
+
+std::string base64(const std::string& in) {
+    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    size_t i = 0;
+    for (; i + 2 < in.size(); i += 3) {
+        uint32_t v = uint32_t(uint8_t(in[i])) << 16 | uint32_t(uint8_t(in[i + 1])) << 8 | uint8_t(in[i + 2]);
+        for (int k = 3; k >= 0; --k) out += t[(v >> (6 * k)) & 63];
+    }
+    if (i < in.size()) {
+        uint32_t v =
+            uint32_t(uint8_t(in[i])) << 16 | (i + 1 < in.size() ? uint32_t(uint8_t(in[i + 1])) << 8 : 0);
+        out += t[(v >> 18) & 63];
+        out += t[(v >> 12) & 63];
+        out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
+        out += '=';
+    }
+    return out;
+}
+
+// A one-triangle glTF with an embedded buffer; `tamper` edits the JSON before it is written.
+std::string triangleGltf(const float (&xyz)[9], const std::function<void(nlohmann::json&)>& tamper = {}) {
+    std::string bytes(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    const uint16_t idx[3] = {0, 1, 2};
+    bytes.append(reinterpret_cast<const char*>(idx), sizeof idx);
+    nlohmann::json j = {
+        {"asset", {{"version", "2.0"}}},
+        {"scene", 0},
+        {"scenes", {{{"nodes", {0}}}}},
+        {"nodes", {{{"mesh", 0}}}},
+        {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}}}}}},
+        {"buffers",
+         {{{"byteLength", bytes.size()}, {"uri", "data:application/octet-stream;base64," + base64(bytes)}}}},
+        {"bufferViews",
+         {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
+          {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 6}}}},
+        {"accessors",
+         {{{"bufferView", 0},
+           {"componentType", 5126},
+           {"count", 3},
+           {"type", "VEC3"},
+           {"min", {0, 0, 0}},
+           {"max", {1, 1, 0}}},
+          {{"bufferView", 1}, {"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}}}}};
+    if (tamper) tamper(j);
+    return j.dump();
+}
+
+const float kTriangle[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+
+}  // namespace
+
+TEST_F(Cli, BakesAndDescribesAnAtlas) {
+    std::string in = write("tri.gltf", triangleGltf(kTriangle));
+    Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 64");
+    ASSERT_EQ(r.status, 0) << r.output;
+    ASSERT_TRUE(fs::exists(dir / "atlas" / "manifest.json"));
+    nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"));
+    EXPECT_EQ(m["format"], "true-impostor-atlas");
+    EXPECT_EQ(m["version"], 1);
+    EXPECT_EQ(m["resolution"], 64);
+    EXPECT_EQ(m["layers"]["count"], 2);
+    EXPECT_EQ(m["source"]["triangles"], 1);
+    EXPECT_EQ(m["source"]["sha1"].get<std::string>().size(), 40u);
+    for (const char* key :
+         {"volume", "axes", "depth", "normal", "open_surfaces", "statistics", "settings", "bake_seconds"})
+        EXPECT_TRUE(m.contains(key)) << key;
+    EXPECT_GT(m["statistics"]["open_surface_hits"].get<int>(), 0);  // a lone triangle is an open surface
+    EXPECT_TRUE(m["maps_dropped"].contains("albedo"));              // no colour: no albedo map
+    for (const auto& f : m["depth"]["files"])
+        EXPECT_TRUE(fs::exists(dir / "atlas" / f["file"].get<std::string>()));
+
+    Result info = impostor("info '" + (dir / "atlas").string() + "'");
+    EXPECT_EQ(info.status, 0) << info.output;
+    EXPECT_NE(info.output.find("2 depth layers"), std::string::npos) << info.output;
+    EXPECT_NE(info.output.find("thin-shell"), std::string::npos) << info.output;
+
+    // Baking again replaces the atlas in place.
+    r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(r.output.empty()) << "--quiet prints nothing: " << r.output;
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"))["resolution"], 32);
+}
+
+TEST_F(Cli, HelpShowsDefaultsAndRanges) {
+    Result r = impostor("bake --help");
+    EXPECT_EQ(r.status, 0);
+    for (const char* s : {"--resolution", "512", "16384", "--layers", "auto", "--max-layers", "8", "--axis",
+                          "--maps", "--depth-format", "u16", "--threads", "--quiet"})
+        EXPECT_NE(r.output.find(s), std::string::npos) << s;
+}
+
+TEST_F(Cli, MissingFile) {
+    expectFailure((dir / "nope.glb").string(), "", 3, "no such file");
+}
+
+TEST_F(Cli, UnsupportedFormat) {
+    expectFailure(write("mesh.fbx", "Kaydara FBX Binary"), "", 5, "unsupported file type");
+}
+
+TEST_F(Cli, CorruptGlb) {
+    expectFailure(write("bad.glb", std::string("glTF\x02\0\0\0", 8) + std::string(200, '\x7f')), "", 4,
+                  "not a valid glTF");
+}
+
+TEST_F(Cli, CorruptGltfJson) {
+    expectFailure(write("bad.gltf", "{\"asset\": {\"version\": \"2.0\""), "", 4, "not a valid glTF");
+}
+
+TEST_F(Cli, TruncatedGlb) {
+    REQUIRE_MODELS();
+    std::ifstream f(modelPath("Duck.glb"), std::ios::binary);
+    std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    expectFailure(write("half.glb", all.substr(0, all.size() / 2)), "", 4, "not a valid glTF");
+}
+
+TEST_F(Cli, AccessorPastItsBuffer) {
+    std::string in =
+        write("hostile.gltf",
+              triangleGltf(kTriangle, [](nlohmann::json& j) { j["accessors"][0]["count"] = 3000000; }));
+    expectFailure(in, "", 4, "do not fit");
+}
+
+TEST_F(Cli, BufferViewPastItsBuffer) {
+    std::string in = write("hostile.gltf", triangleGltf(kTriangle, [](nlohmann::json& j) {
+                               j["bufferViews"][0]["byteOffset"] = 1 << 30;
+                           }));
+    expectFailure(in, "", 4, "outside its buffer");
+}
+
+TEST_F(Cli, IndexOutOfRange) {
+    // Point the indices at the vertex data: the float 1.0 (00 00 80 3f) reads as indices 0 and 16256.
+    std::string in = write("idx.gltf", triangleGltf(kTriangle, [](nlohmann::json& j) {
+                               j["bufferViews"][1] = {{"buffer", 0}, {"byteOffset", 12}, {"byteLength", 6}};
+                           }));
+    expectFailure(in, "", 4, "out of range");
+}
+
+TEST_F(Cli, CorruptObjAndTruncatedPlyAndOff) {
+    expectFailure(write("bad.obj", "v 1 2 3\nf 1 2 7\n"), "", 4, "corrupt");
+    REQUIRE_MODELS();
+    for (const char* name : {"bun_zipper.ply", "bunny_closed.off"}) {
+        std::ifstream f(modelPath(name), std::ios::binary);
+        std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        expectFailure(write(std::string("cut_") + name, all.substr(0, all.size() * 2 / 3)), "", 4, "");
+    }
+}
+
+TEST_F(Cli, NoTriangles) {
+    expectFailure(write("points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), "", 6, "no triangles");
+    std::string in = write("points.gltf", triangleGltf(kTriangle, [](nlohmann::json& j) {
+                               j["meshes"][0]["primitives"][0]["mode"] = 0;
+                           }));
+    expectFailure(in, "", 6, "no triangles");
+}
+
+TEST_F(Cli, NonFiniteCoordinates) {
+    const float nan_xyz[9] = {0, 0, 0, std::nanf(""), 0, 0, 0, 1, 0};
+    expectFailure(write("nan.gltf", triangleGltf(nan_xyz)), "", 6, "non-finite");
+    const float inf_xyz[9] = {0, 0, 0, 1, 0, 0, 0, INFINITY, 0};
+    expectFailure(write("inf.gltf", triangleGltf(inf_xyz)), "", 6, "non-finite");
+}
+
+TEST_F(Cli, ZeroSizeBounds) {
+    const float same[9] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
+    expectFailure(write("point.gltf", triangleGltf(same)), "", 6, "zero-size");
+    expectFailure(write("point.obj", "v 2 2 2\nv 2 2 2\nv 2 2 2\nf 1 2 3\n"), "", 6, "zero-size");
+}
+
+TEST_F(Cli, BadOptionValues) {
+    std::string in = write("tri.gltf", triangleGltf(kTriangle));
+    for (const char* opt : {"--resolution 0", "--resolution 20000", "--layers 3", "--layers many",
+                            "--max-layers 1", "--axis w", "--depth-format u12", "--maps depth,colour"}) {
+        Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' " + opt);
+        EXPECT_EQ(r.status, 2) << opt << ": " << r.output;
+        expectNoOutput("atlas");
+    }
+}
+
+TEST_F(Cli, AbsurdMemoryRequest) {
+    std::string in = write("tri.gltf", triangleGltf(kTriangle));
+    Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() +
+                        "' --resolution 16384 --max-layers 64");
+    EXPECT_EQ(r.status, 7) << r.output;
+    EXPECT_NE(r.output.find("MiB"), std::string::npos) << r.output;
+    expectNoOutput("atlas");
+}
+
+TEST_F(Cli, UnwritableOutput) {
+    std::string in = write("tri.gltf", triangleGltf(kTriangle));
+    write("file", "not a folder");
+    Result r = impostor("bake '" + in + "' -o '" + (dir / "file" / "atlas").string() + "'");
+    EXPECT_EQ(r.status, 8) << r.output;
+    r = impostor("bake '" + in + "' -o /proc/impostor-atlas");
+    EXPECT_EQ(r.status, 8) << r.output;
+    // A folder with other things in it is not replaced.
+    fs::create_directories(dir / "photos");
+    write("photos/holiday.jpg", "jpeg");
+    r = impostor("bake '" + in + "' -o '" + (dir / "photos").string() + "'");
+    EXPECT_EQ(r.status, 8) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "photos" / "holiday.jpg"));
+}
+
+TEST_F(Cli, InfoOnSomethingElse) {
+    Result r = impostor("info '" + dir.string() + "'");
+    EXPECT_EQ(r.status, 9) << r.output;
+    fs::create_directories(dir / "future");
+    write("future/manifest.json", R"({"format": "true-impostor-atlas", "version": 99})");
+    r = impostor("info '" + (dir / "future").string() + "'");
+    EXPECT_EQ(r.status, 9) << r.output;
+    EXPECT_NE(r.output.find("version 99"), std::string::npos) << r.output;
+}
