@@ -1,1 +1,5 @@
-
+add_executable(bench_bake bench_bake.cpp)
+target_link_libraries(bench_bake PRIVATE libbake libtrace embree TBB::tbb)
+target_include_directories(bench_bake PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(bench_bake PRIVATE ${IMPOSTOR_WARNINGS})
+target_compile_definitions(bench_bake PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}")

@@ -1,6 +1,5 @@
 include(GoogleTest)
 
-set(IMPOSTOR_MODELS_DIR "${PROJECT_SOURCE_DIR}/../shared/models" CACHE PATH "Shared test models (skipped when absent)")
 
 add_executable(impostor_tests
     test_winding.cpp

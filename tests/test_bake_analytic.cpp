@@ -73,7 +73,7 @@ TEST(BakeSphere, DepthsMatchTheClosedForm) {
             worst = std::max({worst, std::fabs(d0 - (c.z - half)), std::fabs(d1 - (c.z + half))});
             glm::dvec3 p(u, v, -half);
             glm::vec3 expect = glm::vec3(glm::normalize(p));
-            glm::vec3 got = r.stack.normal[r.stack.index(0, x, y)];
+            glm::vec3 got = r.stack.normalAt(r.stack.index(0, x, y));
             worst_normal = std::max(worst_normal, double(std::acos(std::min(1.0f, glm::dot(expect, got)))));
             ++checked;
         }
@@ -229,8 +229,8 @@ TEST(BakeOpen, SingleQuadBecomesAThinShell) {
         EXPECT_NEAR(d0, flip ? w : w - h, 1e-5f);
         EXPECT_NEAR(d1, flip ? w + h : w, 1e-5f);
         // Entry faces the viewer (-w), exit faces away.
-        EXPECT_LT(r.stack.normal[r.stack.index(0, x, y)].z, -0.99f);
-        EXPECT_GT(r.stack.normal[r.stack.index(1, x, y)].z, 0.99f);
+        EXPECT_LT(r.stack.normalAt(r.stack.index(0, x, y)).z, -0.99f);
+        EXPECT_GT(r.stack.normalAt(r.stack.index(1, x, y)).z, 0.99f);
     }
 }
 

@@ -138,8 +138,8 @@ TEST(SharedModels, KennyTexturesLoadFromTheirFolder) {
     bool varied = false;
     for (size_t i = 0; i < r.stack.albedo.size(); ++i) {
         if (r.stack.depth[i] >= 1.0f) continue;
-        if (first.x < 0.0f) first = r.stack.albedo[i];
-        varied |= glm::length(r.stack.albedo[i] - first) > 0.05f;
+        if (first.x < 0.0f) first = r.stack.albedoAt(i);
+        varied |= glm::length(r.stack.albedoAt(i) - first) > 0.05f;
     }
     EXPECT_TRUE(varied);
 }
@@ -167,8 +167,8 @@ TEST(SharedModels, AtlasRoundTripsThroughTheFiles) {
                 if (r.stack.depth[i] < 1.0f) {
                     ASSERT_LT(back.depth[i], 1.0f) << "a layer read back as the sentinel";
                     worst_n = std::max(
-                        worst_n, double(glm::length(back.normal[i] - glm::normalize(r.stack.normal[i]))));
-                    worst_a = std::max(worst_a, double(glm::length(back.albedo[i] - r.stack.albedo[i])));
+                        worst_n, double(glm::length(back.normalAt(i) - r.stack.normalAt(i))));
+                    worst_a = std::max(worst_a, double(glm::length(back.albedoAt(i) - r.stack.albedoAt(i))));
                 }
             }
             EXPECT_LE(worst, depthQuantum(f) * 0.5 + 1e-6) << depthFormatName(f);

@@ -72,7 +72,7 @@ LayerStack readAtlasLayers(const std::string& dir, const nlohmann::json& m) {
                 throw Error(ErrorCode::BadAtlas, dir, "no depth file holds layer " + std::to_string(l));
         if (m.contains("normal")) {
             const bool oct = m["normal"].at("format").get<std::string>() == "oct16";
-            st.normal.assign(plane * size_t(st.layers), glm::vec3(0.0f));
+            st.normal.assign(plane * size_t(st.layers), 0u);
             for (const auto& f : m["normal"].at("files")) {
                 const std::string path = (fs::path(dir) / f.at("file").get<std::string>()).string();
                 const auto& layers = f.at("layers");
@@ -95,13 +95,13 @@ LayerStack readAtlasLayers(const std::string& dir, const nlohmann::json& m) {
                             if (n == glm::vec3(0.0f)) continue;
                             n = glm::normalize(n * 2.0f - 1.0f);
                         }
-                        st.normal[size_t(l) * plane + i] = n;
+                        st.normal[size_t(l) * plane + i] = packNormalOct16(n);
                     }
                 }
             }
         }
         if (m.contains("albedo")) {
-            st.albedo.assign(plane * size_t(st.layers), glm::vec4(0.0f));
+            st.albedo.assign(plane * size_t(st.layers), 0u);
             for (const auto& f : m["albedo"].at("files")) {
                 const std::string path = (fs::path(dir) / f.at("file").get<std::string>()).string();
                 int l = f.at("layers").at(0).get<int>();
@@ -110,8 +110,8 @@ LayerStack readAtlasLayers(const std::string& dir, const nlohmann::json& m) {
                 std::vector<float> px = readChannels(path, st.resolution, {"R", "G", "B", "A"});
                 for (size_t i = 0; i < plane; ++i)
                     st.albedo[size_t(l) * plane + i] =
-                        glm::vec4(srgbToLinear(px[i * 4]), srgbToLinear(px[i * 4 + 1]),
-                                  srgbToLinear(px[i * 4 + 2]), px[i * 4 + 3]);
+                        uint32_t(toUnorm8(px[i * 4])) | uint32_t(toUnorm8(px[i * 4 + 1])) << 8 |
+                        uint32_t(toUnorm8(px[i * 4 + 2])) << 16 | uint32_t(toUnorm8(px[i * 4 + 3])) << 24;
             }
         }
     } catch (const nlohmann::json::exception& e) {

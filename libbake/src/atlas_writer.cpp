@@ -144,11 +144,9 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                         }
                         layers.push_back(layer);
                         for (size_t i = 0; i < plane; ++i) {
-                            glm::vec3 n = st.normal[size_t(layer) * plane + i];
-                            if (n == glm::vec3(0.0f)) continue;
-                            glm::vec2 e = octEncode(n) * 0.5f + 0.5f;
-                            px[i * 4 + size_t(2 * j)] = toUnorm16(e.x);
-                            px[i * 4 + size_t(2 * j + 1)] = toUnorm16(e.y);
+                            const uint32_t n = st.normal[size_t(layer) * plane + i];
+                            px[i * 4 + size_t(2 * j)] = uint16_t(n & 0xFFFFu);
+                            px[i * 4 + size_t(2 * j + 1)] = uint16_t(n >> 16);
                         }
                     }
                     writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::UINT16, px,
@@ -157,8 +155,8 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                     std::vector<uint8_t> px(plane * 3, 0);
                     layers.push_back(k);
                     for (size_t i = 0; i < plane; ++i) {
-                        glm::vec3 n = st.normal[size_t(k) * plane + i];
-                        if (n == glm::vec3(0.0f)) continue;
+                        if (st.normal[size_t(k) * plane + i] == 0) continue;
+                        glm::vec3 n = st.normalAt(size_t(k) * plane + i);
                         for (int c = 0; c < 3; ++c) px[i * 3 + size_t(c)] = toUnorm8(n[c] * 0.5f + 0.5f);
                     }
                     writeImage((tmp / name).string(), res, 3, OIIO::TypeDesc::UINT8, px,
@@ -172,9 +170,8 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                 std::string name = "albedo_" + std::to_string(k) + ".png";
                 std::vector<uint8_t> px(plane * 4, 0);
                 for (size_t i = 0; i < plane; ++i) {
-                    glm::vec4 a = st.albedo[size_t(k) * plane + i];
-                    for (int c = 0; c < 3; ++c) px[i * 4 + size_t(c)] = toUnorm8(linearToSrgb(a[c]));
-                    px[i * 4 + 3] = toUnorm8(a.a);
+                    const uint32_t a = st.albedo[size_t(k) * plane + i];
+                    for (int c = 0; c < 4; ++c) px[i * 4 + size_t(c)] = uint8_t(a >> (8 * c));
                 }
                 writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8);
                 files["albedo"].push_back({{"file", name}, {"layers", {k}}});

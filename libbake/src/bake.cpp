@@ -1,6 +1,7 @@
 #include "libbake/bake.h"
 
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -20,16 +21,59 @@ namespace {
 
 constexpr int kTile = 32;
 
-struct StoredInterval {
+struct StoredInterval {  // 24 bytes: normals and albedo packed as the files store them
     float start, end;
-    glm::vec3 n_start, n_end;
-    glm::vec4 a_start, a_end;
+    uint32_t n_start, n_end;  // packNormalOct16
+    uint32_t a_start, a_end;  // packAlbedo
 };
 
+libtrace::Ray texelRay(const glm::ivec3& uvw, int res, int x, int y) {
+    libtrace::Ray ray;
+    ray.origin = glm::vec3(0.0f);
+    ray.origin[uvw.x] = (float(x) + 0.5f) / float(res);
+    ray.origin[uvw.y] = (float(y) + 0.5f) / float(res);
+    ray.origin[uvw.z] = 0.0f;
+    ray.dir = glm::vec3(0.0f);
+    ray.dir[uvw.z] = 1.0f;
+    ray.tnear = 0.0f;
+    ray.tfar = 1.0f;
+    return ray;
+}
+
 struct Scratch {
-    std::vector<libtrace::Hit> hits;
+    std::vector<libtrace::Hit> hits[16];  // one per ray of a 4 x 4 packet
     std::vector<Interval> intervals;
 };
+
+// The order texels of a tile are traced and stored in: 4 x 4 blocks (one Embree packet each), row-major
+// within a block. The fill step replays it to find each texel's intervals.
+template <typename Fn>
+void forEachTexelInBlockOrder(const libtrace::TileRect& r, Fn&& fn) {
+    for (int by = r.y0; by < r.y1; by += 4)
+        for (int bx = r.x0; bx < r.x1; bx += 4)
+            for (int y = by; y < std::min(by + 4, r.y1); ++y)
+                for (int x = bx; x < std::min(bx + 4, r.x1); ++x) fn(x, y);
+}
+
+// Traces a tile block by block; fn(x, y, ray, hits) is called per texel in block order.
+template <typename Fn>
+void traceTile(const libtrace::Scene& scene, const glm::ivec3& uvw, int res, const libtrace::TileRect& r,
+               Scratch& sc, Fn&& fn) {
+    libtrace::Ray rays[16];
+    for (int by = r.y0; by < r.y1; by += 4)
+        for (int bx = r.x0; bx < r.x1; bx += 4) {
+            int n = 0, xs[16], ys[16];
+            for (int y = by; y < std::min(by + 4, r.y1); ++y)
+                for (int x = bx; x < std::min(bx + 4, r.x1); ++x) {
+                    rays[n] = texelRay(uvw, res, x, y);
+                    xs[n] = x;
+                    ys[n] = y;
+                    ++n;
+                }
+            scene.allHits16(rays, n, sc.hits);
+            for (int k = 0; k < n; ++k) fn(xs[k], ys[k], rays[k], sc.hits[k]);
+        }
+}
 
 struct TileData {
     std::vector<uint16_t> count;  // intervals per texel of the tile, row-major in the tile
@@ -58,18 +102,6 @@ class Progress {
     std::mutex mutex_;
 };
 
-libtrace::Ray texelRay(const glm::ivec3& uvw, int res, int x, int y) {
-    libtrace::Ray ray;
-    ray.origin = glm::vec3(0.0f);
-    ray.origin[uvw.x] = (float(x) + 0.5f) / float(res);
-    ray.origin[uvw.y] = (float(y) + 0.5f) / float(res);
-    ray.origin[uvw.z] = 0.0f;
-    ray.dir = glm::vec3(0.0f);
-    ray.dir[uvw.z] = 1.0f;
-    ray.tnear = 0.0f;
-    ray.tfar = 1.0f;
-    return ray;
-}
 
 void checkRanges(const BakeSettings& s) {
     auto usage = [](const std::string& why) { throw Error(ErrorCode::Usage, "", why); };
@@ -126,10 +158,18 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
     BakeResult result;
     const int res = s.resolution;
     const double padding = std::max(double(s.padding_texels) / res, 2.0 * depthQuantum(s.depth_format));
+    auto lap = [clock = std::chrono::steady_clock::now()]() mutable {
+        auto now = std::chrono::steady_clock::now();
+        double d = std::chrono::duration<double>(now - clock).count();
+        clock = now;
+        return d;
+    };
     result.volume = makeVolume(boundingSphere(mesh), padding);
+    result.stats.volume_seconds = lap();
     const float h = s.shell_thickness / float(res);
     result.shell_thickness = h;
     libtrace::Scene scene(mesh, result.volume.placement());
+    result.stats.bvh_seconds = lap();
     result.stats.degenerate_triangles = scene.stats().degenerate_triangles;
     const size_t cap_intervals = size_t(s.layers ? s.layers : s.max_layers) / 2;
 
@@ -149,16 +189,14 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
                 IntervalStats ist;
                 uint64_t tr = 0, cov = 0, bnd = 0;
                 int mc = 0;
-                for (int y = r.y0; y < r.y1; ++y)
-                    for (int x = r.x0; x < r.x1; ++x) {
-                        scene.allHits(texelRay(uvw, pres, x, y), sc.hits);
-                        windingIntervals(sc.hits, h, sc.intervals, ist);
-                        const size_t n = sc.intervals.size();
-                        if (n) ++cov;
-                        if (n > cap_intervals) ++tr;
-                        bnd += 2 * n;
-                        mc = std::max(mc, int(2 * n));
-                    }
+                traceTile(scene, uvw, pres, r, sc, [&](int, int, const libtrace::Ray&, const std::vector<libtrace::Hit>& hits) {
+                    windingIntervals(hits, h, sc.intervals, ist);
+                    const size_t n = sc.intervals.size();
+                    if (n) ++cov;
+                    if (n > cap_intervals) ++tr;
+                    bnd += 2 * n;
+                    mc = std::max(mc, int(2 * n));
+                });
                 truncated += tr;
                 covered += cov;
                 boundaries += bnd;
@@ -190,6 +228,7 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
         axis = best->axis;  // ties prefer z, then y, then x (-axis in the key)
     }
     result.volume.axis = Axis(axis);
+    result.stats.probe_seconds = lap();
     const glm::ivec3 uvw = uvwAxes(Axis(axis));
 
     // Full-resolution trace: every texel's intervals with the surface data at both ends.
@@ -206,26 +245,23 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
         Scratch& sc = scratch.local();
         TileData& td = tiles[size_t(r.y0 / kTile) * size_t(tiles_x) + size_t(r.x0 / kTile)];
         td.count.assign(size_t(r.x1 - r.x0) * size_t(r.y1 - r.y0), 0);
+        td.intervals.reserve(td.count.size());
         uint64_t nh = 0, oh = 0, ot = 0, wd = 0;
-        for (int y = r.y0; y < r.y1; ++y)
-            for (int x = r.x0; x < r.x1; ++x) {
-                const libtrace::Ray ray = texelRay(uvw, res, x, y);
-                scene.allHits(ray, sc.hits);
+        size_t texel = 0;  // block order, see forEachTexelInBlockOrder
+        traceTile(scene, uvw, res, r, sc, [&](int, int, const libtrace::Ray& ray, const std::vector<libtrace::Hit>& hits) {
                 IntervalStats ist;
-                windingIntervals(sc.hits, h, sc.intervals, ist);
-                nh += sc.hits.size();
+                windingIntervals(hits, h, sc.intervals, ist);
+                nh += hits.size();
                 oh += ist.unmatched_hits;
                 ot += ist.unmatched_hits ? 1 : 0;
                 wd += ist.widened;
-                td.count[size_t(y - r.y0) * size_t(r.x1 - r.x0) + size_t(x - r.x0)] =
-                    uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
+                td.count[texel++] = uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
                 for (size_t k = 0; k < sc.intervals.size() && k < 65535; ++k) {
                     const Interval& iv = sc.intervals[k];
-                    StoredInterval st{iv.start,        iv.end,          glm::vec3(0.0f),
-                                      glm::vec3(0.0f), glm::vec4(0.0f), glm::vec4(0.0f)};
+                    StoredInterval st{iv.start, iv.end, 0, 0, 0, 0};
                     if (want_normals || want_albedo) {
-                        const libtrace::Hit& hs = sc.hits[iv.start_hit];
-                        const libtrace::Hit& he = sc.hits[iv.end_hit];
+                        const libtrace::Hit& hs = hits[iv.start_hit];
+                        const libtrace::Hit& he = hits[iv.end_hit];
                         libtrace::SurfacePoint ps = scene.surface(ray, hs), pe = scene.surface(ray, he);
                         // Entry normals face the ray's origin, exit normals face away. Shading normals
                         // are first put on their triangle's side; a thin shell uses one surface for both
@@ -236,14 +272,18 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
                             const float g = glm::dot(p.geometric_normal, ray.dir);
                             return (entry ? g > 0.0f : g < 0.0f) ? -n : n;
                         };
-                        st.n_start = orient(ps, true);
-                        st.n_end = orient(pe, false);
-                        st.a_start = ps.albedo;
-                        st.a_end = pe.albedo;
+                        if (want_normals) {
+                            st.n_start = packNormalOct16(orient(ps, true));
+                            st.n_end = packNormalOct16(orient(pe, false));
+                        }
+                        if (want_albedo) {
+                            st.a_start = packAlbedo(ps.albedo);
+                            st.a_end = packAlbedo(pe.albedo);
+                        }
                     }
                     td.intervals.push_back(st);
                 }
-            }
+            });
         hits += nh;
         open_hits += oh;
         open_texels += ot;
@@ -275,64 +315,64 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
     int layers = s.layers ? s.layers : std::min(s.max_layers, std::max(2, maxc));
     const size_t max_iv = size_t(layers / 2);
 
+    lap();
     // Fill the layer stack; texels with too many intervals close their smallest gaps first.
     LayerStack& st = result.stack;
     st.resolution = res;
     st.layers = layers;
     const size_t plane = size_t(res) * size_t(res);
     st.depth.assign(plane * size_t(layers), 1.0f);
-    if (want_normals) st.normal.assign(plane * size_t(layers), glm::vec3(0.0f));
-    if (want_albedo) st.albedo.assign(plane * size_t(layers), glm::vec4(0.0f));
+    if (want_normals) st.normal.assign(plane * size_t(layers), 0u);
+    if (want_albedo) st.albedo.assign(plane * size_t(layers), 0u);
     const float max_depth = 1.0f - float(depthQuantum(s.depth_format));
-    uint64_t truncated = 0;
-    std::vector<Interval> ivs;
-    std::vector<StoredInterval> kept;
-    for (int ty = 0; ty < tiles_y; ++ty)
-        for (int tx = 0; tx < tiles_x; ++tx) {
-            TileData& td = tiles[size_t(ty) * size_t(tiles_x) + size_t(tx)];
-            const int x0 = tx * kTile, y0 = ty * kTile, w = std::min(res, x0 + kTile) - x0,
-                      hgt = std::min(res, y0 + kTile) - y0;
-            size_t at = 0;
-            for (int j = 0; j < hgt; ++j)
-                for (int i = 0; i < w; ++i) {
-                    const size_t n = td.count[size_t(j) * size_t(w) + size_t(i)];
-                    const StoredInterval* src = td.intervals.data() + at;
-                    at += n;
-                    kept.assign(src, src + n);
-                    if (n > max_iv) {
-                        ++truncated;
-                        ivs.resize(n);
-                        for (size_t k = 0; k < n; ++k)
-                            ivs[k] = {src[k].start, src[k].end, uint32_t(k), uint32_t(k)};
-                        fitIntervals(ivs, max_iv);
-                        kept.clear();
-                        for (const Interval& iv : ivs) {
-                            StoredInterval m = src[iv.start_hit];
-                            m.end = src[iv.end_hit].end;
-                            m.n_end = src[iv.end_hit].n_end;
-                            m.a_end = src[iv.end_hit].a_end;
-                            kept.push_back(m);
-                        }
-                    }
-                    const int x = x0 + i, y = y0 + j;
-                    for (size_t k = 0; k < kept.size(); ++k) {
-                        const size_t i0 = st.index(int(2 * k), x, y), i1 = st.index(int(2 * k + 1), x, y);
-                        st.depth[i0] = glm::clamp(kept[k].start, 0.0f, max_depth);
-                        st.depth[i1] = glm::clamp(kept[k].end, 0.0f, max_depth);
-                        if (want_normals) {
-                            st.normal[i0] = kept[k].n_start;
-                            st.normal[i1] = kept[k].n_end;
-                        }
-                        if (want_albedo) {
-                            st.albedo[i0] = kept[k].a_start;
-                            st.albedo[i1] = kept[k].a_end;
-                        }
-                    }
+    std::atomic<uint64_t> truncated{0};
+    tbb::parallel_for(size_t(0), tiles.size(), [&](size_t t) {
+        TileData& td = tiles[t];
+        const int tx = int(t % size_t(tiles_x)), ty = int(t / size_t(tiles_x));
+        const libtrace::TileRect r{tx * kTile, ty * kTile, std::min(res, (tx + 1) * kTile), std::min(res, (ty + 1) * kTile)};
+        std::vector<Interval> ivs;
+        std::vector<StoredInterval> kept;
+        size_t at = 0, texel = 0;
+        uint64_t tile_truncated = 0;
+        forEachTexelInBlockOrder(r, [&](int x, int y) {
+            const size_t n = td.count[texel++];
+            const StoredInterval* src = td.intervals.data() + at;
+            at += n;
+            kept.assign(src, src + n);
+            if (n > max_iv) {
+                ++tile_truncated;
+                ivs.resize(n);
+                for (size_t k = 0; k < n; ++k) ivs[k] = {src[k].start, src[k].end, uint32_t(k), uint32_t(k)};
+                fitIntervals(ivs, max_iv);
+                kept.clear();
+                for (const Interval& iv : ivs) {
+                    StoredInterval m = src[iv.start_hit];
+                    m.end = src[iv.end_hit].end;
+                    m.n_end = src[iv.end_hit].n_end;
+                    m.a_end = src[iv.end_hit].a_end;
+                    kept.push_back(m);
                 }
-            TileData().count.swap(td.count);
-            std::vector<StoredInterval>().swap(td.intervals);
-        }
+            }
+            for (size_t k = 0; k < kept.size(); ++k) {
+                const size_t i0 = st.index(int(2 * k), x, y), i1 = st.index(int(2 * k + 1), x, y);
+                st.depth[i0] = glm::clamp(kept[k].start, 0.0f, max_depth);
+                st.depth[i1] = glm::clamp(kept[k].end, 0.0f, max_depth);
+                if (want_normals) {
+                    st.normal[i0] = kept[k].n_start;
+                    st.normal[i1] = kept[k].n_end;
+                }
+                if (want_albedo) {
+                    st.albedo[i0] = kept[k].a_start;
+                    st.albedo[i1] = kept[k].a_end;
+                }
+            }
+        });
+        truncated += tile_truncated;
+        TileData().count.swap(td.count);
+        std::vector<StoredInterval>().swap(td.intervals);
+    });
     result.stats.truncated_texels = truncated;
+    result.stats.fill_seconds = lap();
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;
 }

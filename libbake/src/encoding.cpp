@@ -1,6 +1,7 @@
 #include "libbake/encoding.h"
 
 #include <cmath>
+#include <vector>
 #include <glm/gtc/packing.hpp>
 
 namespace libbake {
@@ -98,6 +99,41 @@ float linearToSrgb(float c) {
 float srgbToLinear(float c) {
     c = glm::clamp(c, 0.0f, 1.0f);
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+uint32_t packNormalOct16(glm::vec3 n) {
+    const float len = glm::length(n);
+    if (!(len > 0.0f)) return 0;
+    glm::vec2 e = octEncode(n / len) * 0.5f + 0.5f;
+    return uint32_t(toUnorm16(e.x)) | uint32_t(toUnorm16(e.y)) << 16;
+}
+
+glm::vec3 unpackNormalOct16(uint32_t p) {
+    if (p == 0) return glm::vec3(0.0f);
+    glm::vec2 e(float(p & 0xFFFFu) / 65535.0f, float(p >> 16) / 65535.0f);
+    return octDecode(e * 2.0f - 1.0f);
+}
+
+namespace {
+// linear [0, 1] -> 8-bit sRGB by table: 16384 steps keep the error under a quarter of an 8-bit level
+// where the curve is steepest (near black), and spare the baker three pow() calls per boundary.
+uint8_t srgb8(float linear) {
+    static const std::vector<uint8_t> table = [] {
+        std::vector<uint8_t> t(16384);
+        for (size_t i = 0; i < t.size(); ++i) t[i] = toUnorm8(linearToSrgb(float(i) / float(t.size() - 1)));
+        return t;
+    }();
+    return table[size_t(glm::clamp(linear, 0.0f, 1.0f) * 16383.0f + 0.5f)];
+}
+}  // namespace
+
+uint32_t packAlbedo(glm::vec4 c) {
+    return uint32_t(srgb8(c.r)) | uint32_t(srgb8(c.g)) << 8 | uint32_t(srgb8(c.b)) << 16 | uint32_t(toUnorm8(c.a)) << 24;
+}
+
+glm::vec4 unpackAlbedo(uint32_t p) {
+    return glm::vec4(srgbToLinear(float(p & 0xFFu) / 255.0f), srgbToLinear(float((p >> 8) & 0xFFu) / 255.0f),
+                     srgbToLinear(float((p >> 16) & 0xFFu) / 255.0f), float(p >> 24) / 255.0f);
 }
 
 }  // namespace libbake

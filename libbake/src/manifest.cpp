@@ -140,7 +140,8 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                        {"open_surface_hits", st.open_surface_hits},
                        {"open_surface_texels", st.open_surface_texels},
                        {"widened_intervals", st.widened_intervals},
-                       {"trace_seconds", st.trace_seconds}};
+                       {"seconds", {{"volume", st.volume_seconds}, {"bvh", st.bvh_seconds}, {"axis_probe", st.probe_seconds},
+                                    {"trace", st.trace_seconds}, {"fill", st.fill_seconds}}}};
     json probes = json::array();
     for (const AxisProbe& p : r.probes)
         probes.push_back({{"axis", axisName(p.axis)},

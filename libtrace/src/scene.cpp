@@ -59,8 +59,8 @@ namespace {
 struct RecordContext {
     RTCIntersectContext ctx;
     const Scene::Impl* impl;
-    const glm::vec3* dir;
-    std::vector<Hit>* hits;
+    const glm::vec3* dir;   // per ray: indexed by the ray's id
+    std::vector<Hit>* hits;  // per ray: indexed by the ray's id
 };
 
 // Geometry filter: alpha-masked texels are holes for every query.
@@ -79,13 +79,14 @@ void recordFilter(const RTCFilterFunctionNArguments* args) {
     auto* rc = reinterpret_cast<RecordContext*>(args->context);
     for (unsigned i = 0; i < args->N; ++i) {
         if (args->valid[i] != -1) continue;
+        const unsigned id = args->N == 1 ? 0 : RTCRayN_id(args->ray, args->N, i);
         Hit h;
         h.triangle = rc->impl->prim_to_tri[RTCHitN_primID(args->hit, args->N, i)];
         h.b1 = RTCHitN_u(args->hit, args->N, i);
         h.b2 = RTCHitN_v(args->hit, args->N, i);
         h.t = RTCRayN_tfar(args->ray, args->N, i);
-        h.front = glm::dot(rc->impl->face_normal[h.triangle], *rc->dir) < 0.0f;
-        rc->hits->push_back(h);
+        h.front = glm::dot(rc->impl->face_normal[h.triangle], rc->dir[id]) < 0.0f;
+        rc->hits[id].push_back(h);
         args->valid[i] = 0;
     }
 }
@@ -221,6 +222,43 @@ void Scene::allHits(const Ray& ray, std::vector<Hit>& hits) const {
     RTCRayHit rh = makeRayHit(ray);
     rtcIntersect1(impl_->scene, &rc.ctx, &rh);
     sortAndMergeHits(hits, merge_distance_ / glm::length(ray.dir));
+}
+
+void Scene::allHits16(const Ray* rays, int count, std::vector<Hit>* hits) const {
+    if (count <= 0) return;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    glm::vec3 dirs[16];
+    for (int k = 0; k < 16; ++k) {
+        const bool on = k < count;
+        valid[k] = on ? -1 : 0;
+        const Ray& r = rays[on ? k : 0];
+        rh.ray.org_x[k] = r.origin.x;
+        rh.ray.org_y[k] = r.origin.y;
+        rh.ray.org_z[k] = r.origin.z;
+        rh.ray.dir_x[k] = r.dir.x;
+        rh.ray.dir_y[k] = r.dir.y;
+        rh.ray.dir_z[k] = r.dir.z;
+        rh.ray.tnear[k] = r.tnear;
+        rh.ray.tfar[k] = r.tfar;
+        rh.ray.time[k] = 0.0f;
+        rh.ray.mask[k] = 0xFFFFFFFFu;
+        rh.ray.id[k] = unsigned(k);
+        rh.ray.flags[k] = 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        dirs[k] = r.dir;
+        if (on) hits[k].clear();
+    }
+    RecordContext rc;
+    rtcInitIntersectContext(&rc.ctx);
+    rc.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rc.ctx.filter = recordFilter;
+    rc.impl = impl_.get();
+    rc.dir = dirs;
+    rc.hits = hits;
+    rtcIntersect16(valid, impl_->scene, &rc.ctx, &rh);
+    for (int k = 0; k < count; ++k) sortAndMergeHits(hits[k], merge_distance_ / glm::length(rays[k].dir));
 }
 
 bool Scene::firstHit(const Ray& ray, Hit& hit) const {

@@ -35,14 +35,18 @@ struct BakeSettings {
 };
 
 // Layer data for every texel, `layers` boundaries each, increasing in w; unused boundaries hold the
-// sentinel depth 1.0 (and zero normal / albedo). Planes are layer-major: index = layer * N * N + y * N + x,
-// texel (x, y) holds the ray at u = (x + 0.5) / N, v = (y + 0.5) / N.
+// sentinel depth 1.0 (and normal / albedo 0). Planes are layer-major: index = layer * N * N + y * N + x,
+// texel (x, y) holds the ray at u = (x + 0.5) / N, v = (y + 0.5) / N. Normals and albedo are kept packed
+// at the precision the files store (encoding.h), a third of the memory of floats.
 struct LayerStack {
     int resolution = 0;
     int layers = 0;
     std::vector<float> depth;
-    std::vector<glm::vec3> normal;  // world orientation, unit; empty when normals are off
-    std::vector<glm::vec4> albedo;  // linear RGBA; empty when albedo is off
+    std::vector<uint32_t> normal;  // packNormalOct16: world orientation; empty when normals are off
+    std::vector<uint32_t> albedo;  // packAlbedo; empty when albedo is off
+
+    glm::vec3 normalAt(size_t i) const { return unpackNormalOct16(normal[i]); }
+    glm::vec4 albedoAt(size_t i) const { return unpackAlbedo(albedo[i]); }
 
     size_t index(int layer, int x, int y) const {
         return (size_t(layer) * size_t(resolution) + size_t(y)) * size_t(resolution) + size_t(x);
@@ -60,7 +64,11 @@ struct BakeStats {
     int max_depth_complexity = 0;      // most boundaries any texel has (before truncation)
     std::vector<uint64_t> depth_complexity_histogram;  // [k] = texels with k boundaries
     size_t degenerate_triangles = 0;
-    double trace_seconds = 0.0;
+    double volume_seconds = 0.0;  // bounding sphere
+    double bvh_seconds = 0.0;     // Embree scene build
+    double probe_seconds = 0.0;   // trial bakes for --axis auto
+    double trace_seconds = 0.0;   // the full-resolution rays
+    double fill_seconds = 0.0;    // layer stack from the intervals
 };
 
 struct AxisProbe {

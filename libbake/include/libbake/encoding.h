@@ -36,4 +36,12 @@ inline uint8_t toUnorm8(float x) {
 float linearToSrgb(float c);
 float srgbToLinear(float c);
 
+// Packed forms the baker keeps in memory, equal to what the files store (so nothing is lost to them):
+// a unit normal as two 16-bit octahedral coordinates (0 means "no surface", which no normal encodes to),
+// and a linear RGBA colour as 8-bit sRGB RGB + linear A.
+uint32_t packNormalOct16(glm::vec3 n);
+glm::vec3 unpackNormalOct16(uint32_t packed);  // zero vector for 0
+uint32_t packAlbedo(glm::vec4 linear_rgba);
+glm::vec4 unpackAlbedo(uint32_t packed);
+
 }  // namespace libbake

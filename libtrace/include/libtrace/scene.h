@@ -67,6 +67,9 @@ class Scene {
     // Every crossing along the ray within [tnear, tfar], sorted by t, shared-edge and shared-vertex
     // duplicates merged. Alpha-masked texels let the ray pass. `hits` is cleared first.
     void allHits(const Ray& ray, std::vector<Hit>& hits) const;
+    // allHits for up to 16 rays at once, traced as one Embree packet: faster for coherent rays (neighbouring
+    // texels). hits[i] receives ray i's crossings.
+    void allHits16(const Ray* rays, int count, std::vector<Hit>* hits) const;
     // The nearest crossing (alpha masks respected); false when the ray misses.
     bool firstHit(const Ray& ray, Hit& hit) const;
     // Shading attributes at a hit.
