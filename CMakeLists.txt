@@ -24,6 +24,11 @@ find_package(TBB CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
+add_library(OSMesa::OSMesa UNKNOWN IMPORTED)
+set_target_properties(OSMesa::OSMesa PROPERTIES IMPORTED_LOCATION ${OSMESA_LIBRARY}
+                      INTERFACE_INCLUDE_DIRECTORIES ${OSMESA_INCLUDE_DIR})
 
 # Debian's OpenImageIO target names /usr/include/opencv4, which does not exist without OpenCV.
 foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)

@@ -9,6 +9,7 @@ add_library(libbake
     src/bake.cpp
     src/atlas_writer.cpp
     src/atlas_reader.cpp
+    src/verify.cpp
     src/manifest.cpp
 )
 set_target_properties(libbake PROPERTIES OUTPUT_NAME bake)

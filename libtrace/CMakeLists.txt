@@ -3,6 +3,8 @@ add_library(libtrace
     src/texture.cpp
     src/scene.cpp
     src/tiles.cpp
+    src/camera.cpp
+    src/reference_render.cpp
 )
 set_target_properties(libtrace PROPERTIES OUTPUT_NAME trace)
 target_include_directories(libtrace PUBLIC include)

@@ -14,6 +14,8 @@ struct GlobalOptions {
 // Each returns the function that runs the subcommand once parsing succeeded (its exit status).
 std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addInfoCommand(CLI::App& app, GlobalOptions& global);
+std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global);
+std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global);
 
 // A one-line progress bar on stderr when it is a terminal and not --quiet; silent otherwise.
 class ProgressBar {

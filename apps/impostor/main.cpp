@@ -1,5 +1,5 @@
 // impostor: bake True Impostors atlases from meshes, and inspect them.
-// Exit statuses: 0 success, 1 a check failed, 2 usage, 3-10 see libbake/error.h and README.md.
+// Exit statuses: 0 success, 1 a check failed, 2 usage, 3-11 see libbake/error.h and README.md.
 #include <cstdio>
 #include <exception>
 
@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
     std::function<int()> run;
     auto bake = impostor::addBakeCommand(app, global);
     auto info = impostor::addInfoCommand(app, global);
+    auto preview = impostor::addPreviewCommand(app, global);
+    auto verify = impostor::addVerifyCommand(app, global);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -27,6 +29,8 @@ int main(int argc, char** argv) {
         for (CLI::App* sub : app.get_subcommands()) {
             if (sub->get_name() == "bake") return bake();
             if (sub->get_name() == "info") return info();
+            if (sub->get_name() == "preview") return preview();
+            if (sub->get_name() == "verify") return verify();
         }
     } catch (const libbake::Error& e) {
         std::fprintf(stderr, "impostor: error: %s\n", e.describe().c_str());

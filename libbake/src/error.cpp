@@ -22,6 +22,8 @@ const char* errorCodeName(ErrorCode code) {
             return "bad-atlas";
         case ErrorCode::Internal:
             return "internal";
+        case ErrorCode::GlUnavailable:
+            return "gl-unavailable";
     }
     return "unknown";
 }

@@ -17,6 +17,7 @@ enum class ErrorCode {
     OutputFailed = 8,       // the output cannot be written
     BadAtlas = 9,           // an atlas directory that is missing, corrupt, or of an unknown version
     Internal = 10,          // a bug: please report it
+    GlUnavailable = 11,     // no OpenGL context could be created (preview, verify)
 };
 
 const char* errorCodeName(ErrorCode code);

@@ -1,0 +1,113 @@
+#include "view_options.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "libbake/error.h"
+
+namespace impostor {
+
+namespace {
+
+libbake::Error usage(const std::string& why) { return libbake::Error(libbake::ErrorCode::Usage, "", why); }
+
+std::vector<double> numbers(const std::string& s, char sep, size_t count, const std::string& option) {
+    std::vector<double> out;
+    std::stringstream ss(s);
+    for (std::string item; std::getline(ss, item, sep);) {
+        try {
+            size_t used = 0;
+            double v = std::stod(item, &used);
+            if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
+            out.push_back(v);
+        } catch (const std::exception&) {
+            throw usage(option + ": '" + s + "' is not " + std::to_string(count) + " numbers separated by '" + sep + "'");
+        }
+    }
+    if (out.size() != count)
+        throw usage(option + ": '" + s + "' is not " + std::to_string(count) + " numbers separated by '" + sep + "'");
+    return out;
+}
+
+}  // namespace
+
+glm::dvec3 parseVec3(const std::string& s, const std::string& option) {
+    auto v = numbers(s, ',', 3, option);
+    return {v[0], v[1], v[2]};
+}
+
+void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
+    size = default_size;
+    cmd.add_option("--size", size, "Picture size WxH in pixels (1 to the GL limit)")->capture_default_str();
+    cmd.add_option("--view", views, "Orbit view AZ,EL in degrees (azimuth about +y from +z, elevation); repeatable");
+    cmd.add_option("--eye", eye, "Camera position X,Y,Z (world units), instead of --view");
+    cmd.add_option("--target", target, "Point looked at X,Y,Z (default: the bounding sphere's centre)");
+    cmd.add_option("--up", up, "Up hint X,Y,Z")->capture_default_str();
+    cmd.add_option("--distance", distance, "Orbit distance in bounding radii (above 1)")->capture_default_str();
+    cmd.add_option("--fov", fov, "Vertical field of view in degrees (1 to 170)")->capture_default_str();
+    cmd.add_flag("--ortho", ortho, "Orthographic projection (the view covers the bounding sphere)");
+    cmd.add_option("--linear-steps", linear_steps, "Linear search steps (1 to 1024)")->capture_default_str();
+    cmd.add_option("--binary-steps", binary_steps, "Bisection steps (0 to 64)")->capture_default_str();
+    cmd.add_option("--filter", filter, "Layer texture filtering: nearest or bilinear")
+        ->check(CLI::IsMember({"nearest", "bilinear"}))
+        ->capture_default_str();
+    cmd.add_option("--light", light, "Direction towards the light X,Y,Z (world)")->capture_default_str();
+}
+
+void ViewOptions::resolve() {
+    auto wh = numbers(size, 'x', 2, "--size");
+    if (wh[0] < 1 || wh[1] < 1 || wh[0] != std::floor(wh[0]) || wh[1] != std::floor(wh[1]) || wh[0] > 1e6 || wh[1] > 1e6)
+        throw usage("--size " + size + ": width and height must be whole numbers of at least 1");
+    width = int(wh[0]);
+    height = int(wh[1]);
+    for (const std::string& v : views) numbers(v, ',', 2, "--view");
+    if (!eye.empty()) parseVec3(eye, "--eye");
+    if (!target.empty()) parseVec3(target, "--target");
+    if (glm::length(parseVec3(up, "--up")) == 0.0) throw usage("--up must not be zero");
+    if (glm::length(parseVec3(light, "--light")) == 0.0) throw usage("--light must not be zero");
+    if (!(distance > 1.0) || distance > 1e6) throw usage("--distance must be above 1 (bounding radii)");
+    if (!(fov >= 1.0 && fov <= 170.0)) throw usage("--fov must be between 1 and 170 degrees");
+    if (linear_steps < 1 || linear_steps > 1024) throw usage("--linear-steps must be between 1 and 1024");
+    if (binary_steps < 0 || binary_steps > 64) throw usage("--binary-steps must be between 0 and 64");
+}
+
+std::vector<libbake::ViewDirection> ViewOptions::explicitViews() const {
+    std::vector<libbake::ViewDirection> out;
+    for (const std::string& v : views) {
+        auto n = numbers(v, ',', 2, "--view");
+        out.push_back({v, n[0], n[1]});
+    }
+    return out;
+}
+
+libtrace::Camera ViewOptions::camera(const libbake::ViewDirection& view, const glm::dvec3& centre, double radius) const {
+    libtrace::Camera c = libtrace::Camera::orbit(centre, view.azimuth_deg, view.elevation_deg, distance * radius);
+    if (!eye.empty()) {
+        c.eye = parseVec3(eye, "--eye");
+        c.target = target.empty() ? centre : parseVec3(target, "--target");
+        if (glm::length(c.target - c.eye) == 0.0) throw usage("--eye and --target must differ");
+        const double d = glm::length(c.target - c.eye);
+        c.near_plane = std::max(1e-6 * d, std::max(d - 4.0 * radius, d * 1e-3) * 0.5);
+        c.far_plane = d + 4.0 * radius;
+    } else if (!target.empty()) {
+        c.target = parseVec3(target, "--target");
+    }
+    c.up = parseVec3(up, "--up");
+    c.fov_deg = fov;
+    c.ortho = ortho;
+    c.ortho_height = 2.0 * radius * 1.05;
+    c.width = width;
+    c.height = height;
+    return c;
+}
+
+preview::RenderOptions ViewOptions::render() const {
+    preview::RenderOptions r;
+    r.linear_steps = linear_steps;
+    r.binary_steps = binary_steps;
+    r.bilinear = filter == "bilinear";
+    r.lighting.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
+    return r;
+}
+
+}  // namespace impostor

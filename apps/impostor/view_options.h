@@ -1,0 +1,41 @@
+// Camera options shared by `impostor preview` and `impostor verify`, parsed from the command line.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <glm/glm.hpp>
+
+#include "libbake/verify.h"
+#include "libtrace/camera.h"
+#include "impostor_renderer.h"
+
+namespace impostor {
+
+struct ViewOptions {
+    std::string size = "512x512";
+    std::vector<std::string> views;  // "AZ,EL" in degrees
+    std::string eye, target, up = "0,1,0";
+    double distance = 3.0;  // in bounding radii, for orbit views
+    double fov = 40.0;
+    bool ortho = false;
+    int linear_steps = 16, binary_steps = 8;
+    std::string filter = "nearest";
+    std::string light = "0.4,0.8,0.45";
+
+    void add(CLI::App& cmd, const std::string& default_size);
+    int width = 0, height = 0;
+    // Checks the values (libbake::Error Usage); call after parsing.
+    void resolve();
+    // The camera for a view direction around a sphere (centre, radius); --eye/--target override it.
+    libtrace::Camera camera(const libbake::ViewDirection& view, const glm::dvec3& centre, double radius) const;
+    std::vector<libbake::ViewDirection> explicitViews() const;
+    bool hasEye() const { return !eye.empty(); }
+    preview::RenderOptions render() const;
+};
+
+glm::dvec3 parseVec3(const std::string& s, const std::string& option);
+
+}  // namespace impostor

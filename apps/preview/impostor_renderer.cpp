@@ -1,0 +1,278 @@
+#define GL_GLEXT_PROTOTYPES 1
+#include "impostor_renderer.h"
+
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include "libbake/atlas.h"
+#include "libbake/error.h"
+#include "shaders.h"  // generated: kImpostorVert, kImpostorFrag
+
+namespace preview {
+
+namespace {
+
+[[noreturn]] void glFail(const std::string& what) { throw libbake::Error(libbake::ErrorCode::Internal, "", "OpenGL: " + what); }
+
+GLuint compile(GLenum type, const char* src, const char* name) {
+    GLuint s = glCreateShader(type);
+    glShaderSource(s, 1, &src, nullptr);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetShaderInfoLog(s, sizeof log, nullptr, log);
+        glFail(std::string(name) + " does not compile: " + log);
+    }
+    return s;
+}
+
+int axisIndex(const std::string& a) { return a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1; }
+
+}  // namespace
+
+struct ImpostorRenderer::Gl {
+    GLuint program = 0, vao = 0, quad = 0, instances = 0;
+    GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0;
+    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, zbuffer = 0;
+    int fb_w = 0, fb_h = 0;
+
+    ~Gl() {
+        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, color, surface, albedo, zbuffer};
+        glDeleteTextures(7, tex);
+        if (fbo) glDeleteFramebuffers(1, &fbo);
+        GLuint bufs[] = {quad, instances};
+        glDeleteBuffers(2, bufs);
+        if (vao) glDeleteVertexArrays(1, &vao);
+        if (program) glDeleteProgram(program);
+    }
+
+    void framebuffer(int w, int h) {
+        if (fbo && w == fb_w && h == fb_h) return;
+        if (fbo) {
+            GLuint tex[] = {color, surface, albedo, zbuffer};
+            glDeleteTextures(4, tex);
+            glDeleteFramebuffers(1, &fbo);
+        }
+        fb_w = w;
+        fb_h = h;
+        glGenFramebuffers(1, &fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        auto attach = [&](GLuint& tex, GLenum internal, GLenum attachment) {
+            glGenTextures(1, &tex);
+            glBindTexture(GL_TEXTURE_2D, tex);
+            glTexStorage2D(GL_TEXTURE_2D, 1, internal, w, h);
+            glFramebufferTexture2D(GL_FRAMEBUFFER, attachment, GL_TEXTURE_2D, tex, 0);
+        };
+        attach(color, GL_RGBA8, GL_COLOR_ATTACHMENT0);
+        attach(surface, GL_RGBA32F, GL_COLOR_ATTACHMENT1);
+        attach(albedo, GL_RGBA32F, GL_COLOR_ATTACHMENT2);
+        attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
+        const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+        glDrawBuffers(3, draw);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) glFail("framebuffer incomplete");
+    }
+};
+
+ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_unique<Gl>()) {
+    manifest_ = libbake::readManifest(dir);
+    libbake::LayerStack st = libbake::readAtlasLayers(dir, manifest_);
+    try {
+        const auto& vol = manifest_.at("volume");
+        center_ = glm::dvec3(vol.at("center")[0].get<double>(), vol.at("center")[1].get<double>(),
+                             vol.at("center")[2].get<double>());
+        radius_ = vol.at("radius").get<double>();
+        half_size_ = vol.at("half_size").get<double>();
+        const auto& ax = manifest_.at("axes");
+        axes_ = glm::ivec3(axisIndex(ax.at("u")), axisIndex(ax.at("v")), axisIndex(ax.at("w")));
+    } catch (const nlohmann::json::exception& e) {
+        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, std::string("manifest: ") + e.what());
+    }
+    if (!(radius_ > 0.0) || !(half_size_ >= radius_) || axes_.x < 0 || axes_.y < 0 || axes_.z < 0 ||
+        axes_.x + axes_.y + axes_.z != 3 || axes_.x == axes_.y)
+        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, "manifest volume or axes are inconsistent");
+    layers_ = st.layers;
+    has_normal_ = !st.normal.empty();
+    has_albedo_ = !st.albedo.empty();
+    const int res = st.resolution;
+    const size_t plane = size_t(res) * size_t(res);
+
+    Gl& g = *gl_;
+    GLuint vs = compile(GL_VERTEX_SHADER, kImpostorVert, "impostor.vert");
+    GLuint fs = compile(GL_FRAGMENT_SHADER, kImpostorFrag, "impostor.frag");
+    g.program = glCreateProgram();
+    glAttachShader(g.program, vs);
+    glAttachShader(g.program, fs);
+    glLinkProgram(g.program);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(g.program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetProgramInfoLog(g.program, sizeof log, nullptr, log);
+        glFail(std::string("impostor shaders do not link: ") + log);
+    }
+
+    // Layer textures. Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
+    const int slices = (layers_ + 3) / 4;
+    std::vector<float> depth(plane * 4 * size_t(slices), 1.0f);
+    for (int l = 0; l < layers_; ++l)
+        for (size_t i = 0; i < plane; ++i) depth[(size_t(l / 4) * plane + i) * 4 + size_t(l % 4)] = st.depth[size_t(l) * plane + i];
+    auto makeArray = [&](GLuint& tex, GLenum internal, int layers, GLenum format, GLenum type, const void* data) {
+        glGenTextures(1, &tex);
+        glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+        glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, res, res, layers);
+        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, res, res, layers, format, type, data);
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    };
+    makeArray(g.depth_tex, GL_RGBA32F, slices, GL_RGBA, GL_FLOAT, depth.data());
+    if (has_normal_) {
+        std::vector<float> n(plane * 4 * size_t(layers_), 0.0f);
+        for (size_t i = 0; i < plane * size_t(layers_); ++i) {
+            glm::vec3 v = st.normalAt(i);
+            n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
+        }
+        makeArray(g.normal_tex, GL_RGBA16F, layers_, GL_RGBA, GL_FLOAT, n.data());
+    }
+    if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
+        makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, layers_, GL_RGBA, GL_UNSIGNED_BYTE, st.albedo.data());
+
+    const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
+    glGenVertexArrays(1, &g.vao);
+    glBindVertexArray(g.vao);
+    glGenBuffers(1, &g.quad);
+    glBindBuffer(GL_ARRAY_BUFFER, g.quad);
+    glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glGenBuffers(1, &g.instances);
+    glBindBuffer(GL_ARRAY_BUFFER, g.instances);
+    for (int c = 0; c < 4; ++c) {
+        glEnableVertexAttribArray(GLuint(1 + c));
+        glVertexAttribPointer(GLuint(1 + c), 4, GL_FLOAT, GL_FALSE, sizeof(float) * 16,
+                              reinterpret_cast<void*>(sizeof(float) * 4 * size_t(c)));
+        glVertexAttribDivisor(GLuint(1 + c), 1);
+    }
+    if (glGetError() != GL_NO_ERROR) glFail("setting up textures and buffers failed");
+}
+
+ImpostorRenderer::~ImpostorRenderer() = default;
+
+PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
+                                      const RenderOptions& o) {
+    Gl& g = *gl_;
+    const int w = cam.width, h = cam.height;
+    g.framebuffer(w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    glViewport(0, 0, w, h);
+    const float bg[4] = {0, 0, 0, 0}, zero[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, bg);
+    glClearBufferfv(GL_COLOR, 1, zero);
+    glClearBufferfv(GL_COLOR, 2, zero);
+    const float one = 1.0f;
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+
+    // Front to back: nearer impostors fill the depth buffer first.
+    std::vector<std::pair<double, const Instance*>> order;
+    for (const Instance& in : instances)
+        order.push_back({glm::length(glm::dvec3(in.model * glm::dvec4(center_, 1.0)) - cam.eye), &in});
+    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<float> models;
+    models.reserve(order.size() * 16);
+    for (const auto& [d, in] : order) {
+        const glm::mat4 m(in->model);
+        models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
+    }
+    glBindVertexArray(g.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g.instances);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
+
+    glUseProgram(g.program);
+    auto loc = [&](const char* n) { return glGetUniformLocation(g.program, n); };
+    glm::dvec3 right, up, forward;
+    cam.basis(right, up, forward);
+    const glm::mat4 vp(cam.projection() * cam.view());
+    glUniformMatrix4fv(loc("uViewProj"), 1, GL_FALSE, glm::value_ptr(vp));
+    glUniform3fv(loc("uEye"), 1, glm::value_ptr(glm::vec3(cam.eye)));
+    glUniform3fv(loc("uViewDir"), 1, glm::value_ptr(glm::vec3(forward)));
+    glUniform1i(loc("uOrtho"), cam.ortho);
+    glUniform3fv(loc("uCenter"), 1, glm::value_ptr(glm::vec3(center_)));
+    glUniform1f(loc("uRadius"), float(radius_));
+    glUniform1f(loc("uHalfSize"), float(half_size_));
+    glm::mat3 to_uvw(0.0f);
+    for (int k = 0; k < 3; ++k) to_uvw[axes_[k]][k] = 1.0f;
+    glUniformMatrix3fv(loc("uToUvw"), 1, GL_FALSE, glm::value_ptr(to_uvw));
+    glUniform1i(loc("uLayers"), layers_);
+    glUniform1i(loc("uHasNormal"), has_normal_);
+    glUniform1i(loc("uHasAlbedo"), has_albedo_);
+    glUniform1i(loc("uLinearSteps"), std::max(1, o.linear_steps));
+    glUniform1i(loc("uBinarySteps"), std::max(0, o.binary_steps));
+    glUniform1f(loc("uSphereRadius"), float(radius_ / (2.0 * half_size_)) * 1.0001f);
+    glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
+    glUniform1f(loc("uAmbient"), o.lighting.ambient);
+    const GLenum filter = o.bilinear ? GL_LINEAR : GL_NEAREST;
+    const GLuint tex[3] = {g.depth_tex, g.normal_tex, g.albedo_tex};
+    const char* names[3] = {"uDepth", "uNormal", "uAlbedo"};
+    for (int t = 0; t < 3; ++t) {
+        glActiveTexture(GLenum(GL_TEXTURE0 + t));
+        glBindTexture(GL_TEXTURE_2D_ARRAY, tex[t]);
+        if (tex[t]) {
+            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, filter);
+            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
+        }
+        glUniform1i(loc(names[t]), t);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));
+    glFinish();
+    PreviewFrame out;
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("draw failed (error " + std::to_string(e) + ")");
+
+    // Read back, flipping rows: GL's row 0 is the bottom.
+    const size_t n = size_t(w) * size_t(h);
+    std::vector<uint8_t> rgba(n * 4);
+    std::vector<float> surface(n * 4), albedo(n * 4), depth(n);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, surface.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT2);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, albedo.data());
+    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    out.frame.resize(w, h);
+    out.rgba.resize(n * 4);
+    out.depth.resize(n);
+    const glm::vec3 bg_srgb(libbake::linearToSrgb(o.background.r), libbake::linearToSrgb(o.background.g),
+                            libbake::linearToSrgb(o.background.b));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x), dst = size_t(y) * size_t(w) + size_t(x);
+            out.depth[dst] = depth[src];
+            const bool hit = rgba[src * 4 + 3] > 0;
+            for (int c = 0; c < 3; ++c)
+                out.rgba[dst * 4 + size_t(c)] = hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(bg_srgb[c]);
+            out.rgba[dst * 4 + 3] = 255;
+            if (!hit) continue;
+            out.frame.covered[dst] = 1;
+            out.frame.distance[dst] = surface[src * 4];
+            out.frame.normal[dst] = glm::vec3(surface[src * 4 + 1], surface[src * 4 + 2], surface[src * 4 + 3]);
+            out.frame.albedo[dst] = glm::vec4(albedo[src * 4], albedo[src * 4 + 1], albedo[src * 4 + 2], albedo[src * 4 + 3]);
+            out.frame.color[dst] = glm::vec3(libbake::srgbToLinear(rgba[src * 4] / 255.0f),
+                                             libbake::srgbToLinear(rgba[src * 4 + 1] / 255.0f),
+                                             libbake::srgbToLinear(rgba[src * 4 + 2] / 255.0f));
+        }
+    return out;
+}
+
+}  // namespace preview

@@ -1,0 +1,60 @@
+// Draws baked atlases the way a game does: instanced billboards whose fragment shader ray-marches the
+// depth layers (shaders/impostor.vert, shaders/impostor.frag). Needs a current GL context (GlContext).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "libbake/bake.h"
+#include "libtrace/camera.h"
+#include "libtrace/reference_render.h"
+
+namespace preview {
+
+struct RenderOptions {
+    int linear_steps = 16;   // linear search steps through the bounding sphere (1 to 1024)
+    int binary_steps = 8;    // bisection steps after the first inside sample (0 to 64)
+    bool bilinear = false;   // filter layer textures bilinearly (default nearest)
+    libtrace::Lighting lighting;
+    glm::vec3 background{0.0f};  // linear RGB behind the impostors
+};
+
+struct Instance {
+    glm::dmat4 model{1.0};  // object -> world; rotation, uniform scale, translation
+};
+
+struct PreviewFrame {
+    libtrace::Frame frame;      // the same buffers as the reference renderer (row 0 at the top)
+    std::vector<uint8_t> rgba;  // sRGB-encoded RGBA8 picture, row 0 at the top
+    std::vector<float> depth;   // window depth in [0, 1], 1 where nothing was drawn
+    double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
+};
+
+class ImpostorRenderer {
+public:
+    // Loads the atlas (manifest, layer images) into textures and builds the shader program.
+    explicit ImpostorRenderer(const std::string& atlas_dir);
+    ~ImpostorRenderer();
+
+    PreviewFrame render(const libtrace::Camera& camera, const std::vector<Instance>& instances,
+                        const RenderOptions& options);
+
+    const nlohmann::json& manifest() const { return manifest_; }
+    glm::dvec3 center() const { return center_; }  // bounding sphere, object space
+    double radius() const { return radius_; }
+
+private:
+    struct Gl;
+    std::unique_ptr<Gl> gl_;
+    nlohmann::json manifest_;
+    glm::dvec3 center_{0.0};
+    double radius_ = 1.0, half_size_ = 1.0;
+    glm::ivec3 axes_{0, 1, 2};
+    int layers_ = 0;
+    bool has_normal_ = false, has_albedo_ = false;
+};
+
+}  // namespace preview

@@ -1,0 +1,235 @@
+#include "libbake/verify.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include "libbake/encoding.h"
+#include "libbake/error.h"
+
+namespace libbake {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+ViewDirection fromVector(glm::dvec3 v, const std::string& name) {
+    v = glm::normalize(v);
+    ViewDirection d;
+    d.name = name;
+    d.elevation_deg = std::asin(std::clamp(v.y, -1.0, 1.0)) * 180.0 / kPi;
+    d.azimuth_deg = (std::fabs(v.x) < 1e-12 && std::fabs(v.z) < 1e-12) ? 0.0 : std::atan2(v.x, v.z) * 180.0 / kPi;
+    return d;
+}
+
+double percentile(std::vector<double>& v, double p) {
+    if (v.empty()) return 0.0;
+    size_t k = size_t(std::clamp(p, 0.0, 1.0) * double(v.size() - 1) + 0.5);
+    std::nth_element(v.begin(), v.begin() + long(k), v.end());
+    return v[k];
+}
+
+double psnr(double mse) { return mse <= 1e-10 ? 100.0 : std::min(100.0, 10.0 * std::log10(1.0 / mse)); }
+
+}  // namespace
+
+std::vector<ViewDirection> defaultViews() {
+    std::vector<ViewDirection> v;
+    for (int x = -1; x <= 1; ++x)
+        for (int y = -1; y <= 1; ++y)
+            for (int z = -1; z <= 1; ++z) {
+                if (!x && !y && !z) continue;
+                std::string name = std::string(x < 0 ? "-x" : x > 0 ? "+x" : "") + (y < 0 ? "-y" : y > 0 ? "+y" : "") +
+                                   (z < 0 ? "-z" : z > 0 ? "+z" : "");
+                v.push_back(fromVector(glm::dvec3(x, y, z), name));
+            }
+    v.push_back({"near +y (0.01 deg off)", 30.0, 89.99});
+    v.push_back({"near -y (0.01 deg off)", 30.0, -89.99});
+    return v;
+}
+
+std::vector<ViewDirection> evenViews(int k) {
+    std::vector<ViewDirection> v;
+    if (k == 6) {
+        const glm::dvec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        const char* names[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+        for (int i = 0; i < 6; ++i) v.push_back(fromVector(axes[i], names[i]));
+        return v;
+    }
+    const double golden = kPi * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < k; ++i) {
+        double y = k == 1 ? 0.0 : -1.0 + 2.0 * i / (k - 1);
+        double r = std::sqrt(std::max(0.0, 1.0 - y * y)), a = golden * i;
+        v.push_back(fromVector(glm::dvec3(r * std::sin(a), y, r * std::cos(a)), "view " + std::to_string(i)));
+    }
+    return v;
+}
+
+std::vector<ViewDirection> contactSheetViews(int k) {
+    std::vector<ViewDirection> v = {{"straight down", 0.0, 90.0}, {"straight up", 0.0, -90.0}, {"grazing", 45.0, 1.0}};
+    if (k <= 3) {
+        v.resize(size_t(std::max(k, 1)));
+        return v;
+    }
+    const int rest = k - 3;
+    for (int i = 0; i < rest; ++i) {
+        ViewDirection d;
+        d.azimuth_deg = 360.0 * i / rest;
+        d.elevation_deg = (i % 3 == 0) ? 30.0 : (i % 3 == 1 ? 0.0 : -30.0);
+        d.name = "";
+        v.push_back(d);
+    }
+    return v;
+}
+
+ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius) {
+    ViewMetrics m;
+    std::vector<double> depth, normal;
+    double albedo_se = 0.0, color_se = 0.0;
+    for (size_t i = 0; i < ref.size() && i < imp.size(); ++i) {
+        const bool a = ref.covered[i], b = imp.covered[i];
+        m.reference_pixels += a;
+        m.impostor_pixels += b;
+        if (!(a && b)) continue;
+        ++m.both_pixels;
+        depth.push_back(std::fabs(double(ref.distance[i]) - double(imp.distance[i])) / radius);
+        const double c = std::clamp(double(glm::dot(glm::normalize(ref.normal[i]), glm::normalize(imp.normal[i]))), -1.0, 1.0);
+        normal.push_back(std::acos(c) * 180.0 / kPi);
+        for (int k = 0; k < 3; ++k) {
+            double d = linearToSrgb(ref.albedo[i][k]) - linearToSrgb(imp.albedo[i][k]);
+            albedo_se += d * d;
+            double e = linearToSrgb(ref.color[i][k]) - linearToSrgb(imp.color[i][k]);
+            color_se += e * e;
+        }
+    }
+    const uint64_t uni = m.reference_pixels + m.impostor_pixels - m.both_pixels;
+    m.iou = uni ? double(m.both_pixels) / double(uni) : 1.0;
+    m.depth_error_median = percentile(depth, 0.5);
+    m.depth_error_p95 = percentile(depth, 0.95);
+    m.normal_error_median_deg = percentile(normal, 0.5);
+    const double n = double(std::max<uint64_t>(m.both_pixels, 1)) * 3.0;
+    m.albedo_psnr_db = psnr(albedo_se / n);
+    m.color_psnr_db = psnr(color_se / n);
+    return m;
+}
+
+nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const Thresholds& t, bool& pass) {
+    nlohmann::json j;
+    nlohmann::json list = nlohmann::json::array();
+    double iou_min = 1.0, dmed = 0.0, dp95 = 0.0, nmed = 0.0, psnr_min = 100.0, cpsnr_min = 100.0;
+    for (const ViewMetrics& m : views) {
+        list.push_back({{"name", m.view.name},
+                        {"azimuth", m.view.azimuth_deg},
+                        {"elevation", m.view.elevation_deg},
+                        {"reference_pixels", m.reference_pixels},
+                        {"impostor_pixels", m.impostor_pixels},
+                        {"iou", m.iou},
+                        {"depth_error_median", m.depth_error_median},
+                        {"depth_error_p95", m.depth_error_p95},
+                        {"normal_error_median_deg", m.normal_error_median_deg},
+                        {"albedo_psnr_db", m.albedo_psnr_db},
+                        {"color_psnr_db", m.color_psnr_db}});
+        iou_min = std::min(iou_min, m.iou);
+        dmed = std::max(dmed, m.depth_error_median);
+        dp95 = std::max(dp95, m.depth_error_p95);
+        nmed = std::max(nmed, m.normal_error_median_deg);
+        psnr_min = std::min(psnr_min, m.albedo_psnr_db);
+        cpsnr_min = std::min(cpsnr_min, m.color_psnr_db);
+    }
+    j["views"] = list;
+    j["summary"] = {{"views", views.size()},
+                    {"iou_min", iou_min},
+                    {"depth_error_median_max", dmed},
+                    {"depth_error_p95_max", dp95},
+                    {"normal_error_median_deg_max", nmed},
+                    {"albedo_psnr_min", psnr_min},
+                    {"color_psnr_min", cpsnr_min}};
+    nlohmann::json th = nlohmann::json::object(), failed = nlohmann::json::array();
+    auto check = [&](const char* name, double limit, double value, bool lower_is_better) {
+        if (limit < 0.0) return;
+        th[name] = limit;
+        if (lower_is_better ? value > limit : value < limit) failed.push_back(name);
+    };
+    check("min_iou", t.min_iou, iou_min, false);
+    check("max_depth_error", t.max_depth_error, dp95, true);
+    check("max_normal_error", t.max_normal_error_deg, nmed, true);
+    check("min_albedo_psnr", t.min_albedo_psnr, psnr_min, false);
+    j["thresholds"] = th;
+    j["failed"] = failed;
+    pass = failed.empty();
+    j["pass"] = pass;
+    return j;
+}
+
+std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& bg) {
+    std::vector<uint8_t> out(f.size() * 3);
+    for (size_t i = 0; i < f.size(); ++i)
+        for (int c = 0; c < 3; ++c) out[i * 3 + size_t(c)] = toUnorm8(linearToSrgb(f.covered[i] ? f.color[i][c] : bg[c]));
+    return out;
+}
+
+void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius, std::vector<uint8_t>& rgb) {
+    const int w = ref.width, h = ref.height;
+    const std::vector<uint8_t> a = toSrgb8(ref, glm::vec3(0.02f)), b = toSrgb8(imp, glm::vec3(0.02f));
+    const size_t base = rgb.size();
+    rgb.resize(base + size_t(w) * size_t(h) * 9);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * size_t(w) + size_t(x);
+            uint8_t* row = &rgb[base + size_t(y) * size_t(w) * 9];
+            for (int c = 0; c < 3; ++c) {
+                row[size_t(x) * 3 + size_t(c)] = a[i * 3 + size_t(c)];
+                row[size_t(w + x) * 3 + size_t(c)] = b[i * 3 + size_t(c)];
+            }
+            uint8_t heat[3] = {0, 0, 0};
+            if (ref.covered[i] && imp.covered[i]) {
+                // 0 -> black, 0.025 R -> red, 0.05 R and above -> yellow-white.
+                double e = std::min(1.0, std::fabs(double(ref.distance[i]) - double(imp.distance[i])) / radius / 0.05);
+                heat[0] = uint8_t(std::min(255.0, 510.0 * e));
+                heat[1] = uint8_t(std::max(0.0, std::min(255.0, 510.0 * (e - 0.5))));
+                heat[2] = uint8_t(std::max(0.0, std::min(255.0, 255.0 * (e - 0.9) * 10.0)));
+                heat[0] = std::max<uint8_t>(heat[0], 24), heat[1] = std::max<uint8_t>(heat[1], 24),
+                heat[2] = std::max<uint8_t>(heat[2], 24);  // covered but exact: dark grey, not background
+            } else if (ref.covered[i]) {
+                heat[2] = 255, heat[1] = 96;  // reference only: the impostor misses it
+            } else if (imp.covered[i]) {
+                heat[0] = 255, heat[2] = 255;  // impostor only: it draws where nothing is
+            }
+            for (int c = 0; c < 3; ++c) row[size_t(2 * w + x) * 3 + size_t(c)] = heat[c];
+        }
+}
+
+bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text, int size) {
+    OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8), rgb.data());
+    const float shadow[3] = {0.0f, 0.0f, 0.0f}, white[3] = {1.0f, 1.0f, 1.0f};
+    if (!OIIO::ImageBufAlgo::render_text(buf, x + 1, y + 1, text, size, "DejaVuSans", shadow)) return false;
+    OIIO::ImageBufAlgo::render_text(buf, x, y, text, size, "DejaVuSans", white);
+    return true;
+}
+
+void writePicture(const std::string& path, int width, int height, int channels, const std::vector<uint8_t>& pixels) {
+    namespace fs = std::filesystem;
+    fs::path target(path);
+    std::error_code ec;
+    fs::path dir = fs::absolute(target, ec).parent_path();
+    if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::OutputFailed, path, "its folder does not exist");
+    const std::string tmp = (dir / (target.stem().string() + ".tmp-" + std::to_string(getpid()) + target.extension().string())).string();
+    OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, channels, OIIO::TypeDesc::UINT8),
+                       const_cast<uint8_t*>(pixels.data()));
+    if (!buf.write(tmp)) {
+        fs::remove(tmp, ec);
+        throw Error(ErrorCode::OutputFailed, path, "cannot write: " + buf.geterror());
+    }
+    fs::rename(tmp, target, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error(ErrorCode::OutputFailed, path, "cannot rename into place: " + ec.message());
+    }
+}
+
+}  // namespace libbake
