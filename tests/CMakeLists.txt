@@ -8,8 +8,10 @@ add_executable(impostor_tests
     test_bake_analytic.cpp
     test_models.cpp
     test_cli.cpp
+    test_preview.cpp
+    test_verify_models.cpp
 )
-target_link_libraries(impostor_tests PRIVATE libbake libtrace GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
+target_link_libraries(impostor_tests PRIVATE libbake libtrace impostor_preview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(impostor_tests PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(impostor_tests PRIVATE
     IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"

@@ -37,6 +37,10 @@ const ModelFact kModels[] = {
     {"spot/spot_triangulated.obj", 5856, {0.9431, 1.69, 1.718}},
 };
 
+void PrintTo(const ModelFact& f, std::ostream* os) {
+    *os << f.file;
+}
+
 }  // namespace
 
 class SharedModel : public ::testing::TestWithParam<ModelFact> {};
@@ -166,8 +170,7 @@ TEST(SharedModels, AtlasRoundTripsThroughTheFiles) {
                 worst = std::max(worst, double(std::fabs(back.depth[i] - r.stack.depth[i])));
                 if (r.stack.depth[i] < 1.0f) {
                     ASSERT_LT(back.depth[i], 1.0f) << "a layer read back as the sentinel";
-                    worst_n = std::max(
-                        worst_n, double(glm::length(back.normalAt(i) - r.stack.normalAt(i))));
+                    worst_n = std::max(worst_n, double(glm::length(back.normalAt(i) - r.stack.normalAt(i))));
                     worst_a = std::max(worst_a, double(glm::length(back.albedoAt(i) - r.stack.albedoAt(i))));
                 }
             }

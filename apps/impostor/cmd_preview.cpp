@@ -1,13 +1,13 @@
 // impostor preview ATLAS_DIR -o out.png [camera options] [--instances N] [--contact-sheet K] [--depth FILE]
+#include <OpenImageIO/imageio.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <memory>
-#include <random>
-
-#include <OpenImageIO/imageio.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
+#include <memory>
+#include <random>
 
 #include "commands.h"
 #include "gl_context.h"
@@ -29,7 +29,8 @@ struct PreviewOptions {
 };
 
 // N impostors on a jittered grid, random orientation and scale (seeded), centred on the world origin.
-std::vector<preview::Instance> scatter(int n, unsigned seed, const glm::dvec3& centre, double radius, double& extent) {
+std::vector<preview::Instance> scatter(int n, unsigned seed, const glm::dvec3& centre, double radius,
+                                       double& extent) {
     std::vector<preview::Instance> out;
     if (n <= 1) {
         out.push_back({glm::dmat4(1.0)});
@@ -45,11 +46,11 @@ std::vector<preview::Instance> scatter(int n, unsigned seed, const glm::dvec3& c
         p += glm::dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * (0.4 * radius);
         // Uniform random rotation (Shoemake).
         double a = u(rng), b = u(rng) * 2.0 * M_PI, c = u(rng) * 2.0 * M_PI;
-        glm::dquat q(std::sqrt(a) * std::cos(c), std::sqrt(1 - a) * std::sin(b), std::sqrt(1 - a) * std::cos(b),
-                     std::sqrt(a) * std::sin(c));
+        glm::dquat q(std::sqrt(a) * std::cos(c), std::sqrt(1 - a) * std::sin(b),
+                     std::sqrt(1 - a) * std::cos(b), std::sqrt(a) * std::sin(c));
         double s = 0.7 + 0.6 * u(rng);
-        glm::dmat4 m = glm::translate(glm::dmat4(1.0), p) * glm::mat4_cast(q) * glm::scale(glm::dmat4(1.0), glm::dvec3(s)) *
-                       glm::translate(glm::dmat4(1.0), -centre);
+        glm::dmat4 m = glm::translate(glm::dmat4(1.0), p) * glm::mat4_cast(q) *
+                       glm::scale(glm::dmat4(1.0), glm::dvec3(s)) * glm::translate(glm::dmat4(1.0), -centre);
         out.push_back({m});
     }
     extent = std::sqrt(2.0) * side * spacing * 0.5 + 1.3 * radius;
@@ -60,7 +61,8 @@ void checkPicturePath(const std::string& path) {
     namespace fs = std::filesystem;
     std::error_code ec;
     fs::path dir = fs::absolute(fs::path(path), ec).parent_path();
-    if (!fs::is_directory(dir, ec)) throw libbake::Error(libbake::ErrorCode::OutputFailed, path, "its folder does not exist");
+    if (!fs::is_directory(dir, ec))
+        throw libbake::Error(libbake::ErrorCode::OutputFailed, path, "its folder does not exist");
     if (!OIIO::ImageOutput::create(path))
         throw libbake::Error(libbake::ErrorCode::OutputFailed, path, "no image writer for this file type");
 }
@@ -69,21 +71,26 @@ void checkPicturePath(const std::string& path) {
 
 std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     auto o = std::make_shared<PreviewOptions>();
-    CLI::App* cmd = app.add_subcommand("preview", "Render an atlas the way a game draws it (OpenGL, headless)");
+    CLI::App* cmd =
+        app.add_subcommand("preview", "Render an atlas the way a game draws it (OpenGL, headless)");
     cmd->add_option("atlas", o->atlas, "Atlas folder")->required();
-    cmd->add_option("-o,--output", o->output, "Picture to write (PNG, or any format OpenImageIO writes)")->required();
+    cmd->add_option("-o,--output", o->output, "Picture to write (PNG, or any format OpenImageIO writes)")
+        ->required();
     o->view.add(*cmd, "512x512");
-    cmd->add_option("--instances", o->instances, "Impostors to scatter with random orientation and scale (1 to 100000)")
+    cmd->add_option("--instances", o->instances,
+                    "Impostors to scatter with random orientation and scale (1 to 100000)")
         ->capture_default_str();
     cmd->add_option("--seed", o->seed, "Random seed for --instances")->capture_default_str();
-    cmd->add_option("--contact-sheet", o->contact_sheet,
-                    "Render K views (straight down, straight up, grazing, then around) into one labelled grid (1 to 64)");
+    cmd->add_option(
+        "--contact-sheet", o->contact_sheet,
+        "Render K views (straight down, straight up, grazing, then around) into one labelled grid (1 to 64)");
     cmd->add_option("--depth", o->depth, "Also write the window depth as a float OpenEXR");
     cmd->add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
     return [o, &global]() {
         ViewOptions& v = o->view;
         v.resolve();
-        if (o->instances < 1 || o->instances > 100000) throw libbake::Error(libbake::ErrorCode::Usage, "", "--instances must be 1 to 100000");
+        if (o->instances < 1 || o->instances > 100000)
+            throw libbake::Error(libbake::ErrorCode::Usage, "", "--instances must be 1 to 100000");
         if (o->contact_sheet < 0 || o->contact_sheet > 64)
             throw libbake::Error(libbake::ErrorCode::Usage, "", "--contact-sheet must be 1 to 64");
         checkPicturePath(o->output);
@@ -91,8 +98,9 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         preview::GlContext gl(v.width, v.height);
         const int limit = gl.maxSize();
         if (v.width > limit || v.height > limit)
-            throw libbake::Error(libbake::ErrorCode::TooLarge, "",
-                                 "--size " + v.size + " exceeds this OpenGL's limit of " + std::to_string(limit));
+            throw libbake::Error(
+                libbake::ErrorCode::TooLarge, "",
+                "--size " + v.size + " exceeds this OpenGL's limit of " + std::to_string(limit));
         preview::ImpostorRenderer renderer(o->atlas);
         double extent = 0.0;
         const auto instances = scatter(o->instances, o->seed, renderer.center(), renderer.radius(), extent);
@@ -103,29 +111,36 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
 
         if (o->contact_sheet > 0) {
             const auto views = libbake::contactSheetViews(o->contact_sheet);
-            const int cols = int(std::ceil(std::sqrt(double(views.size())))), rows = (int(views.size()) + cols - 1) / cols;
+            const int cols = int(std::ceil(std::sqrt(double(views.size())))),
+                      rows = (int(views.size()) + cols - 1) / cols;
             const int W = cols * v.width, H = rows * v.height;
             std::vector<uint8_t> sheet(size_t(W) * size_t(H) * 3, 10);
             for (size_t k = 0; k < views.size(); ++k) {
-                preview::PreviewFrame f = renderer.render(v.camera(views[k], centre, frame_radius), instances, ro);
+                preview::PreviewFrame f =
+                    renderer.render(v.camera(views[k], centre, frame_radius), instances, ro);
                 std::vector<uint8_t> cell(size_t(v.width) * size_t(v.height) * 3);
                 for (size_t i = 0; i < size_t(v.width) * size_t(v.height); ++i)
                     for (int c = 0; c < 3; ++c) cell[i * 3 + size_t(c)] = f.rgba[i * 4 + size_t(c)];
                 char label[128];
-                std::snprintf(label, sizeof label, "%s%saz %.0f, el %.0f", views[k].name.c_str(), views[k].name.empty() ? "" : ": ",
-                              views[k].azimuth_deg, views[k].elevation_deg);
-                libbake::drawLabel(cell, v.width, v.height, 6, std::max(14, v.height / 18) + 4, label, std::max(10, v.height / 18));
+                std::snprintf(label, sizeof label, "%s%saz %.0f, el %.0f", views[k].name.c_str(),
+                              views[k].name.empty() ? "" : ": ", views[k].azimuth_deg,
+                              views[k].elevation_deg);
+                libbake::drawLabel(cell, v.width, v.height, 6, std::max(14, v.height / 18) + 4, label,
+                                   std::max(10, v.height / 18));
                 const int cx = int(k) % cols, cy = int(k) / cols;
                 for (int y = 0; y < v.height; ++y)
                     std::copy_n(&cell[size_t(y) * size_t(v.width) * 3], size_t(v.width) * 3,
                                 &sheet[(size_t(cy * v.height + y) * size_t(W) + size_t(cx * v.width)) * 3]);
             }
             libbake::writePicture(o->output, W, H, 3, sheet);
-            if (!global.quiet) std::printf("%s: contact sheet of %zu views, %d x %d\n", o->output.c_str(), views.size(), W, H);
+            if (!global.quiet)
+                std::printf("%s: contact sheet of %zu views, %d x %d\n", o->output.c_str(), views.size(), W,
+                            H);
             return 0;
         }
         auto views = v.explicitViews();
-        libbake::ViewDirection view = views.empty() ? libbake::ViewDirection{"default", 30.0, 20.0} : views.front();
+        libbake::ViewDirection view =
+            views.empty() ? libbake::ViewDirection{"default", 30.0, 20.0} : views.front();
         preview::PreviewFrame f = renderer.render(v.camera(view, centre, frame_radius), instances, ro);
         libbake::writePicture(o->output, v.width, v.height, 4, f.rgba);
         if (!o->depth.empty()) {
@@ -134,19 +149,21 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
             auto out = OIIO::ImageOutput::create(o->depth);
             OIIO::ImageSpec spec(v.width, v.height, 1, OIIO::TypeDesc::FLOAT);
             spec.channelnames = {"Z"};
-            if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, f.depth.data()) || !out->close()) {
+            if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, f.depth.data()) ||
+                !out->close()) {
                 std::error_code ec;
                 fs::remove(tmp, ec);
-                throw libbake::Error(libbake::ErrorCode::OutputFailed, o->depth, "cannot write the depth image");
+                throw libbake::Error(libbake::ErrorCode::OutputFailed, o->depth,
+                                     "cannot write the depth image");
             }
             fs::rename(tmp, o->depth);
         }
         if (!global.quiet) {
             uint64_t covered = 0;
             for (uint8_t c : f.frame.covered) covered += c;
-            std::printf("%s: %d x %d, %d instance%s, %llu pixels covered, %.1f ms (%s)\n", o->output.c_str(), v.width,
-                        v.height, o->instances, o->instances == 1 ? "" : "s", (unsigned long long)covered,
-                        f.seconds * 1e3, gl.renderer().c_str());
+            std::printf("%s: %d x %d, %d instance%s, %llu pixels covered, %.1f ms (%s)\n", o->output.c_str(),
+                        v.width, v.height, o->instances, o->instances == 1 ? "" : "s",
+                        (unsigned long long)covered, f.seconds * 1e3, gl.renderer().c_str());
         }
         return 0;
     };

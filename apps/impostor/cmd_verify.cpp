@@ -29,36 +29,45 @@ struct VerifyOptions {
 std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
     auto o = std::make_shared<VerifyOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "verify", "Compare an atlas's impostor with the real mesh from many views; exit 1 when a threshold fails");
+        "verify",
+        "Compare an atlas's impostor with the real mesh from many views; exit 1 when a threshold fails");
     cmd->add_option("mesh", o->mesh, "The mesh the atlas was baked from")->required();
     cmd->add_option("atlas", o->atlas, "Atlas folder")->required();
     o->view.add(*cmd, "256x256");
     cmd->add_option("--views", o->views,
-                    "K views spread evenly (6: the cube's faces) instead of the default 26 cube directions + 2 near-vertical");
+                    "K views spread evenly (6: the cube's faces) instead of the default 26 cube directions + "
+                    "2 near-vertical");
     cmd->add_option("--json", o->json, "Write the report as JSON to FILE ('-': standard output)");
     cmd->add_option("--diff", o->diff, "Write reference | impostor | error heat map per view to a PNG");
-    cmd->add_option("--min-iou", o->thresholds.min_iou, "Fail when a view's silhouette IoU is below I (0 to 1)");
-    cmd->add_option("--max-depth-error", o->thresholds.max_depth_error,
-                    "Fail when a view's 95th-percentile depth error exceeds E (units of the bounding radius)");
+    cmd->add_option("--min-iou", o->thresholds.min_iou,
+                    "Fail when a view's silhouette IoU is below I (0 to 1)");
+    cmd->add_option(
+        "--max-depth-error", o->thresholds.max_depth_error,
+        "Fail when a view's 95th-percentile depth error exceeds E (units of the bounding radius)");
     cmd->add_option("--max-normal-error", o->thresholds.max_normal_error_deg,
                     "Fail when a view's median normal error exceeds DEG degrees");
-    cmd->add_option("--min-albedo-psnr", o->thresholds.min_albedo_psnr, "Fail when a view's albedo PSNR is below DB");
+    cmd->add_option("--min-albedo-psnr", o->thresholds.min_albedo_psnr,
+                    "Fail when a view's albedo PSNR is below DB");
     cmd->add_flag("-q,--quiet", global.quiet, "Print nothing but errors (the exit status still tells)");
     return [o, &global]() {
         ViewOptions& v = o->view;
         v.resolve();
-        if (o->views < 0 || o->views > 1000) throw libbake::Error(libbake::ErrorCode::Usage, "", "--views must be 1 to 1000");
+        if (o->views < 0 || o->views > 1000)
+            throw libbake::Error(libbake::ErrorCode::Usage, "", "--views must be 1 to 1000");
         std::vector<libbake::ViewDirection> views = v.explicitViews();
         if (views.empty()) views = o->views > 0 ? libbake::evenViews(o->views) : libbake::defaultViews();
         preview::GlContext gl(v.width, v.height);
         if (v.width > gl.maxSize() || v.height > gl.maxSize())
-            throw libbake::Error(libbake::ErrorCode::TooLarge, "", "--size exceeds this OpenGL's limit of " + std::to_string(gl.maxSize()));
+            throw libbake::Error(libbake::ErrorCode::TooLarge, "",
+                                 "--size exceeds this OpenGL's limit of " + std::to_string(gl.maxSize()));
         preview::ImpostorRenderer renderer(o->atlas);
         libbake::LoadedMesh loaded = libbake::loadMesh(o->mesh);
         const std::string sha = libbake::describeSource(o->mesh).sha1;
         const std::string baked_sha = renderer.manifest().at("source").value("sha1", "");
         if (!global.quiet && sha != baked_sha)
-            std::fprintf(stderr, "impostor: warning: %s is not the file the atlas was baked from (SHA-1 differs)\n", o->mesh.c_str());
+            std::fprintf(stderr,
+                         "impostor: warning: %s is not the file the atlas was baked from (SHA-1 differs)\n",
+                         o->mesh.c_str());
         // The reference traces in the unit frame of the atlas's bounding sphere (double precision first).
         const glm::dvec3 centre = renderer.center();
         const double radius = renderer.radius();
@@ -80,9 +89,14 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
         report["mesh"] = o->mesh;
         report["atlas"] = o->atlas;
         report["size"] = {v.width, v.height};
-        report["render"] = {{"linear_steps", ro.linear_steps}, {"binary_steps", ro.binary_steps},
-                            {"filter", v.filter}, {"distance_radii", v.distance}, {"fov", v.fov}, {"ortho", v.ortho}};
-        if (!o->diff.empty()) libbake::writePicture(o->diff, 3 * v.width, v.height * int(views.size()), 3, diff);
+        report["render"] = {{"linear_steps", ro.linear_steps},
+                            {"binary_steps", ro.binary_steps},
+                            {"filter", v.filter},
+                            {"distance_radii", v.distance},
+                            {"fov", v.fov},
+                            {"ortho", v.ortho}};
+        if (!o->diff.empty())
+            libbake::writePicture(o->diff, 3 * v.width, v.height * int(views.size()), 3, diff);
         if (!o->json.empty()) {
             if (o->json == "-") {
                 std::printf("%s\n", report.dump(2).c_str());
@@ -92,20 +106,25 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
                 f.close();
                 if (!f || std::rename((o->json + ".tmp").c_str(), o->json.c_str()) != 0) {
                     std::remove((o->json + ".tmp").c_str());
-                    throw libbake::Error(libbake::ErrorCode::OutputFailed, o->json, "cannot write the report");
+                    throw libbake::Error(libbake::ErrorCode::OutputFailed, o->json,
+                                         "cannot write the report");
                 }
             }
         }
         if (!global.quiet && o->json != "-") {
-            std::printf("%-26s %7s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal", "albedo");
+            std::printf("%-26s %7s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal",
+                        "albedo");
             for (const auto& m : metrics)
-                std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB\n", m.view.name.c_str(), m.iou, m.depth_error_median,
-                            m.depth_error_p95, m.normal_error_median_deg, m.albedo_psnr_db);
+                std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB\n", m.view.name.c_str(), m.iou,
+                            m.depth_error_median, m.depth_error_p95, m.normal_error_median_deg,
+                            m.albedo_psnr_db);
             const auto& s = report["summary"];
-            std::printf("worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB -> %s\n",
-                        s["iou_min"].get<double>(), s["depth_error_median_max"].get<double>(),
-                        s["depth_error_p95_max"].get<double>(), s["normal_error_median_deg_max"].get<double>(),
-                        s["albedo_psnr_min"].get<double>(), pass ? "pass" : "FAIL");
+            std::printf(
+                "worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB "
+                "-> %s\n",
+                s["iou_min"].get<double>(), s["depth_error_median_max"].get<double>(),
+                s["depth_error_p95_max"].get<double>(), s["normal_error_median_deg_max"].get<double>(),
+                s["albedo_psnr_min"].get<double>(), pass ? "pass" : "FAIL");
         }
         return pass ? 0 : 1;
     };

@@ -9,7 +9,9 @@ namespace impostor {
 
 namespace {
 
-libbake::Error usage(const std::string& why) { return libbake::Error(libbake::ErrorCode::Usage, "", why); }
+libbake::Error usage(const std::string& why) {
+    return libbake::Error(libbake::ErrorCode::Usage, "", why);
+}
 
 std::vector<double> numbers(const std::string& s, char sep, size_t count, const std::string& option) {
     std::vector<double> out;
@@ -21,11 +23,13 @@ std::vector<double> numbers(const std::string& s, char sep, size_t count, const 
             if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
             out.push_back(v);
         } catch (const std::exception&) {
-            throw usage(option + ": '" + s + "' is not " + std::to_string(count) + " numbers separated by '" + sep + "'");
+            throw usage(option + ": '" + s + "' is not " + std::to_string(count) + " numbers separated by '" +
+                        sep + "'");
         }
     }
     if (out.size() != count)
-        throw usage(option + ": '" + s + "' is not " + std::to_string(count) + " numbers separated by '" + sep + "'");
+        throw usage(option + ": '" + s + "' is not " + std::to_string(count) + " numbers separated by '" +
+                    sep + "'");
     return out;
 }
 
@@ -39,11 +43,13 @@ glm::dvec3 parseVec3(const std::string& s, const std::string& option) {
 void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
     size = default_size;
     cmd.add_option("--size", size, "Picture size WxH in pixels (1 to the GL limit)")->capture_default_str();
-    cmd.add_option("--view", views, "Orbit view AZ,EL in degrees (azimuth about +y from +z, elevation); repeatable");
+    cmd.add_option("--view", views,
+                   "Orbit view AZ,EL in degrees (azimuth about +y from +z, elevation); repeatable");
     cmd.add_option("--eye", eye, "Camera position X,Y,Z (world units), instead of --view");
     cmd.add_option("--target", target, "Point looked at X,Y,Z (default: the bounding sphere's centre)");
     cmd.add_option("--up", up, "Up hint X,Y,Z")->capture_default_str();
-    cmd.add_option("--distance", distance, "Orbit distance in bounding radii (above 1)")->capture_default_str();
+    cmd.add_option("--distance", distance, "Orbit distance in bounding radii (above 1)")
+        ->capture_default_str();
     cmd.add_option("--fov", fov, "Vertical field of view in degrees (1 to 170)")->capture_default_str();
     cmd.add_flag("--ortho", ortho, "Orthographic projection (the view covers the bounding sphere)");
     cmd.add_option("--linear-steps", linear_steps, "Linear search steps (1 to 1024)")->capture_default_str();
@@ -56,7 +62,8 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
 
 void ViewOptions::resolve() {
     auto wh = numbers(size, 'x', 2, "--size");
-    if (wh[0] < 1 || wh[1] < 1 || wh[0] != std::floor(wh[0]) || wh[1] != std::floor(wh[1]) || wh[0] > 1e6 || wh[1] > 1e6)
+    if (wh[0] < 1 || wh[1] < 1 || wh[0] != std::floor(wh[0]) || wh[1] != std::floor(wh[1]) || wh[0] > 1e6 ||
+        wh[1] > 1e6)
         throw usage("--size " + size + ": width and height must be whole numbers of at least 1");
     width = int(wh[0]);
     height = int(wh[1]);
@@ -80,8 +87,10 @@ std::vector<libbake::ViewDirection> ViewOptions::explicitViews() const {
     return out;
 }
 
-libtrace::Camera ViewOptions::camera(const libbake::ViewDirection& view, const glm::dvec3& centre, double radius) const {
-    libtrace::Camera c = libtrace::Camera::orbit(centre, view.azimuth_deg, view.elevation_deg, distance * radius);
+libtrace::Camera ViewOptions::camera(const libbake::ViewDirection& view, const glm::dvec3& centre,
+                                     double radius) const {
+    libtrace::Camera c =
+        libtrace::Camera::orbit(centre, view.azimuth_deg, view.elevation_deg, distance * radius);
     if (!eye.empty()) {
         c.eye = parseVec3(eye, "--eye");
         c.target = target.empty() ? centre : parseVec3(target, "--target");

@@ -1,16 +1,15 @@
 // Camera options shared by `impostor preview` and `impostor verify`, parsed from the command line.
 #pragma once
 
+#include <CLI/CLI.hpp>
+#include <glm/glm.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-#include <glm/glm.hpp>
-
+#include "impostor_renderer.h"
 #include "libbake/verify.h"
 #include "libtrace/camera.h"
-#include "impostor_renderer.h"
 
 namespace impostor {
 
@@ -30,7 +29,8 @@ struct ViewOptions {
     // Checks the values (libbake::Error Usage); call after parsing.
     void resolve();
     // The camera for a view direction around a sphere (centre, radius); --eye/--target override it.
-    libtrace::Camera camera(const libbake::ViewDirection& view, const glm::dvec3& centre, double radius) const;
+    libtrace::Camera camera(const libbake::ViewDirection& view, const glm::dvec3& centre,
+                            double radius) const;
     std::vector<libbake::ViewDirection> explicitViews() const;
     bool hasEye() const { return !eye.empty(); }
     preview::RenderOptions render() const;

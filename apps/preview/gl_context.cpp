@@ -1,9 +1,9 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include "gl_context.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <cstdlib>
 #include <vector>
@@ -20,8 +20,17 @@ struct GlContext::Impl {
 GlContext::GlContext(int width, int height) : impl_(std::make_unique<Impl>()) {
     if (std::getenv("IMPOSTOR_NO_GL"))  // lets tests and users check the error path on any machine
         throw libbake::Error(libbake::ErrorCode::GlUnavailable, "", "OpenGL disabled by IMPOSTOR_NO_GL");
-    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                           OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           4,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           5,
+                           0};
     impl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
     if (!impl_->ctx)
         throw libbake::Error(libbake::ErrorCode::GlUnavailable, "",

@@ -7,7 +7,7 @@
 namespace preview {
 
 class GlContext {
-public:
+  public:
     // Throws libbake::Error (GlUnavailable) with the reason when no context can be created.
     GlContext(int width, int height);
     ~GlContext();
@@ -17,7 +17,7 @@ public:
     std::string renderer() const;  // GL_RENDERER, GL_VERSION
     int maxSize() const;           // the largest framebuffer side this context supports
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

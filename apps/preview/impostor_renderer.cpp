@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <chrono>
-
 #include <glm/gtc/type_ptr.hpp>
 
 #include "libbake/atlas.h"
@@ -17,7 +16,9 @@ namespace preview {
 
 namespace {
 
-[[noreturn]] void glFail(const std::string& what) { throw libbake::Error(libbake::ErrorCode::Internal, "", "OpenGL: " + what); }
+[[noreturn]] void glFail(const std::string& what) {
+    throw libbake::Error(libbake::ErrorCode::Internal, "", "OpenGL: " + what);
+}
 
 GLuint compile(GLenum type, const char* src, const char* name) {
     GLuint s = glCreateShader(type);
@@ -33,7 +34,9 @@ GLuint compile(GLenum type, const char* src, const char* name) {
     return s;
 }
 
-int axisIndex(const std::string& a) { return a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1; }
+int axisIndex(const std::string& a) {
+    return a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1;
+}
 
 }  // namespace
 
@@ -76,7 +79,8 @@ struct ImpostorRenderer::Gl {
         attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
         const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
         glDrawBuffers(3, draw);
-        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) glFail("framebuffer incomplete");
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            glFail("framebuffer incomplete");
     }
 };
 
@@ -98,6 +102,7 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
         axes_.x + axes_.y + axes_.z != 3 || axes_.x == axes_.y)
         throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, "manifest volume or axes are inconsistent");
     layers_ = st.layers;
+    resolution_ = st.resolution;
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
     const int res = st.resolution;
@@ -124,8 +129,10 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
     const int slices = (layers_ + 3) / 4;
     std::vector<float> depth(plane * 4 * size_t(slices), 1.0f);
     for (int l = 0; l < layers_; ++l)
-        for (size_t i = 0; i < plane; ++i) depth[(size_t(l / 4) * plane + i) * 4 + size_t(l % 4)] = st.depth[size_t(l) * plane + i];
-    auto makeArray = [&](GLuint& tex, GLenum internal, int layers, GLenum format, GLenum type, const void* data) {
+        for (size_t i = 0; i < plane; ++i)
+            depth[(size_t(l / 4) * plane + i) * 4 + size_t(l % 4)] = st.depth[size_t(l) * plane + i];
+    auto makeArray = [&](GLuint& tex, GLenum internal, int layers, GLenum format, GLenum type,
+                         const void* data) {
         glGenTextures(1, &tex);
         glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
         glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, res, res, layers);
@@ -213,6 +220,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     for (int k = 0; k < 3; ++k) to_uvw[axes_[k]][k] = 1.0f;
     glUniformMatrix3fv(loc("uToUvw"), 1, GL_FALSE, glm::value_ptr(to_uvw));
     glUniform1i(loc("uLayers"), layers_);
+    glUniform1f(loc("uTexel"), 1.0f / float(resolution_));
     glUniform1i(loc("uHasNormal"), has_normal_);
     glUniform1i(loc("uHasAlbedo"), has_albedo_);
     glUniform1i(loc("uLinearSteps"), std::max(1, o.linear_steps));
@@ -257,17 +265,21 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
                             libbake::linearToSrgb(o.background.b));
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x), dst = size_t(y) * size_t(w) + size_t(x);
+            const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x),
+                         dst = size_t(y) * size_t(w) + size_t(x);
             out.depth[dst] = depth[src];
             const bool hit = rgba[src * 4 + 3] > 0;
             for (int c = 0; c < 3; ++c)
-                out.rgba[dst * 4 + size_t(c)] = hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(bg_srgb[c]);
+                out.rgba[dst * 4 + size_t(c)] =
+                    hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(bg_srgb[c]);
             out.rgba[dst * 4 + 3] = 255;
             if (!hit) continue;
             out.frame.covered[dst] = 1;
             out.frame.distance[dst] = surface[src * 4];
-            out.frame.normal[dst] = glm::vec3(surface[src * 4 + 1], surface[src * 4 + 2], surface[src * 4 + 3]);
-            out.frame.albedo[dst] = glm::vec4(albedo[src * 4], albedo[src * 4 + 1], albedo[src * 4 + 2], albedo[src * 4 + 3]);
+            out.frame.normal[dst] =
+                glm::vec3(surface[src * 4 + 1], surface[src * 4 + 2], surface[src * 4 + 3]);
+            out.frame.albedo[dst] =
+                glm::vec4(albedo[src * 4], albedo[src * 4 + 1], albedo[src * 4 + 2], albedo[src * 4 + 3]);
             out.frame.color[dst] = glm::vec3(libbake::srgbToLinear(rgba[src * 4] / 255.0f),
                                              libbake::srgbToLinear(rgba[src * 4 + 1] / 255.0f),
                                              libbake::srgbToLinear(rgba[src * 4 + 2] / 255.0f));

@@ -3,10 +3,9 @@
 #pragma once
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "libbake/bake.h"
 #include "libtrace/camera.h"
@@ -15,9 +14,9 @@
 namespace preview {
 
 struct RenderOptions {
-    int linear_steps = 16;   // linear search steps through the bounding sphere (1 to 1024)
-    int binary_steps = 8;    // bisection steps after the first inside sample (0 to 64)
-    bool bilinear = false;   // filter layer textures bilinearly (default nearest)
+    int linear_steps = 16;  // linear search steps through the bounding sphere (1 to 1024)
+    int binary_steps = 8;   // bisection steps after the first inside sample (0 to 64)
+    bool bilinear = false;  // filter layer textures bilinearly (default nearest)
     libtrace::Lighting lighting;
     glm::vec3 background{0.0f};  // linear RGB behind the impostors
 };
@@ -34,7 +33,7 @@ struct PreviewFrame {
 };
 
 class ImpostorRenderer {
-public:
+  public:
     // Loads the atlas (manifest, layer images) into textures and builds the shader program.
     explicit ImpostorRenderer(const std::string& atlas_dir);
     ~ImpostorRenderer();
@@ -46,14 +45,14 @@ public:
     glm::dvec3 center() const { return center_; }  // bounding sphere, object space
     double radius() const { return radius_; }
 
-private:
+  private:
     struct Gl;
     std::unique_ptr<Gl> gl_;
     nlohmann::json manifest_;
     glm::dvec3 center_{0.0};
     double radius_ = 1.0, half_size_ = 1.0;
     glm::ivec3 axes_{0, 1, 2};
-    int layers_ = 0;
+    int layers_ = 0, resolution_ = 1;
     bool has_normal_ = false, has_albedo_ = false;
 };
 

@@ -214,8 +214,9 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
             p.mean_depth_complexity = covered ? double(boundaries) / double(covered) : 0.0;
             result.probes.push_back(p);
         }
-        // An axis that sees the asset edge-on samples it in few texels and loses its thin parts however
-        // simple its layers are: only axes covering at least half the best axis's texels compete.
+        // An axis that sees a part edge-on loses it when it is thinner than a texel, however simple its
+        // layers are (measured: AlphaBlendModeTest's backdrop vanishes baked along y, which covers 55% of
+        // what z covers): only axes covering at least 90% of the best axis's texels compete.
         uint64_t best_cover = 0;
         for (const AxisProbe& p : result.probes) best_cover = std::max(best_cover, p.covered_texels);
         auto key = [](const AxisProbe& p) {
@@ -224,7 +225,7 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
         };
         const AxisProbe* best = nullptr;
         for (const AxisProbe& p : result.probes)
-            if (2 * p.covered_texels >= best_cover && (!best || key(p) < key(*best))) best = &p;
+            if (10 * p.covered_texels >= 9 * best_cover && (!best || key(p) < key(*best))) best = &p;
         axis = best->axis;  // ties prefer z, then y, then x (-axis in the key)
     }
     result.volume.axis = Axis(axis);

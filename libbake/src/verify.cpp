@@ -1,13 +1,12 @@
 #include "libbake/verify.h"
 
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 
 #include "libbake/encoding.h"
 #include "libbake/error.h"
@@ -23,7 +22,8 @@ ViewDirection fromVector(glm::dvec3 v, const std::string& name) {
     ViewDirection d;
     d.name = name;
     d.elevation_deg = std::asin(std::clamp(v.y, -1.0, 1.0)) * 180.0 / kPi;
-    d.azimuth_deg = (std::fabs(v.x) < 1e-12 && std::fabs(v.z) < 1e-12) ? 0.0 : std::atan2(v.x, v.z) * 180.0 / kPi;
+    d.azimuth_deg =
+        (std::fabs(v.x) < 1e-12 && std::fabs(v.z) < 1e-12) ? 0.0 : std::atan2(v.x, v.z) * 180.0 / kPi;
     return d;
 }
 
@@ -34,7 +34,9 @@ double percentile(std::vector<double>& v, double p) {
     return v[k];
 }
 
-double psnr(double mse) { return mse <= 1e-10 ? 100.0 : std::min(100.0, 10.0 * std::log10(1.0 / mse)); }
+double psnr(double mse) {
+    return mse <= 1e-10 ? 100.0 : std::min(100.0, 10.0 * std::log10(1.0 / mse));
+}
 
 }  // namespace
 
@@ -44,8 +46,15 @@ std::vector<ViewDirection> defaultViews() {
         for (int y = -1; y <= 1; ++y)
             for (int z = -1; z <= 1; ++z) {
                 if (!x && !y && !z) continue;
-                std::string name = std::string(x < 0 ? "-x" : x > 0 ? "+x" : "") + (y < 0 ? "-y" : y > 0 ? "+y" : "") +
-                                   (z < 0 ? "-z" : z > 0 ? "+z" : "");
+                std::string name = std::string(x < 0   ? "-x"
+                                               : x > 0 ? "+x"
+                                                       : "") +
+                                   (y < 0   ? "-y"
+                                    : y > 0 ? "+y"
+                                            : "") +
+                                   (z < 0   ? "-z"
+                                    : z > 0 ? "+z"
+                                            : "");
                 v.push_back(fromVector(glm::dvec3(x, y, z), name));
             }
     v.push_back({"near +y (0.01 deg off)", 30.0, 89.99});
@@ -71,7 +80,8 @@ std::vector<ViewDirection> evenViews(int k) {
 }
 
 std::vector<ViewDirection> contactSheetViews(int k) {
-    std::vector<ViewDirection> v = {{"straight down", 0.0, 90.0}, {"straight up", 0.0, -90.0}, {"grazing", 45.0, 1.0}};
+    std::vector<ViewDirection> v = {
+        {"straight down", 0.0, 90.0}, {"straight up", 0.0, -90.0}, {"grazing", 45.0, 1.0}};
     if (k <= 3) {
         v.resize(size_t(std::max(k, 1)));
         return v;
@@ -98,8 +108,13 @@ ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp
         if (!(a && b)) continue;
         ++m.both_pixels;
         depth.push_back(std::fabs(double(ref.distance[i]) - double(imp.distance[i])) / radius);
-        const double c = std::clamp(double(glm::dot(glm::normalize(ref.normal[i]), glm::normalize(imp.normal[i]))), -1.0, 1.0);
-        normal.push_back(std::acos(c) * 180.0 / kPi);
+        const float la = glm::length(ref.normal[i]), lb = glm::length(imp.normal[i]);
+        if (la > 0.5f && lb > 0.5f && std::isfinite(la) && std::isfinite(lb)) {
+            const double c = std::clamp(double(glm::dot(ref.normal[i] / la, imp.normal[i] / lb)), -1.0, 1.0);
+            normal.push_back(std::acos(c) * 180.0 / kPi);
+        } else {
+            normal.push_back(90.0);  // a missing normal counts as badly wrong, never as right
+        }
         for (int k = 0; k < 3; ++k) {
             double d = linearToSrgb(ref.albedo[i][k]) - linearToSrgb(imp.albedo[i][k]);
             albedo_se += d * d;
@@ -169,11 +184,13 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
 std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& bg) {
     std::vector<uint8_t> out(f.size() * 3);
     for (size_t i = 0; i < f.size(); ++i)
-        for (int c = 0; c < 3; ++c) out[i * 3 + size_t(c)] = toUnorm8(linearToSrgb(f.covered[i] ? f.color[i][c] : bg[c]));
+        for (int c = 0; c < 3; ++c)
+            out[i * 3 + size_t(c)] = toUnorm8(linearToSrgb(f.covered[i] ? f.color[i][c] : bg[c]));
     return out;
 }
 
-void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius, std::vector<uint8_t>& rgb) {
+void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius,
+             std::vector<uint8_t>& rgb) {
     const int w = ref.width, h = ref.height;
     const std::vector<uint8_t> a = toSrgb8(ref, glm::vec3(0.02f)), b = toSrgb8(imp, glm::vec3(0.02f));
     const size_t base = rgb.size();
@@ -189,7 +206,8 @@ void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radi
             uint8_t heat[3] = {0, 0, 0};
             if (ref.covered[i] && imp.covered[i]) {
                 // 0 -> black, 0.025 R -> red, 0.05 R and above -> yellow-white.
-                double e = std::min(1.0, std::fabs(double(ref.distance[i]) - double(imp.distance[i])) / radius / 0.05);
+                double e = std::min(
+                    1.0, std::fabs(double(ref.distance[i]) - double(imp.distance[i])) / radius / 0.05);
                 heat[0] = uint8_t(std::min(255.0, 510.0 * e));
                 heat[1] = uint8_t(std::max(0.0, std::min(255.0, 510.0 * (e - 0.5))));
                 heat[2] = uint8_t(std::max(0.0, std::min(255.0, 255.0 * (e - 0.9) * 10.0)));
@@ -204,7 +222,8 @@ void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radi
         }
 }
 
-bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text, int size) {
+bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text,
+               int size) {
     OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8), rgb.data());
     const float shadow[3] = {0.0f, 0.0f, 0.0f}, white[3] = {1.0f, 1.0f, 1.0f};
     if (!OIIO::ImageBufAlgo::render_text(buf, x + 1, y + 1, text, size, "DejaVuSans", shadow)) return false;
@@ -212,13 +231,16 @@ bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, c
     return true;
 }
 
-void writePicture(const std::string& path, int width, int height, int channels, const std::vector<uint8_t>& pixels) {
+void writePicture(const std::string& path, int width, int height, int channels,
+                  const std::vector<uint8_t>& pixels) {
     namespace fs = std::filesystem;
     fs::path target(path);
     std::error_code ec;
     fs::path dir = fs::absolute(target, ec).parent_path();
     if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::OutputFailed, path, "its folder does not exist");
-    const std::string tmp = (dir / (target.stem().string() + ".tmp-" + std::to_string(getpid()) + target.extension().string())).string();
+    const std::string tmp =
+        (dir / (target.stem().string() + ".tmp-" + std::to_string(getpid()) + target.extension().string()))
+            .string();
     OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, channels, OIIO::TypeDesc::UINT8),
                        const_cast<uint8_t*>(pixels.data()));
     if (!buf.write(tmp)) {

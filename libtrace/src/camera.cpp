@@ -1,7 +1,6 @@
 #include "libtrace/camera.h"
 
 #include <cmath>
-
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace libtrace {
@@ -12,7 +11,8 @@ void Camera::basis(glm::dvec3& right, glm::dvec3& true_up, glm::dvec3& forward) 
     if (std::fabs(glm::dot(hint, forward)) > 0.999999) {
         // Looking along the hint (straight up or down): pick the world axis least aligned with the view.
         glm::dvec3 a = glm::abs(forward);
-        hint = a.x <= a.y && a.x <= a.z ? glm::dvec3(1, 0, 0) : (a.y <= a.z ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1));
+        hint = a.x <= a.y && a.x <= a.z ? glm::dvec3(1, 0, 0)
+                                        : (a.y <= a.z ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1));
         // Keep the image orientation continuous with views just off the vertical: "up" is -z looking
         // down at the x-z plane from above, +z looking up from below.
         if (std::fabs(forward.y) > 0.5) hint = glm::dvec3(0, 0, forward.y < 0 ? -1 : 1);

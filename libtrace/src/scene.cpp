@@ -59,7 +59,7 @@ namespace {
 struct RecordContext {
     RTCIntersectContext ctx;
     const Scene::Impl* impl;
-    const glm::vec3* dir;   // per ray: indexed by the ray's id
+    const glm::vec3* dir;    // per ray: indexed by the ray's id
     std::vector<Hit>* hits;  // per ray: indexed by the ray's id
 };
 

@@ -2,9 +2,16 @@
 // True Impostors fragment shader (Risser 2007, section 3, cells E-H), the reference to port.
 //
 // The atlas: depth layers in increasing w, four per RGBA slice of uDepth, unused ones 1.0. A point
-// (u, v, w) is inside the solid iff an odd number of layers at (u, v) are below w. The ray is clipped to
-// the bounding sphere (inside the unit cube), marched in uLinearSteps equal steps to the first inside
-// sample, then refined by uBinarySteps bisections. The layer nearest the hit gives normal and albedo.
+// (u, v, w) is inside the solid iff an odd number of layers at (u, v) are below w.
+//
+// The ray is clipped to the bounding sphere and cut into uLinearSteps equal segments. Where the paper
+// point-samples the inside test at each step (and so misses anything thinner than a step: cards,
+// leaves, thin shells), each segment here is tested against the texel column under its midpoint as a
+// whole: it hits if it starts inside or a layer lies within the w range it spans, or if it ends inside
+// (two column reads per step where the paper makes one). If the first such segment ends inside, it is bisected uBinarySteps times on the inside test;
+// either way the entry is then solved exactly on the layer it crosses (as parallax occlusion mapping
+// intersects its height samples). An entry through a column's side rather than a layer (a wall parallel
+// to w, which no layer stores) takes its normal from the inside test's gradient across neighbours.
 
 in vec3 vOrigin;
 in vec3 vDir;
@@ -33,6 +40,8 @@ layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha
 layout(location = 1) out vec4 outSurface;   // world distance from the eye, world normal
 layout(location = 2) out vec4 outAlbedo;    // linear albedo
 
+uniform float uTexel;              // one texel in texture units (1 / resolution)
+
 int layersBelow(vec2 uv, float w) {
     int n = 0;
     int slices = (uLayers + 3) / 4;
@@ -49,6 +58,35 @@ float layerDepth(vec2 uv, int layer) {
     vec4 d = textureLod(uDepth, vec3(uv, float(layer / 4)), 0.0);
     int c = layer % 4;
     return c == 0 ? d.x : (c == 1 ? d.y : (c == 2 ? d.z : d.w));
+}
+
+// Does the segment a-b meet the solid in the column under its midpoint?
+bool segmentHits(vec3 a, vec3 b) {
+    vec2 uv = 0.5 * (a.xy + b.xy);
+    float lo = min(a.z, b.z), hi = max(a.z, b.z);
+    int below = 0;
+    bool between = false;
+    int slices = (uLayers + 3) / 4;
+    for (int s = 0; s < slices; ++s) {
+        vec4 d = textureLod(uDepth, vec3(uv, float(s)), 0.0);
+        below += int(d.x < lo) + int(d.y < lo) + int(d.z < lo) + int(d.w < lo);
+        between = between || any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))));
+    }
+    return (below & 1) == 1 || between;
+}
+
+// Where the ray from a to b (in the column under their midpoint) first crosses a layer, as a fraction of
+// the segment in [0, 1]; -1 when it crosses none (it entered through the column's side, or starts inside).
+float firstCrossing(vec3 a, vec3 b) {
+    vec2 uv = 0.5 * (a.xy + b.xy);
+    float best = -1.0;
+    for (int l = 0; l < uLayers; ++l) {
+        float d = layerDepth(uv, l);
+        if (d >= 1.0) break;
+        float f = (d - a.z) / (b.z - a.z);
+        if (f >= 0.0 && f <= 1.0 && (best < 0.0 || f < best)) best = f;
+    }
+    return best;
 }
 
 vec3 linearToSrgb(vec3 c) {
@@ -68,22 +106,40 @@ void main() {
     if (!uOrtho) t0 = max(t0, -1.0);  // do not start behind the eye: the corner is at t = 0, the eye at -1
     if (t1 <= t0) discard;
 
-    // Linear search for the first sample inside the solid.
+    // Linear search: the first segment that meets the solid. (t is measured from the quad corner, so it
+    // is negative in front of the quad.)
     float stepLen = (t1 - t0) / float(uLinearSteps);
-    // (t is measured from the quad corner, so it is negative in front of the quad.)
-    float tin = t0;
+    float ta = t0, tb = t0;
     bool found = false;
     for (int i = 1; i <= uLinearSteps && !found; ++i) {
-        tin = t0 + stepLen * float(i);
-        found = inside(vOrigin + d * tin);
+        ta = t0 + stepLen * float(i - 1);
+        tb = t0 + stepLen * float(i);
+        // Ending inside catches entries through a column's side that the midpoint column cannot see.
+        found = inside(vOrigin + d * tb) || segmentHits(vOrigin + d * ta, vOrigin + d * tb);
     }
     if (!found) discard;
-    // Bisection between the last outside sample and the first inside one.
-    float tout = tin - stepLen;
-    for (int i = 0; i < uBinarySteps; ++i) {
-        float tm = 0.5 * (tin + tout);
-        if (inside(vOrigin + d * tm)) tin = tm;
-        else tout = tm;
+    vec3 pa = vOrigin + d * ta, pb = vOrigin + d * tb;
+    float tin;
+    bool sideWall = false;
+    if (inside(pb)) {
+        // The segment ends inside: bisect on the inside test (monotone across the entry).
+        for (int i = 0; i < uBinarySteps; ++i) {
+            float tm = 0.5 * (ta + tb);
+            if (inside(vOrigin + d * tm)) tb = tm;
+            else ta = tm;
+        }
+        pa = vOrigin + d * ta;
+        pb = vOrigin + d * tb;
+        // Solve the entry on the layer crossed in the last interval, in the column the ray ends in; no
+        // layer crossed means it came in through the column's side.
+        float f = firstCrossing(vec3(pb.xy, pa.z), pb);
+        sideWall = f < 0.0;
+        tin = sideWall ? tb : mix(ta, tb, f);
+    } else {
+        // In and out again within one segment (something thinner than a step): the crossing in the
+        // column under the segment's midpoint.
+        float f = firstCrossing(pa, pb);
+        tin = f < 0.0 ? 0.5 * (ta + tb) : mix(ta, tb, f);
     }
     vec3 p = vOrigin + d * tin;
 
@@ -92,15 +148,41 @@ void main() {
     int layer = below - 1;
     if (below < uLayers && (below == 0 || abs(layerDepth(p.xy, below) - p.z) < abs(layerDepth(p.xy, below - 1) - p.z)))
         layer = below;
+    layer = clamp(layer, 0, uLayers - 1);
 
     vec3 objPoint = uCenter + (transpose(uToUvw) * p - 0.5) * (2.0 * uHalfSize);
     vec3 world = (vModel * vec4(objPoint, 1.0)).xyz;
     mat3 normalMatrix = transpose(inverse(mat3(vModel)));
     vec3 n = vec3(0.0, 0.0, 1.0);
     if (uHasNormal) n = textureLod(uNormal, vec3(p.xy, float(layer)), 0.0).xyz;
-    n = normalize(normalMatrix * n);
+    if (sideWall && uHasNormal && (below & 1) == 1 && below < uLayers) {
+        // Entered through the side of a column, inside the interval between layers below-1 and below. The
+        // wall there runs from that interval's entry surface to its exit surface: interpolate their normals
+        // by where p lies between them (a curved wall turns from one to the other). When both face along
+        // w (a slab's top and bottom beside its flat side: no lateral part to interpolate), the normal
+        // points from inside to outside across the texels around p instead (the inside test's gradient
+        // on a ring of neighbours).
+        vec3 e = textureLod(uNormal, vec3(p.xy, float(below - 1)), 0.0).xyz;
+        vec3 x = textureLod(uNormal, vec3(p.xy, float(below)), 0.0).xyz;
+        float d0 = layerDepth(p.xy, below - 1), d1 = layerDepth(p.xy, below);
+        vec3 blend = mix(e, x, clamp((p.z - d0) / max(d1 - d0, 1e-6), 0.0, 1.0));
+        bool slab = abs((uToUvw * e).z) > 0.9 && abs((uToUvw * x).z) > 0.9;
+        if (!slab && dot(blend, blend) > 0.25) {
+            n = blend;
+        } else {
+            // Sixteen taps on a ring of two texels: the solid side's directions summed, pointing away.
+            vec2 g = vec2(0.0);
+            for (int k = 0; k < 16; ++k) {
+                vec2 dir = vec2(cos(0.3926991 * float(k)), sin(0.3926991 * float(k)));
+                if (inside(p + vec3(dir * (2.0 * uTexel), 0.0))) g -= dir;
+            }
+            if (dot(g, g) > 0.0) n = transpose(uToUvw) * normalize(vec3(g, 0.0));
+        }
+    }
+    n = dot(n, n) > 0.25 ? normalize(normalMatrix * n) : vec3(0.0);
     vec3 viewRay = uOrtho ? uViewDir : normalize(world - uEye);
-    if (!uHasNormal || dot(n, viewRay) > 0.0) n = uHasNormal ? -n : -viewRay;  // face the viewer
+    if (!uHasNormal || dot(n, n) == 0.0) n = -viewRay;  // no stored normal: face the viewer
+    if (dot(n, viewRay) > 0.0) n = -n;                   // face the viewer
     vec4 albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(p.xy, float(layer)), 0.0) : vec4(1.0);
     vec3 lit = albedo.rgb * (uAmbient + (1.0 - uAmbient) * max(0.0, dot(n, uLight)));
 

@@ -2,10 +2,9 @@
 // compared pixel by pixel. The figures a pipeline gates on, and the picture a person reads.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "libtrace/reference_render.h"
 
@@ -29,8 +28,8 @@ std::vector<ViewDirection> contactSheetViews(int k);
 struct ViewMetrics {
     ViewDirection view;
     uint64_t reference_pixels = 0, impostor_pixels = 0, both_pixels = 0;
-    double iou = 0.0;                      // silhouette intersection over union
-    double depth_error_median = 0.0;       // |distance difference| / R over pixels both cover
+    double iou = 0.0;                 // silhouette intersection over union
+    double depth_error_median = 0.0;  // |distance difference| / R over pixels both cover
     double depth_error_p95 = 0.0;
     double normal_error_median_deg = 0.0;  // angle between the normals, pixels both cover
     double albedo_psnr_db = 0.0;           // sRGB albedo, pixels both cover; 100 when identical
@@ -40,14 +39,15 @@ struct ViewMetrics {
 ViewMetrics compareFrames(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius);
 
 struct Thresholds {
-    double min_iou = -1.0;             // negative: not checked
-    double max_depth_error = -1.0;     // applies to depth_error_p95
+    double min_iou = -1.0;          // negative: not checked
+    double max_depth_error = -1.0;  // applies to depth_error_p95
     double max_normal_error_deg = -1.0;
     double min_albedo_psnr = -1.0;
 };
 
 // The JSON report: per view, a `summary` with the worst case over views, the thresholds and `pass`.
-nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const Thresholds& thresholds, bool& pass);
+nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const Thresholds& thresholds,
+                                  bool& pass);
 
 // Appends one view to a diff picture: reference | impostor | error heat map (depth error over pixels both
 // cover, 0 black to 0.05 R and above white-hot; blue: only the reference covers; magenta: only the
@@ -56,10 +56,12 @@ void diffRow(const libtrace::Frame& reference, const libtrace::Frame& impostor, 
              std::vector<uint8_t>& rgb);
 
 // Writes an sRGB RGB8 or RGBA8 image with OpenImageIO under a temporary name, renamed when complete.
-void writePicture(const std::string& path, int width, int height, int channels, const std::vector<uint8_t>& pixels);
+void writePicture(const std::string& path, int width, int height, int channels,
+                  const std::vector<uint8_t>& pixels);
 // Draws `text` into an RGB8 picture at (x, y) with a shadow (a system font through OpenImageIO); false
 // when no font could be found (the picture is left as it was).
-bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text, int size);
+bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text,
+               int size);
 // A linear RGB frame as sRGB RGB8 (background where nothing is covered).
 std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& background);
 

@@ -14,7 +14,7 @@ struct Camera {
     glm::dvec3 up{0.0, 1.0, 0.0};  // a hint: any vector not parallel to the view direction
     double fov_deg = 40.0;         // vertical field of view (perspective)
     bool ortho = false;
-    double ortho_height = 2.0;     // world height of the view (orthographic)
+    double ortho_height = 2.0;  // world height of the view (orthographic)
     int width = 512, height = 512;
     double near_plane = 0.01, far_plane = 100.0;
 

@@ -20,11 +20,11 @@ glm::vec3 shade(const glm::vec3& albedo, const glm::vec3& normal, const Lighting
 // Per-pixel buffers, row 0 at the top.
 struct Frame {
     int width = 0, height = 0;
-    std::vector<uint8_t> covered;    // 1 where the surface is hit
-    std::vector<float> distance;     // world distance from the ray origin to the hit
-    std::vector<glm::vec3> normal;   // world, unit, facing the viewer
-    std::vector<glm::vec4> albedo;   // linear RGBA
-    std::vector<glm::vec3> color;    // linear RGB, shaded; background 0
+    std::vector<uint8_t> covered;   // 1 where the surface is hit
+    std::vector<float> distance;    // world distance from the ray origin to the hit
+    std::vector<glm::vec3> normal;  // world, unit, facing the viewer
+    std::vector<glm::vec4> albedo;  // linear RGBA
+    std::vector<glm::vec3> color;   // linear RGB, shaded; background 0
 
     void resize(int w, int h);
     size_t size() const { return size_t(width) * size_t(height); }

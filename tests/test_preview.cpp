@@ -1,0 +1,189 @@
+// The preview renderer against the real mesh: closed-form shapes with tight bounds from every default
+// view (straight up and down included), close and orthographic cameras, instances, reference pictures.
+#include <OpenImageIO/imagebuf.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "analytic.h"
+#include "gl_context.h"
+#include "impostor_renderer.h"
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/verify.h"
+#include "libtrace/reference_render.h"
+
+namespace fs = std::filesystem;
+using namespace libbake;
+
+namespace {
+
+struct Baked {
+    fs::path dir;
+    libtrace::Mesh mesh;
+    ~Baked() { fs::remove_all(dir); }
+};
+
+std::unique_ptr<Baked> bakeTo(const libtrace::Mesh& mesh, int res, const std::string& name) {
+    auto b = std::make_unique<Baked>();
+    b->mesh = mesh;
+    b->dir = fs::temp_directory_path() / ("impostor-preview-" + std::to_string(getpid()) + "-" + name);
+    BakeSettings s;
+    s.resolution = res;
+    BakeResult r = bake(mesh, s);
+    SourceInfo src;
+    src.path = name;
+    src.format = "generated";
+    writeAtlas(b->dir.string(), r, s, src);
+    return b;
+}
+
+struct Worst {
+    double iou = 1.0, depth_p95 = 0.0, normal_median = 0.0;
+};
+
+Worst verifyViews(const Baked& b, const std::vector<ViewDirection>& views, int size, double distance,
+                  const preview::RenderOptions& ro = {}, bool ortho = false) {
+    preview::ImpostorRenderer renderer(b.dir.string());
+    libtrace::Scene scene(b.mesh,
+                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    Worst w;
+    for (const ViewDirection& v : views) {
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
+                                                       distance * renderer.radius());
+        cam.width = cam.height = size;
+        cam.ortho = ortho;
+        cam.ortho_height = 2.1 * renderer.radius();
+        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+        preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{}}, ro);
+        ViewMetrics m = compareFrames(ref, imp.frame, renderer.radius());
+        EXPECT_GT(m.reference_pixels, 100u) << v.name;
+        w.iou = std::min(w.iou, m.iou);
+        w.depth_p95 = std::max(w.depth_p95, m.depth_error_p95);
+        w.normal_median = std::max(w.normal_median, m.normal_error_median_deg);
+        SCOPED_TRACE(v.name);
+    }
+    return w;
+}
+
+class Preview : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() { gl = std::make_unique<preview::GlContext>(64, 64); }
+    static void TearDownTestSuite() { gl.reset(); }
+    static std::unique_ptr<preview::GlContext> gl;
+};
+std::unique_ptr<preview::GlContext> Preview::gl;
+
+}  // namespace
+
+TEST_F(Preview, SphereMatchesFromEveryDefaultView) {
+    auto b = bakeTo(analytic::sphere(glm::dvec3(0.3, -0.2, 0.1), 1.0, 4), 256, "sphere");
+    Worst w = verifyViews(*b, defaultViews(), 128, 3.0);
+    const double texel = 2.0 / 256.0;  // in units of R (the cube is about 2R across)
+    EXPECT_GT(w.iou, 0.985);
+    EXPECT_LT(w.depth_p95, 2.0 * texel);
+    EXPECT_LT(w.normal_median, 2.0);
+    std::printf("sphere, 28 views: IoU >= %.4f, depth p95 <= %.4f R, normal median <= %.2f deg\n", w.iou,
+                w.depth_p95, w.normal_median);
+}
+
+TEST_F(Preview, TorusMatchesFromEveryDefaultView) {
+    auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "torus");
+    preview::RenderOptions ro;
+    ro.linear_steps = 32;  // the tube is a fifth of the diameter: 16 steps step over its rim from some views
+    Worst w = verifyViews(*b, defaultViews(), 128, 3.0, ro);
+    EXPECT_GT(w.iou, 0.97);
+    EXPECT_LT(w.depth_p95, 0.03);
+    EXPECT_LT(w.normal_median, 3.0);
+    std::printf("torus, 28 views: IoU >= %.4f, depth p95 <= %.4f R, normal median <= %.2f deg\n", w.iou,
+                w.depth_p95, w.normal_median);
+}
+
+TEST_F(Preview, CloseAndOrthographicCamerasCoverTheSilhouette) {
+    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 4), 256, "close");
+    // At 1.15 R the sphere fills most of a 40-degree view: a quad of only R would cut its rim.
+    Worst close = verifyViews(*b, {{"close", 20.0, 10.0}, {"close top", 0.0, 90.0}}, 128, 1.15);
+    EXPECT_GT(close.iou, 0.98);
+    Worst ortho = verifyViews(*b, {{"ortho", 20.0, 10.0}, {"ortho down", 0.0, -90.0}}, 128, 3.0, {}, true);
+    EXPECT_GT(ortho.iou, 0.98);
+}
+
+TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {
+    const libtrace::Mesh torus = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 96, 32);
+    auto b = bakeTo(torus, 192, "instance");
+    preview::ImpostorRenderer renderer(b->dir.string());
+    const glm::dmat4 model = glm::translate(glm::dmat4(1.0), glm::dvec3(2.0, 0.5, -1.0)) *
+                             glm::rotate(glm::dmat4(1.0), 1.1, glm::normalize(glm::dvec3(1.0, 2.0, 0.5))) *
+                             glm::scale(glm::dmat4(1.0), glm::dvec3(1.7));
+    libtrace::Mesh moved = torus;
+    for (auto& p : moved.positions) p = glm::dvec3(model * glm::dvec4(p, 1.0));
+    for (auto& n : moved.normals) n = glm::normalize(glm::vec3(glm::dmat3(model) * glm::dvec3(n)));
+    libtrace::Scene scene(moved, libtrace::Placement{glm::dvec3(2.0, 0.5, -1.0), 1.0, glm::dvec3(0.0)});
+    libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(2.0, 0.5, -1.0), 35.0, 25.0, 5.0);
+    cam.width = cam.height = 160;
+    preview::RenderOptions ro;
+    ro.linear_steps = 32;
+    ViewMetrics m =
+        compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
+                      renderer.render(cam, {preview::Instance{model}}, ro).frame, renderer.radius() * 1.7);
+    EXPECT_GT(m.iou, 0.95);
+    EXPECT_LT(m.depth_error_p95, 0.04);
+    EXPECT_LT(m.normal_error_median_deg, 3.0);
+}
+
+TEST_F(Preview, ManyInstancesOccludeEachOther) {
+    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 3), 128, "many");
+    preview::ImpostorRenderer renderer(b->dir.string());
+    // Two spheres on the view axis: the near one must hide the far one (gl_FragDepth from the hit).
+    std::vector<preview::Instance> two = {{glm::translate(glm::dmat4(1.0), glm::dvec3(0, 0, -3))},
+                                          {glm::dmat4(1.0)}};
+    libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 0.0, 0.0, 4.0);
+    cam.width = cam.height = 96;
+    preview::PreviewFrame f = renderer.render(cam, two, {});
+    const size_t centre = size_t(48) * 96 + 48;
+    ASSERT_TRUE(f.frame.covered[centre]);
+    EXPECT_NEAR(f.frame.distance[centre], 3.0f, 0.05f);  // the near sphere's surface, 4 - 1
+    // Drawn in the other order the answer is the same.
+    std::swap(two[0], two[1]);
+    EXPECT_NEAR(renderer.render(cam, two, {}).frame.distance[centre], 3.0f, 0.05f);
+}
+
+TEST_F(Preview, ReferencePictures) {
+    // Fixed views of a generated shape, compared with pictures in tests/reference. Regenerate on purpose
+    // with IMPOSTOR_UPDATE_REFERENCES=1 (and look at them before committing).
+    auto b = bakeTo(analytic::merged(analytic::torus(glm::dvec3(0.0), 0.6, 0.22, 96, 32),
+                                     analytic::sphere(glm::dvec3(0.0), 0.3, 3)),
+                    192, "reference");
+    preview::ImpostorRenderer renderer(b->dir.string());
+    const bool update = std::getenv("IMPOSTOR_UPDATE_REFERENCES") != nullptr;
+    for (const auto& [name, az, el] :
+         {std::tuple<const char*, double, double>{"torus_az30_el25", 30.0, 25.0}, {"torus_top", 0.0, 90.0}}) {
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), az, el, 3.0 * renderer.radius());
+        cam.width = cam.height = 128;
+        preview::PreviewFrame f = renderer.render(cam, {preview::Instance{}}, {});
+        const std::string path = std::string(IMPOSTOR_SOURCE_DIR) + "/tests/reference/" + name + ".png";
+        if (update) {
+            writePicture(path, 128, 128, 4, f.rgba);
+            continue;
+        }
+        OIIO::ImageBuf ref(path);
+        ASSERT_TRUE(ref.read(0, 0, true, OIIO::TypeDesc::UINT8)) << path << ": " << ref.geterror();
+        ASSERT_EQ(ref.spec().width, 128);
+        std::vector<uint8_t> px(128 * 128 * 4);
+        ref.get_pixels(OIIO::ROI(0, 128, 0, 128, 0, 1, 0, 4), OIIO::TypeDesc::UINT8, px.data());
+        // Tolerance: llvmpipe is deterministic, other GL drivers round differently; allow small colour
+        // differences everywhere and larger ones on at most 1% of the pixels (silhouette texels).
+        int large = 0;
+        double sum = 0.0;
+        for (size_t i = 0; i < px.size(); ++i) {
+            int d = std::abs(int(px[i]) - int(f.rgba[i]));
+            sum += d;
+            if (d > 24) ++large;
+        }
+        EXPECT_LT(sum / double(px.size()), 1.0) << name;
+        EXPECT_LT(large, int(px.size() / 100)) << name;
+    }
+}

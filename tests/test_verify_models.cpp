@@ -1,0 +1,141 @@
+// Every shared model baked and verified against itself from the 28 default views, with the bounds each
+// one reaches written down and why it reaches no better. Rendered with 64 linear steps: with the default
+// 16, parts thinner than a step (ears, legs, straps, cards) are stepped over from some views; that trade
+// is measured in bench/bench_preview.cpp, not asserted here.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "gl_context.h"
+#include "impostor_renderer.h"
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/load_mesh.h"
+#include "libbake/verify.h"
+#include "models.h"
+
+namespace fs = std::filesystem;
+using namespace libbake;
+
+namespace {
+
+struct ModelBound {
+    const char* file;
+    double min_iou, max_depth_p95, max_normal_median_deg;
+    const char* reason;
+};
+
+// Bounds measured at a 256^2 bake, 128^2 views, 64 linear + 8 binary steps, nearest filtering.
+const ModelBound kBounds[] = {
+    {"Box.glb", 0.99, 0.01, 1.0, "closed box: only silhouette texels differ"},
+    {"Duck.glb", 0.975, 0.02, 6.0, "closed; the beak and tail are a few texels thick, normals at creases"},
+    {"bunny_closed.off", 0.975, 0.02, 8.0, "closed scan; ears a few texels thick at 256^2"},
+    {"bun_zipper.ply", 0.97, 1.0, 10.0,
+     "open scan: seen through its holes the reference shows the inside, "
+     "the impostor the 1-texel shells of the thin-shell rule"},
+    {"spot/spot_triangulated.obj", 0.975, 0.02, 5.0, "closed; horns and ears thin"},
+    {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.9, 0.05, 90.0,
+     "a single open sheet: baked as a 1-texel shell; edge-on views see its thickness, not the sheet"},
+    {"FlightHelmet/FlightHelmet.gltf", 0.96, 0.05, 20.0,
+     "82 thin pieces, up to 32 boundaries per texel truncated to 8 layers (stated in the manifest)"},
+    {"kenney/grass-trees-tall.glb", 0.96, 0.05, 4.0, "thin trunks and crossing leaves"},
+    {"kenney/grass-small.glb", 0.2, 1.5, 90.0,
+     "every face duplicated back to back: each crossing is a zero-thickness pair, baked as a 1-texel "
+     "shell (thin-shell rule), which the linear search steps over at oblique views"},
+    {"AlphaBlendModeTest.glb", 0.9, 0.6, 60.0,
+     "cut-out cards (alpha MASK) and single-sided panels: shells 1 texel thick, cut edges a texel off"},
+    {"Fox.glb", 0.95, 0.05, 15.0, "rest pose; thin legs and ears; 576 faceted triangles: creases everywhere"},
+    {"RiggedFigure.glb", 0.95, 0.05, 10.0, "rest pose; thin limbs; flat faces parallel to the bake axis"},
+    {"AnimatedMorphCube.glb", 0.99, 0.01, 1.0, "rest weights: a cube"},
+    {"BoxAnimated.glb", 0.99, 0.01, 1.0, "rest pose: a small box inside a hollow one"},
+};
+
+// gtest prints parameters as bytes without this.
+void PrintTo(const ModelBound& b, std::ostream* os) {
+    *os << b.file;
+}
+
+}  // namespace
+
+class VerifyModel : public ::testing::TestWithParam<ModelBound> {};
+
+TEST_P(VerifyModel, ReachesItsStatedBounds) {
+    REQUIRE_MODELS();
+    const ModelBound& b = GetParam();
+    LoadedMesh lm = loadMesh(modelPath(b.file));
+    const fs::path dir = fs::temp_directory_path() / ("impostor-verify-" + std::to_string(getpid()));
+    BakeSettings s;
+    s.resolution = 256;
+    BakeResult r = bake(lm.mesh, s);
+    writeAtlas(dir.string(), r, s, describeSource(modelPath(b.file)));
+    preview::GlContext gl(64, 64);
+    preview::ImpostorRenderer renderer(dir.string());
+    libtrace::Scene scene(lm.mesh,
+                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    preview::RenderOptions ro;
+    ro.linear_steps = 64;
+    std::vector<ViewMetrics> all;
+    for (const ViewDirection& v : defaultViews()) {
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
+                                                       3.0 * renderer.radius());
+        cam.width = cam.height = 128;
+        ViewMetrics m =
+            compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
+                          renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+        m.view = v;
+        all.push_back(m);
+    }
+    fs::remove_all(dir);
+    bool pass = false;
+    nlohmann::json rep = verificationReport(all, Thresholds{}, pass);
+    const auto& sm = rep["summary"];
+    std::printf("%s: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg (%s)\n", b.file,
+                sm["iou_min"].get<double>(), sm["depth_error_p95_max"].get<double>(),
+                sm["normal_error_median_deg_max"].get<double>(), b.reason);
+    EXPECT_GE(sm["iou_min"].get<double>(), b.min_iou) << b.reason;
+    EXPECT_LE(sm["depth_error_p95_max"].get<double>(), b.max_depth_p95) << b.reason;
+    EXPECT_LE(sm["normal_error_median_deg_max"].get<double>(), b.max_normal_median_deg) << b.reason;
+}
+
+INSTANTIATE_TEST_SUITE_P(All, VerifyModel, ::testing::ValuesIn(kBounds), [](const auto& info) {
+    std::string n = fs::path(info.param.file).stem().string();
+    for (char& c : n)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    return n;
+});
+
+// The level the project promises on closed real scans: the bunny baked at 512^2, default views.
+TEST(VerifyLevel, ClosedBunnyAt512) {
+    REQUIRE_MODELS();
+    LoadedMesh lm = loadMesh(modelPath("bunny_closed.off"));
+    const fs::path dir = fs::temp_directory_path() / ("impostor-level-" + std::to_string(getpid()));
+    BakeSettings s;
+    s.resolution = 512;
+    BakeResult r = bake(lm.mesh, s);
+    writeAtlas(dir.string(), r, s, describeSource(modelPath("bunny_closed.off")));
+    preview::GlContext gl(64, 64);
+    preview::ImpostorRenderer renderer(dir.string());
+    libtrace::Scene scene(lm.mesh,
+                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    preview::RenderOptions ro;
+    ro.linear_steps = 64;
+    double iou = 1.0, p95 = 0.0, nmed = 0.0;
+    for (const ViewDirection& v : defaultViews()) {
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
+                                                       3.0 * renderer.radius());
+        cam.width = cam.height = 256;
+        ViewMetrics m =
+            compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
+                          renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+        iou = std::min(iou, m.iou);
+        p95 = std::max(p95, m.depth_error_p95);
+        nmed = std::max(nmed, m.normal_error_median_deg);
+    }
+    fs::remove_all(dir);
+    std::printf("bunny_closed at 512^2: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg\n",
+                iou, p95, nmed);
+    EXPECT_GE(iou, 0.98);
+    EXPECT_LE(p95, 0.02);
+    EXPECT_LE(nmed, 5.0);
+}
