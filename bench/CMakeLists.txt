@@ -3,3 +3,8 @@ target_link_libraries(bench_bake PRIVATE libbake libtrace embree TBB::tbb)
 target_include_directories(bench_bake PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(bench_bake PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(bench_bake PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}")
+
+add_executable(bench_preview bench_preview.cpp)
+target_link_libraries(bench_preview PRIVATE impostor_preview libbake libtrace)
+target_compile_options(bench_preview PRIVATE ${IMPOSTOR_WARNINGS})
+target_compile_definitions(bench_preview PRIVATE IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -284,3 +284,104 @@ TEST_F(Cli, InfoOnSomethingElse) {
     EXPECT_EQ(r.status, 9) << r.output;
     EXPECT_NE(r.output.find("version 99"), std::string::npos) << r.output;
 }
+
+// ---- preview and verify ----
+
+namespace {
+
+// Bakes the one-triangle glTF into dir/atlas and returns the mesh path.
+std::string bakeTriangle(const fs::path& dir, const std::string& extra = "") {
+    std::string in = (dir / "tri.gltf").string();
+    std::ofstream(in) << triangleGltf(kTriangle);
+    Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet " + extra);
+    EXPECT_EQ(r.status, 0) << r.output;
+    return in;
+}
+
+}  // namespace
+
+TEST_F(Cli, PreviewAndVerifyWork) {
+    REQUIRE_MODELS();
+    std::string mesh = modelPath("Box.glb");
+    Result r = impostor("bake '" + mesh + "' -o '" + (dir / "box").string() + "' --resolution 64 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "box.png").string() + "' --size 96x64 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "box.png"));
+    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "sheet.png").string() +
+                 "' --size 64x64 --contact-sheet 4 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "herd.png").string() +
+                 "' --size 96x96 --instances 20 --seed 3 --depth '" + (dir / "herd.exr").string() + "' --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "herd.exr"));
+    // Verify: passes loose thresholds, fails an impossible one with status 1, writes JSON and a diff.
+    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() + "' --views 6 --size 64x64 --min-iou 0.9 --json '" +
+                 (dir / "report.json").string() + "' --diff '" + (dir / "diff.png").string() + "'");
+    EXPECT_EQ(r.status, 0) << r.output;
+    nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+    EXPECT_EQ(rep["views"].size(), 6u);
+    for (const char* k : {"iou_min", "depth_error_median_max", "depth_error_p95_max", "normal_error_median_deg_max",
+                          "albedo_psnr_min"})
+        EXPECT_TRUE(rep["summary"].contains(k)) << k;
+    for (const char* k : {"iou", "depth_error_median", "depth_error_p95", "normal_error_median_deg", "albedo_psnr_db"})
+        EXPECT_TRUE(rep["views"][0].contains(k)) << k;
+    EXPECT_TRUE(fs::exists(dir / "diff.png"));
+    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() + "' --views 6 --size 48x48 --max-depth-error 0 --quiet");
+    EXPECT_EQ(r.status, 1) << r.output;
+}
+
+TEST_F(Cli, PreviewOfABrokenAtlas) {
+    bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
+    auto expectPreviewFails = [&](int status, const std::string& words) {
+        Result r = impostor("preview '" + atlas + "' -o '" + out + "' --size 32x32");
+        EXPECT_EQ(r.status, status) << r.output;
+        EXPECT_NE(r.output.find(words), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(out));
+    };
+    const fs::path depth = dir / "atlas" / "depth_0.png";
+    fs::rename(depth, dir / "saved.png");
+    expectPreviewFails(9, "depth_0.png");  // missing
+    std::ofstream(depth) << "not a png at all";
+    expectPreviewFails(9, "depth_0.png");  // corrupt
+    fs::remove(depth);
+    Result small = impostor("bake '" + (dir / "tri.gltf").string() + "' -o '" + (dir / "other").string() + "' --resolution 16 --quiet");
+    ASSERT_EQ(small.status, 0);
+    fs::copy_file(dir / "other" / "depth_0.png", depth);
+    expectPreviewFails(9, "16 x 16");  // mismatched resolution
+    fs::remove(depth);
+    fs::rename(dir / "saved.png", depth);
+    nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"));
+    m["version"] = 7;
+    std::ofstream(dir / "atlas" / "manifest.json") << m.dump();
+    expectPreviewFails(9, "version 7");
+}
+
+TEST_F(Cli, PreviewSizeAndGlErrors) {
+    bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
+    for (const char* size : {"0x10", "10x0", "axb", "-5x5"}) {
+        Result r = impostor("preview '" + atlas + "' -o '" + out + "' --size " + size);
+        EXPECT_EQ(r.status, 2) << size << ": " << r.output;
+    }
+    Result r = impostor("preview '" + atlas + "' -o '" + out + "' --size 100000x100000");
+    EXPECT_EQ(r.status, 7) << r.output;
+    EXPECT_NE(r.output.find("limit"), std::string::npos) << r.output;
+    r = impostor("preview '" + atlas + "' -o '" + (dir / "nowhere" / "p.png").string() + "'");
+    EXPECT_EQ(r.status, 8) << r.output;
+    // No OpenGL: a clear error, not a crash.
+    r = Result{};
+    {
+        std::string cmd = std::string("IMPOSTOR_NO_GL=1 ") + IMPOSTOR_EXE + " preview '" + atlas + "' -o '" + out + "' 2>&1";
+        FILE* p = popen(cmd.c_str(), "r");
+        char buf[1024];
+        size_t n;
+        while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+        int st = pclose(p);
+        r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    }
+    EXPECT_EQ(r.status, 11) << r.output;
+    EXPECT_NE(r.output.find("OpenGL"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+}
