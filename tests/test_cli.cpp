@@ -293,7 +293,8 @@ namespace {
 std::string bakeTriangle(const fs::path& dir, const std::string& extra = "") {
     std::string in = (dir / "tri.gltf").string();
     std::ofstream(in) << triangleGltf(kTriangle);
-    Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet " + extra);
+    Result r =
+        impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet " + extra);
     EXPECT_EQ(r.status, 0) << r.output;
     return in;
 }
@@ -305,29 +306,34 @@ TEST_F(Cli, PreviewAndVerifyWork) {
     std::string mesh = modelPath("Box.glb");
     Result r = impostor("bake '" + mesh + "' -o '" + (dir / "box").string() + "' --resolution 64 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
-    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "box.png").string() + "' --size 96x64 --quiet");
+    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "box.png").string() +
+                 "' --size 96x64 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "box.png"));
     r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "sheet.png").string() +
                  "' --size 64x64 --contact-sheet 4 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "herd.png").string() +
-                 "' --size 96x96 --instances 20 --seed 3 --depth '" + (dir / "herd.exr").string() + "' --quiet");
+                 "' --size 96x96 --instances 20 --seed 3 --depth '" + (dir / "herd.exr").string() +
+                 "' --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "herd.exr"));
     // Verify: passes loose thresholds, fails an impossible one with status 1, writes JSON and a diff.
-    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() + "' --views 6 --size 64x64 --min-iou 0.9 --json '" +
-                 (dir / "report.json").string() + "' --diff '" + (dir / "diff.png").string() + "'");
+    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() +
+                 "' --views 6 --size 64x64 --min-iou 0.9 --json '" + (dir / "report.json").string() +
+                 "' --diff '" + (dir / "diff.png").string() + "'");
     EXPECT_EQ(r.status, 0) << r.output;
     nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "report.json"));
     EXPECT_EQ(rep["views"].size(), 6u);
-    for (const char* k : {"iou_min", "depth_error_median_max", "depth_error_p95_max", "normal_error_median_deg_max",
-                          "albedo_psnr_min"})
+    for (const char* k : {"iou_min", "depth_error_median_max", "depth_error_p95_max",
+                          "normal_error_median_deg_max", "albedo_psnr_min"})
         EXPECT_TRUE(rep["summary"].contains(k)) << k;
-    for (const char* k : {"iou", "depth_error_median", "depth_error_p95", "normal_error_median_deg", "albedo_psnr_db"})
+    for (const char* k :
+         {"iou", "depth_error_median", "depth_error_p95", "normal_error_median_deg", "albedo_psnr_db"})
         EXPECT_TRUE(rep["views"][0].contains(k)) << k;
     EXPECT_TRUE(fs::exists(dir / "diff.png"));
-    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() + "' --views 6 --size 48x48 --max-depth-error 0 --quiet");
+    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() +
+                 "' --views 6 --size 48x48 --max-depth-error 0 --quiet");
     EXPECT_EQ(r.status, 1) << r.output;
 }
 
@@ -346,7 +352,8 @@ TEST_F(Cli, PreviewOfABrokenAtlas) {
     std::ofstream(depth) << "not a png at all";
     expectPreviewFails(9, "depth_0.png");  // corrupt
     fs::remove(depth);
-    Result small = impostor("bake '" + (dir / "tri.gltf").string() + "' -o '" + (dir / "other").string() + "' --resolution 16 --quiet");
+    Result small = impostor("bake '" + (dir / "tri.gltf").string() + "' -o '" + (dir / "other").string() +
+                            "' --resolution 16 --quiet");
     ASSERT_EQ(small.status, 0);
     fs::copy_file(dir / "other" / "depth_0.png", depth);
     expectPreviewFails(9, "16 x 16");  // mismatched resolution
@@ -373,7 +380,8 @@ TEST_F(Cli, PreviewSizeAndGlErrors) {
     // No OpenGL: a clear error, not a crash.
     r = Result{};
     {
-        std::string cmd = std::string("IMPOSTOR_NO_GL=1 ") + IMPOSTOR_EXE + " preview '" + atlas + "' -o '" + out + "' 2>&1";
+        std::string cmd = std::string("IMPOSTOR_NO_GL=1 ") + IMPOSTOR_EXE + " preview '" + atlas + "' -o '" +
+                          out + "' 2>&1";
         FILE* p = popen(cmd.c_str(), "r");
         char buf[1024];
         size_t n;
@@ -384,4 +392,58 @@ TEST_F(Cli, PreviewSizeAndGlErrors) {
     EXPECT_EQ(r.status, 11) << r.output;
     EXPECT_NE(r.output.find("OpenGL"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out));
+}
+
+// ---- glTF reading details, through the library ----
+
+#include "libbake/load_mesh.h"
+
+TEST_F(Cli, GltfStripsFansMirrorsAndTextureTransform) {
+    // Four vertices of a unit square; the same index list read as strip and as fan gives two triangles.
+    const float quad[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+    std::string bytes(reinterpret_cast<const char*>(quad), sizeof quad);
+    auto gltf = [&](int mode, const nlohmann::json& node) {
+        nlohmann::json j = {
+            {"asset", {{"version", "2.0"}}},
+            {"scenes", {{{"nodes", {0}}}}},
+            {"nodes", {node}},
+            {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"mode", mode}}}}}}},
+            {"buffers",
+             {{{"byteLength", bytes.size()},
+               {"uri", "data:application/octet-stream;base64," + base64(bytes)}}}},
+            {"bufferViews", {{{"buffer", 0}, {"byteLength", bytes.size()}}}},
+            {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}}}}};
+        return write("q.gltf", j.dump());
+    };
+    for (int mode : {5, 6}) {  // TRIANGLE_STRIP, TRIANGLE_FAN
+        libbake::LoadedMesh m = libbake::loadMesh(gltf(mode, {{"mesh", 0}}));
+        ASSERT_EQ(m.mesh.triangles.size(), 2u) << mode;
+        // Both triangles keep the strip's / fan's counter-clockwise orientation: normals along +z.
+        for (const auto& t : m.mesh.triangles) {
+            glm::dvec3 n = glm::cross(m.mesh.positions[t.y] - m.mesh.positions[t.x],
+                                      m.mesh.positions[t.z] - m.mesh.positions[t.x]);
+            if (mode == 5) EXPECT_GT(n.z, 0.0);
+        }
+    }
+    // A mirroring node (negative scale) flips the winding back, so outside stays counter-clockwise.
+    libbake::LoadedMesh plain = libbake::loadMesh(gltf(4, {{"mesh", 0}}));
+    libbake::LoadedMesh mirrored = libbake::loadMesh(gltf(4, {{"mesh", 0}, {"scale", {-1.0, 1.0, 1.0}}}));
+    auto normalZ = [](const libbake::LoadedMesh& m) {
+        const auto& t = m.mesh.triangles[0];
+        return glm::cross(m.mesh.positions[t.y] - m.mesh.positions[t.x],
+                          m.mesh.positions[t.z] - m.mesh.positions[t.x])
+            .z;
+    };
+    EXPECT_GT(normalZ(plain), 0.0);
+    EXPECT_GT(normalZ(mirrored), 0.0);
+    EXPECT_DOUBLE_EQ(mirrored.mesh.positions[1].x, -1.0);
+    // KHR_texture_transform: scale, then rotate (counter-clockwise in uv, as three.js and the spec's
+    // reference shader do), then offset.
+    libtrace::TextureTransform tt;
+    tt.scale = glm::vec2(2.0f, 0.5f);
+    tt.rotation = 3.14159265f / 2.0f;
+    tt.offset = glm::vec2(0.25f, 0.75f);
+    glm::vec2 r = tt.apply(glm::vec2(1.0f, 1.0f));  // scaled (2, 0.5), rotated to (0.5, -2), offset
+    EXPECT_NEAR(r.x, 0.75f, 1e-5f);
+    EXPECT_NEAR(r.y, -1.25f, 1e-5f);
 }

@@ -86,12 +86,15 @@ class Progress {
         : s_(s), stage_(std::move(stage)), total_(total) {}
     void add(uint64_t n) {
         if (!s_.progress || total_ == 0) return;
-        uint64_t before = done_.fetch_add(n);
-        uint64_t step = std::max<uint64_t>(total_ / 100, 1);
-        if ((before + n) / step != before / step || before + n == total_) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            s_.progress(stage_, double(before + n) / double(total_));
-        }
+        const uint64_t before = done_.fetch_add(n);
+        const uint64_t step = std::max<uint64_t>(total_ / 100, 1);
+        if ((before + n) / step == before / step && before + n != total_) return;
+        // Report the count as it is under the lock, and never less than already reported: workers finish
+        // their tiles in any order.
+        std::lock_guard<std::mutex> lock(mutex_);
+        const uint64_t now = std::max(done_.load(), reported_);
+        reported_ = now;
+        s_.progress(stage_, double(now) / double(total_));
     }
 
   private:
@@ -99,9 +102,9 @@ class Progress {
     std::string stage_;
     uint64_t total_;
     std::atomic<uint64_t> done_{0};
+    uint64_t reported_ = 0;
     std::mutex mutex_;
 };
-
 
 void checkRanges(const BakeSettings& s) {
     auto usage = [](const std::string& why) { throw Error(ErrorCode::Usage, "", why); };
@@ -189,14 +192,15 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
                 IntervalStats ist;
                 uint64_t tr = 0, cov = 0, bnd = 0;
                 int mc = 0;
-                traceTile(scene, uvw, pres, r, sc, [&](int, int, const libtrace::Ray&, const std::vector<libtrace::Hit>& hits) {
-                    windingIntervals(hits, h, sc.intervals, ist);
-                    const size_t n = sc.intervals.size();
-                    if (n) ++cov;
-                    if (n > cap_intervals) ++tr;
-                    bnd += 2 * n;
-                    mc = std::max(mc, int(2 * n));
-                });
+                traceTile(scene, uvw, pres, r, sc,
+                          [&](int, int, const libtrace::Ray&, const std::vector<libtrace::Hit>& hits) {
+                              windingIntervals(hits, h, sc.intervals, ist);
+                              const size_t n = sc.intervals.size();
+                              if (n) ++cov;
+                              if (n > cap_intervals) ++tr;
+                              bnd += 2 * n;
+                              mc = std::max(mc, int(2 * n));
+                          });
                 truncated += tr;
                 covered += cov;
                 boundaries += bnd;
@@ -249,42 +253,43 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
         td.intervals.reserve(td.count.size());
         uint64_t nh = 0, oh = 0, ot = 0, wd = 0;
         size_t texel = 0;  // block order, see forEachTexelInBlockOrder
-        traceTile(scene, uvw, res, r, sc, [&](int, int, const libtrace::Ray& ray, const std::vector<libtrace::Hit>& hits) {
-                IntervalStats ist;
-                windingIntervals(hits, h, sc.intervals, ist);
-                nh += hits.size();
-                oh += ist.unmatched_hits;
-                ot += ist.unmatched_hits ? 1 : 0;
-                wd += ist.widened;
-                td.count[texel++] = uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
-                for (size_t k = 0; k < sc.intervals.size() && k < 65535; ++k) {
-                    const Interval& iv = sc.intervals[k];
-                    StoredInterval st{iv.start, iv.end, 0, 0, 0, 0};
-                    if (want_normals || want_albedo) {
-                        const libtrace::Hit& hs = hits[iv.start_hit];
-                        const libtrace::Hit& he = hits[iv.end_hit];
-                        libtrace::SurfacePoint ps = scene.surface(ray, hs), pe = scene.surface(ray, he);
-                        // Entry normals face the ray's origin, exit normals face away. Shading normals
-                        // are first put on their triangle's side; a thin shell uses one surface for both
-                        // ends, so one of them flips.
-                        auto orient = [&](const libtrace::SurfacePoint& p, bool entry) {
-                            glm::vec3 n =
-                                glm::dot(p.normal, p.geometric_normal) < 0.0f ? -p.normal : p.normal;
-                            const float g = glm::dot(p.geometric_normal, ray.dir);
-                            return (entry ? g > 0.0f : g < 0.0f) ? -n : n;
-                        };
-                        if (want_normals) {
-                            st.n_start = packNormalOct16(orient(ps, true));
-                            st.n_end = packNormalOct16(orient(pe, false));
-                        }
-                        if (want_albedo) {
-                            st.a_start = packAlbedo(ps.albedo);
-                            st.a_end = packAlbedo(pe.albedo);
-                        }
-                    }
-                    td.intervals.push_back(st);
-                }
-            });
+        traceTile(scene, uvw, res, r, sc,
+                  [&](int, int, const libtrace::Ray& ray, const std::vector<libtrace::Hit>& hits) {
+                      IntervalStats ist;
+                      windingIntervals(hits, h, sc.intervals, ist);
+                      nh += hits.size();
+                      oh += ist.unmatched_hits;
+                      ot += ist.unmatched_hits ? 1 : 0;
+                      wd += ist.widened;
+                      td.count[texel++] = uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
+                      for (size_t k = 0; k < sc.intervals.size() && k < 65535; ++k) {
+                          const Interval& iv = sc.intervals[k];
+                          StoredInterval st{iv.start, iv.end, 0, 0, 0, 0};
+                          if (want_normals || want_albedo) {
+                              const libtrace::Hit& hs = hits[iv.start_hit];
+                              const libtrace::Hit& he = hits[iv.end_hit];
+                              libtrace::SurfacePoint ps = scene.surface(ray, hs), pe = scene.surface(ray, he);
+                              // Entry normals face the ray's origin, exit normals face away. Shading normals
+                              // are first put on their triangle's side; a thin shell uses one surface for
+                              // both ends, so one of them flips.
+                              auto orient = [&](const libtrace::SurfacePoint& p, bool entry) {
+                                  glm::vec3 n =
+                                      glm::dot(p.normal, p.geometric_normal) < 0.0f ? -p.normal : p.normal;
+                                  const float g = glm::dot(p.geometric_normal, ray.dir);
+                                  return (entry ? g > 0.0f : g < 0.0f) ? -n : n;
+                              };
+                              if (want_normals) {
+                                  st.n_start = packNormalOct16(orient(ps, true));
+                                  st.n_end = packNormalOct16(orient(pe, false));
+                              }
+                              if (want_albedo) {
+                                  st.a_start = packAlbedo(ps.albedo);
+                                  st.a_end = packAlbedo(pe.albedo);
+                              }
+                          }
+                          td.intervals.push_back(st);
+                      }
+                  });
         hits += nh;
         open_hits += oh;
         open_texels += ot;
@@ -330,7 +335,8 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
     tbb::parallel_for(size_t(0), tiles.size(), [&](size_t t) {
         TileData& td = tiles[t];
         const int tx = int(t % size_t(tiles_x)), ty = int(t / size_t(tiles_x));
-        const libtrace::TileRect r{tx * kTile, ty * kTile, std::min(res, (tx + 1) * kTile), std::min(res, (ty + 1) * kTile)};
+        const libtrace::TileRect r{tx * kTile, ty * kTile, std::min(res, (tx + 1) * kTile),
+                                   std::min(res, (ty + 1) * kTile)};
         std::vector<Interval> ivs;
         std::vector<StoredInterval> kept;
         size_t at = 0, texel = 0;
