@@ -2,6 +2,7 @@
 // accessor fits inside its bufferView and buffer, nor that indices are in range; every read here does.
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -11,6 +12,7 @@
 #include <set>
 
 #include "libbake/error.h"
+#include "libbake/gltf_asset.h"
 #include "libbake/load_mesh.h"
 
 namespace libbake {
@@ -21,10 +23,14 @@ using tinygltf::Model;
 
 class GltfReader {
   public:
-    GltfReader(const std::string& path, const Model& model, LoadedMesh& out)
-        : path_(path), model_(model), out_(out) {}
+    GltfReader(const std::string& path, const Model& model, LoadedMesh& out, const Pose* pose = nullptr)
+        : path_(path), model_(model), out_(out), pose_(pose) {}
 
     void run();
+    std::vector<float> floats(int index, int min_components, int max_components, int& components,
+                              const std::string& what) const {
+        return readFloats(index, min_components, max_components, components, what);
+    }
 
   private:
     [[noreturn]] void fail(const std::string& why) const { throw Error(ErrorCode::InputCorrupt, path_, why); }
@@ -48,6 +54,9 @@ class GltfReader {
     const std::string& path_;
     const Model& model_;
     LoadedMesh& out_;
+    const Pose* pose_;
+    std::vector<double> weights_override_;  // the node being visited's animated morph weights
+    bool has_weights_override_ = false;
     std::vector<glm::dmat4> world_;  // per node, default pose
     std::map<int, uint32_t> material_map_;
     std::map<int, int> texture_map_;
@@ -215,17 +224,28 @@ std::vector<uint32_t> GltfReader::readIndices(int index, const std::string& what
 }
 
 glm::dmat4 GltfReader::localMatrix(const tinygltf::Node& node) const {
-    if (node.matrix.size() == 16) return glm::make_mat4(node.matrix.data());
-    glm::dmat4 m(1.0);
-    if (node.translation.size() == 3)
-        m = glm::translate(m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
-    if (node.rotation.size() == 4) {
-        glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
-        double len = glm::length(q);
-        if (len > 0.0) m = m * glm::mat4_cast(q / len);
+    const NodePose* np = nullptr;
+    if (pose_) {
+        auto it = pose_->find(int(&node - model_.nodes.data()));
+        if (it != pose_->end()) np = &it->second;
     }
-    if (node.scale.size() == 3) m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
-    return m;
+    // An animated node has TRS by the spec (matrix is not animatable); the animation overrides parts.
+    if (node.matrix.size() == 16 && !(np && (np->has_translation || np->has_rotation || np->has_scale)))
+        return glm::make_mat4(node.matrix.data());
+    glm::dvec3 t(0.0), sc(1.0);
+    glm::dquat q(1.0, 0.0, 0.0, 0.0);
+    if (node.translation.size() == 3)
+        t = glm::dvec3(node.translation[0], node.translation[1], node.translation[2]);
+    if (node.rotation.size() == 4)
+        q = glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+    if (node.scale.size() == 3) sc = glm::dvec3(node.scale[0], node.scale[1], node.scale[2]);
+    if (np && np->has_translation) t = np->translation;
+    if (np && np->has_rotation) q = np->rotation;
+    if (np && np->has_scale) sc = np->scale;
+    glm::dmat4 m = glm::translate(glm::dmat4(1.0), t);
+    const double len = glm::length(q);
+    if (len > 0.0) m = m * glm::mat4_cast(q / len);
+    return glm::scale(m, sc);
 }
 
 void GltfReader::computeWorldMatrices() {
@@ -380,9 +400,10 @@ void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::M
     sameCount(uv1, 2, "TEXCOORD_1");
     sameCount(col, size_t(col_nc), "COLOR_0");
 
-    // Morph targets at the mesh's default weights.
-    for (size_t t = 0; t < prim.targets.size() && t < gmesh.weights.size(); ++t) {
-        const double w = gmesh.weights[t];
+    // Morph targets at the animated weights, else the mesh's default weights.
+    const std::vector<double>& weights = has_weights_override_ ? weights_override_ : gmesh.weights;
+    for (size_t t = 0; t < prim.targets.size() && t < weights.size(); ++t) {
+        const double w = weights[t];
         if (w == 0.0) continue;
         auto get = [&](const char* name) {
             auto it = prim.targets[t].find(name);
@@ -530,6 +551,14 @@ void GltfReader::visit(int node, const glm::dmat4& parent, int depth) {
         int skin = n.skin;
         if (skin >= 0 && size_t(skin) >= model_.skins.size())
             fail("node " + std::to_string(node) + " refers to a skin that does not exist");
+        has_weights_override_ = false;
+        if (pose_) {
+            auto it = pose_->find(node);
+            if (it != pose_->end() && !it->second.weights.empty()) {
+                weights_override_ = it->second.weights;
+                has_weights_override_ = true;
+            }
+        }
         for (size_t p = 0; p < m.primitives.size(); ++p)
             addPrimitive(m.primitives[p], m, world_[size_t(node)], skin,
                          "mesh " + std::to_string(n.mesh) + " primitive " + std::to_string(p));
@@ -558,16 +587,26 @@ void GltfReader::run() {
 
 }  // namespace
 
-LoadedMesh loadGltf(const std::string& path) {
-    LoadedMesh out;
-    out.format = fileExtension(path);
-    tinygltf::TinyGLTF loader;
+struct GltfAsset::Impl {
     tinygltf::Model model;
+    std::string warning;
+    std::vector<std::vector<std::pair<AnimationSampler, std::pair<int, std::string>>>> channels;  // per clip
+};
+
+GltfAsset::~GltfAsset() = default;
+
+std::unique_ptr<GltfAsset> GltfAsset::open(const std::string& path) {
+    std::unique_ptr<GltfAsset> a(new GltfAsset());
+    a->path_ = path;
+    a->impl_ = std::make_unique<Impl>();
+    tinygltf::Model& model = a->impl_->model;
+    tinygltf::TinyGLTF loader;
     std::string err, warn;
     bool ok = false;
+    const std::string ext = fileExtension(path);
     try {
-        ok = out.format == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                                 : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+        ok = ext == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
     } catch (const std::exception& e) {
         err = e.what();
     }
@@ -578,9 +617,158 @@ LoadedMesh loadGltf(const std::string& path) {
         throw Error(ErrorCode::InputCorrupt, path,
                     "not a valid glTF 2.0 file: " + (err.empty() ? "parse failed" : err));
     }
-    if (!warn.empty()) out.warnings.push_back(warn);
-    GltfReader(path, model, out).run();
+    a->impl_->warning = warn;
+    // Animations: read and check every sampler once.
+    LoadedMesh scratch;
+    GltfReader reader(path, model, scratch);
+    for (size_t ai = 0; ai < model.animations.size(); ++ai) {
+        const tinygltf::Animation& an = model.animations[ai];
+        AnimationClipInfo info;
+        info.name = an.name;
+        info.start = 1e300;
+        info.end = -1e300;
+        std::vector<std::pair<AnimationSampler, std::pair<int, std::string>>> list;
+        for (const tinygltf::AnimationChannel& ch : an.channels) {
+            if (ch.sampler < 0 || size_t(ch.sampler) >= an.samplers.size())
+                throw Error(ErrorCode::InputCorrupt, path,
+                            "animation " + std::to_string(ai) + ": a channel's sampler does not exist");
+            if (ch.target_node < 0 || size_t(ch.target_node) >= model.nodes.size())
+                continue;  // no target: ignored
+            const std::string& p = ch.target_path;
+            if (p != "translation" && p != "rotation" && p != "scale" && p != "weights") continue;
+            const tinygltf::AnimationSampler& gs = an.samplers[size_t(ch.sampler)];
+            AnimationSampler smp;
+            smp.interpolation = gs.interpolation == "STEP"          ? Interpolation::Step
+                                : gs.interpolation == "CUBICSPLINE" ? Interpolation::CubicSpline
+                                                                    : Interpolation::Linear;
+            int nc = 0;
+            const std::string what =
+                "animation " + std::to_string(ai) + " sampler " + std::to_string(ch.sampler);
+            smp.times = reader.floats(gs.input, 1, 1, nc, what + " input");
+            smp.values = reader.floats(gs.output, 1, 4, nc, what + " output");
+            if (smp.times.empty()) throw Error(ErrorCode::InputCorrupt, path, what + ": no keyframes");
+            for (size_t k = 1; k < smp.times.size(); ++k)
+                if (!(smp.times[k] > smp.times[k - 1]))
+                    throw Error(ErrorCode::InputCorrupt, path, what + ": keyframe times must increase");
+            const size_t per_key = smp.interpolation == Interpolation::CubicSpline ? 3 : 1;
+            if (smp.values.size() % (smp.times.size() * per_key) != 0)
+                throw Error(ErrorCode::InputCorrupt, path,
+                            what + ": output count does not match the keyframes");
+            smp.components = int(smp.values.size() / (smp.times.size() * per_key));
+            const int want = p == "rotation" ? 4 : p == "weights" ? -1 : 3;
+            if (want > 0 && smp.components != want)
+                throw Error(ErrorCode::InputCorrupt, path,
+                            what + ": " + p + " needs " + std::to_string(want) + " components");
+            info.start = std::min(info.start, double(smp.times.front()));
+            info.end = std::max(info.end, double(smp.times.back()));
+            list.push_back({smp, {ch.target_node, p}});
+        }
+        info.channels = list.size();
+        if (list.empty()) info.start = info.end = 0.0;
+        a->clips_.push_back(info);
+        a->impl_->channels.push_back(std::move(list));
+    }
+    return a;
+}
+
+int GltfAsset::findClip(const std::string& key) const {
+    for (size_t i = 0; i < clips_.size(); ++i)
+        if (clips_[i].name == key) return int(i);
+    try {
+        size_t used = 0;
+        int i = std::stoi(key, &used);
+        if (used == key.size() && i >= 0 && size_t(i) < clips_.size()) return i;
+    } catch (const std::exception&) {
+    }
+    std::string list;
+    for (size_t i = 0; i < clips_.size(); ++i)
+        list +=
+            (i ? ", " : "") + std::to_string(i) + (clips_[i].name.empty() ? "" : " '" + clips_[i].name + "'");
+    throw Error(ErrorCode::Usage, path_,
+                "has no animation '" + key + "'" +
+                    (clips_.empty() ? " (it has no animations)" : "; it has: " + list));
+}
+
+Pose GltfAsset::pose(int clip, double t) const {
+    Pose pose;
+    if (clip < 0 || size_t(clip) >= impl_->channels.size()) return pose;
+    for (const auto& [smp, target] : impl_->channels[size_t(clip)]) {
+        const auto& [node, path] = target;
+        std::vector<double> v = sampleAnimation(smp, t, path == "rotation");
+        NodePose& np = pose[node];
+        if (path == "translation") {
+            np.has_translation = true;
+            np.translation = glm::dvec3(v[0], v[1], v[2]);
+        } else if (path == "rotation") {
+            np.has_rotation = true;
+            np.rotation = glm::dquat(v[3], v[0], v[1], v[2]);
+        } else if (path == "scale") {
+            np.has_scale = true;
+            np.scale = glm::dvec3(v[0], v[1], v[2]);
+        } else {
+            np.weights = v;
+        }
+    }
+    return pose;
+}
+
+LoadedMesh GltfAsset::mesh(const Pose* pose) const {
+    LoadedMesh out;
+    out.format = fileExtension(path_);
+    if (!impl_->warning.empty()) out.warnings.push_back(impl_->warning);
+    GltfReader(path_, impl_->model, out, pose).run();
     return out;
+}
+
+std::vector<double> sampleAnimation(const AnimationSampler& s, double t, bool rotation) {
+    const size_t n = s.times.size(), c = size_t(s.components);
+    const bool cubic = s.interpolation == Interpolation::CubicSpline;
+    // Value of keyframe k (for CUBICSPLINE the middle of in-tangent, value, out-tangent).
+    auto value = [&](size_t k, size_t part) {
+        std::vector<double> v(c);
+        const size_t base = cubic ? (k * 3 + part) * c : k * c;
+        for (size_t i = 0; i < c; ++i) v[i] = s.values[base + i];
+        return v;
+    };
+    auto normalised = [&](std::vector<double> v) {
+        if (rotation && c == 4) {
+            double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+            if (len > 0.0)
+                for (double& x : v) x /= len;
+        }
+        return v;
+    };
+    if (n == 0) return std::vector<double>(c, 0.0);
+    if (t <= s.times.front() || n == 1) return normalised(value(0, 1));
+    if (t >= s.times.back()) return normalised(value(n - 1, 1));
+    const size_t k = size_t(std::upper_bound(s.times.begin(), s.times.end(), float(t)) - s.times.begin()) - 1;
+    const double t0 = s.times[k], t1 = s.times[k + 1], dt = t1 - t0, u = (t - t0) / dt;
+    if (s.interpolation == Interpolation::Step) return normalised(value(k, 1));
+    if (cubic) {
+        // glTF 2.0, Appendix C: p(u) = (2u^3 - 3u^2 + 1) v_k + dt (u^3 - 2u^2 + u) b_k
+        //                             + (-2u^3 + 3u^2) v_k+1 + dt (u^3 - u^2) a_k+1
+        const auto vk = value(k, 1), bk = value(k, 2), vk1 = value(k + 1, 1), ak1 = value(k + 1, 0);
+        const double u2 = u * u, u3 = u2 * u;
+        std::vector<double> p(c);
+        for (size_t i = 0; i < c; ++i)
+            p[i] = (2 * u3 - 3 * u2 + 1) * vk[i] + dt * (u3 - 2 * u2 + u) * bk[i] +
+                   (-2 * u3 + 3 * u2) * vk1[i] + dt * (u3 - u2) * ak1[i];
+        return normalised(p);
+    }
+    const auto a = value(k, 1), b = value(k + 1, 1);
+    if (rotation && c == 4) {
+        glm::dquat qa(a[3], a[0], a[1], a[2]), qb(b[3], b[0], b[1], b[2]);
+        if (glm::dot(qa, qb) < 0.0) qb = -qb;  // the shortest arc
+        glm::dquat q = glm::normalize(glm::slerp(qa, qb, u));
+        return {q.x, q.y, q.z, q.w};
+    }
+    std::vector<double> p(c);
+    for (size_t i = 0; i < c; ++i) p[i] = a[i] + (b[i] - a[i]) * u;
+    return p;
+}
+
+LoadedMesh loadGltf(const std::string& path) {
+    return GltfAsset::open(path)->mesh(nullptr);
 }
 
 }  // namespace libbake
