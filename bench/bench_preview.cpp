@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     cam.height = 768;
     const libtrace::Frame ref = libtrace::renderReference(scene, cam, preview::RenderOptions{}.lighting);
     std::printf("bench_preview: %s baked at %d^2 (%d layers), one view at 1024x768, %s\n\n",
-                fs::path(mesh_path).filename().c_str(), res, r.stack.layers, gl.renderer().c_str());
+                fs::path(mesh_path).filename().c_str(), res, r.stack().layers, gl.renderer().c_str());
     std::printf("| linear steps | binary steps | frame ms | IoU | depth p95 (R) | normal median (deg) |\n|---|---|---|---|---|---|\n");
     for (int linear : {4, 8, 16, 32, 64})
         for (int binary : {0, 4, 8}) {

@@ -30,7 +30,7 @@ int layerCount(const LayerStack& st, int x, int y) {
 
 // u, v of texel (x, y) in world units along the two texture axes.
 glm::dvec2 texelWorld(const BakeResult& r, int x, int y) {
-    const double n = r.stack.resolution;
+    const double n = r.stack().resolution;
     return {((x + 0.5) / n - 0.5) * 2.0 * r.volume.half_size,
             ((y + 0.5) / n - 0.5) * 2.0 * r.volume.half_size};
 }
@@ -41,7 +41,7 @@ TEST(BakeSphere, DepthsMatchTheClosedForm) {
     const double R = 1.0;
     libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), R, 4);
     BakeResult r = bakeMesh(m, 128, 2);
-    ASSERT_EQ(r.stack.layers, 2);
+    ASSERT_EQ(r.stack().layers, 2);
     EXPECT_EQ(r.stats.truncated_texels, 0u);
     EXPECT_EQ(r.stats.open_surface_hits, 0u);
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
@@ -60,7 +60,7 @@ TEST(BakeSphere, DepthsMatchTheClosedForm) {
         for (int x = 0; x < 128; ++x) {
             double u = (x + 0.5) / 128.0 - c.x, v = (y + 0.5) / 128.0 - c.y;
             double e = rc * rc - u * u - v * v;
-            int n = layerCount(r.stack, x, y);
+            int n = layerCount(r.stack(), x, y);
             if (e < 0.0) {
                 EXPECT_EQ(n, 0) << x << "," << y;
                 continue;
@@ -69,11 +69,11 @@ TEST(BakeSphere, DepthsMatchTheClosedForm) {
             if (half < rc * 0.06) continue;  // the tessellated rim: in or out
             ASSERT_EQ(n, 2) << x << "," << y;
             if (half < rc * 0.3) continue;  // grazing: depth error grows as 1 / cos
-            double d0 = r.stack.depth[r.stack.index(0, x, y)], d1 = r.stack.depth[r.stack.index(1, x, y)];
+            double d0 = r.stack().depth[r.stack().index(0, x, y)], d1 = r.stack().depth[r.stack().index(1, x, y)];
             worst = std::max({worst, std::fabs(d0 - (c.z - half)), std::fabs(d1 - (c.z + half))});
             glm::dvec3 p(u, v, -half);
             glm::vec3 expect = glm::vec3(glm::normalize(p));
-            glm::vec3 got = r.stack.normalAt(r.stack.index(0, x, y));
+            glm::vec3 got = r.stack().normalAt(r.stack().index(0, x, y));
             worst_normal = std::max(worst_normal, double(std::acos(std::min(1.0f, glm::dot(expect, got)))));
             ++checked;
         }
@@ -87,8 +87,8 @@ TEST(BakeSphere, AllThreeAxesAgree) {
     BakeResult a = bakeMesh(m, 64, 0), b = bakeMesh(m, 64, 1), c = bakeMesh(m, 64, 2);
     EXPECT_EQ(a.stats.covered_texels, b.stats.covered_texels);
     EXPECT_NEAR(double(a.stats.covered_texels), double(c.stats.covered_texels), 8.0);
-    EXPECT_EQ(a.stack.layers, 2);
-    EXPECT_EQ(c.stack.layers, 2);
+    EXPECT_EQ(a.stack().layers, 2);
+    EXPECT_EQ(c.stack().layers, 2);
 }
 
 TEST(BakeCube, SubdividedCubeIsAlwaysTwoLayers) {
@@ -96,7 +96,7 @@ TEST(BakeCube, SubdividedCubeIsAlwaysTwoLayers) {
     libtrace::Mesh m = analytic::cube(glm::dvec3(0.0), 1.0, 16);
     for (int axis = 0; axis < 3; ++axis) {
         BakeResult r = bakeMesh(m, 200, axis);
-        ASSERT_EQ(r.stack.layers, 2);
+        ASSERT_EQ(r.stack().layers, 2);
         EXPECT_EQ(r.stats.open_surface_hits, 0u) << axis;
         ASSERT_GE(r.stats.depth_complexity_histogram.size(), 3u);
         EXPECT_EQ(r.stats.depth_complexity_histogram.size(), 3u);
@@ -105,9 +105,9 @@ TEST(BakeCube, SubdividedCubeIsAlwaysTwoLayers) {
             for (int x = 0; x < 200; ++x) {
                 glm::dvec2 w = texelWorld(r, x, y);
                 if (std::fabs(w.x) < 1.0 - 1e-6 && std::fabs(w.y) < 1.0 - 1e-6) {
-                    ASSERT_EQ(layerCount(r.stack, x, y), 2) << "axis " << axis << " texel " << x << "," << y;
+                    ASSERT_EQ(layerCount(r.stack(), x, y), 2) << "axis " << axis << " texel " << x << "," << y;
                 } else if (std::fabs(w.x) > 1.0 + 1e-6 || std::fabs(w.y) > 1.0 + 1e-6) {
-                    ASSERT_EQ(layerCount(r.stack, x, y), 0);
+                    ASSERT_EQ(layerCount(r.stack(), x, y), 0);
                 }
             }
     }
@@ -117,7 +117,7 @@ TEST(BakeNested, HollowShellHasFourLayers) {
     libtrace::Mesh m = analytic::merged(analytic::sphere(glm::dvec3(0.0), 1.0, 4),
                                         analytic::sphere(glm::dvec3(0.0), 0.5, 4, /*inward=*/true));
     BakeResult r = bakeMesh(m, 96, 2);
-    ASSERT_EQ(r.stack.layers, 4);
+    ASSERT_EQ(r.stack().layers, 4);
     EXPECT_EQ(r.stats.open_surface_hits, 0u);
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double scale = 1.0 / (2.0 * r.volume.half_size);
@@ -126,13 +126,13 @@ TEST(BakeNested, HollowShellHasFourLayers) {
         for (int x = 0; x < 96; ++x) {
             double u = (x + 0.5) / 96.0 - c.x, v = (y + 0.5) / 96.0 - c.y;
             double rho = std::sqrt(u * u + v * v) / scale;  // world distance from the axis
-            int n = layerCount(r.stack, x, y);
+            int n = layerCount(r.stack(), x, y);
             if (rho < 0.47) {
                 ASSERT_EQ(n, 4) << x << "," << y;
                 // The inner surface: exit at the inner sphere's near side, re-entry at its far side.
                 double hi = std::sqrt(0.25 - rho * rho) * scale;
-                EXPECT_NEAR(r.stack.depth[r.stack.index(1, x, y)], c.z - hi, 2e-3);
-                EXPECT_NEAR(r.stack.depth[r.stack.index(2, x, y)], c.z + hi, 2e-3);
+                EXPECT_NEAR(r.stack().depth[r.stack().index(1, x, y)], c.z - hi, 2e-3);
+                EXPECT_NEAR(r.stack().depth[r.stack().index(2, x, y)], c.z + hi, 2e-3);
                 ++four;
             } else if (rho > 0.53 && rho < 0.97) {
                 ASSERT_EQ(n, 2) << x << "," << y;
@@ -145,7 +145,7 @@ TEST(BakeNested, SolidInsideSolidIsTheirUnion) {
     libtrace::Mesh m = analytic::merged(analytic::sphere(glm::dvec3(0.0), 1.0, 3),
                                         analytic::sphere(glm::dvec3(0.0), 0.5, 3));
     BakeResult r = bakeMesh(m, 64, 2);
-    EXPECT_EQ(r.stack.layers, 2);
+    EXPECT_EQ(r.stack().layers, 2);
     EXPECT_EQ(r.stats.max_depth_complexity, 2);
 }
 
@@ -156,7 +156,7 @@ TEST(BakeInterpenetrating, OverlapIsOneIntervalNotTwo) {
     libtrace::Mesh m = analytic::merged(analytic::sphere(glm::dvec3(-0.4, 0, 0), 0.6, 4),
                                         analytic::sphere(glm::dvec3(0.4, 0, 0), 0.6, 4));
     BakeResult r = bakeMesh(m, 96, 0);  // bake x: u = y, v = z
-    EXPECT_EQ(r.stack.layers, 4);
+    EXPECT_EQ(r.stack().layers, 4);
     EXPECT_EQ(r.stats.open_surface_hits, 0u);
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double scale = 1.0 / (2.0 * r.volume.half_size);
@@ -165,12 +165,12 @@ TEST(BakeInterpenetrating, OverlapIsOneIntervalNotTwo) {
         for (int x = 0; x < 96; ++x) {
             double wy = ((x + 0.5) / 96.0 - c.y) / scale, wz = ((y + 0.5) / 96.0 - c.z) / scale;
             double rho = std::sqrt(wy * wy + wz * wz);
-            int n = layerCount(r.stack, x, y);
+            int n = layerCount(r.stack(), x, y);
             if (rho < 0.43) {
                 ASSERT_EQ(n, 2) << x << "," << y;
                 double s = std::sqrt(0.36 - rho * rho);
-                EXPECT_NEAR(r.stack.depth[r.stack.index(0, x, y)], c.x + (-0.4 - s) * scale, 2e-3);
-                EXPECT_NEAR(r.stack.depth[r.stack.index(1, x, y)], c.x + (0.4 + s) * scale, 2e-3);
+                EXPECT_NEAR(r.stack().depth[r.stack().index(0, x, y)], c.x + (-0.4 - s) * scale, 2e-3);
+                EXPECT_NEAR(r.stack().depth[r.stack().index(1, x, y)], c.x + (0.4 + s) * scale, 2e-3);
                 ++lens;
             } else if (rho > 0.47 && rho < 0.58) {
                 ASSERT_EQ(n, 4) << x << "," << y;
@@ -185,7 +185,7 @@ TEST(BakeTorus, EdgeOnHasFourLayersAtTheClosedFormDepths) {
     const double Rr = 0.6, rr = 0.25;
     libtrace::Mesh m = analytic::torus(glm::dvec3(0.0), Rr, rr, 128, 48);
     BakeResult r = bakeMesh(m, 128, 0);  // rays along x: u = y, v = z
-    ASSERT_EQ(r.stack.layers, 4);
+    ASSERT_EQ(r.stack().layers, 4);
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double scale = 1.0 / (2.0 * r.volume.half_size);
     int checked = 0;
@@ -197,10 +197,10 @@ TEST(BakeTorus, EdgeOnHasFourLayersAtTheClosedFormDepths) {
             double s = std::sqrt(rr * rr - wz * wz);
             double outer = std::sqrt((Rr + s) * (Rr + s) - wy * wy),
                    inner = std::sqrt((Rr - s) * (Rr - s) - wy * wy);
-            ASSERT_EQ(layerCount(r.stack, xx, yy), 4) << xx << "," << yy;
+            ASSERT_EQ(layerCount(r.stack(), xx, yy), 4) << xx << "," << yy;
             const double expect[4] = {-outer, -inner, inner, outer};
             for (int l = 0; l < 4; ++l)
-                EXPECT_NEAR(r.stack.depth[r.stack.index(l, xx, yy)], c.x + expect[l] * scale, 2e-3) << l;
+                EXPECT_NEAR(r.stack().depth[r.stack().index(l, xx, yy)], c.x + expect[l] * scale, 2e-3) << l;
             ++checked;
         }
     EXPECT_GT(checked, 50);
@@ -217,20 +217,20 @@ TEST(BakeOpen, SingleQuadBecomesAThinShell) {
         s.depth_format = DepthFormat::F32;
         s.shell_thickness = 1.5f;
         BakeResult r = bake(m, s);
-        ASSERT_EQ(r.stack.layers, 2);
+        ASSERT_EQ(r.stack().layers, 2);
         EXPECT_EQ(r.stats.open_surface_hits, r.stats.covered_texels);
         EXPECT_GT(r.stats.covered_texels, 1000u);
         const float h = 1.5f / 64.0f, w = float(r.volume.toCube(glm::dvec3(0.0)).z);
         const int x = 32, y = 32;
-        ASSERT_EQ(layerCount(r.stack, x, y), 2);
+        ASSERT_EQ(layerCount(r.stack(), x, y), 2);
         // The quad faces +z and the rays run along +z: they meet its back, and the solid lies before it.
         // Flipped, they meet its front, and the solid lies behind it.
-        float d0 = r.stack.depth[r.stack.index(0, x, y)], d1 = r.stack.depth[r.stack.index(1, x, y)];
+        float d0 = r.stack().depth[r.stack().index(0, x, y)], d1 = r.stack().depth[r.stack().index(1, x, y)];
         EXPECT_NEAR(d0, flip ? w : w - h, 1e-5f);
         EXPECT_NEAR(d1, flip ? w + h : w, 1e-5f);
         // Entry faces the viewer (-w), exit faces away.
-        EXPECT_LT(r.stack.normalAt(r.stack.index(0, x, y)).z, -0.99f);
-        EXPECT_GT(r.stack.normalAt(r.stack.index(1, x, y)).z, 0.99f);
+        EXPECT_LT(r.stack().normalAt(r.stack().index(0, x, y)).z, -0.99f);
+        EXPECT_GT(r.stack().normalAt(r.stack().index(1, x, y)).z, 0.99f);
     }
 }
 
@@ -245,7 +245,7 @@ TEST(BakeDegenerate, DegenerateTrianglesChangeNothing) {
     m.triangles.push_back({0, 0, 0});
     BakeResult dirty = bakeMesh(m, 64, 2);
     EXPECT_EQ(dirty.stats.degenerate_triangles, 3u);
-    EXPECT_EQ(clean.stack.depth, dirty.stack.depth);
+    EXPECT_EQ(clean.stack().depth, dirty.stack().depth);
 }
 
 TEST(BakeStability, OffsetAndScaleDoNotChangeTheLayers) {
@@ -257,11 +257,11 @@ TEST(BakeStability, OffsetAndScaleDoNotChangeTheLayers) {
                                                    {1e-6, glm::dvec3(1.0, 2.0, 3.0)}};
     for (const auto& [scale, offset] : cases) {
         BakeResult r = bakeMesh(analytic::transformed(base, scale, offset), 64, 0);
-        ASSERT_EQ(r.stack.layers, ref.stack.layers) << scale;
+        ASSERT_EQ(r.stack().layers, ref.stack().layers) << scale;
         EXPECT_EQ(r.stats.covered_texels, ref.stats.covered_texels) << scale;
         double worst = 0.0;
-        for (size_t i = 0; i < ref.stack.depth.size(); ++i)
-            worst = std::max(worst, double(std::fabs(r.stack.depth[i] - ref.stack.depth[i])));
+        for (size_t i = 0; i < ref.stack().depth.size(); ++i)
+            worst = std::max(worst, double(std::fabs(r.stack().depth[i] - ref.stack().depth[i])));
         EXPECT_LT(worst, 1e-5) << "scale " << scale << " offset " << offset.x;
         EXPECT_NEAR(r.volume.sphere.radius / scale, ref.volume.sphere.radius,
                     1e-9 * ref.volume.sphere.radius);
@@ -276,14 +276,14 @@ TEST(BakeLayers, FixedCountTruncatesAndCounts) {
     s.axis = 2;
     s.layers = 2;
     BakeResult r = bake(m, s);
-    EXPECT_EQ(r.stack.layers, 2);
+    EXPECT_EQ(r.stack().layers, 2);
     EXPECT_GT(r.stats.truncated_texels, 100u);
     EXPECT_EQ(r.stats.max_depth_complexity, 4);
     // The kept interval runs from the outer entry to the outer exit: the outside surfaces survive.
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double rc = 1.0 / (2.0 * r.volume.half_size);
-    EXPECT_NEAR(r.stack.depth[r.stack.index(0, 32, 32)], c.z - rc, 0.01);
-    EXPECT_NEAR(r.stack.depth[r.stack.index(1, 32, 32)], c.z + rc, 0.01);
+    EXPECT_NEAR(r.stack().depth[r.stack().index(0, 32, 32)], c.z - rc, 0.01);
+    EXPECT_NEAR(r.stack().depth[r.stack().index(1, 32, 32)], c.z + rc, 0.01);
     s.layers = 0;
     s.max_layers = 2;
     EXPECT_EQ(bake(m, s).stats.truncated_texels, r.stats.truncated_texels);

@@ -64,10 +64,10 @@ TEST_P(SharedModel, LoadsAsDescribedAndBakes) {
     s.resolution = 96;
     BakeResult r = bake(lm.mesh, s);
     EXPECT_GT(r.stats.covered_texels, 0u);
-    EXPECT_EQ(r.stack.layers % 2, 0);
-    EXPECT_LE(r.stack.layers, 8);
+    EXPECT_EQ(r.stack().layers % 2, 0);
+    EXPECT_LE(r.stack().layers, 8);
     // Every texel has an even number of real layers below the sentinel, in increasing order.
-    const LayerStack& st = r.stack;
+    const LayerStack& st = r.stack();
     for (int y = 0; y < st.resolution; ++y)
         for (int x = 0; x < st.resolution; ++x) {
             int n = 0;
@@ -99,7 +99,7 @@ TEST(SharedModels, BoxIsExactlyTwoLayersWhereverItCovers) {
         s.resolution = 256;
         s.axis = axis;
         BakeResult r = bake(lm.mesh, s);
-        EXPECT_EQ(r.stack.layers, 2);
+        EXPECT_EQ(r.stack().layers, 2);
         EXPECT_EQ(r.stats.max_depth_complexity, 2);
         EXPECT_EQ(r.stats.open_surface_hits, 0u);
         ASSERT_EQ(r.stats.depth_complexity_histogram.size(), 3u);
@@ -140,10 +140,10 @@ TEST(SharedModels, KennyTexturesLoadFromTheirFolder) {
     // A colormap palette: not one flat colour over the whole asset.
     glm::vec4 first(-1.0f);
     bool varied = false;
-    for (size_t i = 0; i < r.stack.albedo.size(); ++i) {
-        if (r.stack.depth[i] >= 1.0f) continue;
-        if (first.x < 0.0f) first = r.stack.albedoAt(i);
-        varied |= glm::length(r.stack.albedoAt(i) - first) > 0.05f;
+    for (size_t i = 0; i < r.stack().albedo.size(); ++i) {
+        if (r.stack().depth[i] >= 1.0f) continue;
+        if (first.x < 0.0f) first = r.stack().albedoAt(i);
+        varied |= glm::length(r.stack().albedoAt(i) - first) > 0.05f;
     }
     EXPECT_TRUE(varied);
 }
@@ -164,14 +164,14 @@ TEST(SharedModels, AtlasRoundTripsThroughTheFiles) {
             writeAtlas(dir.string(), r, s, src);
             nlohmann::json m = readManifest(dir.string());
             LayerStack back = readAtlasLayers(dir.string(), m);
-            ASSERT_EQ(back.layers, r.stack.layers);
+            ASSERT_EQ(back.layers, r.stack().layers);
             double worst = 0.0, worst_n = 0.0, worst_a = 0.0;
             for (size_t i = 0; i < back.depth.size(); ++i) {
-                worst = std::max(worst, double(std::fabs(back.depth[i] - r.stack.depth[i])));
-                if (r.stack.depth[i] < 1.0f) {
+                worst = std::max(worst, double(std::fabs(back.depth[i] - r.stack().depth[i])));
+                if (r.stack().depth[i] < 1.0f) {
                     ASSERT_LT(back.depth[i], 1.0f) << "a layer read back as the sentinel";
-                    worst_n = std::max(worst_n, double(glm::length(back.normalAt(i) - r.stack.normalAt(i))));
-                    worst_a = std::max(worst_a, double(glm::length(back.albedoAt(i) - r.stack.albedoAt(i))));
+                    worst_n = std::max(worst_n, double(glm::length(back.normalAt(i) - r.stack().normalAt(i))));
+                    worst_a = std::max(worst_a, double(glm::length(back.albedoAt(i) - r.stack().albedoAt(i))));
                 }
             }
             EXPECT_LE(worst, depthQuantum(f) * 0.5 + 1e-6) << depthFormatName(f);

@@ -139,8 +139,8 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
             const auto& st = result.stats;
             std::printf(
                 "%s -> %s: %d x %d, %d layers along %s, %.1f%% covered, %llu truncated texels, %.2f s\n",
-                o->input.c_str(), o->output.c_str(), result.stack.resolution, result.stack.resolution,
-                result.stack.layers, libbake::axisName(int(result.volume.axis)),
+                o->input.c_str(), o->output.c_str(), result.stack().resolution, result.stack().resolution,
+                result.stack().layers, libbake::axisName(int(result.volume.axis)),
                 100.0 * double(st.covered_texels) / double(st.texels),
                 (unsigned long long)st.truncated_texels, result.seconds);
         }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "libbake/atlas.h"
@@ -103,10 +104,28 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
         throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, "manifest volume or axes are inconsistent");
     layers_ = st.layers;
     resolution_ = st.resolution;
+    atlas_w_ = st.width;
+    atlas_h_ = st.height;
+    try {
+        if (manifest_.contains("frames")) {
+            const auto& fr = manifest_["frames"];
+            frames_ = fr.at("count").get<int>();
+            cols_ = fr.at("grid")[0].get<int>();
+            gutter_ = fr.at("gutter").get<int>();
+            for (const auto& f : fr.at("list")) times_.push_back(f.at("time").get<double>());
+            if (fr.contains("clip")) period_ = fr["clip"].value("period", 0.0);
+        }
+    } catch (const nlohmann::json::exception& e) {
+        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, std::string("manifest frames: ") + e.what());
+    }
+    if (frames_ < 1 || cols_ < 1 || gutter_ < 0 || int(times_.size()) != frames_ ||
+        (cols_ * (resolution_ + 2 * gutter_)) > atlas_w_)
+        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir,
+                             "manifest frame layout does not match the atlas");
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
-    const int res = st.resolution;
-    const size_t plane = size_t(res) * size_t(res);
+    const int tex_w = st.width, tex_h = st.height;
+    const size_t plane = size_t(tex_w) * size_t(tex_h);
 
     Gl& g = *gl_;
     GLuint vs = compile(GL_VERTEX_SHADER, kImpostorVert, "impostor.vert");
@@ -135,8 +154,8 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
                          const void* data) {
         glGenTextures(1, &tex);
         glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
-        glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, res, res, layers);
-        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, res, res, layers, format, type, data);
+        glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, tex_w, tex_h, layers);
+        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, tex_w, tex_h, layers, format, type, data);
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     };
@@ -162,9 +181,10 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
     glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
     glGenBuffers(1, &g.instances);
     glBindBuffer(GL_ARRAY_BUFFER, g.instances);
-    for (int c = 0; c < 4; ++c) {
+    // Per instance: the model matrix (locations 1-4) and the frame (location 5), 17 floats.
+    for (int c = 0; c < 5; ++c) {
         glEnableVertexAttribArray(GLuint(1 + c));
-        glVertexAttribPointer(GLuint(1 + c), 4, GL_FLOAT, GL_FALSE, sizeof(float) * 16,
+        glVertexAttribPointer(GLuint(1 + c), c < 4 ? 4 : 1, GL_FLOAT, GL_FALSE, sizeof(float) * 17,
                               reinterpret_cast<void*>(sizeof(float) * 4 * size_t(c)));
         glVertexAttribDivisor(GLuint(1 + c), 1);
     }
@@ -172,6 +192,18 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
 }
 
 ImpostorRenderer::~ImpostorRenderer() = default;
+
+int ImpostorRenderer::frameAt(double t) const {
+    if (frames_ <= 1) return 0;
+    const double start = times_.front();
+    const double period =
+        period_ > 0.0 ? period_ : (times_.back() - start) * frames_ / std::max(1, frames_ - 1);
+    double local = period > 0.0 ? std::fmod(t - start, period) : 0.0;
+    if (local < 0.0) local += period;
+    int k = 0;
+    while (k + 1 < frames_ && times_[size_t(k + 1)] - start <= local + 1e-9) ++k;
+    return k;
+}
 
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
                                       const RenderOptions& o) {
@@ -195,10 +227,11 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         order.push_back({glm::length(glm::dvec3(in.model * glm::dvec4(center_, 1.0)) - cam.eye), &in});
     std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     std::vector<float> models;
-    models.reserve(order.size() * 16);
+    models.reserve(order.size() * 17);
     for (const auto& [d, in] : order) {
         const glm::mat4 m(in->model);
         models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
+        models.push_back(float(std::clamp(in->frame, 0, frames_ - 1)));
     }
     glBindVertexArray(g.vao);
     glBindBuffer(GL_ARRAY_BUFFER, g.instances);
@@ -221,6 +254,10 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glUniformMatrix3fv(loc("uToUvw"), 1, GL_FALSE, glm::value_ptr(to_uvw));
     glUniform1i(loc("uLayers"), layers_);
     glUniform1f(loc("uTexel"), 1.0f / float(resolution_));
+    glUniform1f(loc("uTileSize"), float(resolution_));
+    glUniform1f(loc("uGutter"), float(gutter_));
+    glUniform1i(loc("uGridCols"), cols_);
+    glUniform2f(loc("uAtlasSize"), float(atlas_w_), float(atlas_h_));
     glUniform1i(loc("uHasNormal"), has_normal_);
     glUniform1i(loc("uHasAlbedo"), has_albedo_);
     glUniform1i(loc("uLinearSteps"), std::max(1, o.linear_steps));

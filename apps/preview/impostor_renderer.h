@@ -23,6 +23,7 @@ struct RenderOptions {
 
 struct Instance {
     glm::dmat4 model{1.0};  // object -> world; rotation, uniform scale, translation
+    int frame = 0;          // animation frame (tile) this instance shows
 };
 
 struct PreviewFrame {
@@ -44,6 +45,10 @@ class ImpostorRenderer {
     const nlohmann::json& manifest() const { return manifest_; }
     glm::dvec3 center() const { return center_; }  // bounding sphere, object space
     double radius() const { return radius_; }
+    int frameCount() const { return frames_; }
+    double frameTime(int k) const { return k >= 0 && size_t(k) < times_.size() ? times_[size_t(k)] : 0.0; }
+    // The frame shown at time t (seconds), wrapping around the clip: the last frame at or before t.
+    int frameAt(double t) const;
 
   private:
     struct Gl;
@@ -53,6 +58,9 @@ class ImpostorRenderer {
     double radius_ = 1.0, half_size_ = 1.0;
     glm::ivec3 axes_{0, 1, 2};
     int layers_ = 0, resolution_ = 1;
+    int frames_ = 1, cols_ = 1, gutter_ = 0, atlas_w_ = 1, atlas_h_ = 1;
+    std::vector<double> times_;
+    double period_ = 0.0;
     bool has_normal_ = false, has_albedo_ = false;
 };
 

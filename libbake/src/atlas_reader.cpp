@@ -12,7 +12,8 @@ namespace {
 
 // All channels of an image as floats in [0, 1] (or the stored floats), looked up by name: OpenEXR stores
 // channels alphabetically, so "R" need not be channel 0.
-std::vector<float> readChannels(const std::string& path, int res, const std::vector<std::string>& names) {
+std::vector<float> readChannels(const std::string& path, int w, int h,
+                                const std::vector<std::string>& names) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw Error(ErrorCode::BadAtlas, path, "missing or unreadable: " + OIIO::geterror());
     OIIO::ImageSpec config;
@@ -21,21 +22,21 @@ std::vector<float> readChannels(const std::string& path, int res, const std::vec
     in = OIIO::ImageInput::open(path, &config);
     if (!in) throw Error(ErrorCode::BadAtlas, path, "missing or unreadable: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width != res || spec.height != res)
+    if (spec.width != w || spec.height != h)
         throw Error(ErrorCode::BadAtlas, path,
                     "is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
-                        ", the manifest says " + std::to_string(res) + " x " + std::to_string(res));
+                        ", the manifest says " + std::to_string(w) + " x " + std::to_string(h));
     std::vector<int> index;
     for (const std::string& n : names) {
         int c = spec.channelindex(n);
         if (c < 0) throw Error(ErrorCode::BadAtlas, path, "has no channel " + n);
         index.push_back(c);
     }
-    std::vector<float> all(size_t(res) * size_t(res) * size_t(spec.nchannels));
+    std::vector<float> all(size_t(w) * size_t(h) * size_t(spec.nchannels));
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
         throw Error(ErrorCode::BadAtlas, path, "cannot be decoded: " + in->geterror());
-    std::vector<float> out(size_t(res) * size_t(res) * names.size());
-    for (size_t i = 0; i < size_t(res) * size_t(res); ++i)
+    std::vector<float> out(size_t(w) * size_t(h) * names.size());
+    for (size_t i = 0; i < size_t(w) * size_t(h); ++i)
         for (size_t c = 0; c < names.size(); ++c)
             out[i * names.size() + c] = all[i * size_t(spec.nchannels) + size_t(index[c])];
     return out;
@@ -51,12 +52,20 @@ LayerStack readAtlasLayers(const std::string& dir, const nlohmann::json& m) {
         st.layers = m.at("layers").at("count").get<int>();
         if (st.resolution < 1 || st.resolution > 16384 || st.layers < 1 || st.layers > 64)
             throw Error(ErrorCode::BadAtlas, dir, "manifest has an impossible resolution or layer count");
-        const size_t plane = size_t(st.resolution) * size_t(st.resolution);
+        st.width = st.resolution;
+        st.height = st.resolution;
+        if (m.contains("atlas")) {
+            st.width = m["atlas"].at("width").get<int>();
+            st.height = m["atlas"].at("height").get<int>();
+        }
+        if (st.width < st.resolution || st.height < st.resolution || st.width > 16384 || st.height > 16384)
+            throw Error(ErrorCode::BadAtlas, dir, "manifest has an impossible atlas size");
+        const size_t plane = size_t(st.width) * size_t(st.height);
         st.depth.assign(plane * size_t(st.layers), 1.0f);
         std::vector<bool> seen(size_t(st.layers), false);
         for (const auto& f : m.at("depth").at("files")) {
             std::vector<float> px = readChannels((fs::path(dir) / f.at("file").get<std::string>()).string(),
-                                                 st.resolution, {"R", "G", "B", "A"});
+                                                 st.width, st.height, {"R", "G", "B", "A"});
             const auto& layers = f.at("layers");
             for (size_t c = 0; c < layers.size() && c < 4; ++c) {
                 if (layers[c].is_null()) continue;
@@ -76,7 +85,7 @@ LayerStack readAtlasLayers(const std::string& dir, const nlohmann::json& m) {
             for (const auto& f : m["normal"].at("files")) {
                 const std::string path = (fs::path(dir) / f.at("file").get<std::string>()).string();
                 const auto& layers = f.at("layers");
-                std::vector<float> px = readChannels(path, st.resolution,
+                std::vector<float> px = readChannels(path, st.width, st.height,
                                                      oct ? std::vector<std::string>{"R", "G", "B", "A"}
                                                          : std::vector<std::string>{"R", "G", "B"});
                 for (size_t j = 0; j < layers.size(); ++j) {
@@ -107,7 +116,7 @@ LayerStack readAtlasLayers(const std::string& dir, const nlohmann::json& m) {
                 int l = f.at("layers").at(0).get<int>();
                 if (l < 0 || l >= st.layers)
                     throw Error(ErrorCode::BadAtlas, path, "names layer " + std::to_string(l));
-                std::vector<float> px = readChannels(path, st.resolution, {"R", "G", "B", "A"});
+                std::vector<float> px = readChannels(path, st.width, st.height, {"R", "G", "B", "A"});
                 for (size_t i = 0; i < plane; ++i)
                     st.albedo[size_t(l) * plane + i] =
                         uint32_t(toUnorm8(px[i * 4])) | uint32_t(toUnorm8(px[i * 4 + 1])) << 8 |

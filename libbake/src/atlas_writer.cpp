@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 namespace libbake {
 
 nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
-                            const nlohmann::json& files);
+                            const nlohmann::json& files, const AtlasLayout& layout);
 
 namespace {
 
@@ -25,11 +25,11 @@ namespace {
 }
 
 template <typename T>
-void writeImage(const std::string& path, int res, int channels, OIIO::TypeDesc type,
+void writeImage(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type,
                 const std::vector<T>& pixels, OIIO::TypeDesc file_type) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) outputFailed(path, "OpenImageIO cannot write this format: " + OIIO::geterror());
-    OIIO::ImageSpec spec(res, res, channels, file_type);
+    OIIO::ImageSpec spec(w, h, channels, file_type);
     static const char* names[] = {"R", "G", "B", "A"};
     spec.channelnames.assign(names, names + channels);
     // Data, not colour: keep every channel's values as they are (no premultiplication by "alpha").
@@ -100,9 +100,15 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
     fs::remove_all(tmp, ec);
     if (!fs::create_directory(tmp, ec)) outputFailed(tmp.string(), "cannot create folder: " + ec.message());
     try {
-        const LayerStack& st = r.stack;
-        const int res = st.resolution, L = st.layers;
-        const size_t plane = size_t(res) * size_t(res);
+        // Frames tiled into one atlas (a static bake is one tile without a gutter).
+        const int frame_count = int(r.frames.size());
+        const AtlasLayout layout =
+            layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
+        LayerStack tiled;
+        if (frame_count > 1) tiled = tileFrames(r.frames, layout);
+        const LayerStack& st = frame_count > 1 ? tiled : r.stack();
+        const int W = st.width, H = st.height, L = st.layers;
+        const size_t plane = size_t(W) * size_t(H);
         nlohmann::json files;
         const bool float_depth = s.depth_format == DepthFormat::F16 || s.depth_format == DepthFormat::F32;
         const std::string dext = float_depth ? ".exr" : ".png";
@@ -125,7 +131,7 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                                 : s.depth_format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
                                                                      : OIIO::TypeDesc::FLOAT;
             // OIIO converts float [0, 1] to unorm with rounding to nearest, as toUnorm8/16 do.
-            writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::FLOAT, px, ft);
+            writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::FLOAT, px, ft);
             files["depth"].push_back({{"file", name}, {"layers", layers}});
         }
         if (r.has_normals) {
@@ -149,7 +155,7 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                             px[i * 4 + size_t(2 * j + 1)] = uint16_t(n >> 16);
                         }
                     }
-                    writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::UINT16, px,
+                    writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT16, px,
                                OIIO::TypeDesc::UINT16);
                 } else {
                     std::vector<uint8_t> px(plane * 3, 0);
@@ -159,7 +165,7 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                         glm::vec3 n = st.normalAt(size_t(k) * plane + i);
                         for (int c = 0; c < 3; ++c) px[i * 3 + size_t(c)] = toUnorm8(n[c] * 0.5f + 0.5f);
                     }
-                    writeImage((tmp / name).string(), res, 3, OIIO::TypeDesc::UINT8, px,
+                    writeImage((tmp / name).string(), W, H, 3, OIIO::TypeDesc::UINT8, px,
                                OIIO::TypeDesc::UINT8);
                 }
                 files["normal"].push_back({{"file", name}, {"layers", layers}});
@@ -173,11 +179,11 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                     const uint32_t a = st.albedo[size_t(k) * plane + i];
                     for (int c = 0; c < 4; ++c) px[i * 4 + size_t(c)] = uint8_t(a >> (8 * c));
                 }
-                writeImage((tmp / name).string(), res, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8);
+                writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8);
                 files["albedo"].push_back({{"file", name}, {"layers", {k}}});
             }
         }
-        nlohmann::json manifest = makeManifest(r, s, src, files);
+        nlohmann::json manifest = makeManifest(r, s, src, files, layout);
         {
             std::ofstream mf(tmp / "manifest.json");
             mf << manifest.dump(2) << "\n";

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -124,6 +125,48 @@ void checkRanges(const BakeSettings& s) {
 
 }  // namespace
 
+AtlasLayout layoutFrames(int frames, int tile, int gutter) {
+    AtlasLayout l;
+    l.tile = tile;
+    l.gutter = gutter;
+    l.frames = frames;
+    l.cols = std::max(1, int(std::ceil(std::sqrt(double(frames)))));
+    l.rows = (frames + l.cols - 1) / l.cols;
+    if (l.width() > 16384 || l.height() > 16384)
+        throw Error(ErrorCode::TooLarge, "",
+                    std::to_string(frames) + " frames of " + std::to_string(tile) + "^2 (gutter " +
+                        std::to_string(gutter) + ") need a " + std::to_string(l.width()) + " x " +
+                        std::to_string(l.height()) +
+                        " atlas; the limit is 16384 (fewer --frames or a lower --resolution)");
+    return l;
+}
+
+LayerStack tileFrames(const std::vector<LayerStack>& frames, const AtlasLayout& l) {
+    LayerStack a;
+    if (frames.empty()) return a;
+    const LayerStack& f0 = frames.front();
+    a.resolution = f0.resolution;
+    a.layers = f0.layers;
+    a.width = l.width();
+    a.height = l.height();
+    const size_t n = size_t(a.width) * size_t(a.height) * size_t(a.layers);
+    a.depth.assign(n, 1.0f);
+    if (!f0.normal.empty()) a.normal.assign(n, 0u);
+    if (!f0.albedo.empty()) a.albedo.assign(n, 0u);
+    for (size_t k = 0; k < frames.size(); ++k) {
+        const LayerStack& f = frames[k];
+        const glm::ivec2 o = l.origin(int(k));
+        for (int layer = 0; layer < a.layers; ++layer)
+            for (int y = 0; y < f.resolution; ++y) {
+                const size_t src = f.index(layer, 0, y), dst = a.index(layer, o.x, o.y + y);
+                std::copy_n(&f.depth[src], size_t(f.resolution), &a.depth[dst]);
+                if (!a.normal.empty()) std::copy_n(&f.normal[src], size_t(f.resolution), &a.normal[dst]);
+                if (!a.albedo.empty()) std::copy_n(&f.albedo[src], size_t(f.resolution), &a.albedo[dst]);
+            }
+    }
+    return a;
+}
+
 uint64_t availableMemoryBytes() {
     std::ifstream f("/proc/meminfo");
     std::string key;
@@ -156,7 +199,18 @@ void validateSettings(const BakeSettings& s) {
 }
 
 BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
+    return bakeFrames(mesh, 1, {}, {0.0}, s);
+}
+
+BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
+                      const std::function<void(int, libtrace::Mesh&)>& pose, const std::vector<double>& times,
+                      const BakeSettings& s) {
     validateSettings(s);
+    if (frame_count < 1) throw Error(ErrorCode::Usage, "", "an animation needs at least one frame");
+    // Frame 0 is traced from `first` itself; later frames pose a copy in place (same topology).
+    std::unique_ptr<libtrace::Mesh> moving;
+    if (frame_count > 1) moving = std::make_unique<libtrace::Mesh>(first);
+    const libtrace::Mesh& mesh = moving ? *moving : first;
     const auto t0 = std::chrono::steady_clock::now();
     BakeResult result;
     const int res = s.resolution;
@@ -167,11 +221,32 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
         clock = now;
         return d;
     };
-    result.volume = makeVolume(boundingSphere(mesh), padding);
+    if (s.has_sphere) {
+        result.volume = makeVolume(s.sphere, padding);
+    } else if (frame_count == 1) {
+        result.volume = makeVolume(boundingSphere(mesh), padding);
+    } else {
+        // One volume for every frame (their union's bounding sphere), so frames do not swim.
+        libtrace::Mesh all;
+        all.positions = first.positions;
+        all.triangles = first.triangles;
+        libtrace::Mesh posed = first;
+        for (int k = 1; k < frame_count; ++k) {
+            pose(k, posed);
+            const uint32_t base = uint32_t(all.positions.size());
+            all.positions.insert(all.positions.end(), posed.positions.begin(), posed.positions.end());
+            for (const glm::uvec3& t : posed.triangles) all.triangles.push_back(t + glm::uvec3(base));
+            if (s.progress) s.progress("frame bounds", double(k + 1) / frame_count);
+        }
+        result.volume = makeVolume(boundingSphere(all), padding);
+    }
     result.stats.volume_seconds = lap();
     const float h = s.shell_thickness / float(res);
     result.shell_thickness = h;
-    libtrace::Scene scene(mesh, result.volume.placement());
+    auto scene_ptr =
+        std::make_unique<libtrace::Scene>(mesh, result.volume.placement(), frame_count > 1 && s.refit);
+    libtrace::Scene* scene_raw = scene_ptr.get();
+    const libtrace::Scene& scene = *scene_raw;
     result.stats.bvh_seconds = lap();
     result.stats.degenerate_triangles = scene.stats().degenerate_triangles;
     const size_t cap_intervals = size_t(s.layers ? s.layers : s.max_layers) / 2;
@@ -241,81 +316,117 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
     result.has_normals = want_normals;
     result.has_albedo = want_albedo;
     const int tiles_x = (res + kTile - 1) / kTile, tiles_y = (res + kTile - 1) / kTile;
-    std::vector<TileData> tiles(size_t(tiles_x) * size_t(tiles_y));
-    std::atomic<uint64_t> hits{0}, open_hits{0}, open_texels{0}, widened{0};
-    Progress progress(s, "trace", uint64_t(res) * uint64_t(res));
-    tbb::enumerable_thread_specific<Scratch> scratch;
-    const auto trace0 = std::chrono::steady_clock::now();
-    libtrace::forEachTile(res, res, kTile, [&](const libtrace::TileRect& r) {
-        Scratch& sc = scratch.local();
-        TileData& td = tiles[size_t(r.y0 / kTile) * size_t(tiles_x) + size_t(r.x0 / kTile)];
-        td.count.assign(size_t(r.x1 - r.x0) * size_t(r.y1 - r.y0), 0);
-        td.intervals.reserve(td.count.size());
-        uint64_t nh = 0, oh = 0, ot = 0, wd = 0;
-        size_t texel = 0;  // block order, see forEachTexelInBlockOrder
-        traceTile(scene, uvw, res, r, sc,
-                  [&](int, int, const libtrace::Ray& ray, const std::vector<libtrace::Hit>& hits) {
-                      IntervalStats ist;
-                      windingIntervals(hits, h, sc.intervals, ist);
-                      nh += hits.size();
-                      oh += ist.unmatched_hits;
-                      ot += ist.unmatched_hits ? 1 : 0;
-                      wd += ist.widened;
-                      td.count[texel++] = uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
-                      for (size_t k = 0; k < sc.intervals.size() && k < 65535; ++k) {
-                          const Interval& iv = sc.intervals[k];
-                          StoredInterval st{iv.start, iv.end, 0, 0, 0, 0};
-                          if (want_normals || want_albedo) {
-                              const libtrace::Hit& hs = hits[iv.start_hit];
-                              const libtrace::Hit& he = hits[iv.end_hit];
-                              libtrace::SurfacePoint ps = scene.surface(ray, hs), pe = scene.surface(ray, he);
-                              // Entry normals face the ray's origin, exit normals face away. Shading normals
-                              // are first put on their triangle's side; a thin shell uses one surface for
-                              // both ends, so one of them flips.
-                              auto orient = [&](const libtrace::SurfacePoint& p, bool entry) {
-                                  glm::vec3 n =
-                                      glm::dot(p.normal, p.geometric_normal) < 0.0f ? -p.normal : p.normal;
-                                  const float g = glm::dot(p.geometric_normal, ray.dir);
-                                  return (entry ? g > 0.0f : g < 0.0f) ? -n : n;
-                              };
-                              if (want_normals) {
-                                  st.n_start = packNormalOct16(orient(ps, true));
-                                  st.n_end = packNormalOct16(orient(pe, false));
+    auto traceFrame = [&](int k, const libtrace::Scene& scene, std::vector<TileData>& tiles, BakeStats& fst) {
+        std::atomic<uint64_t> hits{0}, open_hits{0}, open_texels{0}, widened{0};
+        Progress progress(
+            s,
+            frame_count > 1 ? "frame " + std::to_string(k + 1) + "/" + std::to_string(frame_count) : "trace",
+            uint64_t(res) * uint64_t(res));
+        tbb::enumerable_thread_specific<Scratch> scratch;
+        const auto trace0 = std::chrono::steady_clock::now();
+        libtrace::forEachTile(res, res, kTile, [&](const libtrace::TileRect& r) {
+            Scratch& sc = scratch.local();
+            TileData& td = tiles[size_t(r.y0 / kTile) * size_t(tiles_x) + size_t(r.x0 / kTile)];
+            td.count.assign(size_t(r.x1 - r.x0) * size_t(r.y1 - r.y0), 0);
+            td.intervals.reserve(td.count.size());
+            uint64_t nh = 0, oh = 0, ot = 0, wd = 0;
+            size_t texel = 0;  // block order, see forEachTexelInBlockOrder
+            traceTile(scene, uvw, res, r, sc,
+                      [&](int, int, const libtrace::Ray& ray, const std::vector<libtrace::Hit>& hits) {
+                          IntervalStats ist;
+                          windingIntervals(hits, h, sc.intervals, ist);
+                          nh += hits.size();
+                          oh += ist.unmatched_hits;
+                          ot += ist.unmatched_hits ? 1 : 0;
+                          wd += ist.widened;
+                          td.count[texel++] = uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
+                          for (size_t k = 0; k < sc.intervals.size() && k < 65535; ++k) {
+                              const Interval& iv = sc.intervals[k];
+                              StoredInterval st{iv.start, iv.end, 0, 0, 0, 0};
+                              if (want_normals || want_albedo) {
+                                  const libtrace::Hit& hs = hits[iv.start_hit];
+                                  const libtrace::Hit& he = hits[iv.end_hit];
+                                  libtrace::SurfacePoint ps = scene.surface(ray, hs),
+                                                         pe = scene.surface(ray, he);
+                                  // Entry normals face the ray's origin, exit normals face away. Shading
+                                  // normals are first put on their triangle's side; a thin shell uses one
+                                  // surface for both ends, so one of them flips.
+                                  auto orient = [&](const libtrace::SurfacePoint& p, bool entry) {
+                                      glm::vec3 n = glm::dot(p.normal, p.geometric_normal) < 0.0f ? -p.normal
+                                                                                                  : p.normal;
+                                      const float g = glm::dot(p.geometric_normal, ray.dir);
+                                      return (entry ? g > 0.0f : g < 0.0f) ? -n : n;
+                                  };
+                                  if (want_normals) {
+                                      st.n_start = packNormalOct16(orient(ps, true));
+                                      st.n_end = packNormalOct16(orient(pe, false));
+                                  }
+                                  if (want_albedo) {
+                                      st.a_start = packAlbedo(ps.albedo);
+                                      st.a_end = packAlbedo(pe.albedo);
+                                  }
                               }
-                              if (want_albedo) {
-                                  st.a_start = packAlbedo(ps.albedo);
-                                  st.a_end = packAlbedo(pe.albedo);
-                              }
+                              td.intervals.push_back(st);
                           }
-                          td.intervals.push_back(st);
-                      }
-                  });
-        hits += nh;
-        open_hits += oh;
-        open_texels += ot;
-        widened += wd;
-        progress.add(uint64_t(r.x1 - r.x0) * uint64_t(r.y1 - r.y0));
-        return true;
-    });
-    result.stats.trace_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - trace0).count();
-    result.stats.texels = uint64_t(res) * uint64_t(res);
-    result.stats.hits = hits;
-    result.stats.open_surface_hits = open_hits;
-    result.stats.open_surface_texels = open_texels;
-    result.stats.widened_intervals = widened;
+                      });
+            hits += nh;
+            open_hits += oh;
+            open_texels += ot;
+            widened += wd;
+            progress.add(uint64_t(r.x1 - r.x0) * uint64_t(r.y1 - r.y0));
+            return true;
+        });
+        fst.trace_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - trace0).count();
+        fst.texels = uint64_t(res) * uint64_t(res);
+        fst.hits = hits;
+        fst.open_surface_hits = open_hits;
+        fst.open_surface_texels = open_texels;
+        fst.widened_intervals = widened;
+    };
+    std::vector<std::vector<TileData>> frame_tiles(static_cast<size_t>(frame_count));
+    result.frame_stats.resize(size_t(frame_count));
+    double bvh_update = 0.0;
+    for (int k = 0; k < frame_count; ++k) {
+        if (k > 0) {
+            const auto b0 = std::chrono::steady_clock::now();
+            pose(k, *moving);
+            if (s.refit) {
+                scene_raw->refit();
+            } else {
+                scene_ptr = std::make_unique<libtrace::Scene>(*moving, result.volume.placement());
+                scene_raw = scene_ptr.get();
+            }
+            bvh_update += std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
+        }
+        frame_tiles[size_t(k)].resize(size_t(tiles_x) * size_t(tiles_y));
+        traceFrame(k, *scene_raw, frame_tiles[size_t(k)], result.frame_stats[size_t(k)]);
+        const BakeStats& f = result.frame_stats[size_t(k)];
+        result.stats.trace_seconds += f.trace_seconds;
+        result.stats.texels += f.texels;
+        result.stats.hits += f.hits;
+        result.stats.open_surface_hits += f.open_surface_hits;
+        result.stats.open_surface_texels += f.open_surface_texels;
+        result.stats.widened_intervals += f.widened_intervals;
+    }
+    result.stats.bvh_update_seconds = bvh_update;
 
     // Depth complexity and the layer count.
     int maxc = 0;
     std::vector<uint64_t> histogram;
-    for (const TileData& td : tiles)
-        for (uint16_t c : td.count) {
-            int b = 2 * int(c);
-            if (size_t(b) >= histogram.size()) histogram.resize(size_t(b) + 1, 0);
-            ++histogram[size_t(b)];
-            maxc = std::max(maxc, b);
-            if (c) ++result.stats.covered_texels;
-        }
+    for (size_t k = 0; k < frame_tiles.size(); ++k)
+        for (const TileData& td : frame_tiles[k])
+            for (uint16_t c : td.count) {
+                int b = 2 * int(c);
+                if (size_t(b) >= histogram.size()) histogram.resize(size_t(b) + 1, 0);
+                ++histogram[size_t(b)];
+                maxc = std::max(maxc, b);
+                if (c) {
+                    ++result.stats.covered_texels;
+                    ++result.frame_stats[k].covered_texels;
+                }
+                result.frame_stats[k].max_depth_complexity =
+                    std::max(result.frame_stats[k].max_depth_complexity, b);
+            }
     result.stats.max_depth_complexity = maxc;
     result.stats.depth_complexity_histogram = histogram;
     int layers = s.layers ? s.layers : std::min(s.max_layers, std::max(2, maxc));
@@ -323,61 +434,73 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
 
     lap();
     // Fill the layer stack; texels with too many intervals close their smallest gaps first.
-    LayerStack& st = result.stack;
-    st.resolution = res;
-    st.layers = layers;
-    const size_t plane = size_t(res) * size_t(res);
-    st.depth.assign(plane * size_t(layers), 1.0f);
-    if (want_normals) st.normal.assign(plane * size_t(layers), 0u);
-    if (want_albedo) st.albedo.assign(plane * size_t(layers), 0u);
-    const float max_depth = 1.0f - float(depthQuantum(s.depth_format));
+    result.frames.resize(size_t(frame_count));
+    result.frame_times = times;
+    result.frame_times.resize(size_t(frame_count), 0.0);
     std::atomic<uint64_t> truncated{0};
-    tbb::parallel_for(size_t(0), tiles.size(), [&](size_t t) {
-        TileData& td = tiles[t];
-        const int tx = int(t % size_t(tiles_x)), ty = int(t / size_t(tiles_x));
-        const libtrace::TileRect r{tx * kTile, ty * kTile, std::min(res, (tx + 1) * kTile),
-                                   std::min(res, (ty + 1) * kTile)};
-        std::vector<Interval> ivs;
-        std::vector<StoredInterval> kept;
-        size_t at = 0, texel = 0;
-        uint64_t tile_truncated = 0;
-        forEachTexelInBlockOrder(r, [&](int x, int y) {
-            const size_t n = td.count[texel++];
-            const StoredInterval* src = td.intervals.data() + at;
-            at += n;
-            kept.assign(src, src + n);
-            if (n > max_iv) {
-                ++tile_truncated;
-                ivs.resize(n);
-                for (size_t k = 0; k < n; ++k) ivs[k] = {src[k].start, src[k].end, uint32_t(k), uint32_t(k)};
-                fitIntervals(ivs, max_iv);
-                kept.clear();
-                for (const Interval& iv : ivs) {
-                    StoredInterval m = src[iv.start_hit];
-                    m.end = src[iv.end_hit].end;
-                    m.n_end = src[iv.end_hit].n_end;
-                    m.a_end = src[iv.end_hit].a_end;
-                    kept.push_back(m);
+    for (int frame = 0; frame < frame_count; ++frame) {
+        std::vector<TileData>& tiles = frame_tiles[size_t(frame)];
+        std::atomic<uint64_t> frame_truncated{0};
+        LayerStack& st = result.frames[size_t(frame)];
+        st.resolution = res;
+        st.width = st.height = res;
+        st.layers = layers;
+        const size_t plane = size_t(res) * size_t(res);
+        st.depth.assign(plane * size_t(layers), 1.0f);
+        if (want_normals) st.normal.assign(plane * size_t(layers), 0u);
+        if (want_albedo) st.albedo.assign(plane * size_t(layers), 0u);
+        const float max_depth = 1.0f - float(depthQuantum(s.depth_format));
+        tbb::parallel_for(size_t(0), tiles.size(), [&](size_t t) {
+            TileData& td = tiles[t];
+            const int tx = int(t % size_t(tiles_x)), ty = int(t / size_t(tiles_x));
+            const libtrace::TileRect r{tx * kTile, ty * kTile, std::min(res, (tx + 1) * kTile),
+                                       std::min(res, (ty + 1) * kTile)};
+            std::vector<Interval> ivs;
+            std::vector<StoredInterval> kept;
+            size_t at = 0, texel = 0;
+            uint64_t tile_truncated = 0;
+            forEachTexelInBlockOrder(r, [&](int x, int y) {
+                const size_t n = td.count[texel++];
+                const StoredInterval* src = td.intervals.data() + at;
+                at += n;
+                kept.assign(src, src + n);
+                if (n > max_iv) {
+                    ++tile_truncated;
+                    ivs.resize(n);
+                    for (size_t k = 0; k < n; ++k)
+                        ivs[k] = {src[k].start, src[k].end, uint32_t(k), uint32_t(k)};
+                    fitIntervals(ivs, max_iv);
+                    kept.clear();
+                    for (const Interval& iv : ivs) {
+                        StoredInterval m = src[iv.start_hit];
+                        m.end = src[iv.end_hit].end;
+                        m.n_end = src[iv.end_hit].n_end;
+                        m.a_end = src[iv.end_hit].a_end;
+                        kept.push_back(m);
+                    }
                 }
-            }
-            for (size_t k = 0; k < kept.size(); ++k) {
-                const size_t i0 = st.index(int(2 * k), x, y), i1 = st.index(int(2 * k + 1), x, y);
-                st.depth[i0] = glm::clamp(kept[k].start, 0.0f, max_depth);
-                st.depth[i1] = glm::clamp(kept[k].end, 0.0f, max_depth);
-                if (want_normals) {
-                    st.normal[i0] = kept[k].n_start;
-                    st.normal[i1] = kept[k].n_end;
+                for (size_t k = 0; k < kept.size(); ++k) {
+                    const size_t i0 = st.index(int(2 * k), x, y), i1 = st.index(int(2 * k + 1), x, y);
+                    st.depth[i0] = glm::clamp(kept[k].start, 0.0f, max_depth);
+                    st.depth[i1] = glm::clamp(kept[k].end, 0.0f, max_depth);
+                    if (want_normals) {
+                        st.normal[i0] = kept[k].n_start;
+                        st.normal[i1] = kept[k].n_end;
+                    }
+                    if (want_albedo) {
+                        st.albedo[i0] = kept[k].a_start;
+                        st.albedo[i1] = kept[k].a_end;
+                    }
                 }
-                if (want_albedo) {
-                    st.albedo[i0] = kept[k].a_start;
-                    st.albedo[i1] = kept[k].a_end;
-                }
-            }
+            });
+            frame_truncated += tile_truncated;
+            TileData().count.swap(td.count);
+            std::vector<StoredInterval>().swap(td.intervals);
         });
-        truncated += tile_truncated;
-        TileData().count.swap(td.count);
-        std::vector<StoredInterval>().swap(td.intervals);
-    });
+        result.frame_stats[size_t(frame)].truncated_texels = frame_truncated;
+        truncated += frame_truncated;
+        std::vector<TileData>().swap(tiles);
+    }
     result.stats.truncated_texels = truncated;
     result.stats.fill_seconds = lap();
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

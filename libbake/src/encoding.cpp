@@ -1,8 +1,8 @@
 #include "libbake/encoding.h"
 
 #include <cmath>
-#include <vector>
 #include <glm/gtc/packing.hpp>
+#include <vector>
 
 namespace libbake {
 
@@ -128,7 +128,8 @@ uint8_t srgb8(float linear) {
 }  // namespace
 
 uint32_t packAlbedo(glm::vec4 c) {
-    return uint32_t(srgb8(c.r)) | uint32_t(srgb8(c.g)) << 8 | uint32_t(srgb8(c.b)) << 16 | uint32_t(toUnorm8(c.a)) << 24;
+    return uint32_t(srgb8(c.r)) | uint32_t(srgb8(c.g)) << 8 | uint32_t(srgb8(c.b)) << 16 |
+           uint32_t(toUnorm8(c.a)) << 24;
 }
 
 glm::vec4 unpackAlbedo(uint32_t p) {

@@ -29,10 +29,10 @@ std::string isoNow() {
 }  // namespace
 
 nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
-                            const nlohmann::json& files) {
+                            const nlohmann::json& files, const AtlasLayout& layout) {
     using nlohmann::json;
     const glm::ivec3 uvw = uvwAxes(r.volume.axis);
-    const int res = r.stack.resolution;
+    const int res = r.stack().resolution;
     json m;
     m["format"] = kManifestFormat;
     m["version"] = kManifestVersion;
@@ -60,8 +60,37 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     m["texel"] =
         "texel (x, y) holds the ray at u = (x + 0.5) / resolution, v = (y + 0.5) / resolution, "
         "travelling towards +w; row y = 0 is the first row stored in each file";
+    m["atlas"] = {{"width", layout.width()}, {"height", layout.height()}};
+    json frames = {{"count", int(r.frames.size())},
+                   {"grid", {layout.cols, layout.rows}},
+                   {"tile_size", layout.tile},
+                   {"gutter", layout.gutter},
+                   {"layout",
+                    "frame k's tile starts at texel ((k % grid[0]) * (tile_size + 2 gutter) + gutter, "
+                    "(k / grid[0]) * (tile_size + 2 gutter) + gutter) of each image; sample it at "
+                    "(origin + clamp((u, v) * tile_size, 0.5, tile_size - 0.5)) / (atlas width, height)"}};
+    if (!src.animation.is_null()) frames["clip"] = src.animation;
+    json list = json::array();
+    for (size_t k = 0; k < r.frames.size(); ++k) {
+        const glm::ivec2 o = layout.origin(int(k));
+        json f = {{"index", k},
+                  {"time", k < r.frame_times.size() ? r.frame_times[k] : 0.0},
+                  {"tile", {o.x, o.y, layout.tile, layout.tile}}};
+        if (k < r.frame_stats.size()) {
+            const BakeStats& fs = r.frame_stats[k];
+            f["statistics"] = {{"covered_texels", fs.covered_texels},
+                               {"truncated_texels", fs.truncated_texels},
+                               {"max_depth_complexity", fs.max_depth_complexity},
+                               {"hits", fs.hits},
+                               {"open_surface_hits", fs.open_surface_hits},
+                               {"trace_seconds", fs.trace_seconds}};
+        }
+        list.push_back(f);
+    }
+    frames["list"] = list;
+    m["frames"] = frames;
     m["layers"] = {
-        {"count", r.stack.layers},
+        {"count", r.stack().layers},
         {"sentinel", 1.0},
         {"order", "increasing w; layers 2k and 2k+1 are the entry and exit of the k-th solid interval"},
         {"inside", "a point at depth w is inside the solid iff an odd number of layers are less than w"}};
@@ -140,8 +169,13 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                        {"open_surface_hits", st.open_surface_hits},
                        {"open_surface_texels", st.open_surface_texels},
                        {"widened_intervals", st.widened_intervals},
-                       {"seconds", {{"volume", st.volume_seconds}, {"bvh", st.bvh_seconds}, {"axis_probe", st.probe_seconds},
-                                    {"trace", st.trace_seconds}, {"fill", st.fill_seconds}}}};
+                       {"seconds",
+                        {{"volume", st.volume_seconds},
+                         {"bvh", st.bvh_seconds},
+                         {"axis_probe", st.probe_seconds},
+                         {"trace", st.trace_seconds},
+                         {"bvh_update", st.bvh_update_seconds},
+                         {"fill", st.fill_seconds}}}};
     json probes = json::array();
     for (const AxisProbe& p : r.probes)
         probes.push_back({{"axis", axisName(p.axis)},
@@ -158,7 +192,9 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                      {"depth_format", depthFormatName(s.depth_format)},
                      {"normal_format", normalFormatName(s.normal_format)},
                      {"shell_thickness_texels", s.shell_thickness},
-                     {"padding_texels", s.padding_texels}};
+                     {"padding_texels", s.padding_texels},
+                     {"gutter", s.gutter},
+                     {"bvh_between_frames", s.refit ? "refit" : "rebuild"}};
     m["bake_seconds"] = r.seconds;
     return m;
 }
@@ -203,6 +239,17 @@ std::string describeManifest(const nlohmann::json& m) {
         const auto& layers = m.at("layers");
         o << "  " << m.value("resolution", 0) << " x " << m.value("resolution", 0) << " texels, "
           << layers.value("count", 0) << " depth layers (sentinel " << layers.value("sentinel", 1.0) << ")\n";
+        if (m.contains("frames") && m["frames"].value("count", 1) > 1) {
+            const auto& fr = m["frames"];
+            o << "  " << fr.value("count", 1) << " frames in a " << fr["grid"][0].get<int>() << " x "
+              << fr["grid"][1].get<int>() << " grid of " << fr.value("tile_size", 0) << "^2 tiles, gutter "
+              << fr.value("gutter", 0) << "; atlas " << m["atlas"].value("width", 0) << " x "
+              << m["atlas"].value("height", 0);
+            if (fr.contains("clip")) o << "; clip " << fr["clip"].dump();
+            o << "\n  frame times:";
+            for (const auto& f : fr.at("list")) o << " " << f.value("time", 0.0);
+            o << "\n";
+        }
         o << "  maps:";
         for (const auto& map : m.at("maps")) {
             std::string name = map.get<std::string>();

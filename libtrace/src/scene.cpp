@@ -45,6 +45,8 @@ struct Scene::Impl {
     std::vector<uint32_t> prim_to_tri;   // Embree primID -> Mesh triangle index
     std::vector<glm::vec3> face_normal;  // per Mesh triangle, unit, counter-clockwise side
     bool alpha_mask = false;
+    RTCGeometry geom = nullptr;      // owned by the scene
+    float* vertex_buffer = nullptr;  // Embree's, written by refits
 
     bool masked(uint32_t tri, float b1, float b2) const {
         const Material& m = mesh->material(tri);
@@ -111,16 +113,26 @@ RTCRayHit makeRayHit(const Ray& ray) {
 
 }  // namespace
 
-Scene::Scene(const Mesh& mesh, const Placement& placement)
-    : mesh_(mesh), placement_(placement), impl_(std::make_unique<Impl>()) {
+Scene::Scene(const Mesh& mesh, const Placement& placement, bool dynamic)
+    : mesh_(mesh), placement_(placement), dynamic_(dynamic), impl_(std::make_unique<Impl>()) {
+    build();
+}
+
+void Scene::build() {
+    const Mesh& mesh = mesh_;
     Impl& im = *impl_;
+    if (im.scene) rtcReleaseScene(im.scene);
+    im.scene = nullptr;
+    im.geom = nullptr;
     im.mesh = &mesh;
     im.local.resize(mesh.positions.size());
     for (size_t i = 0; i < mesh.positions.size(); ++i)
-        im.local[i] = glm::vec3(placement.toLocal(mesh.positions[i]));
+        im.local[i] = glm::vec3(placement_.toLocal(mesh.positions[i]));
 
+    stats_ = SceneStats{};
     stats_.triangles = mesh.triangles.size();
     im.face_normal.assign(mesh.triangles.size(), glm::vec3(0.0f));
+    im.prim_to_tri.clear();
     std::vector<glm::uvec3> indices;
     indices.reserve(mesh.triangles.size());
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -135,9 +147,10 @@ Scene::Scene(const Mesh& mesh, const Placement& placement)
         double len = glm::length(n);
         if (!(len > 0.0) || !std::isfinite(len)) {
             ++stats_.degenerate_triangles;
-            continue;
+            if (!dynamic_) continue;
+        } else {
+            im.face_normal[t] = glm::vec3(n / len);
         }
-        im.face_normal[t] = glm::vec3(n / len);
         im.prim_to_tri.push_back(uint32_t(t));
         indices.push_back(tri);
     }
@@ -145,10 +158,12 @@ Scene::Scene(const Mesh& mesh, const Placement& placement)
     RTCDevice device = sharedDevice();
     im.scene = rtcNewScene(device);
     if (!im.scene) throw std::runtime_error("cannot create an Embree scene: " + g_last_error);
-    rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-    rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_MEDIUM);
+    rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION |
+                                   (dynamic_ ? RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_NONE));
+    rtcSetSceneBuildQuality(im.scene, dynamic_ ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM);
     if (!indices.empty()) {
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        if (dynamic_) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
         auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
             geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), im.local.size()));
         auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
@@ -172,8 +187,34 @@ Scene::Scene(const Mesh& mesh, const Placement& placement)
         if (im.alpha_mask) rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
         rtcCommitGeometry(geom);
         rtcAttachGeometry(im.scene, geom);
-        rtcReleaseGeometry(geom);
+        im.geom = geom;
+        im.vertex_buffer = vb;
+        rtcReleaseGeometry(geom);  // the scene keeps it
     }
+    rtcCommitScene(im.scene);
+}
+
+void Scene::refit() {
+    Impl& im = *impl_;
+    if (!dynamic_ || !im.geom || mesh_.positions.size() != im.local.size()) {
+        build();
+        return;
+    }
+    for (size_t i = 0; i < mesh_.positions.size(); ++i) {
+        im.local[i] = glm::vec3(placement_.toLocal(mesh_.positions[i]));
+        im.vertex_buffer[3 * i + 0] = im.local[i].x;
+        im.vertex_buffer[3 * i + 1] = im.local[i].y;
+        im.vertex_buffer[3 * i + 2] = im.local[i].z;
+    }
+    for (uint32_t t : im.prim_to_tri) {
+        const glm::uvec3& tri = mesh_.triangles[t];
+        glm::dvec3 a(im.local[tri.x]), b(im.local[tri.y]), c(im.local[tri.z]);
+        glm::dvec3 n = glm::cross(b - a, c - a);
+        double len = glm::length(n);
+        im.face_normal[t] = len > 0.0 && std::isfinite(len) ? glm::vec3(n / len) : glm::vec3(0.0f);
+    }
+    rtcUpdateGeometryBuffer(im.geom, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(im.geom);
     rtcCommitScene(im.scene);
 }
 

@@ -16,6 +16,7 @@
 in vec3 vOrigin;
 in vec3 vDir;
 flat in mat4 vModel;
+flat in int vFrame;
 
 uniform sampler2DArray uDepth;     // ceil(L / 4) slices, RGBA = 4 layers
 uniform sampler2DArray uNormal;    // L slices, RGB = object-space unit normal
@@ -41,12 +42,23 @@ layout(location = 1) out vec4 outSurface;   // world distance from the eye, worl
 layout(location = 2) out vec4 outAlbedo;    // linear albedo
 
 uniform float uTexel;              // one texel in texture units (1 / resolution)
+uniform float uTileSize;           // texels per side of a frame's tile
+uniform float uGutter;             // empty texels around each tile
+uniform int uGridCols;             // tiles per atlas row
+uniform vec2 uAtlasSize;           // atlas width, height in texels
+
+// Animation frames are tiles of one atlas: map the cube's (u, v) into this instance's frame and clamp to
+// the tile's texel centres, so neither filtering nor the side-wall taps read a neighbouring frame.
+vec2 atlasUv(vec2 uv) {
+    vec2 origin = vec2(float(vFrame % uGridCols), float(vFrame / uGridCols)) * (uTileSize + 2.0 * uGutter) + uGutter;
+    return (origin + clamp(uv * uTileSize, vec2(0.5), vec2(uTileSize - 0.5))) / uAtlasSize;
+}
 
 int layersBelow(vec2 uv, float w) {
     int n = 0;
     int slices = (uLayers + 3) / 4;
     for (int s = 0; s < slices; ++s) {
-        vec4 d = textureLod(uDepth, vec3(uv, float(s)), 0.0);
+        vec4 d = textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
         n += int(d.x < w) + int(d.y < w) + int(d.z < w) + int(d.w < w);
     }
     return n;
@@ -55,7 +67,7 @@ int layersBelow(vec2 uv, float w) {
 bool inside(vec3 p) { return (layersBelow(p.xy, p.z) & 1) == 1; }
 
 float layerDepth(vec2 uv, int layer) {
-    vec4 d = textureLod(uDepth, vec3(uv, float(layer / 4)), 0.0);
+    vec4 d = textureLod(uDepth, vec3(atlasUv(uv), float(layer / 4)), 0.0);
     int c = layer % 4;
     return c == 0 ? d.x : (c == 1 ? d.y : (c == 2 ? d.z : d.w));
 }
@@ -68,7 +80,7 @@ bool segmentHits(vec3 a, vec3 b) {
     bool between = false;
     int slices = (uLayers + 3) / 4;
     for (int s = 0; s < slices; ++s) {
-        vec4 d = textureLod(uDepth, vec3(uv, float(s)), 0.0);
+        vec4 d = textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
         below += int(d.x < lo) + int(d.y < lo) + int(d.z < lo) + int(d.w < lo);
         between = between || any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))));
     }
@@ -154,7 +166,7 @@ void main() {
     vec3 world = (vModel * vec4(objPoint, 1.0)).xyz;
     mat3 normalMatrix = transpose(inverse(mat3(vModel)));
     vec3 n = vec3(0.0, 0.0, 1.0);
-    if (uHasNormal) n = textureLod(uNormal, vec3(p.xy, float(layer)), 0.0).xyz;
+    if (uHasNormal) n = textureLod(uNormal, vec3(atlasUv(p.xy), float(layer)), 0.0).xyz;
     if (sideWall && uHasNormal && (below & 1) == 1 && below < uLayers) {
         // Entered through the side of a column, inside the interval between layers below-1 and below. The
         // wall there runs from that interval's entry surface to its exit surface: interpolate their normals
@@ -162,8 +174,8 @@ void main() {
         // w (a slab's top and bottom beside its flat side: no lateral part to interpolate), the normal
         // points from inside to outside across the texels around p instead (the inside test's gradient
         // on a ring of neighbours).
-        vec3 e = textureLod(uNormal, vec3(p.xy, float(below - 1)), 0.0).xyz;
-        vec3 x = textureLod(uNormal, vec3(p.xy, float(below)), 0.0).xyz;
+        vec3 e = textureLod(uNormal, vec3(atlasUv(p.xy), float(below - 1)), 0.0).xyz;
+        vec3 x = textureLod(uNormal, vec3(atlasUv(p.xy), float(below)), 0.0).xyz;
         float d0 = layerDepth(p.xy, below - 1), d1 = layerDepth(p.xy, below);
         vec3 blend = mix(e, x, clamp((p.z - d0) / max(d1 - d0, 1e-6), 0.0, 1.0));
         bool slab = abs((uToUvw * e).z) > 0.9 && abs((uToUvw * x).z) > 0.9;
@@ -183,7 +195,7 @@ void main() {
     vec3 viewRay = uOrtho ? uViewDir : normalize(world - uEye);
     if (!uHasNormal || dot(n, n) == 0.0) n = -viewRay;  // no stored normal: face the viewer
     if (dot(n, viewRay) > 0.0) n = -n;                   // face the viewer
-    vec4 albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(p.xy, float(layer)), 0.0) : vec4(1.0);
+    vec4 albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(p.xy), float(layer)), 0.0) : vec4(1.0);
     vec3 lit = albedo.rgb * (uAmbient + (1.0 - uAmbient) * max(0.0, dot(n, uLight)));
 
     outColor = vec4(linearToSrgb(lit), 1.0);

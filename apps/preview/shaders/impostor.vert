@@ -11,6 +11,7 @@
 
 layout(location = 0) in vec2 aCorner;         // (-1,-1) .. (1,1)
 layout(location = 1) in mat4 aModel;          // instance transform (object -> world), locations 1-4
+layout(location = 5) in float aFrame;         // animation frame: which tile of the atlas
 
 uniform mat4 uViewProj;
 uniform vec3 uEye;                            // world
@@ -24,6 +25,7 @@ uniform mat3 uToUvw;                          // permutes world axes into (u, v,
 out vec3 vOrigin;                             // texture space
 out vec3 vDir;                                // texture space
 flat out mat4 vModel;
+flat out int vFrame;
 
 vec3 toTexture(vec3 objectPoint) { return uToUvw * ((objectPoint - uCenter) / (2.0 * uHalfSize) + 0.5); }
 
@@ -49,5 +51,6 @@ void main() {
     vOrigin = toTexture(objCorner);
     vDir = uToUvw * (objDir / (2.0 * uHalfSize));
     vModel = aModel;
+    vFrame = int(aFrame + 0.5);
     gl_Position = uViewProj * vec4(corner, 1.0);
 }

@@ -22,6 +22,7 @@ struct SourceInfo {
     size_t triangles = 0;
     size_t vertices = 0;
     std::vector<std::string> warnings;
+    nlohmann::json animation;  // the clip an animated atlas samples (name, index, start, end, loop), or null
 };
 
 // Size and SHA-1 of a file (OpenImageIO's SHA1).

@@ -30,6 +30,10 @@ struct BakeSettings {
     float shell_thickness = 1.0f;  // texels: thickness given to open surfaces and paper-thin solids
     int padding_texels = 2;        // empty texels kept between the bounding sphere and each cube face
     int probe_resolution = 128;    // resolution of the trial bakes that choose an automatic axis
+    bool refit = true;             // animations: refit the BVH between frames (false: rebuild it)
+    int gutter = 2;                // animations: empty texels around each frame's tile in the atlas
+    bool has_sphere = false;       // use `sphere` as the volume instead of fitting one
+    Sphere sphere;
     // Called now and then from worker threads (serialised): stage name and fraction done in [0, 1].
     std::function<void(const std::string& stage, double fraction)> progress;
 };
@@ -39,7 +43,8 @@ struct BakeSettings {
 // texel (x, y) holds the ray at u = (x + 0.5) / N, v = (y + 0.5) / N. Normals and albedo are kept packed
 // at the precision the files store (encoding.h), a third of the memory of floats.
 struct LayerStack {
-    int resolution = 0;
+    int resolution = 0;         // texels per side of one frame's tile
+    int width = 0, height = 0;  // of the planes: resolution for one frame, the whole atlas once tiled
     int layers = 0;
     std::vector<float> depth;
     std::vector<uint32_t> normal;  // packNormalOct16: world orientation; empty when normals are off
@@ -49,7 +54,7 @@ struct LayerStack {
     glm::vec4 albedoAt(size_t i) const { return unpackAlbedo(albedo[i]); }
 
     size_t index(int layer, int x, int y) const {
-        return (size_t(layer) * size_t(resolution) + size_t(y)) * size_t(resolution) + size_t(x);
+        return (size_t(layer) * size_t(height) + size_t(y)) * size_t(width) + size_t(x);
     }
 };
 
@@ -64,11 +69,12 @@ struct BakeStats {
     int max_depth_complexity = 0;      // most boundaries any texel has (before truncation)
     std::vector<uint64_t> depth_complexity_histogram;  // [k] = texels with k boundaries
     size_t degenerate_triangles = 0;
-    double volume_seconds = 0.0;  // bounding sphere
-    double bvh_seconds = 0.0;     // Embree scene build
-    double probe_seconds = 0.0;   // trial bakes for --axis auto
-    double trace_seconds = 0.0;   // the full-resolution rays
-    double fill_seconds = 0.0;    // layer stack from the intervals
+    double volume_seconds = 0.0;      // bounding sphere
+    double bvh_seconds = 0.0;         // Embree scene build
+    double probe_seconds = 0.0;       // trial bakes for --axis auto
+    double trace_seconds = 0.0;       // the full-resolution rays
+    double bvh_update_seconds = 0.0;  // animations: refits (or rebuilds) between frames
+    double fill_seconds = 0.0;        // layer stack from the intervals
 };
 
 struct AxisProbe {
@@ -82,18 +88,45 @@ struct AxisProbe {
 
 struct BakeResult {
     Volume volume;
-    LayerStack stack;
-    BakeStats stats;
-    std::vector<AxisProbe> probes;  // one per axis when the axis was chosen automatically
+    std::vector<LayerStack> frames;      // one per animation frame; a static bake has one
+    std::vector<double> frame_times;     // seconds, one per frame (0 for a static bake)
+    BakeStats stats;                     // over all frames
+    std::vector<BakeStats> frame_stats;  // per frame (covered, truncated, complexity, hits, trace time)
+    std::vector<AxisProbe> probes;       // one per axis when the axis was chosen automatically
     bool has_normals = false;
     bool has_albedo = false;
     float shell_thickness = 0.0f;  // texture units
     double seconds = 0.0;
+
+    LayerStack& stack() { return frames.front(); }
+    const LayerStack& stack() const { return frames.front(); }
 };
 
 // Throws libbake::Error (Usage for bad settings, TooLarge when the memory estimate exceeds what the
 // machine has).
 BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& settings);
+
+// An animation: frame 0 is `first`; pose(k, mesh) turns a copy of it into frame k in place (same
+// triangles; positions and normals change). One volume for all frames (their union), one layer count
+// (the most any frame needs, capped), the BVH refitted between frames (settings.refit).
+BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
+                      const std::function<void(int, libtrace::Mesh&)>& pose, const std::vector<double>& times,
+                      const BakeSettings& settings);
+
+// How frames sit in the atlas: a grid of tiles, `gutter` empty texels around each (so filtering never
+// reads a neighbour), frame k at column k % cols, row k / cols.
+struct AtlasLayout {
+    int tile = 0, gutter = 0, cols = 1, rows = 1, frames = 1;
+    int width() const { return cols * (tile + 2 * gutter); }
+    int height() const { return rows * (tile + 2 * gutter); }
+    glm::ivec2 origin(int frame) const {  // the tile's first texel
+        return {(frame % cols) * (tile + 2 * gutter) + gutter, (frame / cols) * (tile + 2 * gutter) + gutter};
+    }
+};
+// The most square grid for `frames` tiles; Error TooLarge when the atlas would exceed 16384 texels a side.
+AtlasLayout layoutFrames(int frames, int tile, int gutter);
+// All frames tiled into one stack of layout.width() x layout.height() (sentinel and zeros around tiles).
+LayerStack tileFrames(const std::vector<LayerStack>& frames, const AtlasLayout& layout);
 
 // Checks settings (Error Usage) and the memory estimate (Error TooLarge) before any work is done.
 void validateSettings(const BakeSettings& settings);

@@ -59,7 +59,9 @@ class Scene {
     // by the two triangles of a shared edge, or by all triangles around a vertex.
     static constexpr float kDefaultMergeDistance = 1e-5f;
 
-    explicit Scene(const Mesh& mesh, const Placement& placement = {});
+    // `dynamic`: the mesh will move (animation frames); its BVH is refitted by refit() instead of rebuilt,
+    // and degenerate triangles stay in it (they may not be degenerate in another frame; they are never hit).
+    explicit Scene(const Mesh& mesh, const Placement& placement = {}, bool dynamic = false);
     ~Scene();
     Scene(const Scene&) = delete;
     Scene& operator=(const Scene&) = delete;
@@ -75,6 +77,10 @@ class Scene {
     // Shading attributes at a hit.
     SurfacePoint surface(const Ray& ray, const Hit& hit) const;
 
+    // After the mesh's positions (and normals) changed in place, same topology: refit the BVH (dynamic
+    // scenes; a static scene is rebuilt).
+    void refit();
+
     const Mesh& mesh() const { return mesh_; }
     const Placement& placement() const { return placement_; }
     const SceneStats& stats() const { return stats_; }
@@ -88,7 +94,9 @@ class Scene {
     Placement placement_;
     SceneStats stats_;
     float merge_distance_ = kDefaultMergeDistance;
+    bool dynamic_ = false;
     std::unique_ptr<Impl> impl_;
+    void build();
 };
 
 // Sorts crossings by t and merges those closer than `merge_distance` with equal facing; a back/front pair
