@@ -10,6 +10,7 @@ add_library(libbake
     src/atlas_writer.cpp
     src/atlas_reader.cpp
     src/verify.cpp
+    src/frames.cpp
     src/manifest.cpp
 )
 set_target_properties(libbake PROPERTIES OUTPUT_NAME bake)

@@ -9,6 +9,7 @@
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/error.h"
+#include "libbake/frames.h"
 #include "libbake/load_mesh.h"
 
 namespace impostor {
@@ -25,6 +26,10 @@ struct BakeOptions {
     std::string normal_format = "oct16";
     int threads = 0;
     libbake::BakeSettings settings;
+    libbake::FrameRequest frames;
+    std::string time_range;
+    bool no_loop = false, rebuild_bvh = false;
+    bool animated() const { return !frames.animation.empty() || frames.frames > 0 || frames.fps > 0.0; }
 };
 
 libbake::Error usage(const std::string& why) {
@@ -60,6 +65,20 @@ void resolve(BakeOptions& o) {
         throw usage("--depth-format must be u8, u16, f16 or f32");
     if (!libbake::parseNormalFormat(o.normal_format, s.normal_format))
         throw usage("--normal-format must be xyz8 or oct16");
+    if (!o.time_range.empty()) {
+        const auto comma = o.time_range.find(',');
+        try {
+            if (comma == std::string::npos) throw std::invalid_argument("");
+            o.frames.start = std::stod(o.time_range.substr(0, comma));
+            o.frames.end = std::stod(o.time_range.substr(comma + 1));
+            o.frames.has_range = true;
+        } catch (const std::exception&) {
+            throw usage("--time-range must be START,END in seconds, not '" + o.time_range + "'");
+        }
+    }
+    o.frames.loop = !o.no_loop;
+    s.refit = !o.rebuild_bvh;
+    if (s.gutter < 0 || s.gutter > 64) throw usage("--gutter must be 0 to 64 texels");
 }
 
 }  // namespace
@@ -103,6 +122,19 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
         ->capture_default_str();
     cmd->add_flag("-q,--quiet", global.quiet,
                   "No progress bar, summary or warnings; errors are still printed");
+    cmd->add_option("--animation", o->frames.animation,
+                    "Bake an animation: the glTF clip by name or index (frames then default to 30 fps)");
+    cmd->add_option("--frames", o->frames.frames, "Frames over the clip (1 to 4096)");
+    cmd->add_option("--fps", o->frames.fps, "Frames per second over the clip, instead of --frames");
+    cmd->add_option("--time-range", o->time_range, "START,END in seconds (default: the clip's keyframes)");
+    cmd->add_flag("--no-loop", o->no_loop,
+                  "Sample [start, end] with both ends (default: a loop, [start, end))");
+    cmd->add_option("--sequence-fps", o->frames.sequence_fps,
+                    "Time between the files of a mesh sequence (INPUT with %d, or a .txt list of files)")
+        ->capture_default_str();
+    cmd->add_option("--gutter", s.gutter, "Empty texels around each frame's tile (0 to 64)")
+        ->capture_default_str();
+    cmd->add_flag("--rebuild-bvh", o->rebuild_bvh, "Rebuild the BVH for every frame instead of refitting it");
     cmd->add_option("--threads", o->threads, "Worker threads (0: all cores)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
@@ -117,8 +149,25 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
                                                             size_t(o->threads));
 
         ProgressBar bar(global.quiet);
-        libbake::LoadedMesh loaded = libbake::loadMesh(o->input);
-        libbake::SourceInfo src = libbake::describeSource(o->input);
+        const bool sequence = libbake::isMeshSequence(o->input);
+        libbake::FrameSet frames;
+        if (sequence) {
+            frames = libbake::openMeshSequence(o->input, o->frames);
+        } else if (o->animated()) {
+            frames = libbake::openGltfAnimation(o->input, o->frames);
+        } else {
+            frames.first = libbake::loadMesh(o->input);
+            frames.times = {0.0};
+        }
+        const int frame_count = int(frames.times.size());
+        if (frame_count > 1) {
+            libbake::validateSettings(o->settings, frame_count);
+            libbake::layoutFrames(frame_count, o->settings.resolution, o->settings.gutter);  // fits 16384?
+        }
+        libbake::LoadedMesh& loaded = frames.first;
+        libbake::SourceInfo src = libbake::describeSource(sequence ? frames.files.front() : o->input);
+        if (sequence) src.path = o->input;
+        src.animation = frames.clip;
         src.format = loaded.format;
         src.triangles = loaded.mesh.triangleCount();
         src.vertices = loaded.mesh.vertexCount();
@@ -128,7 +177,10 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
                                    " point or line primitives skipped");
         libbake::BakeSettings settings = o->settings;
         settings.progress = [&bar](const std::string& stage, double f) { bar.update(stage, f); };
-        libbake::BakeResult result = libbake::bake(loaded.mesh, settings);
+        libbake::BakeResult result =
+            frame_count > 1
+                ? libbake::bakeFrames(loaded.mesh, frame_count, frames.pose, frames.times, settings)
+                : libbake::bake(loaded.mesh, settings);
         bar.update("write", 0.0);
         nlohmann::json manifest = libbake::writeAtlas(o->output, result, o->settings, src);
         bar.update("write", 1.0);
@@ -137,6 +189,10 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
             for (const std::string& w : src.warnings)
                 std::fprintf(stderr, "impostor: warning: %s: %s\n", o->input.c_str(), w.c_str());
             const auto& st = result.stats;
+            if (frame_count > 1)
+                std::printf("%d frames at t = %.3f .. %.3f s, atlas %d x %d\n", frame_count,
+                            frames.times.front(), frames.times.back(), manifest["atlas"]["width"].get<int>(),
+                            manifest["atlas"]["height"].get<int>());
             std::printf(
                 "%s -> %s: %d x %d, %d layers along %s, %.1f%% covered, %llu truncated texels, %.2f s\n",
                 o->input.c_str(), o->output.c_str(), result.stack().resolution, result.stack().resolution,

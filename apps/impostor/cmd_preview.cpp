@@ -26,6 +26,9 @@ struct PreviewOptions {
     int instances = 1;
     unsigned seed = 1;
     int contact_sheet = 0;
+    int frame = -1;
+    double time = -1.0;
+    std::string animate;
 };
 
 // N impostors on a jittered grid, random orientation and scale (seeded), centred on the world origin.
@@ -51,7 +54,7 @@ std::vector<preview::Instance> scatter(int n, unsigned seed, const glm::dvec3& c
         double s = 0.7 + 0.6 * u(rng);
         glm::dmat4 m = glm::translate(glm::dmat4(1.0), p) * glm::mat4_cast(q) *
                        glm::scale(glm::dmat4(1.0), glm::dvec3(s)) * glm::translate(glm::dmat4(1.0), -centre);
-        out.push_back({m});
+        out.push_back({m, 0});
     }
     extent = std::sqrt(2.0) * side * spacing * 0.5 + 1.3 * radius;
     return out;
@@ -74,8 +77,7 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     CLI::App* cmd =
         app.add_subcommand("preview", "Render an atlas the way a game draws it (OpenGL, headless)");
     cmd->add_option("atlas", o->atlas, "Atlas folder")->required();
-    cmd->add_option("-o,--output", o->output, "Picture to write (PNG, or any format OpenImageIO writes)")
-        ->required();
+    cmd->add_option("-o,--output", o->output, "Picture to write (PNG, or any format OpenImageIO writes)");
     o->view.add(*cmd, "512x512");
     cmd->add_option("--instances", o->instances,
                     "Impostors to scatter with random orientation and scale (1 to 100000)")
@@ -85,6 +87,15 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         "--contact-sheet", o->contact_sheet,
         "Render K views (straight down, straight up, grazing, then around) into one labelled grid (1 to 64)");
     cmd->add_option("--depth", o->depth, "Also write the window depth as a float OpenEXR");
+    cmd->add_option("--frame", o->frame, "Animated atlas: the frame to show (0 to frames - 1)");
+    cmd->add_option(
+        "--time", o->time,
+        "Animated atlas: the time in seconds (wraps around the clip); with --instances each instance "
+        "adds its own random offset so a herd does not move in lockstep");
+    cmd->add_option(
+        "--animate", o->animate,
+        "Animated atlas: write every frame as DIR/frame_NNNN.png, a contact sheet DIR/frames.png and, "
+        "where OpenImageIO writes GIF, DIR/animation.gif");
     cmd->add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
     return [o, &global]() {
         ViewOptions& v = o->view;
@@ -93,7 +104,9 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
             throw libbake::Error(libbake::ErrorCode::Usage, "", "--instances must be 1 to 100000");
         if (o->contact_sheet < 0 || o->contact_sheet > 64)
             throw libbake::Error(libbake::ErrorCode::Usage, "", "--contact-sheet must be 1 to 64");
-        checkPicturePath(o->output);
+        if (o->output.empty() && o->animate.empty())
+            throw libbake::Error(libbake::ErrorCode::Usage, "", "give -o FILE (or --animate DIR)");
+        if (!o->output.empty()) checkPicturePath(o->output);
         if (!o->depth.empty()) checkPicturePath(o->depth);
         preview::GlContext gl(v.width, v.height);
         const int limit = gl.maxSize();
@@ -108,6 +121,76 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         const glm::dvec3 centre = o->instances > 1 ? glm::dvec3(0.0) : renderer.center();
         const double frame_radius = o->instances > 1 ? extent : renderer.radius();
         const preview::RenderOptions ro = v.render();
+        if (o->frame >= renderer.frameCount())
+            throw libbake::Error(libbake::ErrorCode::Usage, "",
+                                 "--frame " + std::to_string(o->frame) + ": the atlas has " +
+                                     std::to_string(renderer.frameCount()) + " frame(s)");
+        // Frames per instance: a fixed --frame, or --time plus each instance's own offset in the clip.
+        std::vector<preview::Instance> shown = instances;
+        {
+            std::mt19937 rng(o->seed + 7);
+            std::uniform_real_distribution<double> u(0.0, 1.0);
+            const double period =
+                renderer.frameCount() > 1
+                    ? (renderer.frameTime(renderer.frameCount() - 1) - renderer.frameTime(0)) *
+                          renderer.frameCount() / (renderer.frameCount() - 1)
+                    : 0.0;
+            for (auto& in : shown) {
+                const double offset = shown.size() > 1 ? u(rng) * period : 0.0;
+                if (o->frame >= 0)
+                    in.frame = o->frame;
+                else if (o->time >= 0.0)
+                    in.frame = renderer.frameAt(o->time + offset);
+                else
+                    in.frame = shown.size() > 1 ? renderer.frameAt(offset) : 0;
+            }
+        }
+        if (!o->animate.empty()) {
+            namespace fs = std::filesystem;
+            std::error_code ec;
+            fs::create_directories(o->animate, ec);
+            if (ec)
+                throw libbake::Error(libbake::ErrorCode::OutputFailed, o->animate,
+                                     "cannot create folder: " + ec.message());
+            auto views = v.explicitViews();
+            libbake::ViewDirection view =
+                views.empty() ? libbake::ViewDirection{"default", 30.0, 20.0} : views.front();
+            const int n = renderer.frameCount();
+            const int cols = int(std::ceil(std::sqrt(double(n)))), rows = (n + cols - 1) / cols;
+            std::vector<uint8_t> sheet(size_t(cols * v.width) * size_t(rows * v.height) * 3, 10);
+            std::vector<std::vector<uint8_t>> pictures;
+            for (int k = 0; k < n; ++k) {
+                std::vector<preview::Instance> at = instances;
+                for (auto& in : at) in.frame = k;
+                preview::PreviewFrame f = renderer.render(v.camera(view, centre, frame_radius), at, ro);
+                char name[64];
+                std::snprintf(name, sizeof name, "frame_%04d.png", k);
+                libbake::writePicture((fs::path(o->animate) / name).string(), v.width, v.height, 4, f.rgba);
+                std::vector<uint8_t> cell(size_t(v.width) * size_t(v.height) * 3);
+                for (size_t i = 0; i < cell.size() / 3; ++i)
+                    for (int c = 0; c < 3; ++c) cell[i * 3 + size_t(c)] = f.rgba[i * 4 + size_t(c)];
+                pictures.push_back(cell);
+                char label[64];
+                std::snprintf(label, sizeof label, "frame %d, t %.3f s", k, renderer.frameTime(k));
+                libbake::drawLabel(cell, v.width, v.height, 6, std::max(14, v.height / 18) + 4, label,
+                                   std::max(10, v.height / 18));
+                for (int y = 0; y < v.height; ++y)
+                    std::copy_n(&cell[size_t(y) * size_t(v.width) * 3], size_t(v.width) * 3,
+                                &sheet[(size_t((k / cols) * v.height + y) * size_t(cols * v.width) +
+                                        size_t((k % cols) * v.width)) *
+                                       3]);
+            }
+            libbake::writePicture((fs::path(o->animate) / "frames.png").string(), cols * v.width,
+                                  rows * v.height, 3, sheet);
+            const double fps =
+                n > 1 ? (n - 1) / std::max(1e-6, renderer.frameTime(n - 1) - renderer.frameTime(0)) : 1.0;
+            const bool gif = libbake::writeAnimation((fs::path(o->animate) / "animation.gif").string(),
+                                                     v.width, v.height, pictures, fps);
+            if (!global.quiet)
+                std::printf("%s: %d frames as PNG, frames.png%s\n", o->animate.c_str(), n,
+                            gif ? ", animation.gif" : " (no GIF writer)");
+            if (o->output.empty()) return 0;
+        }
 
         if (o->contact_sheet > 0) {
             const auto views = libbake::contactSheetViews(o->contact_sheet);
@@ -141,7 +224,7 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         auto views = v.explicitViews();
         libbake::ViewDirection view =
             views.empty() ? libbake::ViewDirection{"default", 30.0, 20.0} : views.front();
-        preview::PreviewFrame f = renderer.render(v.camera(view, centre, frame_radius), instances, ro);
+        preview::PreviewFrame f = renderer.render(v.camera(view, centre, frame_radius), shown, ro);
         libbake::writePicture(o->output, v.width, v.height, 4, f.rgba);
         if (!o->depth.empty()) {
             namespace fs = std::filesystem;

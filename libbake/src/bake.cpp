@@ -177,22 +177,23 @@ uint64_t availableMemoryBytes() {
     return uint64_t(8) << 30;
 }
 
-uint64_t estimateBakeBytes(const BakeSettings& s) {
+uint64_t estimateBakeBytes(const BakeSettings& s, int frames) {
     const uint64_t texels = uint64_t(s.resolution) * uint64_t(s.resolution);
     const uint64_t cap = uint64_t(s.layers ? s.layers : s.max_layers);
     // Intervals held while tracing (assume the cap is reached), the layer stack, the encoded images.
     const uint64_t tracing = texels * (cap / 2) * sizeof(StoredInterval) + texels * sizeof(uint16_t);
     const uint64_t stack = texels * cap * (sizeof(float) + sizeof(glm::vec3) + sizeof(glm::vec4));
     const uint64_t images = texels * cap * 16;
-    return tracing + stack + images;
+    return (tracing + stack) * uint64_t(std::max(frames, 1)) + images * uint64_t(std::max(frames, 1));
 }
 
-void validateSettings(const BakeSettings& s) {
+void validateSettings(const BakeSettings& s, int frames) {
     checkRanges(s);
-    const uint64_t need = estimateBakeBytes(s), have = availableMemoryBytes();
+    const uint64_t need = estimateBakeBytes(s, frames), have = availableMemoryBytes();
     if (need > have / 10 * 8)
         throw Error(ErrorCode::TooLarge, "",
-                    "a " + std::to_string(s.resolution) + "^2 bake with up to " +
+                    "a " + std::to_string(s.resolution) + "^2 bake" +
+                        (frames > 1 ? " of " + std::to_string(frames) + " frames" : std::string()) + " with up to " +
                         std::to_string(s.layers ? s.layers : s.max_layers) + " layers needs about " +
                         std::to_string(need >> 20) + " MiB; " + std::to_string(have >> 20) +
                         " MiB are available (lower --resolution or --max-layers)");
@@ -205,7 +206,7 @@ BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
 BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
                       const std::function<void(int, libtrace::Mesh&)>& pose, const std::vector<double>& times,
                       const BakeSettings& s) {
-    validateSettings(s);
+    validateSettings(s, frame_count);
     if (frame_count < 1) throw Error(ErrorCode::Usage, "", "an animation needs at least one frame");
     // Frame 0 is traced from `first` itself; later frames pose a copy in place (same topology).
     std::unique_ptr<libtrace::Mesh> moving;

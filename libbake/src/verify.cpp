@@ -231,6 +231,31 @@ bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, c
     return true;
 }
 
+bool writeAnimation(const std::string& path, int width, int height,
+                    const std::vector<std::vector<uint8_t>>& frames, double fps) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out || !out->supports("multiimage") || frames.empty()) return false;
+    std::vector<OIIO::ImageSpec> specs(frames.size(),
+                                       OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8));
+    for (auto& sp : specs) {
+        sp.attribute("FramesPerSecond", OIIO::TypeRational,
+                     std::vector<int>{int(std::round(fps * 100)), 100}.data());
+        sp.attribute("oiio:LoopCount", 0);
+    }
+    const std::string tmp = path + ".tmp.gif";
+    if (!out->open(tmp, int(specs.size()), specs.data())) return false;
+    bool ok = true;
+    for (size_t k = 0; k < frames.size() && ok; ++k) {
+        if (k > 0) ok = out->open(tmp, specs[k], OIIO::ImageOutput::AppendSubimage);
+        ok = ok && out->write_image(OIIO::TypeDesc::UINT8, frames[k].data());
+    }
+    ok = out->close() && ok;
+    std::error_code ec;
+    if (ok) std::filesystem::rename(tmp, path, ec);
+    if (!ok || ec) std::filesystem::remove(tmp, ec);
+    return ok && !ec;
+}
+
 void writePicture(const std::string& path, int width, int height, int channels,
                   const std::vector<uint8_t>& pixels) {
     namespace fs = std::filesystem;

@@ -129,10 +129,10 @@ AtlasLayout layoutFrames(int frames, int tile, int gutter);
 LayerStack tileFrames(const std::vector<LayerStack>& frames, const AtlasLayout& layout);
 
 // Checks settings (Error Usage) and the memory estimate (Error TooLarge) before any work is done.
-void validateSettings(const BakeSettings& settings);
+void validateSettings(const BakeSettings& settings, int frames = 1);
 
 // Bytes the bake will hold at its peak, for the memory guard.
-uint64_t estimateBakeBytes(const BakeSettings& settings);
+uint64_t estimateBakeBytes(const BakeSettings& settings, int frames = 1);
 // Physical memory available to this process now (MemAvailable), in bytes.
 uint64_t availableMemoryBytes();
 

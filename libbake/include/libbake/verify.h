@@ -62,6 +62,10 @@ void writePicture(const std::string& path, int width, int height, int channels,
 // when no font could be found (the picture is left as it was).
 bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text,
                int size);
+// Frames of an animation (sRGB RGB8, same size) as one animated GIF through OpenImageIO; false when this
+// OpenImageIO has no GIF writer (nothing is written then).
+bool writeAnimation(const std::string& path, int width, int height, const std::vector<std::vector<uint8_t>>& frames,
+                    double fps);
 // A linear RGB frame as sRGB RGB8 (background where nothing is covered).
 std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& background);
 

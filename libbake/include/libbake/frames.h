@@ -1,0 +1,44 @@
+// Where animation frames come from: a glTF clip sampled by count or rate, or a numbered series of mesh
+// files. Either way a FrameSet: frame 0's mesh, the frame times, and a function that poses frame k.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "libbake/load_mesh.h"
+
+namespace libbake {
+
+struct FrameRequest {
+    std::string animation;   // clip name or index; empty: the first clip
+    int frames = 0;          // frames over the clip (0: use fps)
+    double fps = 0.0;        // frames per second (0: use frames; both 0: 30 fps)
+    bool has_range = false;  // sample [start, end] instead of the clip's own range
+    double start = 0.0, end = 0.0;
+    bool loop = true;            // sample [start, end): the last frame does not repeat the first
+    double sequence_fps = 24.0;  // time between the files of a mesh sequence
+};
+
+struct FrameSet {
+    LoadedMesh first;                                // frame 0
+    std::vector<double> times;                       // seconds, one per frame
+    std::function<void(int, libtrace::Mesh&)> pose;  // frame k's positions and normals into the mesh
+    nlohmann::json clip;             // for the manifest: name, index, start, end, period, loop, source
+    std::vector<std::string> files;  // a sequence's files
+};
+
+// Frame times over [start, end]: `frames` of them, or one every 1 / fps; a loop stops before `end`.
+// Error (Usage) for zero or negative counts, rates and ranges, or more than 4096 frames.
+std::vector<double> frameTimes(double start, double end, int frames, double fps, bool loop);
+
+// True for a printf pattern ("walk_%03d.obj") or a list file (".txt", one mesh path per line).
+bool isMeshSequence(const std::string& input);
+
+FrameSet openGltfAnimation(const std::string& path, const FrameRequest& request);
+// Every file must exist and have frame 0's topology (Error InputMissing / InputCorrupt otherwise).
+FrameSet openMeshSequence(const std::string& pattern_or_list, const FrameRequest& request);
+
+}  // namespace libbake

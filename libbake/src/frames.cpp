@@ -1,0 +1,127 @@
+#include "libbake/frames.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "libbake/error.h"
+#include "libbake/gltf_asset.h"
+
+namespace libbake {
+
+namespace fs = std::filesystem;
+
+std::vector<double> frameTimes(double start, double end, int frames, double fps, bool loop) {
+    auto usage = [](const std::string& why) { return Error(ErrorCode::Usage, "", why); };
+    if (!(end >= start)) throw usage("the time range ends before it starts");
+    if (frames < 0) throw usage("--frames must be at least 1");
+    if (fps < 0.0 || !std::isfinite(fps)) throw usage("--fps must be above 0");
+    const double length = end - start;
+    if (frames == 0) {
+        if (fps == 0.0) fps = 30.0;
+        frames = int(std::floor(length * fps + 1e-9)) + (loop ? 0 : 1);
+        if (frames < 1) frames = 1;
+    }
+    if (frames > 4096) throw usage(std::to_string(frames) + " frames requested; at most 4096");
+    std::vector<double> t(static_cast<size_t>(frames));
+    for (int k = 0; k < frames; ++k) {
+        if (fps > 0.0)
+            t[size_t(k)] = start + k / fps;
+        else if (loop)
+            t[size_t(k)] = start + length * k / frames;
+        else
+            t[size_t(k)] = frames == 1 ? start : start + length * k / (frames - 1);
+    }
+    return t;
+}
+
+bool isMeshSequence(const std::string& input) {
+    return input.find('%') != std::string::npos || fileExtension(input) == "txt";
+}
+
+FrameSet openGltfAnimation(const std::string& path, const FrameRequest& rq) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw Error(ErrorCode::InputMissing, path, "no such file");
+    std::shared_ptr<GltfAsset> asset = GltfAsset::open(path);
+    if (asset->clips().empty()) throw Error(ErrorCode::Usage, path, "has no animations to bake frames from");
+    const int clip = asset->findClip(rq.animation.empty() ? "0" : rq.animation);
+    const AnimationClipInfo& info = asset->clips()[size_t(clip)];
+    const double start = rq.has_range ? rq.start : info.start, end = rq.has_range ? rq.end : info.end;
+    FrameSet set;
+    set.times = frameTimes(start, end, rq.frames, rq.fps, rq.loop);
+    Pose p0 = asset->pose(clip, set.times.front());
+    set.first = asset->mesh(&p0);
+    const size_t triangles = set.first.mesh.triangles.size(), vertices = set.first.mesh.positions.size();
+    const std::vector<double> times = set.times;
+    set.pose = [asset, clip, times, triangles, vertices, path](int k, libtrace::Mesh& mesh) {
+        Pose p = asset->pose(clip, times[size_t(k)]);
+        LoadedMesh m = asset->mesh(&p);
+        if (m.mesh.triangles.size() != triangles || m.mesh.positions.size() != vertices)
+            throw Error(ErrorCode::InputCorrupt, path,
+                        "frame " + std::to_string(k) + " changes the topology");
+        mesh.positions = std::move(m.mesh.positions);
+        mesh.normals = std::move(m.mesh.normals);
+    };
+    set.clip = {{"source", "gltf"},
+                {"name", info.name},
+                {"index", clip},
+                {"start", start},
+                {"end", end},
+                {"loop", rq.loop},
+                {"period", rq.loop ? end - start : 0.0}};
+    return set;
+}
+
+FrameSet openMeshSequence(const std::string& input, const FrameRequest& rq) {
+    FrameSet set;
+    if (input.find('%') != std::string::npos) {
+        // printf pattern: frames from the first existing number (0 or 1) while files exist.
+        auto name = [&](int k) {
+            char buf[4096];
+            std::snprintf(buf, sizeof buf, input.c_str(), k);
+            return std::string(buf);
+        };
+        std::error_code ec;
+        int k = fs::exists(name(0), ec) ? 0 : 1;
+        if (!fs::exists(name(k), ec))
+            throw Error(ErrorCode::InputMissing, input,
+                        "no file matches (tried " + name(0) + " and " + name(1) + ")");
+        for (; fs::exists(name(k), ec) && set.files.size() < 4097; ++k) set.files.push_back(name(k));
+    } else {
+        std::ifstream f(input);
+        if (!f) throw Error(ErrorCode::InputMissing, input, "cannot read the list of frames");
+        const fs::path base = fs::path(input).parent_path();
+        for (std::string line; std::getline(f, line);) {
+            while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+            if (line.empty() || line[0] == '#') continue;
+            fs::path p(line);
+            set.files.push_back((p.is_absolute() ? p : base / p).string());
+        }
+        if (set.files.empty()) throw Error(ErrorCode::Usage, input, "lists no frames");
+    }
+    if (set.files.size() > 4096) throw Error(ErrorCode::Usage, input, "more than 4096 frames");
+    for (const std::string& file : set.files)
+        if (!fs::exists(file))
+            throw Error(ErrorCode::InputMissing, file, "no such file (a frame of " + input + ")");
+    set.first = loadMesh(set.files.front());
+    const double fps = rq.sequence_fps > 0.0 ? rq.sequence_fps : 24.0;
+    for (size_t k = 0; k < set.files.size(); ++k) set.times.push_back(double(k) / fps);
+    const std::vector<glm::uvec3> triangles = set.first.mesh.triangles;
+    const size_t vertices = set.first.mesh.positions.size();
+    const std::vector<std::string> files = set.files;
+    set.pose = [files, triangles, vertices](int k, libtrace::Mesh& mesh) {
+        LoadedMesh m = loadMesh(files[size_t(k)]);
+        if (m.mesh.positions.size() != vertices || m.mesh.triangles != triangles)
+            throw Error(ErrorCode::InputCorrupt, files[size_t(k)],
+                        "has a different topology from the sequence's first frame (" + files.front() + ")");
+        mesh.positions = std::move(m.mesh.positions);
+        mesh.normals = std::move(m.mesh.normals);
+    };
+    set.clip = {{"source", "sequence"}, {"files", set.files.size()},
+                {"start", 0.0},         {"end", set.times.back()},
+                {"loop", rq.loop},      {"period", rq.loop ? double(set.files.size()) / fps : 0.0}};
+    return set;
+}
+
+}  // namespace libbake
