@@ -11,6 +11,7 @@ add_executable(impostor_tests
     test_preview.cpp
     test_verify_models.cpp
     test_animation.cpp
+    test_frames.cpp
 )
 target_link_libraries(impostor_tests PRIVATE libbake libtrace impostor_preview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(impostor_tests PRIVATE ${IMPOSTOR_WARNINGS})

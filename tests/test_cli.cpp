@@ -447,3 +447,57 @@ TEST_F(Cli, GltfStripsFansMirrorsAndTextureTransform) {
     EXPECT_NEAR(r.x, 0.75f, 1e-5f);
     EXPECT_NEAR(r.y, -1.25f, 1e-5f);
 }
+
+// ---- animated atlases ----
+
+TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
+    REQUIRE_MODELS();
+    const std::string fox = modelPath("Fox.glb");
+    const std::string atlas = (dir / "fox").string();
+    Result r = impostor("bake '" + fox + "' -o '" + atlas +
+                        "' --animation Survey --frames 4 --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "fox" / "manifest.json"));
+    EXPECT_EQ(m["frames"]["count"], 4);
+    EXPECT_EQ(m["frames"]["clip"]["name"], "Survey");
+    for (const char* k : {"grid", "tile_size", "gutter", "list"}) EXPECT_TRUE(m["frames"].contains(k)) << k;
+    EXPECT_TRUE(m["frames"]["list"][3].contains("statistics"));
+    Result info = impostor("info '" + atlas + "'");
+    EXPECT_NE(info.output.find("4 frames in a 2 x 2 grid"), std::string::npos) << info.output;
+    r = impostor("preview '" + atlas + "' -o '" + (dir / "f.png").string() +
+                 "' --frame 3 --size 48x48 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    r = impostor("preview '" + atlas + "' -o '" + (dir / "f.png").string() + "' --frame 4 --size 48x48");
+    EXPECT_EQ(r.status, 2) << r.output;
+    r = impostor("preview '" + atlas + "' --animate '" + (dir / "anim").string() + "' --size 48x48 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "anim" / "frame_0003.png"));
+    EXPECT_TRUE(fs::exists(dir / "anim" / "frames.png"));
+    r = impostor("verify '" + fox + "' '" + atlas + "' --views 6 --size 48x48 --frames 0,2 --json '" +
+                 (dir / "v.json").string() + "' --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "v.json"))["views"].size(), 12u);
+
+    auto fails = [&](const std::string& args, int status, const std::string& words) {
+        const std::string res = args.find("--resolution") == std::string::npos ? " --resolution 32" : "";
+        Result b = impostor("bake " + args + " -o '" + (dir / "bad").string() + "'" + res);
+        EXPECT_EQ(b.status, status) << args << ": " << b.output;
+        EXPECT_NE(b.output.find(words), std::string::npos) << b.output;
+        EXPECT_FALSE(fs::exists(dir / "bad"));
+    };
+    fails("'" + fox + "' --animation Dance", 2, "Survey");              // unknown clip: lists the clips
+    fails("'" + fox + "' --frames 0", 2, "frames");                     // zero frames
+    fails("'" + fox + "' --frames 4000 --resolution 512", 7, "16384");  // cannot fit the atlas
+    fails("'" + modelPath("Box.glb") + "' --animation 0", 2, "no animations");
+    // Sequences: a missing listed file, and a file with another topology.
+    write("a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    write("b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    write("missing.txt", "a.obj\nnot-there.obj\n");
+    fails("'" + (dir / "missing.txt").string() + "'", 3, "not-there.obj");
+    write("mixed.txt", "a.obj\nb.obj\n");
+    fails("'" + (dir / "mixed.txt").string() + "'", 4, "topology");
+    write("same.txt", "a.obj\na.obj\n");
+    r = impostor("bake '" + (dir / "same.txt").string() + "' -o '" + (dir / "seq").string() +
+                 "' --resolution 32 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+}

@@ -124,7 +124,8 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
                   "No progress bar, summary or warnings; errors are still printed");
     cmd->add_option("--animation", o->frames.animation,
                     "Bake an animation: the glTF clip by name or index (frames then default to 30 fps)");
-    cmd->add_option("--frames", o->frames.frames, "Frames over the clip (1 to 4096)");
+    cmd->add_option("--frames", o->frames.frames, "Frames over the clip (1 to 4096)")
+        ->check(CLI::Range(1, 4096));
     cmd->add_option("--fps", o->frames.fps, "Frames per second over the clip, instead of --frames");
     cmd->add_option("--time-range", o->time_range, "START,END in seconds (default: the clip's keyframes)");
     cmd->add_flag("--no-loop", o->no_loop,
@@ -161,8 +162,8 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
         }
         const int frame_count = int(frames.times.size());
         if (frame_count > 1) {
-            libbake::validateSettings(o->settings, frame_count);
             libbake::layoutFrames(frame_count, o->settings.resolution, o->settings.gutter);  // fits 16384?
+            libbake::validateSettings(o->settings, frame_count);
         }
         libbake::LoadedMesh& loaded = frames.first;
         libbake::SourceInfo src = libbake::describeSource(sequence ? frames.files.front() : o->input);

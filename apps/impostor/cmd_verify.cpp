@@ -2,12 +2,14 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <sstream>
 
 #include "commands.h"
 #include "gl_context.h"
 #include "impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/error.h"
+#include "libbake/frames.h"
 #include "libbake/load_mesh.h"
 #include "libbake/verify.h"
 #include "libtrace/reference_render.h"
@@ -21,6 +23,7 @@ struct VerifyOptions {
     std::string mesh, atlas, json, diff;
     ViewOptions view;
     int views = 0;
+    std::string frames;  // "0,3,7": the frames of an animated atlas to check (default all)
     libbake::Thresholds thresholds;
 };
 
@@ -37,6 +40,8 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("--views", o->views,
                     "K views spread evenly (6: the cube's faces) instead of the default 26 cube directions + "
                     "2 near-vertical");
+    cmd->add_option("--frames", o->frames,
+                    "Animated atlas: frames to check, e.g. 0,4,7 (default: every frame)");
     cmd->add_option("--json", o->json, "Write the report as JSON to FILE ('-': standard output)");
     cmd->add_option("--diff", o->diff, "Write reference | impostor | error heat map per view to a PNG");
     cmd->add_option("--min-iou", o->thresholds.min_iou,
@@ -61,8 +66,45 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
             throw libbake::Error(libbake::ErrorCode::TooLarge, "",
                                  "--size exceeds this OpenGL's limit of " + std::to_string(gl.maxSize()));
         preview::ImpostorRenderer renderer(o->atlas);
-        libbake::LoadedMesh loaded = libbake::loadMesh(o->mesh);
-        const std::string sha = libbake::describeSource(o->mesh).sha1;
+        // The mesh, posed as each checked frame was: a glTF clip, a mesh sequence, or a static mesh.
+        const int frame_count = renderer.frameCount();
+        const nlohmann::json clip = renderer.manifest()["frames"].value("clip", nlohmann::json());
+        libbake::FrameSet posed;
+        if (frame_count > 1 && clip.value("source", "") == "sequence") {
+            posed = libbake::openMeshSequence(o->mesh, {});
+        } else if (frame_count > 1) {
+            libbake::FrameRequest rq;
+            rq.animation = std::to_string(clip.value("index", 0));
+            rq.has_range = true;
+            rq.start = clip.value("start", 0.0);
+            rq.end = clip.value("end", 0.0);
+            rq.loop = clip.value("loop", true);
+            rq.frames = frame_count;
+            posed = libbake::openGltfAnimation(o->mesh, rq);
+        } else {
+            posed.first = libbake::loadMesh(o->mesh);
+        }
+        std::vector<int> frame_list;
+        if (!o->frames.empty()) {
+            std::stringstream ss(o->frames);
+            for (std::string item; std::getline(ss, item, ',');) {
+                int k = -1;
+                try {
+                    k = std::stoi(item);
+                } catch (const std::exception&) {
+                }
+                if (k < 0 || k >= frame_count)
+                    throw libbake::Error(libbake::ErrorCode::Usage, "",
+                                         "--frames: '" + item + "' is not a frame of this atlas (0 to " +
+                                             std::to_string(frame_count - 1) + ")");
+                frame_list.push_back(k);
+            }
+        } else {
+            for (int k = 0; k < frame_count; ++k) frame_list.push_back(k);
+        }
+        libbake::LoadedMesh& loaded = posed.first;
+        const std::string sha =
+            libbake::describeSource(posed.files.empty() ? o->mesh : posed.files.front()).sha1;
         const std::string baked_sha = renderer.manifest().at("source").value("sha1", "");
         if (!global.quiet && sha != baked_sha)
             std::fprintf(stderr,
@@ -71,18 +113,23 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
         // The reference traces in the unit frame of the atlas's bounding sphere (double precision first).
         const glm::dvec3 centre = renderer.center();
         const double radius = renderer.radius();
-        libtrace::Scene scene(loaded.mesh, libtrace::Placement{centre, 1.0 / radius, glm::dvec3(0.0)});
         const preview::RenderOptions ro = v.render();
         std::vector<libbake::ViewMetrics> metrics;
         std::vector<uint8_t> diff;
-        for (const auto& view : views) {
-            libtrace::Camera cam = v.camera(view, centre, radius);
-            libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-            preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{}}, ro);
-            libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, radius);
-            m.view = view;
-            metrics.push_back(m);
-            if (!o->diff.empty()) libbake::diffRow(ref, imp.frame, radius, diff);
+        libtrace::Mesh mesh = loaded.mesh;
+        for (int k : frame_list) {
+            if (k > 0) posed.pose(k, mesh);
+            libtrace::Scene scene(mesh, libtrace::Placement{centre, 1.0 / radius, glm::dvec3(0.0)});
+            for (const auto& view : views) {
+                libtrace::Camera cam = v.camera(view, centre, radius);
+                libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+                preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{glm::dmat4(1.0), k}}, ro);
+                libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, radius);
+                m.view = view;
+                if (frame_count > 1) m.view.name = "frame " + std::to_string(k) + ": " + view.name;
+                metrics.push_back(m);
+                if (!o->diff.empty()) libbake::diffRow(ref, imp.frame, radius, diff);
+            }
         }
         bool pass = true;
         nlohmann::json report = libbake::verificationReport(metrics, o->thresholds, pass);

@@ -196,7 +196,8 @@ void validateSettings(const BakeSettings& s, int frames) {
                         (frames > 1 ? " of " + std::to_string(frames) + " frames" : std::string()) + " with up to " +
                         std::to_string(s.layers ? s.layers : s.max_layers) + " layers needs about " +
                         std::to_string(need >> 20) + " MiB; " + std::to_string(have >> 20) +
-                        " MiB are available (lower --resolution or --max-layers)");
+                        " MiB are available (lower --resolution or --max-layers" +
+                        (frames > 1 ? std::string(", or fewer --frames)") : std::string(")")));
 }
 
 BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
