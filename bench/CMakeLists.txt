@@ -8,3 +8,8 @@ add_executable(bench_preview bench_preview.cpp)
 target_link_libraries(bench_preview PRIVATE impostor_preview libbake libtrace)
 target_compile_options(bench_preview PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(bench_preview PRIVATE IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_frames bench_frames.cpp)
+target_link_libraries(bench_frames PRIVATE libbake libtrace)
+target_compile_options(bench_frames PRIVATE ${IMPOSTOR_WARNINGS})
+target_compile_definitions(bench_frames PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}")

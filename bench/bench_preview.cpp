@@ -1,10 +1,11 @@
 // The first trade users make: linear and bisection steps against frame time and accuracy, one view at
 // 1024x768, measured in one run on the same machine. Frame time is llvmpipe's (a CPU rasteriser) unless
 // the GL driver is a GPU's: compare rows with each other, not with a game's budget.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <unistd.h>
 
 #include "gl_context.h"
 #include "impostor_renderer.h"
@@ -17,7 +18,8 @@
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-    const std::string mesh_path = argc > 1 ? argv[1] : std::string(IMPOSTOR_SOURCE_DIR) + "/examples/duck/Duck.glb";
+    const std::string mesh_path =
+        argc > 1 ? argv[1] : std::string(IMPOSTOR_SOURCE_DIR) + "/examples/duck/Duck.glb";
     const int res = argc > 2 ? std::atoi(argv[2]) : 512;
     libbake::LoadedMesh lm = libbake::loadMesh(mesh_path);
     const fs::path dir = fs::temp_directory_path() / ("impostor-bench-preview-" + std::to_string(getpid()));
@@ -27,14 +29,17 @@ int main(int argc, char** argv) {
     libbake::writeAtlas(dir.string(), r, s, libbake::describeSource(mesh_path));
     preview::GlContext gl(64, 64);
     preview::ImpostorRenderer renderer(dir.string());
-    libtrace::Scene scene(lm.mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    libtrace::Scene scene(lm.mesh,
+                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
     libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, 20.0, 2.6 * renderer.radius());
     cam.width = 1024;
     cam.height = 768;
     const libtrace::Frame ref = libtrace::renderReference(scene, cam, preview::RenderOptions{}.lighting);
     std::printf("bench_preview: %s baked at %d^2 (%d layers), one view at 1024x768, %s\n\n",
                 fs::path(mesh_path).filename().c_str(), res, r.stack().layers, gl.renderer().c_str());
-    std::printf("| linear steps | binary steps | frame ms | IoU | depth p95 (R) | normal median (deg) |\n|---|---|---|---|---|---|\n");
+    std::printf(
+        "| linear steps | binary steps | frame ms | IoU | depth p95 (R) | normal median (deg) "
+        "|\n|---|---|---|---|---|---|\n");
     for (int linear : {4, 8, 16, 32, 64})
         for (int binary : {0, 4, 8}) {
             preview::RenderOptions o;
@@ -49,8 +54,8 @@ int main(int argc, char** argv) {
             }
             std::sort(t.begin(), t.end());
             libbake::ViewMetrics m = libbake::compareFrames(ref, f.frame, renderer.radius());
-            std::printf("| %d | %d | %.1f | %.4f | %.4f | %.2f |\n", linear, binary, t[1] * 1e3, m.iou, m.depth_error_p95,
-                        m.normal_error_median_deg);
+            std::printf("| %d | %d | %.1f | %.4f | %.4f | %.2f |\n", linear, binary, t[1] * 1e3, m.iou,
+                        m.depth_error_p95, m.normal_error_median_deg);
             std::fflush(stdout);
         }
     fs::remove_all(dir);

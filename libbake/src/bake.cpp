@@ -387,11 +387,13 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     };
     std::vector<std::vector<TileData>> frame_tiles(static_cast<size_t>(frame_count));
     result.frame_stats.resize(size_t(frame_count));
-    double bvh_update = 0.0;
+    double bvh_update = 0.0, pose_time = 0.0;
     for (int k = 0; k < frame_count; ++k) {
         if (k > 0) {
-            const auto b0 = std::chrono::steady_clock::now();
+            const auto p0 = std::chrono::steady_clock::now();
             pose(k, *moving);
+            const auto b0 = std::chrono::steady_clock::now();
+            pose_time += std::chrono::duration<double>(b0 - p0).count();
             if (s.refit) {
                 scene_raw->refit();
             } else {
@@ -411,6 +413,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
         result.stats.widened_intervals += f.widened_intervals;
     }
     result.stats.bvh_update_seconds = bvh_update;
+    result.stats.pose_seconds = pose_time;
 
     // Depth complexity and the layer count.
     int maxc = 0;

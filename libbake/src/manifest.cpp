@@ -174,7 +174,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                          {"bvh", st.bvh_seconds},
                          {"axis_probe", st.probe_seconds},
                          {"trace", st.trace_seconds},
-                         {"bvh_update", st.bvh_update_seconds},
+                         {"bvh_update", st.bvh_update_seconds}, {"pose", st.pose_seconds},
                          {"fill", st.fill_seconds}}}};
     json probes = json::array();
     for (const AxisProbe& p : r.probes)

@@ -74,6 +74,7 @@ struct BakeStats {
     double probe_seconds = 0.0;       // trial bakes for --axis auto
     double trace_seconds = 0.0;       // the full-resolution rays
     double bvh_update_seconds = 0.0;  // animations: refits (or rebuilds) between frames
+    double pose_seconds = 0.0;        // animations: posing frames 1.. (skinning, morphing, reading files)
     double fill_seconds = 0.0;        // layer stack from the intervals
 };
 
