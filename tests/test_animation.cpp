@@ -78,6 +78,9 @@ TEST(Pose, SimpleSkinBendsItsTopJoint) {
         EXPECT_NEAR(top.y, 1.0 + 0.5 * std::sin(r) + 1.0 * std::cos(r), tol) << t;
         EXPECT_NEAR(m.mesh.positions.front().y, 0.0, 1e-9);  // the bottom row stays with joint 1
     }
+    // After the last key (5.5 s) the pose holds the last key's value.
+    Pose last = a->pose(0, 5.5), after = a->pose(0, 60.0);
+    EXPECT_EQ(last.begin()->second.rotation, after.begin()->second.rotation);
 }
 
 TEST(Pose, AnimatedMorphCubeFollowsItsWeights) {
