@@ -51,6 +51,36 @@ const ModelBound kBounds[] = {
     {"BoxAnimated.glb", 0.99, 0.01, 1.0, "rest pose: a small box inside a hollow one"},
 };
 
+// Bakes `file` at `res`, verifies it from the 28 default views at `size` with 64 linear steps; the summary.
+nlohmann::json bakeAndVerify(const std::string& file, int res, int size) {
+    LoadedMesh lm = loadMesh(modelPath(file));
+    const fs::path dir = fs::temp_directory_path() / ("impostor-verify-" + std::to_string(getpid()));
+    BakeSettings s;
+    s.resolution = res;
+    BakeResult r = bake(lm.mesh, s);
+    writeAtlas(dir.string(), r, s, describeSource(modelPath(file)));
+    preview::GlContext gl(64, 64);
+    preview::ImpostorRenderer renderer(dir.string());
+    libtrace::Scene scene(lm.mesh,
+                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    preview::RenderOptions ro;
+    ro.linear_steps = 64;
+    std::vector<ViewMetrics> all;
+    for (const ViewDirection& v : defaultViews()) {
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
+                                                       3.0 * renderer.radius());
+        cam.width = cam.height = size;
+        ViewMetrics m =
+            compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
+                          renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+        m.view = v;
+        all.push_back(m);
+    }
+    fs::remove_all(dir);
+    bool pass = false;
+    return verificationReport(all, Thresholds{}, pass)["summary"];
+}
+
 // gtest prints parameters as bytes without this.
 void PrintTo(const ModelBound& b, std::ostream* os) {
     *os << b.file;
@@ -63,33 +93,7 @@ class VerifyModel : public ::testing::TestWithParam<ModelBound> {};
 TEST_P(VerifyModel, ReachesItsStatedBounds) {
     REQUIRE_MODELS();
     const ModelBound& b = GetParam();
-    LoadedMesh lm = loadMesh(modelPath(b.file));
-    const fs::path dir = fs::temp_directory_path() / ("impostor-verify-" + std::to_string(getpid()));
-    BakeSettings s;
-    s.resolution = 256;
-    BakeResult r = bake(lm.mesh, s);
-    writeAtlas(dir.string(), r, s, describeSource(modelPath(b.file)));
-    preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer(dir.string());
-    libtrace::Scene scene(lm.mesh,
-                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-    preview::RenderOptions ro;
-    ro.linear_steps = 64;
-    std::vector<ViewMetrics> all;
-    for (const ViewDirection& v : defaultViews()) {
-        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
-                                                       3.0 * renderer.radius());
-        cam.width = cam.height = 128;
-        ViewMetrics m =
-            compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
-                          renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
-        m.view = v;
-        all.push_back(m);
-    }
-    fs::remove_all(dir);
-    bool pass = false;
-    nlohmann::json rep = verificationReport(all, Thresholds{}, pass);
-    const auto& sm = rep["summary"];
+    const nlohmann::json sm = bakeAndVerify(b.file, 256, 128);
     std::printf("%s: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg (%s)\n", b.file,
                 sm["iou_min"].get<double>(), sm["depth_error_p95_max"].get<double>(),
                 sm["normal_error_median_deg_max"].get<double>(), b.reason);
@@ -108,31 +112,9 @@ INSTANTIATE_TEST_SUITE_P(All, VerifyModel, ::testing::ValuesIn(kBounds), [](cons
 // The level the project promises on closed real scans: the bunny baked at 512^2, default views.
 TEST(VerifyLevel, ClosedBunnyAt512) {
     REQUIRE_MODELS();
-    LoadedMesh lm = loadMesh(modelPath("bunny_closed.off"));
-    const fs::path dir = fs::temp_directory_path() / ("impostor-level-" + std::to_string(getpid()));
-    BakeSettings s;
-    s.resolution = 512;
-    BakeResult r = bake(lm.mesh, s);
-    writeAtlas(dir.string(), r, s, describeSource(modelPath("bunny_closed.off")));
-    preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer(dir.string());
-    libtrace::Scene scene(lm.mesh,
-                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-    preview::RenderOptions ro;
-    ro.linear_steps = 64;
-    double iou = 1.0, p95 = 0.0, nmed = 0.0;
-    for (const ViewDirection& v : defaultViews()) {
-        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
-                                                       3.0 * renderer.radius());
-        cam.width = cam.height = 256;
-        ViewMetrics m =
-            compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
-                          renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
-        iou = std::min(iou, m.iou);
-        p95 = std::max(p95, m.depth_error_p95);
-        nmed = std::max(nmed, m.normal_error_median_deg);
-    }
-    fs::remove_all(dir);
+    const nlohmann::json sm = bakeAndVerify("bunny_closed.off", 512, 256);
+    const double iou = sm["iou_min"].get<double>(), p95 = sm["depth_error_p95_max"].get<double>(),
+                 nmed = sm["normal_error_median_deg_max"].get<double>();
     std::printf("bunny_closed at 512^2: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg\n",
                 iou, p95, nmed);
     EXPECT_GE(iou, 0.98);
