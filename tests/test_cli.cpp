@@ -501,3 +501,22 @@ TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
                  "' --resolution 32 --quiet");
     EXPECT_EQ(r.status, 0) << r.output;
 }
+
+#include "analytic.h"
+
+TEST_F(Cli, WarnsAboutInsideOutMeshes) {
+    for (bool flip : {false, true}) {
+        libtrace::Mesh cube = analytic::cube(glm::dvec3(0.0), 1.0, 2);
+        std::string obj;
+        for (const auto& p : cube.positions)
+            obj += "v " + std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "\n";
+        for (const auto& t : cube.triangles)
+            obj += "f " + std::to_string(t.x + 1) + " " + std::to_string((flip ? t.z : t.y) + 1) + " " +
+                   std::to_string((flip ? t.y : t.z) + 1) + "\n";
+        std::string in = write(flip ? "inside_out.obj" : "cube.obj", obj);
+        Result r =
+            impostor("bake '" + in + "' -o '" + (dir / (flip ? "a" : "b")).string() + "' --resolution 32");
+        EXPECT_EQ(r.status, 0) << r.output;
+        EXPECT_EQ(r.output.find("inside out") != std::string::npos, flip) << r.output;
+    }
+}

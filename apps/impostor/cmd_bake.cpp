@@ -182,6 +182,14 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
             frame_count > 1
                 ? libbake::bakeFrames(loaded.mesh, frame_count, frames.pose, frames.times, settings)
                 : libbake::bake(loaded.mesh, settings);
+        // A closed mesh seen from outside is met on a front face first; mostly back faces first means its
+        // winding is reversed (inside out), and the winding rule bakes it as shells, not a solid.
+        if (result.stats.covered_texels > 0 &&
+            result.stats.back_face_first_texels * 2 > result.stats.covered_texels)
+            src.warnings.push_back(
+                "the mesh looks inside out: " +
+                std::to_string(100 * result.stats.back_face_first_texels / result.stats.covered_texels) +
+                "% of rays meet a back face first (reverse its winding for a solid bake)");
         bar.update("write", 0.0);
         nlohmann::json manifest = libbake::writeAtlas(o->output, result, o->settings, src);
         bar.update("write", 1.0);

@@ -193,9 +193,10 @@ void validateSettings(const BakeSettings& s, int frames) {
     if (need > have / 10 * 8)
         throw Error(ErrorCode::TooLarge, "",
                     "a " + std::to_string(s.resolution) + "^2 bake" +
-                        (frames > 1 ? " of " + std::to_string(frames) + " frames" : std::string()) + " with up to " +
-                        std::to_string(s.layers ? s.layers : s.max_layers) + " layers needs about " +
-                        std::to_string(need >> 20) + " MiB; " + std::to_string(have >> 20) +
+                        (frames > 1 ? " of " + std::to_string(frames) + " frames" : std::string()) +
+                        " with up to " + std::to_string(s.layers ? s.layers : s.max_layers) +
+                        " layers needs about " + std::to_string(need >> 20) + " MiB; " +
+                        std::to_string(have >> 20) +
                         " MiB are available (lower --resolution or --max-layers" +
                         (frames > 1 ? std::string(", or fewer --frames)") : std::string(")")));
 }
@@ -319,7 +320,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     result.has_albedo = want_albedo;
     const int tiles_x = (res + kTile - 1) / kTile, tiles_y = (res + kTile - 1) / kTile;
     auto traceFrame = [&](int k, const libtrace::Scene& scene, std::vector<TileData>& tiles, BakeStats& fst) {
-        std::atomic<uint64_t> hits{0}, open_hits{0}, open_texels{0}, widened{0};
+        std::atomic<uint64_t> hits{0}, open_hits{0}, open_texels{0}, widened{0}, back_first{0};
         Progress progress(
             s,
             frame_count > 1 ? "frame " + std::to_string(k + 1) + "/" + std::to_string(frame_count) : "trace",
@@ -331,7 +332,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
             TileData& td = tiles[size_t(r.y0 / kTile) * size_t(tiles_x) + size_t(r.x0 / kTile)];
             td.count.assign(size_t(r.x1 - r.x0) * size_t(r.y1 - r.y0), 0);
             td.intervals.reserve(td.count.size());
-            uint64_t nh = 0, oh = 0, ot = 0, wd = 0;
+            uint64_t nh = 0, oh = 0, ot = 0, wd = 0, bf = 0;
             size_t texel = 0;  // block order, see forEachTexelInBlockOrder
             traceTile(scene, uvw, res, r, sc,
                       [&](int, int, const libtrace::Ray& ray, const std::vector<libtrace::Hit>& hits) {
@@ -339,6 +340,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
                           windingIntervals(hits, h, sc.intervals, ist);
                           nh += hits.size();
                           oh += ist.unmatched_hits;
+                          bf += !hits.empty() && !hits.front().front;
                           ot += ist.unmatched_hits ? 1 : 0;
                           wd += ist.widened;
                           td.count[texel++] = uint16_t(std::min<size_t>(sc.intervals.size(), 65535));
@@ -375,6 +377,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
             open_hits += oh;
             open_texels += ot;
             widened += wd;
+            back_first += bf;
             progress.add(uint64_t(r.x1 - r.x0) * uint64_t(r.y1 - r.y0));
             return true;
         });
@@ -384,6 +387,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
         fst.open_surface_hits = open_hits;
         fst.open_surface_texels = open_texels;
         fst.widened_intervals = widened;
+        fst.back_face_first_texels = back_first;
     };
     std::vector<std::vector<TileData>> frame_tiles(static_cast<size_t>(frame_count));
     result.frame_stats.resize(size_t(frame_count));
@@ -411,6 +415,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
         result.stats.open_surface_hits += f.open_surface_hits;
         result.stats.open_surface_texels += f.open_surface_texels;
         result.stats.widened_intervals += f.widened_intervals;
+        result.stats.back_face_first_texels += f.back_face_first_texels;
     }
     result.stats.bvh_update_seconds = bvh_update;
     result.stats.pose_seconds = pose_time;

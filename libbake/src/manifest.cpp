@@ -169,6 +169,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                        {"open_surface_hits", st.open_surface_hits},
                        {"open_surface_texels", st.open_surface_texels},
                        {"widened_intervals", st.widened_intervals},
+                       {"back_face_first_texels", st.back_face_first_texels},
                        {"seconds",
                         {{"volume", st.volume_seconds},
                          {"bvh", st.bvh_seconds},
