@@ -187,3 +187,38 @@ TEST_F(Preview, ReferencePictures) {
         EXPECT_LT(large, int(px.size() / 100)) << name;
     }
 }
+
+TEST_F(Preview, SelfShadowsOfATorusMatchShadowRays) {
+    // A torus lit from the side shadows its own far inner wall; the impostor's march towards the light
+    // must agree with shadow rays traced from the real surface.
+    auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "shadow");
+    preview::ImpostorRenderer renderer(b->dir.string());
+    libtrace::Scene scene(b->mesh,
+                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    preview::RenderOptions ro;
+    ro.linear_steps = 32;
+    ro.shadows = true;
+    ro.lighting.shadows = true;
+    ro.lighting.light_dir = glm::vec3(1.0f, 0.12f, 0.05f);  // low, from +x: long shadows across the hole
+    double worst = 1.0;
+    uint64_t shadowed = 0, covered = 0;
+    for (const ViewDirection& v : {ViewDirection{"side", 20.0, 30.0}, ViewDirection{"down", 0.0, 90.0},
+                                   ViewDirection{"up", 0.0, -90.0}, ViewDirection{"grazing", 60.0, 2.0}}) {
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
+                                                       3.0 * renderer.radius());
+        cam.width = cam.height = 128;
+        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+        ViewMetrics m =
+            compareFrames(ref, renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+        worst = std::min(worst, m.shadow_agreement);
+        for (size_t i = 0; i < ref.size(); ++i) {
+            covered += ref.covered[i];
+            shadowed += ref.shadowed[i];
+        }
+    }
+    std::printf(
+        "torus self-shadowing: agreement with shadow rays >= %.4f, %.1f%% of covered pixels shadowed\n",
+        worst, 100.0 * double(shadowed) / double(covered));
+    EXPECT_GT(double(shadowed) / double(covered), 0.05);  // the test sees real shadows
+    EXPECT_GT(worst, 0.97);
+}

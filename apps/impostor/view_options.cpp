@@ -58,6 +58,7 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->check(CLI::IsMember({"nearest", "bilinear"}))
         ->capture_default_str();
     cmd.add_option("--light", light, "Direction towards the light X,Y,Z (world)")->capture_default_str();
+    cmd.add_flag("--shadows", shadows, "Self-shadowing: march from each hit towards the light");
 }
 
 void ViewOptions::resolve() {
@@ -116,6 +117,8 @@ preview::RenderOptions ViewOptions::render() const {
     r.binary_steps = binary_steps;
     r.bilinear = filter == "bilinear";
     r.lighting.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
+    r.shadows = shadows;
+    r.lighting.shadows = shadows;
     return r;
 }
 

@@ -23,6 +23,7 @@ struct ViewOptions {
     int linear_steps = 16, binary_steps = 8;
     std::string filter = "nearest";
     std::string light = "0.4,0.8,0.45";
+    bool shadows = false;
 
     void add(CLI::App& cmd, const std::string& default_size);
     int width = 0, height = 0;

@@ -44,12 +44,12 @@ int axisIndex(const std::string& a) {
 struct ImpostorRenderer::Gl {
     GLuint program = 0, vao = 0, quad = 0, instances = 0;
     GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0;
-    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, zbuffer = 0;
+    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, zbuffer = 0;
     int fb_w = 0, fb_h = 0;
 
     ~Gl() {
-        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, color, surface, albedo, zbuffer};
-        glDeleteTextures(7, tex);
+        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, color, surface, albedo, flags, zbuffer};
+        glDeleteTextures(8, tex);
         if (fbo) glDeleteFramebuffers(1, &fbo);
         GLuint bufs[] = {quad, instances};
         glDeleteBuffers(2, bufs);
@@ -60,8 +60,8 @@ struct ImpostorRenderer::Gl {
     void framebuffer(int w, int h) {
         if (fbo && w == fb_w && h == fb_h) return;
         if (fbo) {
-            GLuint tex[] = {color, surface, albedo, zbuffer};
-            glDeleteTextures(4, tex);
+            GLuint tex[] = {color, surface, albedo, flags, zbuffer};
+            glDeleteTextures(5, tex);
             glDeleteFramebuffers(1, &fbo);
         }
         fb_w = w;
@@ -77,9 +77,11 @@ struct ImpostorRenderer::Gl {
         attach(color, GL_RGBA8, GL_COLOR_ATTACHMENT0);
         attach(surface, GL_RGBA32F, GL_COLOR_ATTACHMENT1);
         attach(albedo, GL_RGBA32F, GL_COLOR_ATTACHMENT2);
+        attach(flags, GL_RGBA8, GL_COLOR_ATTACHMENT3);
         attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
-        const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-        glDrawBuffers(3, draw);
+        const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
+                               GL_COLOR_ATTACHMENT3};
+        glDrawBuffers(4, draw);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             glFail("framebuffer incomplete");
     }
@@ -216,6 +218,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glClearBufferfv(GL_COLOR, 0, bg);
     glClearBufferfv(GL_COLOR, 1, zero);
     glClearBufferfv(GL_COLOR, 2, zero);
+    glClearBufferfv(GL_COLOR, 3, zero);
     const float one = 1.0f;
     glClearBufferfv(GL_DEPTH, 0, &one);
     glEnable(GL_DEPTH_TEST);
@@ -265,6 +268,8 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glUniform1f(loc("uSphereRadius"), float(radius_ / (2.0 * half_size_)) * 1.0001f);
     glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
     glUniform1f(loc("uAmbient"), o.lighting.ambient);
+    glUniform1i(loc("uShadows"), o.shadows);
+    glUniform1i(loc("uShadowSteps"), std::max(1, o.shadow_steps));
     const GLenum filter = o.bilinear ? GL_LINEAR : GL_NEAREST;
     const GLuint tex[3] = {g.depth_tex, g.normal_tex, g.albedo_tex};
     const char* names[3] = {"uDepth", "uNormal", "uAlbedo"};
@@ -288,12 +293,15 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     const size_t n = size_t(w) * size_t(h);
     std::vector<uint8_t> rgba(n * 4);
     std::vector<float> surface(n * 4), albedo(n * 4), depth(n);
+    std::vector<uint8_t> flags(n * 4);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
     glReadBuffer(GL_COLOR_ATTACHMENT1);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, surface.data());
     glReadBuffer(GL_COLOR_ATTACHMENT2);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, albedo.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT3);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, flags.data());
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
     out.frame.resize(w, h);
     out.rgba.resize(n * 4);
@@ -312,6 +320,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
             out.rgba[dst * 4 + 3] = 255;
             if (!hit) continue;
             out.frame.covered[dst] = 1;
+            out.frame.shadowed[dst] = flags[src * 4] > 127;
             out.frame.distance[dst] = surface[src * 4];
             out.frame.normal[dst] =
                 glm::vec3(surface[src * 4 + 1], surface[src * 4 + 2], surface[src * 4 + 3]);

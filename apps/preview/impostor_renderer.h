@@ -19,6 +19,8 @@ struct RenderOptions {
     bool bilinear = false;  // filter layer textures bilinearly (default nearest)
     libtrace::Lighting lighting;
     glm::vec3 background{0.0f};  // linear RGB behind the impostors
+    bool shadows = false;        // self-shadowing (march towards the light from each hit)
+    int shadow_steps = 32;       // linear steps of that march
 };
 
 struct Instance {

@@ -101,12 +101,15 @@ ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp
     ViewMetrics m;
     std::vector<double> depth, normal;
     double albedo_se = 0.0, color_se = 0.0;
+    uint64_t shadow_same = 0;
     for (size_t i = 0; i < ref.size() && i < imp.size(); ++i) {
         const bool a = ref.covered[i], b = imp.covered[i];
         m.reference_pixels += a;
         m.impostor_pixels += b;
         if (!(a && b)) continue;
         ++m.both_pixels;
+        if (i < ref.shadowed.size() && i < imp.shadowed.size())
+            shadow_same += ref.shadowed[i] == imp.shadowed[i];
         depth.push_back(std::fabs(double(ref.distance[i]) - double(imp.distance[i])) / radius);
         const float la = glm::length(ref.normal[i]), lb = glm::length(imp.normal[i]);
         if (la > 0.5f && lb > 0.5f && std::isfinite(la) && std::isfinite(lb)) {
@@ -130,6 +133,7 @@ ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp
     const double n = double(std::max<uint64_t>(m.both_pixels, 1)) * 3.0;
     m.albedo_psnr_db = psnr(albedo_se / n);
     m.color_psnr_db = psnr(color_se / n);
+    m.shadow_agreement = m.both_pixels ? double(shadow_same) / double(m.both_pixels) : 1.0;
     return m;
 }
 
@@ -148,7 +152,8 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                         {"depth_error_p95", m.depth_error_p95},
                         {"normal_error_median_deg", m.normal_error_median_deg},
                         {"albedo_psnr_db", m.albedo_psnr_db},
-                        {"color_psnr_db", m.color_psnr_db}});
+                        {"color_psnr_db", m.color_psnr_db},
+                        {"shadow_agreement", m.shadow_agreement}});
         iou_min = std::min(iou_min, m.iou);
         dmed = std::max(dmed, m.depth_error_median);
         dp95 = std::max(dp95, m.depth_error_p95);

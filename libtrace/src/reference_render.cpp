@@ -17,6 +17,7 @@ void Frame::resize(int w, int h) {
     normal.assign(size(), glm::vec3(0.0f));
     albedo.assign(size(), glm::vec4(0.0f));
     color.assign(size(), glm::vec3(0.0f));
+    shadowed.assign(size(), 0);
 }
 
 Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& lighting) {
@@ -43,7 +44,23 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                 f.distance[i] = hit.t;
                 f.normal[i] = n;
                 f.albedo[i] = s.albedo;
-                f.color[i] = shade(glm::vec3(s.albedo), n, lighting);
+                libtrace::Lighting l = lighting;
+                if (lighting.shadows && glm::dot(n, glm::normalize(lighting.light_dir)) > 0.0f) {
+                    // Shadow ray from just off the surface (local frame: the scene's placement scale).
+                    Ray sr;
+                    const glm::vec3 ld = glm::normalize(lighting.light_dir);
+                    sr.origin = s.position + n * 1e-3f;
+                    sr.dir = ld;
+                    sr.tnear = 0.0f;
+                    sr.tfar = 1e30f;
+                    Hit sh;
+                    if (scene.firstHit(sr, sh)) {
+                        f.shadowed[i] = 1;
+                        f.color[i] = glm::vec3(s.albedo) * lighting.ambient;
+                        continue;
+                    }
+                }
+                f.color[i] = shade(glm::vec3(s.albedo), n, l);
             }
         return true;
     });

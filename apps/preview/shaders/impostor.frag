@@ -36,10 +36,13 @@ uniform vec3 uViewDir;
 uniform bool uOrtho;
 uniform vec3 uLight;               // towards the light, world, unit
 uniform float uAmbient;
+uniform bool uShadows;             // self-shadowing: march from the hit towards the light (paper, section 3)
+uniform int uShadowSteps;
 
 layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha 1
 layout(location = 1) out vec4 outSurface;   // world distance from the eye, world normal
 layout(location = 2) out vec4 outAlbedo;    // linear albedo
+layout(location = 3) out vec4 outFlags;     // r: 1 where self-shadowed
 
 uniform float uTexel;              // one texel in texture units (1 / resolution)
 uniform float uTileSize;           // texels per side of a frame's tile
@@ -196,7 +199,29 @@ void main() {
     if (!uHasNormal || dot(n, n) == 0.0) n = -viewRay;  // no stored normal: face the viewer
     if (dot(n, viewRay) > 0.0) n = -n;                   // face the viewer
     vec4 albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(p.xy), float(layer)), 0.0) : vec4(1.0);
-    vec3 lit = albedo.rgb * (uAmbient + (1.0 - uAmbient) * max(0.0, dot(n, uLight)));
+    float diffuse = max(0.0, dot(n, uLight));
+    bool shadowed = false;
+    if (uShadows && diffuse > 0.0) {
+        // Self-shadowing: march from just off the surface towards the light through the volume; the hit is
+        // in shadow where that ray meets the solid again before leaving the bounding sphere.
+        vec3 l = uToUvw * normalize(mat3(inverse(vModel)) * uLight);  // texture space, unit
+        vec3 nt = uToUvw * normalize(mat3(inverse(vModel)) * n);
+        vec3 q = p + nt * (2.0 * uTexel) + l * (1.0 * uTexel);
+        vec3 qc = q - 0.5;
+        float bq = dot(qc, l), cq = dot(qc, qc) - uSphereRadius * uSphereRadius;
+        float exitT = -bq + sqrt(max(bq * bq - cq, 0.0));
+        float stepS = exitT / float(uShadowSteps);
+        for (int i = 0; i < uShadowSteps && exitT > 0.0; ++i) {
+            vec3 a0 = q + l * (stepS * float(i)), a1 = q + l * (stepS * float(i + 1));
+            if (inside(a1) || segmentHits(a0, a1)) {
+                shadowed = true;
+                break;
+            }
+        }
+    }
+    if (shadowed) diffuse = 0.0;
+    outFlags = vec4(shadowed ? 1.0 : 0.0, 0.0, 0.0, 1.0);
+    vec3 lit = albedo.rgb * (uAmbient + (1.0 - uAmbient) * diffuse);
 
     outColor = vec4(linearToSrgb(lit), 1.0);
     float dist = uOrtho ? dot(world - uEye, uViewDir) : length(world - uEye);

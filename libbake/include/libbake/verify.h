@@ -34,6 +34,7 @@ struct ViewMetrics {
     double normal_error_median_deg = 0.0;  // angle between the normals, pixels both cover
     double albedo_psnr_db = 0.0;           // sRGB albedo, pixels both cover; 100 when identical
     double color_psnr_db = 0.0;            // shaded sRGB colour, pixels both cover
+    double shadow_agreement = 1.0;         // share of pixels both cover where both agree on shadowed or lit
 };
 
 ViewMetrics compareFrames(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius);
@@ -64,8 +65,8 @@ bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, c
                int size);
 // Frames of an animation (sRGB RGB8, same size) as one animated GIF through OpenImageIO; false when this
 // OpenImageIO has no GIF writer (nothing is written then).
-bool writeAnimation(const std::string& path, int width, int height, const std::vector<std::vector<uint8_t>>& frames,
-                    double fps);
+bool writeAnimation(const std::string& path, int width, int height,
+                    const std::vector<std::vector<uint8_t>>& frames, double fps);
 // A linear RGB frame as sRGB RGB8 (background where nothing is covered).
 std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& background);
 

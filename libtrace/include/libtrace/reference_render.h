@@ -12,6 +12,7 @@ namespace libtrace {
 struct Lighting {
     glm::vec3 light_dir{0.4f, 0.8f, 0.45f};  // towards the light, world space (normalised when used)
     float ambient = 0.25f;
+    bool shadows = false;  // shadow rays towards the light: shadowed surfaces get the ambient term only
 };
 
 // Linear RGB of a surface under `lighting` (what both renderers compute per pixel).
@@ -25,6 +26,7 @@ struct Frame {
     std::vector<glm::vec3> normal;  // world, unit, facing the viewer
     std::vector<glm::vec4> albedo;  // linear RGBA
     std::vector<glm::vec3> color;   // linear RGB, shaded; background 0
+    std::vector<uint8_t> shadowed;  // 1 where a surface facing the light is in shadow (Lighting::shadows)
 
     void resize(int w, int h);
     size_t size() const { return size_t(width) * size_t(height); }
