@@ -222,3 +222,34 @@ TEST_F(Preview, SelfShadowsOfATorusMatchShadowRays) {
     EXPECT_GT(double(shadowed) / double(covered), 0.05);  // the test sees real shadows
     EXPECT_GT(worst, 0.97);
 }
+
+TEST_F(Preview, ReflectiveSphereAndTorusAgainstTheReferenceTracer) {
+    // Mirror mode: one reflected ray marched through the volume (the torus sees itself), else the built-in
+    // environment; the reference traces the same optics on the real mesh.
+    preview::RenderOptions ro;
+    ro.linear_steps = 32;
+    ro.reflective = ro.lighting.reflective = true;
+    for (const auto& [name, mesh, bound] :
+         {std::tuple<const char*, libtrace::Mesh, double>{"sphere", analytic::sphere(glm::dvec3(0.0), 1.0, 4),
+                                                          22.0},                     // measured 23.5 dB
+          {"torus", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 19.5}}) {  // measured 21.3 dB
+        auto b = bakeTo(mesh, 256, std::string("mirror-") + name);
+        preview::ImpostorRenderer renderer(b->dir.string());
+        libtrace::Scene scene(
+            b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+        double worst = 100.0;
+        for (const ViewDirection& v : {ViewDirection{"side", 30.0, 20.0}, ViewDirection{"down", 0.0, 90.0},
+                                       ViewDirection{"up", 0.0, -90.0}}) {
+            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
+                                                           3.0 * renderer.radius());
+            cam.width = cam.height = 128;
+            ViewMetrics m =
+                compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
+                              renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+            worst = std::min(worst, m.color_psnr_db);
+        }
+        std::printf("reflective %s: colour PSNR >= %.1f dB against the reference tracer\n", name, worst);
+        // Mirrors magnify normal error: walls parallel to the bake axis use interpolated normals.
+        EXPECT_GT(worst, bound) << name;
+    }
+}

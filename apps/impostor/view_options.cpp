@@ -59,6 +59,13 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->capture_default_str();
     cmd.add_option("--light", light, "Direction towards the light X,Y,Z (world)")->capture_default_str();
     cmd.add_flag("--shadows", shadows, "Self-shadowing: march from each hit towards the light");
+    cmd.add_option("--mode", mode,
+                   "opaque, or reflective: a mirror tinted by albedo that marches its reflection through the "
+                   "volume (one bounce), else samples the built-in sky and checker floor")
+        ->check(CLI::IsMember({"opaque", "reflective"}))
+        ->capture_default_str();
+    cmd.add_flag("--fresnel", fresnel,
+                 "Reflective: Schlick blend (F0 0.04) of the lit surface and its reflection");
 }
 
 void ViewOptions::resolve() {
@@ -119,6 +126,8 @@ preview::RenderOptions ViewOptions::render() const {
     r.lighting.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
     r.shadows = shadows;
     r.lighting.shadows = shadows;
+    r.reflective = r.lighting.reflective = mode == "reflective";
+    r.fresnel = r.lighting.fresnel = fresnel;
     return r;
 }
 

@@ -24,6 +24,8 @@ struct ViewOptions {
     std::string filter = "nearest";
     std::string light = "0.4,0.8,0.45";
     bool shadows = false;
+    std::string mode = "opaque";
+    bool fresnel = false;
 
     void add(CLI::App& cmd, const std::string& default_size);
     int width = 0, height = 0;

@@ -269,6 +269,8 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
     glUniform1f(loc("uAmbient"), o.lighting.ambient);
     glUniform1i(loc("uShadows"), o.shadows);
+    glUniform1i(loc("uMode"), o.reflective ? 1 : 0);
+    glUniform1i(loc("uFresnel"), o.fresnel);
     glUniform1i(loc("uShadowSteps"), std::max(1, o.shadow_steps));
     const GLenum filter = o.bilinear ? GL_LINEAR : GL_NEAREST;
     const GLuint tex[3] = {g.depth_tex, g.normal_tex, g.albedo_tex};

@@ -21,6 +21,8 @@ struct RenderOptions {
     glm::vec3 background{0.0f};  // linear RGB behind the impostors
     bool shadows = false;        // self-shadowing (march towards the light from each hit)
     int shadow_steps = 32;       // linear steps of that march
+    bool reflective = false;  // mirror tinted by albedo, one bounce inside the volume, else the environment
+    bool fresnel = false;     // reflective: Schlick blend (F0 0.04) with the lit surface instead
 };
 
 struct Instance {

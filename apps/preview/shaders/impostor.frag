@@ -37,6 +37,8 @@ uniform bool uOrtho;
 uniform vec3 uLight;               // towards the light, world, unit
 uniform float uAmbient;
 uniform bool uShadows;             // self-shadowing: march from the hit towards the light (paper, section 3)
+uniform int uMode;                 // 0 opaque, 1 reflective (mirror tinted by albedo, one bounce in the volume)
+uniform bool uFresnel;             // reflective: Schlick blend between the lit surface and the reflection
 uniform int uShadowSteps;
 
 layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha 1
@@ -102,6 +104,43 @@ float firstCrossing(vec3 a, vec3 b) {
         if (f >= 0.0 && f <= 1.0 && (best < 0.0 || f < best)) best = f;
     }
     return best;
+}
+
+// The environment, a function of direction only (so the reference tracer computes exactly the same):
+// a sky above the horizon, an 8 x 8-per-quadrant checker below. Linear RGB. Ported verbatim to
+// libtrace/src/reference_render.cpp.
+vec3 environment(vec3 d) {
+    d = normalize(d);
+    if (d.y >= 0.0) return mix(vec3(0.80, 0.85, 0.90), vec3(0.20, 0.40, 0.80), sqrt(d.y));
+    float az = atan(d.x, d.z), el = asin(clamp(d.y, -1.0, 1.0));
+    int cell = int(floor(az * 8.0 / 3.14159265)) + int(floor(el * 8.0 / 3.14159265));
+    return (cell & 1) == 0 ? vec3(0.60) : vec3(0.15);
+}
+
+// The first point where the ray q + t l (texture space, l unit) meets the solid before leaving the bounding
+// sphere; false when it does not.
+bool marchTo(vec3 q, vec3 l, int steps, out vec3 hit) {
+    vec3 qc = q - 0.5;
+    float bq = dot(qc, l), cq = dot(qc, qc) - uSphereRadius * uSphereRadius;
+    float exitT = -bq + sqrt(max(bq * bq - cq, 0.0));
+    if (exitT <= 0.0) return false;
+    float stepS = exitT / float(steps);
+    for (int i = 0; i < steps; ++i) {
+        vec3 a0 = q + l * (stepS * float(i)), a1 = q + l * (stepS * float(i + 1));
+        if (inside(a1) || segmentHits(a0, a1)) {
+            float ta = stepS * float(i), tb = stepS * float(i + 1);
+            if (inside(a1)) {
+                for (int k = 0; k < 8; ++k) {
+                    float tm = 0.5 * (ta + tb);
+                    if (inside(q + l * tm)) tb = tm;
+                    else ta = tm;
+                }
+            }
+            hit = q + l * tb;
+            return true;
+        }
+    }
+    return false;
 }
 
 vec3 linearToSrgb(vec3 c) {
@@ -222,6 +261,30 @@ void main() {
     if (shadowed) diffuse = 0.0;
     outFlags = vec4(shadowed ? 1.0 : 0.0, 0.0, 0.0, 1.0);
     vec3 lit = albedo.rgb * (uAmbient + (1.0 - uAmbient) * diffuse);
+    if (uMode == 1) {
+        // Reflective: reflect at the hit and march again inside the volume (local interreflection, the
+        // paper's Figure 8); what leaves samples the environment. One bounce, shaded without shadows.
+        vec3 rw = reflect(viewRay, n);
+        vec3 rt = normalize(uToUvw * (mat3(inverse(vModel)) * rw));
+        vec3 nt = normalize(uToUvw * (mat3(inverse(vModel)) * n));
+        vec3 h2;
+        vec3 reflected = environment(rw);
+        if (marchTo(p + nt * (2.0 * uTexel) + rt * (3.0 * uTexel), rt, 32, h2)) {
+            int b2 = layersBelow(h2.xy, h2.z);
+            int l2 = clamp(b2 > 0 && (b2 >= uLayers || abs(layerDepth(h2.xy, b2 - 1) - h2.z) < abs(layerDepth(h2.xy, b2) - h2.z)) ? b2 - 1 : b2, 0, uLayers - 1);
+            vec3 n2 = uHasNormal ? textureLod(uNormal, vec3(atlasUv(h2.xy), float(l2)), 0.0).xyz : -rw;
+            n2 = dot(n2, n2) > 0.25 ? normalize(normalMatrix * n2) : -rw;
+            if (dot(n2, rw) > 0.0) n2 = -n2;
+            vec3 a2 = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(h2.xy), float(l2)), 0.0).rgb : vec3(1.0);
+            reflected = a2 * (uAmbient + (1.0 - uAmbient) * max(0.0, dot(n2, uLight)));
+        }
+        if (uFresnel) {
+            float f = 0.04 + 0.96 * pow(1.0 - max(0.0, dot(n, -viewRay)), 5.0);
+            lit = mix(lit, reflected, f);
+        } else {
+            lit = albedo.rgb * reflected;
+        }
+    }
 
     outColor = vec4(linearToSrgb(lit), 1.0);
     float dist = uOrtho ? dot(world - uEye, uViewDir) : length(world - uEye);

@@ -13,7 +13,13 @@ struct Lighting {
     glm::vec3 light_dir{0.4f, 0.8f, 0.45f};  // towards the light, world space (normalised when used)
     float ambient = 0.25f;
     bool shadows = false;  // shadow rays towards the light: shadowed surfaces get the ambient term only
+    bool reflective =
+        false;  // mirror tinted by albedo: one reflected ray, Lambert at what it hits, else the sky
+    bool fresnel = false;  // reflective: Schlick blend (F0 0.04) with the lit surface instead
 };
+
+// The environment both renderers reflect: a sky above the horizon, a checker below (direction only).
+glm::vec3 environment(glm::vec3 dir);
 
 // Linear RGB of a surface under `lighting` (what both renderers compute per pixel).
 glm::vec3 shade(const glm::vec3& albedo, const glm::vec3& normal, const Lighting& lighting);
