@@ -473,6 +473,8 @@ TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "anim" / "frame_0003.png"));
     EXPECT_TRUE(fs::exists(dir / "anim" / "frames.png"));
+    for (const auto& e : fs::directory_iterator(dir))  // written in a temporary folder, moved in whole
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
     r = impostor("verify '" + fox + "' '" + atlas + "' --views 6 --size 48x48 --frames 0,2 --json '" +
                  (dir / "v.json").string() + "' --quiet");
     EXPECT_EQ(r.status, 0) << r.output;

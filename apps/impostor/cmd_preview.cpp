@@ -1,5 +1,6 @@
 // impostor preview ATLAS_DIR -o out.png [camera options] [--instances N] [--contact-sheet K] [--depth FILE]
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -148,48 +149,67 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         if (!o->animate.empty()) {
             namespace fs = std::filesystem;
             std::error_code ec;
-            fs::create_directories(o->animate, ec);
+            // Everything is written into a temporary folder beside DIR and moved in once complete.
+            const fs::path target = fs::absolute(fs::path(o->animate), ec).lexically_normal();
+            const fs::path work =
+                target.parent_path() / (target.filename().string() + ".tmp-" + std::to_string(getpid()));
+            fs::remove_all(work, ec);
+            fs::create_directories(work, ec);
             if (ec)
                 throw libbake::Error(libbake::ErrorCode::OutputFailed, o->animate,
                                      "cannot create folder: " + ec.message());
-            auto views = v.explicitViews();
-            libbake::ViewDirection view =
-                views.empty() ? libbake::ViewDirection{"default", 30.0, 20.0} : views.front();
-            const int n = renderer.frameCount();
-            const int cols = int(std::ceil(std::sqrt(double(n)))), rows = (n + cols - 1) / cols;
-            std::vector<uint8_t> sheet(size_t(cols * v.width) * size_t(rows * v.height) * 3, 10);
-            std::vector<std::vector<uint8_t>> pictures;
-            for (int k = 0; k < n; ++k) {
-                std::vector<preview::Instance> at = instances;
-                for (auto& in : at) in.frame = k;
-                preview::PreviewFrame f = renderer.render(v.camera(view, centre, frame_radius), at, ro);
-                char name[64];
-                std::snprintf(name, sizeof name, "frame_%04d.png", k);
-                libbake::writePicture((fs::path(o->animate) / name).string(), v.width, v.height, 4, f.rgba);
-                std::vector<uint8_t> cell(size_t(v.width) * size_t(v.height) * 3);
-                for (size_t i = 0; i < cell.size() / 3; ++i)
-                    for (int c = 0; c < 3; ++c) cell[i * 3 + size_t(c)] = f.rgba[i * 4 + size_t(c)];
-                pictures.push_back(cell);
-                char label[64];
-                std::snprintf(label, sizeof label, "frame %d, t %.3f s", k, renderer.frameTime(k));
-                libbake::drawLabel(cell, v.width, v.height, 6, std::max(14, v.height / 18) + 4, label,
-                                   std::max(10, v.height / 18));
-                for (int y = 0; y < v.height; ++y)
-                    std::copy_n(&cell[size_t(y) * size_t(v.width) * 3], size_t(v.width) * 3,
-                                &sheet[(size_t((k / cols) * v.height + y) * size_t(cols * v.width) +
-                                        size_t((k % cols) * v.width)) *
-                                       3]);
+            try {
+                auto views = v.explicitViews();
+                libbake::ViewDirection view =
+                    views.empty() ? libbake::ViewDirection{"default", 30.0, 20.0} : views.front();
+                const int n = renderer.frameCount();
+                const int cols = int(std::ceil(std::sqrt(double(n)))), rows = (n + cols - 1) / cols;
+                std::vector<uint8_t> sheet(size_t(cols * v.width) * size_t(rows * v.height) * 3, 10);
+                std::vector<std::vector<uint8_t>> pictures;
+                for (int k = 0; k < n; ++k) {
+                    std::vector<preview::Instance> at = instances;
+                    for (auto& in : at) in.frame = k;
+                    preview::PreviewFrame f = renderer.render(v.camera(view, centre, frame_radius), at, ro);
+                    char name[64];
+                    std::snprintf(name, sizeof name, "frame_%04d.png", k);
+                    libbake::writePicture((work / name).string(), v.width, v.height, 4, f.rgba);
+                    std::vector<uint8_t> cell(size_t(v.width) * size_t(v.height) * 3);
+                    for (size_t i = 0; i < cell.size() / 3; ++i)
+                        for (int c = 0; c < 3; ++c) cell[i * 3 + size_t(c)] = f.rgba[i * 4 + size_t(c)];
+                    pictures.push_back(cell);
+                    char label[64];
+                    std::snprintf(label, sizeof label, "frame %d, t %.3f s", k, renderer.frameTime(k));
+                    libbake::drawLabel(cell, v.width, v.height, 6, std::max(14, v.height / 18) + 4, label,
+                                       std::max(10, v.height / 18));
+                    for (int y = 0; y < v.height; ++y)
+                        std::copy_n(&cell[size_t(y) * size_t(v.width) * 3], size_t(v.width) * 3,
+                                    &sheet[(size_t((k / cols) * v.height + y) * size_t(cols * v.width) +
+                                            size_t((k % cols) * v.width)) *
+                                           3]);
+                }
+                libbake::writePicture((work / "frames.png").string(), cols * v.width, rows * v.height, 3,
+                                      sheet);
+                const double fps =
+                    n > 1 ? (n - 1) / std::max(1e-6, renderer.frameTime(n - 1) - renderer.frameTime(0)) : 1.0;
+                const bool gif = libbake::writeAnimation((work / "animation.gif").string(), v.width, v.height,
+                                                         pictures, fps);
+                fs::create_directories(target, ec);
+                for (const auto& e : fs::directory_iterator(work)) {
+                    if (ec) break;
+                    fs::rename(e.path(), target / e.path().filename(), ec);
+                }
+                if (ec)
+                    throw libbake::Error(libbake::ErrorCode::OutputFailed, o->animate,
+                                         "cannot move the frames into place: " + ec.message());
+                fs::remove_all(work, ec);
+                if (!global.quiet)
+                    std::printf("%s: %d frames as PNG, frames.png%s\n", o->animate.c_str(), n,
+                                gif ? ", animation.gif" : " (no GIF writer)");
+                if (o->output.empty()) return 0;
+            } catch (...) {
+                fs::remove_all(work, ec);
+                throw;
             }
-            libbake::writePicture((fs::path(o->animate) / "frames.png").string(), cols * v.width,
-                                  rows * v.height, 3, sheet);
-            const double fps =
-                n > 1 ? (n - 1) / std::max(1e-6, renderer.frameTime(n - 1) - renderer.frameTime(0)) : 1.0;
-            const bool gif = libbake::writeAnimation((fs::path(o->animate) / "animation.gif").string(),
-                                                     v.width, v.height, pictures, fps);
-            if (!global.quiet)
-                std::printf("%s: %d frames as PNG, frames.png%s\n", o->animate.c_str(), n,
-                            gif ? ", animation.gif" : " (no GIF writer)");
-            if (o->output.empty()) return 0;
         }
 
         if (o->contact_sheet > 0) {
@@ -225,7 +245,6 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         libbake::ViewDirection view =
             views.empty() ? libbake::ViewDirection{"default", 30.0, 20.0} : views.front();
         preview::PreviewFrame f = renderer.render(v.camera(view, centre, frame_radius), shown, ro);
-        libbake::writePicture(o->output, v.width, v.height, 4, f.rgba);
         if (!o->depth.empty()) {
             namespace fs = std::filesystem;
             std::string tmp = o->depth + ".tmp-exr";
@@ -239,8 +258,16 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
                 throw libbake::Error(libbake::ErrorCode::OutputFailed, o->depth,
                                      "cannot write the depth image");
             }
-            fs::rename(tmp, o->depth);
+            std::error_code ec;
+            fs::rename(tmp, o->depth, ec);
+            if (ec) {
+                fs::remove(tmp, ec);
+                throw libbake::Error(libbake::ErrorCode::OutputFailed, o->depth,
+                                     "cannot rename the depth image into place");
+            }
         }
+        // The picture last: a failed depth image leaves neither behind.
+        libbake::writePicture(o->output, v.width, v.height, 4, f.rgba);
         if (!global.quiet) {
             uint64_t covered = 0;
             for (uint8_t c : f.frame.covered) covered += c;
