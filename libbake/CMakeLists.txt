@@ -12,6 +12,7 @@ add_library(libbake
     src/verify.cpp
     src/frames.cpp
     src/manifest.cpp
+    src/environment.cpp
 )
 set_target_properties(libbake PROPERTIES OUTPUT_NAME bake)
 target_include_directories(libbake PUBLIC include)

@@ -12,6 +12,7 @@ add_executable(impostor_tests
     test_verify_models.cpp
     test_animation.cpp
     test_frames.cpp
+    test_translucent.cpp
 )
 target_link_libraries(impostor_tests PRIVATE libbake libtrace impostor_preview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(impostor_tests PRIVATE ${IMPOSTOR_WARNINGS})

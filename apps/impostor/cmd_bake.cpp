@@ -169,6 +169,7 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
         libbake::SourceInfo src = libbake::describeSource(sequence ? frames.files.front() : o->input);
         if (sequence) src.path = o->input;
         src.animation = frames.clip;
+        src.optics = libbake::opticsOf(loaded.mesh);
         src.format = loaded.format;
         src.triangles = loaded.mesh.triangleCount();
         src.vertices = loaded.mesh.vertexCount();

@@ -53,6 +53,9 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
                     "Fail when a view's median normal error exceeds DEG degrees");
     cmd->add_option("--min-albedo-psnr", o->thresholds.min_albedo_psnr,
                     "Fail when a view's albedo PSNR is below DB");
+    cmd->add_option("--min-color-psnr", o->thresholds.min_color_psnr,
+                    "Fail when a view's shaded colour PSNR (pixels both cover) is below DB: the error of the "
+                    "reflective and translucent modes");
     cmd->add_flag("-q,--quiet", global.quiet, "Print nothing but errors (the exit status still tells)");
     return [o, &global]() {
         ViewOptions& v = o->view;
@@ -113,7 +116,7 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
         // The reference traces in the unit frame of the atlas's bounding sphere (double precision first).
         const glm::dvec3 centre = renderer.center();
         const double radius = renderer.radius();
-        const preview::RenderOptions ro = v.render();
+        const preview::RenderOptions ro = v.render(renderer.manifest().value("optics", nlohmann::json()));
         std::vector<libbake::ViewMetrics> metrics;
         std::vector<uint8_t> diff;
         libtrace::Mesh mesh = loaded.mesh;
@@ -128,7 +131,7 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
                 m.view = view;
                 if (frame_count > 1) m.view.name = "frame " + std::to_string(k) + ": " + view.name;
                 metrics.push_back(m);
-                if (!o->diff.empty()) libbake::diffRow(ref, imp.frame, radius, diff);
+                if (!o->diff.empty()) libbake::diffRow(ref, imp.frame, radius, diff, v.mode != "opaque");
             }
         }
         bool pass = true;
@@ -138,12 +141,25 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
         report["size"] = {v.width, v.height};
         report["render"] = {{"linear_steps", ro.linear_steps},
                             {"binary_steps", ro.binary_steps},
-                            {"filter", v.filter},
+                            {"filter", ro.smooth     ? "smooth"
+                                       : ro.bilinear ? "bilinear"
+                                                     : "nearest"},
+                            {"mode", v.mode},
+                            {"shadows", ro.shadows},
+                            {"fresnel", ro.fresnel},
+                            {"environment", v.env.empty() ? "procedural" : v.env},
                             {"distance_radii", v.distance},
                             {"fov", v.fov},
                             {"ortho", v.ortho}};
+        if (ro.lighting.translucent) {
+            const glm::vec3 a = ro.lighting.absorption;
+            report["render"]["ior"] = ro.lighting.ior;
+            report["render"]["max_bounces"] = ro.lighting.max_bounces;
+            report["render"]["absorption"] = {a.x, a.y, a.z};
+        }
         if (!o->diff.empty())
-            libbake::writePicture(o->diff, 3 * v.width, v.height * int(views.size()), 3, diff);
+            libbake::writePicture(o->diff, (v.mode != "opaque" ? 4 : 3) * v.width,
+                                  v.height * int(metrics.size()), 3, diff);
         if (!o->json.empty()) {
             if (o->json == "-") {
                 std::printf("%s\n", report.dump(2).c_str());
@@ -159,19 +175,20 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
             }
         }
         if (!global.quiet && o->json != "-") {
-            std::printf("%-26s %7s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal",
-                        "albedo");
+            std::printf("%-26s %7s %9s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal",
+                        "albedo", "colour");
             for (const auto& m : metrics)
-                std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB\n", m.view.name.c_str(), m.iou,
+                std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB %6.1f dB\n", m.view.name.c_str(), m.iou,
                             m.depth_error_median, m.depth_error_p95, m.normal_error_median_deg,
-                            m.albedo_psnr_db);
+                            m.albedo_psnr_db, m.color_psnr_db);
             const auto& s = report["summary"];
             std::printf(
-                "worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB "
-                "-> %s\n",
+                "worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB, "
+                "colour PSNR %.1f dB (whole picture %.1f dB) -> %s\n",
                 s["iou_min"].get<double>(), s["depth_error_median_max"].get<double>(),
                 s["depth_error_p95_max"].get<double>(), s["normal_error_median_deg_max"].get<double>(),
-                s["albedo_psnr_min"].get<double>(), pass ? "pass" : "FAIL");
+                s["albedo_psnr_min"].get<double>(), s["color_psnr_min"].get<double>(),
+                s["image_psnr_min"].get<double>(), pass ? "pass" : "FAIL");
         }
         return pass ? 0 : 1;
     };

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "libbake/environment.h"
 #include "libbake/error.h"
 
 namespace impostor {
@@ -54,18 +55,35 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
     cmd.add_flag("--ortho", ortho, "Orthographic projection (the view covers the bounding sphere)");
     cmd.add_option("--linear-steps", linear_steps, "Linear search steps (1 to 1024)")->capture_default_str();
     cmd.add_option("--binary-steps", binary_steps, "Bisection steps (0 to 64)")->capture_default_str();
-    cmd.add_option("--filter", filter, "Layer texture filtering: nearest or bilinear")
-        ->check(CLI::IsMember({"nearest", "bilinear"}))
+    cmd.add_option("--filter", filter,
+                   "Layer texture filtering: nearest, bilinear (the GPU's, across silhouettes too), smooth "
+                   "(bilinear only where the 2 x 2 texels hold the same layers), or auto: smooth for "
+                   "translucent, nearest otherwise")
+        ->check(CLI::IsMember({"auto", "nearest", "bilinear", "smooth"}))
         ->capture_default_str();
     cmd.add_option("--light", light, "Direction towards the light X,Y,Z (world)")->capture_default_str();
     cmd.add_flag("--shadows", shadows, "Self-shadowing: march from each hit towards the light");
     cmd.add_option("--mode", mode,
-                   "opaque, or reflective: a mirror tinted by albedo that marches its reflection through the "
-                   "volume (one bounce), else samples the built-in sky and checker floor")
-        ->check(CLI::IsMember({"opaque", "reflective"}))
+                   "opaque; reflective: a mirror tinted by albedo that marches its reflection through the "
+                   "volume (one bounce), else samples the environment; translucent: refracts through "
+                   "every surface it crosses (Snell, total internal reflection, Beer-Lambert absorption) "
+                   "and shows the environment where it leaves")
+        ->check(CLI::IsMember({"opaque", "reflective", "translucent"}))
         ->capture_default_str();
     cmd.add_flag("--fresnel", fresnel,
                  "Reflective: Schlick blend (F0 0.04) of the lit surface and its reflection");
+    cmd.add_option("--ior", ior,
+                   "Translucent: index of refraction inside the solid (above 0; default: the glTF's "
+                   "KHR_materials_ior, else 1.5)");
+    cmd.add_option("--max-bounces", max_bounces,
+                   "Translucent: refractions and total internal reflections per ray (1 to 64)")
+        ->capture_default_str();
+    cmd.add_option("--absorption", absorption,
+                   "Translucent: Beer-Lambert coefficient per world unit, S or R,G,B (default: the glTF's "
+                   "KHR_materials_volume attenuation, else 0)");
+    cmd.add_option("--env", env,
+                   "Equirectangular environment image (any format OpenImageIO reads; 8-bit taken as sRGB) "
+                   "for what reflects or leaves the volume; default: a procedural sky and checker floor");
 }
 
 void ViewOptions::resolve() {
@@ -84,6 +102,25 @@ void ViewOptions::resolve() {
     if (!(fov >= 1.0 && fov <= 170.0)) throw usage("--fov must be between 1 and 170 degrees");
     if (linear_steps < 1 || linear_steps > 1024) throw usage("--linear-steps must be between 1 and 1024");
     if (binary_steps < 0 || binary_steps > 64) throw usage("--binary-steps must be between 0 and 64");
+    if (!ior.empty()) {
+        double v = std::nan("");
+        try {
+            size_t used = 0;
+            v = std::stod(ior, &used);
+            if (used != ior.size()) v = std::nan("");
+        } catch (const std::exception&) {
+        }
+        if (!(v > 0.0) || !std::isfinite(v) || v > 100.0)
+            throw usage("--ior '" + ior +
+                        "': the index of refraction must be a number above 0 (at most 100)");
+    }
+    if (max_bounces < 1 || max_bounces > 64) throw usage("--max-bounces must be between 1 and 64");
+    if (!absorption.empty()) {
+        const bool one = absorption.find(',') == std::string::npos;
+        for (double a : numbers(absorption, ',', one ? 1 : 3, "--absorption"))
+            if (a < 0.0 || a > 1e9) throw usage("--absorption must be 0 or more per world unit");
+    }
+    if (!env.empty()) env_map = libbake::loadEnvironment(env);
 }
 
 std::vector<libbake::ViewDirection> ViewOptions::explicitViews() const {
@@ -118,16 +155,33 @@ libtrace::Camera ViewOptions::camera(const libbake::ViewDirection& view, const g
     return c;
 }
 
-preview::RenderOptions ViewOptions::render() const {
+preview::RenderOptions ViewOptions::render(const nlohmann::json& optics) const {
     preview::RenderOptions r;
     r.linear_steps = linear_steps;
     r.binary_steps = binary_steps;
     r.bilinear = filter == "bilinear";
+    r.smooth = filter == "smooth" || (filter == "auto" && mode == "translucent");
     r.lighting.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
     r.shadows = shadows;
     r.lighting.shadows = shadows;
     r.reflective = r.lighting.reflective = mode == "reflective";
     r.fresnel = r.lighting.fresnel = fresnel;
+    r.lighting.translucent = mode == "translucent";
+    r.lighting.max_bounces = max_bounces;
+    r.lighting.environment_map = env_map;
+    const bool has_optics = optics.is_object();
+    r.lighting.ior = !ior.empty() ? float(std::stod(ior)) : has_optics ? optics.value("ior", 1.5f) : 1.5f;
+    if (!(r.lighting.ior > 0.0f)) r.lighting.ior = 1.5f;
+    if (!absorption.empty()) {
+        const bool one = absorption.find(',') == std::string::npos;
+        auto a = numbers(absorption, ',', one ? 1 : 3, "--absorption");
+        r.lighting.absorption =
+            one ? glm::vec3(float(a[0])) : glm::vec3(float(a[0]), float(a[1]), float(a[2]));
+    } else if (has_optics && optics.contains("absorption") && optics["absorption"].is_array() &&
+               optics["absorption"].size() == 3) {
+        for (int c = 0; c < 3; ++c)
+            r.lighting.absorption[c] = std::max(0.0f, optics["absorption"][size_t(c)].get<float>());
+    }
     return r;
 }
 

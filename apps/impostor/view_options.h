@@ -3,6 +3,8 @@
 
 #include <CLI/CLI.hpp>
 #include <glm/glm.hpp>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,11 +23,16 @@ struct ViewOptions {
     double fov = 40.0;
     bool ortho = false;
     int linear_steps = 16, binary_steps = 8;
-    std::string filter = "nearest";
+    std::string filter = "auto";
     std::string light = "0.4,0.8,0.45";
     bool shadows = false;
     std::string mode = "opaque";
     bool fresnel = false;
+    std::string ior;         // translucent: empty = the atlas's optics (glTF), else 1.5
+    int max_bounces = 8;     // translucent: surface events per path
+    std::string absorption;  // translucent: "S" or "R,G,B" per world unit; empty = the atlas's optics
+    std::string env;         // equirectangular environment image; empty = procedural sky and checker
+    std::shared_ptr<const libtrace::EnvironmentMap> env_map;  // loaded by resolve()
 
     void add(CLI::App& cmd, const std::string& default_size);
     int width = 0, height = 0;
@@ -36,7 +43,8 @@ struct ViewOptions {
                             double radius) const;
     std::vector<libbake::ViewDirection> explicitViews() const;
     bool hasEye() const { return !eye.empty(); }
-    preview::RenderOptions render() const;
+    // `optics`: the manifest's "optics" (defaults for --ior and --absorption), or null.
+    preview::RenderOptions render(const nlohmann::json& optics = nullptr) const;
 };
 
 glm::dvec3 parseVec3(const std::string& s, const std::string& option);

@@ -43,13 +43,15 @@ int axisIndex(const std::string& a) {
 
 struct ImpostorRenderer::Gl {
     GLuint program = 0, vao = 0, quad = 0, instances = 0;
-    GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0;
-    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, zbuffer = 0;
+    GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0, env_tex = 0;
+    const libtrace::EnvironmentMap* env_source = nullptr;  // what env_tex holds
+    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0;
     int fb_w = 0, fb_h = 0;
 
     ~Gl() {
-        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, color, surface, albedo, flags, zbuffer};
-        glDeleteTextures(8, tex);
+        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, env_tex, color,
+                        surface,   albedo,     flags,      path,    zbuffer};
+        glDeleteTextures(10, tex);
         if (fbo) glDeleteFramebuffers(1, &fbo);
         GLuint bufs[] = {quad, instances};
         glDeleteBuffers(2, bufs);
@@ -60,8 +62,8 @@ struct ImpostorRenderer::Gl {
     void framebuffer(int w, int h) {
         if (fbo && w == fb_w && h == fb_h) return;
         if (fbo) {
-            GLuint tex[] = {color, surface, albedo, flags, zbuffer};
-            glDeleteTextures(5, tex);
+            GLuint tex[] = {color, surface, albedo, flags, path, zbuffer};
+            glDeleteTextures(6, tex);
             glDeleteFramebuffers(1, &fbo);
         }
         fb_w = w;
@@ -78,10 +80,11 @@ struct ImpostorRenderer::Gl {
         attach(surface, GL_RGBA32F, GL_COLOR_ATTACHMENT1);
         attach(albedo, GL_RGBA32F, GL_COLOR_ATTACHMENT2);
         attach(flags, GL_RGBA8, GL_COLOR_ATTACHMENT3);
+        attach(path, GL_RGBA32F, GL_COLOR_ATTACHMENT4);
         attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
         const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
-                               GL_COLOR_ATTACHMENT3};
-        glDrawBuffers(4, draw);
+                               GL_COLOR_ATTACHMENT3, GL_COLOR_ATTACHMENT4};
+        glDrawBuffers(5, draw);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             glFail("framebuffer incomplete");
     }
@@ -219,6 +222,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glClearBufferfv(GL_COLOR, 1, zero);
     glClearBufferfv(GL_COLOR, 2, zero);
     glClearBufferfv(GL_COLOR, 3, zero);
+    glClearBufferfv(GL_COLOR, 4, zero);
     const float one = 1.0f;
     glClearBufferfv(GL_DEPTH, 0, &one);
     glEnable(GL_DEPTH_TEST);
@@ -269,7 +273,12 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
     glUniform1f(loc("uAmbient"), o.lighting.ambient);
     glUniform1i(loc("uShadows"), o.shadows);
-    glUniform1i(loc("uMode"), o.reflective ? 1 : 0);
+    glUniform1i(loc("uSmooth"), o.smooth);
+    const libtrace::Lighting& li = o.lighting;
+    glUniform1i(loc("uMode"), li.translucent ? 2 : o.reflective ? 1 : 0);
+    glUniform1f(loc("uIor"), li.ior);
+    glUniform1i(loc("uMaxBounces"), std::clamp(li.max_bounces, 1, 64));
+    glUniform3fv(loc("uAbsorption"), 1, glm::value_ptr(li.absorption));
     glUniform1i(loc("uFresnel"), o.fresnel);
     glUniform1i(loc("uShadowSteps"), std::max(1, o.shadow_steps));
     const GLenum filter = o.bilinear ? GL_LINEAR : GL_NEAREST;
@@ -284,6 +293,26 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         }
         glUniform1i(loc(names[t]), t);
     }
+    // The environment image: uploaded once per map (RGB32F, u repeats, v clamps, bilinear).
+    const libtrace::EnvironmentMap* env = li.environment_map.get();
+    if (env && env != g.env_source) {
+        if (!g.env_tex) glGenTextures(1, &g.env_tex);
+        glBindTexture(GL_TEXTURE_2D, g.env_tex);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, env->width, env->height, 0, GL_RGB, GL_FLOAT,
+                     env->texels.data());
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        g.env_source = env;
+        if (glGetError() != GL_NO_ERROR)
+            glFail("the environment image (" + std::to_string(env->width) + " x " +
+                   std::to_string(env->height) + ") does not fit this OpenGL");
+    }
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, env ? g.env_tex : 0);
+    glUniform1i(loc("uEnvMap"), 3);
+    glUniform1i(loc("uHasEnvMap"), env != nullptr);
     const auto t0 = std::chrono::steady_clock::now();
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));
     glFinish();
@@ -294,7 +323,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     // Read back, flipping rows: GL's row 0 is the bottom.
     const size_t n = size_t(w) * size_t(h);
     std::vector<uint8_t> rgba(n * 4);
-    std::vector<float> surface(n * 4), albedo(n * 4), depth(n);
+    std::vector<float> surface(n * 4), albedo(n * 4), path(n * 4), depth(n);
     std::vector<uint8_t> flags(n * 4);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
@@ -304,6 +333,8 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, albedo.data());
     glReadBuffer(GL_COLOR_ATTACHMENT3);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, flags.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT4);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, path.data());
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
     out.frame.resize(w, h);
     out.rgba.resize(n * 4);
@@ -316,11 +347,24 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
                          dst = size_t(y) * size_t(w) + size_t(x);
             out.depth[dst] = depth[src];
             const bool hit = rgba[src * 4 + 3] > 0;
+            if (!hit && li.translucent) {
+                // Translucent: the environment shows wherever no impostor covers (as in the reference).
+                glm::dvec3 ro, rd;
+                cam.pixelRay(x, y, ro, rd);
+                const glm::vec3 e = libtrace::environment(glm::vec3(rd), li);
+                out.frame.color[dst] = e;
+                for (int c = 0; c < 3; ++c)
+                    out.rgba[dst * 4 + size_t(c)] = libbake::toUnorm8(libbake::linearToSrgb(e[c]));
+                out.rgba[dst * 4 + 3] = 255;
+                continue;
+            }
             for (int c = 0; c < 3; ++c)
                 out.rgba[dst * 4 + size_t(c)] =
                     hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(bg_srgb[c]);
             out.rgba[dst * 4 + 3] = 255;
             if (!hit) continue;
+            out.frame.exit_dir[dst] = glm::vec3(path[src * 4], path[src * 4 + 1], path[src * 4 + 2]);
+            out.frame.inside[dst] = path[src * 4 + 3];
             out.frame.covered[dst] = 1;
             out.frame.shadowed[dst] = flags[src * 4] > 127;
             out.frame.distance[dst] = surface[src * 4];

@@ -17,6 +17,7 @@ struct RenderOptions {
     int linear_steps = 16;  // linear search steps through the bounding sphere (1 to 1024)
     int binary_steps = 8;   // bisection steps after the first inside sample (0 to 64)
     bool bilinear = false;  // filter layer textures bilinearly (default nearest)
+    bool smooth = false;    // topology-aware bilinear: filter only where the 2 x 2 texels agree on the layers
     libtrace::Lighting lighting;
     glm::vec3 background{0.0f};  // linear RGB behind the impostors
     bool shadows = false;        // self-shadowing (march towards the light from each hit)

@@ -361,6 +361,38 @@ uint32_t GltfReader::material(int gltf_material) {
             m.alpha_mode = libtrace::AlphaMode::Blend;
         m.alpha_cutoff = float(g.alphaCutoff);
         m.double_sided = g.doubleSided;
+        auto number = [](const tinygltf::Value& v, const char* key, float& dst) {
+            if (v.Has(key) && v.Get(key).IsNumber()) dst = float(v.Get(key).GetNumberAsDouble());
+        };
+        if (auto e = g.extensions.find("KHR_materials_ior"); e != g.extensions.end()) {
+            m.has_ior = true;
+            number(e->second, "ior", m.ior);
+        }
+        if (auto e = g.extensions.find("KHR_materials_transmission"); e != g.extensions.end()) {
+            m.has_transmission = true;
+            number(e->second, "transmissionFactor", m.transmission);
+        }
+        if (auto e = g.extensions.find("KHR_materials_volume"); e != g.extensions.end()) {
+            m.has_volume = true;
+            number(e->second, "attenuationDistance", m.attenuation_distance);
+            const tinygltf::Value& v = e->second;
+            if (v.Has("attenuationColor") && v.Get("attenuationColor").IsArray() &&
+                v.Get("attenuationColor").ArrayLen() == 3) {
+                for (int c = 0; c < 3; ++c)
+                    if (v.Get("attenuationColor").Get(c).IsNumber())
+                        m.attenuation_color[c] = float(v.Get("attenuationColor").Get(c).GetNumberAsDouble());
+            }
+        }
+        // Out-of-range values are the asset's error; the spec's defaults stand instead (with a warning).
+        if (!(m.ior >= 1.0f || m.ior == 0.0f) || !std::isfinite(m.ior)) {
+            out_.warnings.push_back("material '" + g.name + "': KHR_materials_ior ior " +
+                                    std::to_string(m.ior) + " is invalid; 1.5 is used");
+            m.ior = 1.5f;
+        }
+        if (m.ior == 0.0f) m.ior = 1.5f;  // the extension's "0: unset" (treat as the default)
+        if (!(m.attenuation_distance >= 0.0f) || !std::isfinite(m.attenuation_distance))
+            m.attenuation_distance = 0.0f;
+        m.attenuation_color = glm::clamp(m.attenuation_color, glm::vec3(0.0f), glm::vec3(1.0f));
     }
     uint32_t index = uint32_t(out_.mesh.materials.size());
     out_.mesh.materials.push_back(m);

@@ -47,6 +47,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    {"vertices", src.vertices},
                    {"degenerate_triangles", r.stats.degenerate_triangles},
                    {"warnings", src.warnings}};
+    if (!src.optics.is_null()) m["optics"] = src.optics;
     m["volume"] = {{"center", vec3(r.volume.sphere.center)},
                    {"radius", r.volume.sphere.radius},
                    {"half_size", r.volume.half_size},
@@ -175,7 +176,8 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                          {"bvh", st.bvh_seconds},
                          {"axis_probe", st.probe_seconds},
                          {"trace", st.trace_seconds},
-                         {"bvh_update", st.bvh_update_seconds}, {"pose", st.pose_seconds},
+                         {"bvh_update", st.bvh_update_seconds},
+                         {"pose", st.pose_seconds},
                          {"fill", st.fill_seconds}}}};
     json probes = json::array();
     for (const AxisProbe& p : r.probes)

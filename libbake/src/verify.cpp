@@ -100,10 +100,14 @@ std::vector<ViewDirection> contactSheetViews(int k) {
 ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius) {
     ViewMetrics m;
     std::vector<double> depth, normal;
-    double albedo_se = 0.0, color_se = 0.0;
+    double albedo_se = 0.0, color_se = 0.0, image_se = 0.0;
     uint64_t shadow_same = 0;
     for (size_t i = 0; i < ref.size() && i < imp.size(); ++i) {
         const bool a = ref.covered[i], b = imp.covered[i];
+        for (int k = 0; k < 3; ++k) {
+            double e = linearToSrgb(ref.color[i][k]) - linearToSrgb(imp.color[i][k]);
+            image_se += e * e;
+        }
         m.reference_pixels += a;
         m.impostor_pixels += b;
         if (!(a && b)) continue;
@@ -133,6 +137,7 @@ ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp
     const double n = double(std::max<uint64_t>(m.both_pixels, 1)) * 3.0;
     m.albedo_psnr_db = psnr(albedo_se / n);
     m.color_psnr_db = psnr(color_se / n);
+    m.image_psnr_db = psnr(image_se / (double(std::max<size_t>(std::min(ref.size(), imp.size()), 1)) * 3.0));
     m.shadow_agreement = m.both_pixels ? double(shadow_same) / double(m.both_pixels) : 1.0;
     return m;
 }
@@ -140,7 +145,8 @@ ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp
 nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const Thresholds& t, bool& pass) {
     nlohmann::json j;
     nlohmann::json list = nlohmann::json::array();
-    double iou_min = 1.0, dmed = 0.0, dp95 = 0.0, nmed = 0.0, psnr_min = 100.0, cpsnr_min = 100.0;
+    double iou_min = 1.0, dmed = 0.0, dp95 = 0.0, nmed = 0.0, psnr_min = 100.0, cpsnr_min = 100.0,
+           ipsnr_min = 100.0;
     for (const ViewMetrics& m : views) {
         list.push_back({{"name", m.view.name},
                         {"azimuth", m.view.azimuth_deg},
@@ -153,6 +159,7 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                         {"normal_error_median_deg", m.normal_error_median_deg},
                         {"albedo_psnr_db", m.albedo_psnr_db},
                         {"color_psnr_db", m.color_psnr_db},
+                        {"image_psnr_db", m.image_psnr_db},
                         {"shadow_agreement", m.shadow_agreement}});
         iou_min = std::min(iou_min, m.iou);
         dmed = std::max(dmed, m.depth_error_median);
@@ -160,6 +167,7 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
         nmed = std::max(nmed, m.normal_error_median_deg);
         psnr_min = std::min(psnr_min, m.albedo_psnr_db);
         cpsnr_min = std::min(cpsnr_min, m.color_psnr_db);
+        ipsnr_min = std::min(ipsnr_min, m.image_psnr_db);
     }
     j["views"] = list;
     j["summary"] = {{"views", views.size()},
@@ -168,7 +176,8 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                     {"depth_error_p95_max", dp95},
                     {"normal_error_median_deg_max", nmed},
                     {"albedo_psnr_min", psnr_min},
-                    {"color_psnr_min", cpsnr_min}};
+                    {"color_psnr_min", cpsnr_min},
+                    {"image_psnr_min", ipsnr_min}};
     nlohmann::json th = nlohmann::json::object(), failed = nlohmann::json::array();
     auto check = [&](const char* name, double limit, double value, bool lower_is_better) {
         if (limit < 0.0) return;
@@ -179,6 +188,7 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
     check("max_depth_error", t.max_depth_error, dp95, true);
     check("max_normal_error", t.max_normal_error_deg, nmed, true);
     check("min_albedo_psnr", t.min_albedo_psnr, psnr_min, false);
+    check("min_color_psnr", t.min_color_psnr, cpsnr_min, false);
     j["thresholds"] = th;
     j["failed"] = failed;
     pass = failed.empty();
@@ -190,20 +200,29 @@ std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& bg) {
     std::vector<uint8_t> out(f.size() * 3);
     for (size_t i = 0; i < f.size(); ++i)
         for (int c = 0; c < 3; ++c)
-            out[i * 3 + size_t(c)] = toUnorm8(linearToSrgb(f.covered[i] ? f.color[i][c] : bg[c]));
+            out[i * 3 + size_t(c)] =
+                toUnorm8(linearToSrgb(f.covered[i] || f.color[i] != glm::vec3(0.0f) ? f.color[i][c] : bg[c]));
     return out;
 }
 
-void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius,
-             std::vector<uint8_t>& rgb) {
+void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius, std::vector<uint8_t>& rgb,
+             bool color_error) {
     const int w = ref.width, h = ref.height;
     const std::vector<uint8_t> a = toSrgb8(ref, glm::vec3(0.02f)), b = toSrgb8(imp, glm::vec3(0.02f));
-    const size_t base = rgb.size();
-    rgb.resize(base + size_t(w) * size_t(h) * 9);
+    const size_t base = rgb.size(), cols = color_error ? 4 : 3;
+    rgb.resize(base + size_t(w) * size_t(h) * 3 * cols);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const size_t i = size_t(y) * size_t(w) + size_t(x);
-            uint8_t* row = &rgb[base + size_t(y) * size_t(w) * 9];
+            uint8_t* row = &rgb[base + size_t(y) * size_t(w) * 3 * cols];
+            if (color_error) {
+                // Mean absolute sRGB difference over the three channels, 4x: 1/64 -> 16, 1/4 and above white.
+                int e = 0;
+                for (int c = 0; c < 3; ++c)
+                    e += std::abs(int(a[i * 3 + size_t(c)]) - int(b[i * 3 + size_t(c)]));
+                const uint8_t g = uint8_t(std::min(255, e * 4 / 3));
+                for (int c = 0; c < 3; ++c) row[size_t(3 * w + x) * 3 + size_t(c)] = g;
+            }
             for (int c = 0; c < 3; ++c) {
                 row[size_t(x) * 3 + size_t(c)] = a[i * 3 + size_t(c)];
                 row[size_t(w + x) * 3 + size_t(c)] = b[i * 3 + size_t(c)];

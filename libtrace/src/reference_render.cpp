@@ -20,6 +20,33 @@ glm::vec3 environment(glm::vec3 d) {
     return (cell & 1) == 0 ? glm::vec3(0.60f) : glm::vec3(0.15f);
 }
 
+glm::vec3 EnvironmentMap::sample(glm::vec3 d) const {
+    if (width < 1 || height < 1 || texels.size() != size_t(width) * size_t(height)) return glm::vec3(0.0f);
+    d = glm::normalize(d);
+    const float u = 0.5f + std::atan2(d.x, -d.z) / (2.0f * 3.14159265f);
+    const float v = std::acos(glm::clamp(d.y, -1.0f, 1.0f)) / 3.14159265f;
+    // GL_LINEAR: texel centres at (i + 0.5) / size; u repeats, v clamps to the edge texels.
+    const float x = u * float(width) - 0.5f, y = v * float(height) - 0.5f;
+    const float fx = std::floor(x), fy = std::floor(y);
+    const float ax = x - fx, ay = y - fy;
+    auto at = [&](int i, int j) {
+        i = ((i % width) + width) % width;
+        j = glm::clamp(j, 0, height - 1);
+        return texels[size_t(j) * size_t(width) + size_t(i)];
+    };
+    const int i0 = int(fx), j0 = int(fy);
+    return glm::mix(glm::mix(at(i0, j0), at(i0 + 1, j0), ax),
+                    glm::mix(at(i0, j0 + 1), at(i0 + 1, j0 + 1), ax), ay);
+}
+
+glm::vec3 environment(const glm::vec3& dir, const Lighting& l) {
+    return l.environment_map ? l.environment_map->sample(dir) : environment(dir);
+}
+
+glm::vec3 translucentColor(const glm::vec3& tint, const TranslucentPath& p, const Lighting& l) {
+    return tint * glm::exp(-l.absorption * p.inside) * environment(p.exit_dir, l);
+}
+
 void Frame::resize(int w, int h) {
     width = w;
     height = h;
@@ -29,6 +56,55 @@ void Frame::resize(int w, int h) {
     albedo.assign(size(), glm::vec4(0.0f));
     color.assign(size(), glm::vec3(0.0f));
     shadowed.assign(size(), 0);
+    exit_dir.assign(size(), glm::vec3(0.0f));
+    inside.assign(size(), 0.0f);
+}
+
+namespace {
+
+// The shading normal at a hit, on the geometric normal's side.
+glm::vec3 shadingNormal(const SurfacePoint& s) {
+    return glm::dot(s.normal, s.geometric_normal) < 0.0f ? -s.normal : s.normal;
+}
+
+}  // namespace
+
+bool traceTranslucent(const Scene& scene, const glm::dvec3& o, const glm::dvec3& d, const Lighting& l,
+                      TranslucentPath& path) {
+    const Placement& pl = scene.placement();
+    Ray ray;
+    ray.origin = glm::vec3(pl.toLocal(o));
+    ray.dir = glm::vec3(d * pl.scale);  // t in world units
+    ray.tnear = 0.0f;
+    ray.tfar = 1e30f;
+    Hit hit;
+    path = TranslucentPath{};
+    if (!scene.firstHit(ray, hit)) return false;
+    glm::vec3 dir = glm::normalize(glm::vec3(d));
+    bool inside = false;
+    const float tnear = float(1e-4 / pl.scale);  // 1e-4 bounding radii
+    for (;;) {
+        const SurfacePoint s = scene.surface(ray, hit);
+        glm::vec3 n = shadingNormal(s);
+        if (glm::dot(n, dir) > 0.0f) n = -n;  // against the ray
+        const float eta = inside ? l.ior : 1.0f / l.ior;
+        glm::vec3 r = glm::refract(dir, n, eta);
+        if (glm::dot(r, r) == 0.0f)
+            r = glm::reflect(dir, n);  // total internal reflection: stays on its side
+        else
+            inside = !inside;
+        dir = glm::normalize(r);
+        ++path.events;
+        if (path.events >= l.max_bounces) break;
+        ray.origin = s.position;
+        ray.dir = dir * float(pl.scale);
+        ray.tnear = tnear;
+        ray.tfar = 1e30f;
+        if (!scene.firstHit(ray, hit)) break;
+        if (inside) path.inside += hit.t;
+    }
+    path.exit_dir = dir;
+    return true;
 }
 
 Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& lighting) {
@@ -40,38 +116,48 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
             for (int x = r.x0; x < r.x1; ++x) {
                 glm::dvec3 o, d;
                 camera.pixelRay(x, y, o, d);
+                const size_t i = size_t(y) * size_t(camera.width) + size_t(x);
                 Ray ray;
                 ray.origin = glm::vec3(pl.toLocal(o));
                 ray.dir = glm::vec3(d * pl.scale);  // t stays in world units
                 ray.tnear = 0.0f;
                 ray.tfar = 1e30f;
                 Hit hit;
-                if (!scene.firstHit(ray, hit)) continue;
-                const size_t i = size_t(y) * size_t(camera.width) + size_t(x);
+                if (!scene.firstHit(ray, hit)) {
+                    if (lighting.translucent) f.color[i] = environment(glm::vec3(d), lighting);
+                    continue;
+                }
                 SurfacePoint s = scene.surface(ray, hit);
-                glm::vec3 n = glm::dot(s.normal, s.geometric_normal) < 0.0f ? -s.normal : s.normal;
+                glm::vec3 n = shadingNormal(s);
                 if (glm::dot(s.geometric_normal, ray.dir) > 0.0f) n = -n;  // face the viewer
                 f.covered[i] = 1;
                 f.distance[i] = hit.t;
                 f.normal[i] = n;
                 f.albedo[i] = s.albedo;
-                libtrace::Lighting l = lighting;
-                if (lighting.shadows && glm::dot(n, glm::normalize(lighting.light_dir)) > 0.0f) {
+                const glm::vec3 ld = glm::normalize(lighting.light_dir);
+                if (lighting.shadows && glm::dot(n, ld) > 0.0f) {
                     // Shadow ray from just off the surface (local frame: the scene's placement scale).
                     Ray sr;
-                    const glm::vec3 ld = glm::normalize(lighting.light_dir);
                     sr.origin = s.position + n * 1e-3f;
                     sr.dir = ld;
                     sr.tnear = 0.0f;
                     sr.tfar = 1e30f;
                     Hit sh;
-                    if (scene.firstHit(sr, sh)) {
-                        f.shadowed[i] = 1;
-                        f.color[i] = glm::vec3(s.albedo) * lighting.ambient;
-                        continue;
-                    }
+                    f.shadowed[i] = scene.firstHit(sr, sh);
                 }
-                f.color[i] = shade(glm::vec3(s.albedo), n, l);
+                if (lighting.translucent) {
+                    TranslucentPath path;
+                    traceTranslucent(scene, o, d, lighting, path);
+                    f.exit_dir[i] = path.exit_dir;
+                    f.inside[i] = path.inside;
+                    f.color[i] = translucentColor(glm::vec3(s.albedo), path, lighting);
+                    continue;
+                }
+                if (f.shadowed[i]) {
+                    f.color[i] = glm::vec3(s.albedo) * lighting.ambient;
+                    continue;
+                }
+                f.color[i] = shade(glm::vec3(s.albedo), n, lighting);
                 if (lighting.reflective) {
                     const glm::vec3 rd = glm::reflect(glm::normalize(ray.dir), n);
                     Ray rr;
@@ -80,15 +166,12 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                     rr.tnear = 0.0f;
                     rr.tfar = 1e30f;
                     Hit h2;
-                    glm::vec3 reflected = environment(rd);
+                    glm::vec3 reflected = environment(rd, lighting);
                     if (scene.firstHit(rr, h2)) {
                         SurfacePoint s2 = scene.surface(rr, h2);
-                        glm::vec3 n2 =
-                            glm::dot(s2.normal, s2.geometric_normal) < 0.0f ? -s2.normal : s2.normal;
+                        glm::vec3 n2 = shadingNormal(s2);
                         if (glm::dot(s2.geometric_normal, rd) > 0.0f) n2 = -n2;
-                        Lighting plain = lighting;
-                        plain.shadows = false;
-                        reflected = shade(glm::vec3(s2.albedo), n2, plain);
+                        reflected = shade(glm::vec3(s2.albedo), n2, lighting);
                     }
                     if (lighting.fresnel) {
                         const float fr =

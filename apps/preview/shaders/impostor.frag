@@ -37,14 +37,21 @@ uniform bool uOrtho;
 uniform vec3 uLight;               // towards the light, world, unit
 uniform float uAmbient;
 uniform bool uShadows;             // self-shadowing: march from the hit towards the light (paper, section 3)
-uniform int uMode;                 // 0 opaque, 1 reflective (mirror tinted by albedo, one bounce in the volume)
+uniform int uMode;                 // 0 opaque, 1 reflective (mirror tinted by albedo, one bounce in the volume),
+                                   // 2 translucent (refraction through every layer crossed)
 uniform bool uFresnel;             // reflective: Schlick blend between the lit surface and the reflection
 uniform int uShadowSteps;
+uniform float uIor;                // translucent: index of refraction inside the solid
+uniform int uMaxBounces;           // translucent: surface events (refractions, total reflections) at most
+uniform vec3 uAbsorption;          // translucent: Beer-Lambert coefficient per world unit, per channel
+uniform bool uHasEnvMap;           // an equirectangular environment image instead of the procedural one
+uniform sampler2D uEnvMap;
 
 layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha 1
 layout(location = 1) out vec4 outSurface;   // world distance from the eye, world normal
 layout(location = 2) out vec4 outAlbedo;    // linear albedo
 layout(location = 3) out vec4 outFlags;     // r: 1 where self-shadowed
+layout(location = 4) out vec4 outPath;      // translucent: world direction leaving the volume, distance inside
 
 uniform float uTexel;              // one texel in texture units (1 / resolution)
 uniform float uTileSize;           // texels per side of a frame's tile
@@ -59,11 +66,66 @@ vec2 atlasUv(vec2 uv) {
     return (origin + clamp(uv * uTileSize, vec2(0.5), vec2(uTileSize - 0.5))) / uAtlasSize;
 }
 
+uniform bool uSmooth;              // topology-aware bilinear depths and normals (see depthSlice)
+
+// The 2 x 2 texels around uv for bilinear filtering: the lower-left one and the weights.
+void footprint(vec2 uv, out ivec2 i0, out vec2 f) {
+    vec2 x = atlasUv(uv) * uAtlasSize - 0.5;
+    i0 = ivec2(floor(x));
+    f = x - floor(x);
+}
+
+vec4 fetchDepth(ivec2 i, int s) {
+    return texelFetch(uDepth, ivec3(clamp(i, ivec2(0), ivec2(uAtlasSize) - 1), s), 0);
+}
+
+// Depths of slice s at uv. Nearest texel, or with uSmooth bilinear between the four texels around uv
+// where they agree on the solid's topology (the same number of layers, each layer within 8 texels of
+// depth across them): the staircase of nearest depths becomes the continuous surface it samples, while
+// silhouettes and depth discontinuities stay sharp.
+vec4 depthSlice(vec2 uv, int s) {
+    if (uSmooth) {
+        ivec2 i0;
+        vec2 f;
+        footprint(uv, i0, f);
+        vec4 d00 = fetchDepth(i0, s), d10 = fetchDepth(i0 + ivec2(1, 0), s);
+        vec4 d01 = fetchDepth(i0 + ivec2(0, 1), s), d11 = fetchDepth(i0 + ivec2(1, 1), s);
+        vec4 lo = min(min(d00, d10), min(d01, d11)), hi = max(max(d00, d10), max(d01, d11));
+        bvec4 sameCount = equal(lessThan(lo, vec4(1.0)), lessThan(hi, vec4(1.0)));
+        if (all(sameCount) && all(lessThanEqual(hi - lo, vec4(32.0 * uTexel))))
+            return mix(mix(d00, d10, f.x), mix(d01, d11, f.x), f.y);
+    }
+    return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+}
+
+// Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths.
+vec3 normalAt(vec2 uv, int layer) {
+    if (uSmooth) {
+        ivec2 i0;
+        vec2 f;
+        footprint(uv, i0, f);
+        int s = layer / 4;
+        vec4 d00 = fetchDepth(i0, s), d10 = fetchDepth(i0 + ivec2(1, 0), s);
+        vec4 d01 = fetchDepth(i0 + ivec2(0, 1), s), d11 = fetchDepth(i0 + ivec2(1, 1), s);
+        vec4 lo = min(min(d00, d10), min(d01, d11)), hi = max(max(d00, d10), max(d01, d11));
+        bvec4 sameCount = equal(lessThan(lo, vec4(1.0)), lessThan(hi, vec4(1.0)));
+        if (all(sameCount) && all(lessThanEqual(hi - lo, vec4(32.0 * uTexel)))) {
+            ivec2 top = ivec2(uAtlasSize) - 1;
+            vec3 n00 = texelFetch(uNormal, ivec3(clamp(i0, ivec2(0), top), layer), 0).xyz;
+            vec3 n10 = texelFetch(uNormal, ivec3(clamp(i0 + ivec2(1, 0), ivec2(0), top), layer), 0).xyz;
+            vec3 n01 = texelFetch(uNormal, ivec3(clamp(i0 + ivec2(0, 1), ivec2(0), top), layer), 0).xyz;
+            vec3 n11 = texelFetch(uNormal, ivec3(clamp(i0 + ivec2(1, 1), ivec2(0), top), layer), 0).xyz;
+            return mix(mix(n00, n10, f.x), mix(n01, n11, f.x), f.y);
+        }
+    }
+    return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), 0.0).xyz;
+}
+
 int layersBelow(vec2 uv, float w) {
     int n = 0;
     int slices = (uLayers + 3) / 4;
     for (int s = 0; s < slices; ++s) {
-        vec4 d = textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+        vec4 d = depthSlice(uv, s);
         n += int(d.x < w) + int(d.y < w) + int(d.z < w) + int(d.w < w);
     }
     return n;
@@ -72,7 +134,7 @@ int layersBelow(vec2 uv, float w) {
 bool inside(vec3 p) { return (layersBelow(p.xy, p.z) & 1) == 1; }
 
 float layerDepth(vec2 uv, int layer) {
-    vec4 d = textureLod(uDepth, vec3(atlasUv(uv), float(layer / 4)), 0.0);
+    vec4 d = depthSlice(uv, layer / 4);
     int c = layer % 4;
     return c == 0 ? d.x : (c == 1 ? d.y : (c == 2 ? d.z : d.w));
 }
@@ -85,7 +147,7 @@ bool segmentHits(vec3 a, vec3 b) {
     bool between = false;
     int slices = (uLayers + 3) / 4;
     for (int s = 0; s < slices; ++s) {
-        vec4 d = textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+        vec4 d = depthSlice(uv, s);
         below += int(d.x < lo) + int(d.y < lo) + int(d.z < lo) + int(d.w < lo);
         between = between || any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))));
     }
@@ -143,6 +205,132 @@ bool marchTo(vec3 q, vec3 l, int steps, out vec3 hit) {
     return false;
 }
 
+// The environment used for everything that leaves the volume: the image when one is bound (equirectangular,
+// row 0 straight up; the mapping libtrace::EnvironmentMap::sample uses), else the procedural one.
+vec3 envColor(vec3 d) {
+    if (!uHasEnvMap) return environment(d);
+    d = normalize(d);
+    vec2 uv = vec2(0.5 + atan(d.x, -d.z) / 6.28318531, acos(clamp(d.y, -1.0, 1.0)) / 3.14159265);
+    return textureLod(uEnvMap, uv, 0.0).rgb;
+}
+
+// The object-space normal of the boundary at p (zero where the atlas stores none) and the layer it lies
+// on: of the layers just below and just above w, the nearer one. `sideWall`: p was reached through the
+// side of a column, not through a layer.
+vec3 boundaryNormal(vec3 p, bool sideWall, out int layer) {
+    int below = layersBelow(p.xy, p.z);
+    layer = below - 1;
+    if (below < uLayers && (below == 0 || abs(layerDepth(p.xy, below) - p.z) < abs(layerDepth(p.xy, below - 1) - p.z)))
+        layer = below;
+    layer = clamp(layer, 0, uLayers - 1);
+    vec3 n = vec3(0.0);
+    if (uHasNormal) n = normalAt(p.xy, layer);
+    if (sideWall && uHasNormal && (below & 1) == 1 && below < uLayers) {
+        // Entered through the side of a column, inside the interval between layers below-1 and below. The
+        // wall there runs from that interval's entry surface to its exit surface: interpolate their normals
+        // by where p lies between them (a curved wall turns from one to the other). When both face along
+        // w (a slab's top and bottom beside its flat side: no lateral part to interpolate), the normal
+        // points from inside to outside across the texels around p instead (the inside test's gradient
+        // on a ring of neighbours).
+        vec3 e = normalAt(p.xy, below - 1);
+        vec3 x = normalAt(p.xy, below);
+        float d0 = layerDepth(p.xy, below - 1), d1 = layerDepth(p.xy, below);
+        vec3 blend = mix(e, x, clamp((p.z - d0) / max(d1 - d0, 1e-6), 0.0, 1.0));
+        bool slab = abs((uToUvw * e).z) > 0.9 && abs((uToUvw * x).z) > 0.9;
+        if (!slab && dot(blend, blend) > 0.25) {
+            n = blend;
+        } else {
+            // Sixteen taps on a ring of two texels: the solid side's directions summed, pointing away.
+            vec2 g = vec2(0.0);
+            for (int k = 0; k < 16; ++k) {
+                vec2 dir = vec2(cos(0.3926991 * float(k)), sin(0.3926991 * float(k)));
+                if (inside(p + vec3(dir * (2.0 * uTexel), 0.0))) g -= dir;
+            }
+            if (dot(g, g) > 0.0) n = transpose(uToUvw) * normalize(vec3(g, 0.0));
+        }
+    }
+    return n;
+}
+
+// Does a layer lie strictly within the w range of the segment a-b, in the column under its midpoint?
+bool layerWithin(vec3 a, vec3 b) {
+    vec2 uv = 0.5 * (a.xy + b.xy);
+    float lo = min(a.z, b.z), hi = max(a.z, b.z);
+    int slices = (uLayers + 3) / 4;
+    for (int s = 0; s < slices; ++s) {
+        vec4 d = depthSlice(uv, s);
+        if (any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))))) return true;
+    }
+    return false;
+}
+
+// With uSmooth the layers are continuous surfaces: intersect the ray from a to b with each layer's line
+// between its depths under a and under b (the parallax-occlusion-mapping step); the smallest root in
+// [0, 1] as a fraction of a-b, or -1 when none. (With nearest depths the two columns' layers are steps,
+// and a line between them would put a sloped surface where a riser is.)
+float pomCrossing(vec3 a, vec3 b) {
+    float best = -1.0;
+    for (int l = 0; l < uLayers; ++l) {
+        float da = layerDepth(a.xy, l), db = layerDepth(b.xy, l);
+        if (da >= 1.0 || db >= 1.0) break;
+        float denom = (b.z - a.z) - (db - da);
+        if (abs(denom) < 1e-9) continue;
+        float f = (da - a.z) / denom;
+        if (f >= 0.0 && f <= 1.0 && (best < 0.0 || f < best)) best = f;
+    }
+    return best;
+}
+
+// The next boundary along q + t l (texture space, l unit) before the ray leaves the bounding sphere,
+// where the inside state `ins` at q changes: t, or -1 when there is none. `sideWall` as for
+// boundaryNormal; `nPoint`: where to read the boundary's normal, in the column the crossing was solved in
+// (on the solid's side: near a texel edge the ray's own point may lie in the neighbouring column).
+float nextBoundary(vec3 q, vec3 l, bool ins, out bool sideWall, out vec3 nPoint) {
+    sideWall = false;
+    nPoint = q;
+    vec3 qc = q - 0.5;
+    float bq = dot(qc, l), cq = dot(qc, qc) - uSphereRadius * uSphereRadius;
+    // A little past the sphere: where the solid touches it, nearest-texel depths may put the last
+    // sample still inside.
+    float exitT = -bq + sqrt(max(bq * bq - cq, 0.0)) + 4.0 * uTexel;
+    if (exitT <= 0.0) return -1.0;
+    float stepS = exitT / float(uLinearSteps);
+    for (int i = 0; i < uLinearSteps; ++i) {
+        float ta = stepS * float(i), tb = stepS * float(i + 1);
+        vec3 a0 = q + l * ta, a1 = q + l * tb;
+        bool flips = inside(a1) != ins;
+        if (!flips && !layerWithin(a0, a1)) continue;
+        if (flips) {
+            // Bracket the change by bisection, then solve it on the layer the ray crosses in the column of
+            // the bracket's solid end (parallax occlusion mapping's intersection with the layer between
+            // two samples; the bracket is down to 1/2^uBinarySteps of a step). No layer crossed there:
+            // the ray passed through the column's side (a wall parallel to w).
+            for (int k = 0; k < uBinarySteps; ++k) {
+                float tm = 0.5 * (ta + tb);
+                if (inside(q + l * tm) != ins) tb = tm;
+                else ta = tm;
+            }
+            vec3 pa = q + l * ta, pb = q + l * tb;
+            vec3 solid = ins ? pa : pb;
+            float f = uSmooth ? pomCrossing(pa, pb) : -1.0;
+            if (f >= 0.0) {
+                nPoint = mix(pa, pb, f);
+                return mix(ta, tb, f);
+            }
+            f = ins ? firstCrossing(pa, vec3(pa.xy, pb.z)) : firstCrossing(vec3(pb.xy, pa.z), pb);
+            sideWall = f < 0.0;
+            nPoint = sideWall ? solid : vec3(solid.xy, mix(pa.z, pb.z, f));
+            return sideWall ? tb : mix(ta, tb, f);
+        }
+        // In and out within one segment: the first crossing in the column under its midpoint.
+        float f = firstCrossing(a0, a1);
+        float tc = f < 0.0 ? 0.5 * (ta + tb) : mix(ta, tb, f);
+        nPoint = vec3(0.5 * (a0.xy + a1.xy), q.z + l.z * tc);
+        return tc;
+    }
+    return -1.0;
+}
+
 vec3 linearToSrgb(vec3 c) {
     c = clamp(c, 0.0, 1.0);
     return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
@@ -174,6 +362,7 @@ void main() {
     if (!found) discard;
     vec3 pa = vOrigin + d * ta, pb = vOrigin + d * tb;
     float tin;
+    vec3 nPoint;  // where the normal is read
     bool sideWall = false;
     if (inside(pb)) {
         // The segment ends inside: bisect on the inside test (monotone across the entry).
@@ -185,54 +374,32 @@ void main() {
         pa = vOrigin + d * ta;
         pb = vOrigin + d * tb;
         // Solve the entry on the layer crossed in the last interval, in the column the ray ends in; no
-        // layer crossed means it came in through the column's side.
-        float f = firstCrossing(vec3(pb.xy, pa.z), pb);
-        sideWall = f < 0.0;
-        tin = sideWall ? tb : mix(ta, tb, f);
+        // layer crossed means it came in through the column's side. (Smooth layers: the POM line first,
+        // and the normal is read where the crossing was solved.)
+        float f = uSmooth ? pomCrossing(pa, pb) : -1.0;
+        if (f >= 0.0) {
+            tin = mix(ta, tb, f);
+            nPoint = mix(pa, pb, f);
+        } else {
+            f = firstCrossing(vec3(pb.xy, pa.z), pb);
+            sideWall = f < 0.0;
+            tin = sideWall ? tb : mix(ta, tb, f);
+            nPoint = uSmooth ? (sideWall ? pb : vec3(pb.xy, mix(pa.z, pb.z, f))) : vOrigin + d * tin;
+        }
     } else {
         // In and out again within one segment (something thinner than a step): the crossing in the
         // column under the segment's midpoint.
         float f = firstCrossing(pa, pb);
         tin = f < 0.0 ? 0.5 * (ta + tb) : mix(ta, tb, f);
+        nPoint = vOrigin + d * tin;
     }
     vec3 p = vOrigin + d * tin;
-
-    // The boundary crossed: of the layers just below and just above w, the nearer one.
-    int below = layersBelow(p.xy, p.z);
-    int layer = below - 1;
-    if (below < uLayers && (below == 0 || abs(layerDepth(p.xy, below) - p.z) < abs(layerDepth(p.xy, below - 1) - p.z)))
-        layer = below;
-    layer = clamp(layer, 0, uLayers - 1);
 
     vec3 objPoint = uCenter + (transpose(uToUvw) * p - 0.5) * (2.0 * uHalfSize);
     vec3 world = (vModel * vec4(objPoint, 1.0)).xyz;
     mat3 normalMatrix = transpose(inverse(mat3(vModel)));
-    vec3 n = vec3(0.0, 0.0, 1.0);
-    if (uHasNormal) n = textureLod(uNormal, vec3(atlasUv(p.xy), float(layer)), 0.0).xyz;
-    if (sideWall && uHasNormal && (below & 1) == 1 && below < uLayers) {
-        // Entered through the side of a column, inside the interval between layers below-1 and below. The
-        // wall there runs from that interval's entry surface to its exit surface: interpolate their normals
-        // by where p lies between them (a curved wall turns from one to the other). When both face along
-        // w (a slab's top and bottom beside its flat side: no lateral part to interpolate), the normal
-        // points from inside to outside across the texels around p instead (the inside test's gradient
-        // on a ring of neighbours).
-        vec3 e = textureLod(uNormal, vec3(atlasUv(p.xy), float(below - 1)), 0.0).xyz;
-        vec3 x = textureLod(uNormal, vec3(atlasUv(p.xy), float(below)), 0.0).xyz;
-        float d0 = layerDepth(p.xy, below - 1), d1 = layerDepth(p.xy, below);
-        vec3 blend = mix(e, x, clamp((p.z - d0) / max(d1 - d0, 1e-6), 0.0, 1.0));
-        bool slab = abs((uToUvw * e).z) > 0.9 && abs((uToUvw * x).z) > 0.9;
-        if (!slab && dot(blend, blend) > 0.25) {
-            n = blend;
-        } else {
-            // Sixteen taps on a ring of two texels: the solid side's directions summed, pointing away.
-            vec2 g = vec2(0.0);
-            for (int k = 0; k < 16; ++k) {
-                vec2 dir = vec2(cos(0.3926991 * float(k)), sin(0.3926991 * float(k)));
-                if (inside(p + vec3(dir * (2.0 * uTexel), 0.0))) g -= dir;
-            }
-            if (dot(g, g) > 0.0) n = transpose(uToUvw) * normalize(vec3(g, 0.0));
-        }
-    }
+    int layer;
+    vec3 n = boundaryNormal(nPoint, sideWall, layer);
     n = dot(n, n) > 0.25 ? normalize(normalMatrix * n) : vec3(0.0);
     vec3 viewRay = uOrtho ? uViewDir : normalize(world - uEye);
     if (!uHasNormal || dot(n, n) == 0.0) n = -viewRay;  // no stored normal: face the viewer
@@ -268,11 +435,11 @@ void main() {
         vec3 rt = normalize(uToUvw * (mat3(inverse(vModel)) * rw));
         vec3 nt = normalize(uToUvw * (mat3(inverse(vModel)) * n));
         vec3 h2;
-        vec3 reflected = environment(rw);
+        vec3 reflected = envColor(rw);
         if (marchTo(p + nt * (2.0 * uTexel) + rt * (3.0 * uTexel), rt, 32, h2)) {
             int b2 = layersBelow(h2.xy, h2.z);
             int l2 = clamp(b2 > 0 && (b2 >= uLayers || abs(layerDepth(h2.xy, b2 - 1) - h2.z) < abs(layerDepth(h2.xy, b2) - h2.z)) ? b2 - 1 : b2, 0, uLayers - 1);
-            vec3 n2 = uHasNormal ? textureLod(uNormal, vec3(atlasUv(h2.xy), float(l2)), 0.0).xyz : -rw;
+            vec3 n2 = uHasNormal ? normalAt(h2.xy, l2) : -rw;
             n2 = dot(n2, n2) > 0.25 ? normalize(normalMatrix * n2) : -rw;
             if (dot(n2, rw) > 0.0) n2 = -n2;
             vec3 a2 = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(h2.xy), float(l2)), 0.0).rgb : vec3(1.0);
@@ -284,6 +451,58 @@ void main() {
         } else {
             lit = albedo.rgb * reflected;
         }
+    }
+
+    outPath = vec4(0.0);
+    if (uMode == 2) {
+        // Translucent: refract at the entry, then march to each boundary the ray meets in turn (the state
+        // change between two linear samples, bisected, solved on the layers), refract there by Snell's law
+        // or reflect totally where it has no solution, until the ray leaves the bounding sphere or has
+        // had uMaxBounces events. Light is tinted once by the entry's albedo and attenuated over the
+        // distance travelled inside (Beer-Lambert); what leaves samples the environment.
+        vec3 l = normalize(d);
+        vec3 nt = normalize(uToUvw * normalize(mat3(inverse(vModel)) * n));
+        vec3 pos = p;
+        bool ins = false;
+        float insideLen = 0.0;  // texture units
+        int events = 0;
+        for (int iter = 0; iter < 64; ++iter) {
+            if (dot(nt, l) > 0.0) nt = -nt;
+            vec3 r = refract(l, nt, ins ? uIor : 1.0 / uIor);
+            if (dot(r, r) == 0.0) r = reflect(l, nt);
+            else ins = !ins;
+            l = normalize(r);
+            if (++events >= uMaxBounces) break;
+            // Step off the boundary until the atlas agrees with the side the ray is now on (near a texel
+            // edge the nearest column may still say otherwise); where it never does within 8 texels (a
+            // part thinner than that) the atlas's own state holds from there.
+            vec3 q = pos + l * uTexel;
+            for (int k = 0; k < 8 && inside(q) != ins; ++k) q += l * uTexel;
+            ins = inside(q);
+            bool side;
+            vec3 np;
+            float t = nextBoundary(q, l, ins, side, np);
+            if (t < 0.0) {
+                // No boundary found before the bounding sphere: the ray leaves there (still inside
+                // means the march missed the exit; its distance counts up to the sphere).
+                if (ins) {
+                    vec3 qc = q - 0.5;
+                    float bq = dot(qc, l), cq = dot(qc, qc) - uSphereRadius * uSphereRadius;
+                    insideLen += 2.0 * uTexel + max(0.0, -bq + sqrt(max(bq * bq - cq, 0.0)));
+                }
+                break;
+            }
+            vec3 next = q + l * t;
+            if (ins) insideLen += length(next - pos);
+            int lay;
+            vec3 no = boundaryNormal(np, side, lay);
+            nt = dot(no, no) > 0.25 ? normalize(uToUvw * no) : -l;
+            pos = next;
+        }
+        vec3 exitW = normalize(mat3(vModel) * (transpose(uToUvw) * l));
+        float insideW = insideLen * 2.0 * uHalfSize * length(vModel[0].xyz);
+        lit = albedo.rgb * exp(-uAbsorption * insideW) * envColor(exitW);
+        outPath = vec4(exitW, insideW);
     }
 
     outColor = vec4(linearToSrgb(lit), 1.0);

@@ -23,7 +23,14 @@ struct SourceInfo {
     size_t vertices = 0;
     std::vector<std::string> warnings;
     nlohmann::json animation;  // the clip an animated atlas samples (name, index, start, end, loop), or null
+    nlohmann::json optics;     // opticsOf(mesh): the translucent mode's defaults, or null
 };
+
+// The translucent mode's defaults from the mesh's materials: the first material that carries glTF
+// KHR_materials_ior, _transmission or _volume gives `ior` (else 1.5), `absorption` per world unit
+// (-ln(attenuationColor) / attenuationDistance, else 0) and `transmission`; `material` names it (null when
+// none does) and `from` lists the extensions read. One optical material per impostor.
+nlohmann::json opticsOf(const libtrace::Mesh& mesh);
 
 // Size and SHA-1 of a file (OpenImageIO's SHA1).
 SourceInfo describeSource(const std::string& path);

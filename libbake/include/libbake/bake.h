@@ -60,14 +60,14 @@ struct LayerStack {
 
 struct BakeStats {
     uint64_t texels = 0;
-    uint64_t covered_texels = 0;       // texels whose ray meets the solid
-    uint64_t hits = 0;                 // crossings after merging shared-edge copies
-    uint64_t truncated_texels = 0;     // texels with more boundaries than layers (smallest gaps closed)
-    uint64_t open_surface_hits = 0;    // crossings baked by the thin-shell rule
-    uint64_t open_surface_texels = 0;  // texels with at least one such crossing
-    uint64_t widened_intervals = 0;    // paper-thin intervals widened to the shell thickness
+    uint64_t covered_texels = 0;          // texels whose ray meets the solid
+    uint64_t hits = 0;                    // crossings after merging shared-edge copies
+    uint64_t truncated_texels = 0;        // texels with more boundaries than layers (smallest gaps closed)
+    uint64_t open_surface_hits = 0;       // crossings baked by the thin-shell rule
+    uint64_t open_surface_texels = 0;     // texels with at least one such crossing
+    uint64_t widened_intervals = 0;       // paper-thin intervals widened to the shell thickness
     uint64_t back_face_first_texels = 0;  // rays whose first crossing is a back face (inside-out meshes)
-    int max_depth_complexity = 0;      // most boundaries any texel has (before truncation)
+    int max_depth_complexity = 0;         // most boundaries any texel has (before truncation)
     std::vector<uint64_t> depth_complexity_histogram;  // [k] = texels with k boundaries
     size_t degenerate_triangles = 0;
     double volume_seconds = 0.0;      // bounding sphere

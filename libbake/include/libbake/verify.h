@@ -34,7 +34,8 @@ struct ViewMetrics {
     double normal_error_median_deg = 0.0;  // angle between the normals, pixels both cover
     double albedo_psnr_db = 0.0;           // sRGB albedo, pixels both cover; 100 when identical
     double color_psnr_db = 0.0;            // shaded sRGB colour, pixels both cover
-    double shadow_agreement = 1.0;         // share of pixels both cover where both agree on shadowed or lit
+    double image_psnr_db = 0.0;     // the whole picture, background included (the environment, translucent)
+    double shadow_agreement = 1.0;  // share of pixels both cover where both agree on shadowed or lit
 };
 
 ViewMetrics compareFrames(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius);
@@ -44,6 +45,7 @@ struct Thresholds {
     double max_depth_error = -1.0;  // applies to depth_error_p95
     double max_normal_error_deg = -1.0;
     double min_albedo_psnr = -1.0;
+    double min_color_psnr = -1.0;  // applies to color_psnr_db (the modes' colour error)
 };
 
 // The JSON report: per view, a `summary` with the worst case over views, the thresholds and `pass`.
@@ -52,9 +54,10 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
 
 // Appends one view to a diff picture: reference | impostor | error heat map (depth error over pixels both
 // cover, 0 black to 0.05 R and above white-hot; blue: only the reference covers; magenta: only the
-// impostor), sRGB RGB8 rows of width 3 * w.
+// impostor), sRGB RGB8 rows of width 3 * w; with `color_error` a fourth column, the colour difference
+// (grey, 4x the mean absolute sRGB difference), rows of width 4 * w.
 void diffRow(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius,
-             std::vector<uint8_t>& rgb);
+             std::vector<uint8_t>& rgb, bool color_error = false);
 
 // Writes an sRGB RGB8 or RGBA8 image with OpenImageIO under a temporary name, renamed when complete.
 void writePicture(const std::string& path, int width, int height, int channels,

@@ -47,6 +47,15 @@ struct Material {
     AlphaMode alpha_mode = AlphaMode::Opaque;
     float alpha_cutoff = 0.5f;  // used with AlphaMode::Mask
     bool double_sided = false;
+    // Optics for the translucent mode (glTF KHR_materials_ior, _transmission, _volume); has_* say whether
+    // the asset set them.
+    bool has_ior = false;
+    float ior = 1.5f;
+    bool has_transmission = false;
+    float transmission = 0.0f;
+    bool has_volume = false;
+    glm::vec3 attenuation_color{1.0f};
+    float attenuation_distance = 0.0f;  // 0: infinite (no absorption)
 };
 
 struct Mesh {
