@@ -422,7 +422,9 @@ TEST_F(Cli, GltfStripsFansMirrorsAndTextureTransform) {
         for (const auto& t : m.mesh.triangles) {
             glm::dvec3 n = glm::cross(m.mesh.positions[t.y] - m.mesh.positions[t.x],
                                       m.mesh.positions[t.z] - m.mesh.positions[t.x]);
-            if (mode == 5) EXPECT_GT(n.z, 0.0);
+            if (mode == 5) {
+                EXPECT_GT(n.z, 0.0);
+            }
         }
     }
     // A mirroring node (negative scale) flips the winding back, so outside stays counter-clockwise.
@@ -520,5 +522,88 @@ TEST_F(Cli, WarnsAboutInsideOutMeshes) {
             impostor("bake '" + in + "' -o '" + (dir / (flip ? "a" : "b")).string() + "' --resolution 32");
         EXPECT_EQ(r.status, 0) << r.output;
         EXPECT_EQ(r.output.find("inside out") != std::string::npos, flip) << r.output;
+    }
+}
+
+TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
+    // A glTF material with KHR_materials_ior / _transmission / _volume: the bake records them as the
+    // translucent mode's defaults; preview and verify run in every mode; bad optics and environment
+    // images fail cleanly before anything is written.
+    const float tetra[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    std::string in = write(
+        "glass.gltf", triangleGltf(tetra, [](nlohmann::json& j) {
+            j["extensionsUsed"] = {"KHR_materials_ior", "KHR_materials_transmission", "KHR_materials_volume"};
+            j["materials"] = {{{"name", "glass"},
+                               {"extensions",
+                                {{"KHR_materials_ior", {{"ior", 1.33}}},
+                                 {"KHR_materials_transmission", {{"transmissionFactor", 1.0}}},
+                                 {"KHR_materials_volume",
+                                  {{"thicknessFactor", 0.1},
+                                   {"attenuationColor", {0.5, 0.25, 1.0}},
+                                   {"attenuationDistance", 2.0}}}}}}};
+            j["meshes"][0]["primitives"][0]["material"] = 0;
+        }));
+    const std::string atlas = (dir / "glass").string();
+    Result r = impostor("bake '" + in + "' -o '" + atlas + "' --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "glass" / "manifest.json"));
+    ASSERT_TRUE(m.contains("optics")) << m.dump(2);
+    EXPECT_NEAR(m["optics"]["ior"].get<double>(), 1.33, 1e-6);
+    EXPECT_EQ(m["optics"]["material"], "glass");
+    EXPECT_NEAR(m["optics"]["absorption"][0].get<double>(), -std::log(0.5) / 2.0, 1e-6);
+    EXPECT_NEAR(m["optics"]["absorption"][1].get<double>(), -std::log(0.25) / 2.0, 1e-6);
+    EXPECT_NEAR(m["optics"]["absorption"][2].get<double>(), 0.0, 1e-9);
+    EXPECT_NEAR(m["optics"]["transmission"].get<double>(), 1.0, 1e-9);
+
+    const std::string pic = (dir / "p.png").string();
+    for (const char* mode : {"opaque", "reflective", "translucent"}) {
+        r = impostor("preview '" + atlas + "' -o '" + pic + "' --size 40x40 --shadows --quiet --mode " +
+                     mode);
+        ASSERT_EQ(r.status, 0) << mode << ": " << r.output;
+    }
+    // The picture just written serves as an environment image (8-bit, so read as sRGB).
+    const std::string env = (dir / "env.png").string();
+    fs::rename(pic, env);
+    r = impostor("preview '" + atlas + "' -o '" + pic + "' --size 40x40 --mode translucent --ior 1.5 " +
+                 "--absorption 0.5,1,2 --max-bounces 4 --env '" + env + "' --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    ASSERT_TRUE(fs::exists(pic));
+    fs::remove(pic);
+    r = impostor("verify '" + in + "' '" + atlas + "' --views 6 --size 40x40 --mode translucent --env '" +
+                 env + "' --json '" + (dir / "v.json").string() + "' --diff '" + (dir / "d.png").string() +
+                 "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    nlohmann::json v = nlohmann::json::parse(std::ifstream(dir / "v.json"));
+    EXPECT_EQ(v["render"]["mode"], "translucent");
+    EXPECT_NEAR(v["render"]["ior"].get<double>(), 1.33, 1e-6);  // the glTF's, as no --ior was given
+    EXPECT_EQ(v["render"]["filter"], "smooth");
+    EXPECT_TRUE(v["summary"].contains("color_psnr_min"));
+    EXPECT_TRUE(v["views"][0].contains("image_psnr_db"));
+    EXPECT_TRUE(fs::exists(dir / "d.png"));
+    fs::remove(dir / "d.png");
+    fs::remove(dir / "v.json");
+
+    const std::string corrupt =
+        write("corrupt.png", std::string("\x89PNG\r\n\x1a\nthis is not a picture", 28));
+    for (const auto& [args, status, words] :
+         {std::tuple<std::string, int, std::string>{"--mode translucent --ior 0", 2, "--ior"},
+          {"--mode translucent --ior -1.5", 2, "--ior"},
+          {"--mode translucent --ior nan", 2, "--ior"},
+          {"--mode translucent --ior inf", 2, "--ior"},
+          {"--mode translucent --ior glass", 2, "--ior"},
+          {"--mode translucent --max-bounces 0", 2, "--max-bounces"},
+          {"--mode translucent --absorption -1", 2, "--absorption"},
+          {"--mode translucent --absorption 1,2", 2, "--absorption"},
+          {"--mode glass", 2, "--mode"},
+          {"--mode translucent --env '" + (dir / "missing.exr").string() + "'", 3, "missing.exr"},
+          {"--mode reflective --env '" + corrupt + "'", 4, "corrupt.png"}}) {
+        r = impostor("preview '" + atlas + "' -o '" + pic + "' --size 40x40 " + args);
+        EXPECT_EQ(r.status, status) << args << ": " << r.output;
+        EXPECT_NE(r.output.find(words), std::string::npos) << args << ": " << r.output;
+        EXPECT_FALSE(fs::exists(pic)) << args;
+        r = impostor("verify '" + in + "' '" + atlas + "' --views 6 --size 40x40 --json '" +
+                     (dir / "v.json").string() + "' " + args);
+        EXPECT_EQ(r.status, status) << "verify " << args << ": " << r.output;
+        EXPECT_FALSE(fs::exists(dir / "v.json")) << args;
     }
 }

@@ -229,10 +229,11 @@ TEST_F(Preview, ReflectiveSphereAndTorusAgainstTheReferenceTracer) {
     preview::RenderOptions ro;
     ro.linear_steps = 32;
     ro.reflective = ro.lighting.reflective = true;
+    ro.smooth = true;  // what --filter auto uses for mirrors (nearest depths: 23.5 and 21.3 dB)
     for (const auto& [name, mesh, bound] :
          {std::tuple<const char*, libtrace::Mesh, double>{"sphere", analytic::sphere(glm::dvec3(0.0), 1.0, 4),
-                                                          22.0},                     // measured 23.5 dB
-          {"torus", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 19.5}}) {  // measured 21.3 dB
+                                                          27.0},                     // measured 29.0 dB
+          {"torus", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 25.5}}) {  // measured 27.8 dB
         auto b = bakeTo(mesh, 256, std::string("mirror-") + name);
         preview::ImpostorRenderer renderer(b->dir.string());
         libtrace::Scene scene(
@@ -249,7 +250,8 @@ TEST_F(Preview, ReflectiveSphereAndTorusAgainstTheReferenceTracer) {
             worst = std::min(worst, m.color_psnr_db);
         }
         std::printf("reflective %s: colour PSNR >= %.1f dB against the reference tracer\n", name, worst);
-        // Mirrors magnify normal error: walls parallel to the bake axis use interpolated normals.
+        // Mirrors magnify normal error: walls parallel to the bake axis use interpolated normals, and
+        // where the smooth filter falls back to nearest texels (silhouettes) a stair step shows.
         EXPECT_GT(worst, bound) << name;
     }
 }

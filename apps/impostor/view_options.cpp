@@ -58,7 +58,7 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
     cmd.add_option("--filter", filter,
                    "Layer texture filtering: nearest, bilinear (the GPU's, across silhouettes too), smooth "
                    "(bilinear only where the 2 x 2 texels hold the same layers), or auto: smooth for "
-                   "translucent, nearest otherwise")
+                   "reflective and translucent, nearest for opaque")
         ->check(CLI::IsMember({"auto", "nearest", "bilinear", "smooth"}))
         ->capture_default_str();
     cmd.add_option("--light", light, "Direction towards the light X,Y,Z (world)")->capture_default_str();
@@ -160,7 +160,10 @@ preview::RenderOptions ViewOptions::render(const nlohmann::json& optics) const {
     r.linear_steps = linear_steps;
     r.binary_steps = binary_steps;
     r.bilinear = filter == "bilinear";
-    r.smooth = filter == "smooth" || (filter == "auto" && mode == "translucent");
+    // auto: smooth where rays bounce (a mirror or a refraction magnifies a stair step's normal: reflective
+    // sphere 23.5 -> 29.0 dB against the reference), nearest for opaque (smooth would blend the two layers
+    // of 1-texel shells, the thin-shell rule's open sheets).
+    r.smooth = filter == "smooth" || (filter == "auto" && mode != "opaque");
     r.lighting.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
     r.shadows = shadows;
     r.lighting.shadows = shadows;
