@@ -52,7 +52,7 @@ const ModelBound kBounds[] = {
 };
 
 // Bakes `file` at `res`, verifies it from the 28 default views at `size` with 64 linear steps; the summary.
-nlohmann::json bakeAndVerify(const std::string& file, int res, int size) {
+nlohmann::json bakeAndVerify(const std::string& file, int res, int size, preview::RenderOptions ro = {}) {
     LoadedMesh lm = loadMesh(modelPath(file));
     const fs::path dir = fs::temp_directory_path() / ("impostor-verify-" + std::to_string(getpid()));
     BakeSettings s;
@@ -63,7 +63,6 @@ nlohmann::json bakeAndVerify(const std::string& file, int res, int size) {
     preview::ImpostorRenderer renderer(dir.string());
     libtrace::Scene scene(lm.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-    preview::RenderOptions ro;
     ro.linear_steps = 64;
     std::vector<ViewMetrics> all;
     for (const ViewDirection& v : defaultViews()) {
@@ -121,3 +120,56 @@ TEST(VerifyLevel, ClosedBunnyAt512) {
     EXPECT_LE(p95, 0.02);
     EXPECT_LE(nmed, 5.0);
 }
+
+// The translucent mode on the shared models that are meant to be seen through (alpha-blended lenses and
+// panels) and on closed ones made of glass: the whole object refracts with IOR 1.5 (one optical material
+// per impostor), against the reference tracer's same optics. Colour PSNR over pixels both cover; the
+// bounds are what each reaches, with the reason it reaches no better.
+struct TranslucentBound {
+    const char* file;
+    double min_iou, min_color_psnr;
+    const char* reason;
+};
+
+const TranslucentBound kTranslucent[] = {
+    // Measured: Duck 15.6, bunny 13.4, FlightHelmet 18.1, AlphaBlendModeTest 11.7 dB.
+    {"Duck.glb", 0.975, 14.0,
+     "closed: two refractions; the checker floor's hard edges turn small direction errors into full "
+     "black-white differences"},
+    {"bunny_closed.off", 0.975, 12.0,
+     "closed scan: its bumpy surface scatters refracted rays over many checker cells, so a normal a degree "
+     "off lands in another cell (the pictures agree to the eye)"},
+    {"FlightHelmet/FlightHelmet.gltf", 0.95, 16.0,
+     "82 open thin pieces: the impostor refracts through 1-texel shells (thin-shell rule), the reference "
+     "through single-sided sheets it counts as one crossing each, so paths part after the first sheet; "
+     "8 of up to 32 boundaries kept"},
+    {"AlphaBlendModeTest.glb", 0.9, 10.0,
+     "single-sided panels: the same thin-sheet difference as the helmet, and a backdrop seen through them"},
+};
+
+void PrintTo(const TranslucentBound& b, std::ostream* os) {
+    *os << b.file;
+}
+
+class VerifyTranslucent : public ::testing::TestWithParam<TranslucentBound> {};
+
+TEST_P(VerifyTranslucent, ReachesItsStatedBounds) {
+    REQUIRE_MODELS();
+    const TranslucentBound& b = GetParam();
+    preview::RenderOptions ro;
+    ro.lighting.translucent = true;
+    ro.smooth = true;  // --filter auto
+    const nlohmann::json sm = bakeAndVerify(b.file, 256, 128, ro);
+    std::printf("%s translucent: IoU min %.4f, colour PSNR min %.1f dB, picture PSNR min %.1f dB (%s)\n",
+                b.file, sm["iou_min"].get<double>(), sm["color_psnr_min"].get<double>(),
+                sm["image_psnr_min"].get<double>(), b.reason);
+    EXPECT_GE(sm["iou_min"].get<double>(), b.min_iou) << b.reason;
+    EXPECT_GE(sm["color_psnr_min"].get<double>(), b.min_color_psnr) << b.reason;
+}
+
+INSTANTIATE_TEST_SUITE_P(All, VerifyTranslucent, ::testing::ValuesIn(kTranslucent), [](const auto& info) {
+    std::string n = fs::path(info.param.file).stem().string();
+    for (char& c : n)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    return n;
+});
