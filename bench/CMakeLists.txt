@@ -13,3 +13,8 @@ add_executable(bench_frames bench_frames.cpp)
 target_link_libraries(bench_frames PRIVATE libbake libtrace)
 target_compile_options(bench_frames PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(bench_frames PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}")
+
+add_executable(bench_modes bench_modes.cpp)
+target_link_libraries(bench_modes PRIVATE impostor_preview libbake libtrace)
+target_compile_options(bench_modes PRIVATE ${IMPOSTOR_WARNINGS})
+target_compile_definitions(bench_modes PRIVATE IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

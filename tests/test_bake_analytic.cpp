@@ -69,7 +69,8 @@ TEST(BakeSphere, DepthsMatchTheClosedForm) {
             if (half < rc * 0.06) continue;  // the tessellated rim: in or out
             ASSERT_EQ(n, 2) << x << "," << y;
             if (half < rc * 0.3) continue;  // grazing: depth error grows as 1 / cos
-            double d0 = r.stack().depth[r.stack().index(0, x, y)], d1 = r.stack().depth[r.stack().index(1, x, y)];
+            double d0 = r.stack().depth[r.stack().index(0, x, y)],
+                   d1 = r.stack().depth[r.stack().index(1, x, y)];
             worst = std::max({worst, std::fabs(d0 - (c.z - half)), std::fabs(d1 - (c.z + half))});
             glm::dvec3 p(u, v, -half);
             glm::vec3 expect = glm::vec3(glm::normalize(p));
@@ -105,7 +106,8 @@ TEST(BakeCube, SubdividedCubeIsAlwaysTwoLayers) {
             for (int x = 0; x < 200; ++x) {
                 glm::dvec2 w = texelWorld(r, x, y);
                 if (std::fabs(w.x) < 1.0 - 1e-6 && std::fabs(w.y) < 1.0 - 1e-6) {
-                    ASSERT_EQ(layerCount(r.stack(), x, y), 2) << "axis " << axis << " texel " << x << "," << y;
+                    ASSERT_EQ(layerCount(r.stack(), x, y), 2)
+                        << "axis " << axis << " texel " << x << "," << y;
                 } else if (std::fabs(w.x) > 1.0 + 1e-6 || std::fabs(w.y) > 1.0 + 1e-6) {
                     ASSERT_EQ(layerCount(r.stack(), x, y), 0);
                 }

@@ -103,8 +103,9 @@ TEST(Frames, FoxAllThreeClips) {
     REQUIRE_MODELS();
     for (const char* clip : {"Survey", "Run"}) {
         Worst w = verifyClip("Fox.glb", clip, 3, 160);
-        std::printf("Fox %s, 3 frames x 6 views: IoU >= %.4f, depth p95 <= %.4f R, normal median <= %.2f deg\n", clip,
-                    w.iou, w.p95, w.normal);
+        std::printf(
+            "Fox %s, 3 frames x 6 views: IoU >= %.4f, depth p95 <= %.4f R, normal median <= %.2f deg\n", clip,
+            w.iou, w.p95, w.normal);
         EXPECT_GT(w.iou, 0.94) << clip;
         EXPECT_LT(w.p95, 0.04) << clip;
         EXPECT_LT(w.normal, 20.0) << clip;  // measured 12.4 (Survey), 16.5 (Run): faceted, 160^2

@@ -170,8 +170,10 @@ TEST(SharedModels, AtlasRoundTripsThroughTheFiles) {
                 worst = std::max(worst, double(std::fabs(back.depth[i] - r.stack().depth[i])));
                 if (r.stack().depth[i] < 1.0f) {
                     ASSERT_LT(back.depth[i], 1.0f) << "a layer read back as the sentinel";
-                    worst_n = std::max(worst_n, double(glm::length(back.normalAt(i) - r.stack().normalAt(i))));
-                    worst_a = std::max(worst_a, double(glm::length(back.albedoAt(i) - r.stack().albedoAt(i))));
+                    worst_n =
+                        std::max(worst_n, double(glm::length(back.normalAt(i) - r.stack().normalAt(i))));
+                    worst_a =
+                        std::max(worst_a, double(glm::length(back.albedoAt(i) - r.stack().albedoAt(i))));
                 }
             }
             EXPECT_LE(worst, depthQuantum(f) * 0.5 + 1e-6) << depthFormatName(f);

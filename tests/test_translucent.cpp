@@ -390,7 +390,8 @@ TEST_F(Translucent, GrazingRaysStayFiniteAndFollowTheClosedForm) {
 
 TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
     // The vertical views, where the billboard basis degenerates in the paper's formulation: a torus
-    // (holes, self-occlusion, self-reflection) in each mode, with self-shadowing on, against the
+    // (holes, self-occlusion, self-reflection) in each mode, with self-shadowing on (which the translucent
+    // mode, lighting nothing, ignores), against the
     // reference tracer.
     auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "modes");
     preview::ImpostorRenderer renderer(b->dir.string());

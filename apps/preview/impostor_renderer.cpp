@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <glm/gtc/type_ptr.hpp>
+#include <map>
 
 #include "libbake/atlas.h"
 #include "libbake/error.h"
@@ -43,20 +44,54 @@ int axisIndex(const std::string& a) {
 
 struct ImpostorRenderer::Gl {
     GLuint program = 0, vao = 0, quad = 0, instances = 0;
-    GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0, env_tex = 0;
+    GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0, env_tex = 0, smooth_mask = 0, linear_sampler = 0;
     const libtrace::EnvironmentMap* env_source = nullptr;  // what env_tex holds
     GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0;
     int fb_w = 0, fb_h = 0;
 
     ~Gl() {
-        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, env_tex, color,
+        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, env_tex, smooth_mask, color,
                         surface,   albedo,     flags,      path,    zbuffer};
-        glDeleteTextures(10, tex);
+        glDeleteTextures(11, tex);
+        if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
         GLuint bufs[] = {quad, instances};
         glDeleteBuffers(2, bufs);
         if (vao) glDeleteVertexArrays(1, &vao);
-        if (program) glDeleteProgram(program);
+        for (const auto& [key, p] : variants) glDeleteProgram(p);
+    }
+
+    // The fragment shader is specialised per mode, shadowing and filter (game engines' shader
+    // permutations): llvmpipe runs every branch of a uniform `if` under a mask, so a mode's code costs all
+    // the others their time. Compiled on first use.
+    std::map<int, GLuint> variants;
+    GLuint variant(int mode, bool shadows, bool smooth) {
+        const int key = mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
+        auto it = variants.find(key);
+        if (it != variants.end()) return it->second;
+        std::string frag = kImpostorFrag;
+        const size_t eol = frag.find('\n');
+        frag.insert(eol + 1, "#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
+                                 std::to_string(shadows ? 1 : 0) + "\n#define IMPOSTOR_SMOOTH " +
+                                 std::to_string(smooth ? 1 : 0) + "\n");
+        GLuint vs = compile(GL_VERTEX_SHADER, kImpostorVert, "impostor.vert");
+        GLuint fs = compile(GL_FRAGMENT_SHADER, frag.c_str(), "impostor.frag");
+        GLuint p = glCreateProgram();
+        glAttachShader(p, vs);
+        glAttachShader(p, fs);
+        glLinkProgram(p);
+        glDeleteShader(vs);
+        glDeleteShader(fs);
+        GLint ok = 0;
+        glGetProgramiv(p, GL_LINK_STATUS, &ok);
+        if (!ok) {
+            char log[4096];
+            glGetProgramInfoLog(p, sizeof log, nullptr, log);
+            glDeleteProgram(p);
+            glFail(std::string("impostor shaders do not link: ") + log);
+        }
+        variants[key] = p;
+        return p;
     }
 
     void framebuffer(int w, int h) {
@@ -133,21 +168,7 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
     const size_t plane = size_t(tex_w) * size_t(tex_h);
 
     Gl& g = *gl_;
-    GLuint vs = compile(GL_VERTEX_SHADER, kImpostorVert, "impostor.vert");
-    GLuint fs = compile(GL_FRAGMENT_SHADER, kImpostorFrag, "impostor.frag");
-    g.program = glCreateProgram();
-    glAttachShader(g.program, vs);
-    glAttachShader(g.program, fs);
-    glLinkProgram(g.program);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(g.program, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[4096];
-        glGetProgramInfoLog(g.program, sizeof log, nullptr, log);
-        glFail(std::string("impostor shaders do not link: ") + log);
-    }
+    g.program = g.variant(0, false, false);  // compiled now, so a broken shader fails here
 
     // Layer textures. Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
     const int slices = (layers_ + 3) / 4;
@@ -165,6 +186,42 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     };
     makeArray(g.depth_tex, GL_RGBA32F, slices, GL_RGBA, GL_FLOAT, depth.data());
+    // The smooth filter's footprints: bit s of texel (i, j) says the 2 x 2 texels (i..i+1, j..j+1) agree
+    // on slice s's layers (the same layers present, each within 32 texels of depth), so bilinear
+    // filtering there samples one continuous surface. Up to 64 layers: 16 slices, 16 bits.
+    {
+        std::vector<uint16_t> mask(plane, 0);
+        const float spread = 32.0f / float(resolution_);
+        for (int s = 0; s < std::min(slices, 16); ++s)
+            for (int j = 0; j < tex_h; ++j)
+                for (int i = 0; i < tex_w; ++i) {
+                    bool ok = true;
+                    for (int c = 0; c < 4 && ok; ++c) {
+                        float lo = 2.0f, hi = -1.0f;
+                        for (int dj = 0; dj < 2; ++dj)
+                            for (int di = 0; di < 2; ++di) {
+                                const size_t t = size_t(std::min(j + dj, tex_h - 1)) * size_t(tex_w) +
+                                                 size_t(std::min(i + di, tex_w - 1));
+                                const float v = depth[(size_t(s) * plane + t) * 4 + size_t(c)];
+                                lo = std::min(lo, v);
+                                hi = std::max(hi, v);
+                            }
+                        ok = (lo < 1.0f) == (hi < 1.0f) && hi - lo <= spread;
+                    }
+                    if (ok) mask[size_t(j) * size_t(tex_w) + size_t(i)] |= uint16_t(1u << s);
+                }
+        glGenTextures(1, &g.smooth_mask);
+        glBindTexture(GL_TEXTURE_2D, g.smooth_mask);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_R16UI, tex_w, tex_h);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, tex_w, tex_h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, mask.data());
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glGenSamplers(1, &g.linear_sampler);
+        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
     if (has_normal_) {
         std::vector<float> n(plane * 4 * size_t(layers_), 0.0f);
         for (size_t i = 0; i < plane * size_t(layers_); ++i) {
@@ -244,6 +301,8 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glBindBuffer(GL_ARRAY_BUFFER, g.instances);
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
 
+    const libtrace::Lighting& li = o.lighting;
+    g.program = g.variant(li.translucent ? 2 : o.reflective ? 1 : 0, o.shadows, o.smooth);
     glUseProgram(g.program);
     auto loc = [&](const char* n) { return glGetUniformLocation(g.program, n); };
     glm::dvec3 right, up, forward;
@@ -272,10 +331,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glUniform1f(loc("uSphereRadius"), float(radius_ / (2.0 * half_size_)) * 1.0001f);
     glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
     glUniform1f(loc("uAmbient"), o.lighting.ambient);
-    glUniform1i(loc("uShadows"), o.shadows);
-    glUniform1i(loc("uSmooth"), o.smooth);
-    const libtrace::Lighting& li = o.lighting;
-    glUniform1i(loc("uMode"), li.translucent ? 2 : o.reflective ? 1 : 0);
+
     glUniform1f(loc("uIor"), li.ior);
     glUniform1i(loc("uMaxBounces"), std::clamp(li.max_bounces, 1, 64));
     glUniform3fv(loc("uAbsorption"), 1, glm::value_ptr(li.absorption));
@@ -312,6 +368,18 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, env ? g.env_tex : 0);
     glUniform1i(loc("uEnvMap"), 3);
+    // The smooth filter: the same depth and normal textures through a bilinear sampler, and the mask.
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, g.depth_tex);
+    glBindSampler(4, g.linear_sampler);
+    glUniform1i(loc("uDepthLinear"), 4);
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, g.normal_tex);
+    glBindSampler(5, g.linear_sampler);
+    glUniform1i(loc("uNormalLinear"), 5);
+    glActiveTexture(GL_TEXTURE6);
+    glBindTexture(GL_TEXTURE_2D, g.smooth_mask);
+    glUniform1i(loc("uSmoothMask"), 6);
     glUniform1i(loc("uHasEnvMap"), env != nullptr);
     const auto t0 = std::chrono::steady_clock::now();
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));

@@ -135,7 +135,7 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                 f.normal[i] = n;
                 f.albedo[i] = s.albedo;
                 const glm::vec3 ld = glm::normalize(lighting.light_dir);
-                if (lighting.shadows && glm::dot(n, ld) > 0.0f) {
+                if (lighting.shadows && !lighting.translucent && glm::dot(n, ld) > 0.0f) {
                     // Shadow ray from just off the surface (local frame: the scene's placement scale).
                     Ray sr;
                     sr.origin = s.position + n * 1e-3f;

@@ -36,9 +36,10 @@ uniform vec3 uViewDir;
 uniform bool uOrtho;
 uniform vec3 uLight;               // towards the light, world, unit
 uniform float uAmbient;
-uniform bool uShadows;             // self-shadowing: march from the hit towards the light (paper, section 3)
-uniform int uMode;                 // 0 opaque, 1 reflective (mirror tinted by albedo, one bounce in the volume),
-                                   // 2 translucent (refraction through every layer crossed)
+// Specialisations, #defined by the renderer ahead of this file (each variant compiles only its own code).
+const bool uShadows = IMPOSTOR_SHADOWS != 0;  // self-shadowing: march from the hit towards the light (paper, section 3)
+const int uMode = IMPOSTOR_MODE;              // 0 opaque, 1 reflective (mirror tinted by albedo, one bounce in
+                                              // the volume), 2 translucent (refraction through every layer crossed)
 uniform bool uFresnel;             // reflective: Schlick blend between the lit surface and the reflection
 uniform int uShadowSteps;
 uniform float uIor;                // translucent: index of refraction inside the solid
@@ -66,7 +67,7 @@ vec2 atlasUv(vec2 uv) {
     return (origin + clamp(uv * uTileSize, vec2(0.5), vec2(uTileSize - 0.5))) / uAtlasSize;
 }
 
-uniform bool uSmooth;              // topology-aware bilinear depths and normals (see depthSlice)
+const bool uSmooth = IMPOSTOR_SMOOTH != 0;  // topology-aware bilinear depths and normals (see depthSlice)
 
 // The 2 x 2 texels around uv for bilinear filtering: the lower-left one and the weights.
 void footprint(vec2 uv, out ivec2 i0, out vec2 f) {
@@ -75,49 +76,32 @@ void footprint(vec2 uv, out ivec2 i0, out vec2 f) {
     f = x - floor(x);
 }
 
-vec4 fetchDepth(ivec2 i, int s) {
-    return texelFetch(uDepth, ivec3(clamp(i, ivec2(0), ivec2(uAtlasSize) - 1), s), 0);
+uniform usampler2D uSmoothMask;        // bit s: the footprint at this texel agrees on slice s's layers
+uniform sampler2DArray uDepthLinear;   // uDepth and uNormal through a bilinear sampler
+uniform sampler2DArray uNormalLinear;
+
+// Whether the four texels around uv agree on slice s's topology: the same layers present, each within
+// 32 texels of depth across them (precomputed per footprint when the atlas is loaded).
+bool smoothAt(vec2 uv, int s) {
+    ivec2 i0;
+    vec2 f;
+    footprint(uv, i0, f);
+    uint m = texelFetch(uSmoothMask, clamp(i0, ivec2(0), ivec2(uAtlasSize) - 1), 0).r;
+    return s < 16 && (m & (1u << uint(s))) != 0u;
 }
 
-// Depths of slice s at uv. Nearest texel, or with uSmooth bilinear between the four texels around uv
-// where they agree on the solid's topology (the same number of layers, each layer within 8 texels of
-// depth across them): the staircase of nearest depths becomes the continuous surface it samples, while
-// silhouettes and depth discontinuities stay sharp.
+// Depths of slice s at uv. Nearest texel, or with uSmooth bilinear where the four texels around uv agree
+// on the solid's topology: the staircase of nearest depths becomes the continuous surface it samples,
+// while silhouettes and depth discontinuities stay sharp.
 vec4 depthSlice(vec2 uv, int s) {
-    if (uSmooth) {
-        ivec2 i0;
-        vec2 f;
-        footprint(uv, i0, f);
-        vec4 d00 = fetchDepth(i0, s), d10 = fetchDepth(i0 + ivec2(1, 0), s);
-        vec4 d01 = fetchDepth(i0 + ivec2(0, 1), s), d11 = fetchDepth(i0 + ivec2(1, 1), s);
-        vec4 lo = min(min(d00, d10), min(d01, d11)), hi = max(max(d00, d10), max(d01, d11));
-        bvec4 sameCount = equal(lessThan(lo, vec4(1.0)), lessThan(hi, vec4(1.0)));
-        if (all(sameCount) && all(lessThanEqual(hi - lo, vec4(32.0 * uTexel))))
-            return mix(mix(d00, d10, f.x), mix(d01, d11, f.x), f.y);
-    }
+    if (uSmooth && smoothAt(uv, s)) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
 }
 
 // Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths.
 vec3 normalAt(vec2 uv, int layer) {
-    if (uSmooth) {
-        ivec2 i0;
-        vec2 f;
-        footprint(uv, i0, f);
-        int s = layer / 4;
-        vec4 d00 = fetchDepth(i0, s), d10 = fetchDepth(i0 + ivec2(1, 0), s);
-        vec4 d01 = fetchDepth(i0 + ivec2(0, 1), s), d11 = fetchDepth(i0 + ivec2(1, 1), s);
-        vec4 lo = min(min(d00, d10), min(d01, d11)), hi = max(max(d00, d10), max(d01, d11));
-        bvec4 sameCount = equal(lessThan(lo, vec4(1.0)), lessThan(hi, vec4(1.0)));
-        if (all(sameCount) && all(lessThanEqual(hi - lo, vec4(32.0 * uTexel)))) {
-            ivec2 top = ivec2(uAtlasSize) - 1;
-            vec3 n00 = texelFetch(uNormal, ivec3(clamp(i0, ivec2(0), top), layer), 0).xyz;
-            vec3 n10 = texelFetch(uNormal, ivec3(clamp(i0 + ivec2(1, 0), ivec2(0), top), layer), 0).xyz;
-            vec3 n01 = texelFetch(uNormal, ivec3(clamp(i0 + ivec2(0, 1), ivec2(0), top), layer), 0).xyz;
-            vec3 n11 = texelFetch(uNormal, ivec3(clamp(i0 + ivec2(1, 1), ivec2(0), top), layer), 0).xyz;
-            return mix(mix(n00, n10, f.x), mix(n01, n11, f.x), f.y);
-        }
-    }
+    if (uSmooth && smoothAt(uv, layer / 4))
+        return textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), 0.0).xyz;
     return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), 0.0).xyz;
 }
 
@@ -407,7 +391,7 @@ void main() {
     vec4 albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(p.xy), float(layer)), 0.0) : vec4(1.0);
     float diffuse = max(0.0, dot(n, uLight));
     bool shadowed = false;
-    if (uShadows && diffuse > 0.0) {
+    if (uShadows && uMode != 2 && diffuse > 0.0) {  // (translucent: nothing lit to shadow)
         // Self-shadowing: march from just off the surface towards the light through the volume; the hit is
         // in shadow where that ray meets the solid again before leaving the bounding sphere.
         vec3 l = uToUvw * normalize(mat3(inverse(vModel)) * uLight);  // texture space, unit

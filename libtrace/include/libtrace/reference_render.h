@@ -23,6 +23,7 @@ struct Lighting {
     glm::vec3 light_dir{0.4f, 0.8f, 0.45f};  // towards the light, world space (normalised when used)
     float ambient = 0.25f;
     bool shadows = false;  // shadow rays towards the light: shadowed surfaces get the ambient term only
+                           // (opaque and reflective; the translucent mode lights nothing)
     bool reflective =
         false;  // mirror tinted by albedo: one reflected ray, Lambert at what it hits, else the sky
     bool fresnel = false;  // reflective: Schlick blend (F0 0.04) with the lit surface instead

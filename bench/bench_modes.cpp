@@ -1,0 +1,104 @@
+// Frame time of each rendering mode against opaque, in the paper's two settings (800x600 with 20 linear
+// steps, its ray-tracing setting; 1024x768 with 10 linear + 8 bisection steps, its ray-casting one),
+// measured in one run, with each picture's error against the reference tracer's same optics. Frame time is
+// llvmpipe's (a CPU rasteriser) unless the GL driver is a GPU's: compare rows with each other.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "gl_context.h"
+#include "impostor_renderer.h"
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/load_mesh.h"
+#include "libbake/verify.h"
+#include "libtrace/reference_render.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Mode {
+    const char* name;
+    bool shadows, reflective, fresnel, translucent;
+    bool nearest = false;  // instead of the smooth filter --filter auto picks for bouncing modes
+};
+
+preview::RenderOptions options(const Mode& m, int linear, int binary) {
+    preview::RenderOptions o;
+    o.linear_steps = linear;
+    o.binary_steps = binary;
+    o.shadows = o.lighting.shadows = m.shadows;
+    o.reflective = o.lighting.reflective = m.reflective;
+    o.fresnel = o.lighting.fresnel = m.fresnel;
+    o.lighting.translucent = m.translucent;
+    o.smooth = (m.reflective || m.translucent) && !m.nearest;  // what --filter auto picks
+    return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::string mesh_path =
+        argc > 1 ? argv[1] : std::string(IMPOSTOR_SOURCE_DIR) + "/examples/duck/Duck.glb";
+    const int res = argc > 2 ? std::atoi(argv[2]) : 512;
+    libbake::LoadedMesh lm = libbake::loadMesh(mesh_path);
+    const fs::path dir = fs::temp_directory_path() / ("impostor-bench-modes-" + std::to_string(getpid()));
+    libbake::BakeSettings s;
+    s.resolution = res;
+    libbake::BakeResult r = libbake::bake(lm.mesh, s);
+    libbake::writeAtlas(dir.string(), r, s, libbake::describeSource(mesh_path));
+    preview::GlContext gl(64, 64);
+    preview::ImpostorRenderer renderer(dir.string());
+    libtrace::Scene scene(lm.mesh,
+                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    std::printf("bench_modes: %s baked at %d^2 (%d layers), one view, %s\n\n",
+                fs::path(mesh_path).filename().c_str(), res, r.stack().layers, gl.renderer().c_str());
+    const Mode modes[] = {{"opaque", false, false, false, false},
+                          {"opaque + shadows", true, false, false, false},
+                          {"reflective", false, true, false, false},
+                          {"reflective, nearest filter", false, true, false, false, true},
+                          {"reflective + Fresnel", false, true, true, false},
+                          {"translucent (IOR 1.5)", false, false, false, true},
+                          {"translucent, nearest filter", false, false, false, true, true}};
+    struct Setting {
+        int w, h, linear, binary;
+        const char* label;
+    };
+    for (const Setting& st :
+         {Setting{800, 600, 20, 0, "800x600, 20 linear steps (the paper's ray tracing)"},
+          Setting{1024, 768, 10, 8, "1024x768, 10 + 8 steps (the paper's ray casting)"}}) {
+        libtrace::Camera cam =
+            libtrace::Camera::orbit(renderer.center(), 30.0, 20.0, 2.6 * renderer.radius());
+        cam.width = st.w;
+        cam.height = st.h;
+        std::printf(
+            "%s\n\n| mode | frame ms | vs opaque | IoU | colour PSNR (dB) | picture PSNR (dB) |\n"
+            "|---|---|---|---|---|---|\n",
+            st.label);
+        double opaque_ms = 0.0;
+        for (const Mode& m : modes) {
+            const preview::RenderOptions o = options(m, st.linear, st.binary);
+            renderer.render(cam, {preview::Instance{}}, o);  // warm-up: shader variants, caches
+            std::vector<double> t;
+            preview::PreviewFrame f;
+            for (int k = 0; k < 3; ++k) {
+                f = renderer.render(cam, {preview::Instance{}}, o);
+                t.push_back(f.seconds);
+            }
+            std::sort(t.begin(), t.end());
+            const double ms = t[1] * 1e3;
+            if (opaque_ms == 0.0) opaque_ms = ms;
+            const libtrace::Frame ref = libtrace::renderReference(scene, cam, o.lighting);
+            const libbake::ViewMetrics e = libbake::compareFrames(ref, f.frame, renderer.radius());
+            std::printf("| %s | %.1f | %.2fx | %.4f | %.1f | %.1f |\n", m.name, ms, ms / opaque_ms, e.iou,
+                        e.color_psnr_db, e.image_psnr_db);
+            std::fflush(stdout);
+        }
+        std::printf("\n");
+    }
+    fs::remove_all(dir);
+    return 0;
+}
