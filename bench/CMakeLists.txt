@@ -18,3 +18,8 @@ add_executable(bench_modes bench_modes.cpp)
 target_link_libraries(bench_modes PRIVATE impostor_preview libbake libtrace)
 target_compile_options(bench_modes PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(bench_modes PRIVATE IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_normals bench_normals.cpp)
+target_link_libraries(bench_normals PRIVATE impostor_preview libbake libtrace)
+target_include_directories(bench_normals PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_options(bench_normals PRIVATE ${IMPOSTOR_WARNINGS})

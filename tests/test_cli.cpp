@@ -595,6 +595,7 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
           {"--mode translucent --absorption -1", 2, "--absorption"},
           {"--mode translucent --absorption 1,2", 2, "--absorption"},
           {"--mode glass", 2, "--mode"},
+          {"--normal-lod 7", 2, "--normal-lod"},
           {"--mode translucent --env '" + (dir / "missing.exr").string() + "'", 3, "missing.exr"},
           {"--mode reflective --env '" + corrupt + "'", 4, "corrupt.png"}}) {
         r = impostor("preview '" + atlas + "' -o '" + pic + "' --size 40x40 " + args);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "libbake/bake.h"
 #include "libbake/encoding.h"
 
 using namespace libbake;
@@ -58,4 +59,29 @@ TEST(Encoding, SrgbRoundTrip) {
         float c = float(i) / 255.0f;
         EXPECT_EQ(toUnorm8(linearToSrgb(srgbToLinear(c))), i);
     }
+}
+
+TEST(Encoding, NormalMipLevelsAverageOnlyTheSurface) {
+    // 4 x 4, one layer: the left half faces +x, the right half +z, the top-right quarter has no surface.
+    libbake::LayerStack st;
+    st.resolution = st.width = st.height = 4;
+    st.layers = 1;
+    st.depth.assign(16, 0.5f);
+    st.normal.resize(16);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) {
+            glm::vec3 n = x < 2 ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1);
+            if (x >= 2 && y >= 2) n = glm::vec3(0.0f);
+            st.normal[size_t(y * 4 + x)] = libbake::packNormalOct16(n);
+        }
+    const auto mips = libbake::normalMipLevels(st, 6);
+    ASSERT_EQ(mips.size(), 2u);  // 2 x 2, then 1 x 1
+    ASSERT_EQ(mips[0].size(), 4u);
+    auto near = [](glm::vec3 a, glm::vec3 b) { return glm::length(a - b) < 1e-3f; };
+    EXPECT_TRUE(near(mips[0][0], glm::vec3(1, 0, 0)));  // a uniform block stays exact
+    EXPECT_TRUE(near(mips[0][1], glm::vec3(0, 0, 1)));
+    EXPECT_TRUE(near(mips[0][2], glm::vec3(1, 0, 0)));
+    EXPECT_TRUE(near(mips[0][3], glm::vec3(0.0f)));  // no surface stays none
+    // Three surface blocks, two +x and one +z: the renormalised mean, not shortened by the empty one.
+    EXPECT_TRUE(near(mips[1][0], glm::normalize(glm::vec3(2, 0, 1))));
 }

@@ -145,6 +145,7 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
                                        : ro.bilinear ? "bilinear"
                                                      : "nearest"},
                             {"mode", v.mode},
+                            {"normal_lod", v.normal_lod},
                             {"shadows", ro.shadows},
                             {"fresnel", ro.fresnel},
                             {"environment", v.env.empty() ? "procedural" : v.env},

@@ -75,6 +75,10 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
     cmd.add_option("--ior", ior,
                    "Translucent: index of refraction inside the solid (above 0; default: the glTF's "
                    "KHR_materials_ior, else 1.5)");
+    cmd.add_option("--normal-lod", normal_lod,
+                   "Read normals from mip level L (each texel the mean of 2^L x 2^L surface texels; the "
+                   "paper's remedy for stray refraction normals, at the price of creases; 0 to 6)")
+        ->capture_default_str();
     cmd.add_option("--max-bounces", max_bounces,
                    "Translucent: refractions and total internal reflections per ray (1 to 64)")
         ->capture_default_str();
@@ -115,6 +119,7 @@ void ViewOptions::resolve() {
                         "': the index of refraction must be a number above 0 (at most 100)");
     }
     if (max_bounces < 1 || max_bounces > 64) throw usage("--max-bounces must be between 1 and 64");
+    if (normal_lod < 0 || normal_lod > 6) throw usage("--normal-lod must be between 0 and 6");
     if (!absorption.empty()) {
         const bool one = absorption.find(',') == std::string::npos;
         for (double a : numbers(absorption, ',', one ? 1 : 3, "--absorption"))
@@ -171,6 +176,7 @@ preview::RenderOptions ViewOptions::render(const nlohmann::json& optics) const {
     r.fresnel = r.lighting.fresnel = fresnel;
     r.lighting.translucent = mode == "translucent";
     r.lighting.max_bounces = max_bounces;
+    r.normal_lod = float(normal_lod);
     r.lighting.environment_map = env_map;
     const bool has_optics = optics.is_object();
     r.lighting.ior = !ior.empty() ? float(std::stod(ior)) : has_optics ? optics.value("ior", 1.5f) : 1.5f;

@@ -30,6 +30,7 @@ struct ViewOptions {
     bool fresnel = false;
     std::string ior;         // translucent: empty = the atlas's optics (glTF), else 1.5
     int max_bounces = 8;     // translucent: surface events per path
+    int normal_lod = 0;      // normals from this mip level
     std::string absorption;  // translucent: "S" or "R,G,B" per world unit; empty = the atlas's optics
     std::string env;         // equirectangular environment image; empty = procedural sky and checker
     std::shared_ptr<const libtrace::EnvironmentMap> env_map;  // loaded by resolve()

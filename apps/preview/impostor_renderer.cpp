@@ -217,18 +217,30 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         glGenSamplers(1, &g.linear_sampler);
-        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
         glSamplerParameteri(g.linear_sampler, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
         glSamplerParameteri(g.linear_sampler, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glSamplerParameteri(g.linear_sampler, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     }
     if (has_normal_) {
-        std::vector<float> n(plane * 4 * size_t(layers_), 0.0f);
-        for (size_t i = 0; i < plane * size_t(layers_); ++i) {
-            glm::vec3 v = st.normalAt(i);
-            n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
+        // Level 0 as baked, then libbake's normal mip levels (for --normal-lod, the paper's remedy).
+        const std::vector<std::vector<glm::vec3>> mips = libbake::normalMipLevels(st, 6);
+        normal_levels_ = 1 + int(mips.size());
+        glGenTextures(1, &g.normal_tex);
+        glBindTexture(GL_TEXTURE_2D_ARRAY, g.normal_tex);
+        glTexStorage3D(GL_TEXTURE_2D_ARRAY, normal_levels_, GL_RGBA16F, tex_w, tex_h, layers_);
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        for (int k = 0; k < normal_levels_; ++k) {
+            const int w = std::max(1, tex_w >> k), h = std::max(1, tex_h >> k);
+            const size_t count = size_t(w) * size_t(h) * size_t(layers_);
+            std::vector<float> n(count * 4, 0.0f);
+            for (size_t i = 0; i < count; ++i) {
+                const glm::vec3 v = k == 0 ? st.normalAt(i) : mips[size_t(k - 1)][i];
+                n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
+            }
+            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, layers_, GL_RGBA, GL_FLOAT, n.data());
         }
-        makeArray(g.normal_tex, GL_RGBA16F, layers_, GL_RGBA, GL_FLOAT, n.data());
     }
     if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
         makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, layers_, GL_RGBA, GL_UNSIGNED_BYTE, st.albedo.data());
@@ -338,13 +350,18 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glUniform1i(loc("uFresnel"), o.fresnel);
     glUniform1i(loc("uShadowSteps"), std::max(1, o.shadow_steps));
     const GLenum filter = o.bilinear ? GL_LINEAR : GL_NEAREST;
+    const float normal_lod = std::clamp(o.normal_lod, 0.0f, float(std::max(0, normal_levels_ - 1)));
+    glUniform1f(loc("uNormalLod"), normal_lod);
     const GLuint tex[3] = {g.depth_tex, g.normal_tex, g.albedo_tex};
     const char* names[3] = {"uDepth", "uNormal", "uAlbedo"};
     for (int t = 0; t < 3; ++t) {
         glActiveTexture(GLenum(GL_TEXTURE0 + t));
         glBindTexture(GL_TEXTURE_2D_ARRAY, tex[t]);
         if (tex[t]) {
-            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, filter);
+            // The normals' mip levels are read only through --normal-lod (textureLod with that level).
+            glTexParameteri(
+                GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER,
+                t == 1 ? (o.bilinear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST) : filter);
             glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
         }
         glUniform1i(loc(names[t]), t);

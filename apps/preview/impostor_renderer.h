@@ -18,6 +18,7 @@ struct RenderOptions {
     int binary_steps = 8;   // bisection steps after the first inside sample (0 to 64)
     bool bilinear = false;  // filter layer textures bilinearly (default nearest)
     bool smooth = false;    // topology-aware bilinear: filter only where the 2 x 2 texels agree on the layers
+    float normal_lod = 0.0f;  // read normals from this mip level (each texel the mean of 2^lod x 2^lod)
     libtrace::Lighting lighting;
     glm::vec3 background{0.0f};  // linear RGB behind the impostors
     bool shadows = false;        // self-shadowing (march towards the light from each hit)
@@ -67,6 +68,7 @@ class ImpostorRenderer {
     std::vector<double> times_;
     double period_ = 0.0;
     bool has_normal_ = false, has_albedo_ = false;
+    int normal_levels_ = 1;
 };
 
 }  // namespace preview

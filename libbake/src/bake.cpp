@@ -518,3 +518,40 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
 }
 
 }  // namespace libbake
+
+namespace libbake {
+
+std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& st, int levels) {
+    std::vector<std::vector<glm::vec3>> out;
+    if (st.normal.empty() || st.layers < 1 || st.width < 1 || st.height < 1) return out;
+    int w = st.width, h = st.height;
+    std::vector<glm::vec3> prev(size_t(st.layers) * size_t(w) * size_t(h));
+    for (size_t i = 0; i < prev.size(); ++i) {
+        const glm::vec3 n = st.normalAt(i);
+        prev[i] = glm::dot(n, n) > 0.25f ? glm::normalize(n) : glm::vec3(0.0f);
+    }
+    for (int k = 1; k <= levels && (w > 1 || h > 1); ++k) {
+        const int nw = std::max(1, w >> 1), nh = std::max(1, h >> 1);
+        std::vector<glm::vec3> cur(size_t(st.layers) * size_t(nw) * size_t(nh), glm::vec3(0.0f));
+        for (int l = 0; l < st.layers; ++l)
+            for (int y = 0; y < nh; ++y)
+                for (int x = 0; x < nw; ++x) {
+                    glm::vec3 sum(0.0f);
+                    for (int dy = 0; dy < 2; ++dy)
+                        for (int dx = 0; dx < 2; ++dx) {
+                            const int sx = std::min(2 * x + dx, w - 1), sy = std::min(2 * y + dy, h - 1);
+                            sum += prev[(size_t(l) * size_t(h) + size_t(sy)) * size_t(w) + size_t(sx)];
+                        }
+                    if (glm::dot(sum, sum) > 1e-12f)
+                        cur[(size_t(l) * size_t(nh) + size_t(y)) * size_t(nw) + size_t(x)] =
+                            glm::normalize(sum);
+                }
+        out.push_back(cur);
+        prev.swap(cur);
+        w = nw;
+        h = nh;
+    }
+    return out;
+}
+
+}  // namespace libbake

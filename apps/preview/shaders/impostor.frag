@@ -98,11 +98,13 @@ vec4 depthSlice(vec2 uv, int s) {
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
 }
 
+uniform float uNormalLod;  // the normals' mip level (0: as baked; k: each texel the mean of 2^k x 2^k)
+
 // Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths.
 vec3 normalAt(vec2 uv, int layer) {
     if (uSmooth && smoothAt(uv, layer / 4))
-        return textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), 0.0).xyz;
-    return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), 0.0).xyz;
+        return textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz;
+    return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz;
 }
 
 int layersBelow(vec2 uv, float w) {

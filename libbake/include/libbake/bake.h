@@ -139,3 +139,15 @@ uint64_t estimateBakeBytes(const BakeSettings& settings, int frames = 1);
 uint64_t availableMemoryBytes();
 
 }  // namespace libbake
+
+namespace libbake {
+
+// Mip levels of the normal maps, the paper's remedy for refraction normals read off the surface
+// (section 4: "the normal textures are mipmapped so each sampled point is actually the average of
+// several neighboring points"). Level k (1..levels) has planes of max(1, width >> k) x max(1, height >> k)
+// per layer; each texel averages the 2 x 2 texels of level k-1 that hold a surface on that layer (no
+// surface: zero, as in level 0) and is renormalised, so empty texels neither shorten nor bend it. Returned
+// as [level - 1][(layer * h_k + y) * w_k + x], unit vectors or zero.
+std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& stack, int levels);
+
+}  // namespace libbake
