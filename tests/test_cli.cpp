@@ -554,6 +554,9 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
     EXPECT_NEAR(m["optics"]["absorption"][1].get<double>(), -std::log(0.25) / 2.0, 1e-6);
     EXPECT_NEAR(m["optics"]["absorption"][2].get<double>(), 0.0, 1e-9);
     EXPECT_NEAR(m["optics"]["transmission"].get<double>(), 1.0, 1e-9);
+    r = impostor("info '" + atlas + "'");
+    EXPECT_NE(r.output.find("IOR 1.33"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("material 'glass'"), std::string::npos) << r.output;
 
     const std::string pic = (dir / "p.png").string();
     for (const char* mode : {"opaque", "reflective", "translucent"}) {

@@ -23,10 +23,10 @@ std::shared_ptr<const libtrace::EnvironmentMap> loadEnvironment(const std::strin
     const OIIO::ImageSpec spec = in->spec();
     if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.depth != 1)
         throw Error(ErrorCode::InputCorrupt, path, "not a 2D image");
-    if (spec.width > 16384 || spec.height > 8192)
+    if (spec.width > 8192 || spec.height > 4096)
         throw Error(ErrorCode::TooLarge, path,
                     std::to_string(spec.width) + " x " + std::to_string(spec.height) +
-                        " exceeds the 16384 x 8192 an environment may have");
+                        " exceeds the 8192 x 4096 an environment may have");
     const int w = spec.width, h = spec.height, c = spec.nchannels;
     std::vector<float> px(size_t(w) * size_t(h) * size_t(c));
     if (!in->read_image(0, 0, 0, c, OIIO::TypeDesc::FLOAT, px.data())) {

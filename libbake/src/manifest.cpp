@@ -287,6 +287,19 @@ std::string describeManifest(const nlohmann::json& m) {
           << " texel shells): " << st.value("open_surface_hits", 0) << " crossings in "
           << st.value("open_surface_texels", 0) << " texels; " << st.value("widened_intervals", 0)
           << " thin intervals widened\n";
+        if (m.contains("optics") && m["optics"].is_object()) {
+            const auto& op = m["optics"];
+            o << "  optics (translucent defaults): IOR " << op.value("ior", 1.5);
+            if (op.contains("absorption") && op["absorption"].is_array() && op["absorption"].size() == 3)
+                o << ", absorption " << op["absorption"][0].get<double>() << ", "
+                  << op["absorption"][1].get<double>() << ", " << op["absorption"][2].get<double>()
+                  << " per unit";
+            if (op.contains("material") && op["material"].is_string())
+                o << " (material '" << op["material"].get<std::string>() << "')";
+            else
+                o << " (no glTF optics: defaults)";
+            o << "\n";
+        }
         if (m.contains("axis_selection") && !m["axis_selection"].empty()) {
             o << "  axis chosen from trial bakes:";
             for (const auto& p : m["axis_selection"])
