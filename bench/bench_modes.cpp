@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "bench_model.h"
 #include "gl_context.h"
 #include "impostor_renderer.h"
 #include "libbake/atlas.h"
@@ -41,21 +42,13 @@ preview::RenderOptions options(const Mode& m, int linear, int binary) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    const std::string mesh_path =
-        argc > 1 ? argv[1] : std::string(IMPOSTOR_SOURCE_DIR) + "/examples/duck/Duck.glb";
-    const int res = argc > 2 ? std::atoi(argv[2]) : 512;
-    libbake::LoadedMesh lm = libbake::loadMesh(mesh_path);
-    const fs::path dir = fs::temp_directory_path() / ("impostor-bench-modes-" + std::to_string(getpid()));
-    libbake::BakeSettings s;
-    s.resolution = res;
-    libbake::BakeResult r = libbake::bake(lm.mesh, s);
-    libbake::writeAtlas(dir.string(), r, s, libbake::describeSource(mesh_path));
+    const BenchModel model(argc, argv, "bench-modes");
     preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer(dir.string());
-    libtrace::Scene scene(lm.mesh,
+    preview::ImpostorRenderer renderer(model.dir.string());
+    libtrace::Scene scene(model.loaded.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-    std::printf("bench_modes: %s baked at %d^2 (%d layers), one view, %s\n\n",
-                fs::path(mesh_path).filename().c_str(), res, r.stack().layers, gl.renderer().c_str());
+    std::printf("bench_modes: %s baked at %d^2 (%d layers), one view, %s\n\n", model.name().c_str(),
+                model.resolution, model.layers, gl.renderer().c_str());
     const Mode modes[] = {{"opaque", false, false, false, false},
                           {"opaque + shadows", true, false, false, false},
                           {"reflective", false, true, false, false},
@@ -81,15 +74,8 @@ int main(int argc, char** argv) {
         double opaque_ms = 0.0;
         for (const Mode& m : modes) {
             const preview::RenderOptions o = options(m, st.linear, st.binary);
-            renderer.render(cam, {preview::Instance{}}, o);  // warm-up: shader variants, caches
-            std::vector<double> t;
-            preview::PreviewFrame f;
-            for (int k = 0; k < 3; ++k) {
-                f = renderer.render(cam, {preview::Instance{}}, o);
-                t.push_back(f.seconds);
-            }
-            std::sort(t.begin(), t.end());
-            const double ms = t[1] * 1e3;
+            double ms = 0.0;
+            const preview::PreviewFrame f = timedRender(renderer, cam, o, ms);
             if (opaque_ms == 0.0) opaque_ms = ms;
             const libtrace::Frame ref = libtrace::renderReference(scene, cam, o.lighting);
             const libbake::ViewMetrics e = libbake::compareFrames(ref, f.frame, renderer.radius());
@@ -99,6 +85,5 @@ int main(int argc, char** argv) {
         }
         std::printf("\n");
     }
-    fs::remove_all(dir);
     return 0;
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "bench_model.h"
 #include "gl_context.h"
 #include "impostor_renderer.h"
 #include "libbake/atlas.h"
@@ -18,25 +19,17 @@
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-    const std::string mesh_path =
-        argc > 1 ? argv[1] : std::string(IMPOSTOR_SOURCE_DIR) + "/examples/duck/Duck.glb";
-    const int res = argc > 2 ? std::atoi(argv[2]) : 512;
-    libbake::LoadedMesh lm = libbake::loadMesh(mesh_path);
-    const fs::path dir = fs::temp_directory_path() / ("impostor-bench-preview-" + std::to_string(getpid()));
-    libbake::BakeSettings s;
-    s.resolution = res;
-    libbake::BakeResult r = libbake::bake(lm.mesh, s);
-    libbake::writeAtlas(dir.string(), r, s, libbake::describeSource(mesh_path));
+    const BenchModel model(argc, argv, "bench-preview");
     preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer(dir.string());
-    libtrace::Scene scene(lm.mesh,
+    preview::ImpostorRenderer renderer(model.dir.string());
+    libtrace::Scene scene(model.loaded.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
     libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, 20.0, 2.6 * renderer.radius());
     cam.width = 1024;
     cam.height = 768;
     const libtrace::Frame ref = libtrace::renderReference(scene, cam, preview::RenderOptions{}.lighting);
     std::printf("bench_preview: %s baked at %d^2 (%d layers), one view at 1024x768, %s\n\n",
-                fs::path(mesh_path).filename().c_str(), res, r.stack().layers, gl.renderer().c_str());
+                model.name().c_str(), model.resolution, model.layers, gl.renderer().c_str());
     std::printf(
         "| linear steps | binary steps | frame ms | IoU | depth p95 (R) | normal median (deg) "
         "|\n|---|---|---|---|---|---|\n");
@@ -45,19 +38,12 @@ int main(int argc, char** argv) {
             preview::RenderOptions o;
             o.linear_steps = linear;
             o.binary_steps = binary;
-            renderer.render(cam, {preview::Instance{}}, o);  // warm-up: shader variants, caches
-            std::vector<double> t;
-            preview::PreviewFrame f;
-            for (int k = 0; k < 3; ++k) {
-                f = renderer.render(cam, {preview::Instance{}}, o);
-                t.push_back(f.seconds);
-            }
-            std::sort(t.begin(), t.end());
+            double ms = 0.0;
+            const preview::PreviewFrame f = timedRender(renderer, cam, o, ms);
             libbake::ViewMetrics m = libbake::compareFrames(ref, f.frame, renderer.radius());
-            std::printf("| %d | %d | %.1f | %.4f | %.4f | %.2f |\n", linear, binary, t[1] * 1e3, m.iou,
+            std::printf("| %d | %d | %.1f | %.4f | %.4f | %.2f |\n", linear, binary, ms, m.iou,
                         m.depth_error_p95, m.normal_error_median_deg);
             std::fflush(stdout);
         }
-    fs::remove_all(dir);
     return 0;
 }

@@ -9,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "analytic.h"
+#include "baked.h"
 #include "gl_context.h"
 #include "impostor_renderer.h"
 #include "libbake/atlas.h"
@@ -20,26 +21,6 @@ namespace fs = std::filesystem;
 using namespace libbake;
 
 namespace {
-
-struct Baked {
-    fs::path dir;
-    libtrace::Mesh mesh;
-    ~Baked() { fs::remove_all(dir); }
-};
-
-std::unique_ptr<Baked> bakeTo(const libtrace::Mesh& mesh, int res, const std::string& name) {
-    auto b = std::make_unique<Baked>();
-    b->mesh = mesh;
-    b->dir = fs::temp_directory_path() / ("impostor-preview-" + std::to_string(getpid()) + "-" + name);
-    BakeSettings s;
-    s.resolution = res;
-    BakeResult r = bake(mesh, s);
-    SourceInfo src;
-    src.path = name;
-    src.format = "generated";
-    writeAtlas(b->dir.string(), r, s, src);
-    return b;
-}
 
 struct Worst {
     double iou = 1.0, depth_p95 = 0.0, normal_median = 0.0;

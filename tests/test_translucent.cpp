@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "analytic.h"
+#include "baked.h"
 #include "gl_context.h"
 #include "impostor_renderer.h"
 #include "libbake/atlas.h"
@@ -26,26 +27,6 @@ using namespace libbake;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-struct Baked {
-    fs::path dir;
-    libtrace::Mesh mesh;
-    ~Baked() { fs::remove_all(dir); }
-};
-
-std::unique_ptr<Baked> bakeTo(const libtrace::Mesh& mesh, int res, const std::string& name) {
-    auto b = std::make_unique<Baked>();
-    b->mesh = mesh;
-    b->dir = fs::temp_directory_path() / ("impostor-glass-" + std::to_string(getpid()) + "-" + name);
-    BakeSettings s;
-    s.resolution = res;
-    BakeResult r = bake(mesh, s);
-    SourceInfo src;
-    src.path = name;
-    src.format = "generated";
-    writeAtlas(b->dir.string(), r, s, src);
-    return b;
-}
 
 // The closed-form path of a ray through a sphere (centre c, radius R, index n): the exit direction turns
 // by 2 (theta_i - theta_t) towards the centre, the chord inside is 2 R cos(theta_t).
@@ -111,7 +92,7 @@ preview::RenderOptions glass(float ior) {
 TEST_F(Translucent, GlassSphereDoubleRefractionMatchesTheClosedForm) {
     // Figure 6: IOR 1.5, rays through known points of the sphere from the side, straight down and
     // straight up; each pixel's exit direction and distance inside against the closed-form path.
-    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "sphere");
+    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-sphere");
     preview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     const preview::RenderOptions ro = glass(1.5f);
@@ -165,7 +146,7 @@ TEST_F(Translucent, GlassSphereDoubleRefractionMatchesTheClosedForm) {
 TEST_F(Translucent, IndexOneIsInvisibleAndAbsorptionFollowsBeerLambert) {
     // IOR 1: every ray passes straight, so the picture is the environment itself; with absorption sigma
     // the colour is the environment times exp(-sigma * chord), the chord 2 sqrt(R^2 - b^2).
-    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "clear");
+    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-clear");
     preview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     preview::RenderOptions ro = glass(1.0f);
@@ -300,7 +281,7 @@ TEST_F(Translucent, GlassCubeTotalInternalReflectionMatchesTheClosedForm) {
     // A glass cube (IOR 1.5, critical angle 41.8 deg) seen from above at an angle: rays that enter the
     // top and meet a side wall reflect totally, those entering a side meet the bottom beyond the critical
     // angle; each pixel's closed-form path (any number of events) against both renderers.
-    auto b = bakeTo(analytic::cube(glm::dvec3(0.0), 1.0, 4), 256, "cube");
+    auto b = bakeTo(analytic::cube(glm::dvec3(0.0), 1.0, 4), 256, "glass-cube");
     preview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     const preview::RenderOptions ro = glass(1.5f);
@@ -346,7 +327,7 @@ TEST_F(Translucent, GlassCubeTotalInternalReflectionMatchesTheClosedForm) {
 TEST_F(Translucent, GrazingRaysStayFiniteAndFollowTheClosedForm) {
     // Rays that graze the glass sphere (impact 0.95 R to the rim) turn the most (up to 2 (90 - 41.8) =
     // 96 deg) and are the most sensitive to the normal; none may produce NaN or lose its way entirely.
-    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "grazing");
+    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-grazing");
     preview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     const preview::RenderOptions ro = glass(1.5f);
@@ -393,7 +374,7 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
     // (holes, self-occlusion, self-reflection) in each mode, with self-shadowing on (which the translucent
     // mode, lighting nothing, ignores), against the
     // reference tracer.
-    auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "modes");
+    auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "glass-modes");
     preview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     // Measured colour PSNR: opaque 27.0, reflective 28.4, translucent 18.4 dB: each bounce magnifies a
@@ -481,7 +462,7 @@ TEST_F(Translucent, EnvironmentImagesAreReadAndSampledAsBothRenderersAgree) {
                 1e-4);
 
     // Both renderers through the image: a mirror sphere and a glass one; the background is the image.
-    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "env");
+    auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-env");
     preview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     for (const char* mode : {"reflective", "translucent"}) {

@@ -1,0 +1,55 @@
+// The model a rendering benchmark draws: argv[1] (default the shipped duck) baked at argv[2]^2 (default
+// 512) into a temporary atlas folder, removed at the end.
+#pragma once
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "impostor_renderer.h"
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/load_mesh.h"
+
+struct BenchModel {
+    std::string path;
+    int resolution = 512, layers = 0;
+    libbake::LoadedMesh loaded;
+    std::filesystem::path dir;
+
+    BenchModel(int argc, char** argv, const std::string& bench) {
+        path = argc > 1 ? argv[1] : std::string(IMPOSTOR_SOURCE_DIR) + "/examples/duck/Duck.glb";
+        resolution = argc > 2 ? std::atoi(argv[2]) : 512;
+        loaded = libbake::loadMesh(path);
+        dir = std::filesystem::temp_directory_path() / ("impostor-" + bench + "-" + std::to_string(getpid()));
+        libbake::BakeSettings s;
+        s.resolution = resolution;
+        libbake::BakeResult r = libbake::bake(loaded.mesh, s);
+        layers = r.stack().layers;
+        libbake::writeAtlas(dir.string(), r, s, libbake::describeSource(path));
+    }
+    ~BenchModel() {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+    }
+    std::string name() const { return std::filesystem::path(path).filename().string(); }
+};
+
+// One impostor drawn after a warm-up (shader variant, caches): the median of three draws' time in ms.
+inline preview::PreviewFrame timedRender(preview::ImpostorRenderer& renderer, const libtrace::Camera& cam,
+                                         const preview::RenderOptions& o, double& ms) {
+    renderer.render(cam, {preview::Instance{}}, o);
+    std::vector<double> t;
+    preview::PreviewFrame f;
+    for (int k = 0; k < 3; ++k) {
+        f = renderer.render(cam, {preview::Instance{}}, o);
+        t.push_back(f.seconds);
+    }
+    std::sort(t.begin(), t.end());
+    ms = t[1] * 1e3;
+    return f;
+}
