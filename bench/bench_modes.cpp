@@ -25,6 +25,7 @@ struct Mode {
     const char* name;
     bool shadows, reflective, fresnel, translucent;
     bool nearest = false;  // instead of the smooth filter --filter auto picks for bouncing modes
+    bool smooth = false;   // the smooth filter for opaque too
 };
 
 preview::RenderOptions options(const Mode& m, int linear, int binary) {
@@ -35,7 +36,7 @@ preview::RenderOptions options(const Mode& m, int linear, int binary) {
     o.reflective = o.lighting.reflective = m.reflective;
     o.fresnel = o.lighting.fresnel = m.fresnel;
     o.lighting.translucent = m.translucent;
-    o.smooth = (m.reflective || m.translucent) && !m.nearest;  // what --filter auto picks
+    o.smooth = ((m.reflective || m.translucent) && !m.nearest) || m.smooth;  // --filter auto, or not
     return o;
 }
 
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
     std::printf("bench_modes: %s baked at %d^2 (%d layers), one view, %s\n\n", model.name().c_str(),
                 model.resolution, model.layers, gl.renderer().c_str());
     const Mode modes[] = {{"opaque", false, false, false, false},
+                          {"opaque, smooth filter", false, false, false, false, false, true},
                           {"opaque + shadows", true, false, false, false},
                           {"reflective", false, true, false, false},
                           {"reflective, nearest filter", false, true, false, false, true},

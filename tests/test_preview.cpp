@@ -213,7 +213,7 @@ TEST_F(Preview, ReflectiveSphereAndTorusAgainstTheReferenceTracer) {
     ro.smooth = true;  // what --filter auto uses for mirrors (nearest depths: 23.5 and 21.3 dB)
     for (const auto& [name, mesh, bound] :
          {std::tuple<const char*, libtrace::Mesh, double>{"sphere", analytic::sphere(glm::dvec3(0.0), 1.0, 4),
-                                                          27.0},                     // measured 29.0 dB
+                                                          28.0},                     // measured 30.5 dB
           {"torus", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 25.5}}) {  // measured 27.8 dB
         auto b = bakeTo(mesh, 256, std::string("mirror-") + name);
         preview::ImpostorRenderer renderer(b->dir.string());

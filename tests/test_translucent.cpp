@@ -133,11 +133,11 @@ TEST_F(Translucent, GlassSphereDoubleRefractionMatchesTheClosedForm) {
         EXPECT_LT(quantile(ref_dir, 0.9), 0.1) << name;
         EXPECT_LT(quantile(ref_len, 0.9), 0.002) << name;
         // The impostor: 256^2 atlas, 32 linear + 8 bisection steps, smooth layers. Measured: median
-        // 0.009-0.014 deg, p90 0.02-0.12 deg, p99 0.04-1.6 deg (looking along the bake axis, rays that
+        // 0.009-0.013 deg, p90 0.02-0.08 deg, p99 0.04-0.34 deg (looking along the bake axis, rays that
         // cross texels where the filter falls back to nearest depths); distance inside median 0.0006 R.
         EXPECT_LT(quantile(imp_dir, 0.5), 0.1) << name;
         EXPECT_LT(quantile(imp_dir, 0.9), 0.5) << name;
-        EXPECT_LT(quantile(imp_dir, 0.99), 3.0) << name;
+        EXPECT_LT(quantile(imp_dir, 0.99), 1.0) << name;
         EXPECT_LT(quantile(imp_len, 0.5), 0.002) << name;
         EXPECT_LT(quantile(imp_len, 0.9), 0.01) << name;
     }
@@ -366,7 +366,7 @@ TEST_F(Translucent, GrazingRaysStayFiniteAndFollowTheClosedForm) {
     EXPECT_LT(quantile(ref_dir, 0.5), 0.5);
     EXPECT_LT(quantile(ref_dir, 0.9), 2.0);
     EXPECT_LT(quantile(imp_dir, 0.5), 0.5);  // measured 0.09 deg
-    EXPECT_LT(quantile(imp_dir, 0.9), 2.0);  // measured 0.28 deg
+    EXPECT_LT(quantile(imp_dir, 0.9), 2.0);  // measured 0.27 deg
 }
 
 TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
@@ -377,11 +377,11 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
     auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "glass-modes");
     preview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
-    // Measured colour PSNR: opaque 27.0, reflective 28.4, translucent 18.4 dB: each bounce magnifies a
+    // Measured colour PSNR: opaque 27.0, reflective 31.3, translucent 20.6 dB: each bounce magnifies a
     // normal's error, and the checker floor's hard edges turn a small change of direction into a full
     // black-white difference.
     for (const auto& [mode, bound] :
-         {std::pair<const char*, double>{"opaque", 25.0}, {"reflective", 25.0}, {"translucent", 17.0}}) {
+         {std::pair<const char*, double>{"opaque", 25.0}, {"reflective", 28.0}, {"translucent", 18.5}}) {
         preview::RenderOptions ro;
         ro.linear_steps = 32;
         ro.shadows = ro.lighting.shadows = true;
@@ -484,7 +484,7 @@ TEST_F(Translucent, EnvironmentImagesAreReadAndSampledAsBothRenderersAgree) {
         std::printf(
             "environment image, %s sphere: colour PSNR %.1f dB against the reference (picture %.1f dB)\n",
             mode, m.color_psnr_db, m.image_psnr_db);
-        EXPECT_GT(m.color_psnr_db, 35.0) << mode;  // measured 55.1 (mirror), 44.5 dB (glass)
+        EXPECT_GT(m.color_psnr_db, 35.0) << mode;  // measured 57.7 (mirror), 46.3 dB (glass)
     }
     fs::remove_all(dir);
 }

@@ -132,7 +132,7 @@ struct TranslucentBound {
 };
 
 const TranslucentBound kTranslucent[] = {
-    // Measured: Duck 15.6, bunny 13.4, FlightHelmet 18.1, AlphaBlendModeTest 11.7 dB.
+    // Measured: Duck 15.8, bunny 13.3, FlightHelmet 18.1, AlphaBlendModeTest 12.0 dB.
     {"Duck.glb", 0.975, 14.0,
      "closed: two refractions; the checker floor's hard edges turn small direction errors into full "
      "black-white differences"},

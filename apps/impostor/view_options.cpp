@@ -166,8 +166,8 @@ preview::RenderOptions ViewOptions::render(const nlohmann::json& optics) const {
     r.binary_steps = binary_steps;
     r.bilinear = filter == "bilinear";
     // auto: smooth where rays bounce (a mirror or a refraction magnifies a stair step's normal: reflective
-    // sphere 23.5 -> 29.0 dB against the reference), nearest for opaque (smooth would blend the two layers
-    // of 1-texel shells, the thin-shell rule's open sheets).
+    // sphere 23.5 -> 30.5 dB against the reference), nearest for opaque (smooth costs it 1.7x frame time
+    // for a smaller gain there; measured in the README).
     r.smooth = filter == "smooth" || (filter == "auto" && mode != "opaque");
     r.lighting.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
     r.shadows = shadows;

@@ -192,6 +192,7 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
     {
         std::vector<uint16_t> mask(plane, 0);
         const float spread = 32.0f / float(resolution_);
+        const float thin = 2.5f / float(resolution_);
         for (int s = 0; s < std::min(slices, 16); ++s)
             for (int j = 0; j < tex_h; ++j)
                 for (int i = 0; i < tex_w; ++i) {
@@ -208,6 +209,16 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
                             }
                         ok = (lo < 1.0f) == (hi < 1.0f) && hi - lo <= spread;
                     }
+                    // Not across thin shells (an open surface's 1-texel shell, a sheet): blending its two
+                    // layers' normals between texels would mix the sheet's two sides.
+                    for (int dj = 0; dj < 2 && ok; ++dj)
+                        for (int di = 0; di < 2 && ok; ++di) {
+                            const size_t t = size_t(std::min(j + dj, tex_h - 1)) * size_t(tex_w) +
+                                             size_t(std::min(i + di, tex_w - 1));
+                            const float* d = &depth[(size_t(s) * plane + t) * 4];
+                            for (int k = 0; k < 4 && ok; k += 2)
+                                ok = !(d[k + 1] < 1.0f && d[k + 1] - d[k] < thin);
+                        }
                     if (ok) mask[size_t(j) * size_t(tex_w) + size_t(i)] |= uint16_t(1u << s);
                 }
         glGenTextures(1, &g.smooth_mask);

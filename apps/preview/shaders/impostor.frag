@@ -298,7 +298,7 @@ float nextBoundary(vec3 q, vec3 l, bool ins, out bool sideWall, out vec3 nPoint)
             }
             vec3 pa = q + l * ta, pb = q + l * tb;
             vec3 solid = ins ? pa : pb;
-            float f = uSmooth ? pomCrossing(pa, pb) : -1.0;
+            float f = uSmooth && smoothAt(pa.xy, 0) && smoothAt(pb.xy, 0) ? pomCrossing(pa, pb) : -1.0;
             if (f >= 0.0) {
                 nPoint = mix(pa, pb, f);
                 return mix(ta, tb, f);
@@ -362,7 +362,7 @@ void main() {
         // Solve the entry on the layer crossed in the last interval, in the column the ray ends in; no
         // layer crossed means it came in through the column's side. (Smooth layers: the POM line first,
         // and the normal is read where the crossing was solved.)
-        float f = uSmooth ? pomCrossing(pa, pb) : -1.0;
+        float f = uSmooth && smoothAt(pa.xy, 0) && smoothAt(pb.xy, 0) ? pomCrossing(pa, pb) : -1.0;
         if (f >= 0.0) {
             tin = mix(ta, tb, f);
             nPoint = mix(pa, pb, f);
