@@ -1,27 +1,16 @@
-add_executable(bench_bake bench_bake.cpp)
-target_link_libraries(bench_bake PRIVATE libbake libtrace embree TBB::tbb)
-target_include_directories(bench_bake PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_options(bench_bake PRIVATE ${IMPOSTOR_WARNINGS})
-target_compile_definitions(bench_bake PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}")
+# Every benchmark: warnings on, the analytic meshes (tests/) and bench/ helpers in reach, the shared models
+# and the source tree named.
+function(impostor_bench name)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE ${ARGN})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_options(${name} PRIVATE ${IMPOSTOR_WARNINGS})
+    target_compile_definitions(${name} PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"
+                                               IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
 
-add_executable(bench_preview bench_preview.cpp)
-target_link_libraries(bench_preview PRIVATE impostor_preview libbake libtrace)
-target_compile_options(bench_preview PRIVATE ${IMPOSTOR_WARNINGS})
-target_compile_definitions(bench_preview PRIVATE IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_include_directories(bench_preview PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-
-add_executable(bench_frames bench_frames.cpp)
-target_link_libraries(bench_frames PRIVATE libbake libtrace)
-target_compile_options(bench_frames PRIVATE ${IMPOSTOR_WARNINGS})
-target_compile_definitions(bench_frames PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}")
-
-add_executable(bench_modes bench_modes.cpp)
-target_link_libraries(bench_modes PRIVATE impostor_preview libbake libtrace)
-target_compile_options(bench_modes PRIVATE ${IMPOSTOR_WARNINGS})
-target_compile_definitions(bench_modes PRIVATE IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_include_directories(bench_modes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-
-add_executable(bench_normals bench_normals.cpp)
-target_link_libraries(bench_normals PRIVATE impostor_preview libbake libtrace)
-target_include_directories(bench_normals PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_options(bench_normals PRIVATE ${IMPOSTOR_WARNINGS})
+impostor_bench(bench_bake libbake libtrace embree TBB::tbb)
+impostor_bench(bench_frames libbake libtrace)
+impostor_bench(bench_preview impostor_preview libbake libtrace)
+impostor_bench(bench_modes impostor_preview libbake libtrace)
+impostor_bench(bench_normals impostor_preview libbake libtrace)

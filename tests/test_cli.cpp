@@ -586,6 +586,18 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
     fs::remove(dir / "d.png");
     fs::remove(dir / "v.json");
 
+    // An atlas whose recorded optics are not numbers: a bad atlas (9), nothing written.
+    {
+        fs::copy(dir / "glass", dir / "badoptics", fs::copy_options::recursive);
+        nlohmann::json bad = nlohmann::json::parse(std::ifstream(dir / "badoptics" / "manifest.json"));
+        bad["optics"]["ior"] = "glass";
+        std::ofstream(dir / "badoptics" / "manifest.json") << bad.dump();
+        r = impostor("preview '" + (dir / "badoptics").string() + "' -o '" + pic +
+                     "' --size 40x40 --mode translucent");
+        EXPECT_EQ(r.status, 9) << r.output;
+        EXPECT_NE(r.output.find("optics"), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(pic));
+    }
     const std::string corrupt =
         write("corrupt.png", std::string("\x89PNG\r\n\x1a\nthis is not a picture", 28));
     for (const auto& [args, status, words] :

@@ -85,3 +85,32 @@ TEST(Encoding, NormalMipLevelsAverageOnlyTheSurface) {
     // Three surface blocks, two +x and one +z: the renormalised mean, not shortened by the empty one.
     EXPECT_TRUE(near(mips[1][0], glm::normalize(glm::vec3(2, 0, 1))));
 }
+
+TEST(Encoding, SmoothFootprintsKeepSilhouettesStepsAndShellsSharp) {
+    // 8 x 8, two layers, resolution 8 (a texel is 1/8): a slab over the left 6 columns whose entry depth
+    // tilts by 0.08 texel per column, one texel holding a shell 0.4 texel thick; then a 4-texel step.
+    libbake::LayerStack st;
+    st.resolution = st.width = st.height = 8;
+    st.layers = 2;
+    st.depth.assign(2 * 64, 1.0f);
+    auto set = [&](int x, int y, float d0, float d1) {
+        st.depth[st.index(0, x, y)] = d0;
+        st.depth[st.index(1, x, y)] = d1;
+    };
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 6; ++x) set(x, y, 0.1f + 0.01f * float(x), 0.9f);  // solid, gently sloped
+    set(1, 6, 0.40f, 0.45f);  // a thin interval (0.4 texel): a shell
+    const std::vector<uint16_t> m = libbake::smoothFootprints(st, 2.0f, 2.5f);
+    auto smooth = [&](int x, int y) { return (m[size_t(y * 8 + x)] & 1u) != 0; };
+    EXPECT_TRUE(smooth(0, 0));   // four solid texels, depths within 0.01
+    EXPECT_TRUE(smooth(6, 0));   // four empty texels: nothing to blend, nothing wrong
+    EXPECT_FALSE(smooth(5, 0));  // the silhouette: solid beside empty
+    EXPECT_FALSE(smooth(0, 5));  // touches the shell's footprint ...
+    EXPECT_FALSE(smooth(1, 6));  // ... from every side
+    EXPECT_TRUE(smooth(3, 5));
+    // A step steeper than the spread: not blended.
+    for (int x = 0; x < 6; ++x) set(x, 2, 0.1f + 0.5f, 0.9f);
+    const std::vector<uint16_t> m2 = libbake::smoothFootprints(st, 2.0f, 2.5f);
+    EXPECT_FALSE((m2[size_t(1 * 8 + 2)] & 1u) != 0);
+    EXPECT_TRUE((m2[size_t(4 * 8 + 3)] & 1u) != 0);
+}

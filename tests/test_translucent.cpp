@@ -389,6 +389,7 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
         ro.lighting.translucent = std::string(mode) == "translucent";
         ro.smooth = std::string(mode) != "opaque";  // --filter auto
         double worst_color = 100.0, worst_image = 100.0, worst_iou = 1.0, worst_shadow = 1.0;
+        size_t flagged = 0;  // pixels either renderer calls shadowed
         for (double el : {90.0, -90.0, 89.99, -89.99}) {
             libtrace::Camera cam = orbitCam(renderer.center(), renderer.radius(), 15.0, el, 128);
             libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
@@ -398,6 +399,7 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
             worst_image = std::min(worst_image, m.image_psnr_db);
             worst_iou = std::min(worst_iou, m.iou);
             worst_shadow = std::min(worst_shadow, m.shadow_agreement);
+            for (size_t i = 0; i < ref.size(); ++i) flagged += ref.shadowed[i] + imp.shadowed[i];
         }
         std::printf(
             "%-11s straight up/down (and 0.01 deg off): IoU >= %.4f, colour PSNR >= %.1f dB (picture %.1f "
@@ -405,7 +407,12 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
             "shadow agreement >= %.4f\n",
             mode, worst_iou, worst_color, worst_image, worst_shadow);
         EXPECT_GT(worst_iou, 0.97) << mode;
-        EXPECT_GT(worst_shadow, 0.97) << mode;
+        if (ro.lighting.translucent) {
+            EXPECT_EQ(flagged, 0u) << "the translucent mode lights nothing, so shadows nothing";
+        } else {
+            EXPECT_GT(flagged, 0u) << mode << ": the views see shadows";
+            EXPECT_GT(worst_shadow, 0.97) << mode;
+        }
         EXPECT_GT(worst_color, bound) << mode;
     }
 }

@@ -121,7 +121,7 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         // One impostor: orbit its bounding sphere. Many: orbit the sphere around the whole scatter.
         const glm::dvec3 centre = o->instances > 1 ? glm::dvec3(0.0) : renderer.center();
         const double frame_radius = o->instances > 1 ? extent : renderer.radius();
-        const preview::RenderOptions ro = v.render(renderer.manifest().value("optics", nlohmann::json()));
+        const preview::RenderOptions ro = v.render(libbake::readOptics(o->atlas, renderer.manifest()));
         if (o->frame >= renderer.frameCount())
             throw libbake::Error(libbake::ErrorCode::Usage, "",
                                  "--frame " + std::to_string(o->frame) + ": the atlas has " +

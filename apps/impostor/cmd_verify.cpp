@@ -116,7 +116,7 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
         // The reference traces in the unit frame of the atlas's bounding sphere (double precision first).
         const glm::dvec3 centre = renderer.center();
         const double radius = renderer.radius();
-        const preview::RenderOptions ro = v.render(renderer.manifest().value("optics", nlohmann::json()));
+        const preview::RenderOptions ro = v.render(libbake::readOptics(o->atlas, renderer.manifest()));
         std::vector<libbake::ViewMetrics> metrics;
         std::vector<uint8_t> diff;
         libtrace::Mesh mesh = loaded.mesh;

@@ -160,7 +160,7 @@ libtrace::Camera ViewOptions::camera(const libbake::ViewDirection& view, const g
     return c;
 }
 
-preview::RenderOptions ViewOptions::render(const nlohmann::json& optics) const {
+preview::RenderOptions ViewOptions::render(const libbake::Optics& optics) const {
     preview::RenderOptions r;
     r.linear_steps = linear_steps;
     r.binary_steps = binary_steps;
@@ -178,18 +178,13 @@ preview::RenderOptions ViewOptions::render(const nlohmann::json& optics) const {
     r.lighting.max_bounces = max_bounces;
     r.normal_lod = float(normal_lod);
     r.lighting.environment_map = env_map;
-    const bool has_optics = optics.is_object();
-    r.lighting.ior = !ior.empty() ? float(std::stod(ior)) : has_optics ? optics.value("ior", 1.5f) : 1.5f;
-    if (!(r.lighting.ior > 0.0f)) r.lighting.ior = 1.5f;
+    r.lighting.ior = !ior.empty() ? float(std::stod(ior)) : optics.ior;
+    r.lighting.absorption = optics.absorption;
     if (!absorption.empty()) {
         const bool one = absorption.find(',') == std::string::npos;
         auto a = numbers(absorption, ',', one ? 1 : 3, "--absorption");
         r.lighting.absorption =
             one ? glm::vec3(float(a[0])) : glm::vec3(float(a[0]), float(a[1]), float(a[2]));
-    } else if (has_optics && optics.contains("absorption") && optics["absorption"].is_array() &&
-               optics["absorption"].size() == 3) {
-        for (int c = 0; c < 3; ++c)
-            r.lighting.absorption[c] = std::max(0.0f, optics["absorption"][size_t(c)].get<float>());
     }
     return r;
 }

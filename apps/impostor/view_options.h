@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "impostor_renderer.h"
+#include "libbake/atlas.h"
 #include "libbake/verify.h"
 #include "libtrace/camera.h"
 
@@ -44,8 +45,8 @@ struct ViewOptions {
                             double radius) const;
     std::vector<libbake::ViewDirection> explicitViews() const;
     bool hasEye() const { return !eye.empty(); }
-    // `optics`: the manifest's "optics" (defaults for --ior and --absorption), or null.
-    preview::RenderOptions render(const nlohmann::json& optics = nullptr) const;
+    // `optics`: the atlas's defaults for --ior and --absorption.
+    preview::RenderOptions render(const libbake::Optics& optics = {}) const;
 };
 
 glm::dvec3 parseVec3(const std::string& s, const std::string& option);

@@ -186,41 +186,9 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     };
     makeArray(g.depth_tex, GL_RGBA32F, slices, GL_RGBA, GL_FLOAT, depth.data());
-    // The smooth filter's footprints: bit s of texel (i, j) says the 2 x 2 texels (i..i+1, j..j+1) agree
-    // on slice s's layers (the same layers present, each within 32 texels of depth), so bilinear
-    // filtering there samples one continuous surface. Up to 64 layers: 16 slices, 16 bits.
+    // The smooth filter's footprints (libbake::smoothFootprints).
     {
-        std::vector<uint16_t> mask(plane, 0);
-        const float spread = 32.0f / float(resolution_);
-        const float thin = 2.5f / float(resolution_);
-        for (int s = 0; s < std::min(slices, 16); ++s)
-            for (int j = 0; j < tex_h; ++j)
-                for (int i = 0; i < tex_w; ++i) {
-                    bool ok = true;
-                    for (int c = 0; c < 4 && ok; ++c) {
-                        float lo = 2.0f, hi = -1.0f;
-                        for (int dj = 0; dj < 2; ++dj)
-                            for (int di = 0; di < 2; ++di) {
-                                const size_t t = size_t(std::min(j + dj, tex_h - 1)) * size_t(tex_w) +
-                                                 size_t(std::min(i + di, tex_w - 1));
-                                const float v = depth[(size_t(s) * plane + t) * 4 + size_t(c)];
-                                lo = std::min(lo, v);
-                                hi = std::max(hi, v);
-                            }
-                        ok = (lo < 1.0f) == (hi < 1.0f) && hi - lo <= spread;
-                    }
-                    // Not across thin shells (an open surface's 1-texel shell, a sheet): blending its two
-                    // layers' normals between texels would mix the sheet's two sides.
-                    for (int dj = 0; dj < 2 && ok; ++dj)
-                        for (int di = 0; di < 2 && ok; ++di) {
-                            const size_t t = size_t(std::min(j + dj, tex_h - 1)) * size_t(tex_w) +
-                                             size_t(std::min(i + di, tex_w - 1));
-                            const float* d = &depth[(size_t(s) * plane + t) * 4];
-                            for (int k = 0; k < 4 && ok; k += 2)
-                                ok = !(d[k + 1] < 1.0f && d[k + 1] - d[k] < thin);
-                        }
-                    if (ok) mask[size_t(j) * size_t(tex_w) + size_t(i)] |= uint16_t(1u << s);
-                }
+        const std::vector<uint16_t> mask = libbake::smoothFootprints(st);
         glGenTextures(1, &g.smooth_mask);
         glBindTexture(GL_TEXTURE_2D, g.smooth_mask);
         glTexStorage2D(GL_TEXTURE_2D, 1, GL_R16UI, tex_w, tex_h);

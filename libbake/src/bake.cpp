@@ -555,3 +555,40 @@ std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& st, int le
 }
 
 }  // namespace libbake
+
+namespace libbake {
+
+std::vector<uint16_t> smoothFootprints(const LayerStack& st, float spread_texels, float thin_texels) {
+    const int w = st.width, h = st.height;
+    std::vector<uint16_t> mask(size_t(std::max(w, 0)) * size_t(std::max(h, 0)), 0);
+    if (w < 1 || h < 1 || st.layers < 1 || st.resolution < 1) return mask;
+    const float spread = spread_texels / float(st.resolution), thin = thin_texels / float(st.resolution);
+    auto depth = [&](int l, int x, int y) {
+        return l < st.layers ? st.depth[st.index(l, std::min(x, w - 1), std::min(y, h - 1))] : 1.0f;
+    };
+    const int slices = std::min((st.layers + 3) / 4, 16);
+    for (int s = 0; s < slices; ++s)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                bool ok = true;
+                for (int c = 0; c < 4 && ok; ++c) {
+                    float lo = 2.0f, hi = -1.0f;
+                    for (int k = 0; k < 4; ++k) {
+                        const float v = depth(4 * s + c, x + (k & 1), y + (k >> 1));
+                        lo = std::min(lo, v);
+                        hi = std::max(hi, v);
+                    }
+                    ok = (lo < 1.0f) == (hi < 1.0f) && hi - lo <= spread;
+                }
+                for (int k = 0; k < 4 && ok; ++k)
+                    for (int c = 0; c < 4 && ok; c += 2) {
+                        const float d0 = depth(4 * s + c, x + (k & 1), y + (k >> 1)),
+                                    d1 = depth(4 * s + c + 1, x + (k & 1), y + (k >> 1));
+                        ok = !(d1 < 1.0f && d1 - d0 < thin);
+                    }
+                if (ok) mask[size_t(y) * size_t(w) + size_t(x)] |= uint16_t(1u << s);
+            }
+    return mask;
+}
+
+}  // namespace libbake

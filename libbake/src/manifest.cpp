@@ -1,5 +1,6 @@
 // manifest.json: everything an engine needs to draw the atlas, and what the bake measured.
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -200,6 +201,33 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                      {"bvh_between_frames", s.refit ? "refit" : "rebuild"}};
     m["bake_seconds"] = r.seconds;
     return m;
+}
+
+Optics readOptics(const std::string& dir, const nlohmann::json& m) {
+    Optics o;
+    if (!m.contains("optics") || m["optics"].is_null()) return o;
+    const nlohmann::json& op = m["optics"];
+    auto bad = [&](const std::string& why) {
+        return Error(ErrorCode::BadAtlas, dir, "manifest optics: " + why);
+    };
+    if (!op.is_object()) throw bad("not an object");
+    if (op.contains("ior")) {
+        if (!op["ior"].is_number() || !(op["ior"].get<double>() > 0.0) ||
+            !std::isfinite(op["ior"].get<double>()))
+            throw bad("ior must be a number above 0");
+        o.ior = op["ior"].get<float>();
+    }
+    if (op.contains("absorption")) {
+        const nlohmann::json& a = op["absorption"];
+        if (!a.is_array() || a.size() != 3) throw bad("absorption must be three numbers");
+        for (int c = 0; c < 3; ++c) {
+            if (!a[size_t(c)].is_number() || !(a[size_t(c)].get<double>() >= 0.0) ||
+                !std::isfinite(a[size_t(c)].get<double>()))
+                throw bad("absorption must be three numbers of 0 or more");
+            o.absorption[c] = a[size_t(c)].get<float>();
+        }
+    }
+    return o;
 }
 
 nlohmann::json readManifest(const std::string& dir) {

@@ -50,6 +50,15 @@ nlohmann::json readManifest(const std::string& atlas_dir);
 // linear albedo), checking that every file exists, has the resolution and channels the manifest says.
 LayerStack readAtlasLayers(const std::string& atlas_dir, const nlohmann::json& manifest);
 
+// The translucent mode's defaults an atlas records (`optics`, see opticsOf): 1.5 and no absorption when it
+// records none; Error BadAtlas naming `atlas_dir` when the key is there but not a positive finite `ior`
+// and three finite non-negative `absorption` numbers.
+struct Optics {
+    float ior = 1.5f;
+    glm::vec3 absorption{0.0f};  // per world unit
+};
+Optics readOptics(const std::string& atlas_dir, const nlohmann::json& manifest);
+
 // A few paragraphs describing an atlas for people (`impostor info`).
 std::string describeManifest(const nlohmann::json& manifest);
 
