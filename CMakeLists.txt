@@ -11,6 +11,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 option(IMPOSTOR_BUILD_TESTS "Build the tests" ON)
 option(IMPOSTOR_BUILD_BENCH "Build the benchmarks" ON)
@@ -44,6 +45,7 @@ set(IMPOSTOR_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
 
 add_subdirectory(libtrace)
 add_subdirectory(libbake)
+add_subdirectory(libpreview)
 add_subdirectory(apps)
 
 if(IMPOSTOR_BUILD_TESTS)

@@ -1,5 +1,3 @@
-add_subdirectory(preview)
-
 add_executable(impostor
     impostor/main.cpp
     impostor/progress.cpp
@@ -9,5 +7,5 @@ add_executable(impostor
     impostor/cmd_verify.cpp
     impostor/view_options.cpp
 )
-target_link_libraries(impostor PRIVATE libbake CLI11::CLI11 impostor_preview)
+target_link_libraries(impostor PRIVATE libbake libpreview CLI11::CLI11)
 target_compile_options(impostor PRIVATE ${IMPOSTOR_WARNINGS})

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "impostor_renderer.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/load_mesh.h"
@@ -40,13 +40,13 @@ struct BenchModel {
 };
 
 // One impostor drawn after a warm-up (shader variant, caches): the median of three draws' time in ms.
-inline preview::PreviewFrame timedRender(preview::ImpostorRenderer& renderer, const libtrace::Camera& cam,
-                                         const preview::RenderOptions& o, double& ms) {
-    renderer.render(cam, {preview::Instance{}}, o);
+inline libpreview::PreviewFrame timedRender(libpreview::ImpostorRenderer& renderer, const libtrace::Camera& cam,
+                                         const libpreview::RenderOptions& o, double& ms) {
+    renderer.render(cam, {libpreview::Instance{}}, o);
     std::vector<double> t;
-    preview::PreviewFrame f;
+    libpreview::PreviewFrame f;
     for (int k = 0; k < 3; ++k) {
-        f = renderer.render(cam, {preview::Instance{}}, o);
+        f = renderer.render(cam, {libpreview::Instance{}}, o);
         t.push_back(f.seconds);
     }
     std::sort(t.begin(), t.end());

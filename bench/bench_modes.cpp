@@ -9,8 +9,8 @@
 #include <filesystem>
 
 #include "bench_model.h"
-#include "gl_context.h"
-#include "impostor_renderer.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/load_mesh.h"
@@ -28,15 +28,18 @@ struct Mode {
     bool smooth = false;   // the smooth filter for opaque too
 };
 
-preview::RenderOptions options(const Mode& m, int linear, int binary) {
-    preview::RenderOptions o;
+libpreview::RenderOptions options(const Mode& m, int linear, int binary) {
+    libpreview::RenderOptions o;
     o.linear_steps = linear;
     o.binary_steps = binary;
-    o.shadows = o.lighting.shadows = m.shadows;
-    o.reflective = o.lighting.reflective = m.reflective;
-    o.fresnel = o.lighting.fresnel = m.fresnel;
-    o.lighting.translucent = m.translucent;
-    o.smooth = ((m.reflective || m.translucent) && !m.nearest) || m.smooth;  // --filter auto, or not
+    o.lighting.shadows = m.shadows;
+    o.lighting.fresnel = m.fresnel;
+    o.lighting.mode = m.translucent  ? libtrace::ShadingMode::Translucent
+                      : m.reflective ? libtrace::ShadingMode::Reflective
+                                     : libtrace::ShadingMode::Opaque;
+    o.filter = m.nearest  ? libpreview::TextureFilter::Nearest
+               : m.smooth ? libpreview::TextureFilter::Smooth
+                          : libpreview::defaultFilter(o.lighting.mode);  // --filter auto, or not
     return o;
 }
 
@@ -44,8 +47,8 @@ preview::RenderOptions options(const Mode& m, int linear, int binary) {
 
 int main(int argc, char** argv) {
     const BenchModel model(argc, argv, "bench-modes");
-    preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer(model.dir.string());
+    libpreview::GlContext gl(64, 64);
+    libpreview::ImpostorRenderer renderer(model.dir.string());
     libtrace::Scene scene(model.loaded.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
     std::printf("bench_modes: %s baked at %d^2 (%d layers), one view, %s\n\n", model.name().c_str(),
@@ -75,9 +78,9 @@ int main(int argc, char** argv) {
             st.label);
         double opaque_ms = 0.0;
         for (const Mode& m : modes) {
-            const preview::RenderOptions o = options(m, st.linear, st.binary);
+            const libpreview::RenderOptions o = options(m, st.linear, st.binary);
             double ms = 0.0;
-            const preview::PreviewFrame f = timedRender(renderer, cam, o, ms);
+            const libpreview::PreviewFrame f = timedRender(renderer, cam, o, ms);
             if (opaque_ms == 0.0) opaque_ms = ms;
             const libtrace::Frame ref = libtrace::renderReference(scene, cam, o.lighting);
             const libbake::ViewMetrics e = libbake::compareFrames(ref, f.frame, renderer.radius());

@@ -12,8 +12,8 @@
 #include <filesystem>
 
 #include "analytic.h"
-#include "gl_context.h"
-#include "impostor_renderer.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/verify.h"
@@ -52,12 +52,12 @@ fs::path bakeTo(const libtrace::Mesh& mesh, const std::string& name) {
 }  // namespace
 
 int main() {
-    preview::GlContext gl(64, 64);
+    libpreview::GlContext gl(64, 64);
     const libtrace::Mesh sphere = analytic::sphere(glm::dvec3(0.0), 1.0, 5),
                          cube = analytic::cube(glm::dvec3(0.0), 1.0, 4),
                          torus = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48);
     const fs::path sd = bakeTo(sphere, "sphere"), cd = bakeTo(cube, "cube"), td = bakeTo(torus, "torus");
-    preview::ImpostorRenderer rs(sd.string()), rc(cd.string()), rt(td.string());
+    libpreview::ImpostorRenderer rs(sd.string()), rc(cd.string()), rt(td.string());
     libtrace::Scene torus_scene(torus, libtrace::Placement{rt.center(), 1.0 / rt.radius(), {}});
     std::printf("bench_normals: 256^2 bakes along z, 32 linear + 8 bisection steps, 160^2 views, %s\n\n",
                 gl.renderer().c_str());
@@ -68,19 +68,19 @@ int main() {
         "|\n|---|---|---|---|---|---|\n");
     for (bool smooth : {false, true})
         for (int lod : {0, 1, 2, 3}) {
-            preview::RenderOptions ro;
+            libpreview::RenderOptions ro;
             ro.linear_steps = 32;
-            ro.smooth = smooth;
+            ro.filter = smooth ? libpreview::TextureFilter::Smooth : libpreview::TextureFilter::Nearest;
             ro.normal_lod = float(lod);
             // Glass sphere from the side (looking across the bake axis) and the opaque sphere's normals.
             libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 30.0, 20.0, 3.0);
             cam.width = cam.height = 160;
-            preview::RenderOptions glass = ro;
-            glass.lighting.translucent = true;
-            const preview::PreviewFrame g = rs.render(cam, {preview::Instance{}}, glass);
+            libpreview::RenderOptions glass = ro;
+            glass.lighting.mode = libtrace::ShadingMode::Translucent;
+            const libpreview::PreviewFrame g = rs.render(cam, {libpreview::Instance{}}, glass);
             libtrace::Camera side = libtrace::Camera::orbit(glm::dvec3(0.0), 90.0, 0.0, 3.0);
             side.width = side.height = 160;
-            const preview::PreviewFrame op = rs.render(side, {preview::Instance{}}, ro);
+            const libpreview::PreviewFrame op = rs.render(side, {libpreview::Instance{}}, ro);
             std::vector<double> exit_err, crease, rest;
             for (int y = 0; y < cam.height; ++y)
                 for (int x = 0; x < cam.width; ++x) {
@@ -110,7 +110,7 @@ int main() {
             libtrace::Camera cc = libtrace::Camera::orbit(rc.center(), 20.0, 35.0, 3.0 * rc.radius());
             cc.width = cc.height = 160;
             const libtrace::Frame cref = libtrace::renderReference(cube_scene, cc, glass.lighting);
-            const preview::PreviewFrame ci = rc.render(cc, {preview::Instance{}}, glass);
+            const libpreview::PreviewFrame ci = rc.render(cc, {libpreview::Instance{}}, glass);
             size_t both = 0, close = 0;
             for (size_t i = 0; i < cref.size(); ++i) {
                 if (!cref.covered[i] || !ci.frame.covered[i]) continue;
@@ -118,13 +118,13 @@ int main() {
                 close += angleDeg(glm::dvec3(cref.exit_dir[i]), glm::dvec3(ci.frame.exit_dir[i])) < 1.0;
             }
             // Mirror torus against the reference.
-            preview::RenderOptions mirror = ro;
-            mirror.reflective = mirror.lighting.reflective = true;
+            libpreview::RenderOptions mirror = ro;
+            mirror.lighting.mode = libtrace::ShadingMode::Reflective;
             libtrace::Camera tc = libtrace::Camera::orbit(rt.center(), 30.0, 20.0, 3.0 * rt.radius());
             tc.width = tc.height = 160;
             const libbake::ViewMetrics tm =
                 libbake::compareFrames(libtrace::renderReference(torus_scene, tc, mirror.lighting),
-                                       rt.render(tc, {preview::Instance{}}, mirror).frame, rt.radius());
+                                       rt.render(tc, {libpreview::Instance{}}, mirror).frame, rt.radius());
             std::printf("| %s, mip level %d | %.3f / %.2f | %.2f%% | %.2f / %.2f | %.1f%% | %.1f |\n",
                         smooth ? "smooth" : "nearest", lod, quantile(exit_err, 0.5), quantile(exit_err, 0.99),
                         100.0 * double(stray) / double(std::max<size_t>(1, exit_err.size())),

@@ -8,8 +8,8 @@
 #include <filesystem>
 
 #include "bench_model.h"
-#include "gl_context.h"
-#include "impostor_renderer.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/load_mesh.h"
@@ -20,14 +20,14 @@ namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
     const BenchModel model(argc, argv, "bench-preview");
-    preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer(model.dir.string());
+    libpreview::GlContext gl(64, 64);
+    libpreview::ImpostorRenderer renderer(model.dir.string());
     libtrace::Scene scene(model.loaded.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
     libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, 20.0, 2.6 * renderer.radius());
     cam.width = 1024;
     cam.height = 768;
-    const libtrace::Frame ref = libtrace::renderReference(scene, cam, preview::RenderOptions{}.lighting);
+    const libtrace::Frame ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
     std::printf("bench_preview: %s baked at %d^2 (%d layers), one view at 1024x768, %s\n\n",
                 model.name().c_str(), model.resolution, model.layers, gl.renderer().c_str());
     std::printf(
@@ -35,11 +35,11 @@ int main(int argc, char** argv) {
         "|\n|---|---|---|---|---|---|\n");
     for (int linear : {4, 8, 16, 32, 64})
         for (int binary : {0, 4, 8}) {
-            preview::RenderOptions o;
+            libpreview::RenderOptions o;
             o.linear_steps = linear;
             o.binary_steps = binary;
             double ms = 0.0;
-            const preview::PreviewFrame f = timedRender(renderer, cam, o, ms);
+            const libpreview::PreviewFrame f = timedRender(renderer, cam, o, ms);
             libbake::ViewMetrics m = libbake::compareFrames(ref, f.frame, renderer.radius());
             std::printf("| %d | %d | %.1f | %.4f | %.4f | %.2f |\n", linear, binary, ms, m.iou,
                         m.depth_error_p95, m.normal_error_median_deg);

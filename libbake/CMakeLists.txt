@@ -1,5 +1,5 @@
 add_library(libbake
-    src/error.cpp
+    src/version.cpp
     src/load_gltf.cpp
     src/load_openmesh.cpp
     src/load_mesh.cpp
@@ -9,15 +9,19 @@ add_library(libbake
     src/bake.cpp
     src/atlas_writer.cpp
     src/atlas_reader.cpp
+    src/atlas_manifest.cpp
     src/verify.cpp
     src/frames.cpp
     src/manifest.cpp
     src/environment.cpp
+    src/atomic_write.cpp
+    src/pictures.cpp
 )
 set_target_properties(libbake PROPERTIES OUTPUT_NAME bake)
 target_include_directories(libbake PUBLIC include)
 target_link_libraries(libbake PUBLIC libtrace nlohmann_json::nlohmann_json
     PRIVATE TinyGLTF::TinyGLTF OpenMeshCore OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(libbake PRIVATE ${IMPOSTOR_WARNINGS})
+target_compile_definitions(libbake PRIVATE IMPOSTOR_VERSION="${PROJECT_VERSION}")
 # OpenMesh's property containers trip GCC 12's -Wmaybe-uninitialized inside its own headers.
 set_source_files_properties(src/load_openmesh.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

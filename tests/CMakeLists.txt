@@ -14,7 +14,7 @@ add_executable(impostor_tests
     test_frames.cpp
     test_translucent.cpp
 )
-target_link_libraries(impostor_tests PRIVATE libbake libtrace impostor_preview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
+target_link_libraries(impostor_tests PRIVATE libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(impostor_tests PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(impostor_tests PRIVATE
     IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"

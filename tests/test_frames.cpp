@@ -6,8 +6,8 @@
 #include <fstream>
 
 #include "analytic.h"
-#include "gl_context.h"
-#include "impostor_renderer.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/error.h"
@@ -48,10 +48,10 @@ Worst verifyClip(const std::string& file, const std::string& clip, int frames, i
     SourceInfo src = describeSource(modelPath(file));
     src.animation = set.clip;
     writeAtlas((dir / "atlas").string(), r, s, src);
-    preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer((dir / "atlas").string());
-    EXPECT_EQ(renderer.frameCount(), frames);
-    preview::RenderOptions ro;
+    libpreview::GlContext gl(64, 64);
+    libpreview::ImpostorRenderer renderer((dir / "atlas").string());
+    EXPECT_EQ(renderer.atlas().frameCount(), frames);
+    libpreview::RenderOptions ro;
     ro.linear_steps = 64;
     Worst w;
     libtrace::Mesh mesh = set.first.mesh;
@@ -65,7 +65,7 @@ Worst verifyClip(const std::string& file, const std::string& clip, int frames, i
             cam.width = cam.height = 96;
             ViewMetrics m = compareFrames(
                 libtrace::renderReference(scene, cam, ro.lighting),
-                renderer.render(cam, {preview::Instance{glm::dmat4(1.0), k}}, ro).frame, renderer.radius());
+                renderer.render(cam, {libpreview::Instance{glm::dmat4(1.0), k}}, ro).frame, renderer.radius());
             w.iou = std::min(w.iou, m.iou);
             w.p95 = std::max(w.p95, m.depth_error_p95);
             w.normal = std::max(w.normal, m.normal_error_median_deg);
@@ -177,8 +177,9 @@ TEST(Frames, TilesHoldTheirFramesAndGuttersHoldNothing) {
     BakeResult r = bakeSet(set, s);
     const fs::path dir = tempDir("tiles");
     writeAtlas((dir / "atlas").string(), r, s, describeSource(modelPath("Fox.glb")));
-    nlohmann::json m = readManifest((dir / "atlas").string());
-    LayerStack atlas = readAtlasLayers((dir / "atlas").string(), m);
+    const Atlas typed = readAtlas((dir / "atlas").string());
+    const nlohmann::json& m = typed.document;
+    LayerStack atlas = readAtlasLayers(typed);
     const AtlasLayout l = layoutFrames(5, 48, 3);
     EXPECT_EQ(atlas.width, l.width());
     EXPECT_EQ(m["frames"]["list"].size(), 5u);

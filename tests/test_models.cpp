@@ -162,8 +162,7 @@ TEST(SharedModels, AtlasRoundTripsThroughTheFiles) {
             BakeResult r = bake(lm.mesh, s);
             SourceInfo src = describeSource(modelPath("Duck.glb"));
             writeAtlas(dir.string(), r, s, src);
-            nlohmann::json m = readManifest(dir.string());
-            LayerStack back = readAtlasLayers(dir.string(), m);
+            LayerStack back = readAtlasLayers(readAtlas(dir.string()));
             ASSERT_EQ(back.layers, r.stack().layers);
             double worst = 0.0, worst_n = 0.0, worst_a = 0.0;
             for (size_t i = 0; i < back.depth.size(); ++i) {

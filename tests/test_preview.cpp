@@ -10,10 +10,11 @@
 
 #include "analytic.h"
 #include "baked.h"
-#include "gl_context.h"
-#include "impostor_renderer.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/pictures.h"
 #include "libbake/verify.h"
 #include "libtrace/reference_render.h"
 
@@ -27,8 +28,8 @@ struct Worst {
 };
 
 Worst verifyViews(const Baked& b, const std::vector<ViewDirection>& views, int size, double distance,
-                  const preview::RenderOptions& ro = {}, bool ortho = false) {
-    preview::ImpostorRenderer renderer(b.dir.string());
+                  const libpreview::RenderOptions& ro = {}, bool ortho = false) {
+    libpreview::ImpostorRenderer renderer(b.dir.string());
     libtrace::Scene scene(b.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
     Worst w;
@@ -39,7 +40,7 @@ Worst verifyViews(const Baked& b, const std::vector<ViewDirection>& views, int s
         cam.ortho = ortho;
         cam.ortho_height = 2.1 * renderer.radius();
         libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-        preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{}}, ro);
+        libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
         ViewMetrics m = compareFrames(ref, imp.frame, renderer.radius());
         EXPECT_GT(m.reference_pixels, 100u) << v.name;
         w.iou = std::min(w.iou, m.iou);
@@ -52,11 +53,11 @@ Worst verifyViews(const Baked& b, const std::vector<ViewDirection>& views, int s
 
 class Preview : public ::testing::Test {
   protected:
-    static void SetUpTestSuite() { gl = std::make_unique<preview::GlContext>(64, 64); }
+    static void SetUpTestSuite() { gl = std::make_unique<libpreview::GlContext>(64, 64); }
     static void TearDownTestSuite() { gl.reset(); }
-    static std::unique_ptr<preview::GlContext> gl;
+    static std::unique_ptr<libpreview::GlContext> gl;
 };
-std::unique_ptr<preview::GlContext> Preview::gl;
+std::unique_ptr<libpreview::GlContext> Preview::gl;
 
 }  // namespace
 
@@ -73,7 +74,7 @@ TEST_F(Preview, SphereMatchesFromEveryDefaultView) {
 
 TEST_F(Preview, TorusMatchesFromEveryDefaultView) {
     auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "torus");
-    preview::RenderOptions ro;
+    libpreview::RenderOptions ro;
     ro.linear_steps = 32;  // the tube is a fifth of the diameter: 16 steps step over its rim from some views
     Worst w = verifyViews(*b, defaultViews(), 128, 3.0, ro);
     EXPECT_GT(w.iou, 0.97);
@@ -95,7 +96,7 @@ TEST_F(Preview, CloseAndOrthographicCamerasCoverTheSilhouette) {
 TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {
     const libtrace::Mesh torus = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 96, 32);
     auto b = bakeTo(torus, 192, "instance");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     const glm::dmat4 model = glm::translate(glm::dmat4(1.0), glm::dvec3(2.0, 0.5, -1.0)) *
                              glm::rotate(glm::dmat4(1.0), 1.1, glm::normalize(glm::dvec3(1.0, 2.0, 0.5))) *
                              glm::scale(glm::dmat4(1.0), glm::dvec3(1.7));
@@ -105,11 +106,11 @@ TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {
     libtrace::Scene scene(moved, libtrace::Placement{glm::dvec3(2.0, 0.5, -1.0), 1.0, glm::dvec3(0.0)});
     libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(2.0, 0.5, -1.0), 35.0, 25.0, 5.0);
     cam.width = cam.height = 160;
-    preview::RenderOptions ro;
+    libpreview::RenderOptions ro;
     ro.linear_steps = 32;
     ViewMetrics m =
         compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
-                      renderer.render(cam, {preview::Instance{model}}, ro).frame, renderer.radius() * 1.7);
+                      renderer.render(cam, {libpreview::Instance{model}}, ro).frame, renderer.radius() * 1.7);
     EXPECT_GT(m.iou, 0.95);
     EXPECT_LT(m.depth_error_p95, 0.04);
     EXPECT_LT(m.normal_error_median_deg, 3.0);
@@ -117,13 +118,13 @@ TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {
 
 TEST_F(Preview, ManyInstancesOccludeEachOther) {
     auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 3), 128, "many");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     // Two spheres on the view axis: the near one must hide the far one (gl_FragDepth from the hit).
-    std::vector<preview::Instance> two = {{glm::translate(glm::dmat4(1.0), glm::dvec3(0, 0, -3))},
+    std::vector<libpreview::Instance> two = {{glm::translate(glm::dmat4(1.0), glm::dvec3(0, 0, -3))},
                                           {glm::dmat4(1.0)}};
     libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 0.0, 0.0, 4.0);
     cam.width = cam.height = 96;
-    preview::PreviewFrame f = renderer.render(cam, two, {});
+    libpreview::PreviewFrame f = renderer.render(cam, two, {});
     const size_t centre = size_t(48) * 96 + 48;
     ASSERT_TRUE(f.frame.covered[centre]);
     EXPECT_NEAR(f.frame.distance[centre], 3.0f, 0.05f);  // the near sphere's surface, 4 - 1
@@ -138,13 +139,13 @@ TEST_F(Preview, ReferencePictures) {
     auto b = bakeTo(analytic::merged(analytic::torus(glm::dvec3(0.0), 0.6, 0.22, 96, 32),
                                      analytic::sphere(glm::dvec3(0.0), 0.3, 3)),
                     192, "reference");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     const bool update = std::getenv("IMPOSTOR_UPDATE_REFERENCES") != nullptr;
     for (const auto& [name, az, el] :
          {std::tuple<const char*, double, double>{"torus_az30_el25", 30.0, 25.0}, {"torus_top", 0.0, 90.0}}) {
         libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), az, el, 3.0 * renderer.radius());
         cam.width = cam.height = 128;
-        preview::PreviewFrame f = renderer.render(cam, {preview::Instance{}}, {});
+        libpreview::PreviewFrame f = renderer.render(cam, {libpreview::Instance{}}, {});
         const std::string path = std::string(IMPOSTOR_SOURCE_DIR) + "/tests/reference/" + name + ".png";
         if (update) {
             writePicture(path, 128, 128, 4, f.rgba);
@@ -173,12 +174,11 @@ TEST_F(Preview, SelfShadowsOfATorusMatchShadowRays) {
     // A torus lit from the side shadows its own far inner wall; the impostor's march towards the light
     // must agree with shadow rays traced from the real surface.
     auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "shadow");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-    preview::RenderOptions ro;
+    libpreview::RenderOptions ro;
     ro.linear_steps = 32;
-    ro.shadows = true;
     ro.lighting.shadows = true;
     ro.lighting.light_dir = glm::vec3(1.0f, 0.12f, 0.05f);  // low, from +x: long shadows across the hole
     double worst = 1.0;
@@ -190,7 +190,7 @@ TEST_F(Preview, SelfShadowsOfATorusMatchShadowRays) {
         cam.width = cam.height = 128;
         libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
         ViewMetrics m =
-            compareFrames(ref, renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+            compareFrames(ref, renderer.render(cam, {libpreview::Instance{}}, ro).frame, renderer.radius());
         worst = std::min(worst, m.shadow_agreement);
         for (size_t i = 0; i < ref.size(); ++i) {
             covered += ref.covered[i];
@@ -207,16 +207,16 @@ TEST_F(Preview, SelfShadowsOfATorusMatchShadowRays) {
 TEST_F(Preview, ReflectiveSphereAndTorusAgainstTheReferenceTracer) {
     // Mirror mode: one reflected ray marched through the volume (the torus sees itself), else the built-in
     // environment; the reference traces the same optics on the real mesh.
-    preview::RenderOptions ro;
+    libpreview::RenderOptions ro;
     ro.linear_steps = 32;
-    ro.reflective = ro.lighting.reflective = true;
-    ro.smooth = true;  // what --filter auto uses for mirrors (nearest depths: 23.5 and 21.3 dB)
+    ro.lighting.mode = libtrace::ShadingMode::Reflective;
+    ro.filter = libpreview::defaultFilter(ro.lighting.mode);  // smooth (nearest depths: 23.5 and 21.3 dB)
     for (const auto& [name, mesh, bound] :
          {std::tuple<const char*, libtrace::Mesh, double>{"sphere", analytic::sphere(glm::dvec3(0.0), 1.0, 4),
                                                           28.0},                     // measured 30.5 dB
           {"torus", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 25.5}}) {  // measured 27.8 dB
         auto b = bakeTo(mesh, 256, std::string("mirror-") + name);
-        preview::ImpostorRenderer renderer(b->dir.string());
+        libpreview::ImpostorRenderer renderer(b->dir.string());
         libtrace::Scene scene(
             b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
         double worst = 100.0;
@@ -227,7 +227,7 @@ TEST_F(Preview, ReflectiveSphereAndTorusAgainstTheReferenceTracer) {
             cam.width = cam.height = 128;
             ViewMetrics m =
                 compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
-                              renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+                              renderer.render(cam, {libpreview::Instance{}}, ro).frame, renderer.radius());
             worst = std::min(worst, m.color_psnr_db);
         }
         std::printf("reflective %s: colour PSNR >= %.1f dB against the reference tracer\n", name, worst);

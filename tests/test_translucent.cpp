@@ -12,8 +12,8 @@
 
 #include "analytic.h"
 #include "baked.h"
-#include "gl_context.h"
-#include "impostor_renderer.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/encoding.h"
@@ -72,17 +72,17 @@ libtrace::Camera orbitCam(glm::dvec3 c, double radius, double az, double el, int
 
 class Translucent : public ::testing::Test {
   protected:
-    static void SetUpTestSuite() { gl = std::make_unique<preview::GlContext>(64, 64); }
+    static void SetUpTestSuite() { gl = std::make_unique<libpreview::GlContext>(64, 64); }
     static void TearDownTestSuite() { gl.reset(); }
-    static std::unique_ptr<preview::GlContext> gl;
+    static std::unique_ptr<libpreview::GlContext> gl;
 };
-std::unique_ptr<preview::GlContext> Translucent::gl;
+std::unique_ptr<libpreview::GlContext> Translucent::gl;
 
-preview::RenderOptions glass(float ior) {
-    preview::RenderOptions ro;
+libpreview::RenderOptions glass(float ior) {
+    libpreview::RenderOptions ro;
     ro.linear_steps = 32;
-    ro.lighting.translucent = true;
-    ro.smooth = true;  // what the CLI uses for translucent (--filter auto)
+    ro.lighting.mode = libtrace::ShadingMode::Translucent;
+    ro.filter = libpreview::defaultFilter(ro.lighting.mode);  // what the CLI uses (--filter auto)
     ro.lighting.ior = ior;
     return ro;
 }
@@ -93,15 +93,15 @@ TEST_F(Translucent, GlassSphereDoubleRefractionMatchesTheClosedForm) {
     // Figure 6: IOR 1.5, rays through known points of the sphere from the side, straight down and
     // straight up; each pixel's exit direction and distance inside against the closed-form path.
     auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-sphere");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
-    const preview::RenderOptions ro = glass(1.5f);
+    const libpreview::RenderOptions ro = glass(1.5f);
     for (const auto& [name, az, el] : {std::tuple<const char*, double, double>{"side", 30.0, 20.0},
                                        {"down", 0.0, 90.0},
                                        {"up", 0.0, -90.0}}) {
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, az, el, 128);
         libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-        preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{}}, ro);
+        libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
         std::vector<double> imp_dir, ref_dir, imp_len, ref_len;
         size_t hits = 0, imp_covered = 0;
         for (int y = 0; y < cam.height; ++y)
@@ -147,16 +147,16 @@ TEST_F(Translucent, IndexOneIsInvisibleAndAbsorptionFollowsBeerLambert) {
     // IOR 1: every ray passes straight, so the picture is the environment itself; with absorption sigma
     // the colour is the environment times exp(-sigma * chord), the chord 2 sqrt(R^2 - b^2).
     auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-clear");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
-    preview::RenderOptions ro = glass(1.0f);
+    libpreview::RenderOptions ro = glass(1.0f);
     for (const auto& [az, el] : {std::pair{30.0, 20.0}, {0.0, 90.0}, {0.0, -90.0}}) {
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, az, el, 96);
         ro.lighting.absorption = glm::vec3(0.0f);
-        preview::PreviewFrame clear = renderer.render(cam, {preview::Instance{}}, ro);
+        libpreview::PreviewFrame clear = renderer.render(cam, {libpreview::Instance{}}, ro);
         libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
         ro.lighting.absorption = glm::vec3(0.5f, 1.0f, 2.0f);
-        preview::PreviewFrame tinted = renderer.render(cam, {preview::Instance{}}, ro);
+        libpreview::PreviewFrame tinted = renderer.render(cam, {libpreview::Instance{}}, ro);
         double worst_dir = 0.0, worst_ref_env = 0.0;
         size_t env_off = 0;  // pixels whose picture differs from the environment by more than 8-bit rounding
         std::vector<double> chord_err, ratio_err;
@@ -282,15 +282,15 @@ TEST_F(Translucent, GlassCubeTotalInternalReflectionMatchesTheClosedForm) {
     // top and meet a side wall reflect totally, those entering a side meet the bottom beyond the critical
     // angle; each pixel's closed-form path (any number of events) against both renderers.
     auto b = bakeTo(analytic::cube(glm::dvec3(0.0), 1.0, 4), 256, "glass-cube");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
-    const preview::RenderOptions ro = glass(1.5f);
+    const libpreview::RenderOptions ro = glass(1.5f);
     for (const auto& [name, az, el] : {std::tuple<const char*, double, double>{"above", 20.0, 35.0},
                                        {"down", 10.0, 90.0},
                                        {"up", 10.0, -90.0}}) {
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), renderer.radius(), az, el, 128);
         libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-        preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{}}, ro);
+        libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
         size_t n = 0, tir = 0, ref_ok = 0, imp_ok = 0, tir_imp_ok = 0;
         std::vector<double> imp_len;
         for (int y = 0; y < cam.height; ++y)
@@ -328,12 +328,12 @@ TEST_F(Translucent, GrazingRaysStayFiniteAndFollowTheClosedForm) {
     // Rays that graze the glass sphere (impact 0.95 R to the rim) turn the most (up to 2 (90 - 41.8) =
     // 96 deg) and are the most sensitive to the normal; none may produce NaN or lose its way entirely.
     auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-grazing");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
-    const preview::RenderOptions ro = glass(1.5f);
+    const libpreview::RenderOptions ro = glass(1.5f);
     libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, 30.0, 20.0, 256);
     libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-    preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{}}, ro);
+    libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
     std::vector<double> ref_dir, imp_dir;
     size_t finite = 0, covered = 0;
     for (int y = 0; y < cam.height; ++y)
@@ -375,25 +375,24 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
     // mode, lighting nothing, ignores), against the
     // reference tracer.
     auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "glass-modes");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     // Measured colour PSNR: opaque 27.0, reflective 31.3, translucent 20.6 dB: each bounce magnifies a
     // normal's error, and the checker floor's hard edges turn a small change of direction into a full
     // black-white difference.
     for (const auto& [mode, bound] :
          {std::pair<const char*, double>{"opaque", 25.0}, {"reflective", 28.0}, {"translucent", 18.5}}) {
-        preview::RenderOptions ro;
+        libpreview::RenderOptions ro;
         ro.linear_steps = 32;
-        ro.shadows = ro.lighting.shadows = true;
-        ro.reflective = ro.lighting.reflective = std::string(mode) == "reflective";
-        ro.lighting.translucent = std::string(mode) == "translucent";
-        ro.smooth = std::string(mode) != "opaque";  // --filter auto
+        ro.lighting.shadows = true;
+        ASSERT_TRUE(libtrace::parseShadingMode(mode, ro.lighting.mode));
+        ro.filter = libpreview::defaultFilter(ro.lighting.mode);  // --filter auto
         double worst_color = 100.0, worst_image = 100.0, worst_iou = 1.0, worst_shadow = 1.0;
         size_t flagged = 0;  // pixels either renderer calls shadowed
         for (double el : {90.0, -90.0, 89.99, -89.99}) {
             libtrace::Camera cam = orbitCam(renderer.center(), renderer.radius(), 15.0, el, 128);
             libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-            libtrace::Frame imp = renderer.render(cam, {preview::Instance{}}, ro).frame;
+            libtrace::Frame imp = renderer.render(cam, {libpreview::Instance{}}, ro).frame;
             ViewMetrics m = compareFrames(ref, imp, renderer.radius());
             worst_color = std::min(worst_color, m.color_psnr_db);
             worst_image = std::min(worst_image, m.image_psnr_db);
@@ -407,7 +406,7 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
             "shadow agreement >= %.4f\n",
             mode, worst_iou, worst_color, worst_image, worst_shadow);
         EXPECT_GT(worst_iou, 0.97) << mode;
-        if (ro.lighting.translucent) {
+        if (ro.lighting.mode == libtrace::ShadingMode::Translucent) {
             EXPECT_EQ(flagged, 0u) << "the translucent mode lights nothing, so shadows nothing";
         } else {
             EXPECT_GT(flagged, 0u) << mode << ": the views see shadows";
@@ -470,22 +469,21 @@ TEST_F(Translucent, EnvironmentImagesAreReadAndSampledAsBothRenderersAgree) {
 
     // Both renderers through the image: a mirror sphere and a glass one; the background is the image.
     auto b = bakeTo(analytic::sphere(glm::dvec3(0.0), 1.0, 5), 256, "glass-env");
-    preview::ImpostorRenderer renderer(b->dir.string());
+    libpreview::ImpostorRenderer renderer(b->dir.string());
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     for (const char* mode : {"reflective", "translucent"}) {
-        preview::RenderOptions ro = glass(1.5f);
-        ro.lighting.translucent = std::string(mode) == "translucent";
-        ro.smooth = true;  // --filter auto
-        ro.reflective = ro.lighting.reflective = !ro.lighting.translucent;
+        libpreview::RenderOptions ro = glass(1.5f);
+        ASSERT_TRUE(libtrace::parseShadingMode(mode, ro.lighting.mode));
+        ro.filter = libpreview::defaultFilter(ro.lighting.mode);  // --filter auto: smooth
         ro.lighting.environment_map = env;
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, 30.0, 20.0, 128);
         libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-        libtrace::Frame imp = renderer.render(cam, {preview::Instance{}}, ro).frame;
+        libtrace::Frame imp = renderer.render(cam, {libpreview::Instance{}}, ro).frame;
         ViewMetrics m = compareFrames(ref, imp, 1.0);
         // The corner pixel misses the sphere: in the translucent mode it shows the image.
         glm::dvec3 o, d;
         cam.pixelRay(0, 0, o, d);
-        if (ro.lighting.translucent) {
+        if (ro.lighting.mode == libtrace::ShadingMode::Translucent) {
             EXPECT_NEAR(imp.color[0].y, env->sample(glm::vec3(d)).y, 0.01);
         }
         std::printf(

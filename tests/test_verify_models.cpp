@@ -7,8 +7,8 @@
 
 #include <filesystem>
 
-#include "gl_context.h"
-#include "impostor_renderer.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/load_mesh.h"
@@ -52,15 +52,15 @@ const ModelBound kBounds[] = {
 };
 
 // Bakes `file` at `res`, verifies it from the 28 default views at `size` with 64 linear steps; the summary.
-nlohmann::json bakeAndVerify(const std::string& file, int res, int size, preview::RenderOptions ro = {}) {
+nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libpreview::RenderOptions ro = {}) {
     LoadedMesh lm = loadMesh(modelPath(file));
     const fs::path dir = fs::temp_directory_path() / ("impostor-verify-" + std::to_string(getpid()));
     BakeSettings s;
     s.resolution = res;
     BakeResult r = bake(lm.mesh, s);
     writeAtlas(dir.string(), r, s, describeSource(modelPath(file)));
-    preview::GlContext gl(64, 64);
-    preview::ImpostorRenderer renderer(dir.string());
+    libpreview::GlContext gl(64, 64);
+    libpreview::ImpostorRenderer renderer(dir.string());
     libtrace::Scene scene(lm.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
     ro.linear_steps = 64;
@@ -71,7 +71,7 @@ nlohmann::json bakeAndVerify(const std::string& file, int res, int size, preview
         cam.width = cam.height = size;
         ViewMetrics m =
             compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
-                          renderer.render(cam, {preview::Instance{}}, ro).frame, renderer.radius());
+                          renderer.render(cam, {libpreview::Instance{}}, ro).frame, renderer.radius());
         m.view = v;
         all.push_back(m);
     }
@@ -156,9 +156,9 @@ class VerifyTranslucent : public ::testing::TestWithParam<TranslucentBound> {};
 TEST_P(VerifyTranslucent, ReachesItsStatedBounds) {
     REQUIRE_MODELS();
     const TranslucentBound& b = GetParam();
-    preview::RenderOptions ro;
-    ro.lighting.translucent = true;
-    ro.smooth = true;  // --filter auto
+    libpreview::RenderOptions ro;
+    ro.lighting.mode = libtrace::ShadingMode::Translucent;
+    ro.filter = libpreview::defaultFilter(ro.lighting.mode);  // --filter auto
     const nlohmann::json sm = bakeAndVerify(b.file, 256, 128, ro);
     std::printf("%s translucent: IoU min %.4f, colour PSNR min %.1f dB, picture PSNR min %.1f dB (%s)\n",
                 b.file, sm["iou_min"].get<double>(), sm["color_psnr_min"].get<double>(),

@@ -17,8 +17,8 @@ std::function<int()> addInfoCommand(CLI::App& app, GlobalOptions&) {
     cmd->add_option("atlas", o->dir, "Atlas folder (holds manifest.json)")->required();
     cmd->add_flag("--json", o->json, "Print the manifest itself");
     return [o]() {
-        nlohmann::json m = libbake::readManifest(o->dir);
-        std::string text = o->json ? m.dump(2) + "\n" : libbake::describeManifest(m);
+        const libbake::Atlas atlas = libbake::readAtlas(o->dir);
+        const std::string text = o->json ? atlas.document.dump(2) + "\n" : libbake::describeAtlas(atlas);
         std::fputs(text.c_str(), stdout);
         return 0;
     };

@@ -1,18 +1,19 @@
 // impostor verify MESH ATLAS_DIR [views] [--json FILE] [--diff FILE] [thresholds]
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <sstream>
 
 #include "commands.h"
-#include "gl_context.h"
-#include "impostor_renderer.h"
 #include "libbake/atlas.h"
+#include "libbake/atomic_write.h"
 #include "libbake/error.h"
 #include "libbake/frames.h"
-#include "libbake/load_mesh.h"
+#include "libbake/pictures.h"
 #include "libbake/verify.h"
-#include "libtrace/reference_render.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/verify_atlas.h"
 #include "view_options.h"
 
 namespace impostor {
@@ -24,8 +25,120 @@ struct VerifyOptions {
     ViewOptions view;
     int views = 0;
     std::string frames;  // "0,3,7": the frames of an animated atlas to check (default all)
-    libbake::Thresholds thresholds;
+    double min_iou = 0, max_depth = 0, max_normal = 0, min_albedo = 0, min_color = 0;
+    CLI::Option *o_min_iou = nullptr, *o_max_depth = nullptr, *o_max_normal = nullptr, *o_min_albedo = nullptr,
+                *o_min_color = nullptr;
+    libbake::Thresholds thresholds;  // from the options given
 };
+
+
+std::vector<int> parseFrames(const std::string& list, int frame_count) {
+    std::vector<int> out;
+    std::stringstream ss(list);
+    for (std::string item; std::getline(ss, item, ',');) {
+        int k = -1;
+        try {
+            size_t used = 0;
+            k = std::stoi(item, &used);
+            if (used != item.size()) k = -1;
+        } catch (const std::exception&) {
+        }
+        if (k < 0 || k >= frame_count)
+            throw libbake::Error(libbake::ErrorCode::Usage, "",
+                                 "--frames: '" + item + "' is not a frame of this atlas (0 to " +
+                                     std::to_string(frame_count - 1) + ")");
+        out.push_back(k);
+    }
+    return out;
+}
+
+std::string number(double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+}
+
+// The thresholds given on the command line, each a number in its range (Error Usage otherwise).
+libbake::Thresholds thresholds(const VerifyOptions& o) {
+    libbake::Thresholds t;
+    auto take = [](CLI::Option* opt, double v, double lo, double hi, const char* name, std::optional<double>& out) {
+        if (!opt || opt->count() == 0) return;
+        if (!(v >= lo && v <= hi))
+            throw libbake::Error(libbake::ErrorCode::Usage, "",
+                                 std::string(name) + " must be a number from " + number(lo) + " to " + number(hi));
+        out = v;
+    };
+    take(o.o_min_iou, o.min_iou, 0.0, 1.0, "--min-iou", t.min_iou);
+    take(o.o_max_depth, o.max_depth, 0.0, 1e6, "--max-depth-error", t.max_depth_error);
+    take(o.o_max_normal, o.max_normal, 0.0, 180.0, "--max-normal-error", t.max_normal_error_deg);
+    take(o.o_min_albedo, o.min_albedo, 0.0, 100.0, "--min-albedo-psnr", t.min_albedo_psnr);
+    take(o.o_min_color, o.min_color, 0.0, 100.0, "--min-color-psnr", t.min_color_psnr);
+    return t;
+}
+
+void printTable(const std::vector<libbake::ViewMetrics>& metrics, const nlohmann::json& s, bool pass) {
+    std::printf("%-26s %7s %9s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal", "albedo",
+                "colour");
+    for (const auto& m : metrics)
+        std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB %6.1f dB\n", m.view.name.c_str(), m.iou,
+                    m.depth_error_median, m.depth_error_p95, m.normal_error_median_deg, m.albedo_psnr_db,
+                    m.color_psnr_db);
+    std::printf(
+        "worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB, "
+        "colour PSNR %.1f dB (whole picture %.1f dB) -> %s\n",
+        s["iou_min"].get<double>(), s["depth_error_median_max"].get<double>(), s["depth_error_p95_max"].get<double>(),
+        s["normal_error_median_deg_max"].get<double>(), s["albedo_psnr_min"].get<double>(),
+        s["color_psnr_min"].get<double>(), s["image_psnr_min"].get<double>(), pass ? "pass" : "FAIL");
+}
+
+void writeReport(const std::string& path, const nlohmann::json& report) {
+    if (path == "-") {
+        std::printf("%s\n", report.dump(2).c_str());
+        return;
+    }
+    libbake::writeFileAtomically(path, [&](const std::string& tmp) {
+        std::ofstream f(tmp);
+        f << report.dump(2) << "\n";
+        f.close();
+        if (!f) throw libbake::Error(libbake::ErrorCode::OutputFailed, path, "cannot write the report");
+    });
+}
+
+int runVerify(VerifyOptions& o, const GlobalOptions& global) {
+    ViewOptions& v = o.view;
+    v.resolve();
+    if (o.views < 0 || o.views > 1000) throw libbake::Error(libbake::ErrorCode::Usage, "", "--views must be 1 to 1000");
+    o.thresholds = thresholds(o);
+    libpreview::VerifyOptions vo;
+    vo.views = v.explicitViews();
+    if (vo.views.empty()) vo.views = o.views > 0 ? libbake::evenViews(o.views) : libbake::defaultViews();
+    libpreview::GlContext gl(v.width, v.height);
+    if (v.width > gl.maxSize() || v.height > gl.maxSize())
+        throw libbake::Error(libbake::ErrorCode::TooLarge, "",
+                             "--size exceeds this OpenGL's limit of " + std::to_string(gl.maxSize()));
+    libpreview::ImpostorRenderer renderer(o.atlas);
+    const libbake::Atlas& atlas = renderer.atlas();
+    if (!o.frames.empty()) vo.frames = parseFrames(o.frames, atlas.frameCount());
+    // The mesh, posed as each checked frame was: a glTF clip, a mesh sequence, or a static mesh.
+    const libbake::FrameSet posed = libbake::framesOf(o.mesh, atlas);
+    const std::string sha = libbake::describeSource(posed.files.empty() ? o.mesh : posed.files.front()).sha1;
+    if (!global.quiet && sha != atlas.source_sha1)
+        std::fprintf(stderr, "impostor: warning: %s is not the file the atlas was baked from (SHA-1 differs)\n",
+                     o.mesh.c_str());
+    vo.rig = v.rig();
+    vo.render = v.render(atlas.optics);
+    vo.diff = !o.diff.empty();
+    const libpreview::VerifyResult result = libpreview::verifyAtlas(renderer, posed, vo);
+    bool pass = true;
+    nlohmann::json report = libpreview::verifyReport(result, vo, o.thresholds, pass);
+    report["mesh"] = o.mesh;
+    report["atlas"] = o.atlas;
+    report["render"]["environment"] = v.env.empty() ? "procedural" : v.env;
+    if (!o.diff.empty()) libbake::writePicture(o.diff, result.diff_width, result.diff_height, 3, result.diff);
+    if (!o.json.empty()) writeReport(o.json, report);
+    if (!global.quiet && o.json != "-") printTable(result.views, report["summary"], pass);
+    return pass ? 0 : 1;
+}
 
 }  // namespace
 
@@ -44,155 +157,20 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
                     "Animated atlas: frames to check, e.g. 0,4,7 (default: every frame)");
     cmd->add_option("--json", o->json, "Write the report as JSON to FILE ('-': standard output)");
     cmd->add_option("--diff", o->diff, "Write reference | impostor | error heat map per view to a PNG");
-    cmd->add_option("--min-iou", o->thresholds.min_iou,
+    o->o_min_iou = cmd->add_option("--min-iou", o->min_iou,
                     "Fail when a view's silhouette IoU is below I (0 to 1)");
-    cmd->add_option(
-        "--max-depth-error", o->thresholds.max_depth_error,
+    o->o_max_depth = cmd->add_option(
+        "--max-depth-error", o->max_depth,
         "Fail when a view's 95th-percentile depth error exceeds E (units of the bounding radius)");
-    cmd->add_option("--max-normal-error", o->thresholds.max_normal_error_deg,
+    o->o_max_normal = cmd->add_option("--max-normal-error", o->max_normal,
                     "Fail when a view's median normal error exceeds DEG degrees");
-    cmd->add_option("--min-albedo-psnr", o->thresholds.min_albedo_psnr,
+    o->o_min_albedo = cmd->add_option("--min-albedo-psnr", o->min_albedo,
                     "Fail when a view's albedo PSNR is below DB");
-    cmd->add_option("--min-color-psnr", o->thresholds.min_color_psnr,
+    o->o_min_color = cmd->add_option("--min-color-psnr", o->min_color,
                     "Fail when a view's shaded colour PSNR (pixels both cover) is below DB: the error of the "
                     "reflective and translucent modes");
     cmd->add_flag("-q,--quiet", global.quiet, "Print nothing but errors (the exit status still tells)");
-    return [o, &global]() {
-        ViewOptions& v = o->view;
-        v.resolve();
-        if (o->views < 0 || o->views > 1000)
-            throw libbake::Error(libbake::ErrorCode::Usage, "", "--views must be 1 to 1000");
-        std::vector<libbake::ViewDirection> views = v.explicitViews();
-        if (views.empty()) views = o->views > 0 ? libbake::evenViews(o->views) : libbake::defaultViews();
-        preview::GlContext gl(v.width, v.height);
-        if (v.width > gl.maxSize() || v.height > gl.maxSize())
-            throw libbake::Error(libbake::ErrorCode::TooLarge, "",
-                                 "--size exceeds this OpenGL's limit of " + std::to_string(gl.maxSize()));
-        preview::ImpostorRenderer renderer(o->atlas);
-        // The mesh, posed as each checked frame was: a glTF clip, a mesh sequence, or a static mesh.
-        const int frame_count = renderer.frameCount();
-        const nlohmann::json clip = renderer.manifest()["frames"].value("clip", nlohmann::json());
-        libbake::FrameSet posed;
-        if (frame_count > 1 && clip.value("source", "") == "sequence") {
-            posed = libbake::openMeshSequence(o->mesh, {});
-        } else if (frame_count > 1) {
-            libbake::FrameRequest rq;
-            rq.animation = std::to_string(clip.value("index", 0));
-            rq.has_range = true;
-            rq.start = clip.value("start", 0.0);
-            rq.end = clip.value("end", 0.0);
-            rq.loop = clip.value("loop", true);
-            rq.frames = frame_count;
-            posed = libbake::openGltfAnimation(o->mesh, rq);
-        } else {
-            posed.first = libbake::loadMesh(o->mesh);
-        }
-        std::vector<int> frame_list;
-        if (!o->frames.empty()) {
-            std::stringstream ss(o->frames);
-            for (std::string item; std::getline(ss, item, ',');) {
-                int k = -1;
-                try {
-                    k = std::stoi(item);
-                } catch (const std::exception&) {
-                }
-                if (k < 0 || k >= frame_count)
-                    throw libbake::Error(libbake::ErrorCode::Usage, "",
-                                         "--frames: '" + item + "' is not a frame of this atlas (0 to " +
-                                             std::to_string(frame_count - 1) + ")");
-                frame_list.push_back(k);
-            }
-        } else {
-            for (int k = 0; k < frame_count; ++k) frame_list.push_back(k);
-        }
-        libbake::LoadedMesh& loaded = posed.first;
-        const std::string sha =
-            libbake::describeSource(posed.files.empty() ? o->mesh : posed.files.front()).sha1;
-        const std::string baked_sha = renderer.manifest().at("source").value("sha1", "");
-        if (!global.quiet && sha != baked_sha)
-            std::fprintf(stderr,
-                         "impostor: warning: %s is not the file the atlas was baked from (SHA-1 differs)\n",
-                         o->mesh.c_str());
-        // The reference traces in the unit frame of the atlas's bounding sphere (double precision first).
-        const glm::dvec3 centre = renderer.center();
-        const double radius = renderer.radius();
-        const preview::RenderOptions ro = v.render(libbake::readOptics(o->atlas, renderer.manifest()));
-        std::vector<libbake::ViewMetrics> metrics;
-        std::vector<uint8_t> diff;
-        libtrace::Mesh mesh = loaded.mesh;
-        for (int k : frame_list) {
-            if (k > 0) posed.pose(k, mesh);
-            libtrace::Scene scene(mesh, libtrace::Placement{centre, 1.0 / radius, glm::dvec3(0.0)});
-            for (const auto& view : views) {
-                libtrace::Camera cam = v.camera(view, centre, radius);
-                libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-                preview::PreviewFrame imp = renderer.render(cam, {preview::Instance{glm::dmat4(1.0), k}}, ro);
-                libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, radius);
-                m.view = view;
-                if (frame_count > 1) m.view.name = "frame " + std::to_string(k) + ": " + view.name;
-                metrics.push_back(m);
-                if (!o->diff.empty()) libbake::diffRow(ref, imp.frame, radius, diff, v.mode != "opaque");
-            }
-        }
-        bool pass = true;
-        nlohmann::json report = libbake::verificationReport(metrics, o->thresholds, pass);
-        report["mesh"] = o->mesh;
-        report["atlas"] = o->atlas;
-        report["size"] = {v.width, v.height};
-        report["render"] = {{"linear_steps", ro.linear_steps},
-                            {"binary_steps", ro.binary_steps},
-                            {"filter", ro.smooth     ? "smooth"
-                                       : ro.bilinear ? "bilinear"
-                                                     : "nearest"},
-                            {"mode", v.mode},
-                            {"normal_lod", v.normal_lod},
-                            {"shadows", ro.shadows},
-                            {"fresnel", ro.fresnel},
-                            {"environment", v.env.empty() ? "procedural" : v.env},
-                            {"distance_radii", v.distance},
-                            {"fov", v.fov},
-                            {"ortho", v.ortho}};
-        if (ro.lighting.translucent) {
-            const glm::vec3 a = ro.lighting.absorption;
-            report["render"]["ior"] = ro.lighting.ior;
-            report["render"]["max_bounces"] = ro.lighting.max_bounces;
-            report["render"]["absorption"] = {a.x, a.y, a.z};
-        }
-        if (!o->diff.empty())
-            libbake::writePicture(o->diff, (v.mode != "opaque" ? 4 : 3) * v.width,
-                                  v.height * int(metrics.size()), 3, diff);
-        if (!o->json.empty()) {
-            if (o->json == "-") {
-                std::printf("%s\n", report.dump(2).c_str());
-            } else {
-                std::ofstream f(o->json + ".tmp");
-                f << report.dump(2) << "\n";
-                f.close();
-                if (!f || std::rename((o->json + ".tmp").c_str(), o->json.c_str()) != 0) {
-                    std::remove((o->json + ".tmp").c_str());
-                    throw libbake::Error(libbake::ErrorCode::OutputFailed, o->json,
-                                         "cannot write the report");
-                }
-            }
-        }
-        if (!global.quiet && o->json != "-") {
-            std::printf("%-26s %7s %9s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal",
-                        "albedo", "colour");
-            for (const auto& m : metrics)
-                std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB %6.1f dB\n", m.view.name.c_str(), m.iou,
-                            m.depth_error_median, m.depth_error_p95, m.normal_error_median_deg,
-                            m.albedo_psnr_db, m.color_psnr_db);
-            const auto& s = report["summary"];
-            std::printf(
-                "worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB, "
-                "colour PSNR %.1f dB (whole picture %.1f dB) -> %s\n",
-                s["iou_min"].get<double>(), s["depth_error_median_max"].get<double>(),
-                s["depth_error_p95_max"].get<double>(), s["normal_error_median_deg_max"].get<double>(),
-                s["albedo_psnr_min"].get<double>(), s["color_psnr_min"].get<double>(),
-                s["image_psnr_min"].get<double>(), pass ? "pass" : "FAIL");
-        }
-        return pass ? 0 : 1;
-    };
+    return [o, &global]() { return runVerify(*o, global); };
 }
 
 }  // namespace impostor

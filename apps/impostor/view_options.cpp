@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "libbake/environment.h"
+#include "libpreview/impostor_renderer.h"
 #include "libbake/error.h"
 
 namespace impostor {
@@ -137,54 +138,48 @@ std::vector<libbake::ViewDirection> ViewOptions::explicitViews() const {
     return out;
 }
 
-libtrace::Camera ViewOptions::camera(const libbake::ViewDirection& view, const glm::dvec3& centre,
-                                     double radius) const {
-    libtrace::Camera c =
-        libtrace::Camera::orbit(centre, view.azimuth_deg, view.elevation_deg, distance * radius);
-    if (!eye.empty()) {
-        c.eye = parseVec3(eye, "--eye");
-        c.target = target.empty() ? centre : parseVec3(target, "--target");
-        if (glm::length(c.target - c.eye) == 0.0) throw usage("--eye and --target must differ");
-        const double d = glm::length(c.target - c.eye);
-        c.near_plane = std::max(1e-6 * d, std::max(d - 4.0 * radius, d * 1e-3) * 0.5);
-        c.far_plane = d + 4.0 * radius;
-    } else if (!target.empty()) {
-        c.target = parseVec3(target, "--target");
-    }
-    c.up = parseVec3(up, "--up");
-    c.fov_deg = fov;
-    c.ortho = ortho;
-    c.ortho_height = 2.0 * radius * 1.05;
-    c.width = width;
-    c.height = height;
-    return c;
+libpreview::CameraRig ViewOptions::rig() const {
+    libpreview::CameraRig r;
+    r.width = width;
+    r.height = height;
+    r.distance = distance;
+    r.fov_deg = fov;
+    r.ortho = ortho;
+    r.up = parseVec3(up, "--up");
+    r.has_eye = !eye.empty();
+    if (r.has_eye) r.eye = parseVec3(eye, "--eye");
+    r.has_target = !target.empty();
+    if (r.has_target) r.target = parseVec3(target, "--target");
+    if (r.has_eye && r.has_target && r.eye == r.target) throw usage("--eye and --target must differ");
+    return r;
 }
 
-preview::RenderOptions ViewOptions::render(const libbake::Optics& optics) const {
-    preview::RenderOptions r;
+libtrace::ShadingMode ViewOptions::shadingMode() const {
+    libtrace::ShadingMode m = libtrace::ShadingMode::Opaque;
+    if (!libtrace::parseShadingMode(mode, m)) throw usage("--mode must be opaque, reflective or translucent");
+    return m;
+}
+
+libpreview::RenderOptions ViewOptions::render(const libbake::Optics& optics) const {
+    libpreview::RenderOptions r;
     r.linear_steps = linear_steps;
     r.binary_steps = binary_steps;
-    r.bilinear = filter == "bilinear";
-    // auto: smooth where rays bounce (a mirror or a refraction magnifies a stair step's normal: reflective
-    // sphere 23.5 -> 30.5 dB against the reference), nearest for opaque (smooth costs it 1.7x frame time
-    // for a smaller gain there; measured in the README).
-    r.smooth = filter == "smooth" || (filter == "auto" && mode != "opaque");
-    r.lighting.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
-    r.shadows = shadows;
-    r.lighting.shadows = shadows;
-    r.reflective = r.lighting.reflective = mode == "reflective";
-    r.fresnel = r.lighting.fresnel = fresnel;
-    r.lighting.translucent = mode == "translucent";
-    r.lighting.max_bounces = max_bounces;
+    libtrace::Lighting& li = r.lighting;
+    li.mode = shadingMode();
+    if (!libpreview::parseFilter(filter, li.mode, r.filter))
+        throw usage("--filter must be auto, nearest, bilinear or smooth");
+    li.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
+    li.shadows = shadows;
+    li.fresnel = fresnel;
+    li.max_bounces = max_bounces;
     r.normal_lod = float(normal_lod);
-    r.lighting.environment_map = env_map;
-    r.lighting.ior = !ior.empty() ? float(std::stod(ior)) : optics.ior;
-    r.lighting.absorption = optics.absorption;
+    li.environment_map = env_map;
+    li.ior = !ior.empty() ? float(std::stod(ior)) : optics.ior;
+    li.absorption = optics.absorption;
     if (!absorption.empty()) {
         const bool one = absorption.find(',') == std::string::npos;
         auto a = numbers(absorption, ',', one ? 1 : 3, "--absorption");
-        r.lighting.absorption =
-            one ? glm::vec3(float(a[0])) : glm::vec3(float(a[0]), float(a[1]), float(a[2]));
+        li.absorption = one ? glm::vec3(float(a[0])) : glm::vec3(float(a[0]), float(a[1]), float(a[2]));
     }
     return r;
 }

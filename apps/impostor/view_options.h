@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/verify.h"
-#include "libtrace/camera.h"
+#include "libpreview/impostor_renderer.h"
+#include "libpreview/scene.h"
 
 namespace impostor {
 
@@ -40,13 +40,12 @@ struct ViewOptions {
     int width = 0, height = 0;
     // Checks the values (libbake::Error Usage); call after parsing.
     void resolve();
-    // The camera for a view direction around a sphere (centre, radius); --eye/--target override it.
-    libtrace::Camera camera(const libbake::ViewDirection& view, const glm::dvec3& centre,
-                            double radius) const;
+    // How views become cameras: size, orbit distance, field of view, --eye/--target/--up.
+    libpreview::CameraRig rig() const;
     std::vector<libbake::ViewDirection> explicitViews() const;
-    bool hasEye() const { return !eye.empty(); }
     // `optics`: the atlas's defaults for --ior and --absorption.
-    preview::RenderOptions render(const libbake::Optics& optics = {}) const;
+    libpreview::RenderOptions render(const libbake::Optics& optics = {}) const;
+    libtrace::ShadingMode shadingMode() const;
 };
 
 glm::dvec3 parseVec3(const std::string& s, const std::string& option);

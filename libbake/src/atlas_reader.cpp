@@ -1,4 +1,5 @@
-// Reading an atlas back: the inverse of atlas_writer.cpp, used by the preview, the verifier and tests.
+// Reading an atlas's images back: the inverse of atlas_writer.cpp, used by the preview, the verifier and
+// tests. Every image's header is checked against the manifest before any pixel buffer is allocated.
 #include <OpenImageIO/imageio.h>
 
 #include <filesystem>
@@ -10,122 +11,158 @@ namespace libbake {
 
 namespace {
 
-// All channels of an image as floats in [0, 1] (or the stored floats), looked up by name: OpenEXR stores
-// channels alphabetically, so "R" need not be channel 0.
-std::vector<float> readChannels(const std::string& path, int w, int h,
-                                const std::vector<std::string>& names) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw Error(ErrorCode::BadAtlas, path, "missing or unreadable: " + OIIO::geterror());
+namespace fs = std::filesystem;
+
+// An opened image whose size and channels match what the manifest says.
+std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, int w, int h,
+                                              const std::vector<std::string>& names, OIIO::TypeDesc type) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::BadAtlas, path, "is missing or not a regular file");
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
-    in->close();
-    in = OIIO::ImageInput::open(path, &config);
-    if (!in) throw Error(ErrorCode::BadAtlas, path, "missing or unreadable: " + OIIO::geterror());
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in) throw Error(ErrorCode::BadAtlas, path, "cannot be read as an image: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width != w || spec.height != h)
         throw Error(ErrorCode::BadAtlas, path,
                     "is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
                         ", the manifest says " + std::to_string(w) + " x " + std::to_string(h));
-    std::vector<int> index;
-    for (const std::string& n : names) {
-        int c = spec.channelindex(n);
-        if (c < 0) throw Error(ErrorCode::BadAtlas, path, "has no channel " + n);
-        index.push_back(c);
+    if (spec.nchannels < int(names.size()) || spec.nchannels > 4 || spec.depth != 1)
+        throw Error(ErrorCode::BadAtlas, path,
+                    "has " + std::to_string(spec.nchannels) + " channels; the manifest's encoding needs " +
+                        std::to_string(names.size()));
+    if (spec.format.basetype != type.basetype)
+        throw Error(ErrorCode::BadAtlas, path,
+                    std::string("stores ") + spec.format.c_str() + " values; the manifest's encoding is " +
+                        type.c_str());
+    for (const std::string& n : names)
+        if (spec.channelindex(n) < 0) throw Error(ErrorCode::BadAtlas, path, "has no channel " + n);
+    return in;
+}
+
+// The named channels of an opened image as floats in [0, 1] (or the stored floats), looked up by name:
+// OpenEXR stores channels alphabetically, so "R" need not be channel 0.
+std::vector<float> readChannels(OIIO::ImageInput& in, const std::string& path,
+                                const std::vector<std::string>& names) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const size_t pixels = size_t(spec.width) * size_t(spec.height);
+    std::vector<float> all(pixels * size_t(spec.nchannels));
+    if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
+        throw Error(ErrorCode::BadAtlas, path, "cannot be decoded: " + in.geterror());
+    std::vector<float> out(pixels * names.size());
+    for (size_t c = 0; c < names.size(); ++c) {
+        const size_t from = size_t(spec.channelindex(names[c]));
+        for (size_t i = 0; i < pixels; ++i) out[i * names.size() + c] = all[i * size_t(spec.nchannels) + from];
     }
-    std::vector<float> all(size_t(w) * size_t(h) * size_t(spec.nchannels));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
-        throw Error(ErrorCode::BadAtlas, path, "cannot be decoded: " + in->geterror());
-    std::vector<float> out(size_t(w) * size_t(h) * names.size());
-    for (size_t i = 0; i < size_t(w) * size_t(h); ++i)
-        for (size_t c = 0; c < names.size(); ++c)
-            out[i * names.size() + c] = all[i * size_t(spec.nchannels) + size_t(index[c])];
     return out;
+}
+
+struct OpenFile {
+    std::string path;
+    const MapFile* map;
+    std::unique_ptr<OIIO::ImageInput> in;
+};
+
+std::vector<OpenFile> openMap(const Atlas& a, const std::vector<MapFile>& files,
+                              const std::vector<std::string>& names, OIIO::TypeDesc type) {
+    std::vector<OpenFile> out;
+    for (const MapFile& f : files) {
+        const std::string path = (fs::path(a.dir) / f.file).string();
+        out.push_back({path, &f, openChecked(path, a.width, a.height, names, type)});
+    }
+    return out;
+}
+
+uint32_t packRgba8(const float* px) {
+    return uint32_t(toUnorm8(px[0])) | uint32_t(toUnorm8(px[1])) << 8 | uint32_t(toUnorm8(px[2])) << 16 |
+           uint32_t(toUnorm8(px[3])) << 24;
+}
+
+void decodeDepth(std::vector<OpenFile>& files, LayerStack& st) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    st.depth.assign(plane * size_t(st.layers), 1.0f);
+    for (OpenFile& f : files) {
+        const std::vector<float> px = readChannels(*f.in, f.path, {"R", "G", "B", "A"});
+        for (size_t c = 0; c < f.map->layers.size(); ++c) {
+            const int l = f.map->layers[c];
+            if (l < 0) continue;
+            for (size_t i = 0; i < plane; ++i) {
+                const float d = px[i * 4 + c];
+                if (!(d >= 0.0f && d <= 1.0f))
+                    throw Error(ErrorCode::BadAtlas, f.path, "holds a depth outside [0, 1] (or not a number)");
+                st.depth[size_t(l) * plane + i] = d;
+            }
+        }
+    }
+}
+
+void decodeNormals(std::vector<OpenFile>& files, bool oct, LayerStack& st) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    st.normal.assign(plane * size_t(st.layers), 0u);
+    const std::vector<std::string> names =
+        oct ? std::vector<std::string>{"R", "G", "B", "A"} : std::vector<std::string>{"R", "G", "B"};
+    for (OpenFile& f : files) {
+        const std::vector<float> px = readChannels(*f.in, f.path, names);
+        for (size_t j = 0; j < f.map->layers.size(); ++j) {
+            const int l = f.map->layers[j];
+            if (l < 0) continue;
+            for (size_t i = 0; i < plane; ++i) {
+                glm::vec3 n;
+                if (oct) {
+                    const glm::vec2 e(px[i * 4 + 2 * j], px[i * 4 + 2 * j + 1]);
+                    if (e == glm::vec2(0.0f)) continue;  // no surface
+                    n = octDecode(e * 2.0f - 1.0f);
+                } else {
+                    n = glm::vec3(px[i * 3], px[i * 3 + 1], px[i * 3 + 2]);
+                    if (n == glm::vec3(0.0f)) continue;
+                    n = n * 2.0f - 1.0f;
+                    if (glm::dot(n, n) < 1e-8f) continue;
+                    n = glm::normalize(n);
+                }
+                st.normal[size_t(l) * plane + i] = packNormalOct16(n);
+            }
+        }
+    }
+}
+
+void decodeAlbedo(std::vector<OpenFile>& files, LayerStack& st) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    st.albedo.assign(plane * size_t(st.layers), 0u);
+    for (OpenFile& f : files) {
+        const int l = f.map->layers.front();
+        if (l < 0) continue;
+        const std::vector<float> px = readChannels(*f.in, f.path, {"R", "G", "B", "A"});
+        for (size_t i = 0; i < plane; ++i) st.albedo[size_t(l) * plane + i] = packRgba8(&px[i * 4]);
+    }
 }
 
 }  // namespace
 
-LayerStack readAtlasLayers(const std::string& dir, const nlohmann::json& m) {
-    namespace fs = std::filesystem;
+LayerStack readAtlasLayers(const Atlas& a) {
+    // Every header first: a manifest that claims more than its images hold allocates nothing.
+    const OIIO::TypeDesc depth_type = a.depth_format == DepthFormat::U8    ? OIIO::TypeDesc::UINT8
+                                      : a.depth_format == DepthFormat::U16 ? OIIO::TypeDesc::UINT16
+                                      : a.depth_format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
+                                                                           : OIIO::TypeDesc::FLOAT;
+    std::vector<OpenFile> depth = openMap(a, a.depth_files, {"R", "G", "B", "A"}, depth_type);
+    const bool oct = a.normal_format == NormalFormat::Oct16;
+    std::vector<OpenFile> normal =
+        a.has_normal ? openMap(a, a.normal_files,
+                               oct ? std::vector<std::string>{"R", "G", "B", "A"}
+                                   : std::vector<std::string>{"R", "G", "B"},
+                               oct ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8)
+                     : std::vector<OpenFile>{};
+    std::vector<OpenFile> albedo = a.has_albedo ? openMap(a, a.albedo_files, {"R", "G", "B", "A"},
+                                                          OIIO::TypeDesc::UINT8)
+                                                : std::vector<OpenFile>{};
     LayerStack st;
-    try {
-        st.resolution = m.at("resolution").get<int>();
-        st.layers = m.at("layers").at("count").get<int>();
-        if (st.resolution < 1 || st.resolution > 16384 || st.layers < 1 || st.layers > 64)
-            throw Error(ErrorCode::BadAtlas, dir, "manifest has an impossible resolution or layer count");
-        st.width = st.resolution;
-        st.height = st.resolution;
-        if (m.contains("atlas")) {
-            st.width = m["atlas"].at("width").get<int>();
-            st.height = m["atlas"].at("height").get<int>();
-        }
-        if (st.width < st.resolution || st.height < st.resolution || st.width > 16384 || st.height > 16384)
-            throw Error(ErrorCode::BadAtlas, dir, "manifest has an impossible atlas size");
-        const size_t plane = size_t(st.width) * size_t(st.height);
-        st.depth.assign(plane * size_t(st.layers), 1.0f);
-        std::vector<bool> seen(size_t(st.layers), false);
-        for (const auto& f : m.at("depth").at("files")) {
-            std::vector<float> px = readChannels((fs::path(dir) / f.at("file").get<std::string>()).string(),
-                                                 st.width, st.height, {"R", "G", "B", "A"});
-            const auto& layers = f.at("layers");
-            for (size_t c = 0; c < layers.size() && c < 4; ++c) {
-                if (layers[c].is_null()) continue;
-                int l = layers[c].get<int>();
-                if (l < 0 || l >= st.layers)
-                    throw Error(ErrorCode::BadAtlas, dir, "depth file names layer " + std::to_string(l));
-                seen[size_t(l)] = true;
-                for (size_t i = 0; i < plane; ++i) st.depth[size_t(l) * plane + i] = px[i * 4 + c];
-            }
-        }
-        for (int l = 0; l < st.layers; ++l)
-            if (!seen[size_t(l)])
-                throw Error(ErrorCode::BadAtlas, dir, "no depth file holds layer " + std::to_string(l));
-        if (m.contains("normal")) {
-            const bool oct = m["normal"].at("format").get<std::string>() == "oct16";
-            st.normal.assign(plane * size_t(st.layers), 0u);
-            for (const auto& f : m["normal"].at("files")) {
-                const std::string path = (fs::path(dir) / f.at("file").get<std::string>()).string();
-                const auto& layers = f.at("layers");
-                std::vector<float> px = readChannels(path, st.width, st.height,
-                                                     oct ? std::vector<std::string>{"R", "G", "B", "A"}
-                                                         : std::vector<std::string>{"R", "G", "B"});
-                for (size_t j = 0; j < layers.size(); ++j) {
-                    if (layers[j].is_null()) continue;
-                    int l = layers[j].get<int>();
-                    if (l < 0 || l >= st.layers)
-                        throw Error(ErrorCode::BadAtlas, path, "names layer " + std::to_string(l));
-                    for (size_t i = 0; i < plane; ++i) {
-                        glm::vec3 n;
-                        if (oct) {
-                            glm::vec2 e(px[i * 4 + 2 * j], px[i * 4 + 2 * j + 1]);
-                            if (e == glm::vec2(0.0f)) continue;  // no surface
-                            n = octDecode(e * 2.0f - 1.0f);
-                        } else {
-                            n = glm::vec3(px[i * 3], px[i * 3 + 1], px[i * 3 + 2]);
-                            if (n == glm::vec3(0.0f)) continue;
-                            n = glm::normalize(n * 2.0f - 1.0f);
-                        }
-                        st.normal[size_t(l) * plane + i] = packNormalOct16(n);
-                    }
-                }
-            }
-        }
-        if (m.contains("albedo")) {
-            st.albedo.assign(plane * size_t(st.layers), 0u);
-            for (const auto& f : m["albedo"].at("files")) {
-                const std::string path = (fs::path(dir) / f.at("file").get<std::string>()).string();
-                int l = f.at("layers").at(0).get<int>();
-                if (l < 0 || l >= st.layers)
-                    throw Error(ErrorCode::BadAtlas, path, "names layer " + std::to_string(l));
-                std::vector<float> px = readChannels(path, st.width, st.height, {"R", "G", "B", "A"});
-                for (size_t i = 0; i < plane; ++i)
-                    st.albedo[size_t(l) * plane + i] =
-                        uint32_t(toUnorm8(px[i * 4])) | uint32_t(toUnorm8(px[i * 4 + 1])) << 8 |
-                        uint32_t(toUnorm8(px[i * 4 + 2])) << 16 | uint32_t(toUnorm8(px[i * 4 + 3])) << 24;
-            }
-        }
-    } catch (const nlohmann::json::exception& e) {
-        throw Error(ErrorCode::BadAtlas, dir, std::string("manifest is missing a field: ") + e.what());
-    }
+    st.resolution = a.resolution;
+    st.layers = a.layers;
+    st.width = a.width;
+    st.height = a.height;
+    decodeDepth(depth, st);
+    if (a.has_normal) decodeNormals(normal, oct, st);
+    if (a.has_albedo) decodeAlbedo(albedo, st);
     return st;
 }
 

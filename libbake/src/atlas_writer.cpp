@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "libbake/atlas.h"
+#include "libbake/atomic_write.h"
 #include "libbake/error.h"
 
 namespace fs = std::filesystem;
@@ -116,129 +117,129 @@ void checkOutputDir(const std::string& out_dir) {
     }
 }
 
+namespace {
+
+// Depth: four layers per RGBA image, PNG (u8, u16) or OpenEXR (f16, f32).
+nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthFormat format) {
+    const int W = st.width, H = st.height, L = st.layers;
+    const size_t plane = size_t(W) * size_t(H);
+    nlohmann::json files = nlohmann::json::array();
+    const bool float_depth = format == DepthFormat::F16 || format == DepthFormat::F32;
+    const std::string dext = float_depth ? ".exr" : ".png";
+    for (int k = 0; k * 4 < L; ++k) {
+        std::string name = "depth_" + std::to_string(k) + dext;
+        nlohmann::json layers = nlohmann::json::array();
+        std::vector<float> px(plane * 4, 1.0f);
+        for (int c = 0; c < 4; ++c) {
+            int layer = 4 * k + c;
+            if (layer < L) {
+                layers.push_back(layer);
+                for (size_t i = 0; i < plane; ++i)
+                    px[i * 4 + size_t(c)] = st.depth[size_t(layer) * plane + i];
+            } else {
+                layers.push_back(nullptr);
+            }
+        }
+        OIIO::TypeDesc ft = format == DepthFormat::U8    ? OIIO::TypeDesc::UINT8
+                            : format == DepthFormat::U16 ? OIIO::TypeDesc::UINT16
+                            : format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
+                                                                 : OIIO::TypeDesc::FLOAT;
+        // OIIO converts float [0, 1] to unorm with rounding to nearest, as toUnorm8/16 do.
+        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::FLOAT, px, ft);
+        files.push_back({{"file", name}, {"layers", layers}});
+    }
+    return files;
+}
+
+// Normals: oct16 (two layers per RGBA16 PNG) or xyz8 (one RGB8 PNG per layer).
+nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, NormalFormat format) {
+    const int W = st.width, H = st.height, L = st.layers;
+    const size_t plane = size_t(W) * size_t(H);
+    nlohmann::json files = nlohmann::json::array();
+    const bool oct = format == NormalFormat::Oct16;
+    const int per_file = oct ? 2 : 1;
+    for (int k = 0; k * per_file < L; ++k) {
+        std::string name = "normal_" + std::to_string(k) + ".png";
+        nlohmann::json layers = nlohmann::json::array();
+        if (oct) {
+            std::vector<uint16_t> px(plane * 4, 0);
+            for (int j = 0; j < 2; ++j) {
+                int layer = 2 * k + j;
+                if (layer >= L) {
+                    layers.push_back(nullptr);
+                    continue;
+                }
+                layers.push_back(layer);
+                for (size_t i = 0; i < plane; ++i) {
+                    const uint32_t n = st.normal[size_t(layer) * plane + i];
+                    px[i * 4 + size_t(2 * j)] = uint16_t(n & 0xFFFFu);
+                    px[i * 4 + size_t(2 * j + 1)] = uint16_t(n >> 16);
+                }
+            }
+            writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT16, px,
+                       OIIO::TypeDesc::UINT16);
+        } else {
+            std::vector<uint8_t> px(plane * 3, 0);
+            layers.push_back(k);
+            for (size_t i = 0; i < plane; ++i) {
+                if (st.normal[size_t(k) * plane + i] == 0) continue;
+                glm::vec3 n = st.normalAt(size_t(k) * plane + i);
+                for (int c = 0; c < 3; ++c) px[i * 3 + size_t(c)] = toUnorm8(n[c] * 0.5f + 0.5f);
+            }
+            writeImage((tmp / name).string(), W, H, 3, OIIO::TypeDesc::UINT8, px,
+                       OIIO::TypeDesc::UINT8);
+        }
+        files.push_back({{"file", name}, {"layers", layers}});
+    }
+    return files;
+}
+
+// Albedo: one RGBA8 PNG per layer.
+nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st) {
+    const int W = st.width, H = st.height, L = st.layers;
+    const size_t plane = size_t(W) * size_t(H);
+    nlohmann::json files = nlohmann::json::array();
+    for (int k = 0; k < L; ++k) {
+        std::string name = "albedo_" + std::to_string(k) + ".png";
+        std::vector<uint8_t> px(plane * 4, 0);
+        for (size_t i = 0; i < plane; ++i) {
+            const uint32_t a = st.albedo[size_t(k) * plane + i];
+            for (int c = 0; c < 4; ++c) px[i * 4 + size_t(c)] = uint8_t(a >> (8 * c));
+        }
+        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8);
+        files.push_back({{"file", name}, {"layers", {k}}});
+    }
+    return files;
+}
+
+nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const BakeSettings& s,
+                               const SourceInfo& src) {
+    // Frames tiled into one atlas (a static bake is one tile without a gutter).
+    const int frame_count = int(r.frames.size());
+    const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
+    LayerStack tiled;
+    if (frame_count > 1) tiled = tileFrames(r.frames, layout);
+    const LayerStack& st = frame_count > 1 ? tiled : r.stack();
+    nlohmann::json files;
+    files["depth"] = writeDepthFiles(tmp, st, s.depth_format);
+    if (r.has_normals) files["normal"] = writeNormalFiles(tmp, st, s.normal_format);
+    if (r.has_albedo) files["albedo"] = writeAlbedoFiles(tmp, st);
+    nlohmann::json manifest = makeManifest(r, s, src, files, layout);
+    std::ofstream mf(tmp / "manifest.json");
+    mf << manifest.dump(2) << "\n";
+    mf.close();
+    if (!mf) outputFailed((tmp / "manifest.json").string(), "cannot write the manifest");
+    return manifest;
+}
+
+}  // namespace
+
 nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const BakeSettings& s,
                           const SourceInfo& src) {
     checkOutputDir(out_dir);
-    const fs::path out = fs::absolute(fs::path(out_dir)).lexically_normal();
-    const fs::path target = out.filename().empty() ? out.parent_path() : out;
-    const fs::path tmp =
-        target.parent_path() / (target.filename().string() + ".tmp-" + std::to_string(getpid()));
-    std::error_code ec;
-    fs::create_directories(target.parent_path(), ec);
-    if (ec)
-        outputFailed(out_dir, "cannot create folder " + target.parent_path().string() + ": " + ec.message());
-    fs::remove_all(tmp, ec);
-    if (!fs::create_directory(tmp, ec)) outputFailed(tmp.string(), "cannot create folder: " + ec.message());
-    try {
-        // Frames tiled into one atlas (a static bake is one tile without a gutter).
-        const int frame_count = int(r.frames.size());
-        const AtlasLayout layout =
-            layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
-        LayerStack tiled;
-        if (frame_count > 1) tiled = tileFrames(r.frames, layout);
-        const LayerStack& st = frame_count > 1 ? tiled : r.stack();
-        const int W = st.width, H = st.height, L = st.layers;
-        const size_t plane = size_t(W) * size_t(H);
-        nlohmann::json files;
-        const bool float_depth = s.depth_format == DepthFormat::F16 || s.depth_format == DepthFormat::F32;
-        const std::string dext = float_depth ? ".exr" : ".png";
-        for (int k = 0; k * 4 < L; ++k) {
-            std::string name = "depth_" + std::to_string(k) + dext;
-            nlohmann::json layers = nlohmann::json::array();
-            std::vector<float> px(plane * 4, 1.0f);
-            for (int c = 0; c < 4; ++c) {
-                int layer = 4 * k + c;
-                if (layer < L) {
-                    layers.push_back(layer);
-                    for (size_t i = 0; i < plane; ++i)
-                        px[i * 4 + size_t(c)] = st.depth[size_t(layer) * plane + i];
-                } else {
-                    layers.push_back(nullptr);
-                }
-            }
-            OIIO::TypeDesc ft = s.depth_format == DepthFormat::U8    ? OIIO::TypeDesc::UINT8
-                                : s.depth_format == DepthFormat::U16 ? OIIO::TypeDesc::UINT16
-                                : s.depth_format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
-                                                                     : OIIO::TypeDesc::FLOAT;
-            // OIIO converts float [0, 1] to unorm with rounding to nearest, as toUnorm8/16 do.
-            writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::FLOAT, px, ft);
-            files["depth"].push_back({{"file", name}, {"layers", layers}});
-        }
-        if (r.has_normals) {
-            const bool oct = s.normal_format == NormalFormat::Oct16;
-            const int per_file = oct ? 2 : 1;
-            for (int k = 0; k * per_file < L; ++k) {
-                std::string name = "normal_" + std::to_string(k) + ".png";
-                nlohmann::json layers = nlohmann::json::array();
-                if (oct) {
-                    std::vector<uint16_t> px(plane * 4, 0);
-                    for (int j = 0; j < 2; ++j) {
-                        int layer = 2 * k + j;
-                        if (layer >= L) {
-                            layers.push_back(nullptr);
-                            continue;
-                        }
-                        layers.push_back(layer);
-                        for (size_t i = 0; i < plane; ++i) {
-                            const uint32_t n = st.normal[size_t(layer) * plane + i];
-                            px[i * 4 + size_t(2 * j)] = uint16_t(n & 0xFFFFu);
-                            px[i * 4 + size_t(2 * j + 1)] = uint16_t(n >> 16);
-                        }
-                    }
-                    writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT16, px,
-                               OIIO::TypeDesc::UINT16);
-                } else {
-                    std::vector<uint8_t> px(plane * 3, 0);
-                    layers.push_back(k);
-                    for (size_t i = 0; i < plane; ++i) {
-                        if (st.normal[size_t(k) * plane + i] == 0) continue;
-                        glm::vec3 n = st.normalAt(size_t(k) * plane + i);
-                        for (int c = 0; c < 3; ++c) px[i * 3 + size_t(c)] = toUnorm8(n[c] * 0.5f + 0.5f);
-                    }
-                    writeImage((tmp / name).string(), W, H, 3, OIIO::TypeDesc::UINT8, px,
-                               OIIO::TypeDesc::UINT8);
-                }
-                files["normal"].push_back({{"file", name}, {"layers", layers}});
-            }
-        }
-        if (r.has_albedo) {
-            for (int k = 0; k < L; ++k) {
-                std::string name = "albedo_" + std::to_string(k) + ".png";
-                std::vector<uint8_t> px(plane * 4, 0);
-                for (size_t i = 0; i < plane; ++i) {
-                    const uint32_t a = st.albedo[size_t(k) * plane + i];
-                    for (int c = 0; c < 4; ++c) px[i * 4 + size_t(c)] = uint8_t(a >> (8 * c));
-                }
-                writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8);
-                files["albedo"].push_back({{"file", name}, {"layers", {k}}});
-            }
-        }
-        nlohmann::json manifest = makeManifest(r, s, src, files, layout);
-        {
-            std::ofstream mf(tmp / "manifest.json");
-            mf << manifest.dump(2) << "\n";
-            mf.close();
-            if (!mf) outputFailed((tmp / "manifest.json").string(), "cannot write the manifest");
-        }
-        // Swap into place: an earlier atlas is moved aside first and removed after the rename.
-        fs::path old;
-        if (fs::exists(target)) {
-            old = target.parent_path() / (target.filename().string() + ".old-" + std::to_string(getpid()));
-            fs::remove_all(old, ec);
-            fs::rename(target, old, ec);
-            if (ec) outputFailed(target.string(), "cannot move the earlier atlas aside: " + ec.message());
-        }
-        fs::rename(tmp, target, ec);
-        if (ec) {
-            if (!old.empty()) fs::rename(old, target, ec);
-            outputFailed(target.string(), "cannot rename the finished atlas into place: " + ec.message());
-        }
-        if (!old.empty()) fs::remove_all(old, ec);
-        return manifest;
-    } catch (...) {
-        fs::remove_all(tmp, ec);
-        throw;
-    }
+    nlohmann::json manifest;
+    writeFolderAtomically(out_dir, [&](const fs::path& tmp) { manifest = writeAtlasFiles(tmp, r, s, src); });
+    return manifest;
 }
 
 }  // namespace libbake

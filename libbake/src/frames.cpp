@@ -1,10 +1,10 @@
 #include "libbake/frames.h"
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "libbake/atlas.h"
 #include "libbake/error.h"
 #include "libbake/gltf_asset.h"
 
@@ -15,8 +15,8 @@ namespace fs = std::filesystem;
 std::vector<double> frameTimes(double start, double end, int frames, double fps, bool loop) {
     auto usage = [](const std::string& why) { return Error(ErrorCode::Usage, "", why); };
     if (!(end >= start)) throw usage("the time range ends before it starts");
-    if (frames < 0) throw usage("--frames must be at least 1");
-    if (fps < 0.0 || !std::isfinite(fps)) throw usage("--fps must be above 0");
+    if (frames < 0) throw usage("the frame count must be at least 1");
+    if (fps < 0.0 || !std::isfinite(fps)) throw usage("the frame rate must be above 0");
     const double length = end - start;
     if (frames == 0) {
         if (fps == 0.0) fps = 30.0;
@@ -36,8 +36,56 @@ std::vector<double> frameTimes(double start, double end, int frames, double fps,
     return t;
 }
 
+namespace {
+
+// A sequence pattern's parts: text before and after its one %d / %0Nd, and the width (0: none).
+struct Pattern {
+    std::string before, after;
+    int width = 0;
+    std::string format(int k) const {
+        std::string n = std::to_string(k);
+        if (int(n.size()) < width) n.insert(0, size_t(width) - n.size(), '0');
+        return before + n + after;
+    }
+};
+
+// Parses a pattern with exactly one %d or %0Nd (N 1 to 9; %% is a literal %); false for anything else.
+bool parsePattern(const std::string& s, Pattern& p) {
+    int conversions = 0;
+    std::string* out = &p.before;
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (s[i] != '%') {
+            *out += s[i];
+            continue;
+        }
+        if (i + 1 < s.size() && s[i + 1] == '%') {
+            *out += '%';
+            ++i;
+            continue;
+        }
+        size_t j = i + 1;
+        int width = 0;
+        if (j < s.size() && s[j] == '0') {
+            ++j;
+            if (j >= s.size() || s[j] < '1' || s[j] > '9') return false;
+            width = s[j++] - '0';
+        }
+        if (j >= s.size() || s[j] != 'd' || ++conversions > 1) return false;
+        p.width = width;
+        out = &p.after;
+        i = j;
+    }
+    return conversions == 1;
+}
+
+}  // namespace
+
 bool isMeshSequence(const std::string& input) {
-    return input.find('%') != std::string::npos || fileExtension(input) == "txt";
+    std::error_code ec;
+    if (fileExtension(input) == "txt") return true;
+    if (fs::exists(input, ec)) return false;  // an existing file is never a pattern ("tree 50%.obj")
+    Pattern p;
+    return input.find('%') != std::string::npos && parsePattern(input, p);
 }
 
 FrameSet openGltfAnimation(const std::string& path, const FrameRequest& rq) {
@@ -75,14 +123,13 @@ FrameSet openGltfAnimation(const std::string& path, const FrameRequest& rq) {
 
 FrameSet openMeshSequence(const std::string& input, const FrameRequest& rq) {
     FrameSet set;
-    if (input.find('%') != std::string::npos) {
-        // printf pattern: frames from the first existing number (0 or 1) while files exist.
-        auto name = [&](int k) {
-            char buf[4096];
-            std::snprintf(buf, sizeof buf, input.c_str(), k);
-            return std::string(buf);
-        };
-        std::error_code ec;
+    Pattern pattern;
+    std::error_code ec;
+    if (fileExtension(input) != "txt") {
+        if (!parsePattern(input, pattern))
+            throw Error(ErrorCode::Usage, input, "is not a sequence pattern: it needs exactly one %d or %0Nd");
+        // Frames from the first existing number (0 or 1) while files exist.
+        auto name = [&](int k) { return pattern.format(k); };
         int k = fs::exists(name(0), ec) ? 0 : 1;
         if (!fs::exists(name(k), ec))
             throw Error(ErrorCode::InputMissing, input,
@@ -122,6 +169,26 @@ FrameSet openMeshSequence(const std::string& input, const FrameRequest& rq) {
                 {"start", 0.0},         {"end", set.times.back()},
                 {"loop", rq.loop},      {"period", rq.loop ? double(set.files.size()) / fps : 0.0}};
     return set;
+}
+
+FrameSet staticFrames(LoadedMesh mesh) {
+    FrameSet set;
+    set.first = std::move(mesh);
+    set.times = {0.0};
+    return set;
+}
+
+FrameSet framesOf(const std::string& mesh_path, const Atlas& atlas) {
+    if (atlas.frameCount() <= 1) return staticFrames(loadMesh(mesh_path));
+    if (atlas.has_clip && atlas.clip.source == "sequence") return openMeshSequence(mesh_path, {});
+    FrameRequest rq;
+    rq.animation = std::to_string(atlas.clip.index);
+    rq.has_range = true;
+    rq.start = atlas.clip.start;
+    rq.end = atlas.clip.end;
+    rq.loop = atlas.clip.loop;
+    rq.frames = atlas.frameCount();
+    return openGltfAnimation(mesh_path, rq);
 }
 
 }  // namespace libbake

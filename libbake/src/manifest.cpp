@@ -37,7 +37,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     json m;
     m["format"] = kManifestFormat;
     m["version"] = kManifestVersion;
-    m["generator"] = "impostor 0.1.0";
+    m["generator"] = std::string("impostor ") + version();
     m["created"] = isoNow();
     m["source"] = {{"file", std::filesystem::path(src.path).filename().string()},
                    {"path", src.path},
@@ -203,145 +203,118 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     return m;
 }
 
-Optics readOptics(const std::string& dir, const nlohmann::json& m) {
-    Optics o;
-    if (!m.contains("optics") || m["optics"].is_null()) return o;
-    const nlohmann::json& op = m["optics"];
-    auto bad = [&](const std::string& why) {
-        return Error(ErrorCode::BadAtlas, dir, "manifest optics: " + why);
-    };
-    if (!op.is_object()) throw bad("not an object");
-    if (op.contains("ior")) {
-        if (!op["ior"].is_number() || !(op["ior"].get<double>() > 0.0) ||
-            !std::isfinite(op["ior"].get<double>()))
-            throw bad("ior must be a number above 0");
-        o.ior = op["ior"].get<float>();
+namespace {
+
+// Reads what people are shown from the manifest's free-form parts without trusting their types.
+template <typename T>
+T get(const nlohmann::json& obj, const char* key, T fallback) {
+    if (!obj.is_object() || !obj.contains(key)) return fallback;
+    const nlohmann::json& v = obj[key];
+    if constexpr (std::is_same_v<T, std::string>) {
+        return v.is_string() ? v.get<std::string>() : fallback;
+    } else {
+        return v.is_number() ? v.get<T>() : fallback;
     }
-    if (op.contains("absorption")) {
-        const nlohmann::json& a = op["absorption"];
-        if (!a.is_array() || a.size() != 3) throw bad("absorption must be three numbers");
-        for (int c = 0; c < 3; ++c) {
-            if (!a[size_t(c)].is_number() || !(a[size_t(c)].get<double>() >= 0.0) ||
-                !std::isfinite(a[size_t(c)].get<double>()))
-                throw bad("absorption must be three numbers of 0 or more");
-            o.absorption[c] = a[size_t(c)].get<float>();
-        }
-    }
-    return o;
 }
 
-nlohmann::json readManifest(const std::string& dir) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::BadAtlas, dir, "is not an atlas folder");
-    fs::path mp = fs::path(dir) / "manifest.json";
-    std::ifstream f(mp);
-    if (!f) throw Error(ErrorCode::BadAtlas, mp.string(), "missing or unreadable");
-    nlohmann::json m = nlohmann::json::parse(f, nullptr, false);
-    if (m.is_discarded() || !m.is_object())
-        throw Error(ErrorCode::BadAtlas, mp.string(), "is not valid JSON");
-    if (m.value("format", std::string()) != kManifestFormat)
-        throw Error(ErrorCode::BadAtlas, mp.string(),
-                    std::string("is not a ") + kManifestFormat + " manifest");
-    if (!m.contains("version") || !m["version"].is_number_integer() ||
-        m["version"].get<int>() != kManifestVersion)
-        throw Error(ErrorCode::BadAtlas, mp.string(),
-                    "has manifest version " +
-                        (m.contains("version") ? m["version"].dump() : std::string("(none)")) +
-                        "; this impostor reads version " + std::to_string(kManifestVersion));
-    return m;
+const nlohmann::json& sub(const nlohmann::json& obj, const char* key) {
+    static const nlohmann::json empty = nlohmann::json::object();
+    return obj.is_object() && obj.contains(key) && obj[key].is_object() ? obj[key] : empty;
 }
 
-std::string describeManifest(const nlohmann::json& m) {
+void describeFrames(const Atlas& a, std::ostream& o) {
+    const AtlasLayout& l = a.layout;
+    o << "  " << l.frames << " frames in a " << l.cols << " x " << l.rows << " grid of " << l.tile
+      << "^2 tiles, gutter " << l.gutter << "; atlas " << a.width << " x " << a.height;
+    if (a.has_clip)
+        o << "; clip '" << a.clip.name << "' (" << a.clip.source << ", index " << a.clip.index << ", "
+          << a.clip.start << " to " << a.clip.end << " s, " << (a.clip.loop ? "loop" : "no loop") << ")";
+    o << "\n  frame times:";
+    for (double t : a.times) o << " " << t;
+    o << "\n";
+}
+
+void describeMaps(const Atlas& a, std::ostream& o) {
+    o << "  maps: depth (" << depthFormatName(a.depth_format) << ")";
+    if (a.has_normal) o << " normal (" << normalFormatName(a.normal_format) << ")";
+    if (a.has_albedo) o << " albedo (srgb8)";
+    o << "\n";
+    const nlohmann::json& dropped = sub(a.document, "maps_dropped");
+    for (const auto& [name, why] : dropped.items())
+        o << "  not written: " << name << ", " << (why.is_string() ? why.get<std::string>() : why.dump()) << "\n";
+    o << "  files:";
+    for (const auto* files : {&a.depth_files, &a.normal_files, &a.albedo_files})
+        for (const MapFile& f : *files) o << " " << f.file;
+    o << "\n";
+}
+
+void describeStatistics(const Atlas& a, std::ostream& o) {
+    const nlohmann::json& st = sub(a.document, "statistics");
+    const double texels = std::max(1.0, get(st, "texels", 1.0));
+    o << "  covered texels: " << get<uint64_t>(st, "covered_texels", 0) << " ("
+      << 100.0 * get(st, "covered_texels", 0.0) / texels << "%), crossings " << get<uint64_t>(st, "hits", 0)
+      << "\n";
+    o << "  depth complexity: max " << get(st, "max_depth_complexity", 0) << ", histogram (boundaries: texels)";
+    if (st.contains("depth_complexity_histogram") && st["depth_complexity_histogram"].is_array()) {
+        const auto& hist = st["depth_complexity_histogram"];
+        for (size_t k = 0; k < hist.size(); ++k)
+            if (hist[k].is_number_unsigned() && hist[k].get<uint64_t>()) o << " " << k << ": " << hist[k].get<uint64_t>();
+    }
+    o << "\n";
+    o << "  truncated texels: " << get<uint64_t>(st, "truncated_texels", 0) << " ("
+      << get<std::string>(st, "truncation_rule", "") << ")\n";
+    const nlohmann::json& os = sub(a.document, "open_surfaces");
+    o << "  open surfaces: rule " << get<std::string>(os, "rule", "?") << " (" << get(os, "thickness_texels", 0.0)
+      << " texel shells): " << get<uint64_t>(st, "open_surface_hits", 0) << " crossings in "
+      << get<uint64_t>(st, "open_surface_texels", 0) << " texels; " << get<uint64_t>(st, "widened_intervals", 0)
+      << " thin intervals widened\n";
+}
+
+void describeOptics(const Atlas& a, std::ostream& o) {
+    const nlohmann::json& op = sub(a.document, "optics");
+    if (op.empty()) return;
+    o << "  optics (translucent defaults): IOR " << a.optics.ior << ", absorption " << a.optics.absorption.x
+      << ", " << a.optics.absorption.y << ", " << a.optics.absorption.z << " per unit";
+    const std::string material = get<std::string>(op, "material", "");
+    if (!material.empty())
+        o << " (material '" << material << "')";
+    else
+        o << " (no glTF optics: defaults)";
+    o << "\n";
+}
+
+}  // namespace
+
+std::string describeAtlas(const Atlas& a) {
     std::ostringstream o;
     o << std::setprecision(6);
-    try {
-        const auto& src = m.at("source");
-        o << "Atlas of " << src.value("file", "?") << " (" << src.value("format", "?") << ", "
-          << src.value("triangles", 0) << " triangles, sha1 " << src.value("sha1", "?") << ")\n";
-        const auto& vol = m.at("volume");
-        const auto& c = vol.at("center");
-        o << "  volume: bounding sphere centre (" << c[0].get<double>() << ", " << c[1].get<double>() << ", "
-          << c[2].get<double>() << "), radius " << vol.value("radius", 0.0) << "; cube half-size "
-          << vol.value("half_size", 0.0) << "\n";
-        const auto& ax = m.at("axes");
-        o << "  baked along " << ax.value("bake", "?") << ": u = " << ax.value("u", "?")
-          << ", v = " << ax.value("v", "?") << ", w = " << ax.value("w", "?") << "\n";
-        const auto& layers = m.at("layers");
-        o << "  " << m.value("resolution", 0) << " x " << m.value("resolution", 0) << " texels, "
-          << layers.value("count", 0) << " depth layers (sentinel " << layers.value("sentinel", 1.0) << ")\n";
-        if (m.contains("frames") && m["frames"].value("count", 1) > 1) {
-            const auto& fr = m["frames"];
-            o << "  " << fr.value("count", 1) << " frames in a " << fr["grid"][0].get<int>() << " x "
-              << fr["grid"][1].get<int>() << " grid of " << fr.value("tile_size", 0) << "^2 tiles, gutter "
-              << fr.value("gutter", 0) << "; atlas " << m["atlas"].value("width", 0) << " x "
-              << m["atlas"].value("height", 0);
-            if (fr.contains("clip")) o << "; clip " << fr["clip"].dump();
-            o << "\n  frame times:";
-            for (const auto& f : fr.at("list")) o << " " << f.value("time", 0.0);
-            o << "\n";
-        }
-        o << "  maps:";
-        for (const auto& map : m.at("maps")) {
-            std::string name = map.get<std::string>();
-            o << " " << name;
-            if (m.contains(name) && m[name].contains("format"))
-                o << " (" << m[name]["format"].get<std::string>() << ")";
-        }
+    const nlohmann::json& m = a.document;
+    const nlohmann::json& src = sub(m, "source");
+    o << "Atlas of " << get<std::string>(src, "file", "?") << " (" << get<std::string>(src, "format", "?")
+      << ", " << get<uint64_t>(src, "triangles", 0) << " triangles, sha1 " << get<std::string>(src, "sha1", "?")
+      << ")\n";
+    o << "  volume: bounding sphere centre (" << a.center.x << ", " << a.center.y << ", " << a.center.z
+      << "), radius " << a.radius << "; cube half-size " << a.half_size << "\n";
+    o << "  baked along " << axisName(a.axes.z) << ": u = " << axisName(a.axes.x) << ", v = " << axisName(a.axes.y)
+      << ", w = " << axisName(a.axes.z) << "\n";
+    o << "  " << a.resolution << " x " << a.resolution << " texels, " << a.layers << " depth layers (sentinel "
+      << a.sentinel << ")\n";
+    if (a.frameCount() > 1) describeFrames(a, o);
+    describeMaps(a, o);
+    describeStatistics(a, o);
+    describeOptics(a, o);
+    if (m.contains("axis_selection") && m["axis_selection"].is_array() && !m["axis_selection"].empty()) {
+        o << "  axis chosen from trial bakes:";
+        for (const auto& p : m["axis_selection"])
+            o << " " << get<std::string>(p, "axis", "?") << " (truncated " << get<uint64_t>(p, "truncated_texels", 0)
+              << ", max complexity " << get(p, "max_depth_complexity", 0) << ")";
         o << "\n";
-        const nlohmann::json dropped = m.value("maps_dropped", nlohmann::json::object());
-        for (const auto& [name, why] : dropped.items())
-            o << "  not written: " << name << ", " << why.get<std::string>() << "\n";
-        o << "  files:";
-        for (const char* map : {"depth", "normal", "albedo"})
-            if (m.contains(map))
-                for (const auto& f : m[map].at("files")) o << " " << f.value("file", "?");
-        o << "\n";
-        const auto& st = m.at("statistics");
-        const double texels = double(st.value("texels", 1));
-        o << "  covered texels: " << st.value("covered_texels", 0) << " ("
-          << 100.0 * double(st.value("covered_texels", 0)) / texels << "%), crossings " << st.value("hits", 0)
-          << "\n";
-        o << "  depth complexity: max " << st.value("max_depth_complexity", 0)
-          << ", histogram (boundaries: texels)";
-        const auto& hist = st.at("depth_complexity_histogram");
-        for (size_t k = 0; k < hist.size(); ++k)
-            if (hist[k].get<uint64_t>()) o << " " << k << ": " << hist[k].get<uint64_t>();
-        o << "\n";
-        o << "  truncated texels: " << st.value("truncated_texels", 0) << " ("
-          << st.value("truncation_rule", "") << ")\n";
-        const auto& os = m.at("open_surfaces");
-        o << "  open surfaces: rule " << os.value("rule", "?") << " (" << os.value("thickness_texels", 0.0)
-          << " texel shells): " << st.value("open_surface_hits", 0) << " crossings in "
-          << st.value("open_surface_texels", 0) << " texels; " << st.value("widened_intervals", 0)
-          << " thin intervals widened\n";
-        if (m.contains("optics") && m["optics"].is_object()) {
-            const auto& op = m["optics"];
-            o << "  optics (translucent defaults): IOR " << op.value("ior", 1.5);
-            if (op.contains("absorption") && op["absorption"].is_array() && op["absorption"].size() == 3)
-                o << ", absorption " << op["absorption"][0].get<double>() << ", "
-                  << op["absorption"][1].get<double>() << ", " << op["absorption"][2].get<double>()
-                  << " per unit";
-            if (op.contains("material") && op["material"].is_string())
-                o << " (material '" << op["material"].get<std::string>() << "')";
-            else
-                o << " (no glTF optics: defaults)";
-            o << "\n";
-        }
-        if (m.contains("axis_selection") && !m["axis_selection"].empty()) {
-            o << "  axis chosen from trial bakes:";
-            for (const auto& p : m["axis_selection"])
-                o << " " << p.value("axis", "?") << " (truncated " << p.value("truncated_texels", 0)
-                  << ", max complexity " << p.value("max_depth_complexity", 0) << ")";
-            o << "\n";
-        }
-        o << "  baked in " << m.value("bake_seconds", 0.0) << " s on " << m.value("created", "?") << " by "
-          << m.value("generator", "?") << "\n";
-        const nlohmann::json warnings = src.value("warnings", nlohmann::json::array());
-        for (const auto& w : warnings) o << "  source warning: " << w.get<std::string>() << "\n";
-    } catch (const nlohmann::json::exception& e) {
-        throw Error(ErrorCode::BadAtlas, "manifest.json", std::string("is missing a field: ") + e.what());
     }
+    o << "  baked in " << get(m, "bake_seconds", 0.0) << " s on " << get<std::string>(m, "created", "?") << " by "
+      << get<std::string>(m, "generator", "?") << "\n";
+    if (src.contains("warnings") && src["warnings"].is_array())
+        for (const auto& w : src["warnings"])
+            if (w.is_string()) o << "  source warning: " << w.get<std::string>() << "\n";
     return o.str();
 }
 

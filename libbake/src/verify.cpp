@@ -1,4 +1,5 @@
 #include "libbake/verify.h"
+#include "libbake/pictures.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -179,10 +180,10 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                     {"color_psnr_min", cpsnr_min},
                     {"image_psnr_min", ipsnr_min}};
     nlohmann::json th = nlohmann::json::object(), failed = nlohmann::json::array();
-    auto check = [&](const char* name, double limit, double value, bool lower_is_better) {
-        if (limit < 0.0) return;
-        th[name] = limit;
-        if (lower_is_better ? value > limit : value < limit) failed.push_back(name);
+    auto check = [&](const char* name, const std::optional<double>& limit, double value, bool lower_is_better) {
+        if (!limit) return;
+        th[name] = *limit;
+        if (lower_is_better ? value > *limit : value < *limit) failed.push_back(name);
     };
     check("min_iou", t.min_iou, iou_min, false);
     check("max_depth_error", t.max_depth_error, dp95, true);
@@ -194,15 +195,6 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
     pass = failed.empty();
     j["pass"] = pass;
     return j;
-}
-
-std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& bg) {
-    std::vector<uint8_t> out(f.size() * 3);
-    for (size_t i = 0; i < f.size(); ++i)
-        for (int c = 0; c < 3; ++c)
-            out[i * 3 + size_t(c)] =
-                toUnorm8(linearToSrgb(f.covered[i] || f.color[i] != glm::vec3(0.0f) ? f.color[i][c] : bg[c]));
-    return out;
 }
 
 void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius, std::vector<uint8_t>& rgb,
@@ -244,63 +236,6 @@ void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radi
             }
             for (int c = 0; c < 3; ++c) row[size_t(2 * w + x) * 3 + size_t(c)] = heat[c];
         }
-}
-
-bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text,
-               int size) {
-    OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8), rgb.data());
-    const float shadow[3] = {0.0f, 0.0f, 0.0f}, white[3] = {1.0f, 1.0f, 1.0f};
-    if (!OIIO::ImageBufAlgo::render_text(buf, x + 1, y + 1, text, size, "DejaVuSans", shadow)) return false;
-    OIIO::ImageBufAlgo::render_text(buf, x, y, text, size, "DejaVuSans", white);
-    return true;
-}
-
-bool writeAnimation(const std::string& path, int width, int height,
-                    const std::vector<std::vector<uint8_t>>& frames, double fps) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out || !out->supports("multiimage") || frames.empty()) return false;
-    std::vector<OIIO::ImageSpec> specs(frames.size(),
-                                       OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8));
-    for (auto& sp : specs) {
-        sp.attribute("FramesPerSecond", OIIO::TypeRational,
-                     std::vector<int>{int(std::round(fps * 100)), 100}.data());
-        sp.attribute("oiio:LoopCount", 0);
-    }
-    const std::string tmp = path + ".tmp.gif";
-    if (!out->open(tmp, int(specs.size()), specs.data())) return false;
-    bool ok = true;
-    for (size_t k = 0; k < frames.size() && ok; ++k) {
-        if (k > 0) ok = out->open(tmp, specs[k], OIIO::ImageOutput::AppendSubimage);
-        ok = ok && out->write_image(OIIO::TypeDesc::UINT8, frames[k].data());
-    }
-    ok = out->close() && ok;
-    std::error_code ec;
-    if (ok) std::filesystem::rename(tmp, path, ec);
-    if (!ok || ec) std::filesystem::remove(tmp, ec);
-    return ok && !ec;
-}
-
-void writePicture(const std::string& path, int width, int height, int channels,
-                  const std::vector<uint8_t>& pixels) {
-    namespace fs = std::filesystem;
-    fs::path target(path);
-    std::error_code ec;
-    fs::path dir = fs::absolute(target, ec).parent_path();
-    if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::OutputFailed, path, "its folder does not exist");
-    const std::string tmp =
-        (dir / (target.stem().string() + ".tmp-" + std::to_string(getpid()) + target.extension().string()))
-            .string();
-    OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, channels, OIIO::TypeDesc::UINT8),
-                       const_cast<uint8_t*>(pixels.data()));
-    if (!buf.write(tmp)) {
-        fs::remove(tmp, ec);
-        throw Error(ErrorCode::OutputFailed, path, "cannot write: " + buf.geterror());
-    }
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw Error(ErrorCode::OutputFailed, path, "cannot rename into place: " + ec.message());
-    }
 }
 
 }  // namespace libbake

@@ -6,6 +6,27 @@
 
 namespace libtrace {
 
+const char* shadingModeName(ShadingMode mode) {
+    switch (mode) {
+        case ShadingMode::Opaque:
+            return "opaque";
+        case ShadingMode::Reflective:
+            return "reflective";
+        case ShadingMode::Translucent:
+            return "translucent";
+    }
+    return "opaque";
+}
+
+bool parseShadingMode(const std::string& name, ShadingMode& mode) {
+    for (ShadingMode m : {ShadingMode::Opaque, ShadingMode::Reflective, ShadingMode::Translucent})
+        if (name == shadingModeName(m)) {
+            mode = m;
+            return true;
+        }
+    return false;
+}
+
 glm::vec3 shade(const glm::vec3& albedo, const glm::vec3& normal, const Lighting& l) {
     const float diffuse = glm::max(0.0f, glm::dot(normal, glm::normalize(l.light_dir)));
     return albedo * (l.ambient + (1.0f - l.ambient) * diffuse);
@@ -124,7 +145,7 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                 ray.tfar = 1e30f;
                 Hit hit;
                 if (!scene.firstHit(ray, hit)) {
-                    if (lighting.translucent) f.color[i] = environment(glm::vec3(d), lighting);
+                    if (lighting.mode == ShadingMode::Translucent) f.color[i] = environment(glm::vec3(d), lighting);
                     continue;
                 }
                 SurfacePoint s = scene.surface(ray, hit);
@@ -135,7 +156,7 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                 f.normal[i] = n;
                 f.albedo[i] = s.albedo;
                 const glm::vec3 ld = glm::normalize(lighting.light_dir);
-                if (lighting.shadows && !lighting.translucent && glm::dot(n, ld) > 0.0f) {
+                if (lighting.shadows && lighting.mode != ShadingMode::Translucent && glm::dot(n, ld) > 0.0f) {
                     // Shadow ray from just off the surface (local frame: the scene's placement scale).
                     Ray sr;
                     sr.origin = s.position + n * 1e-3f;
@@ -145,7 +166,7 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                     Hit sh;
                     f.shadowed[i] = scene.firstHit(sr, sh);
                 }
-                if (lighting.translucent) {
+                if (lighting.mode == ShadingMode::Translucent) {
                     TranslucentPath path;
                     traceTranslucent(scene, o, d, lighting, path);
                     f.exit_dir[i] = path.exit_dir;
@@ -158,7 +179,7 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                     continue;
                 }
                 f.color[i] = shade(glm::vec3(s.albedo), n, lighting);
-                if (lighting.reflective) {
+                if (lighting.mode == ShadingMode::Reflective) {
                     const glm::vec3 rd = glm::reflect(glm::normalize(ray.dir), n);
                     Ray rr;
                     rr.origin = s.position + n * 1e-3f;

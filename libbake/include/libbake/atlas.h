@@ -14,6 +14,9 @@ namespace libbake {
 constexpr int kManifestVersion = 1;
 constexpr const char* kManifestFormat = "true-impostor-atlas";
 
+// This library's version (the CMake project's), as manifests record it in `generator`.
+const char* version();
+
 struct SourceInfo {
     std::string path;
     std::string format;
@@ -43,23 +46,86 @@ void checkOutputDir(const std::string& out_dir);
 nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& result, const BakeSettings& settings,
                           const SourceInfo& source);
 
-// The manifest of a baked atlas, checked for format and version (Error BadAtlas otherwise).
+// The manifest of a baked atlas as JSON, checked for format and version only (Error BadAtlas otherwise).
+// Tools that draw or verify an atlas read it through readAtlas, which checks everything.
 nlohmann::json readManifest(const std::string& atlas_dir);
 
-// Reads the layer images of an atlas back into a LayerStack (decoded: depths in [0, 1], unit normals,
-// linear albedo), checking that every file exists, has the resolution and channels the manifest says.
-LayerStack readAtlasLayers(const std::string& atlas_dir, const nlohmann::json& manifest);
-
 // The translucent mode's defaults an atlas records (`optics`, see opticsOf): 1.5 and no absorption when it
-// records none; Error BadAtlas naming `atlas_dir` when the key is there but not a positive finite `ior`
-// and three finite non-negative `absorption` numbers.
+// records none.
 struct Optics {
     float ior = 1.5f;
     glm::vec3 absorption{0.0f};  // per world unit
 };
-Optics readOptics(const std::string& atlas_dir, const nlohmann::json& manifest);
+
+// One image of a map and the layers its channels hold (-1: a channel that holds none).
+struct MapFile {
+    std::string file;         // a plain file name inside the atlas folder
+    std::vector<int> layers;  // depth: R, G, B, A; oct16 normals: (R, G), (B, A); xyz8 and albedo: one
+};
+
+// The clip an animated atlas samples (manifest `frames.clip`).
+struct AtlasClip {
+    std::string source;  // "gltf" or "sequence"
+    std::string name;
+    int index = 0;
+    double start = 0.0, end = 0.0, period = 0.0;
+    bool loop = true;
+};
+
+// A baked atlas as its manifest describes it, read and validated in one place (readAtlas): everything an
+// engine tool needs to draw it, typed. `document` keeps the whole manifest for what people read
+// (statistics, settings, the source's warnings).
+struct Atlas {
+    std::string dir;
+    int version = kManifestVersion;
+    // Volume: p -> t = (p - center) / (2 half_size) + 0.5 per world axis; u = t[axes.x], v = t[axes.y],
+    // w = t[axes.z] (right-handed).
+    glm::dvec3 center{0.0};
+    double radius = 1.0, half_size = 1.0, padding = 0.0;
+    glm::ivec3 axes{0, 1, 2};
+    int resolution = 1;  // texels per side of one frame's tile
+    int layers = 2;      // boundaries per texel
+    float sentinel = 1.0f;
+    int width = 1, height = 1;  // every image of the atlas
+    AtlasLayout layout;         // the frame grid (a static bake: one tile, no gutter)
+    std::vector<double> times;  // seconds, one per frame
+    bool has_clip = false;
+    AtlasClip clip;
+    DepthFormat depth_format = DepthFormat::U16;
+    std::vector<MapFile> depth_files;
+    bool has_normal = false;
+    NormalFormat normal_format = NormalFormat::Oct16;
+    std::vector<MapFile> normal_files;
+    bool has_albedo = false;
+    std::vector<MapFile> albedo_files;
+    Optics optics;
+    std::string source_file, source_sha1;
+    nlohmann::json document;
+
+    Axis axis() const { return Axis(axes.z); }
+    int frameCount() const { return layout.frames; }
+    double frameTime(int k) const { return k >= 0 && size_t(k) < times.size() ? times[size_t(k)] : 0.0; }
+    // The clip's period: `clip.period` when recorded, else the frames' span plus one frame step.
+    double period() const;
+    // The frame shown at time t (seconds), wrapping around the period: the last frame at or before t.
+    int frameAt(double t) const;
+    // World (object) point -> texture cube coordinates in u, v, w order.
+    glm::dvec3 toTexture(const glm::dvec3& p) const;
+};
+
+// Reads and checks an atlas folder's manifest: format and version, a finite volume with half_size >=
+// radius > 0, right-handed axes, resolution and layer count in range, a frame grid that matches the
+// atlas size, one finite non-decreasing time per frame, known encodings, every layer held by exactly one
+// channel of each map, file names inside the folder, optics. Error BadAtlas naming the manifest and the
+// key otherwise. Images are not opened (readAtlasLayers does).
+Atlas readAtlas(const std::string& atlas_dir);
+
+// Reads the layer images back into a LayerStack (decoded: depths in [0, 1], unit normals, linear albedo),
+// checking that every file is a regular file with the size and channels the manifest says before any
+// pixel buffer is allocated (Error BadAtlas naming the file).
+LayerStack readAtlasLayers(const Atlas& atlas);
 
 // A few paragraphs describing an atlas for people (`impostor info`).
-std::string describeManifest(const nlohmann::json& manifest);
+std::string describeAtlas(const Atlas& atlas);
 
 }  // namespace libbake

@@ -20,7 +20,6 @@ enum class ErrorCode {
     GlUnavailable = 11,     // no OpenGL context could be created (preview, verify)
 };
 
-const char* errorCodeName(ErrorCode code);
 inline int exitStatus(ErrorCode code) {
     return int(code);
 }

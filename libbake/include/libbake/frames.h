@@ -38,7 +38,16 @@ std::vector<double> frameTimes(double start, double end, int frames, double fps,
 bool isMeshSequence(const std::string& input);
 
 FrameSet openGltfAnimation(const std::string& path, const FrameRequest& request);
-// Every file must exist and have frame 0's topology (Error InputMissing / InputCorrupt otherwise).
+// Every file must exist and have frame 0's topology (Error InputMissing / InputCorrupt otherwise). A
+// pattern has exactly one %d or %0Nd (Error Usage otherwise); an existing file is never a pattern.
 FrameSet openMeshSequence(const std::string& pattern_or_list, const FrameRequest& request);
+
+// One static mesh as a FrameSet of one frame.
+FrameSet staticFrames(LoadedMesh mesh);
+
+struct Atlas;
+// The mesh an atlas was baked from, posed as the atlas's frames were: its glTF clip (index, start, end,
+// loop and frame count from the manifest), its mesh sequence, or the static mesh.
+FrameSet framesOf(const std::string& mesh_path, const Atlas& atlas);
 
 }  // namespace libbake

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,12 +41,12 @@ struct ViewMetrics {
 
 ViewMetrics compareFrames(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius);
 
-struct Thresholds {
-    double min_iou = -1.0;          // negative: not checked
-    double max_depth_error = -1.0;  // applies to depth_error_p95
-    double max_normal_error_deg = -1.0;
-    double min_albedo_psnr = -1.0;
-    double min_color_psnr = -1.0;  // applies to color_psnr_db (the modes' colour error)
+struct Thresholds {  // each one checked only when set
+    std::optional<double> min_iou;
+    std::optional<double> max_depth_error;  // applies to depth_error_p95
+    std::optional<double> max_normal_error_deg;
+    std::optional<double> min_albedo_psnr;
+    std::optional<double> min_color_psnr;  // applies to color_psnr_db (the modes' colour error)
 };
 
 // The JSON report: per view, a `summary` with the worst case over views, the thresholds and `pass`.
@@ -58,19 +59,5 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
 // (grey, 4x the mean absolute sRGB difference), rows of width 4 * w.
 void diffRow(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius,
              std::vector<uint8_t>& rgb, bool color_error = false);
-
-// Writes an sRGB RGB8 or RGBA8 image with OpenImageIO under a temporary name, renamed when complete.
-void writePicture(const std::string& path, int width, int height, int channels,
-                  const std::vector<uint8_t>& pixels);
-// Draws `text` into an RGB8 picture at (x, y) with a shadow (a system font through OpenImageIO); false
-// when no font could be found (the picture is left as it was).
-bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, const std::string& text,
-               int size);
-// Frames of an animation (sRGB RGB8, same size) as one animated GIF through OpenImageIO; false when this
-// OpenImageIO has no GIF writer (nothing is written then).
-bool writeAnimation(const std::string& path, int width, int height,
-                    const std::vector<std::vector<uint8_t>>& frames, double fps);
-// A linear RGB frame as sRGB RGB8 (background where nothing is covered).
-std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& background);
 
 }  // namespace libbake

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "libtrace/camera.h"
@@ -19,20 +20,27 @@ struct EnvironmentMap {
     glm::vec3 sample(glm::vec3 dir) const;
 };
 
+// How a surface is drawn, in both renderers (the impostor shader's IMPOSTOR_MODE has the same values).
+enum class ShadingMode {
+    Opaque = 0,      // Lambert + ambient
+    Reflective = 1,  // mirror tinted by albedo: one reflected ray, Lambert at what it hits, else the sky
+    Translucent = 2  // refraction through every boundary (see Lighting)
+};
+const char* shadingModeName(ShadingMode mode);            // "opaque", "reflective", "translucent"
+bool parseShadingMode(const std::string& name, ShadingMode& mode);
+
 struct Lighting {
     glm::vec3 light_dir{0.4f, 0.8f, 0.45f};  // towards the light, world space (normalised when used)
     float ambient = 0.25f;
+    ShadingMode mode = ShadingMode::Opaque;
     bool shadows = false;  // shadow rays towards the light: shadowed surfaces get the ambient term only
                            // (opaque and reflective; the translucent mode lights nothing)
-    bool reflective =
-        false;  // mirror tinted by albedo: one reflected ray, Lambert at what it hits, else the sky
     bool fresnel = false;  // reflective: Schlick blend (F0 0.04) with the lit surface instead
     // Translucent: the ray refracts (Snell) at every surface it crosses, reflects totally where Snell has
     // no solution, and leaves for the environment after at most `max_bounces` surface events; the
     // light is tinted once by the albedo where it first enters and attenuated by exp(-absorption * d)
     // over the distance d travelled inside. Inside means an odd number of crossings, the rule the
     // atlas's layers follow.
-    bool translucent = false;
     float ior = 1.5f;
     int max_bounces = 8;
     glm::vec3 absorption{0.0f};  // per world unit, per channel

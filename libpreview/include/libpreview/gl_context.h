@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-namespace preview {
+namespace libpreview {
 
 class GlContext {
   public:
@@ -22,4 +22,4 @@ class GlContext {
     std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace preview
+}  // namespace libpreview

@@ -1,5 +1,5 @@
 #define GL_GLEXT_PROTOTYPES 1
-#include "gl_context.h"
+#include "libpreview/gl_context.h"
 
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -10,7 +10,7 @@
 
 #include "libbake/error.h"
 
-namespace preview {
+namespace libpreview {
 
 struct GlContext::Impl {
     OSMesaContext ctx = nullptr;
@@ -70,4 +70,4 @@ int GlContext::maxSize() const {
     return m;
 }
 
-}  // namespace preview
+}  // namespace libpreview

@@ -1,5 +1,5 @@
 #define GL_GLEXT_PROTOTYPES 1
-#include "impostor_renderer.h"
+#include "libpreview/impostor_renderer.h"
 
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -14,7 +14,7 @@
 #include "libbake/error.h"
 #include "shaders.h"  // generated: kImpostorVert, kImpostorFrag
 
-namespace preview {
+namespace libpreview {
 
 namespace {
 
@@ -36,11 +36,32 @@ GLuint compile(GLenum type, const char* src, const char* name) {
     return s;
 }
 
-int axisIndex(const std::string& a) {
-    return a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1;
+}  // namespace
+
+const char* filterName(TextureFilter f) {
+    switch (f) {
+        case TextureFilter::Nearest:
+            return "nearest";
+        case TextureFilter::Bilinear:
+            return "bilinear";
+        case TextureFilter::Smooth:
+            return "smooth";
+    }
+    return "nearest";
 }
 
-}  // namespace
+TextureFilter defaultFilter(libtrace::ShadingMode mode) {
+    return mode == libtrace::ShadingMode::Opaque ? TextureFilter::Nearest : TextureFilter::Smooth;
+}
+
+bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& f) {
+    if (name == "auto") f = defaultFilter(mode);
+    else if (name == "nearest") f = TextureFilter::Nearest;
+    else if (name == "bilinear") f = TextureFilter::Bilinear;
+    else if (name == "smooth") f = TextureFilter::Smooth;
+    else return false;
+    return true;
+}
 
 struct ImpostorRenderer::Gl {
     GLuint program = 0, vao = 0, quad = 0, instances = 0;
@@ -65,7 +86,8 @@ struct ImpostorRenderer::Gl {
     // permutations): llvmpipe runs every branch of a uniform `if` under a mask, so a mode's code costs all
     // the others their time. Compiled on first use.
     std::map<int, GLuint> variants;
-    GLuint variant(int mode, bool shadows, bool smooth) {
+    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth) {
+        const int mode = int(shading);
         const int key = mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
@@ -125,55 +147,26 @@ struct ImpostorRenderer::Gl {
     }
 };
 
-ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_unique<Gl>()) {
-    manifest_ = libbake::readManifest(dir);
-    libbake::LayerStack st = libbake::readAtlasLayers(dir, manifest_);
-    try {
-        const auto& vol = manifest_.at("volume");
-        center_ = glm::dvec3(vol.at("center")[0].get<double>(), vol.at("center")[1].get<double>(),
-                             vol.at("center")[2].get<double>());
-        radius_ = vol.at("radius").get<double>();
-        half_size_ = vol.at("half_size").get<double>();
-        const auto& ax = manifest_.at("axes");
-        axes_ = glm::ivec3(axisIndex(ax.at("u")), axisIndex(ax.at("v")), axisIndex(ax.at("w")));
-    } catch (const nlohmann::json::exception& e) {
-        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, std::string("manifest: ") + e.what());
-    }
-    if (!(radius_ > 0.0) || !(half_size_ >= radius_) || axes_.x < 0 || axes_.y < 0 || axes_.z < 0 ||
-        axes_.x + axes_.y + axes_.z != 3 || axes_.x == axes_.y)
-        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, "manifest volume or axes are inconsistent");
-    layers_ = st.layers;
-    resolution_ = st.resolution;
-    atlas_w_ = st.width;
-    atlas_h_ = st.height;
-    try {
-        if (manifest_.contains("frames")) {
-            const auto& fr = manifest_["frames"];
-            frames_ = fr.at("count").get<int>();
-            cols_ = fr.at("grid")[0].get<int>();
-            gutter_ = fr.at("gutter").get<int>();
-            for (const auto& f : fr.at("list")) times_.push_back(f.at("time").get<double>());
-            if (fr.contains("clip")) period_ = fr["clip"].value("period", 0.0);
-        }
-    } catch (const nlohmann::json::exception& e) {
-        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir, std::string("manifest frames: ") + e.what());
-    }
-    if (frames_ < 1 || cols_ < 1 || gutter_ < 0 || int(times_.size()) != frames_ ||
-        (cols_ * (resolution_ + 2 * gutter_)) > atlas_w_)
-        throw libbake::Error(libbake::ErrorCode::BadAtlas, dir,
-                             "manifest frame layout does not match the atlas");
+ImpostorRenderer::ImpostorRenderer(const std::string& dir) : ImpostorRenderer(libbake::readAtlas(dir)) {}
+
+ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)) {
+    upload(libbake::readAtlasLayers(atlas_));
+}
+
+void ImpostorRenderer::upload(const libbake::LayerStack& st) {
+    const int layers = st.layers;
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
     const int tex_w = st.width, tex_h = st.height;
     const size_t plane = size_t(tex_w) * size_t(tex_h);
 
     Gl& g = *gl_;
-    g.program = g.variant(0, false, false);  // compiled now, so a broken shader fails here
+    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false);  // a broken shader fails here
 
     // Layer textures. Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
-    const int slices = (layers_ + 3) / 4;
+    const int slices = (layers + 3) / 4;
     std::vector<float> depth(plane * 4 * size_t(slices), 1.0f);
-    for (int l = 0; l < layers_; ++l)
+    for (int l = 0; l < layers; ++l)
         for (size_t i = 0; i < plane; ++i)
             depth[(size_t(l / 4) * plane + i) * 4 + size_t(l % 4)] = st.depth[size_t(l) * plane + i];
     auto makeArray = [&](GLuint& tex, GLenum internal, int layers, GLenum format, GLenum type,
@@ -207,22 +200,22 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
         normal_levels_ = 1 + int(mips.size());
         glGenTextures(1, &g.normal_tex);
         glBindTexture(GL_TEXTURE_2D_ARRAY, g.normal_tex);
-        glTexStorage3D(GL_TEXTURE_2D_ARRAY, normal_levels_, GL_RGBA16F, tex_w, tex_h, layers_);
+        glTexStorage3D(GL_TEXTURE_2D_ARRAY, normal_levels_, GL_RGBA16F, tex_w, tex_h, layers);
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
         for (int k = 0; k < normal_levels_; ++k) {
             const int w = std::max(1, tex_w >> k), h = std::max(1, tex_h >> k);
-            const size_t count = size_t(w) * size_t(h) * size_t(layers_);
+            const size_t count = size_t(w) * size_t(h) * size_t(layers);
             std::vector<float> n(count * 4, 0.0f);
             for (size_t i = 0; i < count; ++i) {
                 const glm::vec3 v = k == 0 ? st.normalAt(i) : mips[size_t(k - 1)][i];
                 n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
             }
-            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, layers_, GL_RGBA, GL_FLOAT, n.data());
+            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, layers, GL_RGBA, GL_FLOAT, n.data());
         }
     }
     if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
-        makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, layers_, GL_RGBA, GL_UNSIGNED_BYTE, st.albedo.data());
+        makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, layers, GL_RGBA, GL_UNSIGNED_BYTE, st.albedo.data());
 
     const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
     glGenVertexArrays(1, &g.vao);
@@ -246,56 +239,10 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : gl_(std::make_uniqu
 
 ImpostorRenderer::~ImpostorRenderer() = default;
 
-int ImpostorRenderer::frameAt(double t) const {
-    if (frames_ <= 1) return 0;
-    const double start = times_.front();
-    const double period =
-        period_ > 0.0 ? period_ : (times_.back() - start) * frames_ / std::max(1, frames_ - 1);
-    double local = period > 0.0 ? std::fmod(t - start, period) : 0.0;
-    if (local < 0.0) local += period;
-    int k = 0;
-    while (k + 1 < frames_ && times_[size_t(k + 1)] - start <= local + 1e-9) ++k;
-    return k;
-}
-
-PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
-                                      const RenderOptions& o) {
-    Gl& g = *gl_;
-    const int w = cam.width, h = cam.height;
-    g.framebuffer(w, h);
-    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-    glViewport(0, 0, w, h);
-    const float bg[4] = {0, 0, 0, 0}, zero[4] = {0, 0, 0, 0};
-    glClearBufferfv(GL_COLOR, 0, bg);
-    glClearBufferfv(GL_COLOR, 1, zero);
-    glClearBufferfv(GL_COLOR, 2, zero);
-    glClearBufferfv(GL_COLOR, 3, zero);
-    glClearBufferfv(GL_COLOR, 4, zero);
-    const float one = 1.0f;
-    glClearBufferfv(GL_DEPTH, 0, &one);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-
-    // Front to back: nearer impostors fill the depth buffer first.
-    std::vector<std::pair<double, const Instance*>> order;
-    for (const Instance& in : instances)
-        order.push_back({glm::length(glm::dvec3(in.model * glm::dvec4(center_, 1.0)) - cam.eye), &in});
-    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::vector<float> models;
-    models.reserve(order.size() * 17);
-    for (const auto& [d, in] : order) {
-        const glm::mat4 m(in->model);
-        models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
-        models.push_back(float(std::clamp(in->frame, 0, frames_ - 1)));
-    }
-    glBindVertexArray(g.vao);
-    glBindBuffer(GL_ARRAY_BUFFER, g.instances);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
-
+void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOptions& o) {
+    const libbake::Atlas& a = atlas_;
     const libtrace::Lighting& li = o.lighting;
-    g.program = g.variant(li.translucent ? 2 : o.reflective ? 1 : 0, o.shadows, o.smooth);
-    glUseProgram(g.program);
-    auto loc = [&](const char* n) { return glGetUniformLocation(g.program, n); };
+    auto loc = [&](const char* n) { return glGetUniformLocation(gl_->program, n); };
     glm::dvec3 right, up, forward;
     cam.basis(right, up, forward);
     const glm::mat4 vp(cam.projection() * cam.view());
@@ -303,34 +250,57 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glUniform3fv(loc("uEye"), 1, glm::value_ptr(glm::vec3(cam.eye)));
     glUniform3fv(loc("uViewDir"), 1, glm::value_ptr(glm::vec3(forward)));
     glUniform1i(loc("uOrtho"), cam.ortho);
-    glUniform3fv(loc("uCenter"), 1, glm::value_ptr(glm::vec3(center_)));
-    glUniform1f(loc("uRadius"), float(radius_));
-    glUniform1f(loc("uHalfSize"), float(half_size_));
+    glUniform3fv(loc("uCenter"), 1, glm::value_ptr(glm::vec3(a.center)));
+    glUniform1f(loc("uRadius"), float(a.radius));
+    glUniform1f(loc("uHalfSize"), float(a.half_size));
     glm::mat3 to_uvw(0.0f);
-    for (int k = 0; k < 3; ++k) to_uvw[axes_[k]][k] = 1.0f;
+    for (int k = 0; k < 3; ++k) to_uvw[a.axes[k]][k] = 1.0f;
     glUniformMatrix3fv(loc("uToUvw"), 1, GL_FALSE, glm::value_ptr(to_uvw));
-    glUniform1i(loc("uLayers"), layers_);
-    glUniform1f(loc("uTexel"), 1.0f / float(resolution_));
-    glUniform1f(loc("uTileSize"), float(resolution_));
-    glUniform1f(loc("uGutter"), float(gutter_));
-    glUniform1i(loc("uGridCols"), cols_);
-    glUniform2f(loc("uAtlasSize"), float(atlas_w_), float(atlas_h_));
+    glUniform1i(loc("uLayers"), a.layers);
+    glUniform1f(loc("uTexel"), 1.0f / float(a.resolution));
+    glUniform1f(loc("uTileSize"), float(a.resolution));
+    glUniform1f(loc("uGutter"), float(a.layout.gutter));
+    glUniform1i(loc("uGridCols"), a.layout.cols);
+    glUniform2f(loc("uAtlasSize"), float(a.width), float(a.height));
     glUniform1i(loc("uHasNormal"), has_normal_);
     glUniform1i(loc("uHasAlbedo"), has_albedo_);
     glUniform1i(loc("uLinearSteps"), std::max(1, o.linear_steps));
     glUniform1i(loc("uBinarySteps"), std::max(0, o.binary_steps));
-    glUniform1f(loc("uSphereRadius"), float(radius_ / (2.0 * half_size_)) * 1.0001f);
-    glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
-    glUniform1f(loc("uAmbient"), o.lighting.ambient);
-
+    glUniform1f(loc("uSphereRadius"), float(a.radius / (2.0 * a.half_size)) * 1.0001f);
+    glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(li.light_dir)));
+    glUniform1f(loc("uAmbient"), li.ambient);
     glUniform1f(loc("uIor"), li.ior);
     glUniform1i(loc("uMaxBounces"), std::clamp(li.max_bounces, 1, 64));
     glUniform3fv(loc("uAbsorption"), 1, glm::value_ptr(li.absorption));
-    glUniform1i(loc("uFresnel"), o.fresnel);
+    glUniform1i(loc("uFresnel"), li.fresnel);
     glUniform1i(loc("uShadowSteps"), std::max(1, o.shadow_steps));
-    const GLenum filter = o.bilinear ? GL_LINEAR : GL_NEAREST;
     const float normal_lod = std::clamp(o.normal_lod, 0.0f, float(std::max(0, normal_levels_ - 1)));
     glUniform1f(loc("uNormalLod"), normal_lod);
+    glUniform1i(loc("uHasEnvMap"), li.environment_map != nullptr);
+}
+
+// The environment image: uploaded once per map (RGB32F, u repeats, v clamps, bilinear).
+void ImpostorRenderer::uploadEnvironment(const libtrace::EnvironmentMap* env) {
+    Gl& g = *gl_;
+    if (!env || env == g.env_source) return;
+    if (!g.env_tex) glGenTextures(1, &g.env_tex);
+    glBindTexture(GL_TEXTURE_2D, g.env_tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, env->width, env->height, 0, GL_RGB, GL_FLOAT, env->texels.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    g.env_source = env;
+    if (glGetError() != GL_NO_ERROR)
+        glFail("the environment image (" + std::to_string(env->width) + " x " + std::to_string(env->height) +
+               ") does not fit this OpenGL");
+}
+
+void ImpostorRenderer::bindTextures(const RenderOptions& o) {
+    Gl& g = *gl_;
+    auto loc = [&](const char* n) { return glGetUniformLocation(g.program, n); };
+    const bool bilinear = o.filter == TextureFilter::Bilinear;
+    const GLenum filter = bilinear ? GL_LINEAR : GL_NEAREST;
     const GLuint tex[3] = {g.depth_tex, g.normal_tex, g.albedo_tex};
     const char* names[3] = {"uDepth", "uNormal", "uAlbedo"};
     for (int t = 0; t < 3; ++t) {
@@ -338,29 +308,14 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         glBindTexture(GL_TEXTURE_2D_ARRAY, tex[t]);
         if (tex[t]) {
             // The normals' mip levels are read only through --normal-lod (textureLod with that level).
-            glTexParameteri(
-                GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER,
-                t == 1 ? (o.bilinear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST) : filter);
+            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER,
+                            t == 1 ? (bilinear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST) : filter);
             glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
         }
         glUniform1i(loc(names[t]), t);
     }
-    // The environment image: uploaded once per map (RGB32F, u repeats, v clamps, bilinear).
-    const libtrace::EnvironmentMap* env = li.environment_map.get();
-    if (env && env != g.env_source) {
-        if (!g.env_tex) glGenTextures(1, &g.env_tex);
-        glBindTexture(GL_TEXTURE_2D, g.env_tex);
-        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, env->width, env->height, 0, GL_RGB, GL_FLOAT,
-                     env->texels.data());
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        g.env_source = env;
-        if (glGetError() != GL_NO_ERROR)
-            glFail("the environment image (" + std::to_string(env->width) + " x " +
-                   std::to_string(env->height) + ") does not fit this OpenGL");
-    }
+    const libtrace::EnvironmentMap* env = o.lighting.environment_map.get();
+    uploadEnvironment(env);
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, env ? g.env_tex : 0);
     glUniform1i(loc("uEnvMap"), 3);
@@ -376,30 +331,71 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glActiveTexture(GL_TEXTURE6);
     glBindTexture(GL_TEXTURE_2D, g.smooth_mask);
     glUniform1i(loc("uSmoothMask"), 6);
-    glUniform1i(loc("uHasEnvMap"), env != nullptr);
+}
+
+PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
+                                      const RenderOptions& o) {
+    Gl& g = *gl_;
+    const int w = cam.width, h = cam.height;
+    g.framebuffer(w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    glViewport(0, 0, w, h);
+    const float zero[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 5; ++k) glClearBufferfv(GL_COLOR, k, zero);
+    const float one = 1.0f;
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+
+    // Front to back: nearer impostors fill the depth buffer first.
+    std::vector<std::pair<double, const Instance*>> order;
+    for (const Instance& in : instances)
+        order.push_back({glm::length(glm::dvec3(in.model * glm::dvec4(atlas_.center, 1.0)) - cam.eye), &in});
+    std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<float> models;
+    models.reserve(order.size() * 17);
+    for (const auto& [d, in] : order) {
+        const glm::mat4 m(in->model);
+        models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
+        models.push_back(float(std::clamp(in->frame, 0, atlas_.frameCount() - 1)));
+    }
+    glBindVertexArray(g.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g.instances);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
+
+    const libtrace::Lighting& li = o.lighting;
+    g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth);
+    glUseProgram(g.program);
+    setUniforms(cam, o);
+    bindTextures(o);
     const auto t0 = std::chrono::steady_clock::now();
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));
     glFinish();
-    PreviewFrame out;
-    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("draw failed (error " + std::to_string(e) + ")");
+    PreviewFrame out = readBack(cam, o);
+    out.seconds = seconds;
+    return out;
+}
 
-    // Read back, flipping rows: GL's row 0 is the bottom.
+// Reads the attachments back, flipping rows (GL's row 0 is the bottom), into the reference's buffers.
+PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const RenderOptions& o) {
+    const int w = cam.width, h = cam.height;
+    const libtrace::Lighting& li = o.lighting;
     const size_t n = size_t(w) * size_t(h);
-    std::vector<uint8_t> rgba(n * 4);
+    std::vector<uint8_t> rgba(n * 4), flags(n * 4);
     std::vector<float> surface(n * 4), albedo(n * 4), path(n * 4), depth(n);
-    std::vector<uint8_t> flags(n * 4);
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, surface.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT2);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, albedo.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT3);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, flags.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT4);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, path.data());
+    auto read = [&](GLenum attachment, GLenum type, void* data) {
+        glReadBuffer(attachment);
+        glReadPixels(0, 0, w, h, GL_RGBA, type, data);
+    };
+    read(GL_COLOR_ATTACHMENT0, GL_UNSIGNED_BYTE, rgba.data());
+    read(GL_COLOR_ATTACHMENT1, GL_FLOAT, surface.data());
+    read(GL_COLOR_ATTACHMENT2, GL_FLOAT, albedo.data());
+    read(GL_COLOR_ATTACHMENT3, GL_UNSIGNED_BYTE, flags.data());
+    read(GL_COLOR_ATTACHMENT4, GL_FLOAT, path.data());
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    PreviewFrame out;
     out.frame.resize(w, h);
     out.rgba.resize(n * 4);
     out.depth.resize(n);
@@ -407,40 +403,34 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
                             libbake::linearToSrgb(o.background.b));
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x),
-                         dst = size_t(y) * size_t(w) + size_t(x);
+            const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x), dst = size_t(y) * size_t(w) + size_t(x);
             out.depth[dst] = depth[src];
             const bool hit = rgba[src * 4 + 3] > 0;
-            if (!hit && li.translucent) {
+            out.rgba[dst * 4 + 3] = 255;
+            if (!hit && li.mode == libtrace::ShadingMode::Translucent) {
                 // Translucent: the environment shows wherever no impostor covers (as in the reference).
                 glm::dvec3 ro, rd;
                 cam.pixelRay(x, y, ro, rd);
                 const glm::vec3 e = libtrace::environment(glm::vec3(rd), li);
                 out.frame.color[dst] = e;
-                for (int c = 0; c < 3; ++c)
-                    out.rgba[dst * 4 + size_t(c)] = libbake::toUnorm8(libbake::linearToSrgb(e[c]));
-                out.rgba[dst * 4 + 3] = 255;
+                for (int c = 0; c < 3; ++c) out.rgba[dst * 4 + size_t(c)] = libbake::toUnorm8(libbake::linearToSrgb(e[c]));
                 continue;
             }
             for (int c = 0; c < 3; ++c)
-                out.rgba[dst * 4 + size_t(c)] =
-                    hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(bg_srgb[c]);
-            out.rgba[dst * 4 + 3] = 255;
+                out.rgba[dst * 4 + size_t(c)] = hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(bg_srgb[c]);
             if (!hit) continue;
+            const float* s = &surface[src * 4];
             out.frame.exit_dir[dst] = glm::vec3(path[src * 4], path[src * 4 + 1], path[src * 4 + 2]);
             out.frame.inside[dst] = path[src * 4 + 3];
             out.frame.covered[dst] = 1;
             out.frame.shadowed[dst] = flags[src * 4] > 127;
-            out.frame.distance[dst] = surface[src * 4];
-            out.frame.normal[dst] =
-                glm::vec3(surface[src * 4 + 1], surface[src * 4 + 2], surface[src * 4 + 3]);
-            out.frame.albedo[dst] =
-                glm::vec4(albedo[src * 4], albedo[src * 4 + 1], albedo[src * 4 + 2], albedo[src * 4 + 3]);
-            out.frame.color[dst] = glm::vec3(libbake::srgbToLinear(rgba[src * 4] / 255.0f),
-                                             libbake::srgbToLinear(rgba[src * 4 + 1] / 255.0f),
-                                             libbake::srgbToLinear(rgba[src * 4 + 2] / 255.0f));
+            out.frame.distance[dst] = s[0];
+            out.frame.normal[dst] = glm::vec3(s[1], s[2], s[3]);
+            out.frame.albedo[dst] = glm::make_vec4(&albedo[src * 4]);
+            for (int c = 0; c < 3; ++c)
+                out.frame.color[dst][c] = libbake::srgbToLinear(rgba[src * 4 + size_t(c)] / 255.0f);
         }
     return out;
 }
 
-}  // namespace preview
+}  // namespace libpreview

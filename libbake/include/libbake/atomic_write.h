@@ -1,0 +1,23 @@
+// Output that is either complete or absent: every file and folder the tools write goes through here.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace libbake {
+
+// The temporary name beside `path` that a write goes to first: "NAME.tmp-PID.EXT" (the extension kept, so
+// writers that pick a format by it still do).
+std::filesystem::path temporaryPath(const std::filesystem::path& path);
+
+// Calls write(tmp) to write the file, then renames tmp to `path`; on any failure (an exception from
+// `write`, or the rename) the temporary is removed and Error OutputFailed names `path`.
+void writeFileAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write);
+
+// Calls fill(tmp) with a new empty folder beside `dir`, then puts it in place of `dir`: an earlier folder
+// there is moved aside first and removed after, so `dir` is replaced whole, never merged into. On failure
+// the temporary is removed and the earlier folder restored.
+void writeFolderAtomically(const std::string& dir, const std::function<void(const std::filesystem::path& tmp)>& fill);
+
+}  // namespace libbake

@@ -1,0 +1,282 @@
+// Reading a manifest into a typed Atlas: the one place that parses and checks manifest.json for the
+// preview, the verifier, `impostor info` and engine tools.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "libbake/atlas.h"
+#include "libbake/error.h"
+
+namespace libbake {
+
+namespace {
+
+using nlohmann::json;
+
+// Walks the manifest with the key path in every error ("frames.grid[0] must be ...").
+class Reader {
+  public:
+    explicit Reader(std::string manifest_path) : path_(std::move(manifest_path)) {}
+
+    [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+        throw Error(ErrorCode::BadAtlas, path_, key + " " + why);
+    }
+    const json& at(const json& obj, const std::string& key, const std::string& name) const {
+        if (!obj.is_object() || !obj.contains(key)) fail(name, "is missing");
+        return obj[key];
+    }
+    const json& object(const json& obj, const std::string& key, const std::string& name) const {
+        const json& v = at(obj, key, name);
+        if (!v.is_object()) fail(name, "must be an object");
+        return v;
+    }
+    const json& array(const json& obj, const std::string& key, const std::string& name) const {
+        const json& v = at(obj, key, name);
+        if (!v.is_array()) fail(name, "must be a list");
+        return v;
+    }
+    double number(const json& v, const std::string& name) const {
+        if (!v.is_number() || !std::isfinite(v.get<double>())) fail(name, "must be a finite number");
+        return v.get<double>();
+    }
+    double number(const json& obj, const std::string& key, const std::string& name) const {
+        return number(at(obj, key, name), name);
+    }
+    int integer(const json& v, const std::string& name, int lo, int hi) const {
+        if (!v.is_number_integer()) fail(name, "must be a whole number");
+        const int64_t i = v.get<int64_t>();
+        if (i < lo || i > hi) fail(name, "is " + std::to_string(i) + ", not " + range(lo, hi));
+        return int(i);
+    }
+    int integer(const json& obj, const std::string& key, const std::string& name, int lo, int hi) const {
+        return integer(at(obj, key, name), name, lo, hi);
+    }
+    std::string string(const json& obj, const std::string& key, const std::string& name) const {
+        const json& v = at(obj, key, name);
+        if (!v.is_string()) fail(name, "must be a string");
+        return v.get<std::string>();
+    }
+    const std::string& path() const { return path_; }
+
+  private:
+    static std::string range(int lo, int hi) { return std::to_string(lo) + " to " + std::to_string(hi); }
+    std::string path_;
+};
+
+int axisOf(const Reader& rd, const json& axes, const char* key) {
+    const std::string name = std::string("axes.") + key;
+    const std::string a = rd.string(axes, key, name);
+    if (a == "x") return 0;
+    if (a == "y") return 1;
+    if (a == "z") return 2;
+    rd.fail(name, "must be \"x\", \"y\" or \"z\", not \"" + a + "\"");
+}
+
+void readVolume(const Reader& rd, const json& m, Atlas& a) {
+    const json& vol = rd.object(m, "volume", "volume");
+    const json& c = rd.array(vol, "center", "volume.center");
+    if (c.size() != 3) rd.fail("volume.center", "must be three numbers");
+    for (int k = 0; k < 3; ++k) a.center[k] = rd.number(c[size_t(k)], "volume.center");
+    a.radius = rd.number(vol, "radius", "volume.radius");
+    a.half_size = rd.number(vol, "half_size", "volume.half_size");
+    a.padding = vol.contains("padding") ? rd.number(vol["padding"], "volume.padding") : 0.0;
+    if (!(a.radius > 0.0)) rd.fail("volume.radius", "must be above 0");
+    if (!(a.half_size >= a.radius)) rd.fail("volume.half_size", "must be at least volume.radius");
+    if (!(a.padding >= 0.0 && a.padding < 0.5)) rd.fail("volume.padding", "must be 0 to 0.5");
+    const json& ax = rd.object(m, "axes", "axes");
+    a.axes = glm::ivec3(axisOf(rd, ax, "u"), axisOf(rd, ax, "v"), axisOf(rd, ax, "w"));
+    if (a.axes != uvwAxes(Axis(a.axes.z)))
+        rd.fail("axes", "must be right-handed: w = x with u = y, v = z; w = y with u = z, v = x; or w = z "
+                        "with u = x, v = y");
+}
+
+void readFrames(const Reader& rd, const json& m, Atlas& a) {
+    a.resolution = rd.integer(m, "resolution", "resolution", 1, 16384);
+    const json& layers = rd.object(m, "layers", "layers");
+    a.layers = rd.integer(layers, "count", "layers.count", 1, 64);
+    if (layers.contains("sentinel") && rd.number(layers["sentinel"], "layers.sentinel") != 1.0)
+        rd.fail("layers.sentinel", "must be 1");
+    a.width = a.height = a.resolution;
+    if (m.contains("atlas")) {
+        const json& at = rd.object(m, "atlas", "atlas");
+        a.width = rd.integer(at, "width", "atlas.width", 1, 16384);
+        a.height = rd.integer(at, "height", "atlas.height", 1, 16384);
+    }
+    AtlasLayout& l = a.layout;
+    l.tile = a.resolution;
+    if (!m.contains("frames")) {  // written by every version-1 baker; tolerated as one frame
+        l.cols = l.rows = l.frames = 1;
+        a.times = {0.0};
+    } else {
+        const json& fr = rd.object(m, "frames", "frames");
+        l.frames = rd.integer(fr, "count", "frames.count", 1, 4096);
+        const json& grid = rd.array(fr, "grid", "frames.grid");
+        if (grid.size() != 2) rd.fail("frames.grid", "must be [columns, rows]");
+        l.cols = rd.integer(grid[0], "frames.grid[0]", 1, 4096);
+        l.rows = rd.integer(grid[1], "frames.grid[1]", 1, 4096);
+        l.gutter = rd.integer(fr, "gutter", "frames.gutter", 0, 64);
+        if (fr.contains("tile_size") && rd.integer(fr["tile_size"], "frames.tile_size", 1, 16384) != l.tile)
+            rd.fail("frames.tile_size", "must equal resolution");
+        if (int64_t(l.cols) * l.rows < l.frames) rd.fail("frames.grid", "has fewer tiles than frames.count");
+        const json& list = rd.array(fr, "list", "frames.list");
+        if (int(list.size()) != l.frames) rd.fail("frames.list", "must have frames.count entries");
+        for (size_t k = 0; k < list.size(); ++k) {
+            const double t = rd.number(rd.at(list[k], "time", "frames.list[].time"), "frames.list[].time");
+            if (!a.times.empty() && t < a.times.back()) rd.fail("frames.list", "times must not decrease");
+            a.times.push_back(t);
+        }
+        if (fr.contains("clip") && !fr["clip"].is_null()) {
+            const json& c = rd.object(fr, "clip", "frames.clip");
+            a.has_clip = true;
+            a.clip.source = c.value("source", std::string("gltf"));
+            if (c.contains("name") && c["name"].is_string()) a.clip.name = c["name"].get<std::string>();
+            if (c.contains("index")) a.clip.index = rd.integer(c["index"], "frames.clip.index", 0, 1 << 30);
+            if (c.contains("start")) a.clip.start = rd.number(c["start"], "frames.clip.start");
+            if (c.contains("end")) a.clip.end = rd.number(c["end"], "frames.clip.end");
+            if (c.contains("period")) a.clip.period = rd.number(c["period"], "frames.clip.period");
+            if (c.contains("loop")) {
+                if (!c["loop"].is_boolean()) rd.fail("frames.clip.loop", "must be true or false");
+                a.clip.loop = c["loop"].get<bool>();
+            }
+            if (a.clip.source != "gltf" && a.clip.source != "sequence")
+                rd.fail("frames.clip.source", "must be \"gltf\" or \"sequence\"");
+            if (a.clip.period < 0.0) rd.fail("frames.clip.period", "must not be negative");
+        }
+    }
+    if (l.width() != a.width || l.height() != a.height)
+        rd.fail("atlas", "is " + std::to_string(a.width) + " x " + std::to_string(a.height) +
+                             " but the frame grid needs " + std::to_string(l.width()) + " x " +
+                             std::to_string(l.height()));
+}
+
+// A file name inside the atlas folder: relative, one component, no NUL.
+std::string fileName(const Reader& rd, const json& f, const std::string& map) {
+    const std::string name = rd.string(f, "file", map + ".files[].file");
+    const std::filesystem::path p(name);
+    if (name.empty() || name.find('\0') != std::string::npos || p.is_absolute() || p.has_parent_path() ||
+        name == "." || name == "..")
+        rd.fail(map + ".files[].file", "'" + name + "' must be a file name inside the atlas folder");
+    return name;
+}
+
+// A map's files; every layer 0..layers-1 held by exactly one channel.
+std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::string& map, size_t per_file,
+                               int layers) {
+    const json& files = rd.array(rd.object(m, map, map), "files", map + ".files");
+    std::vector<MapFile> out;
+    std::vector<int> held(size_t(layers), 0);
+    for (const json& f : files) {
+        MapFile mf;
+        mf.file = fileName(rd, f, map);
+        const json& ls = rd.array(f, "layers", map + ".files[].layers");
+        if (ls.empty() || ls.size() > per_file)
+            rd.fail(map + ".files[].layers", "must list 1 to " + std::to_string(per_file) + " layers");
+        for (const json& l : ls) {
+            const int k = l.is_null() ? -1 : rd.integer(l, map + ".files[].layers[]", 0, layers - 1);
+            if (k >= 0 && held[size_t(k)]++) rd.fail(map + ".files", "hold layer " + std::to_string(k) + " twice");
+            mf.layers.push_back(k);
+        }
+        out.push_back(mf);
+    }
+    for (int k = 0; k < layers; ++k)
+        if (!held[size_t(k)]) rd.fail(map + ".files", "hold no layer " + std::to_string(k));
+    return out;
+}
+
+void readMaps(const Reader& rd, const json& m, Atlas& a) {
+    const std::string df = rd.string(rd.object(m, "depth", "depth"), "format", "depth.format");
+    if (!parseDepthFormat(df, a.depth_format)) rd.fail("depth.format", "'" + df + "' is not u8, u16, f16 or f32");
+    a.depth_files = readFiles(rd, m, "depth", 4, a.layers);
+    a.has_normal = m.contains("normal");
+    if (a.has_normal) {
+        const std::string nf = rd.string(rd.object(m, "normal", "normal"), "format", "normal.format");
+        if (!parseNormalFormat(nf, a.normal_format)) rd.fail("normal.format", "'" + nf + "' is not oct16 or xyz8");
+        a.normal_files = readFiles(rd, m, "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, a.layers);
+    }
+    a.has_albedo = m.contains("albedo");
+    if (a.has_albedo) a.albedo_files = readFiles(rd, m, "albedo", 1, a.layers);
+}
+
+void readOptics(const Reader& rd, const json& m, Atlas& a) {
+    if (!m.contains("optics") || m["optics"].is_null()) return;
+    const json& op = rd.object(m, "optics", "optics");
+    if (op.contains("ior")) {
+        const double ior = rd.number(op["ior"], "optics.ior");
+        if (!(ior > 0.0)) rd.fail("optics.ior", "must be above 0");
+        a.optics.ior = float(ior);
+    }
+    if (op.contains("absorption")) {
+        const json& ab = rd.array(op, "absorption", "optics.absorption");
+        if (ab.size() != 3) rd.fail("optics.absorption", "must be three numbers");
+        for (int c = 0; c < 3; ++c) {
+            const double v = rd.number(ab[size_t(c)], "optics.absorption");
+            if (v < 0.0) rd.fail("optics.absorption", "must be three numbers of 0 or more");
+            a.optics.absorption[c] = float(v);
+        }
+    }
+}
+
+}  // namespace
+
+nlohmann::json readManifest(const std::string& dir) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::BadAtlas, dir, "is not an atlas folder");
+    const fs::path mp = fs::path(dir) / "manifest.json";
+    if (!fs::is_regular_file(mp, ec)) throw Error(ErrorCode::BadAtlas, mp.string(), "is missing or not a file");
+    std::ifstream f(mp);
+    if (!f) throw Error(ErrorCode::BadAtlas, mp.string(), "cannot be read");
+    json m = json::parse(f, nullptr, false);
+    if (m.is_discarded() || !m.is_object()) throw Error(ErrorCode::BadAtlas, mp.string(), "is not valid JSON");
+    if (!m.contains("format") || !m["format"].is_string() || m["format"].get<std::string>() != kManifestFormat)
+        throw Error(ErrorCode::BadAtlas, mp.string(), std::string("is not a ") + kManifestFormat + " manifest");
+    if (!m.contains("version") || !m["version"].is_number_integer() || m["version"].get<int64_t>() != kManifestVersion)
+        throw Error(ErrorCode::BadAtlas, mp.string(),
+                    "has manifest version " + (m.contains("version") ? m["version"].dump() : std::string("(none)")) +
+                        "; this impostor reads version " + std::to_string(kManifestVersion));
+    return m;
+}
+
+Atlas readAtlas(const std::string& dir) {
+    Atlas a;
+    a.dir = dir;
+    a.document = readManifest(dir);
+    const Reader rd((std::filesystem::path(dir) / "manifest.json").string());
+    const json& m = a.document;
+    a.version = m["version"].get<int>();
+    readVolume(rd, m, a);
+    readFrames(rd, m, a);
+    readMaps(rd, m, a);
+    readOptics(rd, m, a);
+    if (m.contains("source") && m["source"].is_object()) {
+        const json& src = m["source"];
+        if (src.contains("file") && src["file"].is_string()) a.source_file = src["file"].get<std::string>();
+        if (src.contains("sha1") && src["sha1"].is_string()) a.source_sha1 = src["sha1"].get<std::string>();
+    }
+    return a;
+}
+
+double Atlas::period() const {
+    const int n = frameCount();
+    if (has_clip && clip.period > 0.0) return clip.period;
+    if (n <= 1) return 0.0;
+    return (times.back() - times.front()) * n / (n - 1);
+}
+
+int Atlas::frameAt(double t) const {
+    const int n = frameCount();
+    if (n <= 1 || !std::isfinite(t)) return 0;
+    const double start = times.front(), p = period();
+    double local = p > 0.0 ? std::fmod(t - start, p) : 0.0;
+    if (local < 0.0) local += p;
+    int k = 0;
+    while (k + 1 < n && times[size_t(k + 1)] - start <= local + 1e-9) ++k;
+    return k;
+}
+
+glm::dvec3 Atlas::toTexture(const glm::dvec3& p) const {
+    const glm::dvec3 t = (p - center) / (2.0 * half_size) + 0.5;
+    return {t[axes.x], t[axes.y], t[axes.z]};
+}
+
+}  // namespace libbake

@@ -1,0 +1,9 @@
+#include "libbake/atlas.h"
+
+namespace libbake {
+
+const char* version() {
+    return IMPOSTOR_VERSION;
+}
+
+}  // namespace libbake

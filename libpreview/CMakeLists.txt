@@ -1,0 +1,19 @@
+# libpreview: the OSMesa preview renderer (draws atlases as a game does), scene set-up and verifyAtlas.
+# Shaders stay readable files (the reference users port to an engine) and are compiled into the library at
+# build time, so it runs from any folder.
+set(SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.h)
+add_custom_command(
+    OUTPUT ${SHADER_HEADER}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_HEADER} -DVERT=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert
+            -DFRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
+    DEPENDS shaders/impostor.vert shaders/impostor.frag embed_shaders.cmake
+    COMMENT "Embedding impostor shaders")
+
+add_library(libpreview src/gl_context.cpp src/impostor_renderer.cpp src/scene.cpp src/verify_atlas.cpp ${SHADER_HEADER})
+add_library(impostor::preview ALIAS libpreview)
+set_target_properties(libpreview PROPERTIES OUTPUT_NAME impostor_preview EXPORT_NAME preview)
+target_include_directories(libpreview PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(libpreview PUBLIC libbake libtrace PRIVATE OSMesa::OSMesa)
+target_compile_options(libpreview PRIVATE ${IMPOSTOR_WARNINGS})

@@ -1,0 +1,77 @@
+// Draws baked atlases the way a game does: instanced billboards whose fragment shader ray-marches the
+// depth layers (shaders/impostor.vert, shaders/impostor.frag). Needs a current GL context (GlContext).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "libbake/atlas.h"
+#include "libtrace/camera.h"
+#include "libtrace/reference_render.h"
+
+namespace libpreview {
+
+// How layer textures are filtered. Smooth: bilinear depths and normals only where the 2 x 2 texels around
+// the sample hold the same layers (libbake::smoothFootprints), nearest elsewhere; bilinear: the GPU's
+// everywhere, silhouettes included.
+enum class TextureFilter { Nearest, Bilinear, Smooth };
+const char* filterName(TextureFilter filter);
+// The `auto` policy, in one place: smooth where rays bounce (a mirror or a refraction magnifies a stair
+// step's normal: reflective sphere 23.5 -> 30.5 dB against the reference), nearest for opaque (smooth
+// costs it 1.7x frame time for a smaller gain there; measured in the README).
+TextureFilter defaultFilter(libtrace::ShadingMode mode);
+// "auto", "nearest", "bilinear" or "smooth" (auto resolved for `mode`); false for anything else.
+bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& filter);
+
+struct RenderOptions {
+    int linear_steps = 16;  // linear search steps through the bounding sphere (1 to 1024)
+    int binary_steps = 8;   // bisection steps after the first inside sample (0 to 64)
+    TextureFilter filter = TextureFilter::Nearest;  // defaultFilter(lighting.mode) for the CLI's auto
+    float normal_lod = 0.0f;  // read normals from this mip level (each texel the mean of 2^lod x 2^lod)
+    libtrace::Lighting lighting;  // mode, light, shadows, Fresnel, optics, environment: as the reference
+    glm::vec3 background{0.0f};   // linear RGB behind the impostors
+    int shadow_steps = 32;        // linear steps of the shadow march
+};
+
+struct Instance {
+    glm::dmat4 model{1.0};  // object -> world; rotation, uniform scale, translation
+    int frame = 0;          // animation frame (tile) this instance shows
+};
+
+struct PreviewFrame {
+    libtrace::Frame frame;      // the same buffers as the reference renderer (row 0 at the top)
+    std::vector<uint8_t> rgba;  // sRGB-encoded RGBA8 picture, row 0 at the top
+    std::vector<float> depth;   // window depth in [0, 1], 1 where nothing was drawn
+    double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
+};
+
+class ImpostorRenderer {
+  public:
+    // Loads the atlas (manifest, layer images) into textures and builds the shader program. Needs a
+    // current GL context (GlContext).
+    explicit ImpostorRenderer(const std::string& atlas_dir);
+    explicit ImpostorRenderer(libbake::Atlas atlas);
+    ~ImpostorRenderer();
+
+    PreviewFrame render(const libtrace::Camera& camera, const std::vector<Instance>& instances,
+                        const RenderOptions& options);
+
+    const libbake::Atlas& atlas() const { return atlas_; }
+    glm::dvec3 center() const { return atlas_.center; }  // bounding sphere, object space
+    double radius() const { return atlas_.radius; }
+
+  private:
+    struct Gl;
+    void upload(const libbake::LayerStack& stack);
+    void uploadEnvironment(const libtrace::EnvironmentMap* env);
+    void bindTextures(const RenderOptions& options);
+    void setUniforms(const libtrace::Camera& camera, const RenderOptions& options);
+    PreviewFrame readBack(const libtrace::Camera& camera, const RenderOptions& options);
+    std::unique_ptr<Gl> gl_;
+    libbake::Atlas atlas_;
+    bool has_normal_ = false, has_albedo_ = false;
+    int normal_levels_ = 1;
+};
+
+}  // namespace libpreview

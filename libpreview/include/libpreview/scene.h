@@ -1,0 +1,40 @@
+// What a preview draws: cameras around an atlas's bounding sphere and scattered instances.
+#pragma once
+
+#include <glm/glm.hpp>
+#include <vector>
+
+#include "libbake/atlas.h"
+#include "libbake/verify.h"
+#include "libpreview/impostor_renderer.h"
+#include "libtrace/camera.h"
+
+namespace libpreview {
+
+// How a view direction becomes a camera around a sphere (centre, radius): an orbit at `distance` radii,
+// or an explicit eye (and target, default the centre).
+struct CameraRig {
+    int width = 256, height = 256;
+    double distance = 3.0;  // orbit distance in radii (above 1)
+    double fov_deg = 40.0;
+    bool ortho = false;  // orthographic, covering the sphere
+    glm::dvec3 up{0.0, 1.0, 0.0};
+    bool has_eye = false, has_target = false;
+    glm::dvec3 eye{0.0}, target{0.0};
+
+    // Error Usage when an explicit eye coincides with the target.
+    libtrace::Camera camera(const libbake::ViewDirection& view, const glm::dvec3& centre, double radius) const;
+};
+
+// N impostors on a jittered grid with random orientation and scale (seeded), centred on the world origin;
+// `extent`: the radius of a sphere around them all. One instance: the identity, extent = radius.
+std::vector<Instance> scatterInstances(int n, unsigned seed, const glm::dvec3& centre, double radius,
+                                       double& extent);
+
+// The frame each instance shows: `frame` when it is 0 or more; else the frame at `time` (when has_time)
+// plus each instance's own random offset within the clip (seeded), so a herd does not move in lockstep; a
+// single instance without either shows frame 0.
+void assignFrames(std::vector<Instance>& instances, const libbake::Atlas& atlas, int frame, bool has_time,
+                  double time, unsigned seed);
+
+}  // namespace libpreview

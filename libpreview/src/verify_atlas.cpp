@@ -1,0 +1,66 @@
+#include "libpreview/verify_atlas.h"
+
+#include "libbake/error.h"
+
+namespace libpreview {
+
+VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& posed, const VerifyOptions& o) {
+    const libbake::Atlas& atlas = renderer.atlas();
+    const int frame_count = atlas.frameCount();
+    std::vector<int> frames = o.frames;
+    if (frames.empty())
+        for (int k = 0; k < frame_count; ++k) frames.push_back(k);
+    for (int k : frames)
+        if (k < 0 || k >= frame_count)
+            throw libbake::Error(libbake::ErrorCode::Usage, atlas.dir,
+                                 "has no frame " + std::to_string(k) + " (0 to " + std::to_string(frame_count - 1) + ")");
+    const std::vector<libbake::ViewDirection> views = o.views.empty() ? libbake::defaultViews() : o.views;
+    const bool color_error = o.render.lighting.mode != libtrace::ShadingMode::Opaque;
+    VerifyResult out;
+    libtrace::Mesh mesh = posed.first.mesh;
+    for (int k : frames) {
+        if (k > 0) posed.pose(k, mesh);
+        const libtrace::Scene scene(mesh, libtrace::Placement{atlas.center, 1.0 / atlas.radius, glm::dvec3(0.0)});
+        for (const libbake::ViewDirection& view : views) {
+            const libtrace::Camera cam = o.rig.camera(view, atlas.center, atlas.radius);
+            const libtrace::Frame ref = libtrace::renderReference(scene, cam, o.render.lighting);
+            const PreviewFrame imp = renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, o.render);
+            libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, atlas.radius);
+            m.view = view;
+            if (frame_count > 1) m.view.name = "frame " + std::to_string(k) + ": " + view.name;
+            out.views.push_back(m);
+            if (o.diff) libbake::diffRow(ref, imp.frame, atlas.radius, out.diff, color_error);
+        }
+    }
+    if (o.diff) {
+        out.diff_width = (color_error ? 4 : 3) * o.rig.width;
+        out.diff_height = o.rig.height * int(out.views.size());
+    }
+    return out;
+}
+
+nlohmann::json verifyReport(const VerifyResult& r, const VerifyOptions& o, const libbake::Thresholds& t,
+                            bool& pass) {
+    nlohmann::json report = libbake::verificationReport(r.views, t, pass);
+    const RenderOptions& ro = o.render;
+    const libtrace::Lighting& li = ro.lighting;
+    report["size"] = {o.rig.width, o.rig.height};
+    report["render"] = {{"linear_steps", ro.linear_steps},
+                        {"binary_steps", ro.binary_steps},
+                        {"filter", filterName(ro.filter)},
+                        {"mode", libtrace::shadingModeName(li.mode)},
+                        {"normal_lod", int(ro.normal_lod)},
+                        {"shadows", li.shadows},
+                        {"fresnel", li.fresnel},
+                        {"distance_radii", o.rig.distance},
+                        {"fov", o.rig.fov_deg},
+                        {"ortho", o.rig.ortho}};
+    if (li.mode == libtrace::ShadingMode::Translucent) {
+        report["render"]["ior"] = li.ior;
+        report["render"]["max_bounces"] = li.max_bounces;
+        report["render"]["absorption"] = {li.absorption.x, li.absorption.y, li.absorption.z};
+    }
+    return report;
+}
+
+}  // namespace libpreview
