@@ -7,6 +7,8 @@ add_library(libbake
     src/winding_intervals.cpp
     src/encoding.cpp
     src/bake.cpp
+    src/bake_job.cpp
+    src/layer_filters.cpp
     src/atlas_writer.cpp
     src/atlas_reader.cpp
     src/atlas_manifest.cpp

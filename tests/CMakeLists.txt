@@ -5,6 +5,8 @@ add_executable(impostor_tests
     test_winding.cpp
     test_trace.cpp
     test_encoding.cpp
+    test_layer_filters.cpp
+    test_atlas.cpp
     test_bake_analytic.cpp
     test_models.cpp
     test_cli.cpp

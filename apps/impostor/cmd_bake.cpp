@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/bake_job.h"
 #include "libbake/error.h"
 #include "libbake/frames.h"
 #include "libbake/load_mesh.h"
@@ -81,6 +82,21 @@ void resolve(BakeOptions& o) {
     if (s.gutter < 0 || s.gutter > 64) throw usage("--gutter must be 0 to 64 texels");
 }
 
+void printSummary(const BakeOptions& o, const libbake::BakeOutcome& done) {
+    for (const std::string& w : done.source.warnings)
+        std::fprintf(stderr, "impostor: warning: %s: %s\n", o.input.c_str(), w.c_str());
+    const libbake::BakeResult& r = done.result;
+    const auto& st = r.stats;
+    if (r.frames.size() > 1)
+        std::printf("%zu frames at t = %.3f .. %.3f s, atlas %d x %d\n", r.frames.size(), done.times.front(),
+                    done.times.back(), done.manifest["atlas"]["width"].get<int>(),
+                    done.manifest["atlas"]["height"].get<int>());
+    std::printf("%s -> %s: %d x %d, %d layers along %s, %.1f%% covered, %llu truncated texels, %.2f s\n",
+                o.input.c_str(), o.output.c_str(), r.stack().resolution, r.stack().resolution, r.stack().layers,
+                libbake::axisName(int(r.volume.axis)), 100.0 * double(st.covered_texels) / double(st.texels),
+                (unsigned long long)st.truncated_texels, r.seconds);
+}
+
 }  // namespace
 
 std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
@@ -142,74 +158,24 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
 
     return [o, &global]() {
         resolve(*o);
-        libbake::validateSettings(o->settings);
-        libbake::checkOutputDir(o->output);
         std::unique_ptr<tbb::global_control> threads;
         if (o->threads > 0)
             threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                             size_t(o->threads));
-
         ProgressBar bar(global.quiet);
-        const bool sequence = libbake::isMeshSequence(o->input);
-        libbake::FrameSet frames;
-        if (sequence) {
-            frames = libbake::openMeshSequence(o->input, o->frames);
-        } else if (o->animated()) {
-            frames = libbake::openGltfAnimation(o->input, o->frames);
-        } else {
-            frames.first = libbake::loadMesh(o->input);
-            frames.times = {0.0};
-        }
-        const int frame_count = int(frames.times.size());
-        if (frame_count > 1) {
-            libbake::layoutFrames(frame_count, o->settings.resolution, o->settings.gutter);  // fits 16384?
-            libbake::validateSettings(o->settings, frame_count);
-        }
-        libbake::LoadedMesh& loaded = frames.first;
-        libbake::SourceInfo src = libbake::describeSource(sequence ? frames.files.front() : o->input);
-        if (sequence) src.path = o->input;
-        src.animation = frames.clip;
-        src.optics = libbake::opticsOf(loaded.mesh);
-        src.format = loaded.format;
-        src.triangles = loaded.mesh.triangleCount();
-        src.vertices = loaded.mesh.vertexCount();
-        src.warnings = loaded.warnings;
-        if (loaded.skipped_primitives)
-            src.warnings.push_back(std::to_string(loaded.skipped_primitives) +
-                                   " point or line primitives skipped");
-        libbake::BakeSettings settings = o->settings;
-        settings.progress = [&bar](const std::string& stage, double f) { bar.update(stage, f); };
-        libbake::BakeResult result =
-            frame_count > 1
-                ? libbake::bakeFrames(loaded.mesh, frame_count, frames.pose, frames.times, settings)
-                : libbake::bake(loaded.mesh, settings);
-        // A closed mesh seen from outside is met on a front face first; mostly back faces first means its
-        // winding is reversed (inside out), and the winding rule bakes it as shells, not a solid.
-        if (result.stats.covered_texels > 0 &&
-            result.stats.back_face_first_texels * 2 > result.stats.covered_texels)
-            src.warnings.push_back(
-                "the mesh looks inside out: " +
-                std::to_string(100 * result.stats.back_face_first_texels / result.stats.covered_texels) +
-                "% of rays meet a back face first (reverse its winding for a solid bake)");
-        bar.update("write", 0.0);
-        nlohmann::json manifest = libbake::writeAtlas(o->output, result, o->settings, src);
-        bar.update("write", 1.0);
+        libbake::BakeJob job;
+        job.input = o->input;
+        job.output = o->output;
+        job.settings = o->settings;
+        job.animated = o->animated();
+        job.frames = o->frames;
+        job.settings.progress = [&bar](const std::string& stage, double f) {
+            bar.update(stage, f);
+            return true;
+        };
+        const libbake::BakeOutcome done = libbake::bakeToAtlas(job);
         bar.finish();
-        if (!global.quiet) {
-            for (const std::string& w : src.warnings)
-                std::fprintf(stderr, "impostor: warning: %s: %s\n", o->input.c_str(), w.c_str());
-            const auto& st = result.stats;
-            if (frame_count > 1)
-                std::printf("%d frames at t = %.3f .. %.3f s, atlas %d x %d\n", frame_count,
-                            frames.times.front(), frames.times.back(), manifest["atlas"]["width"].get<int>(),
-                            manifest["atlas"]["height"].get<int>());
-            std::printf(
-                "%s -> %s: %d x %d, %d layers along %s, %.1f%% covered, %llu truncated texels, %.2f s\n",
-                o->input.c_str(), o->output.c_str(), result.stack().resolution, result.stack().resolution,
-                result.stack().layers, libbake::axisName(int(result.volume.axis)),
-                100.0 * double(st.covered_texels) / double(st.texels),
-                (unsigned long long)st.truncated_texels, result.seconds);
-        }
+        if (!global.quiet) printSummary(*o, done);
         return 0;
     };
 }

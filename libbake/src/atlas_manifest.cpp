@@ -170,7 +170,8 @@ std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::strin
         mf.file = fileName(rd, f, map);
         const json& ls = rd.array(f, "layers", map + ".files[].layers");
         if (ls.empty() || ls.size() > per_file)
-            rd.fail(map + ".files[].layers", "must list 1 to " + std::to_string(per_file) + " layers");
+            rd.fail(map + ".files[].layers",
+                    per_file == 1 ? std::string("must list one layer") : "must list 1 to " + std::to_string(per_file) + " layers");
         for (const json& l : ls) {
             const int k = l.is_null() ? -1 : rd.integer(l, map + ".files[].layers[]", 0, layers - 1);
             if (k >= 0 && held[size_t(k)]++) rd.fail(map + ".files", "hold layer " + std::to_string(k) + " twice");

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "libbake/atlas.h"
+#include "libbake/layer_filters.h"
 #include "libbake/error.h"
 #include "shaders.h"  // generated: kImpostorVert, kImpostorFrag
 

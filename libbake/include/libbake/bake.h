@@ -35,7 +35,8 @@ struct BakeSettings {
     bool has_sphere = false;       // use `sphere` as the volume instead of fitting one
     Sphere sphere;
     // Called now and then from worker threads (serialised): stage name and fraction done in [0, 1].
-    std::function<void(const std::string& stage, double fraction)> progress;
+    // Returning false cancels the bake: it stops soon after and throws Error Cancelled.
+    std::function<bool(const std::string& stage, double fraction)> progress;
 };
 
 // Layer data for every texel, `layers` boundaries each, increasing in w; unused boundaries hold the
@@ -105,7 +106,7 @@ struct BakeResult {
 };
 
 // Throws libbake::Error (Usage for bad settings, TooLarge when the memory estimate exceeds what the
-// machine has).
+// machine has, Cancelled when the progress callback asked to stop).
 BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& settings);
 
 // An animation: frame 0 is `first`; pose(k, mesh) turns a copy of it into frame k in place (same
@@ -137,25 +138,5 @@ void validateSettings(const BakeSettings& settings, int frames = 1);
 uint64_t estimateBakeBytes(const BakeSettings& settings, int frames = 1);
 // Physical memory available to this process now (MemAvailable), in bytes.
 uint64_t availableMemoryBytes();
-
-}  // namespace libbake
-
-namespace libbake {
-
-// Mip levels of the normal maps, the paper's remedy for refraction normals read off the surface
-// (section 4: "the normal textures are mipmapped so each sampled point is actually the average of
-// several neighboring points"). Level k (1..levels) has planes of max(1, width >> k) x max(1, height >> k)
-// per layer; each texel averages the 2 x 2 texels of level k-1 that hold a surface on that layer (no
-// surface: zero, as in level 0) and is renormalised, so empty texels neither shorten nor bend it. Returned
-// as [level - 1][(layer * h_k + y) * w_k + x], unit vectors or zero.
-std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& stack, int levels);
-
-// Where the preview's smooth filter may blend: bit s of texel (x, y) (row-major, width x height) is set
-// when the 2 x 2 texels (x..x+1, y..y+1; clamped at the edge) agree on layers 4s..4s+3 — each layer present
-// in all four or in none, its depths within `spread_texels` texels of each other — and none of those
-// texels holds an interval thinner than `thin_texels` (a 1-texel shell: blending would mix a sheet's two
-// sides). Bilinear filtering there samples one continuous surface. Slices past 16 (64 layers) stay 0.
-std::vector<uint16_t> smoothFootprints(const LayerStack& stack, float spread_texels = 32.0f,
-                                       float thin_texels = 2.5f);
 
 }  // namespace libbake

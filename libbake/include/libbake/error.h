@@ -18,6 +18,7 @@ enum class ErrorCode {
     BadAtlas = 9,           // an atlas directory that is missing, corrupt, or of an unknown version
     Internal = 10,          // a bug: please report it
     GlUnavailable = 11,     // no OpenGL context could be created (preview, verify)
+    Cancelled = 12,         // the caller's progress callback asked to stop (library use; the CLI never does)
 };
 
 inline int exitStatus(ErrorCode code) {

@@ -1,0 +1,38 @@
+// `impostor bake` as one call: load a mesh (or a glTF clip, or a mesh sequence), bake it, write the atlas.
+// The stages are bake.h, frames.h, load_mesh.h and atlas.h; this is their usual order.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/frames.h"
+
+namespace libbake {
+
+struct BakeJob {
+    std::string input;   // a mesh file, a sequence pattern (walk_%03d.obj) or a .txt list of mesh files
+    std::string output;  // the atlas folder (replaced when it holds an earlier atlas)
+    BakeSettings settings;
+    bool animated = false;  // bake the glTF clip `frames` names (a sequence is always animated)
+    FrameRequest frames;
+};
+
+struct BakeOutcome {
+    BakeResult result;
+    SourceInfo source;        // with every warning for the user (the loader's, skipped primitives, inside out)
+    nlohmann::json manifest;  // as written
+    std::vector<double> times;
+};
+
+// The inside-out rule: a closed mesh seen from outside is met on a front face first; mostly back faces
+// first means its winding is reversed, and the winding rule bakes it as shells, not a solid. The warning,
+// or empty.
+std::string insideOutWarning(const BakeStats& stats);
+
+// Checks the settings and the output folder before loading anything, then loads, bakes and writes.
+// Throws libbake::Error with the file concerned; leaves no output behind on failure.
+BakeOutcome bakeToAtlas(const BakeJob& job);
+
+}  // namespace libbake
