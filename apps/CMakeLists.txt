@@ -1,5 +1,6 @@
-add_executable(impostor
-    impostor/main.cpp
+# The command line: a library of subcommands (tests run it in-process) and the executable around it.
+add_library(impostor_cli STATIC
+    impostor/cli.cpp
     impostor/progress.cpp
     impostor/cmd_bake.cpp
     impostor/cmd_info.cpp
@@ -7,5 +8,10 @@ add_executable(impostor
     impostor/cmd_verify.cpp
     impostor/view_options.cpp
 )
-target_link_libraries(impostor PRIVATE libbake libpreview CLI11::CLI11)
+target_include_directories(impostor_cli PUBLIC impostor)
+target_link_libraries(impostor_cli PUBLIC libbake libpreview CLI11::CLI11)
+target_compile_options(impostor_cli PRIVATE ${IMPOSTOR_WARNINGS})
+
+add_executable(impostor impostor/main.cpp)
+target_link_libraries(impostor PRIVATE impostor_cli)
 target_compile_options(impostor PRIVATE ${IMPOSTOR_WARNINGS})

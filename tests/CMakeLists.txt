@@ -16,11 +16,20 @@ add_executable(impostor_tests
     test_frames.cpp
     test_translucent.cpp
 )
-target_link_libraries(impostor_tests PRIVATE libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
+target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(impostor_tests PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(impostor_tests PRIVATE
     IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"
     IMPOSTOR_EXE="$<TARGET_FILE:impostor>"
     IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(impostor_tests impostor)
-gtest_discover_tests(impostor_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# Labels, so `ctest -L unit` runs the fast core in seconds: unit (no GL, no shared models), gl (the preview
+# renderer on generated shapes), models (the shared models), cli (the command line, mostly in-process).
+function(impostor_label label filter)
+    gtest_discover_tests(impostor_tests TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 600 LABELS ${label})
+endfunction()
+impostor_label(unit "Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
+impostor_label(gl "Preview.*:Translucent.*")
+impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
+impostor_label(cli "Cli.*")

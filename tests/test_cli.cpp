@@ -10,8 +10,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli.h"
 #include "models.h"
 
 namespace fs = std::filesystem;
@@ -23,15 +25,77 @@ struct Result {
     std::string output;  // stdout and stderr
 };
 
-Result impostor(const std::string& args) {
+// The words of a command line as a shell splits them ('...' and "..." quote).
+std::vector<std::string> splitArgs(const std::string& s) {
+    std::vector<std::string> out;
+    std::string cur;
+    bool word = false;
+    char quote = 0;
+    for (char c : s) {
+        if (quote) {
+            if (c == quote) quote = 0;
+            else cur += c;
+        } else if (c == '\'' || c == '"') {
+            quote = c;
+            word = true;
+        } else if (c == ' ') {
+            if (word) out.push_back(cur);
+            cur.clear();
+            word = false;
+        } else {
+            cur += c;
+            word = true;
+        }
+    }
+    if (word) out.push_back(cur);
+    return out;
+}
+
+void flushAll() {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::cout.flush();
+    std::cerr.flush();
+}
+
+// `impostor ARGS` run in this process (impostor::run, what the executable's main calls), standard output
+// and error captured together: most CLI tests pay no process start-up (~0.5 s with OpenImageIO's libraries).
+Result cli(const std::string& args) {
+    std::vector<std::string> words = splitArgs(args);
+    words.insert(words.begin(), "impostor");
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    flushAll();
+    FILE* capture = std::tmpfile();
+    const int saved_out = dup(1), saved_err = dup(2);
+    dup2(fileno(capture), 1);
+    dup2(fileno(capture), 2);
     Result r;
-    std::string cmd = std::string(IMPOSTOR_EXE) + " " + args + " 2>&1";
+    r.status = impostor::run(int(words.size()), argv.data());
+    flushAll();
+    dup2(saved_out, 1);
+    dup2(saved_err, 2);
+    close(saved_out);
+    close(saved_err);
+    std::rewind(capture);
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, capture)) > 0) r.output.append(buf, n);
+    std::fclose(capture);
+    return r;
+}
+
+// The same through the real executable (a process of its own, with `env` before it).
+Result impostorProcess(const std::string& args, const std::string& env = "") {
+    Result r;
+    const std::string cmd = env + (env.empty() ? "" : " ") + std::string(IMPOSTOR_EXE) + " " + args + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return r;
     char buf[4096];
     size_t n;
     while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-    int st = pclose(p);
+    const int st = pclose(p);
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
 }
@@ -60,7 +124,7 @@ class Cli : public ::testing::Test {
     void expectFailure(const std::string& input, const std::string& extra, int status,
                        const std::string& words) {
         Result r =
-            impostor("bake '" + input + "' -o '" + (dir / "atlas").string() + "' --resolution 32 " + extra);
+            cli("bake '" + input + "' -o '" + (dir / "atlas").string() + "' --resolution 32 " + extra);
         EXPECT_EQ(r.status, status) << r.output;
         EXPECT_NE(r.output.find(words), std::string::npos)
             << "message should say '" << words << "': " << r.output;
@@ -126,7 +190,7 @@ const float kTriangle[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
 
 TEST_F(Cli, BakesAndDescribesAnAtlas) {
     std::string in = write("tri.gltf", triangleGltf(kTriangle));
-    Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 64");
+    Result r = cli("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 64");
     ASSERT_EQ(r.status, 0) << r.output;
     ASSERT_TRUE(fs::exists(dir / "atlas" / "manifest.json"));
     nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"));
@@ -144,24 +208,53 @@ TEST_F(Cli, BakesAndDescribesAnAtlas) {
     for (const auto& f : m["depth"]["files"])
         EXPECT_TRUE(fs::exists(dir / "atlas" / f["file"].get<std::string>()));
 
-    Result info = impostor("info '" + (dir / "atlas").string() + "'");
+    Result info = cli("info '" + (dir / "atlas").string() + "'");
     EXPECT_EQ(info.status, 0) << info.output;
     EXPECT_NE(info.output.find("2 depth layers"), std::string::npos) << info.output;
     EXPECT_NE(info.output.find("thin-shell"), std::string::npos) << info.output;
 
     // Baking again replaces the atlas in place.
-    r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet");
+    r = cli("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(r.output.empty()) << "--quiet prints nothing: " << r.output;
     EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"))["resolution"], 32);
 }
 
 TEST_F(Cli, HelpShowsDefaultsAndRanges) {
-    Result r = impostor("bake --help");
+    Result r = cli("bake --help");
     EXPECT_EQ(r.status, 0);
     for (const char* s : {"--resolution", "512", "16384", "--layers", "auto", "--max-layers", "8", "--axis",
                           "--maps", "--depth-format", "u16", "--threads", "--quiet"})
         EXPECT_NE(r.output.find(s), std::string::npos) << s;
+}
+
+// One run of the real executable per exit status (the rest of this file runs the CLI in-process): what a
+// pipeline sees, process start-up, main and the status it returns included.
+TEST_F(Cli, ProcessExitStatuses) {
+    const std::string tet = write("tet 50%.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    const std::string atlas = (dir / "atlas").string();
+    const std::vector<std::pair<std::string, int>> runs = {
+        {"bake '" + tet + "' -o '" + atlas + "' --resolution 32 --quiet", 0},  // a % in a file's name is no pattern
+        {"verify '" + tet + "' '" + atlas + "' --views 2 --size 24x24 --max-depth-error 0 --quiet", 1},
+        {"bake '" + tet + "' -o '" + atlas + "' --resolution 64.5", 2},
+        {"bake '" + (dir / "missing_%s.obj").string() + "' -o '" + (dir / "x").string() + "'", 3},
+        {"bake '" + write("bad.glb", std::string("glTF\x02\0\0\0", 8) + std::string(200, '\x7f')) + "' -o '" +
+             (dir / "x").string() + "'",
+         4},
+        {"bake '" + write("mesh.fbx", "Kaydara FBX Binary") + "' -o '" + (dir / "x").string() + "'", 5},
+        {"bake '" + write("points.obj", "v 0 0 0\nv 1 0 0\n") + "' -o '" + (dir / "x").string() + "'", 6},
+        {"bake '" + tet + "' -o '" + (dir / "x").string() + "' --resolution 16384 --max-layers 64", 7},
+        {"bake '" + tet + "' -o '" + (dir / "bad.glb" / "x").string() + "'", 8},
+        {"info '" + dir.string() + "'", 9},
+    };
+    for (const auto& [args, status] : runs) {
+        const Result r = impostorProcess(args);
+        EXPECT_EQ(r.status, status) << args << "\n" << r.output;
+        if (status >= 2) {
+            EXPECT_EQ(r.output.rfind("impostor: error: ", 0), 0u) << r.output;
+        }
+    }
+    expectNoOutput("x");
 }
 
 TEST_F(Cli, MissingFile) {
@@ -245,7 +338,7 @@ TEST_F(Cli, BadOptionValues) {
     std::string in = write("tri.gltf", triangleGltf(kTriangle));
     for (const char* opt : {"--resolution 0", "--resolution 20000", "--layers 3", "--layers many",
                             "--max-layers 1", "--axis w", "--depth-format u12", "--maps depth,colour"}) {
-        Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' " + opt);
+        Result r = cli("bake '" + in + "' -o '" + (dir / "atlas").string() + "' " + opt);
         EXPECT_EQ(r.status, 2) << opt << ": " << r.output;
         expectNoOutput("atlas");
     }
@@ -253,7 +346,7 @@ TEST_F(Cli, BadOptionValues) {
 
 TEST_F(Cli, AbsurdMemoryRequest) {
     std::string in = write("tri.gltf", triangleGltf(kTriangle));
-    Result r = impostor("bake '" + in + "' -o '" + (dir / "atlas").string() +
+    Result r = cli("bake '" + in + "' -o '" + (dir / "atlas").string() +
                         "' --resolution 16384 --max-layers 64");
     EXPECT_EQ(r.status, 7) << r.output;
     EXPECT_NE(r.output.find("MiB"), std::string::npos) << r.output;
@@ -263,24 +356,24 @@ TEST_F(Cli, AbsurdMemoryRequest) {
 TEST_F(Cli, UnwritableOutput) {
     std::string in = write("tri.gltf", triangleGltf(kTriangle));
     write("file", "not a folder");
-    Result r = impostor("bake '" + in + "' -o '" + (dir / "file" / "atlas").string() + "'");
+    Result r = cli("bake '" + in + "' -o '" + (dir / "file" / "atlas").string() + "'");
     EXPECT_EQ(r.status, 8) << r.output;
-    r = impostor("bake '" + in + "' -o /proc/impostor-atlas");
+    r = cli("bake '" + in + "' -o /proc/impostor-atlas");
     EXPECT_EQ(r.status, 8) << r.output;
     // A folder with other things in it is not replaced.
     fs::create_directories(dir / "photos");
     write("photos/holiday.jpg", "jpeg");
-    r = impostor("bake '" + in + "' -o '" + (dir / "photos").string() + "'");
+    r = cli("bake '" + in + "' -o '" + (dir / "photos").string() + "'");
     EXPECT_EQ(r.status, 8) << r.output;
     EXPECT_TRUE(fs::exists(dir / "photos" / "holiday.jpg"));
 }
 
 TEST_F(Cli, InfoOnSomethingElse) {
-    Result r = impostor("info '" + dir.string() + "'");
+    Result r = cli("info '" + dir.string() + "'");
     EXPECT_EQ(r.status, 9) << r.output;
     fs::create_directories(dir / "future");
     write("future/manifest.json", R"({"format": "true-impostor-atlas", "version": 99})");
-    r = impostor("info '" + (dir / "future").string() + "'");
+    r = cli("info '" + (dir / "future").string() + "'");
     EXPECT_EQ(r.status, 9) << r.output;
     EXPECT_NE(r.output.find("version 99"), std::string::npos) << r.output;
 }
@@ -294,7 +387,7 @@ std::string bakeTriangle(const fs::path& dir, const std::string& extra = "") {
     std::string in = (dir / "tri.gltf").string();
     std::ofstream(in) << triangleGltf(kTriangle);
     Result r =
-        impostor("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet " + extra);
+        cli("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 32 --quiet " + extra);
     EXPECT_EQ(r.status, 0) << r.output;
     return in;
 }
@@ -304,22 +397,22 @@ std::string bakeTriangle(const fs::path& dir, const std::string& extra = "") {
 TEST_F(Cli, PreviewAndVerifyWork) {
     REQUIRE_MODELS();
     std::string mesh = modelPath("Box.glb");
-    Result r = impostor("bake '" + mesh + "' -o '" + (dir / "box").string() + "' --resolution 64 --quiet");
+    Result r = cli("bake '" + mesh + "' -o '" + (dir / "box").string() + "' --resolution 64 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
-    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "box.png").string() +
+    r = cli("preview '" + (dir / "box").string() + "' -o '" + (dir / "box.png").string() +
                  "' --size 96x64 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "box.png"));
-    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "sheet.png").string() +
+    r = cli("preview '" + (dir / "box").string() + "' -o '" + (dir / "sheet.png").string() +
                  "' --size 64x64 --contact-sheet 4 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
-    r = impostor("preview '" + (dir / "box").string() + "' -o '" + (dir / "herd.png").string() +
+    r = cli("preview '" + (dir / "box").string() + "' -o '" + (dir / "herd.png").string() +
                  "' --size 96x96 --instances 20 --seed 3 --depth '" + (dir / "herd.exr").string() +
                  "' --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "herd.exr"));
     // Verify: passes loose thresholds, fails an impossible one with status 1, writes JSON and a diff.
-    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() +
+    r = cli("verify '" + mesh + "' '" + (dir / "box").string() +
                  "' --views 6 --size 64x64 --min-iou 0.9 --json '" + (dir / "report.json").string() +
                  "' --diff '" + (dir / "diff.png").string() + "'");
     EXPECT_EQ(r.status, 0) << r.output;
@@ -332,7 +425,7 @@ TEST_F(Cli, PreviewAndVerifyWork) {
          {"iou", "depth_error_median", "depth_error_p95", "normal_error_median_deg", "albedo_psnr_db"})
         EXPECT_TRUE(rep["views"][0].contains(k)) << k;
     EXPECT_TRUE(fs::exists(dir / "diff.png"));
-    r = impostor("verify '" + mesh + "' '" + (dir / "box").string() +
+    r = cli("verify '" + mesh + "' '" + (dir / "box").string() +
                  "' --views 6 --size 48x48 --max-depth-error 0 --quiet");
     EXPECT_EQ(r.status, 1) << r.output;
 }
@@ -341,7 +434,7 @@ TEST_F(Cli, PreviewOfABrokenAtlas) {
     bakeTriangle(dir);
     const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
     auto expectPreviewFails = [&](int status, const std::string& words) {
-        Result r = impostor("preview '" + atlas + "' -o '" + out + "' --size 32x32");
+        Result r = cli("preview '" + atlas + "' -o '" + out + "' --size 32x32");
         EXPECT_EQ(r.status, status) << r.output;
         EXPECT_NE(r.output.find(words), std::string::npos) << r.output;
         EXPECT_FALSE(fs::exists(out));
@@ -352,7 +445,7 @@ TEST_F(Cli, PreviewOfABrokenAtlas) {
     std::ofstream(depth) << "not a png at all";
     expectPreviewFails(9, "depth_0.png");  // corrupt
     fs::remove(depth);
-    Result small = impostor("bake '" + (dir / "tri.gltf").string() + "' -o '" + (dir / "other").string() +
+    Result small = cli("bake '" + (dir / "tri.gltf").string() + "' -o '" + (dir / "other").string() +
                             "' --resolution 16 --quiet");
     ASSERT_EQ(small.status, 0);
     fs::copy_file(dir / "other" / "depth_0.png", depth);
@@ -369,26 +462,16 @@ TEST_F(Cli, PreviewSizeAndGlErrors) {
     bakeTriangle(dir);
     const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
     for (const char* size : {"0x10", "10x0", "axb", "-5x5"}) {
-        Result r = impostor("preview '" + atlas + "' -o '" + out + "' --size " + size);
+        Result r = cli("preview '" + atlas + "' -o '" + out + "' --size " + size);
         EXPECT_EQ(r.status, 2) << size << ": " << r.output;
     }
-    Result r = impostor("preview '" + atlas + "' -o '" + out + "' --size 100000x100000");
+    Result r = cli("preview '" + atlas + "' -o '" + out + "' --size 100000x100000");
     EXPECT_EQ(r.status, 7) << r.output;
     EXPECT_NE(r.output.find("limit"), std::string::npos) << r.output;
-    r = impostor("preview '" + atlas + "' -o '" + (dir / "nowhere" / "p.png").string() + "'");
+    r = cli("preview '" + atlas + "' -o '" + (dir / "nowhere" / "p.png").string() + "'");
     EXPECT_EQ(r.status, 8) << r.output;
     // No OpenGL: a clear error, not a crash.
-    r = Result{};
-    {
-        std::string cmd = std::string("IMPOSTOR_NO_GL=1 ") + IMPOSTOR_EXE + " preview '" + atlas + "' -o '" +
-                          out + "' 2>&1";
-        FILE* p = popen(cmd.c_str(), "r");
-        char buf[1024];
-        size_t n;
-        while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-        int st = pclose(p);
-        r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    }
+    r = impostorProcess("preview '" + atlas + "' -o '" + out + "'", "IMPOSTOR_NO_GL=1");
     EXPECT_EQ(r.status, 11) << r.output;
     EXPECT_NE(r.output.find("OpenGL"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out));
@@ -456,7 +539,7 @@ TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
     REQUIRE_MODELS();
     const std::string fox = modelPath("Fox.glb");
     const std::string atlas = (dir / "fox").string();
-    Result r = impostor("bake '" + fox + "' -o '" + atlas +
+    Result r = cli("bake '" + fox + "' -o '" + atlas +
                         "' --animation Survey --frames 4 --resolution 48 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "fox" / "manifest.json"));
@@ -464,27 +547,27 @@ TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
     EXPECT_EQ(m["frames"]["clip"]["name"], "Survey");
     for (const char* k : {"grid", "tile_size", "gutter", "list"}) EXPECT_TRUE(m["frames"].contains(k)) << k;
     EXPECT_TRUE(m["frames"]["list"][3].contains("statistics"));
-    Result info = impostor("info '" + atlas + "'");
+    Result info = cli("info '" + atlas + "'");
     EXPECT_NE(info.output.find("4 frames in a 2 x 2 grid"), std::string::npos) << info.output;
-    r = impostor("preview '" + atlas + "' -o '" + (dir / "f.png").string() +
+    r = cli("preview '" + atlas + "' -o '" + (dir / "f.png").string() +
                  "' --frame 3 --size 48x48 --quiet");
     EXPECT_EQ(r.status, 0) << r.output;
-    r = impostor("preview '" + atlas + "' -o '" + (dir / "f.png").string() + "' --frame 4 --size 48x48");
+    r = cli("preview '" + atlas + "' -o '" + (dir / "f.png").string() + "' --frame 4 --size 48x48");
     EXPECT_EQ(r.status, 2) << r.output;
-    r = impostor("preview '" + atlas + "' --animate '" + (dir / "anim").string() + "' --size 48x48 --quiet");
+    r = cli("preview '" + atlas + "' --animate '" + (dir / "anim").string() + "' --size 48x48 --quiet");
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "anim" / "frame_0003.png"));
     EXPECT_TRUE(fs::exists(dir / "anim" / "frames.png"));
     for (const auto& e : fs::directory_iterator(dir))  // written in a temporary folder, moved in whole
         EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
-    r = impostor("verify '" + fox + "' '" + atlas + "' --views 6 --size 48x48 --frames 0,2 --json '" +
+    r = cli("verify '" + fox + "' '" + atlas + "' --views 6 --size 48x48 --frames 0,2 --json '" +
                  (dir / "v.json").string() + "' --quiet");
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "v.json"))["views"].size(), 12u);
 
     auto fails = [&](const std::string& args, int status, const std::string& words) {
         const std::string res = args.find("--resolution") == std::string::npos ? " --resolution 32" : "";
-        Result b = impostor("bake " + args + " -o '" + (dir / "bad").string() + "'" + res);
+        Result b = cli("bake " + args + " -o '" + (dir / "bad").string() + "'" + res);
         EXPECT_EQ(b.status, status) << args << ": " << b.output;
         EXPECT_NE(b.output.find(words), std::string::npos) << b.output;
         EXPECT_FALSE(fs::exists(dir / "bad"));
@@ -501,7 +584,7 @@ TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
     write("mixed.txt", "a.obj\nb.obj\n");
     fails("'" + (dir / "mixed.txt").string() + "'", 4, "topology");
     write("same.txt", "a.obj\na.obj\n");
-    r = impostor("bake '" + (dir / "same.txt").string() + "' -o '" + (dir / "seq").string() +
+    r = cli("bake '" + (dir / "same.txt").string() + "' -o '" + (dir / "seq").string() +
                  "' --resolution 32 --quiet");
     EXPECT_EQ(r.status, 0) << r.output;
 }
@@ -519,7 +602,7 @@ TEST_F(Cli, WarnsAboutInsideOutMeshes) {
                    std::to_string((flip ? t.y : t.z) + 1) + "\n";
         std::string in = write(flip ? "inside_out.obj" : "cube.obj", obj);
         Result r =
-            impostor("bake '" + in + "' -o '" + (dir / (flip ? "a" : "b")).string() + "' --resolution 32");
+            cli("bake '" + in + "' -o '" + (dir / (flip ? "a" : "b")).string() + "' --resolution 32");
         EXPECT_EQ(r.status, 0) << r.output;
         EXPECT_EQ(r.output.find("inside out") != std::string::npos, flip) << r.output;
     }
@@ -544,7 +627,7 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
             j["meshes"][0]["primitives"][0]["material"] = 0;
         }));
     const std::string atlas = (dir / "glass").string();
-    Result r = impostor("bake '" + in + "' -o '" + atlas + "' --resolution 48 --quiet");
+    Result r = cli("bake '" + in + "' -o '" + atlas + "' --resolution 48 --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "glass" / "manifest.json"));
     ASSERT_TRUE(m.contains("optics")) << m.dump(2);
@@ -554,25 +637,25 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
     EXPECT_NEAR(m["optics"]["absorption"][1].get<double>(), -std::log(0.25) / 2.0, 1e-6);
     EXPECT_NEAR(m["optics"]["absorption"][2].get<double>(), 0.0, 1e-9);
     EXPECT_NEAR(m["optics"]["transmission"].get<double>(), 1.0, 1e-9);
-    r = impostor("info '" + atlas + "'");
+    r = cli("info '" + atlas + "'");
     EXPECT_NE(r.output.find("IOR 1.33"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("material 'glass'"), std::string::npos) << r.output;
 
     const std::string pic = (dir / "p.png").string();
     for (const char* mode : {"opaque", "reflective", "translucent"}) {
-        r = impostor("preview '" + atlas + "' -o '" + pic + "' --size 40x40 --shadows --quiet --mode " +
+        r = cli("preview '" + atlas + "' -o '" + pic + "' --size 40x40 --shadows --quiet --mode " +
                      mode);
         ASSERT_EQ(r.status, 0) << mode << ": " << r.output;
     }
     // The picture just written serves as an environment image (8-bit, so read as sRGB).
     const std::string env = (dir / "env.png").string();
     fs::rename(pic, env);
-    r = impostor("preview '" + atlas + "' -o '" + pic + "' --size 40x40 --mode translucent --ior 1.5 " +
+    r = cli("preview '" + atlas + "' -o '" + pic + "' --size 40x40 --mode translucent --ior 1.5 " +
                  "--absorption 0.5,1,2 --max-bounces 4 --env '" + env + "' --quiet");
     ASSERT_EQ(r.status, 0) << r.output;
     ASSERT_TRUE(fs::exists(pic));
     fs::remove(pic);
-    r = impostor("verify '" + in + "' '" + atlas + "' --views 6 --size 40x40 --mode translucent --env '" +
+    r = cli("verify '" + in + "' '" + atlas + "' --views 6 --size 40x40 --mode translucent --env '" +
                  env + "' --json '" + (dir / "v.json").string() + "' --diff '" + (dir / "d.png").string() +
                  "'");
     ASSERT_EQ(r.status, 0) << r.output;
@@ -592,7 +675,7 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
         nlohmann::json bad = nlohmann::json::parse(std::ifstream(dir / "badoptics" / "manifest.json"));
         bad["optics"]["ior"] = "glass";
         std::ofstream(dir / "badoptics" / "manifest.json") << bad.dump();
-        r = impostor("preview '" + (dir / "badoptics").string() + "' -o '" + pic +
+        r = cli("preview '" + (dir / "badoptics").string() + "' -o '" + pic +
                      "' --size 40x40 --mode translucent");
         EXPECT_EQ(r.status, 9) << r.output;
         EXPECT_NE(r.output.find("optics"), std::string::npos) << r.output;
@@ -613,11 +696,11 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
           {"--normal-lod 7", 2, "--normal-lod"},
           {"--mode translucent --env '" + (dir / "missing.exr").string() + "'", 3, "missing.exr"},
           {"--mode reflective --env '" + corrupt + "'", 4, "corrupt.png"}}) {
-        r = impostor("preview '" + atlas + "' -o '" + pic + "' --size 40x40 " + args);
+        r = cli("preview '" + atlas + "' -o '" + pic + "' --size 40x40 " + args);
         EXPECT_EQ(r.status, status) << args << ": " << r.output;
         EXPECT_NE(r.output.find(words), std::string::npos) << args << ": " << r.output;
         EXPECT_FALSE(fs::exists(pic)) << args;
-        r = impostor("verify '" + in + "' '" + atlas + "' --views 6 --size 40x40 --json '" +
+        r = cli("verify '" + in + "' '" + atlas + "' --views 6 --size 40x40 --json '" +
                      (dir / "v.json").string() + "' " + args);
         EXPECT_EQ(r.status, status) << "verify " << args << ": " << r.output;
         EXPECT_FALSE(fs::exists(dir / "v.json")) << args;

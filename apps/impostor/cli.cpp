@@ -1,0 +1,54 @@
+// The command line: subcommands registered, parsed and run; errors mapped to exit statuses.
+// Exit statuses: 0 success, 1 a check failed, 2 usage, 3-11 see libbake/error.h and README.md.
+#include <cstdio>
+#include <exception>
+
+#include "cli.h"
+#include "commands.h"
+#include "libbake/error.h"
+
+namespace impostor {
+
+int run(int argc, char** argv) {
+    CLI::App app{"impostor: True Impostors atlas baker (multi-layer depth, normals, albedo)"};
+    app.require_subcommand(1);
+    impostor::GlobalOptions global;
+    std::function<int()> run;
+    auto bake = impostor::addBakeCommand(app, global);
+    auto info = impostor::addInfoCommand(app, global);
+    auto preview = impostor::addPreviewCommand(app, global);
+    auto verify = impostor::addVerifyCommand(app, global);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        // One line in the form every error has; --help lists the options.
+        std::fprintf(stderr, "impostor: error: %s (see --help)\n", e.what());
+        return libbake::exitStatus(libbake::ErrorCode::Usage);
+    }
+    try {
+        for (CLI::App* sub : app.get_subcommands()) {
+            if (sub->get_name() == "bake") return bake();
+            if (sub->get_name() == "info") return info();
+            if (sub->get_name() == "preview") return preview();
+            if (sub->get_name() == "verify") return verify();
+        }
+    } catch (const libbake::Error& e) {
+        std::fprintf(stderr, "impostor: error: %s\n", e.describe().c_str());
+        return libbake::exitStatus(e.code());
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "impostor: error: out of memory\n");
+        return libbake::exitStatus(libbake::ErrorCode::TooLarge);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "impostor: internal error: %s\n", e.what());
+        return libbake::exitStatus(libbake::ErrorCode::Internal);
+    }
+    return libbake::exitStatus(libbake::ErrorCode::Usage);
+}
+
+}  // namespace impostor
