@@ -48,6 +48,25 @@ add_subdirectory(libbake)
 add_subdirectory(libpreview)
 add_subdirectory(apps)
 
+# Installable: the three libraries with their headers as the CMake package `impostor` (namespaced targets
+# impostor::trace, impostor::bake, impostor::preview), the executable, and the reference shaders to port.
+include(CMakePackageConfigHelpers)
+install(TARGETS libtrace libbake libpreview EXPORT impostorTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS impostor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(lib libtrace libbake libpreview)
+    install(DIRECTORY ${lib}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(DIRECTORY libpreview/shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/impostor/shaders)
+set(IMPOSTOR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/impostor)
+install(EXPORT impostorTargets NAMESPACE impostor:: FILE impostorTargets.cmake DESTINATION ${IMPOSTOR_CMAKE_DIR})
+configure_package_config_file(libbake/cmake/impostorConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/impostorConfig.cmake
+                              INSTALL_DESTINATION ${IMPOSTOR_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/impostorConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/impostorConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/impostorConfigVersion.cmake
+        DESTINATION ${IMPOSTOR_CMAKE_DIR})
+
 if(IMPOSTOR_BUILD_TESTS)
     enable_testing()
     find_package(GTest CONFIG REQUIRED)

@@ -19,8 +19,10 @@ add_library(libbake
     src/atomic_write.cpp
     src/pictures.cpp
 )
-set_target_properties(libbake PROPERTIES OUTPUT_NAME bake)
-target_include_directories(libbake PUBLIC include)
+add_library(impostor::bake ALIAS libbake)
+set_target_properties(libbake PROPERTIES OUTPUT_NAME impostor_bake EXPORT_NAME bake)
+target_include_directories(libbake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(libbake PUBLIC libtrace nlohmann_json::nlohmann_json
     PRIVATE TinyGLTF::TinyGLTF OpenMeshCore OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(libbake PRIVATE ${IMPOSTOR_WARNINGS})

@@ -33,3 +33,9 @@ impostor_label(unit "Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Tr
 impostor_label(gl "Preview.*:Translucent.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
 impostor_label(cli "Cli.*")
+
+# The installed package, used by a project of its own (tests/consumer): find_package(impostor) and a bake.
+add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES LABELS package TIMEOUT 600)
