@@ -41,7 +41,7 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
 endforeach()
 
 set(IMPOSTOR_MODELS_DIR "${PROJECT_SOURCE_DIR}/../shared/models" CACHE PATH "Shared test models (tests skip without them)")
-set(IMPOSTOR_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
+set(IMPOSTOR_WARNINGS -Wall -Wextra -Wshadow -Wno-missing-field-initializers)
 
 add_subdirectory(libtrace)
 add_subdirectory(libbake)

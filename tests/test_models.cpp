@@ -84,8 +84,8 @@ TEST_P(SharedModel, LoadsAsDescribedAndBakes) {
         }
 }
 
-INSTANTIATE_TEST_SUITE_P(All, SharedModel, ::testing::ValuesIn(kModels), [](const auto& info) {
-    std::string n = std::filesystem::path(info.param.file).stem().string();
+INSTANTIATE_TEST_SUITE_P(All, SharedModel, ::testing::ValuesIn(kModels), [](const auto& param) {
+    std::string n = std::filesystem::path(param.param.file).stem().string();
     for (char& c : n)
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
     return n;

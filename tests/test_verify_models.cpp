@@ -101,8 +101,8 @@ TEST_P(VerifyModel, ReachesItsStatedBounds) {
     EXPECT_LE(sm["normal_error_median_deg_max"].get<double>(), b.max_normal_median_deg) << b.reason;
 }
 
-INSTANTIATE_TEST_SUITE_P(All, VerifyModel, ::testing::ValuesIn(kBounds), [](const auto& info) {
-    std::string n = fs::path(info.param.file).stem().string();
+INSTANTIATE_TEST_SUITE_P(All, VerifyModel, ::testing::ValuesIn(kBounds), [](const auto& param) {
+    std::string n = fs::path(param.param.file).stem().string();
     for (char& c : n)
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
     return n;
@@ -167,8 +167,8 @@ TEST_P(VerifyTranslucent, ReachesItsStatedBounds) {
     EXPECT_GE(sm["color_psnr_min"].get<double>(), b.min_color_psnr) << b.reason;
 }
 
-INSTANTIATE_TEST_SUITE_P(All, VerifyTranslucent, ::testing::ValuesIn(kTranslucent), [](const auto& info) {
-    std::string n = fs::path(info.param.file).stem().string();
+INSTANTIATE_TEST_SUITE_P(All, VerifyTranslucent, ::testing::ValuesIn(kTranslucent), [](const auto& param) {
+    std::string n = fs::path(param.param.file).stem().string();
     for (char& c : n)
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
     return n;

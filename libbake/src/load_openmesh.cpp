@@ -51,13 +51,13 @@ long declaredFaces(const std::string& path, const std::string& format) {
         bool header = false, binary = false;
         long data_lines = 0;
         for (std::string raw; std::getline(f, raw);) {
-            std::string line = raw.substr(0, raw.find('#'));
-            if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+            std::string text = raw.substr(0, raw.find('#'));
+            if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
             if (numbers.size() >= 2) {
                 ++data_lines;
                 continue;
             }
-            std::istringstream ls(line);
+            std::istringstream ls(text);
             std::string word;
             while (ls >> word && numbers.size() < 2) {
                 if (!header && word.find("OFF") != std::string::npos) {

@@ -170,12 +170,12 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st) {
     for (int l = 0; l < layers; ++l)
         for (size_t i = 0; i < plane; ++i)
             depth[(size_t(l / 4) * plane + i) * 4 + size_t(l % 4)] = st.depth[size_t(l) * plane + i];
-    auto makeArray = [&](GLuint& tex, GLenum internal, int layers, GLenum format, GLenum type,
+    auto makeArray = [&](GLuint& tex, GLenum internal, int count, GLenum format, GLenum type,
                          const void* data) {
         glGenTextures(1, &tex);
         glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
-        glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, tex_w, tex_h, layers);
-        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, tex_w, tex_h, layers, format, type, data);
+        glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, tex_w, tex_h, count);
+        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, tex_w, tex_h, count, format, type, data);
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     };
