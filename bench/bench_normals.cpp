@@ -49,6 +49,58 @@ fs::path bakeTo(const libtrace::Mesh& mesh, const std::string& name) {
     return dir;
 }
 
+// The glass sphere's exit directions against the closed form (impact below 0.9 R), and the opaque
+// sphere's normals split into the crease band (within 12 deg of perpendicular to z) and the rest.
+struct SphereErrors {
+    std::vector<double> exit_err, crease, rest;
+};
+
+SphereErrors sphereErrors(libpreview::ImpostorRenderer& rs, const libpreview::RenderOptions& ro,
+                          const libpreview::RenderOptions& glass) {
+    libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 30.0, 20.0, 3.0);
+    cam.width = cam.height = 160;
+    const libpreview::PreviewFrame g = rs.render(cam, {libpreview::Instance{}}, glass);
+    libtrace::Camera side = libtrace::Camera::orbit(glm::dvec3(0.0), 90.0, 0.0, 3.0);
+    side.width = side.height = 160;
+    const libpreview::PreviewFrame op = rs.render(side, {libpreview::Instance{}}, ro);
+    SphereErrors e;
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+            const size_t i = size_t(y) * size_t(cam.width) + size_t(x);
+            glm::dvec3 o, d;
+            cam.pixelRay(x, y, o, d);
+            const glm::dvec3 closest = o + d * glm::dot(-o, d);
+            const double b = glm::length(closest);
+            if (b < 0.9 && g.frame.covered[i]) {
+                const double ti = std::asin(b), tt = std::asin(b / 1.5), dev = 2.0 * (ti - tt);
+                const glm::dvec3 out = b > 0.0 ? closest / b : glm::dvec3(0.0);
+                e.exit_err.push_back(angleDeg(glm::dvec3(g.frame.exit_dir[i]), std::cos(dev) * d - std::sin(dev) * out));
+            }
+            side.pixelRay(x, y, o, d);
+            const double tc = glm::dot(-o, d), h2 = 1.0 - (glm::dot(o, o) - tc * tc);
+            if (h2 <= 0.0 || !op.frame.covered[i]) continue;
+            const glm::dvec3 n = glm::normalize(o + d * (tc - std::sqrt(h2)));
+            (std::abs(n.z) < 0.2 ? e.crease : e.rest).push_back(angleDeg(glm::dvec3(op.frame.normal[i]), n));
+        }
+    return e;
+}
+
+// The glass cube's exits within 1 deg of the reference tracer's (exact on a box to 0.01 deg), as a share.
+double cubeAgreement(libpreview::ImpostorRenderer& rc, const libtrace::Mesh& cube, const libpreview::RenderOptions& glass) {
+    libtrace::Scene cube_scene(cube, libtrace::Placement{rc.center(), 1.0 / rc.radius(), {}});
+    libtrace::Camera cc = libtrace::Camera::orbit(rc.center(), 20.0, 35.0, 3.0 * rc.radius());
+    cc.width = cc.height = 160;
+    const libtrace::Frame cref = libtrace::renderReference(cube_scene, cc, glass.lighting);
+    const libpreview::PreviewFrame ci = rc.render(cc, {libpreview::Instance{}}, glass);
+    size_t both = 0, close = 0;
+    for (size_t i = 0; i < cref.size(); ++i) {
+        if (!cref.covered[i] || !ci.frame.covered[i]) continue;
+        ++both;
+        close += angleDeg(glm::dvec3(cref.exit_dir[i]), glm::dvec3(ci.frame.exit_dir[i])) < 1.0;
+    }
+    return double(close) / double(std::max<size_t>(1, both));
+}
+
 }  // namespace
 
 int main() {
@@ -72,64 +124,22 @@ int main() {
             ro.linear_steps = 32;
             ro.filter = smooth ? libpreview::TextureFilter::Smooth : libpreview::TextureFilter::Nearest;
             ro.normal_lod = float(lod);
-            // Glass sphere from the side (looking across the bake axis) and the opaque sphere's normals.
-            libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 30.0, 20.0, 3.0);
-            cam.width = cam.height = 160;
-            libpreview::RenderOptions glass = ro;
+            libpreview::RenderOptions glass = ro, mirror = ro;
             glass.lighting.mode = libtrace::ShadingMode::Translucent;
-            const libpreview::PreviewFrame g = rs.render(cam, {libpreview::Instance{}}, glass);
-            libtrace::Camera side = libtrace::Camera::orbit(glm::dvec3(0.0), 90.0, 0.0, 3.0);
-            side.width = side.height = 160;
-            const libpreview::PreviewFrame op = rs.render(side, {libpreview::Instance{}}, ro);
-            std::vector<double> exit_err, crease, rest;
-            for (int y = 0; y < cam.height; ++y)
-                for (int x = 0; x < cam.width; ++x) {
-                    const size_t i = size_t(y) * size_t(cam.width) + size_t(x);
-                    glm::dvec3 o, d;
-                    cam.pixelRay(x, y, o, d);
-                    const glm::dvec3 closest = o + d * glm::dot(-o, d);
-                    const double b = glm::length(closest);
-                    if (b < 0.9 && g.frame.covered[i]) {
-                        const double ti = std::asin(b), tt = std::asin(b / 1.5), dev = 2.0 * (ti - tt);
-                        const glm::dvec3 e = b > 0.0 ? closest / b : glm::dvec3(0.0);
-                        exit_err.push_back(
-                            angleDeg(glm::dvec3(g.frame.exit_dir[i]), std::cos(dev) * d - std::sin(dev) * e));
-                    }
-                    side.pixelRay(x, y, o, d);
-                    const double tc = glm::dot(-o, d), h2 = 1.0 - (glm::dot(o, o) - tc * tc);
-                    if (h2 <= 0.0 || !op.frame.covered[i]) continue;
-                    const glm::dvec3 n = glm::normalize(o + d * (tc - std::sqrt(h2)));
-                    const double err = angleDeg(glm::dvec3(op.frame.normal[i]), n);
-                    (std::abs(n.z) < 0.2 ? crease : rest).push_back(err);
-                }
-            size_t stray = 0;
-            for (double e : exit_err) stray += e > 5.0;
-            // Glass cube (exits within 1 degree of the ray a closed-form box tracer finds would need that
-            // tracer here too; the reference tracer is exact on a box to 0.01 deg, so compare with it).
-            libtrace::Scene cube_scene(cube, libtrace::Placement{rc.center(), 1.0 / rc.radius(), {}});
-            libtrace::Camera cc = libtrace::Camera::orbit(rc.center(), 20.0, 35.0, 3.0 * rc.radius());
-            cc.width = cc.height = 160;
-            const libtrace::Frame cref = libtrace::renderReference(cube_scene, cc, glass.lighting);
-            const libpreview::PreviewFrame ci = rc.render(cc, {libpreview::Instance{}}, glass);
-            size_t both = 0, close = 0;
-            for (size_t i = 0; i < cref.size(); ++i) {
-                if (!cref.covered[i] || !ci.frame.covered[i]) continue;
-                ++both;
-                close += angleDeg(glm::dvec3(cref.exit_dir[i]), glm::dvec3(ci.frame.exit_dir[i])) < 1.0;
-            }
-            // Mirror torus against the reference.
-            libpreview::RenderOptions mirror = ro;
             mirror.lighting.mode = libtrace::ShadingMode::Reflective;
+            SphereErrors e = sphereErrors(rs, ro, glass);
+            size_t stray = 0;
+            for (double x : e.exit_err) stray += x > 5.0;
+            const double cube_close = cubeAgreement(rc, cube, glass);
             libtrace::Camera tc = libtrace::Camera::orbit(rt.center(), 30.0, 20.0, 3.0 * rt.radius());
             tc.width = tc.height = 160;
             const libbake::ViewMetrics tm =
                 libbake::compareFrames(libtrace::renderReference(torus_scene, tc, mirror.lighting),
                                        rt.render(tc, {libpreview::Instance{}}, mirror).frame, rt.radius());
             std::printf("| %s, mip level %d | %.3f / %.2f | %.2f%% | %.2f / %.2f | %.1f%% | %.1f |\n",
-                        smooth ? "smooth" : "nearest", lod, quantile(exit_err, 0.5), quantile(exit_err, 0.99),
-                        100.0 * double(stray) / double(std::max<size_t>(1, exit_err.size())),
-                        quantile(crease, 0.5), quantile(rest, 0.5),
-                        100.0 * double(close) / double(std::max<size_t>(1, both)), tm.color_psnr_db);
+                        smooth ? "smooth" : "nearest", lod, quantile(e.exit_err, 0.5), quantile(e.exit_err, 0.99),
+                        100.0 * double(stray) / double(std::max<size_t>(1, e.exit_err.size())),
+                        quantile(e.crease, 0.5), quantile(e.rest, 0.5), 100.0 * cube_close, tm.color_psnr_db);
             std::fflush(stdout);
         }
     for (const fs::path& d : {sd, cd, td}) fs::remove_all(d);

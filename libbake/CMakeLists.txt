@@ -1,6 +1,8 @@
 add_library(libbake
     src/version.cpp
     src/load_gltf.cpp
+    src/gltf_asset.cpp
+    src/animation_sampler.cpp
     src/load_openmesh.cpp
     src/load_mesh.cpp
     src/volume.cpp

@@ -14,53 +14,14 @@
 #include "libbake/error.h"
 #include "libbake/gltf_asset.h"
 #include "libbake/load_mesh.h"
+#include "gltf_reader.h"
 
 namespace libbake {
 
-namespace {
-
 using tinygltf::Model;
+using detail::GltfReader;
 
-class GltfReader {
-  public:
-    GltfReader(const std::string& path, const Model& model, LoadedMesh& out, const Pose* pose = nullptr)
-        : path_(path), model_(model), out_(out), pose_(pose) {}
-
-    void run();
-    std::vector<float> floats(int index, int min_components, int max_components, int& components,
-                              const std::string& what) const {
-        return readFloats(index, min_components, max_components, components, what);
-    }
-
-  private:
-    [[noreturn]] void fail(const std::string& why) const { throw Error(ErrorCode::InputCorrupt, path_, why); }
-
-    // Accessor data as floats, `components` per element (normalised integers mapped to [0,1] / [-1,1]).
-    std::vector<float> readFloats(int index, int min_components, int max_components, int& components,
-                                  const std::string& what) const;
-    std::vector<uint32_t> readIndices(int index, const std::string& what) const;
-    // Raw element pointer access after bounds checks: calls fn(element_index, pointer to element bytes).
-    void forEachElement(const tinygltf::Accessor& a, const std::string& what,
-                        const std::function<void(size_t, const unsigned char*)>& fn) const;
-
-    glm::dmat4 localMatrix(const tinygltf::Node& node) const;
-    void visit(int node, const glm::dmat4& parent, int depth);
-    void computeWorldMatrices();
-    void addPrimitive(const tinygltf::Primitive& prim, const tinygltf::Mesh& mesh, const glm::dmat4& world,
-                      int skin, const std::string& what);
-    uint32_t material(int gltf_material);
-    int texture(int gltf_texture);
-
-    const std::string& path_;
-    const Model& model_;
-    LoadedMesh& out_;
-    const Pose* pose_;
-    std::vector<double> weights_override_;  // the node being visited's animated morph weights
-    bool has_weights_override_ = false;
-    std::vector<glm::dmat4> world_;  // per node, default pose
-    std::map<int, uint32_t> material_map_;
-    std::map<int, int> texture_map_;
-};
+namespace {
 
 float componentToFloat(const unsigned char* p, int type, bool normalized) {
     switch (type) {
@@ -140,6 +101,8 @@ const unsigned char* checkedRange(const Model& model, int view, size_t offset, s
                         std::to_string(view) + " (" + std::to_string(avail) + " bytes)");
     return buf.data.data() + bv.byteOffset + offset;
 }
+
+}  // namespace
 
 void GltfReader::forEachElement(const tinygltf::Accessor& a, const std::string& what,
                                 const std::function<void(size_t, const unsigned char*)>& fn) const {
@@ -400,124 +363,127 @@ uint32_t GltfReader::material(int gltf_material) {
     return index;
 }
 
-void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::Mesh& gmesh,
-                              const glm::dmat4& world, int skin, const std::string& what) {
-    ++out_.source_primitives;
-    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
-    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-        mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-        ++out_.skipped_primitives;
-        return;
-    }
-    auto attr = [&](const char* name) {
-        auto it = prim.attributes.find(name);
-        return it == prim.attributes.end() ? -1 : it->second;
-    };
-    if (attr("POSITION") < 0) fail(what + " has no POSITION attribute");
-    int nc = 0;
-    std::vector<float> pos = readFloats(attr("POSITION"), 3, 3, nc, what + " POSITION");
-    const size_t nv = pos.size() / 3;
-    std::vector<float> nrm, uv0, uv1, col;
-    int col_nc = 0;
-    if (attr("NORMAL") >= 0) nrm = readFloats(attr("NORMAL"), 3, 3, nc, what + " NORMAL");
-    if (attr("TEXCOORD_0") >= 0) uv0 = readFloats(attr("TEXCOORD_0"), 2, 2, nc, what + " TEXCOORD_0");
-    if (attr("TEXCOORD_1") >= 0) uv1 = readFloats(attr("TEXCOORD_1"), 2, 2, nc, what + " TEXCOORD_1");
-    if (attr("COLOR_0") >= 0) col = readFloats(attr("COLOR_0"), 3, 4, col_nc, what + " COLOR_0");
-    auto sameCount = [&](const std::vector<float>& v, size_t comps, const char* name) {
-        if (!v.empty() && v.size() != nv * comps)
-            fail(what + ": " + name + " has a different vertex count than POSITION");
-    };
-    sameCount(nrm, 3, "NORMAL");
-    sameCount(uv0, 2, "TEXCOORD_0");
-    sameCount(uv1, 2, "TEXCOORD_1");
-    sameCount(col, size_t(col_nc), "COLOR_0");
+int GltfReader::attribute(const tinygltf::Primitive& prim, const char* name) {
+    auto it = prim.attributes.find(name);
+    return it == prim.attributes.end() ? -1 : it->second;
+}
 
-    // Morph targets at the animated weights, else the mesh's default weights.
+// Stage 1: the vertex attributes, each checked against POSITION's count.
+GltfReader::Attributes GltfReader::readAttributes(const tinygltf::Primitive& prim, const std::string& what) const {
+    Attributes at;
+    if (attribute(prim, "POSITION") < 0) fail(what + " has no POSITION attribute");
+    int nc = 0;
+    at.pos = readFloats(attribute(prim, "POSITION"), 3, 3, nc, what + " POSITION");
+    at.nv = at.pos.size() / 3;
+    auto read = [&](const char* name, int lo, int hi, int& comps, std::vector<float>& out) {
+        if (attribute(prim, name) < 0) return;
+        out = readFloats(attribute(prim, name), lo, hi, comps, what + " " + name);
+        if (out.size() != at.nv * size_t(comps)) fail(what + ": " + name + " has a different vertex count than POSITION");
+    };
+    read("NORMAL", 3, 3, nc, at.nrm);
+    read("TEXCOORD_0", 2, 2, nc, at.uv0);
+    read("TEXCOORD_1", 2, 2, nc, at.uv1);
+    read("COLOR_0", 3, 4, at.col_nc, at.col);
+    return at;
+}
+
+// Stage 2: morph targets at the animated weights, else the mesh's default weights.
+void GltfReader::applyMorphs(const tinygltf::Primitive& prim, const tinygltf::Mesh& gmesh, Attributes& at,
+                             const std::string& what) const {
     const std::vector<double>& weights = has_weights_override_ ? weights_override_ : gmesh.weights;
+    int nc = 0;
     for (size_t t = 0; t < prim.targets.size() && t < weights.size(); ++t) {
         const double w = weights[t];
         if (w == 0.0) continue;
-        auto get = [&](const char* name) {
+        auto add = [&](const char* name, std::vector<float>& values) {
             auto it = prim.targets[t].find(name);
-            return it == prim.targets[t].end() ? -1 : it->second;
+            if (it == prim.targets[t].end() || values.empty()) return;
+            const std::vector<float> d = readFloats(it->second, 3, 3, nc, what + " morph target " + name);
+            if (d.size() != values.size()) fail(what + ": morph target has a different vertex count");
+            for (size_t i = 0; i < values.size(); ++i) values[i] += float(w) * d[i];
         };
-        if (get("POSITION") >= 0) {
-            std::vector<float> d = readFloats(get("POSITION"), 3, 3, nc, what + " morph target POSITION");
-            if (d.size() != pos.size()) fail(what + ": morph target has a different vertex count");
-            for (size_t i = 0; i < pos.size(); ++i) pos[i] += float(w) * d[i];
-        }
-        if (get("NORMAL") >= 0 && !nrm.empty()) {
-            std::vector<float> d = readFloats(get("NORMAL"), 3, 3, nc, what + " morph target NORMAL");
-            if (d.size() != nrm.size()) fail(what + ": morph target has a different vertex count");
-            for (size_t i = 0; i < nrm.size(); ++i) nrm[i] += float(w) * d[i];
-        }
+        add("POSITION", at.pos);
+        add("NORMAL", at.nrm);
     }
+}
 
-    // Per-vertex transform: the node's, or the skin's joint blend at the rest pose.
-    std::vector<glm::dmat4> vertex_matrix;
-    if (skin >= 0) {
-        const tinygltf::Skin& s = model_.skins[size_t(skin)];
-        std::vector<glm::dmat4> joint(s.joints.size(), glm::dmat4(1.0));
-        std::vector<float> ibm;
-        if (s.inverseBindMatrices >= 0) {
-            ibm = readFloats(s.inverseBindMatrices, 16, 16, nc, what + " inverseBindMatrices");
-            if (ibm.size() < s.joints.size() * 16) fail(what + ": fewer inverse bind matrices than joints");
-        }
-        for (size_t j = 0; j < s.joints.size(); ++j) {
-            int node = s.joints[j];
-            if (node < 0 || size_t(node) >= model_.nodes.size())
-                fail(what + ": skin joint node does not exist");
-            glm::dmat4 inv(1.0);
-            if (!ibm.empty()) inv = glm::dmat4(glm::make_mat4(&ibm[j * 16]));
-            joint[j] = world_[size_t(node)] * inv;
-        }
-        std::vector<float> jw[2], ji[2];
-        const char* jn[2] = {"JOINTS_0", "JOINTS_1"};
-        const char* wn[2] = {"WEIGHTS_0", "WEIGHTS_1"};
+// The joint matrices of a skin in the pose being read: world * inverse bind.
+std::vector<glm::dmat4> GltfReader::jointMatrices(int skin, const std::string& what) const {
+    const tinygltf::Skin& s = model_.skins[size_t(skin)];
+    std::vector<glm::dmat4> joint(s.joints.size(), glm::dmat4(1.0));
+    std::vector<float> ibm;
+    int nc = 0;
+    if (s.inverseBindMatrices >= 0) {
+        ibm = readFloats(s.inverseBindMatrices, 16, 16, nc, what + " inverseBindMatrices");
+        if (ibm.size() < s.joints.size() * 16) fail(what + ": fewer inverse bind matrices than joints");
+    }
+    for (size_t j = 0; j < s.joints.size(); ++j) {
+        const int node = s.joints[j];
+        if (node < 0 || size_t(node) >= model_.nodes.size()) fail(what + ": skin joint node does not exist");
+        glm::dmat4 inv(1.0);
+        if (!ibm.empty()) inv = glm::dmat4(glm::make_mat4(&ibm[j * 16]));
+        joint[j] = world_[size_t(node)] * inv;
+    }
+    return joint;
+}
+
+// Stage 3: per-vertex transforms of a skinned primitive (JOINTS_0/1 and WEIGHTS_0/1 blending the joint
+// matrices); empty when the primitive is not skinned (the node's matrix applies).
+std::vector<glm::dmat4> GltfReader::skinMatrices(const tinygltf::Primitive& prim, int skin, size_t nv,
+                                                 const glm::dmat4& world, const std::string& what) const {
+    if (skin < 0) return {};
+    const std::vector<glm::dmat4> joint = jointMatrices(skin, what);
+    std::vector<float> jw[2], ji[2];
+    const char* jn[2] = {"JOINTS_0", "JOINTS_1"};
+    const char* wn[2] = {"WEIGHTS_0", "WEIGHTS_1"};
+    int nc = 0;
+    for (int set = 0; set < 2; ++set) {
+        if (attribute(prim, jn[set]) < 0 || attribute(prim, wn[set]) < 0) continue;
+        const tinygltf::Accessor& ja = model_.accessors.at(size_t(attribute(prim, jn[set])));
+        if (ja.normalized) fail(what + ": " + jn[set] + " must not be normalised");
+        ji[set] = readFloats(attribute(prim, jn[set]), 4, 4, nc, what + " " + jn[set]);
+        jw[set] = readFloats(attribute(prim, wn[set]), 4, 4, nc, what + " " + wn[set]);
+        if (ji[set].size() != nv * 4 || jw[set].size() != nv * 4) fail(what + ": skin attributes have the wrong count");
+    }
+    if (ji[0].empty()) return {};
+    std::vector<glm::dmat4> out(nv, glm::dmat4(0.0));
+    for (size_t v = 0; v < nv; ++v) {
+        double sum = 0.0;
+        glm::dmat4 m(0.0);
         for (int set = 0; set < 2; ++set) {
-            if (attr(jn[set]) < 0 || attr(wn[set]) < 0) continue;
-            const tinygltf::Accessor& ja = model_.accessors.at(size_t(attr(jn[set])));
-            if (ja.normalized) fail(what + ": " + jn[set] + " must not be normalised");
-            ji[set] = readFloats(attr(jn[set]), 4, 4, nc, what + " " + jn[set]);
-            jw[set] = readFloats(attr(wn[set]), 4, 4, nc, what + " " + wn[set]);
-            if (ji[set].size() != nv * 4 || jw[set].size() != nv * 4)
-                fail(what + ": skin attributes have the wrong count");
-        }
-        if (!ji[0].empty()) {
-            vertex_matrix.assign(nv, glm::dmat4(0.0));
-            for (size_t v = 0; v < nv; ++v) {
-                double sum = 0.0;
-                glm::dmat4 m(0.0);
-                for (int set = 0; set < 2; ++set) {
-                    if (ji[set].empty()) continue;
-                    for (int k = 0; k < 4; ++k) {
-                        double w = jw[set][v * 4 + size_t(k)];
-                        if (w <= 0.0) continue;
-                        size_t j = size_t(ji[set][v * 4 + size_t(k)]);
-                        if (j >= joint.size())
-                            fail(what + ": joint index " + std::to_string(j) + " out of range");
-                        m += joint[j] * w;
-                        sum += w;
-                    }
-                }
-                vertex_matrix[v] = sum > 0.0 ? m * (1.0 / sum) : world;
+            if (ji[set].empty()) continue;
+            for (int k = 0; k < 4; ++k) {
+                const double w = jw[set][v * 4 + size_t(k)];
+                if (w <= 0.0) continue;
+                const size_t j = size_t(ji[set][v * 4 + size_t(k)]);
+                if (j >= joint.size()) fail(what + ": joint index " + std::to_string(j) + " out of range");
+                m += joint[j] * w;
+                sum += w;
             }
         }
+        out[v] = sum > 0.0 ? m * (1.0 / sum) : world;
     }
+    return out;
+}
 
+// Stage 4: the vertices in world space (positions, normals by the inverse transpose), texture
+// coordinates and colours.
+libtrace::Mesh GltfReader::assemble(const Attributes& at, const std::vector<glm::dmat4>& vertex_matrix,
+                                    const glm::dmat4& world) {
+    const size_t nv = at.nv;
     libtrace::Mesh part;
     part.positions.resize(nv);
     for (size_t v = 0; v < nv; ++v) {
         const glm::dmat4& m = vertex_matrix.empty() ? world : vertex_matrix[v];
-        part.positions[v] = glm::dvec3(m * glm::dvec4(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2], 1.0));
+        part.positions[v] = glm::dvec3(m * glm::dvec4(at.pos[3 * v], at.pos[3 * v + 1], at.pos[3 * v + 2], 1.0));
     }
-    if (!nrm.empty()) {
+    if (!at.nrm.empty()) {
         part.normals.resize(nv);
         for (size_t v = 0; v < nv; ++v) {
             const glm::dmat4& m = vertex_matrix.empty() ? world : vertex_matrix[v];
-            glm::dmat3 nm = glm::transpose(glm::inverse(glm::dmat3(m)));
-            glm::dvec3 n = nm * glm::dvec3(nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]);
-            double len = glm::length(n);
+            const glm::dmat3 nm = glm::transpose(glm::inverse(glm::dmat3(m)));
+            const glm::dvec3 n = nm * glm::dvec3(at.nrm[3 * v], at.nrm[3 * v + 1], at.nrm[3 * v + 2]);
+            const double len = glm::length(n);
             part.normals[v] = len > 0.0 && std::isfinite(len) ? glm::vec3(n / len) : glm::vec3(0.0f);
         }
     }
@@ -528,28 +494,32 @@ void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::M
         for (size_t v = 0; v < nv; ++v) r[v] = glm::vec2(f[2 * v], f[2 * v + 1]);
         return r;
     };
-    part.uv0 = toVec2(uv0);
-    part.uv1 = toVec2(uv1);
-    if (!col.empty()) {
+    part.uv0 = toVec2(at.uv0);
+    part.uv1 = toVec2(at.uv1);
+    if (!at.col.empty()) {
+        const size_t c = size_t(at.col_nc);
         part.colors.resize(nv);
         for (size_t v = 0; v < nv; ++v)
-            part.colors[v] = glm::vec4(col[v * size_t(col_nc)], col[v * size_t(col_nc) + 1],
-                                       col[v * size_t(col_nc) + 2], col_nc == 4 ? col[v * 4 + 3] : 1.0f);
+            part.colors[v] = glm::vec4(at.col[v * c], at.col[v * c + 1], at.col[v * c + 2], c == 4 ? at.col[v * 4 + 3] : 1.0f);
     }
+    return part;
+}
 
+// Stage 5: triangles from the indices (or the vertex order) as a list, strip or fan; a mirroring
+// transform flips the winding to keep counter-clockwise = outside.
+void GltfReader::addTriangles(const tinygltf::Primitive& prim, int mode, bool mirrored, libtrace::Mesh& part,
+                              const std::string& what) const {
+    const size_t nv = part.positions.size();
     std::vector<uint32_t> idx;
     if (prim.indices >= 0) {
         idx = readIndices(prim.indices, what + " indices");
         for (uint32_t i : idx)
             if (i >= nv)
-                fail(what + ": index " + std::to_string(i) + " is out of range (" + std::to_string(nv) +
-                     " vertices)");
+                fail(what + ": index " + std::to_string(i) + " is out of range (" + std::to_string(nv) + " vertices)");
     } else {
         idx.resize(nv);
         for (size_t i = 0; i < nv; ++i) idx[i] = uint32_t(i);
     }
-    // A negative determinant mirrors the mesh: flip the winding to keep counter-clockwise = outside.
-    const bool mirrored = vertex_matrix.empty() && glm::determinant(glm::dmat3(world)) < 0.0;
     auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
         if (mirrored) std::swap(b, c);
         part.triangles.emplace_back(a, b, c);
@@ -566,6 +536,22 @@ void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::M
     } else {
         for (size_t i = 1; i + 1 < idx.size(); ++i) add(idx[0], idx[i], idx[i + 1]);
     }
+}
+
+void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::Mesh& gmesh,
+                              const glm::dmat4& world, int skin, const std::string& what) {
+    ++out_.source_primitives;
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        ++out_.skipped_primitives;
+        return;
+    }
+    Attributes at = readAttributes(prim, what);
+    applyMorphs(prim, gmesh, at, what);
+    const std::vector<glm::dmat4> vertex_matrix = skinMatrices(prim, skin, at.nv, world, what);
+    libtrace::Mesh part = assemble(at, vertex_matrix, world);
+    const bool mirrored = vertex_matrix.empty() && glm::determinant(glm::dmat3(world)) < 0.0;
+    addTriangles(prim, mode, mirrored, part, what);
     part.triangle_material.assign(part.triangles.size(), material(prim.material));
     out_.mesh.appendGeometry(part);
 }
@@ -617,187 +603,6 @@ void GltfReader::run() {
     if (out_.mesh.materials.empty()) out_.mesh.materials.push_back(libtrace::Material{});
 }
 
-}  // namespace
-
-struct GltfAsset::Impl {
-    tinygltf::Model model;
-    std::string warning;
-    std::vector<std::vector<std::pair<AnimationSampler, std::pair<int, std::string>>>> channels;  // per clip
-};
-
-GltfAsset::~GltfAsset() = default;
-
-std::unique_ptr<GltfAsset> GltfAsset::open(const std::string& path) {
-    std::unique_ptr<GltfAsset> a(new GltfAsset());
-    a->path_ = path;
-    a->impl_ = std::make_unique<Impl>();
-    tinygltf::Model& model = a->impl_->model;
-    tinygltf::TinyGLTF loader;
-    std::string err, warn;
-    bool ok = false;
-    const std::string ext = fileExtension(path);
-    try {
-        ok = ext == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-    } catch (const std::exception& e) {
-        err = e.what();
-    }
-    if (!ok) {
-        while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-        for (char& c : err)
-            if (c == '\n') c = ';';
-        throw Error(ErrorCode::InputCorrupt, path,
-                    "not a valid glTF 2.0 file: " + (err.empty() ? "parse failed" : err));
-    }
-    a->impl_->warning = warn;
-    // Animations: read and check every sampler once.
-    LoadedMesh scratch;
-    GltfReader reader(path, model, scratch);
-    for (size_t ai = 0; ai < model.animations.size(); ++ai) {
-        const tinygltf::Animation& an = model.animations[ai];
-        AnimationClipInfo info;
-        info.name = an.name;
-        info.start = 1e300;
-        info.end = -1e300;
-        std::vector<std::pair<AnimationSampler, std::pair<int, std::string>>> list;
-        for (const tinygltf::AnimationChannel& ch : an.channels) {
-            if (ch.sampler < 0 || size_t(ch.sampler) >= an.samplers.size())
-                throw Error(ErrorCode::InputCorrupt, path,
-                            "animation " + std::to_string(ai) + ": a channel's sampler does not exist");
-            if (ch.target_node < 0 || size_t(ch.target_node) >= model.nodes.size())
-                continue;  // no target: ignored
-            const std::string& p = ch.target_path;
-            if (p != "translation" && p != "rotation" && p != "scale" && p != "weights") continue;
-            const tinygltf::AnimationSampler& gs = an.samplers[size_t(ch.sampler)];
-            AnimationSampler smp;
-            smp.interpolation = gs.interpolation == "STEP"          ? Interpolation::Step
-                                : gs.interpolation == "CUBICSPLINE" ? Interpolation::CubicSpline
-                                                                    : Interpolation::Linear;
-            int nc = 0;
-            const std::string what =
-                "animation " + std::to_string(ai) + " sampler " + std::to_string(ch.sampler);
-            smp.times = reader.floats(gs.input, 1, 1, nc, what + " input");
-            smp.values = reader.floats(gs.output, 1, 4, nc, what + " output");
-            if (smp.times.empty()) throw Error(ErrorCode::InputCorrupt, path, what + ": no keyframes");
-            for (size_t k = 1; k < smp.times.size(); ++k)
-                if (!(smp.times[k] > smp.times[k - 1]))
-                    throw Error(ErrorCode::InputCorrupt, path, what + ": keyframe times must increase");
-            const size_t per_key = smp.interpolation == Interpolation::CubicSpline ? 3 : 1;
-            if (smp.values.size() % (smp.times.size() * per_key) != 0)
-                throw Error(ErrorCode::InputCorrupt, path,
-                            what + ": output count does not match the keyframes");
-            smp.components = int(smp.values.size() / (smp.times.size() * per_key));
-            const int want = p == "rotation" ? 4 : p == "weights" ? -1 : 3;
-            if (want > 0 && smp.components != want)
-                throw Error(ErrorCode::InputCorrupt, path,
-                            what + ": " + p + " needs " + std::to_string(want) + " components");
-            info.start = std::min(info.start, double(smp.times.front()));
-            info.end = std::max(info.end, double(smp.times.back()));
-            list.push_back({smp, {ch.target_node, p}});
-        }
-        info.channels = list.size();
-        if (list.empty()) info.start = info.end = 0.0;
-        a->clips_.push_back(info);
-        a->impl_->channels.push_back(std::move(list));
-    }
-    return a;
-}
-
-int GltfAsset::findClip(const std::string& key) const {
-    for (size_t i = 0; i < clips_.size(); ++i)
-        if (clips_[i].name == key) return int(i);
-    try {
-        size_t used = 0;
-        int i = std::stoi(key, &used);
-        if (used == key.size() && i >= 0 && size_t(i) < clips_.size()) return i;
-    } catch (const std::exception&) {
-    }
-    std::string list;
-    for (size_t i = 0; i < clips_.size(); ++i)
-        list +=
-            (i ? ", " : "") + std::to_string(i) + (clips_[i].name.empty() ? "" : " '" + clips_[i].name + "'");
-    throw Error(ErrorCode::Usage, path_,
-                "has no animation '" + key + "'" +
-                    (clips_.empty() ? " (it has no animations)" : "; it has: " + list));
-}
-
-Pose GltfAsset::pose(int clip, double t) const {
-    Pose pose;
-    if (clip < 0 || size_t(clip) >= impl_->channels.size()) return pose;
-    for (const auto& [smp, target] : impl_->channels[size_t(clip)]) {
-        const auto& [node, path] = target;
-        std::vector<double> v = sampleAnimation(smp, t, path == "rotation");
-        NodePose& np = pose[node];
-        if (path == "translation") {
-            np.has_translation = true;
-            np.translation = glm::dvec3(v[0], v[1], v[2]);
-        } else if (path == "rotation") {
-            np.has_rotation = true;
-            np.rotation = glm::dquat(v[3], v[0], v[1], v[2]);
-        } else if (path == "scale") {
-            np.has_scale = true;
-            np.scale = glm::dvec3(v[0], v[1], v[2]);
-        } else {
-            np.weights = v;
-        }
-    }
-    return pose;
-}
-
-LoadedMesh GltfAsset::mesh(const Pose* pose) const {
-    LoadedMesh out;
-    out.format = fileExtension(path_);
-    if (!impl_->warning.empty()) out.warnings.push_back(impl_->warning);
-    GltfReader(path_, impl_->model, out, pose).run();
-    return out;
-}
-
-std::vector<double> sampleAnimation(const AnimationSampler& s, double t, bool rotation) {
-    const size_t n = s.times.size(), c = size_t(s.components);
-    const bool cubic = s.interpolation == Interpolation::CubicSpline;
-    // Value of keyframe k (for CUBICSPLINE the middle of in-tangent, value, out-tangent).
-    auto value = [&](size_t k, size_t part) {
-        std::vector<double> v(c);
-        const size_t base = cubic ? (k * 3 + part) * c : k * c;
-        for (size_t i = 0; i < c; ++i) v[i] = s.values[base + i];
-        return v;
-    };
-    auto normalised = [&](std::vector<double> v) {
-        if (rotation && c == 4) {
-            double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
-            if (len > 0.0)
-                for (double& x : v) x /= len;
-        }
-        return v;
-    };
-    if (n == 0) return std::vector<double>(c, 0.0);
-    if (t <= s.times.front() || n == 1) return normalised(value(0, 1));
-    if (t >= s.times.back()) return normalised(value(n - 1, 1));
-    const size_t k = size_t(std::upper_bound(s.times.begin(), s.times.end(), float(t)) - s.times.begin()) - 1;
-    const double t0 = s.times[k], t1 = s.times[k + 1], dt = t1 - t0, u = (t - t0) / dt;
-    if (s.interpolation == Interpolation::Step) return normalised(value(k, 1));
-    if (cubic) {
-        // glTF 2.0, Appendix C: p(u) = (2u^3 - 3u^2 + 1) v_k + dt (u^3 - 2u^2 + u) b_k
-        //                             + (-2u^3 + 3u^2) v_k+1 + dt (u^3 - u^2) a_k+1
-        const auto vk = value(k, 1), bk = value(k, 2), vk1 = value(k + 1, 1), ak1 = value(k + 1, 0);
-        const double u2 = u * u, u3 = u2 * u;
-        std::vector<double> p(c);
-        for (size_t i = 0; i < c; ++i)
-            p[i] = (2 * u3 - 3 * u2 + 1) * vk[i] + dt * (u3 - 2 * u2 + u) * bk[i] +
-                   (-2 * u3 + 3 * u2) * vk1[i] + dt * (u3 - u2) * ak1[i];
-        return normalised(p);
-    }
-    const auto a = value(k, 1), b = value(k + 1, 1);
-    if (rotation && c == 4) {
-        glm::dquat qa(a[3], a[0], a[1], a[2]), qb(b[3], b[0], b[1], b[2]);
-        if (glm::dot(qa, qb) < 0.0) qb = -qb;  // the shortest arc
-        glm::dquat q = glm::normalize(glm::slerp(qa, qb, u));
-        return {q.x, q.y, q.z, q.w};
-    }
-    std::vector<double> p(c);
-    for (size_t i = 0; i < c; ++i) p[i] = a[i] + (b[i] - a[i]) * u;
-    return p;
-}
 
 LoadedMesh loadGltf(const std::string& path) {
     return GltfAsset::open(path)->mesh(nullptr);

@@ -84,100 +84,84 @@ long declaredFaces(const std::string& path, const std::string& format) {
 
 }  // namespace
 
-LoadedMesh loadWithOpenMesh(const std::string& path, const std::string& format) {
-    LoadedMesh out;
-    out.format = format;
-    out.source_primitives = 1;
-    OMesh om;
-    om.request_vertex_normals();
-    om.request_vertex_colors();
-    om.request_face_normals();
-    OpenMesh::IO::Options opt;
-    opt += OpenMesh::IO::Options::VertexNormal;
-    opt += OpenMesh::IO::Options::VertexColor;
-    // OpenMesh prints repairs and errors to the process's standard error (not always through the omerr()
-    // stream one can redirect). Capture file descriptor 2 in a temporary file while reading.
-    std::string captured;
+namespace {
+
+// OpenMesh's reader with the process's standard error captured into `captured` (OpenMesh prints repairs
+// and errors there, not always through the omerr() stream one can redirect).
+bool readCapturingMessages(OMesh& om, const std::string& path, OpenMesh::IO::Options& opt, std::string& captured) {
+    std::lock_guard<std::mutex> lock(g_openmesh_streams);
     bool ok = false;
-    {
-        std::lock_guard<std::mutex> lock(g_openmesh_streams);
-        std::cerr.flush();
-        std::fflush(stderr);
-        FILE* capture = std::tmpfile();
-        const int saved = capture ? dup(STDERR_FILENO) : -1;
-        if (saved >= 0) dup2(fileno(capture), STDERR_FILENO);
-        try {
-            ok = OpenMesh::IO::read_mesh(om, path, opt);
-        } catch (const std::exception& e) {
-            captured += std::string(e.what()) + "\n";
-            ok = false;
-        }
-        omerr().flush();
-        omlog().flush();
-        std::cerr.flush();
-        std::fflush(stderr);
-        if (saved >= 0) {
-            dup2(saved, STDERR_FILENO);
-            close(saved);
-        }
-        if (capture) {
-            std::rewind(capture);
-            char buf[4096];
-            size_t n;
-            while ((n = std::fread(buf, 1, sizeof buf, capture)) > 0 && captured.size() < (1u << 20))
-                captured.append(buf, n);
-            std::fclose(capture);
-        }
+    std::cerr.flush();
+    std::fflush(stderr);
+    FILE* capture = std::tmpfile();
+    const int saved = capture ? dup(STDERR_FILENO) : -1;
+    if (saved >= 0) dup2(fileno(capture), STDERR_FILENO);
+    try {
+        ok = OpenMesh::IO::read_mesh(om, path, opt);
+    } catch (const std::exception& e) {
+        captured += std::string(e.what()) + "\n";
+        ok = false;
     }
+    omerr().flush();
+    omlog().flush();
+    std::cerr.flush();
+    std::fflush(stderr);
+    if (saved >= 0) {
+        dup2(saved, STDERR_FILENO);
+        close(saved);
+    }
+    if (capture) {
+        std::rewind(capture);
+        char buf[4096];
+        size_t n;
+        while ((n = std::fread(buf, 1, sizeof buf, capture)) > 0 && captured.size() < (1u << 20))
+            captured.append(buf, n);
+        std::fclose(capture);
+    }
+    return ok;
+}
+
+// OpenMesh's messages condensed (one per distinct line, with a count) into warnings, or errors: a file it
+// could not read, or one it read only in part (faces past the vertices, an early end) is corrupt.
+void judgeMessages(bool ok, const std::string& captured, const std::string& path, const std::string& format,
+                   LoadedMesh& out) {
     std::istringstream lines(captured);
-    // Condense OpenMesh's messages: one warning per distinct line, with a count.
     std::map<std::string, int> distinct;
     for (std::string line; std::getline(lines, line);)
         if (!line.empty()) ++distinct[line];
-    std::string first_message = distinct.empty() ? "" : distinct.begin()->first;
+    const std::string first_message = distinct.empty() ? "" : distinct.begin()->first;
     if (!ok)
         throw Error(ErrorCode::InputCorrupt, path,
                     "cannot read as " + format + (first_message.empty() ? "" : " (" + first_message + ")"));
-    // OpenMesh reads what it can of a damaged file and drops the rest: faces with an index past the vertices
-    // read, or a file that ends early, are corruption, not repairs.
     for (const auto& [line, count] : distinct)
         if (line.find("invalid vertex index") != std::string::npos ||
             line.find("nexpected end of file") != std::string::npos)
-            throw Error(
-                ErrorCode::InputCorrupt, path,
-                "truncated or corrupt " + format + ": " + line + " (" + std::to_string(count) + " times)");
+            throw Error(ErrorCode::InputCorrupt, path,
+                        "truncated or corrupt " + format + ": " + line + " (" + std::to_string(count) + " times)");
     for (const auto& [line, count] : distinct)
         out.warnings.push_back("OpenMesh: " + line + (count > 1 ? " (x" + std::to_string(count) + ")" : ""));
+}
 
-    const long declared = declaredFaces(path, format);
-    if (declared == std::numeric_limits<long>::max())
-        throw Error(ErrorCode::InputCorrupt, path,
-                    "truncated " + format + ": fewer lines than the header's counts");
-    if (declared > 0 && long(om.n_faces()) < declared)
-        throw Error(ErrorCode::InputCorrupt, path,
-                    "truncated or corrupt " + format + ": the header declares " + std::to_string(declared) +
-                        " faces, only " + std::to_string(om.n_faces()) + " could be read");
+float srgbByteToLinear(unsigned char x) {
+    const float f = float(x) / 255.0f;
+    return f <= 0.04045f ? f / 12.92f : std::pow((f + 0.055f) / 1.055f, 2.4f);
+}
 
-    if (!opt.check(OpenMesh::IO::Options::VertexNormal)) om.update_normals();
-    libtrace::Mesh& m = out.mesh;
+// OpenMesh's mesh as ours: positions, unit normals, linear colours, the triangles.
+void convert(OMesh& om, bool colors, libtrace::Mesh& m) {
     m.positions.resize(om.n_vertices());
     m.normals.resize(om.n_vertices());
-    const bool colors = opt.check(OpenMesh::IO::Options::VertexColor);
     if (colors) m.colors.resize(om.n_vertices());
     for (auto v : om.vertices()) {
         const auto& p = om.point(v);
         m.positions[size_t(v.idx())] = glm::dvec3(p[0], p[1], p[2]);
-        auto n = om.normal(v);
-        double len = n.norm();
+        const auto n = om.normal(v);
+        const double len = n.norm();
         m.normals[size_t(v.idx())] =
             len > 0.0 ? glm::vec3(float(n[0] / len), float(n[1] / len), float(n[2] / len)) : glm::vec3(0.0f);
         if (colors) {
-            auto c = om.color(v);
-            auto lin = [](unsigned char x) {
-                float f = float(x) / 255.0f;
-                return f <= 0.04045f ? f / 12.92f : std::pow((f + 0.055f) / 1.055f, 2.4f);
-            };
-            m.colors[size_t(v.idx())] = glm::vec4(lin(c[0]), lin(c[1]), lin(c[2]), 1.0f);
+            const auto c = om.color(v);
+            m.colors[size_t(v.idx())] = glm::vec4(srgbByteToLinear(c[0]), srgbByteToLinear(c[1]), srgbByteToLinear(c[2]), 1.0f);
         }
     }
     m.triangles.reserve(om.n_faces());
@@ -191,6 +175,33 @@ LoadedMesh loadWithOpenMesh(const std::string& path, const std::string& format) 
         if (k == 3) m.triangles.push_back(t);
     }
     m.materials.push_back(libtrace::Material{});
+}
+
+}  // namespace
+
+LoadedMesh loadWithOpenMesh(const std::string& path, const std::string& format) {
+    LoadedMesh out;
+    out.format = format;
+    out.source_primitives = 1;
+    OMesh om;
+    om.request_vertex_normals();
+    om.request_vertex_colors();
+    om.request_face_normals();
+    OpenMesh::IO::Options opt;
+    opt += OpenMesh::IO::Options::VertexNormal;
+    opt += OpenMesh::IO::Options::VertexColor;
+    std::string captured;
+    const bool ok = readCapturingMessages(om, path, opt, captured);
+    judgeMessages(ok, captured, path, format, out);
+    const long declared = declaredFaces(path, format);
+    if (declared == std::numeric_limits<long>::max())
+        throw Error(ErrorCode::InputCorrupt, path, "truncated " + format + ": fewer lines than the header's counts");
+    if (declared > 0 && long(om.n_faces()) < declared)
+        throw Error(ErrorCode::InputCorrupt, path,
+                    "truncated or corrupt " + format + ": the header declares " + std::to_string(declared) +
+                        " faces, only " + std::to_string(om.n_faces()) + " could be read");
+    if (!opt.check(OpenMesh::IO::Options::VertexNormal)) om.update_normals();
+    convert(om, opt.check(OpenMesh::IO::Options::VertexColor), out.mesh);
     return out;
 }
 

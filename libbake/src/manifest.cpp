@@ -29,40 +29,11 @@ std::string isoNow() {
 
 }  // namespace
 
-nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
-                            const nlohmann::json& files, const AtlasLayout& layout) {
-    using nlohmann::json;
-    const glm::ivec3 uvw = uvwAxes(r.volume.axis);
-    const int res = r.stack().resolution;
-    json m;
-    m["format"] = kManifestFormat;
-    m["version"] = kManifestVersion;
-    m["generator"] = std::string("impostor ") + version();
-    m["created"] = isoNow();
-    m["source"] = {{"file", std::filesystem::path(src.path).filename().string()},
-                   {"path", src.path},
-                   {"format", src.format},
-                   {"sha1", src.sha1},
-                   {"bytes", src.bytes},
-                   {"triangles", src.triangles},
-                   {"vertices", src.vertices},
-                   {"degenerate_triangles", r.stats.degenerate_triangles},
-                   {"warnings", src.warnings}};
-    if (!src.optics.is_null()) m["optics"] = src.optics;
-    m["volume"] = {{"center", vec3(r.volume.sphere.center)},
-                   {"radius", r.volume.sphere.radius},
-                   {"half_size", r.volume.half_size},
-                   {"padding", r.volume.padding},
-                   {"to_texture",
-                    "t = (p - center) / (2 * half_size) + 0.5, per world axis; then u = t[axes.u], "
-                    "v = t[axes.v], w = t[axes.w]"}};
-    m["axes"] = {
-        {"bake", axisName(uvw.z)}, {"u", axisName(uvw.x)}, {"v", axisName(uvw.y)}, {"w", axisName(uvw.z)}};
-    m["resolution"] = res;
-    m["texel"] =
-        "texel (x, y) holds the ray at u = (x + 0.5) / resolution, v = (y + 0.5) / resolution, "
-        "travelling towards +w; row y = 0 is the first row stored in each file";
-    m["atlas"] = {{"width", layout.width()}, {"height", layout.height()}};
+namespace {
+
+using nlohmann::json;
+
+json framesJson(const BakeResult& r, const SourceInfo& src, const AtlasLayout& layout) {
     json frames = {{"count", int(r.frames.size())},
                    {"grid", {layout.cols, layout.rows}},
                    {"tile_size", layout.tile},
@@ -90,27 +61,26 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
         list.push_back(f);
     }
     frames["list"] = list;
-    m["frames"] = frames;
-    m["layers"] = {
-        {"count", r.stack().layers},
-        {"sentinel", 1.0},
-        {"order", "increasing w; layers 2k and 2k+1 are the entry and exit of the k-th solid interval"},
-        {"inside", "a point at depth w is inside the solid iff an odd number of layers are less than w"}};
-    std::string denc;
-    switch (s.depth_format) {
+    return frames;
+}
+
+std::string depthEncoding(DepthFormat f) {
+    switch (f) {
         case DepthFormat::U8:
-            denc = "8-bit unsigned normalised PNG: w = value / 255";
-            break;
+            return "8-bit unsigned normalised PNG: w = value / 255";
         case DepthFormat::U16:
-            denc = "16-bit unsigned normalised PNG: w = value / 65535";
-            break;
+            return "16-bit unsigned normalised PNG: w = value / 65535";
         case DepthFormat::F16:
-            denc = "half-float OpenEXR, channels R, G, B, A (look channels up by name): w = value";
-            break;
+            return "half-float OpenEXR, channels R, G, B, A (look channels up by name): w = value";
         case DepthFormat::F32:
-            denc = "float OpenEXR, channels R, G, B, A (look channels up by name): w = value";
-            break;
+            return "float OpenEXR, channels R, G, B, A (look channels up by name): w = value";
     }
+    return "";
+}
+
+// `maps`, `maps_dropped`, and the depth, normal and albedo blocks with their files.
+void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& files) {
+    const std::string denc = depthEncoding(s.depth_format);
     m["maps"] = json::array({"depth"});
     m["maps_dropped"] = json::object();
     m["depth"] = {{"format", depthFormatName(s.depth_format)},
@@ -151,17 +121,10 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                                           ? "the asset has no colour (no texture, vertex colour or factor)"
                                           : "not asked for (--maps)";
     }
-    m["open_surfaces"] = {
-        {"rule", "thin-shell"},
-        {"thickness", r.shell_thickness},
-        {"thickness_texels", s.shell_thickness},
-        {"description",
-         "a crossing the winding counter cannot pair (a back face met from outside, or the crossing that "
-         "opens an "
-         "interval still open where the ray leaves) becomes a solid shell of `thickness` behind the surface; "
-         "intervals thinner than `thickness` are widened to it about their middle"}};
-    const BakeStats& st = r.stats;
-    m["statistics"] = {{"texels", st.texels},
+}
+
+json statisticsJson(const BakeStats& st) {
+    return {{"texels", st.texels},
                        {"covered_texels", st.covered_texels},
                        {"hits", st.hits},
                        {"max_depth_complexity", st.max_depth_complexity},
@@ -180,16 +143,22 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                          {"bvh_update", st.bvh_update_seconds},
                          {"pose", st.pose_seconds},
                          {"fill", st.fill_seconds}}}};
+}
+
+json probesJson(const std::vector<AxisProbe>& list) {
     json probes = json::array();
-    for (const AxisProbe& p : r.probes)
+    for (const AxisProbe& p : list)
         probes.push_back({{"axis", axisName(p.axis)},
                           {"resolution", p.resolution},
                           {"covered_texels", p.covered_texels},
                           {"truncated_texels", p.truncated_texels},
                           {"max_depth_complexity", p.max_depth_complexity},
                           {"mean_depth_complexity", p.mean_depth_complexity}});
-    m["axis_selection"] = probes;
-    m["settings"] = {{"resolution", s.resolution},
+    return probes;
+}
+
+json settingsJson(const BakeSettings& s) {
+    return {{"resolution", s.resolution},
                      {"layers", s.layers ? json(s.layers) : json("auto")},
                      {"max_layers", s.max_layers},
                      {"axis", s.axis < 0 ? "auto" : axisName(s.axis)},
@@ -199,6 +168,63 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                      {"padding_texels", s.padding_texels},
                      {"gutter", s.gutter},
                      {"bvh_between_frames", s.refit ? "refit" : "rebuild"}};
+}
+
+}  // namespace
+
+nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
+                            const nlohmann::json& files, const AtlasLayout& layout) {
+    using nlohmann::json;
+    const glm::ivec3 uvw = uvwAxes(r.volume.axis);
+    const int res = r.stack().resolution;
+    json m;
+    m["format"] = kManifestFormat;
+    m["version"] = kManifestVersion;
+    m["generator"] = std::string("impostor ") + version();
+    m["created"] = isoNow();
+    m["source"] = {{"file", std::filesystem::path(src.path).filename().string()},
+                   {"path", src.path},
+                   {"format", src.format},
+                   {"sha1", src.sha1},
+                   {"bytes", src.bytes},
+                   {"triangles", src.triangles},
+                   {"vertices", src.vertices},
+                   {"degenerate_triangles", r.stats.degenerate_triangles},
+                   {"warnings", src.warnings}};
+    if (!src.optics.is_null()) m["optics"] = src.optics;
+    m["volume"] = {{"center", vec3(r.volume.sphere.center)},
+                   {"radius", r.volume.sphere.radius},
+                   {"half_size", r.volume.half_size},
+                   {"padding", r.volume.padding},
+                   {"to_texture",
+                    "t = (p - center) / (2 * half_size) + 0.5, per world axis; then u = t[axes.u], "
+                    "v = t[axes.v], w = t[axes.w]"}};
+    m["axes"] = {
+        {"bake", axisName(uvw.z)}, {"u", axisName(uvw.x)}, {"v", axisName(uvw.y)}, {"w", axisName(uvw.z)}};
+    m["resolution"] = res;
+    m["texel"] =
+        "texel (x, y) holds the ray at u = (x + 0.5) / resolution, v = (y + 0.5) / resolution, "
+        "travelling towards +w; row y = 0 is the first row stored in each file";
+    m["atlas"] = {{"width", layout.width()}, {"height", layout.height()}};
+    m["layers"] = {
+        {"count", r.stack().layers},
+        {"sentinel", 1.0},
+        {"order", "increasing w; layers 2k and 2k+1 are the entry and exit of the k-th solid interval"},
+        {"inside", "a point at depth w is inside the solid iff an odd number of layers are less than w"}};
+    addMaps(m, r, s, files);
+    m["open_surfaces"] = {
+        {"rule", "thin-shell"},
+        {"thickness", r.shell_thickness},
+        {"thickness_texels", s.shell_thickness},
+        {"description",
+         "a crossing the winding counter cannot pair (a back face met from outside, or the crossing that "
+         "opens an "
+         "interval still open where the ray leaves) becomes a solid shell of `thickness` behind the surface; "
+         "intervals thinner than `thickness` are widened to it about their middle"}};
+    m["frames"] = framesJson(r, src, layout);
+    m["statistics"] = statisticsJson(r.stats);
+    m["axis_selection"] = probesJson(r.probes);
+    m["settings"] = settingsJson(s);
     m["bake_seconds"] = r.seconds;
     return m;
 }

@@ -154,69 +154,81 @@ ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<
     upload(libbake::readAtlasLayers(atlas_));
 }
 
-void ImpostorRenderer::upload(const libbake::LayerStack& st) {
-    const int layers = st.layers;
-    has_normal_ = !st.normal.empty();
-    has_albedo_ = !st.albedo.empty();
-    const int tex_w = st.width, tex_h = st.height;
-    const size_t plane = size_t(tex_w) * size_t(tex_h);
+namespace {
 
-    Gl& g = *gl_;
-    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false);  // a broken shader fails here
+// An RGBA (or sRGB) 2D array texture of `count` slices, clamped at the edges.
+void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum format, GLenum type, const void* data) {
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, w, h, count);
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, w, h, count, format, type, data);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
 
-    // Layer textures. Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
-    const int slices = (layers + 3) / 4;
+// Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
+void uploadDepth(GLuint& tex, const libbake::LayerStack& st) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    const int slices = (st.layers + 3) / 4;
     std::vector<float> depth(plane * 4 * size_t(slices), 1.0f);
-    for (int l = 0; l < layers; ++l)
+    for (int l = 0; l < st.layers; ++l)
         for (size_t i = 0; i < plane; ++i)
             depth[(size_t(l / 4) * plane + i) * 4 + size_t(l % 4)] = st.depth[size_t(l) * plane + i];
-    auto makeArray = [&](GLuint& tex, GLenum internal, int count, GLenum format, GLenum type,
-                         const void* data) {
-        glGenTextures(1, &tex);
-        glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
-        glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, tex_w, tex_h, count);
-        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, tex_w, tex_h, count, format, type, data);
-        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    };
-    makeArray(g.depth_tex, GL_RGBA32F, slices, GL_RGBA, GL_FLOAT, depth.data());
-    // The smooth filter's footprints (libbake::smoothFootprints).
-    {
-        const std::vector<uint16_t> mask = libbake::smoothFootprints(st);
-        glGenTextures(1, &g.smooth_mask);
-        glBindTexture(GL_TEXTURE_2D, g.smooth_mask);
-        glTexStorage2D(GL_TEXTURE_2D, 1, GL_R16UI, tex_w, tex_h);
-        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, tex_w, tex_h, GL_RED_INTEGER, GL_UNSIGNED_SHORT, mask.data());
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        glGenSamplers(1, &g.linear_sampler);
-        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glSamplerParameteri(g.linear_sampler, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    }
-    if (has_normal_) {
-        // Level 0 as baked, then libbake's normal mip levels (for --normal-lod, the paper's remedy).
-        const std::vector<std::vector<glm::vec3>> mips = libbake::normalMipLevels(st, 6);
-        normal_levels_ = 1 + int(mips.size());
-        glGenTextures(1, &g.normal_tex);
-        glBindTexture(GL_TEXTURE_2D_ARRAY, g.normal_tex);
-        glTexStorage3D(GL_TEXTURE_2D_ARRAY, normal_levels_, GL_RGBA16F, tex_w, tex_h, layers);
-        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        for (int k = 0; k < normal_levels_; ++k) {
-            const int w = std::max(1, tex_w >> k), h = std::max(1, tex_h >> k);
-            const size_t count = size_t(w) * size_t(h) * size_t(layers);
-            std::vector<float> n(count * 4, 0.0f);
-            for (size_t i = 0; i < count; ++i) {
-                const glm::vec3 v = k == 0 ? st.normalAt(i) : mips[size_t(k - 1)][i];
-                n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
-            }
-            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, layers, GL_RGBA, GL_FLOAT, n.data());
+    makeArray(tex, GL_RGBA32F, st.width, st.height, slices, GL_RGBA, GL_FLOAT, depth.data());
+}
+
+// The smooth filter's footprints (libbake::smoothFootprints) and the bilinear sampler it reads through.
+void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::LayerStack& st) {
+    const std::vector<uint16_t> mask = libbake::smoothFootprints(st);
+    glGenTextures(1, &mask_tex);
+    glBindTexture(GL_TEXTURE_2D, mask_tex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_R16UI, st.width, st.height);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, st.width, st.height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, mask.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glGenSamplers(1, &sampler);
+    glSamplerParameteri(sampler, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+    glSamplerParameteri(sampler, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glSamplerParameteri(sampler, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glSamplerParameteri(sampler, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
+
+// Normals: level 0 as baked, then libbake's normal mip levels (for --normal-lod, the paper's remedy).
+// Returns the number of levels.
+int uploadNormals(GLuint& tex, const libbake::LayerStack& st) {
+    const std::vector<std::vector<glm::vec3>> mips = libbake::normalMipLevels(st, 6);
+    const int levels = 1 + int(mips.size());
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, levels, GL_RGBA16F, st.width, st.height, st.layers);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    for (int k = 0; k < levels; ++k) {
+        const int w = std::max(1, st.width >> k), h = std::max(1, st.height >> k);
+        const size_t count = size_t(w) * size_t(h) * size_t(st.layers);
+        std::vector<float> n(count * 4, 0.0f);
+        for (size_t i = 0; i < count; ++i) {
+            const glm::vec3 v = k == 0 ? st.normalAt(i) : mips[size_t(k - 1)][i];
+            n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
         }
+        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, st.layers, GL_RGBA, GL_FLOAT, n.data());
     }
+    return levels;
+}
+
+}  // namespace
+
+void ImpostorRenderer::upload(const libbake::LayerStack& st) {
+    Gl& g = *gl_;
+    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false);  // a broken shader fails here
+    has_normal_ = !st.normal.empty();
+    has_albedo_ = !st.albedo.empty();
+    uploadDepth(g.depth_tex, st);
+    uploadSmoothMask(g.smooth_mask, g.linear_sampler, st);
+    if (has_normal_) normal_levels_ = uploadNormals(g.normal_tex, st);
     if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
-        makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, layers, GL_RGBA, GL_UNSIGNED_BYTE, st.albedo.data());
+        makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
+                  st.albedo.data());
 
     const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
     glGenVertexArrays(1, &g.vao);

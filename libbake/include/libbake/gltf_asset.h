@@ -9,24 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "libbake/animation_sampler.h"
 #include "libbake/load_mesh.h"
 
 namespace libbake {
-
-enum class Interpolation { Linear, Step, CubicSpline };
-
-// One animation sampler: keyframe times and values (`components` floats per value; CUBICSPLINE stores
-// in-tangent, value, out-tangent per keyframe).
-struct AnimationSampler {
-    std::vector<float> times;
-    std::vector<float> values;
-    int components = 1;
-    Interpolation interpolation = Interpolation::Linear;
-};
-
-// The sampler's value at time t (seconds): the first value before the first key, the last after the last.
-// `rotation`: unit quaternions (x, y, z, w), LINEAR by slerp along the shortest arc, results normalised.
-std::vector<double> sampleAnimation(const AnimationSampler& s, double t, bool rotation);
 
 // What an animation sets on a node at one instant; unset parts keep the node's own values.
 struct NodePose {
