@@ -223,9 +223,11 @@ TEST_F(Cli, BakesAndDescribesAnAtlas) {
 TEST_F(Cli, HelpShowsDefaultsAndRanges) {
     Result r = cli("bake --help");
     EXPECT_EQ(r.status, 0);
-    for (const char* s : {"--resolution", "512", "16384", "--layers", "auto", "--max-layers", "8", "--axis",
-                          "--maps", "--depth-format", "u16", "--threads", "--quiet"})
-        EXPECT_NE(r.output.find(s), std::string::npos) << s;
+    // Each option with its default as CLI11 prints it ("--max-layers INT=8"), and the ranges.
+    for (const char* s : {"--resolution INT=512", "1 to 16384", "--layers TEXT=auto", "--max-layers INT=8",
+                          "--axis TEXT:{auto,x,y,z}=auto", "--maps TEXT=depth,normal,albedo",
+                          "--depth-format TEXT:{u8,u16,f16,f32}=u16", "--threads", "--quiet"})
+        EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
 }
 
 // One run of the real executable per exit status (the rest of this file runs the CLI in-process): what a
@@ -309,7 +311,7 @@ TEST_F(Cli, CorruptObjAndTruncatedPlyAndOff) {
     for (const char* name : {"bun_zipper.ply", "bunny_closed.off"}) {
         std::ifstream f(modelPath(name), std::ios::binary);
         std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-        expectFailure(write(std::string("cut_") + name, all.substr(0, all.size() * 2 / 3)), "", 4, "");
+        expectFailure(write(std::string("cut_") + name, all.substr(0, all.size() * 2 / 3)), "", 4, "truncated");
     }
 }
 
@@ -501,13 +503,17 @@ TEST_F(Cli, GltfStripsFansMirrorsAndTextureTransform) {
     for (int mode : {5, 6}) {  // TRIANGLE_STRIP, TRIANGLE_FAN
         libbake::LoadedMesh m = libbake::loadMesh(gltf(mode, {{"mesh", 0}}));
         ASSERT_EQ(m.mesh.triangles.size(), 2u) << mode;
-        // Both triangles keep the strip's / fan's counter-clockwise orientation: normals along +z.
-        for (const auto& t : m.mesh.triangles) {
-            glm::dvec3 n = glm::cross(m.mesh.positions[t.y] - m.mesh.positions[t.x],
-                                      m.mesh.positions[t.z] - m.mesh.positions[t.x]);
-            if (mode == 5) {
-                EXPECT_GT(n.z, 0.0);
-            }
+        // The strip alternates its winding so both triangles face +z: (0 1 2), (2 1 3). The fan keeps the
+        // order it lists: (0 1 2), (0 2 3) (this square's corners are not in fan order, so the second one
+        // faces -z, as the file says).
+        const std::vector<glm::uvec3> expected =
+            mode == 5 ? std::vector<glm::uvec3>{{0, 1, 2}, {2, 1, 3}} : std::vector<glm::uvec3>{{0, 1, 2}, {0, 2, 3}};
+        EXPECT_EQ(m.mesh.triangles, expected) << mode;
+        if (mode == 5) {
+            for (const auto& t : m.mesh.triangles)
+                EXPECT_GT(glm::cross(m.mesh.positions[t.y] - m.mesh.positions[t.x],
+                                     m.mesh.positions[t.z] - m.mesh.positions[t.x]).z,
+                          0.0);
         }
     }
     // A mirroring node (negative scale) flips the winding back, so outside stays counter-clockwise.

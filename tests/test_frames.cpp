@@ -8,6 +8,7 @@
 #include "analytic.h"
 #include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
+#include "libpreview/verify_atlas.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/error.h"
@@ -51,25 +52,15 @@ Worst verifyClip(const std::string& file, const std::string& clip, int frames, i
     libpreview::GlContext gl(64, 64);
     libpreview::ImpostorRenderer renderer((dir / "atlas").string());
     EXPECT_EQ(renderer.atlas().frameCount(), frames);
-    libpreview::RenderOptions ro;
-    ro.linear_steps = 64;
+    libpreview::VerifyOptions vo;
+    vo.views = evenViews(6);
+    vo.rig.width = vo.rig.height = 96;
+    vo.render.linear_steps = 64;
     Worst w;
-    libtrace::Mesh mesh = set.first.mesh;
-    for (int k = 0; k < frames; ++k) {
-        if (k) set.pose(k, mesh);
-        libtrace::Scene scene(
-            mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-        for (const ViewDirection& v : evenViews(6)) {
-            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
-                                                           3.0 * renderer.radius());
-            cam.width = cam.height = 96;
-            ViewMetrics m = compareFrames(
-                libtrace::renderReference(scene, cam, ro.lighting),
-                renderer.render(cam, {libpreview::Instance{glm::dmat4(1.0), k}}, ro).frame, renderer.radius());
-            w.iou = std::min(w.iou, m.iou);
-            w.p95 = std::max(w.p95, m.depth_error_p95);
-            w.normal = std::max(w.normal, m.normal_error_median_deg);
-        }
+    for (const ViewMetrics& m : libpreview::verifyAtlas(renderer, set, vo).views) {
+        w.iou = std::min(w.iou, m.iou);
+        w.p95 = std::max(w.p95, m.depth_error_p95);
+        w.normal = std::max(w.normal, m.normal_error_median_deg);
     }
     fs::remove_all(dir);
     return w;

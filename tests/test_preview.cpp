@@ -14,7 +14,9 @@
 #include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/frames.h"
 #include "libbake/pictures.h"
+#include "libpreview/verify_atlas.h"
 #include "libbake/verify.h"
 #include "libtrace/reference_render.h"
 
@@ -30,23 +32,18 @@ struct Worst {
 Worst verifyViews(const Baked& b, const std::vector<ViewDirection>& views, int size, double distance,
                   const libpreview::RenderOptions& ro = {}, bool ortho = false) {
     libpreview::ImpostorRenderer renderer(b.dir.string());
-    libtrace::Scene scene(b.mesh,
-                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+    libpreview::VerifyOptions vo;
+    vo.views = views;
+    vo.rig.width = vo.rig.height = size;
+    vo.rig.distance = distance;
+    vo.rig.ortho = ortho;  // covering 2.1 R
+    vo.render = ro;
     Worst w;
-    for (const ViewDirection& v : views) {
-        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
-                                                       distance * renderer.radius());
-        cam.width = cam.height = size;
-        cam.ortho = ortho;
-        cam.ortho_height = 2.1 * renderer.radius();
-        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-        libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
-        ViewMetrics m = compareFrames(ref, imp.frame, renderer.radius());
-        EXPECT_GT(m.reference_pixels, 100u) << v.name;
+    for (const ViewMetrics& m : libpreview::verifyAtlas(renderer, staticFrames(LoadedMesh{b.mesh}), vo).views) {
+        EXPECT_GT(m.reference_pixels, 100u) << m.view.name;
         w.iou = std::min(w.iou, m.iou);
         w.depth_p95 = std::max(w.depth_p95, m.depth_error_p95);
         w.normal_median = std::max(w.normal_median, m.normal_error_median_deg);
-        SCOPED_TRACE(v.name);
     }
     return w;
 }
@@ -217,19 +214,13 @@ TEST_F(Preview, ReflectiveSphereAndTorusAgainstTheReferenceTracer) {
           {"torus", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 25.5}}) {  // measured 27.8 dB
         auto b = bakeTo(mesh, 256, std::string("mirror-") + name);
         libpreview::ImpostorRenderer renderer(b->dir.string());
-        libtrace::Scene scene(
-            b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+        libpreview::VerifyOptions vo;
+        vo.views = {ViewDirection{"side", 30.0, 20.0}, ViewDirection{"down", 0.0, 90.0}, ViewDirection{"up", 0.0, -90.0}};
+        vo.rig.width = vo.rig.height = 128;
+        vo.render = ro;
         double worst = 100.0;
-        for (const ViewDirection& v : {ViewDirection{"side", 30.0, 20.0}, ViewDirection{"down", 0.0, 90.0},
-                                       ViewDirection{"up", 0.0, -90.0}}) {
-            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
-                                                           3.0 * renderer.radius());
-            cam.width = cam.height = 128;
-            ViewMetrics m =
-                compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
-                              renderer.render(cam, {libpreview::Instance{}}, ro).frame, renderer.radius());
+        for (const ViewMetrics& m : libpreview::verifyAtlas(renderer, staticFrames(LoadedMesh{b->mesh}), vo).views)
             worst = std::min(worst, m.color_psnr_db);
-        }
         std::printf("reflective %s: colour PSNR >= %.1f dB against the reference tracer\n", name, worst);
         // Mirrors magnify normal error: walls parallel to the bake axis use interpolated normals, and
         // where the smooth filter falls back to nearest texels (silhouettes) a stair step shows.

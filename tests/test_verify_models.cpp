@@ -12,7 +12,9 @@
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/load_mesh.h"
+#include "libbake/frames.h"
 #include "libbake/verify.h"
+#include "libpreview/verify_atlas.h"
 #include "models.h"
 
 namespace fs = std::filesystem;
@@ -61,23 +63,14 @@ nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libprev
     writeAtlas(dir.string(), r, s, describeSource(modelPath(file)));
     libpreview::GlContext gl(64, 64);
     libpreview::ImpostorRenderer renderer(dir.string());
-    libtrace::Scene scene(lm.mesh,
-                          libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-    ro.linear_steps = 64;
-    std::vector<ViewMetrics> all;
-    for (const ViewDirection& v : defaultViews()) {
-        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
-                                                       3.0 * renderer.radius());
-        cam.width = cam.height = size;
-        ViewMetrics m =
-            compareFrames(libtrace::renderReference(scene, cam, ro.lighting),
-                          renderer.render(cam, {libpreview::Instance{}}, ro).frame, renderer.radius());
-        m.view = v;
-        all.push_back(m);
-    }
+    libpreview::VerifyOptions vo;  // the 28 default views, orbit at 3 R
+    vo.rig.width = vo.rig.height = size;
+    vo.render = ro;
+    vo.render.linear_steps = 64;
+    const libpreview::VerifyResult result = libpreview::verifyAtlas(renderer, staticFrames(std::move(lm)), vo);
     fs::remove_all(dir);
     bool pass = false;
-    return verificationReport(all, Thresholds{}, pass)["summary"];
+    return verificationReport(result.views, Thresholds{}, pass)["summary"];
 }
 
 // gtest prints parameters as bytes without this.

@@ -24,7 +24,6 @@ class ProgressBar {
     ~ProgressBar();
     void update(const std::string& stage, double fraction);
     void finish();
-    bool active() const { return active_; }
 
   private:
     bool active_;

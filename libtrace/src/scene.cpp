@@ -262,7 +262,7 @@ void Scene::allHits(const Ray& ray, std::vector<Hit>& hits) const {
     rc.hits = &hits;
     RTCRayHit rh = makeRayHit(ray);
     rtcIntersect1(impl_->scene, &rc.ctx, &rh);
-    sortAndMergeHits(hits, merge_distance_ / glm::length(ray.dir));
+    sortAndMergeHits(hits, kDefaultMergeDistance / glm::length(ray.dir));
 }
 
 void Scene::allHits16(const Ray* rays, int count, std::vector<Hit>* hits) const {
@@ -299,7 +299,7 @@ void Scene::allHits16(const Ray* rays, int count, std::vector<Hit>* hits) const 
     rc.dir = dirs;
     rc.hits = hits;
     rtcIntersect16(valid, impl_->scene, &rc.ctx, &rh);
-    for (int k = 0; k < count; ++k) sortAndMergeHits(hits[k], merge_distance_ / glm::length(rays[k].dir));
+    for (int k = 0; k < count; ++k) sortAndMergeHits(hits[k], kDefaultMergeDistance / glm::length(rays[k].dir));
 }
 
 bool Scene::firstHit(const Ray& ray, Hit& hit) const {

@@ -22,7 +22,6 @@ struct Placement {
     glm::dvec3 origin{0.0};
 
     glm::dvec3 toLocal(const glm::dvec3& p) const { return origin + (p - center) * scale; }
-    glm::dvec3 toWorld(const glm::dvec3& l) const { return center + (l - origin) / scale; }
 };
 
 struct Ray {
@@ -61,7 +60,10 @@ class Scene {
 
     // `dynamic`: the mesh will move (animation frames); its BVH is refitted by refit() instead of rebuilt,
     // and degenerate triangles stay in it (they may not be degenerate in another frame; they are never hit).
+    // The scene keeps a reference to `mesh` (refit() reads its moved positions): the mesh must outlive
+    // it, so a temporary is refused at compile time.
     explicit Scene(const Mesh& mesh, const Placement& placement = {}, bool dynamic = false);
+    Scene(Mesh&&, const Placement& = {}, bool = false) = delete;
     ~Scene();
     Scene(const Scene&) = delete;
     Scene& operator=(const Scene&) = delete;
@@ -84,8 +86,6 @@ class Scene {
     const Mesh& mesh() const { return mesh_; }
     const Placement& placement() const { return placement_; }
     const SceneStats& stats() const { return stats_; }
-    float mergeDistance() const { return merge_distance_; }
-    void setMergeDistance(float d) { merge_distance_ = d; }
 
     struct Impl;
 
@@ -93,7 +93,6 @@ class Scene {
     const Mesh& mesh_;
     Placement placement_;
     SceneStats stats_;
-    float merge_distance_ = kDefaultMergeDistance;
     bool dynamic_ = false;
     std::unique_ptr<Impl> impl_;
     void build();
