@@ -2,12 +2,17 @@
 # Shaders stay readable files (the reference users port to an engine) and are compiled into the library at
 # build time, so it runs from any folder.
 set(SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.h)
+set(SHADER_SOURCES shaders/impostor.vert shaders/impostor.frag shaders/impostor_sampling.glsl
+                   shaders/impostor_traversal.glsl shaders/impostor_modes.glsl
+                   ${PROJECT_SOURCE_DIR}/libtrace/include/libtrace/shading.glsl)
+set(SHADER_INCLUDE_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders|${PROJECT_SOURCE_DIR}/libtrace/include/libtrace")
 add_custom_command(
     OUTPUT ${SHADER_HEADER}
     COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_HEADER} -DVERT=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert
-            -DFRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
-    DEPENDS shaders/impostor.vert shaders/impostor.frag embed_shaders.cmake
-    COMMENT "Embedding impostor shaders")
+            -DFRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
+    DEPENDS ${SHADER_SOURCES} embed_shaders.cmake
+    COMMENT "Embedding impostor shaders" VERBATIM)
 
 add_library(libpreview src/gl_context.cpp src/impostor_renderer.cpp src/scene.cpp src/verify_atlas.cpp ${SHADER_HEADER})
 add_library(impostor::preview ALIAS libpreview)

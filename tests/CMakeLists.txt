@@ -15,8 +15,10 @@ add_executable(impostor_tests
     test_animation.cpp
     test_frames.cpp
     test_translucent.cpp
+    test_shading.cpp
 )
-target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb)
+target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb
+                                             OSMesa::OSMesa)
 target_compile_options(impostor_tests PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(impostor_tests PRIVATE
     IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"
@@ -30,7 +32,7 @@ function(impostor_label label filter)
                          PROPERTIES TIMEOUT 600 LABELS ${label})
 endfunction()
 impostor_label(unit "Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
-impostor_label(gl "Preview.*:Translucent.*")
+impostor_label(gl "Preview.*:Translucent.*:Shading.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
 impostor_label(cli "Cli.*")
 

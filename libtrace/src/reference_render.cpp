@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "libtrace/shading.h"
 #include "libtrace/tiles.h"
 
 namespace libtrace {
@@ -28,24 +29,17 @@ bool parseShadingMode(const std::string& name, ShadingMode& mode) {
 }
 
 glm::vec3 shade(const glm::vec3& albedo, const glm::vec3& normal, const Lighting& l) {
-    const float diffuse = glm::max(0.0f, glm::dot(normal, glm::normalize(l.light_dir)));
-    return albedo * (l.ambient + (1.0f - l.ambient) * diffuse);
+    return glsl::lambert(albedo, normal, glm::normalize(l.light_dir), l.ambient);
 }
 
 glm::vec3 environment(glm::vec3 d) {
-    d = glm::normalize(d);
-    if (d.y >= 0.0f)
-        return glm::mix(glm::vec3(0.80f, 0.85f, 0.90f), glm::vec3(0.20f, 0.40f, 0.80f), std::sqrt(d.y));
-    const float az = std::atan2(d.x, d.z), el = std::asin(glm::clamp(d.y, -1.0f, 1.0f));
-    const int cell = int(std::floor(az * 8.0f / 3.14159265f)) + int(std::floor(el * 8.0f / 3.14159265f));
-    return (cell & 1) == 0 ? glm::vec3(0.60f) : glm::vec3(0.15f);
+    return glsl::proceduralEnvironment(d);
 }
 
 glm::vec3 EnvironmentMap::sample(glm::vec3 d) const {
     if (width < 1 || height < 1 || texels.size() != size_t(width) * size_t(height)) return glm::vec3(0.0f);
-    d = glm::normalize(d);
-    const float u = 0.5f + std::atan2(d.x, -d.z) / (2.0f * 3.14159265f);
-    const float v = std::acos(glm::clamp(d.y, -1.0f, 1.0f)) / 3.14159265f;
+    const glm::vec2 uv = glsl::equirectUv(d);
+    const float u = uv.x, v = uv.y;
     // GL_LINEAR: texel centres at (i + 0.5) / size; u repeats, v clamps to the edge texels.
     const float x = u * float(width) - 0.5f, y = v * float(height) - 0.5f;
     const float fx = std::floor(x), fy = std::floor(y);
@@ -195,10 +189,7 @@ Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& 
                         reflected = shade(glm::vec3(s2.albedo), n2, lighting);
                     }
                     if (lighting.fresnel) {
-                        const float fr =
-                            0.04f +
-                            0.96f *
-                                std::pow(1.0f - glm::max(0.0f, glm::dot(n, -glm::normalize(ray.dir))), 5.0f);
+                        const float fr = glsl::schlick(glm::dot(n, -glm::normalize(ray.dir)));
                         f.color[i] = glm::mix(f.color[i], reflected, fr);
                     } else {
                         f.color[i] = glm::vec3(s.albedo) * reflected;

@@ -1,0 +1,118 @@
+// Impostor shader, part 1 of 3: sampling the atlas (included by impostor.frag). Texture space is the
+// atlas's unit cube: (u, v) picks a texel column of the current frame's tile, w a depth along the bake axis.
+
+uniform float uTexel;              // one texel in texture units (1 / resolution)
+uniform float uTileSize;           // texels per side of a frame's tile
+uniform float uGutter;             // empty texels around each tile
+uniform int uGridCols;             // tiles per atlas row
+uniform vec2 uAtlasSize;           // atlas width, height in texels
+
+// Animation frames are tiles of one atlas: map the cube's (u, v) into this instance's frame and clamp to
+// the tile's texel centres, so neither filtering nor the side-wall taps read a neighbouring frame.
+vec2 atlasUv(vec2 uv) {
+    vec2 origin = vec2(float(vFrame % uGridCols), float(vFrame / uGridCols)) * (uTileSize + 2.0 * uGutter) + uGutter;
+    return (origin + clamp(uv * uTileSize, vec2(0.5), vec2(uTileSize - 0.5))) / uAtlasSize;
+}
+
+const bool uSmooth = IMPOSTOR_SMOOTH != 0;  // topology-aware bilinear depths and normals (see depthSlice)
+
+// The 2 x 2 texels around uv for bilinear filtering: the lower-left one and the weights.
+void footprint(vec2 uv, out ivec2 i0, out vec2 f) {
+    vec2 x = atlasUv(uv) * uAtlasSize - 0.5;
+    i0 = ivec2(floor(x));
+    f = x - floor(x);
+}
+
+uniform usampler2D uSmoothMask;        // bit s: the footprint at this texel agrees on slice s's layers
+uniform sampler2DArray uDepthLinear;   // uDepth and uNormal through a bilinear sampler
+uniform sampler2DArray uNormalLinear;
+
+// Whether the four texels around uv agree on slice s's topology: the same layers present, each within
+// 32 texels of depth across them (precomputed per footprint when the atlas is loaded).
+bool smoothAt(vec2 uv, int s) {
+    ivec2 i0;
+    vec2 f;
+    footprint(uv, i0, f);
+    uint m = texelFetch(uSmoothMask, clamp(i0, ivec2(0), ivec2(uAtlasSize) - 1), 0).r;
+    return s < 16 && (m & (1u << uint(s))) != 0u;
+}
+
+// Depths of slice s at uv. Nearest texel, or with uSmooth bilinear where the four texels around uv agree
+// on the solid's topology: the staircase of nearest depths becomes the continuous surface it samples,
+// while silhouettes and depth discontinuities stay sharp.
+vec4 depthSlice(vec2 uv, int s) {
+    if (uSmooth && smoothAt(uv, s)) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
+    return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+}
+
+uniform float uNormalLod;  // the normals' mip level (0: as baked; k: each texel the mean of 2^k x 2^k)
+
+// Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths.
+vec3 normalAt(vec2 uv, int layer) {
+    if (uSmooth && smoothAt(uv, layer / 4))
+        return textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz;
+    return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz;
+}
+
+int layersBelow(vec2 uv, float w) {
+    int n = 0;
+    int slices = (uLayers + 3) / 4;
+    for (int s = 0; s < slices; ++s) {
+        vec4 d = depthSlice(uv, s);
+        n += int(d.x < w) + int(d.y < w) + int(d.z < w) + int(d.w < w);
+    }
+    return n;
+}
+
+bool inside(vec3 p) { return (layersBelow(p.xy, p.z) & 1) == 1; }
+
+float layerDepth(vec2 uv, int layer) {
+    vec4 d = depthSlice(uv, layer / 4);
+    int c = layer % 4;
+    return c == 0 ? d.x : (c == 1 ? d.y : (c == 2 ? d.z : d.w));
+}
+
+// The object-space normal of the boundary at p (zero where the atlas stores none) and the layer it lies
+// on: of the layers just below and just above w, the nearer one. `sideWall`: p was reached through the
+// side of a column, not through a layer.
+vec3 boundaryNormal(vec3 p, bool sideWall, out int layer) {
+    int below = layersBelow(p.xy, p.z);
+    layer = below - 1;
+    if (below < uLayers && (below == 0 || abs(layerDepth(p.xy, below) - p.z) < abs(layerDepth(p.xy, below - 1) - p.z)))
+        layer = below;
+    layer = clamp(layer, 0, uLayers - 1);
+    vec3 n = vec3(0.0);
+    if (uHasNormal) n = normalAt(p.xy, layer);
+    if (sideWall && uHasNormal && (below & 1) == 1 && below < uLayers) {
+        // Entered through the side of a column, inside the interval between layers below-1 and below. The
+        // wall there runs from that interval's entry surface to its exit surface: interpolate their normals
+        // by where p lies between them (a curved wall turns from one to the other). When both face along
+        // w (a slab's top and bottom beside its flat side: no lateral part to interpolate), the normal
+        // points from inside to outside across the texels around p instead (the inside test's gradient
+        // on a ring of neighbours).
+        vec3 e = normalAt(p.xy, below - 1);
+        vec3 x = normalAt(p.xy, below);
+        float d0 = layerDepth(p.xy, below - 1), d1 = layerDepth(p.xy, below);
+        vec3 blend = mix(e, x, clamp((p.z - d0) / max(d1 - d0, 1e-6), 0.0, 1.0));
+        bool slab = abs((uToUvw * e).z) > 0.9 && abs((uToUvw * x).z) > 0.9;
+        if (!slab && dot(blend, blend) > 0.25) {
+            n = blend;
+        } else {
+            // Sixteen taps on a ring of two texels: the solid side's directions summed, pointing away.
+            vec2 g = vec2(0.0);
+            for (int k = 0; k < 16; ++k) {
+                vec2 dir = vec2(cos(0.3926991 * float(k)), sin(0.3926991 * float(k)));
+                if (inside(p + vec3(dir * (2.0 * uTexel), 0.0))) g -= dir;
+            }
+            if (dot(g, g) > 0.0) n = transpose(uToUvw) * normalize(vec3(g, 0.0));
+        }
+    }
+    return n;
+}
+
+// The environment for everything that leaves the volume: the image when one is bound (equirectangular,
+// the mapping libtrace::EnvironmentMap::sample uses), else the procedural one. Both from shading.glsl.
+vec3 envColor(vec3 d) {
+    if (!uHasEnvMap) return proceduralEnvironment(d);
+    return textureLod(uEnvMap, equirectUv(d), 0.0).rgb;
+}

@@ -1,0 +1,164 @@
+// Impostor shader, part 2 of 3: traversal (included by impostor.frag). Rays in texture space against the
+// layers: clipped to the bounding sphere, cut into linear segments each tested against the column under its
+// midpoint, the first hit bisected, then solved exactly on the layer it crosses.
+
+// Where the ray q + t l (l unit) leaves the bounding sphere: t (0 or less when it is already outside).
+float sphereExit(vec3 q, vec3 l) {
+    vec3 qc = q - 0.5;
+    float bq = dot(qc, l), cq = dot(qc, qc) - uSphereRadius * uSphereRadius;
+    return -bq + sqrt(max(bq * bq - cq, 0.0));
+}
+
+// The ray o + t d (d any length) clipped to the bounding sphere: [t0, t1]; false when it misses. A
+// perspective ray does not start behind the eye (the quad corner is at t = 0, the eye at t = -1).
+bool clipToSphere(vec3 o, vec3 d, out float t0, out float t1) {
+    vec3 oc = o - 0.5;
+    float a = dot(d, d), b = dot(oc, d), c = dot(oc, oc) - uSphereRadius * uSphereRadius;
+    float disc = b * b - a * c;
+    if (disc <= 0.0) return false;
+    float sq = sqrt(disc);
+    t0 = (-b - sq) / a;
+    t1 = (-b + sq) / a;
+    if (!uOrtho) t0 = max(t0, -1.0);
+    return t1 > t0;
+}
+
+// Does the segment a-b meet the solid in the column under its midpoint?
+bool segmentHits(vec3 a, vec3 b) {
+    vec2 uv = 0.5 * (a.xy + b.xy);
+    float lo = min(a.z, b.z), hi = max(a.z, b.z);
+    int below = 0;
+    bool between = false;
+    int slices = (uLayers + 3) / 4;
+    for (int s = 0; s < slices; ++s) {
+        vec4 d = depthSlice(uv, s);
+        below += int(d.x < lo) + int(d.y < lo) + int(d.z < lo) + int(d.w < lo);
+        between = between || any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))));
+    }
+    return (below & 1) == 1 || between;
+}
+
+// Where the ray from a to b (in the column under their midpoint) first crosses a layer, as a fraction of
+// the segment in [0, 1]; -1 when it crosses none (it entered through the column's side, or starts inside).
+float firstCrossing(vec3 a, vec3 b) {
+    vec2 uv = 0.5 * (a.xy + b.xy);
+    float best = -1.0;
+    for (int l = 0; l < uLayers; ++l) {
+        float d = layerDepth(uv, l);
+        if (d >= 1.0) break;
+        float f = (d - a.z) / (b.z - a.z);
+        if (f >= 0.0 && f <= 1.0 && (best < 0.0 || f < best)) best = f;
+    }
+    return best;
+}
+
+// The first of `steps` equal segments of o + t d over [t0, t1] that meets the solid (it ends inside, or
+// segmentHits): its ends ta, tb; false when none does. Ending inside catches entries through a column's
+// side that the midpoint column cannot see.
+bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float ta, out float tb) {
+    float len = (t1 - t0) / float(steps);
+    for (int i = 0; i < steps; ++i) {
+        ta = t0 + len * float(i);
+        tb = t0 + len * float(i + 1);
+        if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
+    }
+    return false;
+}
+
+// Bisection on the inside test: narrows [ta, tb] around the place where o + t d stops being `ins`.
+void bisect(vec3 o, vec3 d, bool ins, int steps, inout float ta, inout float tb) {
+    for (int k = 0; k < steps; ++k) {
+        float tm = 0.5 * (ta + tb);
+        if (inside(o + d * tm) != ins) tb = tm;
+        else ta = tm;
+    }
+}
+
+// The first point where the ray q + t l (texture space, l unit) meets the solid before leaving the bounding
+// sphere, `steps` segments and 8 bisection steps; false when it does not.
+bool marchTo(vec3 q, vec3 l, int steps, out vec3 hit) {
+    float exitT = sphereExit(q, l);
+    if (exitT <= 0.0) return false;
+    float ta, tb;
+    if (!firstSolidSegment(q, l, 0.0, exitT, steps, ta, tb)) return false;
+    if (inside(q + l * tb)) bisect(q, l, false, 8, ta, tb);
+    hit = q + l * tb;
+    return true;
+}
+
+// Does a layer lie strictly within the w range of the segment a-b, in the column under its midpoint?
+bool layerWithin(vec3 a, vec3 b) {
+    vec2 uv = 0.5 * (a.xy + b.xy);
+    float lo = min(a.z, b.z), hi = max(a.z, b.z);
+    int slices = (uLayers + 3) / 4;
+    for (int s = 0; s < slices; ++s) {
+        vec4 d = depthSlice(uv, s);
+        if (any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))))) return true;
+    }
+    return false;
+}
+
+// With uSmooth the layers are continuous surfaces: intersect the ray from a to b with each layer's line
+// between its depths under a and under b (the parallax-occlusion-mapping step); the smallest root in
+// [0, 1] as a fraction of a-b, or -1 when none. (With nearest depths the two columns' layers are steps,
+// and a line between them would put a sloped surface where a riser is.)
+float pomCrossing(vec3 a, vec3 b) {
+    float best = -1.0;
+    for (int l = 0; l < uLayers; ++l) {
+        float da = layerDepth(a.xy, l), db = layerDepth(b.xy, l);
+        if (da >= 1.0 || db >= 1.0) break;
+        float denom = (b.z - a.z) - (db - da);
+        if (abs(denom) < 1e-9) continue;
+        float f = (da - a.z) / denom;
+        if (f >= 0.0 && f <= 1.0 && (best < 0.0 || f < best)) best = f;
+    }
+    return best;
+}
+
+// Where the inside state `ins` changes between ta and tb along o + t d (the end tb on the other side):
+// bisected uBinarySteps times, then solved on the layer the ray crosses (with the smooth filter the POM
+// line where both bracket ends are smooth; else in the column of the bracket's solid end, because a line
+// across two columns would put a slope where a stair riser is). No layer crossed there: the ray passed
+// through the column's side (`sideWall`, a wall parallel to w). `nPoint`: where to read the boundary's
+// normal, in the column the crossing was solved in (on the solid's side).
+float solveCrossing(vec3 o, vec3 d, bool ins, float ta, float tb, out bool sideWall, out vec3 nPoint) {
+    bisect(o, d, ins, uBinarySteps, ta, tb);
+    vec3 pa = o + d * ta, pb = o + d * tb;
+    vec3 solid = ins ? pa : pb;
+    sideWall = false;
+    float f = uSmooth && smoothAt(pa.xy, 0) && smoothAt(pb.xy, 0) ? pomCrossing(pa, pb) : -1.0;
+    if (f >= 0.0) {
+        nPoint = mix(pa, pb, f);
+        return mix(ta, tb, f);
+    }
+    f = ins ? firstCrossing(pa, vec3(pa.xy, pb.z)) : firstCrossing(vec3(pb.xy, pa.z), pb);
+    sideWall = f < 0.0;
+    nPoint = sideWall ? solid : vec3(solid.xy, mix(pa.z, pb.z, f));
+    return sideWall ? tb : mix(ta, tb, f);
+}
+
+// The next boundary along q + t l (texture space, l unit) before the ray leaves the bounding sphere,
+// where the inside state `ins` at q changes: t, or -1 when there is none. `sideWall` and `nPoint` as for
+// solveCrossing.
+float nextBoundary(vec3 q, vec3 l, bool ins, out bool sideWall, out vec3 nPoint) {
+    sideWall = false;
+    nPoint = q;
+    // A little past the sphere: where the solid touches it, nearest-texel depths may put the last
+    // sample still inside.
+    float exitT = sphereExit(q, l) + 4.0 * uTexel;
+    if (exitT <= 0.0) return -1.0;
+    float stepS = exitT / float(uLinearSteps);
+    for (int i = 0; i < uLinearSteps; ++i) {
+        float ta = stepS * float(i), tb = stepS * float(i + 1);
+        vec3 a0 = q + l * ta, a1 = q + l * tb;
+        bool flips = inside(a1) != ins;
+        if (!flips && !layerWithin(a0, a1)) continue;
+        if (flips) return solveCrossing(q, l, ins, ta, tb, sideWall, nPoint);
+        // In and out within one segment: the first crossing in the column under its midpoint.
+        float f = firstCrossing(a0, a1);
+        float tc = f < 0.0 ? 0.5 * (ta + tb) : mix(ta, tb, f);
+        nPoint = vec3(0.5 * (a0.xy + a1.xy), q.z + l.z * tc);
+        return tc;
+    }
+    return -1.0;
+}
