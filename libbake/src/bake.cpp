@@ -143,7 +143,7 @@ AtlasLayout layoutFrames(int frames, int tile, int gutter) {
                     std::to_string(frames) + " frames of " + std::to_string(tile) + "^2 (gutter " +
                         std::to_string(gutter) + ") need a " + std::to_string(l.width()) + " x " +
                         std::to_string(l.height()) +
-                        " atlas; the limit is 16384 (fewer --frames or a lower --resolution)");
+                        " atlas; the limit is 16384 (fewer frames or a lower resolution)");
     return l;
 }
 

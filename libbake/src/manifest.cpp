@@ -106,7 +106,7 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
         }
         m["normal"] = n;
     } else {
-        m["maps_dropped"]["normal"] = "not asked for (--maps)";
+        m["maps_dropped"]["normal"] = "not asked for (the maps setting)";
     }
     if (r.has_albedo) {
         m["maps"].push_back("albedo");
@@ -119,7 +119,7 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
     } else {
         m["maps_dropped"]["albedo"] = s.albedo
                                           ? "the asset has no colour (no texture, vertex colour or factor)"
-                                          : "not asked for (--maps)";
+                                          : "not asked for (the maps setting)";
     }
 }
 
