@@ -2,10 +2,12 @@
 add_library(impostor_cli STATIC
     impostor/cli.cpp
     impostor/progress.cpp
+    impostor/bake_options.cpp
     impostor/cmd_bake.cpp
     impostor/cmd_info.cpp
     impostor/cmd_preview.cpp
     impostor/cmd_verify.cpp
+    impostor/cmd_batch.cpp
     impostor/view_options.cpp
 )
 target_include_directories(impostor_cli PUBLIC impostor)

@@ -10,6 +10,7 @@ add_library(libbake
     src/encoding.cpp
     src/bake.cpp
     src/bake_job.cpp
+    src/batch.cpp
     src/layer_filters.cpp
     src/atlas_writer.cpp
     src/atlas_reader.cpp

@@ -18,6 +18,7 @@ int run(int argc, char** argv) {
     auto info = impostor::addInfoCommand(app, global);
     auto preview = impostor::addPreviewCommand(app, global);
     auto verify = impostor::addVerifyCommand(app, global);
+    auto batch = impostor::addBatchCommand(app, global);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -37,6 +38,7 @@ int run(int argc, char** argv) {
             if (sub->get_name() == "info") return info();
             if (sub->get_name() == "preview") return preview();
             if (sub->get_name() == "verify") return verify();
+            if (sub->get_name() == "batch") return batch();
         }
     } catch (const libbake::Error& e) {
         std::fprintf(stderr, "impostor: error: %s\n", e.describe().c_str());

@@ -16,19 +16,22 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addInfoCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global);
+std::function<int()> addBatchCommand(CLI::App& app, GlobalOptions& global);
 
 // A one-line progress bar on stderr when it is a terminal and not --quiet; silent otherwise.
 class ProgressBar {
   public:
     explicit ProgressBar(bool quiet);
     ~ProgressBar();
-    void update(const std::string& stage, double fraction);
+    // `detail` follows the percentage on the same line ("12/100, ETA 40 s").
+    void update(const std::string& stage, double fraction, const std::string& detail = "");
     void finish();
 
   private:
     bool active_;
     std::string stage_;
     int last_percent_ = -1;
+    std::string last_detail_;
 };
 
 }  // namespace impostor

@@ -3,8 +3,11 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/hash.h>
 #include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -28,7 +31,7 @@ namespace {
 
 template <typename T>
 void writeImage(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type,
-                const std::vector<T>& pixels, OIIO::TypeDesc file_type) {
+                const std::vector<T>& pixels, OIIO::TypeDesc file_type, int png_level) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) outputFailed(path, "OpenImageIO cannot write this format: " + OIIO::geterror());
     OIIO::ImageSpec spec(w, h, channels, file_type);
@@ -38,6 +41,8 @@ void writeImage(const std::string& path, int w, int h, int channels, OIIO::TypeD
     spec.attribute("oiio:UnassociatedAlpha", 1);
     if (file_type == OIIO::TypeDesc::HALF || file_type == OIIO::TypeDesc::FLOAT)
         spec.attribute("compression", "zip");
+    else
+        spec.attribute("png:compressionLevel", png_level);
     if (!out->open(path, spec)) outputFailed(path, out->geterror());
     if (!out->write_image(type, pixels.data())) outputFailed(path, out->geterror());
     if (!out->close()) outputFailed(path, out->geterror());
@@ -120,13 +125,15 @@ void checkOutputDir(const std::string& out_dir) {
 namespace {
 
 // Depth: four layers per RGBA image, PNG (u8, u16) or OpenEXR (f16, f32).
-nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthFormat format) {
+nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthFormat format, int level) {
     const int W = st.width, H = st.height, L = st.layers;
     const size_t plane = size_t(W) * size_t(H);
     nlohmann::json files = nlohmann::json::array();
     const bool float_depth = format == DepthFormat::F16 || format == DepthFormat::F32;
     const std::string dext = float_depth ? ".exr" : ".png";
-    for (int k = 0; k * 4 < L; ++k) {
+    const int count = (L + 3) / 4;
+    std::vector<nlohmann::json> list(static_cast<size_t>(count));
+    tbb::parallel_for(0, count, [&](int k) {
         std::string name = "depth_" + std::to_string(k) + dext;
         nlohmann::json layers = nlohmann::json::array();
         std::vector<float> px(plane * 4, 1.0f);
@@ -145,20 +152,23 @@ nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthF
                             : format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
                                                                  : OIIO::TypeDesc::FLOAT;
         // OIIO converts float [0, 1] to unorm with rounding to nearest, as toUnorm8/16 do.
-        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::FLOAT, px, ft);
-        files.push_back({{"file", name}, {"layers", layers}});
-    }
+        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::FLOAT, px, ft, level);
+        list[size_t(k)] = {{"file", name}, {"layers", layers}};
+    });
+    for (const auto& f : list) files.push_back(f);
     return files;
 }
 
 // Normals: oct16 (two layers per RGBA16 PNG) or xyz8 (one RGB8 PNG per layer).
-nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, NormalFormat format) {
+nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, NormalFormat format, int level) {
     const int W = st.width, H = st.height, L = st.layers;
     const size_t plane = size_t(W) * size_t(H);
     nlohmann::json files = nlohmann::json::array();
     const bool oct = format == NormalFormat::Oct16;
     const int per_file = oct ? 2 : 1;
-    for (int k = 0; k * per_file < L; ++k) {
+    const int count = (L + per_file - 1) / per_file;
+    std::vector<nlohmann::json> list(static_cast<size_t>(count));
+    tbb::parallel_for(0, count, [&](int k) {
         std::string name = "normal_" + std::to_string(k) + ".png";
         nlohmann::json layers = nlohmann::json::array();
         if (oct) {
@@ -176,8 +186,7 @@ nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, Norma
                     px[i * 4 + size_t(2 * j + 1)] = uint16_t(n >> 16);
                 }
             }
-            writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT16, px,
-                       OIIO::TypeDesc::UINT16);
+            writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT16, px, OIIO::TypeDesc::UINT16, level);
         } else {
             std::vector<uint8_t> px(plane * 3, 0);
             layers.push_back(k);
@@ -186,29 +195,31 @@ nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, Norma
                 glm::vec3 n = st.normalAt(size_t(k) * plane + i);
                 for (int c = 0; c < 3; ++c) px[i * 3 + size_t(c)] = toUnorm8(n[c] * 0.5f + 0.5f);
             }
-            writeImage((tmp / name).string(), W, H, 3, OIIO::TypeDesc::UINT8, px,
-                       OIIO::TypeDesc::UINT8);
+            writeImage((tmp / name).string(), W, H, 3, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8, level);
         }
-        files.push_back({{"file", name}, {"layers", layers}});
-    }
+        list[size_t(k)] = {{"file", name}, {"layers", layers}};
+    });
+    for (const auto& f : list) files.push_back(f);
     return files;
 }
 
 // Albedo: one RGBA8 PNG per layer.
-nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st) {
+nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st, int level) {
     const int W = st.width, H = st.height, L = st.layers;
     const size_t plane = size_t(W) * size_t(H);
     nlohmann::json files = nlohmann::json::array();
-    for (int k = 0; k < L; ++k) {
+    std::vector<nlohmann::json> list(static_cast<size_t>(L));
+    tbb::parallel_for(0, L, [&](int k) {
         std::string name = "albedo_" + std::to_string(k) + ".png";
         std::vector<uint8_t> px(plane * 4, 0);
         for (size_t i = 0; i < plane; ++i) {
             const uint32_t a = st.albedo[size_t(k) * plane + i];
             for (int c = 0; c < 4; ++c) px[i * 4 + size_t(c)] = uint8_t(a >> (8 * c));
         }
-        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8);
-        files.push_back({{"file", name}, {"layers", {k}}});
-    }
+        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8, level);
+        list[size_t(k)] = {{"file", name}, {"layers", {k}}};
+    });
+    for (const auto& f : list) files.push_back(f);
     return files;
 }
 
@@ -220,10 +231,16 @@ nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const B
     LayerStack tiled;
     if (frame_count > 1) tiled = tileFrames(r.frames, layout);
     const LayerStack& st = frame_count > 1 ? tiled : r.stack();
+    // Every image is encoded in parallel (PNG compression is most of a write's time).
+    nlohmann::json depth, normal, albedo;
+    const int level = std::clamp(s.png_compression, 0, 9);
+    tbb::parallel_invoke([&] { depth = writeDepthFiles(tmp, st, s.depth_format, level); },
+                         [&] { if (r.has_normals) normal = writeNormalFiles(tmp, st, s.normal_format, level); },
+                         [&] { if (r.has_albedo) albedo = writeAlbedoFiles(tmp, st, level); });
     nlohmann::json files;
-    files["depth"] = writeDepthFiles(tmp, st, s.depth_format);
-    if (r.has_normals) files["normal"] = writeNormalFiles(tmp, st, s.normal_format);
-    if (r.has_albedo) files["albedo"] = writeAlbedoFiles(tmp, st);
+    files["depth"] = depth;
+    if (r.has_normals) files["normal"] = normal;
+    if (r.has_albedo) files["albedo"] = albedo;
     nlohmann::json manifest = makeManifest(r, s, src, files, layout);
     std::ofstream mf(tmp / "manifest.json");
     mf << manifest.dump(2) << "\n";

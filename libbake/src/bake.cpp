@@ -207,6 +207,14 @@ void validateSettings(const BakeSettings& s, int frames) {
                         (frames > 1 ? std::string(", or bake fewer frames)") : std::string(")")));
 }
 
+bool parseCompression(const std::string& name, int& level) {
+    if (name == "fast") level = 1;
+    else if (name == "default") level = kDefaultPngCompression;
+    else if (name == "small") level = 9;
+    else return false;
+    return true;
+}
+
 BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
     return bakeFrames(mesh, 1, {}, {0.0}, s);
 }

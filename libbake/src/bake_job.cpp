@@ -1,5 +1,8 @@
 #include "libbake/bake_job.h"
 
+#include <chrono>
+#include <filesystem>
+
 #include "libbake/error.h"
 #include "libbake/load_mesh.h"
 
@@ -36,9 +39,43 @@ SourceInfo sourceOf(const BakeJob& job, const FrameSet& frames, bool sequence) {
 
 }  // namespace
 
+nlohmann::json requestJson(const BakeJob& job) {
+    const FrameRequest& f = job.frames;
+    nlohmann::json r = {{"settings", settingsJson(job.settings)}, {"animated", job.animated}};
+    if (job.animated || isMeshSequence(job.input))
+        r["frames"] = {{"animation", f.animation}, {"frames", f.frames}, {"fps", f.fps},
+                       {"time_range", f.has_range ? nlohmann::json{f.start, f.end} : nlohmann::json()},
+                       {"loop", f.loop}, {"sequence_fps", f.sequence_fps}};
+    return r;
+}
+
+std::string inputSha1(const std::string& input) {
+    if (!isMeshSequence(input)) return describeSource(input).sha1;
+    FrameRequest rq;
+    const FrameSet set = openMeshSequence(input, rq);
+    return describeSource(set.files.front()).sha1;
+}
+
+namespace {
+
+uint64_t folderBytes(const std::string& dir) {
+    uint64_t n = 0;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+        if (e.is_regular_file(ec)) n += e.file_size(ec);
+    return n;
+}
+
+double since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
 BakeOutcome bakeToAtlas(const BakeJob& job) {
     validateSettings(job.settings);
     checkOutputDir(job.output);
+    auto t0 = std::chrono::steady_clock::now();
     const bool sequence = isMeshSequence(job.input);
     FrameSet frames = loadFrames(job, sequence);
     const int frame_count = int(frames.times.size());
@@ -48,14 +85,21 @@ BakeOutcome bakeToAtlas(const BakeJob& job) {
     }
     BakeOutcome out;
     out.source = sourceOf(job, frames, sequence);
+    out.source.request = requestJson(job);
     out.times = frames.times;
+    out.load_seconds = since(t0);
+    t0 = std::chrono::steady_clock::now();
     out.result = frame_count > 1 ? bakeFrames(frames.first.mesh, frame_count, frames.pose, frames.times, job.settings)
                                  : bake(frames.first.mesh, job.settings);
     const std::string inside_out = insideOutWarning(out.result.stats);
     if (!inside_out.empty()) out.source.warnings.push_back(inside_out);
+    out.bake_seconds = since(t0);
+    t0 = std::chrono::steady_clock::now();
     if (job.settings.progress) job.settings.progress("write", 0.0);
     out.manifest = writeAtlas(job.output, out.result, job.settings, out.source);
     if (job.settings.progress) job.settings.progress("write", 1.0);
+    out.write_seconds = since(t0);
+    out.bytes = folderBytes(job.output);
     return out;
 }
 

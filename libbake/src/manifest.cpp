@@ -157,6 +157,8 @@ json probesJson(const std::vector<AxisProbe>& list) {
     return probes;
 }
 
+}  // namespace
+
 json settingsJson(const BakeSettings& s) {
     return {{"resolution", s.resolution},
                      {"layers", s.layers ? json(s.layers) : json("auto")},
@@ -167,10 +169,10 @@ json settingsJson(const BakeSettings& s) {
                      {"shell_thickness_texels", s.shell_thickness},
                      {"padding_texels", s.padding_texels},
                      {"gutter", s.gutter},
-                     {"bvh_between_frames", s.refit ? "refit" : "rebuild"}};
+                     {"bvh_between_frames", s.refit ? "refit" : "rebuild"},
+                     {"png_compression", s.png_compression}};
 }
 
-}  // namespace
 
 nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
                             const nlohmann::json& files, const AtlasLayout& layout) {
@@ -181,7 +183,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     m["format"] = kManifestFormat;
     m["version"] = kManifestVersion;
     m["generator"] = std::string("impostor ") + version();
-    m["created"] = isoNow();
+    if (!s.reproducible) m["created"] = isoNow();
     m["source"] = {{"file", std::filesystem::path(src.path).filename().string()},
                    {"path", src.path},
                    {"format", src.format},
@@ -225,7 +227,15 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     m["statistics"] = statisticsJson(r.stats);
     m["axis_selection"] = probesJson(r.probes);
     m["settings"] = settingsJson(s);
-    m["bake_seconds"] = r.seconds;
+    if (!src.request.is_null()) m["request"] = src.request;
+    if (s.reproducible) {
+        // Times vary from run to run: a reproducible manifest leaves them out (a batch reports them).
+        m["statistics"].erase("seconds");
+        for (auto& f : m["frames"]["list"])
+            if (f.contains("statistics")) f["statistics"].erase("trace_seconds");
+    } else {
+        m["bake_seconds"] = r.seconds;
+    }
     return m;
 }
 

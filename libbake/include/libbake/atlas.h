@@ -27,7 +27,11 @@ struct SourceInfo {
     std::vector<std::string> warnings;
     nlohmann::json animation;  // the clip an animated atlas samples (name, index, start, end, loop), or null
     nlohmann::json optics;     // opticsOf(mesh): the translucent mode's defaults, or null
+    nlohmann::json request;    // what was asked for (bake_job.h requestJson), or null; `request` in the manifest
 };
+
+// The manifest's `settings` block for these settings (what a batch compares to skip an unchanged asset).
+nlohmann::json settingsJson(const BakeSettings& settings);
 
 // The translucent mode's defaults from the mesh's materials: the first material that carries glTF
 // KHR_materials_ior, _transmission or _volume gives `ior` (else 1.5), `absorption` per world unit

@@ -24,12 +24,21 @@ struct BakeOutcome {
     SourceInfo source;        // with every warning for the user (the loader's, skipped primitives, inside out)
     nlohmann::json manifest;  // as written
     std::vector<double> times;
+    double load_seconds = 0.0, bake_seconds = 0.0, write_seconds = 0.0;
+    uint64_t bytes = 0;  // the atlas's files
 };
+
+// What a job asks for, canonical (every setting, the frames asked for): the manifest's `request`, which a
+// batch compares to skip an asset whose atlas is up to date.
+nlohmann::json requestJson(const BakeJob& job);
 
 // The inside-out rule: a closed mesh seen from outside is met on a front face first; mostly back faces
 // first means its winding is reversed, and the winding rule bakes it as shells, not a solid. The warning,
 // or empty.
 std::string insideOutWarning(const BakeStats& stats);
+
+// The SHA-1 a manifest records for `input` (a sequence's first file); Error InputMissing.
+std::string inputSha1(const std::string& input);
 
 // Checks the settings and the output folder before loading anything, then loads, bakes and writes.
 // Throws libbake::Error with the file concerned; leaves no output behind on failure.

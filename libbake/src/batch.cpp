@@ -1,0 +1,279 @@
+#include "libbake/batch.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <cmath>
+
+#include "libbake/error.h"
+#include "libbake/load_mesh.h"
+
+namespace libbake {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const std::set<std::string> kMeshExtensions = {"gltf", "glb", "obj", "ply", "off", "stl"};
+
+// An output name inside the output root: relative, no "..", not empty.
+bool safeOutput(const std::string& name) {
+    const fs::path p(name);
+    if (name.empty() || p.is_absolute() || name.find('\0') != std::string::npos) return false;
+    for (const auto& part : p)
+        if (part == ".." || part == ".") return false;
+    return true;
+}
+
+std::vector<BatchEntry> readFolder(const fs::path& dir) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.is_regular_file() && kMeshExtensions.count(fileExtension(e.path().string())))
+            files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    std::vector<BatchEntry> out;
+    std::set<std::string> taken;
+    for (const fs::path& f : files) {
+        BatchEntry e;
+        e.input = f.string();
+        e.output = f.stem().string();
+        if (taken.count(e.output)) e.output += "_" + fileExtension(f.string());  // duck.obj beside duck.glb
+        taken.insert(e.output);
+        e.where = dir.string();
+        e.options = json::object();
+        out.push_back(e);
+    }
+    return out;
+}
+
+BatchEntry readLine(const std::string& line, const fs::path& base, const std::string& where) {
+    BatchEntry e;
+    e.where = where;
+    const json j = json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) {
+        e.error = "not a JSON object";
+        return e;
+    }
+    if (!j.contains("input") || !j["input"].is_string() || j["input"].get<std::string>().empty()) {
+        e.error = "needs \"input\", the mesh file";
+        return e;
+    }
+    const fs::path in(j["input"].get<std::string>());
+    e.input = (in.is_absolute() ? in : base / in).string();
+    e.output = in.stem().string();
+    if (j.contains("output")) {
+        if (!j["output"].is_string() || !safeOutput(j["output"].get<std::string>())) {
+            e.error = "\"output\" must be a folder name inside the output root";
+            return e;
+        }
+        e.output = j["output"].get<std::string>();
+    }
+    e.options = j;
+    e.options.erase("input");
+    e.options.erase("output");
+    return e;
+}
+
+[[noreturn]] void bad(const std::string& key, const std::string& why) {
+    throw Error(ErrorCode::Usage, "", "option \"" + key + "\" " + why);
+}
+
+int intOf(const std::string& key, const json& v) {
+    if (!v.is_number_integer()) bad(key, "must be a whole number");
+    return v.get<int>();
+}
+
+double numberOf(const std::string& key, const json& v) {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) bad(key, "must be a finite number");
+    return v.get<double>();
+}
+
+std::string stringOf(const std::string& key, const json& v) {
+    if (!v.is_string()) bad(key, "must be a string");
+    return v.get<std::string>();
+}
+
+void applyMaps(const std::string& key, const json& v, BakeSettings& s) {
+    std::vector<std::string> maps;
+    if (v.is_array()) {
+        for (const json& m : v) maps.push_back(stringOf(key, m));
+    } else {
+        std::stringstream ss(stringOf(key, v));
+        for (std::string m; std::getline(ss, m, ',');) maps.push_back(m);
+    }
+    s.normals = s.albedo = false;
+    for (const std::string& m : maps) {
+        if (m == "depth") continue;
+        if (m == "normal") s.normals = true;
+        else if (m == "albedo") s.albedo = true;
+        else bad(key, "names an unknown map '" + m + "' (depth, normal, albedo)");
+    }
+}
+
+void applyOption(const std::string& key, const json& v, BakeJob& job) {
+    BakeSettings& s = job.settings;
+    FrameRequest& f = job.frames;
+    if (key == "resolution") s.resolution = intOf(key, v);
+    else if (key == "layers") s.layers = v.is_string() && v.get<std::string>() == "auto" ? 0 : intOf(key, v);
+    else if (key == "max_layers") s.max_layers = intOf(key, v);
+    else if (key == "axis") {
+        const std::string a = stringOf(key, v);
+        if (a != "auto" && a != "x" && a != "y" && a != "z") bad(key, "must be auto, x, y or z");
+        s.axis = a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1;
+    } else if (key == "maps") applyMaps(key, v, s);
+    else if (key == "depth_format") {
+        if (!parseDepthFormat(stringOf(key, v), s.depth_format)) bad(key, "must be u8, u16, f16 or f32");
+    } else if (key == "normal_format") {
+        if (!parseNormalFormat(stringOf(key, v), s.normal_format)) bad(key, "must be oct16 or xyz8");
+    } else if (key == "shell_thickness") s.shell_thickness = float(numberOf(key, v));
+    else if (key == "padding") s.padding_texels = intOf(key, v);
+    else if (key == "gutter") s.gutter = intOf(key, v);
+    else if (key == "compression") {
+        if (!parseCompression(stringOf(key, v), s.png_compression)) bad(key, "must be fast, default or small");
+    } else if (key == "rebuild_bvh") {
+        if (!v.is_boolean()) bad(key, "must be true or false");
+        s.refit = !v.get<bool>();
+    } else if (key == "animation") {
+        f.animation = v.is_number_integer() ? std::to_string(v.get<int>()) : stringOf(key, v);
+        job.animated = true;
+    } else if (key == "frames") {
+        f.frames = intOf(key, v);
+        job.animated = true;
+    } else if (key == "fps") {
+        f.fps = numberOf(key, v);
+        job.animated = true;
+    } else if (key == "time_range") {
+        if (!v.is_array() || v.size() != 2) bad(key, "must be [start, end] in seconds");
+        f.start = numberOf(key, v[0]);
+        f.end = numberOf(key, v[1]);
+        f.has_range = true;
+    } else if (key == "loop") {
+        if (!v.is_boolean()) bad(key, "must be true or false");
+        f.loop = v.get<bool>();
+    } else if (key == "sequence_fps") f.sequence_fps = numberOf(key, v);
+    else bad(key, "is not a bake option");
+}
+
+double since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+std::vector<BatchEntry> readBatch(const std::string& jobs) {
+    std::error_code ec;
+    if (!fs::exists(jobs, ec)) throw Error(ErrorCode::InputMissing, jobs, "no such file or folder");
+    if (fs::is_directory(jobs, ec)) return readFolder(jobs);
+    std::ifstream f(jobs);
+    if (!f) throw Error(ErrorCode::InputMissing, jobs, "cannot be read");
+    const fs::path base = fs::path(jobs).parent_path();
+    std::vector<BatchEntry> out;
+    std::map<std::string, std::string> outputs;  // output -> where it was first named
+    int n = 0;
+    for (std::string line; std::getline(f, line);) {
+        ++n;
+        const size_t first = line.find_first_not_of(" \t\r");
+        if (first == std::string::npos || line[first] == '#') continue;
+        BatchEntry e = readLine(line, base, jobs + ":" + std::to_string(n));
+        if (e.error.empty()) {
+            auto [it, fresh] = outputs.emplace(e.output, e.where);
+            if (!fresh) e.error = "output \"" + e.output + "\" is already written by " + it->second;
+        }
+        out.push_back(e);
+    }
+    return out;
+}
+
+bool inShard(const BatchEntry& e, int index, int count) {
+    uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit
+    for (unsigned char c : e.output) h = (h ^ c) * 1099511628211ull;
+    return count <= 1 || int(h % uint64_t(count)) == index;
+}
+
+BakeJob batchJob(const BatchEntry& e, const BakeJob& defaults, const std::string& out_root) {
+    BakeJob job = defaults;
+    job.input = e.input;
+    job.output = (fs::path(out_root) / e.output).string();
+    for (const auto& [key, value] : e.options.items()) applyOption(key, value, job);
+    return job;
+}
+
+bool atlasUpToDate(const BakeJob& job) {
+    try {
+        const json m = readManifest(job.output);
+        return m.contains("source") && m["source"].is_object() && m["source"].value("sha1", "") == inputSha1(job.input) &&
+               m.value("generator", "") == std::string("impostor ") + version() && m.contains("request") &&
+               m["request"] == requestJson(job);
+    } catch (const Error&) {
+        return false;  // no atlas there, or not a readable one: bake it
+    }
+}
+
+json BatchRecord::toJson() const {
+    return {{"input", input},
+            {"output", output},
+            {"status", status},
+            {"exit_code", exit_code},
+            {"message", message},
+            {"seconds", {{"load", load_seconds}, {"bake", bake_seconds}, {"write", write_seconds}, {"total", seconds}}},
+            {"bytes", bytes}};
+}
+
+namespace {
+
+BatchRecord bakeEntry(const BatchEntry& e, const BatchOptions& o) {
+    BatchRecord r;
+    r.input = e.input;
+    r.output = (fs::path(o.out_root) / e.output).string();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto fail = [&](int code, const std::string& why) {
+        r.status = "failed";
+        r.exit_code = code;
+        r.message = why;
+    };
+    try {
+        if (!e.error.empty()) throw Error(ErrorCode::Usage, e.where, e.error);
+        const BakeJob job = batchJob(e, o.defaults, o.out_root);
+        if (!o.force && atlasUpToDate(job)) {
+            r.status = "skipped";
+            r.message = "up to date (same input SHA-1, request and generator)";
+        } else {
+            const BakeOutcome done = bakeToAtlas(job);
+            r.load_seconds = done.load_seconds;
+            r.bake_seconds = done.bake_seconds;
+            r.write_seconds = done.write_seconds;
+            r.bytes = done.bytes;
+            for (const std::string& w : done.source.warnings) r.message += (r.message.empty() ? "" : "; ") + w;
+        }
+    } catch (const Error& err) {
+        fail(exitStatus(err.code()), err.file().empty() ? e.where + ": " + err.what() : err.describe());
+    } catch (const std::bad_alloc&) {
+        fail(exitStatus(ErrorCode::TooLarge), e.input + ": out of memory");
+    } catch (const std::exception& err) {
+        fail(exitStatus(ErrorCode::Internal), e.input + ": internal error: " + err.what());
+    }
+    r.seconds = since(t0);
+    return r;
+}
+
+}  // namespace
+
+std::vector<BatchRecord> runBatch(const std::vector<BatchEntry>& entries, const BatchOptions& o,
+                                  const std::function<void(const BatchRecord&, size_t, size_t)>& done) {
+    std::vector<const BatchEntry*> mine;
+    for (const BatchEntry& e : entries)
+        if (inShard(e, o.shard_index, o.shard_count)) mine.push_back(&e);
+    std::vector<BatchRecord> out;
+    for (const BatchEntry* e : mine) {
+        out.push_back(bakeEntry(*e, o));
+        if (done) done(out.back(), out.size(), mine.size());
+    }
+    return out;
+}
+
+}  // namespace libbake
