@@ -16,6 +16,7 @@ add_executable(impostor_tests
     test_frames.cpp
     test_translucent.cpp
     test_shading.cpp
+    test_batch.cpp
 )
 target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb
                                              OSMesa::OSMesa)
@@ -34,7 +35,7 @@ endfunction()
 impostor_label(unit "Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
 impostor_label(gl "Preview.*:Translucent.*:Shading.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
-impostor_label(cli "Cli.*")
+impostor_label(cli "Cli.*:Batch.*")
 
 # The installed package, used by a project of its own (tests/consumer): find_package(impostor) and a bake.
 add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary

@@ -21,7 +21,7 @@ struct BakeOptions {
     libbake::FrameRequest frames;
     std::string time_range;
     bool no_loop = false, rebuild_bvh = false;
-    std::string compression = "default";
+    std::string compression = "fast";
     bool reproducible = false;
     bool animated() const { return !frames.animation.empty() || frames.frames > 0 || frames.fps > 0.0; }
     // Checks and converts the string options into settings (libbake::Error Usage); call after parsing.

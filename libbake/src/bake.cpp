@@ -209,7 +209,7 @@ void validateSettings(const BakeSettings& s, int frames) {
 
 bool parseCompression(const std::string& name, int& level) {
     if (name == "fast") level = 1;
-    else if (name == "default") level = kDefaultPngCompression;
+    else if (name == "default") level = 6;
     else if (name == "small") level = 9;
     else return false;
     return true;

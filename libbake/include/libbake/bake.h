@@ -31,7 +31,8 @@ struct BakeSettings {
     int padding_texels = 2;        // empty texels kept between the bounding sphere and each cube face
     int probe_resolution = 128;    // resolution of the trial bakes that choose an automatic axis
     bool refit = true;             // animations: refit the BVH between frames (false: rebuild it)
-    int png_compression = 6;       // (kDefaultPngCompression) zlib level of the PNGs, 0 (none, fastest) to 9 (smallest)
+    int png_compression = 1;       // zlib level of the PNGs, 0 (none) to 9 (smallest): 1, "fast", by default
+                                   // (measured in the README: 0.57x the write time of level 6 for 1.14x the bytes)
     bool reproducible = false;     // the manifest without times and dates: the same input and settings
                                    // give the same bytes on every run and thread count
     int gutter = 2;                // animations: empty texels around each frame's tile in the atlas
@@ -134,10 +135,9 @@ AtlasLayout layoutFrames(int frames, int tile, int gutter);
 // All frames tiled into one stack of layout.width() x layout.height() (sentinel and zeros around tiles).
 LayerStack tileFrames(const std::vector<LayerStack>& frames, const AtlasLayout& layout);
 
-// PNG compression by name: "fast" (zlib level 1), "default", "small" (9); false for anything else. The
-// default's level is chosen by measurement (README, "Writing fast").
+// PNG compression by name: "fast" (zlib level 1, the default), "default" (zlib's default, 6), "small" (9);
+// false for anything else.
 bool parseCompression(const std::string& name, int& level);
-constexpr int kDefaultPngCompression = 6;
 
 // Checks settings (Error Usage) and the memory estimate (Error TooLarge) before any work is done.
 void validateSettings(const BakeSettings& settings, int frames = 1);

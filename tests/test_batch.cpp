@@ -1,0 +1,221 @@
+// impostor batch: jobs, per-asset records and exit codes, skipping what is up to date, identical bytes
+// across runs and thread counts, stable shards, and the GNU parallel recipe in examples/batch.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "analytic.h"
+#include "cli_run.h"
+#include "libbake/batch.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class Batch : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir = fs::temp_directory_path() / ("impostor-batch-" + std::to_string(getpid()) + "-" +
+                                           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir);
+        fs::create_directories(dir / "in");
+    }
+    void TearDown() override { fs::remove_all(dir); }
+
+    // A small lumpy sphere as OBJ, different for each k.
+    std::string mesh(const std::string& name, int k) {
+        libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0 + 0.1 * k, 2);
+        for (auto& p : m.positions) p.x *= 1.0 + 0.2 * k;
+        const fs::path p = dir / "in" / name;
+        std::ofstream f(p);
+        for (const auto& v : m.positions) f << "v " << v.x << " " << v.y << " " << v.z << "\n";
+        for (const auto& t : m.triangles) f << "f " << t.x + 1 << " " << t.y + 1 << " " << t.z + 1 << "\n";
+        return p.string();
+    }
+    std::string write(const std::string& name, const std::string& text) {
+        std::ofstream(dir / name) << text;
+        return (dir / name).string();
+    }
+    // Every file below `root`, relative path -> bytes.
+    static std::map<std::string, std::string> files(const fs::path& root) {
+        std::map<std::string, std::string> out;
+        for (const auto& e : fs::recursive_directory_iterator(root))
+            if (e.is_regular_file()) {
+                std::ifstream f(e.path(), std::ios::binary);
+                std::stringstream s;
+                s << f.rdbuf();
+                out[fs::relative(e.path(), root).string()] = s.str();
+            }
+        return out;
+    }
+
+    fs::path dir;
+};
+
+}  // namespace
+
+TEST_F(Batch, JsonLinesRecordEveryAssetAndOneFailureStopsNoOther) {
+    mesh("a.obj", 0);
+    mesh("b.obj", 1);
+    mesh("c.obj", 2);
+    const std::string jobs = write("in/jobs.jsonl",
+                                   "# a comment, then a blank line\n\n"
+                                   "{\"input\": \"a.obj\", \"resolution\": 32}\n"
+                                   "{\"input\": \"b.obj\", \"output\": \"bee\", \"resolution\": 32, \"layers\": 4}\n"
+                                   "{\"input\": \"missing.obj\"}\n"
+                                   "not json\n"
+                                   "{\"input\": \"c.obj\", \"output\": \"a\"}\n"
+                                   "{\"input\": \"c.obj\", \"resolution\": \"big\"}\n"
+                                   "{\"input\": \"c.obj\", \"output\": \"odd\", \"frobnicate\": 1}\n"
+                                   "{\"input\": \"c.obj\", \"output\": \"../escape\"}\n");
+    const fs::path out = dir / "out", rep = dir / "report.jsonl";
+    Result r = cli("batch '" + jobs + "' -o '" + out.string() + "' --report '" + rep.string() + "' --quiet");
+    EXPECT_EQ(r.status, 13) << r.output;  // some assets failed
+    // One record per job line, in order.
+    std::vector<nlohmann::json> lines;
+    {
+        std::ifstream f(rep);
+        for (std::string line; std::getline(f, line);) lines.push_back(nlohmann::json::parse(line));
+    }
+    ASSERT_EQ(lines.size(), 8u);
+    const std::vector<std::pair<std::string, int>> expected = {
+        {"ok", 0}, {"ok", 0}, {"failed", 3}, {"failed", 2}, {"failed", 2}, {"failed", 2}, {"failed", 2}, {"failed", 2}};
+    for (size_t k = 0; k < lines.size(); ++k) {
+        EXPECT_EQ(lines[k]["status"], expected[k].first) << lines[k];
+        EXPECT_EQ(lines[k]["exit_code"], expected[k].second) << lines[k];
+    }
+    auto says = [&](size_t k, const std::string& words) {
+        EXPECT_NE(lines[k]["message"].get<std::string>().find(words), std::string::npos) << lines[k];
+    };
+    says(2, "missing.obj");
+    says(3, "jobs.jsonl:6: not a JSON object");
+    says(4, "already written by");
+    says(4, "jobs.jsonl:3");
+    says(5, "resolution");
+    says(6, "frobnicate");
+    says(7, "inside the output root");
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "bee" / "manifest.json"))["layers"]["count"], 4);
+    EXPECT_GT(lines[1]["bytes"].get<uint64_t>(), 0u);
+    EXPECT_TRUE(fs::exists(out / "a" / "manifest.json"));
+    EXPECT_FALSE(fs::exists(out / "missing"));
+    EXPECT_FALSE(fs::exists(dir / "escape"));
+    for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos);
+
+    // Again: the two atlases are up to date and skipped; --force bakes them again; a changed default too.
+    auto statuses = [&](const std::string& extra) {
+        cli("batch '" + jobs + "' -o '" + out.string() + "' --report '" + rep.string() + "' --quiet " + extra);
+        std::ifstream f(rep);
+        std::vector<std::string> st;
+        for (std::string line; std::getline(f, line);) st.push_back(nlohmann::json::parse(line)["status"]);
+        return st;
+    };
+    auto first_two = [](const std::vector<std::string>& st) { return std::vector<std::string>(st.begin(), st.begin() + 2); };
+    EXPECT_EQ(first_two(statuses("")), (std::vector<std::string>{"skipped", "skipped"}));
+    EXPECT_EQ(first_two(statuses("--force")), (std::vector<std::string>{"ok", "ok"}));
+    EXPECT_EQ(first_two(statuses("--max-layers 4")), (std::vector<std::string>{"ok", "ok"}))
+        << "a changed default is a changed request";
+    EXPECT_EQ(first_two(statuses("--max-layers 4")), (std::vector<std::string>{"skipped", "skipped"}));
+}
+
+TEST_F(Batch, FoldersBakeIdenticalBytesOnEveryRunAndThreadCount) {
+    for (int k = 0; k < 3; ++k) mesh("rock_" + std::to_string(k) + ".obj", k);
+    write("in/notes.txt", "not a mesh");
+    libbake::BatchOptions o;
+    o.defaults.settings.resolution = 48;
+    o.defaults.settings.reproducible = true;
+    const std::vector<libbake::BatchEntry> entries = libbake::readBatch((dir / "in").string());
+    ASSERT_EQ(entries.size(), 3u);  // the .txt is no mesh
+    std::vector<std::map<std::string, std::string>> runs;
+    for (int threads : {1, 2, 2}) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+        o.out_root = (dir / ("out" + std::to_string(runs.size()))).string();
+        for (const auto& r : libbake::runBatch(entries, o, {})) EXPECT_EQ(r.status, "ok") << r.message;
+        runs.push_back(files(o.out_root));
+    }
+    ASSERT_EQ(runs[0].size(), runs[1].size());
+    EXPECT_EQ(runs[0].size(), 3u * 3u);  // manifest, a depth and a normal file per atlas (2 layers)
+    for (const auto& [name, bytes] : runs[0]) {
+        EXPECT_EQ(bytes, runs[1][name]) << name << " differs between 1 and 2 threads";
+        EXPECT_EQ(bytes, runs[2][name]) << name << " differs between two runs";
+    }
+}
+
+TEST_F(Batch, ShardsPartitionStablyAndTheirUnionIsTheWholeBatch) {
+    std::vector<libbake::BatchEntry> entries;
+    for (int k = 0; k < 40; ++k) {
+        libbake::BatchEntry e;
+        e.output = "asset_" + std::to_string(k);
+        entries.push_back(e);
+    }
+    std::map<std::string, int> shard_of;
+    for (const auto& e : entries) {
+        int in = 0;
+        for (int i = 0; i < 3; ++i)
+            if (libbake::inShard(e, i, 3)) {
+                ++in;
+                shard_of[e.output] = i;
+            }
+        EXPECT_EQ(in, 1) << e.output;
+    }
+    std::set<int> used;
+    for (const auto& [name, i] : shard_of) used.insert(i);
+    EXPECT_EQ(used.size(), 3u);  // all three shards get work
+    // Sharding looks at the asset alone: the others' order and number do not move it.
+    libbake::BatchEntry late;
+    late.output = "asset_7";
+    EXPECT_TRUE(libbake::inShard(late, shard_of["asset_7"], 3));
+    // The union of two shards baked separately is the unsharded batch.
+    for (int k = 0; k < 4; ++k) mesh("r" + std::to_string(k) + ".obj", k);
+    const auto real = libbake::readBatch((dir / "in").string());
+    libbake::BatchOptions o;
+    o.defaults.settings.resolution = 32;
+    o.defaults.settings.reproducible = true;
+    o.out_root = (dir / "whole").string();
+    EXPECT_EQ(libbake::runBatch(real, o, {}).size(), 4u);
+    o.out_root = (dir / "sharded").string();
+    o.shard_count = 2;
+    size_t baked = 0;
+    for (o.shard_index = 0; o.shard_index < 2; ++o.shard_index) baked += libbake::runBatch(real, o, {}).size();
+    EXPECT_EQ(baked, 4u);
+    EXPECT_EQ(files(dir / "whole"), files(dir / "sharded"));
+}
+
+TEST_F(Batch, GnuParallelShardsEqualTheUnshardedBatch) {
+    if (std::system("command -v parallel > /dev/null 2>&1") != 0)
+        GTEST_SKIP() << "GNU parallel is not installed (.ci/setup installs Debian's parallel)";
+    for (int k = 0; k < 5; ++k) mesh("m" + std::to_string(k) + ".obj", k);
+    const fs::path in = dir / "in";
+    Result whole = cli("batch '" + in.string() + "' -o '" + (dir / "whole").string() + "' --resolution 32 --quiet");
+    ASSERT_EQ(whole.status, 0) << whole.output;
+    const std::string cmd = "IMPOSTOR='" + std::string(IMPOSTOR_EXE) + "' bash '" + std::string(IMPOSTOR_SOURCE_DIR) +
+                            "/examples/batch/parallel.sh' '" + in.string() + "' '" + (dir / "parallel").string() +
+                            "' 2 --resolution 32 > '" + (dir / "log").string() + "' 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << std::ifstream(dir / "log").rdbuf();
+    auto sharded = files(dir / "parallel");
+    std::map<std::string, std::string> atlases;
+    for (const auto& [name, bytes] : sharded)
+        if (name.find("report") == std::string::npos) atlases[name] = bytes;
+    EXPECT_EQ(atlases, files(dir / "whole"));
+    std::ifstream rep(dir / "parallel" / "report.jsonl");
+    int lines = 0;
+    for (std::string line; std::getline(rep, line);) ++lines;
+    EXPECT_EQ(lines, 5);
+}
+
+TEST_F(Batch, BadCommandLinesAreUsageErrors) {
+    mesh("a.obj", 0);
+    for (const char* shard : {"2/2", "1", "-1/3", "a/b", "0/0"}) {
+        Result r = cli("batch '" + (dir / "in").string() + "' -o '" + (dir / "out").string() + "' --shard " + shard);
+        EXPECT_EQ(r.status, 2) << shard << ": " << r.output;
+        EXPECT_NE(r.output.find("--shard"), std::string::npos) << r.output;
+    }
+    Result r = cli("batch '" + (dir / "nothing").string() + "' -o '" + (dir / "out").string() + "'");
+    EXPECT_EQ(r.status, 3) << r.output;
+    r = cli("batch '" + (dir / "in").string() + "' -o '" + (dir / "out").string() + "' --compression tiny");
+    EXPECT_EQ(r.status, 2) << r.output;
+}
