@@ -36,7 +36,7 @@ double timedCommand(const std::string& cmd) {
 
 void compressionTable(const std::string& mesh, const fs::path& dir) {
     std::printf("\nPNG compression, %s at 1024^2 (write only, every image encoded in parallel):\n\n", mesh.c_str());
-    std::printf("| --compression | zlib level | write s | atlas bytes | vs default bytes |\n|---|---|---|---|---|\n");
+    std::printf("| --compression | zlib level | write s | atlas bytes | bytes vs level 6 |\n|---|---|---|---|---|\n");
     double default_bytes = 0.0;
     for (const auto& [name, level] :
          {std::pair<const char*, int>{"default", 6}, {"fast (the default)", 1}, {"(level 3)", 3}, {"small", 9}}) {

@@ -111,7 +111,7 @@ void addSettingOptions(CLI::App& cmd, BakeOptions& o) {
     cmd.add_flag("--rebuild-bvh", o.rebuild_bvh, "Rebuild the BVH for every frame instead of refitting it");
     cmd.add_option("--compression", o.compression,
                    "PNG compression: fast (zlib level 1), default (zlib's default, level 6) or small (level 9); "
-                   "fast writes in 0.57x the time of level 6 for 1.14x the bytes (the README's table)")
+                   "fast writes in 0.62x the time of level 6 for 1.14x the bytes (the README's table)")
         ->check(CLI::IsMember({"fast", "default", "small"}))
         ->capture_default_str();
     cmd.add_flag("--reproducible", o.reproducible,

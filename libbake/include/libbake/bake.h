@@ -32,7 +32,7 @@ struct BakeSettings {
     int probe_resolution = 128;    // resolution of the trial bakes that choose an automatic axis
     bool refit = true;             // animations: refit the BVH between frames (false: rebuild it)
     int png_compression = 1;       // zlib level of the PNGs, 0 (none) to 9 (smallest): 1, "fast", by default
-                                   // (measured in the README: 0.57x the write time of level 6 for 1.14x the bytes)
+                                   // (measured in the README: 0.62x the write time of level 6 for 1.14x the bytes)
     bool reproducible = false;     // the manifest without times and dates: the same input and settings
                                    // give the same bytes on every run and thread count
     int gutter = 2;                // animations: empty texels around each frame's tile in the atlas
