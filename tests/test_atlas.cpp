@@ -1,6 +1,8 @@
 // The typed atlas: what readAtlas gives an engine tool, the manifests it refuses (each with exit status 9
 // naming the manifest, never a crash or a runaway allocation), frame times, and cancelling a bake.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include "analytic.h"
 #include "baked.h"
 #include "libbake/atlas.h"
+#include "libbake/atomic_write.h"
 #include "libbake/bake_job.h"
 #include "libbake/error.h"
 #include "libbake/frames.h"
@@ -171,5 +174,39 @@ TEST(Atlas, SequencePatternsAreOneNumberAndExistingFilesAreNeverPatterns) {
     } catch (const Error& e) {
         EXPECT_EQ(e.code(), ErrorCode::Usage) << e.describe();
     }
+    fs::remove_all(dir);
+}
+
+TEST(Atlas, WritesCleanUpAfterKilledProcessesAndSwapInOneStep) {
+    const fs::path dir = fs::temp_directory_path() / ("impostor-swap-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    // A process id that no longer runs: a child that has exited and been reaped.
+    const pid_t child = fork();
+    if (child == 0) _exit(0);
+    waitpid(child, nullptr, 0);
+    const std::string dead = std::to_string(child);
+    fs::create_directories(dir / ("atlas.tmp-" + dead) / "half");  // a bake killed while writing
+    fs::create_directories(dir / ("atlas.old-" + dead));           // ... or while swapping
+    fs::create_directories(dir / "atlas.tmp-1");                   // pid 1 runs: not ours to touch
+    std::ofstream(dir / ("pic.tmp-" + dead + ".png")) << "partial";
+    libbake::writeFolderAtomically((dir / "atlas").string(), [](const fs::path& tmp) { std::ofstream(tmp / "v") << 1; });
+    EXPECT_FALSE(fs::exists(dir / ("atlas.tmp-" + dead)));
+    EXPECT_FALSE(fs::exists(dir / ("atlas.old-" + dead)));
+    EXPECT_TRUE(fs::exists(dir / "atlas.tmp-1"));
+    libbake::writeFileAtomically((dir / "pic.png").string(), [](const std::string& tmp) { std::ofstream(tmp) << "x"; });
+    EXPECT_FALSE(fs::exists(dir / ("pic.tmp-" + dead + ".png")));
+    // Replacing: the new folder whole, nothing of the old one, no temporaries.
+    libbake::writeFolderAtomically((dir / "atlas").string(), [](const fs::path& tmp) { std::ofstream(tmp / "w") << 2; });
+    EXPECT_TRUE(fs::exists(dir / "atlas" / "w"));
+    EXPECT_FALSE(fs::exists(dir / "atlas" / "v"));
+    size_t entries = 0;
+    for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename() != "atlas.tmp-1";
+    EXPECT_EQ(entries, 2u);  // atlas and pic.png
+    // A failed fill leaves the earlier folder as it was.
+    EXPECT_THROW(libbake::writeFolderAtomically((dir / "atlas").string(),
+                                                [](const fs::path&) { throw Error(ErrorCode::OutputFailed, "", "no"); }),
+                 Error);
+    EXPECT_TRUE(fs::exists(dir / "atlas" / "w"));
     fs::remove_all(dir);
 }

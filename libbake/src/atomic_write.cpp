@@ -1,6 +1,11 @@
 #include "libbake/atomic_write.h"
 
+#include <signal.h>
+#include <stdio.h>  // renameat2 (glibc 2.28)
 #include <unistd.h>
+
+#include <cerrno>
+#include <fcntl.h>
 
 #include "libbake/error.h"
 
@@ -14,12 +19,62 @@ fs::path temporaryPath(const fs::path& path) {
            (name.stem().string() + ".tmp-" + std::to_string(getpid()) + name.extension().string());
 }
 
+namespace {
+
+// Temporaries beside `parent`/`prefix`PID`suffix` left by processes that no longer run (killed while
+// writing): removed, so an interrupted bake, batch or preview leaves nothing behind for long.
+void removeStale(const fs::path& parent, const std::string& prefix, const std::string& suffix) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(parent, ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+            name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+            continue;
+        const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+        if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+            continue;
+        const pid_t pid = pid_t(std::stol(digits));
+        if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+    }
+}
+
+// Puts `tmp` in place of `target`. An existing target is exchanged with tmp in one step where the kernel
+// can (renameat2 RENAME_EXCHANGE: at every instant `target` is the old folder or the new one), then the
+// old one (now at tmp) is removed; elsewhere the old folder is moved aside first, leaving an instant
+// without `target` that the next run repairs (a leftover "NAME.old-PID" of a dead process is removed).
+void swapIntoPlace(const fs::path& tmp, const fs::path& target, const std::string& dir) {
+    std::error_code ec;
+    if (fs::exists(target, ec)) {
+        if (renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
+            fs::remove_all(tmp, ec);  // the earlier folder, now under the temporary name
+            return;
+        }
+        const fs::path old = target.parent_path() / (target.filename().string() + ".old-" + std::to_string(getpid()));
+        fs::remove_all(old, ec);
+        fs::rename(target, old, ec);
+        if (ec) throw Error(ErrorCode::OutputFailed, dir, "cannot move the earlier folder aside: " + ec.message());
+        fs::rename(tmp, target, ec);
+        if (ec) {
+            const std::string why = ec.message();
+            fs::rename(old, target, ec);
+            throw Error(ErrorCode::OutputFailed, dir, "cannot rename the finished folder into place: " + why);
+        }
+        fs::remove_all(old, ec);
+        return;
+    }
+    fs::rename(tmp, target, ec);
+    if (ec) throw Error(ErrorCode::OutputFailed, dir, "cannot rename the finished folder into place: " + ec.message());
+}
+
+}  // namespace
+
 void writeFileAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
     std::error_code ec;
     const fs::path target = fs::absolute(fs::path(path), ec).lexically_normal();
     if (!fs::is_directory(target.parent_path(), ec))
         throw Error(ErrorCode::OutputFailed, path, "its folder does not exist");
     const fs::path tmp = temporaryPath(target);
+    removeStale(target.parent_path(), target.stem().string() + ".tmp-", target.extension().string());
     try {
         write(tmp.string());
     } catch (const Error& e) {
@@ -38,6 +93,7 @@ void writeFileAtomically(const std::string& path, const std::function<void(const
     }
 }
 
+
 void writeFolderAtomically(const std::string& dir, const std::function<void(const fs::path& tmp)>& fill) {
     std::error_code ec;
     const fs::path abs = fs::absolute(fs::path(dir), ec).lexically_normal();
@@ -47,25 +103,13 @@ void writeFolderAtomically(const std::string& dir, const std::function<void(cons
         throw Error(ErrorCode::OutputFailed, dir,
                     "cannot create folder " + target.parent_path().string() + ": " + ec.message());
     const fs::path tmp = target.parent_path() / (target.filename().string() + ".tmp-" + std::to_string(getpid()));
+    removeStale(target.parent_path(), target.filename().string() + ".tmp-", "");
+    removeStale(target.parent_path(), target.filename().string() + ".old-", "");
     fs::remove_all(tmp, ec);
     if (!fs::create_directory(tmp, ec)) throw Error(ErrorCode::OutputFailed, dir, "cannot create a folder beside it: " + ec.message());
     try {
         fill(tmp);
-        // Swap into place: an earlier folder is moved aside first and removed after the rename.
-        fs::path old;
-        if (fs::exists(target, ec)) {
-            old = target.parent_path() / (target.filename().string() + ".old-" + std::to_string(getpid()));
-            fs::remove_all(old, ec);
-            fs::rename(target, old, ec);
-            if (ec) throw Error(ErrorCode::OutputFailed, dir, "cannot move the earlier folder aside: " + ec.message());
-        }
-        fs::rename(tmp, target, ec);
-        if (ec) {
-            const std::string why = ec.message();
-            if (!old.empty()) fs::rename(old, target, ec);
-            throw Error(ErrorCode::OutputFailed, dir, "cannot rename the finished folder into place: " + why);
-        }
-        if (!old.empty()) fs::remove_all(old, ec);
+        swapIntoPlace(tmp, target, dir);
     } catch (...) {
         fs::remove_all(tmp, ec);
         throw;
