@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -397,6 +398,51 @@ TEST_F(Cli, PreviewSizeAndGlErrors) {
     EXPECT_EQ(r.status, 11) << r.output;
     EXPECT_NE(r.output.find("OpenGL"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out));
+}
+
+// Inputs from the hostile-file campaign (issue "Hostile files"): each an error with its status, at once.
+TEST_F(Cli, HostileInputsAreErrorsNotCrashesOrRunawayMemory) {
+    // A buffer uri outside the asset's folder is not read.
+    std::ofstream(dir / "secret.bin") << std::string(64, 'x');
+    fs::create_directories(dir / "asset");
+    const std::string escape = (dir / "asset" / "escape.gltf").string();
+    std::ofstream(escape) << triangleGltf(kTriangle, [](nlohmann::json& j) {
+        j["buffers"][0]["uri"] = "../secret.bin";
+        j["buffers"][0]["byteLength"] = 64;
+    });
+    Result r = cli("bake '" + escape + "' -o '" + (dir / "a1").string() + "'");
+    EXPECT_EQ(r.status, 4) << r.output;
+    EXPECT_NE(r.output.find("outside the asset's folder"), std::string::npos) << r.output;
+    // An index count of 1e9 in a tiny file: refused by its bounds before anything is allocated from it.
+    const std::string huge = write("huge.gltf", triangleGltf(kTriangle, [](nlohmann::json& j) {
+                                       j["accessors"][1]["count"] = 1000000000;
+                                   }));
+    const auto t0 = std::chrono::steady_clock::now();
+    r = cli("bake '" + huge + "' -o '" + (dir / "a2").string() + "' --resolution 32");
+    EXPECT_EQ(r.status, 4) << r.output;
+    EXPECT_NE(r.output.find("do not fit"), std::string::npos) << r.output;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+    // Numbers that overflowed or were taken as "not set".
+    r = cli("bake '" + huge + "' -o '" + (dir / "a3").string() + "' --padding 2147483647");
+    EXPECT_EQ(r.status, 2) << r.output;
+    bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string(), pic = (dir / "p.png").string();
+    const std::string tri = (dir / "tri.gltf").string();
+    for (const char* bad : {"--min-iou nan", "--min-iou 2", "--max-depth-error -1", "--max-normal-error 500"}) {
+        r = cli("verify '" + tri + "' '" + atlas + "' --views 1 --size 16x16 " + bad);
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    }
+    for (const char* bad : {"--frame -1", "--time nan", "--time inf"}) {
+        r = cli("preview '" + atlas + "' -o '" + pic + "' --size 16x16 " + bad);
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    }
+    // A picture larger than memory allows is refused before the framebuffer is allocated.
+    r = cli("preview '" + atlas + "' -o '" + pic + "' --size 16384x16384");
+    EXPECT_EQ(r.status, 7) << r.output;
+    EXPECT_NE(r.output.find("MiB"), std::string::npos) << r.output;
+    expectNoOutput("a1");
+    expectNoOutput("a2");
+    EXPECT_FALSE(fs::exists(pic));
 }
 
 // ---- glTF reading details, through the library ----

@@ -134,11 +134,9 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     ViewOptions& v = o.view;
     v.resolve();
     checkOptions(o);
-    libpreview::GlContext gl(v.width, v.height);
-    const int limit = gl.maxSize();
-    if (v.width > limit || v.height > limit)
-        throw libbake::Error(libbake::ErrorCode::TooLarge, "",
-                             "--size " + v.size + " exceeds this OpenGL's limit of " + std::to_string(limit));
+    // The pictures are drawn into framebuffer objects: the context's own buffer can stay small.
+    libpreview::GlContext gl(16, 16);
+    checkPictureSize(v, gl);
     libpreview::ImpostorRenderer renderer(o.atlas);
     const libbake::Atlas& atlas = renderer.atlas();
     if (o.frame >= atlas.frameCount())

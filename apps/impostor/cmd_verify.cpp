@@ -112,10 +112,9 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     libpreview::VerifyOptions vo;
     vo.views = v.explicitViews();
     if (vo.views.empty()) vo.views = o.views > 0 ? libbake::evenViews(o.views) : libbake::defaultViews();
-    libpreview::GlContext gl(v.width, v.height);
-    if (v.width > gl.maxSize() || v.height > gl.maxSize())
-        throw libbake::Error(libbake::ErrorCode::TooLarge, "",
-                             "--size exceeds this OpenGL's limit of " + std::to_string(gl.maxSize()));
+    // The pictures are drawn into framebuffer objects: the context's own buffer can stay small.
+    libpreview::GlContext gl(16, 16);
+    checkPictureSize(v, gl);
     libpreview::ImpostorRenderer renderer(o.atlas);
     const libbake::Atlas& atlas = renderer.atlas();
     if (!o.frames.empty()) vo.frames = parseFrames(o.frames, atlas.frameCount());

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "libbake/bake.h"
 #include "libbake/environment.h"
 #include "libpreview/impostor_renderer.h"
 #include "libbake/error.h"
@@ -136,6 +137,18 @@ std::vector<libbake::ViewDirection> ViewOptions::explicitViews() const {
         out.push_back({v, n[0], n[1]});
     }
     return out;
+}
+
+void checkPictureSize(const ViewOptions& v, const libpreview::GlContext& gl) {
+    const int limit = gl.maxSize();
+    if (v.width > limit || v.height > limit)
+        throw libbake::Error(libbake::ErrorCode::TooLarge, "",
+                             "--size " + v.size + " exceeds this OpenGL's limit of " + std::to_string(limit));
+    const uint64_t need = libpreview::frameBytes(v.width, v.height), have = libbake::availableMemoryBytes();
+    if (need > have / 10 * 8)
+        throw libbake::Error(libbake::ErrorCode::TooLarge, "",
+                             "--size " + v.size + " needs about " + std::to_string(need >> 20) + " MiB to render; " +
+                                 std::to_string(have >> 20) + " MiB are available");
 }
 
 libpreview::CameraRig ViewOptions::rig() const {

@@ -11,6 +11,7 @@
 
 #include "libbake/atlas.h"
 #include "libbake/verify.h"
+#include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
 #include "libpreview/scene.h"
 
@@ -49,5 +50,9 @@ struct ViewOptions {
 };
 
 glm::dvec3 parseVec3(const std::string& s, const std::string& option);
+
+// --size against the GL's framebuffer limit and the memory a render of that size needs, before either is
+// allocated (libbake::Error TooLarge).
+void checkPictureSize(const ViewOptions& v, const libpreview::GlContext& gl);
 
 }  // namespace impostor

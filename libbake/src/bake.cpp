@@ -124,7 +124,7 @@ void checkRanges(const BakeSettings& s) {
     if (s.axis < -1 || s.axis > 2) usage("axis must be auto, x, y or z");
     if (!(s.shell_thickness > 0.0f) || s.shell_thickness > 64.0f)
         usage("shell thickness must be above 0 and at most 64 texels");
-    if (s.padding_texels < 1 || s.padding_texels * 4 >= s.resolution + 4)
+    if (s.padding_texels < 1 || int64_t(s.padding_texels) * 4 >= int64_t(s.resolution) + 4)
         usage("padding of " + std::to_string(s.padding_texels) + " texels does not fit resolution " +
               std::to_string(s.resolution));
 }

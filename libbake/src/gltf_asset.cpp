@@ -5,13 +5,65 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "gltf_reader.h"
+#include "libbake/bake.h"
 #include "libbake/error.h"
 
 namespace libbake {
 
 using detail::GltfReader;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// tinygltf reads buffers and images through these: files outside the asset's own folder are refused (a
+// buffer uri of "../../../../etc/passwd" is not read), and so is anything that is not a regular file.
+bool insideFolder(const std::string& file, const std::string& folder) {
+    std::error_code ec;
+    const fs::path f = fs::weakly_canonical(fs::path(file), ec), d = fs::weakly_canonical(fs::path(folder), ec);
+    if (ec) return false;
+    const auto mismatch = std::mismatch(d.begin(), d.end(), f.begin(), f.end());
+    return mismatch.first == d.end();
+}
+
+bool fileExists(const std::string& file, void*) {
+    std::error_code ec;
+    return fs::exists(file, ec);  // found, then refused by readFile when it is outside or not a file
+}
+
+std::string expandPath(const std::string& file, void*) {
+    return file;  // no ~ or $VAR expansion: a path in a file means that path
+}
+
+bool readFile(std::vector<unsigned char>* out, std::string* err, const std::string& file, void* folder) {
+    std::error_code ec;
+    if (!insideFolder(file, *static_cast<const std::string*>(folder))) {
+        if (err) *err += "refers to " + file + ", outside the asset's folder (not read)\n";
+        return false;
+    }
+    if (!fs::is_regular_file(file, ec)) {
+        if (err) *err += file + " is missing or not a regular file\n";
+        return false;
+    }
+    const uint64_t size = fs::file_size(file, ec);
+    if (ec || size > availableMemoryBytes() / 10 * 8) {
+        if (err) *err += file + " is too large to read\n";
+        return false;
+    }
+    std::ifstream f(file, std::ios::binary);
+    out->resize(size_t(size));
+    if (size && !f.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
+        if (err) *err += file + " cannot be read\n";
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
 
 struct GltfAsset::Impl {
     tinygltf::Model model;
@@ -27,6 +79,8 @@ std::unique_ptr<GltfAsset> GltfAsset::open(const std::string& path) {
     a->impl_ = std::make_unique<Impl>();
     tinygltf::Model& model = a->impl_->model;
     tinygltf::TinyGLTF loader;
+    std::string folder = fs::absolute(fs::path(path)).parent_path().string();
+    loader.SetFsCallbacks(tinygltf::FsCallbacks{fileExists, expandPath, readFile, nullptr, &folder});
     std::string err, warn;
     bool ok = false;
     const std::string ext = fileExtension(path);

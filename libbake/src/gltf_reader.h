@@ -37,6 +37,8 @@ class GltfReader {
                                   const std::string& what) const;
     std::vector<uint32_t> readIndices(int index, const std::string& what) const;
     // Raw element pointer access after bounds checks: calls fn(element_index, pointer to element bytes).
+    // The accessor's first element after every bounds check (nullptr: sparse only, no buffer behind it).
+    const unsigned char* elements(const tinygltf::Accessor& a, const std::string& what, size_t& stride) const;
     void forEachElement(const tinygltf::Accessor& a, const std::string& what,
                         const std::function<void(size_t, const unsigned char*)>& fn) const;
 

@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 
+#include "libbake/bake.h"
 #include "libbake/error.h"
 #include "libbake/gltf_asset.h"
 #include "libbake/load_mesh.h"
@@ -104,26 +105,35 @@ const unsigned char* checkedRange(const Model& model, int view, size_t offset, s
 
 }  // namespace
 
-void GltfReader::forEachElement(const tinygltf::Accessor& a, const std::string& what,
-                                const std::function<void(size_t, const unsigned char*)>& fn) const {
+const unsigned char* GltfReader::elements(const tinygltf::Accessor& a, const std::string& what, size_t& stride) const {
     const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
     const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
     if (csize <= 0 || ncomp <= 0) fail(what + ": invalid component type or element type");
     const size_t elem = size_t(csize) * size_t(ncomp);
     if (a.count > (size_t(1) << 31)) fail(what + ": absurd element count " + std::to_string(a.count));
-    if (a.bufferView >= 0) {
-        size_t stride = elem;
-        if (size_t(a.bufferView) < model_.bufferViews.size() &&
-            model_.bufferViews[size_t(a.bufferView)].byteStride != 0)
-            stride = model_.bufferViews[size_t(a.bufferView)].byteStride;
-        if (stride < elem)
-            fail(what + ": byteStride " + std::to_string(stride) + " is smaller than an element");
-        const unsigned char* base =
-            checkedRange(model_, a.bufferView, a.byteOffset, a.count, elem, stride, what, path_);
-        for (size_t i = 0; i < a.count; ++i) fn(i, base + i * stride);
-    } else if (!a.sparse.isSparse) {
-        fail(what + ": accessor has neither a bufferView nor sparse data");
+    if (a.bufferView < 0) {
+        if (!a.sparse.isSparse) fail(what + ": accessor has neither a bufferView nor sparse data");
+        // Sparse only: `count` zero elements that no buffer backs; a memory guard before they are made.
+        const uint64_t bytes = uint64_t(a.count) * uint64_t(ncomp) * sizeof(float);
+        if (bytes > availableMemoryBytes() / 10 * 8)
+            throw Error(ErrorCode::TooLarge, path_,
+                        what + ": " + std::to_string(a.count) + " sparse elements need " + std::to_string(bytes >> 20) +
+                            " MiB");
+        return nullptr;
     }
+    stride = elem;
+    if (size_t(a.bufferView) < model_.bufferViews.size() && model_.bufferViews[size_t(a.bufferView)].byteStride != 0)
+        stride = model_.bufferViews[size_t(a.bufferView)].byteStride;
+    if (stride < elem) fail(what + ": byteStride " + std::to_string(stride) + " is smaller than an element");
+    return checkedRange(model_, a.bufferView, a.byteOffset, a.count, elem, stride, what, path_);
+}
+
+void GltfReader::forEachElement(const tinygltf::Accessor& a, const std::string& what,
+                                const std::function<void(size_t, const unsigned char*)>& fn) const {
+    size_t stride = 0;
+    const unsigned char* base = elements(a, what, stride);
+    if (!base) return;
+    for (size_t i = 0; i < a.count; ++i) fn(i, base + i * stride);
 }
 
 std::vector<float> GltfReader::readFloats(int index, int min_components, int max_components, int& components,
@@ -136,7 +146,8 @@ std::vector<float> GltfReader::readFloats(int index, int min_components, int max
     if (ncomp < min_components || ncomp > max_components || csize <= 0)
         fail(what + ": unexpected accessor type (" + std::to_string(ncomp) + " components)");
     components = ncomp;
-    if (a.count > (size_t(1) << 31)) fail(what + ": absurd element count " + std::to_string(a.count));
+    size_t stride = 0;
+    elements(a, what, stride);  // every bound checked before anything is allocated from `count`
     std::vector<float> values(a.count * size_t(ncomp), 0.0f);
     forEachElement(a, what, [&](size_t i, const unsigned char* p) {
         for (int c = 0; c < ncomp; ++c)
@@ -180,6 +191,8 @@ std::vector<uint32_t> GltfReader::readIndices(int index, const std::string& what
         a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
         fail(what + ": indices must be unsigned integers");
     if (a.sparse.isSparse) fail(what + ": sparse index accessors are not supported");
+    size_t stride = 0;
+    elements(a, what, stride);  // every bound checked before anything is allocated from `count`
     std::vector<uint32_t> idx(a.count);
     forEachElement(a, what,
                    [&](size_t i, const unsigned char* p) { idx[i] = componentToIndex(p, a.componentType); });

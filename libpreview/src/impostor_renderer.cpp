@@ -51,6 +51,12 @@ const char* filterName(TextureFilter f) {
     return "nearest";
 }
 
+uint64_t frameBytes(int width, int height) {
+    // Attachments RGBA8 + 3 x RGBA32F + RGBA8 + depth32F = 60 B, read back once (60 B), the Frame's
+    // buffers (about 90 B) and the picture (4 B) per pixel.
+    return uint64_t(width) * uint64_t(height) * 214;
+}
+
 TextureFilter defaultFilter(libtrace::ShadingMode mode) {
     return mode == libtrace::ShadingMode::Opaque ? TextureFilter::Nearest : TextureFilter::Smooth;
 }

@@ -46,6 +46,10 @@ struct PreviewFrame {
     double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
 };
 
+// Bytes a render of width x height holds at its peak (the framebuffer's five attachments and depth, their
+// read-back, the frame's buffers), for a memory guard before anything is allocated.
+uint64_t frameBytes(int width, int height);
+
 class ImpostorRenderer {
   public:
     // Loads the atlas (manifest, layer images) into textures and builds the shader program. Needs a
