@@ -445,6 +445,24 @@ TEST_F(Cli, HostileInputsAreErrorsNotCrashesOrRunawayMemory) {
     EXPECT_FALSE(fs::exists(pic));
 }
 
+// Every input kept in tests/regressions (a crash, hang or runaway allocation once) with its status.
+TEST_F(Cli, RegressionInputsEndWithTheirStatus) {
+    const fs::path folder = fs::path(IMPOSTOR_SOURCE_DIR) / "tests" / "regressions";
+    const nlohmann::json expected = nlohmann::json::parse(std::ifstream(folder / "expected.json"));
+    size_t checked = 0;
+    for (const auto& [name, status] : expected.items()) {
+        if (name == "_") continue;
+        const auto t0 = std::chrono::steady_clock::now();
+        Result r = cli("bake '" + (folder / name).string() + "' -o '" + (dir / "out").string() + "' --resolution 32");
+        EXPECT_EQ(r.status, status.get<int>()) << name << ": " << r.output;
+        EXPECT_EQ(r.output.rfind("impostor: error: ", 0), 0u) << name << ": " << r.output;
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0) << name;
+        expectNoOutput("out");
+        ++checked;
+    }
+    EXPECT_GE(checked, 6u);
+}
+
 // ---- glTF reading details, through the library ----
 
 #include "libbake/load_mesh.h"

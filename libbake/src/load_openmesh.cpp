@@ -7,6 +7,9 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 #include <cstdio>
+#include <filesystem>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -80,6 +83,142 @@ long declaredFaces(const std::string& path, const std::string& format) {
             return data_lines >= numbers[0] + numbers[1] ? numbers[1] : std::numeric_limits<long>::max();
     }
     return -1;
+}
+
+[[noreturn]] void corrupt(const std::string& path, const std::string& why) {
+    throw Error(ErrorCode::InputCorrupt, path, why);
+}
+
+// A count from a header: a whole number from 0 to 2^31 - 1.
+long headerCount(const std::string& word, const std::string& path, const std::string& what) {
+    size_t used = 0;
+    long v = -1;
+    try {
+        v = std::stol(word, &used);
+    } catch (const std::exception&) {
+        corrupt(path, what + " '" + word + "' is not a count");
+    }
+    if (used != word.size() || v < 0 || v > 0x7fffffffL) corrupt(path, what + " " + word + " is out of range");
+    return v;
+}
+
+// The text of a file's non-empty, non-comment lines (OFF: '#' comments).
+std::vector<std::string> dataLines(std::istream& f, bool hash_comments, size_t limit) {
+    std::vector<std::string> out;
+    for (std::string raw; out.size() < limit && std::getline(f, raw);) {
+        const std::string text = hash_comments ? raw.substr(0, raw.find('#')) : raw;
+        if (text.find_first_not_of(" \t\r") != std::string::npos) out.push_back(text);
+    }
+    return out;
+}
+
+// OFF checked before OpenMesh reads it (its reader hangs on a face of -1 or 1e11 vertices and allocates
+// from counts it has not checked): the counts, every vertex finite, every face 3 to 65536 indices in range.
+void checkOff(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::vector<std::string> words;
+    std::string text;
+    bool header = false;
+    while (words.size() < 2 && std::getline(f, text)) {
+        std::istringstream ls(text.substr(0, text.find('#')));
+        for (std::string w; ls >> w;) {
+            if (!header && w.find("OFF") != std::string::npos) {
+                header = true;
+            } else if (w == "BINARY") {
+                return;  // binary OFF: OpenMesh's own checks (rare in practice)
+            } else {
+                words.push_back(w);
+            }
+        }
+    }
+    if (!header || words.size() < 2) corrupt(path, "not an OFF file: no \"OFF\" and vertex and face counts");
+    const long nv = headerCount(words[0], path, "vertex count"), nf = headerCount(words[1], path, "face count");
+    std::error_code ec;
+    const uint64_t bytes = std::filesystem::file_size(path, ec);
+    if (uint64_t(nv) * 6 + uint64_t(nf) * 8 > bytes)
+        corrupt(path, "truncated off: " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                          " faces cannot fit in " + std::to_string(bytes) + " bytes");
+    const std::vector<std::string> lines = dataLines(f, true, size_t(nv + nf));
+    if (lines.size() < size_t(nv + nf)) corrupt(path, "truncated off: fewer lines than the header's counts");
+    for (long i = 0; i < nv; ++i) {
+        std::istringstream ls(lines[size_t(i)]);
+        double c[3];
+        for (double& x : c) {
+            std::string w;
+            char* end = nullptr;
+            if (!(ls >> w) || (x = std::strtod(w.c_str(), &end), end != w.c_str() + w.size()))
+                corrupt(path, "vertex " + std::to_string(i) + " is not three numbers");
+        }
+        if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+            throw Error(ErrorCode::BadGeometry, path, "vertex " + std::to_string(i) + " is not finite (NaN, Inf or beyond a double)");
+    }
+    for (long i = 0; i < nf; ++i) {
+        std::istringstream ls(lines[size_t(nv + i)]);
+        long k = -1;
+        if (!(ls >> k) || k < 3 || k > 65536)
+            corrupt(path, "face " + std::to_string(i) + " has " + std::to_string(k) + " vertices (3 to 65536)");
+        for (long j = 0; j < k; ++j) {
+            long v = -1;
+            if (!(ls >> v) || v < 0 || v >= nv)
+                corrupt(path, "face " + std::to_string(i) + " has an index out of range (" + std::to_string(nv) + " vertices)");
+        }
+    }
+}
+
+// A PLY header checked before OpenMesh reads it (a property before any element was a SIGSEGV): "ply", a
+// format, elements with counts in range, properties only after an element, "end_header"; the counts must fit
+// the bytes that follow, and an ASCII body must have a line per element.
+void checkPly(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::string line;
+    if (!std::getline(f, line) || line.substr(0, 3) != "ply") corrupt(path, "not a PLY file (no \"ply\" line)");
+    bool ascii = false, format = false, element = false, end = false;
+    uint64_t elements = 0, min_bytes = 0, element_bytes = 0;
+    long count = 0;
+    auto close = [&] { min_bytes += uint64_t(count) * std::max<uint64_t>(element_bytes, 1); };
+    for (int n = 0; n < 10000 && std::getline(f, line); ++n) {
+        std::istringstream ls(line);
+        std::string key;
+        ls >> key;
+        if (key == "end_header") {
+            end = true;
+            break;
+        }
+        if (key.empty() || key == "comment" || key == "obj_info") continue;
+        if (key == "format") {
+            std::string kind;
+            ls >> kind;
+            ascii = kind == "ascii";
+            format = ascii || kind == "binary_little_endian" || kind == "binary_big_endian";
+            if (!format) corrupt(path, "unknown PLY format '" + kind + "'");
+        } else if (key == "element") {
+            std::string name, c;
+            ls >> name >> c;
+            if (element) close();
+            count = headerCount(c, path, "element " + name + " count");
+            elements += uint64_t(count);
+            element = true;
+            element_bytes = 0;
+        } else if (key == "property") {
+            if (!element) corrupt(path, "a property before any element in the PLY header");
+            std::string type;
+            ls >> type;
+            element_bytes += type == "list" ? 1 : type.find("64") != std::string::npos || type == "double" ? 8 : 1;
+        } else {
+            corrupt(path, "unexpected PLY header line '" + line.substr(0, 40) + "'");
+        }
+    }
+    if (!end || !format) corrupt(path, "PLY header without a format or end_header");
+    if (element) close();
+    const std::streampos body = f.tellg();
+    std::error_code ec;
+    const uint64_t bytes = std::filesystem::file_size(path, ec);
+    const uint64_t left = body >= 0 && uint64_t(body) <= bytes ? bytes - uint64_t(body) : 0;
+    if ((ascii ? elements * 2 : min_bytes) > left)
+        corrupt(path, "truncated ply: the header's " + std::to_string(elements) + " elements cannot fit in " +
+                          std::to_string(left) + " bytes");
+    if (ascii && dataLines(f, false, size_t(elements)).size() < size_t(elements))
+        corrupt(path, "truncated ply: fewer lines than the header's elements");
 }
 
 }  // namespace
@@ -190,6 +329,8 @@ LoadedMesh loadWithOpenMesh(const std::string& path, const std::string& format) 
     OpenMesh::IO::Options opt;
     opt += OpenMesh::IO::Options::VertexNormal;
     opt += OpenMesh::IO::Options::VertexColor;
+    if (format == "off") checkOff(path);
+    if (format == "ply") checkPly(path);
     std::string captured;
     const bool ok = readCapturingMessages(om, path, opt, captured);
     judgeMessages(ok, captured, path, format, out);
