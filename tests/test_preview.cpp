@@ -69,6 +69,25 @@ TEST_F(Preview, SphereMatchesFromEveryDefaultView) {
                 w.depth_p95, w.normal_median);
 }
 
+// Rendered camera-relative (the eye at the origin, offsets taken out in double on the CPU): a sphere a
+// million or a billion units from the origin draws as one at the origin (before: nothing from 1e6 on).
+TEST_F(Preview, FarFromTheOriginDrawsAsAtTheOrigin) {
+    Worst at_origin;
+    for (double offset : {0.0, 1e6, 1e9}) {
+        const glm::dvec3 where(offset, -0.5 * offset, 0.25 * offset);
+        auto b = bakeTo(analytic::transformed(analytic::sphere(glm::dvec3(0.0), 1.0, 4), 1.0, where), 128,
+                        "far-" + std::to_string(int(std::log10(std::max(offset, 1.0)))));
+        const Worst w = verifyViews(*b, evenViews(6), 96, 3.0);
+        std::printf("sphere at offset %.0e: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg\n", offset,
+                    w.iou, w.depth_p95, w.normal_median);
+        if (offset == 0.0) at_origin = w;
+        EXPECT_GE(w.iou, 0.99) << offset;
+        EXPECT_NEAR(w.iou, at_origin.iou, 0.002) << offset;
+        EXPECT_LE(w.depth_p95, at_origin.depth_p95 + 0.002) << offset;
+        EXPECT_LE(w.normal_median, at_origin.normal_median + 0.2) << offset;
+    }
+}
+
 TEST_F(Preview, TorusMatchesFromEveryDefaultView) {
     auto b = bakeTo(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 128, 48), 256, "torus");
     libpreview::RenderOptions ro;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
 
@@ -264,12 +265,14 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     auto loc = [&](const char* n) { return glGetUniformLocation(gl_->program, n); };
     glm::dvec3 right, up, forward;
     cam.basis(right, up, forward);
-    const glm::mat4 vp(cam.projection() * cam.view());
+    // Camera-relative: the eye at the origin (every instance's transform has the eye subtracted in double
+    // on the CPU, see render()), so an asset a million units out draws as one at the origin does.
+    const glm::mat4 vp(cam.projection() * cam.view() * glm::translate(glm::dmat4(1.0), cam.eye));
     glUniformMatrix4fv(loc("uViewProj"), 1, GL_FALSE, glm::value_ptr(vp));
-    glUniform3fv(loc("uEye"), 1, glm::value_ptr(glm::vec3(cam.eye)));
+    glUniform3fv(loc("uEye"), 1, glm::value_ptr(glm::vec3(0.0f)));
     glUniform3fv(loc("uViewDir"), 1, glm::value_ptr(glm::vec3(forward)));
     glUniform1i(loc("uOrtho"), cam.ortho);
-    glUniform3fv(loc("uCenter"), 1, glm::value_ptr(glm::vec3(a.center)));
+    glUniform3fv(loc("uCenter"), 1, glm::value_ptr(glm::vec3(0.0f)));  // folded into each instance's transform
     glUniform1f(loc("uRadius"), float(a.radius));
     glUniform1f(loc("uHalfSize"), float(a.half_size));
     glm::mat3 to_uvw(0.0f);
@@ -374,7 +377,9 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     std::vector<float> models;
     models.reserve(order.size() * 17);
     for (const auto& [d, in] : order) {
-        const glm::mat4 m(in->model);
+        // Object space relative to the atlas's centre, world space relative to the eye: both offsets are
+        // taken out here in double, so the floats the shader sees stay small.
+        const glm::mat4 m(glm::translate(glm::dmat4(1.0), -cam.eye) * in->model * glm::translate(glm::dmat4(1.0), atlas_.center));
         models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
         models.push_back(float(std::clamp(in->frame, 0, atlas_.frameCount() - 1)));
     }
