@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -163,6 +164,55 @@ void checkOff(const std::string& path) {
                 corrupt(path, "face " + std::to_string(i) + " has an index out of range (" + std::to_string(nv) + " vertices)");
         }
     }
+}
+
+// STL checked before OpenMesh reads it (it bakes what it read of a truncated file, and drops a facet with
+// -inf without a word): a binary file must be 84 + 50 n bytes for its n triangles; an ASCII one must close
+// every facet and the solid, with finite vertices.
+void checkStl(const std::string& path) {
+    std::error_code ec;
+    const uint64_t bytes = std::filesystem::file_size(path, ec);
+    std::ifstream f(path, std::ios::binary);
+    char head[84] = {0};
+    f.read(head, sizeof head);
+    const std::string start(head, size_t(std::max<std::streamsize>(f.gcount(), 0)));
+    uint32_t n = 0;
+    if (start.size() == 84) std::memcpy(&n, head + 80, 4);
+    const bool binary = start.size() == 84 && bytes == 84 + 50 * uint64_t(n);
+    if (binary) return;
+    if (start.compare(0, 5, "solid") != 0) {
+        if (start.size() == 84)
+            corrupt(path, "truncated or corrupt binary stl: " + std::to_string(n) + " triangles need " +
+                              std::to_string(84 + 50 * uint64_t(n)) + " bytes, the file has " + std::to_string(bytes));
+        corrupt(path, "not an STL file");
+    }
+    f.seekg(0);
+    uint64_t facets = 0, ends = 0, vertices = 0;
+    bool closed = false;
+    for (std::string line; std::getline(f, line);) {
+        std::istringstream ls(line);
+        std::string key;
+        ls >> key;
+        if (key == "facet") ++facets;
+        else if (key == "endfacet") ++ends;
+        else if (key == "endsolid") closed = true;
+        else if (key == "vertex") {
+            ++vertices;
+            for (int c = 0; c < 3; ++c) {
+                std::string w;
+                char* end = nullptr;
+                double x = 0.0;
+                if (!(ls >> w) || (x = std::strtod(w.c_str(), &end), end != w.c_str() + w.size()))
+                    corrupt(path, "vertex " + std::to_string(vertices - 1) + " is not three numbers");
+                if (!std::isfinite(x))
+                    throw Error(ErrorCode::BadGeometry, path,
+                                "vertex " + std::to_string(vertices - 1) + " is not finite (NaN, Inf or beyond a double)");
+            }
+        }
+    }
+    if (!closed || facets != ends || vertices != 3 * facets)
+        corrupt(path, "truncated ascii stl: " + std::to_string(ends) + " of " + std::to_string(facets) +
+                          " facets complete" + (closed ? "" : ", no endsolid"));
 }
 
 // A PLY header checked before OpenMesh reads it (a property before any element was a SIGSEGV): "ply", a
@@ -331,6 +381,7 @@ LoadedMesh loadWithOpenMesh(const std::string& path, const std::string& format) 
     opt += OpenMesh::IO::Options::VertexColor;
     if (format == "off") checkOff(path);
     if (format == "ply") checkPly(path);
+    if (format == "stl") checkStl(path);
     std::string captured;
     const bool ok = readCapturingMessages(om, path, opt, captured);
     judgeMessages(ok, captured, path, format, out);
