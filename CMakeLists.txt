@@ -15,6 +15,16 @@ include(GNUInstallDirs)
 
 option(IMPOSTOR_BUILD_TESTS "Build the tests" ON)
 option(IMPOSTOR_BUILD_BENCH "Build the benchmarks" ON)
+option(IMPOSTOR_FUZZ "Build the libFuzzer targets with AddressSanitizer and UBSan (clang; tests/fuzz)" OFF)
+if(IMPOSTOR_FUZZ)
+    # Every library instrumented for coverage and sanitized; the fuzz targets add libFuzzer's main.
+    # float-cast-overflow is left out: OpenMesh's color_cast (its header, compiled here) casts OBJ vertex colours
+    # outside [0, 1] to unsigned char; every other UB check aborts.
+    add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize=float-cast-overflow
+                        -fno-sanitize-recover=undefined
+                        -fno-omit-frame-pointer -g)
+    add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(embree 3.13 CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)  # no version file ships with Debian's OpenMesh
@@ -74,4 +84,7 @@ if(IMPOSTOR_BUILD_TESTS)
 endif()
 if(IMPOSTOR_BUILD_BENCH)
     add_subdirectory(bench)
+endif()
+if(IMPOSTOR_FUZZ)
+    add_subdirectory(tests/fuzz)
 endif()

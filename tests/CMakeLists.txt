@@ -42,3 +42,8 @@ add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR} -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES LABELS package TIMEOUT 600)
+
+# The fuzz targets, built with clang and sanitizers and run a fixed number of inputs (tests/fuzz/run.sh).
+add_test(NAME Fuzz.TargetsFindNothing
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${IMPOSTOR_MODELS_DIR})
+set_tests_properties(Fuzz.TargetsFindNothing PROPERTIES LABELS fuzz TIMEOUT 1500 SKIP_RETURN_CODE 77)

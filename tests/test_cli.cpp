@@ -460,7 +460,7 @@ TEST_F(Cli, RegressionInputsEndWithTheirStatus) {
         expectNoOutput("out");
         ++checked;
     }
-    EXPECT_GE(checked, 8u);
+    EXPECT_GE(checked, 9u);
 }
 
 // ---- glTF reading details, through the library ----

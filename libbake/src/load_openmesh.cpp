@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "libbake/error.h"
@@ -120,10 +121,14 @@ void checkOff(const std::string& path) {
     std::vector<std::string> words;
     std::string text;
     bool header = false;
-    while (words.size() < 2 && std::getline(f, text)) {
+    while (words.size() < 3 && std::getline(f, text)) {
         std::istringstream ls(text.substr(0, text.find('#')));
         for (std::string w; ls >> w;) {
-            if (!header && w.find("OFF") != std::string::npos) {
+            if (!header) {
+                // The keyword exactly, as OpenMesh reads it: [ST][C][N]OFF (4D and nOFF are not read).
+                static const std::set<std::string> keywords = {"OFF",   "COFF",   "NOFF",   "CNOFF",
+                                                               "STOFF", "STCOFF", "STNOFF", "STCNOFF"};
+                if (!keywords.count(w)) corrupt(path, "not an OFF file: the first word is '" + w.substr(0, 20) + "'");
                 header = true;
             } else if (w == "BINARY") {
                 return;  // binary OFF: OpenMesh's own checks (rare in practice)
@@ -132,8 +137,11 @@ void checkOff(const std::string& path) {
             }
         }
     }
-    if (!header || words.size() < 2) corrupt(path, "not an OFF file: no \"OFF\" and vertex and face counts");
+    if (!header || words.size() < 3)
+        corrupt(path, "not an OFF file: no \"OFF\" and vertex, face and edge counts");
+    if (words.size() > 3) corrupt(path, "the OFF counts' line holds more than the three counts");
     const long nv = headerCount(words[0], path, "vertex count"), nf = headerCount(words[1], path, "face count");
+    headerCount(words[2], path, "edge count");
     std::error_code ec;
     const uint64_t bytes = std::filesystem::file_size(path, ec);
     if (uint64_t(nv) * 6 + uint64_t(nf) * 8 > bytes)
@@ -215,18 +223,64 @@ void checkStl(const std::string& path) {
                           " facets complete" + (closed ? "" : ", no endsolid"));
 }
 
-// A PLY header checked before OpenMesh reads it (a property before any element was a SIGSEGV): "ply", a
-// format, elements with counts in range, properties only after an element, "end_header"; the counts must fit
-// the bytes that follow, and an ASCII body must have a line per element.
+struct PlyProperty {
+    bool list = false;
+    int bytes = 1;  // of a scalar, or of a list's items
+};
+struct PlyElement {
+    std::string name;
+    long count = 0;
+    std::vector<PlyProperty> properties;
+};
+
+int plyTypeBytes(const std::string& t) {
+    static const std::map<std::string, int> sizes = {
+        {"char", 1},   {"uchar", 1},   {"int8", 1},   {"uint8", 1},   {"short", 2},  {"ushort", 2},
+        {"int16", 2},  {"uint16", 2},  {"int", 4},    {"uint", 4},    {"int32", 4},  {"uint32", 4},
+        {"float", 4},  {"float32", 4}, {"double", 8}, {"float64", 8}};
+    auto it = sizes.find(t);
+    return it == sizes.end() ? 0 : it->second;
+}
+
+// Every element's lines of an ASCII PLY body: the numbers its properties need, a list's count 0 to 65536
+// (OpenMesh's reader loops forever on a word where it expects a number).
+void checkPlyAscii(std::istream& f, const std::vector<PlyElement>& elements, const std::string& path) {
+    std::string line;
+    for (const PlyElement& e : elements)
+        for (long i = 0; i < e.count; ++i) {
+            do {
+                if (!std::getline(f, line)) corrupt(path, "truncated ply: fewer lines than the header's elements");
+            } while (line.find_first_not_of(" \t\r") == std::string::npos);
+            std::istringstream ls(line);
+            auto number = [&](double& v) {
+                std::string w;
+                char* end = nullptr;
+                return ls >> w && (v = std::strtod(w.c_str(), &end), end == w.c_str() + w.size());
+            };
+            for (const PlyProperty& p : e.properties) {
+                double v = 0.0;
+                if (!number(v)) corrupt(path, e.name + " " + std::to_string(i) + ": not the numbers its properties need");
+                if (!p.list) continue;
+                if (v < 0 || v > 65536 || v != std::floor(v)) corrupt(path, e.name + " " + std::to_string(i) + ": a list of " + std::to_string(v) + " items");
+                const long items = long(v);
+                for (long k = 0; k < items; ++k)
+                    if (!number(v)) corrupt(path, e.name + " " + std::to_string(i) + ": a list shorter than its count");
+            }
+        }
+}
+
+// A PLY file checked before OpenMesh reads it (a property before any element was a SIGSEGV, a word among
+// an ASCII body's numbers a hang): "ply", a format, elements with counts in range, properties of known types
+// only after an element, "end_header"; the counts must fit the bytes that follow, and an ASCII body must
+// hold every element's numbers.
 void checkPly(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
     std::string line;
     if (!std::getline(f, line) || line.substr(0, 3) != "ply") corrupt(path, "not a PLY file (no \"ply\" line)");
-    bool ascii = false, format = false, element = false, end = false;
-    uint64_t elements = 0, min_bytes = 0, element_bytes = 0;
-    long count = 0;
-    auto close = [&] { min_bytes += uint64_t(count) * std::max<uint64_t>(element_bytes, 1); };
+    bool ascii = false, format = false, end = false;
+    std::vector<PlyElement> elements;
     for (int n = 0; n < 10000 && std::getline(f, line); ++n) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
         std::istringstream ls(line);
         std::string key;
         ls >> key;
@@ -235,40 +289,64 @@ void checkPly(const std::string& path) {
             break;
         }
         if (key.empty() || key == "comment" || key == "obj_info") continue;
+        // Each line exactly the words it has (OpenMesh's own header reader crashes on stray ones).
+        std::vector<std::string> words{key};
+        for (std::string w; ls >> w;) words.push_back(w);
+        ls.clear();
+        ls.str(line);
+        ls >> key;
+        const size_t want = key == "format" || key == "element" ? 3 : key == "property" ? (words.size() > 1 && words[1] == "list" ? 5 : 3) : words.size();
+        if (words.size() != want) corrupt(path, "PLY header line '" + line.substr(0, 40) + "' has " + std::to_string(words.size()) + " words, not " + std::to_string(want));
         if (key == "format") {
-            std::string kind;
-            ls >> kind;
+            std::string kind, version;
+            ls >> kind >> version;
+            if (version != "1.0") corrupt(path, "PLY format version '" + version.substr(0, 20) + "' (1.0 is read)");
             ascii = kind == "ascii";
             format = ascii || kind == "binary_little_endian" || kind == "binary_big_endian";
-            if (!format) corrupt(path, "unknown PLY format '" + kind + "'");
+            if (!format) corrupt(path, "unknown PLY format '" + kind.substr(0, 30) + "'");
         } else if (key == "element") {
             std::string name, c;
             ls >> name >> c;
-            if (element) close();
-            count = headerCount(c, path, "element " + name + " count");
-            elements += uint64_t(count);
-            element = true;
-            element_bytes = 0;
+            elements.push_back({name, headerCount(c, path, "element " + name.substr(0, 30) + " count"), {}});
         } else if (key == "property") {
-            if (!element) corrupt(path, "a property before any element in the PLY header");
-            std::string type;
+            if (elements.empty()) corrupt(path, "a property before any element in the PLY header");
+            std::string type, item, name;
             ls >> type;
-            element_bytes += type == "list" ? 1 : type.find("64") != std::string::npos || type == "double" ? 8 : 1;
+            PlyProperty p;
+            if (type == "list") {
+                ls >> type >> item;
+                p.list = true;
+                if (!plyTypeBytes(type) || !plyTypeBytes(item))
+                    corrupt(path, "a PLY list property of unknown types '" + type.substr(0, 20) + "', '" + item.substr(0, 20) + "'");
+                p.bytes = plyTypeBytes(item);
+            } else {
+                p.bytes = plyTypeBytes(type);
+                if (!p.bytes) corrupt(path, "a PLY property of unknown type '" + type.substr(0, 30) + "'");
+            }
+            if (!(ls >> name)) corrupt(path, "a PLY property without a name");
+            elements.back().properties.push_back(p);
         } else {
             corrupt(path, "unexpected PLY header line '" + line.substr(0, 40) + "'");
         }
     }
     if (!end || !format) corrupt(path, "PLY header without a format or end_header");
-    if (element) close();
+    if (elements.empty() || elements.front().name != "vertex" || elements.front().properties.size() < 3)
+        corrupt(path, "PLY header without a first element vertex of x, y, z");
+    uint64_t count = 0, min_bytes = 0;
+    for (const PlyElement& e : elements) {
+        count += uint64_t(e.count);
+        uint64_t per = 0;
+        for (const PlyProperty& p : e.properties) per += p.list ? 1 : uint64_t(p.bytes);
+        min_bytes += uint64_t(e.count) * std::max<uint64_t>(per, 1);
+    }
     const std::streampos body = f.tellg();
     std::error_code ec;
     const uint64_t bytes = std::filesystem::file_size(path, ec);
     const uint64_t left = body >= 0 && uint64_t(body) <= bytes ? bytes - uint64_t(body) : 0;
-    if ((ascii ? elements * 2 : min_bytes) > left)
-        corrupt(path, "truncated ply: the header's " + std::to_string(elements) + " elements cannot fit in " +
+    if ((ascii ? count * 2 : min_bytes) > left)
+        corrupt(path, "truncated ply: the header's " + std::to_string(count) + " elements cannot fit in " +
                           std::to_string(left) + " bytes");
-    if (ascii && dataLines(f, false, size_t(elements)).size() < size_t(elements))
-        corrupt(path, "truncated ply: fewer lines than the header's elements");
+    if (ascii) checkPlyAscii(f, elements, path);
 }
 
 }  // namespace

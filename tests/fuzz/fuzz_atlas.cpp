@@ -1,0 +1,52 @@
+// libFuzzer target: the atlas reader. The input is manifest.json of a real atlas folder (a small sphere
+// baked once at start-up); readAtlas and readAtlasLayers must answer every manifest with libbake::Error or
+// an atlas, never a crash or an allocation the images do not back.
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "analytic.h"
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/error.h"
+
+namespace {
+
+const std::string& atlasDir() {
+    static const std::string dir = [] {
+        const auto d = std::filesystem::temp_directory_path() / ("impostor-fuzz-atlas-" + std::to_string(getpid()));
+        libbake::BakeSettings s;
+        s.resolution = 16;
+        const libbake::BakeResult r = libbake::bake(analytic::sphere(glm::dvec3(0.0), 1.0, 2), s);
+        libbake::SourceInfo src;
+        src.path = "sphere";
+        src.format = "generated";
+        libbake::writeAtlas(d.string(), r, s, src);
+        static std::string keep = d.string();
+        std::atexit([] { std::error_code ec; std::filesystem::remove_all(keep, ec); });
+        return d.string();
+    }();
+    return dir;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    const std::string dir = atlasDir();
+    {
+        std::ofstream f(dir + "/manifest.json", std::ios::binary | std::ios::trunc);
+        f.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+    }
+    try {
+        const libbake::Atlas a = libbake::readAtlas(dir);
+        libbake::readAtlasLayers(a);
+        libbake::describeAtlas(a);
+        a.frameAt(0.5);
+    } catch (const libbake::Error&) {
+    }
+    return 0;
+}

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# ctest Fuzz.Targets: builds the libFuzzer targets (clang, AddressSanitizer, UBSan) in BUILD/fuzz-build and
+# runs each for a fixed number of inputs from a fixed seed over its seeds (tests/fuzz/seeds, the inputs kept
+# in tests/regressions, the small shared models), so CI explores the same inputs every run. Any crash,
+# sanitizer report, leak, hang (10 s on one input) or allocation past 2 GB fails, and the input is kept in
+# BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed). Longer runs: raise RUNS_SCALE.
+#   tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR
+set -euo pipefail
+src=$1 build=$2/fuzz-build models=$3 scale=${RUNS_SCALE:-1}
+if ! command -v clang++ > /dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a > /dev/null 2>&1; then
+    echo "skipped: clang++ and libFuzzer (Debian's clang and libclang-rt-14-dev, which .ci/setup installs) are needed"
+    exit 77
+fi
+cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DIMPOSTOR_FUZZ=ON \
+    -DIMPOSTOR_BUILD_TESTS=OFF -DIMPOSTOR_BUILD_BENCH=OFF > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
+cmake --build "$build" --parallel 2 --target fuzz_mesh fuzz_atlas fuzz_options > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
+mkdir -p "$build/findings"
+seeds=$build/seeds
+rm -rf "$seeds" "$build/corpus"
+mkdir -p "$seeds/mesh" "$build/corpus"
+cp "$src"/tests/fuzz/seeds/mesh/* "$src"/tests/regressions/*.{off,ply,stl} "$seeds/mesh/"
+for m in Box.glb AnimatedMorphCube.glb BoxAnimated.glb SimpleSkin.gltf kenney/grass-small.glb; do
+    [ -f "$models/$m" ] && cp "$models/$m" "$seeds/mesh/"
+done
+status=0
+run() {  # target runs seeds
+    local target=$1 runs=$(($2 * scale)) dir=$3
+    rm -rf "$build/corpus/$target" && mkdir -p "$build/corpus/$target"
+    local t0=$SECONDS
+    if "$build/tests/fuzz/$target" -seed=1 -runs="$runs" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
+        -artifact_prefix="$build/findings/$target-" "$build/corpus/$target" "$dir" > "$build/$target.log" 2>&1; then
+        echo "$target: $runs inputs, no finding ($((SECONDS - t0)) s)"
+    else
+        echo "$target: FINDING after $((SECONDS - t0)) s:"; grep -E "ERROR|runtime error|SUMMARY|Test unit written" "$build/$target.log" | head -20
+        status=1
+    fi
+}
+run fuzz_mesh 30000 "$seeds/mesh"
+run fuzz_atlas 20000 "$src/tests/fuzz/seeds/atlas"
+run fuzz_options 30000 "$src/tests/fuzz/seeds/options"
+exit $status
