@@ -460,7 +460,7 @@ TEST_F(Cli, RegressionInputsEndWithTheirStatus) {
         expectNoOutput("out");
         ++checked;
     }
-    EXPECT_GE(checked, 9u);
+    EXPECT_GE(checked, 10u);
 }
 
 // ---- glTF reading details, through the library ----

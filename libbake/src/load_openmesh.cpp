@@ -174,6 +174,53 @@ void checkOff(const std::string& path) {
     }
 }
 
+// OBJ checked before OpenMesh reads it (a word among a vertex's numbers overflowed a heap buffer in its
+// colour handling): "v" lines are 3, 4, 6 or 7 numbers, "vn" 3, "vt" 1 to 3, faces at least 3 references
+// "i", "i/j", "i//k" or "i/j/k" to existing vertices (negative: from the end); other keywords are left to
+// the reader.
+void checkObj(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    long vertices = 0, n = 0;
+    auto number = [](const std::string& w) {
+        char* end = nullptr;
+        std::strtod(w.c_str(), &end);
+        return !w.empty() && end == w.c_str() + w.size();
+    };
+    for (std::string line; std::getline(f, line);) {
+        ++n;
+        const std::string text = line.substr(0, line.find('#'));
+        std::istringstream ls(text);
+        std::string key;
+        if (!(ls >> key)) continue;
+        std::vector<std::string> words;
+        for (std::string w; ls >> w;) words.push_back(w);
+        auto bad = [&](const std::string& why) { corrupt(path, "corrupt obj: line " + std::to_string(n) + ": " + why); };
+        if (key == "v" || key == "vn" || key == "vt") {
+            const size_t k = words.size();
+            const bool ok = key == "v" ? (k == 3 || k == 4 || k == 6 || k == 7) : key == "vn" ? k == 3 : (k >= 1 && k <= 3);
+            if (!ok) bad("'" + key + "' with " + std::to_string(k) + " values");
+            for (const std::string& w : words)
+                if (!number(w)) bad("'" + w.substr(0, 20) + "' is not a number");
+            if (key == "v") ++vertices;
+        } else if (key == "f") {
+            if (words.size() < 3) bad("a face of " + std::to_string(words.size()) + " vertices");
+            for (const std::string& w : words) {
+                const std::string first = w.substr(0, w.find('/'));
+                long i = 0;
+                try {
+                    size_t used = 0;
+                    i = std::stol(first, &used);
+                    if (used != first.size()) i = 0;
+                } catch (const std::exception&) {
+                    i = 0;
+                }
+                if (i == 0 || i > vertices || -i > vertices)
+                    bad("face vertex '" + w.substr(0, 20) + "' does not name one of the " + std::to_string(vertices) + " vertices before it");
+            }
+        }
+    }
+}
+
 // STL checked before OpenMesh reads it (it bakes what it read of a truncated file, and drops a facet with
 // -inf without a word): a binary file must be 84 + 50 n bytes for its n triangles; an ASCII one must close
 // every facet and the solid, with finite vertices.
@@ -460,6 +507,7 @@ LoadedMesh loadWithOpenMesh(const std::string& path, const std::string& format) 
     if (format == "off") checkOff(path);
     if (format == "ply") checkPly(path);
     if (format == "stl") checkStl(path);
+    if (format == "obj") checkObj(path);
     std::string captured;
     const bool ok = readCapturingMessages(om, path, opt, captured);
     judgeMessages(ok, captured, path, format, out);
