@@ -123,6 +123,8 @@ void checkOff(const std::string& path) {
     bool header = false;
     while (words.size() < 3 && std::getline(f, text)) {
         std::istringstream ls(text.substr(0, text.find('#')));
+        // OpenMesh reads the keyword's line whole and the counts from the lines after it.
+        const bool keyword_line = !header;
         for (std::string w; ls >> w;) {
             if (!header) {
                 // The keyword exactly, as OpenMesh reads it: [ST][C][N]OFF (4D and nOFF are not read).
@@ -130,6 +132,10 @@ void checkOff(const std::string& path) {
                                                                "STOFF", "STCOFF", "STNOFF", "STCNOFF"};
                 if (!keywords.count(w)) corrupt(path, "not an OFF file: the first word is '" + w.substr(0, 20) + "'");
                 header = true;
+                std::string more;
+                if (keyword_line && ls >> more && more != "BINARY")
+                    corrupt(path, "the OFF keyword's line holds more than the keyword (the counts go on the next line)");
+                if (more == "BINARY") return;
             } else if (w == "BINARY") {
                 return;  // binary OFF: OpenMesh's own checks (rare in practice)
             } else {

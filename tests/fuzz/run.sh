@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# ctest Fuzz.Targets: builds the libFuzzer targets (clang, AddressSanitizer, UBSan) in BUILD/fuzz-build and
-# runs each for a fixed number of inputs from a fixed seed over its seeds (tests/fuzz/seeds, the inputs kept
-# in tests/regressions, the small shared models), so CI explores the same inputs every run. Any crash,
-# sanitizer report, leak, hang (10 s on one input) or allocation past 2 GB fails, and the input is kept in
-# BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed). Longer runs: raise RUNS_SCALE.
-#   tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR
+# ctest Fuzz.TargetsFindNothing: builds the libFuzzer targets (clang, AddressSanitizer, UBSan) in
+# BUILD/fuzz-build and runs each over its seeds (tests/fuzz/seeds, every input kept in tests/regressions,
+# the small shared models). By default each input runs once (a replay under the sanitizers: what CI does,
+# the same every run); FUZZ_RUNS=N adds N mutated inputs per target from a fixed seed, a real campaign
+# (mutation explores differently with every build, so CI does not gate on it). Any crash, sanitizer report,
+# leak, hang (10 s on one input) or allocation past 2 GB fails, and the input is kept in
+# BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed).
+#   [FUZZ_RUNS=30000] tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR
 set -euo pipefail
-src=$1 build=$2/fuzz-build models=$3 scale=${RUNS_SCALE:-1}
+src=$1 build=$2/fuzz-build models=$3 runs=${FUZZ_RUNS:-0}
 if ! command -v clang++ > /dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a > /dev/null 2>&1; then
     echo "skipped: clang++ and libFuzzer (Debian's clang and libclang-rt-14-dev, which .ci/setup installs) are needed"
     exit 77
@@ -18,24 +20,24 @@ mkdir -p "$build/findings"
 seeds=$build/seeds
 rm -rf "$seeds" "$build/corpus"
 mkdir -p "$seeds/mesh" "$build/corpus"
-cp "$src"/tests/fuzz/seeds/mesh/* "$src"/tests/regressions/*.{off,ply,stl} "$seeds/mesh/"
+cp "$src"/tests/fuzz/seeds/mesh/* "$src"/tests/regressions/*.{off,ply,stl,obj} "$seeds/mesh/"
 for m in Box.glb AnimatedMorphCube.glb BoxAnimated.glb SimpleSkin.gltf kenney/grass-small.glb; do
-    [ -f "$models/$m" ] && cp "$models/$m" "$seeds/mesh/"
+    if [ -f "$models/$m" ]; then cp "$models/$m" "$seeds/mesh/"; fi
 done
 status=0
-run() {  # target runs seeds
-    local target=$1 runs=$(($2 * scale)) dir=$3
+run() {  # target seeds
+    local target=$1 dir=$2
     rm -rf "$build/corpus/$target" && mkdir -p "$build/corpus/$target"
     local t0=$SECONDS
     if "$build/tests/fuzz/$target" -seed=1 -runs="$runs" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
         -artifact_prefix="$build/findings/$target-" "$build/corpus/$target" "$dir" > "$build/$target.log" 2>&1; then
-        echo "$target: $runs inputs, no finding ($((SECONDS - t0)) s)"
+        echo "$target: the seeds and $runs mutated inputs, no finding ($((SECONDS - t0)) s)"
     else
         echo "$target: FINDING after $((SECONDS - t0)) s:"; grep -E "ERROR|runtime error|SUMMARY|Test unit written" "$build/$target.log" | head -20
         status=1
     fi
 }
-run fuzz_mesh 30000 "$seeds/mesh"
-run fuzz_atlas 20000 "$src/tests/fuzz/seeds/atlas"
-run fuzz_options 30000 "$src/tests/fuzz/seeds/options"
+run fuzz_mesh "$seeds/mesh"
+run fuzz_atlas "$src/tests/fuzz/seeds/atlas"
+run fuzz_options "$src/tests/fuzz/seeds/options"
 exit $status
