@@ -595,7 +595,25 @@ TEST_F(Cli, WarnsAboutInsideOutMeshes) {
             cli("bake '" + in + "' -o '" + (dir / (flip ? "a" : "b")).string() + "' --resolution 32");
         EXPECT_EQ(r.status, 0) << r.output;
         EXPECT_EQ(r.output.find("inside out") != std::string::npos, flip) << r.output;
+        EXPECT_EQ(r.output.find("coincident"), std::string::npos) << r.output;
     }
+    // The cube with an inside-out copy of itself: its first crossing is a front face, so the inside-out
+    // rule is silent, but every crossing is a coincident opposite pair.
+    libtrace::Mesh both = analytic::cube(glm::dvec3(0.0), 1.0, 2);
+    const size_t n = both.positions.size();
+    libtrace::Mesh copy = both;
+    for (auto& t : copy.triangles) std::swap(t.y, t.z);
+    std::string obj;
+    for (const auto* m : {&both, &copy})
+        for (const auto& p : m->positions)
+            obj += "v " + std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "\n";
+    for (size_t k = 0; k < 2; ++k)
+        for (const auto& t : (k ? copy : both).triangles)
+            obj += "f " + std::to_string(t.x + 1 + k * n) + " " + std::to_string(t.y + 1 + k * n) + " " +
+                   std::to_string(t.z + 1 + k * n) + "\n";
+    Result r = cli("bake '" + write("doubled.obj", obj) + "' -o '" + (dir / "c").string() + "' --resolution 32");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("coincident opposite faces"), std::string::npos) << r.output;
 }
 
 TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {

@@ -14,6 +14,13 @@ std::string insideOutWarning(const BakeStats& st) {
            "% of rays meet a back face first (reverse its winding for a solid bake)";
 }
 
+std::string coincidentFacesWarning(const BakeStats& st) {
+    if (st.covered_texels == 0 || st.widened_intervals <= st.covered_texels) return {};
+    return std::to_string(st.widened_intervals) + " paper-thin intervals in " + std::to_string(st.covered_texels) +
+           " covered texels: most of the surface is pairs of coincident opposite faces (back-to-back cards, or the "
+           "mesh with an inside-out copy of itself); they bake as thin shells, not a solid";
+}
+
 namespace {
 
 FrameSet loadFrames(const BakeJob& job, bool sequence) {
@@ -93,6 +100,8 @@ BakeOutcome bakeToAtlas(const BakeJob& job) {
                                  : bake(frames.first.mesh, job.settings);
     const std::string inside_out = insideOutWarning(out.result.stats);
     if (!inside_out.empty()) out.source.warnings.push_back(inside_out);
+    const std::string coincident = coincidentFacesWarning(out.result.stats);
+    if (!coincident.empty()) out.source.warnings.push_back(coincident);
     out.bake_seconds = since(t0);
     t0 = std::chrono::steady_clock::now();
     if (job.settings.progress) job.settings.progress("write", 0.0);

@@ -36,6 +36,10 @@ nlohmann::json requestJson(const BakeJob& job);
 // first means its winding is reversed, and the winding rule bakes it as shells, not a solid. The warning,
 // or empty.
 std::string insideOutWarning(const BakeStats& stats);
+// More paper-thin intervals than covered texels: most of the surface is pairs of coincident opposite
+// faces (back-to-back cards, or a mesh with an inside-out copy of itself, whose first crossing is still a
+// front face); they bake as thin shells. The warning, or empty.
+std::string coincidentFacesWarning(const BakeStats& stats);
 
 // The SHA-1 a manifest records for `input` (a sequence's first file); Error InputMissing.
 std::string inputSha1(const std::string& input);
