@@ -17,6 +17,7 @@ add_executable(impostor_tests
     test_translucent.cpp
     test_shading.cpp
     test_batch.cpp
+    test_axes.cpp
 )
 target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb
                                              OSMesa::OSMesa)
@@ -32,8 +33,8 @@ function(impostor_label label filter)
     gtest_discover_tests(impostor_tests TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT 600 LABELS ${label})
 endfunction()
-impostor_label(unit "Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
-impostor_label(gl "Preview.*:Translucent.*:Shading.*")
+impostor_label(unit "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
+impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
 impostor_label(cli "Cli.*:Batch.*")
 

@@ -115,6 +115,57 @@ inline libtrace::Mesh quad(glm::dvec3 c, double h) {
     return m;
 }
 
+// cube() with a colour per face (vertex colours, linear RGBA): -x, +x, -y, +y, -z, +z in that order.
+inline const glm::vec4* faceColours() {
+    static const glm::vec4 c[6] = {{0.8f, 0.1f, 0.1f, 1.0f}, {0.1f, 0.7f, 0.1f, 1.0f}, {0.1f, 0.1f, 0.8f, 1.0f},
+                                   {0.9f, 0.8f, 0.1f, 1.0f}, {0.7f, 0.1f, 0.8f, 1.0f}, {0.1f, 0.8f, 0.8f, 1.0f}};
+    return c;
+}
+inline libtrace::Mesh colouredCube(glm::dvec3 c, double h, int n) {
+    libtrace::Mesh m = cube(c, h, n);
+    const size_t per_face = size_t(n + 1) * size_t(n + 1);
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+        const size_t face = v / per_face;  // cube(): axis-major, side -1 then +1
+        m.colors.push_back(faceColours()[face]);
+    }
+    return m;
+}
+
+// Closed cylinder along +y: radius r, from y = c.y - h to c.y + h, `sides` facets, capped.
+inline libtrace::Mesh cylinderY(glm::dvec3 c, double r, double h, int sides) {
+    libtrace::Mesh m;
+    const double pi = 3.14159265358979323846;
+    for (int i = 0; i < sides; ++i) {  // side wall: its own vertices (radial normals)
+        const double a = 2 * pi * i / sides;
+        const glm::dvec3 d(std::cos(a), 0.0, std::sin(a));
+        for (int e = -1; e <= 1; e += 2) {
+            m.positions.push_back(c + d * r + glm::dvec3(0, e * h, 0));
+            m.normals.push_back(glm::vec3(d));
+        }
+    }
+    for (int i = 0; i < sides; ++i) {
+        const uint32_t a0 = uint32_t(2 * i), a1 = a0 + 1, b0 = uint32_t(2 * ((i + 1) % sides)), b1 = b0 + 1;
+        m.triangles.push_back({a0, a1, b1});
+        m.triangles.push_back({a0, b1, b0});
+    }
+    for (int e = -1; e <= 1; e += 2) {  // caps: a centre fan
+        const uint32_t centre = uint32_t(m.positions.size());
+        m.positions.push_back(c + glm::dvec3(0, e * h, 0));
+        m.normals.push_back(glm::vec3(0, float(e), 0));
+        for (int i = 0; i < sides; ++i) {
+            const double a = 2 * pi * i / sides;
+            m.positions.push_back(c + glm::dvec3(std::cos(a) * r, e * h, std::sin(a) * r));
+            m.normals.push_back(glm::vec3(0, float(e), 0));
+        }
+        for (int i = 0; i < sides; ++i) {
+            const uint32_t p = centre + 1 + uint32_t(i), q = centre + 1 + uint32_t((i + 1) % sides);
+            if (e > 0) m.triangles.push_back({centre, q, p});
+            else m.triangles.push_back({centre, p, q});
+        }
+    }
+    return m;
+}
+
 inline libtrace::Mesh merged(libtrace::Mesh a, const libtrace::Mesh& b) {
     a.appendGeometry(b);
     return a;

@@ -138,7 +138,8 @@ TEST_F(Batch, FoldersBakeIdenticalBytesOnEveryRunAndThreadCount) {
         runs.push_back(files(o.out_root));
     }
     ASSERT_EQ(runs[0].size(), runs[1].size());
-    EXPECT_EQ(runs[0].size(), 3u * 3u);  // manifest, a depth and a normal file per atlas (2 layers)
+    // Per atlas: the manifest, then a depth and a normal file for each of the 3 axes a rock needs (2 layers).
+    EXPECT_EQ(runs[0].size(), 3u * 7u);
     for (const auto& [name, bytes] : runs[0]) {
         EXPECT_EQ(bytes, runs[1][name]) << name << " differs between 1 and 2 threads";
         EXPECT_EQ(bytes, runs[2][name]) << name << " differs between two runs";

@@ -116,8 +116,11 @@ TEST_F(Cli, BakesAndDescribesAnAtlas) {
     ASSERT_TRUE(fs::exists(dir / "atlas" / "manifest.json"));
     nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"));
     EXPECT_EQ(m["format"], "true-impostor-atlas");
-    EXPECT_EQ(m["version"], 1);
+    EXPECT_EQ(m["version"], 2);
     EXPECT_EQ(m["resolution"], 64);
+    // One flat triangle faces one axis: `--axes auto` bakes that one alone.
+    ASSERT_EQ(m["axis_bakes"].size(), 1u);
+    EXPECT_EQ(m["axes_selection"]["chosen"], nlohmann::json::array({"z"}));
     EXPECT_EQ(m["layers"]["count"], 2);
     EXPECT_EQ(m["source"]["triangles"], 1);
     EXPECT_EQ(m["source"]["sha1"].get<std::string>().size(), 40u);

@@ -25,36 +25,46 @@ namespace {
 struct ModelBound {
     const char* file;
     double min_iou, max_depth_p95, max_normal_median_deg;
+    double min_albedo_psnr;  // 0: the model has no colour (albedo is white on both sides)
     const char* reason;
 };
 
-// Bounds measured at a 256^2 bake, 128^2 views, 64 linear + 8 binary steps, nearest filtering.
+// Bounds measured at a 256^2 bake with the default axes (auto: 3 on every model but the open sheet),
+// 128^2 views, 64 linear + 8 binary steps, the default filter (smooth on multi-axis atlases). In brackets
+// the same with one axis (`--axes 1`, nearest), the version-1 bake: IoU, depth p95, normal median, albedo.
 const ModelBound kBounds[] = {
-    {"Box.glb", 0.99, 0.01, 1.0, "closed box: only silhouette texels differ"},
-    {"Duck.glb", 0.975, 0.02, 6.0, "closed; the beak and tail are a few texels thick, normals at creases"},
-    {"bunny_closed.off", 0.975, 0.02, 8.0, "closed scan; ears a few texels thick at 256^2"},
-    {"bun_zipper.ply", 0.97, 1.0, 10.0,
+    {"Box.glb", 0.995, 0.005, 1.0, 60.0, "closed box: three axes see every face straight on [0.995, 0.0053, 0.00, 64.9]"},
+    {"Duck.glb", 0.985, 0.01, 1.0, 27.0, "closed; the beak and tail are a few texels thick [0.982, 0.0093, 3.6, 25.8]"},
+    {"bunny_closed.off", 0.98, 0.01, 1.0, 0.0, "closed scan; ears a few texels thick at 256^2 [0.978, 0.0098, 5.2]"},
+    {"bun_zipper.ply", 0.98, 1.0, 1.5, 0.0,
      "open scan: seen through its holes the reference shows the inside, "
-     "the impostor the 1-texel shells of the thin-shell rule"},
-    {"spot/spot_triangulated.obj", 0.975, 0.02, 5.0, "closed; horns and ears thin"},
-    {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.9, 0.05, 90.0,
-     "a single open sheet: baked as a 1-texel shell; edge-on views see its thickness, not the sheet"},
-    {"FlightHelmet/FlightHelmet.gltf", 0.96, 0.05, 20.0,
-     "82 thin pieces, up to 32 boundaries per texel truncated to 8 layers (stated in the manifest)"},
-    {"kenney/grass-trees-tall.glb", 0.96, 0.05, 4.0, "thin trunks and crossing leaves"},
-    {"kenney/grass-small.glb", 0.2, 1.5, 90.0,
+     "the impostor the 1-texel shells of the thin-shell rule [0.976, 0.85, 6.9]"},
+    {"spot/spot_triangulated.obj", 0.98, 0.01, 0.5, 0.0, "closed; horns and ears thin [0.980, 0.0098, 1.6]"},
+    {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.92, 0.03, 90.0, 16.0,
+     "a single open sheet facing one axis, so auto bakes that one: a 1-texel shell; edge-on views see its "
+     "thickness, not the sheet [the same]"},
+    {"FlightHelmet/FlightHelmet.gltf", 0.975, 0.025, 2.0, 24.0,
+     "82 thin pieces, up to 32 boundaries per texel truncated to 8 layers (stated in the manifest); depth p95 "
+     "worse than one axis's 0.017: the lens rims and straps at grazing views [0.971, 0.017, 9.6, 19.2]"},
+    {"kenney/grass-trees-tall.glb", 0.97, 0.01, 0.5, 28.0, "thin trunks and crossing leaves [0.970, 0.020, 3.0, 22.0]"},
+    {"kenney/grass-small.glb", 0.88, 0.6, 2.0, 37.0,
      "every face duplicated back to back: each crossing is a zero-thickness pair, baked as a 1-texel "
-     "shell (thin-shell rule), which the linear search steps over at oblique views"},
-    {"AlphaBlendModeTest.glb", 0.9, 0.6, 60.0,
-     "cut-out cards (alpha MASK) and single-sided panels: shells 1 texel thick, cut edges a texel off"},
-    {"Fox.glb", 0.95, 0.05, 15.0, "rest pose; thin legs and ears; 576 faceted triangles: creases everywhere"},
-    {"RiggedFigure.glb", 0.95, 0.05, 10.0, "rest pose; thin limbs; flat faces parallel to the bake axis"},
-    {"AnimatedMorphCube.glb", 0.99, 0.01, 1.0, "rest weights: a cube"},
-    {"BoxAnimated.glb", 0.99, 0.01, 1.0, "rest pose: a small box inside a hollow one"},
+     "shell (thin-shell rule); three axes see the blades straight on [0.22, 1.3, 84, 23.4]"},
+    {"AlphaBlendModeTest.glb", 0.95, 0.6, 1.0, 13.5,
+     "cut-out cards (alpha MASK) and single-sided panels: shells 1 texel thick, cut edges a texel off; IoU "
+     "a little below one axis's 0.961 (the cards' cut edges) [0.961, 0.47, 28, 13.4]"},
+    {"Fox.glb", 0.96, 0.015, 1.0, 22.0,
+     "rest pose; thin legs and ears; 576 faceted triangles, which three axes see flat; depth p95 worse than "
+     "one axis's 0.0083 (facets at grazing views) [0.958, 0.0083, 9.6, 17.5]"},
+    {"RiggedFigure.glb", 0.975, 0.01, 0.5, 58.0,
+     "rest pose; thin limbs; flat faces parallel to one axis, straight on to another [0.959, 0.029, 7.4, 23.3]"},
+    {"AnimatedMorphCube.glb", 0.995, 0.005, 1.0, 60.0, "rest weights: a cube [0.995, 0.0053, 0.00, 64.0]"},
+    {"BoxAnimated.glb", 0.995, 0.005, 1.0, 40.0, "rest pose: a small box inside a hollow one [0.996, 0.0010, 0.00, 24.7]"},
 };
 
 // Bakes `file` at `res`, verifies it from the 28 default views at `size` with 64 linear steps; the summary.
-nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libpreview::RenderOptions ro = {}) {
+nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libpreview::RenderOptions ro = {},
+                             bool filter_given = false) {
     LoadedMesh lm = loadMesh(modelPath(file));
     const fs::path dir = fs::temp_directory_path() / ("impostor-verify-" + std::to_string(getpid()));
     BakeSettings s;
@@ -67,6 +77,7 @@ nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libprev
     vo.rig.width = vo.rig.height = size;
     vo.render = ro;
     vo.render.linear_steps = 64;
+    if (!filter_given) vo.render.filter = libpreview::defaultFilter(ro.lighting.mode, int(renderer.atlas().bakes.size()));
     const libpreview::VerifyResult result = libpreview::verifyAtlas(renderer, staticFrames(std::move(lm)), vo);
     fs::remove_all(dir);
     bool pass = false;
@@ -86,12 +97,15 @@ TEST_P(VerifyModel, ReachesItsStatedBounds) {
     REQUIRE_MODELS();
     const ModelBound& b = GetParam();
     const nlohmann::json sm = bakeAndVerify(b.file, 256, 128);
-    std::printf("%s: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg (%s)\n", b.file,
-                sm["iou_min"].get<double>(), sm["depth_error_p95_max"].get<double>(),
-                sm["normal_error_median_deg_max"].get<double>(), b.reason);
+    std::printf("%s: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg, albedo PSNR min %.1f dB (%s)\n",
+                b.file, sm["iou_min"].get<double>(), sm["depth_error_p95_max"].get<double>(),
+                sm["normal_error_median_deg_max"].get<double>(), sm["albedo_psnr_min"].get<double>(), b.reason);
     EXPECT_GE(sm["iou_min"].get<double>(), b.min_iou) << b.reason;
     EXPECT_LE(sm["depth_error_p95_max"].get<double>(), b.max_depth_p95) << b.reason;
     EXPECT_LE(sm["normal_error_median_deg_max"].get<double>(), b.max_normal_median_deg) << b.reason;
+    if (b.min_albedo_psnr > 0.0) {
+        EXPECT_GE(sm["albedo_psnr_min"].get<double>(), b.min_albedo_psnr) << b.reason;
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(All, VerifyModel, ::testing::ValuesIn(kBounds), [](const auto& param) {

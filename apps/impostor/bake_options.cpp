@@ -29,6 +29,8 @@ void BakeOptions::resolve() {
         }
     }
     s.axis = o.axis == "x" ? 0 : o.axis == "y" ? 1 : o.axis == "z" ? 2 : -1;
+    if (!libbake::parseAxes(o.axes, s))
+        throw usage("--axes must be auto, 1, 2, 3 or a list of distinct axes like x,z, not '" + o.axes + "'");
     s.normals = s.albedo = false;
     std::stringstream list(o.maps);
     for (std::string item; std::getline(list, item, ',');) {
@@ -77,6 +79,11 @@ void addSettingOptions(CLI::App& cmd, BakeOptions& o) {
     cmd.add_option("--axis", o.axis,
                     "Bake axis: auto (fewest truncated texels, then lowest depth complexity), x, y or z")
         ->check(CLI::IsMember({"auto", "x", "y", "z"}))
+        ->capture_default_str();
+    cmd.add_option("--axes", o.axes,
+                   "Bake axes (a Layered Depth Cube): auto (add axes while more than 2% of what a view along x, y "
+                   "or z sees would be sampled at less than half density), 1 (one axis, --axis), 2, 3, or a list "
+                   "like x,z (the first primary)")
         ->capture_default_str();
     cmd.add_option(
            "--maps", o.maps,

@@ -13,6 +13,7 @@ struct BakeOptions {
     std::string output;
     std::string layers = "auto";
     std::string axis = "auto";
+    std::string axes = "auto";
     std::string maps = "depth,normal,albedo";
     std::string depth_format = "u16";
     std::string normal_format = "oct16";

@@ -147,7 +147,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     Stage st{renderer, libpreview::scatterInstances(o.instances, o.seed, atlas.center, atlas.radius, extent),
              // One impostor: orbit its bounding sphere. Many: orbit the sphere around the whole scatter.
              o.instances > 1 ? glm::dvec3(0.0) : atlas.center, o.instances > 1 ? extent : atlas.radius, v.rig(),
-             v.render(atlas.optics)};
+             v.render(atlas)};
     if (!o.animate.empty()) {
         writeAnimationFolder(o, st, global);
         if (o.output.empty()) return 0;

@@ -125,7 +125,7 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
         std::fprintf(stderr, "impostor: warning: %s is not the file the atlas was baked from (SHA-1 differs)\n",
                      o.mesh.c_str());
     vo.rig = v.rig();
-    vo.render = v.render(atlas.optics);
+    vo.render = v.render(atlas);
     vo.diff = !o.diff.empty();
     const libpreview::VerifyResult result = libpreview::verifyAtlas(renderer, posed, vo);
     bool pass = true;

@@ -173,13 +173,14 @@ libtrace::ShadingMode ViewOptions::shadingMode() const {
     return m;
 }
 
-libpreview::RenderOptions ViewOptions::render(const libbake::Optics& optics) const {
+libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const {
+    const libbake::Optics& optics = atlas.optics;
     libpreview::RenderOptions r;
     r.linear_steps = linear_steps;
     r.binary_steps = binary_steps;
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
-    if (!libpreview::parseFilter(filter, li.mode, r.filter))
+    if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))
         throw usage("--filter must be auto, nearest, bilinear or smooth");
     li.light_dir = glm::vec3(glm::normalize(parseVec3(light, "--light")));
     li.shadows = shadows;

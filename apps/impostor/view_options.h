@@ -44,8 +44,8 @@ struct ViewOptions {
     // How views become cameras: size, orbit distance, field of view, --eye/--target/--up.
     libpreview::CameraRig rig() const;
     std::vector<libbake::ViewDirection> explicitViews() const;
-    // `optics`: the atlas's defaults for --ior and --absorption.
-    libpreview::RenderOptions render(const libbake::Optics& optics = {}) const;
+    // For `atlas`: its optics are the defaults for --ior and --absorption, its axes decide --filter auto.
+    libpreview::RenderOptions render(const libbake::Atlas& atlas) const;
     libtrace::ShadingMode shadingMode() const;
 };
 

@@ -63,13 +63,23 @@ class Reader {
     std::string path_;
 };
 
-int axisOf(const Reader& rd, const json& axes, const char* key) {
-    const std::string name = std::string("axes.") + key;
+int axisOf(const Reader& rd, const json& axes, const char* key, const std::string& prefix = "axes") {
+    const std::string name = prefix + "." + key;
     const std::string a = rd.string(axes, key, name);
     if (a == "x") return 0;
     if (a == "y") return 1;
     if (a == "z") return 2;
     rd.fail(name, "must be \"x\", \"y\" or \"z\", not \"" + a + "\"");
+}
+
+// An `axes` block (u, v, w), right-handed.
+glm::ivec3 readAxes(const Reader& rd, const json& m, const std::string& name) {
+    const json& ax = rd.object(m, "axes", name);
+    const glm::ivec3 axes(axisOf(rd, ax, "u", name), axisOf(rd, ax, "v", name), axisOf(rd, ax, "w", name));
+    if (axes != uvwAxes(Axis(axes.z)))
+        rd.fail(name, "must be right-handed: w = x with u = y, v = z; w = y with u = z, v = x; or w = z "
+                      "with u = x, v = y");
+    return axes;
 }
 
 void readVolume(const Reader& rd, const json& m, Atlas& a) {
@@ -83,11 +93,7 @@ void readVolume(const Reader& rd, const json& m, Atlas& a) {
     if (!(a.radius > 0.0)) rd.fail("volume.radius", "must be above 0");
     if (!(a.half_size >= a.radius)) rd.fail("volume.half_size", "must be at least volume.radius");
     if (!(a.padding >= 0.0 && a.padding < 0.5)) rd.fail("volume.padding", "must be 0 to 0.5");
-    const json& ax = rd.object(m, "axes", "axes");
-    a.axes = glm::ivec3(axisOf(rd, ax, "u"), axisOf(rd, ax, "v"), axisOf(rd, ax, "w"));
-    if (a.axes != uvwAxes(Axis(a.axes.z)))
-        rd.fail("axes", "must be right-handed: w = x with u = y, v = z; w = y with u = z, v = x; or w = z "
-                        "with u = x, v = y");
+    a.axes = readAxes(rd, m, "axes");
 }
 
 void readFrames(const Reader& rd, const json& m, Atlas& a) {
@@ -160,9 +166,9 @@ std::string fileName(const Reader& rd, const json& f, const std::string& map) {
 }
 
 // A map's files; every layer 0..layers-1 held by exactly one channel.
-std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::string& map, size_t per_file,
-                               int layers) {
-    const json& files = rd.array(rd.object(m, map, map), "files", map + ".files");
+std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::string& key, const std::string& map,
+                               size_t per_file, int layers) {
+    const json& files = rd.array(rd.object(m, key, map), "files", map + ".files");
     std::vector<MapFile> out;
     std::vector<int> held(size_t(layers), 0);
     for (const json& f : files) {
@@ -187,15 +193,58 @@ std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::strin
 void readMaps(const Reader& rd, const json& m, Atlas& a) {
     const std::string df = rd.string(rd.object(m, "depth", "depth"), "format", "depth.format");
     if (!parseDepthFormat(df, a.depth_format)) rd.fail("depth.format", "'" + df + "' is not u8, u16, f16 or f32");
-    a.depth_files = readFiles(rd, m, "depth", 4, a.layers);
+    a.depth_files = readFiles(rd, m, "depth", "depth", 4, a.layers);
     a.has_normal = m.contains("normal");
     if (a.has_normal) {
         const std::string nf = rd.string(rd.object(m, "normal", "normal"), "format", "normal.format");
         if (!parseNormalFormat(nf, a.normal_format)) rd.fail("normal.format", "'" + nf + "' is not oct16 or xyz8");
-        a.normal_files = readFiles(rd, m, "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, a.layers);
+        a.normal_files = readFiles(rd, m, "normal", "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, a.layers);
     }
     a.has_albedo = m.contains("albedo");
-    if (a.has_albedo) a.albedo_files = readFiles(rd, m, "albedo", 1, a.layers);
+    if (a.has_albedo) a.albedo_files = readFiles(rd, m, "albedo", "albedo", 1, a.layers);
+    AtlasAxis primary;
+    primary.axes = a.axes;
+    primary.layers = a.layers;
+    primary.depth_files = a.depth_files;
+    primary.normal_files = a.normal_files;
+    primary.albedo_files = a.albedo_files;
+    a.bakes = {primary};
+}
+
+bool sameFiles(const std::vector<MapFile>& x, const std::vector<MapFile>& y) {
+    if (x.size() != y.size()) return false;
+    for (size_t k = 0; k < x.size(); ++k)
+        if (x[k].file != y[k].file || x[k].layers != y[k].layers) return false;
+    return true;
+}
+
+// Version 2's `axis_bakes`: one block per bake axis, distinct axes, the first the top-level (primary) one.
+void readAxisBakes(const Reader& rd, const json& m, Atlas& a) {
+    const json& list = rd.array(m, "axis_bakes", "axis_bakes");
+    if (list.empty() || list.size() > 3) rd.fail("axis_bakes", "must list 1 to 3 bake axes");
+    std::vector<AtlasAxis> bakes;
+    for (size_t k = 0; k < list.size(); ++k) {
+        const std::string at = "axis_bakes[" + std::to_string(k) + "]";
+        const json& b = list[k];
+        AtlasAxis ax;
+        ax.axes = readAxes(rd, b, at + ".axes");
+        for (const AtlasAxis& other : bakes)
+            if (other.axes.z == ax.axes.z) rd.fail(at, std::string("bakes axis ") + axisName(ax.axes.z) + " twice");
+        ax.layers = rd.integer(rd.object(b, "layers", at + ".layers"), "count", at + ".layers.count", 2, 64);
+        ax.depth_files = readFiles(rd, b, "depth", at + ".depth", 4, ax.layers);
+        if (a.has_normal != b.contains("normal") || a.has_albedo != b.contains("albedo"))
+            rd.fail(at, "must hold the maps the atlas lists (normal and albedo as the top level)");
+        if (a.has_normal)
+            ax.normal_files = readFiles(rd, b, "normal", at + ".normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, ax.layers);
+        if (a.has_albedo) ax.albedo_files = readFiles(rd, b, "albedo", at + ".albedo", 1, ax.layers);
+        bakes.push_back(ax);
+    }
+    const AtlasAxis& p = bakes.front();
+    const AtlasAxis& top = a.bakes.front();
+    if (p.axes != top.axes || p.layers != top.layers || !sameFiles(p.depth_files, top.depth_files) ||
+        !sameFiles(p.normal_files, top.normal_files) || !sameFiles(p.albedo_files, top.albedo_files))
+        rd.fail("axis_bakes[0]", "must be the primary axis the top level describes (axes, layers, files)");
+    a.bakes = bakes;
 }
 
 void readOptics(const Reader& rd, const json& m, Atlas& a) {
@@ -231,10 +280,12 @@ nlohmann::json readManifest(const std::string& dir) {
     if (m.is_discarded() || !m.is_object()) throw Error(ErrorCode::BadAtlas, mp.string(), "is not valid JSON");
     if (!m.contains("format") || !m["format"].is_string() || m["format"].get<std::string>() != kManifestFormat)
         throw Error(ErrorCode::BadAtlas, mp.string(), std::string("is not a ") + kManifestFormat + " manifest");
-    if (!m.contains("version") || !m["version"].is_number_integer() || m["version"].get<int64_t>() != kManifestVersion)
+    if (!m.contains("version") || !m["version"].is_number_integer() ||
+        m["version"].get<int64_t>() < kOldestManifestVersion || m["version"].get<int64_t>() > kManifestVersion)
         throw Error(ErrorCode::BadAtlas, mp.string(),
                     "has manifest version " + (m.contains("version") ? m["version"].dump() : std::string("(none)")) +
-                        "; this impostor reads version " + std::to_string(kManifestVersion));
+                        "; this impostor reads versions " + std::to_string(kOldestManifestVersion) + " to " +
+                        std::to_string(kManifestVersion));
     return m;
 }
 
@@ -248,6 +299,7 @@ Atlas readAtlas(const std::string& dir) {
     readVolume(rd, m, a);
     readFrames(rd, m, a);
     readMaps(rd, m, a);
+    if (a.version >= 2) readAxisBakes(rd, m, a);
     readOptics(rd, m, a);
     if (m.contains("source") && m["source"].is_object()) {
         const json& src = m["source"];

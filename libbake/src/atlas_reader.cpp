@@ -138,26 +138,31 @@ void decodeAlbedo(std::vector<OpenFile>& files, LayerStack& st) {
 
 }  // namespace
 
-LayerStack readAtlasLayers(const Atlas& a) {
+LayerStack readAtlasLayers(const Atlas& a) { return readAtlasLayers(a, 0); }
+
+LayerStack readAtlasLayers(const Atlas& a, size_t k) {
+    if (k >= a.bakes.size())
+        throw Error(ErrorCode::Usage, a.dir, "has " + std::to_string(a.bakes.size()) + " bake axes, not " + std::to_string(k + 1));
+    const AtlasAxis& ax = a.bakes[k];
     // Every header first: a manifest that claims more than its images hold allocates nothing.
     const OIIO::TypeDesc depth_type = a.depth_format == DepthFormat::U8    ? OIIO::TypeDesc::UINT8
                                       : a.depth_format == DepthFormat::U16 ? OIIO::TypeDesc::UINT16
                                       : a.depth_format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
                                                                            : OIIO::TypeDesc::FLOAT;
-    std::vector<OpenFile> depth = openMap(a, a.depth_files, {"R", "G", "B", "A"}, depth_type);
+    std::vector<OpenFile> depth = openMap(a, ax.depth_files, {"R", "G", "B", "A"}, depth_type);
     const bool oct = a.normal_format == NormalFormat::Oct16;
     std::vector<OpenFile> normal =
-        a.has_normal ? openMap(a, a.normal_files,
+        a.has_normal ? openMap(a, ax.normal_files,
                                oct ? std::vector<std::string>{"R", "G", "B", "A"}
                                    : std::vector<std::string>{"R", "G", "B"},
                                oct ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8)
                      : std::vector<OpenFile>{};
-    std::vector<OpenFile> albedo = a.has_albedo ? openMap(a, a.albedo_files, {"R", "G", "B", "A"},
+    std::vector<OpenFile> albedo = a.has_albedo ? openMap(a, ax.albedo_files, {"R", "G", "B", "A"},
                                                           OIIO::TypeDesc::UINT8)
                                                 : std::vector<OpenFile>{};
     LayerStack st;
     st.resolution = a.resolution;
-    st.layers = a.layers;
+    st.layers = ax.layers;
     st.width = a.width;
     st.height = a.height;
     decodeDepth(depth, st);

@@ -125,7 +125,8 @@ void checkOutputDir(const std::string& out_dir) {
 namespace {
 
 // Depth: four layers per RGBA image, PNG (u8, u16) or OpenEXR (f16, f32).
-nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthFormat format, int level) {
+nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthFormat format, int level,
+                               const std::string& tag) {
     const int W = st.width, H = st.height, L = st.layers;
     const size_t plane = size_t(W) * size_t(H);
     nlohmann::json files = nlohmann::json::array();
@@ -134,7 +135,7 @@ nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthF
     const int count = (L + 3) / 4;
     std::vector<nlohmann::json> list(static_cast<size_t>(count));
     tbb::parallel_for(0, count, [&](int k) {
-        std::string name = "depth_" + std::to_string(k) + dext;
+        std::string name = "depth_" + tag + std::to_string(k) + dext;
         nlohmann::json layers = nlohmann::json::array();
         std::vector<float> px(plane * 4, 1.0f);
         for (int c = 0; c < 4; ++c) {
@@ -160,7 +161,8 @@ nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthF
 }
 
 // Normals: oct16 (two layers per RGBA16 PNG) or xyz8 (one RGB8 PNG per layer).
-nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, NormalFormat format, int level) {
+nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, NormalFormat format, int level,
+                                const std::string& tag) {
     const int W = st.width, H = st.height, L = st.layers;
     const size_t plane = size_t(W) * size_t(H);
     nlohmann::json files = nlohmann::json::array();
@@ -169,7 +171,7 @@ nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, Norma
     const int count = (L + per_file - 1) / per_file;
     std::vector<nlohmann::json> list(static_cast<size_t>(count));
     tbb::parallel_for(0, count, [&](int k) {
-        std::string name = "normal_" + std::to_string(k) + ".png";
+        std::string name = "normal_" + tag + std::to_string(k) + ".png";
         nlohmann::json layers = nlohmann::json::array();
         if (oct) {
             std::vector<uint16_t> px(plane * 4, 0);
@@ -204,13 +206,13 @@ nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, Norma
 }
 
 // Albedo: one RGBA8 PNG per layer.
-nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st, int level) {
+nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st, int level, const std::string& tag) {
     const int W = st.width, H = st.height, L = st.layers;
     const size_t plane = size_t(W) * size_t(H);
     nlohmann::json files = nlohmann::json::array();
     std::vector<nlohmann::json> list(static_cast<size_t>(L));
     tbb::parallel_for(0, L, [&](int k) {
-        std::string name = "albedo_" + std::to_string(k) + ".png";
+        std::string name = "albedo_" + tag + std::to_string(k) + ".png";
         std::vector<uint8_t> px(plane * 4, 0);
         for (size_t i = 0; i < plane; ++i) {
             const uint32_t a = st.albedo[size_t(k) * plane + i];
@@ -223,24 +225,46 @@ nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st, int l
     return files;
 }
 
-nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const BakeSettings& s,
-                               const SourceInfo& src) {
-    // Frames tiled into one atlas (a static bake is one tile without a gutter).
-    const int frame_count = int(r.frames.size());
-    const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
+// One axis's images (file names tagged with the axis after the primary's: depth_x_0.png); returns its
+// `depth`, `normal` and `albedo` file lists.
+nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>& frames, const AtlasLayout& layout,
+                              const BakeResult& r, const BakeSettings& s, const std::string& tag) {
     LayerStack tiled;
-    if (frame_count > 1) tiled = tileFrames(r.frames, layout);
-    const LayerStack& st = frame_count > 1 ? tiled : r.stack();
+    if (frames.size() > 1) tiled = tileFrames(frames, layout);
+    const LayerStack& st = frames.size() > 1 ? tiled : frames.front();
     // Every image is encoded in parallel (PNG compression is most of a write's time).
     nlohmann::json depth, normal, albedo;
     const int level = std::clamp(s.png_compression, 0, 9);
-    tbb::parallel_invoke([&] { depth = writeDepthFiles(tmp, st, s.depth_format, level); },
-                         [&] { if (r.has_normals) normal = writeNormalFiles(tmp, st, s.normal_format, level); },
-                         [&] { if (r.has_albedo) albedo = writeAlbedoFiles(tmp, st, level); });
+    tbb::parallel_invoke([&] { depth = writeDepthFiles(tmp, st, s.depth_format, level, tag); },
+                         [&] { if (r.has_normals) normal = writeNormalFiles(tmp, st, s.normal_format, level, tag); },
+                         [&] { if (r.has_albedo) albedo = writeAlbedoFiles(tmp, st, level, tag); });
     nlohmann::json files;
     files["depth"] = depth;
     if (r.has_normals) files["normal"] = normal;
     if (r.has_albedo) files["albedo"] = albedo;
+    // What this axis costs: its maps uncompressed as stored (what a GPU holds) and its files on disk.
+    const uint64_t texels = uint64_t(st.width) * uint64_t(st.height), layers = uint64_t(st.layers);
+    const uint64_t depth_channel = s.depth_format == DepthFormat::U8 ? 1 : s.depth_format == DepthFormat::F32 ? 4 : 2;
+    uint64_t texture = texels * (layers + 3) / 4 * 4 * depth_channel;
+    if (r.has_normals) texture += texels * layers * (s.normal_format == NormalFormat::Oct16 ? 4 : 3);
+    if (r.has_albedo) texture += texels * layers * 4;
+    uint64_t on_disk = 0;
+    for (const char* map : {"depth", "normal", "albedo"})
+        if (files.contains(map))
+            for (const auto& f : files[map]) on_disk += fs::file_size(tmp / f["file"].get<std::string>());
+    files["bytes"] = {{"texture", texture}, {"files", on_disk}};
+    return files;
+}
+
+nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const BakeSettings& s,
+                               const SourceInfo& src) {
+    // Frames tiled into one atlas (a static bake is one tile without a gutter), the same layout per axis.
+    const int frame_count = int(r.frames.size());
+    const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
+    nlohmann::json files = writeAxisFiles(tmp, r.frames, layout, r, s, "");
+    files["axes"] = nlohmann::json::array({files});
+    for (const AxisBake& ab : r.more_axes)
+        files["axes"].push_back(writeAxisFiles(tmp, ab.frames, layout, r, s, std::string(axisName(int(ab.axis))) + "_"));
     nlohmann::json manifest = makeManifest(r, s, src, files, layout);
     std::ofstream mf(tmp / "manifest.json");
     mf << manifest.dump(2) << "\n";

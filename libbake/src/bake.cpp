@@ -122,6 +122,19 @@ void checkRanges(const BakeSettings& s) {
     if (s.max_layers < 2 || s.max_layers > 64 || s.max_layers % 2)
         usage("the layer cap " + std::to_string(s.max_layers) + " must be an even count from 2 to 64");
     if (s.axis < -1 || s.axis > 2) usage("axis must be auto, x, y or z");
+    if (s.axes_count < 0 || s.axes_count > 3) usage("the axis count must be auto, 1, 2 or 3");
+    if (s.axes_list.size() > 3) usage("at most three bake axes (x, y, z)");
+    for (size_t k = 0; k < s.axes_list.size(); ++k) {
+        if (s.axes_list[k] < 0 || s.axes_list[k] > 2) usage("bake axes must be x, y or z");
+        for (size_t j = 0; j < k; ++j)
+            if (s.axes_list[j] == s.axes_list[k])
+                usage(std::string("the axis list names ") + axisName(s.axes_list[k]) + " twice");
+    }
+    if (!s.axes_list.empty() && s.axis >= 0 && s.axis != s.axes_list.front())
+        usage(std::string("the primary axis ") + axisName(s.axis) + " is not the first of the axis list " +
+              axesName(s));
+    if (!(s.low_density_limit >= 0.0 && s.low_density_limit <= 1.0))
+        usage("the low-density share must be 0 to 1");
     if (!(s.shell_thickness > 0.0f) || s.shell_thickness > 64.0f)
         usage("shell thickness must be above 0 and at most 64 texels");
     if (s.padding_texels < 1 || int64_t(s.padding_texels) * 4 >= int64_t(s.resolution) + 4)
@@ -183,28 +196,77 @@ uint64_t availableMemoryBytes() {
     return uint64_t(8) << 30;
 }
 
-uint64_t estimateBakeBytes(const BakeSettings& s, int frames) {
+uint64_t estimateBakeBytes(const BakeSettings& s, int frames, int axes) {
     const uint64_t texels = uint64_t(s.resolution) * uint64_t(s.resolution);
     const uint64_t cap = uint64_t(s.layers ? s.layers : s.max_layers);
     // Intervals held while tracing (assume the cap is reached), the layer stack, the encoded images.
     const uint64_t tracing = texels * (cap / 2) * sizeof(StoredInterval) + texels * sizeof(uint16_t);
     const uint64_t stack = texels * cap * (sizeof(float) + sizeof(glm::vec3) + sizeof(glm::vec4));
     const uint64_t images = texels * cap * 16;
-    return (tracing + stack) * uint64_t(std::max(frames, 1)) + images * uint64_t(std::max(frames, 1));
+    return ((tracing + stack) * uint64_t(std::max(frames, 1)) + images * uint64_t(std::max(frames, 1))) *
+           uint64_t(std::max(axes, 1));
 }
 
-void validateSettings(const BakeSettings& s, int frames) {
-    checkRanges(s);
-    const uint64_t need = estimateBakeBytes(s, frames), have = availableMemoryBytes();
+namespace {
+
+// The memory guard for `axes` layer stacks per frame.
+void checkMemory(const BakeSettings& s, int frames, int axes) {
+    const uint64_t need = estimateBakeBytes(s, frames, axes), have = availableMemoryBytes();
     if (need > have / 10 * 8)
         throw Error(ErrorCode::TooLarge, "",
                     "a " + std::to_string(s.resolution) + "^2 bake" +
+                        (axes > 1 ? " along " + std::to_string(axes) + " axes" : std::string()) +
                         (frames > 1 ? " of " + std::to_string(frames) + " frames" : std::string()) +
                         " with up to " + std::to_string(s.layers ? s.layers : s.max_layers) +
                         " layers needs about " + std::to_string(need >> 20) + " MiB; " +
                         std::to_string(have >> 20) +
                         " MiB are available (lower the resolution or the layer cap" +
                         (frames > 1 ? std::string(", or bake fewer frames)") : std::string(")")));
+}
+
+}  // namespace
+
+void validateSettings(const BakeSettings& s, int frames) {
+    checkRanges(s);
+    // Auto axes are checked again once chosen (the count is known only then).
+    checkMemory(s, frames, s.axes_list.empty() ? std::max(1, s.axes_count) : int(s.axes_list.size()));
+}
+
+bool parseAxes(const std::string& text, BakeSettings& s) {
+    if (text == "auto") {
+        s.axes_count = 0;
+        s.axes_list.clear();
+        return true;
+    }
+    if (text == "1" || text == "2" || text == "3") {
+        s.axes_count = text[0] - '0';
+        s.axes_list.clear();
+        return true;
+    }
+    std::vector<int> list;
+    for (size_t at = 0; at <= text.size();) {
+        const size_t comma = std::min(text.find(',', at), text.size());
+        const std::string word = text.substr(at, comma - at);
+        if (word == "x") list.push_back(0);
+        else if (word == "y") list.push_back(1);
+        else if (word == "z") list.push_back(2);
+        else return false;
+        at = comma + 1;
+    }
+    for (size_t k = 0; k < list.size(); ++k)
+        for (size_t j = 0; j < k; ++j)
+            if (list[j] == list[k]) return false;
+    if (list.empty() || list.size() > 3) return false;
+    s.axes_list = list;
+    s.axes_count = int(list.size());
+    return true;
+}
+
+std::string axesName(const BakeSettings& s) {
+    if (s.axes_list.empty()) return s.axes_count ? std::to_string(s.axes_count) : std::string("auto");
+    std::string out;
+    for (int a : s.axes_list) out += (out.empty() ? "" : ",") + std::string(axisName(a));
+    return out;
 }
 
 bool parseCompression(const std::string& name, int& level) {
@@ -225,25 +287,105 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Stage 1, the volume: the given sphere, the mesh's bounding sphere, or for an animation the bounding
-// sphere of every frame's positions together, so frames do not swim.
-Volume frameVolume(const libtrace::Mesh& first, int frame_count,
-                   const std::function<void(int, libtrace::Mesh&)>& pose, const BakeSettings& s, double padding) {
-    if (s.has_sphere) return makeVolume(s.sphere, padding);
-    if (frame_count == 1) return makeVolume(boundingSphere(first), padding);
-    libtrace::Mesh all;
-    all.positions = first.positions;
-    all.triangles = first.triangles;
-    libtrace::Mesh posed = first;
-    for (int k = 1; k < frame_count; ++k) {
-        pose(k, posed);
-        const uint32_t base = uint32_t(all.positions.size());
-        all.positions.insert(all.positions.end(), posed.positions.begin(), posed.positions.end());
-        for (const glm::uvec3& t : posed.triangles) all.triangles.push_back(t + glm::uvec3(base));
-        if (s.progress && !s.progress("frame bounds", double(k + 1) / frame_count))
-            throw Error(ErrorCode::Cancelled, "", "the bake was cancelled (frame bounds)");
+// The surface-orientation survey for the axes choice, as seen along each world axis j (what a view from
+// there sees: each triangle's area weighted by |n_j|): the projected area, and per set of bake axes the
+// projected area that set samples at less than half density (geometric normals; degenerate triangles
+// count nothing).
+void addOrientation(const libtrace::Mesh& m, AxesChoice& c) {
+    for (const glm::uvec3& t : m.triangles) {
+        const glm::dvec3 e = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+        const double len = glm::length(e);
+        if (!(len > 0.0) || !std::isfinite(len)) continue;
+        const glm::dvec3 n = glm::abs(e / len);
+        c.area += 0.5 * len;
+        for (int j = 0; j < 3; ++j) c.projected[j] += 0.5 * len * n[j];
+        for (int set = 1; set < 8; ++set) {
+            double best = 0.0;
+            for (int a = 0; a < 3; ++a)
+                if (set & (1 << a)) best = std::max(best, n[a]);
+            if (best < 0.5)
+                for (int j = 0; j < 3; ++j) c.low_projected[set][j] += 0.5 * len * n[j];
+        }
     }
-    return makeVolume(boundingSphere(all), padding);
+}
+
+// The shares auto decides on: per set, the largest share of what a view along a world axis sees that
+// the set samples below half density.
+void finishSurvey(AxesChoice& c) {
+    for (int set = 1; set < 8; ++set) {
+        c.low_share[set] = 0.0;
+        for (int j = 0; j < 3; ++j)
+            if (c.projected[j] > 0.0)
+                c.low_share[set] = std::max(c.low_share[set], c.low_projected[set][j] / c.projected[j]);
+    }
+}
+
+// Stage 1, the volume: the given sphere, the mesh's bounding sphere, or for an animation the bounding
+// sphere of every frame's positions together, so frames do not swim. Surveys the surface's orientation
+// on the way (every frame when the axes are chosen automatically or frames are posed anyway, else the
+// first).
+Volume frameVolume(const libtrace::Mesh& first, int frame_count,
+                   const std::function<void(int, libtrace::Mesh&)>& pose, const BakeSettings& s, double padding,
+                   AxesChoice& survey) {
+    const bool decide = s.axes_list.empty() && s.axes_count != 1;
+    const bool bounds = !s.has_sphere && frame_count > 1;
+    addOrientation(first, survey);
+    survey.frames_surveyed = 1;
+    libtrace::Mesh all;
+    if (bounds) {
+        all.positions = first.positions;
+        all.triangles = first.triangles;
+    }
+    if (frame_count > 1 && (bounds || decide)) {
+        libtrace::Mesh posed = first;
+        for (int k = 1; k < frame_count; ++k) {
+            pose(k, posed);
+            addOrientation(posed, survey);
+            ++survey.frames_surveyed;
+            if (bounds) {
+                const uint32_t base = uint32_t(all.positions.size());
+                all.positions.insert(all.positions.end(), posed.positions.begin(), posed.positions.end());
+                for (const glm::uvec3& t : posed.triangles) all.triangles.push_back(t + glm::uvec3(base));
+            }
+            if (s.progress && !s.progress("frame bounds", double(k + 1) / frame_count))
+                throw Error(ErrorCode::Cancelled, "", "the bake was cancelled (frame bounds)");
+        }
+    }
+    finishSurvey(survey);
+    if (s.has_sphere) return makeVolume(s.sphere, padding);
+    return makeVolume(boundingSphere(bounds ? all : first), padding);
+}
+
+// Stage 2b, the axes: the list asked for; or the primary, then (a count) the axes that leave the least
+// area below half density, or (auto) such axes while more than the limit is left.
+void chooseAxes(int primary, const BakeSettings& s, AxesChoice& c) {
+    c.limit = s.low_density_limit;
+    if (!s.axes_list.empty()) {
+        c.axes = s.axes_list;
+        c.reason = "the axes asked for";
+        return;
+    }
+    c.automatic = s.axes_count == 0;
+    c.axes = {primary};
+    int set = 1 << primary;
+    while (c.axes.size() < 3 && (c.automatic ? c.low_share[set] > c.limit : int(c.axes.size()) < s.axes_count)) {
+        int best = -1;
+        for (int a : {2, 1, 0})
+            if (!(set & (1 << a)) && (best < 0 || c.low_share[set | (1 << a)] < c.low_share[set | (1 << best)]))
+                best = a;
+        c.axes.push_back(best);
+        set |= 1 << best;
+    }
+    std::ostringstream why;
+    why.precision(3);
+    if (c.automatic)
+        why << (c.axes.size() == 1 ? "one axis" : std::to_string(c.axes.size()) + " axes") << " leave "
+            << 100.0 * c.low_share[set] << "% of what a view along x, y or z sees below half density (limit "
+            << 100.0 * c.limit << "%" << (c.axes.size() == 3 ? "; three axes leave none" : "") << ")";
+    else
+        why << s.axes_count << (s.axes_count == 1 ? " axis" : " axes") << " asked for; they leave "
+            << 100.0 * c.low_share[set] << "% of what a view along x, y or z sees below half density";
+    c.reason = why.str();
 }
 
 // One trial bake along `axis` at `res`: coverage and depth complexity, no surface data.
@@ -397,7 +539,8 @@ void addTraceStats(BakeStats& total, const BakeStats& f) {
 
 // Stage 4, the layer count: the depth complexity histogram over every frame, then `layers` or the most
 // any texel needs, capped.
-int layerCount(const std::vector<std::vector<TileData>>& frame_tiles, const BakeSettings& s, BakeResult& result) {
+int layerCount(const std::vector<std::vector<TileData>>& frame_tiles, const BakeSettings& s, BakeStats& stats,
+               std::vector<BakeStats>& frame_stats) {
     int maxc = 0;
     std::vector<uint64_t> histogram;
     for (size_t k = 0; k < frame_tiles.size(); ++k)
@@ -408,13 +551,13 @@ int layerCount(const std::vector<std::vector<TileData>>& frame_tiles, const Bake
                 ++histogram[size_t(b)];
                 maxc = std::max(maxc, b);
                 if (c) {
-                    ++result.stats.covered_texels;
-                    ++result.frame_stats[k].covered_texels;
+                    ++stats.covered_texels;
+                    ++frame_stats[k].covered_texels;
                 }
-                result.frame_stats[k].max_depth_complexity = std::max(result.frame_stats[k].max_depth_complexity, b);
+                frame_stats[k].max_depth_complexity = std::max(frame_stats[k].max_depth_complexity, b);
             }
-    result.stats.max_depth_complexity = maxc;
-    result.stats.depth_complexity_histogram = histogram;
+    stats.max_depth_complexity = maxc;
+    stats.depth_complexity_histogram = histogram;
     return s.layers ? s.layers : std::min(s.max_layers, std::max(2, maxc));
 }
 
@@ -481,6 +624,30 @@ uint64_t fillFrame(std::vector<TileData>& tiles, const TraceSpec& t, int layers,
 
 }  // namespace
 
+namespace {
+
+// One axis's share of the bake: where its rays run, its tiles per frame, its statistics.
+struct AxisWork {
+    TraceSpec spec;
+    std::vector<std::vector<TileData>> tiles;  // per frame
+    BakeStats stats;
+    std::vector<BakeStats> frame_stats;
+    std::vector<LayerStack> frames;
+};
+
+// Stages 4 and 5 for one axis: its layer count over every frame, then its stacks.
+void fillAxis(AxisWork& w, const BakeSettings& s) {
+    const int layers = layerCount(w.tiles, s, w.stats, w.frame_stats);
+    w.frames.resize(w.tiles.size());
+    for (size_t k = 0; k < w.tiles.size(); ++k) {
+        const uint64_t truncated = fillFrame(w.tiles[k], w.spec, layers, s.depth_format, w.frames[k]);
+        w.frame_stats[k].truncated_texels = truncated;
+        w.stats.truncated_texels += truncated;
+    }
+}
+
+}  // namespace
+
 BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
                       const std::function<void(int, libtrace::Mesh&)>& pose, const std::vector<double>& times,
                       const BakeSettings& s) {
@@ -495,28 +662,33 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     BakeResult result;
     const int res = s.resolution;
     const double padding = std::max(double(s.padding_texels) / res, 2.0 * depthQuantum(s.depth_format));
-    result.volume = frameVolume(first, frame_count, pose, s, padding);
+    result.volume = frameVolume(first, frame_count, pose, s, padding, result.axes_choice);
     result.stats.volume_seconds = secondsSince(stage);
 
     stage = std::chrono::steady_clock::now();
-    TraceSpec spec;
-    spec.res = res;
-    spec.shell = result.shell_thickness = s.shell_thickness / float(res);
+    const float shell = result.shell_thickness = s.shell_thickness / float(res);
     auto scene = std::make_unique<libtrace::Scene>(mesh, result.volume.placement(), frame_count > 1 && s.refit);
     result.stats.bvh_seconds = secondsSince(stage);
     result.stats.degenerate_triangles = scene->stats().degenerate_triangles;
 
     stage = std::chrono::steady_clock::now();
     const size_t cap_intervals = size_t(s.layers ? s.layers : s.max_layers) / 2;
-    result.volume.axis = Axis(chooseAxis(*scene, s, spec.shell, cap_intervals, result.probes));
+    BakeSettings primary = s;
+    if (!s.axes_list.empty()) primary.axis = s.axes_list.front();
+    result.volume.axis = Axis(chooseAxis(*scene, primary, shell, cap_intervals, result.probes));
+    chooseAxes(int(result.volume.axis), s, result.axes_choice);
+    if (s.axes_list.empty() && s.axes_count == 0) checkMemory(s, frame_count, int(result.axes_choice.axes.size()));
     result.stats.probe_seconds = secondsSince(stage);
 
-    spec.uvw = uvwAxes(result.volume.axis);
-    spec.normals = result.has_normals = s.normals;
-    spec.albedo = result.has_albedo = s.albedo && mesh.hasColor();
+    result.has_normals = s.normals;
+    result.has_albedo = s.albedo && mesh.hasColor();
     const size_t tile_count = size_t((res + kTile - 1) / kTile) * size_t((res + kTile - 1) / kTile);
-    std::vector<std::vector<TileData>> frame_tiles(static_cast<size_t>(frame_count));
-    result.frame_stats.resize(size_t(frame_count));
+    std::vector<AxisWork> work(result.axes_choice.axes.size());
+    for (size_t a = 0; a < work.size(); ++a) {
+        work[a].spec = {uvwAxes(Axis(result.axes_choice.axes[a])), res, shell, result.has_normals, result.has_albedo};
+        work[a].tiles.resize(size_t(frame_count));
+        work[a].frame_stats.resize(size_t(frame_count));
+    }
     for (int k = 0; k < frame_count; ++k) {
         if (k > 0) {
             const auto p0 = std::chrono::steady_clock::now();
@@ -529,23 +701,40 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
                 scene = std::make_unique<libtrace::Scene>(*moving, result.volume.placement());
             result.stats.bvh_update_seconds += secondsSince(b0);
         }
-        frame_tiles[size_t(k)].resize(tile_count);
-        const std::string name =
-            frame_count > 1 ? "frame " + std::to_string(k + 1) + "/" + std::to_string(frame_count) : "trace";
-        traceFrame(*scene, spec, name, s, frame_tiles[size_t(k)], result.frame_stats[size_t(k)]);
-        addTraceStats(result.stats, result.frame_stats[size_t(k)]);
+        for (size_t a = 0; a < work.size(); ++a) {
+            AxisWork& w = work[a];
+            w.tiles[size_t(k)].resize(tile_count);
+            std::string name = frame_count > 1 ? "frame " + std::to_string(k + 1) + "/" + std::to_string(frame_count) : "trace";
+            if (work.size() > 1) name += std::string(" along ") + axisName(result.axes_choice.axes[a]);
+            traceFrame(*scene, w.spec, name, s, w.tiles[size_t(k)], w.frame_stats[size_t(k)]);
+            addTraceStats(w.stats, w.frame_stats[size_t(k)]);
+        }
     }
-    const int layers = layerCount(frame_tiles, s, result);
 
     stage = std::chrono::steady_clock::now();
-    result.frames.resize(size_t(frame_count));
+    for (AxisWork& w : work) fillAxis(w, s);
+    // The primary axis in the result's own fields (what single-axis readers use), the others after it.
+    AxisWork& p = work.front();
+    const BakeStats head = result.stats;
+    result.stats = p.stats;
+    result.stats.volume_seconds = head.volume_seconds;
+    result.stats.bvh_seconds = head.bvh_seconds;
+    result.stats.degenerate_triangles = head.degenerate_triangles;
+    result.stats.probe_seconds = head.probe_seconds;
+    result.stats.pose_seconds = head.pose_seconds;
+    result.stats.bvh_update_seconds = head.bvh_update_seconds;
+    result.frames = std::move(p.frames);
+    result.frame_stats = std::move(p.frame_stats);
+    for (size_t a = 1; a < work.size(); ++a) {
+        AxisBake ab;
+        ab.axis = Axis(result.axes_choice.axes[a]);
+        ab.frames = std::move(work[a].frames);
+        ab.stats = work[a].stats;
+        ab.frame_stats = std::move(work[a].frame_stats);
+        result.more_axes.push_back(std::move(ab));
+    }
     result.frame_times = times;
     result.frame_times.resize(size_t(frame_count), 0.0);
-    for (int k = 0; k < frame_count; ++k) {
-        const uint64_t truncated = fillFrame(frame_tiles[size_t(k)], spec, layers, s.depth_format, result.frames[size_t(k)]);
-        result.frame_stats[size_t(k)].truncated_texels = truncated;
-        result.stats.truncated_texels += truncated;
-    }
     result.stats.fill_seconds = secondsSince(stage);
     result.seconds = secondsSince(t0);
     return result;

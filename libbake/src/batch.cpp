@@ -125,6 +125,9 @@ void applyOption(const std::string& key, const json& v, BakeJob& job) {
         const std::string a = stringOf(key, v);
         if (a != "auto" && a != "x" && a != "y" && a != "z") bad(key, "must be auto, x, y or z");
         s.axis = a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1;
+    } else if (key == "axes") {
+        const std::string a = v.is_number_integer() ? std::to_string(v.get<int>()) : stringOf(key, v);
+        if (!parseAxes(a, s)) bad(key, "must be auto, 1, 2, 3 or a list of distinct axes like \"x,z\"");
     } else if (key == "maps") applyMaps(key, v, s);
     else if (key == "depth_format") {
         if (!parseDepthFormat(stringOf(key, v), s.depth_format)) bad(key, "must be u8, u16, f16 or f32");

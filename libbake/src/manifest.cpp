@@ -157,6 +157,56 @@ json probesJson(const std::vector<AxisProbe>& list) {
     return probes;
 }
 
+json axesJson(Axis bake_axis) {
+    const glm::ivec3 uvw = uvwAxes(bake_axis);
+    return {{"bake", axisName(uvw.z)}, {"u", axisName(uvw.x)}, {"v", axisName(uvw.y)}, {"w", axisName(uvw.z)}};
+}
+
+// `axis_bakes`: every bake axis's block, the primary (the top-level keys) first.
+json axisBakesJson(const BakeResult& r, const json& files) {
+    json list = json::array();
+    auto block = [&](Axis axis, const std::vector<LayerStack>& frames, const BakeStats& st, size_t k) {
+        json b = {{"axis", axisName(int(axis))}, {"axes", axesJson(axis)}, {"layers", {{"count", frames.front().layers}}}};
+        const json& f = files["axes"][k];
+        for (const char* map : {"depth", "normal", "albedo"})
+            if (f.contains(map)) b[map] = {{"files", f[map]}};
+        b["bytes"] = f["bytes"];
+        json stats = statisticsJson(st);
+        stats.erase("seconds");
+        stats["trace_seconds"] = st.trace_seconds;
+        b["statistics"] = stats;
+        list.push_back(b);
+    };
+    block(r.volume.axis, r.frames, r.stats, 0);
+    for (size_t k = 0; k < r.more_axes.size(); ++k)
+        block(r.more_axes[k].axis, r.more_axes[k].frames, r.more_axes[k].stats, k + 1);
+    return list;
+}
+
+json axesSelectionJson(const AxesChoice& c) {
+    json share = json::object();
+    for (int set = 1; set < 8; ++set) {
+        std::string name;
+        for (int a = 0; a < 3; ++a)
+            if (set & (1 << a)) name += (name.empty() ? "" : ",") + std::string(axisName(a));
+        share[name] = c.low_share[set];
+    }
+    json chosen = json::array();
+    for (int a : c.axes) chosen.push_back(axisName(a));
+    return {{"rule",
+             "the primary axis (axis_selection), then while the chosen axes sample more than `limit` of what a "
+             "view along x, y or z sees below half density (projected area, |n . axis| < 0.5 for every chosen "
+             "axis), the axis that leaves the least"},
+            {"automatic", c.automatic},
+            {"limit", c.limit},
+            {"frames_surveyed", c.frames_surveyed},
+            {"surface_area", c.area},
+            {"projected_area", {c.projected[0], c.projected[1], c.projected[2]}},
+            {"low_density_share", share},
+            {"chosen", chosen},
+            {"reason", c.reason}};
+}
+
 }  // namespace
 
 json settingsJson(const BakeSettings& s) {
@@ -164,6 +214,7 @@ json settingsJson(const BakeSettings& s) {
                      {"layers", s.layers ? json(s.layers) : json("auto")},
                      {"max_layers", s.max_layers},
                      {"axis", s.axis < 0 ? "auto" : axisName(s.axis)},
+                     {"axes", axesName(s)},
                      {"depth_format", depthFormatName(s.depth_format)},
                      {"normal_format", normalFormatName(s.normal_format)},
                      {"shell_thickness_texels", s.shell_thickness},
@@ -177,7 +228,6 @@ json settingsJson(const BakeSettings& s) {
 nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,
                             const nlohmann::json& files, const AtlasLayout& layout) {
     using nlohmann::json;
-    const glm::ivec3 uvw = uvwAxes(r.volume.axis);
     const int res = r.stack().resolution;
     json m;
     m["format"] = kManifestFormat;
@@ -201,8 +251,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    {"to_texture",
                     "t = (p - center) / (2 * half_size) + 0.5, per world axis; then u = t[axes.u], "
                     "v = t[axes.v], w = t[axes.w]"}};
-    m["axes"] = {
-        {"bake", axisName(uvw.z)}, {"u", axisName(uvw.x)}, {"v", axisName(uvw.y)}, {"w", axisName(uvw.z)}};
+    m["axes"] = axesJson(r.volume.axis);
     m["resolution"] = res;
     m["texel"] =
         "texel (x, y) holds the ray at u = (x + 0.5) / resolution, v = (y + 0.5) / resolution, "
@@ -226,6 +275,19 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     m["frames"] = framesJson(r, src, layout);
     m["statistics"] = statisticsJson(r.stats);
     m["axis_selection"] = probesJson(r.probes);
+    m["axis_bakes"] = axisBakesJson(r, files);
+    uint64_t texture = 0, on_disk = 0;
+    for (const auto& b : m["axis_bakes"]) {
+        texture += b["bytes"]["texture"].get<uint64_t>();
+        on_disk += b["bytes"]["files"].get<uint64_t>();
+    }
+    m["bytes"] = {{"texture", texture},
+                  {"files", on_disk},
+                  {"description",
+                   "texture: every map of every axis uncompressed as stored (depth channels at their format's "
+                   "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
+                   "the image files on disk"}};
+    m["axes_selection"] = axesSelectionJson(r.axes_choice);
     m["settings"] = settingsJson(s);
     if (!src.request.is_null()) m["request"] = src.request;
     if (s.reproducible) {
@@ -233,6 +295,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
         m["statistics"].erase("seconds");
         for (auto& f : m["frames"]["list"])
             if (f.contains("statistics")) f["statistics"].erase("trace_seconds");
+        for (auto& b : m["axis_bakes"]) b["statistics"].erase("trace_seconds");
     } else {
         m["bake_seconds"] = r.seconds;
     }
@@ -279,8 +342,9 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     for (const auto& [name, why] : dropped.items())
         o << "  not written: " << name << ", " << (why.is_string() ? why.get<std::string>() : why.dump()) << "\n";
     o << "  files:";
-    for (const auto* files : {&a.depth_files, &a.normal_files, &a.albedo_files})
-        for (const MapFile& f : *files) o << " " << f.file;
+    for (const AtlasAxis& ax : a.bakes)
+        for (const auto* files : {&ax.depth_files, &ax.normal_files, &ax.albedo_files})
+            for (const MapFile& f : *files) o << " " << f.file;
     o << "\n";
 }
 
@@ -331,10 +395,23 @@ std::string describeAtlas(const Atlas& a) {
       << ")\n";
     o << "  volume: bounding sphere centre (" << a.center.x << ", " << a.center.y << ", " << a.center.z
       << "), radius " << a.radius << "; cube half-size " << a.half_size << "\n";
-    o << "  baked along " << axisName(a.axes.z) << ": u = " << axisName(a.axes.x) << ", v = " << axisName(a.axes.y)
-      << ", w = " << axisName(a.axes.z) << "\n";
-    o << "  " << a.resolution << " x " << a.resolution << " texels, " << a.layers << " depth layers (sentinel "
-      << a.sentinel << ")\n";
+    const nlohmann::json& blocks = m.contains("axis_bakes") && m["axis_bakes"].is_array() ? m["axis_bakes"] : nlohmann::json();
+    for (size_t k = 0; k < a.bakes.size(); ++k) {
+        const AtlasAxis& ax = a.bakes[k];
+        o << "  " << (k == 0 ? (a.bakes.size() > 1 ? "primary axis " : "baked along ") : "then along ")
+          << axisName(ax.axes.z) << ": u = " << axisName(ax.axes.x) << ", v = " << axisName(ax.axes.y)
+          << ", w = " << axisName(ax.axes.z) << "; " << ax.layers << " depth layers";
+        if (k < blocks.size()) {
+            const nlohmann::json& st = sub(blocks[k], "statistics");
+            o << ", covered " << get<uint64_t>(st, "covered_texels", 0) << " texels, max complexity "
+              << get(st, "max_depth_complexity", 0) << ", truncated " << get<uint64_t>(st, "truncated_texels", 0);
+        }
+        o << "\n";
+    }
+    const nlohmann::json& sel = sub(m, "axes_selection");
+    if (!sel.empty()) o << "  axes: " << get<std::string>(sel, "reason", "?") << "\n";
+    o << "  " << a.resolution << " x " << a.resolution << " texels per axis, " << a.layers
+      << " depth layers on the primary axis (sentinel " << a.sentinel << ")\n";
     if (a.frameCount() > 1) describeFrames(a, o);
     describeMaps(a, o);
     describeStatistics(a, o);

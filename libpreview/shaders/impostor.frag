@@ -3,7 +3,8 @@
 // for the GPU, four to read: the `// @include` lines below are replaced by the files they name when the
 // library is built (libpreview/embed_shaders.cmake; an engine can paste them in the same order):
 // shading.glsl (libtrace/include/libtrace: Lambert, Schlick, the environments, shared with the C++ reference
-// renderer), impostor_sampling.glsl, impostor_traversal.glsl, impostor_modes.glsl.
+// renderer), impostor_sampling.glsl, impostor_traversal.glsl, impostor_axes.glsl (multi-axis atlases),
+// impostor_modes.glsl.
 //
 // The atlas: depth layers in increasing w, four per RGBA slice of uDepth, unused ones 1.0. A point
 // (u, v, w) is inside the solid iff an odd number of layers at (u, v) are below w.
@@ -62,6 +63,7 @@ layout(location = 4) out vec4 outPath;      // translucent: world direction leav
 // @include shading.glsl
 // @include impostor_sampling.glsl
 // @include impostor_traversal.glsl
+// @include impostor_axes.glsl
 // @include impostor_modes.glsl
 
 vec3 linearToSrgb(vec3 c) {
@@ -69,12 +71,21 @@ vec3 linearToSrgb(vec3 c) {
     return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 
-void main() {
-    vec3 d = vDir;
+// The first hit of the view ray and the surface there: p (texture space), the object-space normal
+// (zero where none is stored) and the albedo. False when the ray misses.
+bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
+    float t0, t1;
+    if (!clipToSphere(vOrigin, d, t0, t1)) return false;
+#if IMPOSTOR_AXES > 1
+    float tin;
+    if (!marchAxes(vOrigin, d, t0, t1, uLinearSteps, false, uBinarySteps, tin)) return false;
+    p = vOrigin + d * tin;
+    surfaceAxes(p, d, nObj, albedo);
+#else
     // Linear search through the bounding sphere: the first segment that meets the solid. (t is measured
     // from the quad corner, so it is negative in front of the quad.)
-    float t0, t1, ta, tb;
-    if (!clipToSphere(vOrigin, d, t0, t1) || !firstSolidSegment(vOrigin, d, t0, t1, uLinearSteps, ta, tb)) discard;
+    float ta, tb;
+    if (!firstSolidSegment(vOrigin, d, t0, t1, uLinearSteps, ta, tb)) return false;
     float tin;
     vec3 nPoint;  // where the normal is read
     bool sideWall = false;
@@ -91,18 +102,27 @@ void main() {
         tin = f < 0.0 ? 0.5 * (ta + tb) : mix(ta, tb, f);
         nPoint = vOrigin + d * tin;
     }
-    vec3 p = vOrigin + d * tin;
+    p = vOrigin + d * tin;
+    int layer;
+    nObj = boundaryNormal(nPoint, sideWall, layer);
+    albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(p.xy), float(layer)), 0.0) : vec4(1.0);
+#endif
+    return true;
+}
+
+void main() {
+    vec3 d = vDir;
+    vec3 p, n;
+    vec4 albedo;
+    if (!viewHit(d, p, n, albedo)) discard;
 
     vec3 objPoint = uCenter + (transpose(uToUvw) * p - 0.5) * (2.0 * uHalfSize);
     vec3 world = (vModel * vec4(objPoint, 1.0)).xyz;
     mat3 normalMatrix = transpose(inverse(mat3(vModel)));
-    int layer;
-    vec3 n = boundaryNormal(nPoint, sideWall, layer);
     n = dot(n, n) > 0.25 ? normalize(normalMatrix * n) : vec3(0.0);
     vec3 viewRay = uOrtho ? uViewDir : normalize(world - uEye);
     if (!uHasNormal || dot(n, n) == 0.0) n = -viewRay;  // no stored normal: face the viewer
     if (dot(n, viewRay) > 0.0) n = -n;                   // face the viewer
-    vec4 albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(p.xy), float(layer)), 0.0) : vec4(1.0);
     // (translucent: nothing lit to shadow)
     bool shadowed = uShadows && uMode != 2 && dot(n, uLight) > 0.0 && inShadow(p, n);
     outFlags = vec4(shadowed ? 1.0 : 0.0, 0.0, 0.0, 1.0);

@@ -54,17 +54,87 @@ vec3 normalAt(vec2 uv, int layer) {
     return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz;
 }
 
+// Multi-axis atlases (a Layered Depth Cube): the layers of every bake axis share the texture arrays, axis
+// k's from layer uAxisBase[k] (a multiple of 4) on. The march runs in the primary axis's texture space;
+// axis k sees the point p at uAxisPerm[k] * p (a permutation: the cube maps onto itself).
+const int uAxes = IMPOSTOR_AXES;
+uniform int uAxisLayers[3];   // layers of each bake axis
+uniform int uAxisBase[3];     // its first layer in uDepth (slice uAxisBase / 4), uNormal and uAlbedo
+uniform mat3 uAxisPerm[3];    // primary (u, v, w) -> axis k's (u, v, w); the identity for k = 0
+uniform vec3 uAxisW[3];       // axis k's w direction in object space
+
+vec3 axisPoint(int k, vec3 p) { return k == 0 ? p : uAxisPerm[k] * p; }
+
+// Axis k's column under q (q in axis k's texture space): the layers below q.z, the distance along the
+// axis from q to the nearest layer (2: the column holds none) and that layer (-1: none).
+void columnAt(int k, vec3 q, out int below, out float dist, out int nearest) {
+    below = 0;
+    dist = 2.0;
+    nearest = -1;
+    int layers = uAxisLayers[k];
+    for (int s = 0; s < (layers + 3) / 4; ++s) {
+        vec4 d = depthSlice(q.xy, uAxisBase[k] / 4 + s);
+        for (int c = 0; c < 4; ++c) {
+            int l = 4 * s + c;
+            if (l < layers && d[c] < 1.0) {
+                below += int(d[c] < q.z);
+                float e = abs(d[c] - q.z);
+                if (e < dist) {
+                    dist = e;
+                    nearest = l;
+                }
+            }
+        }
+        if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
+    }
+}
+
+// The nearest-boundary rule: of the bake axes, the one whose column has a layer nearest to p (along that
+// axis) decides whether p is inside. Near a surface that is the axis most nearly perpendicular to it (it
+// samples the surface itself; an axis parallel to it sees only the neighbouring columns' far layers).
+void insideAxis(int k, vec3 p, inout bool ins, inout int axis, inout int layer, inout float dist) {
+    int below, nearest;
+    float e;
+    columnAt(k, axisPoint(k, p), below, e, nearest);
+    if (e < dist) {
+        dist = e;
+        axis = k;
+        layer = nearest;
+        ins = (below & 1) == 1;
+    }
+}
+bool insideAxes(vec3 p, out int axis, out int layer, out float dist) {
+    bool ins = false;
+    dist = 3.0;
+    axis = 0;
+    layer = -1;
+    // Unrolled by hand: constant axis indices.
+    insideAxis(0, p, ins, axis, layer, dist);
+    if (uAxes > 1) insideAxis(1, p, ins, axis, layer, dist);
+    if (uAxes > 2) insideAxis(2, p, ins, axis, layer, dist);
+    return ins;
+}
+
 int layersBelow(vec2 uv, float w) {
     int n = 0;
     int slices = (uLayers + 3) / 4;
     for (int s = 0; s < slices; ++s) {
         vec4 d = depthSlice(uv, s);
         n += int(d.x < w) + int(d.y < w) + int(d.z < w) + int(d.w < w);
+        if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
     }
     return n;
 }
 
-bool inside(vec3 p) { return (layersBelow(p.xy, p.z) & 1) == 1; }
+bool inside(vec3 p) {
+#if IMPOSTOR_AXES > 1
+    int axis, layer;
+    float dist;
+    return insideAxes(p, axis, layer, dist);
+#else
+    return (layersBelow(p.xy, p.z) & 1) == 1;
+#endif
+}
 
 float layerDepth(vec2 uv, int layer) {
     vec4 d = depthSlice(uv, layer / 4);

@@ -34,6 +34,7 @@ bool segmentHits(vec3 a, vec3 b) {
         vec4 d = depthSlice(uv, s);
         below += int(d.x < lo) + int(d.y < lo) + int(d.z < lo) + int(d.w < lo);
         between = between || any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))));
+        if (d.w >= 1.0) break;  // the rest of the column is empty
     }
     return (below & 1) == 1 || between;
 }
@@ -94,6 +95,7 @@ bool layerWithin(vec3 a, vec3 b) {
     for (int s = 0; s < slices; ++s) {
         vec4 d = depthSlice(uv, s);
         if (any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))))) return true;
+        if (d.w >= 1.0) break;
     }
     return false;
 }

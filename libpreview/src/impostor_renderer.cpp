@@ -58,12 +58,12 @@ uint64_t frameBytes(int width, int height) {
     return uint64_t(width) * uint64_t(height) * 214;
 }
 
-TextureFilter defaultFilter(libtrace::ShadingMode mode) {
-    return mode == libtrace::ShadingMode::Opaque ? TextureFilter::Nearest : TextureFilter::Smooth;
+TextureFilter defaultFilter(libtrace::ShadingMode mode, int axes) {
+    return mode == libtrace::ShadingMode::Opaque && axes <= 1 ? TextureFilter::Nearest : TextureFilter::Smooth;
 }
 
-bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& f) {
-    if (name == "auto") f = defaultFilter(mode);
+bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& f, int axes) {
+    if (name == "auto") f = defaultFilter(mode, axes);
     else if (name == "nearest") f = TextureFilter::Nearest;
     else if (name == "bilinear") f = TextureFilter::Bilinear;
     else if (name == "smooth") f = TextureFilter::Smooth;
@@ -94,16 +94,17 @@ struct ImpostorRenderer::Gl {
     // permutations): llvmpipe runs every branch of a uniform `if` under a mask, so a mode's code costs all
     // the others their time. Compiled on first use.
     std::map<int, GLuint> variants;
-    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth) {
+    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes) {
         const int mode = int(shading);
-        const int key = mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
+        const int key = (axes * 4 + mode) * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
         const size_t eol = frag.find('\n');
         frag.insert(eol + 1, "#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
                                  std::to_string(shadows ? 1 : 0) + "\n#define IMPOSTOR_SMOOTH " +
-                                 std::to_string(smooth ? 1 : 0) + "\n");
+                                 std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
+                                 "\n");
         GLuint vs = compile(GL_VERTEX_SHADER, kImpostorVert, "impostor.vert");
         GLuint fs = compile(GL_FRAGMENT_SHADER, frag.c_str(), "impostor.frag");
         GLuint p = glCreateProgram();
@@ -157,8 +158,41 @@ struct ImpostorRenderer::Gl {
 
 ImpostorRenderer::ImpostorRenderer(const std::string& dir) : ImpostorRenderer(libbake::readAtlas(dir)) {}
 
+namespace {
+
+// Every bake axis's layers in one stack (the texture arrays the shader reads): axis k's layers start at
+// base[k], a multiple of 4 so that each depth slice (4 layers) belongs to one axis; the gaps hold the
+// sentinel. One axis: its stack as it is.
+libbake::LayerStack joinAxes(const libbake::Atlas& a, glm::ivec3& layers, glm::ivec3& base) {
+    libbake::LayerStack joined = libbake::readAtlasLayers(a, 0);
+    layers = glm::ivec3(joined.layers, 0, 0);
+    base = glm::ivec3(0);
+    for (size_t k = 1; k < a.bakes.size(); ++k) {
+        const libbake::LayerStack st = libbake::readAtlasLayers(a, k);
+        const int at = (joined.layers + 3) / 4 * 4;
+        const size_t plane = size_t(st.width) * size_t(st.height);
+        layers[int(k)] = st.layers;
+        base[int(k)] = at;
+        joined.layers = at + st.layers;
+        joined.depth.resize(plane * size_t(at), 1.0f);
+        joined.depth.insert(joined.depth.end(), st.depth.begin(), st.depth.end());
+        if (!joined.normal.empty()) {
+            joined.normal.resize(plane * size_t(at), 0u);
+            joined.normal.insert(joined.normal.end(), st.normal.begin(), st.normal.end());
+        }
+        if (!joined.albedo.empty()) {
+            joined.albedo.resize(plane * size_t(at), 0u);
+            joined.albedo.insert(joined.albedo.end(), st.albedo.begin(), st.albedo.end());
+        }
+    }
+    return joined;
+}
+
+}  // namespace
+
 ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)) {
-    upload(libbake::readAtlasLayers(atlas_));
+    axis_count_ = std::max(1, int(atlas_.bakes.size()));
+    upload(joinAxes(atlas_, axis_layers_, axis_base_));
 }
 
 namespace {
@@ -174,13 +208,22 @@ void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum for
 }
 
 // Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
-void uploadDepth(GLuint& tex, const libbake::LayerStack& st) {
+// Depths as the files store them: 16-bit unsigned normalised where the atlas is u8 or u16 (exact, half the
+// memory traffic of floats: the march is bound by it), else 32-bit floats.
+void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format) {
     const size_t plane = size_t(st.width) * size_t(st.height);
     const int slices = (st.layers + 3) / 4;
+    auto at = [&](int l, size_t i) { return (size_t(l / 4) * plane + i) * 4 + size_t(l % 4); };
+    if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
+        std::vector<uint16_t> depth(plane * 4 * size_t(slices), 65535);
+        for (int l = 0; l < st.layers; ++l)
+            for (size_t i = 0; i < plane; ++i) depth[at(l, i)] = libbake::toUnorm16(st.depth[size_t(l) * plane + i]);
+        makeArray(tex, GL_RGBA16, st.width, st.height, slices, GL_RGBA, GL_UNSIGNED_SHORT, depth.data());
+        return;
+    }
     std::vector<float> depth(plane * 4 * size_t(slices), 1.0f);
     for (int l = 0; l < st.layers; ++l)
-        for (size_t i = 0; i < plane; ++i)
-            depth[(size_t(l / 4) * plane + i) * 4 + size_t(l % 4)] = st.depth[size_t(l) * plane + i];
+        for (size_t i = 0; i < plane; ++i) depth[at(l, i)] = st.depth[size_t(l) * plane + i];
     makeArray(tex, GL_RGBA32F, st.width, st.height, slices, GL_RGBA, GL_FLOAT, depth.data());
 }
 
@@ -227,10 +270,10 @@ int uploadNormals(GLuint& tex, const libbake::LayerStack& st) {
 
 void ImpostorRenderer::upload(const libbake::LayerStack& st) {
     Gl& g = *gl_;
-    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false);  // a broken shader fails here
+    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_);  // a broken shader fails here
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
-    uploadDepth(g.depth_tex, st);
+    uploadDepth(g.depth_tex, st, atlas_.depth_format);
     uploadSmoothMask(g.smooth_mask, g.linear_sampler, st);
     if (has_normal_) normal_levels_ = uploadNormals(g.normal_tex, st);
     if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
@@ -278,6 +321,20 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     glm::mat3 to_uvw(0.0f);
     for (int k = 0; k < 3; ++k) to_uvw[a.axes[k]][k] = 1.0f;
     glUniformMatrix3fv(loc("uToUvw"), 1, GL_FALSE, glm::value_ptr(to_uvw));
+    // Every bake axis: its layers, where they start in the arrays, the map from the primary axis's (u, v,
+    // w) to its own, and its w direction in object space.
+    glm::mat3 perm[3] = {glm::mat3(1.0f), glm::mat3(1.0f), glm::mat3(1.0f)};
+    glm::vec3 w_dir[3] = {glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
+    for (size_t k = 0; k < a.bakes.size() && k < 3; ++k) {
+        glm::mat3 to_k(0.0f);
+        for (int c = 0; c < 3; ++c) to_k[a.bakes[k].axes[c]][c] = 1.0f;
+        perm[k] = to_k * glm::transpose(to_uvw);
+        w_dir[k][a.bakes[k].axes.z] = 1.0f;
+    }
+    glUniformMatrix3fv(loc("uAxisPerm"), 3, GL_FALSE, glm::value_ptr(perm[0]));
+    glUniform3fv(loc("uAxisW"), 3, glm::value_ptr(w_dir[0]));
+    glUniform1iv(loc("uAxisLayers"), 3, glm::value_ptr(axis_layers_));
+    glUniform1iv(loc("uAxisBase"), 3, glm::value_ptr(axis_base_));
     glUniform1i(loc("uLayers"), a.layers);
     glUniform1f(loc("uTexel"), 1.0f / float(a.resolution));
     glUniform1f(loc("uTileSize"), float(a.resolution));
@@ -388,7 +445,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
 
     const libtrace::Lighting& li = o.lighting;
-    g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth);
+    g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_);
     glUseProgram(g.program);
     setUniforms(cam, o);
     bindTextures(o);

@@ -11,7 +11,10 @@
 
 namespace libbake {
 
-constexpr int kManifestVersion = 1;
+// Version 2 adds `axis_bakes` (one block per bake axis, the primary first, its top-level keys as in
+// version 1); version 1 atlases (one axis) are read as before.
+constexpr int kManifestVersion = 2;
+constexpr int kOldestManifestVersion = 1;
 constexpr const char* kManifestFormat = "true-impostor-atlas";
 
 // This library's version (the CMake project's), as manifests record it in `generator`.
@@ -76,6 +79,14 @@ struct AtlasClip {
     bool loop = true;
 };
 
+// One bake axis of an atlas: its texture axes, layer count and files (version 1: the only one).
+struct AtlasAxis {
+    glm::ivec3 axes{0, 1, 2};  // u, v, w as world-axis indices
+    int layers = 2;
+    std::vector<MapFile> depth_files, normal_files, albedo_files;
+    Axis axis() const { return Axis(axes.z); }
+};
+
 // A baked atlas as its manifest describes it, read and validated in one place (readAtlas): everything an
 // engine tool needs to draw it, typed. `document` keeps the whole manifest for what people read
 // (statistics, settings, the source's warnings).
@@ -102,6 +113,7 @@ struct Atlas {
     std::vector<MapFile> normal_files;
     bool has_albedo = false;
     std::vector<MapFile> albedo_files;
+    std::vector<AtlasAxis> bakes;  // every bake axis, the primary (the fields above) first
     Optics optics;
     std::string source_file, source_sha1;
     nlohmann::json document;
@@ -128,6 +140,8 @@ Atlas readAtlas(const std::string& atlas_dir);
 // checking that every file is a regular file with the size and channels the manifest says before any
 // pixel buffer is allocated (Error BadAtlas naming the file).
 LayerStack readAtlasLayers(const Atlas& atlas);
+// The same for bake axis `k` of atlas.bakes (0: the primary, as readAtlasLayers).
+LayerStack readAtlasLayers(const Atlas& atlas, size_t k);
 
 // A few paragraphs describing an atlas for people (`impostor info`).
 std::string describeAtlas(const Atlas& atlas);

@@ -22,7 +22,16 @@ struct BakeSettings {
     int max_layers = 8;    // cap for auto layers (even, 2 to 64)
     int axis = -1;         // bake axis: 0 x, 1 y, 2 z, -1 auto: among the axes that cover at least half
                            // the texels the best one does, fewest truncated texels, then lowest depth
-                           // complexity (trial bakes at probe_resolution)
+                           // complexity (trial bakes at probe_resolution); with several axes the
+                           // first (primary) one
+    // Bake axes (a Layered Depth Cube: one layer stack per axis, one volume and frame layout for all).
+    // axes_list: exactly these (distinct, the first one primary; `axis` must be unset or the first);
+    // otherwise axes_count 1 to 3 (the primary, then the axes that most reduce the low-density share), or
+    // 0, auto: add axes while the chosen ones would sample more than `low_density_limit` of what a view
+    // along x, y or z sees (over every frame) at less than half density (AxesChoice).
+    int axes_count = 0;
+    std::vector<int> axes_list;
+    double low_density_limit = 0.02;
     bool normals = true;   // per-layer normal maps
     bool albedo = true;    // per-layer albedo maps, written only when the asset has colour
     DepthFormat depth_format = DepthFormat::U16;
@@ -93,6 +102,32 @@ struct AxisProbe {
     double mean_depth_complexity = 0.0;  // over covered texels
 };
 
+// The surface-orientation survey over every frame that `axes auto` decides on. A set of bake axes (bit a
+// = axis a) samples a surface element at less than half density where every axis in it lies within 60
+// degrees of the element's plane (|n . axis| < 0.5). What matters is what a view sees: seen along world
+// axis j, each element counts with its projected area (area |n_j|); a set's share is the largest, over
+// j, of the projected area it samples below half density (the end caps of a rod are a sliver of its
+// area but all a view along it sees).
+struct AxesChoice {
+    bool automatic = false;            // chosen by the rule (axes_count 0)
+    double limit = 0.0;                // the low-density share auto accepts
+    double area = 0.0;                 // total surface area over every frame (object units squared)
+    double projected[3] = {};          // area seen along x, y, z
+    double low_projected[8][3] = {};   // [set][j]: of that, sampled below half density by the set
+    double low_share[8] = {};          // [set] = max over j of low_projected / projected
+    int frames_surveyed = 0;           // frames whose surfaces were summed
+    std::vector<int> axes;             // the chosen axes, primary first
+    std::string reason;                // one line: why these
+};
+
+// One more bake axis of a multi-axis atlas: its own layer stack per frame and its own statistics.
+struct AxisBake {
+    Axis axis = Axis::Z;
+    std::vector<LayerStack> frames;
+    BakeStats stats;
+    std::vector<BakeStats> frame_stats;
+};
+
 struct BakeResult {
     Volume volume;
     std::vector<LayerStack> frames;      // one per animation frame; a static bake has one
@@ -100,6 +135,8 @@ struct BakeResult {
     BakeStats stats;                     // over all frames
     std::vector<BakeStats> frame_stats;  // per frame (covered, truncated, complexity, hits, trace time)
     std::vector<AxisProbe> probes;       // one per axis when the axis was chosen automatically
+    std::vector<AxisBake> more_axes;     // multi-axis atlases: the axes after the primary (volume.axis)
+    AxesChoice axes_choice;
     bool has_normals = false;
     bool has_albedo = false;
     float shell_thickness = 0.0f;  // texture units
@@ -142,8 +179,14 @@ bool parseCompression(const std::string& name, int& level);
 // Checks settings (Error Usage) and the memory estimate (Error TooLarge) before any work is done.
 void validateSettings(const BakeSettings& settings, int frames = 1);
 
-// Bytes the bake will hold at its peak, for the memory guard.
-uint64_t estimateBakeBytes(const BakeSettings& settings, int frames = 1);
+// Bytes the bake will hold at its peak, for the memory guard (`axes` layer stacks per frame).
+uint64_t estimateBakeBytes(const BakeSettings& settings, int frames = 1, int axes = 1);
+
+// "auto", a count "1" to "3", or a list of distinct axes "x,z" (the first primary): false for anything
+// else. Sets axes_count / axes_list.
+bool parseAxes(const std::string& text, BakeSettings& settings);
+// The axes setting as text ("auto", "2", "x,z").
+std::string axesName(const BakeSettings& settings);
 // Physical memory available to this process now (MemAvailable), in bytes.
 uint64_t availableMemoryBytes();
 

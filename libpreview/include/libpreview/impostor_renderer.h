@@ -18,16 +18,19 @@ namespace libpreview {
 enum class TextureFilter { Nearest, Bilinear, Smooth };
 const char* filterName(TextureFilter filter);
 // The `auto` policy, in one place: smooth where rays bounce (a mirror or a refraction magnifies a stair
-// step's normal: reflective sphere 23.5 -> 30.5 dB against the reference), nearest for opaque (smooth
-// costs it 1.7x frame time for a smaller gain there; measured in the README).
-TextureFilter defaultFilter(libtrace::ShadingMode mode);
-// "auto", "nearest", "bilinear" or "smooth" (auto resolved for `mode`); false for anything else.
-bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& filter);
+// step's normal: reflective sphere 23.5 -> 30.5 dB against the reference) and on multi-axis atlases (the
+// nearest texel's layer choice leaves scattered speckles where axes meet; smooth removes them and
+// halves the duck's depth error, at 1.3x nearest's frame time, measured in the README); nearest for opaque
+// one-axis atlases (smooth costs them 1.7x frame time for a smaller gain).
+TextureFilter defaultFilter(libtrace::ShadingMode mode, int axes = 1);
+// "auto", "nearest", "bilinear" or "smooth" (auto resolved for `mode` and an atlas of `axes` bake axes);
+// false for anything else.
+bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& filter, int axes = 1);
 
 struct RenderOptions {
     int linear_steps = 16;  // linear search steps through the bounding sphere (1 to 1024)
     int binary_steps = 8;   // bisection steps after the first inside sample (0 to 64)
-    TextureFilter filter = TextureFilter::Nearest;  // defaultFilter(lighting.mode) for the CLI's auto
+    TextureFilter filter = TextureFilter::Nearest;  // defaultFilter(mode, axes) for the CLI's auto
     float normal_lod = 0.0f;  // read normals from this mip level (each texel the mean of 2^lod x 2^lod)
     libtrace::Lighting lighting;  // mode, light, shadows, Fresnel, optics, environment: as the reference
     glm::vec3 background{0.0f};   // linear RGB behind the impostors
@@ -76,6 +79,8 @@ class ImpostorRenderer {
     libbake::Atlas atlas_;
     bool has_normal_ = false, has_albedo_ = false;
     int normal_levels_ = 1;
+    int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)
+    glm::ivec3 axis_layers_{0}, axis_base_{0};  // per axis: layers, first layer in the texture arrays
 };
 
 }  // namespace libpreview
