@@ -27,7 +27,7 @@ namespace {
 struct Row {
     int resolution = 0, axes = 0;
     uint64_t bytes = 0;
-    double iou = 1, p95 = 0, normal = 0, albedo = 100, ms = 0;
+    double iou = 1, p95 = 0, normal = 0, albedo = 100, ms = 0, ms_nearest = 0;
 };
 
 fs::path tmpDir(const std::string& tag) {
@@ -54,6 +54,8 @@ Row measure(const libbake::LoadedMesh& lm, const std::string& source, int res, c
         libpreview::ImpostorRenderer renderer(dir.string());
         libpreview::VerifyOptions vo;
         vo.rig.width = vo.rig.height = 160;
+        // What users get: --filter auto (smooth on multi-axis atlases, nearest on one axis).
+        vo.render.filter = libpreview::defaultFilter(vo.render.lighting.mode, row.axes);
         libbake::LoadedMesh copy = lm;
         const libpreview::VerifyResult v = libpreview::verifyAtlas(renderer, libbake::staticFrames(std::move(copy)), vo);
         for (const libbake::ViewMetrics& vm : v.views) {
@@ -65,15 +67,16 @@ Row measure(const libbake::LoadedMesh& lm, const std::string& source, int res, c
         libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, 20.0, 2.6 * renderer.radius());
         cam.width = 1024;
         cam.height = 768;
-        timedRender(renderer, cam, libpreview::RenderOptions{}, row.ms);
+        timedRender(renderer, cam, vo.render, row.ms);
+        timedRender(renderer, cam, libpreview::RenderOptions{}, row.ms_nearest);
     }
     fs::remove_all(dir);
     return row;
 }
 
 void print(const std::string& name, const Row& r) {
-    std::printf("| %s | %d | %d | %.2f | %.4f | %.4f | %.2f | %.1f | %.1f |\n", name.c_str(), r.axes, r.resolution,
-                double(r.bytes) / (1 << 20), r.iou, r.p95, r.normal, r.albedo, r.ms);
+    std::printf("| %s | %d | %d | %.2f | %.4f | %.4f | %.2f | %.1f | %.1f | %.1f |\n", name.c_str(), r.axes,
+                r.resolution, double(r.bytes) / (1 << 20), r.iou, r.p95, r.normal, r.albedo, r.ms, r.ms_nearest);
     std::fflush(stdout);
 }
 
@@ -95,9 +98,10 @@ int main(int argc, char** argv) {
     std::vector<std::string> models;
     for (int k = 2; k < argc; ++k) models.push_back(argv[k]);
     std::printf("bench_axes: 3 axes at %d^2 against 1 axis at equal texture bytes; worst of the 28 default views "
-                "at 160^2, 16 + 8 steps, nearest filter; frame time of one 1024x768 view\n\n", res);
+                "at 160^2, 16 + 8 steps, the default filter; frame time of one 1024x768 view (default filter, and "
+                "nearest)\n\n", res);
     std::printf("| model | axes | resolution | texture MiB | IoU min | depth p95 max (R) | normal median max (deg) "
-                "| albedo PSNR min (dB) | frame ms |\n|---|---|---|---|---|---|---|---|---|\n");
+                "| albedo PSNR min (dB) | frame ms | frame ms, nearest |\n|---|---|---|---|---|---|---|---|---|---|\n");
     if (models.empty()) {
         libbake::LoadedMesh cube;
         cube.mesh = analytic::colouredCube(glm::dvec3(0.0), 1.0, 4);

@@ -1,5 +1,5 @@
 // The model a rendering benchmark draws: argv[1] (default the shipped duck) baked at argv[2]^2 (default
-// 512) into a temporary atlas folder, removed at the end.
+// 512) along argv[3] axes (default auto) into a temporary atlas folder, removed at the end.
 #pragma once
 
 #include <unistd.h>
@@ -17,7 +17,7 @@
 
 struct BenchModel {
     std::string path;
-    int resolution = 512, layers = 0;
+    int resolution = 512, layers = 0, axes = 1;
     libbake::LoadedMesh loaded;
     std::filesystem::path dir;
 
@@ -28,8 +28,10 @@ struct BenchModel {
         dir = std::filesystem::temp_directory_path() / ("impostor-" + bench + "-" + std::to_string(getpid()));
         libbake::BakeSettings s;
         s.resolution = resolution;
+        if (argc > 3) libbake::parseAxes(argv[3], s);
         libbake::BakeResult r = libbake::bake(loaded.mesh, s);
         layers = r.stack().layers;
+        axes = 1 + int(r.more_axes.size());
         libbake::writeAtlas(dir.string(), r, s, libbake::describeSource(path));
     }
     ~BenchModel() {

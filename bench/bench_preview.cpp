@@ -28,8 +28,11 @@ int main(int argc, char** argv) {
     cam.width = 1024;
     cam.height = 768;
     const libtrace::Frame ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
-    std::printf("bench_preview: %s baked at %d^2 (%d layers), one view at 1024x768, %s\n\n",
-                model.name().c_str(), model.resolution, model.layers, gl.renderer().c_str());
+    std::printf("bench_preview: %s baked at %d^2 along %d axes (%d layers on the primary), one view at 1024x768, "
+                "filter %s (--filter auto), %s\n\n",
+                model.name().c_str(), model.resolution, model.axes, model.layers,
+                libpreview::filterName(libpreview::defaultFilter(libtrace::ShadingMode::Opaque, model.axes)),
+                gl.renderer().c_str());
     std::printf(
         "| linear steps | binary steps | frame ms | IoU | depth p95 (R) | normal median (deg) "
         "|\n|---|---|---|---|---|---|\n");
@@ -38,6 +41,7 @@ int main(int argc, char** argv) {
             libpreview::RenderOptions o;
             o.linear_steps = linear;
             o.binary_steps = binary;
+            o.filter = libpreview::defaultFilter(o.lighting.mode, model.axes);
             double ms = 0.0;
             const libpreview::PreviewFrame f = timedRender(renderer, cam, o, ms);
             libbake::ViewMetrics m = libbake::compareFrames(ref, f.frame, renderer.radius());
