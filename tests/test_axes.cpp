@@ -12,6 +12,7 @@
 #include "cli_run.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/batch.h"
 #include "libbake/error.h"
 #include "libbake/frames.h"
 #include "libpreview/gl_context.h"
@@ -132,6 +133,12 @@ TEST(AxesBake, AnAnimationIsJudgedOnEveryFrame) {
     EXPECT_EQ(clip.axes_choice.frames_surveyed, 4);
     ASSERT_EQ(clip.more_axes.size(), 1u) << clip.axes_choice.reason;
     EXPECT_EQ(clip.more_axes[0].frames.size(), 4u);  // every frame along every axis
+    // The primary axis too is judged on the clip: its trial bakes are summed over the frames, and the axis
+    // that sees the square edge-on in its rest pose (x) sees it straight on at the end.
+    ASSERT_EQ(clip.probes.size(), 3u);
+    ASSERT_EQ(still.probes.size(), 3u);
+    EXPECT_GT(clip.probes[0].covered_texels, still.probes[0].covered_texels);
+    EXPECT_LT(still.probes[0].covered_texels, still.probes[1].covered_texels / 4);
 }
 
 TEST(AxesBake, AxesSettingsAreParsedAndChecked) {
@@ -303,4 +310,19 @@ TEST(Axes, CommandLineAxesAndInfo) {
     EXPECT_EQ(thens, 2u) << info.output;
     EXPECT_NE(info.output.find("axes: 3 axes leave 0%"), std::string::npos) << info.output;
     fs::remove_all(dir);
+}
+
+TEST(AxesBake, BatchJobsTakeAnAxesKey) {
+    BatchEntry e;
+    e.input = "a.obj";
+    e.output = "a";
+    BakeJob defaults;
+    e.options = {{"axes", "x,z"}};
+    EXPECT_EQ(batchJob(e, defaults, "out").settings.axes_list, (std::vector<int>{0, 2}));
+    e.options = {{"axes", 2}};
+    const BakeJob two = batchJob(e, defaults, "out");
+    EXPECT_EQ(two.settings.axes_count, 2);
+    EXPECT_TRUE(two.settings.axes_list.empty());
+    e.options = {{"axes", "w"}};
+    EXPECT_THROW(batchJob(e, defaults, "out"), Error);
 }

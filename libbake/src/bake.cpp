@@ -432,11 +432,7 @@ AxisProbe probeAxis(const libtrace::Scene& scene, int axis, int res, float shell
 // backdrop vanishes baked along y, which covers 55% of what z covers): only axes covering at least 90% of
 // the best axis's texels compete; among them the fewest truncated texels, then the lowest maximum depth
 // complexity, then the lowest mean; ties prefer z, then y, then x.
-int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, float shell, size_t cap_intervals,
-               std::vector<AxisProbe>& probes) {
-    if (s.axis >= 0) return s.axis;
-    const int pres = std::min(s.resolution, std::max(8, s.probe_resolution));
-    for (int a = 0; a < 3; ++a) probes.push_back(probeAxis(scene, a, pres, shell, cap_intervals, s));
+int pickAxis(const std::vector<AxisProbe>& probes) {
     uint64_t best_cover = 0;
     for (const AxisProbe& p : probes) best_cover = std::max(best_cover, p.covered_texels);
     auto key = [](const AxisProbe& p) {
@@ -446,6 +442,65 @@ int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, float shell,
     for (const AxisProbe& p : probes)
         if (10 * p.covered_texels >= 9 * best_cover && (!best || key(p) < key(*best))) best = &p;
     return best->axis;
+}
+
+int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, float shell, size_t cap_intervals,
+               std::vector<AxisProbe>& probes) {
+    if (s.axis >= 0) return s.axis;
+    const int pres = std::min(s.resolution, std::max(8, s.probe_resolution));
+    for (int a = 0; a < 3; ++a) probes.push_back(probeAxis(scene, a, pres, shell, cap_intervals, s));
+    return pickAxis(probes);
+}
+
+// The frames an animation's axis is judged on: up to 8, spread evenly from the first to the last.
+std::vector<int> probeFrames(int frame_count) {
+    std::vector<int> out;
+    const int n = std::min(frame_count, 8);
+    for (int j = 0; j < n; ++j) {
+        const int k = n == 1 ? 0 : int(std::lround(double(j) * (frame_count - 1) / (n - 1)));
+        if (out.empty() || out.back() != k) out.push_back(k);
+    }
+    return out;
+}
+
+// For an animation, the trial bakes summed over probeFrames (covered and truncated texels added, the
+// largest maximum complexity, the mean weighted by coverage): an axis is judged on what the clip does,
+// not its rest pose. The mesh and scene are back at frame 0 afterwards.
+int chooseAxisOverFrames(std::unique_ptr<libtrace::Scene>& scene, libtrace::Mesh& moving, const libtrace::Mesh& first,
+                         int frame_count, const std::function<void(int, libtrace::Mesh&)>& pose,
+                         const libtrace::Placement& placement, const BakeSettings& s, float shell,
+                         size_t cap_intervals, std::vector<AxisProbe>& probes) {
+    if (s.axis >= 0 || frame_count < 2) return chooseAxis(*scene, s, shell, cap_intervals, probes);
+    const int pres = std::min(s.resolution, std::max(8, s.probe_resolution));
+    probes.clear();
+    for (int a = 0; a < 3; ++a) {
+        probes.push_back(AxisProbe{});
+        probes.back().axis = a;
+        probes.back().resolution = pres;
+    }
+    auto update = [&] {
+        if (s.refit) scene->refit();
+        else scene = std::make_unique<libtrace::Scene>(moving, placement);
+    };
+    for (int k : probeFrames(frame_count)) {
+        if (k > 0) {
+            pose(k, moving);
+            update();
+        }
+        for (int a = 0; a < 3; ++a) {
+            const AxisProbe p = probeAxis(*scene, a, pres, shell, cap_intervals, s);
+            AxisProbe& sum = probes[size_t(a)];
+            const double boundaries = sum.mean_depth_complexity * double(sum.covered_texels) +
+                                      p.mean_depth_complexity * double(p.covered_texels);
+            sum.covered_texels += p.covered_texels;
+            sum.truncated_texels += p.truncated_texels;
+            sum.max_depth_complexity = std::max(sum.max_depth_complexity, p.max_depth_complexity);
+            sum.mean_depth_complexity = sum.covered_texels ? boundaries / double(sum.covered_texels) : 0.0;
+        }
+    }
+    moving = first;  // back to frame 0 for the trace
+    update();
+    return pickAxis(probes);
 }
 
 // What every texel's trace needs to know.
@@ -646,6 +701,44 @@ void fillAxis(AxisWork& w, const BakeSettings& s) {
     }
 }
 
+// Stage 3 for frame k along every axis.
+void traceAxes(const libtrace::Scene& scene, int k, int frame_count, size_t tile_count, const BakeSettings& s,
+               const std::vector<int>& axes, std::vector<AxisWork>& work) {
+    for (size_t a = 0; a < work.size(); ++a) {
+        AxisWork& w = work[a];
+        w.tiles[size_t(k)].resize(tile_count);
+        std::string name =
+            frame_count > 1 ? "frame " + std::to_string(k + 1) + "/" + std::to_string(frame_count) : "trace";
+        if (work.size() > 1) name += std::string(" along ") + axisName(axes[a]);
+        traceFrame(scene, w.spec, name, s, w.tiles[size_t(k)], w.frame_stats[size_t(k)]);
+        addTraceStats(w.stats, w.frame_stats[size_t(k)]);
+    }
+}
+
+// The primary axis into the result's own fields (what one-axis readers use, its statistics joined with the
+// bake's shared times), the others into more_axes.
+void moveAxes(std::vector<AxisWork>& work, BakeResult& result) {
+    AxisWork& p = work.front();
+    const BakeStats head = result.stats;
+    result.stats = p.stats;
+    result.stats.volume_seconds = head.volume_seconds;
+    result.stats.bvh_seconds = head.bvh_seconds;
+    result.stats.degenerate_triangles = head.degenerate_triangles;
+    result.stats.probe_seconds = head.probe_seconds;
+    result.stats.pose_seconds = head.pose_seconds;
+    result.stats.bvh_update_seconds = head.bvh_update_seconds;
+    result.frames = std::move(p.frames);
+    result.frame_stats = std::move(p.frame_stats);
+    for (size_t a = 1; a < work.size(); ++a) {
+        AxisBake ab;
+        ab.axis = Axis(result.axes_choice.axes[a]);
+        ab.frames = std::move(work[a].frames);
+        ab.stats = work[a].stats;
+        ab.frame_stats = std::move(work[a].frame_stats);
+        result.more_axes.push_back(std::move(ab));
+    }
+}
+
 }  // namespace
 
 BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
@@ -675,7 +768,10 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     const size_t cap_intervals = size_t(s.layers ? s.layers : s.max_layers) / 2;
     BakeSettings primary = s;
     if (!s.axes_list.empty()) primary.axis = s.axes_list.front();
-    result.volume.axis = Axis(chooseAxis(*scene, primary, shell, cap_intervals, result.probes));
+    result.volume.axis =
+        Axis(moving ? chooseAxisOverFrames(scene, *moving, first, frame_count, pose, result.volume.placement(), primary,
+                                           shell, cap_intervals, result.probes)
+                    : chooseAxis(*scene, primary, shell, cap_intervals, result.probes));
     chooseAxes(int(result.volume.axis), s, result.axes_choice);
     if (s.axes_list.empty() && s.axes_count == 0) checkMemory(s, frame_count, int(result.axes_choice.axes.size()));
     result.stats.probe_seconds = secondsSince(stage);
@@ -701,38 +797,12 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
                 scene = std::make_unique<libtrace::Scene>(*moving, result.volume.placement());
             result.stats.bvh_update_seconds += secondsSince(b0);
         }
-        for (size_t a = 0; a < work.size(); ++a) {
-            AxisWork& w = work[a];
-            w.tiles[size_t(k)].resize(tile_count);
-            std::string name = frame_count > 1 ? "frame " + std::to_string(k + 1) + "/" + std::to_string(frame_count) : "trace";
-            if (work.size() > 1) name += std::string(" along ") + axisName(result.axes_choice.axes[a]);
-            traceFrame(*scene, w.spec, name, s, w.tiles[size_t(k)], w.frame_stats[size_t(k)]);
-            addTraceStats(w.stats, w.frame_stats[size_t(k)]);
-        }
+        traceAxes(*scene, k, frame_count, tile_count, s, result.axes_choice.axes, work);
     }
 
     stage = std::chrono::steady_clock::now();
     for (AxisWork& w : work) fillAxis(w, s);
-    // The primary axis in the result's own fields (what single-axis readers use), the others after it.
-    AxisWork& p = work.front();
-    const BakeStats head = result.stats;
-    result.stats = p.stats;
-    result.stats.volume_seconds = head.volume_seconds;
-    result.stats.bvh_seconds = head.bvh_seconds;
-    result.stats.degenerate_triangles = head.degenerate_triangles;
-    result.stats.probe_seconds = head.probe_seconds;
-    result.stats.pose_seconds = head.pose_seconds;
-    result.stats.bvh_update_seconds = head.bvh_update_seconds;
-    result.frames = std::move(p.frames);
-    result.frame_stats = std::move(p.frame_stats);
-    for (size_t a = 1; a < work.size(); ++a) {
-        AxisBake ab;
-        ab.axis = Axis(result.axes_choice.axes[a]);
-        ab.frames = std::move(work[a].frames);
-        ab.stats = work[a].stats;
-        ab.frame_stats = std::move(work[a].frame_stats);
-        result.more_axes.push_back(std::move(ab));
-    }
+    moveAxes(work, result);
     result.frame_times = times;
     result.frame_times.resize(size_t(frame_count), 0.0);
     result.stats.fill_seconds = secondsSince(stage);

@@ -43,7 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     try {
         const libbake::Atlas a = libbake::readAtlas(dir);
-        libbake::readAtlasLayers(a);
+        for (size_t k = 0; k < a.bakes.size(); ++k) libbake::readAtlasLayers(a, k);
         libbake::describeAtlas(a);
         a.frameAt(0.5);
     } catch (const libbake::Error&) {

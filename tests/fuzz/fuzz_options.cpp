@@ -34,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             app.parse(int(argv.size()), const_cast<char**>(argv.data()));
             v.resolve();
             v.rig();
-            v.render();
+            v.render(libbake::Atlas{});
         } else {
             impostor::BakeOptions o;
             impostor::addSettingOptions(app, o);

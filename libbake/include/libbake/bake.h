@@ -22,8 +22,8 @@ struct BakeSettings {
     int max_layers = 8;    // cap for auto layers (even, 2 to 64)
     int axis = -1;         // bake axis: 0 x, 1 y, 2 z, -1 auto: among the axes that cover at least half
                            // the texels the best one does, fewest truncated texels, then lowest depth
-                           // complexity (trial bakes at probe_resolution); with several axes the
-                           // first (primary) one
+                           // complexity (trial bakes at probe_resolution; an animation's summed over
+                           // up to 8 frames spread over it); with several axes the first (primary) one
     // Bake axes (a Layered Depth Cube: one layer stack per axis, one volume and frame layout for all).
     // axes_list: exactly these (distinct, the first one primary; `axis` must be unset or the first);
     // otherwise axes_count 1 to 3 (the primary, then the axes that most reduce the low-density share), or
