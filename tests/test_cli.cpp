@@ -717,3 +717,18 @@ TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {
         EXPECT_FALSE(fs::exists(dir / "v.json")) << args;
     }
 }
+
+TEST_F(Cli, FarFloatPositionsAreReportedNotBakedSilently) {
+    // glTF positions are float32: a unit triangle 1e7 from the origin has 1.2-unit steps, so its shape is
+    // quantised in the file. The bake says so, with the numbers; near the origin nothing is said.
+    const float far[9] = {1e7f, 1e7f, 1e7f, 1e7f + 1.0f, 1e7f, 1e7f, 1e7f, 1e7f + 1.0f, 1e7f};
+    const libbake::LoadedMesh lm = libbake::loadMesh(write("far.gltf", triangleGltf(far)));
+    ASSERT_EQ(lm.warnings.size(), 1u);
+    EXPECT_NE(lm.warnings[0].find("quantised"), std::string::npos) << lm.warnings[0];
+    EXPECT_NE(lm.warnings[0].find("1e+07"), std::string::npos) << lm.warnings[0];
+    EXPECT_TRUE(libbake::loadMesh(write("near.gltf", triangleGltf(kTriangle))).warnings.empty());
+    // 1e3 from the origin a unit triangle still has 8000 steps across: no warning (at 1e4, 840: a warning,
+    // its steps are 0.12% of its size, a texel at 1024^2).
+    const float mid[9] = {1e3f, 0, 0, 1e3f + 1.0f, 0, 0, 1e3f, 1.0f, 0};
+    EXPECT_TRUE(libbake::loadMesh(write("mid.gltf", triangleGltf(mid))).warnings.empty());
+}

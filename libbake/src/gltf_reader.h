@@ -54,6 +54,8 @@ class GltfReader {
 
     static int attribute(const tinygltf::Primitive& prim, const char* name);
     Attributes readAttributes(const tinygltf::Primitive& prim, const std::string& what) const;
+    // A warning where float32 positions cannot hold the primitive's shape (far from the origin).
+    void warnPrecision(const Attributes& at, const std::string& what);
     void applyMorphs(const tinygltf::Primitive& prim, const tinygltf::Mesh& mesh, Attributes& at,
                      const std::string& what) const;
     std::vector<glm::dmat4> jointMatrices(int skin, const std::string& what) const;

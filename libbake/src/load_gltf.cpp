@@ -9,7 +9,9 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
+#include <limits>
 #include <set>
+#include <sstream>
 
 #include "libbake/bake.h"
 #include "libbake/error.h"
@@ -551,6 +553,33 @@ void GltfReader::addTriangles(const tinygltf::Primitive& prim, int mode, bool mi
     }
 }
 
+// glTF stores positions as float32: far from the origin their steps are coarse. Where a primitive's extent
+// spans fewer than 1000 of them the shape is already quantised in the file (a unit sphere at 1e7 is a
+// box of 1-unit steps); the bake keeps what the file holds, and says so.
+void GltfReader::warnPrecision(const Attributes& at, const std::string& what) {
+    if (at.nv == 0) return;
+    glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    double far = 0.0;
+    for (size_t i = 0; i < at.nv; ++i)
+        for (int c = 0; c < 3; ++c) {
+            const double v = at.pos[i * 3 + size_t(c)];
+            if (!std::isfinite(v)) return;  // refused elsewhere
+            lo[c] = std::min(lo[c], v);
+            hi[c] = std::max(hi[c], v);
+            far = std::max(far, std::abs(v));
+        }
+    const double extent = std::max(hi.x - lo.x, std::max(hi.y - lo.y, hi.z - lo.z));
+    const double step = far * std::ldexp(1.0, -23);  // float32 spacing at that magnitude (within 2x)
+    if (!(extent > 0.0) || extent >= 1000.0 * step) return;
+    std::ostringstream o;
+    o.precision(3);
+    o << what << " POSITION: values up to " << far << " from the origin, where float32 positions are about "
+      << step << " apart; the primitive's extent " << extent << " spans only " << extent / step
+      << " such steps, so its shape is quantised in the file itself (move it near the origin and place it "
+         "with a node transform, which is kept in double)";
+    out_.warnings.push_back(o.str());
+}
+
 void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::Mesh& gmesh,
                               const glm::dmat4& world, int skin, const std::string& what) {
     ++out_.source_primitives;
@@ -561,6 +590,7 @@ void GltfReader::addPrimitive(const tinygltf::Primitive& prim, const tinygltf::M
     }
     Attributes at = readAttributes(prim, what);
     applyMorphs(prim, gmesh, at, what);
+    warnPrecision(at, what);
     const std::vector<glm::dmat4> vertex_matrix = skinMatrices(prim, skin, at.nv, world, what);
     libtrace::Mesh part = assemble(at, vertex_matrix, world);
     const bool mirrored = vertex_matrix.empty() && glm::determinant(glm::dmat3(world)) < 0.0;
