@@ -732,3 +732,19 @@ TEST_F(Cli, FarFloatPositionsAreReportedNotBakedSilently) {
     const float mid[9] = {1e3f, 0, 0, 1e3f + 1.0f, 0, 0, 1e3f, 1.0f, 0};
     EXPECT_TRUE(libbake::loadMesh(write("mid.gltf", triangleGltf(mid))).warnings.empty());
 }
+
+TEST_F(Cli, FarObjCoordinatesAreReportedAsFloatReads) {
+    // OpenMesh reads OBJ coordinates as float32: a unit triangle at 1e7 is quantised (a warning), at 1e9 it
+    // collapses to a point (exit 6, saying why).
+    const std::string far7 = write("far7.obj", "v 10000000 10000000 10000000\nv 10000001 10000000 10000000\n"
+                                               "v 10000000 10000001 10000000\nf 1 2 3\n");
+    const libbake::LoadedMesh lm = libbake::loadMesh(far7);
+    ASSERT_EQ(lm.warnings.size(), 1u);
+    EXPECT_NE(lm.warnings[0].find("read as float32"), std::string::npos) << lm.warnings[0];
+    const std::string far9 = write("far9.obj", "v 1000000000 1000000000 1000000000\nv 1000000001 1000000000 1000000000\n"
+                                               "v 1000000000 1000000001 1000000000\nf 1 2 3\n");
+    const Result r = cli("bake '" + far9 + "' -o '" + (dir / "a9").string() + "'");
+    EXPECT_EQ(r.status, 6) << r.output;
+    EXPECT_NE(r.output.find("fall on one point"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "a9"));
+}

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <fstream>
 
 #include "libbake/error.h"
@@ -41,8 +42,25 @@ void checkGeometry(const std::string& path, LoadedMesh& loaded) {
     glm::dvec3 size = hi - lo;
     double extent = std::max(size.x, std::max(size.y, size.z));
     double magnitude = std::max(glm::length(lo), glm::length(hi));
+    // OpenMesh reads OBJ, PLY, OFF and STL coordinates as float32, whatever the file holds: far from the
+    // origin their steps are coarse (glTF positions are float32 too, and warned about per primitive).
+    const bool float_read = loaded.format != "gltf" && loaded.format != "glb";
+    double far = 0.0;
+    for (int c = 0; c < 3; ++c) far = std::max(far, std::max(std::abs(lo[c]), std::abs(hi[c])));
+    const double step = far * std::ldexp(1.0, -23);
+    std::ostringstream why;
+    why.precision(3);
+    why << "coordinates up to " << far << " from the origin are "
+        << (float_read ? "read as float32 (OpenMesh)" : "float32 in glTF") << ", about " << step << " apart";
     if (!(extent > 0.0) || extent <= magnitude * 1e-12)
-        throw Error(ErrorCode::BadGeometry, path, "the triangles have zero-size bounds");
+        throw Error(ErrorCode::BadGeometry, path,
+                    "the triangles have zero-size bounds" +
+                        (far > 0.0 && step > 0.0 ? " (" + why.str() + ": the vertices fall on one point)" : std::string()));
+    if (float_read && extent < 1000.0 * step) {
+        why << "; the shape's extent " << extent << " spans only " << extent / step
+            << " such steps, so it is quantised (move it near the origin, or use glTF with a node transform)";
+        loaded.warnings.push_back(why.str());
+    }
 }
 
 }  // namespace
