@@ -17,6 +17,8 @@
 // either way the entry is then solved exactly on the layer it crosses (as parallax occlusion mapping
 // intersects its height samples). An entry through a column's side rather than a layer (a wall parallel
 // to w, which no layer stores) takes its normal from the inside test's gradient across neighbours.
+// That is the one-axis march; multi-axis atlases (IMPOSTOR_AXES 2 or 3) march and shade as
+// impostor_axes.glsl describes, every axis's layers in the same texture arrays.
 
 in vec3 vOrigin;
 in vec3 vDir;
