@@ -5,17 +5,22 @@
 # the same every run); FUZZ_RUNS=N adds N mutated inputs per target from a fixed seed, a real campaign
 # (mutation explores differently with every build, so CI does not gate on it). Any crash, sanitizer report,
 # leak, hang (10 s on one input) or allocation past 2 GB fails, and the input is kept in
-# BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed).
-#   [FUZZ_RUNS=30000] tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR
+# BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed). With UNIT_FILTER (the ctest passes
+# the `unit` label's gtest filter), the test binary is built in the same sanitized tree and those tests run
+# under ASan (leaks included) and UBSan too.
+#   [FUZZ_RUNS=30000] tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR [UNIT_FILTER]
 set -euo pipefail
-src=$1 build=$2/fuzz-build models=$3 runs=${FUZZ_RUNS:-0}
+src=$1 build=$2/fuzz-build models=$3 unit=${4:-} runs=${FUZZ_RUNS:-0}
 if ! command -v clang++ > /dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a > /dev/null 2>&1; then
     echo "skipped: clang++ and libFuzzer (Debian's clang and libclang-rt-14-dev, which .ci/setup installs) are needed"
     exit 77
 fi
+targets=(fuzz_mesh fuzz_atlas fuzz_options)
+[ -n "$unit" ] && targets+=(impostor_tests)
 cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DIMPOSTOR_FUZZ=ON \
-    -DIMPOSTOR_BUILD_TESTS=OFF -DIMPOSTOR_BUILD_BENCH=OFF > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
-cmake --build "$build" --parallel 2 --target fuzz_mesh fuzz_atlas fuzz_options > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
+    -DIMPOSTOR_BUILD_TESTS=$([ -n "$unit" ] && echo ON || echo OFF) -DIMPOSTOR_BUILD_BENCH=OFF \
+    > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
+cmake --build "$build" --parallel 2 --target "${targets[@]}" > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
 mkdir -p "$build/findings"
 seeds=$build/seeds
 rm -rf "$seeds" "$build/corpus"
@@ -40,4 +45,13 @@ run() {  # target seeds
 run fuzz_mesh "$seeds/mesh"
 run fuzz_atlas "$src/tests/fuzz/seeds/atlas"
 run fuzz_options "$src/tests/fuzz/seeds/options"
+if [ -n "$unit" ]; then
+    t0=$SECONDS
+    if ASAN_OPTIONS=detect_leaks=1 "$build/tests/impostor_tests" --gtest_filter="$unit" > "$build/unit.log" 2>&1; then
+        echo "unit tests under ASan and UBSan: $(grep -E '^\[  PASSED  \]' "$build/unit.log") ($((SECONDS - t0)) s)"
+    else
+        echo "unit tests under ASan and UBSan: FAILED"; grep -E "ERROR|runtime error|SUMMARY|FAILED|Failure" "$build/unit.log" | head -30
+        status=1
+    fi
+fi
 exit $status
