@@ -1,5 +1,6 @@
 #include "bake_options.h"
 
+#include <cmath>
 #include <sstream>
 
 #include "libbake/error.h"
@@ -80,10 +81,12 @@ void addSettingOptions(CLI::App& cmd, BakeOptions& o) {
                     "Bake axis: auto (fewest truncated texels, then lowest depth complexity), x, y or z")
         ->check(CLI::IsMember({"auto", "x", "y", "z"}))
         ->capture_default_str();
+    // The share auto accepts is BakeSettings' (one place); the help quotes it.
+    const std::string limit = std::to_string(int(std::lround(100.0 * libbake::BakeSettings{}.low_density_limit)));
     cmd.add_option("--axes", o.axes,
-                   "Bake axes (a Layered Depth Cube): auto (add axes while more than 2% of what a view along x, y "
-                   "or z sees would be sampled at less than half density), 1 (one axis, --axis), 2, 3, or a list "
-                   "like x,z (the first primary)")
+                   "Bake axes (a Layered Depth Cube): auto (add axes while more than " + limit +
+                       "% of what a view along x, y or z sees would be sampled at less than half density), 1 (one "
+                       "axis, --axis), 2, 3, or a list like x,z (the first primary)")
         ->capture_default_str();
     cmd.add_option(
            "--maps", o.maps,

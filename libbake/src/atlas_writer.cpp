@@ -251,7 +251,12 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
     uint64_t on_disk = 0;
     for (const char* map : {"depth", "normal", "albedo"})
         if (files.contains(map))
-            for (const auto& f : files[map]) on_disk += fs::file_size(tmp / f["file"].get<std::string>());
+            for (const auto& f : files[map]) {
+                std::error_code ec;
+                const uintmax_t n = fs::file_size(tmp / f["file"].get<std::string>(), ec);
+                if (ec) outputFailed((tmp / f["file"].get<std::string>()).string(), "cannot be measured: " + ec.message());
+                on_disk += uint64_t(n);
+            }
     files["bytes"] = {{"texture", texture}, {"files", on_disk}};
     return files;
 }
