@@ -137,7 +137,8 @@ void checkRanges(const BakeSettings& s) {
         usage("the low-density share must be 0 to 1");
     if (!(s.shell_thickness > 0.0f) || s.shell_thickness > 64.0f)
         usage("shell thickness must be above 0 and at most 64 texels");
-    if (s.padding_texels < 1 || int64_t(s.padding_texels) * 4 >= int64_t(s.resolution) + 4)
+    // The volume's half size is R / (1 - 2 padding / resolution): the padding must leave texels inside.
+    if (s.padding_texels < 1 || int64_t(s.padding_texels) * 2 >= int64_t(s.resolution))
         usage("padding of " + std::to_string(s.padding_texels) + " texels does not fit resolution " +
               std::to_string(s.resolution));
 }
