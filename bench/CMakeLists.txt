@@ -19,3 +19,4 @@ target_compile_definitions(bench_batch PRIVATE IMPOSTOR_EXE="$<TARGET_FILE:impos
 add_dependencies(bench_batch impostor)
 impostor_bench(bench_axes libpreview libbake libtrace)
 impostor_bench(bench_extremes libpreview libbake libtrace)
+impostor_bench(bench_march libpreview libbake libtrace)

@@ -25,14 +25,34 @@ struct BenchModel {
         path = argc > 1 ? argv[1] : std::string(IMPOSTOR_SOURCE_DIR) + "/examples/duck/Duck.glb";
         resolution = argc > 2 ? std::atoi(argv[2]) : 512;
         loaded = libbake::loadMesh(path);
-        dir = std::filesystem::temp_directory_path() / ("impostor-" + bench + "-" + std::to_string(getpid()));
+        bakeInto(bench, argc > 3 ? argv[3] : "auto");
+    }
+    // A generated mesh, named `label`, baked at `res` along `axes` (inside `sphere` when one is given).
+    BenchModel(libbake::LoadedMesh mesh, const std::string& label, int res, const std::string& axes_spec,
+               const std::string& bench, const libbake::Sphere* sphere = nullptr) {
+        path = label;
+        resolution = res;
+        loaded = std::move(mesh);
+        bakeInto(bench, axes_spec, sphere);
+    }
+    void bakeInto(const std::string& bench, const std::string& axes_arg, const libbake::Sphere* sphere = nullptr) {
+        static int count = 0;
+        dir = std::filesystem::temp_directory_path() /
+              ("impostor-" + bench + "-" + std::to_string(getpid()) + "-" + std::to_string(count++));
         libbake::BakeSettings s;
         s.resolution = resolution;
-        if (argc > 3) libbake::parseAxes(argv[3], s);
+        libbake::parseAxes(axes_arg, s);
+        if (sphere) {
+            s.has_sphere = true;
+            s.sphere = *sphere;
+        }
         libbake::BakeResult r = libbake::bake(loaded.mesh, s);
         layers = r.stack().layers;
         axes = 1 + int(r.more_axes.size());
-        libbake::writeAtlas(dir.string(), r, s, libbake::describeSource(path));
+        libbake::SourceInfo src;
+        src.path = path;
+        src.format = "bench";
+        libbake::writeAtlas(dir.string(), r, s, std::filesystem::exists(path) ? libbake::describeSource(path) : src);
     }
     ~BenchModel() {
         std::error_code ec;

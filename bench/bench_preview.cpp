@@ -1,12 +1,18 @@
-// The first trade users make: linear and bisection steps against frame time and accuracy, one view at
-// 1024x768, measured in one run on the same machine. Frame time is llvmpipe's (a CPU rasteriser) unless
-// the GL driver is a GPU's: compare rows with each other, not with a game's budget.
+// The march's trade: the paper's linear search (16, 64 and 128 steps, then 8 of bisection) against the
+// hierarchical march (the default), on the shipped duck and on generated thin parts (rods one texel in
+// radius, boards half a texel thick), one view at 1024 x 768 each, measured in one run on the same
+// machine: frame time, texture fetches per pixel (mean over the pixels the impostor's quad covers, and the
+// most), IoU, depth p95 and normal median against libtrace's reference. Frame time is llvmpipe's (a CPU
+// rasteriser) unless the GL driver is a GPU's: compare rows with each other, not with a game's budget.
+// Usage: bench_preview [mesh] [resolution (512)] [axes (auto)]; without a mesh, the duck and the thin parts.
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
+#include "analytic.h"
 #include "bench_model.h"
 #include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
@@ -18,36 +24,76 @@
 
 namespace fs = std::filesystem;
 
-int main(int argc, char** argv) {
-    const BenchModel model(argc, argv, "bench-preview");
-    libpreview::GlContext gl(64, 64);
+namespace {
+
+void table(const BenchModel& model, double elevation) {
     libpreview::ImpostorRenderer renderer(model.dir.string());
     libtrace::Scene scene(model.loaded.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-    libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, 20.0, 2.6 * renderer.radius());
+    libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, elevation, 2.6 * renderer.radius());
     cam.width = 1024;
     cam.height = 768;
     const libtrace::Frame ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
-    std::printf("bench_preview: %s baked at %d^2 along %d axes (%d layers on the primary), one view at 1024x768, "
-                "filter %s (--filter auto), %s\n\n",
-                model.name().c_str(), model.resolution, model.axes, model.layers,
-                libpreview::filterName(libpreview::defaultFilter(libtrace::ShadingMode::Opaque, model.axes)),
-                gl.renderer().c_str());
-    std::printf(
-        "| linear steps | binary steps | frame ms | IoU | depth p95 (R) | normal median (deg) "
-        "|\n|---|---|---|---|---|---|\n");
-    for (int linear : {4, 8, 16, 32, 64})
-        for (int binary : {0, 4, 8}) {
-            libpreview::RenderOptions o;
-            o.linear_steps = linear;
-            o.binary_steps = binary;
-            o.filter = libpreview::defaultFilter(o.lighting.mode, model.axes);
-            double ms = 0.0;
-            const libpreview::PreviewFrame f = timedRender(renderer, cam, o, ms);
-            libbake::ViewMetrics m = libbake::compareFrames(ref, f.frame, renderer.radius());
-            std::printf("| %d | %d | %.1f | %.4f | %.4f | %.2f |\n", linear, binary, ms, m.iou,
-                        m.depth_error_p95, m.normal_error_median_deg);
-            std::fflush(stdout);
-        }
+    const libpreview::TextureFilter filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, model.axes);
+    std::printf("%s baked at %d^2 along %d axes (%d layers on the primary), view 30,%.0f, filter %s (auto)\n\n",
+                model.name().c_str(), model.resolution, model.axes, model.layers, elevation,
+                libpreview::filterName(filter));
+    std::printf("| march | frame ms | fetches / pixel (mean, max) | IoU | depth p95 (R) | normal median (deg) |\n"
+                "|---|---|---|---|---|---|\n");
+    struct Setting {
+        libpreview::March march;
+        int linear;
+    };
+    const Setting settings[] = {{libpreview::March::Linear, 16},
+                                {libpreview::March::Linear, 64},
+                                {libpreview::March::Linear, 128},
+                                {libpreview::March::Hierarchical, 16}};
+    for (const Setting& st : settings) {
+        libpreview::RenderOptions o;
+        o.march = st.march;
+        o.linear_steps = st.linear;
+        o.filter = filter;
+        double ms = 0.0;
+        timedRender(renderer, cam, o, ms);  // timed without the counter (an atomic add per fragment)
+        o.count_fetches = true;
+        const libpreview::PreviewFrame f = renderer.render(cam, {libpreview::Instance{}}, o);
+        double sum = 0.0;
+        uint32_t most = 0;
+        size_t pixels = 0;
+        for (uint32_t n : f.fetches)
+            if (n > 0) sum += n, most = std::max(most, n), ++pixels;
+        const libbake::ViewMetrics m = libbake::compareFrames(ref, f.frame, renderer.radius());
+        const std::string name = st.march == libpreview::March::Hierarchical
+                                     ? std::string("hierarchical (default)")
+                                     : "linear " + std::to_string(st.linear) + " + 8";
+        std::printf("| %s | %.1f | %.1f, %u | %.4f | %.4f | %.2f |\n", name.c_str(), ms,
+                    pixels ? sum / double(pixels) : 0.0, most, m.iou, m.depth_error_p95, m.normal_error_median_deg);
+        std::fflush(stdout);
+    }
+    std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    libpreview::GlContext gl(64, 64);
+    std::printf("bench_preview: %s\n\n", gl.renderer().c_str());
+    if (argc > 1) {
+        const BenchModel model(argc, argv, "bench-preview");
+        table(model, 20.0);
+        return 0;
+    }
+    table(BenchModel(argc, argv, "bench-preview"), 20.0);
+    // Thin parts at 256^2 in the unit sphere: a texel is 2 / 256 / (1 - 2 padding texels) world units.
+    const int res = 256;
+    const double texel = 2.0 / (1.0 - 4.0 / res) / res;
+    libbake::LoadedMesh thin;
+    thin.mesh = analytic::thinParts(texel);
+    libbake::Sphere sphere;
+    sphere.radius = 1.0;
+    const BenchModel parts(std::move(thin), "thin parts (4 rods 1 texel in radius, 3 boards 0.5 texel thick)",
+                           res, "auto", "bench-preview", &sphere);
+    table(parts, 20.0);
+    table(parts, 60.0);
     return 0;
 }

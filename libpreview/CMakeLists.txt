@@ -4,6 +4,7 @@
 set(SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.h)
 set(SHADER_SOURCES shaders/impostor.vert shaders/impostor.frag shaders/impostor_sampling.glsl
                    shaders/impostor_traversal.glsl shaders/impostor_axes.glsl shaders/impostor_modes.glsl
+                   shaders/impostor_pyramid.glsl
                    ${PROJECT_SOURCE_DIR}/libtrace/include/libtrace/shading.glsl)
 set(SHADER_INCLUDE_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders|${PROJECT_SOURCE_DIR}/libtrace/include/libtrace")
 add_custom_command(

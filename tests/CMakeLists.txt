@@ -18,6 +18,7 @@ add_executable(impostor_tests
     test_shading.cpp
     test_batch.cpp
     test_axes.cpp
+    test_march.cpp
 )
 target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb
                                              OSMesa::OSMesa)
@@ -35,7 +36,7 @@ function(impostor_label label filter)
 endfunction()
 set(IMPOSTOR_UNIT_FILTER "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
 impostor_label(unit "${IMPOSTOR_UNIT_FILTER}")
-impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*")
+impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*:March.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
 impostor_label(cli "Cli.*:Batch.*")
 

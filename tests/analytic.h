@@ -176,4 +176,27 @@ inline libtrace::Mesh transformed(libtrace::Mesh m, double scale, glm::dvec3 off
     return m;
 }
 
+// m turned by `degrees` about the z axis (through the origin), then moved by `offset`.
+inline libtrace::Mesh turnedZ(libtrace::Mesh m, double degrees, glm::dvec3 offset) {
+    const double a = degrees * 3.14159265358979323846 / 180.0, c = std::cos(a), s = std::sin(a);
+    auto turn = [&](glm::dvec3 p) { return glm::dvec3(c * p.x - s * p.y, s * p.x + c * p.y, p.z); };
+    for (auto& p : m.positions) p = turn(p) + offset;
+    for (auto& n : m.normals) n = glm::vec3(turn(glm::dvec3(n)));
+    return m;
+}
+
+// Thin parts at a known texel size `texel` (world units), inside the unit sphere: four rods one texel in
+// radius, upright and leaning 30, 60 and 90 degrees, and a stack of three boards half a texel thick with
+// two texels between them (the shapes a linear march steps over).
+inline libtrace::Mesh thinParts(double texel) {
+    libtrace::Mesh m;
+    const double lean[4] = {0.0, 30.0, 60.0, 90.0};
+    for (int i = 0; i < 4; ++i)
+        m.appendGeometry(turnedZ(cylinderY(glm::dvec3(0.0), texel, 0.45, 12), lean[i],
+                                 glm::dvec3(-0.45 + 0.3 * i, 0.2, -0.3 + 0.2 * i)));
+    for (int b = 0; b < 3; ++b)
+        m.appendGeometry(cylinderY(glm::dvec3(0.1, -0.45 + 2.5 * texel * b, 0.25), 0.35, 0.25 * texel, 48));
+    return m;
+}
+
 }  // namespace analytic

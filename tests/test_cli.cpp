@@ -356,6 +356,41 @@ TEST_F(Cli, PreviewAndVerifyWork) {
     EXPECT_EQ(r.status, 1) << r.output;
 }
 
+TEST_F(Cli, MarchesAndTheirCost) {
+    // --march picks the traversal; --steps maps its texture fetches; verify reports them per view.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
+    Result r = cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "h.png").string() + "' --steps '" + (dir / "steps.png").string() +
+            "' --size 64x48");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("texture fetches per pixel: mean"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "steps.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "l.png").string() + "' --march linear --linear-steps 8 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --march cones");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("--march"), std::string::npos) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --steps '" + (dir / "s.png").string() +
+            "' --contact-sheet 4");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    for (const char* march : {"auto", "linear"}) {
+        r = cli("verify '" + mesh + "' '" + atlas + "' --views 4 --size 48x48 --march " + march + " --json '" +
+                (dir / "v.json").string() + "' --quiet");
+        ASSERT_EQ(r.status, 0) << r.output;
+        const nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "v.json"));
+        EXPECT_EQ(rep["render"]["march"], std::string(march) == "auto" ? "hierarchical" : "linear");
+        for (const auto& v : rep["views"]) {
+            EXPECT_GT(v["steps_mean"].get<double>(), 1.0) << march;
+            EXPECT_GE(v["steps_max"].get<double>(), v["steps_mean"].get<double>()) << march;
+        }
+        EXPECT_TRUE(rep["summary"].contains("steps_mean"));
+        EXPECT_TRUE(rep["summary"].contains("steps_max"));
+    }
+}
+
 TEST_F(Cli, PreviewOfABrokenAtlas) {
     bakeTriangle(dir);
     const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();

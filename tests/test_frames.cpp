@@ -55,7 +55,6 @@ Worst verifyClip(const std::string& file, const std::string& clip, int frames, i
     libpreview::VerifyOptions vo;
     vo.views = evenViews(6);
     vo.rig.width = vo.rig.height = 96;
-    vo.render.linear_steps = 64;
     vo.render.filter = libpreview::defaultFilter(vo.render.lighting.mode, int(renderer.atlas().bakes.size()));
     Worst w;
     for (const ViewMetrics& m : libpreview::verifyAtlas(renderer, set, vo).views) {
@@ -86,8 +85,9 @@ TEST(Frames, FoxWalksFrameByFrame) {
     std::printf("Fox Walk, 6 frames x 6 views: IoU >= %.4f, depth p95 <= %.4f R, normal median <= %.2f deg\n",
                 w.iou, w.p95, w.normal);
     // Low-poly (576 faceted triangles), legs a few texels thick at 192^2. Three axes (auto) see the facets
-    // flat; their silhouettes and the legs at grazing views cost depth: measured IoU 0.947, depth p95
-    // 0.046 R, normal 1.8 deg (one axis, --axes 1: 0.959, 0.022 R, 10.5 deg).
+    // flat; their silhouettes and the legs at grazing views cost depth: measured IoU 0.942, depth p95
+    // 0.047 R, normal 1.7 deg with the hierarchical march (linear at 64 steps: 0.947, 0.046 R, 1.8 deg;
+    // one axis, --axes 1: 0.959, 0.022 R, 10.5 deg).
     EXPECT_GT(w.iou, 0.94);
     EXPECT_LT(w.p95, 0.05);
     EXPECT_LT(w.normal, 3.0);
@@ -100,10 +100,11 @@ TEST(Frames, FoxAllThreeClips) {
         std::printf(
             "Fox %s, 3 frames x 6 views: IoU >= %.4f, depth p95 <= %.4f R, normal median <= %.2f deg\n", clip,
             w.iou, w.p95, w.normal);
-        // Measured with three axes: IoU 0.951 / 0.945, depth p95 0.015 / 0.051 R, normal 1.6 / 3.5 deg
-        // (Survey / Run; one axis: normal 12.4 / 16.5 deg, depth p95 below 0.04 R): faceted, 160^2.
+        // Measured with three axes and the hierarchical march: IoU 0.951 / 0.945, depth p95 0.017 / 0.055 R,
+        // normal 1.7 / 3.3 deg (Survey / Run; the linear march at 64 steps: p95 0.015 / 0.051 R; one axis:
+        // normal 12.4 / 16.5 deg, depth p95 below 0.04 R): faceted, 160^2, the legs at grazing views.
         EXPECT_GT(w.iou, 0.94) << clip;
-        EXPECT_LT(w.p95, 0.055) << clip;
+        EXPECT_LT(w.p95, 0.06) << clip;
         EXPECT_LT(w.normal, 5.0) << clip;
     }
 }

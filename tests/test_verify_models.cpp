@@ -30,8 +30,9 @@ struct ModelBound {
 };
 
 // Bounds measured at a 256^2 bake with the default axes (auto: 3 on every model but the open sheet),
-// 128^2 views, 64 linear + 8 binary steps, the default filter (smooth on multi-axis atlases). In brackets
-// the same with one axis (`--axes 1`, nearest), the version-1 bake: IoU, depth p95, normal median, albedo.
+// 128^2 views, the default march (hierarchical) and filter (smooth on multi-axis atlases). In brackets
+// one axis (`--axes 1`, nearest, the version-1 bake) with the linear march at 64 + 8 steps: IoU, depth
+// p95, normal median, albedo. bench_march lists both marches on the same atlases.
 const ModelBound kBounds[] = {
     {"Box.glb", 0.995, 0.005, 1.0, 60.0, "closed box: three axes see every face straight on [0.995, 0.0053, 0.00, 64.9]"},
     {"Duck.glb", 0.985, 0.01, 1.0, 27.0, "closed; the beak and tail are a few texels thick [0.982, 0.0093, 3.6, 25.8]"},
@@ -40,22 +41,24 @@ const ModelBound kBounds[] = {
      "open scan: seen through its holes the reference shows the inside, "
      "the impostor the 1-texel shells of the thin-shell rule [0.976, 0.85, 6.9]"},
     {"spot/spot_triangulated.obj", 0.98, 0.01, 0.5, 0.0, "closed; horns and ears thin [0.980, 0.0098, 1.6]"},
-    {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.92, 0.03, 90.0, 16.0,
+    {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.91, 0.03, 90.0, 16.0,
      "a single open sheet facing one axis, so auto bakes that one: a 1-texel shell; edge-on views see its "
-     "thickness, not the sheet [the same]"},
-    {"FlightHelmet/FlightHelmet.gltf", 0.975, 0.025, 2.0, 24.0,
-     "82 thin pieces, up to 32 boundaries per texel truncated to 8 layers (stated in the manifest); depth p95 "
-     "worse than one axis's 0.017: the lens rims and straps at grazing views [0.971, 0.017, 9.6, 19.2]"},
-    {"kenney/grass-trees-tall.glb", 0.97, 0.01, 0.5, 28.0, "thin trunks and crossing leaves [0.970, 0.020, 3.0, 22.0]"},
-    {"kenney/grass-small.glb", 0.88, 0.6, 2.0, 37.0,
+     "thickness, not the sheet: the hierarchical march finds that shell in every column (0.913; the linear "
+     "march at 64 steps missed some of it: 0.930) [the same]"},
+    {"FlightHelmet/FlightHelmet.gltf", 0.98, 0.015, 2.0, 25.0,
+     "82 thin pieces, up to 32 boundaries per texel truncated to 8 layers (stated in the manifest); the lens "
+     "rims and straps at grazing views [0.971, 0.017, 9.6, 19.2]"},
+    {"kenney/grass-trees-tall.glb", 0.96, 0.01, 0.5, 28.0,
+     "thin trunks and crossing leaves; straight down, the ground slab's edge texels (solid to the texel's "
+     "edge) are found in every column they cover: 0.965 (linear at 64 steps 0.974) [0.970, 0.020, 3.0, 22.0]"},
+    {"kenney/grass-small.glb", 0.955, 0.05, 2.0, 42.0,
      "every face duplicated back to back: each crossing is a zero-thickness pair, baked as a 1-texel "
      "shell (thin-shell rule); three axes see the blades straight on [0.22, 1.3, 84, 23.4]"},
     {"AlphaBlendModeTest.glb", 0.95, 0.6, 1.0, 13.5,
      "cut-out cards (alpha MASK) and single-sided panels: shells 1 texel thick, cut edges a texel off; IoU "
      "a little below one axis's 0.961 (the cards' cut edges) [0.961, 0.47, 28, 13.4]"},
-    {"Fox.glb", 0.96, 0.015, 1.0, 22.0,
-     "rest pose; thin legs and ears; 576 faceted triangles, which three axes see flat; depth p95 worse than "
-     "one axis's 0.0083 (facets at grazing views) [0.958, 0.0083, 9.6, 17.5]"},
+    {"Fox.glb", 0.965, 0.01, 1.0, 24.0,
+     "rest pose; thin legs and ears; 576 faceted triangles, which three axes see flat [0.958, 0.0083, 9.6, 17.5]"},
     {"RiggedFigure.glb", 0.975, 0.01, 0.5, 58.0,
      "rest pose; thin limbs; flat faces parallel to one axis, straight on to another [0.959, 0.029, 7.4, 23.3]"},
     {"AnimatedMorphCube.glb", 0.995, 0.005, 1.0, 60.0, "rest weights: a cube [0.995, 0.0053, 0.00, 64.0]"},
@@ -76,7 +79,6 @@ nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libprev
     libpreview::VerifyOptions vo;  // the 28 default views, orbit at 3 R
     vo.rig.width = vo.rig.height = size;
     vo.render = ro;
-    vo.render.linear_steps = 64;
     if (!filter_given) vo.render.filter = libpreview::defaultFilter(ro.lighting.mode, int(renderer.atlas().bakes.size()));
     const libpreview::VerifyResult result = libpreview::verifyAtlas(renderer, staticFrames(std::move(lm)), vo);
     fs::remove_all(dir);

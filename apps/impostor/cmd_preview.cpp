@@ -22,7 +22,7 @@ namespace impostor {
 namespace {
 
 struct PreviewOptions {
-    std::string atlas, output, depth;
+    std::string atlas, output, depth, steps;
     ViewOptions view;
     int instances = 1;
     unsigned seed = 1;
@@ -45,6 +45,27 @@ void checkPicturePath(const std::string& path) {
 }
 
 
+// --steps: the march's texture fetches per pixel as a heat map (logarithmic, 1 to the most), labelled, and
+// the mean and most over the pixels impostor fragments ran on.
+void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, const ViewOptions& v,
+                   libpreview::March march, const GlobalOptions& global) {
+    uint64_t sum = 0, pixels = 0;
+    uint32_t most = 0;
+    for (uint32_t n : f.fetches)
+        if (n > 0) sum += n, ++pixels, most = std::max(most, n);
+    std::vector<uint8_t> rgb = libbake::heatMap(f.fetches, v.width, v.height, std::max(most, 1u));
+    const double mean = pixels ? double(sum) / double(pixels) : 0.0;
+    char label[160];
+    std::snprintf(label, sizeof label, "%s march: fetches per pixel, mean %.1f, max %u (bar: 1 to %u, log)",
+                  libpreview::marchName(march), mean, most, std::max(most, 1u));
+    const int size = std::clamp(v.height / 32, 10, 18);
+    libbake::drawLabel(rgb, v.width, v.height, 6, size + 4, label, size);
+    libbake::writePicture(path, v.width, v.height, 3, rgb);
+    if (!global.quiet)
+        std::printf("%s: texture fetches per pixel: mean %.1f, max %u over %llu pixels\n", path.c_str(), mean, most,
+                    (unsigned long long)pixels);
+}
+
 void checkOptions(const PreviewOptions& o) {
     if (o.instances < 1 || o.instances > 100000)
         throw libbake::Error(libbake::ErrorCode::Usage, "", "--instances must be 1 to 100000");
@@ -66,6 +87,11 @@ void checkOptions(const PreviewOptions& o) {
     }
     if (!o.output.empty()) checkPicturePath(o.output);
     if (!o.depth.empty()) checkPicturePath(o.depth);
+    if (!o.steps.empty()) {
+        if (o.output.empty() || o.contact_sheet > 0)
+            throw libbake::Error(libbake::ErrorCode::Usage, "", "--steps maps one view: give -o FILE, not --contact-sheet");
+        checkPicturePath(o.steps);
+    }
 }
 
 // What every picture of one run shares: the renderer, the instances and the camera's sphere.
@@ -159,9 +185,11 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     // Frames per instance: a fixed --frame, or --time plus each instance's own offset in the clip.
     libpreview::assignFrames(st.instances, atlas, o.frame == PreviewOptions::kUnset ? -1 : o.frame, o.hasTime(), o.time,
                              o.seed);
+    st.render.count_fetches = !o.steps.empty();
     const libpreview::PreviewFrame f = renderer.render(st.camera(firstView(v)), st.instances, st.render);
-    // The depth image first: a failed one leaves neither behind.
+    // The depth image and the heat map first: a failed one leaves no picture behind.
     if (!o.depth.empty()) libbake::writeDepthImage(o.depth, v.width, v.height, f.depth);
+    if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, global);
     libbake::writePicture(o.output, v.width, v.height, 4, f.rgba);
     if (!global.quiet) {
         uint64_t covered = 0;
@@ -190,6 +218,9 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         "--contact-sheet", o->contact_sheet,
         "Render K views (straight down, straight up, grazing, then around) into one labelled grid (1 to 64)");
     cmd->add_option("--depth", o->depth, "Also write the window depth as a float OpenEXR");
+    cmd->add_option("--steps", o->steps,
+                    "Also write a heat map of the march's texture fetches per pixel (depth slices and pyramid "
+                    "blocks, every instance's fragments summed; logarithmic, labelled with the mean and most)");
     cmd->add_option("--frame", o->frame, "Animated atlas: the frame to show (0 to frames - 1)");
     cmd->add_option(
         "--time", o->time,

@@ -77,12 +77,12 @@ libbake::Thresholds thresholds(const VerifyOptions& o) {
 }
 
 void printTable(const std::vector<libbake::ViewMetrics>& metrics, const nlohmann::json& s, bool pass) {
-    std::printf("%-26s %7s %9s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal", "albedo",
-                "colour");
+    std::printf("%-26s %7s %9s %9s %9s %9s %9s %9s\n", "view", "IoU", "depth med", "depth p95", "normal", "albedo",
+                "colour", "fetches");
     for (const auto& m : metrics)
-        std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB %6.1f dB\n", m.view.name.c_str(), m.iou,
+        std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB %6.1f dB %9.1f\n", m.view.name.c_str(), m.iou,
                     m.depth_error_median, m.depth_error_p95, m.normal_error_median_deg, m.albedo_psnr_db,
-                    m.color_psnr_db);
+                    m.color_psnr_db, m.steps_mean);
     std::printf(
         "worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB, "
         "colour PSNR %.1f dB (whole picture %.1f dB) -> %s\n",

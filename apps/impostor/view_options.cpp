@@ -55,8 +55,17 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->capture_default_str();
     cmd.add_option("--fov", fov, "Vertical field of view in degrees (1 to 170)")->capture_default_str();
     cmd.add_flag("--ortho", ortho, "Orthographic projection (the view covers the bounding sphere)");
-    cmd.add_option("--linear-steps", linear_steps, "Linear search steps (1 to 1024)")->capture_default_str();
-    cmd.add_option("--binary-steps", binary_steps, "Bisection steps (0 to 64)")->capture_default_str();
+    cmd.add_option("--march", march,
+                   "How rays find the layers: hierarchical (skips empty blocks of the atlas's occupancy "
+                   "pyramid and tests every texel column the ray crosses, so no thin part is stepped over), "
+                   "linear (the paper's --linear-steps equal steps, then --binary-steps of bisection), or "
+                   "auto: hierarchical")
+        ->check(CLI::IsMember({"auto", "hierarchical", "linear"}))
+        ->capture_default_str();
+    cmd.add_option("--linear-steps", linear_steps, "--march linear: steps through the bounding sphere (1 to 1024)")
+        ->capture_default_str();
+    cmd.add_option("--binary-steps", binary_steps, "Bisection steps where a crossing is bracketed (0 to 64)")
+        ->capture_default_str();
     cmd.add_option("--filter", filter,
                    "Layer texture filtering: nearest, bilinear (the GPU's, across silhouettes too), smooth "
                    "(bilinear only where the 2 x 2 texels hold the same layers), or auto: smooth for "
@@ -176,6 +185,7 @@ libtrace::ShadingMode ViewOptions::shadingMode() const {
 libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const {
     const libbake::Optics& optics = atlas.optics;
     libpreview::RenderOptions r;
+    if (!libpreview::parseMarch(march, r.march)) throw usage("--march must be auto, hierarchical or linear");
     r.linear_steps = linear_steps;
     r.binary_steps = binary_steps;
     libtrace::Lighting& li = r.lighting;

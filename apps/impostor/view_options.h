@@ -24,6 +24,7 @@ struct ViewOptions {
     double distance = 3.0;  // in bounding radii, for orbit views
     double fov = 40.0;
     bool ortho = false;
+    std::string march = "auto";
     int linear_steps = 16, binary_steps = 8;
     std::string filter = "auto";
     std::string light = "0.4,0.8,0.45";

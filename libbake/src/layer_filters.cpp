@@ -3,6 +3,7 @@
 #include "libbake/layer_filters.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace libbake {
 
@@ -74,6 +75,169 @@ std::vector<uint16_t> smoothFootprints(const LayerStack& st, float spread_texels
                 if (ok) mask[size_t(y) * size_t(w) + size_t(x)] |= uint16_t(1u << s);
             }
     return mask;
+}
+
+}  // namespace libbake
+
+namespace libbake {
+
+namespace {
+
+using Ranges = std::array<uint16_t, 4>;
+constexpr Ranges kEmptyRanges{65535, 0, 65535, 0};
+
+uint16_t roundDown(float v) { return uint16_t(std::clamp(std::floor(v * 65535.0f), 0.0f, 65535.0f)); }
+uint16_t roundUp(float v) { return uint16_t(std::clamp(std::ceil(v * 65535.0f), 0.0f, 65535.0f)); }
+
+void merge(Ranges& into, const Ranges& r) {
+    into[0] = std::min(into[0], r[0]);
+    into[1] = std::max(into[1], r[1]);
+    into[2] = std::min(into[2], r[2]);
+    into[3] = std::max(into[3], r[3]);
+}
+
+// One column's two ranges and how many layers it holds.
+Ranges columnRanges(const LayerStack& st, int first, int layers, int x, int y, int& count) {
+    float d[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+    count = 0;
+    float last = 1.0f;
+    for (int l = 0; l < layers; ++l) {
+        const float v = st.depth[st.index(first + l, x, y)];
+        if (!(v < 1.0f)) break;  // layers increase; the sentinel ends the column
+        if (count < 3) d[count] = v;
+        last = v;
+        ++count;
+    }
+    Ranges r = kEmptyRanges;
+    if (count == 0) return r;
+    r[0] = roundDown(d[0]);
+    r[1] = roundUp(count >= 2 ? d[1] : 1.0f);
+    if (count >= 3) {
+        r[2] = roundDown(d[2]);
+        r[3] = roundUp(count % 2 == 1 ? 1.0f : last);
+    }
+    return r;
+}
+
+}  // namespace
+
+uint64_t OccupancyPyramid::bytes() const {
+    uint64_t n = 0;
+    for (const auto& level : data) n += uint64_t(level.size()) * sizeof(Ranges);
+    return n;
+}
+
+OccupancyPyramid occupancyPyramid(const LayerStack& st, const AtlasLayout& layout, int first, int layers,
+                                  PyramidReach reach) {
+    OccupancyPyramid p;
+    const int tile = layout.tile;
+    if (tile < 1 || layers < 1 || layout.frames < 1) return p;
+    p.size = 1;
+    p.levels = 1;
+    while (p.size < tile) p.size *= 2, ++p.levels;
+    p.tiles = layout.frames;
+    const size_t side = size_t(p.size);
+    p.data.assign(1, std::vector<Ranges>(size_t(p.tiles) * side * side, kEmptyRanges));
+    std::vector<Ranges> own(size_t(tile) * size_t(tile));
+    std::vector<int> counts(own.size());
+    for (int f = 0; f < p.tiles; ++f) {
+        const glm::ivec2 o = layout.origin(f);
+        for (int y = 0; y < tile; ++y)
+            for (int x = 0; x < tile; ++x) {
+                const size_t i = size_t(y) * size_t(tile) + size_t(x);
+                own[i] = columnRanges(st, first, layers, o.x + x, o.y + y, counts[i]);
+            }
+        // Level 0: each column's ranges, with its neighbours' where a filtered read reaches them (the
+        // eight around it, clamped at the tile's edge as the shader clamps its reads).
+        for (int y = 0; y < tile; ++y)
+            for (int x = 0; x < tile; ++x) {
+                const size_t i = size_t(y) * size_t(tile) + size_t(x);
+                Ranges r = own[i];
+                bool disagree = false;
+                for (int dy = -1; dy <= 1 && reach != PyramidReach::Own; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int sx = std::clamp(x + dx, 0, tile - 1), sy = std::clamp(y + dy, 0, tile - 1);
+                        const size_t j = size_t(sy) * size_t(tile) + size_t(sx);
+                        disagree = disagree || counts[j] != counts[i];
+                        merge(r, own[j]);
+                    }
+                if (reach == PyramidReach::Bilinear && disagree) {  // a layer blended with the sentinel
+                    r[0] = std::min(r[0], r[2]);
+                    r[1] = 65535;
+                }
+                p.data[0][(size_t(f) * side + size_t(y)) * side + size_t(x)] = r;
+            }
+    }
+    for (int k = 1; k < p.levels; ++k) {
+        const size_t s = side >> k, ps = side >> (k - 1);
+        const std::vector<Ranges>& prev = p.data.back();
+        std::vector<Ranges> cur(size_t(p.tiles) * s * s, kEmptyRanges);
+        for (size_t f = 0; f < size_t(p.tiles); ++f)
+            for (size_t y = 0; y < s; ++y)
+                for (size_t x = 0; x < s; ++x) {
+                    Ranges& r = cur[(f * s + y) * s + x];
+                    for (size_t c = 0; c < 4; ++c)
+                        merge(r, prev[(f * ps + 2 * y + (c >> 1)) * ps + 2 * x + (c & 1)]);
+                }
+        p.data.push_back(std::move(cur));
+    }
+    return p;
+}
+
+}  // namespace libbake
+
+namespace libbake {
+
+uint64_t UnionGrid::bytes() const {
+    uint64_t n = 0;
+    for (const auto& level : data) n += level.size();
+    return n;
+}
+
+UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector<glm::ivec3>& to_axis,
+                    int resolution, int size) {
+    UnionGrid g;
+    if (axes.empty() || axes.size() != to_axis.size() || size < 1 || axes[0].size < size) return g;
+    const OccupancyPyramid& p0 = axes[0];
+    g.size = size;
+    g.tiles = p0.tiles;
+    while ((p0.size >> g.first_level) > size) ++g.first_level;
+    const size_t n = size_t(size);
+    const double block = double(1 << g.first_level) / double(resolution);  // a block's side, texture units
+    std::vector<uint8_t> cur(size_t(g.tiles) * n * n * n, 0);
+    for (size_t f = 0; f < size_t(g.tiles); ++f)
+        for (size_t m = 0; m < n; ++m)
+            for (size_t j = 0; j < n; ++j)
+                for (size_t i = 0; i < n; ++i) {
+                    const size_t idx[3] = {i, j, m};
+                    bool marked = false;
+                    for (size_t a = 0; a < axes.size() && !marked; ++a) {
+                        const glm::ivec3 t = to_axis[a];
+                        const size_t x = idx[t.x], y = idx[t.y], z = idx[t.z];
+                        const auto& r = axes[a].data[size_t(g.first_level)][(f * n + y) * n + x];
+                        const double lo = double(z) * block, hi = double(z + 1) * block;
+                        marked = (r[0] / 65535.0 <= hi && lo <= r[1] / 65535.0) ||
+                                 (r[2] / 65535.0 <= hi && lo <= r[3] / 65535.0);
+                    }
+                    cur[((f * n + m) * n + j) * n + i] = marked ? 1 : 0;
+                }
+    g.data.push_back(cur);
+    for (size_t s = n / 2; s >= 1; s /= 2) {
+        const size_t ps = s * 2;
+        const std::vector<uint8_t>& prev = g.data.back();
+        std::vector<uint8_t> next(size_t(g.tiles) * s * s * s, 0);
+        for (size_t f = 0; f < size_t(g.tiles); ++f)
+            for (size_t m = 0; m < s; ++m)
+                for (size_t j = 0; j < s; ++j)
+                    for (size_t i = 0; i < s; ++i) {
+                        uint8_t v = 0;
+                        for (size_t c = 0; c < 8; ++c)
+                            v |= prev[((f * ps + 2 * m + (c >> 2)) * ps + 2 * j + ((c >> 1) & 1)) * ps + 2 * i + (c & 1)];
+                        next[((f * s + m) * s + j) * s + i] = v;
+                    }
+        g.data.push_back(std::move(next));
+    }
+    return g;
 }
 
 }  // namespace libbake

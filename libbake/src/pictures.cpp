@@ -100,3 +100,32 @@ void PictureGrid::place(int k, const std::vector<uint8_t>& pixels, int channels,
 }
 
 }  // namespace libbake
+
+namespace libbake {
+
+namespace {
+
+// The heat ramp at t in [0, 1]: dark blue, red, yellow, white.
+void heatColour(double t, uint8_t* rgb) {
+    static const double stops[4][3] = {{0.10, 0.10, 0.45}, {0.85, 0.10, 0.10}, {1.0, 0.85, 0.10}, {1.0, 1.0, 1.0}};
+    t = std::clamp(t, 0.0, 1.0) * 3.0;
+    const int i = std::min(2, int(t));
+    const double f = t - i;
+    for (int c = 0; c < 3; ++c) rgb[c] = uint8_t(std::lround(255.0 * (stops[i][c] * (1.0 - f) + stops[i + 1][c] * f)));
+}
+
+}  // namespace
+
+std::vector<uint8_t> heatMap(const std::vector<uint32_t>& counts, int width, int height, uint32_t scale) {
+    std::vector<uint8_t> rgb(size_t(width) * size_t(height) * 3, 0);
+    const double top = std::log(double(std::max<uint32_t>(scale, 2)));
+    for (size_t i = 0; i < counts.size() && i < size_t(width) * size_t(height); ++i)
+        if (counts[i] > 0) heatColour(std::log(double(counts[i])) / top, &rgb[i * 3]);
+    const int bar = std::min(height, std::max(8, height / 16));
+    for (int y = height - bar; y < height; ++y)
+        for (int x = 0; x < width; ++x) heatColour(width > 1 ? double(x) / double(width - 1) : 1.0,
+                                                   &rgb[(size_t(y) * size_t(width) + size_t(x)) * 3]);
+    return rgb;
+}
+
+}  // namespace libbake

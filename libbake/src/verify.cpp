@@ -147,7 +147,8 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
     nlohmann::json j;
     nlohmann::json list = nlohmann::json::array();
     double iou_min = 1.0, dmed = 0.0, dp95 = 0.0, nmed = 0.0, psnr_min = 100.0, cpsnr_min = 100.0,
-           ipsnr_min = 100.0;
+           ipsnr_min = 100.0, steps_sum = 0.0;
+    uint32_t steps_max = 0;
     for (const ViewMetrics& m : views) {
         list.push_back({{"name", m.view.name},
                         {"azimuth", m.view.azimuth_deg},
@@ -161,7 +162,11 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                         {"albedo_psnr_db", m.albedo_psnr_db},
                         {"color_psnr_db", m.color_psnr_db},
                         {"image_psnr_db", m.image_psnr_db},
-                        {"shadow_agreement", m.shadow_agreement}});
+                        {"shadow_agreement", m.shadow_agreement},
+                        {"steps_mean", m.steps_mean},
+                        {"steps_max", m.steps_max}});
+        steps_sum += m.steps_mean;
+        steps_max = std::max(steps_max, m.steps_max);
         iou_min = std::min(iou_min, m.iou);
         dmed = std::max(dmed, m.depth_error_median);
         dp95 = std::max(dp95, m.depth_error_p95);
@@ -178,7 +183,9 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                     {"normal_error_median_deg_max", nmed},
                     {"albedo_psnr_min", psnr_min},
                     {"color_psnr_min", cpsnr_min},
-                    {"image_psnr_min", ipsnr_min}};
+                    {"image_psnr_min", ipsnr_min},
+                    {"steps_mean", views.empty() ? 0.0 : steps_sum / double(views.size())},
+                    {"steps_max", steps_max}};
     nlohmann::json th = nlohmann::json::object(), failed = nlohmann::json::array();
     auto check = [&](const char* name, const std::optional<double>& limit, double value, bool lower_is_better) {
         if (!limit) return;

@@ -64,6 +64,9 @@ layout(location = 4) out vec4 outPath;      // translucent: world direction leav
 
 // @include shading.glsl
 // @include impostor_sampling.glsl
+#if IMPOSTOR_MARCH == 1
+// @include impostor_pyramid.glsl
+#endif
 // @include impostor_traversal.glsl
 // @include impostor_axes.glsl
 // @include impostor_modes.glsl
@@ -112,11 +115,21 @@ bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
     return true;
 }
 
+// With uCountFetches every fragment adds its texture reads to its pixel (rays that miss included).
+layout(r32ui) uniform uimage2D uFetchImage;
+uniform bool uCountFetches;
+void countFetches() {
+    if (uCountFetches) imageAtomicAdd(uFetchImage, ivec2(gl_FragCoord.xy), uint(gFetches));
+}
+
 void main() {
     vec3 d = vDir;
     vec3 p, n;
     vec4 albedo;
-    if (!viewHit(d, p, n, albedo)) discard;
+    if (!viewHit(d, p, n, albedo)) {
+        countFetches();
+        discard;
+    }
 
     vec3 objPoint = uCenter + (transpose(uToUvw) * p - 0.5) * (2.0 * uHalfSize);
     vec3 world = (vModel * vec4(objPoint, 1.0)).xyz;
@@ -142,4 +155,5 @@ void main() {
     outAlbedo = albedo;
     vec4 clip = uViewProj * vec4(world, 1.0);
     gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
+    countFetches();
 }

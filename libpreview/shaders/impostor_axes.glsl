@@ -33,47 +33,61 @@ float confirmCrossing(int k, vec3 qa, vec3 qb, float g, bool even) {
     return best;
 }
 
-// Axis k's part of stepAxes: its column under b read once; `fk`: the fraction of a-b where the ray
-// crosses that column's first layer towards the other side (2: none). (Called with constant k, so that
-// the compiler unrolls the axes and every uniform index is constant.)
-void stepAxis(int k, vec3 a, vec3 b, bool ins, out float fk, inout float distB, inout bool insB) {
+// Axis k's part of stepAxes: its column under the segment's midpoint read once; `fk`: the fraction of a-b
+// where the ray crosses that column's first layer towards the other side (2: none); the nearest-boundary
+// rule's inputs at the fractions `at` of a-b (the column's nearest layer along the axis and whether the
+// point is inside it), merged into distB and insB where this axis is the nearest so far. (Called with
+// constant k, so that the compiler unrolls the axes and every uniform index is constant.)
+void stepAxis(int k, vec3 a, vec3 b, bool ins, vec4 at, out float fk, inout vec4 distB, inout bvec4 insB) {
     vec3 qa = axisPoint(k, a), qb = axisPoint(k, b), qm = 0.5 * (qa + qb);
     float dz = qb.z - qa.z;
     bool moves = abs(dz) > 1e-7;
     bool even = (dz > 0.0) != ins;  // the layers that lead to the other side
-    float below = 0.0, e = 2.0;
+    vec4 qz = qa.z + dz * at;
+    vec4 below = vec4(0.0), e = vec4(2.0);
     fk = 2.0;
     for (int s = 0; s < (uAxisLayers[k] + 3) / 4; ++s) {
         vec4 d = depthSlice(qm.xy, uAxisBase[k] / 4 + s);
-        vec4 valid = vec4(lessThan(d, vec4(1.0)));
-        below += dot(valid, vec4(lessThan(d, vec4(qm.z))));
-        e = min(e, minOf(mix(vec4(2.0), abs(d - qm.z), valid)));
+        for (int c = 0; c < 4; ++c) {
+            if (d[c] >= 1.0) break;
+            below += vec4(lessThan(vec4(d[c]), qz));
+            e = min(e, abs(vec4(d[c]) - qz));
+        }
         if (moves) {
+            vec4 valid = vec4(lessThan(d, vec4(1.0)));
             vec4 g = (d - qa.z) / dz;
             vec4 ok = valid * parityMask(even) * vec4(greaterThanEqual(g, vec4(0.0))) * vec4(lessThanEqual(g, vec4(1.0)));
             fk = min(fk, minOf(mix(vec4(2.0), g, ok)));
         }
         if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
     }
-    if (e < distB) {
-        distB = e;
-        insB = (int(below) & 1) == 1;
-    }
+    bvec4 nearer = lessThan(e, distB);
+    distB = mix(distB, e, vec4(nearer));
+    bvec4 odd = equal(ivec4(below) & ivec4(1), ivec4(1));
+    insB = bvec4(mix(vec4(insB), vec4(odd), vec4(nearer)));
 }
 
+// The fractions of a segment where stepAxes applies the nearest-boundary rule: a linear march's long
+// segment at its midpoint only (the columns read are the midpoint's); a hierarchical march's voxel, whose
+// columns are the same all along it, at four points (the rule's state can change inside a voxel where
+// the axes' nearest layers trade places; the extra points cost no texture reads).
+const vec4 kSegmentMidpoint = vec4(0.5);
+const vec4 kVoxelPoints = vec4(0.25, 0.5, 0.75, 1.0);
+
 // One segment a-b (primary texture space) of a march that is `ins` at a, one column read per axis: true
-// when it may meet a boundary. `f[k]`: where along a-b axis k's column under b has a layer towards the
-// other side (2: none; not yet confirmed, see confirmAxes); `flips`: the nearest-boundary rule puts b on
-// the other side.
-bool stepAxes(vec3 a, vec3 b, bool ins, out vec3 f, out bool flips) {
-    float distB = 3.0;
-    bool insB = false;
+// when it may meet a boundary. `f[k]`: where along a-b axis k's column has a layer towards the other side
+// (2: none; not yet confirmed, see confirmAxes); `flipAt`: the first of the fractions `at` where the
+// nearest-boundary rule puts the ray on the other side (2: none).
+bool stepAxes(vec3 a, vec3 b, bool ins, vec4 at, out vec3 f, out float flipAt) {
+    vec4 distB = vec4(3.0);
+    bvec4 insB = bvec4(false);
     f = vec3(2.0);
-    stepAxis(0, a, b, ins, f.x, distB, insB);
-    stepAxis(1, a, b, ins, f.y, distB, insB);
-    if (uAxes > 2) stepAxis(2, a, b, ins, f.z, distB, insB);
-    flips = insB != ins;
-    return flips || min(f.x, min(f.y, f.z)) <= 1.0;
+    stepAxis(0, a, b, ins, at, f.x, distB, insB);
+    stepAxis(1, a, b, ins, at, f.y, distB, insB);
+    if (uAxes > 2) stepAxis(2, a, b, ins, at, f.z, distB, insB);
+    bvec4 other = notEqual(insB, bvec4(ins));
+    flipAt = other.x ? at.x : (other.y ? at.y : (other.z ? at.z : (other.w ? at.w : 2.0)));
+    return flipAt <= 1.0 || min(f.x, min(f.y, f.z)) <= 1.0;
 }
 
 // The candidates f of stepAxes confirmed in the columns at their crossings: the first confirmed fraction
@@ -159,19 +173,50 @@ float solveAxes(vec3 o, vec3 d, bool ins, float ta, float tb, int steps, int axi
 // and segment; candidates are confirmed, and crossings solved, after the scan stops (SIMD lanes that
 // stop at different segments then share that work), resuming where a candidate did not hold.
 bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int binarySteps, out float t) {
+    t = t1;
+#if IMPOSTOR_MARCH == 1
+    // Hierarchical: the voxels the pyramid walk hands over are the segments, each in one column of every
+    // axis (`steps` is not used); tSafe moves past every block the walk skipped.
+    if (!clipToCube(o, d, t0, t1)) return false;
+    float tc = t0, tSafe = t0, ta, tb;
+    int level = uPyramidTop;
+    while (nextCandidate(o, d, ins, t1, tc, level, tSafe, ta, tb)) {
+        vec3 f;
+        float flipAt;
+        if (!stepAxes(o + d * ta, o + d * tb, ins, kVoxelPoints, f, flipAt)) {
+            tSafe = tb;  // the rule holds `ins` at the voxel's end
+            continue;
+        }
+        float g = confirmAxes(o + d * ta, o + d * tb, ins, f);
+        if (g <= 1.0) {
+            t = mix(ta, tb, g);
+            return true;
+        }
+        int axis;
+        float tm = mix(ta, tb, min(flipAt, 1.0));
+        if (flipAt <= 1.0 && decideAxes(o + d * tm, axis) != ins) {
+            t = solveAxes(o, d, ins, flipAt > 0.3 ? mix(ta, tb, flipAt - 0.25) : tSafe, tm, binarySteps, axis);
+            return true;
+        }
+        tSafe = tm;
+    }
+    return false;
+#else
     float len = (t1 - t0) / float(steps);
     float tSafe = t0;  // the last point known to be on the `ins` side (a segment's midpoint)
     int i = 0;
     float ta = t0, tb = t0;
     for (int round = 0; round < 6 && i < steps; ++round) {
         vec3 f = vec3(2.0);
-        bool flips = false, found = false;
+        float flipAt = 2.0;
+        bool found = false;
         for (; i < steps && !found; ++i) {
             if (tb > t0) tSafe = 0.5 * (ta + tb);  // the previous segment's midpoint
             ta = t0 + len * float(i);
             tb = ta + len;
-            found = stepAxes(o + d * ta, o + d * tb, ins, f, flips);
+            found = stepAxes(o + d * ta, o + d * tb, ins, kSegmentMidpoint, f, flipAt);
         }
+        bool flips = flipAt <= 1.0;
         if (!found) return false;
         float g = confirmAxes(o + d * ta, o + d * tb, ins, f);
         if (g <= 1.0) {
@@ -187,6 +232,7 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
         tSafe = tm;
     }
     return false;
+#endif
 }
 
 // Axis k's contribution to surfaceAxes: its nearest layer at p, if within a texel of the nearest of all

@@ -14,6 +14,8 @@ vec2 atlasUv(vec2 uv) {
     return (origin + clamp(uv * uTileSize, vec2(0.5), vec2(uTileSize - 0.5))) / uAtlasSize;
 }
 
+int gFetches = 0;  // texture reads of the march (depth slices, pyramid blocks): the fetch count's unit
+
 const bool uSmooth = IMPOSTOR_SMOOTH != 0;  // topology-aware bilinear depths and normals (see depthSlice)
 
 // The 2 x 2 texels around uv for bilinear filtering: the lower-left one and the weights.
@@ -41,6 +43,7 @@ bool smoothAt(vec2 uv, int s) {
 // on the solid's topology: the staircase of nearest depths becomes the continuous surface it samples,
 // while silhouettes and depth discontinuities stay sharp.
 vec4 depthSlice(vec2 uv, int s) {
+    gFetches++;
     if (uSmooth && smoothAt(uv, s)) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
 }

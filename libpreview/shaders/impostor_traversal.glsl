@@ -57,6 +57,26 @@ float firstCrossing(vec3 a, vec3 b) {
 // segmentHits): its ends ta, tb; false when none does. Ending inside catches entries through a column's
 // side that the midpoint column cannot see.
 bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float ta, out float tb) {
+#if IMPOSTOR_MARCH == 1
+    // Hierarchical: the segments are the voxels the pyramid walk hands over, each in one column (`steps`
+    // is not used).
+    ta = t0;
+    tb = t0;
+    if (!clipToCube(o, d, t0, t1)) return false;
+    float t = t0, tSafe = t0;
+    int level = uPyramidTop;
+    while (nextCandidate(o, d, false, t1, t, level, tSafe, ta, tb)) {
+        // Smooth depths vary inside a voxel's column: its quarters, each against the surface under its own
+        // midpoint (nearest depths: the voxel at once).
+        float len = (tb - ta) / float(uSmooth ? 4 : 1), t1q = tb;
+        for (int q = 0; q < (uSmooth ? 4 : 1); ++q) {
+            ta = t1q - len * float((uSmooth ? 4 : 1) - q);
+            tb = ta + len;
+            if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
+        }
+    }
+    return false;
+#else
     float len = (t1 - t0) / float(steps);
     for (int i = 0; i < steps; ++i) {
         ta = t0 + len * float(i);
@@ -64,6 +84,7 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
         if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
     }
     return false;
+#endif
 }
 
 // Bisection on the inside test: narrows [ta, tb] around the place where o + t d stops being `ins`.
@@ -149,9 +170,17 @@ float nextBoundary(vec3 q, vec3 l, bool ins, out bool sideWall, out vec3 nPoint)
     // sample still inside.
     float exitT = sphereExit(q, l) + 4.0 * uTexel;
     if (exitT <= 0.0) return -1.0;
+#if IMPOSTOR_MARCH == 1
+    float t0 = 0.0, t = 0.0, tSafe = 0.0, ta, tb;
+    int level = uPyramidTop;
+    if (!clipToCube(q, l, t0, exitT)) return -1.0;
+    t = t0;
+    while (nextCandidate(q, l, ins, exitT, t, level, tSafe, ta, tb)) {
+#else
     float stepS = exitT / float(uLinearSteps);
     for (int i = 0; i < uLinearSteps; ++i) {
         float ta = stepS * float(i), tb = stepS * float(i + 1);
+#endif
         vec3 a0 = q + l * ta, a1 = q + l * tb;
         bool flips = inside(a1) != ins;
         if (!flips && !layerWithin(a0, a1)) continue;

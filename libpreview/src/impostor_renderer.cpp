@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
@@ -53,9 +54,18 @@ const char* filterName(TextureFilter f) {
 }
 
 uint64_t frameBytes(int width, int height) {
-    // Attachments RGBA8 + 3 x RGBA32F + RGBA8 + depth32F = 60 B, read back once (60 B), the Frame's
-    // buffers (about 90 B) and the picture (4 B) per pixel.
-    return uint64_t(width) * uint64_t(height) * 214;
+    // Attachments RGBA8 + 4 x RGBA32F + depth32F + the fetch counter (R32UI) = 92 B, read back once
+    // (92 B), the Frame's buffers (about 90 B) and the picture (4 B) per pixel.
+    return uint64_t(width) * uint64_t(height) * 278;
+}
+
+const char* marchName(March m) { return m == March::Linear ? "linear" : "hierarchical"; }
+
+bool parseMarch(const std::string& name, March& m) {
+    if (name == "auto" || name == "hierarchical") m = March::Hierarchical;
+    else if (name == "linear") m = March::Linear;
+    else return false;
+    return true;
 }
 
 TextureFilter defaultFilter(libtrace::ShadingMode mode, int axes) {
@@ -74,14 +84,17 @@ bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFil
 struct ImpostorRenderer::Gl {
     GLuint program = 0, vao = 0, quad = 0, instances = 0;
     GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0, env_tex = 0, smooth_mask = 0, linear_sampler = 0;
+    GLuint pyramid[3] = {0, 0, 0};  // occupancy pyramids per TextureFilter (what a read reaches), built on first use
+    GLuint union_grid[3] = {0, 0, 0};  // multi-axis: their union as 3D grids (libbake::unionGrid), per filter
+    int union_level = 99, union_size = 0;
     const libtrace::EnvironmentMap* env_source = nullptr;  // what env_tex holds
-    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0;
+    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0, fetches = 0;
     int fb_w = 0, fb_h = 0;
 
     ~Gl() {
-        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, env_tex, smooth_mask, color,
-                        surface,   albedo,     flags,      path,    zbuffer};
-        glDeleteTextures(11, tex);
+        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, env_tex,    smooth_mask, color,   surface,
+                        albedo,    flags,      path,       zbuffer,    pyramid[0],  pyramid[1], pyramid[2], fetches, union_grid[0], union_grid[1], union_grid[2]};
+        glDeleteTextures(18, tex);
         if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
         GLuint bufs[] = {quad, instances};
@@ -94,9 +107,9 @@ struct ImpostorRenderer::Gl {
     // permutations): llvmpipe runs every branch of a uniform `if` under a mask, so a mode's code costs all
     // the others their time. Compiled on first use.
     std::map<int, GLuint> variants;
-    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes) {
+    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march) {
         const int mode = int(shading);
-        const int key = (axes * 4 + mode) * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
+        const int key = ((int(march) * 4 + axes) * 4 + mode) * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
@@ -104,6 +117,7 @@ struct ImpostorRenderer::Gl {
         frag.insert(eol + 1, "#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
                                  std::to_string(shadows ? 1 : 0) + "\n#define IMPOSTOR_SMOOTH " +
                                  std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
+                                 "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
                                  "\n");
         GLuint vs = compile(GL_VERTEX_SHADER, kImpostorVert, "impostor.vert");
         GLuint fs = compile(GL_FRAGMENT_SHADER, frag.c_str(), "impostor.frag");
@@ -128,8 +142,8 @@ struct ImpostorRenderer::Gl {
     void framebuffer(int w, int h) {
         if (fbo && w == fb_w && h == fb_h) return;
         if (fbo) {
-            GLuint tex[] = {color, surface, albedo, flags, path, zbuffer};
-            glDeleteTextures(6, tex);
+            GLuint tex[] = {color, surface, albedo, flags, path, zbuffer, fetches};
+            glDeleteTextures(7, tex);
             glDeleteFramebuffers(1, &fbo);
         }
         fb_w = w;
@@ -145,7 +159,7 @@ struct ImpostorRenderer::Gl {
         attach(color, GL_RGBA8, GL_COLOR_ATTACHMENT0);
         attach(surface, GL_RGBA32F, GL_COLOR_ATTACHMENT1);
         attach(albedo, GL_RGBA32F, GL_COLOR_ATTACHMENT2);
-        attach(flags, GL_RGBA8, GL_COLOR_ATTACHMENT3);
+        attach(flags, GL_RGBA32F, GL_COLOR_ATTACHMENT3);
         attach(path, GL_RGBA32F, GL_COLOR_ATTACHMENT4);
         attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
         const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
@@ -153,6 +167,10 @@ struct ImpostorRenderer::Gl {
         glDrawBuffers(5, draw);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             glFail("framebuffer incomplete");
+        // The fetch counter: every fragment adds its texture reads (an image, so that rays that miss count).
+        glGenTextures(1, &fetches);
+        glBindTexture(GL_TEXTURE_2D, fetches);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32UI, w, h);
     }
 };
 
@@ -192,7 +210,84 @@ libbake::LayerStack joinAxes(const libbake::Atlas& a, glm::ivec3& layers, glm::i
 
 ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)) {
     axis_count_ = std::max(1, int(atlas_.bakes.size()));
-    upload(joinAxes(atlas_, axis_layers_, axis_base_));
+    const libbake::LayerStack joined = joinAxes(atlas_, axis_layers_, axis_base_);
+    upload(joined);
+    uploadPyramid(joined, defaultFilter(libtrace::ShadingMode::Opaque, axis_count_));
+}
+
+// The occupancy pyramid of every bake axis in one 2D array texture with its mip levels: slice
+// frame * axes + k is axis k's for that frame (RGBA16, level 0 the smallest power of two holding a tile).
+void ImpostorRenderer::uploadPyramid(const libbake::LayerStack& st, TextureFilter filter) {
+    const libbake::PyramidReach reach = filter == TextureFilter::Nearest  ? libbake::PyramidReach::Own
+                                        : filter == TextureFilter::Smooth ? libbake::PyramidReach::Smooth
+                                                                          : libbake::PyramidReach::Bilinear;
+    std::vector<libbake::OccupancyPyramid> axes;
+    for (int k = 0; k < axis_count_; ++k)
+        axes.push_back(libbake::occupancyPyramid(st, atlas_.layout, axis_base_[k], axis_layers_[k], reach));
+    const libbake::OccupancyPyramid& p0 = axes[0];
+    const int slices = p0.tiles * axis_count_;
+    GLint max_layers = 0;
+    glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
+    if (slices > max_layers)
+        throw libbake::Error(libbake::ErrorCode::TooLarge, atlas_.dir,
+                             std::to_string(p0.tiles) + " frames x " + std::to_string(axis_count_) +
+                                 " axes need more texture array slices than this OpenGL has (" +
+                                 std::to_string(max_layers) + ")");
+    GLuint& tex = gl_->pyramid[int(filter)];
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, p0.levels, GL_RGBA16, p0.size, p0.size, slices);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    for (int level = 0; level < p0.levels; ++level) {
+        const size_t side = size_t(p0.size >> level), plane = side * side;
+        std::vector<uint16_t> texels(plane * size_t(slices) * 4);
+        for (int f = 0; f < p0.tiles; ++f)
+            for (int k = 0; k < axis_count_; ++k)
+                std::memcpy(&texels[(size_t(f * axis_count_ + k) * plane) * 4],
+                            &axes[size_t(k)].data[size_t(level)][size_t(f) * plane], plane * 8);
+        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, level, 0, 0, 0, GLsizei(side), GLsizei(side), slices, GL_RGBA,
+                        GL_UNSIGNED_SHORT, texels.data());
+    }
+    pyramid_levels_ = p0.levels;
+    if (axis_count_ > 1) uploadUnion(axes, filter);
+    if (glGetError() != GL_NO_ERROR) glFail("uploading the occupancy pyramid failed");
+}
+
+// Multi-axis: the pyramids' union as 3D grids (one R8 3D texture, frames stacked along w, one mip level
+// per pyramid level from the grid's first), at most 128^3 per frame and within the GL's 3D size.
+void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>& axes, TextureFilter filter) {
+    GLint max3d = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+    const int tiles = axes[0].tiles;
+    int size = std::min(axes[0].size, 128);
+    while (size > 1 && int64_t(size) * tiles > max3d) size /= 2;
+    if (size < 4) return;  // too many frames for a useful grid: the march reads every axis's pyramid
+    std::vector<glm::ivec3> to_axis;
+    for (int k = 0; k < axis_count_; ++k) {
+        glm::ivec3 t(0);
+        for (int c = 0; c < 3; ++c)
+            for (int p = 0; p < 3; ++p)
+                if (atlas_.axes[p] == atlas_.bakes[size_t(k)].axes[c]) t[c] = p;
+        to_axis.push_back(t);
+    }
+    const libbake::UnionGrid u = libbake::unionGrid(axes, to_axis, atlas_.resolution, size);
+    GLuint& tex = gl_->union_grid[int(filter)];
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_3D, tex);
+    glTexStorage3D(GL_TEXTURE_3D, GLsizei(u.data.size()), GL_R8, size, size, size * tiles);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    for (size_t k = 0; k < u.data.size(); ++k) {
+        const GLsizei s = GLsizei(size >> k);
+        std::vector<uint8_t> texels(u.data[k].size());
+        for (size_t i = 0; i < texels.size(); ++i) texels[i] = u.data[k][i] ? 255 : 0;
+        glTexSubImage3D(GL_TEXTURE_3D, GLint(k), 0, 0, 0, s, s, s * tiles, GL_RED, GL_UNSIGNED_BYTE, texels.data());
+    }
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    gl_->union_level = u.first_level;
+    gl_->union_size = size;
 }
 
 namespace {
@@ -270,7 +365,8 @@ int uploadNormals(GLuint& tex, const libbake::LayerStack& st) {
 
 void ImpostorRenderer::upload(const libbake::LayerStack& st) {
     Gl& g = *gl_;
-    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_);  // a broken shader fails here
+    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
+                          March::Hierarchical);  // a broken shader fails here
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
     uploadDepth(g.depth_tex, st, atlas_.depth_format);
@@ -356,6 +452,10 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     const float normal_lod = std::clamp(o.normal_lod, 0.0f, float(std::max(0, normal_levels_ - 1)));
     glUniform1f(loc("uNormalLod"), normal_lod);
     glUniform1i(loc("uHasEnvMap"), li.environment_map != nullptr);
+    glUniform1i(loc("uPyramidTop"), pyramid_levels_ - 1);
+    glUniform1i(loc("uUnionLevel"), gl_->union_grid[int(o.filter)] ? gl_->union_level : 99);
+    glUniform1i(loc("uUnionSize"), gl_->union_size);
+    glUniform1i(loc("uCountFetches"), o.count_fetches);
 }
 
 // The environment image: uploaded once per map (RGB32F, u repeats, v clamps, bilinear).
@@ -410,6 +510,14 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     glActiveTexture(GL_TEXTURE6);
     glBindTexture(GL_TEXTURE_2D, g.smooth_mask);
     glUniform1i(loc("uSmoothMask"), 6);
+    glActiveTexture(GL_TEXTURE7);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, g.pyramid[int(o.filter)]);
+    glUniform1i(loc("uPyramid"), 7);
+    glActiveTexture(GL_TEXTURE8);
+    glBindTexture(GL_TEXTURE_3D, g.union_grid[int(o.filter)]);
+    glUniform1i(loc("uUnion"), 8);
+    glBindImageTexture(0, g.fetches, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glUniform1i(loc("uFetchImage"), 0);
 }
 
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
@@ -445,12 +553,21 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
 
     const libtrace::Lighting& li = o.lighting;
-    g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_);
+    if (o.march == March::Hierarchical && !g.pyramid[int(o.filter)]) {
+        glm::ivec3 layers, base;  // this filter's pyramid, built on first use (the default's at load)
+        uploadPyramid(joinAxes(atlas_, layers, base), o.filter);
+    }
+    if (o.count_fetches) {
+        const GLuint zero_u = 0;
+        glClearTexImage(g.fetches, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
+    }
+    g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march);
     glUseProgram(g.program);
     setUniforms(cam, o);
     bindTextures(o);
     const auto t0 = std::chrono::steady_clock::now();
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));
+    if (o.count_fetches) glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("draw failed (error " + std::to_string(e) + ")");
@@ -464,8 +581,8 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
     const int w = cam.width, h = cam.height;
     const libtrace::Lighting& li = o.lighting;
     const size_t n = size_t(w) * size_t(h);
-    std::vector<uint8_t> rgba(n * 4), flags(n * 4);
-    std::vector<float> surface(n * 4), albedo(n * 4), path(n * 4), depth(n);
+    std::vector<uint8_t> rgba(n * 4);
+    std::vector<float> surface(n * 4), albedo(n * 4), path(n * 4), depth(n), flags(n * 4);
     auto read = [&](GLenum attachment, GLenum type, void* data) {
         glReadBuffer(attachment);
         glReadPixels(0, 0, w, h, GL_RGBA, type, data);
@@ -473,10 +590,18 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
     read(GL_COLOR_ATTACHMENT0, GL_UNSIGNED_BYTE, rgba.data());
     read(GL_COLOR_ATTACHMENT1, GL_FLOAT, surface.data());
     read(GL_COLOR_ATTACHMENT2, GL_FLOAT, albedo.data());
-    read(GL_COLOR_ATTACHMENT3, GL_UNSIGNED_BYTE, flags.data());
+    read(GL_COLOR_ATTACHMENT3, GL_FLOAT, flags.data());
     read(GL_COLOR_ATTACHMENT4, GL_FLOAT, path.data());
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
     PreviewFrame out;
+    if (o.count_fetches) {
+        std::vector<uint32_t> fetches(n);
+        glBindTexture(GL_TEXTURE_2D, gl_->fetches);
+        glGetTexImage(GL_TEXTURE_2D, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, fetches.data());
+        out.fetches.resize(n);
+        for (int y = 0; y < h; ++y)
+            std::memcpy(&out.fetches[size_t(y) * size_t(w)], &fetches[size_t(h - 1 - y) * size_t(w)], size_t(w) * 4);
+    }
     out.frame.resize(w, h);
     out.rgba.resize(n * 4);
     out.depth.resize(n);
@@ -504,7 +629,7 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
             out.frame.exit_dir[dst] = glm::vec3(path[src * 4], path[src * 4 + 1], path[src * 4 + 2]);
             out.frame.inside[dst] = path[src * 4 + 3];
             out.frame.covered[dst] = 1;
-            out.frame.shadowed[dst] = flags[src * 4] > 127;
+            out.frame.shadowed[dst] = flags[src * 4] > 0.5f;
             out.frame.distance[dst] = s[0];
             out.frame.normal[dst] = glm::vec3(s[1], s[2], s[3]);
             out.frame.albedo[dst] = glm::make_vec4(&albedo[src * 4]);

@@ -1,5 +1,7 @@
 #include "libpreview/verify_atlas.h"
 
+#include <algorithm>
+
 #include "libbake/error.h"
 
 namespace libpreview {
@@ -16,6 +18,8 @@ VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& po
                                  "has no frame " + std::to_string(k) + " (0 to " + std::to_string(frame_count - 1) + ")");
     const std::vector<libbake::ViewDirection> views = o.views.empty() ? libbake::defaultViews() : o.views;
     const bool color_error = o.render.lighting.mode != libtrace::ShadingMode::Opaque;
+    RenderOptions render = o.render;
+    render.count_fetches = true;
     VerifyResult out;
     libtrace::Mesh mesh = posed.first.mesh;
     for (int k : frames) {
@@ -24,8 +28,12 @@ VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& po
         for (const libbake::ViewDirection& view : views) {
             const libtrace::Camera cam = o.rig.camera(view, atlas.center, atlas.radius);
             const libtrace::Frame ref = libtrace::renderReference(scene, cam, o.render.lighting);
-            const PreviewFrame imp = renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, o.render);
+            const PreviewFrame imp = renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, render);
             libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, atlas.radius);
+            uint64_t sum = 0, pixels = 0;
+            for (uint32_t n : imp.fetches)
+                if (n > 0) sum += n, ++pixels, m.steps_max = std::max(m.steps_max, n);
+            m.steps_mean = pixels ? double(sum) / double(pixels) : 0.0;
             m.view = view;
             if (frame_count > 1) m.view.name = "frame " + std::to_string(k) + ": " + view.name;
             out.views.push_back(m);
@@ -45,7 +53,8 @@ nlohmann::json verifyReport(const VerifyResult& r, const VerifyOptions& o, const
     const RenderOptions& ro = o.render;
     const libtrace::Lighting& li = ro.lighting;
     report["size"] = {o.rig.width, o.rig.height};
-    report["render"] = {{"linear_steps", ro.linear_steps},
+    report["render"] = {{"march", marchName(ro.march)},
+                        {"linear_steps", ro.linear_steps},
                         {"binary_steps", ro.binary_steps},
                         {"filter", filterName(ro.filter)},
                         {"mode", libtrace::shadingModeName(li.mode)},

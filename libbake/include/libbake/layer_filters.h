@@ -1,7 +1,9 @@
 // Filters over a baked layer stack that a renderer computes when it loads an atlas (as an engine would at
-// import): the normals' mip levels and the smooth filter's footprint mask.
+// import): the normals' mip levels, the smooth filter's footprint mask and the hierarchical march's
+// occupancy pyramid.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <vector>
@@ -25,5 +27,47 @@ std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& stack, int
 // sides). Bilinear filtering there samples one continuous surface. Slices past 16 (64 layers) stay 0.
 std::vector<uint16_t> smoothFootprints(const LayerStack& stack, float spread_texels = 32.0f,
                                        float thin_texels = 2.5f);
+
+// The hierarchical march's empty-space pyramid (a min-max mipmap over the columns, as maximum mipmaps are
+// for height fields), one per frame tile of one bake axis's layers [first_layer, first_layer + layers) of
+// `stack`. Level 0 is `size` x `size` (the smallest power of two holding the tile, the rest empty), level
+// k one texel per 2^k x 2^k columns, up to one texel for the tile. Each texel holds two ranges of w
+// (min, max, min, max) that together contain all the solid its columns show: the interval from layer 0 to
+// layer 1 and the one from layer 2 to the last (an odd count's last interval runs to w = 1), so the gap
+// between a stack's shells stays visible. Stored as 16-bit unsigned normalised, minima rounded down and
+// maxima up; an empty range is (1, 0). `reach` says what a read inside a column can see, for the filter
+// the renderer samples with:
+enum class PyramidReach {
+    Own,       // nearest texel: the column's own layers
+    Smooth,    // the smooth filter: bilinear where the 2 x 2 texels hold the same layers, so a column
+               // also takes its eight neighbours' ranges
+    Bilinear,  // the GPU's bilinear everywhere: every neighbour's ranges, and where neighbours disagree
+               // on a layer, it blends with the sentinel and may lie anywhere up to w = 1
+};
+struct OccupancyPyramid {
+    int size = 0;    // level 0's side
+    int levels = 0;  // log2(size) + 1
+    int tiles = 0;   // frames
+    // [level][(tile * side + y) * side + x], side = size >> level: {min A, max A, min B, max B}
+    std::vector<std::vector<std::array<uint16_t, 4>>> data;
+    uint64_t bytes() const;  // what the levels hold, as a renderer uploads them
+};
+OccupancyPyramid occupancyPyramid(const LayerStack& stack, const AtlasLayout& layout, int first_layer, int layers,
+                                  PyramidReach reach = PyramidReach::Own);
+
+// Multi-axis atlases: the blocks any axis's pyramid may hold solid in, as 3D grids in the primary axis's
+// voxels (so the march tests a coarse block with one read instead of one per axis). Level `first_level`
+// (of the pyramids) is `size`^3 per tile; each level above halves it (a block is marked where one of its
+// eight children is), up to one block per tile. A block (i, j, m) of level k covers voxels [i, i + 1) *
+// 2^k in u and likewise in v and w, of a tile `resolution` voxels a side. `to_axis[a]`: for bake axis a,
+// which primary component gives each of its (u, v, w) (the permutation between their texture spaces).
+// Data: [level - first_level][((tile * side + m) * side + j) * side + i], 1 where marked.
+struct UnionGrid {
+    int first_level = 0, size = 0, tiles = 0;
+    std::vector<std::vector<uint8_t>> data;
+    uint64_t bytes() const;
+};
+UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector<glm::ivec3>& to_axis,
+                    int resolution, int size);
 
 }  // namespace libbake

@@ -25,6 +25,10 @@ bool writeAnimation(const std::string& path, int width, int height,
                     const std::vector<std::vector<uint8_t>>& frames, double fps);
 // A linear RGB frame as sRGB RGB8 (background where nothing is covered).
 std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& background);
+// Counts per pixel (fetches, steps) as an RGB8 heat map: black for 0, then dark blue, red, yellow and
+// white at `scale` and above (a logarithmic ramp from 1, so both a few and a thousand read apart). With a
+// bar at the bottom edge (a sixteenth of the height, at least 8 rows) showing the ramp from 1 to `scale`.
+std::vector<uint8_t> heatMap(const std::vector<uint32_t>& counts, int width, int height, uint32_t scale);
 // The RGB of an RGBA8 picture.
 std::vector<uint8_t> dropAlpha(const std::vector<uint8_t>& rgba);
 

@@ -37,6 +37,10 @@ struct ViewMetrics {
     double color_psnr_db = 0.0;            // shaded sRGB colour, pixels both cover
     double image_psnr_db = 0.0;     // the whole picture, background included (the environment, translucent)
     double shadow_agreement = 1.0;  // share of pixels both cover where both agree on shadowed or lit
+    // The march's cost (filled by the caller that rendered the impostor): texture fetches per pixel, mean
+    // and most over the pixels impostor fragments ran on (its quad's footprint, misses included).
+    double steps_mean = 0.0;
+    uint32_t steps_max = 0;
 };
 
 ViewMetrics compareFrames(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius);

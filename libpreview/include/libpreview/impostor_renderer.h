@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "libbake/atlas.h"
+#include "libbake/layer_filters.h"
 #include "libtrace/camera.h"
 #include "libtrace/reference_render.h"
 
@@ -27,14 +28,26 @@ TextureFilter defaultFilter(libtrace::ShadingMode mode, int axes = 1);
 // false for anything else.
 bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& filter, int axes = 1);
 
+// How rays find the layers. Hierarchical (the default): a walk down the atlas's occupancy pyramid
+// (libbake::occupancyPyramid) that skips empty blocks whole and tests every texel column the ray passes
+// through, so nothing thinner than a step is stepped over. Linear: the paper's scheme, `linear_steps`
+// equal segments through the bounding sphere, then `binary_steps` of bisection (kept for comparison and
+// for engines that want a fixed cost).
+enum class March { Linear, Hierarchical };
+const char* marchName(March march);
+// "auto" (hierarchical), "hierarchical" or "linear"; false for anything else.
+bool parseMarch(const std::string& name, March& march);
+
 struct RenderOptions {
-    int linear_steps = 16;  // linear search steps through the bounding sphere (1 to 1024)
-    int binary_steps = 8;   // bisection steps after the first inside sample (0 to 64)
+    March march = March::Hierarchical;
+    int linear_steps = 16;  // linear march: steps through the bounding sphere (1 to 1024)
+    int binary_steps = 8;   // bisection steps after the first inside sample (0 to 64; both marches)
     TextureFilter filter = TextureFilter::Nearest;  // defaultFilter(mode, axes) for the CLI's auto
     float normal_lod = 0.0f;  // read normals from this mip level (each texel the mean of 2^lod x 2^lod)
     libtrace::Lighting lighting;  // mode, light, shadows, Fresnel, optics, environment: as the reference
     glm::vec3 background{0.0f};   // linear RGB behind the impostors
-    int shadow_steps = 32;        // linear steps of the shadow march
+    int shadow_steps = 32;        // linear march: steps of the shadow march
+    bool count_fetches = false;   // fill PreviewFrame::fetches
 };
 
 struct Instance {
@@ -47,6 +60,9 @@ struct PreviewFrame {
     std::vector<uint8_t> rgba;  // sRGB-encoded RGBA8 picture, row 0 at the top
     std::vector<float> depth;   // window depth in [0, 1], 1 where nothing was drawn
     double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
+    // With RenderOptions::count_fetches: per pixel (row 0 at the top), the texture reads every impostor
+    // fragment there made (depth slices and pyramid blocks, the march's cost), summed over instances.
+    std::vector<uint32_t> fetches;
 };
 
 // Bytes a render of width x height holds at its peak (the framebuffer's five attachments and depth, their
@@ -71,6 +87,8 @@ class ImpostorRenderer {
   private:
     struct Gl;
     void upload(const libbake::LayerStack& stack);
+    void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
+    void uploadUnion(const std::vector<libbake::OccupancyPyramid>& axes, TextureFilter filter);
     void uploadEnvironment(const libtrace::EnvironmentMap* env);
     void bindTextures(const RenderOptions& options);
     void setUniforms(const libtrace::Camera& camera, const RenderOptions& options);
@@ -79,6 +97,7 @@ class ImpostorRenderer {
     libbake::Atlas atlas_;
     bool has_normal_ = false, has_albedo_ = false;
     int normal_levels_ = 1;
+    int pyramid_levels_ = 1;
     int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)
     glm::ivec3 axis_layers_{0}, axis_base_{0};  // per axis: layers, first layer in the texture arrays
 };

@@ -1,0 +1,99 @@
+// Impostor shader, the hierarchical march's walk (included by impostor.frag after the sampling part;
+// compiled in where IMPOSTOR_MARCH is 1). The atlas's voxels (uTileSize per side: a texel column cut into
+// cubes of one texel) are grouped into blocks of 2^k voxels a side, k = 0 (a voxel) up to uPyramidTop (the
+// whole tile). For each bake axis, its occupancy pyramid (libbake::occupancyPyramid) holds per block of
+// columns two w-ranges that contain all its solid: a block is empty when, for every axis, the ray's span
+// along that axis's w inside the block misses both ranges. The walk starts at the top; an empty block is
+// skipped whole (and the walk climbs a level where it leaves its parent), a block that may hold solid is
+// entered a level down, and each voxel that may hold solid is handed to the caller as a segment for the
+// exact column test. Blocks are cubes aligned in every axis, so each axis sees one block of its own
+// pyramid: one texel read per axis and block. Nothing the ray passes through is left untested: a part
+// thinner than a voxel is found in the voxel it lies in.
+
+uniform sampler2DArray uPyramid;  // RGBA16, slice frame * uAxes + k: (min, max, min, max) of w per block
+uniform int uPyramidTop;          // its top level: one block covers the tile
+
+// The ray o + t d clipped to the atlas's cube [0, 1]^3 (nothing is baked outside it): false when it misses.
+bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) {
+    vec3 inv = 1.0 / mix(d, vec3(1e-30), vec3(lessThan(abs(d), vec3(1e-30))));
+    vec3 ta = (vec3(0.0) - o) * inv, tb = (vec3(1.0) - o) * inv;
+    vec3 lo = min(ta, tb), hi = max(ta, tb);
+    t0 = max(t0, max(lo.x, max(lo.y, lo.z)));
+    t1 = min(t1, min(hi.x, min(hi.y, hi.z)));
+    return t1 > t0;
+}
+
+// Whether axis k's block (level, c: the block's index in the primary axis's grid) may hold solid where the
+// segment a-b (inside the block) passes: a-b's span along axis k's w meets one of its ranges.
+bool blockMeets(int k, int level, ivec3 c, vec3 a, vec3 b) {
+    ivec3 ck = k == 0 ? c : ivec3(uAxisPerm[k] * vec3(c) + 0.5);  // a permutation of the block's index
+    vec4 r = texelFetch(uPyramid, ivec3(ck.xy, vFrame * uAxes + k), level);
+    gFetches++;
+    float za = k == 0 ? a.z : axisPoint(k, a).z, zb = k == 0 ? b.z : axisPoint(k, b).z;
+    float lo = min(za, zb), hi = max(za, zb);
+    return (r.x <= hi && lo <= r.y) || (r.z <= hi && lo <= r.w);
+}
+
+// Multi-axis atlases: from level uUnionLevel up, whether any axis marks the block, one read (a 3D grid per
+// frame, stacked along w; libbake::unionGrid).
+uniform sampler3D uUnion;
+uniform int uUnionLevel;  // 99: no grid (one axis, or too many frames)
+uniform int uUnionSize;   // its side at uUnionLevel
+
+bool blockMayHit(int level, ivec3 c, vec3 a, vec3 b) {
+    if (uAxes > 1 && level >= uUnionLevel) {
+        int k = level - uUnionLevel;
+        gFetches++;
+        return texelFetch(uUnion, ivec3(c.xy, c.z + vFrame * (uUnionSize >> k)), k).r > 0.5;
+    }
+    if (blockMeets(0, level, c, a, b)) return true;
+    if (uAxes > 1 && blockMeets(1, level, c, a, b)) return true;
+    return uAxes > 2 && blockMeets(2, level, c, a, b);
+}
+
+// The next segment of o + t d, from t on and before t1, that may meet the solid: [ta, tb], a voxel the
+// pyramid does not rule out (or, for a march that is inside the solid, `ins`, also an empty block: the ray
+// has left the solid by then). Advances t past it; `level` carries the walk between calls (start it at
+// uPyramidTop), `tSafe` the end of the last block skipped. False when the ray reaches t1 first.
+bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int level, inout float tSafe,
+                   out float ta, out float tb) {
+    bvec3 still = lessThan(abs(d), vec3(1e-12));  // no motion along that axis: never leaves its block there
+    vec3 inv = 1.0 / mix(d, vec3(1.0), vec3(still));
+    vec3 ahead = mix(step(0.0, d), vec3(0.0), vec3(still));                  // the face the ray leaves through
+    vec3 nudge = mix(sign(d) * 1e-3, vec3(0.0), vec3(still));  // on a face: the block ahead (in voxels)
+    float dmax = max(abs(d.x), max(abs(d.y), abs(d.z)));
+    int last = int(uTileSize) - 1;
+    ta = t;
+    tb = t;
+    for (int it = 0; it < 65536 && t < t1; ++it) {
+        float s = float(1 << level) / uTileSize;  // the block's side in texture units
+        vec3 p = o + d * t;
+        float scale = 1.0 / float(1 << level);
+        ivec3 c = clamp(ivec3(floor(p / s + nudge * scale)), ivec3(0), ivec3(last >> level));
+        vec3 tx = mix(((vec3(c) + ahead) * s - o) * inv, vec3(1e30), vec3(still));
+        float tExit = min(min(tx.x, tx.y), min(tx.z, t1));
+        tExit = max(tExit, t + 1e-4 * s / dmax);  // always forward, even where rounding says otherwise
+        if (!blockMayHit(level, c, p, o + d * min(tExit, t1))) {
+            if (ins) {
+                ta = t;
+                tb = tExit;
+                t = tExit;
+                return true;
+            }
+            t = tExit;
+            tSafe = t;
+            // Climb where the walk leaves the parent block (its parent may be empty too).
+            if (level < uPyramidTop && ivec3(floor((o + d * t) / (2.0 * s) + nudge * (0.5 * scale))) != (c >> 1)) ++level;
+            continue;
+        }
+        if (level > 0) {
+            --level;
+            continue;
+        }
+        ta = t;
+        tb = min(tExit, t1);
+        t = tExit;
+        return true;
+    }
+    return false;
+}

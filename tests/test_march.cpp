@@ -1,0 +1,328 @@
+// The hierarchical march (the default): it must find every texel column a ray passes through, so its
+// coverage is the atlas's own, pixel for pixel, where a brute-force walk on the CPU finds solid; and the
+// occupancy pyramid and union grid it walks must bound every column's solid.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "analytic.h"
+#include "baked.h"
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/error.h"
+#include "libbake/layer_filters.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/impostor_renderer.h"
+#include "libtrace/reference_render.h"
+
+namespace fs = std::filesystem;
+using namespace libbake;
+
+namespace {
+
+// A stack of `w` x `h` columns of up to 4 layers from a list per column (the rest the sentinel).
+LayerStack stackOf(int w, int h, const std::vector<std::vector<float>>& columns) {
+    LayerStack st;
+    st.resolution = w;
+    st.width = w;
+    st.height = h;
+    st.layers = 4;
+    st.depth.assign(size_t(4 * w * h), 1.0f);
+    for (size_t i = 0; i < columns.size(); ++i)
+        for (size_t l = 0; l < columns[i].size(); ++l) st.depth[l * size_t(w * h) + i] = columns[i][l];
+    return st;
+}
+
+bool meets(const std::array<uint16_t, 4>& r, float lo, float hi) {
+    return (r[0] / 65535.0f <= hi && lo <= r[1] / 65535.0f) || (r[2] / 65535.0f <= hi && lo <= r[3] / 65535.0f);
+}
+
+// The CPU's answer for one ray (texture space o + t d, t from t0): does it meet the nearest-texel solid of
+// one axis's stack inside the cube? Sampled every 1/32 texel along the ray, each pair of samples tested
+// against the columns under both (a layer between them, or inside at either).
+bool bruteForceHit(const LayerStack& st, glm::dvec3 o, glm::dvec3 d, double t0) {
+    const int res = st.resolution;
+    double lo = t0, hi = 1e30;
+    for (int k = 0; k < 3; ++k) {
+        if (std::abs(d[k]) < 1e-15) {
+            if (o[k] < 0.0 || o[k] > 1.0) return false;
+            continue;
+        }
+        const double a = (0.0 - o[k]) / d[k], b = (1.0 - o[k]) / d[k];
+        lo = std::max(lo, std::min(a, b));
+        hi = std::min(hi, std::max(a, b));
+    }
+    if (hi <= lo) return false;
+    auto column = [&](glm::dvec3 p) {
+        return glm::ivec2(std::clamp(int(std::floor(p.x * res)), 0, res - 1), std::clamp(int(std::floor(p.y * res)), 0, res - 1));
+    };
+    auto solidBetween = [&](glm::ivec2 c, double wa, double wb) {
+        const double a = std::min(wa, wb), b = std::max(wa, wb);
+        int below = 0;
+        for (int l = 0; l < st.layers; ++l) {
+            const float v = st.depth[st.index(l, c.x, c.y)];
+            if (!(v < 1.0f)) break;
+            if (v > a && v < b) return true;
+            below += v < a;
+        }
+        return below % 2 == 1;
+    };
+    const double step = 1.0 / (32.0 * res * glm::length(d));
+    glm::dvec3 prev = o + d * lo;
+    for (double t = lo + step; ; t += step) {
+        const glm::dvec3 p = o + d * std::min(t, hi);
+        const glm::ivec2 c0 = column(prev), c1 = column(p);
+        if (solidBetween(c0, prev.z, p.z) || solidBetween(c1, prev.z, p.z)) return true;
+        if (t >= hi) return false;
+        prev = p;
+    }
+}
+
+struct Coverage {
+    size_t pixels = 0, missed = 0, extra = 0;  // against the brute force
+};
+
+Coverage compareCoverage(const fs::path& dir, const libtrace::Camera& cam, libpreview::March march, int linear = 16) {
+    libpreview::ImpostorRenderer renderer(dir.string());
+    const Atlas& a = renderer.atlas();
+    const LayerStack st = readAtlasLayers(a, 0);
+    libpreview::RenderOptions o;
+    o.march = march;
+    o.linear_steps = linear;
+    o.filter = libpreview::TextureFilter::Nearest;
+    const libpreview::PreviewFrame f = renderer.render(cam, {libpreview::Instance{}}, o);
+    Coverage c;
+    for (int y = 0; y < cam.height; ++y)
+        for (int x = 0; x < cam.width; ++x) {
+            glm::dvec3 ro, rd;
+            cam.pixelRay(x, y, ro, rd);
+            const glm::dvec3 to = a.toTexture(ro), td = a.toTexture(ro + rd) - to;
+            const bool cpu = bruteForceHit(st, to, td, 0.0);
+            const bool gpu = f.frame.covered[size_t(y) * size_t(cam.width) + size_t(x)] != 0;
+            ++c.pixels;
+            c.missed += cpu && !gpu;
+            c.extra += gpu && !cpu;
+        }
+    return c;
+}
+
+}  // namespace
+
+TEST(LayerFilters, OccupancyPyramidBoundsEveryColumnsSolid) {
+    // 3 x 2 columns: empty; one layer (solid to the top); two; three; four with a gap; a layer just below
+    // the sentinel. Level 0 of a 3-wide tile is 4 wide (the next power of two), the rest empty.
+    const LayerStack st = stackOf(3, 2, {{}, {0.25f}, {0.1f, 0.3f}, {0.2f, 0.4f, 0.6f}, {0.1f, 0.2f, 0.7f, 0.9f},
+                                         {0.5f, 65534.0f / 65535.0f}});
+    AtlasLayout layout;
+    layout.tile = 3;
+    const OccupancyPyramid own = occupancyPyramid(st, layout, 0, 4, PyramidReach::Own);
+    ASSERT_EQ(own.size, 4);
+    ASSERT_EQ(own.levels, 3);
+    auto at = [&](const OccupancyPyramid& p, int level, int x, int y) {
+        const size_t side = size_t(p.size >> level);
+        return p.data[size_t(level)][size_t(y) * side + size_t(x)];
+    };
+    using R = std::array<uint16_t, 4>;
+    EXPECT_EQ(at(own, 0, 0, 0), (R{65535, 0, 65535, 0}));            // empty
+    EXPECT_EQ(at(own, 0, 1, 0), (R{16383, 65535, 65535, 0}));        // 0.25 to the top (floor(0.25 * 65535))
+    EXPECT_TRUE(meets(at(own, 0, 2, 0), 0.1f, 0.1f) && meets(at(own, 0, 2, 0), 0.3f, 0.3f));
+    EXPECT_FALSE(meets(at(own, 0, 2, 0), 0.31f, 0.9f));
+    EXPECT_TRUE(meets(at(own, 0, 0, 1), 0.95f, 0.99f));             // three layers: the last interval is open
+    EXPECT_FALSE(meets(at(own, 0, 0, 1), 0.45f, 0.55f));            // the gap between 0.4 and 0.6 stays empty
+    EXPECT_FALSE(meets(at(own, 0, 1, 1), 0.25f, 0.65f));            // and between 0.2 and 0.7
+    EXPECT_TRUE(meets(at(own, 0, 1, 1), 0.85f, 0.85f));
+    EXPECT_EQ(at(own, 0, 2, 1)[1], 65534);                          // a layer next to the sentinel, exact
+    EXPECT_EQ(at(own, 0, 3, 0), (R{65535, 0, 65535, 0}));            // padding
+    // Each level above bounds its four children.
+    for (int level = 1; level < own.levels; ++level)
+        for (int y = 0; y < own.size >> level; ++y)
+            for (int x = 0; x < own.size >> level; ++x)
+                for (int c = 0; c < 4; ++c) {
+                    const R p = at(own, level, x, y), ch = at(own, level - 1, 2 * x + (c & 1), 2 * y + (c >> 1));
+                    EXPECT_LE(p[0], ch[0]);
+                    EXPECT_GE(p[1], ch[1]);
+                    EXPECT_LE(p[2], ch[2]);
+                    EXPECT_GE(p[3], ch[3]);
+                }
+    // Smooth: every column takes its neighbours' ranges.
+    const OccupancyPyramid smooth = occupancyPyramid(st, layout, 0, 4, PyramidReach::Smooth);
+    EXPECT_TRUE(meets(at(smooth, 0, 0, 0), 0.2f, 0.2f));
+    EXPECT_TRUE(meets(at(smooth, 0, 2, 0), 0.05f, 0.15f));  // the 4-layer neighbour's first interval
+    // Bilinear blends with the sentinel where neighbours disagree: the empty column may hold anything above
+    // its neighbours' lowest layer.
+    const OccupancyPyramid bilinear = occupancyPyramid(st, layout, 0, 4, PyramidReach::Bilinear);
+    EXPECT_TRUE(meets(at(bilinear, 0, 0, 0), 0.8f, 0.8f));
+}
+
+TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {
+    // Two axes over a 4-voxel tile: the primary holds one column (0, 0) with solid from w 0.3 to 0.45;
+    // the second (its u, v, w = the primary's w, u, v) one column at its (0, 3) from 0.8 to 1.
+    AtlasLayout layout;
+    layout.tile = 4;
+    std::vector<std::vector<float>> a(16), b(16);
+    a[0] = {0.3f, 0.45f};
+    b[3 * 4 + 0] = {0.8f, 1.0f - 1.0f / 65535.0f};
+    const std::vector<OccupancyPyramid> axes = {occupancyPyramid(stackOf(4, 4, a), layout, 0, 4),
+                                               occupancyPyramid(stackOf(4, 4, b), layout, 0, 4)};
+    const UnionGrid g = unionGrid(axes, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 4, 4);
+    ASSERT_EQ(g.first_level, 0);
+    ASSERT_EQ(g.data.size(), 3u);
+    auto marked = [&](int level, int i, int j, int m) {
+        const int s = 4 >> level;
+        return g.data[size_t(level)][size_t((m * s + j) * s + i)] != 0;
+    };
+    // Primary: voxel (0, 0, 1) (w 0.25 to 0.5) only.
+    EXPECT_TRUE(marked(0, 0, 0, 1));
+    EXPECT_FALSE(marked(0, 0, 0, 2));
+    EXPECT_FALSE(marked(0, 0, 0, 0));
+    // Second axis: its column (u', v') = (0, 3) is the primary's (w, u) = (0, 3), along v from 0.8: the
+    // primary's voxel (3, 3, 0).
+    EXPECT_TRUE(marked(0, 3, 3, 0));
+    EXPECT_FALSE(marked(0, 3, 2, 0));
+    EXPECT_FALSE(marked(0, 2, 2, 2));
+    EXPECT_TRUE(marked(1, 1, 1, 0));  // the parent of (3, 3, 0)
+    EXPECT_FALSE(marked(1, 1, 1, 1));
+    EXPECT_TRUE(marked(2, 0, 0, 0));
+}
+
+TEST(March, HierarchicalFindsEveryColumnTheRayCrosses) {
+    // Thin parts (rods one texel in radius, boards half a texel thick) baked along one axis at 96^2; a
+    // picture of 96^2 from views along u, v and w exactly, grazing, oblique and from inside the bounding
+    // sphere. Each pixel's coverage against a brute-force walk of the same atlas on the CPU (1/32 texel
+    // steps): the hierarchical march must agree but for a few pixels, no more than a dense linear march
+    // (1024 steps) disagrees by itself plus six. Measured: 0 to 4 pixels of 9216 per view, and 11 looking
+    // up along w, where a row of rays clips a rod's corner by 0.015 texel (the dense march misses 6 of
+    // them too: the GPU's rays are not the CPU's to that precision). The paper's march at 16 steps misses
+    // 90 to 270 pixels from the oblique, grazing and inside views.
+    const int res = 96;
+    const double texel = 2.0 / (1.0 - 4.0 / res) / res;
+    BakeSettings s;
+    s.resolution = res;
+    s.has_sphere = true;
+    s.sphere.radius = 1.0;
+    ASSERT_TRUE(parseAxes("1", s));
+    const libtrace::Mesh mesh = analytic::thinParts(texel);
+    const BakeResult r = bake(mesh, s);
+    const fs::path dir = fs::temp_directory_path() / ("impostor-march-" + std::to_string(getpid()));
+    SourceInfo src;
+    src.path = "thin parts";
+    src.format = "generated";
+    writeAtlas(dir.string(), r, s, src);
+    libpreview::GlContext gl(64, 64);
+    struct View {
+        const char* name;
+        double az, el, dist;
+    };
+    // The primary axis of a thin-parts bake is y (the boards face it): w = y, so 0,90 looks along w.
+    const View views[] = {{"along w (down)", 0, 90, 3}, {"along w (up)", 0, -90, 3}, {"along u or v", 0, 0, 3},
+                          {"along v or u", 90, 0, 3},   {"grazing", 37, 0.5, 3},   {"oblique", 30, 20, 2.6},
+                          {"inside the sphere", 20, 10, 0.7}};
+    size_t linear_missed = 0;
+    for (const View& v : views) {
+        libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), v.az, v.el, v.dist);
+        cam.width = cam.height = 96;
+        if (v.dist < 1.0) cam.fov_deg = 90.0;
+        const Coverage h = compareCoverage(dir, cam, libpreview::March::Hierarchical);
+        const Coverage l = compareCoverage(dir, cam, libpreview::March::Linear);
+        const Coverage dense = compareCoverage(dir, cam, libpreview::March::Linear, 1024);
+        std::printf("%-18s hierarchical: %zu missed, %zu extra; linear 16 + 8: %zu, %zu; linear 1024 + 8: %zu, %zu "
+                    "(of %zu)\n", v.name, h.missed, h.extra, l.missed, l.extra, dense.missed, dense.extra, h.pixels);
+        EXPECT_LE(h.missed, std::min<size_t>(12, dense.missed + 6)) << v.name;
+        EXPECT_LE(h.extra, std::min<size_t>(4, dense.extra + 3)) << v.name;
+        linear_missed += l.missed;
+    }
+    EXPECT_GT(linear_missed, 20u) << "the linear march should step over some of these thin parts";
+    fs::remove_all(dir);
+}
+
+namespace {
+
+// Pixels where a march's coverage disagrees with the real mesh's (libtrace's reference render).
+size_t silhouetteErrors(libpreview::ImpostorRenderer& renderer, const libtrace::Frame& ref, const libtrace::Camera& cam,
+                        libpreview::TextureFilter filter, libpreview::March march, int linear_steps) {
+    libpreview::RenderOptions o;
+    o.filter = filter;
+    o.march = march;
+    o.linear_steps = linear_steps;
+    const libpreview::PreviewFrame f = renderer.render(cam, {libpreview::Instance{}}, o);
+    size_t wrong = 0;
+    for (size_t i = 0; i < ref.covered.size(); ++i) wrong += (ref.covered[i] != 0) != (f.frame.covered[i] != 0);
+    return wrong;
+}
+
+}  // namespace
+
+TEST(March, SilhouettesAtLeastAsGoodAsADenseLinearMarch) {
+    // Where no brute force of the atlas is simple (three axes decide by the nearest-boundary rule; the
+    // smooth filter blends), each march's silhouette against the real mesh's, pixel by pixel: the
+    // hierarchical march must do about as well as the paper's at 1024 steps (which steps over nothing a
+    // texel wide): within 4 pixels and a sixth per view. Measured over the 7 views, hierarchical / dense:
+    // the torus along one axis 957 / 955 pixels off (nearest) and 737 / 754 (smooth, whose voxels are
+    // tested in quarters: its depths vary inside a column; in halves it was 761, one view 80 / 70), three
+    // axes 1038 / 1854 and 872 / 1652 (the linear march gives up after six unconfirmed candidates, more of
+    // which a dense march meets), the thin parts 533 / 574; the tiny spheres within 1 % either way. Thin parts along three axes and a torus along one and three
+    // at 96^2 and 64^2, and a sphere at 3^2 (the smallest atlas a padding of one texel leaves room in: one
+    // texel of solid, a pyramid padded to 4), 4^2 (three axes) and 5^2; 96^2 pictures from views along
+    // the axes, grazing and oblique, nearest and smooth filters.
+    libpreview::GlContext gl(64, 64);
+    const int res = 96;
+    const double texel = 2.0 / (1.0 - 4.0 / res) / res;
+    BakeSettings s;
+    s.has_sphere = true;
+    s.sphere.radius = 1.0;
+    struct Case {
+        std::string name;
+        libtrace::Mesh mesh;
+        int res;
+        const char* axes;
+    };
+    const libtrace::Mesh ball = analytic::sphere(glm::dvec3(0.0), 0.9, 3);
+    const libtrace::Mesh ring = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32);
+    const Case cases[] = {{"thin parts, 3 axes", analytic::thinParts(texel), res, "auto"},
+                          {"torus at 64^2", ring, 64, "1"},
+                          {"torus at 64^2, 3 axes", ring, 64, "3"},
+                          {"sphere at 3^2", ball, 3, "1"},
+                          {"sphere at 4^2, 3 axes", ball, 4, "3"},
+                          {"sphere at 5^2", ball, 5, "1"}};
+    // 1^2 and 2^2 leave no texel inside a padding of one: refused, not written as an atlas nothing reads.
+    for (int tiny : {1, 2}) {
+        s.resolution = tiny;
+        s.padding_texels = 1;
+        EXPECT_THROW(bake(ball, s), Error) << tiny;
+    }
+    const double views[][2] = {{0, 90}, {0, -90}, {0, 0}, {90, 0}, {37, 0.5}, {30, 20}, {-120, -35}};
+    for (const Case& c : cases) {
+        s.resolution = c.res;
+        s.padding_texels = c.res < 8 ? 1 : 2;
+        ASSERT_TRUE(parseAxes(c.axes, s));
+        const BakeResult r = bake(c.mesh, s);
+        const fs::path dir = fs::temp_directory_path() / ("impostor-march2-" + std::to_string(getpid()));
+        SourceInfo src;
+        src.path = c.name;
+        src.format = "generated";
+        fs::remove_all(dir);
+        writeAtlas(dir.string(), r, s, src);
+        libpreview::ImpostorRenderer renderer(dir.string());
+        const libtrace::Scene scene(c.mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+        for (libpreview::TextureFilter f : {libpreview::TextureFilter::Nearest, libpreview::TextureFilter::Smooth}) {
+            size_t hier = 0, dense = 0, sixteen = 0, pixels = 0;
+            for (const auto& v : views) {
+                libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.8 * renderer.radius());
+                cam.width = cam.height = 96;
+                const libtrace::Frame ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
+                const size_t h = silhouetteErrors(renderer, ref, cam, f, libpreview::March::Hierarchical, 16);
+                const size_t d = silhouetteErrors(renderer, ref, cam, f, libpreview::March::Linear, 1024);
+                sixteen += silhouetteErrors(renderer, ref, cam, f, libpreview::March::Linear, 16);
+                EXPECT_LE(h, d + 4 + d / 6) << c.name << " " << libpreview::filterName(f) << " view " << v[0] << "," << v[1];
+                hier += h, dense += d, pixels += ref.covered.size();
+            }
+            std::printf("%-22s %-7s: pixels off the mesh's silhouette: hierarchical %zu, linear 1024 + 8 %zu, "
+                        "linear 16 + 8 %zu (of %zu)\n", c.name.c_str(), libpreview::filterName(f), hier, dense,
+                        sixteen, pixels);
+        }
+        fs::remove_all(dir);
+    }
+}
