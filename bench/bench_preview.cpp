@@ -5,6 +5,8 @@
 // most), IoU, depth p95 and normal median against libtrace's reference. Frame time is llvmpipe's (a CPU
 // rasteriser) unless the GL driver is a GPU's: compare rows with each other, not with a game's budget.
 // Usage: bench_preview [mesh] [resolution (512)] [axes (auto)]; without a mesh, the duck and the thin parts.
+// With BENCH_PICTURES=DIR in the environment each table's pictures are written there too, side by side
+// (linear 16 + 8 | hierarchical).
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/load_mesh.h"
+#include "libbake/pictures.h"
 #include "libbake/verify.h"
 #include "libtrace/reference_render.h"
 
@@ -26,7 +29,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void table(const BenchModel& model, double elevation) {
+void table(const BenchModel& model, double elevation, const std::string& picture = "") {
     libpreview::ImpostorRenderer renderer(model.dir.string());
     libtrace::Scene scene(model.loaded.mesh,
                           libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
@@ -48,6 +51,7 @@ void table(const BenchModel& model, double elevation) {
                                 {libpreview::March::Linear, 64},
                                 {libpreview::March::Linear, 128},
                                 {libpreview::March::Hierarchical, 16}};
+    std::vector<uint8_t> pair(size_t(cam.width) * 2 * size_t(cam.height) * 3, 0);
     for (const Setting& st : settings) {
         libpreview::RenderOptions o;
         o.march = st.march;
@@ -66,11 +70,20 @@ void table(const BenchModel& model, double elevation) {
         const std::string name = st.march == libpreview::March::Hierarchical
                                      ? std::string("hierarchical (default)")
                                      : "linear " + std::to_string(st.linear) + " + 8";
+        const int slot = st.march == libpreview::March::Hierarchical ? 1 : st.linear == 16 ? 0 : -1;
+        for (int y = 0; slot >= 0 && y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x)
+                for (int c = 0; c < 3; ++c)
+                    pair[(size_t(y) * size_t(2 * cam.width) + size_t(slot * cam.width + x)) * 3 + size_t(c)] =
+                        f.rgba[(size_t(y) * size_t(cam.width) + size_t(x)) * 4 + size_t(c)];
         std::printf("| %s | %.1f | %.1f, %u | %.4f | %.4f | %.2f |\n", name.c_str(), ms,
                     pixels ? sum / double(pixels) : 0.0, most, m.iou, m.depth_error_p95, m.normal_error_median_deg);
         std::fflush(stdout);
     }
     std::printf("\n");
+    const char* dir = std::getenv("BENCH_PICTURES");
+    if (dir && !picture.empty())
+        libbake::writePicture((fs::path(dir) / picture).string(), 2 * cam.width, cam.height, 3, pair);
 }
 
 }  // namespace
@@ -83,7 +96,7 @@ int main(int argc, char** argv) {
         table(model, 20.0);
         return 0;
     }
-    table(BenchModel(argc, argv, "bench-preview"), 20.0);
+    table(BenchModel(argc, argv, "bench-preview"), 20.0, "march_duck.png");
     // Thin parts at 256^2 in the unit sphere: a texel is 2 / 256 / (1 - 2 padding texels) world units.
     const int res = 256;
     const double texel = 2.0 / (1.0 - 4.0 / res) / res;
@@ -93,7 +106,7 @@ int main(int argc, char** argv) {
     sphere.radius = 1.0;
     const BenchModel parts(std::move(thin), "thin parts (4 rods 1 texel in radius, 3 boards 0.5 texel thick)",
                            res, "auto", "bench-preview", &sphere);
-    table(parts, 20.0);
+    table(parts, 20.0, "march_thin_parts.png");
     table(parts, 60.0);
     return 0;
 }

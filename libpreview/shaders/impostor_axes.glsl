@@ -38,55 +38,53 @@ float confirmCrossing(int k, vec3 qa, vec3 qb, float g, bool even) {
 // rule's inputs at the fractions `at` of a-b (the column's nearest layer along the axis and whether the
 // point is inside it), merged into distB and insB where this axis is the nearest so far. (Called with
 // constant k, so that the compiler unrolls the axes and every uniform index is constant.)
-void stepAxis(int k, vec3 a, vec3 b, bool ins, vec4 at, out float fk, inout vec4 distB, inout bvec4 insB) {
+void stepAxis(int k, vec3 a, vec3 b, bool ins, vec2 at, out float fk, inout vec2 distB, inout bvec2 insB) {
     vec3 qa = axisPoint(k, a), qb = axisPoint(k, b), qm = 0.5 * (qa + qb);
     float dz = qb.z - qa.z;
     bool moves = abs(dz) > 1e-7;
     bool even = (dz > 0.0) != ins;  // the layers that lead to the other side
-    vec4 qz = qa.z + dz * at;
-    vec4 below = vec4(0.0), e = vec4(2.0);
+    vec2 qz = qa.z + dz * at;
+    vec2 below = vec2(0.0), e = vec2(2.0);
     fk = 2.0;
     for (int s = 0; s < (uAxisLayers[k] + 3) / 4; ++s) {
         vec4 d = depthSlice(qm.xy, uAxisBase[k] / 4 + s);
-        for (int c = 0; c < 4; ++c) {
-            if (d[c] >= 1.0) break;
-            below += vec4(lessThan(vec4(d[c]), qz));
-            e = min(e, abs(vec4(d[c]) - qz));
-        }
+        vec4 valid = vec4(lessThan(d, vec4(1.0)));
+        below += vec2(dot(valid, vec4(lessThan(d, vec4(qz.x)))), dot(valid, vec4(lessThan(d, vec4(qz.y)))));
+        e = min(e, vec2(minOf(mix(vec4(2.0), abs(d - qz.x), valid)), minOf(mix(vec4(2.0), abs(d - qz.y), valid))));
         if (moves) {
-            vec4 valid = vec4(lessThan(d, vec4(1.0)));
             vec4 g = (d - qa.z) / dz;
             vec4 ok = valid * parityMask(even) * vec4(greaterThanEqual(g, vec4(0.0))) * vec4(lessThanEqual(g, vec4(1.0)));
             fk = min(fk, minOf(mix(vec4(2.0), g, ok)));
         }
         if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
     }
-    bvec4 nearer = lessThan(e, distB);
-    distB = mix(distB, e, vec4(nearer));
-    bvec4 odd = equal(ivec4(below) & ivec4(1), ivec4(1));
-    insB = bvec4(mix(vec4(insB), vec4(odd), vec4(nearer)));
+    bvec2 nearer = lessThan(e, distB);
+    distB = mix(distB, e, vec2(nearer));
+    bvec2 odd = equal(ivec2(below) & ivec2(1), ivec2(1));
+    insB = bvec2(mix(vec2(insB), vec2(odd), vec2(nearer)));
 }
 
 // The fractions of a segment where stepAxes applies the nearest-boundary rule: a linear march's long
 // segment at its midpoint only (the columns read are the midpoint's); a hierarchical march's voxel, whose
-// columns are the same all along it, at four points (the rule's state can change inside a voxel where
-// the axes' nearest layers trade places; the extra points cost no texture reads).
-const vec4 kSegmentMidpoint = vec4(0.5);
-const vec4 kVoxelPoints = vec4(0.25, 0.5, 0.75, 1.0);
+// columns are the same all along it, at its midpoint and its end (the rule's state can change inside a
+// voxel where the axes' nearest layers trade places; the end costs no texture reads, and a voxel that
+// holds the state at its end hands a known point to the next).
+const vec2 kSegmentMidpoint = vec2(0.5);
+const vec2 kVoxelPoints = vec2(0.5, 1.0);
 
 // One segment a-b (primary texture space) of a march that is `ins` at a, one column read per axis: true
 // when it may meet a boundary. `f[k]`: where along a-b axis k's column has a layer towards the other side
 // (2: none; not yet confirmed, see confirmAxes); `flipAt`: the first of the fractions `at` where the
 // nearest-boundary rule puts the ray on the other side (2: none).
-bool stepAxes(vec3 a, vec3 b, bool ins, vec4 at, out vec3 f, out float flipAt) {
-    vec4 distB = vec4(3.0);
-    bvec4 insB = bvec4(false);
+bool stepAxes(vec3 a, vec3 b, bool ins, vec2 at, out vec3 f, out float flipAt) {
+    vec2 distB = vec2(3.0);
+    bvec2 insB = bvec2(false);
     f = vec3(2.0);
     stepAxis(0, a, b, ins, at, f.x, distB, insB);
     stepAxis(1, a, b, ins, at, f.y, distB, insB);
     if (uAxes > 2) stepAxis(2, a, b, ins, at, f.z, distB, insB);
-    bvec4 other = notEqual(insB, bvec4(ins));
-    flipAt = other.x ? at.x : (other.y ? at.y : (other.z ? at.z : (other.w ? at.w : 2.0)));
+    bvec2 other = notEqual(insB, bvec2(ins));
+    flipAt = other.x ? at.x : (other.y ? at.y : 2.0);
     return flipAt <= 1.0 || min(f.x, min(f.y, f.z)) <= 1.0;
 }
 
@@ -195,7 +193,7 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
         int axis;
         float tm = mix(ta, tb, min(flipAt, 1.0));
         if (flipAt <= 1.0 && decideAxes(o + d * tm, axis) != ins) {
-            t = solveAxes(o, d, ins, flipAt > 0.3 ? mix(ta, tb, flipAt - 0.25) : tSafe, tm, binarySteps, axis);
+            t = solveAxes(o, d, ins, flipAt > 0.75 ? mix(ta, tb, 0.5) : tSafe, tm, binarySteps, axis);
             return true;
         }
         tSafe = tm;

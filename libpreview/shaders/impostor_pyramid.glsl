@@ -66,10 +66,10 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
     ta = t;
     tb = t;
     for (int it = 0; it < 65536 && t < t1; ++it) {
-        float s = float(1 << level) / uTileSize;  // the block's side in texture units
+        float s = float(1 << level) * uTexel;  // the block's side in texture units
         vec3 p = o + d * t;
-        float scale = 1.0 / float(1 << level);
-        ivec3 c = clamp(ivec3(floor(p / s + nudge * scale)), ivec3(0), ivec3(last >> level));
+        float scale = 1.0 / float(1 << level);  // blocks per voxel
+        ivec3 c = clamp(ivec3(floor((p * uTileSize + nudge) * scale)), ivec3(0), ivec3(last >> level));
         vec3 tx = mix(((vec3(c) + ahead) * s - o) * inv, vec3(1e30), vec3(still));
         float tExit = min(min(tx.x, tx.y), min(tx.z, t1));
         tExit = max(tExit, t + 1e-4 * s / dmax);  // always forward, even where rounding says otherwise
@@ -83,7 +83,7 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
             t = tExit;
             tSafe = t;
             // Climb where the walk leaves the parent block (its parent may be empty too).
-            if (level < uPyramidTop && ivec3(floor((o + d * t) / (2.0 * s) + nudge * (0.5 * scale))) != (c >> 1)) ++level;
+            if (level < uPyramidTop && ivec3(floor(((o + d * t) * uTileSize + nudge) * (0.5 * scale))) != (c >> 1)) ++level;
             continue;
         }
         if (level > 0) {
