@@ -43,7 +43,7 @@ bool meets(const std::array<uint16_t, 4>& r, float lo, float hi) {
 // The CPU's answer for one ray (texture space o + t d, t from t0): does it meet the nearest-texel solid of
 // one axis's stack inside the cube? Sampled every 1/32 texel along the ray, each pair of samples tested
 // against the columns under both (a layer between them, or inside at either).
-bool bruteForceHit(const LayerStack& st, glm::dvec3 o, glm::dvec3 d, double t0) {
+bool bruteForceHit(const LayerStack& st, glm::dvec3 o, glm::dvec3 d, double t0, glm::ivec2 tile = glm::ivec2(0)) {
     const int res = st.resolution;
     double lo = t0, hi = 1e30;
     for (int k = 0; k < 3; ++k) {
@@ -56,8 +56,9 @@ bool bruteForceHit(const LayerStack& st, glm::dvec3 o, glm::dvec3 d, double t0) 
         hi = std::min(hi, std::max(a, b));
     }
     if (hi <= lo) return false;
-    auto column = [&](glm::dvec3 p) {
-        return glm::ivec2(std::clamp(int(std::floor(p.x * res)), 0, res - 1), std::clamp(int(std::floor(p.y * res)), 0, res - 1));
+    auto column = [&](glm::dvec3 p) {  // in the frame's tile, whose first texel is `tile`
+        return tile + glm::ivec2(std::clamp(int(std::floor(p.x * res)), 0, res - 1),
+                                 std::clamp(int(std::floor(p.y * res)), 0, res - 1));
     };
     auto solidBetween = [&](glm::ivec2 c, double wa, double wb) {
         const double a = std::min(wa, wb), b = std::max(wa, wb);
@@ -85,22 +86,21 @@ struct Coverage {
     size_t pixels = 0, missed = 0, extra = 0;  // against the brute force
 };
 
-Coverage compareCoverage(const fs::path& dir, const libtrace::Camera& cam, libpreview::March march, int linear = 16) {
-    libpreview::ImpostorRenderer renderer(dir.string());
+Coverage compareCoverage(libpreview::ImpostorRenderer& renderer, const LayerStack& st, const libtrace::Camera& cam,
+                         libpreview::March march, int linear = 16, int frame = 0) {
     const Atlas& a = renderer.atlas();
-    const LayerStack st = readAtlasLayers(a, 0);
     libpreview::RenderOptions o;
     o.march = march;
     o.linear_steps = linear;
     o.filter = libpreview::TextureFilter::Nearest;
-    const libpreview::PreviewFrame f = renderer.render(cam, {libpreview::Instance{}}, o);
+    const libpreview::PreviewFrame f = renderer.render(cam, {libpreview::Instance{glm::dmat4(1.0), frame}}, o);
     Coverage c;
     for (int y = 0; y < cam.height; ++y)
         for (int x = 0; x < cam.width; ++x) {
             glm::dvec3 ro, rd;
             cam.pixelRay(x, y, ro, rd);
             const glm::dvec3 to = a.toTexture(ro), td = a.toTexture(ro + rd) - to;
-            const bool cpu = bruteForceHit(st, to, td, 0.0);
+            const bool cpu = bruteForceHit(st, to, td, 0.0, a.layout.origin(frame));
             const bool gpu = f.frame.covered[size_t(y) * size_t(cam.width) + size_t(x)] != 0;
             ++c.pixels;
             c.missed += cpu && !gpu;
@@ -212,6 +212,8 @@ TEST(March, HierarchicalFindsEveryColumnTheRayCrosses) {
     src.format = "generated";
     writeAtlas(dir.string(), r, s, src);
     libpreview::GlContext gl(64, 64);
+    libpreview::ImpostorRenderer renderer(dir.string());
+    const LayerStack st = readAtlasLayers(renderer.atlas(), 0);
     struct View {
         const char* name;
         double az, el, dist;
@@ -225,9 +227,9 @@ TEST(March, HierarchicalFindsEveryColumnTheRayCrosses) {
         libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), v.az, v.el, v.dist);
         cam.width = cam.height = 96;
         if (v.dist < 1.0) cam.fov_deg = 90.0;
-        const Coverage h = compareCoverage(dir, cam, libpreview::March::Hierarchical);
-        const Coverage l = compareCoverage(dir, cam, libpreview::March::Linear);
-        const Coverage dense = compareCoverage(dir, cam, libpreview::March::Linear, 1024);
+        const Coverage h = compareCoverage(renderer, st, cam, libpreview::March::Hierarchical);
+        const Coverage l = compareCoverage(renderer, st, cam, libpreview::March::Linear);
+        const Coverage dense = compareCoverage(renderer, st, cam, libpreview::March::Linear, 1024);
         std::printf("%-18s hierarchical: %zu missed, %zu extra; linear 16 + 8: %zu, %zu; linear 1024 + 8: %zu, %zu "
                     "(of %zu)\n", v.name, h.missed, h.extra, l.missed, l.extra, dense.missed, dense.extra, h.pixels);
         EXPECT_LE(h.missed, std::min<size_t>(12, dense.missed + 6)) << v.name;
@@ -325,4 +327,44 @@ TEST(March, SilhouettesAtLeastAsGoodAsADenseLinearMarch) {
         }
         fs::remove_all(dir);
     }
+}
+
+TEST(March, FramesAtTheAtlasBorderWalkTheirOwnTile) {
+    // Six frames of the thin parts sliding along x and z, one axis at 48^2, tiled 3 x 2 (every tile on the
+    // atlas's border, a gutter between them): each frame drawn by the hierarchical march against the
+    // brute force on that frame's tile. A walk that read a neighbour's pyramid or texels would draw the
+    // parts where another frame has them.
+    const int res = 48;
+    const double texel = 2.6 / (1.0 - 4.0 / res) / res;
+    const libtrace::Mesh rest = analytic::thinParts(1.5 * texel);
+    auto pose = [&](int k, libtrace::Mesh& m) {
+        for (size_t i = 0; i < m.positions.size(); ++i)
+            m.positions[i] = rest.positions[i] + glm::dvec3(0.06 * (k - 2.5), 0.0, -0.04 * (k - 2.5));
+    };
+    BakeSettings s;
+    s.resolution = res;
+    s.has_sphere = true;
+    s.sphere.radius = 1.3;
+    ASSERT_TRUE(parseAxes("1", s));
+    const BakeResult r = bakeFrames(rest, 6, pose, {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}, s);
+    const fs::path dir = fs::temp_directory_path() / ("impostor-march3-" + std::to_string(getpid()));
+    SourceInfo src;
+    src.path = "sliding thin parts";
+    src.format = "generated";
+    writeAtlas(dir.string(), r, s, src);
+    libpreview::GlContext gl(64, 64);
+    libpreview::ImpostorRenderer renderer(dir.string());
+    ASSERT_EQ(renderer.atlas().frameCount(), 6);
+    ASSERT_GE(renderer.atlas().layout.cols * renderer.atlas().layout.rows, 6);
+    const LayerStack st = readAtlasLayers(renderer.atlas(), 0);
+    const double views[][2] = {{30, 20}, {0, 90}, {100, -10}};
+    for (int k = 0; k < 6; ++k)
+        for (const auto& v : views) {
+            libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), v[0], v[1], 3.0 * 1.3);
+            cam.width = cam.height = 72;
+            const Coverage h = compareCoverage(renderer, st, cam, libpreview::March::Hierarchical, 16, k);
+            EXPECT_LE(h.missed + h.extra, 4u) << "frame " << k << " view " << v[0] << "," << v[1] << ": " << h.missed
+                                              << " missed, " << h.extra << " extra";
+        }
+    fs::remove_all(dir);
 }
