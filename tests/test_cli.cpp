@@ -367,6 +367,11 @@ TEST_F(Cli, MarchesAndTheirCost) {
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("texture fetches per pixel: mean"), std::string::npos) << r.output;
     EXPECT_TRUE(fs::exists(dir / "steps.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "l.png").string() + "' --march linear --linear-steps 8 --steps '" +
+            (dir / "steps_l.png").string() + "' --steps-scale 500 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "l.png").string() + "' --steps-scale -1");
+    EXPECT_EQ(r.status, 2) << r.output;
     r = cli("preview '" + atlas + "' -o '" + (dir / "l.png").string() + "' --march linear --linear-steps 8 --quiet");
     EXPECT_EQ(r.status, 0) << r.output;
     r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --march cones");

@@ -23,6 +23,7 @@ namespace {
 
 struct PreviewOptions {
     std::string atlas, output, depth, steps;
+    int steps_scale = 0;  // --steps-scale: the heat map's top; 0 = the picture's most
     ViewOptions view;
     int instances = 1;
     unsigned seed = 1;
@@ -48,16 +49,17 @@ void checkPicturePath(const std::string& path) {
 // --steps: the march's texture fetches per pixel as a heat map (logarithmic, 1 to the most), labelled, and
 // the mean and most over the pixels impostor fragments ran on.
 void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, const ViewOptions& v,
-                   libpreview::March march, const GlobalOptions& global) {
+                   libpreview::March march, uint32_t scale, const GlobalOptions& global) {
     uint64_t sum = 0, pixels = 0;
     uint32_t most = 0;
     for (uint32_t n : f.fetches)
         if (n > 0) sum += n, ++pixels, most = std::max(most, n);
-    std::vector<uint8_t> rgb = libbake::heatMap(f.fetches, v.width, v.height, std::max(most, 1u));
+    const uint32_t top = scale > 0 ? scale : std::max(most, 1u);
+    std::vector<uint8_t> rgb = libbake::heatMap(f.fetches, v.width, v.height, top);
     const double mean = pixels ? double(sum) / double(pixels) : 0.0;
     char label[160];
     std::snprintf(label, sizeof label, "%s march: fetches per pixel, mean %.1f, max %u (bar: 1 to %u, log)",
-                  libpreview::marchName(march), mean, most, std::max(most, 1u));
+                  libpreview::marchName(march), mean, most, top);
     const int size = std::clamp(v.height / 32, 10, 18);
     libbake::drawLabel(rgb, v.width, v.height, 6, size + 4, label, size);
     libbake::writePicture(path, v.width, v.height, 3, rgb);
@@ -92,6 +94,8 @@ void checkOptions(const PreviewOptions& o) {
             throw libbake::Error(libbake::ErrorCode::Usage, "", "--steps maps one view: give -o FILE, not --contact-sheet");
         checkPicturePath(o.steps);
     }
+    if (o.steps_scale < 0 || o.steps_scale > 1000000)
+        throw libbake::Error(libbake::ErrorCode::Usage, "", "--steps-scale must be 0 to 1000000");
 }
 
 // What every picture of one run shares: the renderer, the instances and the camera's sphere.
@@ -189,7 +193,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     const libpreview::PreviewFrame f = renderer.render(st.camera(firstView(v)), st.instances, st.render);
     // The depth image and the heat map first: a failed one leaves no picture behind.
     if (!o.depth.empty()) libbake::writeDepthImage(o.depth, v.width, v.height, f.depth);
-    if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, global);
+    if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, uint32_t(o.steps_scale), global);
     libbake::writePicture(o.output, v.width, v.height, 4, f.rgba);
     if (!global.quiet) {
         uint64_t covered = 0;
@@ -221,6 +225,9 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("--steps", o->steps,
                     "Also write a heat map of the march's texture fetches per pixel (depth slices and pyramid "
                     "blocks, every instance's fragments summed; logarithmic, labelled with the mean and most)");
+    cmd->add_option("--steps-scale", o->steps_scale,
+                    "The --steps map's top in fetches (0: the picture's most), so that maps of two runs compare")
+        ->capture_default_str();
     cmd->add_option("--frame", o->frame, "Animated atlas: the frame to show (0 to frames - 1)");
     cmd->add_option(
         "--time", o->time,
