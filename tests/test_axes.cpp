@@ -222,6 +222,27 @@ TEST(Axes, ThinRodAndPlateSurviveEveryView) {
     }
 }
 
+TEST(Axes, SurfacesNoBakedAxisFacesKeepTheirNormals) {
+    // A sphere baked along z and x only: its caps facing +-y are seen at grazing by both axes. The blend
+    // of the axes' normals is as long as its weights there (well under a unit), and the frame shader took
+    // a normal that short for "none stored" and faced it to the viewer: median normal error 31 degrees and
+    // colour PSNR 19.7 dB from +y (measured before the fix, which normalises the blend: 0.00 degrees,
+    // 55 dB). Over the 28 default views at 128^2 the worst is now 0.99 degrees (a corner view, where the
+    // blend of two grazing axes' normals is within a degree; one axis along z: 0.41) and depth p95 0.0099 R.
+    const libtrace::Mesh mesh = analytic::sphere(glm::dvec3(0.0), 1.0, 5);
+    const fs::path two = tempAtlas("caps2"), one = tempAtlas("caps1");
+    bakeWith(mesh, "z,x", 128, two);
+    bakeWith(mesh, "1", 128, one);
+    const Worst w2 = verifyDefault(two, mesh, 128), w1 = verifyDefault(one, mesh, 128);
+    std::printf("normal median max: %.2f deg with z,x, %.2f with one axis; depth p95 max %.4f / %.4f R\n",
+                w2.normal, w1.normal, w2.p95, w1.p95);
+    EXPECT_LE(w2.normal, 1.5);
+    EXPECT_LE(w1.normal, 1.0);
+    EXPECT_LE(w2.p95, 0.015);
+    fs::remove_all(two);
+    fs::remove_all(one);
+}
+
 TEST(Axes, VersionOneAtlasesStillDraw) {
     // A one-axis atlas written as version 1 (no axis_bakes) draws exactly as the same atlas in version 2.
     const libtrace::Mesh ball = analytic::sphere(glm::dvec3(0.0), 1.0, 4);

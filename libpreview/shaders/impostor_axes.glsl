@@ -249,7 +249,7 @@ void surfaceAxis(int k, vec3 p, vec3 view, float dist, int layer, float dmin, in
     wsum += w;
 }
 
-// The surface at p, seen along `dir` (texture space): object-space normal (zero where none is stored,
+// The surface at p, seen along `dir` (texture space): object-space unit normal (zero where none is stored,
 // facing against dir) and albedo, blended over the axes whose nearest layer is within a texel of the
 // nearest of all, weighted by nearness and by how squarely each axis sees its layer.
 void surfaceAxes(vec3 p, vec3 dir, out vec3 n, out vec4 albedo) {
@@ -266,6 +266,9 @@ void surfaceAxes(vec3 p, vec3 dir, out vec3 n, out vec4 albedo) {
     surfaceAxis(0, p, view, d0, l0, dmin, n, albedo, wsum);
     surfaceAxis(1, p, view, d1, l1, dmin, n, albedo, wsum);
     if (uAxes > 2) surfaceAxis(2, p, view, d2, l2, dmin, n, albedo, wsum);
+    // The weighted sum is as long as its weights: where every axis sees the surface at grazing it is
+    // short, and callers read a normal shorter than half a unit as "none stored" (facing the viewer).
+    n = dot(n, n) > 1e-12 ? normalize(n) : vec3(0.0);
     albedo = wsum > 0.0 ? albedo / wsum : vec4(1.0);
 }
 
