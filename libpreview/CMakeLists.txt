@@ -15,7 +15,7 @@ add_custom_command(
     DEPENDS ${SHADER_SOURCES} embed_shaders.cmake
     COMMENT "Embedding impostor shaders" VERBATIM)
 
-add_library(libpreview src/gl_context.cpp src/impostor_renderer.cpp src/scene.cpp src/verify_atlas.cpp ${SHADER_HEADER})
+add_library(libpreview src/budget.cpp src/gl_context.cpp src/impostor_renderer.cpp src/scene.cpp src/verify_atlas.cpp ${SHADER_HEADER})
 add_library(impostor::preview ALIAS libpreview)
 set_target_properties(libpreview PROPERTIES OUTPUT_NAME impostor_preview EXPORT_NAME preview)
 target_include_directories(libpreview PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

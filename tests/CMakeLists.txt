@@ -19,6 +19,7 @@ add_executable(impostor_tests
     test_batch.cpp
     test_axes.cpp
     test_march.cpp
+    test_budget.cpp
 )
 target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb
                                              OSMesa::OSMesa)
@@ -38,7 +39,7 @@ set(IMPOSTOR_UNIT_FILTER "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:L
 impostor_label(unit "${IMPOSTOR_UNIT_FILTER}")
 impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*:March.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
-impostor_label(cli "Cli.*:Batch.*")
+impostor_label(cli "Cli.*:CliBudget.*:Batch.*")
 
 # The installed package, used by a project of its own (tests/consumer): find_package(impostor) and a bake.
 add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary

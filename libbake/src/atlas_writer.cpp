@@ -225,6 +225,15 @@ nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st, int l
     return files;
 }
 
+uint64_t axisTextureBytes(int width, int height, int layer_count, const BakeResult& r, const BakeSettings& s) {
+    const uint64_t texels = uint64_t(width) * uint64_t(height), layers = uint64_t(layer_count);
+    const uint64_t depth_channel = s.depth_format == DepthFormat::U8 ? 1 : s.depth_format == DepthFormat::F32 ? 4 : 2;
+    uint64_t texture = texels * (layers + 3) / 4 * 4 * depth_channel;
+    if (r.has_normals) texture += texels * layers * (s.normal_format == NormalFormat::Oct16 ? 4 : 3);
+    if (r.has_albedo) texture += texels * layers * 4;
+    return texture;
+}
+
 // One axis's images (file names tagged with the axis after the primary's: depth_x_0.png); returns its
 // `depth`, `normal` and `albedo` file lists.
 nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>& frames, const AtlasLayout& layout,
@@ -243,11 +252,7 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
     if (r.has_normals) files["normal"] = normal;
     if (r.has_albedo) files["albedo"] = albedo;
     // What this axis costs: its maps uncompressed as stored (what a GPU holds) and its files on disk.
-    const uint64_t texels = uint64_t(st.width) * uint64_t(st.height), layers = uint64_t(st.layers);
-    const uint64_t depth_channel = s.depth_format == DepthFormat::U8 ? 1 : s.depth_format == DepthFormat::F32 ? 4 : 2;
-    uint64_t texture = texels * (layers + 3) / 4 * 4 * depth_channel;
-    if (r.has_normals) texture += texels * layers * (s.normal_format == NormalFormat::Oct16 ? 4 : 3);
-    if (r.has_albedo) texture += texels * layers * 4;
+    const uint64_t texture = axisTextureBytes(st.width, st.height, st.layers, r, s);
     uint64_t on_disk = 0;
     for (const char* map : {"depth", "normal", "albedo"})
         if (files.contains(map))
@@ -279,6 +284,15 @@ nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const B
 }
 
 }  // namespace
+
+uint64_t textureBytes(const BakeResult& r, const BakeSettings& s) {
+    const int frame_count = int(r.frames.size());
+    const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
+    uint64_t bytes = axisTextureBytes(layout.width(), layout.height(), r.stack().layers, r, s);
+    for (const AxisBake& ab : r.more_axes)
+        bytes += axisTextureBytes(layout.width(), layout.height(), ab.frames.front().layers, r, s);
+    return bytes;
+}
 
 nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const BakeSettings& s,
                           const SourceInfo& src) {

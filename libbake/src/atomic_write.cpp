@@ -68,6 +68,10 @@ void swapIntoPlace(const fs::path& tmp, const fs::path& target, const std::strin
 
 }  // namespace
 
+void removeStaleTemporaries(const fs::path& parent, const std::string& prefix, const std::string& suffix) {
+    removeStale(parent, prefix, suffix);
+}
+
 void writeFileAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
     std::error_code ec;
     const fs::path target = fs::absolute(fs::path(path), ec).lexically_normal();

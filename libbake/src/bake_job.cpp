@@ -21,15 +21,14 @@ std::string coincidentFacesWarning(const BakeStats& st) {
            "mesh with an inside-out copy of itself); they bake as thin shells, not a solid";
 }
 
-namespace {
-
-FrameSet loadFrames(const BakeJob& job, bool sequence) {
-    if (sequence) return openMeshSequence(job.input, job.frames);
+FrameSet loadJobFrames(const BakeJob& job) {
+    if (isMeshSequence(job.input)) return openMeshSequence(job.input, job.frames);
     if (job.animated) return openGltfAnimation(job.input, job.frames);
     return staticFrames(loadMesh(job.input));
 }
 
-SourceInfo sourceOf(const BakeJob& job, const FrameSet& frames, bool sequence) {
+SourceInfo jobSource(const BakeJob& job, const FrameSet& frames) {
+    const bool sequence = isMeshSequence(job.input);
     const LoadedMesh& loaded = frames.first;
     SourceInfo src = describeSource(sequence ? frames.files.front() : job.input);
     if (sequence) src.path = job.input;
@@ -41,10 +40,19 @@ SourceInfo sourceOf(const BakeJob& job, const FrameSet& frames, bool sequence) {
     src.warnings = loaded.warnings;
     if (loaded.skipped_primitives)
         src.warnings.push_back(std::to_string(loaded.skipped_primitives) + " point or line primitives skipped");
+    src.request = requestJson(job);
     return src;
 }
 
-}  // namespace
+BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, std::vector<std::string>* warnings) {
+    const int frame_count = int(frames.times.size());
+    BakeResult r = frame_count > 1 ? bakeFrames(frames.first.mesh, frame_count, frames.pose, frames.times, settings)
+                                   : bake(frames.first.mesh, settings);
+    if (warnings)
+        for (const std::string& w : {insideOutWarning(r.stats), coincidentFacesWarning(r.stats)})
+            if (!w.empty()) warnings->push_back(w);
+    return r;
+}
 
 nlohmann::json requestJson(const BakeJob& job) {
     const FrameRequest& f = job.frames;
@@ -83,33 +91,32 @@ BakeOutcome bakeToAtlas(const BakeJob& job) {
     validateSettings(job.settings);
     checkOutputDir(job.output);
     auto t0 = std::chrono::steady_clock::now();
-    const bool sequence = isMeshSequence(job.input);
-    FrameSet frames = loadFrames(job, sequence);
-    const int frame_count = int(frames.times.size());
-    if (frame_count > 1) {
-        layoutFrames(frame_count, job.settings.resolution, job.settings.gutter);  // fits 16384?
-        validateSettings(job.settings, frame_count);
-    }
+    FrameSet frames = loadJobFrames(job);
+    validateFrameCount(job.settings, int(frames.times.size()));
     BakeOutcome out;
-    out.source = sourceOf(job, frames, sequence);
-    out.source.request = requestJson(job);
+    out.source = jobSource(job, frames);
     out.times = frames.times;
     out.load_seconds = since(t0);
     t0 = std::chrono::steady_clock::now();
-    out.result = frame_count > 1 ? bakeFrames(frames.first.mesh, frame_count, frames.pose, frames.times, job.settings)
-                                 : bake(frames.first.mesh, job.settings);
-    const std::string inside_out = insideOutWarning(out.result.stats);
-    if (!inside_out.empty()) out.source.warnings.push_back(inside_out);
-    const std::string coincident = coincidentFacesWarning(out.result.stats);
-    if (!coincident.empty()) out.source.warnings.push_back(coincident);
+    out.result = bakeJobFrames(frames, job.settings, &out.source.warnings);
     out.bake_seconds = since(t0);
-    t0 = std::chrono::steady_clock::now();
+    return writeOutcome(job, std::move(out));
+}
+
+BakeOutcome writeOutcome(const BakeJob& job, BakeOutcome out) {
+    auto t0 = std::chrono::steady_clock::now();
     if (job.settings.progress) job.settings.progress("write", 0.0);
     out.manifest = writeAtlas(job.output, out.result, job.settings, out.source);
     if (job.settings.progress) job.settings.progress("write", 1.0);
     out.write_seconds = since(t0);
     out.bytes = folderBytes(job.output);
     return out;
+}
+
+void validateFrameCount(const BakeSettings& settings, int frame_count) {
+    if (frame_count <= 1) return;
+    layoutFrames(frame_count, settings.resolution, settings.gutter);  // fits 16384?
+    validateSettings(settings, frame_count);
 }
 
 }  // namespace libbake

@@ -290,6 +290,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     m["axes_selection"] = axesSelectionJson(r.axes_choice);
     m["settings"] = settingsJson(s);
     if (!src.request.is_null()) m["request"] = src.request;
+    if (!src.budget.is_null()) m["budget"] = src.budget;
     if (s.reproducible) {
         // Times vary from run to run: a reproducible manifest leaves them out (a batch reports them).
         m["statistics"].erase("seconds");
@@ -383,6 +384,37 @@ void describeOptics(const Atlas& a, std::ostream& o) {
     o << "\n";
 }
 
+std::string trialLine(const nlohmann::json& t) {
+    std::ostringstream o;
+    o << get(t, "resolution", 0) << "^2 along " << get<std::string>(t, "axes", "?") << ", " << get(t, "layers", 0)
+      << " layers, " << get<std::string>(t, "depth_format", "?") << "/" << get<std::string>(t, "normal_format", "?")
+      << ", " << get<uint64_t>(sub(t, "bytes"), "texture", 0) << " texture bytes";
+    auto flag = [&t](const char* key) { return t.contains(key) && t[key].is_boolean() && t[key].get<bool>(); };
+    if (flag("verified"))
+        o << ": IoU " << get(t, "iou_min", 0.0) << ", depth p95 " << get(t, "depth_error_p95_max", 0.0) << ", normal "
+          << get(t, "normal_error_median_deg_max", 0.0) << " deg, albedo " << get(t, "albedo_psnr_min", 0.0) << " dB"
+          << (flag("meets") ? " (meets)" : "");
+    else
+        o << " (not verified: " << get<std::string>(t, "skipped", "?") << ")";
+    return o.str();
+}
+
+void describeBudget(const Atlas& a, std::ostream& o) {
+    const nlohmann::json& b = sub(a.document, "budget");
+    if (b.empty()) return;
+    const nlohmann::json& t = sub(b, "target");
+    o << "  budget: the smallest atlas found that meets, at " << get(b, "screen_size", 0) << " px from "
+      << get(sub(b, "verified_with"), "views", 0) << " views: IoU >= " << get(t, "iou", 0.0) << ", depth p95 <= "
+      << get(t, "depth_p95", 0.0) << " R, normal <= " << get(t, "normal", 0.0) << " deg";
+    if (t.contains("albedo") && t["albedo"].is_number()) o << ", albedo >= " << t["albedo"].get<double>() << " dB";
+    if (b.contains("max_bytes") && b["max_bytes"].is_number()) o << ", within " << b["max_bytes"].get<uint64_t>() << " bytes";
+    const nlohmann::json& trials = b.contains("trials") && b["trials"].is_array() ? b["trials"] : nlohmann::json::array();
+    o << "; " << trials.size() << " trials";
+    if (b.contains("seconds") && b["seconds"].is_number()) o << " in " << b["seconds"].get<double>() << " s";
+    o << "\n    chosen: " << trialLine(sub(b, "chosen")) << "\n";
+    for (size_t k = 0; k < trials.size(); ++k) o << "    trial " << k + 1 << ": " << trialLine(trials[k]) << "\n";
+}
+
 }  // namespace
 
 std::string describeAtlas(const Atlas& a) {
@@ -416,6 +448,7 @@ std::string describeAtlas(const Atlas& a) {
     describeMaps(a, o);
     describeStatistics(a, o);
     describeOptics(a, o);
+    describeBudget(a, o);
     if (m.contains("axis_selection") && m["axis_selection"].is_array() && !m["axis_selection"].empty()) {
         o << "  axis chosen from trial bakes:";
         for (const auto& p : m["axis_selection"])

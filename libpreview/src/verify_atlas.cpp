@@ -1,6 +1,7 @@
 #include "libpreview/verify_atlas.h"
 
 #include <algorithm>
+#include <memory>
 
 #include "libbake/error.h"
 
@@ -21,13 +22,45 @@ VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& po
     RenderOptions render = o.render;
     render.count_fetches = true;
     VerifyResult out;
+    ReferenceCache* cache = o.references;
+    if (cache && (cache->center != atlas.center || cache->radius != atlas.radius || cache->width != o.rig.width ||
+                  cache->height != o.rig.height)) {
+        cache->frames.clear();
+        cache->center = atlas.center;
+        cache->radius = atlas.radius;
+        cache->width = o.rig.width;
+        cache->height = o.rig.height;
+    }
     libtrace::Mesh mesh = posed.first.mesh;
+    int posed_as = 0;
     for (int k : frames) {
-        if (k > 0) posed.pose(k, mesh);
-        const libtrace::Scene scene(mesh, libtrace::Placement{atlas.center, 1.0 / atlas.radius, glm::dvec3(0.0)});
+        // The scene (posing and a BVH build) only when some view of this frame is not cached.
+        std::unique_ptr<libtrace::Scene> scene;
         for (const libbake::ViewDirection& view : views) {
             const libtrace::Camera cam = o.rig.camera(view, atlas.center, atlas.radius);
-            const libtrace::Frame ref = libtrace::renderReference(scene, cam, o.render.lighting);
+            const std::pair<int, std::string> key{k, view.name};
+            libtrace::Frame rendered;
+            const libtrace::Frame* cached = nullptr;
+            if (cache) {
+                const auto it = cache->frames.find(key);
+                if (it != cache->frames.end()) cached = &it->second;
+            }
+            if (!cached) {
+                if (!scene) {
+                    if (k != posed_as) {
+                        if (k == 0)
+                            mesh = posed.first.mesh;
+                        else
+                            posed.pose(k, mesh);
+                        posed_as = k;
+                    }
+                    scene = std::make_unique<libtrace::Scene>(
+                        mesh, libtrace::Placement{atlas.center, 1.0 / atlas.radius, glm::dvec3(0.0)});
+                }
+                rendered = libtrace::renderReference(*scene, cam, o.render.lighting);
+                if (cache) cached = &(cache->frames[key] = std::move(rendered));
+            }
+            const libtrace::Frame& ref = cached ? *cached : rendered;
             const PreviewFrame imp = renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, render);
             libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, atlas.radius);
             uint64_t sum = 0, pixels = 0;

@@ -31,6 +31,7 @@ struct SourceInfo {
     nlohmann::json animation;  // the clip an animated atlas samples (name, index, start, end, loop), or null
     nlohmann::json optics;     // opticsOf(mesh): the translucent mode's defaults, or null
     nlohmann::json request;    // what was asked for (bake_job.h requestJson), or null; `request` in the manifest
+    nlohmann::json budget;     // bake --screen-size: the search and its measured figures, or null; `budget`
 };
 
 // The manifest's `settings` block for these settings (what a batch compares to skip an unchanged asset).
@@ -48,6 +49,11 @@ SourceInfo describeSource(const std::string& path);
 // Fails early (Error OutputFailed) when `out_dir` cannot become an atlas directory: its parent is missing
 // or not writable, or it exists and is something other than an empty folder or an earlier atlas.
 void checkOutputDir(const std::string& out_dir);
+
+// Bytes a bake's maps take uncompressed as stored, every axis (what a GPU holds; the manifest's
+// bytes.texture): depth channels at their format's width in RGBA slices of 4 layers, oct16 normals 4 B and
+// xyz8 3 B per layer, albedo 4 B per layer, per texel of the atlas (frames tiled with their gutters).
+uint64_t textureBytes(const BakeResult& result, const BakeSettings& settings);
 
 // Writes images and manifest.json into `out_dir` (replacing an earlier atlas there); returns the manifest.
 nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& result, const BakeSettings& settings,

@@ -20,4 +20,9 @@ void writeFileAtomically(const std::string& path, const std::function<void(const
 // the temporary is removed and the earlier folder restored.
 void writeFolderAtomically(const std::string& dir, const std::function<void(const std::filesystem::path& tmp)>& fill);
 
+// Removes what processes that no longer run left beside `parent`: entries named PREFIX PID SUFFIX whose
+// process is gone (killed while writing). Writers call it before they write; so may any tool with
+// temporaries of its own (bake --screen-size's trial folder).
+void removeStaleTemporaries(const std::filesystem::path& parent, const std::string& prefix, const std::string& suffix);
+
 }  // namespace libbake

@@ -44,6 +44,19 @@ std::string coincidentFacesWarning(const BakeStats& stats);
 // The SHA-1 a manifest records for `input` (a sequence's first file); Error InputMissing.
 std::string inputSha1(const std::string& input);
 
+// The stages of bakeToAtlas, for callers that bake one input more than once (bake --screen-size's trials).
+// The job's frames: its mesh sequence, its glTF clip, or the static mesh (Error from the loaders).
+FrameSet loadJobFrames(const BakeJob& job);
+// What the manifest's `source` says about them (the loader's warnings, the request).
+SourceInfo jobSource(const BakeJob& job, const FrameSet& frames);
+// Settings that fit an atlas of `frame_count` tiles (Error TooLarge / Usage otherwise); nothing for one frame.
+void validateFrameCount(const BakeSettings& settings, int frame_count);
+// Bakes the frames (one mesh or an animation); the inside-out and coincident-faces warnings go to
+// `warnings` when given.
+BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, std::vector<std::string>* warnings);
+// Writes `out.result` with `out.source` to job.output and fills the manifest, write time and bytes.
+BakeOutcome writeOutcome(const BakeJob& job, BakeOutcome out);
+
 // Checks the settings and the output folder before loading anything, then loads, bakes and writes.
 // Throws libbake::Error with the file concerned; leaves no output behind on failure.
 BakeOutcome bakeToAtlas(const BakeJob& job);

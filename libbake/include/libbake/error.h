@@ -6,8 +6,9 @@
 
 namespace libbake {
 
-// Exit statuses of the `impostor` command (documented in README.md). 1 is kept for "a check failed".
+// Exit statuses of the `impostor` command (documented in README.md). 1 is "a check failed".
 enum class ErrorCode {
+    TargetUnmet = 1,        // a check failed: verify's thresholds, or no bake setting meets bake --target
     Usage = 2,              // bad command line or option value
     InputMissing = 3,       // the input file does not exist or cannot be read
     InputCorrupt = 4,       // the input is truncated, malformed or inconsistent

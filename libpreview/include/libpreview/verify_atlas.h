@@ -3,7 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "libbake/frames.h"
@@ -13,12 +16,24 @@
 
 namespace libpreview {
 
+// Reference pictures kept across verifyAtlas calls on atlases of one mesh (bake --screen-size's trials, which
+// differ in resolution, axes, layers and encodings but not in the bounding sphere the cameras orbit):
+// keyed by frame and view name, emptied when the sphere or the picture size changes. The caller keeps the
+// lighting the same.
+struct ReferenceCache {
+    glm::dvec3 center{0.0};
+    double radius = 0.0;
+    int width = 0, height = 0;
+    std::map<std::pair<int, std::string>, libtrace::Frame> frames;
+};
+
 struct VerifyOptions {
     std::vector<libbake::ViewDirection> views;  // empty: libbake::defaultViews()
     std::vector<int> frames;                    // animated atlases: frames to check; empty: every frame
     CameraRig rig;
     RenderOptions render;
     bool diff = false;  // also build the diff picture (libbake::diffRow per view)
+    ReferenceCache* references = nullptr;  // reuse (and keep) reference pictures; null: render each
 };
 
 struct VerifyResult {
