@@ -4,18 +4,20 @@
 set(SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.h)
 set(SHADER_SOURCES shaders/impostor.vert shaders/impostor.frag shaders/impostor_sampling.glsl
                    shaders/impostor_traversal.glsl shaders/impostor_axes.glsl shaders/impostor_modes.glsl
-                   shaders/impostor_pyramid.glsl
+                   shaders/impostor_pyramid.glsl shaders/mesh.vert shaders/mesh.frag
                    ${PROJECT_SOURCE_DIR}/libtrace/include/libtrace/shading.glsl)
 set(SHADER_INCLUDE_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders|${PROJECT_SOURCE_DIR}/libtrace/include/libtrace")
 add_custom_command(
     OUTPUT ${SHADER_HEADER}
     COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_HEADER} -DVERT=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert
-            -DFRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}"
+            -DFRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag
+            -DMESH_VERT=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.vert
+            -DMESH_FRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.frag "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
     DEPENDS ${SHADER_SOURCES} embed_shaders.cmake
     COMMENT "Embedding impostor shaders" VERBATIM)
 
-add_library(libpreview src/budget.cpp src/gl_context.cpp src/impostor_renderer.cpp src/scene.cpp src/verify_atlas.cpp ${SHADER_HEADER})
+add_library(libpreview src/budget.cpp src/gl_context.cpp src/impostor_renderer.cpp src/mesh_renderer.cpp src/scene.cpp src/verify_atlas.cpp ${SHADER_HEADER})
 add_library(impostor::preview ALIAS libpreview)
 set_target_properties(libpreview PROPERTIES OUTPUT_NAME impostor_preview EXPORT_NAME preview)
 target_include_directories(libpreview PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -356,6 +356,25 @@ TEST_F(Cli, PreviewAndVerifyWork) {
     EXPECT_EQ(r.status, 1) << r.output;
 }
 
+TEST_F(Cli, PreviewDrawsTheMeshAsTriangles) {
+    // --triangles: the same scene drawn from the mesh itself, for frame-time comparisons; one picture only.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
+    Result r = cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "t.png").string() + "' --triangles '" + mesh +
+            "' --instances 9 --size 96x64");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("9 instances as triangles"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "t.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --triangles '" + mesh + "' --contact-sheet 4");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --triangles '" + (dir / "none.obj").string() + "'");
+    EXPECT_EQ(r.status, 3) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 TEST_F(Cli, MarchesAndTheirCost) {
     // --march picks the traversal; --steps maps its texture fetches; verify reports them per view.
     REQUIRE_MODELS();

@@ -12,6 +12,7 @@
 #include "baked.h"
 #include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
+#include "libpreview/mesh_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/frames.h"
@@ -46,6 +47,13 @@ Worst verifyViews(const Baked& b, const std::vector<ViewDirection>& views, int s
         w.normal_median = std::max(w.normal_median, m.normal_error_median_deg);
     }
     return w;
+}
+
+// The mesh with `model` applied to its positions and normals (rotation and uniform scale).
+libtrace::Mesh movedBy(libtrace::Mesh m, const glm::dmat4& model) {
+    for (auto& p : m.positions) p = glm::dvec3(model * glm::dvec4(p, 1.0));
+    for (auto& n : m.normals) n = glm::normalize(glm::vec3(glm::dmat3(model) * glm::dvec3(n)));
+    return m;
 }
 
 class Preview : public ::testing::Test {
@@ -116,9 +124,7 @@ TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {
     const glm::dmat4 model = glm::translate(glm::dmat4(1.0), glm::dvec3(2.0, 0.5, -1.0)) *
                              glm::rotate(glm::dmat4(1.0), 1.1, glm::normalize(glm::dvec3(1.0, 2.0, 0.5))) *
                              glm::scale(glm::dmat4(1.0), glm::dvec3(1.7));
-    libtrace::Mesh moved = torus;
-    for (auto& p : moved.positions) p = glm::dvec3(model * glm::dvec4(p, 1.0));
-    for (auto& n : moved.normals) n = glm::normalize(glm::vec3(glm::dmat3(model) * glm::dvec3(n)));
+    const libtrace::Mesh moved = movedBy(torus, model);
     libtrace::Scene scene(moved, libtrace::Placement{glm::dvec3(2.0, 0.5, -1.0), 1.0, glm::dvec3(0.0)});
     libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(2.0, 0.5, -1.0), 35.0, 25.0, 5.0);
     cam.width = cam.height = 160;
@@ -147,6 +153,51 @@ TEST_F(Preview, ManyInstancesOccludeEachOther) {
     // Drawn in the other order the answer is the same.
     std::swap(two[0], two[1]);
     EXPECT_NEAR(renderer.render(cam, two, {}).frame.distance[centre], 3.0f, 0.05f);
+}
+
+TEST_F(Preview, TrianglesDrawTheSceneTheReferenceTraces) {
+    // The triangle baseline (MeshRenderer) draws the mesh the reference traces: the same instance
+    // transform and camera, so silhouettes, distances and normals agree to the rasteriser's precision,
+    // and the impostor of the same atlas lands on the same pixels (same centre handling).
+    const libtrace::Mesh torus = analytic::torus(glm::dvec3(0.3, -0.2, 0.1), 0.6, 0.25, 96, 32);
+    auto b = bakeTo(torus, 192, "triangles");
+    libpreview::ImpostorRenderer impostors(b->dir.string());
+    libpreview::MeshRenderer triangles(torus, impostors.center());
+    EXPECT_EQ(triangles.triangles(), torus.triangleCount());
+    const glm::dmat4 model = glm::translate(glm::dmat4(1.0), glm::dvec3(2.0, 0.5, -1.0)) *
+                             glm::rotate(glm::dmat4(1.0), 1.1, glm::normalize(glm::dvec3(1.0, 2.0, 0.5))) *
+                             glm::scale(glm::dmat4(1.0), glm::dvec3(1.7));
+    const libtrace::Mesh moved = movedBy(torus, model);
+    libtrace::Scene scene(moved, libtrace::Placement{glm::dvec3(0.0), 1.0, glm::dvec3(0.0)});
+    libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(2.0, 0.5, -1.0), 35.0, 25.0, 5.0);
+    cam.width = cam.height = 160;
+    const libpreview::RenderOptions ro;
+    const libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+    const libpreview::PreviewFrame tri = triangles.render(cam, {libpreview::Instance{model}}, ro);
+    const ViewMetrics m = compareFrames(ref, tri.frame, 1.7);
+    std::printf("triangles against the reference: IoU %.4f, depth p95 %.5f R, normal median %.3f deg\n", m.iou,
+                m.depth_error_p95, m.normal_error_median_deg);
+    // Measured: IoU 1.0000, p95 0.00000 R, 0.000 deg (both sample pixel centres, both interpolate the
+    // vertex normals).
+    EXPECT_GT(m.iou, 0.999);
+    EXPECT_LT(m.depth_error_p95, 0.0005);
+    EXPECT_LT(m.normal_error_median_deg, 0.1);
+    EXPECT_GT(tri.seconds, 0.0);
+    const ViewMetrics mi =
+        compareFrames(tri.frame, impostors.render(cam, {libpreview::Instance{model}}, ro).frame, 1.7);
+    std::printf("impostor against the triangles: IoU %.4f\n", mi.iou);
+    EXPECT_GT(mi.iou, 0.98);  // measured 0.9873: the 192^2 atlas's silhouette texels
+    // Two instances on the view axis: the near one hides the far one, as with impostors.
+    libtrace::Camera axis = libtrace::Camera::orbit(impostors.center(), 0.0, 0.0, 4.0);
+    axis.width = axis.height = 96;
+    const std::vector<libpreview::Instance> two = {{glm::translate(glm::dmat4(1.0), glm::dvec3(0, 0, -3))},
+                                                {glm::dmat4(1.0)}};
+    const libpreview::PreviewFrame f = triangles.render(axis, two, ro);
+    const libpreview::PreviewFrame g = impostors.render(axis, two, ro);
+    const size_t centre = size_t(48) * 96 + 48 + 20;  // on the ring, right of the hole
+    ASSERT_TRUE(f.frame.covered[centre]);
+    ASSERT_TRUE(g.frame.covered[centre]);
+    EXPECT_NEAR(f.frame.distance[centre], g.frame.distance[centre], 0.02f);
 }
 
 TEST_F(Preview, ReferencePictures) {

@@ -10,10 +10,12 @@
 #include "commands.h"
 #include "libbake/atomic_write.h"
 #include "libbake/error.h"
+#include "libbake/load_mesh.h"
 #include "libbake/pictures.h"
 #include "libbake/verify.h"
 #include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
+#include "libpreview/mesh_renderer.h"
 #include "libpreview/scene.h"
 #include "view_options.h"
 
@@ -23,6 +25,7 @@ namespace {
 
 struct PreviewOptions {
     std::string atlas, output, depth, steps;
+    std::string triangles;  // --triangles MESH: draw the mesh's triangles instead of the impostors
     int steps_scale = 0;  // --steps-scale: the heat map's top; 0 = the picture's most
     ViewOptions view;
     int instances = 1;
@@ -87,6 +90,9 @@ void checkOptions(const PreviewOptions& o) {
             throw libbake::Error(libbake::ErrorCode::OutputFailed, o.animate,
                                  "exists and is not an empty folder or an earlier --animate folder; refusing to replace it");
     }
+    if (!o.triangles.empty() && (o.contact_sheet > 0 || !o.animate.empty() || !o.steps.empty() || o.output.empty()))
+        throw libbake::Error(libbake::ErrorCode::Usage, "",
+                             "--triangles draws one picture (-o FILE): not with --contact-sheet, --animate or --steps");
     if (!o.output.empty()) checkPicturePath(o.output);
     if (!o.depth.empty()) checkPicturePath(o.depth);
     if (!o.steps.empty()) {
@@ -190,7 +196,16 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     libpreview::assignFrames(st.instances, atlas, o.frame == PreviewOptions::kUnset ? -1 : o.frame, o.hasTime(), o.time,
                              o.seed);
     st.render.count_fetches = !o.steps.empty();
-    const libpreview::PreviewFrame f = renderer.render(st.camera(firstView(v)), st.instances, st.render);
+    libpreview::PreviewFrame f;
+    if (!o.triangles.empty()) {
+        // The same scene as triangles: the mesh, placed by the atlas's volume, every instance as it is.
+        const libbake::LoadedMesh mesh = libbake::loadMesh(o.triangles);
+        libpreview::MeshRenderer triangles(mesh.mesh, atlas.center);
+        triangles.render(st.camera(firstView(v)), st.instances, st.render);  // warm-up (buffers, shader)
+        f = triangles.render(st.camera(firstView(v)), st.instances, st.render);
+    } else {
+        f = renderer.render(st.camera(firstView(v)), st.instances, st.render);
+    }
     // The depth image and the heat map first: a failed one leaves no picture behind.
     if (!o.depth.empty()) libbake::writeDepthImage(o.depth, v.width, v.height, f.depth);
     if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, uint32_t(o.steps_scale), global);
@@ -198,9 +213,9 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     if (!global.quiet) {
         uint64_t covered = 0;
         for (uint8_t c : f.frame.covered) covered += c;
-        std::printf("%s: %d x %d, %d instance%s, %llu pixels covered, %.1f ms (%s)\n", o.output.c_str(), v.width,
-                    v.height, o.instances, o.instances == 1 ? "" : "s", (unsigned long long)covered, f.seconds * 1e3,
-                    gl.renderer().c_str());
+        std::printf("%s: %d x %d, %d instance%s%s, %llu pixels covered, %.1f ms (%s)\n", o.output.c_str(), v.width,
+                    v.height, o.instances, o.instances == 1 ? "" : "s", o.triangles.empty() ? "" : " as triangles",
+                    (unsigned long long)covered, f.seconds * 1e3, gl.renderer().c_str());
     }
     return 0;
 }
@@ -228,6 +243,10 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("--steps-scale", o->steps_scale,
                     "The --steps map's top in fetches (0: the picture's most), so that maps of two runs compare")
         ->capture_default_str();
+    cmd->add_option("--triangles", o->triangles,
+                    "Draw MESH (the atlas's source) as instanced indexed triangles instead of the impostors: the "
+                    "same instances, camera and opaque lighting, to compare frame times (vertex colours and "
+                    "base colour factors; textures are not sampled; frame 0 of an animation)");
     cmd->add_option("--frame", o->frame, "Animated atlas: the frame to show (0 to frames - 1)");
     cmd->add_option(
         "--time", o->time,

@@ -1,8 +1,4 @@
-#define GL_GLEXT_PROTOTYPES 1
 #include "libpreview/impostor_renderer.h"
-
-#include <GL/gl.h>
-#include <GL/glext.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,31 +11,10 @@
 #include "libbake/atlas.h"
 #include "libbake/layer_filters.h"
 #include "libbake/error.h"
+#include "gl_program.h"
 #include "shaders.h"  // generated: kImpostorVert, kImpostorFrag
 
 namespace libpreview {
-
-namespace {
-
-[[noreturn]] void glFail(const std::string& what) {
-    throw libbake::Error(libbake::ErrorCode::Internal, "", "OpenGL: " + what);
-}
-
-GLuint compile(GLenum type, const char* src, const char* name) {
-    GLuint s = glCreateShader(type);
-    glShaderSource(s, 1, &src, nullptr);
-    glCompileShader(s);
-    GLint ok = 0;
-    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[4096];
-        glGetShaderInfoLog(s, sizeof log, nullptr, log);
-        glFail(std::string(name) + " does not compile: " + log);
-    }
-    return s;
-}
-
-}  // namespace
 
 const char* filterName(TextureFilter f) {
     switch (f) {
@@ -119,22 +94,7 @@ struct ImpostorRenderer::Gl {
                                  std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
                                  "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
                                  "\n");
-        GLuint vs = compile(GL_VERTEX_SHADER, kImpostorVert, "impostor.vert");
-        GLuint fs = compile(GL_FRAGMENT_SHADER, frag.c_str(), "impostor.frag");
-        GLuint p = glCreateProgram();
-        glAttachShader(p, vs);
-        glAttachShader(p, fs);
-        glLinkProgram(p);
-        glDeleteShader(vs);
-        glDeleteShader(fs);
-        GLint ok = 0;
-        glGetProgramiv(p, GL_LINK_STATUS, &ok);
-        if (!ok) {
-            char log[4096];
-            glGetProgramInfoLog(p, sizeof log, nullptr, log);
-            glDeleteProgram(p);
-            glFail(std::string("impostor shaders do not link: ") + log);
-        }
+        const GLuint p = linkProgram(kImpostorVert, "impostor.vert", frag.c_str(), "impostor.frag", "impostor shaders");
         variants[key] = p;
         return p;
     }
@@ -150,12 +110,7 @@ struct ImpostorRenderer::Gl {
         fb_h = h;
         glGenFramebuffers(1, &fbo);
         glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-        auto attach = [&](GLuint& tex, GLenum internal, GLenum attachment) {
-            glGenTextures(1, &tex);
-            glBindTexture(GL_TEXTURE_2D, tex);
-            glTexStorage2D(GL_TEXTURE_2D, 1, internal, w, h);
-            glFramebufferTexture2D(GL_FRAMEBUFFER, attachment, GL_TEXTURE_2D, tex, 0);
-        };
+        auto attach = [&](GLuint& tex, GLenum internal, GLenum attachment) { tex = attachTexture(internal, attachment, w, h); };
         attach(color, GL_RGBA8, GL_COLOR_ATTACHMENT0);
         attach(surface, GL_RGBA32F, GL_COLOR_ATTACHMENT1);
         attach(albedo, GL_RGBA32F, GL_COLOR_ATTACHMENT2);
@@ -525,23 +480,13 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     Gl& g = *gl_;
     const int w = cam.width, h = cam.height;
     g.framebuffer(w, h);
-    glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-    glViewport(0, 0, w, h);
-    const float zero[4] = {0, 0, 0, 0};
-    for (int k = 0; k < 5; ++k) glClearBufferfv(GL_COLOR, k, zero);
-    const float one = 1.0f;
-    glClearBufferfv(GL_DEPTH, 0, &one);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
+    beginFrame(g.fbo, w, h, 5);
 
     // Front to back: nearer impostors fill the depth buffer first.
-    std::vector<std::pair<double, const Instance*>> order;
-    for (const Instance& in : instances)
-        order.push_back({glm::length(glm::dvec3(in.model * glm::dvec4(atlas_.center, 1.0)) - cam.eye), &in});
-    std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    const std::vector<const Instance*> order = frontToBack(instances, atlas_.center, cam.eye);
     std::vector<float> models;
     models.reserve(order.size() * 17);
-    for (const auto& [d, in] : order) {
+    for (const Instance* in : order) {
         // Object space relative to the atlas's centre, world space relative to the eye: both offsets are
         // taken out here in double, so the floats the shader sees stay small.
         const glm::mat4 m(glm::translate(glm::dmat4(1.0), -cam.eye) * in->model * glm::translate(glm::dmat4(1.0), atlas_.center));

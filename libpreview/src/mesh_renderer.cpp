@@ -1,0 +1,192 @@
+#include "libpreview/mesh_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "gl_program.h"
+#include "libbake/encoding.h"
+#include "shaders.h"  // generated: kMeshVert, kMeshFrag
+
+namespace libpreview {
+
+struct MeshRenderer::Gl {
+    GLuint program = 0, vao = 0, vertices = 0, indices = 0, instances = 0;
+    GLuint fbo = 0, color = 0, surface = 0, zbuffer = 0;
+    int fb_w = 0, fb_h = 0;
+
+    ~Gl() {
+        GLuint tex[] = {color, surface, zbuffer};
+        glDeleteTextures(3, tex);
+        if (fbo) glDeleteFramebuffers(1, &fbo);
+        GLuint bufs[] = {vertices, indices, instances};
+        glDeleteBuffers(3, bufs);
+        if (vao) glDeleteVertexArrays(1, &vao);
+        if (program) glDeleteProgram(program);
+    }
+
+    void framebuffer(int w, int h) {
+        if (fbo && w == fb_w && h == fb_h) return;
+        if (fbo) {
+            GLuint tex[] = {color, surface, zbuffer};
+            glDeleteTextures(3, tex);
+            glDeleteFramebuffers(1, &fbo);
+        }
+        fb_w = w;
+        fb_h = h;
+        glGenFramebuffers(1, &fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        auto attach = [&](GLuint& tex, GLenum internal, GLenum attachment) { tex = attachTexture(internal, attachment, w, h); };
+        attach(color, GL_RGBA8, GL_COLOR_ATTACHMENT0);
+        attach(surface, GL_RGBA32F, GL_COLOR_ATTACHMENT1);
+        attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
+        const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+        glDrawBuffers(2, draw);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) glFail("framebuffer incomplete");
+    }
+};
+
+namespace {
+
+// Area-weighted vertex normals (a triangle's cross product is twice its area along its normal).
+std::vector<glm::vec3> vertexNormals(const libtrace::Mesh& m) {
+    std::vector<glm::dvec3> sum(m.positions.size(), glm::dvec3(0.0));
+    for (const glm::uvec3& t : m.triangles) {
+        const glm::dvec3 n = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+        for (int k = 0; k < 3; ++k) sum[t[k]] += n;
+    }
+    std::vector<glm::vec3> out(sum.size());
+    for (size_t i = 0; i < sum.size(); ++i) {
+        const double len = glm::length(sum[i]);
+        out[i] = len > 0.0 ? glm::vec3(sum[i] / len) : glm::vec3(0.0f, 0.0f, 1.0f);
+    }
+    return out;
+}
+
+}  // namespace
+
+MeshRenderer::MeshRenderer(const libtrace::Mesh& mesh, const glm::dvec3& center)
+    : gl_(std::make_unique<Gl>()), center_(center), triangles_(mesh.triangleCount()) {
+    Gl& g = *gl_;
+    g.program = linkProgram(kMeshVert, "mesh.vert", kMeshFrag, "mesh.frag", "mesh shaders");
+    const size_t n = mesh.vertexCount();
+    const std::vector<glm::vec3> normals = mesh.normals.size() == n ? mesh.normals : vertexNormals(mesh);
+    // Each vertex's colour: its vertex colour times the base colour factor of the first triangle using it.
+    std::vector<glm::vec4> colors(n, glm::vec4(-1.0f));
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const uint32_t mi = t < mesh.triangle_material.size() ? mesh.triangle_material[t] : 0;
+        const glm::vec4 factor = mi < mesh.materials.size() ? mesh.materials[mi].base_color_factor : glm::vec4(1.0f);
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t v = mesh.triangles[t][k];
+            if (colors[v].x < 0.0f) colors[v] = factor * (mesh.colors.size() == n ? mesh.colors[v] : glm::vec4(1.0f));
+        }
+    }
+    std::vector<float> data;
+    data.reserve(n * 10);
+    for (size_t i = 0; i < n; ++i) {
+        const glm::vec3 p(mesh.positions[i] - center);
+        const glm::vec4 c = colors[i].x < 0.0f ? glm::vec4(1.0f) : colors[i];
+        const float v[10] = {p.x, p.y, p.z, normals[i].x, normals[i].y, normals[i].z, c.r, c.g, c.b, c.a};
+        data.insert(data.end(), v, v + 10);
+    }
+    glGenVertexArrays(1, &g.vao);
+    glBindVertexArray(g.vao);
+    glGenBuffers(1, &g.vertices);
+    glBindBuffer(GL_ARRAY_BUFFER, g.vertices);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+    const GLsizei stride = 10 * sizeof(float);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(3 * sizeof(float)));
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(6 * sizeof(float)));
+    glGenBuffers(1, &g.indices);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.indices);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles.size() * sizeof(glm::uvec3)),
+                 mesh.triangles.data(), GL_STATIC_DRAW);
+    glGenBuffers(1, &g.instances);
+    glBindBuffer(GL_ARRAY_BUFFER, g.instances);
+    for (int c = 0; c < 4; ++c) {
+        glEnableVertexAttribArray(GLuint(3 + c));
+        glVertexAttribPointer(GLuint(3 + c), 4, GL_FLOAT, GL_FALSE, 16 * sizeof(float),
+                              reinterpret_cast<void*>(size_t(c) * 4 * sizeof(float)));
+        glVertexAttribDivisor(GLuint(3 + c), 1);
+    }
+    glBindVertexArray(0);
+    if (glGetError() != GL_NO_ERROR)
+        throw libbake::Error(libbake::ErrorCode::TooLarge, "",
+                             "the mesh's " + std::to_string(mesh.triangleCount()) +
+                                 " triangles do not fit this OpenGL's buffers");
+}
+
+MeshRenderer::~MeshRenderer() = default;
+
+PreviewFrame MeshRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
+                                  const RenderOptions& o) {
+    Gl& g = *gl_;
+    const int w = cam.width, h = cam.height;
+    g.framebuffer(w, h);
+    beginFrame(g.fbo, w, h, 2);
+    // Front to back, as the impostors are drawn; the eye and the centre taken out in double.
+    const std::vector<const Instance*> order = frontToBack(instances, center_, cam.eye);
+    std::vector<float> models;
+    models.reserve(order.size() * 16);
+    for (const Instance* in : order) {
+        const glm::mat4 m(glm::translate(glm::dmat4(1.0), -cam.eye) * in->model * glm::translate(glm::dmat4(1.0), center_));
+        models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
+    }
+    glBindVertexArray(g.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, g.instances);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
+    glUseProgram(g.program);
+    auto loc = [&](const char* name) { return glGetUniformLocation(g.program, name); };
+    glm::dvec3 right, up, forward;
+    cam.basis(right, up, forward);
+    const glm::mat4 vp(cam.projection() * cam.view() * glm::translate(glm::dmat4(1.0), cam.eye));
+    glUniformMatrix4fv(loc("uViewProj"), 1, GL_FALSE, glm::value_ptr(vp));
+    glUniform3fv(loc("uViewDir"), 1, glm::value_ptr(glm::vec3(forward)));
+    glUniform1i(loc("uOrtho"), cam.ortho);
+    glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
+    glUniform1f(loc("uAmbient"), o.lighting.ambient);
+    const auto t0 = std::chrono::steady_clock::now();
+    glDrawElementsInstanced(GL_TRIANGLES, GLsizei(triangles_ * 3), GL_UNSIGNED_INT, nullptr, GLsizei(order.size()));
+    glFinish();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("triangle draw failed (error " + std::to_string(e) + ")");
+    // Read back, rows flipped (GL's row 0 is the bottom).
+    const size_t n = size_t(w) * size_t(h);
+    std::vector<uint8_t> rgba(n * 4);
+    std::vector<float> surface(n * 4), depth(n);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, surface.data());
+    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    PreviewFrame out;
+    out.seconds = seconds;
+    out.frame.resize(w, h);
+    out.rgba.resize(n * 4);
+    out.depth.resize(n);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x), dst = size_t(y) * size_t(w) + size_t(x);
+            out.depth[dst] = depth[src];
+            const bool hit = rgba[src * 4 + 3] > 0;
+            out.rgba[dst * 4 + 3] = 255;
+            for (int c = 0; c < 3; ++c)
+                out.rgba[dst * 4 + size_t(c)] =
+                    hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(libbake::linearToSrgb(o.background[c]));
+            if (!hit) continue;
+            out.frame.covered[dst] = 1;
+            out.frame.distance[dst] = surface[src * 4];
+            out.frame.normal[dst] = glm::vec3(surface[src * 4 + 1], surface[src * 4 + 2], surface[src * 4 + 3]);
+            for (int c = 0; c < 3; ++c)
+                out.frame.color[dst][c] = libbake::srgbToLinear(rgba[src * 4 + size_t(c)] / 255.0f);
+        }
+    return out;
+}
+
+}  // namespace libpreview
