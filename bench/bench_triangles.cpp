@@ -23,11 +23,10 @@
 
 namespace {
 
-// A lumpy asteroid: a UV sphere of `rings` x 2 `rings` quads (about 4 rings^2 triangles) displaced by a
-// few random low-frequency bumps (seeded), with its vertex normals from the displaced surface.
+// A lumpy asteroid: a UV sphere (libpreview::globe) of `rings` x 2 `rings` quads (4 rings^2 triangles)
+// displaced by a few random low-frequency bumps (seeded), with its normals from the displaced surface.
 libbake::LoadedMesh asteroid(int rings, unsigned seed) {
-    libtrace::Mesh m;
-    const int segs = 2 * rings;
+    libtrace::Mesh m = libpreview::globe(1.0, rings);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::vector<glm::dvec3> bumps;
@@ -36,25 +35,13 @@ libbake::LoadedMesh asteroid(int rings, unsigned seed) {
         bumps.push_back(glm::normalize(glm::dvec3(u(rng), u(rng), u(rng))));
         amp.push_back(0.08 * u(rng));
     }
-    auto radius = [&](const glm::dvec3& d) {
+    for (glm::dvec3& p : m.positions) {
+        const glm::dvec3 d = glm::normalize(p);
         double r = 1.0;
         for (size_t k = 0; k < bumps.size(); ++k) r += amp[k] * std::exp(4.0 * (glm::dot(d, bumps[k]) - 1.0)) * 2.0;
-        return r;
-    };
-    for (int i = 0; i <= rings; ++i)
-        for (int j = 0; j < segs; ++j) {
-            const double th = M_PI * i / rings, ph = 2.0 * M_PI * j / segs;
-            const glm::dvec3 d(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph));
-            m.positions.push_back(d * radius(d));
-        }
-    for (int i = 0; i < rings; ++i)
-        for (int j = 0; j < segs; ++j) {
-            const uint32_t a = uint32_t(i * segs + j), b = uint32_t(i * segs + (j + 1) % segs);
-            const uint32_t c = uint32_t((i + 1) * segs + j), d = uint32_t((i + 1) * segs + (j + 1) % segs);
-            m.triangles.push_back({a, b, d});
-            m.triangles.push_back({a, d, c});
-        }
-    m.materials.push_back(libtrace::Material{});
+        p = d * r;
+    }
+    m.normals.clear();  // from the displaced surface (MeshRenderer's area-weighted ones; libtrace's faces)
     m.materials[0].base_color_factor = glm::vec4(0.55f, 0.5f, 0.45f, 1.0f);
     libbake::LoadedMesh lm;
     lm.mesh = std::move(m);

@@ -375,6 +375,23 @@ TEST_F(Cli, PreviewDrawsTheMeshAsTriangles) {
     EXPECT_FALSE(fs::exists(dir / "x.png"));
 }
 
+TEST_F(Cli, PreviewRingAroundAPlanet) {
+    // The paper's showcase from the command line, small: a ring of impostors and the planet's triangles.
+    REQUIRE_MODELS();
+    const std::string atlas = (dir / "box").string();
+    Result r = cli("bake '" + modelPath("Box.glb") + "' -o '" + atlas + "' --resolution 32 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "ring.png").string() + "' --ring 300 --planet --size 96x64");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("300 instances in a ring"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("the planet's triangles"), std::string::npos) << r.output;
+    for (const char* bad : {"--planet", "--ring 10 --instances 5", "--ring -1", "--ring 10 --contact-sheet 4"}) {
+        r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' " + bad);
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    }
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 TEST_F(Cli, MarchesAndTheirCost) {
     // --march picks the traversal; --steps maps its texture fetches; verify reports them per view.
     REQUIRE_MODELS();

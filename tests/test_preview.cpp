@@ -13,6 +13,7 @@
 #include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
 #include "libpreview/mesh_renderer.h"
+#include "libpreview/scene.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/frames.h"
@@ -198,6 +199,32 @@ TEST_F(Preview, TrianglesDrawTheSceneTheReferenceTraces) {
     ASSERT_TRUE(f.frame.covered[centre]);
     ASSERT_TRUE(g.frame.covered[centre]);
     EXPECT_NEAR(f.frame.distance[centre], g.frame.distance[centre], 0.02f);
+}
+
+TEST_F(Preview, RingInstancesStayInTheirAnnulus) {
+    // The showcase's layout: radii 60 to 120 bounding radii around the origin, within 6 radii of the plane,
+    // scale 0.5 to 1.5, the extent around them all, the same for the same seed.
+    const glm::dvec3 centre(0.2, -0.1, 0.3);
+    const double r = 0.8;
+    double extent = 0.0, again = 0.0;
+    const std::vector<libpreview::Instance> ring = libpreview::ringInstances(5000, 3, centre, r, extent);
+    ASSERT_EQ(ring.size(), 5000u);
+    double inner = 1e9, outer = 0.0;
+    for (const libpreview::Instance& in : ring) {
+        const glm::dvec3 p(in.model * glm::dvec4(centre, 1.0));  // where the asteroid's centre lands
+        const double rho = std::hypot(p.x, p.z), s = glm::length(glm::dvec3(in.model[0]));
+        inner = std::min(inner, rho);
+        outer = std::max(outer, rho);
+        EXPECT_LE(std::abs(p.y), 6.0 * r + 1e-9);
+        EXPECT_GE(s, 0.5 - 1e-9);
+        EXPECT_LE(s, 1.5 + 1e-9);
+        EXPECT_LE(glm::length(p) + s * r, extent);
+    }
+    EXPECT_GE(inner, 60.0 * r - 1e-9);
+    EXPECT_LE(outer, 120.0 * r + 1e-9);
+    EXPECT_LT(inner, 62.0 * r);  // the annulus is filled to its edges
+    EXPECT_GT(outer, 118.0 * r);
+    EXPECT_EQ(libpreview::ringInstances(5000, 3, centre, r, again)[17].model, ring[17].model);
 }
 
 TEST_F(Preview, ReferencePictures) {

@@ -26,6 +26,8 @@ namespace {
 struct PreviewOptions {
     std::string atlas, output, depth, steps;
     std::string triangles;  // --triangles MESH: draw the mesh's triangles instead of the impostors
+    int ring = 0;           // --ring N: the paper's showcase, N instances in a ring around a planet
+    bool planet = false;    // --planet: the planet the ring circles, as triangles
     int steps_scale = 0;  // --steps-scale: the heat map's top; 0 = the picture's most
     ViewOptions view;
     int instances = 1;
@@ -90,6 +92,11 @@ void checkOptions(const PreviewOptions& o) {
             throw libbake::Error(libbake::ErrorCode::OutputFailed, o.animate,
                                  "exists and is not an empty folder or an earlier --animate folder; refusing to replace it");
     }
+    if (o.ring < 0 || o.ring > 1000000) throw libbake::Error(libbake::ErrorCode::Usage, "", "--ring must be 1 to 1000000");
+    if (o.ring > 0 && (o.instances > 1 || o.contact_sheet > 0 || !o.animate.empty()))
+        throw libbake::Error(libbake::ErrorCode::Usage, "", "--ring places its own instances: not with --instances, "
+                                                            "--contact-sheet or --animate");
+    if (o.planet && o.ring == 0) throw libbake::Error(libbake::ErrorCode::Usage, "", "--planet needs --ring");
     if (!o.triangles.empty() && (o.contact_sheet > 0 || !o.animate.empty() || !o.steps.empty() || o.output.empty()))
         throw libbake::Error(libbake::ErrorCode::Usage, "",
                              "--triangles draws one picture (-o FILE): not with --contact-sheet, --animate or --steps");
@@ -180,10 +187,14 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
                              "--frame " + std::to_string(o.frame) + ": the atlas has " +
                                  std::to_string(atlas.frameCount()) + " frame(s)");
     double extent = 0.0;
-    Stage st{renderer, libpreview::scatterInstances(o.instances, o.seed, atlas.center, atlas.radius, extent),
+    const bool many = o.instances > 1 || o.ring > 0;
+    Stage st{renderer,
+             o.ring > 0 ? libpreview::ringInstances(o.ring, o.seed, atlas.center, atlas.radius, extent)
+                        : libpreview::scatterInstances(o.instances, o.seed, atlas.center, atlas.radius, extent),
              // One impostor: orbit its bounding sphere. Many: orbit the sphere around the whole scatter.
-             o.instances > 1 ? glm::dvec3(0.0) : atlas.center, o.instances > 1 ? extent : atlas.radius, v.rig(),
-             v.render(atlas)};
+             many ? glm::dvec3(0.0) : atlas.center, many ? extent : atlas.radius, v.rig(), v.render(atlas)};
+    // The ring: each instance at its own random phase of an animated clip, unless a frame is given.
+    if (o.ring > 0 && o.frame == PreviewOptions::kUnset && !o.hasTime()) o.time = 0.0;
     if (!o.animate.empty()) {
         writeAnimationFolder(o, st, global);
         if (o.output.empty()) return 0;
@@ -206,6 +217,16 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     } else {
         f = renderer.render(st.camera(firstView(v)), st.instances, st.render);
     }
+    double planet_ms = 0.0;
+    if (o.planet) {
+        // The planet as triangles (radius 40 bounding radii, at the ring's centre), composited by depth.
+        libpreview::MeshRenderer globe(libpreview::globe(40.0 * atlas.radius), glm::dvec3(0.0));
+        const std::vector<libpreview::Instance> at_origin = {libpreview::Instance{}};
+        globe.render(st.camera(firstView(v)), at_origin, st.render);  // warm-up
+        const libpreview::PreviewFrame g = globe.render(st.camera(firstView(v)), at_origin, st.render);
+        libpreview::compositeByDepth(f, g);
+        planet_ms = g.seconds * 1e3;
+    }
     // The depth image and the heat map first: a failed one leaves no picture behind.
     if (!o.depth.empty()) libbake::writeDepthImage(o.depth, v.width, v.height, f.depth);
     if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, uint32_t(o.steps_scale), global);
@@ -213,9 +234,12 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     if (!global.quiet) {
         uint64_t covered = 0;
         for (uint8_t c : f.frame.covered) covered += c;
-        std::printf("%s: %d x %d, %d instance%s%s, %llu pixels covered, %.1f ms (%s)\n", o.output.c_str(), v.width,
-                    v.height, o.instances, o.instances == 1 ? "" : "s", o.triangles.empty() ? "" : " as triangles",
-                    (unsigned long long)covered, f.seconds * 1e3, gl.renderer().c_str());
+        const int count = o.ring > 0 ? o.ring : o.instances;
+        std::printf("%s: %d x %d, %d instance%s%s%s, %llu pixels covered, %.1f ms", o.output.c_str(), v.width, v.height,
+                    count, count == 1 ? "" : "s", o.ring > 0 ? " in a ring" : "", o.triangles.empty() ? "" : " as triangles",
+                    (unsigned long long)covered, f.seconds * 1e3);
+        if (o.planet) std::printf(" (the planet's triangles %.1f ms more)", planet_ms);
+        std::printf(" (%s)\n", gl.renderer().c_str());
     }
     return 0;
 }
@@ -247,6 +271,11 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
                     "Draw MESH (the atlas's source) as instanced indexed triangles instead of the impostors: the "
                     "same instances, camera and opaque lighting, to compare frame times (vertex colours and "
                     "base colour factors; textures are not sampled; frame 0 of an animation)");
+    cmd->add_option("--ring", o->ring,
+                    "The paper's showcase: N instances (1 to 1000000) in a ring 60 to 120 bounding radii around "
+                    "the origin, random orientation, scale 0.5 to 1.5 and (animated atlases) phase");
+    cmd->add_flag("--planet", o->planet, "With --ring: a planet of radius 40 bounding radii at the ring's centre, "
+                                         "drawn as triangles and composited by depth");
     cmd->add_option("--frame", o->frame, "Animated atlas: the frame to show (0 to frames - 1)");
     cmd->add_option(
         "--time", o->time,

@@ -189,4 +189,19 @@ PreviewFrame MeshRenderer::render(const libtrace::Camera& cam, const std::vector
     return out;
 }
 
+void compositeByDepth(PreviewFrame& f, const PreviewFrame& g) {
+    if (f.depth.size() != g.depth.size() || f.frame.width != g.frame.width)
+        throw libbake::Error(libbake::ErrorCode::Internal, "", "compositeByDepth: pictures of different sizes");
+    for (size_t i = 0; i < f.depth.size(); ++i) {
+        if (!(g.depth[i] < f.depth[i])) continue;
+        f.depth[i] = g.depth[i];
+        for (int c = 0; c < 4; ++c) f.rgba[i * 4 + size_t(c)] = g.rgba[i * 4 + size_t(c)];
+        f.frame.covered[i] = g.frame.covered[i];
+        f.frame.distance[i] = g.frame.distance[i];
+        f.frame.normal[i] = g.frame.normal[i];
+        f.frame.color[i] = g.frame.color[i];
+        f.frame.albedo[i] = g.frame.albedo[i];
+    }
+}
+
 }  // namespace libpreview

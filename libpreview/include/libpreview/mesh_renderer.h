@@ -38,4 +38,8 @@ class MeshRenderer {
     size_t triangles_ = 0;
 };
 
+// Puts `over` into `frame` wherever it is nearer (window depth): two renderers' pictures of one camera as
+// one (the ring's impostors and its planet's triangles). Both must have the same size.
+void compositeByDepth(PreviewFrame& frame, const PreviewFrame& over);
+
 }  // namespace libpreview

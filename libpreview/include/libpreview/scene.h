@@ -8,6 +8,7 @@
 #include "libbake/verify.h"
 #include "libpreview/impostor_renderer.h"
 #include "libtrace/camera.h"
+#include "libtrace/mesh.h"
 
 namespace libpreview {
 
@@ -30,6 +31,13 @@ struct CameraRig {
 // `extent`: the radius of a sphere around them all. One instance: the identity, extent = radius.
 std::vector<Instance> scatterInstances(int n, unsigned seed, const glm::dvec3& centre, double radius,
                                        double& extent);
+
+// The paper's showcase: N impostors in a ring around the world origin (a planet's), radii 60 to 120
+// bounding radii from the centre, most within a few radii of the ring's plane (y = 0), uniformly random
+// orientation, scale 0.5 to 1.5 (seeded); `extent`: the radius of a sphere around them all.
+std::vector<Instance> ringInstances(int n, unsigned seed, const glm::dvec3& centre, double radius, double& extent);
+// The planet the ring circles: a UV sphere of `radius` at the origin (rings x 2 rings quads), pale blue.
+libtrace::Mesh globe(double radius, int rings = 96);
 
 // The frame each instance shows: `frame` when it is 0 or more; else the frame at `time` (when has_time)
 // plus each instance's own random offset within the clip (seeded), so a herd does not move in lockstep; a
