@@ -88,6 +88,36 @@ void printBudget(const libpreview::BudgetResult& b) {
     }
 }
 
+// bake --screen-size: the request from the options, the search (libpreview::bakeForBudget), its table.
+int runBudget(const BakeOptions& o, const BudgetOptions& b, libbake::BakeJob job, ProgressBar& bar, bool quiet) {
+    libpreview::BudgetRequest rq;
+    rq.screen_size = b.screen_size;
+    std::string why;
+    if (!b.target.empty() && !libpreview::parseTarget(b.target, rq.target, why))
+        throw libbake::Error(libbake::ErrorCode::Usage, "", "--target: " + why);
+    if (!b.max_bytes.empty()) rq.max_bytes = parseBytes(b.max_bytes);
+    rq.fixed_resolution = b.o_resolution->count() > 0;
+    rq.fixed_layers = b.o_layers->count() > 0;
+    rq.fixed_axes = b.o_axes->count() > 0;
+    rq.fixed_depth_format = b.o_depth->count() > 0;
+    rq.fixed_normal_format = b.o_normal->count() > 0;
+    rq.progress = [&bar](const std::string& stage, double f) {
+        bar.update(stage, f);
+        return true;
+    };
+    libpreview::checkBudgetRequest(rq);  // a usage error before the GL context, not after
+    job.settings.progress = nullptr;
+    // The trials are drawn into framebuffer objects: the context's own buffer can stay small.
+    libpreview::GlContext gl(16, 16);
+    const libpreview::BudgetResult result = libpreview::bakeForBudget(job, rq);
+    bar.finish();
+    if (!quiet) {
+        printBudget(result);
+        printSummary(o, result.outcome);
+    }
+    return 0;
+}
+
 }  // namespace
 
 std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
@@ -98,27 +128,30 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
         ->required();
     addSettingOptions(*cmd, *o);
     auto b = std::make_shared<BudgetOptions>();
+    auto number = [](double v) {
+        std::ostringstream t;
+        t << v;
+        return t.str();
+    };
     b->o_screen = cmd->add_option(
         "--screen-size", b->screen_size,
-        "Bake only what the scene needs: PX, the largest height in pixels the impostor is drawn at (16 to 2048). "
+        "Bake only what the scene needs: PX, the largest height in pixels the impostor is drawn at (" +
+            std::to_string(libpreview::kMinScreenSize) + " to " + std::to_string(libpreview::kMaxScreenSize) + "). "
         "Searches resolution, axes, layers and encodings (those not given on the command line) for the smallest "
         "atlas that meets --target, by trial bakes verified from the default views at PX x PX");
     cmd->add_option("--target", b->target,
                     "With --screen-size: error targets in verify's terms, every view meeting each, e.g. "
                     "iou=0.99,depth_p95=0.01,normal=3,albedo=30 (defaults: iou 1 - 4/PX, about a pixel of outline "
-                    "error, at most 0.995; depth_p95=0.02, normal=5; albedo unchecked)");
+                    "error, at most 0.995; depth_p95=" + number(libpreview::BudgetTarget{}.depth_p95) +
+                        ", normal=" + number(libpreview::BudgetTarget{}.normal_deg) + "; albedo unchecked)");
     cmd->add_option("--max-bytes", b->max_bytes,
                     "With --screen-size: the most texture bytes the atlas may take (as the manifest's bytes.texture; "
                     "K, M, G: powers of 1024); exit 1 when nothing within it meets the target");
-    for (const char* name : {"--resolution", "--layers", "--axes", "--depth-format", "--normal-format"}) {
-        CLI::Option* opt = cmd->get_option(name);
-        const std::string n = name;
-        if (n == "--resolution") b->o_resolution = opt;
-        if (n == "--layers") b->o_layers = opt;
-        if (n == "--axes") b->o_axes = opt;
-        if (n == "--depth-format") b->o_depth = opt;
-        if (n == "--normal-format") b->o_normal = opt;
-    }
+    b->o_resolution = cmd->get_option("--resolution");
+    b->o_layers = cmd->get_option("--layers");
+    b->o_axes = cmd->get_option("--axes");
+    b->o_depth = cmd->get_option("--depth-format");
+    b->o_normal = cmd->get_option("--normal-format");
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar, summary or warnings; errors are still printed");
     cmd->add_option("--threads", o->threads, "Worker threads (0: all cores)")
         ->check(CLI::Range(0, 1024))
@@ -138,33 +171,7 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
             bar.update(stage, f);
             return true;
         };
-        if (b->o_screen->count() > 0) {
-            libpreview::BudgetRequest rq;
-            rq.screen_size = b->screen_size;
-            std::string why;
-            if (!b->target.empty() && !libpreview::parseTarget(b->target, rq.target, why))
-                throw libbake::Error(libbake::ErrorCode::Usage, "", "--target: " + why);
-            if (!b->max_bytes.empty()) rq.max_bytes = parseBytes(b->max_bytes);
-            rq.fixed_resolution = b->o_resolution->count() > 0;
-            rq.fixed_layers = b->o_layers->count() > 0;
-            rq.fixed_axes = b->o_axes->count() > 0;
-            rq.fixed_depth_format = b->o_depth->count() > 0;
-            rq.fixed_normal_format = b->o_normal->count() > 0;
-            rq.progress = [&bar](const std::string& stage, double f) {
-                bar.update(stage, f);
-                return true;
-            };
-            job.settings.progress = nullptr;
-            // The trials are drawn into framebuffer objects: the context's own buffer can stay small.
-            libpreview::GlContext gl(16, 16);
-            const libpreview::BudgetResult result = libpreview::bakeForBudget(job, rq);
-            bar.finish();
-            if (!global.quiet) {
-                printBudget(result);
-                printSummary(*o, result.outcome);
-            }
-            return 0;
-        }
+        if (b->o_screen->count() > 0) return runBudget(*o, *b, job, bar, global.quiet);
         const libbake::BakeOutcome done = libbake::bakeToAtlas(job);
         bar.finish();
         if (!global.quiet) printSummary(*o, done);

@@ -219,8 +219,8 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     }
     double planet_ms = 0.0;
     if (o.planet) {
-        // The planet as triangles (radius 40 bounding radii, at the ring's centre), composited by depth.
-        libpreview::MeshRenderer globe(libpreview::globe(40.0 * atlas.radius), glm::dvec3(0.0));
+        // The planet as triangles at the ring's centre, composited by depth.
+        libpreview::MeshRenderer globe(libpreview::globe(libpreview::kPlanetRadius * atlas.radius), glm::dvec3(0.0));
         const std::vector<libpreview::Instance> at_origin = {libpreview::Instance{}};
         globe.render(st.camera(firstView(v)), at_origin, st.render);  // warm-up
         const libpreview::PreviewFrame g = globe.render(st.camera(firstView(v)), at_origin, st.render);
@@ -271,11 +271,15 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
                     "Draw MESH (the atlas's source) as instanced indexed triangles instead of the impostors: the "
                     "same instances, camera and opaque lighting, to compare frame times (vertex colours and "
                     "base colour factors; textures are not sampled; frame 0 of an animation)");
+    auto number = [](double v) { return std::to_string(int(v)); };
     cmd->add_option("--ring", o->ring,
-                    "The paper's showcase: N instances (1 to 1000000) in a ring 60 to 120 bounding radii around "
-                    "the origin, random orientation, scale 0.5 to 1.5 and (animated atlases) phase");
-    cmd->add_flag("--planet", o->planet, "With --ring: a planet of radius 40 bounding radii at the ring's centre, "
-                                         "drawn as triangles and composited by depth");
+                    "The paper's showcase: N instances (1 to 1000000) in a ring " + number(libpreview::kRingInner) +
+                        " to " + number(libpreview::kRingOuter) +
+                        " bounding radii around the origin, random orientation, scale 0.5 to 1.5 and (animated "
+                        "atlases) phase");
+    cmd->add_flag("--planet", o->planet,
+                  "With --ring: a planet of radius " + number(libpreview::kPlanetRadius) +
+                      " bounding radii at the ring's centre, drawn as triangles and composited by depth");
     cmd->add_option("--frame", o->frame, "Animated atlas: the frame to show (0 to frames - 1)");
     cmd->add_option(
         "--time", o->time,

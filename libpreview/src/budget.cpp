@@ -442,10 +442,15 @@ BudgetResult Search::run() {
 
 }  // namespace
 
-BudgetResult bakeForBudget(const libbake::BakeJob& job, const BudgetRequest& request) {
-    if (request.screen_size < 16 || request.screen_size > 2048)
-        throw usage("--screen-size must be 16 to 2048 pixels");
+void checkBudgetRequest(const BudgetRequest& request) {
+    if (request.screen_size < kMinScreenSize || request.screen_size > kMaxScreenSize)
+        throw usage("--screen-size must be " + std::to_string(kMinScreenSize) + " to " +
+                    std::to_string(kMaxScreenSize) + " pixels");
     if (request.max_frames < 1) throw usage("the budget's frame count must be 1 or more");
+}
+
+BudgetResult bakeForBudget(const libbake::BakeJob& job, const BudgetRequest& request) {
+    checkBudgetRequest(request);
     libbake::validateSettings(job.settings);
     libbake::checkOutputDir(job.output);
     Search search(job, request);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
@@ -69,6 +70,11 @@ std::vector<glm::vec3> vertexNormals(const libtrace::Mesh& m) {
 
 MeshRenderer::MeshRenderer(const libtrace::Mesh& mesh, const glm::dvec3& center)
     : gl_(std::make_unique<Gl>()), center_(center), triangles_(mesh.triangleCount()) {
+    // One draw's index count is a GLsizei: the most a single instanced draw can take.
+    if (mesh.triangleCount() > size_t(std::numeric_limits<GLsizei>::max() / 3))
+        throw libbake::Error(libbake::ErrorCode::TooLarge, "",
+                             "the mesh's " + std::to_string(mesh.triangleCount()) +
+                                 " triangles are more than one OpenGL draw takes");
     Gl& g = *gl_;
     g.program = linkProgram(kMeshVert, "mesh.vert", kMeshFrag, "mesh.frag", "mesh shaders");
     const size_t n = mesh.vertexCount();

@@ -64,14 +64,14 @@ std::vector<Instance> ringInstances(int n, unsigned seed, const glm::dvec3& cent
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::normal_distribution<double> spread(0.0, 1.5 * radius);
-    const double inner = 60.0 * radius, outer = 120.0 * radius;
+    const double inner = kRingInner * radius, outer = kRingOuter * radius;
     std::vector<Instance> out;
     out.reserve(size_t(std::max(0, n)));
     for (int i = 0; i < n; ++i) {
         // Uniform over the annulus's area, thin across its plane.
         const double r = std::sqrt(inner * inner + u(rng) * (outer * outer - inner * inner));
         const double phi = u(rng) * 2.0 * M_PI;
-        const glm::dvec3 p(r * std::cos(phi), std::clamp(spread(rng), -6.0 * radius, 6.0 * radius), r * std::sin(phi));
+        const glm::dvec3 p(r * std::cos(phi), std::clamp(spread(rng), -kRingSpread * radius, kRingSpread * radius), r * std::sin(phi));
         const double a = u(rng), b = u(rng) * 2.0 * M_PI, c = u(rng) * 2.0 * M_PI;
         const glm::dquat q(std::sqrt(a) * std::cos(c), std::sqrt(1 - a) * std::sin(b), std::sqrt(1 - a) * std::cos(b),
                            std::sqrt(a) * std::sin(c));
@@ -80,7 +80,7 @@ std::vector<Instance> ringInstances(int n, unsigned seed, const glm::dvec3& cent
                            glm::translate(glm::dmat4(1.0), -centre),
                        0});
     }
-    extent = outer + 8.0 * radius;
+    extent = outer + (kRingSpread + 2.0) * radius;  // the spread and the largest scale
     return out;
 }
 

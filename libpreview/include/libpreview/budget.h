@@ -33,8 +33,10 @@ double defaultBudgetIou(int screen_size);
 bool parseTarget(const std::string& text, BudgetTarget& target, std::string& why);
 nlohmann::json targetJson(const BudgetTarget& target);
 
+constexpr int kMinScreenSize = 16, kMaxScreenSize = 2048;  // bake --screen-size's range, pixels
+
 struct BudgetRequest {
-    int screen_size = 0;     // pixels, 16 to 2048: the trials are verified at screen_size x screen_size
+    int screen_size = 0;     // pixels, kMinScreenSize to kMaxScreenSize: trials are verified at that size
     BudgetTarget target;
     uint64_t max_bytes = 0;  // cap on the atlas's texture bytes (the manifest's bytes.texture); 0: none
     // What the user fixed on the command line (job.settings holds the value): not searched.
@@ -75,6 +77,9 @@ struct BudgetResult {
 // (exit 1) naming the input and the closest trial's figures when no setting within the limits meets the
 // target (nothing is written); Usage for a request out of range.
 BudgetResult bakeForBudget(const libbake::BakeJob& job, const BudgetRequest& request);
+// The request's own checks (Error Usage), which bakeForBudget runs first: callers can run them before
+// they set up a GL context.
+void checkBudgetRequest(const BudgetRequest& request);
 
 // The resolutions the search tries for a screen size: 16, 24, 32, 48, 64, 96, ... (2^k and 1.5 x 2^k) up
 // to the first at or above twice the screen size (at most 16384).

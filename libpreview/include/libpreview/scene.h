@@ -35,6 +35,9 @@ std::vector<Instance> scatterInstances(int n, unsigned seed, const glm::dvec3& c
 // The paper's showcase: N impostors in a ring around the world origin (a planet's), radii 60 to 120
 // bounding radii from the centre, most within a few radii of the ring's plane (y = 0), uniformly random
 // orientation, scale 0.5 to 1.5 (seeded); `extent`: the radius of a sphere around them all.
+constexpr double kRingInner = 60.0, kRingOuter = 120.0;  // the ring's radii, in bounding radii
+constexpr double kRingSpread = 6.0;                       // at most this far from its plane
+constexpr double kPlanetRadius = 40.0;                    // the planet preview --planet draws
 std::vector<Instance> ringInstances(int n, unsigned seed, const glm::dvec3& centre, double radius, double& extent);
 // The planet the ring circles: a UV sphere of `radius` at the origin (rings x 2 rings quads), pale blue.
 libtrace::Mesh globe(double radius, int rings = 96);
