@@ -77,13 +77,14 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/impostorConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/impostorConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/impostorConfigVersion.cmake
         DESTINATION ${IMPOSTOR_CMAKE_DIR})
 
+# The benchmarks first: the tests also check the octahedral baseline they define.
+if(IMPOSTOR_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()
 if(IMPOSTOR_BUILD_TESTS)
     enable_testing()
     find_package(GTest CONFIG REQUIRED)
     add_subdirectory(tests)
-endif()
-if(IMPOSTOR_BUILD_BENCH)
-    add_subdirectory(bench)
 endif()
 if(IMPOSTOR_FUZZ)
     add_subdirectory(tests/fuzz)

@@ -22,3 +22,22 @@ impostor_bench(bench_extremes libpreview libbake libtrace)
 impostor_bench(bench_march libpreview libbake libtrace)
 impostor_bench(bench_triangles libpreview libbake libtrace)
 impostor_bench(bench_sweep libpreview libbake libtrace)
+
+# The octahedral baseline (octahedral.h): the peer technique baked and drawn in the same harness, its
+# shaders embedded as libpreview's are.
+set(OCTA_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/octahedral_shaders.h)
+add_custom_command(
+    OUTPUT ${OCTA_HEADER}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${OCTA_HEADER}
+            "-DSHADERS=kOctahedralVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/octahedral.vert|kOctahedralFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/octahedral.frag"
+            "-DINCLUDE_DIRS=${PROJECT_SOURCE_DIR}/libtrace/include/libtrace"
+            -P ${PROJECT_SOURCE_DIR}/libpreview/embed_shaders.cmake
+    DEPENDS shaders/octahedral.vert shaders/octahedral.frag ${PROJECT_SOURCE_DIR}/libtrace/include/libtrace/shading.glsl
+            ${PROJECT_SOURCE_DIR}/libpreview/embed_shaders.cmake
+    COMMENT "Embedding the octahedral baseline's shaders" VERBATIM)
+add_library(octahedral_baseline STATIC octahedral.cpp ${OCTA_HEADER})
+target_include_directories(octahedral_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${PROJECT_SOURCE_DIR}/libpreview/src)
+target_link_libraries(octahedral_baseline PUBLIC libpreview libtrace PRIVATE OSMesa::OSMesa)
+target_compile_options(octahedral_baseline PRIVATE ${IMPOSTOR_WARNINGS})
+impostor_bench(bench_octahedral octahedral_baseline libpreview libbake libtrace)

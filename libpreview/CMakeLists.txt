@@ -9,10 +9,9 @@ set(SHADER_SOURCES shaders/impostor.vert shaders/impostor.frag shaders/impostor_
 set(SHADER_INCLUDE_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders|${PROJECT_SOURCE_DIR}/libtrace/include/libtrace")
 add_custom_command(
     OUTPUT ${SHADER_HEADER}
-    COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_HEADER} -DVERT=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert
-            -DFRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag
-            -DMESH_VERT=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.vert
-            -DMESH_FRAG=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.frag "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}"
+    COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_HEADER}
+            "-DSHADERS=kImpostorVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert|kImpostorFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag|kMeshVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.vert|kMeshFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.frag"
+            "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
     DEPENDS ${SHADER_SOURCES} embed_shaders.cmake
     COMMENT "Embedding impostor shaders" VERBATIM)

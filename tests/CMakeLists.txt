@@ -29,6 +29,11 @@ target_compile_definitions(impostor_tests PRIVATE
     IMPOSTOR_EXE="$<TARGET_FILE:impostor>"
     IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(impostor_tests impostor)
+# The octahedral baseline the benchmarks compare with (bench/octahedral.h), when they are built.
+if(TARGET octahedral_baseline)
+    target_sources(impostor_tests PRIVATE test_octahedral.cpp)
+    target_link_libraries(impostor_tests PRIVATE octahedral_baseline)
+endif()
 # Labels, so `ctest -L unit` runs the fast core in seconds: unit (no GL, no shared models), gl (the preview
 # renderer on generated shapes), models (the shared models), cli (the command line, mostly in-process).
 function(impostor_label label filter)
@@ -37,7 +42,7 @@ function(impostor_label label filter)
 endfunction()
 set(IMPOSTOR_UNIT_FILTER "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
 impostor_label(unit "${IMPOSTOR_UNIT_FILTER}")
-impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*:March.*")
+impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*:March.*:Octahedral.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
 impostor_label(cli "Cli.*:CliBudget.*:Batch.*")
 

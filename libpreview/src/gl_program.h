@@ -7,10 +7,13 @@
 
 #include <algorithm>
 #include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "libbake/encoding.h"
 #include "libbake/error.h"
 #include "libpreview/impostor_renderer.h"
 
@@ -94,5 +97,116 @@ inline std::vector<const Instance*> frontToBack(const std::vector<Instance>& ins
     for (const auto& o : order) out.push_back(o.second);
     return out;
 }
+
+// What the triangle renderer and the octahedral baseline (bench/) do before a draw: binds `vao` and
+// `program`, uploads the instances' transforms into `buffer` (front to back, relative to the eye, each
+// times `local` on the right; the eye and the centre taken out in double) and sets the camera and light
+// uniforms they share (uViewProj for eye-relative positions, uViewDir, uOrtho, uLight, uAmbient). Returns
+// the instance count to draw.
+inline GLsizei bindInstancedDraw(GLuint program, GLuint vao, GLuint buffer, const libtrace::Camera& cam,
+                                 const std::vector<Instance>& instances, const glm::dvec3& centre,
+                                 const glm::dmat4& local, const RenderOptions& o) {
+    const std::vector<const Instance*> order = frontToBack(instances, centre, cam.eye);
+    std::vector<float> models;
+    models.reserve(order.size() * 16);
+    for (const Instance* in : order) {
+        const glm::mat4 m(glm::translate(glm::dmat4(1.0), -cam.eye) * in->model * local);
+        models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
+    }
+    glBindVertexArray(vao);
+    glBindBuffer(GL_ARRAY_BUFFER, buffer);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
+    glUseProgram(program);
+    glm::dvec3 right, up, forward;
+    cam.basis(right, up, forward);
+    const glm::mat4 vp(cam.projection() * cam.view() * glm::translate(glm::dmat4(1.0), cam.eye));
+    glUniformMatrix4fv(glGetUniformLocation(program, "uViewProj"), 1, GL_FALSE, glm::value_ptr(vp));
+    glUniform3fv(glGetUniformLocation(program, "uViewDir"), 1, glm::value_ptr(glm::vec3(forward)));
+    glUniform1i(glGetUniformLocation(program, "uOrtho"), cam.ortho);
+    glUniform3fv(glGetUniformLocation(program, "uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
+    glUniform1f(glGetUniformLocation(program, "uAmbient"), o.lighting.ambient);
+    return GLsizei(order.size());
+}
+
+// The framebuffer the triangle renderer and the octahedral baseline (bench/) draw into: colour (sRGB
+// RGBA8), surface (distance from the eye, world normal: RGBA32F), optionally linear albedo (RGBA32F), and
+// depth; (re)allocated when the size changes.
+struct SurfaceTargets {
+    bool with_albedo = false;
+    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, zbuffer = 0;
+    int w = 0, h = 0;
+
+    explicit SurfaceTargets(bool albedo_target) : with_albedo(albedo_target) {}
+    ~SurfaceTargets() { release(); }
+    SurfaceTargets(const SurfaceTargets&) = delete;
+    SurfaceTargets& operator=(const SurfaceTargets&) = delete;
+
+    int colors() const { return with_albedo ? 3 : 2; }
+    void release() {
+        GLuint tex[] = {color, surface, albedo, zbuffer};
+        glDeleteTextures(4, tex);  // zero names are ignored
+        if (fbo) glDeleteFramebuffers(1, &fbo);
+        fbo = color = surface = albedo = zbuffer = 0;
+    }
+    // Binds it at width x height, cleared (beginFrame).
+    void begin(int width, int height) {
+        if (!fbo || width != w || height != h) {
+            release();
+            w = width;
+            h = height;
+            glGenFramebuffers(1, &fbo);
+            glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+            color = attachTexture(GL_RGBA8, GL_COLOR_ATTACHMENT0, w, h);
+            surface = attachTexture(GL_RGBA32F, GL_COLOR_ATTACHMENT1, w, h);
+            if (with_albedo) albedo = attachTexture(GL_RGBA32F, GL_COLOR_ATTACHMENT2, w, h);
+            zbuffer = attachTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT, w, h);
+            const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+            glDrawBuffers(colors(), draw);
+            if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) glFail("framebuffer incomplete");
+        }
+        beginFrame(fbo, w, h, colors());
+    }
+    // The last draw, rows flipped (GL's row 0 is the bottom): rgba over `background` where nothing was
+    // drawn (alpha 0 in the colour target), window depth, and the frame's covered, distance, normal, colour
+    // (and albedo when it has that target).
+    PreviewFrame read(const glm::vec3& background) const {
+        const size_t n = size_t(w) * size_t(h);
+        std::vector<uint8_t> rgba(n * 4);
+        std::vector<float> surf(n * 4), depth(n), alb(with_albedo ? n * 4 : 0);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        glReadBuffer(GL_COLOR_ATTACHMENT0);
+        glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+        glReadBuffer(GL_COLOR_ATTACHMENT1);
+        glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, surf.data());
+        if (with_albedo) {
+            glReadBuffer(GL_COLOR_ATTACHMENT2);
+            glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, alb.data());
+        }
+        glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+        PreviewFrame out;
+        out.frame.resize(w, h);
+        out.rgba.resize(n * 4);
+        out.depth.resize(n);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x), dst = size_t(y) * size_t(w) + size_t(x);
+                out.depth[dst] = depth[src];
+                const bool hit = rgba[src * 4 + 3] > 0;
+                out.rgba[dst * 4 + 3] = 255;
+                for (int c = 0; c < 3; ++c)
+                    out.rgba[dst * 4 + size_t(c)] =
+                        hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(libbake::linearToSrgb(background[c]));
+                if (!hit) continue;
+                out.frame.covered[dst] = 1;
+                out.frame.distance[dst] = surf[src * 4];
+                out.frame.normal[dst] = glm::vec3(surf[src * 4 + 1], surf[src * 4 + 2], surf[src * 4 + 3]);
+                for (int c = 0; c < 3; ++c)
+                    out.frame.color[dst][c] = libbake::srgbToLinear(rgba[src * 4 + size_t(c)] / 255.0f);
+                if (with_albedo)
+                    out.frame.albedo[dst] = glm::vec4(alb[src * 4], alb[src * 4 + 1], alb[src * 4 + 2], alb[src * 4 + 3]);
+            }
+        return out;
+    }
+};
 
 }  // namespace libpreview

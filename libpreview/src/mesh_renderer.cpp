@@ -15,37 +15,13 @@ namespace libpreview {
 
 struct MeshRenderer::Gl {
     GLuint program = 0, vao = 0, vertices = 0, indices = 0, instances = 0;
-    GLuint fbo = 0, color = 0, surface = 0, zbuffer = 0;
-    int fb_w = 0, fb_h = 0;
+    SurfaceTargets targets{false};
 
     ~Gl() {
-        GLuint tex[] = {color, surface, zbuffer};
-        glDeleteTextures(3, tex);
-        if (fbo) glDeleteFramebuffers(1, &fbo);
         GLuint bufs[] = {vertices, indices, instances};
         glDeleteBuffers(3, bufs);
         if (vao) glDeleteVertexArrays(1, &vao);
         if (program) glDeleteProgram(program);
-    }
-
-    void framebuffer(int w, int h) {
-        if (fbo && w == fb_w && h == fb_h) return;
-        if (fbo) {
-            GLuint tex[] = {color, surface, zbuffer};
-            glDeleteTextures(3, tex);
-            glDeleteFramebuffers(1, &fbo);
-        }
-        fb_w = w;
-        fb_h = h;
-        glGenFramebuffers(1, &fbo);
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-        auto attach = [&](GLuint& tex, GLenum internal, GLenum attachment) { tex = attachTexture(internal, attachment, w, h); };
-        attach(color, GL_RGBA8, GL_COLOR_ATTACHMENT0);
-        attach(surface, GL_RGBA32F, GL_COLOR_ATTACHMENT1);
-        attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
-        const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-        glDrawBuffers(2, draw);
-        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) glFail("framebuffer incomplete");
     }
 };
 
@@ -134,64 +110,17 @@ PreviewFrame MeshRenderer::render(const libtrace::Camera& cam, const std::vector
                                   const RenderOptions& o) {
     Gl& g = *gl_;
     const int w = cam.width, h = cam.height;
-    g.framebuffer(w, h);
-    beginFrame(g.fbo, w, h, 2);
-    // Front to back, as the impostors are drawn; the eye and the centre taken out in double.
-    const std::vector<const Instance*> order = frontToBack(instances, center_, cam.eye);
-    std::vector<float> models;
-    models.reserve(order.size() * 16);
-    for (const Instance* in : order) {
-        const glm::mat4 m(glm::translate(glm::dmat4(1.0), -cam.eye) * in->model * glm::translate(glm::dmat4(1.0), center_));
-        models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
-    }
-    glBindVertexArray(g.vao);
-    glBindBuffer(GL_ARRAY_BUFFER, g.instances);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
-    glUseProgram(g.program);
-    auto loc = [&](const char* name) { return glGetUniformLocation(g.program, name); };
-    glm::dvec3 right, up, forward;
-    cam.basis(right, up, forward);
-    const glm::mat4 vp(cam.projection() * cam.view() * glm::translate(glm::dmat4(1.0), cam.eye));
-    glUniformMatrix4fv(loc("uViewProj"), 1, GL_FALSE, glm::value_ptr(vp));
-    glUniform3fv(loc("uViewDir"), 1, glm::value_ptr(glm::vec3(forward)));
-    glUniform1i(loc("uOrtho"), cam.ortho);
-    glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(o.lighting.light_dir)));
-    glUniform1f(loc("uAmbient"), o.lighting.ambient);
+    g.targets.begin(w, h);
+    // Front to back, as the impostors are drawn; positions are relative to the centre.
+    const GLsizei count = bindInstancedDraw(g.program, g.vao, g.instances, cam, instances, center_,
+                                            glm::translate(glm::dmat4(1.0), center_), o);
     const auto t0 = std::chrono::steady_clock::now();
-    glDrawElementsInstanced(GL_TRIANGLES, GLsizei(triangles_ * 3), GL_UNSIGNED_INT, nullptr, GLsizei(order.size()));
+    glDrawElementsInstanced(GL_TRIANGLES, GLsizei(triangles_ * 3), GL_UNSIGNED_INT, nullptr, count);
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("triangle draw failed (error " + std::to_string(e) + ")");
-    // Read back, rows flipped (GL's row 0 is the bottom).
-    const size_t n = size_t(w) * size_t(h);
-    std::vector<uint8_t> rgba(n * 4);
-    std::vector<float> surface(n * 4), depth(n);
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, surface.data());
-    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
-    PreviewFrame out;
+    PreviewFrame out = g.targets.read(o.background);
     out.seconds = seconds;
-    out.frame.resize(w, h);
-    out.rgba.resize(n * 4);
-    out.depth.resize(n);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const size_t src = size_t(h - 1 - y) * size_t(w) + size_t(x), dst = size_t(y) * size_t(w) + size_t(x);
-            out.depth[dst] = depth[src];
-            const bool hit = rgba[src * 4 + 3] > 0;
-            out.rgba[dst * 4 + 3] = 255;
-            for (int c = 0; c < 3; ++c)
-                out.rgba[dst * 4 + size_t(c)] =
-                    hit ? rgba[src * 4 + size_t(c)] : libbake::toUnorm8(libbake::linearToSrgb(o.background[c]));
-            if (!hit) continue;
-            out.frame.covered[dst] = 1;
-            out.frame.distance[dst] = surface[src * 4];
-            out.frame.normal[dst] = glm::vec3(surface[src * 4 + 1], surface[src * 4 + 2], surface[src * 4 + 3]);
-            for (int c = 0; c < 3; ++c)
-                out.frame.color[dst][c] = libbake::srgbToLinear(rgba[src * 4 + size_t(c)] / 255.0f);
-        }
     return out;
 }
 

@@ -9,13 +9,25 @@ namespace libpreview {
 
 VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& posed, const VerifyOptions& o) {
     const libbake::Atlas& atlas = renderer.atlas();
-    const int frame_count = atlas.frameCount();
+    VerifySubject subject;
+    subject.name = atlas.dir;
+    subject.center = atlas.center;
+    subject.radius = atlas.radius;
+    subject.frame_count = atlas.frameCount();
+    subject.draw = [&renderer](const libtrace::Camera& cam, int k, const RenderOptions& ro) {
+        return renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, ro);
+    };
+    return verifySubject(subject, posed, o);
+}
+
+VerifyResult verifySubject(const VerifySubject& atlas, const libbake::FrameSet& posed, const VerifyOptions& o) {
+    const int frame_count = atlas.frame_count;
     std::vector<int> frames = o.frames;
     if (frames.empty())
         for (int k = 0; k < frame_count; ++k) frames.push_back(k);
     for (int k : frames)
         if (k < 0 || k >= frame_count)
-            throw libbake::Error(libbake::ErrorCode::Usage, atlas.dir,
+            throw libbake::Error(libbake::ErrorCode::Usage, atlas.name,
                                  "has no frame " + std::to_string(k) + " (0 to " + std::to_string(frame_count - 1) + ")");
     const std::vector<libbake::ViewDirection> views = o.views.empty() ? libbake::defaultViews() : o.views;
     const bool color_error = o.render.lighting.mode != libtrace::ShadingMode::Opaque;
@@ -61,7 +73,7 @@ VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& po
                 if (cache) cached = &(cache->frames[key] = std::move(rendered));
             }
             const libtrace::Frame& ref = cached ? *cached : rendered;
-            const PreviewFrame imp = renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, render);
+            const PreviewFrame imp = atlas.draw(cam, k, render);
             libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, atlas.radius);
             uint64_t sum = 0, pixels = 0;
             for (uint32_t n : imp.fetches)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -46,6 +47,18 @@ struct VerifyResult {
 // memory). The reference traces in the unit frame of the atlas's bounding sphere (double precision first).
 // Needs a current GL context. Error Usage for a frame the atlas does not have.
 VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& mesh, const VerifyOptions& options);
+
+// What verifyAtlas compares with the real mesh, for any renderer of pictures around a bounding sphere (the
+// octahedral baseline in bench/ goes through the same harness): `draw` renders one frame of the subject
+// with the given camera and options, filling the PreviewFrame's frame (and fetches where it counts them).
+struct VerifySubject {
+    std::string name;  // named in errors (the atlas folder)
+    glm::dvec3 center{0.0};
+    double radius = 1.0;
+    int frame_count = 1;
+    std::function<PreviewFrame(const libtrace::Camera&, int frame, const RenderOptions&)> draw;
+};
+VerifyResult verifySubject(const VerifySubject& subject, const libbake::FrameSet& mesh, const VerifyOptions& options);
 
 // The report `impostor verify --json` writes: libbake::verificationReport plus the render settings.
 nlohmann::json verifyReport(const VerifyResult& result, const VerifyOptions& options,

@@ -1,0 +1,498 @@
+// True Impostors against the octahedral impostors users bake today (octahedral.h), through the same verify
+// harness (libpreview::verifySubject): per model, the atlases below, their texture bytes and one frame's
+// time (one instance filling a 1024 x 768 view, median of three draws), and verify's figures per view
+// group, as the mean over the group's views and the mean over its worst 5 % (at least one view):
+//   default   the 28 default views, camera at 3 R
+//   dense     200 directions spread evenly over the sphere, 3 R
+//   poles     the dense directions 60 degrees or more above or below the horizon
+//   horizon   the dense directions within 10 degrees of the horizon (a ground-level camera's views)
+//   close     the 28 default views with the camera at 1.5 R
+//   far       the 28 default views with the camera at 10 R (where orthographic frames fit a perspective view)
+//   ground    the default views from above the horizon, the picture cut by a ground plane through the
+//             bounding sphere's centre: IoU of "the object in front of the plane" against the real mesh's,
+//             what the written depth decides where an impostor meets the ground
+// Atlases: ours at the default bake (512^2, axes auto) and at the largest resolution whose texture bytes
+// are at most the octahedral atlas's ("ours = bytes"), the latter also drawn with the march whose frame
+// time is nearest the octahedral one's ("ours = time"); octahedral 16 x 16 frames in 2048^2, full sphere and
+// upper hemisphere. Pictures at 160^2, default render settings otherwise (the default filter per axes).
+// --sheet DIR writes per model a contact sheet (octahedral_MODEL.png) and the ground plane's picture
+// (ground_MODEL.png).
+// Usage: bench_octahedral [--csv FILE] [--sheet DIR] [mesh ...] (default: every shared model, rest pose, and
+// the generated shapes); a Markdown table on standard output, progress on standard error.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "analytic.h"
+#include "libbake/atlas.h"
+#include "libbake/bake.h"
+#include "libbake/frames.h"
+#include "libbake/load_mesh.h"
+#include "libbake/pictures.h"
+#include "libbake/verify.h"
+#include "libpreview/gl_context.h"
+#include "libpreview/verify_atlas.h"
+#include "octahedral.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kPicture = 160;
+constexpr int kDense = 200;
+
+using Draw = std::function<libpreview::PreviewFrame(const libtrace::Camera&)>;
+
+struct Technique {
+    std::string name;
+    uint64_t bytes = 0;
+    std::string settings;
+    Draw draw;
+    double frame_ms = 0.0;
+};
+
+struct Stats {
+    double mean = 0.0, worst = 0.0;
+};
+
+// The mean and the mean of the worst 5 % (at least one) of `values`; `higher_is_better` orders them.
+Stats stats(std::vector<double> values, bool higher_is_better) {
+    Stats s;
+    if (values.empty()) return s;
+    for (double v : values) s.mean += v;
+    s.mean /= double(values.size());
+    std::sort(values.begin(), values.end());
+    if (!higher_is_better) std::reverse(values.begin(), values.end());
+    const size_t n = std::max<size_t>(1, (values.size() + 19) / 20);
+    for (size_t i = 0; i < n; ++i) s.worst += values[i];
+    s.worst /= double(n);
+    return s;
+}
+
+struct GroupFigures {
+    std::string group;
+    size_t views = 0;
+    Stats iou, p95, normal, albedo;
+};
+
+GroupFigures summarise(const std::string& group, const std::vector<libbake::ViewMetrics>& views) {
+    GroupFigures g;
+    g.group = group;
+    g.views = views.size();
+    std::vector<double> iou, p95, normal, albedo;
+    for (const libbake::ViewMetrics& m : views) {
+        iou.push_back(m.iou);
+        p95.push_back(m.depth_error_p95);
+        normal.push_back(m.normal_error_median_deg);
+        albedo.push_back(std::min(m.albedo_psnr_db, 60.0));  // 100 means identical: capped so means read
+    }
+    g.iou = stats(iou, true);
+    g.p95 = stats(p95, false);
+    g.normal = stats(normal, false);
+    g.albedo = stats(albedo, true);
+    return g;
+}
+
+// The share of pixels where the picture and the reference agree that the object is in front of a ground
+// plane y = centre.y (IoU of the two "object in front" masks; 1 when neither shows any).
+double groundIou(const libtrace::Frame& ref, const libtrace::Frame& imp, const libtrace::Camera& cam, double y0) {
+    uint64_t both = 0, either = 0;
+    for (int y = 0; y < ref.height; ++y)
+        for (int x = 0; x < ref.width; ++x) {
+            glm::dvec3 o, d;
+            cam.pixelRay(x, y, o, d);
+            const double t = std::abs(d.y) > 1e-12 ? (y0 - o.y) / d.y : -1.0;
+            const double plane = t > 0.0 ? t : 1e300;
+            const size_t i = size_t(y) * size_t(ref.width) + size_t(x);
+            const bool a = ref.covered[i] && ref.distance[i] < plane, b = imp.covered[i] && imp.distance[i] < plane;
+            both += a && b;
+            either += a || b;
+        }
+    return either ? double(both) / double(either) : 1.0;
+}
+
+double medianMs(const Draw& draw, const libtrace::Camera& cam) {
+    draw(cam);
+    std::vector<double> t;
+    for (int k = 0; k < 3; ++k) t.push_back(draw(cam).seconds);
+    std::sort(t.begin(), t.end());
+    return t[1] * 1e3;
+}
+
+struct ModelRun {
+    std::string name;
+    std::vector<Technique> techniques;
+    std::map<std::string, std::vector<GroupFigures>> figures;  // per technique
+    std::map<std::string, Stats> ground;
+};
+
+libbake::BakeResult bakeOurs(const libbake::LoadedMesh& mesh, int res, const libbake::Sphere* sphere,
+                             libbake::BakeSettings& s) {
+    s = {};
+    s.resolution = res;
+    if (sphere) {
+        s.has_sphere = true;
+        s.sphere = *sphere;
+    }
+    return libbake::bake(mesh.mesh, s);
+}
+
+// Copies an n x n RGB8 cell into row r, column c of a picture `cols` cells wide.
+void pasteCell(std::vector<uint8_t>& rgb, int cols, int n, int r, int c, const std::vector<uint8_t>& cell) {
+    for (int y = 0; y < n; ++y)
+        std::copy(cell.begin() + size_t(y) * size_t(n) * 3, cell.begin() + size_t(y + 1) * size_t(n) * 3,
+                  rgb.begin() + ((size_t(r) * size_t(n) + size_t(y)) * size_t(cols) * size_t(n) + size_t(c) * size_t(n)) * 3);
+}
+
+// A contact sheet: rows of views (above, horizon, below, between frames, close-up), columns the reference
+// and each technique, each cell labelled.
+void writeSheet(const std::string& path, const libbake::FrameSet& frames, const std::vector<Technique>& ts,
+                const glm::dvec3& centre, double radius) {
+    struct Row {
+        libbake::ViewDirection view;
+        double distance;
+        const char* label;
+    };
+    const Row rows[] = {{{"above", 20.0, 70.0}, 3.0, "above"},
+                        {{"horizon", 33.0, 2.0}, 3.0, "horizon"},
+                        {{"below", 200.0, -60.0}, 3.0, "below"},
+                        {{"between frames", 101.0, 27.0}, 3.0, "between"},
+                        {{"close", 60.0, 15.0}, 1.5, "close 1.5R"}};
+    const int cols = 1 + int(ts.size()), n = 200;
+    std::vector<uint8_t> rgb(size_t(cols) * size_t(n) * 5 * size_t(n) * 3, 0);
+    const libtrace::Scene scene(frames.first.mesh, libtrace::Placement{centre, 1.0 / radius, glm::dvec3(0.0)});
+    for (int r = 0; r < 5; ++r) {
+        libpreview::CameraRig rig;
+        rig.width = rig.height = n;
+        rig.distance = rows[r].distance;
+        const libtrace::Camera cam = rig.camera(rows[r].view, centre, radius);
+        for (int c = 0; c < cols; ++c) {
+            std::vector<uint8_t> cell;
+            if (c == 0) {
+                cell = libbake::toSrgb8(libtrace::renderReference(scene, cam, {}), glm::vec3(0.0f));
+            } else {
+                cell = libbake::dropAlpha(ts[size_t(c - 1)].draw(cam).rgba);
+            }
+            const std::string label = (c == 0 ? std::string("real mesh") : ts[size_t(c - 1)].name) +
+                                      (c == 0 ? std::string(", ") + rows[r].label : std::string());
+            libbake::drawLabel(cell, n, n, 4, 4, label, 13);
+            pasteCell(rgb, cols, n, r, c, cell);
+        }
+    }
+    libbake::writePicture(path, cols * n, 5 * n, 3, rgb);
+}
+
+// Where the picture meets a ground plane through the bounding sphere's centre: each technique's colour
+// where its written depth is nearer than the plane, else the plane (a checker of R / 4 cells) — the
+// intersection line a scene shows. Columns: the real mesh, then each technique; two views.
+void writeGround(const std::string& path, const libbake::FrameSet& frames, const std::vector<Technique>& ts,
+                 const glm::dvec3& centre, double radius) {
+    const libbake::ViewDirection views[] = {{"ground, 25 deg", 35.0, 25.0}, {"ground, 8 deg", 160.0, 8.0}};
+    const int cols = 1 + int(ts.size()), n = 240;
+    std::vector<uint8_t> rgb(size_t(cols) * size_t(n) * 2 * size_t(n) * 3, 0);
+    const libtrace::Scene scene(frames.first.mesh, libtrace::Placement{centre, 1.0 / radius, glm::dvec3(0.0)});
+    for (int r = 0; r < 2; ++r) {
+        libpreview::CameraRig rig;
+        rig.width = rig.height = n;
+        rig.distance = 3.0;
+        const libtrace::Camera cam = rig.camera(views[r], centre, radius);
+        for (int c = 0; c < cols; ++c) {
+            const libtrace::Frame f = c == 0 ? libtrace::renderReference(scene, cam, {}) : ts[size_t(c - 1)].draw(cam).frame;
+            std::vector<uint8_t> cell = libbake::toSrgb8(f, glm::vec3(0.0f));
+            for (int y = 0; y < n; ++y)
+                for (int x = 0; x < n; ++x) {
+                    glm::dvec3 o, d;
+                    cam.pixelRay(x, y, o, d);
+                    const double t = std::abs(d.y) > 1e-12 ? (centre.y - o.y) / d.y : -1.0;
+                    const size_t i = size_t(y) * size_t(n) + size_t(x);
+                    if (t <= 0.0 || (f.covered[i] && f.distance[i] < t)) continue;
+                    const glm::dvec3 p = (o + d * t - centre) / (radius / 4.0);
+                    const bool dark = (int(std::floor(p.x)) + int(std::floor(p.z))) & 1;
+                    for (int k = 0; k < 3; ++k) cell[i * 3 + size_t(k)] = dark ? 70 : uint8_t(k == 2 ? 150 : 120);
+                }
+            libbake::drawLabel(cell, n, n, 4, 4, c == 0 ? std::string("real mesh") : ts[size_t(c - 1)].name, 13);
+            pasteCell(rgb, cols, n, r, c, cell);
+        }
+    }
+    libbake::writePicture(path, cols * n, 2 * n, 3, rgb);
+}
+
+ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
+                  const std::string& sheet_dir) {
+    ModelRun run;
+    run.name = name;
+    const auto clock0 = std::chrono::steady_clock::now();
+    // Ours at the default bake; the sphere every technique shares is its bounding sphere.
+    const std::string tmp = (fs::temp_directory_path() / ("impostor-octa-" + std::to_string(getpid()))).string();
+    libbake::SourceInfo src;
+    src.path = name;
+    src.format = "bench";
+    libbake::BakeSettings s_def;
+    const libbake::BakeResult def = bakeOurs(mesh, libbake::BakeSettings{}.resolution, sphere, s_def);
+    const uint64_t def_bytes = libbake::textureBytes(def, s_def);
+    libbake::writeAtlas(tmp + "-default", def, s_def, src);
+    libpreview::ImpostorRenderer r_def(tmp + "-default");
+    const glm::dvec3 centre = r_def.center();
+    const double radius = r_def.radius();
+    octahedral::Settings os;
+    const octahedral::Atlas full = octahedral::bake(mesh.mesh, centre, radius, os);
+    os.layout = octahedral::Layout::Hemi;
+    const octahedral::Atlas hemi = octahedral::bake(mesh.mesh, centre, radius, os);
+    const uint64_t octa_bytes = full.bytes();
+    // Ours at equal bytes: the largest resolution (a multiple of 16) whose texture fits octa_bytes: a first
+    // guess from 256^2 by the bytes' square law, then bisection between a fitting and a too large one.
+    libbake::BakeSettings s_eq;
+    int lo = 256, hi = 0;
+    libbake::BakeResult eq = bakeOurs(mesh, lo, sphere, s_eq);
+    auto fits = [&](int r, libbake::BakeResult& result, libbake::BakeSettings& settings) {
+        result = bakeOurs(mesh, r, sphere, settings);
+        return libbake::textureBytes(result, settings) <= octa_bytes;
+    };
+    while (libbake::textureBytes(eq, s_eq) > octa_bytes && lo > 16) {
+        hi = lo;
+        lo = std::max(16, lo / 2 / 16 * 16);
+        eq = bakeOurs(mesh, lo, sphere, s_eq);
+    }
+    if (!hi) {
+        const double grow = std::sqrt(double(octa_bytes) / double(libbake::textureBytes(eq, s_eq)));
+        hi = std::clamp(int(std::ceil(lo * grow * 1.1 / 16.0)) * 16, lo + 16, 2048);
+        libbake::BakeResult r;
+        libbake::BakeSettings st;
+        while (hi < 2048 && fits(hi, r, st)) {
+            lo = hi;
+            eq = std::move(r);
+            s_eq = st;
+            hi = std::min(2048, hi * 2);
+        }
+    }
+    while (hi - lo > 16) {
+        const int mid = (lo + hi) / 2 / 16 * 16;
+        libbake::BakeResult r;
+        libbake::BakeSettings st;
+        if (fits(mid, r, st)) {
+            lo = mid;
+            eq = std::move(r);
+            s_eq = st;
+        } else {
+            hi = mid;
+        }
+    }
+    const uint64_t eq_bytes = libbake::textureBytes(eq, s_eq);
+    libbake::writeAtlas(tmp + "-bytes", eq, s_eq, src);
+    libpreview::ImpostorRenderer r_eq(tmp + "-bytes");
+    const int def_axes = int(r_def.atlas().bakes.size()), eq_axes = int(r_eq.atlas().bakes.size());
+    octahedral::Renderer r_full(full), r_hemi(hemi);
+    libpreview::RenderOptions o_def, o_eq;
+    o_def.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, def_axes);
+    o_eq.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, eq_axes);
+    const libpreview::RenderOptions plain;
+    auto ours = [](libpreview::ImpostorRenderer& r, libpreview::RenderOptions o) -> Draw {
+        return [&r, o](const libtrace::Camera& cam) { return r.render(cam, {libpreview::Instance{}}, o); };
+    };
+    auto octa = [&plain](octahedral::Renderer& r) -> Draw {
+        return [&r, &plain](const libtrace::Camera& cam) { return r.render(cam, {libpreview::Instance{}}, plain); };
+    };
+    libtrace::Camera timing = libtrace::Camera::orbit(centre, 30.0, 20.0, 2.6 * radius);
+    timing.width = 1024;
+    timing.height = 768;
+    const double octa_ms = medianMs(octa(r_full), timing);
+    // Ours at equal time: the march whose frame time is nearest the octahedral one's.
+    struct March {
+        const char* label;
+        libpreview::March march;
+        int linear, binary;
+    };
+    const March marches[] = {{"hierarchical", libpreview::March::Hierarchical, 16, 8},
+                             {"linear 10+8", libpreview::March::Linear, 10, 8},
+                             {"linear 6+4", libpreview::March::Linear, 6, 4},
+                             {"linear 4+2", libpreview::March::Linear, 4, 2}};
+    libpreview::RenderOptions o_time = o_eq;
+    std::string time_label;
+    double best = 1e300;
+    for (const March& m : marches) {
+        libpreview::RenderOptions o = o_eq;
+        o.march = m.march;
+        o.linear_steps = m.linear;
+        o.binary_steps = m.binary;
+        const double ms = medianMs(ours(r_eq, o), timing);
+        if (std::abs(ms - octa_ms) < best) best = std::abs(ms - octa_ms), o_time = o, time_label = m.label;
+    }
+    auto res_label = [](const libbake::BakeSettings& s, int axes, const std::string& march) {
+        return std::to_string(s.resolution) + "^2, " + std::to_string(axes) + (axes == 1 ? " axis, " : " axes, ") + march;
+    };
+    run.techniques = {
+        {"ours, default", def_bytes, res_label(s_def, def_axes, "hierarchical"), ours(r_def, o_def)},
+        {"ours = bytes", eq_bytes, res_label(s_eq, eq_axes, "hierarchical"), ours(r_eq, o_eq)},
+        {"ours = time", eq_bytes, res_label(s_eq, eq_axes, time_label), ours(r_eq, o_time)},
+        {"octahedral full", octa_bytes, "16 x 16 frames, 2048^2", octa(r_full)},
+        {"octahedral hemi", hemi.bytes(), "16 x 16 frames, 2048^2", octa(r_hemi)}};
+    for (Technique& t : run.techniques) t.frame_ms = medianMs(t.draw, timing);
+
+    // The view groups.
+    const std::vector<libbake::ViewDirection> defaults = libbake::defaultViews(), dense = libbake::evenViews(kDense);
+    std::vector<libbake::ViewDirection> poles, horizon, above;
+    for (const libbake::ViewDirection& v : dense) {
+        if (std::abs(v.elevation_deg) >= 60.0) poles.push_back(v);
+        if (std::abs(v.elevation_deg) <= 10.0) horizon.push_back(v);
+    }
+    for (const libbake::ViewDirection& v : defaults)
+        if (v.elevation_deg >= 0.0) above.push_back(v);
+    const libbake::FrameSet frames = libbake::staticFrames(mesh);
+    libpreview::ReferenceCache far_refs, close_refs, far10_refs;
+    for (const Technique& t : run.techniques) {
+        libpreview::VerifySubject subject;
+        subject.name = name;
+        subject.center = centre;
+        subject.radius = radius;
+        subject.draw = [&t](const libtrace::Camera& cam, int, const libpreview::RenderOptions&) { return t.draw(cam); };
+        libpreview::VerifyOptions vo;
+        vo.rig.width = vo.rig.height = kPicture;
+        vo.references = &far_refs;
+        auto verify = [&](const std::vector<libbake::ViewDirection>& views) {
+            vo.views = views;
+            return libpreview::verifySubject(subject, frames, vo).views;
+        };
+        std::vector<GroupFigures>& out = run.figures[t.name];
+        out.push_back(summarise("default", verify(defaults)));
+        const std::vector<libbake::ViewMetrics> d = verify(dense);
+        out.push_back(summarise("dense", d));
+        std::vector<libbake::ViewMetrics> p, h;
+        for (const libbake::ViewMetrics& m : d) {
+            if (std::abs(m.view.elevation_deg) >= 60.0) p.push_back(m);
+            if (std::abs(m.view.elevation_deg) <= 10.0) h.push_back(m);
+        }
+        out.push_back(summarise("poles", p));
+        out.push_back(summarise("horizon", h));
+        vo.rig.distance = 1.5;
+        vo.references = &close_refs;
+        out.push_back(summarise("close", verify(defaults)));
+        vo.rig.distance = 10.0;
+        vo.references = &far10_refs;
+        out.push_back(summarise("far", verify(defaults)));
+        // The ground plane, from the cached references of the default views.
+        std::vector<double> g;
+        libpreview::CameraRig rig;
+        rig.width = rig.height = kPicture;
+        for (const libbake::ViewDirection& v : above) {
+            const libtrace::Camera cam = rig.camera(v, centre, radius);
+            const libtrace::Frame& ref = far_refs.frames.at({0, v.name});
+            g.push_back(groundIou(ref, t.draw(cam).frame, cam, centre.y));
+        }
+        run.ground[t.name] = stats(g, true);
+        std::fprintf(stderr, "  %s / %s: %.1f ms, %llu bytes, dense IoU %.4f (worst 5%% %.4f)\n", name.c_str(),
+                     t.name.c_str(), t.frame_ms, (unsigned long long)t.bytes, out[1].iou.mean, out[1].iou.worst);
+    }
+    if (!sheet_dir.empty()) {
+        fs::create_directories(sheet_dir);
+        std::string file = name;
+        for (char& c : file)
+            if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+        writeSheet(sheet_dir + "/octahedral_" + file + ".png", frames, run.techniques, centre, radius);
+        writeGround(sheet_dir + "/ground_" + file + ".png", frames, run.techniques, centre, radius);
+    }
+    fs::remove_all(tmp + "-default");
+    fs::remove_all(tmp + "-bytes");
+    std::fprintf(stderr, "%s done in %.0f s\n", name.c_str(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count());
+    return run;
+}
+
+void printCsvHeader(std::FILE* f) {
+    std::fprintf(f, "model,technique,settings,texture_bytes,frame_ms,group,views,iou_mean,iou_worst5,depth_p95_mean,"
+                    "depth_p95_worst5,normal_deg_mean,normal_deg_worst5,albedo_db_mean,albedo_db_worst5\n");
+}
+
+void printCsv(std::FILE* f, const ModelRun& run) {
+    for (const Technique& t : run.techniques) {
+        for (const GroupFigures& g : run.figures.at(t.name))
+            std::fprintf(f, "\"%s\",\"%s\",\"%s\",%llu,%.2f,%s,%zu,%.4f,%.4f,%.5f,%.5f,%.2f,%.2f,%.1f,%.1f\n", run.name.c_str(),
+                         t.name.c_str(), t.settings.c_str(), (unsigned long long)t.bytes, t.frame_ms, g.group.c_str(),
+                         g.views, g.iou.mean, g.iou.worst, g.p95.mean, g.p95.worst, g.normal.mean, g.normal.worst,
+                         g.albedo.mean, g.albedo.worst);
+        const Stats& gr = run.ground.at(t.name);
+        std::fprintf(f, "\"%s\",\"%s\",\"%s\",%llu,%.2f,ground,0,%.4f,%.4f,,,,,,\n", run.name.c_str(), t.name.c_str(),
+                     t.settings.c_str(), (unsigned long long)t.bytes, t.frame_ms, gr.mean, gr.worst);
+    }
+}
+
+// One Markdown row per technique: bytes, frame time, then per group "mean / worst 5 %" of IoU and normal
+// error (dense), depth p95 and albedo (dense), IoU (poles, horizon, close), ground IoU.
+void printMarkdown(const ModelRun& run) {
+    std::printf("\n**%s**\n\n", run.name.c_str());
+    std::printf("| atlas | settings | MiB | ms | IoU dense | depth p95 dense | normal° dense | albedo dB dense | "
+                "IoU poles | normal° poles | IoU horizon | IoU close 1.5 R | normal° close | IoU far 10 R | ground IoU |\n");
+    std::printf("|---|---|---:|---:|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const Technique& t : run.techniques) {
+        const std::vector<GroupFigures>& g = run.figures.at(t.name);
+        const Stats& gr = run.ground.at(t.name);
+        std::printf("| %s | %s | %.1f | %.0f | %.3f / %.3f | %.4f / %.4f | %.1f / %.1f | %.1f / %.1f | %.3f / %.3f | "
+                    "%.1f / %.1f | %.3f / %.3f | %.3f / %.3f | %.1f / %.1f | %.3f / %.3f | %.3f / %.3f |\n",
+                    t.name.c_str(), t.settings.c_str(), double(t.bytes) / 1048576.0, t.frame_ms, g[1].iou.mean,
+                    g[1].iou.worst, g[1].p95.mean, g[1].p95.worst, g[1].normal.mean, g[1].normal.worst,
+                    g[1].albedo.mean, g[1].albedo.worst, g[2].iou.mean, g[2].iou.worst, g[2].normal.mean,
+                    g[2].normal.worst, g[3].iou.mean, g[3].iou.worst, g[4].iou.mean, g[4].iou.worst,
+                    g[4].normal.mean, g[4].normal.worst, g[5].iou.mean, g[5].iou.worst, gr.mean, gr.worst);
+    }
+    std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string csv_path, sheet_dir;
+    std::vector<std::string> meshes;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--csv" && i + 1 < argc) csv_path = argv[++i];
+        else if (a == "--sheet" && i + 1 < argc) sheet_dir = argv[++i];
+        else meshes.push_back(a);
+    }
+    const std::string m = IMPOSTOR_MODELS_DIR;
+    const bool defaults = meshes.empty();
+    if (defaults)
+        meshes = {m + "/Duck.glb", m + "/Box.glb", m + "/FlightHelmet/FlightHelmet.gltf", m + "/Fox.glb",
+                  m + "/RiggedFigure.glb", m + "/SimpleSkin.gltf", m + "/BoxAnimated.glb", m + "/AnimatedMorphCube.glb",
+                  m + "/MorphPrimitivesTest/MorphPrimitivesTest.gltf", m + "/bun_zipper.ply", m + "/bunny_closed.off",
+                  m + "/spot/spot_triangulated.obj", m + "/kenney/grass-small.glb", m + "/kenney/grass-trees-tall.glb",
+                  m + "/AlphaBlendModeTest.glb"};
+    libpreview::GlContext gl(16, 16);
+    std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
+    if (csv) printCsvHeader(csv);
+    auto one = [&](const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere) {
+        const ModelRun run = runModel(name, mesh, sphere, sheet_dir);
+        printMarkdown(run);
+        if (csv) {
+            printCsv(csv, run);
+            std::fflush(csv);
+        }
+    };
+    for (const std::string& path : meshes) {
+        if (!fs::exists(path)) {
+            std::fprintf(stderr, "skipped (not found): %s\n", path.c_str());
+            continue;
+        }
+        one(fs::path(path).filename().string(), libbake::loadMesh(path), nullptr);
+    }
+    if (defaults) {
+        libbake::Sphere unit;
+        unit.radius = 1.0;
+        libbake::LoadedMesh shape;
+        shape.mesh = analytic::colouredCube(glm::dvec3(0.0), 0.55, 8);
+        one("coloured cube (generated)", shape, &unit);
+        shape.mesh = analytic::thinParts(2.0 / (1.0 - 4.0 / 256.0) / 256.0);
+        one("thin parts (generated)", shape, &unit);
+        shape.mesh = analytic::torus(glm::dvec3(0.0), 0.65, 0.25, 96, 48);
+        one("torus (generated)", shape, &unit);
+    }
+    if (csv) std::fclose(csv);
+    return 0;
+}
