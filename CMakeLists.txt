@@ -17,17 +17,15 @@ option(IMPOSTOR_BUILD_TESTS "Build the tests" ON)
 option(IMPOSTOR_BUILD_BENCH "Build the benchmarks" ON)
 option(IMPOSTOR_FUZZ "Build the libFuzzer targets with AddressSanitizer and UBSan (clang; tests/fuzz)" OFF)
 if(IMPOSTOR_FUZZ)
-    # Every library instrumented for coverage and sanitized; the fuzz targets add libFuzzer's main.
-    # float-cast-overflow is left out: OpenMesh's color_cast (its header, compiled here) casts OBJ vertex colours
-    # outside [0, 1] to unsigned char; every other UB check aborts.
-    add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize=float-cast-overflow
+    # Every library instrumented for coverage and sanitized; the fuzz targets add libFuzzer's main. Every UB
+    # check aborts, float-cast-overflow included (it was left out while OpenMesh's readers were used).
+    add_compile_options(-fsanitize=address,undefined,float-cast-overflow,fuzzer-no-link
                         -fno-sanitize-recover=undefined
                         -fno-omit-frame-pointer -g)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(embree 3.13 CONFIG REQUIRED)
-find_package(OpenMesh CONFIG REQUIRED)  # no version file ships with Debian's OpenMesh
 find_package(OpenImageIO CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)

@@ -3,7 +3,7 @@ add_library(libbake
     src/load_gltf.cpp
     src/gltf_asset.cpp
     src/animation_sampler.cpp
-    src/load_openmesh.cpp
+    src/load_simple_formats.cpp
     src/load_mesh.cpp
     src/volume.cpp
     src/winding_intervals.cpp
@@ -27,8 +27,6 @@ set_target_properties(libbake PROPERTIES OUTPUT_NAME impostor_bake EXPORT_NAME b
 target_include_directories(libbake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(libbake PUBLIC libtrace nlohmann_json::nlohmann_json
-    PRIVATE TinyGLTF::TinyGLTF OpenMeshCore OpenImageIO::OpenImageIO TBB::tbb)
+    PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO TBB::tbb)
 target_compile_options(libbake PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(libbake PRIVATE IMPOSTOR_VERSION="${PROJECT_VERSION}")
-# OpenMesh's property containers trip GCC 12's -Wmaybe-uninitialized inside its own headers.
-set_source_files_properties(src/load_openmesh.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

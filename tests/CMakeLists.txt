@@ -20,6 +20,7 @@ add_executable(impostor_tests
     test_axes.cpp
     test_march.cpp
     test_budget.cpp
+    test_simple_formats.cpp
 )
 target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb
                                              OSMesa::OSMesa)
@@ -40,7 +41,7 @@ function(impostor_label label filter)
     gtest_discover_tests(impostor_tests TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT 600 LABELS ${label})
 endfunction()
-set(IMPOSTOR_UNIT_FILTER "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*")
+set(IMPOSTOR_UNIT_FILTER "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*:SimpleFormats.*")
 impostor_label(unit "${IMPOSTOR_UNIT_FILTER}")
 impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*:March.*:Octahedral.*")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")

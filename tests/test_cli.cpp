@@ -809,18 +809,15 @@ TEST_F(Cli, FarFloatPositionsAreReportedNotBakedSilently) {
     EXPECT_TRUE(libbake::loadMesh(write("mid.gltf", triangleGltf(mid))).warnings.empty());
 }
 
-TEST_F(Cli, FarObjCoordinatesAreReportedAsFloatReads) {
-    // OpenMesh reads OBJ coordinates as float32: a unit triangle at 1e7 is quantised (a warning), at 1e9 it
-    // collapses to a point (exit 6, saying why).
+TEST_F(Cli, FarObjCoordinatesAreReadInDouble) {
+    // OBJ coordinates are read in double (OpenMesh's float32 reads quantised a unit triangle at 1e7 and
+    // collapsed it to a point at 1e9): both load without a warning, and the one at 1e9 bakes.
     const std::string far7 = write("far7.obj", "v 10000000 10000000 10000000\nv 10000001 10000000 10000000\n"
                                                "v 10000000 10000001 10000000\nf 1 2 3\n");
-    const libbake::LoadedMesh lm = libbake::loadMesh(far7);
-    ASSERT_EQ(lm.warnings.size(), 1u);
-    EXPECT_NE(lm.warnings[0].find("read as float32"), std::string::npos) << lm.warnings[0];
+    EXPECT_TRUE(libbake::loadMesh(far7).warnings.empty());
     const std::string far9 = write("far9.obj", "v 1000000000 1000000000 1000000000\nv 1000000001 1000000000 1000000000\n"
                                                "v 1000000000 1000000001 1000000000\nf 1 2 3\n");
-    const Result r = cli("bake '" + far9 + "' -o '" + (dir / "a9").string() + "'");
-    EXPECT_EQ(r.status, 6) << r.output;
-    EXPECT_NE(r.output.find("fall on one point"), std::string::npos) << r.output;
-    EXPECT_FALSE(fs::exists(dir / "a9"));
+    const Result r = cli("bake '" + far9 + "' -o '" + (dir / "a9").string() + "' --resolution 32");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "a9" / "manifest.json"));
 }

@@ -42,20 +42,22 @@ void checkGeometry(const std::string& path, LoadedMesh& loaded) {
     glm::dvec3 size = hi - lo;
     double extent = std::max(size.x, std::max(size.y, size.z));
     double magnitude = std::max(glm::length(lo), glm::length(hi));
-    // OpenMesh reads OBJ, PLY, OFF and STL coordinates as float32, whatever the file holds: far from the
-    // origin their steps are coarse (glTF positions are float32 too, and warned about per primitive).
-    const bool float_read = loaded.format != "gltf" && loaded.format != "glb";
+    // Where the file itself holds float32 positions, far from the origin their steps are coarse (glTF's
+    // are warned about per primitive by its reader; binary STL and OFF, and PLY's float properties, here).
+    // OBJ, OFF and ASCII PLY and STL are read in double: as precise as the file's digits.
+    const bool gltf = loaded.format == "gltf" || loaded.format == "glb";
+    const bool float_read = loaded.float32_positions && !gltf;
     double far = 0.0;
     for (int c = 0; c < 3; ++c) far = std::max(far, std::max(std::abs(lo[c]), std::abs(hi[c])));
     const double step = far * std::ldexp(1.0, -23);
     std::ostringstream why;
     why.precision(3);
     why << "coordinates up to " << far << " from the origin are "
-        << (float_read ? "read as float32 (OpenMesh)" : "float32 in glTF") << ", about " << step << " apart";
+        << (gltf ? "float32 in glTF" : "float32 in the file") << ", about " << step << " apart";
     if (!(extent > 0.0) || extent <= magnitude * 1e-12)
         throw Error(ErrorCode::BadGeometry, path,
                     "the triangles have zero-size bounds" +
-                        (far > 0.0 && step > 0.0 ? " (" + why.str() + ": the vertices fall on one point)" : std::string()));
+                        (far > 0.0 && step > 0.0 && (gltf || float_read) ? " (" + why.str() + ": the vertices fall on one point)" : std::string()));
     if (float_read && extent < 1000.0 * step) {
         why << "; the shape's extent " << extent << " spans only " << extent / step
             << " such steps, so it is quantised (move it near the origin, or use glTF with a node transform)";
@@ -78,7 +80,7 @@ LoadedMesh loadMesh(const std::string& path) {
     if (ext == "gltf" || ext == "glb")
         loaded = loadGltf(path);
     else if (ext == "obj" || ext == "ply" || ext == "off" || ext == "stl")
-        loaded = loadWithOpenMesh(path, ext);
+        loaded = loadSimpleFormat(path, ext);
     else
         throw Error(ErrorCode::UnsupportedFormat, path,
                     "unsupported file type '" + ext + "' (supported: gltf, glb, obj, ply, off, stl)");

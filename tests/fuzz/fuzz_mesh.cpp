@@ -1,5 +1,5 @@
-// libFuzzer target: the mesh importers (glTF/GLB through tinygltf, OBJ/PLY/OFF/STL through OpenMesh and
-// our checks). The format is sniffed from the bytes, so the shared models and tests/regressions seed it
+// libFuzzer target: the mesh importers (glTF/GLB through tinygltf, OBJ/PLY/OFF/STL through our checks and
+// readers). The format is sniffed from the bytes, so the shared models and tests/regressions seed it
 // as they are. Any exception but libbake::Error is a finding, and so is any sanitizer report.
 #include <unistd.h>
 
@@ -31,7 +31,9 @@ const char* sniff(const uint8_t* data, size_t size) {
     if (starts("glTF")) return "glb";
     if (starts("{")) return "gltf";
     if (starts("ply")) return "ply";
-    if (starts("OFF") || starts("COFF") || starts("NOFF")) return "off";
+    size_t word = 0;  // [ST][C][N]OFF
+    while (word < size && word < 8 && data[word] > ' ') ++word;
+    if (word >= 3 && std::memcmp(data + word - 3, "OFF", 3) == 0) return "off";
     if (starts("solid") || size >= 84) return "stl";
     return "obj";
 }
