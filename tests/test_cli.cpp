@@ -821,3 +821,21 @@ TEST_F(Cli, FarObjCoordinatesAreReadInDouble) {
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "a9" / "manifest.json"));
 }
+
+TEST_F(Cli, ACutPngInAnAtlasIsOneLineNamingIt) {
+    // OpenImageIO stacks libpng's messages under its own, and libpng prints a line of its own to standard
+    // error: the error is still exactly one line, naming the file.
+    const std::string obj = write("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    const fs::path atlas = dir / "atlas";
+    ASSERT_EQ(cli("bake '" + obj + "' -o '" + atlas.string() + "' --resolution 32 --quiet").status, 0);
+    const fs::path png = atlas / "depth_0.png";
+    const std::string bytes = [&] {
+        std::ifstream f(png, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }();
+    std::ofstream(png, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 2);
+    const Result r = cli("preview '" + atlas.string() + "' -o '" + (dir / "p.png").string() + "'");
+    EXPECT_EQ(r.status, 9) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_EQ(r.output.rfind("impostor: error: " + png.string() + ": ", 0), 0u) << r.output;
+}

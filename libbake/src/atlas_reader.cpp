@@ -1,8 +1,11 @@
 // Reading an atlas's images back: the inverse of atlas_writer.cpp, used by the preview, the verifier and
 // tests. Every image's header is checked against the manifest before any pixel buffer is allocated.
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <mutex>
 
 #include "libbake/atlas.h"
 #include "libbake/error.h"
@@ -13,6 +16,32 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// libpng, under OpenImageIO's PNG reader, prints "libpng error: ..." to standard error itself, before
+// OpenImageIO reports the same failure (which our one-line error carries). Runs `f` with file descriptor 2
+// pointed at /dev/null (process-wide, so serialised), restored however `f` ends.
+template <class F>
+auto withoutLibraryChatter(F&& f) {
+    static std::mutex lock;
+    const std::lock_guard<std::mutex> guard(lock);
+    std::fflush(stderr);
+    const int saved = dup(STDERR_FILENO);
+    FILE* sink = std::fopen("/dev/null", "w");
+    if (saved >= 0 && sink) dup2(fileno(sink), STDERR_FILENO);
+    struct Restore {
+        int saved;
+        FILE* sink;
+        ~Restore() {
+            std::fflush(stderr);
+            if (saved >= 0) {
+                dup2(saved, STDERR_FILENO);
+                close(saved);
+            }
+            if (sink) std::fclose(sink);
+        }
+    } restore{saved, sink};
+    return f();
+}
+
 // An opened image whose size and channels match what the manifest says.
 std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, int w, int h,
                                               const std::vector<std::string>& names, OIIO::TypeDesc type) {
@@ -20,8 +49,16 @@ std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, int w, in
     if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::BadAtlas, path, "is missing or not a regular file");
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) throw Error(ErrorCode::BadAtlas, path, "cannot be read as an image: " + OIIO::geterror());
+    std::string why;
+    auto in = withoutLibraryChatter([&] {
+        auto opened = OIIO::ImageInput::open(path, &config);
+        if (!opened) why = OIIO::geterror();
+        return opened;
+    });
+    if (!in) throw Error(ErrorCode::BadAtlas, path, "cannot be read as an image: " + why);
+    // Decoded on the calling thread, so that every error it meets is the one in.geterror() returns (errors
+    // met on OpenImageIO's worker threads were printed to standard error when the reader was destroyed).
+    in->threads(1);
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width != w || spec.height != h)
         throw Error(ErrorCode::BadAtlas, path,
@@ -47,8 +84,19 @@ std::vector<float> readChannels(OIIO::ImageInput& in, const std::string& path,
     const OIIO::ImageSpec& spec = in.spec();
     const size_t pixels = size_t(spec.width) * size_t(spec.height);
     std::vector<float> all(pixels * size_t(spec.nchannels));
-    if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
-        throw Error(ErrorCode::BadAtlas, path, "cannot be decoded: " + in.geterror());
+    std::string why;
+    const bool ok = withoutLibraryChatter([&] {
+        const bool read = in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data());
+        if (!read) {
+            why = in.geterror();
+            // Closed here, its errors retrieved: else OpenImageIO prints them when the reader is destroyed.
+            in.close();
+            in.geterror();
+            OIIO::geterror();
+        }
+        return read;
+    });
+    if (!ok) throw Error(ErrorCode::BadAtlas, path, "cannot be decoded: " + why);
     std::vector<float> out(pixels * names.size());
     for (size_t c = 0; c < names.size(); ++c) {
         const size_t from = size_t(spec.channelindex(names[c]));

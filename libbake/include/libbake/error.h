@@ -26,10 +26,26 @@ inline int exitStatus(ErrorCode code) {
     return int(code);
 }
 
+// A reason on one line, as every error is printed: a library's multi-line message (OpenImageIO stacks
+// libpng's lines under its own) has its lines joined by "; ", trailing newlines dropped.
+inline std::string oneLine(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        if (c == '\r') continue;
+        if (c == '\n') {
+            if (!out.empty() && !(out.size() >= 2 && out.compare(out.size() - 2, 2, "; ") == 0)) out += "; ";
+            continue;
+        }
+        out += c;
+    }
+    while (out.size() >= 2 && out.compare(out.size() - 2, 2, "; ") == 0) out.resize(out.size() - 2);
+    return out;
+}
+
 class Error : public std::runtime_error {
   public:
     Error(ErrorCode code, std::string file, const std::string& reason)
-        : std::runtime_error(reason), code_(code), file_(std::move(file)) {}
+        : std::runtime_error(oneLine(reason)), code_(code), file_(std::move(file)) {}
     ErrorCode code() const { return code_; }
     const std::string& file() const { return file_; }
     // "FILE: reason" (or just the reason when no file is concerned).
