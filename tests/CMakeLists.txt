@@ -43,7 +43,8 @@ function(impostor_label label filter)
 endfunction()
 set(IMPOSTOR_UNIT_FILTER "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*:SimpleFormats.*")
 impostor_label(unit "${IMPOSTOR_UNIT_FILTER}")
-impostor_label(gl "Preview.*:Translucent.*:Shading.*:Axes.*:March.*:Octahedral.*")
+set(IMPOSTOR_GL_FILTER "Preview.*:Translucent.*:Shading.*:Axes.*:March.*:Octahedral.*")
+impostor_label(gl "${IMPOSTOR_GL_FILTER}")
 impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
 impostor_label(cli "Cli.*:CliBudget.*:Batch.*")
 
@@ -53,9 +54,9 @@ add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES LABELS package TIMEOUT 600)
 
-# The fuzz targets, built with clang and sanitizers and run a fixed number of inputs, then the unit label
-# built in the same sanitized tree (tests/fuzz/run.sh).
+# The fuzz targets, built with clang and sanitizers and run a fixed number of inputs, then the unit and gl
+# labels built in the same sanitized tree (tests/fuzz/run.sh).
 add_test(NAME Fuzz.TargetsFindNothing
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${IMPOSTOR_MODELS_DIR}
-                 "${IMPOSTOR_UNIT_FILTER}")
+                 "${IMPOSTOR_UNIT_FILTER}:${IMPOSTOR_GL_FILTER}")
 set_tests_properties(Fuzz.TargetsFindNothing PROPERTIES LABELS fuzz TIMEOUT 1500 SKIP_RETURN_CODE 77)

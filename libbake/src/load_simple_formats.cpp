@@ -533,8 +533,9 @@ uint32_t bigEndian32(const std::string& bytes, size_t at) {
 void readOffBinary(const std::string& path, const std::string& bytes, size_t at, const OffFlags& flags, LoadedMesh& out) {
     if (flags.color || flags.normal || flags.texture)
         corrupt(path, "binary OFF with colours, normals or texture coordinates is not read (plain OFF BINARY is)");
-    auto need = [&](uint64_t n, const char* what) {
-        if (at + n > bytes.size()) corrupt(path, std::string("truncated binary off: ") + what);
+    if (at > bytes.size()) at = bytes.size();  // the keyword's line ran to the end of the file
+    auto need = [&](uint64_t n, const char* what) {  // never at + n: it must not wrap
+        if (n > bytes.size() - at) corrupt(path, std::string("truncated binary off: ") + what);
     };
     need(12, "the counts");
     const uint32_t nv = bigEndian32(bytes, at), nf = bigEndian32(bytes, at + 4);
@@ -590,7 +591,8 @@ void readOff(const std::string& path, LoadedMesh& out) {
                 flags = offFlags(w);  // checkOff: the first word is a keyword
                 keyword = true;
             } else if (w == "BINARY") {
-                readOffBinary(path, bytes, size_t(f.tellg()), flags, out);
+                const std::streamoff body = f.tellg();  // -1 when the line ran to the end of the file
+                readOffBinary(path, bytes, body < 0 ? bytes.size() : size_t(body), flags, out);
                 return;
             } else {
                 counts.push_back(wholeNumber(w, 0, 0x7fffffffL, path, "an OFF count"));

@@ -283,7 +283,11 @@ void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::LayerSta
     glGenTextures(1, &mask_tex);
     glBindTexture(GL_TEXTURE_2D, mask_tex);
     glTexStorage2D(GL_TEXTURE_2D, 1, GL_R16UI, st.width, st.height);
+    // Rows of 2-byte texels are packed tightly: with GL's default 4-byte row alignment an odd width read
+    // past the mask's end (AddressSanitizer, March.* on a 3-texel-wide atlas) and skewed its rows.
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, st.width, st.height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, mask.data());
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glGenSamplers(1, &sampler);

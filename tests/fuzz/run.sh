@@ -6,8 +6,9 @@
 # (mutation explores differently with every build, so CI does not gate on it). Any crash, sanitizer report,
 # leak, hang (10 s on one input) or allocation past 2 GB fails, and the input is kept in
 # BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed). With UNIT_FILTER (the ctest passes
-# the `unit` label's gtest filter), the test binary is built in the same sanitized tree and those tests run
-# under ASan (leaks included) and UBSan too.
+# the `unit` and `gl` labels' gtest filters), the test binary is built in the same sanitized tree and those
+# tests run under ASan (leaks included; OSMesa's own context allocations are suppressed, lsan.supp) and
+# UBSan too (the gl label there takes about 3 minutes on 2 cores).
 #   [FUZZ_RUNS=30000] tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR [UNIT_FILTER]
 set -euo pipefail
 src=$1 build=$2/fuzz-build models=$3 unit=${4:-} runs=${FUZZ_RUNS:-0}
@@ -47,10 +48,11 @@ run fuzz_atlas "$src/tests/fuzz/seeds/atlas"
 run fuzz_options "$src/tests/fuzz/seeds/options"
 if [ -n "$unit" ]; then
     t0=$SECONDS
-    if ASAN_OPTIONS=detect_leaks=1 "$build/tests/impostor_tests" --gtest_filter="$unit" > "$build/unit.log" 2>&1; then
-        echo "unit tests under ASan and UBSan: $(grep -E '^\[  PASSED  \]' "$build/unit.log") ($((SECONDS - t0)) s)"
+    if ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$src/tests/fuzz/lsan.supp" \
+        "$build/tests/impostor_tests" --gtest_filter="$unit" > "$build/unit.log" 2>&1; then
+        echo "unit and gl tests under ASan and UBSan: $(grep -E '^\[  PASSED  \]' "$build/unit.log") ($((SECONDS - t0)) s)"
     else
-        echo "unit tests under ASan and UBSan: FAILED"; grep -E "ERROR|runtime error|SUMMARY|FAILED|Failure" "$build/unit.log" | head -30
+        echo "unit and gl tests under ASan and UBSan: FAILED"; grep -E "ERROR|runtime error|SUMMARY|FAILED|Failure" "$build/unit.log" | head -30
         status=1
     fi
 fi
