@@ -54,9 +54,13 @@ add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES LABELS package TIMEOUT 600)
 
-# The fuzz targets, built with clang and sanitizers and run a fixed number of inputs, then the unit and gl
-# labels built in the same sanitized tree (tests/fuzz/run.sh).
+# The fuzz targets, built with clang and sanitizers, run over their seeds and a bounded seeded campaign,
+# then the unit and gl labels built in the same sanitized tree (tests/fuzz/run.sh).
 add_test(NAME Fuzz.TargetsFindNothing
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${IMPOSTOR_MODELS_DIR}
                  "${IMPOSTOR_UNIT_FILTER}:${IMPOSTOR_GL_FILTER}")
-set_tests_properties(Fuzz.TargetsFindNothing PROPERTIES LABELS fuzz TIMEOUT 1500 SKIP_RETURN_CODE 77)
+# The longest test (the sanitized build first): COST starts it first, so `ctest -j2` runs it beside the others
+# instead of alone at the end.
+# FUZZ_RUNS: each target also runs 10 000 mutated inputs from a fixed seed (about a minute in all here).
+set_tests_properties(Fuzz.TargetsFindNothing PROPERTIES LABELS fuzz TIMEOUT 1500 SKIP_RETURN_CODE 77 COST 10000
+                                                       ENVIRONMENT "FUZZ_RUNS=10000")

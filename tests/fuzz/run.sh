@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # ctest Fuzz.TargetsFindNothing: builds the libFuzzer targets (clang, AddressSanitizer, UBSan) in
 # BUILD/fuzz-build and runs each over its seeds (tests/fuzz/seeds, every input kept in tests/regressions,
-# the small shared models). By default each input runs once (a replay under the sanitizers: what CI does,
-# the same every run); FUZZ_RUNS=N adds N mutated inputs per target from a fixed seed, a real campaign
-# (mutation explores differently with every build, so CI does not gate on it). Any crash, sanitizer report,
+# the small shared models). By default each input runs once (a replay under the sanitizers); FUZZ_RUNS=N
+# adds N mutated inputs per target from a fixed seed (-seed=1; libFuzzer loads the corpus sorted, so a
+# given build mutates the same way every run): the ctest sets 10 000, about a minute in all; a real
+# campaign is FUZZ_RUNS=1000000 or more, by hand. Any crash, sanitizer report,
 # leak, hang (10 s on one input) or allocation past 2 GB fails, and the input is kept in
 # BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed). With UNIT_FILTER (the ctest passes
 # the `unit` and `gl` labels' gtest filters), the test binary is built in the same sanitized tree and those
