@@ -12,6 +12,7 @@
 #include "analytic.h"
 #include "cli_run.h"
 #include "libbake/batch.h"
+#include "libbake/error.h"
 
 namespace fs = std::filesystem;
 
@@ -219,4 +220,106 @@ TEST_F(Batch, BadCommandLinesAreUsageErrors) {
     EXPECT_EQ(r.status, 3) << r.output;
     r = cli("batch '" + (dir / "in").string() + "' -o '" + (dir / "out").string() + "' --compression tiny");
     EXPECT_EQ(r.status, 2) << r.output;
+}
+
+// Hostile files, class 1 (data loss): an input named "...obj" has the stem "..", "..obj" the stem ".". As a
+// default output name they replaced the folder above the root (and the root with it) or the root itself.
+// Now such an input's atlas is named from its whole file name (".._obj", "._obj"), inside the root.
+TEST_F(Batch, StemsOfDotAndDotDotStayInsideTheRoot) {
+    mesh("...obj", 0);
+    mesh("..obj", 1);
+    const fs::path parent = dir / "parent", root = parent / "root";
+    fs::create_directories(root);
+    std::ofstream(parent / "keep.txt") << "an earlier file beside the root\n";
+    std::ofstream(root / "keep.txt") << "an earlier file in the root\n";
+    const std::string jobs = write("in/jobs.jsonl", "{\"input\": \"...obj\"}\n{\"input\": \"..obj\"}\n");
+    for (const std::string& source : {jobs, (dir / "in").string()}) {
+        Result r = cli("batch '" + source + "' -o '" + root.string() + "' --resolution 16 --quiet");
+        EXPECT_EQ(r.status, 0) << source << ": " << r.output;
+        EXPECT_TRUE(fs::exists(parent / "keep.txt")) << source;
+        EXPECT_TRUE(fs::exists(root / "keep.txt")) << source;
+        EXPECT_TRUE(fs::exists(root / ".._obj" / "manifest.json")) << source;
+        EXPECT_TRUE(fs::exists(root / "._obj" / "manifest.json")) << source;
+        EXPECT_FALSE(fs::exists(root / "manifest.json")) << source;
+        EXPECT_FALSE(fs::exists(parent / "manifest.json")) << source;
+        fs::remove_all(root / ".._obj");
+        fs::remove_all(root / "._obj");
+    }
+}
+
+// Hostile files, class 6: "a" and "a/", "a/b" and "a//b" are one folder; "a" and "a/b" nest (the outer
+// atlas replaces its folder whole). The later line fails naming the first; "." names the root itself.
+TEST_F(Batch, OutputsThatNameOneFolderOrNestAreRefusedBeforeAnythingIsWritten) {
+    mesh("a.obj", 0);
+    const std::string jobs = write("in/jobs.jsonl",
+                                   "{\"input\": \"a.obj\", \"output\": \"a\"}\n"
+                                   "{\"input\": \"a.obj\", \"output\": \"a/\"}\n"
+                                   "{\"input\": \"a.obj\", \"output\": \"b/c\"}\n"
+                                   "{\"input\": \"a.obj\", \"output\": \"b//c\"}\n"
+                                   "{\"input\": \"a.obj\", \"output\": \"a/inner\"}\n"
+                                   "{\"input\": \"a.obj\", \"output\": \"b\"}\n"
+                                   "{\"input\": \"a.obj\", \"output\": \".\"}\n"
+                                   "{\"input\": \"a.obj\", \"output\": \"d/..\"}\n");
+    const std::vector<libbake::BatchEntry> entries = libbake::readBatch(jobs);
+    ASSERT_EQ(entries.size(), 8u);
+    EXPECT_EQ(entries[0].error, "");
+    EXPECT_NE(entries[1].error.find("already written by"), std::string::npos) << entries[1].error;
+    EXPECT_EQ(entries[2].error, "");
+    EXPECT_EQ(entries[2].output, "b/c");
+    EXPECT_NE(entries[3].error.find("already written by"), std::string::npos) << entries[3].error;
+    EXPECT_NE(entries[4].error.find("lies inside the atlas folder \"a\""), std::string::npos) << entries[4].error;
+    EXPECT_NE(entries[5].error.find("holds the atlas folder"), std::string::npos) << entries[5].error;
+    EXPECT_NE(entries[6].error.find("must name a folder inside the output root"), std::string::npos);
+    EXPECT_NE(entries[7].error.find("must name a folder inside the output root"), std::string::npos);
+    const fs::path root = dir / "root";
+    Result r = cli("batch '" + jobs + "' -o '" + root.string() + "' --resolution 16 --quiet");
+    EXPECT_EQ(r.status, 13) << r.output;
+    EXPECT_TRUE(fs::exists(root / "a" / "manifest.json"));
+    EXPECT_TRUE(fs::exists(root / "b" / "c" / "manifest.json"));
+    EXPECT_FALSE(fs::exists(root / "a" / "inner"));
+}
+
+// Hostile files, class 1 through a link: a folder below the root that is a symlink to elsewhere would put
+// the atlas outside the root; the asset fails (OutputFailed) and nothing is written there.
+TEST_F(Batch, AnOutputThroughALinkOutOfTheRootFails) {
+    mesh("a.obj", 0);
+    const fs::path root = dir / "root", elsewhere = dir / "elsewhere";
+    fs::create_directories(root);
+    fs::create_directories(elsewhere);
+    fs::create_directory_symlink(elsewhere, root / "link");
+    const std::string jobs = write("in/jobs.jsonl", "{\"input\": \"a.obj\", \"output\": \"link/a\"}\n");
+    const fs::path rep = dir / "report.jsonl";
+    Result r = cli("batch '" + jobs + "' -o '" + root.string() + "' --resolution 16 --quiet --report '" + rep.string() + "'");
+    EXPECT_EQ(r.status, 13) << r.output;
+    EXPECT_TRUE(fs::is_empty(elsewhere));
+    std::ifstream f(rep);
+    std::string line;
+    ASSERT_TRUE(std::getline(f, line));
+    const nlohmann::json j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["exit_code"], 8) << line;
+    EXPECT_NE(j["message"].get<std::string>().find("outside the output root"), std::string::npos) << line;
+}
+
+// Hostile files, classes 6 and 12: integer keys beyond an int are refused, never wrapped (4294967328 baked
+// at 32); a batch whose jobs cannot be read leaves no output root behind.
+TEST_F(Batch, WholeNumbersBeyondAnIntAreRefusedAndAFailedStartLeavesNoRoot) {
+    mesh("a.obj", 0);
+    for (const char* bad : {"\"resolution\": 4294967328", "\"layers\": 4294967300", "\"gutter\": -4294967294",
+                                   "\"resolution\": 18446744073709551615"}) {
+        libbake::BatchEntry e;
+        e.input = (dir / "in" / "a.obj").string();
+        e.output = "a";
+        e.options = nlohmann::json::parse("{" + std::string(bad) + "}");
+        try {
+            libbake::batchJob(e, libbake::BakeJob{}, (dir / "root").string());
+            ADD_FAILURE() << bad << " was accepted";
+        } catch (const libbake::Error& err) {
+            EXPECT_EQ(err.code(), libbake::ErrorCode::Usage) << bad;
+            EXPECT_NE(std::string(err.what()).find("out of range"), std::string::npos) << err.what();
+        }
+    }
+    const fs::path root = dir / "never";
+    Result r = cli("batch '" + (dir / "missing.jsonl").string() + "' -o '" + root.string() + "' --quiet");
+    EXPECT_EQ(r.status, 3) << r.output;
+    EXPECT_FALSE(fs::exists(root));
 }

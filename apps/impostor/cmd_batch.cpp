@@ -70,10 +70,11 @@ int runBatchCommand(BatchCliOptions& o, const GlobalOptions& global) {
     if (!o.report.empty() && o.report != "-" &&
         !std::filesystem::is_directory(std::filesystem::absolute(o.report, ec).parent_path(), ec))
         throw libbake::Error(libbake::ErrorCode::OutputFailed, o.report, "its folder does not exist");
+    // The jobs are read before the root is made: a batch that cannot start leaves nothing behind.
+    const std::vector<libbake::BatchEntry> entries = libbake::readBatch(o.jobs);
     std::filesystem::create_directories(o.out_root, ec);
     if (!std::filesystem::is_directory(o.out_root, ec))
         throw libbake::Error(libbake::ErrorCode::OutputFailed, o.out_root, "cannot create the output folder");
-    const std::vector<libbake::BatchEntry> entries = libbake::readBatch(o.jobs);
     std::unique_ptr<tbb::global_control> threads;
     if (o.bake.threads > 0)
         threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,

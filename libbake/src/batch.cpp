@@ -21,13 +21,62 @@ namespace {
 
 const std::set<std::string> kMeshExtensions = {"gltf", "glb", "obj", "ply", "off", "stl"};
 
-// An output name inside the output root: relative, no "..", not empty.
-bool safeOutput(const std::string& name) {
+// An output name as the atlas folder it names below the output root, normalised ("a//b/" -> "a/b"), or
+// empty when it names no folder strictly inside the root: absolute, empty, "." or ".." anywhere (an input
+// "...obj" has the stem "..": its atlas replaced the folder above the root and the root with it), NUL.
+std::string normalisedOutput(const std::string& name) {
     const fs::path p(name);
-    if (name.empty() || p.is_absolute() || name.find('\0') != std::string::npos) return false;
-    for (const auto& part : p)
-        if (part == ".." || part == ".") return false;
-    return true;
+    if (name.empty() || p.is_absolute() || name.find('\0') != std::string::npos) return "";
+    std::string out;
+    for (const auto& part : p) {
+        const std::string s = part.string();
+        if (s == ".." || s == ".") return "";
+        if (s.empty()) continue;  // the empty name after a trailing '/'
+        out += (out.empty() ? "" : "/") + s;
+    }
+    return out;
+}
+
+// The default output of an input: its stem, or where that names no folder ("...obj", ".obj": "..", ".")
+// the file name with its extension's dot made '_' (".._obj"), as a second file of one stem is named.
+std::string defaultOutput(const fs::path& input) {
+    const std::string stem = normalisedOutput(input.stem().string());
+    if (!stem.empty() && stem.find('/') == std::string::npos) return stem;
+    std::string name = input.filename().string();
+    const size_t dot = name.rfind('.');
+    if (dot != std::string::npos) name[dot] = '_';
+    return normalisedOutput(name);
+}
+
+// Two outputs that would write over each other: the same folder, or one inside the other (the outer
+// atlas replaces its folder whole, the inner one with it). Marks the later entry failed, naming the first.
+void refuseCollisions(std::vector<BatchEntry>& entries) {
+    std::map<std::string, std::string> outputs;    // output -> where it was first named
+    std::map<std::string, std::string> ancestors;  // every folder above an output -> where
+    for (BatchEntry& e : entries) {
+        if (!e.error.empty()) continue;
+        if (auto it = outputs.find(e.output); it != outputs.end()) {
+            e.error = "output \"" + e.output + "\" is already written by " + it->second;
+            continue;
+        }
+        if (auto it = ancestors.find(e.output); it != ancestors.end()) {
+            e.error = "output \"" + e.output + "\" holds the atlas folder of " + it->second;
+            continue;
+        }
+        std::vector<std::string> above;
+        for (size_t slash = e.output.find('/'); slash != std::string::npos; slash = e.output.find('/', slash + 1))
+            above.push_back(e.output.substr(0, slash));
+        bool inside = false;
+        for (const std::string& a : above)
+            if (auto it = outputs.find(a); it != outputs.end()) {
+                e.error = "output \"" + e.output + "\" lies inside the atlas folder \"" + a + "\" of " + it->second;
+                inside = true;
+                break;
+            }
+        if (inside) continue;
+        outputs.emplace(e.output, e.where);
+        for (const std::string& a : above) ancestors.emplace(a, e.where);
+    }
 }
 
 std::vector<BatchEntry> readFolder(const fs::path& dir) {
@@ -41,13 +90,14 @@ std::vector<BatchEntry> readFolder(const fs::path& dir) {
     for (const fs::path& f : files) {
         BatchEntry e;
         e.input = f.string();
-        e.output = f.stem().string();
+        e.output = defaultOutput(f);
         if (taken.count(e.output)) e.output += "_" + fileExtension(f.string());  // duck.obj beside duck.glb
         taken.insert(e.output);
-        e.where = dir.string();
+        e.where = (dir / f.filename()).string();
         e.options = json::object();
         out.push_back(e);
     }
+    refuseCollisions(out);
     return out;
 }
 
@@ -65,13 +115,16 @@ BatchEntry readLine(const std::string& line, const fs::path& base, const std::st
     }
     const fs::path in(j["input"].get<std::string>());
     e.input = (in.is_absolute() ? in : base / in).string();
-    e.output = in.stem().string();
+    e.output = defaultOutput(in);
     if (j.contains("output")) {
-        if (!j["output"].is_string() || !safeOutput(j["output"].get<std::string>())) {
-            e.error = "\"output\" must be a folder name inside the output root";
+        e.output = j["output"].is_string() ? normalisedOutput(j["output"].get<std::string>()) : "";
+        if (e.output.empty()) {
+            e.error = "\"output\" must name a folder inside the output root (relative, no \".\" or \"..\")";
             return e;
         }
-        e.output = j["output"].get<std::string>();
+    } else if (e.output.empty()) {
+        e.error = "the input's name gives no output folder name: give \"output\"";
+        return e;
     }
     e.options = j;
     e.options.erase("input");
@@ -83,9 +136,13 @@ BatchEntry readLine(const std::string& line, const fs::path& base, const std::st
     throw Error(ErrorCode::Usage, "", "option \"" + key + "\" " + why);
 }
 
+// A whole number that fits an int (a larger one is refused, never wrapped: 4294967328 is not 32).
 int intOf(const std::string& key, const json& v) {
     if (!v.is_number_integer()) bad(key, "must be a whole number");
-    return v.get<int>();
+    if (v.is_number_unsigned() ? v.get<uint64_t>() > uint64_t(INT32_MAX)
+                               : (v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX))
+        bad(key, "is out of range");
+    return int(v.get<int64_t>());
 }
 
 double numberOf(const std::string& key, const json& v) {
@@ -176,19 +233,14 @@ std::vector<BatchEntry> readBatch(const std::string& jobs) {
     if (!f) throw Error(ErrorCode::InputMissing, jobs, "cannot be read");
     const fs::path base = fs::path(jobs).parent_path();
     std::vector<BatchEntry> out;
-    std::map<std::string, std::string> outputs;  // output -> where it was first named
     int n = 0;
     for (std::string line; std::getline(f, line);) {
         ++n;
         const size_t first = line.find_first_not_of(" \t\r");
         if (first == std::string::npos || line[first] == '#') continue;
-        BatchEntry e = readLine(line, base, jobs + ":" + std::to_string(n));
-        if (e.error.empty()) {
-            auto [it, fresh] = outputs.emplace(e.output, e.where);
-            if (!fresh) e.error = "output \"" + e.output + "\" is already written by " + it->second;
-        }
-        out.push_back(e);
+        out.push_back(readLine(line, base, jobs + ":" + std::to_string(n)));
     }
+    refuseCollisions(out);
     return out;
 }
 
@@ -229,6 +281,19 @@ json BatchRecord::toJson() const {
 
 namespace {
 
+// The atlas folder's parent, symlinks resolved, inside the output root, resolved: a folder below the root
+// that is a link to elsewhere would put the atlas (and the replacing of an earlier one) outside it.
+void checkInsideRoot(const std::string& root, const BatchEntry& e) {
+    std::error_code ec;
+    const fs::path r = fs::weakly_canonical(fs::absolute(root, ec), ec);
+    const fs::path parent = fs::weakly_canonical(fs::absolute(fs::path(root) / e.output, ec).parent_path(), ec);
+    if (ec) throw Error(ErrorCode::OutputFailed, e.where, "output \"" + e.output + "\" cannot be resolved: " + ec.message());
+    const auto [end, unused] = std::mismatch(r.begin(), r.end(), parent.begin(), parent.end());
+    if (end != r.end())
+        throw Error(ErrorCode::OutputFailed, e.where,
+                    "output \"" + e.output + "\" leads outside the output root through a link (" + parent.string() + ")");
+}
+
 BatchRecord bakeEntry(const BatchEntry& e, const BatchOptions& o) {
     BatchRecord r;
     r.input = e.input;
@@ -241,6 +306,7 @@ BatchRecord bakeEntry(const BatchEntry& e, const BatchOptions& o) {
     };
     try {
         if (!e.error.empty()) throw Error(ErrorCode::Usage, e.where, e.error);
+        checkInsideRoot(o.out_root, e);
         const BakeJob job = batchJob(e, o.defaults, o.out_root);
         if (!o.force && atlasUpToDate(job)) {
             r.status = "skipped";
