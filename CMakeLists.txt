@@ -11,6 +11,12 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# ccache when installed (.ci/setup installs it): a rebuild of unchanged sources, or a fresh clone on the
+# same machine, compiles from the cache.
+find_program(IMPOSTOR_CCACHE ccache)
+if(IMPOSTOR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${IMPOSTOR_CCACHE})
+endif()
 include(GNUInstallDirs)
 
 option(IMPOSTOR_BUILD_TESTS "Build the tests" ON)
@@ -21,7 +27,7 @@ if(IMPOSTOR_FUZZ)
     # check aborts, float-cast-overflow included (it was left out while OpenMesh's readers were used).
     add_compile_options(-fsanitize=address,undefined,float-cast-overflow,fuzzer-no-link
                         -fno-sanitize-recover=undefined
-                        -fno-omit-frame-pointer -g)
+                        -fno-omit-frame-pointer)
     add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -3,7 +3,7 @@
 function(impostor_bench name)
     add_executable(${name} ${name}.cpp)
     target_link_libraries(${name} PRIVATE ${ARGN})
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_options(${name} PRIVATE ${IMPOSTOR_WARNINGS})
     target_compile_definitions(${name} PRIVATE IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"
                                                IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

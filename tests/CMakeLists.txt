@@ -1,52 +1,37 @@
 include(GoogleTest)
 
 
-add_executable(impostor_tests
-    test_winding.cpp
-    test_trace.cpp
-    test_encoding.cpp
-    test_layer_filters.cpp
-    test_atlas.cpp
-    test_bake_analytic.cpp
-    test_models.cpp
-    test_cli.cpp
-    test_preview.cpp
-    test_verify_models.cpp
-    test_animation.cpp
-    test_frames.cpp
-    test_translucent.cpp
-    test_shading.cpp
-    test_batch.cpp
-    test_axes.cpp
-    test_march.cpp
-    test_budget.cpp
-    test_simple_formats.cpp
-)
-target_link_libraries(impostor_tests PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main OpenImageIO::OpenImageIO TBB::tbb
-                                             OSMesa::OSMesa)
-target_compile_options(impostor_tests PRIVATE ${IMPOSTOR_WARNINGS})
-target_compile_definitions(impostor_tests PRIVATE
-    IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"
-    IMPOSTOR_EXE="$<TARGET_FILE:impostor>"
-    IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(impostor_tests impostor)
-# The octahedral baseline the benchmarks compare with (bench/octahedral.h), when they are built.
+# One test executable per label, built from the sources in the folder of that name, so every test a source
+# defines is registered under its folder's label (nothing goes unregistered, nothing needs a name filter):
+#   unit/    no GL, no shared models: the core, in seconds (`ctest --test-dir build -L unit`)
+#   gl/      the preview renderer (OSMesa) on generated shapes
+#   models/  the shared models in ../shared/models (they skip with a message where it is absent)
+#   cli/     the command line, mostly in-process (support/cli_run.h)
+# The fuzz test (tests/fuzz/run.sh) builds `unit` and `gl` again under the sanitizers.
+set(IMPOSTOR_TEST_LABELS unit gl models cli)
+foreach(label ${IMPOSTOR_TEST_LABELS})
+    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
+    list(SORT sources)
+    if(label STREQUAL "gl" AND NOT TARGET octahedral_baseline)  # benchmarks not built: no baseline to check
+        list(FILTER sources EXCLUDE REGEX "test_octahedral[.]cpp$")
+    endif()
+    set(target impostor_${label}_tests)
+    add_executable(${target} ${sources})
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+    target_link_libraries(${target} PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main
+                                            OpenImageIO::OpenImageIO TBB::tbb OSMesa::OSMesa)
+    target_compile_options(${target} PRIVATE ${IMPOSTOR_WARNINGS})
+    target_compile_definitions(${target} PRIVATE
+        IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"
+        IMPOSTOR_EXE="$<TARGET_FILE:impostor>"
+        IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(${target} impostor)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})
+endforeach()
+# gl/test_octahedral.cpp checks the octahedral baseline the benchmarks compare with (bench/octahedral.h).
 if(TARGET octahedral_baseline)
-    target_sources(impostor_tests PRIVATE test_octahedral.cpp)
-    target_link_libraries(impostor_tests PRIVATE octahedral_baseline)
+    target_link_libraries(impostor_gl_tests PRIVATE octahedral_baseline)
 endif()
-# Labels, so `ctest -L unit` runs the fast core in seconds: unit (no GL, no shared models), gl (the preview
-# renderer on generated shapes), models (the shared models), cli (the command line, mostly in-process).
-function(impostor_label label filter)
-    gtest_discover_tests(impostor_tests TEST_FILTER "${filter}" DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 600 LABELS ${label})
-endfunction()
-set(IMPOSTOR_UNIT_FILTER "AxesBake.*:Atlas.*:Bake*.*:Encoding.*:FitIntervals.*:LayerFilters.*:Trace.*:Winding.*:Sampler.*:SimpleFormats.*")
-impostor_label(unit "${IMPOSTOR_UNIT_FILTER}")
-set(IMPOSTOR_GL_FILTER "Preview.*:Translucent.*:Shading.*:Axes.*:March.*:Octahedral.*")
-impostor_label(gl "${IMPOSTOR_GL_FILTER}")
-impostor_label(models "*SharedModel*.*:*VerifyModel*.*:*VerifyTranslucent*.*:VerifyLevel.*:Pose.*:Frames.*")
-impostor_label(cli "Cli.*:CliBudget.*:Batch.*")
 
 # The installed package, used by a project of its own (tests/consumer): find_package(impostor) and a bake.
 add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
@@ -58,7 +43,7 @@ set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES 
 # then the unit and gl labels built in the same sanitized tree (tests/fuzz/run.sh).
 add_test(NAME Fuzz.TargetsFindNothing
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${IMPOSTOR_MODELS_DIR}
-                 "${IMPOSTOR_UNIT_FILTER}:${IMPOSTOR_GL_FILTER}")
+                 "unit gl")
 # The longest test (the sanitized build first): COST starts it first, so `ctest -j2` runs it beside the others
 # instead of alone at the end.
 # FUZZ_RUNS: each target also runs 10 000 mutated inputs from a fixed seed (about a minute in all here).

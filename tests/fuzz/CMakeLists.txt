@@ -3,7 +3,7 @@
 foreach(target fuzz_mesh fuzz_atlas fuzz_options)
     add_executable(${target} ${target}.cpp)
     target_link_libraries(${target} PRIVATE impostor_cli libbake libtrace)
-    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -6,21 +6,25 @@
 # given build mutates the same way every run): the ctest sets 10 000, about a minute in all; a real
 # campaign is FUZZ_RUNS=1000000 or more, by hand. Any crash, sanitizer report,
 # leak, hang (10 s on one input) or allocation past 2 GB fails, and the input is kept in
-# BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed). With UNIT_FILTER (the ctest passes
-# the `unit` and `gl` labels' gtest filters), the test binary is built in the same sanitized tree and those
-# tests run under ASan (leaks included; OSMesa's own context allocations are suppressed, lsan.supp) and
-# UBSan too (the gl label there takes about 3 minutes on 2 cores).
-#   [FUZZ_RUNS=30000] tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR [UNIT_FILTER]
+# BUILD/fuzz-build/findings/ (add it to tests/regressions once fixed). With LABELS (the ctest passes
+# "unit gl"), those labels' test executables (tests/unit, tests/gl) are built in the same sanitized tree and
+# run under ASan (leaks included; OSMesa's own context allocations are suppressed, lsan.supp) and UBSan too.
+# The sanitized tree is built at -O1 with line tables only (what a report needs; a third less build time
+# than -O2 -g) and only the targets it runs; with ccache installed (.ci/setup) a rebuild is a fraction.
+#   [FUZZ_RUNS=30000] tests/fuzz/run.sh SOURCE_DIR BUILD_DIR MODELS_DIR [LABELS]
 set -euo pipefail
-src=$1 build=$2/fuzz-build models=$3 unit=${4:-} runs=${FUZZ_RUNS:-0}
+src=$1 build=$2/fuzz-build models=$3 labels=${4:-} runs=${FUZZ_RUNS:-0}
 if ! command -v clang++ > /dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a > /dev/null 2>&1; then
     echo "skipped: clang++ and libFuzzer (Debian's clang and libclang-rt-14-dev, which .ci/setup installs) are needed"
     exit 77
 fi
 targets=(fuzz_mesh fuzz_atlas fuzz_options)
-[ -n "$unit" ] && targets+=(impostor_tests)
-cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DIMPOSTOR_FUZZ=ON \
-    -DIMPOSTOR_BUILD_TESTS=$([ -n "$unit" ] && echo ON || echo OFF) -DIMPOSTOR_BUILD_BENCH=OFF \
+for label in $labels; do targets+=("impostor_${label}_tests"); done
+launcher=()
+command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=Sanitized -DCMAKE_CXX_FLAGS_SANITIZED="-O1 -gline-tables-only" \
+    -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" -DIMPOSTOR_FUZZ=ON \
+    -DIMPOSTOR_BUILD_TESTS=$([ -n "$labels" ] && echo ON || echo OFF) -DIMPOSTOR_BUILD_BENCH=ON \
     > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
 cmake --build "$build" --parallel 2 --target "${targets[@]}" > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
 mkdir -p "$build/findings"
@@ -47,14 +51,14 @@ run() {  # target seeds
 run fuzz_mesh "$seeds/mesh"
 run fuzz_atlas "$src/tests/fuzz/seeds/atlas"
 run fuzz_options "$src/tests/fuzz/seeds/options"
-if [ -n "$unit" ]; then
+for label in $labels; do
     t0=$SECONDS
     if ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$src/tests/fuzz/lsan.supp" \
-        "$build/tests/impostor_tests" --gtest_filter="$unit" > "$build/unit.log" 2>&1; then
-        echo "unit and gl tests under ASan and UBSan: $(grep -E '^\[  PASSED  \]' "$build/unit.log") ($((SECONDS - t0)) s)"
+        "$build/tests/impostor_${label}_tests" > "$build/$label.log" 2>&1; then
+        echo "$label tests under ASan and UBSan: $(grep -E '^\[  PASSED  \]' "$build/$label.log") ($((SECONDS - t0)) s)"
     else
-        echo "unit and gl tests under ASan and UBSan: FAILED"; grep -E "ERROR|runtime error|SUMMARY|FAILED|Failure" "$build/unit.log" | head -30
+        echo "$label tests under ASan and UBSan: FAILED"; grep -E "ERROR|runtime error|SUMMARY|FAILED|Failure" "$build/$label.log" | head -30
         status=1
     fi
-fi
+done
 exit $status

@@ -1,6 +1,6 @@
 // The hierarchical march (the default): it must find every texel column a ray passes through, so its
-// coverage is the atlas's own, pixel for pixel, where a brute-force walk on the CPU finds solid; and the
-// occupancy pyramid and union grid it walks must bound every column's solid.
+// coverage is the atlas's own, pixel for pixel, where a brute-force walk on the CPU finds solid (the data
+// it walks is tested in unit/test_pyramid.cpp).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -22,23 +22,6 @@ namespace fs = std::filesystem;
 using namespace libbake;
 
 namespace {
-
-// A stack of `w` x `h` columns of up to 4 layers from a list per column (the rest the sentinel).
-LayerStack stackOf(int w, int h, const std::vector<std::vector<float>>& columns) {
-    LayerStack st;
-    st.resolution = w;
-    st.width = w;
-    st.height = h;
-    st.layers = 4;
-    st.depth.assign(size_t(4 * w * h), 1.0f);
-    for (size_t i = 0; i < columns.size(); ++i)
-        for (size_t l = 0; l < columns[i].size(); ++l) st.depth[l * size_t(w * h) + i] = columns[i][l];
-    return st;
-}
-
-bool meets(const std::array<uint16_t, 4>& r, float lo, float hi) {
-    return (r[0] / 65535.0f <= hi && lo <= r[1] / 65535.0f) || (r[2] / 65535.0f <= hi && lo <= r[3] / 65535.0f);
-}
 
 // The CPU's answer for one ray (texture space o + t d, t from t0): does it meet the nearest-texel solid of
 // one axis's stack inside the cube? Sampled every 1/32 texel along the ray, each pair of samples tested
@@ -110,83 +93,6 @@ Coverage compareCoverage(libpreview::ImpostorRenderer& renderer, const LayerStac
 }
 
 }  // namespace
-
-TEST(LayerFilters, OccupancyPyramidBoundsEveryColumnsSolid) {
-    // 3 x 2 columns: empty; one layer (solid to the top); two; three; four with a gap; a layer just below
-    // the sentinel. Level 0 of a 3-wide tile is 4 wide (the next power of two), the rest empty.
-    const LayerStack st = stackOf(3, 2, {{}, {0.25f}, {0.1f, 0.3f}, {0.2f, 0.4f, 0.6f}, {0.1f, 0.2f, 0.7f, 0.9f},
-                                         {0.5f, 65534.0f / 65535.0f}});
-    AtlasLayout layout;
-    layout.tile = 3;
-    const OccupancyPyramid own = occupancyPyramid(st, layout, 0, 4, PyramidReach::Own);
-    ASSERT_EQ(own.size, 4);
-    ASSERT_EQ(own.levels, 3);
-    auto at = [&](const OccupancyPyramid& p, int level, int x, int y) {
-        const size_t side = size_t(p.size >> level);
-        return p.data[size_t(level)][size_t(y) * side + size_t(x)];
-    };
-    using R = std::array<uint16_t, 4>;
-    EXPECT_EQ(at(own, 0, 0, 0), (R{65535, 0, 65535, 0}));            // empty
-    EXPECT_EQ(at(own, 0, 1, 0), (R{16383, 65535, 65535, 0}));        // 0.25 to the top (floor(0.25 * 65535))
-    EXPECT_TRUE(meets(at(own, 0, 2, 0), 0.1f, 0.1f) && meets(at(own, 0, 2, 0), 0.3f, 0.3f));
-    EXPECT_FALSE(meets(at(own, 0, 2, 0), 0.31f, 0.9f));
-    EXPECT_TRUE(meets(at(own, 0, 0, 1), 0.95f, 0.99f));             // three layers: the last interval is open
-    EXPECT_FALSE(meets(at(own, 0, 0, 1), 0.45f, 0.55f));            // the gap between 0.4 and 0.6 stays empty
-    EXPECT_FALSE(meets(at(own, 0, 1, 1), 0.25f, 0.65f));            // and between 0.2 and 0.7
-    EXPECT_TRUE(meets(at(own, 0, 1, 1), 0.85f, 0.85f));
-    EXPECT_EQ(at(own, 0, 2, 1)[1], 65534);                          // a layer next to the sentinel, exact
-    EXPECT_EQ(at(own, 0, 3, 0), (R{65535, 0, 65535, 0}));            // padding
-    // Each level above bounds its four children.
-    for (int level = 1; level < own.levels; ++level)
-        for (int y = 0; y < own.size >> level; ++y)
-            for (int x = 0; x < own.size >> level; ++x)
-                for (int c = 0; c < 4; ++c) {
-                    const R p = at(own, level, x, y), ch = at(own, level - 1, 2 * x + (c & 1), 2 * y + (c >> 1));
-                    EXPECT_LE(p[0], ch[0]);
-                    EXPECT_GE(p[1], ch[1]);
-                    EXPECT_LE(p[2], ch[2]);
-                    EXPECT_GE(p[3], ch[3]);
-                }
-    // Smooth: every column takes its neighbours' ranges.
-    const OccupancyPyramid smooth = occupancyPyramid(st, layout, 0, 4, PyramidReach::Smooth);
-    EXPECT_TRUE(meets(at(smooth, 0, 0, 0), 0.2f, 0.2f));
-    EXPECT_TRUE(meets(at(smooth, 0, 2, 0), 0.05f, 0.15f));  // the 4-layer neighbour's first interval
-    // Bilinear blends with the sentinel where neighbours disagree: the empty column may hold anything above
-    // its neighbours' lowest layer.
-    const OccupancyPyramid bilinear = occupancyPyramid(st, layout, 0, 4, PyramidReach::Bilinear);
-    EXPECT_TRUE(meets(at(bilinear, 0, 0, 0), 0.8f, 0.8f));
-}
-
-TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {
-    // Two axes over a 4-voxel tile: the primary holds one column (0, 0) with solid from w 0.3 to 0.45;
-    // the second (its u, v, w = the primary's w, u, v) one column at its (0, 3) from 0.8 to 1.
-    AtlasLayout layout;
-    layout.tile = 4;
-    std::vector<std::vector<float>> a(16), b(16);
-    a[0] = {0.3f, 0.45f};
-    b[3 * 4 + 0] = {0.8f, 1.0f - 1.0f / 65535.0f};
-    const std::vector<OccupancyPyramid> axes = {occupancyPyramid(stackOf(4, 4, a), layout, 0, 4),
-                                               occupancyPyramid(stackOf(4, 4, b), layout, 0, 4)};
-    const UnionGrid g = unionGrid(axes, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 4, 4);
-    ASSERT_EQ(g.first_level, 0);
-    ASSERT_EQ(g.data.size(), 3u);
-    auto marked = [&](int level, int i, int j, int m) {
-        const int s = 4 >> level;
-        return g.data[size_t(level)][size_t((m * s + j) * s + i)] != 0;
-    };
-    // Primary: voxel (0, 0, 1) (w 0.25 to 0.5) only.
-    EXPECT_TRUE(marked(0, 0, 0, 1));
-    EXPECT_FALSE(marked(0, 0, 0, 2));
-    EXPECT_FALSE(marked(0, 0, 0, 0));
-    // Second axis: its column (u', v') = (0, 3) is the primary's (w, u) = (0, 3), along v from 0.8: the
-    // primary's voxel (3, 3, 0).
-    EXPECT_TRUE(marked(0, 3, 3, 0));
-    EXPECT_FALSE(marked(0, 3, 2, 0));
-    EXPECT_FALSE(marked(0, 2, 2, 2));
-    EXPECT_TRUE(marked(1, 1, 1, 0));  // the parent of (3, 3, 0)
-    EXPECT_FALSE(marked(1, 1, 1, 1));
-    EXPECT_TRUE(marked(2, 0, 0, 0));
-}
 
 TEST(March, HierarchicalFindsEveryColumnTheRayCrosses) {
     // Thin parts (rods one texel in radius, boards half a texel thick) baked along one axis at 96^2; a

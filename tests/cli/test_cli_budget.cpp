@@ -1,5 +1,5 @@
-// bake --screen-size: the search for the smallest atlas that meets error targets at a screen size, run by
-// the library and through the command line; the chosen atlas verified independently.
+// bake --screen-size through the command line: the chosen atlas meets its target when verified, and an
+// unmet target is exit 1 with nothing written.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,8 +10,6 @@
 #include "analytic.h"
 #include "cli_run.h"
 #include "libbake/error.h"
-#include "libpreview/budget.h"
-#include "libpreview/gl_context.h"
 #include "models.h"
 
 namespace fs = std::filesystem;
@@ -50,76 +48,6 @@ void expectOnly(const fs::path& dir, const std::vector<std::string>& names) {
 
 }  // namespace
 
-TEST(BakeBudget, ResolutionsAndTargets) {
-    EXPECT_DOUBLE_EQ(libpreview::defaultBudgetIou(64), 1.0 - 4.0 / 64.0);
-    EXPECT_DOUBLE_EQ(libpreview::defaultBudgetIou(128), 1.0 - 4.0 / 128.0);
-    EXPECT_DOUBLE_EQ(libpreview::defaultBudgetIou(2048), 0.995);
-    EXPECT_EQ(libpreview::budgetResolutions(64), (std::vector<int>{16, 24, 32, 48, 64, 96, 128}));
-    EXPECT_EQ(libpreview::budgetResolutions(16), (std::vector<int>{16, 24, 32}));
-    EXPECT_EQ(libpreview::budgetResolutions(100).back(), 256);  // the first at or above 200
-    EXPECT_EQ(libpreview::budgetResolutions(2048).back(), 4096);
-
-    libpreview::BudgetTarget t;
-    std::string why;
-    ASSERT_TRUE(libpreview::parseTarget("iou=0.99,depth_p95=0.005,normal=3,albedo=30", t, why)) << why;
-    EXPECT_DOUBLE_EQ(t.iou, 0.99);
-    EXPECT_DOUBLE_EQ(t.depth_p95, 0.005);
-    EXPECT_DOUBLE_EQ(t.normal_deg, 3.0);
-    ASSERT_TRUE(t.albedo_psnr.has_value());
-    EXPECT_DOUBLE_EQ(*t.albedo_psnr, 30.0);
-    libpreview::BudgetTarget d;
-    ASSERT_TRUE(libpreview::parseTarget("normal=10", d, why));
-    EXPECT_DOUBLE_EQ(d.iou, libpreview::BudgetTarget{}.iou);  // the keys not given keep the defaults
-    EXPECT_DOUBLE_EQ(d.normal_deg, 10.0);
-    for (const char* bad : {"iou", "iou=", "iou=1.5", "iou=0.9x", "depth_p95=-1", "normal=nan", "speed=3", "=1"}) {
-        libpreview::BudgetTarget x;
-        why.clear();
-        EXPECT_FALSE(libpreview::parseTarget(bad, x, why)) << bad;
-        EXPECT_FALSE(why.empty()) << bad;
-        EXPECT_DOUBLE_EQ(x.iou, libpreview::BudgetTarget{}.iou) << bad;  // untouched on failure
-    }
-}
-
-// The test: for the same target at the same screen size a sphere needs far fewer bytes than the
-// Duck (a smooth convex shape: one axis, two layers; the Duck's beak, eyes and tail need layers and axes).
-TEST(BudgetSharedModel, SphereNeedsFarFewerBytesThanTheDuck) {
-    REQUIRE_MODELS();
-    const fs::path dir = scratch("duck-sphere");
-    libpreview::GlContext gl(16, 16);
-    libpreview::BudgetRequest rq;
-    rq.screen_size = 64;
-    auto run = [&](const std::string& input, const std::string& name) {
-        libbake::BakeJob job;
-        job.input = input;
-        job.output = (dir / name).string();
-        job.settings.reproducible = true;
-        return libpreview::bakeForBudget(job, rq);
-    };
-    const std::string sphere = writeObj(dir / "sphere.obj", analytic::sphere(glm::dvec3(0.0), 1.0, 5));
-    const libpreview::BudgetResult s = run(sphere, "sphere");
-    const libpreview::BudgetResult d = run(modelPath("Duck.glb"), "duck");
-    const uint64_t sb = s.trials[s.chosen].texture_bytes, db = d.trials[d.chosen].texture_bytes;
-    std::printf("sphere: %llu texture bytes in %zu trials; Duck: %llu in %zu\n", (unsigned long long)sb, s.trials.size(),
-                (unsigned long long)db, d.trials.size());
-    EXPECT_EQ(s.trials[s.chosen].layers, 2);
-    EXPECT_LE(sb * 4, db) << "sphere " << sb << " bytes, Duck " << db;
-    for (const libpreview::BudgetResult* r : {&s, &d}) {
-        const libpreview::BudgetTrial& c = r->trials[r->chosen];
-        EXPECT_TRUE(c.meets);
-        EXPECT_GE(c.iou_min, libpreview::defaultBudgetIou(64));  // 0.9375
-        EXPECT_LE(c.depth_error_p95_max, rq.target.depth_p95);
-        EXPECT_LE(c.normal_error_median_deg_max, rq.target.normal_deg);
-        // The smallest that met: no trial that met has fewer bytes.
-        for (const libpreview::BudgetTrial& t : r->trials)
-            if (t.meets) {
-                EXPECT_GE(t.texture_bytes, c.texture_bytes);
-            }
-        // What was written is that trial's atlas.
-        EXPECT_EQ(r->outcome.manifest["bytes"]["texture"].get<uint64_t>(), c.texture_bytes);
-        EXPECT_EQ(r->outcome.manifest["resolution"].get<int>(), c.resolution);
-    }
-    fs::remove_all(dir);
-}
 
 // The command line: the chosen atlas meets the target when `impostor verify` checks it on its own; the
 // manifest's `budget` and `info` report the search; what the user fixed is not searched.
