@@ -24,9 +24,9 @@ void BakeOptions::resolve() {
         try {
             size_t used = 0;
             s.layers = std::stoi(o.layers, &used);
-            if (used != o.layers.size()) throw std::invalid_argument(o.layers);
+            if (used != o.layers.size() || s.layers == 0) throw std::invalid_argument(o.layers);  // 0 is not auto
         } catch (const std::exception&) {
-            throw usage("--layers must be auto or an even number, not '" + o.layers + "'");
+            throw usage("--layers must be auto or an even count from 2 to 64, not " + libbake::quoted(o.layers));
         }
     }
     s.axis = o.axis == "x" ? 0 : o.axis == "y" ? 1 : o.axis == "z" ? 2 : -1;
@@ -59,6 +59,7 @@ void BakeOptions::resolve() {
         }
     }
     o.frames.loop = !o.no_loop;
+    libbake::checkFrameRequest(o.frames);
     s.refit = !o.rebuild_bvh;
     if (s.gutter < 0 || s.gutter > 64) throw usage("--gutter must be 0 to 64 texels");
     if (!libbake::parseCompression(o.compression, s.png_compression))

@@ -29,7 +29,7 @@ int run(int argc, char** argv) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
         // One line in the form every error has; --help lists the options.
-        std::fprintf(stderr, "impostor: error: %s (see --help)\n", e.what());
+        std::fprintf(stderr, "impostor: error: %s (see --help)\n", libbake::printable(e.what(), 2000).c_str());
         return libbake::exitStatus(libbake::ErrorCode::Usage);
     }
     try {
@@ -44,10 +44,10 @@ int run(int argc, char** argv) {
         std::fprintf(stderr, "impostor: error: %s\n", e.describe().c_str());
         return libbake::exitStatus(e.code());
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "impostor: error: out of memory\n");
+        std::fprintf(stderr, "impostor: error: out of memory (in no step that names its file: please report it)\n");
         return libbake::exitStatus(libbake::ErrorCode::TooLarge);
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "impostor: internal error: %s\n", e.what());
+        std::fprintf(stderr, "impostor: internal error: %s\n", libbake::printable(e.what(), 2000).c_str());
         return libbake::exitStatus(libbake::ErrorCode::Internal);
     }
     return libbake::exitStatus(libbake::ErrorCode::Usage);

@@ -7,6 +7,7 @@
 #include "libbake/environment.h"
 #include "libpreview/impostor_renderer.h"
 #include "libbake/error.h"
+#include "libbake/system.h"
 
 namespace impostor {
 

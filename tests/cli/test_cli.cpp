@@ -529,13 +529,22 @@ TEST_F(Cli, RegressionInputsEndWithTheirStatus) {
     const fs::path folder = fs::path(IMPOSTOR_SOURCE_DIR) / "tests" / "regressions";
     const nlohmann::json expected = nlohmann::json::parse(std::ifstream(folder / "expected.json"));
     size_t checked = 0;
-    for (const auto& [name, status] : expected.items()) {
+    for (const auto& [name, want] : expected.items()) {
         if (name == "_") continue;
+        // A status, or [status, words the message must hold].
+        const int status = want.is_array() ? want[0].get<int>() : want.get<int>();
+        const std::string words = want.is_array() ? want[1].get<std::string>() : "";
         const auto t0 = std::chrono::steady_clock::now();
-        Result r = cli("bake '" + (folder / name).string() + "' -o '" + (dir / "out").string() + "' --resolution 32");
-        EXPECT_EQ(r.status, status.get<int>()) << name << ": " << r.output;
-        EXPECT_EQ(r.output.rfind("impostor: error: ", 0), 0u) << name << ": " << r.output;
+        Result r = cli("bake '" + (folder / name).string() + "' -o '" + (dir / "out").string() + "' --resolution 32 -q");
+        EXPECT_EQ(r.status, status) << name << ": " << r.output;
         EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0) << name;
+        if (status == 0) {
+            fs::remove_all(dir / "out");
+        } else {
+            EXPECT_EQ(r.output.rfind("impostor: error: ", 0), 0u) << name << ": " << r.output;
+            EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << name << ": one line: " << r.output;
+            EXPECT_NE(r.output.find(words), std::string::npos) << name << " should say '" << words << "': " << r.output;
+        }
         expectNoOutput("out");
         ++checked;
     }

@@ -18,7 +18,7 @@ if ! command -v clang++ > /dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linu
     echo "skipped: clang++ and libFuzzer (Debian's clang and libclang-rt-14-dev, which .ci/setup installs) are needed"
     exit 77
 fi
-targets=(fuzz_mesh fuzz_atlas fuzz_options)
+targets=(fuzz_mesh fuzz_atlas fuzz_options fuzz_batch)
 for label in $labels; do targets+=("impostor_${label}_tests"); done
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
@@ -31,7 +31,7 @@ mkdir -p "$build/findings"
 seeds=$build/seeds
 rm -rf "$seeds" "$build/corpus"
 mkdir -p "$seeds/mesh" "$build/corpus"
-cp "$src"/tests/fuzz/seeds/mesh/* "$src"/tests/regressions/*.{off,ply,stl,obj} "$seeds/mesh/"
+cp "$src"/tests/fuzz/seeds/mesh/* "$src"/tests/regressions/*.{off,ply,stl,obj,gltf,glb} "$seeds/mesh/"
 for m in Box.glb AnimatedMorphCube.glb BoxAnimated.glb SimpleSkin.gltf kenney/grass-small.glb; do
     if [ -f "$models/$m" ]; then cp "$models/$m" "$seeds/mesh/"; fi
 done
@@ -51,6 +51,7 @@ run() {  # target seeds
 run fuzz_mesh "$seeds/mesh"
 run fuzz_atlas "$src/tests/fuzz/seeds/atlas"
 run fuzz_options "$src/tests/fuzz/seeds/options"
+run fuzz_batch "$src/tests/fuzz/seeds/batch"
 for label in $labels; do
     t0=$SECONDS
     if ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$src/tests/fuzz/lsan.supp" \

@@ -1,4 +1,4 @@
-// OBJ, PLY, OFF and STL, read by our own readers in double precision (libbake/src/load_simple_formats.cpp):
+// OBJ, PLY, OFF and STL, read by our own readers in double precision (libbake/src/import/obj.cpp, ply.cpp, ...):
 // every digit a text file holds survives, far from the origin too; what the formats carry besides
 // positions (normals, colours, polygons, negative indices, binary bodies of either byte order) arrives;
 // float32 files say so where it matters. The hostile inputs are tests/regressions and the Cli tests.
@@ -158,4 +158,23 @@ TEST_F(SimpleFormats, StlWeldsCornersAndBinaryFloatsWarnFarOut) {
     EXPECT_TRUE(far.float32_positions);
     ASSERT_EQ(far.warnings.size(), 1u);
     EXPECT_NE(far.warnings[0].find("float32 in the file"), std::string::npos) << far.warnings[0];
+}
+
+TEST_F(SimpleFormats, AByteOrderMarkIsSkippedAndFaceCountsAreWholeNumbers) {
+    // Hostile files, class 9: a UTF-8 byte-order mark before the first "v" dropped that vertex and shifted
+    // every index; a PLY list count of 4.5 was read as 4.
+    const libbake::LoadedMesh lm = libbake::loadMesh(write("bom.obj", "\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    ASSERT_EQ(lm.mesh.positions.size(), 3u);
+    EXPECT_EQ(lm.mesh.positions[0], glm::dvec3(0, 0, 0));
+    EXPECT_EQ(lm.mesh.triangles[0], glm::uvec3(0, 1, 2));
+    const std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                            "element face 1\nproperty list float int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+    EXPECT_EQ(libbake::loadMesh(write("whole.ply", ply + "3 0 1 2\n")).mesh.triangles.size(), 1u);
+    try {
+        libbake::loadMesh(write("half.ply", ply + "3.5 0 1 2\n"));
+        ADD_FAILURE() << "a list count of 3.5 was read";
+    } catch (const libbake::Error& e) {
+        EXPECT_EQ(e.code(), libbake::ErrorCode::InputCorrupt);
+        EXPECT_NE(std::string(e.what()).find("not a whole number"), std::string::npos) << e.what();
+    }
 }

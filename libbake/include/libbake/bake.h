@@ -187,7 +187,5 @@ uint64_t estimateBakeBytes(const BakeSettings& settings, int frames = 1, int axe
 bool parseAxes(const std::string& text, BakeSettings& settings);
 // The axes setting as text ("auto", "2", "x,z").
 std::string axesName(const BakeSettings& settings);
-// Physical memory available to this process now (MemAvailable), in bytes.
-uint64_t availableMemoryBytes();
 
 }  // namespace libbake

@@ -25,12 +25,17 @@ float quantizeDepth(float d, DepthFormat f);
 glm::vec2 octEncode(glm::vec3 n);
 glm::vec3 octDecode(glm::vec2 e);
 
+// x clamped to [0, 1], NaN to 0: every conversion to an integer goes through it (glm::clamp passes NaN on,
+// and a NaN vertex colour once indexed the sRGB table with size_t(NaN)).
+inline float unitClamp(float x) {
+    return x > 0.0f ? (x < 1.0f ? x : 1.0f) : 0.0f;
+}
 // Fixed-point helpers: [0, 1] -> unsigned normalised integers, rounding to nearest.
 inline uint16_t toUnorm16(float x) {
-    return uint16_t(glm::clamp(x, 0.0f, 1.0f) * 65535.0f + 0.5f);
+    return uint16_t(unitClamp(x) * 65535.0f + 0.5f);
 }
 inline uint8_t toUnorm8(float x) {
-    return uint8_t(glm::clamp(x, 0.0f, 1.0f) * 255.0f + 0.5f);
+    return uint8_t(unitClamp(x) * 255.0f + 0.5f);
 }
 
 float linearToSrgb(float c);

@@ -26,6 +26,14 @@ inline int exitStatus(ErrorCode code) {
     return int(code);
 }
 
+// Text from a file or a command line made safe to print: control characters (a newline in a file name, an
+// escape sequence in a clip name), bytes that are not UTF-8 and C1 controls become \xNN, and text longer
+// than `max_chars` characters is cut with an ellipsis ("…"), so no input can add a line, forge one or
+// drive the terminal, and a 10 MB word is not echoed whole.
+std::string printable(const std::string& text, size_t max_chars = 200);
+// printable() in single quotes: how messages quote a word read from a file ('2\x08', 'vertex_index').
+std::string quoted(const std::string& text, size_t max_chars = 40);
+
 // A reason on one line, as every error is printed: a library's multi-line message (OpenImageIO stacks
 // libpng's lines under its own) has its lines joined by "; ", trailing newlines dropped.
 inline std::string oneLine(const std::string& text) {
@@ -44,12 +52,14 @@ inline std::string oneLine(const std::string& text) {
 
 class Error : public std::runtime_error {
   public:
+    // The reason is joined to one line and made printable (at most 2000 characters); the file name is
+    // kept as given (file()) and printed made printable (describe()).
     Error(ErrorCode code, std::string file, const std::string& reason)
-        : std::runtime_error(oneLine(reason)), code_(code), file_(std::move(file)) {}
+        : std::runtime_error(printable(oneLine(reason), 2000)), code_(code), file_(std::move(file)) {}
     ErrorCode code() const { return code_; }
     const std::string& file() const { return file_; }
     // "FILE: reason" (or just the reason when no file is concerned).
-    std::string describe() const { return file_.empty() ? what() : file_ + ": " + what(); }
+    std::string describe() const { return file_.empty() ? what() : printable(file_, 300) + ": " + what(); }
 
   private:
     ErrorCode code_;

@@ -12,6 +12,10 @@
 
 namespace libbake {
 
+// Frame rates (--fps, --sequence-fps) are kMinFps to kMaxFps per second: a rate of 1e-320 made frame times
+// infinite and the manifest unreadable.
+constexpr double kMinFps = 1e-6, kMaxFps = 1e6;
+
 struct FrameRequest {
     std::string animation;   // clip name or index; empty: the first clip
     int frames = 0;          // frames over the clip (0: use fps)
@@ -31,8 +35,14 @@ struct FrameSet {
 };
 
 // Frame times over [start, end]: `frames` of them, or one every 1 / fps; a loop stops before `end`.
-// Error (Usage) for zero or negative counts, rates and ranges, or more than 4096 frames.
+// Error (Usage) for zero or negative counts, rates outside kMinFps to kMaxFps, ranges that are not finite
+// or end before they start, or more than 4096 frames.
 std::vector<double> frameTimes(double start, double end, int frames, double fps, bool loop);
+
+// The request's own checks (Error Usage), before anything is loaded: a frame count of 0 to 4096, rates of 0
+// (the default) or kMinFps to kMaxFps, a finite time range that does not end before it starts and, sampled
+// at its rate, gives at most 4096 frames.
+void checkFrameRequest(const FrameRequest& request);
 
 // True for a printf pattern ("walk_%03d.obj") or a list file (".txt", one mesh path per line).
 bool isMeshSequence(const std::string& input);

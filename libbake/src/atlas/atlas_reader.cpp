@@ -9,6 +9,9 @@
 
 #include "libbake/atlas.h"
 #include "libbake/error.h"
+#include "libbake/input_file.h"
+#include "libbake/system.h"
+#include "system/library_chatter.h"
 
 namespace libbake {
 
@@ -16,41 +19,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// libpng, under OpenImageIO's PNG reader, prints "libpng error: ..." to standard error itself, before
-// OpenImageIO reports the same failure (which our one-line error carries). Runs `f` with file descriptor 2
-// pointed at /dev/null (process-wide, so serialised), restored however `f` ends.
-template <class F>
-auto withoutLibraryChatter(F&& f) {
-    static std::mutex lock;
-    const std::lock_guard<std::mutex> guard(lock);
-    std::fflush(stderr);
-    const int saved = dup(STDERR_FILENO);
-    FILE* sink = std::fopen("/dev/null", "w");
-    if (saved >= 0 && sink) dup2(fileno(sink), STDERR_FILENO);
-    struct Restore {
-        int saved;
-        FILE* sink;
-        ~Restore() {
-            std::fflush(stderr);
-            if (saved >= 0) {
-                dup2(saved, STDERR_FILENO);
-                close(saved);
-            }
-            if (sink) std::fclose(sink);
-        }
-    } restore{saved, sink};
-    return f();
-}
-
 // An opened image whose size and channels match what the manifest says.
 std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, int w, int h,
                                               const std::vector<std::string>& names, OIIO::TypeDesc type) {
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) throw Error(ErrorCode::BadAtlas, path, "is missing or not a regular file");
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     std::string why;
-    auto in = withoutLibraryChatter([&] {
+    auto in = detail::withoutLibraryChatter([&] {
         auto opened = OIIO::ImageInput::open(path, &config);
         if (!opened) why = OIIO::geterror();
         return opened;
@@ -85,7 +60,7 @@ std::vector<float> readChannels(OIIO::ImageInput& in, const std::string& path,
     const size_t pixels = size_t(spec.width) * size_t(spec.height);
     std::vector<float> all(pixels * size_t(spec.nchannels));
     std::string why;
-    const bool ok = withoutLibraryChatter([&] {
+    const bool ok = detail::withoutLibraryChatter([&] {
         const bool read = in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data());
         if (!read) {
             why = in.geterror();
@@ -116,6 +91,14 @@ std::vector<OpenFile> openMap(const Atlas& a, const std::vector<MapFile>& files,
     std::vector<OpenFile> out;
     for (const MapFile& f : files) {
         const std::string path = (fs::path(a.dir) / f.file).string();
+        // The input rules (input_file.h): a regular file inside the atlas folder; a layer image linked to
+        // /etc/shadow or ../../.. is refused before anything opens it.
+        InputRules rules;
+        rules.what = "layer image";
+        rules.inside = a.dir;
+        rules.inside_name = "the atlas folder";
+        rules.code = ErrorCode::BadAtlas;
+        checkInputFile(path, rules);
         out.push_back({path, &f, openChecked(path, a.width, a.height, names, type)});
     }
     return out;
@@ -184,11 +167,7 @@ void decodeAlbedo(std::vector<OpenFile>& files, LayerStack& st) {
     }
 }
 
-}  // namespace
-
-LayerStack readAtlasLayers(const Atlas& a) { return readAtlasLayers(a, 0); }
-
-LayerStack readAtlasLayers(const Atlas& a, size_t k) {
+LayerStack readLayers(const Atlas& a, size_t k) {
     if (k >= a.bakes.size())
         throw Error(ErrorCode::Usage, a.dir, "has " + std::to_string(a.bakes.size()) + " bake axes, not " + std::to_string(k + 1));
     const AtlasAxis& ax = a.bakes[k];
@@ -208,6 +187,13 @@ LayerStack readAtlasLayers(const Atlas& a, size_t k) {
     std::vector<OpenFile> albedo = a.has_albedo ? openMap(a, ax.albedo_files, {"R", "G", "B", "A"},
                                                           OIIO::TypeDesc::UINT8)
                                                 : std::vector<OpenFile>{};
+    // What the decoded stack takes (a float depth, a packed normal and albedo per layer and texel) and the
+    // largest image's decode buffer (4 floats per texel), before any of it is allocated: a manifest that
+    // declares 16384^2 beside one small PNG of zeros is refused naming the atlas, not "out of memory".
+    const uint64_t plane = uint64_t(a.width) * uint64_t(a.height);
+    checkMemory(plane * uint64_t(ax.layers) * 12 + plane * 16, a.dir,
+                "decoding " + std::to_string(a.width) + " x " + std::to_string(a.height) + " x " +
+                    std::to_string(ax.layers) + " layers");
     LayerStack st;
     st.resolution = a.resolution;
     st.layers = ax.layers;
@@ -217,6 +203,19 @@ LayerStack readAtlasLayers(const Atlas& a, size_t k) {
     if (a.has_normal) decodeNormals(normal, oct, st);
     if (a.has_albedo) decodeAlbedo(albedo, st);
     return st;
+}
+
+
+}  // namespace
+
+LayerStack readAtlasLayers(const Atlas& a) { return readAtlasLayers(a, 0); }
+
+LayerStack readAtlasLayers(const Atlas& a, size_t k) {
+    try {
+        return readLayers(a, k);
+    } catch (const std::bad_alloc&) {
+        throw Error(ErrorCode::TooLarge, a.dir, "ran out of memory decoding its images");
+    }
 }
 
 }  // namespace libbake

@@ -298,7 +298,17 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
                           const SourceInfo& src) {
     checkOutputDir(out_dir);
     nlohmann::json manifest;
-    writeFolderAtomically(out_dir, [&](const fs::path& tmp) { manifest = writeAtlasFiles(tmp, r, s, src); });
+    writeFolderAtomically(out_dir, [&](const fs::path& tmp) {
+        manifest = writeAtlasFiles(tmp, r, s, src);
+        // What was written is read back by the reader every tool uses before it is renamed into place: a bake
+        // never leaves an atlas `info` rejects (a time range of inf,inf once wrote null frame times, exit 0).
+        try {
+            readAtlas(tmp.string());
+        } catch (const Error& e) {
+            throw Error(ErrorCode::Internal, out_dir,
+                        std::string("the atlas written does not read back (nothing was kept): ") + e.what());
+        }
+    });
     return manifest;
 }
 

@@ -92,12 +92,12 @@ glm::vec3 octDecode(glm::vec2 e) {
 }
 
 float linearToSrgb(float c) {
-    c = glm::clamp(c, 0.0f, 1.0f);
+    c = unitClamp(c);
     return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
 }
 
 float srgbToLinear(float c) {
-    c = glm::clamp(c, 0.0f, 1.0f);
+    c = unitClamp(c);
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
@@ -123,7 +123,7 @@ uint8_t srgb8(float linear) {
         for (size_t i = 0; i < t.size(); ++i) t[i] = toUnorm8(linearToSrgb(float(i) / float(t.size() - 1)));
         return t;
     }();
-    return table[size_t(glm::clamp(linear, 0.0f, 1.0f) * 16383.0f + 0.5f)];
+    return table[size_t(unitClamp(linear) * 16383.0f + 0.5f)];
 }
 }  // namespace
 

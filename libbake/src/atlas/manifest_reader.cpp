@@ -6,6 +6,7 @@
 
 #include "libbake/atlas.h"
 #include "libbake/error.h"
+#include "libbake/input_file.h"
 
 namespace libbake {
 
@@ -273,10 +274,18 @@ nlohmann::json readManifest(const std::string& dir) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::BadAtlas, dir, "is not an atlas folder");
     const fs::path mp = fs::path(dir) / "manifest.json";
-    if (!fs::is_regular_file(mp, ec)) throw Error(ErrorCode::BadAtlas, mp.string(), "is missing or not a file");
-    std::ifstream f(mp);
-    if (!f) throw Error(ErrorCode::BadAtlas, mp.string(), "cannot be read");
-    json m = json::parse(f, nullptr, false);
+    // The input rules (input_file.h): a regular file inside the atlas folder (a link out of it is refused
+    // before it is opened), at most 64 MiB (a manifest of 4096 frames is about 2 MiB; a 200 MB one of a valid
+    // manifest and a huge array aborted with bad_alloc), nested at most 512 levels deep.
+    InputRules rules;
+    rules.what = "manifest";
+    rules.inside = dir;
+    rules.inside_name = "the atlas folder";
+    rules.max_bytes = uint64_t(64) << 20;
+    rules.code = ErrorCode::BadAtlas;
+    const std::string text = readInputFile(mp.string(), rules);
+    checkJsonDepth(text, mp.string(), 512, ErrorCode::BadAtlas);
+    json m = json::parse(text, nullptr, false);
     if (m.is_discarded() || !m.is_object()) throw Error(ErrorCode::BadAtlas, mp.string(), "is not valid JSON");
     if (!m.contains("format") || !m["format"].is_string() || m["format"].get<std::string>() != kManifestFormat)
         throw Error(ErrorCode::BadAtlas, mp.string(), std::string("is not a ") + kManifestFormat + " manifest");

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "libbake/error.h"
+#include "libbake/system.h"
 #include "libbake/winding_intervals.h"
 #include "libtrace/scene.h"
 #include "libtrace/tiles.h"
@@ -187,15 +188,6 @@ LayerStack tileFrames(const std::vector<LayerStack>& frames, const AtlasLayout& 
     return a;
 }
 
-uint64_t availableMemoryBytes() {
-    std::ifstream f("/proc/meminfo");
-    std::string key;
-    uint64_t value = 0;
-    std::string unit;
-    while (f >> key >> value >> unit)
-        if (key == "MemAvailable:") return value * 1024;
-    return uint64_t(8) << 30;
-}
 
 uint64_t estimateBakeBytes(const BakeSettings& s, int frames, int axes) {
     const uint64_t texels = uint64_t(s.resolution) * uint64_t(s.resolution);

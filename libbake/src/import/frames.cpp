@@ -7,6 +7,9 @@
 #include "libbake/atlas.h"
 #include "libbake/error.h"
 #include "libbake/gltf_asset.h"
+#include "libbake/input_file.h"
+
+#include <sstream>
 
 namespace libbake {
 
@@ -14,14 +17,25 @@ namespace fs = std::filesystem;
 
 std::vector<double> frameTimes(double start, double end, int frames, double fps, bool loop) {
     auto usage = [](const std::string& why) { return Error(ErrorCode::Usage, "", why); };
+    if (!std::isfinite(start) || !std::isfinite(end)) throw usage("the time range must be finite");
     if (!(end >= start)) throw usage("the time range ends before it starts");
+    if (!std::isfinite(end - start)) throw usage("the time range is longer than a double holds");
     if (frames < 0) throw usage("the frame count must be at least 1");
-    if (fps < 0.0 || !std::isfinite(fps)) throw usage("the frame rate must be above 0");
+    if (fps != 0.0 && !(fps >= kMinFps && fps <= kMaxFps))
+        throw usage("the frame rate must be " + std::to_string(kMinFps) + " to " + std::to_string(int(kMaxFps)) + " per second");
     const double length = end - start;
     if (frames == 0) {
         if (fps == 0.0) fps = 30.0;
-        frames = int(std::floor(length * fps + 1e-9)) + (loop ? 0 : 1);
-        if (frames < 1) frames = 1;
+        // Counted in double and bounded before it becomes an int (a range of 1e300 s, or keys at 0 and
+        // 1e9 s, wrapped to one frame).
+        const double count = std::max(1.0, std::floor(length * fps + 1e-9) + (loop ? 0.0 : 1.0));
+        if (!(count <= 4096.0)) {
+            std::ostringstream o;
+            o.precision(4);
+            o << count << " frames requested (" << length << " s at " << fps << " fps); at most 4096";
+            throw usage(o.str());
+        }
+        frames = int(count);
     }
     if (frames > 4096) throw usage(std::to_string(frames) + " frames requested; at most 4096");
     std::vector<double> t(static_cast<size_t>(frames));
@@ -34,6 +48,17 @@ std::vector<double> frameTimes(double start, double end, int frames, double fps,
             t[size_t(k)] = frames == 1 ? start : start + length * k / (frames - 1);
     }
     return t;
+}
+
+void checkFrameRequest(const FrameRequest& rq) {
+    auto usage = [](const std::string& why) { return Error(ErrorCode::Usage, "", why); };
+    const std::string rate = std::to_string(kMinFps) + " to " + std::to_string(int(kMaxFps)) + " per second";
+    if (rq.frames < 0 || rq.frames > 4096) throw usage("the frame count must be 1 to 4096");
+    if (rq.fps != 0.0 && !(rq.fps >= kMinFps && rq.fps <= kMaxFps)) throw usage("the frame rate must be " + rate);
+    if (!(rq.sequence_fps >= kMinFps && rq.sequence_fps <= kMaxFps))
+        throw usage("the sequence's frame rate must be " + rate);
+    if (rq.has_range && rq.frames == 0) frameTimes(rq.start, rq.end, 0, rq.fps, rq.loop);  // its count, checked
+    else if (rq.has_range) frameTimes(rq.start, rq.end, rq.frames, 0.0, rq.loop);
 }
 
 namespace {
@@ -136,8 +161,10 @@ FrameSet openMeshSequence(const std::string& input, const FrameRequest& rq) {
                         "no file matches (tried " + name(0) + " and " + name(1) + ")");
         for (; fs::exists(name(k), ec) && set.files.size() < 4097; ++k) set.files.push_back(name(k));
     } else {
-        std::ifstream f(input);
-        if (!f) throw Error(ErrorCode::InputMissing, input, "cannot read the list of frames");
+        InputRules rules;
+        rules.what = "list of frames";
+        rules.max_bytes = uint64_t(16) << 20;  // 4096 paths
+        std::istringstream f(readInputFile(input, rules));
         const fs::path base = fs::path(input).parent_path();
         for (std::string line; std::getline(f, line);) {
             while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
@@ -151,8 +178,11 @@ FrameSet openMeshSequence(const std::string& input, const FrameRequest& rq) {
     for (const std::string& file : set.files)
         if (!fs::exists(file))
             throw Error(ErrorCode::InputMissing, file, "no such file (a frame of " + input + ")");
+    if (!(rq.sequence_fps >= kMinFps && rq.sequence_fps <= kMaxFps))
+        throw Error(ErrorCode::Usage, "", "the sequence's frame rate must be " + std::to_string(kMinFps) + " to " +
+                                              std::to_string(int(kMaxFps)) + " per second");
     set.first = loadMesh(set.files.front());
-    const double fps = rq.sequence_fps > 0.0 ? rq.sequence_fps : 24.0;
+    const double fps = rq.sequence_fps;
     for (size_t k = 0; k < set.files.size(); ++k) set.times.push_back(double(k) / fps);
     const std::vector<glm::uvec3> triangles = set.first.mesh.triangles;
     const size_t vertices = set.first.mesh.positions.size();

@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "gltf_document.h"
 #include "gltf_reader.h"
-#include "libbake/bake.h"
+#include "libbake/input_file.h"
+#include "libbake/system.h"
 #include "libbake/error.h"
 
 namespace libbake {
@@ -20,16 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// tinygltf reads buffers and images through these: files outside the asset's own folder are refused (a
-// buffer uri of "../../../../etc/passwd" is not read), and so is anything that is not a regular file.
-bool insideFolder(const std::string& file, const std::string& folder) {
-    std::error_code ec;
-    const fs::path f = fs::weakly_canonical(fs::path(file), ec), d = fs::weakly_canonical(fs::path(folder), ec);
-    if (ec) return false;
-    const auto mismatch = std::mismatch(d.begin(), d.end(), f.begin(), f.end());
-    return mismatch.first == d.end();
-}
-
+// tinygltf reads buffers and images through these: the input rules (input_file.h) with the asset's own
+// folder as the one they may lie in (a buffer uri of "../../../../etc/passwd", or a link out of the folder,
+// is not read), regular files only.
 bool fileExists(const std::string& file, void*) {
     std::error_code ec;
     return fs::exists(file, ec);  // found, then refused by readFile when it is outside or not a file
@@ -40,26 +35,27 @@ std::string expandPath(const std::string& file, void*) {
 }
 
 bool readFile(std::vector<unsigned char>* out, std::string* err, const std::string& file, void* folder) {
-    std::error_code ec;
-    if (!insideFolder(file, *static_cast<const std::string*>(folder))) {
-        if (err) *err += "refers to " + file + ", outside the asset's folder (not read)\n";
+    InputRules rules;
+    rules.what = "glTF buffer or image";
+    rules.inside = *static_cast<const std::string*>(folder);
+    rules.inside_name = "the asset's folder";
+    try {
+        const std::string bytes = readInputFile(file, rules);
+        out->assign(bytes.begin(), bytes.end());
+        return true;
+    } catch (const Error& e) {
+        if (err) *err += e.describe() + "\n";
         return false;
     }
-    if (!fs::is_regular_file(file, ec)) {
-        if (err) *err += file + " is missing or not a regular file\n";
-        return false;
-    }
-    const uint64_t size = fs::file_size(file, ec);
-    if (ec || size > availableMemoryBytes() / 10 * 8) {
-        if (err) *err += file + " is too large to read\n";
-        return false;
-    }
-    std::ifstream f(file, std::ios::binary);
-    out->resize(size_t(size));
-    if (size && !f.read(reinterpret_cast<char*>(out->data()), std::streamsize(size))) {
-        if (err) *err += file + " cannot be read\n";
-        return false;
-    }
+}
+
+// Images are kept encoded as tinygltf reads them and decoded only when a material uses one (ImageCache): a
+// 16000^2 image nothing uses cost 2 GB before.
+bool keepEncoded(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
+                 int size, void*) {
+    image->image.assign(bytes, bytes + size);
+    image->width = image->height = image->component = image->bits = -1;
+    image->as_is = true;  // still encoded
     return true;
 }
 
@@ -67,6 +63,7 @@ bool readFile(std::vector<unsigned char>* out, std::string* err, const std::stri
 
 struct GltfAsset::Impl {
     tinygltf::Model model;
+    std::unique_ptr<detail::ImageCache> images;
     std::string warning;
     std::vector<std::vector<std::pair<AnimationSampler, std::pair<int, std::string>>>> channels;  // per clip
 };
@@ -78,25 +75,30 @@ std::unique_ptr<GltfAsset> GltfAsset::open(const std::string& path) {
     a->path_ = path;
     a->impl_ = std::make_unique<Impl>();
     tinygltf::Model& model = a->impl_->model;
+    InputRules rules;
+    rules.what = "glTF file";
+    const std::string bytes = readInputFile(path, rules);
+    const bool glb = fileExtension(path) == "glb";
+    detail::checkGltfDocument(detail::gltfJson(bytes, glb, path), path);
     tinygltf::TinyGLTF loader;
     std::string folder = fs::absolute(fs::path(path)).parent_path().string();
     loader.SetFsCallbacks(tinygltf::FsCallbacks{fileExists, expandPath, readFile, nullptr, &folder});
+    loader.SetImageLoader(keepEncoded, nullptr);
     std::string err, warn;
     bool ok = false;
-    const std::string ext = fileExtension(path);
     try {
-        ok = ext == "glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                          : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+        ok = glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                               unsigned(bytes.size()), folder)
+                 : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), folder);
     } catch (const std::exception& e) {
         err = e.what();
     }
     if (!ok) {
         while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-        for (char& c : err)
-            if (c == '\n') c = ';';
         throw Error(ErrorCode::InputCorrupt, path,
                     "not a valid glTF 2.0 file: " + (err.empty() ? "parse failed" : err));
     }
+    a->impl_->images = std::make_unique<detail::ImageCache>(model, path);
     a->impl_->warning = warn;
     // Animations: read and check every sampler once.
     LoadedMesh scratch;
@@ -163,10 +165,9 @@ int GltfAsset::findClip(const std::string& key) const {
     std::string list;
     for (size_t i = 0; i < clips_.size(); ++i)
         list +=
-            (i ? ", " : "") + std::to_string(i) + (clips_[i].name.empty() ? "" : " '" + clips_[i].name + "'");
+            (i ? ", " : "") + std::to_string(i) + (clips_[i].name.empty() ? "" : " " + quoted(clips_[i].name));
     throw Error(ErrorCode::Usage, path_,
-                "has no animation '" + key + "'" +
-                    (clips_.empty() ? " (it has no animations)" : "; it has: " + list));
+                "has no animation " + quoted(key) + (clips_.empty() ? " (it has no animations)" : "; it has: " + list));
 }
 
 Pose GltfAsset::pose(int clip, double t) const {
@@ -196,7 +197,7 @@ LoadedMesh GltfAsset::mesh(const Pose* pose) const {
     LoadedMesh out;
     out.format = fileExtension(path_);
     if (!impl_->warning.empty()) out.warnings.push_back(impl_->warning);
-    GltfReader(path_, impl_->model, out, pose).run();
+    GltfReader(path_, impl_->model, out, pose, impl_->images.get()).run();
     return out;
 }
 

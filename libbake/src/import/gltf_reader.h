@@ -7,6 +7,8 @@
 #include <functional>
 #include <glm/glm.hpp>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -18,10 +20,27 @@ namespace libbake::detail {
 
 using tinygltf::Model;
 
+// The asset's images, kept encoded by the loader and decoded the first time a material uses one (then kept
+// for every pose): PNG and JPEG, at most 16384 texels a side, within the memory guard, so an image nothing
+// uses costs its file bytes only. Decoded by tinygltf's own decoder (stb_image), as before.
+class ImageCache {
+  public:
+    ImageCache(const Model& model, const std::string& path) : model_(model), path_(path) {}
+    // Image `index` decoded (RGBA, 8 or 16 bits), or nullptr with `why` (a warning: its texture is ignored).
+    const tinygltf::Image* decoded(int index, std::string& why);
+
+  private:
+    const Model& model_;
+    std::string path_;
+    std::mutex lock_;
+    std::map<int, std::pair<std::unique_ptr<tinygltf::Image>, std::string>> done_;
+};
+
 class GltfReader {
   public:
-    GltfReader(const std::string& path, const Model& model, LoadedMesh& out, const Pose* pose = nullptr)
-        : path_(path), model_(model), out_(out), pose_(pose) {}
+    GltfReader(const std::string& path, const Model& model, LoadedMesh& out, const Pose* pose = nullptr,
+               ImageCache* images = nullptr)
+        : path_(path), model_(model), out_(out), pose_(pose), images_(images) {}
 
     void run();
     std::vector<float> floats(int index, int min_components, int max_components, int& components,
@@ -74,6 +93,7 @@ class GltfReader {
     const Model& model_;
     LoadedMesh& out_;
     const Pose* pose_;
+    ImageCache* images_;
     std::vector<double> weights_override_;  // the node being visited's animated morph weights
     bool has_weights_override_ = false;
     std::vector<glm::dmat4> world_;  // per node, default pose

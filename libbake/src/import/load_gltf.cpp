@@ -1,5 +1,6 @@
-// glTF 2.0 import with tinygltf. tinygltf parses the JSON and the buffers but does not check that an
-// accessor fits inside its bufferView and buffer, nor that indices are in range; every read here does.
+// glTF 2.0 scenes as one mesh in world space: node transforms (resolved without recursion), morph targets,
+// skins, the primitives' attributes (gltf_accessors.cpp) assembled and triangulated, materials
+// (gltf_materials.cpp). The file was checked before tinygltf parsed it (gltf_document.h).
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -13,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "libbake/bake.h"
+#include "libbake/system.h"
 #include "libbake/error.h"
 #include "libbake/gltf_asset.h"
 #include "libbake/load_mesh.h"
@@ -23,183 +24,6 @@ namespace libbake {
 
 using tinygltf::Model;
 using detail::GltfReader;
-
-namespace {
-
-float componentToFloat(const unsigned char* p, int type, bool normalized) {
-    switch (type) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-            float f;
-            std::memcpy(&f, p, 4);
-            return f;
-        }
-        case TINYGLTF_COMPONENT_TYPE_BYTE: {
-            int8_t v;
-            std::memcpy(&v, p, 1);
-            return normalized ? std::max(float(v) / 127.0f, -1.0f) : float(v);
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-            return normalized ? float(*p) / 255.0f : float(*p);
-        case TINYGLTF_COMPONENT_TYPE_SHORT: {
-            int16_t v;
-            std::memcpy(&v, p, 2);
-            return normalized ? std::max(float(v) / 32767.0f, -1.0f) : float(v);
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-            uint16_t v;
-            std::memcpy(&v, p, 2);
-            return normalized ? float(v) / 65535.0f : float(v);
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-            uint32_t v;
-            std::memcpy(&v, p, 4);
-            return float(v);
-        }
-    }
-    return 0.0f;
-}
-
-uint32_t componentToIndex(const unsigned char* p, int type) {
-    switch (type) {
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-            return *p;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-            uint16_t v;
-            std::memcpy(&v, p, 2);
-            return v;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-            uint32_t v;
-            std::memcpy(&v, p, 4);
-            return v;
-        }
-    }
-    return UINT32_MAX;
-}
-
-// Checks that `count` elements of `elem_size` bytes, `stride` apart, starting at `offset` of bufferView
-// `view`, lie inside the view and its buffer; returns a pointer to the first element.
-const unsigned char* checkedRange(const Model& model, int view, size_t offset, size_t count, size_t elem_size,
-                                  size_t stride, const std::string& what, const std::string& path) {
-    if (view < 0 || size_t(view) >= model.bufferViews.size())
-        throw Error(ErrorCode::InputCorrupt, path,
-                    what + ": bufferView " + std::to_string(view) + " does not exist");
-    const tinygltf::BufferView& bv = model.bufferViews[size_t(view)];
-    if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size())
-        throw Error(ErrorCode::InputCorrupt, path,
-                    what + ": buffer " + std::to_string(bv.buffer) + " does not exist");
-    const tinygltf::Buffer& buf = model.buffers[size_t(bv.buffer)];
-    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
-        throw Error(ErrorCode::InputCorrupt, path,
-                    what + ": bufferView " + std::to_string(view) + " lies outside its buffer (" +
-                        std::to_string(bv.byteOffset) + "+" + std::to_string(bv.byteLength) + " > " +
-                        std::to_string(buf.data.size()) + " bytes)");
-    if (count == 0) return buf.data.data() + bv.byteOffset;
-    // The last element ends at offset + stride * (count - 1) + elem_size; compute without overflow.
-    const size_t avail = bv.byteLength;
-    if (offset > avail || elem_size > avail - offset ||
-        (count - 1) > (avail - offset - elem_size) / std::max<size_t>(stride, 1))
-        throw Error(ErrorCode::InputCorrupt, path,
-                    what + ": " + std::to_string(count) + " elements do not fit in bufferView " +
-                        std::to_string(view) + " (" + std::to_string(avail) + " bytes)");
-    return buf.data.data() + bv.byteOffset + offset;
-}
-
-}  // namespace
-
-const unsigned char* GltfReader::elements(const tinygltf::Accessor& a, const std::string& what, size_t& stride) const {
-    const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
-    const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
-    if (csize <= 0 || ncomp <= 0) fail(what + ": invalid component type or element type");
-    const size_t elem = size_t(csize) * size_t(ncomp);
-    if (a.count > (size_t(1) << 31)) fail(what + ": absurd element count " + std::to_string(a.count));
-    if (a.bufferView < 0) {
-        if (!a.sparse.isSparse) fail(what + ": accessor has neither a bufferView nor sparse data");
-        // Sparse only: `count` zero elements that no buffer backs; a memory guard before they are made.
-        const uint64_t bytes = uint64_t(a.count) * uint64_t(ncomp) * sizeof(float);
-        if (bytes > availableMemoryBytes() / 10 * 8)
-            throw Error(ErrorCode::TooLarge, path_,
-                        what + ": " + std::to_string(a.count) + " sparse elements need " + std::to_string(bytes >> 20) +
-                            " MiB");
-        return nullptr;
-    }
-    stride = elem;
-    if (size_t(a.bufferView) < model_.bufferViews.size() && model_.bufferViews[size_t(a.bufferView)].byteStride != 0)
-        stride = model_.bufferViews[size_t(a.bufferView)].byteStride;
-    if (stride < elem) fail(what + ": byteStride " + std::to_string(stride) + " is smaller than an element");
-    return checkedRange(model_, a.bufferView, a.byteOffset, a.count, elem, stride, what, path_);
-}
-
-void GltfReader::forEachElement(const tinygltf::Accessor& a, const std::string& what,
-                                const std::function<void(size_t, const unsigned char*)>& fn) const {
-    size_t stride = 0;
-    const unsigned char* base = elements(a, what, stride);
-    if (!base) return;
-    for (size_t i = 0; i < a.count; ++i) fn(i, base + i * stride);
-}
-
-std::vector<float> GltfReader::readFloats(int index, int min_components, int max_components, int& components,
-                                          const std::string& what) const {
-    if (index < 0 || size_t(index) >= model_.accessors.size())
-        fail(what + ": accessor " + std::to_string(index) + " does not exist");
-    const tinygltf::Accessor& a = model_.accessors[size_t(index)];
-    const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
-    const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
-    if (ncomp < min_components || ncomp > max_components || csize <= 0)
-        fail(what + ": unexpected accessor type (" + std::to_string(ncomp) + " components)");
-    components = ncomp;
-    size_t stride = 0;
-    elements(a, what, stride);  // every bound checked before anything is allocated from `count`
-    std::vector<float> values(a.count * size_t(ncomp), 0.0f);
-    forEachElement(a, what, [&](size_t i, const unsigned char* p) {
-        for (int c = 0; c < ncomp; ++c)
-            values[i * size_t(ncomp) + size_t(c)] =
-                componentToFloat(p + size_t(c * csize), a.componentType, a.normalized);
-    });
-    if (a.sparse.isSparse) {
-        const auto& sp = a.sparse;
-        if (sp.count < 0 || size_t(sp.count) > a.count)
-            fail(what + ": sparse count exceeds the accessor's count");
-        const int isize = tinygltf::GetComponentSizeInBytes(uint32_t(sp.indices.componentType));
-        if (isize <= 0) fail(what + ": invalid sparse index type");
-        const unsigned char* ip =
-            checkedRange(model_, sp.indices.bufferView, size_t(sp.indices.byteOffset), size_t(sp.count),
-                         size_t(isize), size_t(isize), what + " (sparse indices)", path_);
-        const size_t velem = size_t(csize) * size_t(ncomp);
-        const unsigned char* vp =
-            checkedRange(model_, sp.values.bufferView, size_t(sp.values.byteOffset), size_t(sp.count), velem,
-                         velem, what + " (sparse values)", path_);
-        for (size_t k = 0; k < size_t(sp.count); ++k) {
-            uint32_t target = componentToIndex(ip + k * size_t(isize), sp.indices.componentType);
-            if (target >= a.count) fail(what + ": sparse index " + std::to_string(target) + " out of range");
-            for (int c = 0; c < ncomp; ++c)
-                values[target * size_t(ncomp) + size_t(c)] =
-                    componentToFloat(vp + k * velem + size_t(c * csize), a.componentType, a.normalized);
-        }
-    }
-    for (float v : values)
-        if (!std::isfinite(v))
-            throw Error(ErrorCode::BadGeometry, path_, what + ": non-finite value (NaN or Inf)");
-    return values;
-}
-
-std::vector<uint32_t> GltfReader::readIndices(int index, const std::string& what) const {
-    if (index < 0 || size_t(index) >= model_.accessors.size())
-        fail(what + ": accessor " + std::to_string(index) + " does not exist");
-    const tinygltf::Accessor& a = model_.accessors[size_t(index)];
-    if (tinygltf::GetNumComponentsInType(uint32_t(a.type)) != 1) fail(what + ": indices must be scalars");
-    if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-        fail(what + ": indices must be unsigned integers");
-    if (a.sparse.isSparse) fail(what + ": sparse index accessors are not supported");
-    size_t stride = 0;
-    elements(a, what, stride);  // every bound checked before anything is allocated from `count`
-    std::vector<uint32_t> idx(a.count);
-    forEachElement(a, what,
-                   [&](size_t i, const unsigned char* p) { idx[i] = componentToIndex(p, a.componentType); });
-    return idx;
-}
 
 glm::dmat4 GltfReader::localMatrix(const tinygltf::Node& node) const {
     const NodePose* np = nullptr;
@@ -236,147 +60,26 @@ void GltfReader::computeWorldMatrices() {
             if (parent[size_t(c)] != -1) fail("node " + std::to_string(c) + " has two parents");
             parent[size_t(c)] = int(n);
         }
-    std::vector<int> state(model_.nodes.size(), 0);  // 0 todo, 1 in progress, 2 done
-    std::function<void(int)> resolve = [&](int n) {
-        if (state[size_t(n)] == 2) return;
-        if (state[size_t(n)] == 1) fail("the node hierarchy has a cycle at node " + std::to_string(n));
-        state[size_t(n)] = 1;
-        glm::dmat4 p(1.0);
-        if (parent[size_t(n)] >= 0) {
-            resolve(parent[size_t(n)]);
-            p = world_[size_t(parent[size_t(n)])];
+    // Each node's chain of ancestors walked up by a loop, not a recursion (a chain 100 000 deep listed
+    // child first overflowed the stack), then resolved from the top down; at most 256 levels, as visit().
+    std::vector<int> state(model_.nodes.size(), 0);  // 0 todo, 1 on the chain being walked, 2 done
+    std::vector<int> chain;
+    for (size_t start = 0; start < model_.nodes.size(); ++start) {
+        chain.clear();
+        for (int n = int(start); n >= 0 && state[size_t(n)] != 2; n = parent[size_t(n)]) {
+            if (state[size_t(n)] == 1) fail("the node hierarchy has a cycle at node " + std::to_string(n));
+            if (chain.size() > 256) fail("the node hierarchy is deeper than 256 levels (a cycle?)");
+            state[size_t(n)] = 1;
+            chain.push_back(n);
         }
-        world_[size_t(n)] = p * localMatrix(model_.nodes[size_t(n)]);
-        state[size_t(n)] = 2;
-    };
-    for (size_t n = 0; n < model_.nodes.size(); ++n) resolve(int(n));
-}
-
-int GltfReader::texture(int gltf_texture) {
-    if (gltf_texture < 0 || size_t(gltf_texture) >= model_.textures.size()) return -1;
-    auto it = texture_map_.find(gltf_texture);
-    if (it != texture_map_.end()) return it->second;
-    const tinygltf::Texture& t = model_.textures[size_t(gltf_texture)];
-    int result = -1;
-    if (t.source >= 0 && size_t(t.source) < model_.images.size()) {
-        const tinygltf::Image& img = model_.images[size_t(t.source)];
-        const size_t px = size_t(std::max(img.width, 0)) * size_t(std::max(img.height, 0));
-        const int bytes = img.bits == 16 ? 2 : 1;
-        if (img.width > 0 && img.height > 0 && img.component >= 1 && img.component <= 4 &&
-            img.image.size() >= px * size_t(img.component) * size_t(bytes)) {
-            libtrace::Texture tex;
-            tex.width = img.width;
-            tex.height = img.height;
-            tex.name = img.name.empty() ? img.uri : img.name;
-            tex.rgba.resize(px * 4);
-            for (size_t i = 0; i < px; ++i) {
-                uint8_t c[4] = {0, 0, 0, 255};
-                for (int k = 0; k < img.component; ++k) {
-                    size_t at = (i * size_t(img.component) + size_t(k)) * size_t(bytes);
-                    c[k] = bytes == 2 ? img.image[at + 1] : img.image[at];  // little-endian 16-bit: high byte
-                }
-                if (img.component == 1 || img.component == 2) {  // grey (+ alpha)
-                    uint8_t a = img.component == 2 ? c[1] : 255;
-                    c[1] = c[2] = c[0];
-                    c[3] = a;
-                }
-                std::memcpy(&tex.rgba[i * 4], c, 4);
-            }
-            if (t.sampler >= 0 && size_t(t.sampler) < model_.samplers.size()) {
-                const tinygltf::Sampler& s = model_.samplers[size_t(t.sampler)];
-                auto wrap = [](int w) {
-                    if (w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) return libtrace::Wrap::ClampToEdge;
-                    if (w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return libtrace::Wrap::MirroredRepeat;
-                    return libtrace::Wrap::Repeat;
-                };
-                tex.wrap_s = wrap(s.wrapS);
-                tex.wrap_t = wrap(s.wrapT);
-                tex.nearest = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
-            }
-            result = int(out_.mesh.textures.size());
-            out_.mesh.textures.push_back(std::move(tex));
-        } else {
-            out_.warnings.push_back("image " + std::to_string(t.source) + " (" + img.uri +
-                                    ") could not be decoded; its texture is ignored");
+        for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+            const int n = *it, p = parent[size_t(n)];
+            world_[size_t(n)] = (p >= 0 ? world_[size_t(p)] : glm::dmat4(1.0)) * localMatrix(model_.nodes[size_t(n)]);
+            state[size_t(n)] = 2;
         }
     }
-    texture_map_[gltf_texture] = result;
-    return result;
 }
 
-uint32_t GltfReader::material(int gltf_material) {
-    auto it = material_map_.find(gltf_material);
-    if (it != material_map_.end()) return it->second;
-    libtrace::Material m;
-    if (gltf_material >= 0 && size_t(gltf_material) < model_.materials.size()) {
-        const tinygltf::Material& g = model_.materials[size_t(gltf_material)];
-        m.name = g.name;
-        const auto& f = g.pbrMetallicRoughness.baseColorFactor;
-        if (f.size() == 4)
-            m.base_color_factor = glm::vec4(float(f[0]), float(f[1]), float(f[2]), float(f[3]));
-        const tinygltf::TextureInfo& ti = g.pbrMetallicRoughness.baseColorTexture;
-        m.base_color_texture = texture(ti.index);
-        m.base_color_transform.texcoord = ti.texCoord;
-        auto ext = ti.extensions.find("KHR_texture_transform");
-        if (ext != ti.extensions.end()) {
-            const tinygltf::Value& v = ext->second;
-            auto vec2 = [&](const char* key, glm::vec2& dst) {
-                if (!v.Has(key)) return;
-                const tinygltf::Value& a = v.Get(key);
-                if (a.IsArray() && a.ArrayLen() == 2 && a.Get(0).IsNumber() && a.Get(1).IsNumber())
-                    dst = glm::vec2(float(a.Get(0).GetNumberAsDouble()), float(a.Get(1).GetNumberAsDouble()));
-            };
-            vec2("offset", m.base_color_transform.offset);
-            vec2("scale", m.base_color_transform.scale);
-            if (v.Has("rotation") && v.Get("rotation").IsNumber())
-                m.base_color_transform.rotation = float(v.Get("rotation").GetNumberAsDouble());
-            if (v.Has("texCoord") && v.Get("texCoord").IsInt())
-                m.base_color_transform.texcoord = v.Get("texCoord").GetNumberAsInt();
-        }
-        if (g.alphaMode == "MASK")
-            m.alpha_mode = libtrace::AlphaMode::Mask;
-        else if (g.alphaMode == "BLEND")
-            m.alpha_mode = libtrace::AlphaMode::Blend;
-        m.alpha_cutoff = float(g.alphaCutoff);
-        m.double_sided = g.doubleSided;
-        auto number = [](const tinygltf::Value& v, const char* key, float& dst) {
-            if (v.Has(key) && v.Get(key).IsNumber()) dst = float(v.Get(key).GetNumberAsDouble());
-        };
-        if (auto e = g.extensions.find("KHR_materials_ior"); e != g.extensions.end()) {
-            m.has_ior = true;
-            number(e->second, "ior", m.ior);
-        }
-        if (auto e = g.extensions.find("KHR_materials_transmission"); e != g.extensions.end()) {
-            m.has_transmission = true;
-            number(e->second, "transmissionFactor", m.transmission);
-        }
-        if (auto e = g.extensions.find("KHR_materials_volume"); e != g.extensions.end()) {
-            m.has_volume = true;
-            number(e->second, "attenuationDistance", m.attenuation_distance);
-            const tinygltf::Value& v = e->second;
-            if (v.Has("attenuationColor") && v.Get("attenuationColor").IsArray() &&
-                v.Get("attenuationColor").ArrayLen() == 3) {
-                for (int c = 0; c < 3; ++c)
-                    if (v.Get("attenuationColor").Get(c).IsNumber())
-                        m.attenuation_color[c] = float(v.Get("attenuationColor").Get(c).GetNumberAsDouble());
-            }
-        }
-        // Out-of-range values are the asset's error; the spec's defaults stand instead (with a warning).
-        if (!(m.ior >= 1.0f || m.ior == 0.0f) || !std::isfinite(m.ior)) {
-            out_.warnings.push_back("material '" + g.name + "': KHR_materials_ior ior " +
-                                    std::to_string(m.ior) + " is invalid; 1.5 is used");
-            m.ior = 1.5f;
-        }
-        if (m.ior == 0.0f) m.ior = 1.5f;  // the extension's "0: unset" (treat as the default)
-        if (!(m.attenuation_distance >= 0.0f) || !std::isfinite(m.attenuation_distance))
-            m.attenuation_distance = 0.0f;
-        m.attenuation_color = glm::clamp(m.attenuation_color, glm::vec3(0.0f), glm::vec3(1.0f));
-    }
-    uint32_t index = uint32_t(out_.mesh.materials.size());
-    out_.mesh.materials.push_back(m);
-    material_map_[gltf_material] = index;
-    return index;
-}
 
 int GltfReader::attribute(const tinygltf::Primitive& prim, const char* name) {
     auto it = prim.attributes.find(name);
@@ -454,8 +157,12 @@ std::vector<glm::dmat4> GltfReader::skinMatrices(const tinygltf::Primitive& prim
     int nc = 0;
     for (int set = 0; set < 2; ++set) {
         if (attribute(prim, jn[set]) < 0 || attribute(prim, wn[set]) < 0) continue;
-        const tinygltf::Accessor& ja = model_.accessors.at(size_t(attribute(prim, jn[set])));
+        if (size_t(attribute(prim, jn[set])) >= model_.accessors.size()) fail(what + ": " + jn[set] + "'s accessor does not exist");
+        const tinygltf::Accessor& ja = model_.accessors[size_t(attribute(prim, jn[set]))];
         if (ja.normalized) fail(what + ": " + jn[set] + " must not be normalised");
+        // glTF 2.0 3.7.3.1: joint indices are unsigned bytes or shorts (a FLOAT 3e38 became joint 0).
+        if (ja.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ja.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
+            fail(what + ": " + jn[set] + " must be unsigned bytes or shorts");
         ji[set] = readFloats(attribute(prim, jn[set]), 4, 4, nc, what + " " + jn[set]);
         jw[set] = readFloats(attribute(prim, wn[set]), 4, 4, nc, what + " " + wn[set]);
         if (ji[set].size() != nv * 4 || jw[set].size() != nv * 4) fail(what + ": skin attributes have the wrong count");

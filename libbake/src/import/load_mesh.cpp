@@ -8,6 +8,8 @@
 #include <fstream>
 
 #include "libbake/error.h"
+#include "libbake/input_file.h"
+#include "mesh_building.h"
 
 namespace libbake {
 
@@ -20,6 +22,13 @@ std::string fileExtension(const std::string& path) {
 }
 
 namespace {
+
+std::string number(double v) {
+    std::ostringstream o;
+    o.precision(3);
+    o << v;
+    return o.str();
+}
 
 void checkGeometry(const std::string& path, LoadedMesh& loaded) {
     const libtrace::Mesh& m = loaded.mesh;
@@ -54,10 +63,25 @@ void checkGeometry(const std::string& path, LoadedMesh& loaded) {
     why.precision(3);
     why << "coordinates up to " << far << " from the origin are "
         << (gltf ? "float32 in glTF" : "float32 in the file") << ", about " << step << " apart";
-    if (!(extent > 0.0) || extent <= magnitude * 1e-12)
+    // The bake squares distances (the bounding sphere, the volume's normalisation): beyond 1e150 they
+    // overflow, below 1e-150 they underflow; a tetrahedron of edge 1e300 is not a zero-size one.
+    if (far > 1e150)
+        throw Error(ErrorCode::BadGeometry, path,
+                    "coordinates reach " + number(far) + " from the origin, beyond the 1e150 the bake can square "
+                    "without overflow (scale the asset down)");
+    if (!(extent > 0.0))
         throw Error(ErrorCode::BadGeometry, path,
                     "the triangles have zero-size bounds" +
                         (far > 0.0 && step > 0.0 && (gltf || float_read) ? " (" + why.str() + ": the vertices fall on one point)" : std::string()));
+    if (extent < 1e-150)
+        throw Error(ErrorCode::BadGeometry, path,
+                    "the triangles' extent " + number(extent) + " is below the 1e-150 the bake can square without "
+                    "underflow (scale the asset up)");
+    if (extent <= magnitude * 1e-12)
+        throw Error(ErrorCode::BadGeometry, path,
+                    "the triangles' extent " + number(extent) + " is less than 1e-12 of their distance " + number(magnitude) +
+                        " from the origin: too few double-precision steps across it to bake its shape" +
+                        (gltf || float_read ? " (" + why.str() + ")" : std::string()) + "; move it nearer the origin");
     if (float_read && extent < 1000.0 * step) {
         why << "; the shape's extent " << extent << " spans only " << extent / step
             << " such steps, so it is quantised (move it near the origin, or use glTF with a node transform)";
@@ -67,25 +91,39 @@ void checkGeometry(const std::string& path, LoadedMesh& loaded) {
 
 }  // namespace
 
+LoadedMesh loadSimpleFormat(const std::string& path, const std::string& format) {
+    InputRules rules;
+    rules.what = "mesh";
+    const std::string bytes = readInputFile(path, rules);
+    LoadedMesh out;
+    out.format = format;
+    out.source_primitives = 1;
+    if (format == "off") detail::readOff(path, bytes, out);
+    else if (format == "ply") detail::readPly(path, bytes, out);
+    else if (format == "stl") detail::readStl(path, bytes, out);
+    else if (format == "obj") detail::readObj(path, bytes, out);
+    else throw Error(ErrorCode::UnsupportedFormat, path, "unsupported file type " + quoted(format));
+    out.mesh.materials.push_back(libtrace::Material{});
+    return out;
+}
+
 LoadedMesh loadMesh(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw Error(ErrorCode::InputMissing, path, "no such file");
-    if (std::filesystem::is_directory(path, ec)) throw Error(ErrorCode::InputMissing, path, "is a directory");
-    {
-        std::ifstream probe(path, std::ios::binary);
-        if (!probe) throw Error(ErrorCode::InputMissing, path, "cannot be opened for reading");
-    }
     const std::string ext = fileExtension(path);
-    LoadedMesh loaded;
-    if (ext == "gltf" || ext == "glb")
-        loaded = loadGltf(path);
-    else if (ext == "obj" || ext == "ply" || ext == "off" || ext == "stl")
-        loaded = loadSimpleFormat(path, ext);
-    else
+    const bool known = ext == "gltf" || ext == "glb" || ext == "obj" || ext == "ply" || ext == "off" || ext == "stl";
+    // Checked first: a FIFO, a device or a folder named like a mesh is refused before anything opens it.
+    InputRules rules;
+    rules.what = "mesh";
+    checkInputFile(path, rules);
+    if (!known)
         throw Error(ErrorCode::UnsupportedFormat, path,
-                    "unsupported file type '" + ext + "' (supported: gltf, glb, obj, ply, off, stl)");
-    checkGeometry(path, loaded);
-    return loaded;
+                    "unsupported file type " + quoted(ext) + " (supported: gltf, glb, obj, ply, off, stl)");
+    try {
+        LoadedMesh loaded = ext == "gltf" || ext == "glb" ? loadGltf(path) : loadSimpleFormat(path, ext);
+        checkGeometry(path, loaded);
+        return loaded;
+    } catch (const std::bad_alloc&) {
+        throw Error(ErrorCode::TooLarge, path, "ran out of memory reading it");
+    }
 }
 
 }  // namespace libbake

@@ -87,8 +87,11 @@ double since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-BakeOutcome bakeToAtlas(const BakeJob& job) {
+namespace {
+
+BakeOutcome bakeToAtlasOrThrow(const BakeJob& job) {
     validateSettings(job.settings);
+    checkFrameRequest(job.frames);
     checkOutputDir(job.output);
     auto t0 = std::chrono::steady_clock::now();
     FrameSet frames = loadJobFrames(job);
@@ -102,6 +105,18 @@ BakeOutcome bakeToAtlas(const BakeJob& job) {
     out.bake_seconds = since(t0);
     return writeOutcome(job, std::move(out));
 }
+
+}  // namespace
+
+BakeOutcome bakeToAtlas(const BakeJob& job) {
+    try {
+        return bakeToAtlasOrThrow(job);
+    } catch (const std::bad_alloc&) {
+        throw Error(ErrorCode::TooLarge, job.input,
+                    "ran out of memory baking it (a lower --resolution or --max-layers needs less)");
+    }
+}
+
 
 BakeOutcome writeOutcome(const BakeJob& job, BakeOutcome out) {
     auto t0 = std::chrono::steady_clock::now();

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "libbake/error.h"
+#include "libbake/input_file.h"
 #include "libbake/load_mesh.h"
 
 namespace libbake {
@@ -104,6 +105,12 @@ std::vector<BatchEntry> readFolder(const fs::path& dir) {
 BatchEntry readLine(const std::string& line, const fs::path& base, const std::string& where) {
     BatchEntry e;
     e.where = where;
+    try {
+        checkJsonDepth(line, where, 64);
+    } catch (const Error& err) {
+        e.error = err.what();
+        return e;
+    }
     const json j = json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object()) {
         e.error = "not a JSON object";
@@ -133,7 +140,7 @@ BatchEntry readLine(const std::string& line, const fs::path& base, const std::st
 }
 
 [[noreturn]] void bad(const std::string& key, const std::string& why) {
-    throw Error(ErrorCode::Usage, "", "option \"" + key + "\" " + why);
+    throw Error(ErrorCode::Usage, "", "option " + quoted(key) + " " + why);
 }
 
 // A whole number that fits an int (a larger one is refused, never wrapped: 4294967328 is not 32).
@@ -229,8 +236,12 @@ std::vector<BatchEntry> readBatch(const std::string& jobs) {
     std::error_code ec;
     if (!fs::exists(jobs, ec)) throw Error(ErrorCode::InputMissing, jobs, "no such file or folder");
     if (fs::is_directory(jobs, ec)) return readFolder(jobs);
-    std::ifstream f(jobs);
-    if (!f) throw Error(ErrorCode::InputMissing, jobs, "cannot be read");
+    // The input rules (input_file.h): a regular file (a FIFO or a link to /dev/zero as the job file is refused,
+    // not read forever), at most 1 GiB (ten million jobs).
+    InputRules rules;
+    rules.what = "jobs file";
+    rules.max_bytes = uint64_t(1) << 30;
+    std::istringstream f(readInputFile(jobs, rules));
     const fs::path base = fs::path(jobs).parent_path();
     std::vector<BatchEntry> out;
     int n = 0;
@@ -320,11 +331,11 @@ BatchRecord bakeEntry(const BatchEntry& e, const BatchOptions& o) {
             for (const std::string& w : done.source.warnings) r.message += (r.message.empty() ? "" : "; ") + w;
         }
     } catch (const Error& err) {
-        fail(exitStatus(err.code()), err.file().empty() ? e.where + ": " + err.what() : err.describe());
+        fail(exitStatus(err.code()), err.file().empty() ? printable(e.where, 300) + ": " + err.what() : err.describe());
     } catch (const std::bad_alloc&) {
-        fail(exitStatus(ErrorCode::TooLarge), e.input + ": out of memory");
+        fail(exitStatus(ErrorCode::TooLarge), printable(e.input, 300) + ": out of memory");
     } catch (const std::exception& err) {
-        fail(exitStatus(ErrorCode::Internal), e.input + ": internal error: " + err.what());
+        fail(exitStatus(ErrorCode::Internal), printable(e.input, 300) + ": internal error: " + printable(err.what(), 2000));
     }
     r.seconds = since(t0);
     return r;

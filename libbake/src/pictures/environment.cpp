@@ -7,19 +7,23 @@
 
 #include "libbake/encoding.h"
 #include "libbake/error.h"
+#include "libbake/input_file.h"
+#include "system/library_chatter.h"
 
 namespace libbake {
 
 std::shared_ptr<const libtrace::EnvironmentMap> loadEnvironment(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw Error(ErrorCode::InputMissing, path, "no such environment image");
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        std::string why = OIIO::geterror();
-        throw Error(ErrorCode::InputCorrupt, path,
-                    "not a readable image" + (why.empty() ? std::string() : ": " + why));
-    }
+    InputRules rules;
+    rules.what = "environment image";
+    checkInputFile(path, rules);
+    std::string why;
+    auto in = detail::withoutLibraryChatter([&] {
+        auto opened = OIIO::ImageInput::open(path);
+        if (!opened) why = OIIO::geterror();
+        return opened;
+    });
+    if (!in) throw Error(ErrorCode::InputCorrupt, path, "not a readable image" + (why.empty() ? std::string() : ": " + why));
+    in->threads(1);  // decoded here, so its errors are the ones geterror() returns
     const OIIO::ImageSpec spec = in->spec();
     if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.depth != 1)
         throw Error(ErrorCode::InputCorrupt, path, "not a 2D image");
@@ -29,12 +33,15 @@ std::shared_ptr<const libtrace::EnvironmentMap> loadEnvironment(const std::strin
                         " exceeds the 8192 x 4096 an environment may have");
     const int w = spec.width, h = spec.height, c = spec.nchannels;
     std::vector<float> px(size_t(w) * size_t(h) * size_t(c));
-    if (!in->read_image(0, 0, 0, c, OIIO::TypeDesc::FLOAT, px.data())) {
-        std::string why = in->geterror();
-        throw Error(ErrorCode::InputCorrupt, path,
-                    "cannot read its pixels" + (why.empty() ? std::string() : ": " + why));
-    }
-    in->close();
+    const bool read = detail::withoutLibraryChatter([&] {
+        const bool ok = in->read_image(0, 0, 0, c, OIIO::TypeDesc::FLOAT, px.data());
+        if (!ok) why = in->geterror();
+        in->close();
+        in->geterror();
+        OIIO::geterror();
+        return ok;
+    });
+    if (!read) throw Error(ErrorCode::InputCorrupt, path, "cannot read its pixels" + (why.empty() ? std::string() : ": " + why));
     const std::string space = spec.get_string_attribute("oiio:ColorSpace");
     const bool integer =
         spec.format.basetype == OIIO::TypeDesc::UINT8 || spec.format.basetype == OIIO::TypeDesc::UINT16;
