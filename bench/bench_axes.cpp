@@ -14,6 +14,7 @@
 #include "bench_model.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/bake_options.h"
 #include "libbake/frames.h"
 #include "libbake/load_mesh.h"
 #include "libpreview/gl_context.h"

@@ -13,6 +13,7 @@
 #include "libpreview/impostor_renderer.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/bake_options.h"
 #include "libbake/load_mesh.h"
 
 struct BenchModel {

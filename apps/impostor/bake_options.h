@@ -1,7 +1,10 @@
-// The bake options `impostor bake` and `impostor batch` share (a batch's defaults for every asset).
+// The bake options `impostor bake` and `impostor batch` share (a batch's defaults for every asset), registered
+// from the library's option table (libbake/bake_options.h): one row there is one option here.
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <map>
+#include <set>
 #include <string>
 
 #include "libbake/bake_job.h"
@@ -11,35 +14,30 @@ namespace impostor {
 struct BakeOptions {
     std::string input;
     std::string output;
-    std::string layers = "auto";
-    std::string axis = "auto";
-    std::string axes = "auto";
-    std::string maps = "depth,normal,albedo";
-    std::string depth_format = "u16";
-    std::string normal_format = "oct16";
     int threads = 0;
-    libbake::BakeSettings settings;
-    libbake::FrameRequest frames;
-    std::string time_range;
-    bool no_loop = false, rebuild_bvh = false;
-    std::string compression = "fast";
-    bool reproducible = false;
-    bool animated() const { return !frames.animation.empty() || frames.frames > 0 || frames.fps > 0.0; }
-    // Checks and converts the string options into settings (libbake::Error Usage); call after parsing.
+    // Checks and applies the options given, in the table's order, to a default job (libbake::Error Usage);
+    // call after parsing.
     void resolve();
     // The job these options describe (after resolve()).
     libbake::BakeJob job() const {
-        libbake::BakeJob j;
+        libbake::BakeJob j = job_;
         j.input = input;
         j.output = output;
-        j.settings = settings;
-        j.animated = animated();
-        j.frames = frames;
         return j;
     }
+    // Whether the command line gave the option named `name` ("resolution", "depth-format").
+    bool given(const std::string& name) const;
+    std::set<std::string> givenNames() const;
+
+    std::map<std::string, std::string> text;  // by row name: what the command line said
+    std::map<std::string, bool> flags;        // by row name: flags present
+    std::map<std::string, CLI::Option*> registered;
+
+  private:
+    libbake::BakeJob job_;
 };
 
-// Registers every bake setting (not the input, the output or --threads) on `cmd`.
+// Registers every row of the option table (not the input, the output or --threads) on `cmd`.
 void addSettingOptions(CLI::App& cmd, BakeOptions& o);
 
 }  // namespace impostor

@@ -37,36 +37,6 @@ void printSummary(const BakeOptions& o, const libbake::BakeOutcome& done) {
                 (unsigned long long)st.truncated_texels, r.seconds);
 }
 
-// --max-bytes: a count of bytes, with an optional K, M or G (powers of 1024).
-uint64_t parseBytes(const std::string& text) {
-    size_t used = 0;
-    double v = -1.0;
-    try {
-        v = std::stod(text, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    double unit = 1.0;
-    if (used > 0 && used + 1 == text.size()) {
-        const char c = char(std::toupper(static_cast<unsigned char>(text[used])));
-        unit = c == 'K' ? 1024.0 : c == 'M' ? 1048576.0 : c == 'G' ? 1073741824.0 : 0.0;
-        if (unit > 0.0) ++used;
-    }
-    if (used == 0 || used != text.size() || !(v * unit >= 1.0) || v * unit > 1e15)
-        throw libbake::Error(libbake::ErrorCode::Usage, "",
-                             "--max-bytes must be a byte count (1 or more, K, M or G for 1024, 1024^2, 1024^3), not '" +
-                                 text + "'");
-    return uint64_t(std::llround(v * unit));
-}
-
-struct BudgetOptions {
-    int screen_size = 0;
-    std::string target, max_bytes;
-    CLI::Option* o_screen = nullptr;
-    CLI::Option *o_resolution = nullptr, *o_layers = nullptr, *o_axes = nullptr, *o_depth = nullptr,
-                *o_normal = nullptr;
-};
-
 void printBudget(const libpreview::BudgetResult& b) {
     std::printf("%zu trials at %d px; chosen: trial %zu\n", b.trials.size(), b.budget["screen_size"].get<int>(),
                 b.chosen + 1);
@@ -88,28 +58,16 @@ void printBudget(const libpreview::BudgetResult& b) {
     }
 }
 
-// bake --screen-size: the request from the options, the search (libpreview::bakeForBudget), its table.
-int runBudget(const BakeOptions& o, const BudgetOptions& b, libbake::BakeJob job, ProgressBar& bar, bool quiet) {
-    libpreview::BudgetRequest rq;
-    rq.screen_size = b.screen_size;
-    std::string why;
-    if (!b.target.empty() && !libpreview::parseTarget(b.target, rq.target, why))
-        throw libbake::Error(libbake::ErrorCode::Usage, "", "--target: " + why);
-    if (!b.max_bytes.empty()) rq.max_bytes = parseBytes(b.max_bytes);
-    rq.fixed_resolution = b.o_resolution->count() > 0;
-    rq.fixed_layers = b.o_layers->count() > 0;
-    rq.fixed_axes = b.o_axes->count() > 0;
-    rq.fixed_depth_format = b.o_depth->count() > 0;
-    rq.fixed_normal_format = b.o_normal->count() > 0;
-    rq.progress = [&bar](const std::string& stage, double f) {
+// bake --screen-size: the search (libpreview::bakeForBudget) for the job's request, and its table.
+int runBudget(const BakeOptions& o, libbake::BakeJob job, ProgressBar& bar, bool quiet) {
+    job.budget->progress = [&bar](const std::string& stage, double f) {
         bar.update(stage, f);
         return true;
     };
-    libpreview::checkBudgetRequest(rq);  // a usage error before the GL context, not after
     job.settings.progress = nullptr;
     // The trials are drawn into framebuffer objects: the context's own buffer can stay small.
     libpreview::GlContext gl(16, 16);
-    const libpreview::BudgetResult result = libpreview::bakeForBudget(job, rq);
+    const libpreview::BudgetResult result = libpreview::bakeForBudget(job);
     bar.finish();
     if (!quiet) {
         printBudget(result);
@@ -127,40 +85,13 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("-o,--output", o->output, "Atlas folder to write (replaced if it holds an earlier atlas)")
         ->required();
     addSettingOptions(*cmd, *o);
-    auto b = std::make_shared<BudgetOptions>();
-    auto number = [](double v) {
-        std::ostringstream t;
-        t << v;
-        return t.str();
-    };
-    b->o_screen = cmd->add_option(
-        "--screen-size", b->screen_size,
-        "Bake only what the scene needs: PX, the largest height in pixels the impostor is drawn at (" +
-            std::to_string(libpreview::kMinScreenSize) + " to " + std::to_string(libpreview::kMaxScreenSize) + "). "
-        "Searches resolution, axes, layers and encodings (those not given on the command line) for the smallest "
-        "atlas that meets --target, by trial bakes verified from the default views at PX x PX");
-    cmd->add_option("--target", b->target,
-                    "With --screen-size: error targets in verify's terms, every view meeting each, e.g. "
-                    "iou=0.99,depth_p95=0.01,normal=3,albedo=30 (defaults: iou 1 - 4/PX, about a pixel of outline "
-                    "error, at most 0.995; depth_p95=" + number(libpreview::BudgetTarget{}.depth_p95) +
-                        ", normal=" + number(libpreview::BudgetTarget{}.normal_deg) + "; albedo unchecked)");
-    cmd->add_option("--max-bytes", b->max_bytes,
-                    "With --screen-size: the most texture bytes the atlas may take (as the manifest's bytes.texture; "
-                    "K, M, G: powers of 1024); exit 1 when nothing within it meets the target");
-    b->o_resolution = cmd->get_option("--resolution");
-    b->o_layers = cmd->get_option("--layers");
-    b->o_axes = cmd->get_option("--axes");
-    b->o_depth = cmd->get_option("--depth-format");
-    b->o_normal = cmd->get_option("--normal-format");
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar, summary or warnings; errors are still printed");
     cmd->add_option("--threads", o->threads, "Worker threads (0: all cores)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
 
-    return [o, b, &global]() {
+    return [o, &global]() {
         o->resolve();
-        if (b->o_screen->count() == 0 && (!b->target.empty() || !b->max_bytes.empty()))
-            throw libbake::Error(libbake::ErrorCode::Usage, "", "--target and --max-bytes need --screen-size");
         std::unique_ptr<tbb::global_control> threads;
         if (o->threads > 0)
             threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -171,7 +102,7 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
             bar.update(stage, f);
             return true;
         };
-        if (b->o_screen->count() > 0) return runBudget(*o, *b, job, bar, global.quiet);
+        if (job.budget) return runBudget(*o, job, bar, global.quiet);
         const libbake::BakeOutcome done = libbake::bakeToAtlas(job);
         bar.finish();
         if (!global.quiet) printSummary(*o, done);

@@ -11,6 +11,8 @@
 #include "libbake/atomic_write.h"
 #include "libbake/batch.h"
 #include "libbake/error.h"
+#include "libpreview/budget.h"
+#include "libpreview/gl_context.h"
 
 namespace impostor {
 
@@ -65,7 +67,15 @@ int runBatchCommand(BatchCliOptions& o, const GlobalOptions& global) {
     parseShard(o.shard, bo.shard_index, bo.shard_count);
     bo.defaults = o.bake.job();
     bo.defaults.settings.reproducible = true;  // the same jobs give the same bytes on every run and machine
-    libbake::validateSettings(bo.defaults.settings);
+    bo.given = o.bake.givenNames();
+    // Jobs with a screen size (--screen-size, or a line's "screen_size") are searched with trials drawn by the
+    // preview renderer: one GL context for the batch, made when the first such job comes.
+    std::unique_ptr<libpreview::GlContext> gl;
+    bo.bake = [&gl](const libbake::BakeJob& job) {
+        if (!job.budget) return libbake::bakeToAtlas(job);
+        if (!gl) gl = std::make_unique<libpreview::GlContext>(16, 16);
+        return libpreview::bakeForBudget(job).outcome;
+    };
     std::error_code ec;
     if (!o.report.empty() && o.report != "-" &&
         !std::filesystem::is_directory(std::filesystem::absolute(o.report, ec).parent_path(), ec))

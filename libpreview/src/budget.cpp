@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "libbake/atomic_write.h"
+#include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libpreview/verify_atlas.h"
 
@@ -30,74 +31,6 @@ std::string number(double v) {
 }
 
 }  // namespace
-
-bool parseTarget(const std::string& text, BudgetTarget& target, std::string& why) {
-    BudgetTarget t = target;
-    std::stringstream list(text);
-    for (std::string item; std::getline(list, item, ',');) {
-        const size_t eq = item.find('=');
-        const std::string key = item.substr(0, eq);
-        double v = 0.0;
-        bool ok = eq != std::string::npos;
-        if (ok) {
-            try {
-                size_t used = 0;
-                const std::string value = item.substr(eq + 1);
-                v = std::stod(value, &used);
-                ok = used == value.size() && std::isfinite(v);
-            } catch (const std::exception&) {
-                ok = false;
-            }
-        }
-        struct Key {
-            const char* name;
-            double lo, hi;
-        };
-        static const Key keys[] = {{"iou", 0, 1}, {"depth_p95", 0, 1}, {"normal", 0, 180}, {"albedo", 0, 100}};
-        const Key* k = nullptr;
-        for (const Key& c : keys)
-            if (key == c.name) k = &c;
-        if (!k) {
-            why = "unknown target '" + key + "' (choose from iou, depth_p95, normal, albedo)";
-            return false;
-        }
-        if (!ok || v < k->lo || v > k->hi) {
-            why = "target " + key + " must be a number from " + number(k->lo) + " to " + number(k->hi) + ", not '" +
-                  (eq == std::string::npos ? std::string() : item.substr(eq + 1)) + "'";
-            return false;
-        }
-        if (key == "iou") t.iou = v;
-        if (key == "depth_p95") t.depth_p95 = v;
-        if (key == "normal") t.normal_deg = v;
-        if (key == "albedo") t.albedo_psnr = v;
-    }
-    target = t;
-    return true;
-}
-
-nlohmann::json targetJson(const BudgetTarget& t) {
-    return {{"iou", t.iou},
-            {"depth_p95", t.depth_p95},
-            {"normal", t.normal_deg},
-            {"albedo", t.albedo_psnr ? nlohmann::json(*t.albedo_psnr) : nlohmann::json()}};
-}
-
-double defaultBudgetIou(int screen_size) {
-    return std::min(0.995, 1.0 - 4.0 / double(std::max(1, screen_size)));
-}
-
-std::vector<int> budgetResolutions(int screen_size) {
-    const int top = std::min(16384, std::max(16, 2 * screen_size));
-    std::vector<int> out;
-    for (int p = 16; p <= 16384; p *= 2) {
-        for (int r : {p, p + p / 2}) {
-            if (r > 16384) break;
-            out.push_back(r);
-            if (r >= top) return out;
-        }
-    }
-    return out;
-}
 
 namespace {
 
@@ -142,7 +75,7 @@ class Search {
   public:
     Search(const libbake::BakeJob& job, const BudgetRequest& request)
         : job_(job), rq_(request), folder_(job.output) {
-        iou_default_ = rq_.target.iou < 0.0;
+        iou_default_ = !rq_.target.iou;
         if (iou_default_) rq_.target.iou = defaultBudgetIou(rq_.screen_size);
         frames_ = libbake::loadJobFrames(job);
         source_ = libbake::jobSource(job, frames_);
@@ -235,7 +168,7 @@ std::optional<size_t> Search::trial(libbake::BakeSettings s) {
         vo.render.filter = defaultFilter(libtrace::ShadingMode::Opaque, t.axes);
         const VerifyResult v = verifyAtlas(renderer, frames_, vo);
         libbake::Thresholds th;
-        th.min_iou = rq_.target.iou;
+        th.min_iou = *rq_.target.iou;
         th.max_depth_error = rq_.target.depth_p95;
         if (r.has_normals) th.max_normal_error_deg = rq_.target.normal_deg;
         if (r.has_albedo && rq_.target.albedo_psnr) th.min_albedo_psnr = rq_.target.albedo_psnr;
@@ -309,14 +242,14 @@ void Search::cheaperEncodings() {
         return k && trials_[*k].meets && best_ == k;
     };
     const bool normals = settings_[*best_].normals;
-    if (!rq_.fixed_depth_format && settings_[*best_].depth_format != libbake::DepthFormat::U8)
+    if (!rq_.fixes("depth-format") && settings_[*best_].depth_format != libbake::DepthFormat::U8)
         tryChange([](libbake::BakeSettings& s) { s.depth_format = libbake::DepthFormat::U8; });
-    if (normals && !rq_.fixed_normal_format && settings_[*best_].normal_format != libbake::NormalFormat::Xyz8)
+    if (normals && !rq_.fixes("normal-format") && settings_[*best_].normal_format != libbake::NormalFormat::Xyz8)
         tryChange([](libbake::BakeSettings& s) { s.normal_format = libbake::NormalFormat::Xyz8; });
-    if (!rq_.fixed_layers)
+    if (!rq_.fixes("layers"))
         for (int l = trials_[*best_].layers - 2; l >= 2; l -= 2)
             if (!tryChange([l](libbake::BakeSettings& s) { s.layers = l; })) break;
-    if (!rq_.fixed_resolution) {
+    if (!rq_.fixes("resolution")) {
         auto it = std::find(resolutions_.begin(), resolutions_.end(), trials_[*best_].resolution);
         while (it != resolutions_.end() && it != resolutions_.begin()) {
             const int r = *--it;
@@ -348,11 +281,11 @@ nlohmann::json Search::trialJson(const BudgetTrial& t) const {
 
 nlohmann::json Search::budgetJson(double seconds) const {
     nlohmann::json searched = nlohmann::json::array();
-    if (!rq_.fixed_resolution) searched.push_back("resolution");
-    if (!rq_.fixed_axes) searched.push_back("axes");
-    if (!rq_.fixed_layers) searched.push_back("layers");
-    if (!rq_.fixed_depth_format) searched.push_back("depth_format");
-    if (!rq_.fixed_normal_format && job_.settings.normals) searched.push_back("normal_format");
+    if (!rq_.fixes("resolution")) searched.push_back("resolution");
+    if (!rq_.fixes("axes")) searched.push_back("axes");
+    if (!rq_.fixes("layers")) searched.push_back("layers");
+    if (!rq_.fixes("depth-format")) searched.push_back("depth_format");
+    if (!rq_.fixes("normal-format") && job_.settings.normals) searched.push_back("normal_format");
     nlohmann::json trials = nlohmann::json::array();
     for (const BudgetTrial& t : trials_) trials.push_back(trialJson(t));
     nlohmann::json b = {
@@ -381,7 +314,7 @@ nlohmann::json Search::budgetJson(double seconds) const {
 
 void Search::unmet() const {
     std::ostringstream o;
-    o << "no setting within the limits meets iou >= " << rq_.target.iou << ", depth_p95 <= " << rq_.target.depth_p95
+    o << "no setting within the limits meets iou >= " << *rq_.target.iou << ", depth_p95 <= " << rq_.target.depth_p95
       << ", normal <= " << rq_.target.normal_deg;
     if (rq_.target.albedo_psnr) o << ", albedo >= " << *rq_.target.albedo_psnr;
     o << " at " << rq_.screen_size << " px";
@@ -403,8 +336,8 @@ void Search::unmet() const {
 
 BudgetResult Search::run() {
     const auto t0 = std::chrono::steady_clock::now();
-    resolutions_ = rq_.fixed_resolution ? std::vector<int>{job_.settings.resolution} : budgetResolutions(rq_.screen_size);
-    std::vector<int> axes_counts = rq_.fixed_axes ? std::vector<int>{0} : std::vector<int>{1, 2, 3};
+    resolutions_ = rq_.fixes("resolution") ? std::vector<int>{job_.settings.resolution} : budgetResolutions(rq_.screen_size);
+    std::vector<int> axes_counts = rq_.fixes("axes") ? std::vector<int>{0} : std::vector<int>{1, 2, 3};
     const size_t steps = size_t(std::ceil(std::log2(double(resolutions_.size()) + 1.0)));
     expected_ = axes_counts.size() * (1 + steps) + 5;
     for (int a : axes_counts) {
@@ -429,10 +362,7 @@ BudgetResult Search::run() {
     libbake::BakeOutcome o;
     o.source = source_;
     for (const std::string& w : best_warnings_) o.source.warnings.push_back(w);
-    o.source.budget = out.budget;
-    o.source.request["budget"] = {{"screen_size", rq_.screen_size},
-                                  {"target", targetJson(rq_.target)},
-                                  {"max_bytes", rq_.max_bytes ? nlohmann::json(rq_.max_bytes) : nlohmann::json()}};
+    o.source.budget = out.budget;  // (the request, `budget` included, is the job's: jobSource)
     o.times = frames_.times;
     o.result = std::move(*best_result_);
     o.bake_seconds = seconds;
@@ -442,11 +372,9 @@ BudgetResult Search::run() {
 
 }  // namespace
 
-void checkBudgetRequest(const BudgetRequest& request) {
-    if (request.screen_size < kMinScreenSize || request.screen_size > kMaxScreenSize)
-        throw usage("--screen-size must be " + std::to_string(kMinScreenSize) + " to " +
-                    std::to_string(kMaxScreenSize) + " pixels");
-    if (request.max_frames < 1) throw usage("the budget's frame count must be 1 or more");
+BudgetResult bakeForBudget(const libbake::BakeJob& job) {
+    if (!job.budget) throw usage("the job asks for no screen size");
+    return bakeForBudget(job, *job.budget);
 }
 
 BudgetResult bakeForBudget(const libbake::BakeJob& job, const BudgetRequest& request) {

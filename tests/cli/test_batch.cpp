@@ -323,3 +323,32 @@ TEST_F(Batch, WholeNumbersBeyondAnIntAreRefusedAndAFailedStartLeavesNoRoot) {
     EXPECT_EQ(r.status, 3) << r.output;
     EXPECT_FALSE(fs::exists(root));
 }
+
+// A library baked to a stated screen size: --screen-size for every asset, or a line's own "screen_size"; the
+// search keeps what the defaults and the line fix (here the line's resolution), and the manifest records it.
+TEST_F(Batch, AssetsAreBakedForAScreenSize) {
+    mesh("a.obj", 0);
+    mesh("b.obj", 1);
+    const std::string jobs = write("in/jobs.jsonl",
+                                   "{\"input\": \"a.obj\"}\n"
+                                   "{\"input\": \"b.obj\", \"screen_size\": 24, \"resolution\": 32, \"target\": \"iou=0.5\"}\n");
+    const std::string loose = " --target iou=0.8,depth_p95=1,normal=180";  // lumpy spheres at 24-32 px
+    const fs::path root = dir / "root";
+    Result r = cli("batch '" + jobs + "' -o '" + root.string() + "' --screen-size 32 --quiet" + loose);
+    ASSERT_EQ(r.status, 0) << r.output;
+    auto manifest = [&](const char* name) {
+        std::ifstream f(root / name / "manifest.json");
+        return nlohmann::json::parse(f);
+    };
+    const nlohmann::json a = manifest("a"), b = manifest("b");
+    EXPECT_EQ(a["budget"]["screen_size"], 32);
+    EXPECT_EQ(b["budget"]["screen_size"], 24);
+    EXPECT_EQ(b["resolution"], 32) << "a line's resolution is kept, not searched";
+    EXPECT_EQ(b["request"]["budget"]["fixed"], nlohmann::json::array({"resolution"}));
+    // Up to date the second time: the request recorded is the one asked.
+    r = cli("batch '" + jobs + "' -o '" + root.string() + "' --screen-size 32 --quiet --report '" + (dir / "r.jsonl").string() +
+            "'" + loose);
+    ASSERT_EQ(r.status, 0) << r.output;
+    std::ifstream rep(dir / "r.jsonl");
+    for (std::string line; std::getline(rep, line);) EXPECT_NE(line.find("\"skipped\""), std::string::npos) << line;
+}

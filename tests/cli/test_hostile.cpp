@@ -270,7 +270,7 @@ TEST_F(Hostile, OptionsOutOfRangeAreUsageErrors) {
     tetra("f0.obj");
     tetra("f1.obj");
     const std::string list = write("frames.txt", "f0.obj\nf1.obj\n");
-    expectError(run("bake '" + list + "' -o '" + path("out") + "' --resolution 16 --sequence-fps 1e-320"), 2, "frame rate",
+    expectError(run("bake '" + list + "' -o '" + path("out") + "' --resolution 16 --sequence-fps 1e-320"), 2, "--sequence-fps",
                 "a sequence at 1e-320 fps");
     // A clip keyed at 0 and 1e9 s: 3e10 frames at 30 fps, not one frame after a wrapped int.
     const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};

@@ -40,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             impostor::addSettingOptions(app, o);
             app.parse(int(argv.size()), const_cast<char**>(argv.data()));
             o.resolve();
-            libbake::validateSettings(o.settings);
+            libbake::validateSettings(o.job().settings);
         }
     } catch (const CLI::Error&) {
     } catch (const libbake::Error&) {

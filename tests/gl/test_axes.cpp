@@ -12,6 +12,7 @@
 #include "cli_run.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/bake_options.h"
 #include "libbake/batch.h"
 #include "libbake/error.h"
 #include "libbake/frames.h"

@@ -12,6 +12,7 @@
 #include "baked.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libbake/layer_filters.h"
 #include "libpreview/gl_context.h"

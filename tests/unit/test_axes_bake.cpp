@@ -6,6 +6,7 @@
 
 #include "analytic.h"
 #include "libbake/bake.h"
+#include "libbake/bake_options.h"
 #include "libbake/batch.h"
 #include "libbake/error.h"
 

@@ -34,8 +34,6 @@ struct SourceInfo {
     nlohmann::json budget;     // bake --screen-size: the search and its measured figures, or null; `budget`
 };
 
-// The manifest's `settings` block for these settings (what a batch compares to skip an unchanged asset).
-nlohmann::json settingsJson(const BakeSettings& settings);
 
 // The translucent mode's defaults from the mesh's materials: the first material that carries glTF
 // KHR_materials_ior, _transmission or _volume gives `ior` (else 1.5), `absorption` per world unit

@@ -172,9 +172,6 @@ AtlasLayout layoutFrames(int frames, int tile, int gutter);
 // All frames tiled into one stack of layout.width() x layout.height() (sentinel and zeros around tiles).
 LayerStack tileFrames(const std::vector<LayerStack>& frames, const AtlasLayout& layout);
 
-// PNG compression by name: "fast" (zlib level 1, the default), "default" (zlib's default, 6), "small" (9);
-// false for anything else.
-bool parseCompression(const std::string& name, int& level);
 
 // Checks settings (Error Usage) and the memory estimate (Error TooLarge) before any work is done.
 void validateSettings(const BakeSettings& settings, int frames = 1);
@@ -182,10 +179,5 @@ void validateSettings(const BakeSettings& settings, int frames = 1);
 // Bytes the bake will hold at its peak, for the memory guard (`axes` layer stacks per frame).
 uint64_t estimateBakeBytes(const BakeSettings& settings, int frames = 1, int axes = 1);
 
-// "auto", a count "1" to "3", or a list of distinct axes "x,z" (the first primary): false for anything
-// else. Sets axes_count / axes_list.
-bool parseAxes(const std::string& text, BakeSettings& settings);
-// The axes setting as text ("auto", "2", "x,z").
-std::string axesName(const BakeSettings& settings);
 
 }  // namespace libbake

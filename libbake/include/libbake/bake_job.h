@@ -7,6 +7,7 @@
 
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/budget_request.h"
 #include "libbake/frames.h"
 
 namespace libbake {
@@ -17,6 +18,9 @@ struct BakeJob {
     BakeSettings settings;
     bool animated = false;  // bake the glTF clip `frames` names (a sequence is always animated)
     FrameRequest frames;
+    // --screen-size: bake the smallest atlas that meets the targets there (libpreview::bakeForBudget, which
+    // needs a GL context; bakeToAtlas refuses a job that has one). Unset: bake the settings as they are.
+    std::optional<BudgetRequest> budget;
 };
 
 struct BakeOutcome {
@@ -28,9 +32,6 @@ struct BakeOutcome {
     uint64_t bytes = 0;  // the atlas's files
 };
 
-// What a job asks for, canonical (every setting, the frames asked for): the manifest's `request`, which a
-// batch compares to skip an asset whose atlas is up to date.
-nlohmann::json requestJson(const BakeJob& job);
 
 // The inside-out rule: a closed mesh seen from outside is met on a front face first; mostly back faces
 // first means its winding is reversed, and the winding rule bakes it as shells, not a solid. The warning,

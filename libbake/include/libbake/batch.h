@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -33,9 +34,10 @@ std::vector<BatchEntry> readBatch(const std::string& jobs);
 // adding or removing an asset moves no other asset between shards.
 bool inShard(const BatchEntry& entry, int index, int count);
 
-// The entry's options applied on top of `defaults`, output under `out_root`. Error Usage naming the key
-// for an unknown option or a bad value.
-BakeJob batchJob(const BatchEntry& entry, const BakeJob& defaults, const std::string& out_root);
+// The entry's options applied on top of `defaults` (given by the option names `given`), output under
+// `out_root`, checked as a whole (checkBakeJob). Error Usage naming the key for an unknown option or a bad value.
+BakeJob batchJob(const BatchEntry& entry, const BakeJob& defaults, const std::string& out_root,
+                 const std::set<std::string>& given = {});
 
 // True when `job.output` holds an atlas baked by this version from the same input bytes (SHA-1) with the
 // same request (requestJson).
@@ -54,6 +56,10 @@ struct BatchRecord {
 struct BatchOptions {
     std::string out_root;
     BakeJob defaults;  // every option a line does not set
+    std::set<std::string> given;  // the option names the defaults were given by (kept by a --screen-size search)
+    // How one job is baked: bakeToAtlas when empty. A job with a screen size (job.budget) needs the preview's
+    // search (libpreview::bakeForBudget): the command line passes one that runs it.
+    std::function<BakeOutcome(const BakeJob&)> bake;
     bool force = false;  // re-bake up-to-date atlases
     int shard_index = 0, shard_count = 1;
 };

@@ -5,12 +5,16 @@
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <string>
+#include <vector>
 
 namespace libbake {
 
 enum class DepthFormat { U8, U16, F16, F32 };
 enum class NormalFormat { Xyz8, Oct16 };
 
+// Every format's name, in order (the option table's choices and the manifest's words come from here).
+const std::vector<std::string>& depthFormatNames();   // u8, u16, f16, f32
+const std::vector<std::string>& normalFormatNames();  // xyz8, oct16
 const char* depthFormatName(DepthFormat f);
 const char* normalFormatName(NormalFormat f);
 bool parseDepthFormat(const std::string& s, DepthFormat& f);

@@ -32,7 +32,7 @@ inline int exitStatus(ErrorCode code) {
 // drive the terminal, and a 10 MB word is not echoed whole.
 std::string printable(const std::string& text, size_t max_chars = 200);
 // printable() in single quotes: how messages quote a word read from a file ('2\x08', 'vertex_index').
-std::string quoted(const std::string& text, size_t max_chars = 40);
+std::string quotedWord(const std::string& text, size_t max_chars = 40);
 
 // A reason on one line, as every error is printed: a library's multi-line message (OpenImageIO stacks
 // libpng's lines under its own) has its lines joined by "; ", trailing newlines dropped.

@@ -6,22 +6,23 @@
 
 namespace libbake {
 
+// The one place the formats' names are written (by enum order).
+const std::vector<std::string>& depthFormatNames() {
+    static const std::vector<std::string> names = {"u8", "u16", "f16", "f32"};
+    return names;
+}
+
+const std::vector<std::string>& normalFormatNames() {
+    static const std::vector<std::string> names = {"xyz8", "oct16"};
+    return names;
+}
+
 const char* depthFormatName(DepthFormat f) {
-    switch (f) {
-        case DepthFormat::U8:
-            return "u8";
-        case DepthFormat::U16:
-            return "u16";
-        case DepthFormat::F16:
-            return "f16";
-        case DepthFormat::F32:
-            return "f32";
-    }
-    return "?";
+    return depthFormatNames()[size_t(f)].c_str();
 }
 
 const char* normalFormatName(NormalFormat f) {
-    return f == NormalFormat::Xyz8 ? "xyz8" : "oct16";
+    return normalFormatNames()[size_t(f)].c_str();
 }
 
 bool parseDepthFormat(const std::string& s, DepthFormat& f) {

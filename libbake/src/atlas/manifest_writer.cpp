@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "libbake/atlas.h"
+#include "libbake/bake_options.h"
 #include "libbake/error.h"
 
 namespace libbake {
@@ -209,20 +210,6 @@ json axesSelectionJson(const AxesChoice& c) {
 
 }  // namespace
 
-json settingsJson(const BakeSettings& s) {
-    return {{"resolution", s.resolution},
-                     {"layers", s.layers ? json(s.layers) : json("auto")},
-                     {"max_layers", s.max_layers},
-                     {"axis", s.axis < 0 ? "auto" : axisName(s.axis)},
-                     {"axes", axesName(s)},
-                     {"depth_format", depthFormatName(s.depth_format)},
-                     {"normal_format", normalFormatName(s.normal_format)},
-                     {"shell_thickness_texels", s.shell_thickness},
-                     {"padding_texels", s.padding_texels},
-                     {"gutter", s.gutter},
-                     {"bvh_between_frames", s.refit ? "refit" : "rebuild"},
-                     {"png_compression", s.png_compression}};
-}
 
 
 nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const SourceInfo& src,

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libbake/system.h"
 #include "libbake/winding_intervals.h"
@@ -223,51 +224,6 @@ void validateSettings(const BakeSettings& s, int frames) {
     checkRanges(s);
     // Auto axes are checked again once chosen (the count is known only then).
     checkMemory(s, frames, s.axes_list.empty() ? std::max(1, s.axes_count) : int(s.axes_list.size()));
-}
-
-bool parseAxes(const std::string& text, BakeSettings& s) {
-    if (text == "auto") {
-        s.axes_count = 0;
-        s.axes_list.clear();
-        return true;
-    }
-    if (text == "1" || text == "2" || text == "3") {
-        s.axes_count = text[0] - '0';
-        s.axes_list.clear();
-        return true;
-    }
-    std::vector<int> list;
-    for (size_t at = 0; at <= text.size();) {
-        const size_t comma = std::min(text.find(',', at), text.size());
-        const std::string word = text.substr(at, comma - at);
-        if (word == "x") list.push_back(0);
-        else if (word == "y") list.push_back(1);
-        else if (word == "z") list.push_back(2);
-        else return false;
-        at = comma + 1;
-    }
-    for (size_t k = 0; k < list.size(); ++k)
-        for (size_t j = 0; j < k; ++j)
-            if (list[j] == list[k]) return false;
-    if (list.empty() || list.size() > 3) return false;
-    s.axes_list = list;
-    s.axes_count = int(list.size());
-    return true;
-}
-
-std::string axesName(const BakeSettings& s) {
-    if (s.axes_list.empty()) return s.axes_count ? std::to_string(s.axes_count) : std::string("auto");
-    std::string out;
-    for (int a : s.axes_list) out += (out.empty() ? "" : ",") + std::string(axisName(a));
-    return out;
-}
-
-bool parseCompression(const std::string& name, int& level) {
-    if (name == "fast") level = 1;
-    else if (name == "default") level = 6;
-    else if (name == "small") level = 9;
-    else return false;
-    return true;
 }
 
 BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {

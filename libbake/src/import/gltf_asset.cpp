@@ -165,9 +165,9 @@ int GltfAsset::findClip(const std::string& key) const {
     std::string list;
     for (size_t i = 0; i < clips_.size(); ++i)
         list +=
-            (i ? ", " : "") + std::to_string(i) + (clips_[i].name.empty() ? "" : " " + quoted(clips_[i].name));
+            (i ? ", " : "") + std::to_string(i) + (clips_[i].name.empty() ? "" : " " + quotedWord(clips_[i].name));
     throw Error(ErrorCode::Usage, path_,
-                "has no animation " + quoted(key) + (clips_.empty() ? " (it has no animations)" : "; it has: " + list));
+                "has no animation " + quotedWord(key) + (clips_.empty() ? " (it has no animations)" : "; it has: " + list));
 }
 
 Pose GltfAsset::pose(int clip, double t) const {

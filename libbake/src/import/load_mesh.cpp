@@ -102,7 +102,7 @@ LoadedMesh loadSimpleFormat(const std::string& path, const std::string& format) 
     else if (format == "ply") detail::readPly(path, bytes, out);
     else if (format == "stl") detail::readStl(path, bytes, out);
     else if (format == "obj") detail::readObj(path, bytes, out);
-    else throw Error(ErrorCode::UnsupportedFormat, path, "unsupported file type " + quoted(format));
+    else throw Error(ErrorCode::UnsupportedFormat, path, "unsupported file type " + quotedWord(format));
     out.mesh.materials.push_back(libtrace::Material{});
     return out;
 }
@@ -116,7 +116,7 @@ LoadedMesh loadMesh(const std::string& path) {
     checkInputFile(path, rules);
     if (!known)
         throw Error(ErrorCode::UnsupportedFormat, path,
-                    "unsupported file type " + quoted(ext) + " (supported: gltf, glb, obj, ply, off, stl)");
+                    "unsupported file type " + quotedWord(ext) + " (supported: gltf, glb, obj, ply, off, stl)");
     try {
         LoadedMesh loaded = ext == "gltf" || ext == "glb" ? loadGltf(path) : loadSimpleFormat(path, ext);
         checkGeometry(path, loaded);

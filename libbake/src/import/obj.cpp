@@ -55,7 +55,7 @@ void readFace(const TextErrors& err, const std::vector<std::string_view>& w, siz
         double v = 0.0;
         int64_t i = 0;
         if (parseDecimal(first, v) != Number::Ok || !wholeValue(v, -count, count, i) || i == 0)
-            err.corrupt(line, "face vertex " + quoted(std::string(ref)) + " does not name one of the " +
+            err.corrupt(line, "face vertex " + quotedWord(std::string(ref)) + " does not name one of the " +
                                   std::to_string(count) + " vertices before it");
         const size_t vi = size_t(i > 0 ? i - 1 : count + i);
         s.face.push_back(uint32_t(vi));

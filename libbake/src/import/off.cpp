@@ -92,7 +92,7 @@ bool readHeader(const TextErrors& err, LineReader& lines, OffFlags& flags, int64
         if (!lines.next(line)) err.corrupt(0, "not an OFF file: no \"OFF\" and vertex, face and edge counts");
         splitWords(line, '#', w);
     } while (w.empty());
-    if (!keywords.count(w[0])) err.corrupt(lines.lineNumber(), "not an OFF file: the first word is " + quoted(std::string(w[0])));
+    if (!keywords.count(w[0])) err.corrupt(lines.lineNumber(), "not an OFF file: the first word is " + quotedWord(std::string(w[0])));
     flags = offFlags(w[0]);
     if (w.size() >= 2 && w[1] == "BINARY") {
         body = lines.offset();

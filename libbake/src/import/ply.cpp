@@ -57,11 +57,11 @@ PlyProperty property(const TextErrors& err, const std::vector<std::string_view>&
         p.count_type = std::string(w[2]);
         p.type = std::string(w[3]);
         if (!typeBytes(w[2]) || !typeBytes(w[3]))
-            err.corrupt(n, "a PLY list property of unknown types " + quoted(p.count_type) + ", " + quoted(p.type));
+            err.corrupt(n, "a PLY list property of unknown types " + quotedWord(p.count_type) + ", " + quotedWord(p.type));
         p.count_floating = floatingType(w[2]);
     } else {
         p.type = std::string(w[1]);
-        if (!typeBytes(w[1])) err.corrupt(n, "a PLY property of unknown type " + quoted(p.type));
+        if (!typeBytes(w[1])) err.corrupt(n, "a PLY property of unknown type " + quotedWord(p.type));
     }
     p.bytes = typeBytes(p.type);
     p.floating = floatingType(p.type);
@@ -86,20 +86,20 @@ PlyHeader readHeader(const TextErrors& err, const std::string& bytes) {
         }
         if (w[0] == "format") {
             if (w.size() != 3) err.corrupt(n, "a PLY format line of " + std::to_string(w.size()) + " words, not 3");
-            if (w[2] != "1.0") err.corrupt(n, "PLY format version " + quoted(std::string(w[2])) + " (1.0 is read)");
+            if (w[2] != "1.0") err.corrupt(n, "PLY format version " + quotedWord(std::string(w[2])) + " (1.0 is read)");
             h.ascii = w[1] == "ascii";
             h.big = w[1] == "binary_big_endian";
             if (!h.ascii && !h.big && w[1] != "binary_little_endian")
-                err.corrupt(n, "unknown PLY format " + quoted(std::string(w[1])));
+                err.corrupt(n, "unknown PLY format " + quotedWord(std::string(w[1])));
             format = true;
         } else if (w[0] == "element") {
             if (w.size() != 3) err.corrupt(n, "a PLY element line of " + std::to_string(w.size()) + " words, not 3");
-            h.elements.push_back({std::string(w[1]), err.whole(w[2], n, 0, 0x7fffffff, "element " + quoted(std::string(w[1])) + "'s count"), {}});
+            h.elements.push_back({std::string(w[1]), err.whole(w[2], n, 0, 0x7fffffff, "element " + quotedWord(std::string(w[1])) + "'s count"), {}});
         } else if (w[0] == "property") {
             if (h.elements.empty()) err.corrupt(n, "a property before any element in the PLY header");
             h.elements.back().properties.push_back(property(err, w, n));
         } else {
-            err.corrupt(n, "unexpected PLY header line " + quoted(std::string(line)));
+            err.corrupt(n, "unexpected PLY header line " + quotedWord(std::string(line)));
         }
     }
     if (!end || !format) err.corrupt(0, "PLY header without a format or end_header");
@@ -158,7 +158,7 @@ class Body {
             double v = 0.0;
             const Number kind = parseDecimal(words_[word_], v);
             if (kind == Number::NotANumber)
-                err_.corrupt(lines_.lineNumber(), e.name + " " + std::to_string(i) + ": " + quoted(std::string(words_[word_])) +
+                err_.corrupt(lines_.lineNumber(), e.name + " " + std::to_string(i) + ": " + quotedWord(std::string(words_[word_])) +
                                                       " is not a decimal number");
             ++word_;
             return kind == Number::NotFinite ? INFINITY : v;

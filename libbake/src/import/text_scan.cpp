@@ -85,7 +85,7 @@ void TextErrors::geometry(const std::string& why) const {
 double TextErrors::number(std::string_view word, size_t line, const std::string& what) const {
     double v = 0.0;
     const Number n = parseDecimal(word, v);
-    if (n == Number::NotANumber) corrupt(line, what + ": " + quoted(std::string(word)) + " is not a decimal number");
+    if (n == Number::NotANumber) corrupt(line, what + ": " + quotedWord(std::string(word)) + " is not a decimal number");
     if (n == Number::NotFinite) return std::numeric_limits<double>::infinity();
     return v;
 }
@@ -93,7 +93,7 @@ double TextErrors::number(std::string_view word, size_t line, const std::string&
 double TextErrors::finite(std::string_view word, size_t line, const std::string& what) const {
     const double v = number(word, line, what);
     if (!std::isfinite(v))
-        geometry("line " + std::to_string(line) + ": " + what + " is not finite (" + quoted(std::string(word)) +
+        geometry("line " + std::to_string(line) + ": " + what + " is not finite (" + quotedWord(std::string(word)) +
                  ": NaN, Inf or beyond a double)");
     return v;
 }
@@ -102,7 +102,7 @@ int64_t TextErrors::whole(std::string_view word, size_t line, int64_t lo, int64_
     double v = 0.0;
     int64_t out = 0;
     if (parseDecimal(word, v) != Number::Ok || !wholeValue(v, lo, hi, out))
-        corrupt(line, what + " " + quoted(std::string(word)) + " is not a whole number from " + std::to_string(lo) +
+        corrupt(line, what + " " + quotedWord(std::string(word)) + " is not a whole number from " + std::to_string(lo) +
                           " to " + std::to_string(hi));
     return out;
 }

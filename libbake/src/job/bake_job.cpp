@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libbake/load_mesh.h"
 
@@ -54,16 +55,6 @@ BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, s
     return r;
 }
 
-nlohmann::json requestJson(const BakeJob& job) {
-    const FrameRequest& f = job.frames;
-    nlohmann::json r = {{"settings", settingsJson(job.settings)}, {"animated", job.animated}};
-    if (job.animated || isMeshSequence(job.input))
-        r["frames"] = {{"animation", f.animation}, {"frames", f.frames}, {"fps", f.fps},
-                       {"time_range", f.has_range ? nlohmann::json{f.start, f.end} : nlohmann::json()},
-                       {"loop", f.loop}, {"sequence_fps", f.sequence_fps}};
-    return r;
-}
-
 std::string inputSha1(const std::string& input) {
     if (!isMeshSequence(input)) return describeSource(input).sha1;
     FrameRequest rq;
@@ -90,6 +81,9 @@ double since(std::chrono::steady_clock::time_point t0) {
 namespace {
 
 BakeOutcome bakeToAtlasOrThrow(const BakeJob& job) {
+    if (job.budget)
+        throw Error(ErrorCode::Usage, job.input,
+                    "the job asks for a screen size: its search draws trials (libpreview::bakeForBudget)");
     validateSettings(job.settings);
     checkFrameRequest(job.frames);
     checkOutputDir(job.output);

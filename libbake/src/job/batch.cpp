@@ -9,6 +9,7 @@
 #include <sstream>
 #include <cmath>
 
+#include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libbake/input_file.h"
 #include "libbake/load_mesh.h"
@@ -139,91 +140,13 @@ BatchEntry readLine(const std::string& line, const fs::path& base, const std::st
     return e;
 }
 
-[[noreturn]] void bad(const std::string& key, const std::string& why) {
-    throw Error(ErrorCode::Usage, "", "option " + quoted(key) + " " + why);
-}
-
-// A whole number that fits an int (a larger one is refused, never wrapped: 4294967328 is not 32).
-int intOf(const std::string& key, const json& v) {
-    if (!v.is_number_integer()) bad(key, "must be a whole number");
-    if (v.is_number_unsigned() ? v.get<uint64_t>() > uint64_t(INT32_MAX)
-                               : (v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX))
-        bad(key, "is out of range");
-    return int(v.get<int64_t>());
-}
-
-double numberOf(const std::string& key, const json& v) {
-    if (!v.is_number() || !std::isfinite(v.get<double>())) bad(key, "must be a finite number");
-    return v.get<double>();
-}
-
-std::string stringOf(const std::string& key, const json& v) {
-    if (!v.is_string()) bad(key, "must be a string");
-    return v.get<std::string>();
-}
-
-void applyMaps(const std::string& key, const json& v, BakeSettings& s) {
-    std::vector<std::string> maps;
-    if (v.is_array()) {
-        for (const json& m : v) maps.push_back(stringOf(key, m));
-    } else {
-        std::stringstream ss(stringOf(key, v));
-        for (std::string m; std::getline(ss, m, ',');) maps.push_back(m);
-    }
-    s.normals = s.albedo = false;
-    for (const std::string& m : maps) {
-        if (m == "depth") continue;
-        if (m == "normal") s.normals = true;
-        else if (m == "albedo") s.albedo = true;
-        else bad(key, "names an unknown map '" + m + "' (depth, normal, albedo)");
-    }
-}
-
-void applyOption(const std::string& key, const json& v, BakeJob& job) {
-    BakeSettings& s = job.settings;
-    FrameRequest& f = job.frames;
-    if (key == "resolution") s.resolution = intOf(key, v);
-    else if (key == "layers") s.layers = v.is_string() && v.get<std::string>() == "auto" ? 0 : intOf(key, v);
-    else if (key == "max_layers") s.max_layers = intOf(key, v);
-    else if (key == "axis") {
-        const std::string a = stringOf(key, v);
-        if (a != "auto" && a != "x" && a != "y" && a != "z") bad(key, "must be auto, x, y or z");
-        s.axis = a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1;
-    } else if (key == "axes") {
-        const std::string a = v.is_number_integer() ? std::to_string(v.get<int>()) : stringOf(key, v);
-        if (!parseAxes(a, s)) bad(key, "must be auto, 1, 2, 3 or a list of distinct axes like \"x,z\"");
-    } else if (key == "maps") applyMaps(key, v, s);
-    else if (key == "depth_format") {
-        if (!parseDepthFormat(stringOf(key, v), s.depth_format)) bad(key, "must be u8, u16, f16 or f32");
-    } else if (key == "normal_format") {
-        if (!parseNormalFormat(stringOf(key, v), s.normal_format)) bad(key, "must be oct16 or xyz8");
-    } else if (key == "shell_thickness") s.shell_thickness = float(numberOf(key, v));
-    else if (key == "padding") s.padding_texels = intOf(key, v);
-    else if (key == "gutter") s.gutter = intOf(key, v);
-    else if (key == "compression") {
-        if (!parseCompression(stringOf(key, v), s.png_compression)) bad(key, "must be fast, default or small");
-    } else if (key == "rebuild_bvh") {
-        if (!v.is_boolean()) bad(key, "must be true or false");
-        s.refit = !v.get<bool>();
-    } else if (key == "animation") {
-        f.animation = v.is_number_integer() ? std::to_string(v.get<int>()) : stringOf(key, v);
-        job.animated = true;
-    } else if (key == "frames") {
-        f.frames = intOf(key, v);
-        job.animated = true;
-    } else if (key == "fps") {
-        f.fps = numberOf(key, v);
-        job.animated = true;
-    } else if (key == "time_range") {
-        if (!v.is_array() || v.size() != 2) bad(key, "must be [start, end] in seconds");
-        f.start = numberOf(key, v[0]);
-        f.end = numberOf(key, v[1]);
-        f.has_range = true;
-    } else if (key == "loop") {
-        if (!v.is_boolean()) bad(key, "must be true or false");
-        f.loop = v.get<bool>();
-    } else if (key == "sequence_fps") f.sequence_fps = numberOf(key, v);
-    else bad(key, "is not a bake option");
+// A job line's option keys through the option table (libbake/bake_options.h): a key is a row's name with
+// - as _, its value checked by the row's kind and range.
+void applyOption(const std::string& key, const json& value, BakeJob& job) {
+    const BakeOption* o = findBakeOption(key);
+    if (!o || !o->batch || optionKey(*o) != key)
+        throw Error(ErrorCode::Usage, "", "option " + quotedWord(key) + " is not a bake option");
+    setBakeOption(job, *o, value);
 }
 
 double since(std::chrono::steady_clock::time_point t0) {
@@ -261,11 +184,18 @@ bool inShard(const BatchEntry& e, int index, int count) {
     return count <= 1 || int(h % uint64_t(count)) == index;
 }
 
-BakeJob batchJob(const BatchEntry& e, const BakeJob& defaults, const std::string& out_root) {
+BakeJob batchJob(const BatchEntry& e, const BakeJob& defaults, const std::string& out_root,
+                 const std::set<std::string>& given) {
     BakeJob job = defaults;
     job.input = e.input;
     job.output = (fs::path(out_root) / e.output).string();
-    for (const auto& [key, value] : e.options.items()) applyOption(key, value, job);
+    std::set<std::string> names = given;
+    for (const auto& [key, value] : e.options.items()) {
+        applyOption(key, value, job);
+        names.insert(findBakeOption(key)->name);
+    }
+    noteFixed(job, names);
+    checkBakeJob(job, names);
     return job;
 }
 
@@ -318,12 +248,12 @@ BatchRecord bakeEntry(const BatchEntry& e, const BatchOptions& o) {
     try {
         if (!e.error.empty()) throw Error(ErrorCode::Usage, e.where, e.error);
         checkInsideRoot(o.out_root, e);
-        const BakeJob job = batchJob(e, o.defaults, o.out_root);
+        const BakeJob job = batchJob(e, o.defaults, o.out_root, o.given);
         if (!o.force && atlasUpToDate(job)) {
             r.status = "skipped";
             r.message = "up to date (same input SHA-1, request and generator)";
         } else {
-            const BakeOutcome done = bakeToAtlas(job);
+            const BakeOutcome done = o.bake ? o.bake(job) : bakeToAtlas(job);
             r.load_seconds = done.load_seconds;
             r.bake_seconds = done.bake_seconds;
             r.write_seconds = done.write_seconds;

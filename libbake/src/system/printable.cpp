@@ -67,7 +67,7 @@ std::string printable(const std::string& text, size_t max_chars) {
     return out;
 }
 
-std::string quoted(const std::string& text, size_t max_chars) {
+std::string quotedWord(const std::string& text, size_t max_chars) {
     return "'" + printable(text, max_chars) + "'";
 }
 

@@ -11,42 +11,21 @@
 #include <vector>
 
 #include "libbake/bake_job.h"
+#include "libbake/budget_request.h"
 
 namespace libpreview {
 
-// Error targets, each checked on the worst view (as verify's thresholds are).
-struct BudgetTarget {
-    double iou = -1.0;        // silhouette IoU at least; below 0: defaultBudgetIou(screen size)
-    double depth_p95 = 0.02;  // 95th-percentile depth error at most, in bounding radii
-    double normal_deg = 5.0;  // median normal error at most, degrees (atlases with normals)
-    std::optional<double> albedo_psnr;  // albedo PSNR at least, dB (atlases with albedo); unset: not checked
-};
-
-// The default IoU target at a screen size: 1 - 4 / PX, about a pixel of silhouette error along a round
-// outline (a disc D pixels across loses about 4 / D of its area to a one-pixel band): 0.9375 at 64 px,
-// 0.969 at 128, 0.984 at 256; at most 0.995. A fixed IoU asks for sub-pixel outlines at small sizes and
-// allows blocky ones at large sizes.
-double defaultBudgetIou(int screen_size);
-
-// "iou=0.99,depth_p95=0.01,normal=3,albedo=30": each key given replaces the default's value (iou 0 to 1,
-// depth_p95 0 to 1, normal 0 to 180, albedo 0 to 100). False with the reason for anything else.
-bool parseTarget(const std::string& text, BudgetTarget& target, std::string& why);
-nlohmann::json targetJson(const BudgetTarget& target);
-
-constexpr int kMinScreenSize = 16, kMaxScreenSize = 2048;  // bake --screen-size's range, pixels
-
-struct BudgetRequest {
-    int screen_size = 0;     // pixels, kMinScreenSize to kMaxScreenSize: trials are verified at that size
-    BudgetTarget target;
-    uint64_t max_bytes = 0;  // cap on the atlas's texture bytes (the manifest's bytes.texture); 0: none
-    // What the user fixed on the command line (job.settings holds the value): not searched.
-    bool fixed_resolution = false, fixed_layers = false, fixed_axes = false, fixed_depth_format = false,
-         fixed_normal_format = false;
-    int max_frames = 3;  // animated inputs: trials are verified on this many frames spread over the clip
-    // Called between and during trials (serialised): what is being tried, and the fraction of the search's
-    // trial count so far. Returning false cancels (Error Cancelled).
-    std::function<bool(const std::string& stage, double fraction)> progress;
-};
+// The request (screen size, targets, byte cap, fixed settings) is a bake job's (libbake/budget_request.h);
+// its names are here too, as they were.
+using libbake::budgetResolutions;
+using libbake::BudgetRequest;
+using libbake::BudgetTarget;
+using libbake::checkBudgetRequest;
+using libbake::defaultBudgetIou;
+using libbake::kMaxScreenSize;
+using libbake::kMinScreenSize;
+using libbake::parseTarget;
+using libbake::targetJson;
 
 // One trial bake and what verify measured on it.
 struct BudgetTrial {
@@ -69,6 +48,8 @@ struct BudgetResult {
     nlohmann::json budget;         // the manifest's `budget`
 };
 
+// The search for job.budget (Error Usage when the job has none).
+BudgetResult bakeForBudget(const libbake::BakeJob& job);
 // Runs the search, then writes the chosen atlas (the trial's bake itself) to job.output with the `budget`
 // key in its manifest. Order: for each axes count (1, 2, 3), a binary search over resolutions (16, 24, 32,
 // 48, 64, ... up to twice the screen size) for the smallest that meets the target with the default layers
@@ -77,12 +58,4 @@ struct BudgetResult {
 // (exit 1) naming the input and the closest trial's figures when no setting within the limits meets the
 // target (nothing is written); Usage for a request out of range.
 BudgetResult bakeForBudget(const libbake::BakeJob& job, const BudgetRequest& request);
-// The request's own checks (Error Usage), which bakeForBudget runs first: callers can run them before
-// they set up a GL context.
-void checkBudgetRequest(const BudgetRequest& request);
-
-// The resolutions the search tries for a screen size: 16, 24, 32, 48, 64, 96, ... (2^k and 1.5 x 2^k) up
-// to the first at or above twice the screen size (at most 16384).
-std::vector<int> budgetResolutions(int screen_size);
-
 }  // namespace libpreview
