@@ -48,7 +48,7 @@ Row measure(const libbake::LoadedMesh& lm, const std::string& source, int res, c
     const nlohmann::json m = libbake::writeAtlas(dir.string(), r, s, src);
     Row row;
     row.resolution = res;
-    row.axes = int(1 + r.more_axes.size());
+    row.axes = int(r.axes.size());
     row.bytes = m["bytes"]["texture"].get<uint64_t>();
     {
         libpreview::GlContext gl(64, 64);

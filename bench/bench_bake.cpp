@@ -43,15 +43,15 @@ void run(const std::string& name, const libtrace::Mesh& mesh, int res) {
     const double raw = rawSeconds(mesh, r.volume, res, false, raw_hits);
     const double raw_all = rawSeconds(mesh, r.volume, res, true, all_hits);
     const double rays = double(res) * double(res);
-    const double bake_rate = rays / r.stats.trace_seconds, raw_rate = rays / raw, all_rate = rays / raw_all;
+    const double bake_rate = rays / r.primary().stats.trace_seconds, raw_rate = rays / raw, all_rate = rays / raw_all;
     std::printf("| %s | %zu | %d^2 | %d | %.2f | %.2f | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f |\n",
-                name.c_str(), mesh.triangleCount(), res, r.stack().layers, double(r.stats.hits) / rays,
-                bake_rate / 1e6, r.stats.trace_seconds, bake_total, raw_rate / 1e6, all_rate / 1e6,
+                name.c_str(), mesh.triangleCount(), res, r.stack().layers, double(r.primary().stats.hits) / rays,
+                bake_rate / 1e6, r.primary().stats.trace_seconds, bake_total, raw_rate / 1e6, all_rate / 1e6,
                 bake_rate / raw_rate, bake_rate / all_rate);
     std::fprintf(stderr,
                  "  %s phases: volume %.3f s, bvh %.3f s, axis probe %.3f s, trace %.3f s, fill %.3f s\n",
-                 name.c_str(), r.stats.volume_seconds, r.stats.bvh_seconds, r.stats.probe_seconds,
-                 r.stats.trace_seconds, r.stats.fill_seconds);
+                 name.c_str(), r.times.volume_seconds, r.times.bvh_seconds, r.times.probe_seconds,
+                 r.primary().stats.trace_seconds, r.times.fill_seconds);
     std::fflush(stdout);
 }
 

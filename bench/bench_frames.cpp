@@ -54,7 +54,7 @@ Row run(const libtrace::Mesh& first, int frames, const std::function<void(int, l
     libbake::BakeResult r = libbake::bakeFrames(first, frames, pose, times, s);
     Row row;
     row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    row.bvh = r.stats.bvh_update_seconds;
+    row.bvh = r.times.bvh_update_seconds;
     return row;
 }
 

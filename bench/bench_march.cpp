@@ -69,7 +69,7 @@ void compare(const std::string& name, const libbake::LoadedMesh& lm, int res, co
             return worse ? "**" + std::string(b) + "**" : std::string(b);
         };
         std::printf("| %s | %zu | %.4f / %s | %.4f / %s | %.2f / %s | %.1f / %s | %.0f / %.0f (%u / %u) |\n",
-                    name.c_str(), 1 + r.more_axes.size(), lin.iou, mark(hier.iou < lin.iou - 5e-4, hier.iou, "%.4f").c_str(),
+                    name.c_str(), r.axes.size(), lin.iou, mark(hier.iou < lin.iou - 5e-4, hier.iou, "%.4f").c_str(),
                     lin.p95, mark(hier.p95 > lin.p95 + 5e-4, hier.p95, "%.4f").c_str(), lin.normal,
                     mark(hier.normal > lin.normal + 0.05, hier.normal, "%.2f").c_str(), lin.albedo,
                     mark(hier.albedo < lin.albedo - 0.1, hier.albedo, "%.1f").c_str(), lin.fetches, hier.fetches,

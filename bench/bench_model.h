@@ -49,7 +49,7 @@ struct BenchModel {
         }
         libbake::BakeResult r = libbake::bake(loaded.mesh, s);
         layers = r.stack().layers;
-        axes = 1 + int(r.more_axes.size());
+        axes = int(r.axes.size());
         libbake::SourceInfo src;
         src.path = path;
         src.format = "bench";

@@ -66,7 +66,7 @@ void measure(const libbake::LoadedMesh& mesh, const std::string& name, const lib
     src.format = "bench";
     const nlohmann::json m = libbake::writeAtlas(dir, r, s, src);
     libpreview::ImpostorRenderer renderer(dir);
-    const int axes = 1 + int(r.more_axes.size());
+    const int axes = int(r.axes.size());
     for (libpreview::March march : marches) {
         libpreview::VerifyOptions vo;
         vo.rig.width = vo.rig.height = 256;

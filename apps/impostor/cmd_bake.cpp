@@ -26,9 +26,9 @@ void printSummary(const BakeOptions& o, const libbake::BakeOutcome& done) {
     for (const std::string& w : done.source.warnings)
         std::fprintf(stderr, "impostor: warning: %s: %s\n", o.input.c_str(), w.c_str());
     const libbake::BakeResult& r = done.result;
-    const auto& st = r.stats;
-    if (r.frames.size() > 1)
-        std::printf("%zu frames at t = %.3f .. %.3f s, atlas %d x %d\n", r.frames.size(), done.times.front(),
+    const auto& st = r.primary().stats;
+    if (r.primary().frames.size() > 1)
+        std::printf("%zu frames at t = %.3f .. %.3f s, atlas %d x %d\n", r.primary().frames.size(), done.times.front(),
                     done.times.back(), done.manifest["atlas"]["width"].get<int>(),
                     done.manifest["atlas"]["height"].get<int>());
     std::printf("%s -> %s: %d x %d, %d layers along %s, %.1f%% covered, %llu truncated texels, %.2f s\n",

@@ -56,7 +56,7 @@ struct TrialFolder {
 
 std::string axesListOf(const libbake::BakeResult& r) {
     std::string s = libbake::axisName(int(r.volume.axis));
-    for (const libbake::AxisBake& ab : r.more_axes) s += std::string(",") + libbake::axisName(int(ab.axis));
+    for (size_t k = 1; k < r.axes.size(); ++k) s += std::string(",") + libbake::axisName(int(r.axes[k].axis));
     return s;
 }
 
@@ -154,7 +154,7 @@ std::optional<size_t> Search::trial(libbake::BakeSettings s) {
         return std::nullopt;
     }
     t.layers = r.stack().layers;
-    t.axes = 1 + int(r.more_axes.size());
+    t.axes = int(r.axes.size());
     t.axes_list = axesListOf(r);
     t.texture_bytes = libbake::textureBytes(r, s);
     if (rq_.max_bytes && t.texture_bytes > rq_.max_bytes) t.skipped = "over --max-bytes";

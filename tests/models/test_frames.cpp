@@ -139,7 +139,7 @@ TEST(Frames, SequenceFramesEqualStaticBakesOfEachFile) {
     BakeSettings s;
     s.resolution = 64;
     BakeResult r = bakeSet(set, s);
-    ASSERT_EQ(r.frames.size(), 4u);
+    ASSERT_EQ(r.primary().frames.size(), 4u);
     for (int k = 0; k < 4; ++k) {
         BakeSettings one = s;
         one.has_sphere = true;
@@ -147,7 +147,7 @@ TEST(Frames, SequenceFramesEqualStaticBakesOfEachFile) {
         one.axis = int(r.volume.axis);
         one.layers = r.stack().layers;
         BakeResult single = bake(loadMesh(set.files[size_t(k)]).mesh, one);
-        const LayerStack &a = r.frames[size_t(k)], &b = single.stack();
+        const LayerStack &a = r.primary().frames[size_t(k)], &b = single.stack();
         ASSERT_EQ(a.depth.size(), b.depth.size());
         double worst = 0.0;
         for (size_t i = 0; i < a.depth.size(); ++i)
@@ -158,7 +158,7 @@ TEST(Frames, SequenceFramesEqualStaticBakesOfEachFile) {
     // Refit and rebuild give the same layers.
     s.refit = false;
     BakeResult rebuilt = bakeSet(set, s);
-    for (size_t k = 0; k < 4; ++k) EXPECT_EQ(rebuilt.frames[k].depth, r.frames[k].depth) << k;
+    for (size_t k = 0; k < 4; ++k) EXPECT_EQ(rebuilt.primary().frames[k].depth, r.primary().frames[k].depth) << k;
     fs::remove_all(dir);
 }
 
@@ -198,7 +198,7 @@ TEST(Frames, TilesHoldTheirFramesAndGuttersHoldNothing) {
                 } else {
                     const glm::ivec2 o = l.origin(k);
                     const float want =
-                        r.frames[size_t(k)].depth[r.frames[size_t(k)].index(layer, x - o.x, y - o.y)];
+                        r.primary().frames[size_t(k)].depth[r.primary().frames[size_t(k)].index(layer, x - o.x, y - o.y)];
                     mismatched += std::fabs(d - want) > 1.0f / 65535.0f;
                 }
             }

@@ -63,7 +63,7 @@ TEST_P(SharedModel, LoadsAsDescribedAndBakes) {
     BakeSettings s;
     s.resolution = 96;
     BakeResult r = bake(lm.mesh, s);
-    EXPECT_GT(r.stats.covered_texels, 0u);
+    EXPECT_GT(r.primary().stats.covered_texels, 0u);
     EXPECT_EQ(r.stack().layers % 2, 0);
     EXPECT_LE(r.stack().layers, 8);
     // Every texel has an even number of real layers below the sentinel, in increasing order.
@@ -100,14 +100,14 @@ TEST(SharedModels, BoxIsExactlyTwoLayersWhereverItCovers) {
         s.axis = axis;
         BakeResult r = bake(lm.mesh, s);
         EXPECT_EQ(r.stack().layers, 2);
-        EXPECT_EQ(r.stats.max_depth_complexity, 2);
-        EXPECT_EQ(r.stats.open_surface_hits, 0u);
-        ASSERT_EQ(r.stats.depth_complexity_histogram.size(), 3u);
-        EXPECT_EQ(r.stats.depth_complexity_histogram[1], 0u);
-        EXPECT_EQ(r.stats.depth_complexity_histogram[2], r.stats.covered_texels);
+        EXPECT_EQ(r.primary().stats.max_depth_complexity, 2);
+        EXPECT_EQ(r.primary().stats.open_surface_hits, 0u);
+        ASSERT_EQ(r.primary().stats.depth_complexity_histogram.size(), 3u);
+        EXPECT_EQ(r.primary().stats.depth_complexity_histogram[1], 0u);
+        EXPECT_EQ(r.primary().stats.depth_complexity_histogram[2], r.primary().stats.covered_texels);
         // The unit box covers a (1 / (2H))^2 share of the cube's face.
         double side = 1.0 / (2.0 * r.volume.half_size) * 256.0;
-        EXPECT_NEAR(double(r.stats.covered_texels), side * side, 4.0 * side);
+        EXPECT_NEAR(double(r.primary().stats.covered_texels), side * side, 4.0 * side);
     }
 }
 
@@ -124,8 +124,8 @@ TEST(SharedModels, AlphaMaskCutsHolesAndTexturesGiveColour) {
     for (auto& m : lm.mesh.materials) m.alpha_mode = libtrace::AlphaMode::Opaque;
     BakeResult opaque = bake(lm.mesh, s);
     // The masked cards stand in front of an opaque backdrop, so coverage is the same; crossings are not.
-    EXPECT_LT(masked.stats.hits, opaque.stats.hits);
-    EXPECT_LE(masked.stats.covered_texels, opaque.stats.covered_texels);
+    EXPECT_LT(masked.primary().stats.hits, opaque.primary().stats.hits);
+    EXPECT_LE(masked.primary().stats.covered_texels, opaque.primary().stats.covered_texels);
     EXPECT_TRUE(masked.has_albedo);
 }
 

@@ -17,7 +17,7 @@ TEST(AxesBake, AutoAddsAnAxisOnlyWhereTheSurfaceNeedsIt) {
     BakeSettings s;
     s.resolution = 32;
     const BakeResult plate = bake(analytic::quad(glm::dvec3(0.0), 1.0), s);
-    EXPECT_TRUE(plate.more_axes.empty());
+    EXPECT_EQ(plate.axes.size(), 1u);
     EXPECT_EQ(plate.axes_choice.axes, std::vector<int>{2});
     EXPECT_NEAR(plate.axes_choice.low_share[1 << 2], 0.0, 1e-12);
     EXPECT_NEAR(plate.axes_choice.low_share[1 << 0], 1.0, 1e-12);  // x alone would see it edge-on
@@ -25,7 +25,7 @@ TEST(AxesBake, AutoAddsAnAxisOnlyWhereTheSurfaceNeedsIt) {
     // A cube: each axis alone, and each pair, sees some face edge-on, and that face is all a view across
     // it sees; three axes see every face straight on.
     const BakeResult cube = bake(analytic::cube(glm::dvec3(0.0), 1.0, 2), s);
-    ASSERT_EQ(cube.more_axes.size(), 2u);
+    ASSERT_EQ(cube.axes.size(), 3u);
     const AxesChoice& c = cube.axes_choice;
     EXPECT_NEAR(c.area, 24.0, 1e-9);
     for (int a = 0; a < 3; ++a) EXPECT_NEAR(c.projected[a], 8.0, 1e-9) << a;  // two faces of 4
@@ -34,23 +34,23 @@ TEST(AxesBake, AutoAddsAnAxisOnlyWhereTheSurfaceNeedsIt) {
 
     // A sphere: one axis leaves its equator band, two the band between their poles; three nothing.
     const BakeResult ball = bake(analytic::sphere(glm::dvec3(0.0), 1.0, 4), s);
-    EXPECT_EQ(ball.more_axes.size(), 2u);
+    EXPECT_EQ(ball.axes.size(), 3u);
     EXPECT_GT(ball.axes_choice.low_share[1 << 2], 0.3);
     EXPECT_TRUE(c.automatic);
     EXPECT_EQ(c.axes.front(), int(cube.volume.axis));
 
     // Asked for: a count takes the primary and the best others, a list exactly its axes in order.
     ASSERT_TRUE(parseAxes("2", s));
-    EXPECT_EQ(bake(analytic::cube(glm::dvec3(0.0), 1.0, 2), s).more_axes.size(), 1u);
+    EXPECT_EQ(bake(analytic::cube(glm::dvec3(0.0), 1.0, 2), s).axes.size(), 2u);
     ASSERT_TRUE(parseAxes("x,y", s));
     const BakeResult xy = bake(analytic::cube(glm::dvec3(0.0), 1.0, 2), s);
     EXPECT_EQ(xy.volume.axis, Axis::X);
-    ASSERT_EQ(xy.more_axes.size(), 1u);
-    EXPECT_EQ(xy.more_axes[0].axis, Axis::Y);
-    EXPECT_EQ(xy.more_axes[0].frames.front().resolution, 32);
+    ASSERT_EQ(xy.axes.size(), 2u);
+    EXPECT_EQ(xy.axes[1].axis, Axis::Y);
+    EXPECT_EQ(xy.axes[1].frames.front().resolution, 32);
     // Every axis has its own layer count and statistics: the cube has 2 boundaries along each.
-    EXPECT_EQ(xy.more_axes[0].frames.front().layers, 2);
-    EXPECT_GT(xy.more_axes[0].stats.covered_texels, 0u);
+    EXPECT_EQ(xy.axes[1].frames.front().layers, 2);
+    EXPECT_GT(xy.axes[1].stats.covered_texels, 0u);
 }
 
 TEST(AxesBake, AnAnimationIsJudgedOnEveryFrame) {
@@ -70,11 +70,11 @@ TEST(AxesBake, AnAnimationIsJudgedOnEveryFrame) {
     BakeSettings s;
     s.resolution = 32;
     const BakeResult still = bake(flat, s);
-    EXPECT_TRUE(still.more_axes.empty());
+    EXPECT_EQ(still.axes.size(), 1u);
     const BakeResult clip = bakeFrames(flat, 4, pose, {0.0, 0.1, 0.2, 0.3}, s);
     EXPECT_EQ(clip.axes_choice.frames_surveyed, 4);
-    ASSERT_EQ(clip.more_axes.size(), 1u) << clip.axes_choice.reason;
-    EXPECT_EQ(clip.more_axes[0].frames.size(), 4u);  // every frame along every axis
+    ASSERT_EQ(clip.axes.size(), 2u) << clip.axes_choice.reason;
+    EXPECT_EQ(clip.axes[1].frames.size(), 4u);  // every frame along every axis
     // The primary axis too is judged on the clip: its trial bakes are summed over the frames, and the axis
     // that sees the square edge-on in its rest pose (x) sees it straight on at the end.
     ASSERT_EQ(clip.probes.size(), 3u);

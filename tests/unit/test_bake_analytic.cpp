@@ -42,8 +42,8 @@ TEST(BakeSphere, DepthsMatchTheClosedForm) {
     libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), R, 4);
     BakeResult r = bakeMesh(m, 128, 2);
     ASSERT_EQ(r.stack().layers, 2);
-    EXPECT_EQ(r.stats.truncated_texels, 0u);
-    EXPECT_EQ(r.stats.open_surface_hits, 0u);
+    EXPECT_EQ(r.primary().stats.truncated_texels, 0u);
+    EXPECT_EQ(r.primary().stats.open_surface_hits, 0u);
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double rc = R / (2.0 * r.volume.half_size);
     // How far the tessellation lies inside the true sphere: the deepest triangle plane.
@@ -86,8 +86,8 @@ TEST(BakeSphere, DepthsMatchTheClosedForm) {
 TEST(BakeSphere, AllThreeAxesAgree) {
     libtrace::Mesh m = analytic::sphere(glm::dvec3(0.2, -0.1, 0.3), 0.5, 3);
     BakeResult a = bakeMesh(m, 64, 0), b = bakeMesh(m, 64, 1), c = bakeMesh(m, 64, 2);
-    EXPECT_EQ(a.stats.covered_texels, b.stats.covered_texels);
-    EXPECT_NEAR(double(a.stats.covered_texels), double(c.stats.covered_texels), 8.0);
+    EXPECT_EQ(a.primary().stats.covered_texels, b.primary().stats.covered_texels);
+    EXPECT_NEAR(double(a.primary().stats.covered_texels), double(c.primary().stats.covered_texels), 8.0);
     EXPECT_EQ(a.stack().layers, 2);
     EXPECT_EQ(c.stack().layers, 2);
 }
@@ -98,10 +98,10 @@ TEST(BakeCube, SubdividedCubeIsAlwaysTwoLayers) {
     for (int axis = 0; axis < 3; ++axis) {
         BakeResult r = bakeMesh(m, 200, axis);
         ASSERT_EQ(r.stack().layers, 2);
-        EXPECT_EQ(r.stats.open_surface_hits, 0u) << axis;
-        ASSERT_GE(r.stats.depth_complexity_histogram.size(), 3u);
-        EXPECT_EQ(r.stats.depth_complexity_histogram.size(), 3u);
-        EXPECT_EQ(r.stats.depth_complexity_histogram[1], 0u);
+        EXPECT_EQ(r.primary().stats.open_surface_hits, 0u) << axis;
+        ASSERT_GE(r.primary().stats.depth_complexity_histogram.size(), 3u);
+        EXPECT_EQ(r.primary().stats.depth_complexity_histogram.size(), 3u);
+        EXPECT_EQ(r.primary().stats.depth_complexity_histogram[1], 0u);
         for (int y = 0; y < 200; ++y)
             for (int x = 0; x < 200; ++x) {
                 glm::dvec2 w = texelWorld(r, x, y);
@@ -120,7 +120,7 @@ TEST(BakeNested, HollowShellHasFourLayers) {
                                         analytic::sphere(glm::dvec3(0.0), 0.5, 4, /*inward=*/true));
     BakeResult r = bakeMesh(m, 96, 2);
     ASSERT_EQ(r.stack().layers, 4);
-    EXPECT_EQ(r.stats.open_surface_hits, 0u);
+    EXPECT_EQ(r.primary().stats.open_surface_hits, 0u);
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double scale = 1.0 / (2.0 * r.volume.half_size);
     int four = 0;
@@ -148,7 +148,7 @@ TEST(BakeNested, SolidInsideSolidIsTheirUnion) {
                                         analytic::sphere(glm::dvec3(0.0), 0.5, 3));
     BakeResult r = bakeMesh(m, 64, 2);
     EXPECT_EQ(r.stack().layers, 2);
-    EXPECT_EQ(r.stats.max_depth_complexity, 2);
+    EXPECT_EQ(r.primary().stats.max_depth_complexity, 2);
 }
 
 TEST(BakeInterpenetrating, OverlapIsOneIntervalNotTwo) {
@@ -159,7 +159,7 @@ TEST(BakeInterpenetrating, OverlapIsOneIntervalNotTwo) {
                                         analytic::sphere(glm::dvec3(0.4, 0, 0), 0.6, 4));
     BakeResult r = bakeMesh(m, 96, 0);  // bake x: u = y, v = z
     EXPECT_EQ(r.stack().layers, 4);
-    EXPECT_EQ(r.stats.open_surface_hits, 0u);
+    EXPECT_EQ(r.primary().stats.open_surface_hits, 0u);
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double scale = 1.0 / (2.0 * r.volume.half_size);
     int lens = 0, caps = 0;
@@ -220,8 +220,8 @@ TEST(BakeOpen, SingleQuadBecomesAThinShell) {
         s.shell_thickness = 1.5f;
         BakeResult r = bake(m, s);
         ASSERT_EQ(r.stack().layers, 2);
-        EXPECT_EQ(r.stats.open_surface_hits, r.stats.covered_texels);
-        EXPECT_GT(r.stats.covered_texels, 1000u);
+        EXPECT_EQ(r.primary().stats.open_surface_hits, r.primary().stats.covered_texels);
+        EXPECT_GT(r.primary().stats.covered_texels, 1000u);
         const float h = 1.5f / 64.0f, w = float(r.volume.toCube(glm::dvec3(0.0)).z);
         const int x = 32, y = 32;
         ASSERT_EQ(layerCount(r.stack(), x, y), 2);
@@ -246,7 +246,7 @@ TEST(BakeDegenerate, DegenerateTrianglesChangeNothing) {
     m.triangles.push_back({n, n + 1, n});
     m.triangles.push_back({0, 0, 0});
     BakeResult dirty = bakeMesh(m, 64, 2);
-    EXPECT_EQ(dirty.stats.degenerate_triangles, 3u);
+    EXPECT_EQ(dirty.times.degenerate_triangles, 3u);
     EXPECT_EQ(clean.stack().depth, dirty.stack().depth);
 }
 
@@ -260,7 +260,7 @@ TEST(BakeStability, OffsetAndScaleDoNotChangeTheLayers) {
     for (const auto& [scale, offset] : cases) {
         BakeResult r = bakeMesh(analytic::transformed(base, scale, offset), 64, 0);
         ASSERT_EQ(r.stack().layers, ref.stack().layers) << scale;
-        EXPECT_EQ(r.stats.covered_texels, ref.stats.covered_texels) << scale;
+        EXPECT_EQ(r.primary().stats.covered_texels, ref.primary().stats.covered_texels) << scale;
         double worst = 0.0;
         for (size_t i = 0; i < ref.stack().depth.size(); ++i)
             worst = std::max(worst, double(std::fabs(r.stack().depth[i] - ref.stack().depth[i])));
@@ -279,8 +279,8 @@ TEST(BakeLayers, FixedCountTruncatesAndCounts) {
     s.layers = 2;
     BakeResult r = bake(m, s);
     EXPECT_EQ(r.stack().layers, 2);
-    EXPECT_GT(r.stats.truncated_texels, 100u);
-    EXPECT_EQ(r.stats.max_depth_complexity, 4);
+    EXPECT_GT(r.primary().stats.truncated_texels, 100u);
+    EXPECT_EQ(r.primary().stats.max_depth_complexity, 4);
     // The kept interval runs from the outer entry to the outer exit: the outside surfaces survive.
     const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
     const double rc = 1.0 / (2.0 * r.volume.half_size);
@@ -288,7 +288,7 @@ TEST(BakeLayers, FixedCountTruncatesAndCounts) {
     EXPECT_NEAR(r.stack().depth[r.stack().index(1, 32, 32)], c.z + rc, 0.01);
     s.layers = 0;
     s.max_layers = 2;
-    EXPECT_EQ(bake(m, s).stats.truncated_texels, r.stats.truncated_texels);
+    EXPECT_EQ(bake(m, s).primary().stats.truncated_texels, r.primary().stats.truncated_texels);
 }
 
 TEST(BakeAxis, AutoPicksTheAxisWithoutTruncation) {
@@ -300,7 +300,7 @@ TEST(BakeAxis, AutoPicksTheAxisWithoutTruncation) {
     s.max_layers = 2;
     BakeResult r = bake(m, s);
     EXPECT_EQ(int(r.volume.axis), 2);
-    EXPECT_EQ(r.stats.truncated_texels, 0u);
+    EXPECT_EQ(r.primary().stats.truncated_texels, 0u);
     ASSERT_EQ(r.probes.size(), 3u);
     EXPECT_GT(r.probes[0].truncated_texels, 0u);
 }

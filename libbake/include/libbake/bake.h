@@ -72,6 +72,7 @@ struct LayerStack {
     }
 };
 
+// What one bake axis's trace measured (over every frame, or per frame).
 struct BakeStats {
     uint64_t texels = 0;
     uint64_t covered_texels = 0;          // texels whose ray meets the solid
@@ -83,14 +84,18 @@ struct BakeStats {
     uint64_t back_face_first_texels = 0;  // rays whose first crossing is a back face (inside-out meshes)
     int max_depth_complexity = 0;         // most boundaries any texel has (before truncation)
     std::vector<uint64_t> depth_complexity_histogram;  // [k] = texels with k boundaries
+    double trace_seconds = 0.0;  // the full-resolution rays
+};
+
+// What the bake's shared stages took (every axis shares the volume, the BVH and the frames' poses).
+struct BakeTimes {
     size_t degenerate_triangles = 0;
     double volume_seconds = 0.0;      // bounding sphere
     double bvh_seconds = 0.0;         // Embree scene build
     double probe_seconds = 0.0;       // trial bakes for --axis auto
-    double trace_seconds = 0.0;       // the full-resolution rays
     double bvh_update_seconds = 0.0;  // animations: refits (or rebuilds) between frames
     double pose_seconds = 0.0;        // animations: posing frames 1.. (skinning, morphing, reading files)
-    double fill_seconds = 0.0;        // layer stack from the intervals
+    double fill_seconds = 0.0;        // layer stacks from the intervals
 };
 
 struct AxisProbe {
@@ -120,30 +125,34 @@ struct AxesChoice {
     std::string reason;                // one line: why these
 };
 
-// One more bake axis of a multi-axis atlas: its own layer stack per frame and its own statistics.
+// One bake axis: its layer stack per animation frame and its statistics. An atlas has one to three, the
+// primary (the one volume.axis names) first; every axis is this type, none is special beyond its place.
 struct AxisBake {
     Axis axis = Axis::Z;
-    std::vector<LayerStack> frames;
-    BakeStats stats;
-    std::vector<BakeStats> frame_stats;
+    std::vector<LayerStack> frames;      // one per animation frame; a static bake has one
+    BakeStats stats;                     // over all frames
+    std::vector<BakeStats> frame_stats;  // per frame (covered, truncated, complexity, hits, trace time)
+
+    const LayerStack& stack() const { return frames.front(); }
 };
 
 struct BakeResult {
-    Volume volume;
-    std::vector<LayerStack> frames;      // one per animation frame; a static bake has one
-    std::vector<double> frame_times;     // seconds, one per frame (0 for a static bake)
-    BakeStats stats;                     // over all frames
-    std::vector<BakeStats> frame_stats;  // per frame (covered, truncated, complexity, hits, trace time)
-    std::vector<AxisProbe> probes;       // one per axis when the axis was chosen automatically
-    std::vector<AxisBake> more_axes;     // multi-axis atlases: the axes after the primary (volume.axis)
+    Volume volume;                   // volume.axis: the primary axis, axes.front()
+    std::vector<AxisBake> axes;      // every bake axis, the primary first
+    std::vector<double> frame_times;  // seconds, one per frame (0 for a static bake)
+    BakeTimes times;
+    std::vector<AxisProbe> probes;  // one per axis when the axis was chosen automatically
     AxesChoice axes_choice;
     bool has_normals = false;
     bool has_albedo = false;
     float shell_thickness = 0.0f;  // texture units
     double seconds = 0.0;
 
-    LayerStack& stack() { return frames.front(); }
-    const LayerStack& stack() const { return frames.front(); }
+    AxisBake& primary() { return axes.front(); }
+    const AxisBake& primary() const { return axes.front(); }
+    // The primary axis's stack of frame 0 (a static one-axis bake's only stack).
+    const LayerStack& stack() const { return axes.front().frames.front(); }
+    size_t frameCount() const { return axes.front().frames.size(); }
 };
 
 // Throws libbake::Error (Usage for bad settings, TooLarge when the memory estimate exceeds what the

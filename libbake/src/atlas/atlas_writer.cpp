@@ -269,12 +269,14 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
 nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const BakeSettings& s,
                                const SourceInfo& src) {
     // Frames tiled into one atlas (a static bake is one tile without a gutter), the same layout per axis.
-    const int frame_count = int(r.frames.size());
+    const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
-    nlohmann::json files = writeAxisFiles(tmp, r.frames, layout, r, s, "");
+    // Every axis alike; the files after the primary's carry their axis in their names.
+    nlohmann::json files = writeAxisFiles(tmp, r.primary().frames, layout, r, s, "");
     files["axes"] = nlohmann::json::array({files});
-    for (const AxisBake& ab : r.more_axes)
-        files["axes"].push_back(writeAxisFiles(tmp, ab.frames, layout, r, s, std::string(axisName(int(ab.axis))) + "_"));
+    for (size_t k = 1; k < r.axes.size(); ++k)
+        files["axes"].push_back(
+            writeAxisFiles(tmp, r.axes[k].frames, layout, r, s, std::string(axisName(int(r.axes[k].axis))) + "_"));
     nlohmann::json manifest = makeManifest(r, s, src, files, layout);
     std::ofstream mf(tmp / "manifest.json");
     mf << manifest.dump(2) << "\n";
@@ -286,11 +288,10 @@ nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const B
 }  // namespace
 
 uint64_t textureBytes(const BakeResult& r, const BakeSettings& s) {
-    const int frame_count = int(r.frames.size());
+    const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
-    uint64_t bytes = axisTextureBytes(layout.width(), layout.height(), r.stack().layers, r, s);
-    for (const AxisBake& ab : r.more_axes)
-        bytes += axisTextureBytes(layout.width(), layout.height(), ab.frames.front().layers, r, s);
+    uint64_t bytes = 0;
+    for (const AxisBake& ab : r.axes) bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s);
     return bytes;
 }
 

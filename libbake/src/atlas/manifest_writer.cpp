@@ -35,7 +35,7 @@ namespace {
 using nlohmann::json;
 
 json framesJson(const BakeResult& r, const SourceInfo& src, const AtlasLayout& layout) {
-    json frames = {{"count", int(r.frames.size())},
+    json frames = {{"count", int(r.frameCount())},
                    {"grid", {layout.cols, layout.rows}},
                    {"tile_size", layout.tile},
                    {"gutter", layout.gutter},
@@ -45,13 +45,13 @@ json framesJson(const BakeResult& r, const SourceInfo& src, const AtlasLayout& l
                     "(origin + clamp((u, v) * tile_size, 0.5, tile_size - 0.5)) / (atlas width, height)"}};
     if (!src.animation.is_null()) frames["clip"] = src.animation;
     json list = json::array();
-    for (size_t k = 0; k < r.frames.size(); ++k) {
+    for (size_t k = 0; k < r.frameCount(); ++k) {
         const glm::ivec2 o = layout.origin(int(k));
         json f = {{"index", k},
                   {"time", k < r.frame_times.size() ? r.frame_times[k] : 0.0},
                   {"tile", {o.x, o.y, layout.tile, layout.tile}}};
-        if (k < r.frame_stats.size()) {
-            const BakeStats& fs = r.frame_stats[k];
+        if (k < r.primary().frame_stats.size()) {
+            const BakeStats& fs = r.primary().frame_stats[k];
             f["statistics"] = {{"covered_texels", fs.covered_texels},
                                {"truncated_texels", fs.truncated_texels},
                                {"max_depth_complexity", fs.max_depth_complexity},
@@ -124,7 +124,8 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
     }
 }
 
-json statisticsJson(const BakeStats& st) {
+// An axis's statistics; with `times`, the bake's shared stage times beside its trace time.
+json statisticsJson(const BakeStats& st, const BakeTimes& t) {
     return {{"texels", st.texels},
                        {"covered_texels", st.covered_texels},
                        {"hits", st.hits},
@@ -137,13 +138,13 @@ json statisticsJson(const BakeStats& st) {
                        {"widened_intervals", st.widened_intervals},
                        {"back_face_first_texels", st.back_face_first_texels},
                        {"seconds",
-                        {{"volume", st.volume_seconds},
-                         {"bvh", st.bvh_seconds},
-                         {"axis_probe", st.probe_seconds},
+                        {{"volume", t.volume_seconds},
+                         {"bvh", t.bvh_seconds},
+                         {"axis_probe", t.probe_seconds},
                          {"trace", st.trace_seconds},
-                         {"bvh_update", st.bvh_update_seconds},
-                         {"pose", st.pose_seconds},
-                         {"fill", st.fill_seconds}}}};
+                         {"bvh_update", t.bvh_update_seconds},
+                         {"pose", t.pose_seconds},
+                         {"fill", t.fill_seconds}}}};
 }
 
 json probesJson(const std::vector<AxisProbe>& list) {
@@ -166,21 +167,19 @@ json axesJson(Axis bake_axis) {
 // `axis_bakes`: every bake axis's block, the primary (the top-level keys) first.
 json axisBakesJson(const BakeResult& r, const json& files) {
     json list = json::array();
-    auto block = [&](Axis axis, const std::vector<LayerStack>& frames, const BakeStats& st, size_t k) {
-        json b = {{"axis", axisName(int(axis))}, {"axes", axesJson(axis)}, {"layers", {{"count", frames.front().layers}}}};
+    for (size_t k = 0; k < r.axes.size(); ++k) {
+        const AxisBake& ab = r.axes[k];
+        json b = {{"axis", axisName(int(ab.axis))}, {"axes", axesJson(ab.axis)}, {"layers", {{"count", ab.stack().layers}}}};
         const json& f = files["axes"][k];
         for (const char* map : {"depth", "normal", "albedo"})
             if (f.contains(map)) b[map] = {{"files", f[map]}};
         b["bytes"] = f["bytes"];
-        json stats = statisticsJson(st);
+        json stats = statisticsJson(ab.stats, r.times);
         stats.erase("seconds");
-        stats["trace_seconds"] = st.trace_seconds;
+        stats["trace_seconds"] = ab.stats.trace_seconds;
         b["statistics"] = stats;
         list.push_back(b);
-    };
-    block(r.volume.axis, r.frames, r.stats, 0);
-    for (size_t k = 0; k < r.more_axes.size(); ++k)
-        block(r.more_axes[k].axis, r.more_axes[k].frames, r.more_axes[k].stats, k + 1);
+    }
     return list;
 }
 
@@ -228,7 +227,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    {"bytes", src.bytes},
                    {"triangles", src.triangles},
                    {"vertices", src.vertices},
-                   {"degenerate_triangles", r.stats.degenerate_triangles},
+                   {"degenerate_triangles", r.times.degenerate_triangles},
                    {"warnings", src.warnings}};
     if (!src.optics.is_null()) m["optics"] = src.optics;
     m["volume"] = {{"center", vec3(r.volume.sphere.center)},
@@ -260,7 +259,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
          "interval still open where the ray leaves) becomes a solid shell of `thickness` behind the surface; "
          "intervals thinner than `thickness` are widened to it about their middle"}};
     m["frames"] = framesJson(r, src, layout);
-    m["statistics"] = statisticsJson(r.stats);
+    m["statistics"] = statisticsJson(r.primary().stats, r.times);
     m["axis_selection"] = probesJson(r.probes);
     m["axis_bakes"] = axisBakesJson(r, files);
     uint64_t texture = 0, on_disk = 0;

@@ -664,27 +664,15 @@ void traceAxes(const libtrace::Scene& scene, int k, int frame_count, size_t tile
     }
 }
 
-// The primary axis into the result's own fields (what one-axis readers use, its statistics joined with the
-// bake's shared times), the others into more_axes.
+// Every axis's stacks and statistics into the result, the primary first.
 void moveAxes(std::vector<AxisWork>& work, BakeResult& result) {
-    AxisWork& p = work.front();
-    const BakeStats head = result.stats;
-    result.stats = p.stats;
-    result.stats.volume_seconds = head.volume_seconds;
-    result.stats.bvh_seconds = head.bvh_seconds;
-    result.stats.degenerate_triangles = head.degenerate_triangles;
-    result.stats.probe_seconds = head.probe_seconds;
-    result.stats.pose_seconds = head.pose_seconds;
-    result.stats.bvh_update_seconds = head.bvh_update_seconds;
-    result.frames = std::move(p.frames);
-    result.frame_stats = std::move(p.frame_stats);
-    for (size_t a = 1; a < work.size(); ++a) {
+    for (size_t a = 0; a < work.size(); ++a) {
         AxisBake ab;
         ab.axis = Axis(result.axes_choice.axes[a]);
         ab.frames = std::move(work[a].frames);
         ab.stats = work[a].stats;
         ab.frame_stats = std::move(work[a].frame_stats);
-        result.more_axes.push_back(std::move(ab));
+        result.axes.push_back(std::move(ab));
     }
 }
 
@@ -705,13 +693,13 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     const int res = s.resolution;
     const double padding = std::max(double(s.padding_texels) / res, 2.0 * depthQuantum(s.depth_format));
     result.volume = frameVolume(first, frame_count, pose, s, padding, result.axes_choice);
-    result.stats.volume_seconds = secondsSince(stage);
+    result.times.volume_seconds = secondsSince(stage);
 
     stage = std::chrono::steady_clock::now();
     const float shell = result.shell_thickness = s.shell_thickness / float(res);
     auto scene = std::make_unique<libtrace::Scene>(mesh, result.volume.placement(), frame_count > 1 && s.refit);
-    result.stats.bvh_seconds = secondsSince(stage);
-    result.stats.degenerate_triangles = scene->stats().degenerate_triangles;
+    result.times.bvh_seconds = secondsSince(stage);
+    result.times.degenerate_triangles = scene->stats().degenerate_triangles;
 
     stage = std::chrono::steady_clock::now();
     const size_t cap_intervals = size_t(s.layers ? s.layers : s.max_layers) / 2;
@@ -723,7 +711,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
                     : chooseAxis(*scene, primary, shell, cap_intervals, result.probes));
     chooseAxes(int(result.volume.axis), s, result.axes_choice);
     if (s.axes_list.empty() && s.axes_count == 0) checkMemory(s, frame_count, int(result.axes_choice.axes.size()));
-    result.stats.probe_seconds = secondsSince(stage);
+    result.times.probe_seconds = secondsSince(stage);
 
     result.has_normals = s.normals;
     result.has_albedo = s.albedo && mesh.hasColor();
@@ -739,12 +727,12 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
             const auto p0 = std::chrono::steady_clock::now();
             pose(k, *moving);
             const auto b0 = std::chrono::steady_clock::now();
-            result.stats.pose_seconds += std::chrono::duration<double>(b0 - p0).count();
+            result.times.pose_seconds += std::chrono::duration<double>(b0 - p0).count();
             if (s.refit)
                 scene->refit();
             else
                 scene = std::make_unique<libtrace::Scene>(*moving, result.volume.placement());
-            result.stats.bvh_update_seconds += secondsSince(b0);
+            result.times.bvh_update_seconds += secondsSince(b0);
         }
         traceAxes(*scene, k, frame_count, tile_count, s, result.axes_choice.axes, work);
     }
@@ -754,7 +742,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     moveAxes(work, result);
     result.frame_times = times;
     result.frame_times.resize(size_t(frame_count), 0.0);
-    result.stats.fill_seconds = secondsSince(stage);
+    result.times.fill_seconds = secondsSince(stage);
     result.seconds = secondsSince(t0);
     return result;
 }

@@ -50,7 +50,7 @@ BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, s
     BakeResult r = frame_count > 1 ? bakeFrames(frames.first.mesh, frame_count, frames.pose, frames.times, settings)
                                    : bake(frames.first.mesh, settings);
     if (warnings)
-        for (const std::string& w : {insideOutWarning(r.stats), coincidentFacesWarning(r.stats)})
+        for (const std::string& w : {insideOutWarning(r.primary().stats), coincidentFacesWarning(r.primary().stats)})
             if (!w.empty()) warnings->push_back(w);
     return r;
 }
