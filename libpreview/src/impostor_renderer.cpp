@@ -223,7 +223,7 @@ void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>&
         glm::ivec3 t(0);
         for (int c = 0; c < 3; ++c)
             for (int p = 0; p < 3; ++p)
-                if (atlas_.axes[p] == atlas_.bakes[size_t(k)].axes[c]) t[c] = p;
+                if (atlas_.primary().axes[p] == atlas_.bakes[size_t(k)].axes[c]) t[c] = p;
         to_axis.push_back(t);
     }
     const libbake::UnionGrid u = libbake::unionGrid(axes, to_axis, atlas_.resolution, size);
@@ -374,7 +374,7 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     glUniform1f(loc("uRadius"), float(a.radius));
     glUniform1f(loc("uHalfSize"), float(a.half_size));
     glm::mat3 to_uvw(0.0f);
-    for (int k = 0; k < 3; ++k) to_uvw[a.axes[k]][k] = 1.0f;
+    for (int k = 0; k < 3; ++k) to_uvw[a.primary().axes[k]][k] = 1.0f;
     glUniformMatrix3fv(loc("uToUvw"), 1, GL_FALSE, glm::value_ptr(to_uvw));
     // Every bake axis: its layers, where they start in the arrays, the map from the primary axis's (u, v,
     // w) to its own, and its w direction in object space.
@@ -390,7 +390,7 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     glUniform3fv(loc("uAxisW"), 3, glm::value_ptr(w_dir[0]));
     glUniform1iv(loc("uAxisLayers"), 3, glm::value_ptr(axis_layers_));
     glUniform1iv(loc("uAxisBase"), 3, glm::value_ptr(axis_base_));
-    glUniform1i(loc("uLayers"), a.layers);
+    glUniform1i(loc("uLayers"), a.primary().layers);
     glUniform1f(loc("uTexel"), 1.0f / float(a.resolution));
     glUniform1f(loc("uTileSize"), float(a.resolution));
     glUniform1f(loc("uGutter"), float(a.layout.gutter));

@@ -16,8 +16,8 @@ int main(int argc, char** argv) {
         libbake::writeAtlas(argv[2], result, settings, libbake::describeSource(argv[1]));
         const libbake::Atlas atlas = libbake::readAtlas(argv[2]);
         std::printf("baked %zu triangles: %d^2, %d layers along %s, version %s\n", mesh.mesh.triangleCount(),
-                    atlas.resolution, atlas.layers, libbake::axisName(atlas.axes.z), libbake::version());
-        return atlas.resolution == 64 && atlas.layers >= 2 ? 0 : 1;
+                    atlas.resolution, atlas.primary().layers, libbake::axisName(int(atlas.axis())), libbake::version());
+        return atlas.resolution == 64 && atlas.primary().layers >= 2 ? 0 : 1;
     } catch (const libbake::Error& e) {
         std::fprintf(stderr, "consumer: %s\n", e.describe().c_str());
         return 1;

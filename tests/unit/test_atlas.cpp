@@ -47,15 +47,15 @@ TEST(Atlas, ReadsTypedFieldsOfABake) {
     auto b = bakeTo(sphere(glm::dvec3(1.0, 2.0, 3.0), 0.5, 3), 32, "typed");
     const Atlas a = readAtlas(b->dir.string());
     EXPECT_EQ(a.resolution, 32);
-    EXPECT_EQ(a.layers, 2);
+    EXPECT_EQ(a.primary().layers, 2);
     EXPECT_EQ(a.width, 32);
     EXPECT_EQ(a.frameCount(), 1);
     EXPECT_NEAR(a.center.y, 2.0, 1e-3);
     EXPECT_NEAR(a.radius, 0.5, 0.02);
     EXPECT_GE(a.half_size, a.radius);
-    EXPECT_EQ(a.axes, uvwAxes(a.axis()));
-    EXPECT_EQ(a.depth_files.size(), 1u);
-    EXPECT_EQ(a.depth_files[0].layers, (std::vector<int>{0, 1, -1, -1}));
+    EXPECT_EQ(a.primary().axes, uvwAxes(a.axis()));
+    EXPECT_EQ(a.primary().depth_files.size(), 1u);
+    EXPECT_EQ(a.primary().depth_files[0].layers, (std::vector<int>{0, 1, -1, -1}));
     EXPECT_TRUE(a.has_normal);
     EXPECT_FLOAT_EQ(a.optics.ior, 1.5f);
     // The centre maps to the middle of the texture cube, the sphere's top to w or v = 0.5 + R / 2H.

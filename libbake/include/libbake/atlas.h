@@ -97,13 +97,11 @@ struct AtlasAxis {
 struct Atlas {
     std::string dir;
     int version = kManifestVersion;
-    // Volume: p -> t = (p - center) / (2 half_size) + 0.5 per world axis; u = t[axes.x], v = t[axes.y],
-    // w = t[axes.z] (right-handed).
+    // Volume: p -> t = (p - center) / (2 half_size) + 0.5 per world axis; then along a bake axis
+    // u = t[axes.x], v = t[axes.y], w = t[axes.z] (right-handed).
     glm::dvec3 center{0.0};
     double radius = 1.0, half_size = 1.0, padding = 0.0;
-    glm::ivec3 axes{0, 1, 2};
     int resolution = 1;  // texels per side of one frame's tile
-    int layers = 2;      // boundaries per texel
     float sentinel = 1.0f;
     int width = 1, height = 1;  // every image of the atlas
     AtlasLayout layout;         // the frame grid (a static bake: one tile, no gutter)
@@ -111,25 +109,23 @@ struct Atlas {
     bool has_clip = false;
     AtlasClip clip;
     DepthFormat depth_format = DepthFormat::U16;
-    std::vector<MapFile> depth_files;
     bool has_normal = false;
     NormalFormat normal_format = NormalFormat::Oct16;
-    std::vector<MapFile> normal_files;
     bool has_albedo = false;
-    std::vector<MapFile> albedo_files;
-    std::vector<AtlasAxis> bakes;  // every bake axis, the primary (the fields above) first
+    std::vector<AtlasAxis> bakes;  // every bake axis (its axes, layers and files), the primary first
     Optics optics;
     std::string source_file, source_sha1;
     nlohmann::json document;
 
-    Axis axis() const { return Axis(axes.z); }
+    const AtlasAxis& primary() const { return bakes.front(); }
+    Axis axis() const { return primary().axis(); }
     int frameCount() const { return layout.frames; }
     double frameTime(int k) const { return k >= 0 && size_t(k) < times.size() ? times[size_t(k)] : 0.0; }
     // The clip's period: `clip.period` when recorded, else the frames' span plus one frame step.
     double period() const;
     // The frame shown at time t (seconds), wrapping around the period: the last frame at or before t.
     int frameAt(double t) const;
-    // World (object) point -> texture cube coordinates in u, v, w order.
+    // World (object) point -> the primary axis's texture cube coordinates in u, v, w order.
     glm::dvec3 toTexture(const glm::dvec3& p) const;
 };
 

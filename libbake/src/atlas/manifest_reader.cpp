@@ -94,13 +94,14 @@ void readVolume(const Reader& rd, const json& m, Atlas& a) {
     if (!(a.radius > 0.0)) rd.fail("volume.radius", "must be above 0");
     if (!(a.half_size >= a.radius)) rd.fail("volume.half_size", "must be at least volume.radius");
     if (!(a.padding >= 0.0 && a.padding < 0.5)) rd.fail("volume.padding", "must be 0 to 0.5");
-    a.axes = readAxes(rd, m, "axes");
+    a.bakes = {AtlasAxis{}};
+    a.bakes.front().axes = readAxes(rd, m, "axes");
 }
 
 void readFrames(const Reader& rd, const json& m, Atlas& a) {
     a.resolution = rd.integer(m, "resolution", "resolution", 1, 16384);
     const json& layers = rd.object(m, "layers", "layers");
-    a.layers = rd.integer(layers, "count", "layers.count", 1, 64);
+    a.bakes.front().layers = rd.integer(layers, "count", "layers.count", 1, 64);
     if (layers.contains("sentinel") && rd.number(layers["sentinel"], "layers.sentinel") != 1.0)
         rd.fail("layers.sentinel", "must be 1");
     a.width = a.height = a.resolution;
@@ -194,22 +195,16 @@ std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::strin
 void readMaps(const Reader& rd, const json& m, Atlas& a) {
     const std::string df = rd.string(rd.object(m, "depth", "depth"), "format", "depth.format");
     if (!parseDepthFormat(df, a.depth_format)) rd.fail("depth.format", "'" + df + "' is not u8, u16, f16 or f32");
-    a.depth_files = readFiles(rd, m, "depth", "depth", 4, a.layers);
+    AtlasAxis& primary = a.bakes.front();
+    primary.depth_files = readFiles(rd, m, "depth", "depth", 4, primary.layers);
     a.has_normal = m.contains("normal");
     if (a.has_normal) {
         const std::string nf = rd.string(rd.object(m, "normal", "normal"), "format", "normal.format");
         if (!parseNormalFormat(nf, a.normal_format)) rd.fail("normal.format", "'" + nf + "' is not oct16 or xyz8");
-        a.normal_files = readFiles(rd, m, "normal", "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, a.layers);
+        primary.normal_files = readFiles(rd, m, "normal", "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, primary.layers);
     }
     a.has_albedo = m.contains("albedo");
-    if (a.has_albedo) a.albedo_files = readFiles(rd, m, "albedo", "albedo", 1, a.layers);
-    AtlasAxis primary;
-    primary.axes = a.axes;
-    primary.layers = a.layers;
-    primary.depth_files = a.depth_files;
-    primary.normal_files = a.normal_files;
-    primary.albedo_files = a.albedo_files;
-    a.bakes = {primary};
+    if (a.has_albedo) primary.albedo_files = readFiles(rd, m, "albedo", "albedo", 1, primary.layers);
 }
 
 bool sameFiles(const std::vector<MapFile>& x, const std::vector<MapFile>& y) {
@@ -338,6 +333,7 @@ int Atlas::frameAt(double t) const {
 
 glm::dvec3 Atlas::toTexture(const glm::dvec3& p) const {
     const glm::dvec3 t = (p - center) / (2.0 * half_size) + 0.5;
+    const glm::ivec3& axes = primary().axes;
     return {t[axes.x], t[axes.y], t[axes.z]};
 }
 

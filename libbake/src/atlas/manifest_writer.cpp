@@ -428,7 +428,7 @@ std::string describeAtlas(const Atlas& a) {
     }
     const nlohmann::json& sel = sub(m, "axes_selection");
     if (!sel.empty()) o << "  axes: " << get<std::string>(sel, "reason", "?") << "\n";
-    o << "  " << a.resolution << " x " << a.resolution << " texels per axis, " << a.layers
+    o << "  " << a.resolution << " x " << a.resolution << " texels per axis, " << a.primary().layers
       << " depth layers on the primary axis (sentinel " << a.sentinel << ")\n";
     if (a.frameCount() > 1) describeFrames(a, o);
     describeMaps(a, o);
