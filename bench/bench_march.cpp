@@ -51,7 +51,7 @@ Row verify(libpreview::ImpostorRenderer& renderer, const libbake::LoadedMesh& lm
 void compare(const std::string& name, const libbake::LoadedMesh& lm, int res, const libbake::Sphere* sphere = nullptr) {
     libbake::BakeSettings s;
     s.resolution = res;
-    if (sphere) s.has_sphere = true, s.sphere = *sphere;
+    if (sphere) s.sphere = *sphere;
     const libbake::BakeResult r = libbake::bake(lm.mesh, s);
     libbake::SourceInfo src;
     src.path = name;

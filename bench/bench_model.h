@@ -44,7 +44,6 @@ struct BenchModel {
         s.resolution = resolution;
         libbake::parseAxes(axes_arg, s);
         if (sphere) {
-            s.has_sphere = true;
             s.sphere = *sphere;
         }
         libbake::BakeResult r = libbake::bake(loaded.mesh, s);

@@ -140,7 +140,6 @@ libbake::BakeResult bakeOurs(const libbake::LoadedMesh& mesh, int res, const lib
     s = {};
     s.resolution = res;
     if (sphere) {
-        s.has_sphere = true;
         s.sphere = *sphere;
     }
     return libbake::bake(mesh.mesh, s);

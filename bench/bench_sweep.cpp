@@ -54,7 +54,6 @@ void measure(const libbake::LoadedMesh& mesh, const std::string& name, const lib
              libbake::BakeSettings s, const std::vector<libpreview::March>& marches, const libpreview::TextureFilter* filter,
              const std::string& series, libpreview::ReferenceCache& refs, std::vector<Row>& rows) {
     if (sphere) {
-        s.has_sphere = true;
         s.sphere = *sphere;
     }
     const auto t0 = std::chrono::steady_clock::now();

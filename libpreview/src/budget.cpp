@@ -125,7 +125,7 @@ uint64_t Search::lowerBoundBytes(const libbake::BakeSettings& s, int axes) const
         libbake::layoutFrames(frame_count, s.resolution, frame_count > 1 ? s.gutter : 0);
     const uint64_t texels = uint64_t(layout.width()) * uint64_t(layout.height());
     const uint64_t depth = s.depth_format == libbake::DepthFormat::U8 ? 1 : s.depth_format == libbake::DepthFormat::F32 ? 4 : 2;
-    const int layers = s.layers > 0 ? s.layers : 2;
+    const int layers = s.layers.value_or(2);
     return uint64_t(axes) * texels * uint64_t((layers + 3) / 4 * 4) * depth;
 }
 
@@ -140,7 +140,7 @@ std::optional<size_t> Search::trial(libbake::BakeSettings s) {
     std::ostringstream what;
     what << "trial " << trials_.size() + 1 << ": " << s.resolution << "^2, "
          << libbake::axesName(s) << " axes";
-    if (s.layers > 0) what << ", " << s.layers << " layers";
+    if (s.layers) what << ", " << *s.layers << " layers";
     if (!progress(what.str())) throw libbake::Error(libbake::ErrorCode::Cancelled, job_.input, "cancelled");
     s.progress = nullptr;
     std::vector<std::string> warnings;
@@ -346,7 +346,7 @@ BudgetResult Search::run() {
             s.axes_count = a;
             s.axes_list.clear();
         }
-        const int axes = a > 0 ? a : !s.axes_list.empty() ? int(s.axes_list.size()) : std::max(1, s.axes_count);
+        const int axes = a > 0 ? a : !s.axes_list.empty() ? int(s.axes_list.size()) : s.axes_count.value_or(1);
         smallestResolution(s, axes);
     }
     cheaperEncodings();

@@ -98,8 +98,7 @@ TEST(Axes, ThinRodAndPlateSurviveEveryView) {
     // a vertical rod 1.5 texels in radius and a horizontal plate half a texel thick, each verified on its
     // own from the 28 default views at 256^2 (a texel is about 1.9 pixels there).
     BakeSettings s;
-    s.has_sphere = true;
-    s.sphere.radius = 1.0;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
     const double texel = 2.0 / (1.0 - 2.0 * 2.0 / 128.0) / 128.0;
     // The issue asks for IoU >= 0.98 from every view. Measured (worst view, 16 / 64 linear steps): the rod
     // 0.44 / 0.83 with auto's 3 axes (0.61 / 0.71 with one), the plate 0.967 / 0.986 (0.968 / 0.986).

@@ -108,8 +108,7 @@ TEST(March, HierarchicalFindsEveryColumnTheRayCrosses) {
     const double texel = 2.0 / (1.0 - 4.0 / res) / res;
     BakeSettings s;
     s.resolution = res;
-    s.has_sphere = true;
-    s.sphere.radius = 1.0;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
     ASSERT_TRUE(parseAxes("1", s));
     const libtrace::Mesh mesh = analytic::thinParts(texel);
     const BakeResult r = bake(mesh, s);
@@ -180,8 +179,7 @@ TEST(March, SilhouettesAtLeastAsGoodAsADenseLinearMarch) {
     const int res = 96;
     const double texel = 2.0 / (1.0 - 4.0 / res) / res;
     BakeSettings s;
-    s.has_sphere = true;
-    s.sphere.radius = 1.0;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
     struct Case {
         std::string name;
         libtrace::Mesh mesh;
@@ -250,8 +248,7 @@ TEST(March, FramesAtTheAtlasBorderWalkTheirOwnTile) {
     };
     BakeSettings s;
     s.resolution = res;
-    s.has_sphere = true;
-    s.sphere.radius = 1.3;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.3};
     ASSERT_TRUE(parseAxes("1", s));
     const BakeResult r = bakeFrames(rest, 6, pose, {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}, s);
     const fs::path dir = fs::temp_directory_path() / ("impostor-march3-" + std::to_string(getpid()));

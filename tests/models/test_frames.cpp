@@ -142,7 +142,6 @@ TEST(Frames, SequenceFramesEqualStaticBakesOfEachFile) {
     ASSERT_EQ(r.primary().frames.size(), 4u);
     for (int k = 0; k < 4; ++k) {
         BakeSettings one = s;
-        one.has_sphere = true;
         one.sphere = r.volume.sphere;
         one.axis = int(r.volume.axis);
         one.layers = r.stack().layers;

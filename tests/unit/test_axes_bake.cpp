@@ -86,7 +86,7 @@ TEST(AxesBake, AnAnimationIsJudgedOnEveryFrame) {
 TEST(AxesBake, AxesSettingsAreParsedAndChecked) {
     BakeSettings s;
     EXPECT_TRUE(parseAxes("auto", s));
-    EXPECT_EQ(s.axes_count, 0);
+    EXPECT_FALSE(s.axes_count.has_value());
     EXPECT_TRUE(parseAxes("3", s));
     EXPECT_EQ(s.axes_count, 3);
     EXPECT_TRUE(parseAxes("z,x", s));

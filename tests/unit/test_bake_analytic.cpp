@@ -16,7 +16,7 @@ BakeResult bakeMesh(const libtrace::Mesh& m, int res, int axis, int layers = 0,
     BakeSettings s;
     s.resolution = res;
     s.axis = axis;
-    s.layers = layers;
+    if (layers) s.layers = layers;  // 0: auto
     s.depth_format = f;
     return bake(m, s);
 }
@@ -286,7 +286,7 @@ TEST(BakeLayers, FixedCountTruncatesAndCounts) {
     const double rc = 1.0 / (2.0 * r.volume.half_size);
     EXPECT_NEAR(r.stack().depth[r.stack().index(0, 32, 32)], c.z - rc, 0.01);
     EXPECT_NEAR(r.stack().depth[r.stack().index(1, 32, 32)], c.z + rc, 0.01);
-    s.layers = 0;
+    s.layers.reset();
     s.max_layers = 2;
     EXPECT_EQ(bake(m, s).primary().stats.truncated_texels, r.primary().stats.truncated_texels);
 }
@@ -315,7 +315,7 @@ TEST(BakeSettingsCheck, RejectsBadValues) {
     s.resolution = 16;
     s.layers = 3;
     EXPECT_THROW(bake(m, s), Error);
-    s.layers = 0;
+    s.layers.reset();
     s.max_layers = 1;
     EXPECT_THROW(bake(m, s), Error);
     s.max_layers = 8;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <glm/glm.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,20 +17,20 @@
 namespace libbake {
 
 struct BakeSettings {
-    int resolution = 512;  // texels per side of every layer texture (1 to 16384)
-    int layers = 0;        // 0: auto, the depth complexity the asset has (in pairs) capped by max_layers;
-                           // otherwise a fixed, even count (2 to 64)
-    int max_layers = 8;    // cap for auto layers (even, 2 to 64)
-    int axis = -1;         // bake axis: 0 x, 1 y, 2 z, -1 auto: among the axes that cover at least half
-                           // the texels the best one does, fewest truncated texels, then lowest depth
-                           // complexity (trial bakes at probe_resolution; an animation's summed over
-                           // up to 8 frames spread over it); with several axes the first (primary) one
+    int resolution = 512;       // texels per side of every layer texture (1 to 16384)
+    std::optional<int> layers;  // a fixed, even count (2 to 64); unset: auto, the depth complexity the
+                                // asset has (in pairs) capped by max_layers
+    int max_layers = 8;         // cap for auto layers (even, 2 to 64)
+    std::optional<int> axis;    // bake axis: 0 x, 1 y, 2 z; unset: auto, among the axes that cover at least
+                                // 90 % of the texels the best one does, fewest truncated texels, then lowest
+                                // depth complexity (trial bakes at probe_resolution; an animation's summed
+                                // over up to 8 frames spread over it); with several axes the first (primary)
     // Bake axes (a Layered Depth Cube: one layer stack per axis, one volume and frame layout for all).
     // axes_list: exactly these (distinct, the first one primary; `axis` must be unset or the first);
     // otherwise axes_count 1 to 3 (the primary, then the axes that most reduce the low-density share), or
-    // 0, auto: add axes while the chosen ones would sample more than `low_density_limit` of what a view
+    // unset, auto: add axes while the chosen ones would sample more than `low_density_limit` of what a view
     // along x, y or z sees (over every frame) at less than half density (AxesChoice).
-    int axes_count = 0;
+    std::optional<int> axes_count;
     std::vector<int> axes_list;
     double low_density_limit = 0.02;
     bool normals = true;   // per-layer normal maps
@@ -45,8 +46,7 @@ struct BakeSettings {
     bool reproducible = false;     // the manifest without times and dates: the same input and settings
                                    // give the same bytes on every run and thread count
     int gutter = 2;                // animations: empty texels around each frame's tile in the atlas
-    bool has_sphere = false;       // use `sphere` as the volume instead of fitting one
-    Sphere sphere;
+    std::optional<Sphere> sphere;  // the volume's sphere; unset: fitted to the mesh (every frame's)
     // Called now and then from worker threads (serialised): stage name and fraction done in [0, 1].
     // Returning false cancels the bake: it stops soon after and throws Error Cancelled.
     std::function<bool(const std::string& stage, double fraction)> progress;

@@ -119,12 +119,12 @@ void checkRanges(const BakeSettings& s) {
     auto usage = [](const std::string& why) { throw Error(ErrorCode::Usage, "", why); };
     if (s.resolution < 1 || s.resolution > 16384)
         usage("resolution " + std::to_string(s.resolution) + " is out of range (1 to 16384)");
-    if (s.layers != 0 && (s.layers < 2 || s.layers > 64 || s.layers % 2))
-        usage("layers " + std::to_string(s.layers) + " must be auto or an even count from 2 to 64");
+    if (s.layers && (*s.layers < 2 || *s.layers > 64 || *s.layers % 2))
+        usage("layers " + std::to_string(*s.layers) + " must be auto or an even count from 2 to 64");
     if (s.max_layers < 2 || s.max_layers > 64 || s.max_layers % 2)
         usage("the layer cap " + std::to_string(s.max_layers) + " must be an even count from 2 to 64");
-    if (s.axis < -1 || s.axis > 2) usage("axis must be auto, x, y or z");
-    if (s.axes_count < 0 || s.axes_count > 3) usage("the axis count must be auto, 1, 2 or 3");
+    if (s.axis && (*s.axis < 0 || *s.axis > 2)) usage("axis must be auto, x, y or z");
+    if (s.axes_count && (*s.axes_count < 1 || *s.axes_count > 3)) usage("the axis count must be auto, 1, 2 or 3");
     if (s.axes_list.size() > 3) usage("at most three bake axes (x, y, z)");
     for (size_t k = 0; k < s.axes_list.size(); ++k) {
         if (s.axes_list[k] < 0 || s.axes_list[k] > 2) usage("bake axes must be x, y or z");
@@ -132,8 +132,8 @@ void checkRanges(const BakeSettings& s) {
             if (s.axes_list[j] == s.axes_list[k])
                 usage(std::string("the axis list names ") + axisName(s.axes_list[k]) + " twice");
     }
-    if (!s.axes_list.empty() && s.axis >= 0 && s.axis != s.axes_list.front())
-        usage(std::string("the primary axis ") + axisName(s.axis) + " is not the first of the axis list " +
+    if (!s.axes_list.empty() && s.axis && *s.axis != s.axes_list.front())
+        usage(std::string("the primary axis ") + axisName(*s.axis) + " is not the first of the axis list " +
               axesName(s));
     if (!(s.low_density_limit >= 0.0 && s.low_density_limit <= 1.0))
         usage("the low-density share must be 0 to 1");
@@ -192,7 +192,7 @@ LayerStack tileFrames(const std::vector<LayerStack>& frames, const AtlasLayout& 
 
 uint64_t estimateBakeBytes(const BakeSettings& s, int frames, int axes) {
     const uint64_t texels = uint64_t(s.resolution) * uint64_t(s.resolution);
-    const uint64_t cap = uint64_t(s.layers ? s.layers : s.max_layers);
+    const uint64_t cap = uint64_t(s.layers.value_or(s.max_layers));
     // Intervals held while tracing (assume the cap is reached), the layer stack, the encoded images.
     const uint64_t tracing = texels * (cap / 2) * sizeof(StoredInterval) + texels * sizeof(uint16_t);
     const uint64_t stack = texels * cap * (sizeof(float) + sizeof(glm::vec3) + sizeof(glm::vec4));
@@ -211,7 +211,7 @@ void checkMemory(const BakeSettings& s, int frames, int axes) {
                     "a " + std::to_string(s.resolution) + "^2 bake" +
                         (axes > 1 ? " along " + std::to_string(axes) + " axes" : std::string()) +
                         (frames > 1 ? " of " + std::to_string(frames) + " frames" : std::string()) +
-                        " with up to " + std::to_string(s.layers ? s.layers : s.max_layers) +
+                        " with up to " + std::to_string(s.layers.value_or(s.max_layers)) +
                         " layers needs about " + std::to_string(need >> 20) + " MiB; " +
                         std::to_string(have >> 20) +
                         " MiB are available (lower the resolution or the layer cap" +
@@ -223,7 +223,7 @@ void checkMemory(const BakeSettings& s, int frames, int axes) {
 void validateSettings(const BakeSettings& s, int frames) {
     checkRanges(s);
     // Auto axes are checked again once chosen (the count is known only then).
-    checkMemory(s, frames, s.axes_list.empty() ? std::max(1, s.axes_count) : int(s.axes_list.size()));
+    checkMemory(s, frames, s.axes_list.empty() ? s.axes_count.value_or(1) : int(s.axes_list.size()));
 }
 
 BakeResult bake(const libtrace::Mesh& mesh, const BakeSettings& s) {
@@ -277,7 +277,7 @@ Volume frameVolume(const libtrace::Mesh& first, int frame_count,
                    const std::function<void(int, libtrace::Mesh&)>& pose, const BakeSettings& s, double padding,
                    AxesChoice& survey) {
     const bool decide = s.axes_list.empty() && s.axes_count != 1;
-    const bool bounds = !s.has_sphere && frame_count > 1;
+    const bool bounds = !s.sphere && frame_count > 1;
     addOrientation(first, survey);
     survey.frames_surveyed = 1;
     libtrace::Mesh all;
@@ -301,7 +301,7 @@ Volume frameVolume(const libtrace::Mesh& first, int frame_count,
         }
     }
     finishSurvey(survey);
-    if (s.has_sphere) return makeVolume(s.sphere, padding);
+    if (s.sphere) return makeVolume(*s.sphere, padding);
     return makeVolume(boundingSphere(bounds ? all : first), padding);
 }
 
@@ -314,10 +314,10 @@ void chooseAxes(int primary, const BakeSettings& s, AxesChoice& c) {
         c.reason = "the axes asked for";
         return;
     }
-    c.automatic = s.axes_count == 0;
+    c.automatic = !s.axes_count;
     c.axes = {primary};
     int set = 1 << primary;
-    while (c.axes.size() < 3 && (c.automatic ? c.low_share[set] > c.limit : int(c.axes.size()) < s.axes_count)) {
+    while (c.axes.size() < 3 && (c.automatic ? c.low_share[set] > c.limit : int(c.axes.size()) < *s.axes_count)) {
         int best = -1;
         for (int a : {2, 1, 0})
             if (!(set & (1 << a)) && (best < 0 || c.low_share[set | (1 << a)] < c.low_share[set | (1 << best)]))
@@ -332,7 +332,7 @@ void chooseAxes(int primary, const BakeSettings& s, AxesChoice& c) {
             << 100.0 * c.low_share[set] << "% of what a view along x, y or z sees below half density (limit "
             << 100.0 * c.limit << "%" << (c.axes.size() == 3 ? "; three axes leave none" : "") << ")";
     else
-        why << s.axes_count << (s.axes_count == 1 ? " axis" : " axes") << " asked for; they leave "
+        why << *s.axes_count << (*s.axes_count == 1 ? " axis" : " axes") << " asked for; they leave "
             << 100.0 * c.low_share[set] << "% of what a view along x, y or z sees below half density";
     c.reason = why.str();
 }
@@ -395,7 +395,7 @@ int pickAxis(const std::vector<AxisProbe>& probes) {
 
 int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, float shell, size_t cap_intervals,
                std::vector<AxisProbe>& probes) {
-    if (s.axis >= 0) return s.axis;
+    if (s.axis) return *s.axis;
     const int pres = std::min(s.resolution, std::max(8, s.probe_resolution));
     for (int a = 0; a < 3; ++a) probes.push_back(probeAxis(scene, a, pres, shell, cap_intervals, s));
     return pickAxis(probes);
@@ -419,7 +419,7 @@ int chooseAxisOverFrames(std::unique_ptr<libtrace::Scene>& scene, libtrace::Mesh
                          int frame_count, const std::function<void(int, libtrace::Mesh&)>& pose,
                          const libtrace::Placement& placement, const BakeSettings& s, float shell,
                          size_t cap_intervals, std::vector<AxisProbe>& probes) {
-    if (s.axis >= 0 || frame_count < 2) return chooseAxis(*scene, s, shell, cap_intervals, probes);
+    if (s.axis || frame_count < 2) return chooseAxis(*scene, s, shell, cap_intervals, probes);
     const int pres = std::min(s.resolution, std::max(8, s.probe_resolution));
     probes.clear();
     for (int a = 0; a < 3; ++a) {
@@ -562,7 +562,7 @@ int layerCount(const std::vector<std::vector<TileData>>& frame_tiles, const Bake
             }
     stats.max_depth_complexity = maxc;
     stats.depth_complexity_histogram = histogram;
-    return s.layers ? s.layers : std::min(s.max_layers, std::max(2, maxc));
+    return s.layers ? *s.layers : std::min(s.max_layers, std::max(2, maxc));
 }
 
 // A texel's intervals cut down to `max_iv`, closing the smallest gaps first (fitIntervals), with the
@@ -702,7 +702,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     result.times.degenerate_triangles = scene->stats().degenerate_triangles;
 
     stage = std::chrono::steady_clock::now();
-    const size_t cap_intervals = size_t(s.layers ? s.layers : s.max_layers) / 2;
+    const size_t cap_intervals = size_t(s.layers.value_or(s.max_layers)) / 2;
     BakeSettings primary = s;
     if (!s.axes_list.empty()) primary.axis = s.axes_list.front();
     result.volume.axis =
@@ -710,7 +710,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
                                            shell, cap_intervals, result.probes)
                     : chooseAxis(*scene, primary, shell, cap_intervals, result.probes));
     chooseAxes(int(result.volume.axis), s, result.axes_choice);
-    if (s.axes_list.empty() && s.axes_count == 0) checkMemory(s, frame_count, int(result.axes_choice.axes.size()));
+    if (s.axes_list.empty() && !s.axes_count) checkMemory(s, frame_count, int(result.axes_choice.axes.size()));
     result.times.probe_seconds = secondsSince(stage);
 
     result.has_normals = s.normals;

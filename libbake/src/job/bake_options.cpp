@@ -80,9 +80,9 @@ std::vector<BakeOption> makeTable() {
                2, 64),
         [](BakeJob& j, const OptionValue& v) {
             if (!v.automatic && int(v.number) % 2) usage("--layers", "must be auto or an even count from 2 to 64");
-            j.settings.layers = v.automatic ? 0 : int(v.number);
+            j.settings.layers = v.automatic ? std::optional<int>() : int(v.number);
         },
-        [](const BakeJob& j) { return j.settings.layers ? json(j.settings.layers) : json("auto"); });
+        [](const BakeJob& j) { return j.settings.layers ? json(*j.settings.layers) : json("auto"); });
     add(ranged(row("max-layers", OptionKind::Int, "N", "Cap for --layers auto (even)"), 2, 64),
         [](BakeJob& j, const OptionValue& v) {
             if (int(v.number) % 2) usage("--max-layers", "must be an even count from 2 to 64");
@@ -93,9 +93,9 @@ std::vector<BakeOption> makeTable() {
                     "Bake axis: auto (fewest truncated texels, then lowest depth complexity), x, y or z"),
                 {"auto", "x", "y", "z"}),
         [](BakeJob& j, const OptionValue& v) {
-            j.settings.axis = v.text == "x" ? 0 : v.text == "y" ? 1 : v.text == "z" ? 2 : -1;
+            j.settings.axis = v.text == "x" ? 0 : v.text == "y" ? 1 : v.text == "z" ? 2 : std::optional<int>();
         },
-        [](const BakeJob& j) { return j.settings.axis < 0 ? json("auto") : json(axisName(j.settings.axis)); });
+        [](const BakeJob& j) { return j.settings.axis ? json(axisName(*j.settings.axis)) : json("auto"); });
     add(row("axes", OptionKind::Text, "auto|1|2|3|LIST",
             "Bake axes (a Layered Depth Cube): auto (add axes while more than " +
                 std::to_string(int(std::lround(100.0 * BakeSettings{}.low_density_limit))) +
@@ -459,7 +459,7 @@ json requestJson(const BakeJob& job) {
 
 bool parseAxes(const std::string& text, BakeSettings& s) {
     if (text == "auto") {
-        s.axes_count = 0;
+        s.axes_count.reset();
         s.axes_list.clear();
         return true;
     }
@@ -481,7 +481,7 @@ bool parseAxes(const std::string& text, BakeSettings& s) {
 }
 
 std::string axesName(const BakeSettings& s) {
-    if (s.axes_list.empty()) return s.axes_count ? std::to_string(s.axes_count) : std::string("auto");
+    if (s.axes_list.empty()) return s.axes_count ? std::to_string(*s.axes_count) : std::string("auto");
     std::string out;
     for (int a : s.axes_list) out += (out.empty() ? "" : ",") + std::string(axisName(a));
     return out;
