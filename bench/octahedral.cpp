@@ -7,7 +7,7 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <string>
 
-#include "gl_program.h"  // libpreview's GL helpers
+#include "gl/gl_program.h"  // libpreview's GL helpers
 #include "libbake/encoding.h"
 #include "libbake/error.h"
 #include "libtrace/reference_render.h"

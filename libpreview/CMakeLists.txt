@@ -2,10 +2,8 @@
 # Shaders stay readable files (the reference users port to an engine) and are compiled into the library at
 # build time, so it runs from any folder.
 set(SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/shaders.h)
-set(SHADER_SOURCES shaders/impostor.vert shaders/impostor.frag shaders/impostor_sampling.glsl
-                   shaders/impostor_traversal.glsl shaders/impostor_axes.glsl shaders/impostor_modes.glsl
-                   shaders/impostor_pyramid.glsl shaders/mesh.vert shaders/mesh.frag
-                   ${PROJECT_SOURCE_DIR}/libtrace/include/libtrace/shading.glsl)
+file(GLOB SHADER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*)
+list(APPEND SHADER_SOURCES ${PROJECT_SOURCE_DIR}/libtrace/include/libtrace/shading.glsl)
 set(SHADER_INCLUDE_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders|${PROJECT_SOURCE_DIR}/libtrace/include/libtrace")
 add_custom_command(
     OUTPUT ${SHADER_HEADER}
@@ -16,11 +14,16 @@ add_custom_command(
     DEPENDS ${SHADER_SOURCES} embed_shaders.cmake
     COMMENT "Embedding impostor shaders" VERBATIM)
 
-add_library(libpreview src/budget.cpp src/gl_context.cpp src/impostor_renderer.cpp src/mesh_renderer.cpp src/scene.cpp src/verify_atlas.cpp ${SHADER_HEADER})
+# Sources by concern: gl/ (the context and program helpers), render/ (the impostor and triangle renderers,
+# the shader contract, the atlas's textures), verify/ (cameras and scenes, verifyAtlas), budget/ (the
+# --screen-size search).
+file(GLOB_RECURSE IMPOSTOR_PREVIEW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(SORT IMPOSTOR_PREVIEW_SOURCES)
+add_library(libpreview ${IMPOSTOR_PREVIEW_SOURCES} ${SHADER_HEADER})
 add_library(impostor::preview ALIAS libpreview)
 set_target_properties(libpreview PROPERTIES OUTPUT_NAME impostor_preview EXPORT_NAME preview)
 target_include_directories(libpreview PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(libpreview PUBLIC libbake libtrace PRIVATE OSMesa::OSMesa)
 target_compile_options(libpreview PRIVATE ${IMPOSTOR_WARNINGS})

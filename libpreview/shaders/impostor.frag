@@ -1,66 +1,55 @@
 #version 450 core
-// True Impostors fragment shader (Risser 2007, section 3, cells E-H), the reference to port. One file
-// for the GPU, four to read: the `// @include` lines below are replaced by the files they name when the
+// True Impostors fragment shader (Risser 2007, section 3, cells E-H), the reference to port. One source for
+// the GPU, several to read: the `// @include` lines below are replaced by the files they name when the
 // library is built (libpreview/embed_shaders.cmake; an engine can paste them in the same order):
-// shading.glsl (libtrace/include/libtrace: Lambert, Schlick, the environments, shared with the C++ reference
-// renderer), impostor_sampling.glsl, impostor_traversal.glsl, impostor_axes.glsl (multi-axis atlases),
-// impostor_modes.glsl.
+// impostor_uniforms.glsl (the uniform blocks and texture units, mirrored in C++), shading.glsl
+// (libtrace/include/libtrace: Lambert, Schlick, the environments, shared with the C++ reference renderer),
+// impostor_sampling.glsl (the frame's tile, filtered reads, the inside test, the boundary normal),
+// impostor_pyramid.glsl (the hierarchical march's walk), impostor_traversal.glsl (clipping, the segment
+// search, bisection, solving a crossing), impostor_axes.glsl (multi-axis atlases), impostor_modes.glsl
+// (shadows, the mirror's bounce, refraction).
+//
+// The renderer #defines ahead of this file: IMPOSTOR_MODE (0 opaque, 1 reflective, 2 translucent),
+// IMPOSTOR_SHADOWS, IMPOSTOR_SMOOTH (the smooth filter), IMPOSTOR_AXES (1 to 3), IMPOSTOR_MARCH (1 the
+// hierarchical march, the default; 0 the paper's linear one) and IMPOSTOR_INSTRUMENT (1 in the preview: the
+// fetch counter and the outputs verify compares; a port compiles 0: one colour output and the depth).
 //
 // The atlas: depth layers in increasing w, four per RGBA slice of uDepth, unused ones 1.0. A point
 // (u, v, w) is inside the solid iff an odd number of layers at (u, v) are below w.
 //
-// The ray is clipped to the bounding sphere and cut into uLinearSteps equal segments. Where the paper
-// point-samples the inside test at each step (and so misses anything thinner than a step: cards,
-// leaves, thin shells), each segment here is tested against the texel column under its midpoint as a
-// whole: it hits if it starts inside or a layer lies within the w range it spans, or if it ends inside
-// (two column reads per step where the paper makes one). If the first such segment ends inside, it is bisected uBinarySteps times on the inside test;
-// either way the entry is then solved exactly on the layer it crosses (as parallax occlusion mapping
-// intersects its height samples). An entry through a column's side rather than a layer (a wall parallel
-// to w, which no layer stores) takes its normal from the inside test's gradient across neighbours.
-// That is the one-axis march; multi-axis atlases (IMPOSTOR_AXES 2 or 3) march and shade as
-// impostor_axes.glsl describes, every axis's layers in the same texture arrays.
+// The ray is clipped to the bounding sphere (and, hierarchically, to the cube). The default march walks the
+// occupancy pyramid top-down, skips empty blocks whole and hands each voxel that may hold solid to the exact
+// column test; the linear march cuts the ray into uLinearSteps equal segments instead. Either way, where the
+// paper point-samples the inside test (and so misses anything thinner than a step: cards, leaves, thin
+// shells), each segment is tested against the texel column under its midpoint as a whole: it hits if it
+// starts inside or a layer lies within the w range it spans, or if it ends inside. A segment that ends
+// inside is bisected uBinarySteps times on the inside test; the entry is then solved exactly on the layer
+// it crosses (as parallax occlusion mapping intersects its height samples). An entry through a column's
+// side rather than a layer (a wall parallel to w, which no layer stores) takes its normal from the
+// enclosing interval's normals or the inside test's gradient across neighbours. Multi-axis atlases
+// (IMPOSTOR_AXES 2 or 3) march and shade as impostor_axes.glsl describes, every axis's layers in the same
+// texture arrays.
 
 in vec3 vOrigin;
 in vec3 vDir;
 flat in mat4 vModel;
 flat in int vFrame;
 
-uniform sampler2DArray uDepth;     // ceil(L / 4) slices, RGBA = 4 layers
-uniform sampler2DArray uNormal;    // L slices, RGB = object-space unit normal
-uniform sampler2DArray uAlbedo;    // L slices, RGBA = linear albedo
-uniform int uLayers;               // L
-uniform bool uHasNormal;
-uniform bool uHasAlbedo;
-uniform int uLinearSteps;
-uniform int uBinarySteps;
-uniform float uSphereRadius;       // bounding sphere radius in texture units, centred at 0.5
-uniform mat3 uToUvw;               // world axes -> (u, v, w); its transpose maps back
-uniform vec3 uCenter;
-uniform float uHalfSize;
-uniform mat4 uViewProj;
-uniform vec3 uEye;
-uniform vec3 uViewDir;
-uniform bool uOrtho;
-uniform vec3 uLight;               // towards the light, world, unit
-uniform float uAmbient;
+// @include impostor_uniforms.glsl
+
 // Specialisations, #defined by the renderer ahead of this file (each variant compiles only its own code).
 const bool uShadows = IMPOSTOR_SHADOWS != 0;  // self-shadowing: march from the hit towards the light (paper, section 3)
 const int uMode = IMPOSTOR_MODE;              // 0 opaque, 1 reflective (mirror tinted by albedo, one bounce in
                                               // the volume), 2 translucent (refraction through every layer crossed)
-uniform bool uFresnel;             // reflective: Schlick blend between the lit surface and the reflection
-uniform int uShadowSteps;
-uniform float uIor;                // translucent: index of refraction inside the solid
-uniform int uMaxBounces;           // translucent: surface events (refractions, total reflections) at most
-uniform vec3 uAbsorption;          // translucent: Beer-Lambert coefficient per world unit, per channel
-uniform bool uHasEnvMap;           // an equirectangular environment image instead of the procedural one
-uniform sampler2D uEnvMap;
 
 layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha 1
+#if IMPOSTOR_INSTRUMENT
+// The preview's own outputs, what verify compares with the reference renderer (a port leaves them out).
 layout(location = 1) out vec4 outSurface;   // world distance from the eye, world normal
 layout(location = 2) out vec4 outAlbedo;    // linear albedo
 layout(location = 3) out vec4 outFlags;     // r: 1 where self-shadowed
 layout(location = 4) out vec4 outPath;      // translucent: world direction leaving the volume, distance inside
-
+#endif
 
 // @include shading.glsl
 // @include impostor_sampling.glsl
@@ -115,12 +104,15 @@ bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
     return true;
 }
 
+#if IMPOSTOR_INSTRUMENT
 // With uCountFetches every fragment adds its texture reads to its pixel (rays that miss included).
-layout(r32ui) uniform uimage2D uFetchImage;
-uniform bool uCountFetches;
+layout(binding = 0, r32ui) uniform uimage2D uFetchImage;
 void countFetches() {
     if (uCountFetches) imageAtomicAdd(uFetchImage, ivec2(gl_FragCoord.xy), uint(gFetches));
 }
+#else
+void countFetches() {}
+#endif
 
 void main() {
     vec3 d = vDir;
@@ -140,19 +132,24 @@ void main() {
     if (dot(n, viewRay) > 0.0) n = -n;                   // face the viewer
     // (translucent: nothing lit to shadow)
     bool shadowed = uShadows && uMode != 2 && dot(n, uLight) > 0.0 && inShadow(p, n);
+#if IMPOSTOR_INSTRUMENT
     outFlags = vec4(shadowed ? 1.0 : 0.0, 0.0, 0.0, 1.0);
+#endif
     vec3 lit = shadowed ? albedo.rgb * uAmbient : lambert(albedo.rgb, n, uLight, uAmbient);
     if (uMode == 1) {
         vec3 reflected = reflectedColor(p, n, viewRay, normalMatrix);
         lit = uFresnel ? mix(lit, reflected, schlick(dot(n, -viewRay))) : albedo.rgb * reflected;
     }
-    outPath = vec4(0.0);
-    if (uMode == 2) lit = refractedColor(p, d, n, albedo.rgb, outPath);
+    vec4 path = vec4(0.0);
+    if (uMode == 2) lit = refractedColor(p, d, n, albedo.rgb, path);
 
     outColor = vec4(linearToSrgb(lit), 1.0);
     float dist = uOrtho ? dot(world - uEye, uViewDir) : length(world - uEye);
+#if IMPOSTOR_INSTRUMENT
+    outPath = path;
     outSurface = vec4(dist, n);
     outAlbedo = albedo;
+#endif
     vec4 clip = uViewProj * vec4(world, 1.0);
     gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
     countFetches();

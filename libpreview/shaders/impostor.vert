@@ -13,14 +13,7 @@ layout(location = 0) in vec2 aCorner;         // (-1,-1) .. (1,1)
 layout(location = 1) in mat4 aModel;          // instance transform (object -> world), locations 1-4
 layout(location = 5) in float aFrame;         // animation frame: which tile of the atlas
 
-uniform mat4 uViewProj;
-uniform vec3 uEye;                            // world
-uniform vec3 uViewDir;                        // world, unit: the camera's forward (orthographic rays)
-uniform bool uOrtho;
-uniform vec3 uCenter;                         // atlas volume centre, object space
-uniform float uRadius;                        // bounding sphere radius, object space
-uniform float uHalfSize;                      // cube half-size H, object space
-uniform mat3 uToUvw;                          // permutes world axes into (u, v, w)
+// @include impostor_uniforms.glsl
 
 out vec3 vOrigin;                             // texture space
 out vec3 vDir;                                // texture space

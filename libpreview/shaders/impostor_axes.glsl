@@ -113,7 +113,7 @@ bool insideAxis(int k, vec3 p) {
 float facingAxis(int k, vec3 q, int layer) {
     if (!uHasNormal || layer < 0) return 1.0;
     vec3 n = normalAt(q.xy, uAxisBase[k] + layer);
-    return dot(n, n) > 0.25 ? abs(dot(normalize(n), uAxisW[k])) : 1.0;
+    return dot(n, n) > 0.25 ? abs(dot(normalize(n), uAxisW[k].xyz)) : 1.0;
 }
 
 void decideAxis(int k, vec3 p, inout bool ins, inout int axis, inout float best) {
@@ -242,7 +242,7 @@ void surfaceAxis(int k, vec3 p, vec3 view, float dist, int layer, float dmin, in
     int l = uAxisBase[k] + layer;
     vec3 nk = uHasNormal ? normalAt(q.xy, l) : vec3(0.0);
     bool stored = dot(nk, nk) > 0.25;
-    float facing = stored ? abs(dot(normalize(nk), uAxisW[k])) : 1.0;
+    float facing = stored ? abs(dot(normalize(nk), uAxisW[k].xyz)) : 1.0;
     float w = (1.0 - (dist - dmin) / uTexel) * (facing * facing + 0.01);
     if (stored) n += w * faceforward(normalize(nk), view, normalize(nk));
     albedo += w * (uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(q.xy), float(l)), 0.0) : vec4(1.0));

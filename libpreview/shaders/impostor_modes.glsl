@@ -1,4 +1,4 @@
-// Impostor shader, part 3 of 3: the modes (included by impostor.frag): the shadow march, the mirror's
+// Impostor shader: the modes (included by impostor.frag): the shadow march, the mirror's
 // bounce and the refraction through every boundary. p: the hit in texture space; n: its world normal,
 // facing the viewer.
 

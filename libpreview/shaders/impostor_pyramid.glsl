@@ -10,8 +10,6 @@
 // pyramid: one texel read per axis and block. Nothing the ray passes through is left untested: a part
 // thinner than a voxel is found in the voxel it lies in.
 
-uniform sampler2DArray uPyramid;  // RGBA16, slice frame * uAxes + k: (min, max, min, max) of w per block
-uniform int uPyramidTop;          // its top level: one block covers the tile
 
 // The ray o + t d clipped to the atlas's cube [0, 1]^3 (nothing is baked outside it): false when it misses.
 bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) {
@@ -28,7 +26,7 @@ bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) {
 bool blockMeets(int k, int level, ivec3 c, vec3 a, vec3 b) {
     ivec3 ck = k == 0 ? c : ivec3(uAxisPerm[k] * vec3(c) + 0.5);  // a permutation of the block's index
     vec4 r = texelFetch(uPyramid, ivec3(ck.xy, vFrame * uAxes + k), level);
-    gFetches++;
+    IMPOSTOR_FETCH();
     float za = k == 0 ? a.z : axisPoint(k, a).z, zb = k == 0 ? b.z : axisPoint(k, b).z;
     float lo = min(za, zb), hi = max(za, zb);
     return (r.x <= hi && lo <= r.y) || (r.z <= hi && lo <= r.w);
@@ -36,14 +34,11 @@ bool blockMeets(int k, int level, ivec3 c, vec3 a, vec3 b) {
 
 // Multi-axis atlases: from level uUnionLevel up, whether any axis marks the block, one read (a 3D grid per
 // frame, stacked along w; libbake::unionGrid).
-uniform sampler3D uUnion;
-uniform int uUnionLevel;  // 99: no grid (one axis, or too many frames)
-uniform int uUnionSize;   // its side at uUnionLevel
 
 bool blockMayHit(int level, ivec3 c, vec3 a, vec3 b) {
     if (uAxes > 1 && level >= uUnionLevel) {
         int k = level - uUnionLevel;
-        gFetches++;
+        IMPOSTOR_FETCH();
         return texelFetch(uUnion, ivec3(c.xy, c.z + vFrame * (uUnionSize >> k)), k).r > 0.5;
     }
     if (blockMeets(0, level, c, a, b)) return true;

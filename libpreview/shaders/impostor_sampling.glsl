@@ -1,11 +1,5 @@
-// Impostor shader, part 1 of 3: sampling the atlas (included by impostor.frag). Texture space is the
+// Impostor shader: sampling the atlas (included by impostor.frag). Texture space is the
 // atlas's unit cube: (u, v) picks a texel column of the current frame's tile, w a depth along the bake axis.
-
-uniform float uTexel;              // one texel in texture units (1 / resolution)
-uniform float uTileSize;           // texels per side of a frame's tile
-uniform float uGutter;             // empty texels around each tile
-uniform int uGridCols;             // tiles per atlas row
-uniform vec2 uAtlasSize;           // atlas width, height in texels
 
 // Animation frames are tiles of one atlas: map the cube's (u, v) into this instance's frame and clamp to
 // the tile's texel centres, so neither filtering nor the side-wall taps read a neighbouring frame.
@@ -14,7 +8,14 @@ vec2 atlasUv(vec2 uv) {
     return (origin + clamp(uv * uTileSize, vec2(0.5), vec2(uTileSize - 0.5))) / uAtlasSize;
 }
 
-int gFetches = 0;  // texture reads of the march (depth slices, pyramid blocks): the fetch count's unit
+// IMPOSTOR_INSTRUMENT (the preview's, 0 for a port): count the march's texture reads (depth slices, pyramid
+// blocks), the unit of `preview --steps` and verify's fetches_mean.
+#if IMPOSTOR_INSTRUMENT
+int gFetches = 0;
+#define IMPOSTOR_FETCH() gFetches++
+#else
+#define IMPOSTOR_FETCH()
+#endif
 
 const bool uSmooth = IMPOSTOR_SMOOTH != 0;  // topology-aware bilinear depths and normals (see depthSlice)
 
@@ -24,10 +25,6 @@ void footprint(vec2 uv, out ivec2 i0, out vec2 f) {
     i0 = ivec2(floor(x));
     f = x - floor(x);
 }
-
-uniform usampler2D uSmoothMask;        // bit s: the footprint at this texel agrees on slice s's layers
-uniform sampler2DArray uDepthLinear;   // uDepth and uNormal through a bilinear sampler
-uniform sampler2DArray uNormalLinear;
 
 // Whether the four texels around uv agree on slice s's topology: the same layers present, each within
 // 32 texels of depth across them (precomputed per footprint when the atlas is loaded).
@@ -43,12 +40,10 @@ bool smoothAt(vec2 uv, int s) {
 // on the solid's topology: the staircase of nearest depths becomes the continuous surface it samples,
 // while silhouettes and depth discontinuities stay sharp.
 vec4 depthSlice(vec2 uv, int s) {
-    gFetches++;
+    IMPOSTOR_FETCH();
     if (uSmooth && smoothAt(uv, s)) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
 }
-
-uniform float uNormalLod;  // the normals' mip level (0: as baked; k: each texel the mean of 2^k x 2^k)
 
 // Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths.
 vec3 normalAt(vec2 uv, int layer) {
@@ -61,10 +56,6 @@ vec3 normalAt(vec2 uv, int layer) {
 // k's from layer uAxisBase[k] (a multiple of 4) on. The march runs in the primary axis's texture space;
 // axis k sees the point p at uAxisPerm[k] * p (a permutation: the cube maps onto itself).
 const int uAxes = IMPOSTOR_AXES;
-uniform int uAxisLayers[3];   // layers of each bake axis
-uniform int uAxisBase[3];     // its first layer in uDepth (slice uAxisBase / 4), uNormal and uAlbedo
-uniform mat3 uAxisPerm[3];    // primary (u, v, w) -> axis k's (u, v, w); the identity for k = 0
-uniform vec3 uAxisW[3];       // axis k's w direction in object space
 
 vec3 axisPoint(int k, vec3 p) { return k == 0 ? p : uAxisPerm[k] * p; }
 

@@ -1,4 +1,4 @@
-// Impostor shader, part 2 of 3: traversal (included by impostor.frag). Rays in texture space against the
+// Impostor shader: traversal (included by impostor.frag). Rays in texture space against the
 // layers: clipped to the bounding sphere, cut into linear segments each tested against the column under its
 // midpoint, the first hit bisected, then solved exactly on the layer it crosses.
 

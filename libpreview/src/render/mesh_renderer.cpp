@@ -7,7 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "gl_program.h"
+#include "gl/gl_program.h"
 #include "libbake/encoding.h"
 #include "shaders.h"  // generated: kMeshVert, kMeshFrag
 

@@ -11,7 +11,9 @@
 #include "libbake/atlas.h"
 #include "libbake/layer_filters.h"
 #include "libbake/error.h"
-#include "gl_program.h"
+#include "gl/gl_program.h"
+#include "render/atlas_textures.h"
+#include "render/shader_contract.h"
 #include "shaders.h"  // generated: kImpostorVert, kImpostorFrag
 
 namespace libpreview {
@@ -58,6 +60,7 @@ bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFil
 
 struct ImpostorRenderer::Gl {
     GLuint program = 0, vao = 0, quad = 0, instances = 0;
+    GLuint view_block = 0, atlas_block = 0;  // the contract's two uniform buffers (render/shader_contract.h)
     GLuint depth_tex = 0, normal_tex = 0, albedo_tex = 0, env_tex = 0, smooth_mask = 0, linear_sampler = 0;
     GLuint pyramid[3] = {0, 0, 0};  // occupancy pyramids per TextureFilter (what a read reaches), built on first use
     GLuint union_grid[3] = {0, 0, 0};  // multi-axis: their union as 3D grids (libbake::unionGrid), per filter
@@ -67,13 +70,14 @@ struct ImpostorRenderer::Gl {
     int fb_w = 0, fb_h = 0;
 
     ~Gl() {
-        GLuint tex[] = {depth_tex, normal_tex, albedo_tex, env_tex,    smooth_mask, color,   surface,
-                        albedo,    flags,      path,       zbuffer,    pyramid[0],  pyramid[1], pyramid[2], fetches, union_grid[0], union_grid[1], union_grid[2]};
-        glDeleteTextures(18, tex);
+        const GLuint tex[] = {depth_tex,  normal_tex, albedo_tex, env_tex,       smooth_mask,   color,
+                              surface,    albedo,     flags,      path,          zbuffer,       pyramid[0],
+                              pyramid[1], pyramid[2], fetches,    union_grid[0], union_grid[1], union_grid[2]};
+        glDeleteTextures(GLsizei(std::size(tex)), tex);
         if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
-        GLuint bufs[] = {quad, instances};
-        glDeleteBuffers(2, bufs);
+        const GLuint bufs[] = {quad, instances, view_block, atlas_block};
+        glDeleteBuffers(GLsizei(std::size(bufs)), bufs);
         if (vao) glDeleteVertexArrays(1, &vao);
         for (const auto& [key, p] : variants) glDeleteProgram(p);
     }
@@ -89,12 +93,13 @@ struct ImpostorRenderer::Gl {
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
         const size_t eol = frag.find('\n');
-        frag.insert(eol + 1, "#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
+        frag.insert(eol + 1, "#define IMPOSTOR_INSTRUMENT 1\n#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
                                  std::to_string(shadows ? 1 : 0) + "\n#define IMPOSTOR_SMOOTH " +
                                  std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
                                  "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
                                  "\n");
         const GLuint p = linkProgram(kImpostorVert, "impostor.vert", frag.c_str(), "impostor.frag", "impostor shaders");
+        contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
         return p;
     }
@@ -131,37 +136,6 @@ struct ImpostorRenderer::Gl {
 
 ImpostorRenderer::ImpostorRenderer(const std::string& dir) : ImpostorRenderer(libbake::readAtlas(dir)) {}
 
-namespace {
-
-// Every bake axis's layers in one stack (the texture arrays the shader reads): axis k's layers start at
-// base[k], a multiple of 4 so that each depth slice (4 layers) belongs to one axis; the gaps hold the
-// sentinel. One axis: its stack as it is.
-libbake::LayerStack joinAxes(const libbake::Atlas& a, glm::ivec3& layers, glm::ivec3& base) {
-    libbake::LayerStack joined = libbake::readAtlasLayers(a, 0);
-    layers = glm::ivec3(joined.layers, 0, 0);
-    base = glm::ivec3(0);
-    for (size_t k = 1; k < a.bakes.size(); ++k) {
-        const libbake::LayerStack st = libbake::readAtlasLayers(a, k);
-        const int at = (joined.layers + 3) / 4 * 4;
-        const size_t plane = size_t(st.width) * size_t(st.height);
-        layers[int(k)] = st.layers;
-        base[int(k)] = at;
-        joined.layers = at + st.layers;
-        joined.depth.resize(plane * size_t(at), 1.0f);
-        joined.depth.insert(joined.depth.end(), st.depth.begin(), st.depth.end());
-        if (!joined.normal.empty()) {
-            joined.normal.resize(plane * size_t(at), 0u);
-            joined.normal.insert(joined.normal.end(), st.normal.begin(), st.normal.end());
-        }
-        if (!joined.albedo.empty()) {
-            joined.albedo.resize(plane * size_t(at), 0u);
-            joined.albedo.insert(joined.albedo.end(), st.albedo.begin(), st.albedo.end());
-        }
-    }
-    return joined;
-}
-
-}  // namespace
 
 ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)) {
     axis_count_ = std::max(1, int(atlas_.bakes.size()));
@@ -245,82 +219,6 @@ void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>&
     gl_->union_size = size;
 }
 
-namespace {
-
-// An RGBA (or sRGB) 2D array texture of `count` slices, clamped at the edges.
-void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum format, GLenum type, const void* data) {
-    glGenTextures(1, &tex);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
-    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, w, h, count);
-    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, w, h, count, format, type, data);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-}
-
-// Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
-// Depths as the files store them: 16-bit unsigned normalised where the atlas is u8 or u16 (exact, half the
-// memory traffic of floats: the march is bound by it), else 32-bit floats.
-void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format) {
-    const size_t plane = size_t(st.width) * size_t(st.height);
-    const int slices = (st.layers + 3) / 4;
-    auto at = [&](int l, size_t i) { return (size_t(l / 4) * plane + i) * 4 + size_t(l % 4); };
-    if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
-        std::vector<uint16_t> depth(plane * 4 * size_t(slices), 65535);
-        for (int l = 0; l < st.layers; ++l)
-            for (size_t i = 0; i < plane; ++i) depth[at(l, i)] = libbake::toUnorm16(st.depth[size_t(l) * plane + i]);
-        makeArray(tex, GL_RGBA16, st.width, st.height, slices, GL_RGBA, GL_UNSIGNED_SHORT, depth.data());
-        return;
-    }
-    std::vector<float> depth(plane * 4 * size_t(slices), 1.0f);
-    for (int l = 0; l < st.layers; ++l)
-        for (size_t i = 0; i < plane; ++i) depth[at(l, i)] = st.depth[size_t(l) * plane + i];
-    makeArray(tex, GL_RGBA32F, st.width, st.height, slices, GL_RGBA, GL_FLOAT, depth.data());
-}
-
-// The smooth filter's footprints (libbake::smoothFootprints) and the bilinear sampler it reads through.
-void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::LayerStack& st) {
-    const std::vector<uint16_t> mask = libbake::smoothFootprints(st);
-    glGenTextures(1, &mask_tex);
-    glBindTexture(GL_TEXTURE_2D, mask_tex);
-    glTexStorage2D(GL_TEXTURE_2D, 1, GL_R16UI, st.width, st.height);
-    // Rows of 2-byte texels are packed tightly: with GL's default 4-byte row alignment an odd width read
-    // past the mask's end (AddressSanitizer, March.* on a 3-texel-wide atlas) and skewed its rows.
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, st.width, st.height, GL_RED_INTEGER, GL_UNSIGNED_SHORT, mask.data());
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glGenSamplers(1, &sampler);
-    glSamplerParameteri(sampler, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-    glSamplerParameteri(sampler, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glSamplerParameteri(sampler, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glSamplerParameteri(sampler, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-}
-
-// Normals: level 0 as baked, then libbake's normal mip levels (for --normal-lod, the paper's remedy).
-// Returns the number of levels.
-int uploadNormals(GLuint& tex, const libbake::LayerStack& st) {
-    const std::vector<std::vector<glm::vec3>> mips = libbake::normalMipLevels(st, 6);
-    const int levels = 1 + int(mips.size());
-    glGenTextures(1, &tex);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
-    glTexStorage3D(GL_TEXTURE_2D_ARRAY, levels, GL_RGBA16F, st.width, st.height, st.layers);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    for (int k = 0; k < levels; ++k) {
-        const int w = std::max(1, st.width >> k), h = std::max(1, st.height >> k);
-        const size_t count = size_t(w) * size_t(h) * size_t(st.layers);
-        std::vector<float> n(count * 4, 0.0f);
-        for (size_t i = 0; i < count; ++i) {
-            const glm::vec3 v = k == 0 ? st.normalAt(i) : mips[size_t(k - 1)][i];
-            n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
-        }
-        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, st.layers, GL_RGBA, GL_FLOAT, n.data());
-    }
-    return levels;
-}
-
-}  // namespace
 
 void ImpostorRenderer::upload(const libbake::LayerStack& st) {
     Gl& g = *gl_;
@@ -357,64 +255,84 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st) {
 
 ImpostorRenderer::~ImpostorRenderer() = default;
 
+namespace {
+
+// A uniform buffer of `bytes`, made on first use, filled and bound at its binding point.
+void fillBlock(GLuint& buffer, GLuint binding, const void* data, size_t bytes) {
+    if (!buffer) {
+        glGenBuffers(1, &buffer);
+        glBindBuffer(GL_UNIFORM_BUFFER, buffer);
+        glBufferData(GL_UNIFORM_BUFFER, GLsizeiptr(bytes), nullptr, GL_DYNAMIC_DRAW);
+    }
+    glBindBuffer(GL_UNIFORM_BUFFER, buffer);
+    glBufferSubData(GL_UNIFORM_BUFFER, 0, GLsizeiptr(bytes), data);
+    glBindBufferBase(GL_UNIFORM_BUFFER, binding, buffer);
+}
+
+}  // namespace
+
 void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOptions& o) {
     const libbake::Atlas& a = atlas_;
     const libtrace::Lighting& li = o.lighting;
-    auto loc = [&](const char* n) { return glGetUniformLocation(gl_->program, n); };
     glm::dvec3 right, up, forward;
     cam.basis(right, up, forward);
+    contract::ViewBlock v{};
     // Camera-relative: the eye at the origin (every instance's transform has the eye subtracted in double
     // on the CPU, see render()), so an asset a million units out draws as one at the origin does.
-    const glm::mat4 vp(cam.projection() * cam.view() * glm::translate(glm::dmat4(1.0), cam.eye));
-    glUniformMatrix4fv(loc("uViewProj"), 1, GL_FALSE, glm::value_ptr(vp));
-    glUniform3fv(loc("uEye"), 1, glm::value_ptr(glm::vec3(0.0f)));
-    glUniform3fv(loc("uViewDir"), 1, glm::value_ptr(glm::vec3(forward)));
-    glUniform1i(loc("uOrtho"), cam.ortho);
-    glUniform3fv(loc("uCenter"), 1, glm::value_ptr(glm::vec3(0.0f)));  // folded into each instance's transform
-    glUniform1f(loc("uRadius"), float(a.radius));
-    glUniform1f(loc("uHalfSize"), float(a.half_size));
+    v.view_proj = glm::mat4(cam.projection() * cam.view() * glm::translate(glm::dmat4(1.0), cam.eye));
+    v.eye = glm::vec3(0.0f);
+    v.ambient = li.ambient;
+    v.view_dir = glm::vec3(forward);
+    v.ortho = cam.ortho;
+    v.light = glm::normalize(li.light_dir);
+    v.ior = li.ior;
+    v.absorption = li.absorption;
+    v.max_bounces = std::clamp(li.max_bounces, 1, 64);
+    v.linear_steps = std::max(1, o.linear_steps);
+    v.binary_steps = std::max(0, o.binary_steps);
+    v.shadow_steps = std::max(1, o.shadow_steps);
+    v.fresnel = li.fresnel;
+    v.has_env_map = li.environment_map != nullptr;
+    v.normal_lod = std::clamp(o.normal_lod, 0.0f, float(std::max(0, normal_levels_ - 1)));
+    v.union_level = gl_->union_grid[int(o.filter)] ? gl_->union_level : 99;
+    v.union_size = gl_->union_size;
+    v.count_fetches = o.count_fetches;
+    fillBlock(gl_->view_block, contract::kViewBinding, &v, sizeof v);
+
+    contract::AtlasBlock t{};
     glm::mat3 to_uvw(0.0f);
     for (int k = 0; k < 3; ++k) to_uvw[a.primary().axes[k]][k] = 1.0f;
-    glUniformMatrix3fv(loc("uToUvw"), 1, GL_FALSE, glm::value_ptr(to_uvw));
+    t.to_uvw = contract::Mat3(to_uvw);
     // Every bake axis: its layers, where they start in the arrays, the map from the primary axis's (u, v,
     // w) to its own, and its w direction in object space.
-    glm::mat3 perm[3] = {glm::mat3(1.0f), glm::mat3(1.0f), glm::mat3(1.0f)};
-    glm::vec3 w_dir[3] = {glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
-    for (size_t k = 0; k < a.bakes.size() && k < 3; ++k) {
-        glm::mat3 to_k(0.0f);
-        for (int c = 0; c < 3; ++c) to_k[a.bakes[k].axes[c]][c] = 1.0f;
-        perm[k] = to_k * glm::transpose(to_uvw);
-        w_dir[k][a.bakes[k].axes.z] = 1.0f;
+    for (size_t k = 0; k < 3; ++k) {
+        glm::mat3 perm(1.0f);
+        glm::vec3 w_dir(0.0f);
+        if (k < a.bakes.size()) {
+            glm::mat3 to_k(0.0f);
+            for (int c = 0; c < 3; ++c) to_k[a.bakes[k].axes[c]][c] = 1.0f;
+            perm = to_k * glm::transpose(to_uvw);
+            w_dir[a.bakes[k].axes.z] = 1.0f;
+        }
+        t.axis_perm[k] = contract::Mat3(perm);
+        t.axis_w[k] = glm::vec4(w_dir, 0.0f);
     }
-    glUniformMatrix3fv(loc("uAxisPerm"), 3, GL_FALSE, glm::value_ptr(perm[0]));
-    glUniform3fv(loc("uAxisW"), 3, glm::value_ptr(w_dir[0]));
-    glUniform1iv(loc("uAxisLayers"), 3, glm::value_ptr(axis_layers_));
-    glUniform1iv(loc("uAxisBase"), 3, glm::value_ptr(axis_base_));
-    glUniform1i(loc("uLayers"), a.primary().layers);
-    glUniform1f(loc("uTexel"), 1.0f / float(a.resolution));
-    glUniform1f(loc("uTileSize"), float(a.resolution));
-    glUniform1f(loc("uGutter"), float(a.layout.gutter));
-    glUniform1i(loc("uGridCols"), a.layout.cols);
-    glUniform2f(loc("uAtlasSize"), float(a.width), float(a.height));
-    glUniform1i(loc("uHasNormal"), has_normal_);
-    glUniform1i(loc("uHasAlbedo"), has_albedo_);
-    glUniform1i(loc("uLinearSteps"), std::max(1, o.linear_steps));
-    glUniform1i(loc("uBinarySteps"), std::max(0, o.binary_steps));
-    glUniform1f(loc("uSphereRadius"), float(a.radius / (2.0 * a.half_size)) * 1.0001f);
-    glUniform3fv(loc("uLight"), 1, glm::value_ptr(glm::normalize(li.light_dir)));
-    glUniform1f(loc("uAmbient"), li.ambient);
-    glUniform1f(loc("uIor"), li.ior);
-    glUniform1i(loc("uMaxBounces"), std::clamp(li.max_bounces, 1, 64));
-    glUniform3fv(loc("uAbsorption"), 1, glm::value_ptr(li.absorption));
-    glUniform1i(loc("uFresnel"), li.fresnel);
-    glUniform1i(loc("uShadowSteps"), std::max(1, o.shadow_steps));
-    const float normal_lod = std::clamp(o.normal_lod, 0.0f, float(std::max(0, normal_levels_ - 1)));
-    glUniform1f(loc("uNormalLod"), normal_lod);
-    glUniform1i(loc("uHasEnvMap"), li.environment_map != nullptr);
-    glUniform1i(loc("uPyramidTop"), pyramid_levels_ - 1);
-    glUniform1i(loc("uUnionLevel"), gl_->union_grid[int(o.filter)] ? gl_->union_level : 99);
-    glUniform1i(loc("uUnionSize"), gl_->union_size);
-    glUniform1i(loc("uCountFetches"), o.count_fetches);
+    t.axis_layers = glm::ivec4(axis_layers_, 0);
+    t.axis_base = glm::ivec4(axis_base_, 0);
+    t.center = glm::vec3(0.0f);  // folded into each instance's transform
+    t.radius = float(a.radius);
+    t.atlas_size = glm::vec2(float(a.width), float(a.height));
+    t.half_size = float(a.half_size);
+    t.sphere_radius = float(a.radius / (2.0 * a.half_size)) * 1.0001f;
+    t.texel = 1.0f / float(a.resolution);
+    t.tile_size = float(a.resolution);
+    t.gutter = float(a.layout.gutter);
+    t.grid_cols = a.layout.cols;
+    t.layers = a.primary().layers;
+    t.has_normal = has_normal_;
+    t.has_albedo = has_albedo_;
+    t.pyramid_top = pyramid_levels_ - 1;
+    fillBlock(gl_->atlas_block, contract::kAtlasBinding, &t, sizeof t);
 }
 
 // The environment image: uploaded once per map (RGB32F, u repeats, v clamps, bilinear).
@@ -436,47 +354,35 @@ void ImpostorRenderer::uploadEnvironment(const libtrace::EnvironmentMap* env) {
 
 void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     Gl& g = *gl_;
-    auto loc = [&](const char* n) { return glGetUniformLocation(g.program, n); };
+    auto bind = [](contract::Unit unit, GLenum target, GLuint tex) {
+        glActiveTexture(GLenum(GL_TEXTURE0 + unit));
+        glBindTexture(target, tex);
+    };
     const bool bilinear = o.filter == TextureFilter::Bilinear;
     const GLenum filter = bilinear ? GL_LINEAR : GL_NEAREST;
-    const GLuint tex[3] = {g.depth_tex, g.normal_tex, g.albedo_tex};
-    const char* names[3] = {"uDepth", "uNormal", "uAlbedo"};
-    for (int t = 0; t < 3; ++t) {
-        glActiveTexture(GLenum(GL_TEXTURE0 + t));
-        glBindTexture(GL_TEXTURE_2D_ARRAY, tex[t]);
-        if (tex[t]) {
-            // The normals' mip levels are read only through --normal-lod (textureLod with that level).
-            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER,
-                            t == 1 ? (bilinear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST) : filter);
-            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
-        }
-        glUniform1i(loc(names[t]), t);
+    const std::pair<contract::Unit, GLuint> layers[] = {
+        {contract::kDepth, g.depth_tex}, {contract::kNormal, g.normal_tex}, {contract::kAlbedo, g.albedo_tex}};
+    for (const auto& [unit, tex] : layers) {
+        bind(unit, GL_TEXTURE_2D_ARRAY, tex);
+        if (!tex) continue;
+        // The normals' mip levels are read only through --normal-lod (textureLod with that level).
+        const bool normals = unit == contract::kNormal;
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER,
+                        normals ? (bilinear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST) : filter);
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
     }
     const libtrace::EnvironmentMap* env = o.lighting.environment_map.get();
     uploadEnvironment(env);
-    glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, env ? g.env_tex : 0);
-    glUniform1i(loc("uEnvMap"), 3);
+    bind(contract::kEnvMap, GL_TEXTURE_2D, env ? g.env_tex : 0);
     // The smooth filter: the same depth and normal textures through a bilinear sampler, and the mask.
-    glActiveTexture(GL_TEXTURE4);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, g.depth_tex);
-    glBindSampler(4, g.linear_sampler);
-    glUniform1i(loc("uDepthLinear"), 4);
-    glActiveTexture(GL_TEXTURE5);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, g.normal_tex);
-    glBindSampler(5, g.linear_sampler);
-    glUniform1i(loc("uNormalLinear"), 5);
-    glActiveTexture(GL_TEXTURE6);
-    glBindTexture(GL_TEXTURE_2D, g.smooth_mask);
-    glUniform1i(loc("uSmoothMask"), 6);
-    glActiveTexture(GL_TEXTURE7);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, g.pyramid[int(o.filter)]);
-    glUniform1i(loc("uPyramid"), 7);
-    glActiveTexture(GL_TEXTURE8);
-    glBindTexture(GL_TEXTURE_3D, g.union_grid[int(o.filter)]);
-    glUniform1i(loc("uUnion"), 8);
-    glBindImageTexture(0, g.fetches, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
-    glUniform1i(loc("uFetchImage"), 0);
+    bind(contract::kDepthLinear, GL_TEXTURE_2D_ARRAY, g.depth_tex);
+    glBindSampler(contract::kDepthLinear, g.linear_sampler);
+    bind(contract::kNormalLinear, GL_TEXTURE_2D_ARRAY, g.normal_tex);
+    glBindSampler(contract::kNormalLinear, g.linear_sampler);
+    bind(contract::kSmoothMask, GL_TEXTURE_2D, g.smooth_mask);
+    bind(contract::kPyramid, GL_TEXTURE_2D_ARRAY, g.pyramid[int(o.filter)]);
+    bind(contract::kUnion, GL_TEXTURE_3D, g.union_grid[int(o.filter)]);
+    glBindImageTexture(contract::kFetchImageUnit, g.fetches, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
 }
 
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,

@@ -1,0 +1,61 @@
+// Impostor shader: the contract between a renderer and the shaders (included by impostor.vert and
+// impostor.frag before anything else). Two std140 uniform blocks and a fixed texture unit per sampler; the
+// C++ mirror is libpreview/src/shader_contract.h (a struct per block whose size and member offsets are
+// checked against the linked program, and the unit table), so a member added here and not there fails at
+// link, not on the screen. A port fills the same two blocks and binds the same units.
+
+// Per draw: the camera, the light and the mode's parameters, the march's settings.
+layout(std140, binding = 0) uniform ImpostorView {
+    mat4 uViewProj;            // world (eye-relative) -> clip
+    vec3 uEye;                 // world; the origin when drawing camera-relative
+    float uAmbient;            // Lambert's ambient term
+    vec3 uViewDir;             // world, unit: the camera's forward (orthographic rays)
+    bool uOrtho;
+    vec3 uLight;               // towards the light, world, unit
+    float uIor;                // translucent: index of refraction inside the solid
+    vec3 uAbsorption;          // translucent: Beer-Lambert coefficient per world unit, per channel
+    int uMaxBounces;           // translucent: surface events (refractions, total reflections) at most
+    int uLinearSteps;          // linear march: steps through the bounding sphere
+    int uBinarySteps;          // bisection steps where a crossing is bracketed
+    int uShadowSteps;          // linear march: steps of the shadow march
+    bool uFresnel;             // reflective: Schlick blend between the lit surface and the reflection
+    bool uHasEnvMap;           // an equirectangular environment image instead of the procedural one
+    float uNormalLod;          // the normals' mip level (0: as baked; k: each texel the mean of 2^k x 2^k)
+    int uUnionLevel;           // multi-axis: the union grid's first level (99: no grid for this filter)
+    int uUnionSize;            // its side at that level
+    bool uCountFetches;        // IMPOSTOR_INSTRUMENT: add each fragment's texture reads to its pixel
+    int uViewPad0, uViewPad1, uViewPad2;
+};
+
+// Per atlas: the volume, the frame grid, the bake axes and what the shader reads where.
+layout(std140, binding = 1) uniform ImpostorAtlas {
+    mat3 uToUvw;               // world axes -> the primary axis's (u, v, w); its transpose maps back
+    mat3 uAxisPerm[3];         // primary (u, v, w) -> axis k's (u, v, w); the identity for k = 0
+    vec4 uAxisW[3];            // xyz: axis k's w direction in object space
+    ivec4 uAxisLayers;         // layers of each bake axis (x, y, z: axes 0, 1, 2)
+    ivec4 uAxisBase;           // each axis's first layer in uDepth (slice uAxisBase / 4), uNormal and uAlbedo
+    vec3 uCenter;              // atlas volume centre, object space (0 when folded into the instances)
+    float uRadius;             // bounding sphere radius, object space
+    vec2 uAtlasSize;           // atlas width, height in texels
+    float uHalfSize;           // cube half-size H, object space
+    float uSphereRadius;       // bounding sphere radius in texture units, centred at 0.5
+    float uTexel;              // one texel in texture units (1 / resolution)
+    float uTileSize;           // texels per side of a frame's tile
+    float uGutter;             // empty texels around each tile
+    int uGridCols;             // tiles per atlas row
+    int uLayers;               // the primary axis's layers (one-axis atlases)
+    bool uHasNormal;
+    bool uHasAlbedo;
+    int uPyramidTop;           // the occupancy pyramid's top level: one block covers the tile
+};
+
+// The textures, each at its unit.
+layout(binding = 0) uniform sampler2DArray uDepth;         // ceil(L / 4) slices, RGBA = 4 layers
+layout(binding = 1) uniform sampler2DArray uNormal;        // L slices, RGB = object-space unit normal
+layout(binding = 2) uniform sampler2DArray uAlbedo;        // L slices, RGBA = linear albedo
+layout(binding = 3) uniform sampler2D uEnvMap;             // equirectangular environment
+layout(binding = 4) uniform sampler2DArray uDepthLinear;   // uDepth through a bilinear sampler (smooth filter)
+layout(binding = 5) uniform sampler2DArray uNormalLinear;  // uNormal through a bilinear sampler
+layout(binding = 6) uniform usampler2D uSmoothMask;        // bit s: the footprint here agrees on slice s's layers
+layout(binding = 7) uniform sampler2DArray uPyramid;       // RGBA16, slice frame * axes + k: (min, max, min, max) of w
+layout(binding = 8) uniform sampler3D uUnion;              // multi-axis: the pyramids' union, frames along w
