@@ -42,8 +42,8 @@ Row verify(libpreview::ImpostorRenderer& renderer, const libbake::LoadedMesh& lm
         row.p95 = std::max(row.p95, m.depth_error_p95);
         row.normal = std::max(row.normal, m.normal_error_median_deg);
         row.albedo = std::min(row.albedo, m.albedo_psnr_db);
-        row.fetches += m.steps_mean / double(v.views.size());
-        row.most = std::max(row.most, m.steps_max);
+        row.fetches += m.fetches_mean / double(v.views.size());
+        row.most = std::max(row.most, m.fetches_max);
     }
     return row;
 }

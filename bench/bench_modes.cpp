@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
             double ms = 0.0;
             const libpreview::PreviewFrame f = timedRender(renderer, cam, o, ms);
             if (opaque_ms == 0.0) opaque_ms = ms;
-            const libtrace::Frame ref = libtrace::renderReference(scene, cam, o.lighting);
+            const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, o.lighting);
             const libbake::ViewMetrics e = libbake::compareFrames(ref, f.frame, renderer.radius());
             std::printf("| %s | %.1f | %.2fx | %.4f | %.1f | %.1f |\n", m.name, ms, ms / opaque_ms, e.iou,
                         e.color_psnr_db, e.image_psnr_db);

@@ -90,7 +90,7 @@ double cubeAgreement(libpreview::ImpostorRenderer& rc, const libtrace::Mesh& cub
     libtrace::Scene cube_scene(cube, libtrace::Placement{rc.center(), 1.0 / rc.radius(), {}});
     libtrace::Camera cc = libtrace::Camera::orbit(rc.center(), 20.0, 35.0, 3.0 * rc.radius());
     cc.width = cc.height = 160;
-    const libtrace::Frame cref = libtrace::renderReference(cube_scene, cc, glass.lighting);
+    const libtrace::GBuffer cref = libtrace::renderReference(cube_scene, cc, glass.lighting);
     const libpreview::PreviewFrame ci = rc.render(cc, {libpreview::Instance{}}, glass);
     size_t both = 0, close = 0;
     for (size_t i = 0; i < cref.size(); ++i) {

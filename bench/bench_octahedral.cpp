@@ -104,7 +104,7 @@ GroupFigures summarise(const std::string& group, const std::vector<libbake::View
 
 // The share of pixels where the picture and the reference agree that the object is in front of a ground
 // plane y = centre.y (IoU of the two "object in front" masks; 1 when neither shows any).
-double groundIou(const libtrace::Frame& ref, const libtrace::Frame& imp, const libtrace::Camera& cam, double y0) {
+double groundIou(const libtrace::GBuffer& ref, const libtrace::GBuffer& imp, const libtrace::Camera& cam, double y0) {
     uint64_t both = 0, either = 0;
     for (int y = 0; y < ref.height; ++y)
         for (int x = 0; x < ref.width; ++x) {
@@ -205,7 +205,7 @@ void writeGround(const std::string& path, const libbake::FrameSet& frames, const
         rig.distance = 3.0;
         const libtrace::Camera cam = rig.camera(views[r], centre, radius);
         for (int c = 0; c < cols; ++c) {
-            const libtrace::Frame f = c == 0 ? libtrace::renderReference(scene, cam, {}) : ts[size_t(c - 1)].draw(cam).frame;
+            const libtrace::GBuffer f = c == 0 ? libtrace::renderReference(scene, cam, {}) : ts[size_t(c - 1)].draw(cam).frame;
             std::vector<uint8_t> cell = libbake::toSrgb8(f, glm::vec3(0.0f));
             for (int y = 0; y < n; ++y)
                 for (int x = 0; x < n; ++x) {
@@ -383,7 +383,7 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         rig.width = rig.height = kPicture;
         for (const libbake::ViewDirection& v : above) {
             const libtrace::Camera cam = rig.camera(v, centre, radius);
-            const libtrace::Frame& ref = far_refs.frames.at({0, v.name});
+            const libtrace::GBuffer& ref = far_refs.frames.at({0, v.name});
             g.push_back(groundIou(ref, t.draw(cam).frame, cam, centre.y));
         }
         run.ground[t.name] = stats(g, true);

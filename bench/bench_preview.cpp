@@ -36,7 +36,7 @@ void table(const BenchModel& model, double elevation, const std::string& picture
     libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, elevation, 2.6 * renderer.radius());
     cam.width = 1024;
     cam.height = 768;
-    const libtrace::Frame ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
+    const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
     const libpreview::TextureFilter filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, model.axes);
     std::printf("%s baked at %d^2 along %d axes (%d layers on the primary), view 30,%.0f, filter %s (auto)\n\n",
                 model.name().c_str(), model.resolution, model.axes, model.layers, elevation,

@@ -127,7 +127,7 @@ Atlas bake(const libtrace::Mesh& mesh, const glm::dvec3& center, double radius, 
             a.basis[k * 3] = glm::vec3(right);
             a.basis[k * 3 + 1] = glm::vec3(up);
             a.basis[k * 3 + 2] = glm::vec3(-forward);
-            const libtrace::Frame pic = libtrace::renderReference(scene, cam, lighting);
+            const libtrace::GBuffer pic = libtrace::renderReference(scene, cam, lighting);
             for (int y = 0; y < f; ++y)
                 for (int x = 0; x < f; ++x) {
                     const size_t src = size_t(y) * size_t(f) + size_t(x);

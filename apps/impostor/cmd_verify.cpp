@@ -82,7 +82,7 @@ void printTable(const std::vector<libbake::ViewMetrics>& metrics, const nlohmann
     for (const auto& m : metrics)
         std::printf("%-26s %7.4f %9.5f %9.5f %8.2f° %6.1f dB %6.1f dB %9.1f\n", m.view.name.c_str(), m.iou,
                     m.depth_error_median, m.depth_error_p95, m.normal_error_median_deg, m.albedo_psnr_db,
-                    m.color_psnr_db, m.steps_mean);
+                    m.color_psnr_db, m.fetches_mean);
     std::printf(
         "worst: IoU %.4f, depth median %.5f R, p95 %.5f R, normal median %.2f°, albedo PSNR %.1f dB, "
         "colour PSNR %.1f dB (whole picture %.1f dB) -> %s\n",

@@ -62,7 +62,7 @@ glm::vec3 translucentColor(const glm::vec3& tint, const TranslucentPath& p, cons
     return tint * glm::exp(-l.absorption * p.inside) * environment(p.exit_dir, l);
 }
 
-void Frame::resize(int w, int h) {
+void GBuffer::resize(int w, int h) {
     width = w;
     height = h;
     covered.assign(size(), 0);
@@ -122,8 +122,8 @@ bool traceTranslucent(const Scene& scene, const glm::dvec3& o, const glm::dvec3&
     return true;
 }
 
-Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& lighting) {
-    Frame f;
+GBuffer renderReference(const Scene& scene, const Camera& camera, const Lighting& lighting) {
+    GBuffer f;
     f.resize(camera.width, camera.height);
     const Placement& pl = scene.placement();
     forEachTile(camera.width, camera.height, 16, [&](const TileRect& r) {

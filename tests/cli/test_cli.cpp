@@ -429,6 +429,9 @@ TEST_F(Cli, MarchesAndTheirCost) {
         }
         EXPECT_TRUE(rep["summary"].contains("steps_mean"));
         EXPECT_TRUE(rep["summary"].contains("steps_max"));
+        // fetches_mean and fetches_max are the figures' names; steps_* their aliases for one version.
+        EXPECT_EQ(rep["summary"]["fetches_mean"], rep["summary"]["steps_mean"]);
+        EXPECT_EQ(rep["summary"]["fetches_max"], rep["summary"]["steps_max"]);
     }
 }
 

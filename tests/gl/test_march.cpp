@@ -149,7 +149,7 @@ TEST(March, HierarchicalFindsEveryColumnTheRayCrosses) {
 namespace {
 
 // Pixels where a march's coverage disagrees with the real mesh's (libtrace's reference render).
-size_t silhouetteErrors(libpreview::ImpostorRenderer& renderer, const libtrace::Frame& ref, const libtrace::Camera& cam,
+size_t silhouetteErrors(libpreview::ImpostorRenderer& renderer, const libtrace::GBuffer& ref, const libtrace::Camera& cam,
                         libpreview::TextureFilter filter, libpreview::March march, int linear_steps) {
     libpreview::RenderOptions o;
     o.filter = filter;
@@ -219,7 +219,7 @@ TEST(March, SilhouettesAtLeastAsGoodAsADenseLinearMarch) {
             for (const auto& v : views) {
                 libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.8 * renderer.radius());
                 cam.width = cam.height = 96;
-                const libtrace::Frame ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
+                const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
                 const size_t h = silhouetteErrors(renderer, ref, cam, f, libpreview::March::Hierarchical, 16);
                 const size_t d = silhouetteErrors(renderer, ref, cam, f, libpreview::March::Linear, 1024);
                 sixteen += silhouetteErrors(renderer, ref, cam, f, libpreview::March::Linear, 16);

@@ -173,7 +173,7 @@ TEST_F(Preview, TrianglesDrawTheSceneTheReferenceTraces) {
     libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(2.0, 0.5, -1.0), 35.0, 25.0, 5.0);
     cam.width = cam.height = 160;
     const libpreview::RenderOptions ro;
-    const libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+    const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
     const libpreview::PreviewFrame tri = triangles.render(cam, {libpreview::Instance{model}}, ro);
     const ViewMetrics m = compareFrames(ref, tri.frame, 1.7);
     std::printf("triangles against the reference: IoU %.4f, depth p95 %.5f R, normal median %.3f deg\n", m.iou,
@@ -282,7 +282,7 @@ TEST_F(Preview, SelfShadowsOfATorusMatchShadowRays) {
         libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v.azimuth_deg, v.elevation_deg,
                                                        3.0 * renderer.radius());
         cam.width = cam.height = 128;
-        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+        libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
         ViewMetrics m =
             compareFrames(ref, renderer.render(cam, {libpreview::Instance{}}, ro).frame, renderer.radius());
         worst = std::min(worst, m.shadow_agreement);

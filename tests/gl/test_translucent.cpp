@@ -100,7 +100,7 @@ TEST_F(Translucent, GlassSphereDoubleRefractionMatchesTheClosedForm) {
                                        {"down", 0.0, 90.0},
                                        {"up", 0.0, -90.0}}) {
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, az, el, 128);
-        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+        libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
         libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
         std::vector<double> imp_dir, ref_dir, imp_len, ref_len;
         size_t hits = 0, imp_covered = 0;
@@ -154,7 +154,7 @@ TEST_F(Translucent, IndexOneIsInvisibleAndAbsorptionFollowsBeerLambert) {
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, az, el, 96);
         ro.lighting.absorption = glm::vec3(0.0f);
         libpreview::PreviewFrame clear = renderer.render(cam, {libpreview::Instance{}}, ro);
-        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+        libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
         ro.lighting.absorption = glm::vec3(0.5f, 1.0f, 2.0f);
         libpreview::PreviewFrame tinted = renderer.render(cam, {libpreview::Instance{}}, ro);
         double worst_dir = 0.0, worst_ref_env = 0.0;
@@ -289,7 +289,7 @@ TEST_F(Translucent, GlassCubeTotalInternalReflectionMatchesTheClosedForm) {
                                        {"down", 10.0, 90.0},
                                        {"up", 10.0, -90.0}}) {
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), renderer.radius(), az, el, 128);
-        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+        libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
         libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
         size_t n = 0, tir = 0, ref_ok = 0, imp_ok = 0, tir_imp_ok = 0;
         std::vector<double> imp_len;
@@ -332,7 +332,7 @@ TEST_F(Translucent, GrazingRaysStayFiniteAndFollowTheClosedForm) {
     libtrace::Scene scene(b->mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), {}});
     const libpreview::RenderOptions ro = glass(1.5f);
     libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, 30.0, 20.0, 256);
-    libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
+    libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
     libpreview::PreviewFrame imp = renderer.render(cam, {libpreview::Instance{}}, ro);
     std::vector<double> ref_dir, imp_dir;
     size_t finite = 0, covered = 0;
@@ -391,8 +391,8 @@ TEST_F(Translucent, EveryModeFromStraightUpAndDownAgreesWithTheReference) {
         size_t flagged = 0;  // pixels either renderer calls shadowed
         for (double el : {90.0, -90.0, 89.99, -89.99}) {
             libtrace::Camera cam = orbitCam(renderer.center(), renderer.radius(), 15.0, el, 128);
-            libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-            libtrace::Frame imp = renderer.render(cam, {libpreview::Instance{}}, ro).frame;
+            libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
+            libtrace::GBuffer imp = renderer.render(cam, {libpreview::Instance{}}, ro).frame;
             ViewMetrics m = compareFrames(ref, imp, renderer.radius());
             worst_color = std::min(worst_color, m.color_psnr_db);
             worst_image = std::min(worst_image, m.image_psnr_db);
@@ -477,8 +477,8 @@ TEST_F(Translucent, EnvironmentImagesAreReadAndSampledAsBothRenderersAgree) {
         ro.filter = libpreview::defaultFilter(ro.lighting.mode);  // --filter auto: smooth
         ro.lighting.environment_map = env;
         libtrace::Camera cam = orbitCam(glm::dvec3(0.0), 1.0, 30.0, 20.0, 128);
-        libtrace::Frame ref = libtrace::renderReference(scene, cam, ro.lighting);
-        libtrace::Frame imp = renderer.render(cam, {libpreview::Instance{}}, ro).frame;
+        libtrace::GBuffer ref = libtrace::renderReference(scene, cam, ro.lighting);
+        libtrace::GBuffer imp = renderer.render(cam, {libpreview::Instance{}}, ro).frame;
         ViewMetrics m = compareFrames(ref, imp, 1.0);
         // The corner pixel misses the sphere: in the translucent mode it shows the image.
         glm::dvec3 o, d;

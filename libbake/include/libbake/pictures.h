@@ -24,7 +24,7 @@ bool drawLabel(std::vector<uint8_t>& rgb, int width, int height, int x, int y, c
 bool writeAnimation(const std::string& path, int width, int height,
                     const std::vector<std::vector<uint8_t>>& frames, double fps);
 // A linear RGB frame as sRGB RGB8 (background where nothing is covered).
-std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& background);
+std::vector<uint8_t> toSrgb8(const libtrace::GBuffer& f, const glm::vec3& background);
 // Counts per pixel (fetches, steps) as an RGB8 heat map: black for 0, then dark blue, red, yellow and
 // white at `scale` and above (a logarithmic ramp from 1, so both a few and a thousand read apart). With a
 // bar at the bottom edge (a sixteenth of the height, at least 8 rows) showing the ramp from 1 to `scale`.

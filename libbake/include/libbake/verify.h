@@ -39,11 +39,11 @@ struct ViewMetrics {
     double shadow_agreement = 1.0;  // share of pixels both cover where both agree on shadowed or lit
     // The march's cost (filled by the caller that rendered the impostor): texture fetches per pixel, mean
     // and most over the pixels impostor fragments ran on (its quad's footprint, misses included).
-    double steps_mean = 0.0;
-    uint32_t steps_max = 0;
+    double fetches_mean = 0.0;
+    uint32_t fetches_max = 0;
 };
 
-ViewMetrics compareFrames(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius);
+ViewMetrics compareFrames(const libtrace::GBuffer& reference, const libtrace::GBuffer& impostor, double radius);
 
 struct Thresholds {  // each one checked only when set
     std::optional<double> min_iou;
@@ -61,7 +61,7 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
 // cover, 0 black to 0.05 R and above white-hot; blue: only the reference covers; magenta: only the
 // impostor), sRGB RGB8 rows of width 3 * w; with `color_error` a fourth column, the colour difference
 // (grey, 4x the mean absolute sRGB difference), rows of width 4 * w.
-void diffRow(const libtrace::Frame& reference, const libtrace::Frame& impostor, double radius,
+void diffRow(const libtrace::GBuffer& reference, const libtrace::GBuffer& impostor, double radius,
              std::vector<uint8_t>& rgb, bool color_error = false);
 
 }  // namespace libbake

@@ -15,7 +15,7 @@
 
 namespace libbake {
 
-std::vector<uint8_t> toSrgb8(const libtrace::Frame& f, const glm::vec3& bg) {
+std::vector<uint8_t> toSrgb8(const libtrace::GBuffer& f, const glm::vec3& bg) {
     std::vector<uint8_t> out(f.size() * 3);
     for (size_t i = 0; i < f.size(); ++i)
         for (int c = 0; c < 3; ++c)

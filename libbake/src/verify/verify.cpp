@@ -98,7 +98,7 @@ std::vector<ViewDirection> contactSheetViews(int k) {
     return v;
 }
 
-ViewMetrics compareFrames(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius) {
+ViewMetrics compareFrames(const libtrace::GBuffer& ref, const libtrace::GBuffer& imp, double radius) {
     ViewMetrics m;
     std::vector<double> depth, normal;
     double albedo_se = 0.0, color_se = 0.0, image_se = 0.0;
@@ -147,8 +147,8 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
     nlohmann::json j;
     nlohmann::json list = nlohmann::json::array();
     double iou_min = 1.0, dmed = 0.0, dp95 = 0.0, nmed = 0.0, psnr_min = 100.0, cpsnr_min = 100.0,
-           ipsnr_min = 100.0, steps_sum = 0.0;
-    uint32_t steps_max = 0;
+           ipsnr_min = 100.0, fetches_sum = 0.0;
+    uint32_t fetches_max = 0;
     for (const ViewMetrics& m : views) {
         list.push_back({{"name", m.view.name},
                         {"azimuth", m.view.azimuth_deg},
@@ -163,10 +163,12 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                         {"color_psnr_db", m.color_psnr_db},
                         {"image_psnr_db", m.image_psnr_db},
                         {"shadow_agreement", m.shadow_agreement},
-                        {"steps_mean", m.steps_mean},
-                        {"steps_max", m.steps_max}});
-        steps_sum += m.steps_mean;
-        steps_max = std::max(steps_max, m.steps_max);
+                        {"fetches_mean", m.fetches_mean},
+                        {"fetches_max", m.fetches_max},
+                        {"steps_mean", m.fetches_mean},  // the names before 2026-12-18, kept for one version
+                        {"steps_max", m.fetches_max}});
+        fetches_sum += m.fetches_mean;
+        fetches_max = std::max(fetches_max, m.fetches_max);
         iou_min = std::min(iou_min, m.iou);
         dmed = std::max(dmed, m.depth_error_median);
         dp95 = std::max(dp95, m.depth_error_p95);
@@ -184,8 +186,10 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                     {"albedo_psnr_min", psnr_min},
                     {"color_psnr_min", cpsnr_min},
                     {"image_psnr_min", ipsnr_min},
-                    {"steps_mean", views.empty() ? 0.0 : steps_sum / double(views.size())},
-                    {"steps_max", steps_max}};
+                    {"fetches_mean", views.empty() ? 0.0 : fetches_sum / double(views.size())},
+                    {"fetches_max", fetches_max},
+                    {"steps_mean", views.empty() ? 0.0 : fetches_sum / double(views.size())},  // aliases, one version
+                    {"steps_max", fetches_max}};
     nlohmann::json th = nlohmann::json::object(), failed = nlohmann::json::array();
     auto check = [&](const char* name, const std::optional<double>& limit, double value, bool lower_is_better) {
         if (!limit) return;
@@ -204,7 +208,7 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
     return j;
 }
 
-void diffRow(const libtrace::Frame& ref, const libtrace::Frame& imp, double radius, std::vector<uint8_t>& rgb,
+void diffRow(const libtrace::GBuffer& ref, const libtrace::GBuffer& imp, double radius, std::vector<uint8_t>& rgb,
              bool color_error) {
     const int w = ref.width, h = ref.height;
     const std::vector<uint8_t> a = toSrgb8(ref, glm::vec3(0.02f)), b = toSrgb8(imp, glm::vec3(0.02f));

@@ -56,7 +56,7 @@ struct Instance {
 };
 
 struct PreviewFrame {
-    libtrace::Frame frame;      // the same buffers as the reference renderer (row 0 at the top)
+    libtrace::GBuffer frame;      // the same buffers as the reference renderer (row 0 at the top)
     std::vector<uint8_t> rgba;  // sRGB-encoded RGBA8 picture, row 0 at the top
     std::vector<float> depth;   // window depth in [0, 1], 1 where nothing was drawn
     double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included

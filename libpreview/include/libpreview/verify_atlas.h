@@ -25,7 +25,7 @@ struct ReferenceCache {
     glm::dvec3 center{0.0};
     double radius = 0.0;
     int width = 0, height = 0;
-    std::map<std::pair<int, std::string>, libtrace::Frame> frames;
+    std::map<std::pair<int, std::string>, libtrace::GBuffer> frames;
 };
 
 struct VerifyOptions {

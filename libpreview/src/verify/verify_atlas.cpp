@@ -51,8 +51,8 @@ VerifyResult verifySubject(const VerifySubject& atlas, const libbake::FrameSet& 
         for (const libbake::ViewDirection& view : views) {
             const libtrace::Camera cam = o.rig.camera(view, atlas.center, atlas.radius);
             const std::pair<int, std::string> key{k, view.name};
-            libtrace::Frame rendered;
-            const libtrace::Frame* cached = nullptr;
+            libtrace::GBuffer rendered;
+            const libtrace::GBuffer* cached = nullptr;
             if (cache) {
                 const auto it = cache->frames.find(key);
                 if (it != cache->frames.end()) cached = &it->second;
@@ -72,13 +72,13 @@ VerifyResult verifySubject(const VerifySubject& atlas, const libbake::FrameSet& 
                 rendered = libtrace::renderReference(*scene, cam, o.render.lighting);
                 if (cache) cached = &(cache->frames[key] = std::move(rendered));
             }
-            const libtrace::Frame& ref = cached ? *cached : rendered;
+            const libtrace::GBuffer& ref = cached ? *cached : rendered;
             const PreviewFrame imp = atlas.draw(cam, k, render);
             libbake::ViewMetrics m = libbake::compareFrames(ref, imp.frame, atlas.radius);
             uint64_t sum = 0, pixels = 0;
             for (uint32_t n : imp.fetches)
-                if (n > 0) sum += n, ++pixels, m.steps_max = std::max(m.steps_max, n);
-            m.steps_mean = pixels ? double(sum) / double(pixels) : 0.0;
+                if (n > 0) sum += n, ++pixels, m.fetches_max = std::max(m.fetches_max, n);
+            m.fetches_mean = pixels ? double(sum) / double(pixels) : 0.0;
             m.view = view;
             if (frame_count > 1) m.view.name = "frame " + std::to_string(k) + ": " + view.name;
             out.views.push_back(m);

@@ -68,8 +68,9 @@ glm::vec3 environment(glm::vec3 dir);
 // Linear RGB of a surface under `lighting` (what both renderers compute per pixel).
 glm::vec3 shade(const glm::vec3& albedo, const glm::vec3& normal, const Lighting& lighting);
 
-// Per-pixel buffers, row 0 at the top.
-struct Frame {
+// A geometry buffer: what each pixel of a render saw (coverage, distance, normal, albedo, colour, shadow,
+// the translucent path), row 0 at the top. Both renderers fill one, so verify compares them pixel by pixel.
+struct GBuffer {
     int width = 0, height = 0;
     std::vector<uint8_t> covered;     // 1 where the surface is hit
     std::vector<float> distance;      // world distance from the ray origin to the hit
@@ -86,7 +87,7 @@ struct Frame {
 
 // `scene` must be built with a placement; rays are mapped into its local frame for tracing. In the
 // translucent mode pixels the mesh does not cover show the environment (their colour; `covered` stays 0).
-Frame renderReference(const Scene& scene, const Camera& camera, const Lighting& lighting);
+GBuffer renderReference(const Scene& scene, const Camera& camera, const Lighting& lighting);
 
 // The translucent path of one world-space ray (origin o, unit direction d) through the real mesh; false
 // when it misses.
