@@ -1,0 +1,226 @@
+// The command line's preview and verify: pictures, the triangles and the ring, the marches and their cost,
+// broken atlases and GL errors; animated atlases through bake, preview and verify.
+#include "cli_fixture.h"
+
+
+TEST_F(Cli, PreviewAndVerifyWork) {
+    REQUIRE_MODELS();
+    std::string mesh = modelPath("Box.glb");
+    Result r = cli("bake '" + mesh + "' -o '" + (dir / "box").string() + "' --resolution 64 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + (dir / "box").string() + "' -o '" + (dir / "box.png").string() +
+                 "' --size 96x64 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "box.png"));
+    r = cli("preview '" + (dir / "box").string() + "' -o '" + (dir / "sheet.png").string() +
+                 "' --size 64x64 --contact-sheet 4 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + (dir / "box").string() + "' -o '" + (dir / "herd.png").string() +
+                 "' --size 96x96 --instances 20 --seed 3 --depth '" + (dir / "herd.exr").string() +
+                 "' --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "herd.exr"));
+    // Verify: passes loose thresholds, fails an impossible one with status 1, writes JSON and a diff.
+    r = cli("verify '" + mesh + "' '" + (dir / "box").string() +
+                 "' --views 6 --size 64x64 --min-iou 0.9 --json '" + (dir / "report.json").string() +
+                 "' --diff '" + (dir / "diff.png").string() + "'");
+    EXPECT_EQ(r.status, 0) << r.output;
+    nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "report.json"));
+    EXPECT_EQ(rep["views"].size(), 6u);
+    for (const char* k : {"iou_min", "depth_error_median_max", "depth_error_p95_max",
+                          "normal_error_median_deg_max", "albedo_psnr_min"})
+        EXPECT_TRUE(rep["summary"].contains(k)) << k;
+    for (const char* k :
+         {"iou", "depth_error_median", "depth_error_p95", "normal_error_median_deg", "albedo_psnr_db"})
+        EXPECT_TRUE(rep["views"][0].contains(k)) << k;
+    EXPECT_TRUE(fs::exists(dir / "diff.png"));
+    r = cli("verify '" + mesh + "' '" + (dir / "box").string() +
+                 "' --views 6 --size 48x48 --max-depth-error 0 --quiet");
+    EXPECT_EQ(r.status, 1) << r.output;
+}
+
+TEST_F(Cli, PreviewDrawsTheMeshAsTriangles) {
+    // --triangles: the same scene drawn from the mesh itself, for frame-time comparisons; one picture only.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
+    Result r = cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "t.png").string() + "' --triangles '" + mesh +
+            "' --instances 9 --size 96x64");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("9 instances as triangles"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "t.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --triangles '" + mesh + "' --contact-sheet 4");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --triangles '" + (dir / "none.obj").string() + "'");
+    EXPECT_EQ(r.status, 3) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+TEST_F(Cli, PreviewRingAroundAPlanet) {
+    // The paper's showcase from the command line, small: a ring of impostors and the planet's triangles.
+    REQUIRE_MODELS();
+    const std::string atlas = (dir / "box").string();
+    Result r = cli("bake '" + modelPath("Box.glb") + "' -o '" + atlas + "' --resolution 32 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "ring.png").string() + "' --ring 300 --planet --size 96x64");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("300 instances in a ring"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("the planet's triangles"), std::string::npos) << r.output;
+    for (const char* bad : {"--planet", "--ring 10 --instances 5", "--ring -1", "--ring 10 --contact-sheet 4"}) {
+        r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' " + bad);
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    }
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+TEST_F(Cli, MarchesAndTheirCost) {
+    // --march picks the traversal; --steps maps its texture fetches; verify reports them per view.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
+    Result r = cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "h.png").string() + "' --steps '" + (dir / "steps.png").string() +
+            "' --size 64x48");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("texture fetches per pixel: mean"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "steps.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "l.png").string() + "' --march linear --linear-steps 8 --steps '" +
+            (dir / "steps_l.png").string() + "' --steps-scale 500 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "l.png").string() + "' --steps-scale -1");
+    EXPECT_EQ(r.status, 2) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "l.png").string() + "' --march linear --linear-steps 8 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --march cones");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("--march"), std::string::npos) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --steps '" + (dir / "s.png").string() +
+            "' --contact-sheet 4");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    for (const char* march : {"auto", "linear"}) {
+        r = cli("verify '" + mesh + "' '" + atlas + "' --views 4 --size 48x48 --march " + march + " --json '" +
+                (dir / "v.json").string() + "' --quiet");
+        ASSERT_EQ(r.status, 0) << r.output;
+        const nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "v.json"));
+        EXPECT_EQ(rep["render"]["march"], std::string(march) == "auto" ? "hierarchical" : "linear");
+        for (const auto& v : rep["views"]) {
+            EXPECT_GT(v["steps_mean"].get<double>(), 1.0) << march;
+            EXPECT_GE(v["steps_max"].get<double>(), v["steps_mean"].get<double>()) << march;
+        }
+        EXPECT_TRUE(rep["summary"].contains("steps_mean"));
+        EXPECT_TRUE(rep["summary"].contains("steps_max"));
+        // fetches_mean and fetches_max are the figures' names; steps_* their aliases for one version.
+        EXPECT_EQ(rep["summary"]["fetches_mean"], rep["summary"]["steps_mean"]);
+        EXPECT_EQ(rep["summary"]["fetches_max"], rep["summary"]["steps_max"]);
+    }
+}
+
+TEST_F(Cli, PreviewOfABrokenAtlas) {
+    bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
+    auto expectPreviewFails = [&](int status, const std::string& words) {
+        Result r = cli("preview '" + atlas + "' -o '" + out + "' --size 32x32");
+        EXPECT_EQ(r.status, status) << r.output;
+        EXPECT_NE(r.output.find(words), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(out));
+    };
+    const fs::path depth = dir / "atlas" / "depth_0.png";
+    fs::rename(depth, dir / "saved.png");
+    expectPreviewFails(9, "depth_0.png");  // missing
+    std::ofstream(depth) << "not a png at all";
+    expectPreviewFails(9, "depth_0.png");  // corrupt
+    fs::remove(depth);
+    Result small = cli("bake '" + (dir / "tri.gltf").string() + "' -o '" + (dir / "other").string() +
+                            "' --resolution 16 --quiet");
+    ASSERT_EQ(small.status, 0);
+    fs::copy_file(dir / "other" / "depth_0.png", depth);
+    expectPreviewFails(9, "16 x 16");  // mismatched resolution
+    fs::remove(depth);
+    fs::rename(dir / "saved.png", depth);
+    nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"));
+    m["version"] = 7;
+    std::ofstream(dir / "atlas" / "manifest.json") << m.dump();
+    expectPreviewFails(9, "version 7");
+}
+
+TEST_F(Cli, PreviewSizeAndGlErrors) {
+    bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
+    for (const char* size : {"0x10", "10x0", "axb", "-5x5"}) {
+        Result r = cli("preview '" + atlas + "' -o '" + out + "' --size " + size);
+        EXPECT_EQ(r.status, 2) << size << ": " << r.output;
+    }
+    Result r = cli("preview '" + atlas + "' -o '" + out + "' --size 100000x100000");
+    EXPECT_EQ(r.status, 7) << r.output;
+    EXPECT_NE(r.output.find("limit"), std::string::npos) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "nowhere" / "p.png").string() + "'");
+    EXPECT_EQ(r.status, 8) << r.output;
+    // No OpenGL: a clear error, not a crash.
+    r = impostorProcess("preview '" + atlas + "' -o '" + out + "'", "IMPOSTOR_NO_GL=1");
+    EXPECT_EQ(r.status, 11) << r.output;
+    EXPECT_NE(r.output.find("OpenGL"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+// Inputs from the hostile-file campaign (issue "Hostile files"): each an error with its status, at once.
+
+// ---- animated atlases ----
+
+TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
+    REQUIRE_MODELS();
+    const std::string fox = modelPath("Fox.glb");
+    const std::string atlas = (dir / "fox").string();
+    Result r = cli("bake '" + fox + "' -o '" + atlas +
+                        "' --animation Survey --frames 4 --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "fox" / "manifest.json"));
+    EXPECT_EQ(m["frames"]["count"], 4);
+    EXPECT_EQ(m["frames"]["clip"]["name"], "Survey");
+    for (const char* k : {"grid", "tile_size", "gutter", "list"}) EXPECT_TRUE(m["frames"].contains(k)) << k;
+    EXPECT_TRUE(m["frames"]["list"][3].contains("statistics"));
+    Result info = cli("info '" + atlas + "'");
+    EXPECT_NE(info.output.find("4 frames in a 2 x 2 grid"), std::string::npos) << info.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "f.png").string() +
+                 "' --frame 3 --size 48x48 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "f.png").string() + "' --frame 4 --size 48x48");
+    EXPECT_EQ(r.status, 2) << r.output;
+    r = cli("preview '" + atlas + "' --animate '" + (dir / "anim").string() + "' --size 48x48 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "anim" / "frame_0003.png"));
+    EXPECT_TRUE(fs::exists(dir / "anim" / "frames.png"));
+    for (const auto& e : fs::directory_iterator(dir))  // written in a temporary folder, moved in whole
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+    r = cli("verify '" + fox + "' '" + atlas + "' --views 6 --size 48x48 --frames 0,2 --json '" +
+                 (dir / "v.json").string() + "' --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "v.json"))["views"].size(), 12u);
+
+    auto fails = [&](const std::string& args, int status, const std::string& words) {
+        const std::string res = args.find("--resolution") == std::string::npos ? " --resolution 32" : "";
+        Result b = cli("bake " + args + " -o '" + (dir / "bad").string() + "'" + res);
+        EXPECT_EQ(b.status, status) << args << ": " << b.output;
+        EXPECT_NE(b.output.find(words), std::string::npos) << b.output;
+        EXPECT_FALSE(fs::exists(dir / "bad"));
+    };
+    fails("'" + fox + "' --animation Dance", 2, "Survey");              // unknown clip: lists the clips
+    fails("'" + fox + "' --frames 0", 2, "frames");                     // zero frames
+    fails("'" + fox + "' --frames 4000 --resolution 512", 7, "16384");  // cannot fit the atlas
+    fails("'" + modelPath("Box.glb") + "' --animation 0", 2, "no animations");
+    // Sequences: a missing listed file, and a file with another topology.
+    write("a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    write("b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    write("missing.txt", "a.obj\nnot-there.obj\n");
+    fails("'" + (dir / "missing.txt").string() + "'", 3, "not-there.obj");
+    write("mixed.txt", "a.obj\nb.obj\n");
+    fails("'" + (dir / "mixed.txt").string() + "'", 4, "topology");
+    write("same.txt", "a.obj\na.obj\n");
+    r = cli("bake '" + (dir / "same.txt").string() + "' -o '" + (dir / "seq").string() +
+                 "' --resolution 32 --quiet");
+    EXPECT_EQ(r.status, 0) << r.output;
+}
+
+
