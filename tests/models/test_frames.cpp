@@ -47,7 +47,7 @@ Worst verifyClip(const std::string& file, const std::string& clip, int frames, i
     BakeResult r = bakeSet(set, s);
     const fs::path dir = tempDir(fs::path(file).stem().string());
     SourceInfo src = describeSource(modelPath(file));
-    src.animation = set.clip;
+    src.clip = set.clip;
     writeAtlas((dir / "atlas").string(), r, s, src);
     libpreview::GlContext gl(64, 64);
     libpreview::ImpostorRenderer renderer((dir / "atlas").string());

@@ -132,8 +132,8 @@ TEST(Atlas, FrameAtWrapsAroundThePeriod) {
     EXPECT_EQ(a.frameAt(1.26), 1);   // wraps
     EXPECT_EQ(a.frameAt(-0.2), 3);   // before the start wraps too
     EXPECT_EQ(a.frameAt(std::nan("")), 0);
-    a.has_clip = true;
-    a.clip.period = 2.0;  // recorded: wins
+    a.clip = libbake::Clip{};
+    a.clip->period = 2.0;  // recorded: wins
     EXPECT_EQ(a.frameAt(1.5), 3);
     EXPECT_EQ(a.frameAt(2.3), 1);
 }

@@ -4,10 +4,12 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "libbake/bake.h"
+#include "libbake/frames.h"
 
 namespace libbake {
 
@@ -20,6 +22,15 @@ constexpr const char* kManifestFormat = "true-impostor-atlas";
 // This library's version (the CMake project's), as manifests record it in `generator`.
 const char* version();
 
+// What opticsOf finds in a mesh's materials (the manifest's `optics`).
+struct MeshOptics {
+    float ior = 1.5f;
+    glm::dvec3 absorption{0.0};  // per world unit
+    float transmission = 0.0f;
+    std::optional<std::string> material;
+    std::vector<std::string> from;  // the extensions read
+};
+
 struct SourceInfo {
     std::string path;
     std::string format;
@@ -28,8 +39,8 @@ struct SourceInfo {
     size_t triangles = 0;
     size_t vertices = 0;
     std::vector<std::string> warnings;
-    nlohmann::json animation;  // the clip an animated atlas samples (name, index, start, end, loop), or null
-    nlohmann::json optics;     // opticsOf(mesh): the translucent mode's defaults, or null
+    std::optional<Clip> clip;            // the clip an animated atlas samples
+    std::optional<MeshOptics> optics;    // opticsOf(mesh): the translucent mode's defaults
     nlohmann::json request;    // what was asked for (bake_job.h requestJson), or null; `request` in the manifest
     nlohmann::json budget;     // bake --screen-size: the search and its measured figures, or null; `budget`
 };
@@ -37,9 +48,9 @@ struct SourceInfo {
 
 // The translucent mode's defaults from the mesh's materials: the first material that carries glTF
 // KHR_materials_ior, _transmission or _volume gives `ior` (else 1.5), `absorption` per world unit
-// (-ln(attenuationColor) / attenuationDistance, else 0) and `transmission`; `material` names it (null when
+// (-ln(attenuationColor) / attenuationDistance, else 0) and `transmission`; `material` names it (unset when
 // none does) and `from` lists the extensions read. One optical material per impostor.
-nlohmann::json opticsOf(const libtrace::Mesh& mesh);
+MeshOptics opticsOf(const libtrace::Mesh& mesh);
 
 // Size and SHA-1 of a file (OpenImageIO's SHA1).
 SourceInfo describeSource(const std::string& path);
@@ -74,14 +85,6 @@ struct MapFile {
     std::vector<int> layers;  // depth: R, G, B, A; oct16 normals: (R, G), (B, A); xyz8 and albedo: one
 };
 
-// The clip an animated atlas samples (manifest `frames.clip`).
-struct AtlasClip {
-    std::string source;  // "gltf" or "sequence"
-    std::string name;
-    int index = 0;
-    double start = 0.0, end = 0.0, period = 0.0;
-    bool loop = true;
-};
 
 // One bake axis of an atlas: its texture axes, layer count and files (version 1: the only one).
 struct AtlasAxis {
@@ -106,8 +109,7 @@ struct Atlas {
     int width = 1, height = 1;  // every image of the atlas
     AtlasLayout layout;         // the frame grid (a static bake: one tile, no gutter)
     std::vector<double> times;  // seconds, one per frame
-    bool has_clip = false;
-    AtlasClip clip;
+    std::optional<Clip> clip;   // the clip its frames sample (manifest `frames.clip`), if any
     DepthFormat depth_format = DepthFormat::U16;
     bool has_normal = false;
     NormalFormat normal_format = NormalFormat::Oct16;

@@ -45,7 +45,9 @@ struct BakeOption {
     std::vector<std::string> choices;  // Choice, List
     std::string cli;         // the command line's spelling when it differs: "--no-loop" sets loop false
     bool batch = true;       // a batch job key too (--reproducible is not: a batch is always reproducible)
-    bool frames = false;     // sets the frames asked for (FrameRequest), not the bake's settings
+    // What the row sets: the bake's settings (the manifest's `settings`), the frames asked for (FrameRequest)
+    // or the screen-size search (BudgetRequest); every row is in the manifest's `request`.
+    enum class Group { Settings, Frames, Budget } group = Group::Settings;
     std::function<void(BakeJob&, const OptionValue&)> set;
     std::function<nlohmann::json(const BakeJob&)> get;  // the value as a job file would give it
 };

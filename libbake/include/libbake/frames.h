@@ -4,7 +4,7 @@
 
 #include <functional>
 #include <memory>
-#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,12 +26,22 @@ struct FrameRequest {
     double sequence_fps = 24.0;  // time between the files of a mesh sequence
 };
 
+// The clip a set of frames samples (the manifest's `frames.clip`): a glTF animation or a mesh sequence.
+struct Clip {
+    std::string source = "gltf";  // "gltf" or "sequence"
+    std::string name;             // gltf: the animation's name (may be empty)
+    int index = 0;                // gltf: the animation's index
+    size_t files = 0;             // sequence: its files
+    double start = 0.0, end = 0.0, period = 0.0;  // seconds; period 0: not a loop
+    bool loop = true;
+};
+
 struct FrameSet {
     LoadedMesh first;                                // frame 0
     std::vector<double> times;                       // seconds, one per frame
     std::function<void(int, libtrace::Mesh&)> pose;  // frame k's positions and normals into the mesh
-    nlohmann::json clip;             // for the manifest: name, index, start, end, period, loop, source
-    std::vector<std::string> files;  // a sequence's files
+    std::optional<Clip> clip;                        // unset: a static mesh
+    std::vector<std::string> files;                  // a sequence's files
 };
 
 // Frame times over [start, end]: `frames` of them, or one every 1 / fps; a loop stops before `end`.

@@ -54,29 +54,24 @@ bool isAtlasDir(const fs::path& p) {
 
 }  // namespace
 
-nlohmann::json opticsOf(const libtrace::Mesh& mesh) {
-    nlohmann::json o = {{"ior", 1.5},
-                        {"absorption", {0.0, 0.0, 0.0}},
-                        {"transmission", 0.0},
-                        {"material", nullptr},
-                        {"from", nlohmann::json::array()}};
+MeshOptics opticsOf(const libtrace::Mesh& mesh) {
+    MeshOptics o;
     for (const libtrace::Material& m : mesh.materials) {
         if (!m.has_ior && !m.has_transmission && !m.has_volume) continue;
-        o["material"] = m.name;
+        o.material = m.name;
         if (m.has_ior) {
-            o["ior"] = m.ior;
-            o["from"].push_back("KHR_materials_ior");
+            o.ior = m.ior;
+            o.from.push_back("KHR_materials_ior");
         }
         if (m.has_transmission) {
-            o["transmission"] = m.transmission;
-            o["from"].push_back("KHR_materials_transmission");
+            o.transmission = m.transmission;
+            o.from.push_back("KHR_materials_transmission");
         }
         if (m.has_volume) {
-            o["from"].push_back("KHR_materials_volume");
+            o.from.push_back("KHR_materials_volume");
             if (m.attenuation_distance > 0.0f)
                 for (int c = 0; c < 3; ++c)
-                    o["absorption"][size_t(c)] =
-                        -std::log(std::max(double(m.attenuation_color[c]), 1e-6)) / m.attenuation_distance;
+                    o.absorption[c] = -std::log(std::max(double(m.attenuation_color[c]), 1e-6)) / m.attenuation_distance;
         }
         break;
     }

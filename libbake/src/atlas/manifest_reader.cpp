@@ -135,20 +135,21 @@ void readFrames(const Reader& rd, const json& m, Atlas& a) {
         }
         if (fr.contains("clip") && !fr["clip"].is_null()) {
             const json& c = rd.object(fr, "clip", "frames.clip");
-            a.has_clip = true;
-            a.clip.source = c.value("source", std::string("gltf"));
-            if (c.contains("name") && c["name"].is_string()) a.clip.name = c["name"].get<std::string>();
-            if (c.contains("index")) a.clip.index = rd.integer(c["index"], "frames.clip.index", 0, 1 << 30);
-            if (c.contains("start")) a.clip.start = rd.number(c["start"], "frames.clip.start");
-            if (c.contains("end")) a.clip.end = rd.number(c["end"], "frames.clip.end");
-            if (c.contains("period")) a.clip.period = rd.number(c["period"], "frames.clip.period");
+            Clip clip;
+            if (c.contains("source")) clip.source = rd.string(c, "source", "frames.clip.source");
+            if (c.contains("name") && c["name"].is_string()) clip.name = c["name"].get<std::string>();
+            if (c.contains("index")) clip.index = rd.integer(c["index"], "frames.clip.index", 0, 1 << 30);
+            if (c.contains("start")) clip.start = rd.number(c["start"], "frames.clip.start");
+            if (c.contains("end")) clip.end = rd.number(c["end"], "frames.clip.end");
+            if (c.contains("period")) clip.period = rd.number(c["period"], "frames.clip.period");
             if (c.contains("loop")) {
                 if (!c["loop"].is_boolean()) rd.fail("frames.clip.loop", "must be true or false");
-                a.clip.loop = c["loop"].get<bool>();
+                clip.loop = c["loop"].get<bool>();
             }
-            if (a.clip.source != "gltf" && a.clip.source != "sequence")
+            if (clip.source != "gltf" && clip.source != "sequence")
                 rd.fail("frames.clip.source", "must be \"gltf\" or \"sequence\"");
-            if (a.clip.period < 0.0) rd.fail("frames.clip.period", "must not be negative");
+            if (clip.period < 0.0) rd.fail("frames.clip.period", "must not be negative");
+            a.clip = clip;
         }
     }
     if (l.width() != a.width || l.height() != a.height)
@@ -315,7 +316,7 @@ Atlas readAtlas(const std::string& dir) {
 
 double Atlas::period() const {
     const int n = frameCount();
-    if (has_clip && clip.period > 0.0) return clip.period;
+    if (clip && clip->period > 0.0) return clip->period;
     if (n <= 1) return 0.0;
     return (times.back() - times.front()) * n / (n - 1);
 }

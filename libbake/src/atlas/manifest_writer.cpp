@@ -43,7 +43,17 @@ json framesJson(const BakeResult& r, const SourceInfo& src, const AtlasLayout& l
                     "frame k's tile starts at texel ((k % grid[0]) * (tile_size + 2 gutter) + gutter, "
                     "(k / grid[0]) * (tile_size + 2 gutter) + gutter) of each image; sample it at "
                     "(origin + clamp((u, v) * tile_size, 0.5, tile_size - 0.5)) / (atlas width, height)"}};
-    if (!src.animation.is_null()) frames["clip"] = src.animation;
+    if (src.clip) {
+        const Clip& c = *src.clip;
+        json clip = {{"source", c.source}, {"start", c.start}, {"end", c.end}, {"loop", c.loop}, {"period", c.period}};
+        if (c.source == "sequence") {
+            clip["files"] = c.files;
+        } else {
+            clip["name"] = c.name;
+            clip["index"] = c.index;
+        }
+        frames["clip"] = clip;
+    }
     json list = json::array();
     for (size_t k = 0; k < r.frameCount(); ++k) {
         const glm::ivec2 o = layout.origin(int(k));
@@ -229,7 +239,14 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    {"vertices", src.vertices},
                    {"degenerate_triangles", r.times.degenerate_triangles},
                    {"warnings", src.warnings}};
-    if (!src.optics.is_null()) m["optics"] = src.optics;
+    if (src.optics) {
+        const MeshOptics& o = *src.optics;
+        m["optics"] = {{"ior", o.ior},
+                       {"absorption", {o.absorption.x, o.absorption.y, o.absorption.z}},
+                       {"transmission", o.transmission},
+                       {"material", o.material ? json(*o.material) : json()},
+                       {"from", o.from}};
+    }
     m["volume"] = {{"center", vec3(r.volume.sphere.center)},
                    {"radius", r.volume.sphere.radius},
                    {"half_size", r.volume.half_size},
@@ -312,9 +329,9 @@ void describeFrames(const Atlas& a, std::ostream& o) {
     const AtlasLayout& l = a.layout;
     o << "  " << l.frames << " frames in a " << l.cols << " x " << l.rows << " grid of " << l.tile
       << "^2 tiles, gutter " << l.gutter << "; atlas " << a.width << " x " << a.height;
-    if (a.has_clip)
-        o << "; clip '" << a.clip.name << "' (" << a.clip.source << ", index " << a.clip.index << ", "
-          << a.clip.start << " to " << a.clip.end << " s, " << (a.clip.loop ? "loop" : "no loop") << ")";
+    if (a.clip)
+        o << "; clip " << quotedWord(a.clip->name, 80) << " (" << a.clip->source << ", index " << a.clip->index << ", "
+          << a.clip->start << " to " << a.clip->end << " s, " << (a.clip->loop ? "loop" : "no loop") << ")";
     o << "\n  frame times:";
     for (double t : a.times) o << " " << t;
     o << "\n";

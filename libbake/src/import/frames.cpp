@@ -118,17 +118,17 @@ FrameSet openGltfAnimation(const std::string& path, const FrameRequest& rq) {
     if (!fs::exists(path, ec)) throw Error(ErrorCode::InputMissing, path, "no such file");
     std::shared_ptr<GltfAsset> asset = GltfAsset::open(path);
     if (asset->clips().empty()) throw Error(ErrorCode::Usage, path, "has no animations to bake frames from");
-    const int clip = asset->findClip(rq.animation.empty() ? "0" : rq.animation);
-    const AnimationClipInfo& info = asset->clips()[size_t(clip)];
+    const int clip_index = asset->findClip(rq.animation.empty() ? "0" : rq.animation);
+    const AnimationClipInfo& info = asset->clips()[size_t(clip_index)];
     const double start = rq.has_range ? rq.start : info.start, end = rq.has_range ? rq.end : info.end;
     FrameSet set;
     set.times = frameTimes(start, end, rq.frames, rq.fps, rq.loop);
-    Pose p0 = asset->pose(clip, set.times.front());
+    Pose p0 = asset->pose(clip_index, set.times.front());
     set.first = asset->mesh(&p0);
     const size_t triangles = set.first.mesh.triangles.size(), vertices = set.first.mesh.positions.size();
     const std::vector<double> times = set.times;
-    set.pose = [asset, clip, times, triangles, vertices, path](int k, libtrace::Mesh& mesh) {
-        Pose p = asset->pose(clip, times[size_t(k)]);
+    set.pose = [asset, clip_index, times, triangles, vertices, path](int k, libtrace::Mesh& mesh) {
+        Pose p = asset->pose(clip_index, times[size_t(k)]);
         LoadedMesh m = asset->mesh(&p);
         if (m.mesh.triangles.size() != triangles || m.mesh.positions.size() != vertices)
             throw Error(ErrorCode::InputCorrupt, path,
@@ -136,13 +136,15 @@ FrameSet openGltfAnimation(const std::string& path, const FrameRequest& rq) {
         mesh.positions = std::move(m.mesh.positions);
         mesh.normals = std::move(m.mesh.normals);
     };
-    set.clip = {{"source", "gltf"},
-                {"name", info.name},
-                {"index", clip},
-                {"start", start},
-                {"end", end},
-                {"loop", rq.loop},
-                {"period", rq.loop ? end - start : 0.0}};
+    Clip clip;
+    clip.source = "gltf";
+    clip.name = info.name;
+    clip.index = clip_index;
+    clip.start = start;
+    clip.end = end;
+    clip.loop = rq.loop;
+    clip.period = rq.loop ? end - start : 0.0;
+    set.clip = clip;
     return set;
 }
 
@@ -195,9 +197,14 @@ FrameSet openMeshSequence(const std::string& input, const FrameRequest& rq) {
         mesh.positions = std::move(m.mesh.positions);
         mesh.normals = std::move(m.mesh.normals);
     };
-    set.clip = {{"source", "sequence"}, {"files", set.files.size()},
-                {"start", 0.0},         {"end", set.times.back()},
-                {"loop", rq.loop},      {"period", rq.loop ? double(set.files.size()) / fps : 0.0}};
+    Clip clip;
+    clip.source = "sequence";
+    clip.files = set.files.size();
+    clip.start = 0.0;
+    clip.end = set.times.back();
+    clip.loop = rq.loop;
+    clip.period = rq.loop ? double(set.files.size()) / fps : 0.0;
+    set.clip = clip;
     return set;
 }
 
@@ -210,13 +217,14 @@ FrameSet staticFrames(LoadedMesh mesh) {
 
 FrameSet framesOf(const std::string& mesh_path, const Atlas& atlas) {
     if (atlas.frameCount() <= 1) return staticFrames(loadMesh(mesh_path));
-    if (atlas.has_clip && atlas.clip.source == "sequence") return openMeshSequence(mesh_path, {});
+    if (atlas.clip && atlas.clip->source == "sequence") return openMeshSequence(mesh_path, {});
     FrameRequest rq;
-    rq.animation = std::to_string(atlas.clip.index);
+    const Clip clip = atlas.clip.value_or(Clip{});
+    rq.animation = std::to_string(clip.index);
     rq.has_range = true;
-    rq.start = atlas.clip.start;
-    rq.end = atlas.clip.end;
-    rq.loop = atlas.clip.loop;
+    rq.start = clip.start;
+    rq.end = clip.end;
+    rq.loop = clip.loop;
     rq.frames = atlas.frameCount();
     return openGltfAnimation(mesh_path, rq);
 }

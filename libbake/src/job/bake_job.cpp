@@ -33,7 +33,7 @@ SourceInfo jobSource(const BakeJob& job, const FrameSet& frames) {
     const LoadedMesh& loaded = frames.first;
     SourceInfo src = describeSource(sequence ? frames.files.front() : job.input);
     if (sequence) src.path = job.input;
-    src.animation = frames.clip;
+    src.clip = frames.clip;
     src.optics = opticsOf(loaded.mesh);
     src.format = loaded.format;
     src.triangles = loaded.mesh.triangleCount();

@@ -41,7 +41,9 @@ std::vector<std::string> split(const std::string& text, char sep) {
 BakeOption row(std::string name, OptionKind kind, std::string value_name, std::string help) {
     BakeOption o;
     static const std::vector<std::string> frame_rows = {"animation", "frames", "fps", "time-range", "loop", "sequence-fps"};
-    o.frames = std::find(frame_rows.begin(), frame_rows.end(), name) != frame_rows.end();
+    static const std::vector<std::string> budget_rows = {"screen-size", "target", "max-bytes"};
+    if (std::find(frame_rows.begin(), frame_rows.end(), name) != frame_rows.end()) o.group = BakeOption::Group::Frames;
+    if (std::find(budget_rows.begin(), budget_rows.end(), name) != budget_rows.end()) o.group = BakeOption::Group::Budget;
     o.name = std::move(name);
     o.kind = kind;
     o.value_name = std::move(value_name);
@@ -439,7 +441,7 @@ json settingsJson(const BakeSettings& settings) {
     job.settings = settings;
     json out = json::object();
     for (const BakeOption& o : bakeOptions())
-        if (!o.frames) out[optionKey(o)] = o.get(job);
+        if (o.group == BakeOption::Group::Settings) out[optionKey(o)] = o.get(job);
     return out;
 }
 

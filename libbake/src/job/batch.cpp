@@ -202,8 +202,11 @@ BakeJob batchJob(const BatchEntry& e, const BakeJob& defaults, const std::string
 bool atlasUpToDate(const BakeJob& job) {
     try {
         const json m = readManifest(job.output);
-        return m.contains("source") && m["source"].is_object() && m["source"].value("sha1", "") == inputSha1(job.input) &&
-               m.value("generator", "") == std::string("impostor ") + version() && m.contains("request") &&
+        auto text = [](const json& obj, const char* key) {
+            return obj.is_object() && obj.contains(key) && obj[key].is_string() ? obj[key].get<std::string>() : std::string();
+        };
+        return m.contains("source") && text(m["source"], "sha1") == inputSha1(job.input) &&
+               text(m, "generator") == std::string("impostor ") + version() && m.contains("request") &&
                m["request"] == requestJson(job);
     } catch (const Error&) {
         return false;  // no atlas there, or not a readable one: bake it
