@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 
+#include "libtrace/colour.h"
 #include "libtrace/mesh.h"
 
 namespace libtrace {
@@ -13,8 +14,7 @@ const std::array<float, 256>& srgbToLinearTable() {
     static const std::array<float, 256> table = [] {
         std::array<float, 256> t{};
         for (int i = 0; i < 256; ++i) {
-            float c = float(i) / 255.0f;
-            t[size_t(i)] = c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+            t[size_t(i)] = srgbToLinear(float(i) / 255.0f);
         }
         return t;
     }();

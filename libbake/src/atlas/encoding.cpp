@@ -1,6 +1,8 @@
 #include "libbake/encoding.h"
 
 #include <cmath>
+
+#include "libtrace/colour.h"
 #include <glm/gtc/packing.hpp>
 #include <vector>
 
@@ -93,13 +95,11 @@ glm::vec3 octDecode(glm::vec2 e) {
 }
 
 float linearToSrgb(float c) {
-    c = unitClamp(c);
-    return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+    return libtrace::linearToSrgb(c);
 }
 
 float srgbToLinear(float c) {
-    c = unitClamp(c);
-    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+    return libtrace::srgbToLinear(c);
 }
 
 uint32_t packNormalOct16(glm::vec3 n) {

@@ -24,11 +24,6 @@ libbake::Error usage(const std::string& why) {
     return libbake::Error(libbake::ErrorCode::Usage, "", why);
 }
 
-std::string number(double v) {
-    std::ostringstream o;
-    o << v;
-    return o.str();
-}
 
 }  // namespace
 
