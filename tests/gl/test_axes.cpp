@@ -47,13 +47,17 @@ struct Worst {
     std::string worst_albedo_view;
 };
 
-// The 28 default views at `size`^2, default render settings (what users get).
-Worst verifyDefault(const fs::path& dir, const libtrace::Mesh& mesh, int size, int linear_steps = 16) {
+// The 28 default views at `size`^2, default render settings (what users get), or the paper's linear march
+// of `linear_steps` where given.
+Worst verifyDefault(const fs::path& dir, const libtrace::Mesh& mesh, int size, int linear_steps = 0) {
     libpreview::GlContext gl(64, 64);
     libpreview::ImpostorRenderer renderer(dir.string());
     libpreview::VerifyOptions vo;
     vo.rig.width = vo.rig.height = size;
-    vo.render.linear_steps = linear_steps;
+    if (linear_steps > 0) {
+        vo.render.march = libpreview::March::Linear;
+        vo.render.linear_steps = linear_steps;
+    }
     LoadedMesh lm;
     lm.mesh = mesh;
     Worst w;
@@ -100,34 +104,34 @@ TEST(Axes, ThinRodAndPlateSurviveEveryView) {
     BakeSettings s;
     s.sphere = Sphere{glm::dvec3(0.0), 1.0};
     const double texel = 2.0 / (1.0 - 2.0 * 2.0 / 128.0) / 128.0;
-    // The issue asks for IoU >= 0.98 from every view. Measured (worst view, 16 / 64 linear steps): the rod
-    // 0.44 / 0.83 with auto's 3 axes (0.61 / 0.71 with one), the plate 0.967 / 0.986 (0.968 / 0.986).
-    // A rod 3 texels wide is crossed within one linear step at oblique views, so the march steps over it
-    // from some directions whatever the axes: that is issue 11's traversal (empty-space skipping that
-    // cannot miss an occupied column), not the axes'. Bounds are what is reached, below the issue's figure.
+    // The issue asked for IoU >= 0.98 from every view. Measured at the default (the hierarchical march;
+    // worst view): the rod 0.827 with auto's 3 axes (0.711 with one), the plate 0.987 (0.986). The rod,
+    // 3 texels wide, loses its outline's texels at oblique views whatever the march; the paper's linear
+    // march of 16 steps also steps over it (0.44 before issue 11), which the hierarchical one never does.
+    // Bounds are what is reached, below the issue's figure for the rod.
     struct Case {
         const char* name;
         libtrace::Mesh mesh;
-        double min_iou_16, min_iou_64;
+        double min_iou;
     };
     const Case cases[] = {
-        {"rod", analytic::cylinderY(glm::dvec3(0.0), 1.5 * texel, 0.8, 24), 0.40, 0.80},
-        {"plate", analytic::cylinderY(glm::dvec3(0.0), 0.8, 0.25 * texel, 64), 0.96, 0.98},
+        {"rod", analytic::cylinderY(glm::dvec3(0.0), 1.5 * texel, 0.8, 24), 0.80},
+        {"plate", analytic::cylinderY(glm::dvec3(0.0), 0.8, 0.25 * texel, 64), 0.98},
     };
     for (const Case& c : cases) {
         const fs::path one = tempAtlas(std::string(c.name) + "1"), autod = tempAtlas(std::string(c.name) + "a");
         bakeWith(c.mesh, "1", 128, one, s);
         const nlohmann::json m = bakeWith(c.mesh, "auto", 128, autod, s);
         const Worst w1 = verifyDefault(one, c.mesh, 256), wa = verifyDefault(autod, c.mesh, 256);
-        const Worst w1s = verifyDefault(one, c.mesh, 256, 64), was = verifyDefault(autod, c.mesh, 256, 64);
+        const Worst wl = verifyDefault(autod, c.mesh, 256, 16);
         std::printf("%s: %zu axes; IoU min %.4f with 1 axis, %.4f with auto; depth p95 max %.4f / %.4f R; "
-                    "64 steps: IoU %.4f / %.4f, p95 %.4f / %.4f\n", c.name,
-                    m["axis_bakes"].size(), w1.iou, wa.iou, w1.p95, wa.p95, w1s.iou, was.iou, w1s.p95, was.p95);
+                    "the linear march of 16 steps: IoU %.4f\n", c.name,
+                    m["axis_bakes"].size(), w1.iou, wa.iou, w1.p95, wa.p95, wl.iou);
         EXPECT_EQ(m["axis_bakes"].size(), 3u) << c.name << ": an end or a rim is all some views see";
-        EXPECT_GE(wa.iou, c.min_iou_16) << c.name;
-        EXPECT_GE(was.iou, c.min_iou_64) << c.name;
-        EXPECT_GE(was.iou, w1s.iou - 0.002) << c.name << ": no worse than one axis at 64 steps";
-        EXPECT_LE(was.p95, 0.02) << c.name;
+        EXPECT_GE(wa.iou, c.min_iou) << c.name;
+        EXPECT_GE(wa.iou, w1.iou - 0.002) << c.name << ": no worse than one axis";
+        EXPECT_GE(wa.iou, wl.iou) << c.name << ": the default march steps over nothing the linear one finds";
+        EXPECT_LE(wa.p95, 0.02) << c.name;
         fs::remove_all(one);
         fs::remove_all(autod);
     }

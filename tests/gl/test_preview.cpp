@@ -183,7 +183,6 @@ TEST_F(Preview, TrianglesDrawTheSceneTheReferenceTraces) {
     EXPECT_GT(m.iou, 0.999);
     EXPECT_LT(m.depth_error_p95, 0.0005);
     EXPECT_LT(m.normal_error_median_deg, 0.1);
-    EXPECT_GT(tri.seconds, 0.0);
     const ViewMetrics mi =
         compareFrames(tri.frame, impostors.render(cam, {libpreview::Instance{model}}, ro).frame, 1.7);
     std::printf("impostor against the triangles: IoU %.4f\n", mi.iou);

@@ -1,7 +1,7 @@
 // Every shared model baked and verified against itself from the 28 default views, with the bounds each
-// one reaches written down and why it reaches no better. Rendered with 64 linear steps: with the default
-// 16, parts thinner than a step (ears, legs, straps, cards) are stepped over from some views; that trade
-// is measured in bench/bench_preview.cpp, not asserted here.
+// one reaches written down and why it reaches no better. Rendered at the defaults (the hierarchical march,
+// the default filter): what users get. The marches' trade is measured in bench/bench_march.cpp and
+// bench/bench_preview.cpp, not asserted here.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -27,6 +27,9 @@ struct ModelBound {
     double min_iou, max_depth_p95, max_normal_median_deg;
     double min_albedo_psnr;  // 0: the model has no colour (albedo is white on both sides)
     const char* reason;
+    // Views that cannot reach the normal bound, by construction, with their own (elevation within this many
+    // degrees of the horizon; 0: none): an open sheet seen edge-on shows its shell's side.
+    double edge_on_deg = 0.0, edge_on_normal_deg = 0.0;
 };
 
 // Bounds measured at a 256^2 bake with the default axes (auto: 3 on every model but the open sheet),
@@ -37,14 +40,17 @@ const ModelBound kBounds[] = {
     {"Box.glb", 0.995, 0.005, 1.0, 60.0, "closed box: three axes see every face straight on [0.995, 0.0053, 0.00, 64.9]"},
     {"Duck.glb", 0.985, 0.01, 1.0, 27.0, "closed; the beak and tail are a few texels thick [0.982, 0.0093, 3.6, 25.8]"},
     {"bunny_closed.off", 0.98, 0.01, 1.0, 0.0, "closed scan; ears a few texels thick at 256^2 [0.978, 0.0098, 5.2]"},
-    {"bun_zipper.ply", 0.98, 1.0, 1.5, 0.0,
-     "open scan: seen through its holes the reference shows the inside, "
-     "the impostor the 1-texel shells of the thin-shell rule [0.976, 0.85, 6.9]"},
+    {"bun_zipper.ply", 0.98, 0.9, 1.5, 0.0,
+     "open scan: seen through its holes the reference shows the inside, the impostor the 1-texel shells of the "
+     "thin-shell rule, so the 5 % of pixels there are the inside's depth away (measured 0.853) [0.976, 0.85, 6.9]"},
     {"spot/spot_triangulated.obj", 0.98, 0.01, 0.5, 0.0, "closed; horns and ears thin [0.980, 0.0098, 1.6]"},
-    {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.91, 0.03, 90.0, 16.0,
+    {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.91, 0.03, 0.5, 16.0,
      "a single open sheet facing one axis, so auto bakes that one: a 1-texel shell; edge-on views see its "
      "thickness, not the sheet: the hierarchical march finds that shell in every column (0.913; the linear "
-     "march at 64 steps missed some of it: 0.930) [the same]"},
+     "march at 64 steps missed some of it: 0.930) [the same]. Seen edge-on (the horizontal views) the pixels "
+     "are the shell's side, whose normal faces the viewer while the sheet's lies in the view plane: 90 deg "
+     "by construction, bounded there at 90.5; 0.00 from every other view",
+     1.0, 90.5},
     {"FlightHelmet/FlightHelmet.gltf", 0.98, 0.015, 2.0, 25.0,
      "82 thin pieces, up to 32 boundaries per texel truncated to 8 layers (stated in the manifest); the lens "
      "rims and straps at grazing views [0.971, 0.017, 9.6, 19.2]"},
@@ -65,7 +71,7 @@ const ModelBound kBounds[] = {
     {"BoxAnimated.glb", 0.995, 0.005, 1.0, 40.0, "rest pose: a small box inside a hollow one [0.996, 0.0010, 0.00, 24.7]"},
 };
 
-// Bakes `file` at `res`, verifies it from the 28 default views at `size` with 64 linear steps; the summary.
+// Bakes `file` at `res`, verifies it from the 28 default views at `size` (the default march); the report.
 nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libpreview::RenderOptions ro = {},
                              bool filter_given = false) {
     LoadedMesh lm = loadMesh(modelPath(file));
@@ -83,7 +89,7 @@ nlohmann::json bakeAndVerify(const std::string& file, int res, int size, libprev
     const libpreview::VerifyResult result = libpreview::verifyAtlas(renderer, staticFrames(std::move(lm)), vo);
     fs::remove_all(dir);
     bool pass = false;
-    return verificationReport(result.views, Thresholds{}, pass)["summary"];
+    return verificationReport(result.views, Thresholds{}, pass);
 }
 
 // gtest prints parameters as bytes without this.
@@ -98,13 +104,19 @@ class VerifyModel : public ::testing::TestWithParam<ModelBound> {};
 TEST_P(VerifyModel, ReachesItsStatedBounds) {
     REQUIRE_MODELS();
     const ModelBound& b = GetParam();
-    const nlohmann::json sm = bakeAndVerify(b.file, 256, 128);
+    const nlohmann::json report = bakeAndVerify(b.file, 256, 128);
+    const nlohmann::json& sm = report["summary"];
     std::printf("%s: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg, albedo PSNR min %.1f dB (%s)\n",
                 b.file, sm["iou_min"].get<double>(), sm["depth_error_p95_max"].get<double>(),
                 sm["normal_error_median_deg_max"].get<double>(), sm["albedo_psnr_min"].get<double>(), b.reason);
     EXPECT_GE(sm["iou_min"].get<double>(), b.min_iou) << b.reason;
     EXPECT_LE(sm["depth_error_p95_max"].get<double>(), b.max_depth_p95) << b.reason;
-    EXPECT_LE(sm["normal_error_median_deg_max"].get<double>(), b.max_normal_median_deg) << b.reason;
+    // The normal bound per view: edge-on views of an open sheet (where the model says so) have their own.
+    for (const nlohmann::json& v : report["views"]) {
+        const bool edge_on = std::abs(v["elevation"].get<double>()) < b.edge_on_deg;
+        EXPECT_LE(v["normal_error_median_deg"].get<double>(), edge_on ? b.edge_on_normal_deg : b.max_normal_median_deg)
+            << v["name"].get<std::string>() << ": " << b.reason;
+    }
     if (b.min_albedo_psnr > 0.0) {
         EXPECT_GE(sm["albedo_psnr_min"].get<double>(), b.min_albedo_psnr) << b.reason;
     }
@@ -120,7 +132,7 @@ INSTANTIATE_TEST_SUITE_P(All, VerifyModel, ::testing::ValuesIn(kBounds), [](cons
 // The level the project promises on closed real scans: the bunny baked at 512^2, default views.
 TEST(VerifyLevel, ClosedBunnyAt512) {
     REQUIRE_MODELS();
-    const nlohmann::json sm = bakeAndVerify("bunny_closed.off", 512, 256);
+    const nlohmann::json sm = bakeAndVerify("bunny_closed.off", 512, 256)["summary"];
     const double iou = sm["iou_min"].get<double>(), p95 = sm["depth_error_p95_max"].get<double>(),
                  nmed = sm["normal_error_median_deg_max"].get<double>();
     std::printf("bunny_closed at 512^2: IoU min %.4f, depth p95 max %.4f R, normal median max %.2f deg\n",
@@ -168,7 +180,7 @@ TEST_P(VerifyTranslucent, ReachesItsStatedBounds) {
     libpreview::RenderOptions ro;
     ro.lighting.mode = libtrace::ShadingMode::Translucent;
     ro.filter = libpreview::defaultFilter(ro.lighting.mode);  // --filter auto
-    const nlohmann::json sm = bakeAndVerify(b.file, 256, 128, ro);
+    const nlohmann::json sm = bakeAndVerify(b.file, 256, 128, ro)["summary"];
     std::printf("%s translucent: IoU min %.4f, colour PSNR min %.1f dB, picture PSNR min %.1f dB (%s)\n",
                 b.file, sm["iou_min"].get<double>(), sm["color_psnr_min"].get<double>(),
                 sm["image_psnr_min"].get<double>(), b.reason);
