@@ -195,13 +195,17 @@ std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::strin
 
 void readMaps(const Reader& rd, const json& m, Atlas& a) {
     const std::string df = rd.string(rd.object(m, "depth", "depth"), "format", "depth.format");
-    if (!parseDepthFormat(df, a.depth_format)) rd.fail("depth.format", "'" + df + "' is not u8, u16, f16 or f32");
+    if (!parseDepthFormat(df, a.depth_format)) {
+        std::string names;
+        for (const std::string& n : depthFormatNames()) names += (names.empty() ? "" : ", ") + n;
+        rd.fail("depth.format", quotedWord(df) + " is not one of " + names);
+    }
     AtlasAxis& primary = a.bakes.front();
     primary.depth_files = readFiles(rd, m, "depth", "depth", 4, primary.layers);
     a.has_normal = m.contains("normal");
     if (a.has_normal) {
         const std::string nf = rd.string(rd.object(m, "normal", "normal"), "format", "normal.format");
-        if (!parseNormalFormat(nf, a.normal_format)) rd.fail("normal.format", "'" + nf + "' is not oct16 or xyz8");
+        if (!parseNormalFormat(nf, a.normal_format)) rd.fail("normal.format", quotedWord(nf) + " is not oct16 or xyz8");
         primary.normal_files = readFiles(rd, m, "normal", "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, primary.layers);
     }
     a.has_albedo = m.contains("albedo");
