@@ -39,13 +39,18 @@ add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES LABELS package TIMEOUT 600)
 
-# The fuzz targets, built with clang and sanitizers, run over their seeds and a bounded seeded campaign,
-# then the unit and gl labels built in the same sanitized tree (tests/fuzz/run.sh).
-add_test(NAME Fuzz.TargetsFindNothing
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${IMPOSTOR_MODELS_DIR}
-                 "unit gl")
-# The longest test (the sanitized build first): COST starts it first, so `ctest -j2` runs it beside the others
-# instead of alone at the end.
+# The sanitized half (tests/fuzz/run.sh): a build of the fuzz targets and the unit and gl executables with
+# clang, ASan and UBSan, then, beside each other and the rest of the suite, the fuzz targets over their seeds
+# and a bounded seeded campaign, and the unit and gl tests under the sanitizers. The build is the longest
+# test: COST makes ctest start it first, so `ctest -j2` runs the rest beside it.
+set(IMPOSTOR_FUZZ_ARGS ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${IMPOSTOR_MODELS_DIR})
+add_test(NAME Fuzz.SanitizedBuild COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh build ${IMPOSTOR_FUZZ_ARGS})
+set_tests_properties(Fuzz.SanitizedBuild PROPERTIES LABELS fuzz TIMEOUT 1500 SKIP_RETURN_CODE 77 COST 10000
+                                                     FIXTURES_SETUP sanitized)
 # FUZZ_RUNS: each target also runs 10 000 mutated inputs from a fixed seed (about a minute in all here).
-set_tests_properties(Fuzz.TargetsFindNothing PROPERTIES LABELS fuzz TIMEOUT 1500 SKIP_RETURN_CODE 77 COST 10000
-                                                       ENVIRONMENT "FUZZ_RUNS=10000")
+add_test(NAME Fuzz.TargetsFindNothing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh fuzz ${IMPOSTOR_FUZZ_ARGS})
+set_tests_properties(Fuzz.TargetsFindNothing PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77 COST 9000
+                                                         FIXTURES_REQUIRED sanitized ENVIRONMENT "FUZZ_RUNS=10000")
+add_test(NAME Fuzz.UnitAndGlUnderSanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh tests ${IMPOSTOR_FUZZ_ARGS})
+set_tests_properties(Fuzz.UnitAndGlUnderSanitizers PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77 COST 9000
+                                                               FIXTURES_REQUIRED sanitized)
