@@ -25,6 +25,7 @@ namespace {
 
 struct PreviewOptions {
     std::string atlas, output, depth, steps;
+    std::string levels;     // --levels FILE: the march's level of detail per pixel
     std::string triangles;  // --triangles MESH: draw the mesh's triangles instead of the impostors
     int ring = 0;           // --ring N: the paper's showcase, N instances in a ring around a planet
     bool planet = false;    // --planet: the planet the ring circles, as triangles
@@ -73,6 +74,40 @@ void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, c
                     (unsigned long long)pixels);
 }
 
+// --levels: each pixel an impostor covers coloured by the pyramid level its view ray's march stopped at
+// (RenderOptions::lod_pixels: 0 voxels, the exact march; L: blocks of 2^L voxels), over the picture darkened,
+// labelled with the share of covered pixels at each level.
+void writeLevelsMap(const std::string& path, const libpreview::PreviewFrame& f, const ViewOptions& v,
+                    double lod_pixels, const GlobalOptions& global) {
+    static const uint8_t palette[8][3] = {{70, 110, 230}, {40, 190, 90},  {230, 220, 40}, {240, 140, 30},
+                                          {220, 40, 40},  {200, 40, 200}, {255, 255, 255}, {128, 128, 128}};
+    const size_t n = size_t(v.width) * size_t(v.height);
+    std::vector<uint8_t> rgb(n * 3);
+    uint64_t count[8] = {}, covered = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (!f.frame.covered[i] || i >= f.levels.size() || f.levels[i] == libpreview::kNoLevel) {
+            for (int c = 0; c < 3; ++c) rgb[i * 3 + size_t(c)] = uint8_t(f.rgba[i * 4 + size_t(c)] / 4);
+            continue;
+        }
+        const int level = std::min<int>(f.levels[i], 7);
+        ++count[level], ++covered;
+        // The level's colour, shaded by the picture's brightness so shapes stay readable.
+        const double shade = 0.45 + 0.55 * (f.rgba[i * 4] + f.rgba[i * 4 + 1] + f.rgba[i * 4 + 2]) / (3.0 * 255.0);
+        for (int c = 0; c < 3; ++c) rgb[i * 3 + size_t(c)] = uint8_t(std::lround(palette[level][c] * shade));
+    }
+    std::string label = "march level (lod-pixels " + std::to_string(lod_pixels).substr(0, 4) + "):";
+    for (int l = 0; l < 8; ++l)
+        if (count[l] > 0) {
+            char part[48];
+            std::snprintf(part, sizeof part, " L%d %.1f%%", l, 100.0 * double(count[l]) / double(std::max<uint64_t>(covered, 1)));
+            label += part;
+        }
+    const int size = std::clamp(v.height / 32, 10, 18);
+    libbake::drawLabel(rgb, v.width, v.height, 6, size + 4, label, size);
+    libbake::writePicture(path, v.width, v.height, 3, rgb);
+    if (!global.quiet) std::printf("%s: %s over %llu pixels\n", path.c_str(), label.c_str(), (unsigned long long)covered);
+}
+
 void checkOptions(const PreviewOptions& o) {
     if (o.instances < 1 || o.instances > 100000)
         throw libbake::Error(libbake::ErrorCode::Usage, "", "--instances must be 1 to 100000");
@@ -106,6 +141,12 @@ void checkOptions(const PreviewOptions& o) {
         if (o.output.empty() || o.contact_sheet > 0)
             throw libbake::Error(libbake::ErrorCode::Usage, "", "--steps maps one view: give -o FILE, not --contact-sheet");
         checkPicturePath(o.steps);
+    }
+    if (!o.levels.empty()) {
+        if (o.output.empty() || o.contact_sheet > 0 || !o.triangles.empty())
+            throw libbake::Error(libbake::ErrorCode::Usage, "",
+                                 "--levels maps one view of the impostors: give -o FILE, not --contact-sheet or --triangles");
+        checkPicturePath(o.levels);
     }
     if (o.steps_scale < 0 || o.steps_scale > 1000000)
         throw libbake::Error(libbake::ErrorCode::Usage, "", "--steps-scale must be 0 to 1000000");
@@ -230,6 +271,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     // The depth image and the heat map first: a failed one leaves no picture behind.
     if (!o.depth.empty()) libbake::writeDepthImage(o.depth, v.width, v.height, f.depth);
     if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, uint32_t(o.steps_scale), global);
+    if (!o.levels.empty()) writeLevelsMap(o.levels, f, v, st.render.lod_pixels, global);
     libbake::writePicture(o.output, v.width, v.height, 4, f.rgba);
     if (!global.quiet) {
         uint64_t covered = 0;
@@ -267,6 +309,9 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("--steps-scale", o->steps_scale,
                     "The --steps map's top in fetches (0: the picture's most), so that maps of two runs compare")
         ->capture_default_str();
+    cmd->add_option("--levels", o->levels,
+                    "Also write a picture of the march's level of detail per pixel (--lod-pixels: 0 every voxel, "
+                    "L blocks of 2^L voxels tested whole), labelled with the share of pixels at each level");
     cmd->add_option("--triangles", o->triangles,
                     "Draw MESH (the atlas's source) as instanced indexed triangles instead of the impostors: the "
                     "same instances, camera and opaque lighting, to compare frame times (vertex colours and "

@@ -11,6 +11,21 @@
 // thinner than a voxel is found in the voxel it lies in.
 
 
+// The level the walk hands segments over at (0: voxels). main() raises it to lodLevel() for the view ray only
+// (shadow, mirror and refraction rays walk down to voxels).
+int gStopLevel = 0;
+
+// Level of detail by screen footprint: the coarsest pyramid level whose blocks are at most uLodPixels pixels
+// wide where this fragment's ray enters (texels per pixel from the quad's derivatives; 0 when a voxel is
+// wider than that, or uLodPixels is 0). The walk then hands blocks of that level to the segment test instead
+// of descending to voxels: where a block is under a pixel, the voxels inside it are beyond what the pixel
+// can resolve. Call in uniform control flow (derivatives).
+int lodLevel() {
+    if (uLodPixels <= 0.0) return 0;
+    float texelsPerPixel = uTileSize * max(length(dFdx(vOrigin)), length(dFdy(vOrigin)));
+    return clamp(int(floor(log2(max(texelsPerPixel * uLodPixels, 1.0)))), 0, uPyramidTop);
+}
+
 // The ray o + t d clipped to the atlas's cube [0, 1]^3 (nothing is baked outside it): false when it misses.
 bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) {
     vec3 inv = 1.0 / mix(d, vec3(1e-30), vec3(lessThan(abs(d), vec3(1e-30))));
@@ -81,7 +96,7 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
             if (level < uPyramidTop && ivec3(floor(((o + d * t) * uTileSize + nudge) * (0.5 * scale))) != (c >> 1)) ++level;
             continue;
         }
-        if (level > 0) {
+        if (level > gStopLevel) {
             --level;
             continue;
         }

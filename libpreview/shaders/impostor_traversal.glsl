@@ -66,11 +66,13 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     float t = t0, tSafe = t0;
     int level = uPyramidTop;
     while (nextCandidate(o, d, false, t1, t, level, tSafe, ta, tb)) {
-        // Smooth depths vary inside a voxel's column: its quarters, each against the surface under its own
-        // midpoint (nearest depths: the voxel at once).
-        float len = (tb - ta) / float(uSmooth ? 4 : 1), t1q = tb;
-        for (int q = 0; q < (uSmooth ? 4 : 1); ++q) {
-            ta = t1q - len * float((uSmooth ? 4 : 1) - q);
+        // Smooth depths vary inside a voxel's column, and a block above the voxels (level of detail) spans
+        // several columns: quarters, each against the surface under its own midpoint (nearest depths: a
+        // voxel at once).
+        int parts = uSmooth ? 4 : (level > 0 ? 2 : 1);
+        float len = (tb - ta) / float(parts), t1q = tb;
+        for (int q = 0; q < parts; ++q) {
+            ta = t1q - len * float(parts - q);
             tb = ta + len;
             if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
         }

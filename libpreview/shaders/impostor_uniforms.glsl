@@ -24,7 +24,9 @@ layout(std140, binding = 0) uniform ImpostorView {
     int uUnionLevel;           // multi-axis: the union grid's first level (99: no grid for this filter)
     int uUnionSize;            // its side at that level
     bool uCountFetches;        // IMPOSTOR_INSTRUMENT: add each fragment's texture reads to its pixel
-    int uViewPad0, uViewPad1, uViewPad2;
+    float uLodPixels;          // hierarchical march, view rays: stop the walk at blocks this many pixels wide
+                               // (lodLevel; 0: always at voxels)
+    int uViewPad1, uViewPad2;
 };
 
 // Per atlas: the volume, the frame grid, the bake axes and what the shader reads where.

@@ -272,3 +272,86 @@ TEST(March, FramesAtTheAtlasBorderWalkTheirOwnTile) {
         }
     fs::remove_all(dir);
 }
+
+TEST(March, LevelOfDetailFollowsTheScreenFootprint) {
+    // RenderOptions::lod_pixels: where a pyramid block is at most that many pixels wide the walk tests it
+    // whole instead of descending to its voxels. Closed-form checks: marchLevel's rule; every covered pixel's
+    // level (PreviewFrame::levels) is the rule's for the texels per pixel the camera gives (between the
+    // quad's nearest and farthest point: the bounding sphere's front and centre); the picture at verify's
+    // 256^2 is the exact march's, pixel for pixel; at a few pixels wide the level-of-detail silhouette is
+    // about as close to the real mesh's as the exact one's and the march reads fewer textures. The bound on
+    // the silhouette: blocks at most half a pixel wide move it by less than a pixel, so pixels along it may
+    // flip; 2 plus one in 40 covered pixels (about a quarter of the silhouette's) beyond the exact march's.
+    // Measured, torus at 256^2, one axis / three axes, pixels off the mesh's silhouette with / without: 8 px
+    // 1 / 0 and 0 / 0, 16 px 1 / 0 and 1 / 0, 32 px 8 / 6 and 5 / 5; fetches 990 / 1188 (one axis, 8 px),
+    // 1054 / 1441 (three axes, 8 px), 18237 / 18983 and 18507 / 22691 at 32 px.
+    EXPECT_EQ(libpreview::marchLevel(1.9, 0.5, 9), 0);
+    EXPECT_EQ(libpreview::marchLevel(4.0, 0.5, 9), 1);
+    EXPECT_EQ(libpreview::marchLevel(1000.0, 0.5, 9), 8);
+    EXPECT_EQ(libpreview::marchLevel(1e6, 1.0, 9), 9);
+    EXPECT_EQ(libpreview::marchLevel(1e6, 0.0, 9), 0);
+    libpreview::GlContext gl(64, 64);
+    const libtrace::Mesh ring = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32);
+    for (const char* axes : {"1", "3"}) {
+        BakeSettings s;
+        s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+        s.resolution = 256;
+        ASSERT_TRUE(parseAxes(axes, s));
+        const BakeResult r = bake(ring, s);
+        const fs::path dir = fs::temp_directory_path() / ("impostor-lod-" + std::to_string(getpid()));
+        fs::remove_all(dir);
+        SourceInfo src;
+        src.path = "torus";
+        src.format = "generated";
+        writeAtlas(dir.string(), r, s, src);
+        libpreview::ImpostorRenderer renderer(dir.string());
+        const Atlas& a = renderer.atlas();
+        int top = 0;  // the pyramid's top level: its level 0 is the smallest power of two holding the tile
+        while ((1 << top) < a.resolution) ++top;
+        const libtrace::Scene scene(ring, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+        for (int size : {8, 16, 32, 256}) {
+            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30, 25, 3.0 * renderer.radius());
+            cam.width = cam.height = size;
+            libpreview::RenderOptions lod, exact;
+            lod.count_fetches = exact.count_fetches = true;
+            exact.lod_pixels = 0.0f;
+            const libpreview::PreviewFrame fl = renderer.render(cam, {libpreview::Instance{}}, lod);
+            const libpreview::PreviewFrame fe = renderer.render(cam, {libpreview::Instance{}}, exact);
+            const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, lod.lighting);
+            // Texels per pixel at distance D: a pixel's width there over a texel's (the cube's side / res).
+            const double per_pixel = 2.0 * std::tan(glm::radians(cam.fov_deg) / 2.0) / size;
+            const double texel = 2.0 * a.half_size / a.resolution;
+            const double D = 3.0 * renderer.radius(), R = renderer.radius();
+            const int lo = libpreview::marchLevel((D - R) * per_pixel / texel, lod.lod_pixels, top);
+            const int hi = libpreview::marchLevel(D * per_pixel / texel, lod.lod_pixels, top);
+            size_t covered = 0, outside = 0, off_lod = 0, off_exact = 0, differ = 0;
+            uint64_t fetch_lod = 0, fetch_exact = 0;
+            for (size_t i = 0; i < ref.covered.size(); ++i) {
+                off_lod += (ref.covered[i] != 0) != (fl.frame.covered[i] != 0);
+                off_exact += (ref.covered[i] != 0) != (fe.frame.covered[i] != 0);
+                differ += fl.frame.covered[i] != fe.frame.covered[i];
+                fetch_lod += fl.fetches[i], fetch_exact += fe.fetches[i];
+                if (!fe.frame.covered[i]) continue;
+                EXPECT_EQ(fe.levels[i], 0);
+                if (!fl.frame.covered[i]) continue;
+                ++covered;
+                outside += fl.levels[i] < lo || fl.levels[i] > hi;
+            }
+            std::printf("torus, %s axes, %3d px: levels %d to %d expected, %zu of %zu pixels outside; pixels off the "
+                        "mesh's silhouette %zu (exact march %zu), %zu differ; fetches %llu (exact %llu)\n", axes, size,
+                        lo, hi, outside, covered, off_lod, off_exact, differ, (unsigned long long)fetch_lod,
+                        (unsigned long long)fetch_exact);
+            EXPECT_EQ(outside, 0u) << axes << " " << size;
+            if (size == 256) {
+                EXPECT_EQ(hi, 0);
+                EXPECT_EQ(differ, 0u) << "at verify's size the level of detail must leave the exact march alone";
+                EXPECT_EQ(fetch_lod, fetch_exact);
+            } else {
+                EXPECT_GT(lo, 0) << size;
+                EXPECT_LE(off_lod, off_exact + 2 + covered / 40) << axes << " " << size;
+                EXPECT_LT(fetch_lod, fetch_exact) << axes << " " << size;
+            }
+        }
+        fs::remove_all(dir);
+    }
+}

@@ -48,17 +48,31 @@ struct RenderOptions {
     glm::vec3 background{0.0f};   // linear RGB behind the impostors
     int shadow_steps = 32;        // linear march: steps of the shadow march
     bool count_fetches = false;   // fill PreviewFrame::fetches
+    // Level of detail by screen footprint (hierarchical march, view rays): the walk stops descending the
+    // occupancy pyramid at blocks at most this many pixels wide and tests those blocks as segments, instead
+    // of every voxel (marchLevel). 0: always voxels, the exact march. At verify's sizes a voxel is wider than
+    // a pixel and nothing changes; it pays where an impostor covers few pixels (a crowd, the asteroid ring).
+    float lod_pixels = 0.5f;
 };
+
+// The pyramid level the hierarchical march stops at for a view ray, the shader's lodLevel(): the largest L
+// (at most `pyramid_top`) with 2^L <= texels_per_pixel * lod_pixels; 0 where lod_pixels <= 0.
+int marchLevel(double texels_per_pixel, double lod_pixels, int pyramid_top);
 
 struct Instance {
     glm::dmat4 model{1.0};  // object -> world; rotation, uniform scale, translation
     int frame = 0;          // animation frame (tile) this instance shows
 };
 
+constexpr uint8_t kNoLevel = 255;
+
 struct PreviewFrame {
     libtrace::GBuffer frame;      // the same buffers as the reference renderer (row 0 at the top)
     std::vector<uint8_t> rgba;  // sRGB-encoded RGBA8 picture, row 0 at the top
     std::vector<float> depth;   // window depth in [0, 1], 1 where nothing was drawn
+    // Per pixel (impostors only): the pyramid level the view ray's march stopped at (0: voxels), kNoLevel where
+    // no impostor drew it.
+    std::vector<uint8_t> levels;
     double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
     // With RenderOptions::count_fetches: per pixel (row 0 at the top), the texture reads every impostor
     // fragment there made (depth slices and pyramid blocks, the march's cost), summed over instances.

@@ -38,6 +38,12 @@ uint64_t frameBytes(int width, int height) {
 
 const char* marchName(March m) { return m == March::Linear ? "linear" : "hierarchical"; }
 
+int marchLevel(double texels_per_pixel, double lod_pixels, int pyramid_top) {
+    if (!(lod_pixels > 0.0) || !(texels_per_pixel > 0.0)) return 0;
+    const double blocks = std::max(texels_per_pixel * lod_pixels, 1.0);
+    return std::clamp(int(std::floor(std::log2(blocks))), 0, std::max(0, pyramid_top));
+}
+
 bool parseMarch(const std::string& name, March& m) {
     if (name == "auto" || name == "hierarchical") m = March::Hierarchical;
     else if (name == "linear") m = March::Linear;
@@ -297,6 +303,7 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     v.union_level = gl_->union_grid[int(o.filter)] ? gl_->union_level : 99;
     v.union_size = gl_->union_size;
     v.count_fetches = o.count_fetches;
+    v.lod_pixels = std::max(0.0f, o.lod_pixels);
     fillBlock(gl_->view_block, contract::kViewBinding, &v, sizeof v);
 
     contract::AtlasBlock t{};
@@ -460,6 +467,7 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
     out.frame.resize(w, h);
     out.rgba.resize(n * 4);
     out.depth.resize(n);
+    out.levels.assign(n, kNoLevel);
     const glm::vec3 bg_srgb(libbake::linearToSrgb(o.background.r), libbake::linearToSrgb(o.background.g),
                             libbake::linearToSrgb(o.background.b));
     for (int y = 0; y < h; ++y)
@@ -485,6 +493,7 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
             out.frame.inside[dst] = path[src * 4 + 3];
             out.frame.covered[dst] = 1;
             out.frame.shadowed[dst] = flags[src * 4] > 0.5f;
+            out.levels[dst] = uint8_t(std::clamp(flags[src * 4 + 1], 0.0f, 255.0f) + 0.5f);
             out.frame.distance[dst] = s[0];
             out.frame.normal[dst] = glm::vec3(s[1], s[2], s[3]);
             out.frame.albedo[dst] = glm::make_vec4(&albedo[src * 4]);

@@ -136,6 +136,7 @@ void compositeByDepth(PreviewFrame& f, const PreviewFrame& g) {
         f.frame.normal[i] = g.frame.normal[i];
         f.frame.color[i] = g.frame.color[i];
         f.frame.albedo[i] = g.frame.albedo[i];
+        if (i < f.levels.size()) f.levels[i] = kNoLevel;  // drawn by g, not by an impostor's march
     }
 }
 

@@ -23,7 +23,8 @@ const std::vector<Member>& viewMembers() {
         {"uBinarySteps", offsetof(ViewBlock, binary_steps)}, {"uShadowSteps", offsetof(ViewBlock, shadow_steps)},
         {"uFresnel", offsetof(ViewBlock, fresnel)},          {"uHasEnvMap", offsetof(ViewBlock, has_env_map)},
         {"uNormalLod", offsetof(ViewBlock, normal_lod)},     {"uUnionLevel", offsetof(ViewBlock, union_level)},
-        {"uUnionSize", offsetof(ViewBlock, union_size)},     {"uCountFetches", offsetof(ViewBlock, count_fetches)}};
+        {"uUnionSize", offsetof(ViewBlock, union_size)},     {"uCountFetches", offsetof(ViewBlock, count_fetches)},
+        {"uLodPixels", offsetof(ViewBlock, lod_pixels)}};
     return m;
 }
 

@@ -101,6 +101,7 @@ nlohmann::json verifyReport(const VerifyResult& r, const VerifyOptions& o, const
     report["render"] = {{"march", marchName(ro.march)},
                         {"linear_steps", ro.linear_steps},
                         {"binary_steps", ro.binary_steps},
+                        {"lod_pixels", ro.lod_pixels},
                         {"filter", filterName(ro.filter)},
                         {"mode", libtrace::shadingModeName(li.mode)},
                         {"normal_lod", int(ro.normal_lod)},
