@@ -67,6 +67,11 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->capture_default_str();
     cmd.add_option("--binary-steps", binary_steps, "Bisection steps where a crossing is bracketed (0 to 64)")
         ->capture_default_str();
+    cmd.add_option("--fetch-budget", fetch_budget,
+                   "Hierarchical march, a bounded worst case: once a pixel's march has made N texture fetches, "
+                   "the next block the occupancy pyramid does not rule out is taken as the hit at its entry "
+                   "(never beyond the surface); 0: no budget (0 to 100000)")
+        ->capture_default_str();
     cmd.add_option("--lod-pixels", lod_pixels,
                    "Hierarchical march, level of detail by screen footprint: the walk stops descending the "
                    "occupancy pyramid at blocks at most this many pixels wide and tests them whole (where an "
@@ -123,6 +128,7 @@ void ViewOptions::resolve() {
     if (!(distance > 1.0) || distance > 1e6) throw usage("--distance must be above 1 (bounding radii)");
     if (!(fov >= 1.0 && fov <= 170.0)) throw usage("--fov must be between 1 and 170 degrees");
     if (linear_steps < 1 || linear_steps > 1024) throw usage("--linear-steps must be between 1 and 1024");
+    if (fetch_budget < 0 || fetch_budget > 100000) throw usage("--fetch-budget must be between 0 and 100000");
     if (!(lod_pixels >= 0.0 && lod_pixels <= 64.0)) throw usage("--lod-pixels must be between 0 and 64");
     if (binary_steps < 0 || binary_steps > 64) throw usage("--binary-steps must be between 0 and 64");
     if (!ior.empty()) {
@@ -197,6 +203,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.linear_steps = linear_steps;
     r.binary_steps = binary_steps;
     r.lod_pixels = float(lod_pixels);
+    r.fetch_budget = fetch_budget;
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
     if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))

@@ -47,7 +47,7 @@ layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha
 // The preview's own outputs, what verify compares with the reference renderer (a port leaves them out).
 layout(location = 1) out vec4 outSurface;   // world distance from the eye, world normal
 layout(location = 2) out vec4 outAlbedo;    // linear albedo
-layout(location = 3) out vec4 outFlags;     // r: 1 where self-shadowed; g: the march's level (lodLevel)
+layout(location = 3) out vec4 outFlags;     // r: 1 where self-shadowed; g: the march's level (lodLevel); b: 1 where the fetch budget cut it
 layout(location = 4) out vec4 outPath;      // translucent: world direction leaving the volume, distance inside
 #endif
 
@@ -121,10 +121,14 @@ void main() {
     int level = 0;  // the pyramid level the view ray's walk stops at (level of detail)
 #if IMPOSTOR_MARCH == 1
     level = gStopLevel = lodLevel();
+    gBudgeted = true;
 #endif
     bool hit = viewHit(d, p, n, albedo);
+    bool cut = false;  // the fetch budget ended the march
 #if IMPOSTOR_MARCH == 1
     gStopLevel = 0;  // every later march (shadows, the mirror's bounce, refraction) walks down to voxels
+    gBudgeted = false;
+    cut = gBudgetCut;
 #endif
     if (!hit) {
         countFetches();
@@ -141,7 +145,7 @@ void main() {
     // (translucent: nothing lit to shadow)
     bool shadowed = uShadows && uMode != 2 && dot(n, uLight) > 0.0 && inShadow(p, n);
 #if IMPOSTOR_INSTRUMENT
-    outFlags = vec4(shadowed ? 1.0 : 0.0, float(level), 0.0, 1.0);
+    outFlags = vec4(shadowed ? 1.0 : 0.0, float(level), cut ? 1.0 : 0.0, 1.0);
 #endif
     vec3 lit = shadowed ? albedo.rgb * uAmbient : lambert(albedo.rgb, n, uLight, uAmbient);
     if (uMode == 1) {

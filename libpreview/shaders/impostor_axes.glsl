@@ -179,6 +179,10 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
     float tc = t0, tSafe = t0, ta, tb;
     int level = uPyramidTop;
     while (nextCandidate(o, d, ins, t1, tc, level, tSafe, ta, tb)) {
+        if (!ins && overBudget()) {
+            t = ta;  // the fallback: this block may hold solid; its entry is never beyond the surface
+            return true;
+        }
         vec3 f;
         float flipAt;
         if (!stepAxes(o + d * ta, o + d * tb, ins, kVoxelPoints, f, flipAt)) {

@@ -14,6 +14,14 @@
 // The level the walk hands segments over at (0: voxels). main() raises it to lodLevel() for the view ray only
 // (shadow, mirror and refraction rays walk down to voxels).
 int gStopLevel = 0;
+// Whether the view ray's march is held to uFetchBudget (main() sets it around viewHit, as gStopLevel), and
+// whether the budget cut it short.
+bool gBudgeted = false, gBudgetCut = false;
+bool overBudget() {
+    if (!gBudgeted || uFetchBudget <= 0 || gFetches < uFetchBudget) return false;
+    gBudgetCut = true;
+    return true;
+}
 
 // Level of detail by screen footprint: the coarsest pyramid level whose blocks are at most uLodPixels pixels
 // wide where this fragment's ray enters (texels per pixel from the quad's derivatives; 0 when a voxel is
@@ -83,7 +91,19 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
         vec3 tx = mix(((vec3(c) + ahead) * s - o) * inv, vec3(1e30), vec3(still));
         float tExit = min(min(tx.x, tx.y), min(tx.z, t1));
         tExit = max(tExit, t + 1e-4 * s / dmax);  // always forward, even where rounding says otherwise
-        if (!blockMayHit(level, c, p, o + d * min(tExit, t1))) {
+        bool may = blockMayHit(level, c, p, o + d * min(tExit, t1));
+        if (!ins && overBudget()) {
+            // The fetch budget is spent: the first block that may hold solid is the hit (the caller takes its
+            // entry, never beyond the surface), empty ones are passed; at twice the budget the ray misses.
+            if (may) {
+                ta = t;
+                tb = min(tExit, t1);
+                t = tExit;
+                return true;
+            }
+            if (gFetches >= 2 * uFetchBudget) return false;
+        }
+        if (!may) {
             if (ins) {
                 ta = t;
                 tb = tExit;

@@ -66,6 +66,7 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     float t = t0, tSafe = t0;
     int level = uPyramidTop;
     while (nextCandidate(o, d, false, t1, t, level, tSafe, ta, tb)) {
+        if (overBudget()) return true;  // the fallback: this block, solved as a segment that meets the solid
         // Smooth depths vary inside a voxel's column, and a block above the voxels (level of detail) spans
         // several columns: quarters, each against the surface under its own midpoint (nearest depths: a
         // voxel at once).

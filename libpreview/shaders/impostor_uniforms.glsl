@@ -26,7 +26,9 @@ layout(std140, binding = 0) uniform ImpostorView {
     bool uCountFetches;        // IMPOSTOR_INSTRUMENT: add each fragment's texture reads to its pixel
     float uLodPixels;          // hierarchical march, view rays: stop the walk at blocks this many pixels wide
                                // (lodLevel; 0: always at voxels)
-    int uViewPad1, uViewPad2;
+    int uFetchBudget;          // hierarchical march, view rays: after this many fetches accept the next block the
+                               // pyramid does not rule out, at its entry (0: no budget)
+    int uViewPad2;
 };
 
 // Per atlas: the volume, the frame grid, the bake axes and what the shader reads where.

@@ -355,3 +355,56 @@ TEST(March, LevelOfDetailFollowsTheScreenFootprint) {
         fs::remove_all(dir);
     }
 }
+
+TEST(March, FetchBudgetBoundsTheWorstPixel) {
+    // RenderOptions::fetch_budget: past the budget the first block the pyramid does not rule out is the hit,
+    // and at twice the budget the ray misses, so no pixel of one instance reads more than twice the budget
+    // plus the shading's reads at the hit (at most 16 here: a candidate's columns on three axes and the
+    // surface lookup). Torus at 128^2 along three axes, 256^2 from a grazing view and an oblique one, budget 48.
+    // Measured: the exact march's most per pixel 92 (grazing) and 126; budget 48: 66 and 66, 0.5 % and 1.8 %
+    // of the pixels cut, IoU with the exact march's coverage 0.993 and 0.976 (the price: cut rays take a
+    // block's entry, so the silhouette swells); budget 0 is the exact march (no pixel cut).
+    libpreview::GlContext gl(64, 64);
+    const libtrace::Mesh ring = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32);
+    BakeSettings s;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+    s.resolution = 128;
+    ASSERT_TRUE(parseAxes("3", s));
+    const BakeResult r = bake(ring, s);
+    const fs::path dir = fs::temp_directory_path() / ("impostor-budget-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    SourceInfo src;
+    src.path = "torus";
+    src.format = "generated";
+    writeAtlas(dir.string(), r, s, src);
+    libpreview::ImpostorRenderer renderer(dir.string());
+    for (const double* v : {(const double[]){20.0, 3.0}, (const double[]){30.0, 35.0}}) {
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.2 * renderer.radius());
+        cam.width = cam.height = 256;
+        libpreview::RenderOptions exact, budget;
+        exact.count_fetches = budget.count_fetches = true;
+        budget.fetch_budget = 48;
+        const libpreview::PreviewFrame fe = renderer.render(cam, {libpreview::Instance{}}, exact);
+        const libpreview::PreviewFrame fb = renderer.render(cam, {libpreview::Instance{}}, budget);
+        uint32_t most_exact = 0, most_budget = 0;
+        size_t cut = 0, both = 0, either = 0, cut_exact = 0;
+        for (size_t i = 0; i < fe.fetches.size(); ++i) {
+            most_exact = std::max(most_exact, fe.fetches[i]);
+            most_budget = std::max(most_budget, fb.fetches[i]);
+            cut += fb.budget_cut[i];
+            cut_exact += fe.budget_cut[i];
+            both += fe.frame.covered[i] && fb.frame.covered[i];
+            either += fe.frame.covered[i] || fb.frame.covered[i];
+        }
+        const double iou = double(both) / double(std::max<size_t>(either, 1));
+        std::printf("view %g,%g: most fetches per pixel %u exact, %u with a budget of 48 (%zu pixels cut, %.1f %%); "
+                    "IoU with the exact coverage %.3f\n", v[0], v[1], most_exact, most_budget, cut,
+                    100.0 * double(cut) / double(fe.fetches.size()), iou);
+        EXPECT_EQ(cut_exact, 0u);
+        EXPECT_GT(most_exact, most_budget + 16u) << "the case must be one the budget changes";
+        EXPECT_LE(most_budget, 2u * 48u + 16u);
+        EXPECT_GT(cut, 0u);
+        EXPECT_GE(iou, 0.9);
+    }
+    fs::remove_all(dir);
+}

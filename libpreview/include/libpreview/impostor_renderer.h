@@ -53,6 +53,10 @@ struct RenderOptions {
     // of every voxel (marchLevel). 0: always voxels, the exact march. At verify's sizes a voxel is wider than
     // a pixel and nothing changes; it pays where an impostor covers few pixels (a crowd, the asteroid ring).
     float lod_pixels = 0.5f;
+    // A bounded worst case (hierarchical march, view rays): once a pixel's march has made this many texture
+    // fetches, the next block the pyramid does not rule out is taken as the hit, at its entry (nearer than
+    // the surface, never farther). 0: no budget.
+    int fetch_budget = 0;
 };
 
 // The pyramid level the hierarchical march stops at for a view ray, the shader's lodLevel(): the largest L
@@ -73,6 +77,7 @@ struct PreviewFrame {
     // Per pixel (impostors only): the pyramid level the view ray's march stopped at (0: voxels), kNoLevel where
     // no impostor drew it.
     std::vector<uint8_t> levels;
+    std::vector<uint8_t> budget_cut;  // per pixel: 1 where RenderOptions::fetch_budget ended the march
     double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
     // With RenderOptions::count_fetches: per pixel (row 0 at the top), the texture reads every impostor
     // fragment there made (depth slices and pyramid blocks, the march's cost), summed over instances.

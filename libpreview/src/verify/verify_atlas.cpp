@@ -102,6 +102,7 @@ nlohmann::json verifyReport(const VerifyResult& r, const VerifyOptions& o, const
                         {"linear_steps", ro.linear_steps},
                         {"binary_steps", ro.binary_steps},
                         {"lod_pixels", ro.lod_pixels},
+                        {"fetch_budget", ro.fetch_budget},
                         {"filter", filterName(ro.filter)},
                         {"mode", libtrace::shadingModeName(li.mode)},
                         {"normal_lod", int(ro.normal_lod)},
