@@ -78,28 +78,34 @@ void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, c
 // (RenderOptions::lod_pixels: 0 voxels, the exact march; L: blocks of 2^L voxels), over the picture darkened,
 // labelled with the share of covered pixels at each level.
 void writeLevelsMap(const std::string& path, const libpreview::PreviewFrame& f, const ViewOptions& v,
-                    double lod_pixels, const GlobalOptions& global) {
-    static const uint8_t palette[8][3] = {{70, 110, 230}, {40, 190, 90},  {230, 220, 40}, {240, 140, 30},
-                                          {220, 40, 40},  {200, 40, 200}, {255, 255, 255}, {128, 128, 128}};
+                    double lod_pixels, double lod_linear_pixels, const GlobalOptions& global) {
+    // Levels 0 to 6, 7 and above, and the linear march (lod_linear_pixels).
+    static const uint8_t palette[9][3] = {{70, 110, 230}, {40, 190, 90},   {230, 220, 40},
+                                          {240, 140, 30}, {220, 40, 40},   {200, 40, 200},
+                                          {255, 255, 255}, {128, 128, 128}, {40, 210, 220}};
     const size_t n = size_t(v.width) * size_t(v.height);
     std::vector<uint8_t> rgb(n * 3);
-    uint64_t count[8] = {}, covered = 0;
+    uint64_t count[9] = {}, covered = 0;
     for (size_t i = 0; i < n; ++i) {
         if (!f.frame.covered[i] || i >= f.levels.size() || f.levels[i] == libpreview::kNoLevel) {
             for (int c = 0; c < 3; ++c) rgb[i * 3 + size_t(c)] = uint8_t(f.rgba[i * 4 + size_t(c)] / 4);
             continue;
         }
-        const int level = std::min<int>(f.levels[i], 7);
+        const int level = f.levels[i] == libpreview::kLinearLevel ? 8 : std::min<int>(f.levels[i], 7);
         ++count[level], ++covered;
         // The level's colour, shaded by the picture's brightness so shapes stay readable.
         const double shade = 0.45 + 0.55 * (f.rgba[i * 4] + f.rgba[i * 4 + 1] + f.rgba[i * 4 + 2]) / (3.0 * 255.0);
         for (int c = 0; c < 3; ++c) rgb[i * 3 + size_t(c)] = uint8_t(std::lround(palette[level][c] * shade));
     }
-    std::string label = "march level (lod-pixels " + std::to_string(lod_pixels).substr(0, 4) + "):";
-    for (int l = 0; l < 8; ++l)
+    char head[96];
+    std::snprintf(head, sizeof head, "march level (lod-pixels %.2f, lod-linear-pixels %.0f):", lod_pixels, lod_linear_pixels);
+    std::string label = head;
+    for (int l = 0; l < 9; ++l)
         if (count[l] > 0) {
             char part[48];
-            std::snprintf(part, sizeof part, " L%d %.1f%%", l, 100.0 * double(count[l]) / double(std::max<uint64_t>(covered, 1)));
+            const double share = 100.0 * double(count[l]) / double(std::max<uint64_t>(covered, 1));
+            if (l == 8) std::snprintf(part, sizeof part, " linear %.1f%%", share);
+            else std::snprintf(part, sizeof part, " L%d%s %.1f%%", l, l == 7 ? "+" : "", share);
             label += part;
         }
     const int size = std::clamp(v.height / 32, 10, 18);
@@ -271,7 +277,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     // The depth image and the heat map first: a failed one leaves no picture behind.
     if (!o.depth.empty()) libbake::writeDepthImage(o.depth, v.width, v.height, f.depth);
     if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, uint32_t(o.steps_scale), global);
-    if (!o.levels.empty()) writeLevelsMap(o.levels, f, v, st.render.lod_pixels, global);
+    if (!o.levels.empty()) writeLevelsMap(o.levels, f, v, st.render.lod_pixels, st.render.lod_linear_pixels, global);
     libbake::writePicture(o.output, v.width, v.height, 4, f.rgba);
     if (!global.quiet) {
         uint64_t covered = 0;

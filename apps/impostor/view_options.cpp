@@ -67,6 +67,11 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->capture_default_str();
     cmd.add_option("--binary-steps", binary_steps, "Bisection steps where a crossing is bracketed (0 to 64)")
         ->capture_default_str();
+    cmd.add_option("--lod-linear-pixels", lod_linear_pixels,
+                   "Hierarchical march, far away: impostors whose bounding sphere is at most this many pixels "
+                   "across (chosen per instance) are drawn by the linear march with two steps per pixel of its "
+                   "diameter (4 to 64) instead of the pyramid walk; 0: never (0 to 4096)")
+        ->capture_default_str();
     cmd.add_option("--fetch-budget", fetch_budget,
                    "Hierarchical march, a bounded worst case: once a pixel's march has made N texture fetches, "
                    "the next block the occupancy pyramid does not rule out is taken as the hit at its entry "
@@ -128,6 +133,8 @@ void ViewOptions::resolve() {
     if (!(distance > 1.0) || distance > 1e6) throw usage("--distance must be above 1 (bounding radii)");
     if (!(fov >= 1.0 && fov <= 170.0)) throw usage("--fov must be between 1 and 170 degrees");
     if (linear_steps < 1 || linear_steps > 1024) throw usage("--linear-steps must be between 1 and 1024");
+    if (!(lod_linear_pixels >= 0.0 && lod_linear_pixels <= 4096.0))
+        throw usage("--lod-linear-pixels must be between 0 and 4096");
     if (fetch_budget < 0 || fetch_budget > 100000) throw usage("--fetch-budget must be between 0 and 100000");
     if (!(lod_pixels >= 0.0 && lod_pixels <= 64.0)) throw usage("--lod-pixels must be between 0 and 64");
     if (binary_steps < 0 || binary_steps > 64) throw usage("--binary-steps must be between 0 and 64");
@@ -204,6 +211,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.binary_steps = binary_steps;
     r.lod_pixels = float(lod_pixels);
     r.fetch_budget = fetch_budget;
+    r.lod_linear_pixels = float(lod_linear_pixels);
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
     if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))

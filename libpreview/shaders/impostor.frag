@@ -65,6 +65,22 @@ vec3 linearToSrgb(vec3 c) {
     return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 
+// The view ray's linear steps: uLinearSteps, or with IMPOSTOR_FAR (the renderer's variant for impostors at
+// most RenderOptions::lod_linear_pixels across) farSteps().
+int gViewSteps = 16;
+
+#if IMPOSTOR_FAR
+// Two steps per pixel of the bounding sphere's diameter on screen, 4 to 64 (texels per pixel from the quad's
+// derivatives): rays a few pixels long cross few columns, and a fixed loop costs less than the walk's
+// set-up and block reads (one step per pixel steps over parts a texel thick that the pixel's centre ray
+// meets: the thin parts at 12 px, 5 pixels off the mesh's silhouette against the walk's 1; two: 1 and 1).
+// Uniform control flow (derivatives).
+int farSteps() {
+    float texelsPerPixel = uTileSize * max(length(dFdx(vOrigin)), length(dFdy(vOrigin)));
+    return clamp(int(ceil(4.0 * uSphereRadius * uTileSize / max(texelsPerPixel, 1e-6))), 4, 64);
+}
+#endif
+
 // The first hit of the view ray and the surface there: p (texture space), the object-space normal
 // (zero where none is stored) and the albedo. False when the ray misses.
 bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
@@ -72,14 +88,14 @@ bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
     if (!clipToSphere(vOrigin, d, t0, t1)) return false;
 #if IMPOSTOR_AXES > 1
     float tin;
-    if (!marchAxes(vOrigin, d, t0, t1, uLinearSteps, false, uBinarySteps, tin)) return false;
+    if (!marchAxes(vOrigin, d, t0, t1, gViewSteps, false, uBinarySteps, tin)) return false;
     p = vOrigin + d * tin;
     surfaceAxes(p, d, nObj, albedo);
 #else
     // Linear search through the bounding sphere: the first segment that meets the solid. (t is measured
     // from the quad corner, so it is negative in front of the quad.)
     float ta, tb;
-    if (!firstSolidSegment(vOrigin, d, t0, t1, uLinearSteps, ta, tb)) return false;
+    if (!firstSolidSegment(vOrigin, d, t0, t1, gViewSteps, ta, tb)) return false;
     float tin;
     vec3 nPoint;  // where the normal is read
     bool sideWall = false;
@@ -118,10 +134,14 @@ void main() {
     vec3 d = vDir;
     vec3 p, n;
     vec4 albedo;
+    gViewSteps = uLinearSteps;
     int level = 0;  // the pyramid level the view ray's walk stops at (level of detail)
 #if IMPOSTOR_MARCH == 1
     level = gStopLevel = lodLevel();
     gBudgeted = true;
+#elif IMPOSTOR_FAR
+    gViewSteps = farSteps();
+    level = 99;  // drawn by the far march (PreviewFrame::levels says kLinearLevel)
 #endif
     bool hit = viewHit(d, p, n, albedo);
     bool cut = false;  // the fetch budget ended the march

@@ -56,6 +56,18 @@ float firstCrossing(vec3 a, vec3 b) {
 // The first of `steps` equal segments of o + t d over [t0, t1] that meets the solid (it ends inside, or
 // segmentHits): its ends ta, tb; false when none does. Ending inside catches entries through a column's
 // side that the midpoint column cannot see.
+bool firstSolidSegmentLinear(vec3 o, vec3 d, float t0, float t1, int steps, out float ta, out float tb) {
+    ta = t0;
+    tb = t0;
+    float len = (t1 - t0) / float(steps);
+    for (int i = 0; i < steps; ++i) {
+        ta = t0 + len * float(i);
+        tb = t0 + len * float(i + 1);
+        if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
+    }
+    return false;
+}
+
 bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float ta, out float tb) {
 #if IMPOSTOR_MARCH == 1
     // Hierarchical: the segments are the voxels the pyramid walk hands over, each in one column (`steps`
@@ -67,9 +79,9 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     int level = uPyramidTop;
     while (nextCandidate(o, d, false, t1, t, level, tSafe, ta, tb)) {
         if (overBudget()) return true;  // the fallback: this block, solved as a segment that meets the solid
-        // Smooth depths vary inside a voxel's column, and a block above the voxels (level of detail) spans
-        // several columns: quarters, each against the surface under its own midpoint (nearest depths: a
-        // voxel at once).
+        // Smooth depths vary inside a voxel's column: its quarters, each against the surface under its own
+        // midpoint; a block above the voxels (level of detail) spans several columns: its halves (nearest
+        // depths: a voxel at once).
         int parts = uSmooth ? 4 : (level > 0 ? 2 : 1);
         float len = (tb - ta) / float(parts), t1q = tb;
         for (int q = 0; q < parts; ++q) {
@@ -80,13 +92,7 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     }
     return false;
 #else
-    float len = (t1 - t0) / float(steps);
-    for (int i = 0; i < steps; ++i) {
-        ta = t0 + len * float(i);
-        tb = t0 + len * float(i + 1);
-        if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
-    }
-    return false;
+    return firstSolidSegmentLinear(o, d, t0, t1, steps, ta, tb);
 #endif
 }
 

@@ -19,6 +19,8 @@
 #include "libpreview/impostor_renderer.h"
 #include "libtrace/reference_render.h"
 
+#include <glm/gtc/matrix_transform.hpp>
+
 namespace fs = std::filesystem;
 using namespace libbake;
 
@@ -314,6 +316,7 @@ TEST(March, LevelOfDetailFollowsTheScreenFootprint) {
             cam.width = cam.height = size;
             libpreview::RenderOptions lod, exact;
             lod.count_fetches = exact.count_fetches = true;
+            lod.lod_linear_pixels = exact.lod_linear_pixels = 0.0f;  // the walk at every size (the far march: below)
             exact.lod_pixels = 0.0f;
             const libpreview::PreviewFrame fl = renderer.render(cam, {libpreview::Instance{}}, lod);
             const libpreview::PreviewFrame fe = renderer.render(cam, {libpreview::Instance{}}, exact);
@@ -369,6 +372,7 @@ TEST(March, FetchBudgetBoundsTheWorstPixel) {
     BakeSettings s;
     s.sphere = Sphere{glm::dvec3(0.0), 1.0};
     s.resolution = 128;
+    // (256^2 pictures of a 2.2 R view: the walk, whatever lod_linear_pixels says)
     ASSERT_TRUE(parseAxes("3", s));
     const BakeResult r = bake(ring, s);
     const fs::path dir = fs::temp_directory_path() / ("impostor-budget-" + std::to_string(getpid()));
@@ -407,4 +411,109 @@ TEST(March, FetchBudgetBoundsTheWorstPixel) {
         EXPECT_GE(iou, 0.9);
     }
     fs::remove_all(dir);
+}
+
+TEST(March, FarImpostorsTakeTheLinearMarch) {
+    // RenderOptions::lod_linear_pixels (default 16): instances whose bounding sphere is at most that many
+    // pixels across are drawn by the linear variant with two steps per pixel. Closed forms: the sphere's size
+    // on screen (sphereScreenPixels) against the real sphere's rows in a reference render; in a picture of
+    // one large and several small instances, exactly the small ones' pixels say kLinearLevel. Against the
+    // real mesh, the far march's silhouette at 8 to 16 pixels is about the walk's (2 plus one in 40 covered
+    // pixels, the bound of LevelOfDetailFollowsTheScreenFootprint), for both the thin parts (boards and rods
+    // a texel thick) and a torus. Measured, far march / walk, 8, 12 and 16 px: thin parts 0 / 1, 1 / 1, 3 / 2
+    // (of 7, 16 and 26 covered); torus along one axis 1 / 1, 2 / 2, 3 / 3; along three 1 / 1, 1 / 2, 1 / 1.
+    libpreview::GlContext gl(64, 64);
+    {
+        libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 0, 0, 3.0);
+        cam.width = cam.height = 100;
+        const double expect = std::tan(std::asin(1.0 / 3.0)) / std::tan(glm::radians(20.0)) * 100.0;
+        EXPECT_NEAR(libpreview::sphereScreenPixels(cam, glm::dmat4(1.0), glm::dvec3(0.0), 1.0), expect, 1e-9);
+        const libtrace::Mesh ball = analytic::sphere(glm::dvec3(0.0), 1.0, 5);
+        const libtrace::Scene scene(ball, libtrace::Placement{glm::dvec3(0.0), 1.0, glm::dvec3(0.0)});
+        const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
+        int top = cam.height, bottom = -1;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x)
+                if (ref.covered[size_t(y) * size_t(cam.width) + size_t(x)]) top = std::min(top, y), bottom = std::max(bottom, y);
+        EXPECT_NEAR(double(bottom - top + 1), expect, 1.5) << "rows the real sphere covers";
+        cam.ortho = true;
+        cam.ortho_height = 4.0;
+        EXPECT_NEAR(libpreview::sphereScreenPixels(cam, glm::scale(glm::dmat4(1.0), glm::dvec3(0.5)), glm::dvec3(0.0), 1.0),
+                    25.0, 1e-9);
+    }
+    const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
+    struct Case {
+        const char* name;
+        libtrace::Mesh mesh;
+        const char* axes;
+    };
+    const Case cases[] = {{"thin parts, 3 axes", analytic::thinParts(texel), "auto"},
+                          {"torus, 1 axis", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), "1"},
+                          {"torus, 3 axes", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), "3"}};
+    for (const Case& c : cases) {
+        BakeSettings s;
+        s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+        s.resolution = 96;
+        ASSERT_TRUE(parseAxes(c.axes, s));
+        const BakeResult r = bake(c.mesh, s);
+        const fs::path dir = fs::temp_directory_path() / ("impostor-far-" + std::to_string(getpid()));
+        fs::remove_all(dir);
+        SourceInfo src;
+        src.path = c.name;
+        src.format = "generated";
+        writeAtlas(dir.string(), r, s, src);
+        libpreview::ImpostorRenderer renderer(dir.string());
+        const libtrace::Scene scene(c.mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+        // One instance near (about 60 px across) and three far (about 12, 8 and 5 px) in a row: every pixel
+        // of the far ones is the far march's, none of the near one's.
+        {
+            libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 0, 10, 6.0);
+            cam.width = 160;
+            cam.height = 120;
+            std::vector<libpreview::Instance> row;
+            const double xs[] = {-1.5, 1.2, 2.4, 3.2}, zs[] = {0.0, -20.0, -32.0, -55.0};
+            for (int k = 0; k < 4; ++k)
+                row.push_back(libpreview::Instance{glm::translate(glm::dmat4(1.0), glm::dvec3(xs[k], 0.0, zs[k])), 0});
+            for (const libpreview::Instance& in : row)
+                std::printf("%s: an instance %.1f px across\n", c.name, libpreview::sphereScreenPixels(cam, in.model, renderer.center(), renderer.radius()));
+            const libpreview::PreviewFrame f = renderer.render(cam, row, libpreview::RenderOptions{});
+            size_t far = 0, near = 0;
+            for (size_t i = 0; i < f.levels.size(); ++i) {
+                if (!f.frame.covered[i]) continue;
+                if (f.levels[i] == libpreview::kLinearLevel) ++far;
+                else ++near;
+            }
+            libpreview::RenderOptions one;
+            one.lod_linear_pixels = 0.0f;
+            const libpreview::PreviewFrame n = renderer.render(cam, {row[0]}, one);
+            size_t near_alone = 0;
+            for (uint8_t v : n.frame.covered) near_alone += v;
+            std::printf("%s: %zu pixels by the walk (the near instance alone: %zu), %zu by the far march\n", c.name,
+                        near, near_alone, far);
+            EXPECT_GT(far, 10u) << c.name;
+            EXPECT_NEAR(double(near), double(near_alone), 0.02 * double(near_alone) + 2.0) << c.name;
+        }
+        for (int size : {8, 12, 16}) {
+            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30, 25, 3.0 * renderer.radius());
+            cam.width = cam.height = size;
+            libpreview::RenderOptions far, walk;
+            walk.lod_linear_pixels = 0.0f;
+            ASSERT_LE(libpreview::sphereScreenPixels(cam, glm::dmat4(1.0), renderer.center(), renderer.radius()), far.lod_linear_pixels);
+            const libpreview::PreviewFrame ff = renderer.render(cam, {libpreview::Instance{}}, far);
+            const libpreview::PreviewFrame fw = renderer.render(cam, {libpreview::Instance{}}, walk);
+            const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, far.lighting);
+            size_t off_far = 0, off_walk = 0, covered = 0, linear = 0;
+            for (size_t i = 0; i < ref.covered.size(); ++i) {
+                off_far += (ref.covered[i] != 0) != (ff.frame.covered[i] != 0);
+                off_walk += (ref.covered[i] != 0) != (fw.frame.covered[i] != 0);
+                covered += ref.covered[i] != 0;
+                linear += ff.frame.covered[i] && ff.levels[i] == libpreview::kLinearLevel;
+            }
+            std::printf("%-18s %2d px: pixels off the mesh's silhouette: far march %zu, walk %zu (of %zu covered)\n",
+                        c.name, size, off_far, off_walk, covered);
+            EXPECT_GT(linear, 0u) << c.name << " " << size;
+            EXPECT_LE(off_far, off_walk + 2 + covered / 40) << c.name << " " << size;
+        }
+        fs::remove_all(dir);
+    }
 }

@@ -57,11 +57,19 @@ struct RenderOptions {
     // fetches, the next block the pyramid does not rule out is taken as the hit, at its entry (nearer than
     // the surface, never farther). 0: no budget.
     int fetch_budget = 0;
+    // Far away, the cheaper march (hierarchical march only): instances whose bounding sphere is at most this
+    // many pixels across (sphereScreenPixels, chosen per instance on the CPU as an engine's LOD group does)
+    // are drawn in a second draw by the linear variant, two steps per pixel of the sphere's diameter (4 to 64),
+    // instead of the pyramid walk. 0: never.
+    float lod_linear_pixels = 16.0f;
 };
 
 // The pyramid level the hierarchical march stops at for a view ray, the shader's lodLevel(): the largest L
 // (at most `pyramid_top`) with 2^L <= texels_per_pixel * lod_pixels; 0 where lod_pixels <= 0.
 int marchLevel(double texels_per_pixel, double lod_pixels, int pyramid_top);
+// An instance's bounding sphere (object-space `center`, `radius`, placed by `model`) across on screen, in
+// pixels of cam's height (infinite with the eye inside it): what RenderOptions::lod_linear_pixels compares.
+double sphereScreenPixels(const libtrace::Camera& cam, const glm::dmat4& model, const glm::dvec3& center, double radius);
 
 struct Instance {
     glm::dmat4 model{1.0};  // object -> world; rotation, uniform scale, translation
@@ -69,6 +77,7 @@ struct Instance {
 };
 
 constexpr uint8_t kNoLevel = 255;
+constexpr uint8_t kLinearLevel = 99;  // PreviewFrame::levels where lod_linear_pixels chose the linear march
 
 struct PreviewFrame {
     libtrace::GBuffer frame;      // the same buffers as the reference renderer (row 0 at the top)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
@@ -37,6 +38,15 @@ uint64_t frameBytes(int width, int height) {
 }
 
 const char* marchName(March m) { return m == March::Linear ? "linear" : "hierarchical"; }
+
+double sphereScreenPixels(const libtrace::Camera& cam, const glm::dmat4& model, const glm::dvec3& center, double radius) {
+    const double r = radius * glm::length(glm::dvec3(model[0]));  // uniform scale
+    if (cam.ortho) return 2.0 * r / cam.ortho_height * cam.height;
+    const double d = glm::length(glm::dvec3(model * glm::dvec4(center, 1.0)) - cam.eye);
+    if (d <= r) return std::numeric_limits<double>::infinity();  // the eye inside the sphere
+    // The sphere's silhouette cone, half-angle asin(r / d), against the vertical field of view.
+    return std::tan(std::asin(r / d)) / std::tan(glm::radians(cam.fov_deg) / 2.0) * cam.height;
+}
 
 int marchLevel(double texels_per_pixel, double lod_pixels, int pyramid_top) {
     if (!(lod_pixels > 0.0) || !(texels_per_pixel > 0.0)) return 0;
@@ -92,9 +102,11 @@ struct ImpostorRenderer::Gl {
     // permutations): llvmpipe runs every branch of a uniform `if` under a mask, so a mode's code costs all
     // the others their time. Compiled on first use.
     std::map<int, GLuint> variants;
-    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march) {
+    // far: IMPOSTOR_FAR, the linear march with farSteps() (RenderOptions::lod_linear_pixels' instances).
+    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march, bool far = false) {
         const int mode = int(shading);
-        const int key = ((int(march) * 4 + axes) * 4 + mode) * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
+        if (far) march = March::Linear;
+        const int key = (((far ? 1 : 0) * 2 + int(march)) * 4 + axes) * 4 * 4 + mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
@@ -103,7 +115,7 @@ struct ImpostorRenderer::Gl {
                                  std::to_string(shadows ? 1 : 0) + "\n#define IMPOSTOR_SMOOTH " +
                                  std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
                                  "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
-                                 "\n");
+                                 "\n#define IMPOSTOR_FAR " + std::to_string(far ? 1 : 0) + "\n");
         const GLuint p = linkProgram(kImpostorVert, "impostor.vert", frag.c_str(), "impostor.frag", "impostor shaders");
         contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
@@ -400,8 +412,16 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     g.framebuffer(w, h);
     beginFrame(g.fbo, w, h, 5);
 
-    // Front to back: nearer impostors fill the depth buffer first.
-    const std::vector<const Instance*> order = frontToBack(instances, atlas_.center, cam.eye);
+    // Front to back: nearer impostors fill the depth buffer first. With lod_linear_pixels the small ones
+    // (far away) go after the others, each group front to back, and are drawn by the far variant.
+    std::vector<const Instance*> order = frontToBack(instances, atlas_.center, cam.eye);
+    size_t near_count = order.size();
+    if (o.march == March::Hierarchical && o.lod_linear_pixels > 0.0f) {
+        auto near = std::stable_partition(order.begin(), order.end(), [&](const Instance* in) {
+            return !(sphereScreenPixels(cam, in->model, atlas_.center, atlas_.radius) <= o.lod_linear_pixels);
+        });
+        near_count = size_t(near - order.begin());
+    }
     std::vector<float> models;
     models.reserve(order.size() * 17);
     for (const Instance* in : order) {
@@ -429,7 +449,12 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     setUniforms(cam, o);
     bindTextures(o);
     const auto t0 = std::chrono::steady_clock::now();
-    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));
+    if (near_count > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(near_count));
+    if (near_count < order.size()) {
+        glUseProgram(g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, true));
+        glDrawArraysInstancedBaseInstance(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size() - near_count),
+                                          GLuint(near_count));
+    }
     if (o.count_fetches) glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -103,6 +103,7 @@ nlohmann::json verifyReport(const VerifyResult& r, const VerifyOptions& o, const
                         {"binary_steps", ro.binary_steps},
                         {"lod_pixels", ro.lod_pixels},
                         {"fetch_budget", ro.fetch_budget},
+                        {"lod_linear_pixels", ro.lod_linear_pixels},
                         {"filter", filterName(ro.filter)},
                         {"mode", libtrace::shadingModeName(li.mode)},
                         {"normal_lod", int(ro.normal_lod)},
