@@ -43,11 +43,16 @@ const int uMode = IMPOSTOR_MODE;              // 0 opaque, 1 reflective (mirror 
                                               // the volume), 2 translucent (refraction through every layer crossed)
 
 layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha 1
+// The depth written is the hit's, never nearer than the quad's (impostor.vert puts the quad on the bounding
+// sphere's front): a GPU may then test depth before the shader runs (llvmpipe does not: it tests after any
+// shader that writes depth).
+layout(depth_greater) out float gl_FragDepth;
 #if IMPOSTOR_INSTRUMENT
 // The preview's own outputs, what verify compares with the reference renderer (a port leaves them out).
 layout(location = 1) out vec4 outSurface;   // world distance from the eye, world normal
 layout(location = 2) out vec4 outAlbedo;    // linear albedo
-layout(location = 3) out vec4 outFlags;     // r: 1 where self-shadowed; g: the march's level (lodLevel); b: 1 where the fetch budget cut it
+layout(location = 3) out vec4 outFlags;     // r: 1 where self-shadowed; g: the march's level (lodLevel); b: 1 where the
+                                            // fetch budget cut it; a: 2 where the depth is nearer than the quad's
 layout(location = 4) out vec4 outPath;      // translucent: world direction leaving the volume, distance inside
 #endif
 
@@ -164,9 +169,6 @@ void main() {
     if (dot(n, viewRay) > 0.0) n = -n;                   // face the viewer
     // (translucent: nothing lit to shadow)
     bool shadowed = uShadows && uMode != 2 && dot(n, uLight) > 0.0 && inShadow(p, n);
-#if IMPOSTOR_INSTRUMENT
-    outFlags = vec4(shadowed ? 1.0 : 0.0, float(level), cut ? 1.0 : 0.0, 1.0);
-#endif
     vec3 lit = shadowed ? albedo.rgb * uAmbient : lambert(albedo.rgb, n, uLight, uAmbient);
     if (uMode == 1) {
         vec3 reflected = reflectedColor(p, n, viewRay, normalMatrix);
@@ -184,5 +186,9 @@ void main() {
 #endif
     vec4 clip = uViewProj * vec4(world, 1.0);
     gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
+#if IMPOSTOR_INSTRUMENT
+    // a: 2 where the depth written is nearer than the quad's (depth_greater broken; tests count them)
+    outFlags = vec4(shadowed ? 1.0 : 0.0, float(level), cut ? 1.0 : 0.0, gl_FragDepth < gl_FragCoord.z ? 2.0 : 1.0);
+#endif
     countFetches();
 }

@@ -1,8 +1,9 @@
 #version 450 core
 // True Impostors billboard (Risser 2007, section 3, cells A-D), the reference vertex shader to port.
 //
-// One quad per instance faces the eye and covers the projected bounding sphere, also close up:
-// half-size R / sqrt(1 - (R/d)^2) at eye distance d (R when orthographic). Its basis is built from the
+// One quad per instance faces the eye and covers the projected bounding sphere, also close up; it lies on
+// the sphere's front (the plane touching it on the eye's side: half-size (d - R) tan(asin(R/d)) at eye
+// distance d, R when orthographic), so no hit is nearer than the quad. Its basis is built from the
 // view direction with Duff et al.'s branchless orthonormal basis (2017), defined for every direction,
 // unlike the paper's normalize(float2(-z, x)), which breaks looking straight up or down.
 // Each corner carries the ray into texture space: origin = the corner, direction = corner - eye (or the
@@ -29,14 +30,35 @@ void main() {
     vec3 n = uOrtho ? -uViewDir : uEye - centre;
     float d = length(n);
     n /= d;
-    float halfSize = uOrtho ? R : R / sqrt(max(1.0 - (R / d) * (R / d), 1e-4));
+    // The quad's plane touches the bounding sphere on the eye's side, so every hit the fragment shader finds
+    // lies behind the quad along its ray and the depth it writes is never nearer than the quad's
+    // (`layout(depth_greater)` in impostor.frag: a GPU may reject a hidden impostor's fragments by the
+    // quad's depth before they march). Where that plane would be within 4 near-plane distances of the eye
+    // (the eye inside or against the sphere), the quad faces the camera at 1.001 near planes instead, wide
+    // enough for any field of view: everything visible lies behind it too.
+    vec3 along = n;     // the quad's normal
+    float lift = R;     // from the centre towards the eye, along `along`
+    float halfSize = R;
+    if (!uOrtho) {
+        float front = d - R;  // the plane's distance from the eye
+        if (front >= 4.0 * uNearPlane) {
+            float sine = R / d;  // of the sphere's silhouette cone's half-angle
+            halfSize = front * sine / sqrt(1.0 - sine * sine);
+        } else {
+            along = -uViewDir;
+            lift = dot(centre - uEye, uViewDir) - 1.001 * uNearPlane;
+            halfSize = 100.0 * 1.001 * uNearPlane;  // tan(89.4 deg): beyond any field of view up to 170 deg
+        }
+    } else if (dot(centre - uEye, uViewDir) - R < 1.001 * uNearPlane) {
+        lift = dot(centre - uEye, uViewDir) - 1.001 * uNearPlane;
+    }
     // Duff, Burgess, Christensen, Hery, Kensler, Liani, Villemin: "Building an Orthonormal Basis, Revisited".
-    float s = n.z >= 0.0 ? 1.0 : -1.0;
-    float a = -1.0 / (s + n.z);
-    float b = n.x * n.y * a;
-    vec3 t1 = vec3(1.0 + s * n.x * n.x * a, s * b, -s * n.x);
-    vec3 t2 = vec3(b, s + n.y * n.y * a, -n.y);
-    vec3 corner = centre + (t1 * aCorner.x + t2 * aCorner.y) * halfSize;
+    float s = along.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + along.z);
+    float b = along.x * along.y * a;
+    vec3 t1 = vec3(1.0 + s * along.x * along.x * a, s * b, -s * along.x);
+    vec3 t2 = vec3(b, s + along.y * along.y * a, -along.y);
+    vec3 corner = centre + along * lift + (t1 * aCorner.x + t2 * aCorner.y) * halfSize;
 
     mat4 inv = inverse(aModel);
     vec3 objCorner = (inv * vec4(corner, 1.0)).xyz;

@@ -170,45 +170,9 @@ float solveAxes(vec3 o, vec3 d, bool ins, float ta, float tb, int steps, int axi
 // (negative t is in front of the view quad); false when there is none. The scan reads one column per axis
 // and segment; candidates are confirmed, and crossings solved, after the scan stops (SIMD lanes that
 // stop at different segments then share that work), resuming where a candidate did not hold.
-// marchAxes with `steps` equal segments (the linear march; also the hierarchical variant's where an
-// impostor is a few pixels wide, lodLinearSteps).
-bool marchAxesLinear(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int binarySteps, out float t) {
-    t = t1;
-    float len = (t1 - t0) / float(steps);
-    float tSafe = t0;  // the last point known to be on the `ins` side (a segment's midpoint)
-    int i = 0;
-    float ta = t0, tb = t0;
-    for (int round = 0; round < 6 && i < steps; ++round) {
-        vec3 f = vec3(2.0);
-        float flipAt = 2.0;
-        bool found = false;
-        for (; i < steps && !found; ++i) {
-            if (tb > t0) tSafe = 0.5 * (ta + tb);  // the previous segment's midpoint
-            ta = t0 + len * float(i);
-            tb = ta + len;
-            found = stepAxes(o + d * ta, o + d * tb, ins, kSegmentMidpoint, f, flipAt);
-        }
-        bool flips = flipAt <= 1.0;
-        if (!found) return false;
-        float g = confirmAxes(o + d * ta, o + d * tb, ins, f);
-        if (g <= 1.0) {
-            t = mix(ta, tb, g);
-            return true;
-        }
-        int axis;
-        float tm = 0.5 * (ta + tb);
-        if (flips && decideAxes(o + d * tm, axis) != ins) {
-            t = solveAxes(o, d, ins, tSafe, tm, binarySteps, axis);
-            return true;
-        }
-        tSafe = tm;
-    }
-    return false;
-}
-
 bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int binarySteps, out float t) {
-#if IMPOSTOR_MARCH == 1
     t = t1;
+#if IMPOSTOR_MARCH == 1
     // Hierarchical: the voxels the pyramid walk hands over are the segments, each in one column of every
     // axis (`steps` is not used); tSafe moves past every block the walk skipped.
     if (!clipToCube(o, d, t0, t1)) return false;
@@ -240,7 +204,36 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
     }
     return false;
 #else
-    return marchAxesLinear(o, d, t0, t1, steps, ins, binarySteps, t);
+    float len = (t1 - t0) / float(steps);
+    float tSafe = t0;  // the last point known to be on the `ins` side (a segment's midpoint)
+    int i = 0;
+    float ta = t0, tb = t0;
+    for (int round = 0; round < 6 && i < steps; ++round) {
+        vec3 f = vec3(2.0);
+        float flipAt = 2.0;
+        bool found = false;
+        for (; i < steps && !found; ++i) {
+            if (tb > t0) tSafe = 0.5 * (ta + tb);  // the previous segment's midpoint
+            ta = t0 + len * float(i);
+            tb = ta + len;
+            found = stepAxes(o + d * ta, o + d * tb, ins, kSegmentMidpoint, f, flipAt);
+        }
+        bool flips = flipAt <= 1.0;
+        if (!found) return false;
+        float g = confirmAxes(o + d * ta, o + d * tb, ins, f);
+        if (g <= 1.0) {
+            t = mix(ta, tb, g);
+            return true;
+        }
+        int axis;
+        float tm = 0.5 * (ta + tb);
+        if (flips && decideAxes(o + d * tm, axis) != ins) {
+            t = solveAxes(o, d, ins, tSafe, tm, binarySteps, axis);
+            return true;
+        }
+        tSafe = tm;
+    }
+    return false;
 #endif
 }
 

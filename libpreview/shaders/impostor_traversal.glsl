@@ -56,24 +56,12 @@ float firstCrossing(vec3 a, vec3 b) {
 // The first of `steps` equal segments of o + t d over [t0, t1] that meets the solid (it ends inside, or
 // segmentHits): its ends ta, tb; false when none does. Ending inside catches entries through a column's
 // side that the midpoint column cannot see.
-bool firstSolidSegmentLinear(vec3 o, vec3 d, float t0, float t1, int steps, out float ta, out float tb) {
+bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float ta, out float tb) {
     ta = t0;
     tb = t0;
-    float len = (t1 - t0) / float(steps);
-    for (int i = 0; i < steps; ++i) {
-        ta = t0 + len * float(i);
-        tb = t0 + len * float(i + 1);
-        if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
-    }
-    return false;
-}
-
-bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float ta, out float tb) {
 #if IMPOSTOR_MARCH == 1
     // Hierarchical: the segments are the voxels the pyramid walk hands over, each in one column (`steps`
     // is not used).
-    ta = t0;
-    tb = t0;
     if (!clipToCube(o, d, t0, t1)) return false;
     float t = t0, tSafe = t0;
     int level = uPyramidTop;
@@ -92,7 +80,13 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     }
     return false;
 #else
-    return firstSolidSegmentLinear(o, d, t0, t1, steps, ta, tb);
+    float len = (t1 - t0) / float(steps);
+    for (int i = 0; i < steps; ++i) {
+        ta = t0 + len * float(i);
+        tb = t0 + len * float(i + 1);
+        if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;
+    }
+    return false;
 #endif
 }
 

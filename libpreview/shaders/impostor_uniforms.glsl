@@ -28,7 +28,7 @@ layout(std140, binding = 0) uniform ImpostorView {
                                // (lodLevel; 0: always at voxels)
     int uFetchBudget;          // hierarchical march, view rays: after this many fetches accept the next block the
                                // pyramid does not rule out, at its entry (0: no budget)
-    int uViewPad2;
+    float uNearPlane;          // the camera's near plane distance (world): where the quad goes when the eye is close
 };
 
 // Per atlas: the volume, the frame grid, the bake axes and what the shader reads where.

@@ -16,6 +16,7 @@
 #include "libpreview/scene.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
+#include "libbake/bake_options.h"
 #include "libbake/frames.h"
 #include "libbake/pictures.h"
 #include "libpreview/verify_atlas.h"
@@ -116,6 +117,90 @@ TEST_F(Preview, CloseAndOrthographicCamerasCoverTheSilhouette) {
     EXPECT_GT(close.iou, 0.98);
     Worst ortho = verifyViews(*b, {{"ortho", 20.0, 10.0}, {"ortho down", 0.0, -90.0}}, 128, 3.0, {}, true);
     EXPECT_GT(ortho.iou, 0.98);
+}
+
+TEST_F(Preview, WrittenDepthIsNeverNearerThanTheQuad) {
+    // The shader declares depth_greater (a GPU may test depth by the quad's before the shader runs), so no
+    // depth it writes may be nearer than its quad's: the quad lies on the bounding sphere's front (or at the
+    // near plane where the eye is inside or against the sphere). PreviewFrame::nearer_than_quad marks each
+    // pixel where it is not: 0 over 200 directions (a Fibonacci sphere) at 3 R and at 1.3 R, from inside the
+    // sphere, orthographic, and for instances scattered around the eye; a torus along three axes and the
+    // thin parts along one. The coverage is held to the real mesh's too (the quad moved: nothing of the
+    // silhouette may fall outside it): the worst IoU of the 200 views at 3 R, 64^2, is what the quad through
+    // the sphere's centre gave before (measured then: 0.952 and 0.689, the thin parts' rods and boards a
+    // texel thick at 96^2 being a pixel or less here; and 730 492 and 234 800 pixels nearer than that quad).
+    const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
+    const libtrace::Mesh shapes[] = {analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), analytic::thinParts(texel)};
+    const char* axes[] = {"3", "1"};
+    for (int k = 0; k < 2; ++k) {
+        BakeSettings s;
+        s.resolution = 96;
+        s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+        ASSERT_TRUE(parseAxes(axes[k], s));
+        const BakeResult r = bake(shapes[k], s);
+        const fs::path dir = fs::temp_directory_path() / ("impostor-quad-depth-" + std::to_string(getpid()));
+        fs::remove_all(dir);
+        SourceInfo src;
+        src.path = "shape";
+        src.format = "generated";
+        writeAtlas(dir.string(), r, s, src);
+        libpreview::ImpostorRenderer renderer(dir.string());
+        const libtrace::Scene scene(shapes[k], libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
+        size_t nearer = 0, covered = 0, views = 0;
+        double worst_iou = 1.0;
+        auto check = [&](const libtrace::Camera& cam, const std::vector<libpreview::Instance>& inst, bool reference) {
+            const libpreview::PreviewFrame f = renderer.render(cam, inst, libpreview::RenderOptions{});
+            for (size_t i = 0; i < f.nearer_than_quad.size(); ++i) nearer += f.nearer_than_quad[i], covered += f.frame.covered[i];
+            ++views;
+            if (!reference) return;
+            const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, libpreview::RenderOptions{}.lighting);
+            size_t both = 0, either = 0;
+            for (size_t i = 0; i < ref.covered.size(); ++i)
+                both += ref.covered[i] && f.frame.covered[i], either += ref.covered[i] || f.frame.covered[i];
+            if (either > 0) worst_iou = std::min(worst_iou, double(both) / double(either));
+        };
+        for (int i = 0; i < 200; ++i) {
+            // Fibonacci sphere: elevation from the height, azimuth by the golden angle.
+            const double z = 1.0 - (i + 0.5) / 100.0, el = glm::degrees(std::asin(z)), az = std::fmod(i * 137.50776, 360.0);
+            for (double dist : {3.0, 1.3}) {
+                libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), az, el, dist * renderer.radius());
+                cam.width = cam.height = 64;
+                check(cam, {libpreview::Instance{}}, dist == 3.0);
+            }
+        }
+        libtrace::Camera inside = libtrace::Camera::orbit(renderer.center(), 20, 10, 0.7 * renderer.radius());
+        inside.width = inside.height = 64;
+        inside.fov_deg = 90.0;
+        check(inside, {libpreview::Instance{}}, true);
+        libtrace::Camera ortho = libtrace::Camera::orbit(renderer.center(), 30, 20, 3.0 * renderer.radius());
+        ortho.width = ortho.height = 64;
+        ortho.ortho = true;
+        ortho.ortho_height = 2.2 * renderer.radius();
+        check(ortho, {libpreview::Instance{}}, true);
+        // Instances all around an eye at the origin, some touching it.
+        std::vector<libpreview::Instance> around;
+        for (int j = 0; j < 40; ++j) {
+            const double a = j * 2.399963, h = std::sin(j * 1.7) * 2.0, rr = 1.05 + 0.2 * j;
+            around.push_back(libpreview::Instance{glm::translate(glm::dmat4(1.0), glm::dvec3(rr * std::cos(a), h, rr * std::sin(a))), 0});
+        }
+        libtrace::Camera crowd;
+        crowd.eye = glm::dvec3(0.0);
+        crowd.target = glm::dvec3(1.0, 0.0, 0.0);
+        crowd.width = crowd.height = 96;
+        crowd.fov_deg = 100.0;
+        crowd.near_plane = 0.01;
+        for (double turn : {0.0, 90.0, 180.0, 270.0}) {
+            crowd.target = glm::dvec3(std::cos(glm::radians(turn)), 0.0, std::sin(glm::radians(turn)));
+            check(crowd, around, false);
+        }
+        std::printf("%s: %zu views, %zu pixels covered, %zu with a depth nearer than the quad's; worst IoU against "
+                    "the mesh %.3f\n", k == 0 ? "torus, 3 axes" : "thin parts, 1 axis", views, covered, nearer,
+                    worst_iou);
+        EXPECT_GT(covered, 100000u);
+        EXPECT_EQ(nearer, 0u);
+        EXPECT_GE(worst_iou, k == 0 ? 0.95 : 0.685);
+        fs::remove_all(dir);
+    }
 }
 
 TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {

@@ -87,6 +87,9 @@ struct PreviewFrame {
     // no impostor drew it.
     std::vector<uint8_t> levels;
     std::vector<uint8_t> budget_cut;  // per pixel: 1 where RenderOptions::fetch_budget ended the march
+    // Per pixel: 1 where the depth the impostor wrote is nearer than its quad's (the shader declares
+    // depth_greater, so a GPU's early depth test would be wrong there; tests hold it to 0).
+    std::vector<uint8_t> nearer_than_quad;
     double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
     // With RenderOptions::count_fetches: per pixel (row 0 at the top), the texture reads every impostor
     // fragment there made (depth slices and pyramid blocks, the march's cost), summed over instances.

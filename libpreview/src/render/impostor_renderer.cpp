@@ -317,6 +317,7 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     v.count_fetches = o.count_fetches;
     v.lod_pixels = std::max(0.0f, o.lod_pixels);
     v.fetch_budget = std::max(0, o.fetch_budget);
+    v.near_plane = float(cam.near_plane);
     fillBlock(gl_->view_block, contract::kViewBinding, &v, sizeof v);
 
     contract::AtlasBlock t{};
@@ -495,6 +496,7 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
     out.depth.resize(n);
     out.levels.assign(n, kNoLevel);
     out.budget_cut.assign(n, 0);
+    out.nearer_than_quad.assign(n, 0);
     const glm::vec3 bg_srgb(libbake::linearToSrgb(o.background.r), libbake::linearToSrgb(o.background.g),
                             libbake::linearToSrgb(o.background.b));
     for (int y = 0; y < h; ++y)
@@ -522,6 +524,7 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
             out.frame.shadowed[dst] = flags[src * 4] > 0.5f;
             out.levels[dst] = uint8_t(std::clamp(flags[src * 4 + 1], 0.0f, 254.0f) + 0.5f);
             out.budget_cut[dst] = flags[src * 4 + 2] > 0.5f;
+            out.nearer_than_quad[dst] = flags[src * 4 + 3] > 1.5f;
             out.frame.distance[dst] = s[0];
             out.frame.normal[dst] = glm::vec3(s[1], s[2], s[3]);
             out.frame.albedo[dst] = glm::make_vec4(&albedo[src * 4]);

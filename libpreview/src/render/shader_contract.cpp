@@ -24,7 +24,8 @@ const std::vector<Member>& viewMembers() {
         {"uFresnel", offsetof(ViewBlock, fresnel)},          {"uHasEnvMap", offsetof(ViewBlock, has_env_map)},
         {"uNormalLod", offsetof(ViewBlock, normal_lod)},     {"uUnionLevel", offsetof(ViewBlock, union_level)},
         {"uUnionSize", offsetof(ViewBlock, union_size)},     {"uCountFetches", offsetof(ViewBlock, count_fetches)},
-        {"uLodPixels", offsetof(ViewBlock, lod_pixels)},     {"uFetchBudget", offsetof(ViewBlock, fetch_budget)}};
+        {"uLodPixels", offsetof(ViewBlock, lod_pixels)},     {"uFetchBudget", offsetof(ViewBlock, fetch_budget)},
+        {"uNearPlane", offsetof(ViewBlock, near_plane)}};
     return m;
 }
 

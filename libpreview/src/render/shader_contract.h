@@ -43,13 +43,14 @@ struct ViewBlock {
     int32_t count_fetches;        // uCountFetches
     float lod_pixels;             // uLodPixels
     int32_t fetch_budget;         // uFetchBudget
-    int32_t pad;
+    float near_plane;             // uNearPlane
 };
 static_assert(sizeof(ViewBlock) == 176);
 static_assert(offsetof(ViewBlock, eye) == 64 && offsetof(ViewBlock, view_dir) == 80 && offsetof(ViewBlock, light) == 96);
 static_assert(offsetof(ViewBlock, absorption) == 112 && offsetof(ViewBlock, linear_steps) == 128);
 static_assert(offsetof(ViewBlock, has_env_map) == 144 && offsetof(ViewBlock, count_fetches) == 160);
-static_assert(offsetof(ViewBlock, lod_pixels) == 164 && offsetof(ViewBlock, fetch_budget) == 168);
+static_assert(offsetof(ViewBlock, lod_pixels) == 164 && offsetof(ViewBlock, fetch_budget) == 168 &&
+              offsetof(ViewBlock, near_plane) == 172);
 
 // `uniform ImpostorAtlas` (binding 1): per atlas (and its filter's union grid).
 struct AtlasBlock {
