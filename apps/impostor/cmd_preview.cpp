@@ -55,7 +55,7 @@ void checkPicturePath(const std::string& path) {
 // --steps: the march's texture fetches per pixel as a heat map (logarithmic, 1 to the most), labelled, and
 // the mean and most over the pixels impostor fragments ran on.
 void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, const ViewOptions& v,
-                   libpreview::March march, uint32_t scale, const GlobalOptions& global) {
+                   const libpreview::RenderOptions& ro, uint32_t scale, const GlobalOptions& global) {
     uint64_t sum = 0, pixels = 0;
     uint32_t most = 0;
     for (uint32_t n : f.fetches)
@@ -64,8 +64,15 @@ void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, c
     std::vector<uint8_t> rgb = libbake::heatMap(f.fetches, v.width, v.height, top);
     const double mean = pixels ? double(sum) / double(pixels) : 0.0;
     char label[160];
-    std::snprintf(label, sizeof label, "%s march: fetches per pixel, mean %.1f, max %u (bar: 1 to %u, log)",
-                  libpreview::marchName(march), mean, most, top);
+    // The march as drawn: the level of detail's settings where they apply (0 and 0: the exact walk).
+    char march[80];
+    if (ro.march == libpreview::March::Linear)
+        std::snprintf(march, sizeof march, "linear %d + %d", ro.linear_steps, ro.binary_steps);
+    else if (ro.lod_pixels <= 0.0f && ro.lod_linear_pixels <= 0.0f)
+        std::snprintf(march, sizeof march, "exact walk");
+    else
+        std::snprintf(march, sizeof march, "walk, lod %.2g px, linear < %.0f px", ro.lod_pixels, ro.lod_linear_pixels);
+    std::snprintf(label, sizeof label, "%s: fetches/pixel mean %.1f, max %u (1 to %u, log)", march, mean, most, top);
     const int size = std::clamp(v.height / 32, 10, 18);
     libbake::drawLabel(rgb, v.width, v.height, 6, size + 4, label, size);
     libbake::writePicture(path, v.width, v.height, 3, rgb);
@@ -276,7 +283,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     }
     // The depth image and the heat map first: a failed one leaves no picture behind.
     if (!o.depth.empty()) libbake::writeDepthImage(o.depth, v.width, v.height, f.depth);
-    if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render.march, uint32_t(o.steps_scale), global);
+    if (!o.steps.empty()) writeStepsMap(o.steps, f, v, st.render, uint32_t(o.steps_scale), global);
     if (!o.levels.empty()) writeLevelsMap(o.levels, f, v, st.render.lod_pixels, st.render.lod_linear_pixels, global);
     libbake::writePicture(o.output, v.width, v.height, 4, f.rgba);
     if (!global.quiet) {
