@@ -118,6 +118,45 @@ TEST_F(Cli, MarchesAndTheirCost) {
     }
 }
 
+TEST_F(Cli, LevelOfDetailOptions) {
+    // --lod-pixels, --lod-linear-pixels and --fetch-budget from the command line: a ring small enough that
+    // every asteroid takes the far march, the levels picture and its summary, the exact march with both 0,
+    // verify's report naming them, and every out-of-range value a usage error (exit 2) with no picture.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
+    Result r = cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 48 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "ring.png").string() + "' --ring 200 --size 96x64 --levels '" +
+            (dir / "levels.png").string() + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "levels.png"));
+    EXPECT_NE(r.output.find("linear 100.0%"), std::string::npos) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "exact.png").string() + "' --ring 200 --size 96x64 --lod-pixels 0 "
+            "--lod-linear-pixels 0 --fetch-budget 64 --levels '" + (dir / "levels0.png").string() + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("L0 100.0%"), std::string::npos) << r.output;
+    r = cli("verify '" + mesh + "' '" + atlas + "' --views 2 --size 48x48 --lod-pixels 1 --fetch-budget 500 --json '" +
+            (dir / "v.json").string() + "' --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "v.json"));
+    EXPECT_EQ(rep["render"]["lod_pixels"], 1.0);
+    EXPECT_EQ(rep["render"]["lod_linear_pixels"], 16.0);
+    EXPECT_EQ(rep["render"]["fetch_budget"], 500);
+    for (const char* bad : {"--lod-pixels -1", "--lod-pixels 65", "--lod-pixels nan", "--lod-linear-pixels -0.5",
+                            "--lod-linear-pixels 5000", "--fetch-budget -1", "--fetch-budget 100001"}) {
+        r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' " + bad);
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    }
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --levels '" + (dir / "l.png").string() +
+            "' --contact-sheet 4");
+    EXPECT_EQ(r.status, 2) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --levels '" + (dir / "l.png").string() +
+            "' --triangles '" + mesh + "'");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    EXPECT_FALSE(fs::exists(dir / "l.png"));
+}
+
 TEST_F(Cli, PreviewOfABrokenAtlas) {
     bakeTriangle(dir);
     const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
