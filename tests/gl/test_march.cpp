@@ -299,14 +299,8 @@ TEST(March, LevelOfDetailFollowsTheScreenFootprint) {
         s.sphere = Sphere{glm::dvec3(0.0), 1.0};
         s.resolution = 256;
         ASSERT_TRUE(parseAxes(axes, s));
-        const BakeResult r = bake(ring, s);
-        const fs::path dir = fs::temp_directory_path() / ("impostor-lod-" + std::to_string(getpid()));
-        fs::remove_all(dir);
-        SourceInfo src;
-        src.path = "torus";
-        src.format = "generated";
-        writeAtlas(dir.string(), r, s, src);
-        libpreview::ImpostorRenderer renderer(dir.string());
+        const auto baked = bakeWith(ring, s, "lod-torus");
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
         const Atlas& a = renderer.atlas();
         int top = 0;  // the pyramid's top level: its level 0 is the smallest power of two holding the tile
         while ((1 << top) < a.resolution) ++top;
@@ -358,7 +352,6 @@ TEST(March, LevelOfDetailFollowsTheScreenFootprint) {
                 else EXPECT_LE(double(fetch_lod), 1.02 * double(fetch_exact)) << size;
             }
         }
-        fs::remove_all(dir);
     }
 }
 
@@ -377,14 +370,8 @@ TEST(March, FetchBudgetBoundsTheWorstPixel) {
     s.resolution = 128;
     // (256^2 pictures of a 2.2 R view: the walk, whatever lod_linear_pixels says)
     ASSERT_TRUE(parseAxes("3", s));
-    const BakeResult r = bake(ring, s);
-    const fs::path dir = fs::temp_directory_path() / ("impostor-budget-" + std::to_string(getpid()));
-    fs::remove_all(dir);
-    SourceInfo src;
-    src.path = "torus";
-    src.format = "generated";
-    writeAtlas(dir.string(), r, s, src);
-    libpreview::ImpostorRenderer renderer(dir.string());
+    const auto baked = bakeWith(ring, s, "budget-torus");
+    libpreview::ImpostorRenderer renderer(baked->dir.string());
     const double views[][2] = {{20.0, 3.0}, {30.0, 35.0}};
     for (const auto& v : views) {
         libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.2 * renderer.radius());
@@ -414,7 +401,6 @@ TEST(March, FetchBudgetBoundsTheWorstPixel) {
         EXPECT_GT(cut, 0u);
         EXPECT_GE(iou, 0.9);
     }
-    fs::remove_all(dir);
 }
 
 TEST(March, FarImpostorsTakeTheLinearMarch) {
@@ -424,8 +410,8 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
     // one large and several small instances, exactly the small ones' pixels say kLinearLevel. Against the
     // real mesh, the far march's silhouette at 8 to 16 pixels is about the walk's (2 plus one in 40 covered
     // pixels, the bound of LevelOfDetailFollowsTheScreenFootprint), for both the thin parts (boards and rods
-    // a texel thick) and a torus. Measured, far march / walk, 8, 12 and 16 px: thin parts 0 / 1, 1 / 1, 3 / 2
-    // (of 7, 16 and 26 covered); torus along one axis 1 / 1, 2 / 2, 3 / 3; along three 1 / 1, 1 / 2, 1 / 1.
+    // a texel thick) and a torus. Measured, far march / walk, 8, 12 and 16 px: thin parts 0 / 1, 0 / 1, 2 / 2
+    // (of 7, 16 and 26 covered); torus along one axis 1 / 1, 1 / 1, 2 / 3; along three 1 / 1, 1 / 1, 1 / 1.
     libpreview::GlContext gl(64, 64);
     {
         libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 0, 0, 3.0);
@@ -459,14 +445,8 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
         s.sphere = Sphere{glm::dvec3(0.0), 1.0};
         s.resolution = 96;
         ASSERT_TRUE(parseAxes(c.axes, s));
-        const BakeResult r = bake(c.mesh, s);
-        const fs::path dir = fs::temp_directory_path() / ("impostor-far-" + std::to_string(getpid()));
-        fs::remove_all(dir);
-        SourceInfo src;
-        src.path = c.name;
-        src.format = "generated";
-        writeAtlas(dir.string(), r, s, src);
-        libpreview::ImpostorRenderer renderer(dir.string());
+        const auto baked = bakeWith(c.mesh, s, "far");
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
         const libtrace::Scene scene(c.mesh, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
         // One instance near (about 60 px across) and three far (about 12, 8 and 5 px) in a row: every pixel
         // of the far ones is the far march's, none of the near one's.
@@ -518,6 +498,5 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
             EXPECT_GT(linear, 0u) << c.name << " " << size;
             EXPECT_LE(off_far, off_walk + 2 + covered / 40) << c.name << " " << size;
         }
-        fs::remove_all(dir);
     }
 }

@@ -137,14 +137,8 @@ TEST_F(Preview, WrittenDepthIsNeverNearerThanTheQuad) {
         s.resolution = 96;
         s.sphere = Sphere{glm::dvec3(0.0), 1.0};
         ASSERT_TRUE(parseAxes(axes[k], s));
-        const BakeResult r = bake(shapes[k], s);
-        const fs::path dir = fs::temp_directory_path() / ("impostor-quad-depth-" + std::to_string(getpid()));
-        fs::remove_all(dir);
-        SourceInfo src;
-        src.path = "shape";
-        src.format = "generated";
-        writeAtlas(dir.string(), r, s, src);
-        libpreview::ImpostorRenderer renderer(dir.string());
+        const auto baked = bakeWith(shapes[k], s, "quad-depth");
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
         const libtrace::Scene scene(shapes[k], libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
         size_t nearer = 0, covered = 0, views = 0;
         double worst_iou = 1.0;
@@ -199,7 +193,6 @@ TEST_F(Preview, WrittenDepthIsNeverNearerThanTheQuad) {
         EXPECT_GT(covered, 100000u);
         EXPECT_EQ(nearer, 0u);
         EXPECT_GE(worst_iou, k == 0 ? 0.95 : 0.685);
-        fs::remove_all(dir);
     }
 }
 

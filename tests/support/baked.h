@@ -16,18 +16,24 @@ struct Baked {
     ~Baked() { std::filesystem::remove_all(dir); }
 };
 
-// Bakes `mesh` at `res` (other settings default) into a folder named after `name` and this process.
-inline std::unique_ptr<Baked> bakeTo(const libtrace::Mesh& mesh, int res, const std::string& name) {
+// Bakes `mesh` with `s` into a folder named after `name` and this process.
+inline std::unique_ptr<Baked> bakeWith(const libtrace::Mesh& mesh, const libbake::BakeSettings& s, const std::string& name) {
     auto b = std::make_unique<Baked>();
     b->mesh = mesh;
     b->dir =
         std::filesystem::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-" + name);
-    libbake::BakeSettings s;
-    s.resolution = res;
+    std::filesystem::remove_all(b->dir);
     libbake::BakeResult r = libbake::bake(mesh, s);
     libbake::SourceInfo src;
     src.path = name;
     src.format = "generated";
     libbake::writeAtlas(b->dir.string(), r, s, src);
     return b;
+}
+
+// Bakes `mesh` at `res` (other settings default) into a folder named after `name` and this process.
+inline std::unique_ptr<Baked> bakeTo(const libtrace::Mesh& mesh, int res, const std::string& name) {
+    libbake::BakeSettings s;
+    s.resolution = res;
+    return bakeWith(mesh, s, name);
 }
