@@ -77,6 +77,12 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
                    "the next block the occupancy pyramid does not rule out is taken as the hit at its entry "
                    "(never beyond the surface); 0: no budget (0 to 100000)")
         ->capture_default_str();
+    cmd.add_option("--proxy", proxy,
+                   "What each impostor's quad covers: box (the projection of the frame's box from the manifest's "
+                   "frames.list[].bounds, fewer fragments that miss; atlases without bounds draw the sphere's) or "
+                   "sphere (the projected bounding sphere's square)")
+        ->check(CLI::IsMember({"box", "sphere"}))
+        ->capture_default_str();
     cmd.add_option("--lod-pixels", lod_pixels,
                    "Hierarchical march, level of detail by screen footprint: the walk stops descending the "
                    "occupancy pyramid at blocks at most this many pixels wide and tests them whole (where an "
@@ -212,6 +218,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.lod_pixels = float(lod_pixels);
     r.fetch_budget = fetch_budget;
     r.lod_linear_pixels = float(lod_linear_pixels);
+    r.proxy = proxy == "sphere" ? libpreview::Proxy::Sphere : libpreview::Proxy::Box;
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
     if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))

@@ -28,7 +28,8 @@ struct ViewOptions {
     int linear_steps = 16, binary_steps = 8;
     int fetch_budget = 0;     // hierarchical march: fetches per pixel before the fallback (0: none)
     double lod_pixels = 0.5;
-    double lod_linear_pixels = 16.0;  // hierarchical march: the linear march below this many pixels across  // hierarchical march: stop at pyramid blocks this many pixels wide (0: voxels)
+    double lod_linear_pixels = 16.0;  // hierarchical march: the linear march below this many pixels across
+    std::string proxy = "box";        // what each quad covers: the frame's box or the bounding sphere
     std::string filter = "auto";
     std::string light = "0.4,0.8,0.45";
     bool shadows = false;

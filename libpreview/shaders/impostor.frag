@@ -128,8 +128,12 @@ bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
 #if IMPOSTOR_INSTRUMENT
 // With uCountFetches every fragment adds its texture reads to its pixel (rays that miss included).
 layout(binding = 0, r32ui) uniform uimage2D uFetchImage;
+layout(binding = 1, r32ui) uniform uimage2D uFragmentImage;  // fragments that ran here: the proxy's overdraw
 void countFetches() {
-    if (uCountFetches) imageAtomicAdd(uFetchImage, ivec2(gl_FragCoord.xy), uint(gFetches));
+    if (uCountFetches) {
+        imageAtomicAdd(uFetchImage, ivec2(gl_FragCoord.xy), uint(gFetches));
+        imageAtomicAdd(uFragmentImage, ivec2(gl_FragCoord.xy), 1u);
+    }
 }
 #else
 void countFetches() {}

@@ -3,7 +3,13 @@
 //
 // One quad per instance faces the eye and covers the projected bounding sphere, also close up; it lies on
 // the sphere's front (the plane touching it on the eye's side: half-size (d - R) tan(asin(R/d)) at eye
-// distance d, R when orthographic), so no hit is nearer than the quad. Its basis is built from the
+// distance d, R when orthographic), so no hit is nearer than the quad. Where the atlas gives each frame's
+// box (uHasBounds), the quad is instead the smallest of four rectangles around the box's projection onto
+// that plane (aligned with the plane's basis or with one of the box's three edges as seen), moved forward
+// to the box's nearest point when that is behind the sphere's front: fewer fragments that miss, and a
+// nearer-fitting depth for an early depth test. Every pixel the atlas can show is still covered (the box
+// holds every surface, widened by the shell and one texel at the bake; tests check it against the real
+// mesh's silhouette from 200 directions). Its basis is built from the
 // view direction with Duff et al.'s branchless orthonormal basis (2017), defined for every direction,
 // unlike the paper's normalize(float2(-z, x)), which breaks looking straight up or down.
 // Each corner carries the ray into texture space: origin = the corner, direction = corner - eye (or the
@@ -22,6 +28,27 @@ flat out mat4 vModel;
 flat out int vFrame;
 
 vec3 toTexture(vec3 objectPoint) { return uToUvw * ((objectPoint - uCenter) / (2.0 * uHalfSize) + 0.5); }
+
+// The rectangle [lo, hi] in the basis (bu, bv) of the plane through planeCentre with normal n that holds the
+// projections (from the eye, or along n when orthographic) of the box corners c[]; false where a corner lies
+// too near the eye's plane to project.
+bool boxRect(vec3 c[8], vec3 planeCentre, vec3 n, float front, vec3 bu, vec3 bv, out vec2 lo, out vec2 hi) {
+    lo = vec2(1e30);
+    hi = vec2(-1e30);
+    for (int i = 0; i < 8; ++i) {
+        vec3 q = uOrtho ? c[i] - planeCentre : c[i] - uEye;
+        float k = 1.0;
+        if (!uOrtho) {
+            float s = -dot(q, n);  // depth along the axis through the plane's centre
+            if (s < 0.01 * front) return false;
+            k = front / s;
+        }
+        vec2 xy = vec2(dot(q, bu), dot(q, bv)) * k;
+        lo = min(lo, xy);
+        hi = max(hi, xy);
+    }
+    return true;
+}
 
 void main() {
     vec3 centre = (aModel * vec4(uCenter, 1.0)).xyz;
@@ -59,6 +86,49 @@ void main() {
     vec3 t1 = vec3(1.0 + s * along.x * along.x * a, s * b, -s * along.x);
     vec3 t2 = vec3(b, s + along.y * along.y * a, -along.y);
     vec3 corner = centre + along * lift + (t1 * aCorner.x + t2 * aCorner.y) * halfSize;
+    bool tangent = uOrtho || d - R >= 4.0 * uNearPlane;  // the quad on the sphere's front (not the near fallback)
+    if (uHasBounds && tangent) {
+        vec3 lo = texelFetch(uBounds, ivec2(0, int(aFrame + 0.5)), 0).xyz;
+        vec3 hi = texelFetch(uBounds, ivec2(1, int(aFrame + 0.5)), 0).xyz;
+        vec3 c[8];
+        float boxLift = -1e30;
+        for (int i = 0; i < 8; ++i) {
+            vec3 o = vec3((i & 1) != 0 ? hi.x : lo.x, (i & 2) != 0 ? hi.y : lo.y, (i & 4) != 0 ? hi.z : lo.z);
+            c[i] = (aModel * vec4(o, 1.0)).xyz;
+            boxLift = max(boxLift, dot(c[i] - centre, along));
+        }
+        float boxPlane = min(lift, boxLift);  // the plane through the box's nearest point, if behind the front
+        vec3 planeCentre = centre + along * boxPlane;
+        float front = uOrtho ? 1.0 : d - boxPlane;
+        // The sphere's square on that plane, and the box's rectangle in four orientations: keep the smallest.
+        float sphereHalf = uOrtho ? halfSize : halfSize * front / (d - lift);
+        float best = 4.0 * sphereHalf * sphereHalf;
+        vec3 bestU = t1, bestV = t2;
+        vec2 bestLo = vec2(-sphereHalf), bestHi = vec2(sphereHalf);
+        for (int k = 0; k < 4; ++k) {
+            vec3 u = t1;
+            if (k > 0) {
+                vec3 e = mat3(aModel)[k - 1];
+                vec3 a = e - along * dot(e, along);
+                if (dot(a, a) < 0.01 * dot(e, e)) continue;  // the edge seen end-on: no orientation
+                u = normalize(a);
+            }
+            vec3 v = cross(along, u);
+            vec2 rlo, rhi;
+            // A corner too near the eye's plane fails every orientation, the first included: the sphere's square.
+            if (!boxRect(c, planeCentre, along, front, u, v, rlo, rhi)) break;
+            vec2 size = rhi - rlo;
+            if (size.x * size.y < best) {
+                best = size.x * size.y;
+                bestU = u;
+                bestV = v;
+                bestLo = rlo;
+                bestHi = rhi;
+            }
+        }
+        vec2 f = aCorner * 0.5 + 0.5;
+        corner = planeCentre + bestU * mix(bestLo.x, bestHi.x, f.x) + bestV * mix(bestLo.y, bestHi.y, f.y);
+    }
 
     mat4 inv = inverse(aModel);
     vec3 objCorner = (inv * vec4(corner, 1.0)).xyz;

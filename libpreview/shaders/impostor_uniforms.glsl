@@ -51,6 +51,7 @@ layout(std140, binding = 1) uniform ImpostorAtlas {
     bool uHasNormal;
     bool uHasAlbedo;
     int uPyramidTop;           // the occupancy pyramid's top level: one block covers the tile
+    bool uHasBounds;           // uBounds holds each frame's box (manifest frames.list[].bounds)
 };
 
 // The textures, each at its unit.
@@ -63,3 +64,5 @@ layout(binding = 5) uniform sampler2DArray uNormalLinear;  // uNormal through a 
 layout(binding = 6) uniform usampler2D uSmoothMask;        // bit s: the footprint here agrees on slice s's layers
 layout(binding = 7) uniform sampler2DArray uPyramid;       // RGBA16, slice frame * axes + k: (min, max, min, max) of w
 layout(binding = 8) uniform sampler3D uUnion;              // multi-axis: the pyramids' union, frames along w
+layout(binding = 9) uniform sampler2D uBounds;             // RGBA32F, row = frame: texel 0 its box's min corner, 1 its
+                                                           // max (object space, less uCenter): the proxy's extent

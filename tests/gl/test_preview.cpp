@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "analytic.h"
@@ -194,6 +195,74 @@ TEST_F(Preview, WrittenDepthIsNeverNearerThanTheQuad) {
         EXPECT_EQ(nearer, 0u);
         EXPECT_GE(worst_iou, k == 0 ? 0.95 : 0.685);
     }
+}
+
+TEST_F(Preview, TheBoxProxyDrawsWhatTheSphereQuadDraws) {
+    // The quad covers the frame's box's projection (manifest frames.list[].bounds) instead of the sphere's
+    // square: the same pixels covered (a ray through a pixel the box's rectangle leaves out misses the box,
+    // so everything in it), fewer fragments run. The thin parts (rods and boards, long and flat) from 60
+    // directions, perspective at 3 R and 1.4 R and orthographic, and instances rotated and scaled; an atlas
+    // whose manifest has no bounds draws the sphere's quad, byte for byte.
+    const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
+    BakeSettings s;
+    s.resolution = 96;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+    const auto baked = bakeWith(analytic::thinParts(texel), s, "box-proxy");
+    libpreview::ImpostorRenderer renderer(baked->dir.string());
+    ASSERT_EQ(renderer.atlas().frame_bounds.size(), 1u);
+    libpreview::RenderOptions box, sphere;
+    box.count_fetches = sphere.count_fetches = true;
+    sphere.proxy = libpreview::Proxy::Sphere;
+    size_t covered = 0, differ = 0, lost = 0;
+    uint64_t box_fragments = 0, sphere_fragments = 0;
+    auto compare = [&](const libtrace::Camera& cam, const std::vector<libpreview::Instance>& inst) {
+        const libpreview::PreviewFrame b = renderer.render(cam, inst, box), sp = renderer.render(cam, inst, sphere);
+        for (size_t i = 0; i < b.frame.covered.size(); ++i) {
+            covered += sp.frame.covered[i];
+            differ += b.frame.covered[i] != sp.frame.covered[i];
+            lost += sp.frame.covered[i] && !b.frame.covered[i];
+            box_fragments += b.fragments[i];
+            sphere_fragments += sp.fragments[i];
+        }
+    };
+    for (int i = 0; i < 60; ++i) {
+        const double z = 1.0 - (i + 0.5) / 30.0, el = glm::degrees(std::asin(z)), az = std::fmod(i * 137.50776, 360.0);
+        for (double dist : {3.0, 1.4}) {
+            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), az, el, dist * renderer.radius());
+            cam.width = cam.height = 64;
+            compare(cam, {libpreview::Instance{}});
+        }
+        libtrace::Camera ortho = libtrace::Camera::orbit(renderer.center(), az, el, 3.0 * renderer.radius());
+        ortho.width = ortho.height = 64;
+        ortho.ortho = true;
+        ortho.ortho_height = 2.2 * renderer.radius();
+        compare(ortho, {libpreview::Instance{}});
+    }
+    std::vector<libpreview::Instance> turned;
+    for (int j = 0; j < 12; ++j)
+        turned.push_back(libpreview::Instance{glm::translate(glm::dmat4(1.0), glm::dvec3(j % 4 - 1.5, j / 4 - 1.0, 0.0) * 1.6) *
+                                              glm::rotate(glm::dmat4(1.0), 0.7 * j, glm::normalize(glm::dvec3(1.0, j, 0.5))) *
+                                              glm::scale(glm::dmat4(1.0), glm::dvec3(0.5 + 0.05 * j))});
+    libtrace::Camera crowd = libtrace::Camera::orbit(glm::dvec3(0.0), 10.0, 5.0, 9.0);
+    crowd.width = crowd.height = 256;
+    compare(crowd, turned);
+    std::printf("thin parts: %zu pixels covered, %zu differ between the box and the sphere quad (%zu covered by the sphere's only); fragments %llu "
+                "against %llu (%.2f)\n",
+                covered, differ, lost, (unsigned long long)box_fragments, (unsigned long long)sphere_fragments,
+                double(box_fragments) / double(sphere_fragments));
+    EXPECT_LE(double(differ), 1e-4 * double(covered));  // a pixel whose ray grazes an edge may round either way
+    EXPECT_LT(double(box_fragments), 0.8 * double(sphere_fragments));
+
+    // Without bounds (an atlas written before them): the sphere's quad.
+    nlohmann::json m;
+    std::ifstream(baked->dir / "manifest.json") >> m;
+    for (auto& f : m["frames"]["list"]) f.erase("bounds");
+    std::ofstream(baked->dir / "manifest.json") << m.dump(1);
+    libpreview::ImpostorRenderer old(baked->dir.string());
+    EXPECT_TRUE(old.atlas().frame_bounds.empty());
+    libtrace::Camera cam = libtrace::Camera::orbit(old.center(), 30.0, 20.0, 3.0 * old.radius());
+    cam.width = cam.height = 96;
+    EXPECT_EQ(old.render(cam, {libpreview::Instance{}}, box).rgba, renderer.render(cam, {libpreview::Instance{}}, sphere).rgba);
 }
 
 TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {

@@ -62,6 +62,14 @@ TEST(Atlas, ReadsTypedFieldsOfABake) {
     EXPECT_NEAR(glm::length(a.toTexture(a.center) - glm::dvec3(0.5)), 0.0, 1e-12);
     const LayerStack st = readAtlasLayers(a);
     EXPECT_EQ(st.depth.size(), size_t(32 * 32 * 2));
+    // The frame's box: the sphere's vertices' box, widened by the shell and one texel (2 H / 32) each side.
+    ASSERT_EQ(a.frame_bounds.size(), 1u);
+    const double widen = 2.0 * a.half_size * (1.0 + 1.0) / 32;  // shell (1 texel, the default) + 1 texel
+    for (int k = 0; k < 3; ++k) {
+        const double c = k == 0 ? 1.0 : k == 1 ? 2.0 : 3.0;
+        EXPECT_NEAR(a.frame_bounds[0].min[k], c - 0.5 - widen, 0.02) << k;  // the icosphere's vertices: near its poles
+        EXPECT_NEAR(a.frame_bounds[0].max[k], c + 0.5 + widen, 0.02) << k;
+    }
 }
 
 TEST(Atlas, RefusesManifestsThatContradictThemselvesOrTheirFiles) {
@@ -92,6 +100,10 @@ TEST(Atlas, RefusesManifestsThatContradictThemselvesOrTheirFiles) {
         {"optics.ior", [](nlohmann::json& m) { m["optics"]["ior"] = "glass"; }},
         {"true-impostor-atlas", [](nlohmann::json& m) { m["format"] = nlohmann::json::array(); }},
         {"version", [](nlohmann::json& m) { m["version"] = 99; }},
+        {"frames.list[].bounds", [](nlohmann::json& m) { m["frames"]["list"][0]["bounds"] = 1; }},
+        {"frames.list[].bounds", [](nlohmann::json& m) { m["frames"]["list"][0]["bounds"]["min"] = {0, 0}; }},
+        {"frames.list[].bounds", [](nlohmann::json& m) { m["frames"]["list"][0]["bounds"]["max"] = {-9, 0, 0}; }},
+        {"frames.list[].bounds", [](nlohmann::json& m) { m["frames"]["list"][0]["bounds"]["max"][0] = "x"; }},
     };
     for (const auto& [words, tamper] : cases) {
         nlohmann::json m = good;

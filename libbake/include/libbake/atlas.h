@@ -109,6 +109,7 @@ struct Atlas {
     int width = 1, height = 1;  // every image of the atlas
     AtlasLayout layout;         // the frame grid (a static bake: one tile, no gutter)
     std::vector<double> times;  // seconds, one per frame
+    std::vector<Box> frame_bounds;  // per frame (manifest frames.list[].bounds), or none in atlases before them
     std::optional<Clip> clip;   // the clip its frames sample (manifest `frames.clip`), if any
     DepthFormat depth_format = DepthFormat::U16;
     bool has_normal = false;

@@ -136,8 +136,17 @@ struct AxisBake {
     const LayerStack& stack() const { return frames.front(); }
 };
 
+// An axis-aligned box in object space.
+struct Box {
+    glm::dvec3 min{0.0}, max{0.0};
+};
+
 struct BakeResult {
     Volume volume;                   // volume.axis: the primary axis, axes.front()
+    // Per frame: the box that holds every surface the frame's layers can show (the posed triangles'
+    // vertices, widened by the open-surface shell and one texel on every side, within the cube). What a
+    // renderer's proxy must cover: the manifest's frames.list[k].bounds.
+    std::vector<Box> frame_bounds;
     std::vector<AxisBake> axes;      // every bake axis, the primary first
     std::vector<double> frame_times;  // seconds, one per frame (0 for a static bake)
     BakeTimes times;

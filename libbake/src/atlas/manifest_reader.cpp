@@ -98,6 +98,25 @@ void readVolume(const Reader& rd, const json& m, Atlas& a) {
     a.bakes.front().axes = readAxes(rd, m, "axes");
 }
 
+// A frame's box: finite corners, min <= max, kept within the volume's cube (a box reaching beyond it
+// bounds nothing more than the cube does).
+Box readBounds(const Reader& rd, const json& b, Atlas& a) {
+    const char* name = "frames.list[].bounds";
+    Box box;
+    if (!b.is_object()) rd.fail(name, "must be an object");
+    for (int e = 0; e < 2; ++e) {
+        const json& c = rd.array(b, e ? "max" : "min", name);
+        if (c.size() != 3) rd.fail(name, "min and max must be three numbers each");
+        for (int k = 0; k < 3; ++k) (e ? box.max : box.min)[k] = rd.number(c[size_t(k)], name);
+    }
+    for (int k = 0; k < 3; ++k)
+        if (!(box.min[k] <= box.max[k])) rd.fail(name, "min must not exceed max");
+    const glm::dvec3 lo = a.center - a.half_size, hi = a.center + a.half_size;
+    box.min = glm::clamp(box.min, lo, hi);
+    box.max = glm::clamp(box.max, lo, hi);
+    return box;
+}
+
 void readFrames(const Reader& rd, const json& m, Atlas& a) {
     a.resolution = rd.integer(m, "resolution", "resolution", 1, 16384);
     const json& layers = rd.object(m, "layers", "layers");
@@ -132,7 +151,11 @@ void readFrames(const Reader& rd, const json& m, Atlas& a) {
             const double t = rd.number(rd.at(list[k], "time", "frames.list[].time"), "frames.list[].time");
             if (!a.times.empty() && t < a.times.back()) rd.fail("frames.list", "times must not decrease");
             a.times.push_back(t);
+            if (list[k].is_object() && list[k].contains("bounds")) a.frame_bounds.push_back(readBounds(rd, list[k]["bounds"], a));
         }
+        // All or nothing: a renderer falls back to the bounding sphere's quad without them.
+        if (!a.frame_bounds.empty() && a.frame_bounds.size() != list.size())
+            rd.fail("frames.list[].bounds", "must be given for every frame or for none");
         if (fr.contains("clip") && !fr["clip"].is_null()) {
             const json& c = rd.object(fr, "clip", "frames.clip");
             Clip clip;

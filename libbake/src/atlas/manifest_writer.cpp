@@ -42,7 +42,11 @@ json framesJson(const BakeResult& r, const SourceInfo& src, const AtlasLayout& l
                    {"layout",
                     "frame k's tile starts at texel ((k % grid[0]) * (tile_size + 2 gutter) + gutter, "
                     "(k / grid[0]) * (tile_size + 2 gutter) + gutter) of each image; sample it at "
-                    "(origin + clamp((u, v) * tile_size, 0.5, tile_size - 0.5)) / (atlas width, height)"}};
+                    "(origin + clamp((u, v) * tile_size, 0.5, tile_size - 0.5)) / (atlas width, height)"},
+                   {"bounds",
+                    "list[k].bounds: an object-space box (min, max corners) holding every surface frame k's layers "
+                    "show (its triangles' vertices, widened by the open-surface shell and one texel, within the "
+                    "volume's cube): a renderer draws its proxy over the box's projection, not the sphere's"}};
     if (src.clip) {
         const Clip& c = *src.clip;
         json clip = {{"source", c.source}, {"start", c.start}, {"end", c.end}, {"loop", c.loop}, {"period", c.period}};
@@ -60,6 +64,8 @@ json framesJson(const BakeResult& r, const SourceInfo& src, const AtlasLayout& l
         json f = {{"index", k},
                   {"time", k < r.frame_times.size() ? r.frame_times[k] : 0.0},
                   {"tile", {o.x, o.y, layout.tile, layout.tile}}};
+        if (k < r.frame_bounds.size())
+            f["bounds"] = {{"min", vec3(r.frame_bounds[k].min)}, {"max", vec3(r.frame_bounds[k].max)}};
         if (k < r.primary().frame_stats.size()) {
             const BakeStats& fs = r.primary().frame_stats[k];
             f["statistics"] = {{"covered_texels", fs.covered_texels},

@@ -1,5 +1,7 @@
 #include "libbake/bake.h"
 
+#include <limits>
+
 #include "stages.h"
 
 namespace libbake {
@@ -48,6 +50,22 @@ Volume frameVolume(const libtrace::Mesh& first, int frame_count,
     return makeVolume(boundingSphere(bounds ? all : first), padding);
 }
 
+
+// The box of the vertices the triangles use, widened by `margin` on every side and kept within the cube.
+Box frameBox(const libtrace::Mesh& mesh, const Volume& v, double margin) {
+    Box b{glm::dvec3(std::numeric_limits<double>::infinity()), glm::dvec3(-std::numeric_limits<double>::infinity())};
+    for (const glm::uvec3& t : mesh.triangles)
+        for (int c = 0; c < 3; ++c) {
+            const glm::dvec3& p = mesh.positions[t[c]];
+            b.min = glm::min(b.min, p);
+            b.max = glm::max(b.max, p);
+        }
+    const glm::dvec3 lo = v.sphere.center - v.half_size, hi = v.sphere.center + v.half_size;
+    if (!(b.min.x <= b.max.x)) return {lo, hi};  // no triangle: the whole cube (never reached: meshes have some)
+    b.min = glm::clamp(b.min - margin, lo, hi);
+    b.max = glm::clamp(b.max + margin, lo, hi);
+    return b;
+}
 
 // One axis's share of the bake: where its rays run, its tiles per frame, its statistics.
 struct AxisWork {
@@ -154,6 +172,9 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
             result.times.bvh_update_seconds += secondsSince(b0);
         }
         traceAxes(*scene, k, frame_count, tile_count, s, result.axes_choice.axes, work);
+        // The shell can put a layer up to its thickness behind an open surface; the texel covers a surface
+        // met between two rays' centres.
+        result.frame_bounds.push_back(frameBox(mesh, result.volume, 2.0 * result.volume.half_size * (shell + 1.0 / res)));
     }
 
     stage = std::chrono::steady_clock::now();

@@ -38,6 +38,12 @@ const char* marchName(March march);
 // "auto" (hierarchical), "hierarchical" or "linear"; false for anything else.
 bool parseMarch(const std::string& name, March& march);
 
+// What each instance's quad covers. Box (the default): the projection of the frame's box (the manifest's
+// frames.list[].bounds; atlases without them draw the sphere's), the smallest of four rectangles around it;
+// sphere: the projected bounding sphere's square, as before 2026-12-18. Either way every pixel the atlas can
+// show is covered; the box draws fewer that miss.
+enum class Proxy { Box, Sphere };
+
 struct RenderOptions {
     March march = March::Hierarchical;
     int linear_steps = 16;  // linear march: steps through the bounding sphere (1 to 1024)
@@ -62,6 +68,7 @@ struct RenderOptions {
     // are drawn in a second draw by the linear variant, two steps per pixel of the sphere's diameter (4 to 64),
     // instead of the pyramid walk. 0: never.
     float lod_linear_pixels = 16.0f;
+    Proxy proxy = Proxy::Box;
 };
 
 // The pyramid level the hierarchical march stops at for a view ray, the shader's lodLevel(): the largest L
@@ -94,6 +101,8 @@ struct PreviewFrame {
     // With RenderOptions::count_fetches: per pixel (row 0 at the top), the texture reads every impostor
     // fragment there made (depth slices and pyramid blocks, the march's cost), summed over instances.
     std::vector<uint32_t> fetches;
+    // With count_fetches: per pixel, how many impostor fragments ran there (hit or miss): the proxies' overdraw.
+    std::vector<uint32_t> fragments;
 };
 
 // Bytes a render of width x height holds at its peak (the framebuffer's five attachments and depth, their

@@ -82,13 +82,15 @@ struct ImpostorRenderer::Gl {
     GLuint union_grid[3] = {0, 0, 0};  // multi-axis: their union as 3D grids (libbake::unionGrid), per filter
     int union_level = 99, union_size = 0;
     const libtrace::EnvironmentMap* env_source = nullptr;  // what env_tex holds
-    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0, fetches = 0;
+    GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0, fetches = 0, fragments = 0;
+    GLuint bounds = 0;  // per frame: its box's corners (RGBA32F, 2 x frames), when the atlas has them
     int fb_w = 0, fb_h = 0;
 
     ~Gl() {
         const GLuint tex[] = {depth_tex,  normal_tex, albedo_tex, env_tex,       smooth_mask,   color,
                               surface,    albedo,     flags,      path,          zbuffer,       pyramid[0],
-                              pyramid[1], pyramid[2], fetches,    union_grid[0], union_grid[1], union_grid[2]};
+                              pyramid[1], pyramid[2], fetches,    union_grid[0], union_grid[1], union_grid[2],
+                              fragments,  bounds};
         glDeleteTextures(GLsizei(std::size(tex)), tex);
         if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
@@ -125,8 +127,8 @@ struct ImpostorRenderer::Gl {
     void framebuffer(int w, int h) {
         if (fbo && w == fb_w && h == fb_h) return;
         if (fbo) {
-            GLuint tex[] = {color, surface, albedo, flags, path, zbuffer, fetches};
-            glDeleteTextures(7, tex);
+            GLuint tex[] = {color, surface, albedo, flags, path, zbuffer, fetches, fragments};
+            glDeleteTextures(GLsizei(std::size(tex)), tex);
             glDeleteFramebuffers(1, &fbo);
         }
         fb_w = w;
@@ -148,6 +150,10 @@ struct ImpostorRenderer::Gl {
         // The fetch counter: every fragment adds its texture reads (an image, so that rays that miss count).
         glGenTextures(1, &fetches);
         glBindTexture(GL_TEXTURE_2D, fetches);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32UI, w, h);
+        // And the fragments that ran there (hit or miss): what the proxy's size costs.
+        glGenTextures(1, &fragments);
+        glBindTexture(GL_TEXTURE_2D, fragments);
         glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32UI, w, h);
     }
 };
@@ -251,6 +257,22 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st) {
         makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
                   st.albedo.data());
 
+    // Each frame's box (what the proxy covers), less the centre the instances' transforms fold in.
+    if (!atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount()) {
+        std::vector<float> texels;
+        for (const libbake::Box& b : atlas_.frame_bounds)
+            for (const glm::dvec3& c : {b.min, b.max}) {
+                const glm::vec3 v(c - atlas_.center);
+                texels.insert(texels.end(), {v.x, v.y, v.z, 0.0f});
+            }
+        glGenTextures(1, &g.bounds);
+        glBindTexture(GL_TEXTURE_2D, g.bounds);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, 2, atlas_.frameCount());
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 2, atlas_.frameCount(), GL_RGBA, GL_FLOAT, texels.data());
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    }
+
     const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
     glGenVertexArrays(1, &g.vao);
     glBindVertexArray(g.vao);
@@ -353,6 +375,7 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     t.has_normal = has_normal_;
     t.has_albedo = has_albedo_;
     t.pyramid_top = pyramid_levels_ - 1;
+    t.has_bounds = gl_->bounds != 0 && o.proxy == Proxy::Box;
     fillBlock(gl_->atlas_block, contract::kAtlasBinding, &t, sizeof t);
 }
 
@@ -404,6 +427,8 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     bind(contract::kPyramid, GL_TEXTURE_2D_ARRAY, g.pyramid[int(o.filter)]);
     bind(contract::kUnion, GL_TEXTURE_3D, g.union_grid[int(o.filter)]);
     glBindImageTexture(contract::kFetchImageUnit, g.fetches, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glBindImageTexture(contract::kFragmentImageUnit, g.fragments, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    bind(contract::kBounds, GL_TEXTURE_2D, g.bounds);
 }
 
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
@@ -444,6 +469,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     if (o.count_fetches) {
         const GLuint zero_u = 0;
         glClearTexImage(g.fetches, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
+        glClearTexImage(g.fragments, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
     }
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march);
     glUseProgram(g.program);
@@ -484,12 +510,14 @@ PreviewFrame ImpostorRenderer::readBack(const libtrace::Camera& cam, const Rende
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
     PreviewFrame out;
     if (o.count_fetches) {
-        std::vector<uint32_t> fetches(n);
-        glBindTexture(GL_TEXTURE_2D, gl_->fetches);
-        glGetTexImage(GL_TEXTURE_2D, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, fetches.data());
-        out.fetches.resize(n);
-        for (int y = 0; y < h; ++y)
-            std::memcpy(&out.fetches[size_t(y) * size_t(w)], &fetches[size_t(h - 1 - y) * size_t(w)], size_t(w) * 4);
+        std::vector<uint32_t> counts(n);
+        for (auto [tex, to] : {std::pair{gl_->fetches, &out.fetches}, std::pair{gl_->fragments, &out.fragments}}) {
+            glBindTexture(GL_TEXTURE_2D, tex);
+            glGetTexImage(GL_TEXTURE_2D, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, counts.data());
+            to->resize(n);
+            for (int y = 0; y < h; ++y)
+                std::memcpy(&(*to)[size_t(y) * size_t(w)], &counts[size_t(h - 1 - y) * size_t(w)], size_t(w) * 4);
+        }
     }
     out.frame.resize(w, h);
     out.rgba.resize(n * 4);

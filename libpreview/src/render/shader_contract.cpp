@@ -39,7 +39,8 @@ const std::vector<Member>& atlasMembers() {
         {"uTexel", offsetof(AtlasBlock, texel)},            {"uTileSize", offsetof(AtlasBlock, tile_size)},
         {"uGutter", offsetof(AtlasBlock, gutter)},          {"uGridCols", offsetof(AtlasBlock, grid_cols)},
         {"uLayers", offsetof(AtlasBlock, layers)},          {"uHasNormal", offsetof(AtlasBlock, has_normal)},
-        {"uHasAlbedo", offsetof(AtlasBlock, has_albedo)},   {"uPyramidTop", offsetof(AtlasBlock, pyramid_top)}};
+        {"uHasAlbedo", offsetof(AtlasBlock, has_albedo)},   {"uPyramidTop", offsetof(AtlasBlock, pyramid_top)},
+        {"uHasBounds", offsetof(AtlasBlock, has_bounds)}};
     return m;
 }
 
@@ -75,7 +76,7 @@ void checkContract(GLuint program) {
     static const std::pair<const char*, GLint> samplers[] = {
         {"uDepth", kDepth},           {"uNormal", kNormal},   {"uAlbedo", kAlbedo},        {"uEnvMap", kEnvMap},
         {"uDepthLinear", kDepthLinear}, {"uNormalLinear", kNormalLinear}, {"uSmoothMask", kSmoothMask},
-        {"uPyramid", kPyramid},       {"uUnion", kUnion}};
+        {"uPyramid", kPyramid},       {"uUnion", kUnion}, {"uBounds", kBounds}};
     for (const auto& [name, unit] : samplers) {
         const GLint loc = glGetUniformLocation(program, name);
         if (loc < 0) continue;  // not used by this variant

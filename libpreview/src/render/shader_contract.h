@@ -72,14 +72,17 @@ struct AtlasBlock {
     int32_t has_normal;           // uHasNormal
     int32_t has_albedo;           // uHasAlbedo
     int32_t pyramid_top;          // uPyramidTop
+    int32_t has_bounds;           // uHasBounds
+    int32_t pad_[3];
 };
-static_assert(sizeof(AtlasBlock) == 336);
+static_assert(sizeof(AtlasBlock) == 352);
 static_assert(offsetof(AtlasBlock, axis_perm) == 48 && offsetof(AtlasBlock, axis_w) == 192);
 static_assert(offsetof(AtlasBlock, axis_layers) == 240 && offsetof(AtlasBlock, center) == 272);
 static_assert(offsetof(AtlasBlock, atlas_size) == 288 && offsetof(AtlasBlock, texel) == 304 && offsetof(AtlasBlock, layers) == 320);
 
 constexpr GLuint kViewBinding = 0, kAtlasBinding = 1;  // the blocks' binding points
 constexpr GLuint kFetchImageUnit = 0;                  // uFetchImage (IMPOSTOR_INSTRUMENT)
+constexpr GLuint kFragmentImageUnit = 1;               // uFragmentImage (IMPOSTOR_INSTRUMENT)
 
 // Every texture's unit, as impostor_uniforms.glsl declares it (`layout(binding = N)`).
 enum Unit : GLint {
@@ -92,7 +95,8 @@ enum Unit : GLint {
     kSmoothMask = 6,
     kPyramid = 7,
     kUnion = 8,
-    kUnitCount = 9,
+    kBounds = 9,
+    kUnitCount = 10,
 };
 
 // libbake::Error Internal naming what differs: a block whose size or a member whose offset is not the
