@@ -8,7 +8,7 @@ set(SHADER_INCLUDE_DIRS "${CMAKE_CURRENT_SOURCE_DIR}/shaders|${PROJECT_SOURCE_DI
 add_custom_command(
     OUTPUT ${SHADER_HEADER}
     COMMAND ${CMAKE_COMMAND} -DOUT=${SHADER_HEADER}
-            "-DSHADERS=kImpostorVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert|kImpostorFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag|kMeshVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.vert|kMeshFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.frag"
+            "-DSHADERS=kImpostorVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert|kImpostorFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag|kMeshVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.vert|kMeshFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.frag|kOccluderVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/occluder.vert|kOccluderFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/occluder.frag"
             "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
     DEPENDS ${SHADER_SOURCES} embed_shaders.cmake

@@ -76,9 +76,14 @@ void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, c
     const int size = std::clamp(v.height / 32, 10, 18);
     libbake::drawLabel(rgb, v.width, v.height, 6, size + 4, label, size);
     libbake::writePicture(path, v.width, v.height, 3, rgb);
+    uint64_t fragments = 0, drawn = 0;  // fragments that ran (hit or miss), and pixels an impostor covers
+    for (uint32_t n : f.fragments) fragments += n;
+    for (uint8_t c : f.frame.covered) drawn += c;
     if (!global.quiet)
-        std::printf("%s: texture fetches per pixel: mean %.1f, max %u over %llu pixels\n", path.c_str(), mean, most,
-                    (unsigned long long)pixels);
+        std::printf("%s: texture fetches per pixel: mean %.1f, max %u over %llu pixels; %llu fragments ran, %.2f per "
+                    "pixel covered\n",
+                    path.c_str(), mean, most, (unsigned long long)pixels, (unsigned long long)fragments,
+                    drawn ? double(fragments) / double(drawn) : 0.0);
 }
 
 // --levels: each pixel an impostor covers coloured by the pyramid level its view ray's march stopped at

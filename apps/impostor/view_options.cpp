@@ -83,6 +83,12 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
                    "sphere (the projected bounding sphere's square)")
         ->check(CLI::IsMember({"box", "sphere"}))
         ->capture_default_str();
+    cmd.add_option("--occlusion", occlusion,
+                   "Occlusion culling (opaque and reflective, several instances): a depth pre-pass draws a ball "
+                   "inside each instance's solid, and impostor fragments behind such a ball skip their march; "
+                   "the picture does not change (on or off)")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
     cmd.add_option("--lod-pixels", lod_pixels,
                    "Hierarchical march, level of detail by screen footprint: the walk stops descending the "
                    "occupancy pyramid at blocks at most this many pixels wide and tests them whole (where an "
@@ -219,6 +225,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.fetch_budget = fetch_budget;
     r.lod_linear_pixels = float(lod_linear_pixels);
     r.proxy = proxy == "sphere" ? libpreview::Proxy::Sphere : libpreview::Proxy::Box;
+    r.occlusion = occlusion == "on";
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
     if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))

@@ -30,6 +30,7 @@ struct ViewOptions {
     double lod_pixels = 0.5;
     double lod_linear_pixels = 16.0;  // hierarchical march: the linear march below this many pixels across
     std::string proxy = "box";        // what each quad covers: the frame's box or the bounding sphere
+    std::string occlusion = "on";     // the occluder balls' depth pre-pass
     std::string filter = "auto";
     std::string light = "0.4,0.8,0.45";
     bool shadows = false;

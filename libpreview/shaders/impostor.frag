@@ -140,6 +140,21 @@ void countFetches() {}
 #endif
 
 void main() {
+#if IMPOSTOR_MODE != 2
+    // Occlusion culling (opaque and reflective): another instance's occluder ball is nearer here than this
+    // quad, so is its solid, and nothing of this impostor can show; one fetch instead of the march. Compared
+    // as view-axis depths (the pre-pass stores depth / uOccluderFar), not window depths: far away those
+    // differ by a few float steps between an instance's quad and its own ball (measured: 3 pixels of a
+    // 20 000-fox ring culled by their own balls), linear ones by far more than the tolerance here.
+    vec3 quadWorld = (vModel * vec4(uCenter + (transpose(uToUvw) * vOrigin - 0.5) * (2.0 * uHalfSize), 1.0)).xyz;
+    float quadDepth = dot(quadWorld - uEye, uViewDir);
+    if (uOcclusion && texelFetch(uOccluder, ivec2(gl_FragCoord.xy), 0).r * uOccluderFar <
+                          quadDepth * (1.0 - 1e-5) - 1e-6 * uOccluderFar) {
+        gFetches = 1;
+        countFetches();
+        discard;
+    }
+#endif
     vec3 d = vDir;
     vec3 p, n;
     vec4 albedo;

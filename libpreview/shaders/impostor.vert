@@ -5,9 +5,8 @@
 // the sphere's front (the plane touching it on the eye's side: half-size (d - R) tan(asin(R/d)) at eye
 // distance d, R when orthographic), so no hit is nearer than the quad. Where the atlas gives each frame's
 // box (uHasBounds), the quad is instead the smallest of four rectangles around the box's projection onto
-// that plane (aligned with the plane's basis or with one of the box's three edges as seen), moved forward
-// to the box's nearest point when that is behind the sphere's front: fewer fragments that miss, and a
-// nearer-fitting depth for an early depth test. Every pixel the atlas can show is still covered (the box
+// that plane (aligned with the plane's basis or with one of the box's three edges as seen): fewer
+// fragments that miss. Every pixel the atlas can show is still covered (the box
 // holds every surface, widened by the shell and one texel at the bake; tests check it against the real
 // mesh's silhouette from 200 directions). Its basis is built from the
 // view direction with Duff et al.'s branchless orthonormal basis (2017), defined for every direction,
@@ -91,17 +90,16 @@ void main() {
         vec3 lo = texelFetch(uBounds, ivec2(0, int(aFrame + 0.5)), 0).xyz;
         vec3 hi = texelFetch(uBounds, ivec2(1, int(aFrame + 0.5)), 0).xyz;
         vec3 c[8];
-        float boxLift = -1e30;
         for (int i = 0; i < 8; ++i) {
             vec3 o = vec3((i & 1) != 0 ? hi.x : lo.x, (i & 2) != 0 ? hi.y : lo.y, (i & 4) != 0 ? hi.z : lo.z);
             c[i] = (aModel * vec4(o, 1.0)).xyz;
-            boxLift = max(boxLift, dot(c[i] - centre, along));
         }
-        float boxPlane = min(lift, boxLift);  // the plane through the box's nearest point, if behind the front
-        vec3 planeCentre = centre + along * boxPlane;
-        float front = uOrtho ? 1.0 : d - boxPlane;
-        // The sphere's square on that plane, and the box's rectangle in four orientations: keep the smallest.
-        float sphereHalf = uOrtho ? halfSize : halfSize * front / (d - lift);
+        // On the same plane as the sphere's square (moving it back to the box's nearest point was tried: 3
+        // pixels of a 20 000-fox ring then differed with occlusion culling on, not understood; see
+        // docs/shader.md), the square and the box's rectangle in four orientations: keep the smallest.
+        vec3 planeCentre = centre + along * lift;
+        float front = uOrtho ? 1.0 : d - lift;
+        float sphereHalf = halfSize;
         float best = 4.0 * sphereHalf * sphereHalf;
         vec3 bestU = t1, bestV = t2;
         vec2 bestLo = vec2(-sphereHalf), bestHi = vec2(sphereHalf);

@@ -29,6 +29,10 @@ layout(std140, binding = 0) uniform ImpostorView {
     int uFetchBudget;          // hierarchical march, view rays: after this many fetches accept the next block the
                                // pyramid does not rule out, at its entry (0: no budget)
     float uNearPlane;          // the camera's near plane distance (world): where the quad goes when the eye is close
+    bool uOcclusion;           // uOccluder holds the occluder balls' depth: skip fragments behind it
+    float uOccluderFar;        // uOccluder's scale: view-axis depth / uOccluderFar is stored (the far plane)
+    int uOccluderFarFirst;     // the first instance (drawing order) the far variant's linear march draws
+    bool uOccluderLinear;      // the other instances are drawn by the linear march too (--march linear)
 };
 
 // Per atlas: the volume, the frame grid, the bake axes and what the shader reads where.
@@ -64,5 +68,9 @@ layout(binding = 5) uniform sampler2DArray uNormalLinear;  // uNormal through a 
 layout(binding = 6) uniform usampler2D uSmoothMask;        // bit s: the footprint here agrees on slice s's layers
 layout(binding = 7) uniform sampler2DArray uPyramid;       // RGBA16, slice frame * axes + k: (min, max, min, max) of w
 layout(binding = 8) uniform sampler3D uUnion;              // multi-axis: the pyramids' union, frames along w
+layout(binding = 10) uniform sampler2D uOccluder;          // the occlusion pre-pass: nearest ball's view-axis depth
+                                                           // / uOccluderFar, per pixel
 layout(binding = 9) uniform sampler2D uBounds;             // RGBA32F, row = frame: texel 0 its box's min corner, 1 its
-                                                           // max (object space, less uCenter): the proxy's extent
+                                                           // max (object space, less uCenter): the proxy's extent;
+                                                           // 2 its occluder ball (centre, radius; 0: none);
+                                                           // 0's w: the radius inside the solid

@@ -265,6 +265,63 @@ TEST_F(Preview, TheBoxProxyDrawsWhatTheSphereQuadDraws) {
     EXPECT_EQ(old.render(cam, {libpreview::Instance{}}, box).rgba, renderer.render(cam, {libpreview::Instance{}}, sphere).rgba);
 }
 
+TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
+    // The pre-pass draws each instance's occluder ball (inside its solid) and impostor fragments behind one
+    // skip their march: the picture must be the one without it, byte for byte, at the defaults (the walk
+    // near, the far variant's linear march below 16 px, whose balls shrink to its steps), with the exact
+    // walk, with --march linear at 8 steps, reflective; crowds of tori (one axis and three) and of the thin
+    // parts, large and tiny; and it must cull (fewer fetches) where instances hide each other.
+    const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
+    const libtrace::Mesh shapes[] = {analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), analytic::thinParts(texel),
+                                     analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32)};
+    const char* axes[] = {"3", "1", "1"};
+    for (int k = 0; k < 3; ++k) {
+        BakeSettings s;
+        s.resolution = 96;
+        s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+        ASSERT_TRUE(parseAxes(axes[k], s));
+        const auto baked = bakeWith(shapes[k], s, "occlusion");
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
+        // A crowd in a block, rotated and scaled, from near (instances a few hundred pixels) and far (a few).
+        std::vector<libpreview::Instance> crowd;
+        for (int j = 0; j < 300; ++j) {
+            const glm::dvec3 at(std::fmod(j * 0.618034, 1.0) * 12.0 - 6.0, std::fmod(j * 0.414214, 1.0) * 3.0 - 1.5,
+                                std::fmod(j * 0.732051, 1.0) * 12.0 - 6.0);
+            crowd.push_back(libpreview::Instance{glm::translate(glm::dmat4(1.0), at) *
+                                                 glm::rotate(glm::dmat4(1.0), 0.9 * j, glm::normalize(glm::dvec3(1.0, 0.3 * j, 0.5))) *
+                                                 glm::scale(glm::dmat4(1.0), glm::dvec3(0.6 + 0.002 * j))});
+        }
+        uint64_t fetches_on = 0, fetches_off = 0;
+        for (double dist : {14.0, 120.0}) {
+            libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 12.0, dist);
+            cam.width = 256;
+            cam.height = 192;
+            cam.far_plane = 400.0;
+            libpreview::RenderOptions defaults, exact, linear, mirror;
+            exact.lod_pixels = 0.0f;
+            exact.lod_linear_pixels = 0.0f;
+            linear.march = libpreview::March::Linear;
+            linear.linear_steps = 8;
+            mirror.lighting.mode = libtrace::ShadingMode::Reflective;
+            for (libpreview::RenderOptions ro : {defaults, exact, linear, mirror}) {
+                ro.count_fetches = true;
+                libpreview::RenderOptions off = ro;
+                off.occlusion = false;
+                const libpreview::PreviewFrame a = renderer.render(cam, crowd, ro), b = renderer.render(cam, crowd, off);
+                size_t differ = 0;
+                for (size_t i = 0; i < a.rgba.size(); ++i) differ += a.rgba[i] != b.rgba[i];
+                EXPECT_EQ(differ, 0u) << "shape " << k << " at " << dist << " march " << int(ro.march) << " lod "
+                                      << ro.lod_pixels << " mode " << int(ro.lighting.mode);
+                EXPECT_EQ(a.frame.covered, b.frame.covered);
+                for (size_t i = 0; i < a.fetches.size(); ++i) fetches_on += a.fetches[i], fetches_off += b.fetches[i];
+            }
+        }
+        std::printf("shape %d (%s axes): fetches with occlusion culling %llu, without %llu (%.2f)\n", k, axes[k],
+                    (unsigned long long)fetches_on, (unsigned long long)fetches_off, double(fetches_on) / double(fetches_off));
+        if (k != 1) EXPECT_LT(double(fetches_on), 0.9 * double(fetches_off));  // the thin parts hold no ball
+    }
+}
+
 TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {
     const libtrace::Mesh torus = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 96, 32);
     auto b = bakeTo(torus, 192, "instance");

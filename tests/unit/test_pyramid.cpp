@@ -7,6 +7,9 @@
 
 #include "libbake/bake.h"
 #include "libbake/layer_filters.h"
+#include "libbake/bake_options.h"
+#include "analytic.h"
+#include <functional>
 
 using namespace libbake;
 
@@ -107,4 +110,64 @@ TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {
     EXPECT_TRUE(marked(1, 1, 1, 0));  // the parent of (3, 3, 0)
     EXPECT_FALSE(marked(1, 1, 1, 1));
     EXPECT_TRUE(marked(2, 0, 0, 0));
+}
+
+// The occluder ball (occlusion culling): inside the solid, with its radius near the largest that fits, on
+// closed forms baked along one axis and along three (the stacks joined as a renderer joins them).
+TEST(LayerFilters, InnerBallLiesInsideTheSolid) {
+    struct Shape {
+        const char* name;
+        libtrace::Mesh mesh;
+        // The largest ball inside, and whether a ball of centre c (object space) and radius r is inside.
+        double largest;
+        std::function<bool(glm::dvec3, double)> inside;
+    };
+    const double eps = 1e-9;
+    std::vector<Shape> shapes;
+    shapes.push_back({"sphere", analytic::sphere(glm::dvec3(0.0), 0.8, 4), 0.8,
+                      [&](glm::dvec3 c, double r) { return glm::length(c) + r <= 0.8 + eps; }});
+    shapes.push_back({"torus", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 96, 32), 0.25, [&](glm::dvec3 c, double r) {
+                          const double ring = std::hypot(c.x, c.y) - 0.6;  // the torus lies in the xy plane
+                          return std::hypot(ring, c.z) + r <= 0.25 + eps;
+                      }});
+    shapes.push_back({"hollow shell", analytic::merged(analytic::sphere(glm::dvec3(0.0), 0.8, 4),
+                                                       analytic::sphere(glm::dvec3(0.0), 0.5, 4, true)),
+                      0.15, [&](glm::dvec3 c, double r) {
+                          return glm::length(c) + r <= 0.8 + eps && glm::length(c) - r >= 0.5 - eps;
+                      }});
+    for (const Shape& sh : shapes)
+        for (const char* axes : {"z", "3"}) {
+            BakeSettings s;
+            s.resolution = 96;
+            s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+            ASSERT_TRUE(parseAxes(axes, s));
+            const BakeResult r = bake(sh.mesh, s);
+            // Join the axes' stacks as the renderer does: each axis's layers from a multiple of 4.
+            LayerStack joined = r.axes[0].frames[0];
+            std::vector<glm::ivec3> ax{uvwAxes(r.axes[0].axis)};
+            std::vector<int> first{0}, count{joined.layers};
+            for (size_t a = 1; a < r.axes.size(); ++a) {
+                const LayerStack& st = r.axes[a].frames[0];
+                const int at = (joined.layers + 3) / 4 * 4;
+                joined.depth.resize(size_t(st.width * st.height) * size_t(at), 1.0f);
+                joined.depth.insert(joined.depth.end(), st.depth.begin(), st.depth.end());
+                joined.layers = at + st.layers;
+                ax.push_back(uvwAxes(r.axes[a].axis));
+                first.push_back(at);
+                count.push_back(st.layers);
+            }
+            AtlasLayout layout;
+            layout.tile = 96;
+            const double texel = 1.0 / 96, H = r.volume.half_size;
+            const InnerBall b = innerBall(joined, layout, 0, ax, first, count, 1.5 * texel, 0.05);
+            const glm::dvec3 c = (b.center - 0.5) * (2.0 * H);  // object space (the volume is centred at 0)
+            const double radius = b.radius * 2.0 * H, inside = b.inside * 2.0 * H;
+            std::printf("%s, axes %s: ball at (%.3f, %.3f, %.3f), radius %.3f drawn, %.3f inside (largest %.3f)\n",
+                        sh.name, axes, c.x, c.y, c.z, radius, inside, sh.largest);
+            EXPECT_TRUE(sh.inside(c, inside)) << sh.name << " " << axes;
+            EXPECT_TRUE(sh.inside(c, radius)) << sh.name << " " << axes;
+            EXPECT_NEAR(radius, 0.9 * inside, 1e-9);
+            // Near the largest: within the margin, a texel each side and the candidates' spacing.
+            EXPECT_GT(inside, sh.largest - 5.0 * texel * 2.0 * H) << sh.name << " " << axes;
+        }
 }

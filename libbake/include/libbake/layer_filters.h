@@ -70,4 +70,23 @@ struct UnionGrid {
 UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector<glm::ivec3>& to_axis,
                     int resolution, int size);
 
+// An occluder for hidden-surface culling: a ball inside the solid of frame `frame`, in texture cube
+// coordinates (x, y, z order, as Volume::toCube) and texture units, for a renderer that draws these
+// balls' fronts first and skips an impostor's fragment where one is nearer than its quad (nothing of it can
+// show there). Inside for every bake axis at once: for each axis a (layers first_layer[a] ..
+// + layers[a] of the stack, texture axes `axes[a]` as u, v, w) and every texel column whose cell the ball
+// reaches, the ball's chord there lies within one solid interval. Then shrunk by `margin` (texture units:
+// what filtering may move a surface) and to 90 %, so a march stepping through it cannot step over its
+// rim. radius 0 where no ball of at least `min_radius` fits (before the shrinking). Candidates: the
+// middles of the longest intervals of a 16 x 16 grid of the first axis's columns, best first, at most
+// `tries` evaluated.
+struct InnerBall {
+    glm::dvec3 center{0.5};
+    double radius = 0.0;  // shrunk: what a renderer draws
+    double inside = 0.0;  // the radius found inside every axis's solid (before the margin and the 90 %)
+};
+InnerBall innerBall(const LayerStack& stack, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
+                    const std::vector<int>& first_layer, const std::vector<int>& layers, double margin,
+                    double min_radius, int tries = 12);
+
 }  // namespace libbake

@@ -240,4 +240,109 @@ UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector
     return g;
 }
 
+namespace {
+
+// The largest radius about p (texture cube coordinates) that stays inside axis a's solid, at most r.
+double insideRadius(const LayerStack& st, glm::ivec2 origin, int res, const glm::ivec3& axes, int first, int count,
+                    const glm::dvec3& p, double r) {
+    const double pu = p[axes.x], pv = p[axes.y], pw = p[axes.z];
+    r = std::min({r, pu, 1.0 - pu, pv, 1.0 - pv});  // no solid beyond the tile
+    if (r <= 0.0) return 0.0;
+    const int cx = std::clamp(int(pu * res), 0, res - 1), cy = std::clamp(int(pv * res), 0, res - 1);
+    // Rings of columns outwards from p's own, until a ring's nearest cell lies beyond r.
+    for (int ring = 0; ring < res; ++ring) {
+        if (double(ring - 1) / res >= r) break;
+        for (int y = cy - ring; y <= cy + ring; ++y) {
+            if (y < 0 || y >= res) continue;
+            const bool edge_row = y == cy - ring || y == cy + ring;
+            for (int x = cx - ring; x <= cx + ring; x += edge_row ? 1 : 2 * ring) {
+                if (x < 0 || x >= res) {
+                    if (ring == 0) break;
+                    continue;
+                }
+                const double du = std::max({double(x) / res - pu, 0.0, pu - double(x + 1) / res});
+                const double dv = std::max({double(y) / res - pv, 0.0, pv - double(y + 1) / res});
+                const double d = std::sqrt(du * du + dv * dv);
+                if (d >= r) continue;
+                double bound = d;  // outside here: the ball must not reach this column
+                for (int k = 0; k + 1 < count; k += 2) {
+                    const float a = st.depth[st.index(first + k, origin.x + x, origin.y + y)];
+                    const float b = st.depth[st.index(first + k + 1, origin.x + x, origin.y + y)];
+                    if (a >= 1.0f) break;
+                    if (a < pw && pw < b) {
+                        const double h = std::min(pw - a, double(b) - pw);
+                        bound = std::sqrt(d * d + h * h);
+                        break;
+                    }
+                }
+                r = std::min(r, bound);
+                if (ring == 0) break;
+            }
+        }
+    }
+    return r;
+}
+
+}  // namespace
+
+InnerBall innerBall(const LayerStack& st, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
+                    const std::vector<int>& first_layer, const std::vector<int>& layers, double margin,
+                    double min_radius, int tries) {
+    InnerBall best;
+    if (axes.empty() || st.resolution < 1 || frame < 0 || frame >= layout.frames) return best;
+    const int res = st.resolution;
+    const glm::ivec2 origin = layout.origin(frame);
+    // Candidates along the first axis: (upper bound on the radius: half the interval, point).
+    std::vector<std::pair<double, glm::dvec3>> candidates;
+    const int grid = std::min(16, res);
+    for (int j = 0; j < grid; ++j)
+        for (int i = 0; i < grid; ++i) {
+            const int x = (2 * i + 1) * res / (2 * grid), y = (2 * j + 1) * res / (2 * grid);
+            for (int k = 0; k + 1 < layers[0]; k += 2) {
+                const float a = st.depth[st.index(first_layer[0] + k, origin.x + x, origin.y + y)];
+                const float b = st.depth[st.index(first_layer[0] + k + 1, origin.x + x, origin.y + y)];
+                if (a >= 1.0f) break;
+                glm::dvec3 p;
+                p[axes[0].x] = (x + 0.5) / res;
+                p[axes[0].y] = (y + 0.5) / res;
+                p[axes[0].z] = 0.5 * (double(a) + double(b));
+                candidates.emplace_back(0.5 * (double(b) - double(a)), p);
+            }
+        }
+    std::sort(candidates.begin(), candidates.end(), [](const auto& l, const auto& r) { return l.first > r.first; });
+    double found = 0.0;
+    glm::dvec3 at(0.5);
+    int tried = 0;
+    auto radiusAt = [&](const glm::dvec3& p, double cap, double beat) {
+        double r = cap;
+        for (size_t a = 0; a < axes.size() && r > beat; ++a)
+            r = insideRadius(st, origin, res, axes[a], first_layer[a], layers[a], p, r);
+        return r;
+    };
+    for (const auto& [bound, p] : candidates) {
+        if (bound <= found || tried++ >= tries) break;
+        const double r = radiusAt(p, bound, found);
+        if (r > found) found = r, at = p;
+    }
+    // Then uphill from the best: a step along each axis either way while one gains, halving the step down to
+    // half a texel (the candidates lie on texel centres of one axis's columns, a grid apart).
+    if (found > 0.0) {
+        for (double step = std::max(found, 4.0 / res) * 0.5; step >= 0.5 / res;) {
+            bool moved = false;
+            for (int k = 0; k < 6 && !moved; ++k) {
+                glm::dvec3 p = at;
+                p[k / 2] += k % 2 ? step : -step;
+                const double r = radiusAt(p, 0.5, found);
+                if (r > found * (1.0 + 1e-9)) found = r, at = p, moved = true;
+            }
+            if (!moved) step *= 0.5;
+        }
+    }
+    if (found < min_radius) return best;
+    best.center = at;
+    best.radius = std::max(0.0, 0.9 * (found - margin));
+    best.inside = found - margin;
+    return best;
+}
+
 }  // namespace libbake

@@ -69,6 +69,10 @@ struct RenderOptions {
     // instead of the pyramid walk. 0: never.
     float lod_linear_pixels = 16.0f;
     Proxy proxy = Proxy::Box;
+    // Occlusion culling (opaque and reflective, several instances, no fetch budget): a depth pre-pass draws
+    // each instance's occluder ball (a ball inside its frame's solid, libbake::innerBall) and an impostor
+    // fragment behind such a ball's front skips its march (one fetch). The picture does not change.
+    bool occlusion = true;
 };
 
 // The pyramid level the hierarchical march stops at for a view ray, the shader's lodLevel(): the largest L
@@ -131,7 +135,9 @@ class ImpostorRenderer {
     void uploadUnion(const std::vector<libbake::OccupancyPyramid>& axes, TextureFilter filter);
     void uploadEnvironment(const libtrace::EnvironmentMap* env);
     void bindTextures(const RenderOptions& options);
-    void setUniforms(const libtrace::Camera& camera, const RenderOptions& options);
+    // occlude: the pre-pass runs; far_first: the first instance (in drawing order) the far variant draws.
+    void setUniforms(const libtrace::Camera& camera, const RenderOptions& options, bool occlude = false,
+                     int far_first = 1 << 30);
     PreviewFrame readBack(const libtrace::Camera& camera, const RenderOptions& options);
     std::unique_ptr<Gl> gl_;
     libbake::Atlas atlas_;
@@ -139,6 +145,8 @@ class ImpostorRenderer {
     int normal_levels_ = 1;
     int pyramid_levels_ = 1;
     int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)
+    bool has_bounds_ = false;             // the manifest gave every frame's box
+    int occluders_ = 0;                   // frames with an occluder ball
     glm::ivec3 axis_layers_{0}, axis_base_{0};  // per axis: layers, first layer in the texture arrays
 };
 

@@ -83,17 +83,21 @@ struct ImpostorRenderer::Gl {
     int union_level = 99, union_size = 0;
     const libtrace::EnvironmentMap* env_source = nullptr;  // what env_tex holds
     GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0, fetches = 0, fragments = 0;
-    GLuint bounds = 0;  // per frame: its box's corners (RGBA32F, 2 x frames), when the atlas has them
+    GLuint bounds = 0;  // per frame: its box's corners and its occluder ball (RGBA32F, 3 x frames)
+    GLuint occ_fbo = 0, occ_depth = 0, occ_program = 0;  // the occlusion pre-pass: depth only
+    int occ_w = 0, occ_h = 0;
     int fb_w = 0, fb_h = 0;
 
     ~Gl() {
         const GLuint tex[] = {depth_tex,  normal_tex, albedo_tex, env_tex,       smooth_mask,   color,
                               surface,    albedo,     flags,      path,          zbuffer,       pyramid[0],
                               pyramid[1], pyramid[2], fetches,    union_grid[0], union_grid[1], union_grid[2],
-                              fragments,  bounds};
+                              fragments,  bounds,     occ_depth};
         glDeleteTextures(GLsizei(std::size(tex)), tex);
         if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
+        if (occ_fbo) glDeleteFramebuffers(1, &occ_fbo);
+        if (occ_program) glDeleteProgram(occ_program);
         const GLuint bufs[] = {quad, instances, view_block, atlas_block};
         glDeleteBuffers(GLsizei(std::size(bufs)), bufs);
         if (vao) glDeleteVertexArrays(1, &vao);
@@ -122,6 +126,26 @@ struct ImpostorRenderer::Gl {
         contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
         return p;
+    }
+
+    // The occlusion pre-pass's framebuffer: one depth texture, no colour.
+    void occluderFramebuffer(int w, int h) {
+        if (!occ_program) occ_program = linkProgram(kOccluderVert, "occluder.vert", kOccluderFrag, "occluder.frag", "occluder shaders");
+        if (occ_fbo && w == occ_w && h == occ_h) return;
+        if (occ_fbo) {
+            glDeleteTextures(1, &occ_depth);
+            glDeleteFramebuffers(1, &occ_fbo);
+        }
+        occ_w = w;
+        occ_h = h;
+        glGenFramebuffers(1, &occ_fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, occ_fbo);
+        occ_depth = attachTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT, w, h);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glDrawBuffer(GL_NONE);
+        glReadBuffer(GL_NONE);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) glFail("occluder framebuffer incomplete");
     }
 
     void framebuffer(int w, int h) {
@@ -257,18 +281,38 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st) {
         makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
                   st.albedo.data());
 
-    // Each frame's box (what the proxy covers), less the centre the instances' transforms fold in.
-    if (!atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount()) {
+    // Per frame (a row each), less the centre the instances' transforms fold in: its box (what the proxy
+    // covers; the cube where the manifest has none) and its occluder ball (libbake::innerBall; radius 0: none).
+    has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
+    {
+        const double H = atlas_.half_size, texel = 1.0 / atlas_.resolution;
+        std::vector<glm::ivec3> axes;
+        std::vector<int> first, count;
+        for (int k = 0; k < axis_count_; ++k) {
+            axes.push_back(atlas_.bakes[size_t(k)].axes);
+            first.push_back(axis_base_[k]);
+            count.push_back(axis_layers_[k]);
+        }
         std::vector<float> texels;
-        for (const libbake::Box& b : atlas_.frame_bounds)
+        for (int f = 0; f < atlas_.frameCount(); ++f) {
+            const libbake::Box b = has_bounds_ ? atlas_.frame_bounds[size_t(f)]
+                                               : libbake::Box{atlas_.center - H, atlas_.center + H};
+            // The margin: what the smooth and bilinear filters may move a surface by (a texel and a half).
+            const libbake::InnerBall ball = libbake::innerBall(st, atlas_.layout, f, axes, first, count, 1.5 * texel,
+                                                               0.1 * atlas_.radius / (2.0 * H));
             for (const glm::dvec3& c : {b.min, b.max}) {
                 const glm::vec3 v(c - atlas_.center);
-                texels.insert(texels.end(), {v.x, v.y, v.z, 0.0f});
+                // w of the first texel: the ball's inside radius (the solid's, for a linear march's steps)
+                texels.insert(texels.end(), {v.x, v.y, v.z, c == b.min ? float(ball.inside * 2.0 * H) : 0.0f});
             }
+            const glm::vec3 c((ball.center - 0.5) * (2.0 * H));
+            texels.insert(texels.end(), {c.x, c.y, c.z, float(ball.radius * 2.0 * H)});
+            occluders_ += ball.radius > 0.0;
+        }
         glGenTextures(1, &g.bounds);
         glBindTexture(GL_TEXTURE_2D, g.bounds);
-        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, 2, atlas_.frameCount());
-        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 2, atlas_.frameCount(), GL_RGBA, GL_FLOAT, texels.data());
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, 3, atlas_.frameCount());
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 3, atlas_.frameCount(), GL_RGBA, GL_FLOAT, texels.data());
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     }
@@ -311,7 +355,7 @@ void fillBlock(GLuint& buffer, GLuint binding, const void* data, size_t bytes) {
 
 }  // namespace
 
-void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOptions& o) {
+void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOptions& o, bool occlude, int far_first) {
     const libbake::Atlas& a = atlas_;
     const libtrace::Lighting& li = o.lighting;
     glm::dvec3 right, up, forward;
@@ -340,6 +384,10 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     v.lod_pixels = std::max(0.0f, o.lod_pixels);
     v.fetch_budget = std::max(0, o.fetch_budget);
     v.near_plane = float(cam.near_plane);
+    v.occlusion = occlude;
+    v.occluder_far = float(cam.far_plane);
+    v.occluder_far_first = far_first;
+    v.occluder_linear = o.march == March::Linear;
     fillBlock(gl_->view_block, contract::kViewBinding, &v, sizeof v);
 
     contract::AtlasBlock t{};
@@ -375,7 +423,7 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     t.has_normal = has_normal_;
     t.has_albedo = has_albedo_;
     t.pyramid_top = pyramid_levels_ - 1;
-    t.has_bounds = gl_->bounds != 0 && o.proxy == Proxy::Box;
+    t.has_bounds = has_bounds_ && o.proxy == Proxy::Box;
     fillBlock(gl_->atlas_block, contract::kAtlasBinding, &t, sizeof t);
 }
 
@@ -429,6 +477,7 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     glBindImageTexture(contract::kFetchImageUnit, g.fetches, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
     glBindImageTexture(contract::kFragmentImageUnit, g.fragments, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
     bind(contract::kBounds, GL_TEXTURE_2D, g.bounds);
+    bind(contract::kOccluder, GL_TEXTURE_2D, 0);  // bound to the pre-pass's depth when it runs
 }
 
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
@@ -471,11 +520,31 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         glClearTexImage(g.fetches, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
         glClearTexImage(g.fragments, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
     }
+    // Occlusion culling: opaque and reflective (a translucent solid hides nothing), where some frame has an
+    // occluder and more than one instance is drawn; not with a fetch budget (a ray it gives up on misses).
+    const bool occlude = o.occlusion && occluders_ > 0 && li.mode != libtrace::ShadingMode::Translucent &&
+                         o.fetch_budget <= 0 && order.size() > 1;
+    if (occlude) {
+        g.occluderFramebuffer(w, h);
+        glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    }
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march);
     glUseProgram(g.program);
-    setUniforms(cam, o);
+    setUniforms(cam, o, occlude, int(near_count));
     bindTextures(o);
     const auto t0 = std::chrono::steady_clock::now();
+    if (occlude) {
+        // Every instance's occluder ball's front into the pre-pass's depth, then read by the impostors.
+        glBindFramebuffer(GL_FRAMEBUFFER, g.occ_fbo);
+        const float one = 1.0f;
+        glClearBufferfv(GL_DEPTH, 0, &one);
+        glUseProgram(g.occ_program);
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));
+        glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+        glActiveTexture(GLenum(GL_TEXTURE0 + contract::kOccluder));
+        glBindTexture(GL_TEXTURE_2D, g.occ_depth);
+        glUseProgram(g.program);
+    }
     if (near_count > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(near_count));
     if (near_count < order.size()) {
         glUseProgram(g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, true));

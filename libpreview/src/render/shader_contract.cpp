@@ -25,7 +25,9 @@ const std::vector<Member>& viewMembers() {
         {"uNormalLod", offsetof(ViewBlock, normal_lod)},     {"uUnionLevel", offsetof(ViewBlock, union_level)},
         {"uUnionSize", offsetof(ViewBlock, union_size)},     {"uCountFetches", offsetof(ViewBlock, count_fetches)},
         {"uLodPixels", offsetof(ViewBlock, lod_pixels)},     {"uFetchBudget", offsetof(ViewBlock, fetch_budget)},
-        {"uNearPlane", offsetof(ViewBlock, near_plane)}};
+        {"uNearPlane", offsetof(ViewBlock, near_plane)},     {"uOcclusion", offsetof(ViewBlock, occlusion)},
+        {"uOccluderFar", offsetof(ViewBlock, occluder_far)}, {"uOccluderFarFirst", offsetof(ViewBlock, occluder_far_first)},
+        {"uOccluderLinear", offsetof(ViewBlock, occluder_linear)}};
     return m;
 }
 
@@ -76,7 +78,7 @@ void checkContract(GLuint program) {
     static const std::pair<const char*, GLint> samplers[] = {
         {"uDepth", kDepth},           {"uNormal", kNormal},   {"uAlbedo", kAlbedo},        {"uEnvMap", kEnvMap},
         {"uDepthLinear", kDepthLinear}, {"uNormalLinear", kNormalLinear}, {"uSmoothMask", kSmoothMask},
-        {"uPyramid", kPyramid},       {"uUnion", kUnion}, {"uBounds", kBounds}};
+        {"uPyramid", kPyramid},       {"uUnion", kUnion}, {"uBounds", kBounds}, {"uOccluder", kOccluder}};
     for (const auto& [name, unit] : samplers) {
         const GLint loc = glGetUniformLocation(program, name);
         if (loc < 0) continue;  // not used by this variant

@@ -44,8 +44,12 @@ struct ViewBlock {
     float lod_pixels;             // uLodPixels
     int32_t fetch_budget;         // uFetchBudget
     float near_plane;             // uNearPlane
+    int32_t occlusion;            // uOcclusion
+    float occluder_far;           // uOccluderFar
+    int32_t occluder_far_first;   // uOccluderFarFirst
+    int32_t occluder_linear;      // uOccluderLinear
 };
-static_assert(sizeof(ViewBlock) == 176);
+static_assert(sizeof(ViewBlock) == 192);
 static_assert(offsetof(ViewBlock, eye) == 64 && offsetof(ViewBlock, view_dir) == 80 && offsetof(ViewBlock, light) == 96);
 static_assert(offsetof(ViewBlock, absorption) == 112 && offsetof(ViewBlock, linear_steps) == 128);
 static_assert(offsetof(ViewBlock, has_env_map) == 144 && offsetof(ViewBlock, count_fetches) == 160);
@@ -96,7 +100,8 @@ enum Unit : GLint {
     kPyramid = 7,
     kUnion = 8,
     kBounds = 9,
-    kUnitCount = 10,
+    kOccluder = 10,
+    kUnitCount = 11,
 };
 
 // libbake::Error Internal naming what differs: a block whose size or a member whose offset is not the
