@@ -72,7 +72,9 @@ void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, c
         std::snprintf(march, sizeof march, "exact walk");
     else
         std::snprintf(march, sizeof march, "walk, lod %.2g px, linear < %.0f px", ro.lod_pixels, ro.lod_linear_pixels);
-    std::snprintf(label, sizeof label, "%s: fetches/pixel mean %.1f, max %u (1 to %u, log)", march, mean, most, top);
+    const bool culled = ro.occlusion && ro.lighting.mode != libtrace::ShadingMode::Translucent && ro.fetch_budget <= 0;
+    std::snprintf(label, sizeof label, "%s%s: fetches/pixel mean %.1f, max %u (1 to %u, log)", march,
+                  culled ? ", occlusion" : "", mean, most, top);
     const int size = std::clamp(v.height / 32, 10, 18);
     libbake::drawLabel(rgb, v.width, v.height, 6, size + 4, label, size);
     libbake::writePicture(path, v.width, v.height, 3, rgb);
