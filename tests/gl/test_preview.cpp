@@ -270,7 +270,7 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
     // skip their march: the picture must be the one without it, byte for byte, at the defaults (the walk
     // near, the far variant's linear march below 16 px, whose balls shrink to its steps), with the exact
     // walk, with --march linear at 8 steps, reflective; crowds of tori (one axis and three) and of the thin
-    // parts, large and tiny; and it must cull (fewer fetches) where instances hide each other.
+    // parts, large and tiny, and orthographic; and it must cull (fewer fetches) where instances hide each other.
     const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
     const libtrace::Mesh shapes[] = {analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), analytic::thinParts(texel),
                                      analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32)};
@@ -292,11 +292,13 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                                                  glm::scale(glm::dmat4(1.0), glm::dvec3(0.6 + 0.002 * j))});
         }
         uint64_t fetches_on = 0, fetches_off = 0;
-        for (double dist : {14.0, 120.0}) {
-            libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 12.0, dist);
+        for (double dist : {14.0, 120.0, -30.0}) {  // negative: orthographic, from 30
+            libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 12.0, std::abs(dist));
             cam.width = 256;
             cam.height = 192;
             cam.far_plane = 400.0;
+            cam.ortho = dist < 0.0;
+            cam.ortho_height = 16.0;
             libpreview::RenderOptions defaults, exact, linear, mirror;
             exact.lod_pixels = 0.0f;
             exact.lod_linear_pixels = 0.0f;
