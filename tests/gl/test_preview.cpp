@@ -320,7 +320,52 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
         }
         std::printf("shape %d (%s axes): fetches with occlusion culling %llu, without %llu (%.2f)\n", k, axes[k],
                     (unsigned long long)fetches_on, (unsigned long long)fetches_off, double(fetches_on) / double(fetches_off));
-        if (k != 1) EXPECT_LT(double(fetches_on), 0.9 * double(fetches_off));  // the thin parts hold no ball
+        if (k != 1) {
+            EXPECT_LT(double(fetches_on), 0.9 * double(fetches_off));  // the thin parts hold no ball
+        }
+    }
+}
+
+TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {
+    // The manifest's bytes.gpu (libbake::gpuBytes, written at the bake) against every level of every
+    // texture the renderer made, read back from the GL: one axis and three, with albedo, float depth, and
+    // frames tiled in a grid.
+    struct Case {
+        const char* name;
+        libtrace::Mesh mesh;
+        const char* axes;
+        DepthFormat depth;
+        int frames;
+    };
+    const Case cases[] = {
+        {"sphere, one axis", analytic::sphere(glm::dvec3(0.0), 0.8, 3), "z", DepthFormat::U16, 1},
+        {"torus, three axes", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 48, 24), "3", DepthFormat::U16, 1},
+        {"coloured cube, f32", analytic::colouredCube(glm::dvec3(0.0), 0.5, 4), "2", DepthFormat::F32, 1},
+        {"sphere, 5 frames", analytic::sphere(glm::dvec3(0.0), 0.7, 3), "3", DepthFormat::U8, 5},
+    };
+    for (const Case& c : cases) {
+        BakeSettings s;
+        s.resolution = 40;
+        s.depth_format = c.depth;
+        ASSERT_TRUE(parseAxes(c.axes, s));
+        const auto baked = std::make_unique<Baked>();
+        baked->dir = fs::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-gpu-bytes");
+        fs::remove_all(baked->dir);
+        std::vector<double> times;
+        for (int k = 0; k < c.frames; ++k) times.push_back(0.1 * k);
+        const BakeResult r = bakeFrames(c.mesh, c.frames, [](int k, libtrace::Mesh& m) {
+            for (glm::dvec3& p : m.positions) p.y *= 1.0 + 0.01 * k;  // a little taller each frame
+        }, times, s);
+        SourceInfo src;
+        src.path = c.name;
+        src.format = "generated";
+        writeAtlas(baked->dir.string(), r, s, src);
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
+        const uint64_t manifest = renderer.atlas().document["bytes"]["gpu"].get<uint64_t>();
+        std::printf("%s: bytes.gpu %llu, the GL's textures %llu\n", c.name, (unsigned long long)manifest,
+                    (unsigned long long)renderer.gpuBytes());
+        EXPECT_EQ(manifest, renderer.gpuBytes()) << c.name;
+        EXPECT_GT(manifest, renderer.atlas().document["bytes"]["texture"].get<uint64_t>()) << c.name;
     }
 }
 

@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "libbake/gpu_bytes.h"
 #include "libbake/atlas.h"
 #include "libbake/bake_options.h"
 #include "libbake/error.h"
@@ -290,12 +291,29 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
         texture += b["bytes"]["texture"].get<uint64_t>();
         on_disk += b["bytes"]["files"].get<uint64_t>();
     }
+    std::vector<int> axis_layers;
+    for (const AxisBake& ab : r.axes) axis_layers.push_back(ab.frames.empty() ? 0 : ab.frames.front().layers);
+    const GpuBytes gpu = gpuBytes(layout.width(), layout.height(), res, int(r.frameCount()), axis_layers,
+                                  s.depth_format, r.has_normals, r.has_albedo);
     m["bytes"] = {{"texture", texture},
                   {"files", on_disk},
+                  {"gpu", gpu.total()},
+                  {"gpu_maps",
+                   {{"depth", gpu.depth},
+                    {"normal", gpu.normal},
+                    {"albedo", gpu.albedo},
+                    {"smooth_mask", gpu.smooth_mask},
+                    {"pyramid", gpu.pyramid},
+                    {"union_grid", gpu.union_grid},
+                    {"bounds", gpu.bounds}}},
                   {"description",
                    "texture: every map of every axis uncompressed as stored (depth channels at their format's "
                    "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
-                   "the image files on disk"}};
+                   "the image files on disk; gpu: what the reference preview uploads at load, everything its "
+                   "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, normals RGBA16F with 6 "
+                   "mip levels, albedo SRGB8_ALPHA8, every axis's layers from a multiple of 4; the smooth "
+                   "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
+                   "frame's box and occluder ball)"}};
     m["axes_selection"] = axesSelectionJson(r.axes_choice);
     m["settings"] = settingsJson(s);
     if (!src.request.is_null()) m["request"] = src.request;
@@ -356,6 +374,22 @@ void describeMaps(const Atlas& a, std::ostream& o) {
         for (const auto* files : {&ax.depth_files, &ax.normal_files, &ax.albedo_files})
             for (const MapFile& f : *files) o << " " << f.file;
     o << "\n";
+    // Bytes: the manifest's, and on the GPU as the preview uploads it (computed for atlases written before
+    // bytes.gpu).
+    std::vector<int> layers;
+    for (const AtlasAxis& ax : a.bakes) layers.push_back(ax.layers);
+    const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
+                                a.has_albedo);
+    const nlohmann::json& by = sub(a.document, "bytes");
+    auto mib = [](uint64_t b) {
+        char t[32];
+        std::snprintf(t, sizeof t, "%.1f MiB", double(b) / 1048576.0);
+        return std::string(t);
+    };
+    o << "  bytes: maps " << mib(get<uint64_t>(by, "texture", 0)) << " as stored, files "
+      << mib(get<uint64_t>(by, "files", 0)) << "; on the GPU " << mib(g.total()) << " (depth " << mib(g.depth)
+      << ", normals with mips " << mib(g.normal) << ", albedo " << mib(g.albedo) << ", pyramids " << mib(g.pyramid)
+      << ", union grid " << mib(g.union_grid) << ", smooth mask " << mib(g.smooth_mask) << ")\n";
 }
 
 void describeStatistics(const Atlas& a, std::ostream& o) {

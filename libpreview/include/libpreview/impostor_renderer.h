@@ -125,6 +125,10 @@ class ImpostorRenderer {
                         const RenderOptions& options);
 
     const libbake::Atlas& atlas() const { return atlas_; }
+    // What this atlas's textures take in GPU memory, read back from the GL (every level of every texture the
+    // shaders read; pyramids and union grids built so far, the default filter's at load): the manifest's
+    // bytes.gpu (libbake::gpuBytes) is this at load.
+    uint64_t gpuBytes() const;
     glm::dvec3 center() const { return atlas_.center; }  // bounding sphere, object space
     double radius() const { return atlas_.radius; }
 

@@ -339,6 +339,44 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st) {
 
 ImpostorRenderer::~ImpostorRenderer() = default;
 
+uint64_t ImpostorRenderer::gpuBytes() const {
+    const Gl& g = *gl_;
+    uint64_t total = 0;
+    auto add = [&](GLenum target, GLuint tex) {
+        if (!tex) return;
+        glBindTexture(target, tex);
+        for (GLint level = 0;; ++level) {
+            GLint w = 0, h = 0, d = 0, format = 0;
+            glGetTexLevelParameteriv(target, level, GL_TEXTURE_WIDTH, &w);
+            if (w <= 0) break;
+            glGetTexLevelParameteriv(target, level, GL_TEXTURE_HEIGHT, &h);
+            glGetTexLevelParameteriv(target, level, GL_TEXTURE_DEPTH, &d);
+            glGetTexLevelParameteriv(target, level, GL_TEXTURE_INTERNAL_FORMAT, &format);
+            uint64_t texel = 0;
+            switch (format) {
+                case GL_RGBA32F: texel = 16; break;
+                case GL_RGBA16:
+                case GL_RGBA16F: texel = 8; break;
+                case GL_SRGB8_ALPHA8: texel = 4; break;
+                case GL_R16UI: texel = 2; break;
+                case GL_R8: texel = 1; break;
+                default: glFail("gpuBytes: a texture format it does not know (" + std::to_string(format) + ")");
+            }
+            total += uint64_t(w) * uint64_t(h) * uint64_t(std::max(d, 1)) * texel;
+        }
+    };
+    add(GL_TEXTURE_2D_ARRAY, g.depth_tex);
+    add(GL_TEXTURE_2D_ARRAY, g.normal_tex);
+    add(GL_TEXTURE_2D_ARRAY, g.albedo_tex);
+    add(GL_TEXTURE_2D, g.smooth_mask);
+    add(GL_TEXTURE_2D, g.bounds);
+    for (int f = 0; f < 3; ++f) {
+        add(GL_TEXTURE_2D_ARRAY, g.pyramid[f]);
+        add(GL_TEXTURE_3D, g.union_grid[f]);
+    }
+    return total;
+}
+
 namespace {
 
 // A uniform buffer of `bytes`, made on first use, filled and bound at its binding point.

@@ -1,0 +1,41 @@
+#include "libbake/gpu_bytes.h"
+
+#include <algorithm>
+
+namespace libbake {
+
+GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
+                  DepthFormat depth_format, bool normals, bool albedo) {
+    GpuBytes g;
+    if (width < 1 || height < 1 || resolution < 1 || frames < 1 || axis_layers.empty()) return g;
+    int joined = 0;
+    for (size_t k = 0; k < axis_layers.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + axis_layers[k];
+    const uint64_t plane = uint64_t(width) * uint64_t(height);
+    const bool wide = depth_format == DepthFormat::F16 || depth_format == DepthFormat::F32;
+    g.depth = plane * uint64_t((joined + 3) / 4) * (wide ? 16 : 8);
+    if (normals) {
+        int w = width, h = height;
+        g.normal = plane * uint64_t(joined) * 8;
+        for (int k = 1; k <= 6 && (w > 1 || h > 1); ++k) {
+            w = std::max(1, w >> 1), h = std::max(1, h >> 1);
+            g.normal += uint64_t(w) * uint64_t(h) * uint64_t(joined) * 8;
+        }
+    }
+    if (albedo) g.albedo = plane * uint64_t(joined) * 4;
+    g.smooth_mask = plane * 2;
+    int size = 1;
+    while (size < resolution) size *= 2;
+    uint64_t levels = 0;
+    for (int s = size; s >= 1; s /= 2) levels += uint64_t(s) * uint64_t(s);
+    g.pyramid = levels * 8 * uint64_t(frames) * axis_layers.size();
+    if (axis_layers.size() > 1) {
+        int u = std::min(size, 128);
+        while (u > 1 && int64_t(u) * frames > 2048) u /= 2;
+        if (u >= 4)
+            for (int s = u; s >= 1; s /= 2) g.union_grid += uint64_t(s) * uint64_t(s) * uint64_t(s) * uint64_t(frames);
+    }
+    g.bounds = uint64_t(frames) * 3 * 16;
+    return g;
+}
+
+}  // namespace libbake
