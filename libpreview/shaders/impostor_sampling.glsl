@@ -45,11 +45,12 @@ vec4 depthSlice(vec2 uv, int s) {
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
 }
 
-// Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths.
+// Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths. The
+// texture holds n * 0.5 + 0.5 (RGB10_A2 unorm): decoded here.
 vec3 normalAt(vec2 uv, int layer) {
     if (uSmooth && smoothAt(uv, layer / 4))
-        return textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz;
-    return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz;
+        return textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz * 2.0 - 1.0;
+    return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz * 2.0 - 1.0;
 }
 
 // Multi-axis atlases (a Layered Depth Cube): the layers of every bake axis share the texture arrays, axis

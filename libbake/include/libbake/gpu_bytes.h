@@ -11,7 +11,7 @@ namespace libbake {
 
 struct GpuBytes {
     uint64_t depth = 0;        // ceil(J / 4) RGBA slices: 8 B a texel (u8/u16 as RGBA16), 16 B (f16/f32 as RGBA32F)
-    uint64_t normal = 0;       // J slices of RGBA16F with 6 mip levels (--normal-lod)
+    uint64_t normal = 0;       // J slices of RGB10_A2 (n / 2 + 1 / 2) with 6 mip levels (--normal-lod)
     uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8
     uint64_t smooth_mask = 0;  // R16UI, one texel per atlas texel
     uint64_t pyramid = 0;      // RGBA16, per frame and axis: the smallest power of two holding a tile, and its mips

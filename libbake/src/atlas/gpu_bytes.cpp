@@ -15,10 +15,10 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     g.depth = plane * uint64_t((joined + 3) / 4) * (wide ? 16 : 8);
     if (normals) {
         int w = width, h = height;
-        g.normal = plane * uint64_t(joined) * 8;
+        g.normal = plane * uint64_t(joined) * 4;
         for (int k = 1; k <= 6 && (w > 1 || h > 1); ++k) {
             w = std::max(1, w >> 1), h = std::max(1, h >> 1);
-            g.normal += uint64_t(w) * uint64_t(h) * uint64_t(joined) * 8;
+            g.normal += uint64_t(w) * uint64_t(h) * uint64_t(joined) * 4;
         }
     }
     if (albedo) g.albedo = plane * uint64_t(joined) * 4;

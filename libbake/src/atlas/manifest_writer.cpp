@@ -310,7 +310,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "texture: every map of every axis uncompressed as stored (depth channels at their format's "
                    "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
                    "the image files on disk; gpu: what the reference preview uploads at load, everything its "
-                   "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, normals RGBA16F with 6 "
+                   "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, normals RGB10_A2 with 6 "
                    "mip levels, albedo SRGB8_ALPHA8, every axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
                    "frame's box and occluder ball)"}};

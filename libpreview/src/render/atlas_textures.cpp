@@ -94,18 +94,23 @@ int uploadNormals(GLuint& tex, const libbake::LayerStack& st) {
     const int levels = 1 + int(mips.size());
     glGenTextures(1, &tex);
     glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
-    glTexStorage3D(GL_TEXTURE_2D_ARRAY, levels, GL_RGBA16F, st.width, st.height, st.layers);
+    // RGB10_A2, each component as n * 0.5 + 0.5 (impostor_sampling.glsl's normalAt decodes): 4 bytes a texel
+    // against RGBA16F's 8, within 0.06 degrees of the stored normal, and linear, so bilinear filtering blends
+    // the vectors as floats would.
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, levels, GL_RGB10_A2, st.width, st.height, st.layers);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     for (int k = 0; k < levels; ++k) {
         const int w = std::max(1, st.width >> k), h = std::max(1, st.height >> k);
         const size_t count = size_t(w) * size_t(h) * size_t(st.layers);
-        std::vector<float> n(count * 4, 0.0f);
+        std::vector<uint32_t> n(count, 0u);
+        auto unorm10 = [](float c) { return uint32_t(std::lround(std::clamp(c * 0.5f + 0.5f, 0.0f, 1.0f) * 1023.0f)); };
         for (size_t i = 0; i < count; ++i) {
             const glm::vec3 v = k == 0 ? st.normalAt(i) : mips[size_t(k - 1)][i];
-            n[i * 4] = v.x, n[i * 4 + 1] = v.y, n[i * 4 + 2] = v.z;
+            n[i] = unorm10(v.x) | (unorm10(v.y) << 10) | (unorm10(v.z) << 20) | (3u << 30);
         }
-        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, st.layers, GL_RGBA, GL_FLOAT, n.data());
+        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, w, h, st.layers, GL_RGBA, GL_UNSIGNED_INT_2_10_10_10_REV,
+                        n.data());
     }
     return levels;
 }

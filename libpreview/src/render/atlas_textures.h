@@ -1,5 +1,5 @@
 // Internal: an atlas's layers as the textures the impostor shader reads, in the formats the files store
-// (u8/u16 depth as RGBA16 unorm, f16/f32 as RGBA32F; normals RGBA16F with their mip levels; albedo sRGB8).
+// (u8/u16 depth as RGBA16 unorm, f16/f32 as RGBA32F; normals RGB10_A2 (n / 2 + 1 / 2) with their mip levels; albedo sRGB8).
 #pragma once
 
 #include <glm/glm.hpp>

@@ -357,7 +357,8 @@ uint64_t ImpostorRenderer::gpuBytes() const {
                 case GL_RGBA32F: texel = 16; break;
                 case GL_RGBA16:
                 case GL_RGBA16F: texel = 8; break;
-                case GL_SRGB8_ALPHA8: texel = 4; break;
+                case GL_SRGB8_ALPHA8:
+                case GL_RGB10_A2: texel = 4; break;
                 case GL_R16UI: texel = 2; break;
                 case GL_R8: texel = 1; break;
                 default: glFail("gpuBytes: a texture format it does not know (" + std::to_string(format) + ")");
