@@ -326,6 +326,47 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
     }
 }
 
+TEST_F(Preview, OcclusionCullingUsesEachFramesBall) {
+    // An animated atlas: each frame has its own occluder ball (here a solid blob squeezed a little more each
+    // frame, so a frame reading frame 0's ball would cull what shows), and instances showing different frames
+    // cull by theirs; the picture stays the one without.
+    BakeSettings s;
+    s.resolution = 64;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+    const libtrace::Mesh blob = analytic::sphere(glm::dvec3(0.0), 0.5, 3);
+    const BakeResult r = bakeFrames(blob, 4, [](int k, libtrace::Mesh& m) {
+        for (glm::dvec3& p : m.positions) p.x *= 1.0 - 0.2 * k;  // thinner each frame: frame 0's ball would stick out
+    }, {0.0, 0.1, 0.2, 0.3}, s);
+    auto b = std::make_unique<Baked>();
+    b->dir = fs::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-occlusion-frames");
+    fs::remove_all(b->dir);
+    SourceInfo src;
+    src.path = "blob";
+    src.format = "generated";
+    writeAtlas(b->dir.string(), r, s, src);
+    libpreview::ImpostorRenderer renderer(b->dir.string());
+    std::vector<libpreview::Instance> crowd;
+    for (int j = 0; j < 200; ++j)
+        crowd.push_back(libpreview::Instance{
+            glm::translate(glm::dmat4(1.0), glm::dvec3(std::fmod(j * 0.618034, 1.0) * 8.0 - 4.0,
+                                                       std::fmod(j * 0.414214, 1.0) * 2.0 - 1.0,
+                                                       std::fmod(j * 0.732051, 1.0) * 8.0 - 4.0)) *
+                glm::rotate(glm::dmat4(1.0), 0.7 * j, glm::dvec3(0.0, 1.0, 0.0)),
+            j % 4});
+    libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 30.0, 15.0, 12.0);
+    cam.width = 256;
+    cam.height = 192;
+    libpreview::RenderOptions on, off;
+    on.count_fetches = off.count_fetches = true;
+    off.occlusion = false;
+    const libpreview::PreviewFrame a = renderer.render(cam, crowd, on), c = renderer.render(cam, crowd, off);
+    EXPECT_EQ(a.rgba, c.rgba);
+    uint64_t fa = 0, fc = 0;
+    for (size_t i = 0; i < a.fetches.size(); ++i) fa += a.fetches[i], fc += c.fetches[i];
+    std::printf("4 frames: fetches %llu with culling, %llu without\n", (unsigned long long)fa, (unsigned long long)fc);
+    EXPECT_LT(double(fa), 0.9 * double(fc));
+}
+
 TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {
     // The manifest's bytes.gpu (libbake::gpuBytes, written at the bake) against every level of every
     // texture the renderer made, read back from the GL: one axis and three, with albedo, float depth, and
