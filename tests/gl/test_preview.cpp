@@ -263,6 +263,22 @@ TEST_F(Preview, TheBoxProxyDrawsWhatTheSphereQuadDraws) {
     libtrace::Camera cam = libtrace::Camera::orbit(old.center(), 30.0, 20.0, 3.0 * old.radius());
     cam.width = cam.height = 96;
     EXPECT_EQ(old.render(cam, {libpreview::Instance{}}, box).rgba, renderer.render(cam, {libpreview::Instance{}}, sphere).rgba);
+
+    // Bounds too small (a hand-edited or hostile manifest: a point at the centre): the renderer widens them to
+    // what the layers hold, so nothing is cut (the same pixels as the sphere's quad).
+    for (auto& f : m["frames"]["list"]) f["bounds"] = {{"min", {0.0, 0.0, 0.0}}, {"max", {0.0, 0.0, 0.0}}};
+    std::ofstream(baked->dir / "manifest.json") << m.dump(1);
+    libpreview::ImpostorRenderer tiny(baked->dir.string());
+    ASSERT_EQ(tiny.atlas().frame_bounds.size(), 1u);
+    for (double az : {30.0, 120.0, 250.0}) {
+        libtrace::Camera c2 = libtrace::Camera::orbit(tiny.center(), az, 20.0, 3.0 * tiny.radius());
+        c2.width = c2.height = 96;
+        const libpreview::PreviewFrame t = tiny.render(c2, {libpreview::Instance{}}, box);
+        const libpreview::PreviewFrame q = renderer.render(c2, {libpreview::Instance{}}, sphere);
+        size_t cut = 0;
+        for (size_t i = 0; i < q.frame.covered.size(); ++i) cut += q.frame.covered[i] && !t.frame.covered[i];
+        EXPECT_LE(cut, 1u) << az;  // a grazing ray may round the other way
+    }
 }
 
 TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
