@@ -72,7 +72,7 @@ void writeStepsMap(const std::string& path, const libpreview::PreviewFrame& f, c
         std::snprintf(march, sizeof march, "exact walk");
     else
         std::snprintf(march, sizeof march, "walk, lod %.2g px, linear < %.0f px", ro.lod_pixels, ro.lod_linear_pixels);
-    const bool culled = ro.occlusion && ro.lighting.mode != libtrace::ShadingMode::Translucent && ro.fetch_budget <= 0;
+    const bool culled = libpreview::occlusionApplies(ro);
     std::snprintf(label, sizeof label, "%s%s: fetches/pixel mean %.1f, max %u (1 to %u, log)", march,
                   culled ? ", occlusion" : "", mean, most, top);
     const int size = std::clamp(v.height / 32, 10, 18);

@@ -82,7 +82,7 @@ int gViewSteps = 16;
 // Uniform control flow (derivatives).
 int farSteps() {
     float texelsPerPixel = uTileSize * max(length(dFdx(vOrigin)), length(dFdy(vOrigin)));
-    return clamp(int(ceil(4.0 * uSphereRadius * uTileSize / max(texelsPerPixel, 1e-6))), 4, 64);
+    return clamp(int(ceil(4.0 * uSphereRadius * uTileSize / max(texelsPerPixel, 1e-6))), kFarMinSteps, 64);
 }
 #endif
 

@@ -49,6 +49,49 @@ bool boxRect(vec3 c[8], vec3 planeCentre, vec3 n, float front, vec3 bu, vec3 bv,
     return true;
 }
 
+// The quad's corner where the frame's box (uBounds) gives a rectangle smaller than the sphere's square on the
+// plane through centre + along * lift (eye distance d, the square's half-size halfSize, basis t1, t2).
+vec3 boxQuadCorner(vec3 centre, vec3 along, float lift, float d, float halfSize, vec3 t1, vec3 t2) {
+    vec3 lo = texelFetch(uBounds, ivec2(0, int(aFrame + 0.5)), 0).xyz;
+    vec3 hi = texelFetch(uBounds, ivec2(1, int(aFrame + 0.5)), 0).xyz;
+    vec3 c[8];
+    for (int i = 0; i < 8; ++i) {
+        vec3 o = vec3((i & 1) != 0 ? hi.x : lo.x, (i & 2) != 0 ? hi.y : lo.y, (i & 4) != 0 ? hi.z : lo.z);
+        c[i] = (aModel * vec4(o, 1.0)).xyz;
+    }
+    // On the same plane as the sphere's square (moving it back to the box's nearest point was tried: 3
+    // pixels of a 20 000-fox ring then differed with occlusion culling on, not understood; see
+    // docs/shader.md), the square and the box's rectangle in four orientations: keep the smallest.
+    vec3 planeCentre = centre + along * lift;
+    float front = uOrtho ? 1.0 : d - lift;
+    float best = 4.0 * halfSize * halfSize;
+    vec3 bestU = t1, bestV = t2;
+    vec2 bestLo = vec2(-halfSize), bestHi = vec2(halfSize);
+    for (int k = 0; k < 4; ++k) {
+        vec3 u = t1;
+        if (k > 0) {
+            vec3 e = mat3(aModel)[k - 1];
+            vec3 a = e - along * dot(e, along);
+            if (dot(a, a) < 0.01 * dot(e, e)) continue;  // the edge seen end-on: no orientation
+            u = normalize(a);
+        }
+        vec3 v = cross(along, u);
+        vec2 rlo, rhi;
+        // A corner too near the eye's plane fails every orientation, the first included: the sphere's square.
+        if (!boxRect(c, planeCentre, along, front, u, v, rlo, rhi)) break;
+        vec2 size = rhi - rlo;
+        if (size.x * size.y < best) {
+            best = size.x * size.y;
+            bestU = u;
+            bestV = v;
+            bestLo = rlo;
+            bestHi = rhi;
+        }
+    }
+    vec2 f = aCorner * 0.5 + 0.5;
+    return planeCentre + bestU * mix(bestLo.x, bestHi.x, f.x) + bestV * mix(bestLo.y, bestHi.y, f.y);
+}
+
 void main() {
     vec3 centre = (aModel * vec4(uCenter, 1.0)).xyz;
     float scale = length(aModel[0].xyz);      // uniform scale
@@ -86,47 +129,7 @@ void main() {
     vec3 t2 = vec3(b, s + along.y * along.y * a, -along.y);
     vec3 corner = centre + along * lift + (t1 * aCorner.x + t2 * aCorner.y) * halfSize;
     bool tangent = uOrtho || d - R >= 4.0 * uNearPlane;  // the quad on the sphere's front (not the near fallback)
-    if (uHasBounds && tangent) {
-        vec3 lo = texelFetch(uBounds, ivec2(0, int(aFrame + 0.5)), 0).xyz;
-        vec3 hi = texelFetch(uBounds, ivec2(1, int(aFrame + 0.5)), 0).xyz;
-        vec3 c[8];
-        for (int i = 0; i < 8; ++i) {
-            vec3 o = vec3((i & 1) != 0 ? hi.x : lo.x, (i & 2) != 0 ? hi.y : lo.y, (i & 4) != 0 ? hi.z : lo.z);
-            c[i] = (aModel * vec4(o, 1.0)).xyz;
-        }
-        // On the same plane as the sphere's square (moving it back to the box's nearest point was tried: 3
-        // pixels of a 20 000-fox ring then differed with occlusion culling on, not understood; see
-        // docs/shader.md), the square and the box's rectangle in four orientations: keep the smallest.
-        vec3 planeCentre = centre + along * lift;
-        float front = uOrtho ? 1.0 : d - lift;
-        float sphereHalf = halfSize;
-        float best = 4.0 * sphereHalf * sphereHalf;
-        vec3 bestU = t1, bestV = t2;
-        vec2 bestLo = vec2(-sphereHalf), bestHi = vec2(sphereHalf);
-        for (int k = 0; k < 4; ++k) {
-            vec3 u = t1;
-            if (k > 0) {
-                vec3 e = mat3(aModel)[k - 1];
-                vec3 a = e - along * dot(e, along);
-                if (dot(a, a) < 0.01 * dot(e, e)) continue;  // the edge seen end-on: no orientation
-                u = normalize(a);
-            }
-            vec3 v = cross(along, u);
-            vec2 rlo, rhi;
-            // A corner too near the eye's plane fails every orientation, the first included: the sphere's square.
-            if (!boxRect(c, planeCentre, along, front, u, v, rlo, rhi)) break;
-            vec2 size = rhi - rlo;
-            if (size.x * size.y < best) {
-                best = size.x * size.y;
-                bestU = u;
-                bestV = v;
-                bestLo = rlo;
-                bestHi = rhi;
-            }
-        }
-        vec2 f = aCorner * 0.5 + 0.5;
-        corner = planeCentre + bestU * mix(bestLo.x, bestHi.x, f.x) + bestV * mix(bestLo.y, bestHi.y, f.y);
-    }
+    if (uHasBounds && tangent) corner = boxQuadCorner(centre, along, lift, d, halfSize, t1, t2);
 
     mat4 inv = inverse(aModel);
     vec3 objCorner = (inv * vec4(corner, 1.0)).xyz;

@@ -58,6 +58,10 @@ layout(std140, binding = 1) uniform ImpostorAtlas {
     bool uHasBounds;           // uBounds holds each frame's box (manifest frames.list[].bounds)
 };
 
+// The far variant's linear march takes at least this many steps through the bounding sphere (farSteps in
+// impostor.frag); occluder.vert shrinks the far instances' balls to it.
+const int kFarMinSteps = 4;
+
 // The textures, each at its unit.
 layout(binding = 0) uniform sampler2DArray uDepth;         // ceil(L / 4) slices, RGBA = 4 layers
 layout(binding = 1) uniform sampler2DArray uNormal;        // L slices, RGB = object-space unit normal

@@ -22,7 +22,7 @@ void main() {
     // --march linear's uLinearSteps) finds its solid only where the ray's chord through it is at least a step:
     // the ball shrinks until every ray through it crosses at least that much of the solid (whose ball has
     // the inside radius); none where even its centre ray would not.
-    float steps = gl_InstanceID >= uOccluderFarFirst ? 4.0 : uOccluderLinear ? float(uLinearSteps) : 0.0;
+    float steps = gl_InstanceID >= uOccluderFarFirst ? float(kFarMinSteps) : uOccluderLinear ? float(uLinearSteps) : 0.0;
     if (steps > 0.0) {
         float inside = texelFetch(uBounds, ivec2(0, int(aFrame + 0.5)), 0).w * scale;
         float halfStep = uRadius * scale / steps;  // a step is at most the sphere's diameter over the steps

@@ -33,6 +33,15 @@ struct Worst {
     double iou = 1.0, depth_p95 = 0.0, normal_median = 0.0;
 };
 
+// `mesh` baked at 96^2 in the unit sphere's volume along `axes` (as --axes: "1", "3", "z", "auto").
+std::unique_ptr<Baked> bakeUnit96(const libtrace::Mesh& mesh, const char* axes, const std::string& name) {
+    BakeSettings s;
+    s.resolution = 96;
+    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
+    if (!parseAxes(axes, s)) throw std::invalid_argument(std::string("bad axes ") + axes);
+    return bakeWith(mesh, s, name);
+}
+
 Worst verifyViews(const Baked& b, const std::vector<ViewDirection>& views, int size, double distance,
                   const libpreview::RenderOptions& ro = {}, bool ortho = false) {
     libpreview::ImpostorRenderer renderer(b.dir.string());
@@ -134,11 +143,7 @@ TEST_F(Preview, WrittenDepthIsNeverNearerThanTheQuad) {
     const libtrace::Mesh shapes[] = {analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), analytic::thinParts(texel)};
     const char* axes[] = {"3", "1"};
     for (int k = 0; k < 2; ++k) {
-        BakeSettings s;
-        s.resolution = 96;
-        s.sphere = Sphere{glm::dvec3(0.0), 1.0};
-        ASSERT_TRUE(parseAxes(axes[k], s));
-        const auto baked = bakeWith(shapes[k], s, "quad-depth");
+        const auto baked = bakeUnit96(shapes[k], axes[k], "quad-depth");
         libpreview::ImpostorRenderer renderer(baked->dir.string());
         const libtrace::Scene scene(shapes[k], libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
         size_t nearer = 0, covered = 0, views = 0;
@@ -204,10 +209,7 @@ TEST_F(Preview, TheBoxProxyDrawsWhatTheSphereQuadDraws) {
     // directions, perspective at 3 R and 1.4 R and orthographic, and instances rotated and scaled; an atlas
     // whose manifest has no bounds draws the sphere's quad, byte for byte.
     const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
-    BakeSettings s;
-    s.resolution = 96;
-    s.sphere = Sphere{glm::dvec3(0.0), 1.0};
-    const auto baked = bakeWith(analytic::thinParts(texel), s, "box-proxy");
+    const auto baked = bakeUnit96(analytic::thinParts(texel), "auto", "box-proxy");
     libpreview::ImpostorRenderer renderer(baked->dir.string());
     ASSERT_EQ(renderer.atlas().frame_bounds.size(), 1u);
     libpreview::RenderOptions box, sphere;
@@ -292,11 +294,7 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                                      analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32)};
     const char* axes[] = {"3", "1", "1"};
     for (int k = 0; k < 3; ++k) {
-        BakeSettings s;
-        s.resolution = 96;
-        s.sphere = Sphere{glm::dvec3(0.0), 1.0};
-        ASSERT_TRUE(parseAxes(axes[k], s));
-        const auto baked = bakeWith(shapes[k], s, "occlusion");
+        const auto baked = bakeUnit96(shapes[k], axes[k], "occlusion");
         libpreview::ImpostorRenderer renderer(baked->dir.string());
         // A crowd in a block, rotated and scaled, from near (instances a few hundred pixels) and far (a few).
         std::vector<libpreview::Instance> crowd;

@@ -80,6 +80,14 @@ UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector
 // rim. radius 0 where no ball of at least `min_radius` fits (before the shrinking). Candidates: the
 // middles of the longest intervals of a 16 x 16 grid of the first axis's columns, best first, at most
 // `tries` evaluated.
+// The object-space box of what frame `frame`'s layers hold along every axis (as innerBall's arguments; the
+// volume's centre and half-size map the cube to object space): each covered column's cell from its first layer
+// to its last, widened by a texel. A renderer widens a manifest's frames.list[].bounds to it, so a box too
+// small cannot cut the picture. A point at the centre where nothing is covered.
+Box layersBox(const LayerStack& stack, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
+              const std::vector<int>& first_layer, const std::vector<int>& layers, const glm::dvec3& center,
+              double half_size);
+
 struct InnerBall {
     glm::dvec3 center{0.5};
     double radius = 0.0;  // shrunk: what a renderer draws

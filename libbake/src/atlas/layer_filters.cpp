@@ -345,4 +345,33 @@ InnerBall innerBall(const LayerStack& st, const AtlasLayout& layout, int frame, 
     return best;
 }
 
+Box layersBox(const LayerStack& st, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
+              const std::vector<int>& first_layer, const std::vector<int>& layers, const glm::dvec3& center,
+              double half_size) {
+    const int res = st.resolution;
+    if (res < 1 || frame < 0 || frame >= layout.frames) return {center, center};
+    const glm::ivec2 o = layout.origin(frame);
+    glm::dvec3 lo(1e300), hi(-1e300);
+    for (size_t k = 0; k < axes.size(); ++k)
+        for (int y = 0; y < res; ++y)
+            for (int x = 0; x < res; ++x) {
+                const float w0 = st.depth[st.index(first_layer[k], o.x + x, o.y + y)];
+                if (!(w0 < 1.0f)) continue;
+                float w1 = w0;
+                for (int l = 1; l < layers[k]; ++l) {
+                    const float w = st.depth[st.index(first_layer[k] + l, o.x + x, o.y + y)];
+                    if (w < 1.0f) w1 = std::max(w1, w);
+                }
+                glm::dvec3 cl(0.0), ch(0.0);
+                cl[axes[k].x] = double(x) / res, ch[axes[k].x] = double(x + 1) / res;
+                cl[axes[k].y] = double(y) / res, ch[axes[k].y] = double(y + 1) / res;
+                cl[axes[k].z] = w0, ch[axes[k].z] = w1;
+                lo = glm::min(lo, cl);
+                hi = glm::max(hi, ch);
+            }
+    if (!(lo.x <= hi.x)) return {center, center};
+    const double texel = 1.0 / res;
+    return {center + (lo - texel - 0.5) * (2.0 * half_size), center + (hi + texel - 0.5) * (2.0 * half_size)};
+}
+
 }  // namespace libbake

@@ -75,6 +75,10 @@ struct RenderOptions {
     bool occlusion = true;
 };
 
+// Whether RenderOptions::occlusion takes effect for these options (opaque and reflective, no fetch budget);
+// the renderer also needs several instances and some frame with an occluder ball.
+bool occlusionApplies(const RenderOptions& options);
+
 // The pyramid level the hierarchical march stops at for a view ray, the shader's lodLevel(): the largest L
 // (at most `pyramid_top`) with 2^L <= texels_per_pixel * lod_pixels; 0 where lod_pixels <= 0.
 int marchLevel(double texels_per_pixel, double lod_pixels, int pyramid_top);

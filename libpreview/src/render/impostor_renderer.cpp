@@ -182,6 +182,11 @@ struct ImpostorRenderer::Gl {
     }
 };
 
+bool occlusionApplies(const RenderOptions& o) {
+    // A translucent solid hides nothing; with a fetch budget a ray may give up and miss.
+    return o.occlusion && o.lighting.mode != libtrace::ShadingMode::Translucent && o.fetch_budget <= 0;
+}
+
 ImpostorRenderer::ImpostorRenderer(const std::string& dir) : ImpostorRenderer(libbake::readAtlas(dir)) {}
 
 
@@ -268,39 +273,6 @@ void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>&
 }
 
 
-namespace {
-
-// The object-space box of what frame f's layers hold along every axis: each covered column's cell, from its
-// first layer to its last, widened by a texel.
-libbake::Box layersBox(const libbake::LayerStack& st, const libbake::Atlas& a, int f, const std::vector<glm::ivec3>& axes,
-                       const std::vector<int>& first, const std::vector<int>& count) {
-    const int res = a.resolution;
-    const glm::ivec2 o = a.layout.origin(f);
-    glm::dvec3 lo(1e300), hi(-1e300);
-    for (size_t k = 0; k < axes.size(); ++k)
-        for (int y = 0; y < res; ++y)
-            for (int x = 0; x < res; ++x) {
-                const float w0 = st.depth[st.index(first[k], o.x + x, o.y + y)];
-                if (!(w0 < 1.0f)) continue;
-                float w1 = w0;
-                for (int l = 1; l < count[k]; ++l) {
-                    const float w = st.depth[st.index(first[k] + l, o.x + x, o.y + y)];
-                    if (w < 1.0f) w1 = std::max(w1, w);
-                }
-                glm::dvec3 cl, ch;
-                cl[axes[k].x] = double(x) / res, ch[axes[k].x] = double(x + 1) / res;
-                cl[axes[k].y] = double(y) / res, ch[axes[k].y] = double(y + 1) / res;
-                cl[axes[k].z] = w0, ch[axes[k].z] = w1;
-                lo = glm::min(lo, cl);
-                hi = glm::max(hi, ch);
-            }
-    if (!(lo.x <= hi.x)) return {a.center, a.center};  // nothing covered
-    const double texel = 1.0 / res;
-    return {a.center + (lo - texel - 0.5) * (2.0 * a.half_size), a.center + (hi + texel - 0.5) * (2.0 * a.half_size)};
-}
-
-}  // namespace
-
 void ImpostorRenderer::upload(const libbake::LayerStack& st) {
     Gl& g = *gl_;
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
@@ -334,7 +306,8 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st) {
                 // Never trust the manifest to cover what the layers hold: a box too small (a hand-edited or
                 // hostile manifest) would cut the picture. Widened to every covered column's cell and layers,
                 // and a texel (what filtering reaches); a bake's own box already holds them.
-                const libbake::Box held = layersBox(st, atlas_, f, axes, first, count);
+                const libbake::Box held = libbake::layersBox(st, atlas_.layout, f, axes, first, count, atlas_.center,
+                                                              atlas_.half_size);
                 b.min = glm::max(glm::min(b.min, held.min), atlas_.center - H);
                 b.max = glm::min(glm::max(b.max, held.max), atlas_.center + H);
             }
@@ -600,10 +573,8 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         glClearTexImage(g.fetches, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
         glClearTexImage(g.fragments, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
     }
-    // Occlusion culling: opaque and reflective (a translucent solid hides nothing), where some frame has an
-    // occluder and more than one instance is drawn; not with a fetch budget (a ray it gives up on misses).
-    const bool occlude = o.occlusion && occluders_ > 0 && li.mode != libtrace::ShadingMode::Translucent &&
-                         o.fetch_budget <= 0 && order.size() > 1;
+    // Occlusion culling (occlusionApplies), where some frame has an occluder and more than one instance is drawn.
+    const bool occlude = occlusionApplies(o) && occluders_ > 0 && order.size() > 1;
     if (occlude) {
         g.occluderFramebuffer(w, h);
         glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
