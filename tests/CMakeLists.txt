@@ -7,8 +7,10 @@ include(GoogleTest)
 #   gl/      the preview renderer (OSMesa) on generated shapes
 #   models/  the shared models in ../shared/models (they skip with a message where it is absent)
 #   cli/     the command line, mostly in-process (support/cli_run.h)
+#   farm/    the batch recipes run for real: a one-node Slurm cluster (tests/farm/cluster.sh; skipped without
+#            root or the Slurm packages), one cluster at a time
 # The fuzz test (tests/fuzz/run.sh) builds `unit` and `gl` again under the sanitizers.
-set(IMPOSTOR_TEST_LABELS unit gl models cli)
+set(IMPOSTOR_TEST_LABELS unit gl models cli farm)
 foreach(label ${IMPOSTOR_TEST_LABELS})
     file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
     list(SORT sources)
@@ -26,7 +28,11 @@ foreach(label ${IMPOSTOR_TEST_LABELS})
         IMPOSTOR_EXE="$<TARGET_FILE:impostor>"
         IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${target} impostor)
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})
+    set(properties TIMEOUT 600 LABELS ${label})
+    if(label STREQUAL "farm")  # each test starts its own cluster: one at a time
+        set(properties TIMEOUT 900 LABELS ${label} RESOURCE_LOCK slurm_cluster)
+    endif()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endforeach()
 # gl/test_octahedral.cpp checks the octahedral baseline the benchmarks compare with (bench/octahedral.h).
 if(TARGET octahedral_baseline)
