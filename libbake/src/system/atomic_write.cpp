@@ -4,8 +4,13 @@
 #include <stdio.h>  // renameat2 (glibc 2.28)
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
+#include <cstring>
 #include <fcntl.h>
+#include <map>
+#include <mutex>
+#include <set>
 
 #include "libbake/error.h"
 
@@ -21,20 +26,52 @@ fs::path temporaryPath(const fs::path& path) {
 
 namespace {
 
+// The names in a folder that look like a temporary of ours (NAME.tmp-PID[.EXT], NAME.old-PID,
+// NAME.trial-PID), read once per folder and process: a batch writes thousands of atlases into one root, and
+// reading the whole root before each write made a batch quadratic in its size (10 000 assets: 95 assets/s
+// at the start, 48 at 7 000). A temporary that a process leaves after that read is removed by the next
+// process that writes beside it.
+std::mutex candidates_mutex;
+std::map<fs::path, std::set<std::string>> candidates;
+
+bool looksTemporary(const std::string& name) {
+    for (const char* mark : {".tmp-", ".old-", ".trial-"}) {
+        const size_t at = name.find(mark);
+        if (at != std::string::npos && at + std::strlen(mark) < name.size() &&
+            std::isdigit(static_cast<unsigned char>(name[at + std::strlen(mark)])))
+            return true;
+    }
+    return false;
+}
+
 // Temporaries beside `parent`/`prefix`PID`suffix` left by processes that no longer run (killed while
 // writing): removed, so an interrupted bake, batch or preview leaves nothing behind for long.
 void removeStale(const fs::path& parent, const std::string& prefix, const std::string& suffix) {
     std::error_code ec;
-    for (const auto& e : fs::directory_iterator(parent, ec)) {
-        const std::string name = e.path().filename().string();
-        if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
-            name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
-            continue;
-        const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
-        if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
-            continue;
-        const pid_t pid = pid_t(std::stol(digits));
-        if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+    const std::lock_guard<std::mutex> lock(candidates_mutex);
+    auto [it, first] = candidates.try_emplace(parent);
+    if (first)
+        for (const auto& e : fs::directory_iterator(parent, ec)) {
+            std::string name = e.path().filename().string();
+            if (looksTemporary(name)) it->second.insert(std::move(name));
+        }
+    for (auto c = it->second.lower_bound(prefix); c != it->second.end() && c->compare(0, prefix.size(), prefix) == 0;) {
+        const std::string& name = *c;
+        bool stale = false;
+        if (name.size() > prefix.size() + suffix.size() &&
+            name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+            const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+            if (!digits.empty() && digits.size() <= 9 && digits.find_first_not_of("0123456789") == std::string::npos) {
+                const pid_t pid = pid_t(std::stol(digits));
+                stale = pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH;
+            }
+        }
+        if (stale) {
+            fs::remove_all(parent / name, ec);
+            c = it->second.erase(c);
+        } else {
+            ++c;
+        }
     }
 }
 
