@@ -5,6 +5,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "libbake/atlas.h"
 #include "libbake/error.h"
 
 namespace impostor {
@@ -12,6 +13,9 @@ namespace impostor {
 int run(int argc, char** argv) {
     CLI::App app{"impostor: True Impostors atlas baker (multi-layer depth, normals, albedo)"};
     app.require_subcommand(1);
+    // What manifests record as "generator" (and batch compares to skip up-to-date atlases): scripts and farm
+    // logs ask the executable for it.
+    app.set_version_flag("--version", std::string("impostor ") + libbake::version());
     impostor::GlobalOptions global;
     std::function<int()> run;
     auto bake = impostor::addBakeCommand(app, global);

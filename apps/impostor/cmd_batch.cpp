@@ -23,7 +23,7 @@ constexpr int kSomeAssetsFailed = 13;
 
 struct BatchCliOptions {
     std::string jobs, out_root, report, shard = "0/1";
-    bool force = false;
+    bool force = false, dry_run = false;
     BakeOptions bake;  // defaults for every asset
 };
 
@@ -64,6 +64,7 @@ int runBatchCommand(BatchCliOptions& o, const GlobalOptions& global) {
     libbake::BatchOptions bo;
     bo.out_root = o.out_root;
     bo.force = o.force;
+    bo.dry_run = o.dry_run;
     parseShard(o.shard, bo.shard_index, bo.shard_count);
     bo.defaults = o.bake.job();
     bo.defaults.settings.reproducible = true;  // the same jobs give the same bytes on every run and machine
@@ -82,8 +83,8 @@ int runBatchCommand(BatchCliOptions& o, const GlobalOptions& global) {
         throw libbake::Error(libbake::ErrorCode::OutputFailed, o.report, "its folder does not exist");
     // The jobs are read before the root is made: a batch that cannot start leaves nothing behind.
     const std::vector<libbake::BatchEntry> entries = libbake::readBatch(o.jobs);
-    std::filesystem::create_directories(o.out_root, ec);
-    if (!std::filesystem::is_directory(o.out_root, ec))
+    if (!o.dry_run) std::filesystem::create_directories(o.out_root, ec);
+    if (!o.dry_run && !std::filesystem::is_directory(o.out_root, ec))
         throw libbake::Error(libbake::ErrorCode::OutputFailed, o.out_root, "cannot create the output folder");
     std::unique_ptr<tbb::global_control> threads;
     if (o.bake.threads > 0)
@@ -109,8 +110,9 @@ int runBatchCommand(BatchCliOptions& o, const GlobalOptions& global) {
     if (!global.quiet) {
         for (const auto& r : records)
             if (r.status == "failed") std::fprintf(stderr, "impostor: error: %s\n", r.message.c_str());
-        std::fprintf(o.report == "-" ? stderr : stdout, "%zu assets: %zu baked, %zu up to date, %zu failed\n",
-                     records.size(), records.size() - failed - skipped, skipped, failed);
+        std::fprintf(o.report == "-" ? stderr : stdout, "%zu assets: %zu %s, %zu up to date, %zu failed\n",
+                     records.size(), records.size() - failed - skipped, o.dry_run ? "to bake" : "baked", skipped,
+                     failed);
     }
     return failed ? kSomeAssetsFailed : 0;
 }
@@ -130,6 +132,9 @@ std::function<int()> addBatchCommand(CLI::App& app, GlobalOptions& global) {
                     "Write one JSON line per asset (input, output, status, exit_code, message, seconds, bytes) to "
                     "FILE ('-': standard output, as each finishes)");
     cmd->add_flag("--force", o->force, "Re-bake assets whose atlas is up to date");
+    cmd->add_flag("--dry-run", o->dry_run,
+                  "Bake and write nothing: the report says of each asset of the shard \"pending\" (to bake), "
+                  "\"skipped\" (up to date) or \"failed\" (a bad line or option)");
     cmd->add_option("--shard", o->shard,
                     "Bake only shard I of N (0 <= I < N): a stable partition by output name, for several "
                     "processes or machines")

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Bake an asset library as N shards with GNU parallel: on this machine's cores, or on several hosts
-# (add --sshlogin host1,host2 to the parallel line; every host needs impostor and the same paths, e.g. a
-# shared file system). Each shard is one `impostor batch --shard I/N` process with its own report; the
-# reports are joined into OUT_ROOT/report.jsonl. Re-running skips every atlas that is up to date.
+# Bake an asset library as N shards with GNU parallel: on this machine's cores, or over ssh on the hosts
+# HOSTS names (GNU parallel's --sshlogin list, e.g. HOSTS=4/node1,4/node2: four shards at a time on each;
+# every host needs impostor at the same path and JOBS and OUT_ROOT as the same absolute paths, e.g. on a
+# shared file system; PARALLEL_SSH is the ssh command). Each shard is one `impostor batch --shard I/N`
+# process with its own report; the reports are joined into OUT_ROOT/report.jsonl. Re-running skips every
+# atlas that is up to date. The tests run it on this machine's cores and over ssh to localhost (tests/farm).
 #
 #   examples/batch/parallel.sh JOBS OUT_ROOT [N] [more impostor batch options]
 #
@@ -14,7 +16,10 @@ jobs=$1 out=$2 n=${3:-$(nproc)}
 shift $(($# < 3 ? $# : 3))
 impostor=${IMPOSTOR:-impostor}
 mkdir -p "$out"
-parallel --halt never --line-buffer "$impostor" batch "$jobs" -o "$out" --shard {}/"$n" \
+hosts=()
+[[ -n ${HOSTS:-} ]] && hosts=(--sshlogin "$HOSTS")
+rm -f "$out"/report-[0-9]*.jsonl  # an earlier run's, perhaps of more shards: each shard writes its own again
+parallel --halt never --line-buffer "${hosts[@]}" "$impostor" batch "$jobs" -o "$out" --shard {}/"$n" \
     --report "$out/report-{}.jsonl" --threads 1 --quiet "$@" ::: $(seq 0 $((n - 1)))
 status=$?
 cat "$out"/report-*.jsonl > "$out/report.jsonl"

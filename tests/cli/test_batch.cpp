@@ -222,6 +222,51 @@ TEST_F(Batch, BadCommandLinesAreUsageErrors) {
     EXPECT_EQ(r.status, 2) << r.output;
 }
 
+// --dry-run: what a batch would do, asset by asset, with nothing baked or written (not even the root).
+TEST_F(Batch, DryRunSaysWhatWouldBeBakedAndWritesNothing) {
+    mesh("a.obj", 0);
+    mesh("b.obj", 1);
+    const std::string jobs = write("in/jobs.jsonl", "{\"input\": \"a.obj\"}\n{\"input\": \"b.obj\"}\n"
+                                                   "{\"input\": \"a.obj\", \"output\": \"c\", \"resolution\": 0}\n");
+    const fs::path root = dir / "root";
+    auto statuses = [&](const std::string& extra) {
+        Result r = cli("batch '" + jobs + "' -o '" + root.string() + "' --resolution 16 --dry-run --report - " + extra);
+        EXPECT_EQ(r.status, 13) << r.output;  // the bad line fails in a dry run too
+        std::map<std::string, std::string> out;
+        std::istringstream lines(r.output);
+        for (std::string line; std::getline(lines, line);)
+            if (!line.empty() && line[0] == '{') {
+                const auto j = nlohmann::json::parse(line);
+                out[fs::path(j["output"].get<std::string>()).filename().string()] = j["status"].get<std::string>();
+            }
+        return out;
+    };
+    using M = std::map<std::string, std::string>;
+    EXPECT_EQ(statuses(""), (M{{"a", "pending"}, {"b", "pending"}, {"c", "failed"}}));
+    EXPECT_FALSE(fs::exists(root));
+    ASSERT_EQ(cli("batch '" + jobs + "' -o '" + root.string() + "' --resolution 16 --quiet").status, 13);
+    const auto before = files(root);
+    EXPECT_EQ(statuses(""), (M{{"a", "skipped"}, {"b", "skipped"}, {"c", "failed"}}));
+    EXPECT_EQ(statuses("--force"), (M{{"a", "pending"}, {"b", "pending"}, {"c", "failed"}}));
+    EXPECT_EQ(files(root), before);
+    // A shard's dry run lists that shard's assets, each record naming its shard.
+    Result r = cli("batch '" + jobs + "' -o '" + root.string() + "' --resolution 16 --dry-run --report - --shard 1/2");
+    std::istringstream lines(r.output);
+    int listed = 0;
+    for (std::string line; std::getline(lines, line);) {
+        if (line.empty() || line[0] != '{') continue;
+        EXPECT_EQ(nlohmann::json::parse(line)["shard"], 1) << line;
+        ++listed;
+    }
+    int in_shard = 0;
+    for (const char* name : {"a", "b", "c"}) {
+        libbake::BatchEntry e;
+        e.output = name;
+        in_shard += libbake::inShard(e, 1, 2);
+    }
+    EXPECT_EQ(listed, in_shard);
+}
+
 // Hostile files, class 1 (data loss): an input named "...obj" has the stem "..", "..obj" the stem ".". As a
 // default output name they replaced the folder above the root (and the root with it) or the root itself.
 // Now such an input's atlas is named from its whole file name (".._obj", "._obj"), inside the root.

@@ -1,6 +1,7 @@
 // The command line's bake and info: an atlas baked and described, the help, one real process per exit status,
 // and every kind of bad input an error with its status and one line (hostile inputs: test_hostile.cpp).
 #include "cli_fixture.h"
+#include "libbake/atlas.h"
 
 TEST_F(Cli, BakesAndDescribesAnAtlas) {
     std::string in = write("tri.gltf", triangleGltf(kTriangle));
@@ -45,6 +46,13 @@ TEST_F(Cli, HelpShowsDefaultsAndRanges) {
                           "--axis TEXT:{auto,x,y,z}=auto", "--maps TEXT=depth,normal,albedo",
                           "--depth-format TEXT:{u8,u16,f16,f32}=u16", "--threads", "--quiet"})
         EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
+}
+
+// --version prints what every manifest records as its generator (batch skips atlases of the same one).
+TEST_F(Cli, VersionIsTheManifestsGenerator) {
+    Result r = cli("--version");
+    EXPECT_EQ(r.status, 0);
+    EXPECT_EQ(r.output, std::string("impostor ") + libbake::version() + "\n");
 }
 
 // One run of the real executable per exit status (the rest of this file runs the CLI in-process): what a

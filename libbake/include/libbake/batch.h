@@ -45,7 +45,8 @@ bool atlasUpToDate(const BakeJob& job);
 
 struct BatchRecord {
     std::string input, output;
-    std::string status = "ok";  // "ok", "failed" or "skipped"
+    std::string status = "ok";  // "ok", "failed" or "skipped"; with BatchOptions::dry_run "pending" (to bake)
+    int shard = 0;              // the shard it belongs to (of BatchOptions::shard_count)
     int exit_code = 0;          // what `impostor bake` would have exited with
     std::string message;        // the error, or the warnings
     double load_seconds = 0.0, bake_seconds = 0.0, write_seconds = 0.0, seconds = 0.0;
@@ -61,6 +62,7 @@ struct BatchOptions {
     // search (libpreview::bakeForBudget): the command line passes one that runs it.
     std::function<BakeOutcome(const BakeJob&)> bake;
     bool force = false;  // re-bake up-to-date atlases
+    bool dry_run = false;  // bake and write nothing: each asset "pending", "skipped" (up to date) or "failed"
     int shard_index = 0, shard_count = 1;
 };
 

@@ -217,6 +217,7 @@ json BatchRecord::toJson() const {
     return {{"input", input},
             {"output", output},
             {"status", status},
+            {"shard", shard},
             {"exit_code", exit_code},
             {"message", message},
             {"seconds", {{"load", load_seconds}, {"bake", bake_seconds}, {"write", write_seconds}, {"total", seconds}}},
@@ -255,6 +256,9 @@ BatchRecord bakeEntry(const BatchEntry& e, const BatchOptions& o) {
         if (!o.force && atlasUpToDate(job)) {
             r.status = "skipped";
             r.message = "up to date (same input SHA-1, request and generator)";
+        } else if (o.dry_run) {
+            r.status = "pending";
+            r.message = fs::exists(job.output) ? "to bake again (its atlas is not up to date)" : "to bake";
         } else {
             const BakeOutcome done = o.bake ? o.bake(job) : bakeToAtlas(job);
             r.load_seconds = done.load_seconds;
@@ -284,6 +288,7 @@ std::vector<BatchRecord> runBatch(const std::vector<BatchEntry>& entries, const 
     std::vector<BatchRecord> out;
     for (const BatchEntry* e : mine) {
         out.push_back(bakeEntry(*e, o));
+        out.back().shard = o.shard_index;
         if (done) done(out.back(), out.size(), mine.size());
     }
     return out;
