@@ -7,6 +7,7 @@
 #include "libbake/bake.h"
 #include "libbake/error.h"
 #include "libbake/load_mesh.h"
+#include "libbake/topology.h"
 #include "models.h"
 
 using namespace libbake;
@@ -180,4 +181,43 @@ TEST(SharedModels, AtlasRoundTripsThroughTheFiles) {
             EXPECT_LT(worst_a, 0.02);
         }
     std::filesystem::remove_all(dir);
+}
+
+// The topology of every shared model against MODELS.md's "Topology" column (meshinfo.py: vertices welded by
+// position, boundary edges used by one triangle, non-manifold edges by more than two, components). Two
+// models differ by definition, each stated: FlightHelmet's 85 pieces are 82 in MODELS.md, which joins pieces
+// that touch at a vertex (ours join through edges: OpenMesh finds the one non-manifold vertex); grass-small's
+// cards are modelled twice, facing both ways: we count 36 duplicate triangles and leave them out, so its
+// edges are not non-manifold (MODELS.md: 50) and the cards' rims are boundary (8).
+TEST(SharedModels, TopologyIsWhatModelsMdSays) {
+    REQUIRE_MODELS();
+    struct Fact {
+        const char* file;
+        uint64_t boundary, non_manifold, components;
+    };
+    const Fact facts[] = {{"Box.glb", 0, 0, 1},
+                          {"Duck.glb", 0, 0, 1},
+                          {"Fox.glb", 0, 0, 1},
+                          {"RiggedFigure.glb", 0, 0, 1},
+                          {"SimpleSkin.gltf", 10, 0, 1},
+                          {"AnimatedMorphCube.glb", 0, 0, 1},
+                          {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 16, 0, 1},
+                          {"BoxAnimated.glb", 82, 133, 2},
+                          {"FlightHelmet/FlightHelmet.gltf", 296, 0, 85},
+                          {"kenney/grass-trees-tall.glb", 60, 0, 16},
+                          {"kenney/grass-small.glb", 8, 0, 2},
+                          {"AlphaBlendModeTest.glb", 69, 0, 19},
+                          {"bun_zipper.ply", 223, 0, 1},
+                          {"bunny_closed.off", 0, 0, 1},
+                          {"spot/spot_triangulated.obj", 0, 0, 1}};
+    for (const Fact& f : facts) {
+        const Topology t = topologyOf(loadMesh(modelPath(f.file)).mesh);
+        EXPECT_EQ(t.boundary_edges, f.boundary) << f.file;
+        EXPECT_EQ(t.non_manifold_edges, f.non_manifold) << f.file;
+        EXPECT_EQ(t.components, f.components) << f.file;
+        EXPECT_EQ(t.degenerate_triangles, 0u) << f.file;  // MODELS.md names none in any model
+        EXPECT_EQ(t.duplicate_triangles, std::string(f.file) == "kenney/grass-small.glb" ? 36u : 0u) << f.file;
+    }
+    // The Stanford bunny's scan has five holes in its base; the hole-filled copy none.
+    EXPECT_EQ(topologyOf(loadMesh(modelPath("bun_zipper.ply")).mesh).boundary_loops, 5u);
 }

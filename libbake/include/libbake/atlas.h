@@ -43,6 +43,7 @@ struct SourceInfo {
     std::optional<MeshOptics> optics;    // opticsOf(mesh): the translucent mode's defaults
     nlohmann::json request;    // what was asked for (bake_job.h requestJson), or null; `request` in the manifest
     nlohmann::json budget;     // bake --screen-size: the search and its measured figures, or null; `budget`
+    nlohmann::json topology;   // Topology::toJson() of the (first frame's) mesh, or null; `topology`
 };
 
 

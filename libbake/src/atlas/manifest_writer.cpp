@@ -318,6 +318,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     m["settings"] = settingsJson(s);
     if (!src.request.is_null()) m["request"] = src.request;
     if (!src.budget.is_null()) m["budget"] = src.budget;
+    if (!src.topology.is_null()) m["topology"] = src.topology;
     if (s.reproducible) {
         // Times vary from run to run: a reproducible manifest leaves them out (a batch reports them).
         m["statistics"].erase("seconds");
@@ -458,6 +459,18 @@ void describeBudget(const Atlas& a, std::ostream& o) {
     for (size_t k = 0; k < trials.size(); ++k) o << "    trial " << k + 1 << ": " << trialLine(trials[k]) << "\n";
 }
 
+// The source mesh's topology (manifest `topology`), where the bake recorded it.
+void describeTopology(const nlohmann::json& m, std::ostringstream& o) {
+    const nlohmann::json& t = sub(m, "topology");
+    if (t.empty()) return;
+    auto n = [&](const char* key) { return get<uint64_t>(t, key, 0); };
+    o << "  topology: " << n("components") << " component" << (n("components") == 1 ? "" : "s") << " ("
+      << n("open_components") << " open), " << n("boundary_edges") << " boundary edges in " << n("boundary_loops")
+      << " loops, " << n("non_manifold_edges") << " non-manifold edges, " << n("non_manifold_vertices")
+      << " non-manifold vertices, " << n("inconsistent_edges") << " edges where the orientation flips, "
+      << n("degenerate_triangles") << " degenerate and " << n("duplicate_triangles") << " duplicate triangles\n";
+}
+
 }  // namespace
 
 std::string describeAtlas(const Atlas& a) {
@@ -492,6 +505,7 @@ std::string describeAtlas(const Atlas& a) {
     describeStatistics(a, o);
     describeOptics(a, o);
     describeBudget(a, o);
+    describeTopology(m, o);
     if (m.contains("axis_selection") && m["axis_selection"].is_array() && !m["axis_selection"].empty()) {
         o << "  axis chosen from trial bakes:";
         for (const auto& p : m["axis_selection"])

@@ -6,6 +6,7 @@
 #include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libbake/load_mesh.h"
+#include "libbake/topology.h"
 
 namespace libbake {
 
@@ -38,6 +39,7 @@ SourceInfo jobSource(const BakeJob& job, const FrameSet& frames) {
     src.format = loaded.format;
     src.triangles = loaded.mesh.triangleCount();
     src.vertices = loaded.mesh.vertexCount();
+    src.topology = topologyOf(loaded.mesh).toJson();  // skinning and morphs move vertices, not connections
     src.warnings = loaded.warnings;
     if (loaded.skipped_primitives)
         src.warnings.push_back(std::to_string(loaded.skipped_primitives) + " point or line primitives skipped");

@@ -1,0 +1,38 @@
+// The topology of a triangle mesh, as the manifest's `topology` and `impostor info` report it: where the
+// surface is open, where it is not a manifold, how many pieces it has and whether they are oriented
+// consistently. Built on OpenMesh's half-edge structure (OpenMesh::TriMesh_ArrayKernelT) after our own
+// readers, on vertices welded by position (glTF and OBJ split a vertex at every UV or normal seam; the
+// surface is what the positions join).
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+
+#include "libtrace/mesh.h"
+
+namespace libbake {
+
+struct Topology {
+    uint64_t vertices = 0;   // distinct positions used by a triangle
+    uint64_t triangles = 0;  // as read
+    uint64_t edges = 0;      // distinct undirected edges of the non-degenerate triangles
+    uint64_t boundary_edges = 0;      // edges with one triangle: where the surface is open
+    uint64_t boundary_loops = 0;      // closed walks along boundary half-edges (a hole, a rim); two loops that
+                                      // touch at a vertex are one walk, as OpenMesh links them
+    uint64_t non_manifold_edges = 0;  // edges with three or more triangles
+    uint64_t non_manifold_vertices = 0;  // vertices whose triangles do not form one fan (OpenMesh is_manifold)
+    uint64_t inconsistent_edges = 0;  // edges whose two triangles run them the same way: orientation flips there
+    uint64_t degenerate_triangles = 0;   // two or three corners at one position
+    uint64_t duplicate_triangles = 0;    // the same three positions as an earlier triangle, either orientation
+    uint64_t components = 0;             // pieces connected through edges
+    uint64_t open_components = 0;        // of which have a boundary edge
+    uint64_t faces_not_in_half_edges = 0;  // triangles OpenMesh could not add (complex edge or vertex)
+    bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
+    bool consistent() const { return inconsistent_edges == 0; }
+    nlohmann::json toJson() const;
+};
+
+// The topology of `mesh` (its positions and triangles; everything else ignored).
+Topology topologyOf(const libtrace::Mesh& mesh);
+
+}  // namespace libbake

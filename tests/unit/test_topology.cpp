@@ -1,0 +1,151 @@
+// libbake::topologyOf against shapes whose topology is known exactly: closed and open surfaces, pieces,
+// a flipped triangle, a Mobius strip, non-manifold edges and vertices, degenerate and duplicated triangles,
+// and vertices split at seams.
+#include <gtest/gtest.h>
+
+#include "analytic.h"
+#include "libbake/topology.h"
+
+namespace {
+
+using libbake::Topology;
+using libbake::topologyOf;
+
+// The side wall of analytic::cylinderY without its caps: a tube open at both ends.
+libtrace::Mesh openTube(int sides) {
+    libtrace::Mesh m = analytic::cylinderY(glm::dvec3(0.0), 0.5, 1.0, sides);
+    m.triangles.resize(size_t(2 * sides));
+    return m;
+}
+
+// A Mobius strip of `n` quads: one side, one boundary loop, and no orientation that agrees everywhere.
+libtrace::Mesh mobius(int n) {
+    libtrace::Mesh m;
+    const double pi = 3.14159265358979323846;
+    for (int i = 0; i < n; ++i) {
+        const double u = 2 * pi * i / n;
+        for (int s = -1; s <= 1; s += 2) {
+            const double w = 0.3 * s;
+            m.positions.push_back({(1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u),
+                                   w * std::sin(u / 2)});
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        const uint32_t a0 = uint32_t(2 * i), a1 = a0 + 1;
+        // the last quad joins the first with its two sides swapped: the half twist
+        const uint32_t b0 = i + 1 < n ? a0 + 2 : 1, b1 = i + 1 < n ? a0 + 3 : 0;
+        m.triangles.push_back({a0, b0, b1});
+        m.triangles.push_back({a0, b1, a1});
+    }
+    return m;
+}
+
+TEST(Topology, AClosedSphereHasNoBoundary) {
+    const Topology t = topologyOf(analytic::sphere(glm::dvec3(0.0), 1.0, 3));
+    EXPECT_EQ(t.triangles, 20u * 64u);
+    EXPECT_EQ(t.vertices, 642u);           // 10 * 4^3 + 2
+    EXPECT_EQ(t.edges, 30u * 64u);         // Euler: V - E + F = 2
+    EXPECT_EQ(t.boundary_edges, 0u);
+    EXPECT_EQ(t.boundary_loops, 0u);
+    EXPECT_EQ(t.components, 1u);
+    EXPECT_EQ(t.open_components, 0u);
+    EXPECT_EQ(t.non_manifold_edges + t.non_manifold_vertices + t.inconsistent_edges, 0u);
+    EXPECT_EQ(t.faces_not_in_half_edges, 0u);
+    EXPECT_TRUE(t.closed());
+    EXPECT_TRUE(t.consistent());
+}
+
+TEST(Topology, SeamsSplitVerticesButNotTheSurface) {
+    // analytic::cube gives each face its own vertices, cylinderY its wall and caps: welded by position, closed.
+    for (const libtrace::Mesh& m : {analytic::cube(glm::dvec3(0.0), 1.0, 3), analytic::cylinderY(glm::dvec3(0.0), 0.5, 1.0, 16)}) {
+        const Topology t = topologyOf(m);
+        EXPECT_LT(t.vertices, m.positions.size());
+        EXPECT_EQ(t.boundary_edges, 0u);
+        EXPECT_EQ(t.components, 1u);
+        EXPECT_TRUE(t.closed() && t.consistent());
+    }
+    const Topology cube = topologyOf(analytic::cube(glm::dvec3(0.0), 1.0, 3));
+    EXPECT_EQ(cube.vertices, 6u * 2u * 2u + 12u * 2u + 8u);  // n = 3: 4 inner points a face, 2 an edge, 8 corners
+}
+
+TEST(Topology, AnOpenTubeHasTwoBoundaryLoops) {
+    const Topology t = topologyOf(openTube(24));
+    EXPECT_EQ(t.boundary_edges, 48u);
+    EXPECT_EQ(t.boundary_loops, 2u);
+    EXPECT_EQ(t.components, 1u);
+    EXPECT_EQ(t.open_components, 1u);
+    EXPECT_FALSE(t.closed());
+    EXPECT_TRUE(t.consistent());
+}
+
+TEST(Topology, PiecesAreCountedAndOpenOnesNamed) {
+    libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0, 1);
+    m.appendGeometry(analytic::transformed(openTube(8), 1.0, glm::dvec3(5, 0, 0)));
+    m.appendGeometry(analytic::sphere(glm::dvec3(0.0), 0.5, 1, true));  // nested, facing inward: a hollow shell
+    const Topology t = topologyOf(m);
+    EXPECT_EQ(t.components, 3u);
+    EXPECT_EQ(t.open_components, 1u);
+    EXPECT_EQ(t.boundary_loops, 2u);
+    EXPECT_TRUE(t.consistent());  // each piece agrees with itself; the inward shell is not a flip
+}
+
+TEST(Topology, AFlippedTriangleFlipsItsThreeEdges) {
+    libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0, 2);
+    std::swap(m.triangles[7].y, m.triangles[7].z);
+    const Topology t = topologyOf(m);
+    EXPECT_EQ(t.inconsistent_edges, 3u);
+    EXPECT_FALSE(t.consistent());
+    EXPECT_EQ(t.boundary_edges, 0u);
+    EXPECT_GE(t.faces_not_in_half_edges, 1u);  // the half-edge structure cannot hold a flipped neighbour
+}
+
+TEST(Topology, AMobiusStripHasOneBoundaryAndNoConsistentOrientation) {
+    const Topology t = topologyOf(mobius(40));
+    EXPECT_EQ(t.boundary_edges, 80u);
+    EXPECT_EQ(t.components, 1u);
+    EXPECT_GE(t.inconsistent_edges, 1u);
+    EXPECT_EQ(t.non_manifold_edges, 0u);
+}
+
+TEST(Topology, ThreeTrianglesOnOneEdgeAndTwoFansAtOneVertex) {
+    libtrace::Mesh fin;  // three triangles on the edge (0,0,0)-(1,0,0)
+    fin.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, -1, 0}, {0.5, 0, 1}};
+    fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+    Topology t = topologyOf(fin);
+    EXPECT_EQ(t.non_manifold_edges, 1u);
+    EXPECT_EQ(t.boundary_edges, 6u);
+    EXPECT_FALSE(t.closed());
+    libtrace::Mesh bowtie;  // two triangles that share only the vertex at the origin
+    bowtie.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+    bowtie.triangles = {{0, 1, 2}, {0, 3, 4}};
+    t = topologyOf(bowtie);
+    EXPECT_EQ(t.non_manifold_vertices, 1u);
+    EXPECT_EQ(t.non_manifold_edges, 0u);
+    EXPECT_EQ(t.components, 2u);  // pieces join through edges, not through a vertex
+    EXPECT_EQ(t.boundary_loops, 1u);  // OpenMesh's boundary walk passes through the shared vertex: one figure eight
+}
+
+TEST(Topology, DegenerateAndDuplicatedTrianglesAreCountedAndLeftOut) {
+    libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0, 1);
+    const glm::uvec3 first = m.triangles[0];
+    m.triangles.push_back(first);                                  // the same triangle again
+    m.triangles.push_back({first.x, first.z, first.y});             // ... and facing the other way
+    m.triangles.push_back({first.x, first.x, first.y});             // two corners at one vertex
+    m.positions.push_back(m.positions[first.y]);                    // a copy of a vertex ...
+    m.triangles.push_back({first.x, uint32_t(m.positions.size() - 1), first.z});  // ... welded: the first again
+    const Topology t = topologyOf(m);
+    EXPECT_EQ(t.duplicate_triangles, 3u);
+    EXPECT_EQ(t.degenerate_triangles, 1u);
+    EXPECT_TRUE(t.closed() && t.consistent());  // what is left is the sphere
+    EXPECT_EQ(t.triangles, 80u + 4u);
+}
+
+TEST(Topology, TheJsonHasTheKeysTheManifestPromises) {
+    const nlohmann::json j = topologyOf(openTube(6)).toJson();
+    for (const char* key : {"boundary_edges", "non_manifold_edges", "components", "boundary_loops",
+                            "non_manifold_vertices", "inconsistent_edges", "open_components", "closed"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["boundary_edges"], 12);
+}
+
+}  // namespace
