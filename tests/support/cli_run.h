@@ -78,11 +78,10 @@ inline Result cli(const std::string& args) {
     return r;
 }
 
-// The same through the real executable (a process of its own, with `env` before it).
-inline Result impostorProcess(const std::string& args, const std::string& env = "") {
+// A shell command line's exit status and its standard output and error together.
+inline Result shell(const std::string& cmd) {
     Result r;
-    const std::string cmd = env + (env.empty() ? "" : " ") + std::string(IMPOSTOR_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
+    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
     if (!p) return r;
     char buf[4096];
     size_t n;
@@ -90,5 +89,10 @@ inline Result impostorProcess(const std::string& args, const std::string& env = 
     const int st = pclose(p);
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
+}
+
+// The same through the real executable (a process of its own, with `env` before it).
+inline Result impostorProcess(const std::string& args, const std::string& env = "") {
+    return shell(env + (env.empty() ? "" : " ") + std::string(IMPOSTOR_EXE) + " " + args);
 }
 

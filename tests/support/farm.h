@@ -31,19 +31,6 @@ inline std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-// A shell command's status and its standard output and error.
-inline Result shell(const std::string& cmd) {
-    Result r;
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-    const int st = pclose(p);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return r;
-}
-
 inline void writeObj(const libtrace::Mesh& m, const fs::path& p) {
     std::ofstream f(p);
     for (const auto& v : m.positions) f << "v " << v.x << " " << v.y << " " << v.z << "\n";

@@ -22,7 +22,9 @@ void writeFolderAtomically(const std::string& dir, const std::function<void(cons
 
 // Removes what processes that no longer run left beside `parent`: entries named PREFIX PID SUFFIX whose
 // process is gone (killed while writing). Writers call it before they write; so may any tool with
-// temporaries of its own (bake --screen-size's trial folder).
+// temporaries of its own (bake --screen-size's trial folder). PREFIX ends in ".WORD-" (lower-case letters):
+// `parent` is read once per process for such names, so a batch of thousands of writes into one folder is
+// not quadratic; a temporary another process leaves after that read is left to the next process.
 void removeStaleTemporaries(const std::filesystem::path& parent, const std::string& prefix, const std::string& suffix);
 
 }  // namespace libbake

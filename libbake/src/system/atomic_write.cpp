@@ -6,7 +6,6 @@
 
 #include <cctype>
 #include <cerrno>
-#include <cstring>
 #include <fcntl.h>
 #include <map>
 #include <mutex>
@@ -26,19 +25,19 @@ fs::path temporaryPath(const fs::path& path) {
 
 namespace {
 
-// The names in a folder that look like a temporary of ours (NAME.tmp-PID[.EXT], NAME.old-PID,
-// NAME.trial-PID), read once per folder and process: a batch writes thousands of atlases into one root, and
-// reading the whole root before each write made a batch quadratic in its size (10 000 assets: 95 assets/s
-// at the start, 48 at 7 000). A temporary that a process leaves after that read is removed by the next
-// process that writes beside it.
+// The names in a folder that look like a temporary (NAME.WORD-PID[.EXT]: ours are .tmp-, .old- and
+// bake --screen-size's .trial-), read once per folder and process: a batch writes thousands of atlases into
+// one root, and reading the whole root before each write made a batch quadratic in its size (with 7 000
+// atlases in the root it baked 48 small assets/s; read once, 191/s over all 10 000). A temporary that
+// another process leaves after that read is removed by the next process that writes beside it.
 std::mutex candidates_mutex;
 std::map<fs::path, std::set<std::string>> candidates;
 
 bool looksTemporary(const std::string& name) {
-    for (const char* mark : {".tmp-", ".old-", ".trial-"}) {
-        const size_t at = name.find(mark);
-        if (at != std::string::npos && at + std::strlen(mark) < name.size() &&
-            std::isdigit(static_cast<unsigned char>(name[at + std::strlen(mark)])))
+    for (size_t dot = name.find('.'); dot != std::string::npos; dot = name.find('.', dot + 1)) {
+        size_t i = dot + 1;
+        while (i < name.size() && std::islower(static_cast<unsigned char>(name[i]))) ++i;
+        if (i > dot + 1 && i + 1 < name.size() && name[i] == '-' && std::isdigit(static_cast<unsigned char>(name[i + 1])))
             return true;
     }
     return false;
