@@ -79,6 +79,9 @@ TEST_F(Cli, WarnsAboutInsideOutMeshes) {
             cli("bake '" + in + "' -o '" + (dir / (flip ? "a" : "b")).string() + "' --resolution 32");
         EXPECT_EQ(r.status, 0) << r.output;
         EXPECT_EQ(r.output.find("inside out") != std::string::npos, flip) << r.output;
+        // Closed and consistent: the topology's verdict, with the volume, not the rule on rays.
+        EXPECT_EQ(r.output.find("encloses a negative volume (-8)") != std::string::npos, flip) << r.output;
+        EXPECT_EQ(r.output.find("looks inside out"), std::string::npos) << r.output;
         EXPECT_EQ(r.output.find("coincident"), std::string::npos) << r.output;
     }
     // The cube with an inside-out copy of itself: its first crossing is a front face, so the inside-out

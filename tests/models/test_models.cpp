@@ -217,6 +217,10 @@ TEST(SharedModels, TopologyIsWhatModelsMdSays) {
         EXPECT_EQ(t.components, f.components) << f.file;
         EXPECT_EQ(t.degenerate_triangles, 0u) << f.file;  // MODELS.md names none in any model
         EXPECT_EQ(t.duplicate_triangles, std::string(f.file) == "kenney/grass-small.glb" ? 36u : 0u) << f.file;
+        EXPECT_FALSE(t.insideOut()) << f.file;  // every closed model is wound outward
+        if (f.boundary == 0 && f.non_manifold == 0) {
+            EXPECT_GT(t.signed_volume, 0.0) << f.file;
+        }
     }
     // The Stanford bunny's scan has five holes in its base; the hole-filled copy none.
     EXPECT_EQ(topologyOf(loadMesh(modelPath("bun_zipper.ply")).mesh).boundary_loops, 5u);

@@ -140,6 +140,30 @@ TEST(Topology, DegenerateAndDuplicatedTrianglesAreCountedAndLeftOut) {
     EXPECT_EQ(t.triangles, 80u + 4u);
 }
 
+TEST(Topology, TheEnclosedVolumeSaysWhetherAClosedMeshIsInsideOut) {
+    // A unit cube (2h = 2): volume 8, whatever its grid and wherever it is.
+    const Topology cube = topologyOf(analytic::cube(glm::dvec3(1000.0, -50.0, 3.0), 1.0, 3));
+    EXPECT_NEAR(cube.signed_volume, 8.0, 1e-9);
+    EXPECT_FALSE(cube.insideOut());
+    libtrace::Mesh reversed = analytic::cube(glm::dvec3(0.0), 1.0, 3);
+    for (auto& t : reversed.triangles) std::swap(t.y, t.z);
+    const Topology r = topologyOf(reversed);
+    EXPECT_NEAR(r.signed_volume, -8.0, 1e-9);
+    EXPECT_EQ(r.inward_components, 1u);
+    EXPECT_TRUE(r.insideOut());
+    // A hollow shell: the inner wall faces inward (a negative piece), the whole encloses 8 - 1.
+    libtrace::Mesh shell = analytic::cube(glm::dvec3(0.0), 1.0, 2);
+    libtrace::Mesh inner = analytic::cube(glm::dvec3(0.0), 0.5, 2);
+    for (auto& t : inner.triangles) std::swap(t.y, t.z);
+    shell.appendGeometry(inner);
+    const Topology s = topologyOf(shell);
+    EXPECT_NEAR(s.signed_volume, 7.0, 1e-9);
+    EXPECT_EQ(s.inward_components, 1u);
+    EXPECT_FALSE(s.insideOut());
+    // Open or flipped in places: no verdict.
+    EXPECT_FALSE(topologyOf(openTube(8)).insideOut());
+}
+
 TEST(Topology, TheJsonHasTheKeysTheManifestPromises) {
     const nlohmann::json j = topologyOf(openTube(6)).toJson();
     for (const char* key : {"boundary_edges", "non_manifold_edges", "components", "boundary_loops",

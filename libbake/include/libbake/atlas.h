@@ -10,6 +10,7 @@
 
 #include "libbake/bake.h"
 #include "libbake/frames.h"
+#include "libbake/topology.h"
 
 namespace libbake {
 
@@ -43,7 +44,7 @@ struct SourceInfo {
     std::optional<MeshOptics> optics;    // opticsOf(mesh): the translucent mode's defaults
     nlohmann::json request;    // what was asked for (bake_job.h requestJson), or null; `request` in the manifest
     nlohmann::json budget;     // bake --screen-size: the search and its measured figures, or null; `budget`
-    nlohmann::json topology;   // Topology::toJson() of the (first frame's) mesh, or null; `topology`
+    std::optional<Topology> topology;  // of the (first frame's) mesh; `topology`
 };
 
 

@@ -53,8 +53,10 @@ SourceInfo jobSource(const BakeJob& job, const FrameSet& frames);
 // Settings that fit an atlas of `frame_count` tiles (Error TooLarge / Usage otherwise); nothing for one frame.
 void validateFrameCount(const BakeSettings& settings, int frame_count);
 // Bakes the frames (one mesh or an animation); the inside-out and coincident-faces warnings go to
-// `warnings` when given.
-BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, std::vector<std::string>* warnings);
+// `warnings` when given. With the mesh's topology closed and consistently oriented, the inside-out rule on
+// rays is left out: jobSource has then said from the topology whether the mesh is inside out.
+BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, std::vector<std::string>* warnings,
+                         const std::optional<Topology>& topology = std::nullopt);
 // Writes `out.result` with `out.source` to job.output and fills the manifest, write time and bytes.
 BakeOutcome writeOutcome(const BakeJob& job, BakeOutcome out);
 

@@ -27,8 +27,14 @@ struct Topology {
     uint64_t components = 0;             // pieces connected through edges
     uint64_t open_components = 0;        // of which have a boundary edge
     uint64_t faces_not_in_half_edges = 0;  // triangles OpenMesh could not add (complex edge or vertex)
+    double signed_volume = 0.0;            // enclosed by the triangles as oriented (divergence theorem)
+    uint64_t inward_components = 0;  // closed pieces enclosing a negative volume: the inner wall of a hollow
+                                     // shell, or a piece whose winding is reversed
     bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
     bool consistent() const { return inconsistent_edges == 0; }
+    // A property of the mesh, not a guess from rays: closed, consistently oriented, and what it encloses is
+    // negative (every triangle wound clockwise seen from outside).
+    bool insideOut() const { return closed() && consistent() && signed_volume < 0.0; }
     nlohmann::json toJson() const;
 };
 

@@ -318,7 +318,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     m["settings"] = settingsJson(s);
     if (!src.request.is_null()) m["request"] = src.request;
     if (!src.budget.is_null()) m["budget"] = src.budget;
-    if (!src.topology.is_null()) m["topology"] = src.topology;
+    if (src.topology) m["topology"] = src.topology->toJson();
     if (s.reproducible) {
         // Times vary from run to run: a reproducible manifest leaves them out (a batch reports them).
         m["statistics"].erase("seconds");

@@ -26,7 +26,7 @@ namespace {
 using HalfEdgeMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 
 // Vertices welded by exact position (-0 and +0 one position): index -> welded id.
-std::vector<uint32_t> weld(const std::vector<glm::dvec3>& positions, uint64_t& distinct) {
+std::vector<uint32_t> weld(const std::vector<glm::dvec3>& positions, std::vector<glm::dvec3>& welded) {
     struct Hash {
         size_t operator()(const std::array<uint64_t, 3>& k) const {
             return size_t(k[0] * 0x9E3779B97F4A7C15ull ^ (k[1] + 0x7F4A7C15ull) * 0xBF58476D1CE4E5B9ull ^ k[2] * 0x94D049BB133111EBull);
@@ -41,9 +41,10 @@ std::vector<uint32_t> weld(const std::vector<glm::dvec3>& positions, uint64_t& d
             const double v = positions[i][c] == 0.0 ? 0.0 : positions[i][c];
             std::memcpy(&key[size_t(c)], &v, sizeof v);
         }
-        out[i] = ids.try_emplace(key, uint32_t(ids.size())).first->second;
+        const auto [it, added] = ids.try_emplace(key, uint32_t(ids.size()));
+        if (added) welded.push_back(positions[i]);
+        out[i] = it->second;
     }
-    distinct = ids.size();
     return out;
 }
 
@@ -111,7 +112,7 @@ std::vector<glm::uvec3> distinctTriangles(const std::vector<glm::uvec3>& triangl
 
 // Edges from the triangles' half-edges sorted by edge: how many triangles use each, whether they run it
 // opposite ways, and the pieces the triangles form through them.
-void edgeFigures(const std::vector<glm::uvec3>& tris, Topology& t) {
+void edgeFigures(const std::vector<glm::uvec3>& tris, const std::vector<glm::dvec3>& p, Topology& t) {
     struct Half {
         uint64_t edge;
         uint32_t tri, forward;
@@ -146,15 +147,23 @@ void edgeFigures(const std::vector<glm::uvec3>& tris, Topology& t) {
         }
         i = j;
     }
+    // Per piece: open or not, and the volume it encloses (six times it: sum of a . (b x c), about the
+    // first vertex, so a mesh far from the origin loses no precision).
     std::vector<char> root_open(tris.size(), 0), is_root(tris.size(), 0);
+    std::vector<double> volume(tris.size(), 0.0);
+    const glm::dvec3 o = p.empty() ? glm::dvec3(0.0) : p[0];
     for (uint32_t k = 0; k < tris.size(); ++k) {
         const uint32_t r = pieces.find(k);
         is_root[r] = 1;
         root_open[r] |= open[k];
+        volume[r] += glm::dot(p[tris[k].x] - o, glm::cross(p[tris[k].y] - o, p[tris[k].z] - o));
     }
     for (uint32_t k = 0; k < tris.size(); ++k) {
-        t.components += is_root[k];
-        t.open_components += is_root[k] && root_open[k];
+        if (!is_root[k]) continue;
+        ++t.components;
+        t.open_components += root_open[k];
+        t.inward_components += !root_open[k] && volume[k] < 0.0;
+        t.signed_volume += volume[k] / 6.0;
     }
 }
 
@@ -163,13 +172,15 @@ void edgeFigures(const std::vector<glm::uvec3>& tris, Topology& t) {
 Topology topologyOf(const libtrace::Mesh& mesh) {
     Topology t;
     t.triangles = mesh.triangles.size();
-    const std::vector<uint32_t> id = weld(mesh.positions, t.vertices);
+    std::vector<glm::dvec3> positions;  // one per welded vertex
+    const std::vector<uint32_t> id = weld(mesh.positions, positions);
+    t.vertices = positions.size();
     const std::vector<glm::uvec3> tris = distinctTriangles(mesh.triangles, id, t);
     // OpenMesh's structure is built beside our edge count (each fills its own fields).
     Topology half_edge;
     tbb::task_group both;
     both.run([&] { halfEdgeFigures(tris, t.vertices, half_edge); });
-    edgeFigures(tris, t);
+    edgeFigures(tris, positions, t);
     both.wait();
     t.boundary_loops = half_edge.boundary_loops;
     t.non_manifold_vertices = half_edge.non_manifold_vertices;
@@ -191,7 +202,10 @@ nlohmann::json Topology::toJson() const {
             {"components", components},
             {"open_components", open_components},
             {"faces_not_in_half_edges", faces_not_in_half_edges},
+            {"signed_volume", signed_volume},
+            {"inward_components", inward_components},
             {"closed", closed()},
+            {"inside_out", insideOut()},
             {"consistently_oriented", consistent()},
             {"method", "OpenMesh " + std::to_string(OM_GET_VER) + "." + std::to_string(OM_GET_MAJ) +
                            " half-edges on vertices welded by position"}};

@@ -1,6 +1,7 @@
 #include "libbake/bake_job.h"
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 
 #include "libbake/bake_options.h"
@@ -39,20 +40,33 @@ SourceInfo jobSource(const BakeJob& job, const FrameSet& frames) {
     src.format = loaded.format;
     src.triangles = loaded.mesh.triangleCount();
     src.vertices = loaded.mesh.vertexCount();
-    src.topology = topologyOf(loaded.mesh).toJson();  // skinning and morphs move vertices, not connections
+    src.topology = topologyOf(loaded.mesh);  // skinning and morphs move vertices, not connections
     src.warnings = loaded.warnings;
     if (loaded.skipped_primitives)
         src.warnings.push_back(std::to_string(loaded.skipped_primitives) + " point or line primitives skipped");
+    if (src.topology->insideOut()) {
+        char v[32];
+        std::snprintf(v, sizeof v, "%.4g", src.topology->signed_volume);
+        src.warnings.push_back(std::string("the mesh is inside out: it is closed and consistently oriented, and "
+                                           "encloses a negative volume (") + v +
+                               "): reverse its winding for a solid bake");
+    }
     src.request = requestJson(job);
     return src;
 }
 
-BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, std::vector<std::string>* warnings) {
+BakeResult bakeJobFrames(const FrameSet& frames, const BakeSettings& settings, std::vector<std::string>* warnings,
+                         const std::optional<Topology>& topology) {
     const int frame_count = int(frames.times.size());
     BakeResult r = frame_count > 1 ? bakeFrames(frames.first.mesh, frame_count, frames.pose, frames.times, settings)
                                    : bake(frames.first.mesh, settings);
     if (warnings)
-        for (const std::string& w : {insideOutWarning(r.primary().stats), coincidentFacesWarning(r.primary().stats)})
+        // Where the topology knows the orientation (closed, consistent), its verdict stands (jobSource);
+        // the rule on first crossings is for the meshes it cannot judge.
+        for (const std::string& w : {topology && topology->closed() && topology->consistent()
+                                         ? std::string()
+                                         : insideOutWarning(r.primary().stats),
+                                     coincidentFacesWarning(r.primary().stats)})
             if (!w.empty()) warnings->push_back(w);
     return r;
 }
@@ -97,7 +111,7 @@ BakeOutcome bakeToAtlasOrThrow(const BakeJob& job) {
     out.times = frames.times;
     out.load_seconds = since(t0);
     t0 = std::chrono::steady_clock::now();
-    out.result = bakeJobFrames(frames, job.settings, &out.source.warnings);
+    out.result = bakeJobFrames(frames, job.settings, &out.source.warnings, out.source.topology);
     out.bake_seconds = since(t0);
     return writeOutcome(job, std::move(out));
 }

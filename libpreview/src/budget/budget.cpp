@@ -143,7 +143,7 @@ std::optional<size_t> Search::trial(libbake::BakeSettings s) {
     try {
         libbake::validateSettings(s, int(frames_.times.size()));
         libbake::validateFrameCount(s, int(frames_.times.size()));
-        r = libbake::bakeJobFrames(frames_, s, &warnings);
+        r = libbake::bakeJobFrames(frames_, s, &warnings, source_.topology);
     } catch (const libbake::Error& e) {
         if (e.code() != libbake::ErrorCode::TooLarge) throw;
         return std::nullopt;
