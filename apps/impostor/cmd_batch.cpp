@@ -129,7 +129,7 @@ std::function<int()> addBatchCommand(CLI::App& app, GlobalOptions& global) {
         ->required();
     cmd->add_option("-o,--output", o->out_root, "Output root: each asset's atlas in a folder below it")->required();
     cmd->add_option("--report", o->report,
-                    "Write one JSON line per asset (input, output, status, exit_code, message, seconds, bytes) to "
+                    "Write one JSON line per asset (input, output, status, shard, exit_code, message, seconds, bytes) to "
                     "FILE ('-': standard output, as each finishes)");
     cmd->add_flag("--force", o->force, "Re-bake assets whose atlas is up to date");
     cmd->add_flag("--dry-run", o->dry_run,
