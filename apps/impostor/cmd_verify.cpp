@@ -1,5 +1,6 @@
-// impostor verify MESH ATLAS_DIR [views] [--json FILE] [--diff FILE] [thresholds]
+// impostor verify MESH ATLAS_DIR|OTHER_MESH [views] [--json FILE] [--diff FILE] [thresholds]
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -10,6 +11,8 @@
 #include "libbake/atomic_write.h"
 #include "libbake/error.h"
 #include "libbake/frames.h"
+#include "libbake/load_mesh.h"
+#include "libbake/system.h"
 #include "libbake/pictures.h"
 #include "libbake/verify.h"
 #include "libpreview/gl_context.h"
@@ -104,6 +107,43 @@ void writeReport(const std::string& path, const nlohmann::json& report) {
     });
 }
 
+// The report's end, as both forms write it: the diff picture, the JSON, the table; the exit status.
+int finish(const VerifyOptions& o, const GlobalOptions& global, const libpreview::VerifyResult& result,
+           nlohmann::json& report, bool pass) {
+    if (!o.diff.empty()) libbake::writePicture(o.diff, result.diff_width, result.diff_height, 3, result.diff);
+    if (!o.json.empty()) writeReport(o.json, report);
+    if (!global.quiet && o.json != "-") printTable(result.views, report["summary"], pass);
+    return pass ? 0 : 1;
+}
+
+// verify MESH OTHER_MESH: the two meshes' reference renders compared (a decimated level against its
+// source); no atlas and no GL. Static meshes (an animated one is compared in its rest pose).
+int runVerifyMeshes(const VerifyOptions& o, const GlobalOptions& global, libpreview::VerifyOptions vo) {
+    if (!o.frames.empty())
+        throw libbake::Error(libbake::ErrorCode::Usage, "", "--frames is for an atlas; two meshes are compared at rest");
+    const libbake::LoadedMesh a = libbake::loadMesh(o.mesh), b = libbake::loadMesh(o.atlas);
+    const uint64_t need = libpreview::frameBytes(o.view.width, o.view.height), have = libbake::availableMemoryBytes();
+    if (need > have / 10 * 8)
+        throw libbake::Error(libbake::ErrorCode::TooLarge, "", "--size " + o.view.size + " needs about " +
+                                                                   std::to_string(need >> 20) + " MiB to render");
+    libbake::Atlas none;  // what the render options read of an atlas: one axis, the first mesh's optics
+    none.bakes.resize(1);
+    const libbake::MeshOptics optics = libbake::opticsOf(a.mesh);
+    none.optics.ior = optics.ior;
+    none.optics.absorption = optics.absorption;
+    vo.rig = o.view.rig();
+    vo.render = o.view.render(none);
+    vo.diff = !o.diff.empty();
+    const libpreview::VerifyResult result = libpreview::verifyMeshes(a.mesh, b.mesh, o.atlas, vo);
+    bool pass = true;
+    nlohmann::json report = libpreview::verifyReport(result, vo, o.thresholds, pass);
+    report["mesh"] = o.mesh;
+    report["other_mesh"] = o.atlas;
+    report["triangles"] = {{"mesh", a.mesh.triangleCount()}, {"other_mesh", b.mesh.triangleCount()}};
+    report["render"]["environment"] = o.view.env.empty() ? "procedural" : o.view.env;
+    return finish(o, global, result, report, pass);
+}
+
 int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     ViewOptions& v = o.view;
     v.resolve();
@@ -112,6 +152,7 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     libpreview::VerifyOptions vo;
     vo.views = v.explicitViews();
     if (vo.views.empty()) vo.views = o.views > 0 ? libbake::evenViews(o.views) : libbake::defaultViews();
+    if (std::filesystem::is_regular_file(o.atlas)) return runVerifyMeshes(o, global, vo);
     // The pictures are drawn into framebuffer objects: the context's own buffer can stay small.
     libpreview::GlContext gl(16, 16);
     checkPictureSize(v, gl);
@@ -133,10 +174,7 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     report["mesh"] = o.mesh;
     report["atlas"] = o.atlas;
     report["render"]["environment"] = v.env.empty() ? "procedural" : v.env;
-    if (!o.diff.empty()) libbake::writePicture(o.diff, result.diff_width, result.diff_height, 3, result.diff);
-    if (!o.json.empty()) writeReport(o.json, report);
-    if (!global.quiet && o.json != "-") printTable(result.views, report["summary"], pass);
-    return pass ? 0 : 1;
+    return finish(o, global, result, report, pass);
 }
 
 }  // namespace
@@ -147,7 +185,10 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
         "verify",
         "Compare an atlas's impostor with the real mesh from many views; exit 1 when a threshold fails");
     cmd->add_option("mesh", o->mesh, "The mesh the atlas was baked from")->required();
-    cmd->add_option("atlas", o->atlas, "Atlas folder")->required();
+    cmd->add_option("atlas", o->atlas,
+                    "Atlas folder; or a second mesh file, compared with the first by the same metrics (a "
+                    "decimated level against its source: both traced, no atlas, no GL)")
+        ->required();
     o->view.add(*cmd, "256x256");
     cmd->add_option("--views", o->views,
                     "K views spread evenly (6: the cube's faces) instead of the default 26 cube directions + "

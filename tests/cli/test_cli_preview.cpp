@@ -1,5 +1,6 @@
 // The command line's preview and verify: pictures, the triangles and the ring, the marches and their cost,
 // broken atlases and GL errors; animated atlases through bake, preview and verify.
+#include "analytic.h"
 #include "cli_fixture.h"
 
 
@@ -263,3 +264,41 @@ TEST_F(Cli, AnimatedBakePreviewVerifyAndBadInput) {
 }
 
 
+
+// verify MESH OTHER_MESH: two meshes compared by verify's metrics, both traced (no atlas, no GL). A sphere
+// against itself is exact; against a coarser tessellation (162 vertices against 2562) the silhouette and
+// depth differ by the facets' sag, about 1 - cos(9.2 degrees) = 0.013 R radially at a facet's middle; the
+// 95th percentile of depth along the view rays is larger because rays near the silhouette graze the
+// facets (measured 0.050 R; bounded at 0.08).
+TEST_F(Cli, VerifyComparesTwoMeshes) {
+    auto obj = [&](const std::string& name, int levels) {
+        const libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0, levels);
+        std::string s;
+        for (const auto& p : m.positions)
+            s += "v " + std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "\n";
+        for (const auto& t : m.triangles)
+            s += "f " + std::to_string(t.x + 1) + " " + std::to_string(t.y + 1) + " " + std::to_string(t.z + 1) + "\n";
+        return write(name, s);
+    };
+    const std::string fine = obj("fine.obj", 4), coarse = obj("coarse.obj", 2);
+    const std::string json = (dir / "report.json").string();
+    Result r = cli("verify '" + fine + "' '" + fine + "' --views 6 --size 96x96 --json '" + json + "' --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    nlohmann::json rep = nlohmann::json::parse(std::ifstream(json));
+    EXPECT_EQ(rep["summary"]["iou_min"], 1.0);
+    EXPECT_EQ(rep["summary"]["depth_error_p95_max"], 0.0);
+    EXPECT_EQ(rep["other_mesh"], fine);
+    r = cli("verify '" + fine + "' '" + coarse + "' --views 6 --size 96x96 --json '" + json + "' --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    rep = nlohmann::json::parse(std::ifstream(json));
+    const double iou = rep["summary"]["iou_min"], depth = rep["summary"]["depth_error_p95_max"];
+    EXPECT_LT(iou, 1.0);
+    EXPECT_GT(iou, 0.95);
+    EXPECT_GT(depth, 0.005);
+    EXPECT_LT(depth, 0.08);
+    EXPECT_EQ(rep["triangles"]["mesh"], 20 * 256);
+    EXPECT_EQ(rep["triangles"]["other_mesh"], 20 * 16);
+    // Thresholds judge it as they judge an atlas; --frames has nothing to pick.
+    EXPECT_EQ(cli("verify '" + fine + "' '" + coarse + "' --views 6 --size 96x96 --min-iou 0.9999 --quiet").status, 1);
+    EXPECT_EQ(cli("verify '" + fine + "' '" + coarse + "' --frames 0 --quiet").status, 2);
+}

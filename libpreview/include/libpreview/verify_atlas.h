@@ -60,6 +60,12 @@ struct VerifySubject {
 };
 VerifyResult verifySubject(const VerifySubject& subject, const libbake::FrameSet& mesh, const VerifyOptions& options);
 
+// `impostor verify MESH OTHER_MESH`: the same metrics between two meshes' reference renders (a decimated
+// level against its source, say), both traced by libtrace with every view's camera around `reference`'s
+// bounding sphere. Static meshes: each one's first frame. Needs no GL context.
+VerifyResult verifyMeshes(const libtrace::Mesh& reference, const libtrace::Mesh& other, const std::string& other_name,
+                          const VerifyOptions& options);
+
 // The report `impostor verify --json` writes: libbake::verificationReport plus the render settings.
 nlohmann::json verifyReport(const VerifyResult& result, const VerifyOptions& options,
                             const libbake::Thresholds& thresholds, bool& pass);

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "libbake/error.h"
+#include "libbake/volume.h"
 
 namespace libpreview {
 
@@ -18,6 +19,25 @@ VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& po
         return renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, ro);
     };
     return verifySubject(subject, posed, o);
+}
+
+VerifyResult verifyMeshes(const libtrace::Mesh& reference, const libtrace::Mesh& other, const std::string& other_name,
+                          const VerifyOptions& o) {
+    const libbake::Sphere sphere = libbake::boundingSphere(reference);
+    // The other mesh in the reference's unit frame, as the reference is traced.
+    const libtrace::Scene scene(other, libtrace::Placement{sphere.center, 1.0 / sphere.radius, glm::dvec3(0.0)});
+    VerifySubject subject;
+    subject.name = other_name;
+    subject.center = sphere.center;
+    subject.radius = sphere.radius;
+    subject.draw = [&](const libtrace::Camera& cam, int, const RenderOptions& ro) {
+        PreviewFrame f;
+        f.frame = libtrace::renderReference(scene, cam, ro.lighting);
+        return f;
+    };
+    VerifyOptions unanimated = o;
+    unanimated.frames = {};
+    return verifySubject(subject, libbake::staticFrames(libbake::LoadedMesh{reference}), unanimated);
 }
 
 VerifyResult verifySubject(const VerifySubject& atlas, const libbake::FrameSet& posed, const VerifyOptions& o) {
