@@ -33,7 +33,7 @@ add_custom_command(
             "-DINCLUDE_DIRS=${PROJECT_SOURCE_DIR}/libtrace/include/libtrace"
             -P ${PROJECT_SOURCE_DIR}/libpreview/embed_shaders.cmake
     DEPENDS shaders/octahedral.vert shaders/octahedral.frag ${PROJECT_SOURCE_DIR}/libtrace/include/libtrace/shading.glsl
-            ${PROJECT_SOURCE_DIR}/libpreview/embed_shaders.cmake
+            ${PROJECT_SOURCE_DIR}/libpreview/embed_shaders.cmake ${PROJECT_SOURCE_DIR}/libpreview/shader_includes.cmake
     COMMENT "Embedding the octahedral baseline's shaders" VERBATIM)
 add_library(octahedral_baseline STATIC octahedral.cpp ${OCTA_HEADER})
 target_include_directories(octahedral_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

@@ -11,7 +11,7 @@ add_custom_command(
             "-DSHADERS=kImpostorVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.vert|kImpostorFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/impostor.frag|kMeshVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.vert|kMeshFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/mesh.frag|kOccluderVert=${CMAKE_CURRENT_SOURCE_DIR}/shaders/occluder.vert|kOccluderFrag=${CMAKE_CURRENT_SOURCE_DIR}/shaders/occluder.frag"
             "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
-    DEPENDS ${SHADER_SOURCES} embed_shaders.cmake
+    DEPENDS ${SHADER_SOURCES} embed_shaders.cmake shader_includes.cmake
     COMMENT "Embedding impostor shaders" VERBATIM)
 
 # Sources by concern: gl/ (the context and program helpers), render/ (the impostor and triangle renderers,

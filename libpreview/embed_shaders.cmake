@@ -3,26 +3,7 @@
 # replaced by the file NAME, looked up in INCLUDE_DIRS (separated by |): the shared shading.glsl and the
 # fragment shader's parts become one source for the GL compiler. libpreview and bench/ (the octahedral
 # baseline's shaders) both embed theirs with it.
-function(resolve_includes text_var)
-    set(text "${${text_var}}")
-    string(REGEX MATCHALL "// @include [^\n]+" lines "${text}")
-    foreach(line ${lines})
-        string(REGEX REPLACE "// @include " "" name "${line}")
-        string(STRIP "${name}" name)
-        set(found "")
-        foreach(dir ${INCLUDE_DIRS})
-            if(NOT found AND EXISTS "${dir}/${name}")
-                set(found "${dir}/${name}")
-            endif()
-        endforeach()
-        if(NOT found)
-            message(FATAL_ERROR "embed_shaders: ${name} not found in ${INCLUDE_DIRS}")
-        endif()
-        file(READ "${found}" body)
-        string(REPLACE "${line}" "// ---- ${name} ----\n${body}// ---- end of ${name} ----" text "${text}")
-    endforeach()
-    set(${text_var} "${text}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/shader_includes.cmake)
 
 string(REPLACE "|" ";" INCLUDE_DIRS "${INCLUDE_DIRS}")
 string(REPLACE "|" ";" SHADERS "${SHADERS}")

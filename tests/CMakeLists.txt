@@ -45,6 +45,15 @@ add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES LABELS package TIMEOUT 600)
 
+# Every shader variant through glslangValidator, the reference compiler (tests/shaders): the source a port
+# compiles (IMPOSTOR_INSTRUMENT 0) included, which no Mesa test builds. About 50 s; skipped with one line
+# where glslang-tools is missing.
+add_test(NAME Shaders.EveryVariantCompilesWithGlslang
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shaders-check
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/shaders/validate_shaders.cmake)
+set_tests_properties(Shaders.EveryVariantCompilesWithGlslang PROPERTIES LABELS shaders TIMEOUT 300 COST 500
+                     SKIP_REGULAR_EXPRESSION "shaders: skipped")
+
 # The sanitized half (tests/fuzz/run.sh): a build of the fuzz targets and the unit and gl executables with
 # clang, ASan and UBSan, then, beside each other and the rest of the suite, the fuzz targets over their seeds
 # and a bounded seeded campaign, and the unit and gl tests under the sanitizers. The build is the longest

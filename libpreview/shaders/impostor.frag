@@ -12,7 +12,8 @@
 // The renderer #defines ahead of this file: IMPOSTOR_MODE (0 opaque, 1 reflective, 2 translucent),
 // IMPOSTOR_SHADOWS, IMPOSTOR_SMOOTH (the smooth filter), IMPOSTOR_AXES (1 to 3), IMPOSTOR_MARCH (1 the
 // hierarchical march, the default; 0 the paper's linear one) and IMPOSTOR_INSTRUMENT (1 in the preview: the
-// fetch counter and the outputs verify compares; a port compiles 0: one colour output and the depth).
+// fetch counts' report and the outputs verify compares; a port compiles 0: one colour output and the depth;
+// every variant is compiled by glslangValidator in the tests, tests/shaders).
 //
 // The atlas: depth layers in increasing w, four per RGBA slice of uDepth, unused ones 1.0. A point
 // (u, v, w) is inside the solid iff an odd number of layers at (u, v) are below w.

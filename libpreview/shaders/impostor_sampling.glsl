@@ -8,14 +8,12 @@ vec2 atlasUv(vec2 uv) {
     return (origin + clamp(uv * uTileSize, vec2(0.5), vec2(uTileSize - 0.5))) / uAtlasSize;
 }
 
-// IMPOSTOR_INSTRUMENT (the preview's, 0 for a port): count the march's texture reads (depth slices, pyramid
-// blocks), the unit of `preview --steps` and verify's fetches_mean.
-#if IMPOSTOR_INSTRUMENT
+// The march's texture reads (depth slices, pyramid blocks): what --fetch-budget holds the view ray's march to
+// (overBudget), so a port counts them too; the preview also reports them (IMPOSTOR_INSTRUMENT: `preview
+// --steps`, verify's fetches_mean). With the counter behind IMPOSTOR_INSTRUMENT, as it was, the source a port
+// compiles (0) did not compile (glslangValidator: gFetches undeclared, in 120 of 288 variants).
 int gFetches = 0;
 #define IMPOSTOR_FETCH() gFetches++
-#else
-#define IMPOSTOR_FETCH()
-#endif
 
 const bool uSmooth = IMPOSTOR_SMOOTH != 0;  // topology-aware bilinear depths and normals (see depthSlice)
 

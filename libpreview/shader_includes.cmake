@@ -1,0 +1,23 @@
+# resolve_includes(TEXT_VAR): each line `// @include NAME` of the shader text in TEXT_VAR is replaced by the
+# file NAME, looked up in the list INCLUDE_DIRS. Used by embed_shaders.cmake (the sources compiled into the
+# library) and tests/shaders/validate_shaders.cmake (the same sources checked by glslangValidator).
+function(resolve_includes text_var)
+    set(text "${${text_var}}")
+    string(REGEX MATCHALL "// @include [^\n]+" lines "${text}")
+    foreach(line ${lines})
+        string(REGEX REPLACE "// @include " "" name "${line}")
+        string(STRIP "${name}" name)
+        set(found "")
+        foreach(dir ${INCLUDE_DIRS})
+            if(NOT found AND EXISTS "${dir}/${name}")
+                set(found "${dir}/${name}")
+            endif()
+        endforeach()
+        if(NOT found)
+            message(FATAL_ERROR "embed_shaders: ${name} not found in ${INCLUDE_DIRS}")
+        endif()
+        file(READ "${found}" body)
+        string(REPLACE "${line}" "// ---- ${name} ----\n${body}// ---- end of ${name} ----" text "${text}")
+    endforeach()
+    set(${text_var} "${text}" PARENT_SCOPE)
+endfunction()
