@@ -46,12 +46,12 @@ add_test(NAME Package.ConsumerBakesThroughTheInstalledLibrary
 set_tests_properties(Package.ConsumerBakesThroughTheInstalledLibrary PROPERTIES LABELS package TIMEOUT 600)
 
 # Every shader variant through glslangValidator, the reference compiler (tests/shaders): the source a port
-# compiles (IMPOSTOR_INSTRUMENT 0) included, which no Mesa test builds. About 50 s; skipped with one line
+# compiles (IMPOSTOR_INSTRUMENT 0) included, which no Mesa test builds. About 5 s; skipped with one line
 # where glslang-tools is missing.
 add_test(NAME Shaders.EveryVariantCompilesWithGlslang
          COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shaders-check
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/shaders/validate_shaders.cmake)
-set_tests_properties(Shaders.EveryVariantCompilesWithGlslang PROPERTIES LABELS shaders TIMEOUT 300 COST 500
+set_tests_properties(Shaders.EveryVariantCompilesWithGlslang PROPERTIES LABELS shaders TIMEOUT 300
                      SKIP_REGULAR_EXPRESSION "shaders: skipped")
 
 # The sanitized half (tests/fuzz/run.sh): a build of the fuzz targets and the unit and gl executables with
