@@ -40,9 +40,11 @@ const ModelBound kBounds[] = {
     {"Box.glb", 0.995, 0.005, 1.0, 60.0, "closed box: three axes see every face straight on [0.995, 0.0053, 0.00, 64.9]"},
     {"Duck.glb", 0.985, 0.01, 1.0, 27.0, "closed; the beak and tail are a few texels thick [0.982, 0.0093, 3.6, 25.8]"},
     {"bunny_closed.off", 0.98, 0.01, 1.0, 0.0, "closed scan; ears a few texels thick at 256^2 [0.978, 0.0098, 5.2]"},
-    {"bun_zipper.ply", 0.98, 0.9, 1.5, 0.0,
-     "open scan: seen through its holes the reference shows the inside, the impostor the 1-texel shells of the "
-     "thin-shell rule, so the 5 % of pixels there are the inside's depth away (measured 0.853) [0.976, 0.85, 6.9]"},
+    {"bun_zipper.ply", 0.98, 0.02, 1.5, 0.0,
+     "open scan, one open piece: by topology every crossing is a 1-texel shell, so through its holes the "
+     "impostor shows the inside as the mesh does (depth p95 0.0136; 0.853 when the counter paired its "
+     "crossings and filled it, --open-surfaces rays); the hollow scan's silhouette texels are shells seen "
+     "edge-on: IoU 0.985 (0.989 filled), normal median 1.38 deg (0.47) [0.976, 0.85, 6.9]"},
     {"spot/spot_triangulated.obj", 0.98, 0.01, 0.5, 0.0, "closed; horns and ears thin [0.980, 0.0098, 1.6]"},
     {"MorphPrimitivesTest/MorphPrimitivesTest.gltf", 0.91, 0.03, 0.5, 16.0,
      "a single open sheet facing one axis, so auto bakes that one: a 1-texel shell; edge-on views see its "
@@ -68,7 +70,10 @@ const ModelBound kBounds[] = {
     {"RiggedFigure.glb", 0.975, 0.01, 0.5, 58.0,
      "rest pose; thin limbs; flat faces parallel to one axis, straight on to another [0.959, 0.029, 7.4, 23.3]"},
     {"AnimatedMorphCube.glb", 0.995, 0.005, 1.0, 60.0, "rest weights: a cube [0.995, 0.0053, 0.00, 64.0]"},
-    {"BoxAnimated.glb", 0.995, 0.005, 1.0, 40.0, "rest pose: a small box inside a hollow one [0.996, 0.0010, 0.00, 24.7]"},
+    {"BoxAnimated.glb", 0.995, 0.005, 1.0, 28.0,
+     "rest pose: a small box inside a hollow one, both open pieces (82 boundary edges), so shells by topology; "
+     "from below, through the hollow box's open side, the inner box's outline is a pixel off: albedo 29.4 dB "
+     "(40.0 with --open-surfaces rays) [0.996, 0.0010, 0.00, 24.7]"},
 };
 
 // Bakes `file` at `res`, verifies it from the 28 default views at `size` (the default march); the report.

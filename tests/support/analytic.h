@@ -166,6 +166,46 @@ inline libtrace::Mesh cylinderY(glm::dvec3 c, double r, double h, int sides) {
     return m;
 }
 
+// An open cup: cylinderY's wall and bottom cap without the top cap (one open piece, one boundary loop
+// at its rim y = c.y + h), outward-facing.
+inline libtrace::Mesh openCup(glm::dvec3 c, double r, double h, int sides) {
+    libtrace::Mesh m = cylinderY(c, r, h, sides);
+    m.triangles.resize(size_t(3 * sides));  // wall (2 per side), then the bottom cap's fan
+    return m;
+}
+
+// A pot with its lid, as the Utah teapot has them: an open cup of radius 0.4 from y = -0.4 to its rim at
+// 0.3, and a closed lid (a disc 0.05 thick) of radius `lid_r` whose underside is `lift` above the rim. A
+// lid narrower than the rim leaves a ring through which the cup's inside shows from above; a lift leaves
+// a slit through which a side view sees past the rim.
+inline libtrace::Mesh potWithLid(double lid_r, double lift, int sides = 96) {
+    libtrace::Mesh m = openCup(glm::dvec3(0.0, -0.05, 0.0), 0.4, 0.35, sides);
+    m.appendGeometry(cylinderY(glm::dvec3(0.0, 0.3 + lift + 0.025, 0.0), lid_r, 0.025, sides));
+    return m;
+}
+
+// A Mobius strip of `n` quads: one side, one boundary loop, and no orientation that agrees everywhere.
+inline libtrace::Mesh mobius(int n) {
+    libtrace::Mesh m;
+    const double pi = 3.14159265358979323846;
+    for (int i = 0; i < n; ++i) {
+        const double u = 2 * pi * i / n;
+        for (int s = -1; s <= 1; s += 2) {
+            const double w = 0.3 * s;
+            m.positions.push_back({(1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u),
+                                   w * std::sin(u / 2)});
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        const uint32_t a0 = uint32_t(2 * i), a1 = a0 + 1;
+        // the last quad joins the first with its two sides swapped: the half twist
+        const uint32_t b0 = i + 1 < n ? a0 + 2 : 1, b1 = i + 1 < n ? a0 + 3 : 0;
+        m.triangles.push_back({a0, b0, b1});
+        m.triangles.push_back({a0, b1, a1});
+    }
+    return m;
+}
+
 inline libtrace::Mesh merged(libtrace::Mesh a, const libtrace::Mesh& b) {
     a.appendGeometry(b);
     return a;

@@ -328,3 +328,82 @@ TEST(BakeSettingsCheck, RejectsBadValues) {
         EXPECT_EQ(e.code(), ErrorCode::TooLarge);
     }
 }
+
+TEST(BakeOpen, AnOpenPotsWallsAreShellsAndItsLidStaysSolid) {
+    // potWithLid: an open cup of radius 0.4 (wall and bottom: one open piece) and a closed lid above it.
+    // Rays along x through the cup's axis at mid-height cross the near and far walls. By topology each
+    // wall is a shell and the cup's inside is empty; counted as one interval (rays), the inside is solid
+    // from wall to wall -- what closed the Utah teapot's ring from above. Through the lid, either rule keeps
+    // the lid solid.
+    const libtrace::Mesh pot = analytic::potWithLid(0.3, 0.0);
+    for (OpenSurfaces rule : {OpenSurfaces::Topology, OpenSurfaces::Rays}) {
+        BakeSettings s;
+        s.resolution = 128;
+        s.axis = 0;  // x: u = y, v = z
+        s.depth_format = DepthFormat::F32;
+        s.open_surfaces = rule;
+        const BakeResult r = bake(pot, s);
+        const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.0));
+        const double scale = 1.0 / (2.0 * r.volume.half_size), texel = 1.0 / 128.0;
+        const int zc = int(c.z * 128.0);
+        const int y_mid = int(r.volume.toCube(glm::dvec3(0.0, -0.05, 0.0)).y * 128.0);
+        const int y_lid = int(r.volume.toCube(glm::dvec3(0.0, 0.325, 0.0)).y * 128.0);
+        const double wall = std::sqrt(0.16 - std::pow(((zc + 0.5) / 128.0 - c.z) / scale, 2.0));
+        const LayerStack& st = r.stack();
+        if (rule == OpenSurfaces::Topology) {
+            EXPECT_EQ(r.open_triangles, uint64_t(3 * 96));
+            ASSERT_EQ(layerCount(st, y_mid, zc), 4);
+            // The wall faces outward: met from outside, the shell lies behind it (in the cup); at the far
+            // wall, met from inside, before it. A shell is a texel thick plus the depth its facet spans across
+            // a texel: the facet there faces the rays within half a facet's angle (pi / 96).
+            const double thick_max = texel * (1.0 + std::tan(3.14159265358979 / 96.0)) + 1e-6;
+            EXPECT_NEAR(st.depth[st.index(0, y_mid, zc)], c.x - wall * scale, 1e-3);
+            EXPECT_NEAR(st.depth[st.index(3, y_mid, zc)], c.x + wall * scale, 1e-3);
+            for (int l : {0, 2}) {
+                const double thick = st.depth[st.index(l + 1, y_mid, zc)] - st.depth[st.index(l, y_mid, zc)];
+                EXPECT_GE(thick, texel - 1e-6) << l;
+                EXPECT_LE(thick, thick_max) << l;
+            }
+        } else {
+            EXPECT_EQ(r.open_triangles, 0u);
+            ASSERT_EQ(layerCount(st, y_mid, zc), 2);
+            EXPECT_NEAR(st.depth[st.index(0, y_mid, zc)], c.x - wall * scale, 1e-3);
+            EXPECT_NEAR(st.depth[st.index(1, y_mid, zc)], c.x + wall * scale, 1e-3);
+        }
+        ASSERT_EQ(layerCount(st, y_lid, zc), 2);
+        EXPECT_NEAR(st.depth[st.index(1, y_lid, zc)] - st.depth[st.index(0, y_lid, zc)], 0.6 * scale, 2e-3);
+    }
+}
+
+TEST(BakeOpen, AMobiusStripIsShellsWhereverItIsCrossed) {
+    // One side, one boundary, no orientation that agrees everywhere: its crossings' facing says nothing
+    // about inside. By topology every crossing is a shell; the counter (rays) pairs some of them and fills
+    // what lies between two turns of the strip.
+    const libtrace::Mesh strip = analytic::mobius(96);
+    BakeSettings s;
+    s.resolution = 96;
+    s.axis = 0;  // along x: rays cross the strip's two sides of the loop
+    s.depth_format = DepthFormat::F32;
+    const BakeResult topo = bake(strip, s);
+    EXPECT_EQ(topo.open_triangles, strip.triangles.size());
+    EXPECT_EQ(topo.primary().stats.open_surface_hits, topo.primary().stats.hits);
+    s.open_surfaces = OpenSurfaces::Rays;
+    const BakeResult rays = bake(strip, s);
+    EXPECT_EQ(rays.open_triangles, 0u);
+    EXPECT_LT(rays.primary().stats.open_surface_hits, rays.primary().stats.hits);  // some were paired
+    // By topology every interval is one shell thick (a texel, or two back-to-back copies within one);
+    // paired, some span the gap between two turns of the strip.
+    const float h = 1.0f / 96.0f;
+    auto thickest = [](const LayerStack& st) {
+        float t = 0.0f;
+        for (int y = 0; y < st.height; ++y)
+            for (int x = 0; x < st.width; ++x)
+                for (int l = 0; l + 1 < st.layers; l += 2) {
+                    const float a = st.depth[st.index(l, x, y)], b = st.depth[st.index(l + 1, x, y)];
+                    if (a < 1.0f) t = std::max(t, b - a);
+                }
+        return t;
+    };
+    EXPECT_LE(thickest(topo.stack()), 2.0f * h + 1e-5f);
+    EXPECT_GT(thickest(rays.stack()), 10.0f * h);
+}

@@ -3,6 +3,8 @@
 // and vertices split at seams.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "analytic.h"
 #include "libbake/topology.h"
 
@@ -15,28 +17,6 @@ using libbake::topologyOf;
 libtrace::Mesh openTube(int sides) {
     libtrace::Mesh m = analytic::cylinderY(glm::dvec3(0.0), 0.5, 1.0, sides);
     m.triangles.resize(size_t(2 * sides));
-    return m;
-}
-
-// A Mobius strip of `n` quads: one side, one boundary loop, and no orientation that agrees everywhere.
-libtrace::Mesh mobius(int n) {
-    libtrace::Mesh m;
-    const double pi = 3.14159265358979323846;
-    for (int i = 0; i < n; ++i) {
-        const double u = 2 * pi * i / n;
-        for (int s = -1; s <= 1; s += 2) {
-            const double w = 0.3 * s;
-            m.positions.push_back({(1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u),
-                                   w * std::sin(u / 2)});
-        }
-    }
-    for (int i = 0; i < n; ++i) {
-        const uint32_t a0 = uint32_t(2 * i), a1 = a0 + 1;
-        // the last quad joins the first with its two sides swapped: the half twist
-        const uint32_t b0 = i + 1 < n ? a0 + 2 : 1, b1 = i + 1 < n ? a0 + 3 : 0;
-        m.triangles.push_back({a0, b0, b1});
-        m.triangles.push_back({a0, b1, a1});
-    }
     return m;
 }
 
@@ -100,7 +80,7 @@ TEST(Topology, AFlippedTriangleFlipsItsThreeEdges) {
 }
 
 TEST(Topology, AMobiusStripHasOneBoundaryAndNoConsistentOrientation) {
-    const Topology t = topologyOf(mobius(40));
+    const Topology t = topologyOf(analytic::mobius(40));
     EXPECT_EQ(t.boundary_edges, 80u);
     EXPECT_EQ(t.components, 1u);
     EXPECT_GE(t.inconsistent_edges, 1u);
@@ -173,3 +153,22 @@ TEST(Topology, TheJsonHasTheKeysTheManifestPromises) {
 }
 
 }  // namespace
+
+TEST(Topology, OpenTrianglesAreThoseOfPiecesWithABoundary) {
+    libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0, 1);  // closed: 80 triangles
+    const size_t sphere_tris = m.triangles.size();
+    m.appendGeometry(analytic::transformed(openTube(8), 1.0, glm::dvec3(5, 0, 0)));  // open: 16
+    m.triangles.push_back(m.triangles.back());                     // a duplicate of an open triangle
+    m.triangles.push_back({m.triangles[0].x, m.triangles[0].y, m.triangles[0].y});  // degenerate, in the sphere
+    const std::vector<uint8_t> open = libbake::openTriangles(m);
+    ASSERT_EQ(open.size(), m.triangles.size());
+    for (size_t k = 0; k < m.triangles.size(); ++k) {
+        const bool expect = k >= sphere_tris && k + 1 < m.triangles.size();
+        EXPECT_EQ(open[k], expect ? 1 : 0) << "triangle " << k;
+    }
+    // A pot and its lid: the pot open, the lid closed.
+    const libtrace::Mesh pot = analytic::potWithLid(0.3, 0.0, 16);
+    const std::vector<uint8_t> pot_open = libbake::openTriangles(pot);
+    EXPECT_EQ(std::count(pot_open.begin(), pot_open.end(), uint8_t(1)), 3 * 16);
+    EXPECT_EQ(topologyOf(pot).open_components, 1u);
+}

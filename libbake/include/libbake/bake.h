@@ -16,6 +16,8 @@
 
 namespace libbake {
 
+enum class OpenSurfaces { Topology, Rays };  // BakeSettings::open_surfaces
+
 struct BakeSettings {
     int resolution = 512;       // texels per side of every layer texture (1 to 16384)
     std::optional<int> layers;  // a fixed, even count (2 to 64); unset: auto, the depth complexity the
@@ -38,6 +40,9 @@ struct BakeSettings {
     DepthFormat depth_format = DepthFormat::U16;
     NormalFormat normal_format = NormalFormat::Oct16;
     float shell_thickness = 1.0f;  // texels: thickness given to open surfaces and paper-thin solids
+    // Which crossings become shells (winding_intervals.h). Topology: every crossing of a piece the mesh's
+    // topology finds open, and the crossings the winding counter cannot pair; Rays: only the latter.
+    OpenSurfaces open_surfaces = OpenSurfaces::Topology;
     int padding_texels = 2;        // empty texels kept between the bounding sphere and each cube face
     int probe_resolution = 128;    // resolution of the trial bakes that choose an automatic axis
     bool refit = true;             // animations: refit the BVH between frames (false: rebuild it)
@@ -155,6 +160,7 @@ struct BakeResult {
     bool has_normals = false;
     bool has_albedo = false;
     float shell_thickness = 0.0f;  // texture units
+    uint64_t open_triangles = 0;   // triangles whose crossings were shells by topology (open_surfaces)
     double seconds = 0.0;
 
     AxisBake& primary() { return axes.front(); }

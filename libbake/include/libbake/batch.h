@@ -25,7 +25,7 @@ struct BatchEntry {
 
 // A JSON Lines file (one object per line: "input" required, "output" (default: the input's stem), any
 // bake option: resolution, layers, max_layers, axis, axes, maps, depth_format, normal_format, shell_thickness,
-// padding, gutter, animation, frames, fps, time_range, loop, sequence_fps, rebuild_bvh, compression; blank
+// open_surfaces, padding, gutter, animation, frames, fps, time_range, loop, sequence_fps, rebuild_bvh, compression; blank
 // lines and lines starting with # are skipped) or a folder (every .gltf, .glb, .obj, .ply, .off and .stl in
 // it, sorted by name, output = the file's stem). Error InputMissing when `jobs` does not exist.
 std::vector<BatchEntry> readBatch(const std::string& jobs);

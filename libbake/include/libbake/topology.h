@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "libtrace/mesh.h"
@@ -40,5 +41,11 @@ struct Topology {
 
 // The topology of `mesh` (its positions and triangles; everything else ignored).
 Topology topologyOf(const libtrace::Mesh& mesh);
+
+// Per triangle of `mesh`: 1 where the piece it belongs to (triangles joined through edges, on vertices
+// welded by position, as topologyOf counts them) has a boundary edge, so its surface does not enclose a
+// volume. Degenerate triangles get 0; a duplicate gets its first copy's answer. What the bake gives a
+// shell per crossing instead of pairing crossings (BakeSettings::open_surfaces).
+std::vector<uint8_t> openTriangles(const libtrace::Mesh& mesh);
 
 }  // namespace libbake

@@ -8,6 +8,11 @@
 // `shell_thickness` on the side of the surface its normal points away from (behind a front face, in front
 // of a back face), and counting restarts after it. Any interval thinner than `shell_thickness` (a sheet
 // modelled as two coincident opposite faces) is widened to it about its middle. Overlaps are merged.
+//
+// Open pieces from topology. Where the mesh's topology says a triangle's piece has a boundary (an open
+// scan, a pot without its lid, a card), pairing its crossings would fill whatever the ray passes between
+// them -- a pot's inside from one wall to the other. Crossings of such triangles are not counted: each is
+// a shell on its own (ShellRule::open_triangles), so only closed pieces enclose volume.
 #pragma once
 
 #include <cstdint>
@@ -23,13 +28,20 @@ struct Interval {
 };
 
 struct IntervalStats {
-    uint32_t unmatched_hits = 0;  // crossings that became thin shells
+    uint32_t unmatched_hits = 0;  // crossings that became thin shells (either rule)
+    uint32_t open_piece_hits = 0;  // of which, crossings of an open piece's triangles
     uint32_t widened = 0;         // intervals widened to the shell thickness
 };
 
+struct ShellRule {
+    float thickness = 0.0f;                   // of a shell, in the ray's units
+    const uint8_t* open_triangles = nullptr;  // per triangle, 1: its piece is open (openTriangles); null:
+                                              // every crossing is counted
+};
+
 // `hits` sorted and merged (libtrace::Scene::allHits). Appends to `out` after clearing it.
-void windingIntervals(const std::vector<libtrace::Hit>& hits, float shell_thickness,
-                      std::vector<Interval>& out, IntervalStats& stats);
+void windingIntervals(const std::vector<libtrace::Hit>& hits, const ShellRule& shell, std::vector<Interval>& out,
+                      IntervalStats& stats);
 
 // Reduces `intervals` to at most `max_intervals` by closing the smallest gaps between neighbours, so the
 // first entry and the last exit -- what the silhouette and the outside surfaces depend on -- are kept.

@@ -277,10 +277,13 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
         {"rule", "thin-shell"},
         {"thickness", r.shell_thickness},
         {"thickness_texels", s.shell_thickness},
+        {"decided_by", s.open_surfaces == OpenSurfaces::Rays ? "rays" : "topology"},
+        {"open_triangles", r.open_triangles},
         {"description",
          "a crossing the winding counter cannot pair (a back face met from outside, or the crossing that "
-         "opens an "
-         "interval still open where the ray leaves) becomes a solid shell of `thickness` behind the surface; "
+         "opens an interval still open where the ray leaves) becomes a solid shell of `thickness` behind the "
+         "surface; with `decided_by` topology, so does every crossing of the `open_triangles` (triangles of a "
+         "piece with a boundary edge), which are not counted, so only closed pieces enclose volume; "
          "intervals thinner than `thickness` are widened to it about their middle"}};
     m["frames"] = framesJson(r, src, layout);
     m["statistics"] = statisticsJson(r.primary().stats, r.times);
@@ -412,7 +415,11 @@ void describeStatistics(const Atlas& a, std::ostream& o) {
     o << "  open surfaces: rule " << get<std::string>(os, "rule", "?") << " (" << get(os, "thickness_texels", 0.0)
       << " texel shells): " << get<uint64_t>(st, "open_surface_hits", 0) << " crossings in "
       << get<uint64_t>(st, "open_surface_texels", 0) << " texels; " << get<uint64_t>(st, "widened_intervals", 0)
-      << " thin intervals widened\n";
+      << " thin intervals widened";
+    if (os.contains("decided_by"))  // manifests before 2026-12-20 have no such key (rays decided)
+        o << "; decided by " << get<std::string>(os, "decided_by", "?") << " ("
+          << get<uint64_t>(os, "open_triangles", 0) << " triangles in open pieces)";
+    o << "\n";
 }
 
 void describeOptics(const Atlas& a, std::ostream& o) {

@@ -70,7 +70,7 @@ void chooseAxes(int primary, const BakeSettings& s, AxesChoice& c) {
 }
 
 // One trial bake along `axis` at `res`: coverage and depth complexity, no surface data.
-AxisProbe probeAxis(const libtrace::Scene& scene, int axis, int res, float shell, size_t cap_intervals,
+AxisProbe probeAxis(const libtrace::Scene& scene, int axis, int res, const ShellRule& shell, size_t cap_intervals,
                     const BakeSettings& s) {
     const glm::ivec3 uvw = uvwAxes(Axis(axis));
     std::atomic<uint64_t> truncated{0}, covered{0}, boundaries{0};
@@ -125,7 +125,7 @@ int pickAxis(const std::vector<AxisProbe>& probes) {
     return best->axis;
 }
 
-int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, float shell, size_t cap_intervals,
+int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, const ShellRule& shell, size_t cap_intervals,
                std::vector<AxisProbe>& probes) {
     if (s.axis) return *s.axis;
     const int pres = std::min(s.resolution, std::max(8, s.probe_resolution));
@@ -149,7 +149,7 @@ std::vector<int> probeFrames(int frame_count) {
 // not its rest pose. The mesh and scene are back at frame 0 afterwards.
 int chooseAxisOverFrames(std::unique_ptr<libtrace::Scene>& scene, libtrace::Mesh& moving, const libtrace::Mesh& first,
                          int frame_count, const std::function<void(int, libtrace::Mesh&)>& pose,
-                         const libtrace::Placement& placement, const BakeSettings& s, float shell,
+                         const libtrace::Placement& placement, const BakeSettings& s, const ShellRule& shell,
                          size_t cap_intervals, std::vector<AxisProbe>& probes) {
     if (s.axis || frame_count < 2) return chooseAxis(*scene, s, shell, cap_intervals, probes);
     const int pres = std::min(s.resolution, std::max(8, s.probe_resolution));

@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "libbake/topology.h"
 #include "stages.h"
 
 namespace libbake {
@@ -133,7 +134,12 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     result.times.volume_seconds = secondsSince(stage);
 
     stage = std::chrono::steady_clock::now();
-    const float shell = result.shell_thickness = s.shell_thickness / float(res);
+    const float thickness = result.shell_thickness = s.shell_thickness / float(res);
+    // Open pieces from the mesh's topology (the same for every frame: poses move vertices, not edges).
+    std::vector<uint8_t> open_triangles;
+    if (s.open_surfaces == OpenSurfaces::Topology) open_triangles = openTriangles(first);
+    result.open_triangles = uint64_t(std::count(open_triangles.begin(), open_triangles.end(), uint8_t(1)));
+    const ShellRule shell{thickness, result.open_triangles ? open_triangles.data() : nullptr};
     auto scene = std::make_unique<libtrace::Scene>(mesh, result.volume.placement(), frame_count > 1 && s.refit);
     result.times.bvh_seconds = secondsSince(stage);
     result.times.degenerate_triangles = scene->stats().degenerate_triangles;
@@ -174,7 +180,7 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
         traceAxes(*scene, k, frame_count, tile_count, s, result.axes_choice.axes, work);
         // The shell can put a layer up to its thickness behind an open surface; the texel covers a surface
         // met between two rays' centres.
-        result.frame_bounds.push_back(frameBox(mesh, result.volume, 2.0 * result.volume.half_size * (shell + 1.0 / res)));
+        result.frame_bounds.push_back(frameBox(mesh, result.volume, 2.0 * result.volume.half_size * (thickness + 1.0 / res)));
     }
 
     stage = std::chrono::steady_clock::now();

@@ -113,7 +113,7 @@ class Progress {
 struct TraceSpec {
     glm::ivec3 uvw;
     int res = 0;
-    float shell = 0.0f;
+    ShellRule shell;
     bool normals = false, albedo = false;
 };
 
@@ -126,11 +126,11 @@ inline double secondsSince(std::chrono::steady_clock::time_point t0) {
 void addOrientation(const libtrace::Mesh& m, AxesChoice& c);
 void finishSurvey(AxesChoice& c);
 void chooseAxes(int primary, const BakeSettings& s, AxesChoice& c);
-int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, float shell, size_t cap_intervals,
+int chooseAxis(const libtrace::Scene& scene, const BakeSettings& s, const ShellRule& shell, size_t cap_intervals,
                std::vector<AxisProbe>& probes);
 int chooseAxisOverFrames(std::unique_ptr<libtrace::Scene>& scene, libtrace::Mesh& moving, const libtrace::Mesh& first,
                          int frame_count, const std::function<void(int, libtrace::Mesh&)>& pose,
-                         const libtrace::Placement& placement, const BakeSettings& s, float shell,
+                         const libtrace::Placement& placement, const BakeSettings& s, const ShellRule& shell,
                          size_t cap_intervals, std::vector<AxisProbe>& probes);
 
 // trace.cpp: one frame along one axis, every texel's intervals kept per tile in block order.

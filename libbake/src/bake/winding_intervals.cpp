@@ -4,16 +4,38 @@
 
 namespace libbake {
 
-void windingIntervals(const std::vector<libtrace::Hit>& hits, float h, std::vector<Interval>& out,
+
+void windingIntervals(const std::vector<libtrace::Hit>& hits, const ShellRule& rule, std::vector<Interval>& out,
                       IntervalStats& stats) {
+    const float h = rule.thickness;
     out.clear();
     size_t i = 0;
+    bool open_pieces_done = false;  // every pass runs to the last crossing: the first gives their shells
     while (i < hits.size()) {
         int count = 0;
         size_t open = 0;
         bool restarted = false;
         for (; i < hits.size(); ++i) {
             const libtrace::Hit& hit = hits[i];
+            if (rule.open_triangles && rule.open_triangles[hit.triangle]) {
+                if (!open_pieces_done) {
+                    const uint32_t k = uint32_t(i);
+                    // A sheet modelled twice, back to back (both copies open): one sheet, widened below
+                    // about its middle as the counter's coincident faces are.
+                    if (i + 1 < hits.size() && rule.open_triangles[hits[i + 1].triangle] &&
+                        hits[i + 1].front != hit.front && hits[i + 1].t - hit.t < h) {
+                        out.push_back({hit.t, hits[i + 1].t, k, k + 1});
+                        stats.unmatched_hits += 2;
+                        stats.open_piece_hits += 2;
+                        ++i;
+                        continue;
+                    }
+                    out.push_back(hit.front ? Interval{hit.t, hit.t + h, k, k} : Interval{hit.t - h, hit.t, k, k});
+                    ++stats.unmatched_hits;
+                    ++stats.open_piece_hits;
+                }
+                continue;
+            }
             if (hit.front) {
                 if (count == 0) open = i;
                 ++count;
@@ -25,6 +47,7 @@ void windingIntervals(const std::vector<libtrace::Hit>& hits, float h, std::vect
                 out.push_back({hits[open].t, hit.t, uint32_t(open), uint32_t(i)});
             }
         }
+        open_pieces_done = true;
         if (count > 0) {
             // Still inside when the ray leaves: the crossing that opened the interval has no partner.
             // Make it a shell (the solid lies just behind a front face) and count again after it.

@@ -83,8 +83,10 @@ void halfEdgeFigures(const std::vector<glm::uvec3>& tris, uint64_t vertex_count,
 }
 
 // The triangles that span an area, once each (the first of the same three corners, either orientation).
+// `kept`, when given, maps every input triangle to its kept copy's index (kNone: degenerate).
+constexpr uint32_t kNone = ~0u;
 std::vector<glm::uvec3> distinctTriangles(const std::vector<glm::uvec3>& triangles, const std::vector<uint32_t>& id,
-                                          Topology& t) {
+                                          Topology& t, std::vector<uint32_t>* kept = nullptr) {
     std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> keys;  // sorted corners, index
     keys.reserve(triangles.size());
     for (uint32_t k = 0; k < triangles.size(); ++k) {
@@ -98,21 +100,36 @@ std::vector<glm::uvec3> distinctTriangles(const std::vector<glm::uvec3>& triangl
         keys.push_back({key, k});
     }
     tbb::parallel_sort(keys.begin(), keys.end());
-    std::vector<char> keep(triangles.size(), 0);
+    std::vector<uint32_t> first(triangles.size(), kNone);  // input index -> the input index kept for it
     for (size_t i = 0; i < keys.size(); ++i) {
-        if (i > 0 && keys[i].first == keys[i - 1].first) ++t.duplicate_triangles;
-        else keep[keys[i].second] = 1;
+        if (i > 0 && keys[i].first == keys[i - 1].first) {
+            ++t.duplicate_triangles;
+            first[keys[i].second] = first[keys[i - 1].second];
+        } else {
+            first[keys[i].second] = keys[i].second;
+        }
     }
     std::vector<glm::uvec3> out;
     out.reserve(keys.size() - t.duplicate_triangles);
-    for (uint32_t k = 0; k < triangles.size(); ++k)
-        if (keep[k]) out.push_back(glm::uvec3(id[triangles[k].x], id[triangles[k].y], id[triangles[k].z]));
+    std::vector<uint32_t> slot(kept ? triangles.size() : 0, kNone);
+    for (uint32_t k = 0; k < triangles.size(); ++k) {
+        if (first[k] != k) continue;
+        if (kept) slot[k] = uint32_t(out.size());
+        out.push_back(glm::uvec3(id[triangles[k].x], id[triangles[k].y], id[triangles[k].z]));
+    }
+    if (kept) {
+        kept->assign(triangles.size(), kNone);
+        for (uint32_t k = 0; k < triangles.size(); ++k)
+            if (first[k] != kNone) (*kept)[k] = slot[first[k]];
+    }
     return out;
 }
 
 // Edges from the triangles' half-edges sorted by edge: how many triangles use each, whether they run it
-// opposite ways, and the pieces the triangles form through them.
-void edgeFigures(const std::vector<glm::uvec3>& tris, const std::vector<glm::dvec3>& p, Topology& t) {
+// opposite ways, and the pieces the triangles form through them. `piece_open`, when given, gets per
+// triangle whether its piece has a boundary edge.
+void edgeFigures(const std::vector<glm::uvec3>& tris, const std::vector<glm::dvec3>& p, Topology& t,
+                 std::vector<uint8_t>* piece_open = nullptr) {
     struct Half {
         uint64_t edge;
         uint32_t tri, forward;
@@ -165,6 +182,10 @@ void edgeFigures(const std::vector<glm::uvec3>& tris, const std::vector<glm::dve
         t.inward_components += !root_open[k] && volume[k] < 0.0;
         t.signed_volume += volume[k] / 6.0;
     }
+    if (piece_open) {
+        piece_open->resize(tris.size());
+        for (uint32_t k = 0; k < tris.size(); ++k) (*piece_open)[k] = uint8_t(root_open[pieces.find(k)]);
+    }
 }
 
 }  // namespace
@@ -186,6 +207,20 @@ Topology topologyOf(const libtrace::Mesh& mesh) {
     t.non_manifold_vertices = half_edge.non_manifold_vertices;
     t.faces_not_in_half_edges = half_edge.faces_not_in_half_edges;
     return t;
+}
+
+std::vector<uint8_t> openTriangles(const libtrace::Mesh& mesh) {
+    Topology t;
+    std::vector<glm::dvec3> positions;
+    const std::vector<uint32_t> id = weld(mesh.positions, positions);
+    std::vector<uint32_t> kept;
+    const std::vector<glm::uvec3> tris = distinctTriangles(mesh.triangles, id, t, &kept);
+    std::vector<uint8_t> piece_open;
+    edgeFigures(tris, positions, t, &piece_open);
+    std::vector<uint8_t> out(mesh.triangles.size(), 0);
+    for (size_t k = 0; k < out.size(); ++k)
+        if (kept[k] != kNone) out[k] = piece_open[kept[k]];
+    return out;
 }
 
 nlohmann::json Topology::toJson() const {

@@ -140,6 +140,14 @@ std::vector<BakeOption> makeTable() {
             j.settings.shell_thickness = float(v.number);
         },
         [](const BakeJob& j) { return json(j.settings.shell_thickness); });
+    add(choices(row("open-surfaces", OptionKind::Choice, "R",
+                    "Which crossings become shells: topology (every crossing of a piece with a boundary edge, "
+                    "and those the winding counter cannot pair) or rays (only the latter)"),
+                {"topology", "rays"}),
+        [](BakeJob& j, const OptionValue& v) {
+            j.settings.open_surfaces = v.text == "rays" ? OpenSurfaces::Rays : OpenSurfaces::Topology;
+        },
+        [](const BakeJob& j) { return json(j.settings.open_surfaces == OpenSurfaces::Rays ? "rays" : "topology"); });
     add(ranged(row("padding", OptionKind::Int, "P", "Empty texels between the bounding sphere and the cube faces"), 1, 8192),
         [](BakeJob& j, const OptionValue& v) { j.settings.padding_texels = int(v.number); },
         [](const BakeJob& j) { return json(j.settings.padding_texels); });
