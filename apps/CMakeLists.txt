@@ -8,6 +8,7 @@ add_library(impostor_cli STATIC
     impostor/cmd_preview.cpp
     impostor/cmd_verify.cpp
     impostor/cmd_batch.cpp
+    impostor/cmd_lod.cpp
     impostor/view_options.cpp
 )
 target_include_directories(impostor_cli PUBLIC impostor)

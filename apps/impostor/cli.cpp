@@ -23,6 +23,7 @@ int run(int argc, char** argv) {
     auto preview = impostor::addPreviewCommand(app, global);
     auto verify = impostor::addVerifyCommand(app, global);
     auto batch = impostor::addBatchCommand(app, global);
+    auto lod = impostor::addLodCommand(app, global);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -43,6 +44,7 @@ int run(int argc, char** argv) {
             if (sub->get_name() == "preview") return preview();
             if (sub->get_name() == "verify") return verify();
             if (sub->get_name() == "batch") return batch();
+            if (sub->get_name() == "lod") return lod();
         }
     } catch (const libbake::Error& e) {
         std::fprintf(stderr, "impostor: error: %s\n", e.describe().c_str());

@@ -17,6 +17,7 @@ std::function<int()> addInfoCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addBatchCommand(CLI::App& app, GlobalOptions& global);
+std::function<int()> addLodCommand(CLI::App& app, GlobalOptions& global);
 
 // A one-line progress bar on stderr when it is a terminal and not --quiet; silent otherwise.
 class ProgressBar {

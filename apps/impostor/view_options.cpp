@@ -95,6 +95,10 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
                    "impostor covers few pixels; at verify's sizes a voxel is wider than a pixel and nothing "
                    "changes); 0: every voxel, the exact march (0 to 64)")
         ->capture_default_str();
+    cmd.add_flag("--lod-on-shells", lod_on_shells,
+                 "Keep --lod-pixels and --lod-linear-pixels on atlases whose open pieces are 1-texel shells "
+                 "(open_surfaces.open_triangles > 0), which they otherwise walk to voxels: faster crowds that "
+                 "step over the shells at small sizes");
     cmd.add_option("--filter", filter,
                    "Layer texture filtering: nearest, bilinear (the GPU's, across silhouettes too), smooth "
                    "(bilinear only where the 2 x 2 texels hold the same layers), or auto: smooth for "
@@ -224,6 +228,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.lod_pixels = float(lod_pixels);
     r.fetch_budget = fetch_budget;
     r.lod_linear_pixels = float(lod_linear_pixels);
+    r.lod_on_shells = lod_on_shells;
     r.proxy = proxy == "sphere" ? libpreview::Proxy::Sphere : libpreview::Proxy::Box;
     r.occlusion = occlusion == "on";
     libtrace::Lighting& li = r.lighting;

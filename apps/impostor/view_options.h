@@ -28,6 +28,7 @@ struct ViewOptions {
     int linear_steps = 16, binary_steps = 8;
     int fetch_budget = 0;     // hierarchical march: fetches per pixel before the fallback (0: none)
     double lod_pixels = 0.5;
+    bool lod_on_shells = false;
     double lod_linear_pixels = 16.0;  // hierarchical march: the linear march below this many pixels across
     std::string proxy = "box";        // what each quad covers: the frame's box or the bounding sphere
     std::string occlusion = "on";     // the occluder balls' depth pre-pass

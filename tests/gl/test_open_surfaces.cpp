@@ -25,9 +25,11 @@ struct Worst {
     double iou = 1.0, p95 = 0.0;
 };
 
-// `mesh` baked at the defaults but `res` and `rule`, verified from `views` (empty: the 28 defaults) at 128².
+// `mesh` baked at the defaults but `res` and `rule`, verified from `views` (empty: the 28 defaults) at
+// `size`².
 Worst bakeAndVerify(const libtrace::Mesh& mesh, OpenSurfaces rule, int res,
-                    const std::vector<ViewDirection>& views = {}) {
+                    const std::vector<ViewDirection>& views = {}, int size = 128,
+                    const libpreview::RenderOptions& ro = {}) {
     const fs::path dir = fs::temp_directory_path() / ("impostor-open-" + std::to_string(getpid()));
     BakeSettings s;
     s.resolution = res;
@@ -41,7 +43,8 @@ Worst bakeAndVerify(const libtrace::Mesh& mesh, OpenSurfaces rule, int res,
     libpreview::ImpostorRenderer renderer(dir.string());
     libpreview::VerifyOptions vo;
     vo.views = views;
-    vo.rig.width = vo.rig.height = 128;
+    vo.rig.width = vo.rig.height = size;
+    vo.render = ro;
     LoadedMesh lm;
     lm.mesh = mesh;
     Worst w;
@@ -72,4 +75,22 @@ TEST(OpenSurfaces, ThePotsInsideShowsThroughTheRingAroundItsLid) {
     std::printf("pot, 28 views: IoU min %.4f, depth p95 max %.4f R\n", all.iou, all.p95);
     EXPECT_GE(all.iou, 0.98);
     EXPECT_LE(all.p95, 0.05);
+}
+
+TEST(OpenSurfaces, SmallOnScreenTheShellsAreStillFound) {
+    // Far away the renderer's level-of-detail shortcuts (blocks tested whole, the linear far march) step
+    // over 1-texel shells; an atlas whose open pieces are shells walks to voxels instead. The pot at 16 and
+    // 32 px, 28 views, against the same atlas drawn with the shortcuts (lod_on_shells), so the test can fail.
+    const libtrace::Mesh pot = analytic::potWithLid(0.3, 0.0);
+    libpreview::RenderOptions shortcuts;
+    shortcuts.lod_on_shells = true;
+    for (int size : {16, 32}) {
+        const Worst exact = bakeAndVerify(pot, OpenSurfaces::Topology, 256, {}, size);
+        const Worst fast = bakeAndVerify(pot, OpenSurfaces::Topology, 256, {}, size, shortcuts);
+        std::printf("pot at %d px, 28 views: IoU min %.4f, depth p95 max %.4f R walking to voxels; %.4f, %.4f R "
+                    "with the shortcuts\n", size, exact.iou, exact.p95, fast.iou, fast.p95);
+        EXPECT_GE(exact.iou, 0.97);  // measured 0.987 at 16 px, 0.996 at 32
+        EXPECT_LE(exact.p95, 0.05);
+        EXPECT_GT(fast.p95 + (1.0 - fast.iou), exact.p95 + (1.0 - exact.iou));
+    }
 }

@@ -119,6 +119,9 @@ struct Atlas {
     bool has_albedo = false;
     std::vector<AtlasAxis> bakes;  // every bake axis (its axes, layers and files), the primary first
     Optics optics;
+    // Triangles of open pieces baked as 1-texel shells by topology (manifest open_surfaces.open_triangles;
+    // 0 in older manifests): a renderer's level-of-detail shortcuts step over such shells.
+    uint64_t open_shell_triangles = 0;
     std::string source_file, source_sha1;
     nlohmann::json document;
 

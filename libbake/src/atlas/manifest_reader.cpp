@@ -333,6 +333,12 @@ Atlas readAtlas(const std::string& dir) {
     readMaps(rd, m, a);
     if (a.version >= 2) readAxisBakes(rd, m, a);
     readOptics(rd, m, a);
+    // Optional (manifests before 2026-12-20 have none: their open pieces were not shells by topology).
+    if (m.contains("open_surfaces") && m["open_surfaces"].is_object()) {
+        const json& os = m["open_surfaces"];
+        if (os.contains("open_triangles") && os["open_triangles"].is_number_unsigned())
+            a.open_shell_triangles = os["open_triangles"].get<uint64_t>();
+    }
     if (m.contains("source") && m["source"].is_object()) {
         const json& src = m["source"];
         if (src.contains("file") && src["file"].is_string()) a.source_file = src["file"].get<std::string>();

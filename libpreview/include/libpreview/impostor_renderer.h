@@ -68,6 +68,11 @@ struct RenderOptions {
     // are drawn in a second draw by the linear variant, two steps per pixel of the sphere's diameter (4 to 64),
     // instead of the pyramid walk. 0: never.
     float lod_linear_pixels = 16.0f;
+    // Both shortcuts above step over 1-texel shells, which atlases whose open pieces are shells by topology
+    // hold (libbake::Atlas::open_shell_triangles): such atlases walk to voxels unless this is set (measured,
+    // 28 views: grass-trees-tall at 16 px IoU 0.81 with the shortcuts, 0.96 without; a ring of 20 000 of
+    // them 4-5 s against 12-14 s on llvmpipe).
+    bool lod_on_shells = false;
     Proxy proxy = Proxy::Box;
     // Occlusion culling (opaque and reflective, several instances, no fetch budget): a depth pre-pass draws
     // each instance's occluder ball (a ball inside its frame's solid, libbake::innerBall) and an impostor

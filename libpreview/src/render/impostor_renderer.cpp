@@ -434,7 +434,10 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     v.union_level = gl_->union_grid[int(o.filter)] ? gl_->union_level : 99;
     v.union_size = gl_->union_size;
     v.count_fetches = o.count_fetches;
-    v.lod_pixels = std::max(0.0f, o.lod_pixels);
+    // Open pieces are 1-texel shells (open_shell_triangles): a block tested as one segment passes between
+    // them, so their view rays walk to voxels (measured on the Utah teapot at 32 px: depth p95 1.08 R with
+    // lod_pixels 0.5, 0.013 R without).
+    v.lod_pixels = atlas_.open_shell_triangles > 0 && !o.lod_on_shells ? 0.0f : std::max(0.0f, o.lod_pixels);
     v.fetch_budget = std::max(0, o.fetch_budget);
     v.near_plane = float(cam.near_plane);
     v.occlusion = occlude;
@@ -544,7 +547,10 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     // (far away) go after the others, each group front to back, and are drawn by the far variant.
     std::vector<const Instance*> order = frontToBack(instances, atlas_.center, cam.eye);
     size_t near_count = order.size();
-    if (o.march == March::Hierarchical && o.lod_linear_pixels > 0.0f) {
+    // Not for open pieces' shells, which the linear steps pass between (the teapot at 16 px: IoU 0.79,
+    // 0.96 walking to voxels).
+    if (o.march == March::Hierarchical && o.lod_linear_pixels > 0.0f &&
+        (atlas_.open_shell_triangles == 0 || o.lod_on_shells)) {
         auto near = std::stable_partition(order.begin(), order.end(), [&](const Instance* in) {
             return !(sphereScreenPixels(cam, in->model, atlas_.center, atlas_.radius) <= o.lod_linear_pixels);
         });

@@ -124,6 +124,7 @@ nlohmann::json verifyReport(const VerifyResult& r, const VerifyOptions& o, const
                         {"lod_pixels", ro.lod_pixels},
                         {"fetch_budget", ro.fetch_budget},
                         {"lod_linear_pixels", ro.lod_linear_pixels},
+                        {"lod_on_shells", ro.lod_on_shells},
                         {"filter", filterName(ro.filter)},
                         {"mode", libtrace::shadingModeName(li.mode)},
                         {"normal_lod", int(ro.normal_lod)},

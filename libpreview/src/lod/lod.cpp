@@ -1,0 +1,264 @@
+#include "libpreview/lod.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "libbake/atlas.h"
+#include "libbake/atomic_write.h"
+#include "libbake/bake_job.h"
+#include "libbake/error.h"
+#include "libbake/frames.h"
+#include "libbake/gltf_writer.h"
+#include "libbake/load_mesh.h"
+#include "libbake/system.h"
+#include "libbake/volume.h"
+#include "libpreview/impostor_renderer.h"
+#include "libpreview/mesh_renderer.h"
+#include "libpreview/verify_atlas.h"
+
+namespace libpreview {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// One candidate level: the mesh, a decimated mesh, or the impostor.
+struct Candidate {
+    std::string kind;  // "mesh", "decimated", "impostor"
+    std::string file;  // relative to the output folder (the mesh: the input path as given)
+    double ratio = 1.0;
+    libtrace::Mesh mesh;  // meshes: as read back from their file
+    uint64_t triangles = 0, gpu_bytes = 0;
+    std::string note;  // the decimater's, when it skipped something
+    json figures = json::object(), frame_ms = json::object();
+    std::vector<char> meets;  // per screen size
+};
+
+// What a mesh takes on the GPU as a renderer uploads it: its vertex attributes as floats, 32-bit indices,
+// and RGBA8 textures with a full mip chain (4/3).
+uint64_t meshGpuBytes(const libtrace::Mesh& m) {
+    const uint64_t per_vertex = 12 + (m.normals.empty() ? 0 : 12) + (m.uv0.empty() ? 0 : 8) + (m.uv1.empty() ? 0 : 8) +
+                                (m.colors.empty() ? 0 : 16);
+    uint64_t bytes = per_vertex * m.positions.size() + 12 * m.triangles.size();
+    for (const libtrace::Texture& t : m.textures) bytes += uint64_t(t.width) * uint64_t(t.height) * 4 * 4 / 3;
+    return bytes;
+}
+
+struct Worst {
+    double iou = 1.0, p95 = 0.0, normal = 0.0, albedo = 100.0;
+};
+
+Worst worstOf(const VerifyResult& r) {
+    Worst w;
+    for (const libbake::ViewMetrics& m : r.views) {
+        w.iou = std::min(w.iou, m.iou);
+        w.p95 = std::max(w.p95, m.depth_error_p95);
+        w.normal = std::max(w.normal, m.normal_error_median_deg);
+        w.albedo = std::min(w.albedo, m.albedo_psnr_db);
+    }
+    return w;
+}
+
+bool meetsTarget(const Worst& w, const libbake::BudgetTarget& t, int size) {
+    const double iou = t.iou ? *t.iou : libbake::defaultBudgetIou(size);
+    return w.iou >= iou && w.p95 <= t.depth_p95 && w.normal <= t.normal_deg && (!t.albedo_psnr || w.albedo >= *t.albedo_psnr);
+}
+
+// Median of three draws of one instance filling `size` pixels, seen from the first default corner view.
+template <typename Draw>
+double frameMs(const Draw& draw, const CameraRig& rig, const libbake::Sphere& s) {
+    const libtrace::Camera cam = rig.camera({"corner", 45.0, 35.26}, s.center, s.radius);
+    std::vector<double> ms;
+    for (int k = 0; k < 3; ++k) ms.push_back(1000.0 * draw(cam).seconds);
+    std::sort(ms.begin(), ms.end());
+    return ms[1];
+}
+
+void checkRequest(const LodRequest& q) {
+    if (q.screen_sizes.empty()) throw libbake::Error(libbake::ErrorCode::Usage, q.input, "no screen sizes given");
+    for (int s : q.screen_sizes)
+        if (s < libbake::kMinScreenSize || s > libbake::kMaxScreenSize)
+            throw libbake::Error(libbake::ErrorCode::Usage, q.input,
+                                 "a screen size must be " + std::to_string(libbake::kMinScreenSize) + " to " +
+                                     std::to_string(libbake::kMaxScreenSize) + " pixels");
+    for (double r : q.ratios)
+        if (!(r > 0.0 && r < 1.0)) throw libbake::Error(libbake::ErrorCode::Usage, q.input, "a ratio must be above 0 and below 1");
+    if (q.impostor_resolution < 16 || q.impostor_resolution > 4096)
+        throw libbake::Error(libbake::ErrorCode::Usage, q.input, "the impostor's resolution must be 16 to 4096");
+}
+
+// The decimated candidates, each written as a .glb into `dir` and read back; levels that do not remove
+// triangles beyond the previous one are left out.
+void addDecimated(const LodRequest& q, const libtrace::Mesh& source, const fs::path& dir, std::vector<Candidate>& out) {
+    std::vector<double> ratios = q.ratios;
+    std::sort(ratios.rbegin(), ratios.rend());
+    uint64_t previous = source.triangles.size();
+    for (double ratio : ratios) {
+        libbake::DecimateOptions o = q.decimate;
+        o.target_ratio = ratio;
+        libbake::DecimateResult d = libbake::decimate(source, o);
+        if (d.triangles >= previous) continue;
+        previous = d.triangles;
+        Candidate c;
+        c.kind = "decimated";
+        c.ratio = ratio;
+        c.file = "lod_" + std::to_string(out.size()) + ".glb";
+        libbake::writeGlb(d.mesh, (dir / c.file).string(), std::string("impostor lod ") + libbake::version());
+        c.mesh = libbake::loadMesh((dir / c.file).string()).mesh;  // what a reader gets
+        c.triangles = c.mesh.triangles.size();
+        c.gpu_bytes = meshGpuBytes(c.mesh);
+        c.note = d.note;
+        out.push_back(std::move(c));
+    }
+}
+
+Candidate bakeImpostor(const LodRequest& q, const fs::path& dir) {
+    libbake::BakeJob job;
+    job.input = q.input;
+    job.output = (dir / "impostor").string();
+    job.settings.resolution = q.impostor_resolution;
+    const libbake::BakeOutcome out = libbake::bakeToAtlas(job);
+    Candidate c;
+    c.kind = "impostor";
+    c.file = "impostor";
+    c.triangles = 2;
+    c.gpu_bytes = out.manifest["bytes"]["gpu"].get<uint64_t>();
+    return c;
+}
+
+// Every candidate verified and timed at every size; the reference pictures shared between candidates.
+void measure(const LodRequest& q, const libtrace::Mesh& source, const fs::path& dir, std::vector<Candidate>& cands) {
+    libbake::LoadedMesh lm;
+    lm.mesh = source;
+    const libbake::FrameSet frames = libbake::staticFrames(std::move(lm));
+    ImpostorRenderer impostor((dir / "impostor").string());
+    const libbake::Sphere sphere{impostor.atlas().center, impostor.atlas().radius};
+    const size_t steps = q.screen_sizes.size() * cands.size();
+    size_t step = 0;
+    for (int size : q.screen_sizes) {
+        VerifyOptions vo;
+        if (q.views > 0) vo.views = libbake::evenViews(q.views);
+        vo.rig.width = vo.rig.height = size;
+        ReferenceCache cache;
+        vo.references = &cache;
+        const std::string key = std::to_string(size);
+        for (Candidate& c : cands) {
+            if (q.progress && !q.progress(c.kind + " " + c.file + " at " + key + " px", double(step++) / double(steps)))
+                throw libbake::Error(libbake::ErrorCode::Cancelled, q.input, "cancelled");
+            RenderOptions ro;
+            const Worst w = c.kind == "impostor" ? worstOf(verifyAtlas(impostor, frames, vo))
+                            : c.kind == "mesh"   ? Worst{}
+                                                 : worstOf(verifyMeshes(source, c.mesh, c.file, vo));
+            const bool ok = meetsTarget(w, q.target, size);
+            c.meets.push_back(ok);
+            c.figures[key] = {{"iou_min", w.iou}, {"depth_error_p95_max", w.p95}, {"normal_error_median_deg_max", w.normal},
+                              {"albedo_psnr_min", w.albedo}, {"meets_target", ok}};
+            if (c.kind == "impostor") {
+                c.frame_ms[key] = frameMs([&](const libtrace::Camera& cam) { return impostor.render(cam, {Instance{}}, ro); },
+                                          vo.rig, sphere);
+            } else {
+                MeshRenderer mr(c.mesh, sphere.center);
+                c.frame_ms[key] = frameMs([&](const libtrace::Camera& cam) { return mr.render(cam, {Instance{}}, ro); },
+                                          vo.rig, sphere);
+            }
+        }
+    }
+}
+
+json candidateJson(const Candidate& c) {
+    json j = {{"kind", c.kind}, {"file", c.file}, {"triangles", c.triangles}, {"gpu_bytes", c.gpu_bytes},
+              {"figures", c.figures}, {"frame_ms", c.frame_ms}};
+    if (c.kind == "decimated") j["ratio"] = c.ratio;
+    if (!c.note.empty()) j["note"] = c.note;
+    return j;
+}
+
+// The levels: at each size (largest first) the cheapest candidate that meets the target -- by triangles
+// (candidates are ordered so: the impostor's quad, the decimated meshes, the mesh) or by the frame time
+// measured there; the mesh always meets it. A level is drawn at and below its `screen_size` (the largest
+// size it was chosen at) down to the next level's; the mesh, level 0, above the first threshold.
+json levelsJson(const std::vector<int>& sizes, const std::vector<Candidate>& cands, LodCost cost, json& choice) {
+    json levels = json::array();
+    json mesh = candidateJson(cands.back());
+    mesh["screen_size"] = libbake::kMaxScreenSize;
+    mesh["fade_band"] = 0;
+    levels.push_back(mesh);
+    int last = int(cands.size()) - 1;
+    for (size_t s = 0; s < sizes.size(); ++s) {
+        const std::string key = std::to_string(sizes[s]);
+        std::vector<int> order(cands.size());
+        for (size_t k = 0; k < cands.size(); ++k) order[k] = int(k);
+        if (cost == LodCost::FrameTime)
+            std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+                return cands[size_t(a)].frame_ms[key].get<double>() < cands[size_t(b)].frame_ms[key].get<double>();
+            });
+        int pick = int(cands.size()) - 1;
+        for (int k : order)
+            if (cands[size_t(k)].meets[s]) {
+                pick = k;
+                break;
+            }
+        choice[key] = cands[size_t(pick)].file;
+        if (pick == last) continue;
+        last = pick;
+        json l = candidateJson(cands[size_t(pick)]);
+        l["screen_size"] = sizes[s];
+        l["fade_band"] = std::max(1, int(std::lround(0.1 * sizes[s])));
+        levels.push_back(l);
+    }
+    return levels;
+}
+
+}  // namespace
+
+nlohmann::json buildLod(const LodRequest& q) {
+    checkRequest(q);
+    const libbake::LoadedMesh loaded = libbake::loadMesh(q.input);
+    std::vector<int> sizes = q.screen_sizes;
+    std::sort(sizes.rbegin(), sizes.rend());
+    sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+    json report;
+    libbake::writeFolderAtomically(q.output, [&](const fs::path& dir) {
+        std::vector<Candidate> cands;
+        cands.push_back(bakeImpostor(q, dir));
+        addDecimated(q, loaded.mesh, dir, cands);
+        std::sort(cands.begin() + 1, cands.end(), [](const Candidate& a, const Candidate& b) { return a.triangles < b.triangles; });
+        Candidate source;
+        source.kind = "mesh";
+        source.file = q.input;
+        source.mesh = loaded.mesh;
+        source.triangles = loaded.mesh.triangles.size();
+        source.gpu_bytes = meshGpuBytes(loaded.mesh);
+        cands.push_back(std::move(source));
+        LodRequest sorted = q;
+        sorted.screen_sizes = sizes;
+        measure(sorted, loaded.mesh, dir, cands);
+        json choice = json::object();
+        report = {{"version", 1},
+                  {"generator", std::string("impostor ") + libbake::version()},
+                  {"source", {{"file", q.input}, {"triangles", loaded.mesh.triangles.size()},
+                              {"gpu_bytes", meshGpuBytes(loaded.mesh)}}},
+                  {"target", libbake::targetJson(q.target)},
+                  {"screen_sizes", sizes},
+                  {"views", q.views > 0 ? q.views : int(libbake::defaultViews().size())},
+                  {"rule", "at each screen size (pixels of the bounding sphere's height, as bake --screen-size and "
+                           "verify --size count them) the cheapest candidate meeting the target on every view, by "
+                           "`cost`: triangles (the impostor's quad, then the decimated meshes, then the mesh) or "
+                           "the llvmpipe frame time of one instance measured there; level 0 is the mesh; a level "
+                           "is drawn at and below its screen_size down to the next level's, cross-faded over "
+                           "fade_band pixels below its threshold"},
+                  {"cost", q.cost == LodCost::FrameTime ? "frame-time" : "triangles"},
+                  {"levels", levelsJson(sizes, cands, q.cost, choice)},
+                  {"choice", choice},
+                  {"candidates", json::array()}};
+        for (const Candidate& c : cands) report["candidates"].push_back(candidateJson(c));
+        std::ofstream(dir / "lod.json") << report.dump(2) << "\n";
+    });
+    return report;
+}
+
+}  // namespace libpreview
