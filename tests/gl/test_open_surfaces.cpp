@@ -47,13 +47,9 @@ Worst bakeAndVerify(const libtrace::Mesh& mesh, OpenSurfaces rule, int res,
     vo.render = ro;
     LoadedMesh lm;
     lm.mesh = mesh;
-    Worst w;
-    for (const ViewMetrics& m : libpreview::verifyAtlas(renderer, staticFrames(std::move(lm)), vo).views) {
-        w.iou = std::min(w.iou, m.iou);
-        w.p95 = std::max(w.p95, m.depth_error_p95);
-    }
+    const WorstCase c = worstCase(libpreview::verifyAtlas(renderer, staticFrames(std::move(lm)), vo).views);
     fs::remove_all(dir);
-    return w;
+    return {c.iou_min, c.depth_error_p95_max};
 }
 
 }  // namespace

@@ -53,6 +53,16 @@ struct Thresholds {  // each one checked only when set
     std::optional<double> min_color_psnr;  // applies to color_psnr_db (the modes' colour error)
 };
 
+// The worst case over views (the report's `summary`): the lowest IoU and PSNRs, the highest errors, and
+// the fetches' mean over views and most.
+struct WorstCase {
+    double iou_min = 1.0, depth_error_median_max = 0.0, depth_error_p95_max = 0.0, normal_error_median_deg_max = 0.0;
+    double albedo_psnr_min = 100.0, color_psnr_min = 100.0, image_psnr_min = 100.0;
+    double fetches_mean = 0.0;
+    uint32_t fetches_max = 0;
+};
+WorstCase worstCase(const std::vector<ViewMetrics>& views);
+
 // The JSON report: per view, a `summary` with the worst case over views, the thresholds and `pass`.
 nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const Thresholds& thresholds,
                                   bool& pass);

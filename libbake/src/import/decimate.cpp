@@ -87,6 +87,84 @@ struct OutputVertices {
     }
 };
 
+// The source's triangles in OpenMesh's half-edge structure, on welded vertices (seams locked); the
+// triangles it refuses are listed instead, by source index.
+struct Structure {
+    HalfEdgeMesh m;
+    OpenMesh::VPropHandleT<uint32_t> vid;   // welded id of each vertex
+    OpenMesh::FPropHandleT<uint32_t> fsrc;  // source triangle of each face
+    std::vector<uint32_t> unstructured;
+};
+
+void buildStructure(const libtrace::Mesh& src, const std::vector<uint32_t>& id, const std::vector<uint32_t>& first,
+                    const std::vector<char>& seam, Structure& st, DecimateResult& r) {
+    HalfEdgeMesh& m = st.m;
+    m.reserve(first.size(), src.triangles.size() * 3 / 2, src.triangles.size());
+    m.add_property(st.vid);
+    m.add_property(st.fsrc);
+    std::vector<HalfEdgeMesh::VertexHandle> vh(first.size());
+    for (uint32_t i = 0; i < first.size(); ++i) {
+        const glm::dvec3& p = src.positions[first[i]];
+        vh[i] = m.add_vertex(HalfEdgeMesh::Point(p.x, p.y, p.z));
+        m.property(st.vid, vh[i]) = i;
+        if (seam[i]) {
+            m.status(vh[i]).set_locked(true);
+            ++r.locked_seam_vertices;
+        }
+    }
+    for (uint32_t k = 0; k < src.triangles.size(); ++k) {
+        const glm::uvec3 t(id[src.triangles[k].x], id[src.triangles[k].y], id[src.triangles[k].z]);
+        if (t.x == t.y || t.y == t.z || t.x == t.z) continue;  // no area between welded corners: dropped
+        const auto f = m.add_face(vh[t.x], vh[t.y], vh[t.z]);
+        if (f.is_valid()) m.property(st.fsrc, f) = k;
+        else st.unstructured.push_back(k);
+    }
+    r.kept_unstructured = st.unstructured.size();
+    m.update_face_normals();
+}
+
+// Collapses until `want` faces remain or the bounds refuse every collapse left; how many were made.
+uint64_t collapse(HalfEdgeMesh& m, const DecimateOptions& o, size_t want) {
+    OpenMesh::Decimater::DecimaterT<HalfEdgeMesh> dec(m);
+    OpenMesh::Decimater::ModQuadricT<HalfEdgeMesh>::Handle quadric;
+    dec.add(quadric);
+    OpenMesh::Decimater::ModNormalDeviationT<HalfEdgeMesh>::Handle normal;
+    if (o.max_normal_deviation_deg > 0.0) {
+        dec.add(normal);
+        dec.module(normal).set_normal_deviation(float(o.max_normal_deviation_deg));
+    }
+    OpenMesh::Decimater::ModHausdorffT<HalfEdgeMesh>::Handle hausdorff;
+    if (o.max_hausdorff > 0.0) {
+        dec.add(hausdorff);
+        dec.module(hausdorff).set_tolerance(float(o.max_hausdorff));
+    }
+    if (!dec.initialize()) throw Error(ErrorCode::Internal, "", "OpenMesh's decimater did not initialise");
+    const uint64_t n = m.n_faces() > want ? dec.decimate_to_faces(0, want) : 0;
+    m.garbage_collection();
+    return n;
+}
+
+// What is left of the structure and the triangles it refused, as a mesh with the source's attributes.
+void assemble(const libtrace::Mesh& src, const std::vector<uint32_t>& id, const std::vector<uint32_t>& first,
+              const Structure& st, DecimateResult& r) {
+    OutputVertices out{src, first, r.mesh, std::vector<uint32_t>(first.size(), ~0u)};
+    const bool materials = !src.triangle_material.empty();
+    for (const auto& f : st.m.faces()) {
+        glm::uvec3 t;
+        int c = 0;
+        for (const auto& v : f.vertices()) t[c++] = out(st.m.property(st.vid, v));
+        r.mesh.triangles.push_back(t);
+        if (materials) r.mesh.triangle_material.push_back(src.triangle_material[st.m.property(st.fsrc, f)]);
+    }
+    for (uint32_t k : st.unstructured) {
+        r.mesh.triangles.push_back({out(id[src.triangles[k].x]), out(id[src.triangles[k].y]), out(id[src.triangles[k].z])});
+        if (materials) r.mesh.triangle_material.push_back(src.triangle_material[k]);
+    }
+    r.mesh.materials = src.materials;
+    r.mesh.textures = src.textures;
+    r.triangles = r.mesh.triangles.size();
+}
+
 }  // namespace
 
 DecimateResult decimate(const libtrace::Mesh& src, const DecimateOptions& o) {
@@ -104,82 +182,21 @@ DecimateResult decimate(const libtrace::Mesh& src, const DecimateOptions& o) {
     r.source_triangles = src.triangles.size();
     std::vector<uint32_t> first;
     const std::vector<uint32_t> id = weldEqual(src, first);
-    const std::vector<char> seam = seamIds(src, first);
-
-    HalfEdgeMesh m;
-    m.reserve(first.size(), src.triangles.size() * 3 / 2, src.triangles.size());
-    OpenMesh::VPropHandleT<uint32_t> vid;
-    OpenMesh::FPropHandleT<uint32_t> fsrc;
-    m.add_property(vid);
-    m.add_property(fsrc);
-    std::vector<HalfEdgeMesh::VertexHandle> vh(first.size());
-    for (uint32_t i = 0; i < first.size(); ++i) {
-        const glm::dvec3& p = src.positions[first[i]];
-        vh[i] = m.add_vertex(HalfEdgeMesh::Point(p.x, p.y, p.z));
-        m.property(vid, vh[i]) = i;
-        if (seam[i]) {
-            m.status(vh[i]).set_locked(true);
-            ++r.locked_seam_vertices;
-        }
-    }
-    std::vector<uint32_t> unstructured;  // source triangles the structure refused
-    for (uint32_t k = 0; k < src.triangles.size(); ++k) {
-        const glm::uvec3 t(id[src.triangles[k].x], id[src.triangles[k].y], id[src.triangles[k].z]);
-        if (t.x == t.y || t.y == t.z || t.x == t.z) continue;  // no area between welded corners: dropped
-        const auto f = m.add_face(vh[t.x], vh[t.y], vh[t.z]);
-        if (f.is_valid()) m.property(fsrc, f) = k;
-        else unstructured.push_back(k);
-    }
-    r.kept_unstructured = unstructured.size();
-    const size_t structured = m.n_faces();
-    m.update_face_normals();
-
-    OpenMesh::Decimater::DecimaterT<HalfEdgeMesh> dec(m);
-    OpenMesh::Decimater::ModQuadricT<HalfEdgeMesh>::Handle quadric;
-    dec.add(quadric);
-    OpenMesh::Decimater::ModNormalDeviationT<HalfEdgeMesh>::Handle normal;
-    if (o.max_normal_deviation_deg > 0.0) {
-        dec.add(normal);
-        dec.module(normal).set_normal_deviation(float(o.max_normal_deviation_deg));
-    }
-    OpenMesh::Decimater::ModHausdorffT<HalfEdgeMesh>::Handle hausdorff;
-    if (o.max_hausdorff > 0.0) {
-        dec.add(hausdorff);
-        dec.module(hausdorff).set_tolerance(float(o.max_hausdorff));
-    }
+    Structure st;
+    buildStructure(src, id, first, seamIds(src, first), st, r);
     const size_t want_total = size_t(std::ceil(o.target_ratio * double(src.triangles.size())));
-    const size_t want = want_total > unstructured.size() ? want_total - unstructured.size() : 0;
-    if (!dec.initialize()) throw Error(ErrorCode::Internal, "", "OpenMesh's decimater did not initialise");
-    r.collapses = structured > want ? dec.decimate_to_faces(0, want) : 0;
-    m.garbage_collection();
-
-    OutputVertices out{src, first, r.mesh, std::vector<uint32_t>(first.size(), ~0u)};
-    const bool materials = !src.triangle_material.empty();
-    for (const auto& f : m.faces()) {
-        glm::uvec3 t;
-        int c = 0;
-        for (const auto& v : f.vertices()) t[c++] = out(m.property(vid, v));
-        r.mesh.triangles.push_back(t);
-        if (materials) r.mesh.triangle_material.push_back(src.triangle_material[m.property(fsrc, f)]);
-    }
-    for (uint32_t k : unstructured) {
-        r.mesh.triangles.push_back({out(id[src.triangles[k].x]), out(id[src.triangles[k].y]), out(id[src.triangles[k].z])});
-        if (materials) r.mesh.triangle_material.push_back(src.triangle_material[k]);
-    }
-    r.mesh.materials = src.materials;
-    r.mesh.textures = src.textures;
-    r.triangles = r.mesh.triangles.size();
+    const size_t want = want_total > st.unstructured.size() ? want_total - st.unstructured.size() : 0;
+    r.collapses = collapse(st.m, o, want);
+    assemble(src, id, first, st, r);
     r.reached_target = r.triangles <= want_total;
-    std::string note;
     if (r.kept_unstructured)
-        note += std::to_string(r.kept_unstructured) +
-                " triangles kept as they are (an edge of three or more triangles, a second fan at a vertex, or a "
-                "flipped neighbour: OpenMesh's half-edge structure cannot hold them)";
+        r.note = std::to_string(r.kept_unstructured) +
+                 " triangles kept as they are (an edge of three or more triangles, a second fan at a vertex, or a "
+                 "flipped neighbour: OpenMesh's half-edge structure cannot hold them)";
     if (!r.reached_target)
-        note += std::string(note.empty() ? "" : "; ") + "stopped at " + std::to_string(r.triangles) + " of the " +
-                std::to_string(want_total) + " triangles asked for (" + std::to_string(r.locked_seam_vertices) +
-                " seam vertices locked; the normal-deviation and Hausdorff bounds refuse the rest)";
-    r.note = note;
+        r.note += std::string(r.note.empty() ? "" : "; ") + "stopped at " + std::to_string(r.triangles) + " of the " +
+                  std::to_string(want_total) + " triangles asked for (" + std::to_string(r.locked_seam_vertices) +
+                  " seam vertices locked; the normal-deviation and Hausdorff bounds refuse the rest)";
     return r;
 }
 

@@ -143,12 +143,27 @@ ViewMetrics compareFrames(const libtrace::GBuffer& ref, const libtrace::GBuffer&
     return m;
 }
 
+WorstCase worstCase(const std::vector<ViewMetrics>& views) {
+    WorstCase w;
+    double fetches_sum = 0.0;
+    for (const ViewMetrics& m : views) {
+        fetches_sum += m.fetches_mean;
+        w.fetches_max = std::max(w.fetches_max, m.fetches_max);
+        w.iou_min = std::min(w.iou_min, m.iou);
+        w.depth_error_median_max = std::max(w.depth_error_median_max, m.depth_error_median);
+        w.depth_error_p95_max = std::max(w.depth_error_p95_max, m.depth_error_p95);
+        w.normal_error_median_deg_max = std::max(w.normal_error_median_deg_max, m.normal_error_median_deg);
+        w.albedo_psnr_min = std::min(w.albedo_psnr_min, m.albedo_psnr_db);
+        w.color_psnr_min = std::min(w.color_psnr_min, m.color_psnr_db);
+        w.image_psnr_min = std::min(w.image_psnr_min, m.image_psnr_db);
+    }
+    w.fetches_mean = views.empty() ? 0.0 : fetches_sum / double(views.size());
+    return w;
+}
+
 nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const Thresholds& t, bool& pass) {
     nlohmann::json j;
     nlohmann::json list = nlohmann::json::array();
-    double iou_min = 1.0, dmed = 0.0, dp95 = 0.0, nmed = 0.0, psnr_min = 100.0, cpsnr_min = 100.0,
-           ipsnr_min = 100.0, fetches_sum = 0.0;
-    uint32_t fetches_max = 0;
     for (const ViewMetrics& m : views) {
         list.push_back({{"name", m.view.name},
                         {"azimuth", m.view.azimuth_deg},
@@ -167,40 +182,32 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                         {"fetches_max", m.fetches_max},
                         {"steps_mean", m.fetches_mean},  // the names before 2026-12-18, kept for one version
                         {"steps_max", m.fetches_max}});
-        fetches_sum += m.fetches_mean;
-        fetches_max = std::max(fetches_max, m.fetches_max);
-        iou_min = std::min(iou_min, m.iou);
-        dmed = std::max(dmed, m.depth_error_median);
-        dp95 = std::max(dp95, m.depth_error_p95);
-        nmed = std::max(nmed, m.normal_error_median_deg);
-        psnr_min = std::min(psnr_min, m.albedo_psnr_db);
-        cpsnr_min = std::min(cpsnr_min, m.color_psnr_db);
-        ipsnr_min = std::min(ipsnr_min, m.image_psnr_db);
     }
+    const WorstCase w = worstCase(views);
     j["views"] = list;
     j["summary"] = {{"views", views.size()},
-                    {"iou_min", iou_min},
-                    {"depth_error_median_max", dmed},
-                    {"depth_error_p95_max", dp95},
-                    {"normal_error_median_deg_max", nmed},
-                    {"albedo_psnr_min", psnr_min},
-                    {"color_psnr_min", cpsnr_min},
-                    {"image_psnr_min", ipsnr_min},
-                    {"fetches_mean", views.empty() ? 0.0 : fetches_sum / double(views.size())},
-                    {"fetches_max", fetches_max},
-                    {"steps_mean", views.empty() ? 0.0 : fetches_sum / double(views.size())},  // aliases, one version
-                    {"steps_max", fetches_max}};
+                    {"iou_min", w.iou_min},
+                    {"depth_error_median_max", w.depth_error_median_max},
+                    {"depth_error_p95_max", w.depth_error_p95_max},
+                    {"normal_error_median_deg_max", w.normal_error_median_deg_max},
+                    {"albedo_psnr_min", w.albedo_psnr_min},
+                    {"color_psnr_min", w.color_psnr_min},
+                    {"image_psnr_min", w.image_psnr_min},
+                    {"fetches_mean", w.fetches_mean},
+                    {"fetches_max", w.fetches_max},
+                    {"steps_mean", w.fetches_mean},  // aliases, one version
+                    {"steps_max", w.fetches_max}};
     nlohmann::json th = nlohmann::json::object(), failed = nlohmann::json::array();
     auto check = [&](const char* name, const std::optional<double>& limit, double value, bool lower_is_better) {
         if (!limit) return;
         th[name] = *limit;
         if (lower_is_better ? value > *limit : value < *limit) failed.push_back(name);
     };
-    check("min_iou", t.min_iou, iou_min, false);
-    check("max_depth_error", t.max_depth_error, dp95, true);
-    check("max_normal_error", t.max_normal_error_deg, nmed, true);
-    check("min_albedo_psnr", t.min_albedo_psnr, psnr_min, false);
-    check("min_color_psnr", t.min_color_psnr, cpsnr_min, false);
+    check("min_iou", t.min_iou, w.iou_min, false);
+    check("max_depth_error", t.max_depth_error, w.depth_error_p95_max, true);
+    check("max_normal_error", t.max_normal_error_deg, w.normal_error_median_deg_max, true);
+    check("min_albedo_psnr", t.min_albedo_psnr, w.albedo_psnr_min, false);
+    check("min_color_psnr", t.min_color_psnr, w.color_psnr_min, false);
     j["thresholds"] = th;
     j["failed"] = failed;
     pass = failed.empty();

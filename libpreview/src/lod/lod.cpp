@@ -48,24 +48,10 @@ uint64_t meshGpuBytes(const libtrace::Mesh& m) {
     return bytes;
 }
 
-struct Worst {
-    double iou = 1.0, p95 = 0.0, normal = 0.0, albedo = 100.0;
-};
-
-Worst worstOf(const VerifyResult& r) {
-    Worst w;
-    for (const libbake::ViewMetrics& m : r.views) {
-        w.iou = std::min(w.iou, m.iou);
-        w.p95 = std::max(w.p95, m.depth_error_p95);
-        w.normal = std::max(w.normal, m.normal_error_median_deg);
-        w.albedo = std::min(w.albedo, m.albedo_psnr_db);
-    }
-    return w;
-}
-
-bool meetsTarget(const Worst& w, const libbake::BudgetTarget& t, int size) {
+bool meetsTarget(const libbake::WorstCase& w, const libbake::BudgetTarget& t, int size) {
     const double iou = t.iou ? *t.iou : libbake::defaultBudgetIou(size);
-    return w.iou >= iou && w.p95 <= t.depth_p95 && w.normal <= t.normal_deg && (!t.albedo_psnr || w.albedo >= *t.albedo_psnr);
+    return w.iou_min >= iou && w.depth_error_p95_max <= t.depth_p95 && w.normal_error_median_deg_max <= t.normal_deg &&
+           (!t.albedo_psnr || w.albedo_psnr_min >= *t.albedo_psnr);
 }
 
 // Median of three draws of one instance filling `size` pixels, seen from the first default corner view.
@@ -150,13 +136,14 @@ void measure(const LodRequest& q, const libtrace::Mesh& source, const fs::path& 
             if (q.progress && !q.progress(c.kind + " " + c.file + " at " + key + " px", double(step++) / double(steps)))
                 throw libbake::Error(libbake::ErrorCode::Cancelled, q.input, "cancelled");
             RenderOptions ro;
-            const Worst w = c.kind == "impostor" ? worstOf(verifyAtlas(impostor, frames, vo))
-                            : c.kind == "mesh"   ? Worst{}
-                                                 : worstOf(verifyMeshes(source, c.mesh, c.file, vo));
+            const libbake::WorstCase w = c.kind == "impostor" ? libbake::worstCase(verifyAtlas(impostor, frames, vo).views)
+                                         : c.kind == "mesh"   ? libbake::WorstCase{}
+                                                              : libbake::worstCase(verifyMeshes(source, c.mesh, c.file, vo).views);
             const bool ok = meetsTarget(w, q.target, size);
             c.meets.push_back(ok);
-            c.figures[key] = {{"iou_min", w.iou}, {"depth_error_p95_max", w.p95}, {"normal_error_median_deg_max", w.normal},
-                              {"albedo_psnr_min", w.albedo}, {"meets_target", ok}};
+            c.figures[key] = {{"iou_min", w.iou_min}, {"depth_error_p95_max", w.depth_error_p95_max},
+                              {"normal_error_median_deg_max", w.normal_error_median_deg_max},
+                              {"albedo_psnr_min", w.albedo_psnr_min}, {"meets_target", ok}};
             if (c.kind == "impostor") {
                 c.frame_ms[key] = frameMs([&](const libtrace::Camera& cam) { return impostor.render(cam, {Instance{}}, ro); },
                                           vo.rig, sphere);
