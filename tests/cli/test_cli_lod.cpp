@@ -3,6 +3,8 @@
 // most half the triangles, bad requests leave nothing behind, and a broken mesh is decimated around what
 // the decimater cannot touch.
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "analytic.h"
 #include "cli_fixture.h"
@@ -92,6 +94,18 @@ TEST_F(Cli, LodRefusesBadRequestsAndDecimatesBrokenMeshes) {
         EXPECT_FALSE(std::filesystem::exists(out)) << bad;
     }
     EXPECT_EQ(cli("lod '" + (dir / "missing.obj").string() + "' -o '" + (dir / "m").string() + "' --quiet").status, 3);
+    // The output is never someone's file or folder: a regular file, a folder without lod.json.
+    auto text = [](const std::string& p) {
+        std::ifstream in(p);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string file = write("notes.txt", "keep me");
+    EXPECT_EQ(cli("lod '" + input + "' -o '" + file + "' --quiet").status, 8);
+    EXPECT_EQ(text(file), "keep me");
+    std::filesystem::create_directories(dir / "photos");
+    const std::string photo = write("photos/a.jpg", "jpeg");
+    EXPECT_EQ(cli("lod '" + input + "' -o '" + (dir / "photos").string() + "' --quiet").status, 8);
+    EXPECT_EQ(text(photo), "jpeg");
     // A flipped triangle and a fin of three triangles on one edge: analysed, decimated around, baked.
     std::swap(m.triangles[5].y, m.triangles[5].z);
     const uint32_t a = m.triangles[40].x, b = m.triangles[40].y;

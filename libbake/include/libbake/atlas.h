@@ -60,6 +60,9 @@ SourceInfo describeSource(const std::string& path);
 // Fails early (Error OutputFailed) when `out_dir` cannot become an atlas directory: its parent is missing
 // or not writable, or it exists and is something other than an empty folder or an earlier atlas.
 void checkOutputDir(const std::string& out_dir);
+// The same for any tool's output folder that replaces an earlier one of its kind: an earlier one is a
+// folder holding `marker` (an atlas: manifest.json; impostor lod's: lod.json), anything else is refused.
+void checkOutputFolder(const std::string& out_dir, const std::string& marker);
 
 // Bytes a bake's maps take uncompressed as stored, every axis (what a GPU holds; the manifest's
 // bytes.texture): depth channels at their format's width in RGBA slices of 4 layers, oct16 normals 4 B and

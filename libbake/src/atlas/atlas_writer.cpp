@@ -98,6 +98,10 @@ SourceInfo describeSource(const std::string& path) {
 }
 
 void checkOutputDir(const std::string& out_dir) {
+    checkOutputFolder(out_dir, "manifest.json");
+}
+
+void checkOutputFolder(const std::string& out_dir, const std::string& marker) {
     if (out_dir.empty()) outputFailed(out_dir, "no output folder given");
     std::error_code ec;
     fs::path out(out_dir);
@@ -111,9 +115,10 @@ void checkOutputDir(const std::string& out_dir) {
         outputFailed(out_dir, "folder " + parent.string() + " is not writable");
     if (fs::exists(out, ec)) {
         if (!fs::is_directory(out, ec)) outputFailed(out_dir, "exists and is not a folder");
-        if (!fs::is_empty(out, ec) && !isAtlasDir(out))
-            outputFailed(out_dir,
-                         "exists, is not empty and holds no atlas (manifest.json); refusing to replace it");
+        if (!fs::is_empty(out, ec) && !fs::is_regular_file(out / marker, ec))
+            outputFailed(out_dir, "exists, is not empty and holds no " +
+                                      std::string(marker == "manifest.json" ? "atlas (manifest.json)" : marker) +
+                                      "; refusing to replace it");
     }
 }
 

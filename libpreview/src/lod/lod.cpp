@@ -204,6 +204,7 @@ json levelsJson(const std::vector<int>& sizes, const std::vector<Candidate>& can
 
 nlohmann::json buildLod(const LodRequest& q) {
     checkRequest(q);
+    libbake::checkOutputFolder(q.output, "lod.json");  // never a user's file or folder replaced
     const libbake::LoadedMesh loaded = libbake::loadMesh(q.input);
     std::vector<int> sizes = q.screen_sizes;
     std::sort(sizes.rbegin(), sizes.rend());
