@@ -1,6 +1,8 @@
 // The typed atlas: what readAtlas gives an engine tool, the manifests it refuses (each with exit status 9
 // naming the manifest, never a crash or a runaway allocation), frame times, and cancelling a bake.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -220,5 +222,27 @@ TEST(Atlas, WritesCleanUpAfterKilledProcessesAndSwapInOneStep) {
                                                 [](const fs::path&) { throw Error(ErrorCode::OutputFailed, "", "no"); }),
                  Error);
     EXPECT_TRUE(fs::exists(dir / "atlas" / "w"));
+    fs::remove_all(dir);
+}
+
+TEST(AtomicWrite, ADeviceOrPipeIsWrittenToNotReplaced) {
+    // `--json /dev/null` as root renamed a regular file over /dev/null once. A FIFO stands in for it here:
+    // the write must reach the reader and leave the FIFO a FIFO.
+    const fs::path dir = fs::temp_directory_path() / ("impostor-fifo-" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    const fs::path fifo = dir / "report.json";
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    // The reader opens first (without blocking), so the writer's open succeeds and nothing can hang.
+    const int fd = open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+    ASSERT_GE(fd, 0);
+    libbake::writeFileAtomically(fifo.string(), [](const std::string& p) { std::ofstream(p) << "{\"ok\": 1}\n"; });
+    char buf[64] = {};
+    const ssize_t n = read(fd, buf, sizeof buf - 1);
+    close(fd);
+    EXPECT_EQ(std::string(buf, n > 0 ? size_t(n) : 0), "{\"ok\": 1}\n");
+    EXPECT_EQ(fs::status(fifo).type(), fs::file_type::fifo);
+    size_t entries = 0;
+    for (const auto& e : fs::directory_iterator(dir)) entries += e.path() != fifo;
+    EXPECT_EQ(entries, 0u);  // no temporary left beside it
     fs::remove_all(dir);
 }

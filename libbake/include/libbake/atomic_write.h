@@ -12,7 +12,9 @@ namespace libbake {
 std::filesystem::path temporaryPath(const std::filesystem::path& path);
 
 // Calls write(tmp) to write the file, then renames tmp to `path`; on any failure (an exception from
-// `write`, or the rename) the temporary is removed and Error OutputFailed names `path`.
+// `write`, or the rename) the temporary is removed and Error OutputFailed names `path`. Where `path` is a
+// device, pipe or socket (/dev/null, /dev/stdout, a FIFO), write(path) writes to it directly: renaming
+// over it would replace it with a regular file.
 void writeFileAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write);
 
 // Calls fill(tmp) with a new empty folder beside `dir`, then puts it in place of `dir`: an earlier folder

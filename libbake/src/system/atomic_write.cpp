@@ -113,6 +113,13 @@ void writeFileAtomically(const std::string& path, const std::function<void(const
     const fs::path target = fs::absolute(fs::path(path), ec).lexically_normal();
     if (!fs::is_directory(target.parent_path(), ec))
         throw Error(ErrorCode::OutputFailed, path, "its folder does not exist");
+    // A device, pipe or socket (`--json /dev/null`, `/dev/stdout`, a FIFO a script reads): written to as it
+    // is. Renamed over, it would become a regular file -- as root, /dev/null itself (it happened here).
+    const fs::file_status st = fs::status(target, ec);
+    if (!ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st)) {
+        write(path);
+        return;
+    }
     const fs::path tmp = temporaryPath(target);
     removeStale(target.parent_path(), target.stem().string() + ".tmp-", target.extension().string());
     try {
