@@ -54,8 +54,11 @@ int wrapMode(libtrace::Wrap w) {
 std::vector<unsigned char> pngBytes(const libtrace::Texture& t, const std::string& scratch) {
     const OIIO::ImageSpec spec(t.width, t.height, 4, OIIO::TypeDesc::UINT8);
     auto out = OIIO::ImageOutput::create(scratch);
-    if (!out || !out->open(scratch, spec) || !out->write_image(OIIO::TypeDesc::UINT8, t.rgba.data()) || !out->close())
+    if (!out || !out->open(scratch, spec) || !out->write_image(OIIO::TypeDesc::UINT8, t.rgba.data()) || !out->close()) {
+        std::error_code ec;
+        std::filesystem::remove(scratch, ec);  // nothing half-written left beside the output
         throw Error(ErrorCode::OutputFailed, scratch, "the texture could not be encoded as PNG");
+    }
     std::ifstream in(scratch, std::ios::binary);
     std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::filesystem::remove(scratch);
