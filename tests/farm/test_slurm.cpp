@@ -200,7 +200,12 @@ TEST_F(Farm, ATaskKilledWhileWritingAndRequeuedLeavesNoHalfAtlas) {
 
     // Requeued: every task counts a restart (a task that has just ended may refuse the first request while
     // slurmctld completes it: asked again). A requeued job is held back about two minutes (its begin time):
-    // the test lets it start now.
+    // the test lets it start now. That hold is what keeps a relaunch clear of the killed run's revoked
+    // credential: slurmd refuses a credential created in or before the second it revoked the job's (Slurm's
+    // cred_revoked: ctime <= revoked, in whole seconds), and the task then ends FAILED 1:0 without running.
+    // Two seconds after the kill's end put the relaunch past that second (this test failed about half its
+    // runs without them).
+    std::this_thread::sleep_for(std::chrono::seconds(2));
     std::string requeued;
     for (int attempt = 0; attempt < 50 && requeued.empty(); ++attempt) {
         const Result r = shell(slurm("scontrol requeue " + job));
@@ -211,7 +216,9 @@ TEST_F(Farm, ATaskKilledWhileWritingAndRequeuedLeavesNoHalfAtlas) {
     ASSERT_FALSE(requeued.empty()) << shell(slurm("scontrol -o show job " + job)).output;
     shell(slurm("scontrol update jobid=" + job + " StartTime=now"));
     ASSERT_TRUE(waitFor(job, 300)) << logs();
-    for (const auto& [task, state] : taskStates(job)) EXPECT_EQ(state, "COMPLETED 0:0") << "task " << task << "\n" << logs();
+    for (const auto& [task, state] : taskStates(job))
+        EXPECT_EQ(state, "COMPLETED 0:0") << "task " << task << "\n" << logs() << "== slurmd.log\n"
+                                          << shell("tail -n 30 " + quoted(dir / "cluster/log/slurmd.log")).output;
     std::map<std::string, int> count;
     const auto rerun = readReports({out / "report-0.jsonl", out / "report-1.jsonl"}, count);
     std::map<std::string, int> unused;
