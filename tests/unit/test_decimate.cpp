@@ -80,7 +80,9 @@ TEST(Glb, AWrittenMeshReadsBackAsItWas) {
     libtrace::Texture tex;
     tex.width = 4;
     tex.height = 2;
-    for (int k = 0; k < 8; ++k) tex.rgba.insert(tex.rgba.end(), {uint8_t(30 * k), 0, uint8_t(255 - 30 * k), 255});
+    // Colours that are not premultiplied, under alpha from 255 to 80: they must come back as they are.
+    for (int k = 0; k < 8; ++k)
+        tex.rgba.insert(tex.rgba.end(), {uint8_t(30 * k), 40, uint8_t(255 - 30 * k), uint8_t(255 - 25 * k)});
     m.textures.push_back(tex);
     m.materials.resize(2);
     m.materials[0].base_color_texture = 0;

@@ -52,7 +52,10 @@ int wrapMode(libtrace::Wrap w) {
 
 // The texture's pixels as PNG bytes, through a temporary file beside the output.
 std::vector<unsigned char> pngBytes(const libtrace::Texture& t, const std::string& scratch) {
-    const OIIO::ImageSpec spec(t.width, t.height, 4, OIIO::TypeDesc::UINT8);
+    OIIO::ImageSpec spec(t.width, t.height, 4, OIIO::TypeDesc::UINT8);
+    // glTF's colours are not premultiplied: without this OIIO divides them by alpha on the way out (a lens
+    // of alpha 0.2 came back five times brighter, white).
+    spec.attribute("oiio:UnassociatedAlpha", 1);
     auto out = OIIO::ImageOutput::create(scratch);
     if (!out || !out->open(scratch, spec) || !out->write_image(OIIO::TypeDesc::UINT8, t.rgba.data()) || !out->close()) {
         std::error_code ec;

@@ -59,8 +59,9 @@ bool writeAnimation(const std::string& path, int width, int height,
 void writePicture(const std::string& path, int width, int height, int channels,
                   const std::vector<uint8_t>& pixels) {
     writeFileAtomically(path, [&](const std::string& tmp) {
-        OIIO::ImageBuf buf(OIIO::ImageSpec(width, height, channels, OIIO::TypeDesc::UINT8),
-                           const_cast<uint8_t*>(pixels.data()));
+        OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+        spec.attribute("oiio:UnassociatedAlpha", 1);  // the pixels as given, never divided by alpha
+        OIIO::ImageBuf buf(spec, const_cast<uint8_t*>(pixels.data()));
         if (!buf.write(tmp)) throw Error(ErrorCode::OutputFailed, path, "cannot write: " + buf.geterror());
     });
 }
