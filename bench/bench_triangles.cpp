@@ -16,38 +16,13 @@
 #include <random>
 #include <sstream>
 
+#include "asteroid.h"
 #include "bench_model.h"
 #include "libpreview/gl_context.h"
 #include "libpreview/mesh_renderer.h"
 #include "libpreview/scene.h"
 
 namespace {
-
-// A lumpy asteroid: a UV sphere (libpreview::globe) of `rings` x 2 `rings` quads (4 rings^2 triangles)
-// displaced by a few random low-frequency bumps (seeded), with its normals from the displaced surface.
-libbake::LoadedMesh asteroid(int rings, unsigned seed) {
-    libtrace::Mesh m = libpreview::globe(1.0, rings);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    std::vector<glm::dvec3> bumps;
-    std::vector<double> amp;
-    for (int k = 0; k < 12; ++k) {
-        bumps.push_back(glm::normalize(glm::dvec3(u(rng), u(rng), u(rng))));
-        amp.push_back(0.08 * u(rng));
-    }
-    for (glm::dvec3& p : m.positions) {
-        const glm::dvec3 d = glm::normalize(p);
-        double r = 1.0;
-        for (size_t k = 0; k < bumps.size(); ++k) r += amp[k] * std::exp(4.0 * (glm::dot(d, bumps[k]) - 1.0)) * 2.0;
-        p = d * r;
-    }
-    m.normals.clear();  // from the displaced surface (MeshRenderer's area-weighted ones; libtrace's faces)
-    m.materials[0].base_color_factor = glm::vec4(0.55f, 0.5f, 0.45f, 1.0f);
-    libbake::LoadedMesh lm;
-    lm.mesh = std::move(m);
-    lm.format = "generated";
-    return lm;
-}
 
 std::vector<int> parseList(const char* text) {
     std::vector<int> out;
@@ -78,7 +53,7 @@ int main(int argc, char** argv) {
     std::printf("| mesh | triangles | atlas | N | impostors ms | triangles ms | triangles / impostors |\n"
                 "|---|---|---|---|---|---|---|\n");
     for (int rings : {50, 158, 500}) {
-        BenchModel model(asteroid(rings, 7), "asteroid-" + std::to_string(rings), res, "auto", "triangles");
+        BenchModel model(lumpyAsteroid(rings, 7), "asteroid-" + std::to_string(rings), res, "auto", "triangles");
         libpreview::ImpostorRenderer impostors(model.dir.string());
         libpreview::MeshRenderer triangles(model.loaded.mesh, impostors.center());
         libpreview::RenderOptions o;

@@ -74,15 +74,18 @@ std::function<int()> addLodCommand(CLI::App& app, GlobalOptions& global) {
         ->capture_default_str();
     cmd->add_option("--cost", o->cost,
                     "What the cheapest level is: triangles (the impostor's quad first, as LOD groups order levels) "
-                    "or frame-time (llvmpipe, one instance at each size, measured)")
-        ->check(CLI::IsMember({"triangles", "frame-time"}))
+                    "or frame-time (llvmpipe, one instance at each size, measured) or crowd (llvmpipe, a 512^2 "
+                    "picture of instances that size, measured)")
+        ->check(CLI::IsMember({"triangles", "frame-time", "crowd"}))
         ->capture_default_str();
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar or table; errors are still printed");
     return [o, &global]() {
         libpreview::LodRequest q = o->request;
         q.screen_sizes = parseList<int>(o->sizes, "--screen-sizes");
         q.ratios = parseList<double>(o->ratios, "--ratios");
-        q.cost = o->cost == "frame-time" ? libpreview::LodCost::FrameTime : libpreview::LodCost::Triangles;
+        q.cost = o->cost == "frame-time" ? libpreview::LodCost::FrameTime
+                 : o->cost == "crowd"    ? libpreview::LodCost::Crowd
+                                         : libpreview::LodCost::Triangles;
         std::string why;
         if (!o->target.empty() && !libbake::parseTarget(o->target, q.target, why))
             throw libbake::Error(libbake::ErrorCode::Usage, "", "--target: " + why);

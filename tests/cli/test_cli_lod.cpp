@@ -76,11 +76,40 @@ TEST_F(Cli, LodWritesAChainWhoseFilesReadBack) {
         for (const auto& c : lod["candidates"])
             if (c["file"] == file && c["kind"] != "mesh") EXPECT_TRUE(c["figures"][size]["meets_target"]) << size;
     }
-    // By measured frame time instead: the same candidates, the level chosen by cost.
-    r = cli("lod '" + input + "' -o '" + out.string() + "' --screen-sizes 64 --views 6 --impostor-resolution 64 "
-            "--cost frame-time --quiet");
-    ASSERT_EQ(r.status, 0) << r.output;
-    EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "lod.json"))["cost"], "frame-time");
+    // Every candidate timed alone and in a crowd at every size: 36 instances of 64 px fill the 512^2 picture
+    // (a grid 1.2 diameters apart), one of 512 px.
+    EXPECT_EQ(lod["crowd"]["instances"]["64"], 36);
+    EXPECT_EQ(lod["crowd"]["instances"]["512"], 1);
+    for (const auto& c : lod["candidates"])
+        for (const std::string size : {"512", "64"}) {
+            EXPECT_GT(c["frame_ms"][size].get<double>(), 0.0) << c["file"];
+            EXPECT_GT(c["crowd_ms"][size].get<double>(), 0.0) << c["file"];
+        }
+    // The plot beside it: a marker per candidate and size in the cost panel, per candidate but the mesh (the
+    // reference) in the error panel.
+    std::ifstream svg_in(out / "lod.svg");
+    const std::string svg((std::istreambuf_iterator<char>(svg_in)), {});
+    EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+    EXPECT_NE(svg.find("</svg>"), std::string::npos);
+    size_t markers = 0;
+    for (size_t at = svg.find("r='4' stroke"); at != std::string::npos; at = svg.find("r='4' stroke", at + 1)) ++markers;
+    EXPECT_EQ(markers, 2 * (2 * lod["candidates"].size() - 1));
+    // By measured frame time, alone or in a crowd, instead: the level chosen is the fastest that meets the
+    // target there.
+    for (const std::string cost : {"frame-time", "crowd"}) {
+        r = cli("lod '" + input + "' -o '" + out.string() + "' --screen-sizes 64 --views 6 --impostor-resolution 64 "
+                "--cost " + cost + " --quiet");
+        ASSERT_EQ(r.status, 0) << r.output;
+        const nlohmann::json timed = nlohmann::json::parse(std::ifstream(out / "lod.json"));
+        EXPECT_EQ(timed["cost"], cost);
+        const std::string key = cost == "crowd" ? "crowd_ms" : "frame_ms";
+        double best = 1e30;
+        std::string fastest;
+        for (const auto& c : timed["candidates"])
+            if ((c["kind"] == "mesh" || c["figures"]["64"]["meets_target"].get<bool>()) && c[key]["64"].get<double>() < best)
+                best = c[key]["64"].get<double>(), fastest = c["file"];
+        EXPECT_EQ(timed["choice"]["64"], fastest) << cost;
+    }
 }
 
 TEST_F(Cli, LodRefusesBadRequestsAndDecimatesBrokenMeshes) {

@@ -4,8 +4,11 @@
 // each candidate is verified against the mesh with verify's metrics from verify's views at that size
 // (libpreview::verifyMeshes for meshes, verifyAtlas for the atlas), and the level drawn there is the
 // cheapest that meets the target: by triangles, as LOD groups order their levels (the impostor's quad,
-// else the decimated mesh with the fewest triangles, else the mesh), or by measured frame time. Costs: triangles, GPU bytes as uploaded, and llvmpipe frame time for one instance filling
-// that screen size. Everything goes into DIR (lod.json, lod_K.glb, impostor/) written whole or not at all.
+// else the decimated mesh with the fewest triangles, else the mesh), or by measured frame time. Costs:
+// triangles, GPU bytes as uploaded, and llvmpipe frame times: one instance filling that screen size
+// (`frame_ms`) and a crowd of instances that size filling a 512^2 picture (`crowd_ms`; lod.json's `crowd`
+// says how many). Everything goes into DIR (lod.json, lod.svg: cost and error against screen size,
+// lod_K.glb, impostor/) written whole or not at all.
 // Needs a current GL context.
 #pragma once
 
@@ -20,7 +23,7 @@
 
 namespace libpreview {
 
-enum class LodCost { Triangles, FrameTime };
+enum class LodCost { Triangles, FrameTime, Crowd };
 
 struct LodRequest {
     std::string input;                                   // a static mesh file
@@ -31,7 +34,8 @@ struct LodRequest {
     libbake::DecimateOptions decimate;                  // bounds (its target_ratio is each of `ratios`)
     int impostor_resolution = 256;                      // the atlas's texels per side (other settings: defaults)
     int views = 0;                                      // verify's views per size; 0: the 28 defaults
-    LodCost cost = LodCost::Triangles;                  // what "cheapest" means (lod.json's rule)
+    LodCost cost = LodCost::Triangles;                  // what "cheapest" means (lod.json's rule): triangles,
+                                                        // frame_ms or crowd_ms
     std::function<bool(const std::string& stage, double fraction)> progress;
 };
 

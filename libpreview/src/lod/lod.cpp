@@ -18,6 +18,7 @@
 #include "libpreview/impostor_renderer.h"
 #include "libpreview/mesh_renderer.h"
 #include "libpreview/verify_atlas.h"
+#include "lod_plot.h"
 
 namespace libpreview {
 
@@ -34,7 +35,7 @@ struct Candidate {
     libtrace::Mesh mesh;  // meshes: as read back from their file
     uint64_t triangles = 0, gpu_bytes = 0;
     std::string note;  // the decimater's, when it skipped something
-    json figures = json::object(), frame_ms = json::object();
+    json figures = json::object(), frame_ms = json::object(), crowd_ms = json::object();
     std::vector<char> meets;  // per screen size
 };
 
@@ -54,15 +55,44 @@ bool meetsTarget(const libbake::WorstCase& w, const libbake::BudgetTarget& t, in
            (!t.albedo_psnr || w.albedo_psnr_min >= *t.albedo_psnr);
 }
 
-// Median of three draws of one instance filling `size` pixels, seen from the first default corner view.
+// The median of `draws` draws, in milliseconds.
 template <typename Draw>
-double frameMs(const Draw& draw, const CameraRig& rig, const libbake::Sphere& s) {
-    const libtrace::Camera cam = rig.camera({"corner", 45.0, 35.26}, s.center, s.radius);
+double medianMs(const Draw& draw, int draws) {
     std::vector<double> ms;
-    for (int k = 0; k < 3; ++k) ms.push_back(1000.0 * draw(cam).seconds);
+    for (int k = 0; k < draws; ++k) ms.push_back(1000.0 * draw().seconds);
     std::sort(ms.begin(), ms.end());
-    return ms[1];
+    return ms[ms.size() / 2];
 }
+
+// The crowd at a screen size: as many instances as fit a kCrowdFrame^2 picture on scatterInstances' grid
+// (spacing 1.2 diameters, each turned at random, scale 0.7 to 1.3, seed 7), seen from above orthographically
+// so a unit-scale instance's bounding sphere spans `size` pixels; one instance, unturned, when only one fits.
+constexpr int kCrowdFrame = 512;
+struct Crowd {
+    libtrace::Camera camera;
+    std::vector<Instance> instances;
+};
+
+Crowd crowdAt(int size, const libbake::Sphere& s) {
+    const int side = std::max(1, int(double(kCrowdFrame) / (1.2 * size)));
+    Crowd c;
+    double extent = 0.0;
+    c.instances = scatterInstances(side * side, 7, s.center, s.radius, extent);
+    const glm::dvec3 at = side == 1 ? s.center : glm::dvec3(0.0);  // a lone instance stays where the mesh is
+    const double d = 4.0 * (extent + s.radius);
+    c.camera.eye = at + glm::dvec3(0.0, d, 0.0);
+    c.camera.target = at;
+    c.camera.up = glm::dvec3(0.0, 0.0, -1.0);
+    c.camera.ortho = true;
+    c.camera.ortho_height = 2.0 * s.radius * double(kCrowdFrame) / double(size);
+    c.camera.width = c.camera.height = kCrowdFrame;
+    c.camera.near_plane = d - 2.0 * (extent + s.radius);
+    c.camera.far_plane = d + 2.0 * (extent + s.radius);
+    return c;
+}
+
+// Three draws of a crowd, one where it holds more than 20 M triangles (a big mesh drawn hundreds of times).
+int crowdDraws(const Crowd& c, uint64_t triangles) { return triangles * c.instances.size() > 20000000 ? 1 : 3; }
 
 void checkRequest(const LodRequest& q) {
     if (q.screen_sizes.empty()) throw libbake::Error(libbake::ErrorCode::Usage, q.input, "no screen sizes given");
@@ -126,16 +156,19 @@ void measure(const LodRequest& q, const libtrace::Mesh& source, const fs::path& 
     const size_t steps = q.screen_sizes.size() * cands.size();
     size_t step = 0;
     for (int size : q.screen_sizes) {
+        const Crowd crowd = crowdAt(size, sphere);
         VerifyOptions vo;
         if (q.views > 0) vo.views = libbake::evenViews(q.views);
         vo.rig.width = vo.rig.height = size;
+        // The impostor as verify and preview draw it by default (--filter auto).
+        vo.render.filter = defaultFilter(libtrace::ShadingMode::Opaque, int(impostor.atlas().bakes.size()));
+        const RenderOptions& ro = vo.render;
         ReferenceCache cache;
         vo.references = &cache;
         const std::string key = std::to_string(size);
         for (Candidate& c : cands) {
             if (q.progress && !q.progress(c.kind + " " + c.file + " at " + key + " px", double(step++) / double(steps)))
                 throw libbake::Error(libbake::ErrorCode::Cancelled, q.input, "cancelled");
-            RenderOptions ro;
             const libbake::WorstCase w = c.kind == "impostor" ? libbake::worstCase(verifyAtlas(impostor, frames, vo).views)
                                          : c.kind == "mesh"   ? libbake::WorstCase{}
                                                               : libbake::worstCase(verifyMeshes(source, c.mesh, c.file, vo).views);
@@ -144,13 +177,16 @@ void measure(const LodRequest& q, const libtrace::Mesh& source, const fs::path& 
             c.figures[key] = {{"iou_min", w.iou_min}, {"depth_error_p95_max", w.depth_error_p95_max},
                               {"normal_error_median_deg_max", w.normal_error_median_deg_max},
                               {"albedo_psnr_min", w.albedo_psnr_min}, {"meets_target", ok}};
+            // One instance filling `size` pixels, seen from the first default corner view; then the crowd.
+            const libtrace::Camera one = vo.rig.camera({"corner", 45.0, 35.26}, sphere.center, sphere.radius);
             if (c.kind == "impostor") {
-                c.frame_ms[key] = frameMs([&](const libtrace::Camera& cam) { return impostor.render(cam, {Instance{}}, ro); },
-                                          vo.rig, sphere);
+                c.frame_ms[key] = medianMs([&] { return impostor.render(one, {Instance{}}, ro); }, 3);
+                c.crowd_ms[key] = medianMs([&] { return impostor.render(crowd.camera, crowd.instances, ro); }, 3);
             } else {
                 MeshRenderer mr(c.mesh, sphere.center);
-                c.frame_ms[key] = frameMs([&](const libtrace::Camera& cam) { return mr.render(cam, {Instance{}}, ro); },
-                                          vo.rig, sphere);
+                c.frame_ms[key] = medianMs([&] { return mr.render(one, {Instance{}}, ro); }, 3);
+                c.crowd_ms[key] = medianMs([&] { return mr.render(crowd.camera, crowd.instances, ro); },
+                                           crowdDraws(crowd, c.triangles));
             }
         }
     }
@@ -158,7 +194,7 @@ void measure(const LodRequest& q, const libtrace::Mesh& source, const fs::path& 
 
 json candidateJson(const Candidate& c) {
     json j = {{"kind", c.kind}, {"file", c.file}, {"triangles", c.triangles}, {"gpu_bytes", c.gpu_bytes},
-              {"figures", c.figures}, {"frame_ms", c.frame_ms}};
+              {"figures", c.figures}, {"frame_ms", c.frame_ms}, {"crowd_ms", c.crowd_ms}};
     if (c.kind == "decimated") j["ratio"] = c.ratio;
     if (!c.note.empty()) j["note"] = c.note;
     return j;
@@ -179,10 +215,12 @@ json levelsJson(const std::vector<int>& sizes, const std::vector<Candidate>& can
         const std::string key = std::to_string(sizes[s]);
         std::vector<int> order(cands.size());
         for (size_t k = 0; k < cands.size(); ++k) order[k] = int(k);
-        if (cost == LodCost::FrameTime)
-            std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-                return cands[size_t(a)].frame_ms[key].get<double>() < cands[size_t(b)].frame_ms[key].get<double>();
-            });
+        if (cost != LodCost::Triangles) {
+            auto ms = [&](int k) {
+                return (cost == LodCost::Crowd ? cands[size_t(k)].crowd_ms : cands[size_t(k)].frame_ms)[key].get<double>();
+            };
+            std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ms(a) < ms(b); });
+        }
         int pick = int(cands.size()) - 1;
         for (int k : order)
             if (cands[size_t(k)].meets[s]) {
@@ -198,6 +236,23 @@ json levelsJson(const std::vector<int>& sizes, const std::vector<Candidate>& can
         levels.push_back(l);
     }
     return levels;
+}
+
+// What crowd_ms measured at each size.
+json crowdJson(const std::vector<int>& sizes) {
+    json instances = json::object();
+    for (int size : sizes) instances[std::to_string(size)] = crowdAt(size, {glm::dvec3(0.0), 1.0}).instances.size();
+    return {{"picture", {kCrowdFrame, kCrowdFrame}},
+            {"instances", instances},
+            {"layout", "a grid seen from above orthographically, spacing 1.2 bounding diameters, each instance turned "
+                       "at random and scaled 0.7 to 1.3 (seeded); a unit-scale instance spans screen_size pixels"}};
+}
+
+void writeText(const fs::path& path, const std::string& text) {
+    std::ofstream f(path, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) throw libbake::Error(libbake::ErrorCode::OutputFailed, path.string(), "cannot write " + path.filename().string());
 }
 
 }  // namespace
@@ -235,16 +290,19 @@ nlohmann::json buildLod(const LodRequest& q) {
                   {"views", q.views > 0 ? q.views : int(libbake::defaultViews().size())},
                   {"rule", "at each screen size (pixels of the bounding sphere's height, as bake --screen-size and "
                            "verify --size count them) the cheapest candidate meeting the target on every view, by "
-                           "`cost`: triangles (the impostor's quad, then the decimated meshes, then the mesh) or "
-                           "the llvmpipe frame time of one instance measured there; level 0 is the mesh; a level "
+                           "`cost`: triangles (the impostor's quad, then the decimated meshes, then the mesh), "
+                           "the llvmpipe frame time of one instance measured there (frame-time) or of the crowd "
+                           "(crowd); level 0 is the mesh; a level "
                            "is drawn at and below its screen_size down to the next level's, cross-faded over "
                            "fade_band pixels below its threshold"},
-                  {"cost", q.cost == LodCost::FrameTime ? "frame-time" : "triangles"},
+                  {"cost", q.cost == LodCost::FrameTime ? "frame-time" : q.cost == LodCost::Crowd ? "crowd" : "triangles"},
+                  {"crowd", crowdJson(sizes)},
                   {"levels", levelsJson(sizes, cands, q.cost, choice)},
                   {"choice", choice},
                   {"candidates", json::array()}};
         for (const Candidate& c : cands) report["candidates"].push_back(candidateJson(c));
-        std::ofstream(dir / "lod.json") << report.dump(2) << "\n";
+        writeText(dir / "lod.json", report.dump(2) + "\n");
+        writeText(dir / "lod.svg", lodPlotSvg(report));
     });
     return report;
 }
