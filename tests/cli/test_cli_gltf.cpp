@@ -101,6 +101,26 @@ TEST_F(Cli, WarnsAboutInsideOutMeshes) {
     Result r = cli("bake '" + write("doubled.obj", obj) + "' -o '" + (dir / "c").string() + "' --resolution 32");
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("coincident opposite faces"), std::string::npos) << r.output;
+    // The cube and a reversed one beside it: one piece inside out, which the bake turns right (by topology,
+    // the default) or leaves as it is with a hint (by rays); info says how many triangles were turned.
+    std::string pair;
+    for (size_t k = 0; k < 2; ++k)
+        for (const auto& p : (k ? copy : both).positions)
+            pair += "v " + std::to_string(p.x + 3.0 * double(k)) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "\n";
+    for (size_t k = 0; k < 2; ++k)
+        for (const auto& t : (k ? copy : both).triangles)
+            pair += "f " + std::to_string(t.x + 1 + k * n) + " " + std::to_string(t.y + 1 + k * n) + " " +
+                    std::to_string(t.z + 1 + k * n) + "\n";
+    const std::string pair_in = write("pair.obj", pair);
+    r = cli("bake '" + pair_in + "' -o '" + (dir / "d").string() + "' --resolution 32");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("1 closed piece is inside out (a negative volume inside no other piece): baked as if "
+                            "wound the right way round"), std::string::npos) << r.output;
+    r = cli("info '" + (dir / "d").string() + "'");
+    EXPECT_NE(r.output.find(std::to_string(copy.triangles.size()) + " in inside-out pieces turned right"),
+              std::string::npos) << r.output;
+    r = cli("bake '" + pair_in + "' -o '" + (dir / "e").string() + "' --resolution 32 --open-surfaces rays");
+    EXPECT_NE(r.output.find("reverse their winding for a solid bake"), std::string::npos) << r.output;
 }
 
 TEST_F(Cli, TranslucentModeOpticsFromGltfAndBadInput) {

@@ -74,7 +74,9 @@ TEST_F(Cli, LodWritesAChainWhoseFilesReadBack) {
     for (const std::string size : {"512", "64"}) {
         const std::string file = lod["choice"][size];
         for (const auto& c : lod["candidates"])
-            if (c["file"] == file && c["kind"] != "mesh") EXPECT_TRUE(c["figures"][size]["meets_target"]) << size;
+            if (c["file"] == file && c["kind"] != "mesh") {
+                EXPECT_TRUE(c["figures"][size]["meets_target"]) << size;
+            }
     }
     // Every candidate timed alone and in a crowd at every size: 36 instances of 64 px fill the 512^2 picture
     // (a grid 1.2 diameters apart), one of 512 px.

@@ -329,6 +329,43 @@ TEST(BakeSettingsCheck, RejectsBadValues) {
     }
 }
 
+TEST(BakeInsideOut, APieceWoundTheWrongWayRoundBakesSolid) {
+    // Two spheres of radius 0.5 at x = -0.6 and +0.6, the second wound inward. Rays along z through the
+    // second's centre: by topology the piece is counted as if turned right, one interval from -0.5 to 0.5
+    // with normals facing out of it; by rays its first crossing is a back face met from outside and its
+    // last a front face never closed: two shells, hollow.
+    libtrace::Mesh m = analytic::sphere(glm::dvec3(-0.6, 0.0, 0.0), 0.5, 4);
+    libtrace::Mesh flipped = analytic::sphere(glm::dvec3(0.6, 0.0, 0.0), 0.5, 4);
+    for (auto& t : flipped.triangles) std::swap(t.y, t.z);
+    m.appendGeometry(flipped);
+    for (OpenSurfaces rule : {OpenSurfaces::Topology, OpenSurfaces::Rays}) {
+        BakeSettings s;
+        s.resolution = 128;
+        s.axis = 2;
+        s.depth_format = DepthFormat::F32;
+        s.open_surfaces = rule;
+        const BakeResult r = bake(m, s);
+        const glm::dvec3 c = r.volume.toCube(glm::dvec3(0.6, 0.0, 0.0));
+        const int x = int(c.x * 128.0), y = int(c.y * 128.0);
+        const double scale = 1.0 / (2.0 * r.volume.half_size);
+        const LayerStack& st = r.stack();
+        if (rule == OpenSurfaces::Topology) {
+            EXPECT_EQ(r.inside_out_triangles, flipped.triangles.size());
+            ASSERT_EQ(layerCount(st, x, y), 2);
+            EXPECT_NEAR(st.depth[st.index(0, x, y)], c.z - 0.5 * scale, 2e-3);
+            EXPECT_NEAR(st.depth[st.index(1, x, y)], c.z + 0.5 * scale, 2e-3);
+            EXPECT_LT(st.normalAt(st.index(0, x, y)).z, -0.95f);  // entry faces the rays' origin
+            EXPECT_GT(st.normalAt(st.index(1, x, y)).z, 0.95f);
+        } else {
+            EXPECT_EQ(r.inside_out_triangles, 0u);
+            EXPECT_EQ(layerCount(st, x, y), 4);
+        }
+        // The sphere wound outward bakes solid either way.
+        const glm::dvec3 a = r.volume.toCube(glm::dvec3(-0.6, 0.0, 0.0));
+        EXPECT_EQ(layerCount(st, int(a.x * 128.0), int(a.y * 128.0)), 2);
+    }
+}
+
 TEST(BakeOpen, AnOpenPotsWallsAreShellsAndItsLidStaysSolid) {
     // potWithLid: an open cup of radius 0.4 (wall and bottom: one open piece) and a closed lid above it.
     // Rays along x through the cup's axis at mid-height cross the near and far walls. By topology each

@@ -12,6 +12,8 @@ namespace {
 
 using libbake::Topology;
 using libbake::topologyOf;
+using libbake::TrianglePieces;
+using libbake::trianglePieces;
 
 // The side wall of analytic::cylinderY without its caps: a tube open at both ends.
 libtrace::Mesh openTube(int sides) {
@@ -142,6 +144,54 @@ TEST(Topology, TheEnclosedVolumeSaysWhetherAClosedMeshIsInsideOut) {
     EXPECT_FALSE(s.insideOut());
     // Open or flipped in places: no verdict.
     EXPECT_FALSE(topologyOf(openTube(8)).insideOut());
+}
+
+TEST(Topology, APieceWoundTheWrongWayRoundIsInsideOutAndAHollowsInnerWallIsNot) {
+    auto reversed = [](libtrace::Mesh m) {
+        for (auto& t : m.triangles) std::swap(t.y, t.z);
+        return m;
+    };
+    // A cube and, beside it, a reversed one: the whole encloses 8 - 8 = 0, so no verdict on the mesh, but
+    // the reversed piece is inside out, and only its triangles are marked.
+    libtrace::Mesh pair = analytic::cube(glm::dvec3(0.0), 1.0, 2);
+    const size_t first = pair.triangles.size();
+    pair.appendGeometry(reversed(analytic::cube(glm::dvec3(3.0, 0.0, 0.0), 1.0, 2)));
+    const Topology t = topologyOf(pair);
+    EXPECT_NEAR(t.signed_volume, 0.0, 1e-9);
+    EXPECT_FALSE(t.insideOut());
+    EXPECT_EQ(t.inward_components, 1u);
+    EXPECT_EQ(t.inside_out_components, 1u);
+    const TrianglePieces p = trianglePieces(pair);
+    for (size_t k = 0; k < pair.triangles.size(); ++k) EXPECT_EQ(p.inside_out[k], k >= first ? 1 : 0) << k;
+    EXPECT_EQ(p.open, std::vector<uint8_t>(pair.triangles.size(), 0));
+    // Wholly reversed: inside out, as a piece and as a mesh.
+    EXPECT_EQ(topologyOf(reversed(analytic::cube(glm::dvec3(0.0), 1.0, 2))).inside_out_components, 1u);
+    // A hollow cube's inner wall lies inside its outer wall: inward, not inside out.
+    libtrace::Mesh hollow = analytic::cube(glm::dvec3(0.0), 1.0, 2);
+    hollow.appendGeometry(reversed(analytic::cube(glm::dvec3(0.0), 0.5, 2)));
+    const Topology h = topologyOf(hollow);
+    EXPECT_EQ(h.inward_components, 1u);
+    EXPECT_EQ(h.inside_out_components, 0u);
+    const TrianglePieces hp = trianglePieces(hollow);
+    EXPECT_EQ(std::count(hp.inside_out.begin(), hp.inside_out.end(), 1), 0);
+    // A reversed copy coincident with the cube: its triangles are the cube's (the same corners), counted
+    // once, so there is no second piece to judge; it stays a pair of coincident opposite faces.
+    libtrace::Mesh doubled = analytic::cube(glm::dvec3(0.0), 1.0, 2);
+    doubled.appendGeometry(reversed(analytic::cube(glm::dvec3(0.0), 1.0, 2)));
+    const Topology d = topologyOf(doubled);
+    EXPECT_EQ(d.duplicate_triangles, doubled.triangles.size() / 2);
+    EXPECT_EQ(d.inside_out_components, 0u);
+    const TrianglePieces dp = trianglePieces(doubled);
+    EXPECT_EQ(std::count(dp.inside_out.begin(), dp.inside_out.end(), 1), 0);
+    // A reversed sphere inside a hollow's cavity is inside the outer wall and the inner wall both: winding
+    // 1 - 1 = 0 about it, so it is inside out.
+    libtrace::Mesh nested = hollow;
+    nested.appendGeometry(reversed(analytic::sphere(glm::dvec3(0.0), 0.25, 2)));
+    EXPECT_EQ(topologyOf(nested).inside_out_components, 1u);
+    // Open or flipped in places: not judged.
+    libtrace::Mesh open = reversed(analytic::cube(glm::dvec3(0.0), 1.0, 2));
+    open.triangles.pop_back();
+    EXPECT_EQ(topologyOf(open).inside_out_components, 0u);
 }
 
 TEST(Topology, TheJsonHasTheKeysTheManifestPromises) {

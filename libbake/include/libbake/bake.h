@@ -161,6 +161,7 @@ struct BakeResult {
     bool has_albedo = false;
     float shell_thickness = 0.0f;  // texture units
     uint64_t open_triangles = 0;   // triangles whose crossings were shells by topology (open_surfaces)
+    uint64_t inside_out_triangles = 0;  // triangles of inside-out pieces, counted turned right (open_surfaces)
     double seconds = 0.0;
 
     AxisBake& primary() { return axes.front(); }

@@ -31,6 +31,8 @@ struct Topology {
     double signed_volume = 0.0;            // enclosed by the triangles as oriented (divergence theorem)
     uint64_t inward_components = 0;  // closed pieces enclosing a negative volume: the inner wall of a hollow
                                      // shell, or a piece whose winding is reversed
+    uint64_t inside_out_components = 0;  // of which (consistently oriented) lie inside no other piece: wound
+                                         // the wrong way round (trianglePieces says which)
     bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
     bool consistent() const { return inconsistent_edges == 0; }
     // A property of the mesh, not a guess from rays: closed, consistently oriented, and what it encloses is
@@ -47,5 +49,15 @@ Topology topologyOf(const libtrace::Mesh& mesh);
 // volume. Degenerate triangles get 0; a duplicate gets its first copy's answer. What the bake gives a
 // shell per crossing instead of pairing crossings (BakeSettings::open_surfaces).
 std::vector<uint8_t> openTriangles(const libtrace::Mesh& mesh);
+
+// Per triangle of `mesh`: `open` as openTriangles, and `inside_out`: 1 where its piece is closed,
+// consistently oriented, encloses a negative volume and lies inside no other piece (its generalized
+// winding number about a point just inside it, over the other closed pieces, is 0), so the piece is wound
+// the wrong way round; the inner wall of a hollow shell lies inside its outer wall and gets 0. What the
+// bake counts with its facing reversed (ShellRule::inside_out_triangles). One pass for both.
+struct TrianglePieces {
+    std::vector<uint8_t> open, inside_out;
+};
+TrianglePieces trianglePieces(const libtrace::Mesh& mesh);
 
 }  // namespace libbake

@@ -12,7 +12,8 @@
 // Open pieces from topology. Where the mesh's topology says a triangle's piece has a boundary (an open
 // scan, a pot without its lid, a card), pairing its crossings would fill whatever the ray passes between
 // them -- a pot's inside from one wall to the other. Crossings of such triangles are not counted: each is
-// a shell on its own (ShellRule::open_triangles), so only closed pieces enclose volume.
+// a shell on its own (ShellRule::open_triangles), so only closed pieces enclose volume. A closed piece the
+// topology finds inside out (ShellRule::inside_out_triangles) is counted as if wound the right way round.
 #pragma once
 
 #include <cstdint>
@@ -37,6 +38,9 @@ struct ShellRule {
     float thickness = 0.0f;                   // of a shell, in the ray's units
     const uint8_t* open_triangles = nullptr;  // per triangle, 1: its piece is open (openTriangles); null:
                                               // every crossing is counted
+    const uint8_t* inside_out_triangles = nullptr;  // per triangle, 1: its piece is wound the wrong way round
+                                                    // (trianglePieces): its crossings count with their facing
+                                                    // reversed, so it bakes solid; null: none
 };
 
 // `hits` sorted and merged (libtrace::Scene::allHits). Appends to `out` after clearing it.

@@ -48,10 +48,6 @@ void writeImage(const std::string& path, int w, int h, int channels, OIIO::TypeD
     if (!out->close()) outputFailed(path, out->geterror());
 }
 
-bool isAtlasDir(const fs::path& p) {
-    return fs::is_regular_file(p / "manifest.json");
-}
-
 }  // namespace
 
 MeshOptics opticsOf(const libtrace::Mesh& mesh) {

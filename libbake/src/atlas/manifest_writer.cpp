@@ -279,11 +279,14 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
         {"thickness_texels", s.shell_thickness},
         {"decided_by", s.open_surfaces == OpenSurfaces::Rays ? "rays" : "topology"},
         {"open_triangles", r.open_triangles},
+        {"inside_out_triangles", r.inside_out_triangles},
         {"description",
          "a crossing the winding counter cannot pair (a back face met from outside, or the crossing that "
          "opens an interval still open where the ray leaves) becomes a solid shell of `thickness` behind the "
          "surface; with `decided_by` topology, so does every crossing of the `open_triangles` (triangles of a "
-         "piece with a boundary edge), which are not counted, so only closed pieces enclose volume; "
+         "piece with a boundary edge), which are not counted, so only closed pieces enclose volume, and the "
+         "crossings of the `inside_out_triangles` (closed pieces wound the wrong way round: a negative volume "
+         "inside no other piece) count with their facing reversed, so those pieces bake solid; "
          "intervals thinner than `thickness` are widened to it about their middle"}};
     m["frames"] = framesJson(r, src, layout);
     m["statistics"] = statisticsJson(r.primary().stats, r.times);
@@ -418,7 +421,8 @@ void describeStatistics(const Atlas& a, std::ostream& o) {
       << " thin intervals widened";
     if (os.contains("decided_by"))  // manifests before 2026-12-20 have no such key (rays decided)
         o << "; decided by " << get<std::string>(os, "decided_by", "?") << " ("
-          << get<uint64_t>(os, "open_triangles", 0) << " triangles in open pieces)";
+          << get<uint64_t>(os, "open_triangles", 0) << " triangles in open pieces, "
+          << get<uint64_t>(os, "inside_out_triangles", 0) << " in inside-out pieces turned right)";
     o << "\n";
 }
 

@@ -136,10 +136,13 @@ BakeResult bakeFrames(const libtrace::Mesh& first, int frame_count,
     stage = std::chrono::steady_clock::now();
     const float thickness = result.shell_thickness = s.shell_thickness / float(res);
     // Open pieces from the mesh's topology (the same for every frame: poses move vertices, not edges).
-    std::vector<uint8_t> open_triangles;
-    if (s.open_surfaces == OpenSurfaces::Topology) open_triangles = openTriangles(first);
-    result.open_triangles = uint64_t(std::count(open_triangles.begin(), open_triangles.end(), uint8_t(1)));
-    const ShellRule shell{thickness, result.open_triangles ? open_triangles.data() : nullptr};
+    // Closed pieces wound the wrong way round, from the same pass, are counted as if turned right.
+    TrianglePieces pieces;
+    if (s.open_surfaces == OpenSurfaces::Topology) pieces = trianglePieces(first);
+    result.open_triangles = uint64_t(std::count(pieces.open.begin(), pieces.open.end(), uint8_t(1)));
+    result.inside_out_triangles = uint64_t(std::count(pieces.inside_out.begin(), pieces.inside_out.end(), uint8_t(1)));
+    const ShellRule shell{thickness, result.open_triangles ? pieces.open.data() : nullptr,
+                          result.inside_out_triangles ? pieces.inside_out.data() : nullptr};
     auto scene = std::make_unique<libtrace::Scene>(mesh, result.volume.placement(), frame_count > 1 && s.refit);
     result.times.bvh_seconds = secondsSince(stage);
     result.times.degenerate_triangles = scene->stats().degenerate_triangles;

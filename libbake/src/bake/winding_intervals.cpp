@@ -36,7 +36,8 @@ void windingIntervals(const std::vector<libtrace::Hit>& hits, const ShellRule& r
                 }
                 continue;
             }
-            if (hit.front) {
+            const bool front = hit.front != bool(rule.inside_out_triangles && rule.inside_out_triangles[hit.triangle]);
+            if (front) {
                 if (count == 0) open = i;
                 ++count;
             } else if (count == 0) {

@@ -10,12 +10,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <functional>
 #include <cstring>
 #include <string>
 #include <numeric>
 #include <unordered_map>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_group.h>
 
@@ -125,11 +128,72 @@ std::vector<glm::uvec3> distinctTriangles(const std::vector<glm::uvec3>& triangl
     return out;
 }
 
+// Per distinct triangle: whether its piece is open, and whether it is inside out.
+struct PieceFlags {
+    std::vector<uint8_t> open, inside_out;
+};
+
+// The winding number about `q` of the triangles of `tris` whose piece root is not `skip` and is judged
+// (`counted`): the sum of their signed solid angles over 4 pi (Van Oosterom and Strackee's formula), 1
+// inside a closed outward piece, 0 outside every piece.
+double windingNumber(const glm::dvec3& q, const std::vector<glm::uvec3>& tris, const std::vector<glm::dvec3>& p,
+                     const std::vector<uint32_t>& root, const std::vector<char>& counted, uint32_t skip) {
+    return tbb::parallel_reduce(
+               tbb::blocked_range<size_t>(0, tris.size(), 4096), 0.0,
+               [&](const tbb::blocked_range<size_t>& r, double sum) {
+                   for (size_t k = r.begin(); k < r.end(); ++k) {
+                       if (root[k] == skip || !counted[root[k]]) continue;
+                       const glm::dvec3 a = p[tris[k].x] - q, b = p[tris[k].y] - q, c = p[tris[k].z] - q;
+                       const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
+                       const double num = glm::dot(a, glm::cross(b, c));
+                       const double den = la * lb * lc + glm::dot(a, b) * lc + glm::dot(b, c) * la + glm::dot(c, a) * lb;
+                       sum += 2.0 * std::atan2(num, den);
+                   }
+                   return sum;
+               },
+               std::plus<double>()) /
+           (4.0 * M_PI);
+}
+
+// Closed, consistently oriented pieces enclosing a negative volume that lie inside no other piece: inside
+// out (the inner wall of a hollow shell lies inside its outer wall and is not). The point tested is just
+// behind the piece's largest triangle, on the side its winding calls inside. Judged largest piece first
+// while the work (pieces x triangles) stays under 1e8 solid angles (about a second); a piece left
+// unjudged is not called inside out.
+std::vector<char> insideOutPieces(const std::vector<glm::uvec3>& tris, const std::vector<glm::dvec3>& p,
+                                  const std::vector<uint32_t>& root, const std::vector<char>& closed,
+                                  const std::vector<double>& volume) {
+    std::vector<char> out(tris.size(), 0);
+    std::vector<uint32_t> largest(tris.size(), kNone), size(tris.size(), 0);
+    std::vector<double> best(tris.size(), -1.0);
+    for (uint32_t k = 0; k < tris.size(); ++k) {
+        const uint32_t r = root[k];
+        ++size[r];
+        const double area = glm::length(glm::cross(p[tris[k].y] - p[tris[k].x], p[tris[k].z] - p[tris[k].x]));
+        if (area > best[r]) best[r] = area, largest[r] = k;
+    }
+    std::vector<uint32_t> candidates;
+    for (uint32_t r = 0; r < tris.size(); ++r)
+        if (size[r] && closed[r] && volume[r] < 0.0 && best[r] > 0.0) candidates.push_back(r);
+    std::sort(candidates.begin(), candidates.end(), [&](uint32_t a, uint32_t b) { return size[a] > size[b]; });
+    double work = 0.0;
+    for (uint32_t r : candidates) {
+        work += double(tris.size());
+        if (work > 1e8) break;
+        const glm::uvec3 t = tris[largest[r]];
+        const glm::dvec3 n = glm::cross(p[t.y] - p[t.x], p[t.z] - p[t.x]);
+        // Behind the triangle (against its winding's normal) by a thousandth of its size.
+        const glm::dvec3 q = (p[t.x] + p[t.y] + p[t.z]) / 3.0 - glm::normalize(n) * (1e-3 * std::sqrt(glm::length(n)));
+        out[r] = std::abs(windingNumber(q, tris, p, root, closed, r)) < 0.5;
+    }
+    return out;
+}
+
 // Edges from the triangles' half-edges sorted by edge: how many triangles use each, whether they run it
-// opposite ways, and the pieces the triangles form through them. `piece_open`, when given, gets per
-// triangle whether its piece has a boundary edge.
+// opposite ways, and the pieces the triangles form through them. `flags`, when given, gets per triangle
+// whether its piece has a boundary edge and whether it is inside out (insideOutPieces).
 void edgeFigures(const std::vector<glm::uvec3>& tris, const std::vector<glm::dvec3>& p, Topology& t,
-                 std::vector<uint8_t>* piece_open = nullptr) {
+                 PieceFlags* flags = nullptr) {
     struct Half {
         uint64_t edge;
         uint32_t tri, forward;
@@ -144,7 +208,7 @@ void edgeFigures(const std::vector<glm::uvec3>& tris, const std::vector<glm::dve
     });
     tbb::parallel_sort(halves.begin(), halves.end());
     UnionFind pieces(tris.size());
-    std::vector<char> open(tris.size(), 0);
+    std::vector<char> open(tris.size(), 0), odd(tris.size(), 0);  // odd: on a non-manifold or flipped edge
     for (size_t i = 0; i < halves.size();) {
         size_t j = i;
         uint32_t forward = 0;
@@ -159,33 +223,52 @@ void edgeFigures(const std::vector<glm::uvec3>& tris, const std::vector<glm::dve
             open[halves[i].tri] = 1;
         } else if (n >= 3) {
             ++t.non_manifold_edges;
+            odd[halves[i].tri] = 1;
         } else if (forward != 1) {
             ++t.inconsistent_edges;
+            odd[halves[i].tri] = 1;
         }
         i = j;
     }
     // Per piece: open or not, and the volume it encloses (six times it: sum of a . (b x c), about the
     // first vertex, so a mesh far from the origin loses no precision).
-    std::vector<char> root_open(tris.size(), 0), is_root(tris.size(), 0);
+    std::vector<char> root_open(tris.size(), 0), root_odd(tris.size(), 0), is_root(tris.size(), 0);
     std::vector<double> volume(tris.size(), 0.0);
+    std::vector<uint32_t> root(tris.size());
     const glm::dvec3 o = p.empty() ? glm::dvec3(0.0) : p[0];
     for (uint32_t k = 0; k < tris.size(); ++k) {
-        const uint32_t r = pieces.find(k);
+        const uint32_t r = root[k] = pieces.find(k);
         is_root[r] = 1;
         root_open[r] |= open[k];
+        root_odd[r] |= odd[k];
         volume[r] += glm::dot(p[tris[k].x] - o, glm::cross(p[tris[k].y] - o, p[tris[k].z] - o));
     }
+    // Closed and consistently oriented pieces: what encloses a volume with a sign to trust.
+    std::vector<char> closed(tris.size(), 0);
+    for (uint32_t k = 0; k < tris.size(); ++k) closed[k] = is_root[k] && !root_open[k] && !root_odd[k];
+    const std::vector<char> inside_out = insideOutPieces(tris, p, root, closed, volume);
     for (uint32_t k = 0; k < tris.size(); ++k) {
         if (!is_root[k]) continue;
         ++t.components;
         t.open_components += root_open[k];
         t.inward_components += !root_open[k] && volume[k] < 0.0;
+        t.inside_out_components += inside_out[k];
         t.signed_volume += volume[k] / 6.0;
     }
-    if (piece_open) {
-        piece_open->resize(tris.size());
-        for (uint32_t k = 0; k < tris.size(); ++k) (*piece_open)[k] = uint8_t(root_open[pieces.find(k)]);
+    if (flags) {
+        flags->open.resize(tris.size());
+        flags->inside_out.resize(tris.size());
+        for (uint32_t k = 0; k < tris.size(); ++k) {
+            flags->open[k] = uint8_t(root_open[root[k]]);
+            flags->inside_out[k] = uint8_t(inside_out[root[k]]);
+        }
     }
+}
+
+// Whether input triangle `a` (corners through `id`) runs its corners the way welded triangle `b` does.
+bool sameWinding(const glm::uvec3& a, const glm::uvec3& b, const std::vector<uint32_t>& id) {
+    const glm::uvec3 w(id[a.x], id[a.y], id[a.z]);
+    return w == b || w == glm::uvec3(b.y, b.z, b.x) || w == glm::uvec3(b.z, b.x, b.y);
 }
 
 }  // namespace
@@ -209,19 +292,27 @@ Topology topologyOf(const libtrace::Mesh& mesh) {
     return t;
 }
 
-std::vector<uint8_t> openTriangles(const libtrace::Mesh& mesh) {
+TrianglePieces trianglePieces(const libtrace::Mesh& mesh) {
     Topology t;
     std::vector<glm::dvec3> positions;
     const std::vector<uint32_t> id = weld(mesh.positions, positions);
     std::vector<uint32_t> kept;
     const std::vector<glm::uvec3> tris = distinctTriangles(mesh.triangles, id, t, &kept);
-    std::vector<uint8_t> piece_open;
-    edgeFigures(tris, positions, t, &piece_open);
-    std::vector<uint8_t> out(mesh.triangles.size(), 0);
-    for (size_t k = 0; k < out.size(); ++k)
-        if (kept[k] != kNone) out[k] = piece_open[kept[k]];
+    PieceFlags flags;
+    edgeFigures(tris, positions, t, &flags);
+    TrianglePieces out;
+    out.open.assign(mesh.triangles.size(), 0);
+    out.inside_out.assign(mesh.triangles.size(), 0);
+    for (size_t k = 0; k < mesh.triangles.size(); ++k)
+        if (kept[k] != kNone) {
+            out.open[k] = flags.open[kept[k]];
+            // A duplicate wound the other way than its first copy is not that copy's winding.
+            out.inside_out[k] = flags.inside_out[kept[k]] && sameWinding(mesh.triangles[k], tris[kept[k]], id);
+        }
     return out;
 }
+
+std::vector<uint8_t> openTriangles(const libtrace::Mesh& mesh) { return trianglePieces(mesh).open; }
 
 nlohmann::json Topology::toJson() const {
     return {{"vertices", vertices},
@@ -239,6 +330,7 @@ nlohmann::json Topology::toJson() const {
             {"faces_not_in_half_edges", faces_not_in_half_edges},
             {"signed_volume", signed_volume},
             {"inward_components", inward_components},
+            {"inside_out_components", inside_out_components},
             {"closed", closed()},
             {"inside_out", insideOut()},
             {"consistently_oriented", consistent()},

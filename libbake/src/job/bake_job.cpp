@@ -44,12 +44,21 @@ SourceInfo jobSource(const BakeJob& job, const FrameSet& frames) {
     src.warnings = loaded.warnings;
     if (loaded.skipped_primitives)
         src.warnings.push_back(std::to_string(loaded.skipped_primitives) + " point or line primitives skipped");
+    // Inside out, wholly or in pieces: by topology the bake turns those pieces right; by rays it cannot.
+    const bool turned = job.settings.open_surfaces == OpenSurfaces::Topology;
     if (src.topology->insideOut()) {
         char v[32];
         std::snprintf(v, sizeof v, "%.4g", src.topology->signed_volume);
         src.warnings.push_back(std::string("the mesh is inside out: it is closed and consistently oriented, and "
-                                           "encloses a negative volume (") + v +
-                               "): reverse its winding for a solid bake");
+                                           "encloses a negative volume (") + v + "): " +
+                               (turned ? "baked as if its winding were reversed (fix the file for other tools)"
+                                       : "reverse its winding for a solid bake"));
+    } else if (src.topology->inside_out_components > 0) {
+        const uint64_t k = src.topology->inside_out_components;
+        src.warnings.push_back(std::to_string(k) + (k == 1 ? " closed piece is" : " closed pieces are") +
+                               " inside out (a negative volume inside no other piece): " +
+                               (turned ? "baked as if wound the right way round (fix the file for other tools)"
+                                       : "reverse their winding for a solid bake"));
     }
     src.request = requestJson(job);
     return src;
