@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <tuple>
 
 #include "analytic.h"
 #include "libbake/decimate.h"
@@ -48,6 +50,49 @@ TEST(Decimate, ACubesSeamsStayShutAndItsFacesFlat) {
     EXPECT_EQ(t.boundary_edges, 0u);  // welded by position: no crack opened at a seam
     EXPECT_TRUE(t.consistent());
     EXPECT_NEAR(t.signed_volume, 8.0, 1e-9);  // a cube of half-size 1: flat faces lose nothing
+}
+
+TEST(Decimate, NoFaceIsLeftWithCornerNormalsFarFromItsOwn) {
+    // The cube's vertices welded by position and their normals averaged over the faces meeting there: a
+    // smooth-shaded box, whose corner normals lie 54.7 degrees from each face. Decimated freely, a face's
+    // grid collapses to its corners and the renderer interpolates those across the whole face; the corner
+    // bound keeps every face's corner normals within the normal deviation (30 degrees) of the face.
+    const libtrace::Mesh cube = analytic::cube(glm::dvec3(0.0), 1.0, 8);
+    libtrace::Mesh smooth;
+    std::map<std::tuple<double, double, double>, uint32_t> at;
+    std::vector<uint32_t> id(cube.positions.size());
+    for (size_t v = 0; v < cube.positions.size(); ++v) {
+        const glm::dvec3 p = cube.positions[v];
+        const auto [it, added] = at.try_emplace({p.x, p.y, p.z}, uint32_t(smooth.positions.size()));
+        if (added) smooth.positions.push_back(p);
+        id[v] = it->second;
+    }
+    smooth.normals.assign(smooth.positions.size(), glm::vec3(0.0f));
+    for (const glm::uvec3& t : cube.triangles) {
+        const glm::uvec3 w(id[t.x], id[t.y], id[t.z]);
+        smooth.triangles.push_back(w);
+        const glm::vec3 n = glm::normalize(glm::vec3(glm::cross(smooth.positions[w.y] - smooth.positions[w.x],
+                                                                smooth.positions[w.z] - smooth.positions[w.x])));
+        for (int c = 0; c < 3; ++c) smooth.normals[w[c]] += n;
+    }
+    for (glm::vec3& n : smooth.normals) n = glm::normalize(n);
+    DecimateOptions o;
+    o.target_ratio = 0.1;
+    const DecimateResult d = decimate(smooth, o);
+    EXPECT_LT(d.triangles, smooth.triangles.size());
+    for (const glm::uvec3& t : d.mesh.triangles) {
+        const glm::dvec3 n = glm::normalize(glm::cross(d.mesh.positions[t.y] - d.mesh.positions[t.x],
+                                                       d.mesh.positions[t.z] - d.mesh.positions[t.x]));
+        // Faces the source already had are left as they were (the rings along the edges and corners).
+        bool original = false;
+        for (const glm::uvec3& s : smooth.triangles)
+            original = original || (smooth.positions[s.x] == d.mesh.positions[t.x] &&
+                                    smooth.positions[s.y] == d.mesh.positions[t.y] &&
+                                    smooth.positions[s.z] == d.mesh.positions[t.z]);
+        if (original) continue;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_GE(glm::dot(n, glm::dvec3(d.mesh.normals[t[c]])), std::cos(30.0 * M_PI / 180.0) - 1e-6);
+    }
 }
 
 TEST(Decimate, WhatTheHalfEdgeStructureRefusesIsKeptAndNamed) {

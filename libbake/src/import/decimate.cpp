@@ -123,8 +123,53 @@ void buildStructure(const libtrace::Mesh& src, const std::vector<uint32_t>& id, 
     m.update_face_normals();
 }
 
+// Refuses a collapse that leaves a face whose corner normals (the mesh's own, as the renderer
+// interpolates them) stray from the face by more than the bound: the quadric and OpenMesh's normal
+// deviation look at face normals only, so a flat face grid collapsed to its corners took the corners'
+// normals, smoothed across the edge (a box's underside 37 degrees off, FlightHelmet's stand).
+template <class MeshT>
+class ModCornerNormalsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
+  public:
+    DECIMATING_MODULE(ModCornerNormalsT, MeshT, CornerNormals);
+    explicit ModCornerNormalsT(MeshT& m) : Base(m, true) {}
+    void set(const std::vector<glm::vec3>* normals, OpenMesh::VPropHandleT<uint32_t> vid, const std::vector<uint32_t>* first,
+             double max_deg) {
+        normals_ = normals, vid_ = vid, first_ = first, min_cos_ = std::cos(max_deg * M_PI / 180.0);
+    }
+    float collapse_priority(const CollapseInfo& ci) override {
+        const Mesh& m = Base::mesh();
+        for (auto fh : m.vf_range(ci.v0)) {
+            if (fh == ci.fl || fh == ci.fr) continue;  // these vanish
+            typename Mesh::VertexHandle v[3];
+            typename Mesh::Point p[3];
+            int c = 0;
+            for (auto vh : m.fv_range(fh)) {
+                v[c] = vh == ci.v0 ? ci.v1 : vh;
+                p[c] = vh == ci.v0 ? ci.p1 : m.point(vh);
+                ++c;
+            }
+            const auto n = OpenMesh::cross(p[1] - p[0], p[2] - p[0]);
+            const double len = n.norm();
+            if (len == 0.0) continue;  // degenerate: OpenMesh's own checks refuse it
+            for (int k = 0; k < 3; ++k) {
+                const glm::vec3 vn = (*normals_)[(*first_)[m.property(vid_, v[k])]];
+                const double d = (n[0] * vn.x + n[1] * vn.y + n[2] * vn.z) / (len * glm::length(vn));
+                if (d < min_cos_) return float(Base::ILLEGAL_COLLAPSE);
+            }
+        }
+        return float(Base::LEGAL_COLLAPSE);
+    }
+
+  private:
+    const std::vector<glm::vec3>* normals_ = nullptr;
+    OpenMesh::VPropHandleT<uint32_t> vid_;
+    const std::vector<uint32_t>* first_ = nullptr;
+    double min_cos_ = -1.0;
+};
+
 // Collapses until `want` faces remain or the bounds refuse every collapse left; how many were made.
-uint64_t collapse(HalfEdgeMesh& m, const DecimateOptions& o, size_t want) {
+uint64_t collapse(HalfEdgeMesh& m, const DecimateOptions& o, size_t want, const libtrace::Mesh& src,
+                  OpenMesh::VPropHandleT<uint32_t> vid, const std::vector<uint32_t>& first) {
     OpenMesh::Decimater::DecimaterT<HalfEdgeMesh> dec(m);
     OpenMesh::Decimater::ModQuadricT<HalfEdgeMesh>::Handle quadric;
     dec.add(quadric);
@@ -132,6 +177,11 @@ uint64_t collapse(HalfEdgeMesh& m, const DecimateOptions& o, size_t want) {
     if (o.max_normal_deviation_deg > 0.0) {
         dec.add(normal);
         dec.module(normal).set_normal_deviation(float(o.max_normal_deviation_deg));
+    }
+    ModCornerNormalsT<HalfEdgeMesh>::Handle corners;
+    if (o.max_normal_deviation_deg > 0.0 && !src.normals.empty()) {
+        dec.add(corners);
+        dec.module(corners).set(&src.normals, vid, &first, o.max_normal_deviation_deg);
     }
     OpenMesh::Decimater::ModHausdorffT<HalfEdgeMesh>::Handle hausdorff;
     if (o.max_hausdorff > 0.0) {
@@ -186,7 +236,7 @@ DecimateResult decimate(const libtrace::Mesh& src, const DecimateOptions& o) {
     buildStructure(src, id, first, seamIds(src, first), st, r);
     const size_t want_total = size_t(std::ceil(o.target_ratio * double(src.triangles.size())));
     const size_t want = want_total > st.unstructured.size() ? want_total - st.unstructured.size() : 0;
-    r.collapses = collapse(st.m, o, want);
+    r.collapses = collapse(st.m, o, want, src, st.vid, first);
     assemble(src, id, first, st, r);
     r.reached_target = r.triangles <= want_total;
     if (r.kept_unstructured)
