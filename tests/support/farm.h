@@ -37,7 +37,8 @@ inline void writeObj(const libtrace::Mesh& m, const fs::path& p) {
     for (const auto& t : m.triangles) f << "f " << t.x + 1 << " " << t.y + 1 << " " << t.z + 1 << "\n";
 }
 
-// Every atlas folder directly below `root` (a folder holding manifest.json), and everything else there.
+// Every atlas folder directly below `root` (a folder holding manifest.json, not named as a temporary), and
+// everything else there.
 struct RootListing {
     std::set<std::string> atlases, other;
 };
@@ -45,7 +46,10 @@ inline RootListing listRoot(const fs::path& root) {
     RootListing out;
     for (const auto& e : fs::directory_iterator(root)) {
         const std::string name = e.path().filename().string();
-        if (e.is_directory() && fs::exists(e.path() / "manifest.json")) out.atlases.insert(name);
+        // A temporary (NAME.tmp-PID) is never an atlas, even whole: a writer killed after its last file and
+        // before its rename into place leaves one with a manifest in it.
+        if (name.find(".tmp-") == std::string::npos && e.is_directory() && fs::exists(e.path() / "manifest.json"))
+            out.atlases.insert(name);
         else out.other.insert(name);
     }
     return out;
