@@ -3,8 +3,8 @@
 // 10, 3 and 1 % of the triangles, the default 256^2 impostor, verify's 28 views at each size, the default
 // target), this prints per screen size the cheapest decimated mesh that meets the target and the impostor,
 // each with its triangles, GPU bytes and llvmpipe frame times (one instance filling that size; the crowd:
-// a 512^2 picture of instances that size), and per model the crossover: the largest size at and below
-// which the impostor is the faster of the two in a crowd. Then the asteroid ring (the paper's showcase,
+// a 512^2 picture of instances that size). The crossover (one rule, in bench/lod_table.py, which reads
+// the CSV this writes) is not decided here. Then the asteroid ring (the paper's showcase,
 // N instances at 1024 x 768, a few pixels each): impostors against the decimated level chosen at 16 px,
 // and against the mesh.
 //
@@ -19,10 +19,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <random>
-#include <unistd.h>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "asteroid.h"
 #include "libbake/budget_request.h"
@@ -50,7 +50,7 @@ std::string asteroidFile(int rings, const fs::path& dir) {
 
 struct Pick {
     const json* c = nullptr;
-    double crowd = 0.0, one = 0.0;
+    double crowd = 0.0;
 };
 
 // The cheapest (fewest triangles) decimated candidate meeting the target at `key`.
@@ -60,7 +60,7 @@ Pick cheapestDecimated(const json& lod, const std::string& key) {
         if (c["kind"] == "decimated" && c["figures"][key]["meets_target"].get<bool>() &&
             (!p.c || c["triangles"].get<uint64_t>() < (*p.c)["triangles"].get<uint64_t>()))
             p.c = &c;
-    if (p.c) p.crowd = (*p.c)["crowd_ms"][key], p.one = (*p.c)["frame_ms"][key];
+    if (p.c) p.crowd = (*p.c)["crowd_ms"][key];
     return p;
 }
 
@@ -72,11 +72,10 @@ const json& candidate(const json& lod, const std::string& kind) {
 
 std::string name(const std::string& path) { return fs::path(path).stem().string(); }
 
-// One model's rows; returns the crossover size (0: none).
-int report(const std::string& model, const json& lod, std::FILE* csv) {
+// One model's rows, and its candidates into the CSV.
+void report(const std::string& model, const json& lod, std::FILE* csv) {
     const json& imp = candidate(lod, "impostor");
     const json& mesh = candidate(lod, "mesh");
-    int crossover = 0;
     std::vector<std::string> rows;
     for (int size : kSizes) {
         const std::string key = std::to_string(size);
@@ -106,22 +105,11 @@ int report(const std::string& model, const json& lod, std::FILE* csv) {
                          c["frame_ms"][key].get<double>(), c["crowd_ms"][key].get<double>());
         }
     }
-    // The crossover: the largest size from which down to the smallest the impostor meets the target and is
-    // faster in a crowd than the cheapest mesh that meets it.
-    for (auto it = kSizes.rbegin(); it != kSizes.rend(); ++it) {
-        const std::string key = std::to_string(*it);
-        const Pick d = cheapestDecimated(lod, key);
-        const double rival = d.c ? d.crowd : mesh["crowd_ms"][key].get<double>();
-        if (!imp["figures"][key]["meets_target"].get<bool>() || imp["crowd_ms"][key].get<double>() >= rival) break;
-        crossover = *it;
-    }
     for (const std::string& r : rows) std::printf("%s\n", r.c_str());
-    std::printf("| %s: %llu triangles, impostor %llu KiB; crossover %s | | | | | | | | | |\n", model.c_str(),
+    std::printf("| %s: %llu triangles, impostor %llu KiB | | | | | | | | | |\n", model.c_str(),
                 (unsigned long long)lod["source"]["triangles"].get<uint64_t>(),
-                (unsigned long long)imp["gpu_bytes"].get<uint64_t>() / 1024,
-                crossover ? ("at " + std::to_string(crossover) + " px and below").c_str() : "none");
+                (unsigned long long)imp["gpu_bytes"].get<uint64_t>() / 1024);
     std::fflush(stdout);
-    return crossover;
 }
 
 double ringMs(const std::function<libpreview::PreviewFrame()>& draw) {

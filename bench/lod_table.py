@@ -9,6 +9,9 @@ same with the depth bound held to half a pixel where that is looser (depth p95 <
 to the smallest the impostor meets the target and draws the crowd faster than every mesh that does.
 
   build/bench/bench_lod --csv lod.csv > lod.txt && python3 bench/lod_table.py lod.csv
+
+The default target is libbake's (defaultBudgetIou, BudgetTarget); it is restated here only to loosen its
+depth bound, and checked against the CSV's `meets` column (what `impostor lod` decided) on every row.
 """
 import csv
 import sys
@@ -26,6 +29,9 @@ def main(path):
     models = []
     for r in csv.DictReader(open(path)):
         key = (r["model"], int(r["size"]))
+        if meets(r, key[1], False) != (r["meets"] == "1") and r["kind"] != "mesh":
+            sys.exit(f"lod_table.py: the default target here disagrees with impostor lod's on {r['model']} "
+                     f"{r['file']} at {key[1]} px: update meets() to libbake's target")
         rows[key].append(r)
         if r["model"] not in models:
             models.append(r["model"])

@@ -40,7 +40,7 @@ TEST_F(Cli, LodWritesAChainWhoseFilesReadBack) {
     // the impostor's quad is the cheapest that meets it.
     libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0, 4);
     for (auto& p : m.positions) p *= 1.0 + 0.08 * std::sin(5.0 * p.x) * std::cos(4.0 * p.y);
-    const std::string input = write("lumpy.obj", objText(m));
+    const std::string input = write("lumpy&co.obj", objText(m));  // a name SVG must escape
     const std::filesystem::path out = dir / "lod";
     Result r = cli("lod '" + input + "' -o '" + out.string() + "' --screen-sizes 512,64 --views 6 "
                    "--impostor-resolution 128 --target depth_p95=0.03 --quiet");
@@ -93,6 +93,8 @@ TEST_F(Cli, LodWritesAChainWhoseFilesReadBack) {
     const std::string svg((std::istreambuf_iterator<char>(svg_in)), {});
     EXPECT_EQ(svg.rfind("<svg", 0), 0u);
     EXPECT_NE(svg.find("</svg>"), std::string::npos);
+    EXPECT_NE(svg.find("lumpy&amp;co.obj"), std::string::npos);
+    EXPECT_EQ(svg.find("lumpy&co"), std::string::npos);
     size_t markers = 0;
     for (size_t at = svg.find("r='4' stroke"); at != std::string::npos; at = svg.find("r='4' stroke", at + 1)) ++markers;
     EXPECT_EQ(markers, 2 * (2 * lod["candidates"].size() - 1));

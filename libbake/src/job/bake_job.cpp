@@ -45,7 +45,8 @@ SourceInfo jobSource(const BakeJob& job, const FrameSet& frames) {
     if (loaded.skipped_primitives)
         src.warnings.push_back(std::to_string(loaded.skipped_primitives) + " point or line primitives skipped");
     // Inside out, wholly or in pieces: by topology the bake turns those pieces right; by rays it cannot.
-    const bool turned = job.settings.open_surfaces == OpenSurfaces::Topology;
+    const bool turned =
+        job.settings.open_surfaces == OpenSurfaces::Topology && src.topology->inside_out_components > 0;
     if (src.topology->insideOut()) {
         char v[32];
         std::snprintf(v, sizeof v, "%.4g", src.topology->signed_volume);

@@ -27,8 +27,10 @@ struct CameraRig {
     libtrace::Camera camera(const libbake::ViewDirection& view, const glm::dvec3& centre, double radius) const;
 };
 
-// N impostors on a jittered grid with random orientation and scale (seeded), centred on the world origin;
+// N impostors on a jittered grid with random orientation and scale (seeded), centred on the world origin,
+// kScatterSpacing bounding radii apart;
 // `extent`: the radius of a sphere around them all. One instance: the identity, extent = radius.
+constexpr double kScatterSpacing = 2.4;  // radii between grid neighbours (1.2 bounding diameters)
 std::vector<Instance> scatterInstances(int n, unsigned seed, const glm::dvec3& centre, double radius,
                                        double& extent);
 

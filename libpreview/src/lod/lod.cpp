@@ -74,7 +74,7 @@ struct Crowd {
 };
 
 Crowd crowdAt(int size, const libbake::Sphere& s) {
-    const int side = std::max(1, int(double(kCrowdFrame) / (1.2 * size)));
+    const int side = std::max(1, int(double(kCrowdFrame) / (0.5 * kScatterSpacing * size)));
     Crowd c;
     double extent = 0.0;
     c.instances = scatterInstances(side * side, 7, s.center, s.radius, extent);

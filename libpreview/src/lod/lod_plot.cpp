@@ -37,6 +37,22 @@ std::string number(double v) {
     return b;
 }
 
+// Text as SVG holds it: a file name may carry & < > or quotes.
+std::string escaped(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '\'': out += "&apos;"; break;
+            case '"': out += "&quot;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
 const char* colour(const std::string& kind, size_t k) {
     static const char* blues[] = {"#1f5fbf", "#4a90d9", "#7fb3e6", "#0b3d91", "#5a7fa8"};
     if (kind == "impostor") return "#c0392b";
@@ -113,7 +129,8 @@ std::string lodPlotSvg(const json& report) {
     const double width = kLeft + 2 * kPanelW + kGap + 30, height = kTop + kPanelH + 70 + 18 * double(cands.size());
     s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << width << "' height='" << height
       << "' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='20' font-size='13'>" << std::filesystem::path(report["source"].value("file", std::string())).filename().string() << " ("
+      << "<text x='" << kLeft << "' y='20' font-size='13'>"
+      << escaped(std::filesystem::path(report["source"].value("file", std::string())).filename().string()) << " ("
       << report["source"].value("triangles", 0) << " triangles): cost and error against screen size</text>\n";
     frame(s, cost, sizes);
     frame(s, err, sizes);
@@ -134,7 +151,7 @@ std::string lodPlotSvg(const json& report) {
             series(s, err, sizes, c, col, [&](const std::string& key) { return error(c, key); });
         const double ly = kTop + kPanelH + 56 + 18 * double(k);
         s << "<circle cx='" << kLeft + 5 << "' cy='" << ly - 4 << "' r='4' fill='" << col << "'/><text x='" << kLeft + 16
-          << "' y='" << ly << "'>" << c.value("kind", std::string()) << " " << c.value("file", std::string()) << " ("
+          << "' y='" << ly << "'>" << c.value("kind", std::string()) << " " << escaped(c.value("file", std::string())) << " ("
           << c.value("triangles", 0) << " triangles, " << c.value("gpu_bytes", 0) << " GPU bytes)</text>\n";
     }
     // The level drawn at each size, ringed in both panels.

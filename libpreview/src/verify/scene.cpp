@@ -43,7 +43,7 @@ std::vector<Instance> scatterInstances(int n, unsigned seed, const glm::dvec3& c
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const int side = int(std::ceil(std::sqrt(double(n))));
-    const double spacing = 2.4 * radius;
+    const double spacing = kScatterSpacing * radius;
     for (int i = 0; i < n; ++i) {
         glm::dvec3 p((i % side - (side - 1) * 0.5) * spacing, 0.0, (i / side - (side - 1) * 0.5) * spacing);
         p += glm::dvec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * (0.4 * radius);
