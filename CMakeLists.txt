@@ -40,11 +40,10 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)  # the half-edge structure: topology (libbake/include/libbake/topology.h)
 find_package(Threads REQUIRED)
-find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+# The preview's GL: OSMesa and EGL are opened at run time (libpreview/src/gl/gl_context.cpp), so only their
+# headers are needed here; the binaries run where either library is installed.
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
-add_library(OSMesa::OSMesa UNKNOWN IMPORTED)
-set_target_properties(OSMesa::OSMesa PROPERTIES IMPORTED_LOCATION ${OSMESA_LIBRARY}
-                      INTERFACE_INCLUDE_DIRECTORIES ${OSMESA_INCLUDE_DIR})
+find_path(EGL_INCLUDE_DIR EGL/egl.h REQUIRED)
 
 # Debian's OpenImageIO target names /usr/include/opencv4, which does not exist without OpenCV.
 foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)

@@ -39,6 +39,6 @@ add_custom_command(
 add_library(octahedral_baseline STATIC octahedral.cpp ${OCTA_HEADER})
 target_include_directories(octahedral_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${PROJECT_SOURCE_DIR}/libpreview/src)
-target_link_libraries(octahedral_baseline PUBLIC libpreview libtrace PRIVATE OSMesa::OSMesa)
+target_link_libraries(octahedral_baseline PUBLIC libpreview libtrace)
 target_compile_options(octahedral_baseline PRIVATE ${IMPOSTOR_WARNINGS})
 impostor_bench(bench_octahedral octahedral_baseline libpreview libbake libtrace)

@@ -17,8 +17,10 @@
 // upper hemisphere. Pictures at 160^2, default render settings otherwise (the default filter per axes).
 // --sheet DIR writes per model a contact sheet (octahedral_MODEL.png) and the ground plane's picture
 // (ground_MODEL.png).
-// Usage: bench_octahedral [--csv FILE] [--sheet DIR] [mesh ...] (default: every shared model, rest pose, and
-// the generated shapes); a Markdown table on standard output, progress on standard error.
+// Usage: bench_octahedral [--csv FILE] [--sheet DIR] [--frame-times] [mesh ...] (default: every shared model,
+// rest pose, and the generated shapes); a Markdown table on standard output, progress on standard error.
+// --frame-times: the frame times only (no verification; a minute or two on a GPU, bench/gpu.sh), one table
+// with the mean ratio to the octahedral impostor's.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -226,7 +228,7 @@ void writeGround(const std::string& path, const libbake::FrameSet& frames, const
 }
 
 ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
-                  const std::string& sheet_dir) {
+                  const std::string& sheet_dir, bool frame_times_only) {
     ModelRun run;
     run.name = name;
     const auto clock0 = std::chrono::steady_clock::now();
@@ -335,6 +337,11 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         {"octahedral full", octa_bytes, "16 x 16 frames, 2048^2", octa(r_full)},
         {"octahedral hemi", hemi.bytes(), "16 x 16 frames, 2048^2", octa(r_hemi)}};
     for (Technique& t : run.techniques) t.frame_ms = medianMs(t.draw, timing);
+    if (frame_times_only) {
+        fs::remove_all(tmp + "-default");
+        fs::remove_all(tmp + "-bytes");
+        return run;
+    }
 
     // The view groups.
     const std::vector<libbake::ViewDirection> defaults = libbake::defaultViews(), dense = libbake::evenViews(kDense);
@@ -446,12 +453,44 @@ void printMarkdown(const ModelRun& run) {
 
 }  // namespace
 
+// --frame-times: one row per model as it is measured (a run cut short keeps its rows), the techniques'
+// frame times and ours against octahedral full; the means over the models after the last.
+void printFrameTimeRow(const ModelRun& run, bool first) {
+    if (first) {
+        std::printf("\n| model |");
+        for (const Technique& t : run.techniques) std::printf(" %s ms |", t.name.c_str());
+        std::printf(" ours, default / octahedral full |\n|---|");
+        for (size_t k = 0; k <= run.techniques.size(); ++k) std::printf("---:|");
+        std::printf("\n");
+    }
+    std::printf("| %s |", run.name.c_str());
+    for (const Technique& t : run.techniques) std::printf(" %.2f |", t.frame_ms);
+    std::printf(" %.1f |\n", run.techniques[0].frame_ms / run.techniques[3].frame_ms);
+    std::fflush(stdout);
+}
+
+void printFrameTimeMeans(const std::vector<ModelRun>& runs) {
+    if (runs.empty()) return;
+    std::vector<double> mean(runs[0].techniques.size(), 0.0);
+    double ratio = 0.0;
+    for (const ModelRun& run : runs) {
+        for (size_t k = 0; k < run.techniques.size(); ++k) mean[k] += run.techniques[k].frame_ms / double(runs.size());
+        ratio += run.techniques[0].frame_ms / run.techniques[3].frame_ms / double(runs.size());
+    }
+    std::printf("| **mean over %zu** |", runs.size());
+    for (double m : mean) std::printf(" %.2f |", m);
+    std::printf(" %.1f |\n", ratio);
+    std::fflush(stdout);
+}
+
 int main(int argc, char** argv) {
     std::string csv_path, sheet_dir;
     std::vector<std::string> meshes;
+    bool frame_times = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--csv" && i + 1 < argc) csv_path = argv[++i];
+        if (a == "--frame-times") frame_times = true;
+        else if (a == "--csv" && i + 1 < argc) csv_path = argv[++i];
         else if (a == "--sheet" && i + 1 < argc) sheet_dir = argv[++i];
         else meshes.push_back(a);
     }
@@ -464,10 +503,17 @@ int main(int argc, char** argv) {
                   m + "/spot/spot_triangulated.obj", m + "/kenney/grass-small.glb", m + "/kenney/grass-trees-tall.glb",
                   m + "/AlphaBlendModeTest.glb"};
     libpreview::GlContext gl(16, 16);
+    std::fprintf(stderr, "bench_octahedral: %s\n", gl.renderer().c_str());
+    std::vector<ModelRun> timed;
     std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
     if (csv) printCsvHeader(csv);
     auto one = [&](const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere) {
-        const ModelRun run = runModel(name, mesh, sphere, sheet_dir);
+        ModelRun run = runModel(name, mesh, sphere, sheet_dir, frame_times);
+        if (frame_times) {
+            printFrameTimeRow(run, timed.empty());
+            timed.push_back(std::move(run));
+            return;
+        }
         printMarkdown(run);
         if (csv) {
             printCsv(csv, run);
@@ -492,6 +538,7 @@ int main(int argc, char** argv) {
         shape.mesh = analytic::torus(glm::dvec3(0.0), 0.65, 0.25, 96, 48);
         one("torus (generated)", shape, &unit);
     }
+    printFrameTimeMeans(timed);
     if (csv) std::fclose(csv);
     return 0;
 }

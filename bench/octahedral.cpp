@@ -240,13 +240,16 @@ libpreview::PreviewFrame Renderer::render(const libtrace::Camera& cam, const std
         glUniform1i(loc(names[k]), k);
     }
     const auto t0 = std::chrono::steady_clock::now();
+    libpreview::GpuTimer timer;
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
+    const double gpu_seconds = timer.stop();
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (GLenum e = glGetError(); e != GL_NO_ERROR)
         libpreview::glFail("octahedral draw failed (error " + std::to_string(e) + ")");
     libpreview::PreviewFrame out = g.targets.read(o.background);
     out.seconds = seconds;
+    out.gpu_seconds = gpu_seconds;
     return out;
 }
 

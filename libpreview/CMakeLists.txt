@@ -24,6 +24,7 @@ add_library(impostor::preview ALIAS libpreview)
 set_target_properties(libpreview PROPERTIES OUTPUT_NAME impostor_preview EXPORT_NAME preview)
 target_include_directories(libpreview PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(libpreview PUBLIC libbake libtrace PRIVATE OSMesa::OSMesa)
+                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src
+                                              ${OSMESA_INCLUDE_DIR} ${EGL_INCLUDE_DIR})
+target_link_libraries(libpreview PUBLIC libbake libtrace PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(libpreview PRIVATE ${IMPOSTOR_WARNINGS})

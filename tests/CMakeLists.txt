@@ -19,9 +19,10 @@ foreach(label ${IMPOSTOR_TEST_LABELS})
     endif()
     set(target impostor_${label}_tests)
     add_executable(${target} ${sources})
-    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+    # libpreview/src: gl/gl_api.h, the GL entry points a test that calls GL itself uses.
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libpreview/src)
     target_link_libraries(${target} PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main
-                                            OpenImageIO::OpenImageIO TBB::tbb OSMesa::OSMesa)
+                                            OpenImageIO::OpenImageIO TBB::tbb)
     target_compile_options(${target} PRIVATE ${IMPOSTOR_WARNINGS})
     target_compile_definitions(${target} PRIVATE
         IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"

@@ -10,6 +10,15 @@
 
 namespace impostor {
 
+void addGlOption(CLI::App& cmd, GlobalOptions& global) {
+    cmd.add_option_function<std::string>(
+           "--gl", [&global](const std::string& s) { libpreview::parseGlApi(s, global.gl); },
+           "How to get OpenGL: egl (a GPU's driver, else Mesa's llvmpipe without a display), osmesa (llvmpipe), "
+           "auto (IMPOSTOR_GL where set, else a GPU through EGL, else osmesa)")
+        ->check(CLI::IsMember({"auto", "egl", "osmesa"}))
+        ->default_str("auto");
+}
+
 int run(int argc, char** argv) {
     CLI::App app{"impostor: True Impostors atlas baker (multi-layer depth, normals, albedo)"};
     app.require_subcommand(1);

@@ -59,14 +59,15 @@ void printBudget(const libpreview::BudgetResult& b) {
 }
 
 // bake --screen-size: the search (libpreview::bakeForBudget) for the job's request, and its table.
-int runBudget(const BakeOptions& o, libbake::BakeJob job, ProgressBar& bar, bool quiet) {
+int runBudget(const BakeOptions& o, libbake::BakeJob job, ProgressBar& bar, const GlobalOptions& global) {
+    const bool quiet = global.quiet;
     job.budget->progress = [&bar](const std::string& stage, double f) {
         bar.update(stage, f);
         return true;
     };
     job.settings.progress = nullptr;
     // The trials are drawn into framebuffer objects: the context's own buffer can stay small.
-    libpreview::GlContext gl(16, 16);
+    libpreview::GlContext gl(16, 16, global.gl);
     const libpreview::BudgetResult result = libpreview::bakeForBudget(job);
     bar.finish();
     if (!quiet) {
@@ -86,6 +87,7 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
         ->required();
     addSettingOptions(*cmd, *o);
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar, summary or warnings; errors are still printed");
+    addGlOption(*cmd, global);
     cmd->add_option("--threads", o->threads, "Worker threads (0: all cores)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
@@ -102,7 +104,7 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
             bar.update(stage, f);
             return true;
         };
-        if (job.budget) return runBudget(*o, job, bar, global.quiet);
+        if (job.budget) return runBudget(*o, job, bar, global);
         const libbake::BakeOutcome done = libbake::bakeToAtlas(job);
         bar.finish();
         if (!global.quiet) printSummary(*o, done);

@@ -72,9 +72,9 @@ int runBatchCommand(BatchCliOptions& o, const GlobalOptions& global) {
     // Jobs with a screen size (--screen-size, or a line's "screen_size") are searched with trials drawn by the
     // preview renderer: one GL context for the batch, made when the first such job comes.
     std::unique_ptr<libpreview::GlContext> gl;
-    bo.bake = [&gl](const libbake::BakeJob& job) {
+    bo.bake = [&gl, &global](const libbake::BakeJob& job) {
         if (!job.budget) return libbake::bakeToAtlas(job);
-        if (!gl) gl = std::make_unique<libpreview::GlContext>(16, 16);
+        if (!gl) gl = std::make_unique<libpreview::GlContext>(16, 16, global.gl);
         return libpreview::bakeForBudget(job).outcome;
     };
     std::error_code ec;
@@ -144,6 +144,7 @@ std::function<int()> addBatchCommand(CLI::App& app, GlobalOptions& global) {
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar or summary; the report and the exit status tell");
+    addGlOption(*cmd, global);
     return [o, &global]() { return runBatchCommand(*o, global); };
 }
 

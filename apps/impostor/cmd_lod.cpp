@@ -79,6 +79,7 @@ std::function<int()> addLodCommand(CLI::App& app, GlobalOptions& global) {
         ->check(CLI::IsMember({"triangles", "frame-time", "crowd"}))
         ->capture_default_str();
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar or table; errors are still printed");
+    addGlOption(*cmd, global);
     return [o, &global]() {
         libpreview::LodRequest q = o->request;
         q.screen_sizes = parseList<int>(o->sizes, "--screen-sizes");
@@ -94,7 +95,7 @@ std::function<int()> addLodCommand(CLI::App& app, GlobalOptions& global) {
             bar.update(stage, f);
             return true;
         };
-        libpreview::GlContext gl(16, 16);
+        libpreview::GlContext gl(16, 16, global.gl);
         const nlohmann::json report = libpreview::buildLod(q);
         bar.finish();
         if (!global.quiet) printLevels(report);

@@ -239,7 +239,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     v.resolve();
     checkOptions(o);
     // The pictures are drawn into framebuffer objects: the context's own buffer can stay small.
-    libpreview::GlContext gl(16, 16);
+    libpreview::GlContext gl(16, 16, global.gl);
     checkPictureSize(v, gl);
     libpreview::ImpostorRenderer renderer(o.atlas);
     const libbake::Atlas& atlas = renderer.atlas();
@@ -297,9 +297,10 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
         uint64_t covered = 0;
         for (uint8_t c : f.frame.covered) covered += c;
         const int count = o.ring > 0 ? o.ring : o.instances;
-        std::printf("%s: %d x %d, %d instance%s%s%s, %llu pixels covered, %.1f ms", o.output.c_str(), v.width, v.height,
-                    count, count == 1 ? "" : "s", o.ring > 0 ? " in a ring" : "", o.triangles.empty() ? "" : " as triangles",
-                    (unsigned long long)covered, f.seconds * 1e3);
+        std::printf("%s: %d x %d, %d instance%s%s%s, %llu pixels covered, %.1f ms (timer query %.1f ms)", o.output.c_str(),
+                    v.width, v.height, count, count == 1 ? "" : "s", o.ring > 0 ? " in a ring" : "",
+                    o.triangles.empty() ? "" : " as triangles", (unsigned long long)covered, f.seconds * 1e3,
+                    f.gpu_seconds * 1e3);
         if (o.planet) std::printf(" (the planet's triangles %.1f ms more)", planet_ms);
         std::printf(" (%s)\n", gl.renderer().c_str());
     }
@@ -355,6 +356,7 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
         "Animated atlas: write every frame as DIR/frame_NNNN.png, a contact sheet DIR/frames.png and, "
         "where OpenImageIO writes GIF, DIR/animation.gif");
     cmd->add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
+    addGlOption(*cmd, global);
     return [o, &global]() { return runPreview(*o, global); };
 }
 

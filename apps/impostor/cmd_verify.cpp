@@ -154,7 +154,7 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     if (vo.views.empty()) vo.views = o.views > 0 ? libbake::evenViews(o.views) : libbake::defaultViews();
     if (std::filesystem::is_regular_file(o.atlas)) return runVerifyMeshes(o, global, vo);
     // The pictures are drawn into framebuffer objects: the context's own buffer can stay small.
-    libpreview::GlContext gl(16, 16);
+    libpreview::GlContext gl(16, 16, global.gl);
     checkPictureSize(v, gl);
     libpreview::ImpostorRenderer renderer(o.atlas);
     const libbake::Atlas& atlas = renderer.atlas();
@@ -174,6 +174,8 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     report["mesh"] = o.mesh;
     report["atlas"] = o.atlas;
     report["render"]["environment"] = v.env.empty() ? "procedural" : v.env;
+    report["render"]["gl"] = libpreview::glApiName(gl.api());  // how the pictures were drawn, and on what
+    report["render"]["renderer"] = gl.renderer();
     return finish(o, global, result, report, pass);
 }
 
@@ -210,6 +212,7 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
                     "Fail when a view's shaded colour PSNR (pixels both cover) is below DB: the error of the "
                     "reflective and translucent modes");
     cmd->add_flag("-q,--quiet", global.quiet, "Print nothing but errors (the exit status still tells)");
+    addGlOption(*cmd, global);
     return [o, &global]() { return runVerify(*o, global); };
 }
 

@@ -5,11 +5,17 @@
 #include <functional>
 #include <string>
 
+#include "libpreview/gl_context.h"
+
 namespace impostor {
 
 struct GlobalOptions {
     bool quiet = false;
+    libpreview::GlApi gl = libpreview::GlApi::Auto;  // --gl: how the preview renderer gets its OpenGL
 };
+
+// --gl auto|egl|osmesa on a subcommand that draws (preview, verify, and the bakes that draw trials).
+void addGlOption(CLI::App& cmd, GlobalOptions& global);
 
 // Each returns the function that runs the subcommand once parsing succeeded (its exit status).
 std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global);

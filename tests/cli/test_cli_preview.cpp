@@ -205,6 +205,39 @@ TEST_F(Cli, PreviewSizeAndGlErrors) {
     EXPECT_FALSE(fs::exists(out));
 }
 
+// --gl: EGL and OSMesa draw the same picture here (both llvmpipe); verify's JSON says which drew; a way that
+// does not exist is a usage error, an IMPOSTOR_GL that does not is GL unavailable; neither leaves a picture.
+TEST_F(Cli, PreviewAndVerifyThroughEglOrOsMesa) {
+    const std::string mesh = bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string();
+    auto bytes = [](const fs::path& p) {
+        std::ifstream f(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    for (const char* way : {"egl", "osmesa"}) {
+        Result r = cli("preview '" + atlas + "' -o '" + (dir / (std::string(way) + ".png")).string() +
+                       "' --size 96x64 --view 30,20 --gl " + way);
+        ASSERT_EQ(r.status, 0) << r.output;
+        EXPECT_NE(r.output.find(way == std::string("egl") ? ", EGL)" : ", OSMesa)"), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("timer query"), std::string::npos) << r.output;
+    }
+    EXPECT_FALSE(bytes(dir / "egl.png").empty());
+    EXPECT_EQ(bytes(dir / "egl.png"), bytes(dir / "osmesa.png"));
+    Result r = cli("verify '" + mesh + "' '" + atlas + "' --views 2 --size 48x48 --gl egl --json '" +
+                   (dir / "v.json").string() + "' --quiet");
+    ASSERT_NE(r.status, 2) << r.output;
+    const nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "v.json"));
+    EXPECT_EQ(rep["render"]["gl"], "egl");
+    EXPECT_NE(rep["render"]["renderer"].get<std::string>().find("EGL"), std::string::npos);
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --gl vulkan");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("--gl"), std::string::npos) << r.output;
+    r = impostorProcess("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "'", "IMPOSTOR_GL=vulkan");
+    EXPECT_EQ(r.status, 11) << r.output;
+    EXPECT_NE(r.output.find("IMPOSTOR_GL=vulkan"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 // Inputs from the hostile-file campaign (issue "Hostile files"): each an error with its status, at once.
 
 // ---- animated atlases ----

@@ -1,8 +1,6 @@
 // One shading source for both renderers: libtrace/shading.glsl evaluated as C++ (libtrace::glsl, what the
 // reference renderer calls) and as GLSL on the GL the preview uses (OSMesa), over a grid of directions.
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/gl.h>
-#include <GL/glext.h>
+#include "gl/gl_api.h"  // libpreview's GL entry points (loaded by GlContext)
 #include <gtest/gtest.h>
 
 #include <cmath>

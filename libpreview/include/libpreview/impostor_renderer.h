@@ -110,7 +110,8 @@ struct PreviewFrame {
     // Per pixel: 1 where the depth the impostor wrote is nearer than its quad's (the shader declares
     // depth_greater, so a GPU's early depth test would be wrong there; tests hold it to 0).
     std::vector<uint8_t> nearer_than_quad;
-    double seconds = 0.0;       // GPU (llvmpipe) time for the draw, glFinish included
+    double seconds = 0.0;       // wall time for the draw, submission to glFinish
+    double gpu_seconds = 0.0;   // the same draw timed by the GL itself (a GL_TIME_ELAPSED query)
     // With RenderOptions::count_fetches: per pixel (row 0 at the top), the texture reads every impostor
     // fragment there made (depth slices and pyramid blocks, the march's cost), summed over instances.
     std::vector<uint32_t> fetches;

@@ -1,9 +1,7 @@
 // Shader programs for the preview's renderers (impostors and triangles): compile, link, fail with the log.
 #pragma once
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/gl.h>
-#include <GL/glext.h>
+#include "gl/gl_api.h"  // the GL entry points, loaded from the context
 
 #include <algorithm>
 #include <glm/glm.hpp>
@@ -22,6 +20,33 @@ namespace libpreview {
 [[noreturn]] inline void glFail(const std::string& what) {
     throw libbake::Error(libbake::ErrorCode::Internal, "", "OpenGL: " + what);
 }
+
+// A GL_TIME_ELAPSED query from construction to stop(): the time the GL says the draws in between took (a
+// GPU's own clock; llvmpipe's is the CPU's).
+class GpuTimer {
+  public:
+    GpuTimer() {
+        glGenQueries(1, &query_);
+        glBeginQuery(GL_TIME_ELAPSED, query_);
+    }
+    ~GpuTimer() {
+        if (running_) glEndQuery(GL_TIME_ELAPSED);
+        glDeleteQueries(1, &query_);
+    }
+    GpuTimer(const GpuTimer&) = delete;
+    GpuTimer& operator=(const GpuTimer&) = delete;
+    double stop() {  // seconds; waits for the result
+        glEndQuery(GL_TIME_ELAPSED);
+        running_ = false;
+        GLuint64 ns = 0;
+        glGetQueryObjectui64v(query_, GL_QUERY_RESULT, &ns);
+        return double(ns) * 1e-9;
+    }
+
+  private:
+    GLuint query_ = 0;
+    bool running_ = true;
+};
 
 inline GLuint compileShader(GLenum type, const char* src, const char* name) {
     GLuint s = glCreateShader(type);

@@ -590,6 +590,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     setUniforms(cam, o, occlude, int(near_count));
     bindTextures(o);
     const auto t0 = std::chrono::steady_clock::now();
+    GpuTimer timer;
     if (occlude) {
         // Every instance's occluder ball's front into the pre-pass's depth, then read by the impostors.
         glBindFramebuffer(GL_FRAMEBUFFER, g.occ_fbo);
@@ -609,11 +610,13 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
                                           GLuint(near_count));
     }
     if (o.count_fetches) glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    const double gpu_seconds = timer.stop();
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("draw failed (error " + std::to_string(e) + ")");
     PreviewFrame out = readBack(cam, o);
     out.seconds = seconds;
+    out.gpu_seconds = gpu_seconds;
     return out;
 }
 

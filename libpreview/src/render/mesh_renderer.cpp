@@ -115,12 +115,15 @@ PreviewFrame MeshRenderer::render(const libtrace::Camera& cam, const std::vector
     const GLsizei count = bindInstancedDraw(g.program, g.vao, g.instances, cam, instances, center_,
                                             glm::translate(glm::dmat4(1.0), center_), o);
     const auto t0 = std::chrono::steady_clock::now();
+    GpuTimer timer;
     glDrawElementsInstanced(GL_TRIANGLES, GLsizei(triangles_ * 3), GL_UNSIGNED_INT, nullptr, count);
+    const double gpu_seconds = timer.stop();
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("triangle draw failed (error " + std::to_string(e) + ")");
     PreviewFrame out = g.targets.read(o.background);
     out.seconds = seconds;
+    out.gpu_seconds = gpu_seconds;
     return out;
 }
 
