@@ -14,6 +14,25 @@ add_custom_command(
     DEPENDS ${SHADER_SOURCES} embed_shaders.cmake shader_includes.cmake
     COMMENT "Embedding impostor shaders" VERBATIM)
 
+# The GLSL ES 3.00 variants a port (WebGL2, OpenGL ES) compiles, includes resolved: build/libpreview/es/,
+# installed to share/impostor/shaders/es/ (es_shaders.cmake; tests/shaders compiles every variant).
+set(ES_SHADER_NAMES impostor.vert impostor.frag occluder.vert occluder.frag)
+set(ES_SHADER_OUTPUTS "")
+set(ES_SHADER_INPUTS "")
+foreach(name ${ES_SHADER_NAMES})
+    list(APPEND ES_SHADER_OUTPUTS ${CMAKE_CURRENT_BINARY_DIR}/es/${name})
+    list(APPEND ES_SHADER_INPUTS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/${name})
+endforeach()
+string(REPLACE ";" "|" ES_SHADER_LIST "${ES_SHADER_INPUTS}")
+add_custom_command(
+    OUTPUT ${ES_SHADER_OUTPUTS}
+    COMMAND ${CMAKE_COMMAND} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/es "-DSOURCES=${ES_SHADER_LIST}"
+            "-DINCLUDE_DIRS=${SHADER_INCLUDE_DIRS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/es_shaders.cmake
+    DEPENDS ${SHADER_SOURCES} es_shaders.cmake shader_includes.cmake
+    COMMENT "Writing the GLSL ES 3.00 shaders" VERBATIM)
+add_custom_target(es_shaders ALL DEPENDS ${ES_SHADER_OUTPUTS})
+install(FILES ${ES_SHADER_OUTPUTS} DESTINATION ${CMAKE_INSTALL_DATADIR}/impostor/shaders/es)
+
 # Sources by concern: gl/ (the context and program helpers), render/ (the impostor and triangle renderers,
 # the shader contract, the atlas's textures), verify/ (cameras and scenes, verifyAtlas), budget/ (the
 # --screen-size search).

@@ -46,8 +46,10 @@ const int uMode = IMPOSTOR_MODE;              // 0 opaque, 1 reflective (mirror 
 layout(location = 0) out vec4 outColor;     // sRGB-encoded shaded colour, alpha 1
 // The depth written is the hit's, never nearer than the quad's (impostor.vert puts the quad on the bounding
 // sphere's front): a GPU may then test depth before the shader runs (llvmpipe does not: it tests after any
-// shader that writes depth).
+// shader that writes depth). GLSL ES 3.00 has no such qualifier (WebGL2 then tests depth after the shader).
+#ifndef GL_ES
 layout(depth_greater) out float gl_FragDepth;
+#endif
 #if IMPOSTOR_INSTRUMENT
 // The preview's own outputs, what verify compares with the reference renderer (a port leaves them out).
 layout(location = 1) out vec4 outSurface;   // world distance from the eye, world normal

@@ -4,8 +4,18 @@
 // checked against the linked program, and the unit table), so a member added here and not there fails at
 // link, not on the screen. A port fills the same two blocks and binds the same units.
 
+// GLSL 4.50 names each block's binding and each sampler's unit here; GLSL ES 3.00 (WebGL2) cannot, so there
+// a port binds the blocks (glUniformBlockBinding) and sets the units (glUniform1i) to the same numbers.
+#ifdef GL_ES
+#define IMPOSTOR_BLOCK(n) layout(std140)
+#define IMPOSTOR_UNIT(n)
+#else
+#define IMPOSTOR_BLOCK(n) layout(std140, binding = n)
+#define IMPOSTOR_UNIT(n) layout(binding = n)
+#endif
+
 // Per draw: the camera, the light and the mode's parameters, the march's settings.
-layout(std140, binding = 0) uniform ImpostorView {
+IMPOSTOR_BLOCK(0) uniform ImpostorView {
     mat4 uViewProj;            // world (eye-relative) -> clip
     vec3 uEye;                 // world; the origin when drawing camera-relative
     float uAmbient;            // Lambert's ambient term
@@ -36,7 +46,7 @@ layout(std140, binding = 0) uniform ImpostorView {
 };
 
 // Per atlas: the volume, the frame grid, the bake axes and what the shader reads where.
-layout(std140, binding = 1) uniform ImpostorAtlas {
+IMPOSTOR_BLOCK(1) uniform ImpostorAtlas {
     mat3 uToUvw;               // world axes -> the primary axis's (u, v, w); its transpose maps back
     mat3 uAxisPerm[3];         // primary (u, v, w) -> axis k's (u, v, w); the identity for k = 0
     vec4 uAxisW[3];            // xyz: axis k's w direction in object space
@@ -63,18 +73,18 @@ layout(std140, binding = 1) uniform ImpostorAtlas {
 const int kFarMinSteps = 4;
 
 // The textures, each at its unit.
-layout(binding = 0) uniform sampler2DArray uDepth;         // ceil(L / 4) slices, RGBA = 4 layers
-layout(binding = 1) uniform sampler2DArray uNormal;        // L slices, RGB = object-space unit normal
-layout(binding = 2) uniform sampler2DArray uAlbedo;        // L slices, RGBA = linear albedo
-layout(binding = 3) uniform sampler2D uEnvMap;             // equirectangular environment
-layout(binding = 4) uniform sampler2DArray uDepthLinear;   // uDepth through a bilinear sampler (smooth filter)
-layout(binding = 5) uniform sampler2DArray uNormalLinear;  // uNormal through a bilinear sampler
-layout(binding = 6) uniform usampler2D uSmoothMask;        // bit s: the footprint here agrees on slice s's layers
-layout(binding = 7) uniform sampler2DArray uPyramid;       // RGBA16, slice frame * axes + k: (min, max, min, max) of w
-layout(binding = 8) uniform sampler3D uUnion;              // multi-axis: the pyramids' union, frames along w
-layout(binding = 10) uniform sampler2D uOccluder;          // the occlusion pre-pass: nearest ball's view-axis depth
+IMPOSTOR_UNIT(0) uniform sampler2DArray uDepth;         // ceil(L / 4) slices, RGBA = 4 layers
+IMPOSTOR_UNIT(1) uniform sampler2DArray uNormal;        // L slices, RGB = object-space unit normal
+IMPOSTOR_UNIT(2) uniform sampler2DArray uAlbedo;        // L slices, RGBA = linear albedo
+IMPOSTOR_UNIT(3) uniform sampler2D uEnvMap;             // equirectangular environment
+IMPOSTOR_UNIT(4) uniform sampler2DArray uDepthLinear;   // uDepth through a bilinear sampler (smooth filter)
+IMPOSTOR_UNIT(5) uniform sampler2DArray uNormalLinear;  // uNormal through a bilinear sampler
+IMPOSTOR_UNIT(6) uniform usampler2D uSmoothMask;        // bit s: the footprint here agrees on slice s's layers
+IMPOSTOR_UNIT(7) uniform sampler2DArray uPyramid;       // RGBA16, slice frame * axes + k: (min, max, min, max) of w
+IMPOSTOR_UNIT(8) uniform sampler3D uUnion;              // multi-axis: the pyramids' union, frames along w
+IMPOSTOR_UNIT(10) uniform sampler2D uOccluder;          // the occlusion pre-pass: nearest ball's view-axis depth
                                                            // / uOccluderFar, per pixel
-layout(binding = 9) uniform sampler2D uBounds;             // RGBA32F, row = frame: texel 0 its box's min corner, 1 its
+IMPOSTOR_UNIT(9) uniform sampler2D uBounds;             // RGBA32F, row = frame: texel 0 its box's min corner, 1 its
                                                            // max (object space, less uCenter): the proxy's extent;
                                                            // 2 its occluder ball (centre, radius; 0: none);
                                                            // 0's w: the radius inside the solid

@@ -1,7 +1,9 @@
 # Every shader variant the renderer can build, checked by glslangValidator (Debian glslang-tools), the
 # reference compiler, not only the one Mesa driver the other tests run: impostor.frag with every value of
 # the defines the renderer puts after its #version line (impostor_renderer.cpp), IMPOSTOR_INSTRUMENT 0 (what
-# a port compiles) among them, and the other stages as they are.
+# a port compiles) among them, and the other stages as they are; and the GLSL ES 3.00 variants a port to WebGL2
+# or OpenGL ES compiles (es_source: every impostor.frag variant with IMPOSTOR_INSTRUMENT 0, impostor.vert and
+# the occlusion pre-pass), so a change that breaks the port fails here.
 #   cmake -DSOURCE=<repo> -DWORK=<folder> -P tests/shaders/validate_shaders.cmake
 include(${SOURCE}/libpreview/shader_includes.cmake)
 set(INCLUDE_DIRS "${SOURCE}/libpreview/shaders;${SOURCE}/libtrace/include/libtrace")
@@ -24,12 +26,25 @@ function(check stage text label)
     set(files ${files} ${file} PARENT_SCOPE)
     set(labels ${labels} "${label}" PARENT_SCOPE)
 endfunction()
+set(es_header ${SOURCE}/libpreview/shaders/es_header.glsl)
 foreach(name impostor.vert occluder.vert occluder.frag mesh.vert mesh.frag)
     file(READ ${SOURCE}/libpreview/shaders/${name} text)
     resolve_includes(text)
     string(REGEX REPLACE ".*[.]" "" stage "${name}")
     check(${stage} "${text}" ${name})
+    if(NOT name MATCHES "^mesh")
+        es_source(text ${es_header})
+        check(${stage} "${text}" "${name} (GLSL ES 3.00)")
+    endif()
 endforeach()
+file(READ ${SOURCE}/libpreview/shaders/impostor.frag es_frag)
+resolve_includes(es_frag)
+es_source(es_frag ${es_header})
+string(FIND "${es_frag}" "precision highp usampler2D;\n" es_eol)
+string(LENGTH "precision highp usampler2D;\n" es_len)
+math(EXPR es_body_start "${es_eol} + ${es_len}")
+string(SUBSTRING "${es_frag}" 0 ${es_body_start} es_head)
+string(SUBSTRING "${es_frag}" ${es_body_start} -1 es_body)
 file(READ ${SOURCE}/libpreview/shaders/impostor.frag frag)
 resolve_includes(frag)
 string(FIND "${frag}" "\n" eol)
@@ -46,6 +61,10 @@ foreach(instrument 0 1)
                             set(defines "#define IMPOSTOR_INSTRUMENT ${instrument}\n#define IMPOSTOR_MODE ${mode}\n#define IMPOSTOR_SHADOWS ${shadows}\n#define IMPOSTOR_SMOOTH ${smooth}\n#define IMPOSTOR_AXES ${axes}\n#define IMPOSTOR_MARCH ${march}\n#define IMPOSTOR_FAR ${far}\n")
                             check(frag "${version_line}${defines}${body}"
                                   "impostor.frag instrument=${instrument} mode=${mode} shadows=${shadows} smooth=${smooth} axes=${axes} march=${march} far=${far}")
+                            if(instrument EQUAL 0)
+                                check(frag "${es_head}${defines}${es_body}"
+                                      "impostor.frag (GLSL ES 3.00) mode=${mode} shadows=${shadows} smooth=${smooth} axes=${axes} march=${march} far=${far}")
+                            endif()
                         endforeach()
                     endforeach()
                 endforeach()
