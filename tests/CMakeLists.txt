@@ -27,8 +27,9 @@ foreach(label ${IMPOSTOR_TEST_LABELS})
     target_compile_definitions(${target} PRIVATE
         IMPOSTOR_MODELS_DIR="${IMPOSTOR_MODELS_DIR}"
         IMPOSTOR_EXE="$<TARGET_FILE:impostor>"
-        IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    add_dependencies(${target} impostor)
+        IMPOSTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        IMPOSTOR_ES_SHADER_DIR="${PROJECT_BINARY_DIR}/libpreview/es")
+    add_dependencies(${target} impostor es_shaders)
     set(properties TIMEOUT 600 LABELS ${label})
     if(label STREQUAL "farm")  # each test starts its own cluster: one at a time
         set(properties TIMEOUT 900 LABELS ${label} RESOURCE_LOCK slurm_cluster)
