@@ -22,7 +22,7 @@ std::vector<T> parseList(const std::string& text, const char* option) {
         std::istringstream one(item);
         T v{};
         if (!(one >> v) || !one.eof())
-            throw libbake::Error(libbake::ErrorCode::Usage, "", std::string(option) + ": " + item + " is not a number");
+            throw libbake::Error(libbake::ErrorCode::Usage, "", std::string(option) + ": " + libbake::quotedWord(item) + " is not a number");
         out.push_back(v);
     }
     if (out.empty()) throw libbake::Error(libbake::ErrorCode::Usage, "", std::string(option) + ": an empty list");
@@ -74,8 +74,8 @@ std::function<int()> addLodCommand(CLI::App& app, GlobalOptions& global) {
         ->capture_default_str();
     cmd->add_option("--cost", o->cost,
                     "What the cheapest level is: triangles (the impostor's quad first, as LOD groups order levels) "
-                    "or frame-time (llvmpipe, one instance at each size, measured) or crowd (llvmpipe, a 512^2 "
-                    "picture of instances that size, measured)")
+                    "or frame-time (one instance at each size, measured on the GL in use) or crowd (a 512^2 "
+                    "picture of instances that size, measured on the GL in use)")
         ->check(CLI::IsMember({"triangles", "frame-time", "crowd"}))
         ->capture_default_str();
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar or table; errors are still printed");

@@ -120,12 +120,17 @@ TEST_F(Cli, LodRefusesBadRequestsAndDecimatesBrokenMeshes) {
     libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 1.0, 3);
     const std::string input = write("sphere.obj", objText(m));
     for (const std::string bad : {"--ratios 1.5", "--ratios 0.5,x", "--screen-sizes 8", "--target iou=2",
-                                  "--cost fast"}) {
+                                  "--cost fast", "--screen-sizes 16,,32", "--impostor-resolution 8"}) {
         const std::filesystem::path out = dir / "bad";
         Result r = cli("lod '" + input + "' -o '" + out.string() + "' " + bad + " --quiet");
         EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
         EXPECT_FALSE(std::filesystem::exists(out)) << bad;
+        // The value is named, not the mesh (a bad screen size once read "sphere.obj: a screen size must be").
+        EXPECT_EQ(r.output.find("sphere.obj"), std::string::npos) << bad << ": " << r.output;
     }
+    EXPECT_NE(cli("lod '" + input + "' -o '" + (dir / "bad").string() + "' --screen-sizes 16,4000 --quiet")
+                  .output.find("screen size 4000 is not 16 to 2048 pixels"),
+              std::string::npos);
     EXPECT_EQ(cli("lod '" + (dir / "missing.obj").string() + "' -o '" + (dir / "m").string() + "' --quiet").status, 3);
     // The output is never someone's file or folder: a regular file, a folder without lod.json.
     auto text = [](const std::string& p) {

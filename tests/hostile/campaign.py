@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A hostile-input campaign against the command line, run by hand (not by CI: it takes minutes).
 
-Generates new hand-made cases of the twelve classes of docs/hostile-inputs.md (round three), runs each as
+Generates new hand-made cases of the thirteen classes of docs/hostile-inputs.md (round three, and lod), runs each as
 its own process under a timeout (20 s) and an address-space cap (4 GB, `ulimit -v`), and reports every case
 that is a defect:
   - killed by a signal, timed out, or exited 10 (internal error);
@@ -452,6 +452,55 @@ def build(c):
                 os.mkfifo(os.path.join(d, jobs))
             defects = check(c, d, ["batch", jobs, "-o", "root/sub"], [3])
             return defects + (["left the root"] if os.path.exists(os.path.join(d, "root")) else [])
+
+    # ---- class 13: impostor lod and the GL's choice (added 2026-12-22) ----
+    small = ["--screen-sizes", "16", "--views", "1", "--impostor-resolution", "16", "-q"]
+    for opt, v in [("--screen-sizes", "0"), ("--screen-sizes", "16,99999"), ("--screen-sizes", ""),
+                   ("--screen-sizes", "16,,32"), ("--ratios", "1"), ("--ratios", "nan"), ("--ratios", "-0.5"),
+                   ("--impostor-resolution", "8"), ("--views", "-1"), ("--target", "iou=2"), ("--cost", "gpu")]:
+        @c.case(13, f"lod {opt} {v!r}")
+        def _(d, opt=opt, v=v):
+            w(d, "t.obj", obj())
+            args = ["lod", "t.obj", "-o", "out"] + small
+            i = args.index(opt) if opt in args else -1
+            if i >= 0:
+                args[i + 1] = v
+            else:
+                args += [opt, v]
+            defects = check(c, d, args, [2], out="out")
+            status, out, err, _, _ = c.run(args, d)
+            return defects + ([f"names the mesh for a bad option: {err.strip()[:200]}"] if "t.obj" in err else [])
+    for mesh, expect in [("/dev/urandom as .obj", [4, 6]), ("an empty .obj", [6]), ("a missing .obj", [3])]:
+        @c.case(13, f"lod of {mesh}")
+        def _(d, mesh=mesh, expect=expect):
+            if "urandom" in mesh:
+                w(d, "m.obj", os.urandom(4000))
+            elif "empty" in mesh:
+                w(d, "m.obj", "")
+            return check(c, d, ["lod", "m.obj", "-o", "out"] + small, expect, out="out")
+    for out in [".", "..", "file", "notempty"]:
+        @c.case(13, f"lod -o {out!r} over what it did not write")
+        def _(d, out=out):
+            w(d, "t.obj", obj())
+            os.makedirs(os.path.join(d, "notempty"))
+            keep = [w(d, "file", "x"), w(d, "notempty/keep", "y")]
+            return check(c, d, ["lod", "t.obj", "-o", out] + small, [8], survive=keep)
+    @c.case(13, "lod -o an earlier chain, interrupted by a bad option")
+    def _(d):
+        w(d, "t.obj", obj())
+        c.run(["lod", "t.obj", "-o", "out"] + small, d)
+        keep = [os.path.join(d, "out", "lod.json")]
+        return check(c, d, ["lod", "t.obj", "-o", "out", "--ratios", "2"] + small, [2], survive=keep)
+    for way, env, expect in [("--gl vulkan", None, 2), ("IMPOSTOR_GL=vulkan", {"IMPOSTOR_GL": "vulkan"}, 11),
+                             ("IMPOSTOR_GL=", {"IMPOSTOR_GL": ""}, 0), ("--gl EGL", None, 2)]:
+        @c.case(13, f"preview and lod with {way}")
+        def _(d, way=way, env=env, expect=expect):
+            w(d, "t.obj", obj())
+            c.run(["bake", "t.obj", "-o", "a", "--resolution", "16", "-q"], d)
+            extra = way.split() if way.startswith("--") else []
+            out = "p.png" if expect else None
+            return check(c, d, ["preview", "a", "-o", "p.png", "--size", "16x16", "-q"] + extra, [expect], env=env, out=out) + \
+                check(c, d, ["lod", "t.obj", "-o", "l"] + small + extra, [expect], env=env, out="l" if expect else None)
 
 
 def main():

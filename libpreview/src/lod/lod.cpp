@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -94,17 +95,23 @@ Crowd crowdAt(int size, const libbake::Sphere& s) {
 // Three draws of a crowd, one where it holds more than 20 M triangles (a big mesh drawn hundreds of times).
 int crowdDraws(const Crowd& c, uint64_t triangles) { return triangles * c.instances.size() > 20000000 ? 1 : 3; }
 
+// A request's own values are wrong, not its mesh: the errors name the value (and no file).
 void checkRequest(const LodRequest& q) {
-    if (q.screen_sizes.empty()) throw libbake::Error(libbake::ErrorCode::Usage, q.input, "no screen sizes given");
+    if (q.screen_sizes.empty()) throw libbake::Error(libbake::ErrorCode::Usage, "", "no screen sizes given");
     for (int s : q.screen_sizes)
         if (s < libbake::kMinScreenSize || s > libbake::kMaxScreenSize)
-            throw libbake::Error(libbake::ErrorCode::Usage, q.input,
-                                 "a screen size must be " + std::to_string(libbake::kMinScreenSize) + " to " +
-                                     std::to_string(libbake::kMaxScreenSize) + " pixels");
+            throw libbake::Error(libbake::ErrorCode::Usage, "",
+                                 "screen size " + std::to_string(s) + " is not " + std::to_string(libbake::kMinScreenSize) +
+                                     " to " + std::to_string(libbake::kMaxScreenSize) + " pixels");
     for (double r : q.ratios)
-        if (!(r > 0.0 && r < 1.0)) throw libbake::Error(libbake::ErrorCode::Usage, q.input, "a ratio must be above 0 and below 1");
+        if (!(r > 0.0 && r < 1.0)) {
+            char text[32];
+            std::snprintf(text, sizeof text, "%g", r);
+            throw libbake::Error(libbake::ErrorCode::Usage, "", std::string("ratio ") + text + " is not above 0 and below 1");
+        }
     if (q.impostor_resolution < 16 || q.impostor_resolution > 4096)
-        throw libbake::Error(libbake::ErrorCode::Usage, q.input, "the impostor's resolution must be 16 to 4096");
+        throw libbake::Error(libbake::ErrorCode::Usage, "",
+                             "impostor resolution " + std::to_string(q.impostor_resolution) + " is not 16 to 4096");
 }
 
 // The decimated candidates, each written as a .glb into `dir` and read back; levels that do not remove
