@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every frame-time table of the README, re-measured on this machine's GPU through EGL (issue 22): the
 # headline's octahedral comparison (bench_octahedral --frame-times), impostors against triangles
-# (bench_triangles), the march table (bench_preview) and the 250 000-asteroid ring
-# (examples/asteroids/run.sh). It says first which GPU and driver it ran on. Each step is bounded, so the
+# (bench_triangles), the march table (bench_preview), the 250 000-asteroid ring (examples/asteroids/run.sh)
+# and, for the LOD table, the duck's chain with crowd costs (impostor lod --cost crowd: where an impostor
+# should take over on this GPU). It says first which GPU and driver it ran on. Each step is bounded, so the
 # whole run ends within about 5 minutes on a GPU; a step that runs out of time says so and the rest go on.
 #   bash bench/gpu.sh [OUT_DIR (out/gpu)] [--quick]
 # --quick: 2 models, a ring of 10 000 (checks the script on a machine without a GPU, where EGL is llvmpipe).
@@ -55,15 +56,25 @@ if ((quick)); then
   models=(../shared/models/Duck.glb ../shared/models/Box.glb)
   ring=10000
   counts=1,100,10000
+  lod_sizes="--screen-sizes 64,16 --views 6"
 else
   models=()  # every shared model and the generated shapes
   ring=250000
   counts=1,100,10000,250000
+  lod_sizes=""
 fi
 {
-  step octahedral 180 build/bench/bench_octahedral --frame-times "${models[@]}"
+  step octahedral 150 build/bench/bench_octahedral --frame-times "${models[@]}"
   step triangles 45 build/bench/bench_triangles "$counts"
   step march 30 build/bench/bench_preview
   step ring 45 bash examples/asteroids/run.sh "$out/asteroids" "$ring"
+  step lod 45 "$exe" lod examples/duck/Duck.glb -o "$out/lod" --cost crowd $lod_sizes
+  [[ -f "$out/lod/lod.json" ]] && python3 -c '
+import json, sys
+r = json.load(open(sys.argv[1]))
+print("crowd ms per candidate and screen size (lod.json):")
+for c in r["candidates"]:
+    print("  %-10s %-14s %8d tri  %s" % (c["kind"], c["file"], c["triangles"], ", ".join("%s px %.1f" % (k, v) for k, v in c["crowd_ms"].items())))
+' "$out/lod/lod.json"
   echo; echo "gpu.sh: $(($(date +%s) - start)) s in all; tables in $out/*.txt"
 } | tee -a "$out/summary.md"
