@@ -116,6 +116,22 @@ TEST(GlContext, TheEnvironmentChoosesForAuto) {
         EXPECT_NE(std::string(e.what()).find("IMPOSTOR_GL=vulkan"), std::string::npos) << e.what();
     }
     unsetenv("IMPOSTOR_GL");
+    // IMPOSTOR_EGL_DEVICE picks one GPU; where it is not there, or not a number, nothing stands in for it.
+    for (const char* pick : {"200", "x", "-1"}) {
+        setenv("IMPOSTOR_EGL_DEVICE", pick, 1);
+        for (GlApi api : {GlApi::Egl, GlApi::Auto}) {
+            try {
+                libpreview::GlContext gl(16, 16, api);
+                ADD_FAILURE() << "IMPOSTOR_EGL_DEVICE=" << pick << " accepted";
+            } catch (const libbake::Error& e) {
+                EXPECT_EQ(e.code(), libbake::ErrorCode::GlUnavailable);
+                EXPECT_NE(std::string(e.what()).find(std::string("IMPOSTOR_EGL_DEVICE=") + pick), std::string::npos)
+                    << e.what();
+            }
+        }
+        libpreview::GlContext osmesa(16, 16, GlApi::OsMesa);  // OSMesa does not read it
+    }
+    unsetenv("IMPOSTOR_EGL_DEVICE");
     libpreview::GlContext gl(16, 16);  // auto: a GPU through EGL where there is one, else OSMesa
     EXPECT_TRUE(gl.api() == GlApi::Egl || gl.api() == GlApi::OsMesa);
     if (gl.renderer().find("llvmpipe") != std::string::npos) {

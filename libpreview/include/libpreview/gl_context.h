@@ -11,7 +11,8 @@ namespace libpreview {
 
 enum class GlApi {
     Auto,    // IMPOSTOR_GL (auto|egl|osmesa) where set; else a hardware EGL device, else OSMesa, else EGL
-    Egl,     // EGL: a hardware device first, then Mesa's surfaceless platform, then the default display
+    Egl,     // EGL: a hardware device first (IMPOSTOR_EGL_DEVICE=N: the N-th only), then Mesa's surfaceless
+             // platform, then the default display
     OsMesa,  // OSMesa (libOSMesa.so.8, loaded at run time)
 };
 

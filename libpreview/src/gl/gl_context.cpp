@@ -207,7 +207,19 @@ std::string GlContext::Impl::openEgl(bool hardware, bool rest) {
     std::string why;
     auto note = [&](const std::string& w) { why += (why.empty() ? "" : "; ") + w; };
     // Devices (EGL_EXT_platform_device): GPUs first; Mesa lists its software rasteriser as a device too.
+    // IMPOSTOR_EGL_DEVICE=N (a farm node's GPU per task): only the N-th GPU, nothing else.
+    const char* pick_env = std::getenv("IMPOSTOR_EGL_DEVICE");
+    int pick = -1;
+    if (pick_env && *pick_env) {
+        char* end = nullptr;
+        const long v = std::strtol(pick_env, &end, 10);
+        if (*end || v < 0 || v > 255)
+            throw libbake::Error(libbake::ErrorCode::GlUnavailable, "",
+                                 "IMPOSTOR_EGL_DEVICE=" + libbake::printable(pick_env, 40) + " is not a GPU's number (0 to 255)");
+        pick = int(v);
+    }
     std::vector<EGLDeviceEXT> software;
+    int gpus = 0;
     if (e.getPlatformDisplay && e.queryDevices && e.queryDeviceString &&
         hasExtension(e.clientExtensions, "EGL_EXT_platform_device")) {
         EGLDeviceEXT devices[16];
@@ -219,12 +231,18 @@ std::string GlContext::Impl::openEgl(bool hardware, bool rest) {
                 software.push_back(devices[i]);
                 continue;
             }
-            if (!hardware) continue;
+            const int gpu = gpus++;
+            if (!hardware || (pick >= 0 && gpu != pick)) continue;
             const std::string w = openEglDisplay(e.getPlatformDisplay(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr),
-                                                 "EGL device " + std::to_string(i));
+                                                 "EGL GPU " + std::to_string(gpu));
             if (w.empty()) return "";
             note(w);
         }
+    }
+    if (pick >= 0) {  // asked for one GPU: no other way stands in for it
+        throw libbake::Error(libbake::ErrorCode::GlUnavailable, "",
+                             "IMPOSTOR_EGL_DEVICE=" + std::to_string(pick) + ": " +
+                                 (pick < gpus ? why : "EGL lists " + std::to_string(gpus) + " GPU" + (gpus == 1 ? "" : "s")));
     }
     if (!rest) return why.empty() ? "EGL: no hardware device" : why;
     if (e.getPlatformDisplay && hasExtension(e.clientExtensions, "EGL_MESA_platform_surfaceless")) {
