@@ -177,7 +177,7 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
     // axis (`steps` is not used); tSafe moves past every block the walk skipped.
     if (!clipToCube(o, d, t0, t1)) return false;
     float tc = t0, tSafe = t0, ta, tb;
-    int level = uPyramidTop;
+    int level = walkStart();
     while (nextCandidate(o, d, ins, t1, tc, level, tSafe, ta, tb)) {
         if (!ins && overBudget()) {
             t = ta;  // the fallback: this block may hold solid; its entry is never beyond the surface

@@ -56,23 +56,31 @@ bool blockMeets(int k, int level, ivec3 c, vec3 a, vec3 b) {
 }
 
 // Multi-axis atlases: from level uUnionLevel up, whether any axis marks the block, one read (a 3D grid per
-// frame, stacked along w; libbake::unionGrid).
-
-bool blockMayHit(int level, ivec3 c, vec3 a, vec3 b) {
+// frame, stacked along w; libbake::unionGrid). On level uUnionLevel an unmarked block's texel also holds
+// `gap`, its chessboard distance in blocks to the nearest marked block of the frame (1 to 127, /255;
+// libbake::chessboardDistance): every block within gap - 1 of it is empty too. 0 elsewhere.
+bool blockMayHit(int level, ivec3 c, vec3 a, vec3 b, out int gap) {
+    gap = 0;
     if (uAxes > 1 && level >= uUnionLevel) {
         int k = level - uUnionLevel;
         IMPOSTOR_FETCH();
-        return texelFetch(uUnion, ivec3(c.xy, c.z + vFrame * (uUnionSize >> k)), k).r > 0.5;
+        float v = texelFetch(uUnion, ivec3(c.xy, c.z + vFrame * (uUnionSize >> k)), k).r;
+        if (k == 0 && v <= 0.5) gap = int(v * 255.0 + 0.5);
+        return v > 0.5;
     }
     if (blockMeets(0, level, c, a, b)) return true;
     if (uAxes > 1 && blockMeets(1, level, c, a, b)) return true;
     return uAxes > 2 && blockMeets(2, level, c, a, b);
 }
 
+// Where a walk starts: the top, one block for the tile; on a multi-axis atlas, the union grid's level (its
+// distances take the walk through empty space: see nextCandidate).
+int walkStart() { return uAxes > 1 && uUnionLevel <= uPyramidTop ? uUnionLevel : uPyramidTop; }
+
 // The next segment of o + t d, from t on and before t1, that may meet the solid: [ta, tb], a voxel the
 // pyramid does not rule out (or, for a march that is inside the solid, `ins`, also an empty block: the ray
 // has left the solid by then). Advances t past it; `level` carries the walk between calls (start it at
-// uPyramidTop), `tSafe` the end of the last block skipped. False when the ray reaches t1 first.
+// walkStart()), `tSafe` the end of the last block skipped. False when the ray reaches t1 first.
 bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int level, inout float tSafe,
                    out float ta, out float tb) {
     bvec3 still = lessThan(abs(d), vec3(1e-12));  // no motion along that axis: never leaves its block there
@@ -91,7 +99,8 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
         vec3 tx = mix(((vec3(c) + ahead) * s - o) * inv, vec3(1e30), vec3(still));
         float tExit = min(min(tx.x, tx.y), min(tx.z, t1));
         tExit = max(tExit, t + 1e-4 * s / dmax);  // always forward, even where rounding says otherwise
-        bool may = blockMayHit(level, c, p, o + d * min(tExit, t1));
+        int gap;
+        bool may = blockMayHit(level, c, p, o + d * min(tExit, t1), gap);
         if (!ins && overBudget()) {
             // The fetch budget is spent: the first block that may hold solid is the hit (the caller takes its
             // entry, never beyond the surface), empty ones are passed; at twice the budget the ray misses.
@@ -110,6 +119,17 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
                 t = tExit;
                 return true;
             }
+            if (gap >= 1) {
+                // On the union grid's level the distances replace the climb: an empty-space leap out of the
+                // cube of blocks within gap - 1 of this one, all empty (its faces are block faces of this
+                // level, so the walk goes on from where it would have arrived block by block), or the next
+                // block where a marked one is adjacent.
+                vec3 faces = vec3(c) + mix(vec3(float(1 - gap)), vec3(float(gap)), ahead);
+                vec3 tl = mix((faces * s - o) * inv, vec3(1e30), vec3(still));
+                t = gap >= 2 ? max(tExit, min(min(tl.x, tl.y), min(tl.z, t1))) : tExit;
+                tSafe = t;
+                continue;
+            }
             t = tExit;
             tSafe = t;
             // Climb where the walk leaves the parent block (its parent may be empty too).
@@ -119,6 +139,16 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
         if (level > gStopLevel) {
             --level;
             continue;
+        }
+        if (level < gStopLevel) {
+            // A walk that started on the union grid's level, below the view ray's stop level (level of
+            // detail): from here, the stop level's block around this one is the segment, and the walk goes on
+            // at that level.
+            level = gStopLevel;
+            s = float(1 << level) * uTexel;
+            c = clamp(ivec3(floor((p * uTileSize + nudge) / float(1 << level))), ivec3(0), ivec3(last >> level));
+            tx = mix(((vec3(c) + ahead) * s - o) * inv, vec3(1e30), vec3(still));
+            tExit = max(min(min(tx.x, tx.y), min(tx.z, t1)), t + 1e-4 * s / dmax);
         }
         ta = t;
         tb = min(tExit, t1);

@@ -64,7 +64,7 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     // is not used).
     if (!clipToCube(o, d, t0, t1)) return false;
     float t = t0, tSafe = t0;
-    int level = uPyramidTop;
+    int level = walkStart();
     while (nextCandidate(o, d, false, t1, t, level, tSafe, ta, tb)) {
         if (overBudget()) return true;  // the fallback: this block, solved as a segment that meets the solid
         // Smooth depths vary inside a voxel's column: its quarters, each against the surface under its own
@@ -175,7 +175,7 @@ float nextBoundary(vec3 q, vec3 l, bool ins, out bool sideWall, out vec3 nPoint)
     if (exitT <= 0.0) return -1.0;
 #if IMPOSTOR_MARCH == 1
     float t0 = 0.0, t = 0.0, tSafe = 0.0, ta, tb;
-    int level = uPyramidTop;
+    int level = walkStart();
     if (!clipToCube(q, l, t0, exitT)) return -1.0;
     t = t0;
     while (nextCandidate(q, l, ins, exitT, t, level, tSafe, ta, tb)) {

@@ -2,6 +2,7 @@
 // every column's solid (no GL).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -114,6 +115,36 @@ TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {
 
 // The occluder ball (occlusion culling): inside the solid, with its radius near the largest that fits, on
 // closed forms baked along one axis and along three (the stacks joined as a renderer joins them).
+// The empty-space leaps' distances against a brute force: random sparse marks in two tiles of 12^3 (each
+// tile on its own: the second's marks never reach the first), the cap, a tile with no mark.
+TEST(LayerFilters, ChessboardDistanceIsExactPerTile) {
+    const int n = 12, tiles = 3, cells = n * n * n;
+    std::vector<uint8_t> marks(size_t(cells * tiles), 0);
+    uint32_t seed = 12345;
+    auto rnd = [&] { return (seed = seed * 1664525u + 1013904223u) >> 8; };
+    for (int i = 0; i < cells; ++i) marks[size_t(i)] = rnd() % 97 == 0;      // tile 0: a few marks
+    marks[size_t(cells + (5 * n + 6) * n + 7)] = 1;                           // tile 1: one mark
+    // tile 2: none
+    for (int cap : {127, 3}) {
+        const std::vector<uint8_t> d = chessboardDistance(marks, n, tiles, cap);
+        ASSERT_EQ(d.size(), marks.size());
+        for (int t = 0; t < tiles; ++t)
+            for (int z = 0; z < n; ++z)
+                for (int y = 0; y < n; ++y)
+                    for (int x = 0; x < n; ++x) {
+                        int best = cap;
+                        for (int i = 0; i < cells; ++i)
+                            if (marks[size_t(t * cells + i)]) {
+                                const int mx = i % n, my = (i / n) % n, mz = i / (n * n);
+                                best = std::min(best, std::max({std::abs(mx - x), std::abs(my - y), std::abs(mz - z)}));
+                            }
+                        ASSERT_EQ(int(d[size_t(t * cells + (z * n + y) * n + x)]), best)
+                            << "tile " << t << " cell " << x << "," << y << "," << z << " cap " << cap;
+                    }
+    }
+    EXPECT_TRUE(chessboardDistance(marks, n, tiles + 1, 127).empty());  // sizes that do not match
+}
+
 TEST(LayerFilters, InnerBallLiesInsideTheSolid) {
     struct Shape {
         const char* name;

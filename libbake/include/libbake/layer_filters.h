@@ -70,6 +70,12 @@ struct UnionGrid {
 UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector<glm::ivec3>& to_axis,
                     int resolution, int size);
 
+// For a level of a union grid (`marks`: tiles of side^3 cells, as UnionGrid::data[k]), each cell's chessboard
+// (L-infinity) distance in cells to the nearest marked cell of its own tile, at most `cap`: 0 where marked,
+// `cap` where none is nearer (or the tile has none). Every cell within d - 1 of a cell at distance d is
+// unmarked, so a ray may leave that cube of cells at once (the march's empty-space leaps).
+std::vector<uint8_t> chessboardDistance(const std::vector<uint8_t>& marks, int side, int tiles, int cap);
+
 // An occluder for hidden-surface culling: a ball inside the solid of frame `frame`, in texture cube
 // coordinates (x, y, z order, as Volume::toCube) and texture units, for a renderer that draws these
 // balls' fronts first and skips an impostor's fragment where one is nearer than its quad (nothing of it can

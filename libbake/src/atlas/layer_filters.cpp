@@ -240,6 +240,42 @@ UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector
     return g;
 }
 
+std::vector<uint8_t> chessboardDistance(const std::vector<uint8_t>& marks, int side, int tiles, int cap) {
+    const size_t n = size_t(std::max(side, 0)), cells = n * n * n;
+    cap = std::clamp(cap, 0, 255);
+    if (marks.size() != cells * size_t(std::max(tiles, 0))) return {};
+    std::vector<uint8_t> d(marks.size());
+    for (size_t i = 0; i < d.size(); ++i) d[i] = marks[i] ? 0 : uint8_t(cap);
+    // Two raster passes over the 26 neighbours with unit steps (a king's moves): the chessboard distance
+    // exactly, each tile on its own.
+    const long s = long(n);
+    auto pass = [&](uint8_t* t, int dir) {
+        const long first = dir > 0 ? 0 : s - 1, end = dir > 0 ? s : -1;
+        for (long z = first; z != end; z += dir)
+            for (long y = first; y != end; y += dir)
+                for (long x = first; x != end; x += dir) {
+                    uint8_t& v = t[(z * s + y) * s + x];
+                    if (v == 0) continue;
+                    // The neighbours the pass has already visited: the previous plane, the previous row of
+                    // this plane, the previous cell of this row (in the pass's direction).
+                    for (long dz = -1; dz <= 0; ++dz)
+                        for (long dy = -1; dy <= 1; ++dy)
+                            for (long dx = -1; dx <= 1; ++dx) {
+                                if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                                const long zz = z + dz * dir, yy = y + dy * dir, xx = x + dx * dir;
+                                if (zz < 0 || zz >= s || yy < 0 || yy >= s || xx < 0 || xx >= s) continue;
+                                const uint8_t u = t[(zz * s + yy) * s + xx];
+                                if (u + 1 < v) v = uint8_t(u + 1);
+                            }
+                }
+    };
+    for (size_t f = 0; f < size_t(tiles); ++f) {
+        pass(d.data() + f * cells, 1);
+        pass(d.data() + f * cells, -1);
+    }
+    return d;
+}
+
 namespace {
 
 // The largest radius about p (texture cube coordinates) that stays inside axis a's solid, at most r.

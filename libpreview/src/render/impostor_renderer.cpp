@@ -237,7 +237,10 @@ void ImpostorRenderer::uploadPyramid(const libbake::LayerStack& st, TextureFilte
 }
 
 // Multi-axis: the pyramids' union as 3D grids (one R8 3D texture, frames stacked along w, one mip level
-// per pyramid level from the grid's first), at most 128^3 per frame and within the GL's 3D size.
+// per pyramid level from the grid's first), at most 128^3 per frame and within the GL's 3D size. Marked
+// blocks are 255; on the first level an unmarked block holds its chessboard distance to the nearest marked
+// one of its frame (libbake::chessboardDistance, 1 to kUnionGapCap), the march's empty-space leaps, and
+// above it 0. The shader reads "marked" as above one half either way.
 void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>& axes, TextureFilter filter) {
     GLint max3d = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
@@ -261,10 +264,12 @@ void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>&
     glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
     glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    constexpr int kUnionGapCap = 127;  // below 128: an unmarked texel never reads as marked
     for (size_t k = 0; k < u.data.size(); ++k) {
         const GLsizei s = GLsizei(size >> k);
         std::vector<uint8_t> texels(u.data[k].size());
-        for (size_t i = 0; i < texels.size(); ++i) texels[i] = u.data[k][i] ? 255 : 0;
+        if (k == 0) texels = libbake::chessboardDistance(u.data[0], size, tiles, kUnionGapCap);
+        for (size_t i = 0; i < texels.size(); ++i) texels[i] = u.data[k][i] ? 255 : (k == 0 ? texels[i] : 0);
         glTexSubImage3D(GL_TEXTURE_3D, GLint(k), 0, 0, 0, s, s, s * tiles, GL_RED, GL_UNSIGNED_BYTE, texels.data());
     }
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
