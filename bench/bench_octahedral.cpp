@@ -35,6 +35,7 @@
 #include <unistd.h>
 
 #include "analytic.h"
+#include "shared_models.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/frames.h"
@@ -494,14 +495,8 @@ int main(int argc, char** argv) {
         else if (a == "--sheet" && i + 1 < argc) sheet_dir = argv[++i];
         else meshes.push_back(a);
     }
-    const std::string m = IMPOSTOR_MODELS_DIR;
     const bool defaults = meshes.empty();
-    if (defaults)
-        meshes = {m + "/Duck.glb", m + "/Box.glb", m + "/FlightHelmet/FlightHelmet.gltf", m + "/Fox.glb",
-                  m + "/RiggedFigure.glb", m + "/SimpleSkin.gltf", m + "/BoxAnimated.glb", m + "/AnimatedMorphCube.glb",
-                  m + "/MorphPrimitivesTest/MorphPrimitivesTest.gltf", m + "/bun_zipper.ply", m + "/bunny_closed.off",
-                  m + "/spot/spot_triangulated.obj", m + "/kenney/grass-small.glb", m + "/kenney/grass-trees-tall.glb",
-                  m + "/AlphaBlendModeTest.glb"};
+    if (defaults) meshes = sharedModelPaths();
     libpreview::GlContext gl(16, 16);
     std::fprintf(stderr, "bench_octahedral: %s\n", gl.renderer().c_str());
     std::vector<ModelRun> timed;

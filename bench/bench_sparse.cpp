@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "analytic.h"
+#include "shared_models.h"
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/gpu_bytes.h"
@@ -94,14 +95,8 @@ void run(const std::string& name, const libtrace::Mesh& mesh, const libbake::Sph
 
 int main(int argc, char** argv) {
     std::vector<std::string> meshes(argv + 1, argv + argc);
-    const std::string m = IMPOSTOR_MODELS_DIR;
     const bool defaults = meshes.empty();
-    if (defaults)
-        meshes = {m + "/Duck.glb", m + "/Box.glb", m + "/FlightHelmet/FlightHelmet.gltf", m + "/Fox.glb",
-                  m + "/RiggedFigure.glb", m + "/SimpleSkin.gltf", m + "/BoxAnimated.glb", m + "/AnimatedMorphCube.glb",
-                  m + "/MorphPrimitivesTest/MorphPrimitivesTest.gltf", m + "/bun_zipper.ply", m + "/bunny_closed.off",
-                  m + "/spot/spot_triangulated.obj", m + "/kenney/grass-small.glb", m + "/kenney/grass-trees-tall.glb",
-                  m + "/AlphaBlendModeTest.glb"};
+    if (defaults) meshes = sharedModelPaths();
     std::printf("| model | axes | layers (most) | boundaries per texel | B per layer and texel | dense layers MiB | "
                 "tiles 8 MiB | tiles 16 MiB | tiles 32 MiB | lists MiB | the rest of bytes.gpu MiB |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
