@@ -53,15 +53,23 @@ std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, int w, in
 }
 
 // The named channels of an opened image as floats in [0, 1] (or the stored floats), looked up by name:
-// OpenEXR stores channels alphabetically, so "R" need not be channel 0.
-std::vector<float> readChannels(OIIO::ImageInput& in, const std::string& path,
-                                const std::vector<std::string>& names) {
+// OpenEXR stores channels alphabetically, so "R" need not be channel 0. Into `out` (pixels x names, row by
+// row), which the caller keeps from one image to the next: an atlas's images are all one size, so after the
+// first nothing is allocated (a 16-frame 2048^2 atlas had spent most of its load zero-filling fresh buffers).
+// Where the names are the image's first channels in order (PNG's RGB/RGBA), they are decoded straight into
+// `out`; else through `scratch`, all channels, then picked.
+void readChannels(OIIO::ImageInput& in, const std::string& path, const std::vector<std::string>& names,
+                  std::vector<float>& out, std::vector<float>& scratch) {
     const OIIO::ImageSpec& spec = in.spec();
     const size_t pixels = size_t(spec.width) * size_t(spec.height);
-    std::vector<float> all(pixels * size_t(spec.nchannels));
+    bool in_order = true;
+    for (size_t c = 0; c < names.size(); ++c) in_order = in_order && spec.channelindex(names[c]) == int(c);
+    std::vector<float>& target = in_order ? out : scratch;
+    const int channels = in_order ? int(names.size()) : spec.nchannels;
+    target.resize(pixels * size_t(channels));
     std::string why;
     const bool ok = detail::withoutLibraryChatter([&] {
-        const bool read = in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data());
+        const bool read = in.read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, target.data());
         if (!read) {
             why = in.geterror();
             // Closed here, its errors retrieved: else OpenImageIO prints them when the reader is destroyed.
@@ -72,13 +80,18 @@ std::vector<float> readChannels(OIIO::ImageInput& in, const std::string& path,
         return read;
     });
     if (!ok) throw Error(ErrorCode::BadAtlas, path, "cannot be decoded: " + why);
-    std::vector<float> out(pixels * names.size());
+    if (in_order) return;
+    out.resize(pixels * names.size());
     for (size_t c = 0; c < names.size(); ++c) {
         const size_t from = size_t(spec.channelindex(names[c]));
-        for (size_t i = 0; i < pixels; ++i) out[i * names.size() + c] = all[i * size_t(spec.nchannels) + from];
+        for (size_t i = 0; i < pixels; ++i) out[i * names.size() + c] = scratch[i * size_t(spec.nchannels) + from];
     }
-    return out;
 }
+
+// One decode buffer per reader, reused from image to image (see readChannels).
+struct DecodeBuffers {
+    std::vector<float> px, scratch;
+};
 
 struct OpenFile {
     std::string path;
@@ -109,11 +122,12 @@ uint32_t packRgba8(const float* px) {
            uint32_t(toUnorm8(px[3])) << 24;
 }
 
-void decodeDepth(std::vector<OpenFile>& files, LayerStack& st) {
+void decodeDepth(std::vector<OpenFile>& files, LayerStack& st, DecodeBuffers& b) {
     const size_t plane = size_t(st.width) * size_t(st.height);
     st.depth.assign(plane * size_t(st.layers), 1.0f);
     for (OpenFile& f : files) {
-        const std::vector<float> px = readChannels(*f.in, f.path, {"R", "G", "B", "A"});
+        readChannels(*f.in, f.path, {"R", "G", "B", "A"}, b.px, b.scratch);
+        const std::vector<float>& px = b.px;
         for (size_t c = 0; c < f.map->layers.size(); ++c) {
             const int l = f.map->layers[c];
             if (l < 0) continue;
@@ -127,13 +141,14 @@ void decodeDepth(std::vector<OpenFile>& files, LayerStack& st) {
     }
 }
 
-void decodeNormals(std::vector<OpenFile>& files, bool oct, LayerStack& st) {
+void decodeNormals(std::vector<OpenFile>& files, bool oct, LayerStack& st, DecodeBuffers& b) {
     const size_t plane = size_t(st.width) * size_t(st.height);
     st.normal.assign(plane * size_t(st.layers), 0u);
     const std::vector<std::string> names =
         oct ? std::vector<std::string>{"R", "G", "B", "A"} : std::vector<std::string>{"R", "G", "B"};
     for (OpenFile& f : files) {
-        const std::vector<float> px = readChannels(*f.in, f.path, names);
+        readChannels(*f.in, f.path, names, b.px, b.scratch);
+        const std::vector<float>& px = b.px;
         for (size_t j = 0; j < f.map->layers.size(); ++j) {
             const int l = f.map->layers[j];
             if (l < 0) continue;
@@ -156,14 +171,14 @@ void decodeNormals(std::vector<OpenFile>& files, bool oct, LayerStack& st) {
     }
 }
 
-void decodeAlbedo(std::vector<OpenFile>& files, LayerStack& st) {
+void decodeAlbedo(std::vector<OpenFile>& files, LayerStack& st, DecodeBuffers& b) {
     const size_t plane = size_t(st.width) * size_t(st.height);
     st.albedo.assign(plane * size_t(st.layers), 0u);
     for (OpenFile& f : files) {
         const int l = f.map->layers.front();
         if (l < 0) continue;
-        const std::vector<float> px = readChannels(*f.in, f.path, {"R", "G", "B", "A"});
-        for (size_t i = 0; i < plane; ++i) st.albedo[size_t(l) * plane + i] = packRgba8(&px[i * 4]);
+        readChannels(*f.in, f.path, {"R", "G", "B", "A"}, b.px, b.scratch);
+        for (size_t i = 0; i < plane; ++i) st.albedo[size_t(l) * plane + i] = packRgba8(&b.px[i * 4]);
     }
 }
 
@@ -199,9 +214,10 @@ LayerStack readLayers(const Atlas& a, size_t k) {
     st.layers = ax.layers;
     st.width = a.width;
     st.height = a.height;
-    decodeDepth(depth, st);
-    if (a.has_normal) decodeNormals(normal, oct, st);
-    if (a.has_albedo) decodeAlbedo(albedo, st);
+    DecodeBuffers buffers;
+    decodeDepth(depth, st, buffers);
+    if (a.has_normal) decodeNormals(normal, oct, st, buffers);
+    if (a.has_albedo) decodeAlbedo(albedo, st, buffers);
     return st;
 }
 
