@@ -456,6 +456,10 @@ void printMarkdown(const ModelRun& run) {
 
 // --frame-times: one row per model as it is measured (a run cut short keeps its rows), the techniques'
 // frame times and ours against octahedral full; the means over the models after the last.
+// ours at the default against octahedral full: the ratio the target is stated in (run.techniques'
+// order, set in runModel).
+double oursOverOctahedral(const ModelRun& run) { return run.techniques[0].frame_ms / run.techniques[3].frame_ms; }
+
 void printFrameTimeRow(const ModelRun& run, bool first) {
     if (first) {
         std::printf("\n| model |");
@@ -466,7 +470,7 @@ void printFrameTimeRow(const ModelRun& run, bool first) {
     }
     std::printf("| %s |", run.name.c_str());
     for (const Technique& t : run.techniques) std::printf(" %.2f |", t.frame_ms);
-    std::printf(" %.1f |\n", run.techniques[0].frame_ms / run.techniques[3].frame_ms);
+    std::printf(" %.1f |\n", oursOverOctahedral(run));
     std::fflush(stdout);
 }
 
@@ -476,7 +480,7 @@ void printFrameTimeMeans(const std::vector<ModelRun>& runs) {
     double ratio = 0.0;
     for (const ModelRun& run : runs) {
         for (size_t k = 0; k < run.techniques.size(); ++k) mean[k] += run.techniques[k].frame_ms / double(runs.size());
-        ratio += run.techniques[0].frame_ms / run.techniques[3].frame_ms / double(runs.size());
+        ratio += oursOverOctahedral(run) / double(runs.size());
     }
     std::printf("| **mean over %zu** |", runs.size());
     for (double m : mean) std::printf(" %.2f |", m);

@@ -286,7 +286,7 @@ GlContext::GlContext(int width, int height, GlApi api) : impl_(std::make_unique<
     if (api == GlApi::Auto) {
         if (const char* env = std::getenv("IMPOSTOR_GL"); env && *env && !parseGlApi(env, api))
             throw libbake::Error(libbake::ErrorCode::GlUnavailable, "",
-                                 std::string("IMPOSTOR_GL=") + env + " is not auto, egl or osmesa");
+                                 "IMPOSTOR_GL=" + libbake::printable(env, 40) + " is not auto, egl or osmesa");
     }
     std::string why;
     if (api == GlApi::Egl) {

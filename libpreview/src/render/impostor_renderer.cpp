@@ -267,9 +267,11 @@ void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>&
     constexpr int kUnionGapCap = 127;  // below 128: an unmarked texel never reads as marked
     for (size_t k = 0; k < u.data.size(); ++k) {
         const GLsizei s = GLsizei(size >> k);
-        std::vector<uint8_t> texels(u.data[k].size());
-        if (k == 0) texels = libbake::chessboardDistance(u.data[0], size, tiles, kUnionGapCap);
-        for (size_t i = 0; i < texels.size(); ++i) texels[i] = u.data[k][i] ? 255 : (k == 0 ? texels[i] : 0);
+        std::vector<uint8_t> texels = k == 0 ? libbake::chessboardDistance(u.data[0], size, tiles, kUnionGapCap)
+                                             : std::vector<uint8_t>(u.data[k].size(), 0);
+        if (texels.size() != u.data[k].size()) glFail("the union grid's distances do not match its size");
+        for (size_t i = 0; i < texels.size(); ++i)
+            if (u.data[k][i]) texels[i] = 255;
         glTexSubImage3D(GL_TEXTURE_3D, GLint(k), 0, 0, 0, s, s, s * tiles, GL_RED, GL_UNSIGNED_BYTE, texels.data());
     }
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
