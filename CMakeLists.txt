@@ -40,6 +40,8 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(OpenMesh CONFIG REQUIRED)  # the half-edge structure: topology (libbake/include/libbake/topology.h)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # KTX2 supercompression (libbake/include/libbake/ktx2.h)
 # The preview's GL: OSMesa and EGL are opened at run time (libpreview/src/gl/gl_context.cpp), so only their
 # headers are needed here; the binaries run where either library is installed.
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)

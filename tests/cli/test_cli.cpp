@@ -10,7 +10,7 @@ TEST_F(Cli, BakesAndDescribesAnAtlas) {
     ASSERT_TRUE(fs::exists(dir / "atlas" / "manifest.json"));
     nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "atlas" / "manifest.json"));
     EXPECT_EQ(m["format"], "true-impostor-atlas");
-    EXPECT_EQ(m["version"], 2);
+    EXPECT_EQ(m["version"], 3);
     EXPECT_EQ(m["resolution"], 64);
     // One flat triangle faces one axis: `--axes auto` bakes that one alone.
     ASSERT_EQ(m["axis_bakes"].size(), 1u);

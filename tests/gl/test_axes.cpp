@@ -182,6 +182,42 @@ TEST(Axes, VersionOneAtlasesStillDraw) {
     fs::remove_all(dir);
 }
 
+TEST(Axes, StoredShaderDataDrawsExactlyWhatARendererComputes) {
+    // A three-axis atlas (the smooth filter, the union grid and its leaps) drawn from the shader data the
+    // bake stored (version 3), then with it removed (version 2: computed at load): the same pixels and fetches,
+    // from several views, and a filter whose pyramid is not stored (nearest: built at first use) too.
+    const libtrace::Mesh mesh = analytic::merged(analytic::colouredCube(glm::dvec3(0.0), 0.6, 2),
+                                                 analytic::torus(glm::dvec3(0.1, 0.0, 0.2), 0.7, 0.12, 48, 16));
+    const fs::path dir = tempAtlas("stored");
+    bakeWith(mesh, "3", 48, dir);
+    auto draw = [&](bool expect_stored) {
+        libpreview::GlContext gl(96, 96);
+        libpreview::ImpostorRenderer renderer(dir.string());
+        EXPECT_EQ(renderer.storedShaderData(), expect_stored);
+        std::vector<uint8_t> out;
+        for (double az : {0.0, 35.0, 120.0, 250.0})
+            for (libpreview::TextureFilter f : {libpreview::TextureFilter::Smooth, libpreview::TextureFilter::Nearest}) {
+                libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), az, 25.0, 2.6 * renderer.radius());
+                cam.width = cam.height = 96;
+                libpreview::RenderOptions ro;
+                ro.filter = f;
+                ro.count_fetches = true;
+                const libpreview::PreviewFrame fr = renderer.render(cam, {libpreview::Instance{}}, ro);
+                out.insert(out.end(), fr.rgba.begin(), fr.rgba.end());
+                for (uint32_t n : fr.fetches) out.push_back(uint8_t(n)), out.push_back(uint8_t(n >> 8));
+            }
+        return out;
+    };
+    const std::vector<uint8_t> stored = draw(true);
+    nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "manifest.json"));
+    ASSERT_TRUE(m.contains("shader_data"));
+    m.erase("shader_data");
+    m["version"] = 2;
+    std::ofstream(dir / "manifest.json") << m.dump(2);
+    EXPECT_EQ(draw(false), stored);
+    fs::remove_all(dir);
+}
+
 TEST(Axes, AxisBlocksThatDisagreeWithTheFilesAreRefused) {
     const fs::path dir = tempAtlas("blocks");
     bakeWith(analytic::cube(glm::dvec3(0.0), 1.0, 2), "3", 32, dir);
@@ -204,7 +240,7 @@ TEST(Axes, AxisBlocksThatDisagreeWithTheFilesAreRefused) {
     refused([](nlohmann::json& m) { m["axis_bakes"][2]["depth"]["files"][0]["file"] = "missing.png"; }, "missing.png");
     refused([](nlohmann::json& m) { m["axis_bakes"][1].erase("normal"); }, "axis_bakes[1]");
     refused([](nlohmann::json& m) { m["axis_bakes"] = nlohmann::json::array(); }, "axis_bakes");
-    refused([](nlohmann::json& m) { m["version"] = 3; }, "version");
+    refused([](nlohmann::json& m) { m["version"] = 4; }, "version");
     std::ofstream(dir / "manifest.json") << good.dump(2);
     // The command line: exit 9 naming the manifest and the key; --axes values that are no axes: exit 2.
     nlohmann::json m = good;

@@ -15,8 +15,9 @@
 namespace libbake {
 
 // Version 2 adds `axis_bakes` (one block per bake axis, the primary first, its top-level keys as in
-// version 1); version 1 atlases (one axis) are read as before.
-constexpr int kManifestVersion = 2;
+// version 1); version 3 adds `shader_data` (libbake/shader_data.h: what the shader reads beyond the layer
+// maps, as KTX2 files). Versions 1 and 2 are read as before, a renderer computing what they lack.
+constexpr int kManifestVersion = 3;
 constexpr int kOldestManifestVersion = 1;
 constexpr const char* kManifestFormat = "true-impostor-atlas";
 
@@ -153,6 +154,10 @@ Atlas readAtlas(const std::string& atlas_dir);
 LayerStack readAtlasLayers(const Atlas& atlas);
 // The same for bake axis `k` of atlas.bakes (0: the primary, as readAtlasLayers).
 LayerStack readAtlasLayers(const Atlas& atlas, size_t k);
+// What readAtlasLayers returns for `baked` once written with these formats, computed without files: the
+// values each file stores, decoded as the reader decodes them (what the bake derives the shader's textures
+// from, libbake/shader_data.h).
+LayerStack decodedLayers(const LayerStack& baked, DepthFormat depth_format, NormalFormat normal_format);
 
 // A few paragraphs describing an atlas for people (`impostor info`).
 std::string describeAtlas(const Atlas& atlas);

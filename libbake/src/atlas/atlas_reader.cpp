@@ -1,6 +1,7 @@
 // Reading an atlas's images back: the inverse of atlas_writer.cpp, used by the preview, the verifier and
 // tests. Every image's header is checked against the manifest before any pixel buffer is allocated.
 #include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "libbake/error.h"
 #include "libbake/input_file.h"
 #include "libbake/system.h"
+#include "atlas/file_pixels.h"
 #include "system/library_chatter.h"
 
 namespace libbake {
@@ -122,63 +124,76 @@ uint32_t packRgba8(const float* px) {
            uint32_t(toUnorm8(px[3])) << 24;
 }
 
-void decodeDepth(std::vector<OpenFile>& files, LayerStack& st, DecodeBuffers& b) {
+// One image's pixels (floats, as OpenImageIO decodes the file) into the stack's layers: the reader's and
+// decodedLayers' one decode.
+void decodeDepthPixels(const std::vector<float>& px, const std::vector<int>& layers, LayerStack& st,
+                       const std::string& path) {
     const size_t plane = size_t(st.width) * size_t(st.height);
-    st.depth.assign(plane * size_t(st.layers), 1.0f);
-    for (OpenFile& f : files) {
-        readChannels(*f.in, f.path, {"R", "G", "B", "A"}, b.px, b.scratch);
-        const std::vector<float>& px = b.px;
-        for (size_t c = 0; c < f.map->layers.size(); ++c) {
-            const int l = f.map->layers[c];
-            if (l < 0) continue;
-            for (size_t i = 0; i < plane; ++i) {
-                const float d = px[i * 4 + c];
-                if (!(d >= 0.0f && d <= 1.0f))
-                    throw Error(ErrorCode::BadAtlas, f.path, "holds a depth outside [0, 1] (or not a number)");
-                st.depth[size_t(l) * plane + i] = d;
-            }
+    for (size_t c = 0; c < layers.size(); ++c) {
+        const int l = layers[c];
+        if (l < 0) continue;
+        for (size_t i = 0; i < plane; ++i) {
+            const float d = px[i * 4 + c];
+            if (!(d >= 0.0f && d <= 1.0f))
+                throw Error(ErrorCode::BadAtlas, path, "holds a depth outside [0, 1] (or not a number)");
+            st.depth[size_t(l) * plane + i] = d;
         }
+    }
+}
+
+void decodeNormalPixels(const std::vector<float>& px, const std::vector<int>& layers, bool oct, LayerStack& st) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    for (size_t j = 0; j < layers.size(); ++j) {
+        const int l = layers[j];
+        if (l < 0) continue;
+        for (size_t i = 0; i < plane; ++i) {
+            glm::vec3 n;
+            if (oct) {
+                const glm::vec2 e(px[i * 4 + 2 * j], px[i * 4 + 2 * j + 1]);
+                if (e == glm::vec2(0.0f)) continue;  // no surface
+                n = octDecode(e * 2.0f - 1.0f);
+            } else {
+                n = glm::vec3(px[i * 3], px[i * 3 + 1], px[i * 3 + 2]);
+                if (n == glm::vec3(0.0f)) continue;
+                n = n * 2.0f - 1.0f;
+                if (glm::dot(n, n) < 1e-8f) continue;
+                n = glm::normalize(n);
+            }
+            st.normal[size_t(l) * plane + i] = packNormalOct16(n);
+        }
+    }
+}
+
+void decodeAlbedoPixels(const std::vector<float>& px, int l, LayerStack& st) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    if (l < 0) return;
+    for (size_t i = 0; i < plane; ++i) st.albedo[size_t(l) * plane + i] = packRgba8(&px[i * 4]);
+}
+
+const std::vector<std::string> kRGBA = {"R", "G", "B", "A"}, kRGB = {"R", "G", "B"};
+
+void decodeDepth(std::vector<OpenFile>& files, LayerStack& st, DecodeBuffers& b) {
+    st.depth.assign(size_t(st.width) * size_t(st.height) * size_t(st.layers), 1.0f);
+    for (OpenFile& f : files) {
+        readChannels(*f.in, f.path, kRGBA, b.px, b.scratch);
+        decodeDepthPixels(b.px, f.map->layers, st, f.path);
     }
 }
 
 void decodeNormals(std::vector<OpenFile>& files, bool oct, LayerStack& st, DecodeBuffers& b) {
-    const size_t plane = size_t(st.width) * size_t(st.height);
-    st.normal.assign(plane * size_t(st.layers), 0u);
-    const std::vector<std::string> names =
-        oct ? std::vector<std::string>{"R", "G", "B", "A"} : std::vector<std::string>{"R", "G", "B"};
+    st.normal.assign(size_t(st.width) * size_t(st.height) * size_t(st.layers), 0u);
     for (OpenFile& f : files) {
-        readChannels(*f.in, f.path, names, b.px, b.scratch);
-        const std::vector<float>& px = b.px;
-        for (size_t j = 0; j < f.map->layers.size(); ++j) {
-            const int l = f.map->layers[j];
-            if (l < 0) continue;
-            for (size_t i = 0; i < plane; ++i) {
-                glm::vec3 n;
-                if (oct) {
-                    const glm::vec2 e(px[i * 4 + 2 * j], px[i * 4 + 2 * j + 1]);
-                    if (e == glm::vec2(0.0f)) continue;  // no surface
-                    n = octDecode(e * 2.0f - 1.0f);
-                } else {
-                    n = glm::vec3(px[i * 3], px[i * 3 + 1], px[i * 3 + 2]);
-                    if (n == glm::vec3(0.0f)) continue;
-                    n = n * 2.0f - 1.0f;
-                    if (glm::dot(n, n) < 1e-8f) continue;
-                    n = glm::normalize(n);
-                }
-                st.normal[size_t(l) * plane + i] = packNormalOct16(n);
-            }
-        }
+        readChannels(*f.in, f.path, oct ? kRGBA : kRGB, b.px, b.scratch);
+        decodeNormalPixels(b.px, f.map->layers, oct, st);
     }
 }
 
 void decodeAlbedo(std::vector<OpenFile>& files, LayerStack& st, DecodeBuffers& b) {
-    const size_t plane = size_t(st.width) * size_t(st.height);
-    st.albedo.assign(plane * size_t(st.layers), 0u);
+    st.albedo.assign(size_t(st.width) * size_t(st.height) * size_t(st.layers), 0u);
     for (OpenFile& f : files) {
-        const int l = f.map->layers.front();
-        if (l < 0) continue;
-        readChannels(*f.in, f.path, {"R", "G", "B", "A"}, b.px, b.scratch);
-        for (size_t i = 0; i < plane; ++i) st.albedo[size_t(l) * plane + i] = packRgba8(&b.px[i * 4]);
+        if (f.map->layers.front() < 0) continue;
+        readChannels(*f.in, f.path, kRGBA, b.px, b.scratch);
+        decodeAlbedoPixels(b.px, f.map->layers.front(), st);
     }
 }
 
@@ -225,6 +240,41 @@ LayerStack readLayers(const Atlas& a, size_t k) {
 }  // namespace
 
 LayerStack readAtlasLayers(const Atlas& a) { return readAtlasLayers(a, 0); }
+
+LayerStack decodedLayers(const LayerStack& baked, DepthFormat depth_format, NormalFormat normal_format) {
+    LayerStack st;
+    st.resolution = baked.resolution;
+    st.layers = baked.layers;
+    st.width = baked.width;
+    st.height = baked.height;
+    // The floats OpenImageIO's read would give for the stored values (the conversion it decodes through).
+    auto floats = [](const detail::FilePixels& fp) {
+        std::vector<float> px(fp.data.size() / fp.type.size());
+        if (!OIIO::convert_pixel_values(fp.type, fp.data.data(), OIIO::TypeDesc::FLOAT, px.data(), int(px.size())))
+            throw Error(ErrorCode::Internal, "", "OpenImageIO cannot convert " + std::string(fp.type.c_str()) + " to floats");
+        return px;
+    };
+    const size_t count = size_t(st.width) * size_t(st.height) * size_t(st.layers);
+    st.depth.assign(count, 1.0f);
+    if (!baked.normal.empty()) st.normal.assign(count, 0u);
+    if (!baked.albedo.empty()) st.albedo.assign(count, 0u);
+    // Image by image in parallel, as they are written; each fills its own layers.
+    const int depths = detail::depthFileCount(st.layers);
+    const int normals = baked.normal.empty() ? 0 : detail::normalFileCount(st.layers, normal_format);
+    const int albedos = baked.albedo.empty() ? 0 : st.layers;
+    tbb::parallel_for(0, depths + normals + albedos, [&](int job) {
+        if (job < depths) {
+            const detail::FilePixels fp = detail::depthFilePixels(baked, job, depth_format);
+            decodeDepthPixels(floats(fp), fp.layers, st, "");
+        } else if (job < depths + normals) {
+            const detail::FilePixels fp = detail::normalFilePixels(baked, job - depths, normal_format);
+            decodeNormalPixels(floats(fp), fp.layers, normal_format == NormalFormat::Oct16, st);
+        } else {
+            decodeAlbedoPixels(floats(detail::albedoFilePixels(baked, job - depths - normals)), job - depths - normals, st);
+        }
+    });
+    return st;
+}
 
 LayerStack readAtlasLayers(const Atlas& a, size_t k) {
     try {

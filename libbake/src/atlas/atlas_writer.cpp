@@ -11,10 +11,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "libbake/atlas.h"
 #include "libbake/atomic_write.h"
 #include "libbake/error.h"
+#include "libbake/shader_data.h"
+#include "atlas/file_pixels.h"
 
 namespace fs = std::filesystem;
 
@@ -29,22 +32,21 @@ namespace {
     throw Error(ErrorCode::OutputFailed, path, why);
 }
 
-template <typename T>
-void writeImage(const std::string& path, int w, int h, int channels, OIIO::TypeDesc type,
-                const std::vector<T>& pixels, OIIO::TypeDesc file_type, int png_level) {
+// Pixels already in the file's type (file_pixels.h), written unconverted.
+void writeImage(const std::string& path, int w, int h, const detail::FilePixels& px, int png_level) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) outputFailed(path, "OpenImageIO cannot write this format: " + OIIO::geterror());
-    OIIO::ImageSpec spec(w, h, channels, file_type);
+    OIIO::ImageSpec spec(w, h, px.channels, px.type);
     static const char* names[] = {"R", "G", "B", "A"};
-    spec.channelnames.assign(names, names + channels);
-    // Data, not colour: keep every channel's values as they are (no premultiplication by "alpha").
+    spec.channelnames.assign(names, names + px.channels);
+    // Alpha holds data (a depth layer), not coverage: no premultiplication on write.
     spec.attribute("oiio:UnassociatedAlpha", 1);
-    if (file_type == OIIO::TypeDesc::HALF || file_type == OIIO::TypeDesc::FLOAT)
+    if (px.type == OIIO::TypeDesc::HALF || px.type == OIIO::TypeDesc::FLOAT)
         spec.attribute("compression", "zip");
     else
         spec.attribute("png:compressionLevel", png_level);
     if (!out->open(path, spec)) outputFailed(path, out->geterror());
-    if (!out->write_image(type, pixels.data())) outputFailed(path, out->geterror());
+    if (!out->write_image(px.type, px.data.data())) outputFailed(path, out->geterror());
     if (!out->close()) outputFailed(path, out->geterror());
 }
 
@@ -120,103 +122,21 @@ void checkOutputFolder(const std::string& out_dir, const std::string& marker) {
 
 namespace {
 
-// Depth: four layers per RGBA image, PNG (u8, u16) or OpenEXR (f16, f32).
-nlohmann::json writeDepthFiles(const fs::path& tmp, const LayerStack& st, DepthFormat format, int level,
-                               const std::string& tag) {
-    const int W = st.width, H = st.height, L = st.layers;
-    const size_t plane = size_t(W) * size_t(H);
-    nlohmann::json files = nlohmann::json::array();
-    const bool float_depth = format == DepthFormat::F16 || format == DepthFormat::F32;
-    const std::string dext = float_depth ? ".exr" : ".png";
-    const int count = (L + 3) / 4;
+// One map's images (file_pixels.h), written in parallel: name_<tag><k>.<ext> for k < count; their manifest
+// entries in order.
+nlohmann::json writeMapFiles(const fs::path& tmp, const std::string& map, const std::string& tag, int count, int W,
+                             int H, int level, const std::function<detail::FilePixels(int)>& pixels) {
     std::vector<nlohmann::json> list(static_cast<size_t>(count));
     tbb::parallel_for(0, count, [&](int k) {
-        std::string name = "depth_" + tag + std::to_string(k) + dext;
+        const detail::FilePixels px = pixels(k);
+        const bool exr = px.type == OIIO::TypeDesc::HALF || px.type == OIIO::TypeDesc::FLOAT;
+        const std::string name = map + "_" + tag + std::to_string(k) + (exr ? ".exr" : ".png");
+        writeImage((tmp / name).string(), W, H, px, level);
         nlohmann::json layers = nlohmann::json::array();
-        std::vector<float> px(plane * 4, 1.0f);
-        for (int c = 0; c < 4; ++c) {
-            int layer = 4 * k + c;
-            if (layer < L) {
-                layers.push_back(layer);
-                for (size_t i = 0; i < plane; ++i)
-                    px[i * 4 + size_t(c)] = st.depth[size_t(layer) * plane + i];
-            } else {
-                layers.push_back(nullptr);
-            }
-        }
-        OIIO::TypeDesc ft = format == DepthFormat::U8    ? OIIO::TypeDesc::UINT8
-                            : format == DepthFormat::U16 ? OIIO::TypeDesc::UINT16
-                            : format == DepthFormat::F16 ? OIIO::TypeDesc::HALF
-                                                                 : OIIO::TypeDesc::FLOAT;
-        // OIIO converts float [0, 1] to unorm with rounding to nearest, as toUnorm8/16 do.
-        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::FLOAT, px, ft, level);
+        for (int l : px.layers) layers.push_back(l < 0 ? nlohmann::json(nullptr) : nlohmann::json(l));
         list[size_t(k)] = {{"file", name}, {"layers", layers}};
     });
-    for (const auto& f : list) files.push_back(f);
-    return files;
-}
-
-// Normals: oct16 (two layers per RGBA16 PNG) or xyz8 (one RGB8 PNG per layer).
-nlohmann::json writeNormalFiles(const fs::path& tmp, const LayerStack& st, NormalFormat format, int level,
-                                const std::string& tag) {
-    const int W = st.width, H = st.height, L = st.layers;
-    const size_t plane = size_t(W) * size_t(H);
     nlohmann::json files = nlohmann::json::array();
-    const bool oct = format == NormalFormat::Oct16;
-    const int per_file = oct ? 2 : 1;
-    const int count = (L + per_file - 1) / per_file;
-    std::vector<nlohmann::json> list(static_cast<size_t>(count));
-    tbb::parallel_for(0, count, [&](int k) {
-        std::string name = "normal_" + tag + std::to_string(k) + ".png";
-        nlohmann::json layers = nlohmann::json::array();
-        if (oct) {
-            std::vector<uint16_t> px(plane * 4, 0);
-            for (int j = 0; j < 2; ++j) {
-                int layer = 2 * k + j;
-                if (layer >= L) {
-                    layers.push_back(nullptr);
-                    continue;
-                }
-                layers.push_back(layer);
-                for (size_t i = 0; i < plane; ++i) {
-                    const uint32_t n = st.normal[size_t(layer) * plane + i];
-                    px[i * 4 + size_t(2 * j)] = uint16_t(n & 0xFFFFu);
-                    px[i * 4 + size_t(2 * j + 1)] = uint16_t(n >> 16);
-                }
-            }
-            writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT16, px, OIIO::TypeDesc::UINT16, level);
-        } else {
-            std::vector<uint8_t> px(plane * 3, 0);
-            layers.push_back(k);
-            for (size_t i = 0; i < plane; ++i) {
-                if (st.normal[size_t(k) * plane + i] == 0) continue;
-                glm::vec3 n = st.normalAt(size_t(k) * plane + i);
-                for (int c = 0; c < 3; ++c) px[i * 3 + size_t(c)] = toUnorm8(n[c] * 0.5f + 0.5f);
-            }
-            writeImage((tmp / name).string(), W, H, 3, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8, level);
-        }
-        list[size_t(k)] = {{"file", name}, {"layers", layers}};
-    });
-    for (const auto& f : list) files.push_back(f);
-    return files;
-}
-
-// Albedo: one RGBA8 PNG per layer.
-nlohmann::json writeAlbedoFiles(const fs::path& tmp, const LayerStack& st, int level, const std::string& tag) {
-    const int W = st.width, H = st.height, L = st.layers;
-    const size_t plane = size_t(W) * size_t(H);
-    nlohmann::json files = nlohmann::json::array();
-    std::vector<nlohmann::json> list(static_cast<size_t>(L));
-    tbb::parallel_for(0, L, [&](int k) {
-        std::string name = "albedo_" + tag + std::to_string(k) + ".png";
-        std::vector<uint8_t> px(plane * 4, 0);
-        for (size_t i = 0; i < plane; ++i) {
-            const uint32_t a = st.albedo[size_t(k) * plane + i];
-            for (int c = 0; c < 4; ++c) px[i * 4 + size_t(c)] = uint8_t(a >> (8 * c));
-        }
-        writeImage((tmp / name).string(), W, H, 4, OIIO::TypeDesc::UINT8, px, OIIO::TypeDesc::UINT8, level);
-        list[size_t(k)] = {{"file", name}, {"layers", {k}}};
-    });
     for (const auto& f : list) files.push_back(f);
     return files;
 }
@@ -233,16 +153,33 @@ uint64_t axisTextureBytes(int width, int height, int layer_count, const BakeResu
 // One axis's images (file names tagged with the axis after the primary's: depth_x_0.png); returns its
 // `depth`, `normal` and `albedo` file lists.
 nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>& frames, const AtlasLayout& layout,
-                              const BakeResult& r, const BakeSettings& s, const std::string& tag) {
+                              const BakeResult& r, const BakeSettings& s, const std::string& tag,
+                              std::vector<LayerStack>& decoded) {
     LayerStack tiled;
     if (frames.size() > 1) tiled = tileFrames(frames, layout);
     const LayerStack& st = frames.size() > 1 ? tiled : frames.front();
+    decoded.push_back(decodedLayers(st, s.depth_format, s.normal_format));
     // Every image is encoded in parallel (PNG compression is most of a write's time).
     nlohmann::json depth, normal, albedo;
     const int level = std::clamp(s.png_compression, 0, 9);
-    tbb::parallel_invoke([&] { depth = writeDepthFiles(tmp, st, s.depth_format, level, tag); },
-                         [&] { if (r.has_normals) normal = writeNormalFiles(tmp, st, s.normal_format, level, tag); },
-                         [&] { if (r.has_albedo) albedo = writeAlbedoFiles(tmp, st, level, tag); });
+    const int W = st.width, H = st.height, L = st.layers;
+    // Depth: four layers per RGBA image, PNG (u8, u16) or OpenEXR (f16, f32); normals: two layers per
+    // image (oct16) or one (xyz8); albedo: one layer per RGBA image.
+    tbb::parallel_invoke(
+        [&] {
+            depth = writeMapFiles(tmp, "depth", tag, detail::depthFileCount(L), W, H, level,
+                                  [&](int k) { return detail::depthFilePixels(st, k, s.depth_format); });
+        },
+        [&] {
+            if (r.has_normals)
+                normal = writeMapFiles(tmp, "normal", tag, detail::normalFileCount(L, s.normal_format), W, H, level,
+                                       [&](int k) { return detail::normalFilePixels(st, k, s.normal_format); });
+        },
+        [&] {
+            if (r.has_albedo)
+                albedo = writeMapFiles(tmp, "albedo", tag, L, W, H, level,
+                                       [&](int k) { return detail::albedoFilePixels(st, k); });
+        });
     nlohmann::json files;
     files["depth"] = depth;
     if (r.has_normals) files["normal"] = normal;
@@ -262,17 +199,19 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
     return files;
 }
 
+// `decoded`: every axis's layers as a reader of the files will decode them.
 nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const BakeSettings& s,
-                               const SourceInfo& src) {
+                               const SourceInfo& src, std::vector<LayerStack>& decoded) {
     // Frames tiled into one atlas (a static bake is one tile without a gutter), the same layout per axis.
     const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     // Every axis alike; the files after the primary's carry their axis in their names.
-    nlohmann::json files = writeAxisFiles(tmp, r.primary().frames, layout, r, s, "");
+    nlohmann::json files = writeAxisFiles(tmp, r.primary().frames, layout, r, s, "", decoded);
     files["axes"] = nlohmann::json::array({files});
     for (size_t k = 1; k < r.axes.size(); ++k)
         files["axes"].push_back(
-            writeAxisFiles(tmp, r.axes[k].frames, layout, r, s, std::string(axisName(int(r.axes[k].axis))) + "_"));
+            writeAxisFiles(tmp, r.axes[k].frames, layout, r, s, std::string(axisName(int(r.axes[k].axis))) + "_",
+                           decoded));
     nlohmann::json manifest = makeManifest(r, s, src, files, layout);
     std::ofstream mf(tmp / "manifest.json");
     mf << manifest.dump(2) << "\n";
@@ -296,11 +235,14 @@ nlohmann::json writeAtlas(const std::string& out_dir, const BakeResult& r, const
     checkOutputDir(out_dir);
     nlohmann::json manifest;
     writeFolderAtomically(out_dir, [&](const fs::path& tmp) {
-        manifest = writeAtlasFiles(tmp, r, s, src);
+        std::vector<LayerStack> decoded;
+        writeAtlasFiles(tmp, r, s, src, decoded);
         // What was written is read back by the reader every tool uses before it is renamed into place: a bake
         // never leaves an atlas `info` rejects (a time range of inf,inf once wrote null frame times, exit 0).
+        // Last, from the layers as a renderer decodes them, the shader's derived textures.
         try {
-            readAtlas(tmp.string());
+            manifest = addShaderData(tmp.string(), std::move(decoded));
+            readShaderData(readAtlas(tmp.string()));
         } catch (const Error& e) {
             throw Error(ErrorCode::Internal, out_dir,
                         std::string("the atlas written does not read back (nothing was kept): ") + e.what());

@@ -2,6 +2,8 @@
 // remedy for stray refraction normals) and the smooth filter's footprint mask.
 #include "libbake/layer_filters.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -10,33 +12,40 @@ namespace libbake {
 std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& st, int levels) {
     std::vector<std::vector<glm::vec3>> out;
     if (st.normal.empty() || st.layers < 1 || st.width < 1 || st.height < 1) return out;
-    int w = st.width, h = st.height;
-    std::vector<glm::vec3> prev(size_t(st.layers) * size_t(w) * size_t(h));
-    for (size_t i = 0; i < prev.size(); ++i) {
-        const glm::vec3 n = st.normalAt(i);
-        prev[i] = glm::dot(n, n) > 0.25f ? glm::normalize(n) : glm::vec3(0.0f);
+    std::vector<glm::ivec2> sizes;
+    for (int k = 1, w = st.width, h = st.height; k <= levels && (w > 1 || h > 1); ++k) {
+        w = std::max(1, w >> 1), h = std::max(1, h >> 1);
+        sizes.push_back({w, h});
+        out.emplace_back(size_t(st.layers) * size_t(w) * size_t(h), glm::vec3(0.0f));
     }
-    for (int k = 1; k <= levels && (w > 1 || h > 1); ++k) {
-        const int nw = std::max(1, w >> 1), nh = std::max(1, h >> 1);
-        std::vector<glm::vec3> cur(size_t(st.layers) * size_t(nw) * size_t(nh), glm::vec3(0.0f));
-        for (int l = 0; l < st.layers; ++l)
+    // Layer by layer (in parallel): each level from the one below, within the layer's planes.
+    tbb::parallel_for(0, st.layers, [&](int l) {
+        int w = st.width, h = st.height;
+        const size_t plane0 = size_t(w) * size_t(h);
+        std::vector<glm::vec3> prev(plane0);
+        for (size_t i = 0; i < plane0; ++i) {
+            const uint32_t packed = st.normal[size_t(l) * plane0 + i];
+            if (!packed) continue;
+            const glm::vec3 n = unpackNormalOct16(packed);
+            prev[i] = glm::dot(n, n) > 0.25f ? glm::normalize(n) : glm::vec3(0.0f);
+        }
+        for (size_t k = 0; k < sizes.size(); ++k) {
+            const int nw = sizes[k].x, nh = sizes[k].y;
+            glm::vec3* cur = &out[k][size_t(l) * size_t(nw) * size_t(nh)];
             for (int y = 0; y < nh; ++y)
                 for (int x = 0; x < nw; ++x) {
                     glm::vec3 sum(0.0f);
                     for (int dy = 0; dy < 2; ++dy)
                         for (int dx = 0; dx < 2; ++dx) {
                             const int sx = std::min(2 * x + dx, w - 1), sy = std::min(2 * y + dy, h - 1);
-                            sum += prev[(size_t(l) * size_t(h) + size_t(sy)) * size_t(w) + size_t(sx)];
+                            sum += prev[size_t(sy) * size_t(w) + size_t(sx)];
                         }
-                    if (glm::dot(sum, sum) > 1e-12f)
-                        cur[(size_t(l) * size_t(nh) + size_t(y)) * size_t(nw) + size_t(x)] =
-                            glm::normalize(sum);
+                    if (glm::dot(sum, sum) > 1e-12f) cur[size_t(y) * size_t(nw) + size_t(x)] = glm::normalize(sum);
                 }
-        out.push_back(cur);
-        prev.swap(cur);
-        w = nw;
-        h = nh;
-    }
+            prev.assign(cur, cur + size_t(nw) * size_t(nh));
+            w = nw, h = nh;
+        }
+    });
     return out;
 }
 

@@ -315,7 +315,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                   {"description",
                    "texture: every map of every axis uncompressed as stored (depth channels at their format's "
                    "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
-                   "the image files on disk; gpu: what the reference preview uploads at load, everything its "
+                   "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
                    "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, normals RGB10_A2 with 6 "
                    "mip levels, albedo SRGB8_ALPHA8, every axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
@@ -397,6 +397,22 @@ void describeMaps(const Atlas& a, std::ostream& o) {
       << mib(get<uint64_t>(by, "files", 0)) << "; on the GPU " << mib(g.total()) << " (depth " << mib(g.depth)
       << ", normals with mips " << mib(g.normal) << ", albedo " << mib(g.albedo) << ", pyramids " << mib(g.pyramid)
       << ", union grid " << mib(g.union_grid) << ", smooth mask " << mib(g.smooth_mask) << ")\n";
+    const nlohmann::json& sd = sub(a.document, "shader_data");
+    if (sd.empty()) {
+        o << "  shader data: not stored (manifest version " << a.version << "); renderers compute it at load\n";
+        return;
+    }
+    o << "  shader data (KTX2 files a renderer uploads as they are):";
+    const char* sep = " ";
+    for (const auto& [key, e] : sd.items())
+        if (e.is_object()) {
+            const uint64_t n = get<uint64_t>(e, "file_bytes", 0);
+            char size[32];
+            std::snprintf(size, sizeof size, "%.1f KiB", double(n) / 1024.0);
+            o << sep << key << " (" << get<std::string>(e, "format", "?") << ", " << (n >= 1048576 ? mib(n) : size) << ")";
+            sep = ", ";
+        }
+    o << "\n";
 }
 
 void describeStatistics(const Atlas& a, std::ostream& o) {

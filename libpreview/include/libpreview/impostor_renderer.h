@@ -3,11 +3,13 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "libbake/atlas.h"
 #include "libbake/layer_filters.h"
+#include "libbake/shader_data.h"
 #include "libtrace/camera.h"
 #include "libtrace/reference_render.h"
 
@@ -139,14 +141,18 @@ class ImpostorRenderer {
     // shaders read; pyramids and union grids built so far, the default filter's at load): the manifest's
     // bytes.gpu (libbake::gpuBytes) is this at load.
     uint64_t gpuBytes() const;
+    // True when the smooth mask, normal mips and default pyramid came from the atlas's shader data files
+    // (manifest version 3) rather than computed at load.
+    bool storedShaderData() const { return from_files_; }
     glm::dvec3 center() const { return atlas_.center; }  // bounding sphere, object space
     double radius() const { return atlas_.radius; }
 
   private:
     struct Gl;
-    void upload(const libbake::LayerStack& stack);
+    void upload(const libbake::LayerStack& stack, const libbake::ShaderData& data);
     void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
-    void uploadUnion(const std::vector<libbake::OccupancyPyramid>& axes, TextureFilter filter);
+    void uploadPyramid(const libbake::PyramidTextures& textures, TextureFilter filter);
+    static libbake::PyramidReach reachOf(TextureFilter filter);
     void uploadEnvironment(const libtrace::EnvironmentMap* env);
     void bindTextures(const RenderOptions& options);
     // occlude: the pre-pass runs; far_first: the first instance (in drawing order) the far variant draws.
@@ -157,6 +163,7 @@ class ImpostorRenderer {
     libbake::Atlas atlas_;
     bool has_normal_ = false, has_albedo_ = false;
     int normal_levels_ = 1;
+    bool from_files_ = false;             // the mask, normal mips and default pyramid came from the atlas's files
     int pyramid_levels_ = 1;
     int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)
     bool has_bounds_ = false;             // the manifest gave every frame's box

@@ -6,21 +6,20 @@
 
 #include "gl/gl_program.h"
 #include "libbake/atlas.h"
+#include "libbake/shader_data.h"
 
 namespace libpreview {
-
-// Every bake axis's layers in one stack (the texture arrays the shader reads): axis k's layers start at
-// base[k], a multiple of 4 so that each depth slice (4 layers) belongs to one axis; the gaps hold the
-// sentinel. One axis: its stack as it is.
-libbake::LayerStack joinAxes(const libbake::Atlas& a, glm::ivec3& layers, glm::ivec3& base);
 
 // An RGBA (or sRGB) 2D array texture of `count` slices, clamped at the edges.
 void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum format, GLenum type, const void* data);
 // Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
 void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format);
-// The smooth filter's footprints (libbake::smoothFootprints) and the bilinear sampler it reads through.
-void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::LayerStack& st);
-// Normals: level 0 as baked, then libbake's normal mip levels; returns the number of levels.
-int uploadNormals(GLuint& tex, const libbake::LayerStack& st);
+// A KTX2 image's levels into the bound texture of `target` (its storage allocated here), tightly packed.
+void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, const libbake::Ktx2Image& img,
+                  int first_level = 0);
+// The smooth filter's footprints (libbake::smoothMaskTexture) and the bilinear sampler it reads through.
+void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::Ktx2Image& mask);
+// Normals: level 0 as baked, then the mip levels (libbake::normalMipTexture); returns the number of levels.
+int uploadNormals(GLuint& tex, const libbake::LayerStack& st, const libbake::Ktx2Image& mips);
 
 }  // namespace libpreview

@@ -192,103 +192,79 @@ ImpostorRenderer::ImpostorRenderer(const std::string& dir) : ImpostorRenderer(li
 
 ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)) {
     axis_count_ = std::max(1, int(atlas_.bakes.size()));
-    const libbake::LayerStack joined = joinAxes(atlas_, axis_layers_, axis_base_);
-    upload(joined);
-    uploadPyramid(joined, defaultFilter(libtrace::ShadingMode::Opaque, axis_count_));
+    const libbake::LayerStack joined = libbake::joinAxes(atlas_, axis_layers_, axis_base_);
+    // What the bake stored for the shader (manifest version 3), else computed here as the bake would.
+    std::optional<libbake::ShaderData> stored = libbake::readShaderData(atlas_);
+    from_files_ = stored.has_value();
+    if (!stored) {
+        stored.emplace();
+        stored->smooth_mask = libbake::smoothMaskTexture(joined);
+        if (!joined.normal.empty()) stored->normal_mips = libbake::normalMipTexture(joined);
+    }
+    upload(joined, *stored);
+    const TextureFilter filter = defaultFilter(libtrace::ShadingMode::Opaque, axis_count_);
+    GLint max3d = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+    if (from_files_ && stored->pyramids.reach == reachOf(filter) && stored->pyramids.union_grid.depth <= max3d)
+        uploadPyramid(stored->pyramids, filter);
+    else
+        uploadPyramid(joined, filter);
 }
 
-// The occupancy pyramid of every bake axis in one 2D array texture with its mip levels: slice
-// frame * axes + k is axis k's for that frame (RGBA16, level 0 the smallest power of two holding a tile).
+libbake::PyramidReach ImpostorRenderer::reachOf(TextureFilter filter) {
+    return filter == TextureFilter::Nearest  ? libbake::PyramidReach::Own
+           : filter == TextureFilter::Smooth ? libbake::PyramidReach::Smooth
+                                             : libbake::PyramidReach::Bilinear;
+}
+
+// The occupancy pyramids of the filter's reach, computed from the layers (libbake::pyramidTextures).
 void ImpostorRenderer::uploadPyramid(const libbake::LayerStack& st, TextureFilter filter) {
-    const libbake::PyramidReach reach = filter == TextureFilter::Nearest  ? libbake::PyramidReach::Own
-                                        : filter == TextureFilter::Smooth ? libbake::PyramidReach::Smooth
-                                                                          : libbake::PyramidReach::Bilinear;
-    std::vector<libbake::OccupancyPyramid> axes;
-    for (int k = 0; k < axis_count_; ++k)
-        axes.push_back(libbake::occupancyPyramid(st, atlas_.layout, axis_base_[k], axis_layers_[k], reach));
-    const libbake::OccupancyPyramid& p0 = axes[0];
-    const int slices = p0.tiles * axis_count_;
+    GLint max3d = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+    uploadPyramid(libbake::pyramidTextures(atlas_, st, axis_layers_, axis_base_, reachOf(filter), max3d), filter);
+}
+
+// Every bake axis's pyramid in one 2D array texture with its mip levels (slice frame * axes + k: axis k's
+// for that frame, RGBA16); several axes: their union as one R8 3D texture with a level per pyramid level
+// from the grid's first (the shader reads "marked" as above one half, distances below it).
+void ImpostorRenderer::uploadPyramid(const libbake::PyramidTextures& t, TextureFilter filter) {
     GLint max_layers = 0;
     glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
-    if (slices > max_layers)
+    if (t.pyramid.layers > max_layers)
         throw libbake::Error(libbake::ErrorCode::TooLarge, atlas_.dir,
-                             std::to_string(p0.tiles) + " frames x " + std::to_string(axis_count_) +
+                             std::to_string(atlas_.frameCount()) + " frames x " + std::to_string(axis_count_) +
                                  " axes need more texture array slices than this OpenGL has (" +
                                  std::to_string(max_layers) + ")");
     GLuint& tex = gl_->pyramid[int(filter)];
     glGenTextures(1, &tex);
     glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
-    glTexStorage3D(GL_TEXTURE_2D_ARRAY, p0.levels, GL_RGBA16, p0.size, p0.size, slices);
+    uploadLevels(GL_TEXTURE_2D_ARRAY, GL_RGBA16, GL_RGBA, GL_UNSIGNED_SHORT, t.pyramid);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    for (int level = 0; level < p0.levels; ++level) {
-        const size_t side = size_t(p0.size >> level), plane = side * side;
-        std::vector<uint16_t> texels(plane * size_t(slices) * 4);
-        for (int f = 0; f < p0.tiles; ++f)
-            for (int k = 0; k < axis_count_; ++k)
-                std::memcpy(&texels[(size_t(f * axis_count_ + k) * plane) * 4],
-                            &axes[size_t(k)].data[size_t(level)][size_t(f) * plane], plane * 8);
-        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, level, 0, 0, 0, GLsizei(side), GLsizei(side), slices, GL_RGBA,
-                        GL_UNSIGNED_SHORT, texels.data());
+    pyramid_levels_ = int(t.pyramid.levels.size());
+    if (!t.union_grid.levels.empty()) {
+        GLuint& grid = gl_->union_grid[int(filter)];
+        glGenTextures(1, &grid);
+        glBindTexture(GL_TEXTURE_3D, grid);
+        uploadLevels(GL_TEXTURE_3D, GL_R8, GL_RED, GL_UNSIGNED_BYTE, t.union_grid);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        gl_->union_level = t.union_first_level;
+        gl_->union_size = t.union_grid.width;
     }
-    pyramid_levels_ = p0.levels;
-    if (axis_count_ > 1) uploadUnion(axes, filter);
     if (glGetError() != GL_NO_ERROR) glFail("uploading the occupancy pyramid failed");
 }
 
-// Multi-axis: the pyramids' union as 3D grids (one R8 3D texture, frames stacked along w, one mip level
-// per pyramid level from the grid's first), at most 128^3 per frame and within the GL's 3D size. Marked
-// blocks are 255; on the first level an unmarked block holds its chessboard distance to the nearest marked
-// one of its frame (libbake::chessboardDistance, 1 to kUnionGapCap), the march's empty-space leaps, and
-// above it 0. The shader reads "marked" as above one half either way.
-void ImpostorRenderer::uploadUnion(const std::vector<libbake::OccupancyPyramid>& axes, TextureFilter filter) {
-    GLint max3d = 0;
-    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
-    const int tiles = axes[0].tiles;
-    int size = std::min(axes[0].size, 128);
-    while (size > 1 && int64_t(size) * tiles > max3d) size /= 2;
-    if (size < 4) return;  // too many frames for a useful grid: the march reads every axis's pyramid
-    std::vector<glm::ivec3> to_axis;
-    for (int k = 0; k < axis_count_; ++k) {
-        glm::ivec3 t(0);
-        for (int c = 0; c < 3; ++c)
-            for (int p = 0; p < 3; ++p)
-                if (atlas_.primary().axes[p] == atlas_.bakes[size_t(k)].axes[c]) t[c] = p;
-        to_axis.push_back(t);
-    }
-    const libbake::UnionGrid u = libbake::unionGrid(axes, to_axis, atlas_.resolution, size);
-    GLuint& tex = gl_->union_grid[int(filter)];
-    glGenTextures(1, &tex);
-    glBindTexture(GL_TEXTURE_3D, tex);
-    glTexStorage3D(GL_TEXTURE_3D, GLsizei(u.data.size()), GL_R8, size, size, size * tiles);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
-    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    constexpr int kUnionGapCap = 127;  // below 128: an unmarked texel never reads as marked
-    for (size_t k = 0; k < u.data.size(); ++k) {
-        const GLsizei s = GLsizei(size >> k);
-        std::vector<uint8_t> texels = k == 0 ? libbake::chessboardDistance(u.data[0], size, tiles, kUnionGapCap)
-                                             : std::vector<uint8_t>(u.data[k].size(), 0);
-        if (texels.size() != u.data[k].size()) glFail("the union grid's distances do not match its size");
-        for (size_t i = 0; i < texels.size(); ++i)
-            if (u.data[k][i]) texels[i] = 255;
-        glTexSubImage3D(GL_TEXTURE_3D, GLint(k), 0, 0, 0, s, s, s * tiles, GL_RED, GL_UNSIGNED_BYTE, texels.data());
-    }
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    gl_->union_level = u.first_level;
-    gl_->union_size = size;
-}
 
-
-void ImpostorRenderer::upload(const libbake::LayerStack& st) {
+void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::ShaderData& data) {
     Gl& g = *gl_;
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
                           March::Hierarchical);  // a broken shader fails here
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
     uploadDepth(g.depth_tex, st, atlas_.depth_format);
-    uploadSmoothMask(g.smooth_mask, g.linear_sampler, st);
-    if (has_normal_) normal_levels_ = uploadNormals(g.normal_tex, st);
+    uploadSmoothMask(g.smooth_mask, g.linear_sampler, data.smooth_mask);
+    if (has_normal_) normal_levels_ = uploadNormals(g.normal_tex, st, data.normal_mips);
     if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
         makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
                   st.albedo.data());
@@ -579,7 +555,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     const libtrace::Lighting& li = o.lighting;
     if (o.march == March::Hierarchical && !g.pyramid[int(o.filter)]) {
         glm::ivec3 layers, base;  // this filter's pyramid, built on first use (the default's at load)
-        uploadPyramid(joinAxes(atlas_, layers, base), o.filter);
+        uploadPyramid(libbake::joinAxes(atlas_, layers, base), o.filter);
     }
     if (o.count_fetches) {
         const GLuint zero_u = 0;

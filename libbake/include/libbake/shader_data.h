@@ -1,0 +1,76 @@
+// What the impostor shader reads beyond the layer maps, as the textures a renderer uploads: the smooth
+// filter's mask, the normals' mip levels, the hierarchical march's occupancy pyramids and (several axes)
+// their union grid. The bake writes them into the atlas as KTX2 files (manifest `shader_data`, version 3),
+// so an engine only uploads and draws; for atlases without them (versions 1 and 2) a renderer computes
+// them here from the decoded layers, byte for byte what the bake writes.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "libbake/atlas.h"
+#include "libbake/ktx2.h"
+#include "libbake/layer_filters.h"
+
+namespace libbake {
+
+// Every bake axis's layers in one stack, as the shader's texture arrays hold them: axis k's layers start at
+// base[k], a multiple of 4 so that each depth slice (4 layers) belongs to one axis, the gaps holding the
+// sentinel (no normal, no albedo). `layers[k]`: axis k's count. One axis: its stack as it is.
+LayerStack joinAxes(const Atlas& atlas, glm::ivec3& layers, glm::ivec3& base);
+// The same from every axis's decoded stack (at most 3), the primary first.
+LayerStack joinStacks(std::vector<LayerStack> axes, glm::ivec3& layers, glm::ivec3& base);
+
+// The pyramid a bake stores: for the filter a renderer uses by default (nearest on one axis, the smooth
+// filter on several: libpreview::defaultFilter for opaque shading).
+PyramidReach storedReach(int axes);
+const char* reachName(PyramidReach reach);
+
+// The occupancy pyramids of every axis (libbake::occupancyPyramid) as one RGBA16 unorm 2D array with its
+// mip levels, slice frame * axes + k holding axis k's; and for several axes their union grid
+// (libbake::unionGrid) as one R8 unorm 3D texture, frames stacked along w, one level per pyramid level from
+// `union_first_level`: marked blocks 255, an unmarked block of the first level its chessboard distance to
+// the nearest marked one (1 to 127, libbake::chessboardDistance: the march's empty-space leaps), 0 above.
+// The grid is at most 128^3 a frame and at most `max_3d_size` deep (frames x side); none (no levels) for
+// one axis or when fewer than 4 blocks a side would fit.
+struct PyramidTextures {
+    PyramidReach reach = PyramidReach::Own;
+    Ktx2Image pyramid;     // R16G16B16A16_UNORM
+    Ktx2Image union_grid;  // R8_UNORM, 3D
+    int union_first_level = 0;
+};
+PyramidTextures pyramidTextures(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers,
+                                const glm::ivec3& base, PyramidReach reach, int max_3d_size = 2048);
+
+// The smooth filter's mask (libbake::smoothFootprints) as an R16 unsigned integer 2D texture.
+Ktx2Image smoothMaskTexture(const LayerStack& joined);
+
+// A normal as the shader's RGB10_A2 texel: each component c as c * 0.5 + 0.5 in 10 bits, alpha 3.
+uint32_t packNormal10(const glm::vec3& n);
+// The normals' mip levels 1 to 6 (libbake::normalMipLevels) as an A2B10G10R10 2D array whose level 0 is
+// the normals' level 1: a renderer uploads its level k as the normal texture's level k + 1. None (no
+// levels) without normals or for a 1 x 1 atlas.
+Ktx2Image normalMipTexture(const LayerStack& joined);
+
+struct ShaderData {
+    Ktx2Image smooth_mask, normal_mips;
+    PyramidTextures pyramids;
+};
+ShaderData computeShaderData(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers,
+                             const glm::ivec3& base);
+
+// Writes the textures into `dir` (shader_*.ktx2, Zstandard-compressed) and returns the manifest block
+// that describes them (`shader_data`: per texture its file, vkFormat, dimensions and what it is for).
+nlohmann::json writeShaderData(const std::filesystem::path& dir, const ShaderData& data);
+
+// The atlas's stored textures (manifest `shader_data`), each checked against what this atlas needs (format,
+// dimensions, levels) before use: Error BadAtlas naming the file otherwise. None for a manifest without them.
+std::optional<ShaderData> readShaderData(const Atlas& atlas);
+
+// Adds the shader data of the atlas in `dir` to the folder and manifest.json (version 3), computed from
+// `decoded` (every axis's layers as the reader decodes the files: libbake::decodedLayers), or where that is
+// empty from the layers read back. The bake's last step, on its temporary folder; returns the manifest.
+nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> decoded = {});
+
+}  // namespace libbake
