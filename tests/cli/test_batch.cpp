@@ -140,8 +140,8 @@ TEST_F(Batch, FoldersBakeIdenticalBytesOnEveryRunAndThreadCount) {
     }
     ASSERT_EQ(runs[0].size(), runs[1].size());
     // Per atlas: the manifest, a depth and a normal file for each of the 3 axes a rock needs (2 layers), and
-    // the shader's four textures (smooth mask, normal mips, pyramid, union grid).
-    EXPECT_EQ(runs[0].size(), 3u * 11u);
+    // the shader's five textures (smooth mask, normal mips, pyramid, union grid, bounds).
+    EXPECT_EQ(runs[0].size(), 3u * 12u);
     for (const auto& [name, bytes] : runs[0]) {
         EXPECT_EQ(bytes, runs[1][name]) << name << " differs between 1 and 2 threads";
         EXPECT_EQ(bytes, runs[2][name]) << name << " differs between two runs";

@@ -43,6 +43,7 @@ void expectStoredIsComputed(const fs::path& dir, const std::string& what) {
     const ShaderData computed = computeShaderData(a, joined, layers, base);
     expectSame(stored->smooth_mask, computed.smooth_mask, what + " smooth_mask");
     expectSame(stored->normal_mips, computed.normal_mips, what + " normal_mips");
+    expectSame(stored->bounds, computed.bounds, what + " bounds");
     expectSame(stored->pyramids.pyramid, computed.pyramids.pyramid, what + " pyramid");
     expectSame(stored->pyramids.union_grid, computed.pyramids.union_grid, what + " union_grid");
     EXPECT_EQ(stored->pyramids.union_first_level, computed.pyramids.union_first_level);
@@ -120,7 +121,7 @@ TEST(ShaderData, TheManifestDocumentsEachFile) {
     const nlohmann::json m = readJson(b->dir / "manifest.json");
     EXPECT_EQ(m["version"], 3);
     const nlohmann::json& sd = m["shader_data"];
-    for (const char* key : {"smooth_mask", "normal_mips", "pyramid", "union_grid"}) {
+    for (const char* key : {"smooth_mask", "normal_mips", "pyramid", "union_grid", "bounds"}) {
         ASSERT_TRUE(sd.contains(key)) << key;
         const nlohmann::json& e = sd[key];
         EXPECT_TRUE(fs::is_regular_file(b->dir / e["file"].get<std::string>())) << key;

@@ -53,8 +53,16 @@ uint32_t packNormal10(const glm::vec3& n);
 // levels) without normals or for a 1 x 1 atlas.
 Ktx2Image normalMipTexture(const LayerStack& joined);
 
+// Per frame, one row of 3 RGBA32F texels, object space less the atlas's centre (which instances' transforms
+// fold in): the frame's box min (w: the radius found inside every axis's solid, for a linear march's
+// steps), its box max (w 0), and its occluder ball's centre and radius (0: none). The box is the manifest's
+// frames.list[].bounds widened to what the layers hold (libbake::layersBox), within the cube; the cube
+// where the manifest has no boxes. The ball: libbake::innerBall, shrunk by 1.5 texels (what the filters
+// may move a surface by), at least a tenth of the radius.
+Ktx2Image boundsTexture(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers, const glm::ivec3& base);
+
 struct ShaderData {
-    Ktx2Image smooth_mask, normal_mips;
+    Ktx2Image smooth_mask, normal_mips, bounds;
     PyramidTextures pyramids;
 };
 ShaderData computeShaderData(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers,

@@ -162,9 +162,48 @@ Ktx2Image normalMipTexture(const LayerStack& st) {
     return img;
 }
 
+Ktx2Image boundsTexture(const Atlas& a, const LayerStack& st, const glm::ivec3& layers, const glm::ivec3& base) {
+    const bool has_bounds = !a.frame_bounds.empty() && int(a.frame_bounds.size()) == a.frameCount();
+    const double H = a.half_size, texel = 1.0 / a.resolution;
+    std::vector<glm::ivec3> axes;
+    std::vector<int> first, count;
+    for (size_t k = 0; k < std::max<size_t>(1, a.bakes.size()); ++k) {
+        axes.push_back(a.bakes[k].axes);
+        first.push_back(base[int(k)]);
+        count.push_back(layers[int(k)]);
+    }
+    std::vector<float> texels;
+    for (int f = 0; f < a.frameCount(); ++f) {
+        Box b = has_bounds ? a.frame_bounds[size_t(f)] : Box{a.center - H, a.center + H};
+        if (has_bounds) {
+            // Never trust the manifest to cover what the layers hold: a box too small (a hand-edited or
+            // hostile manifest) would cut the picture. Widened to every covered column's cell and layers,
+            // and a texel (what filtering reaches); a bake's own box already holds them.
+            const Box held = layersBox(st, a.layout, f, axes, first, count, a.center, a.half_size);
+            b.min = glm::max(glm::min(b.min, held.min), a.center - H);
+            b.max = glm::min(glm::max(b.max, held.max), a.center + H);
+        }
+        const InnerBall ball = innerBall(st, a.layout, f, axes, first, count, 1.5 * texel, 0.1 * a.radius / (2.0 * H));
+        for (const glm::dvec3& c : {b.min, b.max}) {
+            const glm::vec3 v(c - a.center);
+            texels.insert(texels.end(), {v.x, v.y, v.z, c == b.min ? float(ball.inside * 2.0 * H) : 0.0f});
+        }
+        const glm::vec3 c((ball.center - 0.5) * (2.0 * H));
+        texels.insert(texels.end(), {c.x, c.y, c.z, float(ball.radius * 2.0 * H)});
+    }
+    Ktx2Image img;
+    img.vk_format = uint32_t(VkFormat::R32G32B32A32_SFLOAT);
+    img.width = 3;
+    img.height = a.frameCount();
+    img.levels.emplace_back();
+    append(img.levels.back(), texels.data(), texels.size());
+    return img;
+}
+
 ShaderData computeShaderData(const Atlas& a, const LayerStack& joined, const glm::ivec3& layers, const glm::ivec3& base) {
     ShaderData d;
     tbb::parallel_invoke([&] { d.smooth_mask = smoothMaskTexture(joined); },
+                         [&] { d.bounds = boundsTexture(a, joined, layers, base); },
                          [&] { d.normal_mips = normalMipTexture(joined); },
                          [&] { d.pyramids = pyramidTextures(a, joined, layers, base, storedReach(int(a.bakes.size()))); });
     return d;
@@ -189,6 +228,10 @@ constexpr Stored kPyramid{"pyramid", "shader_pyramid.ktx2",
                           "the hierarchical march's occupancy pyramid: per frame and axis (array layer frame * axes + "
                           "axis) a min-max mipmap over the texel columns, texel = (min, max) of w over layers 0-1, then "
                           "(min, max) over layers 2 to the last; level 0 the smallest power of two holding a tile"};
+constexpr Stored kBounds{"bounds", "shader_bounds.ktx2",
+                         "per frame (a row of 3 texels, object space less volume.center): the box the proxy covers "
+                         "(min with w = the radius inside every axis's solid, then max), then the occluder ball "
+                         "(centre, radius; 0: none)"};
 constexpr Stored kUnionGrid{"union_grid", "shader_union_grid.ktx2",
                             "several axes: the blocks any axis's pyramid marks, as 3D grids in the primary axis's "
                             "voxels, frames stacked along the third dimension; 255 marked, on level 0 an unmarked "
@@ -244,8 +287,8 @@ std::optional<Ktx2Image> readStored(const Atlas& a, const nlohmann::json& block,
 
 nlohmann::json writeShaderData(const fs::path& dir, const ShaderData& d) {
     nlohmann::json j;
-    std::vector<std::pair<const Stored*, const Ktx2Image*>> out = {{&kSmoothMask, &d.smooth_mask},
-                                                                   {&kPyramid, &d.pyramids.pyramid}};
+    std::vector<std::pair<const Stored*, const Ktx2Image*>> out = {
+        {&kSmoothMask, &d.smooth_mask}, {&kPyramid, &d.pyramids.pyramid}, {&kBounds, &d.bounds}};
     if (!d.normal_mips.levels.empty()) out.push_back({&kNormalMipsFile, &d.normal_mips});
     if (!d.pyramids.union_grid.levels.empty()) out.push_back({&kUnionGrid, &d.pyramids.union_grid});
     tbb::parallel_for(size_t(0), out.size(), [&](size_t k) { writeKtx2((dir / out[k].first->file).string(), *out[k].second); });
@@ -284,7 +327,16 @@ std::optional<ShaderData> readShaderData(const Atlas& a) {
     auto mask = readStored(a, block, kSmoothMask, want, 1);
     want.vk_format = uint32_t(VkFormat::R16G16B16A16_UNORM), want.width = want.height = size, want.layers = a.frameCount() * axes;
     auto pyramid = readStored(a, block, kPyramid, want, pyramid_levels);
-    if (!mask || !pyramid) badData(a, "lacks smooth_mask or pyramid");
+    want = Ktx2Image{};
+    want.vk_format = uint32_t(VkFormat::R32G32B32A32_SFLOAT), want.width = 3, want.height = a.frameCount();
+    auto bounds = readStored(a, block, kBounds, want, 1);
+    if (!mask || !pyramid || !bounds) badData(a, "lacks smooth_mask, pyramid or bounds");
+    for (size_t i = 0; i < bounds->levels[0].size() / 4; ++i) {
+        float v;
+        std::memcpy(&v, bounds->levels[0].data() + 4 * i, 4);
+        if (!std::isfinite(v)) throw Error(ErrorCode::BadAtlas, (fs::path(a.dir) / kBounds.file).string(), "holds a value that is not a finite number");
+    }
+    d.bounds = std::move(*bounds);
     d.smooth_mask = std::move(*mask);
     d.pyramids.pyramid = std::move(*pyramid);
     if (a.has_normal && (a.width > 1 || a.height > 1)) {

@@ -199,6 +199,7 @@ ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<
     if (!stored) {
         stored.emplace();
         stored->smooth_mask = libbake::smoothMaskTexture(joined);
+        stored->bounds = libbake::boundsTexture(atlas_, joined, axis_layers_, axis_base_);
         if (!joined.normal.empty()) stored->normal_mips = libbake::normalMipTexture(joined);
     }
     upload(joined, *stored);
@@ -269,49 +270,16 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
         makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
                   st.albedo.data());
 
-    // Per frame (a row each), less the centre the instances' transforms fold in: its box (what the proxy
-    // covers; the cube where the manifest has none) and its occluder ball (libbake::innerBall; radius 0: none).
+    // Per frame (a row each): its box and its occluder ball (libbake::boundsTexture).
     has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
     {
-        const double H = atlas_.half_size, texel = 1.0 / atlas_.resolution;
-        std::vector<glm::ivec3> axes;
-        std::vector<int> first, count;
-        for (int k = 0; k < axis_count_; ++k) {
-            axes.push_back(atlas_.bakes[size_t(k)].axes);
-            first.push_back(axis_base_[k]);
-            count.push_back(axis_layers_[k]);
-        }
-        std::vector<float> texels;
-        for (int f = 0; f < atlas_.frameCount(); ++f) {
-            libbake::Box b = has_bounds_ ? atlas_.frame_bounds[size_t(f)]
-                                         : libbake::Box{atlas_.center - H, atlas_.center + H};
-            if (has_bounds_) {
-                // Never trust the manifest to cover what the layers hold: a box too small (a hand-edited or
-                // hostile manifest) would cut the picture. Widened to every covered column's cell and layers,
-                // and a texel (what filtering reaches); a bake's own box already holds them.
-                const libbake::Box held = libbake::layersBox(st, atlas_.layout, f, axes, first, count, atlas_.center,
-                                                              atlas_.half_size);
-                b.min = glm::max(glm::min(b.min, held.min), atlas_.center - H);
-                b.max = glm::min(glm::max(b.max, held.max), atlas_.center + H);
-            }
-            // The margin: what the smooth and bilinear filters may move a surface by (a texel and a half).
-            const libbake::InnerBall ball = libbake::innerBall(st, atlas_.layout, f, axes, first, count, 1.5 * texel,
-                                                               0.1 * atlas_.radius / (2.0 * H));
-            for (const glm::dvec3& c : {b.min, b.max}) {
-                const glm::vec3 v(c - atlas_.center);
-                // w of the first texel: the ball's inside radius (the solid's, for a linear march's steps)
-                texels.insert(texels.end(), {v.x, v.y, v.z, c == b.min ? float(ball.inside * 2.0 * H) : 0.0f});
-            }
-            const glm::vec3 c((ball.center - 0.5) * (2.0 * H));
-            texels.insert(texels.end(), {c.x, c.y, c.z, float(ball.radius * 2.0 * H)});
-            occluders_ += ball.radius > 0.0;
-        }
         glGenTextures(1, &g.bounds);
         glBindTexture(GL_TEXTURE_2D, g.bounds);
-        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, 3, atlas_.frameCount());
-        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 3, atlas_.frameCount(), GL_RGBA, GL_FLOAT, texels.data());
+        uploadLevels(GL_TEXTURE_2D, GL_RGBA32F, GL_RGBA, GL_FLOAT, data.bounds);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        const float* texels = reinterpret_cast<const float*>(data.bounds.levels.at(0).data());
+        for (int f = 0; f < atlas_.frameCount(); ++f) occluders_ += texels[(size_t(f) * 3 + 2) * 4 + 3] > 0.0f;
     }
 
     const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
