@@ -9,6 +9,8 @@ include(GoogleTest)
 #   cli/     the command line, mostly in-process (support/cli_run.h)
 #   farm/    the batch recipes run for real: a one-node Slurm cluster (tests/farm/cluster.sh; skipped without
 #            root or the Slurm packages), one cluster at a time
+# Beside them: package (the installed CMake package), shaders (glslang on every variant), fuzz, and web (the
+# WebGL2 port in headless chromium against the preview: web/test/, npm test).
 # The fuzz test (tests/fuzz/run.sh) builds `unit` and `gl` again under the sanitizers.
 set(IMPOSTOR_TEST_LABELS unit gl models cli farm)
 foreach(label ${IMPOSTOR_TEST_LABELS})
@@ -71,3 +73,10 @@ set_tests_properties(Fuzz.TargetsFindNothing PROPERTIES LABELS fuzz TIMEOUT 900 
 add_test(NAME Fuzz.UnitAndGlUnderSanitizers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh tests ${IMPOSTOR_FUZZ_ARGS})
 set_tests_properties(Fuzz.UnitAndGlUnderSanitizers PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77 COST 9000
                                                                FIXTURES_REQUIRED sanitized)
+
+# The WebGL2 port in headless chromium against the preview (web/test/: npm test), and ktx-parse reading the
+# shader data's KTX2 files.
+add_test(NAME Web.PortInChromiumMatchesThePreview
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/run.sh $<TARGET_FILE:impostor> ${PROJECT_BINARY_DIR}/libpreview/es
+                 ${IMPOSTOR_MODELS_DIR})
+set_tests_properties(Web.PortInChromiumMatchesThePreview PROPERTIES LABELS web TIMEOUT 600)

@@ -1,0 +1,106 @@
+#!/usr/bin/env node
+// node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--shaders DIR]
+// The WebGL2 port drawing one view of an atlas in headless chromium, with `impostor preview`'s camera
+// (an orbit at 3 bounding radii, 40 degree field of view), lighting and black background, so the two
+// compare pixel for pixel. Chromium: $CHROMIUM or /usr/bin/chromium (ANGLE on the system's GL: Mesa's
+// llvmpipe here; IMPOSTOR_ANGLE=swiftshader for chromium's own). Shaders: --shaders, $IMPOSTOR_SHADERS, or the build's build/libpreview/es/.
+import http from 'node:http';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { encodePngRgba8 } from './src/png.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+
+function usage(why) {
+  console.error(`render.mjs: ${why}\nusage: node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--shaders DIR]`);
+  process.exit(2);
+}
+
+export function parseArgs(argv) {
+  const o = { view: '30,20', size: '512x512', frame: 0, shaders: process.env.IMPOSTOR_SHADERS || path.join(here, '..', 'build', 'libpreview', 'es') };
+  for (let i = 0; i < argv.length; ++i) {
+    const a = argv[i], next = () => (i + 1 < argv.length ? argv[++i] : usage(`${a} needs a value`));
+    if (a === '-o' || a === '--output') o.output = next();
+    else if (a === '--view') o.view = next();
+    else if (a === '--size') o.size = next();
+    else if (a === '--frame') o.frame = Number(next());
+    else if (a === '--shaders') o.shaders = next();
+    else if (a.startsWith('-')) usage(`unknown option ${a}`);
+    else if (!o.atlas) o.atlas = a;
+    else usage(`unexpected ${a}`);
+  }
+  if (!o.atlas) usage('no atlas folder given');
+  if (!o.output) usage('no output given (-o OUT.png)');
+  if (!/^-?[\d.]+,-?[\d.]+$/.test(o.view)) usage(`--view ${o.view}: not AZ,EL`);
+  const m = /^(\d+)x(\d+)$/.exec(o.size);
+  if (!m || +m[1] < 1 || +m[2] < 1 || +m[1] > 8192 || +m[2] > 8192) usage(`--size ${o.size}: not WxH (1 to 8192)`);
+  if (!Number.isInteger(o.frame) || o.frame < 0) usage('--frame must be a whole number, 0 or more');
+  return o;
+}
+
+const TYPES = { '.html': 'text/html', '.mjs': 'text/javascript', '.js': 'text/javascript', '.json': 'application/json' };
+
+// Serves the port (web/), the atlas and the shaders on 127.0.0.1 (ES modules do not load from file://).
+function serve(roots) {
+  const server = http.createServer((req, res) => {
+    const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    for (const [prefix, dir] of roots) {
+      if (!url.startsWith(prefix)) continue;
+      const file = path.resolve(dir, '.' + url.slice(prefix.length - 1));
+      if (!file.startsWith(path.resolve(dir))) break;
+      fs.readFile(file, (err, data) => {
+        if (err) { res.writeHead(404); res.end(); return; }
+        res.writeHead(200, { 'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream' });
+        res.end(data);
+      });
+      return;
+    }
+    res.writeHead(404);
+    res.end();
+  });
+  return new Promise((resolve) => server.listen(0, '127.0.0.1', () => resolve(server)));
+}
+
+export async function render(o) {
+  const { default: puppeteer } = await import('puppeteer-core');
+  for (const [what, p] of [['atlas folder', o.atlas], ['shader folder', o.shaders]])
+    if (!fs.existsSync(p)) throw new Error(`${p}: no such ${what}`);
+  const server = await serve([['/atlas/', o.atlas], ['/shaders/', o.shaders], ['/', here]]);
+  const executablePath = process.env.CHROMIUM || '/usr/bin/chromium';
+  if (!fs.existsSync(executablePath)) throw new Error(`${executablePath}: no chromium (install Debian's chromium, or set CHROMIUM)`);
+  // ANGLE on the system's OpenGL ES through EGL (a GPU's driver, or Mesa's llvmpipe); IMPOSTOR_ANGLE picks
+  // another ANGLE back end (swiftshader: chromium's own software GL, which lacks EXT_texture_norm16).
+  const angle = process.env.IMPOSTOR_ANGLE || 'gl-egl';
+  const args = ['--use-gl=angle', `--use-angle=${angle}`, '--ignore-gpu-blocklist'];
+  if (angle === 'swiftshader') args.push('--enable-unsafe-swiftshader');
+  if (process.getuid && process.getuid() === 0) args.push('--no-sandbox');
+  const browser = await puppeteer.launch({ executablePath, headless: true, args });
+  try {
+    const page = await browser.newPage();
+    const port = server.address().port;
+    await page.goto(`http://127.0.0.1:${port}/render.html?view=${o.view}&size=${o.size}&frame=${o.frame}`);
+    await page.waitForFunction('window.__result || window.__error', { timeout: 120000, polling: 100 });
+    const error = await page.evaluate('window.__error');
+    if (error) throw new Error(error);
+    return await page.evaluate('window.__result');
+  } finally {
+    await browser.close();
+    server.close();
+  }
+}
+
+if (process.argv[1] && fileURLToPath(import.meta.url) === path.resolve(process.argv[1])) {
+  const o = parseArgs(process.argv.slice(2));
+  try {
+    const r = await render(o);
+    const rgba = Buffer.from(r.rgba, 'base64');
+    const tmp = o.output + '.tmp-' + process.pid;
+    fs.writeFileSync(tmp, await encodePngRgba8(r.width, r.height, new Uint8Array(rgba.buffer, rgba.byteOffset, rgba.length)));
+    fs.renameSync(tmp, o.output);
+    console.log(`${o.output}: ${r.width} x ${r.height}, ${r.ms.toFixed(1)} ms (${r.renderer})`);
+  } catch (e) {
+    console.error(`render.mjs: ${String(e.message || e).split('\n')[0]}`);
+    process.exit(1);
+  }
+}

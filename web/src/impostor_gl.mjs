@@ -1,0 +1,318 @@
+// The impostor shader in WebGL2: an atlas (atlas.mjs) uploaded as the reference preview uploads it
+// (libpreview/src/render/atlas_textures.cpp, impostor_renderer.cpp), the two std140 uniform blocks filled
+// as libpreview/src/render/shader_contract.h lays them out, and instances drawn as camera-facing quads.
+// The shaders are the GLSL ES 3.00 variant the C++ build writes (build/libpreview/es/, installed as
+// share/impostor/shaders/es/).
+
+// std140 offsets of `uniform ImpostorView` and `uniform ImpostorAtlas` (shader_contract.h asserts them).
+const VIEW_BYTES = 192, ATLAS_BYTES = 352;
+const UNIT = { uDepth: 0, uNormal: 1, uAlbedo: 2, uEnvMap: 3, uDepthLinear: 4, uNormalLinear: 5, uSmoothMask: 6,
+  uPyramid: 7, uUnion: 8, uBounds: 9, uOccluder: 10 };
+const VK = { R8_UNORM: 9, A2B10G10R10_UNORM_PACK32: 64, R16_UINT: 74, R16G16B16A16_UNORM: 91, R32G32B32A32_SFLOAT: 109 };
+const AXIS = { x: 0, y: 1, z: 2 };
+
+export class PortError extends Error {}
+
+// WebGL2 and the extensions the shader's textures need, or one clear line saying what is missing.
+export function checkWebGL(gl) {
+  if (!gl) throw new PortError('WebGL2 is not available in this browser (the impostor shader needs it)');
+  const norm16 = gl.getExtension('EXT_texture_norm16');
+  if (!norm16) throw new PortError(`EXT_texture_norm16 is missing (${gl.getParameter(gl.RENDERER)}): the depth layers and the occupancy pyramid are RGBA16 unorm textures`);
+  return { norm16, RGBA16: norm16.RGBA16_EXT };
+}
+
+// Camera conventions of libtrace::Camera (orbit, basis, lookAt, perspective), in doubles.
+const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const norm = (a) => { const l = Math.hypot(...a); return [a[0] / l, a[1] / l, a[2] / l]; };
+function mul(a, b) {  // column-major 4x4
+  const o = new Array(16).fill(0);
+  for (let c = 0; c < 4; ++c) for (let r = 0; r < 4; ++r) for (let k = 0; k < 4; ++k) o[c * 4 + r] += a[k * 4 + r] * b[c * 4 + k];
+  return o;
+}
+const translate = (t) => [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, t[0], t[1], t[2], 1];
+
+export function orbitCamera(target, azDeg, elDeg, distance, width, height, fovDeg = 40) {
+  const a = azDeg * Math.PI / 180, e = elDeg * Math.PI / 180;
+  const eye = [target[0] + distance * Math.cos(e) * Math.sin(a), target[1] + distance * Math.sin(e), target[2] + distance * Math.cos(e) * Math.cos(a)];
+  return { eye, target, up: [0, 1, 0], fov: fovDeg, width, height, near: distance * 1e-3, far: distance * 10 };
+}
+
+function basis(cam) {
+  const forward = norm(sub(cam.target, cam.eye));
+  let hint = norm(cam.up);
+  if (Math.abs(dot(hint, forward)) > 0.999999) {
+    const ab = forward.map(Math.abs);
+    hint = ab[0] <= ab[1] && ab[0] <= ab[2] ? [1, 0, 0] : ab[1] <= ab[2] ? [0, 1, 0] : [0, 0, 1];
+    if (Math.abs(forward[1]) > 0.5) hint = [0, 0, forward[1] < 0 ? -1 : 1];
+  }
+  const right = norm(cross(forward, hint));
+  return { right, up: cross(right, forward), forward };
+}
+
+function viewProjection(cam) {
+  const { right: s, up: u, forward: f } = basis(cam);
+  // glm::lookAt(eye, eye + f, u) times a translation by the eye: the eye at the origin (camera-relative).
+  const view = [s[0], u[0], -f[0], 0, s[1], u[1], -f[1], 0, s[2], u[2], -f[2], 0, 0, 0, 0, 1];
+  const t = Math.tan(cam.fov * Math.PI / 360), aspect = cam.width / cam.height, n = cam.near, fa = cam.far;
+  const proj = [1 / (aspect * t), 0, 0, 0, 0, 1 / t, 0, 0, 0, 0, -(fa + n) / (fa - n), -1, 0, 0, -(2 * fa * n) / (fa - n), 0];
+  return { viewProj: mul(proj, view), forward: f };
+}
+
+export class ImpostorRenderer {
+  // `sources`: { vert, frag } GLSL ES 3.00 text; `atlas`: loadAtlas's result.
+  constructor(gl, atlas, sources) {
+    this.gl = gl;
+    this.ext = checkWebGL(gl);
+    this.atlas = atlas;
+    const m = atlas.manifest;
+    this.axes = atlas.bakes.length;
+    // The preview's default for opaque shading: nearest on one axis, the smooth filter on several.
+    this.smooth = this.axes > 1;
+    const reach = m.shader_data.pyramid.reach;
+    if (reach !== (this.smooth ? 'smooth' : 'own')) throw new PortError(`the stored pyramid is for the ${reach} filter`);
+    this.program = this.compile(sources);
+    this.upload();
+  }
+
+  compile({ vert, frag }) {
+    const gl = this.gl;
+    const defines = `#define IMPOSTOR_MODE 0\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_SMOOTH ${this.smooth ? 1 : 0}\n` +
+      `#define IMPOSTOR_AXES ${this.axes}\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n`;
+    const withDefines = (src) => src.replace(/^#version 300 es\n/, (v) => v + defines);
+    const shader = (type, src, name) => {
+      const s = gl.createShader(type);
+      gl.shaderSource(s, withDefines(src));
+      gl.compileShader(s);
+      if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new PortError(`${name} does not compile: ${gl.getShaderInfoLog(s)}`);
+      return s;
+    };
+    const p = gl.createProgram();
+    gl.attachShader(p, shader(gl.VERTEX_SHADER, vert, 'impostor.vert'));
+    gl.attachShader(p, shader(gl.FRAGMENT_SHADER, frag, 'impostor.frag'));
+    gl.linkProgram(p);
+    if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new PortError(`the impostor shaders do not link: ${gl.getProgramInfoLog(p)}`);
+    gl.useProgram(p);
+    gl.uniformBlockBinding(p, gl.getUniformBlockIndex(p, 'ImpostorView'), 0);
+    gl.uniformBlockBinding(p, gl.getUniformBlockIndex(p, 'ImpostorAtlas'), 1);
+    for (const [name, unit] of Object.entries(UNIT)) {
+      const loc = gl.getUniformLocation(p, name);
+      if (loc) gl.uniform1i(loc, unit);
+    }
+    return p;
+  }
+
+  texture(target, internal, format, type, img, { levels = img.levels.length, firstLevel = 0, min, mag, clamp = false } = {}) {
+    const gl = this.gl, t = gl.createTexture();
+    gl.bindTexture(target, t);
+    const w = img.width << firstLevel, h = img.height << firstLevel;
+    const d = target === gl.TEXTURE_3D ? img.depth : img.layers;
+    if (target === gl.TEXTURE_2D) gl.texStorage2D(target, firstLevel + levels, internal, w, h);
+    else gl.texStorage3D(target, firstLevel + levels, internal, w, h, d);
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+    img.levels.forEach((bytes, k) => {
+      const lw = Math.max(1, img.width >> k), lh = Math.max(1, img.height >> k);
+      const ld = target === gl.TEXTURE_3D ? Math.max(1, img.depth >> k) : img.layers;
+      const data = type === gl.UNSIGNED_SHORT ? new Uint16Array(bytes.buffer, bytes.byteOffset, bytes.byteLength / 2)
+        : type === gl.FLOAT ? new Float32Array(bytes.buffer, bytes.byteOffset, bytes.byteLength / 4)
+        : type === gl.UNSIGNED_INT_2_10_10_10_REV ? new Uint32Array(bytes.buffer, bytes.byteOffset, bytes.byteLength / 4)
+        : bytes;
+      if (target === gl.TEXTURE_2D) gl.texSubImage2D(target, firstLevel + k, 0, 0, lw, lh, format, type, data);
+      else gl.texSubImage3D(target, firstLevel + k, 0, 0, 0, lw, lh, ld, format, type, data);
+    });
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    gl.texParameteri(target, gl.TEXTURE_MIN_FILTER, min ?? gl.NEAREST);
+    gl.texParameteri(target, gl.TEXTURE_MAG_FILTER, mag ?? gl.NEAREST);
+    if (clamp) {
+      gl.texParameteri(target, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+      gl.texParameteri(target, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+    }
+    return t;
+  }
+
+  upload() {
+    const gl = this.gl, a = this.atlas, sd = a.shader, A = gl.TEXTURE_2D_ARRAY;
+    const bytesOf = (arr) => new Uint8Array(arr.buffer, arr.byteOffset, arr.byteLength);
+    const expect = (img, vk, what) => { if (!img || img.vkFormat !== vk) throw new PortError(`shader_data.${what}: missing or not vkFormat ${vk}`); };
+    this.tex = {};
+    this.tex.depth = this.texture(A, this.ext.RGBA16, gl.RGBA, gl.UNSIGNED_SHORT,
+      { width: a.width, height: a.height, layers: a.slices, levels: [bytesOf(a.depth)] }, { clamp: true });
+    if (a.normal) {
+      expect(sd.normal_mips, VK.A2B10G10R10_UNORM_PACK32, 'normal_mips');
+      const levels = 1 + sd.normal_mips.levels.length;
+      this.tex.normal = this.texture(A, gl.RGB10_A2, gl.RGBA, gl.UNSIGNED_INT_2_10_10_10_REV,
+        { width: a.width, height: a.height, layers: a.layers, levels: [bytesOf(a.normal)] },
+        { levels, min: gl.NEAREST_MIPMAP_NEAREST, clamp: true });
+      const mips = sd.normal_mips;
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+      mips.levels.forEach((bytes, k) => gl.texSubImage3D(A, k + 1, 0, 0, 0, Math.max(1, mips.width >> k), Math.max(1, mips.height >> k),
+        a.layers, gl.RGBA, gl.UNSIGNED_INT_2_10_10_10_REV, new Uint32Array(bytes.buffer, bytes.byteOffset, bytes.byteLength / 4)));
+      gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    }
+    if (a.albedo)
+      this.tex.albedo = this.texture(A, gl.SRGB8_ALPHA8, gl.RGBA, gl.UNSIGNED_BYTE,
+        { width: a.width, height: a.height, layers: a.layers, levels: [a.albedo] }, { clamp: true });
+    expect(sd.smooth_mask, VK.R16_UINT, 'smooth_mask');
+    this.tex.mask = this.texture(gl.TEXTURE_2D, gl.R16UI, gl.RED_INTEGER, gl.UNSIGNED_SHORT, sd.smooth_mask);
+    expect(sd.pyramid, VK.R16G16B16A16_UNORM, 'pyramid');
+    this.tex.pyramid = this.texture(A, this.ext.RGBA16, gl.RGBA, gl.UNSIGNED_SHORT, sd.pyramid, { min: gl.NEAREST_MIPMAP_NEAREST });
+    if (sd.union_grid) {
+      expect(sd.union_grid, VK.R8_UNORM, 'union_grid');
+      this.tex.union = this.texture(gl.TEXTURE_3D, gl.R8, gl.RED, gl.UNSIGNED_BYTE, sd.union_grid, { min: gl.NEAREST_MIPMAP_NEAREST });
+    }
+    expect(sd.bounds, VK.R32G32B32A32_SFLOAT, 'bounds');
+    this.tex.bounds = this.texture(gl.TEXTURE_2D, gl.RGBA32F, gl.RGBA, gl.FLOAT, sd.bounds);
+    this.linear = gl.createSampler();
+    gl.samplerParameteri(this.linear, gl.TEXTURE_MIN_FILTER, gl.LINEAR_MIPMAP_NEAREST);
+    gl.samplerParameteri(this.linear, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+    gl.samplerParameteri(this.linear, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+    gl.samplerParameteri(this.linear, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+    this.vao = gl.createVertexArray();
+    gl.bindVertexArray(this.vao);
+    const quad = gl.createBuffer();
+    gl.bindBuffer(gl.ARRAY_BUFFER, quad);
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([-1, -1, 1, -1, -1, 1, 1, 1]), gl.STATIC_DRAW);
+    gl.enableVertexAttribArray(0);
+    gl.vertexAttribPointer(0, 2, gl.FLOAT, false, 0, 0);
+    this.instances = gl.createBuffer();
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.instances);
+    for (let c = 0; c < 5; ++c) {  // the model matrix (locations 1-4) and the frame (5), 17 floats an instance
+      gl.enableVertexAttribArray(1 + c);
+      gl.vertexAttribPointer(1 + c, c < 4 ? 4 : 1, gl.FLOAT, false, 17 * 4, 16 * c);
+      gl.vertexAttribDivisor(1 + c, 1);
+    }
+    this.viewBlock = gl.createBuffer();
+    this.atlasBlock = gl.createBuffer();
+    this.fillAtlasBlock();
+  }
+
+  fillAtlasBlock() {
+    const gl = this.gl, a = this.atlas, m = a.manifest;
+    const buf = new ArrayBuffer(ATLAS_BYTES), F = new Float32Array(buf), I = new Int32Array(buf);
+    const axesOf = (b) => [AXIS[b.axes.u], AXIS[b.axes.v], AXIS[b.axes.w]];
+    const mat3 = (at, cols) => cols.forEach((col, c) => col.forEach((v, r) => { F[at / 4 + c * 4 + r] = v; }));
+    // to_uvw[primary axis k][k] = 1: column axes[k], row k.
+    const p = axesOf(a.bakes[0]);
+    const toUvw = [[0, 0, 0], [0, 0, 0], [0, 0, 0]];
+    for (let k = 0; k < 3; ++k) toUvw[p[k]][k] = 1;
+    mat3(0, toUvw);
+    for (let k = 0; k < 3; ++k) {
+      let perm = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+      const w = [0, 0, 0];
+      if (k < a.bakes.length) {
+        const ax = axesOf(a.bakes[k]), toK = [[0, 0, 0], [0, 0, 0], [0, 0, 0]];
+        for (let c = 0; c < 3; ++c) toK[ax[c]][c] = 1;
+        // perm = to_k * transpose(to_uvw), column-major: perm[col][row] = sum_j toK[j][row] * toUvw[j][col]
+        perm = [0, 1, 2].map((col) => [0, 1, 2].map((row) => [0, 1, 2].reduce((s, j) => s + toK[j][row] * toUvw[j][col], 0)));
+        w[ax[2]] = 1;
+      }
+      mat3(48 + 48 * k, perm);
+      F.set([...w, 0], (192 + 16 * k) / 4);
+    }
+    I.set([...a.axisLayers, 0], 240 / 4);
+    I.set([...a.axisBase, 0], 256 / 4);
+    const v = m.volume, H = v.half_size, frames = m.frames;
+    F.set([0, 0, 0, v.radius], 272 / 4);
+    F.set([a.width, a.height, H, Math.fround(v.radius / (2 * H)) * 1.0001], 288 / 4);
+    F[304 / 4] = 1 / m.resolution;
+    F[308 / 4] = m.resolution;
+    F[312 / 4] = frames.gutter || 0;
+    I[316 / 4] = frames.grid ? frames.grid[0] : 1;
+    I[320 / 4] = a.bakes[0].layers.count;
+    I[324 / 4] = a.normal ? 1 : 0;
+    I[328 / 4] = a.albedo ? 1 : 0;
+    I[332 / 4] = a.shader.pyramid.levels.length - 1;
+    const list = frames.list || [];
+    I[336 / 4] = list.length === (frames.count || 1) && list.every((fr) => fr.bounds) ? 1 : 0;
+    gl.bindBuffer(gl.UNIFORM_BUFFER, this.atlasBlock);
+    gl.bufferData(gl.UNIFORM_BUFFER, buf, gl.STATIC_DRAW);
+  }
+
+  fillViewBlock(cam) {
+    const gl = this.gl, a = this.atlas, m = a.manifest;
+    const buf = new ArrayBuffer(VIEW_BYTES), F = new Float32Array(buf), I = new Int32Array(buf);
+    const { viewProj, forward } = viewProjection(cam);
+    F.set(viewProj, 0);
+    const light = norm([0.4, 0.8, 0.45]);
+    F.set([0, 0, 0, 0.25], 64 / 4);              // eye (camera-relative), ambient
+    F.set(forward, 80 / 4); I[92 / 4] = 0;       // view direction, perspective
+    F.set(light, 96 / 4); F[108 / 4] = m.optics?.ior ?? 1.5;
+    F.set([0, 0, 0], 112 / 4); I[124 / 4] = 8;   // absorption, max bounces
+    I.set([16, 8, 32, 0, 0], 128 / 4);           // linear, binary, shadow steps; fresnel; environment map
+    F[148 / 4] = 0;                              // normal lod
+    const u = m.shader_data.union_grid;
+    I[152 / 4] = u ? u.first_level : 99;
+    I[156 / 4] = u ? u.width : 0;
+    I[160 / 4] = 0;                              // fetch counter
+    F[164 / 4] = (m.open_surfaces?.open_triangles ?? 0) > 0 ? 0 : 0.5;  // lod pixels (not on open shells)
+    I[168 / 4] = 0;                              // fetch budget
+    F[172 / 4] = cam.near;
+    I[176 / 4] = 0; F[180 / 4] = cam.far; I[184 / 4] = 1; I[188 / 4] = 0;  // no occlusion pre-pass
+    gl.bindBuffer(gl.UNIFORM_BUFFER, this.viewBlock);
+    gl.bufferData(gl.UNIFORM_BUFFER, buf, gl.DYNAMIC_DRAW);
+  }
+
+  // One instance (its object-space transform `model`, column-major, and animation frame) seen by `cam`:
+  // RGBA8 rows from the top, the background where nothing was hit, as impostor preview writes them.
+  render(cam, { model = translate([0, 0, 0]), frame = 0, background = [0, 0, 0] } = {}) {
+    const gl = this.gl, a = this.atlas, w = cam.width, h = cam.height;
+    const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, color);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, w, h);
+    gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, w, h);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+    gl.viewport(0, 0, w, h);
+    gl.clearBufferfv(gl.COLOR, 0, [0, 0, 0, 0]);
+    gl.clearBufferfv(gl.DEPTH, 0, [1]);
+    gl.enable(gl.DEPTH_TEST);
+    gl.depthFunc(gl.LESS);
+    const center = a.manifest.volume.center;
+    // Object space relative to the atlas's centre, world relative to the eye (impostor_renderer.cpp render()).
+    const inst = mul(mul(translate(cam.eye.map((c) => -c)), model), translate(center));
+    gl.bindVertexArray(this.vao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.instances);
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([...inst, frame]), gl.STREAM_DRAW);
+    gl.useProgram(this.program);
+    this.fillViewBlock(cam);
+    gl.bindBufferBase(gl.UNIFORM_BUFFER, 0, this.viewBlock);
+    gl.bindBufferBase(gl.UNIFORM_BUFFER, 1, this.atlasBlock);
+    const bind = (unit, target, tex, sampler = null) => {
+      gl.activeTexture(gl.TEXTURE0 + unit);
+      gl.bindTexture(target, tex ?? null);
+      gl.bindSampler(unit, sampler);
+    };
+    const A = gl.TEXTURE_2D_ARRAY;
+    bind(UNIT.uDepth, A, this.tex.depth);
+    bind(UNIT.uNormal, A, this.tex.normal);
+    bind(UNIT.uAlbedo, A, this.tex.albedo);
+    bind(UNIT.uDepthLinear, A, this.tex.depth, this.linear);
+    bind(UNIT.uNormalLinear, A, this.tex.normal, this.linear);
+    bind(UNIT.uSmoothMask, gl.TEXTURE_2D, this.tex.mask);
+    bind(UNIT.uPyramid, A, this.tex.pyramid);
+    bind(UNIT.uUnion, gl.TEXTURE_3D, this.tex.union);
+    bind(UNIT.uBounds, gl.TEXTURE_2D, this.tex.bounds);
+    const t0 = performance.now();
+    gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, 1);
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);  // waits for the draw
+    this.lastMs = performance.now() - t0;  // the draw and the read-back, as the preview's wall time counts
+    const err = gl.getError();
+    if (err !== gl.NO_ERROR) throw new PortError(`WebGL error 0x${err.toString(16)} drawing the impostor`);
+    const out = new Uint8Array(w * h * 4);
+    const bg = background.map((c) => Math.round((c <= 0.0031308 ? 12.92 * c : 1.055 * c ** (1 / 2.4) - 0.055) * 255));
+    for (let y = 0; y < h; ++y)
+      for (let x = 0; x < w; ++x) {
+        const s = ((h - 1 - y) * w + x) * 4, d = (y * w + x) * 4, hit = px[s + 3] > 0;
+        for (let c = 0; c < 3; ++c) out[d + c] = hit ? px[s + c] : bg[c];
+        out[d + 3] = 255;
+      }
+    gl.deleteFramebuffer(fb);
+    gl.deleteRenderbuffer(color);
+    gl.deleteRenderbuffer(depth);
+    return out;
+  }
+}
