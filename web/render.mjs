@@ -42,7 +42,7 @@ export function parseArgs(argv) {
 const TYPES = { '.html': 'text/html', '.mjs': 'text/javascript', '.js': 'text/javascript', '.json': 'application/json' };
 
 // Serves the port (web/), the atlas and the shaders on 127.0.0.1 (ES modules do not load from file://).
-function serve(roots) {
+export function serve(roots, port = 0) {
   const server = http.createServer((req, res) => {
     const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
     for (const [prefix, dir] of roots) {
@@ -59,14 +59,12 @@ function serve(roots) {
     res.writeHead(404);
     res.end();
   });
-  return new Promise((resolve) => server.listen(0, '127.0.0.1', () => resolve(server)));
+  return new Promise((resolve) => server.listen(port, '127.0.0.1', () => resolve(server)));
 }
 
-export async function render(o) {
+// Chromium headless through puppeteer-core, with ANGLE on the system's GL (see the top of this file).
+export async function launchChromium() {
   const { default: puppeteer } = await import('puppeteer-core');
-  for (const [what, p] of [['atlas folder', o.atlas], ['shader folder', o.shaders]])
-    if (!fs.existsSync(p)) throw new Error(`${p}: no such ${what}`);
-  const server = await serve([['/atlas/', o.atlas], ['/shaders/', o.shaders], ['/', here]]);
   const executablePath = process.env.CHROMIUM || '/usr/bin/chromium';
   if (!fs.existsSync(executablePath)) throw new Error(`${executablePath}: no chromium (install Debian's chromium, or set CHROMIUM)`);
   // ANGLE on the system's OpenGL ES through EGL (a GPU's driver, or Mesa's llvmpipe); IMPOSTOR_ANGLE picks
@@ -75,7 +73,14 @@ export async function render(o) {
   const args = ['--use-gl=angle', `--use-angle=${angle}`, '--ignore-gpu-blocklist'];
   if (angle === 'swiftshader') args.push('--enable-unsafe-swiftshader');
   if (process.getuid && process.getuid() === 0) args.push('--no-sandbox');
-  const browser = await puppeteer.launch({ executablePath, headless: true, args });
+  return puppeteer.launch({ executablePath, headless: true, args });
+}
+
+export async function render(o) {
+  for (const [what, p] of [['atlas folder', o.atlas], ['shader folder', o.shaders]])
+    if (!fs.existsSync(p)) throw new Error(`${p}: no such ${what}`);
+  const server = await serve([['/atlas/', o.atlas], ['/shaders/', o.shaders], ['/', here]]);
+  const browser = await launchChromium();
   try {
     const page = await browser.newPage();
     const port = server.address().port;

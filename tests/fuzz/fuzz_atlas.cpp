@@ -1,5 +1,5 @@
 // libFuzzer target: the atlas reader. The input is manifest.json of a real atlas folder (a small sphere
-// baked once at start-up); readAtlas and readAtlasLayers must answer every manifest with libbake::Error or
+// baked once at start-up); readAtlas, readAtlasLayers and readShaderData must answer every manifest with libbake::Error or
 // an atlas, never a crash or an allocation the images do not back.
 #include <unistd.h>
 
@@ -13,6 +13,7 @@
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/error.h"
+#include "libbake/shader_data.h"
 
 namespace {
 
@@ -44,6 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {
         const libbake::Atlas a = libbake::readAtlas(dir);
         for (size_t k = 0; k < a.bakes.size(); ++k) libbake::readAtlasLayers(a, k);
+        libbake::readShaderData(a);  // the manifest's shader_data block against the stored KTX2 files
         libbake::describeAtlas(a);
         a.frameAt(0.5);
     } catch (const libbake::Error&) {

@@ -21,7 +21,7 @@ if ! command -v clang++ > /dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linu
     echo "skipped: clang++ and libFuzzer (Debian's clang and libclang-rt-14-dev, which .ci/setup installs) are needed"
     exit 77
 fi
-fuzzers=(fuzz_mesh fuzz_atlas fuzz_options fuzz_batch)
+fuzzers=(fuzz_mesh fuzz_atlas fuzz_options fuzz_batch fuzz_ktx2)
 labels=(unit gl)
 slow="March.HierarchicalFindsEveryColumnTheRayCrosses:Axes.ThinRodAndPlateSurviveEveryView"
 slow+=":March.SilhouettesAtLeastAsGoodAsADenseLinearMarch:March.FramesAtTheAtlasBorderWalkTheirOwnTile"
@@ -63,6 +63,7 @@ fuzz() {
     run fuzz_atlas "$src/tests/fuzz/seeds/atlas"
     run fuzz_options "$src/tests/fuzz/seeds/options"
     run fuzz_batch "$src/tests/fuzz/seeds/batch"
+    run fuzz_ktx2 "$src/tests/fuzz/seeds/ktx2"
     return $status
 }
 

@@ -502,6 +502,83 @@ def build(c):
             return check(c, d, ["preview", "a", "-o", "p.png", "--size", "16x16", "-q"] + extra, [expect], env=env, out=out) + \
                 check(c, d, ["lod", "t.obj", "-o", "l"] + small + extra, [expect], env=env, out="l" if expect else None)
 
+    # ---- class 14: the shader data's KTX2 files (added 2026-12-22, manifest version 3) ----
+    def spoil_ktx2(d, name, how):
+        """Bakes a two-axis atlas into d/a and spoils its file `name` `how`; the atlas folder."""
+        w(d, "t.obj", obj())
+        c.run(["bake", "t.obj", "-o", "a", "--resolution", "16", "--axes", "2", "-q"], d)
+        f = os.path.join(d, "a", name)
+        data = open(f, "rb").read()
+        if how == "truncated":
+            open(f, "wb").write(data[: len(data) // 2])
+        elif how == "empty":
+            open(f, "wb").write(b"")
+        elif how == "zero header":
+            open(f, "wb").write(b"\0" * 80 + data[80:])
+        elif how == "huge width":
+            open(f, "wb").write(data[:20] + (1 << 30).to_bytes(4, "little") + data[24:])
+        elif how == "levels lie":
+            open(f, "wb").write(data[:96] + (1 << 40).to_bytes(8, "little") + data[104:])
+        elif how == "zstd garbage":
+            open(f, "wb").write(data[:-8] + os.urandom(8))
+        elif how == "another file":
+            os.replace(os.path.join(d, "a", "shader_union_grid.ktx2"), f)
+        elif how == "/dev/zero":
+            os.remove(f)
+            os.symlink("/dev/zero", f)
+        elif how == "fifo":
+            os.remove(f)
+            os.mkfifo(f)
+        elif how == "outside":
+            os.remove(f)
+            os.symlink("/etc/hostname", f)
+        elif how == "missing":
+            os.remove(f)
+        return "a"
+    for name in ["shader_pyramid.ktx2", "shader_smooth_mask.ktx2", "shader_bounds.ktx2", "shader_normal_mips.ktx2"]:
+        for how in ["truncated", "empty", "zero header", "huge width", "levels lie", "zstd garbage", "another file",
+                    "/dev/zero", "fifo", "outside", "missing"]:
+            if name != "shader_pyramid.ktx2" and how not in ("truncated", "another file", "huge width"):
+                continue
+            @c.case(14, f"preview with {name} {how}")
+            def _(d, name=name, how=how):
+                atlas = spoil_ktx2(d, name, how)
+                defects = check(c, d, ["preview", atlas, "-o", "p.png", "--size", "16x16", "-q"], [9], out="p.png")
+                status, out, err, _, _ = c.run(["preview", atlas, "-o", "p.png", "--size", "16x16", "-q"], d)
+                return defects + ([f"does not name the file: {err.strip()[:200]}"] if name not in err else [])
+    for edit in ["file ../x", "reach bilinear", "union width 3", "bounds NaN", "block a string"]:
+        @c.case(14, f"preview with shader_data {edit}")
+        def _(d, edit=edit):
+            import json
+            atlas = spoil_ktx2(d, "shader_pyramid.ktx2", "none")
+            mf = os.path.join(d, atlas, "manifest.json")
+            m = json.load(open(mf))
+            if edit == "file ../x":
+                m["shader_data"]["pyramid"]["file"] = "../x"
+            elif edit == "reach bilinear":
+                m["shader_data"]["pyramid"]["reach"] = "bilinear"
+            elif edit == "union width 3":
+                m["shader_data"]["union_grid"]["width"] = 3
+            elif edit == "block a string":
+                m["shader_data"] = "everything"
+            else:
+                import struct, subprocess as sp
+                f = os.path.join(d, atlas, "shader_bounds.ktx2")
+                # an uncompressed bounds file whose first value is NaN, written by the campaign itself
+                data = open(f, "rb").read()
+                n = int.from_bytes(data[88:96], "little")
+                raw = sp.run(["zstd", "-dc"], input=data[int.from_bytes(data[80:88], "little"):][:n], capture_output=True).stdout
+                raw = struct.pack("<f", float("nan")) + raw[4:]
+                head = bytearray(data[:int.from_bytes(data[80:88], "little")])
+                head[44:48] = (0).to_bytes(4, "little")
+                while len(head) % 16:
+                    head += b"\0"
+                head[80:88] = len(head).to_bytes(8, "little")
+                head[88:96] = len(raw).to_bytes(8, "little")
+                open(f, "wb").write(bytes(head) + raw)
+            json.dump(m, open(mf, "w"))
+            return check(c, d, ["preview", atlas, "-o", "p.png", "--size", "16x16", "-q"], [9], out="p.png")
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])

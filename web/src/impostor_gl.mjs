@@ -229,14 +229,13 @@ export class ImpostorRenderer {
     gl.bufferData(gl.UNIFORM_BUFFER, buf, gl.STATIC_DRAW);
   }
 
-  fillViewBlock(cam) {
+  fillViewBlock(view) {
     const gl = this.gl, a = this.atlas, m = a.manifest;
     const buf = new ArrayBuffer(VIEW_BYTES), F = new Float32Array(buf), I = new Int32Array(buf);
-    const { viewProj, forward } = viewProjection(cam);
+    const { viewProj, forward } = view, light = norm(view.light ?? [0.4, 0.8, 0.45]);
     F.set(viewProj, 0);
-    const light = norm([0.4, 0.8, 0.45]);
-    F.set([0, 0, 0, 0.25], 64 / 4);              // eye (camera-relative), ambient
-    F.set(forward, 80 / 4); I[92 / 4] = 0;       // view direction, perspective
+    F.set([0, 0, 0, view.ambient ?? 0.25], 64 / 4);  // eye (camera-relative), ambient
+    F.set(forward, 80 / 4); I[92 / 4] = view.ortho ? 1 : 0;
     F.set(light, 96 / 4); F[108 / 4] = m.optics?.ior ?? 1.5;
     F.set([0, 0, 0], 112 / 4); I[124 / 4] = 8;   // absorption, max bounces
     I.set([16, 8, 32, 0, 0], 128 / 4);           // linear, binary, shadow steps; fresnel; environment map
@@ -247,37 +246,31 @@ export class ImpostorRenderer {
     I[160 / 4] = 0;                              // fetch counter
     F[164 / 4] = (m.open_surfaces?.open_triangles ?? 0) > 0 ? 0 : 0.5;  // lod pixels (not on open shells)
     I[168 / 4] = 0;                              // fetch budget
-    F[172 / 4] = cam.near;
-    I[176 / 4] = 0; F[180 / 4] = cam.far; I[184 / 4] = 1; I[188 / 4] = 0;  // no occlusion pre-pass
+    F[172 / 4] = view.near;
+    I[176 / 4] = 0; F[180 / 4] = view.far; I[184 / 4] = 1 << 30; I[188 / 4] = 0;  // no occlusion pre-pass
     gl.bindBuffer(gl.UNIFORM_BUFFER, this.viewBlock);
     gl.bufferData(gl.UNIFORM_BUFFER, buf, gl.DYNAMIC_DRAW);
   }
 
-  // One instance (its object-space transform `model`, column-major, and animation frame) seen by `cam`:
-  // RGBA8 rows from the top, the background where nothing was hit, as impostor preview writes them.
-  render(cam, { model = translate([0, 0, 0]), frame = 0, background = [0, 0, 0] } = {}) {
-    const gl = this.gl, a = this.atlas, w = cam.width, h = cam.height;
-    const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
-    gl.bindRenderbuffer(gl.RENDERBUFFER, color);
-    gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, w, h);
-    gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
-    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, w, h);
-    gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
-    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
-    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
-    gl.viewport(0, 0, w, h);
-    gl.clearBufferfv(gl.COLOR, 0, [0, 0, 0, 0]);
-    gl.clearBufferfv(gl.DEPTH, 0, [1]);
-    gl.enable(gl.DEPTH_TEST);
-    gl.depthFunc(gl.LESS);
-    const center = a.manifest.volume.center;
+  // Draws `instances` ({ model: column-major object-to-world, frame }) into the bound framebuffer with
+  // depth testing (it writes the hit's depth), for a view { viewProj (camera-relative: the eye at the
+  // origin), eye, forward, near, far, ortho, light, ambient }. Nearest first, as the preview orders them.
+  draw(view, instances) {
+    const gl = this.gl, a = this.atlas;
+    const center = a.manifest.volume.center, toEye = translate(view.eye.map((c) => -c));
+    const placed = instances.map((inst) => {
+      const m = inst.model ?? translate([0, 0, 0]);
+      const c = [0, 1, 2].map((r) => m[r] * center[0] + m[4 + r] * center[1] + m[8 + r] * center[2] + m[12 + r] - view.eye[r]);
+      return { d: Math.hypot(...c), m, frame: Math.min(Math.max(inst.frame ?? 0, 0), (a.manifest.frames.count ?? 1) - 1) };
+    }).sort((x, y) => x.d - y.d);
+    const data = new Float32Array(placed.length * 17);
     // Object space relative to the atlas's centre, world relative to the eye (impostor_renderer.cpp render()).
-    const inst = mul(mul(translate(cam.eye.map((c) => -c)), model), translate(center));
+    placed.forEach((p, i) => { data.set(mul(mul(toEye, p.m), translate(center)), i * 17); data[i * 17 + 16] = p.frame; });
     gl.bindVertexArray(this.vao);
     gl.bindBuffer(gl.ARRAY_BUFFER, this.instances);
-    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([...inst, frame]), gl.STREAM_DRAW);
+    gl.bufferData(gl.ARRAY_BUFFER, data, gl.STREAM_DRAW);
     gl.useProgram(this.program);
-    this.fillViewBlock(cam);
+    this.fillViewBlock(view);
     gl.bindBufferBase(gl.UNIFORM_BUFFER, 0, this.viewBlock);
     gl.bindBufferBase(gl.UNIFORM_BUFFER, 1, this.atlasBlock);
     const bind = (unit, target, tex, sampler = null) => {
@@ -295,8 +288,35 @@ export class ImpostorRenderer {
     bind(UNIT.uPyramid, A, this.tex.pyramid);
     bind(UNIT.uUnion, gl.TEXTURE_3D, this.tex.union);
     bind(UNIT.uBounds, gl.TEXTURE_2D, this.tex.bounds);
+    gl.enable(gl.DEPTH_TEST);
+    gl.depthFunc(gl.LESS);
+    gl.depthMask(true);
+    gl.disable(gl.BLEND);
+    gl.disable(gl.CULL_FACE);
+    gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, placed.length);
+    gl.bindVertexArray(null);
+    for (let u = 0; u <= UNIT.uOccluder; ++u) gl.bindSampler(u, null);
+  }
+
+  // One picture as impostor preview draws it (libtrace::Camera `cam`, orbitCamera): the instances into an
+  // RGBA8 framebuffer of the camera's size, read back as RGBA8 rows from the top, the background where
+  // nothing was hit.
+  render(cam, { instances = [{}], background = [0, 0, 0] } = {}) {
+    const gl = this.gl, w = cam.width, h = cam.height;
+    const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, color);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, w, h);
+    gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, w, h);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+    gl.viewport(0, 0, w, h);
+    gl.clearBufferfv(gl.COLOR, 0, [0, 0, 0, 0]);
+    gl.clearBufferfv(gl.DEPTH, 0, [1]);
+    const { viewProj, forward } = viewProjection(cam);
     const t0 = performance.now();
-    gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, 1);
+    this.draw({ viewProj, forward, eye: cam.eye, near: cam.near, far: cam.far }, instances);
     const px = new Uint8Array(w * h * 4);
     gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);  // waits for the draw
     this.lastMs = performance.now() - t0;  // the draw and the read-back, as the preview's wall time counts
@@ -310,6 +330,7 @@ export class ImpostorRenderer {
         for (let c = 0; c < 3; ++c) out[d + c] = hit ? px[s + c] : bg[c];
         out[d + 3] = 255;
       }
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     gl.deleteFramebuffer(fb);
     gl.deleteRenderbuffer(color);
     gl.deleteRenderbuffer(depth);
