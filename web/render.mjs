@@ -1,5 +1,5 @@
 #!/usr/bin/env node
-// node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--shaders DIR]
+// node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--mode opaque|reflective] [--shaders DIR]
 // The WebGL2 port drawing one view of an atlas in headless chromium, with `impostor preview`'s camera
 // (an orbit at 3 bounding radii, 40 degree field of view), lighting and black background, so the two
 // compare pixel for pixel. Chromium: $CHROMIUM or /usr/bin/chromium (ANGLE on the system's GL: Mesa's
@@ -13,18 +13,19 @@ import { encodePngRgba8 } from './src/png.mjs';
 const here = path.dirname(fileURLToPath(import.meta.url));
 
 function usage(why) {
-  console.error(`render.mjs: ${why}\nusage: node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--shaders DIR]`);
+  console.error(`render.mjs: ${why}\nusage: node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--mode opaque|reflective] [--shaders DIR]`);
   process.exit(2);
 }
 
 export function parseArgs(argv) {
-  const o = { view: '30,20', size: '512x512', frame: 0, shaders: process.env.IMPOSTOR_SHADERS || path.join(here, '..', 'build', 'libpreview', 'es') };
+  const o = { mode: 'opaque', view: '30,20', size: '512x512', frame: 0, shaders: process.env.IMPOSTOR_SHADERS || path.join(here, '..', 'build', 'libpreview', 'es') };
   for (let i = 0; i < argv.length; ++i) {
     const a = argv[i], next = () => (i + 1 < argv.length ? argv[++i] : usage(`${a} needs a value`));
     if (a === '-o' || a === '--output') o.output = next();
     else if (a === '--view') o.view = next();
     else if (a === '--size') o.size = next();
     else if (a === '--frame') o.frame = Number(next());
+    else if (a === '--mode') o.mode = next();
     else if (a === '--shaders') o.shaders = next();
     else if (a.startsWith('-')) usage(`unknown option ${a}`);
     else if (!o.atlas) o.atlas = a;
@@ -36,6 +37,7 @@ export function parseArgs(argv) {
   const m = /^(\d+)x(\d+)$/.exec(o.size);
   if (!m || +m[1] < 1 || +m[2] < 1 || +m[1] > 8192 || +m[2] > 8192) usage(`--size ${o.size}: not WxH (1 to 8192)`);
   if (!Number.isInteger(o.frame) || o.frame < 0) usage('--frame must be a whole number, 0 or more');
+  if (!['opaque', 'reflective'].includes(o.mode)) usage(`--mode ${o.mode}: opaque or reflective (translucent: not yet in the port)`);
   return o;
 }
 
@@ -84,7 +86,7 @@ export async function render(o) {
   try {
     const page = await browser.newPage();
     const port = server.address().port;
-    await page.goto(`http://127.0.0.1:${port}/render.html?view=${o.view}&size=${o.size}&frame=${o.frame}`);
+    await page.goto(`http://127.0.0.1:${port}/render.html?view=${o.view}&size=${o.size}&frame=${o.frame}&mode=${o.mode}`);
     await page.waitForFunction('window.__result || window.__error', { timeout: 120000, polling: 100 });
     const error = await page.evaluate('window.__error');
     if (error) throw new Error(error);

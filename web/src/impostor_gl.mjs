@@ -10,6 +10,7 @@ const UNIT = { uDepth: 0, uNormal: 1, uAlbedo: 2, uEnvMap: 3, uDepthLinear: 4, u
   uPyramid: 7, uUnion: 8, uBounds: 9, uOccluder: 10 };
 const VK = { R8_UNORM: 9, A2B10G10R10_UNORM_PACK32: 64, R16_UINT: 74, R16G16B16A16_UNORM: 91, R32G32B32A32_SFLOAT: 109 };
 const AXIS = { x: 0, y: 1, z: 2 };
+export const MODES = ['opaque', 'reflective'];
 
 export class PortError extends Error {}
 
@@ -61,24 +62,36 @@ function viewProjection(cam) {
 }
 
 export class ImpostorRenderer {
-  // `sources`: { vert, frag } GLSL ES 3.00 text; `atlas`: loadAtlas's result.
-  constructor(gl, atlas, sources) {
+  // `sources`: { vert, frag } GLSL ES 3.00 text; `atlas`: loadAtlas's result; `mode`: 'opaque' or
+  // 'reflective' (a mirror tinted by the albedo, one bounce inside the volume, the procedural sky).
+  constructor(gl, atlas, sources, { mode = 'opaque' } = {}) {
     this.gl = gl;
     this.ext = checkWebGL(gl);
     this.atlas = atlas;
     const m = atlas.manifest;
     this.axes = atlas.bakes.length;
-    // The preview's default for opaque shading: nearest on one axis, the smooth filter on several.
-    this.smooth = this.axes > 1;
-    const reach = m.shader_data.pyramid.reach;
-    if (reach !== (this.smooth ? 'smooth' : 'own')) throw new PortError(`the stored pyramid is for the ${reach} filter`);
-    this.program = this.compile(sources);
+    this.sources = sources;
+    this.setMode(mode);
     this.upload();
+  }
+
+  // The shading mode's program (the textures stay). Error where the stored pyramid does not fit its filter.
+  setMode(mode) {
+    if (!MODES.includes(mode)) throw new PortError(`mode ${mode}: the port draws ${MODES.join(' and ')} (translucent: not yet)`);
+    // The preview's default filter (--filter auto): nearest for opaque shading on one axis, else smooth.
+    const smooth = this.axes > 1 || mode !== 'opaque';
+    const reach = this.atlas.manifest.shader_data.pyramid.reach;
+    if (reach !== (smooth ? 'smooth' : 'own'))
+      throw new PortError(`${mode} shading on this atlas needs the smooth filter's pyramid; the atlas stores the ${reach} one (bake it on several axes)`);
+    this.mode = MODES.indexOf(mode);
+    this.smooth = smooth;
+    if (this.program) this.gl.deleteProgram(this.program);
+    this.program = this.compile(this.sources);
   }
 
   compile({ vert, frag }) {
     const gl = this.gl;
-    const defines = `#define IMPOSTOR_MODE 0\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_SMOOTH ${this.smooth ? 1 : 0}\n` +
+    const defines = `#define IMPOSTOR_MODE ${this.mode}\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_SMOOTH ${this.smooth ? 1 : 0}\n` +
       `#define IMPOSTOR_AXES ${this.axes}\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n`;
     const withDefines = (src) => src.replace(/^#version 300 es\n/, (v) => v + defines);
     const shader = (type, src, name) => {

@@ -6,14 +6,15 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { bake, models, port, preview, root, truckObj } from './support/helpers.mjs';
+import { spawnSync } from 'node:child_process';
+import { bake, models, port, preview, root, truckObj, web } from './support/helpers.mjs';
 import { comparePictures } from '../src/compare.mjs';
 
-async function expectMatch(atlas, view, size, frame = 0) {
-  const [ref, ours] = await Promise.all([preview(atlas, view, size, frame), port(atlas, view, size, frame)]);
+async function expectMatch(atlas, view, size, frame = 0, mode = 'opaque') {
+  const [ref, ours] = await Promise.all([preview(atlas, view, size, frame, mode), port(atlas, view, size, frame, {}, mode)]);
   assert.equal(ours.status, 0, `render.mjs failed: ${ours.stderr}`);
   const { psnr, offShare } = comparePictures(ref.data, ours.picture.data, ref.width, ref.height);
-  const what = `${path.basename(atlas)} view ${view} frame ${frame}`;
+  const what = `${path.basename(atlas)} view ${view} frame ${frame} ${mode}`;
   console.log(`${what}: PSNR ${psnr.toFixed(1)} dB, ${(offShare * 100).toFixed(3)} % of pixels off by more than 0.1`);
   assert.ok(psnr >= 32, `${what}: PSNR ${psnr} dB`);
   assert.ok(offShare <= 0.01, `${what}: ${offShare * 100} % of pixels off`);
@@ -25,6 +26,11 @@ async function expectMatch(atlas, view, size, frame = 0) {
 test('the shipped duck (three axes, the smooth filter) matches the preview from four views', async () => {
   const duck = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'duck');
   for (const view of ['30,20', '135,-25', '250,60', '0,-89']) await expectMatch(duck, view, '320x240');
+});
+
+test('the reflective mode (a mirror tinted by the albedo, one bounce inside) matches too', async () => {
+  const duck = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'duck-mirror', '--resolution', '256');
+  for (const view of ['30,20', '200,-10']) await expectMatch(duck, view, '320x240', 0, 'reflective');
 });
 
 test('a generated truck of coloured boxes (walls, flat faces), default bake', async () => {
@@ -63,6 +69,9 @@ test('what the port cannot draw is one clear line', async () => {
   assert.equal(old.status, 1);
   assert.match(old.stderr, /^render\.mjs: atlas: manifest version 2 has no shader_data; bake it again/);
   assert.equal(old.stderr.trim().split('\n').length, 1, old.stderr);
+  const glass = spawnSync(process.execPath, [path.join(web, 'render.mjs'), duck, '-o', path.join(duck, 'x.png'), '--mode', 'translucent'], { encoding: 'utf8' });
+  assert.equal(glass.status, 2);
+  assert.match(glass.stderr, /--mode translucent: opaque or reflective/);
   const bad = await port(duck, 'up', '64x64');
   assert.equal(bad.status, 2);
   assert.match(bad.stderr, /--view up: not AZ,EL/);

@@ -26,16 +26,16 @@ export async function readPng(file) {
   return decodePng(new Uint8Array(fs.readFileSync(file)), file);
 }
 
-export async function preview(atlas, view, size, frame = 0) {
-  const out = path.join(tmp, `preview-${path.basename(atlas)}-${view}-${frame}.png`);
-  execFileSync(impostor, ['preview', atlas, '-o', out, '--view', view, '--size', size, '--frame', String(frame), '--quiet'], { stdio: 'pipe' });
+export async function preview(atlas, view, size, frame = 0, mode = 'opaque') {
+  const out = path.join(tmp, `preview-${path.basename(atlas)}-${view}-${frame}-${mode}.png`);
+  execFileSync(impostor, ['preview', atlas, '-o', out, '--view', view, '--size', size, '--frame', String(frame), '--mode', mode, '--quiet'], { stdio: 'pipe' });
   return readPng(out);
 }
 
 // render.mjs as a user runs it: { status, stdout, stderr, picture }.
-export async function port(atlas, view, size, frame = 0, env = {}) {
-  const out = path.join(tmp, `port-${path.basename(atlas)}-${view}-${frame}.png`);
-  const r = spawnSync(process.execPath, [path.join(web, 'render.mjs'), atlas, '-o', out, '--view', view, '--size', size, '--frame', String(frame)],
+export async function port(atlas, view, size, frame = 0, env = {}, mode = 'opaque') {
+  const out = path.join(tmp, `port-${path.basename(atlas)}-${view}-${frame}-${mode}.png`);
+  const r = spawnSync(process.execPath, [path.join(web, 'render.mjs'), atlas, '-o', out, '--view', view, '--size', size, '--frame', String(frame), '--mode', mode],
     { encoding: 'utf8', env: { ...process.env, ...env } });
   return { status: r.status, stdout: r.stdout, stderr: r.stderr, picture: r.status === 0 ? await readPng(out) : null };
 }
