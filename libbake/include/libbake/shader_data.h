@@ -22,8 +22,10 @@ LayerStack joinAxes(const Atlas& atlas, glm::ivec3& layers, glm::ivec3& base);
 // The same from every axis's decoded stack (at most 3), the primary first.
 LayerStack joinStacks(std::vector<LayerStack> axes, glm::ivec3& layers, glm::ivec3& base);
 
-// The pyramid a bake stores: for the filter a renderer uses by default (nearest on one axis, the smooth
-// filter on several: libpreview::defaultFilter for opaque shading).
+// What a renderer's default filter reaches (the one place that policy lives; libpreview::defaultFilter maps
+// it to its filters): the nearest texel for opaque shading on one axis, else the smooth filter's footprint.
+PyramidReach defaultReach(bool opaque, int axes);
+// The pyramid a bake stores: the default filter's for opaque shading, defaultReach(true, axes).
 PyramidReach storedReach(int axes);
 const char* reachName(PyramidReach reach);
 

@@ -54,8 +54,12 @@ LayerStack joinAxes(const Atlas& a, glm::ivec3& layers, glm::ivec3& base) {
     return joinStacks(std::move(axes), layers, base);
 }
 
+PyramidReach defaultReach(bool opaque, int axes) {
+    return opaque && axes <= 1 ? PyramidReach::Own : PyramidReach::Smooth;
+}
+
 PyramidReach storedReach(int axes) {
-    return axes <= 1 ? PyramidReach::Own : PyramidReach::Smooth;
+    return defaultReach(true, axes);
 }
 
 const char* reachName(PyramidReach reach) {

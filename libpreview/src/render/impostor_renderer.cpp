@@ -62,7 +62,9 @@ bool parseMarch(const std::string& name, March& m) {
 }
 
 TextureFilter defaultFilter(libtrace::ShadingMode mode, int axes) {
-    return mode == libtrace::ShadingMode::Opaque && axes <= 1 ? TextureFilter::Nearest : TextureFilter::Smooth;
+    return libbake::defaultReach(mode == libtrace::ShadingMode::Opaque, axes) == libbake::PyramidReach::Own
+               ? TextureFilter::Nearest
+               : TextureFilter::Smooth;
 }
 
 bool parseFilter(const std::string& name, libtrace::ShadingMode mode, TextureFilter& f, int axes) {
