@@ -47,7 +47,7 @@ const TYPES = { '.html': 'text/html', '.mjs': 'text/javascript', '.js': 'text/ja
 export function serve(roots, port = 0) {
   const server = http.createServer((req, res) => {
     const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
-    for (const [prefix, dir] of roots) {
+    for (const [prefix, dir] of server.roots) {
       if (!url.startsWith(prefix)) continue;
       const file = path.resolve(dir, '.' + url.slice(prefix.length - 1));
       if (!file.startsWith(path.resolve(dir))) break;
@@ -61,6 +61,7 @@ export function serve(roots, port = 0) {
     res.writeHead(404);
     res.end();
   });
+  server.roots = [...roots];  // [prefix, folder], the first match serves
   return new Promise((resolve) => server.listen(port, '127.0.0.1', () => resolve(server)));
 }
 
@@ -78,22 +79,43 @@ export async function launchChromium() {
   return puppeteer.launch({ executablePath, headless: true, args });
 }
 
-export async function render(o) {
-  for (const [what, p] of [['atlas folder', o.atlas], ['shader folder', o.shaders]])
-    if (!fs.existsSync(p)) throw new Error(`${p}: no such ${what}`);
-  const server = await serve([['/atlas/', o.atlas], ['/shaders/', o.shaders], ['/', here]]);
+// A session of pictures in one chromium: `draw({ atlas, view, size, frame, mode })` renders one (atlas: a
+// folder), `close()` ends it. Each picture is a fresh page, so nothing carries over between them.
+export async function openSession(shaders = parseArgs(['x', '-o', 'x']).shaders) {
+  if (!fs.existsSync(shaders)) throw new Error(`${shaders}: no such shader folder`);
+  const atlases = new Map();  // served as /atlas/<k>/
+  const server = await serve([['/shaders/', shaders], ['/', here]]);
   const browser = await launchChromium();
+  const port = server.address().port;
+  return {
+    async draw({ atlas, view = '30,20', size = '512x512', frame = 0, mode = 'opaque' }) {
+      if (!fs.existsSync(atlas)) throw new Error(`${atlas}: no such atlas folder`);
+      if (!atlases.has(atlas)) atlases.set(atlas, String(atlases.size));
+      server.roots.unshift([`/atlas/${atlases.get(atlas)}/`, atlas]);
+      const page = await browser.newPage();
+      try {
+        await page.goto(`http://127.0.0.1:${port}/render.html?atlas=${atlases.get(atlas)}&view=${view}&size=${size}&frame=${frame}&mode=${mode}`);
+        await page.waitForFunction('window.__result || window.__error', { timeout: 120000, polling: 100 });
+        const error = await page.evaluate('window.__error');
+        if (error) throw new Error(error);
+        return await page.evaluate('window.__result');
+      } finally {
+        await page.close();
+      }
+    },
+    async close() {
+      await browser.close();
+      server.close();
+    },
+  };
+}
+
+export async function render(o) {
+  const session = await openSession(o.shaders);
   try {
-    const page = await browser.newPage();
-    const port = server.address().port;
-    await page.goto(`http://127.0.0.1:${port}/render.html?view=${o.view}&size=${o.size}&frame=${o.frame}&mode=${o.mode}`);
-    await page.waitForFunction('window.__result || window.__error', { timeout: 120000, polling: 100 });
-    const error = await page.evaluate('window.__error');
-    if (error) throw new Error(error);
-    return await page.evaluate('window.__result');
+    return await session.draw(o);
   } finally {
-    await browser.close();
-    server.close();
+    await session.close();
   }
 }
 

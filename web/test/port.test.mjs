@@ -2,16 +2,21 @@
 // OSMesa) on atlases baked here at the defaults: PSNR >= 32 dB and at most 1 % of pixels off by more than
 // 0.1, from several views; one-axis and multi-axis, animated frames, textured, u8 depth and xyz8 normals.
 // Where the port cannot draw, one clear line.
-import { test } from 'node:test';
+import { after, test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { spawnSync } from 'node:child_process';
-import { bake, models, port, preview, root, truckObj, web } from './support/helpers.mjs';
+import { bake, closePort, models, port, portPicture, preview, root, truckObj, web } from './support/helpers.mjs';
 import { comparePictures } from '../src/compare.mjs';
 
-async function expectMatch(atlas, view, size, frame = 0, mode = 'opaque') {
-  const [ref, ours] = await Promise.all([preview(atlas, view, size, frame, mode), port(atlas, view, size, frame, {}, mode)]);
+after(closePort);
+
+// The port's picture (one chromium for the file; `cli`: through render.mjs as a user runs it) against the
+// preview's.
+async function expectMatch(atlas, view, size, frame = 0, mode = 'opaque', cli = false) {
+  const [ref, ours] = await Promise.all([preview(atlas, view, size, frame, mode),
+    cli ? port(atlas, view, size, frame, {}, mode) : portPicture(atlas, view, size, frame, mode).then((picture) => ({ status: 0, picture }))]);
   assert.equal(ours.status, 0, `render.mjs failed: ${ours.stderr}`);
   const { psnr, offShare } = comparePictures(ref.data, ours.picture.data, ref.width, ref.height);
   const what = `${path.basename(atlas)} view ${view} frame ${frame} ${mode}`;
@@ -25,7 +30,8 @@ async function expectMatch(atlas, view, size, frame = 0, mode = 'opaque') {
 
 test('the shipped duck (three axes, the smooth filter) matches the preview from four views', async () => {
   const duck = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'duck');
-  for (const view of ['30,20', '135,-25', '250,60', '0,-89']) await expectMatch(duck, view, '320x240');
+  await expectMatch(duck, '30,20', '320x240', 0, 'opaque', true);  // render.mjs itself
+  for (const view of ['135,-25', '250,60', '0,-89']) await expectMatch(duck, view, '320x240');
 });
 
 test('the reflective mode (a mirror tinted by the albedo, one bounce inside) matches too', async () => {

@@ -40,6 +40,20 @@ export async function port(atlas, view, size, frame = 0, env = {}, mode = 'opaqu
   return { status: r.status, stdout: r.stdout, stderr: r.stderr, picture: r.status === 0 ? await readPng(out) : null };
 }
 
+// The port's picture through one chromium session for a whole test file (openSession); `close()` at the end.
+let session = null;
+export async function portPicture(atlas, view, size, frame = 0, mode = 'opaque') {
+  const { openSession } = await import('../../render.mjs');
+  session ??= await openSession(process.env.IMPOSTOR_SHADERS || path.join(root, 'build', 'libpreview', 'es'));
+  const r = await session.draw({ atlas, view, size, frame, mode });
+  const data = Buffer.from(r.rgba, 'base64');
+  return { width: r.width, height: r.height, channels: 4, data: new Uint8Array(data.buffer, data.byteOffset, data.length) };
+}
+export async function closePort() {
+  if (session) await session.close();
+  session = null;
+}
+
 // A delivery truck of boxes (a colour per part), as OBJ with vertex colours: man-made, walled, flat faces.
 export function truckObj() {
   const lines = [];
