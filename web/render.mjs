@@ -1,5 +1,5 @@
 #!/usr/bin/env node
-// node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--mode opaque|reflective] [--shaders DIR]
+// node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--mode opaque|reflective|translucent] [--shaders DIR]
 // The WebGL2 port drawing one view of an atlas in headless chromium, with `impostor preview`'s camera
 // (an orbit at 3 bounding radii, 40 degree field of view), lighting and black background, so the two
 // compare pixel for pixel. Chromium: $CHROMIUM or /usr/bin/chromium (ANGLE on the system's GL: Mesa's
@@ -13,7 +13,7 @@ import { encodePngRgba8 } from './src/png.mjs';
 const here = path.dirname(fileURLToPath(import.meta.url));
 
 function usage(why) {
-  console.error(`render.mjs: ${why}\nusage: node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--mode opaque|reflective] [--shaders DIR]`);
+  console.error(`render.mjs: ${why}\nusage: node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--mode opaque|reflective|translucent] [--shaders DIR]`);
   process.exit(2);
 }
 
@@ -37,7 +37,7 @@ export function parseArgs(argv) {
   const m = /^(\d+)x(\d+)$/.exec(o.size);
   if (!m || +m[1] < 1 || +m[2] < 1 || +m[1] > 8192 || +m[2] > 8192) usage(`--size ${o.size}: not WxH (1 to 8192)`);
   if (!Number.isInteger(o.frame) || o.frame < 0) usage('--frame must be a whole number, 0 or more');
-  if (!['opaque', 'reflective'].includes(o.mode)) usage(`--mode ${o.mode}: opaque or reflective (translucent: not yet in the port)`);
+  if (!['opaque', 'reflective', 'translucent'].includes(o.mode)) usage(`--mode ${o.mode}: opaque, reflective or translucent`);
   return o;
 }
 

@@ -10,7 +10,28 @@ const UNIT = { uDepth: 0, uNormal: 1, uAlbedo: 2, uEnvMap: 3, uDepthLinear: 4, u
   uPyramid: 7, uUnion: 8, uBounds: 9, uOccluder: 10 };
 const VK = { R8_UNORM: 9, A2B10G10R10_UNORM_PACK32: 64, R16_UINT: 74, R16G16B16A16_UNORM: 91, R32G32B32A32_SFLOAT: 109 };
 const AXIS = { x: 0, y: 1, z: 2 };
-export const MODES = ['opaque', 'reflective'];
+export const MODES = ['opaque', 'reflective', 'translucent'];
+
+// libtrace's built-in environment (shading.glsl proceduralEnvironment), linear RGB, in float32: a sky above
+// the horizon, a checker of 8 x 8 cells per quadrant below. What the translucent mode shows where no impostor
+// covers a pixel.
+const f32 = Math.fround;
+export function proceduralEnvironment(d) {
+  const l = f32(Math.sqrt(f32(f32(f32(d[0] * d[0]) + f32(d[1] * d[1])) + f32(d[2] * d[2]))));
+  const n = d.map((c) => f32(c / l));
+  if (n[1] >= 0) {
+    const t = f32(Math.sqrt(n[1]));
+    return [[0.8, 0.2], [0.85, 0.4], [0.9, 0.8]].map(([a, b]) => f32(f32(a) + f32(f32(f32(b) - f32(a)) * t)));
+  }
+  const az = f32(Math.atan2(n[0], n[2])), el = f32(Math.asin(Math.min(Math.max(n[1], -1), 1)));
+  const cell = Math.floor(f32(f32(az * 8) / f32(Math.PI))) + Math.floor(f32(f32(el * 8) / f32(Math.PI)));
+  return (cell & 1) === 0 ? [0.6, 0.6, 0.6].map(f32) : [0.15, 0.15, 0.15].map(f32);
+}
+const srgb8 = (c) => {
+  c = Math.min(Math.max(c, 0), 1);
+  const s = c <= 0.0031308 ? f32(c * f32(12.92)) : f32(f32(f32(1.055) * f32(Math.pow(c, f32(1 / 2.4)))) - f32(0.055));
+  return Math.trunc(f32(f32(Math.min(Math.max(s, 0), 1) * 255) + 0.5));
+};
 
 export class PortError extends Error {}
 
@@ -77,7 +98,7 @@ export class ImpostorRenderer {
 
   // The shading mode's program (the textures stay). Error where the stored pyramid does not fit its filter.
   setMode(mode) {
-    if (!MODES.includes(mode)) throw new PortError(`mode ${mode}: the port draws ${MODES.join(' and ')} (translucent: not yet)`);
+    if (!MODES.includes(mode)) throw new PortError(`mode ${mode}: the port draws ${MODES.join(', ')}`);
     // The preview's default filter (--filter auto): nearest for opaque shading on one axis, else smooth.
     const smooth = this.axes > 1 || mode !== 'opaque';
     const reach = this.atlas.manifest.shader_data.pyramid.reach;
@@ -249,8 +270,8 @@ export class ImpostorRenderer {
     F.set(viewProj, 0);
     F.set([0, 0, 0, view.ambient ?? 0.25], 64 / 4);  // eye (camera-relative), ambient
     F.set(forward, 80 / 4); I[92 / 4] = view.ortho ? 1 : 0;
-    F.set(light, 96 / 4); F[108 / 4] = m.optics?.ior ?? 1.5;
-    F.set([0, 0, 0], 112 / 4); I[124 / 4] = 8;   // absorption, max bounces
+    F.set(light, 96 / 4); F[108 / 4] = m.optics?.ior ?? 1.5;  // the translucent mode's optics: the atlas's
+    F.set(m.optics?.absorption ?? [0, 0, 0], 112 / 4); I[124 / 4] = 8;  // absorption per unit, max bounces
     I.set([16, 8, 32, 0, 0], 128 / 4);           // linear, binary, shadow steps; fresnel; environment map
     F[148 / 4] = 0;                              // normal lod
     const u = m.shader_data.union_grid;
@@ -336,11 +357,17 @@ export class ImpostorRenderer {
     const err = gl.getError();
     if (err !== gl.NO_ERROR) throw new PortError(`WebGL error 0x${err.toString(16)} drawing the impostor`);
     const out = new Uint8Array(w * h * 4);
-    const bg = background.map((c) => Math.round((c <= 0.0031308 ? 12.92 * c : 1.055 * c ** (1 / 2.4) - 0.055) * 255));
+    const bg = background.map(srgb8);
+    const { right, up } = basis(cam), t = Math.tan(cam.fov * Math.PI / 360), aspect = w / h;
     for (let y = 0; y < h; ++y)
       for (let x = 0; x < w; ++x) {
         const s = ((h - 1 - y) * w + x) * 4, d = (y * w + x) * 4, hit = px[s + 3] > 0;
-        for (let c = 0; c < 3; ++c) out[d + c] = hit ? px[s + c] : bg[c];
+        let miss = bg;
+        if (!hit && this.mode === 2) {  // translucent: the environment behind (libtrace::Camera::pixelRay)
+          const sx = ((x + 0.5) / w * 2 - 1) * t * aspect, sy = (1 - (y + 0.5) / h * 2) * t;
+          miss = proceduralEnvironment(norm([0, 1, 2].map((c) => forward[c] + right[c] * sx + up[c] * sy))).map(srgb8);
+        }
+        for (let c = 0; c < 3; ++c) out[d + c] = hit ? px[s + c] : miss[c];
         out[d + 3] = 255;
       }
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);

@@ -34,9 +34,10 @@ test('the shipped duck (three axes, the smooth filter) matches the preview from 
   for (const view of ['135,-25', '250,60', '0,-89']) await expectMatch(duck, view, '320x240');
 });
 
-test('the reflective mode (a mirror tinted by the albedo, one bounce inside) matches too', async () => {
+test('the reflective and translucent modes match too (the environment behind the glass included)', async () => {
   const duck = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'duck-mirror', '--resolution', '256');
   for (const view of ['30,20', '200,-10']) await expectMatch(duck, view, '320x240', 0, 'reflective');
+  await expectMatch(duck, '30,20', '200x150', 0, 'translucent');
 });
 
 test('a generated truck of coloured boxes (walls, flat faces), default bake', async () => {
@@ -75,9 +76,9 @@ test('what the port cannot draw is one clear line', async () => {
   assert.equal(old.status, 1);
   assert.match(old.stderr, /^render\.mjs: atlas: manifest version 2 has no shader_data; bake it again/);
   assert.equal(old.stderr.trim().split('\n').length, 1, old.stderr);
-  const glass = spawnSync(process.execPath, [path.join(web, 'render.mjs'), duck, '-o', path.join(duck, 'x.png'), '--mode', 'translucent'], { encoding: 'utf8' });
+  const glass = spawnSync(process.execPath, [path.join(web, 'render.mjs'), duck, '-o', path.join(duck, 'x.png'), '--mode', 'glass'], { encoding: 'utf8' });
   assert.equal(glass.status, 2);
-  assert.match(glass.stderr, /--mode translucent: opaque or reflective/);
+  assert.match(glass.stderr, /--mode glass: opaque, reflective or translucent/);
   const bad = await port(duck, 'up', '64x64');
   assert.equal(bad.status, 2);
   assert.match(bad.stderr, /--view up: not AZ,EL/);
