@@ -127,7 +127,7 @@ if (process.argv[1] && fileURLToPath(import.meta.url) === path.resolve(process.a
     const tmp = o.output + '.tmp-' + process.pid;
     fs.writeFileSync(tmp, await encodePngRgba8(r.width, r.height, new Uint8Array(rgba.buffer, rgba.byteOffset, rgba.length)));
     fs.renameSync(tmp, o.output);
-    console.log(`${o.output}: ${r.width} x ${r.height}, ${r.ms.toFixed(1)} ms (${r.renderer})`);
+    console.log(`${o.output}: ${r.width} x ${r.height}, ${r.ms.toFixed(1)} ms (${r.renderer}); atlas loaded in ${r.loadMs.toFixed(0)} ms`);
   } catch (e) {
     console.error(`render.mjs: ${String(e.message || e).split('\n')[0]}`);
     process.exit(1);

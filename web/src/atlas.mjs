@@ -5,8 +5,6 @@
 import { decodePng } from './png.mjs';
 import { parseKtx2 } from './ktx2.mjs';
 
-const AXIS = { x: 0, y: 1, z: 2 };
-
 // libbake's octahedral decode and oct16 packing, in float32 as the C++ computes them.
 const f = Math.fround;
 function octDecode(ex, ey) {
