@@ -50,7 +50,8 @@ export function serve(roots, port = 0) {
     for (const [prefix, dir] of server.roots) {
       if (!url.startsWith(prefix)) continue;
       const file = path.resolve(dir, '.' + url.slice(prefix.length - 1));
-      if (!file.startsWith(path.resolve(dir))) break;
+      const rel = path.relative(path.resolve(dir), file);
+      if (rel.startsWith('..') || path.isAbsolute(rel)) break;  // outside its folder (%2e%2e, a sibling)
       fs.readFile(file, (err, data) => {
         if (err) { res.writeHead(404); res.end(); return; }
         res.writeHead(200, { 'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream' });

@@ -19,6 +19,10 @@ namespace libbake {
 // surface: zero, as in level 0) and is renormalised, so empty texels neither shorten nor bend it. Returned
 // as [level - 1][(layer * h_k + y) * w_k + x], unit vectors or zero.
 std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& stack, int levels);
+// The mip levels a renderer builds above the normals (the shader's --normal-lod range), and how many of them
+// a width x height atlas has (fewer where it reaches 1 x 1 first).
+constexpr int kNormalMipLevels = 6;
+int normalMipCount(int width, int height);
 
 // Where the preview's smooth filter may blend: bit s of texel (x, y) (row-major, width x height) is set
 // when the 2 x 2 texels (x..x+1, y..y+1; clamped at the edge) agree on layers 4s..4s+3 — each layer present
@@ -67,6 +71,11 @@ struct UnionGrid {
     std::vector<std::vector<uint8_t>> data;
     uint64_t bytes() const;
 };
+// The union grid's side per frame: the pyramid's level-0 side capped at 128, halved until `frames` of them
+// stacked fit `max_3d_size` (a GL's 3D texture limit; 2048 is what OpenGL 4.5 guarantees and what bakes
+// store); 0 where fewer than 4 blocks a side would fit (no grid: the march reads every axis's pyramid).
+constexpr int kUnionGridMaxSide = 128;
+int unionGridSide(int pyramid_size, int frames, int max_3d_size = 2048);
 UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector<glm::ivec3>& to_axis,
                     int resolution, int size);
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "libbake/layer_filters.h"
+
 namespace libbake {
 
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
@@ -16,7 +18,7 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     if (normals) {
         int w = width, h = height;
         g.normal = plane * uint64_t(joined) * 4;
-        for (int k = 1; k <= 6 && (w > 1 || h > 1); ++k) {
+        for (int k = 1; k <= normalMipCount(width, height); ++k) {
             w = std::max(1, w >> 1), h = std::max(1, h >> 1);
             g.normal += uint64_t(w) * uint64_t(h) * uint64_t(joined) * 4;
         }
@@ -29,9 +31,8 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     for (int s = size; s >= 1; s /= 2) levels += uint64_t(s) * uint64_t(s);
     g.pyramid = levels * 8 * uint64_t(frames) * axis_layers.size();
     if (axis_layers.size() > 1) {
-        int u = std::min(size, 128);
-        while (u > 1 && int64_t(u) * frames > 2048) u /= 2;
-        if (u >= 4)
+        const int u = unionGridSide(size, frames);
+        if (u > 0)
             for (int s = u; s >= 1; s /= 2) g.union_grid += uint64_t(s) * uint64_t(s) * uint64_t(s) * uint64_t(frames);
     }
     g.bounds = uint64_t(frames) * 3 * 16;

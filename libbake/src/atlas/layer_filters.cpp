@@ -9,6 +9,18 @@
 
 namespace libbake {
 
+int normalMipCount(int width, int height) {
+    int n = 0;
+    for (int w = width, h = height; n < kNormalMipLevels && (w > 1 || h > 1); ++n) w = std::max(1, w >> 1), h = std::max(1, h >> 1);
+    return n;
+}
+
+int unionGridSide(int pyramid_size, int frames, int max_3d_size) {
+    int side = std::min(pyramid_size, kUnionGridMaxSide);
+    while (side > 1 && int64_t(side) * frames > max_3d_size) side /= 2;
+    return side >= 4 ? side : 0;
+}
+
 std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& st, int levels) {
     std::vector<std::vector<glm::vec3>> out;
     if (st.normal.empty() || st.layers < 1 || st.width < 1 || st.height < 1) return out;

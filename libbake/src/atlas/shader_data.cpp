@@ -69,7 +69,6 @@ const char* reachName(PyramidReach reach) {
 namespace {
 
 constexpr int kUnionGapCap = 127;  // below 128: an unmarked texel never reads as marked (> 0.5)
-constexpr int kNormalMips = 6;
 
 template <typename T>
 void append(std::vector<uint8_t>& out, const T* data, size_t count) {
@@ -81,9 +80,8 @@ void append(std::vector<uint8_t>& out, const T* data, size_t count) {
 Ktx2Image unionTexture(const Atlas& a, const std::vector<OccupancyPyramid>& axes, int max_3d_size, int& first_level) {
     Ktx2Image img;
     const int tiles = axes[0].tiles;
-    int size = std::min(axes[0].size, 128);
-    while (size > 1 && int64_t(size) * tiles > max_3d_size) size /= 2;
-    if (size < 4) return img;  // too many frames for a useful grid: the march reads every axis's pyramid
+    const int size = unionGridSide(axes[0].size, tiles, max_3d_size);
+    if (size == 0) return img;  // too many frames for a useful grid: the march reads every axis's pyramid
     std::vector<glm::ivec3> to_axis;
     for (const AtlasAxis& b : a.bakes) {
         glm::ivec3 t(0);
@@ -151,7 +149,7 @@ uint32_t packNormal10(const glm::vec3& v) {
 
 Ktx2Image normalMipTexture(const LayerStack& st) {
     Ktx2Image img;
-    const std::vector<std::vector<glm::vec3>> mips = normalMipLevels(st, kNormalMips);
+    const std::vector<std::vector<glm::vec3>> mips = normalMipLevels(st, kNormalMipLevels);
     if (mips.empty()) return img;
     img.vk_format = uint32_t(VkFormat::A2B10G10R10_UNORM_PACK32);
     img.width = std::max(1, st.width >> 1);
@@ -346,9 +344,7 @@ std::optional<ShaderData> readShaderData(const Atlas& a) {
     if (a.has_normal && (a.width > 1 || a.height > 1)) {
         want.vk_format = uint32_t(VkFormat::A2B10G10R10_UNORM_PACK32);
         want.width = std::max(1, a.width >> 1), want.height = std::max(1, a.height >> 1), want.layers = joined;
-        int mips = 0;
-        for (int w = a.width, h = a.height; mips < kNormalMips && (w > 1 || h > 1); ++mips) w = std::max(1, w >> 1), h = std::max(1, h >> 1);
-        auto n = readStored(a, block, kNormalMipsFile, want, mips);
+        auto n = readStored(a, block, kNormalMipsFile, want, normalMipCount(a.width, a.height));
         if (!n) badData(a, "lacks normal_mips");
         d.normal_mips = std::move(*n);
     }
@@ -358,8 +354,9 @@ std::optional<ShaderData> readShaderData(const Atlas& a) {
             !u.contains("width") || !u["width"].is_number_integer())
             badData(a, "union_grid needs several axes, an integer first_level and width");
         const int64_t side = u["width"].get<int64_t>(), first = u["first_level"].get<int64_t>();
-        // As unionTexture sizes it: a power of two from 4 to 128 and the pyramid's side, first_level its level.
-        if (side < 4 || side > std::min(size, 128) || (side & (side - 1)) || (size >> first) != side)
+        // As unionTexture sizes it (unionGridSide, for any 3D limit): a power of two from 4 up, within the
+        // pyramid's side and the cap, first_level its level.
+        if (side < 4 || side > std::min(size, kUnionGridMaxSide) || (side & (side - 1)) || (size >> first) != side)
             badData(a, "union_grid.width " + std::to_string(side) + " with first_level " + std::to_string(first) +
                            " does not fit a " + std::to_string(size) + "-texel pyramid");
         want = Ktx2Image{};
