@@ -35,3 +35,6 @@ precision highp usampler2D;
 #ifndef IMPOSTOR_FAR
 #define IMPOSTOR_FAR 0      // 1: the far variant (linear, for instances a few pixels across)
 #endif
+// Two switches only a port defines (with #define NAME, no value): IMPOSTOR_DITHER, the dithered fade to and
+// from the mesh (impostor.vert's aFade at location 6, the instance's share), and IMPOSTOR_DEPTH_ONLY, the
+// shadow-map pass, which writes depthColor(depth), a function the port appends after impostor.frag.

@@ -35,6 +35,9 @@ in vec3 vOrigin;
 in vec3 vDir;
 flat in mat4 vModel;
 flat in int vFrame;
+#ifdef IMPOSTOR_DITHER
+flat in float vFade;  // a port's fade to and from the mesh: this instance's share, 0 to 1 (impostor.vert's aFade)
+#endif
 
 // @include impostor_uniforms.glsl
 
@@ -142,7 +145,27 @@ void countFetches() {
 void countFetches() {}
 #endif
 
+#ifdef IMPOSTOR_DITHER
+// A port's dithered fade between an impostor and the mesh it stands for (engines' LOD cross-fade, defined by a
+// port only): a fragment is drawn where its 4 x 4 ordered-dither threshold is below the instance's share, and
+// the mesh is drawn where it is not (web/src/impostor_mesh.mjs applies the same thresholds to the mesh's
+// material), so at every share each pixel shows one of the two, and neither is blended.
+float ditherThreshold(vec2 fragCoord) {
+    const int bayer[16] = int[16](0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5);
+    ivec2 i = ivec2(fragCoord) & 3;
+    return (float(bayer[i.y * 4 + i.x]) + 0.5) / 16.0;
+}
+#endif
+#ifdef IMPOSTOR_DEPTH_ONLY
+// A depth-only variant (a port's shadow-map pass, defined by a port only): the colour written is depthColor of
+// the hit's window depth, a function the port appends after this file (three.js: its RGBA depth packing).
+vec4 depthColor(float depth);
+#endif
+
 void main() {
+#ifdef IMPOSTOR_DITHER
+    if (ditherThreshold(gl_FragCoord.xy) >= vFade) discard;  // the mesh's pixel: before any fetch
+#endif
 #if IMPOSTOR_MODE != 2
     // Occlusion culling (opaque and reflective): another instance's occluder ball is nearer here than this
     // quad, so is its solid, and nothing of this impostor can show; one fetch instead of the march. Compared
@@ -208,6 +231,9 @@ void main() {
 #endif
     vec4 clip = uViewProj * vec4(world, 1.0);
     gl_FragDepth = clamp(clip.z / clip.w * 0.5 + 0.5, 0.0, 1.0);
+#ifdef IMPOSTOR_DEPTH_ONLY
+    outColor = depthColor(gl_FragDepth);
+#endif
 #if IMPOSTOR_INSTRUMENT
     // a: 2 where the depth written is nearer than the quad's (depth_greater broken; tests count them)
     outFlags = vec4(shadowed ? 1.0 : 0.0, float(level), cut ? 1.0 : 0.0, gl_FragDepth < gl_FragCoord.z ? 2.0 : 1.0);

@@ -18,6 +18,10 @@
 layout(location = 0) in vec2 aCorner;         // (-1,-1) .. (1,1)
 layout(location = 1) in mat4 aModel;          // instance transform (object -> world), locations 1-4
 layout(location = 5) in float aFrame;         // animation frame: which tile of the atlas
+#ifdef IMPOSTOR_DITHER
+layout(location = 6) in float aFade;          // a port's fade to and from the mesh (impostor.frag): the share
+flat out float vFade;
+#endif
 
 // @include impostor_uniforms.glsl
 
@@ -57,7 +61,7 @@ vec3 boxQuadCorner(vec3 centre, vec3 along, float lift, float d, float halfSize,
     vec3 c[8];
     for (int i = 0; i < 8; ++i) {
         vec3 o = vec3((i & 1) != 0 ? hi.x : lo.x, (i & 2) != 0 ? hi.y : lo.y, (i & 4) != 0 ? hi.z : lo.z);
-        c[i] = (aModel * vec4(o, 1.0)).xyz;
+        c[i] = (aModel * vec4(uCenter + o, 1.0)).xyz;  // the box is stored less uCenter
     }
     // On the same plane as the sphere's square (moving it back to the box's nearest point was tried: 3
     // pixels of a 20 000-fox ring then differed with occlusion culling on, not understood; see
@@ -138,5 +142,8 @@ void main() {
     vDir = uToUvw * (objDir / (2.0 * uHalfSize));
     vModel = aModel;
     vFrame = int(aFrame + 0.5);
+#ifdef IMPOSTOR_DITHER
+    vFade = aFade;
+#endif
     gl_Position = uViewProj * vec4(corner, 1.0);
 }

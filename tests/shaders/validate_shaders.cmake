@@ -72,6 +72,22 @@ foreach(instrument 0 1)
         endforeach()
     endforeach()
 endforeach()
+# The port's own switches (es_header.glsl): the dithered fade (both stages) and the depth-only shadow pass,
+# whose depthColor the port appends.
+file(READ ${SOURCE}/libpreview/shaders/impostor.vert es_vert)
+resolve_includes(es_vert)
+es_source(es_vert ${es_header})
+string(REPLACE "precision highp usampler2D;\n" "precision highp usampler2D;\n#define IMPOSTOR_DITHER\n" es_vert_dither "${es_vert}")
+check(vert "${es_vert_dither}" "impostor.vert (GLSL ES 3.00) IMPOSTOR_DITHER")
+foreach(axes 1 3)
+    foreach(smooth 0 1)
+        set(defines "#define IMPOSTOR_MODE 0\n#define IMPOSTOR_SMOOTH ${smooth}\n#define IMPOSTOR_AXES ${axes}\n")
+        check(frag "${es_head}${defines}#define IMPOSTOR_DITHER\n${es_body}"
+              "impostor.frag (GLSL ES 3.00) IMPOSTOR_DITHER axes=${axes} smooth=${smooth}")
+        check(frag "${es_head}${defines}#define IMPOSTOR_DEPTH_ONLY\n${es_body}\nvec4 depthColor(float d) { return vec4(d); }\n"
+              "impostor.frag (GLSL ES 3.00) IMPOSTOR_DEPTH_ONLY axes=${axes} smooth=${smooth}")
+    endforeach()
+endforeach()
 list(LENGTH files checked)
 execute_process(COMMAND ${GLSLANG} ${files} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
 if(NOT rc EQUAL 0)

@@ -105,3 +105,15 @@ export async function loadAtlas(read, name = 'atlas') {
   }));
   return { manifest: m, width: W, height: H, layers: total, slices, axisLayers, axisBase, bakes, depth, normal, albedo, shader: sd };
 }
+
+// The clip's frame at time t (seconds, wrapping around the period), as impostor preview --time picks it.
+export function frameAt(manifest, t) {
+  const list = manifest.frames.list ?? [];
+  const times = list.map((f) => f.time ?? 0);
+  if (times.length < 2) return 0;
+  const period = manifest.frames.clip?.period ?? (times[times.length - 1] - times[0] + (times[1] - times[0]));
+  const u = times[0] + ((((t - times[0]) % period) + period) % period);
+  let k = 0;
+  while (k + 1 < times.length && times[k + 1] <= u) ++k;
+  return k;
+}

@@ -82,22 +82,42 @@ function viewProjection(cam) {
   return { viewProj: mul(proj, view), forward: f };
 }
 
+// A linked impostor program's uniform blocks bound to points 0 and 1 and its samplers set to their units
+// (GLSL ES 3.00 cannot say so in the source). Leaves the program in use.
+// `points`: the uniform-buffer binding points for ImpostorView and ImpostorAtlas (bindAtlas's); `use`: how to
+// make it current (three.js keeps a cache of the current program).
+export function bindProgram(gl, p, points = [0, 1], use = (q) => gl.useProgram(q)) {
+  use(p);
+  gl.uniformBlockBinding(p, gl.getUniformBlockIndex(p, 'ImpostorView'), points[0]);
+  gl.uniformBlockBinding(p, gl.getUniformBlockIndex(p, 'ImpostorAtlas'), points[1]);
+  for (const [name, unit] of Object.entries(UNIT)) {
+    const loc = gl.getUniformLocation(p, name);
+    if (loc) gl.uniform1i(loc, unit);
+  }
+}
+
 export class ImpostorRenderer {
   // `sources`: { vert, frag } GLSL ES 3.00 text; `atlas`: loadAtlas's result; `mode`: 'opaque' or
   // 'reflective' (a mirror tinted by the albedo, one bounce inside the volume, the procedural sky).
-  constructor(gl, atlas, sources, { mode = 'opaque' } = {}) {
+  // `program: false` uploads the atlas and fills its block without compiling a program (impostor_mesh.mjs
+  // has three.js compile its own); `center`: the atlas block's uCenter (the port folds the atlas's centre
+  // into each instance and leaves it at 0; three's instanceMatrix is the object's transform, so there it is
+  // the manifest's volume.center).
+  constructor(gl, atlas, sources, { mode = 'opaque', program = true, center = [0, 0, 0] } = {}) {
     this.gl = gl;
     this.ext = checkWebGL(gl);
     this.atlas = atlas;
-    const m = atlas.manifest;
     this.axes = atlas.bakes.length;
     this.sources = sources;
-    this.setMode(mode);
+    this.center = center;
+    if (program) this.setMode(mode);
+    else this.checkMode(mode);
     this.upload();
   }
 
-  // The shading mode's program (the textures stay). Error where the stored pyramid does not fit its filter.
-  setMode(mode) {
+  // The mode's index and the preview's default filter for it, or an error where the stored pyramid does not
+  // fit that filter.
+  checkMode(mode) {
     if (!MODES.includes(mode)) throw new PortError(`mode ${mode}: the port draws ${MODES.join(', ')}`);
     // The preview's default filter (--filter auto): nearest for opaque shading on one axis, else smooth.
     const smooth = this.axes > 1 || mode !== 'opaque';
@@ -106,14 +126,24 @@ export class ImpostorRenderer {
       throw new PortError(`${mode} shading on this atlas needs the smooth filter's pyramid; the atlas stores the ${reach} one (bake it on several axes)`);
     this.mode = MODES.indexOf(mode);
     this.smooth = smooth;
+  }
+
+  // The #defines of the mode's variant (ahead of the shaders' text, after #version).
+  defines() {
+    return { IMPOSTOR_MODE: this.mode, IMPOSTOR_SHADOWS: 0, IMPOSTOR_SMOOTH: this.smooth ? 1 : 0, IMPOSTOR_AXES: this.axes,
+      IMPOSTOR_MARCH: 1, IMPOSTOR_FAR: 0 };
+  }
+
+  // The shading mode's program (the textures stay). Error where the stored pyramid does not fit its filter.
+  setMode(mode) {
+    this.checkMode(mode);
     if (this.program) this.gl.deleteProgram(this.program);
     this.program = this.compile(this.sources);
   }
 
   compile({ vert, frag }) {
     const gl = this.gl;
-    const defines = `#define IMPOSTOR_MODE ${this.mode}\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_SMOOTH ${this.smooth ? 1 : 0}\n` +
-      `#define IMPOSTOR_AXES ${this.axes}\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n`;
+    const defines = Object.entries(this.defines()).map(([k, v]) => `#define ${k} ${v}\n`).join('');
     const withDefines = (src) => src.replace(/^#version 300 es\n/, (v) => v + defines);
     const shader = (type, src, name) => {
       const s = gl.createShader(type);
@@ -128,12 +158,7 @@ export class ImpostorRenderer {
     gl.linkProgram(p);
     if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new PortError(`the impostor shaders do not link: ${gl.getProgramInfoLog(p)}`);
     gl.useProgram(p);
-    gl.uniformBlockBinding(p, gl.getUniformBlockIndex(p, 'ImpostorView'), 0);
-    gl.uniformBlockBinding(p, gl.getUniformBlockIndex(p, 'ImpostorAtlas'), 1);
-    for (const [name, unit] of Object.entries(UNIT)) {
-      const loc = gl.getUniformLocation(p, name);
-      if (loc) gl.uniform1i(loc, unit);
-    }
+    bindProgram(gl, p);
     return p;
   }
 
@@ -247,7 +272,7 @@ export class ImpostorRenderer {
     I.set([...a.axisLayers, 0], 240 / 4);
     I.set([...a.axisBase, 0], 256 / 4);
     const v = m.volume, H = v.half_size, frames = m.frames;
-    F.set([0, 0, 0, v.radius], 272 / 4);
+    F.set([...this.center, v.radius], 272 / 4);
     F.set([a.width, a.height, H, Math.fround(v.radius / (2 * H)) * 1.0001], 288 / 4);
     F[304 / 4] = 1 / m.resolution;
     F[308 / 4] = m.resolution;
@@ -268,7 +293,9 @@ export class ImpostorRenderer {
     const buf = new ArrayBuffer(VIEW_BYTES), F = new Float32Array(buf), I = new Int32Array(buf);
     const { viewProj, forward } = view, light = norm(view.light ?? [0.4, 0.8, 0.45]);
     F.set(viewProj, 0);
-    F.set([0, 0, 0, view.ambient ?? 0.25], 64 / 4);  // eye (camera-relative), ambient
+    // The eye: the origin where viewProj is camera-relative (draw()), else view.worldEye (impostor_mesh.mjs:
+    // three's matrices are absolute); the ambient term.
+    F.set([...(view.worldEye ?? [0, 0, 0]), view.ambient ?? 0.25], 64 / 4);
     F.set(forward, 80 / 4); I[92 / 4] = view.ortho ? 1 : 0;
     F.set(light, 96 / 4); F[108 / 4] = m.optics?.ior ?? 1.5;  // the translucent mode's optics: the atlas's
     F.set(m.optics?.absorption ?? [0, 0, 0], 112 / 4); I[124 / 4] = 8;  // absorption per unit, max bounces
@@ -304,12 +331,31 @@ export class ImpostorRenderer {
     gl.bindBuffer(gl.ARRAY_BUFFER, this.instances);
     gl.bufferData(gl.ARRAY_BUFFER, data, gl.STREAM_DRAW);
     gl.useProgram(this.program);
+    this.bindAtlas(view);
+    gl.enable(gl.DEPTH_TEST);
+    gl.depthFunc(gl.LESS);
+    gl.depthMask(true);
+    gl.disable(gl.BLEND);
+    gl.disable(gl.CULL_FACE);
+    gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, placed.length);
+    gl.bindVertexArray(null);
+    this.unbindSamplers();
+  }
+
+  // Fills the view block for `view` and binds both blocks and every texture at its unit, for the next draw
+  // with a program bound by bindProgram. `bindTexture(unit, target, texture)`: how to bind (three.js's state
+  // keeps a cache of what is bound where: impostor_mesh.mjs binds through it).
+  bindAtlas(view, bindTexture = null, points = [0, 1]) {
+    const gl = this.gl;
     this.fillViewBlock(view);
-    gl.bindBufferBase(gl.UNIFORM_BUFFER, 0, this.viewBlock);
-    gl.bindBufferBase(gl.UNIFORM_BUFFER, 1, this.atlasBlock);
-    const bind = (unit, target, tex, sampler = null) => {
+    gl.bindBufferBase(gl.UNIFORM_BUFFER, points[0], this.viewBlock);
+    gl.bindBufferBase(gl.UNIFORM_BUFFER, points[1], this.atlasBlock);
+    const bindTex = bindTexture ?? ((unit, target, tex) => {
       gl.activeTexture(gl.TEXTURE0 + unit);
-      gl.bindTexture(target, tex ?? null);
+      gl.bindTexture(target, tex);
+    });
+    const bind = (unit, target, tex, sampler = null) => {
+      bindTex(unit, target, tex ?? null);
       gl.bindSampler(unit, sampler);
     };
     const A = gl.TEXTURE_2D_ARRAY;
@@ -322,14 +368,15 @@ export class ImpostorRenderer {
     bind(UNIT.uPyramid, A, this.tex.pyramid);
     bind(UNIT.uUnion, gl.TEXTURE_3D, this.tex.union);
     bind(UNIT.uBounds, gl.TEXTURE_2D, this.tex.bounds);
-    gl.enable(gl.DEPTH_TEST);
-    gl.depthFunc(gl.LESS);
-    gl.depthMask(true);
-    gl.disable(gl.BLEND);
-    gl.disable(gl.CULL_FACE);
-    gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, placed.length);
-    gl.bindVertexArray(null);
-    for (let u = 0; u <= UNIT.uOccluder; ++u) gl.bindSampler(u, null);
+    // Nothing at the two units the port leaves unused (no environment image, no occlusion pre-pass): a texture
+    // another renderer left there could be the framebuffer's own (a feedback loop, an error in WebGL).
+    bind(UNIT.uEnvMap, gl.TEXTURE_2D, null);
+    bind(UNIT.uOccluder, gl.TEXTURE_2D, null);
+  }
+
+  // The bilinear sampler off every unit (where other code binds its textures, they filter as their own).
+  unbindSamplers() {
+    for (let u = 0; u <= UNIT.uOccluder; ++u) this.gl.bindSampler(u, null);
   }
 
   // One picture as impostor preview draws it (libtrace::Camera `cam`, orbitCamera): the instances into an
