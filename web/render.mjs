@@ -1,5 +1,6 @@
 #!/usr/bin/env node
 // node web/render.mjs ATLAS_DIR -o OUT.png [--view AZ,EL] [--size WxH] [--frame N] [--mode opaque|reflective|translucent] [--shaders DIR]
+// node web/render.mjs --verify CAMERAS_JSON DIR   (what impostor verify --draw-command 'node web/render.mjs --verify' runs)
 // The WebGL2 port drawing one view of an atlas in headless chromium, with `impostor preview`'s camera
 // (an orbit at 3 bounding radii, 40 degree field of view), lighting and black background, so the two
 // compare pixel for pixel. Chromium: $CHROMIUM or /usr/bin/chromium (ANGLE on the system's GL: Mesa's
@@ -111,6 +112,49 @@ export async function openSession(shaders = parseArgs(['x', '-o', 'x']).shaders)
   };
 }
 
+// The port's side of `impostor verify MESH ATLAS --draw-command 'node web/render.mjs --verify'`: verify runs it
+// as `... --verify CAMERAS_JSON DIR`; it draws every camera listed into DIR/view_K.f32 (12 float32 a pixel,
+// as cameras.json's `picture` says) and names the renderer in DIR/renderer.json. It refuses settings the port
+// does not draw (another march, shadows, Fresnel, an environment image), in one line.
+export async function verifyPictures(camerasFile, dir, shaders = parseArgs(['x', '-o', 'x']).shaders) {
+  const req = JSON.parse(fs.readFileSync(camerasFile, 'utf8'));
+  const r = req.render ?? {};
+  const refuse = (what) => { throw new Error(`${camerasFile}: the port does not draw ${what}`); };
+  if (r.march !== 'hierarchical') refuse(`the ${r.march} march (only the default, hierarchical)`);
+  if (r.shadows) refuse('self-shadowing (--shadows)');
+  if (r.fresnel) refuse('the Fresnel blend (--fresnel)');
+  if (r.environment !== 'procedural') refuse(`an environment image (${r.environment})`);
+  if (r.fetch_budget) refuse('a fetch budget');
+  if (r.normal_lod) refuse('another normal mip level');
+  if (r.lod_on_shells) refuse('level of detail on open shells');
+  if (r.linear_steps !== 16 || r.binary_steps !== 8) refuse(`${r.linear_steps} linear and ${r.binary_steps} binary steps (the defaults: 16, 8)`);
+  const server = await serve([['/atlas/', req.atlas], ['/shaders/', shaders], ['/', here]]);
+  const browser = await launchChromium();
+  try {
+    const page = await browser.newPage();
+    await page.goto(`http://127.0.0.1:${server.address().port}/render.html?verify=1`);
+    await page.waitForFunction('window.__ready || window.__error', { timeout: 120000, polling: 100 });
+    const error = await page.evaluate('window.__error');
+    if (error) throw new Error(error);
+    const filter = await page.evaluate((m) => window.__filter(m), r.mode);
+    if (filter !== r.filter) refuse(`the ${r.filter} filter (for ${r.mode} shading on this atlas it draws the ${filter} one)`);
+    const light = req.lighting?.light_dir, ambient = req.lighting?.ambient;
+    for (const [k, c] of req.cameras.entries()) {
+      const camera = { eye: c.eye, target: c.target, up: c.up, fov: c.fov_deg, ortho: c.ortho, orthoHeight: c.ortho_height,
+        width: c.width, height: c.height, near: c.near, far: c.far, frame: c.frame };
+      const b64 = await page.evaluate((q) => window.__drawView(q), { camera, mode: r.mode, background: req.background, light, ambient });
+      const file = path.join(dir, `view_${k}.f32`), tmp = `${file}.tmp-${process.pid}`;
+      fs.writeFileSync(tmp, Buffer.from(b64, 'base64'));
+      fs.renameSync(tmp, file);
+    }
+    fs.writeFileSync(path.join(dir, 'renderer.json'), JSON.stringify({ renderer: `WebGL2 port in chromium: ${await page.evaluate('window.__renderer')}` }));
+    return req.cameras.length;
+  } finally {
+    await browser.close();
+    server.close();
+  }
+}
+
 export async function render(o) {
   const session = await openSession(o.shaders);
   try {
@@ -120,7 +164,16 @@ export async function render(o) {
   }
 }
 
-if (process.argv[1] && fileURLToPath(import.meta.url) === path.resolve(process.argv[1])) {
+if (process.argv[1] && fileURLToPath(import.meta.url) === path.resolve(process.argv[1]) && process.argv[2] === '--verify') {
+  const [camerasFile, dir] = process.argv.slice(3);
+  if (!camerasFile || !dir) usage('--verify needs CAMERAS_JSON and DIR (impostor verify --draw-command appends them)');
+  try {
+    await verifyPictures(camerasFile, dir, process.env.IMPOSTOR_SHADERS || parseArgs(['x', '-o', 'x']).shaders);
+  } catch (e) {
+    console.error(`render.mjs: ${String(e.message || e).split('\n')[0]}`);
+    process.exit(1);
+  }
+} else if (process.argv[1] && fileURLToPath(import.meta.url) === path.resolve(process.argv[1])) {
   const o = parseArgs(process.argv.slice(2));
   try {
     const r = await render(o);

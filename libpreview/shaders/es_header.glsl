@@ -35,6 +35,7 @@ precision highp usampler2D;
 #ifndef IMPOSTOR_FAR
 #define IMPOSTOR_FAR 0      // 1: the far variant (linear, for instances a few pixels across)
 #endif
-// Two switches only a port defines (with #define NAME, no value): IMPOSTOR_DITHER, the dithered fade to and
-// from the mesh (impostor.vert's aFade at location 6, the instance's share), and IMPOSTOR_DEPTH_ONLY, the
-// shadow-map pass, which writes depthColor(depth), a function the port appends after impostor.frag.
+// Switches only a port defines: IMPOSTOR_DITHER (no value), the dithered fade to and from the mesh
+// (impostor.vert's aFade at location 6, the instance's share); IMPOSTOR_DEPTH_ONLY (no value), the shadow-map
+// pass, which writes depthColor(depth), a function the port appends after impostor.frag; IMPOSTOR_OUTPUT 1 or
+// 2, the colour output replaced by the hit's distance and normal (1) or its albedo (2), for verify.

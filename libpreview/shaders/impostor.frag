@@ -224,6 +224,12 @@ void main() {
 
     outColor = vec4(linearToSrgb(lit), 1.0);
     float dist = uOrtho ? dot(world - uEye, uViewDir) : length(world - uEye);
+#ifdef IMPOSTOR_OUTPUT
+    // A port's check against the real mesh (defined by a port only; web/render.mjs --verify, for impostor verify
+    // --draw-command): what the preview's instrumented outputs give verify, one buffer a draw, into a float target.
+    if (IMPOSTOR_OUTPUT == 1) outColor = vec4(dist, n);  // the distance from the eye, the world normal
+    if (IMPOSTOR_OUTPUT == 2) outColor = albedo;         // linear albedo
+#endif
 #if IMPOSTOR_INSTRUMENT
     outPath = path;
     outSurface = vec4(dist, n);

@@ -335,3 +335,51 @@ TEST_F(Cli, VerifyComparesTwoMeshes) {
     EXPECT_EQ(cli("verify '" + fine + "' '" + coarse + "' --views 6 --size 96x96 --min-iou 0.9999 --quiet").status, 1);
     EXPECT_EQ(cli("verify '" + fine + "' '" + coarse + "' --frames 0 --quiet").status, 2);
 }
+
+// verify --draw-command: another renderer draws the atlas. verify hands it every camera in cameras.json,
+// runs it once, and reads its pictures; a command that fails, writes nothing or writes the wrong size is
+// exit 13 naming what is wrong. (web/test/verify.test.mjs runs the real one, the WebGL2 port.)
+TEST_F(Cli, VerifyDrawCommandReadsAnotherRenderersPictures) {
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
+    ASSERT_EQ(cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 64 --quiet").status, 0);
+    const std::string capture = (dir / "cameras.json").string(), json = (dir / "report.json").string();
+    // A drawer that keeps the request and writes every picture empty (12 zero floats a pixel: nothing
+    // covered, black) or, with BAD set, one picture of the wrong size.
+    const std::string drawer = write("drawer.sh",
+                                     "cp \"$1\" '" + capture + "'\n"
+                                     "n=$(grep -c '\"eye\"' \"$1\")\n"
+                                     "i=0; while [ $i -lt $n ]; do head -c $((48 * 40 * 48)) /dev/zero > \"$2/view_$i.f32\"; i=$((i + 1)); done\n"
+                                     "if [ -n \"$BAD\" ]; then head -c 100 /dev/zero > \"$2/view_0.f32\"; fi\n"
+                                     "echo '{\"renderer\": \"a test\"}' > \"$2/renderer.json\"\n");
+    Result r = cli("verify '" + mesh + "' '" + atlas + "' --views 6 --size 48x40 --draw-command 'sh " + drawer +
+                   "' --json '" + json + "' --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json cams = nlohmann::json::parse(std::ifstream(capture));
+    ASSERT_EQ(cams["cameras"].size(), 6u);
+    EXPECT_EQ(cams["cameras"][0]["width"], 48);
+    EXPECT_EQ(cams["cameras"][0]["height"], 40);
+    EXPECT_EQ(cams["render"]["march"], "hierarchical");
+    EXPECT_TRUE(fs::path(cams["atlas"].get<std::string>()).is_absolute());
+    const nlohmann::json rep = nlohmann::json::parse(std::ifstream(json));
+    EXPECT_EQ(rep["views"].size(), 6u);
+    EXPECT_EQ(rep["summary"]["iou_min"], 0.0);  // nothing drawn: the metrics say so
+    EXPECT_EQ(rep["render"]["renderer"], "a test");
+    EXPECT_EQ(rep["render"]["draw_command"], "sh " + drawer);
+    r = cli("verify '" + mesh + "' '" + atlas + "' --views 6 --size 48x40 --draw-command 'sh " + drawer +
+            "' --min-iou 0.5 --quiet");
+    EXPECT_EQ(r.status, 1) << r.output;
+    r = cli("verify '" + mesh + "' '" + atlas + "' --views 6 --size 48x40 --draw-command false --quiet");
+    EXPECT_EQ(r.status, 13) << r.output;
+    EXPECT_NE(r.output.find("exited with status 1"), std::string::npos) << r.output;
+    r = cli("verify '" + mesh + "' '" + atlas + "' --views 6 --size 48x40 --draw-command true --quiet");
+    EXPECT_EQ(r.status, 13) << r.output;
+    EXPECT_NE(r.output.find("view_0.f32"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("no picture"), std::string::npos) << r.output;
+    setenv("BAD", "1", 1);
+    r = cli("verify '" + mesh + "' '" + atlas + "' --views 6 --size 48x40 --draw-command 'sh " + drawer + "' --quiet");
+    unsetenv("BAD");
+    EXPECT_EQ(r.status, 13) << r.output;
+    EXPECT_NE(r.output.find("wrote 100 bytes"), std::string::npos) << r.output;
+    EXPECT_EQ(cli("verify '" + mesh + "' '" + mesh + "' --draw-command true --quiet").status, 2);
+}

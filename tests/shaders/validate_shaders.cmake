@@ -72,8 +72,8 @@ foreach(instrument 0 1)
         endforeach()
     endforeach()
 endforeach()
-# The port's own switches (es_header.glsl): the dithered fade (both stages) and the depth-only shadow pass,
-# whose depthColor the port appends.
+# The port's own switches (es_header.glsl): the dithered fade (both stages), the depth-only shadow pass,
+# whose depthColor the port appends, and verify's outputs.
 file(READ ${SOURCE}/libpreview/shaders/impostor.vert es_vert)
 resolve_includes(es_vert)
 es_source(es_vert ${es_header})
@@ -86,6 +86,10 @@ foreach(axes 1 3)
               "impostor.frag (GLSL ES 3.00) IMPOSTOR_DITHER axes=${axes} smooth=${smooth}")
         check(frag "${es_head}${defines}#define IMPOSTOR_DEPTH_ONLY\n${es_body}\nvec4 depthColor(float d) { return vec4(d); }\n"
               "impostor.frag (GLSL ES 3.00) IMPOSTOR_DEPTH_ONLY axes=${axes} smooth=${smooth}")
+        foreach(output 1 2)
+            check(frag "${es_head}${defines}#define IMPOSTOR_OUTPUT ${output}\n${es_body}"
+                  "impostor.frag (GLSL ES 3.00) IMPOSTOR_OUTPUT ${output} axes=${axes} smooth=${smooth}")
+        endforeach()
     endforeach()
 endforeach()
 list(LENGTH files checked)

@@ -77,8 +77,15 @@ function viewProjection(cam) {
   const { right: s, up: u, forward: f } = basis(cam);
   // glm::lookAt(eye, eye + f, u) times a translation by the eye: the eye at the origin (camera-relative).
   const view = [s[0], u[0], -f[0], 0, s[1], u[1], -f[1], 0, s[2], u[2], -f[2], 0, 0, 0, 0, 1];
-  const t = Math.tan(cam.fov * Math.PI / 360), aspect = cam.width / cam.height, n = cam.near, fa = cam.far;
-  const proj = [1 / (aspect * t), 0, 0, 0, 0, 1 / t, 0, 0, 0, 0, -(fa + n) / (fa - n), -1, 0, 0, -(2 * fa * n) / (fa - n), 0];
+  const aspect = cam.width / cam.height, n = cam.near, fa = cam.far;
+  let proj;
+  if (cam.ortho) {  // glm::ortho(-h aspect, h aspect, -h, h, near, far), h half the view's height
+    const h = cam.orthoHeight / 2;
+    proj = [1 / (h * aspect), 0, 0, 0, 0, 1 / h, 0, 0, 0, 0, -2 / (fa - n), 0, 0, 0, -(fa + n) / (fa - n), 1];
+  } else {
+    const t = Math.tan(cam.fov * Math.PI / 360);
+    proj = [1 / (aspect * t), 0, 0, 0, 0, 1 / t, 0, 0, 0, 0, -(fa + n) / (fa - n), -1, 0, 0, -(2 * fa * n) / (fa - n), 0];
+  }
   return { viewProj: mul(proj, view), forward: f };
 }
 
@@ -141,9 +148,10 @@ export class ImpostorRenderer {
     this.program = this.compile(this.sources);
   }
 
-  compile({ vert, frag }) {
+  // `extra`: more #defines (IMPOSTOR_OUTPUT for verify's buffers).
+  compile({ vert, frag }, extra = {}) {
     const gl = this.gl;
-    const defines = Object.entries(this.defines()).map(([k, v]) => `#define ${k} ${v}\n`).join('');
+    const defines = Object.entries({ ...this.defines(), ...extra }).map(([k, v]) => `#define ${k} ${v}\n`).join('');
     const withDefines = (src) => src.replace(/^#version 300 es\n/, (v) => v + defines);
     const shader = (type, src, name) => {
       const s = gl.createShader(type);
@@ -316,7 +324,7 @@ export class ImpostorRenderer {
   // Draws `instances` ({ model: column-major object-to-world, frame }) into the bound framebuffer with
   // depth testing (it writes the hit's depth), for a view { viewProj (camera-relative: the eye at the
   // origin), eye, forward, near, far, ortho, light, ambient }. Nearest first, as the preview orders them.
-  draw(view, instances) {
+  draw(view, instances, program = this.program) {
     const gl = this.gl, a = this.atlas;
     const center = a.manifest.volume.center, toEye = translate(view.eye.map((c) => -c));
     const placed = instances.map((inst) => {
@@ -330,7 +338,7 @@ export class ImpostorRenderer {
     gl.bindVertexArray(this.vao);
     gl.bindBuffer(gl.ARRAY_BUFFER, this.instances);
     gl.bufferData(gl.ARRAY_BUFFER, data, gl.STREAM_DRAW);
-    gl.useProgram(this.program);
+    gl.useProgram(program);
     this.bindAtlas(view);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
@@ -382,7 +390,7 @@ export class ImpostorRenderer {
   // One picture as impostor preview draws it (libtrace::Camera `cam`, orbitCamera): the instances into an
   // RGBA8 framebuffer of the camera's size, read back as RGBA8 rows from the top, the background where
   // nothing was hit.
-  render(cam, { instances = [{}], background = [0, 0, 0] } = {}) {
+  render(cam, { instances = [{}], background = [0, 0, 0], light, ambient } = {}) {
     const gl = this.gl, w = cam.width, h = cam.height;
     const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
     gl.bindRenderbuffer(gl.RENDERBUFFER, color);
@@ -397,13 +405,14 @@ export class ImpostorRenderer {
     gl.clearBufferfv(gl.DEPTH, 0, [1]);
     const { viewProj, forward } = viewProjection(cam);
     const t0 = performance.now();
-    this.draw({ viewProj, forward, eye: cam.eye, near: cam.near, far: cam.far }, instances);
+    this.draw({ viewProj, forward, eye: cam.eye, near: cam.near, far: cam.far, ortho: !!cam.ortho, light, ambient }, instances);
     const px = new Uint8Array(w * h * 4);
     gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);  // waits for the draw
     this.lastMs = performance.now() - t0;  // the draw and the read-back, as the preview's wall time counts
     const err = gl.getError();
     if (err !== gl.NO_ERROR) throw new PortError(`WebGL error 0x${err.toString(16)} drawing the impostor`);
     const out = new Uint8Array(w * h * 4);
+    this.lastCoverage = new Uint8Array(w * h);  // rows from the top: 1 where an impostor drew
     const bg = background.map(srgb8);
     const { right, up } = basis(cam), t = Math.tan(cam.fov * Math.PI / 360), aspect = w / h;
     for (let y = 0; y < h; ++y)
@@ -412,15 +421,65 @@ export class ImpostorRenderer {
         let miss = bg;
         if (!hit && this.mode === 2) {  // translucent: the environment behind (libtrace::Camera::pixelRay)
           const sx = ((x + 0.5) / w * 2 - 1) * t * aspect, sy = (1 - (y + 0.5) / h * 2) * t;
-          miss = proceduralEnvironment(norm([0, 1, 2].map((c) => forward[c] + right[c] * sx + up[c] * sy))).map(srgb8);
+          miss = proceduralEnvironment(cam.ortho ? forward : norm([0, 1, 2].map((c) => forward[c] + right[c] * sx + up[c] * sy))).map(srgb8);
         }
         for (let c = 0; c < 3; ++c) out[d + c] = hit ? px[s + c] : miss[c];
         out[d + 3] = 255;
+        this.lastCoverage[y * w + x] = hit ? 1 : 0;
       }
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     gl.deleteFramebuffer(fb);
     gl.deleteRenderbuffer(color);
     gl.deleteRenderbuffer(depth);
+    return out;
+  }
+
+  // What impostor verify compares (--draw-command, render.mjs --verify): per pixel, rows from the top, 12
+  // floats: covered, the distance from the eye, the world normal (3), linear albedo (4), the sRGB-encoded
+  // colour (3; the background or the environment where nothing is covered). Three draws: the picture as
+  // render() draws it, then the IMPOSTOR_OUTPUT variants into RGBA32F (EXT_color_buffer_float).
+  renderBuffers(cam, { instances = [{}], background = [0, 0, 0], light, ambient } = {}) {
+    const gl = this.gl, w = cam.width, h = cam.height, n = w * h;
+    if (!gl.getExtension('EXT_color_buffer_float')) throw new PortError('EXT_color_buffer_float is missing: verify\'s buffers are float render targets');
+    const rgba = this.render(cam, { instances, background, light, ambient });
+    const covered = this.lastCoverage;
+    this.outputs ??= { 1: this.compile(this.sources, { IMPOSTOR_OUTPUT: 1 }), 2: this.compile(this.sources, { IMPOSTOR_OUTPUT: 2 }) };
+    const { viewProj, forward } = viewProjection(cam);
+    const read = (program) => {
+      const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
+      gl.bindRenderbuffer(gl.RENDERBUFFER, color);
+      gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA32F, w, h);
+      gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+      gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, w, h);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
+      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+      gl.viewport(0, 0, w, h);
+      gl.clearBufferfv(gl.COLOR, 0, [0, 0, 0, 0]);
+      gl.clearBufferfv(gl.DEPTH, 0, [1]);
+      this.draw({ viewProj, forward, eye: cam.eye, near: cam.near, far: cam.far, ortho: !!cam.ortho, light, ambient }, instances, program);
+      const px = new Float32Array(n * 4);
+      gl.readPixels(0, 0, w, h, gl.RGBA, gl.FLOAT, px);
+      const err = gl.getError();
+      if (err !== gl.NO_ERROR) throw new PortError(`WebGL error 0x${err.toString(16)} drawing verify's buffers`);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.deleteFramebuffer(fb);
+      gl.deleteRenderbuffer(color);
+      gl.deleteRenderbuffer(depth);
+      return px;
+    };
+    const surface = read(this.outputs[1]), albedo = read(this.outputs[2]);
+    const out = new Float32Array(n * 12);
+    for (let y = 0; y < h; ++y)
+      for (let x = 0; x < w; ++x) {
+        const d = y * w + x, s = (h - 1 - y) * w + x, o = d * 12;
+        if (covered[d]) {
+          out[o] = 1;
+          out.set(surface.subarray(s * 4, s * 4 + 4), o + 1);
+          out.set(albedo.subarray(s * 4, s * 4 + 4), o + 5);
+        }
+        for (let c = 0; c < 3; ++c) out[o + 9 + c] = rgba[d * 4 + c] / 255;
+      }
     return out;
   }
 }

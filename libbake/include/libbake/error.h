@@ -20,6 +20,7 @@ enum class ErrorCode {
     Internal = 10,          // a bug: please report it
     GlUnavailable = 11,     // no OpenGL context could be created (preview, verify)
     Cancelled = 12,         // the caller's progress callback asked to stop (library use; the CLI never does)
+    CommandFailed = 13,     // a command the tool runs for the user (verify --draw-command) failed or wrote no pictures
 };
 
 inline int exitStatus(ErrorCode code) {
