@@ -392,17 +392,7 @@ export class ImpostorRenderer {
   // nothing was hit.
   render(cam, { instances = [{}], background = [0, 0, 0], light, ambient } = {}) {
     const gl = this.gl, w = cam.width, h = cam.height;
-    const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
-    gl.bindRenderbuffer(gl.RENDERBUFFER, color);
-    gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, w, h);
-    gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
-    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, w, h);
-    gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
-    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
-    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
-    gl.viewport(0, 0, w, h);
-    gl.clearBufferfv(gl.COLOR, 0, [0, 0, 0, 0]);
-    gl.clearBufferfv(gl.DEPTH, 0, [1]);
+    const release = this.bindTarget(w, h, gl.RGBA8);
     const { viewProj, forward } = viewProjection(cam);
     const t0 = performance.now();
     this.draw({ viewProj, forward, eye: cam.eye, near: cam.near, far: cam.far, ortho: !!cam.ortho, light, ambient }, instances);
@@ -427,11 +417,31 @@ export class ImpostorRenderer {
         out[d + 3] = 255;
         this.lastCoverage[y * w + x] = hit ? 1 : 0;
       }
-    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-    gl.deleteFramebuffer(fb);
-    gl.deleteRenderbuffer(color);
-    gl.deleteRenderbuffer(depth);
+    release();
     return out;
+  }
+
+  // A framebuffer of w x h with a colour renderbuffer of `internal` format and a float depth buffer, bound,
+  // cleared (colour 0, depth 1) and its viewport set; the function returned unbinds and deletes it.
+  bindTarget(w, h, internal) {
+    const gl = this.gl;
+    const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, color);
+    gl.renderbufferStorage(gl.RENDERBUFFER, internal, w, h);
+    gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, w, h);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+    gl.viewport(0, 0, w, h);
+    gl.clearBufferfv(gl.COLOR, 0, [0, 0, 0, 0]);
+    gl.clearBufferfv(gl.DEPTH, 0, [1]);
+    return () => {
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.deleteFramebuffer(fb);
+      gl.deleteRenderbuffer(color);
+      gl.deleteRenderbuffer(depth);
+    };
   }
 
   // What impostor verify compares (--draw-command, render.mjs --verify): per pixel, rows from the top, 12
@@ -446,26 +456,13 @@ export class ImpostorRenderer {
     this.outputs ??= { 1: this.compile(this.sources, { IMPOSTOR_OUTPUT: 1 }), 2: this.compile(this.sources, { IMPOSTOR_OUTPUT: 2 }) };
     const { viewProj, forward } = viewProjection(cam);
     const read = (program) => {
-      const fb = gl.createFramebuffer(), color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
-      gl.bindRenderbuffer(gl.RENDERBUFFER, color);
-      gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA32F, w, h);
-      gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
-      gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, w, h);
-      gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
-      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
-      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
-      gl.viewport(0, 0, w, h);
-      gl.clearBufferfv(gl.COLOR, 0, [0, 0, 0, 0]);
-      gl.clearBufferfv(gl.DEPTH, 0, [1]);
+      const release = this.bindTarget(w, h, gl.RGBA32F);
       this.draw({ viewProj, forward, eye: cam.eye, near: cam.near, far: cam.far, ortho: !!cam.ortho, light, ambient }, instances, program);
       const px = new Float32Array(n * 4);
       gl.readPixels(0, 0, w, h, gl.RGBA, gl.FLOAT, px);
       const err = gl.getError();
       if (err !== gl.NO_ERROR) throw new PortError(`WebGL error 0x${err.toString(16)} drawing verify's buffers`);
-      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-      gl.deleteFramebuffer(fb);
-      gl.deleteRenderbuffer(color);
-      gl.deleteRenderbuffer(depth);
+      release();
       return px;
     };
     const surface = read(this.outputs[1]), albedo = read(this.outputs[2]);
