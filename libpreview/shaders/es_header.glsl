@@ -37,5 +37,7 @@ precision highp usampler2D;
 #endif
 // Switches only a port defines: IMPOSTOR_DITHER (no value), the dithered fade to and from the mesh
 // (impostor.vert's aFade at location 6, the instance's share); IMPOSTOR_DEPTH_ONLY (no value), the shadow-map
-// pass, which writes depthColor(depth), a function the port appends after impostor.frag; IMPOSTOR_OUTPUT 1 or
-// 2, the colour output replaced by the hit's distance and normal (1) or its albedo (2), for verify.
+// pass, which writes depthColor(depth), a function the port appends after impostor.frag; IMPOSTOR_SCENE_LIGHTS
+// (no value), the engine's light colours (uniforms uKeyLight, uAmbientLight) instead of the preview's Lambert;
+// IMPOSTOR_OUTPUT 1 or 2, the colour output replaced by the hit's distance and normal (1) or its albedo (2),
+// for verify.

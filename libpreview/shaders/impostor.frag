@@ -156,6 +156,13 @@ float ditherThreshold(vec2 fragCoord) {
     return (float(bayer[i.y * 4 + i.x]) + 0.5) / 16.0;
 }
 #endif
+#ifdef IMPOSTOR_SCENE_LIGHTS
+// A port's scene lights (defined by a port only; three.js: web/src/impostor_mesh.mjs): the key light's colour and
+// the ambient light's, in the engine's units, so that an impostor is lit as the engine lights a diffuse mesh
+// beside it: albedo * (uAmbientLight + uKeyLight * max(n . l, 0)) instead of the preview's Lambert.
+uniform vec3 uKeyLight;
+uniform vec3 uAmbientLight;
+#endif
 #ifdef IMPOSTOR_DEPTH_ONLY
 // A depth-only variant (a port's shadow-map pass, defined by a port only): the colour written is depthColor of
 // the hit's window depth, a function the port appends after this file (three.js: its RGBA depth packing).
@@ -215,6 +222,9 @@ void main() {
     // (translucent: nothing lit to shadow)
     bool shadowed = uShadows && uMode != 2 && dot(n, uLight) > 0.0 && inShadow(p, n);
     vec3 lit = shadowed ? albedo.rgb * uAmbient : lambert(albedo.rgb, n, uLight, uAmbient);
+#ifdef IMPOSTOR_SCENE_LIGHTS
+    lit = albedo.rgb * (uAmbientLight + (shadowed ? vec3(0.0) : uKeyLight * max(dot(n, uLight), 0.0)));
+#endif
     if (uMode == 1) {
         vec3 reflected = reflectedColor(p, n, viewRay, normalMatrix);
         lit = uFresnel ? mix(lit, reflected, schlick(dot(n, -viewRay))) : albedo.rgb * reflected;

@@ -82,8 +82,8 @@ check(vert "${es_vert_dither}" "impostor.vert (GLSL ES 3.00) IMPOSTOR_DITHER")
 foreach(axes 1 3)
     foreach(smooth 0 1)
         set(defines "#define IMPOSTOR_MODE 0\n#define IMPOSTOR_SMOOTH ${smooth}\n#define IMPOSTOR_AXES ${axes}\n")
-        check(frag "${es_head}${defines}#define IMPOSTOR_DITHER\n${es_body}"
-              "impostor.frag (GLSL ES 3.00) IMPOSTOR_DITHER axes=${axes} smooth=${smooth}")
+        check(frag "${es_head}${defines}#define IMPOSTOR_DITHER\n#define IMPOSTOR_SCENE_LIGHTS\n${es_body}"
+              "impostor.frag (GLSL ES 3.00) IMPOSTOR_DITHER IMPOSTOR_SCENE_LIGHTS axes=${axes} smooth=${smooth}")
         check(frag "${es_head}${defines}#define IMPOSTOR_DEPTH_ONLY\n${es_body}\nvec4 depthColor(float d) { return vec4(d); }\n"
               "impostor.frag (GLSL ES 3.00) IMPOSTOR_DEPTH_ONLY axes=${axes} smooth=${smooth}")
         foreach(output 1 2)

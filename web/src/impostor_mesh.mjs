@@ -1,7 +1,7 @@
 // Impostors as three.js objects. `ImpostorMesh` is a THREE.InstancedMesh whose material is the impostor shader
 // (the GLSL ES 3.00 variant, through three's RawShaderMaterial): three draws it in its own render pass with
 // the scene's other objects, it tests and writes depth (the hit's, so it intersects scene geometry as a mesh
-// would), takes the scene's first directional light, and casts shadows into three's shadow maps through a
+// would), is lit by the scene's lights as three lights a diffuse mesh (sceneLights), and casts shadows into three's shadow maps through a
 // depth variant of the same shader (its customDepthMaterial). `ImpostorLOD` is a THREE.Group that draws each
 // instance as the real mesh up close and as the impostor far away, with a dithered fade between the two at
 // a threshold of projected size, as engines' impostor LODs do.
@@ -39,24 +39,36 @@ export function ditherSource(frag) {
   return m[0];
 }
 
-// The first directional light of a scene, as the direction towards it (world, unit).
-function sceneLight(scene) {
-  let light = null;
+// A scene's lights as the shader takes them: the first directional light as the key (the direction towards
+// it, world, unit; its colour times its intensity) and the ambient and hemisphere lights summed (a hemisphere
+// light as the mean of its two colours), each divided by pi as three's Lambert BRDF divides them, so that an
+// impostor is lit as MeshLambertMaterial lights a mesh. No key light: the preview's direction, no colour.
+export function sceneLights(scene) {
+  let dir = null;
+  const key = new THREE.Vector3(), ambient = new THREE.Vector3();
   scene?.traverseVisible((o) => {
-    if (!light && o.isDirectionalLight) {
+    if (!dir && o.isDirectionalLight) {
       const p = o.getWorldPosition(new THREE.Vector3()), t = o.target.getWorldPosition(new THREE.Vector3());
-      light = p.sub(t).normalize().toArray();
+      dir = p.sub(t).normalize().toArray();
+      key.set(o.color.r, o.color.g, o.color.b).multiplyScalar(o.intensity / Math.PI);
+    } else if (o.isAmbientLight) {
+      ambient.add(new THREE.Vector3(o.color.r, o.color.g, o.color.b).multiplyScalar(o.intensity / Math.PI));
+    } else if (o.isHemisphereLight) {
+      const c = o.color.clone().add(o.groundColor).multiplyScalar(0.5);
+      ambient.add(new THREE.Vector3(c.r, c.g, c.b).multiplyScalar(o.intensity / Math.PI));
     }
   });
-  return light;
+  return { dir, key, ambient };
 }
 
 export class ImpostorMesh extends THREE.InstancedMesh {
   // `atlas`: loadAtlas's result; `sources`: the GLSL ES shaders ({ vert, frag }); `count`: the most
-  // instances. Options: mode (opaque, reflective, translucent), ambient (Lambert's ambient term, the
-  // preview's 0.25), light (towards the light; default: the scene's first directional light, else the
-  // preview's), dither (each instance's share in aFade: ImpostorLOD's fade).
-  constructor(renderer, atlas, sources, count, { mode = 'opaque', ambient = 0.25, light = null, dither = false } = {}) {
+  // instances. Options: mode (opaque, reflective, translucent); lighting: 'scene' (the default: the scene's
+  // key, ambient and hemisphere lights in three's units, sceneLights) or 'preview' (impostor preview's
+  // Lambert: white, ambient `ambient`, 0.25); light (towards the light, instead of the key light's
+  // direction); dither (each instance's share in aFade: ImpostorLOD's fade).
+  constructor(renderer, atlas, sources, count, { mode = 'opaque', lighting = 'scene', ambient = 0.25, light = null, dither = false } = {}) {
+    if (!['scene', 'preview'].includes(lighting)) throw new PortError(`lighting ${lighting}: 'scene' or 'preview'`);
     const gl = renderer.getContext();
     const port = new ImpostorRenderer(gl, atlas, sources, { mode, program: false, center: atlas.manifest.volume.center });
     renderer.resetState();
@@ -69,6 +81,7 @@ export class ImpostorMesh extends THREE.InstancedMesh {
     this.port = port;
     this.sources = sources;
     this.dither = dither;
+    this.lighting = lighting;
     this.makeMaterials();
     this.atlas = atlas;
     this.ambient = ambient;
@@ -92,9 +105,13 @@ export class ImpostorMesh extends THREE.InstancedMesh {
     const { vert, frag } = this.sources;
     // The shader's instance transform is three's instanceMatrix (object to world; uCenter the atlas's centre).
     const defines = { ...this.port.defines(), aModel: 'instanceMatrix' };
+    const own = { ...defines };
+    if (this.dither) own.IMPOSTOR_DITHER = '';
+    if (this.lighting === 'scene') own.IMPOSTOR_SCENE_LIGHTS = '';
     this.material = new THREE.RawShaderMaterial({
-      glslVersion: THREE.GLSL3, vertexShader: stripVersion(vert), fragmentShader: stripVersion(frag),
-      defines: this.dither ? { ...defines, IMPOSTOR_DITHER: '' } : defines, side: THREE.DoubleSide });
+      glslVersion: THREE.GLSL3, vertexShader: stripVersion(vert), fragmentShader: stripVersion(frag), defines: own,
+      uniforms: { uKeyLight: { value: new THREE.Vector3() }, uAmbientLight: { value: new THREE.Vector3() } },
+      side: THREE.DoubleSide });
     this.customDepthMaterial = new THREE.RawShaderMaterial({
       glslVersion: THREE.GLSL3, vertexShader: stripVersion(vert), fragmentShader: stripVersion(frag) + DEPTH_COLOR,
       defines: { ...defines, IMPOSTOR_MODE: 0, IMPOSTOR_DEPTH_ONLY: '' }, side: THREE.DoubleSide });
@@ -152,7 +169,13 @@ export class ImpostorMesh extends THREE.InstancedMesh {
   }
 
   onBeforeRender(renderer, scene, camera, geometry, material) {
-    this.prepare(renderer, material, this.viewOf(camera, this.light ?? sceneLight(scene)));
+    const lights = sceneLights(scene);
+    if (this.lighting === 'scene') {
+      material.uniforms.uKeyLight.value.copy(lights.key);
+      material.uniforms.uAmbientLight.value.copy(lights.ambient);
+      material.uniformsNeedUpdate = true;
+    }
+    this.prepare(renderer, material, this.viewOf(camera, this.light ?? lights.dir));
   }
   onAfterRender() { this.port.unbindSamplers(); }
   onBeforeShadow(renderer, object, camera, shadowCamera, geometry, depthMaterial) {

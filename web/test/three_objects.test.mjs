@@ -133,6 +133,27 @@ test('ImpostorLOD\'s dithered fade: each pixel the impostor\'s or the mesh\'s, t
   }
 });
 
+test('lit by the scene\'s lights as three lights the mesh (MeshLambertMaterial)', async () => {
+  const mesh = await run('lighting', { impostor: false });
+  const stats = [];
+  for (const lighting of ['scene', 'preview']) {
+    const imp = await run('lighting', { impostor: true, lighting });
+    let n = 0, se = 0;
+    for (let i = 0; i < mesh.width * mesh.height; ++i) {
+      const a = at(mesh.picture, i), b = at(imp.picture, i);
+      if (black(a) || black(b)) continue;
+      ++n;
+      for (let c = 0; c < 3; ++c) se += (a[c] - b[c]) ** 2;
+    }
+    const psnr = 10 * Math.log10(255 * 255 / (se / (3 * n)));
+    stats.push(psnr);
+    console.log(`lighting '${lighting}': the impostor against the Lambert mesh under a warm sun and a blue sky, ${psnr.toFixed(1)} dB over the ${n} pixels both cover`);
+    assert.ok(n > 0.05 * mesh.width * mesh.height, `only ${n} pixels`);
+  }
+  assert.ok(stats[0] >= 28, `scene lighting: ${stats[0]} dB`);
+  assert.ok(stats[0] > stats[1] + 6, `scene lighting ${stats[0]} dB, the preview's ${stats[1]} dB`);
+});
+
 test('ImpostorLOD.update splits 10 000 instances between the mesh and the impostor', async () => {
   const r = await run('split', { n: 10000 });
   console.log(`ImpostorLOD.update, 10 000 instances: ${r.ms.toFixed(1)} ms (${r.counts.meshes} drawn as the mesh, ${r.counts.impostors} as impostors)`);
