@@ -51,9 +51,18 @@ export function serve(roots, port = 0) {
     for (const [prefix, dir] of server.roots) {
       if (!url.startsWith(prefix)) continue;
       const file = path.resolve(dir, '.' + url.slice(prefix.length - 1));
-      const rel = path.relative(path.resolve(dir), file);
-      if (rel.startsWith('..') || path.isAbsolute(rel)) break;  // outside its folder (%2e%2e, a sibling)
-      fs.readFile(file, (err, data) => {
+      const outside = (base, f) => { const rel = path.relative(base, f); return rel.startsWith('..') || path.isAbsolute(rel); };
+      if (outside(path.resolve(dir), file)) break;  // outside its folder (%2e%2e, a sibling)
+      // Followed through symbolic links, still inside the folder's own real path (a link inside an atlas to
+      // a file elsewhere is not served).
+      let real;
+      try {
+        real = fs.realpathSync(file);
+        if (outside(fs.realpathSync(dir), real)) break;
+      } catch {
+        break;
+      }
+      fs.readFile(real, (err, data) => {
         if (err) { res.writeHead(404); res.end(); return; }
         res.writeHead(200, { 'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream' });
         res.end(data);
