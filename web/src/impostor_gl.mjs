@@ -237,7 +237,7 @@ export class ImpostorRenderer {
     gl.samplerParameteri(this.linear, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
     this.vao = gl.createVertexArray();
     gl.bindVertexArray(this.vao);
-    const quad = gl.createBuffer();
+    const quad = this.quad = gl.createBuffer();
     gl.bindBuffer(gl.ARRAY_BUFFER, quad);
     gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([-1, -1, 1, -1, -1, 1, 1, 1]), gl.STATIC_DRAW);
     gl.enableVertexAttribArray(0);
@@ -380,6 +380,17 @@ export class ImpostorRenderer {
     // another renderer left there could be the framebuffer's own (a feedback loop, an error in WebGL).
     bind(UNIT.uEnvMap, gl.TEXTURE_2D, null);
     bind(UNIT.uOccluder, gl.TEXTURE_2D, null);
+  }
+
+  // The atlas's textures, buffers, sampler and programs deleted.
+  dispose() {
+    const gl = this.gl;
+    for (const t of Object.values(this.tex)) if (t) gl.deleteTexture(t);
+    for (const b of [this.quad, this.instances, this.viewBlock, this.atlasBlock]) gl.deleteBuffer(b);
+    gl.deleteSampler(this.linear);
+    gl.deleteVertexArray(this.vao);
+    for (const p of [this.program, ...Object.values(this.outputs ?? {})]) if (p) gl.deleteProgram(p);
+    this.tex = {};
   }
 
   // The bilinear sampler off every unit (where other code binds its textures, they filter as their own).

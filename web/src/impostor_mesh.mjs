@@ -115,6 +115,18 @@ export class ImpostorMesh extends THREE.InstancedMesh {
     this.customDepthMaterial = new THREE.RawShaderMaterial({
       glslVersion: THREE.GLSL3, vertexShader: stripVersion(vert), fragmentShader: stripVersion(frag) + DEPTH_COLOR,
       defines: { ...defines, IMPOSTOR_MODE: 0, IMPOSTOR_DEPTH_ONLY: '' }, side: THREE.DoubleSide });
+    // Point lights' shadow pass (three's distance packing) is not ported: a material that draws nothing, so
+    // such a light casts no impostor shadow (warned once) instead of three's own material drawing the quads.
+    this.customDistanceMaterial ??= new THREE.RawShaderMaterial({
+      glslVersion: THREE.GLSL3, vertexShader: 'void main() { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); }',
+      fragmentShader: 'precision mediump float;\nout vec4 c;\nvoid main() { c = vec4(0.0); }' });
+  }
+
+  // The atlas's GL textures and buffers with the object's geometry and materials.
+  dispose() {
+    this.port.dispose();
+    for (const m of [this.material, this.customDepthMaterial, this.customDistanceMaterial]) m.dispose();
+    super.dispose();
   }
 
   get frameCount() { return this.atlas.manifest.frames.count ?? 1; }
@@ -179,8 +191,11 @@ export class ImpostorMesh extends THREE.InstancedMesh {
   }
   onAfterRender() { this.port.unbindSamplers(); }
   onBeforeShadow(renderer, object, camera, shadowCamera, geometry, depthMaterial) {
-    if (depthMaterial !== this.customDepthMaterial)
-      throw new PortError('impostor shadows from point lights are not drawn (their distance pass is not ported): use a directional or spot light');
+    if (depthMaterial !== this.customDepthMaterial) {
+      if (!this.warnedPointLight) console.warn('impostor: point lights cast no impostor shadows (their distance pass is not ported): use a directional or spot light');
+      this.warnedPointLight = true;
+      return;
+    }
     this.prepare(renderer, depthMaterial, this.viewOf(shadowCamera, null));
   }
   onAfterShadow() { this.port.unbindSamplers(); }

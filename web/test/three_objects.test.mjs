@@ -154,6 +154,15 @@ test('lit by the scene\'s lights as three lights the mesh (MeshLambertMaterial)'
   assert.ok(stats[0] > stats[1] + 6, `scene lighting ${stats[0]} dB, the preview's ${stats[1]} dB`);
 });
 
+test('a point light\'s shadows are not drawn, with one warning; dispose() frees the atlas\'s textures', async () => {
+  const r = await run('lifecycle', {});
+  assert.equal(r.warnings.length, 1, JSON.stringify(r.warnings));
+  assert.match(r.warnings[0], /point lights cast no impostor shadows/);
+  assert.equal(r.before, true);
+  assert.equal(r.after, false);
+  assert.equal(r.error, 0);
+});
+
 test('ImpostorLOD.update splits 10 000 instances between the mesh and the impostor', async () => {
   const r = await run('split', { n: 10000 });
   console.log(`ImpostorLOD.update, 10 000 instances: ${r.ms.toFixed(1)} ms (${r.counts.meshes} drawn as the mesh, ${r.counts.impostors} as impostors)`);
