@@ -76,7 +76,13 @@ set_tests_properties(Fuzz.UnitAndGlUnderSanitizers PROPERTIES LABELS fuzz TIMEOU
 
 # The WebGL2 port in headless chromium against the preview (web/test/: npm test), and ktx-parse reading the
 # shader data's KTX2 files.
-add_test(NAME Web.PortInChromiumMatchesThePreview
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/run.sh $<TARGET_FILE:impostor> ${PROJECT_BINARY_DIR}/libpreview/es
-                 ${IMPOSTOR_MODELS_DIR})
-set_tests_properties(Web.PortInChromiumMatchesThePreview PROPERTIES LABELS web TIMEOUT 600)
+# One ctest test per file of web/test/ (npm test runs them all), started early (COST) so that a long one does
+# not run alone at the end of `ctest -j2`.
+file(GLOB web_tests CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/web/test ${PROJECT_SOURCE_DIR}/web/test/*.test.mjs)
+foreach(file IN LISTS web_tests)
+    string(REPLACE ".test.mjs" "" name "${file}")
+    add_test(NAME Web.${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/run.sh $<TARGET_FILE:impostor> ${PROJECT_BINARY_DIR}/libpreview/es
+                     ${IMPOSTOR_MODELS_DIR} ${file})
+    set_tests_properties(Web.${name} PROPERTIES LABELS web TIMEOUT 600 COST 5000)
+endforeach()
