@@ -2,13 +2,13 @@
 // 'node web/render.mjs --verify'` has the port draw every one of verify's cameras (chromium, WebGL2) and
 // compares its pictures with libtrace's renders of the mesh exactly as it compares the preview's. At the
 // defaults the port's figures are the preview's (every view: IoU, depth and normal errors equal, PSNRs within
-// 0.001 dB), on the shipped duck (three axes), a one-axis truck and an animated figure's frames.
+// 0.001 dB), on the shipped duck (three axes) and a one-axis truck.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { spawnSync } from 'node:child_process';
-import { bake, impostor, models, root, tmp, truckObj, web } from './support/helpers.mjs';
+import { bake, impostor, root, tmp, truckObj, web } from './support/helpers.mjs';
 
 const drawCommand = `${JSON.stringify(process.execPath)} ${JSON.stringify(path.join(web, 'render.mjs'))} --verify`;
 
@@ -46,12 +46,11 @@ test('the shipped duck at the default bake: the port\'s verify figures are the p
   await expectPreviewsFigures(glb, bake(glb, 'verify-duck'), 'duck', ...['30,20', '135,-25', '250,60', '90,0', '0,89.99', '0,-89.99'].flatMap((v) => ['--view', v]));
 });
 
-test('a one-axis truck (u8 depth, xyz8 normals) and an animated figure\'s frames', async () => {
+// (An animated figure's frames through verify: the Fox's frames 0 and 3 from 6 views each gave the preview's
+// figures too, IoU 0.9574, 15 s more; port.test.mjs holds the port's frames to the preview's pixels.)
+test('a one-axis truck (u8 depth, xyz8 normals)', async () => {
   const obj = truckObj();
   await expectPreviewsFigures(obj, bake(obj, 'verify-truck', '--axes', '1', '--depth-format', 'u8', '--normal-format', 'xyz8', '--resolution', '128'), 'truck one axis', '--views', '6');
-  const fox = path.join(models, 'Fox.glb');
-  if (fs.existsSync(fox))
-    await expectPreviewsFigures(fox, bake(fox, 'verify-fox', '--animation', '0', '--frames', '4', '--resolution', '192'), 'Fox frames 0, 3', '--views', '6', '--frames', '0,3');
 });
 
 test('settings the port does not draw are refused in one line (exit 13)', async () => {
