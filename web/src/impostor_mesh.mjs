@@ -217,14 +217,14 @@ function ditheredMaterial(material, dither) {
 }
 
 // Meshes under `root` (a GLTFLoader scene, an OBJLoader group) as parts in root's space, the space the bake
-// traced them in: [{ geometry, material }], each geometry a copy with the node transforms applied.
+// traced them in: [{ geometry, material }], each geometry a copy with the node transforms applied, and
+// `material` an array where the mesh has several (its geometry's groups pick them, as three draws them).
 export function meshParts(root) {
   root.updateMatrixWorld(true);
   const inv = root.matrixWorld.clone().invert(), parts = [];
   root.traverse((o) => {
-    if (!o.isMesh) return;
-    const geometry = o.geometry.clone().applyMatrix4(new THREE.Matrix4().multiplyMatrices(inv, o.matrixWorld));
-    for (const material of Array.isArray(o.material) ? o.material : [o.material]) parts.push({ geometry, material });
+    if (!o.isMesh || o.isInstancedMesh) return;
+    parts.push({ geometry: o.geometry.clone().applyMatrix4(new THREE.Matrix4().multiplyMatrices(inv, o.matrixWorld)), material: o.material });
   });
   return parts;
 }
@@ -243,7 +243,8 @@ export class ImpostorLOD extends THREE.Group {
     this.meshes = parts.map(({ geometry, material }) => {
       const g = geometry.clone();
       g.setAttribute('instanceFade', new THREE.InstancedBufferAttribute(new Float32Array(count), 1));
-      const mesh = new THREE.InstancedMesh(g, ditheredMaterial(material, dither), count);
+      const dithered = Array.isArray(material) ? material.map((m) => ditheredMaterial(m, dither)) : ditheredMaterial(material, dither);
+      const mesh = new THREE.InstancedMesh(g, dithered, count);
       mesh.frustumCulled = false;
       return mesh;
     });
@@ -255,14 +256,26 @@ export class ImpostorLOD extends THREE.Group {
     this.matrices = Array.from({ length: count }, () => new THREE.Matrix4());
     this.frames = new Float32Array(count);
     this.shares = new Float32Array(count);  // each instance's share at the last update
+    this.capacity = count;
     this.count = count;
   }
+
+  // The instances drawn: the first `count` set by setMatrixAt (at most the count the object was made for).
+  set count(n) {
+    if (!(Number.isInteger(n) && n >= 0 && n <= (this.capacity ?? n)))
+      throw new PortError(`ImpostorLOD.count ${n}: a whole number from 0 to ${this.capacity}, the count it was made for`);
+    this._count = n;
+  }
+  get count() { return this._count; }
 
   set castShadow(on) { if (this.impostor) for (const o of [this.impostor, ...this.meshes]) o.castShadow = on; }
   get castShadow() { return this.impostor?.castShadow ?? false; }
 
-  setMatrixAt(i, matrix) { this.matrices[i].copy(matrix); }
-  setFrameAt(i, frame) { this.frames[i] = frame; }
+  setMatrixAt(i, matrix) { this.slot(i); this.matrices[i].copy(matrix); }
+  setFrameAt(i, frame) { this.slot(i); this.frames[i] = frame; }
+  slot(i) {
+    if (!(Number.isInteger(i) && i >= 0 && i < this.capacity)) throw new PortError(`instance ${i}: 0 to ${this.capacity - 1}`);
+  }
   frameAt(t) { return this.impostor.frameAt(t); }
 
   // The bounding sphere's diameter on screen, pixels, for instance transform m.

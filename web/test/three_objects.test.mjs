@@ -163,6 +163,17 @@ test('a point light\'s shadows are not drawn, with one warning; dispose() frees 
   assert.equal(r.error, 0);
 });
 
+test('meshParts keeps a mesh\'s materials and node transforms; ImpostorLOD refuses counts and indices out of range', async () => {
+  const r = await run('api', {});
+  assert.equal(r.parts, 2);
+  assert.equal(r.materials, 6);
+  assert.deepEqual(r.movedMin, [1, -1, -1]);  // (1, 0, 0) under a parent scaled 2: x from 2 * (1 - 0.5)
+  assert.deepEqual(r.dithered, Array(6).fill('impostor-lod-dither'));
+  assert.match(r.tooMany, /ImpostorLOD.count 5: a whole number from 0 to 4/);
+  assert.match(r.badIndex, /instance 4: 0 to 3/);
+  assert.equal(r.fine, false);
+});
+
 test('ImpostorLOD.update splits 10 000 instances between the mesh and the impostor', async () => {
   const r = await run('split', { n: 10000 });
   console.log(`ImpostorLOD.update, 10 000 instances: ${r.ms.toFixed(1)} ms (${r.counts.meshes} drawn as the mesh, ${r.counts.impostors} as impostors)`);
