@@ -136,7 +136,9 @@ export async function verifyPictures(camerasFile, dir, shaders = parseArgs(['x',
   if (r.fetch_budget) refuse('a fetch budget');
   if (r.normal_lod) refuse('another normal mip level');
   if (r.lod_on_shells) refuse('level of detail on open shells');
-  if (r.linear_steps !== 16 || r.binary_steps !== 8) refuse(`${r.linear_steps} linear and ${r.binary_steps} binary steps (the defaults: 16, 8)`);
+  const { MARCH } = await import('./src/impostor_gl.mjs');
+  if (r.linear_steps !== MARCH.linearSteps || r.binary_steps !== MARCH.binarySteps)
+    refuse(`${r.linear_steps} linear and ${r.binary_steps} binary steps (it draws ${MARCH.linearSteps} and ${MARCH.binarySteps})`);
   const server = await serve([['/atlas/', req.atlas], ['/shaders/', shaders], ['/', here]]);
   const browser = await launchChromium();
   try {

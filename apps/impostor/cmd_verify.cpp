@@ -1,10 +1,6 @@
 // impostor verify MESH ATLAS_DIR|OTHER_MESH [views] [--json FILE] [--diff FILE] [thresholds]
-#include <sys/wait.h>
-
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
@@ -14,7 +10,6 @@
 #include "commands.h"
 #include "libbake/atlas.h"
 #include "libbake/atomic_write.h"
-#include "libbake/encoding.h"
 #include "libbake/error.h"
 #include "libbake/frames.h"
 #include "libbake/load_mesh.h"
@@ -151,23 +146,8 @@ int runVerifyMeshes(const VerifyOptions& o, const GlobalOptions& global, libprev
     return finish(o, global, result, report, pass);
 }
 
-// A word for /bin/sh, single-quoted.
-std::string shellQuoted(const std::string& word) {
-    std::string out = "'";
-    for (char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return out + "'";
-}
-
-// Per pixel in a picture a --draw-command writes: covered, distance, normal (3), albedo (4), sRGB colour (3).
-constexpr size_t kPortFloats = 12;
-
-// verify MESH ATLAS --draw-command CMD: another renderer's pictures of the atlas (an engine's port, web/'s
-// render.mjs --verify) compared with the real mesh by the same metrics, views and frames. verify traces the
-// references and collects every camera it would draw; writes them to DIR/cameras.json; runs
-// `CMD DIR/cameras.json DIR` through /bin/sh once; reads each picture K from DIR/view_K.f32 (row 0 at the
-// top, kPortFloats float32 per pixel, little-endian); and reports as for the preview's pictures. No GL here.
+// verify MESH ATLAS --draw-command CMD: another renderer draws the atlas (libpreview::verifyWithCommand). No GL.
 int runVerifyCommand(const VerifyOptions& o, const GlobalOptions& global, libpreview::VerifyOptions vo) {
-    namespace fs = std::filesystem;
     const libbake::Atlas atlas = libbake::readAtlas(o.atlas);
     if (!o.frames.empty()) vo.frames = parseFrames(o.frames, atlas.frameCount());
     const libbake::FrameSet posed = libbake::framesOf(o.mesh, atlas);
@@ -177,137 +157,18 @@ int runVerifyCommand(const VerifyOptions& o, const GlobalOptions& global, libpre
                                                                    std::to_string(need >> 20) + " MiB to render");
     vo.rig = o.view.rig();
     vo.render = o.view.render(atlas);
-    libpreview::ReferenceCache references;  // traced once, in the first pass
-    vo.references = &references;
-    struct Shot {
-        libtrace::Camera camera;
-        int frame;
-    };
-    std::vector<Shot> shots;
-    libpreview::VerifySubject subject;
-    subject.name = o.atlas;
-    subject.center = atlas.center;
-    subject.radius = atlas.radius;
-    subject.frame_count = atlas.frameCount();
-    subject.draw = [&](const libtrace::Camera& cam, int k, const libpreview::RenderOptions&) {
-        shots.push_back({cam, k});
-        libpreview::PreviewFrame f;
-        f.frame.resize(cam.width, cam.height);
-        return f;
-    };
-    libpreview::verifySubject(subject, posed, vo);  // the cameras, in the order the second pass asks for them
-
-    std::string pattern = (fs::temp_directory_path() / "impostor-verify-XXXXXX").string();
-    const char* made = mkdtemp(pattern.data());
-    if (!made) throw libbake::Error(libbake::ErrorCode::OutputFailed, pattern, "cannot make a temporary folder");
-    const fs::path dir(made);
-    struct Cleanup {
-        fs::path dir;
-        ~Cleanup() {
-            std::error_code ec;
-            fs::remove_all(dir, ec);
-        }
-    } cleanup{dir};
-    bool ignored = true;
-    nlohmann::json cams = nlohmann::json::array();
-    for (const Shot& s : shots) {
-        const libtrace::Camera& c = s.camera;
-        cams.push_back({{"frame", s.frame},
-                        {"eye", {c.eye.x, c.eye.y, c.eye.z}},
-                        {"target", {c.target.x, c.target.y, c.target.z}},
-                        {"up", {c.up.x, c.up.y, c.up.z}},
-                        {"fov_deg", c.fov_deg},
-                        {"ortho", c.ortho},
-                        {"ortho_height", c.ortho_height},
-                        {"width", c.width},
-                        {"height", c.height},
-                        {"near", c.near_plane},
-                        {"far", c.far_plane}});
-    }
-    const libtrace::Lighting& li = vo.render.lighting;
-    nlohmann::json request = {
-        {"atlas", fs::absolute(o.atlas).string()},
-        {"picture", {{"file", "view_K.f32 (K from 0, as cameras lists them)"},
-                     {"pixel", "12 float32, little-endian, rows from the top: covered (0 or 1), distance from the "
-                               "eye (world), world normal (3), linear albedo (4), sRGB-encoded colour (3, the "
-                               "background or environment where not covered)"}}},
-        {"render", libpreview::verifyReport(libpreview::VerifyResult{}, vo, libbake::Thresholds{}, ignored)["render"]},
-        {"lighting", {{"light_dir", {li.light_dir.x, li.light_dir.y, li.light_dir.z}}, {"ambient", li.ambient}}},
-        {"background", {vo.render.background.r, vo.render.background.g, vo.render.background.b}},
-        {"cameras", cams}};
-    request["render"]["environment"] = o.view.env.empty() ? "procedural" : o.view.env;
-    const fs::path json = dir / "cameras.json";
-    {
-        std::ofstream f(json);
-        f << request.dump(2) << "\n";
-        if (!f) throw libbake::Error(libbake::ErrorCode::OutputFailed, json.string(), "cannot write the cameras");
-    }
-    if (!global.quiet)
-        std::fprintf(stderr, "impostor: verify: %zu pictures to draw with: %s\n", shots.size(),
-                     libbake::printable(o.draw_command).c_str());
-    std::fflush(nullptr);
-    const int status = std::system((o.draw_command + " " + shellQuoted(json.string()) + " " + shellQuoted(dir.string())).c_str());
-    if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-        throw libbake::Error(libbake::ErrorCode::CommandFailed, "",
-                             "--draw-command '" + libbake::printable(o.draw_command) + "' " +
-                                 (status != -1 && WIFEXITED(status)
-                                      ? "exited with status " + std::to_string(WEXITSTATUS(status))
-                                      : std::string("did not exit normally")));
-
-    size_t next = 0;
-    subject.draw = [&](const libtrace::Camera& cam, int k, const libpreview::RenderOptions&) {
-        if (next >= shots.size() || shots[next].frame != k || shots[next].camera.eye != cam.eye)
-            throw libbake::Error(libbake::ErrorCode::Internal, "", "verify asked for another camera the second time");
-        const fs::path file = dir / ("view_" + std::to_string(next++) + ".f32");
-        const size_t n = size_t(cam.width) * size_t(cam.height), bytes = n * kPortFloats * sizeof(float);
-        std::error_code ec;
-        const uintmax_t size = fs::file_size(file, ec);
-        if (ec || size != bytes)
-            throw libbake::Error(libbake::ErrorCode::CommandFailed, file.string(),
-                                 "--draw-command wrote " + (ec ? std::string("no picture") : std::to_string(size) + " bytes") +
-                                     " here; " + std::to_string(bytes) + " expected (" + std::to_string(cam.width) + " x " +
-                                     std::to_string(cam.height) + " x 12 float32)");
-        std::vector<float> px(n * kPortFloats);
-        std::ifstream in(file, std::ios::binary);
-        in.read(reinterpret_cast<char*>(px.data()), std::streamsize(bytes));
-        if (!in) throw libbake::Error(libbake::ErrorCode::CommandFailed, file.string(), "cannot read the picture");
-        libpreview::PreviewFrame f;
-        f.frame.resize(cam.width, cam.height);
-        f.rgba.assign(n * 4, 255);
-        for (size_t i = 0; i < n; ++i) {
-            const float* p = &px[i * kPortFloats];
-            for (size_t c = 0; c < kPortFloats; ++c)
-                if (!std::isfinite(p[c]))
-                    throw libbake::Error(libbake::ErrorCode::CommandFailed, file.string(),
-                                         "--draw-command wrote a value that is not a finite number");
-            for (int c = 0; c < 3; ++c) {
-                f.frame.color[i][c] = libbake::srgbToLinear(std::clamp(p[9 + c], 0.0f, 1.0f));
-                f.rgba[i * 4 + size_t(c)] = libbake::toUnorm8(std::clamp(p[9 + c], 0.0f, 1.0f));
-            }
-            if (p[0] < 0.5f) continue;
-            f.frame.covered[i] = 1;
-            f.frame.distance[i] = p[1];
-            f.frame.normal[i] = glm::vec3(p[2], p[3], p[4]);
-            f.frame.albedo[i] = glm::vec4(p[5], p[6], p[7], p[8]);
-        }
-        return f;
-    };
     vo.diff = !o.diff.empty();
-    const libpreview::VerifyResult result = libpreview::verifySubject(subject, posed, vo);
+    const std::string environment = o.view.env.empty() ? "procedural" : o.view.env;
+    const libpreview::CommandVerifyResult run =
+        libpreview::verifyWithCommand(atlas, posed, vo, o.draw_command, environment, global.quiet);
     bool pass = true;
-    nlohmann::json report = libpreview::verifyReport(result, vo, o.thresholds, pass);
+    nlohmann::json report = libpreview::verifyReport(run.result, vo, o.thresholds, pass);
     report["mesh"] = o.mesh;
     report["atlas"] = o.atlas;
-    report["render"]["environment"] = o.view.env.empty() ? "procedural" : o.view.env;
+    report["render"]["environment"] = environment;
     report["render"]["draw_command"] = o.draw_command;
-    // What drew them, where the command says (DIR/renderer.json: {"renderer": "..."}).
-    std::ifstream said(dir / "renderer.json");
-    if (said) {
-        const nlohmann::json r = nlohmann::json::parse(said, nullptr, false);
-        if (r.is_object() && r.contains("renderer") && r["renderer"].is_string())
-            report["render"]["renderer"] = libbake::printable(r["renderer"].get<std::string>());
-    }
-    return finish(o, global, result, report, pass);
+    if (!run.renderer.empty()) report["render"]["renderer"] = run.renderer;
+    return finish(o, global, run.result, report, pass);
 }
 
 int runVerify(VerifyOptions& o, const GlobalOptions& global) {

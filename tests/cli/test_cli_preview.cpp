@@ -381,5 +381,10 @@ TEST_F(Cli, VerifyDrawCommandReadsAnotherRenderersPictures) {
     unsetenv("BAD");
     EXPECT_EQ(r.status, 13) << r.output;
     EXPECT_NE(r.output.find("wrote 100 bytes"), std::string::npos) << r.output;
+    // A FIFO where a picture should be is no picture (not a read that waits for ever).
+    const std::string fifo = write("fifo.sh", "mkfifo \"$2/view_0.f32\"\n");
+    r = cli("verify '" + mesh + "' '" + atlas + "' --views 6 --size 48x40 --draw-command 'sh " + fifo + "' --quiet");
+    EXPECT_EQ(r.status, 13) << r.output;
+    EXPECT_NE(r.output.find("view_0.f32: --draw-command wrote no picture"), std::string::npos) << r.output;
     EXPECT_EQ(cli("verify '" + mesh + "' '" + mesh + "' --draw-command true --quiet").status, 2);
 }

@@ -11,6 +11,8 @@ const UNIT = { uDepth: 0, uNormal: 1, uAlbedo: 2, uEnvMap: 3, uDepthLinear: 4, u
 const VK = { R8_UNORM: 9, A2B10G10R10_UNORM_PACK32: 64, R16_UINT: 74, R16G16B16A16_UNORM: 91, R32G32B32A32_SFLOAT: 109 };
 const AXIS = { x: 0, y: 1, z: 2 };
 export const MODES = ['opaque', 'reflective', 'translucent'];
+// The march's settings the port draws with: the preview's defaults (RenderOptions), which it does not change.
+export const MARCH = { linearSteps: 16, binarySteps: 8, shadowSteps: 32 };
 
 // libtrace's built-in environment (shading.glsl proceduralEnvironment), linear RGB, in float32: a sky above
 // the horizon, a checker of 8 x 8 cells per quadrant below. What the translucent mode shows where no impostor
@@ -307,7 +309,7 @@ export class ImpostorRenderer {
     F.set(forward, 80 / 4); I[92 / 4] = view.ortho ? 1 : 0;
     F.set(light, 96 / 4); F[108 / 4] = m.optics?.ior ?? 1.5;  // the translucent mode's optics: the atlas's
     F.set(m.optics?.absorption ?? [0, 0, 0], 112 / 4); I[124 / 4] = 8;  // absorption per unit, max bounces
-    I.set([16, 8, 32, 0, 0], 128 / 4);           // linear, binary, shadow steps; fresnel; environment map
+    I.set([MARCH.linearSteps, MARCH.binarySteps, MARCH.shadowSteps, 0, 0], 128 / 4);  // steps; fresnel; environment map
     F[148 / 4] = 0;                              // normal lod
     const u = m.shader_data.union_grid;
     I[152 / 4] = u ? u.first_level : 99;

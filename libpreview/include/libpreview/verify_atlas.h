@@ -66,6 +66,22 @@ VerifyResult verifySubject(const VerifySubject& subject, const libbake::FrameSet
 VerifyResult verifyMeshes(const libtrace::Mesh& reference, const libtrace::Mesh& other, const std::string& other_name,
                           const VerifyOptions& options);
 
+// `impostor verify --draw-command`: another renderer's pictures of `atlas` (an engine's port; web/'s
+// render.mjs --verify) compared with the real mesh as verifyAtlas compares the preview's. It collects every
+// camera verifySubject would draw (tracing the references once), writes them to DIR/cameras.json in a
+// temporary folder (docs/cli.md has the keys; `environment` names the lighting's environment), runs
+// `command DIR/cameras.json DIR` through /bin/sh once, and reads picture K from DIR/view_K.f32:
+// kCommandPictureFloats float32 a pixel, rows from the top (covered, distance, normal, albedo, sRGB colour).
+// Error CommandFailed where the command exits non-zero or a picture is missing, not a regular file, of the
+// wrong size or not finite. `renderer`: what DIR/renderer.json names ({"renderer": "..."}), else empty.
+constexpr size_t kCommandPictureFloats = 12;
+struct CommandVerifyResult {
+    VerifyResult result;
+    std::string renderer;
+};
+CommandVerifyResult verifyWithCommand(const libbake::Atlas& atlas, const libbake::FrameSet& posed,
+                                      VerifyOptions options, const std::string& command,
+                                      const std::string& environment, bool quiet);
 // The report `impostor verify --json` writes: libbake::verificationReport plus the render settings.
 nlohmann::json verifyReport(const VerifyResult& result, const VerifyOptions& options,
                             const libbake::Thresholds& thresholds, bool& pass);
