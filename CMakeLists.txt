@@ -42,6 +42,12 @@ find_package(OpenMesh CONFIG REQUIRED)  # the half-edge structure: topology (lib
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # KTX2 supercompression (libbake/include/libbake/ktx2.h)
+# BC1-BC5 block compression (libbake/include/libbake/block_compression.h): Debian's libsquish-dev, whose
+# libsquish.pc has an empty prefix (its include path reads "/include"), so found by name.
+find_path(SQUISH_INCLUDE_DIR squish.h REQUIRED)
+find_library(SQUISH_LIBRARY squish REQUIRED)
+add_library(Squish::squish UNKNOWN IMPORTED)
+set_target_properties(Squish::squish PROPERTIES IMPORTED_LOCATION ${SQUISH_LIBRARY} INTERFACE_INCLUDE_DIRECTORIES ${SQUISH_INCLUDE_DIR})
 # The preview's GL: OSMesa and EGL are opened at run time (libpreview/src/gl/gl_context.cpp), so only their
 # headers are needed here; the binaries run where either library is installed.
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)

@@ -43,12 +43,30 @@ vec4 depthSlice(vec2 uv, int s) {
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
 }
 
-// Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths. The
-// texture holds n * 0.5 + 0.5 (RGB10_A2 unorm): decoded here.
+// How uNormal holds a normal: 0, n * 0.5 + 0.5 in RGB (RGB10_A2 unorm); 1, the octahedral map
+// (e + 1) / 2 in RG, z negated on even (entry) layers (BC5, --textures bc: libbake/block_compression.h).
+// The preview defines it per atlas.
+#ifndef IMPOSTOR_NORMAL_OCT
+#define IMPOSTOR_NORMAL_OCT 0
+#endif
+vec3 decodeNormal(vec4 t, int layer) {
+#if IMPOSTOR_NORMAL_OCT
+    vec2 e = t.xy * 2.0 - 1.0;
+    vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * mix(vec2(-1.0), vec2(1.0), greaterThanEqual(n.xy, vec2(0.0)));
+    if ((layer & 1) == 0) n.z = -n.z;
+    return n;
+#else
+    return t.xyz * 2.0 - 1.0;
+#endif
+}
+
+// Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths,
+// decoded from the texture's encoding.
 vec3 normalAt(vec2 uv, int layer) {
     if (uSmooth && smoothAt(uv, layer / 4))
-        return textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz * 2.0 - 1.0;
-    return textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod).xyz * 2.0 - 1.0;
+        return decodeNormal(textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod), layer);
+    return decodeNormal(textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod), layer);
 }
 
 // Multi-axis atlases (a Layered Depth Cube): the layers of every bake axis share the texture arrays, axis

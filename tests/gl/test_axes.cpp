@@ -240,7 +240,7 @@ TEST(Axes, AxisBlocksThatDisagreeWithTheFilesAreRefused) {
     refused([](nlohmann::json& m) { m["axis_bakes"][2]["depth"]["files"][0]["file"] = "missing.png"; }, "missing.png");
     refused([](nlohmann::json& m) { m["axis_bakes"][1].erase("normal"); }, "axis_bakes[1]");
     refused([](nlohmann::json& m) { m["axis_bakes"] = nlohmann::json::array(); }, "axis_bakes");
-    refused([](nlohmann::json& m) { m["version"] = 4; }, "version");
+    refused([](nlohmann::json& m) { m["version"] = 5; }, "version");  // a version from the future
     std::ofstream(dir / "manifest.json") << good.dump(2);
     // The command line: exit 9 naming the manifest and the key; --axes values that are no axes: exit 2.
     nlohmann::json m = good;

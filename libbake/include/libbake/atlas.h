@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "libbake/bake.h"
+#include "libbake/ktx2.h"
 #include "libbake/frames.h"
 #include "libbake/topology.h"
 
@@ -17,7 +18,7 @@ namespace libbake {
 // Version 2 adds `axis_bakes` (one block per bake axis, the primary first, its top-level keys as in
 // version 1); version 3 adds `shader_data` (libbake/shader_data.h: what the shader reads beyond the layer
 // maps, as KTX2 files). Versions 1 and 2 are read as before, a renderer computing what they lack.
-constexpr int kManifestVersion = 3;
+constexpr int kManifestVersion = 4;  // 4: normal and albedo may be block-compressed KTX2 arrays (--textures bc)
 constexpr int kOldestManifestVersion = 1;
 constexpr const char* kManifestFormat = "true-impostor-atlas";
 
@@ -121,6 +122,9 @@ struct Atlas {
     bool has_normal = false;
     NormalFormat normal_format = NormalFormat::Oct16;
     bool has_albedo = false;
+    // Block-compressed maps (version 4, --textures bc): the vkFormat of every axis's one normal / albedo file,
+    // a KTX2 2D array of its layers; 0 where the map is PNG images.
+    uint32_t normal_blocks = 0, albedo_blocks = 0;
     std::vector<AtlasAxis> bakes;  // every bake axis (its axes, layers and files), the primary first
     Optics optics;
     // Triangles of open pieces baked as 1-texel shells by topology (manifest open_surfaces.open_triangles;
@@ -154,6 +158,10 @@ Atlas readAtlas(const std::string& atlas_dir);
 LayerStack readAtlasLayers(const Atlas& atlas);
 // The same for bake axis `k` of atlas.bakes (0: the primary, as readAtlasLayers).
 LayerStack readAtlasLayers(const Atlas& atlas, size_t k);
+// Axis k's block-compressed map ("normal" or "albedo", --textures bc) as its KTX2 file holds it (a renderer
+// uploads these blocks as they are), checked against the manifest: its format, size, layers and levels
+// (normals: level 0 and normalMipCount mips; albedo: level 0). Error BadAtlas naming the file.
+Ktx2Image readBlockMap(const Atlas& atlas, size_t k, const std::string& map);
 // What readAtlasLayers returns for `baked` once written with these formats, computed without files: the
 // values each file stores, decoded as the reader decodes them (what the bake derives the shader's textures
 // from, libbake/shader_data.h).

@@ -11,6 +11,11 @@ namespace libbake {
 
 enum class DepthFormat { U8, U16, F16, F32 };
 enum class NormalFormat { Xyz8, Oct16 };
+// How the normal and albedo maps are stored (BakeSettings::textures): PNG images (lossless), or KTX2 arrays
+// of BC5 normals and BC1/BC3 albedo (block_compression.h) that a GPU holds as they are. Depth stays PNG.
+enum class TextureEncoding { Png, Bc };
+const std::vector<std::string>& textureEncodingNames();  // png, bc
+bool parseTextureEncoding(const std::string& s, TextureEncoding& t);
 
 // Every format's name, in order (the option table's choices and the manifest's words come from here).
 const std::vector<std::string>& depthFormatNames();   // u8, u16, f16, f32

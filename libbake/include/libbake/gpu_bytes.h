@@ -11,8 +11,8 @@ namespace libbake {
 
 struct GpuBytes {
     uint64_t depth = 0;        // ceil(J / 4) RGBA slices: 8 B a texel (u8/u16 as RGBA16), 16 B (f16/f32 as RGBA32F)
-    uint64_t normal = 0;       // J slices of RGB10_A2 (n / 2 + 1 / 2) with 6 mip levels (--normal-lod)
-    uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8
+    uint64_t normal = 0;       // J slices of RGB10_A2 (n / 2 + 1 / 2) with 6 mip levels (--normal-lod); BC5 with them
+    uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8; BC1 or BC3 (--textures bc)
     uint64_t smooth_mask = 0;  // R16UI, one texel per atlas texel
     uint64_t pyramid = 0;      // RGBA16, per frame and axis: the smallest power of two holding a tile, and its mips
     uint64_t union_grid = 0;   // multi-axis: R8, up to 128^3 per frame, and its mips
@@ -23,7 +23,9 @@ struct GpuBytes {
 // J: every axis's layers in one stack, each axis from a multiple of 4 (the preview's texture arrays). The
 // union grid as a GL with 3D textures of 2048 a side sizes it (GL 4.5's least; the preview halves it
 // further where its GL allows less).
+// normal_blocks, albedo_blocks: the block maps' vkFormats (--textures bc), 0 for PNG maps.
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
-                  DepthFormat depth_format, bool normals, bool albedo);
+                  DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
+                  uint32_t albedo_blocks = 0);
 
 }  // namespace libbake

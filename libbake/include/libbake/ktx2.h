@@ -23,12 +23,19 @@ enum class VkFormat : uint32_t {
     R16G16B16A16_UNORM = 91,
     R16G16B16A16_SFLOAT = 97,
     R32G32B32A32_SFLOAT = 109,
+    // Block-compressed (4 x 4 texels a block; Khronos Data Format 1.3, chapter 20 "S3TC" and 21 "RGTC").
+    BC1_RGBA_SRGB_BLOCK = 134,  // 8 B a block: two RGB565 endpoints, 2-bit indices, punch-through alpha
+    BC3_SRGB_BLOCK = 138,       // 16 B: a BC4 alpha block, then a BC1 colour block
+    BC4_UNORM_BLOCK = 139,      // 8 B: two 8-bit endpoints, 3-bit indices
+    BC5_UNORM_BLOCK = 141,      // 16 B: two BC4 blocks, red then green
 };
 
 // The format's name as Vulkan spells it without the prefix ("R16G16B16A16_UNORM"), and its texel size in
-// bytes; 0 for a format not in the list above.
+// bytes (of a block for a block-compressed format); 0 for a format not in the list above.
 const char* vkFormatName(uint32_t format);
 uint32_t vkFormatTexelBytes(uint32_t format);
+// Texels per side of the format's block: 4 for the BC formats, else 1.
+int vkFormatBlockSide(uint32_t format);
 
 // One texture: level 0 is width x height (x depth for a 3D texture, with `layers` array layers); level k
 // halves each dimension (at least 1). levels[k] holds its bytes uncompressed, little-endian.
@@ -42,7 +49,8 @@ struct Ktx2Image {
     int levelWidth(int k) const;
     int levelHeight(int k) const;
     int levelDepth(int k) const;  // 1 for a 2D texture
-    // Bytes level k holds: texel size x its width x height x max(1, depth_k) x max(1, layers).
+    // Bytes level k holds: texel size x its width x height x max(1, depth_k) x max(1, layers); for a block
+    // format, block size x its blocks (width and height rounded up to whole blocks).
     uint64_t levelBytes(int k) const;
     uint64_t bytes() const;  // every level
 };

@@ -9,6 +9,9 @@
 #include <mutex>
 
 #include "libbake/atlas.h"
+#include "libbake/block_compression.h"
+#include "libbake/ktx2.h"
+#include "libbake/layer_filters.h"
 #include "libbake/error.h"
 #include "libbake/input_file.h"
 #include "libbake/system.h"
@@ -209,12 +212,12 @@ LayerStack readLayers(const Atlas& a, size_t k) {
     std::vector<OpenFile> depth = openMap(a, ax.depth_files, {"R", "G", "B", "A"}, depth_type);
     const bool oct = a.normal_format == NormalFormat::Oct16;
     std::vector<OpenFile> normal =
-        a.has_normal ? openMap(a, ax.normal_files,
+        a.has_normal && !a.normal_blocks ? openMap(a, ax.normal_files,
                                oct ? std::vector<std::string>{"R", "G", "B", "A"}
                                    : std::vector<std::string>{"R", "G", "B"},
                                oct ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8)
                      : std::vector<OpenFile>{};
-    std::vector<OpenFile> albedo = a.has_albedo ? openMap(a, ax.albedo_files, {"R", "G", "B", "A"},
+    std::vector<OpenFile> albedo = a.has_albedo && !a.albedo_blocks ? openMap(a, ax.albedo_files, {"R", "G", "B", "A"},
                                                           OIIO::TypeDesc::UINT8)
                                                 : std::vector<OpenFile>{};
     // What the decoded stack takes (a float depth, a packed normal and albedo per layer and texel) and the
@@ -231,8 +234,14 @@ LayerStack readLayers(const Atlas& a, size_t k) {
     st.height = a.height;
     DecodeBuffers buffers;
     decodeDepth(depth, st, buffers);
-    if (a.has_normal) decodeNormals(normal, oct, st, buffers);
-    if (a.has_albedo) decodeAlbedo(albedo, st, buffers);
+    if (a.has_normal && a.normal_blocks)
+        decodeNormalBlocks(readBlockMap(a, k, "normal"), st, (fs::path(a.dir) / ax.normal_files[0].file).string());
+    else if (a.has_normal)
+        decodeNormals(normal, oct, st, buffers);
+    if (a.has_albedo && a.albedo_blocks)
+        decodeAlbedoBlocks(readBlockMap(a, k, "albedo"), st, (fs::path(a.dir) / ax.albedo_files[0].file).string());
+    else if (a.has_albedo)
+        decodeAlbedo(albedo, st, buffers);
     return st;
 }
 
@@ -240,6 +249,25 @@ LayerStack readLayers(const Atlas& a, size_t k) {
 }  // namespace
 
 LayerStack readAtlasLayers(const Atlas& a) { return readAtlasLayers(a, 0); }
+
+Ktx2Image readBlockMap(const Atlas& a, size_t k, const std::string& map) {
+    if (k >= a.bakes.size()) throw Error(ErrorCode::Usage, a.dir, "has no bake axis " + std::to_string(k));
+    const bool normal = map == "normal";
+    const uint32_t format = normal ? a.normal_blocks : a.albedo_blocks;
+    const std::vector<MapFile>& files = normal ? a.bakes[k].normal_files : a.bakes[k].albedo_files;
+    if (!format || files.size() != 1) throw Error(ErrorCode::Usage, a.dir, "has no block-compressed " + map + " map");
+    const std::string path = (fs::path(a.dir) / files[0].file).string();
+    // What the manifest's size and layers allow: level 0 and, for normals, at most a third more in mips.
+    const uint64_t level0 = blockBytes(a.width, a.height, format) * uint64_t(a.bakes[k].layers);
+    Ktx2Image img = readKtx2(path, 16384, a.dir, level0 + (normal ? level0 / 3 + 64 * uint64_t(a.bakes[k].layers) : 0));
+    if (img.vk_format != format)
+        throw Error(ErrorCode::BadAtlas, path, std::string("is ") + (vkFormatName(img.vk_format) ? vkFormatName(img.vk_format) : "?") +
+                                               ", the manifest says " + vkFormatName(format));
+    const int levels = normal ? 1 + normalMipCount(a.width, a.height) : 1;
+    if (int(img.levels.size()) != levels)
+        throw Error(ErrorCode::BadAtlas, path, "holds " + std::to_string(img.levels.size()) + " levels, not " + std::to_string(levels));
+    return img;
+}
 
 LayerStack decodedLayers(const LayerStack& baked, DepthFormat depth_format, NormalFormat normal_format) {
     LayerStack st;

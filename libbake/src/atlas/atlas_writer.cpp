@@ -15,6 +15,8 @@
 
 #include "libbake/atlas.h"
 #include "libbake/atomic_write.h"
+#include "libbake/block_compression.h"
+#include "libbake/ktx2.h"
 #include "libbake/error.h"
 #include "libbake/shader_data.h"
 #include "atlas/file_pixels.h"
@@ -141,10 +143,26 @@ nlohmann::json writeMapFiles(const fs::path& tmp, const std::string& map, const 
     return files;
 }
 
-uint64_t axisTextureBytes(int width, int height, int layer_count, const BakeResult& r, const BakeSettings& s) {
+// Whether every boundary of the stacks has albedo alpha 1 (--textures bc stores such albedo as BC1, else BC3).
+bool opaqueAlbedo(const std::vector<LayerStack>& frames) {
+    for (const LayerStack& st : frames)
+        for (size_t i = 0; i < st.albedo.size(); ++i)
+            if (st.depth[i] < 1.0f && (st.albedo[i] >> 24) != 255) return false;
+    return true;
+}
+
+uint64_t axisTextureBytes(int width, int height, int layer_count, const BakeResult& r, const BakeSettings& s,
+                          bool opaque_albedo) {
     const uint64_t texels = uint64_t(width) * uint64_t(height), layers = uint64_t(layer_count);
     const uint64_t depth_channel = s.depth_format == DepthFormat::U8 ? 1 : s.depth_format == DepthFormat::F32 ? 4 : 2;
     uint64_t texture = texels * (layers + 3) / 4 * 4 * depth_channel;
+    if (s.textures == TextureEncoding::Bc) {  // the block maps: their blocks, level 0
+        if (r.has_normals) texture += layers * blockBytes(width, height, uint32_t(VkFormat::BC5_UNORM_BLOCK));
+        if (r.has_albedo)
+            texture += layers * blockBytes(width, height,
+                                           uint32_t(opaque_albedo ? VkFormat::BC1_RGBA_SRGB_BLOCK : VkFormat::BC3_SRGB_BLOCK));
+        return texture;
+    }
     if (r.has_normals) texture += texels * layers * (s.normal_format == NormalFormat::Oct16 ? 4 : 3);
     if (r.has_albedo) texture += texels * layers * 4;
     return texture;
@@ -163,6 +181,17 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
     nlohmann::json depth, normal, albedo;
     const int level = std::clamp(s.png_compression, 0, 9);
     const int W = st.width, H = st.height, L = st.layers;
+    const bool bc = s.textures == TextureEncoding::Bc;
+    // --textures bc: one KTX2 array per map (block_compression.h), Zstandard-supercompressed like the shader
+    // data; the stack's layers as a reader decodes them from the blocks.
+    Ktx2Image normal_bc, albedo_bc;
+    auto writeBlocks = [&](const std::string& map, const Ktx2Image& img) {
+        const std::string name = map + "_" + tag + "layers.ktx2";
+        writeKtx2((tmp / name).string(), img);
+        nlohmann::json layers = nlohmann::json::array();
+        for (int l = 0; l < L; ++l) layers.push_back(l);
+        return nlohmann::json::array({{{"file", name}, {"layers", layers}, {"format", vkFormatName(img.vk_format)}}});
+    };
     // Depth: four layers per RGBA image, PNG (u8, u16) or OpenEXR (f16, f32); normals: two layers per
     // image (oct16) or one (xyz8); albedo: one layer per RGBA image.
     tbb::parallel_invoke(
@@ -171,21 +200,33 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
                                   [&](int k) { return detail::depthFilePixels(st, k, s.depth_format); });
         },
         [&] {
-            if (r.has_normals)
+            if (r.has_normals && bc) {
+                normal_bc = normalBlocks(st);
+                normal = writeBlocks("normal", normal_bc);
+            } else if (r.has_normals) {
                 normal = writeMapFiles(tmp, "normal", tag, detail::normalFileCount(L, s.normal_format), W, H, level,
                                        [&](int k) { return detail::normalFilePixels(st, k, s.normal_format); });
+            }
         },
         [&] {
-            if (r.has_albedo)
+            if (r.has_albedo && bc) {
+                albedo_bc = albedoBlocks(st);
+                albedo = writeBlocks("albedo", albedo_bc);
+            } else if (r.has_albedo) {
                 albedo = writeMapFiles(tmp, "albedo", tag, L, W, H, level,
                                        [&](int k) { return detail::albedoFilePixels(st, k); });
+            }
         });
+    if (!normal_bc.levels.empty()) decodeNormalBlocks(normal_bc, decoded.back(), "normal");
+    if (!albedo_bc.levels.empty()) decodeAlbedoBlocks(albedo_bc, decoded.back(), "albedo");
     nlohmann::json files;
     files["depth"] = depth;
     if (r.has_normals) files["normal"] = normal;
     if (r.has_albedo) files["albedo"] = albedo;
-    // What this axis costs: its maps uncompressed as stored (what a GPU holds) and its files on disk.
-    const uint64_t texture = axisTextureBytes(st.width, st.height, st.layers, r, s);
+    // What this axis costs: its maps uncompressed as stored (what a GPU holds; block maps as their blocks,
+    // level 0) and its files on disk.
+    const uint64_t texture = axisTextureBytes(st.width, st.height, st.layers, r, s,
+                                              albedo_bc.vk_format != uint32_t(VkFormat::BC3_SRGB_BLOCK));
     uint64_t on_disk = 0;
     for (const char* map : {"depth", "normal", "albedo"})
         if (files.contains(map))
@@ -226,7 +267,8 @@ uint64_t textureBytes(const BakeResult& r, const BakeSettings& s) {
     const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     uint64_t bytes = 0;
-    for (const AxisBake& ab : r.axes) bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s);
+    for (const AxisBake& ab : r.axes)
+        bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s, opaqueAlbedo(ab.frames));
     return bytes;
 }
 

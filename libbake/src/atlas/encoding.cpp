@@ -36,6 +36,20 @@ bool parseDepthFormat(const std::string& s, DepthFormat& f) {
     return false;
 }
 
+const std::vector<std::string>& textureEncodingNames() {
+    static const std::vector<std::string> names = {"png", "bc"};
+    return names;
+}
+
+bool parseTextureEncoding(const std::string& s, TextureEncoding& t) {
+    for (TextureEncoding c : {TextureEncoding::Png, TextureEncoding::Bc})
+        if (s == textureEncodingNames()[size_t(c)]) {
+            t = c;
+            return true;
+        }
+    return false;
+}
+
 bool parseNormalFormat(const std::string& s, NormalFormat& f) {
     for (NormalFormat c : {NormalFormat::Xyz8, NormalFormat::Oct16})
         if (s == normalFormatName(c)) {

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 
+#include "libbake/block_compression.h"
 #include "libbake/layer_filters.h"
 
 namespace libbake {
 
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
-                  DepthFormat depth_format, bool normals, bool albedo) {
+                  DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks,
+                  uint32_t albedo_blocks) {
     GpuBytes g;
     if (width < 1 || height < 1 || resolution < 1 || frames < 1 || axis_layers.empty()) return g;
     int joined = 0;
@@ -17,13 +19,16 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     g.depth = plane * uint64_t((joined + 3) / 4) * (wide ? 16 : 8);
     if (normals) {
         int w = width, h = height;
-        g.normal = plane * uint64_t(joined) * 4;
+        auto level = [&](int lw, int lh) {
+            return (normal_blocks ? blockBytes(lw, lh, normal_blocks) : uint64_t(lw) * uint64_t(lh) * 4) * uint64_t(joined);
+        };
+        g.normal = level(w, h);
         for (int k = 1; k <= normalMipCount(width, height); ++k) {
             w = std::max(1, w >> 1), h = std::max(1, h >> 1);
-            g.normal += uint64_t(w) * uint64_t(h) * uint64_t(joined) * 4;
+            g.normal += level(w, h);
         }
     }
-    if (albedo) g.albedo = plane * uint64_t(joined) * 4;
+    if (albedo) g.albedo = albedo_blocks ? blockBytes(width, height, albedo_blocks) * uint64_t(joined) : plane * uint64_t(joined) * 4;
     g.smooth_mask = plane * 2;
     int size = 1;
     while (size < resolution) size *= 2;

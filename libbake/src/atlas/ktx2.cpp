@@ -34,9 +34,11 @@ struct Sample {
 struct FormatInfo {
     VkFormat format;
     const char* name;
-    uint32_t texel_bytes, type_size;
+    uint32_t texel_bytes, type_size;  // of a block, for a block format
     bool srgb;
     std::vector<Sample> samples;
+    uint8_t model = 1;  // KHR_DF_MODEL_RGBSDA; BC1A 128, BC3 130, BC4 131, BC5 132
+    int block = 1;      // texels per block side
 };
 
 const std::vector<FormatInfo>& formats() {
@@ -62,6 +64,16 @@ const std::vector<FormatInfo>& formats() {
         t.push_back({VkFormat::R16G16B16A16_UNORM, "R16G16B16A16_UNORM", 8, 2, false, rgba(16, 0, 65535, 0)});
         t.push_back({VkFormat::R16G16B16A16_SFLOAT, "R16G16B16A16_SFLOAT", 8, 2, false, rgba(16, kMinusOne, kOne, 0xC0)});
         t.push_back({VkFormat::R32G32B32A32_SFLOAT, "R32G32B32A32_SFLOAT", 16, 4, false, rgba(32, kMinusOne, kOne, 0xC0)});
+        // Block formats (Data Format 1.3, 5.6 and chapters 20-21): one sample per 64-bit part of the block,
+        // its channel the model's (BC1A: 1 = colour with punch-through alpha; BC3: 15 alpha, 0 colour; BC4
+        // and BC5: 0 red, 1 green), the whole unsigned range; typeSize 1.
+        constexpr uint32_t kAll = 0xFFFFFFFFu;
+        t.push_back({VkFormat::BC1_RGBA_SRGB_BLOCK, "BC1_RGBA_SRGB_BLOCK", 8, 1, true, {{0, 64, 1, 0, kAll, 0}}, 128, 4});
+        t.push_back({VkFormat::BC3_SRGB_BLOCK, "BC3_SRGB_BLOCK", 16, 1, true,
+                     {{0, 64, 15, 0, kAll, 0x10}, {64, 64, 0, 0, kAll, 0}}, 130, 4});
+        t.push_back({VkFormat::BC4_UNORM_BLOCK, "BC4_UNORM_BLOCK", 8, 1, false, {{0, 64, 0, 0, kAll, 0}}, 131, 4});
+        t.push_back({VkFormat::BC5_UNORM_BLOCK, "BC5_UNORM_BLOCK", 16, 1, false,
+                     {{0, 64, 0, 0, kAll, 0}, {64, 64, 1, 0, kAll, 0}}, 132, 4});
         return t;
     }();
     return table;
@@ -92,16 +104,18 @@ void set64(std::string& out, size_t at, uint64_t v) {
     for (int b = 0; b < 8; ++b) out[at + size_t(b)] = char((v >> (8 * b)) & 0xFF);
 }
 
-// The basic descriptor block for an uncompressed format (Data Format 1.3, 5.1-5.6): RGBSDA colour model,
-// BT.709 primaries, linear or sRGB transfer, straight alpha, a 1x1x1x1 texel block of texel_bytes.
+// The basic descriptor block (Data Format 1.3, 5.1-5.6): the format's colour model (RGBSDA for the
+// uncompressed ones), BT.709 primaries, linear or sRGB transfer, straight alpha, a 1x1x1x1 texel block of
+// texel_bytes (4x4x1x1 for a block format).
 std::string descriptor(const FormatInfo& f) {
     std::string block;
     const uint32_t block_size = 24 + 16 * uint32_t(f.samples.size());
     put32(block, 4 + block_size);  // dfdTotalSize
     put32(block, 0);               // vendorId 0 (Khronos), descriptorType 0 (basic)
     put32(block, 2u | (block_size << 16));  // versionNumber 2 (1.3), descriptorBlockSize
-    put32(block, 1u | (1u << 8) | ((f.srgb ? 2u : 1u) << 16));  // model RGBSDA, BT709, transfer, flags 0
-    put32(block, 0);               // texelBlockDimension0..3: 1 each (stored minus one)
+    put32(block, uint32_t(f.model) | (1u << 8) | ((f.srgb ? 2u : 1u) << 16));  // model, BT709, transfer, flags 0
+    const uint32_t side = uint32_t(f.block - 1);
+    put32(block, side | (side << 8));  // texelBlockDimension0..3 (stored minus one): block x block x 1 x 1
     put32(block, f.texel_bytes);   // bytesPlane0; planes 1-3 empty
     put32(block, 0);               // bytesPlane4-7
     for (const Sample& s : f.samples) {
@@ -143,13 +157,19 @@ uint32_t vkFormatTexelBytes(uint32_t format) {
     return f ? f->texel_bytes : 0;
 }
 
+int vkFormatBlockSide(uint32_t format) {
+    const FormatInfo* f = formatInfo(format);
+    return f ? f->block : 1;
+}
+
 int Ktx2Image::levelWidth(int k) const { return halve(width, k); }
 int Ktx2Image::levelHeight(int k) const { return halve(height, k); }
 int Ktx2Image::levelDepth(int k) const { return depth > 0 ? halve(depth, k) : 1; }
 
 uint64_t Ktx2Image::levelBytes(int k) const {
-    return uint64_t(vkFormatTexelBytes(vk_format)) * uint64_t(levelWidth(k)) * uint64_t(levelHeight(k)) *
-           uint64_t(levelDepth(k)) * uint64_t(std::max(1, layers));
+    const int b = vkFormatBlockSide(vk_format);
+    return uint64_t(vkFormatTexelBytes(vk_format)) * uint64_t((levelWidth(k) + b - 1) / b) *
+           uint64_t((levelHeight(k) + b - 1) / b) * uint64_t(levelDepth(k)) * uint64_t(std::max(1, layers));
 }
 
 uint64_t Ktx2Image::bytes() const {

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "libbake/atlas.h"
+#include "libbake/ktx2.h"
 #include "libbake/error.h"
 #include "libbake/input_file.h"
 
@@ -192,9 +193,33 @@ std::string fileName(const Reader& rd, const json& f, const std::string& map) {
 }
 
 // A map's files; every layer 0..layers-1 held by exactly one channel.
+// Block maps (blocks: their vkFormat, version 4's --textures bc): one KTX2 array holding every layer in order,
+// its `format` naming the vkFormat (albedo: BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK).
 std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::string& key, const std::string& map,
-                               size_t per_file, int layers) {
+                               size_t per_file, int layers, uint32_t* blocks = nullptr) {
     const json& files = rd.array(rd.object(m, key, map), "files", map + ".files");
+    if (blocks) {
+        if (files.size() != 1) rd.fail(map + ".files", "must be one KTX2 array (compression bc)");
+        const std::string f = rd.string(files[0], "format", map + ".files[].format");
+        const uint32_t want = key == "normal" ? uint32_t(VkFormat::BC5_UNORM_BLOCK)
+                              : f == "BC3_SRGB_BLOCK" ? uint32_t(VkFormat::BC3_SRGB_BLOCK)
+                                                      : uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK);
+        if (f != vkFormatName(want))
+            rd.fail(map + ".files[].format", quotedWord(f) + (key == "normal" ? " is not BC5_UNORM_BLOCK" : " is not BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK"));
+        if (*blocks && *blocks != want) rd.fail(map + ".files[].format", "must be the same on every axis");
+        *blocks = want;
+        const json& ls = rd.array(files[0], "layers", map + ".files[].layers");
+        if (ls.size() != size_t(layers)) rd.fail(map + ".files[].layers", "must list every layer, 0 to " + std::to_string(layers - 1));
+        MapFile mf;
+        mf.file = fileName(rd, files[0], map);
+        if (mf.file.size() < 5 || mf.file.substr(mf.file.size() - 5) != ".ktx2") rd.fail(map + ".files[].file", "must be a .ktx2 file (compression bc)");
+        for (int k = 0; k < layers; ++k) {
+            if (rd.integer(ls[size_t(k)], map + ".files[].layers[]", 0, layers - 1) != k)
+                rd.fail(map + ".files[].layers", "must list the layers in order");
+            mf.layers.push_back(k);
+        }
+        return {mf};
+    }
     std::vector<MapFile> out;
     std::vector<int> held(size_t(layers), 0);
     for (const json& f : files) {
@@ -216,6 +241,15 @@ std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::strin
     return out;
 }
 
+// A map's `compression`: absent (PNG images) or "bc" (version 4).
+bool compressed(const Reader& rd, const json& map, const std::string& name, const Atlas& a) {
+    if (!map.contains("compression")) return false;
+    const std::string c = rd.string(map, "compression", name + ".compression");
+    if (c != "bc") rd.fail(name + ".compression", quotedWord(c) + " is not bc");
+    if (a.version < 4) rd.fail(name + ".compression", "needs manifest version 4");
+    return true;
+}
+
 void readMaps(const Reader& rd, const json& m, Atlas& a) {
     const std::string df = rd.string(rd.object(m, "depth", "depth"), "format", "depth.format");
     if (!parseDepthFormat(df, a.depth_format)) {
@@ -229,10 +263,16 @@ void readMaps(const Reader& rd, const json& m, Atlas& a) {
     if (a.has_normal) {
         const std::string nf = rd.string(rd.object(m, "normal", "normal"), "format", "normal.format");
         if (!parseNormalFormat(nf, a.normal_format)) rd.fail("normal.format", quotedWord(nf) + " is not oct16 or xyz8");
-        primary.normal_files = readFiles(rd, m, "normal", "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, primary.layers);
+        const bool normal_bc = compressed(rd, m["normal"], "normal", a);
+        if (normal_bc && a.normal_format != NormalFormat::Oct16) rd.fail("normal.format", "must be oct16 with compression bc");
+        primary.normal_files = readFiles(rd, m, "normal", "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1,
+                                         primary.layers, normal_bc ? &a.normal_blocks : nullptr);
     }
     a.has_albedo = m.contains("albedo");
-    if (a.has_albedo) primary.albedo_files = readFiles(rd, m, "albedo", "albedo", 1, primary.layers);
+    if (a.has_albedo) {
+        const bool albedo_bc = compressed(rd, rd.object(m, "albedo", "albedo"), "albedo", a);
+        primary.albedo_files = readFiles(rd, m, "albedo", "albedo", 1, primary.layers, albedo_bc ? &a.albedo_blocks : nullptr);
+    }
 }
 
 bool sameFiles(const std::vector<MapFile>& x, const std::vector<MapFile>& y) {
@@ -259,8 +299,10 @@ void readAxisBakes(const Reader& rd, const json& m, Atlas& a) {
         if (a.has_normal != b.contains("normal") || a.has_albedo != b.contains("albedo"))
             rd.fail(at, "must hold the maps the atlas lists (normal and albedo as the top level)");
         if (a.has_normal)
-            ax.normal_files = readFiles(rd, b, "normal", at + ".normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1, ax.layers);
-        if (a.has_albedo) ax.albedo_files = readFiles(rd, b, "albedo", at + ".albedo", 1, ax.layers);
+            ax.normal_files = readFiles(rd, b, "normal", at + ".normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1,
+                                        ax.layers, a.normal_blocks ? &a.normal_blocks : nullptr);
+        if (a.has_albedo)
+            ax.albedo_files = readFiles(rd, b, "albedo", at + ".albedo", 1, ax.layers, a.albedo_blocks ? &a.albedo_blocks : nullptr);
         bakes.push_back(ax);
     }
     const AtlasAxis& p = bakes.front();

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "libbake/gpu_bytes.h"
+#include "libbake/ktx2.h"
 #include "libbake/atlas.h"
 #include "libbake/bake_options.h"
 #include "libbake/error.h"
@@ -107,12 +108,19 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
                   {"files", files.value("depth", json::array())}};
     if (r.has_normals) {
         m["maps"].push_back("normal");
-        json n = {{"format", normalFormatName(s.normal_format)},
+        json n = {{"format", normalFormatName(s.textures == TextureEncoding::Bc ? NormalFormat::Oct16 : s.normal_format)},
                   {"space",
                    "world axes of the source asset (x, y, z), unit length; entry normals face -w's "
                    "origin side, exit normals face +w"},
                   {"files", files.value("normal", json::array())}};
-        if (s.normal_format == NormalFormat::Oct16) {
+        if (s.textures == TextureEncoding::Bc) {
+            n["encoding"] =
+                "KTX2 BC5_UNORM_BLOCK 2D array, array layer l = layer l, Zstandard-supercompressed; e = (R, G) * 2 "
+                "- 1, octahedral map as oct16; levels 1 on: the mip levels (each the renormalised mean of the 2 x 2 "
+                "texels below); texels without a boundary in their layer hold anything";
+            n["channels"] = "R, G of array layer l: layer l";
+            n["compression"] = "bc";
+        } else if (s.normal_format == NormalFormat::Oct16) {
             n["encoding"] =
                 "16-bit PNG; per layer two channels e = value / 65535 * 2 - 1, octahedral map "
                 "(n = (e.x, e.y, 1 - |e.x| - |e.y|); where n.z < 0: n.xy = (1 - |n.yx|) * sign(n.xy); "
@@ -134,6 +142,14 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
                         "A linear base-colour alpha"},
                        {"channels", "R, G, B, A of the one layer listed in `layers`"},
                        {"files", files.value("albedo", json::array())}};
+        if (s.textures == TextureEncoding::Bc) {
+            m["albedo"]["encoding"] =
+                "KTX2 2D array (the file's `format`: BC1_RGBA_SRGB_BLOCK where every boundary's alpha is 1, else "
+                "BC3_SRGB_BLOCK), array layer l = layer l, Zstandard-supercompressed; RGB sRGB-encoded base "
+                "colour, A linear alpha; texels without a boundary in their layer hold anything";
+            m["albedo"]["channels"] = "R, G, B, A of array layer l: layer l";
+            m["albedo"]["compression"] = "bc";
+        }
     } else {
         m["maps_dropped"]["albedo"] = s.albedo
                                           ? "the asset has no colour (no texture, vertex colour or factor)"
@@ -234,7 +250,8 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     const int res = r.stack().resolution;
     json m;
     m["format"] = kManifestFormat;
-    m["version"] = kManifestVersion;
+    // Version 4 only where it is needed (block maps): a PNG atlas stays readable by version-3 readers.
+    m["version"] = s.textures == TextureEncoding::Bc ? kManifestVersion : 3;
     m["generator"] = std::string("impostor ") + version();
     if (!s.reproducible) m["created"] = isoNow();
     m["source"] = {{"file", std::filesystem::path(src.path).filename().string()},
@@ -299,8 +316,19 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     }
     std::vector<int> axis_layers;
     for (const AxisBake& ab : r.axes) axis_layers.push_back(ab.frames.empty() ? 0 : ab.frames.front().layers);
+    // Block maps: the formats the files name (every axis's albedo BC3 where any is).
+    uint32_t normal_blocks = 0, albedo_blocks = 0;
+    for (const auto& b : m["axis_bakes"]) {
+        auto format = [&](const char* map) {
+            if (!b.contains(map) || !b[map].contains("files") || b[map]["files"].empty()) return std::string();
+            return b[map]["files"][0].value("format", std::string());
+        };
+        if (format("normal") == "BC5_UNORM_BLOCK") normal_blocks = uint32_t(VkFormat::BC5_UNORM_BLOCK);
+        if (format("albedo") == "BC3_SRGB_BLOCK") albedo_blocks = uint32_t(VkFormat::BC3_SRGB_BLOCK);
+        else if (format("albedo") == "BC1_RGBA_SRGB_BLOCK" && !albedo_blocks) albedo_blocks = uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK);
+    }
     const GpuBytes gpu = gpuBytes(layout.width(), layout.height(), res, int(r.frameCount()), axis_layers,
-                                  s.depth_format, r.has_normals, r.has_albedo);
+                                  s.depth_format, r.has_normals, r.has_albedo, normal_blocks, albedo_blocks);
     m["bytes"] = {{"texture", texture},
                   {"files", on_disk},
                   {"gpu", gpu.total()},
@@ -386,7 +414,7 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     std::vector<int> layers;
     for (const AtlasAxis& ax : a.bakes) layers.push_back(ax.layers);
     const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
-                                a.has_albedo);
+                                a.has_albedo, a.normal_blocks, a.albedo_blocks);
     const nlohmann::json& by = sub(a.document, "bytes");
     auto mib = [](uint64_t b) {
         char t[32];

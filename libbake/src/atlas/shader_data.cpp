@@ -206,7 +206,7 @@ ShaderData computeShaderData(const Atlas& a, const LayerStack& joined, const glm
     ShaderData d;
     tbb::parallel_invoke([&] { d.smooth_mask = smoothMaskTexture(joined); },
                          [&] { d.bounds = boundsTexture(a, joined, layers, base); },
-                         [&] { d.normal_mips = normalMipTexture(joined); },
+                         [&] { if (!a.normal_blocks) d.normal_mips = normalMipTexture(joined); },  // BC5 normals hold their own
                          [&] { d.pyramids = pyramidTextures(a, joined, layers, base, storedReach(int(a.bakes.size()))); });
     return d;
 }
@@ -341,7 +341,7 @@ std::optional<ShaderData> readShaderData(const Atlas& a) {
     d.bounds = std::move(*bounds);
     d.smooth_mask = std::move(*mask);
     d.pyramids.pyramid = std::move(*pyramid);
-    if (a.has_normal && (a.width > 1 || a.height > 1)) {
+    if (a.has_normal && !a.normal_blocks && (a.width > 1 || a.height > 1)) {
         want.vk_format = uint32_t(VkFormat::A2B10G10R10_UNORM_PACK32);
         want.width = std::max(1, a.width >> 1), want.height = std::max(1, a.height >> 1), want.layers = joined;
         auto n = readStored(a, block, kNormalMipsFile, want, normalMipCount(a.width, a.height));
@@ -375,7 +375,7 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
     const LayerStack joined = decoded.empty() ? joinAxes(a, layers, base) : joinStacks(std::move(decoded), layers, base);
     nlohmann::json m = a.document;
     m["shader_data"] = writeShaderData(fs::path(dir), computeShaderData(a, joined, layers, base));
-    m["version"] = kManifestVersion;
+    m["version"] = std::max(3, a.version);  // shader data is version 3's; block maps keep their 4
     if (m.contains("bytes") && m["bytes"].contains("files") && m["bytes"]["files"].is_number_unsigned())
         for (const auto& [key, e] : m["shader_data"].items())
             if (e.is_object()) m["bytes"]["files"] = m["bytes"]["files"].get<uint64_t>() + e["file_bytes"].get<uint64_t>();

@@ -132,6 +132,12 @@ std::vector<BakeOption> makeTable() {
                 normalFormatNames()),
         [](BakeJob& j, const OptionValue& v) { parseNormalFormat(v.text, j.settings.normal_format); },
         [](const BakeJob& j) { return json(normalFormatName(j.settings.normal_format)); });
+    add(choices(row("textures", OptionKind::Choice, "T",
+                    "Normal and albedo maps: png (lossless images) or bc (KTX2 arrays a GPU holds as they are: BC5 "
+                    "octahedral normals with mips, BC1/BC3 albedo; normals are oct16 then)"),
+                textureEncodingNames()),
+        [](BakeJob& j, const OptionValue& v) { parseTextureEncoding(v.text, j.settings.textures); },
+        [](const BakeJob& j) { return json(textureEncodingNames()[size_t(j.settings.textures)]); });
     add(ranged(row("shell-thickness", OptionKind::Real, "T",
                    "Thickness in texels given to open surfaces and paper-thin parts (above 0)"),
                0, 64),

@@ -28,6 +28,7 @@
     X(glClearBufferfv) \
     X(glClearTexImage) \
     X(glCompileShader) \
+    X(glCompressedTexSubImage3D) \
     X(glCreateProgram) \
     X(glCreateShader) \
     X(glDeleteBuffers) \
@@ -123,6 +124,7 @@ std::string loadGlFunctions(void* (*getProc)(const char*));
 #define glClearBufferfv impostor_glClearBufferfv
 #define glClearTexImage impostor_glClearTexImage
 #define glCompileShader impostor_glCompileShader
+#define glCompressedTexSubImage3D impostor_glCompressedTexSubImage3D
 #define glCreateProgram impostor_glCreateProgram
 #define glCreateShader impostor_glCreateShader
 #define glDeleteBuffers impostor_glDeleteBuffers

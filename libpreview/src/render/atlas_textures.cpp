@@ -93,4 +93,22 @@ int uploadNormals(GLuint& tex, const libbake::LayerStack& st, const libbake::Ktx
     return levels;
 }
 
+int uploadBlockArray(GLuint& tex, GLenum internal, int layers, const std::vector<libbake::Ktx2Image>& axes,
+                     const glm::ivec3& base) {
+    const libbake::Ktx2Image& first = axes.at(0);
+    const int levels = int(first.levels.size());
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, levels, internal, first.width, first.height, layers);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    for (size_t k = 0; k < axes.size() && k < 3; ++k)
+        for (int l = 0; l < levels; ++l) {
+            const libbake::Ktx2Image& img = axes[k];
+            glCompressedTexSubImage3D(GL_TEXTURE_2D_ARRAY, l, 0, 0, base[int(k)], img.levelWidth(l), img.levelHeight(l),
+                                      std::max(1, img.layers), internal, GLsizei(img.levelBytes(l)), img.levels[size_t(l)].data());
+        }
+    return levels;
+}
+
 }  // namespace libpreview

@@ -21,5 +21,10 @@ void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, co
 void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::Ktx2Image& mask);
 // Normals: level 0 as baked, then the mip levels (libbake::normalMipTexture); returns the number of levels.
 int uploadNormals(GLuint& tex, const libbake::LayerStack& st, const libbake::Ktx2Image& mips);
+// Block maps (--textures bc): a 2D array of `layers` slices in `internal` (a compressed format) with every
+// axis's levels at its base layer (axes[k] from base[k]); the slices between axes stay undefined (never read).
+// Returns the number of levels.
+int uploadBlockArray(GLuint& tex, GLenum internal, int layers, const std::vector<libbake::Ktx2Image>& axes,
+                     const glm::ivec3& base);
 
 }  // namespace libpreview

@@ -1,0 +1,230 @@
+// Block compression through libsquish (libbake/block_compression.h).
+#include "libbake/block_compression.h"
+
+#include <squish.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <cstring>
+
+#include "libbake/encoding.h"
+#include "libbake/error.h"
+#include "libbake/layer_filters.h"
+
+namespace libbake {
+
+namespace {
+
+int squishFlags(uint32_t vk_format) {
+    switch (VkFormat(vk_format)) {
+        case VkFormat::BC1_RGBA_SRGB_BLOCK: return squish::kDxt1 | squish::kColourClusterFit;
+        case VkFormat::BC3_SRGB_BLOCK: return squish::kDxt5 | squish::kColourClusterFit;
+        case VkFormat::BC4_UNORM_BLOCK: return squish::kBc4;
+        case VkFormat::BC5_UNORM_BLOCK: return squish::kBc5;
+        default: break;
+    }
+    throw Error(ErrorCode::Internal, "", "block compression: vkFormat " + std::to_string(vk_format) + " is not a BC format");
+}
+
+// One BC4 block (RGTC1, Data Format 1.3 section 21.1) into 16 values, x fastest. libsquish 1.15 encodes BC4
+// and BC5 but its Decompress reads every block as colour. A GPU interpolates in floats; this rounds to the
+// nearest 8-bit value (at most half a unit off).
+void decodeBc4(const uint8_t* b, uint8_t* out, int stride) {
+    const int r0 = b[0], r1 = b[1];
+    int pal[8] = {r0, r1, 0, 0, 0, 0, 0, 255};
+    if (r0 > r1)
+        for (int i = 1; i < 7; ++i) pal[i + 1] = ((7 - i) * r0 + i * r1 + 3) / 7;
+    else
+        for (int i = 1; i < 5; ++i) pal[i + 1] = ((5 - i) * r0 + i * r1 + 2) / 5;
+    uint64_t bits = 0;
+    for (int i = 0; i < 6; ++i) bits |= uint64_t(b[2 + i]) << (8 * i);
+    for (int t = 0; t < 16; ++t) out[t * stride] = uint8_t(pal[(bits >> (3 * t)) & 7]);
+}
+
+}  // namespace
+
+uint64_t blockBytes(int w, int h, uint32_t vk_format) {
+    return uint64_t((w + 3) / 4) * uint64_t((h + 3) / 4) * vkFormatTexelBytes(vk_format);
+}
+
+std::vector<uint8_t> compressBlocks(const uint8_t* rgba, int w, int h, uint32_t vk_format, const uint8_t* valid) {
+    const int flags = squishFlags(vk_format);
+    const int bx = (w + 3) / 4, by = (h + 3) / 4;
+    const size_t block = vkFormatTexelBytes(vk_format);
+    std::vector<uint8_t> out(size_t(bx) * size_t(by) * block, 0);
+    tbb::parallel_for(0, by, [&](int y0) {
+        uint8_t px[64];
+        for (int x0 = 0; x0 < bx; ++x0) {
+            int mask = 0;
+            std::memset(px, 0, sizeof px);
+            for (int j = 0; j < 4; ++j)
+                for (int i = 0; i < 4; ++i) {
+                    const int x = x0 * 4 + i, y = y0 * 4 + j;
+                    if (x >= w || y >= h) continue;
+                    const size_t t = size_t(y) * size_t(w) + size_t(x);
+                    if (valid && !valid[t]) continue;
+                    std::memcpy(px + 4 * (j * 4 + i), rgba + 4 * t, 4);
+                    mask |= 1 << (j * 4 + i);
+                }
+            if (mask) squish::CompressMasked(px, mask, out.data() + (size_t(y0) * size_t(bx) + size_t(x0)) * block, flags);
+        }
+    });
+    return out;
+}
+
+std::vector<uint8_t> decompressBlocks(const uint8_t* blocks, int w, int h, uint32_t vk_format) {
+    const int flags = squishFlags(vk_format);
+    const int bx = (w + 3) / 4, by = (h + 3) / 4;
+    const size_t block = vkFormatTexelBytes(vk_format);
+    std::vector<uint8_t> out(size_t(w) * size_t(h) * 4, 0);
+    tbb::parallel_for(0, by, [&](int y0) {
+        uint8_t px[64];
+        for (int x0 = 0; x0 < bx; ++x0) {
+            const uint8_t* b = blocks + (size_t(y0) * size_t(bx) + size_t(x0)) * block;
+            if (flags & (squish::kBc4 | squish::kBc5)) {
+                for (int t = 0; t < 16; ++t) px[4 * t + 1] = px[4 * t + 2] = 0, px[4 * t + 3] = 255;
+                decodeBc4(b, px, 4);
+                if (flags & squish::kBc5) decodeBc4(b + 8, px + 1, 4);
+            } else {
+                squish::Decompress(px, b, flags);
+            }
+            for (int j = 0; j < 4; ++j)
+                for (int i = 0; i < 4; ++i) {
+                    const int x = x0 * 4 + i, y = y0 * 4 + j;
+                    if (x >= w || y >= h) continue;
+                    uint8_t* t = out.data() + 4 * (size_t(y) * size_t(w) + size_t(x));
+                    std::memcpy(t, px + 4 * (j * 4 + i), 4);
+                }
+        }
+    });
+    return out;
+}
+
+namespace {
+
+uint8_t unorm8(float v) {
+    return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
+
+// Layer l's boundaries: texels whose depth is below the sentinel.
+std::vector<uint8_t> boundaries(const LayerStack& st, int l) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    std::vector<uint8_t> valid(plane);
+    for (size_t i = 0; i < plane; ++i) valid[i] = st.depth[size_t(l) * plane + i] < 1.0f;
+    return valid;
+}
+
+void put(Ktx2Image& img, size_t level, const std::vector<uint8_t>& blocks) {
+    img.levels[level].insert(img.levels[level].end(), blocks.begin(), blocks.end());
+}
+
+void checkBlocks(const Ktx2Image& img, const LayerStack& st, VkFormat want, const std::string& name) {
+    const bool format_ok = want == VkFormat::BC5_UNORM_BLOCK
+                               ? img.vk_format == uint32_t(want)
+                               : img.vk_format == uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK) || img.vk_format == uint32_t(VkFormat::BC3_SRGB_BLOCK);
+    if (!format_ok || img.width != st.width || img.height != st.height || img.depth != 0 ||
+        std::max(1, img.layers) != st.layers || img.levels.empty())
+        throw Error(ErrorCode::BadAtlas, name,
+                    std::string("is a ") + (vkFormatName(img.vk_format) ? vkFormatName(img.vk_format) : "?") + " texture of " +
+                        std::to_string(img.width) + " x " + std::to_string(img.height) + " x " +
+                        std::to_string(img.layers) + " layers; the manifest says " +
+                        (want == VkFormat::BC5_UNORM_BLOCK ? "BC5_UNORM_BLOCK" : "BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK") +
+                        " of " + std::to_string(st.width) + " x " + std::to_string(st.height) + " x " +
+                        std::to_string(st.layers));
+}
+
+}  // namespace
+
+Ktx2Image normalBlocks(const LayerStack& st) {
+    Ktx2Image img;
+    img.vk_format = uint32_t(VkFormat::BC5_UNORM_BLOCK);
+    img.width = st.width, img.height = st.height, img.layers = st.layers;
+    const std::vector<std::vector<glm::vec3>> mips = normalMipLevels(st, kNormalMipLevels);
+    img.levels.resize(1 + mips.size());
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    // Even (entry) layers store n with z negated: an entry faces -w, and along z that is the octahedral map's
+    // singular direction (-z maps to all four corners, so a block of nearly equal normals spans the map).
+    auto oct = [](glm::vec3 n, uint8_t* px, int layer) {
+        if (layer % 2 == 0) n.z = -n.z;
+        const glm::vec2 e = octEncode(glm::normalize(n)) * 0.5f + 0.5f;
+        px[0] = unorm8(e.x), px[1] = unorm8(e.y), px[2] = 0, px[3] = 255;
+    };
+    std::vector<uint8_t> rgba(plane * 4), valid;
+    for (int l = 0; l < st.layers; ++l) {
+        valid = boundaries(st, l);
+        for (size_t i = 0; i < plane; ++i) {
+            const uint32_t packed = st.normal[size_t(l) * plane + i];
+            if (!packed) valid[i] = 0;
+            else oct(unpackNormalOct16(packed), &rgba[i * 4], l);
+        }
+        put(img, 0, compressBlocks(rgba.data(), st.width, st.height, img.vk_format, valid.data()));
+    }
+    for (size_t k = 0; k < mips.size(); ++k) {
+        const int w = img.levelWidth(int(k) + 1), h = img.levelHeight(int(k) + 1);
+        const size_t n = size_t(w) * size_t(h);
+        std::vector<uint8_t> px(n * 4), ok(n);
+        for (int l = 0; l < st.layers; ++l) {
+            for (size_t i = 0; i < n; ++i) {
+                const glm::vec3 v = mips[k][size_t(l) * n + i];
+                ok[i] = glm::dot(v, v) > 1e-12f;
+                if (ok[i]) oct(v, &px[i * 4], l);
+            }
+            put(img, k + 1, compressBlocks(px.data(), w, h, img.vk_format, ok.data()));
+        }
+    }
+    return img;
+}
+
+Ktx2Image albedoBlocks(const LayerStack& st) {
+    Ktx2Image img;
+    img.width = st.width, img.height = st.height, img.layers = st.layers;
+    img.levels.resize(1);
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    bool opaque = true;
+    for (int l = 0; l < st.layers && opaque; ++l)
+        for (size_t i = 0; i < plane && opaque; ++i)
+            if (st.depth[size_t(l) * plane + i] < 1.0f && (st.albedo[size_t(l) * plane + i] >> 24) != 255) opaque = false;
+    img.vk_format = uint32_t(opaque ? VkFormat::BC1_RGBA_SRGB_BLOCK : VkFormat::BC3_SRGB_BLOCK);
+    for (int l = 0; l < st.layers; ++l) {
+        const std::vector<uint8_t> valid = boundaries(st, l);
+        put(img, 0, compressBlocks(reinterpret_cast<const uint8_t*>(st.albedo.data() + size_t(l) * plane), st.width,
+                                   st.height, img.vk_format, valid.data()));
+    }
+    return img;
+}
+
+void decodeNormalBlocks(const Ktx2Image& img, LayerStack& st, const std::string& name) {
+    checkBlocks(img, st, VkFormat::BC5_UNORM_BLOCK, name);
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    const uint64_t layer_bytes = blockBytes(st.width, st.height, img.vk_format);
+    st.normal.assign(plane * size_t(st.layers), 0u);
+    tbb::parallel_for(0, st.layers, [&](int l) {
+        const std::vector<uint8_t> px =
+            decompressBlocks(img.levels[0].data() + layer_bytes * uint64_t(l), st.width, st.height, img.vk_format);
+        for (size_t i = 0; i < plane; ++i)
+            if (st.depth[size_t(l) * plane + i] < 1.0f) {
+                const glm::vec2 e(px[i * 4] / 255.0f, px[i * 4 + 1] / 255.0f);
+                glm::vec3 n = octDecode(e * 2.0f - 1.0f);
+                if (l % 2 == 0) n.z = -n.z;  // entry layers: z negated (normalBlocks)
+                st.normal[size_t(l) * plane + i] = packNormalOct16(n);
+            }
+    });
+}
+
+void decodeAlbedoBlocks(const Ktx2Image& img, LayerStack& st, const std::string& name) {
+    checkBlocks(img, st, VkFormat::BC1_RGBA_SRGB_BLOCK, name);
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    const uint64_t layer_bytes = blockBytes(st.width, st.height, img.vk_format);
+    st.albedo.assign(plane * size_t(st.layers), 0u);
+    tbb::parallel_for(0, st.layers, [&](int l) {
+        const std::vector<uint8_t> px =
+            decompressBlocks(img.levels[0].data() + layer_bytes * uint64_t(l), st.width, st.height, img.vk_format);
+        for (size_t i = 0; i < plane; ++i)
+            if (st.depth[size_t(l) * plane + i] < 1.0f)
+                std::memcpy(&st.albedo[size_t(l) * plane + i], &px[i * 4], 4);
+    });
+}
+
+}  // namespace libbake
