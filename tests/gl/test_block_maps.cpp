@@ -88,17 +88,30 @@ TEST(BlockMaps, DrawnWithinTheirBoundsOfThePngAtlasOnManMadeShapes) {
 }
 
 TEST(BlockMaps, HalfTransparentAlbedoIsBc3AndKeepsItsAlpha) {
+    // Only the -x face is half transparent: the x axis's bake sees it, the y and z axes' do not, and all
+    // three share one texture, so one format (a bake once wrote BC1 for some axes and BC3 for others, and
+    // refused its own atlas).
     libtrace::Mesh m = analytic::colouredCube(glm::dvec3(0.0), 0.5, 2);
-    for (glm::vec4& c : m.colors) c.a = 0.5f;
+    for (size_t v = 0; v < m.colors.size() / 6; ++v) m.colors[v].a = 0.5f;
     const fs::path bc = bakeTo(m, TextureEncoding::Bc, "alpha-bc");
     const Atlas a = readAtlas(bc.string());
+    ASSERT_EQ(a.bakes.size(), 3u);
     EXPECT_EQ(a.albedo_blocks, uint32_t(VkFormat::BC3_SRGB_BLOCK));
-    const LayerStack st = readAtlasLayers(a);
-    size_t covered = 0, off = 0;
-    for (size_t i = 0; i < st.depth.size(); ++i)
-        if (st.depth[i] < 1.0f) ++covered, off += std::abs(st.albedoAt(i).a - 0.5f) > 1.0f / 255.0f;
+    size_t covered = 0, off = 0, half = 0;
+    for (size_t k = 0; k < a.bakes.size(); ++k) {
+        const LayerStack st = readAtlasLayers(a, k);
+        for (size_t i = 0; i < st.depth.size(); ++i)
+            if (st.depth[i] < 1.0f) {
+                const float al = st.albedoAt(i).a;
+                ++covered, half += al < 0.75f;
+                off += std::min(std::abs(al - 0.5f), std::abs(al - 1.0f)) > 1.0f / 255.0f;
+            }
+    }
     ASSERT_GT(covered, 1000u);
-    EXPECT_EQ(off, 0u) << "one alpha in a BC3 block is exact (its BC4 endpoints)";
+    EXPECT_GT(half, 100u);
+    // A block of one alpha decodes exactly (its BC4 endpoints); at the -x face's rim a block holds both, 0.5
+    // and 1, which are its endpoints: exact too.
+    EXPECT_EQ(off, 0u);
     // Drawn: the preview uploads BC3 and verify runs.
     const WorstCase w = verifyAt(bc, m);
     const fs::path png = bakeTo(m, TextureEncoding::Png, "alpha-png");

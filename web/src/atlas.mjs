@@ -55,8 +55,20 @@ export async function loadAtlas(read, name = 'atlas') {
   const slices = Math.ceil(total / 4);
   const depth = new Uint16Array(plane * 4 * slices).fill(65535);
   const hasNormal = !!m.normal, hasAlbedo = !!m.albedo, oct = hasNormal && m.normal.format === 'oct16';
-  const normal = hasNormal ? new Uint32Array(plane * total) : null;
-  const albedo = hasAlbedo ? new Uint8Array(plane * total * 4) : null;
+  // Block maps (manifest version 4, impostor bake --textures bc): one KTX2 array per map and axis, uploaded
+  // as the files hold them (BC5 normals with their mips, BC1/BC3 albedo).
+  const normalBc = hasNormal && m.normal.compression === 'bc', albedoBc = hasAlbedo && m.albedo.compression === 'bc';
+  for (const [map, on] of [['normal', m.normal?.compression], ['albedo', m.albedo?.compression]])
+    if (on !== undefined && on !== 'bc') throw new AtlasError(`${name}: ${map}.compression ${on} is not one this port reads (bc)`);
+  const normal = hasNormal && !normalBc ? new Uint32Array(plane * total) : null;
+  const albedo = hasAlbedo && !albedoBc ? new Uint8Array(plane * total * 4) : null;
+  const normalBlocks = normalBc ? [] : null, albedoBlocks = albedoBc ? [] : null;
+  const blocks = async (fl, k, list, formats, map) => {
+    const t = await parseKtx2(await read(fl.file), fl.file);
+    if (!formats.includes(t.vkFormat) || t.width !== W || t.height !== H || t.layers !== axisLayers[k])
+      throw new AtlasError(`${fl.file}: vkFormat ${t.vkFormat}, ${t.width} x ${t.height} x ${t.layers} layers; the manifest's ${map} needs ${formats.join(' or ')} of ${W} x ${H} x ${axisLayers[k]}`);
+    list[k] = t;
+  };
   const image = async (file) => {
     const img = await decodePng(await read(file), file);
     if (img.width !== W || img.height !== H) throw new AtlasError(`${file}: ${img.width} x ${img.height}, the manifest says ${W} x ${H}`);
@@ -72,7 +84,9 @@ export async function loadAtlas(read, name = 'atlas') {
         for (let i = 0; i < plane; ++i) depth[(s * plane + i) * 4 + ch] = img.data[i * img.channels + c] * scale;
       });
     }),
-    ...(hasNormal ? b.normal.files : []).map(async (fl) => {
+    ...(normalBc ? b.normal.files.map((fl) => blocks(fl, k, normalBlocks, [141], 'normal')) : []),
+    ...(albedoBc ? b.albedo.files.map((fl) => blocks(fl, k, albedoBlocks, [134, 138], 'albedo')) : []),
+    ...(hasNormal && !normalBc ? b.normal.files : []).map(async (fl) => {
       const img = await image(fl.file);
       fl.layers.forEach((l, j) => {
         if (l === null) return;
@@ -93,7 +107,7 @@ export async function loadAtlas(read, name = 'atlas') {
         }
       });
     }),
-    ...(hasAlbedo ? b.albedo.files : []).map(async (fl) => {
+    ...(hasAlbedo && !albedoBc ? b.albedo.files : []).map(async (fl) => {
       const img = await image(fl.file);
       if (fl.layers[0] === null) return;
       albedo.set(img.data.subarray(0, plane * 4), (axisBase[k] + fl.layers[0]) * plane * 4);
@@ -103,7 +117,8 @@ export async function loadAtlas(read, name = 'atlas') {
   await Promise.all(Object.entries(m.shader_data).filter(([, e]) => e && e.file).map(async ([key, e]) => {
     sd[key] = await parseKtx2(await read(e.file), e.file);
   }));
-  return { manifest: m, width: W, height: H, layers: total, slices, axisLayers, axisBase, bakes, depth, normal, albedo, shader: sd };
+  return { manifest: m, width: W, height: H, layers: total, slices, axisLayers, axisBase, bakes, depth, normal, albedo,
+    normalBlocks, albedoBlocks, hasNormal, hasAlbedo, shader: sd };
 }
 
 // The clip's frame at time t (seconds, wrapping around the period), as impostor preview --time picks it.

@@ -140,7 +140,7 @@ export class ImpostorRenderer {
   // The #defines of the mode's variant (ahead of the shaders' text, after #version).
   defines() {
     return { IMPOSTOR_MODE: this.mode, IMPOSTOR_SHADOWS: 0, IMPOSTOR_SMOOTH: this.smooth ? 1 : 0, IMPOSTOR_AXES: this.axes,
-      IMPOSTOR_MARCH: 1, IMPOSTOR_FAR: 0 };
+      IMPOSTOR_MARCH: 1, IMPOSTOR_FAR: 0, IMPOSTOR_NORMAL_OCT: this.atlas.normalBlocks ? 1 : 0 };
   }
 
   // The shading mode's program (the textures stay). Error where the stored pyramid does not fit its filter.
@@ -207,6 +207,24 @@ export class ImpostorRenderer {
     this.tex = {};
     this.tex.depth = this.texture(A, this.ext.RGBA16, gl.RGBA, gl.UNSIGNED_SHORT,
       { width: a.width, height: a.height, layers: a.slices, levels: [bytesOf(a.depth)] }, { clamp: true });
+    // Block maps: a compressed array of every axis's layers at its base, each level as the file holds it.
+    const blockArray = (list, format, what) => {
+      const ext = what === 'normal' ? gl.getExtension('EXT_texture_compression_rgtc') : gl.getExtension('WEBGL_compressed_texture_s3tc_srgb');
+      if (!ext) throw new PortError(`${what === 'normal' ? 'EXT_texture_compression_rgtc' : 'WEBGL_compressed_texture_s3tc_srgb'} is missing (${gl.getParameter(gl.RENDERER)}): the atlas's ${what} map is block-compressed (bake with --textures png)`);
+      const t = gl.createTexture(), levels = list[0].levels.length;
+      gl.bindTexture(A, t);
+      gl.texStorage3D(A, levels, format, a.width, a.height, a.layers);
+      list.forEach((img, k) => img.levels.forEach((bytes, l) =>
+        gl.compressedTexSubImage3D(A, l, 0, 0, a.axisBase[k], Math.max(1, img.width >> l), Math.max(1, img.height >> l), img.layers, format, bytes)));
+      gl.texParameteri(A, gl.TEXTURE_MIN_FILTER, levels > 1 ? gl.NEAREST_MIPMAP_NEAREST : gl.NEAREST);
+      gl.texParameteri(A, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+      gl.texParameteri(A, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+      gl.texParameteri(A, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+      return t;
+    };
+    if (a.normalBlocks) this.tex.normal = blockArray(a.normalBlocks, 0x8DBD, 'normal');  // COMPRESSED_RED_GREEN_RGTC2
+    if (a.albedoBlocks)  // COMPRESSED_SRGB_ALPHA_S3TC_DXT1 / DXT5
+      this.tex.albedo = blockArray(a.albedoBlocks, a.albedoBlocks[0].vkFormat === 138 ? 0x8C4F : 0x8C4D, 'albedo');
     if (a.normal) {
       expect(sd.normal_mips, VK.A2B10G10R10_UNORM_PACK32, 'normal_mips');
       const levels = 1 + sd.normal_mips.levels.length;
@@ -289,8 +307,8 @@ export class ImpostorRenderer {
     F[312 / 4] = frames.gutter || 0;
     I[316 / 4] = frames.grid ? frames.grid[0] : 1;
     I[320 / 4] = a.bakes[0].layers.count;
-    I[324 / 4] = a.normal ? 1 : 0;
-    I[328 / 4] = a.albedo ? 1 : 0;
+    I[324 / 4] = a.hasNormal ? 1 : 0;
+    I[328 / 4] = a.hasAlbedo ? 1 : 0;
     I[332 / 4] = a.shader.pyramid.levels.length - 1;
     const list = frames.list || [];
     I[336 / 4] = list.length === (frames.count || 1) && list.every((fr) => fr.bounds) ? 1 : 0;

@@ -59,3 +59,37 @@ for (const [name, input, args] of [['duck', path.join(root, 'examples', 'duck', 
     }
   });
 }
+
+// Block maps (--textures bc): BC5 normals with their mips and BC1 albedo, per axis. Per vkFormat: the
+// colour model (BC1A 128, BC5 132), bytes per 4 x 4 block, and the samples [bitOffset, bits, channel,
+// sampleUpper] (one per 64-bit half, the whole range).
+const BLOCKS = {
+  134: { model: 128, transfer: 2, bytes: 8, samples: [[0, 64, 1, 0xFFFFFFFF]] },                      // BC1_RGBA_SRGB
+  141: { model: 132, transfer: 1, bytes: 16, samples: [[0, 64, 0, 0xFFFFFFFF], [64, 64, 1, 0xFFFFFFFF]] },  // BC5_UNORM
+};
+test('ktx-parse reads the block-compressed normal and albedo arrays as the manifest names them', async () => {
+  const atlas = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'ktx-bc', '--resolution', '96', '--textures', 'bc');
+  const m = JSON.parse(fs.readFileSync(path.join(atlas, 'manifest.json'), 'utf8'));
+  assert.equal(m.version, 4);
+  assert.equal(m.shader_data.normal_mips, undefined, 'BC5 normals hold their own mips');
+  for (const b of m.axis_bakes)
+    for (const map of ['normal', 'albedo']) {
+      const [e] = b[map].files;
+      const c = read(new Uint8Array(fs.readFileSync(path.join(atlas, e.file))));
+      const f = BLOCKS[c.vkFormat];
+      assert.ok(f, `${e.file}: vkFormat ${c.vkFormat}`);
+      assert.equal(e.format, c.vkFormat === 141 ? 'BC5_UNORM_BLOCK' : 'BC1_RGBA_SRGB_BLOCK');
+      assert.equal(c.typeSize, 1);
+      assert.deepEqual([c.pixelWidth, c.pixelHeight, c.pixelDepth, c.layerCount], [m.atlas.width, m.atlas.height, 0, b.layers.count]);
+      assert.equal(c.levels.length, map === 'normal' ? 7 : 1, e.file);
+      const d = c.dataFormatDescriptor[0];
+      assert.deepEqual([d.colorModel, d.colorPrimaries, d.transferFunction, d.flags], [f.model, 1, f.transfer, 0], e.file);
+      assert.deepEqual(d.texelBlockDimension, [3, 3, 0, 0], e.file);
+      assert.equal(d.bytesPlane[0], f.bytes, e.file);
+      assert.deepEqual(d.samples.map((s) => [s.bitOffset, s.bitLength + 1, s.channelType, s.sampleUpper >>> 0]), f.samples, e.file);
+      c.levels.forEach((l, k) => {
+        const w = Math.max(1, c.pixelWidth >> k), h = Math.max(1, c.pixelHeight >> k);
+        assert.equal(l.uncompressedByteLength, Math.ceil(w / 4) * Math.ceil(h / 4) * c.layerCount * f.bytes, `${e.file} level ${k}`);
+      });
+    }
+});

@@ -31,9 +31,12 @@ uint64_t blockBytes(int w, int h, uint32_t vk_format);
 // - normals: BC5, R and G the octahedral coordinates (e + 1) / 2 of the unit normal (with z negated on even
 //   layers, the entries: they face -w, and -z is the map's singular direction), levels 0 and the mip
 //   levels normalMipLevels gives (each the renormalised mean of the 2 x 2 texels below, within its layer);
-// - albedo: BC1 with punch-through alpha where every boundary's alpha is 1 (opaque assets), else BC3; sRGB.
+// - albedo: BC1 with punch-through alpha where every boundary's alpha is 1 (opaque assets), else BC3 (the
+//   caller decides over every axis: a renderer holds all axes' layers in one texture of one format); sRGB.
 Ktx2Image normalBlocks(const LayerStack& st);
-Ktx2Image albedoBlocks(const LayerStack& st);
+Ktx2Image albedoBlocks(const LayerStack& st, bool opaque);
+// Whether every boundary of the stacks has albedo alpha 1.
+bool opaqueAlbedo(const std::vector<LayerStack>& stacks);
 
 // Level 0 of such a texture decoded into the stack's normals (packNormalOct16) or albedo (packed RGBA8),
 // where its depth (already decoded) holds a boundary; elsewhere 0 (no surface). `st.normal` / `st.albedo`

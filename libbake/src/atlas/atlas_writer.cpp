@@ -143,11 +143,10 @@ nlohmann::json writeMapFiles(const fs::path& tmp, const std::string& map, const 
     return files;
 }
 
-// Whether every boundary of the stacks has albedo alpha 1 (--textures bc stores such albedo as BC1, else BC3).
-bool opaqueAlbedo(const std::vector<LayerStack>& frames) {
-    for (const LayerStack& st : frames)
-        for (size_t i = 0; i < st.albedo.size(); ++i)
-            if (st.depth[i] < 1.0f && (st.albedo[i] >> 24) != 255) return false;
+// Whether every axis's boundaries have albedo alpha 1 (--textures bc stores such albedo as BC1, else BC3).
+bool opaqueAlbedo(const BakeResult& r) {
+    for (const AxisBake& ab : r.axes)
+        if (!opaqueAlbedo(ab.frames)) return false;
     return true;
 }
 
@@ -172,7 +171,7 @@ uint64_t axisTextureBytes(int width, int height, int layer_count, const BakeResu
 // `depth`, `normal` and `albedo` file lists.
 nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>& frames, const AtlasLayout& layout,
                               const BakeResult& r, const BakeSettings& s, const std::string& tag,
-                              std::vector<LayerStack>& decoded) {
+                              std::vector<LayerStack>& decoded, bool opaque_albedo) {
     LayerStack tiled;
     if (frames.size() > 1) tiled = tileFrames(frames, layout);
     const LayerStack& st = frames.size() > 1 ? tiled : frames.front();
@@ -210,7 +209,7 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
         },
         [&] {
             if (r.has_albedo && bc) {
-                albedo_bc = albedoBlocks(st);
+                albedo_bc = albedoBlocks(st, opaque_albedo);
                 albedo = writeBlocks("albedo", albedo_bc);
             } else if (r.has_albedo) {
                 albedo = writeMapFiles(tmp, "albedo", tag, L, W, H, level,
@@ -247,12 +246,13 @@ nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const B
     const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     // Every axis alike; the files after the primary's carry their axis in their names.
-    nlohmann::json files = writeAxisFiles(tmp, r.primary().frames, layout, r, s, "", decoded);
+    const bool opaque = opaqueAlbedo(r);  // one albedo format for every axis
+    nlohmann::json files = writeAxisFiles(tmp, r.primary().frames, layout, r, s, "", decoded, opaque);
     files["axes"] = nlohmann::json::array({files});
     for (size_t k = 1; k < r.axes.size(); ++k)
         files["axes"].push_back(
             writeAxisFiles(tmp, r.axes[k].frames, layout, r, s, std::string(axisName(int(r.axes[k].axis))) + "_",
-                           decoded));
+                           decoded, opaque));
     nlohmann::json manifest = makeManifest(r, s, src, files, layout);
     std::ofstream mf(tmp / "manifest.json");
     mf << manifest.dump(2) << "\n";
@@ -268,7 +268,7 @@ uint64_t textureBytes(const BakeResult& r, const BakeSettings& s) {
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     uint64_t bytes = 0;
     for (const AxisBake& ab : r.axes)
-        bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s, opaqueAlbedo(ab.frames));
+        bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s, opaqueAlbedo(r));
     return bytes;
 }
 

@@ -177,15 +177,18 @@ Ktx2Image normalBlocks(const LayerStack& st) {
     return img;
 }
 
-Ktx2Image albedoBlocks(const LayerStack& st) {
+bool opaqueAlbedo(const std::vector<LayerStack>& stacks) {
+    for (const LayerStack& st : stacks)
+        for (size_t i = 0; i < st.albedo.size(); ++i)
+            if (st.depth[i] < 1.0f && (st.albedo[i] >> 24) != 255) return false;
+    return true;
+}
+
+Ktx2Image albedoBlocks(const LayerStack& st, bool opaque) {
     Ktx2Image img;
     img.width = st.width, img.height = st.height, img.layers = st.layers;
     img.levels.resize(1);
     const size_t plane = size_t(st.width) * size_t(st.height);
-    bool opaque = true;
-    for (int l = 0; l < st.layers && opaque; ++l)
-        for (size_t i = 0; i < plane && opaque; ++i)
-            if (st.depth[size_t(l) * plane + i] < 1.0f && (st.albedo[size_t(l) * plane + i] >> 24) != 255) opaque = false;
     img.vk_format = uint32_t(opaque ? VkFormat::BC1_RGBA_SRGB_BLOCK : VkFormat::BC3_SRGB_BLOCK);
     for (int l = 0; l < st.layers; ++l) {
         const std::vector<uint8_t> valid = boundaries(st, l);
