@@ -1,5 +1,6 @@
 // libFuzzer target: the atlas reader. The input is manifest.json of a real atlas folder (a small sphere
-// baked once at start-up); readAtlas, readAtlasLayers and readShaderData must answer every manifest with libbake::Error or
+// baked once at start-up, with its block maps beside its PNGs); readAtlas, readAtlasLayers, readBlockMap and
+// readShaderData must answer every manifest with libbake::Error or
 // an atlas, never a crash or an allocation the images do not back.
 #include <unistd.h>
 
@@ -27,6 +28,14 @@ const std::string& atlasDir() {
         src.path = "sphere";
         src.format = "generated";
         libbake::writeAtlas(d.string(), r, s, src);
+        // The same sphere's block maps (--textures bc) beside its PNGs, so a version-4 manifest (the seed
+        // manifest_bc.json) reaches the KTX2 arrays' reader and decoder.
+        const auto bc = d.string() + "-bc";
+        s.textures = libbake::TextureEncoding::Bc;
+        libbake::writeAtlas(bc, r, s, src);
+        for (const char* f : {"normal_layers.ktx2", "normal_x_layers.ktx2", "normal_y_layers.ktx2"})
+            if (std::filesystem::exists(bc + "/" + f)) std::filesystem::copy_file(bc + "/" + f, d / f);
+        std::filesystem::remove_all(bc);
         static std::string keep = d.string();
         std::atexit([] { std::error_code ec; std::filesystem::remove_all(keep, ec); });
         return d.string();
@@ -44,7 +53,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     try {
         const libbake::Atlas a = libbake::readAtlas(dir);
-        for (size_t k = 0; k < a.bakes.size(); ++k) libbake::readAtlasLayers(a, k);
+        for (size_t k = 0; k < a.bakes.size(); ++k) {
+            libbake::readAtlasLayers(a, k);
+            if (a.normal_blocks) libbake::readBlockMap(a, k, "normal");
+            if (a.albedo_blocks) libbake::readBlockMap(a, k, "albedo");
+        }
         libbake::readShaderData(a);  // the manifest's shader_data block against the stored KTX2 files
         libbake::describeAtlas(a);
         a.frameAt(0.5);

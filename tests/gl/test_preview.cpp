@@ -391,16 +391,22 @@ TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {
         const char* axes;
         DepthFormat depth;
         int frames;
+        TextureEncoding textures = TextureEncoding::Png;
     };
     const Case cases[] = {
         {"sphere, one axis", analytic::sphere(glm::dvec3(0.0), 0.8, 3), "z", DepthFormat::U16, 1},
         {"torus, three axes", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 48, 24), "3", DepthFormat::U16, 1},
         {"coloured cube, f32", analytic::colouredCube(glm::dvec3(0.0), 0.5, 4), "2", DepthFormat::F32, 1},
         {"sphere, 5 frames", analytic::sphere(glm::dvec3(0.0), 0.7, 3), "3", DepthFormat::U8, 5},
+        // Block maps (the GL's compressed level sizes): BC5 normals with mips and BC1 albedo, 3 axes; and
+        // one axis at a size that is no multiple of 4 (partial blocks), 3 frames.
+        {"coloured cube, bc", analytic::colouredCube(glm::dvec3(0.0), 0.5, 4), "3", DepthFormat::U16, 1, TextureEncoding::Bc},
+        {"coloured cube, bc, 3 frames", analytic::colouredCube(glm::dvec3(0.0), 0.5, 4), "1", DepthFormat::U16, 3, TextureEncoding::Bc},
     };
     for (const Case& c : cases) {
         BakeSettings s;
-        s.resolution = 40;
+        s.resolution = c.textures == TextureEncoding::Bc && c.frames > 1 ? 37 : 40;
+        s.textures = c.textures;
         s.depth_format = c.depth;
         ASSERT_TRUE(parseAxes(c.axes, s));
         const auto baked = std::make_unique<Baked>();

@@ -257,13 +257,15 @@ Ktx2Image readBlockMap(const Atlas& a, size_t k, const std::string& map) {
     const std::vector<MapFile>& files = normal ? a.bakes[k].normal_files : a.bakes[k].albedo_files;
     if (!format || files.size() != 1) throw Error(ErrorCode::Usage, a.dir, "has no block-compressed " + map + " map");
     const std::string path = (fs::path(a.dir) / files[0].file).string();
-    // What the manifest's size and layers allow: level 0 and, for normals, at most a third more in mips.
-    const uint64_t level0 = blockBytes(a.width, a.height, format) * uint64_t(a.bakes[k].layers);
-    Ktx2Image img = readKtx2(path, 16384, a.dir, level0 + (normal ? level0 / 3 + 64 * uint64_t(a.bakes[k].layers) : 0));
+    // What the manifest's size and layers allow: level 0 and, for normals, its mips, each in whole blocks.
+    const int levels = normal ? 1 + normalMipCount(a.width, a.height) : 1;
+    uint64_t expected = 0;
+    for (int l = 0; l < levels; ++l)
+        expected += blockBytes(std::max(1, a.width >> l), std::max(1, a.height >> l), format) * uint64_t(a.bakes[k].layers);
+    Ktx2Image img = readKtx2(path, 16384, a.dir, expected);
     if (img.vk_format != format)
         throw Error(ErrorCode::BadAtlas, path, std::string("is ") + (vkFormatName(img.vk_format) ? vkFormatName(img.vk_format) : "?") +
                                                ", the manifest says " + vkFormatName(format));
-    const int levels = normal ? 1 + normalMipCount(a.width, a.height) : 1;
     if (int(img.levels.size()) != levels)
         throw Error(ErrorCode::BadAtlas, path, "holds " + std::to_string(img.levels.size()) + " levels, not " + std::to_string(levels));
     return img;

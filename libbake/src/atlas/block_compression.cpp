@@ -198,35 +198,40 @@ Ktx2Image albedoBlocks(const LayerStack& st, bool opaque) {
     return img;
 }
 
-void decodeNormalBlocks(const Ktx2Image& img, LayerStack& st, const std::string& name) {
-    checkBlocks(img, st, VkFormat::BC5_UNORM_BLOCK, name);
+namespace {
+
+// Level 0 decoded layer by layer (in parallel) into `out` (plane x layers, zero-filled); `put(l, i, px)` stores
+// texel i of layer l from its decoded RGBA where that layer holds a boundary.
+template <class Put>
+void decodeLayers(const Ktx2Image& img, const LayerStack& st, std::vector<uint32_t>& out, const Put& put) {
     const size_t plane = size_t(st.width) * size_t(st.height);
     const uint64_t layer_bytes = blockBytes(st.width, st.height, img.vk_format);
-    st.normal.assign(plane * size_t(st.layers), 0u);
+    out.assign(plane * size_t(st.layers), 0u);
     tbb::parallel_for(0, st.layers, [&](int l) {
         const std::vector<uint8_t> px =
             decompressBlocks(img.levels[0].data() + layer_bytes * uint64_t(l), st.width, st.height, img.vk_format);
         for (size_t i = 0; i < plane; ++i)
-            if (st.depth[size_t(l) * plane + i] < 1.0f) {
-                const glm::vec2 e(px[i * 4] / 255.0f, px[i * 4 + 1] / 255.0f);
-                glm::vec3 n = octDecode(e * 2.0f - 1.0f);
-                if (l % 2 == 0) n.z = -n.z;  // entry layers: z negated (normalBlocks)
-                st.normal[size_t(l) * plane + i] = packNormalOct16(n);
-            }
+            if (st.depth[size_t(l) * plane + i] < 1.0f) out[size_t(l) * plane + i] = put(l, &px[i * 4]);
+    });
+}
+
+}  // namespace
+
+void decodeNormalBlocks(const Ktx2Image& img, LayerStack& st, const std::string& name) {
+    checkBlocks(img, st, VkFormat::BC5_UNORM_BLOCK, name);
+    decodeLayers(img, st, st.normal, [](int l, const uint8_t* px) {
+        glm::vec3 n = octDecode(glm::vec2(px[0] / 255.0f, px[1] / 255.0f) * 2.0f - 1.0f);
+        if (l % 2 == 0) n.z = -n.z;  // entry layers: z negated (normalBlocks)
+        return packNormalOct16(n);
     });
 }
 
 void decodeAlbedoBlocks(const Ktx2Image& img, LayerStack& st, const std::string& name) {
     checkBlocks(img, st, VkFormat::BC1_RGBA_SRGB_BLOCK, name);
-    const size_t plane = size_t(st.width) * size_t(st.height);
-    const uint64_t layer_bytes = blockBytes(st.width, st.height, img.vk_format);
-    st.albedo.assign(plane * size_t(st.layers), 0u);
-    tbb::parallel_for(0, st.layers, [&](int l) {
-        const std::vector<uint8_t> px =
-            decompressBlocks(img.levels[0].data() + layer_bytes * uint64_t(l), st.width, st.height, img.vk_format);
-        for (size_t i = 0; i < plane; ++i)
-            if (st.depth[size_t(l) * plane + i] < 1.0f)
-                std::memcpy(&st.albedo[size_t(l) * plane + i], &px[i * 4], 4);
+    decodeLayers(img, st, st.albedo, [](int, const uint8_t* px) {
+        uint32_t v;
+        std::memcpy(&v, px, 4);
+        return v;
     });
 }
 

@@ -345,7 +345,8 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
                    "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
                    "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, normals RGB10_A2 with 6 "
-                   "mip levels, albedo SRGB8_ALPHA8, every axis's layers from a multiple of 4; the smooth "
+                   "mip levels (block maps: BC5 with them), albedo SRGB8_ALPHA8 (block maps: BC1 or BC3), every "
+                   "axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
                    "frame's box and occluder ball)"}};
     m["axes_selection"] = axesSelectionJson(r.axes_choice);
@@ -398,8 +399,9 @@ void describeFrames(const Atlas& a, std::ostream& o) {
 
 void describeMaps(const Atlas& a, std::ostream& o) {
     o << "  maps: depth (" << depthFormatName(a.depth_format) << ")";
-    if (a.has_normal) o << " normal (" << normalFormatName(a.normal_format) << ")";
-    if (a.has_albedo) o << " albedo (srgb8)";
+    if (a.has_normal)
+        o << " normal (" << normalFormatName(a.normal_format) << (a.normal_blocks ? std::string(", ") + vkFormatName(a.normal_blocks) : "") << ")";
+    if (a.has_albedo) o << " albedo (" << (a.albedo_blocks ? vkFormatName(a.albedo_blocks) : "srgb8") << ")";
     o << "\n";
     const nlohmann::json& dropped = sub(a.document, "maps_dropped");
     for (const auto& [name, why] : dropped.items())

@@ -338,6 +338,13 @@ uint64_t ImpostorRenderer::gpuBytes() const {
             glGetTexLevelParameteriv(target, level, GL_TEXTURE_DEPTH, &d);
             glGetTexLevelParameteriv(target, level, GL_TEXTURE_INTERNAL_FORMAT, &format);
             uint64_t texel = 0;
+            if (format == GL_COMPRESSED_RG_RGTC2 || format == GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT ||
+                format == GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT) {  // block maps: the GL's own size of the level
+                GLint n = 0;
+                glGetTexLevelParameteriv(target, level, GL_TEXTURE_COMPRESSED_IMAGE_SIZE, &n);
+                total += uint64_t(n);
+                continue;
+            }
             switch (format) {
                 case GL_RGBA32F: texel = 16; break;
                 case GL_RGBA16:
