@@ -1,10 +1,12 @@
 // The trade in one table: resolution x axes x encodings x march (the default filter for the axes; series
-// "main"), and at 256^2 layer cap x filter (series "layers x filter"), on a few models: each bake's texture
+// "main"), the same resolutions and axes with block maps (--textures bc, the default march; series "bc"), and
+// at 256^2 layer cap x filter (series "layers x filter"), on a few models: each bake's texture, GPU
 // and file bytes and bake time, one 1024 x 768 frame's time, and verify's worst figures from the 28
 // default views at 256^2. CSV on standard output (one row per setting), with
-// two columns marking the Pareto frontier per model: no other setting of that model has both fewer (or
-// equal) bytes and a smaller (or equal) error, and likewise for frame time; "error" is 1 - the worst
-// IoU. bench/plot_sweep.sh turns the CSV into the README's plots.
+// three columns marking the Pareto frontier per model: no other setting of that model has both fewer (or
+// equal) bytes and a smaller (or equal) error, and likewise for frame time and for GPU bytes (bytes.gpu);
+// "error" is 1 - the worst IoU (block maps leave it as it is: they change normals and albedo, whose worst
+// figures are columns of their own). bench/plot_sweep.sh turns the CSV into the README's plots.
 // Usage: bench_sweep [mesh...] (default: the shipped duck, the generated thin parts and the shared
 // grass-trees-tall, where ../shared/models has it)
 #include <algorithm>
@@ -23,21 +25,22 @@
 namespace {
 
 struct Row {
-    std::string model, axes_list, depth, normal, march, filter, series = "main";
+    std::string model, axes_list, depth, normal, march, filter, series = "main", textures = "png";
     int layer_cap = 8;
     int resolution = 0, axes = 0, layers = 0;
-    uint64_t texture = 0, files = 0;
+    uint64_t texture = 0, files = 0, gpu = 0;
     double bake_s = 0, frame_ms = 0, iou = 0, p95 = 0, normal_deg = 0, albedo = 0;
-    bool pareto_bytes = false, pareto_time = false;
+    bool pareto_bytes = false, pareto_time = false, pareto_gpu = false;
 };
 
 void markPareto(std::vector<Row>& rows, size_t first) {
     for (size_t i = first; i < rows.size(); ++i) {
-        bool bytes = true, time = true;
+        bool bytes = true, time = true, gpu = true;
         for (size_t j = first; j < rows.size(); ++j) {
             if (i == j) continue;
             const double ei = 1.0 - rows[i].iou, ej = 1.0 - rows[j].iou;
             const bool better_err = ej < ei || (ej == ei && j < i);
+            if (rows[j].gpu <= rows[i].gpu && ej <= ei && (rows[j].gpu < rows[i].gpu || better_err)) gpu = false;
             if (rows[j].texture <= rows[i].texture && ej <= ei && (rows[j].texture < rows[i].texture || better_err))
                 bytes = false;
             if (rows[j].frame_ms <= rows[i].frame_ms && ej <= ei && (rows[j].frame_ms < rows[i].frame_ms || better_err))
@@ -45,6 +48,7 @@ void markPareto(std::vector<Row>& rows, size_t first) {
         }
         rows[i].pareto_bytes = bytes;
         rows[i].pareto_time = time;
+        rows[i].pareto_gpu = gpu;
     }
 }
 
@@ -93,6 +97,8 @@ void measure(const libbake::LoadedMesh& mesh, const std::string& name, const lib
         row.series = series;
         row.texture = m["bytes"]["texture"].get<uint64_t>();
         row.files = m["bytes"]["files"].get<uint64_t>();
+        row.gpu = m["bytes"]["gpu"].get<uint64_t>();
+        row.textures = libbake::textureEncodingNames()[size_t(s.textures)];
         row.bake_s = bake_s;
         row.frame_ms = ms;
         row.iou = sum["iou_min"].get<double>();
@@ -123,6 +129,17 @@ void sweep(const libbake::LoadedMesh& mesh, const std::string& name, const libba
                 measure(mesh, name, sphere, s, {libpreview::March::Hierarchical, libpreview::March::Linear}, nullptr,
                         "main", refs, rows);
             }
+    // Block maps (--textures bc) at every resolution and axis count, default encodings, the default march:
+    // the same depth, so the same silhouettes, for a quarter of the normals' bytes and an eighth of the
+    // albedo's on the GPU.
+    for (int res : {64, 128, 256, 512})
+        for (int axes : {1, 3}) {
+            libbake::BakeSettings s;
+            s.resolution = res;
+            s.axes_count = axes;
+            s.textures = libbake::TextureEncoding::Bc;
+            measure(mesh, name, sphere, s, {libpreview::March::Hierarchical}, nullptr, "bc", refs, rows);
+        }
     // Layers x filter at 256^2 (one and three axes, default encodings, the default march): the layer cap
     // 2, 4 and 8 (the default; a cap above the asset's depth complexity bakes the same atlas, skipped), and
     // every filter.
@@ -165,12 +182,12 @@ int main(int argc, char** argv) {
     }
     std::printf("model,resolution,axes,layers,depth_format,normal_format,march,texture_bytes,file_bytes,bake_s,"
                 "frame_ms,iou_min,depth_p95_max,normal_median_max_deg,albedo_psnr_min,pareto_bytes,pareto_time,filter,layer_cap,"
-                "series\n");
+                "series,gpu_bytes,textures,pareto_gpu\n");
     for (const Row& r : rows)
-        std::printf("%s,%d,%d,%d,%s,%s,%s,%llu,%llu,%.3f,%.1f,%.4f,%.5f,%.2f,%.1f,%d,%d,%s,%d,%s\n", r.model.c_str(),
+        std::printf("%s,%d,%d,%d,%s,%s,%s,%llu,%llu,%.3f,%.1f,%.4f,%.5f,%.2f,%.1f,%d,%d,%s,%d,%s,%llu,%s,%d\n", r.model.c_str(),
                     r.resolution, r.axes, r.layers, r.depth.c_str(), r.normal.c_str(), r.march.c_str(),
                     (unsigned long long)r.texture, (unsigned long long)r.files, r.bake_s, r.frame_ms, r.iou, r.p95,
                     r.normal_deg, r.albedo, r.pareto_bytes ? 1 : 0, r.pareto_time ? 1 : 0, r.filter.c_str(), r.layer_cap,
-                    r.series.c_str());
+                    r.series.c_str(), (unsigned long long)r.gpu, r.textures.c_str(), r.pareto_gpu ? 1 : 0);
     return 0;
 }

@@ -413,6 +413,18 @@ TEST_F(Cli, BlockMapsThroughEveryCommand) {
     EXPECT_EQ(b["depth_error_p95_max"], p["depth_error_p95_max"]);
     EXPECT_LT(b["normal_error_median_deg_max"].get<double>(), p["normal_error_median_deg_max"].get<double>() + 1.5);
     EXPECT_GT(b["albedo_psnr_min"].get<double>(), p["albedo_psnr_min"].get<double>() - 1.0);
+    // A block map cut short: preview and verify refuse the atlas with status 9 naming the file, no picture.
+    {
+        const fs::path f = dir / "bc" / "normal_layers.ktx2";
+        const auto n = fs::file_size(f);
+        fs::resize_file(f, n / 2);
+        Result bad = cli("preview '" + (dir / "bc").string() + "' -o '" + (dir / "cut.png").string() + "' --size 32x32 --quiet");
+        EXPECT_EQ(bad.status, 9) << bad.output;
+        EXPECT_NE(bad.output.find("normal_layers.ktx2"), std::string::npos) << bad.output;
+        EXPECT_FALSE(fs::exists(dir / "cut.png"));
+        bad = cli("verify '" + mesh + "' '" + (dir / "bc").string() + "' --views 2 --size 32x32 --quiet");
+        EXPECT_EQ(bad.status, 9) << bad.output;
+    }
     // Batch: the key is the flag's name.
     const std::string jobs = write("jobs.jsonl", "{\"input\": \"" + mesh + "\", \"output\": \"box\", \"resolution\": 32, \"textures\": \"bc\"}\n");
     r = cli("batch '" + jobs + "' -o '" + (dir / "farm").string() + "' --quiet");

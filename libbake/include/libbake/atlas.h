@@ -164,7 +164,8 @@ LayerStack readAtlasLayers(const Atlas& atlas, size_t k);
 Ktx2Image readBlockMap(const Atlas& atlas, size_t k, const std::string& map);
 // What readAtlasLayers returns for `baked` once written with these formats, computed without files: the
 // values each file stores, decoded as the reader decodes them (what the bake derives the shader's textures
-// from, libbake/shader_data.h).
+// from, libbake/shader_data.h). PNG maps: for block maps the writer decodes its own blocks
+// (decodeNormalBlocks, decodeAlbedoBlocks) over this.
 LayerStack decodedLayers(const LayerStack& baked, DepthFormat depth_format, NormalFormat normal_format);
 
 // A few paragraphs describing an atlas for people (`impostor info`).
