@@ -224,8 +224,7 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
     if (r.has_albedo) files["albedo"] = albedo;
     // What this axis costs: its maps uncompressed as stored (what a GPU holds; block maps as their blocks,
     // level 0) and its files on disk.
-    const uint64_t texture = axisTextureBytes(st.width, st.height, st.layers, r, s,
-                                              albedo_bc.vk_format != uint32_t(VkFormat::BC3_SRGB_BLOCK));
+    const uint64_t texture = axisTextureBytes(st.width, st.height, st.layers, r, s, opaque_albedo);
     uint64_t on_disk = 0;
     for (const char* map : {"depth", "normal", "albedo"})
         if (files.contains(map))
@@ -246,7 +245,7 @@ nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const B
     const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     // Every axis alike; the files after the primary's carry their axis in their names.
-    const bool opaque = opaqueAlbedo(r);  // one albedo format for every axis
+    const bool opaque = s.textures == TextureEncoding::Bc && opaqueAlbedo(r);  // one albedo format for every axis
     nlohmann::json files = writeAxisFiles(tmp, r.primary().frames, layout, r, s, "", decoded, opaque);
     files["axes"] = nlohmann::json::array({files});
     for (size_t k = 1; k < r.axes.size(); ++k)
@@ -267,8 +266,8 @@ uint64_t textureBytes(const BakeResult& r, const BakeSettings& s) {
     const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     uint64_t bytes = 0;
-    for (const AxisBake& ab : r.axes)
-        bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s, opaqueAlbedo(r));
+    const bool opaque = s.textures == TextureEncoding::Bc && opaqueAlbedo(r);
+    for (const AxisBake& ab : r.axes) bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s, opaque);
     return bytes;
 }
 
