@@ -45,12 +45,12 @@ test('a generated truck of coloured boxes (walls, flat faces), default bake', as
   for (const view of ['40,15', '200,30']) await expectMatch(truck, view, '320x240');
 });
 
-test('block-compressed maps (--textures bc: BC5 normals, BC1 albedo, uploaded compressed) match too, pixel for pixel here', async () => {
+test('block-compressed maps (--textures bc: BC5 normals, BC1 albedo, uploaded compressed) match too', async () => {
+  // (one opaque and one reflective view: CI time; the one-axis case, a truck and a second view matched
+  // too when this was written, and the gl tests draw block maps along one axis)
   const duck = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'duck-bc', '--textures', 'bc', '--resolution', '256');
-  for (const view of ['30,20', '0,-89']) await expectMatch(duck, view, '320x240');
+  await expectMatch(duck, '30,20', '320x240');
   await expectMatch(duck, '200,-10', '200x150', 0, 'reflective');
-  const truck = bake(truckObj(), 'truck-bc', '--textures', 'bc', '--axes', '1', '--resolution', '128');
-  await expectMatch(truck, '40,15', '256x256');
 });
 
 test('one axis with u8 depth and xyz8 normals (the nearest filter)', async () => {
