@@ -11,8 +11,8 @@
 #           campaign is FUZZ_RUNS=1000000 or more, by hand.
 #   tests   runs the `unit` and `gl` tests under ASan (leaks included; OSMesa's own context allocations are
 #           suppressed, lsan.supp) and UBSan, but the four whose CPU brute-force checks take minutes under
-#           the sanitizers (they run unsanitized in the `gl` label; the code they check runs sanitized in the
-#           other gl tests)
+#           the sanitizers and the two block-map comparisons (they run unsanitized in the `gl` label; the
+#           code they check runs sanitized in the other tests)
 #   all     the three in turn (by hand)
 #   [FUZZ_RUNS=30000] tests/fuzz/run.sh MODE SOURCE_DIR BUILD_DIR MODELS_DIR
 set -euo pipefail
@@ -25,6 +25,9 @@ fuzzers=(fuzz_mesh fuzz_atlas fuzz_options fuzz_batch fuzz_ktx2)
 labels=(unit gl)
 slow="March.HierarchicalFindsEveryColumnTheRayCrosses:Axes.ThinRodAndPlateSurviveEveryView"
 slow+=":March.SilhouettesAtLeastAsGoodAsADenseLinearMarch:March.FramesAtTheAtlasBorderWalkTheirOwnTile"
+# The block maps' verify comparisons (36 s under the sanitizers, the critical path of CI): their encoder,
+# decoder and upload run sanitized in BlockCompression.* (unit) and Preview.GpuBytesAreWhatTheManifestSays.
+slow+=":BlockMaps.DrawnWithinTheirBoundsOfThePngAtlasOnManMadeShapes:BlockMaps.HalfTransparentAlbedoIsBc3AndKeepsItsAlpha"
 
 build() {
     local targets=("${fuzzers[@]}") launcher=()
