@@ -46,7 +46,9 @@ void decodeBc4(const uint8_t* b, uint8_t* out, int stride) {
 }  // namespace
 
 uint64_t blockBytes(int w, int h, uint32_t vk_format) {
-    return uint64_t((w + 3) / 4) * uint64_t((h + 3) / 4) * vkFormatTexelBytes(vk_format);
+    Ktx2Image one;  // the block side and size live in ktx2.cpp's format table, once
+    one.vk_format = vk_format, one.width = w, one.height = h;
+    return one.levelBytes(0);
 }
 
 std::vector<uint8_t> compressBlocks(const uint8_t* rgba, int w, int h, uint32_t vk_format, const uint8_t* valid) {
