@@ -13,10 +13,18 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # ccache when installed (.ci/setup installs it): a rebuild of unchanged sources, or a fresh clone on the
 # same machine, compiles from the cache.
+# The test sources compile with a precompiled header (tests/CMakeLists.txt), which ccache caches only when
+# told that its defines and time macros do not matter.
 find_program(IMPOSTOR_CCACHE ccache)
 if(IMPOSTOR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-    set(CMAKE_CXX_COMPILER_LAUNCHER ${IMPOSTOR_CCACHE})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros ${IMPOSTOR_CCACHE})
 endif()
+# Unity builds (CMake joins a target's sources into a few translation units): the libraries, the CLI, the
+# benchmarks and the fuzz targets; the tests compile one source at a time (their helpers share names) with
+# a precompiled header instead. Together, on 2 cores without ccache: the sanitized build of the fuzz
+# targets and the unit and gl tests 298 s -> 105 s (unity alone 254 s). Off: -DIMPOSTOR_UNITY_BUILD=OFF.
+option(IMPOSTOR_UNITY_BUILD "Unity builds for the libraries and programs (tests: a precompiled header)" ON)
+set(CMAKE_UNITY_BUILD ${IMPOSTOR_UNITY_BUILD})
 include(GNUInstallDirs)
 
 option(IMPOSTOR_BUILD_TESTS "Build the tests" ON)

@@ -21,6 +21,10 @@ foreach(label ${IMPOSTOR_TEST_LABELS})
     endif()
     set(target impostor_${label}_tests)
     add_executable(${target} ${sources})
+    # Each test source has its own anonymous-namespace helpers (Worst, readJson, ...): compiled one by one.
+    set_target_properties(${target} PROPERTIES UNITY_BUILD OFF)
+    target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <filesystem> <string> <vector>
+                              <glm/glm.hpp> <libbake/atlas.h> <libbake/bake.h> <libbake/error.h>)
     # libpreview/src: gl/gl_api.h, the GL entry points a test that calls GL itself uses.
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/libpreview/src)
     target_link_libraries(${target} PRIVATE impostor_cli libbake libtrace libpreview GTest::gtest_main

@@ -2,7 +2,8 @@
 # The sanitized half of the suite, in three steps that ctest runs as three tests (tests/CMakeLists.txt): the
 # first builds, the other two run beside each other (and beside the rest of the suite) once it has.
 #   build   builds the libFuzzer targets and the `unit` and `gl` test executables with clang, AddressSanitizer
-#           and UBSan in BUILD/fuzz-build (-O1 with line tables only, just these targets; ccache when present)
+#           and UBSan in BUILD/fuzz-build (-O1 with line tables only, just these targets; unity builds and ccache as
+#           CMakeLists.txt sets them)
 #   fuzz    runs each target over its seeds (tests/fuzz/seeds, every input kept in tests/regressions, the small
 #           shared models); FUZZ_RUNS=N adds N mutated inputs per target from a fixed seed (-seed=1; libFuzzer
 #           loads the corpus sorted, so a given build mutates the same way every run): the ctest sets 10 000.
@@ -37,12 +38,11 @@ slow+=":OpenSurfaces.SmallOnScreenTheShellsAreStillFound:OpenSurfaces.ThePotsIns
 slow+=":Preview.OcclusionCullingLeavesThePictureAsItIs:Preview.TheBoxProxyDrawsWhatTheSphereQuadDraws"
 
 build() {
-    local targets=("${fuzzers[@]}") launcher=()
+    local targets=("${fuzzers[@]}")
     for label in "${labels[@]}"; do targets+=("impostor_${label}_tests"); done
-    command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
     local t0=$SECONDS
     cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=Sanitized -DCMAKE_CXX_FLAGS_SANITIZED="-O1 -gline-tables-only" \
-        -DCMAKE_CXX_COMPILER=clang++ "${launcher[@]}" -DIMPOSTOR_FUZZ=ON -DIMPOSTOR_BUILD_TESTS=ON \
+        -DCMAKE_CXX_COMPILER=clang++ -DIMPOSTOR_FUZZ=ON -DIMPOSTOR_BUILD_TESTS=ON \
         -DIMPOSTOR_BUILD_BENCH=ON > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
     cmake --build "$build" --parallel 2 --target "${targets[@]}" > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
     echo "sanitized build of ${targets[*]}: $((SECONDS - t0)) s"

@@ -2,6 +2,7 @@
 // the guard that turns an allocation it cannot make into an error naming the file and the request.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -18,5 +19,10 @@ uint64_t memoryBudgetBytes();
 // Error TooLarge naming `file` when `bytes` exceed memoryBudgetBytes(): "`what` needs N MiB; M MiB are
 // available". Every allocation sized by a file's numbers is checked here before it is made.
 void checkMemory(uint64_t bytes, const std::string& file, const std::string& what);
+
+// Seconds from t0 to now (the timings the bake, batch and verify reports carry).
+inline double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 }  // namespace libbake

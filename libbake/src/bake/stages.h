@@ -117,9 +117,6 @@ struct TraceSpec {
     bool normals = false, albedo = false;
 };
 
-inline double secondsSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 
 // axis_choice.cpp: the surface-orientation survey, the axes, the axis (by trial bakes).

@@ -7,6 +7,7 @@
 #include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libbake/load_mesh.h"
+#include "libbake/system.h"
 #include "libbake/topology.h"
 
 namespace libbake {
@@ -98,10 +99,6 @@ uint64_t folderBytes(const std::string& dir) {
     return n;
 }
 
-double since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 }  // namespace
 
 namespace {
@@ -119,10 +116,10 @@ BakeOutcome bakeToAtlasOrThrow(const BakeJob& job) {
     BakeOutcome out;
     out.source = jobSource(job, frames);
     out.times = frames.times;
-    out.load_seconds = since(t0);
+    out.load_seconds = secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
     out.result = bakeJobFrames(frames, job.settings, &out.source.warnings, out.source.topology);
-    out.bake_seconds = since(t0);
+    out.bake_seconds = secondsSince(t0);
     return writeOutcome(job, std::move(out));
 }
 
@@ -143,7 +140,7 @@ BakeOutcome writeOutcome(const BakeJob& job, BakeOutcome out) {
     if (job.settings.progress) job.settings.progress("write", 0.0);
     out.manifest = writeAtlas(job.output, out.result, job.settings, out.source);
     if (job.settings.progress) job.settings.progress("write", 1.0);
-    out.write_seconds = since(t0);
+    out.write_seconds = secondsSince(t0);
     out.bytes = folderBytes(job.output);
     return out;
 }

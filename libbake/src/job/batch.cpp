@@ -13,6 +13,7 @@
 #include "libbake/error.h"
 #include "libbake/input_file.h"
 #include "libbake/load_mesh.h"
+#include "libbake/system.h"
 
 namespace libbake {
 
@@ -149,10 +150,6 @@ void applyOption(const std::string& key, const json& value, BakeJob& job) {
     setBakeOption(job, *o, value);
 }
 
-double since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 }  // namespace
 
 std::vector<BatchEntry> readBatch(const std::string& jobs) {
@@ -274,7 +271,7 @@ BatchRecord bakeEntry(const BatchEntry& e, const BatchOptions& o) {
     } catch (const std::exception& err) {
         fail(exitStatus(ErrorCode::Internal), printable(e.input, 300) + ": internal error: " + printable(err.what(), 2000));
     }
-    r.seconds = since(t0);
+    r.seconds = secondsSince(t0);
     return r;
 }
 
