@@ -74,8 +74,9 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->capture_default_str();
     cmd.add_option("--fetch-budget", fetch_budget,
                    "Hierarchical march, a bounded worst case: once a pixel's march has made N texture fetches, "
-                   "the next block the occupancy pyramid does not rule out is taken as the hit at its entry "
-                   "(never beyond the surface); 0: no budget (0 to 100000)")
+                   "the walk descends no further and tests each block the occupancy pyramid does not rule out "
+                   "as one segment (the columns under its midpoint), and at 2N the ray misses; 0: no budget "
+                   "(0 to 100000)")
         ->capture_default_str();
     cmd.add_option("--proxy", proxy,
                    "What each impostor's quad covers: box (the projection of the frame's box from the manifest's "

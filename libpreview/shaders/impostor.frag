@@ -204,7 +204,7 @@ void main() {
     bool cut = false;  // the fetch budget ended the march
 #if IMPOSTOR_MARCH == 1
     gStopLevel = 0;  // every later march (shadows, the mirror's bounce, refraction) walks down to voxels
-    gBudgeted = false;
+    gBudgeted = gBudgetHit = false;
     cut = gBudgetCut;
 #endif
     if (!hit) {

@@ -179,13 +179,17 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
     float tc = t0, tSafe = t0, ta, tb;
     int level = walkStart();
     while (nextCandidate(o, d, ins, t1, tc, level, tSafe, ta, tb)) {
-        if (!ins && overBudget()) {
-            t = ta;  // the fallback: this block may hold solid; its entry is never beyond the surface
+        // Past the fetch budget the walk hands over blocks of the level it had reached (nextCandidate): each is
+        // tested as a linear march's segment, by the columns under its midpoint; past twice the budget the
+        // block is the hit, at its entry.
+        if (!ins && gBudgetHit) {
+            t = ta;
             return true;
         }
+        vec2 at = !ins && overBudget() ? kSegmentMidpoint : kVoxelPoints;
         vec3 f;
         float flipAt;
-        if (!stepAxes(o + d * ta, o + d * tb, ins, kVoxelPoints, f, flipAt)) {
+        if (!stepAxes(o + d * ta, o + d * tb, ins, at, f, flipAt)) {
             tSafe = tb;  // the rule holds `ins` at the voxel's end
             continue;
         }

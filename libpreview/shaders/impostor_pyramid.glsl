@@ -14,9 +14,9 @@
 // The level the walk hands segments over at (0: voxels). main() raises it to lodLevel() for the view ray only
 // (shadow, mirror and refraction rays walk down to voxels).
 int gStopLevel = 0;
-// Whether the view ray's march is held to uFetchBudget (main() sets it around viewHit, as gStopLevel), and
-// whether the budget cut it short.
-bool gBudgeted = false, gBudgetCut = false;
+// Whether the view ray's march is held to uFetchBudget (main() sets it around viewHit, as gStopLevel),
+// whether the budget cut it short, and whether it is past twice the budget (see nextCandidate).
+bool gBudgeted = false, gBudgetCut = false, gBudgetHit = false;
 bool overBudget() {
     if (!gBudgeted || uFetchBudget <= 0 || gFetches < uFetchBudget) return false;
     gBudgetCut = true;
@@ -102,15 +102,18 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
         int gap;
         bool may = blockMayHit(level, c, p, o + d * min(tExit, t1), gap);
         if (!ins && overBudget()) {
-            // The fetch budget is spent: the first block that may hold solid is the hit (the caller takes its
-            // entry, never beyond the surface), empty ones are passed; at twice the budget the ray misses.
+            // The fetch budget is spent: the walk descends no further, and blocks of this level that may hold
+            // solid go to the caller, which tests each as one segment; empty ones are passed. From twice the
+            // budget on, the next block that may hold solid is the hit (gBudgetHit: the caller takes its
+            // entry, never beyond the surface), and an empty one ends the ray: a miss.
+            gBudgetHit = gFetches >= 2 * uFetchBudget;
+            if (gBudgetHit && !may) return false;
             if (may) {
                 ta = t;
                 tb = min(tExit, t1);
                 t = tExit;
                 return true;
             }
-            if (gFetches >= 2 * uFetchBudget) return false;
         }
         if (!may) {
             if (ins) {

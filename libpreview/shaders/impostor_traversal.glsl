@@ -66,11 +66,13 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     float t = t0, tSafe = t0;
     int level = walkStart();
     while (nextCandidate(o, d, false, t1, t, level, tSafe, ta, tb)) {
-        if (overBudget()) return true;  // the fallback: this block, solved as a segment that meets the solid
         // Smooth depths vary inside a voxel's column: its quarters, each against the surface under its own
         // midpoint; a block above the voxels (level of detail) spans several columns: its halves (nearest
-        // depths: a voxel at once).
-        int parts = uSmooth ? 4 : (level > 0 ? 2 : 1);
+        // depths: a voxel at once). Past the fetch budget the walk hands over blocks of the level it had
+        // reached (nextCandidate): each is one segment, tested by the column under its midpoint; past twice the
+        // budget it is the segment that meets the solid.
+        if (gBudgetHit) return true;
+        int parts = overBudget() ? 1 : (uSmooth ? 4 : (level > 0 ? 2 : 1));
         float len = (tb - ta) / float(parts), t1q = tb;
         for (int q = 0; q < parts; ++q) {
             ta = t1q - len * float(parts - q);

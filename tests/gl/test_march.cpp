@@ -356,14 +356,16 @@ TEST(March, LevelOfDetailFollowsTheScreenFootprint) {
 }
 
 TEST(March, FetchBudgetBoundsTheWorstPixel) {
-    // RenderOptions::fetch_budget: past the budget the first block the pyramid does not rule out is the hit,
-    // and at twice the budget the ray misses, so no pixel of one instance reads more than twice the budget
-    // plus the shading's reads at the hit (at most 16 here: a candidate's columns on three axes and the
-    // surface lookup). Torus at 128^2 along three axes, 256^2 from a grazing view and an oblique one, budget 32.
-    // Measured: the exact march's most per pixel 73 (grazing) and 88; budget 32: 51 and 61, 0.1 % and 0.4 %
-    // of the pixels cut, IoU with the exact march's coverage 0.999 and 0.996 (the price: cut rays take a
-    // block's entry, so the silhouette swells); budget 0 is the exact march (no pixel cut). (Before the union
-    // grid's empty-space leaps the exact march's most were 92 and 126, and a budget of 48 made the case.)
+    // RenderOptions::fetch_budget: past the budget the walk descends no further and tests each block of the
+    // level it had reached that may hold solid as one segment (the columns under its midpoint), and at twice
+    // the budget the ray misses, so no pixel of one instance reads more than twice the budget plus one
+    // block's test and solve and the shading's reads at the hit (at most 16 here: a candidate's columns on
+    // three axes and the surface lookup). Torus at 128^2 along three axes, 256^2 from a grazing view and an
+    // oblique one, budget 24. Measured: the exact march's most per pixel 73 (grazing) and 88; budget 24: 54
+    // and 59, 0.1 % and 0.5 % of the pixels cut, IoU with the exact coverage 1.0000 and 0.9999 (the bound,
+    // 0.999, is ten times that loss); budget 0 is the exact march (no pixel cut). The fallback before
+    // (2026-12-24: a cut ray took the next block's entry as its hit) gave, at budget 32, 51 and 61 most,
+    // IoU 0.999 and 0.996: the silhouette swelled where grazing rays were cut.
     libpreview::GlContext gl(64, 64);
     const libtrace::Mesh ring = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32);
     BakeSettings s;
@@ -374,7 +376,7 @@ TEST(March, FetchBudgetBoundsTheWorstPixel) {
     const auto baked = bakeWith(ring, s, "budget-torus");
     libpreview::ImpostorRenderer renderer(baked->dir.string());
     const double views[][2] = {{20.0, 3.0}, {30.0, 35.0}};
-    const uint32_t kBudget = 32;
+    const uint32_t kBudget = 24;
     for (const auto& v : views) {
         libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.2 * renderer.radius());
         cam.width = cam.height = 256;
@@ -395,13 +397,13 @@ TEST(March, FetchBudgetBoundsTheWorstPixel) {
         }
         const double iou = double(both) / double(std::max<size_t>(either, 1));
         std::printf("view %g,%g: most fetches per pixel %u exact, %u with a budget of %u (%zu pixels cut, %.1f %%); "
-                    "IoU with the exact coverage %.3f\n", v[0], v[1], most_exact, most_budget, kBudget, cut,
+                    "IoU with the exact coverage %.4f\n", v[0], v[1], most_exact, most_budget, kBudget, cut,
                     100.0 * double(cut) / double(fe.fetches.size()), iou);
         EXPECT_EQ(cut_exact, 0u);
         EXPECT_GT(most_exact, most_budget + 16u) << "the case must be one the budget changes";
         EXPECT_LE(most_budget, 2u * kBudget + 16u);
         EXPECT_GT(cut, 0u);
-        EXPECT_GE(iou, 0.9);
+        EXPECT_GE(iou, 0.999);
     }
 }
 

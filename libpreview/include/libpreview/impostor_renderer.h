@@ -62,8 +62,9 @@ struct RenderOptions {
     // a pixel and nothing changes; it pays where an impostor covers few pixels (a crowd, the asteroid ring).
     float lod_pixels = 0.5f;
     // A bounded worst case (hierarchical march, view rays): once a pixel's march has made this many texture
-    // fetches, the next block the pyramid does not rule out is taken as the hit, at its entry (nearer than
-    // the surface, never farther). 0: no budget.
+    // fetches, the walk descends no further and tests each block the pyramid does not rule out as one
+    // segment (the columns under its midpoint: a linear march with the blocks as steps), and at twice the
+    // budget the ray misses. 0: no budget.
     int fetch_budget = 0;
     // Far away, the cheaper march (hierarchical march only): instances whose bounding sphere is at most this
     // many pixels across (sphereScreenPixels, chosen per instance on the CPU as an engine's LOD group does)
