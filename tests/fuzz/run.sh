@@ -12,9 +12,8 @@
 #           campaign is FUZZ_RUNS=1000000 or more, by hand.
 #   tests   runs the `unit` and `gl` tests under ASan (leaks included; OSMesa's own context allocations are
 #           suppressed, lsan.supp) and UBSan, but the four whose CPU brute-force checks take minutes under
-#           the sanitizers, the two block-map comparisons and the four slowest picture comparisons (CI
-#           time; they run unsanitized in the `gl` label; the code they check runs sanitized in the other
-#           tests)
+#           the sanitizers (CI time; they run unsanitized in the `gl` label; the code they check runs
+#           sanitized in the other tests)
 #   all     the three in turn (by hand)
 #   [FUZZ_RUNS=30000] tests/fuzz/run.sh MODE SOURCE_DIR BUILD_DIR MODELS_DIR
 set -euo pipefail
@@ -27,15 +26,9 @@ fuzzers=(fuzz_mesh fuzz_atlas fuzz_options fuzz_batch fuzz_ktx2)
 labels=(unit gl)
 slow="March.HierarchicalFindsEveryColumnTheRayCrosses:Axes.ThinRodAndPlateSurviveEveryView"
 slow+=":March.SilhouettesAtLeastAsGoodAsADenseLinearMarch:March.FramesAtTheAtlasBorderWalkTheirOwnTile"
-# The block maps' verify comparisons (36 s under the sanitizers, the critical path of CI): their encoder,
-# decoder and upload run sanitized in BlockCompression.* (unit) and Preview.GpuBytesAreWhatTheManifestSays.
-slow+=":BlockMaps.DrawnWithinTheirBoundsOfThePngAtlasOnManMadeShapes:BlockMaps.HalfTransparentAlbedoIsBc3AndKeepsItsAlpha"
-# The four slowest picture comparisons left (64 s under the sanitizers on 2026-12-23, when three fresh-clone
-# CI runs took 19-22 min of the 20 allowed): open shells at small sizes and through a lid, occlusion culling,
-# the box proxy. Their shader paths and the C++ that sets them up run sanitized in the other Preview,
-# OpenSurfaces and March tests; the pictures they compare are the unsanitized gl label's.
-slow+=":OpenSurfaces.SmallOnScreenTheShellsAreStillFound:OpenSurfaces.ThePotsInsideShowsThroughTheRingAroundItsLid"
-slow+=":Preview.OcclusionCullingLeavesThePictureAsItIs:Preview.TheBoxProxyDrawsWhatTheSphereQuadDraws"
+# (The two block-map verify comparisons and the four slowest picture comparisons, left out on 2026-12-23 when
+# CI took 19-22 min, run sanitized again since the unity builds and precompiled headers cut the sanitized
+# build from 298 s to 105 s.)
 
 build() {
     local targets=("${fuzzers[@]}")
