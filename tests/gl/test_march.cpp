@@ -362,8 +362,8 @@ TEST(March, FetchBudgetBoundsTheWorstPixel) {
     // block's test and solve and the shading's reads at the hit (at most 16 here: a candidate's columns on
     // three axes and the surface lookup). Torus at 128^2 along three axes, 256^2 from a grazing view and an
     // oblique one, budget 24. Measured: the exact march's most per pixel 73 (grazing) and 88; budget 24: 54
-    // and 59, 0.1 % and 0.5 % of the pixels cut, IoU with the exact coverage 1.0000 and 0.9999 (the bound,
-    // 0.999, is ten times that loss); budget 0 is the exact march (no pixel cut). The fallback before
+    // and 59, 0.1 % and 0.5 % of the pixels cut, IoU with the exact coverage 0.9999 and 0.9998 (the bound,
+    // 0.999, is five times the larger loss); budget 0 is the exact march (no pixel cut). The fallback before
     // (2026-12-24: a cut ray took the next block's entry as its hit) gave, at budget 32, 51 and 61 most,
     // IoU 0.999 and 0.996: the silhouette swelled where grazing rays were cut.
     libpreview::GlContext gl(64, 64);
