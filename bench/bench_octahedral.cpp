@@ -14,7 +14,10 @@
 // Atlases: ours at the default bake (512^2, axes auto) and at the largest resolution whose texture bytes
 // are at most the octahedral atlas's ("ours = bytes"), the latter also drawn with the march whose frame
 // time is nearest the octahedral one's ("ours = time"); octahedral 16 x 16 frames in 2048^2, full sphere and
-// upper hemisphere. Pictures at 160^2, default render settings otherwise (the default filter per axes).
+// upper hemisphere; block-compressed (issue 23), the octahedral full atlas in BC3 ("octahedral full BC3") and
+// ours with --textures bc at the largest resolution whose bytes.gpu fits that ("ours bc = GPU bytes", its
+// MiB column then GPU bytes too). Pictures at 160^2, default render settings otherwise (the default filter per
+// axes).
 // --sheet DIR writes per model a contact sheet (octahedral_MODEL.png) and the ground plane's picture
 // (ground_MODEL.png).
 // Usage: bench_octahedral [--csv FILE] [--sheet DIR] [--frame-times] [mesh ...] (default: every shared model,
@@ -61,6 +64,7 @@ struct Technique {
     std::string settings;
     Draw draw;
     double frame_ms = 0.0;
+    uint64_t gpu = 0;  // what it takes in GPU memory as uploaded (ours: the manifest's bytes.gpu)
 };
 
 struct Stats {
@@ -291,8 +295,32 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     const uint64_t eq_bytes = libbake::textureBytes(eq, s_eq);
     libbake::writeAtlas(tmp + "-bytes", eq, s_eq, src);
     libpreview::ImpostorRenderer r_eq(tmp + "-bytes");
+    // Block-compressed, at equal GPU memory (issue 23): the octahedral atlas in BC3, and ours with --textures
+    // bc at the largest resolution (a multiple of 16) whose bytes.gpu fits the octahedral blocks', found by
+    // bisection on written atlases (bytes.gpu counts the pyramids, the union grid and the uncompressed depth).
+    const octahedral::Atlas full_bc = octahedral::blockCompressed(full);
+    auto gpuAt = [&](int r) {
+        libbake::BakeSettings st;
+        libbake::BakeResult br = bakeOurs(mesh, r, sphere, st);
+        st.textures = libbake::TextureEncoding::Bc;
+        fs::remove_all(tmp + "-gpu");
+        libbake::writeAtlas(tmp + "-gpu", br, st, src);
+        return libbake::readAtlas(tmp + "-gpu").document["bytes"]["gpu"].get<uint64_t>();
+    };
+    int bc_lo = 16, bc_hi = 1024;
+    while (bc_hi - bc_lo > 16) {
+        const int mid = (bc_lo + bc_hi) / 2 / 16 * 16;
+        (gpuAt(mid) <= full_bc.gpuBytes() ? bc_lo : bc_hi) = mid;
+    }
+    const uint64_t bc_gpu = gpuAt(bc_lo);  // leaves the atlas at bc_lo in tmp-gpu
+    libpreview::ImpostorRenderer r_bc(tmp + "-gpu");
+    const int bc_axes = int(r_bc.atlas().bakes.size());
+    libbake::BakeSettings s_bc;
+    s_bc.resolution = bc_lo;
+    libpreview::RenderOptions o_bc;
+    o_bc.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, bc_axes);
     const int def_axes = int(r_def.atlas().bakes.size()), eq_axes = int(r_eq.atlas().bakes.size());
-    octahedral::Renderer r_full(full), r_hemi(hemi);
+    octahedral::Renderer r_full(full), r_hemi(hemi), r_full_bc(full_bc);
     libpreview::RenderOptions o_def, o_eq;
     o_def.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, def_axes);
     o_eq.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, eq_axes);
@@ -336,11 +364,20 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         {"ours = bytes", eq_bytes, res_label(s_eq, eq_axes, "hierarchical"), ours(r_eq, o_eq)},
         {"ours = time", eq_bytes, res_label(s_eq, eq_axes, time_label), ours(r_eq, o_time)},
         {"octahedral full", octa_bytes, "16 x 16 frames, 2048^2", octa(r_full)},
-        {"octahedral hemi", hemi.bytes(), "16 x 16 frames, 2048^2", octa(r_hemi)}};
+        {"octahedral hemi", hemi.bytes(), "16 x 16 frames, 2048^2", octa(r_hemi)},
+        {"ours bc = GPU bytes", 0, res_label(s_bc, bc_axes, "hierarchical, --textures bc"), ours(r_bc, o_bc)},
+        {"octahedral full BC3", full_bc.gpuBytes(), "16 x 16 frames, 2048^2, BC3", octa(r_full_bc)}};
+    const uint64_t gpus[] = {r_def.atlas().document["bytes"]["gpu"].get<uint64_t>(),
+                             r_eq.atlas().document["bytes"]["gpu"].get<uint64_t>(),
+                             r_eq.atlas().document["bytes"]["gpu"].get<uint64_t>(),
+                             full.gpuBytes(), hemi.gpuBytes(), bc_gpu, full_bc.gpuBytes()};
+    run.techniques[5].bytes = bc_gpu;
+    for (size_t k = 0; k < run.techniques.size(); ++k) run.techniques[k].gpu = gpus[k];
     for (Technique& t : run.techniques) t.frame_ms = medianMs(t.draw, timing);
     if (frame_times_only) {
         fs::remove_all(tmp + "-default");
         fs::remove_all(tmp + "-bytes");
+        fs::remove_all(tmp + "-gpu");
         return run;
     }
 
@@ -408,6 +445,7 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     }
     fs::remove_all(tmp + "-default");
     fs::remove_all(tmp + "-bytes");
+    fs::remove_all(tmp + "-gpu");
     std::fprintf(stderr, "%s done in %.0f s\n", name.c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count());
     return run;
@@ -415,19 +453,19 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
 
 void printCsvHeader(std::FILE* f) {
     std::fprintf(f, "model,technique,settings,texture_bytes,frame_ms,group,views,iou_mean,iou_worst5,depth_p95_mean,"
-                    "depth_p95_worst5,normal_deg_mean,normal_deg_worst5,albedo_db_mean,albedo_db_worst5\n");
+                    "depth_p95_worst5,normal_deg_mean,normal_deg_worst5,albedo_db_mean,albedo_db_worst5,gpu_bytes\n");
 }
 
 void printCsv(std::FILE* f, const ModelRun& run) {
     for (const Technique& t : run.techniques) {
         for (const GroupFigures& g : run.figures.at(t.name))
-            std::fprintf(f, "\"%s\",\"%s\",\"%s\",%llu,%.2f,%s,%zu,%.4f,%.4f,%.5f,%.5f,%.2f,%.2f,%.1f,%.1f\n", run.name.c_str(),
+            std::fprintf(f, "\"%s\",\"%s\",\"%s\",%llu,%.2f,%s,%zu,%.4f,%.4f,%.5f,%.5f,%.2f,%.2f,%.1f,%.1f,%llu\n", run.name.c_str(),
                          t.name.c_str(), t.settings.c_str(), (unsigned long long)t.bytes, t.frame_ms, g.group.c_str(),
                          g.views, g.iou.mean, g.iou.worst, g.p95.mean, g.p95.worst, g.normal.mean, g.normal.worst,
-                         g.albedo.mean, g.albedo.worst);
+                         g.albedo.mean, g.albedo.worst, (unsigned long long)t.gpu);
         const Stats& gr = run.ground.at(t.name);
-        std::fprintf(f, "\"%s\",\"%s\",\"%s\",%llu,%.2f,ground,0,%.4f,%.4f,,,,,,\n", run.name.c_str(), t.name.c_str(),
-                     t.settings.c_str(), (unsigned long long)t.bytes, t.frame_ms, gr.mean, gr.worst);
+        std::fprintf(f, "\"%s\",\"%s\",\"%s\",%llu,%.2f,ground,0,%.4f,%.4f,,,,,,,%llu\n", run.name.c_str(), t.name.c_str(),
+                     t.settings.c_str(), (unsigned long long)t.bytes, t.frame_ms, gr.mean, gr.worst, (unsigned long long)t.gpu);
     }
 }
 
@@ -435,15 +473,15 @@ void printCsv(std::FILE* f, const ModelRun& run) {
 // error (dense), depth p95 and albedo (dense), IoU (poles, horizon, close), ground IoU.
 void printMarkdown(const ModelRun& run) {
     std::printf("\n**%s**\n\n", run.name.c_str());
-    std::printf("| atlas | settings | MiB | ms | IoU dense | depth p95 dense | normal° dense | albedo dB dense | "
+    std::printf("| atlas | settings | MiB | GPU MiB | ms | IoU dense | depth p95 dense | normal° dense | albedo dB dense | "
                 "IoU poles | normal° poles | IoU horizon | IoU close 1.5 R | normal° close | IoU far 10 R | ground IoU |\n");
-    std::printf("|---|---|---:|---:|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("|---|---|---:|---:|---:|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Technique& t : run.techniques) {
         const std::vector<GroupFigures>& g = run.figures.at(t.name);
         const Stats& gr = run.ground.at(t.name);
-        std::printf("| %s | %s | %.1f | %.0f | %.3f / %.3f | %.4f / %.4f | %.1f / %.1f | %.1f / %.1f | %.3f / %.3f | "
+        std::printf("| %s | %s | %.1f | %.1f | %.0f | %.3f / %.3f | %.4f / %.4f | %.1f / %.1f | %.1f / %.1f | %.3f / %.3f | "
                     "%.1f / %.1f | %.3f / %.3f | %.3f / %.3f | %.1f / %.1f | %.3f / %.3f | %.3f / %.3f |\n",
-                    t.name.c_str(), t.settings.c_str(), double(t.bytes) / 1048576.0, t.frame_ms, g[1].iou.mean,
+                    t.name.c_str(), t.settings.c_str(), double(t.bytes) / 1048576.0, double(t.gpu) / 1048576.0, t.frame_ms, g[1].iou.mean,
                     g[1].iou.worst, g[1].p95.mean, g[1].p95.worst, g[1].normal.mean, g[1].normal.worst,
                     g[1].albedo.mean, g[1].albedo.worst, g[2].iou.mean, g[2].iou.worst, g[2].normal.mean,
                     g[2].normal.worst, g[3].iou.mean, g[3].iou.worst, g[4].iou.mean, g[4].iou.worst,

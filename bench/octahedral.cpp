@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gl/gl_program.h"  // libpreview's GL helpers
+#include "libbake/block_compression.h"
 #include "libbake/encoding.h"
 #include "libbake/error.h"
 #include "libtrace/reference_render.h"
@@ -182,6 +183,19 @@ GLuint texture2d(GLenum internal, int w, int h, GLenum format, GLenum type, cons
 }
 
 }  // namespace
+
+Atlas blockCompressed(const Atlas& atlas) {
+    Atlas out = atlas;
+    const int n = atlas.size();
+    const uint32_t format = uint32_t(libbake::VkFormat::BC3_SRGB_BLOCK);  // the same blocks as BC3_UNORM's
+    out.gpu_bytes = 0;
+    for (std::vector<uint8_t>* texels : {&out.albedo, &out.normal_depth}) {
+        const std::vector<uint8_t> blocks = libbake::compressBlocks(texels->data(), n, n, format);
+        out.gpu_bytes += blocks.size();
+        *texels = libbake::decompressBlocks(blocks.data(), n, n, format);
+    }
+    return out;
+}
 
 Renderer::Renderer(const Atlas& atlas) : gl_(std::make_unique<Gl>()), center_(atlas.center) {
     Gl& g = *gl_;

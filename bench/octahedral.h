@@ -54,9 +54,16 @@ struct Atlas {
     std::vector<uint8_t> normal_depth;  // atlas^2 RGBA8: object normal * 0.5 + 0.5, height in [-R, R] -> 0..255
     // Per frame j * N + i: the bake camera's right, up and direction to the camera (object space).
     std::vector<glm::vec3> basis;
+    uint64_t gpu_bytes = 0;             // blockCompressed: the blocks' size (0: the RGBA8 textures, bytes())
     int size() const { return settings.grid * frame_px; }
     uint64_t bytes() const { return uint64_t(albedo.size()) + uint64_t(normal_depth.size()); }
+    uint64_t gpuBytes() const { return gpu_bytes ? gpu_bytes : bytes(); }
 };
+
+// The atlas as engines ship it, block-compressed: both textures BC3 (a byte a texel, as BC7), encoded by
+// libbake::compressBlocks and decoded again, so that drawing it samples the texel values a GPU samples from
+// the blocks (its frame time stays RGBA8's); gpu_bytes is the blocks' size.
+Atlas blockCompressed(const Atlas& atlas);
 
 // Error Usage for a grid under 2 or an atlas smaller than the grid.
 Atlas bake(const libtrace::Mesh& mesh, const glm::dvec3& center, double radius, const Settings& settings);
