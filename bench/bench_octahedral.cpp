@@ -15,8 +15,8 @@
 // are at most the octahedral atlas's ("ours = bytes"), the latter also drawn with the march whose frame
 // time is nearest the octahedral one's ("ours = time"); octahedral 16 x 16 frames in 2048^2, full sphere and
 // upper hemisphere; block-compressed (issue 23), the octahedral full atlas in BC3 ("octahedral full BC3") and
-// ours with --textures bc at the largest resolution whose bytes.gpu fits that ("ours bc = GPU bytes", its
-// MiB column then GPU bytes too). Pictures at 160^2, default render settings otherwise (the default filter per
+// ours with --textures bc at the largest resolution whose bytes.gpu fits that ("ours bc = GPU bytes"); the GPU
+// MiB column is what each takes as uploaded. Pictures at 160^2, default render settings otherwise (the default filter per
 // axes).
 // --sheet DIR writes per model a contact sheet (octahedral_MODEL.png) and the ground plane's picture
 // (ground_MODEL.png).
@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -232,6 +233,34 @@ void writeGround(const std::string& path, const libbake::FrameSet& frames, const
     libbake::writePicture(path, cols * n, 2 * n, 3, rgb);
 }
 
+// An atlas's manifest figure bytes.KEY ("texture", "gpu").
+uint64_t manifestBytes(const libpreview::ImpostorRenderer& r, const char* key) {
+    return r.atlas().document["bytes"][key].get<uint64_t>();
+}
+
+// Ours block-compressed at equal GPU memory (issue 23): the largest resolution (a multiple of 16 from 16 to
+// 1024) at which the default bake with --textures bc has bytes.gpu at most `budget`, that atlas left written in
+// `dir`. Found by bisection on written atlases: bytes.gpu counts what the resolution alone does not give (the
+// pyramids' power-of-two sizes, the union grid, the axes and layers the bake chooses).
+int bcResolutionWithin(const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere, const libbake::SourceInfo& src,
+                       const std::string& dir, uint64_t budget) {
+    auto gpuAt = [&](int res) {
+        libbake::BakeSettings s;
+        const libbake::BakeResult r = bakeOurs(mesh, res, sphere, s);
+        s.textures = libbake::TextureEncoding::Bc;
+        fs::remove_all(dir);
+        libbake::writeAtlas(dir, r, s, src);
+        return libbake::readAtlas(dir).document["bytes"]["gpu"].get<uint64_t>();
+    };
+    int lo = 16, hi = 1024;
+    while (hi - lo > 16) {
+        const int mid = (lo + hi) / 2 / 16 * 16;
+        (gpuAt(mid) <= budget ? lo : hi) = mid;
+    }
+    gpuAt(lo);
+    return lo;
+}
+
 ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
                   const std::string& sheet_dir, bool frame_times_only) {
     ModelRun run;
@@ -295,28 +324,12 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     const uint64_t eq_bytes = libbake::textureBytes(eq, s_eq);
     libbake::writeAtlas(tmp + "-bytes", eq, s_eq, src);
     libpreview::ImpostorRenderer r_eq(tmp + "-bytes");
-    // Block-compressed, at equal GPU memory (issue 23): the octahedral atlas in BC3, and ours with --textures
-    // bc at the largest resolution (a multiple of 16) whose bytes.gpu fits the octahedral blocks', found by
-    // bisection on written atlases (bytes.gpu counts the pyramids, the union grid and the uncompressed depth).
+    // Block-compressed, at equal GPU memory (issue 23): the octahedral atlas in BC3, and ours with --textures bc.
     const octahedral::Atlas full_bc = octahedral::blockCompressed(full);
-    auto gpuAt = [&](int r) {
-        libbake::BakeSettings st;
-        libbake::BakeResult br = bakeOurs(mesh, r, sphere, st);
-        st.textures = libbake::TextureEncoding::Bc;
-        fs::remove_all(tmp + "-gpu");
-        libbake::writeAtlas(tmp + "-gpu", br, st, src);
-        return libbake::readAtlas(tmp + "-gpu").document["bytes"]["gpu"].get<uint64_t>();
-    };
-    int bc_lo = 16, bc_hi = 1024;
-    while (bc_hi - bc_lo > 16) {
-        const int mid = (bc_lo + bc_hi) / 2 / 16 * 16;
-        (gpuAt(mid) <= full_bc.gpuBytes() ? bc_lo : bc_hi) = mid;
-    }
-    const uint64_t bc_gpu = gpuAt(bc_lo);  // leaves the atlas at bc_lo in tmp-gpu
+    libbake::BakeSettings s_bc;
+    s_bc.resolution = bcResolutionWithin(mesh, sphere, src, tmp + "-gpu", full_bc.gpuBytes());
     libpreview::ImpostorRenderer r_bc(tmp + "-gpu");
     const int bc_axes = int(r_bc.atlas().bakes.size());
-    libbake::BakeSettings s_bc;
-    s_bc.resolution = bc_lo;
     libpreview::RenderOptions o_bc;
     o_bc.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, bc_axes);
     const int def_axes = int(r_def.atlas().bakes.size()), eq_axes = int(r_eq.atlas().bakes.size());
@@ -365,14 +378,14 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         {"ours = time", eq_bytes, res_label(s_eq, eq_axes, time_label), ours(r_eq, o_time)},
         {"octahedral full", octa_bytes, "16 x 16 frames, 2048^2", octa(r_full)},
         {"octahedral hemi", hemi.bytes(), "16 x 16 frames, 2048^2", octa(r_hemi)},
-        {"ours bc = GPU bytes", 0, res_label(s_bc, bc_axes, "hierarchical, --textures bc"), ours(r_bc, o_bc)},
+        {"ours bc = GPU bytes", manifestBytes(r_bc, "texture"), res_label(s_bc, bc_axes, "hierarchical, --textures bc"),
+         ours(r_bc, o_bc)},
         {"octahedral full BC3", full_bc.gpuBytes(), "16 x 16 frames, 2048^2, BC3", octa(r_full_bc)}};
-    const uint64_t gpus[] = {r_def.atlas().document["bytes"]["gpu"].get<uint64_t>(),
-                             r_eq.atlas().document["bytes"]["gpu"].get<uint64_t>(),
-                             r_eq.atlas().document["bytes"]["gpu"].get<uint64_t>(),
-                             full.gpuBytes(), hemi.gpuBytes(), bc_gpu, full_bc.gpuBytes()};
-    run.techniques[5].bytes = bc_gpu;
-    for (size_t k = 0; k < run.techniques.size(); ++k) run.techniques[k].gpu = gpus[k];
+    // GPU memory as uploaded, in the techniques' order above.
+    const uint64_t gpu[] = {manifestBytes(r_def, "gpu"), manifestBytes(r_eq, "gpu"), manifestBytes(r_eq, "gpu"),
+                            full.gpuBytes(), hemi.gpuBytes(), manifestBytes(r_bc, "gpu"), full_bc.gpuBytes()};
+    static_assert(std::size(gpu) == 7);
+    for (size_t k = 0; k < run.techniques.size(); ++k) run.techniques[k].gpu = gpu[k];
     for (Technique& t : run.techniques) t.frame_ms = medianMs(t.draw, timing);
     if (frame_times_only) {
         fs::remove_all(tmp + "-default");
