@@ -56,6 +56,8 @@ find_path(SQUISH_INCLUDE_DIR squish.h REQUIRED)
 find_library(SQUISH_LIBRARY squish REQUIRED)
 add_library(Squish::squish UNKNOWN IMPORTED)
 set_target_properties(Squish::squish PROPERTIES IMPORTED_LOCATION ${SQUISH_LIBRARY} INTERFACE_INCLUDE_DIRECTORIES ${SQUISH_INCLUDE_DIR})
+# ASTC 4x4 (--textures astc, the same header): Arm's astcenc, Debian's libastcenc-dev.
+find_package(astcenc CONFIG REQUIRED)
 # The preview's GL: OSMesa and EGL are opened at run time (libpreview/src/gl/gl_context.cpp), so only their
 # headers are needed here; the binaries run where either library is installed.
 find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)

@@ -10,7 +10,7 @@ set_target_properties(libbake PROPERTIES OUTPUT_NAME impostor_bake EXPORT_NAME b
 target_include_directories(libbake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(libbake PUBLIC libtrace nlohmann_json::nlohmann_json
-    PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO TBB::tbb OpenMeshCore OpenMeshTools PkgConfig::ZSTD Squish::squish)
+    PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO TBB::tbb OpenMeshCore OpenMeshTools PkgConfig::ZSTD Squish::squish astcenc::astcenc)
 target_include_directories(libbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(libbake PRIVATE ${IMPOSTOR_WARNINGS})
 target_compile_definitions(libbake PRIVATE IMPOSTOR_VERSION="${PROJECT_VERSION}")

@@ -44,14 +44,18 @@ vec4 depthSlice(vec2 uv, int s) {
 }
 
 // How uNormal holds a normal: 0, n * 0.5 + 0.5 in RGB (RGB10_A2 unorm); 1, the octahedral map
-// (e + 1) / 2 in RG, z negated on even (entry) layers (BC5, --textures bc: libbake/block_compression.h).
-// The preview defines it per atlas.
+// (e + 1) / 2 in RG, z negated on even (entry) layers (BC5, --textures bc: libbake/block_compression.h);
+// 2, the same in R and A (ASTC coded as R, R, R, G: --textures astc). The preview defines it per atlas.
 #ifndef IMPOSTOR_NORMAL_OCT
 #define IMPOSTOR_NORMAL_OCT 0
 #endif
 vec3 decodeNormal(vec4 t, int layer) {
 #if IMPOSTOR_NORMAL_OCT
+#if IMPOSTOR_NORMAL_OCT == 2
+    vec2 e = t.xw * 2.0 - 1.0;
+#else
     vec2 e = t.xy * 2.0 - 1.0;
+#endif
     vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
     if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * mix(vec2(-1.0), vec2(1.0), greaterThanEqual(n.xy, vec2(0.0)));
     if ((layer & 1) == 0) n.z = -n.z;

@@ -389,12 +389,12 @@ TEST_F(Cli, VerifyDrawCommandReadsAnotherRenderersPictures) {
     EXPECT_EQ(cli("verify '" + mesh + "' '" + mesh + "' --draw-command true --quiet").status, 2);
 }
 
-// --textures bc through every command: bake, info (the block formats named), preview, verify (within its
-// bounds of the PNG atlas's: the depth maps are the same PNGs) and batch (the job key `textures`).
+// --textures bc and astc through every command: bake, info (the block formats named), preview, verify (within
+// their bounds of the PNG atlas's: the depth maps are the same PNGs) and batch (the job key `textures`).
 TEST_F(Cli, BlockMapsThroughEveryCommand) {
     REQUIRE_MODELS();
     const std::string mesh = modelPath("Box.glb");
-    for (const char* t : {"png", "bc"}) {
+    for (const char* t : {"png", "bc", "astc"}) {
         Result r = cli("bake '" + mesh + "' -o '" + (dir / t).string() + "' --resolution 64 --textures " + t + " --quiet");
         ASSERT_EQ(r.status, 0) << r.output;
         r = cli("verify '" + mesh + "' '" + (dir / t).string() + "' --views 6 --size 64x64 --json '" +
@@ -405,14 +405,20 @@ TEST_F(Cli, BlockMapsThroughEveryCommand) {
     EXPECT_EQ(info.status, 0) << info.output;
     EXPECT_NE(info.output.find("normal (oct16, BC5_UNORM_BLOCK) albedo (BC1_RGBA_SRGB_BLOCK)"), std::string::npos) << info.output;
     EXPECT_NE(info.output.find("normal_layers.ktx2"), std::string::npos) << info.output;
-    Result r = cli("preview '" + (dir / "bc").string() + "' -o '" + (dir / "bc.png").string() + "' --size 64x64 --quiet");
-    EXPECT_EQ(r.status, 0) << r.output;
-    const nlohmann::json p = nlohmann::json::parse(std::ifstream(dir / "png.json"))["summary"];
-    const nlohmann::json b = nlohmann::json::parse(std::ifstream(dir / "bc.json"))["summary"];
-    EXPECT_EQ(b["iou_min"], p["iou_min"]);
-    EXPECT_EQ(b["depth_error_p95_max"], p["depth_error_p95_max"]);
-    EXPECT_LT(b["normal_error_median_deg_max"].get<double>(), p["normal_error_median_deg_max"].get<double>() + 1.5);
-    EXPECT_GT(b["albedo_psnr_min"].get<double>(), p["albedo_psnr_min"].get<double>() - 1.0);
+    info = cli("info '" + (dir / "astc").string() + "'");
+    EXPECT_EQ(info.status, 0) << info.output;
+    EXPECT_NE(info.output.find("normal (oct16, ASTC_4x4_UNORM_BLOCK) albedo (ASTC_4x4_SRGB_BLOCK)"), std::string::npos) << info.output;
+    Result r;
+    for (const char* t : {"bc", "astc"}) {
+        r = cli("preview '" + (dir / t).string() + "' -o '" + (dir / (std::string(t) + ".png")).string() + "' --size 64x64 --quiet");
+        EXPECT_EQ(r.status, 0) << r.output;
+        const nlohmann::json p = nlohmann::json::parse(std::ifstream(dir / "png.json"))["summary"];
+        const nlohmann::json b = nlohmann::json::parse(std::ifstream(dir / (std::string(t) + ".json")))["summary"];
+        EXPECT_EQ(b["iou_min"], p["iou_min"]) << t;
+        EXPECT_EQ(b["depth_error_p95_max"], p["depth_error_p95_max"]) << t;
+        EXPECT_LT(b["normal_error_median_deg_max"].get<double>(), p["normal_error_median_deg_max"].get<double>() + 1.5) << t;
+        EXPECT_GT(b["albedo_psnr_min"].get<double>(), p["albedo_psnr_min"].get<double>() - 1.0) << t;
+    }
     // A block map cut short: preview and verify refuse the atlas with status 9 naming the file, no picture.
     {
         const fs::path f = dir / "bc" / "normal_layers.ktx2";

@@ -1,5 +1,5 @@
 // libFuzzer target: the atlas reader. The input is manifest.json of a real atlas folder (a small sphere
-// baked once at start-up, with its block maps beside its PNGs); readAtlas, readAtlasLayers, readBlockMap and
+// baked once at start-up, with its block maps, BC and ASTC, beside its PNGs); readAtlas, readAtlasLayers, readBlockMap and
 // readShaderData must answer every manifest with libbake::Error or
 // an atlas, never a crash or an allocation the images do not back.
 #include <unistd.h>
@@ -35,6 +35,13 @@ const std::string& atlasDir() {
         libbake::writeAtlas(bc, r, s, src);
         for (const char* f : {"normal_layers.ktx2", "normal_x_layers.ktx2", "normal_y_layers.ktx2"})
             if (std::filesystem::exists(bc + "/" + f)) std::filesystem::copy_file(bc + "/" + f, d / f);
+        std::filesystem::remove_all(bc);
+        // And its ASTC ones (--textures astc) under names of their own (the seed manifest_astc.json).
+        s.textures = libbake::TextureEncoding::Astc;
+        libbake::writeAtlas(bc, r, s, src);
+        for (const char* f : {"layers.ktx2", "x_layers.ktx2", "y_layers.ktx2"})
+            if (std::filesystem::exists(bc + "/normal_" + f))
+                std::filesystem::copy_file(bc + "/normal_" + f, d / (std::string("normal_astc_") + f));
         std::filesystem::remove_all(bc);
         static std::string keep = d.string();
         std::atexit([] { std::error_code ec; std::filesystem::remove_all(keep, ec); });

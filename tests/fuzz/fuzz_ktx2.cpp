@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             if (img.levels[size_t(k)].size() != img.levelBytes(k)) std::abort();
         // What it read writes again and reads back the same.
         if (libbake::parseKtx2(libbake::serializeKtx2(img, 1), "again.ktx2").levels != img.levels) std::abort();
-        // A block format's first image decodes (BC1/BC3 through libsquish, BC4/BC5 here) within its bytes.
+        // A block format's first image decodes (BC1/BC3 through libsquish, BC4/BC5 here, ASTC through astcenc)
+        // within its bytes.
         if (libbake::vkFormatBlockSide(img.vk_format) == 4 && img.width <= 256 && img.height <= 256) {
             const std::vector<uint8_t> px = libbake::decompressBlocks(img.levels[0].data(), img.width, img.height, img.vk_format);
             if (px.size() != size_t(img.width) * size_t(img.height) * 4) std::abort();

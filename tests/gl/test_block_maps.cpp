@@ -1,5 +1,5 @@
-// Block-compressed maps drawn (--textures bc): the preview uploads the BC5 normals and BC1/BC3 albedo as the
-// files hold them, and verify's figures against the real mesh stay within stated bounds of the PNG atlas's
+// Block-compressed maps drawn (--textures bc and astc): the preview uploads the BC5 normals and BC1/BC3 albedo,
+// or the ASTC 4x4 ones, as the files hold them, and verify's figures against the real mesh stay within stated bounds of the PNG atlas's
 // on man-made shapes (a cube with a colour per face, stacked boards, a torus through a box) and on a
 // half-transparent one (BC3). The silhouette and depth do not move: depth stays PNG.
 #include <gtest/gtest.h>
@@ -69,21 +69,25 @@ TEST(BlockMaps, DrawnWithinTheirBoundsOfThePngAtlasOnManMadeShapes) {
     };
     for (const Case& c : cases) {
         const fs::path png = bakeTo(c.mesh, TextureEncoding::Png, c.name + "-png");
-        const fs::path bc = bakeTo(c.mesh, TextureEncoding::Bc, c.name + "-bc");
-        const WorstCase p = verifyAt(png, c.mesh), b = verifyAt(bc, c.mesh);
-        // Silhouette and depth come from the depth maps alone, which stay PNG: equal.
-        EXPECT_DOUBLE_EQ(b.iou_min, p.iou_min) << c.name;
-        EXPECT_DOUBLE_EQ(b.depth_error_p95_max, p.depth_error_p95_max) << c.name;
-        // Normals: the worst view's median within 1.5 degrees of the PNG atlas's (BC5 of 8-bit octahedral
-        // coordinates: about 0.3 degrees median on flat faces, more in blocks across a crease).
-        EXPECT_LT(b.normal_error_median_deg_max, p.normal_error_median_deg_max + 1.5) << c.name;
-        // Albedo: one colour per face, so a block away from an edge decodes within 565 rounding; the worst
-        // view loses at most 1 dB. (The PNG atlases' own worst views are 19-27 dB on these vertex-coloured
-        // shapes at 128^2: the error is at the faces' edges, where a texel's colour is the neighbouring
-        // face's, and BC does not change it.)
-        EXPECT_GT(b.albedo_psnr_min, p.albedo_psnr_min - 1.0) << c.name << ": PNG " << p.albedo_psnr_min;
+        const WorstCase p = verifyAt(png, c.mesh);
+        for (TextureEncoding t : {TextureEncoding::Bc, TextureEncoding::Astc}) {
+            const std::string what = c.name + " " + textureEncodingNames()[size_t(t)];
+            const fs::path bc = bakeTo(c.mesh, t, what);
+            const WorstCase b = verifyAt(bc, c.mesh);
+            // Silhouette and depth come from the depth maps alone, which stay PNG: equal.
+            EXPECT_DOUBLE_EQ(b.iou_min, p.iou_min) << what;
+            EXPECT_DOUBLE_EQ(b.depth_error_p95_max, p.depth_error_p95_max) << what;
+            // Normals: the worst view's median within 1.5 degrees of the PNG atlas's (BC5 or ASTC of 8-bit
+            // octahedral coordinates: about 0.3 degrees median on flat faces, more in blocks across a crease).
+            EXPECT_LT(b.normal_error_median_deg_max, p.normal_error_median_deg_max + 1.5) << what;
+            // Albedo: one colour per face, so a block away from an edge decodes within 565 rounding (BC1) or
+            // exactly (ASTC's constant blocks); the worst view loses at most 1 dB. (The PNG atlases' own worst
+            // views are 19-27 dB on these vertex-coloured shapes at 128^2: the error is at the faces' edges,
+            // where a texel's colour is the neighbouring face's, and compression does not change it.)
+            EXPECT_GT(b.albedo_psnr_min, p.albedo_psnr_min - 1.0) << what << ": PNG " << p.albedo_psnr_min;
+            fs::remove_all(bc);
+        }
         fs::remove_all(png);
-        fs::remove_all(bc);
     }
 }
 
@@ -120,4 +124,39 @@ TEST(BlockMaps, HalfTransparentAlbedoIsBc3AndKeepsItsAlpha) {
     EXPECT_GT(w.albedo_psnr_min, p.albedo_psnr_min - 1.0) << "PNG " << p.albedo_psnr_min;
     fs::remove_all(png);
     fs::remove_all(bc);
+}
+
+TEST(BlockMaps, AstcAlbedoKeepsItsAlpha) {
+    // ASTC codes alpha with the colour (no separate opaque format): the half-transparent face's 0.5 and the
+    // opaque faces' 1 come back within a step of 8 bits where a block holds one of them (its constant-colour
+    // encoding), and where a block at the face's rim holds both, they are its alpha endpoints (measured: every
+    // texel within 0.002).
+    libtrace::Mesh m = analytic::colouredCube(glm::dvec3(0.0), 0.5, 2);
+    for (size_t v = 0; v < m.colors.size() / 6; ++v) m.colors[v].a = 0.5f;
+    const fs::path astc = bakeTo(m, TextureEncoding::Astc, "alpha-astc");
+    const Atlas a = readAtlas(astc.string());
+    ASSERT_EQ(a.bakes.size(), 3u);
+    EXPECT_EQ(a.albedo_blocks, uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK));
+    size_t covered = 0, half = 0, off = 0;
+    float worst = 0.0f;
+    for (size_t k = 0; k < a.bakes.size(); ++k) {
+        const LayerStack st = readAtlasLayers(a, k);
+        for (size_t i = 0; i < st.depth.size(); ++i)
+            if (st.depth[i] < 1.0f) {
+                const float al = st.albedoAt(i).a, e = std::min(std::abs(al - 0.5f), std::abs(al - 1.0f));
+                ++covered, half += al < 0.75f;
+                off += e > 1.0f / 255.0f;
+                worst = std::max(worst, e);
+            }
+    }
+    ASSERT_GT(covered, 1000u);
+    EXPECT_GT(half, 100u);
+    EXPECT_EQ(off, 0u) << "worst " << worst;
+    const WorstCase w = verifyAt(astc, m);
+    const fs::path png = bakeTo(m, TextureEncoding::Png, "alpha-png-astc");
+    const WorstCase p = verifyAt(png, m);
+    EXPECT_DOUBLE_EQ(w.iou_min, p.iou_min);
+    EXPECT_GT(w.albedo_psnr_min, p.albedo_psnr_min - 1.0) << "PNG " << p.albedo_psnr_min;
+    fs::remove_all(png);
+    fs::remove_all(astc);
 }

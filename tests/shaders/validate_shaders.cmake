@@ -90,11 +90,13 @@ foreach(axes 1 3)
             check(frag "${es_head}${defines}#define IMPOSTOR_OUTPUT ${output}\n${es_body}"
                   "impostor.frag (GLSL ES 3.00) IMPOSTOR_OUTPUT ${output} axes=${axes} smooth=${smooth}")
         endforeach()
-        # Block maps' octahedral normals (--textures bc), both targets.
-        check(frag "${version_line}#define IMPOSTOR_INSTRUMENT 1\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n${defines}#define IMPOSTOR_NORMAL_OCT 1\n${body}"
-              "impostor.frag IMPOSTOR_NORMAL_OCT 1 axes=${axes} smooth=${smooth}")
-        check(frag "${es_head}${defines}#define IMPOSTOR_NORMAL_OCT 1\n${es_body}"
-              "impostor.frag (GLSL ES 3.00) IMPOSTOR_NORMAL_OCT 1 axes=${axes} smooth=${smooth}")
+        # Block maps' octahedral normals (--textures bc: 1, astc: 2), both targets.
+        foreach(oct 1 2)
+            check(frag "${version_line}#define IMPOSTOR_INSTRUMENT 1\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n${defines}#define IMPOSTOR_NORMAL_OCT ${oct}\n${body}"
+                  "impostor.frag IMPOSTOR_NORMAL_OCT ${oct} axes=${axes} smooth=${smooth}")
+            check(frag "${es_head}${defines}#define IMPOSTOR_NORMAL_OCT ${oct}\n${es_body}"
+                  "impostor.frag (GLSL ES 3.00) IMPOSTOR_NORMAL_OCT ${oct} axes=${axes} smooth=${smooth}")
+        endforeach()
     endforeach()
 endforeach()
 list(LENGTH files checked)

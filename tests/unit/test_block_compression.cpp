@@ -1,5 +1,5 @@
-// Block-compressed maps (--textures bc, libbake/block_compression.h): the KTX2 bytes of the BC formats
-// against the specification written out by hand, each encoder's decode error within the bound its block
+// Block-compressed maps (--textures bc and astc, libbake/block_compression.h): the KTX2 bytes of the BC and
+// ASTC formats against the specification written out by hand, each encoder's decode error within the bound its block
 // layout allows (and why), masked texels left out of the fit, and an atlas baked with BC normals and albedo:
 // what every reader decodes is what the bake derived its shader data from, the depth is untouched, the
 // normals and albedo stay within their bounds of the PNG atlas's, bytes.gpu is the formula's, and files
@@ -254,7 +254,8 @@ TEST(BlockCompression, BlockMapsThatDoNotFitTheManifestAreRefusedNamingTheFile) 
     refused([](nlohmann::json& m) { m["normal"]["files"][0]["format"] = "BC1_RGBA_SRGB_BLOCK"; }, "normal.files[].format", false);
     refused([](nlohmann::json& m) { m["albedo"]["files"][0]["format"] = "BC7_SRGB_BLOCK"; }, "albedo.files[].format", false);
     refused([](nlohmann::json& m) { m["version"] = 3; }, "needs manifest version 4", false);
-    refused([](nlohmann::json& m) { m["normal"]["compression"] = "astc"; }, "normal.compression", false);
+    refused([](nlohmann::json& m) { m["normal"]["compression"] = "zstd"; }, "normal.compression", false);
+    refused([](nlohmann::json& m) { m["normal"]["compression"] = "astc"; }, "normal.files[].format", false);  // BC5 files
     refused([](nlohmann::json& m) { m["albedo"]["files"][0]["layers"].erase(0); }, "albedo.files[].layers", false);
     refused([](nlohmann::json& m) { m["albedo"]["files"][0]["file"] = "depth_0.png"; }, "must be a .ktx2 file", false);
     // The files: an albedo array where the normals' should be (its format), and a truncated one.
@@ -271,4 +272,162 @@ TEST(BlockCompression, BlockMapsThatDoNotFitTheManifestAreRefusedNamingTheFile) 
         std::ofstream(bc->dir / "normal_layers.ktx2", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
     }
     refused([](nlohmann::json&) {}, "normal_layers.ktx2", true);
+}
+
+TEST(BlockCompression, Ktx2DescriptorOfTheAstcFormatsIsTheSpecifications) {
+    // Data Format 1.3 section 5.6.8 and chapter 23: model KHR_DF_MODEL_ASTC (162), texelBlockDimension 3,3 (4 x 4
+    // stored minus one), bytesPlane0 16; one sample of the whole 128-bit block: bitLength 127, channel
+    // KHR_DF_CHANNEL_ASTC_DATA (0), lower 0, upper 0xFFFFFFFF; transfer linear (1) or sRGB (2). vkFormat 157
+    // and 158 (VK_FORMAT_ASTC_4x4_UNORM_BLOCK, _SRGB_BLOCK).
+    for (VkFormat f : {VkFormat::ASTC_4x4_UNORM_BLOCK, VkFormat::ASTC_4x4_SRGB_BLOCK}) {
+        Ktx2Image img;
+        img.vk_format = uint32_t(f);
+        img.width = 10, img.height = 6, img.layers = 2;
+        img.levels.emplace_back(size_t(3 * 2 * 2) * 16, uint8_t(7));
+        const std::string b = serializeKtx2(img, 0);
+        EXPECT_EQ(word(b, 12), uint32_t(f));
+        EXPECT_EQ(uint32_t(f), f == VkFormat::ASTC_4x4_UNORM_BLOCK ? 157u : 158u);
+        EXPECT_EQ(word(b, 16), 1u) << "typeSize of a block format";
+        const uint32_t dfd = word(b, 48);
+        EXPECT_EQ(word(b, dfd), 4u + 24u + 16u);
+        EXPECT_EQ(word(b, dfd + 8), 2u | (24u + 16u) << 16);
+        EXPECT_EQ(word(b, dfd + 12), 162u | 1u << 8 | (f == VkFormat::ASTC_4x4_SRGB_BLOCK ? 2u : 1u) << 16);
+        EXPECT_EQ(word(b, dfd + 16), 0x0303u);
+        EXPECT_EQ(word(b, dfd + 20), 16u);
+        EXPECT_EQ(word(b, dfd + 28), 127u << 16);  // offset 0, bitLength 127, channel 0, no qualifiers
+        EXPECT_EQ(word(b, dfd + 36), 0u);
+        EXPECT_EQ(word(b, dfd + 40), 0xFFFFFFFFu);
+        const Ktx2Image back = parseKtx2(serializeKtx2(img, 5), "astc.ktx2");
+        EXPECT_EQ(back.vk_format, img.vk_format);
+        EXPECT_TRUE(back.levels == img.levels);
+        EXPECT_EQ(vkFormatBlockSide(uint32_t(f)), 4);
+    }
+}
+
+TEST(BlockCompression, AstcDecodeErrorStaysWithinWhatItsBlocksAllow) {
+    std::mt19937 rng(29);
+    // One colour per block: ASTC's constant-colour blocks (void extent) store it in 16 bits a channel, so an
+    // 8-bit colour comes back exact; sRGB and alpha alike.
+    for (int trial = 0; trial < 100; ++trial) {
+        uint8_t px[64];
+        const uint8_t c[4] = {uint8_t(rng()), uint8_t(rng()), uint8_t(rng()), uint8_t(rng())};
+        for (int t = 0; t < 16; ++t) std::memcpy(px + 4 * t, c, 4);
+        for (VkFormat f : {VkFormat::ASTC_4x4_SRGB_BLOCK, VkFormat::ASTC_4x4_UNORM_BLOCK}) {
+            const std::vector<uint8_t> blocks = compressBlocks(px, 4, 4, uint32_t(f));
+            ASSERT_EQ(blocks.size(), 16u);
+            const std::vector<uint8_t> back = decompressBlocks(blocks.data(), 4, 4, uint32_t(f));
+            for (int t = 0; t < 16; ++t) {
+                if (f == VkFormat::ASTC_4x4_SRGB_BLOCK) {
+                    for (int k = 0; k < 4; ++k) ASSERT_EQ(back[4 * t + k], px[4 * t + k]) << "channel " << k;
+                } else {  // two channels, R and G (coded as R, R, R, G)
+                    ASSERT_EQ(back[4 * t], px[4 * t]);
+                    ASSERT_EQ(back[4 * t + 1], px[4 * t + 1]);
+                    ASSERT_EQ(back[4 * t + 3], 255);
+                }
+            }
+        }
+    }
+    // Two channels along linear ramps (what octahedral coordinates of a smooth surface are within a block),
+    // each in its own direction: one weight plane cannot follow both, so the fit needs ASTC's two planes (the
+    // second for alpha, where G is coded), 32 weights and the endpoints in 128 bits: at least 2 bits a
+    // weight (half a step an eighth of the range) beside endpoints of at least 5 bits (half a step 4).
+    // astcenc's medium preset finds such fits (measured: at most 8 over ranges up to 105); its fast preset
+    // did not (18 of 66), which is why the bake uses medium.
+    for (int trial = 0; trial < 400; ++trial) {
+        uint8_t px[64];
+        const double r0 = double(rng() % 256), g0 = double(rng() % 256);
+        const double rx = double(int(rng() % 41) - 20), ry = double(int(rng() % 41) - 20);
+        const double gx = double(int(rng() % 41) - 20), gy = double(int(rng() % 41) - 20);
+        int range[2] = {0, 0}, lo[2] = {255, 255}, hi[2] = {0, 0};
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 4; ++x) {
+                const int t = y * 4 + x;
+                px[4 * t] = uint8_t(std::clamp(r0 + rx * x + ry * y, 0.0, 255.0));
+                px[4 * t + 1] = uint8_t(std::clamp(g0 + gx * x + gy * y, 0.0, 255.0));
+                px[4 * t + 2] = 0, px[4 * t + 3] = 255;
+                for (int c = 0; c < 2; ++c) lo[c] = std::min(lo[c], int(px[4 * t + c])), hi[c] = std::max(hi[c], int(px[4 * t + c]));
+            }
+        for (int c = 0; c < 2; ++c) range[c] = hi[c] - lo[c];
+        const uint32_t f = uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK);
+        const std::vector<uint8_t> back = decompressBlocks(compressBlocks(px, 4, 4, f).data(), 4, 4, f);
+        for (int t = 0; t < 16; ++t)
+            for (int c = 0; c < 2; ++c)
+                ASSERT_LE(std::abs(int(back[4 * t + c]) - int(px[4 * t + c])), std::max(range[0], range[1]) / 8.0 + 4.0)
+                    << "channel " << c << " ranges " << range[0] << ", " << range[1];
+    }
+    // Masked texels take the valid ones' mean (astcenc fits every texel): a block half one colour, half
+    // "no boundary" holding another, decodes the valid half exactly, as a block of one colour.
+    uint8_t px[64], valid[16];
+    for (int t = 0; t < 16; ++t) {
+        const bool v = t % 2 == 0;
+        valid[t] = v;
+        px[4 * t] = v ? 200 : 0, px[4 * t + 1] = v ? 40 : 255, px[4 * t + 2] = v ? 90 : 0, px[4 * t + 3] = 255;
+    }
+    const uint32_t srgb = uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
+    const std::vector<uint8_t> back = decompressBlocks(compressBlocks(px, 4, 4, srgb, valid).data(), 4, 4, srgb);
+    for (int t = 0; t < 16; t += 2)
+        for (int k = 0; k < 4; ++k) EXPECT_EQ(back[4 * t + k], px[4 * t + k]);
+    // Strips: an image taller than one strip (64 rows) and not a whole number of blocks decodes where it was.
+    std::vector<uint8_t> img(9 * 70 * 4);
+    for (size_t i = 0; i < img.size(); ++i) img[i] = i % 4 == 3 ? 255 : uint8_t(i / 4 / 9 * 3);  // rows of one colour
+    const std::vector<uint8_t> b = compressBlocks(img.data(), 9, 70, srgb);
+    EXPECT_EQ(b.size(), size_t(3 * 18 * 16));
+    const std::vector<uint8_t> d = decompressBlocks(b.data(), 9, 70, srgb);
+    for (size_t t = 0; t < 9 * 70; ++t) EXPECT_LE(std::abs(int(d[4 * t]) - int(img[4 * t])), 3) << t;
+}
+
+TEST(BlockCompression, AnAtlasWithAstcMapsReadsBackWithinItsBoundsOfThePngAtlas) {
+    BakeSettings s;
+    s.resolution = 64;
+    s.axes_count = 3;
+    auto png = bakeWith(shape(), s, "astc-png");
+    s.textures = TextureEncoding::Astc;
+    auto astc = bakeWith(shape(), s, "astc-astc");
+    const Atlas ap = readAtlas(png->dir.string()), aa = readAtlas(astc->dir.string());
+    EXPECT_EQ(aa.version, 4);
+    EXPECT_EQ(aa.normal_blocks, uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK));
+    EXPECT_EQ(aa.albedo_blocks, uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK));
+    ASSERT_EQ(aa.bakes.size(), 3u);
+    for (size_t k = 0; k < 3; ++k) {
+        const LayerStack p = readAtlasLayers(ap, k), a = readAtlasLayers(aa, k);
+        ASSERT_EQ(p.layers, a.layers);
+        EXPECT_TRUE(p.depth == a.depth) << "depth stays PNG, exact";
+        // Normals: 8-bit octahedral coordinates as with BC5 (up to 0.45 degrees) and ASTC's fit; as with BC5
+        // the worst texels are in blocks at a crease, which span much of the map (measured on this shape at
+        // 64^2: median 0.23-0.32 degrees, 95th percentile 2.1-2.7, 99th 4.4-6.2, worst 9.2-14.6; BC5: 0.23-0.32,
+        // 2.9-3.7, 4.2-7.5, 17.3). The bounds are BC5's; no albedo texel was off by more than 0.05.
+        std::vector<double> err;
+        size_t albedo_bad = 0, covered = 0;
+        for (size_t i = 0; i < p.depth.size(); ++i) {
+            if (p.depth[i] >= 1.0f) continue;
+            ++covered;
+            err.push_back(angleDeg(p.normalAt(i), a.normalAt(i)));
+            albedo_bad += glm::length(glm::vec3(p.albedoAt(i) - a.albedoAt(i))) > 0.05f;
+        }
+        ASSERT_GT(covered, 1000u);
+        std::sort(err.begin(), err.end());
+        EXPECT_LT(err[err.size() / 2], 0.5) << "axis " << k;
+        EXPECT_LT(err[err.size() * 95 / 100], 5.0) << "axis " << k;
+        EXPECT_LT(err[err.size() * 99 / 100], 10.0) << "axis " << k;
+        EXPECT_LT(err.back(), 25.0) << "axis " << k;
+        EXPECT_LT(double(albedo_bad), 0.05 * double(covered)) << "axis " << k << ": albedo off by more than 0.05";
+    }
+    // The shader data from what the reader decodes; ASTC normals carry their own mips, as BC5 ones.
+    const std::optional<ShaderData> stored = readShaderData(aa);
+    ASSERT_TRUE(stored);
+    EXPECT_TRUE(stored->normal_mips.levels.empty());
+    EXPECT_EQ(int(readBlockMap(aa, 2, "normal").levels.size()), 1 + normalMipCount(aa.width, aa.height));
+    // bytes.gpu: the formula's; ASTC 4x4 is a byte a texel, a quarter of the PNG atlas's normals and albedo.
+    const nlohmann::json mp = readJson(png->dir / "manifest.json"), ma = readJson(astc->dir / "manifest.json");
+    std::vector<int> axis_layers;
+    for (const AtlasAxis& a : aa.bakes) axis_layers.push_back(a.layers);
+    const GpuBytes g = gpuBytes(aa.width, aa.height, aa.resolution, 1, axis_layers, aa.depth_format, true, true,
+                                aa.normal_blocks, aa.albedo_blocks);
+    EXPECT_EQ(ma["bytes"]["gpu"].get<uint64_t>(), g.total());
+    EXPECT_EQ(ma["bytes"]["gpu_maps"]["depth"], mp["bytes"]["gpu_maps"]["depth"]);
+    EXPECT_LT(ma["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 4, mp["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 101 / 100);
+    EXPECT_EQ(ma["bytes"]["gpu_maps"]["albedo"].get<uint64_t>() * 4, mp["bytes"]["gpu_maps"]["albedo"].get<uint64_t>());
+    EXPECT_EQ(ma["normal"]["compression"], "astc");
+    EXPECT_EQ(ma["normal"]["files"][0]["format"], "ASTC_4x4_UNORM_BLOCK");
+    EXPECT_EQ(ma["albedo"]["files"][0]["format"], "ASTC_4x4_SRGB_BLOCK");
 }

@@ -55,11 +55,12 @@ export async function loadAtlas(read, name = 'atlas') {
   const slices = Math.ceil(total / 4);
   const depth = new Uint16Array(plane * 4 * slices).fill(65535);
   const hasNormal = !!m.normal, hasAlbedo = !!m.albedo, oct = hasNormal && m.normal.format === 'oct16';
-  // Block maps (manifest version 4, impostor bake --textures bc): one KTX2 array per map and axis, uploaded
-  // as the files hold them (BC5 normals with their mips, BC1/BC3 albedo).
-  const normalBc = hasNormal && m.normal.compression === 'bc', albedoBc = hasAlbedo && m.albedo.compression === 'bc';
+  // Block maps (manifest version 4, impostor bake --textures bc or astc): one KTX2 array per map and axis,
+  // uploaded as the files hold them (bc: BC5 normals with their mips, BC1/BC3 albedo; astc: ASTC 4x4 both).
+  const packed = (c) => c === 'bc' || c === 'astc';
+  const normalBc = hasNormal && packed(m.normal.compression), albedoBc = hasAlbedo && packed(m.albedo.compression);
   for (const [map, on] of [['normal', m.normal?.compression], ['albedo', m.albedo?.compression]])
-    if (on !== undefined && on !== 'bc') throw new AtlasError(`${name}: ${map}.compression ${on} is not one this port reads (bc)`);
+    if (on !== undefined && !packed(on)) throw new AtlasError(`${name}: ${map}.compression ${on} is not one this port reads (bc, astc)`);
   const normal = hasNormal && !normalBc ? new Uint32Array(plane * total) : null;
   const albedo = hasAlbedo && !albedoBc ? new Uint8Array(plane * total * 4) : null;
   const normalBlocks = normalBc ? [] : null, albedoBlocks = albedoBc ? [] : null;
@@ -84,8 +85,8 @@ export async function loadAtlas(read, name = 'atlas') {
         for (let i = 0; i < plane; ++i) depth[(s * plane + i) * 4 + ch] = img.data[i * img.channels + c] * scale;
       });
     }),
-    ...(normalBc ? b.normal.files.map((fl) => blocks(fl, k, normalBlocks, [141], 'normal')) : []),
-    ...(albedoBc ? b.albedo.files.map((fl) => blocks(fl, k, albedoBlocks, [134, 138], 'albedo')) : []),
+    ...(normalBc ? b.normal.files.map((fl) => blocks(fl, k, normalBlocks, m.normal.compression === 'astc' ? [157] : [141], 'normal')) : []),
+    ...(albedoBc ? b.albedo.files.map((fl) => blocks(fl, k, albedoBlocks, m.albedo.compression === 'astc' ? [158] : [134, 138], 'albedo')) : []),
     ...(hasNormal && !normalBc ? b.normal.files : []).map(async (fl) => {
       const img = await image(fl.file);
       fl.layers.forEach((l, j) => {

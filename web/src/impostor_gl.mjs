@@ -140,7 +140,7 @@ export class ImpostorRenderer {
   // The #defines of the mode's variant (ahead of the shaders' text, after #version).
   defines() {
     return { IMPOSTOR_MODE: this.mode, IMPOSTOR_SHADOWS: 0, IMPOSTOR_SMOOTH: this.smooth ? 1 : 0, IMPOSTOR_AXES: this.axes,
-      IMPOSTOR_MARCH: 1, IMPOSTOR_FAR: 0, IMPOSTOR_NORMAL_OCT: this.atlas.normalBlocks ? 1 : 0 };
+      IMPOSTOR_MARCH: 1, IMPOSTOR_FAR: 0, IMPOSTOR_NORMAL_OCT: !this.atlas.normalBlocks ? 0 : this.atlas.normalBlocks[0].vkFormat === 157 ? 2 : 1 };
   }
 
   // The shading mode's program (the textures stay). Error where the stored pyramid does not fit its filter.
@@ -209,8 +209,9 @@ export class ImpostorRenderer {
       { width: a.width, height: a.height, layers: a.slices, levels: [bytesOf(a.depth)] }, { clamp: true });
     // Block maps: a compressed array of every axis's layers at its base, each level as the file holds it.
     const blockArray = (list, format, what) => {
-      const ext = what === 'normal' ? gl.getExtension('EXT_texture_compression_rgtc') : gl.getExtension('WEBGL_compressed_texture_s3tc_srgb');
-      if (!ext) throw new PortError(`${what === 'normal' ? 'EXT_texture_compression_rgtc' : 'WEBGL_compressed_texture_s3tc_srgb'} is missing (${gl.getParameter(gl.RENDERER)}): the atlas's ${what} map is block-compressed (bake with --textures png)`);
+      const astc = list[0].vkFormat === 157 || list[0].vkFormat === 158;
+      const name = astc ? 'WEBGL_compressed_texture_astc' : what === 'normal' ? 'EXT_texture_compression_rgtc' : 'WEBGL_compressed_texture_s3tc_srgb';
+      if (!gl.getExtension(name)) throw new PortError(`${name} is missing (${gl.getParameter(gl.RENDERER)}): the atlas's ${what} map is block-compressed (bake with --textures png${astc ? ' or bc' : ''})`);
       const t = gl.createTexture(), levels = list[0].levels.length;
       gl.bindTexture(A, t);
       gl.texStorage3D(A, levels, format, a.width, a.height, a.layers);
@@ -222,9 +223,12 @@ export class ImpostorRenderer {
       gl.texParameteri(A, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
       return t;
     };
-    if (a.normalBlocks) this.tex.normal = blockArray(a.normalBlocks, 0x8DBD, 'normal');  // COMPRESSED_RED_GREEN_RGTC2
-    if (a.albedoBlocks)  // COMPRESSED_SRGB_ALPHA_S3TC_DXT1 / DXT5
-      this.tex.albedo = blockArray(a.albedoBlocks, a.albedoBlocks[0].vkFormat === 138 ? 0x8C4F : 0x8C4D, 'albedo');
+    // COMPRESSED_RED_GREEN_RGTC2, or COMPRESSED_RGBA_ASTC_4x4 (read as R and A: IMPOSTOR_NORMAL_OCT 2)
+    if (a.normalBlocks) this.tex.normal = blockArray(a.normalBlocks, a.normalBlocks[0].vkFormat === 157 ? 0x93B0 : 0x8DBD, 'normal');
+    if (a.albedoBlocks) {  // COMPRESSED_SRGB_ALPHA_S3TC_DXT1 / DXT5, or COMPRESSED_SRGB8_ALPHA8_ASTC_4x4
+      const vk = a.albedoBlocks[0].vkFormat;
+      this.tex.albedo = blockArray(a.albedoBlocks, vk === 158 ? 0x93D0 : vk === 138 ? 0x8C4F : 0x8C4D, 'albedo');
+    }
     if (a.normal) {
       expect(sd.normal_mips, VK.A2B10G10R10_UNORM_PACK32, 'normal_mips');
       const levels = 1 + sd.normal_mips.levels.length;

@@ -60,16 +60,19 @@ for (const [name, input, args] of [['duck', path.join(root, 'examples', 'duck', 
   });
 }
 
-// Block maps (--textures bc): BC5 normals with their mips and BC1 albedo, per axis. Per vkFormat: the
-// colour model (BC1A 128, BC5 132), bytes per 4 x 4 block, and the samples [bitOffset, bits, channel,
-// sampleUpper] (one per 64-bit half, the whole range).
+// Block maps (--textures bc and astc): BC5 normals with their mips and BC1 albedo, or ASTC 4x4 ones, per axis.
+// Per vkFormat: the colour model (BC1A 128, BC5 132, ASTC 162), bytes per 4 x 4 block, and the samples
+// [bitOffset, bits, channel, sampleUpper] (BC: one per 64-bit half; ASTC: one of the whole block).
 const BLOCKS = {
-  134: { model: 128, transfer: 2, bytes: 8, samples: [[0, 64, 1, 0xFFFFFFFF]] },                      // BC1_RGBA_SRGB
-  141: { model: 132, transfer: 1, bytes: 16, samples: [[0, 64, 0, 0xFFFFFFFF], [64, 64, 1, 0xFFFFFFFF]] },  // BC5_UNORM
+  134: { name: 'BC1_RGBA_SRGB_BLOCK', model: 128, transfer: 2, bytes: 8, samples: [[0, 64, 1, 0xFFFFFFFF]] },
+  141: { name: 'BC5_UNORM_BLOCK', model: 132, transfer: 1, bytes: 16, samples: [[0, 64, 0, 0xFFFFFFFF], [64, 64, 1, 0xFFFFFFFF]] },
+  157: { name: 'ASTC_4x4_UNORM_BLOCK', model: 162, transfer: 1, bytes: 16, samples: [[0, 128, 0, 0xFFFFFFFF]] },
+  158: { name: 'ASTC_4x4_SRGB_BLOCK', model: 162, transfer: 2, bytes: 16, samples: [[0, 128, 0, 0xFFFFFFFF]] },
 };
-test('ktx-parse reads the block-compressed normal and albedo arrays as the manifest names them', async () => {
-  const atlas = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'ktx-bc', '--resolution', '96', '--textures', 'bc');
+for (const textures of ['bc', 'astc']) test(`ktx-parse reads the ${textures} normal and albedo arrays as the manifest names them`, async () => {
+  const atlas = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), `ktx-${textures}`, '--resolution', '96', '--textures', textures);
   const m = JSON.parse(fs.readFileSync(path.join(atlas, 'manifest.json'), 'utf8'));
+  assert.equal(m.normal.compression, textures);
   assert.equal(m.version, 4);
   assert.equal(m.shader_data.normal_mips, undefined, 'BC5 normals hold their own mips');
   for (const b of m.axis_bakes)
@@ -78,7 +81,8 @@ test('ktx-parse reads the block-compressed normal and albedo arrays as the manif
       const c = read(new Uint8Array(fs.readFileSync(path.join(atlas, e.file))));
       const f = BLOCKS[c.vkFormat];
       assert.ok(f, `${e.file}: vkFormat ${c.vkFormat}`);
-      assert.equal(e.format, c.vkFormat === 141 ? 'BC5_UNORM_BLOCK' : 'BC1_RGBA_SRGB_BLOCK');
+      assert.equal(e.format, f.name);
+      assert.equal(c.vkFormat >= 157, textures === 'astc', `${e.file}: ${f.name} with --textures ${textures}`);
       assert.equal(c.typeSize, 1);
       assert.deepEqual([c.pixelWidth, c.pixelHeight, c.pixelDepth, c.layerCount], [m.atlas.width, m.atlas.height, 0, b.layers.count]);
       assert.equal(c.levels.length, map === 'normal' ? 7 : 1, e.file);

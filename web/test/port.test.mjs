@@ -45,12 +45,16 @@ test('a generated truck of coloured boxes (walls, flat faces), default bake', as
   for (const view of ['40,15', '200,30']) await expectMatch(truck, view, '320x240');
 });
 
-test('block-compressed maps (--textures bc: BC5 normals, BC1 albedo, uploaded compressed) match too', async () => {
+test('block-compressed maps (--textures bc: BC5 normals, BC1 albedo; --textures astc; uploaded compressed) match too', async () => {
   // (one opaque and one reflective view: CI time; the one-axis case, a truck and a second view matched
   // too when this was written, and the gl tests draw block maps along one axis)
   const duck = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'duck-bc', '--textures', 'bc', '--resolution', '256');
   await expectMatch(duck, '30,20', '320x240');
   await expectMatch(duck, '200,-10', '200x150', 0, 'reflective');
+  // --textures astc (ASTC 4x4 normals read as R and A, sRGB albedo): ANGLE exposes WEBGL_compressed_texture_astc
+  // on Mesa's llvmpipe, as on mobile GPUs.
+  const astc = bake(path.join(root, 'examples', 'duck', 'Duck.glb'), 'duck-astc', '--textures', 'astc', '--resolution', '128');
+  await expectMatch(astc, '30,20', '200x150');
 });
 
 test('one axis with u8 depth and xyz8 normals (the nearest filter)', async () => {

@@ -1,6 +1,6 @@
-// Block compression of layer maps (issue 23): BC1, BC3, BC4 and BC5 through libsquish, the packaged encoder
-// (Debian's libsquish-dev), in parallel over rows of blocks, and the decoder every CPU reader of a
-// compressed atlas uses.
+// Block compression of layer maps (issue 23): BC1, BC3, BC4 and BC5 through libsquish and ASTC 4 x 4 through
+// astcenc, the packaged encoders (Debian's libsquish-dev, libastcenc-dev), in parallel over rows of blocks,
+// and the decoder every CPU reader of a compressed atlas uses.
 #pragma once
 
 #include <cstdint>
@@ -12,29 +12,40 @@
 namespace libbake {
 
 // Compresses a w x h image of 4-byte RGBA texels (rows packed, x fastest) into `vk_format`'s 4 x 4 blocks
-// (BC1_RGBA_SRGB_BLOCK, BC3_SRGB_BLOCK, BC4_UNORM_BLOCK: R; BC5_UNORM_BLOCK: R and G), rows of blocks in
-// order, partial blocks at the right and bottom edges. `valid` (w x h bytes, optional): only texels where it
-// is non-zero are fitted; the others may decode to anything (a layer's texels without a boundary, which the
-// shader never reads). A block without a valid texel is written as zeros. Colour fits use libsquish's
-// cluster fit. Error Internal for a format that is not a block format.
+// (BC1_RGBA_SRGB_BLOCK, BC3_SRGB_BLOCK, ASTC_4x4_SRGB_BLOCK: RGBA; BC4_UNORM_BLOCK: R; BC5_UNORM_BLOCK and
+// ASTC_4x4_UNORM_BLOCK: R and G, the latter coded as R, R, R, G so that a GPU reads them as R and A), rows of
+// blocks in order, partial blocks at the right and bottom edges. `valid` (w x h bytes, optional): only texels
+// where it is non-zero are fitted; the others may decode to anything (a layer's texels without a boundary,
+// which the shader never reads). A block without a valid texel is written as zeros (BC) or a constant block
+// (ASTC). Colour fits use libsquish's cluster fit, ASTC astcenc's medium preset. Error Internal for a format
+// that is not a block format.
 std::vector<uint8_t> compressBlocks(const uint8_t* rgba, int w, int h, uint32_t vk_format,
                                     const uint8_t* valid = nullptr);
 
-// Decodes blocks written as above back to w x h RGBA texels (BC4: R, 0, 0, 255; BC5: R, G, 0, 255).
+// Decodes blocks written as above back to w x h RGBA texels (BC4: R, 0, 0, 255; BC5 and ASTC_4x4_UNORM_BLOCK:
+// R, G, 0, 255).
 std::vector<uint8_t> decompressBlocks(const uint8_t* blocks, int w, int h, uint32_t vk_format);
+
+// The block maps' formats: normals BC5 (bc) or ASTC_4x4_UNORM (astc); albedo BC1 where every boundary's alpha
+// is 1, else BC3 (bc), or ASTC_4x4_SRGB (astc, alpha or not). Whether a vkFormat is one of a map's.
+uint32_t normalBlockFormat(TextureEncoding t);
+uint32_t albedoBlockFormat(TextureEncoding t, bool opaque);
+bool isNormalBlockFormat(uint32_t vk_format);
+bool isAlbedoBlockFormat(uint32_t vk_format);
 
 // Bytes of a w x h image in `vk_format`'s blocks.
 uint64_t blockBytes(int w, int h, uint32_t vk_format);
 
-// `--textures bc`: a layer stack's maps as KTX2 2D arrays of its layers (array layer l = stack layer l), each
-// texel fitted only where layer l holds a boundary (depth below the sentinel):
-// - normals: BC5, R and G the octahedral coordinates (e + 1) / 2 of the unit normal (with z negated on even
-//   layers, the entries: they face -w, and -z is the map's singular direction), levels 0 and the mip
+// `--textures bc` and `astc`: a layer stack's maps as KTX2 2D arrays of its layers (array layer l = stack
+// layer l), each texel fitted only where layer l holds a boundary (depth below the sentinel):
+// - normals: BC5 or ASTC, R and G the octahedral coordinates (e + 1) / 2 of the unit normal (with z negated on
+//   even layers, the entries: they face -w, and -z is the map's singular direction), levels 0 and the mip
 //   levels normalMipLevels gives (each the renormalised mean of the 2 x 2 texels below, within its layer);
 // - albedo: BC1 with punch-through alpha where every boundary's alpha is 1 (opaque assets), else BC3 (the
-//   caller decides over every axis: a renderer holds all axes' layers in one texture of one format); sRGB.
-Ktx2Image normalBlocks(const LayerStack& st);
-Ktx2Image albedoBlocks(const LayerStack& st, bool opaque);
+//   caller decides over every axis: a renderer holds all axes' layers in one texture of one format), or
+//   ASTC; sRGB.
+Ktx2Image normalBlocks(const LayerStack& st, TextureEncoding t = TextureEncoding::Bc);
+Ktx2Image albedoBlocks(const LayerStack& st, bool opaque, TextureEncoding t = TextureEncoding::Bc);
 // Whether every boundary of the stacks has albedo alpha 1.
 bool opaqueAlbedo(const std::vector<LayerStack>& stacks);
 

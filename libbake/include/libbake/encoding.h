@@ -12,10 +12,13 @@ namespace libbake {
 enum class DepthFormat { U8, U16, F16, F32 };
 enum class NormalFormat { Xyz8, Oct16 };
 // How the normal and albedo maps are stored (BakeSettings::textures): PNG images (lossless), or KTX2 arrays
-// of BC5 normals and BC1/BC3 albedo (block_compression.h) that a GPU holds as they are. Depth stays PNG.
-enum class TextureEncoding { Png, Bc };
-const std::vector<std::string>& textureEncodingNames();  // png, bc
+// that a GPU holds as they are (block_compression.h): bc, BC5 normals and BC1/BC3 albedo (desktop GPUs);
+// astc, ASTC 4 x 4 normals and albedo (mobile GPUs). Depth stays PNG.
+enum class TextureEncoding { Png, Bc, Astc };
+const std::vector<std::string>& textureEncodingNames();  // png, bc, astc
 bool parseTextureEncoding(const std::string& s, TextureEncoding& t);
+// Whether the normal and albedo maps are block-compressed KTX2 arrays (bc, astc).
+inline bool blockMaps(TextureEncoding t) { return t != TextureEncoding::Png; }
 
 // Every format's name, in order (the option table's choices and the manifest's words come from here).
 const std::vector<std::string>& depthFormatNames();   // u8, u16, f16, f32

@@ -28,13 +28,16 @@ enum class VkFormat : uint32_t {
     BC3_SRGB_BLOCK = 138,       // 16 B: a BC4 alpha block, then a BC1 colour block
     BC4_UNORM_BLOCK = 139,      // 8 B: two 8-bit endpoints, 3-bit indices
     BC5_UNORM_BLOCK = 141,      // 16 B: two BC4 blocks, red then green
+    // ASTC (Khronos Data Format 1.3, chapter 23), 4 x 4 texels in 16 B: what mobile GPUs sample.
+    ASTC_4x4_UNORM_BLOCK = 157,
+    ASTC_4x4_SRGB_BLOCK = 158,
 };
 
 // The format's name as Vulkan spells it without the prefix ("R16G16B16A16_UNORM"), and its texel size in
 // bytes (of a block for a block-compressed format); 0 for a format not in the list above.
 const char* vkFormatName(uint32_t format);
 uint32_t vkFormatTexelBytes(uint32_t format);
-// Texels per side of the format's block: 4 for the BC formats, else 1.
+// Texels per side of the format's block: 4 for the BC and ASTC formats, else 1.
 int vkFormatBlockSide(uint32_t format);
 
 // One texture: level 0 is width x height (x depth for a 3D texture, with `layers` array layers); level k

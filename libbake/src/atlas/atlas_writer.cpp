@@ -155,11 +155,9 @@ uint64_t axisTextureBytes(int width, int height, int layer_count, const BakeResu
     const uint64_t texels = uint64_t(width) * uint64_t(height), layers = uint64_t(layer_count);
     const uint64_t depth_channel = s.depth_format == DepthFormat::U8 ? 1 : s.depth_format == DepthFormat::F32 ? 4 : 2;
     uint64_t texture = texels * (layers + 3) / 4 * 4 * depth_channel;
-    if (s.textures == TextureEncoding::Bc) {  // the block maps: their blocks, level 0
-        if (r.has_normals) texture += layers * blockBytes(width, height, uint32_t(VkFormat::BC5_UNORM_BLOCK));
-        if (r.has_albedo)
-            texture += layers * blockBytes(width, height,
-                                           uint32_t(opaque_albedo ? VkFormat::BC1_RGBA_SRGB_BLOCK : VkFormat::BC3_SRGB_BLOCK));
+    if (blockMaps(s.textures)) {  // the block maps: their blocks, level 0
+        if (r.has_normals) texture += layers * blockBytes(width, height, normalBlockFormat(s.textures));
+        if (r.has_albedo) texture += layers * blockBytes(width, height, albedoBlockFormat(s.textures, opaque_albedo));
         return texture;
     }
     if (r.has_normals) texture += texels * layers * (s.normal_format == NormalFormat::Oct16 ? 4 : 3);
@@ -180,8 +178,8 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
     nlohmann::json depth, normal, albedo;
     const int level = std::clamp(s.png_compression, 0, 9);
     const int W = st.width, H = st.height, L = st.layers;
-    const bool bc = s.textures == TextureEncoding::Bc;
-    // --textures bc: one KTX2 array per map (block_compression.h), Zstandard-supercompressed like the shader
+    const bool bc = blockMaps(s.textures);
+    // --textures bc and astc: one KTX2 array per map (block_compression.h), Zstandard-supercompressed like the shader
     // data; the stack's layers as a reader decodes them from the blocks.
     Ktx2Image normal_bc, albedo_bc;
     auto writeBlocks = [&](const std::string& map, const Ktx2Image& img) {
@@ -200,7 +198,7 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
         },
         [&] {
             if (r.has_normals && bc) {
-                normal_bc = normalBlocks(st);
+                normal_bc = normalBlocks(st, s.textures);
                 normal = writeBlocks("normal", normal_bc);
             } else if (r.has_normals) {
                 normal = writeMapFiles(tmp, "normal", tag, detail::normalFileCount(L, s.normal_format), W, H, level,
@@ -209,7 +207,7 @@ nlohmann::json writeAxisFiles(const fs::path& tmp, const std::vector<LayerStack>
         },
         [&] {
             if (r.has_albedo && bc) {
-                albedo_bc = albedoBlocks(st, opaque_albedo);
+                albedo_bc = albedoBlocks(st, opaque_albedo, s.textures);
                 albedo = writeBlocks("albedo", albedo_bc);
             } else if (r.has_albedo) {
                 albedo = writeMapFiles(tmp, "albedo", tag, L, W, H, level,
@@ -245,7 +243,7 @@ nlohmann::json writeAtlasFiles(const fs::path& tmp, const BakeResult& r, const B
     const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     // Every axis alike; the files after the primary's carry their axis in their names.
-    const bool opaque = s.textures == TextureEncoding::Bc && opaqueAlbedo(r);  // one albedo format for every axis
+    const bool opaque = blockMaps(s.textures) && opaqueAlbedo(r);  // one albedo format for every axis
     nlohmann::json files = writeAxisFiles(tmp, r.primary().frames, layout, r, s, "", decoded, opaque);
     files["axes"] = nlohmann::json::array({files});
     for (size_t k = 1; k < r.axes.size(); ++k)
@@ -266,7 +264,7 @@ uint64_t textureBytes(const BakeResult& r, const BakeSettings& s) {
     const int frame_count = int(r.frameCount());
     const AtlasLayout layout = layoutFrames(frame_count, r.stack().resolution, frame_count > 1 ? s.gutter : 0);
     uint64_t bytes = 0;
-    const bool opaque = s.textures == TextureEncoding::Bc && opaqueAlbedo(r);
+    const bool opaque = blockMaps(s.textures) && opaqueAlbedo(r);
     for (const AxisBake& ab : r.axes) bytes += axisTextureBytes(layout.width(), layout.height(), ab.stack().layers, r, s, opaque);
     return bytes;
 }

@@ -1,11 +1,14 @@
-// Block compression through libsquish (libbake/block_compression.h).
+// Block compression through libsquish (BC) and astcenc (ASTC) (libbake/block_compression.h).
 #include "libbake/block_compression.h"
 
+#include <astcenc.h>
 #include <squish.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
 #include <string>
 #include <cstring>
 
@@ -25,7 +28,7 @@ int squishFlags(uint32_t vk_format) {
         case VkFormat::BC5_UNORM_BLOCK: return squish::kBc5;
         default: break;
     }
-    throw Error(ErrorCode::Internal, "", "block compression: vkFormat " + std::to_string(vk_format) + " is not a BC format");
+    throw Error(ErrorCode::Internal, "", "block compression: vkFormat " + std::to_string(vk_format) + " is not a BC or ASTC format");
 }
 
 // One BC4 block (RGTC1, Data Format 1.3 section 21.1) into 16 values, x fastest. libsquish 1.15 encodes BC4
@@ -43,6 +46,47 @@ void decodeBc4(const uint8_t* b, uint8_t* out, int stride) {
     for (int t = 0; t < 16; ++t) out[t * stride] = uint8_t(pal[(bits >> (3 * t)) & 7]);
 }
 
+bool isAstc(uint32_t vk_format) {
+    return vk_format == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK) || vk_format == uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
+}
+
+// astcenc (Arm's encoder, Debian's libastcenc-dev): one single-threaded context per thread and format, made on
+// first use and kept (a context holds tables that take a while to build, and codes one image at a time).
+// ASTC_4x4_SRGB_BLOCK: RGBA, sRGB colour and linear alpha; ASTC_4x4_UNORM_BLOCK: two channels, R and G,
+// coded as R, R, R, G (the luminance-alpha endpoint modes spend every bit on the two; a GPU then reads them
+// as R and A, as astcenc's -normal mode does).
+const float kAstcQuality = ASTCENC_PRE_MEDIUM;
+const astcenc_swizzle kAstcRgba{ASTCENC_SWZ_R, ASTCENC_SWZ_G, ASTCENC_SWZ_B, ASTCENC_SWZ_A};
+const astcenc_swizzle kAstcRrrg{ASTCENC_SWZ_R, ASTCENC_SWZ_R, ASTCENC_SWZ_R, ASTCENC_SWZ_G};
+const astcenc_swizzle kAstcRa01{ASTCENC_SWZ_R, ASTCENC_SWZ_A, ASTCENC_SWZ_0, ASTCENC_SWZ_1};
+
+void astcCheck(astcenc_error e, const char* what) {
+    if (e != ASTCENC_SUCCESS)
+        throw Error(ErrorCode::Internal, "", std::string("astcenc ") + what + ": " + astcenc_get_error_string(e));
+}
+
+astcenc_context* astcContext(uint32_t vk_format) {
+    struct Free {
+        void operator()(astcenc_context* c) const { astcenc_context_free(c); }
+    };
+    thread_local std::map<uint32_t, std::unique_ptr<astcenc_context, Free>> contexts;
+    auto& c = contexts[vk_format];
+    if (!c) {
+        astcenc_config config;
+        const bool srgb = vk_format == uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
+        astcCheck(astcenc_config_init(srgb ? ASTCENC_PRF_LDR_SRGB : ASTCENC_PRF_LDR, 4, 4, 1, kAstcQuality, 0, &config),
+                  "configuration");
+        astcenc_context* made = nullptr;
+        astcCheck(astcenc_context_alloc(&config, 1, &made), "context");
+        c.reset(made);
+    }
+    return c.get();
+}
+
+// ASTC images are coded in strips of this many rows, in parallel: blocks are independent and stored row by
+// row, so strips of whole block rows concatenate.
+constexpr int kAstcStripRows = 64;
+
 }  // namespace
 
 uint64_t blockBytes(int w, int h, uint32_t vk_format) {
@@ -51,7 +95,66 @@ uint64_t blockBytes(int w, int h, uint32_t vk_format) {
     return one.levelBytes(0);
 }
 
+namespace {
+
+// ASTC: texels `valid` leaves out take the mean of the valid ones in their block (astcenc fits every texel,
+// so they cost the block no precision); a block without a valid texel is all (0, 0, 0, 0), a constant block.
+std::vector<uint8_t> compressAstc(const uint8_t* rgba, int w, int h, uint32_t vk_format, const uint8_t* valid) {
+    const int bx = (w + 3) / 4, by = (h + 3) / 4;
+    std::vector<uint8_t> out(size_t(bx) * size_t(by) * 16, 0);
+    const int strips = (h + kAstcStripRows - 1) / kAstcStripRows;
+    const astcenc_swizzle& swz = vk_format == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK) ? kAstcRrrg : kAstcRgba;
+    tbb::parallel_for(0, strips, [&](int k) {
+        const int y0 = k * kAstcStripRows, rows = std::min(kAstcStripRows, h - y0);
+        std::vector<uint8_t> px(rgba + size_t(y0) * size_t(w) * 4, rgba + size_t(y0 + rows) * size_t(w) * 4);
+        if (valid)
+            for (int j0 = 0; j0 < rows; j0 += 4)
+                for (int i0 = 0; i0 < w; i0 += 4) {
+                    int sum[4] = {0, 0, 0, 0}, n = 0;
+                    for (int j = j0; j < std::min(rows, j0 + 4); ++j)
+                        for (int i = i0; i < std::min(w, i0 + 4); ++i)
+                            if (valid[size_t(y0 + j) * size_t(w) + size_t(i)]) {
+                                for (int c = 0; c < 4; ++c) sum[c] += px[(size_t(j) * size_t(w) + size_t(i)) * 4 + size_t(c)];
+                                ++n;
+                            }
+                    for (int j = j0; j < std::min(rows, j0 + 4); ++j)
+                        for (int i = i0; i < std::min(w, i0 + 4); ++i)
+                            if (!valid[size_t(y0 + j) * size_t(w) + size_t(i)])
+                                for (int c = 0; c < 4; ++c)
+                                    px[(size_t(j) * size_t(w) + size_t(i)) * 4 + size_t(c)] = n ? uint8_t((sum[c] + n / 2) / n) : 0;
+                }
+        void* slice = px.data();
+        astcenc_image img{unsigned(w), unsigned(rows), 1, ASTCENC_TYPE_U8, &slice};
+        astcenc_context* ctx = astcContext(vk_format);
+        uint8_t* dst = out.data() + size_t(y0 / 4) * size_t(bx) * 16;
+        astcCheck(astcenc_compress_image(ctx, &img, &swz, dst, size_t((rows + 3) / 4) * size_t(bx) * 16, 0), "compression");
+        astcCheck(astcenc_compress_reset(ctx), "reset");
+    });
+    return out;
+}
+
+std::vector<uint8_t> decompressAstc(const uint8_t* blocks, int w, int h, uint32_t vk_format) {
+    const int bx = (w + 3) / 4;
+    std::vector<uint8_t> out(size_t(w) * size_t(h) * 4, 0);
+    const int strips = (h + kAstcStripRows - 1) / kAstcStripRows;
+    const astcenc_swizzle& swz = vk_format == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK) ? kAstcRa01 : kAstcRgba;
+    tbb::parallel_for(0, strips, [&](int k) {
+        const int y0 = k * kAstcStripRows, rows = std::min(kAstcStripRows, h - y0);
+        void* slice = out.data() + size_t(y0) * size_t(w) * 4;
+        astcenc_image img{unsigned(w), unsigned(rows), 1, ASTCENC_TYPE_U8, &slice};
+        astcenc_context* ctx = astcContext(vk_format);
+        astcCheck(astcenc_decompress_image(ctx, blocks + size_t(y0 / 4) * size_t(bx) * 16,
+                                           size_t((rows + 3) / 4) * size_t(bx) * 16, &img, &swz, 0),
+                  "decompression");
+        astcCheck(astcenc_decompress_reset(ctx), "reset");
+    });
+    return out;
+}
+
+}  // namespace
+
 std::vector<uint8_t> compressBlocks(const uint8_t* rgba, int w, int h, uint32_t vk_format, const uint8_t* valid) {
+    if (isAstc(vk_format)) return compressAstc(rgba, w, h, vk_format, valid);
     const int flags = squishFlags(vk_format);
     const int bx = (w + 3) / 4, by = (h + 3) / 4;
     const size_t block = vkFormatTexelBytes(vk_format);
@@ -77,6 +180,7 @@ std::vector<uint8_t> compressBlocks(const uint8_t* rgba, int w, int h, uint32_t 
 }
 
 std::vector<uint8_t> decompressBlocks(const uint8_t* blocks, int w, int h, uint32_t vk_format) {
+    if (isAstc(vk_format)) return decompressAstc(blocks, w, h, vk_format);
     const int flags = squishFlags(vk_format);
     const int bx = (w + 3) / 4, by = (h + 3) / 4;
     const size_t block = vkFormatTexelBytes(vk_format);
@@ -122,26 +226,40 @@ void put(Ktx2Image& img, size_t level, const std::vector<uint8_t>& blocks) {
     img.levels[level].insert(img.levels[level].end(), blocks.begin(), blocks.end());
 }
 
-void checkBlocks(const Ktx2Image& img, const LayerStack& st, VkFormat want, const std::string& name) {
-    const bool format_ok = want == VkFormat::BC5_UNORM_BLOCK
-                               ? img.vk_format == uint32_t(want)
-                               : img.vk_format == uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK) || img.vk_format == uint32_t(VkFormat::BC3_SRGB_BLOCK);
+void checkBlocks(const Ktx2Image& img, const LayerStack& st, bool normal, const std::string& name) {
+    const bool format_ok = normal ? isNormalBlockFormat(img.vk_format) : isAlbedoBlockFormat(img.vk_format);
     if (!format_ok || img.width != st.width || img.height != st.height || img.depth != 0 ||
         std::max(1, img.layers) != st.layers || img.levels.empty())
         throw Error(ErrorCode::BadAtlas, name,
                     std::string("is a ") + (vkFormatName(img.vk_format) ? vkFormatName(img.vk_format) : "?") + " texture of " +
                         std::to_string(img.width) + " x " + std::to_string(img.height) + " x " +
                         std::to_string(img.layers) + " layers; the manifest says " +
-                        (want == VkFormat::BC5_UNORM_BLOCK ? "BC5_UNORM_BLOCK" : "BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK") +
+                        (normal ? "BC5_UNORM_BLOCK or ASTC_4x4_UNORM_BLOCK"
+                                : "BC1_RGBA_SRGB_BLOCK, BC3_SRGB_BLOCK or ASTC_4x4_SRGB_BLOCK") +
                         " of " + std::to_string(st.width) + " x " + std::to_string(st.height) + " x " +
                         std::to_string(st.layers));
 }
 
 }  // namespace
 
-Ktx2Image normalBlocks(const LayerStack& st) {
+bool isNormalBlockFormat(uint32_t f) {
+    return f == uint32_t(VkFormat::BC5_UNORM_BLOCK) || f == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK);
+}
+bool isAlbedoBlockFormat(uint32_t f) {
+    return f == uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK) || f == uint32_t(VkFormat::BC3_SRGB_BLOCK) ||
+           f == uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
+}
+uint32_t normalBlockFormat(TextureEncoding t) {
+    return uint32_t(t == TextureEncoding::Astc ? VkFormat::ASTC_4x4_UNORM_BLOCK : VkFormat::BC5_UNORM_BLOCK);
+}
+uint32_t albedoBlockFormat(TextureEncoding t, bool opaque) {
+    if (t == TextureEncoding::Astc) return uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
+    return uint32_t(opaque ? VkFormat::BC1_RGBA_SRGB_BLOCK : VkFormat::BC3_SRGB_BLOCK);
+}
+
+Ktx2Image normalBlocks(const LayerStack& st, TextureEncoding t) {
     Ktx2Image img;
-    img.vk_format = uint32_t(VkFormat::BC5_UNORM_BLOCK);
+    img.vk_format = normalBlockFormat(t);
     img.width = st.width, img.height = st.height, img.layers = st.layers;
     const std::vector<std::vector<glm::vec3>> mips = normalMipLevels(st, kNormalMipLevels);
     img.levels.resize(1 + mips.size());
@@ -186,12 +304,12 @@ bool opaqueAlbedo(const std::vector<LayerStack>& stacks) {
     return true;
 }
 
-Ktx2Image albedoBlocks(const LayerStack& st, bool opaque) {
+Ktx2Image albedoBlocks(const LayerStack& st, bool opaque, TextureEncoding t) {
     Ktx2Image img;
     img.width = st.width, img.height = st.height, img.layers = st.layers;
     img.levels.resize(1);
     const size_t plane = size_t(st.width) * size_t(st.height);
-    img.vk_format = uint32_t(opaque ? VkFormat::BC1_RGBA_SRGB_BLOCK : VkFormat::BC3_SRGB_BLOCK);
+    img.vk_format = albedoBlockFormat(t, opaque);
     for (int l = 0; l < st.layers; ++l) {
         const std::vector<uint8_t> valid = boundaries(st, l);
         put(img, 0, compressBlocks(reinterpret_cast<const uint8_t*>(st.albedo.data() + size_t(l) * plane), st.width,
@@ -220,7 +338,7 @@ void decodeLayers(const Ktx2Image& img, const LayerStack& st, std::vector<uint32
 }  // namespace
 
 void decodeNormalBlocks(const Ktx2Image& img, LayerStack& st, const std::string& name) {
-    checkBlocks(img, st, VkFormat::BC5_UNORM_BLOCK, name);
+    checkBlocks(img, st, true, name);
     decodeLayers(img, st, st.normal, [](int l, const uint8_t* px) {
         glm::vec3 n = octDecode(glm::vec2(px[0] / 255.0f, px[1] / 255.0f) * 2.0f - 1.0f);
         if (l % 2 == 0) n.z = -n.z;  // entry layers: z negated (normalBlocks)
@@ -229,7 +347,7 @@ void decodeNormalBlocks(const Ktx2Image& img, LayerStack& st, const std::string&
 }
 
 void decodeAlbedoBlocks(const Ktx2Image& img, LayerStack& st, const std::string& name) {
-    checkBlocks(img, st, VkFormat::BC1_RGBA_SRGB_BLOCK, name);
+    checkBlocks(img, st, false, name);
     decodeLayers(img, st, st.albedo, [](int, const uint8_t* px) {
         uint32_t v;
         std::memcpy(&v, px, 4);

@@ -37,12 +37,12 @@ bool parseDepthFormat(const std::string& s, DepthFormat& f) {
 }
 
 const std::vector<std::string>& textureEncodingNames() {
-    static const std::vector<std::string> names = {"png", "bc"};
+    static const std::vector<std::string> names = {"png", "bc", "astc"};
     return names;
 }
 
 bool parseTextureEncoding(const std::string& s, TextureEncoding& t) {
-    for (TextureEncoding c : {TextureEncoding::Png, TextureEncoding::Bc})
+    for (TextureEncoding c : {TextureEncoding::Png, TextureEncoding::Bc, TextureEncoding::Astc})
         if (s == textureEncodingNames()[size_t(c)]) {
             t = c;
             return true;

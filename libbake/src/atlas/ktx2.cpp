@@ -37,7 +37,7 @@ struct FormatInfo {
     uint32_t texel_bytes, type_size;  // of a block, for a block format
     bool srgb;
     std::vector<Sample> samples;
-    uint8_t model = 1;  // KHR_DF_MODEL_RGBSDA; BC1A 128, BC3 130, BC4 131, BC5 132
+    uint8_t model = 1;  // KHR_DF_MODEL_RGBSDA; BC1A 128, BC3 130, BC4 131, BC5 132, ASTC 162
     int block = 1;      // texels per block side
 };
 
@@ -74,6 +74,10 @@ const std::vector<FormatInfo>& formats() {
         t.push_back({VkFormat::BC4_UNORM_BLOCK, "BC4_UNORM_BLOCK", 8, 1, false, {{0, 64, 0, 0, kAll, 0}}, 131, 4});
         t.push_back({VkFormat::BC5_UNORM_BLOCK, "BC5_UNORM_BLOCK", 16, 1, false,
                      {{0, 64, 0, 0, kAll, 0}, {64, 64, 1, 0, kAll, 0}}, 132, 4});
+        // ASTC (Data Format 1.3, 5.6.8 and chapter 23): KHR_DF_MODEL_ASTC (162), one sample of the whole
+        // 128-bit block, channel 0 (KHR_DF_CHANNEL_ASTC_DATA), the whole unsigned range.
+        t.push_back({VkFormat::ASTC_4x4_UNORM_BLOCK, "ASTC_4x4_UNORM_BLOCK", 16, 1, false, {{0, 128, 0, 0, kAll, 0}}, 162, 4});
+        t.push_back({VkFormat::ASTC_4x4_SRGB_BLOCK, "ASTC_4x4_SRGB_BLOCK", 16, 1, true, {{0, 128, 0, 0, kAll, 0}}, 162, 4});
         return t;
     }();
     return table;

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "libbake/atlas.h"
+#include "libbake/block_compression.h"
 #include "libbake/ktx2.h"
 #include "libbake/error.h"
 #include "libbake/input_file.h"
@@ -193,26 +194,33 @@ std::string fileName(const Reader& rd, const json& f, const std::string& map) {
 }
 
 // A map's files; every layer 0..layers-1 held by exactly one channel.
-// Block maps (blocks: their vkFormat, version 4's --textures bc): one KTX2 array holding every layer in order,
-// its `format` naming the vkFormat (albedo: BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK).
+// Block maps (blocks: their vkFormat, version 4's --textures bc and astc, `family` which): one KTX2 array
+// holding every layer in order, its `format` naming the vkFormat (bc: normals BC5_UNORM_BLOCK, albedo
+// BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK; astc: ASTC_4x4_UNORM_BLOCK and ASTC_4x4_SRGB_BLOCK).
 std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::string& key, const std::string& map,
-                               size_t per_file, int layers, uint32_t* blocks = nullptr) {
+                               size_t per_file, int layers, uint32_t* blocks = nullptr,
+                               TextureEncoding family = TextureEncoding::Bc) {
     const json& files = rd.array(rd.object(m, key, map), "files", map + ".files");
     if (blocks) {
-        if (files.size() != 1) rd.fail(map + ".files", "must be one KTX2 array (compression bc)");
+        const std::string c = textureEncodingNames()[size_t(family)];
+        if (files.size() != 1) rd.fail(map + ".files", "must be one KTX2 array (compression " + c + ")");
         const std::string f = rd.string(files[0], "format", map + ".files[].format");
-        const uint32_t want = key == "normal" ? uint32_t(VkFormat::BC5_UNORM_BLOCK)
-                              : f == "BC3_SRGB_BLOCK" ? uint32_t(VkFormat::BC3_SRGB_BLOCK)
-                                                      : uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK);
+        const uint32_t want = key == "normal" ? normalBlockFormat(family)
+                                              : albedoBlockFormat(family, f != "BC3_SRGB_BLOCK");
         if (f != vkFormatName(want))
-            rd.fail(map + ".files[].format", quotedWord(f) + (key == "normal" ? " is not BC5_UNORM_BLOCK" : " is not BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK"));
+            rd.fail(map + ".files[].format",
+                    quotedWord(f) + " is not " +
+                        (key == "normal" ? vkFormatName(want)
+                         : family == TextureEncoding::Astc ? "ASTC_4x4_SRGB_BLOCK"
+                                                           : "BC1_RGBA_SRGB_BLOCK or BC3_SRGB_BLOCK") +
+                        " (compression " + c + ")");
         if (*blocks && *blocks != want) rd.fail(map + ".files[].format", "must be the same on every axis");
         *blocks = want;
         const json& ls = rd.array(files[0], "layers", map + ".files[].layers");
         if (ls.size() != size_t(layers)) rd.fail(map + ".files[].layers", "must list every layer, 0 to " + std::to_string(layers - 1));
         MapFile mf;
         mf.file = fileName(rd, files[0], map);
-        if (mf.file.size() < 5 || mf.file.substr(mf.file.size() - 5) != ".ktx2") rd.fail(map + ".files[].file", "must be a .ktx2 file (compression bc)");
+        if (mf.file.size() < 5 || mf.file.substr(mf.file.size() - 5) != ".ktx2") rd.fail(map + ".files[].file", "must be a .ktx2 file (compression " + c + ")");
         for (int k = 0; k < layers; ++k) {
             if (rd.integer(ls[size_t(k)], map + ".files[].layers[]", 0, layers - 1) != k)
                 rd.fail(map + ".files[].layers", "must list the layers in order");
@@ -241,13 +249,21 @@ std::vector<MapFile> readFiles(const Reader& rd, const json& m, const std::strin
     return out;
 }
 
-// A map's `compression`: absent (PNG images) or "bc" (version 4).
-bool compressed(const Reader& rd, const json& map, const std::string& name, const Atlas& a) {
-    if (!map.contains("compression")) return false;
+// A map's `compression`: absent (PNG images: Png), "bc" or "astc" (version 4).
+TextureEncoding compressed(const Reader& rd, const json& map, const std::string& name, const Atlas& a) {
+    if (!map.contains("compression")) return TextureEncoding::Png;
     const std::string c = rd.string(map, "compression", name + ".compression");
-    if (c != "bc") rd.fail(name + ".compression", quotedWord(c) + " is not bc");
+    TextureEncoding t = TextureEncoding::Png;
+    if (!parseTextureEncoding(c, t) || !blockMaps(t)) rd.fail(name + ".compression", quotedWord(c) + " is not bc or astc");
     if (a.version < 4) rd.fail(name + ".compression", "needs manifest version 4");
-    return true;
+    return t;
+}
+
+// The block family a map's vkFormat belongs to (the axes after the primary read theirs from it).
+TextureEncoding familyOf(uint32_t vk_format) {
+    return vk_format == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK) || vk_format == uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK)
+               ? TextureEncoding::Astc
+               : TextureEncoding::Bc;
 }
 
 void readMaps(const Reader& rd, const json& m, Atlas& a) {
@@ -263,15 +279,17 @@ void readMaps(const Reader& rd, const json& m, Atlas& a) {
     if (a.has_normal) {
         const std::string nf = rd.string(rd.object(m, "normal", "normal"), "format", "normal.format");
         if (!parseNormalFormat(nf, a.normal_format)) rd.fail("normal.format", quotedWord(nf) + " is not oct16 or xyz8");
-        const bool normal_bc = compressed(rd, m["normal"], "normal", a);
-        if (normal_bc && a.normal_format != NormalFormat::Oct16) rd.fail("normal.format", "must be oct16 with compression bc");
+        const TextureEncoding normal_c = compressed(rd, m["normal"], "normal", a);
+        if (blockMaps(normal_c) && a.normal_format != NormalFormat::Oct16)
+            rd.fail("normal.format", "must be oct16 with compression " + textureEncodingNames()[size_t(normal_c)]);
         primary.normal_files = readFiles(rd, m, "normal", "normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1,
-                                         primary.layers, normal_bc ? &a.normal_blocks : nullptr);
+                                         primary.layers, blockMaps(normal_c) ? &a.normal_blocks : nullptr, normal_c);
     }
     a.has_albedo = m.contains("albedo");
     if (a.has_albedo) {
-        const bool albedo_bc = compressed(rd, rd.object(m, "albedo", "albedo"), "albedo", a);
-        primary.albedo_files = readFiles(rd, m, "albedo", "albedo", 1, primary.layers, albedo_bc ? &a.albedo_blocks : nullptr);
+        const TextureEncoding albedo_c = compressed(rd, rd.object(m, "albedo", "albedo"), "albedo", a);
+        primary.albedo_files = readFiles(rd, m, "albedo", "albedo", 1, primary.layers,
+                                         blockMaps(albedo_c) ? &a.albedo_blocks : nullptr, albedo_c);
     }
 }
 
@@ -300,9 +318,10 @@ void readAxisBakes(const Reader& rd, const json& m, Atlas& a) {
             rd.fail(at, "must hold the maps the atlas lists (normal and albedo as the top level)");
         if (a.has_normal)
             ax.normal_files = readFiles(rd, b, "normal", at + ".normal", a.normal_format == NormalFormat::Oct16 ? 2 : 1,
-                                        ax.layers, a.normal_blocks ? &a.normal_blocks : nullptr);
+                                        ax.layers, a.normal_blocks ? &a.normal_blocks : nullptr, familyOf(a.normal_blocks));
         if (a.has_albedo)
-            ax.albedo_files = readFiles(rd, b, "albedo", at + ".albedo", 1, ax.layers, a.albedo_blocks ? &a.albedo_blocks : nullptr);
+            ax.albedo_files = readFiles(rd, b, "albedo", at + ".albedo", 1, ax.layers, a.albedo_blocks ? &a.albedo_blocks : nullptr,
+                                        familyOf(a.albedo_blocks));
         bakes.push_back(ax);
     }
     const AtlasAxis& p = bakes.front();

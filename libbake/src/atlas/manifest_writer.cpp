@@ -108,7 +108,7 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
                   {"files", files.value("depth", json::array())}};
     if (r.has_normals) {
         m["maps"].push_back("normal");
-        json n = {{"format", normalFormatName(s.textures == TextureEncoding::Bc ? NormalFormat::Oct16 : s.normal_format)},
+        json n = {{"format", normalFormatName(blockMaps(s.textures) ? NormalFormat::Oct16 : s.normal_format)},
                   {"space",
                    "world axes of the source asset (x, y, z), unit length; entry normals face -w's "
                    "origin side, exit normals face +w"},
@@ -120,6 +120,14 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
                 "texels below); texels without a boundary in their layer hold anything";
             n["channels"] = "R, G of array layer l: layer l";
             n["compression"] = "bc";
+        } else if (s.textures == TextureEncoding::Astc) {
+            n["encoding"] =
+                "KTX2 ASTC_4x4_UNORM_BLOCK 2D array, array layer l = layer l, Zstandard-supercompressed; the two "
+                "coordinates coded as (R, R, R, G) (luminance-alpha endpoints): e = (R, A) * 2 - 1 as decoded, "
+                "octahedral map as oct16; levels 1 on: the mip levels (each the renormalised mean of the 2 x 2 "
+                "texels below); texels without a boundary in their layer hold anything";
+            n["channels"] = "R, A of array layer l: layer l";
+            n["compression"] = "astc";
         } else if (s.normal_format == NormalFormat::Oct16) {
             n["encoding"] =
                 "16-bit PNG; per layer two channels e = value / 65535 * 2 - 1, octahedral map "
@@ -149,6 +157,12 @@ void addMaps(json& m, const BakeResult& r, const BakeSettings& s, const json& fi
                 "colour, A linear alpha; texels without a boundary in their layer hold anything";
             m["albedo"]["channels"] = "R, G, B, A of array layer l: layer l";
             m["albedo"]["compression"] = "bc";
+        } else if (s.textures == TextureEncoding::Astc) {
+            m["albedo"]["encoding"] =
+                "KTX2 ASTC_4x4_SRGB_BLOCK 2D array, array layer l = layer l, Zstandard-supercompressed; RGB "
+                "sRGB-encoded base colour, A linear alpha; texels without a boundary in their layer hold anything";
+            m["albedo"]["channels"] = "R, G, B, A of array layer l: layer l";
+            m["albedo"]["compression"] = "astc";
         }
     } else {
         m["maps_dropped"]["albedo"] = s.albedo
@@ -251,7 +265,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
     json m;
     m["format"] = kManifestFormat;
     // Version 4 only where it is needed (block maps): a PNG atlas stays readable by version-3 readers.
-    m["version"] = s.textures == TextureEncoding::Bc ? kManifestVersion : 3;
+    m["version"] = blockMaps(s.textures) ? kManifestVersion : 3;
     m["generator"] = std::string("impostor ") + version();
     if (!s.reproducible) m["created"] = isoNow();
     m["source"] = {{"file", std::filesystem::path(src.path).filename().string()},
@@ -324,7 +338,9 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
             return b[map]["files"][0].value("format", std::string());
         };
         if (format("normal") == "BC5_UNORM_BLOCK") normal_blocks = uint32_t(VkFormat::BC5_UNORM_BLOCK);
+        if (format("normal") == "ASTC_4x4_UNORM_BLOCK") normal_blocks = uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK);
         if (format("albedo") == "BC3_SRGB_BLOCK") albedo_blocks = uint32_t(VkFormat::BC3_SRGB_BLOCK);
+        else if (format("albedo") == "ASTC_4x4_SRGB_BLOCK") albedo_blocks = uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
         else if (format("albedo") == "BC1_RGBA_SRGB_BLOCK" && !albedo_blocks) albedo_blocks = uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK);
     }
     const GpuBytes gpu = gpuBytes(layout.width(), layout.height(), res, int(r.frameCount()), axis_layers,
@@ -345,7 +361,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
                    "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
                    "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, normals RGB10_A2 with 6 "
-                   "mip levels (block maps: BC5 with them), albedo SRGB8_ALPHA8 (block maps: BC1 or BC3), every "
+                   "mip levels (block maps: BC5 or ASTC with them), albedo SRGB8_ALPHA8 (block maps: BC1, BC3 or ASTC), every "
                    "axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
                    "frame's box and occluder ball)"}};

@@ -133,8 +133,9 @@ std::vector<BakeOption> makeTable() {
         [](BakeJob& j, const OptionValue& v) { parseNormalFormat(v.text, j.settings.normal_format); },
         [](const BakeJob& j) { return json(normalFormatName(j.settings.normal_format)); });
     add(choices(row("textures", OptionKind::Choice, "T",
-                    "Normal and albedo maps: png (lossless images) or bc (KTX2 arrays a GPU holds as they are: BC5 "
-                    "octahedral normals with mips, BC1/BC3 albedo; normals are oct16 then)"),
+                    "Normal and albedo maps: png (lossless images), bc (KTX2 arrays a desktop GPU holds as they are: "
+                    "BC5 octahedral normals with mips, BC1/BC3 albedo) or astc (the same for mobile GPUs: ASTC 4x4 "
+                    "normals with mips and albedo); normals are oct16 with bc and astc"),
                 textureEncodingNames()),
         [](BakeJob& j, const OptionValue& v) { parseTextureEncoding(v.text, j.settings.textures); },
         [](const BakeJob& j) { return json(textureEncodingNames()[size_t(j.settings.textures)]); });

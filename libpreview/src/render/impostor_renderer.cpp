@@ -110,7 +110,7 @@ struct ImpostorRenderer::Gl {
     // permutations): llvmpipe runs every branch of a uniform `if` under a mask, so a mode's code costs all
     // the others their time. Compiled on first use.
     std::map<int, GLuint> variants;
-    bool oct_normals = false;  // the atlas's normals are BC5 octahedral (IMPOSTOR_NORMAL_OCT), set before any variant
+    int oct_normals = 0;  // IMPOSTOR_NORMAL_OCT: 1 BC5 octahedral normals (R, G), 2 ASTC ones (R, A); set before any variant
     // far: IMPOSTOR_FAR, the linear march with farSteps() (RenderOptions::lod_linear_pixels' instances).
     GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march, bool far = false) {
         const int mode = int(shading);
@@ -125,7 +125,7 @@ struct ImpostorRenderer::Gl {
                                  std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
                                  "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
                                  "\n#define IMPOSTOR_FAR " + std::to_string(far ? 1 : 0) +
-                                 "\n#define IMPOSTOR_NORMAL_OCT " + std::to_string(oct_normals ? 1 : 0) + "\n");
+                                 "\n#define IMPOSTOR_NORMAL_OCT " + std::to_string(oct_normals) + "\n");
         const GLuint p = linkProgram(kImpostorVert, "impostor.vert", frag.c_str(), "impostor.frag", "impostor shaders");
         contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
@@ -263,32 +263,36 @@ void ImpostorRenderer::uploadPyramid(const libbake::PyramidTextures& t, TextureF
 
 void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::ShaderData& data) {
     Gl& g = *gl_;
-    g.oct_normals = atlas_.normal_blocks != 0;
+    g.oct_normals = !atlas_.normal_blocks ? 0 : atlas_.normal_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_UNORM_BLOCK) ? 2 : 1;
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
                           March::Hierarchical);  // a broken shader fails here
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
     uploadDepth(g.depth_tex, st, atlas_.depth_format);
     uploadSmoothMask(g.smooth_mask, g.linear_sampler, data.smooth_mask);
-    // Block maps (--textures bc): every axis's blocks at its base layer, as the files hold them.
+    // Block maps (--textures bc, astc): every axis's blocks at its base layer, as the files hold them.
     auto blocks = [&](const char* map) {
         std::vector<libbake::Ktx2Image> axes;
         for (size_t k = 0; k < std::max<size_t>(1, atlas_.bakes.size()); ++k) axes.push_back(libbake::readBlockMap(atlas_, k, map));
         return axes;
     };
     if (has_normal_ && atlas_.normal_blocks)
-        normal_levels_ = uploadBlockArray(g.normal_tex, GL_COMPRESSED_RG_RGTC2, st.layers, blocks("normal"), axis_base_);
+        normal_levels_ = uploadBlockArray(g.normal_tex, g.oct_normals == 2 ? GL_COMPRESSED_RGBA_ASTC_4x4_KHR : GL_COMPRESSED_RG_RGTC2,
+                                          st.layers, blocks("normal"), axis_base_);
     else if (has_normal_)
         normal_levels_ = uploadNormals(g.normal_tex, st, data.normal_mips);
     if (has_albedo_ && atlas_.albedo_blocks)
         uploadBlockArray(g.albedo_tex,
-                         atlas_.albedo_blocks == uint32_t(libbake::VkFormat::BC3_SRGB_BLOCK) ? GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
-                                                                                         : GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT,
+                         atlas_.albedo_blocks == uint32_t(libbake::VkFormat::BC3_SRGB_BLOCK)        ? GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
+                         : atlas_.albedo_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_SRGB_BLOCK) ? GL_COMPRESSED_SRGB8_ALPHA8_ASTC_4x4_KHR
+                                                                                                    : GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT,
                          st.layers, blocks("albedo"), axis_base_);
     else if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
         makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
                   st.albedo.data());
-    if (glGetError() != GL_NO_ERROR) glFail("uploading the layer maps failed (block-compressed maps need S3TC and RGTC)");
+    if (glGetError() != GL_NO_ERROR)
+        glFail("uploading the layer maps failed (block-compressed maps need S3TC and RGTC, ASTC ones "
+               "KHR_texture_compression_astc_ldr)");
 
     // Per frame (a row each): its box and its occluder ball (libbake::boundsTexture).
     has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
@@ -339,7 +343,8 @@ uint64_t ImpostorRenderer::gpuBytes() const {
             glGetTexLevelParameteriv(target, level, GL_TEXTURE_INTERNAL_FORMAT, &format);
             uint64_t texel = 0;
             if (format == GL_COMPRESSED_RG_RGTC2 || format == GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT ||
-                format == GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT) {  // block maps: the GL's own size of the level
+                format == GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT || format == GL_COMPRESSED_RGBA_ASTC_4x4_KHR ||
+                format == GL_COMPRESSED_SRGB8_ALPHA8_ASTC_4x4_KHR) {  // block maps: the GL's own size of the level
                 GLint n = 0;
                 glGetTexLevelParameteriv(target, level, GL_TEXTURE_COMPRESSED_IMAGE_SIZE, &n);
                 total += uint64_t(n);
