@@ -24,6 +24,7 @@ impostor_bench(bench_triangles libpreview libbake libtrace)
 impostor_bench(bench_sweep libpreview libbake libtrace)
 impostor_bench(bench_lod libpreview libbake libtrace)
 impostor_bench(bench_sparse libbake libtrace)
+impostor_bench(bench_textures libpreview libbake libtrace)
 
 # The octahedral baseline (octahedral.h): the peer technique baked and drawn in the same harness, its
 # shaders embedded as libpreview's are.

@@ -7,7 +7,8 @@
 //   poles     the dense directions 60 degrees or more above or below the horizon
 //   horizon   the dense directions within 10 degrees of the horizon (a ground-level camera's views)
 //   close     the 28 default views with the camera at 1.5 R
-//   far       the 28 default views with the camera at 10 R (where orthographic frames fit a perspective view)
+//   far       the 28 default views with the camera about 10 R away (each view at its own distance from 9.5 to
+//             10.5 R, farDistance; where orthographic frames fit a perspective view)
 //   ground    the default views from above the horizon, the picture cut by a ground plane through the
 //             bounding sphere's centre: IoU of "the object in front of the plane" against the real mesh's,
 //             what the written depth decides where an impostor meets the ground
@@ -15,8 +16,8 @@
 // are at most the octahedral atlas's ("ours = bytes"), the latter also drawn with the march whose frame
 // time is nearest the octahedral one's ("ours = time"); octahedral 16 x 16 frames in 2048^2, full sphere and
 // upper hemisphere; block-compressed (issue 23), the octahedral full atlas in BC3 ("octahedral full BC3") and
-// ours with --textures bc at the largest resolution whose bytes.gpu fits that ("ours bc = GPU bytes"); the GPU
-// MiB column is what each takes as uploaded. Pictures at 160^2, default render settings otherwise (the default filter per
+// ours with --textures bc and --textures astc at the largest resolution whose bytes.gpu fits that ("ours bc =
+// GPU bytes", "ours astc = GPU bytes"); the GPU MiB column is what each takes as uploaded. Pictures at 160^2, default render settings otherwise (the default filter per
 // axes).
 // --sheet DIR writes per model a contact sheet (octahedral_MODEL.png) and the ground plane's picture
 // (ground_MODEL.png).
@@ -56,6 +57,17 @@ namespace {
 
 constexpr int kPicture = 160;
 constexpr int kDense = 200;
+
+// The far group's camera distance for default view k, in bounding radii: 9.5 to 10.5 R, spread by the golden
+// ratio. One distance for every view would measure how the pixel grid happens to fall on axis-aligned edges:
+// at exactly 10 R the Box's edges lie 0.03 px from the pixel centres of its six face-on views, and a half-texel
+// shift of the silhouette (a 256^2 bake's sampling) takes a ring of pixels in or out of all six at once (its IoU
+// 0.867 there, 0.996-1.0 at 9.9 and 10.1 R).
+double farDistance(size_t k) {
+    const double golden = 0.6180339887498949;
+    const double f = double(k) * golden - std::floor(double(k) * golden);
+    return 9.5 + f;
+}
 
 using Draw = std::function<libpreview::PreviewFrame(const libtrace::Camera&)>;
 
@@ -239,15 +251,15 @@ uint64_t manifestBytes(const libpreview::ImpostorRenderer& r, const char* key) {
 }
 
 // Ours block-compressed at equal GPU memory (issue 23): the largest resolution (a multiple of 16 from 16 to
-// 1024) at which the default bake with --textures bc has bytes.gpu at most `budget`, that atlas left written in
-// `dir`. Found by bisection on written atlases: bytes.gpu counts what the resolution alone does not give (the
-// pyramids' power-of-two sizes, the union grid, the axes and layers the bake chooses).
-int bcResolutionWithin(const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere, const libbake::SourceInfo& src,
-                       const std::string& dir, uint64_t budget) {
+// 1024) at which the default bake with `textures` (bc or astc) has bytes.gpu at most `budget`, that atlas left
+// written in `dir`. Found by bisection on written atlases: bytes.gpu counts what the resolution alone does not
+// give (the pyramids' power-of-two sizes, the union grid, the axes and layers the bake chooses).
+int blockResolutionWithin(const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere, const libbake::SourceInfo& src,
+                          const std::string& dir, uint64_t budget, libbake::TextureEncoding textures) {
     auto gpuAt = [&](int res) {
         libbake::BakeSettings s;
         const libbake::BakeResult r = bakeOurs(mesh, res, sphere, s);
-        s.textures = libbake::TextureEncoding::Bc;
+        s.textures = textures;
         fs::remove_all(dir);
         libbake::writeAtlas(dir, r, s, src);
         return libbake::readAtlas(dir).document["bytes"]["gpu"].get<uint64_t>();
@@ -326,12 +338,19 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     libpreview::ImpostorRenderer r_eq(tmp + "-bytes");
     // Block-compressed, at equal GPU memory (issue 23): the octahedral atlas in BC3, and ours with --textures bc.
     const octahedral::Atlas full_bc = octahedral::blockCompressed(full);
-    libbake::BakeSettings s_bc;
-    s_bc.resolution = bcResolutionWithin(mesh, sphere, src, tmp + "-gpu", full_bc.gpuBytes());
+    libbake::BakeSettings s_bc, s_astc;
+    s_bc.resolution = blockResolutionWithin(mesh, sphere, src, tmp + "-gpu", full_bc.gpuBytes(), libbake::TextureEncoding::Bc);
     libpreview::ImpostorRenderer r_bc(tmp + "-gpu");
     const int bc_axes = int(r_bc.atlas().bakes.size());
     libpreview::RenderOptions o_bc;
     o_bc.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, bc_axes);
+    // The same with --textures astc (what a mobile GPU samples: albedo a byte a texel, where BC1 takes half).
+    s_astc.resolution =
+        blockResolutionWithin(mesh, sphere, src, tmp + "-astc", full_bc.gpuBytes(), libbake::TextureEncoding::Astc);
+    libpreview::ImpostorRenderer r_astc(tmp + "-astc");
+    const int astc_axes = int(r_astc.atlas().bakes.size());
+    libpreview::RenderOptions o_astc;
+    o_astc.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, astc_axes);
     const int def_axes = int(r_def.atlas().bakes.size()), eq_axes = int(r_eq.atlas().bakes.size());
     octahedral::Renderer r_full(full), r_hemi(hemi), r_full_bc(full_bc);
     libpreview::RenderOptions o_def, o_eq;
@@ -380,17 +399,21 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         {"octahedral hemi", hemi.bytes(), "16 x 16 frames, 2048^2", octa(r_hemi)},
         {"ours bc = GPU bytes", manifestBytes(r_bc, "texture"), res_label(s_bc, bc_axes, "hierarchical, --textures bc"),
          ours(r_bc, o_bc)},
-        {"octahedral full BC3", full_bc.gpuBytes(), "16 x 16 frames, 2048^2, BC3", octa(r_full_bc)}};
+        {"octahedral full BC3", full_bc.gpuBytes(), "16 x 16 frames, 2048^2, BC3", octa(r_full_bc)},
+        {"ours astc = GPU bytes", manifestBytes(r_astc, "texture"),
+         res_label(s_astc, astc_axes, "hierarchical, --textures astc"), ours(r_astc, o_astc)}};
     // GPU memory as uploaded, in the techniques' order above.
     const uint64_t gpu[] = {manifestBytes(r_def, "gpu"), manifestBytes(r_eq, "gpu"), manifestBytes(r_eq, "gpu"),
-                            full.gpuBytes(), hemi.gpuBytes(), manifestBytes(r_bc, "gpu"), full_bc.gpuBytes()};
-    static_assert(std::size(gpu) == 7);
+                            full.gpuBytes(), hemi.gpuBytes(), manifestBytes(r_bc, "gpu"), full_bc.gpuBytes(),
+                            manifestBytes(r_astc, "gpu")};
+    static_assert(std::size(gpu) == 8);
     for (size_t k = 0; k < run.techniques.size(); ++k) run.techniques[k].gpu = gpu[k];
     for (Technique& t : run.techniques) t.frame_ms = medianMs(t.draw, timing);
     if (frame_times_only) {
         fs::remove_all(tmp + "-default");
         fs::remove_all(tmp + "-bytes");
         fs::remove_all(tmp + "-gpu");
+        fs::remove_all(tmp + "-astc");
         return run;
     }
 
@@ -432,9 +455,16 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         vo.rig.distance = 1.5;
         vo.references = &close_refs;
         out.push_back(summarise("close", verify(defaults)));
-        vo.rig.distance = 10.0;
+        // Far: each view at its own distance about 10 R (farDistance), so that no one distance lines every
+        // view's edges up with the pixel grid.
         vo.references = &far10_refs;
-        out.push_back(summarise("far", verify(defaults)));
+        std::vector<libbake::ViewMetrics> f;
+        for (size_t k = 0; k < defaults.size(); ++k) {
+            vo.rig.distance = farDistance(k);
+            const std::vector<libbake::ViewMetrics> one = verify({defaults[k]});
+            f.insert(f.end(), one.begin(), one.end());
+        }
+        out.push_back(summarise("far", f));
         // The ground plane, from the cached references of the default views.
         std::vector<double> g;
         libpreview::CameraRig rig;
@@ -459,6 +489,7 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     fs::remove_all(tmp + "-default");
     fs::remove_all(tmp + "-bytes");
     fs::remove_all(tmp + "-gpu");
+    fs::remove_all(tmp + "-astc");
     std::fprintf(stderr, "%s done in %.0f s\n", name.c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count());
     return run;
@@ -487,7 +518,7 @@ void printCsv(std::FILE* f, const ModelRun& run) {
 void printMarkdown(const ModelRun& run) {
     std::printf("\n**%s**\n\n", run.name.c_str());
     std::printf("| atlas | settings | MiB | GPU MiB | ms | IoU dense | depth p95 dense | normal° dense | albedo dB dense | "
-                "IoU poles | normal° poles | IoU horizon | IoU close 1.5 R | normal° close | IoU far 10 R | ground IoU |\n");
+                "IoU poles | normal° poles | IoU horizon | IoU close 1.5 R | normal° close | IoU far 9.5–10.5 R | ground IoU |\n");
     std::printf("|---|---|---:|---:|---:|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Technique& t : run.techniques) {
         const std::vector<GroupFigures>& g = run.figures.at(t.name);
