@@ -91,72 +91,43 @@ TEST(BlockMaps, DrawnWithinTheirBoundsOfThePngAtlasOnManMadeShapes) {
     }
 }
 
-TEST(BlockMaps, HalfTransparentAlbedoIsBc3AndKeepsItsAlpha) {
+TEST(BlockMaps, HalfTransparentAlbedoKeepsItsAlpha) {
     // Only the -x face is half transparent: the x axis's bake sees it, the y and z axes' do not, and all
     // three share one texture, so one format (a bake once wrote BC1 for some axes and BC3 for others, and
-    // refused its own atlas).
+    // refused its own atlas): BC3 with bc, and ASTC, which codes alpha with the colour, with astc.
     libtrace::Mesh m = analytic::colouredCube(glm::dvec3(0.0), 0.5, 2);
     for (size_t v = 0; v < m.colors.size() / 6; ++v) m.colors[v].a = 0.5f;
-    const fs::path bc = bakeTo(m, TextureEncoding::Bc, "alpha-bc");
-    const Atlas a = readAtlas(bc.string());
-    ASSERT_EQ(a.bakes.size(), 3u);
-    EXPECT_EQ(a.albedo_blocks, uint32_t(VkFormat::BC3_SRGB_BLOCK));
-    size_t covered = 0, off = 0, half = 0;
-    for (size_t k = 0; k < a.bakes.size(); ++k) {
-        const LayerStack st = readAtlasLayers(a, k);
-        for (size_t i = 0; i < st.depth.size(); ++i)
-            if (st.depth[i] < 1.0f) {
-                const float al = st.albedoAt(i).a;
-                ++covered, half += al < 0.75f;
-                off += std::min(std::abs(al - 0.5f), std::abs(al - 1.0f)) > 1.0f / 255.0f;
-            }
-    }
-    ASSERT_GT(covered, 1000u);
-    EXPECT_GT(half, 100u);
-    // A block of one alpha decodes exactly (its BC4 endpoints); at the -x face's rim a block holds both, 0.5
-    // and 1, which are its endpoints: exact too.
-    EXPECT_EQ(off, 0u);
-    // Drawn: the preview uploads BC3 and verify runs.
-    const WorstCase w = verifyAt(bc, m);
     const fs::path png = bakeTo(m, TextureEncoding::Png, "alpha-png");
     const WorstCase p = verifyAt(png, m);
-    EXPECT_DOUBLE_EQ(w.iou_min, p.iou_min);
-    EXPECT_GT(w.albedo_psnr_min, p.albedo_psnr_min - 1.0) << "PNG " << p.albedo_psnr_min;
-    fs::remove_all(png);
-    fs::remove_all(bc);
-}
-
-TEST(BlockMaps, AstcAlbedoKeepsItsAlpha) {
-    // ASTC codes alpha with the colour (no separate opaque format): the half-transparent face's 0.5 and the
-    // opaque faces' 1 come back within a step of 8 bits where a block holds one of them (its constant-colour
-    // encoding), and where a block at the face's rim holds both, they are its alpha endpoints (measured: every
-    // texel within 0.002).
-    libtrace::Mesh m = analytic::colouredCube(glm::dvec3(0.0), 0.5, 2);
-    for (size_t v = 0; v < m.colors.size() / 6; ++v) m.colors[v].a = 0.5f;
-    const fs::path astc = bakeTo(m, TextureEncoding::Astc, "alpha-astc");
-    const Atlas a = readAtlas(astc.string());
-    ASSERT_EQ(a.bakes.size(), 3u);
-    EXPECT_EQ(a.albedo_blocks, uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK));
-    size_t covered = 0, half = 0, off = 0;
-    float worst = 0.0f;
-    for (size_t k = 0; k < a.bakes.size(); ++k) {
-        const LayerStack st = readAtlasLayers(a, k);
-        for (size_t i = 0; i < st.depth.size(); ++i)
-            if (st.depth[i] < 1.0f) {
-                const float al = st.albedoAt(i).a, e = std::min(std::abs(al - 0.5f), std::abs(al - 1.0f));
-                ++covered, half += al < 0.75f;
-                off += e > 1.0f / 255.0f;
-                worst = std::max(worst, e);
-            }
+    for (TextureEncoding t : {TextureEncoding::Bc, TextureEncoding::Astc}) {
+        const std::string what = std::string("alpha-") + textureEncodingNames()[size_t(t)];
+        const fs::path dir = bakeTo(m, t, what);
+        const Atlas a = readAtlas(dir.string());
+        ASSERT_EQ(a.bakes.size(), 3u);
+        EXPECT_EQ(a.albedo_blocks, uint32_t(t == TextureEncoding::Bc ? VkFormat::BC3_SRGB_BLOCK : VkFormat::ASTC_4x4_SRGB_BLOCK));
+        size_t covered = 0, off = 0, half = 0;
+        float worst = 0.0f;
+        for (size_t k = 0; k < a.bakes.size(); ++k) {
+            const LayerStack st = readAtlasLayers(a, k);
+            for (size_t i = 0; i < st.depth.size(); ++i)
+                if (st.depth[i] < 1.0f) {
+                    const float al = st.albedoAt(i).a, e = std::min(std::abs(al - 0.5f), std::abs(al - 1.0f));
+                    ++covered, half += al < 0.75f;
+                    off += e > 1.0f / 255.0f;
+                    worst = std::max(worst, e);
+                }
+        }
+        ASSERT_GT(covered, 1000u) << what;
+        EXPECT_GT(half, 100u) << what;
+        // A block of one alpha decodes exactly (BC3: its BC4 endpoints; ASTC: its constant-colour encoding); at
+        // the -x face's rim a block holds both, 0.5 and 1, which are its endpoints: within a step of 8 bits too
+        // (measured for ASTC: every texel within 0.002).
+        EXPECT_EQ(off, 0u) << what << ": worst " << worst;
+        // Drawn: the preview uploads the blocks and verify runs.
+        const WorstCase w = verifyAt(dir, m);
+        EXPECT_DOUBLE_EQ(w.iou_min, p.iou_min) << what;
+        EXPECT_GT(w.albedo_psnr_min, p.albedo_psnr_min - 1.0) << what << ": PNG " << p.albedo_psnr_min;
+        fs::remove_all(dir);
     }
-    ASSERT_GT(covered, 1000u);
-    EXPECT_GT(half, 100u);
-    EXPECT_EQ(off, 0u) << "worst " << worst;
-    const WorstCase w = verifyAt(astc, m);
-    const fs::path png = bakeTo(m, TextureEncoding::Png, "alpha-png-astc");
-    const WorstCase p = verifyAt(png, m);
-    EXPECT_DOUBLE_EQ(w.iou_min, p.iou_min);
-    EXPECT_GT(w.albedo_psnr_min, p.albedo_psnr_min - 1.0) << "PNG " << p.albedo_psnr_min;
     fs::remove_all(png);
-    fs::remove_all(astc);
 }

@@ -47,6 +47,57 @@ libtrace::Mesh shape() {
                             analytic::torus(glm::dvec3(0.0, 0.2, 0.1), 0.6, 0.15, 48, 16));
 }
 
+// What both block encodings hold an atlas of shape() to against its PNG atlas (the bounds and their reasons
+// at the callers): every axis's depth exact; normal error percentiles below `normal` (median, 95th, 99th,
+// worst, degrees); at most 5 % of albedo texels off by more than 0.05 (per-face colours: a face's block is
+// one colour); the shader data derived from what the reader decodes, the normals holding their own mips;
+// bytes.gpu the formula's, depth as PNG's, the normals a little over a quarter of PNG's (the smallest mips
+// take a whole 16-byte block each) and the albedo 1 / `albedo_share` of it.
+void expectBlockAtlasNearPng(const fs::path& png_dir, const fs::path& block_dir, const double (&normal)[4],
+                             int albedo_share) {
+    const Atlas ap = readAtlas(png_dir.string()), ab = readAtlas(block_dir.string());
+    ASSERT_EQ(ab.bakes.size(), 3u);
+    for (size_t k = 0; k < 3; ++k) {
+        const LayerStack p = readAtlasLayers(ap, k), b = readAtlasLayers(ab, k);
+        ASSERT_EQ(p.layers, b.layers);
+        EXPECT_TRUE(p.depth == b.depth) << "depth stays PNG, exact";
+        std::vector<double> err;
+        size_t albedo_bad = 0, covered = 0;
+        for (size_t i = 0; i < p.depth.size(); ++i) {
+            if (p.depth[i] >= 1.0f) continue;
+            ++covered;
+            err.push_back(angleDeg(p.normalAt(i), b.normalAt(i)));
+            albedo_bad += glm::length(glm::vec3(p.albedoAt(i) - b.albedoAt(i))) > 0.05f;
+        }
+        ASSERT_GT(covered, 1000u);
+        std::sort(err.begin(), err.end());
+        EXPECT_LT(err[err.size() / 2], normal[0]) << "axis " << k;
+        EXPECT_LT(err[err.size() * 95 / 100], normal[1]) << "axis " << k;
+        EXPECT_LT(err[err.size() * 99 / 100], normal[2]) << "axis " << k;
+        EXPECT_LT(err.back(), normal[3]) << "axis " << k;
+        EXPECT_LT(double(albedo_bad), 0.05 * double(covered)) << "axis " << k << ": albedo off by more than 0.05";
+    }
+    const std::optional<ShaderData> stored = readShaderData(ab);
+    ASSERT_TRUE(stored);
+    EXPECT_TRUE(stored->normal_mips.levels.empty());
+    glm::ivec3 layers, base;
+    const LayerStack joined = joinAxes(ab, layers, base);
+    const ShaderData computed = computeShaderData(ab, joined, layers, base);
+    EXPECT_TRUE(stored->smooth_mask.levels == computed.smooth_mask.levels);
+    EXPECT_TRUE(stored->pyramids.pyramid.levels == computed.pyramids.pyramid.levels);
+    EXPECT_EQ(int(readBlockMap(ab, 1, "normal").levels.size()), 1 + normalMipCount(ab.width, ab.height));
+    const nlohmann::json mp = readJson(png_dir / "manifest.json"), mb = readJson(block_dir / "manifest.json");
+    std::vector<int> axis_layers;
+    for (const AtlasAxis& a : ab.bakes) axis_layers.push_back(a.layers);
+    const GpuBytes g = gpuBytes(ab.width, ab.height, ab.resolution, 1, axis_layers, ab.depth_format, true, true,
+                                ab.normal_blocks, ab.albedo_blocks);
+    EXPECT_EQ(mb["bytes"]["gpu"].get<uint64_t>(), g.total());
+    EXPECT_EQ(mb["bytes"]["gpu_maps"]["depth"], mp["bytes"]["gpu_maps"]["depth"]);
+    EXPECT_LT(mb["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 4, mp["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 101 / 100);
+    EXPECT_EQ(mb["bytes"]["gpu_maps"]["albedo"].get<uint64_t>() * uint64_t(albedo_share),
+              mp["bytes"]["gpu_maps"]["albedo"].get<uint64_t>());
+}
+
 }  // namespace
 
 TEST(BlockCompression, Ktx2HeaderAndDescriptorOfEachBlockFormatAreTheSpecifications) {
@@ -175,57 +226,16 @@ TEST(BlockCompression, AnAtlasWithBlockMapsReadsBackWithinItsBoundsOfThePngAtlas
     EXPECT_EQ(ab.version, 4);
     EXPECT_EQ(ab.normal_blocks, uint32_t(VkFormat::BC5_UNORM_BLOCK));
     EXPECT_EQ(ab.albedo_blocks, uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK)) << "an opaque asset's albedo is BC1";
-    ASSERT_EQ(ab.bakes.size(), 3u);
-    for (size_t k = 0; k < 3; ++k) {
-        const LayerStack p = readAtlasLayers(ap, k), b = readAtlasLayers(ab, k);
-        ASSERT_EQ(p.layers, b.layers);
-        EXPECT_TRUE(p.depth == b.depth) << "depth stays PNG, exact";
-        // Normals: 8-bit octahedral coordinates (up to 0.45 degrees: half a step of 2/255 where the map
-        // stretches most) and BC5 (up to a tenth of a block's range of coordinates): on these flat faces and
-        // the smooth torus, median within half a degree (measured 0.23-0.32). The worst are texels of blocks
-        // at a crease, where a block spans two or three faces (or a face and the torus) and its range is much
-        // of the map: at 64^2 such blocks hold a few percent of the texels (measured: 95th percentile 2.9-3.7
-        // degrees, 99th 4.2-7.5, worst 17.3); at a finer bake their share falls with the texel size. Without
-        // the entry layers' z flip (normalBlocks) the z axis measured 14.7 at the 99th percentile.
-        std::vector<double> err;
-        size_t albedo_bad = 0, covered = 0;
-        for (size_t i = 0; i < p.depth.size(); ++i) {
-            if (p.depth[i] >= 1.0f) continue;
-            ++covered;
-            err.push_back(angleDeg(p.normalAt(i), b.normalAt(i)));
-            const glm::vec4 x = p.albedoAt(i), y = b.albedoAt(i);
-            albedo_bad += glm::length(glm::vec3(x - y)) > 0.05f;  // per-face colours: a face's block is one colour
-        }
-        ASSERT_GT(covered, 1000u);
-        std::sort(err.begin(), err.end());
-        EXPECT_LT(err[err.size() / 2], 0.5) << "axis " << k;
-        EXPECT_LT(err[err.size() * 95 / 100], 5.0) << "axis " << k;
-        EXPECT_LT(err[err.size() * 99 / 100], 10.0) << "axis " << k;
-        EXPECT_LT(err.back(), 25.0) << "axis " << k;
-        EXPECT_LT(double(albedo_bad), 0.05 * double(covered)) << "axis " << k << ": albedo off by more than 0.05";
-    }
-    // The shader data was derived from exactly what the reader decodes; BC5 normals carry their own mips.
-    const std::optional<ShaderData> stored = readShaderData(ab);
-    ASSERT_TRUE(stored);
-    EXPECT_TRUE(stored->normal_mips.levels.empty());
-    glm::ivec3 layers, base;
-    const LayerStack joined = joinAxes(ab, layers, base);
-    const ShaderData computed = computeShaderData(ab, joined, layers, base);
-    EXPECT_TRUE(stored->smooth_mask.levels == computed.smooth_mask.levels);
-    EXPECT_TRUE(stored->pyramids.pyramid.levels == computed.pyramids.pyramid.levels);
-    const Ktx2Image normals = readBlockMap(ab, 1, "normal");
-    EXPECT_EQ(int(normals.levels.size()), 1 + normalMipCount(ab.width, ab.height));
-    // bytes.gpu: the formula's, the normals and albedo a quarter and an eighth of the PNG atlas's.
-    const nlohmann::json mp = readJson(png->dir / "manifest.json"), mb = readJson(bc->dir / "manifest.json");
-    std::vector<int> axis_layers;
-    for (const AtlasAxis& a : ab.bakes) axis_layers.push_back(a.layers);
-    const GpuBytes g = gpuBytes(ab.width, ab.height, ab.resolution, 1, axis_layers, ab.depth_format, true, true,
-                                ab.normal_blocks, ab.albedo_blocks);
-    EXPECT_EQ(mb["bytes"]["gpu"].get<uint64_t>(), g.total());
-    EXPECT_EQ(mb["bytes"]["gpu_maps"]["depth"], mp["bytes"]["gpu_maps"]["depth"]);
-    // (the smallest mips take a whole 16-byte block each, so a little over a quarter)
-    EXPECT_LT(mb["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 4, mp["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 101 / 100);
-    EXPECT_EQ(mb["bytes"]["gpu_maps"]["albedo"].get<uint64_t>() * 8, mp["bytes"]["gpu_maps"]["albedo"].get<uint64_t>());
+    // Normals: 8-bit octahedral coordinates (up to 0.45 degrees: half a step of 2/255 where the map
+    // stretches most) and BC5 (up to a tenth of a block's range of coordinates): on these flat faces and
+    // the smooth torus, median within half a degree (measured 0.23-0.32). The worst are texels of blocks
+    // at a crease, where a block spans two or three faces (or a face and the torus) and its range is much
+    // of the map: at 64^2 such blocks hold a few percent of the texels (measured: 95th percentile 2.9-3.7
+    // degrees, 99th 4.2-7.5, worst 17.3); at a finer bake their share falls with the texel size. Without
+    // the entry layers' z flip (normalBlocks) the z axis measured 14.7 at the 99th percentile. Albedo: BC1
+    // is an eighth of the PNG atlas's SRGB8_ALPHA8.
+    expectBlockAtlasNearPng(png->dir, bc->dir, {0.5, 5.0, 10.0, 25.0}, 8);
+    const nlohmann::json mb = readJson(bc->dir / "manifest.json");
     EXPECT_EQ(mb["normal"]["compression"], "bc");
     EXPECT_EQ(mb["albedo"]["files"][0]["format"], "BC1_RGBA_SRGB_BLOCK");
 }
@@ -383,50 +393,17 @@ TEST(BlockCompression, AnAtlasWithAstcMapsReadsBackWithinItsBoundsOfThePngAtlas)
     auto png = bakeWith(shape(), s, "astc-png");
     s.textures = TextureEncoding::Astc;
     auto astc = bakeWith(shape(), s, "astc-astc");
-    const Atlas ap = readAtlas(png->dir.string()), aa = readAtlas(astc->dir.string());
+    const Atlas aa = readAtlas(astc->dir.string());
     EXPECT_EQ(aa.version, 4);
     EXPECT_EQ(aa.normal_blocks, uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK));
     EXPECT_EQ(aa.albedo_blocks, uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK));
-    ASSERT_EQ(aa.bakes.size(), 3u);
-    for (size_t k = 0; k < 3; ++k) {
-        const LayerStack p = readAtlasLayers(ap, k), a = readAtlasLayers(aa, k);
-        ASSERT_EQ(p.layers, a.layers);
-        EXPECT_TRUE(p.depth == a.depth) << "depth stays PNG, exact";
-        // Normals: 8-bit octahedral coordinates as with BC5 (up to 0.45 degrees) and ASTC's fit; as with BC5
-        // the worst texels are in blocks at a crease, which span much of the map (measured on this shape at
-        // 64^2: median 0.23-0.32 degrees, 95th percentile 2.1-2.7, 99th 4.4-6.2, worst 9.2-14.6; BC5: 0.23-0.32,
-        // 2.9-3.7, 4.2-7.5, 17.3). The bounds are BC5's; no albedo texel was off by more than 0.05.
-        std::vector<double> err;
-        size_t albedo_bad = 0, covered = 0;
-        for (size_t i = 0; i < p.depth.size(); ++i) {
-            if (p.depth[i] >= 1.0f) continue;
-            ++covered;
-            err.push_back(angleDeg(p.normalAt(i), a.normalAt(i)));
-            albedo_bad += glm::length(glm::vec3(p.albedoAt(i) - a.albedoAt(i))) > 0.05f;
-        }
-        ASSERT_GT(covered, 1000u);
-        std::sort(err.begin(), err.end());
-        EXPECT_LT(err[err.size() / 2], 0.5) << "axis " << k;
-        EXPECT_LT(err[err.size() * 95 / 100], 5.0) << "axis " << k;
-        EXPECT_LT(err[err.size() * 99 / 100], 10.0) << "axis " << k;
-        EXPECT_LT(err.back(), 25.0) << "axis " << k;
-        EXPECT_LT(double(albedo_bad), 0.05 * double(covered)) << "axis " << k << ": albedo off by more than 0.05";
-    }
-    // The shader data from what the reader decodes; ASTC normals carry their own mips, as BC5 ones.
-    const std::optional<ShaderData> stored = readShaderData(aa);
-    ASSERT_TRUE(stored);
-    EXPECT_TRUE(stored->normal_mips.levels.empty());
-    EXPECT_EQ(int(readBlockMap(aa, 2, "normal").levels.size()), 1 + normalMipCount(aa.width, aa.height));
-    // bytes.gpu: the formula's; ASTC 4x4 is a byte a texel, a quarter of the PNG atlas's normals and albedo.
-    const nlohmann::json mp = readJson(png->dir / "manifest.json"), ma = readJson(astc->dir / "manifest.json");
-    std::vector<int> axis_layers;
-    for (const AtlasAxis& a : aa.bakes) axis_layers.push_back(a.layers);
-    const GpuBytes g = gpuBytes(aa.width, aa.height, aa.resolution, 1, axis_layers, aa.depth_format, true, true,
-                                aa.normal_blocks, aa.albedo_blocks);
-    EXPECT_EQ(ma["bytes"]["gpu"].get<uint64_t>(), g.total());
-    EXPECT_EQ(ma["bytes"]["gpu_maps"]["depth"], mp["bytes"]["gpu_maps"]["depth"]);
-    EXPECT_LT(ma["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 4, mp["bytes"]["gpu_maps"]["normal"].get<uint64_t>() * 101 / 100);
-    EXPECT_EQ(ma["bytes"]["gpu_maps"]["albedo"].get<uint64_t>() * 4, mp["bytes"]["gpu_maps"]["albedo"].get<uint64_t>());
+    // Normals: 8-bit octahedral coordinates as with BC5 (up to 0.45 degrees) and ASTC's fit; as with BC5
+    // the worst texels are in blocks at a crease, which span much of the map (measured on this shape at
+    // 64^2: median 0.23-0.32 degrees, 95th percentile 2.1-2.7, 99th 4.4-6.2, worst 9.2-14.6; BC5: 0.23-0.32,
+    // 2.9-3.7, 4.2-7.5, 17.3). The bounds are BC5's; no albedo texel was off by more than 0.05. ASTC 4x4 is
+    // a byte a texel: the albedo a quarter of the PNG atlas's.
+    expectBlockAtlasNearPng(png->dir, astc->dir, {0.5, 5.0, 10.0, 25.0}, 4);
+    const nlohmann::json ma = readJson(astc->dir / "manifest.json");
     EXPECT_EQ(ma["normal"]["compression"], "astc");
     EXPECT_EQ(ma["normal"]["files"][0]["format"], "ASTC_4x4_UNORM_BLOCK");
     EXPECT_EQ(ma["albedo"]["files"][0]["format"], "ASTC_4x4_SRGB_BLOCK");
