@@ -39,7 +39,7 @@ struct BakeSettings {
     bool albedo = true;    // per-layer albedo maps, written only when the asset has colour
     DepthFormat depth_format = DepthFormat::U16;
     NormalFormat normal_format = NormalFormat::Oct16;
-    TextureEncoding textures = TextureEncoding::Png;  // normal and albedo maps: PNG, or BC in KTX2 arrays
+    TextureEncoding textures = TextureEncoding::Png;  // normal and albedo maps: PNG, or BC or ASTC in KTX2 arrays
     float shell_thickness = 1.0f;  // texels: thickness given to open surfaces and paper-thin solids
     // Which crossings become shells (winding_intervals.h). Topology: every crossing of a piece the mesh's
     // topology finds open, and the crossings the winding counter cannot pair; Rays: only the latter.

@@ -31,6 +31,7 @@ std::vector<uint8_t> decompressBlocks(const uint8_t* blocks, int w, int h, uint3
 uint32_t normalBlockFormat(TextureEncoding t);
 uint32_t albedoBlockFormat(TextureEncoding t, bool opaque);
 bool isNormalBlockFormat(uint32_t vk_format);
+bool isAstcFormat(uint32_t vk_format);  // ASTC_4x4_UNORM_BLOCK or ASTC_4x4_SRGB_BLOCK (--textures astc's)
 bool isAlbedoBlockFormat(uint32_t vk_format);
 
 // Bytes of a w x h image in `vk_format`'s blocks.

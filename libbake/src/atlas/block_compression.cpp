@@ -46,10 +46,6 @@ void decodeBc4(const uint8_t* b, uint8_t* out, int stride) {
     for (int t = 0; t < 16; ++t) out[t * stride] = uint8_t(pal[(bits >> (3 * t)) & 7]);
 }
 
-bool isAstc(uint32_t vk_format) {
-    return vk_format == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK) || vk_format == uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
-}
-
 // astcenc (Arm's encoder, Debian's libastcenc-dev): one single-threaded context per thread and format, made on
 // first use and kept (a context holds tables that take a while to build, and codes one image at a time).
 // ASTC_4x4_SRGB_BLOCK: RGBA, sRGB colour and linear alpha; ASTC_4x4_UNORM_BLOCK: two channels, R and G,
@@ -154,7 +150,7 @@ std::vector<uint8_t> decompressAstc(const uint8_t* blocks, int w, int h, uint32_
 }  // namespace
 
 std::vector<uint8_t> compressBlocks(const uint8_t* rgba, int w, int h, uint32_t vk_format, const uint8_t* valid) {
-    if (isAstc(vk_format)) return compressAstc(rgba, w, h, vk_format, valid);
+    if (isAstcFormat(vk_format)) return compressAstc(rgba, w, h, vk_format, valid);
     const int flags = squishFlags(vk_format);
     const int bx = (w + 3) / 4, by = (h + 3) / 4;
     const size_t block = vkFormatTexelBytes(vk_format);
@@ -180,7 +176,7 @@ std::vector<uint8_t> compressBlocks(const uint8_t* rgba, int w, int h, uint32_t 
 }
 
 std::vector<uint8_t> decompressBlocks(const uint8_t* blocks, int w, int h, uint32_t vk_format) {
-    if (isAstc(vk_format)) return decompressAstc(blocks, w, h, vk_format);
+    if (isAstcFormat(vk_format)) return decompressAstc(blocks, w, h, vk_format);
     const int flags = squishFlags(vk_format);
     const int bx = (w + 3) / 4, by = (h + 3) / 4;
     const size_t block = vkFormatTexelBytes(vk_format);
@@ -242,6 +238,9 @@ void checkBlocks(const Ktx2Image& img, const LayerStack& st, bool normal, const 
 
 }  // namespace
 
+bool isAstcFormat(uint32_t f) {
+    return f == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK) || f == uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK);
+}
 bool isNormalBlockFormat(uint32_t f) {
     return f == uint32_t(VkFormat::BC5_UNORM_BLOCK) || f == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK);
 }

@@ -261,9 +261,7 @@ TextureEncoding compressed(const Reader& rd, const json& map, const std::string&
 
 // The block family a map's vkFormat belongs to (the axes after the primary read theirs from it).
 TextureEncoding familyOf(uint32_t vk_format) {
-    return vk_format == uint32_t(VkFormat::ASTC_4x4_UNORM_BLOCK) || vk_format == uint32_t(VkFormat::ASTC_4x4_SRGB_BLOCK)
-               ? TextureEncoding::Astc
-               : TextureEncoding::Bc;
+    return isAstcFormat(vk_format) ? TextureEncoding::Astc : TextureEncoding::Bc;
 }
 
 void readMaps(const Reader& rd, const json& m, Atlas& a) {
