@@ -378,6 +378,8 @@ TEST(BlockCompression, AstcDecodeErrorStaysWithinWhatItsBlocksAllow) {
     for (int t = 0; t < 16; t += 2)
         for (int k = 0; k < 4; ++k) EXPECT_EQ(back[4 * t + k], px[4 * t + k]);
     // Strips: an image taller than one strip (64 rows) and not a whole number of blocks decodes where it was.
+    // Each block is a ramp of 3 a row (range 9: within 3 by the ramp bound above); a strip decoded into the
+    // wrong rows would be off by 64 rows' worth, 192.
     std::vector<uint8_t> img(9 * 70 * 4);
     for (size_t i = 0; i < img.size(); ++i) img[i] = i % 4 == 3 ? 255 : uint8_t(i / 4 / 9 * 3);  // rows of one colour
     const std::vector<uint8_t> b = compressBlocks(img.data(), 9, 70, srgb);
