@@ -34,12 +34,45 @@ bool smoothAt(vec2 uv, int s) {
     return s < 16 && (m & (1u << uint(s))) != 0u;
 }
 
+#if IMPOSTOR_SPARSE
+// Sparse slice j at uv: its tile's page, or 1 (the sentinel) where the tile has none. The tile is the one
+// holding the texel below and left of uv (a bilinear footprint's first): the page holds that texel and the
+// next column and row, so both the nearest texel and the footprint lie in it. Where the tile has no page
+// the table's read is the only one (as a dense slice's); where it has one, one fetch more.
+vec4 sparseSlice(vec2 uv, int j, bool linear) {
+    IMPOSTOR_FETCH();  // the table's read: where the tile has no page, the only one, as a dense slice's
+    vec2 x = atlasUv(uv) * uAtlasSize;
+    ivec2 tile = ivec2(floor(x - 0.5)) / 8;
+    uint e = texelFetch(uPageTable, ivec3(tile, j), 0).r;
+    if (e == 0u) return vec4(1.0);
+    IMPOSTOR_FETCH();  // the page's
+    int p = int(e) - 1;
+    const int per = IMPOSTOR_POOL_COLS * IMPOSTOR_POOL_ROWS;
+    ivec2 page = ivec2(p % IMPOSTOR_POOL_COLS, (p % per) / IMPOSTOR_POOL_COLS) * 9;
+    vec2 q = (vec2(page) + x - vec2(tile * 8)) / IMPOSTOR_POOL_SIDE;  // a power of two: exact
+    if (linear) return textureLod(uDepthPagesLinear, vec3(q, float(p / per)), 0.0);
+#ifdef IMPOSTOR_SPARSE_BILINEAR
+    return textureLod(uDepthPages, vec3(q, float(p / per)), 0.0);  // bilinear: as uDepth is filtered then
+#else
+    // Nearest: the texel itself, as a nearest read of uDepth picks it (a pool coordinate on a texel's edge
+    // could round to its neighbour: 2 pixels of the duck's 256 x 256 -z view did before).
+    return texelFetch(uDepthPages, ivec3(page + ivec2(floor(x)) - tile * 8, p / per), 0);
+#endif
+}
+#endif
+
 // Depths of slice s at uv. Nearest texel, or with uSmooth bilinear where the four texels around uv agree
 // on the solid's topology: the staircase of nearest depths becomes the continuous surface it samples,
 // while silhouettes and depth discontinuities stay sharp.
 vec4 depthSlice(vec2 uv, int s) {
+    bool linear = uSmooth && smoothAt(uv, s);
+#if IMPOSTOR_SPARSE
+    int code = kSliceCode[s];
+    if (code < 0) return sparseSlice(uv, -code - 1, linear);
+    s = code;
+#endif
     IMPOSTOR_FETCH();
-    if (uSmooth && smoothAt(uv, s)) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
+    if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
 }
 

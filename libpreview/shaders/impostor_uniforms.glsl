@@ -84,6 +84,18 @@ IMPOSTOR_UNIT(7) uniform sampler2DArray uPyramid;       // RGBA16, slice frame *
 IMPOSTOR_UNIT(8) uniform sampler3D uUnion;              // multi-axis: the pyramids' union, frames along w
 IMPOSTOR_UNIT(10) uniform sampler2D uOccluder;          // the occlusion pre-pass: nearest ball's view-axis depth
                                                            // / uOccluderFar, per pixel
+#ifndef IMPOSTOR_SPARSE
+#define IMPOSTOR_SPARSE 0
+#endif
+#if IMPOSTOR_SPARSE
+// Sparse depth (libbake/sparse_depth.h; the preview defines IMPOSTOR_SLICES, IMPOSTOR_SLICE_CODES and the
+// pool's IMPOSTOR_POOL_COLS, IMPOSTOR_POOL_ROWS and IMPOSTOR_POOL_SIDE per atlas): slice s of the stack is slice kSliceCode[s]
+// of uDepth where that is >= 0, else sparse slice -kSliceCode[s] - 1, read through uPageTable's tiles.
+const int kSliceCode[IMPOSTOR_SLICES] = int[IMPOSTOR_SLICES](IMPOSTOR_SLICE_CODES);
+IMPOSTOR_UNIT(11) uniform sampler2DArray uDepthPages;        // the pool: 9 x 9 pages, RGBA as uDepth
+IMPOSTOR_UNIT(12) uniform sampler2DArray uDepthPagesLinear;  // the pool through a bilinear sampler
+IMPOSTOR_UNIT(13) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and sparse slice: page + 1, 0 none
+#endif
 IMPOSTOR_UNIT(9) uniform sampler2D uBounds;             // RGBA32F, row = frame: texel 0 its box's min corner, 1 its
                                                            // max (object space, less uCenter): the proxy's extent;
                                                            // 2 its occluder ball (centre, radius; 0: none);

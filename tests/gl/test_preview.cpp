@@ -430,6 +430,102 @@ TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {
     }
 }
 
+// Nested shells: five spheres, alternately outward and inward, so a ray through the middle crosses ten
+// surfaces (three depth slices) and one near the rim two; a coloured cube beside them for albedo.
+libtrace::Mesh nestedShells() {
+    libtrace::Mesh m = analytic::sphere(glm::dvec3(0.0), 0.85, 3);
+    for (int k = 1; k < 5; ++k) m = analytic::merged(std::move(m), analytic::sphere(glm::dvec3(0.0), 0.85 - 0.15 * k, 3, k % 2 == 1));
+    return analytic::merged(std::move(m), analytic::colouredCube(glm::dvec3(0.55, 0.5, 0.2), 0.18, 2));
+}
+
+TEST_F(Preview, SparseDepthDrawsAsDense) {
+    // The depth slices beyond each axis's first stored as pages (the default) against the same atlas with
+    // every slice whole, in every mode and filter, one axis and three, float depth, several frames: the
+    // same pictures (bounds below); bytes.gpu is what the GL holds, and less than the dense textures.
+    struct Case {
+        const char* name;
+        const char* axes;
+        DepthFormat depth;
+        int frames;
+    };
+    const Case cases[] = {{"three axes", "3", DepthFormat::U16, 1}, {"one axis, f32", "z", DepthFormat::F32, 1},
+                          {"two axes, 3 frames", "2", DepthFormat::U8, 3}};
+    for (const Case& c : cases) {
+        BakeSettings s;
+        s.resolution = 60;
+        s.max_layers = 10;
+        s.depth_format = c.depth;
+        ASSERT_TRUE(parseAxes(c.axes, s));
+        const auto baked = std::make_unique<Baked>();
+        baked->dir = fs::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-sparse");
+        fs::remove_all(baked->dir);
+        std::vector<double> times;
+        for (int k = 0; k < c.frames; ++k) times.push_back(0.1 * k);
+        const BakeResult r = bakeFrames(nestedShells(), c.frames, [](int k, libtrace::Mesh& m) {
+            for (glm::dvec3& p : m.positions) p.x *= 1.0 + 0.05 * k;  // a little wider each frame
+        }, times, s);
+        SourceInfo src;
+        src.path = c.name;
+        src.format = "generated";
+        writeAtlas(baked->dir.string(), r, s, src);
+        libpreview::ImpostorRenderer sparse(baked->dir.string()),
+            dense(baked->dir.string(), libpreview::DepthStorage::Dense);
+        ASSERT_EQ(sparse.atlas().bakes.front().layers, 10) << c.name;
+        const nlohmann::json& by = sparse.atlas().document["bytes"];
+        EXPECT_EQ(by["gpu"].get<uint64_t>(), sparse.gpuBytes()) << c.name;
+        EXPECT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u) << c.name;
+        EXPECT_LT(sparse.gpuBytes(), dense.gpuBytes()) << c.name;
+        std::printf("%s: %llu pages, GPU %llu bytes sparse, %llu dense\n", c.name,
+                    (unsigned long long)by["gpu_maps"]["depth_pages"].get<uint64_t>(),
+                    (unsigned long long)sparse.gpuBytes(), (unsigned long long)dense.gpuBytes());
+        // (Not --fetch-budget: a budget counts fetches, and a sparse slice's table is one more.)
+        std::vector<libpreview::RenderOptions> options(6);
+        options[0].filter = libpreview::TextureFilter::Smooth;
+        options[1].filter = libpreview::TextureFilter::Bilinear;
+        options[2].lighting.shadows = true;
+        options[3].lighting.mode = libtrace::ShadingMode::Reflective;
+        options[3].filter = libpreview::TextureFilter::Smooth;
+        options[4].lighting.mode = libtrace::ShadingMode::Translucent;
+        options[4].filter = libpreview::TextureFilter::Smooth;
+        options[5].march = libpreview::March::Linear;
+        uint64_t fetches_sparse = 0, fetches_dense = 0;
+        for (size_t o = 0; o < options.size(); ++o) {
+            options[o].count_fetches = true;
+            for (int v = 0; v < 4; ++v) {
+                libtrace::Camera cam = libtrace::Camera::orbit(sparse.center(), 35.0 + 80.0 * v, 50.0 - 30.0 * v,
+                                                               (v == 3 ? 1.6 : 3.0) * sparse.radius());
+                cam.width = cam.height = 96;
+                const std::vector<libpreview::Instance> inst = {libpreview::Instance{glm::dmat4(1.0), v % c.frames}};
+                const libpreview::PreviewFrame a = sparse.render(cam, inst, options[o]), b = dense.render(cam, inst, options[o]);
+                size_t differ = 0;
+                int most = 0;
+                for (size_t i = 0; i < a.rgba.size(); ++i) {
+                    differ += a.rgba[i] != b.rgba[i];
+                    most = std::max(most, std::abs(int(a.rgba[i]) - int(b.rgba[i])));
+                }
+                if (differ) std::printf("%s, options %zu, view %d: %zu values differ, at most %d\n", c.name, o, v, differ, most);
+                // Nearest reads are the same texels: the same picture. A bilinear read of a page has the page's
+                // offset in its coordinate, so its weights may round differently in their last bits: a colour
+                // value 1 off where the surface is shaded directly (measured: at most 6 values of a picture),
+                // and through glass, refracted at up to ten surfaces, a few paths that turn elsewhere (at most
+                // 37 values, 0.1 %).
+                const bool nearest = options[o].filter == libpreview::TextureFilter::Nearest;
+                const bool glass = options[o].lighting.mode == libtrace::ShadingMode::Translucent;
+                if (nearest) EXPECT_EQ(differ, 0u) << c.name << ", options " << o << ", view " << v;
+                else if (!glass) EXPECT_LE(most, 1) << c.name << ", options " << o << ", view " << v;
+                EXPECT_LE(double(differ), 0.002 * double(a.rgba.size())) << c.name << ", options " << o << ", view " << v;
+                for (size_t i = 0; i < a.fetches.size(); ++i) fetches_sparse += a.fetches[i], fetches_dense += b.fetches[i];
+            }
+        }
+        // A sparse slice costs the table's read, and where the tile has a page one more: most covered
+        // columns here read all three slices, two of them sparse, 5 fetches for a dense 3 (5 / 3).
+        std::printf("%s: fetches %llu sparse, %llu dense\n", c.name, (unsigned long long)fetches_sparse,
+                    (unsigned long long)fetches_dense);
+        EXPECT_GE(fetches_sparse, fetches_dense) << c.name;
+        EXPECT_LE(double(fetches_sparse), 5.0 / 3.0 * double(fetches_dense)) << c.name;
+    }
+}
+
 TEST_F(Preview, InstanceRotationAndScaleApplyToTheRays) {
     const libtrace::Mesh torus = analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 96, 32);
     auto b = bakeTo(torus, 192, "instance");

@@ -10,7 +10,8 @@
 namespace libbake {
 
 struct GpuBytes {
-    uint64_t depth = 0;        // ceil(J / 4) RGBA slices: 8 B a texel (u8/u16 as RGBA16), 16 B (f16/f32 as RGBA32F)
+    uint64_t depth = 0;        // RGBA slices: 8 B a texel (u8/u16 as RGBA16), 16 B (f16/f32 as RGBA32F); each axis's
+                               // first whole, the others as pages and their table (libbake/sparse_depth.h)
     uint64_t normal = 0;       // J slices of RGB10_A2 (n / 2 + 1 / 2) with 6 mip levels (--normal-lod); BC5 with them
     uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8; BC1 or BC3 (--textures bc)
     uint64_t smooth_mask = 0;  // R16UI, one texel per atlas texel
@@ -24,8 +25,10 @@ struct GpuBytes {
 // union grid as a GL with 3D textures of 2048 a side sizes it (GL 4.5's least; the preview halves it
 // further where its GL allows less).
 // normal_blocks, albedo_blocks: the block maps' vkFormats (--textures bc), 0 for PNG maps.
+// depth_pages: the sparse depth's pages (libbake::sparseDepth(...).pages, the manifest's
+// bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --depth-storage dense).
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
-                  uint32_t albedo_blocks = 0);
+                  uint32_t albedo_blocks = 0, int64_t depth_pages = -1);
 
 }  // namespace libbake

@@ -4,19 +4,29 @@
 
 #include "libbake/block_compression.h"
 #include "libbake/layer_filters.h"
+#include "libbake/sparse_depth.h"
 
 namespace libbake {
 
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks,
-                  uint32_t albedo_blocks) {
+                  uint32_t albedo_blocks, int64_t depth_pages) {
     GpuBytes g;
     if (width < 1 || height < 1 || resolution < 1 || frames < 1 || axis_layers.empty()) return g;
     int joined = 0;
     for (size_t k = 0; k < axis_layers.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + axis_layers[k];
     const uint64_t plane = uint64_t(width) * uint64_t(height);
     const bool wide = depth_format == DepthFormat::F16 || depth_format == DepthFormat::F32;
-    g.depth = plane * uint64_t((joined + 3) / 4) * (wide ? 16 : 8);
+    const uint64_t texel = wide ? 16 : 8;
+    const uint64_t slices = uint64_t((joined + 3) / 4), dense = std::min<uint64_t>(slices, axis_layers.size());
+    if (depth_pages < 0 || slices == dense) {
+        g.depth = plane * slices * texel;
+    } else {  // as libpreview's uploadSparseDepth: the whole slices, a pool of at least one page, the table
+        const SparsePool pool = sparsePool(std::max<uint64_t>(1, uint64_t(depth_pages)));
+        const uint64_t tiles = uint64_t((width + kSparseTile - 1) / kSparseTile) * uint64_t((height + kSparseTile - 1) / kSparseTile);
+        g.depth = plane * dense * texel + uint64_t(pool.width()) * uint64_t(pool.height()) * uint64_t(pool.layers) * texel +
+                  tiles * (slices - dense) * 4;
+    }
     if (normals) {
         int w = width, h = height;
         auto level = [&](int lw, int lh) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "libbake/gpu_bytes.h"
+#include "libbake/sparse_depth.h"
 #include "libbake/ktx2.h"
 #include "libbake/atlas.h"
 #include "libbake/bake_options.h"
@@ -360,7 +361,9 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "texture: every map of every axis uncompressed as stored (depth channels at their format's "
                    "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
                    "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
-                   "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, normals RGB10_A2 with 6 "
+                   "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, each axis's first whole "
+                   "and the others as 9 x 9 pages of 8 x 8 tiles where some texel holds a layer of the slice, "
+                   "depth_pages of them, with a 4-byte table entry per tile and slice; normals RGB10_A2 with 6 "
                    "mip levels (block maps: BC5 or ASTC with them), albedo SRGB8_ALPHA8 (block maps: BC1, BC3 or ASTC), every "
                    "axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
@@ -431,9 +434,17 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     // bytes.gpu).
     std::vector<int> layers;
     for (const AtlasAxis& ax : a.bakes) layers.push_back(ax.layers);
-    const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
-                                a.has_albedo, a.normal_blocks, a.albedo_blocks);
     const nlohmann::json& by = sub(a.document, "bytes");
+    // The depth's pages as the bake counted them; an atlas written before them is sized as if every slice
+    // were whole (the preview counts them at load).
+    const nlohmann::json& maps = sub(by, "gpu_maps");
+    int64_t pages = get<int64_t>(maps, "depth_pages", -1);
+    int joined = 0;
+    for (size_t k = 0; k < layers.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + layers[k];
+    const int64_t tiles = int64_t((a.width + kSparseTile - 1) / kSparseTile) * int64_t((a.height + kSparseTile - 1) / kSparseTile);
+    if (pages > tiles * int64_t((joined + 3) / 4)) pages = -1;  // more than the tiles: not a count this atlas can have
+    const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
+                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages);
     auto mib = [](uint64_t b) {
         char t[32];
         std::snprintf(t, sizeof t, "%.1f MiB", double(b) / 1048576.0);
@@ -442,7 +453,8 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     o << "  bytes: maps " << mib(get<uint64_t>(by, "texture", 0)) << " as stored, files "
       << mib(get<uint64_t>(by, "files", 0)) << "; on the GPU " << mib(g.total()) << " (depth " << mib(g.depth)
       << ", normals with mips " << mib(g.normal) << ", albedo " << mib(g.albedo) << ", pyramids " << mib(g.pyramid)
-      << ", union grid " << mib(g.union_grid) << ", smooth mask " << mib(g.smooth_mask) << ")\n";
+      << ", union grid " << mib(g.union_grid) << ", smooth mask " << mib(g.smooth_mask) << ")"
+      << (pages < 0 ? "; depth counted whole (the atlas predates bytes.gpu_maps.depth_pages)" : "") << "\n";
     const nlohmann::json& sd = sub(a.document, "shader_data");
     if (sd.empty()) {
         o << "  shader data: not stored (manifest version " << a.version << "); renderers compute it at load\n";

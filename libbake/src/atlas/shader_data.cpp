@@ -1,6 +1,9 @@
 // The shader's derived textures, computed, written and read back (libbake/shader_data.h).
 #include "libbake/shader_data.h"
 
+#include "libbake/gpu_bytes.h"
+#include "libbake/sparse_depth.h"
+
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
@@ -376,6 +379,21 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
     nlohmann::json m = a.document;
     m["shader_data"] = writeShaderData(fs::path(dir), computeShaderData(a, joined, layers, base));
     m["version"] = std::max(3, a.version);  // shader data is version 3's; block maps keep their 4
+    // bytes.gpu with the depth as the preview stores it: the slices beyond each axis's first as pages, counted
+    // on the layers as a renderer decodes them.
+    if (m.contains("bytes") && m["bytes"].contains("gpu_maps") && m["bytes"]["gpu_maps"].is_object()) {
+        const SparseDepth sparse = sparseDepth(joined, int(std::max<size_t>(1, a.bakes.size())), base);
+        std::vector<int> axis_layers;
+        for (const AtlasAxis& ax : a.bakes) axis_layers.push_back(ax.layers);
+        const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format,
+                                    a.has_normal, a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages));
+        nlohmann::json& maps = m["bytes"]["gpu_maps"];
+        const uint64_t before = maps.value("depth", uint64_t(0));
+        maps["depth"] = g.depth;
+        maps["depth_pages"] = sparse.pages;
+        if (m["bytes"].contains("gpu") && m["bytes"]["gpu"].is_number_unsigned())
+            m["bytes"]["gpu"] = m["bytes"]["gpu"].get<uint64_t>() - before + g.depth;
+    }
     if (m.contains("bytes") && m["bytes"].contains("files") && m["bytes"]["files"].is_number_unsigned())
         for (const auto& [key, e] : m["shader_data"].items())
             if (e.is_object()) m["bytes"]["files"] = m["bytes"]["files"].get<uint64_t>() + e["file_bytes"].get<uint64_t>();

@@ -126,12 +126,17 @@ struct PreviewFrame {
 // read-back, the frame's buffers), for a memory guard before anything is allocated.
 uint64_t frameBytes(int width, int height);
 
+// How the depth slices beyond each bake axis's first are stored on the GPU (libbake/sparse_depth.h): as
+// pages of 8 x 8 tiles where some texel holds a layer of the slice (the default: the duck's depth 12 -> 6.2
+// MiB), or whole, as before (for comparing the two).
+enum class DepthStorage { Sparse, Dense };
+
 class ImpostorRenderer {
   public:
     // Loads the atlas (manifest, layer images) into textures and builds the shader program. Needs a
     // current GL context (GlContext).
-    explicit ImpostorRenderer(const std::string& atlas_dir);
-    explicit ImpostorRenderer(libbake::Atlas atlas);
+    explicit ImpostorRenderer(const std::string& atlas_dir, DepthStorage depth_storage = DepthStorage::Sparse);
+    explicit ImpostorRenderer(libbake::Atlas atlas, DepthStorage depth_storage = DepthStorage::Sparse);
     ~ImpostorRenderer();
 
     PreviewFrame render(const libtrace::Camera& camera, const std::vector<Instance>& instances,
@@ -164,6 +169,7 @@ class ImpostorRenderer {
     libbake::Atlas atlas_;
     bool has_normal_ = false, has_albedo_ = false;
     int normal_levels_ = 1;
+    DepthStorage depth_storage_ = DepthStorage::Sparse;
     bool from_files_ = false;             // the mask, normal mips and default pyramid came from the atlas's files
     int pyramid_levels_ = 1;
     int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)

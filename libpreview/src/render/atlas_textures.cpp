@@ -19,24 +19,74 @@ void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum for
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
 }
 
+void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format, const std::vector<int>& slices);
+
 // Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
 // Depths as the files store them: 16-bit unsigned normalised where the atlas is u8 or u16 (exact, half the
 // memory traffic of floats: the march is bound by it), else 32-bit floats.
 void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format) {
+    std::vector<int> all((st.layers + 3) / 4);
+    for (size_t s = 0; s < all.size(); ++s) all[s] = int(s);
+    uploadDepthSlices(tex, st, format, all);
+}
+
+// The stack's RGBA slices `slices` (in that order) as one array.
+void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format, const std::vector<int>& slices) {
     const size_t plane = size_t(st.width) * size_t(st.height);
-    const int slices = (st.layers + 3) / 4;
-    auto at = [&](int l, size_t i) { return (size_t(l / 4) * plane + i) * 4 + size_t(l % 4); };
+    auto fill = [&](auto& depth, auto pack) {
+        for (size_t k = 0; k < slices.size(); ++k)
+            for (int c = 0; c < 4; ++c) {
+                const int l = 4 * slices[k] + c;
+                if (l >= st.layers) continue;
+                for (size_t i = 0; i < plane; ++i) depth[(k * plane + i) * 4 + size_t(c)] = pack(st.depth[size_t(l) * plane + i]);
+            }
+    };
     if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
-        std::vector<uint16_t> depth(plane * 4 * size_t(slices), 65535);
-        for (int l = 0; l < st.layers; ++l)
-            for (size_t i = 0; i < plane; ++i) depth[at(l, i)] = libbake::toUnorm16(st.depth[size_t(l) * plane + i]);
-        makeArray(tex, GL_RGBA16, st.width, st.height, slices, GL_RGBA, GL_UNSIGNED_SHORT, depth.data());
+        std::vector<uint16_t> depth(plane * 4 * slices.size(), 65535);
+        fill(depth, [](float d) { return libbake::toUnorm16(d); });
+        makeArray(tex, GL_RGBA16, st.width, st.height, int(slices.size()), GL_RGBA, GL_UNSIGNED_SHORT, depth.data());
         return;
     }
-    std::vector<float> depth(plane * 4 * size_t(slices), 1.0f);
-    for (int l = 0; l < st.layers; ++l)
-        for (size_t i = 0; i < plane; ++i) depth[at(l, i)] = st.depth[size_t(l) * plane + i];
-    makeArray(tex, GL_RGBA32F, st.width, st.height, slices, GL_RGBA, GL_FLOAT, depth.data());
+    std::vector<float> depth(plane * 4 * slices.size(), 1.0f);
+    fill(depth, [](float d) { return d; });
+    makeArray(tex, GL_RGBA32F, st.width, st.height, int(slices.size()), GL_RGBA, GL_FLOAT, depth.data());
+}
+
+void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
+                       const libbake::SparseDepth& sparse, libbake::DepthFormat format) {
+    std::vector<int> dense(size_t(sparse.dense));
+    for (int s = 0; s < sparse.slices; ++s)
+        if (sparse.code[size_t(s)] >= 0) dense[size_t(sparse.code[size_t(s)])] = s;
+    uploadDepthSlices(tex, st, format, dense);
+    // A pool of at least one page, so the texture exists where every tile is empty.
+    libbake::SparseDepth shaped = sparse;
+    if (!shaped.pages) shaped.pool = libbake::sparsePool(1);
+    const libbake::SparsePool& pool = shaped.pool;
+    if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
+        const std::vector<uint16_t> texels = libbake::sparsePoolTexels<uint16_t>(
+            st, shaped, [](float d) { return libbake::toUnorm16(d); }, uint16_t(65535));
+        makeArray(pages, GL_RGBA16, pool.width(), pool.height(), pool.layers, GL_RGBA, GL_UNSIGNED_SHORT, texels.data());
+    } else {
+        const std::vector<float> texels = libbake::sparsePoolTexels<float>(st, shaped, [](float d) { return d; }, 1.0f);
+        makeArray(pages, GL_RGBA32F, pool.width(), pool.height(), pool.layers, GL_RGBA, GL_FLOAT, texels.data());
+    }
+    glGenTextures(1, &table);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, table);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, GL_R32UI, sparse.tiles_x, sparse.tiles_y, sparse.sparse);
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, sparse.tiles_x, sparse.tiles_y, sparse.sparse, GL_RED_INTEGER,
+                    GL_UNSIGNED_INT, sparse.table.data());
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+}
+
+std::string sparseDefines(const libbake::SparseDepth& sparse) {
+    std::string codes;
+    for (int c : sparse.code) codes += (codes.empty() ? "" : ", ") + std::to_string(c);
+    const libbake::SparsePool pool = sparse.pages ? sparse.pool : libbake::sparsePool(1);
+    return "#define IMPOSTOR_SPARSE 1\n#define IMPOSTOR_SLICES " + std::to_string(sparse.slices) +
+           "\n#define IMPOSTOR_SLICE_CODES " + codes + "\n#define IMPOSTOR_POOL_COLS " + std::to_string(pool.cols) +
+           "\n#define IMPOSTOR_POOL_ROWS " + std::to_string(pool.rows) + "\n#define IMPOSTOR_POOL_SIDE " +
+           std::to_string(pool.side) + ".0\n";
 }
 
 void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, const libbake::Ktx2Image& img,

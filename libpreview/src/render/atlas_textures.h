@@ -7,6 +7,7 @@
 #include "gl/gl_program.h"
 #include "libbake/atlas.h"
 #include "libbake/shader_data.h"
+#include "libbake/sparse_depth.h"
 
 namespace libpreview {
 
@@ -14,6 +15,13 @@ namespace libpreview {
 void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum format, GLenum type, const void* data);
 // Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
 void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format);
+// Sparse depth (libbake::sparseDepth): `tex` holds the slices stored whole (axis k's first at k), `pages` the
+// pool of pages (RGBA as `tex`), `table` the tiles' pages (R32UI, a slice per sparse slice).
+void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
+                       const libbake::SparseDepth& sparse, libbake::DepthFormat format);
+// What a shader variant defines for it: IMPOSTOR_SPARSE 1, IMPOSTOR_SLICES, IMPOSTOR_SLICE_CODES and the
+// pool's IMPOSTOR_POOL_COLS and IMPOSTOR_POOL_ROWS (impostor_sampling.glsl's sparseSlice).
+std::string sparseDefines(const libbake::SparseDepth& sparse);
 // A KTX2 image's levels into the bound texture of `target` (its storage allocated here), tightly packed.
 void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, const libbake::Ktx2Image& img,
                   int first_level = 0);

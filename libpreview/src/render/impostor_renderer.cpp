@@ -86,6 +86,11 @@ struct ImpostorRenderer::Gl {
     const libtrace::EnvironmentMap* env_source = nullptr;  // what env_tex holds
     GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0, fetches = 0, fragments = 0;
     GLuint bounds = 0;  // per frame: its box's corners and its occluder ball (RGBA32F, 3 x frames)
+    // Sparse depth (libbake/sparse_depth.h): the pool of pages and the table of tiles; `sparse_defines` what
+    // every variant then compiles with (IMPOSTOR_SPARSE 1, the slice codes and the pool's shape), else empty.
+    GLuint depth_pages = 0, page_table = 0;
+    std::string sparse_defines;
+    bool sparse_bilinear = false;  // the draw's filter is bilinear (--filter bilinear): the pool's reads are too
     GLuint occ_fbo = 0, occ_depth = 0, occ_program = 0;  // the occlusion pre-pass: depth only
     int occ_w = 0, occ_h = 0;
     int fb_w = 0, fb_h = 0;
@@ -94,7 +99,7 @@ struct ImpostorRenderer::Gl {
         const GLuint tex[] = {depth_tex,  normal_tex, albedo_tex, env_tex,       smooth_mask,   color,
                               surface,    albedo,     flags,      path,          zbuffer,       pyramid[0],
                               pyramid[1], pyramid[2], fetches,    union_grid[0], union_grid[1], union_grid[2],
-                              fragments,  bounds,     occ_depth};
+                              fragments,  bounds,     occ_depth,  depth_pages,   page_table};
         glDeleteTextures(GLsizei(std::size(tex)), tex);
         if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
@@ -115,7 +120,9 @@ struct ImpostorRenderer::Gl {
     GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march, bool far = false) {
         const int mode = int(shading);
         if (far) march = March::Linear;
-        const int key = (((far ? 1 : 0) * 2 + int(march)) * 4 + axes) * 4 * 4 + mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
+        const bool bilinear = !sparse_defines.empty() && sparse_bilinear;
+        const int key = ((((bilinear ? 1 : 0) * 2 + (far ? 1 : 0)) * 2 + int(march)) * 4 + axes) * 4 * 4 + mode * 4 +
+                        (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
@@ -125,7 +132,8 @@ struct ImpostorRenderer::Gl {
                                  std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
                                  "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
                                  "\n#define IMPOSTOR_FAR " + std::to_string(far ? 1 : 0) +
-                                 "\n#define IMPOSTOR_NORMAL_OCT " + std::to_string(oct_normals) + "\n");
+                                 "\n#define IMPOSTOR_NORMAL_OCT " + std::to_string(oct_normals) + "\n" + sparse_defines +
+                                 (bilinear ? "#define IMPOSTOR_SPARSE_BILINEAR 1\n" : ""));
         const GLuint p = linkProgram(kImpostorVert, "impostor.vert", frag.c_str(), "impostor.frag", "impostor shaders");
         contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
@@ -191,10 +199,12 @@ bool occlusionApplies(const RenderOptions& o) {
     return o.occlusion && o.lighting.mode != libtrace::ShadingMode::Translucent && o.fetch_budget <= 0;
 }
 
-ImpostorRenderer::ImpostorRenderer(const std::string& dir) : ImpostorRenderer(libbake::readAtlas(dir)) {}
+ImpostorRenderer::ImpostorRenderer(const std::string& dir, DepthStorage depth_storage)
+    : ImpostorRenderer(libbake::readAtlas(dir), depth_storage) {}
 
 
-ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas) : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)) {
+ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas, DepthStorage depth_storage)
+    : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)), depth_storage_(depth_storage) {
     axis_count_ = std::max(1, int(atlas_.bakes.size()));
     const libbake::LayerStack joined = libbake::joinAxes(atlas_, axis_layers_, axis_base_);
     // What the bake stored for the shader (manifest version 3), else computed here as the bake would.
@@ -264,11 +274,23 @@ void ImpostorRenderer::uploadPyramid(const libbake::PyramidTextures& t, TextureF
 void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::ShaderData& data) {
     Gl& g = *gl_;
     g.oct_normals = !atlas_.normal_blocks ? 0 : atlas_.normal_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_UNORM_BLOCK) ? 2 : 1;
-    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
-                          March::Hierarchical);  // a broken shader fails here
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
-    uploadDepth(g.depth_tex, st, atlas_.depth_format);
+    const libbake::SparseDepth sparse = libbake::sparseDepth(st, axis_count_, axis_base_);
+    if (depth_storage_ == DepthStorage::Sparse && sparse.sparse > 0) {
+        GLint max_layers = 0;
+        glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
+        if (sparse.pool.layers > max_layers || sparse.sparse > max_layers)
+            throw libbake::Error(libbake::ErrorCode::TooLarge, atlas_.dir,
+                                 std::to_string(sparse.pages) + " depth pages need more texture array slices than this OpenGL has (" +
+                                     std::to_string(max_layers) + ")");
+        uploadSparseDepth(g.depth_tex, g.depth_pages, g.page_table, st, sparse, atlas_.depth_format);
+        g.sparse_defines = sparseDefines(sparse);
+    } else {
+        uploadDepth(g.depth_tex, st, atlas_.depth_format);
+    }
+    g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
+                          March::Hierarchical);  // a broken shader fails here
     uploadSmoothMask(g.smooth_mask, g.linear_sampler, data.smooth_mask);
     // Block maps (--textures bc, astc): every axis's blocks at its base layer, as the files hold them.
     auto blocks = [&](const char* map) {
@@ -355,6 +377,7 @@ uint64_t ImpostorRenderer::gpuBytes() const {
                 case GL_RGBA16:
                 case GL_RGBA16F: texel = 8; break;
                 case GL_SRGB8_ALPHA8:
+                case GL_R32UI:
                 case GL_RGB10_A2: texel = 4; break;
                 case GL_R16UI: texel = 2; break;
                 case GL_R8: texel = 1; break;
@@ -364,6 +387,8 @@ uint64_t ImpostorRenderer::gpuBytes() const {
         }
     };
     add(GL_TEXTURE_2D_ARRAY, g.depth_tex);
+    add(GL_TEXTURE_2D_ARRAY, g.depth_pages);
+    add(GL_TEXTURE_2D_ARRAY, g.page_table);
     add(GL_TEXTURE_2D_ARRAY, g.normal_tex);
     add(GL_TEXTURE_2D_ARRAY, g.albedo_tex);
     add(GL_TEXTURE_2D, g.smooth_mask);
@@ -511,6 +536,15 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     bind(contract::kNormalLinear, GL_TEXTURE_2D_ARRAY, g.normal_tex);
     glBindSampler(contract::kNormalLinear, g.linear_sampler);
     bind(contract::kSmoothMask, GL_TEXTURE_2D, g.smooth_mask);
+    // Sparse depth: the pool through the depth texture's filter and through the bilinear sampler, the table.
+    bind(contract::kDepthPages, GL_TEXTURE_2D_ARRAY, g.depth_pages);
+    if (g.depth_pages) {
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, filter);
+        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
+    }
+    bind(contract::kDepthPagesLinear, GL_TEXTURE_2D_ARRAY, g.depth_pages);
+    glBindSampler(contract::kDepthPagesLinear, g.depth_pages ? g.linear_sampler : 0);
+    bind(contract::kPageTable, GL_TEXTURE_2D_ARRAY, g.page_table);
     bind(contract::kPyramid, GL_TEXTURE_2D_ARRAY, g.pyramid[int(o.filter)]);
     bind(contract::kUnion, GL_TEXTURE_3D, g.union_grid[int(o.filter)]);
     glBindImageTexture(contract::kFetchImageUnit, g.fetches, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
@@ -568,6 +602,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         g.occluderFramebuffer(w, h);
         glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     }
+    g.sparse_bilinear = o.filter == TextureFilter::Bilinear;
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march);
     glUseProgram(g.program);
     setUniforms(cam, o, occlude, int(near_count));

@@ -78,7 +78,8 @@ void checkContract(GLuint program) {
     static const std::pair<const char*, GLint> samplers[] = {
         {"uDepth", kDepth},           {"uNormal", kNormal},   {"uAlbedo", kAlbedo},        {"uEnvMap", kEnvMap},
         {"uDepthLinear", kDepthLinear}, {"uNormalLinear", kNormalLinear}, {"uSmoothMask", kSmoothMask},
-        {"uPyramid", kPyramid},       {"uUnion", kUnion}, {"uBounds", kBounds}, {"uOccluder", kOccluder}};
+        {"uPyramid", kPyramid},       {"uUnion", kUnion}, {"uBounds", kBounds}, {"uOccluder", kOccluder},
+        {"uDepthPages", kDepthPages}, {"uDepthPagesLinear", kDepthPagesLinear}, {"uPageTable", kPageTable}};
     for (const auto& [name, unit] : samplers) {
         const GLint loc = glGetUniformLocation(program, name);
         if (loc < 0) continue;  // not used by this variant

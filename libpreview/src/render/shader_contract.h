@@ -101,7 +101,10 @@ enum Unit : GLint {
     kUnion = 8,
     kBounds = 9,
     kOccluder = 10,
-    kUnitCount = 11,
+    kDepthPages = 11,        // IMPOSTOR_SPARSE: uDepthPages
+    kDepthPagesLinear = 12,  // uDepthPagesLinear
+    kPageTable = 13,         // uPageTable
+    kUnitCount = 14,
 };
 
 // libbake::Error Internal naming what differs: a block whose size or a member whose offset is not the

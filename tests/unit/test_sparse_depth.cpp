@@ -1,0 +1,134 @@
+// Sparse depth (libbake/sparse_depth.h): the pages hold exactly the dense slices' texels, a tile without a
+// page holds nothing but the sentinel, and every read the shader makes (the nearest texel, a bilinear
+// footprint) lies in the page of the tile it looks up; the pool's shape and bytes.gpu's depth figure.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "libbake/gpu_bytes.h"
+#include "libbake/sparse_depth.h"
+
+using namespace libbake;
+
+namespace {
+
+// A joined stack of `axes` axes with `layers` each (bases at multiples of 4), `width` x `height`: every
+// texel's boundaries increasing from 0, most texels few, some many, unused layers 1.
+LayerStack randomStack(int width, int height, int axes, int layers, glm::ivec3& base, unsigned seed) {
+    LayerStack st;
+    st.width = width, st.height = height, st.resolution = width;
+    int total = 0;
+    for (int k = 0; k < axes; ++k) {
+        base[k] = k ? (total + 3) / 4 * 4 : 0;
+        total = base[k] + layers;
+    }
+    st.layers = total;
+    const size_t plane = size_t(width) * size_t(height);
+    st.depth.assign(plane * size_t(total), 1.0f);
+    std::mt19937 rng(seed);
+    for (int k = 0; k < axes; ++k)
+        for (size_t i = 0; i < plane; ++i) {
+            // 0-2 boundaries mostly; one texel in 40 has up to `layers`.
+            const int n = rng() % 40 == 0 ? int(rng() % unsigned(layers + 1)) : int(rng() % 3);
+            float d = 0.0f;
+            for (int l = 0; l < n; ++l) {
+                d += 0.5f / float(layers) * (0.2f + float(rng() % 100) / 100.0f);
+                st.depth[size_t(base[k] + l) * plane + i] = d;
+            }
+        }
+    return st;
+}
+
+}  // namespace
+
+TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
+    for (const glm::ivec3 shape : {glm::ivec3(64, 64, 3), glm::ivec3(37, 29, 1), glm::ivec3(90, 45, 2)}) {
+        glm::ivec3 base(0);
+        const LayerStack st = randomStack(shape.x, shape.y, shape.z, 10, base, unsigned(shape.x));
+        const SparseDepth s = sparseDepth(st, shape.z, base);
+        ASSERT_EQ(s.slices, (st.layers + 3) / 4);
+        ASSERT_EQ(s.dense, shape.z);
+        ASSERT_EQ(s.sparse, s.slices - shape.z);
+        ASSERT_GT(s.pages, 0u);
+        const std::vector<float> pool = sparsePoolTexels<float>(st, s, [](float d) { return d; }, 1.0f);
+        const size_t plane = size_t(st.width) * size_t(st.height);
+        const int pw = s.pool.width(), ph = s.pool.height();
+        uint64_t read = 0;
+        for (int slice = 0; slice < s.slices; ++slice) {
+            if (s.code[size_t(slice)] >= 0) {
+                EXPECT_EQ(base[s.code[size_t(slice)]], 4 * slice) << "a whole slice is its axis's first";
+                continue;
+            }
+            const int j = -s.code[size_t(slice)] - 1;
+            // Every sample position the shader may be asked for, on a quarter-texel grid: texel centres from
+            // 0.5 to size - 0.5 (atlasUv clamps to them).
+            for (int qy = 2; qy <= 4 * st.height - 2; ++qy)
+                for (int qx = 2; qx <= 4 * st.width - 2; ++qx) {
+                    const float x = float(qx) / 4.0f, y = float(qy) / 4.0f;
+                    const int tx = int(std::floor(x - 0.5f)) / kSparseTile, ty = int(std::floor(y - 0.5f)) / kSparseTile;
+                    const uint32_t e = s.table[(size_t(j) * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx)];
+                    // The texels a read touches: the nearest one, and the bilinear footprint.
+                    const int ax[] = {int(std::floor(x)), int(std::floor(x - 0.5f)), int(std::floor(x - 0.5f)) + 1};
+                    const int ay[] = {int(std::floor(y)), int(std::floor(y - 0.5f)), int(std::floor(y - 0.5f)) + 1};
+                    for (int a = 0; a < 3; ++a)
+                        for (int b = 0; b < 3; ++b) {
+                            const int lx = ax[a] - tx * kSparseTile, ly = ay[b] - ty * kSparseTile;
+                            ASSERT_TRUE(lx >= 0 && lx < kSparsePage && ly >= 0 && ly < kSparsePage) << x << ", " << y;
+                            const int cx = std::min(ax[a], st.width - 1), cy = std::min(ay[b], st.height - 1);
+                            for (int c = 0; c < 4; ++c) {
+                                const int l = 4 * slice + c;
+                                const float want = l < st.layers ? st.depth[size_t(l) * plane + size_t(cy) * size_t(st.width) + size_t(cx)] : 1.0f;
+                                float got = 1.0f;
+                                if (e) {
+                                    const uint64_t p = e - 1, per = uint64_t(s.pool.cols) * uint64_t(s.pool.rows);
+                                    const size_t layer = size_t(p / per), row = size_t((p % per) / uint64_t(s.pool.cols)),
+                                                 col = size_t(p % uint64_t(s.pool.cols));
+                                    got = pool[((layer * size_t(ph) + row * kSparsePage + size_t(ly)) * size_t(pw) +
+                                                col * kSparsePage + size_t(lx)) * 4 + size_t(c)];
+                                }
+                                ASSERT_EQ(got, want) << "slice " << slice << " at " << x << ", " << y << (e ? " (page)" : " (no page)");
+                                ++read;
+                            }
+                        }
+                }
+        }
+        // Pages are stored only where they hold something: every page has a texel below the sentinel.
+        for (uint64_t p = 0; p < s.pages; ++p) {
+            const uint64_t per = uint64_t(s.pool.cols) * uint64_t(s.pool.rows);
+            const size_t layer = size_t(p / per), row = size_t((p % per) / uint64_t(s.pool.cols)), col = size_t(p % uint64_t(s.pool.cols));
+            bool holds = false;
+            for (int y = 0; y < kSparsePage; ++y)
+                for (int x = 0; x < kSparsePage; ++x)
+                    holds |= pool[((layer * size_t(ph) + row * kSparsePage + size_t(y)) * size_t(pw) + col * kSparsePage + size_t(x)) * 4] < 1.0f;
+            EXPECT_TRUE(holds) << "page " << p;
+        }
+        std::printf("%d x %d, %d axes: %d sparse slices, %llu pages of %d tiles; %llu reads checked\n", st.width, st.height,
+                    shape.z, s.sparse, (unsigned long long)s.pages, s.sparse * s.tiles_x * s.tiles_y, (unsigned long long)read);
+        EXPECT_LT(s.pages, uint64_t(s.sparse * s.tiles_x * s.tiles_y));
+    }
+}
+
+TEST(SparseDepth, PoolShapeAndBytes) {
+    // The pool: a power-of-two side holding side / 9 pages a row, from 16 (1 page a side) to 2048 (227),
+    // further pages in more slices.
+    EXPECT_EQ(sparsePool(0).layers, 0);
+    const SparsePool one = sparsePool(1), some = sparsePool(125), many = sparsePool(60000);
+    EXPECT_EQ(one.side, 16);
+    EXPECT_EQ(one.cols * one.rows * one.layers, 1);
+    EXPECT_EQ(some.side, 128);
+    EXPECT_EQ(some.cols, 14);
+    EXPECT_EQ(some.layers, 1);
+    EXPECT_EQ(many.side, 2048);
+    EXPECT_EQ(many.cols, 227);
+    EXPECT_EQ(many.layers, 2);
+    // bytes.gpu's depth: each axis's first slice whole, the pool and the table; -1 pages: all whole.
+    const std::vector<int> layers = {6, 8, 8};
+    const GpuBytes dense = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false);
+    const GpuBytes sparse = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false, 0, 0, 125);
+    EXPECT_EQ(dense.depth, 512ull * 512 * 6 * 8);
+    EXPECT_EQ(sparse.depth, 512ull * 512 * 3 * 8 + 128ull * 128 * 8 + 64ull * 64 * 3 * 4);
+    // Four layers or fewer per axis: nothing beyond the first slices, the same bytes.
+    const std::vector<int> few = {4, 2};
+    EXPECT_EQ(gpuBytes(100, 100, 100, 1, few, DepthFormat::F32, false, false, 0, 0, 0).depth,
+              gpuBytes(100, 100, 100, 1, few, DepthFormat::F32, false, false).depth);
+}
