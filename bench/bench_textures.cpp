@@ -1,6 +1,7 @@
 // Block-compressed maps against PNG (issue 23), in one run: every model's default bake written three ways
 // (--textures png, bc and astc from the same bake), and per model
-//   GPU MiB        bytes.gpu of each, and the bc atlas's parts (gpu_maps: depth, normals with mips, albedo,
+//   GPU MiB        bytes.gpu of each (the preview's sparse layers), the png and bc atlases' with every layer
+//                  whole (--layer-storage dense), and the bc atlas's parts (gpu_maps: depth, normals with mips, albedo,
 //                  pyramids, union grid) with its albedo's block format (astc's differ in albedo only: a byte
 //                  a texel where BC1 takes half)
 //   bake s         the bake (rays, layers, shader data), once; write s: each encoding's writeAtlas
@@ -24,6 +25,7 @@
 #include "libbake/atlas.h"
 #include "libbake/bake.h"
 #include "libbake/frames.h"
+#include "libbake/gpu_bytes.h"
 #include "libbake/load_mesh.h"
 #include "libbake/system.h"
 #include "libbake/verify.h"
@@ -112,6 +114,15 @@ void run(const std::string& name, const libbake::LoadedMesh& mesh, const libbake
     const Encoded png = measure(mesh, r, s, libbake::TextureEncoding::Png, dir + "-png", name, refs);
     const Encoded bc = measure(mesh, r, s, libbake::TextureEncoding::Bc, dir + "-bc", name, refs);
     const Encoded astc = measure(mesh, r, s, libbake::TextureEncoding::Astc, dir + "-astc", name, refs);
+    // What the png and bc atlases took with every layer stored whole (--layer-storage dense).
+    auto whole = [&](const char* t) {
+        const libbake::Atlas a = libbake::readAtlas(dir + t);
+        std::vector<int> layers;
+        for (const libbake::AtlasAxis& ax : a.bakes) layers.push_back(ax.layers);
+        return double(libbake::gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
+                                        a.has_albedo, a.normal_blocks, a.albedo_blocks).total()) / 1048576.0;
+    };
+    const double whole_png = whole("-png"), whole_bc = whole("-bc");
     for (const char* t : {"-png", "-bc", "-astc"}) fs::remove_all(dir + t);
     const nlohmann::json& g = bc.manifest["bytes"]["gpu_maps"];
     auto part = [&g](const char* k) { return g.contains(k) ? mib(g[k]) : 0.0; };
@@ -119,10 +130,10 @@ void run(const std::string& name, const libbake::LoadedMesh& mesh, const libbake
     auto fig = [&](const char* format, const char* key) {
         return triple(format, summaryValue(png.worst, key), summaryValue(bc.worst, key), summaryValue(astc.worst, key));
     };
-    std::printf("| %s | %zu | %.1f / %.1f / %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %.2f | %.2f / %.2f / %.2f | "
+    std::printf("| %s | %zu | %.1f / %.1f / %.1f | %.1f / %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %.2f | %.2f / %.2f / %.2f | "
                 "%.2f / %.2f / %.2f | %s | %s | %s | %s |\n",
                 name.c_str(), r.axes.size(), mib(png.manifest["bytes"]["gpu"]), mib(bc.manifest["bytes"]["gpu"]),
-                mib(astc.manifest["bytes"]["gpu"]), part("depth"), part("normal"), part("albedo"), part("pyramid"),
+                mib(astc.manifest["bytes"]["gpu"]), whole_png, whole_bc, part("depth"), part("normal"), part("albedo"), part("pyramid"),
                 part("union_grid"), albedoFormat(bc.manifest).c_str(), bake_s, png.write_s, bc.write_s, astc.write_s,
                 png.load_s, bc.load_s, astc.load_s, fig("%.4f", "iou_min").c_str(), fig("%.5f", "depth_error_p95_max").c_str(),
                 fig("%.2f°", "normal_error_median_deg_max").c_str(),
@@ -140,10 +151,10 @@ int main(int argc, char** argv) {
     if (defaults) meshes = sharedModelPaths();
     libpreview::GlContext gl(64, 64);
     std::fprintf(stderr, "bench_textures: %s\n", gl.renderer().c_str());
-    std::printf("| model | axes | GPU MiB, png / bc / astc | bc: depth | normal (with mips) | albedo | pyramids | "
+    std::printf("| model | axes | GPU MiB, png / bc / astc | whole layers, png / bc | bc: depth | normal (with mips) | albedo | pyramids | "
                 "union grid | bc albedo format | bake s | write s, png / bc / astc | load s, png / bc / astc | "
                 "IoU worst, png / bc / astc | depth p95 (R) | normal median | albedo PSNR |\n");
-    std::printf("|---|---:|---|---:|---:|---:|---:|---:|---|---:|---|---|---|---|---|---|\n");
+    std::printf("|---|---:|---|---|---:|---:|---:|---:|---:|---|---:|---|---|---|---|---|---|\n");
     for (const std::string& p : meshes) {
         if (!fs::exists(p)) {
             std::fprintf(stderr, "skipped (not found): %s\n", p.c_str());

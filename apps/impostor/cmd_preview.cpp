@@ -241,7 +241,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     // The pictures are drawn into framebuffer objects: the context's own buffer can stay small.
     libpreview::GlContext gl(16, 16, global.gl);
     checkPictureSize(v, gl);
-    libpreview::ImpostorRenderer renderer(o.atlas, v.depthStorage());
+    libpreview::ImpostorRenderer renderer(o.atlas, v.layerStorage());
     const libbake::Atlas& atlas = renderer.atlas();
     if (o.frame >= atlas.frameCount())
         throw libbake::Error(libbake::ErrorCode::Usage, "",

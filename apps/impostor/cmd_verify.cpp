@@ -188,7 +188,7 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     // The pictures are drawn into framebuffer objects: the context's own buffer can stay small.
     libpreview::GlContext gl(16, 16, global.gl);
     checkPictureSize(v, gl);
-    libpreview::ImpostorRenderer renderer(o.atlas, v.depthStorage());
+    libpreview::ImpostorRenderer renderer(o.atlas, v.layerStorage());
     const libbake::Atlas& atlas = renderer.atlas();
     if (!o.frames.empty()) vo.frames = parseFrames(o.frames, atlas.frameCount());
     // The mesh, posed as each checked frame was: a glTF clip, a mesh sequence, or a static mesh.

@@ -32,7 +32,7 @@ struct ViewOptions {
     double lod_linear_pixels = 16.0;  // hierarchical march: the linear march below this many pixels across
     std::string proxy = "box";        // what each quad covers: the frame's box or the bounding sphere
     std::string occlusion = "on";     // the occluder balls' depth pre-pass
-    std::string depth_storage = "sparse";  // the depth slices beyond each axis's first: pages, or whole
+    std::string layer_storage = "sparse";  // the layers beyond each axis's first four: pages, or whole
     std::string filter = "auto";
     std::string light = "0.4,0.8,0.45";
     bool shadows = false;
@@ -55,8 +55,8 @@ struct ViewOptions {
     // For `atlas`: its optics are the defaults for --ior and --absorption, its axes decide --filter auto.
     libpreview::RenderOptions render(const libbake::Atlas& atlas) const;
     libtrace::ShadingMode shadingMode() const;
-    libpreview::DepthStorage depthStorage() const {
-        return depth_storage == "dense" ? libpreview::DepthStorage::Dense : libpreview::DepthStorage::Sparse;
+    libpreview::LayerStorage layerStorage() const {
+        return layer_storage == "dense" ? libpreview::LayerStorage::Dense : libpreview::LayerStorage::Sparse;
     }
 };
 

@@ -126,7 +126,7 @@ bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
     p = vOrigin + d * tin;
     int layer;
     nObj = boundaryNormal(nPoint, sideWall, layer);
-    albedo = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(p.xy), float(layer)), 0.0) : vec4(1.0);
+    albedo = uHasAlbedo ? albedoAt(p.xy, layer) : vec4(1.0);
 #endif
     return true;
 }

@@ -19,8 +19,9 @@ float confirmCrossing(int k, vec3 qa, vec3 qb, float g, bool even) {
     vec3 qc = mix(qa, qb, g);
     float dz = qb.z - qa.z;
     float best = 2.0, bestErr = uTexel;
+    vec4 d = wholeSlice(qc.xy, k);
     for (int s = 0; s < (uAxisLayers[k] + 3) / 4; ++s) {
-        vec4 d = depthSlice(qc.xy, uAxisBase[k] / 4 + s);
+        if (s > 0) d = laterSlice(qc.xy, uAxisBase[k] / 4 + s);
         vec4 err = mix(vec4(2.0), abs(d - qc.z), vec4(lessThan(d, vec4(1.0))) * parityMask(even));
         float e = minOf(err);
         if (e <= bestErr) {
@@ -46,8 +47,9 @@ void stepAxis(int k, vec3 a, vec3 b, bool ins, vec2 at, out float fk, inout vec2
     vec2 qz = qa.z + dz * at;
     vec2 below = vec2(0.0), e = vec2(2.0);
     fk = 2.0;
+    vec4 d = wholeSlice(qm.xy, k);
     for (int s = 0; s < (uAxisLayers[k] + 3) / 4; ++s) {
-        vec4 d = depthSlice(qm.xy, uAxisBase[k] / 4 + s);
+        if (s > 0) d = laterSlice(qm.xy, uAxisBase[k] / 4 + s);
         vec4 valid = vec4(lessThan(d, vec4(1.0)));
         below += vec2(dot(valid, vec4(lessThan(d, vec4(qz.x)))), dot(valid, vec4(lessThan(d, vec4(qz.y)))));
         e = min(e, vec2(minOf(mix(vec4(2.0), abs(d - qz.x), valid)), minOf(mix(vec4(2.0), abs(d - qz.y), valid))));
@@ -253,7 +255,7 @@ void surfaceAxis(int k, vec3 p, vec3 view, float dist, int layer, float dmin, in
     float facing = stored ? abs(dot(normalize(nk), uAxisW[k].xyz)) : 1.0;
     float w = (1.0 - (dist - dmin) / uTexel) * (facing * facing + 0.01);
     if (stored) n += w * faceforward(normalize(nk), view, normalize(nk));
-    albedo += w * (uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(q.xy), float(l)), 0.0) : vec4(1.0));
+    albedo += w * (uHasAlbedo ? albedoAt(q.xy, l) : vec4(1.0));
     wsum += w;
 }
 

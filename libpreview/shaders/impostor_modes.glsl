@@ -39,7 +39,7 @@ vec3 reflectedColor(vec3 p, vec3 n, vec3 viewRay, mat3 normalMatrix) {
     int b2 = layersBelow(h2.xy, h2.z);
     int l2 = clamp(b2 > 0 && (b2 >= uLayers || abs(layerDepth(h2.xy, b2 - 1) - h2.z) < abs(layerDepth(h2.xy, b2) - h2.z)) ? b2 - 1 : b2, 0, uLayers - 1);
     vec3 n2 = uHasNormal ? normalAt(h2.xy, l2) : -rw;
-    vec3 a2 = uHasAlbedo ? textureLod(uAlbedo, vec3(atlasUv(h2.xy), float(l2)), 0.0).rgb : vec3(1.0);
+    vec3 a2 = uHasAlbedo ? albedoAt(h2.xy, l2).rgb : vec3(1.0);
 #endif
     n2 = uHasNormal && dot(n2, n2) > 0.25 ? normalize(normalMatrix * n2) : -rw;
     if (dot(n2, rw) > 0.0) n2 = -n2;

@@ -35,29 +35,46 @@ bool smoothAt(vec2 uv, int s) {
 }
 
 #if IMPOSTOR_SPARSE
-// Sparse slice j at uv: its tile's page, or 1 (the sentinel) where the tile has none. The tile is the one
-// holding the texel below and left of uv (a bilinear footprint's first): the page holds that texel and the
-// next column and row, so both the nearest texel and the footprint lie in it. Where the tile has no page
-// the table's read is the only one (as a dense slice's); where it has one, one fetch more.
-vec4 sparseSlice(vec2 uv, int j, bool linear) {
-    IMPOSTOR_FETCH();  // the table's read: where the tile has no page, the only one, as a dense slice's
+// A sparse slice's page at uv (libbake/sparse_depth.h): the table's entry for the tile holding the texel
+// below and left of uv (a bilinear footprint's first; the page holds that texel and the next column and
+// row, so both the nearest texel and the footprint lie in it), 0 where the tile has none; `page` its first
+// texel in the pool, `local` uv's texel coordinate within it and `layer` its pool slice.
+uint pageAt(vec2 uv, int j, out ivec2 page, out vec2 local, out int layer) {
     vec2 x = atlasUv(uv) * uAtlasSize;
-    ivec2 tile = ivec2(floor(x - 0.5)) / 8;
+    ivec2 tile = ivec2(floor(x - 0.5)) >> 3;  // x - 0.5 >= 0 (atlasUv keeps to texel centres)
+    // column | row << 8 | pool slice << 16 (libbake::pageEntry): shifts, where integer division made
+    // llvmpipe's frame 30 % slower
     uint e = texelFetch(uPageTable, ivec3(tile, j), 0).r;
-    if (e == 0u) return vec4(1.0);
-    IMPOSTOR_FETCH();  // the page's
-    int p = int(e) - 1;
-    const int per = IMPOSTOR_POOL_COLS * IMPOSTOR_POOL_ROWS;
-    ivec2 page = ivec2(p % IMPOSTOR_POOL_COLS, (p % per) / IMPOSTOR_POOL_COLS) * 9;
-    vec2 q = (vec2(page) + x - vec2(tile * 8)) / IMPOSTOR_POOL_SIDE;  // a power of two: exact
-    if (linear) return textureLod(uDepthPagesLinear, vec3(q, float(p / per)), 0.0);
+    page = ivec2(int(e & 255u), int((e >> 8) & 255u)) * 9;
+    local = x - vec2(tile * 8);  // exact: a multiple of 8 below x
+    layer = int(e >> 16);
+    return e;
+}
+
+// A pool's texel: nearest, the texel itself, as a nearest read of the whole texture picks it (the page's
+// offset kept apart, an integer: added to the coordinate as a float it rounded 7.99999 up to the next
+// texel); bilinear through the sampler at the pool's power-of-two side, where the offset rounds a weight's
+// last bits (a colour value 1 off in a few pixels).
+vec4 poolRead(sampler2DArray pool, ivec2 page, vec2 local, int layer, bool linear) {
 #ifdef IMPOSTOR_SPARSE_BILINEAR
-    return textureLod(uDepthPages, vec3(q, float(p / per)), 0.0);  // bilinear: as uDepth is filtered then
-#else
-    // Nearest: the texel itself, as a nearest read of uDepth picks it (a pool coordinate on a texel's edge
-    // could round to its neighbour: 2 pixels of the duck's 256 x 256 -z view did before).
-    return texelFetch(uDepthPages, ivec3(page + ivec2(floor(x)) - tile * 8, p / per), 0);
+    linear = true;  // --filter bilinear: as the whole textures are filtered then
 #endif
+    // One read either way (two, each under the other's mask, cost llvmpipe's frame 20 %): nearest is the
+    // bilinear sampler at the texel's centre, which weighs that texel alone.
+    vec2 at = linear ? vec2(page) + local : vec2(page + ivec2(floor(local))) + 0.5;
+    return textureLod(pool, vec3(at / IMPOSTOR_POOL_SIDE, float(layer)), 0.0);
+}
+
+// Sparse slice j's depths at uv, or 1 (the sentinel) where the tile has no page: then the table's read is
+// the only one (as a whole slice's); where it has one, one fetch more.
+vec4 sparseSlice(vec2 uv, int j, bool linear) {
+    IMPOSTOR_FETCH();  // the table's
+    ivec2 page;
+    vec2 local;
+    int layer;
+    if (pageAt(uv, j, page, local, layer) == 0u) return vec4(1.0);
+    IMPOSTOR_FETCH();  // the page's
+    return poolRead(uDepthPages, page, local, layer, linear);
 }
 #endif
 
@@ -67,13 +84,37 @@ vec4 sparseSlice(vec2 uv, int j, bool linear) {
 vec4 depthSlice(vec2 uv, int s) {
     bool linear = uSmooth && smoothAt(uv, s);
 #if IMPOSTOR_SPARSE
-    int code = kSliceCode[s];
+    int code = sliceCode(s);
     if (code < 0) return sparseSlice(uv, -code - 1, linear);
     s = code;
 #endif
     IMPOSTOR_FETCH();
     if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
     return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+}
+
+// Axis k's first slice (whole: read without the sparse test) and a later slice s of the stack (sparse where
+// the preview stores them so). The loops over a column's slices read the first before the loop and the
+// later ones at the top of the loop behind `if (s > 0)`, which the compiler peels off the first iteration
+// (NIR's loop peeling): llvmpipe runs both sides of a branch under a mask, and with one depthSlice for every
+// slice the sparse path's reads ran for the whole slices too (the duck's frame 1049 -> 1331 ms).
+vec4 wholeSlice(vec2 uv, int k) {
+    int s = uAxisBase[k] / 4;
+    bool linear = uSmooth && smoothAt(uv, s);
+#if IMPOSTOR_SPARSE
+    s = k;
+#endif
+    IMPOSTOR_FETCH();
+    if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
+    return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+}
+vec4 laterSlice(vec2 uv, int s) {
+#if IMPOSTOR_SPARSE
+    bool linear = uSmooth && smoothAt(uv, s);
+    return sparseSlice(uv, -sliceCode(s) - 1, linear);
+#else
+    return depthSlice(uv, s);
+#endif
 }
 
 // How uNormal holds a normal: 0, n * 0.5 + 0.5 in RGB (RGB10_A2 unorm); 1, the octahedral map
@@ -101,9 +142,39 @@ vec3 decodeNormal(vec4 t, int layer) {
 // Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths,
 // decoded from the texture's encoding.
 vec3 normalAt(vec2 uv, int layer) {
-    if (uSmooth && smoothAt(uv, layer / 4))
-        return decodeNormal(textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod), layer);
-    return decodeNormal(textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod), layer);
+    bool linear = uSmooth && smoothAt(uv, layer / 4);
+    int l = layer;
+#if IMPOSTOR_SPARSE_MAPS && !defined(IMPOSTOR_NORMALS_WHOLE)
+    int code = sliceCode(layer / 4);
+    if (code < 0) {
+        ivec2 page;
+        vec2 local;
+        int pl;
+        pageAt(uv, -code - 1, page, local, pl);
+        return decodeNormal(poolRead(uNormalPages, page, local, 4 * pl + layer % 4, linear), layer);
+    }
+    l = 4 * code + layer % 4;
+#endif
+    if (linear) return decodeNormal(textureLod(uNormalLinear, vec3(atlasUv(uv), float(l)), uNormalLod), layer);
+    return decodeNormal(textureLod(uNormal, vec3(atlasUv(uv), float(l)), uNormalLod), layer);
+}
+
+// Layer `layer`'s albedo at uv (sRGB decoded by the texture: linear RGB, A), through the albedo texture's
+// filter (nearest, or bilinear with --filter bilinear).
+vec4 albedoAt(vec2 uv, int layer) {
+    int l = layer;
+#if IMPOSTOR_SPARSE_MAPS
+    int code = sliceCode(layer / 4);
+    if (code < 0) {
+        ivec2 page;
+        vec2 local;
+        int pl;
+        pageAt(uv, -code - 1, page, local, pl);
+        return poolRead(uAlbedoPages, page, local, 4 * pl + layer % 4, false);
+    }
+    l = 4 * code + layer % 4;
+#endif
+    return textureLod(uAlbedo, vec3(atlasUv(uv), float(l)), 0.0);
 }
 
 // Multi-axis atlases (a Layered Depth Cube): the layers of every bake axis share the texture arrays, axis
@@ -120,8 +191,9 @@ void columnAt(int k, vec3 q, out int below, out float dist, out int nearest) {
     dist = 2.0;
     nearest = -1;
     int layers = uAxisLayers[k];
+    vec4 d = wholeSlice(q.xy, k);
     for (int s = 0; s < (layers + 3) / 4; ++s) {
-        vec4 d = depthSlice(q.xy, uAxisBase[k] / 4 + s);
+        if (s > 0) d = laterSlice(q.xy, uAxisBase[k] / 4 + s);
         for (int c = 0; c < 4; ++c) {
             int l = 4 * s + c;
             if (l < layers && d[c] < 1.0) {
@@ -166,8 +238,9 @@ bool insideAxes(vec3 p, out int axis, out int layer, out float dist) {
 int layersBelow(vec2 uv, float w) {
     int n = 0;
     int slices = (uLayers + 3) / 4;
+    vec4 d = wholeSlice(uv, 0);
     for (int s = 0; s < slices; ++s) {
-        vec4 d = depthSlice(uv, s);
+        if (s > 0) d = laterSlice(uv, s);
         n += int(d.x < w) + int(d.y < w) + int(d.z < w) + int(d.w < w);
         if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
     }

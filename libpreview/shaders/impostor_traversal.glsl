@@ -30,8 +30,9 @@ bool segmentHits(vec3 a, vec3 b) {
     int below = 0;
     bool between = false;
     int slices = (uLayers + 3) / 4;
+    vec4 d = wholeSlice(uv, 0);
     for (int s = 0; s < slices; ++s) {
-        vec4 d = depthSlice(uv, s);
+        if (s > 0) d = laterSlice(uv, s);
         below += int(d.x < lo) + int(d.y < lo) + int(d.z < lo) + int(d.w < lo);
         between = between || any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))));
         if (d.w >= 1.0) break;  // the rest of the column is empty
@@ -118,8 +119,9 @@ bool layerWithin(vec3 a, vec3 b) {
     vec2 uv = 0.5 * (a.xy + b.xy);
     float lo = min(a.z, b.z), hi = max(a.z, b.z);
     int slices = (uLayers + 3) / 4;
+    vec4 d = wholeSlice(uv, 0);
     for (int s = 0; s < slices; ++s) {
-        vec4 d = depthSlice(uv, s);
+        if (s > 0) d = laterSlice(uv, s);
         if (any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))))) return true;
         if (d.w >= 1.0) break;
     }

@@ -87,14 +87,30 @@ IMPOSTOR_UNIT(10) uniform sampler2D uOccluder;          // the occlusion pre-pas
 #ifndef IMPOSTOR_SPARSE
 #define IMPOSTOR_SPARSE 0
 #endif
+#ifndef IMPOSTOR_SPARSE_MAPS
+#define IMPOSTOR_SPARSE_MAPS 0
+#endif
 #if IMPOSTOR_SPARSE
-// Sparse depth (libbake/sparse_depth.h; the preview defines IMPOSTOR_SLICES, IMPOSTOR_SLICE_CODES and the
-// pool's IMPOSTOR_POOL_COLS, IMPOSTOR_POOL_ROWS and IMPOSTOR_POOL_SIDE per atlas): slice s of the stack is slice kSliceCode[s]
-// of uDepth where that is >= 0, else sparse slice -kSliceCode[s] - 1, read through uPageTable's tiles.
-const int kSliceCode[IMPOSTOR_SLICES] = int[IMPOSTOR_SLICES](IMPOSTOR_SLICE_CODES);
-IMPOSTOR_UNIT(11) uniform sampler2DArray uDepthPages;        // the pool: 9 x 9 pages, RGBA as uDepth
-IMPOSTOR_UNIT(12) uniform sampler2DArray uDepthPagesLinear;  // the pool through a bilinear sampler
-IMPOSTOR_UNIT(13) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and sparse slice: page + 1, 0 none
+// Sparse layers (libbake/sparse_depth.h; the preview defines IMPOSTOR_WHOLE1 and IMPOSTOR_WHOLE2, the first
+// slices of axes 1 and 2 (99 where there is none), and the pool's side IMPOSTOR_POOL_SIDE per atlas): each axis's first slice is whole, slice sliceCode(s) of uDepth; the others
+// are sparse slices, -sliceCode(s) - 1, read through uPageTable's tiles. (A constant array indexed at run
+// time made llvmpipe's frame 25 % slower; these are compares.)
+int sliceCode(int s) {
+    if (s == 0) return 0;
+    if (s == IMPOSTOR_WHOLE1) return 1;
+    if (s == IMPOSTOR_WHOLE2) return 2;
+    return -(s - 1 - int(s > IMPOSTOR_WHOLE1) - int(s > IMPOSTOR_WHOLE2)) - 1;
+}
+IMPOSTOR_UNIT(11) uniform sampler2DArray uDepthPages;        // the pool: 9 x 9 pages, RGBA as uDepth (a bilinear
+                                                             // sampler; nearest reads are texelFetch)
+IMPOSTOR_UNIT(12) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and sparse slice: its page, 0 none
+#if IMPOSTOR_SPARSE_MAPS
+// The normals and albedo of the sparse slices, page for page (pool slice 4 L + c: layer c of the pages in
+// uDepthPages's slice L; page 0 what the maps hold where a layer is absent); uNormal and uAlbedo then hold
+// the whole slices' layers only, slice k's (kSliceCode) from layer 4 k.
+IMPOSTOR_UNIT(13) uniform sampler2DArray uNormalPages;
+IMPOSTOR_UNIT(14) uniform sampler2DArray uAlbedoPages;
+#endif
 #endif
 IMPOSTOR_UNIT(9) uniform sampler2D uBounds;             // RGBA32F, row = frame: texel 0 its box's min corner, 1 its
                                                            // max (object space, less uCenter): the proxy's extent;

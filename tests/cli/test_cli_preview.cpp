@@ -119,6 +119,47 @@ TEST_F(Cli, MarchesAndTheirCost) {
     }
 }
 
+TEST_F(Cli, LayerStorage) {
+    // --layer-storage: the duck (8 layers on some axis) with its later layers as pages by default and whole
+    // with `dense`: info's figure is the manifest's, verify names the storage and the GPU bytes it held
+    // (fewer sparse), the nearest filter's pictures are the same bytes, a bad value is a usage error.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Duck.glb"), atlas = (dir / "duck").string();
+    Result r = cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 96 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "duck" / "manifest.json"));
+    ASSERT_GT(m["bytes"]["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u);
+    r = cli("info '" + atlas + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    char want[64];
+    std::snprintf(want, sizeof want, "on the GPU %.1f MiB", double(m["bytes"]["gpu"].get<uint64_t>()) / 1048576.0);
+    EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
+    uint64_t held[2] = {0, 0};
+    std::string picture[2];
+    for (int k = 0; k < 2; ++k) {
+        const std::string storage = k ? "dense" : "sparse";
+        r = cli("verify '" + mesh + "' '" + atlas + "' --views 3 --size 48x48 --layer-storage " + storage + " --json '" +
+                (dir / "v.json").string() + "' --quiet");
+        ASSERT_EQ(r.status, 0) << r.output;
+        const nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "v.json"));
+        EXPECT_EQ(rep["render"]["layer_storage"], k ? "dense" : "sparse");
+        held[k] = rep["render"]["gpu_bytes"].get<uint64_t>();
+        const fs::path png = dir / ("p" + storage + ".png");
+        r = cli("preview '" + atlas + "' -o '" + png.string() + "' --size 96x96 --filter nearest --view 30,40 --layer-storage " +
+                storage + " --quiet");
+        ASSERT_EQ(r.status, 0) << r.output;
+        std::ifstream in(png, std::ios::binary);
+        picture[k].assign(std::istreambuf_iterator<char>(in), {});
+    }
+    EXPECT_EQ(held[0], m["bytes"]["gpu"].get<uint64_t>());
+    EXPECT_LT(held[0], held[1]);
+    EXPECT_FALSE(picture[0].empty());
+    EXPECT_EQ(picture[0], picture[1]);
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + "' --layer-storage packed");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 TEST_F(Cli, LevelOfDetailOptions) {
     // --lod-pixels, --lod-linear-pixels and --fetch-budget from the command line: a ring small enough that
     // every asteroid takes the far march, the levels picture and its summary, the exact march with both 0,

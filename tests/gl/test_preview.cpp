@@ -469,17 +469,18 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         src.format = "generated";
         writeAtlas(baked->dir.string(), r, s, src);
         libpreview::ImpostorRenderer sparse(baked->dir.string()),
-            dense(baked->dir.string(), libpreview::DepthStorage::Dense);
+            dense(baked->dir.string(), libpreview::LayerStorage::Dense);
         ASSERT_EQ(sparse.atlas().bakes.front().layers, 10) << c.name;
         const nlohmann::json& by = sparse.atlas().document["bytes"];
         EXPECT_EQ(by["gpu"].get<uint64_t>(), sparse.gpuBytes()) << c.name;
         EXPECT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u) << c.name;
+        EXPECT_TRUE(by["gpu_maps"]["sparse_maps"].get<bool>()) << c.name;  // the normals and albedo too
         EXPECT_LT(sparse.gpuBytes(), dense.gpuBytes()) << c.name;
         std::printf("%s: %llu pages, GPU %llu bytes sparse, %llu dense\n", c.name,
                     (unsigned long long)by["gpu_maps"]["depth_pages"].get<uint64_t>(),
                     (unsigned long long)sparse.gpuBytes(), (unsigned long long)dense.gpuBytes());
         // (Not --fetch-budget: a budget counts fetches, and a sparse slice's table is one more.)
-        std::vector<libpreview::RenderOptions> options(6);
+        std::vector<libpreview::RenderOptions> options(7);
         options[0].filter = libpreview::TextureFilter::Smooth;
         options[1].filter = libpreview::TextureFilter::Bilinear;
         options[2].lighting.shadows = true;
@@ -488,6 +489,7 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         options[4].lighting.mode = libtrace::ShadingMode::Translucent;
         options[4].filter = libpreview::TextureFilter::Smooth;
         options[5].march = libpreview::March::Linear;
+        options[6].normal_lod = 2.0f;  // the mips: every layer's normals, whole, made on the first such draw
         uint64_t fetches_sparse = 0, fetches_dense = 0;
         for (size_t o = 0; o < options.size(); ++o) {
             options[o].count_fetches = true;

@@ -97,9 +97,11 @@ foreach(axes 1 3)
             check(frag "${es_head}${defines}#define IMPOSTOR_NORMAL_OCT ${oct}\n${es_body}"
                   "impostor.frag (GLSL ES 3.00) IMPOSTOR_NORMAL_OCT ${oct} axes=${axes} smooth=${smooth}")
         endforeach()
-        # Sparse depth (the preview's, per atlas: libpreview's sparseDefines), nearest and bilinear pages.
-        set(sparse "#define IMPOSTOR_SPARSE 1\n#define IMPOSTOR_SLICES 6\n#define IMPOSTOR_SLICE_CODES 0, -1, 1, -2, 2, -3\n#define IMPOSTOR_POOL_COLS 14\n#define IMPOSTOR_POOL_ROWS 14\n#define IMPOSTOR_POOL_SIDE 128.0\n")
-        foreach(bilinear "" "#define IMPOSTOR_SPARSE_BILINEAR 1\n")
+        # Sparse layers (the preview's, per atlas: libpreview's sparseDefines): depth alone and with the
+        # normals and albedo, nearest and bilinear pages, --normal-lod's whole normals.
+        set(sparse "#define IMPOSTOR_SPARSE 1\n#define IMPOSTOR_WHOLE1 2\n#define IMPOSTOR_WHOLE2 4\n#define IMPOSTOR_POOL_SIDE 128.0\n")
+        foreach(bilinear "" "#define IMPOSTOR_SPARSE_BILINEAR 1\n" "#define IMPOSTOR_SPARSE_MAPS 1\n"
+                "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_SPARSE_BILINEAR 1\n#define IMPOSTOR_NORMALS_WHOLE 1\n")
             check(frag "${version_line}#define IMPOSTOR_INSTRUMENT 1\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n${defines}${sparse}${bilinear}${body}"
                   "impostor.frag IMPOSTOR_SPARSE axes=${axes} smooth=${smooth} ${bilinear}")
         endforeach()

@@ -80,9 +80,7 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                                 const float want = l < st.layers ? st.depth[size_t(l) * plane + size_t(cy) * size_t(st.width) + size_t(cx)] : 1.0f;
                                 float got = 1.0f;
                                 if (e) {
-                                    const uint64_t p = e - 1, per = uint64_t(s.pool.cols) * uint64_t(s.pool.rows);
-                                    const size_t layer = size_t(p / per), row = size_t((p % per) / uint64_t(s.pool.cols)),
-                                                 col = size_t(p % uint64_t(s.pool.cols));
+                                    const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
                                     got = pool[((layer * size_t(ph) + row * kSparsePage + size_t(ly)) * size_t(pw) +
                                                 col * kSparsePage + size_t(lx)) * 4 + size_t(c)];
                                 }
@@ -93,9 +91,9 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                 }
         }
         // Pages are stored only where they hold something: every page has a texel below the sentinel.
-        for (uint64_t p = 0; p < s.pages; ++p) {
-            const uint64_t per = uint64_t(s.pool.cols) * uint64_t(s.pool.rows);
-            const size_t layer = size_t(p / per), row = size_t((p % per) / uint64_t(s.pool.cols)), col = size_t(p % uint64_t(s.pool.cols));
+        for (uint64_t p = 1; p <= s.pages; ++p) {
+            const uint32_t e = pageEntry(s.pool, p);
+            const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
             bool holds = false;
             for (int y = 0; y < kSparsePage; ++y)
                 for (int x = 0; x < kSparsePage; ++x)

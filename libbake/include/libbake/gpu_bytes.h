@@ -26,9 +26,10 @@ struct GpuBytes {
 // further where its GL allows less).
 // normal_blocks, albedo_blocks: the block maps' vkFormats (--textures bc), 0 for PNG maps.
 // depth_pages: the sparse depth's pages (libbake::sparseDepth(...).pages, the manifest's
-// bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --depth-storage dense).
+// bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --depth-storage dense). sparse_maps: the
+// normals and albedo stored so too (libbake::sparseMaps, bytes.gpu_maps.sparse_maps).
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
-                  uint32_t albedo_blocks = 0, int64_t depth_pages = -1);
+                  uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false);
 
 }  // namespace libbake

@@ -9,7 +9,10 @@
 // column has more than four boundaries.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -35,8 +38,9 @@ struct SparseDepth {
     int dense = 0;                    // slices stored whole (one per axis)
     int sparse = 0;                   // slices stored as pages
     int tiles_x = 0, tiles_y = 0;     // tiles per row and column of the atlas
-    std::vector<uint32_t> table;      // [j][ty][tx]: page + 1, 0 where no texel of its page holds a layer of the slice
-    uint64_t pages = 0;
+    std::vector<uint32_t> table;      // [j][ty][tx]: its page's place in the pool, column | row << 8 | pool slice << 16
+                                      // (pageEntry), 0 (page 0's place) where no texel of its page holds a layer of the slice
+    uint64_t pages = 0;               // stored pages (1 to pages; the pool also holds page 0, the empty one)
     SparsePool pool;
 };
 
@@ -45,14 +49,27 @@ struct SparseDepth {
 // is below the sentinel (1): layers increase, so the others are 1 there too.
 SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base);
 
-// The pool's texels for one channel type: page p's texel (i, j) is the slice's texel (8 tx + i, 8 ty + j)
-// (clamped to the atlas), RGBA = its four layers, as `pack` turns a depth into the stored value; `fill`
-// where the pool has no page.
-template <class T, class Pack>
-std::vector<T> sparsePoolTexels(const LayerStack& joined, const SparseDepth& s, Pack pack, T fill) {
-    const int pw = s.pool.width(), ph = s.pool.height();
-    std::vector<T> texels(size_t(pw) * size_t(ph) * size_t(s.pool.layers) * 4, fill);
-    const size_t plane = size_t(joined.width) * size_t(joined.height);
+// What a per-layer map holds (value(texel index of the stack)) at every absent layer of the sparse slices,
+// where that is one value (the map's page 0 then holds it); none where it differs.
+std::optional<uint32_t> absentValue(const LayerStack& joined, const SparseDepth& sparse,
+                                    const std::function<uint32_t(size_t)>& value);
+// The normals as the preview uploads them (RGB10_A2 of the decoded normal) and the albedo (SRGB8_ALPHA8, the
+// packed word); where both (those the stack has) hold one value at every absent layer of the sparse slices,
+// the preview stores them as the depth (IMPOSTOR_SPARSE_MAPS), else whole. PNG maps only: block maps stay
+// whole (a page of 4 x 4 blocks is not 9 texels wide).
+uint32_t previewNormalTexel(const LayerStack& joined, size_t i);
+bool sparseMaps(const LayerStack& joined, const SparseDepth& sparse, bool block_maps);
+
+// Page p's place in the pool as the table stores it: column | row << 8 | pool slice << 16 (the shader takes
+// them apart with shifts: integer division made llvmpipe's frame 30 % slower). Page 0's is 0.
+uint32_t pageEntry(const SparsePool& pool, uint64_t p);
+
+// Calls f(pool_layer, pool_x, pool_y, slice, atlas_x, atlas_y) for every texel of every stored page: its
+// texel (i, j) is the slice's texel (8 tx + i, 8 ty + j), clamped to the atlas. Page 0 is no tile's: it
+// stands for every tile without one (where nothing of the slice is present) and holds what the maps hold
+// there.
+template <class F>
+void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f) {
     for (int slice = 0; slice < s.slices; ++slice) {
         if (s.code[size_t(slice)] >= 0) continue;
         const int j = -s.code[size_t(slice)] - 1;
@@ -60,22 +77,46 @@ std::vector<T> sparsePoolTexels(const LayerStack& joined, const SparseDepth& s, 
             for (int tx = 0; tx < s.tiles_x; ++tx) {
                 const uint32_t e = s.table[(size_t(j) * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx)];
                 if (!e) continue;
-                const uint64_t p = e - 1, per = uint64_t(s.pool.cols) * uint64_t(s.pool.rows);
-                const size_t layer = size_t(p / per), row = size_t((p % per) / uint64_t(s.pool.cols)), col = size_t(p % uint64_t(s.pool.cols));
+                const int col = int(e & 255u), row = int((e >> 8) & 255u), layer = int(e >> 16);
                 for (int y = 0; y < kSparsePage; ++y)
-                    for (int x = 0; x < kSparsePage; ++x) {
-                        const int ax = std::min(tx * kSparseTile + x, joined.width - 1);
-                        const int ay = std::min(ty * kSparseTile + y, joined.height - 1);
-                        const size_t out = ((layer * size_t(ph) + row * kSparsePage + size_t(y)) * size_t(pw) +
-                                            col * kSparsePage + size_t(x)) * 4;
-                        for (int c = 0; c < 4; ++c) {
-                            const int l = 4 * slice + c;
-                            texels[out + size_t(c)] =
-                                l < joined.layers ? pack(joined.depth[size_t(l) * plane + size_t(ay) * size_t(joined.width) + size_t(ax)]) : fill;
-                        }
-                    }
+                    for (int x = 0; x < kSparsePage; ++x)
+                        f(layer, col * kSparsePage + x, row * kSparsePage + y, slice,
+                          std::min(tx * kSparseTile + x, joined.width - 1), std::min(ty * kSparseTile + y, joined.height - 1));
             }
     }
+}
+
+// The depth pool: RGBA = the slice's four layers, as `pack` turns a depth into the stored value; `fill`
+// (the sentinel) elsewhere, page 0 included.
+template <class T, class Pack>
+std::vector<T> sparsePoolTexels(const LayerStack& joined, const SparseDepth& s, Pack pack, T fill) {
+    const size_t side = size_t(s.pool.side), plane = size_t(joined.width) * size_t(joined.height);
+    std::vector<T> texels(side * side * size_t(s.pool.layers) * 4, fill);
+    forEachPageTexel(joined, s, [&](int layer, int px, int py, int slice, int ax, int ay) {
+        const size_t out = ((size_t(layer) * side + size_t(py)) * side + size_t(px)) * 4;
+        for (int c = 0; c < 4; ++c) {
+            const int l = 4 * slice + c;
+            texels[out + size_t(c)] = l < joined.layers ? pack(joined.depth[size_t(l) * plane + size_t(ay) * size_t(joined.width) + size_t(ax)]) : fill;
+        }
+    });
+    return texels;
+}
+
+// A per-layer map's pool (normals, albedo: one T a texel and layer): pool slice 4 L + c holds layer c of
+// the slice of the pages in depth pool slice L, value(layer, atlas texel index) as the dense texture
+// holds it; `empty` elsewhere, page 0 included (what the dense texture holds where a layer is absent).
+template <class T, class Value>
+std::vector<T> sparseLayerTexels(const LayerStack& joined, const SparseDepth& s, Value value, T empty) {
+    const size_t side = size_t(s.pool.side);
+    std::vector<T> texels(side * side * size_t(s.pool.layers) * 4, empty);
+    forEachPageTexel(joined, s, [&](int layer, int px, int py, int slice, int ax, int ay) {
+        for (int c = 0; c < 4; ++c) {
+            const int l = 4 * slice + c;
+            if (l < joined.layers)
+                texels[((size_t(layer) * 4 + size_t(c)) * side + size_t(py)) * side + size_t(px)] =
+                    value(l, size_t(ay) * size_t(joined.width) + size_t(ax));
+        }
+    });
     return texels;
 }
 

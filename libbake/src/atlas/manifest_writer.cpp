@@ -363,7 +363,8 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
                    "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, each axis's first whole "
                    "and the others as 9 x 9 pages of 8 x 8 tiles where some texel holds a layer of the slice, "
-                   "depth_pages of them, with a 4-byte table entry per tile and slice; normals RGB10_A2 with 6 "
+                   "depth_pages of them and an empty one, with a 4-byte table entry per tile and slice; where "
+                   "sparse_maps, the PNG normals and albedo of those slices as pages too; normals RGB10_A2 with 6 "
                    "mip levels (block maps: BC5 or ASTC with them), albedo SRGB8_ALPHA8 (block maps: BC1, BC3 or ASTC), every "
                    "axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
@@ -394,6 +395,8 @@ T get(const nlohmann::json& obj, const char* key, T fallback) {
     const nlohmann::json& v = obj[key];
     if constexpr (std::is_same_v<T, std::string>) {
         return v.is_string() ? v.get<std::string>() : fallback;
+    } else if constexpr (std::is_same_v<T, bool>) {
+        return v.is_boolean() ? v.get<bool>() : fallback;
     } else {
         return v.is_number() ? v.get<T>() : fallback;
     }
@@ -444,7 +447,7 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     const int64_t tiles = int64_t((a.width + kSparseTile - 1) / kSparseTile) * int64_t((a.height + kSparseTile - 1) / kSparseTile);
     if (pages > tiles * int64_t((joined + 3) / 4)) pages = -1;  // more than the tiles: not a count this atlas can have
     const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
-                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages);
+                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages, get<bool>(maps, "sparse_maps", false));
     auto mib = [](uint64_t b) {
         char t[32];
         std::snprintf(t, sizeof t, "%.1f MiB", double(b) / 1048576.0);

@@ -379,20 +379,23 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
     nlohmann::json m = a.document;
     m["shader_data"] = writeShaderData(fs::path(dir), computeShaderData(a, joined, layers, base));
     m["version"] = std::max(3, a.version);  // shader data is version 3's; block maps keep their 4
-    // bytes.gpu with the depth as the preview stores it: the slices beyond each axis's first as pages, counted
-    // on the layers as a renderer decodes them.
+    // bytes.gpu as the preview stores the layers: the slices beyond each axis's first as pages (depth, and
+    // PNG normals and albedo with it), counted on the layers as a renderer decodes them.
     if (m.contains("bytes") && m["bytes"].contains("gpu_maps") && m["bytes"]["gpu_maps"].is_object()) {
         const SparseDepth sparse = sparseDepth(joined, int(std::max<size_t>(1, a.bakes.size())), base);
         std::vector<int> axis_layers;
         for (const AtlasAxis& ax : a.bakes) axis_layers.push_back(ax.layers);
+        const bool sparse_maps = sparseMaps(joined, sparse, a.normal_blocks || a.albedo_blocks);
         const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format,
-                                    a.has_normal, a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages));
+                                    a.has_normal, a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages),
+                                    sparse_maps);
         nlohmann::json& maps = m["bytes"]["gpu_maps"];
-        const uint64_t before = maps.value("depth", uint64_t(0));
         maps["depth"] = g.depth;
+        maps["normal"] = g.normal;
+        maps["albedo"] = g.albedo;
         maps["depth_pages"] = sparse.pages;
-        if (m["bytes"].contains("gpu") && m["bytes"]["gpu"].is_number_unsigned())
-            m["bytes"]["gpu"] = m["bytes"]["gpu"].get<uint64_t>() - before + g.depth;
+        maps["sparse_maps"] = sparse_maps;
+        m["bytes"]["gpu"] = g.total();
     }
     if (m.contains("bytes") && m["bytes"].contains("files") && m["bytes"]["files"].is_number_unsigned())
         for (const auto& [key, e] : m["shader_data"].items())

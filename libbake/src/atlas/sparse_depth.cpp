@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "libbake/encoding.h"
+#include "libbake/shader_data.h"
+
 namespace libbake {
 
 SparsePool sparsePool(uint64_t pages) {
@@ -18,6 +21,11 @@ SparsePool sparsePool(uint64_t pages) {
     const uint64_t per = uint64_t(p.cols) * uint64_t(p.rows);
     p.layers = int((pages + per - 1) / per);
     return p;
+}
+
+uint32_t pageEntry(const SparsePool& pool, uint64_t p) {
+    const uint64_t per = uint64_t(pool.cols) * uint64_t(pool.rows);
+    return uint32_t(p % uint64_t(pool.cols)) | uint32_t((p % per) / uint64_t(pool.cols)) << 8 | uint32_t(p / per) << 16;
 }
 
 SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base) {
@@ -55,9 +63,39 @@ SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& ba
                             s.table[(j * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx)] = 1;
     }
     for (uint32_t& e : s.table)
-        if (e) e = uint32_t(++s.pages);
-    s.pool = sparsePool(s.pages);
+        if (e) ++s.pages;
+    s.pool = sparsePool(s.pages + 1);  // and page 0, the empty one
+    uint64_t page = 0;
+    for (uint32_t& e : s.table)
+        if (e) e = pageEntry(s.pool, ++page);
     return s;
+}
+
+std::optional<uint32_t> absentValue(const LayerStack& st, const SparseDepth& sparse,
+                                    const std::function<uint32_t(size_t)>& value) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    std::optional<uint32_t> v;
+    for (int s = 0; s < sparse.slices; ++s) {
+        if (sparse.code[size_t(s)] >= 0) continue;
+        for (int l = 4 * s; l < std::min(4 * s + 4, st.layers); ++l)
+            for (size_t i = 0; i < plane; ++i) {
+                const size_t at = size_t(l) * plane + i;
+                if (st.depth[at] < 1.0f) continue;
+                const uint32_t here = value(at);
+                if (v && *v != here) return std::nullopt;
+                v = here;
+            }
+    }
+    return v ? v : std::optional<uint32_t>(value(0));  // every texel holds every layer: page 0 is never read
+}
+
+uint32_t previewNormalTexel(const LayerStack& joined, size_t i) { return packNormal10(joined.normalAt(i)); }
+
+bool sparseMaps(const LayerStack& joined, const SparseDepth& sparse, bool block_maps) {
+    if (block_maps || sparse.sparse == 0 || (joined.normal.empty() && joined.albedo.empty())) return false;
+    if (!joined.normal.empty() && !absentValue(joined, sparse, [&](size_t i) { return previewNormalTexel(joined, i); })) return false;
+    if (!joined.albedo.empty() && !absentValue(joined, sparse, [&](size_t i) { return joined.albedo[i]; })) return false;
+    return true;
 }
 
 }  // namespace libbake

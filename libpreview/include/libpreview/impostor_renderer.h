@@ -126,17 +126,18 @@ struct PreviewFrame {
 // read-back, the frame's buffers), for a memory guard before anything is allocated.
 uint64_t frameBytes(int width, int height);
 
-// How the depth slices beyond each bake axis's first are stored on the GPU (libbake/sparse_depth.h): as
-// pages of 8 x 8 tiles where some texel holds a layer of the slice (the default: the duck's depth 12 -> 6.2
-// MiB), or whole, as before (for comparing the two).
-enum class DepthStorage { Sparse, Dense };
+// How the depth slices beyond each bake axis's first are stored on the GPU (libbake/sparse_depth.h), and with
+// them the normals and albedo of those layers where the maps are PNG: as pages of 8 x 8 tiles where some texel
+// holds a layer of the slice (the default: the duck's 78.8 -> 45.5 MiB, its full-screen frame on llvmpipe
+// 17 % slower, every verify figure the same), or whole, as before.
+enum class LayerStorage { Sparse, Dense };
 
 class ImpostorRenderer {
   public:
     // Loads the atlas (manifest, layer images) into textures and builds the shader program. Needs a
     // current GL context (GlContext).
-    explicit ImpostorRenderer(const std::string& atlas_dir, DepthStorage depth_storage = DepthStorage::Sparse);
-    explicit ImpostorRenderer(libbake::Atlas atlas, DepthStorage depth_storage = DepthStorage::Sparse);
+    explicit ImpostorRenderer(const std::string& atlas_dir, LayerStorage layer_storage = LayerStorage::Sparse);
+    explicit ImpostorRenderer(libbake::Atlas atlas, LayerStorage layer_storage = LayerStorage::Sparse);
     ~ImpostorRenderer();
 
     PreviewFrame render(const libtrace::Camera& camera, const std::vector<Instance>& instances,
@@ -147,6 +148,10 @@ class ImpostorRenderer {
     // shaders read; pyramids and union grids built so far, the default filter's at load): the manifest's
     // bytes.gpu (libbake::gpuBytes) is this at load.
     uint64_t gpuBytes() const;
+    // Whether the layers beyond each axis's first four are stored as pages (LayerStorage::Sparse and an atlas
+    // with such layers), and their normals and albedo with them.
+    bool sparseLayers() const { return sparse_layers_; }
+    bool sparseMaps() const { return sparse_maps_; }
     // True when the smooth mask, normal mips and default pyramid came from the atlas's shader data files
     // (manifest version 3) rather than computed at load.
     bool storedShaderData() const { return from_files_; }
@@ -169,7 +174,8 @@ class ImpostorRenderer {
     libbake::Atlas atlas_;
     bool has_normal_ = false, has_albedo_ = false;
     int normal_levels_ = 1;
-    DepthStorage depth_storage_ = DepthStorage::Sparse;
+    LayerStorage layer_storage_ = LayerStorage::Sparse;
+    bool sparse_layers_ = false, sparse_maps_ = false;
     bool from_files_ = false;             // the mask, normal mips and default pyramid came from the atlas's files
     int pyramid_levels_ = 1;
     int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)

@@ -41,6 +41,11 @@ struct VerifyResult {
     std::vector<libbake::ViewMetrics> views;  // per frame, per view; names "frame K: VIEW" when animated
     std::vector<uint8_t> diff;                // RGB8, diff_width x diff_height, when asked for
     int diff_width = 0, diff_height = 0;
+    // What the GPU held (verifyAtlas): the later layers as pages ("sparse"; "sparse depth" where the maps stay
+    // whole) or whole ("dense", also for atlases without such layers), and the bytes of its textures after
+    // the last view. Empty and 0 for other renderers.
+    std::string layer_storage;
+    uint64_t gpu_bytes = 0;
 };
 
 // `mesh`: the mesh posed as the atlas's frames (libbake::framesOf, or libbake::staticFrames for one in

@@ -2,7 +2,11 @@
 // (u8/u16 depth as RGBA16 unorm, f16/f32 as RGBA32F; normals RGB10_A2 (n / 2 + 1 / 2) with their mip levels; albedo sRGB8).
 #pragma once
 
+#include <functional>
 #include <glm/glm.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "gl/gl_program.h"
 #include "libbake/atlas.h"
@@ -16,12 +20,22 @@ void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum for
 // Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
 void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format);
 // Sparse depth (libbake::sparseDepth): `tex` holds the slices stored whole (axis k's first at k), `pages` the
-// pool of pages (RGBA as `tex`), `table` the tiles' pages (R32UI, a slice per sparse slice).
+// pool of pages (RGBA as `tex`; page 0 the empty one), `table` the tiles' pages (R32UI, a slice per sparse slice).
 void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
                        const libbake::SparseDepth& sparse, libbake::DepthFormat format);
-// What a shader variant defines for it: IMPOSTOR_SPARSE 1, IMPOSTOR_SLICES, IMPOSTOR_SLICE_CODES and the
-// pool's IMPOSTOR_POOL_COLS and IMPOSTOR_POOL_ROWS (impostor_sampling.glsl's sparseSlice).
-std::string sparseDefines(const libbake::SparseDepth& sparse);
+// The stack's slices kept whole, in the order the textures hold them.
+std::vector<int> denseSlices(const libbake::SparseDepth& sparse);
+// A per-layer map (normals: RGB10_A2 with `mips`, the stack's levels 1 on; albedo: SRGB8_ALPHA8) stored as
+// the depth is: `compact` holds the whole slices' layers (4 per slice, slice k's from layer 4 k), `pages`
+// the pool (slice 4 L + c: layer c of the pages in depth pool slice L).
+void uploadSparseLayers(GLuint& compact, GLuint& pages, GLenum internal, GLenum type, const libbake::LayerStack& st,
+                        const libbake::SparseDepth& sparse, const std::function<uint32_t(size_t)>& value, uint32_t empty,
+                        const libbake::Ktx2Image* mips);
+// What a shader variant defines for it: IMPOSTOR_SPARSE 1, IMPOSTOR_WHOLE1 and IMPOSTOR_WHOLE2 (axes 1 and
+// 2's first slices), the pool's side IMPOSTOR_POOL_SIDE (impostor_sampling.glsl's sparseSlice),
+// and with `maps` IMPOSTOR_SPARSE_MAPS (normals and albedo stored so too).
+std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps);
+
 // A KTX2 image's levels into the bound texture of `target` (its storage allocated here), tightly packed.
 void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, const libbake::Ktx2Image& img,
                   int first_level = 0);

@@ -88,9 +88,12 @@ struct ImpostorRenderer::Gl {
     GLuint bounds = 0;  // per frame: its box's corners and its occluder ball (RGBA32F, 3 x frames)
     // Sparse depth (libbake/sparse_depth.h): the pool of pages and the table of tiles; `sparse_defines` what
     // every variant then compiles with (IMPOSTOR_SPARSE 1, the slice codes and the pool's shape), else empty.
-    GLuint depth_pages = 0, page_table = 0;
+    GLuint depth_pages = 0, page_table = 0, normal_pages = 0, albedo_pages = 0;
+    bool sparse_maps = false;  // the normals and albedo stored as the depth (libbake::sparseMaps)
+    GLuint normal_whole = 0;   // with sparse_maps, every layer's normals with their mips: --normal-lod's, made on first use
     std::string sparse_defines;
     bool sparse_bilinear = false;  // the draw's filter is bilinear (--filter bilinear): the pool's reads are too
+    bool normals_whole = false;    // the draw reads normal_whole (--normal-lod above 0 with sparse_maps)
     GLuint occ_fbo = 0, occ_depth = 0, occ_program = 0;  // the occlusion pre-pass: depth only
     int occ_w = 0, occ_h = 0;
     int fb_w = 0, fb_h = 0;
@@ -99,7 +102,8 @@ struct ImpostorRenderer::Gl {
         const GLuint tex[] = {depth_tex,  normal_tex, albedo_tex, env_tex,       smooth_mask,   color,
                               surface,    albedo,     flags,      path,          zbuffer,       pyramid[0],
                               pyramid[1], pyramid[2], fetches,    union_grid[0], union_grid[1], union_grid[2],
-                              fragments,  bounds,     occ_depth,  depth_pages,   page_table};
+                              fragments,  bounds,     occ_depth,  depth_pages,   page_table,
+                              normal_pages, albedo_pages, normal_whole};
         glDeleteTextures(GLsizei(std::size(tex)), tex);
         if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
@@ -120,9 +124,9 @@ struct ImpostorRenderer::Gl {
     GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march, bool far = false) {
         const int mode = int(shading);
         if (far) march = March::Linear;
-        const bool bilinear = !sparse_defines.empty() && sparse_bilinear;
-        const int key = ((((bilinear ? 1 : 0) * 2 + (far ? 1 : 0)) * 2 + int(march)) * 4 + axes) * 4 * 4 + mode * 4 +
-                        (shadows ? 2 : 0) + (smooth ? 1 : 0);
+        const bool bilinear = !sparse_defines.empty() && sparse_bilinear, whole = sparse_maps && normals_whole;
+        const int key = (((((whole ? 1 : 0) * 2 + (bilinear ? 1 : 0)) * 2 + (far ? 1 : 0)) * 2 + int(march)) * 4 + axes) * 4 * 4 +
+                        mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
@@ -133,7 +137,8 @@ struct ImpostorRenderer::Gl {
                                  "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
                                  "\n#define IMPOSTOR_FAR " + std::to_string(far ? 1 : 0) +
                                  "\n#define IMPOSTOR_NORMAL_OCT " + std::to_string(oct_normals) + "\n" + sparse_defines +
-                                 (bilinear ? "#define IMPOSTOR_SPARSE_BILINEAR 1\n" : ""));
+                                 (bilinear ? "#define IMPOSTOR_SPARSE_BILINEAR 1\n" : "") +
+                                 (whole ? "#define IMPOSTOR_NORMALS_WHOLE 1\n" : ""));
         const GLuint p = linkProgram(kImpostorVert, "impostor.vert", frag.c_str(), "impostor.frag", "impostor shaders");
         contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
@@ -199,12 +204,12 @@ bool occlusionApplies(const RenderOptions& o) {
     return o.occlusion && o.lighting.mode != libtrace::ShadingMode::Translucent && o.fetch_budget <= 0;
 }
 
-ImpostorRenderer::ImpostorRenderer(const std::string& dir, DepthStorage depth_storage)
-    : ImpostorRenderer(libbake::readAtlas(dir), depth_storage) {}
+ImpostorRenderer::ImpostorRenderer(const std::string& dir, LayerStorage layer_storage)
+    : ImpostorRenderer(libbake::readAtlas(dir), layer_storage) {}
 
 
-ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas, DepthStorage depth_storage)
-    : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)), depth_storage_(depth_storage) {
+ImpostorRenderer::ImpostorRenderer(libbake::Atlas atlas, LayerStorage layer_storage)
+    : gl_(std::make_unique<Gl>()), atlas_(std::move(atlas)), layer_storage_(layer_storage) {
     axis_count_ = std::max(1, int(atlas_.bakes.size()));
     const libbake::LayerStack joined = libbake::joinAxes(atlas_, axis_layers_, axis_base_);
     // What the bake stored for the shader (manifest version 3), else computed here as the bake would.
@@ -277,7 +282,7 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
     const libbake::SparseDepth sparse = libbake::sparseDepth(st, axis_count_, axis_base_);
-    if (depth_storage_ == DepthStorage::Sparse && sparse.sparse > 0) {
+    if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
         GLint max_layers = 0;
         glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
         if (sparse.pool.layers > max_layers || sparse.sparse > max_layers)
@@ -285,7 +290,10 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
                                  std::to_string(sparse.pages) + " depth pages need more texture array slices than this OpenGL has (" +
                                      std::to_string(max_layers) + ")");
         uploadSparseDepth(g.depth_tex, g.depth_pages, g.page_table, st, sparse, atlas_.depth_format);
-        g.sparse_defines = sparseDefines(sparse);
+        g.sparse_maps = libbake::sparseMaps(st, sparse, atlas_.normal_blocks || atlas_.albedo_blocks);
+        g.sparse_defines = sparseDefines(sparse, g.sparse_maps);
+        sparse_layers_ = true;
+        sparse_maps_ = g.sparse_maps;
     } else {
         uploadDepth(g.depth_tex, st, atlas_.depth_format);
     }
@@ -301,7 +309,12 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     if (has_normal_ && atlas_.normal_blocks)
         normal_levels_ = uploadBlockArray(g.normal_tex, g.oct_normals == 2 ? GL_COMPRESSED_RGBA_ASTC_4x4_KHR : GL_COMPRESSED_RG_RGTC2,
                                           st.layers, blocks("normal"), axis_base_);
-    else if (has_normal_)
+    else if (has_normal_ && g.sparse_maps) {
+        const uint32_t empty = *libbake::absentValue(st, sparse, [&](size_t i) { return libbake::previewNormalTexel(st, i); });
+        uploadSparseLayers(g.normal_tex, g.normal_pages, GL_RGB10_A2, GL_UNSIGNED_INT_2_10_10_10_REV, st, sparse,
+                           [&](size_t i) { return libbake::previewNormalTexel(st, i); }, empty, &data.normal_mips);
+        normal_levels_ = 1 + int(data.normal_mips.levels.size());
+    } else if (has_normal_)
         normal_levels_ = uploadNormals(g.normal_tex, st, data.normal_mips);
     if (has_albedo_ && atlas_.albedo_blocks)
         uploadBlockArray(g.albedo_tex,
@@ -309,6 +322,10 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
                          : atlas_.albedo_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_SRGB_BLOCK) ? GL_COMPRESSED_SRGB8_ALPHA8_ASTC_4x4_KHR
                                                                                                     : GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT,
                          st.layers, blocks("albedo"), axis_base_);
+    else if (has_albedo_ && g.sparse_maps)
+        uploadSparseLayers(g.albedo_tex, g.albedo_pages, GL_SRGB8_ALPHA8, GL_UNSIGNED_BYTE, st, sparse,
+                           [&](size_t i) { return st.albedo[i]; },
+                           *libbake::absentValue(st, sparse, [&](size_t i) { return st.albedo[i]; }), nullptr);
     else if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
         makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
                   st.albedo.data());
@@ -389,6 +406,9 @@ uint64_t ImpostorRenderer::gpuBytes() const {
     add(GL_TEXTURE_2D_ARRAY, g.depth_tex);
     add(GL_TEXTURE_2D_ARRAY, g.depth_pages);
     add(GL_TEXTURE_2D_ARRAY, g.page_table);
+    add(GL_TEXTURE_2D_ARRAY, g.normal_pages);
+    add(GL_TEXTURE_2D_ARRAY, g.albedo_pages);
+    add(GL_TEXTURE_2D_ARRAY, g.normal_whole);
     add(GL_TEXTURE_2D_ARRAY, g.normal_tex);
     add(GL_TEXTURE_2D_ARRAY, g.albedo_tex);
     add(GL_TEXTURE_2D, g.smooth_mask);
@@ -516,8 +536,9 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     };
     const bool bilinear = o.filter == TextureFilter::Bilinear;
     const GLenum filter = bilinear ? GL_LINEAR : GL_NEAREST;
+    const GLuint normals = g.normals_whole ? g.normal_whole : g.normal_tex;
     const std::pair<contract::Unit, GLuint> layers[] = {
-        {contract::kDepth, g.depth_tex}, {contract::kNormal, g.normal_tex}, {contract::kAlbedo, g.albedo_tex}};
+        {contract::kDepth, g.depth_tex}, {contract::kNormal, normals}, {contract::kAlbedo, g.albedo_tex}};
     for (const auto& [unit, tex] : layers) {
         bind(unit, GL_TEXTURE_2D_ARRAY, tex);
         if (!tex) continue;
@@ -533,17 +554,15 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     // The smooth filter: the same depth and normal textures through a bilinear sampler, and the mask.
     bind(contract::kDepthLinear, GL_TEXTURE_2D_ARRAY, g.depth_tex);
     glBindSampler(contract::kDepthLinear, g.linear_sampler);
-    bind(contract::kNormalLinear, GL_TEXTURE_2D_ARRAY, g.normal_tex);
+    bind(contract::kNormalLinear, GL_TEXTURE_2D_ARRAY, normals);
     glBindSampler(contract::kNormalLinear, g.linear_sampler);
     bind(contract::kSmoothMask, GL_TEXTURE_2D, g.smooth_mask);
-    // Sparse depth: the pool through the depth texture's filter and through the bilinear sampler, the table.
-    bind(contract::kDepthPages, GL_TEXTURE_2D_ARRAY, g.depth_pages);
-    if (g.depth_pages) {
-        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, filter);
-        glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
+    // Sparse layers: each pool through the bilinear sampler (its nearest reads are texelFetch), the table.
+    for (const auto& [unit, tex] : {std::pair<contract::Unit, GLuint>{contract::kDepthPages, g.depth_pages},
+                                    {contract::kNormalPages, g.normal_pages}, {contract::kAlbedoPages, g.albedo_pages}}) {
+        bind(unit, GL_TEXTURE_2D_ARRAY, tex);
+        glBindSampler(GLuint(unit), tex ? g.linear_sampler : 0);
     }
-    bind(contract::kDepthPagesLinear, GL_TEXTURE_2D_ARRAY, g.depth_pages);
-    glBindSampler(contract::kDepthPagesLinear, g.depth_pages ? g.linear_sampler : 0);
     bind(contract::kPageTable, GL_TEXTURE_2D_ARRAY, g.page_table);
     bind(contract::kPyramid, GL_TEXTURE_2D_ARRAY, g.pyramid[int(o.filter)]);
     bind(contract::kUnion, GL_TEXTURE_3D, g.union_grid[int(o.filter)]);
@@ -603,6 +622,15 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     }
     g.sparse_bilinear = o.filter == TextureFilter::Bilinear;
+    g.normals_whole = g.sparse_maps && has_normal_ && o.normal_lod > 0.0f;
+    if (g.normals_whole && !g.normal_whole) {
+        // --normal-lod reads the mip levels of every layer, which the pages do not have: the whole normal
+        // texture, read from the atlas again (once, on the first such draw).
+        glm::ivec3 layers, base;
+        const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
+        std::optional<libbake::ShaderData> stored = libbake::readShaderData(atlas_);
+        uploadNormals(g.normal_whole, joined, stored ? stored->normal_mips : libbake::normalMipTexture(joined));
+    }
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march);
     glUseProgram(g.program);
     setUniforms(cam, o, occlude, int(near_count));

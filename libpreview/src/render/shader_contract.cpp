@@ -79,7 +79,8 @@ void checkContract(GLuint program) {
         {"uDepth", kDepth},           {"uNormal", kNormal},   {"uAlbedo", kAlbedo},        {"uEnvMap", kEnvMap},
         {"uDepthLinear", kDepthLinear}, {"uNormalLinear", kNormalLinear}, {"uSmoothMask", kSmoothMask},
         {"uPyramid", kPyramid},       {"uUnion", kUnion}, {"uBounds", kBounds}, {"uOccluder", kOccluder},
-        {"uDepthPages", kDepthPages}, {"uDepthPagesLinear", kDepthPagesLinear}, {"uPageTable", kPageTable}};
+        {"uDepthPages", kDepthPages}, {"uPageTable", kPageTable}, {"uNormalPages", kNormalPages},
+        {"uAlbedoPages", kAlbedoPages}};
     for (const auto& [name, unit] : samplers) {
         const GLint loc = glGetUniformLocation(program, name);
         if (loc < 0) continue;  // not used by this variant

@@ -101,10 +101,11 @@ enum Unit : GLint {
     kUnion = 8,
     kBounds = 9,
     kOccluder = 10,
-    kDepthPages = 11,        // IMPOSTOR_SPARSE: uDepthPages
-    kDepthPagesLinear = 12,  // uDepthPagesLinear
-    kPageTable = 13,         // uPageTable
-    kUnitCount = 14,
+    kDepthPages = 11,   // IMPOSTOR_SPARSE: uDepthPages
+    kPageTable = 12,    // uPageTable
+    kNormalPages = 13,  // IMPOSTOR_SPARSE_MAPS: uNormalPages
+    kAlbedoPages = 14,  // uAlbedoPages
+    kUnitCount = 15,
 };
 
 // libbake::Error Internal naming what differs: a block whose size or a member whose offset is not the

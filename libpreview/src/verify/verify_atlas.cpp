@@ -18,7 +18,10 @@ VerifyResult verifyAtlas(ImpostorRenderer& renderer, const libbake::FrameSet& po
     subject.draw = [&renderer](const libtrace::Camera& cam, int k, const RenderOptions& ro) {
         return renderer.render(cam, {Instance{glm::dmat4(1.0), k}}, ro);
     };
-    return verifySubject(subject, posed, o);
+    VerifyResult out = verifySubject(subject, posed, o);
+    out.layer_storage = renderer.sparseLayers() ? (renderer.sparseMaps() ? "sparse" : "sparse depth") : "dense";
+    out.gpu_bytes = renderer.gpuBytes();
+    return out;
 }
 
 VerifyResult verifyMeshes(const libtrace::Mesh& reference, const libtrace::Mesh& other, const std::string& other_name,
@@ -133,6 +136,10 @@ nlohmann::json verifyReport(const VerifyResult& r, const VerifyOptions& o, const
                         {"distance_radii", o.rig.distance},
                         {"fov", o.rig.fov_deg},
                         {"ortho", o.rig.ortho}};
+    if (!r.layer_storage.empty()) {  // what the GPU held (the preview's atlases)
+        report["render"]["layer_storage"] = r.layer_storage;
+        report["render"]["gpu_bytes"] = r.gpu_bytes;
+    }
     if (li.mode == libtrace::ShadingMode::Translucent) {
         report["render"]["ior"] = li.ior;
         report["render"]["max_bounces"] = li.max_bounces;
