@@ -81,6 +81,11 @@ vec4 sparseSlice(vec2 uv, int j, bool linear) {
 // Depths of slice s at uv. Nearest texel, or with uSmooth bilinear where the four texels around uv agree
 // on the solid's topology: the staircase of nearest depths becomes the continuous surface it samples,
 // while silhouettes and depth discontinuities stay sharp.
+vec4 wholeRead(vec2 uv, int t, bool linear) {  // slice t of uDepth
+    IMPOSTOR_FETCH();
+    if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(t)), 0.0);
+    return textureLod(uDepth, vec3(atlasUv(uv), float(t)), 0.0);
+}
 vec4 depthSlice(vec2 uv, int s) {
     bool linear = uSmooth && smoothAt(uv, s);
 #if IMPOSTOR_SPARSE
@@ -88,9 +93,7 @@ vec4 depthSlice(vec2 uv, int s) {
     if (code < 0) return sparseSlice(uv, -code - 1, linear);
     s = code;
 #endif
-    IMPOSTOR_FETCH();
-    if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
-    return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+    return wholeRead(uv, s, linear);
 }
 
 // Axis k's first slice (whole: read without the sparse test) and a later slice s of the stack (sparse where
@@ -104,9 +107,7 @@ vec4 wholeSlice(vec2 uv, int k) {
 #if IMPOSTOR_SPARSE
     s = k;
 #endif
-    IMPOSTOR_FETCH();
-    if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(s)), 0.0);
-    return textureLod(uDepth, vec3(atlasUv(uv), float(s)), 0.0);
+    return wholeRead(uv, s, linear);
 }
 vec4 laterSlice(vec2 uv, int s) {
 #if IMPOSTOR_SPARSE
