@@ -51,16 +51,15 @@ uint pageAt(vec2 uv, int j, out ivec2 page, out vec2 local, out int layer) {
     return e;
 }
 
-// A pool's texel: nearest, the texel itself, as a nearest read of the whole texture picks it (the page's
-// offset kept apart, an integer: added to the coordinate as a float it rounded 7.99999 up to the next
-// texel); bilinear through the sampler at the pool's power-of-two side, where the offset rounds a weight's
-// last bits (a colour value 1 off in a few pixels).
+// A pool's texel, one read through the pool's bilinear sampler either way (llvmpipe runs both sides of a
+// branch under a mask). Nearest: the texel a nearest read of the whole texture picks, at its centre, where
+// the weights are 1 and 0 (the page's offset is kept an integer: added to the coordinate as a float it
+// rounded 7.99999 up to the next texel; the side is a power of two, so the coordinate is exact). Bilinear:
+// at the point itself, where the offset rounds a weight's last bits (a colour value 1 off in a few pixels).
 vec4 poolRead(sampler2DArray pool, ivec2 page, vec2 local, int layer, bool linear) {
 #ifdef IMPOSTOR_SPARSE_BILINEAR
     linear = true;  // --filter bilinear: as the whole textures are filtered then
 #endif
-    // One read either way (two, each under the other's mask, cost llvmpipe's frame 20 %): nearest is the
-    // bilinear sampler at the texel's centre, which weighs that texel alone.
     vec2 at = linear ? vec2(page) + local : vec2(page + ivec2(floor(local))) + 0.5;
     return textureLod(pool, vec3(at / IMPOSTOR_POOL_SIDE, float(layer)), 0.0);
 }

@@ -92,22 +92,23 @@ IMPOSTOR_UNIT(10) uniform sampler2D uOccluder;          // the occlusion pre-pas
 #endif
 #if IMPOSTOR_SPARSE
 // Sparse layers (libbake/sparse_depth.h; the preview defines IMPOSTOR_WHOLE1 and IMPOSTOR_WHOLE2, the first
-// slices of axes 1 and 2 (99 where there is none), and the pool's side IMPOSTOR_POOL_SIDE per atlas): each axis's first slice is whole, slice sliceCode(s) of uDepth; the others
-// are sparse slices, -sliceCode(s) - 1, read through uPageTable's tiles. (A constant array indexed at run
-// time made llvmpipe's frame 25 % slower; these are compares.)
+// slices of axes 1 and 2 (99 where there is none), and the pool's side IMPOSTOR_POOL_SIDE, per atlas): each
+// axis's first slice is whole, slice sliceCode(s) of uDepth; the others are sparse slices, -sliceCode(s) - 1,
+// read through uPageTable's tiles. (A constant array indexed at run time made llvmpipe's frame 25 % slower;
+// these are compares.)
 int sliceCode(int s) {
     if (s == 0) return 0;
     if (s == IMPOSTOR_WHOLE1) return 1;
     if (s == IMPOSTOR_WHOLE2) return 2;
     return -(s - 1 - int(s > IMPOSTOR_WHOLE1) - int(s > IMPOSTOR_WHOLE2)) - 1;
 }
-IMPOSTOR_UNIT(11) uniform sampler2DArray uDepthPages;        // the pool: 9 x 9 pages, RGBA as uDepth (a bilinear
-                                                             // sampler; nearest reads are texelFetch)
+IMPOSTOR_UNIT(11) uniform sampler2DArray uDepthPages;        // the pool: 9 x 9 pages, RGBA as uDepth (through a
+                                                             // bilinear sampler; poolRead)
 IMPOSTOR_UNIT(12) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and sparse slice: its page, 0 none
 #if IMPOSTOR_SPARSE_MAPS
 // The normals and albedo of the sparse slices, page for page (pool slice 4 L + c: layer c of the pages in
 // uDepthPages's slice L; page 0 what the maps hold where a layer is absent); uNormal and uAlbedo then hold
-// the whole slices' layers only, slice k's (kSliceCode) from layer 4 k.
+// the whole slices' layers only, slice k's (sliceCode) from layer 4 k.
 IMPOSTOR_UNIT(13) uniform sampler2DArray uNormalPages;
 IMPOSTOR_UNIT(14) uniform sampler2DArray uAlbedoPages;
 #endif

@@ -87,7 +87,7 @@ struct ImpostorRenderer::Gl {
     GLuint fbo = 0, color = 0, surface = 0, albedo = 0, flags = 0, path = 0, zbuffer = 0, fetches = 0, fragments = 0;
     GLuint bounds = 0;  // per frame: its box's corners and its occluder ball (RGBA32F, 3 x frames)
     // Sparse depth (libbake/sparse_depth.h): the pool of pages and the table of tiles; `sparse_defines` what
-    // every variant then compiles with (IMPOSTOR_SPARSE 1, the slice codes and the pool's shape), else empty.
+    // every variant then compiles with (IMPOSTOR_SPARSE 1, the whole slices and the pool's side), else empty.
     GLuint depth_pages = 0, page_table = 0, normal_pages = 0, albedo_pages = 0;
     bool sparse_maps = false;  // the normals and albedo stored as the depth (libbake::sparseMaps)
     GLuint normal_whole = 0;   // with sparse_maps, every layer's normals with their mips: --normal-lod's, made on first use
@@ -557,7 +557,7 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     bind(contract::kNormalLinear, GL_TEXTURE_2D_ARRAY, normals);
     glBindSampler(contract::kNormalLinear, g.linear_sampler);
     bind(contract::kSmoothMask, GL_TEXTURE_2D, g.smooth_mask);
-    // Sparse layers: each pool through the bilinear sampler (its nearest reads are texelFetch), the table.
+    // Sparse layers: each pool through the bilinear sampler (a nearest read at a texel's centre: poolRead), the table.
     for (const auto& [unit, tex] : {std::pair<contract::Unit, GLuint>{contract::kDepthPages, g.depth_pages},
                                     {contract::kNormalPages, g.normal_pages}, {contract::kAlbedoPages, g.albedo_pages}}) {
         bind(unit, GL_TEXTURE_2D_ARRAY, tex);
