@@ -94,6 +94,16 @@ void printTable(const std::vector<libbake::ViewMetrics>& metrics, const nlohmann
         s["iou_min"].get<double>(), s["depth_error_median_max"].get<double>(), s["depth_error_p95_max"].get<double>(),
         s["normal_error_median_deg_max"].get<double>(), s["albedo_psnr_min"].get<double>(),
         s["color_psnr_min"].get<double>(), s["image_psnr_min"].get<double>(), pass ? "pass" : "FAIL");
+    // Views with no pixel of the real mesh where the impostor draws some: say why their IoU is 0 (it still
+    // counts in the worst case).
+    std::string names;
+    int count = 0;
+    for (const auto& m : metrics)
+        if (m.reference_pixels == 0 && m.impostor_pixels > 0) names += (count++ ? ", " : "") + m.view.name;
+    if (count)
+        std::printf("note: the mesh covers no pixel in %d view%s (%s): a surface without thickness seen edge-on, "
+                    "where the impostor draws its open-surface shell (a texel thick), so IoU is 0 there by definition\n",
+                    count, count > 1 ? "s" : "", names.c_str());
 }
 
 void writeReport(const std::string& path, const nlohmann::json& report) {

@@ -160,6 +160,32 @@ TEST_F(Cli, LayerStorage) {
     EXPECT_FALSE(fs::exists(dir / "x.png"));
 }
 
+TEST_F(Cli, VerifySaysWhereTheMeshCoversNoPixel) {
+    // SimpleSkin lies in the plane z = 0: ten of the 28 default views see it exactly edge-on, where the real
+    // mesh covers no pixel and the impostor draws its one-texel shell. Their IoU is 0 (and counts), and
+    // verify says why, in the table's note and in the summary's views_without_mesh_pixels.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("SimpleSkin.gltf"), atlas = (dir / "skin").string();
+    Result r = cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 64 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = cli("verify '" + mesh + "' '" + atlas + "' --size 48x48 --json '" + (dir / "v.json").string() + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "v.json"));
+    int edge_on = 0;
+    for (const auto& v : rep["views"]) edge_on += v["reference_pixels"].get<uint64_t>() == 0;
+    EXPECT_GE(edge_on, 8);
+    EXPECT_EQ(rep["summary"]["views_without_mesh_pixels"].get<int>(), edge_on);
+    EXPECT_EQ(rep["summary"]["iou_min"].get<double>(), 0.0);
+    EXPECT_NE(r.output.find("note: the mesh covers no pixel in "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("edge-on"), std::string::npos) << r.output;
+    // A closed mesh from the same views has no such note.
+    const std::string box = modelPath("Box.glb"), box_atlas = (dir / "box").string();
+    ASSERT_EQ(cli("bake '" + box + "' -o '" + box_atlas + "' --resolution 48 --quiet").status, 0);
+    r = cli("verify '" + box + "' '" + box_atlas + "' --size 48x48");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(r.output.find("note: the mesh covers no pixel"), std::string::npos) << r.output;
+}
+
 TEST_F(Cli, LevelOfDetailOptions) {
     // --lod-pixels, --lod-linear-pixels and --fetch-budget from the command line: a ring small enough that
     // every asteroid takes the far march, the levels picture and its summary, the exact march with both 0,

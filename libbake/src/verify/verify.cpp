@@ -197,6 +197,12 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                     {"fetches_max", w.fetches_max},
                     {"steps_mean", w.fetches_mean},  // aliases, one version
                     {"steps_max", w.fetches_max}};
+    // Views where the real mesh covers no pixel (a sheet without thickness seen edge-on): IoU is 0 there by
+    // definition wherever the impostor draws anything (its open-surface shell is a texel thick), and iou_min
+    // counts them as they are; this says how many.
+    size_t empty = 0;
+    for (const ViewMetrics& m : views) empty += m.reference_pixels == 0;
+    j["summary"]["views_without_mesh_pixels"] = empty;
     nlohmann::json th = nlohmann::json::object(), failed = nlohmann::json::array();
     auto check = [&](const char* name, const std::optional<double>& limit, double value, bool lower_is_better) {
         if (!limit) return;
