@@ -139,21 +139,29 @@ vec3 decodeNormal(vec4 t, int layer) {
 #endif
 }
 
+#if IMPOSTOR_SPARSE_MAPS
+// Where layer `layer`'s normal and albedo are (IMPOSTOR_SPARSE_MAPS): in a sparse slice's page (true; `page`,
+// `local` as pageAt, `pl` the pool slice of the layer), else layer `l` of the whole slices' textures.
+bool mapPage(vec2 uv, int layer, out ivec2 page, out vec2 local, out int pl, out int l) {
+    int code = sliceCode(layer / 4);
+    l = 4 * code + layer % 4;
+    if (code >= 0) return false;
+    pageAt(uv, -code - 1, page, local, pl);
+    pl = 4 * pl + layer % 4;
+    return true;
+}
+#endif
+
 // Layer `layer`'s normal at uv (object space, not normalised), filtered as depthSlice filters depths,
 // decoded from the texture's encoding.
 vec3 normalAt(vec2 uv, int layer) {
     bool linear = uSmooth && smoothAt(uv, layer / 4);
     int l = layer;
 #if IMPOSTOR_SPARSE_MAPS && !defined(IMPOSTOR_NORMALS_WHOLE)
-    int code = sliceCode(layer / 4);
-    if (code < 0) {
-        ivec2 page;
-        vec2 local;
-        int pl;
-        pageAt(uv, -code - 1, page, local, pl);
-        return decodeNormal(poolRead(uNormalPages, page, local, 4 * pl + layer % 4, linear), layer);
-    }
-    l = 4 * code + layer % 4;
+    ivec2 page;
+    vec2 local;
+    int pl;
+    if (mapPage(uv, layer, page, local, pl, l)) return decodeNormal(poolRead(uNormalPages, page, local, pl, linear), layer);
 #endif
     if (linear) return decodeNormal(textureLod(uNormalLinear, vec3(atlasUv(uv), float(l)), uNormalLod), layer);
     return decodeNormal(textureLod(uNormal, vec3(atlasUv(uv), float(l)), uNormalLod), layer);
@@ -164,15 +172,10 @@ vec3 normalAt(vec2 uv, int layer) {
 vec4 albedoAt(vec2 uv, int layer) {
     int l = layer;
 #if IMPOSTOR_SPARSE_MAPS
-    int code = sliceCode(layer / 4);
-    if (code < 0) {
-        ivec2 page;
-        vec2 local;
-        int pl;
-        pageAt(uv, -code - 1, page, local, pl);
-        return poolRead(uAlbedoPages, page, local, 4 * pl + layer % 4, false);
-    }
-    l = 4 * code + layer % 4;
+    ivec2 page;
+    vec2 local;
+    int pl;
+    if (mapPage(uv, layer, page, local, pl, l)) return poolRead(uAlbedoPages, page, local, pl, false);
 #endif
     return textureLod(uAlbedo, vec3(atlasUv(uv), float(l)), 0.0);
 }
