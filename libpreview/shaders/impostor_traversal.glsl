@@ -42,16 +42,21 @@ bool segmentHits(vec3 a, vec3 b) {
 
 // Where the ray from a to b (in the column under their midpoint) first crosses a layer, as a fraction of
 // the segment in [0, 1]; -1 when it crosses none (it entered through the column's side, or starts inside).
+// A slice at a time, four layers in one read (a column's layers increase and unused ones hold 1, so the
+// layers below 1 are those before the first that is not).
 float firstCrossing(vec3 a, vec3 b) {
     vec2 uv = 0.5 * (a.xy + b.xy);
-    float best = -1.0;
-    for (int l = 0; l < uLayers; ++l) {
-        float d = layerDepth(uv, l);
-        if (d >= 1.0) break;
-        float f = (d - a.z) / (b.z - a.z);
-        if (f >= 0.0 && f <= 1.0 && (best < 0.0 || f < best)) best = f;
+    float best = 2.0;
+    vec4 d = wholeSlice(uv, 0);
+    for (int s = 0; s < (uLayers + 3) / 4; ++s) {
+        if (s > 0) d = laterSlice(uv, s);
+        vec4 f = (d - a.z) / (b.z - a.z);
+        bvec4 at = bvec4(vec4(lessThan(d, vec4(1.0))) * vec4(greaterThanEqual(f, vec4(0.0))) * vec4(lessThanEqual(f, vec4(1.0))));
+        vec4 g = mix(vec4(2.0), f, at);
+        best = min(best, min(min(g.x, g.y), min(g.z, g.w)));
+        if (d.w >= 1.0) break;
     }
-    return best;
+    return best > 1.0 ? -1.0 : best;
 }
 
 // The first of `steps` equal segments of o + t d over [t0, t1] that meets the solid (it ends inside, or
@@ -133,16 +138,22 @@ bool layerWithin(vec3 a, vec3 b) {
 // [0, 1] as a fraction of a-b, or -1 when none. (With nearest depths the two columns' layers are steps,
 // and a line between them would put a sloped surface where a riser is.)
 float pomCrossing(vec3 a, vec3 b) {
-    float best = -1.0;
-    for (int l = 0; l < uLayers; ++l) {
-        float da = layerDepth(a.xy, l), db = layerDepth(b.xy, l);
-        if (da >= 1.0 || db >= 1.0) break;
-        float denom = (b.z - a.z) - (db - da);
-        if (abs(denom) < 1e-9) continue;
-        float f = (da - a.z) / denom;
-        if (f >= 0.0 && f <= 1.0 && (best < 0.0 || f < best)) best = f;
+    float best = 2.0;
+    vec4 da = wholeSlice(a.xy, 0), db = wholeSlice(b.xy, 0);
+    for (int s = 0; s < (uLayers + 3) / 4; ++s) {
+        if (s > 0) {
+            da = laterSlice(a.xy, s);
+            db = laterSlice(b.xy, s);
+        }
+        vec4 denom = (b.z - a.z) - (db - da);
+        vec4 f = (da - a.z) / denom;
+        bvec4 at = bvec4(vec4(lessThan(da, vec4(1.0))) * vec4(lessThan(db, vec4(1.0))) * vec4(greaterThanEqual(abs(denom), vec4(1e-9))) *
+                         vec4(greaterThanEqual(f, vec4(0.0))) * vec4(lessThanEqual(f, vec4(1.0))));
+        vec4 g = mix(vec4(2.0), f, at);
+        best = min(best, min(min(g.x, g.y), min(g.z, g.w)));
+        if (da.w >= 1.0 || db.w >= 1.0) break;
     }
-    return best;
+    return best > 1.0 ? -1.0 : best;
 }
 
 // Where the inside state `ins` changes between ta and tb along o + t d (the end tb on the other side):
