@@ -35,45 +35,43 @@ bool smoothAt(vec2 uv, int s) {
 }
 
 #if IMPOSTOR_SPARSE
-// A sparse slice's page at uv (libbake/sparse_depth.h): the table's entry for the tile holding the texel
-// below and left of uv (a bilinear footprint's first; the page holds that texel and the next column and
-// row, so both the nearest texel and the footprint lie in it), 0 where the tile has none; `page` its first
-// texel in the pool, `local` uv's texel coordinate within it and `layer` its pool slice.
-uint pageAt(vec2 uv, int j, out ivec2 page, out vec2 local, out int layer) {
+// The tile table's entry at uv for slice s of the stack (libbake::SparseDepth::tileTexels): R the depth's
+// page (0 in an axis's first slice, and where the tile has none), G the maps' (IMPOSTOR_SPARSE_MAPS); for the
+// tile holding the texel below and left of uv (a bilinear footprint's first; the page holds that texel and
+// the next column and row, so both the nearest texel and the footprint lie in it). `local`: uv's texel
+// coordinate within the page.
+uvec2 tileAt(vec2 uv, int s, out vec2 local) {
     vec2 x = atlasUv(uv) * uAtlasSize;
     ivec2 tile = ivec2(floor(x - 0.5)) >> 3;  // x - 0.5 >= 0 (atlasUv keeps to texel centres)
-    // column | row << 8 | pool slice << 16 (libbake::pageEntry): shifts, where integer division made
-    // llvmpipe's frame 30 % slower
-    uint e = texelFetch(uPageTable, ivec3(tile, j), 0).r;
-    page = ivec2(int(e & 255u), int((e >> 8) & 255u)) * 9;
     local = x - vec2(tile * 8);  // exact: a multiple of 8 below x
-    layer = int(e >> 16);
-    return e;
+    return texelFetch(uPageTable, ivec3(tile, s), 0).rg;
 }
+// A page's first texel in its pool and its pool slice, from an entry: column | row << 8 | pool slice << 16
+// (libbake::pageEntry): shifts, where integer division made llvmpipe's frame 30 % slower.
+ivec2 pageOrigin(uint e) { return ivec2(int(e & 255u), int((e >> 8) & 255u)) * 9; }
 
 // A pool's texel, one read through the pool's bilinear sampler either way (llvmpipe runs both sides of a
 // branch under a mask). Nearest: the texel a nearest read of the whole texture picks, at its centre, where
 // the weights are 1 and 0 (the page's offset is kept an integer: added to the coordinate as a float it
 // rounded 7.99999 up to the next texel; the side is a power of two, so the coordinate is exact). Bilinear:
 // at the point itself, where the offset rounds a weight's last bits (a colour value 1 off in a few pixels).
-vec4 poolRead(sampler2DArray pool, ivec2 page, vec2 local, int layer, bool linear) {
+vec4 poolRead(sampler2DArray pool, float side, ivec2 page, vec2 local, int layer, bool linear) {
 #ifdef IMPOSTOR_SPARSE_BILINEAR
     linear = true;  // --filter bilinear: as the whole textures are filtered then
 #endif
     vec2 at = linear ? vec2(page) + local : vec2(page + ivec2(floor(local))) + 0.5;
-    return textureLod(pool, vec3(at / IMPOSTOR_POOL_SIDE, float(layer)), 0.0);
+    return textureLod(pool, vec3(at / side, float(layer)), 0.0);
 }
 
-// Sparse slice j's depths at uv, or 1 (the sentinel) where the tile has no page: then the table's read is
+// Sparse slice s's depths at uv, or 1 (the sentinel) where the tile has no page: then the table's read is
 // the only one (as a whole slice's); where it has one, one fetch more.
-vec4 sparseSlice(vec2 uv, int j, bool linear) {
+vec4 sparseSlice(vec2 uv, int s, bool linear) {
     IMPOSTOR_FETCH();  // the table's
-    ivec2 page;
     vec2 local;
-    int layer;
-    if (pageAt(uv, j, page, local, layer) == 0u) return vec4(1.0);
+    uint e = tileAt(uv, s, local).r;
+    if (e == 0u) return vec4(1.0);
     IMPOSTOR_FETCH();  // the page's
-    return poolRead(uDepthPages, page, local, layer, linear);
+    return poolRead(uDepthPages, IMPOSTOR_POOL_SIDE, pageOrigin(e), local, int(e >> 16), linear);
 }
 #endif
 
@@ -89,7 +87,7 @@ vec4 depthSlice(vec2 uv, int s) {
     bool linear = uSmooth && smoothAt(uv, s);
 #if IMPOSTOR_SPARSE
     int code = sliceCode(s);
-    if (code < 0) return sparseSlice(uv, -code - 1, linear);
+    if (code < 0) return sparseSlice(uv, s, linear);
     s = code;
 #endif
     return wholeRead(uv, s, linear);
@@ -111,7 +109,7 @@ vec4 wholeSlice(vec2 uv, int k) {
 vec4 laterSlice(vec2 uv, int s) {
 #if IMPOSTOR_SPARSE
     bool linear = uSmooth && smoothAt(uv, s);
-    return sparseSlice(uv, -sliceCode(s) - 1, linear);
+    return sparseSlice(uv, s, linear);
 #else
     return depthSlice(uv, s);
 #endif
@@ -140,15 +138,14 @@ vec3 decodeNormal(vec4 t, int layer) {
 }
 
 #if IMPOSTOR_SPARSE_MAPS
-// Where layer `layer`'s normal and albedo are (IMPOSTOR_SPARSE_MAPS): in a sparse slice's page (true; `page`,
-// `local` as pageAt, `pl` the pool slice of the layer), else layer `l` of the whole slices' textures.
-bool mapPage(vec2 uv, int layer, out ivec2 page, out vec2 local, out int pl, out int l) {
-    int code = sliceCode(layer / 4);
-    l = 4 * code + layer % 4;
-    if (code >= 0) return false;
-    pageAt(uv, -code - 1, page, local, pl);
-    pl = 4 * pl + layer % 4;
-    return true;
+// Layer `layer`'s map texel at uv in a map pool (IMPOSTOR_SPARSE_MAPS: every slice's maps are paged, the
+// first ones too, so this is the one read whatever the layer: a choice between a whole texture and a page
+// ran both reads under llvmpipe's masks, the duck's frame 1047 -> 977 ms without it). Page 0 holds what the
+// map holds where the layer is absent.
+vec4 mapRead(sampler2DArray pool, vec2 uv, int layer, bool linear) {
+    vec2 local;
+    uint e = tileAt(uv, layer >> 2, local).g;
+    return poolRead(pool, IMPOSTOR_MAP_POOL_SIDE, pageOrigin(e), local, 4 * int(e >> 16) + (layer & 3), linear);
 }
 #endif
 
@@ -156,28 +153,22 @@ bool mapPage(vec2 uv, int layer, out ivec2 page, out vec2 local, out int pl, out
 // decoded from the texture's encoding.
 vec3 normalAt(vec2 uv, int layer) {
     bool linear = uSmooth && smoothAt(uv, layer / 4);
-    int l = layer;
 #if IMPOSTOR_SPARSE_MAPS && !defined(IMPOSTOR_NORMALS_WHOLE)
-    ivec2 page;
-    vec2 local;
-    int pl;
-    if (mapPage(uv, layer, page, local, pl, l)) return decodeNormal(poolRead(uNormalPages, page, local, pl, linear), layer);
+    return decodeNormal(mapRead(uNormalPages, uv, layer, linear), layer);
+#else
+    if (linear) return decodeNormal(textureLod(uNormalLinear, vec3(atlasUv(uv), float(layer)), uNormalLod), layer);
+    return decodeNormal(textureLod(uNormal, vec3(atlasUv(uv), float(layer)), uNormalLod), layer);
 #endif
-    if (linear) return decodeNormal(textureLod(uNormalLinear, vec3(atlasUv(uv), float(l)), uNormalLod), layer);
-    return decodeNormal(textureLod(uNormal, vec3(atlasUv(uv), float(l)), uNormalLod), layer);
 }
 
 // Layer `layer`'s albedo at uv (sRGB decoded by the texture: linear RGB, A), through the albedo texture's
 // filter (nearest, or bilinear with --filter bilinear).
 vec4 albedoAt(vec2 uv, int layer) {
-    int l = layer;
 #if IMPOSTOR_SPARSE_MAPS
-    ivec2 page;
-    vec2 local;
-    int pl;
-    if (mapPage(uv, layer, page, local, pl, l)) return poolRead(uAlbedoPages, page, local, pl, false);
+    return mapRead(uAlbedoPages, uv, layer, false);
+#else
+    return textureLod(uAlbedo, vec3(atlasUv(uv), float(layer)), 0.0);
 #endif
-    return textureLod(uAlbedo, vec3(atlasUv(uv), float(l)), 0.0);
 }
 
 // Multi-axis atlases (a Layered Depth Cube): the layers of every bake axis share the texture arrays, axis

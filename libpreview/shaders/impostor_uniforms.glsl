@@ -104,11 +104,12 @@ int sliceCode(int s) {
 }
 IMPOSTOR_UNIT(11) uniform sampler2DArray uDepthPages;        // the pool: 9 x 9 pages, RGBA as uDepth (through a
                                                              // bilinear sampler; poolRead)
-IMPOSTOR_UNIT(12) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and sparse slice: its page, 0 none
+IMPOSTOR_UNIT(12) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and slice: R its depth page, G
+                                                             // its map page (0 none; tileAt)
 #if IMPOSTOR_SPARSE_MAPS
-// The normals and albedo of the sparse slices, page for page (pool slice 4 L + c: layer c of the pages in
-// uDepthPages's slice L; page 0 what the maps hold where a layer is absent); uNormal and uAlbedo then hold
-// the whole slices' layers only, slice k's (sliceCode) from layer 4 k.
+// The normals and albedo of every slice, paged (pool slice 4 L + c: layer c of the map pages in map pool
+// slice L, a pool IMPOSTOR_MAP_POOL_SIDE a side; page 0 what the maps hold where a layer is absent); uNormal
+// and uAlbedo are then not read (uNormal is, whole, with IMPOSTOR_NORMALS_WHOLE: --normal-lod above 0).
 IMPOSTOR_UNIT(13) uniform sampler2DArray uNormalPages;
 IMPOSTOR_UNIT(14) uniform sampler2DArray uAlbedoPages;
 #endif

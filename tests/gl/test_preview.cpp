@@ -510,12 +510,16 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
                 // offset in its coordinate, so its weights may round differently in their last bits: a colour
                 // value 1 off where the surface is shaded directly (measured: at most 6 values of a picture),
                 // and through glass, refracted at up to ten surfaces, a few paths that turn elsewhere (at most
-                // 37 values, 0.1 %).
+                // 113 values, 0.3 %, since the normals of every layer are paged: 37 when only the later
+                // slices' were).
                 const bool nearest = options[o].filter == libpreview::TextureFilter::Nearest;
                 const bool glass = options[o].lighting.mode == libtrace::ShadingMode::Translucent;
-                if (nearest) EXPECT_EQ(differ, 0u) << c.name << ", options " << o << ", view " << v;
-                else if (!glass) EXPECT_LE(most, 1) << c.name << ", options " << o << ", view " << v;
-                EXPECT_LE(double(differ), 0.002 * double(a.rgba.size())) << c.name << ", options " << o << ", view " << v;
+                if (nearest) {
+                    EXPECT_EQ(differ, 0u) << c.name << ", options " << o << ", view " << v;
+                } else if (!glass) {
+                    EXPECT_LE(most, 1) << c.name << ", options " << o << ", view " << v;
+                }
+                EXPECT_LE(double(differ), (glass ? 0.005 : 0.002) * double(a.rgba.size())) << c.name << ", options " << o << ", view " << v;
                 for (size_t i = 0; i < a.fetches.size(); ++i) fetches_sparse += a.fetches[i], fetches_dense += b.fetches[i];
             }
         }

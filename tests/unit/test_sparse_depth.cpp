@@ -100,31 +100,82 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                     holds |= pool[((layer * size_t(ph) + row * kSparsePage + size_t(y)) * size_t(pw) + col * kSparsePage + size_t(x)) * 4] < 1.0f;
             EXPECT_TRUE(holds) << "page " << p;
         }
-        std::printf("%d x %d, %d axes: %d sparse slices, %llu pages of %d tiles; %llu reads checked\n", st.width, st.height,
-                    shape.z, s.sparse, (unsigned long long)s.pages, s.sparse * s.tiles_x * s.tiles_y, (unsigned long long)read);
+        // The maps' pages, every slice's: each read of every layer (the nearest texel, a bilinear footprint)
+        // through map_table and the map pool equals the dense layer's; page 0 holds the absent value.
+        std::vector<uint32_t> value(st.depth.size());
+        for (size_t i = 0; i < value.size(); ++i) value[i] = st.depth[i] < 1.0f ? uint32_t(st.depth[i] * 1e6f) + 7u : 3u;
+        const std::vector<uint32_t> maps = sparseLayerTexels<uint32_t>(st, s, [&](int l, size_t i) { return value[size_t(l) * plane + i]; }, 3u);
+        const int ms = s.map_pool.side;
+        ASSERT_EQ(maps.size(), size_t(ms) * size_t(ms) * size_t(s.map_pool.layers) * 4);
+        const std::vector<uint32_t> tiles = s.tileTexels(true);
+        uint64_t map_reads = 0;
+        for (int slice = 0; slice < s.slices; ++slice)
+            for (int qy = 2; qy <= 2 * st.height - 1; ++qy)
+                for (int qx = 2; qx <= 2 * st.width - 1; ++qx) {
+                    const float x = float(qx) / 2.0f, y = float(qy) / 2.0f;
+                    const int tx = int(std::floor(x - 0.5f)) / kSparseTile, ty = int(std::floor(y - 0.5f)) / kSparseTile;
+                    const size_t t = (size_t(slice) * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx);
+                    const uint32_t e = tiles[2 * t + 1];
+                    EXPECT_EQ(tiles[2 * t], s.code[size_t(slice)] >= 0 ? 0u : s.table[size_t(-s.code[size_t(slice)] - 1) * size_t(s.tiles_x * s.tiles_y) + (t % size_t(s.tiles_x * s.tiles_y))]);
+                    const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
+                    const int ax[] = {int(std::floor(x)), int(std::floor(x - 0.5f)), int(std::floor(x - 0.5f)) + 1};
+                    const int ay[] = {int(std::floor(y)), int(std::floor(y - 0.5f)), int(std::floor(y - 0.5f)) + 1};
+                    for (int a = 0; a < 3; ++a)
+                        for (int b = 0; b < 3; ++b) {
+                            const int lx = ax[a] - tx * kSparseTile, ly = ay[b] - ty * kSparseTile;
+                            const int cx = std::min(ax[a], st.width - 1), cy = std::min(ay[b], st.height - 1);
+                            for (int c = 0; c < 4; ++c) {
+                                const int l = 4 * slice + c;
+                                const uint32_t want = l < st.layers ? value[size_t(l) * plane + size_t(cy) * size_t(st.width) + size_t(cx)] : 3u;
+                                const uint32_t got = maps[((size_t(4 * layer + size_t(c)) * size_t(ms) + row * kSparsePage + size_t(ly)) * size_t(ms) +
+                                                           col * kSparsePage + size_t(lx))];
+                                ASSERT_EQ(got, want) << "map, slice " << slice << " at " << x << ", " << y << (e ? " (page)" : " (page 0)");
+                                ++map_reads;
+                            }
+                        }
+                }
+        // Later slices' map pages are the depth's tiles; the first slices add theirs.
+        EXPECT_GT(s.map_pages, s.pages);
+        EXPECT_LT(s.map_pages, uint64_t(s.slices * s.tiles_x * s.tiles_y));
+        std::printf("%d x %d, %d axes: %d sparse slices, %llu pages of %d tiles, %llu map pages; %llu + %llu reads checked\n",
+                    st.width, st.height, shape.z, s.sparse, (unsigned long long)s.pages, s.sparse * s.tiles_x * s.tiles_y,
+                    (unsigned long long)s.map_pages, (unsigned long long)read, (unsigned long long)map_reads);
         EXPECT_LT(s.pages, uint64_t(s.sparse * s.tiles_x * s.tiles_y));
     }
 }
 
 TEST(SparseDepth, PoolShapeAndBytes) {
     // The pool: a power-of-two side holding side / 9 pages a row, from 16 (1 page a side) to 2048 (227),
-    // further pages in more slices.
+    // the side whose slices hold the pages in the fewest texels, in at most 64 slices.
     EXPECT_EQ(sparsePool(0).layers, 0);
-    const SparsePool one = sparsePool(1), some = sparsePool(125), many = sparsePool(60000);
+    const SparsePool one = sparsePool(1), some = sparsePool(125), many = sparsePool(60000), most = sparsePool(4000000);
     EXPECT_EQ(one.side, 16);
     EXPECT_EQ(one.cols * one.rows * one.layers, 1);
-    EXPECT_EQ(some.side, 128);
-    EXPECT_EQ(some.cols, 14);
-    EXPECT_EQ(some.layers, 1);
-    EXPECT_EQ(many.side, 2048);
-    EXPECT_EQ(many.cols, 227);
-    EXPECT_EQ(many.layers, 2);
+    EXPECT_EQ(some.side, 64);  // 3 x 49 pages in 3 x 64^2 texels (128: 196 pages in 128^2, 1.3 x the texels)
+    EXPECT_EQ(some.cols, 7);
+    EXPECT_EQ(some.layers, 3);
+    EXPECT_EQ(many.side, 1024);  // 5 x 12769 pages (2048: 2 x 51529 in 1.6 x the texels; 256: 77 slices)
+    EXPECT_EQ(many.cols, 113);
+    EXPECT_EQ(many.layers, 5);
+    EXPECT_EQ(most.side, 2048);  // beyond 64 slices at every side: 2048, 78 slices
+    EXPECT_EQ(most.layers, 78);
     // bytes.gpu's depth: each axis's first slice whole, the pool and the table; -1 pages: all whole.
     const std::vector<int> layers = {6, 8, 8};
     const GpuBytes dense = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false);
     const GpuBytes sparse = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false, 0, 0, 125);
     EXPECT_EQ(dense.depth, 512ull * 512 * 6 * 8);
-    EXPECT_EQ(sparse.depth, 512ull * 512 * 3 * 8 + 128ull * 128 * 8 + 64ull * 64 * 3 * 4);
+    // The table: a 4-byte texel per tile and slice of the stack (6 of them), 8 bytes with paged maps.
+    EXPECT_EQ(sparse.depth, 512ull * 512 * 3 * 8 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 4);
+    // Paged maps: the map pool's pages (4 layers each, 4 bytes a texel) and nothing whole, no mips; counted
+    // whole where the map pages are not known (-1).
+    const GpuBytes paged = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true, 0, 0, 125, true, 5000);
+    EXPECT_EQ(paged.depth, 512ull * 512 * 3 * 8 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 8);
+    EXPECT_EQ(sparsePool(5001).side, 128);  // 26 x 196 pages
+    EXPECT_EQ(sparsePool(5001).layers, 26);
+    EXPECT_EQ(paged.normal, 128ull * 128 * 26 * 4 * 4);
+    EXPECT_EQ(paged.albedo, paged.normal);
+    const GpuBytes unknown = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true, 0, 0, 125, true, -1);
+    EXPECT_EQ(unknown.normal, gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true).normal);
     // Four layers or fewer per axis: nothing beyond the first slices, the same bytes.
     const std::vector<int> few = {4, 2};
     EXPECT_EQ(gpuBytes(100, 100, 100, 1, few, DepthFormat::F32, false, false, 0, 0, 0).depth,

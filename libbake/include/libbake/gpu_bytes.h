@@ -12,8 +12,9 @@ namespace libbake {
 struct GpuBytes {
     uint64_t depth = 0;        // RGBA slices: 8 B a texel (u8/u16 as RGBA16), 16 B (f16/f32 as RGBA32F); each axis's
                                // first whole, the others as pages and their table (libbake/sparse_depth.h)
-    uint64_t normal = 0;       // J slices of RGB10_A2 (n / 2 + 1 / 2) with 6 mip levels (--normal-lod); BC5 with them
-    uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8; BC1 or BC3 (--textures bc)
+    uint64_t normal = 0;       // J slices of RGB10_A2 (n / 2 + 1 / 2) with 6 mip levels (--normal-lod); BC5 with them;
+                               // paged (sparse maps): the map pool's pages only
+    uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8; BC1 or BC3 (--textures bc); paged: the map pool's
     uint64_t smooth_mask = 0;  // R16UI, one texel per atlas texel
     uint64_t pyramid = 0;      // RGBA16, per frame and axis: the smallest power of two holding a tile, and its mips
     uint64_t union_grid = 0;   // multi-axis: R8, up to 128^3 per frame, and its mips
@@ -26,10 +27,12 @@ struct GpuBytes {
 // further where its GL allows less).
 // normal_blocks, albedo_blocks: the block maps' vkFormats (--textures bc), 0 for PNG maps.
 // depth_pages: the sparse depth's pages (libbake::sparseDepth(...).pages, the manifest's
-// bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --depth-storage dense). sparse_maps: the
-// normals and albedo stored so too (libbake::sparseMaps, bytes.gpu_maps.sparse_maps).
+// bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --layer-storage dense). sparse_maps: the
+// normals and albedo paged, every slice's (libbake::sparseMaps, bytes.gpu_maps.sparse_maps), in map_pages
+// pages (sparseDepth(...).map_pages, bytes.gpu_maps.map_pages); -1: counted whole.
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
-                  uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false);
+                  uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false,
+                  int64_t map_pages = -1);
 
 }  // namespace libbake

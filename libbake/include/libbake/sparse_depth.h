@@ -1,12 +1,16 @@
-// Sparse depth (issue 23): how the reference preview stores the depth slices beyond each bake axis's first.
-// Slice 0 of an axis (its layers 0-3) holds every texel the axis sees and stays whole; a later slice holds
-// only the texels with more than four (eight, ...) boundaries, 0.3 % of the duck's. Such a slice is cut into
-// 8 x 8 tiles, each read through a 9 x 9 page (the tile and the first column and row of the next one, so a
-// nearest or bilinear read anchored in the tile reads its page alone), and only the pages where some of
-// their 81 texels holds a layer of the slice are stored, in a pool of pages; a table per slice maps each
-// tile to its page or to none (every depth there 1, the sentinel, which the shader returns unread). The shader reads a sparse slice only where the slice before it is full
-// (impostor_sampling.glsl: a column stops at its first empty slice), so the table's read is paid where a
-// column has more than four boundaries.
+// Sparse layers (issue 23): how the reference preview stores the layers beyond each bake axis's first four,
+// and the normals and albedo of every layer. Slice 0 of an axis (its layers 0-3) holds every texel the axis
+// sees, and its depth stays whole (the march reads it at every step); a later slice holds only the texels
+// with more than four (eight, ...) boundaries, 0.3 % of the duck's. Such a slice is cut into 8 x 8 tiles,
+// each read through a 9 x 9 page (the tile and the first column and row of the next one, so a nearest or
+// bilinear read anchored in the tile reads its page alone), and only the pages where some of their 81 texels
+// holds a layer of the slice are stored, in a pool of pages; a table per slice maps each tile to its page or
+// to none (every depth there 1, the sentinel, which the shader returns unread). The shader reads a sparse
+// slice only where the slice before it is full (impostor_sampling.glsl: a column stops at its first empty
+// slice), so the table's read is paid where a column has more than four boundaries.
+// The per-layer maps (PNG normals and albedo, where sparseMaps) are paged the same way for every slice, the
+// first ones too, in a pool of their own: a normal or albedo read is then the table's read and one page
+// read whatever the layer (a read that chose between a whole texture and a page ran both on llvmpipe).
 #pragma once
 
 #include <algorithm>
@@ -42,6 +46,13 @@ struct SparseDepth {
                                       // (pageEntry), 0 (page 0's place) where no texel of its page holds a layer of the slice
     uint64_t pages = 0;               // stored pages (1 to pages; the pool also holds page 0, the empty one)
     SparsePool pool;
+    // The per-layer maps' pages: every slice's (the first ones too) by the same rule, in a pool of their own.
+    std::vector<uint32_t> map_table;  // [slice][ty][tx], every slice: its map page's place in map_pool (pageEntry), 0 none
+    uint64_t map_pages = 0;           // stored map pages (the later slices' are as many as `pages`)
+    SparsePool map_pool;
+    // The tile table as the preview uploads it, one texel per tile and slice (every slice, the first ones
+    // too): R the depth page (0 in a first slice) and, with `maps`, G the map page (RG32UI; R32UI without).
+    std::vector<uint32_t> tileTexels(bool maps) const;
 };
 
 // Which tiles of which slices hold layers, for the joined stack (libbake::joinAxes) of `axes` axes whose
@@ -49,33 +60,37 @@ struct SparseDepth {
 // is below the sentinel (1): layers increase, so the others are 1 there too.
 SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base);
 
-// What a per-layer map holds (value(texel index of the stack)) at every absent layer of the sparse slices,
-// where that is one value (the map's page 0 then holds it); none where it differs.
-std::optional<uint32_t> absentValue(const LayerStack& joined, const SparseDepth& sparse,
-                                    const std::function<uint32_t(size_t)>& value);
+// What a per-layer map holds (value(texel index of the stack)) at every absent layer, where that is one
+// value (the map's page 0 then holds it); none where it differs.
+std::optional<uint32_t> absentValue(const LayerStack& joined, const std::function<uint32_t(size_t)>& value);
 // The normals as the preview uploads them (RGB10_A2 of the decoded normal) and the albedo (SRGB8_ALPHA8, the
-// packed word); where both (those the stack has) hold one value at every absent layer of the sparse slices,
-// the preview stores them as the depth (IMPOSTOR_SPARSE_MAPS), else whole. PNG maps only: block maps stay
-// whole (a page of 4 x 4 blocks is not 9 texels wide).
+// packed word); where both (those the stack has) hold one value at every absent layer, the preview pages
+// them (IMPOSTOR_SPARSE_MAPS), with those values in page 0; else they stay whole. PNG maps only: block maps
+// stay whole (a page of 4 x 4 blocks is not 9 texels wide). Only with sparse slices (more than four layers on
+// some axis): without, the preview stores every layer whole.
 uint32_t previewNormalTexel(const LayerStack& joined, size_t i);
-bool sparseMaps(const LayerStack& joined, const SparseDepth& sparse, bool block_maps);
+struct SparseMaps {
+    uint32_t normal_empty = 0, albedo_empty = 0;  // page 0's texels
+};
+std::optional<SparseMaps> sparseMaps(const LayerStack& joined, const SparseDepth& sparse, bool block_maps);
 
 // Page p's place in the pool as the table stores it: column | row << 8 | pool slice << 16 (the shader takes
 // them apart with shifts: integer division made llvmpipe's frame 30 % slower). Page 0's is 0.
 uint32_t pageEntry(const SparsePool& pool, uint64_t p);
 
-// Calls f(pool_layer, pool_x, pool_y, slice, atlas_x, atlas_y) for every texel of every stored page: its
-// texel (i, j) is the slice's texel (8 tx + i, 8 ty + j), clamped to the atlas. Page 0 is no tile's: it
-// stands for every tile without one (where nothing of the slice is present) and holds what the maps hold
-// there.
+// Calls f(pool_layer, pool_x, pool_y, slice, atlas_x, atlas_y) for every texel of every stored page (the
+// depth's, or with `maps` the maps'): its texel (i, j) is the slice's texel (8 tx + i, 8 ty + j), clamped to
+// the atlas. Page 0 is no tile's: it stands for every tile without one (where nothing of the slice is
+// present) and holds what the maps hold there.
 template <class F>
-void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f) {
+void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f, bool maps = false) {
     for (int slice = 0; slice < s.slices; ++slice) {
-        if (s.code[size_t(slice)] >= 0) continue;
-        const int j = -s.code[size_t(slice)] - 1;
+        if (!maps && s.code[size_t(slice)] >= 0) continue;
+        const size_t j = maps ? size_t(slice) : size_t(-s.code[size_t(slice)] - 1);
+        const std::vector<uint32_t>& table = maps ? s.map_table : s.table;
         for (int ty = 0; ty < s.tiles_y; ++ty)
             for (int tx = 0; tx < s.tiles_x; ++tx) {
-                const uint32_t e = s.table[(size_t(j) * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx)];
+                const uint32_t e = table[(j * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx)];
                 if (!e) continue;
                 const int col = int(e & 255u), row = int((e >> 8) & 255u), layer = int(e >> 16);
                 for (int y = 0; y < kSparsePage; ++y)
@@ -103,12 +118,12 @@ std::vector<T> sparsePoolTexels(const LayerStack& joined, const SparseDepth& s, 
 }
 
 // A per-layer map's pool (normals, albedo: one T a texel and layer): pool slice 4 L + c holds layer c of
-// the slice of the pages in depth pool slice L, value(layer, atlas texel index) as the dense texture
+// the slice of the map pages in map pool slice L, value(layer, atlas texel index) as the dense texture
 // holds it; `empty` elsewhere, page 0 included (what the dense texture holds where a layer is absent).
 template <class T, class Value>
 std::vector<T> sparseLayerTexels(const LayerStack& joined, const SparseDepth& s, Value value, T empty) {
-    const size_t side = size_t(s.pool.side);
-    std::vector<T> texels(side * side * size_t(s.pool.layers) * 4, empty);
+    const size_t side = size_t(s.map_pool.side);
+    std::vector<T> texels(side * side * size_t(s.map_pool.layers) * 4, empty);
     forEachPageTexel(joined, s, [&](int layer, int px, int py, int slice, int ax, int ay) {
         for (int c = 0; c < 4; ++c) {
             const int l = 4 * slice + c;
@@ -116,7 +131,7 @@ std::vector<T> sparseLayerTexels(const LayerStack& joined, const SparseDepth& s,
                 texels[((size_t(layer) * 4 + size_t(c)) * side + size_t(py)) * side + size_t(px)] =
                     value(l, size_t(ay) * size_t(joined.width) + size_t(ax));
         }
-    });
+    }, true);
     return texels;
 }
 

@@ -10,7 +10,7 @@ namespace libbake {
 
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks,
-                  uint32_t albedo_blocks, int64_t depth_pages, bool sparse_maps) {
+                  uint32_t albedo_blocks, int64_t depth_pages, bool sparse_maps, int64_t map_pages) {
     GpuBytes g;
     if (width < 1 || height < 1 || resolution < 1 || frames < 1 || axis_layers.empty()) return g;
     int joined = 0;
@@ -21,32 +21,36 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     const uint64_t slices = uint64_t((joined + 3) / 4), dense = std::min<uint64_t>(slices, axis_layers.size());
     const bool sparse = depth_pages >= 0 && slices > dense;
     // As libpreview uploads them (uploadSparseDepth, uploadSparseLayers): the whole slices, the pool (page 0
-    // the empty one), the table; a per-layer map 4 layers per whole slice and 4 pool slices per depth pool slice.
+    // the empty one), the table (a texel per tile and slice, RG32UI with paged maps); a paged map 4 pool
+    // slices per map pool slice and nothing whole (no mips: --normal-lod uploads the normals whole on use).
     const SparsePool pool = sparsePool(sparse ? uint64_t(depth_pages) + 1 : 0);
     const uint64_t pool_texels = uint64_t(pool.side) * uint64_t(pool.side) * uint64_t(pool.layers);
-    const bool maps = sparse && sparse_maps && !normal_blocks && !albedo_blocks;
-    const uint64_t map_layers = maps ? 4 * dense : uint64_t(joined);
+    const bool maps = sparse && sparse_maps && map_pages >= 0 && !normal_blocks && !albedo_blocks;
+    const SparsePool map_pool = sparsePool(maps ? uint64_t(map_pages) + 1 : 0);
+    const uint64_t map_pool_texels = uint64_t(map_pool.side) * uint64_t(map_pool.side) * uint64_t(map_pool.layers) * 4;
     if (!sparse) {
         g.depth = plane * slices * texel;
     } else {
         const uint64_t tiles = uint64_t((width + kSparseTile - 1) / kSparseTile) * uint64_t((height + kSparseTile - 1) / kSparseTile);
-        g.depth = plane * dense * texel + pool_texels * texel + tiles * (slices - dense) * 4;
+        g.depth = plane * dense * texel + pool_texels * texel + tiles * slices * (maps ? 8 : 4);
     }
-    if (normals) {
+    if (normals && maps) {
+        g.normal = map_pool_texels * 4;
+    } else if (normals) {
         int w = width, h = height;
         auto level = [&](int lw, int lh) {
-            return (normal_blocks ? blockBytes(lw, lh, normal_blocks) : uint64_t(lw) * uint64_t(lh) * 4) * map_layers;
+            return (normal_blocks ? blockBytes(lw, lh, normal_blocks) : uint64_t(lw) * uint64_t(lh) * 4) * uint64_t(joined);
         };
         g.normal = level(w, h);
         for (int k = 1; k <= normalMipCount(width, height); ++k) {
             w = std::max(1, w >> 1), h = std::max(1, h >> 1);
             g.normal += level(w, h);
         }
-        if (maps) g.normal += pool_texels * 4 * 4;
     }
     if (albedo)
         g.albedo = albedo_blocks ? blockBytes(width, height, albedo_blocks) * uint64_t(joined)
-                                 : plane * map_layers * 4 + (maps ? pool_texels * 4 * 4 : 0);
+                 : maps          ? map_pool_texels * 4
+                                 : plane * uint64_t(joined) * 4;
     g.smooth_mask = plane * 2;
     int size = 1;
     while (size < resolution) size *= 2;

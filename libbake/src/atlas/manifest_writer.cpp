@@ -363,8 +363,9 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
                    "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, each axis's first whole "
                    "and the others as 9 x 9 pages of 8 x 8 tiles where some texel holds a layer of the slice, "
-                   "depth_pages of them and an empty one, with a 4-byte table entry per tile and slice; where "
-                   "sparse_maps, the PNG normals and albedo of those slices as pages too; normals RGB10_A2 with 6 "
+                   "depth_pages of them and an empty one, with a table entry per tile and slice (4 bytes, 8 where "
+                   "sparse_maps); where sparse_maps, the PNG normals and albedo of every slice as pages (map_pages "
+                   "of them and an empty one, no mips); else normals RGB10_A2 with 6 "
                    "mip levels (block maps: BC5 or ASTC with them), albedo SRGB8_ALPHA8 (block maps: BC1, BC3 or ASTC), every "
                    "axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
@@ -446,8 +447,13 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     for (size_t k = 0; k < layers.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + layers[k];
     const int64_t tiles = int64_t((a.width + kSparseTile - 1) / kSparseTile) * int64_t((a.height + kSparseTile - 1) / kSparseTile);
     if (pages > tiles * int64_t((joined + 3) / 4)) pages = -1;  // more than the tiles: not a count this atlas can have
+    // Paged maps as the bake counted them; an atlas whose maps were paged before the first slices' were
+    // (no map_pages) has them counted whole.
+    const bool sparse_maps = get<bool>(maps, "sparse_maps", false);
+    int64_t map_pages = get<int64_t>(maps, "map_pages", -1);
+    if (map_pages > tiles * int64_t((joined + 3) / 4)) map_pages = -1;
     const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
-                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages, get<bool>(maps, "sparse_maps", false));
+                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages, sparse_maps, map_pages);
     auto mib = [](uint64_t b) {
         char t[32];
         std::snprintf(t, sizeof t, "%.1f MiB", double(b) / 1048576.0);
@@ -455,9 +461,11 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     };
     o << "  bytes: maps " << mib(get<uint64_t>(by, "texture", 0)) << " as stored, files "
       << mib(get<uint64_t>(by, "files", 0)) << "; on the GPU " << mib(g.total()) << " (depth " << mib(g.depth)
-      << ", normals with mips " << mib(g.normal) << ", albedo " << mib(g.albedo) << ", pyramids " << mib(g.pyramid)
+      << (sparse_maps && map_pages >= 0 ? ", normals (pages) " : ", normals with mips ") << mib(g.normal) << ", albedo " << mib(g.albedo) << ", pyramids " << mib(g.pyramid)
       << ", union grid " << mib(g.union_grid) << ", smooth mask " << mib(g.smooth_mask) << ")"
-      << (pages < 0 ? "; depth counted whole (the atlas predates bytes.gpu_maps.depth_pages)" : "") << "\n";
+      << (pages < 0 ? "; depth counted whole (the atlas predates bytes.gpu_maps.depth_pages)" : "")
+      << (pages >= 0 && sparse_maps && map_pages < 0 ? "; normals and albedo counted whole (the atlas predates bytes.gpu_maps.map_pages)" : "")
+      << "\n";
     const nlohmann::json& sd = sub(a.document, "shader_data");
     if (sd.empty()) {
         o << "  shader data: not stored (manifest version " << a.version << "); renderers compute it at load\n";

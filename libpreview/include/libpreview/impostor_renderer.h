@@ -10,6 +10,7 @@
 #include "libbake/atlas.h"
 #include "libbake/layer_filters.h"
 #include "libbake/shader_data.h"
+#include "libbake/sparse_depth.h"
 #include "libtrace/camera.h"
 #include "libtrace/reference_render.h"
 
@@ -161,6 +162,12 @@ class ImpostorRenderer {
   private:
     struct Gl;
     void upload(const libbake::LayerStack& stack, const libbake::ShaderData& data);
+    // The normals and albedo: block maps as the files hold them, paged where `maps` (libbake::sparseMaps),
+    // else whole.
+    void uploadLayerMaps(const libbake::LayerStack& stack, const libbake::ShaderData& data, const libbake::SparseDepth& sparse,
+                         const std::optional<libbake::SparseMaps>& maps);
+    // With paged maps, every layer's normals whole with their mips, for --normal-lod: made on first use.
+    void uploadWholeNormals();
     void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
     void uploadPyramid(const libbake::PyramidTextures& textures, TextureFilter filter);
     static libbake::PyramidReach reachOf(TextureFilter filter);

@@ -55,7 +55,7 @@ void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::Dept
 }
 
 void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
-                       const libbake::SparseDepth& sparse, libbake::DepthFormat format) {
+                       const libbake::SparseDepth& sparse, libbake::DepthFormat format, bool maps) {
     uploadDepthSlices(tex, st, format, denseSlices(sparse));
     const libbake::SparsePool& pool = sparse.pool;
     if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
@@ -68,9 +68,10 @@ void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake:
     }
     glGenTextures(1, &table);
     glBindTexture(GL_TEXTURE_2D_ARRAY, table);
-    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, GL_R32UI, sparse.tiles_x, sparse.tiles_y, sparse.sparse);
-    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, sparse.tiles_x, sparse.tiles_y, sparse.sparse, GL_RED_INTEGER,
-                    GL_UNSIGNED_INT, sparse.table.data());
+    const std::vector<uint32_t> tiles = sparse.tileTexels(maps);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, maps ? GL_RG32UI : GL_R32UI, sparse.tiles_x, sparse.tiles_y, sparse.slices);
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, sparse.tiles_x, sparse.tiles_y, sparse.slices,
+                    maps ? GL_RG_INTEGER : GL_RED_INTEGER, GL_UNSIGNED_INT, tiles.data());
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
@@ -82,43 +83,13 @@ std::vector<int> denseSlices(const libbake::SparseDepth& sparse) {
     return dense;
 }
 
-void uploadSparseLayers(GLuint& compact, GLuint& pages, GLenum internal, GLenum type, const libbake::LayerStack& st,
-                        const libbake::SparseDepth& sparse, const std::function<uint32_t(size_t)>& value, uint32_t empty,
-                        const libbake::Ktx2Image* mips) {
-    const std::vector<int> dense = denseSlices(sparse);
+void uploadSparseLayers(GLuint& pages, GLenum internal, GLenum type, const libbake::LayerStack& st,
+                        const libbake::SparseDepth& sparse, const std::function<uint32_t(size_t)>& value, uint32_t empty) {
     const size_t plane = size_t(st.width) * size_t(st.height);
-    const int layers = 4 * int(dense.size());
-    std::vector<uint32_t> texels(plane * size_t(layers), empty);
-    for (size_t k = 0; k < dense.size(); ++k)
-        for (int c = 0; c < 4; ++c) {
-            const int l = 4 * dense[k] + c;
-            if (l >= st.layers) continue;
-            for (size_t i = 0; i < plane; ++i) texels[(4 * k + size_t(c)) * plane + i] = value(size_t(l) * plane + i);
-        }
-    const int levels = 1 + (mips ? int(mips->levels.size()) : 0);
-    glGenTextures(1, &compact);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, compact);
-    glTexStorage3D(GL_TEXTURE_2D_ARRAY, levels, internal, st.width, st.height, layers);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, st.width, st.height, layers, GL_RGBA, type, texels.data());
-    // The mip levels of the slices kept whole (libbake::normalMipTexture's layers are the stack's).
-    for (int k = 1; k < levels; ++k) {
-        const libbake::Ktx2Image& m = *mips;
-        const size_t level_plane = size_t(m.levelWidth(k - 1)) * size_t(m.levelHeight(k - 1));
-        const uint32_t* src = reinterpret_cast<const uint32_t*>(m.levels[size_t(k - 1)].data());
-        std::vector<uint32_t> level(level_plane * size_t(layers), empty);
-        for (size_t d = 0; d < dense.size(); ++d)
-            for (int c = 0; c < 4; ++c) {
-                const int l = 4 * dense[d] + c;
-                if (l < st.layers) std::copy_n(src + size_t(l) * level_plane, level_plane, level.data() + (4 * d + size_t(c)) * level_plane);
-            }
-        glTexSubImage3D(GL_TEXTURE_2D_ARRAY, k, 0, 0, 0, m.levelWidth(k - 1), m.levelHeight(k - 1), layers, GL_RGBA, type,
-                        level.data());
-    }
     const std::vector<uint32_t> pool = libbake::sparseLayerTexels<uint32_t>(
         st, sparse, [&](int l, size_t i) { return value(size_t(l) * plane + i); }, empty);
-    makeArray(pages, internal, sparse.pool.width(), sparse.pool.height(), sparse.pool.layers * 4, GL_RGBA, type, pool.data());
+    makeArray(pages, internal, sparse.map_pool.width(), sparse.map_pool.height(), sparse.map_pool.layers * 4, GL_RGBA, type,
+              pool.data());
 }
 
 std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps) {
@@ -127,7 +98,9 @@ std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps) {
     whole.resize(3, 99);
     return "#define IMPOSTOR_SPARSE 1\n#define IMPOSTOR_WHOLE1 " + std::to_string(whole[1]) + "\n#define IMPOSTOR_WHOLE2 " +
            std::to_string(whole[2]) + "\n#define IMPOSTOR_POOL_SIDE " +
-           std::to_string(sparse.pool.side) + ".0\n" + (maps ? "#define IMPOSTOR_SPARSE_MAPS 1\n" : "");
+           std::to_string(sparse.pool.side) + ".0\n" +
+           (maps ? "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_MAP_POOL_SIDE " + std::to_string(sparse.map_pool.side) + ".0\n"
+                 : "");
 }
 
 void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, const libbake::Ktx2Image& img,

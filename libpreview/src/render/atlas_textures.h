@@ -20,20 +20,19 @@ void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum for
 // Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
 void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format);
 // Sparse depth (libbake::sparseDepth): `tex` holds the slices stored whole (axis k's first at k), `pages` the
-// pool of pages (RGBA as `tex`; page 0 the empty one), `table` the tiles' pages (R32UI, a slice per sparse slice).
+// pool of pages (RGBA as `tex`; page 0 the empty one), `table` the tiles' pages (a slice per slice of the
+// stack: SparseDepth::tileTexels, RG32UI with the map pages where `maps`, else R32UI).
 void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
-                       const libbake::SparseDepth& sparse, libbake::DepthFormat format);
+                       const libbake::SparseDepth& sparse, libbake::DepthFormat format, bool maps);
 // The stack's slices kept whole, in the order the textures hold them.
 std::vector<int> denseSlices(const libbake::SparseDepth& sparse);
-// A per-layer map (normals: RGB10_A2 with `mips`, the stack's levels 1 on; albedo: SRGB8_ALPHA8) stored as
-// the depth is: `compact` holds the whole slices' layers (4 per slice, slice k's from layer 4 k), `pages`
-// the pool (slice 4 L + c: layer c of the pages in depth pool slice L).
-void uploadSparseLayers(GLuint& compact, GLuint& pages, GLenum internal, GLenum type, const libbake::LayerStack& st,
-                        const libbake::SparseDepth& sparse, const std::function<uint32_t(size_t)>& value, uint32_t empty,
-                        const libbake::Ktx2Image* mips);
+// A per-layer map (normals RGB10_A2, albedo SRGB8_ALPHA8) paged, every slice's: `pages` the map pool (slice
+// 4 L + c: layer c of the map pages in map pool slice L; page 0 `empty`, what the map holds at absent layers).
+void uploadSparseLayers(GLuint& pages, GLenum internal, GLenum type, const libbake::LayerStack& st,
+                        const libbake::SparseDepth& sparse, const std::function<uint32_t(size_t)>& value, uint32_t empty);
 // What a shader variant defines for it: IMPOSTOR_SPARSE 1, IMPOSTOR_WHOLE1 and IMPOSTOR_WHOLE2 (axes 1 and
 // 2's first slices), the pool's side IMPOSTOR_POOL_SIDE (impostor_sampling.glsl's sparseSlice),
-// and with `maps` IMPOSTOR_SPARSE_MAPS (normals and albedo stored so too).
+// and with `maps` IMPOSTOR_SPARSE_MAPS and the map pool's side IMPOSTOR_MAP_POOL_SIDE (normals and albedo paged).
 std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps);
 
 // A KTX2 image's levels into the bound texture of `target` (its storage allocated here), tightly packed.

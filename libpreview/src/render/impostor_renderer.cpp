@@ -89,7 +89,7 @@ struct ImpostorRenderer::Gl {
     // Sparse depth (libbake/sparse_depth.h): the pool of pages and the table of tiles; `sparse_defines` what
     // every variant then compiles with (IMPOSTOR_SPARSE 1, the whole slices and the pool's side), else empty.
     GLuint depth_pages = 0, page_table = 0, normal_pages = 0, albedo_pages = 0;
-    bool sparse_maps = false;  // the normals and albedo stored as the depth (libbake::sparseMaps)
+    bool sparse_maps = false;  // the normals and albedo paged, every slice's (libbake::sparseMaps)
     GLuint normal_whole = 0;   // with sparse_maps, every layer's normals with their mips: --normal-lod's, made on first use
     std::string sparse_defines;
     bool sparse_bilinear = false;  // the draw's filter is bilinear (--filter bilinear): the pool's reads are too
@@ -143,6 +143,20 @@ struct ImpostorRenderer::Gl {
         contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
         return p;
+    }
+
+    // The occlusion pre-pass: every instance's occluder ball's front into the pre-pass's depth, then bound for
+    // the impostors (`program`) to read.
+    void drawOccluders(GLsizei count) {
+        glBindFramebuffer(GL_FRAMEBUFFER, occ_fbo);
+        const float one = 1.0f;
+        glClearBufferfv(GL_DEPTH, 0, &one);
+        glUseProgram(occ_program);
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        glActiveTexture(GLenum(GL_TEXTURE0 + contract::kOccluder));
+        glBindTexture(GL_TEXTURE_2D, occ_depth);
+        glUseProgram(program);
     }
 
     // The occlusion pre-pass's framebuffer: one depth texture, no colour.
@@ -282,15 +296,18 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
     const libbake::SparseDepth sparse = libbake::sparseDepth(st, axis_count_, axis_base_);
+    std::optional<libbake::SparseMaps> maps;
     if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
+        maps = libbake::sparseMaps(st, sparse, atlas_.normal_blocks || atlas_.albedo_blocks);
         GLint max_layers = 0;
         glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
-        if (sparse.pool.layers > max_layers || sparse.sparse > max_layers)
+        if (sparse.pool.layers > max_layers || sparse.slices > max_layers || (maps && sparse.map_pool.layers * 4 > max_layers))
             throw libbake::Error(libbake::ErrorCode::TooLarge, atlas_.dir,
-                                 std::to_string(sparse.pages) + " depth pages need more texture array slices than this OpenGL has (" +
+                                 std::to_string(sparse.pages) + " depth pages and " + std::to_string(sparse.map_pages) +
+                                     " map pages need more texture array slices than this OpenGL has (" +
                                      std::to_string(max_layers) + ")");
-        uploadSparseDepth(g.depth_tex, g.depth_pages, g.page_table, st, sparse, atlas_.depth_format);
-        g.sparse_maps = libbake::sparseMaps(st, sparse, atlas_.normal_blocks || atlas_.albedo_blocks);
+        uploadSparseDepth(g.depth_tex, g.depth_pages, g.page_table, st, sparse, atlas_.depth_format, maps.has_value());
+        g.sparse_maps = maps.has_value();
         g.sparse_defines = sparseDefines(sparse, g.sparse_maps);
         sparse_layers_ = true;
         sparse_maps_ = g.sparse_maps;
@@ -300,38 +317,7 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
                           March::Hierarchical);  // a broken shader fails here
     uploadSmoothMask(g.smooth_mask, g.linear_sampler, data.smooth_mask);
-    // Block maps (--textures bc, astc): every axis's blocks at its base layer, as the files hold them.
-    auto blocks = [&](const char* map) {
-        std::vector<libbake::Ktx2Image> axes;
-        for (size_t k = 0; k < std::max<size_t>(1, atlas_.bakes.size()); ++k) axes.push_back(libbake::readBlockMap(atlas_, k, map));
-        return axes;
-    };
-    if (has_normal_ && atlas_.normal_blocks)
-        normal_levels_ = uploadBlockArray(g.normal_tex, g.oct_normals == 2 ? GL_COMPRESSED_RGBA_ASTC_4x4_KHR : GL_COMPRESSED_RG_RGTC2,
-                                          st.layers, blocks("normal"), axis_base_);
-    else if (has_normal_ && g.sparse_maps) {
-        const uint32_t empty = *libbake::absentValue(st, sparse, [&](size_t i) { return libbake::previewNormalTexel(st, i); });
-        uploadSparseLayers(g.normal_tex, g.normal_pages, GL_RGB10_A2, GL_UNSIGNED_INT_2_10_10_10_REV, st, sparse,
-                           [&](size_t i) { return libbake::previewNormalTexel(st, i); }, empty, &data.normal_mips);
-        normal_levels_ = 1 + int(data.normal_mips.levels.size());
-    } else if (has_normal_)
-        normal_levels_ = uploadNormals(g.normal_tex, st, data.normal_mips);
-    if (has_albedo_ && atlas_.albedo_blocks)
-        uploadBlockArray(g.albedo_tex,
-                         atlas_.albedo_blocks == uint32_t(libbake::VkFormat::BC3_SRGB_BLOCK)        ? GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
-                         : atlas_.albedo_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_SRGB_BLOCK) ? GL_COMPRESSED_SRGB8_ALPHA8_ASTC_4x4_KHR
-                                                                                                    : GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT,
-                         st.layers, blocks("albedo"), axis_base_);
-    else if (has_albedo_ && g.sparse_maps)
-        uploadSparseLayers(g.albedo_tex, g.albedo_pages, GL_SRGB8_ALPHA8, GL_UNSIGNED_BYTE, st, sparse,
-                           [&](size_t i) { return st.albedo[i]; },
-                           *libbake::absentValue(st, sparse, [&](size_t i) { return st.albedo[i]; }), nullptr);
-    else if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
-        makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
-                  st.albedo.data());
-    if (glGetError() != GL_NO_ERROR)
-        glFail("uploading the layer maps failed (block-compressed maps need S3TC and RGTC, ASTC ones "
-               "KHR_texture_compression_astc_ldr)");
+    uploadLayerMaps(st, data, sparse, maps);
 
     // Per frame (a row each): its box and its occluder ball (libbake::boundsTexture).
     has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
@@ -365,6 +351,41 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     if (glGetError() != GL_NO_ERROR) glFail("setting up textures and buffers failed");
 }
 
+void ImpostorRenderer::uploadLayerMaps(const libbake::LayerStack& st, const libbake::ShaderData& data,
+                                       const libbake::SparseDepth& sparse, const std::optional<libbake::SparseMaps>& maps) {
+    Gl& g = *gl_;
+    // Block maps (--textures bc, astc): every axis's blocks at its base layer, as the files hold them.
+    auto blocks = [&](const char* map) {
+        std::vector<libbake::Ktx2Image> axes;
+        for (size_t k = 0; k < std::max<size_t>(1, atlas_.bakes.size()); ++k) axes.push_back(libbake::readBlockMap(atlas_, k, map));
+        return axes;
+    };
+    if (has_normal_ && atlas_.normal_blocks)
+        normal_levels_ = uploadBlockArray(g.normal_tex, g.oct_normals == 2 ? GL_COMPRESSED_RGBA_ASTC_4x4_KHR : GL_COMPRESSED_RG_RGTC2,
+                                          st.layers, blocks("normal"), axis_base_);
+    else if (has_normal_ && maps) {  // pages only; --normal-lod's mips are uploaded whole on first use (render)
+        uploadSparseLayers(g.normal_pages, GL_RGB10_A2, GL_UNSIGNED_INT_2_10_10_10_REV, st, sparse,
+                           [&](size_t i) { return libbake::previewNormalTexel(st, i); }, maps->normal_empty);
+        normal_levels_ = 1 + int(data.normal_mips.levels.size());
+    } else if (has_normal_)
+        normal_levels_ = uploadNormals(g.normal_tex, st, data.normal_mips);
+    if (has_albedo_ && atlas_.albedo_blocks)
+        uploadBlockArray(g.albedo_tex,
+                         atlas_.albedo_blocks == uint32_t(libbake::VkFormat::BC3_SRGB_BLOCK)        ? GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
+                         : atlas_.albedo_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_SRGB_BLOCK) ? GL_COMPRESSED_SRGB8_ALPHA8_ASTC_4x4_KHR
+                                                                                                    : GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT,
+                         st.layers, blocks("albedo"), axis_base_);
+    else if (has_albedo_ && maps)
+        uploadSparseLayers(g.albedo_pages, GL_SRGB8_ALPHA8, GL_UNSIGNED_BYTE, st, sparse, [&](size_t i) { return st.albedo[i]; },
+                           maps->albedo_empty);
+    else if (has_albedo_)  // packed exactly as GL_SRGB8_ALPHA8 stores texels: sRGB RGB, linear A
+        makeArray(g.albedo_tex, GL_SRGB8_ALPHA8, st.width, st.height, st.layers, GL_RGBA, GL_UNSIGNED_BYTE,
+                  st.albedo.data());
+    if (glGetError() != GL_NO_ERROR)
+        glFail("uploading the layer maps failed (block-compressed maps need S3TC and RGTC, ASTC ones "
+               "KHR_texture_compression_astc_ldr)");
+}
+
 ImpostorRenderer::~ImpostorRenderer() = default;
 
 uint64_t ImpostorRenderer::gpuBytes() const {
@@ -392,7 +413,8 @@ uint64_t ImpostorRenderer::gpuBytes() const {
             switch (format) {
                 case GL_RGBA32F: texel = 16; break;
                 case GL_RGBA16:
-                case GL_RGBA16F: texel = 8; break;
+                case GL_RGBA16F:
+                case GL_RG32UI: texel = 8; break;
                 case GL_SRGB8_ALPHA8:
                 case GL_R32UI:
                 case GL_RGB10_A2: texel = 4; break;
@@ -543,9 +565,9 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
         bind(unit, GL_TEXTURE_2D_ARRAY, tex);
         if (!tex) continue;
         // The normals' mip levels are read only through --normal-lod (textureLod with that level).
-        const bool normals = unit == contract::kNormal;
+        const bool mips = unit == contract::kNormal;
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER,
-                        normals ? (bilinear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST) : filter);
+                        mips ? (bilinear ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST) : filter);
         glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, filter);
     }
     const libtrace::EnvironmentMap* env = o.lighting.environment_map.get();
@@ -570,6 +592,17 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     glBindImageTexture(contract::kFragmentImageUnit, g.fragments, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
     bind(contract::kBounds, GL_TEXTURE_2D, g.bounds);
     bind(contract::kOccluder, GL_TEXTURE_2D, 0);  // bound to the pre-pass's depth when it runs
+}
+
+void ImpostorRenderer::uploadWholeNormals() {
+    Gl& g = *gl_;
+    if (g.normal_whole) return;
+    // --normal-lod reads the mip levels of every layer, which the pages do not have: the whole normal
+    // texture, read from the atlas again (once, on the first such draw).
+    glm::ivec3 layers, base;
+    const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
+    std::optional<libbake::ShaderData> stored = libbake::readShaderData(atlas_);
+    uploadNormals(g.normal_whole, joined, stored ? stored->normal_mips : libbake::normalMipTexture(joined));
 }
 
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
@@ -623,32 +656,14 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     }
     g.sparse_bilinear = o.filter == TextureFilter::Bilinear;
     g.normals_whole = g.sparse_maps && has_normal_ && o.normal_lod > 0.0f;
-    if (g.normals_whole && !g.normal_whole) {
-        // --normal-lod reads the mip levels of every layer, which the pages do not have: the whole normal
-        // texture, read from the atlas again (once, on the first such draw).
-        glm::ivec3 layers, base;
-        const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
-        std::optional<libbake::ShaderData> stored = libbake::readShaderData(atlas_);
-        uploadNormals(g.normal_whole, joined, stored ? stored->normal_mips : libbake::normalMipTexture(joined));
-    }
+    if (g.normals_whole) uploadWholeNormals();
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march);
     glUseProgram(g.program);
     setUniforms(cam, o, occlude, int(near_count));
     bindTextures(o);
     const auto t0 = std::chrono::steady_clock::now();
     GpuTimer timer;
-    if (occlude) {
-        // Every instance's occluder ball's front into the pre-pass's depth, then read by the impostors.
-        glBindFramebuffer(GL_FRAMEBUFFER, g.occ_fbo);
-        const float one = 1.0f;
-        glClearBufferfv(GL_DEPTH, 0, &one);
-        glUseProgram(g.occ_program);
-        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size()));
-        glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-        glActiveTexture(GLenum(GL_TEXTURE0 + contract::kOccluder));
-        glBindTexture(GL_TEXTURE_2D, g.occ_depth);
-        glUseProgram(g.program);
-    }
+    if (occlude) g.drawOccluders(GLsizei(order.size()));
     if (near_count > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(near_count));
     if (near_count < order.size()) {
         glUseProgram(g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, true));
