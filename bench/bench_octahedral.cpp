@@ -24,7 +24,8 @@
 // Usage: bench_octahedral [--csv FILE] [--sheet DIR] [--frame-times] [mesh ...] (default: every shared model,
 // rest pose, and the generated shapes); a Markdown table on standard output, progress on standard error.
 // --frame-times: the frame times only (no verification; a minute or two on a GPU, bench/gpu.sh), one table
-// with the mean ratio to the octahedral impostor's.
+// with the mean ratio to the octahedral impostor's, and ours at the default with every layer whole
+// (--layer-storage dense) beside it: what the sparse layers cost or save in frame time, in the same run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -153,6 +154,7 @@ struct ModelRun {
     std::vector<Technique> techniques;
     std::map<std::string, std::vector<GroupFigures>> figures;  // per technique
     std::map<std::string, Stats> ground;
+    double dense_layers_ms = 0.0;  // ours, default, with --layer-storage dense
 };
 
 libbake::BakeResult bakeOurs(const libbake::LoadedMesh& mesh, int res, const libbake::Sphere* sphere,
@@ -410,6 +412,8 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     for (size_t k = 0; k < run.techniques.size(); ++k) run.techniques[k].gpu = gpu[k];
     for (Technique& t : run.techniques) t.frame_ms = medianMs(t.draw, timing);
     if (frame_times_only) {
+        libpreview::ImpostorRenderer r_dense(tmp + "-default", libpreview::LayerStorage::Dense);
+        run.dense_layers_ms = medianMs(ours(r_dense, o_def), timing);
         fs::remove_all(tmp + "-default");
         fs::remove_all(tmp + "-bytes");
         fs::remove_all(tmp + "-gpu");
@@ -546,27 +550,30 @@ void printFrameTimeRow(const ModelRun& run, bool first) {
     if (first) {
         std::printf("\n| model |");
         for (const Technique& t : run.techniques) std::printf(" %s ms |", t.name.c_str());
-        std::printf(" ours, default / octahedral full |\n|---|");
-        for (size_t k = 0; k <= run.techniques.size(); ++k) std::printf("---:|");
+        std::printf(" ours, default / octahedral full | ours, default, dense layers ms | sparse / dense layers |\n|---|");
+        for (size_t k = 0; k <= run.techniques.size() + 2; ++k) std::printf("---:|");
         std::printf("\n");
     }
     std::printf("| %s |", run.name.c_str());
     for (const Technique& t : run.techniques) std::printf(" %.2f |", t.frame_ms);
-    std::printf(" %.1f |\n", oursOverOctahedral(run));
+    std::printf(" %.1f | %.2f | %.2f |\n", oursOverOctahedral(run), run.dense_layers_ms,
+                run.techniques[0].frame_ms / run.dense_layers_ms);
     std::fflush(stdout);
 }
 
 void printFrameTimeMeans(const std::vector<ModelRun>& runs) {
     if (runs.empty()) return;
     std::vector<double> mean(runs[0].techniques.size(), 0.0);
-    double ratio = 0.0;
+    double ratio = 0.0, dense = 0.0, sparse_over_dense = 0.0;
     for (const ModelRun& run : runs) {
         for (size_t k = 0; k < run.techniques.size(); ++k) mean[k] += run.techniques[k].frame_ms / double(runs.size());
         ratio += oursOverOctahedral(run) / double(runs.size());
+        dense += run.dense_layers_ms / double(runs.size());
+        sparse_over_dense += run.techniques[0].frame_ms / run.dense_layers_ms / double(runs.size());
     }
     std::printf("| **mean over %zu** |", runs.size());
     for (double m : mean) std::printf(" %.2f |", m);
-    std::printf(" %.1f |\n", ratio);
+    std::printf(" %.1f | %.2f | %.2f |\n", ratio, dense, sparse_over_dense);
     std::fflush(stdout);
 }
 
