@@ -276,6 +276,12 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
         triangles.render(st.camera(firstView(v)), st.instances, st.render);  // warm-up (buffers, shader)
         f = triangles.render(st.camera(firstView(v)), st.instances, st.render);
     } else {
+        // A warm-up draw first, as the triangles get, at 8 x 8 pixels (the same shader variant and textures;
+        // the GL compiles its code for them on the first draw: the Fox --axes 1 162 ms first, 142 after), so
+        // the frame time printed is the one a game sees every frame.
+        libtrace::Camera warm = st.camera(firstView(v));
+        warm.width = warm.height = 8;
+        renderer.render(warm, st.instances, st.render);
         f = renderer.render(st.camera(firstView(v)), st.instances, st.render);
     }
     double planet_ms = 0.0;
