@@ -275,44 +275,23 @@ int blockResolutionWithin(const libbake::LoadedMesh& mesh, const libbake::Sphere
     return lo;
 }
 
-ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
-                  const std::string& sheet_dir, bool frame_times_only) {
-    ModelRun run;
-    run.name = name;
-    const auto clock0 = std::chrono::steady_clock::now();
-    // Ours at the default bake; the sphere every technique shares is its bounding sphere.
-    const std::string tmp = (fs::temp_directory_path() / ("impostor-octa-" + std::to_string(getpid()))).string();
-    libbake::SourceInfo src;
-    src.path = name;
-    src.format = "bench";
-    libbake::BakeSettings s_def;
-    const libbake::BakeResult def = bakeOurs(mesh, libbake::BakeSettings{}.resolution, sphere, s_def);
-    const uint64_t def_bytes = libbake::textureBytes(def, s_def);
-    libbake::writeAtlas(tmp + "-default", def, s_def, src);
-    libpreview::ImpostorRenderer r_def(tmp + "-default");
-    const glm::dvec3 centre = r_def.center();
-    const double radius = r_def.radius();
-    octahedral::Settings os;
-    const octahedral::Atlas full = octahedral::bake(mesh.mesh, centre, radius, os);
-    os.layout = octahedral::Layout::Hemi;
-    const octahedral::Atlas hemi = octahedral::bake(mesh.mesh, centre, radius, os);
-    const uint64_t octa_bytes = full.bytes();
-    // Ours at equal bytes: the largest resolution (a multiple of 16) whose texture fits octa_bytes: a first
-    // guess from 256^2 by the bytes' square law, then bisection between a fitting and a too large one.
-    libbake::BakeSettings s_eq;
+// Ours at equal bytes: the largest resolution (a multiple of 16) whose texture fits `budget`: a first guess
+// from 256^2 by the bytes' square law, then bisection between a fitting and a too large one.
+libbake::BakeResult bakeAtBytes(const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere, uint64_t budget,
+                                libbake::BakeSettings& s_eq) {
     int lo = 256, hi = 0;
     libbake::BakeResult eq = bakeOurs(mesh, lo, sphere, s_eq);
     auto fits = [&](int r, libbake::BakeResult& result, libbake::BakeSettings& settings) {
         result = bakeOurs(mesh, r, sphere, settings);
-        return libbake::textureBytes(result, settings) <= octa_bytes;
+        return libbake::textureBytes(result, settings) <= budget;
     };
-    while (libbake::textureBytes(eq, s_eq) > octa_bytes && lo > 16) {
+    while (libbake::textureBytes(eq, s_eq) > budget && lo > 16) {
         hi = lo;
         lo = std::max(16, lo / 2 / 16 * 16);
         eq = bakeOurs(mesh, lo, sphere, s_eq);
     }
     if (!hi) {
-        const double grow = std::sqrt(double(octa_bytes) / double(libbake::textureBytes(eq, s_eq)));
+        const double grow = std::sqrt(double(budget) / double(libbake::textureBytes(eq, s_eq)));
         hi = std::clamp(int(std::ceil(lo * grow * 1.1 / 16.0)) * 16, lo + 16, 2048);
         libbake::BakeResult r;
         libbake::BakeSettings st;
@@ -335,6 +314,99 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
             hi = mid;
         }
     }
+    return eq;
+}
+
+// Every technique of `run` verified in the view groups (default, dense, poles, horizon, close, far) and
+// against the ground plane, into run.figures and run.ground.
+void verifyGroups(ModelRun& run, const libbake::FrameSet& frames, const glm::dvec3& centre, double radius) {
+    const std::string& name = run.name;
+    // The view groups.
+    const std::vector<libbake::ViewDirection> defaults = libbake::defaultViews(), dense = libbake::evenViews(kDense);
+    std::vector<libbake::ViewDirection> poles, horizon, above;
+    for (const libbake::ViewDirection& v : dense) {
+        if (std::abs(v.elevation_deg) >= 60.0) poles.push_back(v);
+        if (std::abs(v.elevation_deg) <= 10.0) horizon.push_back(v);
+    }
+    for (const libbake::ViewDirection& v : defaults)
+        if (v.elevation_deg >= 0.0) above.push_back(v);
+    libpreview::ReferenceCache far_refs, close_refs, far10_refs;
+    for (const Technique& t : run.techniques) {
+        libpreview::VerifySubject subject;
+        subject.name = name;
+        subject.center = centre;
+        subject.radius = radius;
+        subject.draw = [&t](const libtrace::Camera& cam, int, const libpreview::RenderOptions&) { return t.draw(cam); };
+        libpreview::VerifyOptions vo;
+        vo.rig.width = vo.rig.height = kPicture;
+        vo.references = &far_refs;
+        auto verify = [&](const std::vector<libbake::ViewDirection>& views) {
+            vo.views = views;
+            return libpreview::verifySubject(subject, frames, vo).views;
+        };
+        std::vector<GroupFigures>& out = run.figures[t.name];
+        out.push_back(summarise("default", verify(defaults)));
+        const std::vector<libbake::ViewMetrics> d = verify(dense);
+        out.push_back(summarise("dense", d));
+        std::vector<libbake::ViewMetrics> p, h;
+        for (const libbake::ViewMetrics& m : d) {
+            if (std::abs(m.view.elevation_deg) >= 60.0) p.push_back(m);
+            if (std::abs(m.view.elevation_deg) <= 10.0) h.push_back(m);
+        }
+        out.push_back(summarise("poles", p));
+        out.push_back(summarise("horizon", h));
+        vo.rig.distance = 1.5;
+        vo.references = &close_refs;
+        out.push_back(summarise("close", verify(defaults)));
+        // Far: each view at its own distance about 10 R (farDistance), so that no one distance lines every
+        // view's edges up with the pixel grid.
+        vo.references = &far10_refs;
+        std::vector<libbake::ViewMetrics> f;
+        for (size_t k = 0; k < defaults.size(); ++k) {
+            vo.rig.distance = farDistance(k);
+            const std::vector<libbake::ViewMetrics> one = verify({defaults[k]});
+            f.insert(f.end(), one.begin(), one.end());
+        }
+        out.push_back(summarise("far", f));
+        // The ground plane, from the cached references of the default views.
+        std::vector<double> g;
+        libpreview::CameraRig rig;
+        rig.width = rig.height = kPicture;
+        for (const libbake::ViewDirection& v : above) {
+            const libtrace::Camera cam = rig.camera(v, centre, radius);
+            const libtrace::GBuffer& ref = far_refs.frames.at({0, v.name});
+            g.push_back(groundIou(ref, t.draw(cam).frame, cam, centre.y));
+        }
+        run.ground[t.name] = stats(g, true);
+        std::fprintf(stderr, "  %s / %s: %.1f ms, %llu bytes, dense IoU %.4f (worst 5%% %.4f)\n", name.c_str(),
+                     t.name.c_str(), t.frame_ms, (unsigned long long)t.bytes, out[1].iou.mean, out[1].iou.worst);
+    }
+}
+
+ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
+                  const std::string& sheet_dir, bool frame_times_only) {
+    ModelRun run;
+    run.name = name;
+    const auto clock0 = std::chrono::steady_clock::now();
+    // Ours at the default bake; the sphere every technique shares is its bounding sphere.
+    const std::string tmp = (fs::temp_directory_path() / ("impostor-octa-" + std::to_string(getpid()))).string();
+    libbake::SourceInfo src;
+    src.path = name;
+    src.format = "bench";
+    libbake::BakeSettings s_def;
+    const libbake::BakeResult def = bakeOurs(mesh, libbake::BakeSettings{}.resolution, sphere, s_def);
+    const uint64_t def_bytes = libbake::textureBytes(def, s_def);
+    libbake::writeAtlas(tmp + "-default", def, s_def, src);
+    libpreview::ImpostorRenderer r_def(tmp + "-default");
+    const glm::dvec3 centre = r_def.center();
+    const double radius = r_def.radius();
+    octahedral::Settings os;
+    const octahedral::Atlas full = octahedral::bake(mesh.mesh, centre, radius, os);
+    os.layout = octahedral::Layout::Hemi;
+    const octahedral::Atlas hemi = octahedral::bake(mesh.mesh, centre, radius, os);
+    const uint64_t octa_bytes = full.bytes();
+    libbake::BakeSettings s_eq;
+    const libbake::BakeResult eq = bakeAtBytes(mesh, sphere, octa_bytes, s_eq);
     const uint64_t eq_bytes = libbake::textureBytes(eq, s_eq);
     libbake::writeAtlas(tmp + "-bytes", eq, s_eq, src);
     libpreview::ImpostorRenderer r_eq(tmp + "-bytes");
@@ -421,67 +493,8 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         return run;
     }
 
-    // The view groups.
-    const std::vector<libbake::ViewDirection> defaults = libbake::defaultViews(), dense = libbake::evenViews(kDense);
-    std::vector<libbake::ViewDirection> poles, horizon, above;
-    for (const libbake::ViewDirection& v : dense) {
-        if (std::abs(v.elevation_deg) >= 60.0) poles.push_back(v);
-        if (std::abs(v.elevation_deg) <= 10.0) horizon.push_back(v);
-    }
-    for (const libbake::ViewDirection& v : defaults)
-        if (v.elevation_deg >= 0.0) above.push_back(v);
     const libbake::FrameSet frames = libbake::staticFrames(mesh);
-    libpreview::ReferenceCache far_refs, close_refs, far10_refs;
-    for (const Technique& t : run.techniques) {
-        libpreview::VerifySubject subject;
-        subject.name = name;
-        subject.center = centre;
-        subject.radius = radius;
-        subject.draw = [&t](const libtrace::Camera& cam, int, const libpreview::RenderOptions&) { return t.draw(cam); };
-        libpreview::VerifyOptions vo;
-        vo.rig.width = vo.rig.height = kPicture;
-        vo.references = &far_refs;
-        auto verify = [&](const std::vector<libbake::ViewDirection>& views) {
-            vo.views = views;
-            return libpreview::verifySubject(subject, frames, vo).views;
-        };
-        std::vector<GroupFigures>& out = run.figures[t.name];
-        out.push_back(summarise("default", verify(defaults)));
-        const std::vector<libbake::ViewMetrics> d = verify(dense);
-        out.push_back(summarise("dense", d));
-        std::vector<libbake::ViewMetrics> p, h;
-        for (const libbake::ViewMetrics& m : d) {
-            if (std::abs(m.view.elevation_deg) >= 60.0) p.push_back(m);
-            if (std::abs(m.view.elevation_deg) <= 10.0) h.push_back(m);
-        }
-        out.push_back(summarise("poles", p));
-        out.push_back(summarise("horizon", h));
-        vo.rig.distance = 1.5;
-        vo.references = &close_refs;
-        out.push_back(summarise("close", verify(defaults)));
-        // Far: each view at its own distance about 10 R (farDistance), so that no one distance lines every
-        // view's edges up with the pixel grid.
-        vo.references = &far10_refs;
-        std::vector<libbake::ViewMetrics> f;
-        for (size_t k = 0; k < defaults.size(); ++k) {
-            vo.rig.distance = farDistance(k);
-            const std::vector<libbake::ViewMetrics> one = verify({defaults[k]});
-            f.insert(f.end(), one.begin(), one.end());
-        }
-        out.push_back(summarise("far", f));
-        // The ground plane, from the cached references of the default views.
-        std::vector<double> g;
-        libpreview::CameraRig rig;
-        rig.width = rig.height = kPicture;
-        for (const libbake::ViewDirection& v : above) {
-            const libtrace::Camera cam = rig.camera(v, centre, radius);
-            const libtrace::GBuffer& ref = far_refs.frames.at({0, v.name});
-            g.push_back(groundIou(ref, t.draw(cam).frame, cam, centre.y));
-        }
-        run.ground[t.name] = stats(g, true);
-        std::fprintf(stderr, "  %s / %s: %.1f ms, %llu bytes, dense IoU %.4f (worst 5%% %.4f)\n", name.c_str(),
-                     t.name.c_str(), t.frame_ms, (unsigned long long)t.bytes, out[1].iou.mean, out[1].iou.worst);
-    }
+    verifyGroups(run, frames, centre, radius);
     if (!sheet_dir.empty()) {
         fs::create_directories(sheet_dir);
         std::string file = name;
