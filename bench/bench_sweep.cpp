@@ -1,5 +1,6 @@
 // The trade in one table: resolution x axes x encodings x march (the default filter for the axes; series
-// "main"), the same resolutions and axes with block maps (--textures bc, the default march; series "bc"), and
+// "main"), the same resolutions and axes with block maps (--textures bc and astc, the default march; series
+// "bc" and "astc"), and
 // at 256^2 layer cap x filter (series "layers x filter"), on a few models: each bake's texture, GPU
 // and file bytes and bake time, one 1024 x 768 frame's time, and verify's worst figures from the 28
 // default views at 256^2. CSV on standard output (one row per setting), with
@@ -132,14 +133,18 @@ void sweep(const libbake::LoadedMesh& mesh, const std::string& name, const libba
     // Block maps (--textures bc) at every resolution and axis count, default encodings, the default march:
     // the same depth, so the same silhouettes, for a quarter of the normals' bytes and an eighth of the
     // albedo's on the GPU.
-    for (int res : {64, 128, 256, 512})
-        for (int axes : {1, 3}) {
-            libbake::BakeSettings s;
-            s.resolution = res;
-            s.axes_count = axes;
-            s.textures = libbake::TextureEncoding::Bc;
-            measure(mesh, name, sphere, s, {libpreview::March::Hierarchical}, nullptr, "bc", refs, rows);
-        }
+    // The same with ASTC 4x4 (--textures astc: normals and albedo a byte a texel each, what mobile GPUs
+    // sample).
+    for (libbake::TextureEncoding enc : {libbake::TextureEncoding::Bc, libbake::TextureEncoding::Astc})
+        for (int res : {64, 128, 256, 512})
+            for (int axes : {1, 3}) {
+                libbake::BakeSettings s;
+                s.resolution = res;
+                s.axes_count = axes;
+                s.textures = enc;
+                measure(mesh, name, sphere, s, {libpreview::March::Hierarchical}, nullptr,
+                        libbake::textureEncodingNames()[size_t(enc)], refs, rows);
+            }
     // Layers x filter at 256^2 (one and three axes, default encodings, the default march): the layer cap
     // 2, 4 and 8 (the default; a cap above the asset's depth complexity bakes the same atlas, skipped), and
     // every filter.
