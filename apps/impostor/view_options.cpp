@@ -75,7 +75,8 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
     cmd.add_option("--fetch-budget", fetch_budget,
                    "Hierarchical march, a bounded worst case: once a pixel's march has made N texture fetches, "
                    "the walk descends no further and tests each block the occupancy pyramid does not rule out "
-                   "as one segment (the columns under its midpoint), and at 2N the ray misses; 0: no budget "
+                   "as one segment (the columns under its midpoint); from 2N on, the next such block is the hit at "
+                   "its entry (never beyond the surface) and an empty one ends the ray, a miss; 0: no budget "
                    "(0 to 100000)")
         ->capture_default_str();
     cmd.add_option("--proxy", proxy,

@@ -64,8 +64,9 @@ struct RenderOptions {
     float lod_pixels = 0.5f;
     // A bounded worst case (hierarchical march, view rays): once a pixel's march has made this many texture
     // fetches, the walk descends no further and tests each block the pyramid does not rule out as one
-    // segment (the columns under its midpoint: a linear march with the blocks as steps), and at twice the
-    // budget the ray misses. 0: no budget.
+    // segment (the columns under its midpoint: a linear march with the blocks as steps); from twice the
+    // budget on, the next such block is the hit at its entry and an empty one ends the ray (a miss). 0: no
+    // budget.
     int fetch_budget = 0;
     // Far away, the cheaper march (hierarchical march only): instances whose bounding sphere is at most this
     // many pixels across (sphereScreenPixels, chosen per instance on the CPU as an engine's LOD group does)
