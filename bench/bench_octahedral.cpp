@@ -25,7 +25,10 @@
 // rest pose, and the generated shapes); a Markdown table on standard output, progress on standard error.
 // --frame-times: the frame times only (no verification; a minute or two on a GPU, bench/gpu.sh), one table
 // with the mean ratio to the octahedral impostor's, and ours at the default with every layer whole
-// (--layer-storage dense) beside it: what the sparse layers cost or save in frame time, in the same run.
+// (--layer-storage dense) beside it: what the sparse layers cost or save in frame time, in the same run; and
+// ours and octahedral full drawn with every verification target, as the frame times before 2026-12-24 were.
+// Every other frame time is a game's draw (RenderOptions::colour_only: the colour and depth, ours with the
+// port's shader).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -70,7 +73,9 @@ double farDistance(size_t k) {
     return 9.5 + f;
 }
 
-using Draw = std::function<libpreview::PreviewFrame(const libtrace::Camera&)>;
+// A technique's draw of one instance; colour_only: what a game draws (RenderOptions::colour_only), for its
+// frame time.
+using Draw = std::function<libpreview::PreviewFrame(const libtrace::Camera&, bool colour_only)>;
 
 struct Technique {
     std::string name;
@@ -141,10 +146,12 @@ double groundIou(const libtrace::GBuffer& ref, const libtrace::GBuffer& imp, con
     return either ? double(both) / double(either) : 1.0;
 }
 
-double medianMs(const Draw& draw, const libtrace::Camera& cam) {
-    draw(cam);
+// The median of three frames after a warm-up, each drawn as a game draws it: the colour and the depth only
+// (ours with the port's shader), so that no technique pays for the verification targets it writes.
+double medianMs(const Draw& draw, const libtrace::Camera& cam, bool colour_only = true) {
+    draw(cam, colour_only);
     std::vector<double> t;
-    for (int k = 0; k < 3; ++k) t.push_back(draw(cam).seconds);
+    for (int k = 0; k < 3; ++k) t.push_back(draw(cam, colour_only).seconds);
     std::sort(t.begin(), t.end());
     return t[1] * 1e3;
 }
@@ -155,6 +162,9 @@ struct ModelRun {
     std::map<std::string, std::vector<GroupFigures>> figures;  // per technique
     std::map<std::string, Stats> ground;
     double dense_layers_ms = 0.0;  // ours, default, with --layer-storage dense
+    // Ours at the default and octahedral full drawn with every verification target (what the frame times
+    // before 2026-12-24 measured: four RGBA32F targets beside the colour for ours, two for octahedral).
+    double ours_all_targets_ms = 0.0, octa_all_targets_ms = 0.0;
 };
 
 libbake::BakeResult bakeOurs(const libbake::LoadedMesh& mesh, int res, const libbake::Sphere* sphere,
@@ -201,7 +211,7 @@ void writeSheet(const std::string& path, const libbake::FrameSet& frames, const 
             if (c == 0) {
                 cell = libbake::toSrgb8(libtrace::renderReference(scene, cam, {}), glm::vec3(0.0f));
             } else {
-                cell = libbake::dropAlpha(ts[size_t(c - 1)].draw(cam).rgba);
+                cell = libbake::dropAlpha(ts[size_t(c - 1)].draw(cam, false).rgba);
             }
             const std::string label = (c == 0 ? std::string("real mesh") : ts[size_t(c - 1)].name) +
                                       (c == 0 ? std::string(", ") + rows[r].label : std::string());
@@ -227,7 +237,7 @@ void writeGround(const std::string& path, const libbake::FrameSet& frames, const
         rig.distance = 3.0;
         const libtrace::Camera cam = rig.camera(views[r], centre, radius);
         for (int c = 0; c < cols; ++c) {
-            const libtrace::GBuffer f = c == 0 ? libtrace::renderReference(scene, cam, {}) : ts[size_t(c - 1)].draw(cam).frame;
+            const libtrace::GBuffer f = c == 0 ? libtrace::renderReference(scene, cam, {}) : ts[size_t(c - 1)].draw(cam, false).frame;
             std::vector<uint8_t> cell = libbake::toSrgb8(f, glm::vec3(0.0f));
             for (int y = 0; y < n; ++y)
                 for (int x = 0; x < n; ++x) {
@@ -336,7 +346,7 @@ void verifyGroups(ModelRun& run, const libbake::FrameSet& frames, const glm::dve
         subject.name = name;
         subject.center = centre;
         subject.radius = radius;
-        subject.draw = [&t](const libtrace::Camera& cam, int, const libpreview::RenderOptions&) { return t.draw(cam); };
+        subject.draw = [&t](const libtrace::Camera& cam, int, const libpreview::RenderOptions&) { return t.draw(cam, false); };
         libpreview::VerifyOptions vo;
         vo.rig.width = vo.rig.height = kPicture;
         vo.references = &far_refs;
@@ -375,7 +385,7 @@ void verifyGroups(ModelRun& run, const libbake::FrameSet& frames, const glm::dve
         for (const libbake::ViewDirection& v : above) {
             const libtrace::Camera cam = rig.camera(v, centre, radius);
             const libtrace::GBuffer& ref = far_refs.frames.at({0, v.name});
-            g.push_back(groundIou(ref, t.draw(cam).frame, cam, centre.y));
+            g.push_back(groundIou(ref, t.draw(cam, false).frame, cam, centre.y));
         }
         run.ground[t.name] = stats(g, true);
         std::fprintf(stderr, "  %s / %s: %.1f ms, %llu bytes, dense IoU %.4f (worst 5%% %.4f)\n", name.c_str(),
@@ -432,10 +442,18 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     o_eq.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, eq_axes);
     const libpreview::RenderOptions plain;
     auto ours = [](libpreview::ImpostorRenderer& r, libpreview::RenderOptions o) -> Draw {
-        return [&r, o](const libtrace::Camera& cam) { return r.render(cam, {libpreview::Instance{}}, o); };
+        return [&r, o](const libtrace::Camera& cam, bool colour_only) {
+            libpreview::RenderOptions oc = o;
+            oc.colour_only = colour_only;
+            return r.render(cam, {libpreview::Instance{}}, oc);
+        };
     };
     auto octa = [&plain](octahedral::Renderer& r) -> Draw {
-        return [&r, &plain](const libtrace::Camera& cam) { return r.render(cam, {libpreview::Instance{}}, plain); };
+        return [&r, &plain](const libtrace::Camera& cam, bool colour_only) {
+            libpreview::RenderOptions oc = plain;
+            oc.colour_only = colour_only;
+            return r.render(cam, {libpreview::Instance{}}, oc);
+        };
     };
     libtrace::Camera timing = libtrace::Camera::orbit(centre, 30.0, 20.0, 2.6 * radius);
     timing.width = 1024;
@@ -486,6 +504,8 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     if (frame_times_only) {
         libpreview::ImpostorRenderer r_dense(tmp + "-default", libpreview::LayerStorage::Dense);
         run.dense_layers_ms = medianMs(ours(r_dense, o_def), timing);
+        run.ours_all_targets_ms = medianMs(run.techniques[0].draw, timing, false);
+        run.octa_all_targets_ms = medianMs(run.techniques[3].draw, timing, false);
         fs::remove_all(tmp + "-default");
         fs::remove_all(tmp + "-bytes");
         fs::remove_all(tmp + "-gpu");
@@ -563,30 +583,36 @@ void printFrameTimeRow(const ModelRun& run, bool first) {
     if (first) {
         std::printf("\n| model |");
         for (const Technique& t : run.techniques) std::printf(" %s ms |", t.name.c_str());
-        std::printf(" ours, default / octahedral full | ours, default, dense layers ms | sparse / dense layers |\n|---|");
-        for (size_t k = 0; k <= run.techniques.size() + 2; ++k) std::printf("---:|");
+        std::printf(" ours, default / octahedral full | ours, default, dense layers ms | sparse / dense layers | "
+                    "ours, all targets ms | octahedral full, all targets ms | ours / octahedral, all targets |\n|---|");
+        for (size_t k = 0; k <= run.techniques.size() + 5; ++k) std::printf("---:|");
         std::printf("\n");
     }
     std::printf("| %s |", run.name.c_str());
     for (const Technique& t : run.techniques) std::printf(" %.2f |", t.frame_ms);
-    std::printf(" %.1f | %.2f | %.2f |\n", oursOverOctahedral(run), run.dense_layers_ms,
-                run.techniques[0].frame_ms / run.dense_layers_ms);
+    std::printf(" %.1f | %.2f | %.2f | %.2f | %.2f | %.1f |\n", oursOverOctahedral(run), run.dense_layers_ms,
+                run.techniques[0].frame_ms / run.dense_layers_ms, run.ours_all_targets_ms, run.octa_all_targets_ms,
+                run.ours_all_targets_ms / run.octa_all_targets_ms);
     std::fflush(stdout);
 }
 
 void printFrameTimeMeans(const std::vector<ModelRun>& runs) {
     if (runs.empty()) return;
     std::vector<double> mean(runs[0].techniques.size(), 0.0);
-    double ratio = 0.0, dense = 0.0, sparse_over_dense = 0.0;
+    double ratio = 0.0, dense = 0.0, sparse_over_dense = 0.0, ours_all = 0.0, octa_all = 0.0, ratio_all = 0.0;
     for (const ModelRun& run : runs) {
         for (size_t k = 0; k < run.techniques.size(); ++k) mean[k] += run.techniques[k].frame_ms / double(runs.size());
         ratio += oursOverOctahedral(run) / double(runs.size());
         dense += run.dense_layers_ms / double(runs.size());
         sparse_over_dense += run.techniques[0].frame_ms / run.dense_layers_ms / double(runs.size());
+        ours_all += run.ours_all_targets_ms / double(runs.size());
+        octa_all += run.octa_all_targets_ms / double(runs.size());
+        ratio_all += run.ours_all_targets_ms / run.octa_all_targets_ms / double(runs.size());
     }
     std::printf("| **mean over %zu** |", runs.size());
     for (double m : mean) std::printf(" %.2f |", m);
-    std::printf(" %.1f | %.2f | %.2f |\n", ratio, dense, sparse_over_dense);
+    std::printf(" %.1f | %.2f | %.2f | %.2f | %.2f | %.1f |\n", ratio, dense, sparse_over_dense, ours_all, octa_all,
+                ratio_all);
     std::fflush(stdout);
 }
 

@@ -253,12 +253,14 @@ libpreview::PreviewFrame Renderer::render(const libtrace::Camera& cam, const std
         glBindTexture(GL_TEXTURE_2D, tex[k]);
         glUniform1i(loc(names[k]), k);
     }
+    if (o.colour_only) libpreview::beginColourOnly();
     const auto t0 = std::chrono::steady_clock::now();
     libpreview::GpuTimer timer;
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, count);
     const double gpu_seconds = timer.stop();
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.colour_only) libpreview::endColourOnly(g.targets.colors());
     if (GLenum e = glGetError(); e != GL_NO_ERROR)
         libpreview::glFail("octahedral draw failed (error " + std::to_string(e) + ")");
     libpreview::PreviewFrame out = g.targets.read(o.background);

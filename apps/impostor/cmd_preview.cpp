@@ -29,6 +29,7 @@ struct PreviewOptions {
     std::string triangles;  // --triangles MESH: draw the mesh's triangles instead of the impostors
     int ring = 0;           // --ring N: the paper's showcase, N instances in a ring around a planet
     bool planet = false;    // --planet: the planet the ring circles, as triangles
+    bool all_targets = false;  // --all-targets: the verification targets too (--steps and --levels need them)
     int steps_scale = 0;  // --steps-scale: the heat map's top; 0 = the picture's most
     ViewOptions view;
     int instances = 1;
@@ -268,6 +269,8 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     libpreview::assignFrames(st.instances, atlas, o.frame == PreviewOptions::kUnset ? -1 : o.frame, o.hasTime(), o.time,
                              o.seed);
     st.render.count_fetches = !o.steps.empty();
+    // What a game draws, the colour and the depth (the port's shader), unless a picture needs the others.
+    st.render.colour_only = !o.all_targets && o.steps.empty() && o.levels.empty();
     libpreview::PreviewFrame f;
     if (!o.triangles.empty()) {
         // The same scene as triangles: the mesh, placed by the atlas's volume, every instance as it is.
@@ -303,10 +306,11 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
         uint64_t covered = 0;
         for (uint8_t c : f.frame.covered) covered += c;
         const int count = o.ring > 0 ? o.ring : o.instances;
-        std::printf("%s: %d x %d, %d instance%s%s%s, %llu pixels covered, %.1f ms (timer query %.1f ms)", o.output.c_str(),
-                    v.width, v.height, count, count == 1 ? "" : "s", o.ring > 0 ? " in a ring" : "",
+        std::printf("%s: %d x %d, %d instance%s%s%s, %llu pixels covered, %.1f ms (timer query %.1f ms; %s)",
+                    o.output.c_str(), v.width, v.height, count, count == 1 ? "" : "s", o.ring > 0 ? " in a ring" : "",
                     o.triangles.empty() ? "" : " as triangles", (unsigned long long)covered, f.seconds * 1e3,
-                    f.gpu_seconds * 1e3);
+                    f.gpu_seconds * 1e3,
+                    st.render.colour_only ? "colour and depth only, as a game draws" : "every verification target");
         if (o.planet) std::printf(" (the planet's triangles %.1f ms more)", planet_ms);
         std::printf(" (%s)\n", gl.renderer().c_str());
     }
@@ -339,6 +343,11 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("--levels", o->levels,
                     "Also write a picture of the march's level of detail per pixel (--lod-pixels: 0 every voxel, "
                     "L blocks of 2^L voxels tested whole), labelled with the share of pixels at each level");
+    cmd->add_flag("--all-targets", o->all_targets,
+                  "Draw the verification targets too (distance, normal, albedo, flags: the preview's shader with "
+                  "IMPOSTOR_INSTRUMENT 1), as verify, --steps and --levels do; by default the timed draw writes "
+                  "the colour and the depth only, with the shader a port compiles, so its frame time is what a "
+                  "game pays (the picture is the same byte for byte)");
     cmd->add_option("--triangles", o->triangles,
                     "Draw MESH (the atlas's source) as instanced indexed triangles instead of the impostors: the "
                     "same instances, camera and opaque lighting, to compare frame times (vertex colours and "

@@ -290,6 +290,18 @@ TEST_F(Cli, PreviewAndVerifyThroughEglOrOsMesa) {
     }
     EXPECT_FALSE(bytes(dir / "egl.png").empty());
     EXPECT_EQ(bytes(dir / "egl.png"), bytes(dir / "osmesa.png"));
+    // The timed draw is a game's (the port's shader, colour and depth only) unless --all-targets, --steps or
+    // --levels ask for the verification targets; the picture is the same either way, and the line says which.
+    Result all = cli("preview '" + atlas + "' -o '" + (dir / "all.png").string() + "' --size 96x64 --view 30,20 --all-targets");
+    ASSERT_EQ(all.status, 0) << all.output;
+    EXPECT_NE(all.output.find("every verification target"), std::string::npos) << all.output;
+    EXPECT_EQ(bytes(dir / "all.png"), bytes(dir / "osmesa.png"));
+    Result steps = cli("preview '" + atlas + "' -o '" + (dir / "s.png").string() + "' --size 96x64 --view 30,20 --steps '" +
+                       (dir / "steps.png").string() + "'");
+    ASSERT_EQ(steps.status, 0) << steps.output;
+    EXPECT_NE(steps.output.find("every verification target"), std::string::npos) << steps.output;
+    Result game = cli("preview '" + atlas + "' -o '" + (dir / "g.png").string() + "' --size 96x64 --view 30,20");
+    EXPECT_NE(game.output.find("colour and depth only"), std::string::npos) << game.output;
     Result r = cli("verify '" + mesh + "' '" + atlas + "' --views 2 --size 48x48 --gl egl --json '" +
                    (dir / "v.json").string() + "' --quiet");
     ASSERT_NE(r.status, 2) << r.output;

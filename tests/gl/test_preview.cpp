@@ -340,6 +340,85 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
     }
 }
 
+TEST_F(Preview, ThePortsShaderDrawsThePreviewsPicture) {
+    // RenderOptions::colour_only draws with the shader a port compiles (IMPOSTOR_INSTRUMENT 0: one colour
+    // output, no fetch report) into the colour target alone, for the frame time a game pays: the picture and
+    // the depth must be the preview's byte for byte, and so must the coverage. Every mode (shadows too), one
+    // axis and three, one instance near, a crowd with its far variant and occlusion culling, the exact walk
+    // and the linear march; and the triangle renderer's colour-only draw.
+    const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
+    const libtrace::Mesh shapes[] = {analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), analytic::thinParts(texel)};
+    const char* axes[] = {"3", "1"};
+    for (int k = 0; k < 2; ++k) {
+        const auto baked = bakeUnit96(shapes[k], axes[k], "port");
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
+        std::vector<libpreview::Instance> crowd;
+        for (int j = 0; j < 60; ++j) {
+            const glm::dvec3 at(std::fmod(j * 0.618034, 1.0) * 40.0 - 20.0, std::fmod(j * 0.414214, 1.0) * 3.0 - 1.5,
+                                std::fmod(j * 0.732051, 1.0) * 40.0 - 20.0);
+            crowd.push_back(libpreview::Instance{glm::translate(glm::dmat4(1.0), at) *
+                                                 glm::rotate(glm::dmat4(1.0), 0.9 * j, glm::normalize(glm::dvec3(1.0, 0.3 * j, 0.5)))});
+        }
+        const std::vector<libpreview::Instance> one = {libpreview::Instance{}};
+        libpreview::RenderOptions opaque, shadows, mirror, glass, exact, linear;
+        shadows.lighting.shadows = true;
+        mirror.lighting.mode = libtrace::ShadingMode::Reflective;
+        glass.lighting.mode = libtrace::ShadingMode::Translucent;
+        exact.lod_pixels = 0.0f;
+        linear.march = libpreview::March::Linear;
+        int draws = 0;
+        // (Every mode on the torus's three axes; each variant is a compile, most of this test's time.)
+        const std::vector<libpreview::RenderOptions> options =
+            k == 0 ? std::vector<libpreview::RenderOptions>{opaque, shadows, mirror, glass, exact, linear}
+                   : std::vector<libpreview::RenderOptions>{opaque, exact, linear};
+        for (libpreview::RenderOptions ro : options) {
+            ro.filter = libpreview::defaultFilter(ro.lighting.mode, int(renderer.atlas().bakes.size()));
+            const std::vector<libpreview::Instance>* scenes[] = {&one, &crowd};
+            for (const std::vector<libpreview::Instance>* scene : scenes) {
+                if (scene == &crowd && ro.lighting.mode == libtrace::ShadingMode::Translucent) continue;
+                libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 15.0, scene == &one ? 2.5 : 30.0);
+                cam.width = 96;
+                cam.height = 72;
+                cam.far_plane = 200.0;
+                libpreview::RenderOptions port = ro;
+                port.colour_only = true;
+                const libpreview::PreviewFrame a = renderer.render(cam, *scene, ro), b = renderer.render(cam, *scene, port);
+                uint64_t covered = 0;
+                for (uint8_t c : a.frame.covered) covered += c;
+                EXPECT_GT(covered, 100u);
+                EXPECT_EQ(a.rgba, b.rgba) << "shape " << k << " mode " << int(ro.lighting.mode) << " instances " << scene->size();
+                EXPECT_EQ(a.depth, b.depth) << "shape " << k << " mode " << int(ro.lighting.mode);
+                EXPECT_EQ(a.frame.covered, b.frame.covered);
+                // And it drew the colour alone: the distance target holds the clear's zeros.
+                size_t distances_a = 0, distances_b = 0;
+                for (size_t i = 0; i < a.frame.distance.size(); ++i)
+                    distances_a += a.frame.distance[i] > 0.0f, distances_b += b.frame.distance[i] != 0.0f;
+                EXPECT_EQ(distances_a, covered);
+                EXPECT_EQ(distances_b, 0u);
+                ++draws;
+            }
+        }
+        EXPECT_EQ(draws, k == 0 ? 11 : 6);
+        libpreview::RenderOptions port;
+        port.colour_only = true;
+        port.count_fetches = true;
+        libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 15.0, 2.5);
+        cam.width = cam.height = 64;
+        EXPECT_THROW(renderer.render(cam, {libpreview::Instance{}}, port), std::invalid_argument);
+    }
+    // The triangles: the same colour and depth into the colour target alone.
+    libpreview::MeshRenderer triangles(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), glm::dvec3(0.0));
+    libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 15.0, 2.5);
+    cam.width = 160;
+    cam.height = 120;
+    libpreview::RenderOptions port;
+    port.colour_only = true;
+    const libpreview::PreviewFrame a = triangles.render(cam, {libpreview::Instance{}}, {}),
+                                   b = triangles.render(cam, {libpreview::Instance{}}, port);
+    EXPECT_EQ(a.rgba, b.rgba);
+    EXPECT_EQ(a.depth, b.depth);
+}
+
 TEST_F(Preview, OcclusionCullingUsesEachFramesBall) {
     // An animated atlas: each frame has its own occluder ball (here a solid blob squeezed a little more each
     // frame, so a frame reading frame 0's ball would cull what shows), and instances showing different frames

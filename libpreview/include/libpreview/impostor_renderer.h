@@ -57,6 +57,12 @@ struct RenderOptions {
     glm::vec3 background{0.0f};   // linear RGB behind the impostors
     int shadow_steps = 32;        // linear march: steps of the shadow march
     bool count_fetches = false;   // fill PreviewFrame::fetches
+    // Draw what a game draws: the colour and the depth only. The impostors with the shader a port compiles
+    // (IMPOSTOR_INSTRUMENT 0: one colour output, no fetch report), the triangles (MeshRenderer) and the
+    // benchmarks' octahedral baseline into their colour target alone; the other targets are cleared before
+    // the timed draw. The frame time is then what an engine pays; the frame read back has its colour, depth
+    // and coverage, and no distances, normals, albedo, levels or flags (zeros). Not with count_fetches.
+    bool colour_only = false;
     // Level of detail by screen footprint (hierarchical march, view rays): the walk stops descending the
     // occupancy pyramid at blocks at most this many pixels wide and tests those blocks as segments, instead
     // of every voxel (marchLevel). 0: always voxels, the exact march. At verify's sizes a voxel is wider than

@@ -108,6 +108,23 @@ inline void beginFrame(GLuint fbo, int w, int h, int colors) {
     glDepthFunc(GL_LESS);
 }
 
+// RenderOptions::colour_only: beginFrame's clears are finished here, outside the timed draw, and the colour
+// and depth are cleared again (as a game's frame clears them) for a draw into the colour target alone.
+// endColourOnly sets the framebuffer's first `colors` draw buffers back.
+inline void beginColourOnly() {
+    glFinish();
+    const float zero[4] = {0, 0, 0, 0}, one = 1.0f;
+    glClearBufferfv(GL_COLOR, 0, zero);
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    const GLenum draw = GL_COLOR_ATTACHMENT0;
+    glDrawBuffers(1, &draw);
+}
+inline void endColourOnly(int colors) {
+    const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3,
+                           GL_COLOR_ATTACHMENT4};
+    glDrawBuffers(colors, draw);
+}
+
 // The instances nearest first (by the distance from the eye to where each puts `center`), so that nearer
 // ones fill the depth buffer first.
 inline std::vector<const Instance*> frontToBack(const std::vector<Instance>& instances, const glm::dvec3& center,

@@ -121,17 +121,20 @@ struct ImpostorRenderer::Gl {
     std::map<int, GLuint> variants;
     int oct_normals = 0;  // IMPOSTOR_NORMAL_OCT: 1 BC5 octahedral normals (R, G), 2 ASTC ones (R, A); set before any variant
     // far: IMPOSTOR_FAR, the linear march with farSteps() (RenderOptions::lod_linear_pixels' instances).
-    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march, bool far = false) {
+    // colour_only: IMPOSTOR_INSTRUMENT 0, the port's variant (one colour output, no fetch report).
+    GLuint variant(libtrace::ShadingMode shading, bool shadows, bool smooth, int axes, March march, bool far = false,
+                   bool colour_only = false) {
         const int mode = int(shading);
         if (far) march = March::Linear;
         const bool bilinear = !sparse_defines.empty() && sparse_bilinear, whole = sparse_maps && normals_whole;
-        const int key = (((((whole ? 1 : 0) * 2 + (bilinear ? 1 : 0)) * 2 + (far ? 1 : 0)) * 2 + int(march)) * 4 + axes) * 4 * 4 +
-                        mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
+        const int bits = (((colour_only ? 1 : 0) * 2 + (whole ? 1 : 0)) * 2 + (bilinear ? 1 : 0)) * 2 + (far ? 1 : 0);
+        const int key = ((bits * 2 + int(march)) * 4 + axes) * 4 * 4 + mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
         const size_t eol = frag.find('\n');
-        frag.insert(eol + 1, "#define IMPOSTOR_INSTRUMENT 1\n#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
+        frag.insert(eol + 1, std::string("#define IMPOSTOR_INSTRUMENT ") + (colour_only ? "0" : "1") +
+                                 "\n#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
                                  std::to_string(shadows ? 1 : 0) + "\n#define IMPOSTOR_SMOOTH " +
                                  std::to_string(smooth ? 1 : 0) + "\n#define IMPOSTOR_AXES " + std::to_string(axes) +
                                  "\n#define IMPOSTOR_MARCH " + std::to_string(march == March::Hierarchical ? 1 : 0) +
@@ -657,16 +660,19 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     g.sparse_bilinear = o.filter == TextureFilter::Bilinear;
     g.normals_whole = g.sparse_maps && has_normal_ && o.normal_lod > 0.0f;
     if (g.normals_whole) uploadWholeNormals();
-    g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march);
+    if (o.colour_only && o.count_fetches) throw std::invalid_argument("colour_only draws no fetch counts");
+    g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, false, o.colour_only);
     glUseProgram(g.program);
     setUniforms(cam, o, occlude, int(near_count));
     bindTextures(o);
+    if (o.colour_only) beginColourOnly();
     const auto t0 = std::chrono::steady_clock::now();
     GpuTimer timer;
     if (occlude) g.drawOccluders(GLsizei(order.size()));
     if (near_count > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(near_count));
     if (near_count < order.size()) {
-        glUseProgram(g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, true));
+        glUseProgram(g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, true,
+                               o.colour_only));
         glDrawArraysInstancedBaseInstance(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size() - near_count),
                                           GLuint(near_count));
     }
@@ -674,6 +680,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     const double gpu_seconds = timer.stop();
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.colour_only) endColourOnly(5);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("draw failed (error " + std::to_string(e) + ")");
     PreviewFrame out = readBack(cam, o);
     out.seconds = seconds;

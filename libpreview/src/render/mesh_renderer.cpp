@@ -114,12 +114,14 @@ PreviewFrame MeshRenderer::render(const libtrace::Camera& cam, const std::vector
     // Front to back, as the impostors are drawn; positions are relative to the centre.
     const GLsizei count = bindInstancedDraw(g.program, g.vao, g.instances, cam, instances, center_,
                                             glm::translate(glm::dmat4(1.0), center_), o);
+    if (o.colour_only) beginColourOnly();
     const auto t0 = std::chrono::steady_clock::now();
     GpuTimer timer;
     glDrawElementsInstanced(GL_TRIANGLES, GLsizei(triangles_ * 3), GL_UNSIGNED_INT, nullptr, count);
     const double gpu_seconds = timer.stop();
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.colour_only) endColourOnly(g.targets.colors());
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("triangle draw failed (error " + std::to_string(e) + ")");
     PreviewFrame out = g.targets.read(o.background);
     out.seconds = seconds;
