@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
         libpreview::MeshRenderer triangles(model.loaded.mesh, impostors.center());
         libpreview::RenderOptions o;
         o.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, model.axes);
+        o.colour_only = true;  // both drawn as a game draws them: the colour and the depth
+
         double ns_per_triangle = 0.0;  // measured at the largest N drawn so far
         int crossover = -1, before = -1;  // the first N of the list where impostors win, and the one before
         for (int n : counts) {
