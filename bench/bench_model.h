@@ -61,17 +61,18 @@ struct BenchModel {
     std::string name() const { return std::filesystem::path(path).filename().string(); }
 };
 
-// One impostor drawn after a warm-up (shader variant, caches): the median of three draws' time in ms.
+// One impostor drawn after a warm-up (shader variant, caches): the median of three draws' time in ms, each
+// drawn as a game draws it (RenderOptions::colour_only; since 2026-12-24), and the frame drawn once more
+// with `o` as given (every target, unless `o` asks for the colour only).
 inline libpreview::PreviewFrame timedRender(libpreview::ImpostorRenderer& renderer, const libtrace::Camera& cam,
                                          const libpreview::RenderOptions& o, double& ms) {
-    renderer.render(cam, {libpreview::Instance{}}, o);
+    libpreview::RenderOptions game = o;
+    game.colour_only = true;
+    game.count_fetches = false;
+    renderer.render(cam, {libpreview::Instance{}}, game);
     std::vector<double> t;
-    libpreview::PreviewFrame f;
-    for (int k = 0; k < 3; ++k) {
-        f = renderer.render(cam, {libpreview::Instance{}}, o);
-        t.push_back(f.seconds);
-    }
+    for (int k = 0; k < 3; ++k) t.push_back(renderer.render(cam, {libpreview::Instance{}}, game).seconds);
     std::sort(t.begin(), t.end());
     ms = t[1] * 1e3;
-    return f;
+    return renderer.render(cam, {libpreview::Instance{}}, o);
 }
