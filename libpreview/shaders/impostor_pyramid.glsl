@@ -45,12 +45,14 @@ bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) {
 }
 
 // Whether axis k's block (level, c: the block's index in the primary axis's grid) may hold solid where the
-// segment a-b (inside the block) passes: a-b's span along axis k's w meets one of its ranges.
-bool blockMeets(int k, int level, ivec3 c, vec3 a, vec3 b) {
+// segment a-b (inside the block) passes: a-b's span along axis k's w meets one of its ranges. wa and wb hold
+// the segment's ends' w along each axis (component k: axis k's), computed once per block for all axes from
+// the ray's (the permutation's row times o + d t, which is that component of o + d t: the same bits).
+bool blockMeets(int k, int level, ivec3 c, vec3 wa, vec3 wb) {
     ivec3 ck = k == 0 ? c : ivec3(uAxisPerm[k] * vec3(c) + 0.5);  // a permutation of the block's index
     vec4 r = texelFetch(uPyramid, ivec3(ck.xy, vFrame * uAxes + k), level);
     IMPOSTOR_FETCH();
-    float za = k == 0 ? a.z : axisPoint(k, a).z, zb = k == 0 ? b.z : axisPoint(k, b).z;
+    float za = wa[k], zb = wb[k];
     float lo = min(za, zb), hi = max(za, zb);
     return (r.x <= hi && lo <= r.y) || (r.z <= hi && lo <= r.w);
 }
@@ -59,7 +61,7 @@ bool blockMeets(int k, int level, ivec3 c, vec3 a, vec3 b) {
 // frame, stacked along w; libbake::unionGrid). On level uUnionLevel an unmarked block's texel also holds
 // `gap`, its chessboard distance in blocks to the nearest marked block of the frame (1 to 127, /255;
 // libbake::chessboardDistance): every block within gap - 1 of it is empty too. 0 elsewhere.
-bool blockMayHit(int level, ivec3 c, vec3 a, vec3 b, out int gap) {
+bool blockMayHit(int level, ivec3 c, vec3 a, vec3 b, out int gap) {  // a, b: per axis w (blockMeets)
     gap = 0;
     if (uAxes > 1 && level >= uUnionLevel) {
         int k = level - uUnionLevel;
@@ -89,6 +91,9 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
     vec3 nudge = mix(sign(d) * 1e-3, vec3(0.0), vec3(still));  // on a face: the block ahead (in voxels)
     float dmax = max(abs(d.x), max(abs(d.y), abs(d.z)));
     int last = int(uTileSize) - 1;
+    // The ray's w along each axis (blockMeets): axis k's is the component of o + d t its permutation picks.
+    vec3 wo = vec3(o.z, uAxes > 1 ? axisPoint(1, o).z : 0.0, uAxes > 2 ? axisPoint(2, o).z : 0.0);
+    vec3 wd = vec3(d.z, uAxes > 1 ? axisPoint(1, d).z : 0.0, uAxes > 2 ? axisPoint(2, d).z : 0.0);
     ta = t;
     tb = t;
     for (int it = 0; it < 65536 && t < t1; ++it) {
@@ -100,7 +105,7 @@ bool nextCandidate(vec3 o, vec3 d, bool ins, float t1, inout float t, inout int 
         float tExit = min(min(tx.x, tx.y), min(tx.z, t1));
         tExit = max(tExit, t + 1e-4 * s / dmax);  // always forward, even where rounding says otherwise
         int gap;
-        bool may = blockMayHit(level, c, p, o + d * min(tExit, t1), gap);
+        bool may = blockMayHit(level, c, wo + wd * t, wo + wd * min(tExit, t1), gap);
         if (!ins && overBudget()) {
             // The fetch budget is spent: the walk descends no further, and blocks of this level that may hold
             // solid go to the caller, which tests each as one segment; empty ones are passed. From twice the
