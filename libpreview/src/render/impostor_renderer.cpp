@@ -119,6 +119,8 @@ struct ImpostorRenderer::Gl {
     // permutations): llvmpipe runs every branch of a uniform `if` under a mask, so a mode's code costs all
     // the others their time. Compiled on first use.
     std::map<int, GLuint> variants;
+    // The framebuffer's colour targets: colour, surface, albedo, flags, path (framebuffer(), readBack).
+    static constexpr int kColorTargets = 5;
     int oct_normals = 0;  // IMPOSTOR_NORMAL_OCT: 1 BC5 octahedral normals (R, G), 2 ASTC ones (R, A); set before any variant
     // far: IMPOSTOR_FAR, the linear march with farSteps() (RenderOptions::lod_linear_pixels' instances).
     // colour_only: IMPOSTOR_INSTRUMENT 0, the port's variant (one colour output, no fetch report).
@@ -200,9 +202,9 @@ struct ImpostorRenderer::Gl {
         attach(flags, GL_RGBA32F, GL_COLOR_ATTACHMENT3);
         attach(path, GL_RGBA32F, GL_COLOR_ATTACHMENT4);
         attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
-        const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
-                               GL_COLOR_ATTACHMENT3, GL_COLOR_ATTACHMENT4};
-        glDrawBuffers(5, draw);
+        const GLenum draw[kColorTargets] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
+                                            GL_COLOR_ATTACHMENT3, GL_COLOR_ATTACHMENT4};
+        glDrawBuffers(kColorTargets, draw);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             glFail("framebuffer incomplete");
         // The fetch counter: every fragment adds its texture reads (an image, so that rays that miss count).
@@ -613,7 +615,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     Gl& g = *gl_;
     const int w = cam.width, h = cam.height;
     g.framebuffer(w, h);
-    beginFrame(g.fbo, w, h, 5);
+    beginFrame(g.fbo, w, h, Gl::kColorTargets);
 
     // Front to back: nearer impostors fill the depth buffer first. With lod_linear_pixels the small ones
     // (far away) go after the others, each group front to back, and are drawn by the far variant.
@@ -680,7 +682,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     const double gpu_seconds = timer.stop();
     glFinish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (o.colour_only) endColourOnly(5);
+    if (o.colour_only) endColourOnly(Gl::kColorTargets);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("draw failed (error " + std::to_string(e) + ")");
     PreviewFrame out = readBack(cam, o);
     out.seconds = seconds;
