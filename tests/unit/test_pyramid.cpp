@@ -72,14 +72,100 @@ TEST(LayerFilters, OccupancyPyramidBoundsEveryColumnsSolid) {
                     EXPECT_LE(p[2], ch[2]);
                     EXPECT_GE(p[3], ch[3]);
                 }
-    // Smooth: every column takes its neighbours' ranges.
+    // Smooth: these footprints disagree (layers present in some texels and not others), so the filter reads
+    // each column's own texel and the ranges are the nearest texel's.
     const OccupancyPyramid smooth = occupancyPyramid(st, layout, 0, 4, PyramidReach::Smooth);
-    EXPECT_TRUE(meets(at(smooth, 0, 0, 0), 0.2f, 0.2f));
-    EXPECT_TRUE(meets(at(smooth, 0, 2, 0), 0.05f, 0.15f));  // the 4-layer neighbour's first interval
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 3; ++x) EXPECT_EQ(at(smooth, 0, x, y), at(own, 0, x, y)) << x << ", " << y;
     // Bilinear blends with the sentinel where neighbours disagree: the empty column may hold anything above
     // its neighbours' lowest layer.
     const OccupancyPyramid bilinear = occupancyPyramid(st, layout, 0, 4, PyramidReach::Bilinear);
     EXPECT_TRUE(meets(at(bilinear, 0, 0, 0), 0.8f, 0.8f));
+}
+
+// The smooth filter as the shader reads a slice (impostor_sampling.glsl): at texel coordinate p of the tile
+// (clamped to the texel centres), the 2 x 2 footprint from floor(p - 0.5), blended with weights
+// fract(p - 0.5) (rounded to `weight_bits` bits, as a GPU's filter rounds them; 0: exact) where the mask
+// says it agrees on the slice, else the nearest texel's layers.
+std::vector<float> smoothRead(const LayerStack& st, const std::vector<uint16_t>& mask, int tile, double px, double py,
+                              int weight_bits) {
+    px = std::clamp(px, 0.5, tile - 0.5);
+    py = std::clamp(py, 0.5, tile - 0.5);
+    const int ix = int(std::floor(px - 0.5)), iy = int(std::floor(py - 0.5));
+    double fx = px - 0.5 - ix, fy = py - 0.5 - iy;
+    if (weight_bits > 0) {
+        const double q = double(1 << weight_bits);
+        fx = std::round(fx * q) / q;
+        fy = std::round(fy * q) / q;
+    }
+    const int nx = std::min(int(std::floor(px)), tile - 1), ny = std::min(int(std::floor(py)), tile - 1);
+    std::vector<float> out(size_t(st.layers));
+    for (int l = 0; l < st.layers; ++l) {
+        auto d = [&](int x, int y) { return st.depth[st.index(l, std::min(x, st.width - 1), std::min(y, st.height - 1))]; };
+        if (mask[size_t(iy) * size_t(st.width) + size_t(ix)] >> (l / 4) & 1)
+            out[size_t(l)] = float((1 - fx) * (1 - fy) * d(ix, iy) + fx * (1 - fy) * d(ix + 1, iy) +
+                                   (1 - fx) * fy * d(ix, iy + 1) + fx * fy * d(ix + 1, iy + 1));
+        else
+            out[size_t(l)] = d(nx, ny);
+    }
+    return out;
+}
+
+TEST(LayerFilters, SmoothReachBoundsWhatTheSmoothFilterReads) {
+    // A smooth slope: every column two layers, the entry rising 0.04 a texel along x and 0.01 along y, the
+    // exit flat; resolution 64 so that the footprints agree (within 32 texels, no interval under 1.5).
+    const int n = 4;
+    std::vector<std::vector<float>> columns(size_t(n * n));
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) columns[size_t(y * n + x)] = {0.2f + 0.04f * float(x) + 0.01f * float(y), 0.6f};
+    LayerStack st = stackOf(n, n, columns);
+    st.resolution = 64;
+    AtlasLayout layout;
+    layout.tile = n;
+    const OccupancyPyramid smooth = occupancyPyramid(st, layout, 0, 4, PyramidReach::Smooth);
+    auto at0 = [&](int x, int y) { return smooth.data[0][size_t(y) * size_t(smooth.size) + size_t(x)]; };
+    // Column (1, 1): entry 0.25. A read inside its texel blends at most half-way (plus the weights' rounding
+    // allowance) towards its neighbours: down to 0.25 - 0.53125 * (0.04 + 0.01) = 0.2234 or so, never to the
+    // neighbour's 0.2 itself (the reach of the eight neighbours' whole ranges went there).
+    EXPECT_TRUE(meets(at0(1, 1), 0.224f, 0.226f));
+    EXPECT_FALSE(meets(at0(1, 1), 0.20f, 0.222f));
+    // The gap above the exit stays empty.
+    EXPECT_FALSE(meets(at0(1, 1), 0.61f, 0.99f));
+
+    // Conservative: on a stack with agreeing and disagreeing footprints (some columns empty, some with four
+    // layers), every layer the filter reads anywhere inside a column's texel lies in that column's ranges,
+    // with exact weights and with 8-bit ones.
+    std::vector<std::vector<float>> mixed(size_t(n * n));
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const float b = 0.1f + 0.05f * float((x * 7 + y * 3) % 5);
+            if ((x + 2 * y) % 7 == 3) continue;  // empty: its footprints disagree
+            mixed[size_t(y * n + x)] = (x + y) % 3 == 0 ? std::vector<float>{b, b + 0.2f, b + 0.4f, b + 0.6f}
+                                                        : std::vector<float>{b, b + 0.3f};
+        }
+    LayerStack ms = stackOf(n, n, mixed);
+    ms.resolution = 64;
+    const std::vector<uint16_t> mask = smoothFootprints(ms);
+    const OccupancyPyramid reach = occupancyPyramid(ms, layout, 0, 4, PyramidReach::Smooth);
+    int checked = 0, blended = 0;
+    for (int bits : {0, 8})
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x)
+                for (int sy = 0; sy <= 16; ++sy)
+                    for (int sx = 0; sx <= 16; ++sx) {
+                        const double px = x + (sx + 0.001) / 16.002, py = y + (sy + 0.001) / 16.002;
+                        const std::vector<float> d = smoothRead(ms, mask, n, px, py, bits);
+                        const auto r = reach.data[0][size_t(y) * size_t(reach.size) + size_t(x)];
+                        blended += d[0] != ms.depth[ms.index(0, x, y)];
+                        for (float v : d) {
+                            if (!(v < 1.0f)) break;
+                            ++checked;
+                            EXPECT_TRUE(meets(r, v, v)) << "column " << x << ", " << y << " at " << px << ", " << py
+                                                        << ": a layer read at " << v << " outside its ranges";
+                        }
+                    }
+    EXPECT_GT(blended, 100);  // the filter does blend here
+    EXPECT_GT(checked, 1000);
 }
 
 TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {

@@ -43,8 +43,11 @@ std::vector<uint16_t> smoothFootprints(const LayerStack& stack, float spread_tex
 // the renderer samples with:
 enum class PyramidReach {
     Own,       // nearest texel: the column's own layers
-    Smooth,    // the smooth filter: bilinear where the 2 x 2 texels hold the same layers, so a column
-               // also takes its eight neighbours' ranges
+    Smooth,    // the smooth filter: bilinear where the 2 x 2 texels hold the same layers (the mask,
+               // smoothFootprints), so a column also takes, from each footprint holding it that agrees,
+               // what a read inside its texel can blend: half-way to those neighbours and a little more
+               // (the extremes of bilinear values over the texel's quadrant, at its corners); where none
+               // agrees, its own ranges (before 2026-12-24: its eight neighbours' whole ranges always)
     Bilinear,  // the GPU's bilinear everywhere: every neighbour's ranges, and where neighbours disagree
                // on a layer, it blends with the sentinel and may lie anywhere up to w = 1
 };
@@ -56,8 +59,9 @@ struct OccupancyPyramid {
     std::vector<std::vector<std::array<uint16_t, 4>>> data;
     uint64_t bytes() const;  // what the levels hold, as a renderer uploads them
 };
+// `smooth_mask`: smoothFootprints(stack) where the caller has it (computed here otherwise).
 OccupancyPyramid occupancyPyramid(const LayerStack& stack, const AtlasLayout& layout, int first_layer, int layers,
-                                  PyramidReach reach = PyramidReach::Own);
+                                  PyramidReach reach = PyramidReach::Own, const std::vector<uint16_t>* smooth_mask = nullptr);
 
 // Multi-axis atlases: the blocks any axis's pyramid may hold solid in, as 3D grids in the primary axis's
 // voxels (so the march tests a coarse block with one read instead of one per axis). Level `first_level`

@@ -140,6 +140,64 @@ Ranges columnRanges(const LayerStack& st, int first, int layers, int x, int y, i
     return r;
 }
 
+// The two ranges of a column given its layers' depths `d` (the sentinel 1 ends it): as columnRanges, with
+// the second range from the least to the greatest of layers 2 and up, which a column blended in some slices
+// and read nearest in others need not hold in order.
+Ranges rangesOf(const float* d, int layers) {
+    int count = 0;
+    float lo = 2.0f, hi = -1.0f;
+    for (int l = 0; l < layers && d[l] < 1.0f; ++l, ++count)
+        if (l >= 2) lo = std::min(lo, d[l]), hi = std::max(hi, d[l]);
+    Ranges r = kEmptyRanges;
+    if (count == 0) return r;
+    r[0] = roundDown(count >= 2 ? std::min(d[0], d[1]) : d[0]);
+    r[1] = roundUp(count >= 2 ? std::max(d[0], d[1]) : 1.0f);
+    if (count >= 3) {
+        r[2] = roundDown(lo);
+        r[3] = roundUp(count % 2 == 1 ? 1.0f : hi);
+    }
+    return r;
+}
+
+// The smooth filter's reach of column (x, y) of the tile at `o` (atlas texels): its own ranges `own`, and
+// for each footprint holding it that agrees on one of the axis's slices (`slice_bits`), what a read inside
+// the column's quadrant towards that footprint can return. Bilinear values over the quadrant lie, layer by
+// layer, between those at its corners: the texel's centre (its own ranges), the middle of its edge towards
+// each neighbour in the footprint, and the footprint's centre; each corner is taken a little past the
+// quadrant (kQuadrant), for the rounding of a filter's weights. Layers in slices the footprint does not agree
+// on are read from the nearest texel, the column's own. `scratch`: 3 x layers floats.
+constexpr float kQuadrant = 0.5f + 1.0f / 32.0f;
+Ranges smoothReach(const LayerStack& st, const std::vector<uint16_t>& mask, glm::ivec2 o, int tile, int first, int layers,
+                   uint16_t slice_bits, int x, int y, Ranges r, float* scratch) {
+    float *ex = scratch, *ey = scratch + layers, *ec = scratch + 2 * layers;
+    for (int fy = std::max(0, y - 1); fy <= y; ++fy)
+        for (int fx = std::max(0, x - 1); fx <= x; ++fx) {
+            const uint16_t m = mask[size_t(o.y + fy) * size_t(st.width) + size_t(o.x + fx)];
+            if (!(m & slice_bits)) continue;
+            const int nx = std::clamp(fx == x ? x + 1 : x - 1, 0, tile - 1);
+            const int ny = std::clamp(fy == y ? y + 1 : y - 1, 0, tile - 1);
+            for (int l = 0; l < layers; ++l) {
+                const int slice = (first + l) / 4;
+                const float vc = st.depth[st.index(first + l, o.x + x, o.y + y)];
+                if (slice >= 16 || !(m >> slice & 1)) {
+                    ex[l] = ey[l] = ec[l] = vc;
+                    continue;
+                }
+                const float vx = st.depth[st.index(first + l, o.x + nx, o.y + y)];
+                const float vy = st.depth[st.index(first + l, o.x + x, o.y + ny)];
+                const float vxy = st.depth[st.index(first + l, o.x + nx, o.y + ny)];
+                const float q = kQuadrant;
+                ex[l] = vc + q * (vx - vc);
+                ey[l] = vc + q * (vy - vc);
+                ec[l] = (1 - q) * (1 - q) * vc + q * (1 - q) * (vx + vy) + q * q * vxy;
+            }
+            merge(r, rangesOf(ex, layers));
+            merge(r, rangesOf(ey, layers));
+            merge(r, rangesOf(ec, layers));
+        }
+    return r;
+}
+
 }  // namespace
 
 uint64_t OccupancyPyramid::bytes() const {
@@ -149,7 +207,7 @@ uint64_t OccupancyPyramid::bytes() const {
 }
 
 OccupancyPyramid occupancyPyramid(const LayerStack& st, const AtlasLayout& layout, int first, int layers,
-                                  PyramidReach reach) {
+                                  PyramidReach reach, const std::vector<uint16_t>* smooth_mask) {
     OccupancyPyramid p;
     const int tile = layout.tile;
     if (tile < 1 || layers < 1 || layout.frames < 1) return p;
@@ -161,6 +219,13 @@ OccupancyPyramid occupancyPyramid(const LayerStack& st, const AtlasLayout& layou
     p.data.assign(1, std::vector<Ranges>(size_t(p.tiles) * side * side, kEmptyRanges));
     std::vector<Ranges> own(size_t(tile) * size_t(tile));
     std::vector<int> counts(own.size());
+    // The smooth filter's footprints (libbake::smoothFootprints), and the bits of this axis's slices.
+    std::vector<uint16_t> computed;
+    if (reach == PyramidReach::Smooth && !smooth_mask) computed = smoothFootprints(st);
+    const std::vector<uint16_t>& mask = smooth_mask ? *smooth_mask : computed;
+    if (reach == PyramidReach::Smooth && mask.size() != size_t(st.width) * size_t(st.height)) return {};
+    uint16_t slice_bits = 0;
+    for (int sl = first / 4; sl <= (first + layers - 1) / 4 && sl < 16; ++sl) slice_bits |= uint16_t(1u << sl);
     for (int f = 0; f < p.tiles; ++f) {
         const glm::ivec2 o = layout.origin(f);
         for (int y = 0; y < tile; ++y)
@@ -168,8 +233,18 @@ OccupancyPyramid occupancyPyramid(const LayerStack& st, const AtlasLayout& layou
                 const size_t i = size_t(y) * size_t(tile) + size_t(x);
                 own[i] = columnRanges(st, first, layers, o.x + x, o.y + y, counts[i]);
             }
-        // Level 0: each column's ranges, with its neighbours' where a filtered read reaches them (the
-        // eight around it, clamped at the tile's edge as the shader clamps its reads).
+        // Level 0: each column's ranges, with its neighbours' where a filtered read reaches them (clamped at
+        // the tile's edge as the shader clamps its reads): the smooth filter's, smoothReach; the GPU's bilinear
+        // filter, all eight always.
+        if (reach == PyramidReach::Smooth) {
+            tbb::parallel_for(0, tile, [&](int y) {
+                std::vector<float> scratch(size_t(3 * layers));
+                for (int x = 0; x < tile; ++x)
+                    p.data[0][(size_t(f) * side + size_t(y)) * side + size_t(x)] = smoothReach(
+                        st, mask, o, tile, first, layers, slice_bits, x, y, own[size_t(y) * size_t(tile) + size_t(x)], scratch.data());
+            });
+            continue;
+        }
         for (int y = 0; y < tile; ++y)
             for (int x = 0; x < tile; ++x) {
                 const size_t i = size_t(y) * size_t(tile) + size_t(x);

@@ -114,8 +114,11 @@ Ktx2Image unionTexture(const Atlas& a, const std::vector<OccupancyPyramid>& axes
 PyramidTextures pyramidTextures(const Atlas& a, const LayerStack& st, const glm::ivec3& layers, const glm::ivec3& base,
                                 PyramidReach reach, int max_3d_size) {
     const int axis_count = std::max(1, int(a.bakes.size()));
-    std::vector<OccupancyPyramid> axes;
-    for (int k = 0; k < axis_count; ++k) axes.push_back(occupancyPyramid(st, a.layout, base[k], layers[k], reach));
+    const std::vector<uint16_t> mask = reach == PyramidReach::Smooth ? smoothFootprints(st) : std::vector<uint16_t>{};
+    std::vector<OccupancyPyramid> axes(static_cast<size_t>(axis_count));
+    tbb::parallel_for(0, axis_count, [&](int k) {
+        axes[size_t(k)] = occupancyPyramid(st, a.layout, base[k], layers[k], reach, reach == PyramidReach::Smooth ? &mask : nullptr);
+    });
     const OccupancyPyramid& p0 = axes[0];
     PyramidTextures t;
     t.reach = reach;
@@ -306,7 +309,7 @@ nlohmann::json writeShaderData(const fs::path& dir, const ShaderData& d) {
     if (j.contains("union_grid")) j["union_grid"]["first_level"] = d.pyramids.union_first_level;
     j["description"] =
         "what the impostor shader reads beyond the layer maps, as uploaded (KTX2, Zstandard-compressed levels): "
-        "pyramid.reach names the filter it is conservative for (own: nearest texels; smooth: also the 8 neighbours)";
+        "pyramid.reach names the filter it is conservative for (own: nearest texels; smooth: also what the smooth filter blends from the neighbours where the mask lets it)";
     return j;
 }
 
