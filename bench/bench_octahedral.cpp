@@ -38,6 +38,7 @@
 #include <functional>
 #include <iterator>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -532,6 +533,173 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     return run;
 }
 
+// --at-octahedral-time (issue 22: "some setting of ours at or below octahedral's frame time beats it on dense
+// IoU, depth p95 and normal error for every model"): small bakes and cheap marches, each timed as the other
+// frame times are, against octahedral full's time measured in the same run; those at or below it verified
+// on the dense group, most promising first, until one beats octahedral full on all three figures.
+struct TimeMatch {
+    std::string name, octa_settings = "16 x 16 frames, 2048^2", settings;  // settings: the one reported
+    double octa_ms = 0.0, ms = 0.0;
+    GroupFigures octa, ours;
+    int timed = 0, within = 0, verified = 0;  // settings timed, at or below octahedral's time, verified
+    bool beats = false;
+};
+
+// Whether `a` is better than `b` on mean dense IoU (higher), depth p95 and normal median (lower).
+bool beatsOn3(const GroupFigures& a, const GroupFigures& b) {
+    return a.iou.mean > b.iou.mean && a.p95.mean < b.p95.mean && a.normal.mean < b.normal.mean;
+}
+
+TimeMatch atOctahedralTime(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere) {
+    TimeMatch tm;
+    tm.name = name;
+    const auto clock0 = std::chrono::steady_clock::now();
+    const std::string tmp = (fs::temp_directory_path() / ("impostor-octa-time-" + std::to_string(getpid()))).string();
+    libbake::SourceInfo src;
+    src.path = name;
+    src.format = "bench";
+    // The shared sphere: the default bake's, as runModel takes it.
+    libbake::BakeSettings s_def;
+    libbake::writeAtlas(tmp + "-default", bakeOurs(mesh, libbake::BakeSettings{}.resolution, sphere, s_def), s_def, src);
+    glm::dvec3 centre;
+    double radius;
+    {
+        libpreview::ImpostorRenderer r(tmp + "-default");
+        centre = r.center();
+        radius = r.radius();
+    }
+    fs::remove_all(tmp + "-default");
+    const octahedral::Atlas full = octahedral::bake(mesh.mesh, centre, radius, octahedral::Settings{});
+    octahedral::Renderer r_full(full);
+    const libpreview::RenderOptions plain;
+    const Draw octa = [&r_full, &plain](const libtrace::Camera& cam, bool colour_only) {
+        libpreview::RenderOptions oc = plain;
+        oc.colour_only = colour_only;
+        return r_full.render(cam, {libpreview::Instance{}}, oc);
+    };
+    libtrace::Camera timing = libtrace::Camera::orbit(centre, 30.0, 20.0, 2.6 * radius);
+    timing.width = 1024;
+    timing.height = 768;
+    const libbake::FrameSet frames = libbake::staticFrames(mesh);
+    libpreview::ReferenceCache refs;
+    auto dense = [&](const Draw& draw) {
+        libpreview::VerifySubject subject;
+        subject.name = name;
+        subject.center = centre;
+        subject.radius = radius;
+        subject.draw = [&draw](const libtrace::Camera& cam, int, const libpreview::RenderOptions&) { return draw(cam, false); };
+        libpreview::VerifyOptions vo;
+        vo.rig.width = vo.rig.height = kPicture;
+        vo.references = &refs;
+        vo.views = libbake::evenViews(kDense);
+        return summarise("dense", libpreview::verifySubject(subject, frames, vo).views);
+    };
+    tm.octa = dense(octa);
+    // Candidates, most promising first: the exact march before the linear ones, then resolution, then the
+    // default's axes (auto) before one.
+    struct March {
+        const char* label;
+        libpreview::March march;
+        int linear, binary;
+    };
+    const March marches[] = {{"hierarchical", libpreview::March::Hierarchical, 16, 8},
+                             {"linear 10+8", libpreview::March::Linear, 10, 8},
+                             {"linear 6+4", libpreview::March::Linear, 6, 4},
+                             {"linear 4+2", libpreview::March::Linear, 4, 2}};
+    // The atlases: 256^2, 128^2 and 64^2, each with the default's axes (auto) and with one.
+    struct Baked {
+        int res;
+        bool one_axis;
+        std::unique_ptr<libpreview::ImpostorRenderer> renderer;
+    };
+    std::vector<Baked> baked;
+    for (int res : {256, 128, 64})
+        for (bool one : {false, true}) {
+            libbake::BakeSettings s;
+            s.resolution = res;
+            if (sphere) s.sphere = *sphere;
+            if (one) s.axes_count = 1;
+            const std::string dir = tmp + "-" + std::to_string(res) + (one ? "-1" : "-auto");
+            libbake::writeAtlas(dir, libbake::bake(mesh.mesh, s), s, src);
+            baked.push_back({res, one, std::make_unique<libpreview::ImpostorRenderer>(dir)});
+        }
+    struct Candidate {
+        const Baked* atlas;
+        const March* march;
+        double ms;
+    };
+    auto drawOf = [](libpreview::ImpostorRenderer& ren, const March& m) -> Draw {
+        libpreview::RenderOptions o;
+        o.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, int(ren.atlas().bakes.size()));
+        o.march = m.march;
+        o.linear_steps = m.linear;
+        o.binary_steps = m.binary;
+        return [&ren, o](const libtrace::Camera& cam, bool colour_only) {
+            libpreview::RenderOptions oc = o;
+            oc.colour_only = colour_only;
+            return ren.render(cam, {libpreview::Instance{}}, oc);
+        };
+    };
+    std::vector<Candidate> fit;
+    // Octahedral timed before and after ours (its time the median of the three), so that a slow spell of
+    // the machine moves both.
+    std::vector<double> octa_times{medianMs(octa, timing)};
+    for (const March& m : marches)
+        for (const Baked& b : baked) {
+            fit.push_back({&b, &m, medianMs(drawOf(*b.renderer, m), timing)});
+            ++tm.timed;
+            std::fprintf(stderr, "  %s: %d^2, %s, %s: %.1f ms\n", name.c_str(), b.res, b.one_axis ? "1 axis" : "axes auto",
+                         m.label, fit.back().ms);
+        }
+    octa_times.push_back(medianMs(octa, timing));
+    octa_times.push_back(medianMs(octa, timing));
+    std::sort(octa_times.begin(), octa_times.end());
+    tm.octa_ms = octa_times[1];
+    fit.erase(std::remove_if(fit.begin(), fit.end(), [&](const Candidate& c) { return c.ms > tm.octa_ms; }), fit.end());
+    tm.within = int(fit.size());
+    constexpr int kMaxVerified = 5;
+    for (const Candidate& c : fit) {
+        if (tm.verified == kMaxVerified) break;
+        const int axes = int(c.atlas->renderer->atlas().bakes.size());
+        const GroupFigures g = dense(drawOf(*c.atlas->renderer, *c.march));
+        ++tm.verified;
+        const bool beats = beatsOn3(g, tm.octa);
+        if (tm.verified == 1 || beats || (!tm.beats && g.iou.mean > tm.ours.iou.mean)) {
+            tm.ours = g;
+            tm.ms = c.ms;
+            tm.settings = std::to_string(c.atlas->res) + "^2, " + std::to_string(axes) + (axes == 1 ? " axis, " : " axes, ") +
+                          c.march->label;
+        }
+        if (beats) {
+            tm.beats = true;
+            break;
+        }
+    }
+    baked.clear();
+    for (int res : {256, 128, 64})
+        for (const char* a : {"-1", "-auto"}) fs::remove_all(tmp + "-" + std::to_string(res) + a);
+    std::fprintf(stderr, "%s: octahedral %.1f ms; %d of %d settings within it, %d verified: %s (%s) in %.0f s\n", name.c_str(),
+                 tm.octa_ms, tm.within, tm.timed, tm.verified, tm.settings.empty() ? "none" : tm.settings.c_str(),
+                 tm.beats ? "beats it" : "does not beat it",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count());
+    return tm;
+}
+
+void printTimeMatch(const TimeMatch& t, bool first) {
+    if (first)
+        std::printf("\n| model | octahedral full ms | ours: setting | ours ms | settings within / timed | IoU dense ours / octahedral | "
+                    "depth p95 (R) ours / octahedral | normal° ours / octahedral | beats on all three |\n"
+                    "|---|---:|---|---:|---:|---|---|---|---|\n");
+    if (t.settings.empty()) {
+        std::printf("| %s | %.1f | none within its time | | 0 / %d | | | | no |\n", t.name.c_str(), t.octa_ms, t.timed);
+    } else {
+        std::printf("| %s | %.1f | %s | %.1f | %d / %d | %.3f / %.3f | %.4f / %.4f | %.2f / %.2f | %s |\n", t.name.c_str(),
+                    t.octa_ms, t.settings.c_str(), t.ms, t.within, t.timed, t.ours.iou.mean, t.octa.iou.mean, t.ours.p95.mean,
+                    t.octa.p95.mean, t.ours.normal.mean, t.octa.normal.mean, t.beats ? "yes" : "no");
+    }
+    std::fflush(stdout);
+}
+
 void printCsvHeader(std::FILE* f) {
     std::fprintf(f, "model,technique,settings,texture_bytes,frame_ms,group,views,iou_mean,iou_worst5,depth_p95_mean,"
                     "depth_p95_worst5,normal_deg_mean,normal_deg_worst5,albedo_db_mean,albedo_db_worst5,gpu_bytes\n");
@@ -619,10 +787,11 @@ void printFrameTimeMeans(const std::vector<ModelRun>& runs) {
 int main(int argc, char** argv) {
     std::string csv_path, sheet_dir;
     std::vector<std::string> meshes;
-    bool frame_times = false;
+    bool frame_times = false, at_time = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--frame-times") frame_times = true;
+        else if (a == "--at-octahedral-time") at_time = true;
         else if (a == "--csv" && i + 1 < argc) csv_path = argv[++i];
         else if (a == "--sheet" && i + 1 < argc) sheet_dir = argv[++i];
         else meshes.push_back(a);
@@ -634,7 +803,15 @@ int main(int argc, char** argv) {
     std::vector<ModelRun> timed;
     std::FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
     if (csv) printCsvHeader(csv);
+    int matched = 0, beaten = 0;
     auto one = [&](const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere) {
+        if (at_time) {
+            const TimeMatch t = atOctahedralTime(name, mesh, sphere);
+            printTimeMatch(t, matched == 0);
+            ++matched;
+            beaten += t.beats ? 1 : 0;
+            return;
+        }
         ModelRun run = runModel(name, mesh, sphere, sheet_dir, frame_times);
         if (frame_times) {
             printFrameTimeRow(run, timed.empty());
@@ -666,6 +843,7 @@ int main(int argc, char** argv) {
         one("torus (generated)", shape, &unit);
     }
     printFrameTimeMeans(timed);
+    if (at_time) std::printf("\nAt or below octahedral full's frame time, some setting of ours beats it on all three on %d of %d models.\n", beaten, matched);
     if (csv) std::fclose(csv);
     return 0;
 }
