@@ -21,7 +21,8 @@
 // axes).
 // --sheet DIR writes per model a contact sheet (octahedral_MODEL.png) and the ground plane's picture
 // (ground_MODEL.png).
-// Usage: bench_octahedral [--csv FILE] [--sheet DIR] [--frame-times] [mesh ...] (default: every shared model,
+// --at-octahedral-time: per model, octahedral full against our 24 cheapest settings (atOctahedralTime), one table.
+// Usage: bench_octahedral [--csv FILE] [--sheet DIR] [--frame-times | --at-octahedral-time] [mesh ...] (default: every shared model,
 // rest pose, and the generated shapes); a Markdown table on standard output, progress on standard error.
 // --frame-times: the frame times only (no verification; a minute or two on a GPU, bench/gpu.sh), one table
 // with the mean ratio to the octahedral impostor's, and ours at the default with every layer whole
