@@ -38,8 +38,9 @@ bool meets(const std::array<uint16_t, 4>& r, float lo, float hi) {
 
 TEST(LayerFilters, OccupancyPyramidBoundsEveryColumnsSolid) {
     // 3 x 2 columns: empty; one layer (solid to the top); two; three; four with a gap; a layer just below
-    // the sentinel. Level 0 of a 3-wide tile is 4 wide (the next power of two), the rest empty.
-    const LayerStack st = stackOf(3, 2, {{}, {0.25f}, {0.1f, 0.3f}, {0.2f, 0.4f, 0.6f}, {0.1f, 0.2f, 0.7f, 0.9f},
+    // the sentinel; a third row empty (the stack covers the 3 x 3 tile, as an atlas's does). Level 0 of a
+    // 3-wide tile is 4 wide (the next power of two), the rest empty.
+    const LayerStack st = stackOf(3, 3, {{}, {0.25f}, {0.1f, 0.3f}, {0.2f, 0.4f, 0.6f}, {0.1f, 0.2f, 0.7f, 0.9f},
                                          {0.5f, 65534.0f / 65535.0f}});
     AtlasLayout layout;
     layout.tile = 3;

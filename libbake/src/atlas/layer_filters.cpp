@@ -172,6 +172,7 @@ Ranges smoothReach(const LayerStack& st, const std::vector<uint16_t>& mask, glm:
     float *ex = scratch, *ey = scratch + layers, *ec = scratch + 2 * layers;
     for (int fy = std::max(0, y - 1); fy <= y; ++fy)
         for (int fx = std::max(0, x - 1); fx <= x; ++fx) {
+            if (o.x + fx >= st.width || o.y + fy >= st.height) continue;  // a stack that does not cover the tile
             const uint16_t m = mask[size_t(o.y + fy) * size_t(st.width) + size_t(o.x + fx)];
             if (!(m & slice_bits)) continue;
             const int nx = std::clamp(fx == x ? x + 1 : x - 1, 0, tile - 1);
