@@ -395,6 +395,47 @@ void verifyGroups(ModelRun& run, const libbake::FrameSet& frames, const glm::dve
     }
 }
 
+// Ours drawn with `o` and octahedral drawn with the default options: one instance, as Draw (colour_only per call).
+Draw oursDraw(libpreview::ImpostorRenderer& r, libpreview::RenderOptions o) {
+    return [&r, o](const libtrace::Camera& cam, bool colour_only) {
+        libpreview::RenderOptions oc = o;
+        oc.colour_only = colour_only;
+        return r.render(cam, {libpreview::Instance{}}, oc);
+    };
+}
+Draw octaDraw(octahedral::Renderer& r) {
+    return [&r](const libtrace::Camera& cam, bool colour_only) {
+        libpreview::RenderOptions oc;
+        oc.colour_only = colour_only;
+        return r.render(cam, {libpreview::Instance{}}, oc);
+    };
+}
+
+// The frame-time camera: one instance filling 1024 x 768 at 2.6 R, view 30, 20.
+libtrace::Camera timingCamera(const glm::dvec3& centre, double radius) {
+    libtrace::Camera timing = libtrace::Camera::orbit(centre, 30.0, 20.0, 2.6 * radius);
+    timing.width = 1024;
+    timing.height = 768;
+    return timing;
+}
+
+// The marches "ours = time" and --at-octahedral-time choose from, the exact one first.
+struct MarchChoice {
+    const char* label;
+    libpreview::March march;
+    int linear, binary;
+};
+constexpr MarchChoice kMarches[] = {{"hierarchical", libpreview::March::Hierarchical, 16, 8},
+                                    {"linear 10+8", libpreview::March::Linear, 10, 8},
+                                    {"linear 6+4", libpreview::March::Linear, 6, 4},
+                                    {"linear 4+2", libpreview::March::Linear, 4, 2}};
+libpreview::RenderOptions withMarch(libpreview::RenderOptions o, const MarchChoice& m) {
+    o.march = m.march;
+    o.linear_steps = m.linear;
+    o.binary_steps = m.binary;
+    return o;
+}
+
 ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
                   const std::string& sheet_dir, bool frame_times_only) {
     ModelRun run;
@@ -442,43 +483,16 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     libpreview::RenderOptions o_def, o_eq;
     o_def.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, def_axes);
     o_eq.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, eq_axes);
-    const libpreview::RenderOptions plain;
-    auto ours = [](libpreview::ImpostorRenderer& r, libpreview::RenderOptions o) -> Draw {
-        return [&r, o](const libtrace::Camera& cam, bool colour_only) {
-            libpreview::RenderOptions oc = o;
-            oc.colour_only = colour_only;
-            return r.render(cam, {libpreview::Instance{}}, oc);
-        };
-    };
-    auto octa = [&plain](octahedral::Renderer& r) -> Draw {
-        return [&r, &plain](const libtrace::Camera& cam, bool colour_only) {
-            libpreview::RenderOptions oc = plain;
-            oc.colour_only = colour_only;
-            return r.render(cam, {libpreview::Instance{}}, oc);
-        };
-    };
-    libtrace::Camera timing = libtrace::Camera::orbit(centre, 30.0, 20.0, 2.6 * radius);
-    timing.width = 1024;
-    timing.height = 768;
+    const auto ours = oursDraw;
+    const auto octa = octaDraw;
+    const libtrace::Camera timing = timingCamera(centre, radius);
     const double octa_ms = medianMs(octa(r_full), timing);
     // Ours at equal time: the march whose frame time is nearest the octahedral one's.
-    struct March {
-        const char* label;
-        libpreview::March march;
-        int linear, binary;
-    };
-    const March marches[] = {{"hierarchical", libpreview::March::Hierarchical, 16, 8},
-                             {"linear 10+8", libpreview::March::Linear, 10, 8},
-                             {"linear 6+4", libpreview::March::Linear, 6, 4},
-                             {"linear 4+2", libpreview::March::Linear, 4, 2}};
     libpreview::RenderOptions o_time = o_eq;
     std::string time_label;
     double best = 1e300;
-    for (const March& m : marches) {
-        libpreview::RenderOptions o = o_eq;
-        o.march = m.march;
-        o.linear_steps = m.linear;
-        o.binary_steps = m.binary;
+    for (const MarchChoice& m : kMarches) {
+        const libpreview::RenderOptions o = withMarch(o_eq, m);
         const double ms = medianMs(ours(r_eq, o), timing);
         if (std::abs(ms - octa_ms) < best) best = std::abs(ms - octa_ms), o_time = o, time_label = m.label;
     }
@@ -572,15 +586,8 @@ TimeMatch atOctahedralTime(const std::string& name, const libbake::LoadedMesh& m
     fs::remove_all(tmp + "-default");
     const octahedral::Atlas full = octahedral::bake(mesh.mesh, centre, radius, octahedral::Settings{});
     octahedral::Renderer r_full(full);
-    const libpreview::RenderOptions plain;
-    const Draw octa = [&r_full, &plain](const libtrace::Camera& cam, bool colour_only) {
-        libpreview::RenderOptions oc = plain;
-        oc.colour_only = colour_only;
-        return r_full.render(cam, {libpreview::Instance{}}, oc);
-    };
-    libtrace::Camera timing = libtrace::Camera::orbit(centre, 30.0, 20.0, 2.6 * radius);
-    timing.width = 1024;
-    timing.height = 768;
+    const Draw octa = octaDraw(r_full);
+    const libtrace::Camera timing = timingCamera(centre, radius);
     const libbake::FrameSet frames = libbake::staticFrames(mesh);
     libpreview::ReferenceCache refs;
     auto dense = [&](const Draw& draw) {
@@ -596,17 +603,8 @@ TimeMatch atOctahedralTime(const std::string& name, const libbake::LoadedMesh& m
         return summarise("dense", libpreview::verifySubject(subject, frames, vo).views);
     };
     tm.octa = dense(octa);
-    // Candidates, most promising first: the exact march before the linear ones, then resolution, then the
-    // default's axes (auto) before one.
-    struct March {
-        const char* label;
-        libpreview::March march;
-        int linear, binary;
-    };
-    const March marches[] = {{"hierarchical", libpreview::March::Hierarchical, 16, 8},
-                             {"linear 10+8", libpreview::March::Linear, 10, 8},
-                             {"linear 6+4", libpreview::March::Linear, 6, 4},
-                             {"linear 4+2", libpreview::March::Linear, 4, 2}};
+    // Candidates, most promising first: the exact march before the linear ones (kMarches' order), then
+    // resolution, then the default's axes (auto) before one.
     // The atlases: 256^2, 128^2 and 64^2, each with the default's axes (auto) and with one.
     struct Baked {
         int res;
@@ -626,26 +624,19 @@ TimeMatch atOctahedralTime(const std::string& name, const libbake::LoadedMesh& m
         }
     struct Candidate {
         const Baked* atlas;
-        const March* march;
+        const MarchChoice* march;
         double ms;
     };
-    auto drawOf = [](libpreview::ImpostorRenderer& ren, const March& m) -> Draw {
+    auto drawOf = [](libpreview::ImpostorRenderer& ren, const MarchChoice& m) {
         libpreview::RenderOptions o;
         o.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, int(ren.atlas().bakes.size()));
-        o.march = m.march;
-        o.linear_steps = m.linear;
-        o.binary_steps = m.binary;
-        return [&ren, o](const libtrace::Camera& cam, bool colour_only) {
-            libpreview::RenderOptions oc = o;
-            oc.colour_only = colour_only;
-            return ren.render(cam, {libpreview::Instance{}}, oc);
-        };
+        return oursDraw(ren, withMarch(o, m));
     };
     std::vector<Candidate> fit;
     // Octahedral timed before and after ours (its time the median of the three), so that a slow spell of
     // the machine moves both.
     std::vector<double> octa_times{medianMs(octa, timing)};
-    for (const March& m : marches)
+    for (const MarchChoice& m : kMarches)
         for (const Baked& b : baked) {
             fit.push_back({&b, &m, medianMs(drawOf(*b.renderer, m), timing)});
             ++tm.timed;
