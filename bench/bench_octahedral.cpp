@@ -436,6 +436,11 @@ libpreview::RenderOptions withMarch(libpreview::RenderOptions o, const MarchChoi
     return o;
 }
 
+// A setting as the tables name it: "RES^2, N axes, MARCH".
+std::string settingsLabel(int resolution, int axes, const std::string& march) {
+    return std::to_string(resolution) + "^2, " + std::to_string(axes) + (axes == 1 ? " axis, " : " axes, ") + march;
+}
+
 ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
                   const std::string& sheet_dir, bool frame_times_only) {
     ModelRun run;
@@ -497,7 +502,7 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         if (std::abs(ms - octa_ms) < best) best = std::abs(ms - octa_ms), o_time = o, time_label = m.label;
     }
     auto res_label = [](const libbake::BakeSettings& s, int axes, const std::string& march) {
-        return std::to_string(s.resolution) + "^2, " + std::to_string(axes) + (axes == 1 ? " axis, " : " axes, ") + march;
+        return settingsLabel(s.resolution, axes, march);
     };
     run.techniques = {
         {"ours, default", def_bytes, res_label(s_def, def_axes, "hierarchical"), ours(r_def, o_def)},
@@ -565,6 +570,64 @@ bool beatsOn3(const GroupFigures& a, const GroupFigures& b) {
     return a.iou.mean > b.iou.mean && a.p95.mean < b.p95.mean && a.normal.mean < b.normal.mean;
 }
 
+// --at-octahedral-time's atlases: 256^2, 128^2 and 64^2, each with the default's axes (auto) and with one,
+// written under `tmp` (removed by the caller) and loaded.
+struct SmallBake {
+    int res;
+    bool one_axis;
+    std::string dir;
+    std::unique_ptr<libpreview::ImpostorRenderer> renderer;
+};
+std::vector<SmallBake> bakeSmall(const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere, const std::string& tmp,
+                                 const libbake::SourceInfo& src) {
+    std::vector<SmallBake> baked;
+    for (int res : {256, 128, 64})
+        for (bool one : {false, true}) {
+            libbake::BakeSettings s;
+            s.resolution = res;
+            if (sphere) s.sphere = *sphere;
+            if (one) s.axes_count = 1;
+            const std::string dir = tmp + "-" + std::to_string(res) + (one ? "-1" : "-auto");
+            libbake::writeAtlas(dir, libbake::bake(mesh.mesh, s), s, src);
+            baked.push_back({res, one, dir, std::make_unique<libpreview::ImpostorRenderer>(dir)});
+        }
+    return baked;
+}
+
+// Ours drawn from a small bake with march `m` and the default filter for its axes.
+Draw smallDraw(const SmallBake& b, const MarchChoice& m) {
+    libpreview::RenderOptions o;
+    o.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, int(b.renderer->atlas().bakes.size()));
+    return oursDraw(*b.renderer, withMarch(o, m));
+}
+
+struct Candidate {
+    const SmallBake* atlas;
+    const MarchChoice* march;
+    double ms;
+};
+
+// Every small bake with every march timed (kMarches' order, then the bakes': most promising first), and
+// octahedral's time, the median of its three medians taken before and after them, so that a slow spell of
+// the machine moves both. Into tm.octa_ms and tm.timed.
+std::vector<Candidate> timeCandidates(const std::vector<SmallBake>& baked, const Draw& octa, const libtrace::Camera& timing,
+                                      TimeMatch& tm) {
+    std::vector<Candidate> all;
+    std::vector<double> octa_times{medianMs(octa, timing)};
+    for (const MarchChoice& m : kMarches)
+        for (const SmallBake& b : baked) {
+            all.push_back({&b, &m, medianMs(smallDraw(b, m), timing)});
+            ++tm.timed;
+            std::fprintf(stderr, "  %s: %d^2, %s, %s: %.1f ms\n", tm.name.c_str(), b.res,
+                         b.one_axis ? "1 axis" : "axes auto", m.label, all.back().ms);
+        }
+    octa_times.push_back(medianMs(octa, timing));
+    octa_times.push_back(medianMs(octa, timing));
+    std::sort(octa_times.begin(), octa_times.end());
+    tm.octa_ms = octa_times[1];
+    return all;
+}
+
 TimeMatch atOctahedralTime(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere) {
     TimeMatch tm;
     tm.name = name;
@@ -587,7 +650,6 @@ TimeMatch atOctahedralTime(const std::string& name, const libbake::LoadedMesh& m
     const octahedral::Atlas full = octahedral::bake(mesh.mesh, centre, radius, octahedral::Settings{});
     octahedral::Renderer r_full(full);
     const Draw octa = octaDraw(r_full);
-    const libtrace::Camera timing = timingCamera(centre, radius);
     const libbake::FrameSet frames = libbake::staticFrames(mesh);
     libpreview::ReferenceCache refs;
     auto dense = [&](const Draw& draw) {
@@ -603,73 +665,31 @@ TimeMatch atOctahedralTime(const std::string& name, const libbake::LoadedMesh& m
         return summarise("dense", libpreview::verifySubject(subject, frames, vo).views);
     };
     tm.octa = dense(octa);
-    // Candidates, most promising first: the exact march before the linear ones (kMarches' order), then
-    // resolution, then the default's axes (auto) before one.
-    // The atlases: 256^2, 128^2 and 64^2, each with the default's axes (auto) and with one.
-    struct Baked {
-        int res;
-        bool one_axis;
-        std::unique_ptr<libpreview::ImpostorRenderer> renderer;
-    };
-    std::vector<Baked> baked;
-    for (int res : {256, 128, 64})
-        for (bool one : {false, true}) {
-            libbake::BakeSettings s;
-            s.resolution = res;
-            if (sphere) s.sphere = *sphere;
-            if (one) s.axes_count = 1;
-            const std::string dir = tmp + "-" + std::to_string(res) + (one ? "-1" : "-auto");
-            libbake::writeAtlas(dir, libbake::bake(mesh.mesh, s), s, src);
-            baked.push_back({res, one, std::make_unique<libpreview::ImpostorRenderer>(dir)});
-        }
-    struct Candidate {
-        const Baked* atlas;
-        const MarchChoice* march;
-        double ms;
-    };
-    auto drawOf = [](libpreview::ImpostorRenderer& ren, const MarchChoice& m) {
-        libpreview::RenderOptions o;
-        o.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, int(ren.atlas().bakes.size()));
-        return oursDraw(ren, withMarch(o, m));
-    };
-    std::vector<Candidate> fit;
-    // Octahedral timed before and after ours (its time the median of the three), so that a slow spell of
-    // the machine moves both.
-    std::vector<double> octa_times{medianMs(octa, timing)};
-    for (const MarchChoice& m : kMarches)
-        for (const Baked& b : baked) {
-            fit.push_back({&b, &m, medianMs(drawOf(*b.renderer, m), timing)});
-            ++tm.timed;
-            std::fprintf(stderr, "  %s: %d^2, %s, %s: %.1f ms\n", name.c_str(), b.res, b.one_axis ? "1 axis" : "axes auto",
-                         m.label, fit.back().ms);
-        }
-    octa_times.push_back(medianMs(octa, timing));
-    octa_times.push_back(medianMs(octa, timing));
-    std::sort(octa_times.begin(), octa_times.end());
-    tm.octa_ms = octa_times[1];
+    std::vector<SmallBake> baked = bakeSmall(mesh, sphere, tmp, src);
+    std::vector<Candidate> fit = timeCandidates(baked, octa, timingCamera(centre, radius), tm);
     fit.erase(std::remove_if(fit.begin(), fit.end(), [&](const Candidate& c) { return c.ms > tm.octa_ms; }), fit.end());
     tm.within = int(fit.size());
+    // Verified in order until one beats octahedral full; reported: that one, else the best IoU verified.
     constexpr int kMaxVerified = 5;
     for (const Candidate& c : fit) {
         if (tm.verified == kMaxVerified) break;
-        const int axes = int(c.atlas->renderer->atlas().bakes.size());
-        const GroupFigures g = dense(drawOf(*c.atlas->renderer, *c.march));
+        const GroupFigures g = dense(smallDraw(*c.atlas, *c.march));
         ++tm.verified;
         const bool beats = beatsOn3(g, tm.octa);
-        if (tm.verified == 1 || beats || (!tm.beats && g.iou.mean > tm.ours.iou.mean)) {
+        if (tm.verified == 1 || beats || g.iou.mean > tm.ours.iou.mean) {
             tm.ours = g;
             tm.ms = c.ms;
-            tm.settings = std::to_string(c.atlas->res) + "^2, " + std::to_string(axes) + (axes == 1 ? " axis, " : " axes, ") +
-                          c.march->label;
+            tm.settings = settingsLabel(c.atlas->res, int(c.atlas->renderer->atlas().bakes.size()), c.march->label);
         }
         if (beats) {
             tm.beats = true;
             break;
         }
     }
-    baked.clear();
-    for (int res : {256, 128, 64})
-        for (const char* a : {"-1", "-auto"}) fs::remove_all(tmp + "-" + std::to_string(res) + a);
+    for (SmallBake& b : baked) {
+        b.renderer.reset();
+        fs::remove_all(b.dir);
+    }
     std::fprintf(stderr, "%s: octahedral %.1f ms; %d of %d settings within it, %d verified: %s (%s) in %.0f s\n", name.c_str(),
                  tm.octa_ms, tm.within, tm.timed, tm.verified, tm.settings.empty() ? "none" : tm.settings.c_str(),
                  tm.beats ? "beats it" : "does not beat it",
