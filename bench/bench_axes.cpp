@@ -1,6 +1,6 @@
 // Multi-axis atlases against one axis at equal texture memory: every model baked along 3 axes at r^2 and
 // along 1 axis at the resolution whose texture bytes (manifest `bytes.texture`) match, both verified
-// from the 28 default views at the default steps in one run: worst-view IoU, depth p95, normal median,
+// from the 28 default views with the default march and filter in one run: worst-view IoU, depth p95, normal median,
 // albedo PSNR, and the llvmpipe frame time of one 1024 x 768 view at equal steps.
 // Usage: bench_axes [r (256)] [models...] (default: generated shapes and every shared model).
 #include <algorithm>
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> models;
     for (int k = 2; k < argc; ++k) models.push_back(argv[k]);
     std::printf("bench_axes: 3 axes at %d^2 against 1 axis at equal texture bytes; worst of the 28 default views "
-                "at 160^2, 16 + 8 steps, the default filter; frame time of one 1024x768 view (default filter, and "
+                "at 160^2, the default march and filter; frame time of one 1024x768 view (default filter, and "
                 "nearest)\n\n", res);
     std::printf("| model | axes | resolution | texture MiB | IoU min | depth p95 max (R) | normal median max (deg) "
                 "| albedo PSNR min (dB) | frame ms | frame ms, nearest |\n|---|---|---|---|---|---|---|---|---|---|\n");

@@ -441,6 +441,47 @@ std::string settingsLabel(int resolution, int axes, const std::string& march) {
     return std::to_string(resolution) + "^2, " + std::to_string(axes) + (axes == 1 ? " axis, " : " axes, ") + march;
 }
 
+// The march of kMarches whose frame time on `r` is nearest `target_ms` ("ours = time"): its options; `label`
+// names it.
+libpreview::RenderOptions nearestMarch(libpreview::ImpostorRenderer& r, const libpreview::RenderOptions& o,
+                                       double target_ms, const libtrace::Camera& timing, std::string& label) {
+    libpreview::RenderOptions nearest = o;
+    double best = 1e300;
+    for (const MarchChoice& m : kMarches) {
+        const libpreview::RenderOptions om = withMarch(o, m);
+        const double ms = medianMs(oursDraw(r, om), timing);
+        if (std::abs(ms - target_ms) < best) best = std::abs(ms - target_ms), nearest = om, label = m.label;
+    }
+    return nearest;
+}
+
+// Ours block-compressed (`encoding`) at the largest resolution within `gpu_bytes`, written to `dir`, with its
+// default filter.
+struct BlockBake {
+    libbake::BakeSettings settings;
+    std::unique_ptr<libpreview::ImpostorRenderer> renderer;
+    libpreview::RenderOptions options;
+    int axes = 0;
+};
+BlockBake blockBakeWithin(const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere, const libbake::SourceInfo& src,
+                          const std::string& dir, uint64_t gpu_bytes, libbake::TextureEncoding encoding) {
+    BlockBake b;
+    b.settings.resolution = blockResolutionWithin(mesh, sphere, src, dir, gpu_bytes, encoding);
+    b.renderer = std::make_unique<libpreview::ImpostorRenderer>(dir);
+    b.axes = int(b.renderer->atlas().bakes.size());
+    b.options.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, b.axes);
+    return b;
+}
+
+// Folders removed when the scope ends, however it ends.
+struct TempDirs {
+    std::vector<std::string> dirs;
+    ~TempDirs() {
+        std::error_code ec;
+        for (const std::string& d : dirs) fs::remove_all(d, ec);
+    }
+};
+
 ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere,
                   const std::string& sheet_dir, bool frame_times_only) {
     ModelRun run;
@@ -448,6 +489,7 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     const auto clock0 = std::chrono::steady_clock::now();
     // Ours at the default bake; the sphere every technique shares is its bounding sphere.
     const std::string tmp = (fs::temp_directory_path() / ("impostor-octa-" + std::to_string(getpid()))).string();
+    const TempDirs temps{{tmp + "-default", tmp + "-bytes", tmp + "-gpu", tmp + "-astc"}};
     libbake::SourceInfo src;
     src.path = name;
     src.format = "bench";
@@ -470,19 +512,10 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     libpreview::ImpostorRenderer r_eq(tmp + "-bytes");
     // Block-compressed, at equal GPU memory (issue 23): the octahedral atlas in BC3, and ours with --textures bc.
     const octahedral::Atlas full_bc = octahedral::blockCompressed(full);
-    libbake::BakeSettings s_bc, s_astc;
-    s_bc.resolution = blockResolutionWithin(mesh, sphere, src, tmp + "-gpu", full_bc.gpuBytes(), libbake::TextureEncoding::Bc);
-    libpreview::ImpostorRenderer r_bc(tmp + "-gpu");
-    const int bc_axes = int(r_bc.atlas().bakes.size());
-    libpreview::RenderOptions o_bc;
-    o_bc.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, bc_axes);
+    const BlockBake bc = blockBakeWithin(mesh, sphere, src, tmp + "-gpu", full_bc.gpuBytes(), libbake::TextureEncoding::Bc);
     // The same with --textures astc (what a mobile GPU samples: albedo a byte a texel, where BC1 takes half).
-    s_astc.resolution =
-        blockResolutionWithin(mesh, sphere, src, tmp + "-astc", full_bc.gpuBytes(), libbake::TextureEncoding::Astc);
-    libpreview::ImpostorRenderer r_astc(tmp + "-astc");
-    const int astc_axes = int(r_astc.atlas().bakes.size());
-    libpreview::RenderOptions o_astc;
-    o_astc.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, astc_axes);
+    const BlockBake astc =
+        blockBakeWithin(mesh, sphere, src, tmp + "-astc", full_bc.gpuBytes(), libbake::TextureEncoding::Astc);
     const int def_axes = int(r_def.atlas().bakes.size()), eq_axes = int(r_eq.atlas().bakes.size());
     octahedral::Renderer r_full(full), r_hemi(hemi), r_full_bc(full_bc);
     libpreview::RenderOptions o_def, o_eq;
@@ -492,15 +525,8 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
     const auto octa = octaDraw;
     const libtrace::Camera timing = timingCamera(centre, radius);
     const double octa_ms = medianMs(octa(r_full), timing);
-    // Ours at equal time: the march whose frame time is nearest the octahedral one's.
-    libpreview::RenderOptions o_time = o_eq;
     std::string time_label;
-    double best = 1e300;
-    for (const MarchChoice& m : kMarches) {
-        const libpreview::RenderOptions o = withMarch(o_eq, m);
-        const double ms = medianMs(ours(r_eq, o), timing);
-        if (std::abs(ms - octa_ms) < best) best = std::abs(ms - octa_ms), o_time = o, time_label = m.label;
-    }
+    const libpreview::RenderOptions o_time = nearestMarch(r_eq, o_eq, octa_ms, timing, time_label);
     auto res_label = [](const libbake::BakeSettings& s, int axes, const std::string& march) {
         return settingsLabel(s.resolution, axes, march);
     };
@@ -510,15 +536,15 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         {"ours = time", eq_bytes, res_label(s_eq, eq_axes, time_label), ours(r_eq, o_time)},
         {"octahedral full", octa_bytes, "16 x 16 frames, 2048^2", octa(r_full)},
         {"octahedral hemi", hemi.bytes(), "16 x 16 frames, 2048^2", octa(r_hemi)},
-        {"ours bc = GPU bytes", manifestBytes(r_bc, "texture"), res_label(s_bc, bc_axes, "hierarchical, --textures bc"),
-         ours(r_bc, o_bc)},
+        {"ours bc = GPU bytes", manifestBytes(*bc.renderer, "texture"),
+         res_label(bc.settings, bc.axes, "hierarchical, --textures bc"), ours(*bc.renderer, bc.options)},
         {"octahedral full BC3", full_bc.gpuBytes(), "16 x 16 frames, 2048^2, BC3", octa(r_full_bc)},
-        {"ours astc = GPU bytes", manifestBytes(r_astc, "texture"),
-         res_label(s_astc, astc_axes, "hierarchical, --textures astc"), ours(r_astc, o_astc)}};
+        {"ours astc = GPU bytes", manifestBytes(*astc.renderer, "texture"),
+         res_label(astc.settings, astc.axes, "hierarchical, --textures astc"), ours(*astc.renderer, astc.options)}};
     // GPU memory as uploaded, in the techniques' order above.
     const uint64_t gpu[] = {manifestBytes(r_def, "gpu"), manifestBytes(r_eq, "gpu"), manifestBytes(r_eq, "gpu"),
-                            full.gpuBytes(), hemi.gpuBytes(), manifestBytes(r_bc, "gpu"), full_bc.gpuBytes(),
-                            manifestBytes(r_astc, "gpu")};
+                            full.gpuBytes(), hemi.gpuBytes(), manifestBytes(*bc.renderer, "gpu"), full_bc.gpuBytes(),
+                            manifestBytes(*astc.renderer, "gpu")};
     static_assert(std::size(gpu) == 8);
     for (size_t k = 0; k < run.techniques.size(); ++k) run.techniques[k].gpu = gpu[k];
     for (Technique& t : run.techniques) t.frame_ms = medianMs(t.draw, timing);
@@ -527,10 +553,6 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         run.dense_layers_ms = medianMs(ours(r_dense, o_def), timing);
         run.ours_all_targets_ms = medianMs(run.techniques[0].draw, timing, false);
         run.octa_all_targets_ms = medianMs(run.techniques[3].draw, timing, false);
-        fs::remove_all(tmp + "-default");
-        fs::remove_all(tmp + "-bytes");
-        fs::remove_all(tmp + "-gpu");
-        fs::remove_all(tmp + "-astc");
         return run;
     }
 
@@ -544,10 +566,6 @@ ModelRun runModel(const std::string& name, const libbake::LoadedMesh& mesh, cons
         writeSheet(sheet_dir + "/octahedral_" + file + ".png", frames, run.techniques, centre, radius);
         writeGround(sheet_dir + "/ground_" + file + ".png", frames, run.techniques, centre, radius);
     }
-    fs::remove_all(tmp + "-default");
-    fs::remove_all(tmp + "-bytes");
-    fs::remove_all(tmp + "-gpu");
-    fs::remove_all(tmp + "-astc");
     std::fprintf(stderr, "%s done in %.0f s\n", name.c_str(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count());
     return run;

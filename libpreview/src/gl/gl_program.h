@@ -108,6 +108,10 @@ inline void beginFrame(GLuint fbo, int w, int h, int colors) {
     glDepthFunc(GL_LESS);
 }
 
+// The colour attachments in order: glDrawBuffers' list for a framebuffer's first N.
+inline constexpr GLenum kColorAttachments[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
+                                               GL_COLOR_ATTACHMENT3, GL_COLOR_ATTACHMENT4};
+
 // RenderOptions::colour_only: beginFrame's clears are finished here, outside the timed draw, and the colour
 // and depth are cleared again (as a game's frame clears them) for a draw into the colour target alone.
 // endColourOnly sets the framebuffer's first `colors` draw buffers back.
@@ -119,11 +123,7 @@ inline void beginColourOnly() {
     const GLenum draw = GL_COLOR_ATTACHMENT0;
     glDrawBuffers(1, &draw);
 }
-inline void endColourOnly(int colors) {
-    const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3,
-                           GL_COLOR_ATTACHMENT4};
-    glDrawBuffers(colors, draw);
-}
+inline void endColourOnly(int colors) { glDrawBuffers(colors, kColorAttachments); }
 
 // The instances nearest first (by the distance from the eye to where each puts `center`), so that nearer
 // ones fill the depth buffer first.
@@ -202,8 +202,7 @@ struct SurfaceTargets {
             surface = attachTexture(GL_RGBA32F, GL_COLOR_ATTACHMENT1, w, h);
             if (with_albedo) albedo = attachTexture(GL_RGBA32F, GL_COLOR_ATTACHMENT2, w, h);
             zbuffer = attachTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT, w, h);
-            const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-            glDrawBuffers(colors(), draw);
+            glDrawBuffers(colors(), kColorAttachments);
             if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) glFail("framebuffer incomplete");
         }
         beginFrame(fbo, w, h, colors());

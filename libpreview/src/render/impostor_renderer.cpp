@@ -202,9 +202,8 @@ struct ImpostorRenderer::Gl {
         attach(flags, GL_RGBA32F, GL_COLOR_ATTACHMENT3);
         attach(path, GL_RGBA32F, GL_COLOR_ATTACHMENT4);
         attach(zbuffer, GL_DEPTH_COMPONENT32F, GL_DEPTH_ATTACHMENT);
-        const GLenum draw[kColorTargets] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2,
-                                            GL_COLOR_ATTACHMENT3, GL_COLOR_ATTACHMENT4};
-        glDrawBuffers(kColorTargets, draw);
+        static_assert(kColorTargets == int(std::size(kColorAttachments)));
+        glDrawBuffers(kColorTargets, kColorAttachments);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             glFail("framebuffer incomplete");
         // The fetch counter: every fragment adds its texture reads (an image, so that rays that miss count).
