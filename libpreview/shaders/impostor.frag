@@ -35,6 +35,7 @@ in vec3 vOrigin;
 in vec3 vDir;
 flat in mat4 vModel;
 flat in int vFrame;
+flat in vec3 vBoxLo, vBoxHi;  // the frame's box in texture space (impostor.vert)
 #ifdef IMPOSTOR_DITHER
 flat in float vFade;  // a port's fade to and from the mesh: this instance's share, 0 to 1 (impostor.vert's aFade)
 #endif
@@ -96,7 +97,7 @@ int farSteps() {
 // (zero where none is stored) and the albedo. False when the ray misses.
 bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
     float t0, t1;
-    if (!clipToSphere(vOrigin, d, t0, t1)) return false;
+    if (!clipToSphere(vOrigin, d, t0, t1) || !clipToFrameBox(vOrigin, d, t0, t1)) return false;
 #if IMPOSTOR_AXES > 1
     float tin;
     if (!marchAxes(vOrigin, d, t0, t1, gViewSteps, false, uBinarySteps, tin)) return false;

@@ -29,6 +29,7 @@ out vec3 vOrigin;                             // texture space
 out vec3 vDir;                                // texture space
 flat out mat4 vModel;
 flat out int vFrame;
+flat out vec3 vBoxLo, vBoxHi;                 // texture space: the frame's box (uBounds), else the cube
 
 vec3 toTexture(vec3 objectPoint) { return uToUvw * ((objectPoint - uCenter) / (2.0 * uHalfSize) + 0.5); }
 
@@ -142,6 +143,15 @@ void main() {
     vDir = uToUvw * (objDir / (2.0 * uHalfSize));
     vModel = aModel;
     vFrame = int(aFrame + 0.5);
+    // The view ray is clipped to the frame's box (impostor.frag's clipToFrameBox): read here once per corner.
+    vBoxLo = vec3(0.0);
+    vBoxHi = vec3(1.0);
+    if (uHasBounds) {
+        vec3 a = uToUvw * (texelFetch(uBounds, ivec2(0, vFrame), 0).xyz / (2.0 * uHalfSize) + 0.5);
+        vec3 b = uToUvw * (texelFetch(uBounds, ivec2(1, vFrame), 0).xyz / (2.0 * uHalfSize) + 0.5);
+        vBoxLo = min(a, b);
+        vBoxHi = max(a, b);
+    }
 #ifdef IMPOSTOR_DITHER
     vFade = aFade;
 #endif

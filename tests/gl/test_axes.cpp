@@ -107,8 +107,12 @@ TEST(Axes, ThinRodAndPlateSurviveEveryView) {
     // The issue asked for IoU >= 0.98 from every view. Measured at the default (the hierarchical march;
     // worst view): the rod 0.827 with auto's 3 axes (0.711 with one), the plate 0.987 (0.986). The rod,
     // 3 texels wide, loses its outline's texels at oblique views whatever the march; the paper's linear
-    // march of 16 steps also steps over it (0.44 before issue 11), which the hierarchical one never does.
-    // Bounds are what is reached, below the issue's figure for the rod.
+    // march of 16 steps also stepped over it (0.44 before issue 11), which the hierarchical one never does.
+    // Since the view ray is clipped to the frame's box (2026-12-24), the linear march's 16 steps span the
+    // box, not the sphere, and reach the walk's outline within rounding (the rod 0.8279 against the walk's
+    // 0.8269, the plate 0.9876 against 0.9869: outline pixels hit at a slightly different place), so the
+    // comparison allows 0.002, as the one with one axis does; a linear march that stepped over a part would
+    // lose far more. Bounds are what is reached, below the issue's figure for the rod.
     struct Case {
         const char* name;
         libtrace::Mesh mesh;
@@ -130,7 +134,7 @@ TEST(Axes, ThinRodAndPlateSurviveEveryView) {
         EXPECT_EQ(m["axis_bakes"].size(), 3u) << c.name << ": an end or a rim is all some views see";
         EXPECT_GE(wa.iou, c.min_iou) << c.name;
         EXPECT_GE(wa.iou, w1.iou - 0.002) << c.name << ": no worse than one axis";
-        EXPECT_GE(wa.iou, wl.iou) << c.name << ": the default march steps over nothing the linear one finds";
+        EXPECT_GE(wa.iou, wl.iou - 0.002) << c.name << ": the default march steps over nothing the linear one finds";
         EXPECT_LE(wa.p95, 0.02) << c.name;
         fs::remove_all(one);
         fs::remove_all(autod);
