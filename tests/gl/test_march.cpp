@@ -17,6 +17,7 @@
 #include "libbake/layer_filters.h"
 #include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
+#include "libpreview/verify_atlas.h"
 #include "libtrace/reference_render.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -503,5 +504,72 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
             EXPECT_GT(linear, 0u) << c.name << " " << size;
             EXPECT_LE(off_far, off_walk + 2 + covered / 40) << c.name << " " << size;
         }
+    }
+}
+
+TEST(March, TheViewRayIsClippedToTheFrameBox) {
+    // With the box proxy the view ray is clipped to the frame's box (impostor.frag's clipToFrameBox), where
+    // everything the atlas holds lies: the walk draws the same pictures as without the clip (the sphere
+    // proxy), and a linear march spends its steps across the box instead of the whole sphere. A flat plate
+    // (0.05 thick, 1.6 across: its box is flat, but a view finds it with any step), the same tilted 35
+    // degrees about z (its box about half the sphere) and a long rod (0.1 across, 1.8 long, tilted 30
+    // degrees: a box a fraction of the sphere), along one axis at 128^2, linear 4 + 2, from the 28 default
+    // views at 128^2. Measured (2026-12-24), mean IoU against the real mesh, clipped / not: the plate 0.998 /
+    // 0.999, the tilted plate 0.920 / 0.908, the rod 0.690 / 0.343; the walk's covered pixels the same in
+    // every view. The bounds: no loss on the plates (within 0.002 on the flat one), a fifth of IoU gained
+    // on the rod.
+    libpreview::GlContext gl(64, 64);
+    struct Case {
+        const char* name;
+        libtrace::Mesh mesh;
+        double gain;
+    };
+    const Case cases[] = {
+        {"plate", analytic::cylinderY(glm::dvec3(0.0), 0.8, 0.05, 64), -0.002},
+        {"tilted plate", analytic::turnedZ(analytic::cylinderY(glm::dvec3(0.0), 0.8, 0.05, 64), 35.0, glm::dvec3(0.0)), 0.0},
+        {"rod", analytic::turnedZ(analytic::cylinderY(glm::dvec3(0.0), 0.05, 1.8, 24), 30.0, glm::dvec3(0.0)), 0.2},
+    };
+    for (const Case& c : cases) {
+        BakeSettings s;
+        s.resolution = 128;
+        ASSERT_TRUE(parseAxes("1", s));
+        const auto baked = bakeWith(c.mesh, s, std::string("clip-") + c.name);
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
+        ASSERT_EQ(renderer.atlas().frame_bounds.size(), 1u);
+        auto meanIou = [&](libpreview::Proxy proxy, libpreview::March march) {
+            libpreview::VerifyOptions vo;
+            vo.rig.width = vo.rig.height = 128;
+            vo.render.proxy = proxy;
+            vo.render.march = march;
+            vo.render.linear_steps = 4;
+            vo.render.binary_steps = 2;
+            LoadedMesh lm;
+            lm.mesh = c.mesh;
+            const auto views = libpreview::verifyAtlas(renderer, staticFrames(std::move(lm)), vo).views;
+            double sum = 0.0;
+            for (const ViewMetrics& m : views) sum += m.iou;
+            return sum / double(std::max<size_t>(views.size(), 1));
+        };
+        const double clipped = meanIou(libpreview::Proxy::Box, libpreview::March::Linear);
+        const double whole = meanIou(libpreview::Proxy::Sphere, libpreview::March::Linear);
+        std::printf("%s: linear 4 + 2, mean IoU %.3f clipped to the box, %.3f across the sphere\n", c.name, clipped, whole);
+        EXPECT_GE(clipped, whole + c.gain) << c.name;
+        // The walk: the same pixels covered with and without the clip, from views along the axes and oblique.
+        size_t differ = 0, covered = 0;
+        const double views[][2] = {{0.0, 0.0}, {30.0, 20.0}, {120.0, -45.0}, {45.0, 89.0}};
+        for (const auto& v : views) {
+            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.6 * renderer.radius());
+            cam.width = cam.height = 128;
+            libpreview::RenderOptions box, sphere;
+            sphere.proxy = libpreview::Proxy::Sphere;
+            const libpreview::PreviewFrame b = renderer.render(cam, {libpreview::Instance{}}, box);
+            const libpreview::PreviewFrame sp = renderer.render(cam, {libpreview::Instance{}}, sphere);
+            for (size_t i = 0; i < b.frame.covered.size(); ++i) {
+                covered += sp.frame.covered[i];
+                differ += b.frame.covered[i] != sp.frame.covered[i];
+            }
+        }
+        EXPECT_GT(covered, 1000u) << c.name;
+        EXPECT_EQ(differ, 0u) << c.name << ": the walk finds nothing outside the box";
     }
 }
