@@ -18,18 +18,18 @@
 // The atlas: depth layers in increasing w, four per RGBA slice of uDepth, unused ones 1.0. A point
 // (u, v, w) is inside the solid iff an odd number of layers at (u, v) are below w.
 //
-// The ray is clipped to the bounding sphere (and, hierarchically, to the cube). The default march walks the
-// occupancy pyramid top-down, skips empty blocks whole and hands each voxel that may hold solid to the exact
-// column test; the linear march cuts the ray into uLinearSteps equal segments instead. Either way, where the
-// paper point-samples the inside test (and so misses anything thinner than a step: cards, leaves, thin
-// shells), each segment is tested against the texel column under its midpoint as a whole: it hits if it
-// starts inside or a layer lies within the w range it spans, or if it ends inside. A segment that ends
-// inside is bisected uBinarySteps times on the inside test; the entry is then solved exactly on the layer
-// it crosses (as parallax occlusion mapping intersects its height samples). An entry through a column's
-// side rather than a layer (a wall parallel to w, which no layer stores) takes its normal from the
-// enclosing interval's normals or the inside test's gradient across neighbours. Multi-axis atlases
-// (IMPOSTOR_AXES 2 or 3) march and shade as impostor_axes.glsl describes, every axis's layers in the same
-// texture arrays.
+// The ray is clipped to the bounding sphere, to the frame's box (with the box proxy) and, hierarchically,
+// to the cube. The default march walks the occupancy pyramid top-down, skips empty blocks whole and hands
+// each voxel that may hold solid to the exact column test; the linear march cuts the ray into uLinearSteps
+// equal segments instead. Either way, where the paper point-samples the inside test (and so misses anything
+// thinner than a step: cards, leaves, thin shells), each segment is tested against the texel column under
+// its midpoint as a whole: it hits if it starts inside or a layer lies within the w range it spans, or if
+// it ends inside. A segment that ends inside is bisected uBinarySteps times on the inside test; the entry
+// is then solved exactly on the layer it crosses (as parallax occlusion mapping intersects its height
+// samples). An entry through a column's side rather than a layer (a wall parallel to w, which no layer
+// stores) takes its normal from the enclosing interval's normals or the inside test's gradient across
+// neighbours. Multi-axis atlases (IMPOSTOR_AXES 2 or 3) march and shade as impostor_axes.glsl describes,
+// every axis's layers in the same texture arrays.
 
 in vec3 vOrigin;
 in vec3 vDir;

@@ -24,9 +24,9 @@ bool clipToSphere(vec3 o, vec3 d, out float t0, out float t1) {
 }
 
 // The ray o + t d clipped to this frame's box (vBoxLo, vBoxHi: uBounds' in texture space, with the box proxy;
-// else the cube, which holds the bounding sphere): false when it misses the box. The box holds every covered column's cell and layers and a texel more (libbake::boundsTexture), so everything
-// a march can find lies in it; a linear march then spends its steps where the solid can be, not across the
-// whole sphere.
+// else the cube, which holds the bounding sphere): false when it misses the box. The box holds every covered
+// column's cell and layers and a texel more (libbake::boundsTexture), so everything a march can find lies in
+// it; a linear march then spends its steps where the solid can be, not across the whole sphere.
 bool clipToFrameBox(vec3 o, vec3 d, inout float t0, inout float t1) {
     vec3 lo = vBoxLo, hi = vBoxHi;
     vec3 inv = 1.0 / mix(d, vec3(1e-30), vec3(lessThan(abs(d), vec3(1e-30))));
