@@ -34,16 +34,6 @@ int lodLevel() {
     return clamp(int(floor(log2(max(texelsPerPixel * uLodPixels, 1.0)))), 0, uPyramidTop);
 }
 
-// The ray o + t d clipped to the atlas's cube [0, 1]^3 (nothing is baked outside it): false when it misses.
-bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) {
-    vec3 inv = 1.0 / mix(d, vec3(1e-30), vec3(lessThan(abs(d), vec3(1e-30))));
-    vec3 ta = (vec3(0.0) - o) * inv, tb = (vec3(1.0) - o) * inv;
-    vec3 lo = min(ta, tb), hi = max(ta, tb);
-    t0 = max(t0, max(lo.x, max(lo.y, lo.z)));
-    t1 = min(t1, min(hi.x, min(hi.y, hi.z)));
-    return t1 > t0;
-}
-
 // Whether axis k's block (level, c: the block's index in the primary axis's grid) may hold solid where the
 // segment a-b (inside the block) passes: a-b's span along axis k's w meets one of its ranges. wa and wb hold
 // the segment's ends' w along each axis (component k: axis k's), computed once per block for all axes from

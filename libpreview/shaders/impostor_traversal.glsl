@@ -23,18 +23,24 @@ bool clipToSphere(vec3 o, vec3 d, out float t0, out float t1) {
     return t1 > t0;
 }
 
+// The ray o + t d (d any length) clipped to the box [lo, hi] (texture space): false when it misses.
+bool clipToBox(vec3 o, vec3 d, vec3 lo, vec3 hi, inout float t0, inout float t1) {
+    vec3 inv = 1.0 / mix(d, vec3(1e-30), vec3(lessThan(abs(d), vec3(1e-30))));
+    vec3 ta = (lo - o) * inv, tb = (hi - o) * inv;
+    vec3 near = min(ta, tb), far = max(ta, tb);
+    t0 = max(t0, max(near.x, max(near.y, near.z)));
+    t1 = min(t1, min(far.x, min(far.y, far.z)));
+    return t1 > t0;
+}
+
 // The ray o + t d clipped to this frame's box (vBoxLo, vBoxHi: uBounds' in texture space, with the box proxy;
 // else the cube, which holds the bounding sphere): false when it misses the box. The box holds every covered
 // column's cell and layers and a texel more (libbake::boundsTexture), so everything a march can find lies in
 // it; a linear march then spends its steps where the solid can be, not across the whole sphere.
-bool clipToFrameBox(vec3 o, vec3 d, inout float t0, inout float t1) {
-    vec3 lo = vBoxLo, hi = vBoxHi;
-    vec3 inv = 1.0 / mix(d, vec3(1e-30), vec3(lessThan(abs(d), vec3(1e-30))));
-    vec3 ta = (lo - o) * inv, tb = (hi - o) * inv;
-    t0 = max(t0, max(max(min(ta.x, tb.x), min(ta.y, tb.y)), min(ta.z, tb.z)));
-    t1 = min(t1, min(min(max(ta.x, tb.x), max(ta.y, tb.y)), max(ta.z, tb.z)));
-    return t1 > t0;
-}
+bool clipToFrameBox(vec3 o, vec3 d, inout float t0, inout float t1) { return clipToBox(o, d, vBoxLo, vBoxHi, t0, t1); }
+
+// The ray o + t d clipped to the atlas's cube [0, 1]^3 (nothing is baked outside it): false when it misses.
+bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) { return clipToBox(o, d, vec3(0.0), vec3(1.0), t0, t1); }
 
 // Does the segment a-b meet the solid in the column under its midpoint?
 bool segmentHits(vec3 a, vec3 b) {
