@@ -48,7 +48,8 @@ uvec2 tileAt(vec2 uv, int s, out vec2 local) {
 }
 // A page's first texel in its pool and its pool slice, from an entry: column | row << 8 | pool slice << 16
 // (libbake::pageEntry): shifts, where integer division made llvmpipe's frame 30 % slower.
-ivec2 pageOrigin(uint e) { return ivec2(int(e & 255u), int((e >> 8) & 255u)) * 9; }
+// `side`: the pages' side in texels (9; a block map's 12, IMPOSTOR_MAP_PAGE).
+ivec2 pageOrigin(uint e, int side) { return ivec2(int(e & 255u), int((e >> 8) & 255u)) * side; }
 
 // A pool's texel, one read through the pool's bilinear sampler either way (llvmpipe runs both sides of a
 // branch under a mask). Nearest: the texel a nearest read of the whole texture picks, at its centre, where
@@ -71,7 +72,7 @@ vec4 sparseSlice(vec2 uv, int s, bool linear) {
     uint e = tileAt(uv, s, local).r;
     if (e == 0u) return vec4(1.0);
     IMPOSTOR_FETCH();  // the page's
-    return poolRead(uDepthPages, IMPOSTOR_POOL_SIDE, pageOrigin(e), local, int(e >> 16), linear);
+    return poolRead(uDepthPages, IMPOSTOR_POOL_SIDE, pageOrigin(e, 9), local, int(e >> 16), linear);
 }
 #endif
 
@@ -141,11 +142,11 @@ vec3 decodeNormal(vec4 t, int layer) {
 // Layer `layer`'s map texel at uv in a map pool (IMPOSTOR_SPARSE_MAPS: every slice's maps are paged, the
 // first ones too, so this is the one read whatever the layer: a choice between a whole texture and a page
 // ran both reads under llvmpipe's masks, the duck's frame 1047 -> 977 ms without it). Page 0 holds what the
-// map holds where the layer is absent.
+// map holds where the layer is absent. A block map's pages are 12 texels a side (whole blocks), a PNG map's 9.
 vec4 mapRead(sampler2DArray pool, vec2 uv, int layer, bool linear) {
     vec2 local;
     uint e = tileAt(uv, layer >> 2, local).g;
-    return poolRead(pool, IMPOSTOR_MAP_POOL_SIDE, pageOrigin(e), local, 4 * int(e >> 16) + (layer & 3), linear);
+    return poolRead(pool, IMPOSTOR_MAP_POOL_SIDE, pageOrigin(e, IMPOSTOR_MAP_PAGE), local, 4 * int(e >> 16) + (layer & 3), linear);
 }
 #endif
 

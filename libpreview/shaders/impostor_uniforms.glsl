@@ -90,6 +90,9 @@ IMPOSTOR_UNIT(10) uniform sampler2D uOccluder;          // the occlusion pre-pas
 #ifndef IMPOSTOR_SPARSE_MAPS
 #define IMPOSTOR_SPARSE_MAPS 0
 #endif
+#ifndef IMPOSTOR_MAP_PAGE
+#define IMPOSTOR_MAP_PAGE 9  // the map pages' side in texels: 12 for block maps (whole 4 x 4 blocks)
+#endif
 #if IMPOSTOR_SPARSE
 // Sparse layers (libbake/sparse_depth.h; the preview defines IMPOSTOR_WHOLE1 and IMPOSTOR_WHOLE2, the first
 // slices of axes 1 and 2 (99 where there is none), and the pool's side IMPOSTOR_POOL_SIDE, per atlas): each

@@ -521,19 +521,26 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
     // The depth slices beyond each axis's first stored as pages (the default) against the same atlas with
     // every slice whole, in every mode and filter, one axis and three, float depth, several frames: the
     // same pictures (bounds below); bytes.gpu is what the GL holds, and less than the dense textures.
+    // Block maps (--textures bc, astc) are paged too, in 12 x 12 pages of whole blocks.
     struct Case {
         const char* name;
         const char* axes;
         DepthFormat depth;
         int frames;
+        TextureEncoding textures = TextureEncoding::Png;
     };
-    const Case cases[] = {{"three axes", "3", DepthFormat::U16, 1}, {"one axis, f32", "z", DepthFormat::F32, 1},
-                          {"two axes, 3 frames", "2", DepthFormat::U8, 3}};
+    const Case cases[] = {{"three axes", "3", DepthFormat::U16, 1},
+                          {"one axis, f32", "z", DepthFormat::F32, 1},
+                          {"two axes, 3 frames", "2", DepthFormat::U8, 3},
+                          {"three axes, bc", "3", DepthFormat::U16, 1, TextureEncoding::Bc},
+                          {"one axis, astc, 2 frames", "z", DepthFormat::U16, 2, TextureEncoding::Astc}};
     for (const Case& c : cases) {
         BakeSettings s;
-        s.resolution = 60;
+        // Block maps at 64, a power of two like their pool: see the bounds below.
+        s.resolution = c.textures == TextureEncoding::Png ? 60 : 64;
         s.max_layers = 10;
         s.depth_format = c.depth;
+        s.textures = c.textures;
         ASSERT_TRUE(parseAxes(c.axes, s));
         const auto baked = std::make_unique<Baked>();
         baked->dir = fs::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-sparse");
@@ -590,13 +597,19 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
                 // value 1 off where the surface is shaded directly (measured: at most 6 values of a picture),
                 // and through glass, refracted at up to ten surfaces, a few paths that turn elsewhere (at most
                 // 113 values, 0.3 %, since the normals of every layer are paged: 37 when only the later
-                // slices' were).
+                // slices' were). Block maps' normals are 8-bit octahedral coordinates, which llvmpipe filters
+                // with 8-bit weights: where a weight rounds the other way, a coordinate moves by 1/255 and a
+                // mirror's direction by up to 0.45 degrees, so reflective pictures may be 2 off (measured: 3
+                // values of a picture, ASTC); at a size that is not a power of two, as the pool's is, the
+                // whole texture's weights round differently far more often (at 60: 23 values up to 95), which
+                // is why these atlases are 64 wide.
                 const bool nearest = options[o].filter == libpreview::TextureFilter::Nearest;
                 const bool glass = options[o].lighting.mode == libtrace::ShadingMode::Translucent;
+                const bool mirror = options[o].lighting.mode == libtrace::ShadingMode::Reflective;
                 if (nearest) {
                     EXPECT_EQ(differ, 0u) << c.name << ", options " << o << ", view " << v;
                 } else if (!glass) {
-                    EXPECT_LE(most, 1) << c.name << ", options " << o << ", view " << v;
+                    EXPECT_LE(most, mirror && c.textures != TextureEncoding::Png ? 2 : 1) << c.name << ", options " << o << ", view " << v;
                 }
                 EXPECT_LE(double(differ), (glass ? 0.005 : 0.002) * double(a.rgba.size())) << c.name << ", options " << o << ", view " << v;
                 for (size_t i = 0; i < a.fetches.size(); ++i) fetches_sparse += a.fetches[i], fetches_dense += b.fetches[i];

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "libbake/gpu_bytes.h"
+#include "libbake/ktx2.h"
 #include "libbake/sparse_depth.h"
 
 using namespace libbake;
@@ -180,4 +181,44 @@ TEST(SparseDepth, PoolShapeAndBytes) {
     const std::vector<int> few = {4, 2};
     EXPECT_EQ(gpuBytes(100, 100, 100, 1, few, DepthFormat::F32, false, false, 0, 0, 0).depth,
               gpuBytes(100, 100, 100, 1, few, DepthFormat::F32, false, false).depth);
+}
+
+TEST(SparseDepth, BlockMapPagesHoldWholeBlocks) {
+    // Block maps' pages (kBlockPage: 12 x 12 texels, 3 x 3 blocks): a tile has one where some texel of the
+    // tile or of the next tile's first four columns and rows holds a layer of the slice, so every block a
+    // read through a page touches lies whole in it; without one, none of those texels holds a layer (their
+    // blocks are the encoder's fixed empty block). The depth's pages do not change with the maps'.
+    for (const glm::ivec3 shape : {glm::ivec3(64, 64, 3), glm::ivec3(37, 29, 1), glm::ivec3(90, 45, 2)}) {
+        glm::ivec3 base(0);
+        const LayerStack st = randomStack(shape.x, shape.y, shape.z, 10, base, unsigned(shape.y));
+        const SparseDepth png = sparseDepth(st, shape.z, base), blocks = sparseDepth(st, shape.z, base, kBlockPage);
+        EXPECT_EQ(blocks.map_page, kBlockPage);
+        EXPECT_EQ(blocks.table, png.table) << "the depth's pages";
+        EXPECT_EQ(blocks.pages, png.pages);
+        EXPECT_GE(blocks.map_pages, png.map_pages);
+        EXPECT_EQ(blocks.map_pool.page, kBlockPage);
+        EXPECT_EQ(blocks.map_pool.cols, blocks.map_pool.side / kBlockPage);
+        EXPECT_EQ(blocks.map_pool.side % 4, 0) << "whole blocks";
+        EXPECT_GE(uint64_t(blocks.map_pool.cols) * uint64_t(blocks.map_pool.rows) * uint64_t(blocks.map_pool.layers),
+                  blocks.map_pages + 1);
+        const size_t plane = size_t(st.width) * size_t(st.height), tiles = size_t(blocks.tiles_x) * size_t(blocks.tiles_y);
+        for (int slice = 0; slice < blocks.slices; ++slice)
+            for (int ty = 0; ty < blocks.tiles_y; ++ty)
+                for (int tx = 0; tx < blocks.tiles_x; ++tx) {
+                    bool holds = false;
+                    for (int y = ty * kSparseTile; y < std::min(st.height, ty * kSparseTile + kBlockPage); ++y)
+                        for (int x = tx * kSparseTile; x < std::min(st.width, tx * kSparseTile + kBlockPage); ++x)
+                            holds |= st.depth[size_t(4 * slice) * plane + size_t(y) * size_t(st.width) + size_t(x)] < 1.0f;
+                    const size_t t = size_t(slice) * tiles + size_t(ty) * size_t(blocks.tiles_x) + size_t(tx);
+                    EXPECT_EQ(blocks.map_table[t] != 0, holds) << "slice " << slice << ", tile " << tx << ", " << ty;
+                    if (png.map_table[t]) EXPECT_NE(blocks.map_table[t], 0u) << "a PNG page's texels lie in the block page";
+                }
+    }
+    // bytes.gpu counts a paged block map on its blocks: BC5 a byte a texel, BC1 half a byte, in 12 x 12 pages.
+    const std::vector<int> layers = {10};
+    const GpuBytes bc = gpuBytes(64, 64, 64, 1, layers, DepthFormat::U16, true, true, uint32_t(VkFormat::BC5_UNORM_BLOCK),
+                                 uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK), 5, true, 30);
+    const SparsePool pool = sparsePool(31, kBlockPage);
+    EXPECT_EQ(bc.normal, uint64_t(pool.side) * uint64_t(pool.side) * uint64_t(pool.layers) * 4);
+    EXPECT_EQ(bc.albedo, bc.normal / 2);
 }

@@ -28,8 +28,9 @@ struct GpuBytes {
 // normal_blocks, albedo_blocks: the block maps' vkFormats (--textures bc), 0 for PNG maps.
 // depth_pages: the sparse depth's pages (libbake::sparseDepth(...).pages, the manifest's
 // bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --layer-storage dense). sparse_maps: the
-// normals and albedo paged, every slice's (libbake::sparseMaps, bytes.gpu_maps.sparse_maps), in map_pages
-// pages (sparseDepth(...).map_pages, bytes.gpu_maps.map_pages); -1: counted whole.
+// normals and albedo paged, every slice's (libbake::sparseMaps, or blockMapPools for block maps;
+// bytes.gpu_maps.sparse_maps), in map_pages pages (sparseDepth(...).map_pages, with map_page kBlockPage for
+// block maps; bytes.gpu_maps.map_pages); -1: counted whole.
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
                   uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false,

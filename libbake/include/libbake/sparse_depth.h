@@ -27,14 +27,17 @@ namespace libbake {
 
 constexpr int kSparseTile = 8;   // texels per side of a tile
 constexpr int kSparsePage = 9;   // texels per side of its page: the tile and the next tile's first column and row
-// The pool's shape for `pages` pages: a 2D array of `layers` slices of side x side texels (a power of two,
-// 16 to 2048), each holding cols x rows pages (side / 9 a side, the rest of a row unused).
+constexpr int kBlockPage = 12;   // a block map's page (--textures bc, astc): 3 x 3 blocks of 4 x 4 texels, the tile
+                                 // and the next tile's first four columns and rows (whole blocks)
+// The pool's shape for `pages` pages of `page` texels a side: a 2D array of `layers` slices of side x side
+// texels (a power of two, 16 to 2048), each holding cols x rows pages (side / page a side, the rest of a row
+// unused).
 struct SparsePool {
-    int side = 0, cols = 0, rows = 0, layers = 0;
+    int side = 0, cols = 0, rows = 0, layers = 0, page = kSparsePage;
     int width() const { return side; }
     int height() const { return side; }
 };
-SparsePool sparsePool(uint64_t pages);
+SparsePool sparsePool(uint64_t pages, int page = kSparsePage);
 
 struct SparseDepth {
     int slices = 0;                   // ceil(J / 4): the joined stack's RGBA slices
@@ -46,7 +49,9 @@ struct SparseDepth {
                                       // (pageEntry), 0 (page 0's place) where no texel of its page holds a layer of the slice
     uint64_t pages = 0;               // stored pages (1 to pages; the pool also holds page 0, the empty one)
     SparsePool pool;
-    // The per-layer maps' pages: every slice's (the first ones too) by the same rule, in a pool of their own.
+    // The per-layer maps' pages: every slice's (the first ones too) by the same rule, in a pool of their own,
+    // map_page texels a side (kSparsePage; kBlockPage for block maps, whose page holds whole blocks).
+    int map_page = kSparsePage;
     std::vector<uint32_t> map_table;  // [slice][ty][tx], every slice: its map page's place in map_pool (pageEntry), 0 none
     uint64_t map_pages = 0;           // stored map pages (the later slices' are as many as `pages`)
     SparsePool map_pool;
@@ -57,8 +62,10 @@ struct SparseDepth {
 
 // Which tiles of which slices hold layers, for the joined stack (libbake::joinAxes) of `axes` axes whose
 // first layers are `base` (multiples of 4). A slice holds a layer at a texel where its first layer's depth
-// is below the sentinel (1): layers increase, so the others are 1 there too.
-SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base);
+// is below the sentinel (1): layers increase, so the others are 1 there too. A tile's page is stored where
+// some texel it holds (the tile and, for a map_page of kBlockPage, the next tile's first four columns and
+// rows) holds a layer of the slice.
+SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base, int map_page = kSparsePage);
 
 // What a per-layer map holds (value(texel index of the stack)) at every absent layer, where that is one
 // value (the map's page 0 then holds it); none where it differs.
@@ -66,13 +73,28 @@ std::optional<uint32_t> absentValue(const LayerStack& joined, const std::functio
 // The normals as the preview uploads them (RGB10_A2 of the decoded normal) and the albedo (SRGB8_ALPHA8, the
 // packed word); where both (those the stack has) hold one value at every absent layer, the preview pages
 // them (IMPOSTOR_SPARSE_MAPS), with those values in page 0; else they stay whole. PNG maps only: block maps
-// stay whole (a page of 4 x 4 blocks is not 9 texels wide). Only with sparse slices (more than four layers on
-// some axis): without, the preview stores every layer whole.
+// are paged by blockMapPools. Only with sparse slices (more than four layers on some axis): without, the
+// preview stores every layer whole.
 uint32_t previewNormalTexel(const LayerStack& joined, size_t i);
 struct SparseMaps {
     uint32_t normal_empty = 0, albedo_empty = 0;  // page 0's texels
 };
 std::optional<SparseMaps> sparseMaps(const LayerStack& joined, const SparseDepth& sparse, bool block_maps);
+
+// Block maps (--textures bc, astc) paged, from a SparseDepth made with map_page kBlockPage: each map's pool as
+// a compressed 2D array holds it (map_pool.layers x 4 slices of side / 4 x side / 4 blocks; slice 4 L + c is
+// layer c of the map pages in pool slice L), every stored page its tile's 3 x 3 blocks copied from level 0
+// of its axis's map, page 0 and the unused rest the block that every region without a page holds. The
+// encoders fit a block only to its texels that hold a boundary and code a block without any as one fixed
+// block (BC: zeros; ASTC: its code for black), and a region goes without a page only where none of its
+// texels holds a boundary, so a read through the pages decodes to what the whole map decodes to. None where
+// such a region holds some other block (a renderer then keeps the maps whole), or the atlas has no block
+// maps (or PNG ones beside them). `normal` or `albedo` is empty where the atlas has no such map.
+struct BlockPools {
+    std::vector<uint8_t> normal, albedo;
+};
+struct Atlas;
+std::optional<BlockPools> blockMapPools(const Atlas& atlas, const SparseDepth& s, const glm::ivec3& base);
 
 // Page p's place in the pool as the table stores it: column | row << 8 | pool slice << 16 (the shader takes
 // them apart with shifts: integer division made llvmpipe's frame 30 % slower). Page 0's is 0.
@@ -93,9 +115,10 @@ void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f, bool 
                 const uint32_t e = table[(j * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx)];
                 if (!e) continue;
                 const int col = int(e & 255u), row = int((e >> 8) & 255u), layer = int(e >> 16);
-                for (int y = 0; y < kSparsePage; ++y)
-                    for (int x = 0; x < kSparsePage; ++x)
-                        f(layer, col * kSparsePage + x, row * kSparsePage + y, slice,
+                const int page = maps ? s.map_page : kSparsePage;
+                for (int y = 0; y < page; ++y)
+                    for (int x = 0; x < page; ++x)
+                        f(layer, col * page + x, row * page + y, slice,
                           std::min(tx * kSparseTile + x, joined.width - 1), std::min(ty * kSparseTile + y, joined.height - 1));
             }
     }

@@ -22,12 +22,18 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     const bool sparse = depth_pages >= 0 && slices > dense;
     // As libpreview uploads them (uploadSparseDepth, uploadSparseLayers): the whole slices, the pool (page 0
     // the empty one), the table (a texel per tile and slice, RG32UI with paged maps); a paged map 4 pool
-    // slices per map pool slice and nothing whole (no mips: --normal-lod uploads the normals whole on use).
+    // slices per map pool slice and nothing whole (no mips: --normal-lod uploads the normals whole on use;
+    // block maps' pages are kBlockPage a side, blockMapPools).
     const SparsePool pool = sparsePool(sparse ? uint64_t(depth_pages) + 1 : 0);
     const uint64_t pool_texels = uint64_t(pool.side) * uint64_t(pool.side) * uint64_t(pool.layers);
-    const bool maps = sparse && sparse_maps && map_pages >= 0 && !normal_blocks && !albedo_blocks;
-    const SparsePool map_pool = sparsePool(maps ? uint64_t(map_pages) + 1 : 0);
+    const bool maps = sparse && sparse_maps && map_pages >= 0;
+    const SparsePool map_pool =
+        sparsePool(maps ? uint64_t(map_pages) + 1 : 0, normal_blocks || albedo_blocks ? kBlockPage : kSparsePage);
     const uint64_t map_pool_texels = uint64_t(map_pool.side) * uint64_t(map_pool.side) * uint64_t(map_pool.layers) * 4;
+    // A paged map's pool: 4 bytes a texel (PNG maps as RGB10_A2 and SRGB8_ALPHA8), or its blocks.
+    auto pool_bytes = [&](uint32_t blocks) {
+        return blocks ? blockBytes(map_pool.side, map_pool.side, blocks) * uint64_t(map_pool.layers) * 4 : map_pool_texels * 4;
+    };
     if (!sparse) {
         g.depth = plane * slices * texel;
     } else {
@@ -35,7 +41,7 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
         g.depth = plane * dense * texel + pool_texels * texel + tiles * slices * (maps ? 8 : 4);
     }
     if (normals && maps) {
-        g.normal = map_pool_texels * 4;
+        g.normal = pool_bytes(normal_blocks);
     } else if (normals) {
         int w = width, h = height;
         auto level = [&](int lw, int lh) {
@@ -48,8 +54,8 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
         }
     }
     if (albedo)
-        g.albedo = albedo_blocks ? blockBytes(width, height, albedo_blocks) * uint64_t(joined)
-                 : maps          ? map_pool_texels * 4
+        g.albedo = maps            ? pool_bytes(albedo_blocks)
+                 : albedo_blocks ? blockBytes(width, height, albedo_blocks) * uint64_t(joined)
                                  : plane * uint64_t(joined) * 4;
     g.smooth_mask = plane * 2;
     int size = 1;

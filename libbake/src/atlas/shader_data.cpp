@@ -382,13 +382,16 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
     nlohmann::json m = a.document;
     m["shader_data"] = writeShaderData(fs::path(dir), computeShaderData(a, joined, layers, base));
     m["version"] = std::max(3, a.version);  // shader data is version 3's; block maps keep their 4
-    // bytes.gpu as the preview stores the layers: the depth slices beyond each axis's first as pages, and PNG
-    // normals and albedo as pages for every slice, counted on the layers as a renderer decodes them.
+    // bytes.gpu as the preview stores the layers: the depth slices beyond each axis's first as pages, and the
+    // normals and albedo as pages for every slice (PNG maps counted on the layers as a renderer decodes them,
+    // block maps on their blocks as the files hold them).
     if (m.contains("bytes") && m["bytes"].contains("gpu_maps") && m["bytes"]["gpu_maps"].is_object()) {
-        const SparseDepth sparse = sparseDepth(joined, int(std::max<size_t>(1, a.bakes.size())), base);
+        const bool block_maps = a.normal_blocks || a.albedo_blocks;
+        const SparseDepth sparse =
+            sparseDepth(joined, int(std::max<size_t>(1, a.bakes.size())), base, block_maps ? kBlockPage : kSparsePage);
         std::vector<int> axis_layers;
         for (const AtlasAxis& ax : a.bakes) axis_layers.push_back(ax.layers);
-        const bool sparse_maps = sparseMaps(joined, sparse, a.normal_blocks || a.albedo_blocks).has_value();
+        const bool sparse_maps = block_maps ? blockMapPools(a, sparse, base).has_value() : sparseMaps(joined, sparse, false).has_value();
         const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format,
                                     a.has_normal, a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages),
                                     sparse_maps, int64_t(sparse.map_pages));

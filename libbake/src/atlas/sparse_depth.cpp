@@ -3,24 +3,28 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
+#include "libbake/atlas.h"
 #include "libbake/encoding.h"
+#include "libbake/ktx2.h"
 #include "libbake/shader_data.h"
 
 namespace libbake {
 
-SparsePool sparsePool(uint64_t pages) {
+SparsePool sparsePool(uint64_t pages, int page) {
     SparsePool p;
+    p.page = page;
     if (!pages) return p;
     // A power-of-two side, so a pool coordinate times the side is the texel coordinate exactly (a bilinear
     // read's weights are then a dense read's, bit for bit): of the sides from 16 to 2048, the one whose
-    // slices hold the pages in the fewest texels (a row holds side / 9 pages, the rest unused), in at most
+    // slices hold the pages in the fewest texels (a row holds side / page pages, the rest unused), in at most
     // kMaxPoolSlices slices (a map's pool has 4 slices per slice; GL 3.3 guarantees 256); 2048 where none
     // does.
     constexpr uint64_t kMaxPoolSlices = 64;
     uint64_t best = 0;
     for (int side = 2048; side >= 16; side /= 2) {
-        const uint64_t per = uint64_t(side / kSparsePage) * uint64_t(side / kSparsePage);
+        const uint64_t per = uint64_t(side / page) * uint64_t(side / page);
         const uint64_t layers = (pages + per - 1) / per, texels = uint64_t(side) * uint64_t(side) * layers;
         if ((layers <= kMaxPoolSlices || side == 2048) && (!best || texels < best)) {
             best = texels;
@@ -28,7 +32,7 @@ SparsePool sparsePool(uint64_t pages) {
             p.layers = int(layers);
         }
     }
-    p.cols = p.rows = p.side / kSparsePage;
+    p.cols = p.rows = p.side / page;
     return p;
 }
 
@@ -37,8 +41,9 @@ uint32_t pageEntry(const SparsePool& pool, uint64_t p) {
     return uint32_t(p % uint64_t(pool.cols)) | uint32_t((p % per) / uint64_t(pool.cols)) << 8 | uint32_t(p / per) << 16;
 }
 
-SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base) {
+SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base, int map_page) {
     SparseDepth s;
+    s.map_page = map_page;
     s.slices = (joined.layers + 3) / 4;
     s.code.assign(size_t(s.slices), 0);
     int sparse = 0;
@@ -56,34 +61,37 @@ SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& ba
     s.sparse = sparse;
     s.tiles_x = (joined.width + kSparseTile - 1) / kSparseTile;
     s.tiles_y = (joined.height + kSparseTile - 1) / kSparseTile;
-    // Which tiles of every slice hold a layer: the map pages (every slice), the depth's (the later slices).
+    // Which tiles of a slice hold a layer, for pages `page` texels a side: the tiles whose page holds a texel
+    // where the slice's first layer is present (its own tile's, and the tiles before whose page reaches it).
     const size_t tiles = size_t(s.tiles_x) * size_t(s.tiles_y), plane = size_t(joined.width) * size_t(joined.height);
-    s.map_table.assign(size_t(s.slices) * tiles, 0);
-    for (int slice = 0; slice < s.slices; ++slice) {
+    auto mark = [&](int slice, int page, uint32_t* out) {
         const float* first = joined.depth.data() + size_t(4 * slice) * plane;
-        uint32_t* mark = s.map_table.data() + size_t(slice) * tiles;
+        auto lo = [&](int v) { return v - page + 1 <= 0 ? 0 : (v - page + 1 + kSparseTile - 1) / kSparseTile; };
         for (int y = 0; y < joined.height; ++y)
             for (int x = 0; x < joined.width; ++x)
                 if (first[size_t(y) * size_t(joined.width) + size_t(x)] < 1.0f)
-                    // The pages holding it: its tile's, and the tile's before where it is a first column or row
-                    // (the apron of that page).
-                    for (int ty = y / kSparseTile - (y % kSparseTile == 0 && y > 0); ty <= y / kSparseTile; ++ty)
-                        for (int tx = x / kSparseTile - (x % kSparseTile == 0 && x > 0); tx <= x / kSparseTile; ++tx)
-                            mark[size_t(ty) * size_t(s.tiles_x) + size_t(tx)] = 1;
-    }
+                    for (int ty = lo(y); ty <= y / kSparseTile; ++ty)
+                        for (int tx = lo(x); tx <= x / kSparseTile; ++tx) out[size_t(ty) * size_t(s.tiles_x) + size_t(tx)] = 1;
+    };
+    // The map pages (every slice), the depth's (the later slices).
+    s.map_table.assign(size_t(s.slices) * tiles, 0);
     s.table.assign(size_t(s.sparse) * tiles, 0);
-    for (int slice = 0; slice < s.slices; ++slice)
-        if (s.code[size_t(slice)] < 0)
-            std::copy_n(s.map_table.data() + size_t(slice) * tiles, tiles, s.table.data() + size_t(-s.code[size_t(slice)] - 1) * tiles);
-    auto place = [](std::vector<uint32_t>& table, uint64_t& pages, SparsePool& pool) {
+    for (int slice = 0; slice < s.slices; ++slice) {
+        mark(slice, map_page, s.map_table.data() + size_t(slice) * tiles);
+        if (s.code[size_t(slice)] >= 0) continue;
+        uint32_t* depth = s.table.data() + size_t(-s.code[size_t(slice)] - 1) * tiles;
+        if (map_page == kSparsePage) std::copy_n(s.map_table.data() + size_t(slice) * tiles, tiles, depth);
+        else mark(slice, kSparsePage, depth);
+    }
+    auto place = [](std::vector<uint32_t>& table, uint64_t& pages, SparsePool& pool, int side) {
         for (uint32_t e : table) pages += e != 0;
-        pool = sparsePool(pages + 1);  // and page 0, the empty one
+        pool = sparsePool(pages + 1, side);  // and page 0, the empty one
         uint64_t page = 0;
         for (uint32_t& e : table)
             if (e) e = pageEntry(pool, ++page);
     };
-    place(s.table, s.pages, s.pool);
-    place(s.map_table, s.map_pages, s.map_pool);
+    place(s.table, s.pages, s.pool, kSparsePage);
+    place(s.map_table, s.map_pages, s.map_pool, map_page);
     return s;
 }
 
@@ -126,6 +134,85 @@ std::optional<SparseMaps> sparseMaps(const LayerStack& joined, const SparseDepth
         m.albedo_empty = *v;
     }
     return m;
+}
+
+namespace {
+
+// One block map's pool (blockMapPools): `axes` its level-0 blocks per axis (axis k's layers from base[k]).
+std::optional<std::vector<uint8_t>> blockPool(const SparseDepth& s, int width, int height, const std::vector<Ktx2Image>& axes,
+                                              const glm::ivec3& base, uint32_t vk_format) {
+    const size_t block = vkFormatTexelBytes(vk_format);
+    const int bx = (width + 3) / 4, by = (height + 3) / 4;
+    // Joined layer l's block (x, y), clamped to the map; null where no axis holds layer l (an axis's layers
+    // end before the next axis's base, a multiple of 4).
+    auto at = [&](int l, int x, int y) -> const uint8_t* {
+        int k = -1;
+        for (int j = 0; j < int(axes.size()) && j < 3; ++j)
+            if (l >= base[j]) k = j;
+        if (k < 0) return nullptr;
+        const Ktx2Image& img = axes[size_t(k)];
+        const int local = l - base[k];
+        if (local >= std::max(1, img.layers) || img.levels.empty()) return nullptr;
+        const size_t i = (size_t(local) * size_t(by) + size_t(std::min(y, by - 1))) * size_t(bx) + size_t(std::min(x, bx - 1));
+        return (i + 1) * block <= img.levels[0].size() ? img.levels[0].data() + i * block : nullptr;
+    };
+    const size_t tiles = size_t(s.tiles_x) * size_t(s.tiles_y);
+    constexpr int kBlocks = kBlockPage / 4;
+    const uint8_t* empty = nullptr;
+    for (int slice = 0; slice < s.slices; ++slice)
+        for (size_t t = 0; t < tiles; ++t) {
+            if (s.map_table[size_t(slice) * tiles + t]) continue;
+            const int tx = int(t % size_t(s.tiles_x)), ty = int(t / size_t(s.tiles_x));
+            for (int c = 0; c < 4; ++c)
+                for (int j = 0; j < kBlocks; ++j)
+                    for (int i = 0; i < kBlocks; ++i) {
+                        const uint8_t* b = at(4 * slice + c, 2 * tx + i, 2 * ty + j);
+                        if (!b) continue;
+                        if (!empty) empty = b;
+                        else if (std::memcmp(b, empty, block) != 0) return std::nullopt;
+                    }
+        }
+    const SparsePool& pool = s.map_pool;
+    const size_t side = size_t(pool.side / 4);  // blocks a pool row
+    std::vector<uint8_t> out(side * side * size_t(pool.layers) * 4 * block, 0);
+    if (empty)
+        for (size_t o = 0; o < out.size(); o += block) std::memcpy(out.data() + o, empty, block);
+    for (int slice = 0; slice < s.slices; ++slice)
+        for (size_t t = 0; t < tiles; ++t) {
+            const uint32_t e = s.map_table[size_t(slice) * tiles + t];
+            if (!e) continue;
+            const int tx = int(t % size_t(s.tiles_x)), ty = int(t / size_t(s.tiles_x));
+            const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
+            for (int c = 0; c < 4; ++c)
+                for (int j = 0; j < kBlocks; ++j)
+                    for (int i = 0; i < kBlocks; ++i)
+                        if (const uint8_t* b = at(4 * slice + c, 2 * tx + i, 2 * ty + j))
+                            std::memcpy(out.data() + (((layer * 4 + size_t(c)) * side + row * kBlocks + size_t(j)) * side +
+                                                      col * kBlocks + size_t(i)) * block,
+                                        b, block);
+        }
+    return out;
+}
+
+}  // namespace
+
+std::optional<BlockPools> blockMapPools(const Atlas& a, const SparseDepth& s, const glm::ivec3& base) {
+    const bool normals = a.has_normal && a.normal_blocks, albedo = a.has_albedo && a.albedo_blocks;
+    if (s.map_page != kBlockPage || s.sparse == 0 || (!normals && !albedo) || (a.has_normal && !normals) ||
+        (a.has_albedo && !albedo))
+        return std::nullopt;
+    BlockPools p;
+    for (const char* map : {"normal", "albedo"}) {
+        const bool normal = map[0] == 'n';
+        if (!(normal ? normals : albedo)) continue;
+        std::vector<Ktx2Image> axes;
+        for (size_t k = 0; k < std::max<size_t>(1, a.bakes.size()); ++k) axes.push_back(readBlockMap(a, k, map));
+        std::optional<std::vector<uint8_t>> pool =
+            blockPool(s, a.width, a.height, axes, base, normal ? a.normal_blocks : a.albedo_blocks);
+        if (!pool) return std::nullopt;
+        (normal ? p.normal : p.albedo) = std::move(*pool);
+    }
+    return p;
 }
 
 }  // namespace libbake

@@ -172,7 +172,9 @@ class ImpostorRenderer {
     // The normals and albedo: block maps as the files hold them, paged where `maps` (libbake::sparseMaps),
     // else whole.
     void uploadLayerMaps(const libbake::LayerStack& stack, const libbake::ShaderData& data, const libbake::SparseDepth& sparse,
-                         const std::optional<libbake::SparseMaps>& maps);
+                         const std::optional<libbake::SparseMaps>& maps, const std::optional<libbake::BlockPools>& block_pools);
+    unsigned normalBlockFormat() const;  // the GL's compressed formats of the block maps (GLenum)
+    unsigned albedoBlockFormat() const;
     // With paged maps, every layer's normals whole with their mips, for --normal-lod: made on first use.
     void uploadWholeNormals();
     void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
@@ -188,6 +190,7 @@ class ImpostorRenderer {
     libbake::Atlas atlas_;
     bool has_normal_ = false, has_albedo_ = false;
     int normal_levels_ = 1;
+    int joined_layers_ = 0;  // every axis's layers in one stack (libbake::joinAxes), each axis from a multiple of 4
     LayerStorage layer_storage_ = LayerStorage::Sparse;
     bool sparse_layers_ = false, sparse_maps_ = false;
     bool from_files_ = false;             // the mask, normal mips and default pyramid came from the atlas's files

@@ -92,6 +92,15 @@ void uploadSparseLayers(GLuint& pages, GLenum internal, GLenum type, const libba
               pool.data());
 }
 
+void makeCompressedArray(GLuint& tex, GLenum internal, int w, int h, int count, const std::vector<uint8_t>& blocks) {
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, internal, w, h, count);
+    glCompressedTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, w, h, count, internal, GLsizei(blocks.size()), blocks.data());
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
+
 std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps) {
     // Each axis's first slice is whole (sliceCode in impostor_uniforms.glsl): axes 1 and 2's are named.
     std::vector<int> whole = denseSlices(sparse);
@@ -99,7 +108,8 @@ std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps) {
     return "#define IMPOSTOR_SPARSE 1\n#define IMPOSTOR_WHOLE1 " + std::to_string(whole[1]) + "\n#define IMPOSTOR_WHOLE2 " +
            std::to_string(whole[2]) + "\n#define IMPOSTOR_POOL_SIDE " +
            std::to_string(sparse.pool.side) + ".0\n" +
-           (maps ? "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_MAP_POOL_SIDE " + std::to_string(sparse.map_pool.side) + ".0\n"
+           (maps ? "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_MAP_POOL_SIDE " + std::to_string(sparse.map_pool.side) +
+                       ".0\n#define IMPOSTOR_MAP_PAGE " + std::to_string(sparse.map_page) + "\n"
                  : "");
 }
 

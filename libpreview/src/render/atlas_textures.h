@@ -30,9 +30,13 @@ std::vector<int> denseSlices(const libbake::SparseDepth& sparse);
 // 4 L + c: layer c of the map pages in map pool slice L; page 0 `empty`, what the map holds at absent layers).
 void uploadSparseLayers(GLuint& pages, GLenum internal, GLenum type, const libbake::LayerStack& st,
                         const libbake::SparseDepth& sparse, const std::function<uint32_t(size_t)>& value, uint32_t empty);
+// A block map's pool (libbake::blockMapPools: `blocks` as a compressed 2D array holds them) as a compressed 2D
+// array of `count` slices, w x h texels each, in `internal`, clamped at the edges.
+void makeCompressedArray(GLuint& tex, GLenum internal, int w, int h, int count, const std::vector<uint8_t>& blocks);
 // What a shader variant defines for it: IMPOSTOR_SPARSE 1, IMPOSTOR_WHOLE1 and IMPOSTOR_WHOLE2 (axes 1 and
 // 2's first slices), the pool's side IMPOSTOR_POOL_SIDE (impostor_sampling.glsl's sparseSlice),
-// and with `maps` IMPOSTOR_SPARSE_MAPS and the map pool's side IMPOSTOR_MAP_POOL_SIDE (normals and albedo paged).
+// and with `maps` IMPOSTOR_SPARSE_MAPS, the map pool's side IMPOSTOR_MAP_POOL_SIDE and its pages' side
+// IMPOSTOR_MAP_PAGE (normals and albedo paged).
 std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps);
 
 // A KTX2 image's levels into the bound texture of `target` (its storage allocated here), tightly packed.

@@ -299,10 +299,19 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     g.oct_normals = !atlas_.normal_blocks ? 0 : atlas_.normal_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_UNORM_BLOCK) ? 2 : 1;
     has_normal_ = !st.normal.empty();
     has_albedo_ = !st.albedo.empty();
-    const libbake::SparseDepth sparse = libbake::sparseDepth(st, axis_count_, axis_base_);
+    joined_layers_ = st.layers;
+    const bool block_maps = atlas_.normal_blocks || atlas_.albedo_blocks;
+    const libbake::SparseDepth sparse =
+        libbake::sparseDepth(st, axis_count_, axis_base_, block_maps ? libbake::kBlockPage : libbake::kSparsePage);
     std::optional<libbake::SparseMaps> maps;
+    std::optional<libbake::BlockPools> block_pools;
     if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
-        maps = libbake::sparseMaps(st, sparse, atlas_.normal_blocks || atlas_.albedo_blocks);
+        if (block_maps) {
+            block_pools = libbake::blockMapPools(atlas_, sparse, axis_base_);
+            if (block_pools) maps = libbake::SparseMaps{};
+        } else {
+            maps = libbake::sparseMaps(st, sparse, false);
+        }
         GLint max_layers = 0;
         glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
         if (sparse.pool.layers > max_layers || sparse.slices > max_layers || (maps && sparse.map_pool.layers * 4 > max_layers))
@@ -321,7 +330,7 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
                           March::Hierarchical);  // a broken shader fails here
     uploadSmoothMask(g.smooth_mask, g.linear_sampler, data.smooth_mask);
-    uploadLayerMaps(st, data, sparse, maps);
+    uploadLayerMaps(st, data, sparse, maps, block_pools);
 
     // Per frame (a row each): its box and its occluder ball (libbake::boundsTexture).
     has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
@@ -355,30 +364,43 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     if (glGetError() != GL_NO_ERROR) glFail("setting up textures and buffers failed");
 }
 
+// The GL's compressed formats of the block maps.
+unsigned ImpostorRenderer::normalBlockFormat() const {
+    return gl_->oct_normals == 2 ? GL_COMPRESSED_RGBA_ASTC_4x4_KHR : GL_COMPRESSED_RG_RGTC2;
+}
+unsigned ImpostorRenderer::albedoBlockFormat() const {
+    return atlas_.albedo_blocks == uint32_t(libbake::VkFormat::BC3_SRGB_BLOCK)        ? GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
+         : atlas_.albedo_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_SRGB_BLOCK) ? GL_COMPRESSED_SRGB8_ALPHA8_ASTC_4x4_KHR
+                                                                                    : GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT;
+}
+
 void ImpostorRenderer::uploadLayerMaps(const libbake::LayerStack& st, const libbake::ShaderData& data,
-                                       const libbake::SparseDepth& sparse, const std::optional<libbake::SparseMaps>& maps) {
+                                       const libbake::SparseDepth& sparse, const std::optional<libbake::SparseMaps>& maps,
+                                       const std::optional<libbake::BlockPools>& block_pools) {
     Gl& g = *gl_;
-    // Block maps (--textures bc, astc): every axis's blocks at its base layer, as the files hold them.
+    // Block maps (--textures bc, astc): every axis's blocks at its base layer, as the files hold them; paged
+    // (block_pools), their pages' blocks as libbake::blockMapPools copied them.
     auto blocks = [&](const char* map) {
         std::vector<libbake::Ktx2Image> axes;
         for (size_t k = 0; k < std::max<size_t>(1, atlas_.bakes.size()); ++k) axes.push_back(libbake::readBlockMap(atlas_, k, map));
         return axes;
     };
-    if (has_normal_ && atlas_.normal_blocks)
-        normal_levels_ = uploadBlockArray(g.normal_tex, g.oct_normals == 2 ? GL_COMPRESSED_RGBA_ASTC_4x4_KHR : GL_COMPRESSED_RG_RGTC2,
-                                          st.layers, blocks("normal"), axis_base_);
+    const libbake::SparsePool& pool = sparse.map_pool;
+    if (has_normal_ && atlas_.normal_blocks && block_pools) {  // pages only; --normal-lod's mips whole on first use
+        makeCompressedArray(g.normal_pages, normalBlockFormat(), pool.side, pool.side, pool.layers * 4, block_pools->normal);
+        normal_levels_ = 1 + libbake::normalMipCount(atlas_.width, atlas_.height);
+    } else if (has_normal_ && atlas_.normal_blocks)
+        normal_levels_ = uploadBlockArray(g.normal_tex, normalBlockFormat(), st.layers, blocks("normal"), axis_base_);
     else if (has_normal_ && maps) {  // pages only; --normal-lod's mips are uploaded whole on first use (render)
         uploadSparseLayers(g.normal_pages, GL_RGB10_A2, GL_UNSIGNED_INT_2_10_10_10_REV, st, sparse,
                            [&](size_t i) { return libbake::previewNormalTexel(st, i); }, maps->normal_empty);
         normal_levels_ = 1 + int(data.normal_mips.levels.size());
     } else if (has_normal_)
         normal_levels_ = uploadNormals(g.normal_tex, st, data.normal_mips);
-    if (has_albedo_ && atlas_.albedo_blocks)
-        uploadBlockArray(g.albedo_tex,
-                         atlas_.albedo_blocks == uint32_t(libbake::VkFormat::BC3_SRGB_BLOCK)        ? GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT5_EXT
-                         : atlas_.albedo_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_SRGB_BLOCK) ? GL_COMPRESSED_SRGB8_ALPHA8_ASTC_4x4_KHR
-                                                                                                    : GL_COMPRESSED_SRGB_ALPHA_S3TC_DXT1_EXT,
-                         st.layers, blocks("albedo"), axis_base_);
+    if (has_albedo_ && atlas_.albedo_blocks && block_pools)
+        makeCompressedArray(g.albedo_pages, albedoBlockFormat(), pool.side, pool.side, pool.layers * 4, block_pools->albedo);
+    else if (has_albedo_ && atlas_.albedo_blocks)
+        uploadBlockArray(g.albedo_tex, albedoBlockFormat(), st.layers, blocks("albedo"), axis_base_);
     else if (has_albedo_ && maps)
         uploadSparseLayers(g.albedo_pages, GL_SRGB8_ALPHA8, GL_UNSIGNED_BYTE, st, sparse, [&](size_t i) { return st.albedo[i]; },
                            maps->albedo_empty);
@@ -603,6 +625,12 @@ void ImpostorRenderer::uploadWholeNormals() {
     if (g.normal_whole) return;
     // --normal-lod reads the mip levels of every layer, which the pages do not have: the whole normal
     // texture, read from the atlas again (once, on the first such draw).
+    if (atlas_.normal_blocks) {
+        std::vector<libbake::Ktx2Image> axes;
+        for (size_t k = 0; k < std::max<size_t>(1, atlas_.bakes.size()); ++k) axes.push_back(libbake::readBlockMap(atlas_, k, "normal"));
+        uploadBlockArray(g.normal_whole, normalBlockFormat(), joined_layers_, axes, axis_base_);
+        return;
+    }
     glm::ivec3 layers, base;
     const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
     std::optional<libbake::ShaderData> stored = libbake::readShaderData(atlas_);
