@@ -92,10 +92,11 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     cmd.add_option("--layer-storage", layer_storage,
-                   "How the GPU holds the depth slices beyond each bake axis's first (layers 5 and up), and with "
-                   "PNG maps their normals and albedo: sparse (8 x 8 tiles stored only where some texel has that "
-                   "many layers; the duck 78.8 -> 45.5 MiB, its frame on llvmpipe 17 % slower) or dense (whole, as "
-                   "before); the picture does not change (bilinear reads within a colour value)")
+                   "How the GPU holds the depth slices beyond each bake axis's first (layers 5 and up), and the "
+                   "normals and albedo of every layer: sparse (8 x 8 tiles stored only where some texel has that "
+                   "many layers; the duck 78.8 -> 31.1 MiB with PNG maps, 33.8 -> 21.9 with --textures bc, its "
+                   "frame on llvmpipe up to 8 % slower) or dense (whole, as before); the picture does not change "
+                   "(bilinear reads within a colour value)")
         ->check(CLI::IsMember({"sparse", "dense"}))
         ->capture_default_str();
     cmd.add_option("--lod-pixels", lod_pixels,

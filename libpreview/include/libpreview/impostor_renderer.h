@@ -135,9 +135,9 @@ struct PreviewFrame {
 uint64_t frameBytes(int width, int height);
 
 // How the depth slices beyond each bake axis's first are stored on the GPU (libbake/sparse_depth.h), and with
-// them the normals and albedo of those layers where the maps are PNG: as pages of 8 x 8 tiles where some texel
-// holds a layer of the slice (the default: the duck's 78.8 -> 45.5 MiB, its full-screen frame on llvmpipe
-// 17 % slower, every verify figure the same), or whole, as before.
+// them the normals and albedo of every layer (PNG maps and block maps): as pages of 8 x 8 tiles where some
+// texel holds a layer of the slice (the default: the duck's 78.8 -> 31.1 MiB, 33.8 -> 21.9 with block maps,
+// its full-screen frame on llvmpipe up to 8 % slower, every verify figure the same), or whole, as before.
 enum class LayerStorage { Sparse, Dense };
 
 class ImpostorRenderer {

@@ -306,15 +306,16 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     std::optional<libbake::SparseMaps> maps;
     std::optional<libbake::BlockPools> block_pools;
     if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
-        if (block_maps) {
-            block_pools = libbake::blockMapPools(atlas_, sparse, axis_base_);
+        GLint max_layers = 0;
+        glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
+        const bool pool_fits = sparse.map_pool.layers * 4 <= max_layers;
+        if (block_maps) {  // the pools are built (and allocated) only where the GL can hold them
+            if (pool_fits) block_pools = libbake::blockMapPools(atlas_, sparse, axis_base_);
             if (block_pools) maps = libbake::SparseMaps{};
         } else {
             maps = libbake::sparseMaps(st, sparse, false);
         }
-        GLint max_layers = 0;
-        glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
-        if (sparse.pool.layers > max_layers || sparse.slices > max_layers || (maps && sparse.map_pool.layers * 4 > max_layers))
+        if (sparse.pool.layers > max_layers || sparse.slices > max_layers || (maps && !pool_fits))
             throw libbake::Error(libbake::ErrorCode::TooLarge, atlas_.dir,
                                  std::to_string(sparse.pages) + " depth pages and " + std::to_string(sparse.map_pages) +
                                      " map pages need more texture array slices than this OpenGL has (" +
