@@ -19,6 +19,7 @@
 #include "libbake/bake.h"
 #include "libbake/bake_options.h"
 #include "libbake/frames.h"
+#include "libbake/gpu_bytes.h"
 #include "libbake/pictures.h"
 #include "libpreview/verify_atlas.h"
 #include "libbake/verify.h"
@@ -547,7 +548,14 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         fs::remove_all(baked->dir);
         std::vector<double> times;
         for (int k = 0; k < c.frames; ++k) times.push_back(0.1 * k);
-        const BakeResult r = bakeFrames(nestedShells(), c.frames, [](int k, libtrace::Mesh& m) {
+        // Block maps: a small cube far off beside the shells, so that the layers cover few of the tiles. A block
+        // page (12 x 12 texels for an 8 x 8 tile) takes 2.25 times its tile's blocks, and where the pages would
+        // take more than the whole maps (libbake::pagedMapsSave: the shells alone, which fill most tiles)
+        // the maps stay whole.
+        const libtrace::Mesh mesh = c.textures == TextureEncoding::Png
+                                        ? nestedShells()
+                                        : analytic::merged(nestedShells(), analytic::colouredCube(glm::dvec3(1.6, -1.2, 1.0), 0.15, 2));
+        const BakeResult r = bakeFrames(mesh, c.frames, [](int k, libtrace::Mesh& m) {
             for (glm::dvec3& p : m.positions) p.x *= 1.0 + 0.05 * k;  // a little wider each frame
         }, times, s);
         SourceInfo src;
@@ -598,18 +606,18 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
                 // and through glass, refracted at up to ten surfaces, a few paths that turn elsewhere (at most
                 // 113 values, 0.3 %, since the normals of every layer are paged: 37 when only the later
                 // slices' were). Block maps' normals are 8-bit octahedral coordinates, which llvmpipe filters
-                // with 8-bit weights: where a weight rounds the other way, a coordinate moves by 1/255 and a
-                // mirror's direction by up to 0.45 degrees, so reflective pictures may be 2 off (measured: 3
-                // values of a picture, ASTC); at a size that is not a power of two, as the pool's is, the
-                // whole texture's weights round differently far more often (at 60: 23 values up to 95), which
-                // is why these atlases are 64 wide.
+                // with 8-bit weights: where a weight rounds the other way across a crease (the small cube's
+                // edges), a coordinate moves by a unit of 1/255 and the normal by up to 0.45 degrees, so a
+                // shaded value may be 3 off (measured: at most 6 values of a picture, 3 off, with the smooth
+                // and bilinear filters and the mirror); at a size that is not a power of two, as the pool's
+                // is, the whole texture's weights round differently far more often (at 60: 23 values up to
+                // 95), which is why these atlases are 64 wide.
                 const bool nearest = options[o].filter == libpreview::TextureFilter::Nearest;
                 const bool glass = options[o].lighting.mode == libtrace::ShadingMode::Translucent;
-                const bool mirror = options[o].lighting.mode == libtrace::ShadingMode::Reflective;
                 if (nearest) {
                     EXPECT_EQ(differ, 0u) << c.name << ", options " << o << ", view " << v;
                 } else if (!glass) {
-                    EXPECT_LE(most, mirror && c.textures != TextureEncoding::Png ? 2 : 1) << c.name << ", options " << o << ", view " << v;
+                    EXPECT_LE(most, c.textures != TextureEncoding::Png ? 3 : 1) << c.name << ", options " << o << ", view " << v;
                 }
                 EXPECT_LE(double(differ), (glass ? 0.005 : 0.002) * double(a.rgba.size())) << c.name << ", options " << o << ", view " << v;
                 for (size_t i = 0; i < a.fetches.size(); ++i) fetches_sparse += a.fetches[i], fetches_dense += b.fetches[i];
@@ -621,6 +629,57 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
                     (unsigned long long)fetches_dense);
         EXPECT_GE(fetches_sparse, fetches_dense) << c.name;
         EXPECT_LE(double(fetches_sparse), 5.0 / 3.0 * double(fetches_dense)) << c.name;
+    }
+}
+
+TEST_F(Preview, MapsStayWholeWherePagesWouldTakeMore) {
+    // The nested shells fill most tiles of a 64^2 atlas, and a block map's page takes 2.25 times its tile's
+    // blocks (12 x 12 texels for 8 x 8): paged, the maps would take more GPU memory than whole
+    // (libbake::pagedMapsSave), so they stay whole while the depth's later slices are paged; bytes.gpu is what
+    // the GL holds either way, and the pictures are the dense ones.
+    BakeSettings s;
+    s.resolution = 64;
+    s.max_layers = 10;
+    s.textures = TextureEncoding::Bc;
+    ASSERT_TRUE(parseAxes("3", s));
+    const auto baked = std::make_unique<Baked>();
+    baked->dir = fs::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-whole-maps");
+    fs::remove_all(baked->dir);
+    SourceInfo src;
+    src.path = "nested shells";
+    src.format = "generated";
+    writeAtlas(baked->dir.string(), bake(nestedShells(), s), s, src);
+    libpreview::ImpostorRenderer sparse(baked->dir.string()), dense(baked->dir.string(), libpreview::LayerStorage::Dense);
+    const libbake::Atlas& a = sparse.atlas();
+    const nlohmann::json& by = a.document["bytes"];
+    ASSERT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u);
+    EXPECT_FALSE(by["gpu_maps"]["sparse_maps"].get<bool>());
+    EXPECT_TRUE(sparse.sparseLayers());
+    EXPECT_FALSE(sparse.sparseMaps());
+    EXPECT_EQ(by["gpu"].get<uint64_t>(), sparse.gpuBytes());
+    // What paging would have taken, as gpuBytes counts it: more.
+    std::vector<int> layers;
+    for (const libbake::AtlasAxis& ax : a.bakes) layers.push_back(ax.layers);
+    glm::ivec3 n, base;
+    const libbake::LayerStack joined = libbake::joinAxes(a, n, base);
+    const libbake::SparseDepth pages = libbake::sparseDepth(joined, int(a.bakes.size()), base, libbake::kBlockPage);
+    const auto bytes = [&](bool paged) {
+        return libbake::gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
+                                 a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(pages.pages), paged,
+                                 paged ? int64_t(pages.map_pages) : -1).total();
+    };
+    std::printf("GPU bytes: maps paged %llu, whole %llu (the GL's %llu)\n", (unsigned long long)bytes(true),
+                (unsigned long long)bytes(false), (unsigned long long)sparse.gpuBytes());
+    EXPECT_GT(bytes(true), bytes(false));
+    EXPECT_EQ(bytes(false), sparse.gpuBytes());
+    EXPECT_FALSE(libbake::pagedMapsSave(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
+                                        a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(pages.pages),
+                                        int64_t(pages.map_pages)));
+    for (int v = 0; v < 3; ++v) {
+        libtrace::Camera cam = libtrace::Camera::orbit(sparse.center(), 20.0 + 110.0 * v, 35.0 - 30.0 * v, 3.0 * sparse.radius());
+        cam.width = cam.height = 96;
+        EXPECT_EQ(sparse.render(cam, {libpreview::Instance{}}, {}).rgba, dense.render(cam, {libpreview::Instance{}}, {}).rgba)
+            << "view " << v;
     }
 }
 

@@ -72,4 +72,15 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     return g;
 }
 
+bool pagedMapsSave(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
+                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks, uint32_t albedo_blocks,
+                   int64_t depth_pages, int64_t map_pages) {
+    auto total = [&](bool paged) {
+        return gpuBytes(width, height, resolution, frames, axis_layers, depth_format, normals, albedo, normal_blocks,
+                        albedo_blocks, depth_pages, paged, paged ? map_pages : -1)
+            .total();
+    };
+    return map_pages >= 0 && depth_pages >= 0 && total(true) < total(false);
+}
+
 }  // namespace libbake

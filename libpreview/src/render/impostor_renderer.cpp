@@ -12,6 +12,7 @@
 #include "libbake/atlas.h"
 #include "libbake/layer_filters.h"
 #include "libbake/error.h"
+#include "libbake/gpu_bytes.h"
 #include "gl/gl_program.h"
 #include "render/atlas_textures.h"
 #include "render/shader_contract.h"
@@ -305,16 +306,29 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
         libbake::sparseDepth(st, axis_count_, axis_base_, block_maps ? libbake::kBlockPage : libbake::kSparsePage);
     std::optional<libbake::SparseMaps> maps;
     std::optional<libbake::BlockPools> block_pools;
-    if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
-        GLint max_layers = 0;
-        glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
-        const bool pool_fits = sparse.map_pool.layers * 4 <= max_layers;
+    // Paged where some axis has sparse slices; the maps with them where libbake::sparseMaps (PNG) or
+    // blockMapPools allows.
+    GLint max_layers = 0;
+    glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
+    const bool pool_fits = sparse.map_pool.layers * 4 <= max_layers;
+    std::vector<int> axis_layers;
+    for (const libbake::AtlasAxis& ax : atlas_.bakes) axis_layers.push_back(ax.layers);
+    if (axis_layers.empty()) axis_layers.push_back(st.layers);
+    // Only where the pages take less memory than the whole maps (libbake::pagedMapsSave, as the bake decided
+    // the manifest's sparse_maps).
+    const bool saves = libbake::pagedMapsSave(atlas_.width, atlas_.height, atlas_.resolution, atlas_.frameCount(),
+                                              axis_layers, atlas_.depth_format, has_normal_, has_albedo_,
+                                              atlas_.normal_blocks, atlas_.albedo_blocks, int64_t(sparse.pages),
+                                              int64_t(sparse.map_pages));
+    if (layer_storage_ == LayerStorage::Sparse && saves) {
         if (block_maps) {  // the pools are built (and allocated) only where the GL can hold them
             if (pool_fits) block_pools = libbake::blockMapPools(atlas_, sparse, axis_base_);
             if (block_pools) maps = libbake::SparseMaps{};
         } else {
             maps = libbake::sparseMaps(st, sparse, false);
         }
+    }
+    if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
         if (sparse.pool.layers > max_layers || sparse.slices > max_layers || (maps && !pool_fits))
             throw libbake::Error(libbake::ErrorCode::TooLarge, atlas_.dir,
                                  std::to_string(sparse.pages) + " depth pages and " + std::to_string(sparse.map_pages) +
