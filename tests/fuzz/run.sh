@@ -28,7 +28,10 @@ slow="March.HierarchicalFindsEveryColumnTheRayCrosses:Axes.ThinRodAndPlateSurviv
 slow+=":March.SilhouettesAtLeastAsGoodAsADenseLinearMarch:March.FramesAtTheAtlasBorderWalkTheirOwnTile"
 # (The two block-map verify comparisons and the four slowest picture comparisons, left out on 2026-12-23 when
 # CI took 19-22 min, run sanitized again since the unity builds and precompiled headers cut the sanitized
-# build from 298 s to 105 s.)
+# build from 298 s to 105 s.) The slowest of them, the block maps' verify comparison on man-made shapes (49 s of
+# the sanitized gl run's 386 s, its critical path in CI), is left out again since 2026-12-24 (eighth session),
+# when CI took 19.7 min: the unit label's BlockCompression tests run the same decoders sanitized.
+slow+=":BlockMaps.DrawnWithinTheirBoundsOfThePngAtlasOnManMadeShapes"
 
 build() {
     local targets=("${fuzzers[@]}")
