@@ -211,7 +211,9 @@ TEST(SparseDepth, BlockMapPagesHoldWholeBlocks) {
                             holds |= st.depth[size_t(4 * slice) * plane + size_t(y) * size_t(st.width) + size_t(x)] < 1.0f;
                     const size_t t = size_t(slice) * tiles + size_t(ty) * size_t(blocks.tiles_x) + size_t(tx);
                     EXPECT_EQ(blocks.map_table[t] != 0, holds) << "slice " << slice << ", tile " << tx << ", " << ty;
-                    if (png.map_table[t]) EXPECT_NE(blocks.map_table[t], 0u) << "a PNG page's texels lie in the block page";
+                    if (png.map_table[t]) {
+                        EXPECT_NE(blocks.map_table[t], 0u) << "a PNG page's texels lie in the block page";
+                    }
                 }
     }
     // bytes.gpu counts a paged block map on its blocks: BC5 a byte a texel, BC1 half a byte, in 12 x 12 pages.

@@ -162,6 +162,8 @@ LayerStack readAtlasLayers(const Atlas& atlas, size_t k);
 // uploads these blocks as they are), checked against the manifest: its format, size, layers and levels
 // (normals: level 0 and normalMipCount mips; albedo: level 0). Error BadAtlas naming the file.
 Ktx2Image readBlockMap(const Atlas& atlas, size_t k, const std::string& map);
+// Every bake axis's block map `map` (at least one: a version-1 atlas has no bakes list), in axis order.
+std::vector<Ktx2Image> readBlockMaps(const Atlas& atlas, const std::string& map);
 // What readAtlasLayers returns for `baked` once written with these formats, computed without files: the
 // values each file stores, decoded as the reader decodes them (what the bake derives the shader's textures
 // from, libbake/shader_data.h). PNG maps: for block maps the writer decodes its own blocks

@@ -98,6 +98,16 @@ struct BlockPools {
 struct Atlas;
 std::optional<BlockPools> blockMapPools(const Atlas& atlas, const SparseDepth& s, const glm::ivec3& base);
 
+// Whether and how the normals and albedo of `atlas` are paged (the one decision, the manifest's sparse_maps at
+// the bake and the preview's at load): where the pages take less GPU memory than the whole maps
+// (pagedMapsSave) and sparseMaps (PNG maps) or blockMapPools (block maps, whose pools it returns) allows;
+// none otherwise. `s` is sparseDepth's for `joined` with kBlockPage for block maps.
+struct PagedMaps {
+    SparseMaps values;                // PNG maps: what page 0 holds
+    std::optional<BlockPools> blocks;  // block maps: their pools
+};
+std::optional<PagedMaps> pagedMaps(const Atlas& atlas, const LayerStack& joined, const SparseDepth& s, const glm::ivec3& base);
+
 // Page p's place in the pool as the table stores it: column | row << 8 | pool slice << 16 (the shader takes
 // them apart with shifts: integer division made llvmpipe's frame 30 % slower). Page 0's is 0.
 uint32_t pageEntry(const SparsePool& pool, uint64_t p);

@@ -250,6 +250,12 @@ LayerStack readLayers(const Atlas& a, size_t k) {
 
 LayerStack readAtlasLayers(const Atlas& a) { return readAtlasLayers(a, 0); }
 
+std::vector<Ktx2Image> readBlockMaps(const Atlas& a, const std::string& map) {
+    std::vector<Ktx2Image> axes;
+    for (size_t k = 0; k < std::max<size_t>(1, a.bakes.size()); ++k) axes.push_back(readBlockMap(a, k, map));
+    return axes;
+}
+
 Ktx2Image readBlockMap(const Atlas& a, size_t k, const std::string& map) {
     if (k >= a.bakes.size()) throw Error(ErrorCode::Usage, a.dir, "has no bake axis " + std::to_string(k));
     const bool normal = map == "normal";

@@ -391,10 +391,7 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
             sparseDepth(joined, int(std::max<size_t>(1, a.bakes.size())), base, block_maps ? kBlockPage : kSparsePage);
         std::vector<int> axis_layers;
         for (const AtlasAxis& ax : a.bakes) axis_layers.push_back(ax.layers);
-        const bool sparse_maps =
-            pagedMapsSave(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format, a.has_normal,
-                          a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages), int64_t(sparse.map_pages)) &&
-            (block_maps ? blockMapPools(a, sparse, base).has_value() : sparseMaps(joined, sparse, false).has_value());
+        const bool sparse_maps = pagedMaps(a, joined, sparse, base).has_value();
         const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format,
                                     a.has_normal, a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages),
                                     sparse_maps, int64_t(sparse.map_pages));

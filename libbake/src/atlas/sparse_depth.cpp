@@ -7,6 +7,7 @@
 
 #include "libbake/atlas.h"
 #include "libbake/encoding.h"
+#include "libbake/gpu_bytes.h"
 #include "libbake/ktx2.h"
 #include "libbake/shader_data.h"
 
@@ -205,12 +206,28 @@ std::optional<BlockPools> blockMapPools(const Atlas& a, const SparseDepth& s, co
     for (const char* map : {"normal", "albedo"}) {
         const bool normal = map[0] == 'n';
         if (!(normal ? normals : albedo)) continue;
-        std::vector<Ktx2Image> axes;
-        for (size_t k = 0; k < std::max<size_t>(1, a.bakes.size()); ++k) axes.push_back(readBlockMap(a, k, map));
         std::optional<std::vector<uint8_t>> pool =
-            blockPool(s, a.width, a.height, axes, base, normal ? a.normal_blocks : a.albedo_blocks);
+            blockPool(s, a.width, a.height, readBlockMaps(a, map), base, normal ? a.normal_blocks : a.albedo_blocks);
         if (!pool) return std::nullopt;
         (normal ? p.normal : p.albedo) = std::move(*pool);
+    }
+    return p;
+}
+
+std::optional<PagedMaps> pagedMaps(const Atlas& a, const LayerStack& joined, const SparseDepth& s, const glm::ivec3& base) {
+    std::vector<int> axis_layers;
+    for (const AtlasAxis& ax : a.bakes) axis_layers.push_back(ax.layers);
+    if (!pagedMapsSave(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format, a.has_normal,
+                       a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(s.pages), int64_t(s.map_pages)))
+        return std::nullopt;
+    PagedMaps p;
+    if (a.normal_blocks || a.albedo_blocks) {
+        p.blocks = blockMapPools(a, s, base);
+        if (!p.blocks) return std::nullopt;
+    } else {
+        const std::optional<SparseMaps> values = sparseMaps(joined, s, false);
+        if (!values) return std::nullopt;
+        p.values = *values;
     }
     return p;
 }

@@ -12,7 +12,6 @@
 #include "libbake/atlas.h"
 #include "libbake/layer_filters.h"
 #include "libbake/error.h"
-#include "libbake/gpu_bytes.h"
 #include "gl/gl_program.h"
 #include "render/atlas_textures.h"
 #include "render/shader_contract.h"
@@ -304,29 +303,18 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     const bool block_maps = atlas_.normal_blocks || atlas_.albedo_blocks;
     const libbake::SparseDepth sparse =
         libbake::sparseDepth(st, axis_count_, axis_base_, block_maps ? libbake::kBlockPage : libbake::kSparsePage);
-    std::optional<libbake::SparseMaps> maps;
-    std::optional<libbake::BlockPools> block_pools;
-    // Paged where some axis has sparse slices; the maps with them where libbake::sparseMaps (PNG) or
-    // blockMapPools allows.
+    // Paged where some axis has sparse slices; the maps with them where libbake::pagedMaps decides so (as the
+    // bake decided the manifest's sparse_maps), block pools built (and allocated) only where the GL holds them.
     GLint max_layers = 0;
     glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
     const bool pool_fits = sparse.map_pool.layers * 4 <= max_layers;
-    std::vector<int> axis_layers;
-    for (const libbake::AtlasAxis& ax : atlas_.bakes) axis_layers.push_back(ax.layers);
-    if (axis_layers.empty()) axis_layers.push_back(st.layers);
-    // Only where the pages take less memory than the whole maps (libbake::pagedMapsSave, as the bake decided
-    // the manifest's sparse_maps).
-    const bool saves = libbake::pagedMapsSave(atlas_.width, atlas_.height, atlas_.resolution, atlas_.frameCount(),
-                                              axis_layers, atlas_.depth_format, has_normal_, has_albedo_,
-                                              atlas_.normal_blocks, atlas_.albedo_blocks, int64_t(sparse.pages),
-                                              int64_t(sparse.map_pages));
-    if (layer_storage_ == LayerStorage::Sparse && saves) {
-        if (block_maps) {  // the pools are built (and allocated) only where the GL can hold them
-            if (pool_fits) block_pools = libbake::blockMapPools(atlas_, sparse, axis_base_);
-            if (block_pools) maps = libbake::SparseMaps{};
-        } else {
-            maps = libbake::sparseMaps(st, sparse, false);
-        }
+    std::optional<libbake::PagedMaps> paged;
+    if (layer_storage_ == LayerStorage::Sparse && (!block_maps || pool_fits)) paged = libbake::pagedMaps(atlas_, st, sparse, axis_base_);
+    std::optional<libbake::SparseMaps> maps;
+    std::optional<libbake::BlockPools> block_pools;
+    if (paged) {
+        maps = paged->values;
+        block_pools = std::move(paged->blocks);
     }
     if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
         if (sparse.pool.layers > max_layers || sparse.slices > max_layers || (maps && !pool_fits))
@@ -395,11 +383,7 @@ void ImpostorRenderer::uploadLayerMaps(const libbake::LayerStack& st, const libb
     Gl& g = *gl_;
     // Block maps (--textures bc, astc): every axis's blocks at its base layer, as the files hold them; paged
     // (block_pools), their pages' blocks as libbake::blockMapPools copied them.
-    auto blocks = [&](const char* map) {
-        std::vector<libbake::Ktx2Image> axes;
-        for (size_t k = 0; k < std::max<size_t>(1, atlas_.bakes.size()); ++k) axes.push_back(libbake::readBlockMap(atlas_, k, map));
-        return axes;
-    };
+    auto blocks = [&](const char* map) { return libbake::readBlockMaps(atlas_, map); };
     const libbake::SparsePool& pool = sparse.map_pool;
     if (has_normal_ && atlas_.normal_blocks && block_pools) {  // pages only; --normal-lod's mips whole on first use
         makeCompressedArray(g.normal_pages, normalBlockFormat(), pool.side, pool.side, pool.layers * 4, block_pools->normal);
@@ -641,9 +625,7 @@ void ImpostorRenderer::uploadWholeNormals() {
     // --normal-lod reads the mip levels of every layer, which the pages do not have: the whole normal
     // texture, read from the atlas again (once, on the first such draw).
     if (atlas_.normal_blocks) {
-        std::vector<libbake::Ktx2Image> axes;
-        for (size_t k = 0; k < std::max<size_t>(1, atlas_.bakes.size()); ++k) axes.push_back(libbake::readBlockMap(atlas_, k, "normal"));
-        uploadBlockArray(g.normal_whole, normalBlockFormat(), joined_layers_, axes, axis_base_);
+        uploadBlockArray(g.normal_whole, normalBlockFormat(), joined_layers_, libbake::readBlockMaps(atlas_, "normal"), axis_base_);
         return;
     }
     glm::ivec3 layers, base;
