@@ -276,8 +276,24 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
         // The same scene as triangles: the mesh, placed by the atlas's volume, every instance as it is.
         const libbake::LoadedMesh mesh = libbake::loadMesh(o.triangles);
         libpreview::MeshRenderer triangles(mesh.mesh, atlas.center);
-        triangles.render(st.camera(firstView(v)), st.instances, st.render);  // warm-up (buffers, shader)
-        f = triangles.render(st.camera(firstView(v)), st.instances, st.render);
+        // With --instance-culling on, the instances the impostors' culling leaves out are left out here too
+        // (their balls lie inside the mesh's solid as inside the impostor's), its time counted: the triangles
+        // as an engine that culls its instances draws them.
+        // The triangles are frame 0's mesh for every instance, so they are culled as frame 0.
+        const libtrace::Camera cam = st.camera(firstView(v));
+        std::vector<libpreview::Instance> frame0 = st.instances;
+        for (libpreview::Instance& in : frame0) in.frame = 0;
+        libpreview::PreviewFrame culling;
+        const std::vector<libpreview::Instance> drawn =
+            st.render.instance_culling ? renderer.drawnInstances(cam, frame0, st.render, &culling) : frame0;
+        triangles.render(cam, drawn, st.render);  // warm-up (buffers, shader)
+        f = triangles.render(cam, drawn, st.render);
+        f.seconds += culling.cull_seconds;
+        f.gpu_seconds += culling.cull_seconds;
+        f.cull_seconds = culling.cull_seconds;
+        f.instances = culling.instances;
+        f.culled_off_screen = culling.culled_off_screen;
+        f.culled_hidden = culling.culled_hidden;
     } else {
         // A warm-up draw first, as the triangles get, at 8 x 8 pixels (the same shader variant and textures;
         // the GL compiles its code for them on the first draw: the Fox --axes 1 162 ms first, 142 after), so
@@ -311,6 +327,10 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
                     o.triangles.empty() ? "" : " as triangles", (unsigned long long)covered, f.seconds * 1e3,
                     f.gpu_seconds * 1e3,
                     st.render.colour_only ? "colour and depth only, as a game draws" : "every verification target");
+        if (f.culled_off_screen + f.culled_hidden > 0)
+            std::printf(" (of which %.1f ms on the CPU leaving out %zu of %zu instances: %zu off screen, %zu hidden)",
+                        f.cull_seconds * 1e3, f.culled_off_screen + f.culled_hidden, f.instances, f.culled_off_screen,
+                        f.culled_hidden);
         if (o.planet) std::printf(" (the planet's triangles %.1f ms more)", planet_ms);
         std::printf(" (%s)\n", gl.renderer().c_str());
     }

@@ -91,6 +91,13 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
                    "the picture does not change (on or off)")
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
+    cmd.add_option("--instance-culling", instance_culling,
+                   "Several instances, perspective: before the draw, the CPU leaves out the instances with no "
+                   "pixel on screen where they could show and, with --occlusion on, those behind nearer "
+                   "instances' balls at every such pixel (whose fragments the pre-pass would all cull); the "
+                   "picture does not change, the fetch counts (--steps) lose those fragments (on or off)")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
     cmd.add_option("--layer-storage", layer_storage,
                    "How the GPU holds the depth slices beyond each bake axis's first (layers 5 and up), and the "
                    "normals and albedo of every layer: sparse (8 x 8 tiles stored only where some texel has that "
@@ -241,6 +248,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.lod_on_shells = lod_on_shells;
     r.proxy = proxy == "sphere" ? libpreview::Proxy::Sphere : libpreview::Proxy::Box;
     r.occlusion = occlusion == "on";
+    r.instance_culling = instance_culling == "on";
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
     if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))

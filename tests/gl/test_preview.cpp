@@ -307,6 +307,7 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                                                  glm::scale(glm::dmat4(1.0), glm::dvec3(0.6 + 0.002 * j))});
         }
         uint64_t fetches_on = 0, fetches_off = 0;
+        size_t culled = 0;
         for (double dist : {14.0, 120.0, -30.0}) {  // negative: orthographic, from 30
             libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 12.0, std::abs(dist));
             cam.width = 256;
@@ -322,19 +323,33 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
             mirror.lighting.mode = libtrace::ShadingMode::Reflective;
             for (libpreview::RenderOptions ro : {defaults, exact, linear, mirror}) {
                 ro.count_fetches = true;
-                libpreview::RenderOptions off = ro;
+                libpreview::RenderOptions off = ro, pass_only = ro;
                 off.occlusion = false;
-                const libpreview::PreviewFrame a = renderer.render(cam, crowd, ro), b = renderer.render(cam, crowd, off);
+                pass_only.instance_culling = false;
+                const libpreview::PreviewFrame a = renderer.render(cam, crowd, ro), b = renderer.render(cam, crowd, off),
+                                               c = renderer.render(cam, crowd, pass_only);
                 size_t differ = 0;
                 for (size_t i = 0; i < a.rgba.size(); ++i) differ += a.rgba[i] != b.rgba[i];
                 EXPECT_EQ(differ, 0u) << "shape " << k << " at " << dist << " march " << int(ro.march) << " lod "
                                       << ro.lod_pixels << " mode " << int(ro.lighting.mode);
                 EXPECT_EQ(a.frame.covered, b.frame.covered);
+                // The CPU's instance culling (on by default) against the pre-pass alone: the same picture and
+                // depth (these tori's balls are small, so what it leaves out here is mostly off screen, and
+                // all of it for the thin parts, which have no ball; OcclusionCullingUsesEachFramesBall's
+                // blobs hide each other whole).
+                EXPECT_EQ(a.rgba, c.rgba) << "shape " << k << " at " << dist;
+                EXPECT_EQ(a.depth, c.depth) << "shape " << k << " at " << dist;
+                EXPECT_EQ(c.culled_hidden + c.culled_off_screen, 0u);
+                EXPECT_EQ(a.instances, crowd.size());
+                if (dist < 0.0) EXPECT_EQ(a.culled_hidden + a.culled_off_screen, 0u);  // orthographic: kept
+                culled += a.culled_hidden + a.culled_off_screen;
                 for (size_t i = 0; i < a.fetches.size(); ++i) fetches_on += a.fetches[i], fetches_off += b.fetches[i];
             }
         }
         std::printf("shape %d (%s axes): fetches with occlusion culling %llu, without %llu (%.2f)\n", k, axes[k],
                     (unsigned long long)fetches_on, (unsigned long long)fetches_off, double(fetches_on) / double(fetches_off));
+        std::printf("shape %d: instances left out on the CPU over the draws: %zu\n", k, culled);
+        EXPECT_GT(culled, 0u);
         if (k != 1) {
             EXPECT_LT(double(fetches_on), 0.9 * double(fetches_off));  // the thin parts hold no ball
         }
@@ -459,6 +474,43 @@ TEST_F(Preview, OcclusionCullingUsesEachFramesBall) {
     for (size_t i = 0; i < a.fetches.size(); ++i) fa += a.fetches[i], fc += c.fetches[i];
     std::printf("4 frames: fetches %llu with culling, %llu without\n", (unsigned long long)fa, (unsigned long long)fc);
     EXPECT_LT(double(fa), 0.9 * double(fc));
+    // Denser, so that whole instances hide: the CPU's instance culling sizes each ball by its instance's frame
+    // and clips to that frame's box, and leaves the picture as it is.
+    for (int j = 0; j < 1000; ++j)
+        crowd.push_back(libpreview::Instance{
+            glm::translate(glm::dmat4(1.0), glm::dvec3(std::fmod(j * 0.377, 1.0) * 8.0 - 4.0,
+                                                       std::fmod(j * 0.271, 1.0) * 2.0 - 1.0,
+                                                       std::fmod(j * 0.913, 1.0) * 8.0 - 4.0)),
+            (j / 3) % 4});
+    libpreview::RenderOptions pass_only = on;
+    pass_only.instance_culling = false;
+    const libpreview::PreviewFrame d = renderer.render(cam, crowd, on), e = renderer.render(cam, crowd, off),
+                                   f = renderer.render(cam, crowd, pass_only);
+    EXPECT_EQ(d.rgba, e.rgba);
+    EXPECT_EQ(d.rgba, f.rgba);
+    EXPECT_EQ(d.depth, f.depth);
+    uint64_t fd = 0, ff = 0;
+    for (size_t i = 0; i < d.fetches.size(); ++i) fd += d.fetches[i], ff += f.fetches[i];
+    std::printf("1200 blobs: %zu left out on the CPU, behind others; fetches %llu, %llu without leaving out\n",
+                d.culled_hidden, (unsigned long long)fd, (unsigned long long)ff);
+    EXPECT_GT(d.culled_hidden, 100u);
+    EXPECT_LT(fd, ff);  // their fragments' one fetch each
+    // The same instances left out of the triangles' draw (preview --triangles, which draws frame 0's mesh, so
+    // culled as frame 0): their balls lie inside the mesh's solid too, so its picture is the one with every
+    // instance.
+    std::vector<libpreview::Instance> crowd0 = crowd;
+    for (libpreview::Instance& in : crowd0) in.frame = 0;
+    libpreview::PreviewFrame counts;
+    const std::vector<libpreview::Instance> drawn = renderer.drawnInstances(cam, crowd0, on, &counts);
+    EXPECT_EQ(drawn.size() + counts.culled_hidden + counts.culled_off_screen, crowd.size());
+    EXPECT_GT(counts.culled_hidden, 100u);
+    libpreview::MeshRenderer triangles(blob, glm::dvec3(0.0));
+    libpreview::RenderOptions plain;
+    const libpreview::PreviewFrame all = triangles.render(cam, crowd0, plain), some = triangles.render(cam, drawn, plain);
+    size_t differ = 0;
+    for (size_t i = 0; i < all.rgba.size(); i += 4) differ += std::memcmp(&all.rgba[i], &some.rgba[i], 4) != 0;
+    std::printf("triangles: %zu pixels differ with the instances left out\n", differ);
+    EXPECT_EQ(differ, 0u);
 }
 
 TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {

@@ -89,6 +89,12 @@ struct RenderOptions {
     // each instance's occluder ball (a ball inside its frame's solid, libbake::innerBall) and an impostor
     // fragment behind such a ball's front skips its march (one fetch). The picture does not change.
     bool occlusion = true;
+    // Several instances, a perspective camera: before the draw, the CPU leaves out the instances with no pixel
+    // on screen where they could show and, with occlusion in effect, those behind nearer instances' balls at
+    // every such pixel (render/instance_culling.h), as a GPU-driven engine culls instances against its depth
+    // pyramid. The picture does not change; fetch counts lose the left-out fragments (one fetch each where
+    // the pre-pass culled them).
+    bool instance_culling = true;
 };
 
 // Whether RenderOptions::occlusion takes effect for these options (opaque and reflective, no fetch budget);
@@ -123,6 +129,11 @@ struct PreviewFrame {
     std::vector<uint8_t> nearer_than_quad;
     double seconds = 0.0;       // wall time for the draw, submission to glFinish
     double gpu_seconds = 0.0;   // the same draw timed by the GL itself (a GL_TIME_ELAPSED query)
+    // Instance culling on the CPU before the draw (RenderOptions::occlusion, several instances): its time,
+    // which `seconds` and `gpu_seconds` include, and the instances it left out (off screen, or behind nearer
+    // instances' occluder balls at every pixel), of `instances` drawn or left out.
+    double cull_seconds = 0.0;
+    size_t instances = 0, culled_off_screen = 0, culled_hidden = 0;
     // With RenderOptions::count_fetches: per pixel (row 0 at the top), the texture reads every impostor
     // fragment there made (depth slices and pyramid blocks, the march's cost), summed over instances.
     std::vector<uint32_t> fetches;
@@ -150,6 +161,12 @@ class ImpostorRenderer {
 
     PreviewFrame render(const libtrace::Camera& camera, const std::vector<Instance>& instances,
                         const RenderOptions& options);
+    // The instances render() would draw for these options (RenderOptions::instance_culling's leaving out; no
+    // GL), nearest first; `counts`, where given, gets the culling's time and counts (cull_seconds, instances,
+    // culled_off_screen, culled_hidden). For drawing the same scene otherwise (the triangles, as an engine
+    // that culls its mesh instances the same way).
+    std::vector<Instance> drawnInstances(const libtrace::Camera& camera, const std::vector<Instance>& instances,
+                                         const RenderOptions& options, PreviewFrame* counts = nullptr) const;
 
     const libbake::Atlas& atlas() const { return atlas_; }
     // What this atlas's textures take in GPU memory, read back from the GL (every level of every texture the
@@ -183,6 +200,17 @@ class ImpostorRenderer {
     void uploadEnvironment(const libtrace::EnvironmentMap* env);
     void bindTextures(const RenderOptions& options);
     // occlude: the pre-pass runs; far_first: the first instance (in drawing order) the far variant draws.
+    struct DrawPlan {
+        std::vector<const Instance*> order;  // what is drawn: the walk's first, then the far variant's
+        size_t near_count = 0, instances = 0;  // the walk's; all before culling
+        bool occlude = false;
+        size_t culled_off_screen = 0, culled_hidden = 0;
+        double cull_seconds = 0.0;
+    };
+    DrawPlan planDraw(const libtrace::Camera& camera, const std::vector<Instance>& instances,
+                      const RenderOptions& options) const;
+    void cullOrder(const libtrace::Camera& camera, const RenderOptions& options, bool occlude,
+                   std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen, size_t& hidden) const;
     void setUniforms(const libtrace::Camera& camera, const RenderOptions& options, bool occlude = false,
                      int far_first = 1 << 30);
     PreviewFrame readBack(const libtrace::Camera& camera, const RenderOptions& options);
@@ -198,6 +226,7 @@ class ImpostorRenderer {
     int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)
     bool has_bounds_ = false;             // the manifest gave every frame's box
     int occluders_ = 0;                   // frames with an occluder ball
+    std::vector<float> bounds_texels_;    // per frame: its box and its occluder ball (libbake::boundsTexture)
     glm::ivec3 axis_layers_{0}, axis_base_{0};  // per axis: layers, first layer in the texture arrays
 };
 

@@ -14,6 +14,7 @@
 #include "libbake/error.h"
 #include "gl/gl_program.h"
 #include "render/atlas_textures.h"
+#include "render/instance_culling.h"
 #include "render/shader_contract.h"
 #include "shaders.h"  // generated: kImpostorVert, kImpostorFrag
 
@@ -134,6 +135,9 @@ struct ImpostorRenderer::Gl {
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
         std::string frag = kImpostorFrag;
+        // The CPU's instance culling sizes far instances' balls by this constant, as occluder.vert does.
+        if (frag.find("const int kFarMinSteps = " + std::to_string(contract::kFarMinSteps) + ";") == std::string::npos)
+            glFail("impostor_uniforms.glsl's kFarMinSteps differs from shader_contract.h's");
         const size_t eol = frag.find('\n');
         frag.insert(eol + 1, std::string("#define IMPOSTOR_INSTRUMENT ") + (colour_only ? "0" : "1") +
                                  "\n#define IMPOSTOR_MODE " + std::to_string(mode) + "\n#define IMPOSTOR_SHADOWS " +
@@ -345,6 +349,7 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         const float* texels = reinterpret_cast<const float*>(data.bounds.levels.at(0).data());
         for (int f = 0; f < atlas_.frameCount(); ++f) occluders_ += texels[(size_t(f) * 3 + 2) * 4 + 3] > 0.0f;
+        bounds_texels_.assign(texels, texels + size_t(atlas_.frameCount()) * 12);
     }
 
     const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
@@ -634,6 +639,100 @@ void ImpostorRenderer::uploadWholeNormals() {
     uploadNormals(g.normal_whole, joined, stored ? stored->normal_mips : libbake::normalMipTexture(joined));
 }
 
+// Leaves out of `order` (near_count of them first, drawn by the walk; the rest by the far variant) the instances
+// cullInstances finds off screen, or (with `occlude`, the pre-pass drawn) hidden behind nearer ones' occluder
+// balls, each ball sized as occluder.vert sizes it.
+void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOptions& o, bool occlude,
+                                 std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen,
+                                 size_t& hidden) const {
+    std::vector<CullInstance> in(order.size());
+    for (size_t i = 0; i < order.size(); ++i) {
+        const glm::dmat4& m = order[i]->model;
+        const int f = std::clamp(order[i]->frame, 0, atlas_.frameCount() - 1);
+        const float* t = &bounds_texels_[size_t(f) * 12];
+        const double scale = glm::length(glm::dvec3(m[0]));
+        CullInstance& c = in[i];
+        c.centre = glm::dvec3(m * glm::dvec4(atlas_.center, 1.0));
+        c.radius = double(float(atlas_.radius)) * scale * 1.02;
+        c.ball = glm::dvec3(m * glm::dvec4(atlas_.center + glm::dvec3(t[8], t[9], t[10]), 1.0));
+        double r = double(t[11]) * scale;
+        const double steps = i >= near_count ? double(contract::kFarMinSteps) : o.march == March::Linear ? double(std::max(1, o.linear_steps)) : 0.0;
+        if (steps > 0.0) {
+            const double inside = double(t[3]) * scale, half_step = double(float(atlas_.radius)) * scale / steps;
+            r = std::min(r, std::sqrt(std::max(inside * inside - half_step * half_step, 0.0)));
+        }
+        c.ball_radius = occlude ? r : 0.0;  // no pre-pass: no balls, so only what cannot show is left out
+        // Where it can show: its sphere (clipToSphere's, widened) and, where the shader clips to it, its frame's
+        // box (widened by a thousandth of the radius), the box's texels being object space less the centre.
+        c.hit_radius = atlas_.radius * scale * 1.001;
+        if (has_bounds_ && o.proxy == Proxy::Box) {
+            const glm::dvec3 lo(t[0], t[1], t[2]), hi(t[4], t[5], t[6]);
+            c.has_box = true;
+            c.box_centre = glm::dvec3(m * glm::dvec4(atlas_.center + 0.5 * (lo + hi), 1.0));
+            for (int k = 0; k < 3; ++k) {
+                glm::dvec3 e(0.0);
+                e[k] = 0.5 * std::abs(hi[k] - lo[k]) + 1e-3 * atlas_.radius;
+                c.box_axes[k] = glm::dmat3(m) * e;
+            }
+        }
+    }
+    CullCounts counts;
+    const std::vector<uint8_t> keep = cullInstances(cam, in, &counts);
+    off_screen = counts.off_screen;
+    hidden = counts.hidden;
+    size_t out = 0, near = 0;
+    for (size_t i = 0; i < order.size(); ++i)
+        if (keep[i]) {
+            order[out++] = order[i];
+            near += i < near_count;
+        }
+    order.resize(out);
+    near_count = near;
+}
+
+// What render() draws, in order: front to back (nearer impostors fill the depth buffer first); with
+// lod_linear_pixels the small ones (far away) after the others, each group front to back, drawn by the far
+// variant; less what instance culling leaves out.
+ImpostorRenderer::DrawPlan ImpostorRenderer::planDraw(const libtrace::Camera& cam, const std::vector<Instance>& instances,
+                                                      const RenderOptions& o) const {
+    DrawPlan plan;
+    plan.order = frontToBack(instances, atlas_.center, cam.eye);
+    plan.near_count = plan.order.size();
+    // Not for open pieces' shells, which the linear steps pass between (the teapot at 16 px: IoU 0.79,
+    // 0.96 walking to voxels).
+    if (o.march == March::Hierarchical && o.lod_linear_pixels > 0.0f &&
+        (atlas_.open_shell_triangles == 0 || o.lod_on_shells)) {
+        auto near = std::stable_partition(plan.order.begin(), plan.order.end(), [&](const Instance* in) {
+            return !(sphereScreenPixels(cam, in->model, atlas_.center, atlas_.radius) <= o.lod_linear_pixels);
+        });
+        plan.near_count = size_t(near - plan.order.begin());
+    }
+    // Occlusion culling (occlusionApplies), where some frame has an occluder and more than one instance is drawn.
+    plan.occlude = occlusionApplies(o) && occluders_ > 0 && plan.order.size() > 1;
+    plan.instances = plan.order.size();
+    if (o.instance_culling && plan.order.size() > 1) {
+        const auto c0 = std::chrono::steady_clock::now();
+        cullOrder(cam, o, plan.occlude, plan.order, plan.near_count, plan.culled_off_screen, plan.culled_hidden);
+        plan.cull_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+    }
+    return plan;
+}
+
+std::vector<Instance> ImpostorRenderer::drawnInstances(const libtrace::Camera& cam, const std::vector<Instance>& instances,
+                                                       const RenderOptions& o, PreviewFrame* counts) const {
+    const DrawPlan plan = planDraw(cam, instances, o);
+    std::vector<Instance> out;
+    out.reserve(plan.order.size());
+    for (const Instance* in : plan.order) out.push_back(*in);
+    if (counts) {
+        counts->cull_seconds = plan.cull_seconds;
+        counts->instances = plan.instances;
+        counts->culled_off_screen = plan.culled_off_screen;
+        counts->culled_hidden = plan.culled_hidden;
+    }
+    return out;
+}
+
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
                                       const RenderOptions& o) {
     Gl& g = *gl_;
@@ -641,19 +740,10 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     g.framebuffer(w, h);
     beginFrame(g.fbo, w, h, Gl::kColorTargets);
 
-    // Front to back: nearer impostors fill the depth buffer first. With lod_linear_pixels the small ones
-    // (far away) go after the others, each group front to back, and are drawn by the far variant.
-    std::vector<const Instance*> order = frontToBack(instances, atlas_.center, cam.eye);
-    size_t near_count = order.size();
-    // Not for open pieces' shells, which the linear steps pass between (the teapot at 16 px: IoU 0.79,
-    // 0.96 walking to voxels).
-    if (o.march == March::Hierarchical && o.lod_linear_pixels > 0.0f &&
-        (atlas_.open_shell_triangles == 0 || o.lod_on_shells)) {
-        auto near = std::stable_partition(order.begin(), order.end(), [&](const Instance* in) {
-            return !(sphereScreenPixels(cam, in->model, atlas_.center, atlas_.radius) <= o.lod_linear_pixels);
-        });
-        near_count = size_t(near - order.begin());
-    }
+    const DrawPlan plan = planDraw(cam, instances, o);
+    const std::vector<const Instance*>& order = plan.order;
+    const size_t near_count = plan.near_count;
+    const bool occlude = plan.occlude;
     std::vector<float> models;
     models.reserve(order.size() * 17);
     for (const Instance* in : order) {
@@ -677,8 +767,6 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         glClearTexImage(g.fetches, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
         glClearTexImage(g.fragments, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
     }
-    // Occlusion culling (occlusionApplies), where some frame has an occluder and more than one instance is drawn.
-    const bool occlude = occlusionApplies(o) && occluders_ > 0 && order.size() > 1;
     if (occlude) {
         g.occluderFramebuffer(w, h);
         glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
@@ -694,7 +782,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     if (o.colour_only) beginColourOnly();
     const auto t0 = std::chrono::steady_clock::now();
     GpuTimer timer;
-    if (occlude) g.drawOccluders(GLsizei(order.size()));
+    if (occlude && !order.empty()) g.drawOccluders(GLsizei(order.size()));
     if (near_count > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(near_count));
     if (near_count < order.size()) {
         glUseProgram(g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, true,
@@ -709,8 +797,12 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     if (o.colour_only) endColourOnly(Gl::kColorTargets);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) glFail("draw failed (error " + std::to_string(e) + ")");
     PreviewFrame out = readBack(cam, o);
-    out.seconds = seconds;
-    out.gpu_seconds = gpu_seconds;
+    out.seconds = seconds + plan.cull_seconds;
+    out.gpu_seconds = gpu_seconds + plan.cull_seconds;
+    out.cull_seconds = plan.cull_seconds;
+    out.instances = plan.instances;
+    out.culled_off_screen = plan.culled_off_screen;
+    out.culled_hidden = plan.culled_hidden;
     return out;
 }
 

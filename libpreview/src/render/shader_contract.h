@@ -87,6 +87,9 @@ static_assert(offsetof(AtlasBlock, atlas_size) == 288 && offsetof(AtlasBlock, te
 constexpr GLuint kViewBinding = 0, kAtlasBinding = 1;  // the blocks' binding points
 constexpr GLuint kFetchImageUnit = 0;                  // uFetchImage (IMPOSTOR_INSTRUMENT)
 constexpr GLuint kFragmentImageUnit = 1;               // uFragmentImage (IMPOSTOR_INSTRUMENT)
+// impostor_uniforms.glsl's kFarMinSteps: the far variant's fewest linear steps, by which occluder.vert shrinks
+// a far instance's ball (the CPU's instance culling sizes the balls the same way; the renderer checks the shader's text).
+constexpr int kFarMinSteps = 4;
 
 // Every texture's unit, as impostor_uniforms.glsl declares it (`layout(binding = N)`).
 enum Unit : GLint {

@@ -1,0 +1,179 @@
+#include "render/instance_culling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace libpreview {
+
+namespace {
+
+// Duff et al.'s branchless orthonormal basis, as impostor.vert builds its quad's (the same square).
+void duffBasis(const glm::dvec3& n, glm::dvec3& t1, glm::dvec3& t2) {
+    const double s = n.z >= 0.0 ? 1.0 : -1.0;
+    const double a = -1.0 / (s + n.z);
+    const double b = n.x * n.y * a;
+    t1 = glm::dvec3(1.0 + s * n.x * n.x * a, s * b, -s * n.x);
+    t2 = glm::dvec3(b, s + n.y * n.y * a, -n.y);
+}
+
+struct Projector {
+    glm::dvec3 right, up, forward;
+    double tan_y = 1.0, tan_x = 1.0;
+    int width = 0, height = 0;
+    // Pixel coordinates (x from the left, y from the top; pixel centres at k + 0.5, as Camera::pixelRay) of
+    // a point `q` relative to the eye in front of it.
+    glm::dvec2 project(const glm::dvec3& q) const {
+        const double z = glm::dot(q, forward);
+        const double sx = glm::dot(q, right) / (z * tan_x), sy = glm::dot(q, up) / (z * tan_y);
+        return {(sx + 1.0) * 0.5 * width, (1.0 - sy) * 0.5 * height};
+    }
+    // The ray through pixel centre (x, y), not normalised.
+    glm::dvec3 ray(int x, int y) const {
+        const double sx = (x + 0.5) / width * 2.0 - 1.0, sy = 1.0 - (y + 0.5) / height * 2.0;
+        return forward + right * (sx * tan_x) + up * (sy * tan_y);
+    }
+};
+
+// The pixel centres inside the bounding rectangle of `points` (relative to the eye, each in front of it by
+// at least `min_z`), widened by a pixel, clipped to the screen: [x0, x1) x [y0, y1). False where a point is
+// not in front.
+bool pixelRect(const Projector& p, const glm::dvec3* points, int count, double min_z, int& x0, int& x1, int& y0,
+               int& y1) {
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (int i = 0; i < count; ++i) {
+        if (!(glm::dot(points[i], p.forward) > min_z)) return false;
+        const glm::dvec2 s = p.project(points[i]);
+        lo = glm::min(lo, s);
+        hi = glm::max(hi, s);
+    }
+    // Pixel centres k + 0.5 in [lo - 1, hi + 1].
+    const auto first = [](double v, int n) { return int(std::clamp(std::ceil(v - 1.5), 0.0, double(n))); };
+    const auto end = [](double v, int n) { return int(std::clamp(std::floor(v + 0.5) + 1.0, 0.0, double(n))); };
+    x0 = first(lo.x, p.width);
+    x1 = end(hi.x, p.width);
+    y0 = first(lo.y, p.height);
+    y1 = end(hi.y, p.height);
+    return true;
+}
+
+// The four corners (relative to the eye) of the square on the plane touching a sphere (centre `c` relative
+// to the eye, radius r, eye distance d > r) on the eye's side that holds its projection, as impostor.vert
+// and occluder.vert draw it (half-size (d - r) tan(asin(r / d)) times `widen`).
+void tangentSquare(const glm::dvec3& c, double r, double d, double widen, glm::dvec3 corners[4]) {
+    const glm::dvec3 along = -c / d;  // towards the eye
+    const double sine = r / d;
+    const double half = (d - r) * sine / std::sqrt(1.0 - sine * sine) * widen;
+    glm::dvec3 t1, t2;
+    duffBasis(along, t1, t2);
+    const glm::dvec3 mid = c + along * r;
+    for (int k = 0; k < 4; ++k)
+        corners[k] = mid + t1 * ((k & 1) ? half : -half) + t2 * ((k & 2) ? half : -half);
+}
+
+}  // namespace
+
+std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
+                                   CullCounts* counts) {
+    std::vector<uint8_t> keep(instances.size(), 1);
+    if (cam.ortho || cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
+    Projector p;
+    cam.basis(p.right, p.up, p.forward);
+    p.width = cam.width;
+    p.height = cam.height;
+    p.tan_y = std::tan(glm::radians(cam.fov_deg) * 0.5);
+    p.tan_x = p.tan_y * double(cam.width) / double(cam.height);
+    const double near4 = 4.0 * cam.near_plane, far = cam.far_plane;
+    // Per pixel: an upper bound on the occlusion pre-pass's depth there (view-axis), from the balls of the
+    // instances kept so far that certainly cover its centre.
+    std::vector<double> occluded(size_t(cam.width) * size_t(cam.height), std::numeric_limits<double>::infinity());
+    CullCounts n;
+    for (size_t i = 0; i < instances.size(); ++i) {
+        const CullInstance& in = instances[i];
+        const glm::dvec3 c = in.centre - cam.eye;
+        const double d = glm::length(c), R = in.radius;
+        // The quad: on the sphere's front plane (impostor.vert's tangent case) and every corner in front of the
+        // eye, or it is kept as it is (the near-plane fallback, whose pixels are not bounded here).
+        if (!(R > 0.0) || !(d - R >= near4)) continue;
+        glm::dvec3 corners[4];
+        tangentSquare(c, R, d, 1.0, corners);
+        int x0, x1, y0, y1;
+        if (!pixelRect(p, corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
+        if (x0 >= x1 || y0 >= y1) {
+            keep[i] = 0;  // no pixel centre on screen: the GL draws no fragment of it
+            ++n.off_screen;
+            continue;
+        }
+        // The quad's nearest view-axis depth (a plane: at a corner), then the shader's test with margins
+        // beyond its float rounding (impostor.frag: culled where the pre-pass's depth < quadDepth (1 - 1e-5)
+        // - 1e-6 far).
+        double quad_min = std::numeric_limits<double>::infinity();
+        for (const glm::dvec3& q : corners) quad_min = std::min(quad_min, glm::dot(q, p.forward));
+        const double limit = quad_min * (1.0 - 1e-4) - 1e-5 * far;
+        // Only pixels whose ray meets the sphere and the box can show it: those must be behind a ball.
+        const glm::dvec3 axis = c / d;
+        const double hit_radius = in.hit_radius > 0.0 ? in.hit_radius : R;  // unset: the quad's sphere
+        const double hit_sine = std::min(hit_radius / d, 1.0), hit_cos2 = 1.0 - hit_sine * hit_sine;
+        glm::dvec3 box_o(0.0), box_a[3];  // the eye in the box's frame (its faces at +-1), and the axes' duals
+        if (in.has_box)
+            for (int k = 0; k < 3; ++k) {
+                box_a[k] = in.box_axes[k] / glm::dot(in.box_axes[k], in.box_axes[k]);
+                box_o[k] = glm::dot(cam.eye - in.box_centre, box_a[k]);
+            }
+        const auto shows = [&](const glm::dvec3& ray) {
+            const double along = glm::dot(ray, axis);
+            if (!(along > 0.0) || along * along < hit_cos2 * glm::dot(ray, ray)) return false;
+            if (!in.has_box) return true;
+            double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+            for (int k = 0; k < 3; ++k) {
+                const double dk = glm::dot(ray, box_a[k]);
+                if (std::abs(dk) < 1e-300) {
+                    if (std::abs(box_o[k]) > 1.0) return false;
+                    continue;
+                }
+                double ta = (-1.0 - box_o[k]) / dk, tb = (1.0 - box_o[k]) / dk;
+                if (ta > tb) std::swap(ta, tb);
+                t0 = std::max(t0, ta);
+                t1 = std::min(t1, tb);
+            }
+            return t0 <= t1;
+        };
+        bool hidden = true;
+        for (int y = y0; y < y1 && hidden; ++y) {
+            const double* row = &occluded[size_t(y) * size_t(cam.width)];
+            for (int x = x0; x < x1; ++x)
+                if (!(row[x] * (1.0 + 1e-4) < limit) && shows(p.ray(x, y))) {
+                    hidden = false;
+                    break;
+                }
+        }
+        if (hidden) {
+            keep[i] = 0;
+            ++n.hidden;
+            continue;
+        }
+        // Kept: its ball now covers what it certainly covers (the pixel centres whose rays pass inside a
+        // slightly smaller ball), at an upper bound of its front's depth (its centre's plus its radius).
+        const glm::dvec3 b = in.ball - cam.eye;
+        const double db = glm::length(b), r = in.ball_radius * 0.999;
+        if (!(r > 0.0) || !(db - in.ball_radius >= near4)) continue;
+        glm::dvec3 ball_corners[4];
+        tangentSquare(b, r, db, 1.0, ball_corners);
+        if (!pixelRect(p, ball_corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
+        const glm::dvec3 ball_axis = b / db;
+        const double sine = r / db, cos2 = 1.0 - sine * sine;
+        const double depth = glm::dot(b, p.forward) + in.ball_radius;
+        for (int y = y0; y < y1; ++y) {
+            double* row = &occluded[size_t(y) * size_t(cam.width)];
+            for (int x = x0; x < x1; ++x) {
+                const glm::dvec3 ray = p.ray(x, y);
+                const double along = glm::dot(ray, ball_axis);
+                if (along > 0.0 && along * along >= cos2 * glm::dot(ray, ray)) row[x] = std::min(row[x], depth);
+            }
+        }
+    }
+    if (counts) *counts = n;
+    return keep;
+}
+
+}  // namespace libpreview

@@ -1,0 +1,204 @@
+// The CPU's instance culling (libpreview/src/render/instance_culling.h) against a brute-force oracle of the
+// shader's own rule: an instance may be left out only where no pixel centre on screen falls in its quad
+// (off screen) or where, at every pixel centre its quad covers, some kept instance's occluder ball is hit
+// nearer (view-axis depth) than the quad there (impostor.frag's occlusion test, which would discard it).
+#include "render/instance_culling.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+using libpreview::CullInstance;
+
+// The square impostor.vert draws for a sphere (centre c relative to the eye, radius R; Duff et al.'s basis).
+struct Square {
+    glm::dvec3 mid, t1, t2, along;
+    double half;
+};
+
+Square square(const glm::dvec3& c, double R) {
+    const double d = glm::length(c);
+    Square s;
+    s.along = -c / d;
+    const double sine = R / d;
+    s.half = (d - R) * sine / std::sqrt(1.0 - sine * sine);
+    const glm::dvec3 n = s.along;
+    const double sg = n.z >= 0.0 ? 1.0 : -1.0, a = -1.0 / (sg + n.z), b = n.x * n.y * a;
+    s.t1 = glm::dvec3(1.0 + sg * n.x * n.x * a, sg * b, -sg * n.x);
+    s.t2 = glm::dvec3(b, sg + n.y * n.y * a, -n.y);
+    s.mid = c + s.along * R;
+    return s;
+}
+
+// Where the ray from the eye along dir meets the square's plane inside the square: its view-axis depth, else -1.
+double squareDepth(const Square& s, const glm::dvec3& dir, const glm::dvec3& forward) {
+    const double den = glm::dot(dir, s.along);
+    if (std::abs(den) < 1e-12) return -1.0;
+    const double t = glm::dot(s.mid, s.along) / den;
+    if (t <= 0.0) return -1.0;
+    const glm::dvec3 p = dir * t - s.mid;
+    if (std::abs(glm::dot(p, s.t1)) > s.half || std::abs(glm::dot(p, s.t2)) > s.half) return -1.0;
+    return glm::dot(dir * t, forward);
+}
+
+// Whether the ray from the eye along dir meets the instance's sphere (hit_radius) and its box.
+bool canShow(const CullInstance& c, const glm::dvec3& eye, const glm::dvec3& dir) {
+    const glm::dvec3 u = glm::normalize(dir), oc = c.centre - eye;
+    const double along = glm::dot(oc, u);
+    if (along <= 0.0 || glm::dot(oc, oc) - along * along > c.hit_radius * c.hit_radius) return false;
+    if (!c.has_box) return true;
+    double t0 = 0.0, t1 = 1e300;
+    for (int k = 0; k < 3; ++k) {
+        const glm::dvec3 a = c.box_axes[k] / glm::dot(c.box_axes[k], c.box_axes[k]);
+        const double o = glm::dot(eye - c.box_centre, a), d = glm::dot(u, a);
+        double ta = (-1.0 - o) / d, tb = (1.0 - o) / d;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+    }
+    return t0 <= t1;
+}
+
+// The view-axis depth of the ray's first hit on a ball (centre b relative to the eye), else infinity.
+double ballDepth(const glm::dvec3& b, double r, const glm::dvec3& dir, const glm::dvec3& forward) {
+    const glm::dvec3 u = glm::normalize(dir);
+    const double along = glm::dot(b, u), disc = along * along - (glm::dot(b, b) - r * r);
+    if (disc < 0.0) return std::numeric_limits<double>::infinity();
+    return glm::dot(u * (along - std::sqrt(disc)), forward);
+}
+
+struct Scene {
+    libtrace::Camera cam;
+    std::vector<CullInstance> instances;
+};
+
+// A crowd seen from its side: a few large instances near, many small ones behind and beside them, some off
+// screen, sorted front to back as the renderer sorts them.
+Scene crowd(unsigned seed) {
+    Scene s;
+    s.cam = libtrace::Camera::orbit(glm::dvec3(0.0), 20.0, 10.0, 30.0);
+    s.cam.width = 96;
+    s.cam.height = 72;
+    s.cam.far_plane = 200.0;
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < 240; ++i) {
+        CullInstance c;
+        const bool big = i < 12;
+        c.centre = big ? glm::dvec3(u(rng) * 4.0, u(rng) * 2.0, u(rng) * 2.0) + s.cam.eye * 0.5
+                       : glm::dvec3(u(rng) * 14.0, u(rng) * 7.0, u(rng) * 14.0);
+        c.radius = big ? 1.5 + u(rng) * 0.5 : 0.4 + 0.2 * u(rng);
+        c.ball = c.centre + glm::dvec3(u(rng), u(rng), u(rng)) * 0.1 * c.radius;
+        c.ball_radius = (i % 7 == 3) ? 0.0 : 0.6 * c.radius;  // some without a ball
+        c.hit_radius = c.radius / 1.02 * 1.001;
+        if (i % 3 != 0) {  // a box about the centre, turned: its corners may reach beyond the sphere
+            c.has_box = true;
+            c.box_centre = c.centre + glm::dvec3(u(rng), u(rng), u(rng)) * 0.1 * c.radius;
+            const glm::dvec3 a = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)) + glm::dvec3(0.0, 0.0, 2.0));
+            const glm::dvec3 b = glm::normalize(glm::cross(a, glm::dvec3(0.3, 1.0, 0.1)));
+            const glm::dvec3 e = glm::cross(a, b);
+            c.box_axes[0] = a * c.radius * (0.5 + 0.4 * std::abs(u(rng)));
+            c.box_axes[1] = b * c.radius * (0.5 + 0.4 * std::abs(u(rng)));
+            c.box_axes[2] = e * c.radius * (0.5 + 0.4 * std::abs(u(rng)));
+        }
+        s.instances.push_back(c);
+    }
+    std::sort(s.instances.begin(), s.instances.end(), [&](const CullInstance& a, const CullInstance& b) {
+        return glm::length(a.centre - s.cam.eye) < glm::length(b.centre - s.cam.eye);
+    });
+    return s;
+}
+
+TEST(InstanceCulling, LeavesOutOnlyWhatTheShaderWouldDiscard) {
+    size_t hidden_total = 0, off_total = 0, instances = 0;
+    for (unsigned seed : {1u, 2u, 3u, 4u}) {
+        Scene s = crowd(seed);
+        libpreview::CullCounts counts;
+        const std::vector<uint8_t> keep = libpreview::cullInstances(s.cam, s.instances, &counts);
+        ASSERT_EQ(keep.size(), s.instances.size());
+        glm::dvec3 right, up, forward;
+        s.cam.basis(right, up, forward);
+        size_t left_out = 0;
+        for (size_t j = 0; j < s.instances.size(); ++j) {
+            if (keep[j]) continue;
+            ++left_out;
+            const Square q = square(s.instances[j].centre - s.cam.eye, s.instances[j].radius);
+            for (int y = 0; y < s.cam.height; ++y)
+                for (int x = 0; x < s.cam.width; ++x) {
+                    glm::dvec3 o, dir;
+                    s.cam.pixelRay(x, y, o, dir);
+                    const double qd = squareDepth(q, dir, forward);
+                    if (qd < 0.0) continue;  // not a pixel of its quad
+                    if (!canShow(s.instances[j], s.cam.eye, dir)) continue;  // discarded as a miss anyway
+                    // Some kept instance's ball is nearer here than the quad, with the shader's tolerance.
+                    double nearest = std::numeric_limits<double>::infinity();
+                    for (size_t i = 0; i < s.instances.size(); ++i)
+                        if (keep[i] && s.instances[i].ball_radius > 0.0)
+                            nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye,
+                                                                  s.instances[i].ball_radius, dir, forward));
+                    ASSERT_LT(nearest, qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
+                        << "seed " << seed << " instance " << j << " pixel " << x << "," << y << " left out but shows";
+                }
+        }
+        EXPECT_EQ(left_out, counts.hidden + counts.off_screen);
+        hidden_total += counts.hidden;
+        off_total += counts.off_screen;
+        instances += s.instances.size();
+    }
+    std::printf("instances %zu: %zu hidden, %zu off screen\n", instances, hidden_total, off_total);
+    // It must also do its job: the large near ones hide a good share of the rest, and some lie off screen.
+    EXPECT_GT(hidden_total, instances / 10);
+    EXPECT_GT(off_total, 0u);
+}
+
+TEST(InstanceCulling, KeepsWhatItCannotBound) {
+    // Orthographic cameras keep everything; so do instances whose sphere the eye is against or inside, and
+    // every instance whose only possible occluder has no ball.
+    Scene s = crowd(5);
+    libtrace::Camera ortho = s.cam;
+    ortho.ortho = true;
+    for (uint8_t k : libpreview::cullInstances(ortho, s.instances)) EXPECT_EQ(k, 1);
+    std::vector<CullInstance> two(2);
+    two[0].centre = s.cam.eye + glm::dvec3(0.0, 0.0, 0.0);  // the eye at its centre
+    two[0].radius = 1.0;
+    two[0].ball = two[0].centre;
+    two[0].ball_radius = 0.5;
+    two[1].centre = s.cam.target;
+    two[1].radius = 0.5;
+    two[1].ball = two[1].centre;
+    two[1].ball_radius = 0.3;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
+    // One in front of another: the far one is left out; without the near one's ball, kept.
+    two[0].centre = glm::mix(s.cam.eye, s.cam.target, 0.5);
+    two[0].radius = 2.0;
+    two[0].ball = two[0].centre;
+    two[0].ball_radius = 1.8;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 0}));
+    two[0].ball_radius = 0.0;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
+    // Behind the ball's front where the ray meets it at its middle, but in front of it near its rim (a small
+    // instance there, partly inside the near one's sphere): kept. The ball's front there is behind the quad.
+    glm::dvec3 right, up, forward;
+    s.cam.basis(right, up, forward);
+    const CullInstance behind = two[1];
+    two[0].ball_radius = 1.8;
+    two[1].radius = 0.09;
+    two[1].centre = two[0].centre + right * (0.87 * 1.8) + forward * (-0.45 * 1.8 + two[1].radius);
+    two[1].ball = two[1].centre;
+    two[1].ball_radius = 0.05;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
+    // Behind its whole ball (the bound taken is its centre's depth plus its radius), there: left out.
+    two[1].centre += forward * 3.0;
+    two[1].ball = two[1].centre;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 0}));
+    two[1] = behind;
+    // Behind, but peeking out beside it: kept.
+    two[1].centre = two[1].centre + right * 5.0;
+    two[1].ball = two[1].centre;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
+}
+
+}  // namespace
