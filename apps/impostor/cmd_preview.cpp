@@ -371,7 +371,8 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     cmd->add_option("--triangles", o->triangles,
                     "Draw MESH (the atlas's source) as instanced indexed triangles instead of the impostors: the "
                     "same instances, camera and opaque lighting, to compare frame times (vertex colours and "
-                    "base colour factors; textures are not sampled; frame 0 of an animation)");
+                    "base colour factors; textures are not sampled; frame 0 of an animation); with "
+                    "--instance-culling on, less the instances the impostors' culling leaves out");
     auto number = [](double v) { return std::to_string(int(v)); };
     cmd->add_option("--ring", o->ring,
                     "The paper's showcase: N instances (1 to 1000000) in a ring " + number(libpreview::kRingInner) +

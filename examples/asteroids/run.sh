@@ -4,7 +4,8 @@
 # --lod-linear-pixels 0) and the paper's 10 linear + 8 bisection steps, and the same scene as triangles.
 # Run from the repository root after the build (README, first command):
 #   bash examples/asteroids/run.sh [OUT_DIR (out/asteroids)] [N (250000)]
-# Each picture prints its frame time (llvmpipe: about a minute each on 2 cores; see the README).
+# Each picture prints its frame time (llvmpipe on 2 cores: about 2 s for the impostors and 10-15 s for the
+# triangles, each leaving out the instances hidden behind nearer ones; see the README).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 exe=build/apps/impostor

@@ -186,6 +186,36 @@ TEST_F(Cli, VerifySaysWhereTheMeshCoversNoPixel) {
     EXPECT_EQ(r.output.find("note: the mesh covers no pixel"), std::string::npos) << r.output;
 }
 
+TEST_F(Cli, InstanceCullingLeavesThePictureAsItIs) {
+    // --instance-culling on (the default) and off: the same ring picture byte for byte, impostors and
+    // triangles alike; the summary says how many were left out; a value other than on or off is a usage error.
+    REQUIRE_MODELS();
+    const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
+    ASSERT_EQ(cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 48 --quiet").status, 0);
+    const std::string ring = "' --ring 3000 --size 128x96 --view 20,15";
+    auto picture = [&](const std::string& name) {
+        std::ifstream in(dir / name, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    Result r = cli("preview '" + atlas + "' -o '" + (dir / "on.png").string() + ring);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find(" hidden)"), std::string::npos) << r.output;  // "... leaving out N of 3000 ..."
+    r = cli("preview '" + atlas + "' -o '" + (dir / "off.png").string() + ring + " --instance-culling off");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(r.output.find("leaving out"), std::string::npos) << r.output;
+    EXPECT_EQ(picture("on.png"), picture("off.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "t_on.png").string() + ring + " --triangles '" + mesh + "'");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("leaving out"), std::string::npos) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + (dir / "t_off.png").string() + ring + " --triangles '" + mesh +
+            "' --instance-culling off");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(picture("t_on.png"), picture("t_off.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + ring + " --instance-culling maybe");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 TEST_F(Cli, LevelOfDetailOptions) {
     // --lod-pixels, --lod-linear-pixels and --fetch-budget from the command line: a ring small enough that
     // every asteroid takes the far march, the levels picture and its summary, the exact march with both 0,
