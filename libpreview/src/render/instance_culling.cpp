@@ -28,11 +28,15 @@ struct Projector {
         const double sx = glm::dot(q, right) / (z * tan_x), sy = glm::dot(q, up) / (z * tan_y);
         return {(sx + 1.0) * 0.5 * width, (1.0 - sy) * 0.5 * height};
     }
-    // The ray through pixel centre (x, y), not normalised.
-    glm::dvec3 ray(int x, int y) const {
-        const double sx = (x + 0.5) / width * 2.0 - 1.0, sy = 1.0 - (y + 0.5) / height * 2.0;
-        return forward + right * (sx * tan_x) + up * (sy * tan_y);
+    // Per column and row: the ray through pixel centre (x, y) is forward + columns[x] + rows[y], not normalised.
+    std::vector<glm::dvec3> columns, rows;
+    void prepare() {
+        columns.resize(size_t(width));
+        rows.resize(size_t(height));
+        for (int x = 0; x < width; ++x) columns[size_t(x)] = right * (((x + 0.5) / width * 2.0 - 1.0) * tan_x);
+        for (int y = 0; y < height; ++y) rows[size_t(y)] = forward + up * ((1.0 - (y + 0.5) / height * 2.0) * tan_y);
     }
+    glm::dvec3 ray(int x, int y) const { return rows[size_t(y)] + columns[size_t(x)]; }
 };
 
 // The pixel centres inside the bounding rectangle of `points` (relative to the eye, each in front of it by
@@ -83,10 +87,12 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
     p.height = cam.height;
     p.tan_y = std::tan(glm::radians(cam.fov_deg) * 0.5);
     p.tan_x = p.tan_y * double(cam.width) / double(cam.height);
+    p.prepare();
     const double near4 = 4.0 * cam.near_plane, far = cam.far_plane;
     // Per pixel: an upper bound on the occlusion pre-pass's depth there (view-axis), from the balls of the
     // instances kept so far that certainly cover its centre.
-    std::vector<double> occluded(size_t(cam.width) * size_t(cam.height), std::numeric_limits<double>::infinity());
+    // (Floats rounded up, so each stays an upper bound: half the memory the scans walk.)
+    std::vector<float> occluded(size_t(cam.width) * size_t(cam.height), std::numeric_limits<float>::infinity());
     CullCounts n;
     for (size_t i = 0; i < instances.size(); ++i) {
         const CullInstance& in = instances[i];
@@ -138,11 +144,14 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
             }
             return t0 <= t1;
         };
+        // Covered where the bound (1 + 1e-4) is below the limit: compared as floats against the limit over
+        // (1 + 1e-4), rounded down, which only ever asks for more.
+        const float below = std::nextafter(float(limit / (1.0 + 1e-4)), -std::numeric_limits<float>::infinity());
         bool hidden = true;
         for (int y = y0; y < y1 && hidden; ++y) {
-            const double* row = &occluded[size_t(y) * size_t(cam.width)];
+            const float* row = &occluded[size_t(y) * size_t(cam.width)];
             for (int x = x0; x < x1; ++x)
-                if (!(row[x] * (1.0 + 1e-4) < limit) && shows(p.ray(x, y))) {
+                if (!(row[x] < below) && shows(p.ray(x, y))) {
                     hidden = false;
                     break;
                 }
@@ -162,9 +171,10 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         if (!pixelRect(p, ball_corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
         const glm::dvec3 ball_axis = b / db;
         const double sine = r / db, cos2 = 1.0 - sine * sine;
-        const double depth = glm::dot(b, p.forward) + in.ball_radius;
+        const float depth = std::nextafter(float(glm::dot(b, p.forward) + in.ball_radius),
+                                           std::numeric_limits<float>::infinity());
         for (int y = y0; y < y1; ++y) {
-            double* row = &occluded[size_t(y) * size_t(cam.width)];
+            float* row = &occluded[size_t(y) * size_t(cam.width)];
             for (int x = x0; x < x1; ++x) {
                 const glm::dvec3 ray = p.ray(x, y);
                 const double along = glm::dot(ray, ball_axis);
