@@ -63,11 +63,11 @@ bool pixelRect(const Projector& p, const glm::dvec3* points, int count, double m
 
 // The four corners (relative to the eye) of the square on the plane touching a sphere (centre `c` relative
 // to the eye, radius r, eye distance d > r) on the eye's side that holds its projection, as impostor.vert
-// and occluder.vert draw it (half-size (d - r) tan(asin(r / d)) times `widen`).
-void tangentSquare(const glm::dvec3& c, double r, double d, double widen, glm::dvec3 corners[4]) {
+// and occluder.vert draw it (half-size (d - r) tan(asin(r / d))).
+void tangentSquare(const glm::dvec3& c, double r, double d, glm::dvec3 corners[4]) {
     const glm::dvec3 along = -c / d;  // towards the eye
     const double sine = r / d;
-    const double half = (d - r) * sine / std::sqrt(1.0 - sine * sine) * widen;
+    const double half = (d - r) * sine / std::sqrt(1.0 - sine * sine);
     glm::dvec3 t1, t2;
     duffBasis(along, t1, t2);
     const glm::dvec3 mid = c + along * r;
@@ -102,7 +102,7 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         // eye, or it is kept as it is (the near-plane fallback, whose pixels are not bounded here).
         if (!(R > 0.0) || !(d - R >= near4)) continue;
         glm::dvec3 corners[4];
-        tangentSquare(c, R, d, 1.0, corners);
+        tangentSquare(c, R, d, corners);
         int x0, x1, y0, y1;
         if (!pixelRect(p, corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
         if (x0 >= x1 || y0 >= y1) {
@@ -167,7 +167,7 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         const double db = glm::length(b), r = in.ball_radius * 0.999;
         if (!(r > 0.0) || !(db - in.ball_radius >= near4)) continue;
         glm::dvec3 ball_corners[4];
-        tangentSquare(b, r, db, 1.0, ball_corners);
+        tangentSquare(b, r, db, ball_corners);
         if (!pixelRect(p, ball_corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
         const glm::dvec3 ball_axis = b / db;
         const double sine = r / db, cos2 = 1.0 - sine * sine;
