@@ -133,8 +133,18 @@ void ring(const std::string& input, const fs::path& lod_dir, const json& lod, in
     const libtrace::Camera cam = rig.camera({"ring", 20.0, 15.0}, glm::dvec3(0.0), extent);
     libpreview::RenderOptions o;
     o.filter = libpreview::defaultFilter(libtrace::ShadingMode::Opaque, int(a.bakes.size()));
-    std::printf("\n| the ring (%d asteroids, 1024 x 768) | triangles each | frame ms |\n|---|---|---|\n", n);
-    std::printf("| impostors (%s) | 2 | %.0f |\n", "the default render", ringMs([&] { return impostors.render(cam, in, o); }));
+    // The meshes leave out the instances the impostors' culling leaves out (RenderOptions::instance_culling,
+    // their balls inside the mesh's solid too), its time counted, as an engine culling both alike; and then
+    // every instance, as before that culling.
+    libpreview::PreviewFrame culling;
+    const std::vector<libpreview::Instance> drawn = impostors.drawnInstances(cam, in, o, &culling);
+    std::printf("\n| the ring (%d asteroids, 1024 x 768) | triangles each | frame ms, culled alike (%zu of %zu left "
+                "out) | every instance |\n|---|---|---|---|\n",
+                n, culling.culled_hidden + culling.culled_off_screen, in.size());
+    libpreview::RenderOptions every = o;
+    every.instance_culling = false;
+    std::printf("| impostors (%s) | 2 | %.0f | %.0f |\n", "the default render",
+                ringMs([&] { return impostors.render(cam, in, o); }), ringMs([&] { return impostors.render(cam, in, every); }));
     // Every decimated level, with the smallest size at which it meets the target (the ring's asteroids are
     // smaller than the 16 px lod measures down to: a level failing there may still pass at 5 px).
     std::vector<std::pair<std::string, std::string>> meshes;
@@ -152,7 +162,13 @@ void ring(const std::string& input, const fs::path& lod_dir, const json& lod, in
     for (const auto& [label, file] : meshes) {
         const libbake::LoadedMesh m = libbake::loadMesh(file);
         libpreview::MeshRenderer r(m.mesh, a.center);
-        std::printf("| %s | %zu | %.0f |\n", label.c_str(), r.triangles(), ringMs([&] { return r.render(cam, in, o); }));
+        const double alike = ringMs([&] {
+            libpreview::PreviewFrame f = r.render(cam, drawn, o);
+            f.seconds += culling.cull_seconds;
+            return f;
+        });
+        std::printf("| %s | %zu | %.0f | %.0f |\n", label.c_str(), r.triangles(), alike,
+                    ringMs([&] { return r.render(cam, in, o); }));
         std::fflush(stdout);
     }
 }
