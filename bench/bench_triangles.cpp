@@ -6,8 +6,9 @@
 // GL driver's (llvmpipe here: a CPU rasteriser; compare rows with each other, not with a GPU), the
 // median of three draws after a warm-up; a triangle draw whose estimate (from the measured triangle rate at
 // the largest N drawn so far) exceeds the cap (BENCH_CAP_S, 30 s) is not drawn and the estimate is printed
-// with "~". The crossover: between the last N of the list where triangles draw faster and the first
-// where impostors do.
+// with "~". Both leave out the instances the impostors' instance culling leaves out (its time counted in
+// both). The crossover: between the last N of the list where triangles draw faster and the first where
+// impostors do.
 // Usage: bench_triangles [N list, e.g. 1,100,10000,250000] [resolution (512)]
 #include <algorithm>
 #include <cmath>
@@ -50,8 +51,8 @@ int main(int argc, char** argv) {
     libpreview::GlContext gl(16, 16);
     std::printf("renderer: %s; 1024 x 768; triangle draws capped at %.0f s (estimates marked ~)\n\n",
                 gl.renderer().c_str(), cap_s);
-    std::printf("| mesh | triangles | atlas | N | impostors ms | triangles ms | triangles / impostors |\n"
-                "|---|---|---|---|---|---|---|\n");
+    std::printf("| mesh | triangles | atlas | N | left out (both) | impostors ms | triangles ms | triangles / impostors |\n"
+                "|---|---|---|---|---|---|---|---|\n");
     for (int rings : {50, 158, 500}) {
         BenchModel model(lumpyAsteroid(rings, 7), "asteroid-" + std::to_string(rings), res, "auto", "triangles");
         libpreview::ImpostorRenderer impostors(model.dir.string());
@@ -71,20 +72,26 @@ int main(int argc, char** argv) {
             cam.width = 1024;
             cam.height = 768;
             const double imp = medianMs(impostors, cam, in, o);
-            const double work = double(n) * double(triangles.triangles());
+            // The triangles leave out the instances the impostors' culling leaves out (instance_culling: off
+            // screen, or hidden behind nearer instances' balls, which lie inside the mesh's solid too), its time
+            // counted: both drawn as an engine culling them alike.
+            libpreview::PreviewFrame culling;
+            const std::vector<libpreview::Instance> drawn = impostors.drawnInstances(cam, in, o, &culling);
+            const double work = double(drawn.size()) * double(triangles.triangles());
             double tri = 0.0;
             bool estimated = false;
             if (ns_per_triangle > 0.0 && work * ns_per_triangle * 1e-9 > cap_s) {
-                tri = work * ns_per_triangle * 1e-6;
+                tri = work * ns_per_triangle * 1e-6 + culling.cull_seconds * 1e3;
                 estimated = true;
             } else {
-                tri = medianMs(triangles, cam, in, o);
-                ns_per_triangle = tri * 1e6 / work;
+                tri = medianMs(triangles, cam, drawn, o) + culling.cull_seconds * 1e3;
+                ns_per_triangle = (tri - culling.cull_seconds * 1e3) * 1e6 / std::max(work, 1.0);
             }
             if (crossover < 0 && imp < tri) crossover = n;
             if (crossover < 0) before = n;
-            std::printf("| %s | %zu | %d² × %d axes | %d | %.1f | %s%.1f | %s%.2f |\n", model.name().c_str(),
-                        triangles.triangles(), model.resolution, model.axes, n, imp, estimated ? "~" : "", tri,
+            std::printf("| %s | %zu | %d² × %d axes | %d | %zu | %.1f | %s%.1f | %s%.2f |\n", model.name().c_str(),
+                        triangles.triangles(), model.resolution, model.axes, n,
+                        culling.culled_hidden + culling.culled_off_screen, imp, estimated ? "~" : "", tri,
                         estimated ? "~" : "", tri / imp);
             std::fflush(stdout);
         }
@@ -92,7 +99,7 @@ int main(int argc, char** argv) {
                                   : before < 0     ? "at or below N = " + std::to_string(crossover)
                                                    : "between N = " + std::to_string(before) + " and " +
                                                          std::to_string(crossover);
-        std::printf("| %s: crossover | | | %s | | | |\n", model.name().c_str(), where.c_str());
+        std::printf("| %s: crossover | | | %s | | | | |\n", model.name().c_str(), where.c_str());
     }
     return 0;
 }
