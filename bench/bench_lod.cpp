@@ -137,7 +137,7 @@ void ring(const std::string& input, const fs::path& lod_dir, const json& lod, in
     // their balls inside the mesh's solid too), its time counted, as an engine culling both alike; and then
     // every instance, as before that culling.
     libpreview::PreviewFrame culling;
-    const std::vector<libpreview::Instance> drawn = impostors.drawnInstances(cam, in, o, &culling);
+    impostors.drawnInstances(cam, in, o, &culling);
     std::printf("\n| the ring (%d asteroids, 1024 x 768) | triangles each | frame ms, culled alike (%zu of %zu left "
                 "out) | every instance |\n|---|---|---|---|\n",
                 n, culling.culled_hidden + culling.culled_off_screen, in.size());
@@ -162,11 +162,7 @@ void ring(const std::string& input, const fs::path& lod_dir, const json& lod, in
     for (const auto& [label, file] : meshes) {
         const libbake::LoadedMesh m = libbake::loadMesh(file);
         libpreview::MeshRenderer r(m.mesh, a.center);
-        const double alike = ringMs([&] {
-            libpreview::PreviewFrame f = r.render(cam, drawn, o);
-            f.seconds += culling.cull_seconds;
-            return f;
-        });
+        const double alike = ringMs([&] { return r.render(cam, in, o, impostors); });
         std::printf("| %s | %zu | %.0f | %.0f |\n", label.c_str(), r.triangles(), alike,
                     ringMs([&] { return r.render(cam, in, o); }));
         std::fflush(stdout);

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <random>
 #include <sstream>
+#include <type_traits>
 
 #include "asteroid.h"
 #include "bench_model.h"
@@ -32,12 +33,19 @@ std::vector<int> parseList(const char* text) {
     return out;
 }
 
+// The median of three draws after a warm-up; the triangles (`culled_like`) less the instances the impostors'
+// culling leaves out (MeshRenderer::render with the impostors).
 template <typename Renderer>
 double medianMs(Renderer& r, const libtrace::Camera& cam, const std::vector<libpreview::Instance>& in,
-                const libpreview::RenderOptions& o) {
-    r.render(cam, in, o);  // warm-up
+                const libpreview::RenderOptions& o, const libpreview::ImpostorRenderer* culled_like = nullptr) {
+    auto draw = [&] {
+        if constexpr (std::is_same_v<Renderer, libpreview::MeshRenderer>)
+            if (culled_like) return r.render(cam, in, o, *culled_like);
+        return r.render(cam, in, o);
+    };
+    draw();  // warm-up
     std::vector<double> t;
-    for (int k = 0; k < 3; ++k) t.push_back(r.render(cam, in, o).seconds);
+    for (int k = 0; k < 3; ++k) t.push_back(draw().seconds);
     std::sort(t.begin(), t.end());
     return t[1] * 1e3;
 }
@@ -75,16 +83,16 @@ int main(int argc, char** argv) {
             // The triangles leave out the instances the impostors' culling leaves out (instance_culling: off
             // screen, or hidden behind nearer instances' balls, which lie inside the mesh's solid too), its time
             // counted: both drawn as an engine culling them alike.
-            libpreview::PreviewFrame culling;
-            const std::vector<libpreview::Instance> drawn = impostors.drawnInstances(cam, in, o, &culling);
-            const double work = double(drawn.size()) * double(triangles.triangles());
+            libpreview::PreviewFrame culling;  // (the count, for the estimate; each draw culls again)
+            const size_t drawn = impostors.drawnInstances(cam, in, o, &culling).size();
+            const double work = double(drawn) * double(triangles.triangles());
             double tri = 0.0;
             bool estimated = false;
             if (ns_per_triangle > 0.0 && work * ns_per_triangle * 1e-9 > cap_s) {
                 tri = work * ns_per_triangle * 1e-6 + culling.cull_seconds * 1e3;
                 estimated = true;
             } else {
-                tri = medianMs(triangles, cam, drawn, o) + culling.cull_seconds * 1e3;
+                tri = medianMs(triangles, cam, in, o, &impostors);
                 ns_per_triangle = (tri - culling.cull_seconds * 1e3) * 1e6 / std::max(work, 1.0);
             }
             if (crossover < 0 && imp < tri) crossover = n;

@@ -276,24 +276,11 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
         // The same scene as triangles: the mesh, placed by the atlas's volume, every instance as it is.
         const libbake::LoadedMesh mesh = libbake::loadMesh(o.triangles);
         libpreview::MeshRenderer triangles(mesh.mesh, atlas.center);
-        // With --instance-culling on, the instances the impostors' culling leaves out are left out here too
-        // (their balls lie inside the mesh's solid as inside the impostor's), its time counted: the triangles
-        // as an engine that culls its instances draws them.
-        // The triangles are frame 0's mesh for every instance, so they are culled as frame 0.
+        // With --instance-culling on, less the instances the impostors' culling leaves out (MeshRenderer::render
+        // with the impostors: an engine that culls its instances alike).
         const libtrace::Camera cam = st.camera(firstView(v));
-        std::vector<libpreview::Instance> frame0 = st.instances;
-        for (libpreview::Instance& in : frame0) in.frame = 0;
-        libpreview::PreviewFrame culling;
-        const std::vector<libpreview::Instance> drawn =
-            st.render.instance_culling ? renderer.drawnInstances(cam, frame0, st.render, &culling) : frame0;
-        triangles.render(cam, drawn, st.render);  // warm-up (buffers, shader)
-        f = triangles.render(cam, drawn, st.render);
-        f.seconds += culling.cull_seconds;
-        f.gpu_seconds += culling.cull_seconds;
-        f.cull_seconds = culling.cull_seconds;
-        f.instances = culling.instances;
-        f.culled_off_screen = culling.culled_off_screen;
-        f.culled_hidden = culling.culled_hidden;
+        triangles.render(cam, st.instances, st.render, renderer);  // warm-up (buffers, shader)
+        f = triangles.render(cam, st.instances, st.render, renderer);
     } else {
         // A warm-up draw first, as the triangles get, at 8 x 8 pixels (the same shader variant and textures;
         // the GL compiles its code for them on the first draw: the Fox --axes 1 162 ms first, 142 after), so

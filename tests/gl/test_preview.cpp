@@ -341,7 +341,9 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                 EXPECT_EQ(a.depth, c.depth) << "shape " << k << " at " << dist;
                 EXPECT_EQ(c.culled_hidden + c.culled_off_screen, 0u);
                 EXPECT_EQ(a.instances, crowd.size());
-                if (dist < 0.0) EXPECT_EQ(a.culled_hidden + a.culled_off_screen, 0u);  // orthographic: kept
+                if (dist < 0.0) {
+                    EXPECT_EQ(a.culled_hidden + a.culled_off_screen, 0u);  // orthographic: kept
+                }
                 culled += a.culled_hidden + a.culled_off_screen;
                 for (size_t i = 0; i < a.fetches.size(); ++i) fetches_on += a.fetches[i], fetches_off += b.fetches[i];
             }
@@ -495,18 +497,22 @@ TEST_F(Preview, OcclusionCullingUsesEachFramesBall) {
                 d.culled_hidden, (unsigned long long)fd, (unsigned long long)ff);
     EXPECT_GT(d.culled_hidden, 100u);
     EXPECT_LT(fd, ff);  // their fragments' one fetch each
-    // The same instances left out of the triangles' draw (preview --triangles, which draws frame 0's mesh, so
-    // culled as frame 0): their balls lie inside the mesh's solid too, so its picture is the one with every
-    // instance.
-    std::vector<libpreview::Instance> crowd0 = crowd;
-    for (libpreview::Instance& in : crowd0) in.frame = 0;
+    // The same instances left out of the triangles' draw (MeshRenderer::render with the impostors, as preview
+    // --triangles draws: frame 0's mesh, so culled as frame 0): their balls lie inside the mesh's solid too, so
+    // its picture is the one with every instance.
     libpreview::PreviewFrame counts;
-    const std::vector<libpreview::Instance> drawn = renderer.drawnInstances(cam, crowd0, on, &counts);
+    const std::vector<libpreview::Instance> drawn = renderer.drawnInstances(cam, crowd, on, &counts);
     EXPECT_EQ(drawn.size() + counts.culled_hidden + counts.culled_off_screen, crowd.size());
-    EXPECT_GT(counts.culled_hidden, 100u);
+    EXPECT_EQ(counts.culled_hidden, d.culled_hidden);
     libpreview::MeshRenderer triangles(blob, glm::dvec3(0.0));
     libpreview::RenderOptions plain;
-    const libpreview::PreviewFrame all = triangles.render(cam, crowd0, plain), some = triangles.render(cam, drawn, plain);
+    const libpreview::PreviewFrame all = triangles.render(cam, crowd, plain),
+                                   some = triangles.render(cam, crowd, plain, renderer);
+    EXPECT_GT(some.culled_hidden, 100u);
+    EXPECT_EQ(some.instances, crowd.size());
+    EXPECT_GE(some.seconds, some.cull_seconds);
+    plain.instance_culling = false;
+    EXPECT_EQ(triangles.render(cam, crowd, plain, renderer).culled_hidden, 0u);
     size_t differ = 0;
     for (size_t i = 0; i < all.rgba.size(); i += 4) differ += std::memcmp(&all.rgba[i], &some.rgba[i], 4) != 0;
     std::printf("triangles: %zu pixels differ with the instances left out\n", differ);

@@ -28,6 +28,13 @@ class MeshRenderer {
     // frame's covered, distance, normal and colour.
     PreviewFrame render(const libtrace::Camera& camera, const std::vector<Instance>& instances,
                         const RenderOptions& options);
+    // The same, less the instances `impostors` leaves out of its own draw of this scene with these options
+    // (RenderOptions::instance_culling; culled as frame 0, the mesh every instance shows here): its balls lie
+    // inside the mesh's solid too, so the picture is the one with every instance, and the two compare as
+    // engines that cull alike. The culling's time is in seconds and gpu_seconds, its counts in cull_seconds,
+    // instances, culled_off_screen and culled_hidden. With instance_culling off, every instance.
+    PreviewFrame render(const libtrace::Camera& camera, const std::vector<Instance>& instances,
+                        const RenderOptions& options, const ImpostorRenderer& impostors);
 
     size_t triangles() const { return triangles_; }
 

@@ -75,24 +75,103 @@ void tangentSquare(const glm::dvec3& c, double r, double d, glm::dvec3 corners[4
         corners[k] = mid + t1 * ((k & 1) ? half : -half) + t2 * ((k & 2) ? half : -half);
 }
 
+// Whether the ray (from the eye, any length) can show the instance: it meets its sphere (axis: towards its
+// centre; hit_cos2: cos^2 of the sphere's angular radius) and, where it has one, its box.
+struct Reach {
+    glm::dvec3 axis{0.0}, box_o{0.0}, box_a[3];  // box_o: the eye in the box's frame (faces at +-1); box_a: duals
+    double hit_cos2 = 1.0;
+    bool has_box = false;
+
+    Reach(const CullInstance& in, const glm::dvec3& eye, const glm::dvec3& c, double d) : has_box(in.has_box) {
+        axis = c / d;
+        const double hit_radius = in.hit_radius > 0.0 ? in.hit_radius : in.radius;  // unset: the quad's sphere
+        const double hit_sine = std::min(hit_radius / d, 1.0);
+        hit_cos2 = 1.0 - hit_sine * hit_sine;
+        if (has_box)
+            for (int k = 0; k < 3; ++k) {
+                box_a[k] = in.box_axes[k] / glm::dot(in.box_axes[k], in.box_axes[k]);
+                box_o[k] = glm::dot(eye - in.box_centre, box_a[k]);
+            }
+    }
+    bool shows(const glm::dvec3& ray) const {
+        const double along = glm::dot(ray, axis);
+        if (!(along > 0.0) || along * along < hit_cos2 * glm::dot(ray, ray)) return false;
+        if (!has_box) return true;
+        double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 3; ++k) {
+            const double dk = glm::dot(ray, box_a[k]);
+            if (std::abs(dk) < 1e-300) {
+                if (std::abs(box_o[k]) > 1.0) return false;
+                continue;
+            }
+            double ta = (-1.0 - box_o[k]) / dk, tb = (1.0 - box_o[k]) / dk;
+            if (ta > tb) std::swap(ta, tb);
+            t0 = std::max(t0, ta);
+            t1 = std::min(t1, tb);
+        }
+        return t0 <= t1;
+    }
+};
+
+// The screen's pixel centres and, per pixel, an upper bound on the occlusion pre-pass's depth there
+// (view-axis), from the balls marked so far that certainly cover its centre (floats rounded up, so each stays
+// an upper bound: half the memory the scans walk).
+struct Screen {
+    Projector p;
+    std::vector<float> occluded;
+
+    // Whether every pixel centre in [x0, x1) x [y0, y1) where `reach` shows holds a bound below `limit`, with a
+    // margin of 1e-4: compared as floats against the limit over (1 + 1e-4), rounded down, which only ever asks
+    // for more.
+    bool hidden(int x0, int x1, int y0, int y1, double limit, const Reach& reach) const {
+        const float below = std::nextafter(float(limit / (1.0 + 1e-4)), -std::numeric_limits<float>::infinity());
+        for (int y = y0; y < y1; ++y) {
+            const float* row = &occluded[size_t(y) * size_t(p.width)];
+            for (int x = x0; x < x1; ++x)
+                if (!(row[x] < below) && reach.shows(p.ray(x, y))) return false;
+        }
+        return true;
+    }
+    // A kept instance's ball (centre b relative to the eye, radius r, drawn where the eye is at least near4
+    // from it): it marks the pixel centres whose rays pass inside a slightly smaller ball, at an upper bound of
+    // its front's depth (its centre's plus its radius).
+    void markBall(const glm::dvec3& b, double radius, double near4, double near) {
+        const double db = glm::length(b), r = radius * 0.999;
+        if (!(r > 0.0) || !(db - radius >= near4)) return;
+        glm::dvec3 corners[4];
+        tangentSquare(b, r, db, corners);
+        int x0, x1, y0, y1;
+        if (!pixelRect(p, corners, 4, near, x0, x1, y0, y1)) return;
+        const glm::dvec3 axis = b / db;
+        const double sine = r / db, cos2 = 1.0 - sine * sine;
+        const float depth = std::nextafter(float(glm::dot(b, p.forward) + radius), std::numeric_limits<float>::infinity());
+        for (int y = y0; y < y1; ++y) {
+            float* row = &occluded[size_t(y) * size_t(p.width)];
+            for (int x = x0; x < x1; ++x) {
+                const glm::dvec3 ray = p.ray(x, y);
+                const double along = glm::dot(ray, axis);
+                if (along > 0.0 && along * along >= cos2 * glm::dot(ray, ray)) row[x] = std::min(row[x], depth);
+            }
+        }
+    }
+};
+
 }  // namespace
 
 std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
                                    CullCounts* counts) {
     std::vector<uint8_t> keep(instances.size(), 1);
     if (cam.ortho || cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
-    Projector p;
+    Screen screen;
+    Projector& p = screen.p;
     cam.basis(p.right, p.up, p.forward);
     p.width = cam.width;
     p.height = cam.height;
     p.tan_y = std::tan(glm::radians(cam.fov_deg) * 0.5);
     p.tan_x = p.tan_y * double(cam.width) / double(cam.height);
     p.prepare();
+    screen.occluded.assign(size_t(cam.width) * size_t(cam.height), std::numeric_limits<float>::infinity());
     const double near4 = 4.0 * cam.near_plane, far = cam.far_plane;
-    // Per pixel: an upper bound on the occlusion pre-pass's depth there (view-axis), from the balls of the
-    // instances kept so far that certainly cover its centre.
-    // (Floats rounded up, so each stays an upper bound: half the memory the scans walk.)
-    std::vector<float> occluded(size_t(cam.width) * size_t(cam.height), std::numeric_limits<float>::infinity());
     CullCounts n;
     for (size_t i = 0; i < instances.size(); ++i) {
         const CullInstance& in = instances[i];
@@ -112,75 +191,15 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         }
         // The quad's nearest view-axis depth (a plane: at a corner), then the shader's test with margins
         // beyond its float rounding (impostor.frag: culled where the pre-pass's depth < quadDepth (1 - 1e-5)
-        // - 1e-6 far).
+        // - 1e-6 far). Only pixels whose ray meets the sphere and the box can show it: those must be covered.
         double quad_min = std::numeric_limits<double>::infinity();
         for (const glm::dvec3& q : corners) quad_min = std::min(quad_min, glm::dot(q, p.forward));
-        const double limit = quad_min * (1.0 - 1e-4) - 1e-5 * far;
-        // Only pixels whose ray meets the sphere and the box can show it: those must be behind a ball.
-        const glm::dvec3 axis = c / d;
-        const double hit_radius = in.hit_radius > 0.0 ? in.hit_radius : R;  // unset: the quad's sphere
-        const double hit_sine = std::min(hit_radius / d, 1.0), hit_cos2 = 1.0 - hit_sine * hit_sine;
-        glm::dvec3 box_o(0.0), box_a[3];  // the eye in the box's frame (its faces at +-1), and the axes' duals
-        if (in.has_box)
-            for (int k = 0; k < 3; ++k) {
-                box_a[k] = in.box_axes[k] / glm::dot(in.box_axes[k], in.box_axes[k]);
-                box_o[k] = glm::dot(cam.eye - in.box_centre, box_a[k]);
-            }
-        const auto shows = [&](const glm::dvec3& ray) {
-            const double along = glm::dot(ray, axis);
-            if (!(along > 0.0) || along * along < hit_cos2 * glm::dot(ray, ray)) return false;
-            if (!in.has_box) return true;
-            double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-            for (int k = 0; k < 3; ++k) {
-                const double dk = glm::dot(ray, box_a[k]);
-                if (std::abs(dk) < 1e-300) {
-                    if (std::abs(box_o[k]) > 1.0) return false;
-                    continue;
-                }
-                double ta = (-1.0 - box_o[k]) / dk, tb = (1.0 - box_o[k]) / dk;
-                if (ta > tb) std::swap(ta, tb);
-                t0 = std::max(t0, ta);
-                t1 = std::min(t1, tb);
-            }
-            return t0 <= t1;
-        };
-        // Covered where the bound (1 + 1e-4) is below the limit: compared as floats against the limit over
-        // (1 + 1e-4), rounded down, which only ever asks for more.
-        const float below = std::nextafter(float(limit / (1.0 + 1e-4)), -std::numeric_limits<float>::infinity());
-        bool hidden = true;
-        for (int y = y0; y < y1 && hidden; ++y) {
-            const float* row = &occluded[size_t(y) * size_t(cam.width)];
-            for (int x = x0; x < x1; ++x)
-                if (!(row[x] < below) && shows(p.ray(x, y))) {
-                    hidden = false;
-                    break;
-                }
-        }
-        if (hidden) {
+        if (screen.hidden(x0, x1, y0, y1, quad_min * (1.0 - 1e-4) - 1e-5 * far, Reach(in, cam.eye, c, d))) {
             keep[i] = 0;
             ++n.hidden;
             continue;
         }
-        // Kept: its ball now covers what it certainly covers (the pixel centres whose rays pass inside a
-        // slightly smaller ball), at an upper bound of its front's depth (its centre's plus its radius).
-        const glm::dvec3 b = in.ball - cam.eye;
-        const double db = glm::length(b), r = in.ball_radius * 0.999;
-        if (!(r > 0.0) || !(db - in.ball_radius >= near4)) continue;
-        glm::dvec3 ball_corners[4];
-        tangentSquare(b, r, db, ball_corners);
-        if (!pixelRect(p, ball_corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
-        const glm::dvec3 ball_axis = b / db;
-        const double sine = r / db, cos2 = 1.0 - sine * sine;
-        const float depth = std::nextafter(float(glm::dot(b, p.forward) + in.ball_radius),
-                                           std::numeric_limits<float>::infinity());
-        for (int y = y0; y < y1; ++y) {
-            float* row = &occluded[size_t(y) * size_t(cam.width)];
-            for (int x = x0; x < x1; ++x) {
-                const glm::dvec3 ray = p.ray(x, y);
-                const double along = glm::dot(ray, ball_axis);
-                if (along > 0.0 && along * along >= cos2 * glm::dot(ray, ray)) row[x] = std::min(row[x], depth);
-            }
-        }
+        screen.markBall(in.ball - cam.eye, in.ball_radius, near4, cam.near_plane);
     }
     if (counts) *counts = n;
     return keep;

@@ -107,6 +107,22 @@ MeshRenderer::MeshRenderer(const libtrace::Mesh& mesh, const glm::dvec3& center)
 MeshRenderer::~MeshRenderer() = default;
 
 PreviewFrame MeshRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
+                                  const RenderOptions& o, const ImpostorRenderer& impostors) {
+    if (!o.instance_culling) return render(cam, instances, o);
+    std::vector<Instance> frame0 = instances;
+    for (Instance& in : frame0) in.frame = 0;
+    PreviewFrame counts;
+    PreviewFrame f = render(cam, impostors.drawnInstances(cam, frame0, o, &counts), o);
+    f.seconds += counts.cull_seconds;
+    f.gpu_seconds += counts.cull_seconds;
+    f.cull_seconds = counts.cull_seconds;
+    f.instances = counts.instances;
+    f.culled_off_screen = counts.culled_off_screen;
+    f.culled_hidden = counts.culled_hidden;
+    return f;
+}
+
+PreviewFrame MeshRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
                                   const RenderOptions& o) {
     Gl& g = *gl_;
     const int w = cam.width, h = cam.height;
