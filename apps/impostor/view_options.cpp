@@ -92,7 +92,7 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     cmd.add_option("--instance-culling", instance_culling,
-                   "Several instances, perspective: before the draw, the CPU leaves out the instances with no "
+                   "Several instances (perspective or orthographic): before the draw, the CPU leaves out the instances with no "
                    "pixel on screen where they could show and, with --occlusion on, those behind nearer "
                    "instances' balls at every such pixel (whose fragments the pre-pass would all cull); the "
                    "picture does not change, the fetch counts (--steps) lose those fragments (on or off)")

@@ -307,7 +307,7 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                                                  glm::scale(glm::dmat4(1.0), glm::dvec3(0.6 + 0.002 * j))});
         }
         uint64_t fetches_on = 0, fetches_off = 0;
-        size_t culled = 0;
+        size_t culled = 0, ortho_culled = 0;
         for (double dist : {14.0, 120.0, -30.0}) {  // negative: orthographic, from 30
             libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 12.0, std::abs(dist));
             cam.width = 256;
@@ -341,16 +341,15 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                 EXPECT_EQ(a.depth, c.depth) << "shape " << k << " at " << dist;
                 EXPECT_EQ(c.culled_hidden + c.culled_off_screen, 0u);
                 EXPECT_EQ(a.instances, crowd.size());
-                if (dist < 0.0) {
-                    EXPECT_EQ(a.culled_hidden + a.culled_off_screen, 0u);  // orthographic: kept
-                }
                 culled += a.culled_hidden + a.culled_off_screen;
+                if (dist < 0.0) ortho_culled += a.culled_hidden + a.culled_off_screen;
                 for (size_t i = 0; i < a.fetches.size(); ++i) fetches_on += a.fetches[i], fetches_off += b.fetches[i];
             }
         }
         std::printf("shape %d (%s axes): fetches with occlusion culling %llu, without %llu (%.2f)\n", k, axes[k],
                     (unsigned long long)fetches_on, (unsigned long long)fetches_off, double(fetches_on) / double(fetches_off));
-        std::printf("shape %d: instances left out on the CPU over the draws: %zu\n", k, culled);
+        std::printf("shape %d: instances left out on the CPU over the draws: %zu (orthographic %zu)\n", k, culled,
+                    ortho_culled);
         EXPECT_GT(culled, 0u);
         if (k != 1) {
             EXPECT_LT(double(fetches_on), 0.9 * double(fetches_off));  // the thin parts hold no ball
@@ -517,6 +516,31 @@ TEST_F(Preview, OcclusionCullingUsesEachFramesBall) {
     for (size_t i = 0; i < all.rgba.size(); i += 4) differ += std::memcmp(&all.rgba[i], &some.rgba[i], 4) != 0;
     std::printf("triangles: %zu pixels differ with the instances left out\n", differ);
     EXPECT_EQ(differ, 0u);
+    // Orthographic (an isometric game's camera; the rays parallel): the same crowd from the side and from
+    // steeply above, each picture and depth the one without leaving out, and whole instances left out.
+    for (double elevation : {15.0, 60.0}) {
+        libtrace::Camera iso = libtrace::Camera::orbit(glm::dvec3(0.0), 30.0, elevation, 12.0);
+        iso.width = 256;
+        iso.height = 192;
+        iso.ortho = true;
+        iso.ortho_height = 7.0;
+        const libpreview::PreviewFrame g = renderer.render(iso, crowd, on), h = renderer.render(iso, crowd, pass_only),
+                                       i = renderer.render(iso, crowd, off);
+        EXPECT_EQ(g.rgba, h.rgba) << elevation;
+        EXPECT_EQ(g.depth, h.depth) << elevation;
+        EXPECT_EQ(g.rgba, i.rgba) << elevation;
+        std::printf("orthographic at %g degrees: %zu of 1200 blobs left out behind others, %zu off screen\n", elevation,
+                    g.culled_hidden, g.culled_off_screen);
+        EXPECT_GT(g.culled_hidden, elevation < 30.0 ? 100u : 0u) << elevation;  // from above they hide less
+        // The triangles less what the impostors' culling leaves out (as frame 0, the mesh's): the same picture.
+        const libpreview::PreviewFrame tri_all = triangles.render(iso, crowd, plain);
+        libpreview::RenderOptions culled_alike;
+        const libpreview::PreviewFrame tri_some = triangles.render(iso, crowd, culled_alike, renderer);
+        EXPECT_GT(tri_some.culled_hidden, 0u);
+        size_t tri_differ = 0;
+        for (size_t p = 0; p < tri_all.rgba.size(); p += 4) tri_differ += std::memcmp(&tri_all.rgba[p], &tri_some.rgba[p], 4) != 0;
+        EXPECT_EQ(tri_differ, 0u) << elevation;
+    }
 }
 
 TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {

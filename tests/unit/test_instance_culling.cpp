@@ -13,18 +13,19 @@ namespace {
 
 using libpreview::CullInstance;
 
-// The square impostor.vert draws for a sphere (centre c relative to the eye, radius R; Duff et al.'s basis).
+// The square impostor.vert draws for a sphere (centre c relative to the eye, radius R; Duff et al.'s basis):
+// perspective, on the plane touching it facing the eye; orthographic, half-size R facing the view (forward).
 struct Square {
     glm::dvec3 mid, t1, t2, along;
     double half;
 };
 
-Square square(const glm::dvec3& c, double R) {
+Square square(const glm::dvec3& c, double R, bool ortho = false, const glm::dvec3& forward = glm::dvec3(0.0)) {
     const double d = glm::length(c);
     Square s;
-    s.along = -c / d;
+    s.along = ortho ? -forward : -c / d;
     const double sine = R / d;
-    s.half = (d - R) * sine / std::sqrt(1.0 - sine * sine);
+    s.half = ortho ? R : (d - R) * sine / std::sqrt(1.0 - sine * sine);
     const glm::dvec3 n = s.along;
     const double sg = n.z >= 0.0 ? 1.0 : -1.0, a = -1.0 / (sg + n.z), b = n.x * n.y * a;
     s.t1 = glm::dvec3(1.0 + sg * n.x * n.x * a, sg * b, -sg * n.x);
@@ -33,28 +34,30 @@ Square square(const glm::dvec3& c, double R) {
     return s;
 }
 
-// Where the ray from the eye along dir meets the square's plane inside the square: its view-axis depth, else -1.
-double squareDepth(const Square& s, const glm::dvec3& dir, const glm::dvec3& forward) {
+// Where the ray from `o` (relative to the eye) along dir meets the square's plane inside the square: its
+// view-axis depth, else -1.
+double squareDepth(const Square& s, const glm::dvec3& o, const glm::dvec3& dir, const glm::dvec3& forward) {
     const double den = glm::dot(dir, s.along);
     if (std::abs(den) < 1e-12) return -1.0;
-    const double t = glm::dot(s.mid, s.along) / den;
+    const double t = glm::dot(s.mid - o, s.along) / den;
     if (t <= 0.0) return -1.0;
-    const glm::dvec3 p = dir * t - s.mid;
+    const glm::dvec3 p = o + dir * t - s.mid;
     if (std::abs(glm::dot(p, s.t1)) > s.half || std::abs(glm::dot(p, s.t2)) > s.half) return -1.0;
-    return glm::dot(dir * t, forward);
+    return glm::dot(o + dir * t, forward);
 }
 
-// Whether the ray from the eye along dir meets the instance's sphere (hit_radius) and its box.
-bool canShow(const CullInstance& c, const glm::dvec3& eye, const glm::dvec3& dir) {
-    const glm::dvec3 u = glm::normalize(dir), oc = c.centre - eye;
+// Whether the ray from `o` (world) along dir meets the instance's sphere (hit_radius) and its box (an
+// orthographic ray: the whole line).
+bool canShow(const CullInstance& c, const glm::dvec3& o, const glm::dvec3& dir, bool ortho = false) {
+    const glm::dvec3 u = glm::normalize(dir), oc = c.centre - o;
     const double along = glm::dot(oc, u);
-    if (along <= 0.0 || glm::dot(oc, oc) - along * along > c.hit_radius * c.hit_radius) return false;
+    if ((!ortho && along <= 0.0) || glm::dot(oc, oc) - along * along > c.hit_radius * c.hit_radius) return false;
     if (!c.has_box) return true;
-    double t0 = 0.0, t1 = 1e300;
+    double t0 = ortho ? -1e300 : 0.0, t1 = 1e300;
     for (int k = 0; k < 3; ++k) {
         const glm::dvec3 a = c.box_axes[k] / glm::dot(c.box_axes[k], c.box_axes[k]);
-        const double o = glm::dot(eye - c.box_centre, a), d = glm::dot(u, a);
-        double ta = (-1.0 - o) / d, tb = (1.0 - o) / d;
+        const double oa = glm::dot(o - c.box_centre, a), d = glm::dot(u, a);
+        double ta = (-1.0 - oa) / d, tb = (1.0 - oa) / d;
         if (ta > tb) std::swap(ta, tb);
         t0 = std::max(t0, ta);
         t1 = std::min(t1, tb);
@@ -62,12 +65,13 @@ bool canShow(const CullInstance& c, const glm::dvec3& eye, const glm::dvec3& dir
     return t0 <= t1;
 }
 
-// The view-axis depth of the ray's first hit on a ball (centre b relative to the eye), else infinity.
-double ballDepth(const glm::dvec3& b, double r, const glm::dvec3& dir, const glm::dvec3& forward) {
-    const glm::dvec3 u = glm::normalize(dir);
-    const double along = glm::dot(b, u), disc = along * along - (glm::dot(b, b) - r * r);
+// The view-axis depth of the ray's first hit on a ball (centre b, ray origin o, both relative to the eye),
+// else infinity.
+double ballDepth(const glm::dvec3& b, double r, const glm::dvec3& o, const glm::dvec3& dir, const glm::dvec3& forward) {
+    const glm::dvec3 u = glm::normalize(dir), ob = b - o;
+    const double along = glm::dot(ob, u), disc = along * along - (glm::dot(ob, ob) - r * r);
     if (disc < 0.0) return std::numeric_limits<double>::infinity();
-    return glm::dot(u * (along - std::sqrt(disc)), forward);
+    return glm::dot(o + u * (along - std::sqrt(disc)), forward);
 }
 
 struct Scene {
@@ -112,40 +116,46 @@ Scene crowd(unsigned seed) {
     return s;
 }
 
+// Every instance cullInstances leaves out, checked pixel by pixel against the shader's rule; returns how many
+// it left out as hidden and off screen.
+void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, size_t& off_screen) {
+    libpreview::CullCounts counts;
+    const std::vector<uint8_t> keep = libpreview::cullInstances(s.cam, s.instances, &counts);
+    ASSERT_EQ(keep.size(), s.instances.size());
+    glm::dvec3 right, up, forward;
+    s.cam.basis(right, up, forward);
+    size_t left_out = 0;
+    for (size_t j = 0; j < s.instances.size(); ++j) {
+        if (keep[j]) continue;
+        ++left_out;
+        const Square q = square(s.instances[j].centre - s.cam.eye, s.instances[j].radius, s.cam.ortho, forward);
+        for (int y = 0; y < s.cam.height; ++y)
+            for (int x = 0; x < s.cam.width; ++x) {
+                glm::dvec3 o, dir;
+                s.cam.pixelRay(x, y, o, dir);
+                const double qd = squareDepth(q, o - s.cam.eye, dir, forward);
+                if (qd < 0.0) continue;  // not a pixel of its quad
+                if (!canShow(s.instances[j], o, dir, s.cam.ortho)) continue;  // discarded as a miss anyway
+                // Some kept instance's ball is nearer here than the quad, with the shader's tolerance.
+                double nearest = std::numeric_limits<double>::infinity();
+                for (size_t i = 0; i < s.instances.size(); ++i)
+                    if (keep[i] && s.instances[i].ball_radius > 0.0)
+                        nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye, s.instances[i].ball_radius,
+                                                              o - s.cam.eye, dir, forward));
+                ASSERT_LT(nearest, qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
+                    << what << " instance " << j << " pixel " << x << "," << y << " left out but shows";
+            }
+    }
+    EXPECT_EQ(left_out, counts.hidden + counts.off_screen) << what;
+    hidden += counts.hidden;
+    off_screen += counts.off_screen;
+}
+
 TEST(InstanceCulling, LeavesOutOnlyWhatTheShaderWouldDiscard) {
     size_t hidden_total = 0, off_total = 0, instances = 0;
     for (unsigned seed : {1u, 2u, 3u, 4u}) {
-        Scene s = crowd(seed);
-        libpreview::CullCounts counts;
-        const std::vector<uint8_t> keep = libpreview::cullInstances(s.cam, s.instances, &counts);
-        ASSERT_EQ(keep.size(), s.instances.size());
-        glm::dvec3 right, up, forward;
-        s.cam.basis(right, up, forward);
-        size_t left_out = 0;
-        for (size_t j = 0; j < s.instances.size(); ++j) {
-            if (keep[j]) continue;
-            ++left_out;
-            const Square q = square(s.instances[j].centre - s.cam.eye, s.instances[j].radius);
-            for (int y = 0; y < s.cam.height; ++y)
-                for (int x = 0; x < s.cam.width; ++x) {
-                    glm::dvec3 o, dir;
-                    s.cam.pixelRay(x, y, o, dir);
-                    const double qd = squareDepth(q, dir, forward);
-                    if (qd < 0.0) continue;  // not a pixel of its quad
-                    if (!canShow(s.instances[j], s.cam.eye, dir)) continue;  // discarded as a miss anyway
-                    // Some kept instance's ball is nearer here than the quad, with the shader's tolerance.
-                    double nearest = std::numeric_limits<double>::infinity();
-                    for (size_t i = 0; i < s.instances.size(); ++i)
-                        if (keep[i] && s.instances[i].ball_radius > 0.0)
-                            nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye,
-                                                                  s.instances[i].ball_radius, dir, forward));
-                    ASSERT_LT(nearest, qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
-                        << "seed " << seed << " instance " << j << " pixel " << x << "," << y << " left out but shows";
-                }
-        }
-        EXPECT_EQ(left_out, counts.hidden + counts.off_screen);
-        hidden_total += counts.hidden;
-        off_total += counts.off_screen;
+        const Scene s = crowd(seed);
+        checkAgainstTheShader(s, ("seed " + std::to_string(seed)).c_str(), hidden_total, off_total);
         instances += s.instances.size();
     }
     std::printf("instances %zu: %zu hidden, %zu off screen\n", instances, hidden_total, off_total);
@@ -154,13 +164,67 @@ TEST(InstanceCulling, LeavesOutOnlyWhatTheShaderWouldDiscard) {
     EXPECT_GT(off_total, 0u);
 }
 
+TEST(InstanceCulling, OrthographicLeavesOutOnlyWhatTheShaderWouldDiscard) {
+    // The same crowds through orthographic cameras (a view 24 units high, as an isometric game's), one of
+    // them looking straight down: the rays are parallel, each pixel's from its own point of the eye's plane.
+    size_t hidden_total = 0, off_total = 0, instances = 0;
+    for (unsigned seed : {1u, 2u, 3u, 4u}) {
+        Scene s = crowd(seed);
+        s.cam.ortho = true;
+        s.cam.ortho_height = 24.0;
+        if (seed == 4) s.cam = [&] {
+            libtrace::Camera top = libtrace::Camera::orbit(glm::dvec3(0.0), 20.0, 0.0, 90.0);
+            top.width = s.cam.width, top.height = s.cam.height, top.far_plane = s.cam.far_plane;
+            top.ortho = true, top.ortho_height = 24.0;
+            return top;
+        }();
+        checkAgainstTheShader(s, ("orthographic seed " + std::to_string(seed)).c_str(), hidden_total, off_total);
+        instances += s.instances.size();
+    }
+    std::printf("orthographic, instances %zu: %zu hidden, %zu off screen\n", instances, hidden_total, off_total);
+    // Fewer than in perspective (the near ones are no larger on screen than the rest), but some.
+    EXPECT_GT(hidden_total, instances / 40);
+    EXPECT_GT(off_total, 0u);
+}
+
 TEST(InstanceCulling, KeepsWhatItCannotBound) {
-    // Orthographic cameras keep everything; so do instances whose sphere the eye is against or inside, and
-    // every instance whose only possible occluder has no ball.
+    // Instances whose sphere the eye is against or inside are kept, and every instance whose only possible
+    // occluder has no ball; orthographic, those whose quad would lie behind the near plane (lifted to it).
     Scene s = crowd(5);
     libtrace::Camera ortho = s.cam;
     ortho.ortho = true;
-    for (uint8_t k : libpreview::cullInstances(ortho, s.instances)) EXPECT_EQ(k, 1);
+    ortho.ortho_height = 24.0;
+    std::vector<CullInstance> behind_eye(2);
+    for (CullInstance& c : behind_eye) {
+        c.centre = s.cam.eye + glm::normalize(s.cam.target - s.cam.eye) * 0.5;  // its sphere through the eye's plane
+        c.radius = 1.0;
+        c.ball = c.centre;
+        c.ball_radius = 0.8;
+    }
+    EXPECT_EQ(libpreview::cullInstances(ortho, behind_eye), (std::vector<uint8_t>{1, 1}));
+    // A small one behind the first, whose ball's quad lies behind the near plane (clipped: not drawn): kept.
+    behind_eye[1].centre = behind_eye[1].ball = s.cam.target;
+    behind_eye[1].radius = 0.3;
+    behind_eye[1].ball_radius = 0.2;
+    EXPECT_EQ(libpreview::cullInstances(ortho, behind_eye), (std::vector<uint8_t>{1, 1}));
+    behind_eye[0].centre = behind_eye[0].ball = glm::mix(s.cam.eye, s.cam.target, 0.5);  // now it is drawn: left out
+    EXPECT_EQ(libpreview::cullInstances(ortho, behind_eye), (std::vector<uint8_t>{1, 0}));
+    // Behind the ball's front on its middle line but in front of it near its rim (where the front curves back
+    // towards the centre's depth): kept; behind its whole ball: left out.
+    glm::dvec3 right, up, forward;
+    s.cam.basis(right, up, forward);
+    // (Sizes of several pixels: a pixel is a third of a unit here, and an instance no pixel centre's ray meets
+    // is left out as a miss.)
+    behind_eye[0].radius = 6.0;
+    behind_eye[0].ball_radius = 5.4;
+    behind_eye[1].radius = 0.5;
+    behind_eye[1].centre = behind_eye[0].centre + right * (0.87 * 5.4) + forward * (-0.45 * 5.4 + 0.5);
+    behind_eye[1].ball = behind_eye[1].centre;
+    behind_eye[1].ball_radius = 0.3;
+    EXPECT_EQ(libpreview::cullInstances(ortho, behind_eye), (std::vector<uint8_t>{1, 1}));
+    behind_eye[1].centre += forward * 12.0;
+    behind_eye[1].ball = behind_eye[1].centre;
+    EXPECT_EQ(libpreview::cullInstances(ortho, behind_eye), (std::vector<uint8_t>{1, 0}));
     std::vector<CullInstance> two(2);
     two[0].centre = s.cam.eye + glm::dvec3(0.0, 0.0, 0.0);  // the eye at its centre
     two[0].radius = 1.0;
@@ -181,8 +245,6 @@ TEST(InstanceCulling, KeepsWhatItCannotBound) {
     EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
     // Behind the ball's front where the ray meets it at its middle, but in front of it near its rim (a small
     // instance there, partly inside the near one's sphere): kept. The ball's front there is behind the quad.
-    glm::dvec3 right, up, forward;
-    s.cam.basis(right, up, forward);
     const CullInstance behind = two[1];
     two[0].ball_radius = 1.8;
     two[1].radius = 0.09;

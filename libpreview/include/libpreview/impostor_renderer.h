@@ -89,7 +89,7 @@ struct RenderOptions {
     // each instance's occluder ball (a ball inside its frame's solid, libbake::innerBall) and an impostor
     // fragment behind such a ball's front skips its march (one fetch). The picture does not change.
     bool occlusion = true;
-    // Several instances, a perspective camera: before the draw, the CPU leaves out the instances with no pixel
+    // Several instances (perspective or orthographic): before the draw, the CPU leaves out the instances with no pixel
     // on screen where they could show and, with occlusion in effect, those behind nearer instances' balls at
     // every such pixel (render/instance_culling.h), as a GPU-driven engine culls instances against its depth
     // pyramid. The picture does not change; fetch counts lose the left-out fragments (one fetch each where

@@ -19,24 +19,38 @@ void duffBasis(const glm::dvec3& n, glm::dvec3& t1, glm::dvec3& t2) {
 
 struct Projector {
     glm::dvec3 right, up, forward;
-    double tan_y = 1.0, tan_x = 1.0;
+    double tan_y = 1.0, tan_x = 1.0;  // perspective
+    bool ortho = false;
+    double half_w = 1.0, half_h = 1.0;  // orthographic: the view's half width and height (world)
     int width = 0, height = 0;
     // Pixel coordinates (x from the left, y from the top; pixel centres at k + 0.5, as Camera::pixelRay) of
-    // a point `q` relative to the eye in front of it.
+    // a point `q` relative to the eye (in front of it, perspective).
     glm::dvec2 project(const glm::dvec3& q) const {
-        const double z = glm::dot(q, forward);
-        const double sx = glm::dot(q, right) / (z * tan_x), sy = glm::dot(q, up) / (z * tan_y);
+        double sx = glm::dot(q, right) / half_w, sy = glm::dot(q, up) / half_h;
+        if (!ortho) {
+            const double z = glm::dot(q, forward);
+            sx = glm::dot(q, right) / (z * tan_x), sy = glm::dot(q, up) / (z * tan_y);
+        }
         return {(sx + 1.0) * 0.5 * width, (1.0 - sy) * 0.5 * height};
     }
-    // Per column and row: the ray through pixel centre (x, y) is forward + columns[x] + rows[y], not normalised.
+    // Per column and row: the ray through pixel centre (x, y) is, perspective, from the eye along columns[x] +
+    // rows[y] (not normalised; rows hold `forward`), orthographic from the eye + columns[x] + rows[y] along
+    // `forward`.
     std::vector<glm::dvec3> columns, rows;
     void prepare() {
         columns.resize(size_t(width));
         rows.resize(size_t(height));
-        for (int x = 0; x < width; ++x) columns[size_t(x)] = right * (((x + 0.5) / width * 2.0 - 1.0) * tan_x);
-        for (int y = 0; y < height; ++y) rows[size_t(y)] = forward + up * ((1.0 - (y + 0.5) / height * 2.0) * tan_y);
+        const double sx = ortho ? half_w : tan_x, sy = ortho ? half_h : tan_y;
+        for (int x = 0; x < width; ++x) columns[size_t(x)] = right * (((x + 0.5) / width * 2.0 - 1.0) * sx);
+        for (int y = 0; y < height; ++y)
+            rows[size_t(y)] = (ortho ? glm::dvec3(0.0) : forward) + up * ((1.0 - (y + 0.5) / height * 2.0) * sy);
     }
-    glm::dvec3 ray(int x, int y) const { return rows[size_t(y)] + columns[size_t(x)]; }
+    // The ray through pixel centre (x, y): its origin relative to the eye and its direction (not normalised).
+    void ray(int x, int y, glm::dvec3& origin, glm::dvec3& dir) const {
+        const glm::dvec3 v = rows[size_t(y)] + columns[size_t(x)];
+        origin = ortho ? v : glm::dvec3(0.0);
+        dir = ortho ? forward : v;
+    }
 };
 
 // The pixel centres inside the bounding rectangle of `points` (relative to the eye, each in front of it by
@@ -63,11 +77,12 @@ bool pixelRect(const Projector& p, const glm::dvec3* points, int count, double m
 
 // The four corners (relative to the eye) of the square on the plane touching a sphere (centre `c` relative
 // to the eye, radius r, eye distance d > r) on the eye's side that holds its projection, as impostor.vert
-// and occluder.vert draw it (half-size (d - r) tan(asin(r / d))).
-void tangentSquare(const glm::dvec3& c, double r, double d, glm::dvec3 corners[4]) {
-    const glm::dvec3 along = -c / d;  // towards the eye
+// and occluder.vert draw it: perspective, half-size (d - r) tan(asin(r / d)) facing the eye; orthographic,
+// half-size r facing the view.
+void tangentSquare(const Projector& p, const glm::dvec3& c, double r, double d, glm::dvec3 corners[4]) {
+    const glm::dvec3 along = p.ortho ? -p.forward : -c / d;  // towards the eye
     const double sine = r / d;
-    const double half = (d - r) * sine / std::sqrt(1.0 - sine * sine);
+    const double half = p.ortho ? r : (d - r) * sine / std::sqrt(1.0 - sine * sine);
     glm::dvec3 t1, t2;
     duffBasis(along, t1, t2);
     const glm::dvec3 mid = c + along * r;
@@ -75,36 +90,46 @@ void tangentSquare(const glm::dvec3& c, double r, double d, glm::dvec3 corners[4
         corners[k] = mid + t1 * ((k & 1) ? half : -half) + t2 * ((k & 2) ? half : -half);
 }
 
-// Whether the ray (from the eye, any length) can show the instance: it meets its sphere (axis: towards its
-// centre; hit_cos2: cos^2 of the sphere's angular radius) and, where it has one, its box.
+// Whether the ray (origin relative to the eye, direction `ray`, any length; orthographic: the whole line) can
+// show the instance: it meets its sphere (perspective: within its cone from the eye, axis towards its centre,
+// hit_cos2 cos^2 of its angular radius; orthographic: within the hit radius of its centre) and, where it has
+// one, its box.
 struct Reach {
-    glm::dvec3 axis{0.0}, box_o{0.0}, box_a[3];  // box_o: the eye in the box's frame (faces at +-1); box_a: duals
-    double hit_cos2 = 1.0;
-    bool has_box = false;
+    glm::dvec3 axis{0.0}, centre{0.0}, box_o{0.0}, box_a[3];  // box_o: the eye in the box's frame (faces at +-1); box_a: duals
+    double hit_cos2 = 1.0, hit_r2 = 0.0;
+    bool has_box = false, ortho = false;
 
-    Reach(const CullInstance& in, const glm::dvec3& eye, const glm::dvec3& c, double d) : has_box(in.has_box) {
+    Reach(const CullInstance& in, const glm::dvec3& eye, const glm::dvec3& c, double d, bool orthographic)
+        : centre(c), has_box(in.has_box), ortho(orthographic) {
         axis = c / d;
         const double hit_radius = in.hit_radius > 0.0 ? in.hit_radius : in.radius;  // unset: the quad's sphere
         const double hit_sine = std::min(hit_radius / d, 1.0);
         hit_cos2 = 1.0 - hit_sine * hit_sine;
+        hit_r2 = hit_radius * hit_radius;
         if (has_box)
             for (int k = 0; k < 3; ++k) {
                 box_a[k] = in.box_axes[k] / glm::dot(in.box_axes[k], in.box_axes[k]);
                 box_o[k] = glm::dot(eye - in.box_centre, box_a[k]);
             }
     }
-    bool shows(const glm::dvec3& ray) const {
-        const double along = glm::dot(ray, axis);
-        if (!(along > 0.0) || along * along < hit_cos2 * glm::dot(ray, ray)) return false;
+    bool shows(const glm::dvec3& origin, const glm::dvec3& ray) const {
+        if (ortho) {
+            const glm::dvec3 oc = centre - origin;
+            const double along = glm::dot(oc, ray);  // ray: the unit view direction
+            if (glm::dot(oc, oc) - along * along > hit_r2) return false;
+        } else {
+            const double along = glm::dot(ray, axis);
+            if (!(along > 0.0) || along * along < hit_cos2 * glm::dot(ray, ray)) return false;
+        }
         if (!has_box) return true;
-        double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+        double t0 = ortho ? -std::numeric_limits<double>::infinity() : 0.0, t1 = std::numeric_limits<double>::infinity();
         for (int k = 0; k < 3; ++k) {
-            const double dk = glm::dot(ray, box_a[k]);
+            const double dk = glm::dot(ray, box_a[k]), ok = box_o[k] + glm::dot(origin, box_a[k]);
             if (std::abs(dk) < 1e-300) {
-                if (std::abs(box_o[k]) > 1.0) return false;
+                if (std::abs(ok) > 1.0) return false;
                 continue;
             }
-            double ta = (-1.0 - box_o[k]) / dk, tb = (1.0 - box_o[k]) / dk;
+            double ta = (-1.0 - ok) / dk, tb = (1.0 - ok) / dk;
             if (ta > tb) std::swap(ta, tb);
             t0 = std::max(t0, ta);
             t1 = std::min(t1, tb);
@@ -123,23 +148,31 @@ struct Screen {
     // Whether every pixel centre in [x0, x1) x [y0, y1) where `reach` shows holds a bound below `limit`, with a
     // margin of 1e-4: compared as floats against the limit over (1 + 1e-4), rounded down, which only ever asks
     // for more.
-    bool hidden(int x0, int x1, int y0, int y1, double limit, const Reach& reach) const {
+    // `centre`: a pixel tried first (where the instance's centre projects: in a crowd that hides little, most
+    // instances show there, and the scan ends at once).
+    bool hidden(int x0, int x1, int y0, int y1, double limit, const Reach& reach, glm::ivec2 centre) const {
         const float below = std::nextafter(float(limit / (1.0 + 1e-4)), -std::numeric_limits<float>::infinity());
-        for (int y = y0; y < y1; ++y) {
-            const float* row = &occluded[size_t(y) * size_t(p.width)];
+        auto shows = [&](int x, int y) {
+            if (occluded[size_t(y) * size_t(p.width) + size_t(x)] < below) return false;
+            glm::dvec3 origin, dir;
+            p.ray(x, y, origin, dir);
+            return reach.shows(origin, dir);
+        };
+        if (centre.x >= x0 && centre.x < x1 && centre.y >= y0 && centre.y < y1 && shows(centre.x, centre.y)) return false;
+        for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x)
-                if (!(row[x] < below) && reach.shows(p.ray(x, y))) return false;
-        }
+                if (shows(x, y)) return false;
         return true;
     }
     // A kept instance's ball (centre b relative to the eye, radius r, drawn where the eye is at least near4
-    // from it): it marks the pixel centres whose rays pass inside a slightly smaller ball, at an upper bound of
-    // its front's depth (its centre's plus its radius).
+    // from it; orthographic, where its quad lies that far in front of the eye's plane): it marks the pixel
+    // centres whose rays pass inside a slightly smaller ball, at an upper bound of its front's depth (its
+    // centre's plus its radius).
     void markBall(const glm::dvec3& b, double radius, double near4, double near) {
         const double db = glm::length(b), r = radius * 0.999;
-        if (!(r > 0.0) || !(db - radius >= near4)) return;
+        if (!(r > 0.0) || !((p.ortho ? glm::dot(b, p.forward) - radius : db - radius) >= near4)) return;
         glm::dvec3 corners[4];
-        tangentSquare(b, r, db, corners);
+        tangentSquare(p, b, r, db, corners);
         int x0, x1, y0, y1;
         if (!pixelRect(p, corners, 4, near, x0, x1, y0, y1)) return;
         const glm::dvec3 axis = b / db;
@@ -148,9 +181,18 @@ struct Screen {
         for (int y = y0; y < y1; ++y) {
             float* row = &occluded[size_t(y) * size_t(p.width)];
             for (int x = x0; x < x1; ++x) {
-                const glm::dvec3 ray = p.ray(x, y);
-                const double along = glm::dot(ray, axis);
-                if (along > 0.0 && along * along >= cos2 * glm::dot(ray, ray)) row[x] = std::min(row[x], depth);
+                glm::dvec3 origin, ray;
+                p.ray(x, y, origin, ray);
+                bool inside;
+                if (p.ortho) {
+                    const glm::dvec3 ob = b - origin;
+                    const double along = glm::dot(ob, ray);
+                    inside = glm::dot(ob, ob) - along * along <= r * r;
+                } else {
+                    const double along = glm::dot(ray, axis);
+                    inside = along > 0.0 && along * along >= cos2 * glm::dot(ray, ray);
+                }
+                if (inside) row[x] = std::min(row[x], depth);
             }
         }
     }
@@ -161,7 +203,7 @@ struct Screen {
 std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
                                    CullCounts* counts) {
     std::vector<uint8_t> keep(instances.size(), 1);
-    if (cam.ortho || cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
+    if (cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
     Screen screen;
     Projector& p = screen.p;
     cam.basis(p.right, p.up, p.forward);
@@ -169,6 +211,9 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
     p.height = cam.height;
     p.tan_y = std::tan(glm::radians(cam.fov_deg) * 0.5);
     p.tan_x = p.tan_y * double(cam.width) / double(cam.height);
+    p.ortho = cam.ortho;
+    p.half_h = cam.ortho_height * 0.5;
+    p.half_w = p.half_h * double(cam.width) / double(cam.height);
     p.prepare();
     screen.occluded.assign(size_t(cam.width) * size_t(cam.height), std::numeric_limits<float>::infinity());
     const double near4 = 4.0 * cam.near_plane, far = cam.far_plane;
@@ -178,10 +223,11 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         const glm::dvec3 c = in.centre - cam.eye;
         const double d = glm::length(c), R = in.radius;
         // The quad: on the sphere's front plane (impostor.vert's tangent case) and every corner in front of the
-        // eye, or it is kept as it is (the near-plane fallback, whose pixels are not bounded here).
-        if (!(R > 0.0) || !(d - R >= near4)) continue;
+        // eye, or it is kept as it is (the near-plane fallback, whose pixels are not bounded here; orthographic,
+        // the quad lifted to the near plane).
+        if (!(R > 0.0) || !((cam.ortho ? glm::dot(c, p.forward) - R : d - R) >= near4)) continue;
         glm::dvec3 corners[4];
-        tangentSquare(c, R, d, corners);
+        tangentSquare(p, c, R, d, corners);
         int x0, x1, y0, y1;
         if (!pixelRect(p, corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
         if (x0 >= x1 || y0 >= y1) {
@@ -194,7 +240,9 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         // - 1e-6 far). Only pixels whose ray meets the sphere and the box can show it: those must be covered.
         double quad_min = std::numeric_limits<double>::infinity();
         for (const glm::dvec3& q : corners) quad_min = std::min(quad_min, glm::dot(q, p.forward));
-        if (screen.hidden(x0, x1, y0, y1, quad_min * (1.0 - 1e-4) - 1e-5 * far, Reach(in, cam.eye, c, d))) {
+        const glm::dvec2 at = p.project(c);
+        const glm::ivec2 centre(int(std::floor(at.x)), int(std::floor(at.y)));
+        if (screen.hidden(x0, x1, y0, y1, quad_min * (1.0 - 1e-4) - 1e-5 * far, Reach(in, cam.eye, c, d, cam.ortho), centre)) {
             keep[i] = 0;
             ++n.hidden;
             continue;

@@ -37,9 +37,10 @@ struct CullCounts {
 
 // Per instance (the same order, which should be front to back: each instance is tested against the balls of
 // those before it that were kept), 1 where it must be drawn and 0 where it can be left out (every pixel
-// centre where its quad's ray can show it is behind a kept ball), for a perspective
-// camera (an orthographic one keeps every instance). Conservative: where a bound is not certain (the eye
-// near an instance's sphere, a corner behind the eye) the instance is kept. The test is the shader's
+// centre where its quad's ray can show it is behind a kept ball), for a perspective or an orthographic
+// camera (parallel rays, each pixel's from its point of the eye's plane). Conservative: where a bound is not
+// certain (the eye near an instance's sphere, a corner behind the eye; orthographic, a quad the shader lifts
+// to the near plane) the instance is kept. The test is the shader's
 // (impostor.frag: a fragment is culled where the pre-pass's depth is nearer than its quad's), taken per pixel
 // centre with upper bounds on the balls' depths and lower bounds on the quads', with margins beyond the
 // shader's float rounding.
