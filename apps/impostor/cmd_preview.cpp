@@ -282,11 +282,14 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
         triangles.render(cam, st.instances, st.render, renderer);  // warm-up (buffers, shader)
         f = triangles.render(cam, st.instances, st.render, renderer);
     } else {
-        // A warm-up draw first, as the triangles get, at 8 x 8 pixels (the same shader variant and textures;
-        // the GL compiles its code for them on the first draw: the Fox --axes 1 162 ms first, 142 after), so
-        // the frame time printed is the one a game sees every frame.
+        // A warm-up draw first, as the triangles get (the same shader variant and textures; the GL compiles its
+        // code for them on the first draw: the Fox --axes 1 162 ms first, 142 after), so the frame time printed
+        // is the one a game sees every frame. One instance: at 8 x 8 pixels. Several: the frame itself, since
+        // instance culling at 8 x 8 leaves out nearly every instance and the first full draw then paid for
+        // what the small one had not drawn (20 000 scattered asteroids, orthographic: 505-521 ms timed after
+        // an 8 x 8 warm-up, 429-432 after a full one, 426-439 without culling).
         libtrace::Camera warm = st.camera(firstView(v));
-        warm.width = warm.height = 8;
+        if (st.instances.size() <= 1) warm.width = warm.height = 8;
         renderer.render(warm, st.instances, st.render);
         f = renderer.render(st.camera(firstView(v)), st.instances, st.render);
     }
