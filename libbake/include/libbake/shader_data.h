@@ -42,11 +42,14 @@ struct PyramidTextures {
     Ktx2Image union_grid;  // R8_UNORM, 3D
     int union_first_level = 0;
 };
+// `smooth_mask`: smoothFootprints(joined) where the caller has it (computed here otherwise, where the reach
+// needs it).
 PyramidTextures pyramidTextures(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers,
-                                const glm::ivec3& base, PyramidReach reach, int max_3d_size = 2048);
+                                const glm::ivec3& base, PyramidReach reach, int max_3d_size = 2048,
+                                const std::vector<uint16_t>* smooth_mask = nullptr);
 
 // The smooth filter's mask (libbake::smoothFootprints) as an R16 unsigned integer 2D texture.
-Ktx2Image smoothMaskTexture(const LayerStack& joined);
+Ktx2Image smoothMaskTexture(const LayerStack& joined, const std::vector<uint16_t>* smooth_mask = nullptr);
 
 // A normal as the shader's RGB10_A2 texel: each component c as c * 0.5 + 0.5 in 10 bits, alpha 3.
 uint32_t packNormal10(const glm::vec3& n);

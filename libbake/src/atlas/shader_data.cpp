@@ -112,9 +112,11 @@ Ktx2Image unionTexture(const Atlas& a, const std::vector<OccupancyPyramid>& axes
 }  // namespace
 
 PyramidTextures pyramidTextures(const Atlas& a, const LayerStack& st, const glm::ivec3& layers, const glm::ivec3& base,
-                                PyramidReach reach, int max_3d_size) {
+                                PyramidReach reach, int max_3d_size, const std::vector<uint16_t>* smooth_mask) {
     const int axis_count = std::max(1, int(a.bakes.size()));
-    const std::vector<uint16_t> mask = reach == PyramidReach::Smooth ? smoothFootprints(st) : std::vector<uint16_t>{};
+    const std::vector<uint16_t> computed =
+        reach == PyramidReach::Smooth && !smooth_mask ? smoothFootprints(st) : std::vector<uint16_t>{};
+    const std::vector<uint16_t>& mask = smooth_mask ? *smooth_mask : computed;
     std::vector<OccupancyPyramid> axes(static_cast<size_t>(axis_count));
     tbb::parallel_for(0, axis_count, [&](int k) {
         axes[size_t(k)] = occupancyPyramid(st, a.layout, base[k], layers[k], reach, reach == PyramidReach::Smooth ? &mask : nullptr);
@@ -137,12 +139,13 @@ PyramidTextures pyramidTextures(const Atlas& a, const LayerStack& st, const glm:
     return t;
 }
 
-Ktx2Image smoothMaskTexture(const LayerStack& st) {
+Ktx2Image smoothMaskTexture(const LayerStack& st, const std::vector<uint16_t>* smooth_mask) {
     Ktx2Image img;
     img.vk_format = uint32_t(VkFormat::R16_UINT);
     img.width = st.width;
     img.height = st.height;
-    const std::vector<uint16_t> mask = smoothFootprints(st);
+    const std::vector<uint16_t> computed = smooth_mask ? std::vector<uint16_t>{} : smoothFootprints(st);
+    const std::vector<uint16_t>& mask = smooth_mask ? *smooth_mask : computed;
     img.levels.emplace_back();
     append(img.levels.back(), mask.data(), mask.size());
     return img;
@@ -210,10 +213,14 @@ Ktx2Image boundsTexture(const Atlas& a, const LayerStack& st, const glm::ivec3& 
 
 ShaderData computeShaderData(const Atlas& a, const LayerStack& joined, const glm::ivec3& layers, const glm::ivec3& base) {
     ShaderData d;
-    tbb::parallel_invoke([&] { d.smooth_mask = smoothMaskTexture(joined); },
+    // The smooth filter's footprints once, for its mask and the pyramids' reach (both took them before: 42 ms
+    // of CPU each on the duck at 512^2, three axes).
+    const std::vector<uint16_t> footprints = smoothFootprints(joined);
+    const PyramidReach reach = storedReach(int(a.bakes.size()));
+    tbb::parallel_invoke([&] { d.smooth_mask = smoothMaskTexture(joined, &footprints); },
                          [&] { d.bounds = boundsTexture(a, joined, layers, base); },
                          [&] { if (!a.normal_blocks) d.normal_mips = normalMipTexture(joined); },  // BC5 normals hold their own
-                         [&] { d.pyramids = pyramidTextures(a, joined, layers, base, storedReach(int(a.bakes.size()))); });
+                         [&] { d.pyramids = pyramidTextures(a, joined, layers, base, reach, 2048, &footprints); });
     return d;
 }
 
