@@ -125,14 +125,20 @@ inline void beginColourOnly() {
 }
 inline void endColourOnly(int colors) { glDrawBuffers(colors, kColorAttachments); }
 
-// The instances nearest first (by the distance from the eye to where each puts `center`), so that nearer
-// ones fill the depth buffer first.
+// The instances nearest first (by where each puts `center`), so that nearer ones fill the depth buffer first.
 inline std::vector<const Instance*> frontToBack(const std::vector<Instance>& instances, const glm::dvec3& center,
-                                                const glm::dvec3& eye) {
+                                                const libtrace::Camera& cam) {
+    // Perspective: by the distance from the eye; orthographic: by the view-axis depth (the eye is only a
+    // point of its plane, and the distance from it puts an instance at the picture's edge behind one in
+    // the middle at the same depth).
+    glm::dvec3 right, up, forward;
+    cam.basis(right, up, forward);
     std::vector<std::pair<double, const Instance*>> order;
     order.reserve(instances.size());
-    for (const Instance& in : instances)
-        order.push_back({glm::length(glm::dvec3(in.model * glm::dvec4(center, 1.0)) - eye), &in});
+    for (const Instance& in : instances) {
+        const glm::dvec3 c = glm::dvec3(in.model * glm::dvec4(center, 1.0)) - cam.eye;
+        order.push_back({cam.ortho ? glm::dot(c, forward) : glm::length(c), &in});
+    }
     std::sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
     std::vector<const Instance*> out;
     out.reserve(order.size());
@@ -148,7 +154,7 @@ inline std::vector<const Instance*> frontToBack(const std::vector<Instance>& ins
 inline GLsizei bindInstancedDraw(GLuint program, GLuint vao, GLuint buffer, const libtrace::Camera& cam,
                                  const std::vector<Instance>& instances, const glm::dvec3& centre,
                                  const glm::dmat4& local, const RenderOptions& o) {
-    const std::vector<const Instance*> order = frontToBack(instances, centre, cam.eye);
+    const std::vector<const Instance*> order = frontToBack(instances, centre, cam);
     std::vector<float> models;
     models.reserve(order.size() * 16);
     for (const Instance* in : order) {

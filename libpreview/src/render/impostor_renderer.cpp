@@ -696,7 +696,7 @@ void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOption
 ImpostorRenderer::DrawPlan ImpostorRenderer::planDraw(const libtrace::Camera& cam, const std::vector<Instance>& instances,
                                                       const RenderOptions& o) const {
     DrawPlan plan;
-    plan.order = frontToBack(instances, atlas_.center, cam.eye);
+    plan.order = frontToBack(instances, atlas_.center, cam);
     plan.near_count = plan.order.size();
     // Not for open pieces' shells, which the linear steps pass between (the teapot at 16 px: IoU 0.79,
     // 0.96 walking to voxels).
