@@ -45,5 +45,5 @@ target_include_directories(libpreview PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_S
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                       PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src
                                               ${OSMESA_INCLUDE_DIR} ${EGL_INCLUDE_DIR})
-target_link_libraries(libpreview PUBLIC libbake libtrace PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(libpreview PUBLIC libbake libtrace PRIVATE TBB::tbb ${CMAKE_DL_LIBS})
 target_compile_options(libpreview PRIVATE ${IMPOSTOR_WARNINGS})

@@ -8,6 +8,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "libbake/atlas.h"
 #include "libbake/layer_filters.h"
@@ -98,6 +100,9 @@ struct ImpostorRenderer::Gl {
     GLuint occ_fbo = 0, occ_depth = 0, occ_program = 0;  // the occlusion pre-pass: depth only
     int occ_w = 0, occ_h = 0;
     int fb_w = 0, fb_h = 0;
+    // cullOrder's instances, kept from frame to frame (a crowd's are tens of megabytes, whose allocation and
+    // first touch took most of its time).
+    std::vector<CullInstance> cull_scratch;
 
     ~Gl() {
         const GLuint tex[] = {depth_tex,  normal_tex, albedo_tex, env_tex,       smooth_mask,   color,
@@ -645,8 +650,11 @@ void ImpostorRenderer::uploadWholeNormals() {
 void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOptions& o, bool occlude,
                                  std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen,
                                  size_t& hidden) const {
-    std::vector<CullInstance> in(order.size());
-    for (size_t i = 0; i < order.size(); ++i) {
+    std::vector<CullInstance>& in = gl_->cull_scratch;
+    in.resize(order.size());
+    // In parallel: each instance's own (the walk over them below is in order).
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, order.size(), 4096), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i < range.end(); ++i) {
         const glm::dmat4& m = order[i]->model;
         const int f = std::clamp(order[i]->frame, 0, atlas_.frameCount() - 1);
         const float* t = &bounds_texels_[size_t(f) * 12];
@@ -665,6 +673,7 @@ void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOption
         // Where it can show: its sphere (clipToSphere's, widened) and, where the shader clips to it, its frame's
         // box (widened by a thousandth of the radius), the box's texels being object space less the centre.
         c.hit_radius = atlas_.radius * scale * 1.001;
+        c.has_box = false;
         if (has_bounds_ && o.proxy == Proxy::Box) {
             const glm::dvec3 lo(t[0], t[1], t[2]), hi(t[4], t[5], t[6]);
             c.has_box = true;
@@ -676,6 +685,7 @@ void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOption
             }
         }
     }
+    });
     CullCounts counts;
     const std::vector<uint8_t> keep = cullInstances(cam, in, &counts);
     off_screen = counts.off_screen;
