@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 namespace {
 
@@ -151,40 +152,44 @@ void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, siz
     off_screen += counts.off_screen;
 }
 
-TEST(InstanceCulling, LeavesOutOnlyWhatTheShaderWouldDiscard) {
-    size_t hidden_total = 0, off_total = 0, instances = 0;
+// checkAgainstTheShader over the four crowds, each through the camera `view` makes of it (seed, the crowd's own
+// camera); how many it left out as hidden and off screen, and of how many instances.
+struct Totals {
+    size_t hidden = 0, off_screen = 0, instances = 0;
+};
+template <typename View>
+Totals checkCrowds(const char* what, View view) {
+    Totals t;
     for (unsigned seed : {1u, 2u, 3u, 4u}) {
-        const Scene s = crowd(seed);
-        checkAgainstTheShader(s, ("seed " + std::to_string(seed)).c_str(), hidden_total, off_total);
-        instances += s.instances.size();
+        Scene s = crowd(seed);
+        s.cam = view(seed, s.cam);
+        checkAgainstTheShader(s, (std::string(what) + " seed " + std::to_string(seed)).c_str(), t.hidden, t.off_screen);
+        t.instances += s.instances.size();
     }
-    std::printf("instances %zu: %zu hidden, %zu off screen\n", instances, hidden_total, off_total);
+    std::printf("%s, instances %zu: %zu hidden, %zu off screen\n", what, t.instances, t.hidden, t.off_screen);
+    return t;
+}
+
+TEST(InstanceCulling, LeavesOutOnlyWhatTheShaderWouldDiscard) {
+    const Totals t = checkCrowds("perspective", [](unsigned, const libtrace::Camera& c) { return c; });
     // It must also do its job: the large near ones hide a good share of the rest, and some lie off screen.
-    EXPECT_GT(hidden_total, instances / 10);
-    EXPECT_GT(off_total, 0u);
+    EXPECT_GT(t.hidden, t.instances / 10);
+    EXPECT_GT(t.off_screen, 0u);
 }
 
 TEST(InstanceCulling, OrthographicLeavesOutOnlyWhatTheShaderWouldDiscard) {
-    // The same crowds through orthographic cameras (a view 24 units high, as an isometric game's), one of
-    // them looking straight down: the rays are parallel, each pixel's from its own point of the eye's plane.
-    size_t hidden_total = 0, off_total = 0, instances = 0;
-    for (unsigned seed : {1u, 2u, 3u, 4u}) {
-        Scene s = crowd(seed);
-        s.cam.ortho = true;
-        s.cam.ortho_height = 24.0;
-        if (seed == 4) s.cam = [&] {
-            libtrace::Camera top = libtrace::Camera::orbit(glm::dvec3(0.0), 20.0, 0.0, 90.0);
-            top.width = s.cam.width, top.height = s.cam.height, top.far_plane = s.cam.far_plane;
-            top.ortho = true, top.ortho_height = 24.0;
-            return top;
-        }();
-        checkAgainstTheShader(s, ("orthographic seed " + std::to_string(seed)).c_str(), hidden_total, off_total);
-        instances += s.instances.size();
-    }
-    std::printf("orthographic, instances %zu: %zu hidden, %zu off screen\n", instances, hidden_total, off_total);
+    // The same crowds through orthographic cameras (a view 24 units high, as an isometric game's), the last
+    // looking straight down: the rays are parallel, each pixel's from its own point of the eye's plane.
+    const Totals t = checkCrowds("orthographic", [](unsigned seed, const libtrace::Camera& c) {
+        libtrace::Camera o = seed == 4 ? libtrace::Camera::orbit(glm::dvec3(0.0), 20.0, 90.0, 30.0) : c;
+        o.width = c.width, o.height = c.height, o.far_plane = c.far_plane;
+        o.ortho = true;
+        o.ortho_height = 24.0;
+        return o;
+    });
     // Fewer than in perspective (the near ones are no larger on screen than the rest), but some.
-    EXPECT_GT(hidden_total, instances / 40);
-    EXPECT_GT(off_total, 0u);
+    EXPECT_GT(t.hidden, t.instances / 40);
+    EXPECT_GT(t.off_screen, 0u);
 }
 
 TEST(InstanceCulling, KeepsWhatItCannotBound) {
