@@ -98,6 +98,12 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
                    "picture does not change, the fetch counts (--steps) lose those fragments (on or off)")
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
+    cmd.add_option("--quad-clip", quad_clip,
+                   "With --instance-culling on: each instance drawn is clipped to the rectangle of pixels where the "
+                   "same test finds it may show, so its fragments the shader would discard are never set up; "
+                   "only rounding moves (a ray grazing an edge may round the other way) (on or off)")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
     cmd.add_option("--layer-storage", layer_storage,
                    "How the GPU holds the depth slices beyond each bake axis's first (layers 5 and up), and the "
                    "normals and albedo of every layer: sparse (8 x 8 tiles stored only where some texel has that "
@@ -249,6 +255,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.proxy = proxy == "sphere" ? libpreview::Proxy::Sphere : libpreview::Proxy::Box;
     r.occlusion = occlusion == "on";
     r.instance_culling = instance_culling == "on";
+    r.quad_clip = quad_clip == "on";
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
     if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))

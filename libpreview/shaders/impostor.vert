@@ -18,6 +18,14 @@
 layout(location = 0) in vec2 aCorner;         // (-1,-1) .. (1,1)
 layout(location = 1) in mat4 aModel;          // instance transform (object -> world), locations 1-4
 layout(location = 5) in float aFrame;         // animation frame: which tile of the atlas
+// The rectangle (normalised device coordinates: x0, y0, x1, y1) outside which every fragment of this
+// instance would be discarded, as a miss or behind the occlusion pre-pass (the CPU's instance culling finds
+// it): the quad is clipped to it, so those fragments are never set up. A side beyond +-2 does not cut; an
+// empty rectangle (x0 >= x1 or y0 >= y1: a port that binds no such attribute reads (0, 0, 0, 1)) cuts
+// nothing. Not in GLSL ES 3.00, which has no clip distances (EXT_clip_cull_distance adds them).
+#ifndef GL_ES
+layout(location = 7) in vec4 aClip;
+#endif
 #ifdef IMPOSTOR_DITHER
 layout(location = 6) in float aFade;          // a port's fade to and from the mesh (impostor.frag): the share
 flat out float vFade;
@@ -156,4 +164,12 @@ void main() {
     vFade = aFade;
 #endif
     gl_Position = uViewProj * vec4(corner, 1.0);
+#ifndef GL_ES
+    vec4 p = gl_Position;
+    bool clip = aClip.x < aClip.z && aClip.y < aClip.w;
+    gl_ClipDistance[0] = clip && aClip.x > -2.0 ? p.x - aClip.x * p.w : 1.0;
+    gl_ClipDistance[1] = clip && aClip.z < 2.0 ? aClip.z * p.w - p.x : 1.0;
+    gl_ClipDistance[2] = clip && aClip.y > -2.0 ? p.y - aClip.y * p.w : 1.0;
+    gl_ClipDistance[3] = clip && aClip.w < 2.0 ? aClip.w * p.w - p.y : 1.0;
+#endif
 }

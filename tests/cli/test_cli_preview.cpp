@@ -189,10 +189,12 @@ TEST_F(Cli, VerifySaysWhereTheMeshCoversNoPixel) {
 TEST_F(Cli, InstanceCullingLeavesThePictureAsItIs) {
     // --instance-culling on (the default) and off: the same ring picture byte for byte, impostors and
     // triangles alike; the summary says how many were left out; a value other than on or off is a usage error.
+    // The quads' clip rectangles (--quad-clip, on by default) move rounding (tests/gl bounds it), so the
+    // pictures compared byte for byte are drawn without; with them it draws too.
     REQUIRE_MODELS();
     const std::string mesh = modelPath("Box.glb"), atlas = (dir / "box").string();
     ASSERT_EQ(cli("bake '" + mesh + "' -o '" + atlas + "' --resolution 48 --quiet").status, 0);
-    const std::string ring = "' --ring 3000 --size 128x96 --view 20,15";
+    const std::string ring = "' --ring 3000 --size 128x96 --view 20,15 --quad-clip off";
     auto picture = [&](const std::string& name) {
         std::ifstream in(dir / name, std::ios::binary);
         return std::string(std::istreambuf_iterator<char>(in), {});
@@ -212,6 +214,12 @@ TEST_F(Cli, InstanceCullingLeavesThePictureAsItIs) {
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_EQ(picture("t_on.png"), picture("t_off.png"));
     r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + ring + " --instance-culling maybe");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "clip.png").string() + "' --ring 3000 --size 128x96 --view 20,15");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "clip.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + ring + " --quad-clip maybe");
     EXPECT_EQ(r.status, 2) << r.output;
     EXPECT_FALSE(fs::exists(dir / "x.png"));
 }

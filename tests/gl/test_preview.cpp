@@ -284,12 +284,23 @@ TEST_F(Preview, TheBoxProxyDrawsWhatTheSphereQuadDraws) {
     }
 }
 
+// Whether pixel i differs between two pictures of the same scene by more than the rounding of the rays'
+// interpolation moves a hit (RenderOptions::quad_clip interpolates them from other vertices): its colour, its
+// coverage, or its depth by more than 1e-4 of it (another surface; a ray's rounding moves its hit a few
+// float steps, 7e-6 of it at most on the blobs).
+bool roundsOtherWay(const libpreview::PreviewFrame& a, const libpreview::PreviewFrame& b, size_t i) {
+    if (std::memcmp(&a.rgba[4 * i], &b.rgba[4 * i], 4) != 0 || a.frame.covered[i] != b.frame.covered[i]) return true;
+    return a.frame.covered[i] && std::abs(a.depth[i] - b.depth[i]) > 1e-4 * std::abs(a.depth[i]);
+}
+
 TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
     // The pre-pass draws each instance's occluder ball (inside its solid) and impostor fragments behind one
     // skip their march: the picture must be the one without it, byte for byte, at the defaults (the walk
     // near, the far variant's linear march below 16 px, whose balls shrink to its steps), with the exact
     // walk, with --march linear at 8 steps, reflective; crowds of tori (one axis and three) and of the thin
     // parts, large and tiny, and orthographic; and it must cull (fewer fetches) where instances hide each other.
+    // The quads' clip rectangles (RenderOptions::quad_clip, on by default) move only rounding: compared with
+    // a bound below, the rest with them off.
     const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
     const libtrace::Mesh shapes[] = {analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), analytic::thinParts(texel),
                                      analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32)};
@@ -306,8 +317,8 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                                                  glm::rotate(glm::dmat4(1.0), 0.9 * j, glm::normalize(glm::dvec3(1.0, 0.3 * j, 0.5))) *
                                                  glm::scale(glm::dmat4(1.0), glm::dvec3(0.6 + 0.002 * j))});
         }
-        uint64_t fetches_on = 0, fetches_off = 0;
-        size_t culled = 0, ortho_culled = 0;
+        uint64_t fetches_on = 0, fetches_off = 0, fragments_clipped = 0, fragments_whole = 0;
+        size_t culled = 0, ortho_culled = 0, clip_differ = 0, clip_covered_differ = 0, covered = 0;
         for (double dist : {14.0, 120.0, -30.0}) {  // negative: orthographic, from 30
             libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 25.0, 12.0, std::abs(dist));
             cam.width = 256;
@@ -323,6 +334,8 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
             mirror.lighting.mode = libtrace::ShadingMode::Reflective;
             for (libpreview::RenderOptions ro : {defaults, exact, linear, mirror}) {
                 ro.count_fetches = true;
+                libpreview::RenderOptions clipped = ro;
+                ro.quad_clip = false;
                 libpreview::RenderOptions off = ro, pass_only = ro;
                 off.occlusion = false;
                 pass_only.instance_culling = false;
@@ -344,8 +357,29 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                 culled += a.culled_hidden + a.culled_off_screen;
                 if (dist < 0.0) ortho_culled += a.culled_hidden + a.culled_off_screen;
                 for (size_t i = 0; i < a.fetches.size(); ++i) fetches_on += a.fetches[i], fetches_off += b.fetches[i];
+                // Clipped: the same instances drawn, fewer fragments, the picture the same but for rays that
+                // round the other way (each pixel's colour, coverage and depth compared).
+                const libpreview::PreviewFrame q = renderer.render(cam, crowd, clipped);
+                EXPECT_EQ(q.culled_hidden, a.culled_hidden);
+                EXPECT_EQ(q.culled_off_screen, a.culled_off_screen);
+                for (size_t i = 0; i < a.frame.covered.size(); ++i) {
+                    covered += a.frame.covered[i];
+                    clip_covered_differ += a.frame.covered[i] != q.frame.covered[i];
+                    clip_differ += roundsOtherWay(a, q, i);
+                    fragments_clipped += q.fragments[i];
+                    fragments_whole += a.fragments[i];
+                }
             }
         }
+        std::printf("shape %d: quads clipped: fragments %llu against %llu (%.2f); %zu of %zu "
+                    "covered pixels differ (%zu in coverage)\n", k, (unsigned long long)fragments_clipped, (unsigned long long)fragments_whole,
+                    double(fragments_clipped) / double(fragments_whole), clip_differ, covered, clip_covered_differ);
+        // Measured: the tori 28 and 101 of 170 000 (1.7e-4, 6e-4), the thin parts 659 of 107 000 (6.1e-3: rods a
+        // texel across, where a ray's rounding moves a hit onto another rod or off it), in coverage 0 and 7 (6.5e-5;
+        // the box proxy's bound, TheBoxProxyDrawsWhatTheSphereQuadDraws).
+        EXPECT_LE(double(clip_differ), (k == 1 ? 1e-2 : 2e-3) * double(covered)) << "shape " << k;
+        EXPECT_LE(double(clip_covered_differ), 1e-4 * double(covered)) << "shape " << k;
+        EXPECT_LT(fragments_clipped, fragments_whole) << "shape " << k;
         std::printf("shape %d (%s axes): fetches with occlusion culling %llu, without %llu (%.2f)\n", k, axes[k],
                     (unsigned long long)fetches_on, (unsigned long long)fetches_off, double(fetches_on) / double(fetches_off));
         std::printf("shape %d: instances left out on the CPU over the draws: %zu (orthographic %zu)\n", k, culled,
@@ -468,6 +502,7 @@ TEST_F(Preview, OcclusionCullingUsesEachFramesBall) {
     cam.height = 192;
     libpreview::RenderOptions on, off;
     on.count_fetches = off.count_fetches = true;
+    on.quad_clip = off.quad_clip = false;  // exact; the clip rectangles, which move rounding, below
     off.occlusion = false;
     const libpreview::PreviewFrame a = renderer.render(cam, crowd, on), c = renderer.render(cam, crowd, off);
     EXPECT_EQ(a.rgba, c.rgba);
@@ -496,6 +531,24 @@ TEST_F(Preview, OcclusionCullingUsesEachFramesBall) {
                 d.culled_hidden, (unsigned long long)fd, (unsigned long long)ff);
     EXPECT_GT(d.culled_hidden, 100u);
     EXPECT_LT(fd, ff);  // their fragments' one fetch each
+    // With the quads clipped to where each may show (the default): the same instances, fewer fragments, the
+    // same picture but for rays grazing an edge, which round the other way.
+    libpreview::RenderOptions clipped = on;
+    clipped.quad_clip = true;
+    const libpreview::PreviewFrame q = renderer.render(cam, crowd, clipped);
+    EXPECT_EQ(q.culled_hidden, d.culled_hidden);
+    size_t q_differ = 0, q_covered = 0;
+    uint64_t q_fragments = 0, d_fragments = 0;
+    for (size_t i = 0; i < d.frame.covered.size(); ++i) {
+        q_covered += d.frame.covered[i];
+        q_differ += roundsOtherWay(d, q, i);
+        q_fragments += q.fragments[i];
+        d_fragments += d.fragments[i];
+    }
+    std::printf("1200 blobs, quads clipped: fragments %llu against %llu; %zu of %zu covered pixels differ\n",
+                (unsigned long long)q_fragments, (unsigned long long)d_fragments, q_differ, q_covered);
+    EXPECT_LE(double(q_differ), 2e-3 * double(q_covered));
+    EXPECT_LT(double(q_fragments), 0.8 * double(d_fragments));
     // The same instances left out of the triangles' draw (MeshRenderer::render with the impostors, as preview
     // --triangles draws: frame 0's mesh, so culled as frame 0): their balls lie inside the mesh's solid too, so
     // its picture is the one with every instance.

@@ -119,7 +119,7 @@ Scene crowd(unsigned seed) {
 
 // Every instance cullInstances leaves out, checked pixel by pixel against the shader's rule; returns how many
 // it left out as hidden and off screen.
-void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, size_t& off_screen) {
+void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, size_t& off_screen, size_t& clipped_sides) {
     libpreview::CullCounts counts;
     const std::vector<uint8_t> keep = libpreview::cullInstances(s.cam, s.instances, &counts);
     ASSERT_EQ(keep.size(), s.instances.size());
@@ -150,12 +150,49 @@ void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, siz
     EXPECT_EQ(left_out, counts.hidden + counts.off_screen) << what;
     hidden += counts.hidden;
     off_screen += counts.off_screen;
+
+    // The clip rectangles (impostor.vert clips each kept quad to its own): the same instances kept, and every
+    // pixel centre of a kept instance's quad outside its rectangle one where the shader would discard it (the
+    // ray misses it, or a kept ball is nearer there), each rectangle's sides on pixel edges.
+    std::vector<glm::vec4> clip;
+    libpreview::CullCounts clip_counts;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, s.instances, &clip_counts, &clip), keep) << what;
+    ASSERT_EQ(clip.size(), s.instances.size());
+    for (size_t j = 0; j < s.instances.size(); ++j) {
+        if (!keep[j]) continue;
+        const glm::vec4 r = clip[j];
+        ASSERT_TRUE(r.x < r.z && r.y < r.w) << what << " instance " << j;
+        for (int side = 0; side < 4; ++side) {
+            const double v = r[side], n = side % 2 == 0 ? s.cam.width : s.cam.height;
+            if (std::abs(v) >= libpreview::kNoClip) continue;
+            const double edge = (side % 2 == 0 ? v + 1.0 : 1.0 - v) * 0.5 * n;  // in pixels from the left or top
+            EXPECT_NEAR(edge, std::round(edge), 1e-4) << what << " instance " << j << " side " << side;
+            ++clipped_sides;
+        }
+        const Square q = square(s.instances[j].centre - s.cam.eye, s.instances[j].radius, s.cam.ortho, forward);
+        for (int y = 0; y < s.cam.height; ++y)
+            for (int x = 0; x < s.cam.width; ++x) {
+                const double nx = (x + 0.5) / s.cam.width * 2.0 - 1.0, ny = 1.0 - (y + 0.5) / s.cam.height * 2.0;
+                if (nx > r.x && nx < r.z && ny > r.y && ny < r.w) continue;  // inside: drawn
+                glm::dvec3 o, dir;
+                s.cam.pixelRay(x, y, o, dir);
+                const double qd = squareDepth(q, o - s.cam.eye, dir, forward);
+                if (qd < 0.0 || !canShow(s.instances[j], o, dir, s.cam.ortho)) continue;
+                double nearest = std::numeric_limits<double>::infinity();
+                for (size_t i = 0; i < s.instances.size(); ++i)
+                    if (keep[i] && s.instances[i].ball_radius > 0.0)
+                        nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye, s.instances[i].ball_radius,
+                                                              o - s.cam.eye, dir, forward));
+                ASSERT_LT(nearest, qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
+                    << what << " instance " << j << " pixel " << x << "," << y << " clipped away but shows";
+            }
+    }
 }
 
 // checkAgainstTheShader over the four crowds, each through the camera `view` makes of it (seed, the crowd's own
 // camera); how many it left out as hidden and off screen, and of how many instances.
 struct Totals {
-    size_t hidden = 0, off_screen = 0, instances = 0;
+    size_t hidden = 0, off_screen = 0, instances = 0, clipped_sides = 0;
 };
 template <typename View>
 Totals checkCrowds(const char* what, View view) {
@@ -163,10 +200,12 @@ Totals checkCrowds(const char* what, View view) {
     for (unsigned seed : {1u, 2u, 3u, 4u}) {
         Scene s = crowd(seed);
         s.cam = view(seed, s.cam);
-        checkAgainstTheShader(s, (std::string(what) + " seed " + std::to_string(seed)).c_str(), t.hidden, t.off_screen);
+        checkAgainstTheShader(s, (std::string(what) + " seed " + std::to_string(seed)).c_str(), t.hidden, t.off_screen,
+                              t.clipped_sides);
         t.instances += s.instances.size();
     }
-    std::printf("%s, instances %zu: %zu hidden, %zu off screen\n", what, t.instances, t.hidden, t.off_screen);
+    std::printf("%s, instances %zu: %zu hidden, %zu off screen; %zu sides of the kept ones' quads clipped\n", what,
+                t.instances, t.hidden, t.off_screen, t.clipped_sides);
     return t;
 }
 
@@ -175,6 +214,7 @@ TEST(InstanceCulling, LeavesOutOnlyWhatTheShaderWouldDiscard) {
     // It must also do its job: the large near ones hide a good share of the rest, and some lie off screen.
     EXPECT_GT(t.hidden, t.instances / 10);
     EXPECT_GT(t.off_screen, 0u);
+    EXPECT_GT(t.clipped_sides, t.instances / 4);
 }
 
 TEST(InstanceCulling, OrthographicLeavesOutOnlyWhatTheShaderWouldDiscard) {
@@ -190,6 +230,7 @@ TEST(InstanceCulling, OrthographicLeavesOutOnlyWhatTheShaderWouldDiscard) {
     // Fewer than in perspective (the near ones are no larger on screen than the rest), but some.
     EXPECT_GT(t.hidden, t.instances / 40);
     EXPECT_GT(t.off_screen, 0u);
+    EXPECT_GT(t.clipped_sides, t.instances / 8);
 }
 
 TEST(InstanceCulling, KeepsWhatItCannotBound) {

@@ -95,6 +95,11 @@ struct RenderOptions {
     // pyramid. The picture does not change; fetch counts lose the left-out fragments (one fetch each where
     // the pre-pass culled them).
     bool instance_culling = true;
+    // With instance_culling: each instance drawn is clipped (gl_ClipDistance) to the rectangle of pixels where
+    // the same test finds it may show, so the fragments of its quad that would be discarded (behind nearer
+    // instances' balls, or missing it) are never set up. Only rounding moves: the clipped quad's varyings are
+    // interpolated from other vertices, so a ray grazing an edge may round the other way (docs/shader.md).
+    bool quad_clip = true;
 };
 
 // Whether RenderOptions::occlusion takes effect for these options (opaque and reflective, no fetch budget);
@@ -206,11 +211,14 @@ class ImpostorRenderer {
         bool occlude = false;
         size_t culled_off_screen = 0, culled_hidden = 0;
         double cull_seconds = 0.0;
+        // Per instance of `order` (empty: none), the rectangle impostor.vert clips its quad to (cullInstances).
+        std::vector<glm::vec4> clip;
     };
     DrawPlan planDraw(const libtrace::Camera& camera, const std::vector<Instance>& instances,
                       const RenderOptions& options) const;
     void cullOrder(const libtrace::Camera& camera, const RenderOptions& options, bool occlude,
-                   std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen, size_t& hidden) const;
+                   std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen, size_t& hidden,
+                   std::vector<glm::vec4>* clip) const;
     void setUniforms(const libtrace::Camera& camera, const RenderOptions& options, bool occlude = false,
                      int far_first = 1 << 30);
     PreviewFrame readBack(const libtrace::Camera& camera, const RenderOptions& options);

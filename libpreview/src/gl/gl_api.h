@@ -41,6 +41,7 @@
     X(glDeleteVertexArrays) \
     X(glDepthFunc) \
     X(glDrawArrays) \
+    X(glDisable) \
     X(glDrawArraysInstanced) \
     X(glDrawArraysInstancedBaseInstance) \
     X(glDrawBuffer) \
@@ -142,6 +143,7 @@ std::string loadGlFunctions(void* (*getProc)(const char*));
 #define glDrawBuffer impostor_glDrawBuffer
 #define glDrawBuffers impostor_glDrawBuffers
 #define glDrawElementsInstanced impostor_glDrawElementsInstanced
+#define glDisable impostor_glDisable
 #define glEnable impostor_glEnable
 #define glEnableVertexAttribArray impostor_glEnableVertexAttribArray
 #define glEndQuery impostor_glEndQuery

@@ -22,6 +22,10 @@
 
 namespace libpreview {
 
+namespace {
+constexpr int kInstanceFloats = 21;  // per instance: the model matrix, the frame, the clip rectangle (impostor.vert)
+}  // namespace
+
 const char* filterName(TextureFilter f) {
     switch (f) {
         case TextureFilter::Nearest:
@@ -367,12 +371,14 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
     glGenBuffers(1, &g.instances);
     glBindBuffer(GL_ARRAY_BUFFER, g.instances);
-    // Per instance: the model matrix (locations 1-4) and the frame (location 5), 17 floats.
-    for (int c = 0; c < 5; ++c) {
-        glEnableVertexAttribArray(GLuint(1 + c));
-        glVertexAttribPointer(GLuint(1 + c), c < 4 ? 4 : 1, GL_FLOAT, GL_FALSE, sizeof(float) * 17,
-                              reinterpret_cast<void*>(sizeof(float) * 4 * size_t(c)));
-        glVertexAttribDivisor(GLuint(1 + c), 1);
+    // Per instance (kInstanceFloats): the model matrix (locations 1-4), the frame (location 5) and the clip
+    // rectangle (location 7).
+    for (int c = 0; c < 6; ++c) {
+        const GLuint location = GLuint(c < 5 ? 1 + c : 7);
+        glEnableVertexAttribArray(location);
+        glVertexAttribPointer(location, c == 4 ? 1 : 4, GL_FLOAT, GL_FALSE, sizeof(float) * kInstanceFloats,
+                              reinterpret_cast<void*>(sizeof(float) * (c < 5 ? 4 * size_t(c) : 17)));
+        glVertexAttribDivisor(location, 1);
     }
     if (glGetError() != GL_NO_ERROR) glFail("setting up textures and buffers failed");
 }
@@ -649,7 +655,7 @@ void ImpostorRenderer::uploadWholeNormals() {
 // balls, each ball sized as occluder.vert sizes it.
 void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOptions& o, bool occlude,
                                  std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen,
-                                 size_t& hidden) const {
+                                 size_t& hidden, std::vector<glm::vec4>* clip) const {
     std::vector<CullInstance>& in = gl_->cull_scratch;
     in.resize(order.size());
     // In parallel: each instance's own (the walk over them below is in order).
@@ -687,16 +693,18 @@ void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOption
     }
     });
     CullCounts counts;
-    const std::vector<uint8_t> keep = cullInstances(cam, in, &counts);
+    const std::vector<uint8_t> keep = cullInstances(cam, in, &counts, clip);
     off_screen = counts.off_screen;
     hidden = counts.hidden;
     size_t out = 0, near = 0;
     for (size_t i = 0; i < order.size(); ++i)
         if (keep[i]) {
+            if (clip) (*clip)[out] = (*clip)[i];
             order[out++] = order[i];
             near += i < near_count;
         }
     order.resize(out);
+    if (clip) clip->resize(out);
     near_count = near;
 }
 
@@ -722,7 +730,8 @@ ImpostorRenderer::DrawPlan ImpostorRenderer::planDraw(const libtrace::Camera& ca
     plan.instances = plan.order.size();
     if (o.instance_culling && plan.order.size() > 1) {
         const auto c0 = std::chrono::steady_clock::now();
-        cullOrder(cam, o, plan.occlude, plan.order, plan.near_count, plan.culled_off_screen, plan.culled_hidden);
+        cullOrder(cam, o, plan.occlude, plan.order, plan.near_count, plan.culled_off_screen, plan.culled_hidden,
+                  o.quad_clip ? &plan.clip : nullptr);
         plan.cull_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     }
     return plan;
@@ -730,7 +739,9 @@ ImpostorRenderer::DrawPlan ImpostorRenderer::planDraw(const libtrace::Camera& ca
 
 std::vector<Instance> ImpostorRenderer::drawnInstances(const libtrace::Camera& cam, const std::vector<Instance>& instances,
                                                        const RenderOptions& o, PreviewFrame* counts) const {
-    const DrawPlan plan = planDraw(cam, instances, o);
+    RenderOptions leave_out = o;
+    leave_out.quad_clip = false;  // which instances are drawn, not how
+    const DrawPlan plan = planDraw(cam, instances, leave_out);
     std::vector<Instance> out;
     out.reserve(plan.order.size());
     for (const Instance* in : plan.order) out.push_back(*in);
@@ -755,13 +766,16 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     const size_t near_count = plan.near_count;
     const bool occlude = plan.occlude;
     std::vector<float> models;
-    models.reserve(order.size() * 17);
-    for (const Instance* in : order) {
+    models.reserve(order.size() * kInstanceFloats);
+    for (size_t i = 0; i < order.size(); ++i) {
+        const Instance* in = order[i];
         // Object space relative to the atlas's centre, world space relative to the eye: both offsets are
         // taken out here in double, so the floats the shader sees stay small.
         const glm::mat4 m(glm::translate(glm::dmat4(1.0), -cam.eye) * in->model * glm::translate(glm::dmat4(1.0), atlas_.center));
         models.insert(models.end(), glm::value_ptr(m), glm::value_ptr(m) + 16);
         models.push_back(float(std::clamp(in->frame, 0, atlas_.frameCount() - 1)));
+        const glm::vec4 r = plan.clip.empty() ? glm::vec4(-kNoClip, -kNoClip, kNoClip, kNoClip) : plan.clip[i];
+        models.insert(models.end(), {r.x, r.y, r.z, r.w});
     }
     glBindVertexArray(g.vao);
     glBindBuffer(GL_ARRAY_BUFFER, g.instances);
@@ -793,6 +807,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     const auto t0 = std::chrono::steady_clock::now();
     GpuTimer timer;
     if (occlude && !order.empty()) g.drawOccluders(GLsizei(order.size()));
+    for (int k = 0; k < 4; ++k) glEnable(GLenum(GL_CLIP_DISTANCE0 + k));
     if (near_count > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(near_count));
     if (near_count < order.size()) {
         glUseProgram(g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, true,
@@ -800,6 +815,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         glDrawArraysInstancedBaseInstance(GL_TRIANGLE_STRIP, 0, 4, GLsizei(order.size() - near_count),
                                           GLuint(near_count));
     }
+    for (int k = 0; k < 4; ++k) glDisable(GLenum(GL_CLIP_DISTANCE0 + k));
     if (o.count_fetches) glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
     const double gpu_seconds = timer.stop();
     glFinish();

@@ -147,10 +147,13 @@ struct Screen {
 
     // Whether every pixel centre in [x0, x1) x [y0, y1) where `reach` shows holds a bound below `limit`, with a
     // margin of 1e-4: compared as floats against the limit over (1 + 1e-4), rounded down, which only ever asks
-    // for more.
+    // for more. Where some does not, and `shown` is given, it receives the smallest rectangle [x0, x1) x [y0,
+    // y1) of pixel centres that holds every such pixel (the rest of the square's fragments the shader would
+    // discard).
     // `centre`: a pixel tried first (where the instance's centre projects: in a crowd that hides little, most
-    // instances show there, and the scan ends at once).
-    bool hidden(int x0, int x1, int y0, int y1, double limit, const Reach& reach, glm::ivec2 centre) const {
+    // instances show there, and the scan ends at once unless `shown` asks for the rectangle).
+    bool hidden(int x0, int x1, int y0, int y1, double limit, const Reach& reach, glm::ivec2 centre,
+                glm::ivec4* shown = nullptr) const {
         const float below = std::nextafter(float(limit / (1.0 + 1e-4)), -std::numeric_limits<float>::infinity());
         auto shows = [&](int x, int y) {
             if (occluded[size_t(y) * size_t(p.width) + size_t(x)] < below) return false;
@@ -158,11 +161,36 @@ struct Screen {
             p.ray(x, y, origin, dir);
             return reach.shows(origin, dir);
         };
-        if (centre.x >= x0 && centre.x < x1 && centre.y >= y0 && centre.y < y1 && shows(centre.x, centre.y)) return false;
-        for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x)
-                if (shows(x, y)) return false;
-        return true;
+        if (!shown) {
+            if (centre.x >= x0 && centre.x < x1 && centre.y >= y0 && centre.y < y1 && shows(centre.x, centre.y)) return false;
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x)
+                    if (shows(x, y)) return false;
+            return true;
+        }
+        // The rectangle: the first and last rows that show, then in the rows between them the first and last
+        // columns (each scan stops at the first pixel that shows).
+        auto rowShows = [&](int y, int from, int to) {
+            for (int x = from; x < to; ++x)
+                if (shows(x, y)) return true;
+            return false;
+        };
+        int top = y0;
+        while (top < y1 && !rowShows(top, x0, x1)) ++top;
+        if (top == y1) return true;
+        int bottom = y1 - 1;
+        while (bottom > top && !rowShows(bottom, x0, x1)) --bottom;
+        auto columnShows = [&](int x) {
+            for (int y = top; y <= bottom; ++y)
+                if (shows(x, y)) return true;
+            return false;
+        };
+        int left = x0;
+        while (!columnShows(left)) ++left;
+        int right = x1 - 1;
+        while (right > left && !columnShows(right)) --right;
+        *shown = glm::ivec4(left, top, right + 1, bottom + 1);
+        return false;
     }
     // A kept instance's ball (centre b relative to the eye, radius r, drawn where the eye is at least near4
     // from it; orthographic, where its quad lies that far in front of the eye's plane): it marks the pixel
@@ -201,8 +229,9 @@ struct Screen {
 }  // namespace
 
 std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
-                                   CullCounts* counts) {
+                                   CullCounts* counts, std::vector<glm::vec4>* clip) {
     std::vector<uint8_t> keep(instances.size(), 1);
+    if (clip) clip->assign(instances.size(), glm::vec4(-kNoClip, -kNoClip, kNoClip, kNoClip));
     if (cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
     Screen screen;
     Projector& p = screen.p;
@@ -242,10 +271,20 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         for (const glm::dvec3& q : corners) quad_min = std::min(quad_min, glm::dot(q, p.forward));
         const glm::dvec2 at = p.project(c);
         const glm::ivec2 centre(int(std::floor(at.x)), int(std::floor(at.y)));
-        if (screen.hidden(x0, x1, y0, y1, quad_min * (1.0 - 1e-4) - 1e-5 * far, Reach(in, cam.eye, c, d, cam.ortho), centre)) {
+        glm::ivec4 shown;
+        if (screen.hidden(x0, x1, y0, y1, quad_min * (1.0 - 1e-4) - 1e-5 * far, Reach(in, cam.eye, c, d, cam.ortho), centre,
+                          clip ? &shown : nullptr)) {
             keep[i] = 0;
             ++n.hidden;
             continue;
+        }
+        if (clip) {
+            // The sides of the rectangle that cut the square's (pixel edges, normalised device coordinates: y up).
+            glm::vec4& r = (*clip)[i];
+            if (shown.x > x0) r.x = float(2.0 * shown.x / p.width - 1.0);
+            if (shown.z < x1) r.z = float(2.0 * shown.z / p.width - 1.0);
+            if (shown.w < y1) r.y = float(1.0 - 2.0 * shown.w / p.height);
+            if (shown.y > y0) r.w = float(1.0 - 2.0 * shown.y / p.height);
         }
         screen.markBall(in.ball - cam.eye, in.ball_radius, near4, cam.near_plane);
     }

@@ -35,6 +35,9 @@ struct CullCounts {
     size_t hidden = 0;      // every pixel of its quad behind a nearer instance's occluder ball
 };
 
+// A side of a clip rectangle (cullInstances) beyond this magnitude does not cut.
+constexpr float kNoClip = 4.0f;
+
 // Per instance (the same order, which should be front to back: each instance is tested against the balls of
 // those before it that were kept), 1 where it must be drawn and 0 where it can be left out (every pixel
 // centre where its quad's ray can show it is behind a kept ball), for a perspective or an orthographic
@@ -44,7 +47,13 @@ struct CullCounts {
 // (impostor.frag: a fragment is culled where the pre-pass's depth is nearer than its quad's), taken per pixel
 // centre with upper bounds on the balls' depths and lower bounds on the quads', with margins beyond the
 // shader's float rounding.
+//
+// With `clip`, per instance kept the rectangle outside which the shader would discard each of its fragments
+// (as a miss or as culled), in normalised device coordinates (x0, y0, x1, y1; y up), on pixel edges: the
+// smallest that holds every pixel centre of its square where the test above finds it may show. A side that
+// does not cut the square's rectangle (and every side of an instance kept without the test) is beyond
+// +-kNoClip. impostor.vert clips the quad to it (gl_ClipDistance).
 std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
-                                   CullCounts* counts = nullptr);
+                                   CullCounts* counts = nullptr, std::vector<glm::vec4>* clip = nullptr);
 
 }  // namespace libpreview
