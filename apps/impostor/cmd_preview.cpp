@@ -317,7 +317,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
                     o.triangles.empty() ? "" : " as triangles", (unsigned long long)covered, f.seconds * 1e3,
                     f.gpu_seconds * 1e3,
                     st.render.colour_only ? "colour and depth only, as a game draws" : "every verification target");
-        if (f.culled_off_screen + f.culled_hidden > 0)
+        if (f.cull_seconds > 0.0)  // the culling ran (several instances), whether or not it left any out
             std::printf(" (of which %.1f ms on the CPU leaving out %zu of %zu instances: %zu off screen, %zu hidden)",
                         f.cull_seconds * 1e3, f.culled_off_screen + f.culled_hidden, f.instances, f.culled_off_screen,
                         f.culled_hidden);

@@ -374,12 +374,18 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
         std::printf("shape %d: quads clipped: fragments %llu against %llu (%.2f); %zu of %zu "
                     "covered pixels differ (%zu in coverage)\n", k, (unsigned long long)fragments_clipped, (unsigned long long)fragments_whole,
                     double(fragments_clipped) / double(fragments_whole), clip_differ, covered, clip_covered_differ);
-        // Measured: the tori 28 and 101 of 170 000 (1.7e-4, 6e-4), the thin parts 659 of 107 000 (6.1e-3: rods a
-        // texel across, where a ray's rounding moves a hit onto another rod or off it), in coverage 0 and 7 (6.5e-5;
-        // the box proxy's bound, TheBoxProxyDrawsWhatTheSphereQuadDraws).
+        // A quad is clipped only where nearer balls hide a quarter of it or more: these tori hide little (a few
+        // quads clipped, no pixel differs), and the thin parts have no ball, so nothing is clipped. Clipping
+        // every quad, as first built, the tori differed in 28 and 101 of 170 000 pixels and the thin parts in
+        // 659 of 107 000 (rods a texel across, where a ray's rounding moves a hit onto another rod or off it),
+        // 7 in coverage: the bounds below.
         EXPECT_LE(double(clip_differ), (k == 1 ? 1e-2 : 2e-3) * double(covered)) << "shape " << k;
         EXPECT_LE(double(clip_covered_differ), 1e-4 * double(covered)) << "shape " << k;
-        EXPECT_LT(fragments_clipped, fragments_whole) << "shape " << k;
+        if (k == 1) {
+            EXPECT_EQ(fragments_clipped, fragments_whole);
+        } else {
+            EXPECT_LT(fragments_clipped, fragments_whole) << "shape " << k;
+        }
         std::printf("shape %d (%s axes): fetches with occlusion culling %llu, without %llu (%.2f)\n", k, axes[k],
                     (unsigned long long)fetches_on, (unsigned long long)fetches_off, double(fetches_on) / double(fetches_off));
         std::printf("shape %d: instances left out on the CPU over the draws: %zu (orthographic %zu)\n", k, culled,

@@ -153,7 +153,7 @@ struct Screen {
     // `centre`: a pixel tried first (where the instance's centre projects: in a crowd that hides little, most
     // instances show there, and the scan ends at once unless `shown` asks for the rectangle).
     bool hidden(int x0, int x1, int y0, int y1, double limit, const Reach& reach, glm::ivec2 centre,
-                glm::ivec4* shown = nullptr) const {
+                glm::ivec4* shown = nullptr, glm::ivec4* reachable = nullptr) const {
         const float below = std::nextafter(float(limit / (1.0 + 1e-4)), -std::numeric_limits<float>::infinity());
         auto shows = [&](int x, int y) {
             if (occluded[size_t(y) * size_t(p.width) + size_t(x)] < below) return false;
@@ -168,29 +168,43 @@ struct Screen {
                     if (shows(x, y)) return false;
             return true;
         }
-        // The rectangle: the first and last rows that show, then in the rows between them the first and last
-        // columns (each scan stops at the first pixel that shows).
-        auto rowShows = [&](int y, int from, int to) {
-            for (int x = from; x < to; ++x)
-                if (shows(x, y)) return true;
+        if (!boundingRect(x0, x1, y0, y1, shows, *shown)) return true;
+        if (reachable) {
+            auto reaches = [&](int x, int y) {
+                glm::dvec3 origin, dir;
+                p.ray(x, y, origin, dir);
+                return reach.shows(origin, dir);
+            };
+            boundingRect(x0, x1, y0, y1, reaches, *reachable);  // holds `shown`, so not empty
+        }
+        return false;
+    }
+    // The smallest rectangle [x0, x1) x [y0, y1) (out: x0, y0, x1, y1) of the pixels in the given one where
+    // `holds` is true: the first and last rows that hold one, then in the rows between them the first and
+    // last columns (each scan stops at the first pixel that holds). False where none does.
+    template <typename Holds>
+    static bool boundingRect(int x0, int x1, int y0, int y1, const Holds& holds, glm::ivec4& out) {
+        auto row = [&](int y) {
+            for (int x = x0; x < x1; ++x)
+                if (holds(x, y)) return true;
             return false;
         };
         int top = y0;
-        while (top < y1 && !rowShows(top, x0, x1)) ++top;
-        if (top == y1) return true;
+        while (top < y1 && !row(top)) ++top;
+        if (top == y1) return false;
         int bottom = y1 - 1;
-        while (bottom > top && !rowShows(bottom, x0, x1)) --bottom;
-        auto columnShows = [&](int x) {
+        while (bottom > top && !row(bottom)) --bottom;
+        auto column = [&](int x) {
             for (int y = top; y <= bottom; ++y)
-                if (shows(x, y)) return true;
+                if (holds(x, y)) return true;
             return false;
         };
         int left = x0;
-        while (!columnShows(left)) ++left;
+        while (!column(left)) ++left;
         int right = x1 - 1;
-        while (right > left && !columnShows(right)) --right;
-        *shown = glm::ivec4(left, top, right + 1, bottom + 1);
-        return false;
+        while (right > left && !column(right)) --right;
+        out = glm::ivec4(left, top, right + 1, bottom + 1);
+        return true;
     }
     // A kept instance's ball (centre b relative to the eye, radius r, drawn where the eye is at least near4
     // from it; orthographic, where its quad lies that far in front of the eye's plane): it marks the pixel
@@ -271,14 +285,21 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         for (const glm::dvec3& q : corners) quad_min = std::min(quad_min, glm::dot(q, p.forward));
         const glm::dvec2 at = p.project(c);
         const glm::ivec2 centre(int(std::floor(at.x)), int(std::floor(at.y)));
-        glm::ivec4 shown;
+        glm::ivec4 shown, reachable;
         if (screen.hidden(x0, x1, y0, y1, quad_min * (1.0 - 1e-4) - 1e-5 * far, Reach(in, cam.eye, c, d, cam.ortho), centre,
-                          clip ? &shown : nullptr)) {
+                          clip ? &shown : nullptr, clip ? &reachable : nullptr)) {
             keep[i] = 0;
             ++n.hidden;
             continue;
         }
-        if (clip) {
+        // Clipped only where nearer instances hide a quarter or more of the rectangle where its rays meet its
+        // sphere and box (a second scan): a clipped quad is a polygon of up to eight corners, and llvmpipe pays
+        // for it more than the few fragments a smaller cut saves (3 000 scattered ducks, hiding little: 416-433
+        // ms with every quad clipped against 294-309 unclipped; with this rule 306-309, and the ring 1.09-1.10
+        // s against 1.18-1.20 with every quad clipped; docs/benchmarks.md). The box's projected rectangle in
+        // place of the scan was tried: it is larger than where the rays meet both, so every quad was clipped.
+        const auto area = [](const glm::ivec4& r) { return double(r.z - r.x) * double(r.w - r.y); };
+        if (clip && area(shown) <= 0.75 * area(reachable)) {
             // The sides of the rectangle that cut the square's (pixel edges, normalised device coordinates: y up).
             glm::vec4& r = (*clip)[i];
             if (shown.x > x0) r.x = float(2.0 * shown.x / p.width - 1.0);

@@ -50,9 +50,10 @@ constexpr float kNoClip = 4.0f;
 //
 // With `clip`, per instance kept the rectangle outside which the shader would discard each of its fragments
 // (as a miss or as culled), in normalised device coordinates (x0, y0, x1, y1; y up), on pixel edges: the
-// smallest that holds every pixel centre of its square where the test above finds it may show. A side that
-// does not cut the square's rectangle (and every side of an instance kept without the test) is beyond
-// +-kNoClip. impostor.vert clips the quad to it (gl_ClipDistance).
+// smallest that holds every pixel centre of its square where the test above finds it may show, where that
+// is at most 3/4 of the one where its rays meet its sphere and box (nearer instances hide a quarter or more
+// of it). A side that does not cut the square's rectangle, and every side of an instance not clipped, is
+// beyond +-kNoClip. impostor.vert clips the quad to it (gl_ClipDistance).
 std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
                                    CullCounts* counts = nullptr, std::vector<glm::vec4>* clip = nullptr);
 
