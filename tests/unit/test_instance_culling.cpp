@@ -309,4 +309,48 @@ TEST(InstanceCulling, KeepsWhatItCannotBound) {
     EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
 }
 
+TEST(InstanceCulling, ClipsOnlyQuadsAQuarterOfWhichIsHidden) {
+    // A small instance behind a large near one's ball, moved sideways step by step: first left out (behind the
+    // ball everywhere), then kept and clipped (the ball hides a quarter of it or more), then kept whole (it
+    // hides less; clipping there costs llvmpipe more than it saves). Never clipped with nothing in front.
+    Scene s = crowd(6);
+    glm::dvec3 right, up, forward;
+    s.cam.basis(right, up, forward);
+    std::vector<CullInstance> two(2);
+    two[0].centre = glm::mix(s.cam.eye, s.cam.target, 0.5);
+    two[0].radius = 2.0;
+    two[0].ball = two[0].centre;
+    two[0].ball_radius = 1.8;
+    two[1].radius = 0.8;
+    two[1].ball_radius = 0.5;
+    auto clipped = [](const glm::vec4& r) {
+        return std::abs(r.x) < libpreview::kNoClip || std::abs(r.y) < libpreview::kNoClip ||
+               std::abs(r.z) < libpreview::kNoClip || std::abs(r.w) < libpreview::kNoClip;
+    };
+    int state = 0;  // 0 left out, 1 clipped, 2 whole: it only moves forward
+    int seen[3] = {0, 0, 0};
+    for (double offset = 0.0; offset < 6.0; offset += 0.05) {
+        two[1].centre = s.cam.target + right * offset;
+        two[1].ball = two[1].centre;
+        std::vector<glm::vec4> clip;
+        const std::vector<uint8_t> keep = libpreview::cullInstances(s.cam, two, nullptr, &clip);
+        ASSERT_EQ(keep[0], 1);
+        EXPECT_FALSE(clipped(clip[0])) << offset;  // nothing in front of it
+        const int now = !keep[1] ? 0 : clipped(clip[1]) ? 1 : 2;
+        EXPECT_GE(now, state) << "offset " << offset;
+        state = std::max(state, now);
+        ++seen[now];
+        std::vector<CullInstance> alone{two[1]};
+        alone[0].centre += forward * -10.0;  // the far one alone, nearer: no ball in front of it
+        alone[0].ball = alone[0].centre;
+        std::vector<glm::vec4> alone_clip;
+        libpreview::cullInstances(s.cam, alone, nullptr, &alone_clip);
+        EXPECT_FALSE(clipped(alone_clip[0])) << offset;
+    }
+    std::printf("left out at %d offsets, clipped at %d, whole at %d\n", seen[0], seen[1], seen[2]);
+    EXPECT_GT(seen[0], 0);
+    EXPECT_GT(seen[1], 0);
+    EXPECT_GT(seen[2], 0);
+}
+
 }  // namespace
