@@ -99,9 +99,10 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     cmd.add_option("--quad-clip", quad_clip,
-                   "With --instance-culling on: each instance drawn is clipped to the rectangle of pixels where the "
-                   "same test finds it may show, so its fragments the shader would discard are never set up; "
-                   "only rounding moves (a ray grazing an edge may round the other way) (on or off)")
+                   "With --instance-culling on: an instance drawn that nearer ones hide a quarter or more of is "
+                   "clipped to the rectangle of pixels where the same test finds it may show, so its fragments the "
+                   "shader would discard are never set up; only rounding moves (a ray grazing an edge may round "
+                   "the other way) (on or off)")
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
     cmd.add_option("--layer-storage", layer_storage,

@@ -33,7 +33,7 @@ struct ViewOptions {
     std::string proxy = "box";        // what each quad covers: the frame's box or the bounding sphere
     std::string occlusion = "on";     // the occluder balls' depth pre-pass
     std::string instance_culling = "on";  // with it: instances the pre-pass would cull whole left out on the CPU
-    std::string quad_clip = "on";         // with it: each drawn quad clipped to where it may show
+    std::string quad_clip = "on";         // with it: partly hidden instances' quads clipped to where they may show
     std::string layer_storage = "sparse";  // the layers beyond each axis's first four: pages, or whole
     std::string filter = "auto";
     std::string light = "0.4,0.8,0.45";

@@ -117,6 +117,18 @@ Scene crowd(unsigned seed) {
     return s;
 }
 
+// The view-axis depth of the nearest hit on a kept instance's ball along the ray from `o` (world) along dir:
+// what the occlusion pre-pass holds there.
+double nearestKeptBall(const Scene& s, const std::vector<uint8_t>& keep, const glm::dvec3& o, const glm::dvec3& dir,
+                       const glm::dvec3& forward) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < s.instances.size(); ++i)
+        if (keep[i] && s.instances[i].ball_radius > 0.0)
+            nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye, s.instances[i].ball_radius,
+                                                  o - s.cam.eye, dir, forward));
+    return nearest;
+}
+
 // Every instance cullInstances leaves out, checked pixel by pixel against the shader's rule; returns how many
 // it left out as hidden and off screen.
 void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, size_t& off_screen, size_t& clipped_sides) {
@@ -138,12 +150,7 @@ void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, siz
                 if (qd < 0.0) continue;  // not a pixel of its quad
                 if (!canShow(s.instances[j], o, dir, s.cam.ortho)) continue;  // discarded as a miss anyway
                 // Some kept instance's ball is nearer here than the quad, with the shader's tolerance.
-                double nearest = std::numeric_limits<double>::infinity();
-                for (size_t i = 0; i < s.instances.size(); ++i)
-                    if (keep[i] && s.instances[i].ball_radius > 0.0)
-                        nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye, s.instances[i].ball_radius,
-                                                              o - s.cam.eye, dir, forward));
-                ASSERT_LT(nearest, qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
+                ASSERT_LT(nearestKeptBall(s, keep, o, dir, forward), qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
                     << what << " instance " << j << " pixel " << x << "," << y << " left out but shows";
             }
     }
@@ -178,12 +185,7 @@ void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, siz
                 s.cam.pixelRay(x, y, o, dir);
                 const double qd = squareDepth(q, o - s.cam.eye, dir, forward);
                 if (qd < 0.0 || !canShow(s.instances[j], o, dir, s.cam.ortho)) continue;
-                double nearest = std::numeric_limits<double>::infinity();
-                for (size_t i = 0; i < s.instances.size(); ++i)
-                    if (keep[i] && s.instances[i].ball_radius > 0.0)
-                        nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye, s.instances[i].ball_radius,
-                                                              o - s.cam.eye, dir, forward));
-                ASSERT_LT(nearest, qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
+                ASSERT_LT(nearestKeptBall(s, keep, o, dir, forward), qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
                     << what << " instance " << j << " pixel " << x << "," << y << " clipped away but shows";
             }
     }

@@ -95,10 +95,12 @@ struct RenderOptions {
     // pyramid. The picture does not change; fetch counts lose the left-out fragments (one fetch each where
     // the pre-pass culled them).
     bool instance_culling = true;
-    // With instance_culling: each instance drawn is clipped (gl_ClipDistance) to the rectangle of pixels where
-    // the same test finds it may show, so the fragments of its quad that would be discarded (behind nearer
-    // instances' balls, or missing it) are never set up. Only rounding moves: the clipped quad's varyings are
-    // interpolated from other vertices, so a ray grazing an edge may round the other way (docs/shader.md).
+    // With instance_culling: an instance drawn whose rectangle of pixels where its rays meet its sphere and box
+    // nearer instances' balls hide a quarter or more of is clipped (gl_ClipDistance) to the rectangle where the
+    // same test finds it may show, so the fragments of its quad that would be discarded (behind those balls, or
+    // missing it) are never set up (clipping every quad costs llvmpipe more than it saves where little is cut).
+    // Only rounding moves: the clipped quad's varyings are interpolated from other vertices, so a ray grazing
+    // an edge may round the other way (docs/shader.md).
     bool quad_clip = true;
 };
 

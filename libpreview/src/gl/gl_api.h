@@ -40,8 +40,8 @@
     X(glDeleteTextures) \
     X(glDeleteVertexArrays) \
     X(glDepthFunc) \
-    X(glDrawArrays) \
     X(glDisable) \
+    X(glDrawArrays) \
     X(glDrawArraysInstanced) \
     X(glDrawArraysInstancedBaseInstance) \
     X(glDrawBuffer) \
@@ -137,13 +137,13 @@ std::string loadGlFunctions(void* (*getProc)(const char*));
 #define glDeleteTextures impostor_glDeleteTextures
 #define glDeleteVertexArrays impostor_glDeleteVertexArrays
 #define glDepthFunc impostor_glDepthFunc
+#define glDisable impostor_glDisable
 #define glDrawArrays impostor_glDrawArrays
 #define glDrawArraysInstanced impostor_glDrawArraysInstanced
 #define glDrawArraysInstancedBaseInstance impostor_glDrawArraysInstancedBaseInstance
 #define glDrawBuffer impostor_glDrawBuffer
 #define glDrawBuffers impostor_glDrawBuffers
 #define glDrawElementsInstanced impostor_glDrawElementsInstanced
-#define glDisable impostor_glDisable
 #define glEnable impostor_glEnable
 #define glEnableVertexAttribArray impostor_glEnableVertexAttribArray
 #define glEndQuery impostor_glEndQuery
