@@ -376,14 +376,15 @@ TEST_F(Preview, OcclusionCullingLeavesThePictureAsItIs) {
                     double(fragments_clipped) / double(fragments_whole), clip_differ, covered, clip_covered_differ);
         // A quad is clipped only where nearer balls hide a quarter of it or more: these tori hide little (a few
         // quads clipped, no pixel differs), and the thin parts have no ball, so nothing is clipped. Clipping
-        // every quad, as first built, the tori differed in 28 and 101 of 170 000 pixels and the thin parts in
-        // 659 of 107 000 (rods a texel across, where a ray's rounding moves a hit onto another rod or off it),
-        // 7 in coverage: the bounds below.
-        EXPECT_LE(double(clip_differ), (k == 1 ? 1e-2 : 2e-3) * double(covered)) << "shape " << k;
-        EXPECT_LE(double(clip_covered_differ), 1e-4 * double(covered)) << "shape " << k;
+        // every quad, as first built, the tori differed in 28 and 101 of 170 000 pixels (the bound below) and
+        // the thin parts in 659 of 107 000 (rods a texel across, where a ray's rounding moves a hit onto another
+        // rod or off it), 7 in coverage; unclipped, the thin parts' pictures are the same byte for byte.
         if (k == 1) {
+            EXPECT_EQ(clip_differ, 0u);
             EXPECT_EQ(fragments_clipped, fragments_whole);
         } else {
+            EXPECT_LE(double(clip_differ), 2e-3 * double(covered)) << "shape " << k;
+            EXPECT_LE(double(clip_covered_differ), 1e-4 * double(covered)) << "shape " << k;
             EXPECT_LT(fragments_clipped, fragments_whole) << "shape " << k;
         }
         std::printf("shape %d (%s axes): fetches with occlusion culling %llu, without %llu (%.2f)\n", k, axes[k],

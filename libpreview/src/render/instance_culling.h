@@ -36,7 +36,9 @@ struct CullCounts {
 };
 
 // A side of a clip rectangle (cullInstances) beyond this magnitude does not cut.
+// impostor.vert's own test is a side beyond +-2 (its aClip comment): this must lie beyond it.
 constexpr float kNoClip = 4.0f;
+static_assert(kNoClip > 2.0f, "impostor.vert treats a clip side beyond +-2 as not cutting");
 
 // Per instance (the same order, which should be front to back: each instance is tested against the balls of
 // those before it that were kept), 1 where it must be drawn and 0 where it can be left out (every pixel
