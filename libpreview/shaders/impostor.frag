@@ -102,7 +102,11 @@ bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
     float tin;
     if (!marchAxes(vOrigin, d, t0, t1, gViewSteps, false, uBinarySteps, tin)) return false;
     p = vOrigin + d * tin;
+#if IMPOSTOR_FAR
+    farSurface(d, nObj, albedo);
+#else
     surfaceAxes(p, d, nObj, albedo);
+#endif
 #else
     // Linear search through the bounding sphere: the first segment that meets the solid. (t is measured
     // from the quad corner, so it is negative in front of the quad.)

@@ -5,7 +5,8 @@
 // the end is on the other side, the segment is bisected and the crossing solved on the deciding axis's
 // layer. Shading blends the axes whose nearest layer lies within a texel of the nearest one, each
 // weighted by how squarely it sees the surface (|n . w_k|^2), so a wall takes its normal and colour from
-// the axis that faces it.
+// the axis that faces it; the far variant (IMPOSTOR_FAR) shades with the layer its hit lies on alone
+// (farSurface).
 
 // The layers of one depth slice (4 channels) of a column that face the way asked for: even layers (the
 // entries along +w) for `even`, else odd ones. Unused layers hold the sentinel 1.0 and count nowhere.
@@ -15,6 +16,7 @@ float minOf(vec4 v) { return min(min(v.x, v.y), min(v.z, v.w)); }
 // A crossing at fraction g of qa-qb (axis k's texture space) of a layer of parity `even`, read in the
 // column under qb, confirmed in the column at the crossing itself (the ray may cross that depth over
 // another column): the fraction solved in that column, or 2 when no such layer lies within a texel there.
+int gCrossLayer = -1;  // confirmCrossing's layer (of axis k's stack) where it returns a fraction
 float confirmCrossing(int k, vec3 qa, vec3 qb, float g, bool even) {
     vec3 qc = mix(qa, qb, g);
     float dz = qb.z - qa.z;
@@ -28,6 +30,7 @@ float confirmCrossing(int k, vec3 qa, vec3 qb, float g, bool even) {
             bestErr = e;
             vec4 pick = vec4(equal(err, vec4(e)));
             best = clamp((dot(d, pick) / dot(pick, pick) - qa.z) / dz, 0.0, 1.0);
+            gCrossLayer = 4 * s + (pick.x > 0.0 ? 0 : pick.y > 0.0 ? 1 : pick.z > 0.0 ? 2 : 3);
         }
         if (d.w >= 1.0) break;
     }
@@ -92,12 +95,23 @@ bool stepAxes(vec3 a, vec3 b, bool ins, vec2 at, out vec3 f, out float flipAt) {
 
 // The candidates f of stepAxes confirmed in the columns at their crossings: the first confirmed fraction
 // of a-b, or 2 when none holds.
+// The last hit of marchAxes: the axis whose layer it lies on (the confirming or the deciding one), that
+// layer (of the axis's stack; -1: none) and the column (axis k's uv) where it was read.
+int gHitAxis = 0;
+int gHitLayer = -1;
+vec2 gHitUv = vec2(0.0);
 float confirmAxes(vec3 a, vec3 b, bool ins, vec3 f) {
     float best = 2.0;
     for (int k = 0; k < uAxes; ++k) {
         if (f[k] > 1.0 || f[k] >= best) continue;
         vec3 qa = axisPoint(k, a), qb = axisPoint(k, b);
-        best = min(best, confirmCrossing(k, qa, qb, f[k], (qb.z > qa.z) != ins));
+        float g = confirmCrossing(k, qa, qb, f[k], (qb.z > qa.z) != ins);
+        if (g < best) {
+            best = g;
+            gHitAxis = k;
+            gHitLayer = gCrossLayer;
+            gHitUv = mix(qa, qb, f[k]).xy;
+        }
     }
     return best;
 }
@@ -161,6 +175,8 @@ float solveAxes(vec3 o, vec3 d, bool ins, float ta, float tb, int steps, int axi
     float dist;
     vec3 qa = axisPoint(axis, pa), qb = axisPoint(axis, pb);
     columnAt(axis, ins ? qa : qb, below, dist, nearest);
+    gHitLayer = nearest;
+    gHitUv = (ins ? qa : qb).xy;
     if (nearest < 0) return tb;
     float depth = layerDepth((ins ? qa : qb).xy, uAxisBase[axis] + nearest);
     float dz = qb.z - qa.z;
@@ -203,6 +219,7 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
         int axis;
         float tm = mix(ta, tb, min(flipAt, 1.0));
         if (flipAt <= 1.0 && decideAxes(o + d * tm, axis) != ins) {
+            gHitAxis = axis;
             t = solveAxes(o, d, ins, flipAt > 0.75 ? mix(ta, tb, 0.5) : tSafe, tm, binarySteps, axis);
             return true;
         }
@@ -234,6 +251,7 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
         int axis;
         float tm = 0.5 * (ta + tb);
         if (flips && decideAxes(o + d * tm, axis) != ins) {
+            gHitAxis = axis;
             t = solveAxes(o, d, ins, tSafe, tm, binarySteps, axis);
             return true;
         }
@@ -281,6 +299,25 @@ void surfaceAxes(vec3 p, vec3 dir, out vec3 n, out vec4 albedo) {
     n = dot(n, n) > 1e-12 ? normalize(n) : vec3(0.0);
     albedo = wsum > 0.0 ? albedo / wsum : vec4(1.0);
 }
+
+#if IMPOSTOR_FAR
+// The far variant's surface (instances at most RenderOptions::lod_linear_pixels across: a pixel spans tens of
+// texels): the layer the march's hit lies on alone, read in the column where the march found it (gHitAxis,
+// gHitLayer, gHitUv), its normal and albedo: one map texel each instead of every axis's column and maps
+// (surfaceAxes blends the axes that see the surface within a texel). The 250 000-asteroid ring: 1.11 -> 1.03
+// s (docs/benchmarks.md). Where the march solved a crossing on a column that holds no layer (none measured)
+// the fragment has no normal (faces the viewer) and albedo 1, as surfaceAxes where no axis holds one; a
+// fallback to surfaceAxes would run for every fragment (llvmpipe runs both sides of a branch under a mask).
+void farSurface(vec3 dir, out vec3 n, out vec4 albedo) {
+    n = vec3(0.0);
+    albedo = vec4(1.0);
+    if (gHitLayer < 0) return;
+    int k = gHitAxis, l = uAxisBase[k] + gHitLayer;
+    vec3 nk = uHasNormal ? normalAt(gHitUv, l) : vec3(0.0);
+    if (dot(nk, nk) > 0.25) n = faceforward(normalize(nk), transpose(uToUvw) * dir, normalize(nk));
+    if (uHasAlbedo) albedo = albedoAt(gHitUv, l);
+}
+#endif
 
 // The translucent mode's next boundary along q + t l (texture space, l unit) before the bounding sphere,
 // where the state `ins` at q changes: t, or -1 when there is none.

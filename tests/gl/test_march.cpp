@@ -418,6 +418,14 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
     // pixels, the bound of LevelOfDetailFollowsTheScreenFootprint), for both the thin parts (boards and rods
     // a texel thick) and a torus. Measured, far march / walk, 8, 12 and 16 px: thin parts 0 / 1, 0 / 1, 2 / 2
     // (of 7, 16 and 26 covered); torus along one axis 1 / 1, 1 / 1, 2 / 3; along three 1 / 1, 1 / 1, 1 / 1.
+    // The far march shades with the layer its hit lies on alone (impostor_axes.glsl's farSurface), not the
+    // walk's blend of the axes that see the surface within a texel: where all three cover, the mean normal
+    // error (degrees) and albedo error (largest channel), far / walk, 8, 12, 16 px, measured (2026-12-25): thin
+    // parts 43.5 / 44.5, 6.6 / 15.6, 22.0 / 20.3; tori within 0.15 of the walk's (1.4 to 6.2); a cube with a
+    // colour per face, 3 axes, 4.17 / 0.08 and 0.038 / 0.002 at 8 px (one of its 22 pixels, on an edge, takes
+    // the next face's normal and colour; the blend gave it half: 2.07 and 0.020), 0.08 / 0.08 and 0.002 / 0.002
+    // at 12 and 16. The bounds, 5 degrees and 0.05 above the walk's, allow that pixel; the hit's axis mistaken
+    // for the next one measured 13 to 67 degrees.
     libpreview::GlContext gl(64, 64);
     {
         libtrace::Camera cam = libtrace::Camera::orbit(glm::dvec3(0.0), 0, 0, 3.0);
@@ -445,7 +453,8 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
     };
     const Case cases[] = {{"thin parts, 3 axes", analytic::thinParts(texel), "auto"},
                           {"torus, 1 axis", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), "1"},
-                          {"torus, 3 axes", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), "3"}};
+                          {"torus, 3 axes", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), "3"},
+                          {"coloured cube", analytic::colouredCube(glm::dvec3(0.0), 0.5, 8), "3"}};
     for (const Case& c : cases) {
         BakeSettings s;
         s.sphere = Sphere{glm::dvec3(0.0), 1.0};
@@ -492,17 +501,40 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
             const libpreview::PreviewFrame ff = renderer.render(cam, {libpreview::Instance{}}, far);
             const libpreview::PreviewFrame fw = renderer.render(cam, {libpreview::Instance{}}, walk);
             const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, far.lighting);
-            size_t off_far = 0, off_walk = 0, covered = 0, linear = 0;
+            size_t off_far = 0, off_walk = 0, covered = 0, linear = 0, both = 0;
+            double angle_far = 0.0, angle_walk = 0.0;  // degrees from the mesh's normal, summed where all three cover
+            double albedo_far = 0.0, albedo_walk = 0.0;  // the largest channel's difference from the mesh's, summed
+            const auto degrees = [](const glm::vec3& a, const glm::vec3& b) {
+                return glm::degrees(std::acos(std::clamp(double(glm::dot(a, b)), -1.0, 1.0)));
+            };
             for (size_t i = 0; i < ref.covered.size(); ++i) {
                 off_far += (ref.covered[i] != 0) != (ff.frame.covered[i] != 0);
                 off_walk += (ref.covered[i] != 0) != (fw.frame.covered[i] != 0);
                 covered += ref.covered[i] != 0;
                 linear += ff.frame.covered[i] && ff.levels[i] == libpreview::kLinearLevel;
+                if (ref.covered[i] && ff.frame.covered[i] && fw.frame.covered[i]) {
+                    ++both;
+                    angle_far += degrees(ff.frame.normal[i], ref.normal[i]);
+                    angle_walk += degrees(fw.frame.normal[i], ref.normal[i]);
+                    const auto off = [&](const glm::vec4& a) {
+                        const glm::vec3 e = glm::abs(glm::vec3(a) - glm::vec3(ref.albedo[i]));
+                        return double(std::max(e.x, std::max(e.y, e.z)));
+                    };
+                    albedo_far += off(ff.frame.albedo[i]);
+                    albedo_walk += off(fw.frame.albedo[i]);
+                }
             }
-            std::printf("%-18s %2d px: pixels off the mesh's silhouette: far march %zu, walk %zu (of %zu covered)\n",
-                        c.name, size, off_far, off_walk, covered);
+            angle_far /= double(std::max<size_t>(both, 1));
+            angle_walk /= double(std::max<size_t>(both, 1));
+            albedo_far /= double(std::max<size_t>(both, 1));
+            albedo_walk /= double(std::max<size_t>(both, 1));
+            std::printf("%-18s %2d px: pixels off the mesh's silhouette: far march %zu, walk %zu (of %zu covered); "
+                        "mean over %zu pixels: normal error far march %.2f, walk %.2f degrees; albedo error %.4f, %.4f\n",
+                        c.name, size, off_far, off_walk, covered, both, angle_far, angle_walk, albedo_far, albedo_walk);
             EXPECT_GT(linear, 0u) << c.name << " " << size;
             EXPECT_LE(off_far, off_walk + 2 + covered / 40) << c.name << " " << size;
+            EXPECT_LE(angle_far, angle_walk + 5.0) << c.name << " " << size;
+            EXPECT_LE(albedo_far, albedo_walk + 0.05) << c.name << " " << size;
         }
     }
 }
