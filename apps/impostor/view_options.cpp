@@ -105,6 +105,13 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
                    "the other way) (on or off)")
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
+    cmd.add_option("--dop-clip", dop_clip,
+                   "With --proxy box: each view ray is also clipped to its frame's 26-DOP (the ten slabs across the "
+                   "box's edges and corners, computed at load from the layers), so rays through the box's empty "
+                   "corners miss at once and a linear march skips its steps outside it; the picture does not change "
+                   "(on or off)")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->capture_default_str();
     cmd.add_option("--layer-storage", layer_storage,
                    "How the GPU holds the depth slices beyond each bake axis's first (layers 5 and up), and the "
                    "normals and albedo of every layer: sparse (8 x 8 tiles stored only where some texel has that "
@@ -257,6 +264,7 @@ libpreview::RenderOptions ViewOptions::render(const libbake::Atlas& atlas) const
     r.occlusion = occlusion == "on";
     r.instance_culling = instance_culling == "on";
     r.quad_clip = quad_clip == "on";
+    r.dop_clip = dop_clip == "on";
     libtrace::Lighting& li = r.lighting;
     li.mode = shadingMode();
     if (!libpreview::parseFilter(filter, li.mode, r.filter, int(atlas.bakes.size())))

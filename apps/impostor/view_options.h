@@ -34,6 +34,7 @@ struct ViewOptions {
     std::string occlusion = "on";     // the occluder balls' depth pre-pass
     std::string instance_culling = "on";  // with it: instances the pre-pass would cull whole left out on the CPU
     std::string quad_clip = "on";         // with it: partly hidden instances' quads clipped to where they may show
+    std::string dop_clip = "on";          // with --proxy box: the view ray clipped to each frame's 26-DOP too
     std::string layer_storage = "sparse";  // the layers beyond each axis's first four: pages, or whole
     std::string filter = "auto";
     std::string light = "0.4,0.8,0.45";

@@ -36,6 +36,7 @@ in vec3 vDir;
 flat in mat4 vModel;
 flat in int vFrame;
 flat in vec3 vBoxLo, vBoxHi;  // the frame's box in texture space (impostor.vert)
+flat in vec4 vDopLoA, vDopHiA, vDopLoB, vDopHiB, vDopC;  // its 26-DOP's other slabs (impostor.vert)
 #ifdef IMPOSTOR_DITHER
 flat in float vFade;  // a port's fade to and from the mesh: this instance's share, 0 to 1 (impostor.vert's aFade)
 #endif
@@ -98,6 +99,16 @@ int farSteps() {
 bool viewHit(vec3 d, out vec3 p, out vec3 nObj, out vec4 albedo) {
     float t0, t1;
     if (!clipToSphere(vOrigin, d, t0, t1) || !clipToFrameBox(vOrigin, d, t0, t1)) return false;
+    // The 26-DOP: the walk starts and ends within it; a linear march keeps the box's steps and skips those
+    // outside it (gSpan), so the segments it tests are the ones it tested before.
+    float s0 = t0, s1 = t1;
+    if (uHasDop && !clipToDop(vOrigin, d, s0, s1)) return false;
+#if IMPOSTOR_MARCH == 1
+    t0 = s0;
+    t1 = s1;
+#else
+    gSpan = vec2(s0, s1);
+#endif
 #if IMPOSTOR_AXES > 1
     float tin;
     if (!marchAxes(vOrigin, d, t0, t1, gViewSteps, false, uBinarySteps, tin)) return false;
@@ -206,6 +217,7 @@ void main() {
     level = 99;  // drawn by the far march (PreviewFrame::levels says kLinearLevel)
 #endif
     bool hit = viewHit(d, p, n, albedo);
+    gSpan = vec2(-1e30, 1e30);  // every later march (shadows, the mirror's bounce, refraction) takes all its steps
     bool cut = false;  // the fetch budget ended the march
 #if IMPOSTOR_MARCH == 1
     gStopLevel = 0;  // every later march (shadows, the mirror's bounce, refraction) walks down to voxels

@@ -38,6 +38,10 @@ out vec3 vDir;                                // texture space
 flat out mat4 vModel;
 flat out int vFrame;
 flat out vec3 vBoxLo, vBoxHi;                 // texture space: the frame's box (uBounds), else the cube
+// Texture space: the frame's 26-DOP less its box (uBounds' texels 3-7 with uHasDop; else slabs that cut
+// nothing): the lows and highs of p.x + p.y, p.x - p.y, p.x + p.z, p.x - p.z (A), p.y + p.z, p.y - p.z,
+// p.x + p.y + p.z, p.x + p.y - p.z (B), and the lows then highs of p.x - p.y + p.z, -p.x + p.y + p.z (C).
+flat out vec4 vDopLoA, vDopHiA, vDopLoB, vDopHiB, vDopC;
 
 vec3 toTexture(vec3 objectPoint) { return uToUvw * ((objectPoint - uCenter) / (2.0 * uHalfSize) + 0.5); }
 
@@ -159,6 +163,16 @@ void main() {
         vec3 b = uToUvw * (texelFetch(uBounds, ivec2(1, vFrame), 0).xyz / (2.0 * uHalfSize) + 0.5);
         vBoxLo = min(a, b);
         vBoxHi = max(a, b);
+    }
+    vDopLoA = vDopLoB = vec4(-1e30);
+    vDopHiA = vDopHiB = vec4(1e30);
+    vDopC = vec4(-1e30, -1e30, 1e30, 1e30);
+    if (uHasBounds && uHasDop) {
+        vDopLoA = texelFetch(uBounds, ivec2(3, vFrame), 0);
+        vDopHiA = texelFetch(uBounds, ivec2(4, vFrame), 0);
+        vDopLoB = texelFetch(uBounds, ivec2(5, vFrame), 0);
+        vDopHiB = texelFetch(uBounds, ivec2(6, vFrame), 0);
+        vDopC = texelFetch(uBounds, ivec2(7, vFrame), 0);
     }
 #ifdef IMPOSTOR_DITHER
     vFade = aFade;

@@ -228,14 +228,15 @@ bool marchAxes(vec3 o, vec3 d, float t0, float t1, int steps, bool ins, int bina
     return false;
 #else
     float len = (t1 - t0) / float(steps);
-    float tSafe = t0;  // the last point known to be on the `ins` side (a segment's midpoint)
-    int i = 0;
-    float ta = t0, tb = t0;
-    for (int round = 0; round < 6 && i < steps; ++round) {
+    ivec2 span = spanSteps(t0, t1, steps);  // the steps outside the view ray's 26-DOP hold nothing
+    int i = span.x;
+    float tSafe = t0 + len * float(i);  // the last point known to be on the `ins` side (a segment's midpoint)
+    float ta = tSafe, tb = tSafe;
+    for (int round = 0; round < 6 && i < span.y; ++round) {
         vec3 f = vec3(2.0);
         float flipAt = 2.0;
         bool found = false;
-        for (; i < steps && !found; ++i) {
+        for (; i < span.y && !found; ++i) {
             if (tb > t0) tSafe = 0.5 * (ta + tb);  // the previous segment's midpoint
             ta = t0 + len * float(i);
             tb = ta + len;

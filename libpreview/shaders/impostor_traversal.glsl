@@ -39,6 +39,40 @@ bool clipToBox(vec3 o, vec3 d, vec3 lo, vec3 hi, inout float t0, inout float t1)
 // it; a linear march then spends its steps where the solid can be, not across the whole sphere.
 bool clipToFrameBox(vec3 o, vec3 d, inout float t0, inout float t1) { return clipToBox(o, d, vBoxLo, vBoxHi, t0, t1); }
 
+// The ray o + t d (o and d along four directions each) clipped to four slabs [lo, hi].
+void clipToSlabs(vec4 o, vec4 d, vec4 lo, vec4 hi, inout float t0, inout float t1) {
+    vec4 inv = 1.0 / mix(d, vec4(1e-30), vec4(lessThan(abs(d), vec4(1e-30))));
+    vec4 ta = (lo - o) * inv, tb = (hi - o) * inv;
+    vec4 near = min(ta, tb), far = max(ta, tb);
+    t0 = max(t0, max(max(near.x, near.y), max(near.z, near.w)));
+    t1 = min(t1, min(min(far.x, far.y), min(far.z, far.w)));
+}
+
+// The ray o + t d clipped to the frame's 26-DOP less its box (impostor.vert's vDop: the ten slabs across the
+// box's edges and corners, which libpreview computes at load from every covered column's cell, as the box,
+// widened by a texel along each axis): false when it misses. Around a rounded solid the box's corners are
+// empty; rays through them miss, and a linear march no longer steps along them.
+bool clipToDop(vec3 o, vec3 d, inout float t0, inout float t1) {
+    clipToSlabs(vec4(o.x + o.y, o.x - o.y, o.x + o.z, o.x - o.z), vec4(d.x + d.y, d.x - d.y, d.x + d.z, d.x - d.z),
+                vDopLoA, vDopHiA, t0, t1);
+    clipToSlabs(vec4(o.y + o.z, o.y - o.z, o.x + o.y + o.z, o.x + o.y - o.z),
+                vec4(d.y + d.z, d.y - d.z, d.x + d.y + d.z, d.x + d.y - d.z), vDopLoB, vDopHiB, t0, t1);
+    vec2 oc = vec2(o.x - o.y + o.z, -o.x + o.y + o.z), dc = vec2(d.x - d.y + d.z, -d.x + d.y + d.z);
+    clipToSlabs(vec4(oc, oc), vec4(dc, dc), vec4(vDopC.xy, vDopC.xy), vec4(vDopC.zw, vDopC.zw), t0, t1);
+    return t1 > t0;
+}
+
+// The view ray's span inside the 26-DOP (viewHit; [-1e30, 1e30] for every other ray): a linear march keeps the
+// steps it would take across the box and skips those outside this span, which hold nothing it can find.
+vec2 gSpan = vec2(-1e30, 1e30);
+
+// The steps [first, end) of a linear march of `steps` over [t0, t1] that overlap gSpan.
+ivec2 spanSteps(float t0, float t1, int steps) {
+    float len = (t1 - t0) / float(steps);
+    if (!(len > 0.0)) return ivec2(0, steps);
+    return ivec2(clamp(int(floor((gSpan.x - t0) / len)), 0, steps), clamp(int(ceil((gSpan.y - t0) / len)), 0, steps));
+}
+
 // The ray o + t d clipped to the atlas's cube [0, 1]^3 (nothing is baked outside it): false when it misses.
 bool clipToCube(vec3 o, vec3 d, inout float t0, inout float t1) { return clipToBox(o, d, vec3(0.0), vec3(1.0), t0, t1); }
 
@@ -108,7 +142,8 @@ bool firstSolidSegment(vec3 o, vec3 d, float t0, float t1, int steps, out float 
     return false;
 #else
     float len = (t1 - t0) / float(steps);
-    for (int i = 0; i < steps; ++i) {
+    ivec2 span = spanSteps(t0, t1, steps);
+    for (int i = span.x; i < span.y; ++i) {
         ta = t0 + len * float(i);
         tb = t0 + len * float(i + 1);
         if (inside(o + d * tb) || segmentHits(o + d * ta, o + d * tb)) return true;

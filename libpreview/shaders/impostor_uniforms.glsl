@@ -66,6 +66,8 @@ IMPOSTOR_BLOCK(1) uniform ImpostorAtlas {
     bool uHasAlbedo;
     int uPyramidTop;           // the occupancy pyramid's top level: one block covers the tile
     bool uHasBounds;           // uBounds holds each frame's box (manifest frames.list[].bounds)
+    bool uHasDop;              // uBounds' texels 3-7 hold each frame's 26-DOP's other slabs (impostor.vert's vDop;
+                               // a port that leaves it false clips the view ray to the box alone)
 };
 
 // The far variant's linear march takes at least this many steps through the bounding sphere (farSteps in
@@ -120,4 +122,5 @@ IMPOSTOR_UNIT(14) uniform sampler2DArray uAlbedoPages;
 IMPOSTOR_UNIT(9) uniform sampler2D uBounds;             // RGBA32F, row = frame: texel 0 its box's min corner, 1 its
                                                            // max (object space, less uCenter): the proxy's extent;
                                                            // 2 its occluder ball (centre, radius; 0: none);
-                                                           // 0's w: the radius inside the solid
+                                                           // 0's w: the radius inside the solid; with uHasDop,
+                                                           // texels 3-7 the slabs of clipToDop (texture space)

@@ -187,8 +187,8 @@ TEST_F(Cli, VerifySaysWhereTheMeshCoversNoPixel) {
 }
 
 TEST_F(Cli, InstanceCullingLeavesThePictureAsItIs) {
-    // --instance-culling on (the default) and off: the same ring picture byte for byte, impostors and
-    // triangles alike; the summary says how many were left out; a value other than on or off is a usage error.
+    // --instance-culling on (the default) and off, and --dop-clip on (the default) and off: the same ring
+    // picture byte for byte, impostors and triangles alike; the summary says how many were left out; a value other than on or off is a usage error.
     // The quads' clip rectangles (--quad-clip, on by default) move rounding (tests/gl bounds it), so the
     // pictures compared byte for byte are drawn without; with them it draws too.
     REQUIRE_MODELS();
@@ -220,6 +220,13 @@ TEST_F(Cli, InstanceCullingLeavesThePictureAsItIs) {
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(fs::exists(dir / "clip.png"));
     r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + ring + " --quad-clip maybe");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    // The view rays' clip to each frame's 26-DOP (--dop-clip, on by default) leaves the picture as it is.
+    r = cli("preview '" + atlas + "' -o '" + (dir / "no_dop.png").string() + ring + " --dop-clip off");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(picture("on.png"), picture("no_dop.png"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "x.png").string() + ring + " --dop-clip maybe");
     EXPECT_EQ(r.status, 2) << r.output;
     EXPECT_FALSE(fs::exists(dir / "x.png"));
 }

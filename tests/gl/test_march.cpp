@@ -539,6 +539,67 @@ TEST(March, FarImpostorsTakeTheLinearMarch) {
     }
 }
 
+TEST(March, TheViewRayIsClippedToTheDop) {
+    // RenderOptions::dop_clip (default on, with the box proxy): the view ray is also clipped to the frame's
+    // 26-DOP (libbake::dopSlabs), so rays through the box's empty corners miss at once and a linear march skips
+    // its steps outside it. Everything the atlas holds lies inside, so the walk finds the same surface: the
+    // same pixels covered, the same depth (1e-4 of it) and colour (one 8-bit step) with it and without, from
+    // views along the axes and oblique; a linear march tests the same segments (it keeps the box's steps), so
+    // only a segment the DOP cuts that reached a layer under its midpoint outside the DOP could move (none
+    // measured). Rounded and man-made shapes, one axis and three; the fetches it saves are printed. Measured
+    // (2026-12-25): 0 pixels differ in every case.
+    libpreview::GlContext gl(64, 64);
+    const double texel = 2.0 / (1.0 - 4.0 / 96) / 96;
+    struct Case {
+        const char* name;
+        libtrace::Mesh mesh;
+        const char* axes;
+    };
+    const Case cases[] = {{"torus, 1 axis", analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 64, 32), "1"},
+                          {"sphere, 3 axes", analytic::sphere(glm::dvec3(0.1, 0.0, -0.1), 0.8, 5), "3"},
+                          {"coloured cube turned, 3 axes", analytic::turnedZ(analytic::colouredCube(glm::dvec3(0.0), 0.5, 4), 30.0, glm::dvec3(0.0)), "3"},
+                          {"thin parts, 3 axes", analytic::thinParts(texel), "3"}};
+    for (const Case& c : cases) {
+        BakeSettings s;
+        s.resolution = 96;
+        ASSERT_TRUE(parseAxes(c.axes, s));
+        const auto baked = bakeWith(c.mesh, s, std::string("dop"));
+        libpreview::ImpostorRenderer renderer(baked->dir.string());
+        for (libpreview::March march : {libpreview::March::Hierarchical, libpreview::March::Linear}) {
+            size_t differ = 0, covered = 0;
+            uint64_t fetches_on = 0, fetches_off = 0;
+            const double views[][2] = {{0.0, 0.0}, {30.0, 20.0}, {120.0, -45.0}, {45.0, 89.0}, {-60.0, 35.0}};
+            for (const auto& v : views) {
+                libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.6 * renderer.radius());
+                cam.width = cam.height = 96;
+                libpreview::RenderOptions on, off;
+                on.march = off.march = march;
+                on.count_fetches = off.count_fetches = true;
+                off.dop_clip = false;
+                const libpreview::PreviewFrame a = renderer.render(cam, {libpreview::Instance{}}, on);
+                const libpreview::PreviewFrame b = renderer.render(cam, {libpreview::Instance{}}, off);
+                for (size_t i = 0; i < a.frame.covered.size(); ++i) {
+                    covered += b.frame.covered[i];
+                    fetches_on += a.fetches[i];
+                    fetches_off += b.fetches[i];
+                    bool same = a.frame.covered[i] == b.frame.covered[i];
+                    if (same && a.frame.covered[i]) {
+                        same = std::abs(a.frame.distance[i] - b.frame.distance[i]) <= 1e-4f * b.frame.distance[i] &&
+                               glm::all(glm::lessThanEqual(glm::abs(a.frame.color[i] - b.frame.color[i]), glm::vec3(1.0f / 255.0f)));
+                    }
+                    differ += !same;
+                }
+            }
+            std::printf("%-30s %s: %zu of %zu covered pixels differ with the DOP; fetches %llu -> %llu\n", c.name,
+                        march == libpreview::March::Linear ? "linear" : "walk  ", differ, covered,
+                        (unsigned long long)fetches_off, (unsigned long long)fetches_on);
+            EXPECT_GT(covered, 1000u) << c.name;
+            EXPECT_EQ(differ, 0u) << c.name;
+            EXPECT_LE(fetches_on, fetches_off) << c.name;
+        }
+    }
+}
+
 TEST(March, TheViewRayIsClippedToTheFrameBox) {
     // With the box proxy the view ray is clipped to the frame's box (impostor.frag's clipToFrameBox), where
     // everything the atlas holds lies: the walk draws the same pictures as without the clip (the sphere

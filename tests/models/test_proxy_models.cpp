@@ -3,7 +3,9 @@
 // it: for every shared model, from 200 directions (a Fibonacci sphere) at 3 R and 1.4 R, perspective, and 20
 // orthographic, every pixel the real mesh covers (libtrace's reference render) must be one an impostor
 // fragment ran on (PreviewFrame::fragments); animated models for several frames of their clip. The
-// fragments the box saves against the sphere's square are printed (what it is for).
+// fragments the box saves against the sphere's square are printed (what it is for). The view ray's clip to
+// each frame's 26-DOP (RenderOptions::dop_clip, libbake::dopSlabs) cuts nothing the march finds: from every
+// fifth direction, the same pixels covered with it and without.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -79,14 +81,21 @@ TEST_P(ProxyCoverage, HoldsTheRealSilhouetteFromEveryDirection) {
     box.count_fetches = sphere.count_fetches = true;
     sphere.proxy = libpreview::Proxy::Sphere;
 
-    size_t views = 0, silhouette = 0, outside = 0;
+    libpreview::RenderOptions no_dop = box;
+    no_dop.dop_clip = false;
+    size_t views = 0, silhouette = 0, outside = 0, dop_views = 0, dop_differ = 0;
     uint64_t box_fragments = 0, sphere_fragments = 0;
     libtrace::Mesh posed = set.first.mesh;
     for (int k = 0; k < int(set.times.size()); ++k) {
         if (k > 0) set.pose(k, posed);
         const libtrace::Scene scene(posed, libtrace::Placement{renderer.center(), 1.0 / renderer.radius(), glm::dvec3(0.0)});
-        auto check = [&](const libtrace::Camera& cam) {
+        auto check = [&](const libtrace::Camera& cam, bool dop) {
             const libpreview::PreviewFrame b = renderer.render(cam, {libpreview::Instance{glm::dmat4(1.0), k}}, box);
+            if (dop) {
+                const libpreview::PreviewFrame n = renderer.render(cam, {libpreview::Instance{glm::dmat4(1.0), k}}, no_dop);
+                for (size_t i = 0; i < n.frame.covered.size(); ++i) dop_differ += n.frame.covered[i] != b.frame.covered[i];
+                ++dop_views;
+            }
             const libpreview::PreviewFrame sp = renderer.render(cam, {libpreview::Instance{glm::dmat4(1.0), k}}, sphere);
             const libtrace::GBuffer ref = libtrace::renderReference(scene, cam, box.lighting);
             for (size_t i = 0; i < ref.covered.size(); ++i) {
@@ -105,24 +114,27 @@ TEST_P(ProxyCoverage, HoldsTheRealSilhouetteFromEveryDirection) {
                 libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), az, el, dist * renderer.radius());
                 cam.width = cam.height = 64;
                 cam.fov_deg = 40.0;
-                check(cam);
+                check(cam, i % 5 == 0);
             }
             if (i % 10 == 0) {
                 libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), az, el, 3.0 * renderer.radius());
                 cam.width = cam.height = 64;
                 cam.ortho = true;
                 cam.ortho_height = 2.2 * renderer.radius();
-                check(cam);
+                check(cam, true);
             }
         }
     }
     std::printf("%s: %zu views, %zu silhouette pixels, %zu outside the box proxy; fragments box %llu, sphere %llu "
-                "(%.2f)\n",
+                "(%.2f); %zu pixels of %zu views differ without the DOP\n",
                 c.file, views, silhouette, outside, (unsigned long long)box_fragments,
-                (unsigned long long)sphere_fragments, double(box_fragments) / double(std::max<uint64_t>(1, sphere_fragments)));
+                (unsigned long long)sphere_fragments, double(box_fragments) / double(std::max<uint64_t>(1, sphere_fragments)),
+                dop_differ, dop_views);
     fs::remove_all(dir);
     EXPECT_GT(silhouette, 0u);
     EXPECT_EQ(outside, 0u) << c.file;
+    EXPECT_GT(dop_views, 0u);
+    EXPECT_EQ(dop_differ, 0u) << c.file << ": the DOP cut a pixel the march finds";
     EXPECT_LE(box_fragments, sphere_fragments) << c.file;
 }
 

@@ -10,6 +10,7 @@
 
 #include "analytic.h"
 #include "baked.h"
+#include "libbake/bake_options.h"
 #include "libbake/error.h"
 #include "libbake/shader_data.h"
 
@@ -184,4 +185,54 @@ TEST(ShaderData, StoredFilesThatDoNotFitTheAtlasAreRefusedNamingTheFile) {
     m["version"] = 2;
     std::ofstream(b->dir / "manifest.json") << m.dump(2);
     EXPECT_FALSE(readShaderData(readAtlas(b->dir.string())));
+}
+
+TEST(ShaderData, TheDopHoldsTheSurfaceAndFitsASphereToWithinTexels) {
+    // dopSlabs (the 26-DOP the preview clips the view ray to, beside the box): along each of its ten
+    // directions n (texture space p, in the cube [0, 1]^3), every vertex of the mesh lies within its slab, and
+    // for a sphere the slab is the sphere's own extent, n . c +- r |n|, widened by the texel along each axis
+    // that the preview adds (|n|_1 texels) plus what a column's cell adds (its square and its layers' span).
+    // Measured at 64^2, one axis and three, off centre: 2.48-2.57 texels beyond the sphere along the edge
+    // directions (|n|_1 = 2), 3.98 along the corner ones (3); the bounds: at least the widening, at most 1.5
+    // times it (a DOP without the widening, or the box alone, fails them).
+    for (const char* axes : {"1", "3"}) {
+        BakeSettings s;
+        s.resolution = 64;
+        ASSERT_TRUE(parseAxes(axes, s));
+        const glm::dvec3 centre(0.2, -0.1, 0.05);
+        const double r = 0.7;
+        const libtrace::Mesh ball = analytic::sphere(centre, r, 5);
+        const auto b = bakeWith(ball, s, std::string("dop") + axes);
+        const Atlas a = readAtlas(b->dir.string());
+        glm::ivec3 layers, base;
+        const LayerStack joined = joinAxes(a, layers, base);
+        const std::array<float, 20> dop = dopSlabs(a, joined, layers, base, 0);
+        const glm::ivec3 primary = a.primary().axes;
+        const auto toP = [&](const glm::dvec3& v) {
+            const glm::dvec3 c = (v - a.center) / (2.0 * a.half_size) + 0.5;
+            return glm::dvec3(c[primary.x], c[primary.y], c[primary.z]);
+        };
+        const double texel = 1.0 / a.resolution, rc = r / (2.0 * a.half_size);
+        const glm::dvec3 pc = toP(centre);
+        for (int i = 0; i < 10; ++i) {
+            const glm::dvec3 n(kDopDirections[i][0], kDopDirections[i][1], kDopDirections[i][2]);
+            const int lo = i < 8 ? (i / 4) * 8 + i % 4 : 16 + i - 8, hi = lo + (i < 8 ? 4 : 2);
+            double least = 1e300, most = -1e300;
+            for (const glm::dvec3& v : ball.positions) {
+                least = std::min(least, glm::dot(n, toP(v)));
+                most = std::max(most, glm::dot(n, toP(v)));
+            }
+            EXPECT_LE(double(dop[lo]), least) << axes << " axes, direction " << i;
+            EXPECT_GE(double(dop[hi]), most) << axes << " axes, direction " << i;
+            const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
+            const double extent_lo = glm::dot(n, pc) - rc * glm::length(n), extent_hi = glm::dot(n, pc) + rc * glm::length(n);
+            const double slack_lo = extent_lo - double(dop[lo]), slack_hi = double(dop[hi]) - extent_hi;
+            std::printf("%s axes, direction %d: the slab beyond the sphere by %.2f and %.2f texels (|n|_1 %.0f)\n", axes, i,
+                        slack_lo / texel, slack_hi / texel, l1);
+            EXPECT_GE(slack_lo, l1 * texel * 0.99) << axes << " axes, direction " << i;
+            EXPECT_GE(slack_hi, l1 * texel * 0.99) << axes << " axes, direction " << i;
+            EXPECT_LE(slack_lo, 1.5 * l1 * texel) << axes << " axes, direction " << i;
+            EXPECT_LE(slack_hi, 1.5 * l1 * texel) << axes << " axes, direction " << i;
+        }
+    }
 }

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -99,6 +100,13 @@ std::vector<uint8_t> chessboardDistance(const std::vector<uint8_t>& marks, int s
 // rim. radius 0 where no ball of at least `min_radius` fits (before the shrinking). Candidates: the
 // middles of the longest intervals of a 16 x 16 grid of the first axis's columns, best first, at most
 // `tries` evaluated.
+// Every column of frame `frame` that holds a layer, along every axis k (as innerBall's arguments): its cell in
+// the cube [0, 1]^3 (object axes), the texel's square across and from its first layer to its last along
+// axes[k].z, handed to `cell(lo, hi)`.
+void forEachLayerCell(const LayerStack& stack, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
+                      const std::vector<int>& first_layer, const std::vector<int>& layers,
+                      const std::function<void(const glm::dvec3& lo, const glm::dvec3& hi)>& cell);
+
 // The object-space box of what frame `frame`'s layers hold along every axis (as innerBall's arguments; the
 // volume's centre and half-size map the cube to object space): each covered column's cell from its first layer
 // to its last, widened by a texel. A renderer widens a manifest's frames.list[].bounds to it, so a box too

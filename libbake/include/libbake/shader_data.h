@@ -5,6 +5,7 @@
 // them here from the decoded layers, byte for byte what the bake writes.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -65,6 +66,19 @@ Ktx2Image normalMipTexture(const LayerStack& joined);
 // where the manifest has no boxes. The ball: libbake::innerBall, shrunk by 1.5 texels (what the filters
 // may move a surface by), at least a tenth of the radius.
 Ktx2Image boundsTexture(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers, const glm::ivec3& base);
+
+// The directions of dopSlabs, in the primary axis's texture space p (p[k] = the cube's coordinate along the
+// primary bake's axis k): across the box's six edge pairs and four corner pairs (with the box's own three, a
+// 26-DOP).
+constexpr int kDopDirections[10][3] = {{1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1}, {0, 1, 1},
+                                       {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
+// Frame `frame`'s 26-DOP less its box, as the preview uploads it (uBounds' texels 3-7 beside boundsTexture's
+// row; impostor.vert's vDop): along each of kDopDirections n, the least and the most of n . p over every
+// covered column's cell of every axis (what layersBox bounds), widened by a texel along each axis (|n|_1
+// texels) and rounded outwards. Order: the lows of directions 0-3, their highs, the lows of 4-7, their highs,
+// the lows of 8 and 9, their highs. Where nothing is covered, slabs every ray misses (low 1, high 0).
+std::array<float, 20> dopSlabs(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers,
+                               const glm::ivec3& base, int frame);
 
 struct ShaderData {
     Ktx2Image smooth_mask, normal_mips, bounds;

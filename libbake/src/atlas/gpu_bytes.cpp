@@ -68,7 +68,7 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
         if (u > 0)
             for (int s = u; s >= 1; s /= 2) g.union_grid += uint64_t(s) * uint64_t(s) * uint64_t(s) * uint64_t(frames);
     }
-    g.bounds = uint64_t(frames) * 3 * 16;
+    g.bounds = uint64_t(frames) * 8 * 16;  // a row of 8 RGBA32F texels: the box, the ball, the 26-DOP's slabs
     return g;
 }
 

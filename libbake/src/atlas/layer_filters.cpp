@@ -478,13 +478,12 @@ InnerBall innerBall(const LayerStack& st, const AtlasLayout& layout, int frame, 
     return best;
 }
 
-Box layersBox(const LayerStack& st, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
-              const std::vector<int>& first_layer, const std::vector<int>& layers, const glm::dvec3& center,
-              double half_size) {
+void forEachLayerCell(const LayerStack& st, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
+                      const std::vector<int>& first_layer, const std::vector<int>& layers,
+                      const std::function<void(const glm::dvec3& lo, const glm::dvec3& hi)>& cell) {
     const int res = st.resolution;
-    if (res < 1 || frame < 0 || frame >= layout.frames) return {center, center};
+    if (res < 1 || frame < 0 || frame >= layout.frames) return;
     const glm::ivec2 o = layout.origin(frame);
-    glm::dvec3 lo(1e300), hi(-1e300);
     for (size_t k = 0; k < axes.size(); ++k)
         for (int y = 0; y < res; ++y)
             for (int x = 0; x < res; ++x) {
@@ -499,11 +498,20 @@ Box layersBox(const LayerStack& st, const AtlasLayout& layout, int frame, const 
                 cl[axes[k].x] = double(x) / res, ch[axes[k].x] = double(x + 1) / res;
                 cl[axes[k].y] = double(y) / res, ch[axes[k].y] = double(y + 1) / res;
                 cl[axes[k].z] = w0, ch[axes[k].z] = w1;
-                lo = glm::min(lo, cl);
-                hi = glm::max(hi, ch);
+                cell(cl, ch);
             }
+}
+
+Box layersBox(const LayerStack& st, const AtlasLayout& layout, int frame, const std::vector<glm::ivec3>& axes,
+              const std::vector<int>& first_layer, const std::vector<int>& layers, const glm::dvec3& center,
+              double half_size) {
+    glm::dvec3 lo(1e300), hi(-1e300);
+    forEachLayerCell(st, layout, frame, axes, first_layer, layers, [&](const glm::dvec3& cl, const glm::dvec3& ch) {
+        lo = glm::min(lo, cl);
+        hi = glm::max(hi, ch);
+    });
     if (!(lo.x <= hi.x)) return {center, center};
-    const double texel = 1.0 / res;
+    const double texel = 1.0 / st.resolution;
     return {center + (lo - texel - 0.5) * (2.0 * half_size), center + (hi + texel - 0.5) * (2.0 * half_size)};
 }
 

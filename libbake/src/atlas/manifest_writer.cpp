@@ -369,7 +369,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "mip levels (block maps: BC5 or ASTC with them), albedo SRGB8_ALPHA8 (block maps: BC1, BC3 or ASTC), every "
                    "axis's layers from a multiple of 4; the smooth "
                    "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
-                   "frame's box and occluder ball)"}};
+                   "frame's box, occluder ball and 26-DOP)"}};
     m["axes_selection"] = axesSelectionJson(r.axes_choice);
     m["settings"] = settingsJson(s);
     if (!src.request.is_null()) m["request"] = src.request;

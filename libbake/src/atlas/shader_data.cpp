@@ -8,9 +8,11 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include "libbake/error.h"
 
@@ -209,6 +211,47 @@ Ktx2Image boundsTexture(const Atlas& a, const LayerStack& st, const glm::ivec3& 
     img.levels.emplace_back();
     append(img.levels.back(), texels.data(), texels.size());
     return img;
+}
+
+std::array<float, 20> dopSlabs(const Atlas& a, const LayerStack& st, const glm::ivec3& layers,
+                                const glm::ivec3& base, int frame) {
+    glm::dvec3 dirs[10];
+    for (int i = 0; i < 10; ++i) dirs[i] = glm::dvec3(kDopDirections[i][0], kDopDirections[i][1], kDopDirections[i][2]);
+    std::vector<glm::ivec3> axes;
+    std::vector<int> first, count;
+    for (size_t k = 0; k < std::max<size_t>(1, a.bakes.size()); ++k) {
+        axes.push_back(a.bakes[k].axes);
+        first.push_back(base[int(k)]);
+        count.push_back(layers[int(k)]);
+    }
+    const glm::ivec3 primary = a.primary().axes;
+    double lo[10], hi[10];
+    std::fill(lo, lo + 10, std::numeric_limits<double>::infinity());
+    std::fill(hi, hi + 10, -std::numeric_limits<double>::infinity());
+    forEachLayerCell(st, a.layout, frame, axes, first, count, [&](const glm::dvec3& cl, const glm::dvec3& ch) {
+        const glm::dvec3 pl(cl[primary.x], cl[primary.y], cl[primary.z]), ph(ch[primary.x], ch[primary.y], ch[primary.z]);
+        for (int i = 0; i < 10; ++i) {
+            const glm::dvec3& n = dirs[i];
+            double least = 0.0, most = 0.0;
+            for (int k = 0; k < 3; ++k) {
+                least += n[k] * (n[k] > 0.0 ? pl[k] : ph[k]);
+                most += n[k] * (n[k] > 0.0 ? ph[k] : pl[k]);
+            }
+            lo[i] = std::min(lo[i], least);
+            hi[i] = std::max(hi[i], most);
+        }
+    });
+    const double texel = 1.0 / std::max(1, st.resolution);
+    float flo[10], fhi[10];
+    for (int i = 0; i < 10; ++i) {
+        const double widen = texel * (std::abs(dirs[i].x) + std::abs(dirs[i].y) + std::abs(dirs[i].z));
+        if (!(lo[i] <= hi[i])) lo[i] = 1.0, hi[i] = 0.0;
+        else lo[i] -= widen, hi[i] += widen;
+        flo[i] = std::nextafter(float(lo[i]), -std::numeric_limits<float>::infinity());
+        fhi[i] = std::nextafter(float(hi[i]), std::numeric_limits<float>::infinity());
+    }
+    return {flo[0], flo[1], flo[2], flo[3], fhi[0], fhi[1], fhi[2], fhi[3], flo[4], flo[5], flo[6], flo[7],
+            fhi[4], fhi[5], fhi[6], fhi[7], flo[8], flo[9], fhi[8], fhi[9]};
 }
 
 ShaderData computeShaderData(const Atlas& a, const LayerStack& joined, const glm::ivec3& layers, const glm::ivec3& base) {

@@ -102,6 +102,10 @@ struct RenderOptions {
     // Only rounding moves: the clipped quad's varyings are interpolated from other vertices, so a ray grazing
     // an edge may round the other way (docs/shader.md).
     bool quad_clip = true;
+    // The view ray clipped to each frame's 26-DOP as well as its box (with Proxy::Box; impostor_traversal.glsl's
+    // clipToDop): the ten slabs across the box's edges and corners, computed at load from the layers. Rays
+    // through the box's empty corners miss at once, and a linear march skips its steps outside the DOP.
+    bool dop_clip = true;
 };
 
 // Whether RenderOptions::occlusion takes effect for these options (opaque and reflective, no fetch budget);

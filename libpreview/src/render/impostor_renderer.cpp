@@ -1,6 +1,7 @@
 #include "libpreview/impostor_renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -351,14 +352,29 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     // Per frame (a row each): its box and its occluder ball (libbake::boundsTexture).
     has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
     {
-        glGenTextures(1, &g.bounds);
-        glBindTexture(GL_TEXTURE_2D, g.bounds);
-        uploadLevels(GL_TEXTURE_2D, GL_RGBA32F, GL_RGBA, GL_FLOAT, data.bounds);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         const float* texels = reinterpret_cast<const float*>(data.bounds.levels.at(0).data());
         for (int f = 0; f < atlas_.frameCount(); ++f) occluders_ += texels[(size_t(f) * 3 + 2) * 4 + 3] > 0.0f;
         bounds_texels_.assign(texels, texels + size_t(atlas_.frameCount()) * 12);
+        // Each row widened by the frame's 26-DOP (texels 3-7), computed here from the layers (the stored
+        // texture, version 2's shader data, holds the box and the ball).
+        libbake::Ktx2Image bounds = data.bounds;
+        if (has_bounds_) {
+            std::vector<std::array<float, 20>> dops(size_t(atlas_.frameCount()));
+            tbb::parallel_for(0, atlas_.frameCount(), [&](int f) { dops[size_t(f)] = libbake::dopSlabs(atlas_, st, axis_layers_, axis_base_, f); });
+            std::vector<float> rows;
+            for (int f = 0; f < atlas_.frameCount(); ++f) {
+                rows.insert(rows.end(), texels + size_t(f) * 12, texels + size_t(f) * 12 + 12);
+                rows.insert(rows.end(), dops[size_t(f)].begin(), dops[size_t(f)].end());
+            }
+            bounds.width = 8;
+            bounds.levels.assign(1, std::vector<uint8_t>(reinterpret_cast<const uint8_t*>(rows.data()),
+                                                         reinterpret_cast<const uint8_t*>(rows.data() + rows.size())));
+        }
+        glGenTextures(1, &g.bounds);
+        glBindTexture(GL_TEXTURE_2D, g.bounds);
+        uploadLevels(GL_TEXTURE_2D, GL_RGBA32F, GL_RGBA, GL_FLOAT, bounds);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     }
 
     const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
@@ -571,6 +587,7 @@ void ImpostorRenderer::setUniforms(const libtrace::Camera& cam, const RenderOpti
     t.has_albedo = has_albedo_;
     t.pyramid_top = pyramid_levels_ - 1;
     t.has_bounds = has_bounds_ && o.proxy == Proxy::Box;
+    t.has_dop = t.has_bounds && o.dop_clip;
     fillBlock(gl_->atlas_block, contract::kAtlasBinding, &t, sizeof t);
 }
 

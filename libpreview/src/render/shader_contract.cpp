@@ -42,7 +42,7 @@ const std::vector<Member>& atlasMembers() {
         {"uGutter", offsetof(AtlasBlock, gutter)},          {"uGridCols", offsetof(AtlasBlock, grid_cols)},
         {"uLayers", offsetof(AtlasBlock, layers)},          {"uHasNormal", offsetof(AtlasBlock, has_normal)},
         {"uHasAlbedo", offsetof(AtlasBlock, has_albedo)},   {"uPyramidTop", offsetof(AtlasBlock, pyramid_top)},
-        {"uHasBounds", offsetof(AtlasBlock, has_bounds)}};
+        {"uHasBounds", offsetof(AtlasBlock, has_bounds)},   {"uHasDop", offsetof(AtlasBlock, has_dop)}};
     return m;
 }
 

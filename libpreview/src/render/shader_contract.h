@@ -77,7 +77,8 @@ struct AtlasBlock {
     int32_t has_albedo;           // uHasAlbedo
     int32_t pyramid_top;          // uPyramidTop
     int32_t has_bounds;           // uHasBounds
-    int32_t pad_[3];
+    int32_t has_dop;              // uHasDop
+    int32_t pad_[2];
 };
 static_assert(sizeof(AtlasBlock) == 352);
 static_assert(offsetof(AtlasBlock, axis_perm) == 48 && offsetof(AtlasBlock, axis_w) == 192);
