@@ -175,16 +175,23 @@ Ktx2Image normalMipTexture(const LayerStack& st) {
     return img;
 }
 
-Ktx2Image boundsTexture(const Atlas& a, const LayerStack& st, const glm::ivec3& layers, const glm::ivec3& base) {
-    const bool has_bounds = !a.frame_bounds.empty() && int(a.frame_bounds.size()) == a.frameCount();
-    const double H = a.half_size, texel = 1.0 / a.resolution;
-    std::vector<glm::ivec3> axes;
-    std::vector<int> first, count;
+// Each bake axis's (u, v, w) and where its layers lie in the joined stack, as innerBall, layersBox and
+// forEachLayerCell take them.
+static void axisStacks(const Atlas& a, const glm::ivec3& layers, const glm::ivec3& base, std::vector<glm::ivec3>& axes,
+                       std::vector<int>& first, std::vector<int>& count) {
     for (size_t k = 0; k < std::max<size_t>(1, a.bakes.size()); ++k) {
         axes.push_back(a.bakes[k].axes);
         first.push_back(base[int(k)]);
         count.push_back(layers[int(k)]);
     }
+}
+
+Ktx2Image boundsTexture(const Atlas& a, const LayerStack& st, const glm::ivec3& layers, const glm::ivec3& base) {
+    const bool has_bounds = !a.frame_bounds.empty() && int(a.frame_bounds.size()) == a.frameCount();
+    const double H = a.half_size, texel = 1.0 / a.resolution;
+    std::vector<glm::ivec3> axes;
+    std::vector<int> first, count;
+    axisStacks(a, layers, base, axes, first, count);
     std::vector<float> texels;
     for (int f = 0; f < a.frameCount(); ++f) {
         Box b = has_bounds ? a.frame_bounds[size_t(f)] : Box{a.center - H, a.center + H};
@@ -219,11 +226,7 @@ std::array<float, 20> dopSlabs(const Atlas& a, const LayerStack& st, const glm::
     for (int i = 0; i < 10; ++i) dirs[i] = glm::dvec3(kDopDirections[i][0], kDopDirections[i][1], kDopDirections[i][2]);
     std::vector<glm::ivec3> axes;
     std::vector<int> first, count;
-    for (size_t k = 0; k < std::max<size_t>(1, a.bakes.size()); ++k) {
-        axes.push_back(a.bakes[k].axes);
-        first.push_back(base[int(k)]);
-        count.push_back(layers[int(k)]);
-    }
+    axisStacks(a, layers, base, axes, first, count);
     const glm::ivec3 primary = a.primary().axes;
     double lo[10], hi[10];
     std::fill(lo, lo + 10, std::numeric_limits<double>::infinity());

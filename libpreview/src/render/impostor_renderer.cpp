@@ -356,11 +356,12 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
         for (int f = 0; f < atlas_.frameCount(); ++f) occluders_ += texels[(size_t(f) * 3 + 2) * 4 + 3] > 0.0f;
         bounds_texels_.assign(texels, texels + size_t(atlas_.frameCount()) * 12);
         // Each row widened by the frame's 26-DOP (texels 3-7), computed here from the layers (the stored
-        // texture, version 2's shader data, holds the box and the ball).
+        // shader data holds the box and the ball only, so atlases baked before it get one too).
         libbake::Ktx2Image bounds = data.bounds;
         if (has_bounds_) {
             std::vector<std::array<float, 20>> dops(size_t(atlas_.frameCount()));
-            tbb::parallel_for(0, atlas_.frameCount(), [&](int f) { dops[size_t(f)] = libbake::dopSlabs(atlas_, st, axis_layers_, axis_base_, f); });
+            tbb::parallel_for(0, atlas_.frameCount(),
+                              [&](int f) { dops[size_t(f)] = libbake::dopSlabs(atlas_, st, axis_layers_, axis_base_, f); });
             std::vector<float> rows;
             for (int f = 0; f < atlas_.frameCount(); ++f) {
                 rows.insert(rows.end(), texels + size_t(f) * 12, texels + size_t(f) * 12 + 12);
