@@ -5,6 +5,7 @@
 // the file.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -207,6 +208,15 @@ TEST(ShaderData, TheDopHoldsTheSurfaceAndFitsASphereToWithinTexels) {
         glm::ivec3 layers, base;
         const LayerStack joined = joinAxes(a, layers, base);
         const std::array<float, 20> dop = dopSlabs(a, joined, layers, base, 0);
+        // As the preview uploads it: boundsTexture's row, then the slabs; a texture of another shape refused.
+        const Ktx2Image box = boundsTexture(a, joined, layers, base), row = withDopSlabs(a, joined, layers, base, box);
+        ASSERT_EQ(row.width, 8);
+        ASSERT_EQ(row.levels.at(0).size(), 32 * sizeof(float));
+        EXPECT_EQ(std::memcmp(row.levels[0].data(), box.levels.at(0).data(), 12 * sizeof(float)), 0);
+        EXPECT_EQ(std::memcmp(row.levels[0].data() + 12 * sizeof(float), dop.data(), 20 * sizeof(float)), 0);
+        Ktx2Image narrow = box;
+        narrow.width = 2;
+        EXPECT_THROW(withDopSlabs(a, joined, layers, base, narrow), std::invalid_argument);
         const glm::ivec3 primary = a.primary().axes;
         const auto toP = [&](const glm::dvec3& v) {
             const glm::dvec3 c = (v - a.center) / (2.0 * a.half_size) + 0.5;

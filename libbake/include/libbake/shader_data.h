@@ -69,7 +69,8 @@ Ktx2Image boundsTexture(const Atlas& atlas, const LayerStack& joined, const glm:
 
 // The directions of dopSlabs, in the primary axis's texture space p (p[k] = the cube's coordinate along the
 // primary bake's axis k): across the box's six edge pairs and four corner pairs (with the box's own three, a
-// 26-DOP).
+// 26-DOP). impostor_traversal.glsl's clipToDop writes the same ten in this order (GLSL cannot include this
+// header; tests/gl's TheViewRayIsClippedToTheDop fails where the two disagree).
 constexpr int kDopDirections[10][3] = {{1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1}, {0, 1, 1},
                                        {0, 1, -1}, {1, 1, 1}, {1, 1, -1}, {1, -1, 1}, {-1, 1, 1}};
 // Frame `frame`'s 26-DOP less its box, as the preview uploads it (uBounds' texels 3-7 beside boundsTexture's
@@ -79,6 +80,10 @@ constexpr int kDopDirections[10][3] = {{1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, 
 // the lows of 8 and 9, their highs. Where nothing is covered, slabs every ray misses (low 1, high 0).
 std::array<float, 20> dopSlabs(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers,
                                const glm::ivec3& base, int frame);
+// boundsTexture's rows (3 texels a frame) widened to 8 by each frame's dopSlabs (5 texels), as the preview
+// uploads uBounds (frames in parallel).
+Ktx2Image withDopSlabs(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers, const glm::ivec3& base,
+                       const Ktx2Image& bounds);
 
 struct ShaderData {
     Ktx2Image smooth_mask, normal_mips, bounds;

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 
 #include "libbake/error.h"
 
@@ -255,6 +256,27 @@ std::array<float, 20> dopSlabs(const Atlas& a, const LayerStack& st, const glm::
     }
     return {flo[0], flo[1], flo[2], flo[3], fhi[0], fhi[1], fhi[2], fhi[3], flo[4], flo[5], flo[6], flo[7],
             fhi[4], fhi[5], fhi[6], fhi[7], flo[8], flo[9], fhi[8], fhi[9]};
+}
+
+Ktx2Image withDopSlabs(const Atlas& a, const LayerStack& st, const glm::ivec3& layers, const glm::ivec3& base,
+                       const Ktx2Image& bounds) {
+    const int frames = a.frameCount();
+    if (bounds.width != 3 || bounds.height != frames || bounds.levels.empty() ||
+        bounds.levels[0].size() != size_t(frames) * 12 * sizeof(float))
+        throw std::invalid_argument("withDopSlabs: not a bounds texture of this atlas");
+    std::vector<std::array<float, 20>> dops(static_cast<size_t>(frames));
+    tbb::parallel_for(0, frames, [&](int f) { dops[size_t(f)] = dopSlabs(a, st, layers, base, f); });
+    const float* texels = reinterpret_cast<const float*>(bounds.levels[0].data());
+    std::vector<float> rows;
+    for (int f = 0; f < frames; ++f) {
+        rows.insert(rows.end(), texels + size_t(f) * 12, texels + size_t(f) * 12 + 12);
+        rows.insert(rows.end(), dops[size_t(f)].begin(), dops[size_t(f)].end());
+    }
+    Ktx2Image out = bounds;
+    out.width = 8;
+    out.levels.assign(1, {});
+    append(out.levels.back(), rows.data(), rows.size());
+    return out;
 }
 
 ShaderData computeShaderData(const Atlas& a, const LayerStack& joined, const glm::ivec3& layers, const glm::ivec3& base) {

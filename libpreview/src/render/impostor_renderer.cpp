@@ -1,7 +1,6 @@
 #include "libpreview/impostor_renderer.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -355,22 +354,10 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
         const float* texels = reinterpret_cast<const float*>(data.bounds.levels.at(0).data());
         for (int f = 0; f < atlas_.frameCount(); ++f) occluders_ += texels[(size_t(f) * 3 + 2) * 4 + 3] > 0.0f;
         bounds_texels_.assign(texels, texels + size_t(atlas_.frameCount()) * 12);
-        // Each row widened by the frame's 26-DOP (texels 3-7), computed here from the layers (the stored
-        // shader data holds the box and the ball only, so atlases baked before it get one too).
-        libbake::Ktx2Image bounds = data.bounds;
-        if (has_bounds_) {
-            std::vector<std::array<float, 20>> dops(size_t(atlas_.frameCount()));
-            tbb::parallel_for(0, atlas_.frameCount(),
-                              [&](int f) { dops[size_t(f)] = libbake::dopSlabs(atlas_, st, axis_layers_, axis_base_, f); });
-            std::vector<float> rows;
-            for (int f = 0; f < atlas_.frameCount(); ++f) {
-                rows.insert(rows.end(), texels + size_t(f) * 12, texels + size_t(f) * 12 + 12);
-                rows.insert(rows.end(), dops[size_t(f)].begin(), dops[size_t(f)].end());
-            }
-            bounds.width = 8;
-            bounds.levels.assign(1, std::vector<uint8_t>(reinterpret_cast<const uint8_t*>(rows.data()),
-                                                         reinterpret_cast<const uint8_t*>(rows.data() + rows.size())));
-        }
+        // Each row widened by the frame's 26-DOP (texels 3-7), computed here from the layers: the stored shader
+        // data holds the box and the ball only, so atlases baked before the DOP get one too.
+        const libbake::Ktx2Image bounds =
+            has_bounds_ ? libbake::withDopSlabs(atlas_, st, axis_layers_, axis_base_, data.bounds) : data.bounds;
         glGenTextures(1, &g.bounds);
         glBindTexture(GL_TEXTURE_2D, g.bounds);
         uploadLevels(GL_TEXTURE_2D, GL_RGBA32F, GL_RGBA, GL_FLOAT, bounds);
