@@ -120,11 +120,11 @@ Scene crowd(unsigned seed) {
 // The view-axis depth of the nearest hit on a kept instance's ball along the ray from `o` (world) along dir:
 // what the occlusion pre-pass holds there.
 double nearestKeptBall(const Scene& s, const std::vector<uint8_t>& keep, const glm::dvec3& o, const glm::dvec3& dir,
-                       const glm::dvec3& forward) {
+                       const glm::dvec3& forward, double scale = 1.0) {
     double nearest = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < s.instances.size(); ++i)
         if (keep[i] && s.instances[i].ball_radius > 0.0)
-            nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye, s.instances[i].ball_radius,
+            nearest = std::min(nearest, ballDepth(s.instances[i].ball - s.cam.eye, s.instances[i].ball_radius * scale,
                                                   o - s.cam.eye, dir, forward));
     return nearest;
 }
@@ -157,6 +157,37 @@ void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, siz
     EXPECT_EQ(left_out, counts.hidden + counts.off_screen) << what;
     hidden += counts.hidden;
     off_screen += counts.off_screen;
+
+    // The depth it hands the shader in place of the pre-pass: where it holds one, some kept instance's ball is
+    // entered there no deeper (so the shader's test on it culls only what a nearer solid hides); and it is no
+    // deeper than where the kept balls two thousandths smaller are entered (it marks the front of balls one
+    // thousandth smaller: not their backs, nor too few).
+    // The walk in bands of rows (in parallel) against one band: the same instances kept, the same rectangles
+    // and the same depth.
+    std::vector<float> depth;
+    std::vector<glm::vec4> one_clip;
+    EXPECT_EQ(libpreview::cullInstances(s.cam, s.instances, nullptr, &one_clip, 1, &depth), keep) << what;
+    ASSERT_EQ(depth.size(), size_t(s.cam.width) * size_t(s.cam.height));
+    size_t marked = 0;
+    for (int y = 0; y < s.cam.height; ++y)
+        for (int x = 0; x < s.cam.width; ++x) {
+            glm::dvec3 o, dir;
+            s.cam.pixelRay(x, y, o, dir);
+            const double d = depth[size_t(y) * size_t(s.cam.width) + size_t(x)];
+            EXPECT_LE(d, nearestKeptBall(s, keep, o, dir, forward, 0.998) * (1.0 + 1e-6)) << what << " pixel " << x << "," << y;
+            if (std::isinf(d)) continue;
+            ++marked;
+            ASSERT_LE(nearestKeptBall(s, keep, o, dir, forward), d) << what << " pixel " << x << "," << y;
+        }
+    EXPECT_GT(marked, 0u) << what;
+    for (int bands : {3, 7, s.cam.height}) {
+        std::vector<float> banded_depth;
+        std::vector<glm::vec4> banded_clip;
+        EXPECT_EQ(libpreview::cullInstances(s.cam, s.instances, nullptr, &banded_clip, bands, &banded_depth), keep)
+            << what << " in " << bands << " bands";
+        EXPECT_EQ(banded_clip, one_clip) << what << " in " << bands << " bands";
+        EXPECT_EQ(banded_depth, depth) << what << " in " << bands << " bands";
+    }
 
     // The clip rectangles (impostor.vert clips each kept quad to its own): the same instances kept, and every
     // pixel centre of a kept instance's quad outside its rectangle one where the shader would discard it (the
@@ -291,19 +322,31 @@ TEST(InstanceCulling, KeepsWhatItCannotBound) {
     EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 0}));
     two[0].ball_radius = 0.0;
     EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
-    // Behind the ball's front where the ray meets it at its middle, but in front of it near its rim (a small
-    // instance there, partly inside the near one's sphere): kept. The ball's front there is behind the quad.
+    // Near the ball's rim, a small instance just behind the ball's front on its middle ray (by 0.01): where
+    // the front curves back towards the centre's depth, beyond its middle, it is in front of it: kept. Nearer
+    // the middle of the ball's disc it is behind the front at every pixel centre it may show at, though in
+    // front of the ball's centre's depth plus its radius (the bound taken before the CPU's depth replaced the
+    // pre-pass, 2026-12-25): left out, as the shader's rule says (checked against the oracle). Behind its
+    // whole ball: left out.
     const CullInstance behind = two[1];
     two[0].ball_radius = 1.8;
     two[1].radius = 0.09;
-    two[1].centre = two[0].centre + right * (0.87 * 1.8) + forward * (-0.45 * 1.8 + two[1].radius);
-    two[1].ball = two[1].centre;
     two[1].ball_radius = 0.05;
-    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 1}));
-    // Behind its whole ball (the bound taken is its centre's depth plus its radius), there: left out.
-    two[1].centre += forward * 3.0;
-    two[1].ball = two[1].centre;
-    EXPECT_EQ(libpreview::cullInstances(s.cam, two), (std::vector<uint8_t>{1, 0}));
+    const auto nearRim = [&](double f, double beyond) {  // at f of the ball's radius from its middle, sideways
+        const double front = std::sqrt(1.0 - f * f) * 1.8;
+        two[1].centre = two[0].centre + right * (f * 1.8) + forward * (-front + two[1].radius + beyond);
+        two[1].ball = two[1].centre;
+        Scene t = s;
+        t.instances = two;
+        size_t hidden = 0, off_screen = 0, sides = 0;
+        checkAgainstTheShader(t, "near the rim", hidden, off_screen, sides);
+        return libpreview::cullInstances(s.cam, two);
+    };
+    EXPECT_EQ(nearRim(0.9, 0.01), (std::vector<uint8_t>{1, 1}));
+    EXPECT_EQ(nearRim(0.87, 0.01), (std::vector<uint8_t>{1, 0}));
+    EXPECT_LT(glm::dot(two[1].centre - s.cam.eye, forward) - two[1].radius,
+              glm::dot(two[0].ball - s.cam.eye, forward) + two[0].ball_radius);  // in front of the old bound
+    EXPECT_EQ(nearRim(0.9, 3.0), (std::vector<uint8_t>{1, 0}));
     two[1] = behind;
     // Behind, but peeking out beside it: kept.
     two[1].centre = two[1].centre + right * 5.0;

@@ -219,12 +219,16 @@ class ImpostorRenderer {
         double cull_seconds = 0.0;
         // Per instance of `order` (empty: none), the rectangle impostor.vert clips its quad to (cullInstances).
         std::vector<glm::vec4> clip;
+        // With occlusion culling, the pre-pass's depth as the CPU's culling found it (rows from the bottom,
+        // view-axis depth over the far plane): uploaded in place of drawing the balls. Empty: drawn.
+        std::vector<float> occluder;
     };
+    // occluder_depth: with occlusion culling, the pre-pass's depth too (DrawPlan::occluder).
     DrawPlan planDraw(const libtrace::Camera& camera, const std::vector<Instance>& instances,
-                      const RenderOptions& options) const;
+                      const RenderOptions& options, bool occluder_depth = false) const;
     void cullOrder(const libtrace::Camera& camera, const RenderOptions& options, bool occlude,
                    std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen, size_t& hidden,
-                   std::vector<glm::vec4>* clip) const;
+                   std::vector<glm::vec4>* clip, std::vector<float>* occluder = nullptr) const;
     void setUniforms(const libtrace::Camera& camera, const RenderOptions& options, bool occlude = false,
                      int far_first = 1 << 30);
     PreviewFrame readBack(const libtrace::Camera& camera, const RenderOptions& options);

@@ -177,6 +177,14 @@ struct ImpostorRenderer::Gl {
         glUseProgram(program);
     }
 
+    // The pre-pass's depth as the CPU's instance culling found it, in place of drawing it.
+    void uploadOccluders(int w, int h, const std::vector<float>& depth) {
+        glActiveTexture(GLenum(GL_TEXTURE0 + contract::kOccluder));
+        glBindTexture(GL_TEXTURE_2D, occ_depth);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    }
+
     // The occlusion pre-pass's framebuffer: one depth texture, no colour.
     void occluderFramebuffer(int w, int h) {
         if (!occ_program) occ_program = linkProgram(kOccluderVert, "occluder.vert", kOccluderFrag, "occluder.frag", "occluder shaders");
@@ -660,7 +668,7 @@ void ImpostorRenderer::uploadWholeNormals() {
 // balls, each ball sized as occluder.vert sizes it.
 void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOptions& o, bool occlude,
                                  std::vector<const Instance*>& order, size_t& near_count, size_t& off_screen,
-                                 size_t& hidden, std::vector<glm::vec4>* clip) const {
+                                 size_t& hidden, std::vector<glm::vec4>* clip, std::vector<float>* occluder) const {
     std::vector<CullInstance>& in = gl_->cull_scratch;
     in.resize(order.size());
     // In parallel: each instance's own (the walk over them below is in order).
@@ -698,7 +706,20 @@ void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOption
     }
     });
     CullCounts counts;
-    const std::vector<uint8_t> keep = cullInstances(cam, in, &counts, clip);
+    std::vector<float> bounds;
+    const std::vector<uint8_t> keep = cullInstances(cam, in, &counts, clip, 0, occlude && occluder ? &bounds : nullptr);
+    if (occlude && occluder) {
+        // Rows from the bottom, as the GL's; depths over the far plane, rounded up, the clear value 1 where none.
+        const int w = cam.width, h = cam.height;
+        occluder->resize(bounds.size());
+        const double far = cam.far_plane;
+        tbb::parallel_for(0, h, [&](int y) {
+            const float* from = &bounds[size_t(h - 1 - y) * size_t(w)];
+            float* to = &(*occluder)[size_t(y) * size_t(w)];
+            for (int x = 0; x < w; ++x)
+                to[x] = from[x] >= far ? 1.0f : std::min(std::nextafter(float(double(from[x]) / far), 2.0f), 1.0f);
+        });
+    }
     off_screen = counts.off_screen;
     hidden = counts.hidden;
     size_t out = 0, near = 0;
@@ -717,7 +738,7 @@ void ImpostorRenderer::cullOrder(const libtrace::Camera& cam, const RenderOption
 // lod_linear_pixels the small ones (far away) after the others, each group front to back, drawn by the far
 // variant; less what instance culling leaves out.
 ImpostorRenderer::DrawPlan ImpostorRenderer::planDraw(const libtrace::Camera& cam, const std::vector<Instance>& instances,
-                                                      const RenderOptions& o) const {
+                                                      const RenderOptions& o, bool occluder_depth) const {
     DrawPlan plan;
     plan.order = frontToBack(instances, atlas_.center, cam);
     plan.near_count = plan.order.size();
@@ -736,7 +757,7 @@ ImpostorRenderer::DrawPlan ImpostorRenderer::planDraw(const libtrace::Camera& ca
     if (o.instance_culling && plan.order.size() > 1) {
         const auto c0 = std::chrono::steady_clock::now();
         cullOrder(cam, o, plan.occlude, plan.order, plan.near_count, plan.culled_off_screen, plan.culled_hidden,
-                  o.quad_clip ? &plan.clip : nullptr);
+                  o.quad_clip ? &plan.clip : nullptr, occluder_depth ? &plan.occluder : nullptr);
         plan.cull_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     }
     return plan;
@@ -766,7 +787,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     g.framebuffer(w, h);
     beginFrame(g.fbo, w, h, Gl::kColorTargets);
 
-    const DrawPlan plan = planDraw(cam, instances, o);
+    const DrawPlan plan = planDraw(cam, instances, o, true);
     const std::vector<const Instance*>& order = plan.order;
     const size_t near_count = plan.near_count;
     const bool occlude = plan.occlude;
@@ -811,7 +832,8 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     if (o.colour_only) beginColourOnly();
     const auto t0 = std::chrono::steady_clock::now();
     GpuTimer timer;
-    if (occlude && !order.empty()) g.drawOccluders(GLsizei(order.size()));
+    if (occlude && !order.empty() && !plan.occluder.empty()) g.uploadOccluders(w, h, plan.occluder);
+    else if (occlude && !order.empty()) g.drawOccluders(GLsizei(order.size()));
     for (int k = 0; k < 4; ++k) glEnable(GLenum(GL_CLIP_DISTANCE0 + k));
     if (near_count > 0) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(near_count));
     if (near_count < order.size()) {

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace libpreview {
 
 namespace {
@@ -138,9 +141,9 @@ struct Reach {
     }
 };
 
-// The screen's pixel centres and, per pixel, an upper bound on the occlusion pre-pass's depth there
-// (view-axis), from the balls marked so far that certainly cover its centre (floats rounded up, so each stays
-// an upper bound: half the memory the scans walk).
+// The screen's pixel centres and, per pixel, the view-axis depth where its ray enters the nearest of the
+// balls marked so far (each a little smaller than the pre-pass draws it, floats rounded up: an upper bound on
+// the pre-pass's depth there, and the depth the renderer hands the shader in its place).
 struct Screen {
     Projector p;
     std::vector<float> occluded;
@@ -153,7 +156,7 @@ struct Screen {
     // `centre`: a pixel tried first (where the instance's centre projects: in a crowd that hides little, most
     // instances show there, and the scan ends at once unless `shown` asks for the rectangle).
     bool hidden(int x0, int x1, int y0, int y1, double limit, const Reach& reach, glm::ivec2 centre,
-                glm::ivec4* shown = nullptr, glm::ivec4* reachable = nullptr) const {
+                glm::ivec4* shown = nullptr) const {
         const float below = std::nextafter(float(limit / (1.0 + 1e-4)), -std::numeric_limits<float>::infinity());
         auto shows = [&](int x, int y) {
             if (occluded[size_t(y) * size_t(p.width) + size_t(x)] < below) return false;
@@ -168,16 +171,17 @@ struct Screen {
                     if (shows(x, y)) return false;
             return true;
         }
-        if (!boundingRect(x0, x1, y0, y1, shows, *shown)) return true;
-        if (reachable) {
-            auto reaches = [&](int x, int y) {
-                glm::dvec3 origin, dir;
-                p.ray(x, y, origin, dir);
-                return reach.shows(origin, dir);
-            };
-            boundingRect(x0, x1, y0, y1, reaches, *reachable);  // holds `shown`, so not empty
-        }
-        return false;
+        return !boundingRect(x0, x1, y0, y1, shows, *shown);
+    }
+    // The smallest rectangle of the pixel centres in [x0, x1) x [y0, y1) whose rays `reach` shows (the bounds
+    // aside); false where there is none.
+    bool reachable(int x0, int x1, int y0, int y1, const Reach& reach, glm::ivec4& out) const {
+        auto reaches = [&](int x, int y) {
+            glm::dvec3 origin, dir;
+            p.ray(x, y, origin, dir);
+            return reach.shows(origin, dir);
+        };
+        return boundingRect(x0, x1, y0, y1, reaches, out);
     }
     // The smallest rectangle [x0, x1) x [y0, y1) (out: x0, y0, x1, y1) of the pixels in the given one where
     // `holds` is true: the first and last rows that hold one, then in the rows between them the first and
@@ -207,34 +211,40 @@ struct Screen {
         return true;
     }
     // A kept instance's ball (centre b relative to the eye, radius r, drawn where the eye is at least near4
-    // from it; orthographic, where its quad lies that far in front of the eye's plane): it marks the pixel
-    // centres whose rays pass inside a slightly smaller ball, at an upper bound of its front's depth (its
-    // centre's plus its radius).
-    void markBall(const glm::dvec3& b, double radius, double near4, double near) {
-        const double db = glm::length(b), r = radius * 0.999;
-        if (!(r > 0.0) || !((p.ortho ? glm::dot(b, p.forward) - radius : db - radius) >= near4)) return;
+    // from it; orthographic, where its quad lies that far in front of the eye's plane): marks, in rows [row0,
+    // row1), the pixel centres whose rays pass inside a slightly smaller ball, at an upper bound of the
+    // view-axis depth where they enter it (that smaller ball's front, in double, rounded up to a float): what
+    // the occlusion pre-pass draws there, or a little deeper.
+    void markBall(const glm::dvec3& b, double radius, double near4, double near, int row0, int row1) {
+        const double db = glm::length(b);
+        if (!(radius > 0.0) || !((p.ortho ? glm::dot(b, p.forward) - radius : db - radius) >= near4)) return;
+        const double r = radius * 0.999, r2 = r * r, bb = db * db;
         glm::dvec3 corners[4];
         tangentSquare(p, b, r, db, corners);
         int x0, x1, y0, y1;
         if (!pixelRect(p, corners, 4, near, x0, x1, y0, y1)) return;
-        const glm::dvec3 axis = b / db;
-        const double sine = r / db, cos2 = 1.0 - sine * sine;
-        const float depth = std::nextafter(float(glm::dot(b, p.forward) + radius), std::numeric_limits<float>::infinity());
+        y0 = std::max(y0, row0);
+        y1 = std::min(y1, row1);
         for (int y = y0; y < y1; ++y) {
             float* row = &occluded[size_t(y) * size_t(p.width)];
             for (int x = x0; x < x1; ++x) {
                 glm::dvec3 origin, ray;
                 p.ray(x, y, origin, ray);
-                bool inside;
+                double depth;
                 if (p.ortho) {
+                    // Along the unit view direction from the eye's plane (origin in it): depth is the distance.
                     const glm::dvec3 ob = b - origin;
-                    const double along = glm::dot(ob, ray);
-                    inside = glm::dot(ob, ob) - along * along <= r * r;
+                    const double along = glm::dot(ob, ray), miss2 = glm::dot(ob, ob) - along * along;
+                    if (!(miss2 <= r2)) continue;
+                    depth = along - std::sqrt(r2 - miss2);
                 } else {
-                    const double along = glm::dot(ray, axis);
-                    inside = along > 0.0 && along * along >= cos2 * glm::dot(ray, ray);
+                    // From the eye along `ray`, whose view-axis component is 1: the parameter is the depth.
+                    const double vb = glm::dot(ray, b), vv = glm::dot(ray, ray), disc = vb * vb - vv * (bb - r2);
+                    if (!(vb > 0.0) || !(disc >= 0.0)) continue;
+                    depth = (vb - std::sqrt(disc)) / vv;
                 }
-                if (inside) row[x] = std::min(row[x], depth);
+                const float bound = std::nextafter(float(depth), std::numeric_limits<float>::infinity());
+                row[x] = std::min(row[x], bound);
             }
         }
     }
@@ -243,7 +253,7 @@ struct Screen {
 }  // namespace
 
 std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
-                                   CullCounts* counts, std::vector<glm::vec4>* clip) {
+                                   CullCounts* counts, std::vector<glm::vec4>* clip, int bands, std::vector<float>* occluder) {
     std::vector<uint8_t> keep(instances.size(), 1);
     if (clip) clip->assign(instances.size(), glm::vec4(-kNoClip, -kNoClip, kNoClip, kNoClip));
     if (cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
@@ -260,56 +270,131 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
     p.prepare();
     screen.occluded.assign(size_t(cam.width) * size_t(cam.height), std::numeric_limits<float>::infinity());
     const double near4 = 4.0 * cam.near_plane, far = cam.far_plane;
-    CullCounts n;
+
+    // Each instance's own, in parallel: its square's pixel centres, the depth its test compares with and the
+    // pixel its centre projects to.
+    enum : uint8_t { kKept, kOffScreen, kTested };
+    struct Test {
+        int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+        double limit = 0.0, d = 0.0;
+        glm::ivec2 centre{0};
+    };
+    std::vector<uint8_t> state(instances.size(), kKept);
+    std::vector<Test> tests(instances.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, instances.size(), 4096), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t i = range.begin(); i < range.end(); ++i) {
+            const CullInstance& in = instances[i];
+            const glm::dvec3 c = in.centre - cam.eye;
+            const double d = glm::length(c), R = in.radius;
+            // The quad: on the sphere's front plane (impostor.vert's tangent case) and every corner in front of
+            // the eye, or it is kept as it is (the near-plane fallback, whose pixels are not bounded here;
+            // orthographic, the quad lifted to the near plane).
+            if (!(R > 0.0) || !((cam.ortho ? glm::dot(c, p.forward) - R : d - R) >= near4)) continue;
+            glm::dvec3 corners[4];
+            tangentSquare(p, c, R, d, corners);
+            Test& t = tests[i];
+            if (!pixelRect(p, corners, 4, cam.near_plane, t.x0, t.x1, t.y0, t.y1)) continue;
+            if (t.x0 >= t.x1 || t.y0 >= t.y1) {
+                state[i] = kOffScreen;  // no pixel centre on screen: the GL draws no fragment of it
+                continue;
+            }
+            // The quad's nearest view-axis depth (a plane: at a corner), then the shader's test with margins
+            // beyond its float rounding (impostor.frag: culled where the pre-pass's depth < quadDepth (1 - 1e-5)
+            // - 1e-6 far). Only pixels whose ray meets the sphere and the box can show it: those must be covered.
+            double quad_min = std::numeric_limits<double>::infinity();
+            for (const glm::dvec3& q : corners) quad_min = std::min(quad_min, glm::dot(q, p.forward));
+            t.limit = quad_min * (1.0 - 1e-4) - 1e-5 * far;
+            t.d = d;
+            const glm::dvec2 at = p.project(c);
+            t.centre = glm::ivec2(int(std::floor(at.x)), int(std::floor(at.y)));
+            state[i] = kTested;
+        }
+    });
+
+    // Then the front-to-back walk, in bands of rows at once (in parallel): within a band, each instance is
+    // tested on its square's pixel centres there, and its ball marks the band's pixels only where it may show
+    // in the band. Where it is hidden in a band, its mark there would change no bound: each pixel centre whose
+    // ray enters its ball is one where its ray meets its sphere and box (the ball lies within both), so one
+    // its test found bounded nearer than its quad's front, and the ball lies behind the quad's plane, so it
+    // would mark a deeper depth. So the result is that of one walk over the whole screen (tests/unit compares
+    // them). An instance is kept where it may show in some band; its rectangle is the union of the bands'.
+    // (A ball's pixels lie within its sphere's square's rectangle, so the bands that square spans.)
+    bands = std::clamp(bands > 0 ? bands : cam.height / 48, 1, cam.height);
+    const auto bandRow = [&](int b) { return int(int64_t(cam.height) * b / bands); };  // its first row
+    std::vector<std::vector<uint32_t>> in_band{size_t(bands)};  // each band's instances, in order
     for (size_t i = 0; i < instances.size(); ++i) {
-        const CullInstance& in = instances[i];
-        const glm::dvec3 c = in.centre - cam.eye;
-        const double d = glm::length(c), R = in.radius;
-        // The quad: on the sphere's front plane (impostor.vert's tangent case) and every corner in front of the
-        // eye, or it is kept as it is (the near-plane fallback, whose pixels are not bounded here; orthographic,
-        // the quad lifted to the near plane).
-        if (!(R > 0.0) || !((cam.ortho ? glm::dot(c, p.forward) - R : d - R) >= near4)) continue;
-        glm::dvec3 corners[4];
-        tangentSquare(p, c, R, d, corners);
-        int x0, x1, y0, y1;
-        if (!pixelRect(p, corners, 4, cam.near_plane, x0, x1, y0, y1)) continue;
-        if (x0 >= x1 || y0 >= y1) {
-            keep[i] = 0;  // no pixel centre on screen: the GL draws no fragment of it
-            ++n.off_screen;
-            continue;
-        }
-        // The quad's nearest view-axis depth (a plane: at a corner), then the shader's test with margins
-        // beyond its float rounding (impostor.frag: culled where the pre-pass's depth < quadDepth (1 - 1e-5)
-        // - 1e-6 far). Only pixels whose ray meets the sphere and the box can show it: those must be covered.
-        double quad_min = std::numeric_limits<double>::infinity();
-        for (const glm::dvec3& q : corners) quad_min = std::min(quad_min, glm::dot(q, p.forward));
-        const glm::dvec2 at = p.project(c);
-        const glm::ivec2 centre(int(std::floor(at.x)), int(std::floor(at.y)));
-        glm::ivec4 shown, reachable;
-        if (screen.hidden(x0, x1, y0, y1, quad_min * (1.0 - 1e-4) - 1e-5 * far, Reach(in, cam.eye, c, d, cam.ortho), centre,
-                          clip ? &shown : nullptr, clip ? &reachable : nullptr)) {
-            keep[i] = 0;
-            ++n.hidden;
-            continue;
-        }
-        // Clipped only where nearer instances hide a quarter or more of the rectangle where its rays meet its
-        // sphere and box (a second scan): a clipped quad is a polygon of up to eight corners, and llvmpipe pays
-        // for it more than the few fragments a smaller cut saves (3 000 scattered ducks, hiding little: 416-433
-        // ms with every quad clipped against 294-309 unclipped; with this rule 306-309, and the ring 1.09-1.10
-        // s against 1.18-1.20 with every quad clipped; docs/benchmarks.md). The box's projected rectangle in
-        // place of the scan was tried: it is larger than where the rays meet both, so every quad was clipped.
-        const auto area = [](const glm::ivec4& r) { return double(r.z - r.x) * double(r.w - r.y); };
-        if (clip && area(shown) <= 0.75 * area(reachable)) {
-            // The sides of the rectangle that cut the square's (pixel edges, normalised device coordinates: y up).
-            glm::vec4& r = (*clip)[i];
-            if (shown.x > x0) r.x = float(2.0 * shown.x / p.width - 1.0);
-            if (shown.z < x1) r.z = float(2.0 * shown.z / p.width - 1.0);
-            if (shown.w < y1) r.y = float(1.0 - 2.0 * shown.w / p.height);
-            if (shown.y > y0) r.w = float(1.0 - 2.0 * shown.y / p.height);
-        }
-        screen.markBall(in.ball - cam.eye, in.ball_radius, near4, cam.near_plane);
+        if (state[i] != kTested) continue;
+        const Test& t = tests[i];
+        int b = int(int64_t(t.y0) * bands / cam.height);
+        while (b > 0 && bandRow(b) > t.y0) --b;
+        for (; b < bands && bandRow(b) < t.y1; ++b)
+            if (bandRow(b + 1) > t.y0) in_band[size_t(b)].push_back(uint32_t(i));
     }
+    struct Shown {
+        size_t i;
+        glm::ivec4 rect;  // with `clip`: the pixel centres in the band where it may show
+    };
+    std::vector<std::vector<Shown>> shown_in{size_t(bands)};
+    tbb::parallel_for(0, bands, [&](int b) {
+        const int row0 = bandRow(b), row1 = bandRow(b + 1);
+        for (const uint32_t i : in_band[size_t(b)]) {
+            const Test& t = tests[i];
+            const CullInstance& in = instances[i];
+            glm::ivec4 rect(0);
+            if (screen.hidden(t.x0, t.x1, std::max(t.y0, row0), std::min(t.y1, row1), t.limit,
+                              Reach(in, cam.eye, in.centre - cam.eye, t.d, cam.ortho), t.centre, clip ? &rect : nullptr))
+                continue;
+            shown_in[size_t(b)].push_back({i, rect});
+            screen.markBall(in.ball - cam.eye, in.ball_radius, near4, cam.near_plane, row0, row1);
+        }
+    });
+    CullCounts n;
+    constexpr int kBig = std::numeric_limits<int>::max();
+    std::vector<glm::ivec4> shown(clip ? instances.size() : 0, glm::ivec4(kBig, kBig, -kBig, -kBig));
+    for (size_t i = 0; i < instances.size(); ++i) {
+        if (state[i] == kOffScreen) ++n.off_screen;
+        if (state[i] != kKept) keep[i] = 0;
+    }
+    std::vector<size_t> tested_kept;  // with `clip`
+    for (const std::vector<Shown>& band : shown_in)
+        for (const Shown& s : band) {
+            if (!keep[s.i] && clip) tested_kept.push_back(s.i);
+            keep[s.i] = 1;
+            if (clip) {
+                glm::ivec4& r = shown[s.i];
+                r = glm::ivec4(std::min(r.x, s.rect.x), std::min(r.y, s.rect.y), std::max(r.z, s.rect.z), std::max(r.w, s.rect.w));
+            }
+        }
+    for (size_t i = 0; i < instances.size(); ++i)
+        if (state[i] == kTested && !keep[i]) ++n.hidden;
+
+    // Clipped only where nearer instances hide a quarter or more of the rectangle where its rays meet its sphere
+    // and box (a scan of its own, in parallel): a clipped quad is a polygon of up to eight corners, and llvmpipe
+    // pays for it more than the few fragments a smaller cut saves (3 000 scattered ducks, hiding little: 416-433
+    // ms with every quad clipped against 294-309 unclipped; with this rule 306-309, and the ring 1.09-1.10 s
+    // against 1.18-1.20 with every quad clipped; docs/benchmarks.md). The box's projected rectangle in place of
+    // the scan was tried: it is larger than where the rays meet both, so every quad was clipped.
+    if (clip)
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, tested_kept.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+            for (size_t k = range.begin(); k < range.end(); ++k) {
+                const size_t i = tested_kept[k];
+                const Test& t = tests[i];
+                const Reach reach(instances[i], cam.eye, instances[i].centre - cam.eye, t.d, cam.ortho);
+                glm::ivec4 reachable(0);
+                screen.reachable(t.x0, t.x1, t.y0, t.y1, reach, reachable);  // holds `shown`, so not empty
+                const glm::ivec4& sh = shown[i];
+                const auto area = [](const glm::ivec4& r) { return double(r.z - r.x) * double(r.w - r.y); };
+                if (area(sh) > 0.75 * area(reachable)) continue;
+                // The sides of the rectangle that cut the square's (pixel edges, normalised device coordinates: y up).
+                glm::vec4& r = (*clip)[i];
+                if (sh.x > t.x0) r.x = float(2.0 * sh.x / p.width - 1.0);
+                if (sh.z < t.x1) r.z = float(2.0 * sh.z / p.width - 1.0);
+                if (sh.w < t.y1) r.y = float(1.0 - 2.0 * sh.w / p.height);
+                if (sh.y > t.y0) r.w = float(1.0 - 2.0 * sh.y / p.height);
+            }
+        });
     if (counts) *counts = n;
+    if (occluder) *occluder = std::move(screen.occluded);
     return keep;
 }
 

@@ -56,7 +56,17 @@ static_assert(kNoClip > 2.0f, "impostor.vert treats a clip side beyond +-2 as no
 // is at most 3/4 of the one where its rays meet its sphere and box (nearer instances hide a quarter or more
 // of it). A side that does not cut the square's rectangle, and every side of an instance not clipped, is
 // beyond +-kNoClip. impostor.vert clips the quad to it (gl_ClipDistance).
+//
+// In parallel: the walk runs in `bands` bands of rows at once (0: one per 48 rows, at most the rows), with
+// the same result for any count (tests/unit).
+//
+// With `occluder`, per pixel (rows from the top) the view-axis depth where its centre's ray enters the
+// nearest kept instance's ball (a thousandth smaller than `ball_radius`, rounded up to a float; infinity
+// where none): where occluder.frag draws the same balls, it writes a depth no deeper, so a renderer may hand
+// the shader this in place of drawing the pre-pass (ImpostorRenderer does), and the test above is the
+// shader's on it.
 std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
-                                   CullCounts* counts = nullptr, std::vector<glm::vec4>* clip = nullptr);
+                                   CullCounts* counts = nullptr, std::vector<glm::vec4>* clip = nullptr, int bands = 0,
+                                   std::vector<float>* occluder = nullptr);
 
 }  // namespace libpreview
