@@ -45,42 +45,35 @@ flat out vec4 vDopLoA, vDopHiA, vDopLoB, vDopHiB, vDopC;
 
 vec3 toTexture(vec3 objectPoint) { return uToUvw * ((objectPoint - uCenter) / (2.0 * uHalfSize) + 0.5); }
 
-// The rectangle [lo, hi] in the basis (bu, bv) of the plane through planeCentre with normal n that holds the
-// projections (from the eye, or along n when orthographic) of the box corners c[]; false where a corner lies
-// too near the eye's plane to project.
-bool boxRect(vec3 c[8], vec3 planeCentre, vec3 n, float front, vec3 bu, vec3 bv, out vec2 lo, out vec2 hi) {
-    lo = vec2(1e30);
-    hi = vec2(-1e30);
-    for (int i = 0; i < 8; ++i) {
-        vec3 q = uOrtho ? c[i] - planeCentre : c[i] - uEye;
-        float k = 1.0;
-        if (!uOrtho) {
-            float s = -dot(q, n);  // depth along the axis through the plane's centre
-            if (s < 0.01 * front) return false;
-            k = front / s;
-        }
-        vec2 xy = vec2(dot(q, bu), dot(q, bv)) * k;
-        lo = min(lo, xy);
-        hi = max(hi, xy);
-    }
-    return true;
-}
-
 // The quad's corner where the frame's box (uBounds) gives a rectangle smaller than the sphere's square on the
-// plane through centre + along * lift (eye distance d, the square's half-size halfSize, basis t1, t2).
+// plane through centre + along * lift (eye distance d, the square's half-size halfSize, basis t1, t2): the
+// smallest of four rectangles around the projections (from the eye, or along the plane's normal when
+// orthographic) of the box's corners onto that plane, in the plane's basis or aligned with one of the box's
+// three edges as seen. Each corner is the box's first plus some of its three edges, so its coordinates are
+// sums of the edges' (a dot product each per direction, not per corner), and its perspective scale
+// front / depth is the same in every orientation (once per corner).
 vec3 boxQuadCorner(vec3 centre, vec3 along, float lift, float d, float halfSize, vec3 t1, vec3 t2) {
-    vec3 lo = texelFetch(uBounds, ivec2(0, int(aFrame + 0.5)), 0).xyz;
+    vec3 lo = texelFetch(uBounds, ivec2(0, int(aFrame + 0.5)), 0).xyz;  // the box, stored less uCenter
     vec3 hi = texelFetch(uBounds, ivec2(1, int(aFrame + 0.5)), 0).xyz;
-    vec3 c[8];
+    vec3 planeCentre = centre + along * lift;
+    float front = uOrtho ? 1.0 : d - lift;
+    vec3 q0 = (aModel * vec4(uCenter + lo, 1.0)).xyz - (uOrtho ? planeCentre : uEye);
+    mat3 edges = mat3(aModel[0].xyz * (hi.x - lo.x), aModel[1].xyz * (hi.y - lo.y), aModel[2].xyz * (hi.z - lo.z));
+    // Per corner (bit k: edge k added), its scale onto the plane: front over its depth along the plane's axis.
+    float scale[8];
+    float s0 = -dot(q0, along);
+    vec3 se = -(along * edges);  // each edge's dot with along
     for (int i = 0; i < 8; ++i) {
-        vec3 o = vec3((i & 1) != 0 ? hi.x : lo.x, (i & 2) != 0 ? hi.y : lo.y, (i & 4) != 0 ? hi.z : lo.z);
-        c[i] = (aModel * vec4(uCenter + o, 1.0)).xyz;  // the box is stored less uCenter
+        scale[i] = 1.0;
+        if (uOrtho) continue;
+        float s = s0 + dot(vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1), se);
+        // A corner too near the eye's plane: no rectangle in any orientation; the sphere's square.
+        if (s < 0.01 * front) return planeCentre + (t1 * aCorner.x + t2 * aCorner.y) * halfSize;
+        scale[i] = front / s;
     }
     // On the same plane as the sphere's square (moving it back to the box's nearest point was tried: 3
     // pixels of a 20 000-fox ring then differed with occlusion culling on, not understood; see
     // docs/shader.md), the square and the box's rectangle in four orientations: keep the smallest.
-    vec3 planeCentre = centre + along * lift;
-    float front = uOrtho ? 1.0 : d - lift;
     float best = 4.0 * halfSize * halfSize;
     vec3 bestU = t1, bestV = t2;
     vec2 bestLo = vec2(-halfSize), bestHi = vec2(halfSize);
@@ -93,9 +86,15 @@ vec3 boxQuadCorner(vec3 centre, vec3 along, float lift, float d, float halfSize,
             u = normalize(a);
         }
         vec3 v = cross(along, u);
-        vec2 rlo, rhi;
-        // A corner too near the eye's plane fails every orientation, the first included: the sphere's square.
-        if (!boxRect(c, planeCentre, along, front, u, v, rlo, rhi)) break;
+        vec2 xy0 = vec2(dot(q0, u), dot(q0, v));
+        vec3 xe = u * edges, ye = v * edges;  // each edge's coordinates
+        vec2 rlo = vec2(1e30), rhi = vec2(-1e30);
+        for (int i = 0; i < 8; ++i) {
+            vec3 bits = vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+            vec2 xy = (xy0 + vec2(dot(bits, xe), dot(bits, ye))) * scale[i];
+            rlo = min(rlo, xy);
+            rhi = max(rhi, xy);
+        }
         vec2 size = rhi - rlo;
         if (size.x * size.y < best) {
             best = size.x * size.y;
