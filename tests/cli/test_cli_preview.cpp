@@ -107,10 +107,19 @@ TEST_F(Cli, MarchesAndTheirCost) {
         ASSERT_EQ(r.status, 0) << r.output;
         const nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir / "v.json"));
         EXPECT_EQ(rep["render"]["march"], std::string(march) == "auto" ? "hierarchical" : "linear");
+        double costliest = 0.0;
         for (const auto& v : rep["views"]) {
             EXPECT_GT(v["steps_mean"].get<double>(), 1.0) << march;
             EXPECT_GE(v["steps_max"].get<double>(), v["steps_mean"].get<double>()) << march;
+            // Every fetch over the pixels the impostor covers: each covered pixel read something, so at least
+            // the mean over the pixels that read anything, and the total over those pixels.
+            const double per = v["fetches_per_covered_pixel"].get<double>(), covered = v["impostor_pixels"].get<double>();
+            EXPECT_GE(per, v["fetches_mean"].get<double>() * (1.0 - 1e-12)) << march;
+            EXPECT_NEAR(per * covered, v["fetches_total"].get<double>(), 1e-6 * v["fetches_total"].get<double>()) << march;
+            EXPECT_GT(v["fetches_total"].get<double>(), 0.0) << march;
+            costliest = std::max(costliest, per);
         }
+        EXPECT_EQ(rep["summary"]["fetches_per_covered_pixel_max"].get<double>(), costliest) << march;
         EXPECT_TRUE(rep["summary"].contains("steps_mean"));
         EXPECT_TRUE(rep["summary"].contains("steps_max"));
         // fetches_mean and fetches_max are the figures' names; steps_* their aliases for one version.

@@ -41,6 +41,11 @@ struct ViewMetrics {
     // and most over the pixels impostor fragments ran on (its quad's footprint, misses included).
     double fetches_mean = 0.0;
     uint32_t fetches_max = 0;
+    // Every fetch of the view, and that over the pixels the impostor covers: what each pixel it shows costs,
+    // the misses around it included (comparable to an octahedral impostor's fixed fetches per pixel; a ray the
+    // proxy or the 26-DOP rejects lowers it, where it raises fetches_mean by reading nothing).
+    uint64_t fetches_total = 0;
+    double fetches_per_covered_pixel = 0.0;
 };
 
 ViewMetrics compareFrames(const libtrace::GBuffer& reference, const libtrace::GBuffer& impostor, double radius);
@@ -60,6 +65,7 @@ struct WorstCase {
     double albedo_psnr_min = 100.0, color_psnr_min = 100.0, image_psnr_min = 100.0;
     double fetches_mean = 0.0;
     uint32_t fetches_max = 0;
+    double fetches_per_covered_pixel_max = 0.0;  // the costliest view's
 };
 WorstCase worstCase(const std::vector<ViewMetrics>& views);
 

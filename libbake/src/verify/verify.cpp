@@ -149,6 +149,7 @@ WorstCase worstCase(const std::vector<ViewMetrics>& views) {
     for (const ViewMetrics& m : views) {
         fetches_sum += m.fetches_mean;
         w.fetches_max = std::max(w.fetches_max, m.fetches_max);
+        w.fetches_per_covered_pixel_max = std::max(w.fetches_per_covered_pixel_max, m.fetches_per_covered_pixel);
         w.iou_min = std::min(w.iou_min, m.iou);
         w.depth_error_median_max = std::max(w.depth_error_median_max, m.depth_error_median);
         w.depth_error_p95_max = std::max(w.depth_error_p95_max, m.depth_error_p95);
@@ -181,7 +182,9 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                         {"fetches_mean", m.fetches_mean},
                         {"fetches_max", m.fetches_max},
                         {"steps_mean", m.fetches_mean},  // the names before 2026-12-18, kept for one version
-                        {"steps_max", m.fetches_max}});
+                        {"steps_max", m.fetches_max},
+                        {"fetches_total", m.fetches_total},
+                        {"fetches_per_covered_pixel", m.fetches_per_covered_pixel}});
     }
     const WorstCase w = worstCase(views);
     j["views"] = list;
@@ -196,7 +199,8 @@ nlohmann::json verificationReport(const std::vector<ViewMetrics>& views, const T
                     {"fetches_mean", w.fetches_mean},
                     {"fetches_max", w.fetches_max},
                     {"steps_mean", w.fetches_mean},  // aliases, one version
-                    {"steps_max", w.fetches_max}};
+                    {"steps_max", w.fetches_max},
+                    {"fetches_per_covered_pixel_max", w.fetches_per_covered_pixel_max}};
     // Views where the real mesh covers no pixel (a sheet without thickness seen edge-on): IoU is 0 there by
     // definition wherever the impostor draws anything (its open-surface shell is a texel thick), and iou_min
     // counts them as they are; this says how many.

@@ -102,6 +102,8 @@ VerifyResult verifySubject(const VerifySubject& atlas, const libbake::FrameSet& 
             for (uint32_t n : imp.fetches)
                 if (n > 0) sum += n, ++pixels, m.fetches_max = std::max(m.fetches_max, n);
             m.fetches_mean = pixels ? double(sum) / double(pixels) : 0.0;
+            m.fetches_total = sum;
+            m.fetches_per_covered_pixel = m.impostor_pixels ? double(sum) / double(m.impostor_pixels) : 0.0;
             m.view = view;
             if (frame_count > 1) m.view.name = "frame " + std::to_string(k) + ": " + view.name;
             out.views.push_back(m);
