@@ -317,7 +317,8 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
     // ray enters its ball is one where its ray meets its sphere and box (the ball lies within both), so one
     // its test found bounded nearer than its quad's front, and the ball lies behind the quad's plane, so it
     // would mark a deeper depth. So the result is that of one walk over the whole screen (tests/unit compares
-    // them). An instance is kept where it may show in some band; its rectangle is the union of the bands'.
+    // them; where a ball pokes out of its box that may not hold, and the result only keeps more: the header).
+    // An instance is kept where it may show in some band; its rectangle is the union of the bands'.
     // (A ball's pixels lie within its sphere's square's rectangle, so the bands that square spans.)
     bands = std::clamp(bands > 0 ? bands : cam.height / 48, 1, cam.height);
     const auto bandRow = [&](int b) { return int(int64_t(cam.height) * b / bands); };  // its first row

@@ -57,8 +57,11 @@ static_assert(kNoClip > 2.0f, "impostor.vert treats a clip side beyond +-2 as no
 // of it). A side that does not cut the square's rectangle, and every side of an instance not clipped, is
 // beyond +-kNoClip. impostor.vert clips the quad to it (gl_ClipDistance).
 //
-// In parallel: the walk runs in `bands` bands of rows at once (0: one per 48 rows, at most the rows), with
-// the same result for any count (tests/unit).
+// In parallel: the walk runs in `bands` bands of rows at once (0: one per 48 rows, at most the rows). Where
+// each instance's ball lies within its box and its sphere of `hit_radius` (the renderer's do: a ball inside
+// the solid), the result is the same for any count (tests/unit). Where one pokes out, a band where its
+// instance is hidden leaves its mark there out, so the result may keep more and its depth lie deeper: still
+// the shader's rule (checked against the brute-force oracle in 1 and 7 bands).
 //
 // With `occluder`, per pixel (rows from the top) the view-axis depth where its centre's ray enters the
 // nearest kept instance's ball (a thousandth smaller than `ball_radius`, rounded up to a float; infinity
