@@ -144,36 +144,11 @@ Scene ballsInside(Scene s) {
     return s;
 }
 
-// Every instance cullInstances leaves out (its walk in `bands` bands of rows), checked pixel by pixel against
-// the shader's rule; returns how many it left out as hidden and off screen.
-void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, size_t& off_screen, size_t& clipped_sides,
-                           int bands = 0) {
-    libpreview::CullCounts counts;
-    const std::vector<uint8_t> keep = libpreview::cullInstances(s.cam, s.instances, &counts, nullptr, bands);
-    ASSERT_EQ(keep.size(), s.instances.size());
+// The depth cullInstances hands the shader in place of the pre-pass (its walk in `bands` bands, which kept
+// `keep`), and the walk in bands against one band.
+void checkDepthAndBands(const Scene& s, const std::vector<uint8_t>& keep, const char* what, int bands) {
     glm::dvec3 right, up, forward;
     s.cam.basis(right, up, forward);
-    size_t left_out = 0;
-    for (size_t j = 0; j < s.instances.size(); ++j) {
-        if (keep[j]) continue;
-        ++left_out;
-        const Square q = square(s.instances[j].centre - s.cam.eye, s.instances[j].radius, s.cam.ortho, forward);
-        for (int y = 0; y < s.cam.height; ++y)
-            for (int x = 0; x < s.cam.width; ++x) {
-                glm::dvec3 o, dir;
-                s.cam.pixelRay(x, y, o, dir);
-                const double qd = squareDepth(q, o - s.cam.eye, dir, forward);
-                if (qd < 0.0) continue;  // not a pixel of its quad
-                if (!canShow(s.instances[j], o, dir, s.cam.ortho)) continue;  // discarded as a miss anyway
-                // Some kept instance's ball is nearer here than the quad, with the shader's tolerance.
-                ASSERT_LT(nearestKeptBall(s, keep, o, dir, forward), qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
-                    << what << " instance " << j << " pixel " << x << "," << y << " left out but shows";
-            }
-    }
-    EXPECT_EQ(left_out, counts.hidden + counts.off_screen) << what;
-    hidden += counts.hidden;
-    off_screen += counts.off_screen;
-
     // The depth it hands the shader in place of the pre-pass: where it holds one, some kept instance's ball is
     // entered there no deeper (so the shader's test on it culls only what a nearer solid hides); and it is no
     // deeper than where the kept balls two thousandths smaller are entered (it marks the front of balls one
@@ -213,6 +188,40 @@ void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, siz
         EXPECT_EQ(banded_clip, one_clip) << what << " in " << n << " bands";
         EXPECT_EQ(banded_depth, one_depth) << what << " in " << n << " bands";
     }
+
+}
+
+// Every instance cullInstances leaves out (its walk in `bands` bands of rows), checked pixel by pixel against
+// the shader's rule; returns how many it left out as hidden and off screen.
+void checkAgainstTheShader(const Scene& s, const char* what, size_t& hidden, size_t& off_screen, size_t& clipped_sides,
+                           int bands = 0) {
+    libpreview::CullCounts counts;
+    const std::vector<uint8_t> keep = libpreview::cullInstances(s.cam, s.instances, &counts, nullptr, bands);
+    ASSERT_EQ(keep.size(), s.instances.size());
+    glm::dvec3 right, up, forward;
+    s.cam.basis(right, up, forward);
+    size_t left_out = 0;
+    for (size_t j = 0; j < s.instances.size(); ++j) {
+        if (keep[j]) continue;
+        ++left_out;
+        const Square q = square(s.instances[j].centre - s.cam.eye, s.instances[j].radius, s.cam.ortho, forward);
+        for (int y = 0; y < s.cam.height; ++y)
+            for (int x = 0; x < s.cam.width; ++x) {
+                glm::dvec3 o, dir;
+                s.cam.pixelRay(x, y, o, dir);
+                const double qd = squareDepth(q, o - s.cam.eye, dir, forward);
+                if (qd < 0.0) continue;  // not a pixel of its quad
+                if (!canShow(s.instances[j], o, dir, s.cam.ortho)) continue;  // discarded as a miss anyway
+                // Some kept instance's ball is nearer here than the quad, with the shader's tolerance.
+                ASSERT_LT(nearestKeptBall(s, keep, o, dir, forward), qd * (1.0 - 1e-5) - 1e-6 * s.cam.far_plane)
+                    << what << " instance " << j << " pixel " << x << "," << y << " left out but shows";
+            }
+    }
+    EXPECT_EQ(left_out, counts.hidden + counts.off_screen) << what;
+    hidden += counts.hidden;
+    off_screen += counts.off_screen;
+
+    checkDepthAndBands(s, keep, what, bands);
 
     // The clip rectangles (impostor.vert clips each kept quad to its own): the same instances kept, and every
     // pixel centre of a kept instance's quad outside its rectangle one where the shader would discard it (the

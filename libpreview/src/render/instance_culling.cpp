@@ -250,37 +250,20 @@ struct Screen {
     }
 };
 
-}  // namespace
+// Each instance's own, found in parallel before the walk: its square's pixel centres, the depth its test
+// compares with and the pixel its centre projects to.
+enum : uint8_t { kKept, kOffScreen, kTested };
+struct Test {
+    int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    double limit = 0.0, d = 0.0;
+    glm::ivec2 centre{0};
+};
 
-std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
-                                   CullCounts* counts, std::vector<glm::vec4>* clip, int bands, std::vector<float>* occluder) {
-    std::vector<uint8_t> keep(instances.size(), 1);
-    if (clip) clip->assign(instances.size(), glm::vec4(-kNoClip, -kNoClip, kNoClip, kNoClip));
-    if (cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
-    Screen screen;
-    Projector& p = screen.p;
-    cam.basis(p.right, p.up, p.forward);
-    p.width = cam.width;
-    p.height = cam.height;
-    p.tan_y = std::tan(glm::radians(cam.fov_deg) * 0.5);
-    p.tan_x = p.tan_y * double(cam.width) / double(cam.height);
-    p.ortho = cam.ortho;
-    p.half_h = cam.ortho_height * 0.5;
-    p.half_w = p.half_h * double(cam.width) / double(cam.height);
-    p.prepare();
-    screen.occluded.assign(size_t(cam.width) * size_t(cam.height), std::numeric_limits<float>::infinity());
+void prepareTests(const Projector& p, const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
+                  std::vector<uint8_t>& state, std::vector<Test>& tests) {
+    state.assign(instances.size(), kKept);
+    tests.assign(instances.size(), Test{});
     const double near4 = 4.0 * cam.near_plane, far = cam.far_plane;
-
-    // Each instance's own, in parallel: its square's pixel centres, the depth its test compares with and the
-    // pixel its centre projects to.
-    enum : uint8_t { kKept, kOffScreen, kTested };
-    struct Test {
-        int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
-        double limit = 0.0, d = 0.0;
-        glm::ivec2 centre{0};
-    };
-    std::vector<uint8_t> state(instances.size(), kKept);
-    std::vector<Test> tests(instances.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, instances.size(), 4096), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t i = range.begin(); i < range.end(); ++i) {
             const CullInstance& in = instances[i];
@@ -310,17 +293,25 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
             state[i] = kTested;
         }
     });
+}
 
-    // Then the front-to-back walk, in bands of rows at once (in parallel): within a band, each instance is
-    // tested on its square's pixel centres there, and its ball marks the band's pixels only where it may show
-    // in the band. Where it is hidden in a band, its mark there would change no bound: each pixel centre whose
-    // ray enters its ball is one where its ray meets its sphere and box (the ball lies within both), so one
-    // its test found bounded nearer than its quad's front, and the ball lies behind the quad's plane, so it
-    // would mark a deeper depth. So the result is that of one walk over the whole screen (tests/unit compares
-    // them; where a ball pokes out of its box that may not hold, and the result only keeps more: the header).
-    // An instance is kept where it may show in some band; its rectangle is the union of the bands'.
-    // (A ball's pixels lie within its sphere's square's rectangle, so the bands that square spans.)
-    bands = std::clamp(bands > 0 ? bands : cam.height / 48, 1, cam.height);
+// An instance that may show in a band, and (with rectangles asked for) the pixel centres there where it may.
+struct Shown {
+    size_t i;
+    glm::ivec4 rect;
+};
+
+// The front-to-back walk, in bands of rows at once (in parallel): within a band, each instance is tested on
+// its square's pixel centres there, and its ball marks the band's pixels only where it may show in the band.
+// Where it is hidden in a band, its mark there would change no bound: each pixel centre whose ray enters its
+// ball is one where its ray meets its sphere and box (the ball lies within both), so one its test found
+// bounded nearer than its quad's front, and the ball lies behind the quad's plane, so it would mark a deeper
+// depth. So the result is that of one walk over the whole screen (tests/unit compares them; where a ball
+// pokes out of its box that may not hold, and the result only keeps more: the header). (A ball's pixels lie
+// within its sphere's square's rectangle, so the bands that square spans.) Per band, what may show there.
+std::vector<std::vector<Shown>> walkInBands(Screen& screen, const libtrace::Camera& cam,
+                                            const std::vector<CullInstance>& instances, const std::vector<uint8_t>& state,
+                                            const std::vector<Test>& tests, int bands, bool rects) {
     const auto bandRow = [&](int b) { return int(int64_t(cam.height) * b / bands); };  // its first row
     std::vector<std::vector<uint32_t>> in_band{size_t(bands)};  // each band's instances, in order
     for (size_t i = 0; i < instances.size(); ++i) {
@@ -331,10 +322,7 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         for (; b < bands && bandRow(b) < t.y1; ++b)
             if (bandRow(b + 1) > t.y0) in_band[size_t(b)].push_back(uint32_t(i));
     }
-    struct Shown {
-        size_t i;
-        glm::ivec4 rect;  // with `clip`: the pixel centres in the band where it may show
-    };
+    const double near4 = 4.0 * cam.near_plane;
     std::vector<std::vector<Shown>> shown_in{size_t(bands)};
     tbb::parallel_for(0, bands, [&](int b) {
         const int row0 = bandRow(b), row1 = bandRow(b + 1);
@@ -343,19 +331,79 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
             const CullInstance& in = instances[i];
             glm::ivec4 rect(0);
             if (screen.hidden(t.x0, t.x1, std::max(t.y0, row0), std::min(t.y1, row1), t.limit,
-                              Reach(in, cam.eye, in.centre - cam.eye, t.d, cam.ortho), t.centre, clip ? &rect : nullptr))
+                              Reach(in, cam.eye, in.centre - cam.eye, t.d, cam.ortho), t.centre, rects ? &rect : nullptr))
                 continue;
             shown_in[size_t(b)].push_back({i, rect});
             screen.markBall(in.ball - cam.eye, in.ball_radius, near4, cam.near_plane, row0, row1);
         }
     });
+    return shown_in;
+}
+
+// Clipped only where nearer instances hide a quarter or more of the rectangle where its rays meet its sphere
+// and box (a scan of its own, in parallel): a clipped quad is a polygon of up to eight corners, and llvmpipe
+// pays for it more than the few fragments a smaller cut saves (3 000 scattered ducks, hiding little: 416-433
+// ms with every quad clipped against 294-309 unclipped; with this rule 306-309, and the ring 1.09-1.10 s
+// against 1.18-1.20 with every quad clipped; docs/benchmarks.md). The box's projected rectangle in place of
+// the scan was tried: it is larger than where the rays meet both, so every quad was clipped.
+void clipRectangles(const Screen& screen, const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
+                    const std::vector<Test>& tests, const std::vector<size_t>& kept, const std::vector<glm::ivec4>& shown,
+                    std::vector<glm::vec4>& clip) {
+    const Projector& p = screen.p;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, kept.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t k = range.begin(); k < range.end(); ++k) {
+            const size_t i = kept[k];
+            const Test& t = tests[i];
+            const Reach reach(instances[i], cam.eye, instances[i].centre - cam.eye, t.d, cam.ortho);
+            glm::ivec4 reachable(0);
+            screen.reachable(t.x0, t.x1, t.y0, t.y1, reach, reachable);  // holds `shown`, so not empty
+            const glm::ivec4& sh = shown[i];
+            const auto area = [](const glm::ivec4& r) { return double(r.z - r.x) * double(r.w - r.y); };
+            if (area(sh) > 0.75 * area(reachable)) continue;
+            // The sides of the rectangle that cut the square's (pixel edges, normalised device coordinates: y up).
+            glm::vec4& r = clip[i];
+            if (sh.x > t.x0) r.x = float(2.0 * sh.x / p.width - 1.0);
+            if (sh.z < t.x1) r.z = float(2.0 * sh.z / p.width - 1.0);
+            if (sh.w < t.y1) r.y = float(1.0 - 2.0 * sh.w / p.height);
+            if (sh.y > t.y0) r.w = float(1.0 - 2.0 * sh.y / p.height);
+        }
+    });
+}
+
+}  // namespace
+
+std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vector<CullInstance>& instances,
+                                   CullCounts* counts, std::vector<glm::vec4>* clip, int bands, std::vector<float>* occluder) {
+    std::vector<uint8_t> keep(instances.size(), 1);
+    if (clip) clip->assign(instances.size(), glm::vec4(-kNoClip, -kNoClip, kNoClip, kNoClip));
+    if (cam.width <= 0 || cam.height <= 0 || instances.empty()) return keep;
+    Screen screen;
+    Projector& p = screen.p;
+    cam.basis(p.right, p.up, p.forward);
+    p.width = cam.width;
+    p.height = cam.height;
+    p.tan_y = std::tan(glm::radians(cam.fov_deg) * 0.5);
+    p.tan_x = p.tan_y * double(cam.width) / double(cam.height);
+    p.ortho = cam.ortho;
+    p.half_h = cam.ortho_height * 0.5;
+    p.half_w = p.half_h * double(cam.width) / double(cam.height);
+    p.prepare();
+    screen.occluded.assign(size_t(cam.width) * size_t(cam.height), std::numeric_limits<float>::infinity());
+
+    std::vector<uint8_t> state;
+    std::vector<Test> tests;
+    prepareTests(p, cam, instances, state, tests);
+    bands = std::clamp(bands > 0 ? bands : cam.height / 48, 1, cam.height);
+    const std::vector<std::vector<Shown>> shown_in = walkInBands(screen, cam, instances, state, tests, bands, clip != nullptr);
+
+    // Kept where it may show in some band; its rectangle is the union of the bands'.
     CullCounts n;
-    constexpr int kBig = std::numeric_limits<int>::max();
-    std::vector<glm::ivec4> shown(clip ? instances.size() : 0, glm::ivec4(kBig, kBig, -kBig, -kBig));
     for (size_t i = 0; i < instances.size(); ++i) {
         if (state[i] == kOffScreen) ++n.off_screen;
         if (state[i] != kKept) keep[i] = 0;
     }
+    constexpr int kBig = std::numeric_limits<int>::max();
+    std::vector<glm::ivec4> shown(clip ? instances.size() : 0, glm::ivec4(kBig, kBig, -kBig, -kBig));
     std::vector<size_t> tested_kept;  // with `clip`
     for (const std::vector<Shown>& band : shown_in)
         for (const Shown& s : band) {
@@ -368,32 +416,7 @@ std::vector<uint8_t> cullInstances(const libtrace::Camera& cam, const std::vecto
         }
     for (size_t i = 0; i < instances.size(); ++i)
         if (state[i] == kTested && !keep[i]) ++n.hidden;
-
-    // Clipped only where nearer instances hide a quarter or more of the rectangle where its rays meet its sphere
-    // and box (a scan of its own, in parallel): a clipped quad is a polygon of up to eight corners, and llvmpipe
-    // pays for it more than the few fragments a smaller cut saves (3 000 scattered ducks, hiding little: 416-433
-    // ms with every quad clipped against 294-309 unclipped; with this rule 306-309, and the ring 1.09-1.10 s
-    // against 1.18-1.20 with every quad clipped; docs/benchmarks.md). The box's projected rectangle in place of
-    // the scan was tried: it is larger than where the rays meet both, so every quad was clipped.
-    if (clip)
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, tested_kept.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
-            for (size_t k = range.begin(); k < range.end(); ++k) {
-                const size_t i = tested_kept[k];
-                const Test& t = tests[i];
-                const Reach reach(instances[i], cam.eye, instances[i].centre - cam.eye, t.d, cam.ortho);
-                glm::ivec4 reachable(0);
-                screen.reachable(t.x0, t.x1, t.y0, t.y1, reach, reachable);  // holds `shown`, so not empty
-                const glm::ivec4& sh = shown[i];
-                const auto area = [](const glm::ivec4& r) { return double(r.z - r.x) * double(r.w - r.y); };
-                if (area(sh) > 0.75 * area(reachable)) continue;
-                // The sides of the rectangle that cut the square's (pixel edges, normalised device coordinates: y up).
-                glm::vec4& r = (*clip)[i];
-                if (sh.x > t.x0) r.x = float(2.0 * sh.x / p.width - 1.0);
-                if (sh.z < t.x1) r.z = float(2.0 * sh.z / p.width - 1.0);
-                if (sh.w < t.y1) r.y = float(1.0 - 2.0 * sh.w / p.height);
-                if (sh.y > t.y0) r.w = float(1.0 - 2.0 * sh.y / p.height);
-            }
-        });
+    if (clip) clipRectangles(screen, cam, instances, tests, tested_kept, shown, *clip);
     if (counts) *counts = n;
     if (occluder) *occluder = std::move(screen.occluded);
     return keep;
