@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "analytic.h"
 #include "baked.h"
@@ -14,7 +15,9 @@
 #include "libbake/bake.h"
 #include "libbake/bake_options.h"
 #include "libbake/error.h"
+#include "libbake/ktx2.h"
 #include "libbake/layer_filters.h"
+#include "libbake/shader_data.h"
 #include "libpreview/gl_context.h"
 #include "libpreview/impostor_renderer.h"
 #include "libpreview/verify_atlas.h"
@@ -665,4 +668,88 @@ TEST(March, TheViewRayIsClippedToTheFrameBox) {
         EXPECT_GT(covered, 1000u) << c.name;
         EXPECT_EQ(differ, 0u) << c.name << ": the walk finds nothing outside the box";
     }
+}
+
+TEST(March, PyramidsOfExactSizeDrawAsThePowerOfTwoOnes) {
+    // The occupancy pyramid of a tile whose side is not a power of two is the tile rounded up to a few top
+    // blocks (libbake::pyramidShape: 48 = 3 x 16, 40 = 5 x 8), where atlases written before 2026-12-25 store
+    // the next power of two (64: 1.8 and 2.6 times the memory), which readers still take. The walk is exact
+    // on either, so both draw the same pictures byte for byte: one axis and three (the union grid on the
+    // pyramid's levels), perspective and orthographic, nearest and smooth filtering. The atlas
+    // is rewritten with the power-of-two pyramid as an older bake stored it (files and manifest).
+    libpreview::GlContext gl(64, 64);
+    const libtrace::Mesh mesh = analytic::merged(analytic::colouredCube(glm::dvec3(0.1, 0.0, 0.0), 0.5, 2),
+                                                 analytic::torus(glm::dvec3(0.0, 0.2, 0.1), 0.6, 0.15, 48, 16));
+    for (int res : {48, 40})
+        for (const char* axes : {"1", "3"}) {
+            const std::string what = std::to_string(res) + "^2, " + axes + " axes";
+            BakeSettings s;
+            s.resolution = res;
+            ASSERT_TRUE(parseAxes(axes, s));
+            const auto baked = bakeWith(mesh, s, "npot-" + std::to_string(res) + "-" + axes);
+            auto pictures = [&](int& fetches) {
+                libpreview::ImpostorRenderer renderer(baked->dir.string());
+                std::vector<std::vector<uint8_t>> out;
+                fetches = 0;
+                const double views[][2] = {{0.0, 0.0}, {30.0, 20.0}, {120.0, -45.0}, {45.0, 89.0}, {200.0, 10.0}};
+                for (const auto& v : views)
+                    for (bool ortho : {false, true})
+                        for (libpreview::TextureFilter f : {libpreview::TextureFilter::Nearest, libpreview::TextureFilter::Smooth}) {
+                            libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), v[0], v[1], 2.6 * renderer.radius());
+                            cam.width = cam.height = 96;
+                            cam.ortho = ortho;
+                            cam.ortho_height = 2.2 * renderer.radius();
+                            libpreview::RenderOptions o;
+                            o.filter = f;
+                            o.count_fetches = true;
+                            const libpreview::PreviewFrame p = renderer.render(cam, {libpreview::Instance{}}, o);
+                            out.push_back(p.rgba);
+                            for (uint32_t n : p.fetches) fetches += int(n);
+                        }
+                return out;
+            };
+            const Atlas a = readAtlas(baked->dir.string());
+            const PyramidShape exact = pyramidShape(res), legacy = pyramidShape(res, true);
+            ASSERT_LT(exact.size, legacy.size) << what;
+            ASSERT_EQ(readShaderData(a)->pyramids.pyramid.width, exact.size) << what;
+            int exact_fetches = 0, legacy_fetches = 0;
+            const auto exact_pictures = pictures(exact_fetches);
+
+            // The atlas as a bake before 2026-12-25 wrote it: the power-of-two pyramid, its union grid.
+            glm::ivec3 layers, base;
+            const LayerStack joined = joinAxes(a, layers, base);
+            const PyramidTextures old =
+                pyramidTextures(a, joined, layers, base, storedReach(int(a.bakes.size())), 2048, nullptr, legacy);
+            ASSERT_EQ(old.pyramid.width, legacy.size);
+            writeKtx2((baked->dir / "shader_pyramid.ktx2").string(), old.pyramid);
+            nlohmann::json m;
+            {
+                std::ifstream in(baked->dir / "manifest.json");
+                m = nlohmann::json::parse(in);
+            }
+            nlohmann::json& sd = m["shader_data"];
+            sd["pyramid"]["width"] = sd["pyramid"]["height"] = old.pyramid.width;
+            sd["pyramid"]["levels"] = old.pyramid.levels.size();
+            ASSERT_EQ(sd.contains("union_grid"), !old.union_grid.levels.empty()) << what;
+            if (!old.union_grid.levels.empty()) {
+                writeKtx2((baked->dir / "shader_union_grid.ktx2").string(), old.union_grid);
+                sd["union_grid"]["width"] = sd["union_grid"]["height"] = old.union_grid.width;
+                sd["union_grid"]["depth"] = old.union_grid.depth;
+                sd["union_grid"]["levels"] = old.union_grid.levels.size();
+                sd["union_grid"]["first_level"] = old.union_first_level;
+            }
+            {
+                std::ofstream out(baked->dir / "manifest.json");
+                out << m.dump(2);
+            }
+            const Atlas b = readAtlas(baked->dir.string());
+            EXPECT_EQ(storedPyramidShape(b), legacy) << what;
+            EXPECT_EQ(readShaderData(b)->pyramids.pyramid.width, legacy.size) << what;
+            const auto legacy_pictures = pictures(legacy_fetches);
+            ASSERT_EQ(exact_pictures.size(), legacy_pictures.size());
+            for (size_t i = 0; i < exact_pictures.size(); ++i)
+                EXPECT_TRUE(exact_pictures[i] == legacy_pictures[i]) << what << ", picture " << i << " differs";
+            std::printf("%s: pyramid %d^2 (%d levels) against %d^2 (%d): %d against %d fetches\n", what.c_str(), exact.size,
+                        exact.levels, legacy.size, legacy.levels, exact_fetches, legacy_fetches);
+        }
 }

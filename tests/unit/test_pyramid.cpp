@@ -38,15 +38,21 @@ bool meets(const std::array<uint16_t, 4>& r, float lo, float hi) {
 
 TEST(LayerFilters, OccupancyPyramidBoundsEveryColumnsSolid) {
     // 3 x 2 columns: empty; one layer (solid to the top); two; three; four with a gap; a layer just below
-    // the sentinel; a third row empty (the stack covers the 3 x 3 tile, as an atlas's does). Level 0 of a
-    // 3-wide tile is 4 wide (the next power of two), the rest empty.
+    // the sentinel; a third row empty (the stack covers the 3 x 3 tile, as an atlas's does). Level 0 is
+    // the shape an older bake stored for a 3-wide tile, 4 wide (the next power of two), the rest empty; the
+    // shape bakes store now (3 wide, one level) holds the same columns.
     const LayerStack st = stackOf(3, 3, {{}, {0.25f}, {0.1f, 0.3f}, {0.2f, 0.4f, 0.6f}, {0.1f, 0.2f, 0.7f, 0.9f},
                                          {0.5f, 65534.0f / 65535.0f}});
     AtlasLayout layout;
     layout.tile = 3;
-    const OccupancyPyramid own = occupancyPyramid(st, layout, 0, 4, PyramidReach::Own);
+    const OccupancyPyramid own = occupancyPyramid(st, layout, 0, 4, PyramidReach::Own, nullptr, pyramidShape(3, true));
     ASSERT_EQ(own.size, 4);
     ASSERT_EQ(own.levels, 3);
+    const OccupancyPyramid exact = occupancyPyramid(st, layout, 0, 4, PyramidReach::Own);
+    ASSERT_EQ(exact.size, 3);
+    ASSERT_EQ(exact.levels, 1);
+    for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 3; ++x) EXPECT_EQ(exact.data[0][size_t(y * 3 + x)], own.data[0][size_t(y * 4 + x)]) << x << "," << y;
     auto at = [&](const OccupancyPyramid& p, int level, int x, int y) {
         const size_t side = size_t(p.size >> level);
         return p.data[size_t(level)][size_t(y) * side + size_t(x)];
@@ -167,6 +173,69 @@ TEST(LayerFilters, SmoothReachBoundsWhatTheSmoothFilterReads) {
                     }
     EXPECT_GT(blended, 100);  // the filter does blend here
     EXPECT_GT(checked, 1000);
+}
+
+TEST(LayerFilters, PyramidShapeHoldsTheTileInAFewTopBlocks) {
+    // Every tile side up to 4096 against a brute force over the top level: level 0 holds the tile, halves
+    // exactly up to the top, which has at most kPyramidTopBlocks blocks a side; no smaller such level 0
+    // exists, and none as small with fewer top blocks. A power of two keeps itself and one top block (what
+    // bakes stored before 2026-12-25, the legacy shape, for every side).
+    for (int tile = 1; tile <= 4096; ++tile) {
+        const PyramidShape p = pyramidShape(tile), legacy = pyramidShape(tile, true);
+        ASSERT_GE(p.levels, 1) << tile;
+        const int block = 1 << (p.levels - 1), top = p.size / block;
+        ASSERT_GE(p.size, tile) << tile;
+        ASSERT_EQ(p.size % block, 0) << tile;
+        ASSERT_LE(top, kPyramidTopBlocks) << tile;
+        ASSERT_LT(p.size - tile, block) << tile;  // no top block is empty
+        for (int k = 0; k < 14; ++k) {
+            const int b = 1 << k, n = (tile + b - 1) / b;
+            if (n > kPyramidTopBlocks) continue;
+            ASSERT_TRUE(n * b > p.size || (n * b == p.size && n >= top)) << tile << ": top level " << k << " is smaller";
+        }
+        ASSERT_LE(p.size, legacy.size) << tile;
+        ASSERT_EQ(legacy.size, 1 << (legacy.levels - 1)) << tile;
+        ASSERT_TRUE(legacy.size >= tile && legacy.size < 2 * tile) << tile;
+        if ((tile & (tile - 1)) == 0) ASSERT_EQ(p, legacy) << tile;
+    }
+    EXPECT_EQ(pyramidShape(384), (PyramidShape{384, 8}));   // 3 x 128 (512 before: 1.8 times the texels)
+    EXPECT_EQ(pyramidShape(272), (PyramidShape{320, 7}));   // 5 x 64 (512 before)
+    EXPECT_EQ(pyramidShape(448), (PyramidShape{448, 7}));   // 7 x 64
+    EXPECT_EQ(pyramidShape(1000), (PyramidShape{1024, 11}));
+    EXPECT_EQ(pyramidShape(384, true), (PyramidShape{512, 10}));
+    // The union grid on a level of it, 128 a side at most, a level up where the frames would not fit.
+    EXPECT_EQ(unionGridSide({384, 8}, 1), 96);
+    EXPECT_EQ(unionGridSide({384, 8}, 30), 48);
+    EXPECT_EQ(unionGridSide({512, 10}, 1), 128);
+    EXPECT_EQ(unionGridSide({48, 5}, 1), 48);
+    EXPECT_EQ(unionGridSide({24, 4}, 1000), 0);  // 3 blocks a side at the top: too few
+}
+
+TEST(LayerFilters, PyramidLevelsOfATileThatIsNoPowerOfTwo) {
+    // A 6-wide tile (3 top blocks of 2): level 0 is the tile itself, level 1 three blocks a side, each
+    // bounding its four children; a union grid over two such axes has the pyramid's two levels.
+    std::vector<std::vector<float>> cols(36);
+    for (int i = 0; i < 36; i += 5) cols[size_t(i)] = {0.05f * float(i % 7), 0.05f * float(i % 7) + 0.3f};
+    AtlasLayout layout;
+    layout.tile = 6;
+    const OccupancyPyramid p = occupancyPyramid(stackOf(6, 6, cols), layout, 0, 4);
+    ASSERT_EQ(p.size, 6);
+    ASSERT_EQ(p.levels, 2);
+    ASSERT_EQ(p.data[1].size(), 9u);
+    for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 3; ++x)
+            for (int c = 0; c < 4; ++c) {
+                const auto& par = p.data[1][size_t(y * 3 + x)];
+                const auto& ch = p.data[0][size_t((2 * y + (c >> 1)) * 6 + 2 * x + (c & 1))];
+                EXPECT_LE(par[0], ch[0]);
+                EXPECT_GE(par[1], ch[1]);
+                EXPECT_LE(par[2], ch[2]);
+                EXPECT_GE(par[3], ch[3]);
+            }
+    const UnionGrid g = unionGrid({p, p}, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 6, unionGridSide({p.size, p.levels}, 1));
+    ASSERT_EQ(g.size, 6);
+    ASSERT_EQ(g.data.size(), 2u);
+    EXPECT_EQ(g.data[1].size(), 27u);
 }
 
 TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "libbake/bake.h"
+#include "libbake/layer_filters.h"
 
 namespace libbake {
 
@@ -16,7 +17,7 @@ struct GpuBytes {
                                // paged (sparse maps): the map pool's pages only
     uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8; BC1 or BC3 (--textures bc); paged: the map pool's
     uint64_t smooth_mask = 0;  // R16UI, one texel per atlas texel
-    uint64_t pyramid = 0;      // RGBA16, per frame and axis: the smallest power of two holding a tile, and its mips
+    uint64_t pyramid = 0;      // RGBA16, per frame and axis: libbake::pyramidShape's level 0 and its mips
     uint64_t union_grid = 0;   // multi-axis: R8, up to 128^3 per frame, and its mips
     uint64_t bounds = 0;       // per frame: its box and occluder ball, 3 RGBA32F texels
     uint64_t total() const { return depth + normal + albedo + smooth_mask + pyramid + union_grid + bounds; }
@@ -30,11 +31,12 @@ struct GpuBytes {
 // bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --layer-storage dense). sparse_maps: the
 // normals and albedo paged, every slice's (libbake::sparseMaps, or blockMapPools for block maps;
 // bytes.gpu_maps.sparse_maps), in map_pages pages (sparseDepth(...).map_pages, with map_page kBlockPage for
-// block maps; bytes.gpu_maps.map_pages); -1: counted whole.
+// block maps; bytes.gpu_maps.map_pages); -1: counted whole. pyramid: the occupancy pyramid's shape,
+// pyramidShape(resolution) where left empty (an atlas written before may store another: storedPyramidShape).
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
                   uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false,
-                  int64_t map_pages = -1);
+                  int64_t map_pages = -1, PyramidShape pyramid = {});
 
 // Whether paging the normals and albedo (map_pages pages) takes less GPU memory than keeping them whole, as
 // gpuBytes counts both (the arguments are its). A page holds more texels than its 8 x 8 tile (9 x 9; 12 x 12

@@ -35,8 +35,9 @@ std::vector<uint16_t> smoothFootprints(const LayerStack& stack, float spread_tex
 
 // The hierarchical march's empty-space pyramid (a min-max mipmap over the columns, as maximum mipmaps are
 // for height fields), one per frame tile of one bake axis's layers [first_layer, first_layer + layers) of
-// `stack`. Level 0 is `size` x `size` (the smallest power of two holding the tile, the rest empty), level
-// k one texel per 2^k x 2^k columns, up to one texel for the tile. Each texel holds two ranges of w
+// `stack`. Level 0 is `size` x `size` (pyramidShape: the tile, rounded up to a few blocks of the top level;
+// the rest empty), level k one texel per 2^k x 2^k columns, up to the top level's few blocks (one for a
+// tile whose side is a power of two). Each texel holds two ranges of w
 // (min, max, min, max) that together contain all the solid its columns show: the interval from layer 0 to
 // layer 1 and the one from layer 2 to the last (an odd count's last interval runs to w = 1), so the gap
 // between a stack's shells stays visible. Stored as 16-bit unsigned normalised, minima rounded down and
@@ -52,22 +53,38 @@ enum class PyramidReach {
     Bilinear,  // the GPU's bilinear everywhere: every neighbour's ranges, and where neighbours disagree
                // on a layer, it blends with the sentinel and may lie anywhere up to w = 1
 };
+// The pyramid's shape for tiles of `tile` texels a side: level 0 is `size` a side, levels 0 to `levels` - 1
+// each halve it exactly (size is a multiple of 2^(levels - 1)), and the top level holds size >> (levels - 1)
+// blocks a side, at most kPyramidTopBlocks: the smallest such size holding the tile, and of those the one
+// with the fewest top blocks. A tile whose side is a power of two gets itself and one top block, as every
+// pyramid had before 2026-12-25; other sides took the next power of two then (a 384^2 atlas a 512^2
+// pyramid: 2.7 MiB an axis instead of 1.5), which `legacy` gives (how atlases written before store it).
+struct PyramidShape {
+    int size = 0, levels = 0;
+    bool operator==(const PyramidShape& o) const { return size == o.size && levels == o.levels; }
+};
+constexpr int kPyramidTopBlocks = 8;
+PyramidShape pyramidShape(int tile, bool legacy = false);
+
 struct OccupancyPyramid {
-    int size = 0;    // level 0's side
-    int levels = 0;  // log2(size) + 1
+    int size = 0;    // level 0's side (pyramidShape)
+    int levels = 0;  // its levels: size >> (levels - 1) blocks a side on the top one
     int tiles = 0;   // frames
     // [level][(tile * side + y) * side + x], side = size >> level: {min A, max A, min B, max B}
     std::vector<std::vector<std::array<uint16_t, 4>>> data;
     uint64_t bytes() const;  // what the levels hold, as a renderer uploads them
 };
 // `smooth_mask`: smoothFootprints(stack) where the caller has it (computed here otherwise).
+// `shape`: pyramidShape(layout.tile) where left empty (another shape only for a reader of older atlases and
+// for tests).
 OccupancyPyramid occupancyPyramid(const LayerStack& stack, const AtlasLayout& layout, int first_layer, int layers,
-                                  PyramidReach reach = PyramidReach::Own, const std::vector<uint16_t>* smooth_mask = nullptr);
+                                  PyramidReach reach = PyramidReach::Own, const std::vector<uint16_t>* smooth_mask = nullptr,
+                                  PyramidShape shape = {});
 
 // Multi-axis atlases: the blocks any axis's pyramid may hold solid in, as 3D grids in the primary axis's
 // voxels (so the march tests a coarse block with one read instead of one per axis). Level `first_level`
 // (of the pyramids) is `size`^3 per tile; each level above halves it (a block is marked where one of its
-// eight children is), up to one block per tile. A block (i, j, m) of level k covers voxels [i, i + 1) *
+// eight children is), up to the pyramid's top level. A block (i, j, m) of level k covers voxels [i, i + 1) *
 // 2^k in u and likewise in v and w, of a tile `resolution` voxels a side. `to_axis[a]`: for bake axis a,
 // which primary component gives each of its (u, v, w) (the permutation between their texture spaces).
 // Data: [level - first_level][((tile * side + m) * side + j) * side + i], 1 where marked.
@@ -76,11 +93,12 @@ struct UnionGrid {
     std::vector<std::vector<uint8_t>> data;
     uint64_t bytes() const;
 };
-// The union grid's side per frame: the pyramid's level-0 side capped at 128, halved until `frames` of them
-// stacked fit `max_3d_size` (a GL's 3D texture limit; 2048 is what OpenGL 4.5 guarantees and what bakes
-// store); 0 where fewer than 4 blocks a side would fit (no grid: the march reads every axis's pyramid).
+// The union grid's side per frame: the side of the lowest pyramid level at most 128 a side, halved (a level
+// up, to the pyramid's top at most) until `frames` of them stacked fit `max_3d_size` (a GL's 3D texture
+// limit; 2048 is what OpenGL 4.5 guarantees and what bakes store); 0 where fewer than 4 blocks a side would
+// fit (no grid: the march reads every axis's pyramid). Its first level is log2(pyramid.size / side).
 constexpr int kUnionGridMaxSide = 128;
-int unionGridSide(int pyramid_size, int frames, int max_3d_size = 2048);
+int unionGridSide(const PyramidShape& pyramid, int frames, int max_3d_size = 2048);
 UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector<glm::ivec3>& to_axis,
                     int resolution, int size);
 

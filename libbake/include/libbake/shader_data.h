@@ -47,7 +47,12 @@ struct PyramidTextures {
 // needs it).
 PyramidTextures pyramidTextures(const Atlas& atlas, const LayerStack& joined, const glm::ivec3& layers,
                                 const glm::ivec3& base, PyramidReach reach, int max_3d_size = 2048,
-                                const std::vector<uint16_t>* smooth_mask = nullptr);
+                                const std::vector<uint16_t>* smooth_mask = nullptr, PyramidShape shape = {});
+
+// The occupancy pyramid's shape an atlas stores: pyramidShape(resolution), or the power of two that atlases
+// written before 2026-12-25 store where the tile's side is none (as the manifest's shader_data.pyramid.width
+// says).
+PyramidShape storedPyramidShape(const Atlas& atlas);
 
 // The smooth filter's mask (libbake::smoothFootprints) as an R16 unsigned integer 2D texture.
 Ktx2Image smoothMaskTexture(const LayerStack& joined, const std::vector<uint16_t>* smooth_mask = nullptr);

@@ -10,7 +10,8 @@ namespace libbake {
 
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks,
-                  uint32_t albedo_blocks, int64_t depth_pages, bool sparse_maps, int64_t map_pages) {
+                  uint32_t albedo_blocks, int64_t depth_pages, bool sparse_maps, int64_t map_pages,
+                  PyramidShape pyramid) {
     GpuBytes g;
     if (width < 1 || height < 1 || resolution < 1 || frames < 1 || axis_layers.empty()) return g;
     int joined = 0;
@@ -58,15 +59,18 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
                  : albedo_blocks ? blockBytes(width, height, albedo_blocks) * uint64_t(joined)
                                  : plane * uint64_t(joined) * 4;
     g.smooth_mask = plane * 2;
-    int size = 1;
-    while (size < resolution) size *= 2;
+    const PyramidShape shape = pyramid.size > 0 ? pyramid : pyramidShape(resolution);
     uint64_t levels = 0;
-    for (int s = size; s >= 1; s /= 2) levels += uint64_t(s) * uint64_t(s);
+    for (int k = 0; k < shape.levels; ++k) levels += uint64_t(shape.size >> k) * uint64_t(shape.size >> k);
     g.pyramid = levels * 8 * uint64_t(frames) * axis_layers.size();
     if (axis_layers.size() > 1) {
-        const int u = unionGridSide(size, frames);
-        if (u > 0)
-            for (int s = u; s >= 1; s /= 2) g.union_grid += uint64_t(s) * uint64_t(s) * uint64_t(s) * uint64_t(frames);
+        const int u = unionGridSide(shape, frames);
+        int first = 0;
+        while (u > 0 && (shape.size >> first) > u) ++first;
+        for (int k = first; u > 0 && k < shape.levels; ++k) {
+            const uint64_t s = uint64_t(shape.size >> k);
+            g.union_grid += s * s * s * uint64_t(frames);
+        }
     }
     g.bounds = uint64_t(frames) * 8 * 16;  // a row of 8 RGBA32F texels: the box, the ball, the 26-DOP's slabs
     return g;

@@ -15,10 +15,32 @@ int normalMipCount(int width, int height) {
     return n;
 }
 
-int unionGridSide(int pyramid_size, int frames, int max_3d_size) {
-    int side = std::min(pyramid_size, kUnionGridMaxSide);
-    while (side > 1 && int64_t(side) * frames > max_3d_size) side /= 2;
-    return side >= 4 ? side : 0;
+PyramidShape pyramidShape(int tile, bool legacy) {
+    PyramidShape best;
+    if (tile < 1) return best;
+    if (legacy) {
+        best = {1, 1};
+        while (best.size < tile) best.size *= 2, ++best.levels;
+        return best;
+    }
+    // Top blocks of 2^top voxels, as many as hold the tile (at most kPyramidTopBlocks a side): the smallest
+    // level 0, then the fewest top blocks (the highest top).
+    for (int top = 0; top < 15; ++top) {
+        const int64_t block = int64_t(1) << top, blocks = (tile + block - 1) / block;
+        if (blocks > kPyramidTopBlocks) continue;
+        const int size = int(blocks * block);
+        if (best.size == 0 || size <= best.size) best = {size, top + 1};
+        if (blocks == 1) break;
+    }
+    return best;
+}
+
+int unionGridSide(const PyramidShape& pyramid, int frames, int max_3d_size) {
+    int first = 0;
+    while (first + 1 < pyramid.levels && (pyramid.size >> first) > kUnionGridMaxSide) ++first;
+    while (first + 1 < pyramid.levels && int64_t(pyramid.size >> first) * frames > max_3d_size) ++first;
+    const int side = pyramid.size >> first;
+    return side >= 4 && side <= kUnionGridMaxSide && int64_t(side) * frames <= max_3d_size ? side : 0;
 }
 
 std::vector<std::vector<glm::vec3>> normalMipLevels(const LayerStack& st, int levels) {
@@ -208,13 +230,15 @@ uint64_t OccupancyPyramid::bytes() const {
 }
 
 OccupancyPyramid occupancyPyramid(const LayerStack& st, const AtlasLayout& layout, int first, int layers,
-                                  PyramidReach reach, const std::vector<uint16_t>* smooth_mask) {
+                                  PyramidReach reach, const std::vector<uint16_t>* smooth_mask, PyramidShape shape) {
     OccupancyPyramid p;
     const int tile = layout.tile;
     if (tile < 1 || layers < 1 || layout.frames < 1) return p;
-    p.size = 1;
-    p.levels = 1;
-    while (p.size < tile) p.size *= 2, ++p.levels;
+    if (shape.size == 0) shape = pyramidShape(tile);
+    if (shape.size < tile || shape.levels < 1 || shape.levels > 31 || shape.size % (1 << (shape.levels - 1)))
+        return p;
+    p.size = shape.size;
+    p.levels = shape.levels;
     p.tiles = layout.frames;
     const size_t side = size_t(p.size);
     p.data.assign(1, std::vector<Ranges>(size_t(p.tiles) * side * side, kEmptyRanges));
@@ -299,6 +323,7 @@ UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector
     g.size = size;
     g.tiles = p0.tiles;
     while ((p0.size >> g.first_level) > size) ++g.first_level;
+    if ((p0.size >> g.first_level) != size || g.first_level >= p0.levels) return UnionGrid{};  // not a level of it
     const size_t n = size_t(size);
     const double block = double(1 << g.first_level) / double(resolution);  // a block's side, texture units
     std::vector<uint8_t> cur(size_t(g.tiles) * n * n * n, 0);
@@ -319,8 +344,8 @@ UnionGrid unionGrid(const std::vector<OccupancyPyramid>& axes, const std::vector
                     cur[((f * n + m) * n + j) * n + i] = marked ? 1 : 0;
                 }
     g.data.push_back(cur);
-    for (size_t s = n / 2; s >= 1; s /= 2) {
-        const size_t ps = s * 2;
+    for (int k = g.first_level + 1; k < p0.levels; ++k) {  // up to the pyramid's top (its side a multiple of 2^k)
+        const size_t s = size_t(p0.size >> k), ps = s * 2;
         const std::vector<uint8_t>& prev = g.data.back();
         std::vector<uint8_t> next(size_t(g.tiles) * s * s * s, 0);
         for (size_t f = 0; f < size_t(g.tiles); ++f)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "libbake/gpu_bytes.h"
+#include "libbake/shader_data.h"
 #include "libbake/sparse_depth.h"
 #include "libbake/ktx2.h"
 #include "libbake/atlas.h"
@@ -453,7 +454,8 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     int64_t map_pages = get<int64_t>(maps, "map_pages", -1);
     if (map_pages > tiles * int64_t((joined + 3) / 4)) map_pages = -1;
     const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
-                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages, sparse_maps, map_pages);
+                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages, sparse_maps, map_pages,
+                                storedPyramidShape(a));
     auto mib = [](uint64_t b) {
         char t[32];
         std::snprintf(t, sizeof t, "%.1f MiB", double(b) / 1048576.0);

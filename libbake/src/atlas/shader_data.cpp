@@ -86,7 +86,7 @@ void append(std::vector<uint8_t>& out, const T* data, size_t count) {
 Ktx2Image unionTexture(const Atlas& a, const std::vector<OccupancyPyramid>& axes, int max_3d_size, int& first_level) {
     Ktx2Image img;
     const int tiles = axes[0].tiles;
-    const int size = unionGridSide(axes[0].size, tiles, max_3d_size);
+    const int size = unionGridSide({axes[0].size, axes[0].levels}, tiles, max_3d_size);
     if (size == 0) return img;  // too many frames for a useful grid: the march reads every axis's pyramid
     std::vector<glm::ivec3> to_axis;
     for (const AtlasAxis& b : a.bakes) {
@@ -115,16 +115,18 @@ Ktx2Image unionTexture(const Atlas& a, const std::vector<OccupancyPyramid>& axes
 }  // namespace
 
 PyramidTextures pyramidTextures(const Atlas& a, const LayerStack& st, const glm::ivec3& layers, const glm::ivec3& base,
-                                PyramidReach reach, int max_3d_size, const std::vector<uint16_t>* smooth_mask) {
+                                PyramidReach reach, int max_3d_size, const std::vector<uint16_t>* smooth_mask,
+                                PyramidShape shape) {
     const int axis_count = std::max(1, int(a.bakes.size()));
     const std::vector<uint16_t> computed =
         reach == PyramidReach::Smooth && !smooth_mask ? smoothFootprints(st) : std::vector<uint16_t>{};
     const std::vector<uint16_t>& mask = smooth_mask ? *smooth_mask : computed;
     std::vector<OccupancyPyramid> axes(static_cast<size_t>(axis_count));
     tbb::parallel_for(0, axis_count, [&](int k) {
-        axes[size_t(k)] = occupancyPyramid(st, a.layout, base[k], layers[k], reach, reach == PyramidReach::Smooth ? &mask : nullptr);
+        axes[size_t(k)] = occupancyPyramid(st, a.layout, base[k], layers[k], reach, reach == PyramidReach::Smooth ? &mask : nullptr, shape);
     });
     const OccupancyPyramid& p0 = axes[0];
+    if (p0.levels < 1) throw Error(ErrorCode::Internal, a.dir, "no occupancy pyramid of that shape holds a " + std::to_string(a.layout.tile) + "-texel tile");
     PyramidTextures t;
     t.reach = reach;
     t.pyramid.vk_format = uint32_t(VkFormat::R16G16B16A16_UNORM);
@@ -388,6 +390,15 @@ nlohmann::json writeShaderData(const fs::path& dir, const ShaderData& d) {
     return j;
 }
 
+PyramidShape storedPyramidShape(const Atlas& a) {
+    const PyramidShape legacy = pyramidShape(a.resolution, true);
+    if (!a.document.contains("shader_data")) return pyramidShape(a.resolution);
+    const nlohmann::json& block = a.document["shader_data"];
+    const bool old = block.is_object() && block.contains("pyramid") && block["pyramid"].is_object() &&
+                     block["pyramid"].contains("width") && block["pyramid"]["width"] == legacy.size;
+    return old ? legacy : pyramidShape(a.resolution);
+}
+
 std::optional<ShaderData> readShaderData(const Atlas& a) {
     if (!a.document.contains("shader_data")) return std::nullopt;
     const nlohmann::json& block = a.document["shader_data"];
@@ -395,8 +406,8 @@ std::optional<ShaderData> readShaderData(const Atlas& a) {
     const int axes = std::max(1, int(a.bakes.size()));
     int joined = 0;
     for (size_t k = 0; k < a.bakes.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + a.bakes[k].layers;
-    int size = 1, pyramid_levels = 1;
-    while (size < a.resolution) size *= 2, ++pyramid_levels;
+    const PyramidShape shape = storedPyramidShape(a);
+    const int size = shape.size, pyramid_levels = shape.levels;
 
     ShaderData d;
     d.pyramids.reach = storedReach(axes);
@@ -435,15 +446,16 @@ std::optional<ShaderData> readShaderData(const Atlas& a) {
             !u.contains("width") || !u["width"].is_number_integer())
             badData(a, "union_grid needs several axes, an integer first_level and width");
         const int64_t side = u["width"].get<int64_t>(), first = u["first_level"].get<int64_t>();
-        // As unionTexture sizes it (unionGridSide, for any 3D limit): a power of two from 4 up, within the
-        // pyramid's side and the cap, first_level its level.
-        if (side < 4 || side > std::min(size, kUnionGridMaxSide) || (side & (side - 1)) || (size >> first) != side)
+        // As unionTexture sizes it (unionGridSide, for any 3D limit): a level of the pyramid from 4 up to the
+        // cap a side, first_level that level, up to the pyramid's top.
+        if (side < 4 || side > std::min(size, kUnionGridMaxSide) || first < 0 || first >= pyramid_levels ||
+            (size >> first) != side)
             badData(a, "union_grid.width " + std::to_string(side) + " with first_level " + std::to_string(first) +
-                           " does not fit a " + std::to_string(size) + "-texel pyramid");
+                           " does not fit a " + std::to_string(size) + "-texel pyramid of " +
+                           std::to_string(pyramid_levels) + " levels");
         want = Ktx2Image{};
         want.vk_format = uint32_t(VkFormat::R8_UNORM), want.width = want.height = int(side), want.depth = int(side) * a.frameCount();
-        int levels = 0;
-        for (int64_t s = side; s >= 1; s /= 2) ++levels;
+        const int levels = pyramid_levels - int(first);
         d.pyramids.union_grid = std::move(*readStored(a, block, kUnionGrid, want, levels));
         d.pyramids.union_first_level = int(first);
     }
