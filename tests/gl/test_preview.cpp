@@ -649,6 +649,19 @@ TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {
                     (unsigned long long)renderer.gpuBytes());
         EXPECT_EQ(manifest, renderer.gpuBytes()) << c.name;
         EXPECT_GT(manifest, renderer.atlas().document["bytes"]["texture"].get<uint64_t>()) << c.name;
+        // One axis draws nearest texels by default: the smooth filter's mask (R16UI) is not in bytes.gpu and
+        // comes with the first smooth draw (and the smooth filter's pyramid, as large as the stored one).
+        const bool one_axis = renderer.atlas().bakes.size() == 1;
+        EXPECT_EQ(renderer.atlas().document["bytes"]["gpu_maps"]["smooth_mask"].get<uint64_t>(),
+                  one_axis ? 0u : uint64_t(renderer.atlas().width) * uint64_t(renderer.atlas().height) * 2u) << c.name;
+        libtrace::Camera cam = libtrace::Camera::orbit(renderer.center(), 30.0, 20.0, 3.0 * renderer.radius());
+        cam.width = cam.height = 48;
+        libpreview::RenderOptions smooth;
+        smooth.filter = libpreview::TextureFilter::Smooth;
+        renderer.render(cam, {libpreview::Instance{}}, smooth);
+        const uint64_t later = uint64_t(renderer.atlas().width) * uint64_t(renderer.atlas().height) * 2u +
+                               renderer.atlas().document["bytes"]["gpu_maps"]["pyramid"].get<uint64_t>();
+        EXPECT_EQ(renderer.gpuBytes(), manifest + (one_axis ? later : 0u)) << c.name;
     }
 }
 

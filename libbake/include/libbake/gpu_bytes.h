@@ -16,7 +16,7 @@ struct GpuBytes {
     uint64_t normal = 0;       // J slices of RGB10_A2 (n / 2 + 1 / 2) with 6 mip levels (--normal-lod); BC5 with them;
                                // paged (sparse maps): the map pool's pages only
     uint64_t albedo = 0;       // J slices of SRGB8_ALPHA8; BC1 or BC3 (--textures bc); paged: the map pool's
-    uint64_t smooth_mask = 0;  // R16UI, one texel per atlas texel
+    uint64_t smooth_mask = 0;  // R16UI, one texel per atlas texel; several axes only (their default filter is smooth)
     uint64_t pyramid = 0;      // RGBA16, per frame and axis: libbake::pyramidShape's level 0 and its mips
     uint64_t union_grid = 0;   // multi-axis: R8, up to 128^3 per frame, and its mips
     uint64_t bounds = 0;       // per frame: its box and occluder ball, 3 RGBA32F texels

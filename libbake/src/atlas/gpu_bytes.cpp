@@ -58,7 +58,9 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
         g.albedo = maps            ? pool_bytes(albedo_blocks)
                  : albedo_blocks ? blockBytes(width, height, albedo_blocks) * uint64_t(joined)
                                  : plane * uint64_t(joined) * 4;
-    g.smooth_mask = plane * 2;
+    // The smooth filter's mask, where the default draw filters smoothly (several axes: defaultReach); one-axis
+    // atlases draw nearest texels by default and upload it on first use.
+    g.smooth_mask = axis_layers.size() > 1 ? plane * 2 : 0;
     const PyramidShape shape = pyramid.size > 0 ? pyramid : pyramidShape(resolution);
     uint64_t levels = 0;
     for (int k = 0; k < shape.levels; ++k) levels += uint64_t(shape.size >> k) * uint64_t(shape.size >> k);

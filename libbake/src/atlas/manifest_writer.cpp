@@ -369,7 +369,8 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "of them and an empty one, no mips: PNG maps 9 x 9 texels, block maps 12 x 12, whole blocks); else normals RGB10_A2 with 6 "
                    "mip levels (block maps: BC5 or ASTC with them), albedo SRGB8_ALPHA8 (block maps: BC1, BC3 or ASTC), every "
                    "axis's layers from a multiple of 4; the smooth "
-                   "filter's mask; the occupancy pyramids and the multi-axis union grid with their mips; each "
+                   "filter's mask (several axes: one axis draws nearest texels by default and uploads it on first "
+                   "use); the occupancy pyramids and the multi-axis union grid with their mips; each "
                    "frame's box, occluder ball and 26-DOP)"}};
     m["axes_selection"] = axesSelectionJson(r.axes_choice);
     m["settings"] = settingsJson(s);

@@ -241,6 +241,9 @@ class ImpostorRenderer {
     bool sparse_layers_ = false, sparse_maps_ = false;
     bool from_files_ = false;             // the mask, normal mips and default pyramid came from the atlas's files
     int pyramid_levels_ = 1;
+    // The smooth filter's mask where the default filter is nearest (opaque, one axis): uploaded on the first draw
+    // that filters smoothly (another mode, --filter smooth), so the default draw's GPU memory holds none.
+    libbake::Ktx2Image pending_mask_;
     int axis_count_ = 1;                  // bake axes (the shader variant is specialised per count)
     bool has_bounds_ = false;             // the manifest gave every frame's box
     int occluders_ = 0;                   // frames with an occluder ball

@@ -131,13 +131,17 @@ void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, co
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
 }
 
-// The smooth filter's footprints and the bilinear sampler it reads through.
-void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::Ktx2Image& mask) {
+// The smooth filter's footprints.
+void uploadSmoothMask(GLuint& mask_tex, const libbake::Ktx2Image& mask) {
     glGenTextures(1, &mask_tex);
     glBindTexture(GL_TEXTURE_2D, mask_tex);
     uploadLevels(GL_TEXTURE_2D, GL_R16UI, GL_RED_INTEGER, GL_UNSIGNED_SHORT, mask);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+}
+
+// The bilinear sampler the smooth filter and the pages' bilinear reads go through.
+void linearSampler(GLuint& sampler) {
     glGenSamplers(1, &sampler);
     glSamplerParameteri(sampler, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
     glSamplerParameteri(sampler, GL_TEXTURE_MAG_FILTER, GL_LINEAR);

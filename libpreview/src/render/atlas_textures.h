@@ -42,8 +42,10 @@ std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps);
 // A KTX2 image's levels into the bound texture of `target` (its storage allocated here), tightly packed.
 void uploadLevels(GLenum target, GLenum internal, GLenum format, GLenum type, const libbake::Ktx2Image& img,
                   int first_level = 0);
-// The smooth filter's footprints (libbake::smoothMaskTexture) and the bilinear sampler it reads through.
-void uploadSmoothMask(GLuint& mask_tex, GLuint& sampler, const libbake::Ktx2Image& mask);
+// The smooth filter's footprints (libbake::smoothMaskTexture).
+void uploadSmoothMask(GLuint& mask_tex, const libbake::Ktx2Image& mask);
+// The bilinear sampler the smooth filter and bilinear page reads go through.
+void linearSampler(GLuint& sampler);
 // Normals: level 0 as baked, then the mip levels (libbake::normalMipTexture); returns the number of levels.
 int uploadNormals(GLuint& tex, const libbake::LayerStack& st, const libbake::Ktx2Image& mips);
 // Block maps (--textures bc): a 2D array of `layers` slices in `internal` (a compressed format) with every

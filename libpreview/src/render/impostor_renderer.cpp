@@ -353,7 +353,12 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     }
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
                           March::Hierarchical);  // a broken shader fails here
-    uploadSmoothMask(g.smooth_mask, g.linear_sampler, data.smooth_mask);
+    // The mask only where the default draw reads it (libbake::gpuBytes counts it so); else on first use.
+    if (defaultFilter(libtrace::ShadingMode::Opaque, axis_count_) == TextureFilter::Smooth)
+        uploadSmoothMask(g.smooth_mask, data.smooth_mask);
+    else
+        pending_mask_ = data.smooth_mask;
+    linearSampler(g.linear_sampler);
     uploadLayerMaps(st, data, sparse, maps, block_pools);
 
     // Per frame (a row each): its box and its occluder ball (libbake::boundsTexture).
@@ -808,6 +813,10 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
 
     const libtrace::Lighting& li = o.lighting;
+    if (o.filter == TextureFilter::Smooth && !g.smooth_mask) {
+        uploadSmoothMask(g.smooth_mask, pending_mask_);
+        pending_mask_ = libbake::Ktx2Image{};
+    }
     if (o.march == March::Hierarchical && !g.pyramid[int(o.filter)]) {
         glm::ivec3 layers, base;  // this filter's pyramid, built on first use (the default's at load)
         uploadPyramid(libbake::joinAxes(atlas_, layers, base), o.filter);
