@@ -17,6 +17,11 @@ libbake::Error usage(const std::string& why) {
     return libbake::Error(libbake::ErrorCode::Usage, "", why);
 }
 
+// An on/off switch (the renderer's optimisations that leave the picture as it is): the help ends "(on or off)".
+void onOff(CLI::App& cmd, const std::string& name, std::string& value, const std::string& help) {
+    cmd.add_option(name, value, help + " (on or off)")->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+}
+
 std::vector<double> numbers(const std::string& s, char sep, size_t count, const std::string& option) {
     std::vector<double> out;
     std::stringstream ss(s);
@@ -85,33 +90,24 @@ void ViewOptions::add(CLI::App& cmd, const std::string& default_size) {
                    "sphere (the projected bounding sphere's square)")
         ->check(CLI::IsMember({"box", "sphere"}))
         ->capture_default_str();
-    cmd.add_option("--occlusion", occlusion,
-                   "Occlusion culling (opaque and reflective, several instances): a depth pre-pass draws a ball "
-                   "inside each instance's solid, and impostor fragments behind such a ball skip their march; "
-                   "the picture does not change (on or off)")
-        ->check(CLI::IsMember({"on", "off"}))
-        ->capture_default_str();
-    cmd.add_option("--instance-culling", instance_culling,
-                   "Several instances (perspective or orthographic): before the draw, the CPU leaves out the instances with no "
-                   "pixel on screen where they could show and, with --occlusion on, those behind nearer "
-                   "instances' balls at every such pixel (whose fragments the pre-pass would all cull); the "
-                   "picture does not change, the fetch counts (--steps) lose those fragments (on or off)")
-        ->check(CLI::IsMember({"on", "off"}))
-        ->capture_default_str();
-    cmd.add_option("--quad-clip", quad_clip,
-                   "With --instance-culling on: an instance drawn that nearer ones hide a quarter or more of is "
-                   "clipped to the rectangle of pixels where the same test finds it may show, so its fragments the "
-                   "shader would discard are never set up; only rounding moves (a ray grazing an edge may round "
-                   "the other way) (on or off)")
-        ->check(CLI::IsMember({"on", "off"}))
-        ->capture_default_str();
-    cmd.add_option("--dop-clip", dop_clip,
-                   "With --proxy box: each view ray is also clipped to its frame's 26-DOP (the ten slabs across the "
-                   "box's edges and corners, computed at load from the layers), so rays through the box's empty "
-                   "corners miss at once and a linear march skips its steps outside it; the picture does not change "
-                   "(on or off)")
-        ->check(CLI::IsMember({"on", "off"}))
-        ->capture_default_str();
+    onOff(cmd, "--occlusion", occlusion,
+          "Occlusion culling (opaque and reflective, several instances): a depth pre-pass draws a ball "
+          "inside each instance's solid, and impostor fragments behind such a ball skip their march; "
+          "the picture does not change");
+    onOff(cmd, "--instance-culling", instance_culling,
+          "Several instances (perspective or orthographic): before the draw, the CPU leaves out the instances with no "
+          "pixel on screen where they could show and, with --occlusion on, those behind nearer "
+          "instances' balls at every such pixel (whose fragments the pre-pass would all cull); the "
+          "picture does not change, the fetch counts (--steps) lose those fragments");
+    onOff(cmd, "--quad-clip", quad_clip,
+          "With --instance-culling on: an instance drawn that nearer ones hide a quarter or more of is "
+          "clipped to the rectangle of pixels where the same test finds it may show, so its fragments the "
+          "shader would discard are never set up; only rounding moves (a ray grazing an edge may round "
+          "the other way)");
+    onOff(cmd, "--dop-clip", dop_clip,
+          "With --proxy box: each view ray is also clipped to its frame's 26-DOP (the ten slabs across the "
+          "box's edges and corners, computed at load from the layers), so rays through the box's empty "
+          "corners miss at once and a linear march skips its steps outside it; the picture does not change");
     cmd.add_option("--layer-storage", layer_storage,
                    "How the GPU holds the depth slices beyond each bake axis's first (layers 5 and up), and the "
                    "normals and albedo of every layer: sparse (8 x 8 tiles stored only where some texel has that "
