@@ -15,6 +15,7 @@
 #include "libbake/bake.h"
 #include "libbake/bake_options.h"
 #include "libbake/error.h"
+#include "libbake/gpu_bytes.h"
 #include "libbake/ktx2.h"
 #include "libbake/layer_filters.h"
 #include "libbake/shader_data.h"
@@ -745,6 +746,13 @@ TEST(March, PyramidsOfExactSizeDrawAsThePowerOfTwoOnes) {
             const Atlas b = readAtlas(baked->dir.string());
             EXPECT_EQ(storedPyramidShape(b), legacy) << what;
             EXPECT_EQ(readShaderData(b)->pyramids.pyramid.width, legacy.size) << what;
+            // What info counts on the GPU for each (atlasGpuBytes, from the manifest) is what the GL holds.
+            {
+                libpreview::ImpostorRenderer old_renderer(baked->dir.string());
+                EXPECT_EQ(atlasGpuBytes(b).bytes.total(), old_renderer.gpuBytes()) << what;
+                EXPECT_EQ(atlasGpuBytes(a).bytes.total(), a.document["bytes"]["gpu"].get<uint64_t>()) << what;
+                EXPECT_GT(atlasGpuBytes(b).bytes.pyramid, atlasGpuBytes(a).bytes.pyramid) << what;
+            }
             const auto legacy_pictures = pictures(legacy_fetches);
             ASSERT_EQ(exact_pictures.size(), legacy_pictures.size());
             for (size_t i = 0; i < exact_pictures.size(); ++i)

@@ -38,6 +38,18 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
                   uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false,
                   int64_t map_pages = -1, PyramidShape pyramid = {});
 
+// What an atlas takes on the GPU as the preview uploads it at load, from its manifest (impostor info's figure,
+// for atlases written before bytes.gpu too): gpuBytes with the page counts the bake recorded
+// (bytes.gpu_maps; -1 where the atlas predates them or records a count it cannot have, then counted whole)
+// and the occupancy pyramid's stored shape (storedPyramidShape).
+struct AtlasGpuBytes {
+    GpuBytes bytes;
+    int64_t depth_pages = -1, map_pages = -1;
+    bool sparse_maps = false;
+};
+struct Atlas;
+AtlasGpuBytes atlasGpuBytes(const Atlas& atlas);
+
 // Whether paging the normals and albedo (map_pages pages) takes less GPU memory than keeping them whole, as
 // gpuBytes counts both (the arguments are its). A page holds more texels than its 8 x 8 tile (9 x 9; 12 x 12
 // of block maps) and the pool rounds up to a power-of-two side, so the maps of an atlas whose layers cover

@@ -422,6 +422,33 @@ void describeFrames(const Atlas& a, std::ostream& o) {
     o << "\n";
 }
 
+}  // namespace
+
+AtlasGpuBytes atlasGpuBytes(const Atlas& a) {
+    AtlasGpuBytes out;
+    std::vector<int> layers;
+    for (const AtlasAxis& ax : a.bakes) layers.push_back(ax.layers);
+    const nlohmann::json& maps = sub(sub(a.document, "bytes"), "gpu_maps");
+    // The depth's pages as the bake counted them; an atlas written before them is sized as if every slice
+    // were whole (the preview counts them at load).
+    out.depth_pages = get<int64_t>(maps, "depth_pages", -1);
+    int joined = 0;
+    for (size_t k = 0; k < layers.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + layers[k];
+    const int64_t tiles = int64_t((a.width + kSparseTile - 1) / kSparseTile) * int64_t((a.height + kSparseTile - 1) / kSparseTile);
+    if (out.depth_pages > tiles * int64_t((joined + 3) / 4)) out.depth_pages = -1;  // more than the tiles: not a count this atlas can have
+    // Paged maps as the bake counted them; an atlas whose maps were paged before the first slices' were
+    // (no map_pages) has them counted whole.
+    out.sparse_maps = get<bool>(maps, "sparse_maps", false);
+    out.map_pages = get<int64_t>(maps, "map_pages", -1);
+    if (out.map_pages > tiles * int64_t((joined + 3) / 4)) out.map_pages = -1;
+    out.bytes = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
+                         a.has_albedo, a.normal_blocks, a.albedo_blocks, out.depth_pages, out.sparse_maps, out.map_pages,
+                         storedPyramidShape(a));
+    return out;
+}
+
+namespace {
+
 void describeMaps(const Atlas& a, std::ostream& o) {
     o << "  maps: depth (" << depthFormatName(a.depth_format) << ")";
     if (a.has_normal)
@@ -438,25 +465,11 @@ void describeMaps(const Atlas& a, std::ostream& o) {
     o << "\n";
     // Bytes: the manifest's, and on the GPU as the preview uploads it (computed for atlases written before
     // bytes.gpu).
-    std::vector<int> layers;
-    for (const AtlasAxis& ax : a.bakes) layers.push_back(ax.layers);
     const nlohmann::json& by = sub(a.document, "bytes");
-    // The depth's pages as the bake counted them; an atlas written before them is sized as if every slice
-    // were whole (the preview counts them at load).
-    const nlohmann::json& maps = sub(by, "gpu_maps");
-    int64_t pages = get<int64_t>(maps, "depth_pages", -1);
-    int joined = 0;
-    for (size_t k = 0; k < layers.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + layers[k];
-    const int64_t tiles = int64_t((a.width + kSparseTile - 1) / kSparseTile) * int64_t((a.height + kSparseTile - 1) / kSparseTile);
-    if (pages > tiles * int64_t((joined + 3) / 4)) pages = -1;  // more than the tiles: not a count this atlas can have
-    // Paged maps as the bake counted them; an atlas whose maps were paged before the first slices' were
-    // (no map_pages) has them counted whole.
-    const bool sparse_maps = get<bool>(maps, "sparse_maps", false);
-    int64_t map_pages = get<int64_t>(maps, "map_pages", -1);
-    if (map_pages > tiles * int64_t((joined + 3) / 4)) map_pages = -1;
-    const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
-                                a.has_albedo, a.normal_blocks, a.albedo_blocks, pages, sparse_maps, map_pages,
-                                storedPyramidShape(a));
+    const AtlasGpuBytes ag = atlasGpuBytes(a);
+    const GpuBytes& g = ag.bytes;
+    const int64_t pages = ag.depth_pages, map_pages = ag.map_pages;
+    const bool sparse_maps = ag.sparse_maps;
     auto mib = [](uint64_t b) {
         char t[32];
         std::snprintf(t, sizeof t, "%.1f MiB", double(b) / 1048576.0);
