@@ -267,7 +267,7 @@ uint64_t manifestBytes(const libpreview::ImpostorRenderer& r, const char* key) {
 // Ours block-compressed at equal GPU memory (issue 23): the largest resolution (a multiple of 16 from 16 to
 // 1024) at which the default bake with `textures` (bc or astc) has bytes.gpu at most `budget`, that atlas left
 // written in `dir`. Found by bisection on written atlases: bytes.gpu counts what the resolution alone does not
-// give (the pyramids' power-of-two sizes, the union grid, the axes and layers the bake chooses).
+// give (the pyramids' and union grid's shapes, the axes and layers the bake chooses, the pages).
 int blockResolutionWithin(const libbake::LoadedMesh& mesh, const libbake::Sphere* sphere, const libbake::SourceInfo& src,
                           const std::string& dir, uint64_t budget, libbake::TextureEncoding textures) {
     auto gpuAt = [&](int res) {
