@@ -672,16 +672,16 @@ TEST(March, TheViewRayIsClippedToTheFrameBox) {
 }
 
 TEST(March, PyramidsOfExactSizeDrawAsThePowerOfTwoOnes) {
-    // The occupancy pyramid of a tile whose side is not a power of two is the tile rounded up to a few top
-    // blocks (libbake::pyramidShape: 48 = 3 x 16, 40 = 5 x 8), where atlases written before 2026-12-25 store
-    // the next power of two (64: 1.8 and 2.6 times the memory), which readers still take. The walk is exact
-    // on either, so both draw the same pictures byte for byte: one axis and three (the union grid on the
+    // The occupancy pyramid is the tile rounded up to a few top blocks (libbake::pyramidShape: 48 = 6 x 8,
+    // 40 = 5 x 8, 64 = 8 x 8), where atlases written before 2026-12-25 store the next power of two with one
+    // top block (64, 7 levels: 1.8 and 2.6 times the memory for 48 and 40), which readers still take. The
+    // walk is exact on either, so both draw the same pictures byte for byte: one axis and three (the union grid on the
     // pyramid's levels), perspective and orthographic, nearest and smooth filtering. The atlas
     // is rewritten with the power-of-two pyramid as an older bake stored it (files and manifest).
     libpreview::GlContext gl(64, 64);
     const libtrace::Mesh mesh = analytic::merged(analytic::colouredCube(glm::dvec3(0.1, 0.0, 0.0), 0.5, 2),
                                                  analytic::torus(glm::dvec3(0.0, 0.2, 0.1), 0.6, 0.15, 48, 16));
-    for (int res : {48, 40})
+    for (int res : {48, 40, 64})
         for (const char* axes : {"1", "3"}) {
             const std::string what = std::to_string(res) + "^2, " + axes + " axes";
             BakeSettings s;
@@ -711,7 +711,7 @@ TEST(March, PyramidsOfExactSizeDrawAsThePowerOfTwoOnes) {
             };
             const Atlas a = readAtlas(baked->dir.string());
             const PyramidShape exact = pyramidShape(res), legacy = pyramidShape(res, true);
-            ASSERT_LT(exact.size, legacy.size) << what;
+            ASSERT_FALSE(exact == legacy) << what;
             ASSERT_EQ(readShaderData(a)->pyramids.pyramid.width, exact.size) << what;
             int exact_fetches = 0, legacy_fetches = 0;
             const auto exact_pictures = pictures(exact_fetches);

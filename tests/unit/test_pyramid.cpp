@@ -177,9 +177,10 @@ TEST(LayerFilters, SmoothReachBoundsWhatTheSmoothFilterReads) {
 
 TEST(LayerFilters, PyramidShapeHoldsTheTileInAFewTopBlocks) {
     // Every tile side up to 4096 against a brute force over the top level: level 0 holds the tile, halves
-    // exactly up to the top, which has at most kPyramidTopBlocks blocks a side; no smaller such level 0
-    // exists, and none as small with fewer top blocks. A power of two keeps itself and one top block (what
-    // bakes stored before 2026-12-25, the legacy shape, for every side).
+    // exactly up to the top, which has at most kPyramidTopBlocks blocks a side, none of them empty; no
+    // smaller such level 0 exists, and none as small with more top blocks (a lower top). A power of two
+    // keeps its side. The legacy shape (what bakes stored before 2026-12-25) is the next power of two with
+    // its full mip chain.
     for (int tile = 1; tile <= 4096; ++tile) {
         const PyramidShape p = pyramidShape(tile), legacy = pyramidShape(tile, true);
         ASSERT_GE(p.levels, 1) << tile;
@@ -191,51 +192,57 @@ TEST(LayerFilters, PyramidShapeHoldsTheTileInAFewTopBlocks) {
         for (int k = 0; k < 14; ++k) {
             const int b = 1 << k, n = (tile + b - 1) / b;
             if (n > kPyramidTopBlocks) continue;
-            ASSERT_TRUE(n * b > p.size || (n * b == p.size && n >= top)) << tile << ": top level " << k << " is smaller";
+            ASSERT_TRUE(n * b > p.size || (n * b == p.size && n <= top)) << tile << ": top level " << k << " is better";
         }
         ASSERT_LE(p.size, legacy.size) << tile;
         ASSERT_EQ(legacy.size, 1 << (legacy.levels - 1)) << tile;
         ASSERT_TRUE(legacy.size >= tile && legacy.size < 2 * tile) << tile;
-        if ((tile & (tile - 1)) == 0) ASSERT_EQ(p, legacy) << tile;
+        if ((tile & (tile - 1)) == 0) ASSERT_EQ(p.size, tile) << tile;
     }
-    EXPECT_EQ(pyramidShape(384), (PyramidShape{384, 8}));   // 3 x 128 (512 before: 1.8 times the texels)
+    EXPECT_EQ(pyramidShape(512), (PyramidShape{512, 7}));   // 8 x 64 (10 levels before: one block of 512)
+    EXPECT_EQ(pyramidShape(384), (PyramidShape{384, 7}));   // 6 x 64 (512 before: 1.8 times the texels)
     EXPECT_EQ(pyramidShape(272), (PyramidShape{320, 7}));   // 5 x 64 (512 before)
     EXPECT_EQ(pyramidShape(448), (PyramidShape{448, 7}));   // 7 x 64
-    EXPECT_EQ(pyramidShape(1000), (PyramidShape{1024, 11}));
+    EXPECT_EQ(pyramidShape(1000), (PyramidShape{1024, 8})); // 8 x 128
     EXPECT_EQ(pyramidShape(384, true), (PyramidShape{512, 10}));
+    EXPECT_EQ(pyramidShape(512, true), (PyramidShape{512, 10}));
     // The union grid on a level of it, 128 a side at most, a level up where the frames would not fit.
-    EXPECT_EQ(unionGridSide({384, 8}, 1), 96);
-    EXPECT_EQ(unionGridSide({384, 8}, 30), 48);
+    EXPECT_EQ(unionGridSide({384, 7}, 1), 96);
+    EXPECT_EQ(unionGridSide({384, 7}, 30), 48);
+    EXPECT_EQ(unionGridSide({512, 7}, 1), 128);
     EXPECT_EQ(unionGridSide({512, 10}, 1), 128);
     EXPECT_EQ(unionGridSide({48, 5}, 1), 48);
     EXPECT_EQ(unionGridSide({24, 4}, 1000), 0);  // 3 blocks a side at the top: too few
 }
 
 TEST(LayerFilters, PyramidLevelsOfATileThatIsNoPowerOfTwo) {
-    // A 6-wide tile (3 top blocks of 2): level 0 is the tile itself, level 1 three blocks a side, each
-    // bounding its four children; a union grid over two such axes has the pyramid's two levels.
-    std::vector<std::vector<float>> cols(36);
-    for (int i = 0; i < 36; i += 5) cols[size_t(i)] = {0.05f * float(i % 7), 0.05f * float(i % 7) + 0.3f};
+    // A 24-wide tile (6 top blocks of 4): level 0 is the tile itself, levels 1 and 2 twelve and six blocks a
+    // side, each bounding its four children; a union grid over two such axes has the pyramid's three levels.
+    std::vector<std::vector<float>> cols(24 * 24);
+    for (size_t i = 0; i < cols.size(); i += 5) cols[i] = {0.05f * float(i % 7), 0.05f * float(i % 7) + 0.3f};
     AtlasLayout layout;
-    layout.tile = 6;
-    const OccupancyPyramid p = occupancyPyramid(stackOf(6, 6, cols), layout, 0, 4);
-    ASSERT_EQ(p.size, 6);
-    ASSERT_EQ(p.levels, 2);
-    ASSERT_EQ(p.data[1].size(), 9u);
-    for (int y = 0; y < 3; ++y)
-        for (int x = 0; x < 3; ++x)
-            for (int c = 0; c < 4; ++c) {
-                const auto& par = p.data[1][size_t(y * 3 + x)];
-                const auto& ch = p.data[0][size_t((2 * y + (c >> 1)) * 6 + 2 * x + (c & 1))];
-                EXPECT_LE(par[0], ch[0]);
-                EXPECT_GE(par[1], ch[1]);
-                EXPECT_LE(par[2], ch[2]);
-                EXPECT_GE(par[3], ch[3]);
-            }
-    const UnionGrid g = unionGrid({p, p}, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 6, unionGridSide({p.size, p.levels}, 1));
-    ASSERT_EQ(g.size, 6);
-    ASSERT_EQ(g.data.size(), 2u);
-    EXPECT_EQ(g.data[1].size(), 27u);
+    layout.tile = 24;
+    const OccupancyPyramid p = occupancyPyramid(stackOf(24, 24, cols), layout, 0, 4);
+    ASSERT_EQ(p.size, 24);
+    ASSERT_EQ(p.levels, 3);
+    for (int level = 1; level < 3; ++level) {
+        const int side = 24 >> level, below = side * 2;
+        ASSERT_EQ(p.data[size_t(level)].size(), size_t(side * side));
+        for (int y = 0; y < side; ++y)
+            for (int x = 0; x < side; ++x)
+                for (int c = 0; c < 4; ++c) {
+                    const auto& par = p.data[size_t(level)][size_t(y * side + x)];
+                    const auto& ch = p.data[size_t(level - 1)][size_t((2 * y + (c >> 1)) * below + 2 * x + (c & 1))];
+                    EXPECT_LE(par[0], ch[0]);
+                    EXPECT_GE(par[1], ch[1]);
+                    EXPECT_LE(par[2], ch[2]);
+                    EXPECT_GE(par[3], ch[3]);
+                }
+    }
+    const UnionGrid g = unionGrid({p, p}, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 24, unionGridSide({p.size, p.levels}, 1));
+    ASSERT_EQ(g.size, 24);
+    ASSERT_EQ(g.data.size(), 3u);
+    EXPECT_EQ(g.data[2].size(), 216u);
 }
 
 TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {
@@ -246,8 +253,11 @@ TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {
     std::vector<std::vector<float>> a(16), b(16);
     a[0] = {0.3f, 0.45f};
     b[3 * 4 + 0] = {0.8f, 1.0f - 1.0f / 65535.0f};
-    const std::vector<OccupancyPyramid> axes = {occupancyPyramid(stackOf(4, 4, a), layout, 0, 4),
-                                               occupancyPyramid(stackOf(4, 4, b), layout, 0, 4)};
+    // The full mip chain up to one block (the older shape: the default one of a 4-wide tile is a single
+    // level of four top blocks).
+    const PyramidShape chain = pyramidShape(4, true);
+    const std::vector<OccupancyPyramid> axes = {occupancyPyramid(stackOf(4, 4, a), layout, 0, 4, PyramidReach::Own, nullptr, chain),
+                                               occupancyPyramid(stackOf(4, 4, b), layout, 0, 4, PyramidReach::Own, nullptr, chain)};
     const UnionGrid g = unionGrid(axes, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 4, 4);
     ASSERT_EQ(g.first_level, 0);
     ASSERT_EQ(g.data.size(), 3u);

@@ -36,8 +36,8 @@ std::vector<uint16_t> smoothFootprints(const LayerStack& stack, float spread_tex
 // The hierarchical march's empty-space pyramid (a min-max mipmap over the columns, as maximum mipmaps are
 // for height fields), one per frame tile of one bake axis's layers [first_layer, first_layer + layers) of
 // `stack`. Level 0 is `size` x `size` (pyramidShape: the tile, rounded up to a few blocks of the top level;
-// the rest empty), level k one texel per 2^k x 2^k columns, up to the top level's few blocks (one for a
-// tile whose side is a power of two). Each texel holds two ranges of w
+// the rest empty), level k one texel per 2^k x 2^k columns, up to the top level's few blocks. Each texel
+// holds two ranges of w
 // (min, max, min, max) that together contain all the solid its columns show: the interval from layer 0 to
 // layer 1 and the one from layer 2 to the last (an odd count's last interval runs to w = 1), so the gap
 // between a stack's shells stays visible. Stored as 16-bit unsigned normalised, minima rounded down and
@@ -56,9 +56,10 @@ enum class PyramidReach {
 // The pyramid's shape for tiles of `tile` texels a side: level 0 is `size` a side, levels 0 to `levels` - 1
 // each halve it exactly (size is a multiple of 2^(levels - 1)), and the top level holds size >> (levels - 1)
 // blocks a side, at most kPyramidTopBlocks: the smallest such size holding the tile, and of those the one
-// with the fewest top blocks. A tile whose side is a power of two gets itself and one top block, as every
-// pyramid had before 2026-12-25; other sides took the next power of two then (a 384^2 atlas a 512^2
-// pyramid: 2.7 MiB an axis instead of 1.5), which `legacy` gives (how atlases written before store it).
+// with the most top blocks (the lowest top, so a walk starting at the top reads fewer levels on its way
+// down: 512 is 8 blocks of 64, 7 levels). Before 2026-12-25 every pyramid was the next power of two with one
+// top block (a 384^2 atlas took a 512^2 pyramid: 2.7 MiB an axis instead of 1.5; a 512^2 one 10 levels),
+// which `legacy` gives (how atlases written before store it).
 struct PyramidShape {
     int size = 0, levels = 0;
     bool operator==(const PyramidShape& o) const { return size == o.size && levels == o.levels; }

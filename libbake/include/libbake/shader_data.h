@@ -49,9 +49,9 @@ PyramidTextures pyramidTextures(const Atlas& atlas, const LayerStack& joined, co
                                 const glm::ivec3& base, PyramidReach reach, int max_3d_size = 2048,
                                 const std::vector<uint16_t>* smooth_mask = nullptr, PyramidShape shape = {});
 
-// The occupancy pyramid's shape an atlas stores: pyramidShape(resolution), or the power of two that atlases
-// written before 2026-12-25 store where the tile's side is none (as the manifest's shader_data.pyramid.width
-// says).
+// The occupancy pyramid's shape an atlas stores: pyramidShape(resolution), or the power of two with its full
+// mip chain that atlases written before 2026-12-25 store (as the manifest's shader_data.pyramid.width and
+// levels say).
 PyramidShape storedPyramidShape(const Atlas& atlas);
 
 // The smooth filter's mask (libbake::smoothFootprints) as an R16 unsigned integer 2D texture.

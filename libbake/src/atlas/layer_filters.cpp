@@ -24,12 +24,12 @@ PyramidShape pyramidShape(int tile, bool legacy) {
         return best;
     }
     // Top blocks of 2^top voxels, as many as hold the tile (at most kPyramidTopBlocks a side): the smallest
-    // level 0, then the fewest top blocks (the highest top).
+    // level 0, then the most top blocks (the lowest top: the walk starts nearer the voxels).
     for (int top = 0; top < 15; ++top) {
         const int64_t block = int64_t(1) << top, blocks = (tile + block - 1) / block;
         if (blocks > kPyramidTopBlocks) continue;
         const int size = int(blocks * block);
-        if (best.size == 0 || size <= best.size) best = {size, top + 1};
+        if (best.size == 0 || size < best.size) best = {size, top + 1};
         if (blocks == 1) break;
     }
     return best;

@@ -391,11 +391,14 @@ nlohmann::json writeShaderData(const fs::path& dir, const ShaderData& d) {
 }
 
 PyramidShape storedPyramidShape(const Atlas& a) {
+    // The older shape where the manifest names its side and levels (a power of two of the same side now has
+    // fewer levels, so both count).
     const PyramidShape legacy = pyramidShape(a.resolution, true);
     if (!a.document.contains("shader_data")) return pyramidShape(a.resolution);
     const nlohmann::json& block = a.document["shader_data"];
     const bool old = block.is_object() && block.contains("pyramid") && block["pyramid"].is_object() &&
-                     block["pyramid"].contains("width") && block["pyramid"]["width"] == legacy.size;
+                     block["pyramid"].contains("width") && block["pyramid"]["width"] == legacy.size &&
+                     block["pyramid"].contains("levels") && block["pyramid"]["levels"] == legacy.levels;
     return old ? legacy : pyramidShape(a.resolution);
 }
 
