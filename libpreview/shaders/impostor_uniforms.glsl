@@ -64,7 +64,7 @@ IMPOSTOR_BLOCK(1) uniform ImpostorAtlas {
     int uLayers;               // the primary axis's layers (one-axis atlases)
     bool uHasNormal;
     bool uHasAlbedo;
-    int uPyramidTop;           // the occupancy pyramid's top level: at most 8 blocks a side cover the tile
+    int uPyramidTop;           // the occupancy pyramid's top level: at most 16 blocks a side cover the tile
     bool uHasBounds;           // uBounds holds each frame's box (manifest frames.list[].bounds)
     bool uHasDop;              // uBounds' texels 3-7 hold each frame's 26-DOP's other slabs (impostor.vert's vDop;
                                // a port that leaves it false clips the view ray to the box alone)

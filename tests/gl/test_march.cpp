@@ -672,8 +672,8 @@ TEST(March, TheViewRayIsClippedToTheFrameBox) {
 }
 
 TEST(March, PyramidsOfExactSizeDrawAsThePowerOfTwoOnes) {
-    // The occupancy pyramid is the tile rounded up to a few top blocks (libbake::pyramidShape: 48 = 6 x 8,
-    // 40 = 5 x 8, 64 = 8 x 8), where atlases written before 2026-12-25 store the next power of two with one
+    // The occupancy pyramid is the tile rounded up to a few top blocks (libbake::pyramidShape: 48 = 12 x 4,
+    // 40 = 10 x 4, 64 = 16 x 4), where atlases written before 2026-12-25 store the next power of two with one
     // top block (64, 7 levels: 1.8 and 2.6 times the memory for 48 and 40), which readers still take. The
     // walk is exact on either, so both draw the same pictures byte for byte: one axis and three (the union grid on the
     // pyramid's levels), perspective and orthographic, nearest and smooth filtering. The atlas

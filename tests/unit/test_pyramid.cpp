@@ -199,34 +199,35 @@ TEST(LayerFilters, PyramidShapeHoldsTheTileInAFewTopBlocks) {
         ASSERT_TRUE(legacy.size >= tile && legacy.size < 2 * tile) << tile;
         if ((tile & (tile - 1)) == 0) ASSERT_EQ(p.size, tile) << tile;
     }
-    EXPECT_EQ(pyramidShape(512), (PyramidShape{512, 7}));   // 8 x 64 (10 levels before: one block of 512)
-    EXPECT_EQ(pyramidShape(384), (PyramidShape{384, 7}));   // 6 x 64 (512 before: 1.8 times the texels)
-    EXPECT_EQ(pyramidShape(272), (PyramidShape{320, 7}));   // 5 x 64 (512 before)
-    EXPECT_EQ(pyramidShape(448), (PyramidShape{448, 7}));   // 7 x 64
-    EXPECT_EQ(pyramidShape(1000), (PyramidShape{1024, 8})); // 8 x 128
+    EXPECT_EQ(pyramidShape(512), (PyramidShape{512, 6}));   // 16 x 32 (10 levels before: one block of 512)
+    EXPECT_EQ(pyramidShape(384), (PyramidShape{384, 6}));   // 12 x 32 (512 before: 1.8 times the texels)
+    EXPECT_EQ(pyramidShape(272), (PyramidShape{288, 6}));   // 9 x 32 (512 before)
+    EXPECT_EQ(pyramidShape(480), (PyramidShape{480, 6}));   // 15 x 32
+    EXPECT_EQ(pyramidShape(1000), (PyramidShape{1024, 7})); // 16 x 64
     EXPECT_EQ(pyramidShape(384, true), (PyramidShape{512, 10}));
     EXPECT_EQ(pyramidShape(512, true), (PyramidShape{512, 10}));
     // The union grid on a level of it, 128 a side at most, a level up where the frames would not fit.
-    EXPECT_EQ(unionGridSide({384, 7}, 1), 96);
-    EXPECT_EQ(unionGridSide({384, 7}, 30), 48);
-    EXPECT_EQ(unionGridSide({512, 7}, 1), 128);
+    EXPECT_EQ(unionGridSide({384, 6}, 1), 96);
+    EXPECT_EQ(unionGridSide({384, 6}, 30), 48);
+    EXPECT_EQ(unionGridSide({512, 6}, 1), 128);
     EXPECT_EQ(unionGridSide({512, 10}, 1), 128);
     EXPECT_EQ(unionGridSide({48, 5}, 1), 48);
     EXPECT_EQ(unionGridSide({24, 4}, 1000), 0);  // 3 blocks a side at the top: too few
 }
 
 TEST(LayerFilters, PyramidLevelsOfATileThatIsNoPowerOfTwo) {
-    // A 24-wide tile (6 top blocks of 4): level 0 is the tile itself, levels 1 and 2 twelve and six blocks a
-    // side, each bounding its four children; a union grid over two such axes has the pyramid's three levels.
-    std::vector<std::vector<float>> cols(24 * 24);
+    // A 48-wide tile (12 top blocks of 4): level 0 is the tile itself, levels 1 and 2 twenty-four and twelve
+    // blocks a side, each bounding its four children; a union grid over two such axes has the pyramid's three
+    // levels.
+    std::vector<std::vector<float>> cols(48 * 48);
     for (size_t i = 0; i < cols.size(); i += 5) cols[i] = {0.05f * float(i % 7), 0.05f * float(i % 7) + 0.3f};
     AtlasLayout layout;
-    layout.tile = 24;
-    const OccupancyPyramid p = occupancyPyramid(stackOf(24, 24, cols), layout, 0, 4);
-    ASSERT_EQ(p.size, 24);
+    layout.tile = 48;
+    const OccupancyPyramid p = occupancyPyramid(stackOf(48, 48, cols), layout, 0, 4);
+    ASSERT_EQ(p.size, 48);
     ASSERT_EQ(p.levels, 3);
     for (int level = 1; level < 3; ++level) {
-        const int side = 24 >> level, below = side * 2;
+        const int side = 48 >> level, below = side * 2;
         ASSERT_EQ(p.data[size_t(level)].size(), size_t(side * side));
         for (int y = 0; y < side; ++y)
             for (int x = 0; x < side; ++x)
@@ -239,10 +240,10 @@ TEST(LayerFilters, PyramidLevelsOfATileThatIsNoPowerOfTwo) {
                     EXPECT_GE(par[3], ch[3]);
                 }
     }
-    const UnionGrid g = unionGrid({p, p}, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 24, unionGridSide({p.size, p.levels}, 1));
-    ASSERT_EQ(g.size, 24);
+    const UnionGrid g = unionGrid({p, p}, {glm::ivec3(0, 1, 2), glm::ivec3(2, 0, 1)}, 48, unionGridSide({p.size, p.levels}, 1));
+    ASSERT_EQ(g.size, 48);
     ASSERT_EQ(g.data.size(), 3u);
-    EXPECT_EQ(g.data[2].size(), 216u);
+    EXPECT_EQ(g.data[2].size(), 1728u);
 }
 
 TEST(LayerFilters, UnionGridMarksWhatAnyAxisMayHold) {

@@ -57,14 +57,14 @@ enum class PyramidReach {
 // each halve it exactly (size is a multiple of 2^(levels - 1)), and the top level holds size >> (levels - 1)
 // blocks a side, at most kPyramidTopBlocks: the smallest such size holding the tile, and of those the one
 // with the most top blocks (the lowest top, so a walk starting at the top reads fewer levels on its way
-// down: 512 is 8 blocks of 64, 7 levels). Before 2026-12-25 every pyramid was the next power of two with one
+// down: 512 is 16 blocks of 32, 6 levels). Before 2026-12-25 every pyramid was the next power of two with one
 // top block (a 384^2 atlas took a 512^2 pyramid: 2.7 MiB an axis instead of 1.5; a 512^2 one 10 levels),
 // which `legacy` gives (how atlases written before store it).
 struct PyramidShape {
     int size = 0, levels = 0;
     bool operator==(const PyramidShape& o) const { return size == o.size && levels == o.levels; }
 };
-constexpr int kPyramidTopBlocks = 8;
+constexpr int kPyramidTopBlocks = 16;
 PyramidShape pyramidShape(int tile, bool legacy = false);
 
 struct OccupancyPyramid {
