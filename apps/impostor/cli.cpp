@@ -10,6 +10,16 @@
 
 namespace impostor {
 
+CLI::Validator notAnOption() {
+    return CLI::Validator(
+        [](std::string& value) -> std::string {
+            if (value.size() > 1 && value[0] == '-')
+                return "'" + value + "' looks like an option, not a file name (for a file of that name write ./" + value + ")";
+            return "";
+        },
+        "PATH", "not an option");
+}
+
 void addGlOption(CLI::App& cmd, GlobalOptions& global) {
     cmd.add_option_function<std::string>(
            "--gl", [&global](const std::string& s) { libpreview::parseGlApi(s, global.gl); },

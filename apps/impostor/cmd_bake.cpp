@@ -84,7 +84,8 @@ std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global) {
     CLI::App* cmd = app.add_subcommand("bake", "Bake a mesh into a True Impostors atlas folder");
     cmd->add_option("input", o->input, "Mesh file: .gltf, .glb, .obj, .ply, .off or .stl")->required();
     cmd->add_option("-o,--output", o->output, "Atlas folder to write (replaced if it holds an earlier atlas)")
-        ->required();
+        ->required()
+        ->check(notAnOption());
     addSettingOptions(*cmd, *o);
     cmd->add_flag("-q,--quiet", global.quiet, "No progress bar, summary or warnings; errors are still printed");
     addGlOption(*cmd, global);

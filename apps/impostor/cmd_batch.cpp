@@ -127,7 +127,9 @@ std::function<int()> addBatchCommand(CLI::App& app, GlobalOptions& global) {
                     "JSON Lines file (one object per line: input, output, any bake option by its name without "
                     "dashes, - as _) or a folder (every mesh in it, the options below)")
         ->required();
-    cmd->add_option("-o,--output", o->out_root, "Output root: each asset's atlas in a folder below it")->required();
+    cmd->add_option("-o,--output", o->out_root, "Output root: each asset's atlas in a folder below it")
+        ->required()
+        ->check(notAnOption());
     cmd->add_option("--report", o->report,
                     "Write one JSON line per asset (input, output, status, shard, exit_code, message, seconds, bytes) to "
                     "FILE ('-': standard output, as each finishes)");

@@ -50,7 +50,9 @@ std::function<int()> addLodCommand(CLI::App& app, GlobalOptions& global) {
     CLI::App* cmd = app.add_subcommand(
         "lod", "Build a level-of-detail chain (the mesh, decimated meshes, an impostor) chosen by measurement");
     cmd->add_option("input", o->request.input, "Static mesh file: .gltf, .glb, .obj, .ply, .off or .stl")->required();
-    cmd->add_option("-o,--output", o->request.output, "Folder to write: lod.json, lod_K.glb, impostor/")->required();
+    cmd->add_option("-o,--output", o->request.output, "Folder to write: lod.json, lod_K.glb, impostor/")
+        ->required()
+        ->check(notAnOption());
     cmd->add_option("--screen-sizes", o->sizes, "Screen sizes to choose a level for, pixels (16 to 2048)")
         ->capture_default_str();
     cmd->add_option("--target", o->target,

@@ -334,7 +334,7 @@ std::function<int()> addPreviewCommand(CLI::App& app, GlobalOptions& global) {
     CLI::App* cmd =
         app.add_subcommand("preview", "Render an atlas the way a game draws it (OpenGL, headless)");
     cmd->add_option("atlas", o->atlas, "Atlas folder")->required();
-    cmd->add_option("-o,--output", o->output, "Picture to write (PNG, or any format OpenImageIO writes)");
+    cmd->add_option("-o,--output", o->output, "Picture to write (PNG, or any format OpenImageIO writes)")->check(notAnOption());
     o->view.add(*cmd, "512x512");
     cmd->add_option("--instances", o->instances,
                     "Impostors to scatter with random orientation and scale (1 to 100000)")

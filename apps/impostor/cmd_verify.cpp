@@ -239,8 +239,8 @@ std::function<int()> addVerifyCommand(CLI::App& app, GlobalOptions& global) {
                     "2 near-vertical");
     cmd->add_option("--frames", o->frames,
                     "Animated atlas: frames to check, e.g. 0,4,7 (default: every frame)");
-    cmd->add_option("--json", o->json, "Write the report as JSON to FILE ('-': standard output)");
-    cmd->add_option("--diff", o->diff, "Write reference | impostor | error heat map per view to a PNG");
+    cmd->add_option("--json", o->json, "Write the report as JSON to FILE ('-': standard output)")->check(notAnOption());
+    cmd->add_option("--diff", o->diff, "Write reference | impostor | error heat map per view to a PNG")->check(notAnOption());
     o->o_min_iou = cmd->add_option("--min-iou", o->min_iou,
                     "Fail when a view's silhouette IoU is below I (0 to 1)");
     o->o_max_depth = cmd->add_option(

@@ -17,6 +17,12 @@ struct GlobalOptions {
 // --gl auto|egl|osmesa on a subcommand that draws (preview, verify, and the bakes that draw trials).
 void addGlOption(CLI::App& cmd, GlobalOptions& global);
 
+// For options that name a file or folder to write: CLI11 gives an option its required value even where the
+// next argument is an option it does not know there (`verify ... --json --quiet` wrote a file named
+// "--quiet"), so a value that starts with '-' (other than "-" itself) is refused as a misplaced option
+// (usage, exit 2); a file of such a name is written as ./-NAME.
+CLI::Validator notAnOption();
+
 // Each returns the function that runs the subcommand once parsing succeeded (its exit status).
 std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global);
 std::function<int()> addInfoCommand(CLI::App& app, GlobalOptions& global);

@@ -195,6 +195,29 @@ TEST_F(Cli, UnwritableOutput) {
     EXPECT_TRUE(fs::exists(dir / "photos" / "holiday.jpg"));
 }
 
+TEST_F(Cli, AnOptionTakenForAnOutputIsRefused) {
+    // CLI11 hands an option its required value even where the next word is an option the subcommand does
+    // not know (a global one): `verify ... --json --quiet` wrote a file named "--quiet" in the working
+    // folder. Every output path refuses a value that starts with '-' (but "-", standard output), status 2,
+    // nothing written; ./-NAME still names such a file.
+    bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string(), tri = (dir / "tri.gltf").string();
+    for (const std::string& args : {"verify '" + tri + "' '" + atlas + "' --views 1 --size 16x16 --json --quiet",
+                                    "verify '" + tri + "' '" + atlas + "' --views 1 --size 16x16 --diff --quiet",
+                                    "preview '" + atlas + "' --size 16x16 -o --quiet",
+                                    "bake '" + tri + "' -o --quiet", "batch '" + tri + "' -o --quiet",
+                                    "lod '" + tri + "' -o --quiet"}) {
+        const Result r = cli(args);
+        EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+        EXPECT_NE(r.output.find("looks like an option"), std::string::npos) << args << ": " << r.output;
+        EXPECT_FALSE(fs::exists("--quiet")) << args;
+    }
+    const Result ok = cli("verify '" + tri + "' '" + atlas + "' --views 1 --size 16x16 --json '" + (dir / "-r.json").string() + "'");
+    EXPECT_EQ(ok.status, 0) << ok.output;  // a path that holds such a name elsewhere is fine
+    EXPECT_TRUE(fs::exists(dir / "-r.json"));
+    EXPECT_EQ(cli("verify '" + tri + "' '" + atlas + "' --views 1 --size 16x16 --quiet --json -").status, 0);
+}
+
 TEST_F(Cli, InfoOnSomethingElse) {
     Result r = cli("info '" + dir.string() + "'");
     EXPECT_EQ(r.status, 9) << r.output;
