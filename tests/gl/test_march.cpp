@@ -671,6 +671,39 @@ TEST(March, TheViewRayIsClippedToTheFrameBox) {
     }
 }
 
+namespace {
+
+// Rewrites the atlas in `dir` (read as `a`) with the occupancy pyramid and union grid of shape `legacy`, as a
+// bake before 2026-12-25 stored them: the KTX2 files and the manifest's shader_data entries.
+void rewriteWithOlderPyramid(const fs::path& dir, const Atlas& a, const PyramidShape& legacy, const std::string& what) {
+    glm::ivec3 layers, base;
+    const LayerStack joined = joinAxes(a, layers, base);
+    const PyramidTextures old =
+        pyramidTextures(a, joined, layers, base, storedReach(int(a.bakes.size())), 2048, nullptr, legacy);
+    ASSERT_EQ(old.pyramid.width, legacy.size);
+    writeKtx2((dir / "shader_pyramid.ktx2").string(), old.pyramid);
+    nlohmann::json m;
+    {
+        std::ifstream in(dir / "manifest.json");
+        m = nlohmann::json::parse(in);
+    }
+    nlohmann::json& sd = m["shader_data"];
+    sd["pyramid"]["width"] = sd["pyramid"]["height"] = old.pyramid.width;
+    sd["pyramid"]["levels"] = old.pyramid.levels.size();
+    ASSERT_EQ(sd.contains("union_grid"), !old.union_grid.levels.empty()) << what;
+    if (!old.union_grid.levels.empty()) {
+        writeKtx2((dir / "shader_union_grid.ktx2").string(), old.union_grid);
+        sd["union_grid"]["width"] = sd["union_grid"]["height"] = old.union_grid.width;
+        sd["union_grid"]["depth"] = old.union_grid.depth;
+        sd["union_grid"]["levels"] = old.union_grid.levels.size();
+        sd["union_grid"]["first_level"] = old.union_first_level;
+    }
+    std::ofstream out(dir / "manifest.json");
+    out << m.dump(2);
+}
+
+}  // namespace
+
 TEST(March, PyramidsOfExactSizeDrawAsThePowerOfTwoOnes) {
     // The occupancy pyramid is the tile rounded up to a few top blocks (libbake::pyramidShape: 48 = 12 x 4,
     // 40 = 10 x 4, 64 = 16 x 4), where atlases written before 2026-12-25 store the next power of two with one
@@ -717,32 +750,7 @@ TEST(March, PyramidsOfExactSizeDrawAsThePowerOfTwoOnes) {
             const auto exact_pictures = pictures(exact_fetches);
 
             // The atlas as a bake before 2026-12-25 wrote it: the power-of-two pyramid, its union grid.
-            glm::ivec3 layers, base;
-            const LayerStack joined = joinAxes(a, layers, base);
-            const PyramidTextures old =
-                pyramidTextures(a, joined, layers, base, storedReach(int(a.bakes.size())), 2048, nullptr, legacy);
-            ASSERT_EQ(old.pyramid.width, legacy.size);
-            writeKtx2((baked->dir / "shader_pyramid.ktx2").string(), old.pyramid);
-            nlohmann::json m;
-            {
-                std::ifstream in(baked->dir / "manifest.json");
-                m = nlohmann::json::parse(in);
-            }
-            nlohmann::json& sd = m["shader_data"];
-            sd["pyramid"]["width"] = sd["pyramid"]["height"] = old.pyramid.width;
-            sd["pyramid"]["levels"] = old.pyramid.levels.size();
-            ASSERT_EQ(sd.contains("union_grid"), !old.union_grid.levels.empty()) << what;
-            if (!old.union_grid.levels.empty()) {
-                writeKtx2((baked->dir / "shader_union_grid.ktx2").string(), old.union_grid);
-                sd["union_grid"]["width"] = sd["union_grid"]["height"] = old.union_grid.width;
-                sd["union_grid"]["depth"] = old.union_grid.depth;
-                sd["union_grid"]["levels"] = old.union_grid.levels.size();
-                sd["union_grid"]["first_level"] = old.union_first_level;
-            }
-            {
-                std::ofstream out(baked->dir / "manifest.json");
-                out << m.dump(2);
-            }
+            rewriteWithOlderPyramid(baked->dir, a, legacy, what);
             const Atlas b = readAtlas(baked->dir.string());
             EXPECT_EQ(storedPyramidShape(b), legacy) << what;
             EXPECT_EQ(readShaderData(b)->pyramids.pyramid.width, legacy.size) << what;

@@ -207,6 +207,8 @@ class ImpostorRenderer {
     void uploadWholeNormals();
     void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
     void uploadPyramid(const libbake::PyramidTextures& textures, TextureFilter filter);
+    void uploadSmoothMaskOnce();
+    void uploadBounds(const libbake::LayerStack& st, const libbake::Ktx2Image& stored);
     static libbake::PyramidReach reachOf(TextureFilter filter);
     void uploadEnvironment(const libtrace::EnvironmentMap* env);
     void bindTextures(const RenderOptions& options);

@@ -315,6 +315,30 @@ void ImpostorRenderer::uploadPyramid(const libbake::PyramidTextures& t, TextureF
 }
 
 
+// The smooth filter's mask, kept on the CPU until a draw filters smoothly (at load where the default draw does).
+void ImpostorRenderer::uploadSmoothMaskOnce() {
+    if (gl_->smooth_mask) return;
+    uploadSmoothMask(gl_->smooth_mask, pending_mask_);
+    pending_mask_ = libbake::Ktx2Image{};
+}
+
+// Per frame (a row each): its box and its occluder ball (libbake::boundsTexture), widened by the frame's
+// 26-DOP (texels 3-7), computed here from the layers: the stored shader data holds the box and the ball only,
+// so atlases baked before the DOP get one too.
+void ImpostorRenderer::uploadBounds(const libbake::LayerStack& st, const libbake::Ktx2Image& stored) {
+    has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
+    const float* texels = reinterpret_cast<const float*>(stored.levels.at(0).data());
+    for (int f = 0; f < atlas_.frameCount(); ++f) occluders_ += texels[(size_t(f) * 3 + 2) * 4 + 3] > 0.0f;
+    bounds_texels_.assign(texels, texels + size_t(atlas_.frameCount()) * 12);
+    const libbake::Ktx2Image bounds =
+        has_bounds_ ? libbake::withDopSlabs(atlas_, st, axis_layers_, axis_base_, stored) : stored;
+    glGenTextures(1, &gl_->bounds);
+    glBindTexture(GL_TEXTURE_2D, gl_->bounds);
+    uploadLevels(GL_TEXTURE_2D, GL_RGBA32F, GL_RGBA, GL_FLOAT, bounds);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+}
+
 void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::ShaderData& data) {
     Gl& g = *gl_;
     g.oct_normals = !atlas_.normal_blocks ? 0 : atlas_.normal_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_UNORM_BLOCK) ? 2 : 1;
@@ -354,29 +378,11 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
                           March::Hierarchical);  // a broken shader fails here
     // The mask only where the default draw reads it (libbake::gpuBytes counts it so); else on first use.
-    if (defaultFilter(libtrace::ShadingMode::Opaque, axis_count_) == TextureFilter::Smooth)
-        uploadSmoothMask(g.smooth_mask, data.smooth_mask);
-    else
-        pending_mask_ = data.smooth_mask;
+    pending_mask_ = data.smooth_mask;
+    if (defaultFilter(libtrace::ShadingMode::Opaque, axis_count_) == TextureFilter::Smooth) uploadSmoothMaskOnce();
     linearSampler(g.linear_sampler);
     uploadLayerMaps(st, data, sparse, maps, block_pools);
-
-    // Per frame (a row each): its box and its occluder ball (libbake::boundsTexture).
-    has_bounds_ = !atlas_.frame_bounds.empty() && int(atlas_.frame_bounds.size()) == atlas_.frameCount();
-    {
-        const float* texels = reinterpret_cast<const float*>(data.bounds.levels.at(0).data());
-        for (int f = 0; f < atlas_.frameCount(); ++f) occluders_ += texels[(size_t(f) * 3 + 2) * 4 + 3] > 0.0f;
-        bounds_texels_.assign(texels, texels + size_t(atlas_.frameCount()) * 12);
-        // Each row widened by the frame's 26-DOP (texels 3-7), computed here from the layers: the stored shader
-        // data holds the box and the ball only, so atlases baked before the DOP get one too.
-        const libbake::Ktx2Image bounds =
-            has_bounds_ ? libbake::withDopSlabs(atlas_, st, axis_layers_, axis_base_, data.bounds) : data.bounds;
-        glGenTextures(1, &g.bounds);
-        glBindTexture(GL_TEXTURE_2D, g.bounds);
-        uploadLevels(GL_TEXTURE_2D, GL_RGBA32F, GL_RGBA, GL_FLOAT, bounds);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    }
+    uploadBounds(st, data.bounds);
 
     const float corners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
     glGenVertexArrays(1, &g.vao);
@@ -813,10 +819,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
 
     const libtrace::Lighting& li = o.lighting;
-    if (o.filter == TextureFilter::Smooth && !g.smooth_mask) {
-        uploadSmoothMask(g.smooth_mask, pending_mask_);
-        pending_mask_ = libbake::Ktx2Image{};
-    }
+    if (o.filter == TextureFilter::Smooth) uploadSmoothMaskOnce();
     if (o.march == March::Hierarchical && !g.pyramid[int(o.filter)]) {
         glm::ivec3 layers, base;  // this filter's pyramid, built on first use (the default's at load)
         uploadPyramid(libbake::joinAxes(atlas_, layers, base), o.filter);
