@@ -4,6 +4,7 @@
 
 #include "libbake/block_compression.h"
 #include "libbake/layer_filters.h"
+#include "libbake/shader_data.h"
 #include "libbake/sparse_depth.h"
 
 namespace libbake {
@@ -58,9 +59,9 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
         g.albedo = maps            ? pool_bytes(albedo_blocks)
                  : albedo_blocks ? blockBytes(width, height, albedo_blocks) * uint64_t(joined)
                                  : plane * uint64_t(joined) * 4;
-    // The smooth filter's mask, where the default draw filters smoothly (several axes: defaultReach); one-axis
+    // The smooth filter's mask, where the default draw filters smoothly (defaultReach: several axes); one-axis
     // atlases draw nearest texels by default and upload it on first use.
-    g.smooth_mask = axis_layers.size() > 1 ? plane * 2 : 0;
+    g.smooth_mask = defaultReach(true, int(axis_layers.size())) == PyramidReach::Smooth ? plane * 2 : 0;
     const PyramidShape shape = pyramid.size > 0 ? pyramid : pyramidShape(resolution);
     uint64_t levels = 0;
     for (int k = 0; k < shape.levels; ++k) levels += uint64_t(shape.size >> k) * uint64_t(shape.size >> k);
