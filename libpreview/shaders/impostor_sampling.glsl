@@ -35,16 +35,18 @@ bool smoothAt(vec2 uv, int s) {
 }
 
 #if IMPOSTOR_SPARSE
-// The tile table's entry at uv for slice s of the stack (libbake::SparseDepth::tileTexels): R the depth's
-// page (0 in an axis's first slice, and where the tile has none), G the maps' (IMPOSTOR_SPARSE_MAPS); for the
+// The tile table's entry at uv in its layer t (libbake::SparseDepth::tileTexels): R the depth's page of
+// slice t (0 in an axis's first slice, and where the tile has none); with IMPOSTOR_SPARSE_MAPS, layer t is
+// map slice t (layers 2 t and 2 t + 1: map pages hold two), G its map page, and R the depth page of slice
+// t / 2 in even layers (libbake::SparseDepth::tableLayers); for the
 // tile holding the texel below and left of uv (a bilinear footprint's first; the page holds that texel and
 // the next column and row, so both the nearest texel and the footprint lie in it). `local`: uv's texel
 // coordinate within the page.
-uvec2 tileAt(vec2 uv, int s, out vec2 local) {
+uvec2 tileAt(vec2 uv, int t, out vec2 local) {
     vec2 x = atlasUv(uv) * uAtlasSize;
     ivec2 tile = ivec2(floor(x - 0.5)) >> 3;  // x - 0.5 >= 0 (atlasUv keeps to texel centres)
     local = x - vec2(tile * 8);  // exact: a multiple of 8 below x
-    return texelFetch(uPageTable, ivec3(tile, s), 0).rg;
+    return texelFetch(uPageTable, ivec3(tile, t), 0).rg;
 }
 // A page's first texel in its pool and its pool slice, from an entry: column | row << 8 | pool slice << 16
 // (libbake::pageEntry): shifts, where integer division made llvmpipe's frame 30 % slower.
@@ -69,7 +71,11 @@ vec4 poolRead(sampler2DArray pool, float side, ivec2 page, vec2 local, int layer
 vec4 sparseSlice(vec2 uv, int s, bool linear) {
     IMPOSTOR_FETCH();  // the table's
     vec2 local;
+#if IMPOSTOR_SPARSE_MAPS
+    uint e = tileAt(uv, 2 * s, local).r;
+#else
     uint e = tileAt(uv, s, local).r;
+#endif
     if (e == 0u) return vec4(1.0);
     IMPOSTOR_FETCH();  // the page's
     return poolRead(uDepthPages, IMPOSTOR_POOL_SIDE, pageOrigin(e, 9), local, int(e >> 16), linear);
@@ -145,8 +151,8 @@ vec3 decodeNormal(vec4 t, int layer) {
 // map holds where the layer is absent. A block map's pages are 12 texels a side (whole blocks), a PNG map's 9.
 vec4 mapRead(sampler2DArray pool, vec2 uv, int layer, bool linear) {
     vec2 local;
-    uint e = tileAt(uv, layer >> 2, local).g;
-    return poolRead(pool, IMPOSTOR_MAP_POOL_SIDE, pageOrigin(e, IMPOSTOR_MAP_PAGE), local, 4 * int(e >> 16) + (layer & 3), linear);
+    uint e = tileAt(uv, layer >> 1, local).g;
+    return poolRead(pool, IMPOSTOR_MAP_POOL_SIDE, pageOrigin(e, IMPOSTOR_MAP_PAGE), local, 2 * int(e >> 16) + (layer & 1), linear);
 }
 #endif
 

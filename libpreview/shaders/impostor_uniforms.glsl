@@ -109,7 +109,7 @@ int sliceCode(int s) {
 }
 IMPOSTOR_UNIT(11) uniform sampler2DArray uDepthPages;        // the pool: 9 x 9 pages, RGBA as uDepth (through a
                                                              // bilinear sampler; poolRead)
-IMPOSTOR_UNIT(12) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and slice: R its depth page, G
+IMPOSTOR_UNIT(12) uniform highp usampler2DArray uPageTable;  // per 8 x 8 tile and slice (pair of layers with maps): R its depth page, G
                                                              // its map page (0 none; tileAt)
 #if IMPOSTOR_SPARSE_MAPS
 // The normals and albedo of every slice, paged (pool slice 4 L + c: layer c of the map pages in map pool

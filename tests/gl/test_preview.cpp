@@ -21,6 +21,7 @@
 #include "libbake/frames.h"
 #include "libbake/gpu_bytes.h"
 #include "libbake/pictures.h"
+#include "libbake/sparse_depth.h"
 #include "libpreview/verify_atlas.h"
 #include "libbake/verify.h"
 #include "libtrace/reference_render.h"
@@ -725,6 +726,17 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         EXPECT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u) << c.name;
         EXPECT_TRUE(by["gpu_maps"]["sparse_maps"].get<bool>()) << c.name;  // the normals and albedo too
         EXPECT_LT(sparse.gpuBytes(), dense.gpuBytes()) << c.name;
+        // info's figure (libbake::atlasGpuBytes, from the manifest) is the same. An atlas written while map
+        // pages held 4 layers (no map_page_layers) has its maps counted whole: its map_pages are not of the
+        // pairs the preview stores now, and whole is never less.
+        libbake::Atlas older = sparse.atlas();
+        EXPECT_EQ(libbake::atlasGpuBytes(older).bytes.total(), sparse.gpuBytes()) << c.name;
+        EXPECT_EQ(by["gpu_maps"]["map_page_layers"].get<int>(), libbake::kMapPageLayers) << c.name;
+        older.document["bytes"]["gpu_maps"].erase("map_page_layers");
+        const libbake::AtlasGpuBytes whole = libbake::atlasGpuBytes(older);
+        EXPECT_EQ(whole.map_pages, -1) << c.name;
+        EXPECT_GT(whole.bytes.normal + whole.bytes.albedo,
+                  by["gpu_maps"]["normal"].get<uint64_t>() + by["gpu_maps"]["albedo"].get<uint64_t>()) << c.name;
         std::printf("%s: %llu pages, GPU %llu bytes sparse, %llu dense\n", c.name,
                     (unsigned long long)by["gpu_maps"]["depth_pages"].get<uint64_t>(),
                     (unsigned long long)sparse.gpuBytes(), (unsigned long long)dense.gpuBytes());
@@ -787,25 +799,37 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
     }
 }
 
+// Five discs stacked along y: seen along y, every texel of the disc holds ten boundaries, and the disc
+// covers most of the tile.
+libtrace::Mesh stackedDiscs() {
+    libtrace::Mesh m = analytic::cylinderY(glm::dvec3(0.0, -0.6, 0.0), 0.9, 0.03, 64);
+    for (int k = 1; k < 5; ++k)
+        m = analytic::merged(std::move(m), analytic::cylinderY(glm::dvec3(0.0, -0.6 + 0.3 * k, 0.0), 0.9, 0.03, 64));
+    return m;
+}
+
 TEST_F(Preview, MapsStayWholeWherePagesWouldTakeMore) {
-    // The nested shells fill most tiles of a 64^2 atlas, and a block map's page takes 2.25 times its tile's
-    // blocks (12 x 12 texels for 8 x 8): paged, the maps would take more GPU memory than whole
-    // (libbake::pagedMapsSave), so they stay whole while the depth's later slices are paged; bytes.gpu is what
-    // the GL holds either way, and the pictures are the dense ones.
+    // The stacked discs seen along y fill most tiles of a 64^2 atlas in all ten layers, and a block map's
+    // page takes 2.25 times its tile's blocks (12 x 12 texels for 8 x 8): paged, the maps would take more GPU
+    // memory than whole (libbake::pagedMapsSave), so they stay whole while the depth's later slices are paged;
+    // bytes.gpu is what the GL holds either way, and the pictures are the dense ones. (The nested shells did
+    // this with three axes while map pages held four layers; in pairs, their pages take less.)
     BakeSettings s;
     s.resolution = 64;
     s.max_layers = 10;
     s.textures = TextureEncoding::Bc;
-    ASSERT_TRUE(parseAxes("3", s));
+    ASSERT_TRUE(parseAxes("y", s));
     const auto baked = std::make_unique<Baked>();
     baked->dir = fs::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-whole-maps");
     fs::remove_all(baked->dir);
     SourceInfo src;
-    src.path = "nested shells";
+    src.path = "stacked discs";
     src.format = "generated";
-    writeAtlas(baked->dir.string(), bake(nestedShells(), s), s, src);
+    writeAtlas(baked->dir.string(), bake(stackedDiscs(), s), s, src);
     libpreview::ImpostorRenderer sparse(baked->dir.string()), dense(baked->dir.string(), libpreview::LayerStorage::Dense);
     const libbake::Atlas& a = sparse.atlas();
+    ASSERT_EQ(a.bakes.size(), 1u);
+    ASSERT_EQ(a.bakes[0].layers, 10);
     const nlohmann::json& by = a.document["bytes"];
     ASSERT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u);
     EXPECT_FALSE(by["gpu_maps"]["sparse_maps"].get<bool>());

@@ -101,24 +101,31 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                     holds |= pool[((layer * size_t(ph) + row * kSparsePage + size_t(y)) * size_t(pw) + col * kSparsePage + size_t(x)) * 4] < 1.0f;
             EXPECT_TRUE(holds) << "page " << p;
         }
-        // The maps' pages, every slice's: each read of every layer (the nearest texel, a bilinear footprint)
-        // through map_table and the map pool equals the dense layer's; page 0 holds the absent value.
+        // The maps' pages, every pair of layers' (kMapPageLayers): each read of every layer (the nearest texel,
+        // a bilinear footprint) through the table's layer l / 2, G, and the map pool equals the dense layer's;
+        // page 0 holds the absent value. The table's R in layer 2 s is slice s's depth page, 0 in odd layers.
         std::vector<uint32_t> value(st.depth.size());
         for (size_t i = 0; i < value.size(); ++i) value[i] = st.depth[i] < 1.0f ? uint32_t(st.depth[i] * 1e6f) + 7u : 3u;
         const std::vector<uint32_t> maps = sparseLayerTexels<uint32_t>(st, s, [&](int l, size_t i) { return value[size_t(l) * plane + i]; }, 3u);
         const int ms = s.map_pool.side;
-        ASSERT_EQ(maps.size(), size_t(ms) * size_t(ms) * size_t(s.map_pool.layers) * 4);
+        ASSERT_EQ(s.map_slices, (st.layers + 1) / 2);
+        ASSERT_EQ(maps.size(), size_t(ms) * size_t(ms) * size_t(s.map_pool.layers) * 2);
         const std::vector<uint32_t> tiles = s.tileTexels(true);
+        ASSERT_EQ(s.tableLayers(true), s.map_slices);
+        ASSERT_EQ(tiles.size(), size_t(s.map_slices) * size_t(s.tiles_x * s.tiles_y) * 2);
+        const std::vector<uint32_t> plain = s.tileTexels(false);  // without paged maps: a layer per slice
+        ASSERT_EQ(plain.size(), size_t(s.slices) * size_t(s.tiles_x * s.tiles_y));
         uint64_t map_reads = 0;
         for (int slice = 0; slice < s.slices; ++slice)
             for (int qy = 2; qy <= 2 * st.height - 1; ++qy)
                 for (int qx = 2; qx <= 2 * st.width - 1; ++qx) {
                     const float x = float(qx) / 2.0f, y = float(qy) / 2.0f;
                     const int tx = int(std::floor(x - 0.5f)) / kSparseTile, ty = int(std::floor(y - 0.5f)) / kSparseTile;
-                    const size_t t = (size_t(slice) * size_t(s.tiles_y) + size_t(ty)) * size_t(s.tiles_x) + size_t(tx);
-                    const uint32_t e = tiles[2 * t + 1];
-                    EXPECT_EQ(tiles[2 * t], s.code[size_t(slice)] >= 0 ? 0u : s.table[size_t(-s.code[size_t(slice)] - 1) * size_t(s.tiles_x * s.tiles_y) + (t % size_t(s.tiles_x * s.tiles_y))]);
-                    const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
+                    const size_t n = size_t(s.tiles_x * s.tiles_y), i = size_t(ty) * size_t(s.tiles_x) + size_t(tx);
+                    auto texel = [&](int layer) { return (size_t(layer) * n + i) * 2; };
+                    EXPECT_EQ(plain[size_t(slice) * n + i], tiles[texel(2 * slice)]);
+                    if (2 * slice + 1 < s.map_slices) EXPECT_EQ(tiles[texel(2 * slice + 1)], 0u);
+                    EXPECT_EQ(tiles[texel(2 * slice)], s.code[size_t(slice)] >= 0 ? 0u : s.table[size_t(-s.code[size_t(slice)] - 1) * size_t(s.tiles_x * s.tiles_y) + i]);
                     const int ax[] = {int(std::floor(x)), int(std::floor(x - 0.5f)), int(std::floor(x - 0.5f)) + 1};
                     const int ay[] = {int(std::floor(y)), int(std::floor(y - 0.5f)), int(std::floor(y - 0.5f)) + 1};
                     for (int a = 0; a < 3; ++a)
@@ -126,18 +133,32 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                             const int lx = ax[a] - tx * kSparseTile, ly = ay[b] - ty * kSparseTile;
                             const int cx = std::min(ax[a], st.width - 1), cy = std::min(ay[b], st.height - 1);
                             for (int c = 0; c < 4; ++c) {
+                                const int m = (4 * slice + c) / 2;
+                                const uint32_t e = m < s.map_slices ? tiles[texel(m) + 1] : 0u;
+                                const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
                                 const int l = 4 * slice + c;
                                 const uint32_t want = l < st.layers ? value[size_t(l) * plane + size_t(cy) * size_t(st.width) + size_t(cx)] : 3u;
-                                const uint32_t got = maps[((size_t(4 * layer + size_t(c)) * size_t(ms) + row * kSparsePage + size_t(ly)) * size_t(ms) +
+                                const uint32_t got = maps[((size_t(2 * layer + size_t(c & 1)) * size_t(ms) + row * kSparsePage + size_t(ly)) * size_t(ms) +
                                                            col * kSparsePage + size_t(lx))];
                                 ASSERT_EQ(got, want) << "map, slice " << slice << " at " << x << ", " << y << (e ? " (page)" : " (page 0)");
                                 ++map_reads;
                             }
                         }
                 }
-        // Later slices' map pages are the depth's tiles; the first slices add theirs.
+        // Later slices' first map pages are the depth's tiles; the first slices and the later pairs add theirs.
         EXPECT_GT(s.map_pages, s.pages);
-        EXPECT_LT(s.map_pages, uint64_t(s.slices * s.tiles_x * s.tiles_y));
+        EXPECT_LT(s.map_pages, uint64_t(s.map_slices * s.tiles_x * s.tiles_y));
+        // A map page is stored only where its pair holds a layer: page p holds a texel of its pair's first
+        // layer (its value not the absent one), in one of its two pool slices.
+        for (uint64_t p = 1; p <= s.map_pages; ++p) {
+            const uint32_t e = pageEntry(s.map_pool, p);
+            const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
+            bool holds = false;
+            for (int y = 0; y < kSparsePage; ++y)
+                for (int x = 0; x < kSparsePage; ++x)
+                    holds |= maps[((2 * layer) * size_t(ms) + row * kSparsePage + size_t(y)) * size_t(ms) + col * kSparsePage + size_t(x)] != 3u;
+            EXPECT_TRUE(holds) << "map page " << p;
+        }
         std::printf("%d x %d, %d axes: %d sparse slices, %llu pages of %d tiles, %llu map pages; %llu + %llu reads checked\n",
                     st.width, st.height, shape.z, s.sparse, (unsigned long long)s.pages, s.sparse * s.tiles_x * s.tiles_y,
                     (unsigned long long)s.map_pages, (unsigned long long)read, (unsigned long long)map_reads);
@@ -165,15 +186,16 @@ TEST(SparseDepth, PoolShapeAndBytes) {
     const GpuBytes dense = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false);
     const GpuBytes sparse = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false, 0, 0, 125);
     EXPECT_EQ(dense.depth, 512ull * 512 * 6 * 8);
-    // The table: a 4-byte texel per tile and slice of the stack (6 of them), 8 bytes with paged maps.
+    // The table: a 4-byte texel per tile and slice of the stack (6 of them); with paged maps 8 bytes per tile
+    // and pair of layers (12: the joined stack's 24 layers).
     EXPECT_EQ(sparse.depth, 512ull * 512 * 3 * 8 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 4);
-    // Paged maps: the map pool's pages (4 layers each, 4 bytes a texel) and nothing whole, no mips; counted
+    // Paged maps: the map pool's pages (2 layers each, 4 bytes a texel) and nothing whole, no mips; counted
     // whole where the map pages are not known (-1).
     const GpuBytes paged = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true, 0, 0, 125, true, 5000);
-    EXPECT_EQ(paged.depth, 512ull * 512 * 3 * 8 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 8);
+    EXPECT_EQ(paged.depth, 512ull * 512 * 3 * 8 + 64ull * 64 * 3 * 8 + 64ull * 64 * 12 * 8);
     EXPECT_EQ(sparsePool(5001).side, 128);  // 26 x 196 pages
     EXPECT_EQ(sparsePool(5001).layers, 26);
-    EXPECT_EQ(paged.normal, 128ull * 128 * 26 * 4 * 4);
+    EXPECT_EQ(paged.normal, 128ull * 128 * 26 * 2 * 4);
     EXPECT_EQ(paged.albedo, paged.normal);
     const GpuBytes unknown = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true, 0, 0, 125, true, -1);
     EXPECT_EQ(unknown.normal, gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true).normal);
@@ -202,25 +224,27 @@ TEST(SparseDepth, BlockMapPagesHoldWholeBlocks) {
         EXPECT_GE(uint64_t(blocks.map_pool.cols) * uint64_t(blocks.map_pool.rows) * uint64_t(blocks.map_pool.layers),
                   blocks.map_pages + 1);
         const size_t plane = size_t(st.width) * size_t(st.height), tiles = size_t(blocks.tiles_x) * size_t(blocks.tiles_y);
-        for (int slice = 0; slice < blocks.slices; ++slice)
+        ASSERT_EQ(blocks.map_slices, png.map_slices);
+        for (int slice = 0; slice < blocks.map_slices; ++slice)
             for (int ty = 0; ty < blocks.tiles_y; ++ty)
                 for (int tx = 0; tx < blocks.tiles_x; ++tx) {
                     bool holds = false;
                     for (int y = ty * kSparseTile; y < std::min(st.height, ty * kSparseTile + kBlockPage); ++y)
                         for (int x = tx * kSparseTile; x < std::min(st.width, tx * kSparseTile + kBlockPage); ++x)
-                            holds |= st.depth[size_t(4 * slice) * plane + size_t(y) * size_t(st.width) + size_t(x)] < 1.0f;
+                            holds |= st.depth[size_t(2 * slice) * plane + size_t(y) * size_t(st.width) + size_t(x)] < 1.0f;
                     const size_t t = size_t(slice) * tiles + size_t(ty) * size_t(blocks.tiles_x) + size_t(tx);
-                    EXPECT_EQ(blocks.map_table[t] != 0, holds) << "slice " << slice << ", tile " << tx << ", " << ty;
+                    EXPECT_EQ(blocks.map_table[t] != 0, holds) << "map slice " << slice << ", tile " << tx << ", " << ty;
                     if (png.map_table[t]) {
                         EXPECT_NE(blocks.map_table[t], 0u) << "a PNG page's texels lie in the block page";
                     }
                 }
     }
-    // bytes.gpu counts a paged block map on its blocks: BC5 a byte a texel, BC1 half a byte, in 12 x 12 pages.
+    // bytes.gpu counts a paged block map on its blocks: BC5 a byte a texel, BC1 half a byte, in 12 x 12 pages
+    // of 2 layers.
     const std::vector<int> layers = {10};
     const GpuBytes bc = gpuBytes(64, 64, 64, 1, layers, DepthFormat::U16, true, true, uint32_t(VkFormat::BC5_UNORM_BLOCK),
                                  uint32_t(VkFormat::BC1_RGBA_SRGB_BLOCK), 5, true, 30);
     const SparsePool pool = sparsePool(31, kBlockPage);
-    EXPECT_EQ(bc.normal, uint64_t(pool.side) * uint64_t(pool.side) * uint64_t(pool.layers) * 4);
+    EXPECT_EQ(bc.normal, uint64_t(pool.side) * uint64_t(pool.side) * uint64_t(pool.layers) * 2);
     EXPECT_EQ(bc.albedo, bc.normal / 2);
 }

@@ -53,7 +53,7 @@ AtlasGpuBytes atlasGpuBytes(const Atlas& atlas);
 // Whether paging the normals and albedo (map_pages pages) takes less GPU memory than keeping them whole, as
 // gpuBytes counts both (the arguments are its). A page holds more texels than its 8 x 8 tile (9 x 9; 12 x 12
 // of block maps) and the pool rounds up to a power-of-two side, so the maps of an atlas whose layers cover
-// most tiles are kept whole (tests/gl's nested shells at 64^2 with bc: 877 681 bytes paged against 861 265).
+// most tiles are kept whole (tests/gl's stacked discs at 64^2 with bc along y: 233 856 bytes paged against 197 088).
 bool pagedMapsSave(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                    DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks, uint32_t albedo_blocks,
                    int64_t depth_pages, int64_t map_pages);

@@ -8,9 +8,11 @@
 // to none (every depth there 1, the sentinel, which the shader returns unread). The shader reads a sparse
 // slice only where the slice before it is full (impostor_sampling.glsl: a column stops at its first empty
 // slice), so the table's read is paid where a column has more than four boundaries.
-// The per-layer maps (PNG normals and albedo, where sparseMaps) are paged the same way for every slice, the
-// first ones too, in a pool of their own: a normal or albedo read is then the table's read and one page
-// read whatever the layer (a read that chose between a whole texture and a page ran both on llvmpipe).
+// The per-layer maps (PNG normals and albedo, where sparseMaps) are paged the same way for every pair of
+// layers (kMapPageLayers), the first ones too, in a pool of their own: a normal or albedo read is then the
+// table's read and one page read whatever the layer (a read that chose between a whole texture and a page
+// ran both on llvmpipe). Pairs, not the depth's slices of four: most texels of a solid have one interval
+// (the duck's 99 %), so a page of four layers held two absent ones wherever its tile had one interval.
 #pragma once
 
 #include <algorithm>
@@ -29,6 +31,8 @@ constexpr int kSparseTile = 8;   // texels per side of a tile
 constexpr int kSparsePage = 9;   // texels per side of its page: the tile and the next tile's first column and row
 constexpr int kBlockPage = 12;   // a block map's page (--textures bc, astc): 3 x 3 blocks of 4 x 4 texels, the tile
                                  // and the next tile's first four columns and rows (whole blocks)
+constexpr int kMapPageLayers = 2;  // layers per map page: map slice m holds layers 2 m and 2 m + 1 (since 2026-12-25;
+                                   // before, the depth's slices of 4)
 // The pool's shape for `pages` pages of `page` texels a side: a 2D array of `layers` slices of side x side
 // texels (a power of two, 16 to 2048), each holding cols x rows pages (side / page a side, the rest of a row
 // unused).
@@ -49,15 +53,21 @@ struct SparseDepth {
                                       // (pageEntry), 0 (page 0's place) where no texel of its page holds a layer of the slice
     uint64_t pages = 0;               // stored pages (1 to pages; the pool also holds page 0, the empty one)
     SparsePool pool;
-    // The per-layer maps' pages: every slice's (the first ones too) by the same rule, in a pool of their own,
-    // map_page texels a side (kSparsePage; kBlockPage for block maps, whose page holds whole blocks).
+    // The per-layer maps' pages: every map slice's (kMapPageLayers layers; the first ones too) by the same
+    // rule, in a pool of their own, map_page texels a side (kSparsePage; kBlockPage for block maps, whose
+    // page holds whole blocks).
     int map_page = kSparsePage;
-    std::vector<uint32_t> map_table;  // [slice][ty][tx], every slice: its map page's place in map_pool (pageEntry), 0 none
-    uint64_t map_pages = 0;           // stored map pages (the later slices' are as many as `pages`)
+    int map_slices = 0;               // ceil(J / kMapPageLayers)
+    std::vector<uint32_t> map_table;  // [map slice][ty][tx]: its map page's place in map_pool (pageEntry), 0 none
+    uint64_t map_pages = 0;           // stored map pages
     SparsePool map_pool;
-    // The tile table as the preview uploads it, one texel per tile and slice (every slice, the first ones
-    // too): R the depth page (0 in a first slice) and, with `maps`, G the map page (RG32UI; R32UI without).
+    // The tile table as the preview uploads it, one texel per tile and layer of the table (tableLayers):
+    // without `maps`, layer s holds slice s's depth page (R32UI; 0 in a first slice); with them, layer m holds
+    // map slice m's page in G and, in R, the depth page of the slice it begins where it begins one (m = 2 s;
+    // RG32UI). A texel of 8 bytes, not 12 with both map pages of a slice in one: on llvmpipe that table made
+    // the duck's frame 2-3 % slower.
     std::vector<uint32_t> tileTexels(bool maps) const;
+    int tableLayers(bool maps) const { return maps ? map_slices : slices; }
 };
 
 // Which tiles of which slices hold layers, for the joined stack (libbake::joinAxes) of `axes` axes whose
@@ -84,7 +94,7 @@ struct SparseMaps {
 std::optional<SparseMaps> sparseMaps(const LayerStack& joined, const SparseDepth& sparse, bool block_maps);
 
 // Block maps (--textures bc, astc) paged, from a SparseDepth made with map_page kBlockPage: each map's pool as
-// a compressed 2D array holds it (map_pool.layers x 4 slices of side / 4 x side / 4 blocks; slice 4 L + c is
+// a compressed 2D array holds it (map_pool.layers x 2 slices of side / 4 x side / 4 blocks; slice 2 L + c is
 // layer c of the map pages in pool slice L), every stored page its tile's 3 x 3 blocks copied from level 0
 // of its axis's map, page 0 and the unused rest the block that every region without a page holds. The
 // encoders fit a block only to its texels that hold a boundary and code a block without any as one fixed
@@ -113,12 +123,12 @@ std::optional<PagedMaps> pagedMaps(const Atlas& atlas, const LayerStack& joined,
 uint32_t pageEntry(const SparsePool& pool, uint64_t p);
 
 // Calls f(pool_layer, pool_x, pool_y, slice, atlas_x, atlas_y) for every texel of every stored page (the
-// depth's, or with `maps` the maps'): its texel (i, j) is the slice's texel (8 tx + i, 8 ty + j), clamped to
+// depth's, or with `maps` the maps', `slice` then a map slice): its texel (i, j) is the slice's texel (8 tx + i, 8 ty + j), clamped to
 // the atlas. Page 0 is no tile's: it stands for every tile without one (where nothing of the slice is
 // present) and holds what the maps hold there.
 template <class F>
 void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f, bool maps = false) {
-    for (int slice = 0; slice < s.slices; ++slice) {
+    for (int slice = 0; slice < (maps ? s.map_slices : s.slices); ++slice) {
         if (!maps && s.code[size_t(slice)] >= 0) continue;
         const size_t j = maps ? size_t(slice) : size_t(-s.code[size_t(slice)] - 1);
         const std::vector<uint32_t>& table = maps ? s.map_table : s.table;
@@ -152,18 +162,19 @@ std::vector<T> sparsePoolTexels(const LayerStack& joined, const SparseDepth& s, 
     return texels;
 }
 
-// A per-layer map's pool (normals, albedo: one T a texel and layer): pool slice 4 L + c holds layer c of
-// the slice of the map pages in map pool slice L, value(layer, atlas texel index) as the dense texture
+// A per-layer map's pool (normals, albedo: one T a texel and layer): pool slice 2 L + c holds layer c of
+// the map slice of the map pages in map pool slice L, value(layer, atlas texel index) as the dense texture
 // holds it; `empty` elsewhere, page 0 included (what the dense texture holds where a layer is absent).
 template <class T, class Value>
 std::vector<T> sparseLayerTexels(const LayerStack& joined, const SparseDepth& s, Value value, T empty) {
     const size_t side = size_t(s.map_pool.side);
-    std::vector<T> texels(side * side * size_t(s.map_pool.layers) * 4, empty);
+    constexpr size_t n = kMapPageLayers;
+    std::vector<T> texels(side * side * size_t(s.map_pool.layers) * n, empty);
     forEachPageTexel(joined, s, [&](int layer, int px, int py, int slice, int ax, int ay) {
-        for (int c = 0; c < 4; ++c) {
-            const int l = 4 * slice + c;
+        for (size_t c = 0; c < n; ++c) {
+            const int l = int(n) * slice + int(c);
             if (l < joined.layers)
-                texels[((size_t(layer) * 4 + size_t(c)) * side + size_t(py)) * side + size_t(px)] =
+                texels[((size_t(layer) * n + c) * side + size_t(py)) * side + size_t(px)] =
                     value(l, size_t(ay) * size_t(joined.width) + size_t(ax));
         }
     }, true);

@@ -23,24 +23,27 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     const uint64_t slices = uint64_t((joined + 3) / 4), dense = std::min<uint64_t>(slices, axis_layers.size());
     const bool sparse = depth_pages >= 0 && slices > dense;
     // As libpreview uploads them (uploadSparseDepth, uploadSparseLayers): the whole slices, the pool (page 0
-    // the empty one), the table (a texel per tile and slice, RG32UI with paged maps); a paged map 4 pool
-    // slices per map pool slice and nothing whole (no mips: --normal-lod uploads the normals whole on use;
+    // the empty one), the table (a texel per tile and slice, R32UI; with paged maps one per map slice, RG32UI); a paged map
+    // kMapPageLayers pool slices per map pool slice and nothing whole (no mips: --normal-lod uploads the normals whole on use;
     // block maps' pages are kBlockPage a side, blockMapPools).
     const SparsePool pool = sparsePool(sparse ? uint64_t(depth_pages) + 1 : 0);
     const uint64_t pool_texels = uint64_t(pool.side) * uint64_t(pool.side) * uint64_t(pool.layers);
     const bool maps = sparse && sparse_maps && map_pages >= 0;
     const SparsePool map_pool =
         sparsePool(maps ? uint64_t(map_pages) + 1 : 0, normal_blocks || albedo_blocks ? kBlockPage : kSparsePage);
-    const uint64_t map_pool_texels = uint64_t(map_pool.side) * uint64_t(map_pool.side) * uint64_t(map_pool.layers) * 4;
+    const uint64_t map_pool_texels =
+        uint64_t(map_pool.side) * uint64_t(map_pool.side) * uint64_t(map_pool.layers) * kMapPageLayers;
     // A paged map's pool: 4 bytes a texel (PNG maps as RGB10_A2 and SRGB8_ALPHA8), or its blocks.
     auto pool_bytes = [&](uint32_t blocks) {
-        return blocks ? blockBytes(map_pool.side, map_pool.side, blocks) * uint64_t(map_pool.layers) * 4 : map_pool_texels * 4;
+        return blocks ? blockBytes(map_pool.side, map_pool.side, blocks) * uint64_t(map_pool.layers) * kMapPageLayers
+                      : map_pool_texels * 4;
     };
     if (!sparse) {
         g.depth = plane * slices * texel;
     } else {
         const uint64_t tiles = uint64_t((width + kSparseTile - 1) / kSparseTile) * uint64_t((height + kSparseTile - 1) / kSparseTile);
-        g.depth = plane * dense * texel + pool_texels * texel + tiles * slices * (maps ? 8 : 4);
+        const uint64_t table_layers = maps ? uint64_t((joined + kMapPageLayers - 1) / kMapPageLayers) : slices;
+        g.depth = plane * dense * texel + pool_texels * texel + tiles * table_layers * (maps ? 8 : 4);
     }
     if (normals && maps) {
         g.normal = pool_bytes(normal_blocks);

@@ -364,9 +364,9 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
                    "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, each axis's first whole "
                    "and the others as 9 x 9 pages of 8 x 8 tiles where some texel holds a layer of the slice, "
-                   "depth_pages of them and an empty one, with a table entry per tile and slice (4 bytes, 8 where "
-                   "sparse_maps); where sparse_maps, the normals and albedo of every slice as pages (map_pages "
-                   "of them and an empty one, no mips: PNG maps 9 x 9 texels, block maps 12 x 12, whole blocks); else normals RGB10_A2 with 6 "
+                   "depth_pages of them and an empty one, with a table entry per tile and slice (4 bytes; where "
+                   "sparse_maps 8 bytes per tile and pair of layers); where sparse_maps, the normals and albedo of every slice as pages of "
+                   "map_page_layers layers each (map_pages of them and an empty one, no mips: PNG maps 9 x 9 texels, block maps 12 x 12, whole blocks); else normals RGB10_A2 with 6 "
                    "mip levels (block maps: BC5 or ASTC with them), albedo SRGB8_ALPHA8 (block maps: BC1, BC3 or ASTC), every "
                    "axis's layers from a multiple of 4; the smooth "
                    "filter's mask (several axes: one axis draws nearest texels by default and uploads it on first "
@@ -437,10 +437,12 @@ AtlasGpuBytes atlasGpuBytes(const Atlas& a) {
     const int64_t tiles = int64_t((a.width + kSparseTile - 1) / kSparseTile) * int64_t((a.height + kSparseTile - 1) / kSparseTile);
     if (out.depth_pages > tiles * int64_t((joined + 3) / 4)) out.depth_pages = -1;  // more than the tiles: not a count this atlas can have
     // Paged maps as the bake counted them; an atlas whose maps were paged before the first slices' were
-    // (no map_pages) has them counted whole.
+    // (no map_pages), or in pages of 4 layers (no map_page_layers: its count is not of the pages the preview
+    // now stores, pairs), has them counted whole, which is never less.
     out.sparse_maps = get<bool>(maps, "sparse_maps", false);
     out.map_pages = get<int64_t>(maps, "map_pages", -1);
-    if (out.map_pages > tiles * int64_t((joined + 3) / 4)) out.map_pages = -1;
+    if (get<int64_t>(maps, "map_page_layers", 4) != kMapPageLayers) out.map_pages = -1;
+    if (out.map_pages > tiles * int64_t((joined + kMapPageLayers - 1) / kMapPageLayers)) out.map_pages = -1;
     out.bytes = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
                          a.has_albedo, a.normal_blocks, a.albedo_blocks, out.depth_pages, out.sparse_maps, out.map_pages,
                          storedPyramidShape(a));
@@ -480,7 +482,7 @@ void describeMaps(const Atlas& a, std::ostream& o) {
       << (sparse_maps && map_pages >= 0 ? ", normals (pages) " : ", normals with mips ") << mib(g.normal) << ", albedo " << mib(g.albedo) << ", pyramids " << mib(g.pyramid)
       << ", union grid " << mib(g.union_grid) << ", smooth mask " << mib(g.smooth_mask) << ")"
       << (pages < 0 ? "; depth counted whole (the atlas predates bytes.gpu_maps.depth_pages)" : "")
-      << (pages >= 0 && sparse_maps && map_pages < 0 ? "; normals and albedo counted whole (the atlas predates bytes.gpu_maps.map_pages)" : "")
+      << (pages >= 0 && sparse_maps && map_pages < 0 ? "; normals and albedo counted whole (the atlas predates bytes.gpu_maps.map_pages, or map_page_layers: pages of two layers)" : "")
       << "\n";
     const nlohmann::json& sd = sub(a.document, "shader_data");
     if (sd.empty()) {

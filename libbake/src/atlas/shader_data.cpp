@@ -492,6 +492,7 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
         maps["depth_pages"] = sparse.pages;
         maps["sparse_maps"] = sparse_maps;
         maps["map_pages"] = sparse_maps ? sparse.map_pages : 0;
+        maps["map_page_layers"] = kMapPageLayers;  // the layers a map page holds (4 before 2026-12-25)
         m["bytes"]["gpu"] = g.total();
     }
     if (m.contains("bytes") && m["bytes"].contains("files") && m["bytes"]["files"].is_number_unsigned())

@@ -20,7 +20,7 @@ SparsePool sparsePool(uint64_t pages, int page) {
     // A power-of-two side, so a pool coordinate times the side is the texel coordinate exactly (a bilinear
     // read's weights are then a dense read's, bit for bit): of the sides from 16 to 2048, the one whose
     // slices hold the pages in the fewest texels (a row holds side / page pages, the rest unused), in at most
-    // kMaxPoolSlices slices (a map's pool has 4 slices per slice; GL 3.3 guarantees 256); 2048 where none
+    // kMaxPoolSlices slices (a map's pool has kMapPageLayers slices per slice; GL 3.3 guarantees 256); 2048 where none
     // does.
     constexpr uint64_t kMaxPoolSlices = 64;
     uint64_t best = 0;
@@ -62,11 +62,12 @@ SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& ba
     s.sparse = sparse;
     s.tiles_x = (joined.width + kSparseTile - 1) / kSparseTile;
     s.tiles_y = (joined.height + kSparseTile - 1) / kSparseTile;
-    // Which tiles of a slice hold a layer, for pages `page` texels a side: the tiles whose page holds a texel
-    // where the slice's first layer is present (its own tile's, and the tiles before whose page reaches it).
+    // Which tiles of a slice (from layer `from` on) hold a layer, for pages `page` texels a side: the tiles
+    // whose page holds a texel where layer `from` is present (its own tile's, and the tiles before whose page
+    // reaches it).
     const size_t tiles = size_t(s.tiles_x) * size_t(s.tiles_y), plane = size_t(joined.width) * size_t(joined.height);
-    auto mark = [&](int slice, int page, uint32_t* out) {
-        const float* first = joined.depth.data() + size_t(4 * slice) * plane;
+    auto mark = [&](int from, int page, uint32_t* out) {
+        const float* first = joined.depth.data() + size_t(from) * plane;
         auto lo = [&](int v) { return v - page + 1 <= 0 ? 0 : (v - page + 1 + kSparseTile - 1) / kSparseTile; };
         for (int y = 0; y < joined.height; ++y)
             for (int x = 0; x < joined.width; ++x)
@@ -74,15 +75,18 @@ SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& ba
                     for (int ty = lo(y); ty <= y / kSparseTile; ++ty)
                         for (int tx = lo(x); tx <= x / kSparseTile; ++tx) out[size_t(ty) * size_t(s.tiles_x) + size_t(tx)] = 1;
     };
-    // The map pages (every slice), the depth's (the later slices).
-    s.map_table.assign(size_t(s.slices) * tiles, 0);
+    // The map pages (every map slice), the depth's (the later slices: a slice's tiles are its first map
+    // slice's, both marked from layer 4 s).
+    s.map_slices = (joined.layers + kMapPageLayers - 1) / kMapPageLayers;
+    s.map_table.assign(size_t(s.map_slices) * tiles, 0);
     s.table.assign(size_t(s.sparse) * tiles, 0);
+    for (int m = 0; m < s.map_slices; ++m) mark(kMapPageLayers * m, map_page, s.map_table.data() + size_t(m) * tiles);
+    constexpr int kPerSlice = 4 / kMapPageLayers;
     for (int slice = 0; slice < s.slices; ++slice) {
-        mark(slice, map_page, s.map_table.data() + size_t(slice) * tiles);
         if (s.code[size_t(slice)] >= 0) continue;
         uint32_t* depth = s.table.data() + size_t(-s.code[size_t(slice)] - 1) * tiles;
-        if (map_page == kSparsePage) std::copy_n(s.map_table.data() + size_t(slice) * tiles, tiles, depth);
-        else mark(slice, kSparsePage, depth);
+        if (map_page == kSparsePage) std::copy_n(s.map_table.data() + size_t(kPerSlice * slice) * tiles, tiles, depth);
+        else mark(4 * slice, kSparsePage, depth);
     }
     auto place = [](std::vector<uint32_t>& table, uint64_t& pages, SparsePool& pool, int side) {
         for (uint32_t e : table) pages += e != 0;
@@ -97,14 +101,21 @@ SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& ba
 }
 
 std::vector<uint32_t> SparseDepth::tileTexels(bool maps) const {
+    constexpr int kPerSlice = 4 / kMapPageLayers;
     const size_t tiles = size_t(tiles_x) * size_t(tiles_y), per = maps ? 2 : 1;
-    std::vector<uint32_t> t(size_t(slices) * tiles * per, 0);
-    for (int slice = 0; slice < slices; ++slice)
+    const int layers = tableLayers(maps);
+    std::vector<uint32_t> t(size_t(layers) * tiles * per, 0);
+    for (int m = 0; m < layers; ++m) {
+        // Table layer m: slice m's depth page, or with maps map slice m's page and, where m is a slice's first
+        // map slice, that slice's depth page.
+        const int slice = maps ? m / kPerSlice : m;
+        const bool depth = code[size_t(slice)] < 0 && (!maps || m % kPerSlice == 0);
         for (size_t i = 0; i < tiles; ++i) {
-            const size_t at = (size_t(slice) * tiles + i) * per;
-            if (code[size_t(slice)] < 0) t[at] = table[size_t(-code[size_t(slice)] - 1) * tiles + i];
-            if (maps) t[at + 1] = map_table[size_t(slice) * tiles + i];
+            const size_t at = (size_t(m) * tiles + i) * per;
+            if (depth) t[at] = table[size_t(-code[size_t(slice)] - 1) * tiles + i];
+            if (maps) t[at + 1] = map_table[size_t(m) * tiles + i];
         }
+    }
     return t;
 }
 
@@ -160,14 +171,15 @@ std::optional<std::vector<uint8_t>> blockPool(const SparseDepth& s, int width, i
     const size_t tiles = size_t(s.tiles_x) * size_t(s.tiles_y);
     constexpr int kBlocks = kBlockPage / 4;
     const uint8_t* empty = nullptr;
-    for (int slice = 0; slice < s.slices; ++slice)
+    constexpr int n = kMapPageLayers;
+    for (int slice = 0; slice < s.map_slices; ++slice)
         for (size_t t = 0; t < tiles; ++t) {
             if (s.map_table[size_t(slice) * tiles + t]) continue;
             const int tx = int(t % size_t(s.tiles_x)), ty = int(t / size_t(s.tiles_x));
-            for (int c = 0; c < 4; ++c)
+            for (int c = 0; c < n; ++c)
                 for (int j = 0; j < kBlocks; ++j)
                     for (int i = 0; i < kBlocks; ++i) {
-                        const uint8_t* b = at(4 * slice + c, 2 * tx + i, 2 * ty + j);
+                        const uint8_t* b = at(n * slice + c, 2 * tx + i, 2 * ty + j);
                         if (!b) continue;
                         if (!empty) empty = b;
                         else if (std::memcmp(b, empty, block) != 0) return std::nullopt;
@@ -175,20 +187,20 @@ std::optional<std::vector<uint8_t>> blockPool(const SparseDepth& s, int width, i
         }
     const SparsePool& pool = s.map_pool;
     const size_t side = size_t(pool.side / 4);  // blocks a pool row
-    std::vector<uint8_t> out(side * side * size_t(pool.layers) * 4 * block, 0);
+    std::vector<uint8_t> out(side * side * size_t(pool.layers) * n * block, 0);
     if (empty)
         for (size_t o = 0; o < out.size(); o += block) std::memcpy(out.data() + o, empty, block);
-    for (int slice = 0; slice < s.slices; ++slice)
+    for (int slice = 0; slice < s.map_slices; ++slice)
         for (size_t t = 0; t < tiles; ++t) {
             const uint32_t e = s.map_table[size_t(slice) * tiles + t];
             if (!e) continue;
             const int tx = int(t % size_t(s.tiles_x)), ty = int(t / size_t(s.tiles_x));
             const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
-            for (int c = 0; c < 4; ++c)
+            for (int c = 0; c < n; ++c)
                 for (int j = 0; j < kBlocks; ++j)
                     for (int i = 0; i < kBlocks; ++i)
-                        if (const uint8_t* b = at(4 * slice + c, 2 * tx + i, 2 * ty + j))
-                            std::memcpy(out.data() + (((layer * 4 + size_t(c)) * side + row * kBlocks + size_t(j)) * side +
+                        if (const uint8_t* b = at(n * slice + c, 2 * tx + i, 2 * ty + j))
+                            std::memcpy(out.data() + (((layer * n + size_t(c)) * side + row * kBlocks + size_t(j)) * side +
                                                       col * kBlocks + size_t(i)) * block,
                                         b, block);
         }

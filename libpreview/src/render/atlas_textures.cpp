@@ -69,8 +69,9 @@ void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake:
     glGenTextures(1, &table);
     glBindTexture(GL_TEXTURE_2D_ARRAY, table);
     const std::vector<uint32_t> tiles = sparse.tileTexels(maps);
-    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, maps ? GL_RG32UI : GL_R32UI, sparse.tiles_x, sparse.tiles_y, sparse.slices);
-    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, sparse.tiles_x, sparse.tiles_y, sparse.slices,
+    const int layers = sparse.tableLayers(maps);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, maps ? GL_RG32UI : GL_R32UI, sparse.tiles_x, sparse.tiles_y, layers);
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, 0, sparse.tiles_x, sparse.tiles_y, layers,
                     maps ? GL_RG_INTEGER : GL_RED_INTEGER, GL_UNSIGNED_INT, tiles.data());
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -88,7 +89,7 @@ void uploadSparseLayers(GLuint& pages, GLenum internal, GLenum type, const libba
     const size_t plane = size_t(st.width) * size_t(st.height);
     const std::vector<uint32_t> pool = libbake::sparseLayerTexels<uint32_t>(
         st, sparse, [&](int l, size_t i) { return value(size_t(l) * plane + i); }, empty);
-    makeArray(pages, internal, sparse.map_pool.width(), sparse.map_pool.height(), sparse.map_pool.layers * 4, GL_RGBA, type,
+    makeArray(pages, internal, sparse.map_pool.width(), sparse.map_pool.height(), sparse.map_pool.layers * libbake::kMapPageLayers, GL_RGBA, type,
               pool.data());
 }
 

@@ -352,7 +352,7 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
     // bake decided the manifest's sparse_maps), block pools built (and allocated) only where the GL holds them.
     GLint max_layers = 0;
     glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
-    const bool pool_fits = sparse.map_pool.layers * 4 <= max_layers;
+    const bool pool_fits = sparse.map_pool.layers * libbake::kMapPageLayers <= max_layers;
     std::optional<libbake::PagedMaps> paged;
     if (layer_storage_ == LayerStorage::Sparse && (!block_maps || pool_fits)) paged = libbake::pagedMaps(atlas_, st, sparse, axis_base_);
     std::optional<libbake::SparseMaps> maps;
@@ -362,7 +362,7 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
         block_pools = std::move(paged->blocks);
     }
     if (layer_storage_ == LayerStorage::Sparse && sparse.sparse > 0) {
-        if (sparse.pool.layers > max_layers || sparse.slices > max_layers || (maps && !pool_fits))
+        if (sparse.pool.layers > max_layers || sparse.tableLayers(maps.has_value()) > max_layers || (maps && !pool_fits))
             throw libbake::Error(libbake::ErrorCode::TooLarge, atlas_.dir,
                                  std::to_string(sparse.pages) + " depth pages and " + std::to_string(sparse.map_pages) +
                                      " map pages need more texture array slices than this OpenGL has (" +
@@ -425,7 +425,7 @@ void ImpostorRenderer::uploadLayerMaps(const libbake::LayerStack& st, const libb
     auto blocks = [&](const char* map) { return libbake::readBlockMaps(atlas_, map); };
     const libbake::SparsePool& pool = sparse.map_pool;
     if (has_normal_ && atlas_.normal_blocks && block_pools) {  // pages only; --normal-lod's mips whole on first use
-        makeCompressedArray(g.normal_pages, normalBlockFormat(), pool.side, pool.side, pool.layers * 4, block_pools->normal);
+        makeCompressedArray(g.normal_pages, normalBlockFormat(), pool.side, pool.side, pool.layers * libbake::kMapPageLayers, block_pools->normal);
         normal_levels_ = 1 + libbake::normalMipCount(atlas_.width, atlas_.height);
     } else if (has_normal_ && atlas_.normal_blocks)
         normal_levels_ = uploadBlockArray(g.normal_tex, normalBlockFormat(), st.layers, blocks("normal"), axis_base_);
@@ -436,7 +436,7 @@ void ImpostorRenderer::uploadLayerMaps(const libbake::LayerStack& st, const libb
     } else if (has_normal_)
         normal_levels_ = uploadNormals(g.normal_tex, st, data.normal_mips);
     if (has_albedo_ && atlas_.albedo_blocks && block_pools)
-        makeCompressedArray(g.albedo_pages, albedoBlockFormat(), pool.side, pool.side, pool.layers * 4, block_pools->albedo);
+        makeCompressedArray(g.albedo_pages, albedoBlockFormat(), pool.side, pool.side, pool.layers * libbake::kMapPageLayers, block_pools->albedo);
     else if (has_albedo_ && atlas_.albedo_blocks)
         uploadBlockArray(g.albedo_tex, albedoBlockFormat(), st.layers, blocks("albedo"), axis_base_);
     else if (has_albedo_ && maps)
