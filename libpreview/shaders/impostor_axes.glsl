@@ -21,18 +21,19 @@ float confirmCrossing(int k, vec3 qa, vec3 qb, float g, bool even) {
     vec3 qc = mix(qa, qb, g);
     float dz = qb.z - qa.z;
     float best = 2.0, bestErr = uTexel;
-    vec4 d = wholeSlice(qc.xy, k);
-    for (int s = 0; s < (uAxisLayers[k] + 3) / 4; ++s) {
-        if (s > 0) d = laterSlice(qc.xy, uAxisBase[k] / 4 + s);
+    bool more;
+    vec4 d = wholeSlice(qc.xy, k, more);
+    for (int s = 0; s < (uAxisLayers[k] + 3) / 4 + IMPOSTOR_PAIRS; ++s) {
+        if (s > 0) d = columnSlice(qc.xy, uAxisBase[k] / 4, s);
         vec4 err = mix(vec4(2.0), abs(d - qc.z), vec4(lessThan(d, vec4(1.0))) * parityMask(even));
         float e = minOf(err);
         if (e <= bestErr) {
             bestErr = e;
             vec4 pick = vec4(equal(err, vec4(e)));
             best = clamp((dot(d, pick) / dot(pick, pick) - qa.z) / dz, 0.0, 1.0);
-            gCrossLayer = 4 * s + (pick.x > 0.0 ? 0 : pick.y > 0.0 ? 1 : pick.z > 0.0 ? 2 : 3);
+            gCrossLayer = 4 * sliceOf(s) + (pick.x > 0.0 ? 0 : pick.y > 0.0 ? 1 : pick.z > 0.0 ? 2 : 3);
         }
-        if (d.w >= 1.0) break;
+        if (columnEnds(d, s, more)) break;
     }
     return best;
 }
@@ -50,9 +51,10 @@ void stepAxis(int k, vec3 a, vec3 b, bool ins, vec2 at, out float fk, inout vec2
     vec2 qz = qa.z + dz * at;
     vec2 below = vec2(0.0), e = vec2(2.0);
     fk = 2.0;
-    vec4 d = wholeSlice(qm.xy, k);
-    for (int s = 0; s < (uAxisLayers[k] + 3) / 4; ++s) {
-        if (s > 0) d = laterSlice(qm.xy, uAxisBase[k] / 4 + s);
+    bool more;
+    vec4 d = wholeSlice(qm.xy, k, more);
+    for (int s = 0; s < (uAxisLayers[k] + 3) / 4 + IMPOSTOR_PAIRS; ++s) {
+        if (s > 0) d = columnSlice(qm.xy, uAxisBase[k] / 4, s);
         vec4 valid = vec4(lessThan(d, vec4(1.0)));
         below += vec2(dot(valid, vec4(lessThan(d, vec4(qz.x)))), dot(valid, vec4(lessThan(d, vec4(qz.y)))));
         e = min(e, vec2(minOf(mix(vec4(2.0), abs(d - qz.x), valid)), minOf(mix(vec4(2.0), abs(d - qz.y), valid))));
@@ -61,7 +63,7 @@ void stepAxis(int k, vec3 a, vec3 b, bool ins, vec2 at, out float fk, inout vec2
             vec4 ok = valid * parityMask(even) * vec4(greaterThanEqual(g, vec4(0.0))) * vec4(lessThanEqual(g, vec4(1.0)));
             fk = min(fk, minOf(mix(vec4(2.0), g, ok)));
         }
-        if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
+        if (columnEnds(d, s, more)) break;  // layers increase and unused ones hold 1: the rest of the column is empty
     }
     bvec2 nearer = lessThan(e, distB);
     distB = mix(distB, e, vec2(nearer));

@@ -36,7 +36,7 @@ bool smoothAt(vec2 uv, int s) {
 
 #if IMPOSTOR_SPARSE
 // The tile table's entry at uv in its layer t (libbake::SparseDepth::tileTexels): R the depth's page of
-// slice t (0 in an axis's first slice, and where the tile has none); with IMPOSTOR_SPARSE_MAPS, layer t is
+// slice t (0 where the tile has none; an axis's first slice has one where a texel has more than its pair); with IMPOSTOR_SPARSE_MAPS, layer t is
 // map slice t (layers 2 t and 2 t + 1: map pages hold two), G its map page, and R the depth page of slice
 // t / 2 in even layers (libbake::SparseDepth::tableLayers); for the
 // tile holding the texel below and left of uv (a bilinear footprint's first; the page holds that texel and
@@ -90,29 +90,69 @@ vec4 wholeRead(vec2 uv, int t, bool linear) {  // slice t of uDepth
     if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(t)), 0.0);
     return textureLod(uDepth, vec3(atlasUv(uv), float(t)), 0.0);
 }
+#if IMPOSTOR_SPARSE && defined(IMPOSTOR_WHOLE_PAIRS) && !defined(IMPOSTOR_SPARSE_BILINEAR)
+#define IMPOSTOR_PAIRS 1
+#else
+#define IMPOSTOR_PAIRS 0
+#endif
+#if IMPOSTOR_SPARSE
+// Slice t of uDepth, stack slice s (an axis's first). Where the preview keeps only pairs whole
+// (IMPOSTOR_WHOLE_PAIRS: libbake::SparseDepth::pairs), uDepth holds its layers 0-1 (RG) and
+// (1, 0) where the texel has more than two boundaries (libbake::wholePairs: no texel holds that pair, as an
+// absent layer 0 has every layer absent); there `more` is set, the slice reads as empty, and its four
+// layers are read from the slice's page as the next slice of the column (IMPOSTOR_PAIRS: the loops over a
+// column's slices take one iteration more, the page's, where some pixel is still in the loop: llvmpipe runs
+// an if's reads for every pixel under a mask, a loop's next iteration only where a pixel needs it; a read
+// behind a loop of its own here made the one-axis duck's frame 100 -> 130 ms). --filter bilinear would
+// blend the mark with its neighbours, so that draw reads a copy with the four layers whole
+// (IMPOSTOR_SPARSE_BILINEAR).
+vec4 firstSlice(vec2 uv, int t, bool linear, out bool more) {
+    vec4 d = wholeRead(uv, t, linear);
+#if IMPOSTOR_PAIRS
+    more = d.x > d.y;
+    return more ? vec4(1.0) : vec4(d.xy, 1.0, 1.0);
+#else
+    more = false;
+    return d;
+#endif
+}
+#endif
 vec4 depthSlice(vec2 uv, int s) {
     bool linear = uSmooth && smoothAt(uv, s);
 #if IMPOSTOR_SPARSE
     int code = sliceCode(s);
     if (code < 0) return sparseSlice(uv, s, linear);
-    s = code;
+    bool more;
+    vec4 d = firstSlice(uv, code, linear, more);
+#if IMPOSTOR_PAIRS
+    if (more) d = sparseSlice(uv, s, linear);
 #endif
+    return d;
+#else
     return wholeRead(uv, s, linear);
+#endif
 }
 
 // Axis k's first slice (whole: read without the sparse test) and a later slice s of the stack (sparse where
 // the preview stores them so). The loops over a column's slices read the first before the loop and the
 // later ones at the top of the loop behind `if (s > 0)`, which the compiler peels off the first iteration
 // (NIR's loop peeling): llvmpipe runs both sides of a branch under a mask, and with one depthSlice for every
-// slice the sparse path's reads ran for the whole slices too (the duck's frame 1049 -> 1331 ms).
-vec4 wholeSlice(vec2 uv, int k) {
+// slice the sparse path's reads ran for the whole slices too (the duck's frame 1049 -> 1331 ms). With
+// IMPOSTOR_PAIRS a loop's iteration s reads the column's slice s - 1 (columnSlice), so iteration 1 reads the
+// first slice's page where `more`; a slice's layers are 4 sliceOf(s) + c; the loop ends after iteration s
+// where columnEnds.
+vec4 wholeSlice(vec2 uv, int k, out bool more) {
     int s = uAxisBase[k] / 4;
     bool linear = uSmooth && smoothAt(uv, s);
 #if IMPOSTOR_SPARSE
-    s = k;
-#endif
+    return firstSlice(uv, k, linear, more);
+#else
+    more = false;
     return wholeRead(uv, s, linear);
+#endif
 }
+int sliceOf(int s) { return max(s - IMPOSTOR_PAIRS, 0); }
+bool columnEnds(vec4 d, int s, bool more) { return d.w >= 1.0 && (s > 0 || !more); }
 vec4 laterSlice(vec2 uv, int s) {
 #if IMPOSTOR_SPARSE
     bool linear = uSmooth && smoothAt(uv, s);
@@ -121,6 +161,8 @@ vec4 laterSlice(vec2 uv, int s) {
     return depthSlice(uv, s);
 #endif
 }
+// Iteration s's slice of a column whose first slice is stack slice `first` (s > 0).
+vec4 columnSlice(vec2 uv, int first, int s) { return laterSlice(uv, first + s - IMPOSTOR_PAIRS); }
 
 // How uNormal holds a normal: 0, n * 0.5 + 0.5 in RGB (RGB10_A2 unorm); 1, the octahedral map
 // (e + 1) / 2 in RG, z negated on even (entry) layers (BC5, --textures bc: libbake/block_compression.h);
@@ -192,11 +234,12 @@ void columnAt(int k, vec3 q, out int below, out float dist, out int nearest) {
     dist = 2.0;
     nearest = -1;
     int layers = uAxisLayers[k];
-    vec4 d = wholeSlice(q.xy, k);
-    for (int s = 0; s < (layers + 3) / 4; ++s) {
-        if (s > 0) d = laterSlice(q.xy, uAxisBase[k] / 4 + s);
+    bool more;
+    vec4 d = wholeSlice(q.xy, k, more);
+    for (int s = 0; s < (layers + 3) / 4 + IMPOSTOR_PAIRS; ++s) {
+        if (s > 0) d = columnSlice(q.xy, uAxisBase[k] / 4, s);
         for (int c = 0; c < 4; ++c) {
-            int l = 4 * s + c;
+            int l = 4 * sliceOf(s) + c;
             if (l < layers && d[c] < 1.0) {
                 below += int(d[c] < q.z);
                 float e = abs(d[c] - q.z);
@@ -206,7 +249,7 @@ void columnAt(int k, vec3 q, out int below, out float dist, out int nearest) {
                 }
             }
         }
-        if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
+        if (columnEnds(d, s, more)) break;  // layers increase and unused ones hold 1: the rest of the column is empty
     }
 }
 
@@ -239,11 +282,12 @@ bool insideAxes(vec3 p, out int axis, out int layer, out float dist) {
 int layersBelow(vec2 uv, float w) {
     int n = 0;
     int slices = (uLayers + 3) / 4;
-    vec4 d = wholeSlice(uv, 0);
-    for (int s = 0; s < slices; ++s) {
-        if (s > 0) d = laterSlice(uv, s);
+    bool more;
+    vec4 d = wholeSlice(uv, 0, more);
+    for (int s = 0; s < slices + IMPOSTOR_PAIRS; ++s) {
+        if (s > 0) d = columnSlice(uv, 0, s);
         n += int(d.x < w) + int(d.y < w) + int(d.z < w) + int(d.w < w);
-        if (d.w >= 1.0) break;  // layers increase and unused ones hold 1: the rest of the column is empty
+        if (columnEnds(d, s, more)) break;  // layers increase and unused ones hold 1: the rest of the column is empty
     }
     return n;
 }

@@ -83,12 +83,13 @@ bool segmentHits(vec3 a, vec3 b) {
     int below = 0;
     bool between = false;
     int slices = (uLayers + 3) / 4;
-    vec4 d = wholeSlice(uv, 0);
-    for (int s = 0; s < slices; ++s) {
-        if (s > 0) d = laterSlice(uv, s);
+    bool more;
+    vec4 d = wholeSlice(uv, 0, more);
+    for (int s = 0; s < slices + IMPOSTOR_PAIRS; ++s) {
+        if (s > 0) d = columnSlice(uv, 0, s);
         below += int(d.x < lo) + int(d.y < lo) + int(d.z < lo) + int(d.w < lo);
         between = between || any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))));
-        if (d.w >= 1.0) break;  // the rest of the column is empty
+        if (columnEnds(d, s, more)) break;  // the rest of the column is empty
     }
     return (below & 1) == 1 || between;
 }
@@ -100,14 +101,15 @@ bool segmentHits(vec3 a, vec3 b) {
 float firstCrossing(vec3 a, vec3 b) {
     vec2 uv = 0.5 * (a.xy + b.xy);
     float best = 2.0;
-    vec4 d = wholeSlice(uv, 0);
-    for (int s = 0; s < (uLayers + 3) / 4; ++s) {
-        if (s > 0) d = laterSlice(uv, s);
+    bool more;
+    vec4 d = wholeSlice(uv, 0, more);
+    for (int s = 0; s < (uLayers + 3) / 4 + IMPOSTOR_PAIRS; ++s) {
+        if (s > 0) d = columnSlice(uv, 0, s);
         vec4 f = (d - a.z) / (b.z - a.z);
         bvec4 at = bvec4(vec4(lessThan(d, vec4(1.0))) * vec4(greaterThanEqual(f, vec4(0.0))) * vec4(lessThanEqual(f, vec4(1.0))));
         vec4 g = mix(vec4(2.0), f, at);
         best = min(best, min(min(g.x, g.y), min(g.z, g.w)));
-        if (d.w >= 1.0) break;
+        if (columnEnds(d, s, more)) break;
     }
     return best > 1.0 ? -1.0 : best;
 }
@@ -178,11 +180,12 @@ bool layerWithin(vec3 a, vec3 b) {
     vec2 uv = 0.5 * (a.xy + b.xy);
     float lo = min(a.z, b.z), hi = max(a.z, b.z);
     int slices = (uLayers + 3) / 4;
-    vec4 d = wholeSlice(uv, 0);
-    for (int s = 0; s < slices; ++s) {
-        if (s > 0) d = laterSlice(uv, s);
+    bool more;
+    vec4 d = wholeSlice(uv, 0, more);
+    for (int s = 0; s < slices + IMPOSTOR_PAIRS; ++s) {
+        if (s > 0) d = columnSlice(uv, 0, s);
         if (any(bvec4(vec4(greaterThan(d, vec4(lo))) * vec4(lessThan(d, vec4(hi)))))) return true;
-        if (d.w >= 1.0) break;
+        if (columnEnds(d, s, more)) break;
     }
     return false;
 }
@@ -193,11 +196,21 @@ bool layerWithin(vec3 a, vec3 b) {
 // and a line between them would put a sloped surface where a riser is.)
 float pomCrossing(vec3 a, vec3 b) {
     float best = 2.0;
-    vec4 da = wholeSlice(a.xy, 0), db = wholeSlice(b.xy, 0);
-    for (int s = 0; s < (uLayers + 3) / 4; ++s) {
+    bool moreA, moreB;
+    vec4 da = wholeSlice(a.xy, 0, moreA), db = wholeSlice(b.xy, 0, moreB);
+    // A layer is matched with the same layer of the other column: where either column's first slice is in
+    // its page (IMPOSTOR_PAIRS), both are taken at iteration 1, the other's pair kept from iteration 0.
+    bool either = moreA || moreB;
+    vec4 pa = da, pb = db;
+    if (either) da = db = vec4(1.0);
+    for (int s = 0; s < (uLayers + 3) / 4 + IMPOSTOR_PAIRS; ++s) {
         if (s > 0) {
-            da = laterSlice(a.xy, s);
-            db = laterSlice(b.xy, s);
+            da = columnSlice(a.xy, 0, s);
+            db = columnSlice(b.xy, 0, s);
+            if (IMPOSTOR_PAIRS == 1 && s == 1) {
+                da = moreA ? da : pa;
+                db = moreB ? db : pb;
+            }
         }
         vec4 denom = (b.z - a.z) - (db - da);
         vec4 f = (da - a.z) / denom;
@@ -205,7 +218,7 @@ float pomCrossing(vec3 a, vec3 b) {
                          vec4(greaterThanEqual(f, vec4(0.0))) * vec4(lessThanEqual(f, vec4(1.0))));
         vec4 g = mix(vec4(2.0), f, at);
         best = min(best, min(min(g.x, g.y), min(g.z, g.w)));
-        if (da.w >= 1.0 || db.w >= 1.0) break;
+        if ((da.w >= 1.0 || db.w >= 1.0) && (s > 0 || !either)) break;
     }
     return best > 1.0 ? -1.0 : best;
 }

@@ -75,7 +75,8 @@ IMPOSTOR_BLOCK(1) uniform ImpostorAtlas {
 const int kFarMinSteps = 4;
 
 // The textures, each at its unit.
-IMPOSTOR_UNIT(0) uniform sampler2DArray uDepth;         // ceil(L / 4) slices, RGBA = 4 layers
+IMPOSTOR_UNIT(0) uniform sampler2DArray uDepth;         // ceil(L / 4) slices, RGBA = 4 layers (sparse: each axis's
+                                                        // first, RG = its layers 0-1 or the page's mark; firstSlice)
 IMPOSTOR_UNIT(1) uniform sampler2DArray uNormal;        // L slices, RGB = object-space unit normal
 IMPOSTOR_UNIT(2) uniform sampler2DArray uAlbedo;        // L slices, RGBA = linear albedo
 IMPOSTOR_UNIT(3) uniform sampler2D uEnvMap;             // equirectangular environment

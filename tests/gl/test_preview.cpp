@@ -685,16 +685,20 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         DepthFormat depth;
         int frames;
         TextureEncoding textures = TextureEncoding::Png;
+        bool pairs = false;  // a sphere with a small cluster of shells: few texels with more than two boundaries
     };
     const Case cases[] = {{"three axes", "3", DepthFormat::U16, 1},
                           {"one axis, f32", "z", DepthFormat::F32, 1},
                           {"two axes, 3 frames", "2", DepthFormat::U8, 3},
                           {"three axes, bc", "3", DepthFormat::U16, 1, TextureEncoding::Bc},
-                          {"one axis, astc, 2 frames", "z", DepthFormat::U16, 2, TextureEncoding::Astc}};
+                          {"one axis, astc, 2 frames", "z", DepthFormat::U16, 2, TextureEncoding::Astc},
+                          {"pairs, one axis", "z", DepthFormat::U16, 1, TextureEncoding::Png, true},
+                          {"pairs, three axes, f32", "3", DepthFormat::F32, 1, TextureEncoding::Png, true},
+                          {"pairs, one axis, bc, 2 frames", "z", DepthFormat::U8, 2, TextureEncoding::Bc, true}};
     for (const Case& c : cases) {
         BakeSettings s;
         // Block maps at 64, a power of two like their pool: see the bounds below.
-        s.resolution = c.textures == TextureEncoding::Png ? 60 : 64;
+        s.resolution = c.pairs ? 96 : c.textures == TextureEncoding::Png ? 60 : 64;
         s.max_layers = 10;
         s.depth_format = c.depth;
         s.textures = c.textures;
@@ -708,9 +712,20 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         // page (12 x 12 texels for an 8 x 8 tile) takes 2.25 times its tile's blocks, and where the pages would
         // take more than the whole maps (libbake::pagedMapsSave: the shells alone, which fill most tiles)
         // the maps stay whole.
-        const libtrace::Mesh mesh = c.textures == TextureEncoding::Png
-                                        ? nestedShells()
-                                        : analytic::merged(nestedShells(), analytic::colouredCube(glm::dvec3(1.6, -1.2, 1.0), 0.15, 2));
+        // Pairs: each axis's first slice kept whole as its pair (libbake::SparseDepth::pairs), where at most
+        // kWholePairsShare of the texels have more than two boundaries: a sphere, and beside it three small
+        // nested shells (six boundaries) and a coloured cube at opposite corners, apart from the sphere along
+        // every axis.
+        // (At 96^2, the cluster 6 texels wide: 0.7 % of the texels.)
+        libtrace::Mesh cluster = analytic::sphere(glm::dvec3(0.62), 0.06, 2);
+        for (int k = 1; k < 3; ++k)
+            cluster = analytic::merged(std::move(cluster), analytic::sphere(glm::dvec3(0.62), 0.06 - 0.018 * k, 2, k % 2 == 1));
+        const libtrace::Mesh mesh =
+            c.pairs ? analytic::merged(analytic::merged(analytic::sphere(glm::dvec3(0.0), 0.7, 3), std::move(cluster)),
+                                       analytic::colouredCube(glm::dvec3(-0.62), 0.1, 2))
+            : c.textures == TextureEncoding::Png
+                ? nestedShells()
+                : analytic::merged(nestedShells(), analytic::colouredCube(glm::dvec3(1.6, -1.2, 1.0), 0.15, 2));
         const BakeResult r = bakeFrames(mesh, c.frames, [](int k, libtrace::Mesh& m) {
             for (glm::dvec3& p : m.positions) p.x *= 1.0 + 0.05 * k;  // a little wider each frame
         }, times, s);
@@ -720,7 +735,8 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         writeAtlas(baked->dir.string(), r, s, src);
         libpreview::ImpostorRenderer sparse(baked->dir.string()),
             dense(baked->dir.string(), libpreview::LayerStorage::Dense);
-        ASSERT_EQ(sparse.atlas().bakes.front().layers, 10) << c.name;
+        ASSERT_EQ(sparse.atlas().bakes.front().layers, c.pairs ? 6 : 10) << c.name;  // more than 4: sparse slices
+        EXPECT_EQ(sparse.atlas().document["bytes"]["gpu_maps"]["whole_depth_layers"].get<int>(), c.pairs ? 2 : 4) << c.name;
         const nlohmann::json& by = sparse.atlas().document["bytes"];
         EXPECT_EQ(by["gpu"].get<uint64_t>(), sparse.gpuBytes()) << c.name;
         EXPECT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u) << c.name;
@@ -737,6 +753,13 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         EXPECT_EQ(whole.map_pages, -1) << c.name;
         EXPECT_GT(whole.bytes.normal + whole.bytes.albedo,
                   by["gpu_maps"]["normal"].get<uint64_t>() + by["gpu_maps"]["albedo"].get<uint64_t>()) << c.name;
+        // One written before whole_depth_layers has its depth counted whole: its pages may lack the first
+        // slices' that the preview now reads where it keeps only their pairs.
+        libbake::Atlas before = sparse.atlas();
+        before.document["bytes"]["gpu_maps"].erase("whole_depth_layers");
+        const libbake::AtlasGpuBytes depth_whole = libbake::atlasGpuBytes(before);
+        EXPECT_EQ(depth_whole.depth_pages, -1) << c.name;
+        EXPECT_GT(depth_whole.bytes.depth, by["gpu_maps"]["depth"].get<uint64_t>()) << c.name;
         std::printf("%s: %llu pages, GPU %llu bytes sparse, %llu dense\n", c.name,
                     (unsigned long long)by["gpu_maps"]["depth_pages"].get<uint64_t>(),
                     (unsigned long long)sparse.gpuBytes(), (unsigned long long)dense.gpuBytes());

@@ -14,8 +14,8 @@ using namespace libbake;
 namespace {
 
 // A joined stack of `axes` axes with `layers` each (bases at multiples of 4), `width` x `height`: every
-// texel's boundaries increasing from 0, most texels few, some many, unused layers 1.
-LayerStack randomStack(int width, int height, int axes, int layers, glm::ivec3& base, unsigned seed) {
+// texel's boundaries increasing from 0, most texels few, one in `rare` up to `layers`, unused layers 1.
+LayerStack randomStack(int width, int height, int axes, int layers, glm::ivec3& base, unsigned seed, unsigned rare = 40) {
     LayerStack st;
     st.width = width, st.height = height, st.resolution = width;
     int total = 0;
@@ -29,8 +29,8 @@ LayerStack randomStack(int width, int height, int axes, int layers, glm::ivec3& 
     std::mt19937 rng(seed);
     for (int k = 0; k < axes; ++k)
         for (size_t i = 0; i < plane; ++i) {
-            // 0-2 boundaries mostly; one texel in 40 has up to `layers`.
-            const int n = rng() % 40 == 0 ? int(rng() % unsigned(layers + 1)) : int(rng() % 3);
+            // 0-2 boundaries mostly; one texel in `rare` has up to `layers`.
+            const int n = rng() % rare == 0 ? int(rng() % unsigned(layers + 1)) : int(rng() % 3);
             float d = 0.0f;
             for (int l = 0; l < n; ++l) {
                 d += 0.5f / float(layers) * (0.2f + float(rng() % 100) / 100.0f);
@@ -43,10 +43,29 @@ LayerStack randomStack(int width, int height, int axes, int layers, glm::ivec3& 
 }  // namespace
 
 TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
-    for (const glm::ivec3 shape : {glm::ivec3(64, 64, 3), glm::ivec3(37, 29, 1), glm::ivec3(90, 45, 2)}) {
+    // Stacks where one texel in 200 has more than two boundaries (about 0.5 % of those with any: each axis's
+    // first slice kept whole as its pair, SparseDepth::pairs) and one in 10 (about 12 %: kept whole).
+    for (const glm::ivec4 shape : {glm::ivec4(64, 64, 3, 200), glm::ivec4(37, 29, 1, 200), glm::ivec4(90, 45, 2, 200),
+                                   glm::ivec4(64, 64, 3, 10), glm::ivec4(37, 29, 1, 10)}) {
         glm::ivec3 base(0);
-        const LayerStack st = randomStack(shape.x, shape.y, shape.z, 10, base, unsigned(shape.x));
+        const LayerStack st = randomStack(shape.x, shape.y, shape.z, 10, base, unsigned(shape.x), unsigned(shape.w));
         const SparseDepth s = sparseDepth(st, shape.z, base);
+        EXPECT_EQ(s.pairs, shape.w == 200) << shape.w;
+        // The whole pairs (wholePairs): a texel's layers 0-1 where it has no layer 2, else (1, 0).
+        {
+            std::vector<int> first;
+            for (int k = 0; k < shape.z; ++k) first.push_back(base[k] / 4);
+            const std::vector<float> pairs = wholePairs<float>(st, first, [](float d) { return d; });
+            const size_t n = size_t(st.width) * size_t(st.height);
+            for (size_t k = 0; k < first.size(); ++k)
+                for (size_t i = 0; i < n; ++i) {
+                    const float* d = st.depth.data() + size_t(4 * first[k]) * n + i;
+                    const bool more = d[2 * n] < 1.0f;
+                    ASSERT_EQ(pairs[(k * n + i) * 2], more ? 1.0f : d[0]);
+                    ASSERT_EQ(pairs[(k * n + i) * 2 + 1], more ? 0.0f : d[n]);
+                    ASSERT_TRUE(more || d[0] <= d[n]) << "a pair the mark could be taken for";
+                }
+        }
         ASSERT_EQ(s.slices, (st.layers + 3) / 4);
         ASSERT_EQ(s.dense, shape.z);
         ASSERT_EQ(s.sparse, s.slices - shape.z);
@@ -56,11 +75,18 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
         const int pw = s.pool.width(), ph = s.pool.height();
         uint64_t read = 0;
         for (int slice = 0; slice < s.slices; ++slice) {
-            if (s.code[size_t(slice)] >= 0) {
+            const bool whole = s.code[size_t(slice)] >= 0;
+            const size_t tiles = size_t(s.tiles_x) * size_t(s.tiles_y);
+            if (whole) {
                 EXPECT_EQ(base[s.code[size_t(slice)]], 4 * slice) << "a whole slice is its axis's first";
-                continue;
+                if (!s.pairs) {
+                    EXPECT_EQ(std::count(s.table.begin() + std::ptrdiff_t(size_t(slice) * tiles),
+                                         s.table.begin() + std::ptrdiff_t(size_t(slice + 1) * tiles), 0u),
+                              std::ptrdiff_t(tiles)) << "four layers whole: no pages";
+                    continue;
+                }
             }
-            const int j = -s.code[size_t(slice)] - 1;
+            const int j = slice;
             // Every sample position the shader may be asked for, on a quarter-texel grid: texel centres from
             // 0.5 to size - 0.5 (atlasUv clamps to them).
             for (int qy = 2; qy <= 4 * st.height - 2; ++qy)
@@ -79,6 +105,10 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                             for (int c = 0; c < 4; ++c) {
                                 const int l = 4 * slice + c;
                                 const float want = l < st.layers ? st.depth[size_t(l) * plane + size_t(cy) * size_t(st.width) + size_t(cx)] : 1.0f;
+                                if (whole && !e) {  // the texel reads its pair: it has no layer 2
+                                    if (c == 2) ASSERT_EQ(want, 1.0f) << "a texel with more than its pair has a page";
+                                    continue;
+                                }
                                 float got = 1.0f;
                                 if (e) {
                                     const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
@@ -125,7 +155,7 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                     auto texel = [&](int layer) { return (size_t(layer) * n + i) * 2; };
                     EXPECT_EQ(plain[size_t(slice) * n + i], tiles[texel(2 * slice)]);
                     if (2 * slice + 1 < s.map_slices) EXPECT_EQ(tiles[texel(2 * slice + 1)], 0u);
-                    EXPECT_EQ(tiles[texel(2 * slice)], s.code[size_t(slice)] >= 0 ? 0u : s.table[size_t(-s.code[size_t(slice)] - 1) * size_t(s.tiles_x * s.tiles_y) + i]);
+                    EXPECT_EQ(tiles[texel(2 * slice)], s.table[size_t(slice) * n + i]);
                     const int ax[] = {int(std::floor(x)), int(std::floor(x - 0.5f)), int(std::floor(x - 0.5f)) + 1};
                     const int ay[] = {int(std::floor(y)), int(std::floor(y - 0.5f)), int(std::floor(y - 0.5f)) + 1};
                     for (int a = 0; a < 3; ++a)
@@ -160,9 +190,9 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
             EXPECT_TRUE(holds) << "map page " << p;
         }
         std::printf("%d x %d, %d axes: %d sparse slices, %llu pages of %d tiles, %llu map pages; %llu + %llu reads checked\n",
-                    st.width, st.height, shape.z, s.sparse, (unsigned long long)s.pages, s.sparse * s.tiles_x * s.tiles_y,
+                    st.width, st.height, shape.z, s.sparse, (unsigned long long)s.pages, s.slices * s.tiles_x * s.tiles_y,
                     (unsigned long long)s.map_pages, (unsigned long long)read, (unsigned long long)map_reads);
-        EXPECT_LT(s.pages, uint64_t(s.sparse * s.tiles_x * s.tiles_y));
+        EXPECT_LT(s.pages, uint64_t(s.slices * s.tiles_x * s.tiles_y));
     }
 }
 
@@ -189,6 +219,9 @@ TEST(SparseDepth, PoolShapeAndBytes) {
     // The table: a 4-byte texel per tile and slice of the stack (6 of them); with paged maps 8 bytes per tile
     // and pair of layers (12: the joined stack's 24 layers).
     EXPECT_EQ(sparse.depth, 512ull * 512 * 3 * 8 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 4);
+    // With whole pairs (SparseDepth::pairs) the first slices take two channels, 4 bytes a texel.
+    const GpuBytes pairs = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false, 0, 0, 125, false, -1, {}, true);
+    EXPECT_EQ(pairs.depth, 512ull * 512 * 3 * 4 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 4);
     // Paged maps: the map pool's pages (2 layers each, 4 bytes a texel) and nothing whole, no mips; counted
     // whole where the map pages are not known (-1).
     const GpuBytes paged = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true, 0, 0, 125, true, 5000);

@@ -31,12 +31,14 @@ struct GpuBytes {
 // bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --layer-storage dense). sparse_maps: the
 // normals and albedo paged, every slice's (libbake::sparseMaps, or blockMapPools for block maps;
 // bytes.gpu_maps.sparse_maps), in map_pages pages (sparseDepth(...).map_pages, with map_page kBlockPage for
-// block maps; bytes.gpu_maps.map_pages); -1: counted whole. pyramid: the occupancy pyramid's shape,
+// block maps; bytes.gpu_maps.map_pages); -1: counted whole. whole_pairs: with sparse depth, each axis's first
+// slice whole as its pair, two channels (sparseDepth(...).pairs; bytes.gpu_maps.whole_depth_layers 2), else its
+// four layers. pyramid: the occupancy pyramid's shape,
 // pyramidShape(resolution) where left empty (an atlas written before may store another: storedPyramidShape).
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
                   uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false,
-                  int64_t map_pages = -1, PyramidShape pyramid = {});
+                  int64_t map_pages = -1, PyramidShape pyramid = {}, bool whole_pairs = false);
 
 // What an atlas takes on the GPU as the preview uploads it at load, from its manifest (impostor info's figure,
 // for atlases written before bytes.gpu too): gpuBytes with the page counts the bake recorded

@@ -1,7 +1,10 @@
-// Sparse layers (issue 23): how the reference preview stores the layers beyond each bake axis's first four,
-// and the normals and albedo of every layer. Slice 0 of an axis (its layers 0-3) holds every texel the axis
-// sees, and its depth stays whole (the march reads it at every step); a later slice holds only the texels
-// with more than four (eight, ...) boundaries, 0.3 % of the duck's. Such a slice is cut into 8 x 8 tiles,
+// Sparse layers (issue 23): how the reference preview stores the layers beyond each bake axis's first four
+// (or two), and the normals and albedo of every layer. Slice 0 of an axis (its layers 0-3) holds every texel
+// the axis sees and stays whole (the march reads it at every step). Where few texels have more than two
+// boundaries on every axis (kWholePairsShare; 0.6 % of the one-axis duck's), only its layers 0-1 stay whole,
+// two channels (`pairs`), the pair holding (1, 0) where a texel has more, which no texel can hold (an absent
+// layer 0 has every layer absent), and that texel's layers 0-3 are read from a page; a later slice holds only
+// the texels with more than four (eight, ...) boundaries, 0.3 % of the duck's. Such a slice is cut into 8 x 8 tiles,
 // each read through a 9 x 9 page (the tile and the first column and row of the next one, so a nearest or
 // bilinear read anchored in the tile reads its page alone), and only the pages where some of their 81 texels
 // holds a layer of the slice are stored, in a pool of pages; a table per slice maps each tile to its page or
@@ -43,15 +46,28 @@ struct SparsePool {
 };
 SparsePool sparsePool(uint64_t pages, int page = kSparsePage);
 
+// The largest share of an axis's texels (those with a layer) with more than two boundaries at which each
+// axis's first slice keeps only its pair whole: such a texel's column reads its first slice's page, two
+// fetches more, and those columns lie where parts overlap, which rays cross often. Measured at 512^2 on
+// llvmpipe, verify's 28 views: the one-axis duck, 0.6 %, fetches 26.61 -> 26.93 per pixel (+1.2 %), the frame
+// the same within noise, for 1 MiB less; the one-axis bunny_closed, 3.4 %, 28.26 -> 31.81 (+12.6 %, the most
+// 455 -> 695) and its frame 79-89 -> 86-96 ms, for 0.9 MiB; the three-axis duck, up to 29.8 % (its y axis),
+// 38.8 -> 43.2 and 3 % slower, for 2.5 MiB.
+constexpr double kWholePairsShare = 0.01;
+
 struct SparseDepth {
     int slices = 0;                   // ceil(J / 4): the joined stack's RGBA slices
+    bool pairs = false;               // each axis's first slice whole as its pair (wholePairs), its four layers in
+                                      // pages where a texel has more (sparse slices and kWholePairsShare only)
     std::vector<int> code;            // per slice: >= 0 its slice in the whole (dense) texture; -(j + 1): sparse slice j
     int dense = 0;                    // slices stored whole (one per axis)
     int sparse = 0;                   // slices stored as pages
     int tiles_x = 0, tiles_y = 0;     // tiles per row and column of the atlas
-    std::vector<uint32_t> table;      // [j][ty][tx]: its page's place in the pool, column | row << 8 | pool slice << 16
-                                      // (pageEntry), 0 (page 0's place) where no texel of its page holds a layer of the slice
-    uint64_t pages = 0;               // stored pages (1 to pages; the pool also holds page 0, the empty one)
+    std::vector<uint32_t> table;      // [slice][ty][tx], every slice: its page's place in the pool, column | row << 8 |
+                                      // pool slice << 16 (pageEntry), 0 (page 0's place) where no texel of its page holds a
+                                      // layer of the slice (of a whole slice, with `pairs`: a layer 4 s + 2, beyond the pair)
+    uint64_t pages = 0;               // stored pages (1 to pages; the pool also holds page 0, the empty one), the
+                                      // whole slices' and the later ones'
     SparsePool pool;
     // The per-layer maps' pages: every map slice's (kMapPageLayers layers; the first ones too) by the same
     // rule, in a pool of their own, map_page texels a side (kSparsePage; kBlockPage for block maps, whose
@@ -62,7 +78,7 @@ struct SparseDepth {
     uint64_t map_pages = 0;           // stored map pages
     SparsePool map_pool;
     // The tile table as the preview uploads it, one texel per tile and layer of the table (tableLayers):
-    // without `maps`, layer s holds slice s's depth page (R32UI; 0 in a first slice); with them, layer m holds
+    // without `maps`, layer s holds slice s's depth page (R32UI); with them, layer m holds
     // map slice m's page in G and, in R, the depth page of the slice it begins where it begins one (m = 2 s;
     // RG32UI). A texel of 8 bytes, not 12 with both map pages of a slice in one: on llvmpipe that table made
     // the duck's frame 2-3 % slower.
@@ -72,7 +88,8 @@ struct SparseDepth {
 
 // Which tiles of which slices hold layers, for the joined stack (libbake::joinAxes) of `axes` axes whose
 // first layers are `base` (multiples of 4). A slice holds a layer at a texel where its first layer's depth
-// is below the sentinel (1): layers increase, so the others are 1 there too. A tile's page is stored where
+// is below the sentinel (1): layers increase, so the others are 1 there too; with `pairs` a whole slice (an
+// axis's first) has a page where its layer 2 is (beyond the whole pair, wholePairs). A tile's page is stored where
 // some texel it holds (the tile and, for a map_page of kBlockPage, the next tile's first four columns and
 // rows) holds a layer of the slice.
 SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& base, int map_page = kSparsePage);
@@ -129,8 +146,7 @@ uint32_t pageEntry(const SparsePool& pool, uint64_t p);
 template <class F>
 void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f, bool maps = false) {
     for (int slice = 0; slice < (maps ? s.map_slices : s.slices); ++slice) {
-        if (!maps && s.code[size_t(slice)] >= 0) continue;
-        const size_t j = maps ? size_t(slice) : size_t(-s.code[size_t(slice)] - 1);
+        const size_t j = size_t(slice);
         const std::vector<uint32_t>& table = maps ? s.map_table : s.table;
         for (int ty = 0; ty < s.tiles_y; ++ty)
             for (int tx = 0; tx < s.tiles_x; ++tx) {
@@ -148,6 +164,27 @@ void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f, bool 
 
 // The depth pool: RGBA = the slice's four layers, as `pack` turns a depth into the stored value; `fill`
 // (the sentinel) elsewhere, page 0 included.
+
+// The whole slices (slices[k], each an axis's first) as the preview uploads them, two channels a texel: the
+// slice's layers 0 and 1 where the texel has no layer 2, else (one, zero), the mark that its layers are in
+// the slice's page. pack(depth) is the stored value; one = pack(1), zero = pack(0).
+template <class T, class Pack>
+std::vector<T> wholePairs(const LayerStack& joined, const std::vector<int>& slices, Pack pack) {
+    const size_t plane = size_t(joined.width) * size_t(joined.height);
+    std::vector<T> texels(plane * slices.size() * 2, pack(1.0f));
+    for (size_t k = 0; k < slices.size(); ++k)
+        for (size_t i = 0; i < plane; ++i) {
+            auto at = [&](int c) {
+                const int l = 4 * slices[k] + c;
+                return l < joined.layers ? joined.depth[size_t(l) * plane + i] : 1.0f;
+            };
+            T* out = texels.data() + (k * plane + i) * 2;
+            const bool more = at(2) < 1.0f;
+            out[0] = pack(more ? 1.0f : at(0));
+            out[1] = pack(more ? 0.0f : at(1));
+        }
+    return texels;
+}
 template <class T, class Pack>
 std::vector<T> sparsePoolTexels(const LayerStack& joined, const SparseDepth& s, Pack pack, T fill) {
     const size_t side = size_t(s.pool.side), plane = size_t(joined.width) * size_t(joined.height);

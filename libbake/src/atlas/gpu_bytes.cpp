@@ -12,7 +12,7 @@ namespace libbake {
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks,
                   uint32_t albedo_blocks, int64_t depth_pages, bool sparse_maps, int64_t map_pages,
-                  PyramidShape pyramid) {
+                  PyramidShape pyramid, bool whole_pairs) {
     GpuBytes g;
     if (width < 1 || height < 1 || resolution < 1 || frames < 1 || axis_layers.empty()) return g;
     int joined = 0;
@@ -22,7 +22,9 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     const uint64_t texel = wide ? 16 : 8;
     const uint64_t slices = uint64_t((joined + 3) / 4), dense = std::min<uint64_t>(slices, axis_layers.size());
     const bool sparse = depth_pages >= 0 && slices > dense;
-    // As libpreview uploads them (uploadSparseDepth, uploadSparseLayers): the whole slices, the pool (page 0
+    // As libpreview uploads them (uploadSparseDepth, uploadSparseLayers): the whole slices (with whole_pairs
+    // their pairs, two channels, libbake::wholePairs, and their four layers in pages where a texel has more),
+    // the pool (page 0
     // the empty one), the table (a texel per tile and slice, R32UI; with paged maps one per map slice, RG32UI); a paged map
     // kMapPageLayers pool slices per map pool slice and nothing whole (no mips: --normal-lod uploads the normals whole on use;
     // block maps' pages are kBlockPage a side, blockMapPools).
@@ -43,7 +45,7 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     } else {
         const uint64_t tiles = uint64_t((width + kSparseTile - 1) / kSparseTile) * uint64_t((height + kSparseTile - 1) / kSparseTile);
         const uint64_t table_layers = maps ? uint64_t((joined + kMapPageLayers - 1) / kMapPageLayers) : slices;
-        g.depth = plane * dense * texel + pool_texels * texel + tiles * table_layers * (maps ? 8 : 4);
+        g.depth = plane * dense * texel / (whole_pairs ? 2 : 1) + pool_texels * texel + tiles * table_layers * (maps ? 8 : 4);
     }
     if (normals && maps) {
         g.normal = pool_bytes(normal_blocks);

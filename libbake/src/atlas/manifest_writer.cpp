@@ -436,6 +436,10 @@ AtlasGpuBytes atlasGpuBytes(const Atlas& a) {
     for (size_t k = 0; k < layers.size(); ++k) joined = (k ? (joined + 3) / 4 * 4 : 0) + layers[k];
     const int64_t tiles = int64_t((a.width + kSparseTile - 1) / kSparseTile) * int64_t((a.height + kSparseTile - 1) / kSparseTile);
     if (out.depth_pages > tiles * int64_t((joined + 3) / 4)) out.depth_pages = -1;  // more than the tiles: not a count this atlas can have
+    // Pages of an atlas written before whole_depth_layers may lack the first slices' (the preview now keeps
+    // only their pairs whole where few texels have more): counted whole, never less.
+    const int64_t whole_layers = get<int64_t>(maps, "whole_depth_layers", 0);
+    if (whole_layers != 2 && whole_layers != 4) out.depth_pages = -1;
     // Paged maps as the bake counted them; an atlas whose maps were paged before the first slices' were
     // (no map_pages), or in pages of 4 layers (no map_page_layers: its count is not of the pages the preview
     // now stores, pairs), has them counted whole, which is never less.
@@ -445,7 +449,7 @@ AtlasGpuBytes atlasGpuBytes(const Atlas& a) {
     if (out.map_pages > tiles * int64_t((joined + kMapPageLayers - 1) / kMapPageLayers)) out.map_pages = -1;
     out.bytes = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
                          a.has_albedo, a.normal_blocks, a.albedo_blocks, out.depth_pages, out.sparse_maps, out.map_pages,
-                         storedPyramidShape(a));
+                         storedPyramidShape(a), whole_layers == 2);
     return out;
 }
 
@@ -481,7 +485,7 @@ void describeMaps(const Atlas& a, std::ostream& o) {
       << mib(get<uint64_t>(by, "files", 0)) << "; on the GPU " << mib(g.total()) << " (depth " << mib(g.depth)
       << (sparse_maps && map_pages >= 0 ? ", normals (pages) " : ", normals with mips ") << mib(g.normal) << ", albedo " << mib(g.albedo) << ", pyramids " << mib(g.pyramid)
       << ", union grid " << mib(g.union_grid) << ", smooth mask " << mib(g.smooth_mask) << ")"
-      << (pages < 0 ? "; depth counted whole (the atlas predates bytes.gpu_maps.depth_pages)" : "")
+      << (pages < 0 ? "; depth counted whole (the atlas predates bytes.gpu_maps.depth_pages, or whole_depth_layers: first slices as pairs)" : "")
       << (pages >= 0 && sparse_maps && map_pages < 0 ? "; normals and albedo counted whole (the atlas predates bytes.gpu_maps.map_pages, or map_page_layers: pages of two layers)" : "")
       << "\n";
     const nlohmann::json& sd = sub(a.document, "shader_data");

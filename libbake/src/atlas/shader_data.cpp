@@ -484,7 +484,7 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
         const bool sparse_maps = pagedMaps(a, joined, sparse, base).has_value();
         const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format,
                                     a.has_normal, a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages),
-                                    sparse_maps, int64_t(sparse.map_pages));
+                                    sparse_maps, int64_t(sparse.map_pages), {}, sparse.pairs);
         nlohmann::json& maps = m["bytes"]["gpu_maps"];
         maps["depth"] = g.depth;
         maps["normal"] = g.normal;
@@ -493,6 +493,7 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
         maps["sparse_maps"] = sparse_maps;
         maps["map_pages"] = sparse_maps ? sparse.map_pages : 0;
         maps["map_page_layers"] = kMapPageLayers;  // the layers a map page holds (4 before 2026-12-25)
+        maps["whole_depth_layers"] = sparse.pairs ? 2 : 4;  // the layers each axis's first slice keeps whole
         m["bytes"]["gpu"] = g.total();
     }
     if (m.contains("bytes") && m["bytes"].contains("files") && m["bytes"]["files"].is_number_unsigned())

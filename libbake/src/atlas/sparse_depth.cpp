@@ -75,18 +75,35 @@ SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& ba
                     for (int ty = lo(y); ty <= y / kSparseTile; ++ty)
                         for (int tx = lo(x); tx <= x / kSparseTile; ++tx) out[size_t(ty) * size_t(s.tiles_x) + size_t(tx)] = 1;
     };
-    // The map pages (every map slice), the depth's (the later slices: a slice's tiles are its first map
-    // slice's, both marked from layer 4 s).
+    // The map pages (every map slice), the depth's (every slice: a later one's tiles are marked from its
+    // layer 4 s, a whole one's from 4 s + 2, beyond its whole pair; each the tiles of the map slice that
+    // starts there where the pages are the same size).
     s.map_slices = (joined.layers + kMapPageLayers - 1) / kMapPageLayers;
     s.map_table.assign(size_t(s.map_slices) * tiles, 0);
-    s.table.assign(size_t(s.sparse) * tiles, 0);
+    s.table.assign(size_t(s.slices) * tiles, 0);
     for (int m = 0; m < s.map_slices; ++m) mark(kMapPageLayers * m, map_page, s.map_table.data() + size_t(m) * tiles);
-    constexpr int kPerSlice = 4 / kMapPageLayers;
+    // Pairs where every axis's texels with more than two boundaries are at most kWholePairsShare of those
+    // with any (with sparse slices only: without them the preview keeps every slice whole, with no table).
+    double share = 0.0;
+    for (int k = 0; k < std::clamp(axes, 1, 3); ++k) {
+        const int l0 = base[k], l2 = base[k] + 2;
+        if (l0 >= joined.layers) continue;
+        uint64_t seen = 0, more = 0;
+        for (size_t i = 0; i < plane; ++i) {
+            seen += joined.depth[size_t(l0) * plane + i] < 1.0f;
+            more += l2 < joined.layers && joined.depth[size_t(l2) * plane + i] < 1.0f;
+        }
+        if (seen) share = std::max(share, double(more) / double(seen));
+    }
+    s.pairs = s.sparse > 0 && share <= kWholePairsShare;
     for (int slice = 0; slice < s.slices; ++slice) {
-        if (s.code[size_t(slice)] >= 0) continue;
-        uint32_t* depth = s.table.data() + size_t(-s.code[size_t(slice)] - 1) * tiles;
-        if (map_page == kSparsePage) std::copy_n(s.map_table.data() + size_t(kPerSlice * slice) * tiles, tiles, depth);
-        else mark(4 * slice, kSparsePage, depth);
+        const bool whole = s.code[size_t(slice)] >= 0;
+        if (whole && !s.pairs) continue;
+        const int from = 4 * slice + (whole ? 2 : 0);
+        if (from >= joined.layers) continue;
+        uint32_t* depth = s.table.data() + size_t(slice) * tiles;
+        if (map_page == kSparsePage) std::copy_n(s.map_table.data() + size_t(from / kMapPageLayers) * tiles, tiles, depth);
+        else mark(from, kSparsePage, depth);
     }
     auto place = [](std::vector<uint32_t>& table, uint64_t& pages, SparsePool& pool, int side) {
         for (uint32_t e : table) pages += e != 0;
@@ -109,10 +126,10 @@ std::vector<uint32_t> SparseDepth::tileTexels(bool maps) const {
         // Table layer m: slice m's depth page, or with maps map slice m's page and, where m is a slice's first
         // map slice, that slice's depth page.
         const int slice = maps ? m / kPerSlice : m;
-        const bool depth = code[size_t(slice)] < 0 && (!maps || m % kPerSlice == 0);
+        const bool depth = !maps || m % kPerSlice == 0;
         for (size_t i = 0; i < tiles; ++i) {
             const size_t at = (size_t(m) * tiles + i) * per;
-            if (depth) t[at] = table[size_t(-code[size_t(slice)] - 1) * tiles + i];
+            if (depth) t[at] = table[size_t(slice) * tiles + i];
             if (maps) t[at + 1] = map_table[size_t(m) * tiles + i];
         }
     }

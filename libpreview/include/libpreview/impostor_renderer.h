@@ -205,6 +205,8 @@ class ImpostorRenderer {
     unsigned albedoBlockFormat() const;
     // With paged maps, every layer's normals whole with their mips, for --normal-lod: made on first use.
     void uploadWholeNormals();
+    // With sparse layers, each axis's first slice's four layers whole, for --filter bilinear: made on first use.
+    void uploadWholeFirstSlices();
     void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
     void uploadPyramid(const libbake::PyramidTextures& textures, TextureFilter filter);
     void uploadSmoothMaskOnce();
@@ -241,6 +243,7 @@ class ImpostorRenderer {
     int joined_layers_ = 0;  // every axis's layers in one stack (libbake::joinAxes), each axis from a multiple of 4
     LayerStorage layer_storage_ = LayerStorage::Sparse;
     bool sparse_layers_ = false, sparse_maps_ = false;
+    bool whole_pairs_ = false;  // each axis's first slice as its pair (libbake::SparseDepth::pairs)
     bool from_files_ = false;             // the mask, normal mips and default pyramid came from the atlas's files
     int pyramid_levels_ = 1;
     // The smooth filter's mask where the default filter is nearest (opaque, one axis): uploaded on the first draw

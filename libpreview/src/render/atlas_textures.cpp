@@ -21,8 +21,6 @@ void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum for
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
 }
 
-void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format, const std::vector<int>& slices);
-
 // Depth: 4 layers per RGBA slice, sentinel 1.0 in unused channels.
 // Depths as the files store them: 16-bit unsigned normalised where the atlas is u8 or u16 (exact, half the
 // memory traffic of floats: the march is bound by it), else 32-bit floats.
@@ -32,7 +30,6 @@ void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthForma
     uploadDepthSlices(tex, st, format, all);
 }
 
-// The stack's RGBA slices `slices` (in that order) as one array.
 void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format, const std::vector<int>& slices) {
     const size_t plane = size_t(st.width) * size_t(st.height);
     auto fill = [&](auto& depth, auto pack) {
@@ -56,8 +53,19 @@ void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::Dept
 
 void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
                        const libbake::SparseDepth& sparse, libbake::DepthFormat format, bool maps) {
-    uploadDepthSlices(tex, st, format, denseSlices(sparse));
+    // Each axis's first slice: with sparse.pairs its layers 0-1, two channels, (1, 0) where the texel's
+    // layers are in the page (libbake::wholePairs); else its four layers.
+    const std::vector<int> whole = denseSlices(sparse);
     const libbake::SparsePool& pool = sparse.pool;
+    if (!sparse.pairs) {
+        uploadDepthSlices(tex, st, format, whole);
+    } else if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
+        const std::vector<uint16_t> pairs = libbake::wholePairs<uint16_t>(st, whole, [](float d) { return libbake::toUnorm16(d); });
+        makeArray(tex, GL_RG16, st.width, st.height, int(whole.size()), GL_RG, GL_UNSIGNED_SHORT, pairs.data());
+    } else {
+        const std::vector<float> pairs = libbake::wholePairs<float>(st, whole, [](float d) { return d; });
+        makeArray(tex, GL_RG32F, st.width, st.height, int(whole.size()), GL_RG, GL_FLOAT, pairs.data());
+    }
     if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
         const std::vector<uint16_t> texels = libbake::sparsePoolTexels<uint16_t>(
             st, sparse, [](float d) { return libbake::toUnorm16(d); }, uint16_t(65535));
@@ -108,7 +116,7 @@ std::string sparseDefines(const libbake::SparseDepth& sparse, bool maps) {
     whole.resize(3, 99);
     return "#define IMPOSTOR_SPARSE 1\n#define IMPOSTOR_WHOLE1 " + std::to_string(whole[1]) + "\n#define IMPOSTOR_WHOLE2 " +
            std::to_string(whole[2]) + "\n#define IMPOSTOR_POOL_SIDE " +
-           std::to_string(sparse.pool.side) + ".0\n" +
+           std::to_string(sparse.pool.side) + ".0\n" + (sparse.pairs ? "#define IMPOSTOR_WHOLE_PAIRS 1\n" : "") +
            (maps ? "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_MAP_POOL_SIDE " + std::to_string(sparse.map_pool.side) +
                        ".0\n#define IMPOSTOR_MAP_PAGE " + std::to_string(sparse.map_page) + "\n"
                  : "");

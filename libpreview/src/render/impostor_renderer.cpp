@@ -98,6 +98,8 @@ struct ImpostorRenderer::Gl {
     GLuint depth_pages = 0, page_table = 0, normal_pages = 0, albedo_pages = 0;
     bool sparse_maps = false;  // the normals and albedo paged, every slice's (libbake::sparseMaps)
     GLuint normal_whole = 0;   // with sparse_maps, every layer's normals with their mips: --normal-lod's, made on first use
+    GLuint depth_whole = 0;    // with sparse layers, each axis's first slice's four layers (RGBA): --filter bilinear's,
+                               // made on first use (depth_tex holds their pairs, which a bilinear read would blend)
     std::string sparse_defines;
     bool sparse_bilinear = false;  // the draw's filter is bilinear (--filter bilinear): the pool's reads are too
     bool normals_whole = false;    // the draw reads normal_whole (--normal-lod above 0 with sparse_maps)
@@ -113,7 +115,7 @@ struct ImpostorRenderer::Gl {
                               surface,    albedo,     flags,      path,          zbuffer,       pyramid[0],
                               pyramid[1], pyramid[2], fetches,    union_grid[0], union_grid[1], union_grid[2],
                               fragments,  bounds,     occ_depth,  depth_pages,   page_table,
-                              normal_pages, albedo_pages, normal_whole};
+                              normal_pages, albedo_pages, normal_whole, depth_whole};
         glDeleteTextures(GLsizei(std::size(tex)), tex);
         if (linear_sampler) glDeleteSamplers(1, &linear_sampler);
         if (fbo) glDeleteFramebuffers(1, &fbo);
@@ -368,6 +370,7 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
                                      " map pages need more texture array slices than this OpenGL has (" +
                                      std::to_string(max_layers) + ")");
         uploadSparseDepth(g.depth_tex, g.depth_pages, g.page_table, st, sparse, atlas_.depth_format, maps.has_value());
+        whole_pairs_ = sparse.pairs;
         g.sparse_maps = maps.has_value();
         g.sparse_defines = sparseDefines(sparse, g.sparse_maps);
         sparse_layers_ = true;
@@ -478,7 +481,9 @@ uint64_t ImpostorRenderer::gpuBytes() const {
                 case GL_RGBA32F: texel = 16; break;
                 case GL_RGBA16:
                 case GL_RGBA16F:
+                case GL_RG32F:
                 case GL_RG32UI: texel = 8; break;
+                case GL_RG16:
                 case GL_SRGB8_ALPHA8:
                 case GL_R32UI:
                 case GL_RGB10_A2: texel = 4; break;
@@ -495,6 +500,7 @@ uint64_t ImpostorRenderer::gpuBytes() const {
     add(GL_TEXTURE_2D_ARRAY, g.normal_pages);
     add(GL_TEXTURE_2D_ARRAY, g.albedo_pages);
     add(GL_TEXTURE_2D_ARRAY, g.normal_whole);
+    add(GL_TEXTURE_2D_ARRAY, g.depth_whole);
     add(GL_TEXTURE_2D_ARRAY, g.normal_tex);
     add(GL_TEXTURE_2D_ARRAY, g.albedo_tex);
     add(GL_TEXTURE_2D, g.smooth_mask);
@@ -624,8 +630,9 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     const bool bilinear = o.filter == TextureFilter::Bilinear;
     const GLenum filter = bilinear ? GL_LINEAR : GL_NEAREST;
     const GLuint normals = g.normals_whole ? g.normal_whole : g.normal_tex;
+    const GLuint depth = bilinear && g.depth_whole ? g.depth_whole : g.depth_tex;
     const std::pair<contract::Unit, GLuint> layers[] = {
-        {contract::kDepth, g.depth_tex}, {contract::kNormal, normals}, {contract::kAlbedo, g.albedo_tex}};
+        {contract::kDepth, depth}, {contract::kNormal, normals}, {contract::kAlbedo, g.albedo_tex}};
     for (const auto& [unit, tex] : layers) {
         bind(unit, GL_TEXTURE_2D_ARRAY, tex);
         if (!tex) continue;
@@ -639,7 +646,7 @@ void ImpostorRenderer::bindTextures(const RenderOptions& o) {
     uploadEnvironment(env);
     bind(contract::kEnvMap, GL_TEXTURE_2D, env ? g.env_tex : 0);
     // The smooth filter: the same depth and normal textures through a bilinear sampler, and the mask.
-    bind(contract::kDepthLinear, GL_TEXTURE_2D_ARRAY, g.depth_tex);
+    bind(contract::kDepthLinear, GL_TEXTURE_2D_ARRAY, depth);
     glBindSampler(contract::kDepthLinear, g.linear_sampler);
     bind(contract::kNormalLinear, GL_TEXTURE_2D_ARRAY, normals);
     glBindSampler(contract::kNormalLinear, g.linear_sampler);
@@ -672,6 +679,18 @@ void ImpostorRenderer::uploadWholeNormals() {
     const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
     std::optional<libbake::ShaderData> stored = libbake::readShaderData(atlas_);
     uploadNormals(g.normal_whole, joined, stored ? stored->normal_mips : libbake::normalMipTexture(joined));
+}
+
+void ImpostorRenderer::uploadWholeFirstSlices() {
+    Gl& g = *gl_;
+    if (g.depth_whole) return;
+    // --filter bilinear blends the whole pairs' marks with their neighbours: each axis's first slice with its
+    // four layers, read from the atlas again (once, on the first such draw).
+    glm::ivec3 layers, base;
+    const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
+    std::vector<int> first;
+    for (int k = 0; k < axis_count_; ++k) first.push_back(axis_base_[k] / 4);
+    uploadDepthSlices(g.depth_whole, joined, atlas_.depth_format, first);
 }
 
 // Leaves out of `order` (near_count of them first, drawn by the walk; the rest by the far variant) the instances
@@ -836,6 +855,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     g.sparse_bilinear = o.filter == TextureFilter::Bilinear;
     g.normals_whole = g.sparse_maps && has_normal_ && o.normal_lod > 0.0f;
     if (g.normals_whole) uploadWholeNormals();
+    if (g.sparse_bilinear && whole_pairs_) uploadWholeFirstSlices();
     if (o.colour_only && o.count_fetches) throw std::invalid_argument("colour_only draws no fetch counts");
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, false, o.colour_only);
     glUseProgram(g.program);
