@@ -36,9 +36,9 @@ bool smoothAt(vec2 uv, int s) {
 
 #if IMPOSTOR_SPARSE
 // The tile table's entry at uv in its layer t (libbake::SparseDepth::tileTexels): R the depth's page of
-// slice t (0 where the tile has none; an axis's first slice has one where a texel has more than its pair); with IMPOSTOR_SPARSE_MAPS, layer t is
-// map slice t (layers 2 t and 2 t + 1: map pages hold two), G its map page, and R the depth page of slice
-// t / 2 in even layers (libbake::SparseDepth::tableLayers); for the
+// slice t (0 where the tile has none; an axis's first slice has one where a texel has more than its pair);
+// with IMPOSTOR_SPARSE_MAPS, layer t is map slice t (layers 2 t and 2 t + 1: map pages hold two), G its map
+// page, and R the depth page of slice t / 2 in even layers (libbake::SparseDepth::tableLayers); for the
 // tile holding the texel below and left of uv (a bilinear footprint's first; the page holds that texel and
 // the next column and row, so both the nearest texel and the footprint lie in it). `local`: uv's texel
 // coordinate within the page.

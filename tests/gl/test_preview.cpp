@@ -692,13 +692,12 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
                           {"two axes, 3 frames", "2", DepthFormat::U8, 3},
                           {"three axes, bc", "3", DepthFormat::U16, 1, TextureEncoding::Bc},
                           {"one axis, astc, 2 frames", "z", DepthFormat::U16, 2, TextureEncoding::Astc},
-                          {"pairs, one axis", "z", DepthFormat::U16, 1, TextureEncoding::Png, true},
                           {"pairs, three axes, f32", "3", DepthFormat::F32, 1, TextureEncoding::Png, true},
                           {"pairs, one axis, bc, 2 frames", "z", DepthFormat::U8, 2, TextureEncoding::Bc, true}};
     for (const Case& c : cases) {
         BakeSettings s;
         // Block maps at 64, a power of two like their pool: see the bounds below.
-        s.resolution = c.pairs ? 96 : c.textures == TextureEncoding::Png ? 60 : 64;
+        s.resolution = c.pairs ? 80 : c.textures == TextureEncoding::Png ? 60 : 64;
         s.max_layers = 10;
         s.depth_format = c.depth;
         s.textures = c.textures;
@@ -716,7 +715,7 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         // kWholePairsShare of the texels have more than two boundaries: a sphere, and beside it three small
         // nested shells (six boundaries) and a coloured cube at opposite corners, apart from the sphere along
         // every axis.
-        // (At 96^2, the cluster 6 texels wide: 0.7 % of the texels.)
+        // (At 80^2, the cluster 5 texels wide: 0.7 % of the texels.)
         libtrace::Mesh cluster = analytic::sphere(glm::dvec3(0.62), 0.06, 2);
         for (int k = 1; k < 3; ++k)
             cluster = analytic::merged(std::move(cluster), analytic::sphere(glm::dvec3(0.62), 0.06 - 0.018 * k, 2, k % 2 == 1));

@@ -40,6 +40,17 @@ LayerStack randomStack(int width, int height, int axes, int layers, glm::ivec3& 
     return st;
 }
 
+// Whether stored page p of `pool` holds something: holds(pool slice, x, y) for some texel of its page.
+template <class Holds>
+bool pageHolds(const SparsePool& pool, uint64_t p, Holds holds) {
+    const uint32_t e = pageEntry(pool, p);
+    const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
+    for (int y = 0; y < pool.page; ++y)
+        for (int x = 0; x < pool.page; ++x)
+            if (holds(layer, col * size_t(pool.page) + size_t(x), row * size_t(pool.page) + size_t(y))) return true;
+    return false;
+}
+
 }  // namespace
 
 TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
@@ -122,15 +133,10 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
                 }
         }
         // Pages are stored only where they hold something: every page has a texel below the sentinel.
-        for (uint64_t p = 1; p <= s.pages; ++p) {
-            const uint32_t e = pageEntry(s.pool, p);
-            const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
-            bool holds = false;
-            for (int y = 0; y < kSparsePage; ++y)
-                for (int x = 0; x < kSparsePage; ++x)
-                    holds |= pool[((layer * size_t(ph) + row * kSparsePage + size_t(y)) * size_t(pw) + col * kSparsePage + size_t(x)) * 4] < 1.0f;
-            EXPECT_TRUE(holds) << "page " << p;
-        }
+        for (uint64_t p = 1; p <= s.pages; ++p)
+            EXPECT_TRUE(pageHolds(s.pool, p, [&](size_t layer, size_t x, size_t y) {
+                return pool[((layer * size_t(ph) + y) * size_t(pw) + x) * 4] < 1.0f;
+            })) << "page " << p;
         // The maps' pages, every pair of layers' (kMapPageLayers): each read of every layer (the nearest texel,
         // a bilinear footprint) through the table's layer l / 2, G, and the map pool equals the dense layer's;
         // page 0 holds the absent value. The table's R in layer 2 s is slice s's depth page, 0 in odd layers.
@@ -180,15 +186,10 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
         EXPECT_LT(s.map_pages, uint64_t(s.map_slices * s.tiles_x * s.tiles_y));
         // A map page is stored only where its pair holds a layer: page p holds a texel of its pair's first
         // layer (its value not the absent one), in one of its two pool slices.
-        for (uint64_t p = 1; p <= s.map_pages; ++p) {
-            const uint32_t e = pageEntry(s.map_pool, p);
-            const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
-            bool holds = false;
-            for (int y = 0; y < kSparsePage; ++y)
-                for (int x = 0; x < kSparsePage; ++x)
-                    holds |= maps[((2 * layer) * size_t(ms) + row * kSparsePage + size_t(y)) * size_t(ms) + col * kSparsePage + size_t(x)] != 3u;
-            EXPECT_TRUE(holds) << "map page " << p;
-        }
+        for (uint64_t p = 1; p <= s.map_pages; ++p)
+            EXPECT_TRUE(pageHolds(s.map_pool, p, [&](size_t layer, size_t x, size_t y) {
+                return maps[((2 * layer) * size_t(ms) + y) * size_t(ms) + x] != 3u;
+            })) << "map page " << p;
         std::printf("%d x %d, %d axes: %d sparse slices, %llu pages of %d tiles, %llu map pages; %llu + %llu reads checked\n",
                     st.width, st.height, shape.z, s.sparse, (unsigned long long)s.pages, s.slices * s.tiles_x * s.tiles_y,
                     (unsigned long long)s.map_pages, (unsigned long long)read, (unsigned long long)map_reads);

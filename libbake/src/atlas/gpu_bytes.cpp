@@ -45,7 +45,8 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     } else {
         const uint64_t tiles = uint64_t((width + kSparseTile - 1) / kSparseTile) * uint64_t((height + kSparseTile - 1) / kSparseTile);
         const uint64_t table_layers = maps ? uint64_t((joined + kMapPageLayers - 1) / kMapPageLayers) : slices;
-        g.depth = plane * dense * texel / (whole_pairs ? 2 : 1) + pool_texels * texel + tiles * table_layers * (maps ? 8 : 4);
+        const uint64_t whole = plane * dense * texel / (whole_pairs ? 2 : 1);  // RG pairs, or RGBA
+        g.depth = whole + pool_texels * texel + tiles * table_layers * (maps ? 8 : 4);
     }
     if (normals && maps) {
         g.normal = pool_bytes(normal_blocks);
