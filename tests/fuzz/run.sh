@@ -32,6 +32,10 @@ slow+=":March.SilhouettesAtLeastAsGoodAsADenseLinearMarch:March.FramesAtTheAtlas
 # the sanitized gl run's 386 s, its critical path in CI), is left out again since 2026-12-24 (eighth session),
 # when CI took 19.7 min: the unit label's BlockCompression tests run the same decoders sanitized.
 slow+=":BlockMaps.DrawnWithinTheirBoundsOfThePngAtlasOnManMadeShapes"
+# The sparse layers' picture comparison (59 s of the sanitized gl run since its paired cases, 2026-12-25,
+# fifteenth session, when CI took 18.1 and 19.2 min): the unit label's SparseDepth tests run the pages, the
+# pairs and the table sanitized, and MapsStayWholeWherePagesWouldTakeMore the sparse upload.
+slow+=":Preview.SparseDepthDrawsAsDense"
 
 build() {
     local targets=("${fuzzers[@]}")
