@@ -674,6 +674,46 @@ libtrace::Mesh nestedShells() {
     return analytic::merged(std::move(m), analytic::colouredCube(glm::dvec3(0.55, 0.5, 0.2), 0.18, 2));
 }
 
+// Block maps: a small cube far off beside the shells, so that the layers cover few of the tiles. A block page
+// (12 x 12 texels for an 8 x 8 tile) takes 2.25 times its tile's blocks, and where the pages would take more
+// than the whole maps (libbake::pagedMapsSave: the shells alone, which fill most tiles) the maps stay whole.
+libtrace::Mesh shellsAndAFarCube() {
+    return analytic::merged(nestedShells(), analytic::colouredCube(glm::dvec3(1.6, -1.2, 1.0), 0.15, 2));
+}
+
+// Pairs: each axis's first slice kept whole as its pair (libbake::SparseDepth::pairs), where at most
+// kWholePairsShare of the texels have more than two boundaries: a sphere, and beside it three small nested
+// shells (six boundaries) and a coloured cube at opposite corners, apart from the sphere along every axis (at
+// 80^2 the cluster is 5 texels wide: 0.7 % of the texels).
+libtrace::Mesh sphereWithACluster() {
+    libtrace::Mesh cluster = analytic::sphere(glm::dvec3(0.62), 0.06, 2);
+    for (int k = 1; k < 3; ++k)
+        cluster = analytic::merged(std::move(cluster), analytic::sphere(glm::dvec3(0.62), 0.06 - 0.018 * k, 2, k % 2 == 1));
+    return analytic::merged(analytic::merged(analytic::sphere(glm::dvec3(0.0), 0.7, 3), std::move(cluster)),
+                            analytic::colouredCube(glm::dvec3(-0.62), 0.1, 2));
+}
+
+// info's figure (libbake::atlasGpuBytes, from the manifest) is the GL's. An atlas written while map pages held
+// 4 layers (no map_page_layers) has its maps counted whole: its map_pages are not of the pairs the preview
+// stores now, and whole is never less. One written before whole_depth_layers has its depth counted whole: its
+// pages may lack the first slices' that the preview now reads where it keeps only their pairs.
+void expectOlderManifestsCountedWhole(const libbake::Atlas& atlas, uint64_t gl_bytes, const std::string& name) {
+    const nlohmann::json& by = atlas.document["bytes"];
+    EXPECT_EQ(libbake::atlasGpuBytes(atlas).bytes.total(), gl_bytes) << name;
+    EXPECT_EQ(by["gpu_maps"]["map_page_layers"].get<int>(), libbake::kMapPageLayers) << name;
+    libbake::Atlas older = atlas;
+    older.document["bytes"]["gpu_maps"].erase("map_page_layers");
+    const libbake::AtlasGpuBytes whole = libbake::atlasGpuBytes(older);
+    EXPECT_EQ(whole.map_pages, -1) << name;
+    EXPECT_GT(whole.bytes.normal + whole.bytes.albedo,
+              by["gpu_maps"]["normal"].get<uint64_t>() + by["gpu_maps"]["albedo"].get<uint64_t>()) << name;
+    libbake::Atlas before = atlas;
+    before.document["bytes"]["gpu_maps"].erase("whole_depth_layers");
+    const libbake::AtlasGpuBytes depth_whole = libbake::atlasGpuBytes(before);
+    EXPECT_EQ(depth_whole.depth_pages, -1) << name;
+    EXPECT_GT(depth_whole.bytes.depth, by["gpu_maps"]["depth"].get<uint64_t>()) << name;
+}
+
 TEST_F(Preview, SparseDepthDrawsAsDense) {
     // The depth slices beyond each axis's first stored as pages (the default) against the same atlas with
     // every slice whole, in every mode and filter, one axis and three, float depth, several frames: the
@@ -707,24 +747,9 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         fs::remove_all(baked->dir);
         std::vector<double> times;
         for (int k = 0; k < c.frames; ++k) times.push_back(0.1 * k);
-        // Block maps: a small cube far off beside the shells, so that the layers cover few of the tiles. A block
-        // page (12 x 12 texels for an 8 x 8 tile) takes 2.25 times its tile's blocks, and where the pages would
-        // take more than the whole maps (libbake::pagedMapsSave: the shells alone, which fill most tiles)
-        // the maps stay whole.
-        // Pairs: each axis's first slice kept whole as its pair (libbake::SparseDepth::pairs), where at most
-        // kWholePairsShare of the texels have more than two boundaries: a sphere, and beside it three small
-        // nested shells (six boundaries) and a coloured cube at opposite corners, apart from the sphere along
-        // every axis.
-        // (At 80^2, the cluster 5 texels wide: 0.7 % of the texels.)
-        libtrace::Mesh cluster = analytic::sphere(glm::dvec3(0.62), 0.06, 2);
-        for (int k = 1; k < 3; ++k)
-            cluster = analytic::merged(std::move(cluster), analytic::sphere(glm::dvec3(0.62), 0.06 - 0.018 * k, 2, k % 2 == 1));
-        const libtrace::Mesh mesh =
-            c.pairs ? analytic::merged(analytic::merged(analytic::sphere(glm::dvec3(0.0), 0.7, 3), std::move(cluster)),
-                                       analytic::colouredCube(glm::dvec3(-0.62), 0.1, 2))
-            : c.textures == TextureEncoding::Png
-                ? nestedShells()
-                : analytic::merged(nestedShells(), analytic::colouredCube(glm::dvec3(1.6, -1.2, 1.0), 0.15, 2));
+        const libtrace::Mesh mesh = c.pairs                             ? sphereWithACluster()
+                                    : c.textures == TextureEncoding::Png ? nestedShells()
+                                                                         : shellsAndAFarCube();
         const BakeResult r = bakeFrames(mesh, c.frames, [](int k, libtrace::Mesh& m) {
             for (glm::dvec3& p : m.positions) p.x *= 1.0 + 0.05 * k;  // a little wider each frame
         }, times, s);
@@ -741,24 +766,7 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         EXPECT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u) << c.name;
         EXPECT_TRUE(by["gpu_maps"]["sparse_maps"].get<bool>()) << c.name;  // the normals and albedo too
         EXPECT_LT(sparse.gpuBytes(), dense.gpuBytes()) << c.name;
-        // info's figure (libbake::atlasGpuBytes, from the manifest) is the same. An atlas written while map
-        // pages held 4 layers (no map_page_layers) has its maps counted whole: its map_pages are not of the
-        // pairs the preview stores now, and whole is never less.
-        libbake::Atlas older = sparse.atlas();
-        EXPECT_EQ(libbake::atlasGpuBytes(older).bytes.total(), sparse.gpuBytes()) << c.name;
-        EXPECT_EQ(by["gpu_maps"]["map_page_layers"].get<int>(), libbake::kMapPageLayers) << c.name;
-        older.document["bytes"]["gpu_maps"].erase("map_page_layers");
-        const libbake::AtlasGpuBytes whole = libbake::atlasGpuBytes(older);
-        EXPECT_EQ(whole.map_pages, -1) << c.name;
-        EXPECT_GT(whole.bytes.normal + whole.bytes.albedo,
-                  by["gpu_maps"]["normal"].get<uint64_t>() + by["gpu_maps"]["albedo"].get<uint64_t>()) << c.name;
-        // One written before whole_depth_layers has its depth counted whole: its pages may lack the first
-        // slices' that the preview now reads where it keeps only their pairs.
-        libbake::Atlas before = sparse.atlas();
-        before.document["bytes"]["gpu_maps"].erase("whole_depth_layers");
-        const libbake::AtlasGpuBytes depth_whole = libbake::atlasGpuBytes(before);
-        EXPECT_EQ(depth_whole.depth_pages, -1) << c.name;
-        EXPECT_GT(depth_whole.bytes.depth, by["gpu_maps"]["depth"].get<uint64_t>()) << c.name;
+        expectOlderManifestsCountedWhole(sparse.atlas(), sparse.gpuBytes(), c.name);
         std::printf("%s: %llu pages, GPU %llu bytes sparse, %llu dense\n", c.name,
                     (unsigned long long)by["gpu_maps"]["depth_pages"].get<uint64_t>(),
                     (unsigned long long)sparse.gpuBytes(), (unsigned long long)dense.gpuBytes());

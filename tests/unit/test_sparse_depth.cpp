@@ -51,6 +51,64 @@ bool pageHolds(const SparsePool& pool, uint64_t p, Holds holds) {
     return false;
 }
 
+// The maps' pages of `s` for `st` (PagesHoldExactlyTheDenseTexels); map_reads: the reads checked.
+void expectMapPagesHoldTheLayers(const LayerStack& st, const SparseDepth& s, uint64_t& map_reads) {
+    const size_t plane = size_t(st.width) * size_t(st.height);
+    // The maps' pages, every pair of layers' (kMapPageLayers): each read of every layer (the nearest texel,
+    // a bilinear footprint) through the table's layer l / 2, G, and the map pool equals the dense layer's;
+    // page 0 holds the absent value. The table's R in layer 2 s is slice s's depth page, 0 in odd layers.
+    std::vector<uint32_t> value(st.depth.size());
+    for (size_t i = 0; i < value.size(); ++i) value[i] = st.depth[i] < 1.0f ? uint32_t(st.depth[i] * 1e6f) + 7u : 3u;
+    const std::vector<uint32_t> maps = sparseLayerTexels<uint32_t>(st, s, [&](int l, size_t i) { return value[size_t(l) * plane + i]; }, 3u);
+    const int ms = s.map_pool.side;
+    ASSERT_EQ(s.map_slices, (st.layers + 1) / 2);
+    ASSERT_EQ(maps.size(), size_t(ms) * size_t(ms) * size_t(s.map_pool.layers) * 2);
+    const std::vector<uint32_t> tiles = s.tileTexels(true);
+    ASSERT_EQ(s.tableLayers(true), s.map_slices);
+    ASSERT_EQ(tiles.size(), size_t(s.map_slices) * size_t(s.tiles_x * s.tiles_y) * 2);
+    const std::vector<uint32_t> plain = s.tileTexels(false);  // without paged maps: a layer per slice
+    ASSERT_EQ(plain.size(), size_t(s.slices) * size_t(s.tiles_x * s.tiles_y));
+    map_reads = 0;
+    for (int slice = 0; slice < s.slices; ++slice)
+        for (int qy = 2; qy <= 2 * st.height - 1; ++qy)
+            for (int qx = 2; qx <= 2 * st.width - 1; ++qx) {
+                const float x = float(qx) / 2.0f, y = float(qy) / 2.0f;
+                const int tx = int(std::floor(x - 0.5f)) / kSparseTile, ty = int(std::floor(y - 0.5f)) / kSparseTile;
+                const size_t n = size_t(s.tiles_x * s.tiles_y), i = size_t(ty) * size_t(s.tiles_x) + size_t(tx);
+                auto texel = [&](int layer) { return (size_t(layer) * n + i) * 2; };
+                EXPECT_EQ(plain[size_t(slice) * n + i], tiles[texel(2 * slice)]);
+                if (2 * slice + 1 < s.map_slices) EXPECT_EQ(tiles[texel(2 * slice + 1)], 0u);
+                EXPECT_EQ(tiles[texel(2 * slice)], s.table[size_t(slice) * n + i]);
+                const int ax[] = {int(std::floor(x)), int(std::floor(x - 0.5f)), int(std::floor(x - 0.5f)) + 1};
+                const int ay[] = {int(std::floor(y)), int(std::floor(y - 0.5f)), int(std::floor(y - 0.5f)) + 1};
+                for (int a = 0; a < 3; ++a)
+                    for (int b = 0; b < 3; ++b) {
+                        const int lx = ax[a] - tx * kSparseTile, ly = ay[b] - ty * kSparseTile;
+                        const int cx = std::min(ax[a], st.width - 1), cy = std::min(ay[b], st.height - 1);
+                        for (int c = 0; c < 4; ++c) {
+                            const int m = (4 * slice + c) / 2;
+                            const uint32_t e = m < s.map_slices ? tiles[texel(m) + 1] : 0u;
+                            const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
+                            const int l = 4 * slice + c;
+                            const uint32_t want = l < st.layers ? value[size_t(l) * plane + size_t(cy) * size_t(st.width) + size_t(cx)] : 3u;
+                            const uint32_t got = maps[((size_t(2 * layer + size_t(c & 1)) * size_t(ms) + row * kSparsePage + size_t(ly)) * size_t(ms) +
+                                                       col * kSparsePage + size_t(lx))];
+                            ASSERT_EQ(got, want) << "map, slice " << slice << " at " << x << ", " << y << (e ? " (page)" : " (page 0)");
+                            ++map_reads;
+                        }
+                    }
+            }
+    // Later slices' first map pages are the depth's tiles; the first slices and the later pairs add theirs.
+    EXPECT_GT(s.map_pages, s.pages);
+    EXPECT_LT(s.map_pages, uint64_t(s.map_slices * s.tiles_x * s.tiles_y));
+    // A map page is stored only where its pair holds a layer: page p holds a texel of its pair's first
+    // layer (its value not the absent one), in one of its two pool slices.
+    for (uint64_t p = 1; p <= s.map_pages; ++p)
+        EXPECT_TRUE(pageHolds(s.map_pool, p, [&](size_t layer, size_t x, size_t y) {
+            return maps[((2 * layer) * size_t(ms) + y) * size_t(ms) + x] != 3u;
+        })) << "map page " << p;
+}
+
 }  // namespace
 
 TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
@@ -62,21 +120,6 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
         const LayerStack st = randomStack(shape.x, shape.y, shape.z, 10, base, unsigned(shape.x), unsigned(shape.w));
         const SparseDepth s = sparseDepth(st, shape.z, base);
         EXPECT_EQ(s.pairs, shape.w == 200) << shape.w;
-        // The whole pairs (wholePairs): a texel's layers 0-1 where it has no layer 2, else (1, 0).
-        {
-            std::vector<int> first;
-            for (int k = 0; k < shape.z; ++k) first.push_back(base[k] / 4);
-            const std::vector<float> pairs = wholePairs<float>(st, first, [](float d) { return d; });
-            const size_t n = size_t(st.width) * size_t(st.height);
-            for (size_t k = 0; k < first.size(); ++k)
-                for (size_t i = 0; i < n; ++i) {
-                    const float* d = st.depth.data() + size_t(4 * first[k]) * n + i;
-                    const bool more = d[2 * n] < 1.0f;
-                    ASSERT_EQ(pairs[(k * n + i) * 2], more ? 1.0f : d[0]);
-                    ASSERT_EQ(pairs[(k * n + i) * 2 + 1], more ? 0.0f : d[n]);
-                    ASSERT_TRUE(more || d[0] <= d[n]) << "a pair the mark could be taken for";
-                }
-        }
         ASSERT_EQ(s.slices, (st.layers + 3) / 4);
         ASSERT_EQ(s.dense, shape.z);
         ASSERT_EQ(s.sparse, s.slices - shape.z);
@@ -137,63 +180,36 @@ TEST(SparseDepth, PagesHoldExactlyTheDenseTexels) {
             EXPECT_TRUE(pageHolds(s.pool, p, [&](size_t layer, size_t x, size_t y) {
                 return pool[((layer * size_t(ph) + y) * size_t(pw) + x) * 4] < 1.0f;
             })) << "page " << p;
-        // The maps' pages, every pair of layers' (kMapPageLayers): each read of every layer (the nearest texel,
-        // a bilinear footprint) through the table's layer l / 2, G, and the map pool equals the dense layer's;
-        // page 0 holds the absent value. The table's R in layer 2 s is slice s's depth page, 0 in odd layers.
-        std::vector<uint32_t> value(st.depth.size());
-        for (size_t i = 0; i < value.size(); ++i) value[i] = st.depth[i] < 1.0f ? uint32_t(st.depth[i] * 1e6f) + 7u : 3u;
-        const std::vector<uint32_t> maps = sparseLayerTexels<uint32_t>(st, s, [&](int l, size_t i) { return value[size_t(l) * plane + i]; }, 3u);
-        const int ms = s.map_pool.side;
-        ASSERT_EQ(s.map_slices, (st.layers + 1) / 2);
-        ASSERT_EQ(maps.size(), size_t(ms) * size_t(ms) * size_t(s.map_pool.layers) * 2);
-        const std::vector<uint32_t> tiles = s.tileTexels(true);
-        ASSERT_EQ(s.tableLayers(true), s.map_slices);
-        ASSERT_EQ(tiles.size(), size_t(s.map_slices) * size_t(s.tiles_x * s.tiles_y) * 2);
-        const std::vector<uint32_t> plain = s.tileTexels(false);  // without paged maps: a layer per slice
-        ASSERT_EQ(plain.size(), size_t(s.slices) * size_t(s.tiles_x * s.tiles_y));
         uint64_t map_reads = 0;
-        for (int slice = 0; slice < s.slices; ++slice)
-            for (int qy = 2; qy <= 2 * st.height - 1; ++qy)
-                for (int qx = 2; qx <= 2 * st.width - 1; ++qx) {
-                    const float x = float(qx) / 2.0f, y = float(qy) / 2.0f;
-                    const int tx = int(std::floor(x - 0.5f)) / kSparseTile, ty = int(std::floor(y - 0.5f)) / kSparseTile;
-                    const size_t n = size_t(s.tiles_x * s.tiles_y), i = size_t(ty) * size_t(s.tiles_x) + size_t(tx);
-                    auto texel = [&](int layer) { return (size_t(layer) * n + i) * 2; };
-                    EXPECT_EQ(plain[size_t(slice) * n + i], tiles[texel(2 * slice)]);
-                    if (2 * slice + 1 < s.map_slices) EXPECT_EQ(tiles[texel(2 * slice + 1)], 0u);
-                    EXPECT_EQ(tiles[texel(2 * slice)], s.table[size_t(slice) * n + i]);
-                    const int ax[] = {int(std::floor(x)), int(std::floor(x - 0.5f)), int(std::floor(x - 0.5f)) + 1};
-                    const int ay[] = {int(std::floor(y)), int(std::floor(y - 0.5f)), int(std::floor(y - 0.5f)) + 1};
-                    for (int a = 0; a < 3; ++a)
-                        for (int b = 0; b < 3; ++b) {
-                            const int lx = ax[a] - tx * kSparseTile, ly = ay[b] - ty * kSparseTile;
-                            const int cx = std::min(ax[a], st.width - 1), cy = std::min(ay[b], st.height - 1);
-                            for (int c = 0; c < 4; ++c) {
-                                const int m = (4 * slice + c) / 2;
-                                const uint32_t e = m < s.map_slices ? tiles[texel(m) + 1] : 0u;
-                                const size_t col = e & 255u, row = (e >> 8) & 255u, layer = e >> 16;
-                                const int l = 4 * slice + c;
-                                const uint32_t want = l < st.layers ? value[size_t(l) * plane + size_t(cy) * size_t(st.width) + size_t(cx)] : 3u;
-                                const uint32_t got = maps[((size_t(2 * layer + size_t(c & 1)) * size_t(ms) + row * kSparsePage + size_t(ly)) * size_t(ms) +
-                                                           col * kSparsePage + size_t(lx))];
-                                ASSERT_EQ(got, want) << "map, slice " << slice << " at " << x << ", " << y << (e ? " (page)" : " (page 0)");
-                                ++map_reads;
-                            }
-                        }
-                }
-        // Later slices' first map pages are the depth's tiles; the first slices and the later pairs add theirs.
-        EXPECT_GT(s.map_pages, s.pages);
-        EXPECT_LT(s.map_pages, uint64_t(s.map_slices * s.tiles_x * s.tiles_y));
-        // A map page is stored only where its pair holds a layer: page p holds a texel of its pair's first
-        // layer (its value not the absent one), in one of its two pool slices.
-        for (uint64_t p = 1; p <= s.map_pages; ++p)
-            EXPECT_TRUE(pageHolds(s.map_pool, p, [&](size_t layer, size_t x, size_t y) {
-                return maps[((2 * layer) * size_t(ms) + y) * size_t(ms) + x] != 3u;
-            })) << "map page " << p;
+        expectMapPagesHoldTheLayers(st, s, map_reads);
         std::printf("%d x %d, %d axes: %d sparse slices, %llu pages of %d tiles, %llu map pages; %llu + %llu reads checked\n",
                     st.width, st.height, shape.z, s.sparse, (unsigned long long)s.pages, s.slices * s.tiles_x * s.tiles_y,
                     (unsigned long long)s.map_pages, (unsigned long long)read, (unsigned long long)map_reads);
         EXPECT_LT(s.pages, uint64_t(s.slices * s.tiles_x * s.tiles_y));
+    }
+}
+
+TEST(SparseDepth, WholePairsMarkTheTexelsWithMore) {
+    // wholePairs: a texel's layers 0-1 where it has no layer 2, else (1, 0), which no texel's pair can be
+    // (layers increase, and an absent layer 0 has every layer absent).
+    for (const glm::ivec2 shape : {glm::ivec2(3, 10), glm::ivec2(1, 200)}) {
+        glm::ivec3 base(0);
+        const LayerStack st = randomStack(41, 23, shape.x, 10, base, 7u, unsigned(shape.y));
+        std::vector<int> first;
+        for (int k = 0; k < shape.x; ++k) first.push_back(base[k] / 4);
+        const std::vector<float> pairs = wholePairs<float>(st, first, [](float d) { return d; });
+        const size_t n = size_t(st.width) * size_t(st.height);
+        size_t marked = 0;
+        for (size_t k = 0; k < first.size(); ++k)
+            for (size_t i = 0; i < n; ++i) {
+                const float* d = st.depth.data() + size_t(4 * first[k]) * n + i;
+                const bool more = d[2 * n] < 1.0f;
+                marked += more;
+                ASSERT_EQ(pairs[(k * n + i) * 2], more ? 1.0f : d[0]);
+                ASSERT_EQ(pairs[(k * n + i) * 2 + 1], more ? 0.0f : d[n]);
+                ASSERT_TRUE(more || d[0] <= d[n]) << "a pair the mark could be taken for";
+            }
+        EXPECT_GT(marked, 0u);
     }
 }
 
