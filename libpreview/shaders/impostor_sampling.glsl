@@ -87,6 +87,20 @@ vec4 sparseSlice(vec2 uv, int s, bool linear) {
 // while silhouettes and depth discontinuities stay sharp.
 vec4 wholeRead(vec2 uv, int t, bool linear) {  // slice t of uDepth
     IMPOSTOR_FETCH();
+#ifdef IMPOSTOR_DEPTH_IN_PYRAMID
+    // One axis, nearest reads (libbake::firstSliceInPyramid): no uDepth; its one whole slice is read from level
+    // 0 of the occupancy pyramid of the columns' own ranges, (layer 0, layer 1) and (layer 2, the last; 1 after
+    // an odd count), (1, 0) where empty, the same 16 bits as the depth (libbake::occupancyPyramid). The texel a
+    // nearest read of uDepth picks: the column under uv, clamped to the tile.
+    ivec2 col = ivec2(floor(atlasUv(uv) * uAtlasSize)) - ivec2(vec2(float(vFrame % uGridCols), float(vFrame / uGridCols)) * (uTileSize + 2.0 * uGutter) + uGutter);
+    vec4 r = texelFetch(uPyramid, ivec3(col, vFrame), 0);
+    vec2 a = r.x <= r.y ? r.xy : vec2(1.0), b = r.z <= r.w ? r.zw : vec2(1.0);
+#if IMPOSTOR_SPARSE && defined(IMPOSTOR_WHOLE_PAIRS)
+    return r.z <= r.w ? vec4(1.0, 0.0, 1.0, 1.0) : vec4(a, 1.0, 1.0);  // the pair, (1, 0) where the texel has more
+#else
+    return vec4(a, b);  // at most four layers: the slice
+#endif
+#endif
     if (linear) return textureLod(uDepthLinear, vec3(atlasUv(uv), float(t)), 0.0);
     return textureLod(uDepth, vec3(atlasUv(uv), float(t)), 0.0);
 }

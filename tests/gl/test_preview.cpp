@@ -649,7 +649,6 @@ TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {
         std::printf("%s: bytes.gpu %llu, the GL's textures %llu\n", c.name, (unsigned long long)manifest,
                     (unsigned long long)renderer.gpuBytes());
         EXPECT_EQ(manifest, renderer.gpuBytes()) << c.name;
-        EXPECT_GT(manifest, renderer.atlas().document["bytes"]["texture"].get<uint64_t>()) << c.name;
         // One axis draws nearest texels by default: the smooth filter's mask (R16UI) is not in bytes.gpu and
         // comes with the first smooth draw (and the smooth filter's pyramid, as large as the stored one).
         const bool one_axis = renderer.atlas().bakes.size() == 1;
@@ -660,8 +659,15 @@ TEST_F(Preview, GpuBytesAreWhatTheManifestSays) {
         libpreview::RenderOptions smooth;
         smooth.filter = libpreview::TextureFilter::Smooth;
         renderer.render(cam, {libpreview::Instance{}}, smooth);
-        const uint64_t later = uint64_t(renderer.atlas().width) * uint64_t(renderer.atlas().height) * 2u +
-                               renderer.atlas().document["bytes"]["gpu_maps"]["pyramid"].get<uint64_t>();
+        // Where the default draw reads the first depth slice from the pyramid (libbake::firstSliceInPyramid:
+        // one axis, at most four layers here), that slice comes with it too (RGBA16).
+        const bool in_pyramid = renderer.atlas().document["bytes"]["gpu_maps"]["whole_depth_layers"].get<int>() == 0;
+        EXPECT_EQ(in_pyramid, one_axis && c.depth != DepthFormat::F32) << c.name;
+        // Everything the shader reads is more than the maps as stored, but for the depth the pyramid holds.
+        if (!in_pyramid) EXPECT_GT(manifest, renderer.atlas().document["bytes"]["texture"].get<uint64_t>()) << c.name;
+        const uint64_t plane = uint64_t(renderer.atlas().width) * uint64_t(renderer.atlas().height);
+        const uint64_t later = plane * 2u + renderer.atlas().document["bytes"]["gpu_maps"]["pyramid"].get<uint64_t>() +
+                               (in_pyramid ? plane * 8u : 0u);
         EXPECT_EQ(renderer.gpuBytes(), manifest + (one_axis ? later : 0u)) << c.name;
     }
 }
@@ -760,7 +766,10 @@ TEST_F(Preview, SparseDepthDrawsAsDense) {
         libpreview::ImpostorRenderer sparse(baked->dir.string()),
             dense(baked->dir.string(), libpreview::LayerStorage::Dense);
         ASSERT_EQ(sparse.atlas().bakes.front().layers, c.pairs ? 6 : 10) << c.name;  // more than 4: sparse slices
-        EXPECT_EQ(sparse.atlas().document["bytes"]["gpu_maps"]["whole_depth_layers"].get<int>(), c.pairs ? 2 : 4) << c.name;
+        // Pairs along one axis with unorm depth: read from the pyramid (libbake::firstSliceInPyramid).
+        const bool in_pyramid = c.pairs && std::string(c.axes) == "z" && c.depth != DepthFormat::F32;
+        EXPECT_EQ(sparse.atlas().document["bytes"]["gpu_maps"]["whole_depth_layers"].get<int>(),
+                  in_pyramid ? 0 : c.pairs ? 2 : 4) << c.name;
         const nlohmann::json& by = sparse.atlas().document["bytes"];
         EXPECT_EQ(by["gpu"].get<uint64_t>(), sparse.gpuBytes()) << c.name;
         EXPECT_GT(by["gpu_maps"]["depth_pages"].get<uint64_t>(), 0u) << c.name;
@@ -836,6 +845,64 @@ libtrace::Mesh stackedDiscs() {
     for (int k = 1; k < 5; ++k)
         m = analytic::merged(std::move(m), analytic::cylinderY(glm::dvec3(0.0, -0.6 + 0.3 * k, 0.0), 0.9, 0.03, 64));
     return m;
+}
+
+TEST_F(Preview, FirstSliceReadFromThePyramid) {
+    // One axis with at most four layers (a torus around z seen along x: four boundaries through both tubes, a
+    // coloured cube above it, 3 frames): the preview keeps no depth texture and reads the slice from level 0 of
+    // the occupancy pyramid of the columns' own ranges (libbake::firstSliceInPyramid); the pictures are the
+    // slice's read from its texture (--layer-storage dense) byte for byte, in every filter and mode (the
+    // others upload the slice on first use); bytes.gpu is what the GL holds. An atlas whose manifest predates
+    // it (whole_depth_layers 4: its pyramid was rounded otherwise) keeps the texture.
+    BakeSettings s;
+    s.resolution = 56;
+    ASSERT_TRUE(parseAxes("x", s));
+    const auto baked = std::make_unique<Baked>();
+    baked->dir = fs::temp_directory_path() / ("impostor-test-" + std::to_string(getpid()) + "-in-pyramid");
+    fs::remove_all(baked->dir);
+    const libtrace::Mesh mesh = analytic::merged(analytic::torus(glm::dvec3(0.0), 0.6, 0.25, 48, 24),
+                                                 analytic::colouredCube(glm::dvec3(0.0, 0.0, 0.7), 0.15, 2));
+    const BakeResult r = bakeFrames(mesh, 3, [](int k, libtrace::Mesh& m) {
+        for (glm::dvec3& p : m.positions) p.y *= 1.0 + 0.1 * k;  // a little wider each frame
+    }, {0.0, 0.1, 0.2}, s);
+    SourceInfo src;
+    src.path = "torus and cube";
+    src.format = "generated";
+    writeAtlas(baked->dir.string(), r, s, src);
+    libpreview::ImpostorRenderer sparse(baked->dir.string()), dense(baked->dir.string(), libpreview::LayerStorage::Dense);
+    const libbake::Atlas& a = sparse.atlas();
+    ASSERT_EQ(a.bakes.size(), 1u);
+    ASSERT_EQ(a.bakes[0].layers, 4);
+    const nlohmann::json& by = a.document["bytes"];
+    EXPECT_EQ(by["gpu_maps"]["whole_depth_layers"].get<int>(), 0);
+    EXPECT_EQ(by["gpu_maps"]["depth"].get<uint64_t>(), 0u);
+    EXPECT_EQ(by["gpu"].get<uint64_t>(), sparse.gpuBytes());
+    EXPECT_EQ(libbake::atlasGpuBytes(a).bytes.total(), sparse.gpuBytes());
+    const uint64_t slice = uint64_t(a.width) * uint64_t(a.height) * 8;  // RGBA16
+    EXPECT_EQ(sparse.gpuBytes() + slice, dense.gpuBytes());
+    std::vector<libpreview::RenderOptions> options(6);
+    options[1].lighting.shadows = true;
+    options[2].march = libpreview::March::Linear;
+    options[3].normal_lod = 2.0f;
+    options[4].filter = libpreview::TextureFilter::Bilinear;
+    options[5].lighting.mode = libtrace::ShadingMode::Reflective;
+    options[5].filter = libpreview::TextureFilter::Smooth;
+    for (size_t o = 0; o < options.size(); ++o)
+        for (int v = 0; v < 4; ++v) {
+            libtrace::Camera cam = libtrace::Camera::orbit(sparse.center(), 25.0 + 85.0 * v, 50.0 - 35.0 * v,
+                                                           (v == 3 ? 1.6 : 3.0) * sparse.radius());
+            cam.width = cam.height = 80;
+            const std::vector<libpreview::Instance> inst = {libpreview::Instance{glm::dmat4(1.0), v % 3}};
+            EXPECT_EQ(sparse.render(cam, inst, options[o]).rgba, dense.render(cam, inst, options[o]).rgba)
+                << "options " << o << ", view " << v;
+        }
+    // The bilinear draw uploaded the slice.
+    EXPECT_GE(sparse.gpuBytes(), by["gpu"].get<uint64_t>() + slice);
+    nlohmann::json older = a.document;
+    older["bytes"]["gpu_maps"]["whole_depth_layers"] = 4;
+    std::ofstream(baked->dir / "manifest.json") << older.dump(2);
+    libpreview::ImpostorRenderer before(baked->dir.string());
+    EXPECT_EQ(before.gpuBytes(), by["gpu"].get<uint64_t>() + slice);
 }
 
 TEST_F(Preview, MapsStayWholeWherePagesWouldTakeMore) {

@@ -102,10 +102,16 @@ foreach(axes 1 3)
         set(sparse "#define IMPOSTOR_SPARSE 1\n#define IMPOSTOR_WHOLE1 2\n#define IMPOSTOR_WHOLE2 4\n#define IMPOSTOR_POOL_SIDE 128.0\n#define IMPOSTOR_MAP_POOL_SIDE 512.0\n")
         foreach(bilinear "" "#define IMPOSTOR_SPARSE_BILINEAR 1\n" "#define IMPOSTOR_SPARSE_MAPS 1\n"
                 "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_MAP_PAGE 12\n"
-                "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_SPARSE_BILINEAR 1\n#define IMPOSTOR_NORMALS_WHOLE 1\n")
+                "#define IMPOSTOR_SPARSE_MAPS 1\n#define IMPOSTOR_SPARSE_BILINEAR 1\n#define IMPOSTOR_NORMALS_WHOLE 1\n"
+                "#define IMPOSTOR_WHOLE_PAIRS 1\n" "#define IMPOSTOR_WHOLE_PAIRS 1\n#define IMPOSTOR_DEPTH_IN_PYRAMID 1\n")
             check(frag "${version_line}#define IMPOSTOR_INSTRUMENT 1\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n${defines}${sparse}${bilinear}${body}"
                   "impostor.frag IMPOSTOR_SPARSE axes=${axes} smooth=${smooth} ${bilinear}")
         endforeach()
+        # The first slice read from the pyramid (libbake::firstSliceInPyramid), at most four layers, both targets.
+        check(frag "${version_line}#define IMPOSTOR_INSTRUMENT 1\n#define IMPOSTOR_SHADOWS 0\n#define IMPOSTOR_MARCH 1\n#define IMPOSTOR_FAR 0\n${defines}#define IMPOSTOR_DEPTH_IN_PYRAMID 1\n${body}"
+              "impostor.frag IMPOSTOR_DEPTH_IN_PYRAMID axes=${axes} smooth=${smooth}")
+        check(frag "${es_head}${defines}#define IMPOSTOR_DEPTH_IN_PYRAMID 1\n${es_body}"
+              "impostor.frag (GLSL ES 3.00) IMPOSTOR_DEPTH_IN_PYRAMID axes=${axes} smooth=${smooth}")
     endforeach()
 endforeach()
 list(LENGTH files checked)

@@ -237,8 +237,24 @@ TEST(SparseDepth, PoolShapeAndBytes) {
     // and pair of layers (12: the joined stack's 24 layers).
     EXPECT_EQ(sparse.depth, 512ull * 512 * 3 * 8 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 4);
     // With whole pairs (SparseDepth::pairs) the first slices take two channels, 4 bytes a texel.
-    const GpuBytes pairs = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false, 0, 0, 125, false, -1, {}, true);
+    const GpuBytes pairs = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, false, false, 0, 0, 125, false, -1, {}, 2);
     EXPECT_EQ(pairs.depth, 512ull * 512 * 3 * 4 + 64ull * 64 * 3 * 8 + 64ull * 64 * 6 * 4);
+    // Read from the pyramid (firstSliceInPyramid, whole_depth_layers 0): the pages and the table alone; with at
+    // most four layers (no sparse slices), nothing.
+    const GpuBytes none = gpuBytes(512, 512, 512, 1, {6}, DepthFormat::U16, false, false, 0, 0, 125, false, -1, {}, 0);
+    EXPECT_EQ(none.depth, 64ull * 64 * 3 * 8 + 64ull * 64 * 2 * 4);
+    EXPECT_EQ(gpuBytes(512, 512, 512, 1, {4}, DepthFormat::U16, false, false, 0, 0, 0, false, -1, {}, 0).depth, 0u);
+    EXPECT_EQ(gpuBytes(512, 512, 512, 1, {4}, DepthFormat::U16, false, false, 0, 0, -1, false, -1, {}, 0).depth,
+              512ull * 512 * 8);  // --layer-storage dense keeps it
+    // The rule: one axis, unorm depth, at most four layers or pairs.
+    EXPECT_TRUE(firstSliceInPyramid(1, 4, DepthFormat::U16, false));
+    EXPECT_TRUE(firstSliceInPyramid(1, 3, DepthFormat::U8, false));
+    EXPECT_TRUE(firstSliceInPyramid(1, 6, DepthFormat::U16, true));
+    EXPECT_FALSE(firstSliceInPyramid(1, 6, DepthFormat::U16, false));  // layer 3 of a texel with more is not in it
+    EXPECT_FALSE(firstSliceInPyramid(1, 4, DepthFormat::F32, false));  // 16 bits do not hold a float's
+    EXPECT_FALSE(firstSliceInPyramid(3, 4, DepthFormat::U16, false));  // the smooth filter's pyramid
+    EXPECT_EQ(wholeDepthLayers(3, 12, DepthFormat::U16, true), 2);
+    EXPECT_EQ(wholeDepthLayers(3, 12, DepthFormat::U16, false), 4);
     // Paged maps: the map pool's pages (2 layers each, 4 bytes a texel) and nothing whole, no mips; counted
     // whole where the map pages are not known (-1).
     const GpuBytes paged = gpuBytes(512, 512, 512, 1, layers, DepthFormat::U16, true, true, 0, 0, 125, true, 5000);

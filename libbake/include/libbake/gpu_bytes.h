@@ -31,14 +31,27 @@ struct GpuBytes {
 // bytes.gpu_maps.depth_pages); -1: every slice whole (the preview's --layer-storage dense). sparse_maps: the
 // normals and albedo paged, every slice's (libbake::sparseMaps, or blockMapPools for block maps;
 // bytes.gpu_maps.sparse_maps), in map_pages pages (sparseDepth(...).map_pages, with map_page kBlockPage for
-// block maps; bytes.gpu_maps.map_pages); -1: counted whole. whole_pairs: with sparse depth, each axis's first
-// slice whole as its pair, two channels (sparseDepth(...).pairs; bytes.gpu_maps.whole_depth_layers 2), else its
-// four layers. pyramid: the occupancy pyramid's shape,
-// pyramidShape(resolution) where left empty (an atlas written before may store another: storedPyramidShape).
+// block maps; bytes.gpu_maps.map_pages); -1: counted whole. whole_layers: with sparse depth (depth_pages >= 0),
+// the layers each axis's first slice keeps whole (bytes.gpu_maps.whole_depth_layers): 4; 2, its pair, two
+// channels (sparseDepth(...).pairs); 0, none: read from the occupancy pyramid (firstSliceInPyramid). pyramid:
+// the occupancy pyramid's shape, pyramidShape(resolution) where left empty (an atlas written before may store
+// another: storedPyramidShape).
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks = 0,
                   uint32_t albedo_blocks = 0, int64_t depth_pages = -1, bool sparse_maps = false,
-                  int64_t map_pages = -1, PyramidShape pyramid = {}, bool whole_pairs = false);
+                  int64_t map_pages = -1, PyramidShape pyramid = {}, int whole_layers = 4);
+
+// Whether the preview keeps no texture of the first depth slice and reads it from the occupancy pyramid's
+// level 0 instead (bytes.gpu_maps.whole_depth_layers 0): one bake axis, whose default draw reads nearest texels
+// through the pyramid of the columns' own ranges (PyramidReach::Own: level 0 holds a column's layers 0 and 1,
+// its layer 2 and its last, or 1 after an odd count), unorm depth (u8, u16: 16 bits hold it exactly), and
+// either at most four layers (the slice is those ranges) or the slice kept as its pair (`pairs`,
+// SparseDepth::pairs: layers 0-1, and the texel has more where the second range is not empty). Other filters
+// upload the slice on first use.
+bool firstSliceInPyramid(int axes, int layers, DepthFormat depth_format, bool pairs);
+// The layers each axis's first slice keeps whole in a texture (bytes.gpu_maps.whole_depth_layers): 0 where
+// firstSliceInPyramid, 2 with pairs, else 4.
+int wholeDepthLayers(int axes, int layers, DepthFormat depth_format, bool pairs);
 
 // What an atlas takes on the GPU as the preview uploads it at load, from its manifest (impostor info's figure,
 // for atlases written before bytes.gpu too): gpuBytes with the page counts the bake recorded

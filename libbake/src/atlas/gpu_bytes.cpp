@@ -12,7 +12,7 @@ namespace libbake {
 GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,
                   DepthFormat depth_format, bool normals, bool albedo, uint32_t normal_blocks,
                   uint32_t albedo_blocks, int64_t depth_pages, bool sparse_maps, int64_t map_pages,
-                  PyramidShape pyramid, bool whole_pairs) {
+                  PyramidShape pyramid, int whole_layers) {
     GpuBytes g;
     if (width < 1 || height < 1 || resolution < 1 || frames < 1 || axis_layers.empty()) return g;
     int joined = 0;
@@ -41,11 +41,12 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
                       : map_pool_texels * 4;
     };
     if (!sparse) {
-        g.depth = plane * slices * texel;
+        // At most four layers, stored sparse: none where the pyramid holds the slice (firstSliceInPyramid).
+        g.depth = depth_pages >= 0 && slices == 1 && whole_layers == 0 ? 0 : plane * slices * texel;
     } else {
         const uint64_t tiles = uint64_t((width + kSparseTile - 1) / kSparseTile) * uint64_t((height + kSparseTile - 1) / kSparseTile);
         const uint64_t table_layers = maps ? uint64_t((joined + kMapPageLayers - 1) / kMapPageLayers) : slices;
-        const uint64_t whole = plane * dense * texel / (whole_pairs ? 2 : 1);  // RG pairs, or RGBA
+        const uint64_t whole = plane * dense * texel * uint64_t(std::clamp(whole_layers, 0, 4)) / 4;  // RGBA, RG pairs or none
         g.depth = whole + pool_texels * texel + tiles * table_layers * (maps ? 8 : 4);
     }
     if (normals && maps) {
@@ -83,6 +84,15 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     }
     g.bounds = uint64_t(frames) * 8 * 16;  // a row of 8 RGBA32F texels: the box, the ball, the 26-DOP's slabs
     return g;
+}
+
+bool firstSliceInPyramid(int axes, int layers, DepthFormat depth_format, bool pairs) {
+    const bool unorm = depth_format == DepthFormat::U8 || depth_format == DepthFormat::U16;
+    return axes == 1 && unorm && (layers <= 4 || pairs) && defaultReach(true, axes) == PyramidReach::Own;
+}
+
+int wholeDepthLayers(int axes, int layers, DepthFormat depth_format, bool pairs) {
+    return firstSliceInPyramid(axes, layers, depth_format, pairs) ? 0 : pairs ? 2 : 4;
 }
 
 bool pagedMapsSave(int width, int height, int resolution, int frames, const std::vector<int>& axis_layers,

@@ -129,8 +129,21 @@ namespace {
 using Ranges = std::array<uint16_t, 4>;
 constexpr Ranges kEmptyRanges{65535, 0, 65535, 0};
 
-uint16_t roundDown(float v) { return uint16_t(std::clamp(std::floor(v * 65535.0f), 0.0f, 65535.0f)); }
-uint16_t roundUp(float v) { return uint16_t(std::clamp(std::ceil(v * 65535.0f), 0.0f, 65535.0f)); }
+// v in 16-bit unorm steps, rounded down (up) to contain it, except that a depth within 1/100 of a step of one
+// (decoded from the 16 or 8 bits of the layer images, u / 65535 or u / 255) is that step, toUnorm16(v): the
+// value the depth textures hold and the march compares (v * 65535 rounded down missed it by one where the
+// float product fell below the integer), so level 0 of the columns' own ranges holds their layers exactly
+// (libbake::firstSliceInPyramid reads the first slice from it). A float depth that close to a step may lie
+// 1.5e-7 beyond it, far below the walk's nudges (a thousandth of a voxel).
+float unitSteps(float v) { return (v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f) * 65535.0f; }  // NaN to 0
+uint16_t roundDown(float v) {
+    const float x = unitSteps(v), n = std::round(x);
+    return uint16_t(std::abs(x - n) < 1e-2f ? n : std::floor(x));
+}
+uint16_t roundUp(float v) {
+    const float x = unitSteps(v), n = std::round(x);
+    return uint16_t(std::abs(x - n) < 1e-2f ? n : std::ceil(x));
+}
 
 void merge(Ranges& into, const Ranges& r) {
     into[0] = std::min(into[0], r[0]);

@@ -363,6 +363,7 @@ nlohmann::json makeManifest(const BakeResult& r, const BakeSettings& s, const So
                    "width, oct16 normals 4 B and xyz8 3 B per layer, albedo 4 B per layer, per texel); files: "
                    "the image files and the shader data's KTX2 files on disk; gpu: what the reference preview uploads at load, everything its "
                    "shaders read (gpu_maps: depth as RGBA16 or RGBA32F slices of 4 layers, each axis's first whole "
+                   "(whole_depth_layers 4; 2: its pair, RG; 0: none, read from the occupancy pyramid's level 0, one axis) "
                    "and the others as 9 x 9 pages of 8 x 8 tiles where some texel holds a layer of the slice, "
                    "depth_pages of them and an empty one, with a table entry per tile and slice (4 bytes; where "
                    "sparse_maps 8 bytes per tile and pair of layers); where sparse_maps, the normals and albedo of every slice as pages of "
@@ -438,8 +439,8 @@ AtlasGpuBytes atlasGpuBytes(const Atlas& a) {
     if (out.depth_pages > tiles * int64_t((joined + 3) / 4)) out.depth_pages = -1;  // more than the tiles: not a count this atlas can have
     // Pages of an atlas written before whole_depth_layers may lack the first slices' (the preview now keeps
     // only their pairs whole where few texels have more): counted whole, never less.
-    const int64_t whole_layers = get<int64_t>(maps, "whole_depth_layers", 0);
-    if (whole_layers != 2 && whole_layers != 4) out.depth_pages = -1;
+    const int64_t whole_layers = get<int64_t>(maps, "whole_depth_layers", -1);
+    if (whole_layers != 0 && whole_layers != 2 && whole_layers != 4) out.depth_pages = -1;
     // Paged maps as the bake counted them; an atlas whose maps were paged before the first slices' were
     // (no map_pages), or in pages of 4 layers (no map_page_layers: its count is not of the pages the preview
     // now stores, pairs), has them counted whole, which is never less.
@@ -449,7 +450,7 @@ AtlasGpuBytes atlasGpuBytes(const Atlas& a) {
     if (out.map_pages > tiles * int64_t((joined + kMapPageLayers - 1) / kMapPageLayers)) out.map_pages = -1;
     out.bytes = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
                          a.has_albedo, a.normal_blocks, a.albedo_blocks, out.depth_pages, out.sparse_maps, out.map_pages,
-                         storedPyramidShape(a), whole_layers == 2);
+                         storedPyramidShape(a), int(whole_layers));
     return out;
 }
 

@@ -482,9 +482,10 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
         std::vector<int> axis_layers;
         for (const AtlasAxis& ax : a.bakes) axis_layers.push_back(ax.layers);
         const bool sparse_maps = pagedMaps(a, joined, sparse, base).has_value();
+        const int whole = wholeDepthLayers(int(axis_layers.size()), joined.layers, a.depth_format, sparse.pairs);
         const GpuBytes g = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), axis_layers, a.depth_format,
                                     a.has_normal, a.has_albedo, a.normal_blocks, a.albedo_blocks, int64_t(sparse.pages),
-                                    sparse_maps, int64_t(sparse.map_pages), {}, sparse.pairs);
+                                    sparse_maps, int64_t(sparse.map_pages), {}, whole);
         nlohmann::json& maps = m["bytes"]["gpu_maps"];
         maps["depth"] = g.depth;
         maps["normal"] = g.normal;
@@ -493,7 +494,7 @@ nlohmann::json addShaderData(const std::string& dir, std::vector<LayerStack> dec
         maps["sparse_maps"] = sparse_maps;
         maps["map_pages"] = sparse_maps ? sparse.map_pages : 0;
         maps["map_page_layers"] = kMapPageLayers;  // the layers a map page holds (4 before 2026-12-25)
-        maps["whole_depth_layers"] = sparse.pairs ? 2 : 4;  // the layers each axis's first slice keeps whole
+        maps["whole_depth_layers"] = whole;  // the layers each axis's first slice keeps whole (0: in the pyramid)
         m["bytes"]["gpu"] = g.total();
     }
     if (m.contains("bytes") && m["bytes"].contains("files") && m["bytes"]["files"].is_number_unsigned())

@@ -207,6 +207,8 @@ class ImpostorRenderer {
     void uploadWholeNormals();
     // With sparse layers, each axis's first slice's four layers whole, for --filter bilinear: made on first use.
     void uploadWholeFirstSlices();
+    void uploadFirstSlice();
+    bool exactPyramid() const;
     void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
     void uploadPyramid(const libbake::PyramidTextures& textures, TextureFilter filter);
     void uploadSmoothMaskOnce();
@@ -244,6 +246,7 @@ class ImpostorRenderer {
     LayerStorage layer_storage_ = LayerStorage::Sparse;
     bool sparse_layers_ = false, sparse_maps_ = false;
     bool whole_pairs_ = false;  // each axis's first slice as its pair (libbake::SparseDepth::pairs)
+    bool first_in_pyramid_ = false;  // no texture of the first depth slice at load: read from the pyramid (libbake::firstSliceInPyramid)
     bool from_files_ = false;             // the mask, normal mips and default pyramid came from the atlas's files
     int pyramid_levels_ = 1;
     // The smooth filter's mask where the default filter is nearest (opaque, one axis): uploaded on the first draw

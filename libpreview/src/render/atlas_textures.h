@@ -21,11 +21,11 @@ void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum for
 void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format);
 // The stack's RGBA slices `slices` (in that order) as one array, as uploadDepth stores them.
 void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format, const std::vector<int>& slices);
-// Sparse depth (libbake::sparseDepth): `tex` holds the pairs of the slices stored whole (axis k's first at k;
+// Sparse depth (libbake::sparseDepth): `tex` (none where null: libbake::firstSliceInPyramid) holds the pairs of the slices stored whole (axis k's first at k;
 // libbake::wholePairs: RG16, or RG32F for f16 and f32 depth), `pages` the pool of pages (RGBA16 or RGBA32F;
 // page 0 the empty one), `table` the tiles' pages (SparseDepth::tileTexels, RG32UI with the map pages where
 // `maps`, else R32UI).
-void uploadSparseDepth(GLuint& tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
+void uploadSparseDepth(GLuint* tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
                        const libbake::SparseDepth& sparse, libbake::DepthFormat format, bool maps);
 // The stack's slices kept whole, in the order the textures hold them.
 std::vector<int> denseSlices(const libbake::SparseDepth& sparse);

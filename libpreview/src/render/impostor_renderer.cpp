@@ -12,8 +12,10 @@
 #include <tbb/parallel_for.h>
 
 #include "libbake/atlas.h"
-#include "libbake/layer_filters.h"
+#include "libbake/encoding.h"
 #include "libbake/error.h"
+#include "libbake/gpu_bytes.h"
+#include "libbake/layer_filters.h"
 #include "gl/gl_program.h"
 #include "render/atlas_textures.h"
 #include "render/instance_culling.h"
@@ -98,6 +100,7 @@ struct ImpostorRenderer::Gl {
     GLuint depth_pages = 0, page_table = 0, normal_pages = 0, albedo_pages = 0;
     bool sparse_maps = false;  // the normals and albedo paged, every slice's (libbake::sparseMaps)
     GLuint normal_whole = 0;   // with sparse_maps, every layer's normals with their mips: --normal-lod's, made on first use
+    bool depth_in_pyramid = false;  // this draw reads the first depth slice from the pyramid (libbake::firstSliceInPyramid)
     GLuint depth_whole = 0;    // with sparse layers, each axis's first slice's four layers (RGBA): --filter bilinear's,
                                // made on first use (depth_tex holds their pairs, which a bilinear read would blend)
     std::string sparse_defines;
@@ -141,7 +144,7 @@ struct ImpostorRenderer::Gl {
         const int mode = int(shading);
         if (far) march = March::Linear;
         const bool bilinear = !sparse_defines.empty() && sparse_bilinear, whole = sparse_maps && normals_whole;
-        const int bits = (((colour_only ? 1 : 0) * 2 + (whole ? 1 : 0)) * 2 + (bilinear ? 1 : 0)) * 2 + (far ? 1 : 0);
+        const int bits = ((((depth_in_pyramid ? 1 : 0) * 2 + (colour_only ? 1 : 0)) * 2 + (whole ? 1 : 0)) * 2 + (bilinear ? 1 : 0)) * 2 + (far ? 1 : 0);
         const int key = ((bits * 2 + int(march)) * 4 + axes) * 4 * 4 + mode * 4 + (shadows ? 2 : 0) + (smooth ? 1 : 0);
         auto it = variants.find(key);
         if (it != variants.end()) return it->second;
@@ -158,7 +161,8 @@ struct ImpostorRenderer::Gl {
                                  "\n#define IMPOSTOR_FAR " + std::to_string(far ? 1 : 0) +
                                  "\n#define IMPOSTOR_NORMAL_OCT " + std::to_string(oct_normals) + "\n" + sparse_defines +
                                  (bilinear ? "#define IMPOSTOR_SPARSE_BILINEAR 1\n" : "") +
-                                 (whole ? "#define IMPOSTOR_NORMALS_WHOLE 1\n" : ""));
+                                 (whole ? "#define IMPOSTOR_NORMALS_WHOLE 1\n" : "") +
+                                 (depth_in_pyramid ? "#define IMPOSTOR_DEPTH_IN_PYRAMID 1\n" : ""));
         const GLuint p = linkProgram(kImpostorVert, "impostor.vert", frag.c_str(), "impostor.frag", "impostor shaders");
         contract::checkContract(p);  // the blocks and units against their C++ mirror, once per variant
         variants[key] = p;
@@ -341,6 +345,18 @@ void ImpostorRenderer::uploadBounds(const libbake::LayerStack& st, const libbake
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
 
+// Whether the pyramid the default draw reads holds the layers' own 16 bits at level 0: one built here, or one
+// the bake stored since it rounds so (its manifest's bytes.gpu_maps.whole_depth_layers 0: earlier ones rounded
+// a layer down by one where its float product fell below the integer).
+bool ImpostorRenderer::exactPyramid() const {
+    if (!from_files_) return true;
+    const nlohmann::json& d = atlas_.document;
+    if (!d.contains("bytes") || !d["bytes"].is_object() || !d["bytes"].contains("gpu_maps") || !d["bytes"]["gpu_maps"].is_object())
+        return false;
+    const nlohmann::json& maps = d["bytes"]["gpu_maps"];
+    return maps.contains("whole_depth_layers") && maps["whole_depth_layers"] == 0;
+}
+
 void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::ShaderData& data) {
     Gl& g = *gl_;
     g.oct_normals = !atlas_.normal_blocks ? 0 : atlas_.normal_blocks == uint32_t(libbake::VkFormat::ASTC_4x4_UNORM_BLOCK) ? 2 : 1;
@@ -369,15 +385,22 @@ void ImpostorRenderer::upload(const libbake::LayerStack& st, const libbake::Shad
                                  std::to_string(sparse.pages) + " depth pages and " + std::to_string(sparse.map_pages) +
                                      " map pages need more texture array slices than this OpenGL has (" +
                                      std::to_string(max_layers) + ")");
-        uploadSparseDepth(g.depth_tex, g.depth_pages, g.page_table, st, sparse, atlas_.depth_format, maps.has_value());
         whole_pairs_ = sparse.pairs;
+        first_in_pyramid_ = exactPyramid() && libbake::firstSliceInPyramid(axis_count_, st.layers, atlas_.depth_format, sparse.pairs);
+        uploadSparseDepth(first_in_pyramid_ ? nullptr : &g.depth_tex, g.depth_pages, g.page_table, st, sparse,
+                          atlas_.depth_format, maps.has_value());
         g.sparse_maps = maps.has_value();
         g.sparse_defines = sparseDefines(sparse, g.sparse_maps);
         sparse_layers_ = true;
         sparse_maps_ = g.sparse_maps;
     } else {
-        uploadDepth(g.depth_tex, st, atlas_.depth_format);
+        // At most four layers per axis: no depth texture where the pyramid holds the one slice (uploaded on the
+        // first draw that reads it otherwise: uploadFirstSlice).
+        first_in_pyramid_ = layer_storage_ == LayerStorage::Sparse && exactPyramid() &&
+                            libbake::firstSliceInPyramid(axis_count_, st.layers, atlas_.depth_format, false);
+        if (!first_in_pyramid_) uploadDepth(g.depth_tex, st, atlas_.depth_format);
     }
+    g.depth_in_pyramid = first_in_pyramid_;
     g.program = g.variant(libtrace::ShadingMode::Opaque, false, false, axis_count_,
                           March::Hierarchical);  // a broken shader fails here
     // The mask only where the default draw reads it (libbake::gpuBytes counts it so); else on first use.
@@ -681,6 +704,22 @@ void ImpostorRenderer::uploadWholeNormals() {
     uploadNormals(g.normal_whole, joined, stored ? stored->normal_mips : libbake::normalMipTexture(joined));
 }
 
+void ImpostorRenderer::uploadFirstSlice() {
+    Gl& g = *gl_;
+    if (g.depth_tex) return;
+    // The first slice the pyramid stands in for at load (libbake::firstSliceInPyramid), for a draw that reads
+    // it through another filter: read from the atlas again (once, on the first such draw), as upload() would
+    // have stored it, the pair with pairs.
+    glm::ivec3 layers, base;
+    const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
+    if (!whole_pairs_) {
+        uploadDepth(g.depth_tex, joined, atlas_.depth_format);
+        return;
+    }
+    const std::vector<uint16_t> pairs = libbake::wholePairs<uint16_t>(joined, {0}, [](float d) { return libbake::toUnorm16(d); });
+    makeArray(g.depth_tex, GL_RG16, joined.width, joined.height, 1, GL_RG, GL_UNSIGNED_SHORT, pairs.data());
+}
+
 void ImpostorRenderer::uploadWholeFirstSlices() {
     Gl& g = *gl_;
     if (g.depth_whole) return;
@@ -856,6 +895,8 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     g.normals_whole = g.sparse_maps && has_normal_ && o.normal_lod > 0.0f;
     if (g.normals_whole) uploadWholeNormals();
     if (g.sparse_bilinear && whole_pairs_) uploadWholeFirstSlices();
+    g.depth_in_pyramid = first_in_pyramid_ && o.filter == TextureFilter::Nearest;
+    if (first_in_pyramid_ && !g.depth_in_pyramid && !(g.sparse_bilinear && whole_pairs_)) uploadFirstSlice();
     if (o.colour_only && o.count_fetches) throw std::invalid_argument("colour_only draws no fetch counts");
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, false, o.colour_only);
     glUseProgram(g.program);
