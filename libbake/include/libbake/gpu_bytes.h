@@ -52,6 +52,8 @@ bool firstSliceInPyramid(int axes, int layers, DepthFormat depth_format, bool pa
 // The layers each axis's first slice keeps whole in a texture (bytes.gpu_maps.whole_depth_layers): 0 where
 // firstSliceInPyramid, 2 with pairs, else 4.
 int wholeDepthLayers(int axes, int layers, DepthFormat depth_format, bool pairs);
+// Whether a manifest's whole_depth_layers is one wholeDepthLayers gives (else its depth is counted whole).
+constexpr bool knownWholeDepthLayers(int64_t n) { return n == 0 || n == 2 || n == 4; }
 
 // What an atlas takes on the GPU as the preview uploads it at load, from its manifest (impostor info's figure,
 // for atlases written before bytes.gpu too): gpuBytes with the page counts the bake recorded

@@ -36,6 +36,8 @@ constexpr int kBlockPage = 12;   // a block map's page (--textures bc, astc): 3 
                                  // and the next tile's first four columns and rows (whole blocks)
 constexpr int kMapPageLayers = 2;  // layers per map page: map slice m holds layers 2 m and 2 m + 1 (since 2026-12-25;
                                    // before, the depth's slices of 4)
+// The map slices of a stack of J layers: ceil(J / kMapPageLayers), each holding kMapPageLayers layers.
+constexpr int mapSlices(int layers) { return (layers + kMapPageLayers - 1) / kMapPageLayers; }
 // The pool's shape for `pages` pages of `page` texels a side: a 2D array of `layers` slices of side x side
 // texels (a power of two, 16 to 2048), each holding cols x rows pages (side / page a side, the rest of a row
 // unused).

@@ -45,7 +45,7 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
         g.depth = depth_pages >= 0 && slices == 1 && whole_layers == 0 ? 0 : plane * slices * texel;
     } else {
         const uint64_t tiles = uint64_t((width + kSparseTile - 1) / kSparseTile) * uint64_t((height + kSparseTile - 1) / kSparseTile);
-        const uint64_t table_layers = maps ? uint64_t((joined + kMapPageLayers - 1) / kMapPageLayers) : slices;
+        const uint64_t table_layers = maps ? uint64_t(mapSlices(joined)) : slices;
         const uint64_t whole = plane * dense * texel * uint64_t(std::clamp(whole_layers, 0, 4)) / 4;  // RGBA, RG pairs or none
         g.depth = whole + pool_texels * texel + tiles * table_layers * (maps ? 8 : 4);
     }

@@ -440,14 +440,14 @@ AtlasGpuBytes atlasGpuBytes(const Atlas& a) {
     // Pages of an atlas written before whole_depth_layers may lack the first slices' (the preview now keeps
     // only their pairs whole where few texels have more): counted whole, never less.
     const int64_t whole_layers = get<int64_t>(maps, "whole_depth_layers", -1);
-    if (whole_layers != 0 && whole_layers != 2 && whole_layers != 4) out.depth_pages = -1;
+    if (!knownWholeDepthLayers(whole_layers)) out.depth_pages = -1;
     // Paged maps as the bake counted them; an atlas whose maps were paged before the first slices' were
     // (no map_pages), or in pages of 4 layers (no map_page_layers: its count is not of the pages the preview
     // now stores, pairs), has them counted whole, which is never less.
     out.sparse_maps = get<bool>(maps, "sparse_maps", false);
     out.map_pages = get<int64_t>(maps, "map_pages", -1);
     if (get<int64_t>(maps, "map_page_layers", 4) != kMapPageLayers) out.map_pages = -1;
-    if (out.map_pages > tiles * int64_t((joined + kMapPageLayers - 1) / kMapPageLayers)) out.map_pages = -1;
+    if (out.map_pages > tiles * int64_t(mapSlices(joined))) out.map_pages = -1;
     out.bytes = gpuBytes(a.width, a.height, a.resolution, a.frameCount(), layers, a.depth_format, a.has_normal,
                          a.has_albedo, a.normal_blocks, a.albedo_blocks, out.depth_pages, out.sparse_maps, out.map_pages,
                          storedPyramidShape(a), int(whole_layers));

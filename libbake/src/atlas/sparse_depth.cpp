@@ -78,7 +78,7 @@ SparseDepth sparseDepth(const LayerStack& joined, int axes, const glm::ivec3& ba
     // The map pages (every map slice), the depth's (every slice: a later one's tiles are marked from its
     // layer 4 s, a whole one's from 4 s + 2, beyond its whole pair; each the tiles of the map slice that
     // starts there where the pages are the same size).
-    s.map_slices = (joined.layers + kMapPageLayers - 1) / kMapPageLayers;
+    s.map_slices = mapSlices(joined.layers);
     s.map_table.assign(size_t(s.map_slices) * tiles, 0);
     s.table.assign(size_t(s.slices) * tiles, 0);
     for (int m = 0; m < s.map_slices; ++m) mark(kMapPageLayers * m, map_page, s.map_table.data() + size_t(m) * tiles);
