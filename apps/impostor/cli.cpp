@@ -2,6 +2,7 @@
 // Exit statuses: 0 success, 1 a check failed, 2 usage, 3-11 see libbake/error.h and README.md.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 
 #include "cli.h"
 #include "commands.h"
@@ -18,6 +19,27 @@ CLI::Validator notAnOption() {
             return "";
         },
         "PATH", "not an option");
+}
+
+void checkDistinctOutputs(std::initializer_list<NamedPath> outputs, std::initializer_list<NamedPath> inputs) {
+    namespace fs = std::filesystem;
+    auto same = [](const std::string& a, const std::string& b) {
+        std::error_code ea, eb;
+        return fs::weakly_canonical(fs::absolute(a, ea), ea) == fs::weakly_canonical(fs::absolute(b, eb), eb);
+    };
+    auto named = [](const NamedPath& p) { return !p.second->empty() && *p.second != "-"; };
+    for (auto i = outputs.begin(); i != outputs.end(); ++i) {
+        if (!named(*i)) continue;
+        for (auto j = i + 1; j != outputs.end(); ++j)
+            if (named(*j) && same(*i->second, *j->second))
+                throw libbake::Error(libbake::ErrorCode::Usage, *j->second,
+                                     std::string(i->first) + " and " + j->first +
+                                         " name the same file: give each output a file of its own");
+        for (const NamedPath& in : inputs)
+            if (named(in) && same(*i->second, *in.second))
+                throw libbake::Error(libbake::ErrorCode::Usage, *i->second,
+                                     std::string(i->first) + " names the " + in.first + " it reads: refusing to replace it");
+    }
 }
 
 void addGlOption(CLI::App& cmd, GlobalOptions& global) {

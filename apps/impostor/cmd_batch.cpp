@@ -83,6 +83,13 @@ int runBatchCommand(BatchCliOptions& o, const GlobalOptions& global) {
         throw libbake::Error(libbake::ErrorCode::OutputFailed, o.report, "its folder does not exist");
     // The jobs are read before the root is made: a batch that cannot start leaves nothing behind.
     const std::vector<libbake::BatchEntry> entries = libbake::readBatch(o.jobs);
+    // The report replaces its file at the end: never the jobs file or a mesh the batch reads (`--report
+    // jobs.jsonl` replaced the list). Only the entries of the report's file name are resolved.
+    checkDistinctOutputs({{"--report", &o.report}}, {{"jobs file", &o.jobs}});
+    const std::filesystem::path report_name = std::filesystem::path(o.report).filename();
+    for (const libbake::BatchEntry& e : entries)
+        if (!o.report.empty() && std::filesystem::path(e.input).filename() == report_name)
+            checkDistinctOutputs({{"--report", &o.report}}, {{"mesh", &e.input}});
     if (!o.dry_run) std::filesystem::create_directories(o.out_root, ec);
     if (!o.dry_run && !std::filesystem::is_directory(o.out_root, ec))
         throw libbake::Error(libbake::ErrorCode::OutputFailed, o.out_root, "cannot create the output folder");

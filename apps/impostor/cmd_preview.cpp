@@ -48,6 +48,8 @@ void checkPicturePath(const std::string& path) {
     fs::path dir = fs::absolute(fs::path(path), ec).parent_path();
     if (!fs::is_directory(dir, ec))
         throw libbake::Error(libbake::ErrorCode::OutputFailed, path, "its folder does not exist");
+    if (fs::is_directory(path, ec))
+        throw libbake::Error(libbake::ErrorCode::OutputFailed, path, "is a folder: give a picture's file name");
     if (!OIIO::ImageOutput::create(path))
         throw libbake::Error(libbake::ErrorCode::OutputFailed, path, "no image writer for this file type");
 }
@@ -156,6 +158,8 @@ void checkOptions(const PreviewOptions& o) {
     if (!o.triangles.empty() && (o.contact_sheet > 0 || !o.animate.empty() || !o.steps.empty() || o.output.empty()))
         throw libbake::Error(libbake::ErrorCode::Usage, "",
                              "--triangles draws one picture (-o FILE): not with --contact-sheet, --animate or --steps");
+    checkDistinctOutputs({{"-o", &o.output}, {"--depth", &o.depth}, {"--steps", &o.steps}, {"--levels", &o.levels}},
+                         {{"mesh", &o.triangles}, {"environment image", &o.view.env}});
     if (!o.output.empty()) checkPicturePath(o.output);
     if (!o.depth.empty()) checkPicturePath(o.depth);
     if (!o.steps.empty()) {

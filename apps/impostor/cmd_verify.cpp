@@ -185,6 +185,8 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     ViewOptions& v = o.view;
     v.resolve();
     if (o.views < 0 || o.views > 1000) throw libbake::Error(libbake::ErrorCode::Usage, "", "--views must be 1 to 1000");
+    checkDistinctOutputs({{"--json", &o.json}, {"--diff", &o.diff}},
+                         {{"mesh", &o.mesh}, {"other mesh", &o.atlas}, {"environment image", &v.env}});
     o.thresholds = thresholds(o);
     libpreview::VerifyOptions vo;
     vo.views = v.explicitViews();

@@ -3,6 +3,8 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <initializer_list>
+#include <utility>
 #include <string>
 
 #include "libpreview/gl_context.h"
@@ -22,6 +24,12 @@ void addGlOption(CLI::App& cmd, GlobalOptions& global);
 // "--quiet"), so a value that starts with '-' (other than "-" itself) is refused as a misplaced option
 // (usage, exit 2); a file of such a name is written as ./-NAME.
 CLI::Validator notAnOption();
+
+// Refuses (usage, exit 2) two outputs that name one file, or an output that names a file the command reads:
+// the one written last would be all that is left of them (`preview -o a.png --steps a.png` kept the steps
+// map; `verify M.glb ATLAS --json M.glb` replaced the mesh). Empty names and "-" (standard output) are skipped.
+using NamedPath = std::pair<const char*, const std::string*>;
+void checkDistinctOutputs(std::initializer_list<NamedPath> outputs, std::initializer_list<NamedPath> inputs = {});
 
 // Each returns the function that runs the subcommand once parsing succeeded (its exit status).
 std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global);

@@ -224,6 +224,23 @@ TEST_F(Batch, BadCommandLinesAreUsageErrors) {
 }
 
 // --dry-run: what a batch would do, asset by asset, with nothing baked or written (not even the root).
+TEST_F(Batch, AReportThatNamesAnInputIsRefused) {
+    // The report replaces its file when the batch ends: `--report jobs.jsonl` replaced the job list, and a
+    // report naming a mesh of the batch would replace the mesh. Both are usage errors before the root is made.
+    const std::string a = mesh("a.obj", 0);
+    const std::string jobs = write("jobs.jsonl", "{\"input\": \"" + a + "\"}\n");
+    const auto before = files(dir);
+    for (const std::string& report : {jobs, (dir / "." / "jobs.jsonl").string(), a}) {
+        Result r = cli("batch '" + jobs + "' -o '" + (dir / "out").string() + "' --report '" + report + "' --quiet");
+        EXPECT_EQ(r.status, 2) << report << ": " << r.output;
+        EXPECT_NE(r.output.find("--report names the"), std::string::npos) << r.output;
+    }
+    Result r = cli("batch '" + (dir / "in").string() + "' -o '" + (dir / "out").string() + "' --report '" + a + "' --quiet");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_EQ(files(dir), before);
+    EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST_F(Batch, DryRunSaysWhatWouldBeBakedAndWritesNothing) {
     mesh("a.obj", 0);
     mesh("b.obj", 1);

@@ -307,6 +307,46 @@ TEST_F(Cli, PreviewOfABrokenAtlas) {
     expectPreviewFails(9, "version 7");
 }
 
+TEST_F(Cli, OutputsThatNameOneFileOrAnInputAreRefused) {
+    // Two pictures to one file kept only the last written (preview -o a.png --steps a.png: the steps map, exit
+    // 0), and verify --json MESH replaced the mesh with the report: both are usage errors now, before anything
+    // is drawn or written, whatever the spelling of the path; a folder as a picture is named as such.
+    bakeTriangle(dir);
+    const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string(), mesh = (dir / "tri.gltf").string();
+    auto bytes = [](const std::string& path) {
+        std::ifstream f(path, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    };
+    const std::string mesh_bytes = bytes(mesh);
+    for (const std::string& extra : {"--steps '" + out + "'", "--depth '" + (dir / "." / "p.png").string() + "'",
+                                     "--levels '" + (dir / "atlas" / ".." / "p.png").string() + "'",
+                                     "--steps '" + (dir / "s.png").string() + "' --levels '" + (dir / "s.png").string() + "'"}) {
+        Result r = cli("preview '" + atlas + "' -o '" + out + "' --size 32x32 " + extra);
+        EXPECT_EQ(r.status, 2) << extra << ": " << r.output;
+        EXPECT_NE(r.output.find("name the same file"), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(out)) << extra;
+        EXPECT_FALSE(fs::exists(dir / "s.png")) << extra;
+    }
+    Result r = cli("preview '" + atlas + "' -o '" + out + "' --size 32x32 --triangles '" + mesh + "' --depth '" + mesh + "'");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("names the mesh it reads"), std::string::npos) << r.output;
+    r = cli("preview '" + atlas + "' -o '" + out + "' --size 32x32 --steps '" + dir.string() + "'");
+    EXPECT_EQ(r.status, 8) << r.output;
+    EXPECT_NE(r.output.find("is a folder"), std::string::npos) << r.output;
+    r = cli("verify '" + mesh + "' '" + atlas + "' --size 32x32 --views 2 --json '" + mesh + "'");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("names the mesh it reads"), std::string::npos) << r.output;
+    const std::string report = (dir / "r.json").string();
+    r = cli("verify '" + mesh + "' '" + atlas + "' --size 32x32 --views 2 --json '" + report + "' --diff '" + report + "'");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_FALSE(fs::exists(report));
+    EXPECT_EQ(bytes(mesh), mesh_bytes);
+    // Distinct files (and the report on standard output) still work: the views are checked (0 or 1, not 2).
+    r = cli("verify '" + mesh + "' '" + atlas + "' --size 32x32 --views 2 --json - --diff '" + (dir / "d.png").string() + "'");
+    EXPECT_LE(r.status, 1) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "d.png"));
+}
+
 TEST_F(Cli, PreviewSizeAndGlErrors) {
     bakeTriangle(dir);
     const std::string atlas = (dir / "atlas").string(), out = (dir / "p.png").string();
