@@ -21,7 +21,7 @@ CLI::Validator notAnOption() {
         "PATH", "not an option");
 }
 
-void checkDistinctOutputs(std::initializer_list<NamedPath> outputs, std::initializer_list<NamedPath> inputs) {
+void checkDistinctOutputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
     namespace fs = std::filesystem;
     auto same = [](const std::string& a, const std::string& b) {
         std::error_code ea, eb;
@@ -40,6 +40,20 @@ void checkDistinctOutputs(std::initializer_list<NamedPath> outputs, std::initial
                 throw libbake::Error(libbake::ErrorCode::Usage, *i->second,
                                      std::string(i->first) + " names the " + in.first + " it reads: refusing to replace it");
     }
+}
+
+void checkOutsideAtlas(const std::vector<NamedPath>& outputs, const libbake::Atlas& atlas) {
+    std::vector<std::string> files = {"manifest.json"};
+    for (const libbake::AtlasAxis& ax : atlas.bakes)
+        for (const auto* maps : {&ax.depth_files, &ax.normal_files, &ax.albedo_files})
+            for (const libbake::MapFile& m : *maps) files.push_back(m.file);
+    if (atlas.document.contains("shader_data") && atlas.document["shader_data"].is_object())
+        for (const auto& [key, e] : atlas.document["shader_data"].items())
+            if (e.is_object() && e.contains("file") && e["file"].is_string()) files.push_back(e["file"].get<std::string>());
+    for (std::string& f : files) f = (std::filesystem::path(atlas.dir) / f).string();
+    std::vector<NamedPath> inputs;
+    for (const std::string& f : files) inputs.push_back({"atlas file", &f});
+    checkDistinctOutputs(outputs, inputs);
 }
 
 void addGlOption(CLI::App& cmd, GlobalOptions& global) {

@@ -248,6 +248,7 @@ int runPreview(PreviewOptions& o, const GlobalOptions& global) {
     checkPictureSize(v, gl);
     libpreview::ImpostorRenderer renderer(o.atlas, v.layerStorage());
     const libbake::Atlas& atlas = renderer.atlas();
+    checkOutsideAtlas({{"-o", &o.output}, {"--depth", &o.depth}, {"--steps", &o.steps}, {"--levels", &o.levels}}, atlas);
     if (o.frame >= atlas.frameCount())
         throw libbake::Error(libbake::ErrorCode::Usage, "",
                              "--frame " + std::to_string(o.frame) + ": the atlas has " +

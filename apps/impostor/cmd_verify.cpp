@@ -159,6 +159,7 @@ int runVerifyMeshes(const VerifyOptions& o, const GlobalOptions& global, libprev
 // verify MESH ATLAS --draw-command CMD: another renderer draws the atlas (libpreview::verifyWithCommand). No GL.
 int runVerifyCommand(const VerifyOptions& o, const GlobalOptions& global, libpreview::VerifyOptions vo) {
     const libbake::Atlas atlas = libbake::readAtlas(o.atlas);
+    checkOutsideAtlas({{"--json", &o.json}, {"--diff", &o.diff}}, atlas);
     if (!o.frames.empty()) vo.frames = parseFrames(o.frames, atlas.frameCount());
     const libbake::FrameSet posed = libbake::framesOf(o.mesh, atlas);
     const uint64_t need = libpreview::frameBytes(o.view.width, o.view.height), have = libbake::availableMemoryBytes();
@@ -202,6 +203,7 @@ int runVerify(VerifyOptions& o, const GlobalOptions& global) {
     checkPictureSize(v, gl);
     libpreview::ImpostorRenderer renderer(o.atlas, v.layerStorage());
     const libbake::Atlas& atlas = renderer.atlas();
+    checkOutsideAtlas({{"--json", &o.json}, {"--diff", &o.diff}}, atlas);
     if (!o.frames.empty()) vo.frames = parseFrames(o.frames, atlas.frameCount());
     // The mesh, posed as each checked frame was: a glTF clip, a mesh sequence, or a static mesh.
     const libbake::FrameSet posed = libbake::framesOf(o.mesh, atlas);

@@ -3,10 +3,11 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
-#include <initializer_list>
 #include <utility>
+#include <vector>
 #include <string>
 
+#include "libbake/atlas.h"
 #include "libpreview/gl_context.h"
 
 namespace impostor {
@@ -29,7 +30,10 @@ CLI::Validator notAnOption();
 // the one written last would be all that is left of them (`preview -o a.png --steps a.png` kept the steps
 // map; `verify M.glb ATLAS --json M.glb` replaced the mesh). Empty names and "-" (standard output) are skipped.
 using NamedPath = std::pair<const char*, const std::string*>;
-void checkDistinctOutputs(std::initializer_list<NamedPath> outputs, std::initializer_list<NamedPath> inputs = {});
+void checkDistinctOutputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs = {});
+// The same for the files of the atlas a command draws (its manifest, layer images and shader data):
+// `preview ATLAS -o ATLAS/depth_0.png` replaced a layer of the atlas it had just drawn.
+void checkOutsideAtlas(const std::vector<NamedPath>& outputs, const libbake::Atlas& atlas);
 
 // Each returns the function that runs the subcommand once parsing succeeded (its exit status).
 std::function<int()> addBakeCommand(CLI::App& app, GlobalOptions& global);

@@ -341,6 +341,18 @@ TEST_F(Cli, OutputsThatNameOneFileOrAnInputAreRefused) {
     EXPECT_EQ(r.status, 2) << r.output;
     EXPECT_FALSE(fs::exists(report));
     EXPECT_EQ(bytes(mesh), mesh_bytes);
+    // Nor a file of the atlas drawn (preview -o ATLAS/depth_0.png replaced a layer of it); a new file in its
+    // folder is fine.
+    const std::string layer = (dir / "atlas" / "depth_0.png").string(), layer_bytes = bytes(layer);
+    r = cli("preview '" + atlas + "' -o '" + layer + "' --size 32x32");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("names the atlas file it reads"), std::string::npos) << r.output;
+    r = cli("verify '" + mesh + "' '" + atlas + "' --size 32x32 --views 2 --json '" + (dir / "atlas" / "manifest.json").string() + "'");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_EQ(bytes(layer), layer_bytes);
+    EXPECT_TRUE(nlohmann::json::parse(bytes((dir / "atlas" / "manifest.json").string())).contains("bytes"));
+    r = cli("preview '" + atlas + "' -o '" + (dir / "atlas" / "preview.png").string() + "' --size 32x32");
+    EXPECT_EQ(r.status, 0) << r.output;
     // Distinct files (and the report on standard output) still work: the views are checked (0 or 1, not 2).
     r = cli("verify '" + mesh + "' '" + atlas + "' --size 32x32 --views 2 --json - --diff '" + (dir / "d.png").string() + "'");
     EXPECT_LE(r.status, 1) << r.output;
