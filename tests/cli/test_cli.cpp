@@ -193,6 +193,22 @@ TEST_F(Cli, UnwritableOutput) {
     r = cli("bake '" + in + "' -o '" + (dir / "photos").string() + "'");
     EXPECT_EQ(r.status, 8) << r.output;
     EXPECT_TRUE(fs::exists(dir / "photos" / "holiday.jpg"));
+    // Nor an earlier atlas's folder that holds the mesh baked, which replacing it lost (exit 0); the same for
+    // impostor lod's folder.
+    r = cli("bake '" + in + "' -o '" + (dir / "atlas").string() + "' --resolution 16 --quiet");
+    ASSERT_EQ(r.status, 0) << r.output;
+    fs::copy_file(in, dir / "atlas" / "tri.gltf");
+    r = cli("bake '" + (dir / "atlas" / "tri.gltf").string() + "' -o '" + (dir / "atlas").string() + "' --resolution 16");
+    EXPECT_EQ(r.status, 8) << r.output;
+    EXPECT_NE(r.output.find("which it reads"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "atlas" / "tri.gltf"));
+    EXPECT_TRUE(fs::exists(dir / "atlas" / "manifest.json"));
+    fs::create_directories(dir / "chain");
+    write("chain/lod.json", "{}");
+    fs::copy_file(in, dir / "chain" / "tri.gltf");
+    r = cli("lod '" + (dir / "chain" / "tri.gltf").string() + "' -o '" + (dir / "chain").string() + "' --quiet");
+    EXPECT_EQ(r.status, 8) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "chain" / "tri.gltf"));
 }
 
 TEST_F(Cli, AnOptionTakenForAnOutputIsRefused) {

@@ -61,10 +61,12 @@ SourceInfo describeSource(const std::string& path);
 
 // Fails early (Error OutputFailed) when `out_dir` cannot become an atlas directory: its parent is missing
 // or not writable, or it exists and is something other than an empty folder or an earlier atlas.
-void checkOutputDir(const std::string& out_dir);
+// `input`, the mesh the bake reads (or its sequence's pattern or list): refused where it lies inside the
+// folder, which the bake replaces (an atlas folder that also held its mesh lost the mesh).
+void checkOutputDir(const std::string& out_dir, const std::string& input = "");
 // The same for any tool's output folder that replaces an earlier one of its kind: an earlier one is a
 // folder holding `marker` (an atlas: manifest.json; impostor lod's: lod.json), anything else is refused.
-void checkOutputFolder(const std::string& out_dir, const std::string& marker);
+void checkOutputFolder(const std::string& out_dir, const std::string& marker, const std::string& input = "");
 
 // Bytes a bake's maps take uncompressed as stored, every axis (what a GPU holds; the manifest's
 // bytes.texture): depth channels at their format's width in RGBA slices of 4 layers, oct16 normals 4 B and

@@ -97,11 +97,11 @@ SourceInfo describeSource(const std::string& path) {
     return info;
 }
 
-void checkOutputDir(const std::string& out_dir) {
-    checkOutputFolder(out_dir, "manifest.json");
+void checkOutputDir(const std::string& out_dir, const std::string& input) {
+    checkOutputFolder(out_dir, "manifest.json", input);
 }
 
-void checkOutputFolder(const std::string& out_dir, const std::string& marker) {
+void checkOutputFolder(const std::string& out_dir, const std::string& marker, const std::string& input) {
     if (out_dir.empty()) outputFailed(out_dir, "no output folder given");
     std::error_code ec;
     fs::path out(out_dir);
@@ -119,6 +119,14 @@ void checkOutputFolder(const std::string& out_dir, const std::string& marker) {
             outputFailed(out_dir, "exists, is not empty and holds no " +
                                       std::string(marker == "manifest.json" ? "atlas (manifest.json)" : marker) +
                                       "; refusing to replace it");
+        if (!input.empty()) {
+            const fs::path in = fs::weakly_canonical(fs::absolute(input, ec), ec);
+            const fs::path folder = fs::weakly_canonical(fs::absolute(out, ec), ec);
+            const fs::path rel = folder.empty() ? fs::path() : in.lexically_relative(folder);
+            if (!rel.empty() && *rel.begin() != ".." && rel != ".")
+                outputFailed(out_dir, "holds " + input + ", which it reads, and is replaced when it is written: "
+                                      "give the output a folder of its own");
+        }
     }
 }
 

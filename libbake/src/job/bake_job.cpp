@@ -109,7 +109,7 @@ BakeOutcome bakeToAtlasOrThrow(const BakeJob& job) {
                     "the job asks for a screen size: its search draws trials (libpreview::bakeForBudget)");
     validateSettings(job.settings);
     checkFrameRequest(job.frames);
-    checkOutputDir(job.output);
+    checkOutputDir(job.output, job.input);
     auto t0 = std::chrono::steady_clock::now();
     FrameSet frames = loadJobFrames(job);
     validateFrameCount(job.settings, int(frames.times.size()));

@@ -375,7 +375,7 @@ BudgetResult bakeForBudget(const libbake::BakeJob& job) {
 BudgetResult bakeForBudget(const libbake::BakeJob& job, const BudgetRequest& request) {
     checkBudgetRequest(request);
     libbake::validateSettings(job.settings);
-    libbake::checkOutputDir(job.output);
+    libbake::checkOutputDir(job.output, job.input);
     Search search(job, request);
     return search.run();
 }

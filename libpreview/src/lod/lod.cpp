@@ -266,7 +266,7 @@ void writeText(const fs::path& path, const std::string& text) {
 
 nlohmann::json buildLod(const LodRequest& q) {
     checkRequest(q);
-    libbake::checkOutputFolder(q.output, "lod.json");  // never a user's file or folder replaced
+    libbake::checkOutputFolder(q.output, "lod.json", q.input);  // never a user's file or folder replaced
     const libbake::LoadedMesh loaded = libbake::loadMesh(q.input);
     std::vector<int> sizes = q.screen_sizes;
     std::sort(sizes.rbegin(), sizes.rend());
