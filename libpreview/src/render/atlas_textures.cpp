@@ -51,21 +51,24 @@ void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::Dept
     makeArray(tex, GL_RGBA32F, st.width, st.height, int(slices.size()), GL_RGBA, GL_FLOAT, depth.data());
 }
 
+void uploadWholeSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format,
+                       const std::vector<int>& whole, bool pairs) {
+    if (!pairs) {
+        uploadDepthSlices(tex, st, format, whole);
+    } else if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
+        const std::vector<uint16_t> texels = libbake::wholePairs<uint16_t>(st, whole, [](float d) { return libbake::toUnorm16(d); });
+        makeArray(tex, GL_RG16, st.width, st.height, int(whole.size()), GL_RG, GL_UNSIGNED_SHORT, texels.data());
+    } else {
+        const std::vector<float> texels = libbake::wholePairs<float>(st, whole, [](float d) { return d; });
+        makeArray(tex, GL_RG32F, st.width, st.height, int(whole.size()), GL_RG, GL_FLOAT, texels.data());
+    }
+}
+
 void uploadSparseDepth(GLuint* tex, GLuint& pages, GLuint& table, const libbake::LayerStack& st,
                        const libbake::SparseDepth& sparse, libbake::DepthFormat format, bool maps) {
-    // Each axis's first slice: with sparse.pairs its layers 0-1, two channels, (1, 0) where the texel's
-    // layers are in the page (libbake::wholePairs); else its four layers. None where `tex` is null.
-    const std::vector<int> whole = denseSlices(sparse);
+    // Each axis's first slice (none where `tex` is null).
+    if (tex) uploadWholeSlices(*tex, st, format, denseSlices(sparse), sparse.pairs);
     const libbake::SparsePool& pool = sparse.pool;
-    if (tex && !sparse.pairs) {
-        uploadDepthSlices(*tex, st, format, whole);
-    } else if (tex && (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16)) {
-        const std::vector<uint16_t> pairs = libbake::wholePairs<uint16_t>(st, whole, [](float d) { return libbake::toUnorm16(d); });
-        makeArray(*tex, GL_RG16, st.width, st.height, int(whole.size()), GL_RG, GL_UNSIGNED_SHORT, pairs.data());
-    } else if (tex) {
-        const std::vector<float> pairs = libbake::wholePairs<float>(st, whole, [](float d) { return d; });
-        makeArray(*tex, GL_RG32F, st.width, st.height, int(whole.size()), GL_RG, GL_FLOAT, pairs.data());
-    }
     if (format == libbake::DepthFormat::U8 || format == libbake::DepthFormat::U16) {
         const std::vector<uint16_t> texels = libbake::sparsePoolTexels<uint16_t>(
             st, sparse, [](float d) { return libbake::toUnorm16(d); }, uint16_t(65535));

@@ -21,6 +21,11 @@ void makeArray(GLuint& tex, GLenum internal, int w, int h, int count, GLenum for
 void uploadDepth(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format);
 // The stack's RGBA slices `slices` (in that order) as one array, as uploadDepth stores them.
 void uploadDepthSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format, const std::vector<int>& slices);
+// The slices `whole` of the stack, each axis's first (in that order): their four layers (uploadDepthSlices),
+// or with `pairs` their layers 0-1, two channels, (1, 0) where the texel has more (libbake::wholePairs: RG16,
+// or RG32F for f16 and f32 depth).
+void uploadWholeSlices(GLuint& tex, const libbake::LayerStack& st, libbake::DepthFormat format,
+                       const std::vector<int>& whole, bool pairs);
 // Sparse depth (libbake::sparseDepth): `tex` (none where null: libbake::firstSliceInPyramid) holds the pairs of the slices stored whole (axis k's first at k;
 // libbake::wholePairs: RG16, or RG32F for f16 and f32 depth), `pages` the pool of pages (RGBA16 or RGBA32F;
 // page 0 the empty one), `table` the tiles' pages (SparseDepth::tileTexels, RG32UI with the map pages where

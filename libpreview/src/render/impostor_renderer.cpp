@@ -12,7 +12,6 @@
 #include <tbb/parallel_for.h>
 
 #include "libbake/atlas.h"
-#include "libbake/encoding.h"
 #include "libbake/error.h"
 #include "libbake/gpu_bytes.h"
 #include "libbake/layer_filters.h"
@@ -711,13 +710,7 @@ void ImpostorRenderer::uploadFirstSlice() {
     // it through another filter: read from the atlas again (once, on the first such draw), as upload() would
     // have stored it, the pair with pairs.
     glm::ivec3 layers, base;
-    const libbake::LayerStack joined = libbake::joinAxes(atlas_, layers, base);
-    if (!whole_pairs_) {
-        uploadDepth(g.depth_tex, joined, atlas_.depth_format);
-        return;
-    }
-    const std::vector<uint16_t> pairs = libbake::wholePairs<uint16_t>(joined, {0}, [](float d) { return libbake::toUnorm16(d); });
-    makeArray(g.depth_tex, GL_RG16, joined.width, joined.height, 1, GL_RG, GL_UNSIGNED_SHORT, pairs.data());
+    uploadWholeSlices(g.depth_tex, libbake::joinAxes(atlas_, layers, base), atlas_.depth_format, {0}, whole_pairs_);
 }
 
 void ImpostorRenderer::uploadWholeFirstSlices() {
