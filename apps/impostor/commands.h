@@ -3,9 +3,9 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
-#include <string>
 
 #include "libbake/atlas.h"
 #include "libpreview/gl_context.h"
