@@ -164,9 +164,6 @@ void forEachPageTexel(const LayerStack& joined, const SparseDepth& s, F f, bool 
     }
 }
 
-// The depth pool: RGBA = the slice's four layers, as `pack` turns a depth into the stored value; `fill`
-// (the sentinel) elsewhere, page 0 included.
-
 // The whole slices (slices[k], each an axis's first) as the preview uploads them, two channels a texel: the
 // slice's layers 0 and 1 where the texel has no layer 2, else (one, zero), the mark that its layers are in
 // the slice's page. pack(depth) is the stored value; one = pack(1), zero = pack(0).
@@ -187,6 +184,8 @@ std::vector<T> wholePairs(const LayerStack& joined, const std::vector<int>& slic
         }
     return texels;
 }
+// The depth pool: RGBA = the slice's four layers, as `pack` turns a depth into the stored value; `fill`
+// (the sentinel) elsewhere, page 0 included.
 template <class T, class Pack>
 std::vector<T> sparsePoolTexels(const LayerStack& joined, const SparseDepth& s, Pack pack, T fill) {
     const size_t side = size_t(s.pool.side), plane = size_t(joined.width) * size_t(joined.height);

@@ -22,10 +22,9 @@ GpuBytes gpuBytes(int width, int height, int resolution, int frames, const std::
     const uint64_t texel = wide ? 16 : 8;
     const uint64_t slices = uint64_t((joined + 3) / 4), dense = std::min<uint64_t>(slices, axis_layers.size());
     const bool sparse = depth_pages >= 0 && slices > dense;
-    // As libpreview uploads them (uploadSparseDepth, uploadSparseLayers): the whole slices (with whole_pairs
-    // their pairs, two channels, libbake::wholePairs, and their four layers in pages where a texel has more),
-    // the pool (page 0
-    // the empty one), the table (a texel per tile and slice, R32UI; with paged maps one per map slice, RG32UI); a paged map
+    // As libpreview uploads them (uploadSparseDepth, uploadSparseLayers): the whole slices (whole_layers 2:
+    // their pairs, two channels, libbake::wholePairs, and their four layers in pages where a texel has more;
+    // 0: none, firstSliceInPyramid), the pool (page 0 the empty one), the table (a texel per tile and slice, R32UI; with paged maps one per map slice, RG32UI); a paged map
     // kMapPageLayers pool slices per map pool slice and nothing whole (no mips: --normal-lod uploads the normals whole on use;
     // block maps' pages are kBlockPage a side, blockMapPools).
     const SparsePool pool = sparsePool(sparse ? uint64_t(depth_pages) + 1 : 0);

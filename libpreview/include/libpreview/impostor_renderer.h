@@ -208,6 +208,7 @@ class ImpostorRenderer {
     // With sparse layers, each axis's first slice's four layers whole, for --filter bilinear: made on first use.
     void uploadWholeFirstSlices();
     void uploadFirstSlice();
+    void prepareTextures(const RenderOptions& o);
     bool exactPyramid() const;
     void uploadPyramid(const libbake::LayerStack& stack, TextureFilter filter);
     void uploadPyramid(const libbake::PyramidTextures& textures, TextureFilter filter);

@@ -842,6 +842,24 @@ std::vector<Instance> ImpostorRenderer::drawnInstances(const libtrace::Camera& c
     return out;
 }
 
+// What this draw's filter and options read beyond what the load uploaded, made on first use (the smooth mask,
+// the filter's pyramid, the whole normals, the first slices' four layers or the slice the pyramid stands in
+// for), and the variant's switches that follow from them.
+void ImpostorRenderer::prepareTextures(const RenderOptions& o) {
+    Gl& g = *gl_;
+    if (o.filter == TextureFilter::Smooth) uploadSmoothMaskOnce();
+    if (o.march == March::Hierarchical && !g.pyramid[int(o.filter)]) {
+        glm::ivec3 layers, base;  // this filter's pyramid, built on first use (the default's at load)
+        uploadPyramid(libbake::joinAxes(atlas_, layers, base), o.filter);
+    }
+    g.sparse_bilinear = o.filter == TextureFilter::Bilinear;
+    g.normals_whole = g.sparse_maps && has_normal_ && o.normal_lod > 0.0f;
+    if (g.normals_whole) uploadWholeNormals();
+    if (g.sparse_bilinear && whole_pairs_) uploadWholeFirstSlices();
+    g.depth_in_pyramid = first_in_pyramid_ && o.filter == TextureFilter::Nearest;
+    if (first_in_pyramid_ && !g.depth_in_pyramid && !(g.sparse_bilinear && whole_pairs_)) uploadFirstSlice();
+}
+
 PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::vector<Instance>& instances,
                                       const RenderOptions& o) {
     Gl& g = *gl_;
@@ -870,11 +888,7 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(models.size() * sizeof(float)), models.data(), GL_STREAM_DRAW);
 
     const libtrace::Lighting& li = o.lighting;
-    if (o.filter == TextureFilter::Smooth) uploadSmoothMaskOnce();
-    if (o.march == March::Hierarchical && !g.pyramid[int(o.filter)]) {
-        glm::ivec3 layers, base;  // this filter's pyramid, built on first use (the default's at load)
-        uploadPyramid(libbake::joinAxes(atlas_, layers, base), o.filter);
-    }
+    prepareTextures(o);
     if (o.count_fetches) {
         const GLuint zero_u = 0;
         glClearTexImage(g.fetches, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero_u);
@@ -884,12 +898,6 @@ PreviewFrame ImpostorRenderer::render(const libtrace::Camera& cam, const std::ve
         g.occluderFramebuffer(w, h);
         glBindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     }
-    g.sparse_bilinear = o.filter == TextureFilter::Bilinear;
-    g.normals_whole = g.sparse_maps && has_normal_ && o.normal_lod > 0.0f;
-    if (g.normals_whole) uploadWholeNormals();
-    if (g.sparse_bilinear && whole_pairs_) uploadWholeFirstSlices();
-    g.depth_in_pyramid = first_in_pyramid_ && o.filter == TextureFilter::Nearest;
-    if (first_in_pyramid_ && !g.depth_in_pyramid && !(g.sparse_bilinear && whole_pairs_)) uploadFirstSlice();
     if (o.colour_only && o.count_fetches) throw std::invalid_argument("colour_only draws no fetch counts");
     g.program = g.variant(li.mode, li.shadows, o.filter == TextureFilter::Smooth, axis_count_, o.march, false, o.colour_only);
     glUseProgram(g.program);
